@@ -1,0 +1,113 @@
+"""Cubic Hermite segments: the building block of every CoM path (MATH.md section 1).
+
+A segment is
+
+.. math::
+
+    P(s) = (2s^3-3s^2+1) p_0 + (-2s^3+3s^2) p_1 + (s^3-2s^2+s) m_0 + (s^3-s^2) m_1,
+    \\qquad s \\in [0, 1],
+
+with points in metres and end derivatives ``m0``, ``m1`` in metres per unit ``s``.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import casadi as ca
+import numpy as np
+
+# Hermite basis -> power basis: coefficient rows c_k of s^k, columns (p0, p1, m0, m1).
+_HERMITE_TO_POWER = np.array([
+    [1.0, 0.0, 0.0, 0.0],
+    [0.0, 0.0, 1.0, 0.0],
+    [-3.0, 3.0, -2.0, -1.0],
+    [2.0, -2.0, 1.0, 1.0],
+])
+
+_GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(32)
+_GL_S = 0.5 * (_GL_NODES + 1.0)
+_GL_W = 0.5 * _GL_WEIGHTS
+
+
+class HermiteSegment(NamedTuple):
+    """One cubic Hermite piece; unpacks as ``(p0, p1, m0, m1)``, each a length-2 array [m]."""
+
+    p0: np.ndarray
+    p1: np.ndarray
+    m0: np.ndarray
+    m1: np.ndarray
+
+    @classmethod
+    def make(cls, p0, p1, m0, m1) -> "HermiteSegment":
+        """Build a segment from any four 2-vectors (copied to float arrays)."""
+        vecs = [np.array(v, dtype=float).reshape(2) for v in (p0, p1, m0, m1)]
+        return cls(*vecs)
+
+    def coefficients(self) -> np.ndarray:
+        """Power-basis coefficients, shape (4, 2): ``P(s) = sum_k c[k] s**k``."""
+        return _HERMITE_TO_POWER @ np.stack([self.p0, self.p1, self.m0, self.m1])
+
+    def evaluate(self, s, derivative: int = 0) -> np.ndarray:
+        """Point (or its ``derivative``-th derivative in s) at parameters ``s``; shape (..., 2)."""
+        return evaluate_power(self.coefficients(), np.asarray(s, dtype=float), derivative)
+
+    def __call__(self, s) -> np.ndarray:
+        return self.evaluate(s)
+
+    def arc_length(self) -> float:
+        """Arc length [m] by 32-point Gauss-Legendre quadrature (exact to rounding for
+        the smooth speed of a cubic without cusps)."""
+        speed = np.linalg.norm(self.evaluate(_GL_S, 1), axis=-1)
+        return float(speed @ _GL_W)
+
+    def curvature(self, s) -> np.ndarray:
+        """Signed curvature [1/m] at ``s`` (positive when turning counter-clockwise)."""
+        d1 = self.evaluate(s, 1)
+        d2 = self.evaluate(s, 2)
+        cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
+        return cross / np.linalg.norm(d1, axis=-1) ** 3
+
+    def curvature_variation(self) -> float:
+        """The OGH objective (3): the integral of |P'''|^2 over s in [0, 1]."""
+        d3 = self.evaluate(0.0, 3)
+        return float(d3 @ d3)
+
+    def casadi(self, s) -> ca.SX | ca.MX:
+        """The point ``P(s)`` as a CasADi 2-vector for a symbolic ``s``."""
+        c = self.coefficients()
+        return ca.vertcat(*(c[0, i] + s * (c[1, i] + s * (c[2, i] + s * c[3, i])) for i in range(2)))
+
+
+def hermite_power_coefficients(p0, p1, m0, m1):
+    """Power-basis coefficients of a Hermite segment for numeric or CasADi inputs.
+
+    Returns the four coefficient 2-vectors ``(c0, c1, c2, c3)`` with ``P(s) = sum c_k s^k``.
+    Works for numpy arrays and for CasADi expressions alike.
+    """
+    c0 = p0
+    c1 = m0
+    c2 = -3 * p0 + 3 * p1 - 2 * m0 - m1
+    c3 = 2 * p0 - 2 * p1 + m0 + m1
+    return c0, c1, c2, c3
+
+
+def evaluate_power(coeffs: np.ndarray, s: np.ndarray, derivative: int = 0) -> np.ndarray:
+    """Evaluate power-basis cubics ``coeffs`` (..., 4, 2) at ``s`` (broadcast); returns (..., 2).
+
+    ``coeffs`` of shape (4, 2) evaluates one segment at every ``s``; of shape (n, 4, 2) with
+    ``s`` of shape (n,) evaluates segment i at s[i].
+    """
+    c = np.asarray(coeffs, dtype=float)
+    s = np.asarray(s, dtype=float)[..., None]
+    if derivative == 0:
+        return c[..., 0, :] + s * (c[..., 1, :] + s * (c[..., 2, :] + s * c[..., 3, :]))
+    if derivative == 1:
+        return c[..., 1, :] + s * (2.0 * c[..., 2, :] + s * 3.0 * c[..., 3, :])
+    if derivative == 2:
+        return 2.0 * c[..., 2, :] + 6.0 * s * c[..., 3, :]
+    if derivative == 3:
+        return 6.0 * c[..., 3, :] + 0.0 * s
+    if derivative > 3:
+        return 0.0 * c[..., 0, :] + 0.0 * s
+    raise ValueError(f"derivative must be >= 0, got {derivative}")

@@ -1,0 +1,142 @@
+"""The CoM path: a G1 chain of cubic Hermite pieces that is a function of x.
+
+The dynamics (MATH.md section 3) need the path as ``z = g(x)`` with ``g'`` and ``g''``; the
+pieces are parametric, so :meth:`ComPath.locate` inverts ``X(s) = x`` on the right piece.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .hermite import HermiteSegment, evaluate_power
+
+_JOINT_TOL = 1e-9  # [m] two consecutive pieces must share their joint point to this tolerance
+
+
+@dataclass(frozen=True, eq=False)
+class ComPath:
+    """A CoM path made of Hermite pieces, consecutive pieces sharing their joint point.
+
+    Parameters
+    ----------
+    segments
+        The pieces in order of increasing x (COH pieces listed individually).
+    """
+
+    segments: tuple[HermiteSegment, ...]
+    coeffs: np.ndarray = field(init=False, repr=False)      # (n, 4, 2) power basis
+    x_breaks: np.ndarray = field(init=False, repr=False)    # (n + 1,) joint x [m]
+
+    def __post_init__(self) -> None:
+        segs = tuple(HermiteSegment.make(*seg) for seg in self.segments)
+        if not segs:
+            raise ValueError("a CoM path needs at least one segment")
+        for i in range(len(segs) - 1):
+            gap = float(np.linalg.norm(segs[i].p1 - segs[i + 1].p0))
+            if gap > _JOINT_TOL:
+                raise ValueError(f"segments {i} and {i + 1} do not share their joint (gap {gap:.3g} m)")
+        coeffs = np.stack([seg.coefficients() for seg in segs])
+        breaks = np.array([segs[0].p0[0]] + [seg.p1[0] for seg in segs])
+        coeffs.flags.writeable = False
+        breaks.flags.writeable = False
+        object.__setattr__(self, "segments", segs)
+        object.__setattr__(self, "coeffs", coeffs)
+        object.__setattr__(self, "x_breaks", breaks)
+
+    # -- geometry ------------------------------------------------------------------------
+    @property
+    def n_segments(self) -> int:
+        return len(self.segments)
+
+    @property
+    def x_range(self) -> tuple[float, float]:
+        return float(self.x_breaks[0]), float(self.x_breaks[-1])
+
+    @property
+    def length(self) -> float:
+        """Total arc length [m]."""
+        return float(sum(seg.arc_length() for seg in self.segments))
+
+    def point(self, index, s, derivative: int = 0) -> np.ndarray:
+        """Point (or s-derivative) of piece ``index`` at parameter ``s``, shape (..., 2)."""
+        index = np.asarray(index, dtype=int)
+        return evaluate_power(self.coeffs[index], s, derivative)
+
+    def sample(self, per_segment: int = 50) -> np.ndarray:
+        """Points along the whole path, ``per_segment`` per piece plus the end, shape (m, 2)."""
+        s = np.linspace(0.0, 1.0, per_segment, endpoint=False)
+        pts = [evaluate_power(c, s) for c in self.coeffs]
+        pts.append(self.segments[-1].p1[None, :])
+        return np.concatenate(pts)
+
+    def min_dx_ds(self, per_segment: int = 200) -> float:
+        """Smallest X'(s) over dense samples: positive iff the path is x-monotone there."""
+        s = np.linspace(0.0, 1.0, per_segment + 1)
+        return float(min(evaluate_power(c, s, 1)[:, 0].min() for c in self.coeffs))
+
+    def is_x_monotone(self, per_segment: int = 200) -> bool:
+        return self.min_dx_ds(per_segment) > 0.0
+
+    # -- the path as a function of x -----------------------------------------------------
+    def locate(self, x) -> tuple[np.ndarray, np.ndarray]:
+        """Piece index and parameter s with X(s) = x, vectorised over ``x`` [m].
+
+        Requires an x-monotone path; x is clipped to the path's x-range.
+        """
+        x = np.clip(np.asarray(x, dtype=float), self.x_breaks[0], self.x_breaks[-1])
+        idx = np.clip(np.searchsorted(self.x_breaks, x, side="right") - 1, 0, self.n_segments - 1)
+        c = self.coeffs[idx][..., 0]  # (..., 4) X coefficients
+        x0, x1 = self.x_breaks[idx], self.x_breaks[idx + 1]
+        width = np.where(x1 > x0, x1 - x0, 1.0)
+        s = np.clip((x - x0) / width, 0.0, 1.0)
+        lo, hi = np.zeros_like(s), np.ones_like(s)
+        for _ in range(60):
+            fx = c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3])) - x
+            lo = np.where(fx < 0, s, lo)
+            hi = np.where(fx >= 0, s, hi)
+            dfx = c[..., 1] + s * (2 * c[..., 2] + 3 * s * c[..., 3])
+            step = np.where(dfx > 0, fx / np.where(dfx > 0, dfx, 1.0), np.inf)
+            s_new = s - step
+            bad = ~((s_new > lo) & (s_new < hi))
+            s_new = np.where(bad, 0.5 * (lo + hi), s_new)
+            if np.all(np.abs(s_new - s) < 1e-15):
+                s = s_new
+                break
+            s = s_new
+        return idx, s
+
+    def height(self, x) -> np.ndarray:
+        """g(x): CoM height [m] at horizontal position x."""
+        idx, s = self.locate(x)
+        return self.point(idx, s)[..., 1]
+
+    def derivatives(self, x) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(g, g', g'') at x: height [m], slope [-], and d2z/dx2 [1/m]."""
+        idx, s = self.locate(x)
+        return graph_derivatives(self.coeffs[idx], s)
+
+    # -- serialisation -------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        return {
+            "length": self.length,
+            "segments": [{k: [float(v) for v in vec] for k, vec in zip(("p0", "p1", "m0", "m1"), seg)}
+                         for seg in self.segments],
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "ComPath":
+        return cls(tuple(HermiteSegment.make(d["p0"], d["p1"], d["m0"], d["m1"]) for d in data["segments"]))
+
+
+def graph_derivatives(coeffs: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(g, g', g'') of the graph z = g(x) of pieces ``coeffs`` (..., 4, 2) at parameters ``s``.
+
+    .. math:: g' = Z'/X', \\qquad g'' = (Z''X' - Z'X'')/X'^3
+    """
+    p = evaluate_power(coeffs, s)
+    d1 = evaluate_power(coeffs, s, 1)
+    d2 = evaluate_power(coeffs, s, 2)
+    xs, zs = d1[..., 0], d1[..., 1]
+    return p[..., 1], zs / xs, (d2[..., 1] * xs - zs * d2[..., 0]) / xs**3
