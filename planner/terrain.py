@@ -1,0 +1,248 @@
+"""The terrain: a piecewise-linear height profile z(x) over a planar world.
+
+The terrain is the polyline through its vertices ``points`` (x strictly increasing), in metres.
+Outside ``[x_min, x_max]`` the end pieces are extrapolated linearly, so that the height (and the
+CoM corridor built on it) is defined everywhere. ``no_step`` lists x-intervals where no foothold
+may be placed (a gap, a fragile patch); the height there still defines the CoM corridor.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+#: Tolerance [m] under which two candidate footholds are the same point.
+DEDUP_TOL = 1e-12
+
+
+def _scalar_or_array(values: np.ndarray):
+    """Return a Python scalar for 0-d results, the array otherwise."""
+    return values.item() if values.ndim == 0 else values
+
+
+@dataclass(frozen=True, eq=False)
+class Terrain:
+    """A piecewise-linear terrain profile.
+
+    Parameters
+    ----------
+    points
+        Vertices ``(x, z)`` [m], shape ``(n, 2)`` with ``n >= 2`` and x strictly increasing.
+        Stored as a read-only float array.
+    no_step
+        Closed x-intervals ``(x0, x1)`` [m], ``x0 < x1``, whose interiors are forbidden for
+        footholds. Their end points remain allowed.
+
+    Notes
+    -----
+    Two terrains are equal when their vertices and ``no_step`` intervals are equal, and equal
+    terrains hash alike. At an interior vertex the slope is the right-hand piece's; at the last
+    vertex it is the left-hand piece's.
+    """
+
+    points: np.ndarray
+    no_step: tuple[tuple[float, float], ...] = ()
+    _slopes: np.ndarray = field(init=False, repr=False)
+
+    def __post_init__(self) -> None:
+        try:
+            pts = np.array(self.points, dtype=float)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"terrain points must be numbers (x, z), got {self.points!r}") from exc
+        if pts.ndim != 2 or pts.shape[1] != 2 or pts.shape[0] < 2:
+            raise ValueError(f"terrain points must have shape (n, 2) with n >= 2, got {pts.shape}")
+        if not np.all(np.isfinite(pts)):
+            raise ValueError("terrain points must be finite")
+        if not np.all(np.diff(pts[:, 0]) > 0):
+            k = int(np.argmin(np.diff(pts[:, 0]) > 0)) + 1
+            raise ValueError(f"terrain x must be strictly increasing; point {k} has "
+                             f"x={pts[k, 0]!r} after x={pts[k - 1, 0]!r}")
+        pts.flags.writeable = False
+        intervals = []
+        for item in self.no_step:
+            a, b = (float(v) for v in item)
+            if not (np.isfinite(a) and np.isfinite(b) and a < b):
+                raise ValueError(f"no_step interval must be finite with x0 < x1, got {item!r}")
+            intervals.append((a, b))
+        slopes = np.diff(pts[:, 1]) / np.diff(pts[:, 0])
+        slopes.flags.writeable = False
+        object.__setattr__(self, "points", pts)
+        object.__setattr__(self, "no_step", tuple(intervals))
+        object.__setattr__(self, "_slopes", slopes)
+
+    # -- identity -------------------------------------------------------------------------
+
+    def __eq__(self, other: object) -> bool:
+        if not isinstance(other, Terrain):
+            return NotImplemented
+        return bool(np.array_equal(self.points, other.points)) and self.no_step == other.no_step
+
+    def __hash__(self) -> int:
+        return hash((self.points.tobytes(), self.no_step))
+
+    # -- geometry -------------------------------------------------------------------------
+
+    @property
+    def x_range(self) -> tuple[float, float]:
+        """``(x_min, x_max)`` [m]: the x of the first and last vertex."""
+        return float(self.points[0, 0]), float(self.points[-1, 0])
+
+    @property
+    def vertices_x(self) -> np.ndarray:
+        """x of every vertex [m], read-only, shape ``(n,)``."""
+        return self.points[:, 0]
+
+    @property
+    def slopes(self) -> np.ndarray:
+        """dz/dx of every piece [-], read-only, shape ``(n - 1,)``."""
+        return self._slopes
+
+    def piece_index(self, x):
+        """Index of the linear piece that holds ``x`` (right-hand piece at a vertex).
+
+        Points left of the terrain map to piece 0, points at or right of the last vertex to
+        the last piece.
+        """
+        xs = np.asarray(x, dtype=float)
+        idx = np.searchsorted(self.vertices_x, xs, side="right") - 1
+        return _scalar_or_array(np.clip(idx, 0, len(self._slopes) - 1))
+
+    def height(self, x):
+        """Terrain height z(x) [m]; end pieces extrapolated outside the range."""
+        xs = np.asarray(x, dtype=float)
+        k = np.asarray(self.piece_index(xs))
+        z = self.points[k, 1] + self._slopes[k] * (xs - self.points[k, 0])
+        return _scalar_or_array(np.asarray(z))
+
+    def slope(self, x):
+        """Terrain slope dz/dx [-], piecewise constant (right-hand piece at a vertex)."""
+        k = np.asarray(self.piece_index(x))
+        return _scalar_or_array(np.asarray(self._slopes[k]))
+
+    def height_casadi(self, x):
+        """The same height as :meth:`height` for a CasADi ``SX``/``MX`` scalar ``x`` [m].
+
+        .. math::
+
+            z(x) = z_0 + s_0 (x - x_0) + \\sum_{k=1}^{n-2} (s_k - s_{k-1}) \\max(0, x - x_k)
+        """
+        x0, z0 = self.points[0]
+        expr = z0 + self._slopes[0] * (x - x0)
+        for k in range(1, len(self._slopes)):
+            jump = self._slopes[k] - self._slopes[k - 1]
+            if jump != 0.0:
+                expr = expr + jump * ca.fmax(0, x - self.points[k, 0])
+        return expr
+
+    def slope_casadi(self, x):
+        """The same slope as :meth:`slope` for a CasADi ``SX``/``MX`` scalar ``x`` [-]."""
+        expr = self._slopes[0] + 0 * x
+        for k in range(1, len(self._slopes)):
+            jump = self._slopes[k] - self._slopes[k - 1]
+            if jump != 0.0:
+                expr = expr + jump * ca.if_else(x >= self.points[k, 0], 1, 0)
+        return expr
+
+    def contains_point(self, p, tol: float = 1e-9):
+        """Whether point(s) ``p = (x, z)`` [m], shape ``(2,)`` or ``(..., 2)``, lie on the terrain.
+
+        A point is on the terrain when its x is in the range (within ``tol``) and its z is
+        within ``tol`` of the height there.
+        """
+        pts = np.asarray(p, dtype=float)
+        x, z = pts[..., 0], pts[..., 1]
+        x_min, x_max = self.x_range
+        inside = (x >= x_min - tol) & (x <= x_max + tol)
+        on = np.abs(np.asarray(self.height(x)) - z) <= tol
+        return _scalar_or_array(np.asarray(inside & on))
+
+    # -- footholds ------------------------------------------------------------------------
+
+    def allowed(self, x):
+        """Whether a foothold may be placed at ``x`` [m]: in range and not inside a ``no_step``."""
+        xs = np.asarray(x, dtype=float)
+        x_min, x_max = self.x_range
+        ok = (xs >= x_min) & (xs <= x_max)
+        for a, b in self.no_step:
+            ok &= ~((xs > a) & (xs < b))
+        return _scalar_or_array(np.asarray(ok))
+
+    def candidates(self, spacing: float, x_min: float, x_max: float) -> np.ndarray:
+        """Candidate foothold x [m] in ``[x_min, x_max]`` intersected with the terrain range.
+
+        A uniform grid at ``spacing`` [m] starting at the (clipped) ``x_min`` and including the
+        (clipped) ``x_max``, plus every vertex and ``no_step`` edge in range; sorted,
+        deduplicated within :data:`DEDUP_TOL` (vertices and edges win over grid points), and
+        without points strictly inside a ``no_step`` interval.
+        """
+        if not spacing > 0:
+            raise ValueError(f"spacing must be > 0 m, got {spacing!r}")
+        t_min, t_max = self.x_range
+        lo, hi = max(float(x_min), t_min), min(float(x_max), t_max)
+        if lo > hi:
+            return np.empty(0)
+        n = int(np.floor((hi - lo) / spacing + 1e-9))
+        grid = np.append(lo + spacing * np.arange(n + 1), hi)
+        grid = grid[grid <= hi]
+        special = np.concatenate([self.vertices_x, np.ravel(self.no_step)])
+        verts = np.unique(special[(special >= lo) & (special <= hi)])
+        if verts.size:
+            near = np.min(np.abs(grid[:, None] - verts[None, :]), axis=1) <= DEDUP_TOL
+            grid = grid[~near]
+        xs = np.sort(np.concatenate([grid, verts]))
+        keep = np.append(True, np.diff(xs) > DEDUP_TOL)
+        xs = xs[keep]
+        return xs[np.asarray(self.allowed(xs), dtype=bool)]
+
+    def pieces_in(self, x_min: float, x_max: float, *,
+                  exclude_no_step: bool = False) -> list[tuple[float, float, float, float]]:
+        """Linear pieces overlapping ``[x_min, x_max]`` [m], clipped to it and to the range.
+
+        Parameters
+        ----------
+        x_min, x_max
+            The x-window [m].
+        exclude_no_step
+            If true, also cut out the interiors of the ``no_step`` intervals, so that every
+            returned piece holds only allowed footholds (a piece reduced to one gap-edge
+            point is dropped).
+
+        Returns
+        -------
+        list of (x_a, x_b, slope, intercept)
+            Pieces in increasing x with ``z = slope * x + intercept`` on ``[x_a, x_b]``.
+            A window of zero width gives one degenerate piece ``x_a == x_b``.
+        """
+        t_min, t_max = self.x_range
+        lo, hi = max(float(x_min), t_min), min(float(x_max), t_max)
+        if lo > hi:
+            return []
+        xs, zs = self.points[:, 0], self.points[:, 1]
+        ks = [int(self.piece_index(lo))] if lo == hi else [
+            k for k in range(len(self._slopes)) if xs[k] < hi and xs[k + 1] > lo]
+        pieces = []
+        for k in ks:
+            s = float(self._slopes[k])
+            b = float(zs[k] - s * xs[k])
+            spans = [(max(lo, float(xs[k])), min(hi, float(xs[k + 1])))]
+            if exclude_no_step:
+                spans = self._cut_no_step(spans)
+            pieces.extend((a, c, s, b) for a, c in spans)
+        return pieces
+
+    def _cut_no_step(self, spans: list[tuple[float, float]]) -> list[tuple[float, float]]:
+        """Remove the open ``no_step`` intervals from closed spans; drop slivers they leave."""
+        for p, q in self.no_step:
+            cut = []
+            for a, c in spans:
+                if not (a < q and c > p):
+                    cut.append((a, c))
+                    continue
+                if a < p:
+                    cut.append((a, p))
+                if c > q:
+                    cut.append((q, c))
+            spans = cut
+        return spans

@@ -1,0 +1,160 @@
+"""Generators for the usual test terrains; each returns a :class:`~planner.terrain.Terrain`.
+
+Every length is in metres. A terrain is a function z(x), so a vertical riser cannot be
+represented: ``riser_width=0`` stands for a near-vertical riser :data:`VERTICAL_RISER` wide.
+Generators raise ``ValueError`` with a one-line message naming the bad parameter.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from .terrain import Terrain
+
+#: Width [m] of the riser used when ``riser_width`` is 0 (a near-vertical riser).
+VERTICAL_RISER = 1e-3
+
+
+def _range(x_range: tuple[float, float]) -> tuple[float, float]:
+    x0, x1 = (float(v) for v in x_range)
+    if not x0 < x1:
+        raise ValueError(f"x_range must be [x_start, x_end] with x_start < x_end, got {x_range!r}")
+    return x0, x1
+
+
+def _inside(name: str, lo: float, hi: float, x0: float, x1: float) -> None:
+    if not (x0 < lo and hi < x1):
+        raise ValueError(f"{name} [{lo:g}, {hi:g}] must lie strictly inside x_range "
+                         f"[{x0:g}, {x1:g}]; move it or widen x_range")
+
+
+def _riser(riser_width: float) -> float:
+    if riser_width < 0:
+        raise ValueError(f"riser_width must be >= 0 m, got {riser_width!r}")
+    return riser_width if riser_width > 0 else VERTICAL_RISER
+
+
+def flat(x_range: tuple[float, float], height: float = 0.0) -> Terrain:
+    """Flat ground at ``height`` [m] over ``x_range`` [m]."""
+    x0, x1 = _range(x_range)
+    return Terrain(np.array([[x0, height], [x1, height]]))
+
+
+def step(x_range: tuple[float, float], at: float, rise: float,
+         riser_width: float = 0.0) -> Terrain:
+    """Flat ground at 0 m with one step of ``rise`` [m] (negative: down) starting at ``at``.
+
+    The riser spans ``[at, at + riser_width]`` [m].
+    """
+    x0, x1 = _range(x_range)
+    w = _riser(riser_width)
+    _inside("step riser", at, at + w, x0, x1)
+    return Terrain(np.array([[x0, 0.0], [at, 0.0], [at + w, rise], [x1, rise]]))
+
+
+def block(x_range: tuple[float, float], start: float, width: float, height: float,
+          riser_width: float = 0.0) -> Terrain:
+    """Flat ground at 0 m with a block of ``height`` [m] (negative: a trench) on
+    ``[start, start + width]`` [m]; both risers are ``riser_width`` [m] wide, inside the block.
+    """
+    x0, x1 = _range(x_range)
+    w = _riser(riser_width)
+    if not width > 2 * w:
+        raise ValueError(f"width ({width!r}) must exceed twice the riser width ({w:g}); "
+                         "widen the block or narrow its risers")
+    _inside("block", start, start + width, x0, x1)
+    pts = [[x0, 0.0], [start, 0.0], [start + w, height],
+           [start + width - w, height], [start + width, 0.0], [x1, 0.0]]
+    return Terrain(np.array(pts))
+
+
+def stairs(x_range: tuple[float, float], start: float, rise: float, run: float, count: int,
+           riser_width: float = 0.0) -> Terrain:
+    """Flat ground at 0 m, then ``count`` steps of ``rise`` [m] (negative: down) every ``run`` [m].
+
+    Step i's riser spans ``[start + i run, start + i run + riser_width]``; the top tread runs to
+    the end of ``x_range``.
+    """
+    x0, x1 = _range(x_range)
+    w = _riser(riser_width)
+    if isinstance(count, bool) or int(count) != count or count < 1:
+        raise ValueError(f"count must be an integer >= 1, got {count!r}")
+    if not run > w:
+        raise ValueError(f"run ({run!r}) must exceed the riser width ({w:g}); lengthen the run")
+    last = start + (count - 1) * run + w
+    _inside("stairs", start, last, x0, x1)
+    pts = [[x0, 0.0]]
+    for i in range(int(count)):
+        xi = start + i * run
+        pts += [[xi, i * rise], [xi + w, (i + 1) * rise]]
+    pts.append([x1, count * rise])
+    return Terrain(np.array(pts))
+
+
+def gap(x_range: tuple[float, float], start: float, width: float,
+        height: float = 0.0) -> Terrain:
+    """Flat ground at ``height`` [m] with no foothold allowed inside ``(start, start + width)`` [m].
+
+    The gap edges are vertices, so they are always foothold candidates.
+    """
+    x0, x1 = _range(x_range)
+    if not width > 0:
+        raise ValueError(f"width must be > 0 m, got {width!r}")
+    _inside("gap", start, start + width, x0, x1)
+    pts = [[x0, height], [start, height], [start + width, height], [x1, height]]
+    return Terrain(np.array(pts), no_step=((start, start + width),))
+
+
+def slope(x_range: tuple[float, float], start: float, end: float,
+          angle_deg: float) -> Terrain:
+    """Flat ground at 0 m, a ramp of ``angle_deg`` [deg] (negative: downhill) on
+    ``[start, end]`` [m], then flat ground at the ramp's top.
+    """
+    x0, x1 = _range(x_range)
+    if not start < end:
+        raise ValueError(f"start ({start!r}) must be < end ({end!r}); swap them")
+    if not abs(angle_deg) < 90:
+        raise ValueError(f"angle_deg must be in (-90, 90) deg, got {angle_deg!r}")
+    _inside("ramp", start, end, x0, x1)
+    top = (end - start) * math.tan(math.radians(angle_deg))
+    return Terrain(np.array([[x0, 0.0], [start, 0.0], [end, top], [x1, top]]))
+
+
+def rough(x_range: tuple[float, float], spacing: float, amplitude: float, seed: int,
+          height: float = 0.0) -> Terrain:
+    """Random heights uniform in ``height +- amplitude`` [m] at vertices every ``spacing`` [m].
+
+    Deterministic: the heights come from ``numpy.random.default_rng(seed)``. The last vertex is
+    at the end of ``x_range`` (the last interval may be shorter than ``spacing``).
+    """
+    x0, x1 = _range(x_range)
+    if not spacing > 0:
+        raise ValueError(f"spacing must be > 0 m, got {spacing!r}")
+    if not amplitude >= 0:
+        raise ValueError(f"amplitude must be >= 0 m, got {amplitude!r}")
+    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    n = int(np.floor((x1 - x0) / spacing + 1e-9))
+    xs = x0 + spacing * np.arange(n + 1)
+    if x1 - xs[-1] > 1e-9:
+        xs = np.append(xs, x1)
+    else:
+        xs[-1] = x1
+    rng = np.random.default_rng(int(seed))
+    zs = height + rng.uniform(-amplitude, amplitude, xs.size)
+    return Terrain(np.column_stack([xs, zs]))
+
+
+#: Generator name (as in the YAML ``terrain.generator`` key) -> function.
+GENERATORS: dict[str, Callable[..., Terrain]] = {
+    "flat": flat,
+    "step": step,
+    "block": block,
+    "stairs": stairs,
+    "gap": gap,
+    "slope": slope,
+    "rough": rough,
+}

@@ -1,0 +1,18 @@
+# In the spirit of the paper's Fig. 5(d): a bump then a dip, apex 1 m/s, first foot at (-0.5, 0),
+# steps of at most 0.40 m. The terrain is illustrative (the paper does not tabulate it).
+terrain:
+  points: [[-1.0, 0.0], [-0.4, 0.0], [-0.2, 0.05], [0.0, 0.12], [0.2, 0.10], [0.45, -0.05],
+           [0.7, -0.10], [0.95, 0.0], [1.2, 0.08], [1.6, 0.08]]
+robot:
+  com_offset: [0.80, 1.10]
+  step_length: [0.10, 0.40]
+com_path:
+  start: {x: -0.9, z: 0.95, heading: 0}
+  waypoints:
+    - {x: 0.1, heading: 0}
+    - {x: 0.8, heading: 0}
+    - {x: 1.5, z: 1.0, heading: 0}
+gait:
+  apex_velocity: 1.0
+  first_foot: -0.5
+  goal_x: 1.2

@@ -1,0 +1,204 @@
+"""Terrain model and generators: heights, slopes, the CasADi twin, candidates, determinism."""
+
+import casadi as ca
+import numpy as np
+import pytest
+
+from planner import terrain_generators as gen
+from planner.terrain import Terrain
+
+# A terrain with a rise, a plateau, a fall and a gap on the plateau.
+PTS = [[-1.0, 0.0], [0.0, 0.0], [0.5, 0.25], [1.2, 0.25], [1.6, 0.05], [2.0, 0.05]]
+GAP = (0.7, 0.9)
+
+
+@pytest.fixture
+def terrain() -> Terrain:
+    return Terrain(np.array(PTS), no_step=(GAP,))
+
+
+# -- construction ---------------------------------------------------------------------------
+
+@pytest.mark.parametrize("points", [
+    [[0.0, 0.0]],                           # one point
+    [[0.0, 0.0], [0.0, 1.0]],               # repeated x
+    [[0.0, 0.0], [1.0, 0.0], [0.5, 0.0]],   # decreasing x
+    [[0.0, 0.0], [1.0, np.nan]],            # not finite
+    [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0]],     # wrong shape
+])
+def test_invalid_points_rejected(points):
+    with pytest.raises(ValueError):
+        Terrain(np.array(points))
+
+
+def test_invalid_no_step_rejected():
+    with pytest.raises(ValueError):
+        Terrain(np.array(PTS), no_step=((1.0, 0.5),))
+
+
+def test_arrays_read_only_and_copied(terrain):
+    src = np.array(PTS)
+    t = Terrain(src)
+    src[0, 1] = 9.0
+    assert t.points[0, 1] == 0.0
+    with pytest.raises(ValueError):
+        t.points[0, 1] = 1.0
+    with pytest.raises(ValueError):
+        terrain.slopes[0] = 1.0
+
+
+def test_equality_and_hash():
+    a = Terrain(np.array(PTS), no_step=(GAP,))
+    b = Terrain([tuple(p) for p in PTS], no_step=[list(GAP)])
+    assert a == b and hash(a) == hash(b)
+    assert a != Terrain(np.array(PTS))
+    assert len({a, b}) == 1
+
+
+# -- heights and slopes ---------------------------------------------------------------------
+
+def test_heights_at_vertices_and_between(terrain):
+    xs = np.array(PTS)[:, 0]
+    np.testing.assert_allclose(terrain.height(xs), np.array(PTS)[:, 1], atol=1e-15)
+    np.testing.assert_allclose(terrain.height([0.25, 0.85, 1.4]), [0.125, 0.25, 0.15])
+    assert isinstance(terrain.height(0.25), float)
+    assert terrain.x_range == (-1.0, 2.0)
+    np.testing.assert_array_equal(terrain.vertices_x, xs)
+
+
+def test_height_extrapolates_end_pieces(terrain):
+    np.testing.assert_allclose(terrain.height([-2.0, 3.0]), [0.0, 0.05])
+    ramp = Terrain(np.array([[0.0, 0.0], [1.0, 0.5]]))
+    np.testing.assert_allclose(ramp.height([-1.0, 2.0]), [-0.5, 1.0])
+
+
+def test_slopes_right_piece_at_vertex_left_at_end(terrain):
+    s = [0.0, 0.5, 0.0, -0.5, 0.0]
+    np.testing.assert_allclose(terrain.slope([-1.0, 0.0, 0.5, 1.2, 1.6]), s)
+    assert terrain.slope(2.0) == 0.0          # last vertex: left piece
+    np.testing.assert_allclose(terrain.slope([0.25, 1.4]), [0.5, -0.5])
+    np.testing.assert_array_equal(terrain.piece_index([-5.0, 0.0, 0.1, 2.0, 9.0]),
+                                  [0, 1, 1, 4, 4])
+
+
+def test_casadi_height_matches_numpy(terrain):
+    x = ca.SX.sym("x")
+    f = ca.Function("f", [x], [terrain.height_casadi(x), terrain.slope_casadi(x)])
+    xs = np.random.default_rng(0).uniform(-1.5, 2.5, 200)
+    z, s = (np.array(v).ravel() for v in f.map(200)(xs))
+    np.testing.assert_allclose(z, terrain.height(xs), atol=1e-12)
+    np.testing.assert_allclose(s, terrain.slope(xs), atol=1e-12)
+    xv = np.array(PTS)[:, 0]
+    sv = np.array(f.map(len(xv))(xv)[1]).ravel()
+    np.testing.assert_allclose(sv, terrain.slope(xv), atol=1e-12)
+
+
+def test_casadi_height_mx(terrain):
+    x = ca.MX.sym("x")
+    f = ca.Function("f", [x], [terrain.height_casadi(x)])
+    assert float(f(0.85)) == pytest.approx(0.25)
+
+
+def test_contains_point(terrain):
+    assert terrain.contains_point((0.25, 0.125))
+    assert not terrain.contains_point((0.25, 0.2))
+    assert not terrain.contains_point((3.0, terrain.height(3.0)))   # beyond the range
+    np.testing.assert_array_equal(terrain.contains_point([[0.0, 0.0], [0.0, 1e-6]]),
+                                  [True, False])
+
+
+# -- footholds ------------------------------------------------------------------------------
+
+def test_candidates_vertices_spacing_and_no_step(terrain):
+    c = terrain.candidates(0.07, -1.0, 2.0)
+    assert np.all(np.diff(c) > 1e-12)
+    for v in np.array(PTS)[:, 0]:
+        assert np.any(c == v), v
+    assert np.any(c == GAP[0]) and np.any(c == GAP[1])
+    assert not np.any((c > GAP[0]) & (c < GAP[1]))
+    # Away from the vertices the grid is uniform at the spacing, anchored at x_min.
+    grid = -1.0 + 0.07 * np.arange(43)
+    assert np.all(np.min(np.abs(c[:, None] - grid[None, :]), axis=0)[
+        np.asarray(terrain.allowed(grid))] < 1e-9)
+    assert np.max(np.diff(c)) <= 0.2 + 1e-12   # only the gap is wider than the spacing
+
+
+def test_candidates_window_clipped(terrain):
+    c = terrain.candidates(0.1, 0.3, 5.0)
+    assert c[0] == 0.3 and c[-1] == 2.0
+    assert np.any(c == 0.5)
+    assert terrain.candidates(0.1, 3.0, 4.0).size == 0
+    with pytest.raises(ValueError):
+        terrain.candidates(0.0, 0.0, 1.0)
+
+
+def test_allowed(terrain):
+    np.testing.assert_array_equal(
+        terrain.allowed([-1.5, -1.0, GAP[0], 0.8, GAP[1], 2.0, 2.1]),
+        [False, True, True, False, True, True, False])
+
+
+def test_pieces_in(terrain):
+    pieces = terrain.pieces_in(0.25, 1.4)
+    assert [p[:2] for p in pieces] == [(0.25, 0.5), (0.5, 1.2), (1.2, 1.4)]
+    for xa, xb, s, b in pieces:
+        xm = 0.5 * (xa + xb)
+        assert s * xm + b == pytest.approx(terrain.height(xm))
+        assert s == pytest.approx(terrain.slope(xm))
+    cut = terrain.pieces_in(0.25, 1.4, exclude_no_step=True)
+    assert [p[:2] for p in cut] == [(0.25, 0.5), (0.5, GAP[0]), (GAP[1], 1.2), (1.2, 1.4)]
+    assert terrain.pieces_in(0.3, 0.3) == [(0.3, 0.3, 0.5, 0.0)]
+    assert terrain.pieces_in(5.0, 6.0) == []
+
+
+# -- generators -----------------------------------------------------------------------------
+
+X = (-1.0, 2.5)
+
+
+def test_flat_and_step():
+    assert gen.flat(X, 0.2).height(1.0) == pytest.approx(0.2)
+    up = gen.step(X, 0.3, 0.15, riser_width=0.1)
+    np.testing.assert_allclose(up.height([0.0, 0.35, 1.0]), [0.0, 0.075, 0.15])
+    down = gen.step(X, 0.3, -0.15)
+    assert down.height(0.3 + gen.VERTICAL_RISER) == pytest.approx(-0.15)
+
+
+def test_block_stairs_gap_slope():
+    b = gen.block(X, 0.4, 0.6, 0.2, riser_width=0.1)
+    np.testing.assert_allclose(b.height([0.0, 0.7, 1.5]), [0.0, 0.2, 0.0])
+    s = gen.stairs(X, 0.2, 0.1, 0.3, 3, 0.05)
+    np.testing.assert_allclose(s.height([0.0, 0.4, 0.7, 2.0]), [0.0, 0.1, 0.2, 0.3])
+    g = gen.gap(X, 0.3, 0.2)
+    assert g.no_step == ((0.3, 0.5),) and not g.allowed(0.4) and g.allowed(0.5)
+    sl = gen.slope(X, 0.0, 1.0, 10.0)
+    assert sl.height(2.0) == pytest.approx(np.tan(np.radians(10.0)))
+
+
+@pytest.mark.parametrize("call", [
+    lambda: gen.flat((1.0, 0.0)),
+    lambda: gen.step(X, 2.5, 0.1),
+    lambda: gen.block(X, 0.0, 0.1, 0.1, riser_width=0.1),
+    lambda: gen.stairs(X, 0.0, 0.1, 0.3, 0),
+    lambda: gen.gap(X, 0.0, -0.1),
+    lambda: gen.slope(X, 1.0, 0.0, 10.0),
+    lambda: gen.rough(X, 0.0, 0.1, 1),
+])
+def test_generator_bad_parameters(call):
+    with pytest.raises(ValueError):
+        call()
+
+
+def test_rough_deterministic():
+    a = gen.rough(X, 0.1, 0.05, seed=3)
+    b = gen.rough(X, 0.1, 0.05, seed=3)
+    c = gen.rough(X, 0.1, 0.05, seed=4)
+    assert a == b
+    assert a != c
+    assert a.x_range == X
+    assert np.all(np.abs(a.points[:, 1]) <= 0.05)
+    np.testing.assert_allclose(np.diff(a.points[:, 0])[:-1], 0.1)
+
+
+def test_registry_complete():
+    assert set(gen.GENERATORS) == {"flat", "step", "block", "stairs", "gap", "slope", "rough"}
