@@ -1,0 +1,43 @@
+"""Single-contact (inverted pendulum) dynamics on a preselected path (MATH.md section 3).
+
+Moment balance about the contact ``p = (p_x, p_z)`` for a point mass, eq. (5):
+
+.. math:: \\ddot x = \\frac{(x - p_x)(\\ddot z + G)}{z - p_z}
+
+and with the path ``z = g(x)`` it becomes explicit:
+
+.. math:: \\ddot x = \\frac{(x - p_x)(g''(x)\\,\\dot x^2 + G)}{D(x)}, \\qquad
+          D(x) = g(x) - p_z - (x - p_x)\\,g'(x)
+
+``D > 0`` (the path's tangent line passes above the foot) and ``w = \\dot x^2 > 0`` are the
+validity conditions. Functions here take plain arrays or CasADi expressions alike.
+"""
+
+from __future__ import annotations
+
+G = 9.81  # [m/s^2] gravitational acceleration
+
+
+def contact_lever(x, z, dz, px, pz):
+    """D(x) = g(x) - p_z - (x - p_x) g'(x) [m]: the height of the tangent line above the foot."""
+    return z - pz - (x - px) * dz
+
+
+def sagittal_acceleration(x, xd, z, dz, d2z, px, pz):
+    """xdd [m/s^2] from eq. (5)-(6) on the path, given g, g', g'' at x."""
+    return (x - px) * (d2z * xd**2 + G) / contact_lever(x, z, dz, px, pz)
+
+
+def dw_dx(x, w, z, dz, d2z, px, pz):
+    """d(xd^2)/dx = 2 xdd: the phase-curve ODE, linear in ``w = xd^2``."""
+    return 2.0 * (x - px) * (d2z * w + G) / contact_lever(x, z, dz, px, pz)
+
+
+def vertical_acceleration(xd, xdd, dz, d2z):
+    """zdd [m/s^2] = g'' xd^2 + g' xdd on the path."""
+    return d2z * xd**2 + dz * xdd
+
+
+def contact_force(xdd, zdd):
+    """Ground reaction force per unit mass [m/s^2]: (f_x, f_z) = (xdd, zdd + G)."""
+    return xdd, zdd + G

@@ -1,0 +1,93 @@
+"""Strain energy of the vertical phase between two footholds (MATH.md section 5, eq. (10)).
+
+``h(x) = zd`` on ``[p1_x, p2_x]`` comes from the back foot's forward phase up to the transition
+and the front foot's backward phase after it. ``q`` is the L2-best degree-5 polynomial
+approximation of ``h`` on that interval (Legendre projection, quadrature split at the
+transition and at path joints, so it is converged to rounding), and
+
+.. math:: S = \\int_{p_{1x}}^{p_{2x}} q''(x)^2\\,dx = \\frac{c^T M c}{r^3},
+          \\qquad M_{kl} = \\int_{-1}^{1} P_k'' P_l''\\,dt,
+
+with ``c`` the Legendre coefficients of ``q`` in ``t = (x - x_mid)/r``, ``r`` the half width.
+"""
+
+from __future__ import annotations
+
+from functools import lru_cache
+
+import numpy as np
+from numpy.polynomial import legendre as L
+
+from .path import ComPath
+from .phase import PhaseCurves, phase_curve
+from .spectral import panel
+
+FIT_DEGREE = 5
+
+
+@lru_cache(maxsize=4)
+def legendre_bending_matrix(degree: int = FIT_DEGREE) -> np.ndarray:
+    """M_kl = integral over [-1, 1] of P_k''(t) P_l''(t) dt, shape (degree+1, degree+1)."""
+    t, wts = L.leggauss(degree + 2)
+    second = np.stack([L.legval(t, L.legder(np.eye(degree + 1)[k], 2)) for k in range(degree + 1)])
+    M = (second * wts) @ second.T
+    M.flags.writeable = False
+    return M
+
+
+def _project(curves: PhaseCurves, mid, half, nodes_per_panel: int | None) -> np.ndarray:
+    """Unnormalised Legendre moments: integral of h(x) P_k(t(x)) dx over one curve's span."""
+    t = (curves.x - mid[:, None]) / half[:, None]
+    h = np.nan_to_num(curves.zd)
+    Pk = L.legvander(t, FIT_DEGREE)                          # (B, M, 6)
+    if curves.method == "exact":
+        P, n = curves.panel_shape
+        B = len(mid)
+        wts = np.abs(curves.widths)[..., None] * 0.5 * panel(n).weights   # (B, P, n)
+        wts = wts.reshape(B, P * n) * curves.dx_dsigma
+    else:
+        dx = np.abs(np.diff(curves.x, axis=1))
+        wts = np.zeros_like(curves.x)
+        wts[:, 1:] += 0.5 * dx
+        wts[:, :-1] += 0.5 * dx
+    return np.einsum("bm,bm,bmk->bk", wts, h, Pk)
+
+
+def strain_energy_from_curves(back: PhaseCurves, front: PhaseCurves, x1, x2) -> np.ndarray:
+    """S from the back curve on [x1, x_tp] and the front curve on [x_tp, x2] (each (B, M))."""
+    x1, x2 = np.asarray(x1, float), np.asarray(x2, float)
+    mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
+    moments = _project(back, mid, half, None) + _project(front, mid, half, None)
+    k = np.arange(FIT_DEGREE + 1)
+    coef = moments * (2 * k + 1) / 2.0 / half[:, None]        # Legendre coefficients of q
+    M = legendre_bending_matrix()
+    return np.einsum("bk,kl,bl->b", coef, M, coef) / half**3
+
+
+def strain_energy(path: ComPath, back, front, v_back: float, v_front: float, x_transition,
+                  phase: str = "exact", **phase_options) -> np.ndarray:
+    """S [m/s^2 ... units of (zd'')^2 * m] for back foot (2,) and front feet (B, 2).
+
+    ``x_transition`` (B,) is the transition x from :func:`planner.transition.step_transitions`;
+    the phase curves are re-propagated exactly up to it so that the quadrature splits there.
+    """
+    front = np.atleast_2d(np.asarray(front, dtype=float))
+    back = np.broadcast_to(np.asarray(back, dtype=float), front.shape)
+    x_tp = np.asarray(x_transition, dtype=float)
+    c1 = phase_curve(path, back, v_back, x_tp, method=phase, **phase_options)
+    c2 = phase_curve(path, front, v_front, x_tp, method=phase, **phase_options)
+    return strain_energy_from_curves(c1, c2, back[:, 0], front[:, 0])
+
+
+def vertical_fit(path: ComPath, back, front, v_back, v_front, x_transition, phase="exact",
+                 **phase_options):
+    """The degree-5 fit q of h as a numpy Polynomial-like callable for one pair (plots)."""
+    back = np.asarray(back, float)
+    front = np.asarray(front, float)
+    c1 = phase_curve(path, back, v_back, x_transition, method=phase, **phase_options)
+    c2 = phase_curve(path, front, v_front, x_transition, method=phase, **phase_options)
+    mid, half = np.array([0.5 * (back[0] + front[0])]), np.array([0.5 * (front[0] - back[0])])
+    moments = _project(c1, mid, half, None) + _project(c2, mid, half, None)
+    k = np.arange(FIT_DEGREE + 1)
+    coef = (moments * (2 * k + 1) / 2.0 / half[:, None])[0]
+    return L.Legendre(coef, domain=[back[0], front[0]])

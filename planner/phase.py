@@ -1,0 +1,265 @@
+"""Phase curves of the CoM on a path, from a foot and its apex velocity (MATH.md section 3).
+
+Two methods, vectorised over a batch of feet:
+
+``exact``
+    ``w = xd^2`` obeys the linear ODE ``dw/dσ = a(σ) w + b(σ)`` in the path parameter σ, so
+    ``w = e^{A} (w_0 + \\int e^{-A} b)`` with ``A = \\int a``. Both integrals are taken
+    spectrally on Chebyshev-Lobatto panels clipped to the path's pieces (no panel straddles a
+    joint, where g'' jumps): error near machine precision for smooth pieces.
+``perturbation``
+    The paper's eqs. (7)-(9): explicit Euler on w over uniform steps in x (first order).
+
+A curve runs *outward* from its foot: forward (to larger x) or backward. Nodes where the
+contact geometry is singular (D <= 0), the path folds back, or the CoM stops (w <= 0) and every
+node beyond them are marked invalid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .dynamics import G, contact_lever, sagittal_acceleration
+from .hermite import evaluate_power
+from .path import ComPath
+from .spectral import Panel, cumulative, interpolate, panel
+
+PHASE_METHODS = ("exact", "perturbation")
+
+# Reason codes for invalid nodes (first cause along the curve).
+OK, SINGULAR, STOPS, FOLDS = 0, 1, 2, 3
+REASONS = {OK: "ok", SINGULAR: "singular contact geometry (D <= 0)",
+           STOPS: "CoM stops or turns back (xd^2 <= 0)", FOLDS: "path folds back in x"}
+
+
+@dataclass(frozen=True, eq=False)
+class PhaseCurves:
+    """A batch of phase curves sampled at nodes ordered outward from each foot.
+
+    Arrays have shape (B, M) for B feet and M nodes (flattened panels for the exact method).
+    ``t`` is the time [s] from the apex over the foot (negative behind the foot).
+    """
+
+    method: str
+    foot: np.ndarray          # (B, 2) [m]
+    sigma: np.ndarray         # (B, M) global path parameter (piece index + s)
+    x: np.ndarray             # (B, M) [m]
+    z: np.ndarray             # (B, M) [m]
+    dz: np.ndarray            # (B, M) path slope g'(x)
+    w: np.ndarray             # (B, M) xd^2 [m^2/s^2]; NaN where invalid
+    t: np.ndarray             # (B, M) [s]
+    valid: np.ndarray         # (B, M) bool
+    reason: np.ndarray        # (B,) first failure code along the curve (OK if none)
+    dx_dsigma: np.ndarray     # (B, M) X'(σ)
+    d2z: np.ndarray           # (B, M) path curvature term g''(x) [1/m]
+    panel_shape: tuple[int, int] | None = None  # (P, n) for the exact method
+    widths: np.ndarray | None = None            # (B, P) signed panel widths in σ
+
+    @property
+    def xd(self) -> np.ndarray:
+        """Sagittal velocity [m/s]."""
+        return np.sqrt(self.w)
+
+    @property
+    def zd(self) -> np.ndarray:
+        """Vertical velocity [m/s]: zd = g'(x) xd."""
+        return self.dz * np.sqrt(self.w)
+
+    @property
+    def xdd(self) -> np.ndarray:
+        """Sagittal acceleration [m/s^2] from eq. (6)."""
+        px, pz = self.foot[:, 0:1], self.foot[:, 1:2]
+        return sagittal_acceleration(self.x, self.xd, self.z, self.dz, self.d2z, px, pz)
+
+    @property
+    def zdd(self) -> np.ndarray:
+        """Vertical acceleration [m/s^2]: zdd = g'' xd^2 + g' xdd."""
+        return self.d2z * self.w + self.dz * self.xdd
+
+    def end_state(self) -> dict[str, np.ndarray]:
+        """State at the last node of each curve: x, z, xd, zd, t."""
+        return {"x": self.x[:, -1], "z": self.z[:, -1], "xd": self.xd[:, -1],
+                "zd": self.zd[:, -1], "t": self.t[:, -1]}
+
+
+def _prefix_valid(ok: np.ndarray) -> np.ndarray:
+    return np.logical_and.accumulate(ok, axis=-1)
+
+
+def sigma_of_x(path: ComPath, x) -> np.ndarray:
+    """Global path parameter σ = piece index + s at horizontal position x."""
+    idx, s = path.locate(x)
+    return idx + s
+
+
+def _as_batch(path, foot, v_apex, x_to):
+    foot = np.atleast_2d(np.asarray(foot, dtype=float))
+    batch = foot.shape[0]
+    v = np.broadcast_to(np.asarray(v_apex, dtype=float), (batch,)).copy()
+    x_to = np.broadcast_to(np.asarray(x_to, dtype=float), (batch,)).copy()
+    return foot, v, x_to
+
+
+def propagate_exact(path: ComPath, foot, v_apex, x_to, nodes: int = 20,
+                    subdivide: int = 1) -> PhaseCurves:
+    """Exact phase curves from each foot (B, 2) with apex velocity ``v_apex`` [m/s] to ``x_to``.
+
+    Parameters
+    ----------
+    nodes
+        Chebyshev-Lobatto nodes per panel.
+    subdivide
+        Equal sub-panels per (clipped) path piece.
+    """
+    foot, v, x_to = _as_batch(path, foot, v_apex, x_to)
+    sig_f = sigma_of_x(path, foot[:, 0])
+    sig_e = sigma_of_x(path, x_to)
+    return _propagate_sigma(path, foot, v, sig_f, sig_e, panel(nodes), subdivide)
+
+
+def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide: int):
+    """Panel start/end σ (B, P) in outward order and the piece of each panel (B, P)."""
+    lo = np.minimum(sig_f, sig_e)
+    hi = np.maximum(sig_f, sig_e)
+    k_lo = int(np.clip(np.floor(lo.min()), 0, path.n_segments - 1))
+    k_hi = int(np.clip(np.ceil(hi.max()), k_lo + 1, path.n_segments))
+    pieces = np.arange(k_lo, k_hi)
+    frac = np.arange(subdivide + 1) / subdivide
+    # Sub-panel edges in ascending σ: (P_pieces, subdivide + 1).
+    edges = pieces[:, None] + frac[None, :]
+    a = np.clip(edges[None, :, :-1], lo[:, None, None], hi[:, None, None]).reshape(len(lo), -1)
+    b = np.clip(edges[None, :, 1:], lo[:, None, None], hi[:, None, None]).reshape(len(lo), -1)
+    piece = np.broadcast_to(np.repeat(pieces, subdivide), a.shape)
+    forward = sig_e >= sig_f
+    start = np.where(forward[:, None], a, b[:, ::-1])
+    end = np.where(forward[:, None], b, a[:, ::-1])
+    piece = np.where(forward[:, None], piece, piece[:, ::-1])
+    return start, end, piece
+
+
+def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide: int) -> PhaseCurves:
+    start, end, piece = _panel_breaks(path, sig_f, sig_e, subdivide)
+    widths = end - start                                        # (B, P) signed
+    sigma = start[..., None] + 0.5 * (pan.t + 1.0) * widths[..., None]   # (B, P, n)
+    s = sigma - piece[..., None]
+    coeffs = path.coeffs[piece][:, :, None]                     # (B, P, 1, 4, 2)
+    p = evaluate_power(coeffs, s)
+    d1 = evaluate_power(coeffs, s, 1)
+    d2 = evaluate_power(coeffs, s, 2)
+    x, z = p[..., 0], p[..., 1]
+    xs, zs = d1[..., 0], d1[..., 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dz = zs / xs
+        d2z = (d2[..., 1] * xs - zs * d2[..., 0]) / xs**3
+        px, pz = foot[:, 0, None, None], foot[:, 1, None, None]
+        lever = contact_lever(x, z, dz, px, pz)
+        geometry_ok = (lever > 0) & (xs > 0)
+        coef = np.where(geometry_ok, 2.0 * xs * (x - px) / np.where(geometry_ok, lever, 1.0), 0.0)
+        a = coef * np.where(geometry_ok, d2z, 0.0)
+        b = coef * G
+        A = cumulative(a, widths, pan)
+        E = np.exp(-A)
+        C = cumulative(E * b, widths, pan)
+        w = (v[:, None, None] ** 2 + C) / E
+    B, P, n = x.shape
+    flat = lambda arr: arr.reshape(B, P * n)
+    w, x, z, dz, d2z, xs, sigma = map(flat, (w, x, z, dz, d2z, xs, sigma))
+    geo = _prefix_valid(flat(geometry_ok))
+    valid = geo & _prefix_valid(w > 0)
+    reason = _first_reason(flat(lever > 0), flat(geometry_ok), w > 0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        inv_xd = np.where(valid, xs / np.sqrt(np.where(valid, w, 1.0)), 0.0)
+    t = cumulative(inv_xd.reshape(B, P, n), widths, pan).reshape(B, P * n)
+    w = np.where(valid, w, np.nan)
+    t = np.where(valid, t, np.nan)
+    return PhaseCurves("exact", foot, sigma, x, z, dz, w, t, valid, reason, xs, d2z, (P, n), widths)
+
+
+def _first_reason(lever_ok, geometry_ok, w_ok) -> np.ndarray:
+    """First failure along each curve (outward order)."""
+    n = lever_ok.shape[-1]
+    big = n + 1
+    first = lambda ok: np.where((~ok).any(-1), np.argmax(~ok, axis=-1), big)
+    i_sing, i_geo, i_stop = first(lever_ok), first(geometry_ok), first(w_ok)
+    i_fold = np.where(i_geo < i_sing, i_geo, big)
+    reason = np.full(lever_ok.shape[0], OK)
+    earliest = np.minimum(np.minimum(i_sing, i_fold), i_stop)
+    reason = np.where((earliest == i_stop) & (i_stop < big), STOPS, reason)
+    reason = np.where((earliest == i_fold) & (i_fold < big), FOLDS, reason)
+    reason = np.where((earliest == i_sing) & (i_sing < big), SINGULAR, reason)
+    return reason
+
+
+def propagate_perturbation(path: ComPath, foot, v_apex, x_to, steps: int = 1000) -> PhaseCurves:
+    """The paper's perturbation method, eqs. (7)-(9): explicit Euler on w over x.
+
+    ``w_{k+1} = w_k + 2 f(x_k, xd_k) (x_{k+1} - x_k)`` on ``steps`` uniform steps from the foot.
+    """
+    foot, v, x_to = _as_batch(path, foot, v_apex, x_to)
+    frac = np.linspace(0.0, 1.0, steps + 1)
+    px, pz = foot[:, 0:1], foot[:, 1:2]
+    x = px + (x_to[:, None] - px) * frac
+    idx, s = path.locate(x)
+    coeffs = path.coeffs[idx]
+    p = evaluate_power(coeffs, s)
+    d1 = evaluate_power(coeffs, s, 1)
+    d2 = evaluate_power(coeffs, s, 2)
+    z = p[..., 1]
+    xs, zs = d1[..., 0], d1[..., 1]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dz = zs / xs
+        d2z = (d2[..., 1] * xs - zs * d2[..., 0]) / xs**3
+        lever = contact_lever(x, z, dz, px, pz)
+        dx = (x_to - foot[:, 0]) / steps
+        w = np.empty_like(x)
+        w[:, 0] = v**2
+        for k in range(steps):
+            accel = (x[:, k] - px[:, 0]) * (d2z[:, k] * w[:, k] + G) / lever[:, k]
+            w[:, k + 1] = w[:, k] + 2.0 * accel * dx
+    lever_ok = lever > 0
+    geometry_ok = lever_ok & (xs > 0)
+    valid = _prefix_valid(geometry_ok) & _prefix_valid(w > 0)
+    reason = _first_reason(lever_ok, geometry_ok, w > 0)
+    w = np.where(valid, w, np.nan)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        inv = 1.0 / np.sqrt(w)
+    # Trapezoid time law on the Euler grid.
+    t = np.concatenate([np.zeros((len(foot), 1)),
+                        np.cumsum(0.5 * (inv[:, 1:] + inv[:, :-1]) * dx[:, None], axis=1)], axis=1)
+    sigma = idx + s
+    return PhaseCurves("perturbation", foot, sigma, x, z, dz, w, t, valid, reason, xs, d2z)
+
+
+def phase_curve(path: ComPath, foot, v_apex: float, x_to: float, method: str = "exact",
+                **options) -> PhaseCurves:
+    """Phase curves from ``foot`` [(x, z) m, or a (B, 2) batch] with apex velocity ``v_apex``
+    [m/s] out to ``x_to`` [m] (forward if ``x_to`` > foot x, else backward).
+
+    ``method`` is ``"exact"`` (options ``nodes``, ``subdivide``) or ``"perturbation"``
+    (option ``steps``).
+    """
+    if method == "exact":
+        return propagate_exact(path, foot, v_apex, x_to, **options)
+    if method == "perturbation":
+        return propagate_perturbation(path, foot, v_apex, x_to, **options)
+    raise ValueError(f"unknown phase method {method!r}; use one of {PHASE_METHODS}")
+
+
+def interpolate_exact(curves: PhaseCurves, values: np.ndarray, sigma: np.ndarray,
+                      pan_nodes: int | None = None) -> np.ndarray:
+    """Spectral interpolation of node ``values`` (B, M) of exact curves at σ (B,)."""
+    P, n = curves.panel_shape
+    pan = panel(n if pan_nodes is None else pan_nodes)
+    B = values.shape[0]
+    sig = curves.sigma.reshape(B, P, n)
+    start, end = sig[:, :, 0], sig[:, :, -1]
+    lo, hi = np.minimum(start, end), np.maximum(start, end)
+    inside = (sigma[:, None] >= lo - 1e-14) & (sigma[:, None] <= hi + 1e-14) & (hi > lo)
+    j = np.argmax(inside, axis=1)
+    rows = np.arange(B)
+    width = (end - start)[rows, j]
+    tloc = np.clip(2.0 * (sigma - start[rows, j]) / np.where(width != 0, width, 1.0) - 1.0, -1.0, 1.0)
+    vals = values.reshape(B, P, n)[rows, j]
+    return interpolate(vals, tloc, pan)

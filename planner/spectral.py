@@ -1,0 +1,86 @@
+"""Chebyshev-Lobatto panels: spectral cumulative integration, quadrature and interpolation.
+
+The exact phase method integrates smooth functions of the path parameter on panels that never
+straddle a joint of the path; on each panel a function sampled at ``n`` Chebyshev-Lobatto
+nodes is integrated (cumulatively) and interpolated with spectral accuracy.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import lru_cache
+
+import numpy as np
+from numpy.polynomial import chebyshev as C
+
+
+@dataclass(frozen=True, eq=False)
+class Panel:
+    """Nodes, cumulative-integration matrix and quadrature weights on [-1, 1].
+
+    ``t`` ascends from -1 to 1; ``(Q @ f)[i]`` approximates the integral of f from -1 to
+    ``t[i]``; ``weights @ f`` the integral over [-1, 1] (Clenshaw-Curtis).
+    """
+
+    n: int
+    t: np.ndarray = field(repr=False)
+    Q: np.ndarray = field(repr=False)
+    weights: np.ndarray = field(repr=False)
+    bary: np.ndarray = field(repr=False)
+
+
+@lru_cache(maxsize=16)
+def panel(n: int = 20) -> Panel:
+    """The ``n``-node Chebyshev-Lobatto panel (cached)."""
+    if n < 3:
+        raise ValueError("a panel needs at least 3 nodes")
+    t = -np.cos(np.pi * np.arange(n) / (n - 1))
+    t[np.abs(t) < 1e-16] = 0.0
+    vander = C.chebvander(t, n - 1)                  # values = vander @ coefficients
+    to_coef = np.linalg.inv(vander)
+    integ = np.zeros((n, n))
+    for j in range(n):
+        coef_int = C.chebint(to_coef[:, j], lbnd=-1.0)
+        integ[:, j] = C.chebval(t, coef_int)
+    bary = np.ones(n)
+    bary[1::2] = -1.0
+    bary[0] *= 0.5
+    bary[-1] *= 0.5
+    for arr in (t, integ, bary):
+        arr.flags.writeable = False
+    weights = integ[-1].copy()
+    weights.flags.writeable = False
+    return Panel(n=n, t=t, Q=integ, weights=weights, bary=bary)
+
+
+def cumulative(values: np.ndarray, widths: np.ndarray, pan: Panel) -> np.ndarray:
+    """Cumulative integral over consecutive panels.
+
+    Parameters
+    ----------
+    values
+        Integrand at the nodes, shape (..., P, n): P panels in order of integration.
+    widths
+        Signed width of each panel in the integration variable, shape (..., P).
+
+    Returns
+    -------
+    The integral from the start of the first panel to every node, shape (..., P, n).
+    """
+    local = 0.5 * widths[..., None] * (values @ pan.Q.T)
+    totals = local[..., -1]
+    offsets = np.cumsum(totals, axis=-1) - totals
+    return local + offsets[..., None]
+
+
+def interpolate(values: np.ndarray, t: np.ndarray, pan: Panel) -> np.ndarray:
+    """Barycentric interpolation of node ``values`` (..., n) at local ``t`` (...) in [-1, 1]."""
+    diff = t[..., None] - pan.t
+    exact = np.abs(diff) < 1e-14
+    diff = np.where(exact, 1.0, diff)
+    ratio = pan.bary / diff
+    result = (ratio * values).sum(-1) / ratio.sum(-1)
+    hit = exact.any(-1)
+    if np.any(hit):
+        result = np.where(hit, (values * exact).sum(-1), result)
+    return result

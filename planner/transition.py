@@ -1,0 +1,215 @@
+"""Step transitions: where the back foot's forward sagittal phase curve meets the front foot's
+backward one (MATH.md section 4), with continuous position and velocity.
+
+``root``
+    The exact intersection of the two curves: bracketed at the nodes, then refined by bisection
+    on the spectral interpolants (exact phase) or linearly (perturbation phase).
+``polyfit``
+    The paper's method: a 6th-degree polynomial fitted to each sagittal curve xd(x), the real
+    root of their difference inside (p1_x, p2_x); if several, the one nearest the bracket.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .path import ComPath
+from .phase import (OK, REASONS, PhaseCurves, interpolate_exact, phase_curve)
+from .spectral import interpolate, panel
+
+TRANSITION_METHODS = ("root", "polyfit")
+
+# Reason codes beyond the phase ones.
+NO_TRANSITION, OUTSIDE_PATH, ORDER = 10, 11, 12
+STEP_REASONS = dict(REASONS)
+STEP_REASONS.update({NO_TRANSITION: "no transition: the sagittal phase curves do not meet",
+                     OUTSIDE_PATH: "transition or foothold outside the CoM path",
+                     ORDER: "front foot not ahead of the back foot"})
+
+
+@dataclass(frozen=True, eq=False)
+class Transitions:
+    """Transition states for a batch of (back, front) foot pairs; NaN where infeasible."""
+
+    x: np.ndarray        # [m]
+    z: np.ndarray        # [m]
+    xd: np.ndarray       # [m/s]
+    zd: np.ndarray       # [m/s]
+    sigma: np.ndarray    # global path parameter at the transition
+    t_back: np.ndarray   # [s] from the back apex to the transition
+    t_front: np.ndarray  # [s] from the transition to the front apex
+    reason: np.ndarray   # (B,) codes, see STEP_REASONS
+    back: PhaseCurves
+    front: PhaseCurves   # flipped so that its nodes ascend like ``back``'s
+
+    @property
+    def feasible(self) -> np.ndarray:
+        return self.reason == OK
+
+    def reasons(self) -> list[str]:
+        return [STEP_REASONS[int(r)] for r in self.reason]
+
+
+def _flip(c: PhaseCurves) -> PhaseCurves:
+    """Reverse node order (a backward curve on the same nodes, now ascending in x)."""
+    rev = lambda a: a[:, ::-1]
+    widths = None if c.widths is None else -c.widths[:, ::-1]
+    return PhaseCurves(c.method, c.foot, rev(c.sigma), rev(c.x), rev(c.z), rev(c.dz), rev(c.w),
+                       rev(c.t), rev(c.valid), c.reason, rev(c.dx_dsigma), rev(c.d2z), c.panel_shape,
+                       widths)
+
+
+def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact",
+                **phase_options) -> tuple[PhaseCurves, PhaseCurves]:
+    """Back foot's forward curves and front feet's backward curves on [p1_x, p2_x], ascending."""
+    front = np.atleast_2d(np.asarray(front, dtype=float))
+    back = np.broadcast_to(np.asarray(back, dtype=float), front.shape)
+    c1 = phase_curve(path, back, v_back, front[:, 0], method=phase, **phase_options)
+    c2 = phase_curve(path, front, v_front, back[:, 0], method=phase, **phase_options)
+    return c1, _flip(c2)
+
+
+def step_transitions(path: ComPath, back, front, v_back: float, v_front: float,
+                     method: str = "root", phase: str = "exact", **phase_options) -> Transitions:
+    """Transitions between a back foot (2,) and one or many front feet (B, 2).
+
+    Parameters
+    ----------
+    v_back, v_front
+        Apex velocities [m/s] over the back and front foot.
+    method
+        ``"root"`` or ``"polyfit"``.
+    phase
+        ``"exact"`` or ``"perturbation"``; ``phase_options`` go to the propagation.
+    """
+    if method not in TRANSITION_METHODS:
+        raise ValueError(f"unknown transition method {method!r}; use one of {TRANSITION_METHODS}")
+    front = np.atleast_2d(np.asarray(front, dtype=float))
+    back = np.broadcast_to(np.asarray(back, dtype=float), front.shape)
+    x0, x1 = path.x_range
+    reason = np.full(len(front), OK)
+    reason[(front[:, 0] > x1 + 1e-12) | (front[:, 0] < x0 - 1e-12) | (back[:, 0] < x0 - 1e-12)] = OUTSIDE_PATH
+    reason[(reason == OK) & (front[:, 0] <= back[:, 0])] = ORDER
+    c1, c2 = pair_curves(path, back, front, v_back, v_front, phase, **phase_options)
+    d = c1.w - c2.w
+    both = c1.valid & c2.valid
+    # Bracket: first node pair (k-1, k), both valid, where d goes from < 0 to >= 0.
+    up = both[:, 1:] & both[:, :-1] & (d[:, :-1] < 0) & (d[:, 1:] >= 0)
+    has = up.any(axis=1)
+    k = np.argmax(up, axis=1) + 1
+    reason[(reason == OK) & ~has] = NO_TRANSITION
+    # Which curve failed first explains a missing transition better, if any did.
+    phase_fail = np.where(c1.reason != OK, c1.reason, c2.reason)
+    reason = np.where((reason == NO_TRANSITION) & (phase_fail != OK), phase_fail, reason)
+    rows = np.arange(len(front))
+    k = np.where(has, k, 1)
+    sig = _refine(c1, c2, d, k, rows)
+    if method == "polyfit":
+        sig = _polyfit_sigma(path, c1, c2, sig, back, front)
+        reason[(reason == OK) & ~np.isfinite(sig)] = NO_TRANSITION
+    ok = reason == OK
+    sig = np.where(ok, sig, np.nan)
+    idx = np.clip(np.floor(np.nan_to_num(sig)), 0, path.n_segments - 1).astype(int)
+    s = np.nan_to_num(sig) - idx
+    pt = path.point(idx, s)
+    d1 = path.point(idx, s, 1)
+    xd_tp = np.sqrt(np.maximum(_interp_w(c1, d, sig, k, rows, which=1), 0.0))
+    slope = d1[:, 1] / d1[:, 0]
+    t1, t2 = _times(c1, c2, sig, k, rows)
+    nan = lambda a: np.where(ok, a, np.nan)
+    return Transitions(nan(pt[:, 0]), nan(pt[:, 1]), nan(xd_tp), nan(slope * xd_tp), sig,
+                       nan(t1), nan(t2), reason, c1, c2)
+
+
+def _refine(c1: PhaseCurves, c2: PhaseCurves, d, k, rows) -> np.ndarray:
+    """σ of the root between nodes k-1 and k."""
+    s_lo, s_hi = c1.sigma[rows, k - 1], c1.sigma[rows, k]
+    if c1.method == "perturbation":
+        d_lo, d_hi = d[rows, k - 1], d[rows, k]
+        frac = np.where(d_hi != d_lo, -d_lo / np.where(d_hi != d_lo, d_hi - d_lo, 1.0), 0.0)
+        return s_lo + frac * (s_hi - s_lo)
+    P, n = c1.panel_shape
+    B = d.shape[0]
+    pan = panel(n)
+    same = (k - 1) // n == k // n
+    j = k // n
+    vals = np.nan_to_num(d).reshape(B, P, n)[rows, j]
+    sig_panel = c1.sigma.reshape(B, P, n)[rows, j]
+    start, end = sig_panel[:, 0], sig_panel[:, -1]
+    width = np.where(end != start, end - start, 1.0)
+    to_t = lambda sg: 2.0 * (sg - start) / width - 1.0
+    lo, hi = to_t(s_lo), to_t(s_hi)
+    for _ in range(55):
+        mid = 0.5 * (lo + hi)
+        neg = interpolate(vals, mid, pan) < 0
+        lo = np.where(neg, mid, lo)
+        hi = np.where(neg, hi, mid)
+    sig = start + 0.5 * (0.5 * (lo + hi) + 1.0) * width
+    return np.where(same, sig, s_hi)
+
+
+def _interp_w(c1: PhaseCurves, d, sig, k, rows, which: int) -> np.ndarray:
+    """w of the back curve at σ (transition state)."""
+    sig = np.nan_to_num(sig)
+    if c1.method == "perturbation":
+        s_lo, s_hi = c1.sigma[rows, k - 1], c1.sigma[rows, k]
+        w_lo, w_hi = c1.w[rows, k - 1], c1.w[rows, k]
+        frac = np.where(s_hi != s_lo, (sig - s_lo) / np.where(s_hi != s_lo, s_hi - s_lo, 1.0), 0.0)
+        return np.nan_to_num(w_lo + frac * (w_hi - w_lo))
+    return interpolate_exact(c1, np.nan_to_num(c1.w), sig)
+
+
+def _times(c1, c2, sig, k, rows):
+    sig = np.nan_to_num(sig)
+    if c1.method == "perturbation":
+        s_lo, s_hi = c1.sigma[rows, k - 1], c1.sigma[rows, k]
+        frac = np.where(s_hi != s_lo, (sig - s_lo) / np.where(s_hi != s_lo, s_hi - s_lo, 1.0), 0.0)
+        lin = lambda a: a[rows, k - 1] + frac * (a[rows, k] - a[rows, k - 1])
+        return lin(c1.t), -lin(c2.t)
+    return (interpolate_exact(c1, np.nan_to_num(c1.t), sig),
+            -interpolate_exact(c2, np.nan_to_num(c2.t), sig))
+
+
+def _polyfit_sigma(path, c1, c2, sig_root, back, front) -> np.ndarray:
+    """Paper's transition: degree-6 fits of xd(x) for both curves, real root in range."""
+    xa, xb = back[:, 0], front[:, 0]
+    mid, half = 0.5 * (xa + xb), 0.5 * (xb - xa)
+    half = np.where(half > 0, half, 1.0)
+    deg = 6
+
+    def fit(c: PhaseCurves) -> np.ndarray:
+        t = (c.x - mid[:, None]) / half[:, None]
+        y = np.nan_to_num(c.xd)
+        wts = c.valid.astype(float)
+        V = np.stack([t**j for j in range(deg + 1)], axis=-1)      # (B, M, 7)
+        VtW = V.transpose(0, 2, 1) * wts[:, None, :]
+        lhs = VtW @ V + 1e-14 * np.eye(deg + 1)
+        return np.linalg.solve(lhs, (VtW @ y[..., None]))[..., 0]
+
+    diff = fit(c1) - fit(c2)                                        # (B, 7) ascending powers
+    x_guess = path.point(*_split(sig_root, path))[:, 0]
+    lead = diff[:, -1]
+    scale = np.abs(diff).max(axis=1)
+    ok_lead = np.abs(lead) > 1e-14 * np.maximum(scale, 1e-300)
+    comp = np.zeros((len(diff), deg, deg))
+    comp[:, 1:, :-1] = np.eye(deg - 1)
+    comp[:, :, -1] = -diff[:, :-1] / np.where(ok_lead, lead, 1.0)[:, None]
+    roots = np.linalg.eigvals(comp)                                 # (B, 6) in t
+    real = np.abs(roots.imag) < 1e-8
+    tr = roots.real
+    inside = real & (tr > -1.0) & (tr < 1.0) & ok_lead[:, None]
+    xr = mid[:, None] + half[:, None] * tr
+    dist = np.where(inside, np.abs(xr - x_guess[:, None]), np.inf)
+    best = np.argmin(dist, axis=1)
+    rows = np.arange(len(diff))
+    x_root = np.where(np.isfinite(dist[rows, best]), xr[rows, best], np.nan)
+    idx, s = path.locate(np.nan_to_num(x_root))
+    return np.where(np.isfinite(x_root), idx + s, np.nan)
+
+
+def _split(sig, path):
+    sig = np.nan_to_num(sig)
+    idx = np.clip(np.floor(sig), 0, path.n_segments - 1).astype(int)
+    return idx, sig - idx
