@@ -1,0 +1,146 @@
+"""The foothold NLP: Ipopt over the continuous front-foot position on one terrain piece.
+
+Variables: the front foot's window coordinate ``u2`` (its x is X(u2) on the path's x-axis and
+its z the terrain line ``m x + c``) and the transition coordinate ``u_tp``. Constraint: the two
+sagittal phase curves meet at ``u_tp`` (w1 = w2); objective: the strain energy S. The contact
+geometry (D > 0), forward motion (w > 0), the step window and the optional limits of
+:mod:`planner.limits` hold at every node. Built once per structure (window size, nodes, which
+limits), re-solved with parameters for every step and terrain piece.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import casadi as ca
+import numpy as np
+
+from . import limits
+from .dynamics import G, contact_lever
+from .path import ComPath
+from .phase_casadi import PathWindow, strain_energy_expr
+
+_LEVER_MIN = 1e-4   # [m] D must stay above this at every node
+_W_MIN = 1e-6       # [m^2/s^2] xd^2 must stay above this
+
+
+@dataclass(frozen=True)
+class FootholdSolution:
+    """One NLP solve: the foothold, its cost and Ipopt's report."""
+
+    foot: np.ndarray        # (2,) [m]
+    cost: float             # S
+    x_transition: float     # [m]
+    status: str             # Ipopt return status
+    success: bool
+    iterations: int
+    seconds: float
+
+
+def window_pieces(path: ComPath, step_max: float) -> int:
+    """The most path pieces any step window [x, x + step_max] can overlap."""
+    breaks = path.x_breaks
+    most = 1
+    for k in range(path.n_segments):
+        reach = breaks[k] + step_max
+        most = max(most, int(np.searchsorted(breaks, reach, side="left")) - k)
+    return max(1, min(most + 1, path.n_segments))
+
+
+class FootholdNLP:
+    """Build once, solve many times.
+
+    Parameters
+    ----------
+    n_pieces
+        Path pieces in a window (see :func:`window_pieces`).
+    nodes
+        Chebyshev-Lobatto nodes per panel (as the exact phase method).
+    leg_length, friction, unilateral
+        Which optional limits to impose (values come as parameters at solve time).
+    """
+
+    def __init__(self, n_pieces: int, nodes: int = 20, leg_length: bool = False,
+                 friction: bool = False, unilateral: bool = False, max_iter: int = 100):
+        self.P, self.nodes = n_pieces, nodes
+        self.flags = (leg_length, friction, unilateral)
+        coeffs = ca.SX.sym("coeffs", 8 * n_pieces)
+        par = ca.SX.sym("par", 11)   # u1, px1, pz1, v1, v2, m, c, leg, mu, back slope, progress
+        u1, px1, pz1, v1, v2, m, c, leg, mu, back_slope, progress = (par[i] for i in range(11))
+        u2, utp = ca.SX.sym("u2"), ca.SX.sym("utp")
+        win = PathWindow(n_pieces, coeffs)
+        x2, _ = win.point(u2)
+        pz2 = m * x2 + c
+        back = win.curve((px1, pz1), v1, u1, utp, True, nodes)
+        front = win.curve((x2, pz2), v2, u2, utp, False, nodes)
+        cost = strain_energy_expr(back, front, px1, x2, nodes)
+        g = [back.w_end - front.w_end, x2, u2 - utp, utp - u1]
+        self._n_fixed = len(g)
+        node_g = []
+        for curve, (px, pz), slope in ((back, (px1, pz1), back_slope), (front, (x2, pz2), m)):
+            for X, Z, dz, d2z, w in zip(curve.x, curve.z, curve.dz, curve.d2z, curve.w):
+                node_g.append(contact_lever(X, Z, dz, px, pz) - _LEVER_MIN)
+                node_g.append(w - _W_MIN)
+                if leg_length:
+                    node_g.append(-limits.leg_length_excess(X, Z, px, pz, leg))
+                if friction or unilateral:
+                    xdd = (X - px) * (d2z * w + G) / contact_lever(X, Z, dz, px, pz)
+                    zdd = d2z * w + dz * xdd
+                    normal, tangential = limits.contact_force_components(X, Z, px, pz, zdd, slope)
+                    node_g.append(-limits.unilateral_excess(normal))
+                    if friction:
+                        node_g.append(-limits.friction_excess(normal, tangential, mu))
+        gall = ca.vertcat(*g, *node_g)
+        self.n_node_g = gall.numel() - self._n_fixed
+        params = ca.vertcat(coeffs, par)
+        objective = cost - progress * (x2 - px1)
+        nlp = {"x": ca.vertcat(u2, utp), "p": params, "f": objective, "g": gall}
+        opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
+                "ipopt.max_iter": max_iter, "ipopt.tol": 1e-10, "ipopt.acceptable_tol": 1e-8}
+        self.solver = ca.nlpsol("foothold", "ipopt", nlp, opts)
+        self.evaluate = ca.Function("foothold_eval", [nlp["x"], params], [cost, gall, x2])
+        self.gradient = ca.Function("foothold_grad", [nlp["x"], params],
+                                    [ca.jacobian(ca.vertcat(cost, g[0], x2), nlp["x"])])
+
+    def parameters(self, path: ComPath, back, v1: float, v2: float, line, leg_length=None,
+                   mu=None, back_slope: float = 0.0, progress_weight: float = 0.0):
+        """Parameter vector and the window's first piece for a back foot (2,) on ``path``."""
+        idx, s = path.locate(float(back[0]))
+        k0 = int(min(idx, max(path.n_segments - self.P, 0)))
+        coeffs = np.array(path.coeffs[k0:k0 + self.P])
+        while len(coeffs) < self.P:   # pad with a harmless straight continuation
+            end = path.segments[-1].p1
+            tangent = path.segments[-1].m1
+            pad = np.array([end, tangent, [0.0, 0.0], [0.0, 0.0]])
+            coeffs = np.concatenate([coeffs, pad[None]])
+        u1 = float(idx + s - k0)
+        par = [u1, float(back[0]), float(back[1]), v1, v2, float(line[0]), float(line[1]),
+               float(leg_length or 1.0), float(mu or 1.0), float(back_slope), float(progress_weight)]
+        return np.concatenate([PathWindow.pack(coeffs), par]), k0
+
+    def solve(self, path: ComPath, back, v1: float, v2: float, line, x_bounds,
+              warm_x: float, warm_tp: float, leg_length=None, mu=None,
+              back_slope: float = 0.0, progress_weight: float = 0.0) -> FootholdSolution:
+        """Solve for the front foot on the terrain line ``z = line[0] x + line[1]`` with
+        ``x in x_bounds`` [m], warm-started at foot x ``warm_x`` and transition ``warm_tp``."""
+        started = time.perf_counter()
+        p, k0 = self.parameters(path, back, v1, v2, line, leg_length, mu, back_slope,
+                                progress_weight)
+        to_u = lambda x: float(np.sum(path.locate(x)) - k0)
+        u1 = p[8 * self.P]
+        x0 = [to_u(warm_x), to_u(warm_tp)]
+        n_extra = self.n_node_g
+        lbg = np.concatenate([[0.0, x_bounds[0], 0.0, 0.0], np.zeros(n_extra)])
+        ubg = np.concatenate([[0.0, x_bounds[1], np.inf, np.inf], np.full(n_extra, np.inf)])
+        ub = float(min(self.P, path.n_segments - k0))
+        sol = self.solver(x0=x0, p=p, lbx=[u1, u1], ubx=[ub, ub], lbg=lbg, ubg=ubg)
+        stats = self.solver.stats()
+        xopt = np.array(sol["x"]).ravel()
+        cost, gval, x2 = (np.array(v).ravel() for v in self.evaluate(xopt, p))
+        foot = np.array([float(x2[0]), float(line[0] * x2[0] + line[1])])
+        idx = min(int(np.floor(xopt[1])), self.P - 1)
+        tp = path.point(k0 + idx, xopt[1] - idx)[0]
+        return FootholdSolution(foot, float(cost[0]), float(tp), str(stats["return_status"]),
+                                bool(stats["success"]), int(stats["iter_count"]),
+                                time.perf_counter() - started)
