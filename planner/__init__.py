@@ -1,0 +1,29 @@
+"""planner: phase-space planning of CoM paths and footstep placements over rough planar terrain.
+
+The public names (CONTRACT.md) are importable from here; the modules hold the rest.
+"""
+
+from .errors import InfeasibleError, PlannerError, SolverError, SpecError
+from .spec import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint, load_problem
+from .terrain import Terrain
+from .terrain_generators import GENERATORS
+from .hermite import HermiteSegment
+from .path import ComPath
+from .dynamics import G, contact_lever, sagittal_acceleration
+from .phase import PhaseCurves, phase_curve
+from .transition import Transitions, step_transitions
+from .energy import strain_energy
+from .landscape import Landscape, StepModel, cost_landscape
+from .plan import Plan, StepRecord
+from .planning import solve
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "PlannerError", "SpecError", "InfeasibleError", "SolverError",
+    "load_problem", "Problem", "Robot", "Waypoint", "ComPathSpec", "Gait", "SolverOptions",
+    "Terrain", "GENERATORS", "HermiteSegment", "ComPath",
+    "G", "contact_lever", "sagittal_acceleration",
+    "PhaseCurves", "phase_curve", "Transitions", "step_transitions", "strain_energy",
+    "Landscape", "StepModel", "cost_landscape", "Plan", "StepRecord", "solve",
+]

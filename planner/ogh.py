@@ -1,0 +1,475 @@
+r"""Optimized geometric Hermite (OGH) curves and their composites (COH), MATH.md section 1.
+
+Angles are in radians. ``theta`` and ``phi`` are measured counter-clockwise from the chord
+``p0 -> p1`` to the end tangents ``V0`` and ``V1`` (the paper's convention) and normalised to
+``(-pi, pi]``; headings are absolute, counter-clockwise from +x. Points and lengths are in metres.
+
+Every piece built here is a quadratic Bezier written in cubic Hermite form: with ``lambda`` and
+``mu`` the two legs of its control polygon along the unit tangents ``V_start`` and ``V_end``,
+
+.. math:: m_0 = 2 \lambda V_{start}, \qquad m_1 = 2 \mu V_{end},
+
+so ``P''' = 0`` (zero curvature variation, the OGH optimum) and, when ``lambda, mu > 0`` and the
+piece turns by less than ``pi``, it has no cusp, loop or inflection. A *turn* is the signed angle
+from ``V_start`` to ``V_end``. Below ``L`` is the chord length and ``u(a) = (cos a, sin a)`` in
+the chord frame.
+
+Construction rules, tried in this order (:func:`coh_region` reports which one runs):
+
+``"line"``
+    ``theta = phi = 0`` (to 1e-12 rad): the straight segment, ``a0 = a1 = L`` (uniform speed).
+``"C"`` (kind ``"ogh"``, one piece)
+    ``theta * phi < 0`` and ``|theta| + |phi| <= pi - TURN_MARGIN``, and both closed-form legs
+    ``L sin(phi)/sin(phi - theta)`` and ``-L sin(theta)/sin(phi - theta)`` are at least
+    ``LEG_MARGIN * L``. The turn bound keeps the legs below ``L / sin(TURN_MARGIN)``.
+``"S"`` (kind ``"coh2"``, mirrored mean tangent)
+    Two pieces joined where the tangent is ``psi = -(theta + phi)/2``. With
+    ``beta = (theta + phi)/2`` and ``delta = (theta - phi)/2`` the end legs are
+    ``L / (4 cos(delta) cos(beta))`` and the two legs meeting at the joint are
+    ``L / (4 cos(beta))`` each: since ``u(theta) + u(phi) = 2 cos(delta) u(beta)`` and
+    ``u(beta) + u(-beta) = (2 cos(beta), 0)``, the polygon closes on ``(L, 0)``. The piece turns
+    are ``-(3 theta + phi)/2`` and ``(theta + 3 phi)/2``. Used when ``cos(beta)`` and
+    ``cos(delta)`` are at least ``COS_MARGIN`` (so every leg lies in ``[L/4, L/(4 COS_MARGIN^2)]``)
+    and both turns have magnitude at most ``pi - TURN_MARGIN`` (and at least ``TURN_MARGIN`` when
+    ``theta * phi < 0``, which happens when a C-shaped datum has a too-short closed-form leg).
+    Analytic in ``(theta, phi, L)``, so it also has a CasADi form.
+``"wide-C"`` (kind ``"coh2"``)
+    ``theta * phi < 0`` and not taken above (``|theta| + |phi|`` near or above ``pi``): the joint
+    tangent is the bisector ``psi = (theta + phi)/2`` and each piece has equal legs, ``(a, a)``
+    then ``(b, b)``, from the 2x2 system ``a (u(theta) + u(psi)) + b (u(psi) + u(phi)) = (L, 0)``.
+    Used when ``LEG_MARGIN * L <= a, b <= LEG_MAX * L`` and the piece turn ``(|theta| + |phi|)/2`` is at most
+    ``pi - TURN_MARGIN``.
+``"three"`` (kind ``"coh3"``)
+    Everything else. The middle piece is symmetric about the chord: it runs from joint tangent
+    ``psi1 = sigma * g1`` to ``psi2 = -sigma * g2`` with ``g1, g2`` in ``[pi/6, 5 pi/12]`` and
+    ``sigma = +-1`` (a cap or a cup). ``g1`` is the value in that interval that makes the first
+    piece's turn closest to a right angle (the turn margin ``min(|t|, pi - |t|)`` is largest);
+    likewise ``g2`` for the last piece; ``sigma`` is the sign whose smaller end-piece margin is
+    larger (``+1`` on a tie). The end legs are ``L/8``; the two middle polygon legs ``c1, c2``
+    solve ``c1 u(psi1) + c2 u(psi2) = (L, 0) - (L/8)(u(theta) + u(phi))`` exactly, and each is
+    split equally between the two pieces sharing it. The right-hand side has direction within
+    ``asin(1/4) < pi/12`` of the chord and length ``>= 3L/4``, so ``c1, c2 > 0.2 L``: every leg
+    is at least ``L/10``, the middle turn lies in ``[pi/3, 5 pi/6]`` and the end-piece turns are
+    at least ``pi/12`` away from ``0`` and ``pi`` (checked on a dense grid by the tests).
+    Nothing is optimised for length: minimising polygon length drives joints onto the chord and
+    legs to zero, the degenerate optimum MATH.md warns about.
+
+The rules are continuous inside each region; the curve jumps where the rule (or, for
+``"three"``, the choice of ``sigma`` or of an end of the ``g`` interval) switches. Every point of
+the ``(theta, phi)`` torus, including ``theta = phi = pi``, gets a valid curve.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass
+
+import casadi as ca
+import cvxpy as cp
+import numpy as np
+
+from .hermite import HermiteSegment, evaluate_power
+from .path import ComPath
+
+#: Smallest leg of a single OGH or a wide-C piece, as a fraction of the chord length [-].
+LEG_MARGIN = 0.05
+#: Largest leg of a wide-C piece, as a fraction of the chord length [-].
+LEG_MAX = 4.0
+#: Smallest allowed cos(beta) and cos(delta) of the S rule [-].
+COS_MARGIN = 0.25
+#: Every piece turn stays this far below pi (and, where stated, above 0) [rad].
+TURN_MARGIN = math.pi / 12
+#: End legs of the three-piece rule, as a fraction of the chord length [-].
+THREE_END_LEG = 1.0 / 8.0
+#: Interval of the three-piece joint angles g1, g2 measured from the chord [rad].
+THREE_JOINT_RANGE = (math.pi / 6, 5 * math.pi / 12)
+#: Chord-relative angles below this are zero (straight segment) [rad].
+STRAIGHT_TOL = 1e-12
+
+KINDS = ("line", "ogh", "coh2", "coh3")
+_KIND_OF_REGION = {"line": "line", "C": "ogh", "S": "coh2", "wide-C": "coh2", "three": "coh3"}
+
+
+# -- small helpers ---------------------------------------------------------------------------
+def _xp(*values):
+    """The maths backend for ``values``: :mod:`casadi` if any is symbolic, else :mod:`numpy`."""
+    return ca if any(isinstance(v, (ca.SX, ca.MX, ca.DM)) for v in values) else np
+
+
+def wrap_angle(angle: float) -> float:
+    """Normalise an angle [rad] to ``(-pi, pi]``."""
+    a = math.remainder(float(angle), 2 * math.pi)
+    return math.pi if a == -math.pi else a
+
+
+def _turn_margin(turn: float) -> float:
+    """How far a piece turn [rad] is from 0 and from +-pi."""
+    t = abs(wrap_angle(turn))
+    return min(t, math.pi - t)
+
+
+# -- the single OGH --------------------------------------------------------------------------
+def ogh_scales(theta, phi, chord_length):
+    """Closed-form OGH tangent magnitudes ``(a0, a1)`` [m] (zero curvature variation).
+
+    .. math:: a_0 = \\frac{2 L \\sin\\phi}{\\sin(\\phi - \\theta)}, \\qquad
+              a_1 = -\\frac{2 L \\sin\\theta}{\\sin(\\phi - \\theta)}
+
+    Parameters
+    ----------
+    theta, phi
+        Chord-relative tangent angles [rad]; numbers, numpy arrays or CasADi expressions.
+    chord_length
+        ``L = |p1 - p0|`` [m].
+
+    Returns
+    -------
+    tuple
+        ``(a0, a1)``; ``(L, L)`` for the straight case ``theta = phi = 0`` (numeric input).
+        The single OGH is valid iff both are positive (:func:`is_single_ogh`).
+    """
+    xp = _xp(theta, phi, chord_length)
+    if xp is np and np.ndim(theta) == 0 and np.ndim(phi) == 0:
+        if abs(theta) <= STRAIGHT_TOL and abs(phi) <= STRAIGHT_TOL:
+            return float(chord_length), float(chord_length)
+    den = xp.sin(phi - theta)
+    return 2 * chord_length * xp.sin(phi) / den, -2 * chord_length * xp.sin(theta) / den
+
+
+def is_single_ogh(theta: float, phi: float, margin: float = 0.0) -> bool:
+    """Whether one OGH piece fits: ``theta * phi < 0`` and ``|theta| + |phi| < pi``.
+
+    Parameters
+    ----------
+    theta, phi
+        Chord-relative tangent angles [rad] (normalised to ``(-pi, pi]`` here).
+    margin
+        Angular margin [rad]: both angles must be at least ``margin`` away from zero and
+        ``|theta| + |phi|`` at most ``pi - margin``.
+
+    Returns
+    -------
+    bool
+        True also for the straight case ``theta = phi = 0``.
+    """
+    t, f = wrap_angle(theta), wrap_angle(phi)
+    if abs(t) <= STRAIGHT_TOL and abs(f) <= STRAIGHT_TOL:
+        return True
+    return bool(t * f < 0 and min(abs(t), abs(f)) > margin and abs(t) + abs(f) < math.pi - margin)
+
+
+@functools.cache
+def _ogh_qp():
+    """The parametrised OGH QP, built once: ``(problem, a, basis, target)``."""
+    a = cp.Variable(2, nonneg=True)
+    basis = cp.Parameter((2, 2))
+    target = cp.Parameter(2)
+    return cp.Problem(cp.Minimize(cp.sum_squares(basis @ a - target))), a, basis, target
+
+
+def ogh_scales_qp(p0, p1, v0, v1) -> tuple[float, float]:
+    """The OGH step as a convex QP (cvxpy): ``min |a0 V0 + a1 V1 - 2 (p1 - p0)|^2, a >= 0``.
+
+    Parameters
+    ----------
+    p0, p1
+        End points [m].
+    v0, v1
+        End tangent directions (normalised here).
+
+    Returns
+    -------
+    tuple[float, float]
+        ``(a0, a1)`` [m]; equal to :func:`ogh_scales` wherever the single OGH is valid.
+    """
+    d = np.asarray(p1, dtype=float) - np.asarray(p0, dtype=float)
+    scale = float(np.linalg.norm(d))
+    if scale == 0.0:
+        raise ValueError("p0 and p1 coincide: the chord has zero length")
+    problem, a, basis, target = _ogh_qp()
+    basis.value = np.column_stack([np.asarray(v, dtype=float) / np.linalg.norm(v) for v in (v0, v1)])
+    target.value = 2 * d / scale          # in units of the chord length, for conditioning
+    problem.solve(solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
+    if a.value is None:
+        raise RuntimeError(f"the OGH QP did not solve (status {problem.status})")
+    a0, a1 = np.maximum(a.value, 0.0) * scale
+    return float(a0), float(a1)
+
+
+# -- the region logic ------------------------------------------------------------------------
+def _s_rule_ok(theta: float, phi: float) -> bool:
+    beta, delta = 0.5 * (theta + phi), 0.5 * (theta - phi)
+    if math.cos(beta) < COS_MARGIN or math.cos(delta) < COS_MARGIN:
+        return False
+    turns = (-(3 * theta + phi) / 2, (theta + 3 * phi) / 2)
+    if any(abs(t) > math.pi - TURN_MARGIN for t in turns):
+        return False
+    return theta * phi >= 0 or all(abs(t) >= TURN_MARGIN for t in turns)
+
+
+def _wide_legs(xp, theta, phi):
+    """Equal-leg lengths ``(a, b)`` of the wide-C rule in units of L."""
+    psi = 0.5 * (theta + phi)
+    ax, az = xp.cos(theta) + xp.cos(psi), xp.sin(theta) + xp.sin(psi)
+    bx, bz = xp.cos(psi) + xp.cos(phi), xp.sin(psi) + xp.sin(phi)
+    det = ax * bz - az * bx
+    return bz / det, -az / det
+
+
+def _three_choice(theta: float, phi: float) -> tuple[int, float, float]:
+    """``(sigma, g1, g2)`` of the three-piece rule (see the module docstring)."""
+    lo, hi = THREE_JOINT_RANGE
+
+    def best(sigma: int, ideal_base: float, turn) -> tuple[float, float]:
+        cands = [min(max(sigma * wrap_angle(ideal_base + s * math.pi / 2), lo), hi) for s in (1, -1)]
+        cands += [lo, hi]
+        margins = [_turn_margin(turn(g)) for g in cands]
+        k = int(np.argmax(margins))
+        return cands[k], margins[k]
+
+    options = []
+    for sigma in (1, -1):
+        g1, m1 = best(sigma, theta, lambda g: sigma * g - theta)
+        g2, m3 = best(-sigma, phi, lambda g: phi + sigma * g)
+        options.append((min(m1, m3), sigma, g1, g2))
+    pick = options[0] if options[0][0] >= options[1][0] else options[1]
+    return pick[1], pick[2], pick[3]
+
+
+def coh_region(theta: float, phi: float) -> str:
+    """Which construction rule runs for chord-relative angles ``(theta, phi)`` [rad].
+
+    Returns
+    -------
+    str
+        ``"line"``, ``"C"`` (single OGH), ``"S"``, ``"wide-C"`` or ``"three"``; the module
+        docstring states each rule and its validity margins.
+    """
+    t, f = wrap_angle(theta), wrap_angle(phi)
+    if abs(t) <= STRAIGHT_TOL and abs(f) <= STRAIGHT_TOL:
+        return "line"
+    if t * f < 0 and abs(t) + abs(f) <= math.pi - TURN_MARGIN:
+        lam, mu = (0.5 * a for a in ogh_scales(t, f, 1.0))
+        if min(lam, mu) >= LEG_MARGIN:
+            return "C"
+    if _s_rule_ok(t, f):
+        return "S"
+    if t * f < 0 and 0.5 * (abs(t) + abs(f)) <= math.pi - TURN_MARGIN:
+        a, b = _wide_legs(np, t, f)
+        if LEG_MARGIN <= min(a, b) and max(a, b) <= LEG_MAX:
+            return "wide-C"
+    return "three"
+
+
+# -- rules as control polygons in the chord frame --------------------------------------------
+def _polygon(xp, region: str, theta, phi, params: tuple = ()):
+    """Pieces ``(angle_start, angle_end, leg_start, leg_end)``, chord frame, legs in units of L."""
+    if region == "line":
+        return [(0.0, 0.0, 0.5, 0.5)]
+    if region == "C":
+        a0, a1 = ogh_scales(theta, phi, 1.0)
+        return [(theta, phi, 0.5 * a0, 0.5 * a1)]
+    if region == "S":
+        beta, delta = 0.5 * (theta + phi), 0.5 * (theta - phi)
+        end = 1.0 / (4 * xp.cos(delta) * xp.cos(beta))
+        joint = 1.0 / (4 * xp.cos(beta))
+        return [(theta, -beta, end, joint), (-beta, phi, joint, end)]
+    if region == "wide-C":
+        psi = 0.5 * (theta + phi)
+        a, b = _wide_legs(xp, theta, phi)
+        return [(theta, psi, a, a), (psi, phi, b, b)]
+    if region == "three":
+        sigma, g1, g2 = params
+        psi1, psi2 = sigma * g1, -sigma * g2
+        k = THREE_END_LEG
+        rx = 1.0 - k * (xp.cos(theta) + xp.cos(phi))
+        rz = -k * (xp.sin(theta) + xp.sin(phi))
+        det = math.sin(psi2 - psi1)
+        c1 = (rx * math.sin(psi2) - rz * math.cos(psi2)) / det
+        c2 = (math.cos(psi1) * rz - math.sin(psi1) * rx) / det
+        return [(theta, psi1, k, 0.5 * c1), (psi1, psi2, 0.5 * c1, 0.5 * c2),
+                (psi2, phi, 0.5 * c2, k)]
+    raise ValueError(f"unknown construction rule {region!r}")
+
+
+def _assemble(xp, p0, p1, polygon):
+    """World-frame Hermite pieces ``(p0, p1, m0, m1)`` and legs [m] from a chord-frame polygon."""
+    dx, dz = p1[0] - p0[0], p1[1] - p0[1]
+    length = xp.sqrt(dx * dx + dz * dz)
+    ex, ez = dx / length, dz / length
+    vec = (lambda a, b: ca.vertcat(a, b)) if xp is ca else (lambda a, b: np.array([a, b], dtype=float))
+
+    def u(angle):  # unit vector at chord-relative ``angle``, in world coordinates
+        c, s = xp.cos(angle), xp.sin(angle)
+        return vec(ex * c - ez * s, ez * c + ex * s)
+
+    start = vec(p0[0], p0[1])
+    pieces, legs = [], []
+    for i, (alpha, beta, lam, mu) in enumerate(polygon):
+        m0 = 2 * lam * length * u(alpha)
+        m1 = 2 * mu * length * u(beta)
+        end = vec(p1[0], p1[1]) if i == len(polygon) - 1 else start + 0.5 * (m0 + m1)
+        pieces.append((start, end, m0, m1))
+        legs += [lam * length, mu * length]
+        start = end
+    return pieces, legs
+
+
+# -- the curve -------------------------------------------------------------------------------
+@dataclass(frozen=True, eq=False)
+class Curve:
+    """An OGH (one piece) or COH (two or three OGH pieces) joined with G1 continuity.
+
+    Parameters
+    ----------
+    segments
+        The Hermite pieces in order; each unpacks as ``(p0, p1, m0, m1)`` numpy arrays [m].
+    kind
+        ``"line"``, ``"ogh"``, ``"coh2"`` or ``"coh3"``.
+    region
+        The construction rule that ran (see :func:`coh_region`).
+    leg_lengths
+        Control-polygon legs [m], two per piece (start leg, end leg); all positive when valid.
+    variant
+        What :func:`hermite_curve_casadi` needs to rebuild the same rule symbolically:
+        ``(region, k0, k1, *params)`` with ``k0, k1`` the turns of 2 pi added when normalising
+        ``heading - chord angle``.
+    """
+
+    segments: tuple[HermiteSegment, ...]
+    kind: str
+    region: str = ""
+    leg_lengths: tuple[float, ...] = ()
+    variant: tuple = ()
+
+    @property
+    def n_pieces(self) -> int:
+        return len(self.segments)
+
+    def _piece(self, u) -> tuple[np.ndarray, np.ndarray]:
+        u = np.asarray(u, dtype=float)
+        i = np.clip(np.floor(u).astype(int), 0, self.n_pieces - 1)
+        return i, u - i
+
+    def evaluate(self, u, derivative: int = 0) -> np.ndarray:
+        """Point (or ``derivative``-th derivative in the piece parameter) at ``u`` in
+        ``[0, n_pieces]``, piece ``i`` covering ``[i, i + 1]``; shape ``(..., 2)`` [m]."""
+        i, s = self._piece(u)
+        coeffs = np.stack([seg.coefficients() for seg in self.segments])
+        return evaluate_power(coeffs[i], s, derivative)
+
+    def arc_length(self) -> float:
+        """Total arc length [m]."""
+        return float(sum(seg.arc_length() for seg in self.segments))
+
+    def curvature(self, u) -> np.ndarray:
+        """Signed curvature [1/m] at ``u`` in ``[0, n_pieces]``."""
+        d1, d2 = self.evaluate(u, 1), self.evaluate(u, 2)
+        return (d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]) / np.linalg.norm(d1, axis=-1) ** 3
+
+    def legs(self) -> np.ndarray:
+        """Control-polygon leg lengths [m], two per piece; all > 0 for a valid curve."""
+        return np.asarray(self.leg_lengths, dtype=float)
+
+    def to_path(self) -> ComPath:
+        """This curve as a :class:`~planner.path.ComPath` (meaningful when x-monotone)."""
+        return ComPath(self.segments)
+
+
+def _build(p0, p1, theta: float, phi: float, k0: int, k1: int) -> Curve:
+    p0 = np.asarray(p0, dtype=float).reshape(2)
+    p1 = np.asarray(p1, dtype=float).reshape(2)
+    if not np.linalg.norm(p1 - p0) > 0.0:
+        raise ValueError(f"p0 and p1 coincide ({p0.tolist()}): the chord has zero length")
+    region = coh_region(theta, phi)
+    params = _three_choice(theta, phi) if region == "three" else ()
+    pieces, legs = _assemble(np, p0, p1, _polygon(np, region, theta, phi, params))
+    segments = tuple(HermiteSegment.make(*piece) for piece in pieces)
+    return Curve(segments, _KIND_OF_REGION[region], region, tuple(float(v) for v in legs),
+                 (region, k0, k1, *params))
+
+
+def ogh_curve(p0, p1, theta: float, phi: float) -> Curve:
+    """The OGH/COH curve from ``p0`` to ``p1`` with chord-relative end angles [rad].
+
+    Parameters
+    ----------
+    p0, p1
+        End points [m], distinct.
+    theta, phi
+        Angles [rad] counter-clockwise from the chord ``p0 -> p1`` to ``V0`` and ``V1``.
+
+    Returns
+    -------
+    Curve
+        One piece for an OGH, two or three for a COH (rule in the module docstring).
+    """
+    t, f = wrap_angle(theta), wrap_angle(phi)
+    return _build(p0, p1, t, f, round((t - theta) / (2 * math.pi)), round((f - phi) / (2 * math.pi)))
+
+
+def _relative_angles(p0, p1, heading0: float, heading1: float) -> tuple[float, float, int, int]:
+    chord = math.atan2(p1[1] - p0[1], p1[0] - p0[0])
+    raw0, raw1 = heading0 - chord, heading1 - chord
+    t, f = wrap_angle(raw0), wrap_angle(raw1)
+    return t, f, round((t - raw0) / (2 * math.pi)), round((f - raw1) / (2 * math.pi))
+
+
+def hermite_curve(p0, p1, heading0: float, heading1: float) -> Curve:
+    """The OGH/COH curve from ``p0`` to ``p1`` with absolute end headings [rad, ccw from +x].
+
+    Converts the headings to chord-relative angles and builds as :func:`ogh_curve` does.
+    """
+    p0 = np.asarray(p0, dtype=float).reshape(2)
+    p1 = np.asarray(p1, dtype=float).reshape(2)
+    return _build(p0, p1, *_relative_angles(p0, p1, heading0, heading1))
+
+
+def hermite_curve_casadi(p0, p1, heading0: float, heading1: float, kind: str,
+                         variant: tuple | None = None):
+    """The same curve with symbolic end points, for the path NLP.
+
+    Parameters
+    ----------
+    p0, p1
+        CasADi 2-vectors [m] (the heights may be NLP variables).
+    heading0, heading1
+        Absolute end headings [rad], numbers.
+    kind
+        ``"line"``, ``"ogh"``, ``"coh2"`` or ``"coh3"``, fixed (from the numeric curve at the warm
+        start).
+    variant
+        ``Curve.variant`` of that numeric curve. Without it ``"ogh"`` uses the closed form,
+        ``"coh2"`` the S rule and ``"line"`` the S rule too (which at ``theta = phi = 0`` is the
+        straight segment split at its midpoint); ``"coh3"`` needs it (its joint angles are the
+        warm start's, held fixed).
+
+    Returns
+    -------
+    pieces : list
+        ``(p0, p1, m0, m1)`` CasADi 2-vectors per piece.
+    legs : list
+        Leg expressions [m]; the curve stays in its region while they stay ``>= eps * L``.
+
+    Notes
+    -----
+    Every rule has a symbolic form: ``"line"`` maps to the S rule (a line cannot stay straight
+    when its end heights move); the S, wide-C and three-piece rules are analytic in
+    ``(theta, phi, L)`` once their discrete choices are fixed.
+    """
+    if kind not in KINDS:
+        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
+    if variant is None:
+        if kind == "coh3":
+            raise ValueError("kind 'coh3' needs the numeric curve's variant (its joint angles)")
+        variant = ({"line": "S", "ogh": "C", "coh2": "S"}[kind], 0, 0)
+    region, k0, k1, *params = variant
+    if region == "line":
+        region = "S"
+    if _KIND_OF_REGION["line" if variant[0] == "line" else region] != kind:
+        raise ValueError(f"variant {variant!r} does not match kind {kind!r}")
+    chord = ca.atan2(p1[1] - p0[1], p1[0] - p0[0])
+    theta = heading0 - chord + 2 * math.pi * k0
+    phi = heading1 - chord + 2 * math.pi * k1
+    return _assemble(ca, p0, p1, _polygon(ca, region, theta, phi, tuple(params)))

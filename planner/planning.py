@@ -1,0 +1,170 @@
+"""The sequential footstep loop (the paper's Algorithm 1), end to end.
+
+corridor -> minimum-length CoM path -> from F0, repeatedly: the cost landscape over the step
+window (grid), the NLP optimum warm-started from it, the selected foothold; until a foothold
+reaches ``goal_x`` or no candidate is feasible.
+"""
+
+from __future__ import annotations
+
+import time
+import warnings
+from typing import Callable
+
+import numpy as np
+
+from .errors import InfeasibleError
+from .foot_nlp import FootholdNLP, window_pieces
+from .landscape import StepModel, cost_landscape
+from .plan import Plan, StepRecord
+from .search import GridResult, NlpResult, grid_search, nlp_search
+
+ProgressFn = Callable[[int, StepRecord], None]
+
+
+def step_model(problem) -> StepModel:
+    """The StepModel of a problem's robot and solver options."""
+    robot, solver = problem.robot, problem.solver
+    return StepModel(phase=solver.phase, transition=solver.transition,
+                     perturbation_steps=solver.perturbation_steps,
+                     step_length=tuple(robot.step_length), leg_length=robot.leg_length,
+                     friction=robot.friction, unilateral=robot.friction is not None)
+
+
+def apex_velocity(gait, foot_index: int) -> float:
+    """Apex velocity [m/s] over foothold ``foot_index`` (0 is F0)."""
+    if gait.apex_velocities:
+        return float(gait.apex_velocities[min(foot_index, len(gait.apex_velocities) - 1)])
+    return float(gait.apex_velocity)
+
+
+def build_foothold_nlp(problem, path) -> FootholdNLP:
+    """The foothold NLP for a problem's structure (built once, re-solved every step)."""
+    robot = problem.robot
+    return FootholdNLP(window_pieces(path, robot.step_length[1]),
+                       leg_length=robot.leg_length is not None,
+                       friction=robot.friction is not None,
+                       unilateral=robot.friction is not None,
+                       max_iter=problem.solver.ipopt_max_iter)
+
+
+def _grid_dict(g: GridResult) -> dict:
+    return {"to": [float(v) for v in g.foot], "cost": float(g.cost), "evaluated": g.evaluated,
+            "seconds": float(g.seconds)}
+
+
+def _nlp_dict(n: NlpResult) -> dict:
+    return {"to": [float(v) for v in n.foot], "cost": float(n.cost), "status": n.status,
+            "seconds": float(n.seconds), "solves": n.solves, "iterations": n.iterations,
+            "used": bool(n.improved)}
+
+
+def _landscape_dict(g: GridResult) -> dict:
+    land = g.landscape
+    return {"x": [float(v) for v in land.feet[:, 0]], "z": [float(v) for v in land.feet[:, 1]],
+            "cost": [None if not np.isfinite(c) else float(c) for c in land.cost],
+            "reason": [int(r) for r in land.reason]}
+
+
+def solve(problem, progress: ProgressFn | None = None, path_plan=None,
+          nlp: FootholdNLP | None = None) -> Plan:
+    """Plan the CoM path and the footholds of ``problem``.
+
+    Parameters
+    ----------
+    problem
+        A :class:`planner.spec.Problem` (see :func:`planner.load_problem`).
+    progress
+        Called as ``progress(step_index, step)`` after every step.
+    path_plan, nlp
+        Reuse an already planned CoM path or a built foothold NLP (sweeps, replanning).
+
+    Raises
+    ------
+    InfeasibleError
+        The CoM path cannot fit, or a step has no feasible candidate; ``.partial`` holds the
+        plan so far (status "infeasible").
+    """
+    from .path_planning import plan_com_path
+
+    t_start = time.perf_counter()
+    timings: dict[str, float] = {}
+    if path_plan is None:
+        path_plan = plan_com_path(problem.terrain, problem.robot, problem.com_path,
+                                  method=problem.solver.path_search)
+    timings["path"] = time.perf_counter() - t_start
+    path = path_plan.path
+    terrain, gait, solver = problem.terrain, problem.gait, problem.solver
+    model = step_model(problem)
+    use_nlp = solver.foot_search == "nlp"
+    if use_nlp and nlp is None:
+        t0 = time.perf_counter()
+        nlp = build_foothold_nlp(problem, path)
+        timings["nlp_build"] = time.perf_counter() - t0
+    f0 = np.array([gait.first_foot, float(terrain.height(gait.first_foot))])
+    report = _path_report(path_plan)
+    steps: list[StepRecord] = []
+    plan_warnings: list[str] = []
+
+    def make_plan(status: str, message: str = "") -> Plan:
+        timings["total"] = time.perf_counter() - t_start
+        return Plan(problem, problem.name, status, path, tuple(steps), f0, gait.apex_velocity,
+                    message, report, dict(timings), None, tuple(plan_warnings))
+
+    back = f0
+    t_loop = time.perf_counter()
+    for i in range(1, gait.max_steps + 1):
+        v1, v2 = apex_velocity(gait, i - 1), apex_velocity(gait, i)
+        grid = grid_search(path, terrain, back, v1, v2, model, solver.grid_step,
+                           gait.progress_weight, solver.tie_break)
+        if grid.index is None:
+            counts = grid.landscape.reason_counts()
+            why = "; ".join(f"{n} {r}" for r, n in counts.items())
+            message = (f"step {i}: no feasible foothold from x={back[0]:.4f} m in "
+                       f"[{back[0] + model.step_length[0]:.4f}, {back[0] + model.step_length[1]:.4f}] m "
+                       f"({grid.evaluated} candidates: {why})")
+            plan = make_plan("infeasible", message)
+            raise InfeasibleError(message, step=i, reasons=counts, partial=plan)
+        step_warnings: list[str] = []
+        chosen, nlp_res = grid.foot, None
+        if use_nlp:
+            nlp_res = nlp_search(nlp, path, terrain, back, v1, v2, model, grid, gait.progress_weight)
+            if nlp_res.status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Not_Run"):
+                msg = f"step {i}: Ipopt status {nlp_res.status}; kept the best verified foothold"
+                step_warnings.append(msg)
+                warnings.warn(msg, RuntimeWarning, stacklevel=2)
+            chosen = nlp_res.foot
+        final = cost_landscape(path, back, chosen[None], v1, v2, model,
+                               back_slope=float(terrain.slope(back[0])),
+                               front_slopes=[float(terrain.slope(chosen[0]))])
+        tr = final.transitions
+        transition = {"x": float(tr.x[0]), "z": float(tr.z[0]), "xdot": float(tr.xd[0]),
+                      "zdot": float(tr.zd[0]), "t_back": float(tr.t_back[0]),
+                      "t_front": float(tr.t_front[0])}
+        record = StepRecord(i, back.copy(), np.asarray(chosen, float).copy(), float(final.cost[0]),
+                            transition, v1, v2, _grid_dict(grid),
+                            _nlp_dict(nlp_res) if nlp_res else None, _landscape_dict(grid),
+                            tuple(step_warnings))
+        steps.append(record)
+        plan_warnings.extend(step_warnings)
+        if progress is not None:
+            progress(i, record)
+        back = record.front
+        if back[0] >= gait.goal_x - 1e-12:
+            timings["steps"] = time.perf_counter() - t_loop
+            return make_plan("ok")
+    timings["steps"] = time.perf_counter() - t_loop
+    message = f"goal x={gait.goal_x} m not reached within max_steps={gait.max_steps}"
+    plan = make_plan("infeasible", message)
+    raise InfeasibleError(message, step=gait.max_steps, partial=plan)
+
+
+def _path_report(path_plan) -> dict:
+    out = {}
+    for key in ("family_length", "nlp_length", "method_used", "nlp_status", "seconds"):
+        if hasattr(path_plan, key):
+            val = getattr(path_plan, key)
+            out[key] = val if not isinstance(val, (np.floating, np.integer)) else float(val)
+    if hasattr(path_plan, "waypoint_z"):
+        out["waypoint_z"] = [float(z) for z in path_plan.waypoint_z]
+    return out
