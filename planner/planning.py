@@ -56,7 +56,7 @@ def _grid_dict(g: GridResult) -> dict:
 def _nlp_dict(n: NlpResult) -> dict:
     return {"to": [float(v) for v in n.foot], "cost": float(n.cost), "status": n.status,
             "seconds": float(n.seconds), "solves": n.solves, "iterations": n.iterations,
-            "used": bool(n.improved)}
+            "used": bool(n.improved), "statuses": list(n.statuses)}
 
 
 def _landscape_dict(g: GridResult) -> dict:
@@ -85,11 +85,10 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
         The CoM path cannot fit, or a step has no feasible candidate; ``.partial`` holds the
         plan so far (status "infeasible").
     """
-    from .path_planning import plan_com_path
-
     t_start = time.perf_counter()
     timings: dict[str, float] = {}
     if path_plan is None:
+        from .path_planning import plan_com_path
         path_plan = plan_com_path(problem.terrain, problem.robot, problem.com_path,
                                   method=problem.solver.path_search)
     timings["path"] = time.perf_counter() - t_start
@@ -129,8 +128,9 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
         chosen, nlp_res = grid.foot, None
         if use_nlp:
             nlp_res = nlp_search(nlp, path, terrain, back, v1, v2, model, grid, gait.progress_weight)
-            if nlp_res.status not in ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Not_Run"):
-                msg = f"step {i}: Ipopt status {nlp_res.status}; kept the best verified foothold"
+            if nlp_res.statuses and not nlp_res.succeeded:
+                msg = (f"step {i}: Ipopt did not converge ({', '.join(nlp_res.statuses)}); "
+                       f"kept the grid foothold")
                 step_warnings.append(msg)
                 warnings.warn(msg, RuntimeWarning, stacklevel=2)
             chosen = nlp_res.foot

@@ -20,6 +20,7 @@ from .terrain import Terrain
 
 TIE_TOL = 1e-12
 TIE_BREAKS = ("progress", "nearest")
+SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
 
 @dataclass(frozen=True, eq=False)
@@ -54,6 +55,12 @@ class NlpResult:
     solves: int
     iterations: int
     improved: bool       # the NLP foot is used (better than the grid's, verified)
+    statuses: tuple[str, ...] = ()   # Ipopt status of every per-piece solve
+
+    @property
+    def succeeded(self) -> bool:
+        """At least one per-piece solve converged."""
+        return any(s in SUCCESS for s in self.statuses)
 
 
 def score(cost, step, progress_weight: float):
@@ -120,6 +127,7 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
     best_score = score(grid.cost, grid.foot[0] - back[0], progress_weight)
     best = (grid.foot, grid.cost, best_score)
     statuses, iterations, solves, improved = [], 0, 0, False
+    best_status = "Not_Run"
     lo, hi = back[0] + model.step_length[0], back[0] + model.step_length[1]
     back_slope = float(terrain.slope(back[0]))
     for xa, xb, slope, intercept in terrain.pieces_in(lo, hi, exclude_no_step=True):
@@ -147,15 +155,12 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
         if new_score < best[2] - 1e-15:
             best = (sol.foot, float(check.cost[0]), new_score)
             improved = True
-    status = _summarise(statuses)
+            best_status = sol.status
+    if improved:
+        status = best_status
+    elif not statuses:
+        status = "Not_Run"
+    else:   # the grid point stands: report the best any solve achieved
+        status = next((s for s in statuses if s in SUCCESS), statuses[0])
     return NlpResult(np.asarray(best[0], float), float(best[1]), status,
-                     time.perf_counter() - started, solves, iterations, improved)
-
-
-def _summarise(statuses: list[str]) -> str:
-    if not statuses:
-        return "Not_Run"
-    failed = [s for s in statuses if s not in ("Solve_Succeeded", "Solved_To_Acceptable_Level")]
-    if not failed:
-        return statuses[0] if len(set(statuses)) == 1 else "Solve_Succeeded"
-    return failed[0] if len(failed) == len(statuses) else f"Partial:{failed[0]}"
+                     time.perf_counter() - started, solves, iterations, improved, tuple(statuses))

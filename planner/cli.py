@@ -1,0 +1,172 @@
+"""The ``planner`` command line.
+
+    planner solve SPEC.yaml [--out DIR]      plan; writes DIR/plan.json and figures; summary
+    planner compare SPEC.yaml [--out DIR]    grid search vs NLP optimum, step by step
+
+Exit status: 0 solved, 2 bad input (one line naming file, field and fix), 3 infeasible (which
+step and why; the partial plan is still written), 1 internal error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+import traceback
+import warnings
+from pathlib import Path
+
+EXIT_OK, EXIT_INTERNAL, EXIT_SPEC, EXIT_INFEASIBLE = 0, 1, 2, 3
+
+
+def _progress_printer(quiet: bool):
+    if quiet:
+        return None
+    started = time.perf_counter()
+
+    def show(i, step):
+        print(f"  step {i:3d}: foot x={step.front[0]:+.4f} z={step.front[1]:+.4f}  "
+              f"S={step.cost:.4g}  ({time.perf_counter() - started:.2f} s)", file=sys.stderr,
+              flush=True)
+    return show
+
+
+def _out_dir(args, problem) -> Path:
+    return Path(args.out) if args.out else Path("out") / problem.name
+
+
+def _solve_or_partial(problem, quiet: bool):
+    from .errors import InfeasibleError
+    from .planning import solve
+    try:
+        return solve(problem, progress=_progress_printer(quiet)), None
+    except InfeasibleError as exc:
+        return exc.partial, exc
+
+
+def _write(plan, out: Path, figures: bool) -> list[Path]:
+    written = [plan.save(out / "plan.json")]
+    if figures:
+        from .plots import save_plan_figures
+        written += save_plan_figures(plan, out)
+    return written
+
+
+def cmd_solve(args) -> int:
+    from .spec import load_problem
+    problem = load_problem(args.spec)
+    if not args.quiet:
+        print(f"planning {problem.name} ({args.spec})", file=sys.stderr, flush=True)
+    plan, failure = _solve_or_partial(problem, args.quiet)
+    out = _out_dir(args, problem)
+    if plan is None:   # the CoM path itself failed: nothing was planned
+        print(f"infeasible: {failure}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    if getattr(plan, "verification", None) is None and hasattr(plan, "verify"):
+        plan = plan.verify()
+    written = _write(plan, out, not args.no_figures)
+    print(plan.summary())
+    print("wrote " + ", ".join(str(p) for p in written))
+    if failure is not None:
+        print(f"infeasible: {failure}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    return EXIT_OK
+
+
+def cmd_compare(args) -> int:
+    from dataclasses import replace
+
+    from .compare import compare_plan
+    from .report import comparison_table
+    from .spec import load_problem
+    problem = load_problem(args.spec)
+    problem = replace(problem, solver=replace(problem.solver, foot_search="nlp"))
+    plan, failure = _solve_or_partial(problem, args.quiet)
+    if plan is None:
+        print(f"infeasible: {failure}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    if not args.quiet:
+        print("measuring the grid spacing that matches the NLP at each step ...", file=sys.stderr)
+    rows = compare_plan(plan, measure_spacing=not args.no_spacing)
+    print(comparison_table(rows))
+    out = _out_dir(args, problem)
+    out.mkdir(parents=True, exist_ok=True)
+    import json
+
+    from .plan import write_atomic
+    from .plots import plot_comparison
+    written = [write_atomic(out / "compare.json", json.dumps(rows, indent=2) + "\n")]
+    fig = plot_comparison(plan, rows)
+    tmp = out / ".compare.tmp.png"
+    fig.savefig(tmp, dpi=110)
+    tmp.replace(out / "compare.png")
+    written.append(out / "compare.png")
+    print("wrote " + ", ".join(str(p) for p in written))
+    if failure is not None:
+        print(f"infeasible: {failure}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    return EXIT_OK
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="planner", description=__doc__.splitlines()[0])
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("solve", help="plan a problem and write plan.json and figures")
+    p.add_argument("spec", help="problem spec (YAML)")
+    p.add_argument("--out", help="output folder (default out/<problem name>)")
+    p.add_argument("--no-figures", action="store_true", help="write plan.json only")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_solve)
+    p = sub.add_parser("compare", help="grid search vs NLP optimum, step by step")
+    p.add_argument("spec", help="problem spec (YAML)")
+    p.add_argument("--out", help="output folder (default out/<problem name>)")
+    p.add_argument("--no-spacing", action="store_true",
+                   help="skip measuring the grid spacing needed to match the NLP")
+    p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.set_defaults(func=cmd_compare)
+    for register in _extensions():
+        register(sub)
+    return parser
+
+
+def _extensions():
+    """Further sub-commands (figures, animate, bench) registered by their modules."""
+    regs = []
+    for name in ("figures", "animate", "bench"):
+        try:
+            module = __import__(f"planner.{name}", fromlist=["register_cli"])
+        except ImportError:
+            continue
+        if hasattr(module, "register_cli"):
+            regs.append(module.register_cli)
+    return regs
+
+
+def main(argv: list[str] | None = None) -> int:
+    from .errors import InfeasibleError, SpecError
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", RuntimeWarning)
+            return args.func(args)
+    except SpecError as exc:
+        print(str(exc), file=sys.stderr)
+        return EXIT_SPEC
+    except InfeasibleError as exc:
+        print(f"infeasible: {exc}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+    except Exception as exc:  # noqa: BLE001 - the last line of defence: no bare tracebacks
+        if args.debug:
+            traceback.print_exc()
+        print(f"planner: internal error: {type(exc).__name__}: {exc} "
+              f"(rerun with --debug for the traceback)", file=sys.stderr)
+        return EXIT_INTERNAL
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,49 @@
+"""The paper's grid search against the NLP optimum, step by step (``planner compare``)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .landscape import cost_landscape
+from .planning import step_model
+from .search import candidate_feet, select
+
+MATCH_TOL = 1e-6     # cost difference the grid must reach to "match" the NLP
+MAX_HALVINGS = 8     # finest grid tried: grid_step / 2**8
+
+
+def matching_spacing(plan, step, model, tol: float = MATCH_TOL, halvings: int = MAX_HALVINGS):
+    """The coarsest grid spacing (grid_step / 2^k) whose best cost is within ``tol`` of the
+    NLP's at this step, measured by running the grid; (spacing, matched)."""
+    problem = plan.problem
+    terrain, gait = problem.terrain, problem.gait
+    target = step.nlp["cost"]
+    spacing = problem.solver.grid_step
+    for _ in range(halvings + 1):
+        feet, slopes = candidate_feet(terrain, step.back[0], model.step_length, spacing)
+        land = cost_landscape(plan.path, step.back, feet, step.v_back, step.v_front, model,
+                              back_slope=float(terrain.slope(step.back[0])), front_slopes=slopes)
+        k = select(land.cost, feet[:, 0] - step.back[0], gait.progress_weight,
+                   problem.solver.tie_break)
+        if k is not None and land.cost[k] <= target + tol:
+            return spacing, True
+        spacing /= 2
+    return spacing * 2, False
+
+
+def compare_plan(plan, measure_spacing: bool = True, progress=None) -> list[dict]:
+    """Per-step rows: grid foot/cost/time, NLP foot/cost/time/status, improvement, spacing."""
+    model = step_model(plan.problem)
+    rows = []
+    for step in plan.steps:
+        g, n = step.grid, step.nlp
+        row = {"step": step.index, "grid_x": g["to"][0], "grid_cost": g["cost"],
+               "grid_seconds": g["seconds"], "nlp_x": n["to"][0], "nlp_cost": n["cost"],
+               "nlp_seconds": n["seconds"], "nlp_status": n["status"],
+               "improvement": g["cost"] - n["cost"], "matching_spacing": None, "matched": False}
+        if measure_spacing:
+            row["matching_spacing"], row["matched"] = matching_spacing(plan, step, model)
+        rows.append(row)
+        if progress is not None:
+            progress(step.index, row)
+    return rows

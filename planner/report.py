@@ -1,0 +1,60 @@
+"""Text tables for the command line: plan summaries and grid-vs-NLP comparisons."""
+
+from __future__ import annotations
+
+
+def _table(headers: list[str], rows: list[list[str]]) -> str:
+    widths = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h)
+              for i, h in enumerate(headers)]
+    line = lambda cells: "  ".join(c.rjust(w) for c, w in zip(cells, widths))
+    out = [line(headers), line(["-" * w for w in widths])]
+    out += [line(r) for r in rows]
+    return "\n".join(out)
+
+
+def _f(v, fmt=".4f") -> str:
+    return "-" if v is None else format(v, fmt)
+
+
+def plan_summary(plan) -> str:
+    """Steps with footholds, costs, transitions and timings, then the totals."""
+    rows = []
+    for s in plan.steps:
+        rows.append([str(s.index), f"{s.back[0]:.4f}", f"{s.front[0]:.4f}", f"{s.front[1]:.4f}",
+                     f"{s.front[0] - s.back[0]:.4f}", f"{s.cost:.6g}", f"{s.transition['x']:.4f}",
+                     f"{s.transition['xdot']:.4f}",
+                     _f(s.grid and s.grid["seconds"] * 1e3, ".1f"),
+                     _f(s.nlp and s.nlp["seconds"] * 1e3, ".1f"),
+                     (s.nlp or {}).get("status", "-")])
+    head = ["step", "from x", "to x", "to z", "length", "cost S", "x_tp", "xd_tp",
+            "grid ms", "nlp ms", "nlp status"]
+    rep = plan.path_report
+    lines = [f"problem {plan.name}: {plan.status}" + (f" ({plan.message})" if plan.message else ""),
+             f"CoM path: {len(plan.path.segments)} pieces, length {plan.path.length:.4f} m"
+             + (f" (family {rep['family_length']:.4f} m" if rep.get("family_length") else "")
+             + (f", NLP {rep['nlp_length']:.4f} m)" if rep.get("nlp_length") else
+                (")" if rep.get("family_length") else "")),
+             _table(head, rows),
+             f"{len(plan.steps)} steps, total cost {plan.total_cost:.6g}, "
+             + ", ".join(f"{k} {v:.3f} s" for k, v in plan.timings.items())]
+    if plan.verification is not None:
+        lines.append("verification: " + ("ok" if plan.verification.get("ok") else "FAILED"))
+    for w in plan.warnings:
+        lines.append(f"warning: {w}")
+    return "\n".join(lines)
+
+
+def comparison_table(rows: list[dict]) -> str:
+    """Grid vs NLP per step (rows from planner.compare.compare_plan)."""
+    head = ["step", "grid x", "grid S", "grid ms", "nlp x", "nlp S", "nlp ms", "status",
+            "improvement", "spacing to match"]
+    body = []
+    for r in rows:
+        body.append([str(r["step"]), f"{r['grid_x']:.5f}", f"{r['grid_cost']:.6g}",
+                     f"{r['grid_seconds'] * 1e3:.1f}", f"{r['nlp_x']:.5f}", f"{r['nlp_cost']:.6g}",
+                     f"{r['nlp_seconds'] * 1e3:.1f}", r["nlp_status"],
+                     f"{r['improvement']:.3g}",
+                     "-" if r["matching_spacing"] is None else
+                     (f"{r['matching_spacing']:.2e} m" if r["matched"] else
+                      f"< {r['matching_spacing']:.2e} m")])
+    return _table(head, body)
