@@ -1,0 +1,140 @@
+"""The command line: exit statuses, one-line errors, plan.json against its schema."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import jsonschema
+import pytest
+import yaml
+
+from planner.cli import main
+
+ROOT = Path(__file__).resolve().parents[1]
+PROBLEMS = ROOT / "problems"
+SCHEMA = json.loads((ROOT / "planner" / "plan.schema.json").read_text())
+
+GOOD = yaml.safe_load((PROBLEMS / "step_up.yaml").read_text())
+
+
+def _spec_with(tmp_path: Path, edit) -> Path:
+    data = json.loads(json.dumps(GOOD))
+    edit(data)
+    target = tmp_path / "spec.yaml"
+    target.write_text(yaml.safe_dump(data))
+    return target
+
+
+def _set(path: str, value):
+    def edit(d):
+        keys = path.split(".")
+        node = d
+        for k in keys[:-1]:
+            node = node[int(k)] if k.isdigit() else node[k]
+        last = keys[-1]
+        if value is _DELETE:
+            del node[last]
+        else:
+            node[int(last) if last.isdigit() else last] = value
+    return edit
+
+
+_DELETE = object()
+
+MISTAKES = [
+    ("robot.com_offset", _set("robot.com_offset", [1.2, 1.1])),
+    ("robot.com_offset", _set("robot.com_offset", [-0.1, 1.1])),
+    ("robot.step_length", _set("robot.step_length", [0.5, 0.4])),
+    ("robot.step_length", _set("robot.step_length", "far")),
+    ("robot", _set("robot.wings", 2)),
+    ("terrain.points", _set("terrain.points", [[0.0, 0.0]])),
+    ("terrain.points", _set("terrain.points", [[0.0, 0.0], [-1.0, 0.0], [2.0, 0.0]])),
+    ("gait.apex_velocity", _set("gait.apex_velocity", -1.0)),
+    ("gait.apex_velocity", _set("gait.apex_velocity", float("nan"))),
+    ("gait.apex_velocity", _set("gait.apex_velocity", True)),
+    ("gait.first_foot", _set("gait.first_foot", 9.0)),
+    ("gait.goal_x", _set("gait.goal_x", -0.9)),
+    ("gait", _set("gait.apex_velocity", _DELETE)),
+    ("solver.phase", _set("solver", {"phase": "magic"})),
+    ("solver.transition", _set("solver", {"transition": "guess"})),
+    ("solver.foot_search", _set("solver", {"foot_search": "random"})),
+    ("solver.grid_step", _set("solver", {"grid_step": 0.0})),
+    ("com_path.waypoints[1].z", _set("com_path.waypoints.1.z", 3.0)),
+    ("com_path.waypoints[0].heading", _set("com_path.waypoints.0.heading", 95)),
+    ("com_path.start", _set("com_path.start.z", _DELETE)),
+    ("color", _set("color", "red")),
+]
+
+
+@pytest.mark.parametrize("field,edit", MISTAKES, ids=[f"{i}-{m[0]}" for i, m in enumerate(MISTAKES)])
+def test_bad_spec_exits_2_with_one_line_naming_the_field(tmp_path, capsys, field, edit):
+    spec = _spec_with(tmp_path, edit)
+    status = main(["solve", str(spec), "--out", str(tmp_path / "out"), "--quiet"])
+    err = capsys.readouterr().err.strip()
+    assert status == 2
+    assert "\n" not in err and "Traceback" not in err
+    assert field.split("[")[0].split(".")[0] in err
+    assert field in err or field.split("[")[0] in err, err
+    assert str(spec) in err
+    assert not (tmp_path / "out" / "plan.json").exists()
+
+
+def test_missing_file_exits_2(tmp_path, capsys):
+    assert main(["solve", str(tmp_path / "nope.yaml"), "--quiet"]) == 2
+    assert "nope.yaml" in capsys.readouterr().err
+
+
+def test_solve_writes_schema_valid_plan_and_figures(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["solve", str(PROBLEMS / "step_up.yaml"), "--out", str(out), "--quiet"]) == 0
+    plan = json.loads((out / "plan.json").read_text())
+    jsonschema.validate(plan, SCHEMA)
+    assert plan["status"] == "ok"
+    for name in ("plan.png", "phase.png", "landscapes.png"):
+        assert (out / name).stat().st_size > 1000
+    text = capsys.readouterr().out
+    assert "cost S" in text and "step_up" in text
+
+
+def test_infeasible_exits_3_and_reports(tmp_path, capsys):
+    status = main(["solve", str(PROBLEMS / "infeasible_corridor.yaml"), "--out", str(tmp_path),
+                   "--quiet"])
+    assert status == 3
+    assert "infeasible" in capsys.readouterr().err
+
+
+def test_infeasible_step_keeps_partial_plan(tmp_path, capsys):
+    """A step window too short to reach past a gap: step k fails, steps before it are kept."""
+    data = yaml.safe_load((PROBLEMS / "gap.yaml").read_text())
+    data["robot"]["step_length"] = [0.05, 0.12]
+    spec = tmp_path / "short.yaml"
+    spec.write_text(yaml.safe_dump(data))
+    status = main(["solve", str(spec), "--out", str(tmp_path / "out"), "--quiet"])
+    err = capsys.readouterr().err
+    assert status == 3
+    assert "step" in err
+    plan = json.loads((tmp_path / "out" / "plan.json").read_text())
+    jsonschema.validate(plan, SCHEMA)
+    assert plan["status"] == "infeasible" and plan["message"]
+    assert len(plan["steps"]) >= 1
+
+
+def test_compare_prints_table(tmp_path, capsys):
+    out = tmp_path / "cmp"
+    assert main(["compare", str(PROBLEMS / "step_up.yaml"), "--out", str(out), "--quiet"]) == 0
+    text = capsys.readouterr().out
+    assert "spacing to match" in text
+    rows = json.loads((out / "compare.json").read_text())
+    assert rows and all(r["nlp_cost"] <= r["grid_cost"] + 1e-12 for r in rows)
+    assert (out / "compare.png").exists()
+
+
+def test_console_entry_point_runs(tmp_path):
+    res = subprocess.run([sys.executable, "-m", "planner", "solve", str(PROBLEMS / "flat.yaml"),
+                          "--out", str(tmp_path), "--no-figures", "--quiet"],
+                         capture_output=True, text=True, timeout=300)
+    assert res.returncode == 0, res.stderr
+    assert (tmp_path / "plan.json").exists()

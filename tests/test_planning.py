@@ -1,0 +1,148 @@
+"""The sequential footstep loop on every shipped problem: properties of the plans."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+import planner
+from planner.dynamics import dw_dx
+from planner.path import ComPath
+
+PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+FEASIBLE = sorted(p for p in PROBLEMS.glob("*.yaml") if not p.stem.startswith("infeasible"))
+INFEASIBLE = sorted(PROBLEMS.glob("infeasible*.yaml"))
+
+_PLANS: dict[str, planner.Plan] = {}
+
+
+def plan_of(spec: Path) -> planner.Plan:
+    if spec.stem not in _PLANS:
+        _PLANS[spec.stem] = planner.solve(planner.load_problem(spec))
+    return _PLANS[spec.stem]
+
+
+@pytest.mark.parametrize("spec", FEASIBLE, ids=lambda p: p.stem)
+def test_shipped_problem_reaches_goal_within_limits(spec):
+    plan = plan_of(spec)
+    problem = plan.problem
+    assert plan.status == "ok"
+    feet = plan.footholds
+    assert feet[-1, 0] >= problem.gait.goal_x - 1e-12
+    assert np.all(problem.terrain.allowed(feet[:, 0]))
+    for f in feet:   # every foothold lies on the terrain
+        assert problem.terrain.contains_point(f, tol=1e-9), f
+    lengths = np.diff(feet[:, 0])
+    lo, hi = problem.robot.step_length
+    assert np.all(lengths >= lo - 1e-9) and np.all(lengths <= hi + 1e-9), lengths
+    for s in plan.steps:
+        assert s.back[0] < s.transition["x"] < s.front[0]
+        assert s.cost >= 0.0
+
+
+@pytest.mark.parametrize("spec", FEASIBLE, ids=lambda p: p.stem)
+def test_nlp_never_worse_than_grid(spec):
+    plan = plan_of(spec)
+    for s in plan.steps:
+        assert s.nlp is not None
+        assert s.nlp["cost"] <= s.grid["cost"] + 1e-12, (s.index, s.nlp, s.grid)
+        assert s.cost == pytest.approx(s.nlp["cost"], rel=1e-9, abs=1e-12)
+
+
+def _w_curve(path: ComPath, foot, v, x_to):
+    """Independent phase curve: scipy's DOP853 on dw/dx at tight tolerance."""
+    def rhs(x, w):
+        g, dg, d2g = path.derivatives(x)
+        return [dw_dx(x, w[0], g, dg, d2g, foot[0], foot[1])]
+    return solve_ivp(rhs, (foot[0], x_to), [v * v], method="DOP853", rtol=1e-12, atol=1e-13,
+                     dense_output=True)
+
+
+@pytest.mark.parametrize("spec", FEASIBLE[:4], ids=lambda p: p.stem)
+def test_transitions_rederived_from_plan_json(spec, tmp_path):
+    plan = plan_of(spec)
+    data = json.loads(plan.to_json())
+    path = ComPath.from_dict(data["com_path"])
+    for step in data["steps"]:
+        p1, p2 = np.array(step["from"]), np.array(step["to"])
+        v1, v2 = step["apex_velocity"]
+        c1 = _w_curve(path, p1, v1, p2[0])
+        c2 = _w_curve(path, p2, v2, p1[0])
+        diff = lambda x: c1.sol(x)[0] - c2.sol(x)[0]
+        x_tp = brentq(diff, p1[0] + 1e-9, p2[0] - 1e-9, xtol=1e-13)
+        assert step["transition"]["x"] == pytest.approx(x_tp, abs=1e-6)
+        assert step["transition"]["xdot"] == pytest.approx(np.sqrt(c1.sol(x_tp)[0]), abs=1e-6)
+        assert step["transition"]["z"] == pytest.approx(float(path.height(x_tp)), abs=1e-6)
+
+
+def test_plan_json_round_trip(tmp_path):
+    plan = plan_of(FEASIBLE[0])
+    target = plan.save(tmp_path / "plan.json")
+    again = planner.Plan.load(target)
+    assert again.to_json() == plan.to_json()
+
+
+def test_same_spec_same_plan_byte_for_byte():
+    spec = PROBLEMS / "step_up.yaml"
+    a = planner.solve(planner.load_problem(spec)).to_dict()
+    b = planner.solve(planner.load_problem(spec)).to_dict()
+    for d in (a, b):
+        d.pop("timings")
+        for s in d["steps"]:
+            s["grid"].pop("seconds")
+            s["nlp"].pop("seconds")
+        d["com_path"].pop("seconds", None)
+    assert json.dumps(a) == json.dumps(b)
+
+
+def test_ipopt_failure_falls_back_to_grid(monkeypatch):
+    """A forced NLP failure keeps the grid foothold, warns and records the status."""
+    problem = planner.load_problem(PROBLEMS / "step_up.yaml")
+    from planner.foot_nlp import FootholdNLP, FootholdSolution
+
+    def broken(self, *args, **kwargs):
+        return FootholdSolution(np.array([np.nan, np.nan]), np.nan, np.nan,
+                                "Invalid_Number_Detected", False, 0, 0.0)
+
+    monkeypatch.setattr(FootholdNLP, "solve", broken)
+    with pytest.warns(RuntimeWarning, match="Ipopt did not converge"):
+        plan = planner.solve(problem)
+    assert plan.status == "ok"
+    for s in plan.steps:
+        assert s.nlp["status"] == "Invalid_Number_Detected"
+        assert s.nlp["used"] is False
+        assert np.allclose(s.front, s.grid["to"])
+        assert s.warnings
+
+
+def test_grid_only_search_matches_grid_records():
+    problem = planner.load_problem(PROBLEMS / "step_up.yaml")
+    problem = replace(problem, solver=replace(problem.solver, foot_search="grid"))
+    plan = planner.solve(problem)
+    for s in plan.steps:
+        assert s.nlp is None
+        assert np.allclose(s.front, s.grid["to"])
+
+
+def test_flat_path_ties_broken_towards_progress():
+    """S = 0 everywhere on a horizontal straight path: the documented rule takes the longest step."""
+    problem = planner.load_problem(PROBLEMS / "flat.yaml")
+    plan = plan_of(PROBLEMS / "flat.yaml")
+    costs = [s.cost for s in plan.steps]
+    assert max(costs) < 1e-20
+    hi = problem.robot.step_length[1]
+    lengths = np.diff(plan.footholds[:, 0])
+    assert np.all(lengths[:-1] > hi - problem.solver.grid_step - 1e-9)
+
+
+@pytest.mark.parametrize("spec", INFEASIBLE, ids=lambda p: p.stem)
+def test_infeasible_problem_raises_with_reason(spec):
+    with pytest.raises(planner.InfeasibleError) as info:
+        planner.solve(planner.load_problem(spec))
+    assert str(info.value)
