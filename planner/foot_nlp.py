@@ -18,8 +18,10 @@ import numpy as np
 
 from . import limits
 from .dynamics import G, contact_lever
+from .errors import InfeasibleError
 from .path import ComPath
 from .phase_casadi import PathWindow, strain_energy_expr
+from .transition import step_transitions
 
 _LEVER_MIN = 1e-4   # [m] D must stay above this at every node
 _W_MIN = 1e-6       # [m^2/s^2] xd^2 must stay above this
@@ -118,6 +120,37 @@ class FootholdNLP:
         par = [u1, float(back[0]), float(back[1]), v1, v2, float(line[0]), float(line[1]),
                float(leg_length or 1.0), float(mu or 1.0), float(back_slope), float(progress_weight)]
         return np.concatenate([PathWindow.pack(coeffs), par]), k0
+
+    def cost_gradient(self, path: ComPath, back, v1: float, v2: float, line,
+                      x_front: float) -> tuple[float, float]:
+        r"""S and its total derivative dS/dx_front for a front foot on ``z = line[0] x + line[1]``.
+
+        The transition moves with the foot: it is found by :func:`step_transitions` (root, exact
+        phase, this NLP's nodes), and the implicit function theorem on the residual
+        ``r(u2, u_tp) = w1(u_tp) - w2(u_tp) = 0`` gives
+
+        .. math:: \frac{dS}{dx_2} = \Big(S_{u_2} - S_{u_{tp}} \frac{r_{u_2}}{r_{u_{tp}}}\Big)
+                  \Big/ \frac{dx_2}{du_2}
+
+        with the partial derivatives from CasADi (``S_{u_tp}`` vanishes at a transition, where
+        ``h = zd`` is continuous, so the correction is small). Returns ``(S, dS/dx_front)``
+        [units of S, and of S per m].
+        """
+        back = np.asarray(back, dtype=float).reshape(2)
+        foot = np.array([[x_front, line[0] * x_front + line[1]]])
+        tr = step_transitions(path, back, foot, v1, v2, nodes=self.nodes)
+        if not tr.feasible[0]:
+            raise InfeasibleError(f"no feasible step to x = {x_front:.4g} m: {tr.reasons()[0]}")
+        p, k0 = self.parameters(path, back, v1, v2, line)
+        u2 = float(np.sum(path.locate(x_front))) - k0
+        utp = float(tr.sigma[0]) - k0
+        if not 0.0 <= u2 <= self.P:
+            raise ValueError(f"front foot x = {x_front:.4g} m lies outside the NLP's window of "
+                             f"{self.P} path pieces; build the NLP with more pieces")
+        cost = float(self.evaluate([u2, utp], p)[0])
+        jac = np.array(self.gradient([u2, utp], p))     # rows S, r, x2; columns u2, u_tp
+        dutp_du2 = -jac[1, 0] / jac[1, 1]
+        return cost, float((jac[0, 0] + jac[0, 1] * dutp_du2) / jac[2, 0])
 
     def solve(self, path: ComPath, back, v1: float, v2: float, line, x_bounds,
               warm_x: float, warm_tp: float, leg_length=None, mu=None,

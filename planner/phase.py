@@ -142,6 +142,11 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
 def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide: int) -> PhaseCurves:
     start, end, piece = _panel_breaks(path, sig_f, sig_e, subdivide)
     widths = end - start                                        # (B, P) signed
+    # A panel clipped away (zero width, a piece this curve does not reach) sits at its clipped
+    # σ: evaluate it on the piece holding that σ instead of extrapolating its own cubic, whose
+    # geometry there is meaningless and could mark the curve invalid.
+    holder = np.clip(np.floor(start), 0, path.n_segments - 1).astype(int)
+    piece = np.where(widths == 0, holder, piece)
     sigma = start[..., None] + 0.5 * (pan.t + 1.0) * widths[..., None]   # (B, P, n)
     s = sigma - piece[..., None]
     coeffs = path.coeffs[piece][:, :, None]                     # (B, P, 1, 4, 2)

@@ -1,0 +1,100 @@
+"""Step transitions: straight-path closed form, the time law, root vs the paper's polyfit."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.dynamics import G
+from planner.phase import OK
+from planner.transition import step_transitions
+
+BACK = np.array([0.0, 0.05])
+FRONT = np.array([[0.6, 0.2], [0.4, 0.1], [0.9, 0.0]])   # unequal foot heights [m]
+
+
+def closed_form(slope, offset, back, front, v1, v2):
+    """Root in (p1, p2) of w1 = w2 for w_i = v_i^2 + omega_i^2 (x - p_i)^2 (MATH.md 4)."""
+    o1 = G / (slope * back[0] + offset - back[1])
+    x_tp, t1, t2 = [], [], []
+    for p2x, p2z in front:
+        o2 = G / (slope * p2x + offset - p2z)
+        roots = np.roots([o1 - o2, -2 * (o1 * back[0] - o2 * p2x),
+                          o1 * back[0] ** 2 - o2 * p2x**2 + v1**2 - v2**2])
+        inside = roots[(abs(roots.imag) < 1e-12) & (roots.real > back[0]) & (roots.real < p2x)]
+        assert len(inside) == 1
+        x = float(inside[0].real)
+        x_tp.append(x)
+        t1.append(np.arcsinh(np.sqrt(o1) * (x - back[0]) / v1) / np.sqrt(o1))
+        t2.append(np.arcsinh(np.sqrt(o2) * (p2x - x) / v2) / np.sqrt(o2))
+    return np.array(x_tp), np.array(t1), np.array(t2), o1
+
+
+@pytest.mark.parametrize("slope", [0.0, 0.1, -0.2])
+@pytest.mark.parametrize("v1, v2", [(0.8, 0.8), (0.6, 1.0), (1.1, 0.7)])
+def test_root_matches_closed_form(straight, slope, v1, v2):
+    path = straight(-0.5, 2.0, slope, 1.0)
+    tr = step_transitions(path, BACK, FRONT, v1, v2, nodes=20, subdivide=8)
+    assert np.all(tr.reason == OK)
+    x_tp, t1, t2, o1 = closed_form(slope, 1.0, BACK, FRONT, v1, v2)
+    np.testing.assert_allclose(tr.x, x_tp, rtol=0, atol=1e-10)       # brief: 1e-10 m
+    xd = np.sqrt(v1**2 + o1 * (x_tp - BACK[0]) ** 2)
+    np.testing.assert_allclose(tr.xd, xd, rtol=1e-10)
+    np.testing.assert_allclose(tr.zd, slope * xd, rtol=0, atol=1e-12)
+    # Times from the sinh law; 8 sub-panels resolve 1/xd to ~1e-14 s, 1e-10 s asserted.
+    np.testing.assert_allclose(tr.t_back, t1, rtol=0, atol=1e-10)
+    np.testing.assert_allclose(tr.t_front, t2, rtol=0, atol=1e-10)
+
+
+def test_equal_apex_velocities_weighted_mean(straight):
+    """With v1 = v2: x_tp = (omega1 p1 + omega2 p2)/(omega1 + omega2) (MATH.md 4)."""
+    path = straight(-0.5, 2.0, 0.15, 1.0)
+    tr = step_transitions(path, BACK, FRONT, 0.9, 0.9)
+    om1 = np.sqrt(G / float(path.height(BACK[0]) - BACK[1]))
+    om2 = np.sqrt(G / (path.height(FRONT[:, 0]) - FRONT[:, 1]))
+    expected = (om1 * BACK[0] + om2 * FRONT[:, 0]) / (om1 + om2)
+    np.testing.assert_allclose(tr.x, expected, rtol=0, atol=1e-10)   # brief: 1e-10 m
+
+
+def test_root_vs_polyfit_on_curved_paths(curved_paths):
+    back = np.array([0.0, 0.0])
+    xs = np.linspace(0.3, 1.0, 8)
+    front = np.stack([xs, 0.02 * xs], axis=1)
+    print("\nroot vs polyfit transition |dx| [m], v1 = v2 = 1 m/s")
+    for name, path in curved_paths.items():
+        root = step_transitions(path, back, front, 1.0, 1.0, method="root")
+        poly = step_transitions(path, back, front, 1.0, 1.0, method="polyfit")
+        assert np.all(root.feasible) and np.all(poly.feasible)
+        for tr in (root, poly):
+            assert np.all((tr.x > back[0]) & (tr.x < front[:, 0]))
+        diff = np.abs(root.x - poly.x)
+        print(f"  {name:10s} max {diff.max():.3e}  mean {diff.mean():.3e}")
+        # Degree-6 fits of xd(x) over a whole step. On one smooth OGH piece they are close
+        # (brief's bound 1e-3 m; measured < 1e-4 m). When the step spans a joint, g'' and so
+        # xdd jump there, xd(x) has a kink the fit cannot follow: measured up to 3e-3 m,
+        # bound 5e-3 m (the brief's 1e-3 m does not hold across joints).
+        spans_joint = front[:, 0] > path.x_breaks[1] if path.n_segments > 1 else 0 * xs > 0
+        assert diff[~spans_joint].max() < 1e-4
+        if spans_joint.any():
+            assert diff[spans_joint].max() < 5e-3
+
+
+def test_perturbation_transition_converges_to_root(bump_path):
+    back = np.array([0.0, 0.0])
+    front = np.array([[0.5, 0.05], [0.7, 0.1], [0.9, 0.0]])
+    root = step_transitions(bump_path, back, front, 1.0, 1.0)
+    errs = []
+    for steps in (250, 1000, 4000):
+        tr = step_transitions(bump_path, back, front, 1.0, 1.0, phase="perturbation", steps=steps)
+        errs.append(np.max(np.abs(tr.x - root.x)))
+    errs = np.array(errs)
+    # Euler is first order: each 4x in steps divides the error by ~4 (accept > 3).
+    assert np.all(errs[:-1] / errs[1:] > 3.0)
+    assert errs[-1] < 1e-5
+
+
+def test_no_transition_when_back_curve_dominates(straight):
+    """v1^2 > v2^2 + omega^2 L^2: the back curve lies above the front one on the whole step."""
+    path = straight(-0.5, 2.0, 0.0, 1.0)
+    tr = step_transitions(path, (0.0, 0.0), [[0.3, 0.0]], 3.0, 0.3)
+    assert not tr.feasible[0] and np.isnan(tr.x[0])
