@@ -81,18 +81,20 @@ class FootholdNLP:
         self._n_fixed = len(g)
         node_g = []
         for curve, (px, pz), slope in ((back, (px1, pz1), back_slope), (front, (x2, pz2), m)):
-            for X, Z, dz, d2z, w in zip(curve.x, curve.z, curve.dz, curve.d2z, curve.w):
-                node_g.append(contact_lever(X, Z, dz, px, pz) - _LEVER_MIN)
-                node_g.append(w - _W_MIN)
+            for X, Z, dz, d2z, w, active in zip(curve.x, curve.z, curve.dz, curve.d2z, curve.w,
+                                                curve.active):
+                margins = [contact_lever(X, Z, dz, px, pz) - _LEVER_MIN, w - _W_MIN]
                 if leg_length:
-                    node_g.append(-limits.leg_length_excess(X, Z, px, pz, leg))
+                    margins.append(-limits.leg_length_excess(X, Z, px, pz, leg))
                 if friction or unilateral:
                     xdd = (X - px) * (d2z * w + G) / contact_lever(X, Z, dz, px, pz)
                     zdd = d2z * w + dz * xdd
                     normal, tangential = limits.contact_force_components(X, Z, px, pz, zdd, slope)
-                    node_g.append(-limits.unilateral_excess(normal))
+                    margins.append(-limits.unilateral_excess(normal))
                     if friction:
-                        node_g.append(-limits.friction_excess(normal, tangential, mu))
+                        margins.append(-limits.friction_excess(normal, tangential, mu))
+                # Panels the curve does not reach impose nothing.
+                node_g.extend(ca.if_else(active, m, 1.0) for m in margins)
         gall = ca.vertcat(*g, *node_g)
         self.n_node_g = gall.numel() - self._n_fixed
         params = ca.vertcat(coeffs, par)

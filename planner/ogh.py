@@ -17,7 +17,7 @@ the chord frame.
 Construction rules, tried in this order (:func:`coh_region` reports which one runs):
 
 ``"line"``
-    ``theta = phi = 0`` (to 1e-12 rad): the straight segment, ``a0 = a1 = L`` (uniform speed).
+    ``theta = phi = 0`` (to 1e-13 rad): the straight segment, ``a0 = a1 = L`` (uniform speed).
 ``"C"`` (kind ``"ogh"``, one piece)
     ``theta * phi < 0`` and ``|theta| + |phi| <= pi - TURN_MARGIN``, and both closed-form legs
     ``L sin(phi)/sin(phi - theta)`` and ``-L sin(theta)/sin(phi - theta)`` are at least
@@ -85,7 +85,7 @@ THREE_END_LEG = 1.0 / 8.0
 #: Interval of the three-piece joint angles g1, g2 measured from the chord [rad].
 THREE_JOINT_RANGE = (math.pi / 6, 5 * math.pi / 12)
 #: Chord-relative angles below this are zero (straight segment) [rad].
-STRAIGHT_TOL = 1e-12
+STRAIGHT_TOL = 1e-13
 
 KINDS = ("line", "ogh", "coh2", "coh3")
 _KIND_OF_REGION = {"line": "line", "C": "ogh", "S": "coh2", "wide-C": "coh2", "three": "coh3"}

@@ -42,6 +42,7 @@ class WindowCurve:
     w: list
     xs: list
     widths: list
+    active: list      # per panel: 1 where the panel has non-zero width, else 0
 
     @property
     def w_end(self):
@@ -84,7 +85,7 @@ class PathWindow:
         px, pz = foot
         lo, hi = (u_foot, u_end) if forward else (u_end, u_foot)
         order = range(self.P) if forward else range(self.P - 1, -1, -1)
-        out = WindowCurve([], [], [], [], [], [], [])
+        out = WindowCurve([], [], [], [], [], [], [], [])
         a_off = 0
         c_off = 0
         pending = []
@@ -94,7 +95,10 @@ class PathWindow:
             start, end = (a_i, b_i) if forward else (b_i, a_i)
             width = end - start
             sig = start + 0.5 * (ca.DM(t) + 1) * width
-            s = sig - i
+            # A panel a curve never reaches has zero width; keep its nodes on the piece (s in
+            # [0, 1]) and its integrands at 0 so that it adds nothing and cannot give NaN.
+            active = ca.fabs(width) > 1e-14
+            s = ca.fmin(ca.fmax(sig - i, 0), 1)
             X = _cubic(self.cx[i], s)
             Z = _cubic(self.cz[i], s)
             Xs = _cubic(self.cx[i], s, 1)
@@ -103,18 +107,18 @@ class PathWindow:
             Zss = _cubic(self.cz[i], s, 2)
             dz = Zs / Xs
             d2z = (Zss * Xs - Zs * Xss) / Xs**3
-            lever = contact_lever(X, Z, dz, px, pz)
-            coef = 2 * Xs * (X - px) / lever
+            lever = ca.if_else(active, contact_lever(X, Z, dz, px, pz), 1)
+            coef = ca.if_else(active, 2 * Xs * (X - px) / lever, 0)
             A = 0.5 * width * ca.mtimes(Q, coef * d2z) + a_off
-            pending.append((X, Z, dz, d2z, Xs, width, A, coef))
+            pending.append((X, Z, dz, d2z, Xs, width, A, coef, active))
             a_off = A[-1]
-        for X, Z, dz, d2z, Xs, width, A, coef in pending:
+        for X, Z, dz, d2z, Xs, width, A, coef, active in pending:
             E = ca.exp(-A)
             Cc = 0.5 * width * ca.mtimes(Q, E * coef * G) + c_off
             c_off = Cc[-1]
             w = (v**2 + Cc) / E
             for name, val in (("x", X), ("z", Z), ("dz", dz), ("d2z", d2z), ("w", w), ("xs", Xs),
-                              ("widths", width)):
+                              ("widths", width), ("active", active)):
                 getattr(out, name).append(val)
         return out
 
