@@ -137,6 +137,13 @@ class Plan:
         with open(path, encoding="utf-8") as fh:
             return cls.from_dict(json.load(fh))
 
+    def verify(self) -> "Plan":
+        """This plan with its certificate (:func:`planner.verify.verify_plan`) attached."""
+        from dataclasses import replace
+
+        from .verify import verify_plan
+        return replace(self, verification=verify_plan(self))
+
     def summary(self) -> str:
         """A text table of the steps."""
         from .report import plan_summary
