@@ -30,15 +30,17 @@ Construction rules, tried in this order (:func:`coh_region` reports which one ru
     ``u(beta) + u(-beta) = (2 cos(beta), 0)``, the polygon closes on ``(L, 0)``. The piece turns
     are ``-(3 theta + phi)/2`` and ``(theta + 3 phi)/2``. Used when ``cos(beta)`` and
     ``cos(delta)`` are at least ``COS_MARGIN`` (so every leg lies in ``[L/4, L/(4 COS_MARGIN^2)]``)
-    and both turns have magnitude at most ``pi - TURN_MARGIN`` (and at least ``TURN_MARGIN`` when
-    ``theta * phi < 0``, which happens when a C-shaped datum has a too-short closed-form leg).
+    and both turns have magnitude at most ``pi - TURN_MARGIN`` (and at least
+    ``(|theta| + |phi|)/4`` when ``theta * phi < 0``, which happens near the axes, where a
+    C-shaped datum has a too-short closed-form leg: there the S rule continues the same-sign
+    S curves across the axis instead of a near-degenerate single OGH).
     Analytic in ``(theta, phi, L)``, so it also has a CasADi form.
 ``"wide-C"`` (kind ``"coh2"``)
     ``theta * phi < 0`` and not taken above (``|theta| + |phi|`` near or above ``pi``): the joint
     tangent is the bisector ``psi = (theta + phi)/2`` and each piece has equal legs, ``(a, a)``
     then ``(b, b)``, from the 2x2 system ``a (u(theta) + u(psi)) + b (u(psi) + u(phi)) = (L, 0)``.
-    Used when ``LEG_MARGIN * L <= a, b <= LEG_MAX * L`` and the piece turn ``(|theta| + |phi|)/2`` is at most
-    ``pi - TURN_MARGIN``.
+    Used when ``LEG_MARGIN * L <= a, b <= LEG_MAX * L`` and the piece turn
+    ``(|theta| + |phi|)/2`` is at most ``pi - TURN_MARGIN``.
 ``"three"`` (kind ``"coh3"``)
     Everything else. The middle piece is symmetric about the chord: it runs from joint tangent
     ``psi1 = sigma * g1`` to ``psi2 = -sigma * g2`` with ``g1, g2`` in ``[pi/6, 5 pi/12]`` and
@@ -188,7 +190,8 @@ def ogh_scales_qp(p0, p1, v0, v1) -> tuple[float, float]:
     if scale == 0.0:
         raise ValueError("p0 and p1 coincide: the chord has zero length")
     problem, a, basis, target = _ogh_qp()
-    basis.value = np.column_stack([np.asarray(v, dtype=float) / np.linalg.norm(v) for v in (v0, v1)])
+    tangents = [np.asarray(v, dtype=float) for v in (v0, v1)]
+    basis.value = np.column_stack([v / np.linalg.norm(v) for v in tangents])
     target.value = 2 * d / scale          # in units of the chord length, for conditioning
     problem.solve(solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
     if a.value is None:
@@ -205,7 +208,7 @@ def _s_rule_ok(theta: float, phi: float) -> bool:
     turns = (-(3 * theta + phi) / 2, (theta + 3 * phi) / 2)
     if any(abs(t) > math.pi - TURN_MARGIN for t in turns):
         return False
-    return theta * phi >= 0 or all(abs(t) >= TURN_MARGIN for t in turns)
+    return theta * phi >= 0 or all(abs(t) >= 0.25 * (abs(theta) + abs(phi)) for t in turns)
 
 
 def _wide_legs(xp, theta, phi):
@@ -222,7 +225,8 @@ def _three_choice(theta: float, phi: float) -> tuple[int, float, float]:
     lo, hi = THREE_JOINT_RANGE
 
     def best(sigma: int, ideal_base: float, turn) -> tuple[float, float]:
-        cands = [min(max(sigma * wrap_angle(ideal_base + s * math.pi / 2), lo), hi) for s in (1, -1)]
+        cands = [min(max(sigma * wrap_angle(ideal_base + s * math.pi / 2), lo), hi)
+                 for s in (1, -1)]
         cands += [lo, hi]
         margins = [_turn_margin(turn(g)) for g in cands]
         k = int(np.argmax(margins))
@@ -298,7 +302,12 @@ def _assemble(xp, p0, p1, polygon):
     dx, dz = p1[0] - p0[0], p1[1] - p0[1]
     length = xp.sqrt(dx * dx + dz * dz)
     ex, ez = dx / length, dz / length
-    vec = (lambda a, b: ca.vertcat(a, b)) if xp is ca else (lambda a, b: np.array([a, b], dtype=float))
+    if xp is ca:
+        def vec(a, b):
+            return ca.vertcat(a, b)
+    else:
+        def vec(a, b):
+            return np.array([a, b], dtype=float)
 
     def u(angle):  # unit vector at chord-relative ``angle``, in world coordinates
         c, s = xp.cos(angle), xp.sin(angle)
@@ -334,7 +343,8 @@ class Curve:
     variant
         What :func:`hermite_curve_casadi` needs to rebuild the same rule symbolically:
         ``(region, k0, k1, *params)`` with ``k0, k1`` the turns of 2 pi added when normalising
-        ``heading - chord angle``.
+        ``heading - chord angle``; ``params`` is ``(sigma, g1, g2)`` for ``"three"`` and the
+        common sign of ``theta`` and ``phi`` for ``"S"``.
     """
 
     segments: tuple[HermiteSegment, ...]
@@ -366,7 +376,8 @@ class Curve:
     def curvature(self, u) -> np.ndarray:
         """Signed curvature [1/m] at ``u`` in ``[0, n_pieces]``."""
         d1, d2 = self.evaluate(u, 1), self.evaluate(u, 2)
-        return (d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]) / np.linalg.norm(d1, axis=-1) ** 3
+        cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
+        return cross / np.linalg.norm(d1, axis=-1) ** 3
 
     def legs(self) -> np.ndarray:
         """Control-polygon leg lengths [m], two per piece; all > 0 for a valid curve."""
@@ -383,7 +394,12 @@ def _build(p0, p1, theta: float, phi: float, k0: int, k1: int) -> Curve:
     if not np.linalg.norm(p1 - p0) > 0.0:
         raise ValueError(f"p0 and p1 coincide ({p0.tolist()}): the chord has zero length")
     region = coh_region(theta, phi)
-    params = _three_choice(theta, phi) if region == "three" else ()
+    if region == "three":
+        params = _three_choice(theta, phi)
+    elif region == "S":        # the common sign of same-sign data (0 for the C-quadrant fallback)
+        params = (float(np.sign(theta + phi)) if theta * phi >= 0 else 0.0,)
+    else:
+        params = ()
     pieces, legs = _assemble(np, p0, p1, _polygon(np, region, theta, phi, params))
     segments = tuple(HermiteSegment.make(*piece) for piece in pieces)
     return Curve(segments, _KIND_OF_REGION[region], region, tuple(float(v) for v in legs),
@@ -406,7 +422,8 @@ def ogh_curve(p0, p1, theta: float, phi: float) -> Curve:
         One piece for an OGH, two or three for a COH (rule in the module docstring).
     """
     t, f = wrap_angle(theta), wrap_angle(phi)
-    return _build(p0, p1, t, f, round((t - theta) / (2 * math.pi)), round((f - phi) / (2 * math.pi)))
+    k0, k1 = round((t - theta) / (2 * math.pi)), round((f - phi) / (2 * math.pi))
+    return _build(p0, p1, t, f, k0, k1)
 
 
 def _relative_angles(p0, p1, heading0: float, heading1: float) -> tuple[float, float, int, int]:
@@ -450,7 +467,8 @@ def hermite_curve_casadi(p0, p1, heading0: float, heading1: float, kind: str,
     pieces : list
         ``(p0, p1, m0, m1)`` CasADi 2-vectors per piece.
     legs : list
-        Leg expressions [m]; the curve stays in its region while they stay ``>= eps * L``.
+        Leg expressions [m], two per piece; the curve is valid while they stay ``> 0`` (the NLP
+        keeps them ``>= eps * L``; :func:`region_margins_casadi` keeps the rule itself).
 
     Notes
     -----
@@ -469,7 +487,45 @@ def hermite_curve_casadi(p0, p1, heading0: float, heading1: float, kind: str,
         region = "S"
     if _KIND_OF_REGION["line" if variant[0] == "line" else region] != kind:
         raise ValueError(f"variant {variant!r} does not match kind {kind!r}")
-    chord = ca.atan2(p1[1] - p0[1], p1[0] - p0[0])
-    theta = heading0 - chord + 2 * math.pi * k0
-    phi = heading1 - chord + 2 * math.pi * k1
+    theta, phi = _symbolic_angles(p0, p1, heading0, heading1, k0, k1)
     return _assemble(ca, p0, p1, _polygon(ca, region, theta, phi, tuple(params)))
+
+
+def _symbolic_angles(p0, p1, heading0: float, heading1: float, k0: int, k1: int):
+    chord = ca.atan2(p1[1] - p0[1], p1[0] - p0[0])
+    return heading0 - chord + 2 * math.pi * k0, heading1 - chord + 2 * math.pi * k1
+
+
+def region_margins_casadi(p0, p1, heading0: float, heading1: float, variant: tuple) -> list:
+    """Expressions kept ``>= 0`` by the path NLP so that each segment keeps its rule.
+
+    For ``"C"`` and same-sign ``"S"`` they are ``>= 0`` exactly where :func:`coh_region` still
+    picks that rule, so the symbolic curve of :func:`hermite_curve_casadi` stays the curve that
+    :func:`hermite_curve` builds; for the other rules they only keep the curve valid (the
+    planner re-checks the rule after solving). ``"C"``: both closed-form legs
+    ``>= LEG_MARGIN * L`` (which fixes the signs of ``theta`` and ``phi``) and the turn bound.
+    ``"S"`` (same-sign data): the signs, ``cos(beta)``, ``cos(delta) >= COS_MARGIN`` and both
+    turn bounds. ``"line"`` has none (the S rule covers
+    its neighbourhood). ``"wide-C"``: both legs within ``[LEG_MARGIN, LEG_MAX] * L``;
+    ``"three"``: its middle legs positive.
+    """
+    region, k0, k1, *params = variant
+    if region == "line":
+        return []
+    theta, phi = _symbolic_angles(p0, p1, heading0, heading1, k0, k1)
+    limit = math.pi - TURN_MARGIN
+    if region == "C":              # both legs positive <=> the chord lies between the tangents
+        a0, a1 = ogh_scales(theta, phi, 1.0)
+        return [a0 / 2 - LEG_MARGIN, a1 / 2 - LEG_MARGIN, limit - ca.fabs(theta - phi)]
+    if region == "S":
+        beta, delta = 0.5 * (theta + phi), 0.5 * (theta - phi)
+        out = [ca.cos(beta) - COS_MARGIN, ca.cos(delta) - COS_MARGIN,
+               limit - ca.fabs(3 * theta + phi) / 2, limit - ca.fabs(theta + 3 * phi) / 2]
+        if params and params[0]:       # the sign of same-sign data, recorded by the numeric rule
+            out += [params[0] * theta, params[0] * phi]
+        return out
+    if region == "wide-C":
+        a, b = _wide_legs(ca, theta, phi)
+        return [a - LEG_MARGIN, b - LEG_MARGIN, LEG_MAX - a, LEG_MAX - b]
+    pieces = _polygon(ca, region, theta, phi, tuple(params))
+    return [pieces[1][2], pieces[1][3]]
