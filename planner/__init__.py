@@ -9,6 +9,8 @@ from .terrain import Terrain
 from .terrain_generators import GENERATORS
 from .hermite import HermiteSegment
 from .path import ComPath
+from .ogh import Curve, coh_region, hermite_curve, is_single_ogh, ogh_curve, ogh_scales, ogh_scales_qp
+from .path_planning import PathPlan, plan_com_path
 from .dynamics import G, contact_lever, sagittal_acceleration
 from .phase import PhaseCurves, phase_curve
 from .transition import Transitions, step_transitions
@@ -16,6 +18,7 @@ from .energy import strain_energy
 from .landscape import Landscape, StepModel, cost_landscape
 from .plan import Plan, StepRecord
 from .planning import solve
+from .verify import verify_plan
 
 __version__ = "0.1.0"
 
@@ -23,6 +26,8 @@ __all__ = [
     "PlannerError", "SpecError", "InfeasibleError", "SolverError",
     "load_problem", "Problem", "Robot", "Waypoint", "ComPathSpec", "Gait", "SolverOptions",
     "Terrain", "GENERATORS", "HermiteSegment", "ComPath",
+    "Curve", "ogh_curve", "hermite_curve", "coh_region", "is_single_ogh", "ogh_scales",
+    "ogh_scales_qp", "PathPlan", "plan_com_path", "verify_plan",
     "G", "contact_lever", "sagittal_acceleration",
     "PhaseCurves", "phase_curve", "Transitions", "step_transitions", "strain_energy",
     "Landscape", "StepModel", "cost_landscape", "Plan", "StepRecord", "solve",

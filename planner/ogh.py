@@ -68,7 +68,6 @@ import math
 from dataclasses import dataclass
 
 import casadi as ca
-import cvxpy as cp
 import numpy as np
 
 from .hermite import HermiteSegment, evaluate_power
@@ -163,7 +162,12 @@ def is_single_ogh(theta: float, phi: float, margin: float = 0.0) -> bool:
 
 @functools.cache
 def _ogh_qp():
-    """The parametrised OGH QP, built once: ``(problem, a, basis, target)``."""
+    """The parametrised OGH QP, built once: ``(problem, a, basis, target)``.
+
+    cvxpy is imported here, on first use, so that ``import planner`` stays light.
+    """
+    import cvxpy as cp
+
     a = cp.Variable(2, nonneg=True)
     basis = cp.Parameter((2, 2))
     target = cp.Parameter(2)
@@ -193,7 +197,7 @@ def ogh_scales_qp(p0, p1, v0, v1) -> tuple[float, float]:
     tangents = [np.asarray(v, dtype=float) for v in (v0, v1)]
     basis.value = np.column_stack([v / np.linalg.norm(v) for v in tangents])
     target.value = 2 * d / scale          # in units of the chord length, for conditioning
-    problem.solve(solver=cp.CLARABEL, tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
+    problem.solve(solver="CLARABEL", tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
     if a.value is None:
         raise RuntimeError(f"the OGH QP did not solve (status {problem.status})")
     a0, a1 = np.maximum(a.value, 0.0) * scale

@@ -90,7 +90,8 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     if path_plan is None:
         from .path_planning import plan_com_path
         path_plan = plan_com_path(problem.terrain, problem.robot, problem.com_path,
-                                  method=problem.solver.path_search)
+                                  method=problem.solver.path_search,
+                                  max_iter=problem.solver.ipopt_max_iter)
     timings["path"] = time.perf_counter() - t_start
     path = path_plan.path
     terrain, gait, solver = problem.terrain, problem.gait, problem.solver
