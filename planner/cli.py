@@ -1,6 +1,7 @@
 """The ``planner`` command line.
 
-    planner solve SPEC.yaml [--out DIR]      plan; writes DIR/plan.json and figures; summary
+    planner solve SPEC.yaml [--out DIR] [--reproducible]
+                                             plan; writes DIR/plan.json and figures; summary
     planner compare SPEC.yaml [--out DIR]    grid search vs NLP optimum, step by step
 
 Exit status: 0 solved, 2 bad input (one line naming file, field and fix), 3 infeasible (which
@@ -10,6 +11,7 @@ step and why; the partial plan is still written), 1 internal error.
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
 import traceback
@@ -32,7 +34,11 @@ def _progress_printer(quiet: bool):
 
 
 def _out_dir(args, problem) -> Path:
-    return Path(args.out) if args.out else Path("out") / problem.name
+    """``--out``, or out/<problem name> with the name reduced to a plain folder name."""
+    if args.out:
+        return Path(args.out)
+    safe = re.sub(r"[^A-Za-z0-9._-]+", "_", problem.name).lstrip(".") or "problem"
+    return Path("out") / safe
 
 
 def _solve_or_partial(problem, quiet: bool):
@@ -44,12 +50,24 @@ def _solve_or_partial(problem, quiet: bool):
         return exc.partial, exc
 
 
-def _write(plan, out: Path, figures: bool) -> list[Path]:
-    written = [plan.save(out / "plan.json")]
+def _write(plan, out: Path, figures: bool, reproducible: bool = False) -> list[Path]:
+    written = [plan.save(out / "plan.json", reproducible=reproducible)]
     if figures:
         from .plots import save_plan_figures
         written += save_plan_figures(plan, out)
     return written
+
+
+def _uncertified(plan):
+    """An "ok" plan that fails its certificate, marked infeasible with the failed checks."""
+    from dataclasses import replace
+    failed = [f"{name} {c.get('value')} (must be {c.get('sense')} {c.get('tolerance')})"
+              for name, c in plan.verification.get("checks", {}).items()
+              if c.get("enforced") and not c.get("ok")]
+    message = (f"the plan fails its certificate: {', '.join(failed) or 'see verification'}; "
+               "use solver.phase: exact and solver.transition: root, or a finer "
+               "solver.grid_step")
+    return replace(plan, status="infeasible", message=message)
 
 
 def cmd_solve(args) -> int:
@@ -64,7 +82,10 @@ def cmd_solve(args) -> int:
         return EXIT_INFEASIBLE
     if getattr(plan, "verification", None) is None and hasattr(plan, "verify"):
         plan = plan.verify()
-    written = _write(plan, out, not args.no_figures)
+    if failure is None and plan.ok and not plan.verification.get("ok", False):
+        plan = _uncertified(plan)
+        failure = plan.message
+    written = _write(plan, out, not args.no_figures, args.reproducible)
     print(plan.summary())
     print("wrote " + ", ".join(str(p) for p in written))
     if failure is not None:
@@ -93,13 +114,16 @@ def cmd_compare(args) -> int:
     out.mkdir(parents=True, exist_ok=True)
     import json
 
-    from .plan import write_atomic
+    from .plan import atomic_target, write_atomic
     from .plots import plot_comparison
     written = [write_atomic(out / "compare.json", json.dumps(rows, indent=2) + "\n")]
     fig = plot_comparison(plan, rows)
-    tmp = out / ".compare.tmp.png"
-    fig.savefig(tmp, dpi=110)
-    tmp.replace(out / "compare.png")
+    try:
+        with atomic_target(out / "compare.png") as tmp:
+            fig.savefig(tmp, dpi=110, format="png")
+    finally:
+        import matplotlib.pyplot as plt
+        plt.close(fig)
     written.append(out / "compare.png")
     print("wrote " + ", ".join(str(p) for p in written))
     if failure is not None:
@@ -117,6 +141,9 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", help="output folder (default out/<problem name>)")
     p.add_argument("--no-figures", action="store_true", help="write plan.json only")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--reproducible", action="store_true",
+                   help="write every timing in plan.json as 0 (and no timings block): the same "
+                        "spec gives the same plan.json byte for byte")
     p.set_defaults(func=cmd_solve)
     p = sub.add_parser("compare", help="grid search vs NLP optimum, step by step")
     p.add_argument("spec", help="problem spec (YAML)")

@@ -3,12 +3,13 @@ solver reports, serialises to plan.json (CONTRACT.md) and reloads from it."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterator
 
 import numpy as np
 
@@ -87,8 +88,16 @@ class Plan:
     def total_cost(self) -> float:
         return float(sum(s.cost for s in self.steps))
 
-    def to_dict(self) -> dict[str, Any]:
-        """The plan.json mapping (CONTRACT.md and plan.schema.json)."""
+    def to_dict(self, reproducible: bool = False) -> dict[str, Any]:
+        """The plan.json mapping (CONTRACT.md and plan.schema.json).
+
+        Parameters
+        ----------
+        reproducible
+            Write every timing [s] as 0.0 and leave out the ``timings`` block, so that the
+            same spec gives the same plan.json byte for byte (the schema's ``seconds`` fields
+            stay, as 0.0).
+        """
         com = self.path.to_dict()
         com.update({k: v for k, v in self.path_report.items() if k not in com})
         out: dict[str, Any] = {
@@ -109,14 +118,25 @@ class Plan:
             out["warnings"] = list(self.warnings)
         if self.problem is not None and hasattr(self.problem, "to_dict"):
             out["spec"] = self.problem.to_dict()
+        if reproducible:
+            del out["timings"]
+            out = _zero_timings(out)
         return out
 
-    def to_json(self) -> str:
-        return json.dumps(self.to_dict(), indent=2, sort_keys=False, allow_nan=False) + "\n"
+    def to_json(self, reproducible: bool = False) -> str:
+        """plan.json text; NaN or infinity anywhere raises ``ValueError`` (never written).
 
-    def save(self, path: str | os.PathLike) -> Path:
-        """Write plan.json atomically (temporary file in the same folder, then rename)."""
-        return write_atomic(path, self.to_json())
+        ``reproducible``: see :meth:`to_dict`.
+        """
+        return json.dumps(self.to_dict(reproducible), indent=2, sort_keys=False,
+                          allow_nan=False) + "\n"
+
+    def save(self, path: str | os.PathLike, reproducible: bool = False) -> Path:
+        """Write plan.json atomically (temporary file in the same folder, then rename).
+
+        ``reproducible``: see :meth:`to_dict`.
+        """
+        return write_atomic(path, self.to_json(reproducible))
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Plan":
@@ -155,17 +175,55 @@ class Plan:
         return plot_plan(self, **kwargs)
 
 
-def write_atomic(path: str | os.PathLike, text: str) -> Path:
-    """Write ``text`` to ``path`` whole or not at all."""
+def _is_timing(key: str) -> bool:
+    return key == "seconds" or key.endswith("_seconds")
+
+
+def _zero_timings(obj: Any, timing: bool = False) -> Any:
+    """A copy of ``obj`` with every timing [s] (keys ``seconds``, ``*_seconds``) set to 0.0."""
+    if isinstance(obj, dict):
+        return {k: _zero_timings(v, timing or _is_timing(str(k))) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_zero_timings(v, timing) for v in obj]
+    if timing and isinstance(obj, (int, float)) and not isinstance(obj, bool):
+        return 0.0
+    return obj
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+@contextlib.contextmanager
+def atomic_target(path: str | os.PathLike) -> Iterator[Path]:
+    """A temporary path beside ``path`` to write to; renamed onto ``path`` on success.
+
+    On any exception the temporary file is removed and ``path`` is left as it was, so a file
+    is written whole or not at all. The file gets the usual permissions (0666 less the umask).
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    fd, name = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}",
+                                dir=path.parent)
+    os.close(fd)
+    tmp = Path(name)
     try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
+        yield tmp
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def write_atomic(path: str | os.PathLike, text: str) -> Path:
+    """Write ``text`` (UTF-8) to ``path`` whole or not at all."""
+    path = Path(path)
+    with atomic_target(path) as tmp:
+        with open(tmp, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
     return path

@@ -7,8 +7,10 @@ reaches ``goal_x`` or no candidate is feasible.
 
 from __future__ import annotations
 
+import math
 import time
 import warnings
+from dataclasses import replace
 from typing import Callable
 
 import numpy as np
@@ -79,6 +81,13 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     path_plan, nlp
         Reuse an already planned CoM path or a built foothold NLP (sweeps, replanning).
 
+    Notes
+    -----
+    The searches use the problem's methods (``solver.phase``, ``solver.transition``); the
+    chosen foothold is then evaluated once more with the exact methods, and that evaluation is
+    what the plan records (the step's ``cost`` and ``transition``), so the plan passes its
+    certificate whichever method searched. The method's own costs stay in ``grid`` / ``nlp``.
+
     Raises
     ------
     InfeasibleError
@@ -96,6 +105,8 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     path = path_plan.path
     terrain, gait, solver = problem.terrain, problem.gait, problem.solver
     model = step_model(problem)
+    # the plan records every step as evaluated by the exact methods, whichever method searched
+    exact_model = replace(model, phase="exact", transition="root")
     use_nlp = solver.foot_search == "nlp"
     if use_nlp and nlp is None:
         t0 = time.perf_counter()
@@ -122,7 +133,7 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
             why = "; ".join(f"{n} {r}" for r, n in counts.items())
             message = (f"step {i}: no feasible foothold from x={back[0]:.4f} m in "
                        f"[{back[0] + model.step_length[0]:.4f}, {back[0] + model.step_length[1]:.4f}] m "
-                       f"({grid.evaluated} candidates: {why})")
+                       f"({grid.evaluated} candidates: {why}); {_fix_hint(counts)}")
             plan = make_plan("infeasible", message)
             raise InfeasibleError(message, step=i, reasons=counts, partial=plan)
         step_warnings: list[str] = []
@@ -135,9 +146,26 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
                 step_warnings.append(msg)
                 warnings.warn(msg, RuntimeWarning, stacklevel=2)
             chosen = nlp_res.foot
-        final = cost_landscape(path, back, chosen[None], v1, v2, model,
-                               back_slope=float(terrain.slope(back[0])),
-                               front_slopes=[float(terrain.slope(chosen[0]))])
+        final = _evaluate(path, terrain, back, chosen, v1, v2, exact_model)
+        if not _usable(final) and use_nlp and not np.allclose(chosen, grid.foot, 0, 1e-12):
+            msg = (f"step {i}: the NLP foothold x={chosen[0]:.4f} m fails the exact "
+                   f"evaluation ({final.reasons()[0]}); kept the grid foothold")
+            step_warnings.append(msg)
+            warnings.warn(msg, RuntimeWarning, stacklevel=2)
+            chosen = np.asarray(grid.foot, float)
+            final = _evaluate(path, terrain, back, chosen, v1, v2, exact_model)
+        if not _usable(final):
+            why = "non-finite cost or state" if final.feasible[0] else final.reasons()[0]
+            if (model.phase, model.transition) == ("exact", "root"):
+                fix = "use a finer solver.grid_step, or relax the limit named"
+            else:
+                fix = ("use solver.phase: exact and solver.transition: root, or raise "
+                       "solver.perturbation_steps")
+            message = (f"step {i}: the foothold x={chosen[0]:.4f} m chosen with "
+                       f"phase={model.phase}, transition={model.transition} is infeasible "
+                       f"under the exact dynamics ({why}); {fix}")
+            plan = make_plan("infeasible", message)
+            raise InfeasibleError(message, step=i, reasons={why: 1}, partial=plan)
         tr = final.transitions
         transition = {"x": float(tr.x[0]), "z": float(tr.z[0]), "xdot": float(tr.xd[0]),
                       "zdot": float(tr.zd[0]), "t_back": float(tr.t_back[0]),
@@ -155,9 +183,95 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
             timings["steps"] = time.perf_counter() - t_loop
             return make_plan("ok")
     timings["steps"] = time.perf_counter() - t_loop
-    message = f"goal x={gait.goal_x} m not reached within max_steps={gait.max_steps}"
+    message = (f"goal x={gait.goal_x} m not reached within max_steps={gait.max_steps} (last "
+               f"foothold x={back[0]:.4f} m); raise gait.max_steps or move gait.goal_x back")
     plan = make_plan("infeasible", message)
     raise InfeasibleError(message, step=gait.max_steps, partial=plan)
+
+
+#: Fewest panels per stance when a chosen step is evaluated for the record [-]; the count is
+#: then multiplied by :data:`RECORD_REFINE` until the results agree (at most
+#: :data:`RECORD_MAX_SUBDIVIDE` panels per path piece).
+RECORD_PANELS = 2
+RECORD_REFINE = 4
+RECORD_MAX_SUBDIVIDE = 4096
+#: Two successive record evaluations agree when their times [s], velocities [m/s] and
+#: transition x [m] differ by less than this; then the finer one is kept.
+RECORD_TOL = 1e-9
+
+
+#: What to change for each reason a candidate foothold fails (planner.landscape's reasons).
+_HINTS = {
+    "singular contact geometry": "raise robot.com_offset (the CoM is too low over the feet)",
+    "CoM stops or turns back": "raise the apex velocity or flatten the CoM path",
+    "path folds back in x": "make the path headings point forward",
+    "no transition": "bring the apex velocities of consecutive footholds closer, or change "
+                     "robot.step_length",
+    "outside the CoM path": "extend the CoM path beyond gait.goal_x",
+    "not ahead of the back foot": "raise the minimum of robot.step_length",
+    "step-length window": "widen robot.step_length",
+    "leg length": "raise robot.leg_length or lower robot.com_offset",
+    "negative normal force": "lower the apex velocity or flatten the CoM path",
+    "friction cone": "raise robot.friction, lower the apex velocity or flatten the CoM path",
+    "no-step zone": "widen robot.step_length to reach past the no-step zone, or move it",
+}
+
+
+def _fix_hint(counts: dict[str, int]) -> str:
+    """What to change, for the most frequent reasons candidates failed."""
+    hints = []
+    for reason, _ in sorted(counts.items(), key=lambda kv: -kv[1]):
+        for key, hint in _HINTS.items():
+            if key in reason and hint not in hints:
+                hints.append(hint)
+    return "; ".join(hints[:2]) or "widen robot.step_length or change the CoM path"
+
+
+def _evaluate(path, terrain, back, foot, v1: float, v2: float, model: StepModel):
+    """The landscape of the single candidate ``foot`` (cost, transition, reason), no-step
+    zones included.
+
+    The phase curves are refined (more panels per path piece) until the transition state and
+    the times agree to :data:`RECORD_TOL` between two resolutions: at slow apex velocities the
+    time integrand 1 / xd peaks sharply at the apex, and a single panel over the stance is not
+    enough for the certificate's accuracy. Panels are uniform in each piece's parameter, so
+    the first resolution puts :data:`RECORD_PANELS` panels over the step's length.
+    """
+    foot = np.asarray(foot, float)
+
+    def at(subdivide: int):
+        return cost_landscape(path, back, foot[None], v1, v2,
+                              replace(model, subdivide=subdivide),
+                              back_slope=float(terrain.slope(back[0])),
+                              front_slopes=[float(terrain.slope(foot[0]))],
+                              allowed=np.atleast_1d(np.asarray(terrain.allowed(foot[0]), bool)))
+
+    def state(land) -> np.ndarray:
+        tr = land.transitions
+        return np.array([tr.x[0], tr.xd[0], tr.zd[0], tr.t_back[0], tr.t_front[0]], float)
+
+    piece = float(np.max(np.diff(path.x_breaks)))
+    step = max(float(foot[0] - back[0]), 1e-6)
+    sub = int(min(max(model.subdivide, math.ceil(RECORD_PANELS * piece / step)),
+                  RECORD_MAX_SUBDIVIDE))
+    land = at(sub)
+    while _usable(land) and sub < RECORD_MAX_SUBDIVIDE:
+        sub = min(sub * RECORD_REFINE, RECORD_MAX_SUBDIVIDE)
+        finer = at(sub)
+        if not _usable(finer):
+            return finer
+        converged = bool(np.max(np.abs(state(finer) - state(land))) <= RECORD_TOL)
+        land = finer
+        if converged:
+            break
+    return land
+
+
+def _usable(land) -> bool:
+    """The single candidate is feasible, with a finite cost and transition state."""
+    tr = land.transitions
+    values = [land.cost[0], tr.x[0], tr.z[0], tr.xd[0], tr.zd[0], tr.t_back[0], tr.t_front[0]]
+    return bool(land.feasible[0] and np.all(np.isfinite(np.asarray(values, float))))
 
 
 def _path_report(path_plan) -> dict:

@@ -144,8 +144,13 @@ def plot_comparison(plan, rows):
 
 
 def save_plan_figures(plan, out_dir) -> list:
-    """Write plan.png, phase.png and landscapes.png into ``out_dir``; returns the paths."""
+    """Write plan.png, phase.png and landscapes.png into ``out_dir``; returns the paths.
+
+    Each file is written whole or not at all (a temporary file beside it, then a rename).
+    """
     from pathlib import Path
+
+    from .plan import atomic_target
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -154,10 +159,10 @@ def save_plan_figures(plan, out_dir) -> list:
         if name != "plan.png" and not plan.steps:
             continue
         fig = make(plan)
-        path = out / name
-        tmp = out / f".{name}.tmp.png"
-        fig.savefig(tmp, dpi=110)
-        tmp.replace(path)
-        plt.close(fig)
-        written.append(path)
+        try:
+            with atomic_target(out / name) as tmp:
+                fig.savefig(tmp, dpi=110, format="png")
+        finally:
+            plt.close(fig)
+        written.append(out / name)
     return written

@@ -27,6 +27,26 @@ from .terrain_generators import GENERATORS
 
 #: Largest spec file accepted [bytes].
 MAX_FILE_BYTES = 1 << 20
+#: Largest magnitude of any number in a spec [m, m/s, deg, -]; far beyond any robot, and small
+#: enough that squares and products stay finite.
+MAX_MAGNITUDE = 1e6
+#: Deepest nesting of YAML collections accepted [-] (a spec needs 5).
+MAX_YAML_DEPTH = 32
+#: Most values a YAML document may expand to, aliases counted at every use [-]
+#: (refuses "billion laughs" documents before they are built).
+MAX_YAML_NODES = 200_000
+#: Most terrain vertices a generator may make [-].
+MAX_TERRAIN_POINTS = 100_000
+#: Most candidate footholds per step, (max - min step length) / grid_step [-].
+MAX_GRID_CANDIDATES = 100_000
+#: Largest ``com_path.z_samples`` [-] (the path family evaluates z_samples^2 curves per segment).
+MAX_Z_SAMPLES = 1001
+#: Largest ``gait.max_steps`` [-].
+MAX_STEPS = 100_000
+#: Largest ``solver.ipopt_max_iter`` [-].
+MAX_IPOPT_ITER = 1_000_000
+#: Largest ``solver.perturbation_steps`` [-].
+MAX_PERTURBATION_STEPS = 1_000_000
 
 PHASES = ("exact", "perturbation")
 TRANSITIONS = ("root", "polyfit")
@@ -258,8 +278,68 @@ class _DuplicateKeyError(yaml.constructor.ConstructorError):
     """A mapping repeats a key (plain YAML would silently keep the last value)."""
 
 
+class _LimitError(yaml.constructor.ConstructorError):
+    """A YAML document nests too deep or expands to too many values."""
+
+
+def _expanded_size(root: yaml.Node, limit: int) -> int:
+    """Number of nodes of ``root`` with every alias expanded, capped at ``limit + 1``.
+
+    Shared nodes are counted once per use but measured once (memoised), so a document whose
+    aliases multiply its size is measured in linear time. A node that contains itself counts
+    as ``limit + 1``.
+    """
+    size: dict[int, int] = {}
+    busy: set[int] = set()
+
+    def measure(node: yaml.Node) -> int:
+        key = id(node)
+        if key in size:
+            return size[key]
+        if key in busy:                  # a recursive alias: infinite when expanded
+            return limit + 1
+        busy.add(key)
+        total = 1
+        if isinstance(node, yaml.SequenceNode):
+            children = node.value
+        elif isinstance(node, yaml.MappingNode):
+            children = [n for pair in node.value for n in pair]
+        else:
+            children = []
+        for child in children:
+            total = min(total + measure(child), limit + 1)
+            if total > limit:
+                break
+        busy.discard(key)
+        size[key] = total
+        return total
+
+    return measure(root)
+
+
 class _Loader(yaml.SafeLoader):
-    """Safe YAML loader that also reads ``1e-3`` as a float and refuses duplicate keys."""
+    """Safe YAML loader that also reads ``1e-3`` as a float, refuses duplicate keys and
+    refuses documents nested deeper than :data:`MAX_YAML_DEPTH` or expanding (through
+    aliases) to more than :data:`MAX_YAML_NODES` values."""
+
+    _depth = 0
+
+    def compose_node(self, parent, index):
+        self._depth += 1
+        try:
+            if self._depth > MAX_YAML_DEPTH:
+                raise _LimitError(None, None, f"nested deeper than {MAX_YAML_DEPTH} levels",
+                                  self.peek_event().start_mark)
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def get_single_node(self):
+        node = super().get_single_node()
+        if node is not None and _expanded_size(node, MAX_YAML_NODES) > MAX_YAML_NODES:
+            raise _LimitError(None, None, f"expands to more than {MAX_YAML_NODES} values "
+                              "(aliases of aliases, or a recursive alias)", node.start_mark)
+        return node
 
     def construct_mapping(self, node, deep=False):
         seen = set()
@@ -304,7 +384,10 @@ def _read_yaml(path: Path, label: str) -> Any:
         if size > MAX_FILE_BYTES:
             fail(f"file is {size} bytes, over the {MAX_FILE_BYTES} byte limit; "
                  "a spec is a small text file")
-        raw = path.read_bytes()
+        with open(path, "rb") as fh:       # bounded: a device or pipe reports size 0
+            raw = fh.read(MAX_FILE_BYTES + 1)
+        if len(raw) > MAX_FILE_BYTES:
+            fail(f"file is over the {MAX_FILE_BYTES} byte limit; a spec is a small text file")
     except OSError as exc:
         fail(f"cannot read the file ({_one_line(exc.strerror or exc)}); check its permissions", exc)
     try:
@@ -321,6 +404,9 @@ def _read_yaml(path: Path, label: str) -> Any:
         what = _one_line(exc.problem or exc.context or "invalid YAML")
         if isinstance(exc, _DuplicateKeyError):
             fail(f"{what}{where}; keep only one", exc)
+        if isinstance(exc, _LimitError):
+            fail(f"YAML document {what}{where}; a spec is a small, flat mapping: write the "
+                 "values out", exc)
         fail(f"YAML syntax error{where}: {what}; fix the YAML syntax", exc)
     except (yaml.YAMLError, RecursionError) as exc:
         fail(f"not valid YAML ({_one_line(exc)}); fix the file", exc)
@@ -375,6 +461,9 @@ class _Checker:
         out = float(value)
         if not math.isfinite(out):
             raise self.error(where, f"must be a finite number, got {out}; give a finite value")
+        if abs(out) > MAX_MAGNITUDE:
+            raise self.error(where, f"must be within +-{MAX_MAGNITUDE:g}{unit and ' ' + unit}, "
+                             f"got {out:g}; check the units")
         if gt is not None and not out > gt:
             raise self.error(where, f"must be > {gt:g}{unit and ' ' + unit}, got {out:g}")
         if ge is not None and not out >= ge:
@@ -384,12 +473,14 @@ class _Checker:
     def optional_number(self, value: Any, where: str, **limits) -> float | None:
         return None if value is None else self.number(value, where, **limits)
 
-    def integer(self, value: Any, where: str, *, ge: int) -> int:
-        """An integer (bool refused) ``>= ge``."""
+    def integer(self, value: Any, where: str, *, ge: int, le: int | None = None) -> int:
+        """An integer (bool refused) ``>= ge`` and, when given, ``<= le``."""
         if isinstance(value, bool) or not isinstance(value, numbers.Integral):
             raise self.error(where, f"must be an integer, got {_kind(value)} {_show(value)}")
         if value < ge:
             raise self.error(where, f"must be an integer >= {ge}, got {int(value)}")
+        if le is not None and value > le:
+            raise self.error(where, f"must be an integer <= {le}, got {_show(int(value))}")
         return int(value)
 
     def sequence(self, value: Any, where: str, what: str) -> list[Any]:
@@ -481,10 +572,25 @@ def _generated_terrain(c: _Checker, raw: Mapping) -> Terrain:
             kwargs[key] = c.pair(raw[key], where, "[x_start, x_end]")
         else:
             kwargs[key] = c.number(raw[key], where)
+    _check_generator_size(c, name, kwargs)
     try:
         return gen(**kwargs)
     except ValueError as exc:
         raise c.error("terrain", f"generator '{name}': {exc}") from exc
+
+
+def _check_generator_size(c: _Checker, name: str, kwargs: dict[str, Any]) -> None:
+    """Refuse generator parameters that would make more than MAX_TERRAIN_POINTS vertices."""
+    x0, x1 = kwargs.get("x_range", (0.0, 0.0))
+    if name == "rough" and kwargs.get("spacing", 0) > 0 and x1 > x0:
+        n = (x1 - x0) / kwargs["spacing"]
+        if n > MAX_TERRAIN_POINTS:
+            raise c.error("terrain.spacing", f"spacing ({kwargs['spacing']:g} m) makes {n:.3g} "
+                          f"vertices over x_range, over the {MAX_TERRAIN_POINTS} limit; "
+                          "raise spacing or shorten x_range")
+    if name == "stairs" and kwargs.get("count", 0) > MAX_TERRAIN_POINTS // 2:
+        raise c.error("terrain.count", f"count ({kwargs['count']}) is over the "
+                      f"{MAX_TERRAIN_POINTS // 2} limit; use fewer steps")
 
 
 def _robot(c: _Checker, raw: Any) -> Robot:
@@ -523,7 +629,8 @@ def _com_path(c: _Checker, raw: Any) -> ComPathSpec:
         raise c.error("com_path.waypoints", "needs at least one waypoint; add the path's end")
     wps = tuple(_waypoint(c, w, f"com_path.waypoints[{i}]", z_required=False)
                 for i, w in enumerate(items))
-    z_samples = c.integer(sec.get("z_samples", 41), "com_path.z_samples", ge=3)
+    z_samples = c.integer(sec.get("z_samples", 41), "com_path.z_samples", ge=3,
+                          le=MAX_Z_SAMPLES)
     return ComPathSpec(start, wps, z_samples)
 
 
@@ -543,7 +650,7 @@ def _gait(c: _Checker, raw: Any) -> Gait:
                 c.number(sec["goal_x"], "gait.goal_x", unit="m"),
                 speeds,
                 c.number(sec.get("progress_weight", 0.0), "gait.progress_weight", ge=0),
-                c.integer(sec.get("max_steps", 200), "gait.max_steps", ge=1))
+                c.integer(sec.get("max_steps", 200), "gait.max_steps", ge=1, le=MAX_STEPS))
 
 
 def _solver(c: _Checker, raw: Any) -> SolverOptions:
@@ -559,16 +666,23 @@ def _solver(c: _Checker, raw: Any) -> SolverOptions:
         foot_search=c.choice(get("foot_search"), "solver.foot_search", FOOT_SEARCHES),
         grid_step=c.number(get("grid_step"), "solver.grid_step", gt=0, unit="m"),
         perturbation_steps=c.integer(get("perturbation_steps"), "solver.perturbation_steps",
-                                     ge=10),
+                                     ge=10, le=MAX_PERTURBATION_STEPS),
         path_search=c.choice(get("path_search"), "solver.path_search", PATH_SEARCHES),
-        ipopt_max_iter=c.integer(get("ipopt_max_iter"), "solver.ipopt_max_iter", ge=1),
+        ipopt_max_iter=c.integer(get("ipopt_max_iter"), "solver.ipopt_max_iter", ge=1,
+                                 le=MAX_IPOPT_ITER),
         tie_break=c.choice(get("tie_break"), "solver.tie_break", TIE_BREAKS),
     )
 
 
 def _check_geometry(c: _Checker, terrain: Terrain, robot: Robot, path: ComPathSpec,
-                    gait: Gait) -> None:
+                    gait: Gait, solver: SolverOptions) -> None:
     """Cross-section checks: everything inside the terrain, the path and the corridor."""
+    s_min, s_max = robot.step_length
+    candidates = (s_max - s_min) / solver.grid_step
+    if candidates > MAX_GRID_CANDIDATES:
+        raise c.error("solver.grid_step", f"grid_step ({solver.grid_step:g} m) makes "
+                      f"{candidates:.3g} candidates over the step window [{s_min:g}, "
+                      f"{s_max:g}] m, over the {MAX_GRID_CANDIDATES} limit; raise grid_step")
     t_min, t_max = terrain.x_range
     c_min, c_max = robot.com_offset
     points = [("com_path.start", path.start)] + [
@@ -658,5 +772,5 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any]) -> Problem:
     com_path = _com_path(c, top["com_path"])
     gait = _gait(c, top["gait"])
     solver = _solver(c, top.get("solver"))
-    _check_geometry(c, terrain, robot, com_path, gait)
+    _check_geometry(c, terrain, robot, com_path, gait, solver)
     return Problem(name, terrain, robot, com_path, gait, solver, source)
