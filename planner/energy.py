@@ -39,7 +39,6 @@ def _project(curves: PhaseCurves, mid, half, nodes_per_panel: int | None) -> np.
     """Unnormalised Legendre moments: integral of h(x) P_k(t(x)) dx over one curve's span."""
     t = (curves.x - mid[:, None]) / half[:, None]
     h = np.nan_to_num(curves.zd)
-    Pk = L.legvander(t, FIT_DEGREE)                          # (B, M, 6)
     if curves.method == "exact":
         P, n = curves.panel_shape
         B = len(mid)
@@ -50,7 +49,24 @@ def _project(curves: PhaseCurves, mid, half, nodes_per_panel: int | None) -> np.
         wts = np.zeros_like(curves.x)
         wts[:, 1:] += 0.5 * dx
         wts[:, :-1] += 0.5 * dx
-    return np.einsum("bm,bm,bmk->bk", wts, h, Pk)
+    return legendre_weighted_sums(t, wts * h)
+
+
+def legendre_weighted_sums(t: np.ndarray, f: np.ndarray, degree: int = FIT_DEGREE) -> np.ndarray:
+    """Sums over the last axis of ``f * P_k(t)`` for k = 0..degree, shape (..., degree + 1).
+
+    Bonnet's recurrence :math:`(k+1) P_{k+1} = (2k+1) t P_k - k P_{k-1}` on whole arrays (a
+    Vandermonde matrix with the degree as its last, short axis is several times slower).
+    """
+    out = np.empty(f.shape[:-1] + (degree + 1,))
+    p_prev, p = np.ones_like(t), t
+    out[..., 0] = f.sum(-1)
+    if degree >= 1:
+        out[..., 1] = np.einsum("...m,...m->...", f, t)
+    for k in range(1, degree):
+        p_prev, p = p, ((2 * k + 1) * t * p - k * p_prev) / (k + 1)
+        out[..., k + 1] = np.einsum("...m,...m->...", f, p)
+    return out
 
 
 def strain_energy_from_curves(back: PhaseCurves, front: PhaseCurves, x1, x2) -> np.ndarray:

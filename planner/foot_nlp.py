@@ -26,6 +26,13 @@ from .transition import step_transitions
 _LEVER_MIN = 1e-4   # [m] D must stay above this at every node
 _W_MIN = 1e-6       # [m^2/s^2] xd^2 must stay above this
 
+#: Ipopt settings measured on the per-step re-solves of the shipped plans (warm starts near
+#: the optimum): the adaptive barrier update needs about 8 iterations instead of 13 with the
+#: monotone one, converges as often, and where the plans differ it found the lower S; without
+#: gradient-based scaling a solve skips one derivative evaluation. The exact Hessian stays:
+#: limited-memory BFGS needs about 31 iterations here.
+IPOPT_DEFAULTS = {"ipopt.mu_strategy": "adaptive", "ipopt.nlp_scaling_method": "none"}
+
 
 @dataclass(frozen=True)
 class FootholdSolution:
@@ -61,10 +68,15 @@ class FootholdNLP:
         Chebyshev-Lobatto nodes per panel (as the exact phase method).
     leg_length, friction, unilateral
         Which optional limits to impose (values come as parameters at solve time).
+    max_iter
+        Ipopt iteration limit.
+    ipopt_options
+        Further CasADi/Ipopt options (``"ipopt.<name>"``), applied over :data:`IPOPT_DEFAULTS`.
     """
 
     def __init__(self, n_pieces: int, nodes: int = 20, leg_length: bool = False,
-                 friction: bool = False, unilateral: bool = False, max_iter: int = 100):
+                 friction: bool = False, unilateral: bool = False, max_iter: int = 100,
+                 ipopt_options: dict | None = None):
         self.P, self.nodes = n_pieces, nodes
         self.flags = (leg_length, friction, unilateral)
         coeffs = ca.SX.sym("coeffs", 8 * n_pieces)
@@ -102,6 +114,8 @@ class FootholdNLP:
         nlp = {"x": ca.vertcat(u2, utp), "p": params, "f": objective, "g": gall}
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                 "ipopt.max_iter": max_iter, "ipopt.tol": 1e-10, "ipopt.acceptable_tol": 1e-8}
+        opts.update(IPOPT_DEFAULTS)
+        opts.update(ipopt_options or {})
         self.solver = ca.nlpsol("foothold", "ipopt", nlp, opts)
         self.evaluate = ca.Function("foothold_eval", [nlp["x"], params], [cost, gall, x2])
         self.gradient = ca.Function("foothold_grad", [nlp["x"], params],
@@ -111,6 +125,12 @@ class FootholdNLP:
                    mu=None, back_slope: float = 0.0, progress_weight: float = 0.0):
         """Parameter vector and the window's first piece for a back foot (2,) on ``path``."""
         idx, s = path.locate(float(back[0]))
+        return self._parameters(path, back, float(idx + s), v1, v2, line, leg_length, mu,
+                                back_slope, progress_weight)
+
+    def _parameters(self, path: ComPath, back, sigma_back: float, v1, v2, line, leg_length,
+                    mu, back_slope, progress_weight):
+        idx = min(int(np.floor(sigma_back)), path.n_segments - 1)
         k0 = int(min(idx, max(path.n_segments - self.P, 0)))
         coeffs = np.array(path.coeffs[k0:k0 + self.P])
         while len(coeffs) < self.P:   # pad with a harmless straight continuation
@@ -118,7 +138,7 @@ class FootholdNLP:
             tangent = path.segments[-1].m1
             pad = np.array([end, tangent, [0.0, 0.0], [0.0, 0.0]])
             coeffs = np.concatenate([coeffs, pad[None]])
-        u1 = float(idx + s - k0)
+        u1 = sigma_back - k0
         par = [u1, float(back[0]), float(back[1]), v1, v2, float(line[0]), float(line[1]),
                float(leg_length or 1.0), float(mu or 1.0), float(back_slope), float(progress_weight)]
         return np.concatenate([PathWindow.pack(coeffs), par]), k0
@@ -160,11 +180,12 @@ class FootholdNLP:
         """Solve for the front foot on the terrain line ``z = line[0] x + line[1]`` with
         ``x in x_bounds`` [m], warm-started at foot x ``warm_x`` and transition ``warm_tp``."""
         started = time.perf_counter()
-        p, k0 = self.parameters(path, back, v1, v2, line, leg_length, mu, back_slope,
-                                progress_weight)
-        to_u = lambda x: float(np.sum(path.locate(x)) - k0)
+        idx, s = path.locate(np.array([float(back[0]), warm_x, warm_tp]))   # one inversion
+        sigma = idx + s
+        p, k0 = self._parameters(path, back, float(sigma[0]), v1, v2, line, leg_length, mu,
+                                 back_slope, progress_weight)
         u1 = p[8 * self.P]
-        x0 = [to_u(warm_x), to_u(warm_tp)]
+        x0 = [float(sigma[1]) - k0, float(sigma[2]) - k0]
         n_extra = self.n_node_g
         lbg = np.concatenate([[0.0, x_bounds[0], 0.0, 0.0], np.zeros(n_extra)])
         ubg = np.concatenate([[0.0, x_bounds[1], np.inf, np.inf], np.full(n_extra, np.inf)])

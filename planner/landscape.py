@@ -12,7 +12,7 @@ import numpy as np
 from . import limits
 from .energy import strain_energy_from_curves
 from .path import ComPath
-from .phase import OK, PhaseCurves, phase_curve
+from .phase import OK, PhaseCurves, phase_curve, propagate_sigma
 from .transition import STEP_REASONS, Transitions, step_transitions
 
 # Reason codes of the limits (beyond the phase and transition ones).
@@ -34,7 +34,11 @@ class StepModel:
     phase, transition
         ``exact`` | ``perturbation`` and ``root`` | ``polyfit``.
     nodes, subdivide
-        Chebyshev-Lobatto nodes per panel and panels per path piece (exact method).
+        Chebyshev-Lobatto nodes per panel and panels per path piece (exact method). Measured on
+        the straight-path closed form and a curved OGH (``planner bench``): 20 nodes give S to
+        ~1e-11 relative and the transition to ~1e-15 m; 12 nodes keep the transition at
+        ~1e-15 m but S only to ~2e-7 relative, in about 60% of the time; 8 nodes leave S
+        wrong by a few percent.
     perturbation_steps
         Euler steps per curve (perturbation method).
     step_length
@@ -127,10 +131,18 @@ def cost_landscape(path: ComPath, back, feet, v_back: float, v_front: float,
     reason[(reason == OK) & ((lo > 1e-12) | (hi > 1e-12))] = STEP_WINDOW
     if allowed is not None:
         reason[(reason == OK) & ~np.asarray(allowed, bool)] = NO_STEP
-    x_tp = np.where(reason == OK, tr.x, 0.5 * (back[0] + feet[:, 0]))
     backs = np.broadcast_to(back, feet.shape)
-    c1 = phase_curve(path, backs, v_back, x_tp, method=model.phase, **opts)
-    c2 = phase_curve(path, feet, v_front, x_tp, method=model.phase, **opts)
+    # The stance curves end at the transition (the energy's quadrature splits there); an
+    # infeasible candidate gets the mid-step instead, its cost is discarded below.
+    if model.phase == "exact":   # the σ of the feet and of the transition are known already
+        sig_b, sig_f = tr.sigma_back, tr.sigma_front
+        sig_tp = np.where(reason == OK, tr.sigma, 0.5 * (sig_b + sig_f))
+        c1 = propagate_sigma(path, backs, v_back, sig_b, sig_tp, **opts)
+        c2 = propagate_sigma(path, feet, v_front, sig_f, sig_tp, **opts)
+    else:
+        x_tp = np.where(reason == OK, tr.x, 0.5 * (back[0] + feet[:, 0]))
+        c1 = phase_curve(path, backs, v_back, x_tp, method=model.phase, **opts)
+        c2 = phase_curve(path, feet, v_front, x_tp, method=model.phase, **opts)
     cost = strain_energy_from_curves(c1, c2, backs[:, 0], feet[:, 0])
     slopes_front = np.zeros(B) if front_slopes is None else np.broadcast_to(front_slopes, (B,))
     excess_back = _stance_excess(c1, model, np.full(B, back_slope))

@@ -92,19 +92,23 @@ class ComPath:
         width = np.where(x1 > x0, x1 - x0, 1.0)
         s = np.clip((x - x0) / width, 0.0, 1.0)
         lo, hi = np.zeros_like(s), np.ones_like(s)
+        # Newton from the chord guess, kept inside the bracket [lo, hi] (bisecting when a step
+        # leaves it). A closed bracket accepts the root itself: X' > 0 converges in 2-4 steps.
         for _ in range(60):
             fx = c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3])) - x
             lo = np.where(fx < 0, s, lo)
-            hi = np.where(fx >= 0, s, hi)
+            hi = np.where(fx > 0, s, hi)
             dfx = c[..., 1] + s * (2 * c[..., 2] + 3 * s * c[..., 3])
-            step = np.where(dfx > 0, fx / np.where(dfx > 0, dfx, 1.0), np.inf)
-            s_new = s - step
-            bad = ~((s_new > lo) & (s_new < hi))
+            step = np.where((dfx > 0) & (fx != 0), fx / np.where(dfx > 0, dfx, 1.0), 0.0)
+            s_new = np.clip(s - step, 0.0, 1.0)   # a rounding-level root beyond the piece's end
+            bad = (s_new < lo) | (s_new > hi) | ((dfx <= 0) & (fx != 0))
             s_new = np.where(bad, 0.5 * (lo + hi), s_new)
-            if np.all(np.abs(s_new - s) < 1e-15):
-                s = s_new
-                break
+            # A Newton step below 1e-13 leaves an error of order (X''/X') 1e-26, and a bracket
+            # narrower than 1e-15 pins the root: converged to rounding either way.
+            converged = (~bad & (np.abs(s_new - s) < 1e-13)) | (hi - lo < 1e-15)
             s = s_new
+            if np.all(converged):
+                break
         return idx, s
 
     def height(self, x) -> np.ndarray:

@@ -22,7 +22,6 @@ from dataclasses import dataclass
 import numpy as np
 
 from .dynamics import G, contact_lever, sagittal_acceleration
-from .hermite import evaluate_power
 from .path import ComPath
 from .spectral import Panel, cumulative, interpolate, panel
 
@@ -139,6 +138,35 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
     return start, end, piece
 
 
+def _piece_geometry(coeffs: np.ndarray, s: np.ndarray):
+    """X, Z and their first two s-derivatives of pieces ``coeffs`` (..., 4, 2) at ``s`` (...).
+
+    Each returned array has shape (2, ...), coordinate first, so that every operation runs over
+    contiguous node axes (broadcasting over a trailing axis of 2 is several times slower).
+    """
+    c0, c1, c2, c3 = np.moveaxis(coeffs, (-2, -1), (0, 1))     # each (2, ...)
+    value = c0 + s * (c1 + s * (c2 + s * c3))
+    first = c1 + s * (2.0 * c2 + 3.0 * s * c3)
+    second = 2.0 * c2 + 6.0 * s * c3
+    return value, first, second
+
+
+def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: int = 20,
+                    subdivide: int = 1) -> PhaseCurves:
+    """Exact phase curves between path parameters (σ = piece index + s) instead of x.
+
+    The same curves as :func:`propagate_exact` for ``sigma_from`` = σ(foot x) and
+    ``sigma_to`` = σ(``x_to``), without inverting X(s) when the σ are already known (the
+    transition σ, the σ of the feet of an earlier pass).
+    """
+    foot = np.atleast_2d(np.asarray(foot, dtype=float))
+    batch = foot.shape[0]
+    v = np.broadcast_to(np.asarray(v_apex, dtype=float), (batch,))
+    sig_f = np.broadcast_to(np.asarray(sigma_from, dtype=float), (batch,))
+    sig_e = np.broadcast_to(np.asarray(sigma_to, dtype=float), (batch,))
+    return _propagate_sigma(path, foot, v, sig_f, sig_e, panel(nodes), subdivide)
+
+
 def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide: int) -> PhaseCurves:
     start, end, piece = _panel_breaks(path, sig_f, sig_e, subdivide)
     widths = end - start                                        # (B, P) signed
@@ -149,36 +177,40 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
     piece = np.where(widths == 0, holder, piece)
     sigma = start[..., None] + 0.5 * (pan.t + 1.0) * widths[..., None]   # (B, P, n)
     s = sigma - piece[..., None]
-    coeffs = path.coeffs[piece][:, :, None]                     # (B, P, 1, 4, 2)
-    p = evaluate_power(coeffs, s)
-    d1 = evaluate_power(coeffs, s, 1)
-    d2 = evaluate_power(coeffs, s, 2)
-    x, z = p[..., 0], p[..., 1]
-    xs, zs = d1[..., 0], d1[..., 1]
+    (x, z), (xs, zs), (xss, zss) = _piece_geometry(path.coeffs[piece][:, :, None], s)
+    px, pz = foot[:, 0, None, None], foot[:, 1, None, None]
     with np.errstate(divide="ignore", invalid="ignore"):
         dz = zs / xs
-        d2z = (d2[..., 1] * xs - zs * d2[..., 0]) / xs**3
-        px, pz = foot[:, 0, None, None], foot[:, 1, None, None]
+        d2z = (zss * xs - zs * xss) / xs**3
         lever = contact_lever(x, z, dz, px, pz)
-        geometry_ok = (lever > 0) & (xs > 0)
-        coef = np.where(geometry_ok, 2.0 * xs * (x - px) / np.where(geometry_ok, lever, 1.0), 0.0)
+        lever_ok = lever > 0
+        geometry_ok = lever_ok & (xs > 0)
+        # The linear ODE dw/dσ = a w + b with b = 2 X' (x - p_x) G / D and a = b g'' / G.
+        coef = 2.0 * xs * (x - px)
+        coef /= np.where(geometry_ok, lever, 1.0)
+        coef[~geometry_ok] = 0.0
         a = coef * np.where(geometry_ok, d2z, 0.0)
-        b = coef * G
         A = cumulative(a, widths, pan)
-        E = np.exp(-A)
-        C = cumulative(E * b, widths, pan)
-        w = (v[:, None, None] ** 2 + C) / E
+        E = np.exp(-A, out=A)
+        coef *= G
+        coef *= E
+        C = cumulative(coef, widths, pan)
+        C += (v ** 2)[:, None, None]
+        w = np.divide(C, E, out=C)
     B, P, n = x.shape
     flat = lambda arr: arr.reshape(B, P * n)
     w, x, z, dz, d2z, xs, sigma = map(flat, (w, x, z, dz, d2z, xs, sigma))
     geo = _prefix_valid(flat(geometry_ok))
-    valid = geo & _prefix_valid(w > 0)
-    reason = _first_reason(flat(lever > 0), flat(geometry_ok), w > 0)
+    w_ok = w > 0
+    valid = geo & _prefix_valid(w_ok)
+    reason = _first_reason(flat(lever_ok), flat(geometry_ok), w_ok)
     with np.errstate(invalid="ignore", divide="ignore"):
         inv_xd = np.where(valid, xs / np.sqrt(np.where(valid, w, 1.0)), 0.0)
     t = cumulative(inv_xd.reshape(B, P, n), widths, pan).reshape(B, P * n)
-    w = np.where(valid, w, np.nan)
-    t = np.where(valid, t, np.nan)
+    invalid = ~valid
+    if invalid.any():
+        w[invalid] = np.nan
+        t[invalid] = np.nan
     return PhaseCurves("exact", foot, sigma, x, z, dz, w, t, valid, reason, xs, d2z, (P, n), widths)
 
 
@@ -207,15 +239,10 @@ def propagate_perturbation(path: ComPath, foot, v_apex, x_to, steps: int = 1000)
     px, pz = foot[:, 0:1], foot[:, 1:2]
     x = px + (x_to[:, None] - px) * frac
     idx, s = path.locate(x)
-    coeffs = path.coeffs[idx]
-    p = evaluate_power(coeffs, s)
-    d1 = evaluate_power(coeffs, s, 1)
-    d2 = evaluate_power(coeffs, s, 2)
-    z = p[..., 1]
-    xs, zs = d1[..., 0], d1[..., 1]
+    (_, z), (xs, zs), (xss, zss) = _piece_geometry(path.coeffs[idx], s)
     with np.errstate(divide="ignore", invalid="ignore"):
         dz = zs / xs
-        d2z = (d2[..., 1] * xs - zs * d2[..., 0]) / xs**3
+        d2z = (zss * xs - zs * xss) / xs**3
         lever = contact_lever(x, z, dz, px, pz)
         dx = (x_to - foot[:, 0]) / steps
         w = np.empty_like(x)

@@ -14,7 +14,6 @@ from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
-from numpy.polynomial import legendre as L
 
 from .dynamics import G, contact_lever
 from .energy import FIT_DEGREE, legendre_bending_matrix
@@ -131,10 +130,13 @@ def legendre_moments(curve: WindowCurve, mid, half, nodes: int):
         h = dz * ca.sqrt(w)
         tt = (x - mid) / half
         quad = 0.5 * ca.fabs(width) * wts * xs * h
-        for k in range(FIT_DEGREE + 1):
-            Pk = L.Legendre.basis(k).convert(kind=np.polynomial.Polynomial).coef
-            val = sum(float(ck) * tt**j for j, ck in enumerate(Pk))
-            moments[k] = moments[k] + ca.dot(quad, val)
+        # Bonnet's recurrence (k+1) P_{k+1} = (2k+1) t P_k - k P_{k-1}, as in planner.energy.
+        p_prev, p = 1, tt
+        moments[0] = moments[0] + ca.sum1(quad)
+        moments[1] = moments[1] + ca.dot(quad, tt)
+        for k in range(1, FIT_DEGREE):
+            p_prev, p = p, ((2 * k + 1) * tt * p - k * p_prev) / (k + 1)
+            moments[k + 1] = moments[k + 1] + ca.dot(quad, p)
     return moments
 
 

@@ -112,11 +112,27 @@ def grid_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front: f
     return GridResult(land, index, time.perf_counter() - started)
 
 
+def curvature_margin(scores: np.ndarray) -> float:
+    """How far below its best sample a smooth score can dip between grid samples.
+
+    Between samples h apart a function with :math:`|f''| \\le K` lies at most
+    :math:`K h^2 / 8` below the smaller neighbour; ``K h^2`` is estimated by the largest second
+    difference of consecutive finite scores (kinks at terrain vertices only enlarge it), and a
+    safety factor of 4 gives ``max |Δ² score| / 2``. Infinite when fewer than 3 samples.
+    """
+    d2 = np.abs(np.diff(np.asarray(scores, float), 2))
+    d2 = d2[np.isfinite(d2)]
+    return 0.5 * float(d2.max()) if len(d2) else np.inf
+
+
 def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: float,
                v_front: float, model: StepModel, grid: GridResult,
-               progress_weight: float = 0.0) -> NlpResult:
+               progress_weight: float = 0.0, prune: bool = True) -> NlpResult:
     """Ipopt per terrain piece in reach, warm-started at that piece's best grid point.
 
+    With ``prune``, a piece is skipped when its best grid score exceeds the grid's best by more
+    than :func:`curvature_margin` of the step's scores: its continuous optimum cannot beat the
+    grid then (under that curvature bound), so a solve would only confirm the grid choice.
     Each NLP optimum is re-evaluated by the numpy landscape (an independent implementation);
     it replaces the grid choice only if it is feasible there and scores strictly better.
     """
@@ -130,14 +146,19 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
     best_status = "Not_Run"
     lo, hi = back[0] + model.step_length[0], back[0] + model.step_length[1]
     back_slope = float(terrain.slope(back[0]))
+    all_scores = score(land.cost, steps, progress_weight)
+    margin = curvature_margin(all_scores) if prune else np.inf
+    solutions, slopes = [], []
     for xa, xb, slope, intercept in terrain.pieces_in(lo, hi, exclude_no_step=True):
         if xb - xa < 1e-9:
             continue
         inside = (land.feet[:, 0] >= xa - 1e-12) & (land.feet[:, 0] <= xb + 1e-12) & land.feasible
         if not inside.any():
             continue
-        sc = np.where(inside, score(land.cost, steps, progress_weight), np.inf)
+        sc = np.where(inside, all_scores, np.inf)
         k = int(np.argmin(sc))
+        if sc[k] > best_score + margin:
+            continue
         sol = nlp.solve(path, back, v_back, v_front, (slope, intercept), (xa, xb),
                         warm_x=float(land.feet[k, 0]), warm_tp=float(land.transitions.x[k]),
                         leg_length=model.leg_length, mu=model.friction, back_slope=back_slope,
@@ -145,17 +166,21 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
         solves += 1
         iterations += sol.iterations
         statuses.append(sol.status)
-        if not np.all(np.isfinite(sol.foot)):
-            continue
-        check = cost_landscape(path, back, sol.foot[None], v_back, v_front, model,
-                               back_slope=back_slope, front_slopes=[slope])
-        if not check.feasible[0]:
-            continue
-        new_score = score(check.cost[0], sol.foot[0] - back[0], progress_weight)
-        if new_score < best[2] - 1e-15:
-            best = (sol.foot, float(check.cost[0]), new_score)
-            improved = True
-            best_status = sol.status
+        if np.all(np.isfinite(sol.foot)):
+            solutions.append(sol)
+            slopes.append(slope)
+    if solutions:   # one batched landscape checks every per-piece optimum
+        feet = np.array([sol.foot for sol in solutions])
+        check = cost_landscape(path, back, feet, v_back, v_front, model,
+                               back_slope=back_slope, front_slopes=np.array(slopes))
+        for i, sol in enumerate(solutions):
+            if not check.feasible[i]:
+                continue
+            new_score = score(check.cost[i], sol.foot[0] - back[0], progress_weight)
+            if new_score < best[2] - 1e-15:
+                best = (sol.foot, float(check.cost[i]), new_score)
+                improved = True
+                best_status = sol.status
     if improved:
         status = best_status
     elif not statuses:

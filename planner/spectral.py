@@ -19,7 +19,8 @@ class Panel:
     """Nodes, cumulative-integration matrix and quadrature weights on [-1, 1].
 
     ``t`` ascends from -1 to 1; ``(Q @ f)[i]`` approximates the integral of f from -1 to
-    ``t[i]``; ``weights @ f`` the integral over [-1, 1] (Clenshaw-Curtis).
+    ``t[i]``; ``weights @ f`` the integral over [-1, 1] (Clenshaw-Curtis); ``to_cheb @ f`` the
+    Chebyshev coefficients of the interpolant.
     """
 
     n: int
@@ -27,6 +28,7 @@ class Panel:
     Q: np.ndarray = field(repr=False)
     weights: np.ndarray = field(repr=False)
     bary: np.ndarray = field(repr=False)
+    to_cheb: np.ndarray = field(repr=False)
 
 
 @lru_cache(maxsize=16)
@@ -46,11 +48,11 @@ def panel(n: int = 20) -> Panel:
     bary[1::2] = -1.0
     bary[0] *= 0.5
     bary[-1] *= 0.5
-    for arr in (t, integ, bary):
+    for arr in (t, integ, bary, to_coef):
         arr.flags.writeable = False
     weights = integ[-1].copy()
     weights.flags.writeable = False
-    return Panel(n=n, t=t, Q=integ, weights=weights, bary=bary)
+    return Panel(n=n, t=t, Q=integ, weights=weights, bary=bary, to_cheb=to_coef)
 
 
 def cumulative(values: np.ndarray, widths: np.ndarray, pan: Panel) -> np.ndarray:
@@ -84,3 +86,39 @@ def interpolate(values: np.ndarray, t: np.ndarray, pan: Panel) -> np.ndarray:
     if np.any(hit):
         result = np.where(hit, (values * exact).sum(-1), result)
     return result
+
+
+def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
+         max_iter: int = 30) -> np.ndarray:
+    """The root in [lo, hi] of the interpolant of node ``values`` (B, n), one per row.
+
+    The interpolant must change sign on the bracket (``f(lo) < 0 <= f(hi)`` or the reverse).
+    Newton on its Chebyshev series from the secant guess, each step kept inside the shrinking
+    bracket (bisection otherwise): quadratic convergence to rounding in a few steps, where
+    plain bisection needs about 50 evaluations.
+    """
+    coef = (values @ pan.to_cheb.T).T                          # (n, B) Chebyshev coefficients
+    dcoef = C.chebder(coef)
+    f_lo = C.chebval(lo, coef, tensor=False)
+    f_hi = C.chebval(hi, coef, tensor=False)
+    rising = f_hi >= f_lo
+    denom = f_hi - f_lo
+    t = np.where(denom != 0, lo - f_lo * (hi - lo) / np.where(denom != 0, denom, 1.0),
+                 0.5 * (lo + hi))
+    t = np.clip(t, lo, hi)
+    lo, hi = lo.copy(), hi.copy()
+    for _ in range(max_iter):
+        f = C.chebval(t, coef, tensor=False)
+        below = (f < 0) == rising                               # the root lies above t
+        lo = np.where(below, t, lo)
+        hi = np.where(below, hi, t)
+        df = C.chebval(t, dcoef, tensor=False)
+        step = np.where((df != 0) & (f != 0), f / np.where(df != 0, df, 1.0), 0.0)
+        t_new = t - step
+        bad = ~((t_new >= lo) & (t_new <= hi))
+        t_new = np.where(bad, 0.5 * (lo + hi), t_new)
+        converged = (~bad & (np.abs(t_new - t) < 1e-14)) | (hi - lo < 1e-15)
+        t = t_new
+        if np.all(converged):
+            break
+    return t

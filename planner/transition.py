@@ -2,8 +2,9 @@
 backward one (MATH.md section 4), with continuous position and velocity.
 
 ``root``
-    The exact intersection of the two curves: bracketed at the nodes, then refined by bisection
-    on the spectral interpolants (exact phase) or linearly (perturbation phase).
+    The exact intersection of the two curves: bracketed at the nodes, then refined by
+    safeguarded Newton on the spectral interpolant of ``w1 - w2`` (exact phase) or linearly
+    (perturbation phase).
 ``polyfit``
     The paper's method: a 6th-degree polynomial fitted to each sagittal curve xd(x), the real
     root of their difference inside (p1_x, p2_x); if several, the one nearest the bracket.
@@ -16,8 +17,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from .path import ComPath
-from .phase import (OK, REASONS, PhaseCurves, interpolate_exact, phase_curve)
-from .spectral import interpolate, panel
+from .phase import (OK, REASONS, PhaseCurves, interpolate_exact, phase_curve, propagate_sigma,
+                    sigma_of_x)
+from .spectral import panel, root
 
 TRANSITION_METHODS = ("root", "polyfit")
 
@@ -48,6 +50,16 @@ class Transitions:
     def feasible(self) -> np.ndarray:
         return self.reason == OK
 
+    @property
+    def sigma_back(self) -> np.ndarray:
+        """Path parameter σ of each back foot (the first node of ``back``), (B,)."""
+        return self.back.sigma[:, 0]
+
+    @property
+    def sigma_front(self) -> np.ndarray:
+        """Path parameter σ of each front foot (the last node of the flipped ``front``), (B,)."""
+        return self.front.sigma[:, -1]
+
     def reasons(self) -> list[str]:
         return [STEP_REASONS[int(r)] for r in self.reason]
 
@@ -66,8 +78,13 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
     """Back foot's forward curves and front feet's backward curves on [p1_x, p2_x], ascending."""
     front = np.atleast_2d(np.asarray(front, dtype=float))
     back = np.broadcast_to(np.asarray(back, dtype=float), front.shape)
-    c1 = phase_curve(path, back, v_back, front[:, 0], method=phase, **phase_options)
-    c2 = phase_curve(path, front, v_front, back[:, 0], method=phase, **phase_options)
+    if phase == "exact":   # invert X(s) once per foot, not once per curve end
+        sig_back, sig_front = sigma_of_x(path, back[:, 0]), sigma_of_x(path, front[:, 0])
+        c1 = propagate_sigma(path, back, v_back, sig_back, sig_front, **phase_options)
+        c2 = propagate_sigma(path, front, v_front, sig_front, sig_back, **phase_options)
+    else:
+        c1 = phase_curve(path, back, v_back, front[:, 0], method=phase, **phase_options)
+        c2 = phase_curve(path, front, v_front, back[:, 0], method=phase, **phase_options)
     return c1, _flip(c2)
 
 
@@ -140,13 +157,8 @@ def _refine(c1: PhaseCurves, c2: PhaseCurves, d, k, rows) -> np.ndarray:
     start, end = sig_panel[:, 0], sig_panel[:, -1]
     width = np.where(end != start, end - start, 1.0)
     to_t = lambda sg: 2.0 * (sg - start) / width - 1.0
-    lo, hi = to_t(s_lo), to_t(s_hi)
-    for _ in range(55):
-        mid = 0.5 * (lo + hi)
-        neg = interpolate(vals, mid, pan) < 0
-        lo = np.where(neg, mid, lo)
-        hi = np.where(neg, hi, mid)
-    sig = start + 0.5 * (0.5 * (lo + hi) + 1.0) * width
+    t = root(vals, to_t(s_lo), to_t(s_hi), pan)
+    sig = start + 0.5 * (t + 1.0) * width
     return np.where(same, sig, s_hi)
 
 

@@ -1,0 +1,488 @@
+"""Performance benchmarks with their baselines: ``planner bench [--quick] [--json FILE]``.
+
+Every figure is the median (and minimum) of repeated wall-clock runs on this machine; a ratio
+compares with a baseline measured in the same run. Nothing here is asserted: the numbers are
+reported, with the accuracy each method reached on the analytic reference.
+
+Sections
+--------
+1. Cost landscape of many candidate footholds (exact phase) on the straight-path case of
+   MATH.md sections 3-4, where the transition and the energy are known in closed form.
+2. Baselines for the same landscape: scipy ``solve_ivp`` + ``brentq`` candidate by candidate,
+   and the paper's perturbation method at the Euler step count that reaches 1e-6 m.
+3. The foothold NLP: build, and the re-solves of a 20-step plan on the rough terrain.
+4. The 20-step plan (grid + NLP), ``import planner`` and ``planner solve`` as subprocesses.
+5. Scaling tables: landscape time against candidates and nodes, plan time against steps.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import platform
+import subprocess
+import sys
+import tempfile
+import time
+import warnings
+from dataclasses import asdict, dataclass
+from pathlib import Path
+from typing import Callable
+
+import numpy as np
+
+# -- the analytic reference case -----------------------------------------------------------------
+SLOPE, OFFSET = 0.1, 1.0            # path z = SLOPE x + OFFSET [m] on [-0.5, 2.0] m
+BACK = np.array([0.0, 0.02])        # back foot [m]
+V_BACK, V_FRONT = 0.9, 1.0          # apex velocities [m/s]
+TRANSITION_TARGET = 1e-6            # [m] transition accuracy the timed landscapes must reach
+BENCH_NODES = 12                    # Chebyshev nodes per panel for the 1e-6 m landscape
+ROUGH_STEPS = 20
+ROOT = Path(__file__).resolve().parents[1]
+PROBLEMS = ROOT / "problems"
+
+
+def _feet(count: int) -> np.ndarray:
+    xs = np.linspace(0.15, 0.9, count)
+    return np.stack([xs, 0.05 * np.sin(9.0 * xs)], axis=1)
+
+
+def straight_case():
+    """The straight path z = SLOPE x + OFFSET: w_i = v_i^2 + omega_i^2 (x - p_i)^2 (MATH.md 3)."""
+    from .hermite import HermiteSegment
+    from .path import ComPath
+    p0, p1 = np.array([-0.5, SLOPE * -0.5 + OFFSET]), np.array([2.0, SLOPE * 2.0 + OFFSET])
+    return ComPath((HermiteSegment.make(p0, p1, p1 - p0, p1 - p0),))
+
+
+def bump_case():
+    """A single concave OGH (the tests' ``bump_path``): a curved case without closed form."""
+    from .hermite import HermiteSegment
+    from .path import ComPath
+    p0, control, p1 = np.array([-0.5, 1.0]), np.array([0.7, 1.25]), np.array([1.9, 0.95])
+    return ComPath((HermiteSegment.make(p0, p1, 2 * (control - p0), 2 * (p1 - control)),))
+
+
+def analytic_transition(feet: np.ndarray) -> np.ndarray:
+    """Root in (p1, p2) of w1 = w2 for the straight case (MATH.md 4), cancellation-free."""
+    from .dynamics import G
+    o1 = G / (SLOPE * BACK[0] + OFFSET - BACK[1])
+    o2 = G / (SLOPE * feet[:, 0] + OFFSET - feet[:, 1])
+    a = o1 - o2
+    b = -2.0 * (o1 * BACK[0] - o2 * feet[:, 0])
+    c = o1 * BACK[0] ** 2 - o2 * feet[:, 0] ** 2 + V_BACK**2 - V_FRONT**2
+    q = -0.5 * (b + np.sign(b) * np.sqrt(b * b - 4.0 * a * c))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        roots = np.stack([q / a, c / q], axis=1)
+    inside = (roots > BACK[0]) & (roots < feet[:, :1])
+    return np.where(inside[:, 0], roots[:, 0], roots[:, 1])
+
+
+def analytic_energy(feet: np.ndarray, x_tp: np.ndarray, points: int = 200) -> np.ndarray:
+    """S of the straight case from the closed-form h = slope * xd, Gauss-Legendre on each side."""
+    from numpy.polynomial import legendre as L
+
+    from .dynamics import G
+    from .energy import FIT_DEGREE, legendre_bending_matrix, legendre_weighted_sums
+    t, wts = L.leggauss(points)
+    x1, x2 = BACK[0], feet[:, 0]
+    mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
+    moments = 0.0
+    for (a, b), (px, pz), v in (((x1, x_tp), (BACK[0], BACK[1]), V_BACK),
+                                ((x_tp, x2), (feet[:, 0], feet[:, 1]), V_FRONT)):
+        a, b = np.broadcast_to(a, x2.shape), np.broadcast_to(b, x2.shape)
+        x = 0.5 * (a + b)[:, None] + 0.5 * (b - a)[:, None] * t
+        px, pz = np.broadcast_to(px, x2.shape)[:, None], np.broadcast_to(pz, x2.shape)[:, None]
+        omega2 = G / (SLOPE * px + OFFSET - pz)
+        h = SLOPE * np.sqrt(v**2 + omega2 * (x - px) ** 2)
+        quad = 0.5 * (b - a)[:, None] * wts * h
+        moments = moments + legendre_weighted_sums((x - mid[:, None]) / half[:, None], quad)
+    k = np.arange(FIT_DEGREE + 1)
+    coef = moments * (2 * k + 1) / 2.0 / half[:, None]
+    return np.einsum("bk,kl,bl->b", coef, legendre_bending_matrix(), coef) / half**3
+
+
+# -- timing --------------------------------------------------------------------------------------
+@dataclass
+class Row:
+    """One benchmark line: seconds are medians / minima over ``repeats`` runs."""
+
+    name: str
+    median: float
+    minimum: float
+    repeats: int
+    target: float | None = None      # [s]
+    baseline: str | None = None
+    ratio: float | None = None       # baseline median / this median (> 1: faster)
+    note: str = ""
+
+    @property
+    def verdict(self) -> str:
+        if self.target is None:
+            return ""
+        return "pass" if self.median <= self.target else "miss"
+
+
+def measure(fn: Callable[[], object], repeats: int, warmup: int = 1) -> np.ndarray:
+    """Wall-clock seconds of ``repeats`` calls after ``warmup`` untimed ones."""
+    for _ in range(warmup):
+        fn()
+    out = np.empty(repeats)
+    for i in range(repeats):
+        started = time.perf_counter()
+        fn()
+        out[i] = time.perf_counter() - started
+    return out
+
+
+def _row(name, times, **kw) -> Row:
+    times = np.asarray(times, float)
+    return Row(name, float(np.median(times)), float(times.min()), len(times), **kw)
+
+
+# -- 1. the landscape and its accuracy -----------------------------------------------------------
+def landscape_accuracy(nodes: int, count: int = 200) -> dict:
+    """Transition error [m] vs the closed form, and energy errors (relative) of the landscape."""
+    from .landscape import StepModel, cost_landscape
+    feet = _feet(count)
+    land = cost_landscape(straight_case(), BACK, feet, V_BACK, V_FRONT, StepModel(nodes=nodes))
+    x_ref = analytic_transition(feet)
+    S_ref = analytic_energy(feet, x_ref)
+    bump = bump_case()
+    curved = cost_landscape(bump, BACK, feet, V_BACK, V_FRONT, StepModel(nodes=nodes))
+    fine = cost_landscape(bump, BACK, feet, V_BACK, V_FRONT, StepModel(nodes=40, subdivide=4))
+    return {"nodes": nodes,
+            "transition_error_m": float(np.nanmax(np.abs(land.transitions.x - x_ref))),
+            "energy_rel_error": float(np.nanmax(np.abs(land.cost / S_ref - 1.0))),
+            "curved_transition_error_m": float(np.nanmax(np.abs(curved.transitions.x
+                                                                 - fine.transitions.x))),
+            "curved_energy_rel_error": float(np.nanmax(np.abs(curved.cost / fine.cost - 1.0)))}
+
+
+def time_landscape(count: int, nodes: int, repeats: int) -> np.ndarray:
+    from .landscape import StepModel, cost_landscape
+    path, feet, model = straight_case(), _feet(count), StepModel(nodes=nodes)
+    return measure(lambda: cost_landscape(path, BACK, feet, V_BACK, V_FRONT, model), repeats)
+
+
+# -- 2. baselines --------------------------------------------------------------------------------
+def ivp_candidate(path, foot, rtol: float = 1e-10) -> tuple[float, float]:
+    """Transition x and S for one front foot: solve_ivp on dw/dx, brentq, the same energy."""
+    from numpy.polynomial import legendre as L
+    from scipy.integrate import solve_ivp
+    from scipy.optimize import brentq
+
+    from .dynamics import dw_dx
+    from .energy import FIT_DEGREE, legendre_bending_matrix, legendre_weighted_sums
+
+    def curve(px, pz, v, x_end):
+        def rhs(x, w):
+            g, dg, d2g = (float(val) for val in path.derivatives(x))
+            return [dw_dx(x, w[0], g, dg, d2g, px, pz)]
+        return solve_ivp(rhs, (px, x_end), [v**2], method="DOP853", rtol=rtol,
+                         atol=rtol * 1e-2, dense_output=True).sol
+
+    x1, x2 = float(BACK[0]), float(foot[0])
+    w1 = curve(x1, float(BACK[1]), V_BACK, x2)
+    w2 = curve(x2, float(foot[1]), V_FRONT, x1)
+    x_tp = brentq(lambda x: w1(x)[0] - w2(x)[0], x1, x2, xtol=1e-14, rtol=1e-15)
+    t, wts = L.leggauss(32)
+    mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
+    moments = np.zeros(FIT_DEGREE + 1)
+    for a, b, w in ((x1, x_tp, w1), (x_tp, x2, w2)):
+        x = 0.5 * (a + b) + 0.5 * (b - a) * t
+        h = path.derivatives(x)[1] * np.sqrt(w(x)[0])
+        moments += legendre_weighted_sums((x - mid) / half, 0.5 * (b - a) * wts * h)
+    k = np.arange(FIT_DEGREE + 1)
+    coef = moments * (2 * k + 1) / 2.0 / half
+    return x_tp, float(coef @ legendre_bending_matrix() @ coef / half**3)
+
+
+def ivp_landscape(feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    path = straight_case()
+    out = np.array([ivp_candidate(path, f) for f in feet])
+    return out[:, 0], out[:, 1]
+
+
+def perturbation_steps_for(target: float, count: int, start: int = 1000,
+                           most: int = 2**22) -> tuple[int, float]:
+    """Euler steps per curve reaching ``target`` [m] transition error on the straight case, by
+    doubling; returns (steps, error)."""
+    from .transition import step_transitions
+    feet = _feet(count)
+    x_ref = analytic_transition(feet)
+    steps = start
+    while True:
+        tr = step_transitions(straight_case(), BACK, feet, V_BACK, V_FRONT, phase="perturbation",
+                              steps=steps)
+        err = float(np.nanmax(np.abs(tr.x - x_ref)))
+        if err <= target or steps >= most:
+            return steps, err
+        steps *= 2
+
+
+# -- 3.-4. NLP and plans on the rough terrain ----------------------------------------------------
+def rough_problem(goal_x: float | None = None, max_steps: int | None = None):
+    """The shipped rough-terrain problem, its goal moved so that the plan takes ~20 steps."""
+    import yaml
+
+    from .spec import load_problem
+    raw = yaml.safe_load((PROBLEMS / "rough.yaml").read_text())
+    raw["gait"]["goal_x"] = 1.45 if goal_x is None else goal_x
+    if max_steps is not None:
+        raw["gait"]["max_steps"] = max_steps
+    return load_problem(raw)
+
+
+def nlp_rows(plan, problem, repeats: int) -> tuple[list[Row], dict]:
+    from .foot_nlp import FootholdNLP
+    from .planning import build_foothold_nlp, step_model
+    from .search import grid_search, nlp_search
+    path, terrain, model = plan.path, problem.terrain, step_model(problem)
+    builds = measure(lambda: build_foothold_nlp(problem, path), max(1, repeats // 2), warmup=0)
+    nlp: FootholdNLP = build_foothold_nlp(problem, path)
+    grids = [(s, grid_search(path, terrain, s.back, s.v_back, s.v_front, model,
+                             problem.solver.grid_step, problem.gait.progress_weight,
+                             problem.solver.tie_break)) for s in plan.steps]
+    per_step, per_solve, solves, solves_all = [], [], 0, 0
+    for prune in (True, False):
+        for _ in range(repeats):
+            for s, grid in grids:
+                started = time.perf_counter()
+                res = nlp_search(nlp, path, terrain, s.back, s.v_back, s.v_front, model, grid,
+                                 problem.gait.progress_weight, prune=prune)
+                took = time.perf_counter() - started
+                if prune:
+                    per_step.append(took)
+                    solves += res.solves
+                    if res.solves:
+                        per_solve.append(took / res.solves)
+                else:
+                    solves_all += res.solves
+    n = len(plan.steps) * repeats
+    info = {"pieces": nlp.P, "node_constraints": nlp.n_node_g,
+            "solves_per_step": solves / n, "solves_per_step_without_pruning": solves_all / n}
+    rows = [_row("NLP build (CasADi + Ipopt)", builds, target=1.0),
+            _row("NLP re-solve per step", per_step, target=0.030,
+                 note=f"{solves / n:.1f} solves/step ({solves_all / n:.1f} unpruned)"),
+            _row("NLP per-piece solve (incl. check)", per_solve)]
+    return rows, info
+
+
+def _goal_after(plan, steps: int) -> float:
+    return float(plan.steps[steps - 1].front[0]) - 1e-9
+
+
+def plan_rows(repeats: int, quick: bool) -> tuple[list[Row], dict, object, object, list]:
+    from .planning import solve
+    problem = rough_problem()
+    started = time.perf_counter()
+    plan = solve(problem)                        # the first plan: the NLP is built in it
+    cold = time.perf_counter() - started
+    times, shares = [], {"path": [], "build": [], "grid": [], "nlp": [], "other": []}
+    for _ in range(repeats):
+        started = time.perf_counter()
+        p = solve(problem)
+        times.append(time.perf_counter() - started)
+        grid = sum(s.grid["seconds"] for s in p.steps)
+        nlp = sum(s.nlp["seconds"] for s in p.steps if s.nlp)
+        for key, val in (("path", p.timings.get("path", np.nan)),
+                         ("build", p.timings.get("nlp_build", np.nan)), ("grid", grid),
+                         ("nlp", nlp), ("other", p.timings.get("steps", np.nan) - grid - nlp)):
+            shares[key].append(val)
+    rows = [_row(f"plan {len(plan.steps)} steps, rough (grid + NLP)", times, target=1.0,
+                 note=f"first plan in this process {cold:.3f} s"),
+            _row("  of which CoM path planning", shares["path"],
+                 note="planner.path_planning (not tuned here)"),
+            _row("  of which NLP build", shares["build"]),
+            _row("  of which grid searches", shares["grid"]),
+            _row("  of which NLP searches", shares["nlp"]),
+            _row("  of which step records, re-evaluation", shares["other"],
+                 note="planner.planning")]
+    scaling = []
+    for n in ((5, 20) if quick else (5, 10, 15, 20)):
+        prob_n = rough_problem(goal_x=_goal_after(plan, min(n, len(plan.steps))))
+        t = measure(lambda: solve(prob_n), max(1, repeats // 2), warmup=0)
+        scaling.append({"steps": n, "median_s": float(np.median(t)), "min_s": float(t.min())})
+    return rows, {"steps": len(plan.steps), "first_plan_s": cold}, plan, problem, scaling
+
+
+def subprocess_rows(repeats: int, quick: bool) -> list[Row]:
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(ROOT)] + [p for p in [env.get("PYTHONPATH")] if p])
+    run = lambda args: subprocess.run([sys.executable, *args], env=env, capture_output=True,
+                                      check=False)
+    imports = measure(lambda: run(["-c", "import planner"]), repeats, warmup=1)
+    bare = measure(lambda: run(["-c", "pass"]), repeats, warmup=0)
+    rows = [_row("import planner (subprocess)", imports, target=1.5,
+                 note=f"bare interpreter {np.median(bare):.3f} s")]
+    spec = PROBLEMS / ("flat.yaml" if quick else "rough.yaml")
+    with tempfile.TemporaryDirectory() as out:
+        args = ["-m", "planner", "solve", str(spec), "--quiet", "--out", out]
+        if quick:
+            args.append("--no-figures")
+        solves = measure(lambda: run(args), max(1, repeats // 2), warmup=0)
+    label = "planner solve " + spec.name + (" --no-figures" if quick else " (with figures)")
+    rows.append(_row(label, solves, target=3.0))
+    return rows
+
+
+# -- the whole run -------------------------------------------------------------------------------
+def machine() -> dict:
+    import casadi
+    import scipy
+    return {"platform": platform.platform(), "processor": platform.processor(),
+            "cpu_count": os.cpu_count(), "python": platform.python_version(),
+            "numpy": np.__version__, "scipy": scipy.__version__, "casadi": casadi.__version__}
+
+
+def run(quick: bool = False, progress: Callable[[str], None] | None = None) -> dict:
+    """All benchmarks; returns the JSON-ready report."""
+    say = progress or (lambda msg: None)
+    reps = 3 if quick else 15
+    count = 200 if quick else 1000
+    rows: list[Row] = []
+    accuracy = {}
+
+    say("landscape accuracy against the closed form ...")
+    for n in (BENCH_NODES, 20):
+        accuracy[f"exact_{n}_nodes"] = landscape_accuracy(n, count=200)
+    say(f"landscape of {count} candidates ...")
+    fast = time_landscape(count, BENCH_NODES, reps)
+    default = time_landscape(count, 20, reps)
+
+    say("baseline: solve_ivp + brentq, candidate by candidate ...")
+    sub = 3 if quick else 40
+    feet = _feet(count)[np.linspace(0, count - 1, sub).astype(int)]
+    ivp_times = measure(lambda: ivp_landscape(feet), 1 if quick else 3, warmup=0) * (count / sub)
+    x_ivp, S_ivp = ivp_landscape(feet)
+    x_ref = analytic_transition(feet)
+    accuracy["solve_ivp_rtol_1e-10"] = {
+        "transition_error_m": float(np.max(np.abs(x_ivp - x_ref))),
+        "energy_rel_error": float(np.max(np.abs(S_ivp / analytic_energy(feet, x_ref) - 1.0))),
+        "candidates_measured": sub}
+    ivp = _row(f"baseline solve_ivp+brentq x{count}", ivp_times,
+               note=f"measured on {sub} candidates, scaled x{count / sub:.1f}")
+
+    # Euler needs ~1e5 nodes per curve here: the candidates go in chunks that fit in memory
+    # (each node holds ~15 doubles), and one chunk's time is scaled to the whole landscape.
+    say("baseline: perturbation method, doubling the Euler steps to 1e-6 m ...")
+    chunk = 4 if quick else 10
+    steps, err = perturbation_steps_for(TRANSITION_TARGET, chunk,
+                                        most=8000 if quick else 2**22)
+    accuracy["perturbation"] = {"steps": steps, "transition_error_m": err,
+                                "candidates_measured": chunk}
+    from .landscape import StepModel, cost_landscape
+    model_p = StepModel(phase="perturbation", perturbation_steps=steps)
+    pert_feet, path = _feet(chunk), straight_case()
+    pert = measure(lambda: cost_landscape(path, BACK, pert_feet, V_BACK, V_FRONT, model_p),
+                   1 if quick else 3, warmup=0) * (count / chunk)
+    pert_row = _row(f"baseline perturbation ({steps} steps) x{count}", pert,
+                    note=f"chunks of {chunk} candidates: one chunk x{count / chunk:.0f}"
+                         + (", capped below 1e-6 m (--quick)" if err > TRANSITION_TARGET else ""))
+
+    rows.append(_row(f"landscape x{count}, exact, {BENCH_NODES} nodes", fast, target=0.020,
+                     baseline=ivp.name, ratio=ivp.median / float(np.median(fast)),
+                     note=f"vs perturbation {pert_row.median / float(np.median(fast)):.0f}x"))
+    rows.append(_row(f"landscape x{count}, exact, 20 nodes (default)", default, target=0.020,
+                     baseline=ivp.name, ratio=ivp.median / float(np.median(default))))
+    rows += [ivp, pert_row]
+
+    say("plans on the rough terrain ...")
+    plan_r, plan_info, plan, problem, plan_scaling = plan_rows(2 if quick else 7, quick)
+    say("foothold NLP ...")
+    nlp_r, nlp_info = nlp_rows(plan, problem, 1 if quick else 3)
+    rows += nlp_r + plan_r
+    say("import and planner solve in subprocesses ...")
+    rows += subprocess_rows(2 if quick else 5, quick)
+
+    say("scaling tables ...")
+    cand_scaling = []
+    for n in ((10, 100, 1000) if quick else (10, 30, 100, 300, 1000, 3000, 10000)):
+        t = time_landscape(n, BENCH_NODES, reps if n <= 3000 else max(3, reps // 3))
+        cand_scaling.append({"candidates": n, "median_s": float(np.median(t)),
+                             "min_s": float(t.min()),
+                             "per_candidate_us": 1e6 * float(np.median(t)) / n})
+    node_scaling = []
+    for n in ((8, 12, 20) if quick else (8, 10, 12, 16, 20, 24, 32, 40)):
+        t = time_landscape(count, n, reps)
+        acc = landscape_accuracy(n, count=200)
+        node_scaling.append({"nodes": n, "median_s": float(np.median(t)), "min_s": float(t.min()),
+                             **{k: v for k, v in acc.items() if k != "nodes"}})
+    return {"machine": machine(), "quick": quick, "candidates": count,
+            "bench_nodes": BENCH_NODES, "rows": [dict(asdict(r), verdict=r.verdict) for r in rows],
+            "accuracy": accuracy, "plan": plan_info, "nlp": nlp_info,
+            "scaling": {"landscape_candidates": cand_scaling, "landscape_nodes": node_scaling,
+                        "plan_steps": plan_scaling}}
+
+
+# -- report --------------------------------------------------------------------------------------
+def _ms(seconds: float | None) -> str:
+    if seconds is None or not np.isfinite(seconds):
+        return "-"
+    return f"{seconds * 1e3:.1f} ms" if seconds < 10 else f"{seconds:.1f} s"
+
+
+def format_report(report: dict) -> str:
+    m = report["machine"]
+    lines = [f"planner bench{' --quick' if report['quick'] else ''}: {m['platform']}, "
+             f"{m['cpu_count']} cpus, python {m['python']}, numpy {m['numpy']}, "
+             f"scipy {m['scipy']}, casadi {m['casadi']}", ""]
+    head = (f"{'benchmark':44s} {'median':>10s} {'min':>10s} {'n':>3s} {'vs base':>8s} "
+            f"{'target':>9s}  result")
+    lines += [head, "-" * len(head)]
+    for r in report["rows"]:
+        ratio = f"{r['ratio']:.0f}x" if r["ratio"] else "-"
+        lines.append(f"{r['name']:44s} {_ms(r['median']):>10s} {_ms(r['minimum']):>10s} "
+                     f"{r['repeats']:3d} {ratio:>8s} {_ms(r['target']):>9s}  {r['verdict']:4s} "
+                     f"{r['note']}")
+    lines += ["", "accuracy (straight path vs closed form; curved = bump vs 40 nodes x 4 panels)"]
+    for name, acc in report["accuracy"].items():
+        parts = ", ".join(f"{k} {v:.2e}" if isinstance(v, float) else f"{k} {v}"
+                          for k, v in acc.items())
+        lines.append(f"  {name}: {parts}")
+    sc = report["scaling"]
+    lines += ["", f"landscape time vs candidates ({report['bench_nodes']} nodes)"]
+    lines += [f"  {r['candidates']:6d}  {_ms(r['median_s']):>10s}  "
+              f"{r['per_candidate_us']:7.1f} us/candidate" for r in sc["landscape_candidates"]]
+    lines += ["", f"landscape time vs nodes ({report['candidates']} candidates)",
+              "  nodes    median   transition err  S rel err   curved tr err  curved S rel err"]
+    lines += [f"  {r['nodes']:5d} {_ms(r['median_s']):>10s}   {r['transition_error_m']:.1e} m"
+              f"      {r['energy_rel_error']:.1e}     {r['curved_transition_error_m']:.1e} m"
+              f"      {r['curved_energy_rel_error']:.1e}" for r in sc["landscape_nodes"]]
+    lines += ["", "plan time vs steps (rough terrain, grid + NLP, NLP built in every plan)"]
+    lines += [f"  {r['steps']:4d}  {_ms(r['median_s']):>10s}" for r in sc["plan_steps"]]
+    n = report["nlp"]
+    lines += ["", f"NLP: {n['pieces']} pieces, {n['node_constraints']} node constraints, "
+              f"{n['solves_per_step']:.2f} solves/step ({n['solves_per_step_without_pruning']:.2f} "
+              f"without pruning)"]
+    return "\n".join(lines)
+
+
+def write_report(report: dict, target: str | os.PathLike) -> Path:
+    from .plan import write_atomic
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    return write_atomic(target, json.dumps(report, indent=2) + "\n")
+
+
+def cmd_bench(args) -> int:
+    report = run(quick=args.quick, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
+    print(format_report(report))
+    print(f"wrote {write_report(report, args.json)}")
+    return 0
+
+
+def register_cli(sub) -> None:
+    """Add ``planner bench`` to the command line's sub-commands."""
+    p = sub.add_parser("bench", help="time the landscape, the NLP and plans against baselines")
+    p.add_argument("--quick", action="store_true", help="small sizes, a few repeats (< 20 s)")
+    p.add_argument("--json", default=str(Path("out") / "bench.json"),
+                   help="where to write the JSON report (default out/bench.json)")
+    p.set_defaults(func=cmd_bench)
+
+
+if __name__ == "__main__":
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        print(format_report(run(quick="--quick" in sys.argv)))
