@@ -180,17 +180,22 @@ class FootholdNLP:
         """Solve for the front foot on the terrain line ``z = line[0] x + line[1]`` with
         ``x in x_bounds`` [m], warm-started at foot x ``warm_x`` and transition ``warm_tp``."""
         started = time.perf_counter()
-        idx, s = path.locate(np.array([float(back[0]), warm_x, warm_tp]))   # one inversion
+        idx, s = path.locate(np.array([float(back[0]), warm_x, warm_tp,
+                                       float(x_bounds[0]), float(x_bounds[1])]))   # one inversion
         sigma = idx + s
         p, k0 = self._parameters(path, back, float(sigma[0]), v1, v2, line, leg_length, mu,
                                  back_slope, progress_weight)
         u1 = p[8 * self.P]
-        x0 = [float(sigma[1]) - k0, float(sigma[2]) - k0]
-        n_extra = self.n_node_g
-        lbg = np.concatenate([[0.0, x_bounds[0], 0.0, 0.0], np.zeros(n_extra)])
-        ubg = np.concatenate([[0.0, x_bounds[1], np.inf, np.inf], np.full(n_extra, np.inf)])
         ub = float(min(self.P, path.n_segments - k0))
-        sol = self.solver(x0=x0, p=p, lbx=[u1, u1], ubx=[ub, ub], lbg=lbg, ubg=ubg)
+        # The foot's x-range enters as simple bounds on its path coordinate (X is monotone), which
+        # Ipopt keeps exactly (honor_original_bounds): the foot never leaves its terrain piece.
+        u2_lo = float(np.clip(sigma[3] - k0, u1, ub))
+        u2_hi = float(np.clip(sigma[4] - k0, u2_lo, ub))
+        x0 = [float(np.clip(sigma[1] - k0, u2_lo, u2_hi)), float(np.clip(sigma[2] - k0, u1, ub))]
+        n_extra = self.n_node_g
+        lbg = np.concatenate([[0.0, -np.inf, 0.0, 0.0], np.zeros(n_extra)])
+        ubg = np.concatenate([[0.0, np.inf, np.inf, np.inf], np.full(n_extra, np.inf)])
+        sol = self.solver(x0=x0, p=p, lbx=[u2_lo, u1], ubx=[u2_hi, ub], lbg=lbg, ubg=ubg)
         stats = self.solver.stats()
         xopt = np.array(sol["x"]).ravel()
         cost, gval, x2 = (np.array(v).ravel() for v in self.evaluate(xopt, p))
