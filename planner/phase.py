@@ -102,7 +102,7 @@ def _as_batch(path, foot, v_apex, x_to):
 
 
 def propagate_exact(path: ComPath, foot, v_apex, x_to, nodes: int = 20,
-                    subdivide: int = 1) -> PhaseCurves:
+                    subdivide: int = 1, grade: int | None = None) -> PhaseCurves:
     """Exact phase curves from each foot (B, 2) with apex velocity ``v_apex`` [m/s] to ``x_to``.
 
     Parameters
@@ -111,30 +111,65 @@ def propagate_exact(path: ComPath, foot, v_apex, x_to, nodes: int = 20,
         Chebyshev-Lobatto nodes per panel.
     subdivide
         Equal sub-panels per (clipped) path piece.
+    grade
+        Levels of geometric panel grading towards both ends of the span; None chooses them
+        from the apex length (see :func:`grading_levels`).
     """
     foot, v, x_to = _as_batch(path, foot, v_apex, x_to)
     sig_f = sigma_of_x(path, foot[:, 0])
     sig_e = sigma_of_x(path, x_to)
-    return _propagate_sigma(path, foot, v, sig_f, sig_e, panel(nodes), subdivide)
+    return _propagate_sigma(path, foot, v, sig_f, sig_e, panel(nodes), subdivide, grade)
 
 
-def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide: int):
-    """Panel start/end σ (B, P) in outward order and the piece of each panel (B, P)."""
+#: Apex grading. Near a foot the time integrand 1/xd (and h = zd) varies over the apex length
+#: ``v sqrt(D/G)``; when a span is more than ``2**GRADING_SLACK`` apex lengths long, panels are
+#: graded geometrically (halving) towards both ends of the span, up to ``MAX_GRADING`` levels.
+#: At 1 m/s over a 0.4 m step nothing is graded; at 0.05 m/s three levels are.
+GRADING_SLACK = 2
+MAX_GRADING = 12
+
+
+def grading_levels(path: ComPath, foot, v, sig_f, sig_e) -> int:
+    """Levels of apex grading a batch of curves needs (the largest over the batch)."""
+    foot = np.atleast_2d(np.asarray(foot, dtype=float))
+    sig = np.concatenate([np.atleast_1d(sig_f), np.atleast_1d(sig_e)])
+    idx = np.clip(np.floor(sig), 0, path.n_segments - 1).astype(int)
+    pts = path.point(idx, sig - idx)
+    n = len(np.atleast_1d(sig_f))
+    height = np.maximum(pts[:n, 1] - foot[:, 1], 1e-6)
+    apex = np.maximum(np.asarray(v, dtype=float) * np.sqrt(height / G), 1e-12)
+    span = np.abs(pts[n:, 0] - pts[:n, 0])
+    with np.errstate(divide="ignore"):
+        levels = np.ceil(np.log2(np.maximum(span / apex, 1.0))) - GRADING_SLACK
+    return int(np.clip(np.max(levels, initial=0.0), 0, MAX_GRADING))
+
+
+def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide: int,
+                  grade: int = 0):
+    """Panel start/end σ (B, P) in outward order and the piece of each panel (B, P).
+
+    Breaks: the span's ends, the pieces' ``subdivide`` sub-panel edges clipped to the span (so
+    no panel straddles a joint) and ``grade`` geometric levels towards both span ends. A panel a
+    curve does not reach has zero width and sits on the piece holding its σ.
+    """
     lo = np.minimum(sig_f, sig_e)
     hi = np.maximum(sig_f, sig_e)
     k_lo = int(np.clip(np.floor(lo.min()), 0, path.n_segments - 1))
     k_hi = int(np.clip(np.ceil(hi.max()), k_lo + 1, path.n_segments))
-    pieces = np.arange(k_lo, k_hi)
-    frac = np.arange(subdivide + 1) / subdivide
-    # Sub-panel edges in ascending σ: (P_pieces, subdivide + 1).
-    edges = pieces[:, None] + frac[None, :]
-    a = np.clip(edges[None, :, :-1], lo[:, None, None], hi[:, None, None]).reshape(len(lo), -1)
-    b = np.clip(edges[None, :, 1:], lo[:, None, None], hi[:, None, None]).reshape(len(lo), -1)
-    piece = np.broadcast_to(np.repeat(pieces, subdivide), a.shape)
-    forward = sig_e >= sig_f
-    start = np.where(forward[:, None], a, b[:, ::-1])
-    end = np.where(forward[:, None], b, a[:, ::-1])
-    piece = np.where(forward[:, None], piece, piece[:, ::-1])
+    edges = (np.arange(k_lo, k_hi)[:, None] + np.arange(subdivide)[None, :] / subdivide).ravel()
+    edges = np.append(edges, k_hi)
+    parts = [lo[:, None], hi[:, None], np.clip(edges[None, :], lo[:, None], hi[:, None])]
+    if grade:
+        frac = 0.5 ** np.arange(1, grade + 1)
+        width = (hi - lo)[:, None]
+        parts += [lo[:, None] + width * frac, hi[:, None] - width * frac]
+    breaks = np.sort(np.concatenate(parts, axis=1), axis=1)
+    a, b = breaks[:, :-1], breaks[:, 1:]
+    piece = np.clip(np.floor(0.5 * (a + b)), 0, path.n_segments - 1).astype(int)
+    forward = (sig_e >= sig_f)[:, None]
+    start = np.where(forward, a, b[:, ::-1])
+    end = np.where(forward, b, a[:, ::-1])
+    piece = np.where(forward, piece, piece[:, ::-1])
     return start, end, piece
 
 
@@ -152,7 +187,7 @@ def _piece_geometry(coeffs: np.ndarray, s: np.ndarray):
 
 
 def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: int = 20,
-                    subdivide: int = 1) -> PhaseCurves:
+                    subdivide: int = 1, grade: int | None = None) -> PhaseCurves:
     """Exact phase curves between path parameters (σ = piece index + s) instead of x.
 
     The same curves as :func:`propagate_exact` for ``sigma_from`` = σ(foot x) and
@@ -164,17 +199,15 @@ def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: in
     v = np.broadcast_to(np.asarray(v_apex, dtype=float), (batch,))
     sig_f = np.broadcast_to(np.asarray(sigma_from, dtype=float), (batch,))
     sig_e = np.broadcast_to(np.asarray(sigma_to, dtype=float), (batch,))
-    return _propagate_sigma(path, foot, v, sig_f, sig_e, panel(nodes), subdivide)
+    return _propagate_sigma(path, foot, v, sig_f, sig_e, panel(nodes), subdivide, grade)
 
 
-def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide: int) -> PhaseCurves:
-    start, end, piece = _panel_breaks(path, sig_f, sig_e, subdivide)
+def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide: int,
+                     grade: int | None = None) -> PhaseCurves:
+    if grade is None:
+        grade = grading_levels(path, foot, v, sig_f, sig_e)
+    start, end, piece = _panel_breaks(path, sig_f, sig_e, subdivide, grade)
     widths = end - start                                        # (B, P) signed
-    # A panel clipped away (zero width, a piece this curve does not reach) sits at its clipped
-    # σ: evaluate it on the piece holding that σ instead of extrapolating its own cubic, whose
-    # geometry there is meaningless and could mark the curve invalid.
-    holder = np.clip(np.floor(start), 0, path.n_segments - 1).astype(int)
-    piece = np.where(widths == 0, holder, piece)
     sigma = start[..., None] + 0.5 * (pan.t + 1.0) * widths[..., None]   # (B, P, n)
     s = sigma - piece[..., None]
     (x, z), (xs, zs), (xss, zss) = _piece_geometry(path.coeffs[piece][:, :, None], s)

@@ -7,7 +7,6 @@ reaches ``goal_x`` or no candidate is feasible.
 
 from __future__ import annotations
 
-import math
 import time
 import warnings
 from dataclasses import replace
@@ -189,14 +188,11 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     raise InfeasibleError(message, step=gait.max_steps, partial=plan)
 
 
-#: Fewest panels per stance when a chosen step is evaluated for the record [-]; the count is
-#: then multiplied by :data:`RECORD_REFINE` until the results agree (at most
-#: :data:`RECORD_MAX_SUBDIVIDE` panels per path piece).
-RECORD_PANELS = 2
+#: The record of a chosen step is evaluated, then re-evaluated with ``RECORD_REFINE`` times as
+#: many panels per path piece until the two agree (at most ``RECORD_MAX_SUBDIVIDE``): their
+#: times [s], velocities [m/s] and transition x [m] must differ by less than ``RECORD_TOL``.
 RECORD_REFINE = 4
 RECORD_MAX_SUBDIVIDE = 4096
-#: Two successive record evaluations agree when their times [s], velocities [m/s] and
-#: transition x [m] differ by less than this; then the finer one is kept.
 RECORD_TOL = 1e-9
 
 
@@ -232,10 +228,9 @@ def _evaluate(path, terrain, back, foot, v1: float, v2: float, model: StepModel)
     zones included.
 
     The phase curves are refined (more panels per path piece) until the transition state and
-    the times agree to :data:`RECORD_TOL` between two resolutions: at slow apex velocities the
-    time integrand 1 / xd peaks sharply at the apex, and a single panel over the stance is not
-    enough for the certificate's accuracy. Panels are uniform in each piece's parameter, so
-    the first resolution puts :data:`RECORD_PANELS` panels over the step's length.
+    the times agree to :data:`RECORD_TOL` between two resolutions, so that the record meets the
+    certificate's accuracy whatever the resolution the search used (the propagation already
+    grades its panels towards the apex, so the first refinement normally confirms it).
     """
     foot = np.asarray(foot, float)
 
@@ -250,10 +245,7 @@ def _evaluate(path, terrain, back, foot, v1: float, v2: float, model: StepModel)
         tr = land.transitions
         return np.array([tr.x[0], tr.xd[0], tr.zd[0], tr.t_back[0], tr.t_front[0]], float)
 
-    piece = float(np.max(np.diff(path.x_breaks)))
-    step = max(float(foot[0] - back[0]), 1e-6)
-    sub = int(min(max(model.subdivide, math.ceil(RECORD_PANELS * piece / step)),
-                  RECORD_MAX_SUBDIVIDE))
+    sub = model.subdivide
     land = at(sub)
     while _usable(land) and sub < RECORD_MAX_SUBDIVIDE:
         sub = min(sub * RECORD_REFINE, RECORD_MAX_SUBDIVIDE)

@@ -17,8 +17,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .path import ComPath
-from .phase import (OK, REASONS, PhaseCurves, interpolate_exact, phase_curve, propagate_sigma,
-                    sigma_of_x)
+from .phase import (OK, REASONS, PhaseCurves, grading_levels, interpolate_exact, phase_curve,
+                    propagate_sigma, sigma_of_x)
 from .spectral import panel, root
 
 TRANSITION_METHODS = ("root", "polyfit")
@@ -80,6 +80,11 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
     back = np.broadcast_to(np.asarray(back, dtype=float), front.shape)
     if phase == "exact":   # invert X(s) once per foot, not once per curve end
         sig_back, sig_front = sigma_of_x(path, back[:, 0]), sigma_of_x(path, front[:, 0])
+        # Both curves must sit on the same nodes (they are compared node by node): one grading.
+        if phase_options.get("grade") is None:
+            phase_options = dict(phase_options, grade=max(
+                grading_levels(path, back, v_back, sig_back, sig_front),
+                grading_levels(path, front, v_front, sig_front, sig_back)))
         c1 = propagate_sigma(path, back, v_back, sig_back, sig_front, **phase_options)
         c2 = propagate_sigma(path, front, v_front, sig_front, sig_back, **phase_options)
     else:
