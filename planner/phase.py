@@ -158,7 +158,8 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
     k_hi = int(np.clip(np.ceil(hi.max()), k_lo + 1, path.n_segments))
     edges = (np.arange(k_lo, k_hi)[:, None] + np.arange(subdivide)[None, :] / subdivide).ravel()
     edges = np.append(edges, k_hi)
-    parts = [lo[:, None], hi[:, None], np.clip(edges[None, :], lo[:, None], hi[:, None])]
+    # The outermost edges (k_lo <= lo, k_hi >= hi) clip to the span's ends.
+    parts = [np.clip(edges[None, :], lo[:, None], hi[:, None])]
     if grade:
         frac = 0.5 ** np.arange(1, grade + 1)
         width = (hi - lo)[:, None]
