@@ -118,7 +118,14 @@ def plot_landscapes(plan, max_steps: int = 12):
         ax.set_title(f"step {s.index} from x={s.back[0]:.3f} m", fontsize=9)
         ax.set_xlabel("front foot x [m]")
         ax.set_ylabel("strain energy S")
-        ax.legend(fontsize=7)
+    handles, labels = [], []
+    for ax in axes.flat:   # one legend for the figure: every marker kind that appears
+        for h, lab in zip(*ax.get_legend_handles_labels()):
+            if lab not in labels:
+                handles.append(h)
+                labels.append(lab)
+    if handles:
+        axes.flat[0].legend(handles, labels, fontsize=7)
     for ax in list(axes.flat)[len(steps):]:
         ax.axis("off")
     fig.tight_layout()
