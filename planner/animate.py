@@ -18,14 +18,11 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib import animation
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib import animation  # noqa: E402
-
-from .phase import phase_curve  # noqa: E402
+from .phase import phase_curve
 
 #: Largest number of frames written [-].
 MAX_FRAMES = 300

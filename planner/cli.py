@@ -11,6 +11,7 @@ step and why; the partial plan is still written), 1 internal error.
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import sys
 import time
@@ -39,6 +40,19 @@ def _out_dir(args, problem) -> Path:
         return Path(args.out)
     safe = re.sub(r"[^A-Za-z0-9._-]+", "_", problem.name).lstrip(".") or "problem"
     return Path("out") / safe
+
+
+def _writable(out: Path) -> Path:
+    """Create the output folder now, before any planning, or fail as bad input (exit 2)."""
+    from .errors import SpecError
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        if not os.access(out, os.W_OK):
+            raise PermissionError(13, "not writable")
+    except OSError as exc:
+        raise SpecError(f"cannot write to {str(out)!r} ({exc.strerror or exc}); "
+                        f"choose a writable folder", field="--out") from exc
+    return out
 
 
 def _solve_or_partial(problem, quiet: bool):
@@ -73,13 +87,10 @@ def _uncertified(plan):
 def cmd_solve(args) -> int:
     from .spec import load_problem
     problem = load_problem(args.spec)
+    out = _writable(_out_dir(args, problem))
     if not args.quiet:
         print(f"planning {problem.name} ({args.spec})", file=sys.stderr, flush=True)
     plan, failure = _solve_or_partial(problem, args.quiet)
-    out = _out_dir(args, problem)
-    if plan is None:   # the CoM path itself failed: nothing was planned
-        print(f"infeasible: {failure}", file=sys.stderr)
-        return EXIT_INFEASIBLE
     if getattr(plan, "verification", None) is None and hasattr(plan, "verify"):
         plan = plan.verify()
     if failure is None and plan.ok and not plan.verification.get("ok", False):
@@ -102,16 +113,15 @@ def cmd_compare(args) -> int:
     from .spec import load_problem
     problem = load_problem(args.spec)
     problem = replace(problem, solver=replace(problem.solver, foot_search="nlp"))
+    out = _writable(_out_dir(args, problem))
     plan, failure = _solve_or_partial(problem, args.quiet)
-    if plan is None:
+    if not plan.steps:
         print(f"infeasible: {failure}", file=sys.stderr)
         return EXIT_INFEASIBLE
     if not args.quiet:
         print("measuring the grid spacing that matches the NLP at each step ...", file=sys.stderr)
     rows = compare_plan(plan, measure_spacing=not args.no_spacing)
     print(comparison_table(rows))
-    out = _out_dir(args, problem)
-    out.mkdir(parents=True, exist_ok=True)
     import json
 
     from .plan import atomic_target, write_atomic
@@ -159,19 +169,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _extensions():
     """Further sub-commands (figures, animate, bench) registered by their modules."""
-    regs = []
-    for name in ("figures", "animate", "bench"):
-        try:
-            module = __import__(f"planner.{name}", fromlist=["register_cli"])
-        except ImportError:
-            continue
-        if hasattr(module, "register_cli"):
-            regs.append(module.register_cli)
-    return regs
+    from . import animate, bench, figures
+    return [figures.register_cli, animate.register_cli, bench.register_cli]
 
 
 def main(argv: list[str] | None = None) -> int:
     from .errors import InfeasibleError, SpecError
+    # Figures are files here: a non-interactive backend unless the user chose one.
+    os.environ.setdefault("MPLBACKEND", "Agg")
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

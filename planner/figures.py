@@ -22,19 +22,16 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .errors import InfeasibleError  # noqa: E402
-from .landscape import cost_landscape  # noqa: E402
-from .ogh import ogh_curve  # noqa: E402
-from .phase import phase_curve  # noqa: E402
-from .plots import _terrain_axes, plot_plan  # noqa: E402
-from .terrain import Terrain  # noqa: E402
-from .transition import step_transitions  # noqa: E402
+from .errors import InfeasibleError
+from .landscape import cost_landscape
+from .ogh import ogh_curve
+from .phase import phase_curve
+from .plots import _terrain_axes, plot_plan
+from .terrain import Terrain
+from .transition import step_transitions
 
 #: The folder of the bundled problem specs.
 PROBLEMS_DIR = Path(__file__).resolve().parent.parent / "problems"

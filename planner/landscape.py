@@ -46,7 +46,9 @@ class StepModel:
     leg_length
         Max foot-to-CoM distance [m], or None.
     friction
-        Coulomb coefficient, or None (then only the unilateral check runs when ``unilateral``).
+        Coulomb coefficient, or None (no friction cone).
+    unilateral
+        The contact must push (normal force >= 0); on by default, as a point foot cannot pull.
     """
 
     phase: str = "exact"
@@ -57,7 +59,7 @@ class StepModel:
     step_length: tuple[float, float] = (0.0, np.inf)
     leg_length: float | None = None
     friction: float | None = None
-    unilateral: bool = False
+    unilateral: bool = True
 
     def phase_options(self) -> dict:
         if self.phase == "exact":

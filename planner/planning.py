@@ -17,6 +17,8 @@ import numpy as np
 from .errors import InfeasibleError
 from .foot_nlp import FootholdNLP, window_pieces
 from .landscape import StepModel, cost_landscape
+from .hermite import HermiteSegment
+from .path import ComPath
 from .plan import Plan, StepRecord
 from .search import GridResult, NlpResult, grid_search, nlp_search
 
@@ -29,7 +31,7 @@ def step_model(problem) -> StepModel:
     return StepModel(phase=solver.phase, transition=solver.transition,
                      perturbation_steps=solver.perturbation_steps,
                      step_length=tuple(robot.step_length), leg_length=robot.leg_length,
-                     friction=robot.friction, unilateral=robot.friction is not None)
+                     friction=robot.friction, unilateral=True)
 
 
 def apex_velocity(gait, foot_index: int) -> float:
@@ -39,13 +41,27 @@ def apex_velocity(gait, foot_index: int) -> float:
     return float(gait.apex_velocity)
 
 
+def chord_path(problem) -> ComPath:
+    """Straight chords through the start and the waypoints (free heights mid-corridor): what a
+    partial plan shows when no CoM path fits."""
+    spec, terrain = problem.com_path, problem.terrain
+    c_mid = 0.5 * (problem.robot.com_offset[0] + problem.robot.com_offset[1])
+    pts = [(spec.start.x, spec.start.z)] + [
+        (w.x, w.z if w.z is not None else float(terrain.height(w.x)) + c_mid) for w in spec.waypoints]
+    segs = []
+    for a, b in zip(pts[:-1], pts[1:]):
+        d = np.subtract(b, a)
+        segs.append(HermiteSegment.make(a, b, d, d))
+    return ComPath(tuple(segs))
+
+
 def build_foothold_nlp(problem, path) -> FootholdNLP:
     """The foothold NLP for a problem's structure (built once, re-solved every step)."""
     robot = problem.robot
     return FootholdNLP(window_pieces(path, robot.step_length[1]),
                        leg_length=robot.leg_length is not None,
                        friction=robot.friction is not None,
-                       unilateral=robot.friction is not None,
+                       unilateral=True,
                        max_iter=problem.solver.ipopt_max_iter)
 
 
@@ -97,9 +113,20 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     timings: dict[str, float] = {}
     if path_plan is None:
         from .path_planning import plan_com_path
-        path_plan = plan_com_path(problem.terrain, problem.robot, problem.com_path,
-                                  method=problem.solver.path_search,
-                                  max_iter=problem.solver.ipopt_max_iter)
+        try:
+            path_plan = plan_com_path(problem.terrain, problem.robot, problem.com_path,
+                                      method=problem.solver.path_search,
+                                      max_iter=problem.solver.ipopt_max_iter)
+        except InfeasibleError as exc:
+            # Nothing is planned yet: keep F0 and the waypoints' chords (marked unplanned).
+            f0 = np.array([problem.gait.first_foot,
+                           float(problem.terrain.height(problem.gait.first_foot))])
+            timings["total"] = time.perf_counter() - t_start
+            partial = Plan(problem, problem.name, "infeasible", chord_path(problem), (), f0,
+                           apex_velocity(problem.gait, 0), f"CoM path: {exc}", {"planned": False},
+                           dict(timings))
+            raise InfeasibleError(f"CoM path: {exc}", reasons=exc.reasons,
+                                  partial=partial) from exc
     timings["path"] = time.perf_counter() - t_start
     path = path_plan.path
     terrain, gait, solver = problem.terrain, problem.gait, problem.solver
@@ -118,7 +145,7 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
 
     def make_plan(status: str, message: str = "") -> Plan:
         timings["total"] = time.perf_counter() - t_start
-        return Plan(problem, problem.name, status, path, tuple(steps), f0, gait.apex_velocity,
+        return Plan(problem, problem.name, status, path, tuple(steps), f0, apex_velocity(gait, 0),
                     message, report, dict(timings), None, tuple(plan_warnings))
 
     back = f0

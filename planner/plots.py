@@ -3,13 +3,10 @@ each step's cost landscape. Every function takes results and returns the matplot
 
 from __future__ import annotations
 
-import matplotlib
+import matplotlib.pyplot as plt
+import numpy as np
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from .phase import phase_curve  # noqa: E402
+from .phase import phase_curve
 
 
 def _terrain_axes(ax, terrain, corridor, x_range):

@@ -131,13 +131,15 @@ def step_transitions(path: ComPath, back, front, v_back: float, v_front: float,
     if method == "polyfit":
         sig = _polyfit_sigma(path, c1, c2, sig, back, front)
         reason[(reason == OK) & ~np.isfinite(sig)] = NO_TRANSITION
+        # The state at the polyfit root is read between the nodes around that root.
+        k = _bracket(c1.sigma, np.nan_to_num(sig), k)
     ok = reason == OK
     sig = np.where(ok, sig, np.nan)
     idx = np.clip(np.floor(np.nan_to_num(sig)), 0, path.n_segments - 1).astype(int)
     s = np.nan_to_num(sig) - idx
     pt = path.point(idx, s)
     d1 = path.point(idx, s, 1)
-    xd_tp = np.sqrt(np.maximum(_interp_w(c1, d, sig, k, rows, which=1), 0.0))
+    xd_tp = np.sqrt(np.maximum(_interp_w(c1, sig, k, rows), 0.0))
     slope = d1[:, 1] / d1[:, 0]
     t1, t2 = _times(c1, c2, sig, k, rows)
     nan = lambda a: np.where(ok, a, np.nan)
@@ -167,7 +169,15 @@ def _refine(c1: PhaseCurves, c2: PhaseCurves, d, k, rows) -> np.ndarray:
     return np.where(same, sig, s_hi)
 
 
-def _interp_w(c1: PhaseCurves, d, sig, k, rows, which: int) -> np.ndarray:
+def _bracket(sigma: np.ndarray, sig: np.ndarray, fallback: np.ndarray) -> np.ndarray:
+    """Index k of the node pair (k-1, k) whose σ span holds ``sig`` on each row (nodes ascend;
+    duplicated nodes of empty panels are harmless); ``fallback`` where ``sig`` is outside."""
+    k = np.array([np.searchsorted(row, value, side="left") for row, value in zip(sigma, sig)])
+    inside = (k >= 1) & (k < sigma.shape[1])
+    return np.where(inside, k, fallback)
+
+
+def _interp_w(c1: PhaseCurves, sig, k, rows) -> np.ndarray:
     """w of the back curve at σ (transition state)."""
     sig = np.nan_to_num(sig)
     if c1.method == "perturbation":

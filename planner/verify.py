@@ -388,8 +388,9 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
         checks["contact_lever"] = _check(min(s["min_lever"] for s in stances), 0.0, ">")
     if robot is not None and stances:
         friction_set = mu is not None
+        # A point foot can only push, whatever the friction: always enforced.
         checks["normal_force"] = _check(min(s["min_normal_force"] for s in stances), -FORCE_TOL,
-                                        ">=", enforced=friction_set)
+                                        ">=", enforced=True)
         if friction_set:
             uses = [s.get("max_friction_use") for s in stances]
             checks["friction_use"] = _check(None if None in uses else max(uses),

@@ -138,3 +138,52 @@ def test_console_entry_point_runs(tmp_path):
                          capture_output=True, text=True, timeout=300)
     assert res.returncode == 0, res.stderr
     assert (tmp_path / "plan.json").exists()
+
+
+def test_unwritable_out_is_bad_input(tmp_path, capsys):
+    blocker = tmp_path / "afile"
+    blocker.write_text("")
+    status = main(["solve", str(PROBLEMS / "flat.yaml"), "--out", str(blocker), "--quiet"])
+    err = capsys.readouterr().err.strip()
+    assert status == 2 and "--out" in err and "\n" not in err
+
+
+def test_infeasible_path_still_writes_partial_plan(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["solve", str(PROBLEMS / "infeasible_corridor.yaml"), "--out", str(out),
+                 "--quiet"]) == 3
+    plan = json.loads((out / "plan.json").read_text())
+    jsonschema.validate(plan, SCHEMA)
+    assert plan["status"] == "infeasible" and "waypoints[1]" in plan["message"]
+    assert plan["steps"] == [] and len(plan["footholds"]) == 1
+    assert plan["com_path"]["planned"] is False
+
+
+def test_contact_never_pulls(tmp_path, capsys):
+    """A fast CoM over a curved path: every plan that is reported solved has a pushing foot."""
+    data = json.loads(json.dumps(GOOD))
+    data["com_path"]["waypoints"][0] = {"x": 0.6, "heading": 5, "z": 1.05}
+    data["gait"]["apex_velocity"] = 1.2
+    spec = tmp_path / "pull.yaml"
+    spec.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    status = main(["solve", str(spec), "--out", str(out), "--quiet", "--no-figures"])
+    assert status in (0, 3)
+    plan = json.loads((out / "plan.json").read_text())
+    checks = plan["verification"]["checks"]
+    assert checks["normal_force"]["enforced"]
+    if status == 0:
+        assert checks["normal_force"]["value"] >= -1e-6
+
+
+def test_top_level_apex_velocity_is_the_one_used_over_f0(tmp_path):
+    data = json.loads(json.dumps(GOOD))
+    data["gait"]["apex_velocity"] = 3.0
+    data["gait"]["apex_velocities"] = [1.0]
+    spec = tmp_path / "av.yaml"
+    spec.write_text(yaml.safe_dump(data))
+    out = tmp_path / "out"
+    assert main(["solve", str(spec), "--out", str(out), "--quiet", "--no-figures"]) == 0
+    plan = json.loads((out / "plan.json").read_text())
+    assert plan["apex_velocity"] == 1.0
+    assert all(s["apex_velocity"] == [1.0, 1.0] for s in plan["steps"])

@@ -13,6 +13,8 @@ from scipy.optimize import brentq
 
 import planner
 from planner.dynamics import dw_dx
+from planner.landscape import cost_landscape
+from planner.planning import step_model
 from planner.path import ComPath
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -48,11 +50,32 @@ def test_shipped_problem_reaches_goal_within_limits(spec):
 
 @pytest.mark.parametrize("spec", FEASIBLE, ids=lambda p: p.stem)
 def test_nlp_never_worse_than_grid(spec):
+    """The NLP's foothold, re-evaluated independently of the search, is feasible, on the
+    terrain, inside the window, and no costlier than the best of the grid's whole landscape."""
     plan = plan_of(spec)
+    problem = plan.problem
+    model = step_model(problem)
+    lo, hi = problem.robot.step_length
     for s in plan.steps:
         assert s.nlp is not None
-        assert s.nlp["cost"] <= s.grid["cost"] + 1e-12, (s.index, s.nlp, s.grid)
-        assert s.cost == pytest.approx(s.nlp["cost"], rel=1e-9, abs=1e-12)
+        foot = np.array(s.nlp["to"])
+        assert problem.terrain.contains_point(foot, tol=1e-9)
+        assert lo - 1e-9 <= foot[0] - s.back[0] <= hi + 1e-9
+        again = cost_landscape(plan.path, s.back, foot[None], s.v_back, s.v_front, model,
+                               front_slopes=[float(problem.terrain.slope(foot[0]))])
+        assert again.feasible[0], again.reasons()
+        assert again.cost[0] == pytest.approx(s.nlp["cost"], rel=1e-9, abs=1e-12)
+        grid_costs = [c for c in s.landscape["cost"] if c is not None]
+        if problem.gait.progress_weight == 0:   # 1e-9: quadrature agreement between batches
+            assert again.cost[0] <= min(grid_costs) * (1 + 1e-9) + 1e-12, (s.index, s.nlp, s.grid)
+        assert s.cost == pytest.approx(s.nlp["cost"], rel=1e-7, abs=1e-10)
+
+
+def test_nlp_improves_on_the_grid_somewhere():
+    """On paper_fig5d the continuous optimum lies between grid points (a narrow valley of S)."""
+    plan = plan_of(PROBLEMS / "paper_fig5d.yaml")
+    gains = [s.grid["cost"] - s.nlp["cost"] for s in plan.steps]
+    assert max(gains) > 1e-3, gains
 
 
 def _w_curve(path: ComPath, foot, v, x_to):

@@ -234,5 +234,6 @@ def test_friction_and_leg_length_are_enforced_where_set():
 def test_unset_limits_are_reported_not_enforced():
     checks = verify_plan(plan_of("flat"))["checks"]
     assert "friction_use" not in checks
-    assert not checks["normal_force"]["enforced"] and checks["normal_force"]["value"] > 0
+    # the foot can only push: the normal force is enforced whatever the spec says
+    assert checks["normal_force"]["enforced"] and checks["normal_force"]["value"] > 0
     assert not checks["leg_length"]["enforced"] and checks["leg_length"]["value"] > 0.95
