@@ -3,7 +3,7 @@
 The public names (CONTRACT.md) are importable from here; the modules hold the rest.
 """
 
-from .errors import InfeasibleError, PlannerError, SolverError, SpecError
+from .errors import InfeasibleError, PlannerError, SpecError
 from .spec import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint, load_problem
 from .terrain import Terrain
 from .terrain_generators import GENERATORS
@@ -23,7 +23,7 @@ from .verify import verify_plan
 __version__ = "0.1.0"
 
 __all__ = [
-    "PlannerError", "SpecError", "InfeasibleError", "SolverError",
+    "PlannerError", "SpecError", "InfeasibleError",
     "load_problem", "Problem", "Robot", "Waypoint", "ComPathSpec", "Gait", "SolverOptions",
     "Terrain", "GENERATORS", "HermiteSegment", "ComPath",
     "Curve", "ogh_curve", "hermite_curve", "coh_region", "is_single_ogh", "ogh_scales",

@@ -35,7 +35,7 @@ def legendre_bending_matrix(degree: int = FIT_DEGREE) -> np.ndarray:
     return M
 
 
-def _project(curves: PhaseCurves, mid, half, nodes_per_panel: int | None) -> np.ndarray:
+def _project(curves: PhaseCurves, mid, half) -> np.ndarray:
     """Unnormalised Legendre moments: integral of h(x) P_k(t(x)) dx over one curve's span."""
     t = (curves.x - mid[:, None]) / half[:, None]
     h = np.nan_to_num(curves.zd)
@@ -73,7 +73,7 @@ def strain_energy_from_curves(back: PhaseCurves, front: PhaseCurves, x1, x2) -> 
     """S from the back curve on [x1, x_tp] and the front curve on [x_tp, x2] (each (B, M))."""
     x1, x2 = np.asarray(x1, float), np.asarray(x2, float)
     mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
-    moments = _project(back, mid, half, None) + _project(front, mid, half, None)
+    moments = _project(back, mid, half) + _project(front, mid, half)
     k = np.arange(FIT_DEGREE + 1)
     coef = moments * (2 * k + 1) / 2.0 / half[:, None]        # Legendre coefficients of q
     M = legendre_bending_matrix()
@@ -82,7 +82,8 @@ def strain_energy_from_curves(back: PhaseCurves, front: PhaseCurves, x1, x2) -> 
 
 def strain_energy(path: ComPath, back, front, v_back: float, v_front: float, x_transition,
                   phase: str = "exact", **phase_options) -> np.ndarray:
-    """S [m/s^2 ... units of (zd'')^2 * m] for back foot (2,) and front feet (B, 2).
+    """S [1/(m s^2)]: the integral of q''(x)^2 dx with q fitting zd [m/s], for back foot (2,) and
+    front feet (B, 2).
 
     ``x_transition`` (B,) is the transition x from :func:`planner.transition.step_transitions`;
     the phase curves are re-propagated exactly up to it so that the quadrature splits there.
@@ -93,17 +94,3 @@ def strain_energy(path: ComPath, back, front, v_back: float, v_front: float, x_t
     c1 = phase_curve(path, back, v_back, x_tp, method=phase, **phase_options)
     c2 = phase_curve(path, front, v_front, x_tp, method=phase, **phase_options)
     return strain_energy_from_curves(c1, c2, back[:, 0], front[:, 0])
-
-
-def vertical_fit(path: ComPath, back, front, v_back, v_front, x_transition, phase="exact",
-                 **phase_options):
-    """The degree-5 fit q of h as a numpy Polynomial-like callable for one pair (plots)."""
-    back = np.asarray(back, float)
-    front = np.asarray(front, float)
-    c1 = phase_curve(path, back, v_back, x_transition, method=phase, **phase_options)
-    c2 = phase_curve(path, front, v_front, x_transition, method=phase, **phase_options)
-    mid, half = np.array([0.5 * (back[0] + front[0])]), np.array([0.5 * (front[0] - back[0])])
-    moments = _project(c1, mid, half, None) + _project(c2, mid, half, None)
-    k = np.arange(FIT_DEGREE + 1)
-    coef = (moments * (2 * k + 1) / 2.0 / half[:, None])[0]
-    return L.Legendre(coef, domain=[back[0], front[0]])

@@ -47,7 +47,3 @@ class InfeasibleError(PlannerError):
         self.reasons = reasons
         self.partial = partial
         super().__init__(message)
-
-
-class SolverError(PlannerError):
-    """A numerical solver failed in a way that has no fallback."""

@@ -133,7 +133,7 @@ class FootholdNLP:
         idx = min(int(np.floor(sigma_back)), path.n_segments - 1)
         k0 = int(min(idx, max(path.n_segments - self.P, 0)))
         coeffs = np.array(path.coeffs[k0:k0 + self.P])
-        while len(coeffs) < self.P:   # pad with a harmless straight continuation
+        while len(coeffs) < self.P:   # a window wider than the path: pad harmlessly
             end = path.segments[-1].p1
             tangent = path.segments[-1].m1
             pad = np.array([end, tangent, [0.0, 0.0], [0.0, 0.0]])

@@ -35,10 +35,8 @@ def step_model(problem) -> StepModel:
 
 
 def apex_velocity(gait, foot_index: int) -> float:
-    """Apex velocity [m/s] over foothold ``foot_index`` (0 is F0)."""
-    if gait.apex_velocities:
-        return float(gait.apex_velocities[min(foot_index, len(gait.apex_velocities) - 1)])
-    return float(gait.apex_velocity)
+    """Apex velocity [m/s] over foothold ``foot_index`` (0 is F0); see ``Gait.apex_velocity_at``."""
+    return float(gait.apex_velocity_at(foot_index))
 
 
 def chord_path(problem) -> ComPath:
