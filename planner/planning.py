@@ -140,6 +140,12 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     report = _path_report(path_plan)
     steps: list[StepRecord] = []
     plan_warnings: list[str] = []
+    if problem.robot.step_length[0] == 0 and gait.progress_weight == 0:
+        msg = ("robot.step_length has a minimum of 0 and gait.progress_weight is 0: S tends to 0 "
+               "with the step, so the minimum-energy rule takes very short steps; give a positive "
+               "minimum or a progress weight")
+        plan_warnings.append(msg)
+        warnings.warn(msg, RuntimeWarning, stacklevel=2)
 
     def make_plan(status: str, message: str = "") -> Plan:
         timings["total"] = time.perf_counter() - t_start
@@ -292,7 +298,12 @@ def _usable(land) -> bool:
 
 
 def _path_report(path_plan) -> dict:
-    out = {}
+    path = path_plan.path
+    _, _, d2z = path.derivatives(np.linspace(*path.x_range, 2001))
+    curvature = np.concatenate([np.abs(seg.curvature(np.linspace(0, 1, 201)))
+                                for seg in path.segments])
+    out = {"max_abs_d2z": float(np.max(np.abs(d2z))),       # [1/m] the path's g'' (dynamics)
+           "max_curvature": float(np.max(curvature))}       # [1/m]
     for key in ("family_length", "nlp_length", "method_used", "nlp_status", "seconds"):
         if hasattr(path_plan, key):
             val = getattr(path_plan, key)
