@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import numpy as np
-
 from .landscape import cost_landscape
 from .planning import step_model
 from .search import candidate_feet, select

@@ -17,7 +17,7 @@ import casadi as ca
 import numpy as np
 
 from . import limits
-from .dynamics import G, contact_lever
+from .dynamics import contact_lever, dw_dx
 from .errors import InfeasibleError
 from .path import ComPath
 from .phase_casadi import PathWindow, strain_energy_expr
@@ -99,7 +99,7 @@ class FootholdNLP:
                 if leg_length:
                     margins.append(-limits.leg_length_excess(X, Z, px, pz, leg))
                 if friction or unilateral:
-                    xdd = (X - px) * (d2z * w + G) / contact_lever(X, Z, dz, px, pz)
+                    xdd = 0.5 * dw_dx(X, w, Z, dz, d2z, px, pz)   # eq. (6)
                     zdd = d2z * w + dz * xdd
                     normal, tangential = limits.contact_force_components(X, Z, px, pz, zdd, slope)
                     margins.append(-limits.unilateral_excess(normal))

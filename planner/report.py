@@ -30,7 +30,7 @@ def plan_summary(plan) -> str:
             "grid ms", "nlp ms", "nlp status"]
     rep = plan.path_report
     lines = [f"problem {plan.name}: {plan.status}" + (f" ({plan.message})" if plan.message else ""),
-             (f"CoM path: not planned (straight chords through the waypoints shown), "
+             ("CoM path: not planned (straight chords through the waypoints shown), "
               if rep.get("planned") is False else "CoM path: ")
              + f"{len(plan.path.segments)} pieces, length {plan.path.length:.4f} m"
              + (f" (family {rep['family_length']:.4f} m" if rep.get("family_length") else "")
