@@ -10,7 +10,9 @@ to minimise the total arc length, in two ways:
 
 ``family`` (the paper's)
     every free height sampled at ``z_samples`` values across its corridor interval; a segment
-    candidate is rejected if it folds back in x or leaves the corridor; the minimum total length
+    candidate is rejected if it folds back in x, leaves the corridor or, when
+    ``com_path.max_d2z`` is set, bends more than it (``|d2z/dx2|`` at its pieces' ends, which is
+    exact for quadratic pieces); the minimum total length
     over the sampled grid is found exactly by dynamic programming along the chain (segment ``i``
     depends on ``z_i`` and ``z_{i+1}`` only).
 ``nlp``
@@ -45,6 +47,11 @@ from .path import ComPath
 
 #: Corridor tolerance [m]: a margin above ``-CORRIDOR_TOL`` counts as inside.
 CORRIDOR_TOL = 1e-9
+#: Relative tolerance of the ``com_path.max_d2z`` check: ``|d2z/dx2| <= max_d2z (1 + D2Z_RTOL)``.
+D2Z_RTOL = 1e-9
+#: The NLP keeps its ``max_d2z X'^3 -+ cross`` rows at least this far from 0 (Ipopt relaxes
+#: bounds by about 1e-8), so that its result passes the exact re-check.
+D2Z_SLACK = 1e-7
 #: The NLP keeps every region margin (ogh.region_margins_casadi) at least this far from 0.
 REGION_SLACK = 1e-6
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(16)
@@ -65,15 +72,26 @@ class SegmentCheck(NamedTuple):
         ``-inf`` when the curve folds back (the corridor is not a function of x then).
     where
         x [m] where ``margin`` is attained.
+    d2z
+        Largest ``|d2z/dx2|`` over the curve [1/m] (exact: the ends of its pieces); 0 when no
+        bound was asked for.
+    max_d2z
+        The bound on ``d2z`` [1/m] (``inf`` when there is none).
     """
 
     min_dx: float
     margin: float
     where: float
+    d2z: float = 0.0
+    max_d2z: float = math.inf
+
+    @property
+    def bends_ok(self) -> bool:
+        return self.d2z <= self.max_d2z * (1.0 + D2Z_RTOL)
 
     @property
     def ok(self) -> bool:
-        return self.min_dx > 0.0 and self.margin >= -CORRIDOR_TOL
+        return self.min_dx > 0.0 and self.margin >= -CORRIDOR_TOL and self.bends_ok
 
     @property
     def reason(self) -> str:
@@ -81,12 +99,36 @@ class SegmentCheck(NamedTuple):
             return f"folds back in x (min X' = {self.min_dx:.3g})"
         if self.margin < -CORRIDOR_TOL:
             return f"leaves the corridor by {-self.margin:.3g} m at x={self.where:.4f}"
+        if not self.bends_ok:
+            return (f"bends too sharply (|d2z/dx2| = {self.d2z:.3g} 1/m > "
+                    f"com_path.max_d2z = {self.max_d2z:g} 1/m)")
         return "ok"
 
 
 def min_dx_ds(curve: Curve) -> float:
     """Exact smallest ``X'(s)`` of a curve of quadratic pieces: ``X'`` is linear in ``s``."""
     return float(min(min(seg.m0[0], seg.m1[0]) for seg in curve.segments))
+
+
+def end_d2z(coeffs: np.ndarray) -> np.ndarray:
+    """Exact largest ``|d2z/dx2|`` [1/m] of x-monotone curves of quadratic pieces.
+
+    ``coeffs`` are power coefficients ``(..., pieces, 4, 2)``. On a quadratic piece ``P''`` is
+    constant and ``X'`` linear in ``s``, so ``g'' = cross(P', P'') / X'^3`` is monotone in ``s``
+    and its extremes are at ``s = 0`` and ``s = 1``; both ends of every piece are evaluated
+    (the ``s^3`` coefficient, rounding only, is kept). ``inf`` where ``X' <= 0`` at an end.
+    """
+    c = np.asarray(coeffs, dtype=float)
+    c1, c2, c3 = c[..., 1, :], c[..., 2, :], c[..., 3, :]
+    ends = [(c1, 2 * c2), (c1 + 2 * c2 + 3 * c3, 2 * c2 + 6 * c3)]     # (P', P'') at s = 0, 1
+    worst = np.zeros(c.shape[:-3])
+    for d1, d2 in ends:
+        dx = d1[..., 0]
+        cross = d2[..., 1] * dx - d1[..., 1] * d2[..., 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            g2 = np.where(dx > 0, np.abs(cross) / np.where(dx > 0, dx, 1.0) ** 3, np.inf)
+        worst = np.maximum(worst, g2.max(axis=-1))
+    return worst
 
 
 def _solve_x(cx: np.ndarray, x) -> np.ndarray:
@@ -249,14 +291,19 @@ def corridor_margin(path: ComPath, terrain, c_min: float, c_max: float) -> tuple
     return best, where
 
 
-def segment_check(curve: Curve, terrain, c_min: float, c_max: float) -> SegmentCheck:
-    """Whether a candidate segment is x-monotone and inside the corridor (exact checks)."""
+def segment_check(curve: Curve, terrain, c_min: float, c_max: float,
+                  max_d2z: float | None = None) -> SegmentCheck:
+    """Whether a candidate segment is x-monotone, inside the corridor and, when ``max_d2z``
+    [1/m] is given, bends no more than it (exact checks)."""
     dx = min_dx_ds(curve)
     if dx <= 0.0:
         return SegmentCheck(dx, -math.inf, float(curve.segments[0].p0[0]))
     coeffs = np.stack([seg.coefficients() for seg in curve.segments])[None]
     margin, where = batch_margin(coeffs, terrain, c_min, c_max)
-    return SegmentCheck(dx, float(margin[0]), float(where[0]))
+    if max_d2z is None:
+        return SegmentCheck(dx, float(margin[0]), float(where[0]))
+    return SegmentCheck(dx, float(margin[0]), float(where[0]), float(end_d2z(coeffs)[0]),
+                        float(max_d2z))
 
 
 # -- results ---------------------------------------------------------------------------------
@@ -384,7 +431,8 @@ def _heights(chain: _Chain, free_z) -> list[float]:
 
 
 # -- (a) the family --------------------------------------------------------------------------
-def _family(chain: _Chain, terrain, c_min, c_max, z_samples: int):
+def _family(chain: _Chain, terrain, c_min, c_max, z_samples: int,
+            max_d2z: float | None = None):
     """Exact DP over the sampled heights; returns (z, length, members)."""
     cands = [np.array([z]) if z is not None else np.linspace(lo, hi, z_samples)
              for z, lo, hi in zip(chain.z_fixed, chain.lo, chain.hi)]
@@ -396,7 +444,7 @@ def _family(chain: _Chain, terrain, c_min, c_max, z_samples: int):
                  for b in range(len(cands[i + 1]))]
         curves = [hermite_curve((chain.x[i], cands[i][a]), (chain.x[i + 1], cands[i + 1][b]),
                                 chain.heading[i], chain.heading[i + 1]) for a, b in pairs]
-        checks = _check_batch(curves, terrain, c_min, c_max)
+        checks = _check_batch(curves, terrain, c_min, c_max, max_d2z)
         cost = np.full((len(cands[i]), len(cands[i + 1])), math.inf)
         for (a, b), curve, (check, length) in zip(pairs, curves, checks):
             members.append(FamilyMember(i, float(cands[i][a]), float(cands[i + 1][b]), curve,
@@ -407,7 +455,7 @@ def _family(chain: _Chain, terrain, c_min, c_max, z_samples: int):
         back.append(np.argmin(total, axis=0))
         best = total.min(axis=0)
         if not np.isfinite(best).any():
-            raise _family_failure(chain, i, [c for c, _ in checks])
+            raise _family_failure(chain, i, [c for c, _ in checks], max_d2z)
     j = int(np.argmin(best))
     idx = [j]
     for arg in reversed(back):
@@ -417,7 +465,8 @@ def _family(chain: _Chain, terrain, c_min, c_max, z_samples: int):
     return z, float(sum(c.arc_length() for c in _curves_at(chain, z))), members
 
 
-def _check_batch(curves: list[Curve], terrain, c_min, c_max) -> list[tuple[SegmentCheck, float]]:
+def _check_batch(curves: list[Curve], terrain, c_min, c_max,
+                 max_d2z: float | None = None) -> list[tuple[SegmentCheck, float]]:
     """:func:`segment_check` and arc length of many candidates of one segment, vectorised."""
     out: list = [None] * len(curves)
     groups: dict[int, list[int]] = {}
@@ -430,17 +479,31 @@ def _check_batch(curves: list[Curve], terrain, c_min, c_max) -> list[tuple[Segme
                         + 3 * coeffs[:, :, 3, 0]).min(axis=1)      # X' at both piece ends
         margin, where = batch_margin(coeffs, terrain, c_min, c_max)
         lengths = batch_length(coeffs)
+        bend = None if max_d2z is None else end_d2z(coeffs)
         for j, k in enumerate(ks):
             m = float(margin[j]) if dx[j] > 0 else -math.inf
-            out[k] = (SegmentCheck(float(dx[j]), m, float(where[j])), float(lengths[j]))
+            check = SegmentCheck(float(dx[j]), m, float(where[j]))
+            if bend is not None:
+                check = check._replace(d2z=float(bend[j]), max_d2z=float(max_d2z))
+            out[k] = (check, float(lengths[j]))
     return out
 
 
-def _family_failure(chain: _Chain, i: int, checks: list[SegmentCheck]) -> InfeasibleError:
+def _family_failure(chain: _Chain, i: int, checks: list[SegmentCheck],
+                    max_d2z: float | None = None) -> InfeasibleError:
     monotone = [c for c in checks if c.min_dx > 0.0]
+    inside = [c for c in monotone if c.margin >= -CORRIDOR_TOL]
     name = chain.name(i + 1)
     head = (f"{name} (x={chain.x[i + 1]:g} m): no sampled CoM height reaches it from "
             f"{chain.name(i)} (x={chain.x[i]:g} m) inside the corridor")
+    if max_d2z is not None and inside:
+        flattest = min(c.d2z for c in inside)
+        message = (f"{head} with |d2z/dx2| <= com_path.max_d2z = {max_d2z:g} 1/m; the flattest "
+                   f"candidate inside the corridor reaches {flattest:.3g} 1/m; raise "
+                   f"com_path.max_d2z or change the headings or waypoints")
+        return InfeasibleError(message, reasons={"waypoint": i, "x": chain.x[i + 1], "miss": 0.0,
+                                                 "candidates": len(checks), "d2z": flattest,
+                                                 "max_d2z": max_d2z})
     if monotone:
         worst = max(monotone, key=lambda c: c.margin)
         miss = -worst.margin
@@ -526,7 +589,8 @@ def _local_height_casadi(terrain, xa: float, xb: float):
 
 
 def build_path_nlp(chain: _Chain, terrain, c_min: float, c_max: float, structure: _Structure,
-                   samples_per_piece: int = 16, eps: float = 1e-3, max_iter: int = 200) -> PathNLP:
+                   samples_per_piece: int = 16, eps: float = 1e-3, max_iter: int = 200,
+                   max_d2z: float | None = None) -> PathNLP:
     """Build the min-length NLP for one structure (rules per segment, vertex owners).
 
     Variables: the free heights (bounded by the corridor at their x) and one ``s`` per terrain
@@ -534,7 +598,10 @@ def build_path_nlp(chain: _Chain, terrain, c_min: float, c_max: float, structure
     Gauss-Legendre on ``|P'(s)|`` per piece. Constraints: corridor at ``samples_per_piece``
     samples of every piece and at every vertex (``X(s_v) = x_v``), ``X' >= eps dx`` at both ends
     of every piece (exact for quadratic pieces), every leg ``>= eps * chord``, and the margins
-    of :func:`~planner.ogh.region_margins_casadi`, so that each segment keeps its rule.
+    of :func:`~planner.ogh.region_margins_casadi`, so that each segment keeps its rule. With
+    ``max_d2z`` = kappa [1/m], also ``kappa X'^3 -+ cross(P', P'') >= 0`` at both ends of every
+    piece (exact for quadratic pieces: ``g'' = cross / X'^3`` is monotone in ``s``, and
+    ``X' > 0`` there), each at least :data:`D2Z_SLACK`.
     """
     zf = ca.SX.sym("z", len(chain.free))
     sv = ca.SX.sym("s", len(structure.vertices))
@@ -574,6 +641,12 @@ def build_path_nlp(chain: _Chain, terrain, c_min: float, c_max: float, structure
             d = c1 @ gl[0] + 2 * c2 @ gl[1] + 3 * c3 @ gl[2]                  # P' at GL nodes
             length = length + ca.mtimes(ca.sqrt(ca.sum1(d * d)), w_gl.T)
             add(ca.horzcat(c1[0], c1[0] + 2 * c2[0] + 3 * c3[0]) - eps * dx, 0.0, math.inf)
+            if max_d2z is not None:
+                kappa = float(max_d2z)
+                for d1, d2 in ((c1, 2 * c2), (c1 + 2 * c2 + 3 * c3, 2 * c2 + 6 * c3)):
+                    cross = d2[1] * d1[0] - d1[1] * d2[0]
+                    bound = kappa * d1[0] ** 3
+                    add(ca.vertcat(bound - cross, bound + cross), D2Z_SLACK, math.inf)
             pw = inner if j == len(coeffs) - 1 else with_end
             p = c0 @ pw[0] + c1 @ pw[1] + c2 @ pw[2] + c3 @ pw[3]              # 2 x n samples
             add(p[1, :] - height(p[0, :]), c_min, c_max, True)
@@ -619,7 +692,7 @@ class _NlpOutcome(NamedTuple):
 
 
 def _nlp(chain, terrain, c_min, c_max, z_start, samples_per_piece, max_iter,
-         max_resolves: int = 4) -> _NlpOutcome:
+         max_resolves: int = 4, max_d2z: float | None = None) -> _NlpOutcome:
     """Solve, re-check exactly, re-solve on a structure change or a corridor miss.
 
     The result is the shortest solution that passed the exact re-check (None if none did).
@@ -632,8 +705,12 @@ def _nlp(chain, terrain, c_min, c_max, z_start, samples_per_piece, max_iter,
     best = None                                    # (z, length) of the best certified result
     for solves in range(1, max_resolves + 1):
         t0 = time.perf_counter()
-        nlp = _built_nlp(chain, terrain, c_min, c_max, structure, samples_per_piece,
-                         max_iter=max_iter)
+        if max_d2z is None:
+            nlp = _built_nlp(chain, terrain, c_min, c_max, structure, samples_per_piece,
+                             max_iter=max_iter)
+        else:
+            nlp = _built_nlp(chain, terrain, c_min, c_max, structure, samples_per_piece,
+                             max_iter=max_iter, max_d2z=float(max_d2z))
         t1 = time.perf_counter()
         x0 = [z[i] for i in chain.free] + _vertex_start(structure, curves)
         lbg = np.where(nlp.corridor_rows, nlp.lbg + tighten, nlp.lbg)
@@ -651,9 +728,10 @@ def _nlp(chain, terrain, c_min, c_max, z_start, samples_per_piece, max_iter,
         x = np.array(sol["x"]).ravel()
         z = _heights(chain, x[:nlp.n_free])
         curves = _curves_at(chain, z)
-        checks = [segment_check(c, terrain, c_min, c_max) for c in curves]
+        checks = [segment_check(c, terrain, c_min, c_max, max_d2z) for c in curves]
         worst = min(c.margin for c in checks)
-        certified = all(c.min_dx > 0 for c in checks) and worst >= -CORRIDOR_TOL
+        certified = (all(c.min_dx > 0 for c in checks) and worst >= -CORRIDOR_TOL
+                     and all(c.bends_ok for c in checks))
         if certified:
             length = float(sum(c.arc_length() for c in curves))
             if best is None or length < best[1]:
@@ -684,7 +762,8 @@ def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_pe
     robot
         Provides ``com_offset = (c_min, c_max)`` [m].
     com_path_spec
-        ``start`` (with z), ``waypoints`` (z fixed or None), ``z_samples``.
+        ``start`` (with z), ``waypoints`` (z fixed or None), ``z_samples`` and, optionally,
+        ``max_d2z`` [1/m]: the largest ``|d2z/dx2|`` allowed (None: no bound).
     method
         ``"family"`` (sampled heights only) or ``"nlp"`` (family, then Ipopt).
     samples_per_piece
@@ -703,7 +782,8 @@ def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_pe
     ------
     InfeasibleError
         No sampled combination fits; the message names the waypoint (index and x) and by how
-        much the best candidate misses the corridor.
+        much the best candidate misses the corridor, or, when candidates fit the corridor but
+        bend more than ``max_d2z``, says to raise ``com_path.max_d2z``.
     """
     if method not in ("family", "nlp"):
         raise ValueError(f"method must be 'family' or 'nlp', got {method!r}")
@@ -711,11 +791,13 @@ def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_pe
     c_min, c_max = (float(v) for v in robot.com_offset)
     chain = _chain(terrain, robot, com_path_spec)
     n_z = int(z_samples if z_samples is not None else com_path_spec.z_samples)
-    z_fam, len_fam, members = _family(chain, terrain, c_min, c_max, n_z)
+    max_d2z = getattr(com_path_spec, "max_d2z", None)
+    z_fam, len_fam, members = _family(chain, terrain, c_min, c_max, n_z, max_d2z)
     t1 = time.perf_counter()
     z, method_used, status, len_nlp, nlp_info = z_fam, "family", "Not_Run", None, {}
     if method == "nlp" and chain.free:
-        out = _nlp(chain, terrain, c_min, c_max, z_fam, samples_per_piece, max_iter)
+        out = _nlp(chain, terrain, c_min, c_max, z_fam, samples_per_piece, max_iter,
+                   max_d2z=max_d2z)
         z_nlp, status, len_nlp = out.z, out.status, out.length
         nlp_info = {"solves": out.solves, "iterations": out.iterations,
                     "build_seconds": out.build_seconds, "solve_seconds": out.solve_seconds}

@@ -115,11 +115,15 @@ class ComPathSpec:
         One or more further waypoints, x strictly increasing after ``start.x``.
     z_samples
         Heights sampled per free waypoint in the path family [-], ``>= 3``.
+    max_d2z
+        Optional bound on the path's ``|d2z/dx2|`` [1/m], > 0; None leaves it free. At
+        horizontal speed ``v`` the CoM's vertical acceleration is about ``v^2 * d2z/dx2``.
     """
 
     start: Waypoint
     waypoints: tuple[Waypoint, ...]
     z_samples: int = 41
+    max_d2z: float | None = None
 
 
 @dataclass(frozen=True)
@@ -246,9 +250,9 @@ class Problem:
             "robot": drop_none({
                 "com_offset": list(r.com_offset), "step_length": list(r.step_length),
                 "leg_length": r.leg_length, "friction": r.friction}),
-            "com_path": {"start": waypoint(c.start),
-                         "waypoints": [waypoint(w) for w in c.waypoints],
-                         "z_samples": c.z_samples},
+            "com_path": drop_none({"start": waypoint(c.start),
+                                   "waypoints": [waypoint(w) for w in c.waypoints],
+                                   "z_samples": c.z_samples, "max_d2z": c.max_d2z}),
             "gait": drop_none({
                 "apex_velocity": g.apex_velocity, "first_foot": g.first_foot, "goal_x": g.goal_x,
                 "apex_velocities": None if g.apex_velocities is None else list(g.apex_velocities),
@@ -622,7 +626,7 @@ def _waypoint(c: _Checker, raw: Any, where: str, z_required: bool) -> Waypoint:
 
 
 def _com_path(c: _Checker, raw: Any) -> ComPathSpec:
-    sec = c.mapping(raw, "com_path", ("start", "waypoints"), ("z_samples",))
+    sec = c.mapping(raw, "com_path", ("start", "waypoints"), ("z_samples", "max_d2z"))
     start = _waypoint(c, sec["start"], "com_path.start", z_required=True)
     items = c.sequence(sec["waypoints"], "com_path.waypoints", "waypoints {x, heading, z}")
     if not items:
@@ -631,7 +635,8 @@ def _com_path(c: _Checker, raw: Any) -> ComPathSpec:
                 for i, w in enumerate(items))
     z_samples = c.integer(sec.get("z_samples", 41), "com_path.z_samples", ge=3,
                           le=MAX_Z_SAMPLES)
-    return ComPathSpec(start, wps, z_samples)
+    max_d2z = c.optional_number(sec.get("max_d2z"), "com_path.max_d2z", gt=0.0, unit="1/m")
+    return ComPathSpec(start, wps, z_samples, max_d2z)
 
 
 def _gait(c: _Checker, raw: Any) -> Gait:

@@ -2,18 +2,22 @@
 
 from __future__ import annotations
 
+import dataclasses
+import math
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from planner.errors import InfeasibleError
+from planner.errors import InfeasibleError, SpecError
 from planner.ogh import hermite_curve
 from planner.path import ComPath
 from planner.path_planning import (CORRIDOR_TOL, batch_length, batch_margin, build_path_nlp,
                                    corridor_margin, plan_com_path, segment_check)
-from planner.spec import ComPathSpec, Robot, Waypoint
+from planner.spec import ComPathSpec, Robot, Waypoint, load_problem
 from planner.terrain import Terrain
 
 SAMPLES = 16          # NLP corridor samples per piece used below
@@ -205,3 +209,64 @@ def test_random_rough_terrain_plans_are_certified(seed):
     assert plan.length <= plan.family_length + 1e-9
     for curve in plan.curves:
         assert segment_check(curve, terrain, 0.85, 1.10).ok
+
+
+# -- com_path.max_d2z: a bound on the path's |d2z/dx2| -------------------------------------------
+FIG5A = Path(__file__).parent.parent / "problems" / "paper_fig5a.yaml"
+
+
+def max_abs_d2z(path: ComPath, n: int = 2000) -> float:
+    _, _, d2z = path.derivatives(np.linspace(*path.x_range, n))
+    return float(np.max(np.abs(d2z)))
+
+
+@pytest.mark.parametrize("method", ["family", "nlp"])
+def test_max_d2z_bounds_the_bend_on_paper_fig5a(method):
+    problem = load_problem(FIG5A)
+    c_min, c_max = problem.robot.com_offset
+    free = plan_com_path(problem.terrain, problem.robot, problem.com_path, method=method)
+    bounded_spec = dataclasses.replace(problem.com_path, max_d2z=3.0)
+    plan = plan_com_path(problem.terrain, problem.robot, bounded_spec, method=method)
+    assert max_abs_d2z(free.path) > 3.0                     # the bound is active here
+    assert max_abs_d2z(plan.path) <= 3.0 + 1e-6
+    assert_certified(plan, problem.terrain, c_min, c_max)   # corridor and x-monotone
+    assert plan.length >= free.length - 1e-12
+    if method == "nlp":
+        assert plan.method_used == "nlp", plan.nlp_status
+        assert plan.nlp_length <= plan.family_length + 1e-12
+    rejected = [m for m in plan.family if not m.accepted and "bends too sharply" in m.reason]
+    assert rejected and all("com_path.max_d2z" in m.reason for m in rejected)
+
+
+def test_max_d2z_none_changes_nothing():
+    problem = load_problem(FIG5A)
+    spec = dataclasses.replace(problem.com_path, max_d2z=None)
+    a = plan_com_path(problem.terrain, problem.robot, problem.com_path)
+    b = plan_com_path(problem.terrain, problem.robot, spec)
+    assert a.waypoint_z == b.waypoint_z and a.length == b.length
+    assert [m.reason for m in a.family] == [m.reason for m in b.family]
+
+
+def test_impossible_max_d2z_names_the_field():
+    spec = dataclasses.replace(step_spec(), max_d2z=1e-4)
+    with pytest.raises(InfeasibleError, match=r"com_path\.max_d2z") as info:
+        plan_com_path(STEP, robot(0.88, 1.05), spec)
+    assert "com_path.waypoints[" in str(info.value)
+    assert info.value.reasons["max_d2z"] == 1e-4
+
+
+def test_max_d2z_spec_round_trip_and_mistakes():
+    raw = load_problem(FIG5A).to_dict()
+    assert "max_d2z" not in raw["com_path"]
+    raw["com_path"]["max_d2z"] = 3.0
+    p = load_problem(raw)
+    assert p.com_path.max_d2z == 3.0
+    d = p.to_dict()
+    assert d["com_path"]["max_d2z"] == 3.0
+    assert load_problem(d) == p
+    assert load_problem(yaml.safe_load(yaml.safe_dump(d))) == p
+    for bad in (0.0, -1.0, math.inf, "steep", True):
+        raw["com_path"]["max_d2z"] = bad
+        with pytest.raises(SpecError) as info:
+            load_problem(raw)
+        assert info.value.field == "com_path.max_d2z"
