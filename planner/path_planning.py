@@ -155,6 +155,20 @@ def _cubic(c: np.ndarray, s):
     return c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3]))
 
 
+def _cubic_extremes(g: np.ndarray, sa, sb):
+    """Where a cubic ``g(s)`` (coefficients ``(..., 4)``) can reach its extremes on
+    ``[sa, sb]``: both ends and the stationary points inside (stable quadratic roots; a
+    vanishing leading coefficient is allowed). Returns ``(s, g(s))``, each ``(4, ...)``."""
+    a, b, c = 3 * g[..., 3], 2 * g[..., 2], g[..., 1]        # g'(s) = a s^2 + b s + c
+    disc = b * b - 4 * a * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = -0.5 * (b + np.copysign(np.sqrt(np.maximum(disc, 0.0)), b))
+        roots = (q / a, c / q)
+    cand = [sa, sb] + [np.where((disc >= 0) & (r > sa) & (r < sb), r, sa) for r in roots]
+    s_all = np.stack(cand)
+    return s_all, _cubic(g, s_all)
+
+
 def batch_margin(coeffs: np.ndarray, terrain, c_min: float, c_max: float):
     """Exact corridor margins of many x-monotone candidates over the same x-range.
 
@@ -201,14 +215,7 @@ def batch_margin(coeffs: np.ndarray, terrain, c_min: float, c_max: float):
             sa, sb = _solve_x(cx, lo), _solve_x(cx, hi)
             g = cz - slopes[j] * cx
             g[:, 0] -= icpts[j]
-            qa, qb, qc = 3 * g[:, 3], 2 * g[:, 2], g[:, 1]        # g'(s) = qa s^2 + qb s + qc
-            disc = qb * qb - 4 * qa * qc
-            qq = -0.5 * (qb + np.copysign(np.sqrt(np.maximum(disc, 0.0)), qb))
-            with np.errstate(divide="ignore", invalid="ignore"):
-                roots = [qq / qa, qc / qq]
-            cand = [sa, sb] + [np.where((disc >= 0) & (r > sa) & (r < sb), r, sa) for r in roots]
-            s_all = np.stack(cand)                                  # (4, n)
-            gv = _cubic(g, s_all)
+            s_all, gv = _cubic_extremes(g, sa, sb)                 # (4, n)
             m = np.where(valid, np.minimum(gv - c_min, c_max - gv), np.inf)
             arg = np.argmin(m, axis=0)
             m_min = m[arg, np.arange(n)]
@@ -263,31 +270,19 @@ def corridor_margin(path: ComPath, terrain, c_min: float, c_max: float) -> tuple
         if sa.size == 0:
             continue
         smid = 0.5 * (sa + sb)
-        xmid = coeffs[0, 0] + smid * (coeffs[1, 0] + smid * (coeffs[2, 0] + smid * coeffs[3, 0]))
+        xmid = _cubic(coeffs[:, 0], smid)
         k = np.asarray(terrain.piece_index(xmid))
         slope = np.asarray(terrain.slopes)[k]
         intercept = terrain.points[k, 1] - slope * terrain.points[k, 0]
         # g(s) = Z(s) - slope X(s) - intercept: a cubic per interval, coefficients (m, 4)
         g = coeffs[None, :, 1] - slope[:, None] * coeffs[None, :, 0]
         g[:, 0] -= intercept
-        cand = [sa, sb]
-        a, b, c = 3 * g[:, 3], 2 * g[:, 2], g[:, 1]
-        disc = b * b - 4 * a * c
-        with np.errstate(divide="ignore", invalid="ignore"):   # stable roots, tiny a allowed
-            q = -0.5 * (b + np.copysign(np.sqrt(np.maximum(disc, 0.0)), b))
-            roots = (q / a, c / q)
-        for r in roots:
-            cand.append(np.where((disc >= 0) & (r > sa) & (r < sb), r, sa))
-        s_all = np.stack(cand)                                            # (4, m)
-        gv = g[:, 0] + s_all * (g[:, 1] + s_all * (g[:, 2] + s_all * g[:, 3]))
-        lo_margin = gv - c_min
-        hi_margin = c_max - gv
-        m = np.minimum(lo_margin, hi_margin)
+        s_all, gv = _cubic_extremes(g, sa, sb)                            # (4, m)
+        m = np.minimum(gv - c_min, c_max - gv)
         j = np.unravel_index(np.argmin(m), m.shape)
         if m[j] < best:
-            s = s_all[j]
             best = float(m[j])
-            where = float(coeffs[0, 0] + s * (coeffs[1, 0] + s * (coeffs[2, 0] + s * coeffs[3, 0])))
+            where = float(_cubic(coeffs[:, 0], s_all[j]))
     return best, where
 
 

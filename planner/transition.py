@@ -172,7 +172,7 @@ def _refine(c1: PhaseCurves, c2: PhaseCurves, d, k, rows) -> np.ndarray:
 def _bracket(sigma: np.ndarray, sig: np.ndarray, fallback: np.ndarray) -> np.ndarray:
     """Index k of the node pair (k-1, k) whose σ span holds ``sig`` on each row (nodes ascend;
     duplicated nodes of empty panels are harmless); ``fallback`` where ``sig`` is outside."""
-    k = np.array([np.searchsorted(row, value, side="left") for row, value in zip(sigma, sig)])
+    k = np.count_nonzero(sigma < sig[:, None], axis=1)     # = searchsorted(row, sig, "left")
     inside = (k >= 1) & (k < sigma.shape[1])
     return np.where(inside, k, fallback)
 

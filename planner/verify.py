@@ -252,7 +252,9 @@ def _path_checks(path, problem) -> dict[str, dict]:
 def corridor_margin(path, terrain, c_min: float, c_max: float, per_segment: int = 400) -> float:
     """Smallest min(z - terrain - c_min, terrain + c_max - z) [m] over the path.
 
-    Taken at ``per_segment`` samples per piece and at every terrain vertex under the path.
+    Taken at ``per_segment`` samples per piece and at every terrain vertex under the path: a
+    check by sampling, deliberately independent of the planner's exact test
+    (:func:`planner.path_planning.corridor_margin`), which the certificate is there to confirm.
     """
     pts = path.sample(per_segment)
     x0, x1 = path.x_range
