@@ -14,8 +14,8 @@ from dataclasses import replace
 from pathlib import Path
 
 import planner
-from planner.compare import compare_plan
-from planner.report import comparison_table
+from planner.planners.compare import compare_plan
+from planner.results.report import comparison_table
 
 SPEC = Path(__file__).resolve().parent.parent / "problems" / "paper_fig5a.yaml"
 

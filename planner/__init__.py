@@ -4,21 +4,21 @@ The public names (CONTRACT.md) are importable from here; the modules hold the re
 """
 
 from .errors import InfeasibleError, PlannerError, SpecError
-from .spec import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint, load_problem
-from .terrain import Terrain
-from .terrain_generators import GENERATORS
-from .hermite import HermiteSegment
-from .path import ComPath
-from .ogh import Curve, coh_region, hermite_curve, is_single_ogh, ogh_curve, ogh_scales, ogh_scales_qp
-from .path_planning import PathPlan, plan_com_path
-from .dynamics import G, contact_lever, sagittal_acceleration
-from .phase import PhaseCurves, phase_curve
-from .transition import Transitions, step_transitions
-from .energy import strain_energy
-from .landscape import Landscape, StepModel, cost_landscape
-from .plan import Plan, StepRecord
-from .planning import solve
-from .verify import verify_plan
+from .spec.loader import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint, load_problem
+from .geometry.terrain import Terrain
+from .geometry.generators import GENERATORS
+from .geometry.hermite import HermiteSegment
+from .geometry.path import ComPath
+from .geometry.ogh import Curve, coh_region, hermite_curve, is_single_ogh, ogh_curve, ogh_scales, ogh_scales_qp
+from .compath.planning import PathPlan, plan_com_path
+from .model.dynamics import G, contact_lever, sagittal_acceleration
+from .phase.curves import PhaseCurves, phase_curve
+from .phase.transition import Transitions, step_transitions
+from .phase.energy import strain_energy
+from .step.landscape import Landscape, StepModel, cost_landscape
+from .results.plan import Plan, StepRecord
+from .planners.greedy import solve
+from .results.certificate import verify_plan
 
 __version__ = "0.1.0"
 

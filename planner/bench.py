@@ -31,6 +31,8 @@ from typing import Callable
 
 import numpy as np
 
+from .spec.shipped import PROBLEMS_DIR
+
 # -- the analytic reference case -----------------------------------------------------------------
 SLOPE, OFFSET = 0.1, 1.0            # path z = SLOPE x + OFFSET [m] on [-0.5, 2.0] m
 BACK = np.array([0.0, 0.02])        # back foot [m]
@@ -38,8 +40,8 @@ V_BACK, V_FRONT = 0.9, 1.0          # apex velocities [m/s]
 TRANSITION_TARGET = 1e-6            # [m] transition accuracy the timed landscapes must reach
 BENCH_NODES = 12                    # Chebyshev nodes per panel for the 1e-6 m landscape
 ROUGH_STEPS = 20
-ROOT = Path(__file__).resolve().parents[1]
-PROBLEMS = ROOT / "problems"
+ROOT = Path(__file__).resolve().parents[1]   # the source tree holding the package
+PROBLEMS = PROBLEMS_DIR
 
 
 def _feet(count: int) -> np.ndarray:
@@ -49,23 +51,23 @@ def _feet(count: int) -> np.ndarray:
 
 def straight_case():
     """The straight path z = SLOPE x + OFFSET: w_i = v_i^2 + omega_i^2 (x - p_i)^2 (MATH.md 3)."""
-    from .hermite import HermiteSegment
-    from .path import ComPath
+    from .geometry.hermite import HermiteSegment
+    from .geometry.path import ComPath
     p0, p1 = np.array([-0.5, SLOPE * -0.5 + OFFSET]), np.array([2.0, SLOPE * 2.0 + OFFSET])
     return ComPath((HermiteSegment.make(p0, p1, p1 - p0, p1 - p0),))
 
 
 def bump_case():
     """A single concave OGH (the tests' ``bump_path``): a curved case without closed form."""
-    from .hermite import HermiteSegment
-    from .path import ComPath
+    from .geometry.hermite import HermiteSegment
+    from .geometry.path import ComPath
     p0, control, p1 = np.array([-0.5, 1.0]), np.array([0.7, 1.25]), np.array([1.9, 0.95])
     return ComPath((HermiteSegment.make(p0, p1, 2 * (control - p0), 2 * (p1 - control)),))
 
 
 def analytic_transition(feet: np.ndarray) -> np.ndarray:
     """Root in (p1, p2) of w1 = w2 for the straight case (MATH.md 4), cancellation-free."""
-    from .dynamics import G
+    from .model.dynamics import G
     o1 = G / (SLOPE * BACK[0] + OFFSET - BACK[1])
     o2 = G / (SLOPE * feet[:, 0] + OFFSET - feet[:, 1])
     a = o1 - o2
@@ -82,8 +84,8 @@ def analytic_energy(feet: np.ndarray, x_tp: np.ndarray, points: int = 200) -> np
     """S of the straight case from the closed-form h = slope * xd, Gauss-Legendre on each side."""
     from numpy.polynomial import legendre as L
 
-    from .dynamics import G
-    from .energy import FIT_DEGREE, legendre_bending_matrix, legendre_weighted_sums
+    from .model.dynamics import G
+    from .phase.energy import FIT_DEGREE, legendre_bending_matrix, legendre_weighted_sums
     t, wts = L.leggauss(points)
     x1, x2 = BACK[0], feet[:, 0]
     mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
@@ -143,7 +145,7 @@ def _row(name, times, **kw) -> Row:
 # -- 1. the landscape and its accuracy -----------------------------------------------------------
 def landscape_accuracy(nodes: int, count: int = 200) -> dict:
     """Transition error [m] vs the closed form, and energy errors (relative) of the landscape."""
-    from .landscape import StepModel, cost_landscape
+    from .step.landscape import StepModel, cost_landscape
     feet = _feet(count)
     land = cost_landscape(straight_case(), BACK, feet, V_BACK, V_FRONT, StepModel(nodes=nodes))
     x_ref = analytic_transition(feet)
@@ -160,7 +162,7 @@ def landscape_accuracy(nodes: int, count: int = 200) -> dict:
 
 
 def time_landscape(count: int, nodes: int, repeats: int) -> np.ndarray:
-    from .landscape import StepModel, cost_landscape
+    from .step.landscape import StepModel, cost_landscape
     path, feet, model = straight_case(), _feet(count), StepModel(nodes=nodes)
     return measure(lambda: cost_landscape(path, BACK, feet, V_BACK, V_FRONT, model), repeats)
 
@@ -172,8 +174,8 @@ def ivp_candidate(path, foot, rtol: float = 1e-10) -> tuple[float, float]:
     from scipy.integrate import solve_ivp
     from scipy.optimize import brentq
 
-    from .dynamics import dw_dx
-    from .energy import FIT_DEGREE, legendre_bending_matrix, legendre_weighted_sums
+    from .model.dynamics import dw_dx
+    from .phase.energy import FIT_DEGREE, legendre_bending_matrix, legendre_weighted_sums
 
     def curve(px, pz, v, x_end):
         def rhs(x, w):
@@ -208,7 +210,7 @@ def perturbation_steps_for(target: float, count: int, start: int = 1000,
                            most: int = 2**22) -> tuple[int, float]:
     """Euler steps per curve reaching ``target`` [m] transition error on the straight case, by
     doubling; returns (steps, error)."""
-    from .transition import step_transitions
+    from .phase.transition import step_transitions
     feet = _feet(count)
     x_ref = analytic_transition(feet)
     steps = start
@@ -226,7 +228,7 @@ def rough_problem(goal_x: float | None = None, max_steps: int | None = None):
     """The shipped rough-terrain problem, its goal moved so that the plan takes ~20 steps."""
     import yaml
 
-    from .spec import load_problem
+    from .spec.loader import load_problem
     raw = yaml.safe_load((PROBLEMS / "rough.yaml").read_text())
     raw["gait"]["goal_x"] = 1.45 if goal_x is None else goal_x
     if max_steps is not None:
@@ -235,9 +237,9 @@ def rough_problem(goal_x: float | None = None, max_steps: int | None = None):
 
 
 def nlp_rows(plan, problem, repeats: int) -> tuple[list[Row], dict]:
-    from .foot_nlp import FootholdNLP
-    from .planning import build_foothold_nlp, step_model
-    from .search import grid_search, nlp_search
+    from .step.foot_nlp import FootholdNLP
+    from .planners.greedy import build_foothold_nlp, step_model
+    from .step.search import grid_search, nlp_search
     path, terrain, model = plan.path, problem.terrain, step_model(problem)
     builds = measure(lambda: build_foothold_nlp(problem, path), max(1, repeats // 2), warmup=0)
     nlp: FootholdNLP = build_foothold_nlp(problem, path)
@@ -274,7 +276,7 @@ def _goal_after(plan, steps: int) -> float:
 
 
 def plan_rows(repeats: int, quick: bool) -> tuple[list[Row], dict, object, object, list]:
-    from .planning import solve
+    from .planners.greedy import solve
     problem = rough_problem()
     started = time.perf_counter()
     plan = solve(problem)                        # the first plan: the NLP is built in it
@@ -372,7 +374,7 @@ def run(quick: bool = False, progress: Callable[[str], None] | None = None) -> d
                                         most=8000 if quick else 2**22)
     accuracy["perturbation"] = {"steps": steps, "transition_error_m": err,
                                 "candidates_measured": chunk}
-    from .landscape import StepModel, cost_landscape
+    from .step.landscape import StepModel, cost_landscape
     model_p = StepModel(phase="perturbation", perturbation_steps=steps)
     pert_feet, path = _feet(chunk), straight_case()
     pert = measure(lambda: cost_landscape(path, BACK, pert_feet, V_BACK, V_FRONT, model_p),
@@ -460,7 +462,7 @@ def format_report(report: dict) -> str:
 
 
 def write_report(report: dict, target: str | os.PathLike) -> Path:
-    from .plan import write_atomic
+    from .results.plan import write_atomic
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     return write_atomic(target, json.dumps(report, indent=2) + "\n")

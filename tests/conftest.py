@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from planner.dynamics import dw_dx
-from planner.hermite import HermiteSegment
-from planner.path import ComPath
+from planner.model.dynamics import dw_dx
+from planner.geometry.hermite import HermiteSegment
+from planner.geometry.path import ComPath
 
 
 def straight_path(x0: float, x1: float, slope: float, offset: float) -> ComPath:

@@ -7,7 +7,7 @@ import json
 import numpy as np
 
 from planner.bench import analytic_energy, analytic_transition, ivp_candidate, straight_case
-from planner.cli import main
+from planner.cli.main import main
 
 
 def test_bench_quick_writes_report(tmp_path, capsys):

@@ -11,7 +11,7 @@ import jsonschema
 import pytest
 import yaml
 
-from planner.cli import main
+from planner.cli.main import main
 
 ROOT = Path(__file__).resolve().parents[1]
 PROBLEMS = ROOT / "problems"

@@ -16,7 +16,7 @@ import pytest
 import yaml
 
 from planner import InfeasibleError, SpecError, load_problem, solve
-from planner.cli import main
+from planner.cli.main import main
 
 OK, SPEC, INFEASIBLE = "ok", "spec", "infeasible"
 EXIT = {OK: 0, SPEC: 2, INFEASIBLE: 3}
@@ -214,9 +214,9 @@ def test_examples_dir_is_untouched_by_refused_spec(tmp_path):
 
 def test_cli_never_passes_an_uncertified_plan(tmp_path, capsys, monkeypatch):
     """If a plan ever failed its certificate, the CLI marks it infeasible and exits 3."""
-    import planner.verify
+    import planner.results.certificate
 
-    real = planner.verify.verify_plan
+    real = planner.results.certificate.verify_plan
 
     def failing(plan, *args, **kwargs):
         report = real(plan, *args, **kwargs)
@@ -224,7 +224,7 @@ def test_cli_never_passes_an_uncertified_plan(tmp_path, capsys, monkeypatch):
         report["checks"]["dynamics_residual"]["ok"] = False
         return report
 
-    monkeypatch.setattr(planner.verify, "verify_plan", failing)
+    monkeypatch.setattr(planner.results.certificate, "verify_plan", failing)
     path = tmp_path / "spec.yaml"
     path.write_text(yaml.safe_dump(BASE))
     status = main(["solve", str(path), "--out", str(tmp_path / "out"), "--quiet",

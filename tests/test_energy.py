@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 from numpy.polynomial import legendre as L
 
-from planner.energy import legendre_bending_matrix, strain_energy
-from planner.transition import step_transitions
+from planner.phase.energy import legendre_bending_matrix, strain_energy
+from planner.phase.transition import step_transitions
 
 BACK = np.array([0.0, 0.0])
 XS = np.linspace(0.3, 1.0, 8)

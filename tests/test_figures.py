@@ -15,12 +15,12 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from planner import figures  # noqa: E402
-from planner.cli import build_parser, main  # noqa: E402
-from planner.hermite import HermiteSegment  # noqa: E402
-from planner.path import ComPath  # noqa: E402
-from planner.plots import plot_landscapes, plot_phase, plot_plan, stance_curves  # noqa: E402
-from planner.transition import step_transitions  # noqa: E402
+from planner.viz import figures  # noqa: E402
+from planner.cli.main import build_parser, main  # noqa: E402
+from planner.geometry.hermite import HermiteSegment  # noqa: E402
+from planner.geometry.path import ComPath  # noqa: E402
+from planner.viz.plots import plot_landscapes, plot_phase, plot_plan, stance_curves  # noqa: E402
+from planner.phase.transition import step_transitions  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
@@ -213,7 +213,7 @@ def test_figure_6_with_a_hand_made_path():
 
 # -- animation -------------------------------------------------------------------------------
 def test_timeline_follows_the_phase_time_law(data):
-    from planner.animate import plan_timeline
+    from planner.viz.animate import plan_timeline
     plan = data.plan("paper_fig5a")
     line = plan_timeline(plan)
     total = sum(s.transition["t_back"] + s.transition["t_front"] for s in plan.steps)
@@ -233,7 +233,7 @@ def test_timeline_follows_the_phase_time_law(data):
 
 
 def test_frame_times_real_time_or_capped():
-    from planner.animate import MAX_FRAMES, frame_times
+    from planner.viz.animate import MAX_FRAMES, frame_times
     t, rate = frame_times(1.62, 25)
     assert len(t) == 42 and rate == 25 and t[-1] == 1.62
     t, rate = frame_times(30.0, 25)
@@ -244,7 +244,7 @@ def test_frame_times_real_time_or_capped():
 def test_animate_plan_writes_a_gif(tmp_path, data):
     from PIL import Image
 
-    from planner.animate import animate_plan
+    from planner.viz.animate import animate_plan
     out = animate_plan(data.plan("paper_fig5a"), tmp_path / "a.gif", fps=25, max_frames=8)
     assert out == tmp_path / "a.gif" and [p.name for p in tmp_path.iterdir()] == ["a.gif"]
     with Image.open(out) as im:

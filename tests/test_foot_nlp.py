@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.foot_nlp import FootholdNLP
-from planner.landscape import cost_landscape
-from planner.transition import step_transitions
+from planner.step.foot_nlp import FootholdNLP
+from planner.step.landscape import cost_landscape
+from planner.phase.transition import step_transitions
 
 BACK = np.array([0.0, 0.0])
 LINE = (0.02, 0.0)                  # terrain z = 0.02 x [m]

@@ -6,10 +6,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.energy import strain_energy
-from planner.landscape import (FRICTION, LEG_LENGTH, STEP_WINDOW, StepModel, cost_landscape)
-from planner.phase import OK, SINGULAR, STOPS
-from planner.transition import NO_TRANSITION, ORDER, OUTSIDE_PATH
+from planner.phase.energy import strain_energy
+from planner.step.landscape import (FRICTION, LEG_LENGTH, STEP_WINDOW, StepModel, cost_landscape)
+from planner.phase.curves import OK, SINGULAR, STOPS
+from planner.phase.transition import NO_TRANSITION, ORDER, OUTSIDE_PATH
 
 BACK = np.array([0.0, 0.0])
 

@@ -10,7 +10,7 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from planner.ogh import (LEG_MARGIN, TURN_MARGIN, Curve, coh_region, hermite_curve,
+from planner.geometry.ogh import (LEG_MARGIN, TURN_MARGIN, Curve, coh_region, hermite_curve,
                          hermite_curve_casadi, is_single_ogh, ogh_curve, ogh_scales, ogh_scales_qp,
                          region_margins_casadi, wrap_angle)
 

@@ -13,12 +13,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from planner.errors import InfeasibleError, SpecError
-from planner.ogh import hermite_curve
-from planner.path import ComPath
-from planner.path_planning import (CORRIDOR_TOL, batch_length, batch_margin, build_path_nlp,
+from planner.geometry.ogh import hermite_curve
+from planner.geometry.path import ComPath
+from planner.compath.planning import (CORRIDOR_TOL, batch_length, batch_margin, build_path_nlp,
                                    corridor_margin, plan_com_path, segment_check)
-from planner.spec import ComPathSpec, Robot, Waypoint, load_problem
-from planner.terrain import Terrain
+from planner.spec.loader import ComPathSpec, Robot, Waypoint, load_problem
+from planner.geometry.terrain import Terrain
 
 SAMPLES = 16          # NLP corridor samples per piece used below
 STEP = Terrain([[-1.0, 0.0], [0.2, 0.0], [0.3, 0.15], [2.0, 0.15]])
@@ -166,7 +166,7 @@ def test_batch_margin_matches_the_path_certificate():
 
 
 def test_nlp_objective_is_the_arc_length_at_the_warm_start():
-    from planner.path_planning import _chain, _curves_at, _structure, _vertex_start
+    from planner.compath.planning import _chain, _curves_at, _structure, _vertex_start
     spec = step_spec()
     chain = _chain(STEP, robot(0.88, 1.05), spec)
     z = [0.95, 0.99, 1.05, 1.10]

@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.dynamics import G
-from planner.hermite import HermiteSegment
-from planner.path import ComPath
-from planner.phase import OK, STOPS, phase_curve
+from planner.model.dynamics import G
+from planner.geometry.hermite import HermiteSegment
+from planner.geometry.path import ComPath
+from planner.phase.curves import OK, STOPS, phase_curve
 
 
 # -- 1. the straight-path analytic case (MATH.md section 3) ----------------------------------

@@ -12,10 +12,10 @@ from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
 import planner
-from planner.dynamics import dw_dx
-from planner.landscape import cost_landscape
-from planner.planning import step_model
-from planner.path import ComPath
+from planner.model.dynamics import dw_dx
+from planner.step.landscape import cost_landscape
+from planner.planners.greedy import step_model
+from planner.geometry.path import ComPath
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
 FEASIBLE = sorted(p for p in PROBLEMS.glob("*.yaml") if not p.stem.startswith("infeasible"))
@@ -127,7 +127,7 @@ def test_same_spec_same_plan_byte_for_byte():
 def test_ipopt_failure_falls_back_to_grid(monkeypatch):
     """A forced NLP failure keeps the grid foothold, warns and records the status."""
     problem = planner.load_problem(PROBLEMS / "step_up.yaml")
-    from planner.foot_nlp import FootholdNLP, FootholdSolution
+    from planner.step.foot_nlp import FootholdNLP, FootholdSolution
 
     def broken(self, *args, **kwargs):
         return FootholdSolution(np.array([np.nan, np.nan]), np.nan, np.nan,

@@ -15,9 +15,9 @@ import pytest
 import yaml
 
 from planner import SpecError, load_problem, solve
-from planner import spec as spec_module
-from planner.cli import main
-from planner.plan import atomic_target, write_atomic
+from planner.spec import loader as spec_module
+from planner.cli.main import main
+from planner.results.plan import atomic_target, write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = json.loads((ROOT / "planner" / "plan.schema.json").read_text())
@@ -186,7 +186,7 @@ def test_nan_plan_is_never_written(tmp_path):
 def test_failed_figure_leaves_nothing_behind(tmp_path, monkeypatch):
     import matplotlib.figure
 
-    from planner.plots import save_plan_figures
+    from planner.viz.plots import save_plan_figures
     plan = solve(load_problem(yaml.safe_load(SMALL)))
 
     def broken(self, fname, *args, **kwargs):

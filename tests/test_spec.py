@@ -8,8 +8,8 @@ import pytest
 import yaml
 
 from planner.errors import SpecError
-from planner.spec import Problem, SolverOptions, load_problem
-from planner.terrain import Terrain
+from planner.spec.loader import Problem, SolverOptions, load_problem
+from planner.geometry.terrain import Terrain
 
 PROBLEMS = sorted((Path(__file__).parent.parent / "problems").glob("*.yaml"))
 

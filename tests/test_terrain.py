@@ -4,8 +4,8 @@ import casadi as ca
 import numpy as np
 import pytest
 
-from planner import terrain_generators as gen
-from planner.terrain import Terrain
+from planner.geometry import generators as gen
+from planner.geometry.terrain import Terrain
 
 # A terrain with a rise, a plateau, a fall and a gap on the plateau.
 PTS = [[-1.0, 0.0], [0.0, 0.0], [0.5, 0.25], [1.2, 0.25], [1.6, 0.05], [2.0, 0.05]]

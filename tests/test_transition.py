@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.dynamics import G
-from planner.phase import OK
-from planner.transition import step_transitions
+from planner.model.dynamics import G
+from planner.phase.curves import OK
+from planner.phase.transition import step_transitions
 
 BACK = np.array([0.0, 0.05])
 FRONT = np.array([[0.6, 0.2], [0.4, 0.1], [0.9, 0.0]])   # unequal foot heights [m]

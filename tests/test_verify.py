@@ -13,11 +13,11 @@ import numpy as np
 import pytest
 
 import planner
-from planner.dynamics import G
-from planner.hermite import HermiteSegment
-from planner.path import ComPath
-from planner.plan import Plan
-from planner.verify import (DYNAMICS_RESIDUAL_TOL, TIME_TOL, VELOCITY_TOL, corridor_margin,
+from planner.model.dynamics import G
+from planner.geometry.hermite import HermiteSegment
+from planner.geometry.path import ComPath
+from planner.results.plan import Plan
+from planner.results.certificate import (DYNAMICS_RESIDUAL_TOL, TIME_TOL, VELOCITY_TOL, corridor_margin,
                             verify_plan)
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from .dynamics import G, contact_lever
+from ..model.dynamics import G, contact_lever
 from .energy import FIT_DEGREE, legendre_bending_matrix
 from .spectral import panel
 

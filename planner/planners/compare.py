@@ -2,9 +2,9 @@
 
 from __future__ import annotations
 
-from .landscape import cost_landscape
-from .planning import step_model
-from .search import candidate_feet, select
+from ..step.landscape import cost_landscape
+from .greedy import step_model
+from ..step.search import candidate_feet, select
 
 MATCH_TOL = 1e-6     # cost difference the grid must reach to "match" the NLP
 MAX_HALVINGS = 8     # finest grid tried: grid_step / 2**8

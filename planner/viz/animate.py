@@ -22,7 +22,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import animation
 
-from .phase import phase_curve
+from ..phase.curves import phase_curve
 
 #: Largest number of frames written [-].
 MAX_FRAMES = 300
@@ -207,8 +207,8 @@ def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
 
 
 def cmd_animate(args) -> int:
-    from .cli import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, _out_dir, _solve_or_partial
-    from .spec import load_problem
+    from ..cli.main import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, _out_dir, _solve_or_partial
+    from ..spec.loader import load_problem
     if args.fps < 1:
         print(f"--fps: must be a positive integer, got {args.fps}", file=sys.stderr)
         return EXIT_SPEC

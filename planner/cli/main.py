@@ -44,7 +44,7 @@ def _out_dir(args, problem) -> Path:
 
 def _writable(out: Path) -> Path:
     """Create the output folder now, before any planning, or fail as bad input (exit 2)."""
-    from .errors import SpecError
+    from ..errors import SpecError
     try:
         out.mkdir(parents=True, exist_ok=True)
         if not os.access(out, os.W_OK):
@@ -56,8 +56,8 @@ def _writable(out: Path) -> Path:
 
 
 def _solve_or_partial(problem, quiet: bool):
-    from .errors import InfeasibleError
-    from .planning import solve
+    from ..errors import InfeasibleError
+    from ..planners.greedy import solve
     try:
         return solve(problem, progress=_progress_printer(quiet)), None
     except InfeasibleError as exc:
@@ -67,7 +67,7 @@ def _solve_or_partial(problem, quiet: bool):
 def _write(plan, out: Path, figures: bool, reproducible: bool = False) -> list[Path]:
     written = [plan.save(out / "plan.json", reproducible=reproducible)]
     if figures:
-        from .plots import save_plan_figures
+        from ..viz.plots import save_plan_figures
         written += save_plan_figures(plan, out)
     return written
 
@@ -85,7 +85,7 @@ def _uncertified(plan):
 
 
 def cmd_solve(args) -> int:
-    from .spec import load_problem
+    from ..spec.loader import load_problem
     problem = load_problem(args.spec)
     out = _writable(_out_dir(args, problem))
     if not args.quiet:
@@ -108,9 +108,9 @@ def cmd_solve(args) -> int:
 def cmd_compare(args) -> int:
     from dataclasses import replace
 
-    from .compare import compare_plan
-    from .report import comparison_table
-    from .spec import load_problem
+    from ..planners.compare import compare_plan
+    from ..results.report import comparison_table
+    from ..spec.loader import load_problem
     problem = load_problem(args.spec)
     problem = replace(problem, solver=replace(problem.solver, foot_search="nlp"))
     out = _writable(_out_dir(args, problem))
@@ -124,8 +124,8 @@ def cmd_compare(args) -> int:
     print(comparison_table(rows))
     import json
 
-    from .plan import atomic_target, write_atomic
-    from .plots import plot_comparison
+    from ..results.plan import atomic_target, write_atomic
+    from ..viz.plots import plot_comparison
     written = [write_atomic(out / "compare.json", json.dumps(rows, indent=2) + "\n")]
     fig = plot_comparison(plan, rows)
     try:
@@ -169,12 +169,14 @@ def build_parser() -> argparse.ArgumentParser:
 
 def _extensions():
     """Further sub-commands (figures, animate, bench) registered by their modules."""
-    from . import animate, bench, figures
+    from ..viz import animate
+    from .. import bench
+    from ..viz import figures
     return [figures.register_cli, animate.register_cli, bench.register_cli]
 
 
 def main(argv: list[str] | None = None) -> int:
-    from .errors import InfeasibleError, SpecError
+    from ..errors import InfeasibleError, SpecError
     # Figures are files here: a non-interactive backend unless the user chose one.
     os.environ.setdefault("MPLBACKEND", "Agg")
     parser = build_parser()

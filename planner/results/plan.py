@@ -13,7 +13,7 @@ from typing import Any, Iterator
 
 import numpy as np
 
-from .path import ComPath
+from ..geometry.path import ComPath
 
 
 def _vec(v) -> list[float]:
@@ -143,7 +143,7 @@ class Plan:
         """Rebuild a plan from its plan.json mapping (the spec too, when it was saved)."""
         problem = None
         if "spec" in data:
-            from .spec import load_problem
+            from ..spec.loader import load_problem
             problem = load_problem(data["spec"])
         steps = tuple(StepRecord.from_dict(d) for d in data["steps"])
         report = {k: v for k, v in data["com_path"].items() if k not in ("segments",)}
@@ -161,7 +161,7 @@ class Plan:
         """This plan with its certificate (:func:`planner.verify.verify_plan`) attached."""
         from dataclasses import replace
 
-        from .verify import verify_plan
+        from .certificate import verify_plan
         return replace(self, verification=verify_plan(self))
 
     def summary(self) -> str:
@@ -171,7 +171,7 @@ class Plan:
 
     def plot(self, **kwargs):
         """Figure of terrain, corridor, path, footholds and transitions (see planner.plots)."""
-        from .plots import plot_plan
+        from ..viz.plots import plot_plan
         return plot_plan(self, **kwargs)
 
 

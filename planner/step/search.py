@@ -15,8 +15,8 @@ import numpy as np
 
 from .foot_nlp import FootholdNLP
 from .landscape import Landscape, StepModel, cost_landscape
-from .path import ComPath
-from .terrain import Terrain
+from ..geometry.path import ComPath
+from ..geometry.terrain import Terrain
 
 TIE_TOL = 1e-12
 TIE_BREAKS = ("progress", "nearest")

@@ -40,10 +40,10 @@ from typing import NamedTuple
 import casadi as ca
 import numpy as np
 
-from .errors import InfeasibleError
-from .hermite import hermite_power_coefficients
-from .ogh import Curve, hermite_curve, hermite_curve_casadi, region_margins_casadi
-from .path import ComPath
+from ..errors import InfeasibleError
+from ..geometry.hermite import hermite_power_coefficients
+from ..geometry.ogh import Curve, hermite_curve, hermite_curve_casadi, region_margins_casadi
+from ..geometry.path import ComPath
 
 #: Corridor tolerance [m]: a margin above ``-CORRIDOR_TOL`` counts as inside.
 CORRIDOR_TOL = 1e-9

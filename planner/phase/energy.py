@@ -18,8 +18,8 @@ from functools import lru_cache
 import numpy as np
 from numpy.polynomial import legendre as L
 
-from .path import ComPath
-from .phase import PhaseCurves, phase_curve
+from ..geometry.path import ComPath
+from .curves import PhaseCurves, phase_curve
 from .spectral import panel
 
 FIT_DEGREE = 5

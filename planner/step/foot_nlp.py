@@ -16,12 +16,12 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from . import limits
-from .dynamics import contact_lever, dw_dx
-from .errors import InfeasibleError
-from .path import ComPath
-from .phase_casadi import PathWindow, strain_energy_expr
-from .transition import step_transitions
+from ..model import limits
+from ..model.dynamics import contact_lever, dw_dx
+from ..errors import InfeasibleError
+from ..geometry.path import ComPath
+from ..phase.symbolic import PathWindow, strain_energy_expr
+from ..phase.transition import step_transitions
 
 _LEVER_MIN = 1e-4   # [m] D must stay above this at every node
 _W_MIN = 1e-6       # [m^2/s^2] xd^2 must stay above this

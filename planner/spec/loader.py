@@ -21,9 +21,9 @@ from typing import Any
 import numpy as np
 import yaml
 
-from .errors import SpecError
-from .terrain import Terrain
-from .terrain_generators import GENERATORS
+from ..errors import SpecError
+from ..geometry.terrain import Terrain
+from ..geometry.generators import GENERATORS
 
 #: Largest spec file accepted [bytes].
 MAX_FILE_BYTES = 1 << 20

@@ -25,16 +25,16 @@ from typing import Callable
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .errors import InfeasibleError
-from .landscape import cost_landscape
-from .ogh import ogh_curve
-from .phase import phase_curve
+from ..errors import InfeasibleError
+from ..step.landscape import cost_landscape
+from ..geometry.ogh import ogh_curve
+from ..phase.curves import phase_curve
 from .plots import _terrain_axes, plot_plan
-from .terrain import Terrain
-from .transition import step_transitions
+from ..geometry.terrain import Terrain
+from ..phase.transition import step_transitions
 
 #: The folder of the bundled problem specs.
-PROBLEMS_DIR = Path(__file__).resolve().parent.parent / "problems"
+from ..spec.shipped import PROBLEMS_DIR
 
 #: Fig. 3/4 CoM path: chord end points [m] of the OGH with theta = 10 deg, phi = 340 deg.
 FIG3_P0, FIG3_P1 = (-0.6, 1.0), (0.9, 1.0)
@@ -84,14 +84,14 @@ class PaperData:
     def problem(self, name: str):
         """The problem loaded from ``problems_dir/name.yaml``."""
         if name not in self._problems:
-            from .spec import load_problem
+            from ..spec.loader import load_problem
             self._problems[name] = load_problem(self.problems_dir / f"{name}.yaml")
         return self._problems[name]
 
     def path_plan(self, name: str):
         """The planned CoM path of problem ``name`` (planned once)."""
         if name not in self._path_plans:
-            from .path_planning import plan_com_path
+            from ..compath.planning import plan_com_path
             p = self.problem(name)
             self._path_plans[name] = plan_com_path(p.terrain, p.robot, p.com_path,
                                                    method=p.solver.path_search)
@@ -111,7 +111,7 @@ class PaperData:
         problem = self.problem_at(name, apex_velocity)
         key = (name, float(problem.gait.apex_velocity))
         if key not in self._plans:
-            from .planning import solve
+            from ..planners.greedy import solve
             try:
                 self._plans[key] = solve(problem, path_plan=self.path_plan(name))
             except InfeasibleError as exc:
@@ -216,7 +216,7 @@ def figure_2(data: PaperData | None = None) -> plt.Figure:
     candidates dashed red, kept ones cyan, the minimum-length one bold. (c) The complete
     planned path of ``paper_fig5d`` with its piece joints.
     """
-    from .path_planning import plan_com_path
+    from ..compath.planning import plan_com_path
     data = _data(data)
     fig, axes = plt.subplots(1, 3, figsize=(17, 4.8))
     cases = (("step_up", None, "(a) step up"), ("stairs", (0.85, 1.02), "(b) stairs"))
@@ -350,7 +350,7 @@ def figure_4() -> plt.Figure:
 def wide_landscape(problem, path, back, apex_velocity: float, spacing: float = WIDE_SPACING):
     """S for the front foot at every terrain point ahead of ``back`` along the path (the
     paper's whole-terrain landscape, no step-length window); returns the Landscape."""
-    from .planning import step_model
+    from ..planners.greedy import step_model
     model = replace(step_model(problem), step_length=(0.0, np.inf))
     terrain = problem.terrain
     x_end = min(path.x_range[1], terrain.x_range[1]) - 1e-6
@@ -402,7 +402,7 @@ def _fig5_row(axes, data: PaperData, name: str, tag: str) -> None:
     _legend(a_path, loc="lower right")
     # (b) several second feet: both stances up to the transition
     feet = _candidate_feet(problem, plan)
-    from .planning import step_model
+    from ..planners.greedy import step_model
     land = cost_landscape(path, f0, feet, v, v, step_model(problem))
     c1, c2 = land.back_stance, land.front_stance
     colors = plt.cm.viridis(np.linspace(0.0, 0.85, len(feet)))

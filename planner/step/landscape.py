@@ -9,11 +9,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import limits
-from .energy import strain_energy_from_curves
-from .path import ComPath
-from .phase import OK, PhaseCurves, phase_curve, propagate_sigma
-from .transition import STEP_REASONS, Transitions, step_transitions
+from ..model import limits
+from ..phase.energy import strain_energy_from_curves
+from ..geometry.path import ComPath
+from ..phase.curves import OK, PhaseCurves, phase_curve, propagate_sigma
+from ..phase.transition import STEP_REASONS, Transitions, step_transitions
 
 # Reason codes of the limits (beyond the phase and transition ones).
 STEP_WINDOW, LEG_LENGTH, UNILATERAL, FRICTION, NO_STEP = 20, 21, 22, 23, 24

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from .dynamics import G
+from ..model.dynamics import G
 
 #: Relative tolerance of the time integration [-]; DOP853 is accurate to about this.
 INTEGRATION_RTOL = 1e-11

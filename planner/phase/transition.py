@@ -16,8 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .path import ComPath
-from .phase import (OK, REASONS, PhaseCurves, grading_levels, interpolate_exact, phase_curve,
+from ..geometry.path import ComPath
+from .curves import (OK, REASONS, PhaseCurves, grading_levels, interpolate_exact, phase_curve,
                     propagate_sigma, sigma_of_x)
 from .spectral import panel, root
 

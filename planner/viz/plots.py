@@ -6,7 +6,7 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
-from .phase import phase_curve
+from ..phase.curves import phase_curve
 
 
 def _terrain_axes(ax, terrain, corridor, x_range):
@@ -154,7 +154,7 @@ def save_plan_figures(plan, out_dir) -> list:
     """
     from pathlib import Path
 
-    from .plan import atomic_target
+    from ..results.plan import atomic_target
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = []

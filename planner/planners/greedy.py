@@ -14,13 +14,13 @@ from typing import Callable
 
 import numpy as np
 
-from .errors import InfeasibleError
-from .foot_nlp import FootholdNLP, window_pieces
-from .landscape import StepModel, cost_landscape
-from .hermite import HermiteSegment
-from .path import ComPath
-from .plan import Plan, StepRecord
-from .search import GridResult, NlpResult, grid_search, nlp_search
+from ..errors import InfeasibleError
+from ..step.foot_nlp import FootholdNLP, window_pieces
+from ..step.landscape import StepModel, cost_landscape
+from ..geometry.hermite import HermiteSegment
+from ..geometry.path import ComPath
+from ..results.plan import Plan, StepRecord
+from ..step.search import GridResult, NlpResult, grid_search, nlp_search
 
 ProgressFn = Callable[[int, StepRecord], None]
 
@@ -110,7 +110,7 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     t_start = time.perf_counter()
     timings: dict[str, float] = {}
     if path_plan is None:
-        from .path_planning import plan_com_path
+        from ..compath.planning import plan_com_path
         try:
             path_plan = plan_com_path(problem.terrain, problem.robot, problem.com_path,
                                       method=problem.solver.path_search,

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .dynamics import G, contact_lever, sagittal_acceleration
-from .path import ComPath
+from ..model.dynamics import G, contact_lever, sagittal_acceleration
+from ..geometry.path import ComPath
 from .spectral import Panel, cumulative, interpolate, panel
 
 PHASE_METHODS = ("exact", "perturbation")
