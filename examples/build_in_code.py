@@ -2,7 +2,7 @@
 
     python examples/build_in_code.py
 
-The mapping below has exactly the fields of a YAML spec (CONTRACT.md); ``load_problem``
+The mapping below has exactly the fields of a YAML spec (docs/spec.md); ``load_problem``
 validates it into frozen dataclasses, so a mistake raises ``planner.SpecError`` naming the
 field. Lengths are metres, headings degrees (in the mapping), velocities m/s.
 """

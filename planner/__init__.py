@@ -1,6 +1,6 @@
 """planner: phase-space planning of CoM paths and footstep placements over rough planar terrain.
 
-The public names (CONTRACT.md) are importable from here; the modules hold the rest.
+The public names (docs/spec.md) are importable from here; the modules hold the rest.
 """
 
 from .errors import InfeasibleError, PlannerError, SpecError

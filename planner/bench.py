@@ -7,7 +7,7 @@ reported, with the accuracy each method reached on the analytic reference.
 Sections
 --------
 1. Cost landscape of many candidate footholds (exact phase) on the straight-path case of
-   MATH.md sections 3-4, where the transition and the energy are known in closed form.
+   docs/math.md sections 3-4, where the transition and the energy are known in closed form.
 2. Baselines for the same landscape: scipy ``solve_ivp`` + ``brentq`` candidate by candidate,
    and the paper's perturbation method at the Euler step count that reaches 1e-6 m.
 3. The foothold NLP: build, and the re-solves of a 20-step plan on the rough terrain.
@@ -50,7 +50,7 @@ def _feet(count: int) -> np.ndarray:
 
 
 def straight_case():
-    """The straight path z = SLOPE x + OFFSET: w_i = v_i^2 + omega_i^2 (x - p_i)^2 (MATH.md 3)."""
+    """The straight path z = SLOPE x + OFFSET: w_i = v_i^2 + omega_i^2 (x - p_i)^2 (docs/math.md section 3)."""
     from .geometry.hermite import HermiteSegment
     from .geometry.path import ComPath
     p0, p1 = np.array([-0.5, SLOPE * -0.5 + OFFSET]), np.array([2.0, SLOPE * 2.0 + OFFSET])
@@ -66,7 +66,7 @@ def bump_case():
 
 
 def analytic_transition(feet: np.ndarray) -> np.ndarray:
-    """Root in (p1, p2) of w1 = w2 for the straight case (MATH.md 4), cancellation-free."""
+    """Root in (p1, p2) of w1 = w2 for the straight case (docs/math.md section 4), cancellation-free."""
     from .model.dynamics import G
     o1 = G / (SLOPE * BACK[0] + OFFSET - BACK[1])
     o2 = G / (SLOPE * feet[:, 0] + OFFSET - feet[:, 1])

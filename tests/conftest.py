@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -112,3 +114,27 @@ def ivp_w():
     """The independent integrator :func:`reference_w`."""
     return reference_w
 
+
+
+# -- shipped problems and their plans, planned once per test session ------------------------------
+
+PROBLEMS_DIR = Path(__file__).resolve().parents[1] / "planner" / "problems"
+
+
+class _PlanCache:
+    """Plans of the shipped problems, each solved on first use and kept for the session."""
+
+    def __init__(self):
+        self._plans: dict[str, object] = {}
+
+    def __call__(self, name: str):
+        import planner
+        if name not in self._plans:
+            self._plans[name] = planner.solve(planner.load_problem(PROBLEMS_DIR / f"{name}.yaml"))
+        return self._plans[name]
+
+
+@pytest.fixture(scope="session")
+def shipped_plan():
+    """``shipped_plan(name)``: the plan of shipped problem ``name`` (solved once per session)."""
+    return _PlanCache()

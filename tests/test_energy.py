@@ -1,4 +1,4 @@
-"""Strain energy S (MATH.md section 5): zero on the flat, positive on curves, converged, and
+"""Strain energy S (docs/math.md section 5): zero on the flat, positive on curves, converged, and
 equal to an independent computation."""
 
 from __future__ import annotations

@@ -11,7 +11,7 @@ from planner.geometry.path import ComPath
 from planner.phase.curves import OK, STOPS, phase_curve
 
 
-# -- 1. the straight-path analytic case (MATH.md section 3) ----------------------------------
+# -- 1. the straight-path analytic case (docs/math.md section 3) ----------------------------------
 @pytest.mark.parametrize("slope", [0.0, 0.25, -0.35])
 @pytest.mark.parametrize("foot_z", [0.0, 0.2])
 @pytest.mark.parametrize("v_apex", [0.4, 1.3])
@@ -71,7 +71,7 @@ def test_exact_never_stops_with_positive_lever(bump_path):
     assert np.all(curves.w > 0)
 
 
-# -- 3. the perturbation method is first order (MATH.md section 3) ---------------------------
+# -- 3. the perturbation method is first order (docs/math.md section 3) ---------------------------
 def test_perturbation_first_order_on_lipm(straight):
     path = straight(-1.0, 1.0, 0.0, 1.0)            # h = 1 m over a foot at (0, 0)
     exact = np.sqrt(1.0 + G * 0.4**2)                # v = 1 m/s, 0.4 m ahead
@@ -86,7 +86,7 @@ def test_perturbation_first_order_on_lipm(straight):
     assert abs(order - 1.0) <= 0.15                  # first order, brief's band 1 +- 0.15
     e1000 = abs(phase_curve(path, (0.0, 0.0), 1.0, 0.4, method="perturbation",
                             steps=1000).xd[0, -1] - exact)
-    assert 2e-4 <= e1000 <= 1e-3                     # MATH.md: "about 5e-4 m/s" at 1000 steps
+    assert 2e-4 <= e1000 <= 1e-3                     # docs/math.md: "about 5e-4 m/s" at 1000 steps
 
 
 def test_perturbation_overshoot_reports_stop(ogh):

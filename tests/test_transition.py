@@ -14,7 +14,7 @@ FRONT = np.array([[0.6, 0.2], [0.4, 0.1], [0.9, 0.0]])   # unequal foot heights 
 
 
 def closed_form(slope, offset, back, front, v1, v2):
-    """Root in (p1, p2) of w1 = w2 for w_i = v_i^2 + omega_i^2 (x - p_i)^2 (MATH.md 4)."""
+    """Root in (p1, p2) of w1 = w2 for w_i = v_i^2 + omega_i^2 (x - p_i)^2 (docs/math.md section 4)."""
     o1 = G / (slope * back[0] + offset - back[1])
     x_tp, t1, t2 = [], [], []
     for p2x, p2z in front:
@@ -47,7 +47,7 @@ def test_root_matches_closed_form(straight, slope, v1, v2):
 
 
 def test_equal_apex_velocities_weighted_mean(straight):
-    """With v1 = v2: x_tp = (omega1 p1 + omega2 p2)/(omega1 + omega2) (MATH.md 4)."""
+    """With v1 = v2: x_tp = (omega1 p1 + omega2 p2)/(omega1 + omega2) (docs/math.md section 4)."""
     path = straight(-0.5, 2.0, 0.15, 1.0)
     tr = step_transitions(path, BACK, FRONT, 0.9, 0.9)
     om1 = np.sqrt(G / float(path.height(BACK[0]) - BACK[1]))

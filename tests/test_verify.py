@@ -100,7 +100,7 @@ def test_twenty_step_plan_is_fast():
 
 
 def test_flat_transition_times_match_the_analytic_pendulum():
-    """MATH.md 3: on a straight path x(t) - p_x = (v/omega) sinh(omega t), omega^2 = G/h."""
+    """docs/math.md section 3: on a straight path x(t) - p_x = (v/omega) sinh(omega t), omega^2 = G/h."""
     plan = plan_of("flat")
     report = verify_plan(plan)
     for step, tr in zip(plan.steps, report["transitions"]):

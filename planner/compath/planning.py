@@ -1,4 +1,4 @@
-r"""The minimum-length CoM path through the waypoints, inside the corridor (MATH.md section 2).
+r"""The minimum-length CoM path through the waypoints, inside the corridor (docs/math.md section 2).
 
 The path runs from ``start`` through every waypoint; the segment between consecutive points is
 the OGH/COH curve :func:`~planner.ogh.hermite_curve` with the points' headings, so the path is

@@ -1,4 +1,4 @@
-"""Cubic Hermite segments: the building block of every CoM path (MATH.md section 1).
+"""Cubic Hermite segments: the building block of every CoM path (docs/math.md section 1).
 
 A segment is
 

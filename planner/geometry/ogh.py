@@ -1,4 +1,4 @@
-r"""Optimized geometric Hermite (OGH) curves and their composites (COH), MATH.md section 1.
+r"""Optimized geometric Hermite (OGH) curves and their composites (COH), docs/math.md section 1.
 
 Angles are in radians. ``theta`` and ``phi`` are measured counter-clockwise from the chord
 ``p0 -> p1`` to the end tangents ``V0`` and ``V1`` (the paper's convention) and normalised to
@@ -54,7 +54,7 @@ Construction rules, tried in this order (:func:`coh_region` reports which one ru
     is at least ``L/10``, the middle turn lies in ``[pi/3, 5 pi/6]`` and the end-piece turns are
     at least ``pi/12`` away from ``0`` and ``pi`` (checked on a dense grid by the tests).
     Nothing is optimised for length: minimising polygon length drives joints onto the chord and
-    legs to zero, the degenerate optimum MATH.md warns about.
+    legs to zero, the degenerate optimum docs/math.md section 1 warns about.
 
 The rules are continuous inside each region; the curve jumps where the rule (or, for
 ``"three"``, the choice of ``sigma`` or of an end of the ``g`` interval) switches. Every point of

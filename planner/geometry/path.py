@@ -1,6 +1,6 @@
 """The CoM path: a G1 chain of cubic Hermite pieces that is a function of x.
 
-The dynamics (MATH.md section 3) need the path as ``z = g(x)`` with ``g'`` and ``g''``; the
+The dynamics (docs/math.md section 3) need the path as ``z = g(x)`` with ``g'`` and ``g''``; the
 pieces are parametric, so :meth:`ComPath.locate` inverts ``X(s) = x`` on the right piece.
 """
 

@@ -1,4 +1,4 @@
-"""Single-contact (inverted pendulum) dynamics on a preselected path (MATH.md section 3).
+"""Single-contact (inverted pendulum) dynamics on a preselected path (docs/math.md section 3).
 
 Moment balance about the contact ``p = (p_x, p_z)`` for a point mass, eq. (5):
 

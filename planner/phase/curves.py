@@ -1,4 +1,4 @@
-"""Phase curves of the CoM on a path, from a foot and its apex velocity (MATH.md section 3).
+"""Phase curves of the CoM on a path, from a foot and its apex velocity (docs/math.md section 3).
 
 Two methods, vectorised over a batch of feet:
 

@@ -1,4 +1,4 @@
-"""Strain energy of the vertical phase between two footholds (MATH.md section 5, eq. (10)).
+"""Strain energy of the vertical phase between two footholds (docs/math.md section 5, eq. (10)).
 
 ``h(x) = zd`` on ``[p1_x, p2_x]`` comes from the back foot's forward phase up to the transition
 and the front foot's backward phase after it. ``q`` is the L2-best degree-5 polynomial

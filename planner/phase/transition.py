@@ -1,5 +1,5 @@
 """Step transitions: where the back foot's forward sagittal phase curve meets the front foot's
-backward one (MATH.md section 4), with continuous position and velocity.
+backward one (docs/math.md section 4), with continuous position and velocity.
 
 ``root``
     The exact intersection of the two curves: bracketed at the nodes, then refined by

@@ -1,5 +1,5 @@
 """The result of planning: a ``Plan`` that carries its spec, path, steps, timings and
-solver reports, serialises to plan.json (CONTRACT.md) and reloads from it."""
+solver reports, serialises to plan.json (docs/spec.md) and reloads from it."""
 
 from __future__ import annotations
 
@@ -89,7 +89,7 @@ class Plan:
         return float(sum(s.cost for s in self.steps))
 
     def to_dict(self, reproducible: bool = False) -> dict[str, Any]:
-        """The plan.json mapping (CONTRACT.md and plan.schema.json).
+        """The plan.json mapping (docs/spec.md and plan.schema.json).
 
         Parameters
         ----------

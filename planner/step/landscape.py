@@ -1,4 +1,4 @@
-"""Energy cost landscapes: the strain energy S for every candidate front foot (MATH.md 5).
+"""Energy cost landscapes: the strain energy S for every candidate front foot (docs/math.md section 5).
 
 Everything is vectorised over the candidates; each infeasible candidate keeps its reason.
 """

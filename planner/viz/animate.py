@@ -2,7 +2,7 @@
 
     planner animate SPEC.yaml [--out DIR] [--fps N] [--format gif|mp4]
 
-The time law comes from the phase curves (MATH.md section 3, ``t(x) = integral dx / xd``):
+The time law comes from the phase curves (docs/math.md section 3, ``t(x) = integral dx / xd``):
 step ``i`` is the back foot's forward curve from its apex to the transition (``t_back``
 seconds), then the front foot's backward curve from the transition to its apex (``t_front``);
 :attr:`PhaseCurves.t` is the time from the apex. Frames sample that time law uniformly; the
