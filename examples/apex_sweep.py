@@ -16,7 +16,7 @@ import numpy as np
 
 import planner
 from planner.compath.planning import plan_com_path
-from planner.planners.greedy import step_model
+from planner.planners.common import step_model
 
 SPEC = Path(__file__).resolve().parent.parent / "problems" / "paper_fig5a.yaml"
 VELOCITIES = (0.6, 0.75, 1.0, 1.25, 1.5)      # apex velocities [m/s]

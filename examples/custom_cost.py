@@ -6,7 +6,7 @@
 phase curves (``back_stance`` on [back foot, transition], ``front_stance`` on [transition,
 front foot]) with their velocities and accelerations. Any cost computed from those can drive
 the footstep choice: score the candidates, mark infeasible ones NaN, and let
-``planner.step.search.select`` apply the same selection rule (progress weight, tie break) that the
+``planner.step.select.select`` apply the same selection rule (progress weight, tie break) that the
 built-in strain-energy search uses. Here the custom cost is the peak vertical CoM acceleration
 |zdd| over the two stances, compared with the paper's strain energy S.
 """
@@ -22,8 +22,9 @@ import numpy as np
 import planner
 from planner.step.landscape import Landscape
 from planner.compath.planning import plan_com_path
-from planner.planners.greedy import apex_velocity, step_model
-from planner.step.search import candidate_feet, select
+from planner.planners.common import apex_velocity, step_model
+from planner.step.grid import candidate_feet
+from planner.step.select import select
 
 SPEC = Path(__file__).resolve().parent.parent / "problems" / "paper_fig5d.yaml"
 

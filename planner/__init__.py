@@ -15,9 +15,11 @@ from .model.dynamics import G, contact_lever, sagittal_acceleration
 from .phase.curves import PhaseCurves, phase_curve
 from .phase.transition import Transitions, step_transitions
 from .phase.energy import strain_energy
-from .step.landscape import Landscape, StepModel, cost_landscape
-from .results.plan import Plan, StepRecord
-from .planners.greedy import solve
+from .step.landscape import Landscape, cost_landscape
+from .step.model import StepModel
+from .results.plan import Plan
+from .results.records import StepRecord
+from .planners import solve
 from .results.certificate import verify_plan
 
 __version__ = "0.1.0"

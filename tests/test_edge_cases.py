@@ -185,7 +185,7 @@ def test_tiny_velocity_times_are_certified():
         plan = solve(problem).verify()
     check = plan.verification["checks"]["transition_time"]
     assert check["ok"] and check["value"] <= 1e-6
-    assert plan.steps[0].transition["t_back"] > 0.5
+    assert plan.steps[0].transition.t_back > 0.5
 
 
 def test_cli_wrong_file_kinds(tmp_path, capsys):

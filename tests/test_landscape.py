@@ -7,7 +7,9 @@ import numpy as np
 import pytest
 
 from planner.phase.energy import strain_energy
-from planner.step.landscape import (FRICTION, LEG_LENGTH, STEP_WINDOW, StepModel, cost_landscape)
+from planner.model.reasons import Reason
+from planner.step.landscape import cost_landscape
+from planner.step.model import StepModel
 from planner.phase.curves import OK, SINGULAR, STOPS
 from planner.phase.transition import NO_TRANSITION, ORDER, OUTSIDE_PATH
 
@@ -68,7 +70,7 @@ def test_reason_outside_path_and_order(two_piece_path):
 
 def test_reason_leg_length(bump_path):
     land = cost_landscape(bump_path, BACK, [[0.6, 0.0]], 1.0, 1.0, StepModel(leg_length=1.0))
-    assert land.reason[0] == LEG_LENGTH
+    assert land.reason[0] == Reason.LEG_LENGTH
     ok = cost_landscape(bump_path, BACK, [[0.6, 0.0]], 1.0, 1.0, StepModel(leg_length=2.0))
     assert ok.reason[0] == OK
 
@@ -76,7 +78,7 @@ def test_reason_leg_length(bump_path):
 def test_reason_friction(flat_path):
     # On the flat the force is along the leg: |f_t/f_n| = |x - p_x|/h ~ 0.4 at mid-step.
     land = cost_landscape(flat_path, BACK, [[0.8, 0.0]], 1.0, 1.0, StepModel(friction=0.2))
-    assert land.reason[0] == FRICTION
+    assert land.reason[0] == Reason.FRICTION
     ok = cost_landscape(flat_path, BACK, [[0.8, 0.0]], 1.0, 1.0, StepModel(friction=0.8))
     assert ok.reason[0] == OK
 
@@ -84,7 +86,7 @@ def test_reason_friction(flat_path):
 def test_reason_step_window(flat_path):
     land = cost_landscape(flat_path, BACK, [[0.1, 0.0], [1.2, 0.0]], 1.0, 1.0,
                           StepModel(step_length=(0.2, 1.0)))
-    assert np.all(land.reason == STEP_WINDOW)
+    assert np.all(land.reason == Reason.STEP_WINDOW)
 
 
 # -- 6. the paper's Figs. 7-8 claim, measured -------------------------------------------------

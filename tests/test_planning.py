@@ -14,7 +14,7 @@ from scipy.optimize import brentq
 import planner
 from planner.model.dynamics import dw_dx
 from planner.step.landscape import cost_landscape
-from planner.planners.greedy import step_model
+from planner.planners.common import step_model
 from planner.geometry.path import ComPath
 
 PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
@@ -44,7 +44,7 @@ def test_shipped_problem_reaches_goal_within_limits(spec):
     lo, hi = problem.robot.step_length
     assert np.all(lengths >= lo - 1e-9) and np.all(lengths <= hi + 1e-9), lengths
     for s in plan.steps:
-        assert s.back[0] < s.transition["x"] < s.front[0]
+        assert s.back[0] < s.transition.x < s.front[0]
         assert s.cost >= 0.0
 
 
@@ -58,23 +58,23 @@ def test_nlp_never_worse_than_grid(spec):
     lo, hi = problem.robot.step_length
     for s in plan.steps:
         assert s.nlp is not None
-        foot = np.array(s.nlp["to"])
+        foot = np.array(s.nlp.to)
         assert problem.terrain.contains_point(foot, tol=1e-9)
         assert lo - 1e-9 <= foot[0] - s.back[0] <= hi + 1e-9
         again = cost_landscape(plan.path, s.back, foot[None], s.v_back, s.v_front, model,
                                front_slopes=[float(problem.terrain.slope(foot[0]))])
         assert again.feasible[0], again.reasons()
-        assert again.cost[0] == pytest.approx(s.nlp["cost"], rel=1e-9, abs=1e-12)
-        grid_costs = [c for c in s.landscape["cost"] if c is not None]
+        assert again.cost[0] == pytest.approx(s.nlp.cost, rel=1e-9, abs=1e-12)
+        grid_costs = [c for c in s.landscape.cost if np.isfinite(c)]
         if problem.gait.progress_weight == 0:   # 1e-9: quadrature agreement between batches
             assert again.cost[0] <= min(grid_costs) * (1 + 1e-9) + 1e-12, (s.index, s.nlp, s.grid)
-        assert s.cost == pytest.approx(s.nlp["cost"], rel=1e-7, abs=1e-10)
+        assert s.cost == pytest.approx(s.nlp.cost, rel=1e-7, abs=1e-10)
 
 
 def test_nlp_improves_on_the_grid_somewhere():
     """On paper_fig5d the continuous optimum lies between grid points (a narrow valley of S)."""
     plan = plan_of(PROBLEMS / "paper_fig5d.yaml")
-    gains = [s.grid["cost"] - s.nlp["cost"] for s in plan.steps]
+    gains = [s.grid.cost - s.nlp.cost for s in plan.steps]
     assert max(gains) > 1e-3, gains
 
 
@@ -138,9 +138,9 @@ def test_ipopt_failure_falls_back_to_grid(monkeypatch):
         plan = planner.solve(problem)
     assert plan.status == "ok"
     for s in plan.steps:
-        assert s.nlp["status"] == "Invalid_Number_Detected"
-        assert s.nlp["used"] is False
-        assert np.allclose(s.front, s.grid["to"])
+        assert s.nlp.status == "Invalid_Number_Detected"
+        assert s.nlp.used is False
+        assert np.allclose(s.front, s.grid.to)
         assert s.warnings
 
 
@@ -150,7 +150,7 @@ def test_grid_only_search_matches_grid_records():
     plan = planner.solve(problem)
     for s in plan.steps:
         assert s.nlp is None
-        assert np.allclose(s.front, s.grid["to"])
+        assert np.allclose(s.front, s.grid.to)
 
 
 def test_flat_path_ties_broken_towards_progress():

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 import math
-import types
 import warnings
 from dataclasses import replace
 from pathlib import Path
@@ -58,7 +57,7 @@ def plan_of(name: str, **robot) -> Plan:
             problem = replace(problem, robot=replace(problem.robot, **robot))
         with warnings.catch_warnings():   # an Ipopt step may fall back to the grid foothold
             warnings.simplefilter("ignore", RuntimeWarning)
-            _PLANS[key] = planner.solve(problem, path_plan=types.SimpleNamespace(path=PATHS[name]()))
+            _PLANS[key] = planner.solve(problem, path_plan=PATHS[name]())
     return _PLANS[key]
 
 
@@ -106,7 +105,7 @@ def test_flat_transition_times_match_the_analytic_pendulum():
     for step, tr in zip(plan.steps, report["transitions"]):
         h = 0.95 - step.back[1]
         omega = math.sqrt(G / h)
-        t_exact = math.asinh(omega * (step.transition["x"] - step.back[0]) / step.v_back) / omega
+        t_exact = math.asinh(omega * (step.transition.x - step.back[0]) / step.v_back) / omega
         assert tr["t_back"] == pytest.approx(t_exact, abs=1e-9)
 
 
@@ -144,7 +143,7 @@ def test_without_problem_only_dynamics_and_path_are_checked():
 def test_shifted_transition_fails_velocity_continuity(name):
     plan = plan_of(name)
     k = len(plan.steps) // 2
-    tr = dict(plan.steps[k].transition, x=plan.steps[k].transition["x"] + 1e-3)
+    tr = replace(plan.steps[k].transition, x=plan.steps[k].transition.x + 1e-3)
     report = verify_plan(with_step(plan, k, transition=tr))
     assert not report["ok"]
     assert {"transition_velocity", "apex_velocity"} <= failed(report)
@@ -202,7 +201,7 @@ def test_early_switch_stalls_the_integration():
     """Support passed on far too early: the CoM stops before it is over the front foot."""
     plan = plan_of("flat")
     step = plan.steps[1]
-    tr = dict(step.transition, x=0.9 * step.back[0] + 0.1 * step.front[0])
+    tr = replace(step.transition, x=0.9 * step.back[0] + 0.1 * step.front[0])
     report = verify_plan(with_step(plan, 1, transition=tr))
     assert "integration" in failed(report)
     assert report["checks"]["integration"]["value"] < len(plan.steps)

@@ -1,0 +1,85 @@
+"""Footstep planners over a planned CoM path, and :func:`solve`, the one entry point.
+
+``greedy`` is the paper's sequential loop (Algorithm 1); whole-sequence planners register beside
+it (:func:`~planner.planners.base.register_planner`).
+"""
+
+from __future__ import annotations
+
+import time
+
+from ..geometry.path import ComPath
+from ..model.limits import Limit
+from ..results.plan import Plan
+from ..step.costs import NoSymbolicForm, StepCost
+from ..step.foot_nlp import FootholdNLP
+from .base import PLANNERS, Planner, UnknownPlannerError, get_planner, register_planner
+from .common import Context, ProgressFn, build_foothold_nlp, plan_path, step_model
+from .greedy import GreedyPlanner
+
+register_planner(GreedyPlanner)
+
+__all__ = ["solve", "Planner", "PLANNERS", "register_planner", "get_planner",
+           "UnknownPlannerError", "GreedyPlanner", "Context"]
+
+
+def solve(problem, progress: ProgressFn | None = None, path_plan=None,
+          nlp: FootholdNLP | None = None, *, cost: StepCost | None = None,
+          limits: tuple[Limit, ...] | list[Limit] = (), planner: str = "greedy") -> Plan:
+    """Plan the CoM path and the footholds of ``problem``.
+
+    Parameters
+    ----------
+    problem
+        A :class:`planner.spec.Problem` (see :func:`planner.load_problem`).
+    progress
+        Called as ``progress(step_index, step)`` after every step.
+    path_plan
+        Reuse an already planned CoM path: a :class:`~planner.compath.planning.PathPlan`, or a
+        :class:`~planner.geometry.path.ComPath` of your own (sweeps, replanning, tests).
+    nlp
+        Reuse a built foothold NLP of the same structure (same window, cost and limit kinds).
+    cost
+        The step cost to minimise (:class:`~planner.step.costs.StepCost`); the strain energy S
+        by default. Without a symbolic form the footholds are chosen on the grid.
+    limits
+        Limits added to the problem's (:class:`~planner.model.limits.Limit`).
+    planner
+        The registered planner to use (``greedy``: the paper's Algorithm 1).
+
+    Notes
+    -----
+    The searches use the problem's methods (``solver.phase``, ``solver.transition``); the
+    chosen foothold is then evaluated once more with the exact methods, and that evaluation is
+    what the plan records (the step's ``cost`` and ``transition``), so the plan passes its
+    certificate whichever method searched. The method's own costs stay in ``grid`` / ``nlp``.
+
+    Raises
+    ------
+    InfeasibleError
+        The CoM path cannot fit, or a step has no feasible candidate; ``.partial`` holds the
+        plan so far (status "infeasible").
+    """
+    started = time.perf_counter()
+    chosen = get_planner(planner)
+    if path_plan is None:
+        path_plan = plan_path(problem, started)
+    path, plan_of_path = ((path_plan, None) if isinstance(path_plan, ComPath)
+                          else (path_plan.path, path_plan))
+    ctx = Context(problem, path, plan_of_path, step_model(problem, cost, tuple(limits)), None,
+                  progress, started)
+    ctx.timings["path"] = time.perf_counter() - started
+    if problem.robot.step_length[0] == 0 and problem.gait.progress_weight == 0:
+        ctx.warn("robot.step_length has a minimum of 0 and gait.progress_weight is 0: S tends "
+                 "to 0 with the step, so the minimum-energy rule takes very short steps; give a "
+                 "positive minimum or a progress weight")
+    if problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp:
+        if nlp is None:
+            t0 = time.perf_counter()
+            try:
+                nlp = build_foothold_nlp(problem, path, ctx.model)
+            except NoSymbolicForm as exc:
+                ctx.warn(str(exc))
+            ctx.timings["nlp_build"] = time.perf_counter() - t0
+        ctx.nlp = nlp
+    return chosen.plan(ctx)

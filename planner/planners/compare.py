@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from ..step.landscape import cost_landscape
-from .greedy import step_model
-from ..step.search import candidate_feet, select
+from .common import step_model
+from ..step.grid import candidate_feet
+from ..step.select import select
 
 MATCH_TOL = 1e-6     # cost difference the grid must reach to "match" the NLP
 MAX_HALVINGS = 8     # finest grid tried: grid_step / 2**8
@@ -15,7 +16,7 @@ def matching_spacing(plan, step, model, tol: float = MATCH_TOL, halvings: int = 
     NLP's at this step, measured by running the grid; (spacing, matched)."""
     problem = plan.problem
     terrain, gait = problem.terrain, problem.gait
-    target = step.nlp["cost"]
+    target = step.nlp.cost
     spacing = problem.solver.grid_step
     for _ in range(halvings + 1):
         feet, slopes = candidate_feet(terrain, step.back[0], model.step_length, spacing)
@@ -35,10 +36,10 @@ def compare_plan(plan, measure_spacing: bool = True, progress=None) -> list[dict
     rows = []
     for step in plan.steps:
         g, n = step.grid, step.nlp
-        row = {"step": step.index, "grid_x": g["to"][0], "grid_cost": g["cost"],
-               "grid_seconds": g["seconds"], "nlp_x": n["to"][0], "nlp_cost": n["cost"],
-               "nlp_seconds": n["seconds"], "nlp_status": n["status"],
-               "improvement": g["cost"] - n["cost"], "matching_spacing": None, "matched": False}
+        row = {"step": step.index, "grid_x": float(g.to[0]), "grid_cost": g.cost,
+               "grid_seconds": g.seconds, "nlp_x": float(n.to[0]), "nlp_cost": n.cost,
+               "nlp_seconds": n.seconds, "nlp_status": n.status,
+               "improvement": g.cost - n.cost, "matching_spacing": None, "matched": False}
         if measure_spacing:
             row["matching_spacing"], row["matched"] = matching_spacing(plan, step, model)
         rows.append(row)

@@ -322,7 +322,7 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
     steps = plan.steps
     checks: dict[str, dict] = {}
     checks["chain"] = _check(_chain_error(plan), CHAIN_TOL)
-    order = [min(s.transition["x"] - s.back[0], s.front[0] - s.transition["x"]) for s in steps]
+    order = [min(s.transition.x - s.back[0], s.front[0] - s.transition.x) for s in steps]
     checks["transition_order"] = _check(min(order) if order else None, 0.0, ">",
                                         enforced=bool(order))
 
@@ -339,11 +339,11 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
                        "planned": float(steps[0].v_back), "error": 0.0, "t": 0.0})
         for j, step in enumerate(steps):
             tr = step.transition
-            if not (feet[j][0] < tr["x"] < feet[j + 1][0]) or not (x_lo <= tr["x"] <= x_hi) \
+            if not (feet[j][0] < tr.x < feet[j + 1][0]) or not (x_lo <= tr.x <= x_hi) \
                     or feet[j + 1][0] > x_hi:
                 traj.failure = f"step {step.index}: transition or foothold out of order or off the path"
                 break
-            if not traj.run_to(j, feet[j], float(tr["x"])):
+            if not traj.run_to(j, feet[j], float(tr.x)):
                 break
             x_sw, xd_sw = float(traj.y[0]), float(traj.y[1])
             g, dg, _ = (float(v) for v in path.derivatives(x_sw))
@@ -370,10 +370,9 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
     checks["transition_velocity"] = _check(
         _max([max(t["xdot_error"], t["zdot_error"]) for t in transitions]), VELOCITY_TOL)
     checks["apex_velocity"] = _check(_max([a["error"] for a in apexes]), VELOCITY_TOL)
-    timed = all("t_back" in s.transition and "t_front" in s.transition for s in steps)
     checks["transition_time"] = _check(
         _max([max(t["t_back_error"], math.inf if t["t_front_error"] is None else t["t_front_error"])
-              for t in transitions]) if timed else None, TIME_TOL, enforced=timed)
+              for t in transitions]), TIME_TOL)
 
     # -- per-stance limits ---------------------------------------------------------------------
     robot = getattr(problem, "robot", None)
@@ -462,10 +461,10 @@ def _transition_entry(step, x: float, z: float, xd: float, dz: float, t_back: fl
     tr = step.transition
     return {
         "step": int(step.index), "x": x, "z": z, "xdot": xd, "zdot": dz * xd,
-        "position_error": max(abs(x - tr["x"]), abs(z - tr["z"])),
-        "xdot_error": abs(xd - tr["xdot"]),
-        "zdot_error": abs(dz * xd - tr["zdot"]),
+        "position_error": max(abs(x - tr.x), abs(z - tr.z)),
+        "xdot_error": abs(xd - tr.xdot),
+        "zdot_error": abs(dz * xd - tr.zdot),
         "t_back": t_back, "t_front": t_front,
-        "t_back_error": abs(t_back - tr.get("t_back", math.nan)),
-        "t_front_error": None if t_front is None else abs(t_front - tr.get("t_front", math.nan)),
+        "t_back_error": abs(t_back - tr.t_back),
+        "t_front_error": None if t_front is None else abs(t_front - tr.t_front),
     }

@@ -21,11 +21,11 @@ def plan_summary(plan) -> str:
     rows = []
     for s in plan.steps:
         rows.append([str(s.index), f"{s.back[0]:.4f}", f"{s.front[0]:.4f}", f"{s.front[1]:.4f}",
-                     f"{s.front[0] - s.back[0]:.4f}", f"{s.cost:.6g}", f"{s.transition['x']:.4f}",
-                     f"{s.transition['xdot']:.4f}",
-                     _f(s.grid and s.grid["seconds"] * 1e3, ".1f"),
-                     _f(s.nlp and s.nlp["seconds"] * 1e3, ".1f"),
-                     (s.nlp or {}).get("status", "-")])
+                     f"{s.front[0] - s.back[0]:.4f}", f"{s.cost:.6g}", f"{s.transition.x:.4f}",
+                     f"{s.transition.xdot:.4f}",
+                     _f(None if s.grid is None else s.grid.seconds * 1e3, ".1f"),
+                     _f(None if s.nlp is None else s.nlp.seconds * 1e3, ".1f"),
+                     "-" if s.nlp is None else s.nlp.status])
     head = ["step", "from x", "to x", "to z", "length", "cost S", "x_tp", "xd_tp",
             "grid ms", "nlp ms", "nlp status"]
     rep = plan.path_report

@@ -2,10 +2,13 @@
 
 Variables: the front foot's window coordinate ``u2`` (its x is X(u2) on the path's x-axis and
 its z the terrain line ``m x + c``) and the transition coordinate ``u_tp``. Constraint: the two
-sagittal phase curves meet at ``u_tp`` (w1 = w2); objective: the strain energy S. The contact
-geometry (D > 0), forward motion (w > 0), the step window and the optional limits of
-:mod:`planner.limits` hold at every node. Built once per structure (window size, nodes, which
-limits), re-solved with parameters for every step and terrain piece.
+sagittal phase curves meet at ``u_tp`` (w1 = w2); objective: the step cost's symbolic form (the
+strain energy S by default, docs/math.md section 6). The contact geometry (D > 0) and forward
+motion (w > 0) hold at every node, and so does every stance limit of
+:mod:`planner.model.limits`; the candidate limits (step window, no-step zones) are kept by the
+bounds of the terrain piece searched. Built once per structure (window size, nodes, cost, which
+limits), re-solved with parameters (the path window, the step, the limits' numbers) for every
+step and terrain piece.
 """
 
 from __future__ import annotations
@@ -16,12 +19,18 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..model import limits
 from ..model.dynamics import contact_lever, dw_dx
+from ..model.limits import Limit, Stance
 from ..errors import InfeasibleError
 from ..geometry.path import ComPath
 from ..phase.symbolic import PathWindow, strain_energy_expr
 from ..phase.transition import step_transitions
+from .costs import NoSymbolicForm, StepCost, StrainEnergy
+
+#: The per-step parameters of the NLP, in the order of its parameter vector (after the window's
+#: path coefficients and before the limits' own numbers).
+STEP_PARAMETERS = ("u1", "px1", "pz1", "v1", "v2", "slope", "intercept", "back_slope",
+                   "progress_weight")
 
 _LEVER_MIN = 1e-4   # [m] D must stay above this at every node
 _W_MIN = 1e-6       # [m^2/s^2] xd^2 must stay above this
@@ -66,29 +75,42 @@ class FootholdNLP:
         Path pieces in a window (see :func:`window_pieces`).
     nodes
         Chebyshev-Lobatto nodes per panel (as the exact phase method).
-    leg_length, friction, unilateral
-        Which optional limits to impose (values come as parameters at solve time).
+    limits
+        The stance limits to impose at every node (:class:`~planner.model.limits.StanceLimit`;
+        candidate limits are kept by the bounds of the terrain piece searched and are skipped
+        here). Their numbers are NLP parameters, so one build serves any values of the same
+        limits (see :meth:`solve`).
+    cost
+        The step cost (:class:`~planner.step.costs.StepCost`); it must have a symbolic form.
     max_iter
         Ipopt iteration limit.
     ipopt_options
         Further CasADi/Ipopt options (``"ipopt.<name>"``), applied over :data:`IPOPT_DEFAULTS`.
     """
 
-    def __init__(self, n_pieces: int, nodes: int = 20, leg_length: bool = False,
-                 friction: bool = False, unilateral: bool = False, max_iter: int = 100,
+    def __init__(self, n_pieces: int, nodes: int = 20, limits: tuple[Limit, ...] = (),
+                 cost: StepCost | None = None, max_iter: int = 100,
                  ipopt_options: dict | None = None):
         self.P, self.nodes = n_pieces, nodes
-        self.flags = (leg_length, friction, unilateral)
+        self.limits = tuple(lim for lim in limits if lim.stance)
+        self.cost_model = StrainEnergy() if cost is None else cost
         coeffs = ca.SX.sym("coeffs", 8 * n_pieces)
-        par = ca.SX.sym("par", 11)   # u1, px1, pz1, v1, v2, m, c, leg, mu, back slope, progress
-        u1, px1, pz1, v1, v2, m, c, leg, mu, back_slope, progress = (par[i] for i in range(11))
+        par = ca.SX.sym("par", len(STEP_PARAMETERS))
+        u1, px1, pz1, v1, v2, m, c, back_slope, progress = (par[i] for i in range(par.numel()))
+        sizes = [len(lim.values()) for lim in self.limits]
+        lim_par = ca.SX.sym("limits", sum(sizes))
+        offsets = np.cumsum([0] + sizes)
+        lim_values = [[lim_par[k] for k in range(a, b)] for a, b in zip(offsets[:-1], offsets[1:])]
         u2, utp = ca.SX.sym("u2"), ca.SX.sym("utp")
         win = PathWindow(n_pieces, coeffs)
         x2, _ = win.point(u2)
         pz2 = m * x2 + c
         back = win.curve((px1, pz1), v1, u1, utp, True, nodes)
         front = win.curve((x2, pz2), v2, u2, utp, False, nodes)
-        cost = strain_energy_expr(back, front, px1, x2, nodes)
+        cost = self.cost_model.symbolic(back, front, px1, x2, nodes)
+        if cost is None:
+            raise NoSymbolicForm(f"the cost {type(self.cost_model).__name__} has no symbolic form: "
+                                 "the footholds are chosen on the grid alone")
         g = [back.w_end - front.w_end, x2, u2 - utp, utp - u1]
         self._n_fixed = len(g)
         node_g = []
@@ -96,20 +118,16 @@ class FootholdNLP:
             for X, Z, dz, d2z, w, active in zip(curve.x, curve.z, curve.dz, curve.d2z, curve.w,
                                                 curve.active):
                 margins = [contact_lever(X, Z, dz, px, pz) - _LEVER_MIN, w - _W_MIN]
-                if leg_length:
-                    margins.append(-limits.leg_length_excess(X, Z, px, pz, leg))
-                if friction or unilateral:
+                if self.limits:
                     xdd = 0.5 * dw_dx(X, w, Z, dz, d2z, px, pz)   # eq. (6)
-                    zdd = d2z * w + dz * xdd
-                    normal, tangential = limits.contact_force_components(X, Z, px, pz, zdd, slope)
-                    margins.append(-limits.unilateral_excess(normal))
-                    if friction:
-                        margins.append(-limits.friction_excess(normal, tangential, mu))
+                    nodes_here = Stance(X, Z, px, pz, w, d2z * w + dz * xdd, slope)
+                    margins += [-lim.stance_excess(nodes_here, vals)
+                                for lim, vals in zip(self.limits, lim_values)]
                 # Panels the curve does not reach impose nothing.
                 node_g.extend(ca.if_else(active, m, 1.0) for m in margins)
         gall = ca.vertcat(*g, *node_g)
         self.n_node_g = gall.numel() - self._n_fixed
-        params = ca.vertcat(coeffs, par)
+        params = ca.vertcat(coeffs, par, lim_par)
         objective = cost - progress * (x2 - px1)
         nlp = {"x": ca.vertcat(u2, utp), "p": params, "f": objective, "g": gall}
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
@@ -121,15 +139,25 @@ class FootholdNLP:
         self.gradient = ca.Function("foothold_grad", [nlp["x"], params],
                                     [ca.jacobian(ca.vertcat(cost, g[0], x2), nlp["x"])])
 
-    def parameters(self, path: ComPath, back, v1: float, v2: float, line, leg_length=None,
-                   mu=None, back_slope: float = 0.0, progress_weight: float = 0.0):
+    def limit_values(self, limits: tuple[Limit, ...] | None = None) -> list[float]:
+        """The parameter block of the limits: those given (the same kinds, in the order the NLP
+        was built with) or the build's own."""
+        stance = self.limits if limits is None else tuple(lim for lim in limits if lim.stance)
+        if [type(lim) for lim in stance] != [type(lim) for lim in self.limits]:
+            raise ValueError(f"limits {[type(lim).__name__ for lim in stance]} differ from the "
+                             f"NLP's {[type(lim).__name__ for lim in self.limits]}; build a new "
+                             "FootholdNLP for them")
+        return [float(v) for lim in stance for v in lim.values()]
+
+    def parameters(self, path: ComPath, back, v1: float, v2: float, line,
+                   back_slope: float = 0.0, progress_weight: float = 0.0, limits=None):
         """Parameter vector and the window's first piece for a back foot (2,) on ``path``."""
         idx, s = path.locate(float(back[0]))
-        return self._parameters(path, back, float(idx + s), v1, v2, line, leg_length, mu,
-                                back_slope, progress_weight)
+        return self._parameters(path, back, float(idx + s), v1, v2, line, back_slope,
+                                progress_weight, limits)
 
-    def _parameters(self, path: ComPath, back, sigma_back: float, v1, v2, line, leg_length,
-                    mu, back_slope, progress_weight):
+    def _parameters(self, path: ComPath, back, sigma_back: float, v1, v2, line, back_slope,
+                    progress_weight, limits):
         idx = min(int(np.floor(sigma_back)), path.n_segments - 1)
         k0 = int(min(idx, max(path.n_segments - self.P, 0)))
         coeffs = np.array(path.coeffs[k0:k0 + self.P])
@@ -140,8 +168,8 @@ class FootholdNLP:
             coeffs = np.concatenate([coeffs, pad[None]])
         u1 = sigma_back - k0
         par = [u1, float(back[0]), float(back[1]), v1, v2, float(line[0]), float(line[1]),
-               float(leg_length or 1.0), float(mu or 1.0), float(back_slope), float(progress_weight)]
-        return np.concatenate([PathWindow.pack(coeffs), par]), k0
+               float(back_slope), float(progress_weight)]
+        return np.concatenate([PathWindow.pack(coeffs), par, self.limit_values(limits)]), k0
 
     def cost_gradient(self, path: ComPath, back, v1: float, v2: float, line,
                       x_front: float) -> tuple[float, float]:
@@ -175,16 +203,17 @@ class FootholdNLP:
         return cost, float((jac[0, 0] + jac[0, 1] * dutp_du2) / jac[2, 0])
 
     def solve(self, path: ComPath, back, v1: float, v2: float, line, x_bounds,
-              warm_x: float, warm_tp: float, leg_length=None, mu=None,
-              back_slope: float = 0.0, progress_weight: float = 0.0) -> FootholdSolution:
+              warm_x: float, warm_tp: float, back_slope: float = 0.0,
+              progress_weight: float = 0.0, limits=None) -> FootholdSolution:
         """Solve for the front foot on the terrain line ``z = line[0] x + line[1]`` with
-        ``x in x_bounds`` [m], warm-started at foot x ``warm_x`` and transition ``warm_tp``."""
+        ``x in x_bounds`` [m], warm-started at foot x ``warm_x`` and transition ``warm_tp``;
+        ``limits`` give the values of the NLP's limits (default: those it was built with)."""
         started = time.perf_counter()
         idx, s = path.locate(np.array([float(back[0]), warm_x, warm_tp,
                                        float(x_bounds[0]), float(x_bounds[1])]))   # one inversion
         sigma = idx + s
-        p, k0 = self._parameters(path, back, float(sigma[0]), v1, v2, line, leg_length, mu,
-                                 back_slope, progress_weight)
+        p, k0 = self._parameters(path, back, float(sigma[0]), v1, v2, line, back_slope,
+                                 progress_weight, limits)
         u1 = p[8 * self.P]
         ub = float(min(self.P, path.n_segments - k0))
         # The foot's x-range enters as simple bounds on its path coordinate (X is monotone), which

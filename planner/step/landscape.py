@@ -1,6 +1,9 @@
-"""Energy cost landscapes: the strain energy S for every candidate front foot (docs/math.md section 5).
+"""Cost landscapes: the step cost (the strain energy S by default) for every candidate front
+foot (docs/math.md section 5).
 
-Everything is vectorised over the candidates; each infeasible candidate keeps its reason.
+Everything is vectorised over the candidates; each infeasible candidate keeps its reason. The
+landscape knows no particular cost or limit: it evaluates the model's cost and loops over the
+model's limits (:mod:`planner.model.limits`).
 """
 
 from __future__ import annotations
@@ -9,62 +12,14 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..model import limits
-from ..phase.energy import strain_energy_from_curves
 from ..geometry.path import ComPath
-from ..phase.curves import OK, PhaseCurves, phase_curve, propagate_sigma
-from ..phase.transition import STEP_REASONS, Transitions, step_transitions
+from ..model.limits import Candidates, Stance, numbered
+from ..model.reasons import FIRST_USER_CODE, Reason, ReasonInfo, describe
+from ..phase.curves import PhaseCurves, phase_curve, propagate_sigma
+from ..phase.transition import Transitions, step_transitions
+from .model import StepModel
 
-# Reason codes of the limits (beyond the phase and transition ones).
-STEP_WINDOW, LEG_LENGTH, UNILATERAL, FRICTION, NO_STEP = 20, 21, 22, 23, 24
-LANDSCAPE_REASONS = dict(STEP_REASONS)
-LANDSCAPE_REASONS.update({STEP_WINDOW: "outside the step-length window",
-                          LEG_LENGTH: "leg length exceeded during the stance",
-                          UNILATERAL: "contact would pull on the ground (negative normal force)",
-                          FRICTION: "friction cone exceeded",
-                          NO_STEP: "foothold in a no-step zone"})
-
-
-@dataclass(frozen=True)
-class StepModel:
-    """How a step is evaluated: phase and transition methods, their resolution, the limits.
-
-    Parameters
-    ----------
-    phase, transition
-        ``exact`` | ``perturbation`` and ``root`` | ``polyfit``.
-    nodes, subdivide
-        Chebyshev-Lobatto nodes per panel and panels per path piece (exact method). Measured on
-        the straight-path closed form and a curved OGH (``planner bench``): 20 nodes give S to
-        ~1e-11 relative and the transition to ~1e-15 m; 12 nodes keep the transition at
-        ~1e-15 m but S only to ~2e-7 relative, in about 60% of the time; 8 nodes leave S
-        wrong by a few percent.
-    perturbation_steps
-        Euler steps per curve (perturbation method).
-    step_length
-        (min, max) horizontal step [m].
-    leg_length
-        Max foot-to-CoM distance [m], or None.
-    friction
-        Coulomb coefficient, or None (no friction cone).
-    unilateral
-        The contact must push (normal force >= 0); on by default, as a point foot cannot pull.
-    """
-
-    phase: str = "exact"
-    transition: str = "root"
-    nodes: int = 20
-    subdivide: int = 1
-    perturbation_steps: int = 1000
-    step_length: tuple[float, float] = (0.0, np.inf)
-    leg_length: float | None = None
-    friction: float | None = None
-    unilateral: bool = True
-
-    def phase_options(self) -> dict:
-        if self.phase == "exact":
-            return {"nodes": self.nodes, "subdivide": self.subdivide}
-        return {"steps": self.perturbation_steps}
+OK = int(Reason.OK)
 
 
 @dataclass(frozen=True, eq=False)
@@ -73,45 +28,51 @@ class Landscape:
 
     back: np.ndarray          # (2,) [m]
     feet: np.ndarray          # (B, 2) [m]
-    cost: np.ndarray          # (B,) S, NaN where infeasible
-    reason: np.ndarray        # (B,) codes, see LANDSCAPE_REASONS
+    cost: np.ndarray          # (B,) the model's cost, NaN where infeasible
+    reason: np.ndarray        # (B,) codes: planner.model.reasons.Reason, or a user limit's
     transitions: Transitions
     back_stance: PhaseCurves = field(repr=False)   # back foot's curve on [p1, x_tp]
     front_stance: PhaseCurves = field(repr=False)  # front foot's curve on [x_tp, p2]
+    codes: dict[int, ReasonInfo] = field(default_factory=dict, repr=False)  # user limits' codes
 
     @property
     def feasible(self) -> np.ndarray:
         return self.reason == OK
 
+    def describe(self, code: int) -> ReasonInfo:
+        """Message and hint of a reason code of this landscape."""
+        return describe(code, self.codes)
+
     def reasons(self) -> list[str]:
-        return [LANDSCAPE_REASONS[int(r)] for r in self.reason]
+        return [self.describe(r).message for r in self.reason]
 
     def reason_counts(self) -> dict[str, int]:
+        """Message -> number of candidates, over every reason present (``ok`` included)."""
         codes, counts = np.unique(self.reason, return_counts=True)
-        return {LANDSCAPE_REASONS[int(c)]: int(n) for c, n in zip(codes, counts)}
+        return {self.describe(c).message: int(n) for c, n in zip(codes, counts)}
+
+    def hints(self, most: int = 2) -> list[str]:
+        """What to change, for the most frequent reasons candidates failed (at most ``most``)."""
+        codes, counts = np.unique(self.reason[self.reason != OK], return_counts=True)
+        hints = []
+        for c in codes[np.argsort(-counts, kind="stable")]:
+            hint = self.describe(c).hint
+            if hint and hint not in hints:
+                hints.append(hint)
+        return hints[:most]
 
 
-def _stance_excess(curves: PhaseCurves, model: StepModel, slope) -> dict[int, np.ndarray]:
-    """Worst excess of each limit over the nodes of one stance (B,)."""
+def stance(curves: PhaseCurves, slope) -> Stance:
+    """The nodes of a batch of stance curves, as the limits see them (slope (B,) under each foot)."""
     px, pz = curves.foot[:, 0:1], curves.foot[:, 1:2]
-    out = {}
-    valid = curves.valid
-    worst = lambda e: np.max(np.where(valid, e, -np.inf), axis=1)
-    if model.leg_length is not None:
-        out[LEG_LENGTH] = worst(limits.leg_length_excess(curves.x, curves.z, px, pz, model.leg_length))
-    if model.friction is not None or model.unilateral:
-        normal, tangential = limits.contact_force_components(
-            curves.x, curves.z, px, pz, curves.zdd, slope[:, None])
-        out[UNILATERAL] = worst(limits.unilateral_excess(normal))
-        if model.friction is not None:
-            out[FRICTION] = worst(limits.friction_excess(normal, tangential, model.friction))
-    return out
+    return Stance(curves.x, curves.z, px, pz, curves.w, curves.zdd, np.asarray(slope)[:, None])
 
 
 def cost_landscape(path: ComPath, back, feet, v_back: float, v_front: float,
                    model: StepModel = StepModel(), back_slope: float = 0.0,
                    front_slopes=None, allowed=None) -> Landscape:
-    """The strain-energy landscape for a back foot (2,) and candidate front feet (B, 2).
+    """The cost landscape (``model.cost``, the strain energy S by default) for a back foot (2,)
+    and candidate front feet (B, 2), each infeasible candidate with its reason.
 
     Parameters
     ----------
@@ -129,10 +90,16 @@ def cost_landscape(path: ComPath, back, feet, v_back: float, v_front: float,
     tr = step_transitions(path, back, feet, v_back, v_front, method=model.transition,
                           phase=model.phase, **opts)
     reason = tr.reason.copy()
-    lo, hi = limits.step_window_excess(back[0], feet[:, 0], *model.step_length)
-    reason[(reason == OK) & ((lo > 1e-12) | (hi > 1e-12))] = STEP_WINDOW
-    if allowed is not None:
-        reason[(reason == OK) & ~np.asarray(allowed, bool)] = NO_STEP
+    limits = model.limits
+    codes = numbered(limits)
+    candidates = Candidates(back, feet, None if allowed is None else np.asarray(allowed, bool))
+    stance_limits, stance_codes = [], []
+    for lim, code in zip(limits, codes):
+        if lim.stance:
+            stance_limits.append(lim)
+            stance_codes.append(code)
+        else:
+            reason[(reason == OK) & ~lim.candidate_ok(candidates)] = code
     backs = np.broadcast_to(back, feet.shape)
     # The stance curves end at the transition (the energy's quadrature splits there); an
     # infeasible candidate gets the mid-step instead, its cost is discarded below.
@@ -145,16 +112,19 @@ def cost_landscape(path: ComPath, back, feet, v_back: float, v_front: float,
         x_tp = np.where(reason == OK, tr.x, 0.5 * (back[0] + feet[:, 0]))
         c1 = phase_curve(path, backs, v_back, x_tp, method=model.phase, **opts)
         c2 = phase_curve(path, feet, v_front, x_tp, method=model.phase, **opts)
-    cost = strain_energy_from_curves(c1, c2, backs[:, 0], feet[:, 0])
+    cost = model.cost.evaluate(c1, c2, backs[:, 0], feet[:, 0])
     slopes_front = np.zeros(B) if front_slopes is None else np.broadcast_to(front_slopes, (B,))
-    excess_back = _stance_excess(c1, model, np.full(B, back_slope))
-    excess_front = _stance_excess(c2, model, np.asarray(slopes_front, float))
-    for code in (LEG_LENGTH, UNILATERAL, FRICTION):
-        if code in excess_back:
-            bad = (excess_back[code] > 0) | (excess_front[code] > 0)
-            reason[(reason == OK) & bad] = code
+    stances = (stance(c1, np.full(B, back_slope)), stance(c2, np.asarray(slopes_front, float)))
+    for lim, code in zip(stance_limits, stance_codes):
+        values = lim.values()
+        bad = np.zeros(B, bool)
+        for st, curves in zip(stances, (c1, c2)):
+            excess = np.broadcast_to(lim.stance_excess(st, values), curves.x.shape)
+            bad |= np.max(np.where(curves.valid, excess, -np.inf), axis=1) > 0
+        reason[(reason == OK) & bad] = code
     bad_curve = ~(c1.valid.all(axis=1) & c2.valid.all(axis=1))
     first = np.where(c1.reason != OK, c1.reason, c2.reason)
     reason = np.where((reason == OK) & bad_curve, np.where(first != OK, first, 1), reason)
     cost = np.where(reason == OK, cost, np.nan)
-    return Landscape(back, feet, cost, reason, tr, c1, c2)
+    user_codes = {c: lim.info(c) for c, lim in zip(codes, limits) if c >= FIRST_USER_CODE}
+    return Landscape(back, feet, cost, reason, tr, c1, c2, user_codes)

@@ -1,47 +1,22 @@
-"""Per-step foothold searches: the paper's grid over terrain points, and the Ipopt NLP.
-
-Selection rule (shared): minimise ``S - progress_weight * step_length`` over the feasible
-candidates. Candidates whose score ties the minimum (within ``TIE_TOL`` absolute plus 1e-9
-relative; S is 0 everywhere on a horizontal straight path) are broken by ``tie_break``:
-``progress`` takes the longest step, ``nearest`` the shortest.
-"""
+"""Continuous refinement of a step's foothold: Ipopt per terrain piece in reach, warm-started at
+that piece's best grid point (docs/math.md section 6)."""
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
-from .foot_nlp import FootholdNLP
-from .landscape import Landscape, StepModel, cost_landscape
 from ..geometry.path import ComPath
 from ..geometry.terrain import Terrain
+from .foot_nlp import FootholdNLP
+from .grid import GridResult
+from .landscape import cost_landscape
+from .model import StepModel
+from .select import score
 
-TIE_TOL = 1e-12
-TIE_BREAKS = ("progress", "nearest")
 SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
-
-
-@dataclass(frozen=True, eq=False)
-class GridResult:
-    """The grid search of one step (``index`` is None when no candidate is feasible)."""
-
-    landscape: Landscape = field(repr=False)
-    index: int | None
-    seconds: float
-
-    @property
-    def evaluated(self) -> int:
-        return len(self.landscape.feet)
-
-    @property
-    def foot(self) -> np.ndarray | None:
-        return None if self.index is None else self.landscape.feet[self.index]
-
-    @property
-    def cost(self) -> float | None:
-        return None if self.index is None else float(self.landscape.cost[self.index])
 
 
 @dataclass(frozen=True)
@@ -61,55 +36,6 @@ class NlpResult:
     def succeeded(self) -> bool:
         """At least one per-piece solve converged."""
         return any(s in SUCCESS for s in self.statuses)
-
-
-def score(cost, step, progress_weight: float):
-    """Selection score: S minus the progress bonus (lower is better)."""
-    return cost - progress_weight * step
-
-
-def select(costs: np.ndarray, steps: np.ndarray, progress_weight: float = 0.0,
-           tie_break: str = "progress") -> int | None:
-    """Index of the selected candidate, or None when every cost is NaN (infeasible)."""
-    if tie_break not in TIE_BREAKS:
-        raise ValueError(f"unknown tie_break {tie_break!r}; use one of {TIE_BREAKS}")
-    sc = score(np.asarray(costs, float), np.asarray(steps, float), progress_weight)
-    if not np.isfinite(sc).any():
-        return None
-    best = np.nanmin(sc)
-    ties = np.flatnonzero(sc <= best + TIE_TOL + 1e-9 * abs(best))
-    pick = np.argmax(steps[ties]) if tie_break == "progress" else np.argmin(steps[ties])
-    return int(ties[pick])
-
-
-def candidate_feet(terrain: Terrain, back_x: float, step_length: tuple[float, float],
-                   spacing: float) -> tuple[np.ndarray, np.ndarray]:
-    """Grid candidates in the step window: feet (B, 2) on the terrain and their slopes (B,)."""
-    xs = terrain.candidates(spacing, back_x + step_length[0], back_x + step_length[1])
-    feet = np.column_stack([xs, np.asarray(terrain.height(xs), float).reshape(-1)]) if len(xs) \
-        else np.zeros((0, 2))
-    slopes = np.asarray(terrain.slope(xs), float).reshape(-1) if len(xs) else np.zeros(0)
-    return feet, slopes
-
-
-def grid_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front: float,
-                model: StepModel, spacing: float, progress_weight: float = 0.0,
-                tie_break: str = "progress") -> GridResult:
-    """The paper's search: S at each terrain point in the step window, feasible minimum kept."""
-    started = time.perf_counter()
-    back = np.asarray(back, float)
-    feet, slopes = candidate_feet(terrain, back[0], model.step_length, spacing)
-    if len(feet) == 0:
-        feet = np.array([[back[0] + model.step_length[1], float(terrain.height(back[0]))]])
-        slopes = np.zeros(1)
-        allowed = np.zeros(1, bool)
-    else:
-        allowed = None
-    land = cost_landscape(path, back, feet, v_back, v_front, model,
-                          back_slope=float(terrain.slope(back[0])), front_slopes=slopes,
-                          allowed=allowed)
-    index = select(land.cost, feet[:, 0] - back[0], progress_weight, tie_break)
-    return GridResult(land, index, time.perf_counter() - started)
 
 
 def curvature_margin(scores: np.ndarray) -> float:
@@ -161,8 +87,8 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
             continue
         sol = nlp.solve(path, back, v_back, v_front, (slope, intercept), (xa, xb),
                         warm_x=float(land.feet[k, 0]), warm_tp=float(land.transitions.x[k]),
-                        leg_length=model.leg_length, mu=model.friction, back_slope=back_slope,
-                        progress_weight=progress_weight)
+                        back_slope=back_slope, progress_weight=progress_weight,
+                        limits=model.limits)
         solves += 1
         iterations += sol.iterations
         statuses.append(sol.status)

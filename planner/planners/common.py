@@ -1,0 +1,199 @@
+"""What every planner shares: the step model of a problem, the CoM path (or the partial plan
+when none fits), the foothold NLP, and the exact record of a chosen step."""
+
+from __future__ import annotations
+
+import time
+import warnings
+from dataclasses import dataclass, field, replace
+from typing import Callable
+
+import numpy as np
+
+from ..compath.planning import PathPlan, plan_com_path
+from ..errors import InfeasibleError
+from ..geometry.hermite import HermiteSegment
+from ..geometry.path import ComPath
+from ..model.limits import Limit
+from ..results.plan import Plan
+from ..results.records import StepRecord, TransitionState
+from ..step.costs import StepCost
+from ..step.foot_nlp import FootholdNLP, window_pieces
+from ..step.landscape import Landscape, cost_landscape
+from ..step.model import StepModel
+
+ProgressFn = Callable[[int, StepRecord], None]
+
+#: The record of a chosen step is evaluated, then re-evaluated with ``RECORD_REFINE`` times as
+#: many panels per path piece until the two agree (at most ``RECORD_MAX_SUBDIVIDE``): their
+#: times [s], velocities [m/s] and transition x [m] must differ by less than ``RECORD_TOL``.
+RECORD_REFINE = 4
+RECORD_MAX_SUBDIVIDE = 4096
+RECORD_TOL = 1e-9
+
+
+def step_model(problem, cost: StepCost | None = None, limits: tuple[Limit, ...] = ()) -> StepModel:
+    """The StepModel of a problem's robot and solver options, with a user's cost and limits."""
+    robot, solver = problem.robot, problem.solver
+    model = StepModel(phase=solver.phase, transition=solver.transition,
+                      perturbation_steps=solver.perturbation_steps,
+                      step_length=tuple(robot.step_length), leg_length=robot.leg_length,
+                      friction=robot.friction, unilateral=True, extra_limits=tuple(limits))
+    return model if cost is None else replace(model, cost=cost)
+
+
+def apex_velocity(gait, foot_index: int) -> float:
+    """Apex velocity [m/s] over foothold ``foot_index`` (0 is F0); see ``Gait.apex_velocity_at``."""
+    return float(gait.apex_velocity_at(foot_index))
+
+
+def first_foot(problem) -> np.ndarray:
+    """F0: ``gait.first_foot`` on the terrain [m]."""
+    x = problem.gait.first_foot
+    return np.array([x, float(problem.terrain.height(x))])
+
+
+def chord_path(problem) -> ComPath:
+    """Straight chords through the start and the waypoints (free heights mid-corridor): what a
+    partial plan shows when no CoM path fits."""
+    spec, terrain = problem.com_path, problem.terrain
+    c_mid = 0.5 * (problem.robot.com_offset[0] + problem.robot.com_offset[1])
+    pts = [(spec.start.x, spec.start.z)] + [
+        (w.x, w.z if w.z is not None else float(terrain.height(w.x)) + c_mid) for w in spec.waypoints]
+    segs = []
+    for a, b in zip(pts[:-1], pts[1:]):
+        d = np.subtract(b, a)
+        segs.append(HermiteSegment.make(a, b, d, d))
+    return ComPath(tuple(segs))
+
+
+def build_foothold_nlp(problem, path, model: StepModel | None = None) -> FootholdNLP:
+    """The foothold NLP for a problem's structure (built once, re-solved every step)."""
+    model = step_model(problem) if model is None else model
+    return FootholdNLP(window_pieces(path, problem.robot.step_length[1]), limits=model.limits,
+                       cost=model.cost, max_iter=problem.solver.ipopt_max_iter)
+
+
+def path_report(path: ComPath, path_plan: PathPlan | None = None) -> dict:
+    """What plan.json reports of the CoM path beyond its pieces (how it was planned, when the
+    planner planned it)."""
+    _, _, d2z = path.derivatives(np.linspace(*path.x_range, 2001))
+    curvature = np.concatenate([np.abs(seg.curvature(np.linspace(0, 1, 201)))
+                                for seg in path.segments])
+    out = {"max_abs_d2z": float(np.max(np.abs(d2z))),       # [1/m] the path's g'' (dynamics)
+           "max_curvature": float(np.max(curvature))}       # [1/m]
+    if path_plan is not None:
+        for key in ("family_length", "nlp_length", "method_used", "nlp_status", "seconds"):
+            val = getattr(path_plan, key)
+            out[key] = val if not isinstance(val, (np.floating, np.integer)) else float(val)
+        out["waypoint_z"] = [float(z) for z in path_plan.waypoint_z]
+    return out
+
+
+@dataclass
+class Context:
+    """One planning run: the problem, its CoM path, step model, NLP and the plan so far.
+
+    Planners append to ``steps`` and ``warnings`` and finish with :meth:`plan`; ``timings``
+    [s] collect the phases of the run (``path``, ``nlp_build``, ``steps``, ``total``).
+    """
+
+    problem: object
+    path: ComPath
+    path_plan: PathPlan | None       # None when the caller gave the path itself
+    model: StepModel
+    nlp: FootholdNLP | None
+    progress: ProgressFn | None
+    started: float
+    timings: dict[str, float] = field(default_factory=dict)
+    steps: list[StepRecord] = field(default_factory=list)
+    warnings: list[str] = field(default_factory=list)
+
+    @property
+    def exact_model(self) -> StepModel:
+        """The model every chosen step is recorded with: exact phase, root transition."""
+        return replace(self.model, phase="exact", transition="root")
+
+    def warn(self, message: str) -> None:
+        """Record a warning in the plan and raise it as a RuntimeWarning."""
+        self.warnings.append(message)
+        warnings.warn(message, RuntimeWarning, stacklevel=3)
+
+    def plan(self, status: str, message: str = "") -> Plan:
+        """The plan of what was planned so far."""
+        self.timings["total"] = time.perf_counter() - self.started
+        problem = self.problem
+        return Plan(problem, problem.name, status, self.path, tuple(self.steps),
+                    first_foot(problem), apex_velocity(problem.gait, 0), message,
+                    path_report(self.path, self.path_plan), dict(self.timings), None,
+                    tuple(self.warnings))
+
+    def fail(self, message: str, step: int | None = None, reasons=None) -> InfeasibleError:
+        """The error that ends a run, holding the partial plan."""
+        return InfeasibleError(message, step=step, reasons=reasons,
+                               partial=self.plan("infeasible", message))
+
+
+def plan_path(problem, started: float):
+    """The problem's minimum-length CoM path; when none fits, the InfeasibleError raised holds
+    a partial plan with F0 and the waypoints' chords (marked ``"planned": false``)."""
+    try:
+        return plan_com_path(problem.terrain, problem.robot, problem.com_path,
+                             method=problem.solver.path_search,
+                             max_iter=problem.solver.ipopt_max_iter)
+    except InfeasibleError as exc:
+        timings = {"total": time.perf_counter() - started}
+        partial = Plan(problem, problem.name, "infeasible", chord_path(problem), (),
+                       first_foot(problem), apex_velocity(problem.gait, 0), f"CoM path: {exc}",
+                       {"planned": False}, timings)
+        raise InfeasibleError(f"CoM path: {exc}", reasons=exc.reasons, partial=partial) from exc
+
+
+def evaluate_step(path, terrain, back, foot, v1: float, v2: float, model: StepModel) -> Landscape:
+    """The landscape of the single candidate ``foot`` (cost, transition, reason), no-step
+    zones included.
+
+    The phase curves are refined (more panels per path piece) until the transition state and
+    the times agree to :data:`RECORD_TOL` between two resolutions, so that the record meets the
+    certificate's accuracy whatever the resolution the search used (the propagation already
+    grades its panels towards the apex, so the first refinement normally confirms it).
+    """
+    foot = np.asarray(foot, float)
+
+    def at(subdivide: int):
+        return cost_landscape(path, back, foot[None], v1, v2,
+                              replace(model, subdivide=subdivide),
+                              back_slope=float(terrain.slope(back[0])),
+                              front_slopes=[float(terrain.slope(foot[0]))],
+                              allowed=np.atleast_1d(np.asarray(terrain.allowed(foot[0]), bool)))
+
+    def state(land) -> np.ndarray:
+        tr = land.transitions
+        return np.array([tr.x[0], tr.xd[0], tr.zd[0], tr.t_back[0], tr.t_front[0]], float)
+
+    sub = model.subdivide
+    land = at(sub)
+    while usable(land) and sub < RECORD_MAX_SUBDIVIDE:
+        sub = min(sub * RECORD_REFINE, RECORD_MAX_SUBDIVIDE)
+        finer = at(sub)
+        if not usable(finer):
+            return finer
+        converged = bool(np.max(np.abs(state(finer) - state(land))) <= RECORD_TOL)
+        land = finer
+        if converged:
+            break
+    return land
+
+
+def usable(land: Landscape) -> bool:
+    """The single candidate is feasible, with a finite cost and transition state."""
+    tr = land.transitions
+    values = [land.cost[0], tr.x[0], tr.z[0], tr.xd[0], tr.zd[0], tr.t_back[0], tr.t_front[0]]
+    return bool(land.feasible[0] and np.all(np.isfinite(np.asarray(values, float))))
+
+
+def transition_state(land: Landscape) -> TransitionState:
+    """The transition of a single-candidate landscape, as recorded in a step."""
+    tr = land.transitions
+    return TransitionState(float(tr.x[0]), float(tr.z[0]), float(tr.xd[0]), float(tr.zd[0]),
+                           float(tr.t_back[0]), float(tr.t_front[0]))

@@ -1,0 +1,111 @@
+"""Typed records of one planned step: its transition, what each search found, its landscape.
+
+They stay typed up to the file boundary; :mod:`planner.results.serialize` alone turns them into
+plan.json mappings and back.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+
+def _point(v) -> np.ndarray:
+    out = np.array(v, dtype=float).reshape(2)
+    out.flags.writeable = False
+    return out
+
+
+@dataclass(frozen=True)
+class TransitionState:
+    """Where support passes from the back foot to the front foot."""
+
+    x: float          # [m]
+    z: float          # [m]
+    xdot: float       # [m/s]
+    zdot: float       # [m/s]
+    t_back: float     # [s] from the apex over the back foot to the transition
+    t_front: float    # [s] from the transition to the apex over the front foot
+
+
+@dataclass(frozen=True, eq=False)
+class GridSummary:
+    """The grid search of one step: its best candidate."""
+
+    to: np.ndarray    # (2,) [m]
+    cost: float
+    evaluated: int    # candidates evaluated
+    seconds: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "to", _point(self.to))
+
+
+@dataclass(frozen=True, eq=False)
+class NlpSummary:
+    """The NLP refinement of one step: the best per-terrain-piece optimum, and Ipopt's reports."""
+
+    to: np.ndarray    # (2,) [m]
+    cost: float
+    status: str       # Ipopt status of the solve that gave ``to`` (or the best of them)
+    seconds: float
+    solves: int
+    iterations: int
+    used: bool        # the NLP foothold replaced the grid's (better, and verified)
+    statuses: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "to", _point(self.to))
+        object.__setattr__(self, "statuses", tuple(self.statuses))
+
+
+@dataclass(frozen=True, eq=False)
+class LandscapeSummary:
+    """The cost of every grid candidate of one step (NaN where infeasible) and its reason code."""
+
+    x: np.ndarray      # (B,) [m]
+    z: np.ndarray      # (B,) [m]
+    cost: np.ndarray   # (B,) NaN where infeasible
+    reason: np.ndarray = field(repr=False)  # (B,) int, see planner.model.reasons
+
+    def __post_init__(self) -> None:
+        for name, kind in (("x", float), ("z", float), ("cost", float), ("reason", int)):
+            arr = np.array(getattr(self, name), dtype=kind).reshape(-1)
+            arr.flags.writeable = False
+            object.__setattr__(self, name, arr)
+
+    def __len__(self) -> int:
+        return len(self.x)
+
+    @classmethod
+    def of(cls, landscape) -> "LandscapeSummary":
+        """The summary of a :class:`planner.step.landscape.Landscape`."""
+        return cls(landscape.feet[:, 0], landscape.feet[:, 1], landscape.cost, landscape.reason)
+
+
+@dataclass(frozen=True, eq=False)
+class StepRecord:
+    """One planned step: from the back foot to the chosen front foot."""
+
+    index: int                       # 1-based
+    back: np.ndarray                 # (2,) [m]
+    front: np.ndarray                # (2,) [m]
+    cost: float                      # the step cost of the chosen pair (S by default)
+    transition: TransitionState
+    v_back: float                    # apex velocities [m/s]
+    v_front: float
+    grid: GridSummary | None = None
+    nlp: NlpSummary | None = None
+    landscape: LandscapeSummary | None = field(default=None, repr=False)
+    warnings: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "back", _point(self.back))
+        object.__setattr__(self, "front", _point(self.front))
+        object.__setattr__(self, "warnings", tuple(self.warnings))
+
+    @property
+    def length(self) -> float:
+        """Horizontal step length [m]."""
+        return float(self.front[0] - self.back[0])

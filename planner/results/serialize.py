@@ -1,0 +1,139 @@
+"""plan.json: the one place where a plan becomes a JSON mapping and back (docs/spec.md).
+
+Every typed result (:class:`~planner.results.plan.Plan`, the step records of
+:mod:`planner.results.records`) is converted here and nowhere else.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..geometry.path import ComPath
+from ..spec.loader import load_problem
+from .records import GridSummary, LandscapeSummary, NlpSummary, StepRecord, TransitionState
+
+
+def vector(v) -> list[float]:
+    """A flat list of floats from any array-like."""
+    return [float(a) for a in np.asarray(v, float).reshape(-1)]
+
+
+# -- step records --------------------------------------------------------------------------------
+
+def transition_to_dict(tr: TransitionState) -> dict[str, float]:
+    return {"x": float(tr.x), "z": float(tr.z), "xdot": float(tr.xdot), "zdot": float(tr.zdot),
+            "t_back": float(tr.t_back), "t_front": float(tr.t_front)}
+
+
+def grid_to_dict(g: GridSummary) -> dict[str, Any]:
+    return {"to": vector(g.to), "cost": float(g.cost), "evaluated": int(g.evaluated),
+            "seconds": float(g.seconds)}
+
+
+def nlp_to_dict(n: NlpSummary) -> dict[str, Any]:
+    return {"to": vector(n.to), "cost": float(n.cost), "status": n.status,
+            "seconds": float(n.seconds), "solves": int(n.solves),
+            "iterations": int(n.iterations), "used": bool(n.used), "statuses": list(n.statuses)}
+
+
+def landscape_to_dict(land: LandscapeSummary) -> dict[str, list]:
+    return {"x": vector(land.x), "z": vector(land.z),
+            "cost": [None if not np.isfinite(c) else float(c) for c in land.cost],
+            "reason": [int(r) for r in land.reason]}
+
+
+def step_to_dict(step: StepRecord) -> dict[str, Any]:
+    out: dict[str, Any] = {"index": step.index, "from": vector(step.back), "to": vector(step.front),
+                           "cost": float(step.cost), "transition": transition_to_dict(step.transition),
+                           "apex_velocity": [float(step.v_back), float(step.v_front)]}
+    if step.grid is not None:
+        out["grid"] = grid_to_dict(step.grid)
+    if step.nlp is not None:
+        out["nlp"] = nlp_to_dict(step.nlp)
+    if step.landscape is not None:
+        out["landscape"] = landscape_to_dict(step.landscape)
+    if step.warnings:
+        out["warnings"] = list(step.warnings)
+    return out
+
+
+def step_from_dict(d: dict[str, Any]) -> StepRecord:
+    v = d.get("apex_velocity", [np.nan, np.nan])
+    tr = d["transition"]
+    transition = TransitionState(float(tr["x"]), float(tr["z"]), float(tr["xdot"]),
+                                 float(tr["zdot"]), float(tr["t_back"]), float(tr["t_front"]))
+    grid = nlp = land = None
+    if d.get("grid") is not None:
+        g = d["grid"]
+        grid = GridSummary(g["to"], float(g["cost"]), int(g["evaluated"]), float(g["seconds"]))
+    if d.get("nlp") is not None:
+        n = d["nlp"]
+        nlp = NlpSummary(n["to"], float(n["cost"]), str(n["status"]), float(n["seconds"]),
+                         int(n["solves"]), int(n["iterations"]), bool(n["used"]),
+                         tuple(n.get("statuses", ())))
+    if d.get("landscape") is not None:
+        ls = d["landscape"]
+        land = LandscapeSummary(ls["x"], ls["z"], [np.nan if c is None else c for c in ls["cost"]],
+                                ls["reason"])
+    return StepRecord(int(d.get("index", 0)), d["from"], d["to"], float(d["cost"]), transition,
+                      float(v[0]), float(v[1]), grid, nlp, land, tuple(d.get("warnings", ())))
+
+
+# -- the plan ------------------------------------------------------------------------------------
+
+def plan_to_dict(plan, reproducible: bool = False) -> dict[str, Any]:
+    """The plan.json mapping of ``plan`` (see :meth:`planner.results.plan.Plan.to_dict`)."""
+    com = plan.path.to_dict()
+    com.update({k: v for k, v in plan.path_report.items() if k not in com})
+    out: dict[str, Any] = {
+        "problem": plan.name,
+        "status": plan.status,
+        "apex_velocity": float(plan.apex_velocity),
+        "com_path": com,
+        "footholds": [vector(f) for f in plan.footholds],
+        "steps": [step_to_dict(s) for s in plan.steps],
+        "total_cost": plan.total_cost,
+        "timings": {k: float(v) for k, v in plan.timings.items()},
+    }
+    if plan.status != "ok" or plan.message:
+        out["message"] = plan.message
+    if plan.verification is not None:
+        out["verification"] = plan.verification
+    if plan.warnings:
+        out["warnings"] = list(plan.warnings)
+    if plan.problem is not None:
+        out["spec"] = plan.problem.to_dict()
+    if reproducible:
+        del out["timings"]
+        out = zero_timings(out)
+    return out
+
+
+def plan_fields_from_dict(data: dict[str, Any]) -> dict[str, Any]:
+    """The constructor arguments of a :class:`~planner.results.plan.Plan` from plan.json."""
+    problem = load_problem(data["spec"]) if "spec" in data else None
+    steps = tuple(step_from_dict(d) for d in data["steps"])
+    report = {k: v for k, v in data["com_path"].items() if k not in ("segments",)}
+    return dict(problem=problem, name=data["problem"], status=data["status"],
+                path=ComPath.from_dict(data["com_path"]), steps=steps,
+                first_foot=np.array(data["footholds"][0], float),
+                apex_velocity=float(data["apex_velocity"]), message=data.get("message", ""),
+                path_report=report, timings=dict(data.get("timings", {})),
+                verification=data.get("verification"), warnings=tuple(data.get("warnings", ())))
+
+
+def _is_timing(key: str) -> bool:
+    return key == "seconds" or key.endswith("_seconds")
+
+
+def zero_timings(obj: Any, timing: bool = False) -> Any:
+    """A copy of ``obj`` with every timing [s] (keys ``seconds``, ``*_seconds``) set to 0.0."""
+    if isinstance(obj, dict):
+        return {k: zero_timings(v, timing or _is_timing(str(k))) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [zero_timings(v, timing) for v in obj]
+    if timing and isinstance(obj, (int, float)) and not isinstance(obj, bool):
+        return 0.0
+    return obj

@@ -1,0 +1,75 @@
+"""The cost of a step: what the foothold searches minimise (docs/math.md sections 5-6).
+
+A cost is a :class:`StepCost`: a numeric form over the two stance phases of a batch of
+candidate steps (always), and optionally a symbolic form over the same phases written as CasADi
+expressions, which the foothold NLP minimises. The strain energy of the vertical phase, the
+paper's cost, is one implementation; a user's cost plugs in with
+``planner.solve(problem, cost=MyCost())`` and keeps the grid search, the NLP (when it has a
+symbolic form), the exact re-evaluation of every chosen step, the ``Plan``, its certificate and
+the plots (see the README, "How to add a cost").
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any, ClassVar
+
+import numpy as np
+
+from ..errors import PlannerError
+from ..phase.curves import PhaseCurves
+from ..phase.energy import strain_energy_from_curves
+from ..phase.symbolic import WindowCurve, strain_energy_expr
+
+
+class NoSymbolicForm(PlannerError, ValueError):
+    """A cost without a symbolic form was asked for the foothold NLP."""
+
+
+class StepCost(ABC):
+    """The cost of one step, from the back foot's stance to the front foot's.
+
+    ``back`` holds the back foot's phase curves from its foot forward to the transition,
+    ``front`` the front foot's from its foot backward to the transition, one row per candidate
+    (:class:`~planner.phase.curves.PhaseCurves`; ``x, z, xd, zd, xdd, zdd, t`` per node, NaN
+    where a curve is infeasible, whose candidates are discarded anyway). ``x1``, ``x2`` (B,)
+    are the back and front foot x [m]. Lower is better.
+    """
+
+    #: Short name recorded in plan.json (``"cost"`` of the plan) and shown in tables.
+    name: ClassVar[str] = "cost"
+    #: The unit of the cost, for tables and axes.
+    unit: ClassVar[str] = ""
+
+    @abstractmethod
+    def evaluate(self, back: PhaseCurves, front: PhaseCurves, x1: np.ndarray,
+                 x2: np.ndarray) -> np.ndarray:
+        """The cost of each candidate step, shape (B,)."""
+
+    def symbolic(self, back: WindowCurve, front: WindowCurve, x1, x2, nodes: int) -> Any:
+        """The same cost as a CasADi expression of one step's stance phases (node expressions
+        per panel, see :class:`~planner.phase.symbolic.WindowCurve`), or None when the cost has
+        no symbolic form: the footholds are then chosen on the grid alone."""
+        return None
+
+
+class StrainEnergy(StepCost):
+    """The strain energy S of the vertical phase [1/(m s^2)], eq. (10) (docs/math.md section 5)."""
+
+    name: ClassVar[str] = "strain_energy"
+    unit: ClassVar[str] = "1/(m s^2)"
+
+    def evaluate(self, back, front, x1, x2):
+        return strain_energy_from_curves(back, front, x1, x2)
+
+    def symbolic(self, back, front, x1, x2, nodes):
+        return strain_energy_expr(back, front, x1, x2, nodes)
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is StrainEnergy
+
+    def __hash__(self) -> int:
+        return hash(StrainEnergy)
+
+    def __repr__(self) -> str:
+        return "StrainEnergy()"

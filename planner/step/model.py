@@ -1,0 +1,83 @@
+"""How a step is evaluated: the phase and transition methods, their resolution, the cost and
+the limits (docs/math.md sections 3-6)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..model.limits import (Friction, LegLength, Limit, NoStep, StepWindow, Unilateral,
+                            limit_codes)
+from ..model.reasons import ReasonInfo
+from .costs import StepCost, StrainEnergy
+
+
+@dataclass(frozen=True)
+class StepModel:
+    """How a step is evaluated: phase and transition methods, their resolution, cost, limits.
+
+    Parameters
+    ----------
+    phase, transition
+        ``exact`` | ``perturbation`` and ``root`` | ``polyfit``.
+    nodes, subdivide
+        Chebyshev-Lobatto nodes per panel and panels per path piece (exact method). Measured on
+        the straight-path closed form and a curved OGH (``planner bench``): 20 nodes give S to
+        ~1e-11 relative and the transition to ~1e-15 m; 12 nodes keep the transition at
+        ~1e-15 m but S only to ~2e-7 relative, in about 60% of the time; 8 nodes leave S
+        wrong by a few percent.
+    perturbation_steps
+        Euler steps per curve (perturbation method).
+    step_length
+        (min, max) horizontal step [m].
+    leg_length
+        Max foot-to-CoM distance [m], or None.
+    friction
+        Coulomb coefficient, or None (no friction cone).
+    unilateral
+        The contact must push (normal force >= 0); on by default, as a point foot cannot pull.
+    cost
+        What the searches minimise (:class:`~planner.step.costs.StepCost`); the strain energy
+        by default.
+    extra_limits
+        A user's limits (:class:`~planner.model.limits.Limit`), applied after the built-in ones.
+    """
+
+    phase: str = "exact"
+    transition: str = "root"
+    nodes: int = 20
+    subdivide: int = 1
+    perturbation_steps: int = 1000
+    step_length: tuple[float, float] = (0.0, np.inf)
+    leg_length: float | None = None
+    friction: float | None = None
+    unilateral: bool = True
+    cost: StepCost = StrainEnergy()
+    extra_limits: tuple[Limit, ...] = ()
+
+    def phase_options(self) -> dict:
+        if self.phase == "exact":
+            return {"nodes": self.nodes, "subdivide": self.subdivide}
+        return {"steps": self.perturbation_steps}
+
+    @property
+    def limits(self) -> tuple[Limit, ...]:
+        """Every limit of a step, in the order a candidate's first failure is reported."""
+        built_in: list[Limit] = [StepWindow(*self.step_length), NoStep()]
+        if self.leg_length is not None:
+            built_in.append(LegLength(self.leg_length))
+        if self.unilateral:
+            built_in.append(Unilateral())
+        if self.friction is not None:
+            built_in.append(Friction(self.friction))
+        return tuple(built_in) + tuple(self.extra_limits)
+
+    @property
+    def stance_limits(self) -> tuple[Limit, ...]:
+        """The limits imposed at every node of the stance phases (the NLP's node constraints)."""
+        return tuple(lim for lim in self.limits if lim.stance)
+
+    def reason_codes(self) -> dict[int, ReasonInfo]:
+        """Message and hint of every limit's reason code (user limits included)."""
+        return limit_codes(self.limits)
