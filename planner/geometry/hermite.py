@@ -17,13 +17,17 @@ from typing import NamedTuple
 import casadi as ca
 import numpy as np
 
-# Hermite basis -> power basis: coefficient rows c_k of s^k, columns (p0, p1, m0, m1).
-_HERMITE_TO_POWER = np.array([
+from . import cubic
+
+#: The Hermite -> power map, the one place it is written: row k gives the coefficient ``c_k``
+#: of ``s^k`` as a combination of ``(p0, p1, m0, m1)``.
+HERMITE_TO_POWER = np.array([
     [1.0, 0.0, 0.0, 0.0],
     [0.0, 0.0, 1.0, 0.0],
     [-3.0, 3.0, -2.0, -1.0],
     [2.0, -2.0, 1.0, 1.0],
 ])
+HERMITE_TO_POWER.flags.writeable = False
 
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(32)
 _GL_S = 0.5 * (_GL_NODES + 1.0)
@@ -45,8 +49,12 @@ class HermiteSegment(NamedTuple):
         return cls(*vecs)
 
     def coefficients(self) -> np.ndarray:
-        """Power-basis coefficients, shape (4, 2): ``P(s) = sum_k c[k] s**k``."""
-        return _HERMITE_TO_POWER @ np.stack([self.p0, self.p1, self.m0, self.m1])
+        """Power-basis coefficients, shape (4, 2): ``P(s) = sum_k c[k] s**k``.
+
+        One matrix product with :data:`HERMITE_TO_POWER` (its rounding is the matrix
+        product's, not :func:`hermite_power_coefficients`' term order).
+        """
+        return HERMITE_TO_POWER @ np.stack([self.p0, self.p1, self.m0, self.m1])
 
     def evaluate(self, s, derivative: int = 0) -> np.ndarray:
         """Point (or its ``derivative``-th derivative in s) at parameters ``s``; shape (..., 2)."""
@@ -76,38 +84,43 @@ class HermiteSegment(NamedTuple):
     def casadi(self, s) -> ca.SX | ca.MX:
         """The point ``P(s)`` as a CasADi 2-vector for a symbolic ``s``."""
         c = self.coefficients()
-        return ca.vertcat(*(c[0, i] + s * (c[1, i] + s * (c[2, i] + s * c[3, i])) for i in range(2)))
+        return ca.vertcat(*(cubic.value(*c[:, i], s) for i in range(2)))
 
 
 def hermite_power_coefficients(p0, p1, m0, m1):
     """Power-basis coefficients of a Hermite segment for numeric or CasADi inputs.
 
-    Returns the four coefficient 2-vectors ``(c0, c1, c2, c3)`` with ``P(s) = sum c_k s^k``.
-    Works for numpy arrays and for CasADi expressions alike.
+    Returns the four coefficient 2-vectors ``(c0, c1, c2, c3)`` with ``P(s) = sum c_k s^k``,
+    each the combination of row k of :data:`HERMITE_TO_POWER` written out term by term
+    (``c2 = -3 p0 + 3 p1 - 2 m0 - m1``, ``c3 = 2 p0 - 2 p1 + m0 + m1``). Works for numpy
+    arrays and for CasADi expressions alike.
     """
-    c0 = p0
-    c1 = m0
-    c2 = -3 * p0 + 3 * p1 - 2 * m0 - m1
-    c3 = 2 * p0 - 2 * p1 + m0 + m1
-    return c0, c1, c2, c3
+    return tuple(_combine(row, (p0, p1, m0, m1)) for row in HERMITE_TO_POWER)
+
+
+def _combine(weights, terms):
+    """``sum_j weights[j] terms[j]`` left to right, skipping zero weights, a weight of +-1 as
+    adding or subtracting the term and a negative weight as subtracting its magnitude."""
+    out = None
+    for weight, term in zip(weights, terms):
+        weight = float(weight)
+        if weight == 0.0:
+            continue
+        size = abs(weight)
+        part = term if size == 1.0 else size * term
+        if out is None:
+            out = part if weight > 0 else (-size) * term
+        else:
+            out = out + part if weight > 0 else out - part
+    return out
 
 
 def evaluate_power(coeffs: np.ndarray, s: np.ndarray, derivative: int = 0) -> np.ndarray:
     """Evaluate power-basis cubics ``coeffs`` (..., 4, 2) at ``s`` (broadcast); returns (..., 2).
 
     ``coeffs`` of shape (4, 2) evaluates one segment at every ``s``; of shape (n, 4, 2) with
-    ``s`` of shape (n,) evaluates segment i at s[i].
+    ``s`` of shape (n,) evaluates segment i at s[i]. The arithmetic is :func:`cubic.evaluate`'s.
     """
     c = np.asarray(coeffs, dtype=float)
     s = np.asarray(s, dtype=float)[..., None]
-    if derivative == 0:
-        return c[..., 0, :] + s * (c[..., 1, :] + s * (c[..., 2, :] + s * c[..., 3, :]))
-    if derivative == 1:
-        return c[..., 1, :] + s * (2.0 * c[..., 2, :] + s * 3.0 * c[..., 3, :])
-    if derivative == 2:
-        return 2.0 * c[..., 2, :] + 6.0 * s * c[..., 3, :]
-    if derivative == 3:
-        return 6.0 * c[..., 3, :] + 0.0 * s
-    if derivative > 3:
-        return 0.0 * c[..., 0, :] + 0.0 * s
-    raise ValueError(f"derivative must be >= 0, got {derivative}")
+    return cubic.evaluate(c[..., 0, :], c[..., 1, :], c[..., 2, :], c[..., 3, :], s, derivative)

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from . import cubic, graph
 from .hermite import HermiteSegment, evaluate_power
 
 _JOINT_TOL = 1e-9  # [m] two consecutive pieces must share their joint point to this tolerance
@@ -87,7 +88,7 @@ class ComPath:
         """
         x = np.clip(np.asarray(x, dtype=float), self.x_breaks[0], self.x_breaks[-1])
         idx = np.clip(np.searchsorted(self.x_breaks, x, side="right") - 1, 0, self.n_segments - 1)
-        c = self.coeffs[idx][..., 0]  # (..., 4) X coefficients
+        cx = np.moveaxis(self.coeffs[idx][..., 0], -1, 0)  # X coefficients c0..c3, each (...)
         x0, x1 = self.x_breaks[idx], self.x_breaks[idx + 1]
         width = np.where(x1 > x0, x1 - x0, 1.0)
         s = np.clip((x - x0) / width, 0.0, 1.0)
@@ -95,10 +96,10 @@ class ComPath:
         # Newton from the chord guess, kept inside the bracket [lo, hi] (bisecting when a step
         # leaves it). A closed bracket accepts the root itself: X' > 0 converges in 2-4 steps.
         for _ in range(60):
-            fx = c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3])) - x
+            fx = cubic.value(*cx, s) - x
             lo = np.where(fx < 0, s, lo)
             hi = np.where(fx > 0, s, hi)
-            dfx = c[..., 1] + s * (2 * c[..., 2] + 3 * s * c[..., 3])
+            dfx = cubic.first(*cx, s)
             step = np.where((dfx > 0) & (fx != 0), fx / np.where(dfx > 0, dfx, 1.0), 0.0)
             s_new = np.clip(s - step, 0.0, 1.0)   # a rounding-level root beyond the piece's end
             bad = (s_new < lo) | (s_new > hi) | ((dfx <= 0) & (fx != 0))
@@ -138,9 +139,11 @@ def graph_derivatives(coeffs: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np
     """(g, g', g'') of the graph z = g(x) of pieces ``coeffs`` (..., 4, 2) at parameters ``s``.
 
     .. math:: g' = Z'/X', \\qquad g'' = (Z''X' - Z'X'')/X'^3
+
+    (:mod:`planner.geometry.graph`).
     """
     p = evaluate_power(coeffs, s)
     d1 = evaluate_power(coeffs, s, 1)
     d2 = evaluate_power(coeffs, s, 2)
-    xs, zs = d1[..., 0], d1[..., 1]
-    return p[..., 1], zs / xs, (d2[..., 1] * xs - zs * d2[..., 0]) / xs**3
+    dz, d2z = graph.derivatives(d1[..., 0], d1[..., 1], d2[..., 0], d2[..., 1])
+    return p[..., 1], dz, d2z
