@@ -254,7 +254,7 @@ def corridor_margin(path, terrain, c_min: float, c_max: float, per_segment: int 
 
     Taken at ``per_segment`` samples per piece and at every terrain vertex under the path: a
     check by sampling, deliberately independent of the planner's exact test
-    (:func:`planner.path_planning.corridor_margin`), which the certificate is there to confirm.
+    (:func:`planner.compath.planning.corridor_margin`), which the certificate is there to confirm.
     """
     pts = path.sample(per_segment)
     x0, x1 = path.x_range

@@ -1,0 +1,33 @@
+"""What a spec may ask for: the accepted choices, and the bounds on input size and work
+(docs/spec.md, "Limits on input")."""
+
+from __future__ import annotations
+
+#: Largest spec file accepted [bytes].
+MAX_FILE_BYTES = 1 << 20
+#: Largest magnitude of any number in a spec [m, m/s, deg, -]; far beyond any robot, and small
+#: enough that squares and products stay finite.
+MAX_MAGNITUDE = 1e6
+#: Deepest nesting of YAML collections accepted [-] (a spec needs 5).
+MAX_YAML_DEPTH = 32
+#: Most values a YAML document may expand to, aliases counted at every use [-]
+#: (refuses "billion laughs" documents before they are built).
+MAX_YAML_NODES = 200_000
+#: Most terrain vertices a generator may make [-].
+MAX_TERRAIN_POINTS = 100_000
+#: Most candidate footholds per step, (max - min step length) / grid_step [-].
+MAX_GRID_CANDIDATES = 100_000
+#: Largest ``com_path.z_samples`` [-] (the path family evaluates z_samples^2 curves per segment).
+MAX_Z_SAMPLES = 1001
+#: Largest ``gait.max_steps`` [-].
+MAX_STEPS = 100_000
+#: Largest ``solver.ipopt_max_iter`` [-].
+MAX_IPOPT_ITER = 1_000_000
+#: Largest ``solver.perturbation_steps`` [-].
+MAX_PERTURBATION_STEPS = 1_000_000
+
+PHASES = ("exact", "perturbation")
+TRANSITIONS = ("root", "polyfit")
+FOOT_SEARCHES = ("grid", "nlp")
+PATH_SEARCHES = ("family", "nlp")
+TIE_BREAKS = ("progress", "nearest")

@@ -1,0 +1,222 @@
+"""The problem dataclasses a spec loads into: frozen, validated, in SI units (angles in radians)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Any
+
+from ..geometry.terrain import Terrain
+
+
+@dataclass(frozen=True)
+class Robot:
+    """The robot's kinematic abstraction.
+
+    Attributes
+    ----------
+    com_offset
+        ``(c_min, c_max)`` [m]: the CoM corridor above the terrain, ``0 < c_min < c_max``.
+    step_length
+        ``(min, max)`` [m]: horizontal distance between consecutive footholds, ``0 <= min < max``.
+    leg_length
+        Largest foot-to-CoM distance over a stance [m]; ``None``: not checked.
+    friction
+        Coulomb friction coefficient mu > 0 [-]; ``None``: not checked.
+    """
+
+    com_offset: tuple[float, float]
+    step_length: tuple[float, float]
+    leg_length: float | None = None
+    friction: float | None = None
+
+
+@dataclass(frozen=True)
+class Waypoint:
+    """A CoM path waypoint.
+
+    Attributes
+    ----------
+    x
+        Abscissa [m].
+    heading
+        Path direction [rad], counter-clockwise from +x, ``|heading| < pi/2``.
+    z
+        Height [m]; ``None``: free, chosen inside the corridor by the path planner.
+    """
+
+    x: float
+    heading: float
+    z: float | None = None
+
+
+@dataclass(frozen=True)
+class ComPathSpec:
+    """What the CoM path must pass through.
+
+    Attributes
+    ----------
+    start
+        First waypoint; its ``z`` is given.
+    waypoints
+        One or more further waypoints, x strictly increasing after ``start.x``.
+    z_samples
+        Heights sampled per free waypoint in the path family [-], ``>= 3``.
+    max_d2z
+        Optional bound on the path's ``|d2z/dx2|`` [1/m], > 0; None leaves it free. At
+        horizontal speed ``v`` the CoM's vertical acceleration is about ``v^2 * d2z/dx2``.
+    """
+
+    start: Waypoint
+    waypoints: tuple[Waypoint, ...]
+    z_samples: int = 41
+    max_d2z: float | None = None
+
+
+@dataclass(frozen=True)
+class Gait:
+    """The walking gait.
+
+    Attributes
+    ----------
+    apex_velocity
+        Horizontal CoM velocity when passing over each foothold [m/s], > 0.
+    first_foot
+        x of the initial foothold F0 [m]; its z is the terrain's.
+    goal_x
+        Planning stops once a foothold reaches this x [m], ``> first_foot``.
+    apex_velocities
+        Optional per-foothold override [m/s]: foothold i (F0 is 0) uses
+        ``apex_velocities[min(i, len - 1)]``.
+    progress_weight
+        Weight w >= 0 [units of the cost per m; 1/(m^2 s^2) for S]: the selection score is
+        the cost minus w times the step length.
+    max_steps
+        Largest number of steps planned [-], >= 1.
+    """
+
+    apex_velocity: float
+    first_foot: float
+    goal_x: float
+    apex_velocities: tuple[float, ...] | None = None
+    progress_weight: float = 0.0
+    max_steps: int = 200
+
+    def apex_velocity_at(self, i: int) -> float:
+        """Apex velocity [m/s] over foothold ``i`` (F0 is 0)."""
+        if self.apex_velocities is None:
+            return self.apex_velocity
+        return self.apex_velocities[min(i, len(self.apex_velocities) - 1)]
+
+
+@dataclass(frozen=True)
+class SolverOptions:
+    """Numerical method choices.
+
+    Attributes
+    ----------
+    phase
+        ``"exact"`` (ODE integration) or ``"perturbation"`` (the paper's explicit Euler, eq. 9).
+    transition
+        ``"root"`` (exact root of w1 - w2) or ``"polyfit"`` (the paper's 6th-degree fits).
+    foot_search
+        ``"grid"`` (terrain points) or ``"nlp"`` (Ipopt, warm-started from the grid).
+    grid_step
+        Spacing of candidate footholds along the terrain [m], > 0.
+    perturbation_steps
+        Euler steps per phase curve for the perturbation method [-], >= 10.
+    path_search
+        ``"family"`` (sampled z, the paper's) or ``"nlp"`` (min-length CoM path over continuous z).
+    ipopt_max_iter
+        Ipopt iteration limit [-], >= 1.
+    tie_break
+        ``"progress"`` (the farther foothold) or ``"nearest"`` when scores tie (within 1e-12
+        plus 1e-9 relative).
+    """
+
+    phase: str = "exact"
+    transition: str = "root"
+    foot_search: str = "nlp"
+    grid_step: float = 0.005
+    perturbation_steps: int = 1000
+    path_search: str = "nlp"
+    ipopt_max_iter: int = 200
+    tie_break: str = "progress"
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A complete, validated planning problem.
+
+    Attributes
+    ----------
+    name
+        Problem name (defaults to the spec file's stem, or ``"problem"`` for a mapping).
+    terrain, robot, com_path, gait, solver
+        The spec's sections.
+    source
+        The spec file's path, ``None`` when built from a mapping. Not compared.
+    """
+
+    name: str
+    terrain: Terrain
+    robot: Robot
+    com_path: ComPathSpec
+    gait: Gait
+    solver: SolverOptions = SolverOptions()
+    source: str | None = field(default=None, compare=False)
+
+    def corridor(self, x):
+        """CoM corridor bounds ``(z_low, z_high)`` [m] at ``x`` [m]."""
+        h = self.terrain.height(x)
+        c_min, c_max = self.robot.com_offset
+        return h + c_min, h + c_max
+
+    def to_dict(self) -> dict[str, Any]:
+        """The canonical spec mapping (degrees, plain Python types, explicit terrain points).
+
+        ``load_problem(problem.to_dict()) == problem``; the mapping can be written with
+        ``yaml.safe_dump`` and reloaded.
+        """
+        def waypoint(w: Waypoint) -> dict[str, Any]:
+            out: dict[str, Any] = {"x": w.x}
+            if w.z is not None:
+                out["z"] = w.z
+            out["heading"] = _to_degrees(w.heading)
+            return out
+
+        def drop_none(d: dict[str, Any]) -> dict[str, Any]:
+            return {k: v for k, v in d.items() if v is not None}
+
+        r, c, g, s = self.robot, self.com_path, self.gait, self.solver
+        return {
+            "name": self.name,
+            "terrain": {
+                "points": [[float(x), float(z)] for x, z in self.terrain.points],
+                "no_step": [list(iv) for iv in self.terrain.no_step],
+            },
+            "robot": drop_none({
+                "com_offset": list(r.com_offset), "step_length": list(r.step_length),
+                "leg_length": r.leg_length, "friction": r.friction}),
+            "com_path": drop_none({"start": waypoint(c.start),
+                                   "waypoints": [waypoint(w) for w in c.waypoints],
+                                   "z_samples": c.z_samples, "max_d2z": c.max_d2z}),
+            "gait": drop_none({
+                "apex_velocity": g.apex_velocity, "first_foot": g.first_foot, "goal_x": g.goal_x,
+                "apex_velocities": None if g.apex_velocities is None else list(g.apex_velocities),
+                "progress_weight": g.progress_weight, "max_steps": g.max_steps}),
+            "solver": {k: getattr(s, k) for k in s.__dataclass_fields__},
+        }
+
+
+def _to_degrees(rad: float) -> float:
+    """Degrees that convert back to exactly ``rad``, preferring the shortest decimal."""
+    deg = math.degrees(rad)
+    near = [deg]
+    for direction in (math.inf, -math.inf):
+        d = deg
+        for _ in range(4):
+            d = math.nextafter(d, direction)
+            near.append(d)
+    exact = [d for d in [round(deg, k) for k in range(16)] + near if math.radians(d) == rad]
+    return min(exact, key=lambda d: len(repr(d))) if exact else deg

@@ -1,0 +1,326 @@
+"""Validation of each spec section into its dataclass, with one-line errors naming the field."""
+
+from __future__ import annotations
+
+import inspect
+import math
+import numbers
+import typing
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+from ..errors import SpecError
+from ..geometry.generators import GENERATORS
+from ..geometry.terrain import Terrain
+from .bounds import (FOOT_SEARCHES, MAX_GRID_CANDIDATES, MAX_IPOPT_ITER, MAX_MAGNITUDE,
+                     MAX_PERTURBATION_STEPS, MAX_STEPS, MAX_TERRAIN_POINTS, MAX_Z_SAMPLES,
+                     PATH_SEARCHES, PHASES, TIE_BREAKS, TRANSITIONS)
+from .model import ComPathSpec, Gait, Robot, SolverOptions, Waypoint
+from .yaml_io import one_line
+
+# Tolerance [m] when testing a waypoint height against the corridor.
+_CORRIDOR_TOL = 1e-12
+
+
+def show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def kind(value: Any) -> str:
+    return "null" if value is None else type(value).__name__
+
+
+class Checker:
+    """Typed readers of raw spec values; each raises a one-line :class:`SpecError`."""
+
+    def __init__(self, source: str):
+        self.source = source
+
+    def error(self, where: str | None, message: str) -> SpecError:
+        return SpecError(one_line(message), source=self.source, field=where or None)
+
+    def mapping(self, value: Any, where: str, required: tuple[str, ...] = (),
+                optional: tuple[str, ...] = (), hint: str = "") -> dict[str, Any]:
+        """A mapping with exactly the ``required`` keys and some of the ``optional`` ones."""
+        if not isinstance(value, Mapping):
+            raise self.error(where or None, f"must be a mapping with keys "
+                             f"{', '.join(required + optional)}, got {kind(value)}{hint}")
+        allowed = required + optional
+        unknown = [k for k in value if k not in allowed]
+        if unknown:
+            key = unknown[0]
+            raise self.error(join(where, str(key)), f"unknown key; allowed here: "
+                             f"{', '.join(allowed)}; remove it or fix its spelling")
+        for key in required:
+            if key not in value:
+                raise self.error(join(where, key) if where else key,
+                                 f"missing required key{hint}; add it")
+        return dict(value)
+
+    def number(self, value: Any, where: str, *, gt: float | None = None,
+               ge: float | None = None, unit: str = "") -> float:
+        """A finite real number (bool refused), optionally ``> gt`` or ``>= ge``."""
+        if isinstance(value, bool) or not isinstance(value, numbers.Real):
+            raise self.error(where, f"must be a number{unit and ' in ' + unit}, got "
+                             f"{kind(value)} {show(value)}")
+        out = float(value)
+        if not math.isfinite(out):
+            raise self.error(where, f"must be a finite number, got {out}; give a finite value")
+        if abs(out) > MAX_MAGNITUDE:
+            raise self.error(where, f"must be within +-{MAX_MAGNITUDE:g}{unit and ' ' + unit}, "
+                             f"got {out:g}; check the units")
+        if gt is not None and not out > gt:
+            raise self.error(where, f"must be > {gt:g}{unit and ' ' + unit}, got {out:g}")
+        if ge is not None and not out >= ge:
+            raise self.error(where, f"must be >= {ge:g}{unit and ' ' + unit}, got {out:g}")
+        return out
+
+    def optional_number(self, value: Any, where: str, **limits) -> float | None:
+        return None if value is None else self.number(value, where, **limits)
+
+    def integer(self, value: Any, where: str, *, ge: int, le: int | None = None) -> int:
+        """An integer (bool refused) ``>= ge`` and, when given, ``<= le``."""
+        if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+            raise self.error(where, f"must be an integer, got {kind(value)} {show(value)}")
+        if value < ge:
+            raise self.error(where, f"must be an integer >= {ge}, got {int(value)}")
+        if le is not None and value > le:
+            raise self.error(where, f"must be an integer <= {le}, got {show(int(value))}")
+        return int(value)
+
+    def sequence(self, value: Any, where: str, what: str) -> list[Any]:
+        if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):
+            raise self.error(where, f"must be a list of {what}, got {kind(value)} {show(value)}")
+        return list(value)
+
+    def pair(self, value: Any, where: str, names: str = "[a, b]",
+             unit: str = "m") -> tuple[float, float]:
+        """Two finite numbers."""
+        items = self.sequence(value, where, f"two numbers {names} in {unit}")
+        if len(items) != 2:
+            raise self.error(where, f"must be two numbers {names} in {unit}, "
+                             f"got {len(items)} item(s)")
+        return tuple(self.number(v, f"{where}[{i}]") for i, v in enumerate(items))
+
+    def choice(self, value: Any, where: str, choices: tuple[str, ...]) -> str:
+        if value not in choices or not isinstance(value, str):
+            raise self.error(where, f"unknown value {show(value)}; choose one of: "
+                             f"{', '.join(choices)}")
+        return value
+
+    def heading(self, value: Any, where: str) -> float:
+        """A heading in degrees within (-90, 90), returned in radians."""
+        deg = self.number(value, where, unit="deg")
+        if not abs(deg) < 90:
+            raise self.error(where, f"heading ({deg:g} deg) must be in (-90, 90) deg; "
+                             "the CoM path must advance along +x")
+        return math.radians(deg)
+
+
+def join(where: str, key: str) -> str:
+    return f"{where}.{key}" if where else key
+
+
+def parse_terrain(c: Checker, raw: Any) -> Terrain:
+    hint = " (points: [[x, z], ...] or generator: NAME)"
+    if isinstance(raw, Mapping) and "generator" in raw:
+        return parse_generated_terrain(c, raw)
+    sec = c.mapping(raw, "terrain", ("points",), ("no_step", "generator"), hint=hint)
+    items = c.sequence(sec["points"], "terrain.points", "[x, z] pairs in m")
+    if len(items) < 2:
+        raise c.error("terrain.points", f"needs at least 2 points, got {len(items)}; "
+                      "add points so the terrain spans the path")
+    pts = [c.pair(p, f"terrain.points[{i}]", "[x, z]") for i, p in enumerate(items)]
+    for i in range(1, len(pts)):
+        if not pts[i][0] > pts[i - 1][0]:
+            raise c.error(f"terrain.points[{i}]", f"x ({pts[i][0]:g}) must be > the previous "
+                          f"point's x ({pts[i - 1][0]:g}); terrain x must strictly increase")
+    no_step = []
+    for i, iv in enumerate(c.sequence(sec.get("no_step", []), "terrain.no_step",
+                                      "[x0, x1] intervals in m")):
+        a, b = c.pair(iv, f"terrain.no_step[{i}]", "[x0, x1]")
+        if not a < b:
+            raise c.error(f"terrain.no_step[{i}]", f"x0 ({a:g}) must be < x1 ({b:g}); swap them")
+        no_step.append((a, b))
+    return Terrain(np.array(pts), tuple(no_step))
+
+
+def parse_generated_terrain(c: Checker, raw: Mapping) -> Terrain:
+    name = raw["generator"]
+    if not isinstance(name, str) or name not in GENERATORS:
+        raise c.error("terrain.generator", f"unknown generator {show(name)}; choose one of: "
+                      f"{', '.join(GENERATORS)}")
+    gen = GENERATORS[name]
+    params = inspect.signature(gen).parameters
+    hints = typing.get_type_hints(gen)
+    unknown = [k for k in raw if k != "generator" and k not in params]
+    if unknown:
+        raise c.error(f"terrain.{unknown[0]}", f"unknown parameter for generator '{name}'; "
+                      f"allowed: {', '.join(params)}; remove it or fix its spelling")
+    kwargs = {}
+    for key, par in params.items():
+        where = f"terrain.{key}"
+        if key not in raw:
+            if par.default is inspect.Parameter.empty:
+                raise c.error(where, f"missing parameter of generator '{name}' (needs "
+                              f"{', '.join(k for k, p in params.items() if p.default is p.empty)})"
+                              "; add it")
+            continue
+        kind = hints.get(key)
+        if kind is int:
+            kwargs[key] = c.integer(raw[key], where, ge=0)
+        elif typing.get_origin(kind) is tuple:
+            kwargs[key] = c.pair(raw[key], where, "[x_start, x_end]")
+        else:
+            kwargs[key] = c.number(raw[key], where)
+    check_generator_size(c, name, kwargs)
+    try:
+        return gen(**kwargs)
+    except ValueError as exc:
+        raise c.error("terrain", f"generator '{name}': {exc}") from exc
+
+
+def check_generator_size(c: Checker, name: str, kwargs: dict[str, Any]) -> None:
+    """Refuse generator parameters that would make more than MAX_TERRAIN_POINTS vertices."""
+    x0, x1 = kwargs.get("x_range", (0.0, 0.0))
+    if name == "rough" and kwargs.get("spacing", 0) > 0 and x1 > x0:
+        n = (x1 - x0) / kwargs["spacing"]
+        if n > MAX_TERRAIN_POINTS:
+            raise c.error("terrain.spacing", f"spacing ({kwargs['spacing']:g} m) makes {n:.3g} "
+                          f"vertices over x_range, over the {MAX_TERRAIN_POINTS} limit; "
+                          "raise spacing or shorten x_range")
+    if name == "stairs" and kwargs.get("count", 0) > MAX_TERRAIN_POINTS // 2:
+        raise c.error("terrain.count", f"count ({kwargs['count']}) is over the "
+                      f"{MAX_TERRAIN_POINTS // 2} limit; use fewer steps")
+
+
+def parse_robot(c: Checker, raw: Any) -> Robot:
+    sec = c.mapping(raw, "robot", ("com_offset", "step_length"), ("leg_length", "friction"))
+    c_min, c_max = c.pair(sec["com_offset"], "robot.com_offset", "[c_min, c_max]")
+    if not c_min > 0:
+        raise c.error("robot.com_offset", f"c_min ({c_min:g}) must be > 0 m; the corridor "
+                      "lies above the terrain")
+    if not c_min < c_max:
+        raise c.error("robot.com_offset", f"c_min ({c_min:g}) must be < c_max ({c_max:g}); "
+                      "swap or widen the corridor")
+    s_min, s_max = c.pair(sec["step_length"], "robot.step_length", "[min, max]")
+    if not s_min >= 0:
+        raise c.error("robot.step_length", f"min ({s_min:g}) must be >= 0 m")
+    if not s_min < s_max:
+        raise c.error("robot.step_length", f"min ({s_min:g}) must be < max ({s_max:g}); "
+                      "swap or widen the window")
+    return Robot((c_min, c_max), (s_min, s_max),
+                 c.optional_number(sec.get("leg_length"), "robot.leg_length", gt=0, unit="m"),
+                 c.optional_number(sec.get("friction"), "robot.friction", gt=0))
+
+
+def parse_waypoint(c: Checker, raw: Any, where: str, z_required: bool) -> Waypoint:
+    required = ("x", "z", "heading") if z_required else ("x", "heading")
+    sec = c.mapping(raw, where, required, () if z_required else ("z",))
+    return Waypoint(c.number(sec["x"], f"{where}.x", unit="m"),
+                    c.heading(sec["heading"], f"{where}.heading"),
+                    c.optional_number(sec.get("z"), f"{where}.z", unit="m"))
+
+
+def parse_com_path(c: Checker, raw: Any) -> ComPathSpec:
+    sec = c.mapping(raw, "com_path", ("start", "waypoints"), ("z_samples", "max_d2z"))
+    start = parse_waypoint(c, sec["start"], "com_path.start", z_required=True)
+    items = c.sequence(sec["waypoints"], "com_path.waypoints", "waypoints {x, heading, z}")
+    if not items:
+        raise c.error("com_path.waypoints", "needs at least one waypoint; add the path's end")
+    wps = tuple(parse_waypoint(c, w, f"com_path.waypoints[{i}]", z_required=False)
+                for i, w in enumerate(items))
+    z_samples = c.integer(sec.get("z_samples", 41), "com_path.z_samples", ge=3,
+                          le=MAX_Z_SAMPLES)
+    max_d2z = c.optional_number(sec.get("max_d2z"), "com_path.max_d2z", gt=0.0, unit="1/m")
+    return ComPathSpec(start, wps, z_samples, max_d2z)
+
+
+def parse_gait(c: Checker, raw: Any) -> Gait:
+    sec = c.mapping(raw, "gait", ("apex_velocity", "first_foot", "goal_x"),
+                    ("apex_velocities", "progress_weight", "max_steps"))
+    speeds = sec.get("apex_velocities")
+    if speeds is not None:
+        items = c.sequence(speeds, "gait.apex_velocities", "velocities in m/s")
+        if not items:
+            raise c.error("gait.apex_velocities", "is empty; give at least one velocity or "
+                          "remove the key")
+        speeds = tuple(c.number(v, f"gait.apex_velocities[{i}]", gt=0, unit="m/s")
+                       for i, v in enumerate(items))
+    return Gait(c.number(sec["apex_velocity"], "gait.apex_velocity", gt=0, unit="m/s"),
+                c.number(sec["first_foot"], "gait.first_foot", unit="m"),
+                c.number(sec["goal_x"], "gait.goal_x", unit="m"),
+                speeds,
+                c.number(sec.get("progress_weight", 0.0), "gait.progress_weight", ge=0),
+                c.integer(sec.get("max_steps", 200), "gait.max_steps", ge=1, le=MAX_STEPS))
+
+
+def parse_solver(c: Checker, raw: Any) -> SolverOptions:
+    d = SolverOptions()
+    sec = c.mapping({} if raw is None else raw, "solver", (), tuple(d.__dataclass_fields__))
+
+    def get(key: str) -> Any:
+        return sec.get(key, getattr(d, key))
+
+    return SolverOptions(
+        phase=c.choice(get("phase"), "solver.phase", PHASES),
+        transition=c.choice(get("transition"), "solver.transition", TRANSITIONS),
+        foot_search=c.choice(get("foot_search"), "solver.foot_search", FOOT_SEARCHES),
+        grid_step=c.number(get("grid_step"), "solver.grid_step", gt=0, unit="m"),
+        perturbation_steps=c.integer(get("perturbation_steps"), "solver.perturbation_steps",
+                                     ge=10, le=MAX_PERTURBATION_STEPS),
+        path_search=c.choice(get("path_search"), "solver.path_search", PATH_SEARCHES),
+        ipopt_max_iter=c.integer(get("ipopt_max_iter"), "solver.ipopt_max_iter", ge=1,
+                                 le=MAX_IPOPT_ITER),
+        tie_break=c.choice(get("tie_break"), "solver.tie_break", TIE_BREAKS),
+    )
+
+
+def check_geometry(c: Checker, terrain: Terrain, robot: Robot, path: ComPathSpec,
+                    gait: Gait, solver: SolverOptions) -> None:
+    """Cross-section checks: everything inside the terrain, the path and the corridor."""
+    s_min, s_max = robot.step_length
+    candidates = (s_max - s_min) / solver.grid_step
+    if candidates > MAX_GRID_CANDIDATES:
+        raise c.error("solver.grid_step", f"grid_step ({solver.grid_step:g} m) makes "
+                      f"{candidates:.3g} candidates over the step window [{s_min:g}, "
+                      f"{s_max:g}] m, over the {MAX_GRID_CANDIDATES} limit; raise grid_step")
+    t_min, t_max = terrain.x_range
+    c_min, c_max = robot.com_offset
+    points = [("com_path.start", path.start)] + [
+        (f"com_path.waypoints[{i}]", w) for i, w in enumerate(path.waypoints)]
+    prev = None
+    for where, w in points:
+        if not t_min <= w.x <= t_max:
+            raise c.error(f"{where}.x", f"x ({w.x:g}) is outside the terrain [{t_min:g}, "
+                          f"{t_max:g}] m; move it inside or extend the terrain")
+        if prev is not None and not w.x > prev:
+            raise c.error(f"{where}.x", f"x ({w.x:g}) must be > the previous waypoint's x "
+                          f"({prev:g}); waypoint x must strictly increase")
+        prev = w.x
+        if w.z is not None:
+            h = float(terrain.height(w.x))
+            lo, hi = h + c_min, h + c_max
+            if w.z < lo - _CORRIDOR_TOL or w.z > hi + _CORRIDOR_TOL:
+                side, miss = ("below", lo - w.z) if w.z < lo else ("above", w.z - hi)
+                raise c.error(f"{where}.z", f"z ({w.z:g}) is {side} the CoM corridor "
+                              f"[{lo:g}, {hi:g}] m at x={w.x:g} by {miss:.3g} m; "
+                              f"give a z inside it{'' if where.endswith('start') else ' or omit z'}")
+    p_min, p_max = path.start.x, path.waypoints[-1].x
+    ff, goal = gait.first_foot, gait.goal_x
+    if not (t_min <= ff <= t_max and p_min <= ff <= p_max):
+        raise c.error("gait.first_foot", f"first_foot ({ff:g}) must lie inside the terrain "
+                      f"[{t_min:g}, {t_max:g}] m and the CoM path [{p_min:g}, {p_max:g}] m; "
+                      "move it")
+    if not terrain.allowed(ff):
+        raise c.error("gait.first_foot", f"first_foot ({ff:g}) is inside a no_step interval; "
+                      "move it onto allowed ground")
+    if not goal > ff:
+        raise c.error("gait.goal_x", f"goal_x ({goal:g}) must be > first_foot ({ff:g}); "
+                      "put the goal ahead of the first foot")
+    if not goal <= p_max:
+        raise c.error("gait.goal_x", f"goal_x ({goal:g}) is beyond the CoM path's end "
+                      f"({p_max:g} m); extend the path or move the goal back")
