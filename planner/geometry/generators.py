@@ -1,4 +1,4 @@
-"""Generators for the usual test terrains; each returns a :class:`~planner.terrain.Terrain`.
+"""Generators for the usual test terrains; each returns a :class:`~planner.geometry.terrain.Terrain`.
 
 Every length is in metres. A terrain is a function z(x), so a vertical riser cannot be
 represented: ``riser_width=0`` stands for a near-vertical riser :data:`VERTICAL_RISER` wide.

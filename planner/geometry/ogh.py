@@ -70,6 +70,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from .backend import xp as _xp
 from .hermite import HermiteSegment, evaluate_power
 from .path import ComPath
 
@@ -93,11 +94,6 @@ _KIND_OF_REGION = {"line": "line", "C": "ogh", "S": "coh2", "wide-C": "coh2", "t
 
 
 # -- small helpers ---------------------------------------------------------------------------
-def _xp(*values):
-    """The maths backend for ``values``: :mod:`casadi` if any is symbolic, else :mod:`numpy`."""
-    return ca if any(isinstance(v, (ca.SX, ca.MX, ca.DM)) for v in values) else np
-
-
 def wrap_angle(angle: float) -> float:
     """Normalise an angle [rad] to ``(-pi, pi]``."""
     a = math.remainder(float(angle), 2 * math.pi)
@@ -388,7 +384,7 @@ class Curve:
         return np.asarray(self.leg_lengths, dtype=float)
 
     def to_path(self) -> ComPath:
-        """This curve as a :class:`~planner.path.ComPath` (meaningful when x-monotone)."""
+        """This curve as a :class:`~planner.geometry.path.ComPath` (meaningful when x-monotone)."""
         return ComPath(self.segments)
 
 
