@@ -33,9 +33,13 @@ def dw_dx(x, w, z, dz, d2z, px, pz):
     return 2.0 * (x - px) * (d2z * w + G) / contact_lever(x, z, dz, px, pz)
 
 
-def vertical_acceleration(xd, xdd, dz, d2z):
-    """zdd [m/s^2] = g'' xd^2 + g' xdd on the path."""
-    return d2z * xd**2 + dz * xdd
+def vertical_acceleration(w, xdd, dz, d2z):
+    """zdd [m/s^2] = g'' xd^2 + g' xdd on the path, from ``w = xd^2`` [m^2/s^2].
+
+    Takes ``w`` rather than ``xd``: the phase curves carry ``w``, and ``sqrt(w)**2 != w`` in
+    floating point.
+    """
+    return d2z * w + dz * xdd
 
 
 def contact_force(xdd, zdd):

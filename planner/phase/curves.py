@@ -21,8 +21,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.dynamics import G, contact_lever, sagittal_acceleration
+from ..geometry import cubic, graph
 from ..geometry.path import ComPath
+from ..model.dynamics import G, contact_lever, sagittal_acceleration, vertical_acceleration
+from . import ode
 from .spectral import Panel, cumulative, interpolate, panel
 
 PHASE_METHODS = ("exact", "perturbation")
@@ -74,8 +76,8 @@ class PhaseCurves:
 
     @property
     def zdd(self) -> np.ndarray:
-        """Vertical acceleration [m/s^2]: zdd = g'' xd^2 + g' xdd."""
-        return self.d2z * self.w + self.dz * self.xdd
+        """Vertical acceleration [m/s^2]: zdd = g'' xd^2 + g' xdd (with ``w`` for xd^2)."""
+        return vertical_acceleration(self.w, self.xdd, self.dz, self.d2z)
 
     def end_state(self) -> dict[str, np.ndarray]:
         """State at the last node of each curve: x, z, xd, zd, t."""
@@ -180,11 +182,8 @@ def _piece_geometry(coeffs: np.ndarray, s: np.ndarray):
     Each returned array has shape (2, ...), coordinate first, so that every operation runs over
     contiguous node axes (broadcasting over a trailing axis of 2 is several times slower).
     """
-    c0, c1, c2, c3 = np.moveaxis(coeffs, (-2, -1), (0, 1))     # each (2, ...)
-    value = c0 + s * (c1 + s * (c2 + s * c3))
-    first = c1 + s * (2.0 * c2 + 3.0 * s * c3)
-    second = 2.0 * c2 + 6.0 * s * c3
-    return value, first, second
+    c = np.moveaxis(coeffs, (-2, -1), (0, 1))     # c0..c3, each (2, ...)
+    return cubic.value(*c, s), cubic.first(*c, s), cubic.second(*c, s)
 
 
 def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: int = 20,
@@ -214,23 +213,17 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
     (x, z), (xs, zs), (xss, zss) = _piece_geometry(path.coeffs[piece][:, :, None], s)
     px, pz = foot[:, 0, None, None], foot[:, 1, None, None]
     with np.errstate(divide="ignore", invalid="ignore"):
-        dz = zs / xs
-        d2z = (zss * xs - zs * xss) / xs**3
+        dz, d2z = graph.derivatives(xs, zs, xss, zss)
         lever = contact_lever(x, z, dz, px, pz)
         lever_ok = lever > 0
         geometry_ok = lever_ok & (xs > 0)
-        # The linear ODE dw/dσ = a w + b with b = 2 X' (x - p_x) G / D and a = b g'' / G.
-        coef = 2.0 * xs * (x - px)
-        coef /= np.where(geometry_ok, lever, 1.0)
+        # The linear ODE dw/dσ = a w + b (planner.phase.ode), nothing added where D <= 0.
+        coef = ode.factor(xs, x, px, np.where(geometry_ok, lever, 1.0))
         coef[~geometry_ok] = 0.0
-        a = coef * np.where(geometry_ok, d2z, 0.0)
-        A = cumulative(a, widths, pan)
+        A = cumulative(ode.rate(coef, np.where(geometry_ok, d2z, 0.0)), widths, pan)
         E = np.exp(-A, out=A)
-        coef *= G
-        coef *= E
-        C = cumulative(coef, widths, pan)
-        C += (v ** 2)[:, None, None]
-        w = np.divide(C, E, out=C)
+        C = cumulative(ode.forcing(coef, E), widths, pan)
+        w = ode.closed_form((v ** 2)[:, None, None], E, C)
     B, P, n = x.shape
     flat = lambda arr: arr.reshape(B, P * n)
     w, x, z, dz, d2z, xs, sigma = map(flat, (w, x, z, dz, d2z, xs, sigma))
@@ -275,8 +268,7 @@ def propagate_perturbation(path: ComPath, foot, v_apex, x_to, steps: int = 1000)
     idx, s = path.locate(x)
     (_, z), (xs, zs), (xss, zss) = _piece_geometry(path.coeffs[idx], s)
     with np.errstate(divide="ignore", invalid="ignore"):
-        dz = zs / xs
-        d2z = (zss * xs - zs * xss) / xs**3
+        dz, d2z = graph.derivatives(xs, zs, xss, zss)
         lever = contact_lever(x, z, dz, px, pz)
         dx = (x_to - foot[:, 0]) / steps
         w = np.empty_like(x)

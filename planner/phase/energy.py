@@ -52,20 +52,32 @@ def _project(curves: PhaseCurves, mid, half) -> np.ndarray:
     return legendre_weighted_sums(t, wts * h)
 
 
+def legendre_polynomials(t, degree: int = FIT_DEGREE):
+    """``P_1(t), ..., P_degree(t)`` in turn, by Bonnet's recurrence
+    :math:`(k+1) P_{k+1} = (2k+1) t P_k - k P_{k-1}` (docs/math.md section 5).
+
+    Plain arithmetic on ``t``: numpy arrays (whole arrays at a time) and CasADi expressions
+    alike. ``P_0 = 1`` is not yielded: its moment is a plain sum.
+    """
+    if degree < 1:
+        return
+    p_prev, p = 1, t
+    yield p
+    for k in range(1, degree):
+        p_prev, p = p, ((2 * k + 1) * t * p - k * p_prev) / (k + 1)
+        yield p
+
+
 def legendre_weighted_sums(t: np.ndarray, f: np.ndarray, degree: int = FIT_DEGREE) -> np.ndarray:
     """Sums over the last axis of ``f * P_k(t)`` for k = 0..degree, shape (..., degree + 1).
 
-    Bonnet's recurrence :math:`(k+1) P_{k+1} = (2k+1) t P_k - k P_{k-1}` on whole arrays (a
-    Vandermonde matrix with the degree as its last, short axis is several times slower).
+    :func:`legendre_polynomials` on whole arrays (a Vandermonde matrix with the degree as its
+    last, short axis is several times slower).
     """
     out = np.empty(f.shape[:-1] + (degree + 1,))
-    p_prev, p = np.ones_like(t), t
     out[..., 0] = f.sum(-1)
-    if degree >= 1:
-        out[..., 1] = np.einsum("...m,...m->...", f, t)
-    for k in range(1, degree):
-        p_prev, p = p, ((2 * k + 1) * t * p - k * p_prev) / (k + 1)
-        out[..., k + 1] = np.einsum("...m,...m->...", f, p)
+    for k, p in enumerate(legendre_polynomials(t, degree), start=1):
+        out[..., k] = np.einsum("...m,...m->...", f, p)
     return out
 
 
@@ -85,7 +97,7 @@ def strain_energy(path: ComPath, back, front, v_back: float, v_front: float, x_t
     """S [1/(m s^2)]: the integral of q''(x)^2 dx with q fitting zd [m/s], for back foot (2,) and
     front feet (B, 2).
 
-    ``x_transition`` (B,) is the transition x from :func:`planner.transition.step_transitions`;
+    ``x_transition`` (B,) is the transition x from :func:`planner.phase.transition.step_transitions`;
     the phase curves are re-propagated exactly up to it so that the quadrature splits there.
     """
     front = np.atleast_2d(np.asarray(front, dtype=float))

@@ -1,9 +1,13 @@
-"""The exact phase propagation, transition residual and strain energy as CasADi expressions.
+"""The exact phase propagation, transition residual and strain energy as CasADi expressions
+(docs/math.md sections 3-5).
 
-The same scheme as :mod:`planner.phase` and :mod:`planner.energy` (Chebyshev-Lobatto panels
-clipped to the path's pieces, the linear-ODE closed form for ``w = xd^2``, the Legendre
-projection of ``h = zd``), written for one foot pair with the pieces of a *window* of the path
-as parameters, so that a foothold NLP is built once and re-solved for every step.
+The same scheme as :mod:`planner.phase.curves` and :mod:`planner.phase.energy`
+(Chebyshev-Lobatto panels clipped to the path's pieces, the linear-ODE closed form for
+``w = xd^2``, the Legendre projection of ``h = zd``), written for one foot pair with the pieces
+of a *window* of the path as parameters, so that a foothold NLP is built once and re-solved for
+every step. The formulas are the numeric ones, shared: :mod:`planner.geometry.cubic`,
+:mod:`planner.geometry.graph`, :mod:`planner.phase.ode` and
+:func:`planner.phase.energy.legendre_polynomials`.
 
 Window coordinates: ``u`` in [0, P]; piece ``i`` of the window covers u in [i, i+1].
 """
@@ -15,19 +19,11 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..model.dynamics import G, contact_lever
-from .energy import FIT_DEGREE, legendre_bending_matrix
+from ..geometry import cubic, graph
+from ..model.dynamics import contact_lever
+from . import ode
+from .energy import FIT_DEGREE, legendre_bending_matrix, legendre_polynomials
 from .spectral import panel
-
-
-def _cubic(c, s, derivative=0):
-    """Evaluate power-basis coefficients c = (c0, c1, c2, c3) (CasADi scalars) at s."""
-    c0, c1, c2, c3 = c
-    if derivative == 0:
-        return c0 + s * (c1 + s * (c2 + s * c3))
-    if derivative == 1:
-        return c1 + s * (2 * c2 + 3 * s * c3)
-    return 2 * c2 + 6 * s * c3
 
 
 @dataclass
@@ -68,12 +64,12 @@ class PathWindow:
 
     def point(self, u):
         """(X, Z) at window coordinate u, by the telescoping sum over clipped pieces."""
-        x = _cubic(self.cx[0], 0)
-        z = _cubic(self.cz[0], 0)
+        x = cubic.value(*self.cx[0], 0)
+        z = cubic.value(*self.cz[0], 0)
         for i in range(self.P):
             s = ca.fmin(ca.fmax(u - i, 0), 1)
-            x += _cubic(self.cx[i], s) - _cubic(self.cx[i], 0)
-            z += _cubic(self.cz[i], s) - _cubic(self.cz[i], 0)
+            x += cubic.value(*self.cx[i], s) - cubic.value(*self.cx[i], 0)
+            z += cubic.value(*self.cz[i], s) - cubic.value(*self.cz[i], 0)
         return x, z
 
     def curve(self, foot, v, u_foot, u_end, forward: bool, nodes: int) -> WindowCurve:
@@ -98,24 +94,23 @@ class PathWindow:
             # [0, 1]) and its integrands at 0 so that it adds nothing and cannot give NaN.
             active = ca.fabs(width) > 1e-14
             s = ca.fmin(ca.fmax(sig - i, 0), 1)
-            X = _cubic(self.cx[i], s)
-            Z = _cubic(self.cz[i], s)
-            Xs = _cubic(self.cx[i], s, 1)
-            Zs = _cubic(self.cz[i], s, 1)
-            Xss = _cubic(self.cx[i], s, 2)
-            Zss = _cubic(self.cz[i], s, 2)
-            dz = Zs / Xs
-            d2z = (Zss * Xs - Zs * Xss) / Xs**3
+            X = cubic.value(*self.cx[i], s)
+            Z = cubic.value(*self.cz[i], s)
+            Xs = cubic.first(*self.cx[i], s)
+            Zs = cubic.first(*self.cz[i], s)
+            Xss = cubic.second(*self.cx[i], s)
+            Zss = cubic.second(*self.cz[i], s)
+            dz, d2z = graph.derivatives(Xs, Zs, Xss, Zss)
             lever = ca.if_else(active, contact_lever(X, Z, dz, px, pz), 1)
-            coef = ca.if_else(active, 2 * Xs * (X - px) / lever, 0)
-            A = 0.5 * width * ca.mtimes(Q, coef * d2z) + a_off
+            coef = ca.if_else(active, ode.factor(Xs, X, px, lever), 0)
+            A = 0.5 * width * ca.mtimes(Q, ode.rate(coef, d2z)) + a_off
             pending.append((X, Z, dz, d2z, Xs, width, A, coef, active))
             a_off = A[-1]
         for X, Z, dz, d2z, Xs, width, A, coef, active in pending:
             E = ca.exp(-A)
-            Cc = 0.5 * width * ca.mtimes(Q, E * coef * G) + c_off
+            Cc = 0.5 * width * ca.mtimes(Q, ode.forcing(coef, E)) + c_off
             c_off = Cc[-1]
-            w = (v**2 + Cc) / E
+            w = ode.closed_form(v**2, E, Cc)
             for name, val in (("x", X), ("z", Z), ("dz", dz), ("d2z", d2z), ("w", w), ("xs", Xs),
                               ("widths", width), ("active", active)):
                 getattr(out, name).append(val)
@@ -130,18 +125,14 @@ def legendre_moments(curve: WindowCurve, mid, half, nodes: int):
         h = dz * ca.sqrt(w)
         tt = (x - mid) / half
         quad = 0.5 * ca.fabs(width) * wts * xs * h
-        # Bonnet's recurrence (k+1) P_{k+1} = (2k+1) t P_k - k P_{k-1}, as in planner.energy.
-        p_prev, p = 1, tt
         moments[0] = moments[0] + ca.sum1(quad)
-        moments[1] = moments[1] + ca.dot(quad, tt)
-        for k in range(1, FIT_DEGREE):
-            p_prev, p = p, ((2 * k + 1) * tt * p - k * p_prev) / (k + 1)
-            moments[k + 1] = moments[k + 1] + ca.dot(quad, p)
+        for k, p in enumerate(legendre_polynomials(tt, FIT_DEGREE), start=1):
+            moments[k] = moments[k] + ca.dot(quad, p)
     return moments
 
 
 def strain_energy_expr(back: WindowCurve, front: WindowCurve, x1, x2, nodes: int):
-    """S as an expression of the two stance curves (same definition as planner.energy)."""
+    """S as an expression of the two stance curves (same definition as planner.phase.energy)."""
     mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
     m1 = legendre_moments(back, mid, half, nodes)
     m2 = legendre_moments(front, mid, half, nodes)
