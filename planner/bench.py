@@ -24,7 +24,6 @@ import subprocess
 import sys
 import tempfile
 import time
-import warnings
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Callable
@@ -238,8 +237,9 @@ def rough_problem(goal_x: float | None = None, max_steps: int | None = None):
 
 def nlp_rows(plan, problem, repeats: int) -> tuple[list[Row], dict]:
     from .step.foot_nlp import FootholdNLP
-    from .planners.greedy import build_foothold_nlp, step_model
-    from .step.search import grid_search, nlp_search
+    from .planners.common import build_foothold_nlp, step_model
+    from .step.grid import grid_search
+    from .step.refine import nlp_search
     path, terrain, model = plan.path, problem.terrain, step_model(problem)
     builds = measure(lambda: build_foothold_nlp(problem, path), max(1, repeats // 2), warmup=0)
     nlp: FootholdNLP = build_foothold_nlp(problem, path)
@@ -276,7 +276,7 @@ def _goal_after(plan, steps: int) -> float:
 
 
 def plan_rows(repeats: int, quick: bool) -> tuple[list[Row], dict, object, object, list]:
-    from .planners.greedy import solve
+    from .planners import solve
     problem = rough_problem()
     started = time.perf_counter()
     plan = solve(problem)                        # the first plan: the NLP is built in it
@@ -286,8 +286,8 @@ def plan_rows(repeats: int, quick: bool) -> tuple[list[Row], dict, object, objec
         started = time.perf_counter()
         p = solve(problem)
         times.append(time.perf_counter() - started)
-        grid = sum(s.grid["seconds"] for s in p.steps)
-        nlp = sum(s.nlp["seconds"] for s in p.steps if s.nlp)
+        grid = sum(s.grid.seconds for s in p.steps)
+        nlp = sum(s.nlp.seconds for s in p.steps if s.nlp)
         for key, val in (("path", p.timings.get("path", np.nan)),
                          ("build", p.timings.get("nlp_build", np.nan)), ("grid", grid),
                          ("nlp", nlp), ("other", p.timings.get("steps", np.nan) - grid - nlp)):
@@ -462,29 +462,8 @@ def format_report(report: dict) -> str:
 
 
 def write_report(report: dict, target: str | os.PathLike) -> Path:
-    from .results.plan import write_atomic
+    from .results.io import write_atomic
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     return write_atomic(target, json.dumps(report, indent=2) + "\n")
 
-
-def cmd_bench(args) -> int:
-    report = run(quick=args.quick, progress=lambda msg: print(msg, file=sys.stderr, flush=True))
-    print(format_report(report))
-    print(f"wrote {write_report(report, args.json)}")
-    return 0
-
-
-def register_cli(sub) -> None:
-    """Add ``planner bench`` to the command line's sub-commands."""
-    p = sub.add_parser("bench", help="time the landscape, the NLP and plans against baselines")
-    p.add_argument("--quick", action="store_true", help="small sizes, a few repeats (< 20 s)")
-    p.add_argument("--json", default=str(Path("out") / "bench.json"),
-                   help="where to write the JSON report (default out/bench.json)")
-    p.set_defaults(func=cmd_bench)
-
-
-if __name__ == "__main__":
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore", RuntimeWarning)
-        print(format_report(run(quick="--quick" in sys.argv)))

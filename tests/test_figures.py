@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 import runpy
 import sys
-import types
 from pathlib import Path
 
 import matplotlib
@@ -93,7 +92,7 @@ def test_plot_plan_draws_the_footholds_and_transitions(data):
     plan = data.plan("paper_fig5a")
     fig = plot_plan(plan)
     np.testing.assert_array_equal(_one(fig, label="footholds").get_xydata(), plan.footholds)
-    tp = np.array([[s.transition["x"], s.transition["z"]] for s in plan.steps])
+    tp = np.array([[s.transition.x, s.transition.z] for s in plan.steps])
     np.testing.assert_array_equal(_one(fig, label="transitions").get_xydata(), tp)
     plt.close(fig)
 
@@ -104,8 +103,8 @@ def test_plot_landscapes_draws_each_steps_costs(data):
     lines = _lines(fig, label="S (grid)")
     assert len(lines) == min(len(plan.steps), 12)
     for line, step in zip(lines, plan.steps):
-        np.testing.assert_array_equal(line.get_xdata(), step.landscape["x"])
-        np.testing.assert_array_equal(line.get_ydata(), _costs(step.landscape["cost"]))
+        np.testing.assert_array_equal(line.get_xdata(), step.landscape.x)
+        np.testing.assert_array_equal(line.get_ydata(), step.landscape.cost)
     plt.close(fig)
 
 
@@ -113,7 +112,7 @@ def test_plot_phase_transitions_match_the_steps(data):
     plan = data.plan("paper_fig5a")
     fig = plot_phase(plan)
     marks = [ln.get_xydata()[0] for ln in fig.axes[0].get_lines() if ln.get_marker() == "o"]
-    expected = [[s.transition["x"], s.transition["xdot"]] for s in plan.steps]
+    expected = [[s.transition.x, s.transition.xdot] for s in plan.steps]
     np.testing.assert_allclose(marks, expected)
     # the back stance ends where the front stance begins: continuous x and xd at the transition
     for c1, c2 in stance_curves(plan):
@@ -164,9 +163,9 @@ def test_fig6_step_landscapes_equal_the_plans(all_figures, data):
         plan = data.plan(name)
         for step in plan.steps[:2]:
             found = [ln for ln in _lines(fig, gid=f"landscape-step{step.index}")
-                     if np.array_equal(ln.get_xdata(), step.landscape["x"])]
+                     if np.array_equal(ln.get_xdata(), step.landscape.x)]
             assert len(found) == 1
-            np.testing.assert_array_equal(found[0].get_ydata(), _costs(step.landscape["cost"]))
+            np.testing.assert_array_equal(found[0].get_ydata(), step.landscape.cost)
     seqs = _lines(fig, label="footholds")
     for name, line in zip(("paper_fig5a", "paper_fig5d"), seqs):
         np.testing.assert_array_equal(line.get_xydata(), data.plan(name).footholds)
@@ -198,16 +197,16 @@ def test_apex_statistics_paper_claim_on_fig5a(data):
 
 
 def test_figure_6_with_a_hand_made_path():
-    """The figures need only ``path_plan.path``: a straight CoM path built by hand."""
+    """The figures accept a CoM path of your own: a straight one built by hand."""
     p0, p1 = np.array([-0.9, 0.95]), np.array([1.5, 1.05])
     path = ComPath((HermiteSegment.make(p0, p1, p1 - p0, p1 - p0),))
-    data = figures.PaperData(path_plans={"paper_fig5a": types.SimpleNamespace(path=path),
-                                         "paper_fig5d": types.SimpleNamespace(path=path)})
+    data = figures.PaperData(path_plans={"paper_fig5a": path,
+                                         "paper_fig5d": path})
     fig = figures.figure_6(data)
     plan = data.plan("paper_fig5a")
     assert plan.path is path and plan.steps
     line = _lines(fig, gid="landscape-step1")[0]
-    np.testing.assert_array_equal(line.get_ydata(), _costs(plan.steps[0].landscape["cost"]))
+    np.testing.assert_array_equal(line.get_ydata(), plan.steps[0].landscape.cost)
     plt.close(fig)
 
 
@@ -216,7 +215,7 @@ def test_timeline_follows_the_phase_time_law(data):
     from planner.viz.animate import plan_timeline
     plan = data.plan("paper_fig5a")
     line = plan_timeline(plan)
-    total = sum(s.transition["t_back"] + s.transition["t_front"] for s in plan.steps)
+    total = sum(s.transition.t_back + s.transition.t_front for s in plan.steps)
     assert line.duration == pytest.approx(total, rel=1e-9)
     assert np.all(np.diff(line.t) >= 0) and np.all(np.diff(line.x) >= -1e-12)
     assert line.x[0] == pytest.approx(plan.footholds[0, 0])
@@ -224,11 +223,11 @@ def test_timeline_follows_the_phase_time_law(data):
     # at each transition time the CoM is at the step's transition point
     t_tp = 0.0
     for s in plan.steps:
-        t_tp += s.transition["t_back"]
+        t_tp += s.transition.t_back
         state = line.at([t_tp])
-        assert state["x"][0] == pytest.approx(s.transition["x"], abs=1e-6)
-        assert state["xd"][0] == pytest.approx(s.transition["xdot"], abs=1e-5)
-        t_tp += s.transition["t_front"]
+        assert state["x"][0] == pytest.approx(s.transition.x, abs=1e-6)
+        assert state["xd"][0] == pytest.approx(s.transition.xdot, abs=1e-5)
+        t_tp += s.transition.t_front
     np.testing.assert_allclose(line.z, plan.path.height(line.x), atol=1e-9)
 
 

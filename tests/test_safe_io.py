@@ -15,9 +15,9 @@ import pytest
 import yaml
 
 from planner import SpecError, load_problem, solve
-from planner.spec import loader as spec_module
+from planner.spec import bounds as spec_module
 from planner.cli.main import main
-from planner.results.plan import atomic_target, write_atomic
+from planner.results.io import atomic_target, write_atomic
 
 ROOT = Path(__file__).resolve().parents[1]
 SCHEMA = json.loads((ROOT / "planner" / "plan.schema.json").read_text())

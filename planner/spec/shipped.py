@@ -8,30 +8,115 @@ the same folder.
 from __future__ import annotations
 
 import os
+from dataclasses import dataclass
 from pathlib import Path
 
+import yaml
+
+from ..errors import SpecError
+
 PROBLEMS_DIR = Path(__file__).resolve().parent.parent / "problems"
+SUFFIX = ".yaml"
 
 
 def shipped_problems() -> dict[str, Path]:
     """Name -> file of every shipped problem, sorted by name."""
-    return {p.stem: p for p in sorted(PROBLEMS_DIR.glob("*.yaml"))}
+    return {p.stem: p for p in sorted(PROBLEMS_DIR.glob(f"*{SUFFIX}"))}
+
+
+def _stem(name: str) -> str:
+    return name[:-len(SUFFIX)] if name.endswith(SUFFIX) else name
 
 
 def shipped_problem(name: str) -> Path:
-    """The file of the shipped problem ``name`` (``KeyError`` when there is none)."""
-    return shipped_problems()[name]
+    """The file of the shipped problem ``name``, with or without ``.yaml``.
+
+    Raises
+    ------
+    KeyError
+        There is no shipped problem of that name.
+    """
+    return shipped_problems()[_stem(name)]
 
 
-def resolve_spec(spec: str | os.PathLike) -> str | os.PathLike:
-    """A spec argument as given: an existing path stays a path; otherwise the name of a shipped
-    problem (with or without ``.yaml``) becomes its file; anything else is returned unchanged,
-    for the loader to report as a missing file."""
-    if isinstance(spec, (str, os.PathLike)) and not Path(spec).exists():
-        name = Path(spec).name
-        stem = name[:-5] if name.endswith(".yaml") else name
-        if str(spec) in (name,) or str(spec) == f"{stem}.yaml":
-            problems = shipped_problems()
-            if stem in problems:
-                return problems[stem]
-    return spec
+def _is_file(spec: str | os.PathLike) -> bool:
+    try:
+        return Path(spec).is_file()
+    except (OSError, ValueError):           # a name too long for the file system, a NUL byte
+        return False
+
+
+def _exists(spec: str | os.PathLike) -> bool:
+    try:
+        return Path(spec).exists()
+    except (OSError, ValueError):
+        return False
+
+
+def resolve_spec(spec: str | os.PathLike) -> Path:
+    """The spec file a command-line argument names.
+
+    An existing file always wins; otherwise a bare name (no folder part) of a shipped problem,
+    with or without ``.yaml``, becomes the shipped file; any other existing path (a folder, a
+    device) is returned as given, for the loader to report what is wrong with it.
+
+    Raises
+    ------
+    SpecError
+        ``spec`` is neither an existing path nor the name of a shipped problem; the one-line
+        message lists the shipped names.
+    """
+    path = Path(spec)
+    if _is_file(path):
+        return path
+    text = os.fspath(spec)
+    if path.name == text:                   # no folder part: it may be a shipped name
+        problems = shipped_problems()
+        if _stem(text) in problems:
+            return problems[_stem(text)]
+    if _exists(path):
+        return path
+    names = ", ".join(shipped_problems()) or "none"
+    raise SpecError(f"file not found, and not the name of a shipped problem; give a spec "
+                    f"file's path or one of: {names} (see planner problems)", source=text)
+
+
+@dataclass(frozen=True)
+class ShippedProblem:
+    """What ``planner problems`` lists of one shipped problem.
+
+    Attributes
+    ----------
+    key
+        The name to give on the command line (the file's stem).
+    name
+        The spec's ``name`` (the key when the spec has none).
+    terrain
+        The terrain's kind: its generator's name, or ``N points`` for a polyline of N vertices.
+    step_length
+        The step window (min, max) [m].
+    goal_x
+        The goal [m].
+    path
+        The spec file.
+    """
+
+    key: str
+    name: str
+    terrain: str
+    step_length: tuple[float, float]
+    goal_x: float
+    path: Path
+
+
+def describe(key: str) -> ShippedProblem:
+    """The listing entry of shipped problem ``key`` (``KeyError`` when there is none), read
+    from its YAML (the shipped specs are valid: their tests load every one)."""
+    path = shipped_problem(key)
+    raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+    terrain = raw["terrain"]
+    kind = (str(terrain["generator"]) if "generator" in terrain
+            else f"{len(terrain['points'])} points")
+    lo, hi = raw["robot"]["step_length"]
+    return ShippedProblem(path.stem, str(raw.get("name", path.stem)), kind, (float(lo), float(hi)),
+                          float(raw["gait"]["goal_x"]), path)

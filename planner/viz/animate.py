@@ -12,9 +12,6 @@ case the frame rate is lowered to keep ``MAX_FRAMES`` frames over the whole plan
 
 from __future__ import annotations
 
-import os
-import sys
-import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -23,6 +20,8 @@ import numpy as np
 from matplotlib import animation
 
 from ..phase.curves import phase_curve
+from ..results.io import atomic_target
+from .plots import terrain_axes
 
 #: Largest number of frames written [-].
 MAX_FRAMES = 300
@@ -94,7 +93,7 @@ def plan_timeline(plan, phase: str | None = None) -> Timeline:
     ts, xs, zs, vs, st = [], [], [], [], []
     t0 = 0.0
     for k, s in enumerate(plan.steps):
-        x_tp = s.transition["x"]
+        x_tp = s.transition.x
         for foot, v, forward, stance in ((s.back, s.v_back, True, k), (s.front, s.v_front, False,
                                                                         k + 1)):
             t, x, z, xd = _piece(plan.path, foot, v, x_tp, phase, forward)
@@ -121,9 +120,16 @@ def frame_times(duration: float, fps: float, max_frames: int = MAX_FRAMES):
     return np.linspace(0.0, duration, n), rate
 
 
+def can_write(fmt: str) -> bool:
+    """Whether this machine can write animations of format ``fmt`` (mp4 needs ffmpeg)."""
+    if fmt not in FORMATS:
+        return False
+    return fmt != "mp4" or animation.writers.is_available("ffmpeg")
+
+
 def _writer(fmt: str, fps: float):
     if fmt == "mp4":
-        if not animation.writers.is_available("ffmpeg"):
+        if not can_write("mp4"):
             raise RuntimeError("mp4 needs ffmpeg, which is not installed; use --format gif")
         return animation.FFMpegWriter(fps=fps)
     return animation.PillowWriter(fps=fps)
@@ -138,21 +144,23 @@ def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
     plan
         The plan (its problem gives terrain and corridor when present).
     path
-        Output file; ``.gif`` (PillowWriter) or ``.mp4`` (FFMpegWriter, needs ffmpeg).
+        Output file, ``*.gif`` (PillowWriter) or ``*.mp4`` (FFMpegWriter, needs ffmpeg).
     fps
         Frames per second [1/s] of real-time playback.
     fmt
-        ``"gif"`` or ``"mp4"``; from the suffix of ``path`` by default.
+        ``"gif"`` or ``"mp4"``; the suffix of ``path`` by default, and it must match it.
     max_frames
         Frame cap [-]; the frame rate drops to fit a long plan into it.
     """
-    from .plots import _terrain_axes
     if not fps > 0:
         raise ValueError(f"fps must be > 0, got {fps!r}")
     out = Path(path)
-    fmt = (fmt or out.suffix.lstrip(".") or "gif").lower()
+    suffix = out.suffix.lstrip(".").lower()
+    fmt = (fmt or suffix).lower()
     if fmt not in FORMATS:
         raise ValueError(f"unknown animation format {fmt!r}; use one of {FORMATS}")
+    if suffix != fmt:             # the writers take the format from the file's suffix
+        raise ValueError(f"the file {out.name!r} does not end in .{fmt}; name it *.{fmt}")
     line = plan_timeline(plan)
     times, rate = frame_times(line.duration, fps, max_frames)
     n = len(times)
@@ -163,7 +171,7 @@ def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
     fig, ax = plt.subplots(figsize=(9, 4.2))
     x_range = (min(pts[0, 0], feet[:, 0].min()) - 0.05, max(pts[-1, 0], feet[:, 0].max()) + 0.05)
     if plan.problem is not None:
-        _terrain_axes(ax, plan.problem.terrain, plan.problem.robot.com_offset, x_range)
+        terrain_axes(ax, plan.problem.terrain, plan.problem.robot.com_offset, x_range)
     ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=1, alpha=0.5, label="CoM path")
     ax.plot(feet[:, 0], feet[:, 1], "v", color="0.5", ms=6, label="footholds")
     trail, = ax.plot([], [], color="tab:blue", lw=2.2, label="CoM so far")
@@ -190,55 +198,10 @@ def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
         return trail, leg, com, foot, text
 
     anim = animation.FuncAnimation(fig, draw, frames=n, blit=False)
-    out.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{out.stem}.", suffix=f".{fmt}", dir=out.parent)
-    os.close(fd)
     try:
-        anim.save(tmp, writer=_writer(fmt, rate))
-        umask = os.umask(0)
-        os.umask(umask)
-        os.chmod(tmp, 0o666 & ~umask)
-        os.replace(tmp, out)
+        with atomic_target(out) as tmp:
+            anim.save(tmp, writer=_writer(fmt, rate))
     finally:
         plt.close(fig)
-        if os.path.exists(tmp):
-            os.unlink(tmp)
     return out
 
-
-def cmd_animate(args) -> int:
-    from ..cli.main import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, _out_dir, _solve_or_partial
-    from ..spec.loader import load_problem
-    if args.fps < 1:
-        print(f"--fps: must be a positive integer, got {args.fps}", file=sys.stderr)
-        return EXIT_SPEC
-    problem = load_problem(args.spec)
-    fmt = args.format
-    if fmt == "mp4" and not animation.writers.is_available("ffmpeg"):
-        print("ffmpeg is not installed: writing a GIF instead of mp4", file=sys.stderr)
-        fmt = "gif"
-    if not args.quiet:
-        print(f"planning {problem.name} ({args.spec})", file=sys.stderr, flush=True)
-    plan, failure = _solve_or_partial(problem, quiet=True)
-    if plan is None or not plan.steps:
-        print(f"infeasible: {failure}", file=sys.stderr)
-        return EXIT_INFEASIBLE
-    out = _out_dir(args, problem) / f"animation.{fmt}"
-    written = animate_plan(plan, out, fps=args.fps, fmt=fmt)
-    print(f"wrote {written} ({len(plan.steps)} steps, "
-          f"{plan_timeline(plan).duration:.2f} s of motion)")
-    if failure is not None:
-        print(f"infeasible: {failure}", file=sys.stderr)
-        return EXIT_INFEASIBLE
-    return EXIT_OK
-
-
-def register_cli(sub) -> None:
-    """Add ``planner animate SPEC [--out DIR] [--fps N] [--format gif|mp4]``."""
-    p = sub.add_parser("animate", help="plan a problem and animate the CoM in time")
-    p.add_argument("spec", help="problem spec (YAML)")
-    p.add_argument("--out", help="output folder (default out/<problem name>)")
-    p.add_argument("--fps", type=int, default=25, help="frames per second (default 25)")
-    p.add_argument("--format", choices=FORMATS, default="gif", help="gif (default) or mp4")
-    p.add_argument("--quiet", action="store_true", help="no progress lines")
-    p.set_defaults(func=cmd_animate)

@@ -4,8 +4,8 @@
 
 One function per figure (``figure_1`` ... ``figure_8``) returns the matplotlib figure; every
 figure has units on its axes, a legend, the chosen foothold (or curve) marked and a one-line
-caption at the bottom. Figures 5-8 use the specs ``problems/paper_fig5a.yaml`` and
-``problems/paper_fig5d.yaml`` (apex 1 m/s, first foot (-0.5, 0), max step 0.35 m and 0.40 m);
+caption at the bottom. Figures 5-8 use the shipped specs ``planner/problems/paper_fig5a.yaml``
+and ``paper_fig5d.yaml`` (apex 1 m/s, first foot (-0.5, 0), max step 0.35 m and 0.40 m);
 :class:`PaperData` plans each CoM path once and each (problem, apex velocity) plan once, and
 the figures share it. The terrains of those specs are illustrative: the paper does not tabulate
 its terrains, so the figures reproduce its settings and its qualitative claims, not its pixels.
@@ -25,16 +25,18 @@ from typing import Callable
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..compath.planning import plan_com_path
 from ..errors import InfeasibleError
-from ..step.landscape import cost_landscape
 from ..geometry.ogh import ogh_curve
-from ..phase.curves import phase_curve
-from .plots import _terrain_axes, plot_plan
 from ..geometry.terrain import Terrain
+from ..phase.curves import phase_curve
 from ..phase.transition import step_transitions
-
-#: The folder of the bundled problem specs.
+from ..planners import solve
+from ..planners.common import step_model
+from ..spec.loader import load_problem
 from ..spec.shipped import PROBLEMS_DIR
+from ..step.landscape import cost_landscape
+from .plots import plot_plan, save_figure, terrain_axes
 
 #: Fig. 3/4 CoM path: chord end points [m] of the OGH with theta = 10 deg, phi = 340 deg.
 FIG3_P0, FIG3_P1 = (-0.6, 1.0), (0.9, 1.0)
@@ -57,6 +59,9 @@ FAMILY_SAMPLES = 9
 FILES = ("fig1_ogh.png", "fig2_com_paths.png", "fig3_ogh_phase.png", "fig4_transition.png",
          "fig5_terrains.png", "fig6_step_landscapes.png", "fig7_landscapes_apex.png",
          "fig8_landscapes_apex.png")
+
+#: Resolution [dots per inch] of the files written.
+DPI = 100
 
 _CHOSEN = dict(marker="*", color="tab:red", ms=13, mec="k", mew=0.6, ls="none", zorder=6)
 
@@ -84,14 +89,12 @@ class PaperData:
     def problem(self, name: str):
         """The problem loaded from ``problems_dir/name.yaml``."""
         if name not in self._problems:
-            from ..spec.loader import load_problem
             self._problems[name] = load_problem(self.problems_dir / f"{name}.yaml")
         return self._problems[name]
 
     def path_plan(self, name: str):
         """The planned CoM path of problem ``name`` (planned once)."""
         if name not in self._path_plans:
-            from ..compath.planning import plan_com_path
             p = self.problem(name)
             self._path_plans[name] = plan_com_path(p.terrain, p.robot, p.com_path,
                                                    method=p.solver.path_search)
@@ -111,7 +114,6 @@ class PaperData:
         problem = self.problem_at(name, apex_velocity)
         key = (name, float(problem.gait.apex_velocity))
         if key not in self._plans:
-            from ..planners.greedy import solve
             try:
                 self._plans[key] = solve(problem, path_plan=self.path_plan(name))
             except InfeasibleError as exc:
@@ -183,7 +185,7 @@ def figure_1() -> plt.Figure:
 def _family_panel(ax, problem, path_plan, title: str) -> None:
     rob = problem.robot
     pts = path_plan.path.sample(60)
-    _terrain_axes(ax, problem.terrain, rob.com_offset, (pts[0, 0] - 0.05, pts[-1, 0] + 0.05))
+    terrain_axes(ax, problem.terrain, rob.com_offset, (pts[0, 0] - 0.05, pts[-1, 0] + 0.05))
     rejected = kept = 0
     for m in path_plan.family:
         u = np.linspace(0.0, m.curve.n_pieces, 40 * m.curve.n_pieces + 1)
@@ -216,7 +218,6 @@ def figure_2(data: PaperData | None = None) -> plt.Figure:
     candidates dashed red, kept ones cyan, the minimum-length one bold. (c) The complete
     planned path of ``paper_fig5d`` with its piece joints.
     """
-    from ..compath.planning import plan_com_path
     data = _data(data)
     fig, axes = plt.subplots(1, 3, figsize=(17, 4.8))
     cases = (("step_up", None, "(a) step up"), ("stairs", (0.85, 1.02), "(b) stairs"))
@@ -231,7 +232,7 @@ def figure_2(data: PaperData | None = None) -> plt.Figure:
     pp = data.path_plan("paper_fig5d")
     ax = axes[2]
     pts = pp.path.sample(60)
-    _terrain_axes(ax, p.terrain, p.robot.com_offset, (pts[0, 0] - 0.05, pts[-1, 0] + 0.05))
+    terrain_axes(ax, p.terrain, p.robot.com_offset, (pts[0, 0] - 0.05, pts[-1, 0] + 0.05))
     for k, c in enumerate(pp.curves):
         _draw_curve(ax, c, f"segment {k + 1}: {c.kind}", plt.cm.tab10(k), lw=2.2)
     wps = (p.com_path.start, *p.com_path.waypoints)
@@ -312,7 +313,7 @@ def figure_4() -> plt.Figure:
                                 float(tr.zd[0]))
     fig, (a0, a1, a2) = plt.subplots(1, 3, figsize=(15, 4.4))
     pts = path.sample(200)
-    _terrain_axes(a0, FIG4_TERRAIN, None, (pts[0, 0], pts[-1, 0]))
+    terrain_axes(a0, FIG4_TERRAIN, None, (pts[0, 0], pts[-1, 0]))
     a0.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=2, label="CoM path")
     feet = np.array(FIG4_FEET)
     a0.plot(feet[:, 0], feet[:, 1], "v", color="tab:orange", ms=10, label="feet")
@@ -350,7 +351,6 @@ def figure_4() -> plt.Figure:
 def wide_landscape(problem, path, back, apex_velocity: float, spacing: float = WIDE_SPACING):
     """S for the front foot at every terrain point ahead of ``back`` along the path (the
     paper's whole-terrain landscape, no step-length window); returns the Landscape."""
-    from ..planners.greedy import step_model
     model = replace(step_model(problem), step_length=(0.0, np.inf))
     terrain = problem.terrain
     x_end = min(path.x_range[1], terrain.x_range[1]) - 1e-6
@@ -392,8 +392,8 @@ def _fig5_row(axes, data: PaperData, name: str, tag: str) -> None:
     a_path, a_sag, a_vert, a_land = axes
     # (a) terrain, corridor, path and the first step
     pts = path.sample(60)
-    _terrain_axes(a_path, problem.terrain, problem.robot.com_offset,
-                  (pts[0, 0] - 0.05, pts[-1, 0] + 0.05))
+    terrain_axes(a_path, problem.terrain, problem.robot.com_offset,
+                 (pts[0, 0] - 0.05, pts[-1, 0] + 0.05))
     a_path.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=2, label="CoM path")
     a_path.plot(*f0, "v", color="tab:orange", ms=9, label=f"F0 ({f0[0]:.2f}, {f0[1]:.2f})")
     if plan.steps:
@@ -402,7 +402,6 @@ def _fig5_row(axes, data: PaperData, name: str, tag: str) -> None:
     _legend(a_path, loc="lower right")
     # (b) several second feet: both stances up to the transition
     feet = _candidate_feet(problem, plan)
-    from ..planners.greedy import step_model
     land = cost_landscape(path, f0, feet, v, v, step_model(problem))
     c1, c2 = land.back_stance, land.front_stance
     colors = plt.cm.viridis(np.linspace(0.0, 0.85, len(feet)))
@@ -457,8 +456,8 @@ def figure_5(data: PaperData | None = None) -> plt.Figure:
 
 
 def _step_landscape(ax, problem, step, tag: str) -> None:
-    x = np.array(step.landscape["x"], float)
-    c = np.array([np.nan if v is None else v for v in step.landscape["cost"]], float)
+    x = np.array(step.landscape.x, float)
+    c = np.array(step.landscape.cost, float)
     ax.plot(x, c, ".-", ms=3, color="tab:blue", label="S over the step window",
             gid=f"landscape-step{step.index}")
     bad = ~np.isfinite(c)
@@ -481,7 +480,7 @@ def figure_6(data: PaperData | None = None) -> plt.Figure:
     for row, name, tags in ((0, "paper_fig5a", "abc"), (1, "paper_fig5d", "def")):
         problem, plan = data.problem(name), data.plan(name)
         for k in range(2):
-            if k < len(plan.steps) and plan.steps[k].landscape:
+            if k < len(plan.steps) and plan.steps[k].landscape is not None:
                 _step_landscape(axes[row, k], problem, plan.steps[k], tags[k])
             else:
                 axes[row, k].set_title(f"({tags[k]}) step {k + 1}: not planned")
@@ -557,18 +556,6 @@ def figure_8(data: PaperData | None = None, velocities=FIG8_APEX) -> plt.Figure:
 
 
 # -- all of them -----------------------------------------------------------------------------
-def _save(fig, path: Path, dpi: int = 100) -> Path:
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    try:
-        fig.savefig(tmp, dpi=dpi)
-        tmp.replace(path)
-    finally:
-        plt.close(fig)
-        if tmp.exists():
-            tmp.unlink()
-    return path
-
-
 def make_all(out_dir: str | Path = "out/figures", progress: Callable[[str], None] | None = print,
              data: PaperData | None = None) -> list[Path]:
     """Write the eight figures into ``out_dir`` (atomically, one PNG each).
@@ -596,25 +583,10 @@ def make_all(out_dir: str | Path = "out/figures", progress: Callable[[str], None
     started = time.perf_counter()
     for k, (make, name) in enumerate(zip(makers, FILES), start=1):
         t0 = time.perf_counter()
-        path = _save(make(), out / name)
+        path = save_figure(make(), out / name, dpi=DPI)
         written.append(path)
         if progress is not None:
             progress(f"  fig {k}: {path} ({time.perf_counter() - t0:.1f} s, "
                      f"{time.perf_counter() - started:.1f} s total)")
     return written
 
-
-def cmd_figures(args) -> int:
-    import sys
-    out = Path(args.out)
-    print(f"regenerating the paper's figures into {out}", file=sys.stderr, flush=True)
-    written = make_all(out, progress=lambda line: print(line, file=sys.stderr, flush=True))
-    print("wrote " + ", ".join(str(p) for p in written))
-    return 0
-
-
-def register_cli(sub) -> None:
-    """Add ``planner figures [--out DIR]`` to the sub-command parser ``sub``."""
-    p = sub.add_parser("figures", help="regenerate counterparts of the paper's Figs. 1-8")
-    p.add_argument("--out", default="out/figures", help="output folder (default out/figures)")
-    p.set_defaults(func=cmd_figures)

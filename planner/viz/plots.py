@@ -3,13 +3,22 @@ each step's cost landscape. Every function takes results and returns the matplot
 
 from __future__ import annotations
 
+import os
+from pathlib import Path
+
 import matplotlib.pyplot as plt
 import numpy as np
 
 from ..phase.curves import phase_curve
+from ..results.io import atomic_target
+
+#: Resolution [dots per inch] of the plan figures.
+DPI = 110
 
 
-def _terrain_axes(ax, terrain, corridor, x_range):
+def terrain_axes(ax, terrain, corridor, x_range):
+    """Draw the terrain over ``x_range`` [m] on ``ax``: ground, no-step zones and, unless
+    ``corridor`` is None, the CoM corridor (min, max) [m] above the ground."""
     x0, x1 = x_range
     xs = np.union1d(np.linspace(x0, x1, 400),
                     terrain.vertices_x[(terrain.vertices_x >= x0) & (terrain.vertices_x <= x1)])
@@ -32,7 +41,7 @@ def plot_plan(plan, ax=None, show_legs: bool = True):
     feet = plan.footholds
     x_range = (min(pts[0, 0], feet[:, 0].min()) - 0.05, max(pts[-1, 0], feet[:, 0].max()) + 0.05)
     if problem is not None:
-        _terrain_axes(ax, problem.terrain, problem.robot.com_offset, x_range)
+        terrain_axes(ax, problem.terrain, problem.robot.com_offset, x_range)
     ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=2, label="CoM path", zorder=3)
     joints = np.array([seg.p0 for seg in plan.path.segments] + [plan.path.segments[-1].p1])
     ax.plot(joints[:, 0], joints[:, 1], "|", color="tab:blue", ms=10, label="path joints")
@@ -41,13 +50,13 @@ def plot_plan(plan, ax=None, show_legs: bool = True):
         ax.annotate(f"F{i}", f, textcoords="offset points", xytext=(0, -14), ha="center",
                     fontsize=8)
     if plan.steps:
-        tp = np.array([[s.transition["x"], s.transition["z"]] for s in plan.steps])
+        tp = np.array([[s.transition.x, s.transition.z] for s in plan.steps])
         ax.plot(tp[:, 0], tp[:, 1], "o", mfc="white", color="tab:purple", label="transitions",
                 zorder=5)
         if show_legs:
             for s in plan.steps:
                 for foot in (s.back, s.front):
-                    ax.plot([foot[0], s.transition["x"]], [foot[1], s.transition["z"]],
+                    ax.plot([foot[0], s.transition.x], [foot[1], s.transition.z],
                             color="tab:purple", lw=0.8, alpha=0.6)
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
@@ -65,8 +74,8 @@ def stance_curves(plan, method: str = "exact"):
     backward curve from it (the pieces of the combined phase), as PhaseCurves pairs."""
     out = []
     for s in plan.steps:
-        c1 = phase_curve(plan.path, s.back, s.v_back, s.transition["x"], method=method)
-        c2 = phase_curve(plan.path, s.front, s.v_front, s.transition["x"], method=method)
+        c1 = phase_curve(plan.path, s.back, s.v_back, s.transition.x, method=method)
+        c2 = phase_curve(plan.path, s.front, s.v_front, s.transition.x, method=method)
         out.append((c1, c2))
     return out
 
@@ -82,8 +91,8 @@ def plot_phase(plan, axes=None):
         for c in (c1, c2):
             axes[0].plot(c.x[0], c.xd[0], color=col, lw=1.5)
             axes[1].plot(c.z[0], c.zd[0], color=col, lw=1.5)
-        axes[0].plot(s.transition["x"], s.transition["xdot"], "o", mfc="white", color=col)
-        axes[1].plot(s.transition["z"], s.transition["zdot"], "o", mfc="white", color=col)
+        axes[0].plot(s.transition.x, s.transition.xdot, "o", mfc="white", color=col)
+        axes[1].plot(s.transition.z, s.transition.zdot, "o", mfc="white", color=col)
     for f in plan.footholds:
         axes[0].axvline(f[0], color="0.7", lw=0.6, ls=":")
     axes[0].set(xlabel="x [m]", ylabel="xd [m/s]", title="sagittal phase (o: transitions)")
@@ -94,24 +103,24 @@ def plot_phase(plan, axes=None):
 
 def plot_landscapes(plan, max_steps: int = 12):
     """Each step's energy cost landscape, with the grid and NLP choices marked."""
-    steps = [s for s in plan.steps if s.landscape][:max_steps]
+    steps = [s for s in plan.steps if s.landscape is not None][:max_steps]
     n = max(len(steps), 1)
     cols = min(n, 3)
     rows = int(np.ceil(n / cols))
     fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.0 * rows), squeeze=False)
     for ax, s in zip(axes.flat, steps):
-        x = np.array(s.landscape["x"])
-        c = np.array([np.nan if v is None else v for v in s.landscape["cost"]], float)
+        x = np.array(s.landscape.x)
+        c = np.array(s.landscape.cost, float)
         ax.plot(x, c, ".-", ms=3, color="tab:blue", label="S (grid)")
         bad = ~np.isfinite(c)
         if bad.any():
             ymin = np.nanmin(c) if np.isfinite(c).any() else 0.0
             ax.plot(x[bad], np.full(bad.sum(), ymin), "x", color="tab:red", ms=4,
                     label="infeasible")
-        if s.grid:
-            ax.plot(s.grid["to"][0], s.grid["cost"], "s", mfc="none", color="k", label="grid best")
-        if s.nlp:
-            ax.plot(s.nlp["to"][0], s.nlp["cost"], "*", color="tab:orange", ms=10, label="NLP")
+        if s.grid is not None:
+            ax.plot(s.grid.to[0], s.grid.cost, "s", mfc="none", color="k", label="grid best")
+        if s.nlp is not None:
+            ax.plot(s.nlp.to[0], s.nlp.cost, "*", color="tab:orange", ms=10, label="NLP")
         ax.set_title(f"step {s.index} from x={s.back[0]:.3f} m", fontsize=9)
         ax.set_xlabel("front foot x [m]")
         ax.set_ylabel("strain energy S")
@@ -147,14 +156,23 @@ def plot_comparison(plan, rows):
     return fig
 
 
-def save_plan_figures(plan, out_dir) -> list:
+def save_figure(fig, path: str | os.PathLike, dpi: int = DPI) -> Path:
+    """Write ``fig`` to the PNG ``path`` whole or not at all (a temporary file beside it, then
+    a rename), close the figure, and return the path."""
+    path = Path(path)
+    try:
+        with atomic_target(path) as tmp:
+            fig.savefig(tmp, dpi=dpi, format="png")
+    finally:
+        plt.close(fig)
+    return path
+
+
+def save_plan_figures(plan, out_dir) -> list[Path]:
     """Write plan.png, phase.png and landscapes.png into ``out_dir``; returns the paths.
 
     Each file is written whole or not at all (a temporary file beside it, then a rename).
     """
-    from pathlib import Path
-
-    from ..results.plan import atomic_target
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
     written = []
@@ -162,11 +180,5 @@ def save_plan_figures(plan, out_dir) -> list:
                        ("landscapes.png", plot_landscapes)):
         if name != "plan.png" and not plan.steps:
             continue
-        fig = make(plan)
-        try:
-            with atomic_target(out / name) as tmp:
-                fig.savefig(tmp, dpi=110, format="png")
-        finally:
-            plt.close(fig)
-        written.append(out / name)
+        written.append(save_figure(make(plan), out / name))
     return written

@@ -1,0 +1,46 @@
+"""``planner animate SPEC [--out DIR] [--fps N] [--format gif|mp4] [--quiet]``: plan a problem
+and write DIR/animation.gif (or .mp4) of the CoM moving along its path in time."""
+
+from __future__ import annotations
+
+import sys
+
+from ..errors import SpecError
+from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_spec_argument, load_spec,
+                     out_dir, report_infeasible, say, solve_or_partial, writable)
+
+#: The formats of :mod:`planner.viz.animate`, named here so that building the parser does not
+#: load matplotlib.
+FORMATS = ("gif", "mp4")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("animate", help="plan a problem and animate the CoM in time")
+    add_spec_argument(p)
+    add_out_argument(p)
+    p.add_argument("--fps", type=int, default=25, help="frames per second (default 25)")
+    p.add_argument("--format", choices=FORMATS, default="gif", help="gif (default) or mp4")
+    add_quiet_argument(p)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    if args.fps < 1:
+        raise SpecError(f"must be a positive integer, got {args.fps}", field="--fps")
+    from ..viz.animate import animate_plan, can_write, plan_timeline   # matplotlib: to draw
+    problem, source = load_spec(args.spec)
+    out = writable(out_dir(args, problem))
+    fmt = args.format
+    if not can_write(fmt):
+        print(f"ffmpeg is not installed: writing a GIF instead of {fmt}", file=sys.stderr)
+        fmt = "gif"
+    say(f"planning {problem.name} ({source})", args.quiet)
+    plan, failure = solve_or_partial(problem, quiet=True)
+    if not plan.steps:
+        return report_infeasible(failure)
+    written = animate_plan(plan, out / f"animation.{fmt}", fps=args.fps, fmt=fmt)
+    print(f"wrote {written} ({len(plan.steps)} steps, "
+          f"{plan_timeline(plan).duration:.2f} s of motion)")
+    if failure is not None:
+        return report_infeasible(failure)
+    return EXIT_OK

@@ -1,0 +1,105 @@
+"""What the sub-commands share: exit statuses, the spec argument, the output folder, and
+planning with progress lines that keeps the partial plan of an infeasible problem."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import re
+import sys
+import time
+from pathlib import Path
+
+from ..errors import InfeasibleError, SpecError
+from ..planners import solve
+from ..spec.loader import load_problem
+from ..spec.model import Problem
+from ..spec.shipped import resolve_spec
+
+EXIT_OK, EXIT_INTERNAL, EXIT_SPEC, EXIT_INFEASIBLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+# -- arguments ------------------------------------------------------------------------------------
+def add_spec_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("spec", help="problem spec: a YAML file, or the name of a shipped "
+                                     "problem (see planner problems)")
+
+
+def add_out_argument(parser: argparse.ArgumentParser, default: str | None = None) -> None:
+    shown = default or "out/<problem name>"
+    parser.add_argument("--out", default=default, help=f"output folder (default {shown})")
+
+
+def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+
+
+# -- the spec and the output folder ---------------------------------------------------------------
+def load_spec(spec: str) -> tuple[Problem, Path]:
+    """The problem a spec argument names, and its file: a path that exists, else a shipped
+    problem's name (:func:`planner.spec.shipped.resolve_spec`)."""
+    path = resolve_spec(spec)
+    return load_problem(path), path
+
+
+def out_dir(args: argparse.Namespace, problem: Problem) -> Path:
+    """``--out``, or out/<problem name> with the name reduced to a plain folder name."""
+    if args.out:
+        return Path(args.out)
+    safe = re.sub(r"[^A-Za-z0-9._-]+", "_", problem.name).lstrip(".") or "problem"
+    return Path("out") / safe
+
+
+def writable(out: Path, field: str = "--out") -> Path:
+    """Create the output folder now, before any planning, or fail as bad input (exit 2)."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        if not os.access(out, os.W_OK):
+            raise PermissionError(13, "not writable")
+    except OSError as exc:
+        raise SpecError(f"cannot write to {str(out)!r} ({exc.strerror or exc}); "
+                        f"choose a writable folder", field=field) from exc
+    return out
+
+
+# -- planning -------------------------------------------------------------------------------------
+def say(message: str, quiet: bool = False) -> None:
+    """A progress line on stderr (none when ``quiet``)."""
+    if not quiet:
+        print(message, file=sys.stderr, flush=True)
+
+
+def progress_printer(quiet: bool):
+    """The ``progress(i, step)`` callback of :func:`planner.solve`: one line per step."""
+    if quiet:
+        return None
+    started = time.perf_counter()
+
+    def show(i, step):
+        print(f"  step {i:3d}: foot x={step.front[0]:+.4f} z={step.front[1]:+.4f}  "
+              f"S={step.cost:.4g}  ({time.perf_counter() - started:.2f} s)", file=sys.stderr,
+              flush=True)
+    return show
+
+
+def solve_or_partial(problem: Problem, quiet: bool):
+    """``(plan, None)``, or ``(partial plan, InfeasibleError)`` when planning fails part-way.
+
+    An infeasible problem without any partial plan re-raises (exit 3)."""
+    try:
+        return solve(problem, progress=progress_printer(quiet)), None
+    except InfeasibleError as exc:
+        if exc.partial is None:
+            raise
+        return exc.partial, exc
+
+
+def report_written(paths) -> None:
+    """The closing ``wrote ...`` line on stdout."""
+    print("wrote " + ", ".join(str(p) for p in paths))
+
+
+def report_infeasible(failure) -> int:
+    """The ``infeasible: ...`` line on stderr; returns exit status 3."""
+    print(f"infeasible: {failure}", file=sys.stderr)
+    return EXIT_INFEASIBLE

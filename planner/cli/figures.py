@@ -1,0 +1,24 @@
+"""``planner figures [--out DIR]``: the counterparts of the paper's Figs. 1-8, regenerated from
+the shipped problems into DIR/fig1_ogh.png ... DIR/fig8_landscapes_apex.png."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+from .common import EXIT_OK, report_written, say, writable
+
+DEFAULT_OUT = str(Path("out") / "figures")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("figures", help="regenerate counterparts of the paper's Figs. 1-8")
+    p.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from ..viz.figures import make_all      # matplotlib: loaded only to draw
+    out = writable(Path(args.out))
+    say(f"regenerating the paper's figures into {out}")
+    report_written(make_all(out, progress=say))
+    return EXIT_OK

@@ -1,0 +1,60 @@
+"""``planner solve SPEC [--out DIR] [--no-figures] [--quiet] [--reproducible]``: plan a problem,
+write plan.json (and the plan's figures), print the summary table."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+from pathlib import Path
+
+from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_spec_argument, load_spec,
+                     out_dir, report_infeasible, report_written, say, solve_or_partial, writable)
+
+
+def register(sub) -> None:
+    p = sub.add_parser("solve", help="plan a problem and write plan.json and figures")
+    add_spec_argument(p)
+    add_out_argument(p)
+    p.add_argument("--no-figures", action="store_true", help="write plan.json only")
+    add_quiet_argument(p)
+    p.add_argument("--reproducible", action="store_true",
+                   help="write every timing in plan.json as 0 (and no timings block): the same "
+                        "spec gives the same plan.json byte for byte")
+    p.set_defaults(func=run)
+
+
+def uncertified(plan):
+    """An "ok" plan that fails its certificate, marked infeasible with the failed checks."""
+    failed = [f"{name} {c.get('value')} (must be {c.get('sense')} {c.get('tolerance')})"
+              for name, c in plan.verification.get("checks", {}).items()
+              if c.get("enforced") and not c.get("ok")]
+    message = (f"the plan fails its certificate: {', '.join(failed) or 'see verification'}; "
+               "use solver.phase: exact and solver.transition: root, or a finer "
+               "solver.grid_step")
+    return replace(plan, status="infeasible", message=message)
+
+
+def write(plan, out: Path, figures: bool, reproducible: bool = False) -> list[Path]:
+    """plan.json, and unless ``figures`` is false plan.png, phase.png, landscapes.png."""
+    written = [plan.save(out / "plan.json", reproducible=reproducible)]
+    if figures:
+        from ..viz.plots import save_plan_figures   # matplotlib: loaded only to draw
+        written += save_plan_figures(plan, out)
+    return written
+
+
+def run(args) -> int:
+    problem, source = load_spec(args.spec)
+    out = writable(out_dir(args, problem))
+    say(f"planning {problem.name} ({source})", args.quiet)
+    plan, failure = solve_or_partial(problem, args.quiet)
+    if plan.verification is None:
+        plan = plan.verify()
+    if failure is None and plan.ok and not plan.verification.get("ok", False):
+        plan = uncertified(plan)
+        failure = plan.message
+    written = write(plan, out, not args.no_figures, args.reproducible)
+    print(plan.summary())
+    report_written(written)
+    if failure is not None:
+        return report_infeasible(failure)
+    return EXIT_OK
