@@ -1,95 +1,107 @@
-"""Swap in your own step cost: the research extension point.
+"""Plug in your own step cost and your own limit: the research extension points.
 
     python examples/custom_cost.py
 
-``cost_landscape`` returns, for every candidate front foot, the transition and both stance
-phase curves (``back_stance`` on [back foot, transition], ``front_stance`` on [transition,
-front foot]) with their velocities and accelerations. Any cost computed from those can drive
-the footstep choice: score the candidates, mark infeasible ones NaN, and let
-``planner.step.select.select`` apply the same selection rule (progress weight, tie break) that the
-built-in strain-energy search uses. Here the custom cost is the peak vertical CoM acceleration
-|zdd| over the two stances, compared with the paper's strain energy S.
+A cost is a :class:`planner.StepCost`: ``evaluate`` scores a batch of candidate steps from
+their two stance phase curves (numpy), and an optional ``symbolic`` form (CasADi) lets the
+foothold NLP refine it. A limit is a :class:`planner.StanceLimit` (a quantity bounded at every
+node of both stances) or a :class:`planner.CandidateLimit` (a rule on the foothold). Both plug
+into ``planner.solve(problem, cost=..., limits=[...])``, which keeps the grid search, the NLP,
+the exact re-evaluation of each chosen step, the ``Plan``, its certificate and the plots.
 """
 
 from __future__ import annotations
 
-from dataclasses import replace
-from pathlib import Path
-from typing import Callable
+from dataclasses import dataclass, replace
 
+import casadi as ca
 import numpy as np
 
 import planner
-from planner.step.landscape import Landscape
-from planner.compath.planning import plan_com_path
-from planner.planners.common import apex_velocity, step_model
-from planner.step.grid import candidate_feet
-from planner.step.select import select
-
-SPEC = Path(__file__).resolve().parent.parent / "problems" / "paper_fig5d.yaml"
+from planner.model.reasons import FIRST_USER_CODE
+from planner.spec.shipped import shipped_problem
 
 
-# -- 1. A custom cost: one number per candidate, NaN where infeasible --------------------------
-def peak_vertical_acceleration(land: Landscape) -> np.ndarray:
-    """max |zdd| [m/s^2] over both stances of each candidate step."""
-    peaks = []
-    for c in (land.back_stance, land.front_stance):
-        zdd = np.where(c.valid, np.abs(c.zdd), -np.inf)
-        peaks.append(np.max(zdd, axis=1))
-    cost = np.maximum(*peaks)
-    return np.where(land.feasible, cost, np.nan)
+# -- 1. A cost with both forms: the integral of zd^2 over the step [m^3/s^2] ----------------------
+def _trapezoid(f, x):
+    """Trapezoid rule along the last axis (numpy rows, or a CasADi column)."""
+    return 0.5 * ((x[1:] - x[:-1]) * (f[1:] + f[:-1]))
 
 
-def strain_energy(land: Landscape) -> np.ndarray:
-    """The built-in cost, for comparison: S as computed by the landscape."""
-    return land.cost
+class VerticalSpeedCost(planner.StepCost):
+    """How much the CoM moves vertically during a step: the integral of zd^2 dx [m^3/s^2]."""
+
+    name = "vertical_speed"
+    unit = "m^3/s^2"
+
+    def evaluate(self, back, front, x1, x2):
+        total = np.zeros(len(x1))
+        for curves in (back, front):                    # nodes ordered outward from each foot
+            f = np.nan_to_num(curves.zd**2)
+            total += np.abs(np.sum(_trapezoid(f.T, curves.x.T), axis=0))
+        return total
+
+    def symbolic(self, back, front, x1, x2, nodes):
+        total = 0
+        for curve in (back, front):                     # per panel: (n, 1) node expressions
+            part = 0
+            for x, dz, w in zip(curve.x, curve.dz, curve.w):
+                part += ca.sum1(_trapezoid(dz**2 * w, x))
+            total += ca.fabs(part)
+        return total
 
 
-# -- 2. The sequential loop (Algorithm 1) with a pluggable cost ---------------------------------
-def plan_footholds(problem, path, cost: Callable[[Landscape], np.ndarray],
-                   spacing: float = 0.005) -> list[np.ndarray]:
-    """Footholds from F0 to the goal, each step choosing the candidate that ``cost`` ranks best."""
-    terrain, gait, solver = problem.terrain, problem.gait, problem.solver
-    model = step_model(problem)
-    back = np.array([gait.first_foot, terrain.height(gait.first_foot)])
-    feet = [back]
-    for i in range(1, gait.max_steps + 1):
-        cand, slopes = candidate_feet(terrain, back[0], model.step_length, spacing)
-        land = planner.cost_landscape(path, back, cand, apex_velocity(gait, i - 1),
-                                      apex_velocity(gait, i), model,
-                                      back_slope=float(terrain.slope(back[0])),
-                                      front_slopes=slopes)
-        k = select(cost(land), cand[:, 0] - back[0], gait.progress_weight, solver.tie_break)
-        if k is None:
-            raise planner.InfeasibleError(f"step {i}: no feasible foothold from x={back[0]:.3f} m")
-        back = cand[k]
-        feet.append(back)
-        if back[0] >= gait.goal_x:
-            break
-    return feet
+# -- 2. A cost without a symbolic form: the peak |zdd| [m/s^2] (grid search only) ----------------
+class PeakVerticalAcceleration(planner.StepCost):
+    """max |zdd| over both stances of each candidate step [m/s^2]."""
+
+    name = "peak_vertical_acceleration"
+    unit = "m/s^2"
+
+    def evaluate(self, back, front, x1, x2):
+        peaks = [np.max(np.where(c.valid, np.abs(c.zdd), -np.inf), axis=1) for c in (back, front)]
+        return np.maximum(*peaks)
 
 
-def main() -> dict[str, list[np.ndarray]]:
-    # -- 3. Problem and CoM path (planned once, shared by both costs) ------------------------
-    problem = planner.load_problem(SPEC)
-    problem = replace(problem, gait=replace(problem.gait, progress_weight=2.0))
-    path_plan = plan_com_path(problem.terrain, problem.robot, problem.com_path)
-    path = path_plan.path
+# -- 3. A limit: cap the normal contact force (per unit mass) [m/s^2] ----------------------------
+@dataclass(frozen=True)
+class NormalForceCap(planner.StanceLimit):
+    """The normal contact force per unit mass stays below ``f_max`` [m/s^2] (an actuator cap)."""
 
-    # -- 4. Plan with each cost and compare ------------------------------------------------
-    results = {name: plan_footholds(problem, path, fn)
-               for name, fn in (("strain energy S", strain_energy),
-                                ("peak |zdd|", peak_vertical_acceleration))}
-    for name, feet in results.items():
-        xs = ", ".join(f"{f[0]:+.3f}" for f in feet)
-        print(f"{name:>16}: {len(feet) - 1} steps, foothold x [m]: {xs}")
+    f_max: float
+    message = "normal force above the cap"
+    hint = "raise the force cap, lower the apex velocity or flatten the CoM path"
 
-    # -- 5. The built-in planner gives the same footholds for the S cost ---------------------
-    grid = replace(problem, solver=replace(problem.solver, foot_search="grid"))
-    builtin = planner.solve(grid, path_plan=path_plan)
-    same = np.allclose(builtin.footholds, np.array(results["strain energy S"]))
-    print(f"built-in grid search agrees with the S loop above: {same}")
-    return results
+    def values(self):
+        return (self.f_max,)
+
+    def stance_excess(self, stance, values):
+        (f_max,) = values
+        return stance.force[0] - f_max                  # numpy arrays or CasADi expressions
+
+
+def main(name: str = "paper_fig5d") -> dict[str, planner.Plan]:
+    # -- 4. One problem, one CoM path, several costs and limits ----------------------------------
+    problem = planner.load_problem(shipped_problem(name))
+    path_plan = planner.plan_com_path(problem.terrain, problem.robot, problem.com_path)
+    grid_only = replace(problem, solver=replace(problem.solver, foot_search="grid"))
+    plans = {
+        "strain energy S": planner.solve(problem, path_plan=path_plan),
+        "vertical speed": planner.solve(problem, path_plan=path_plan, cost=VerticalSpeedCost()),
+        "peak |zdd| (grid)": planner.solve(grid_only, path_plan=path_plan,
+                                           cost=PeakVerticalAcceleration()),
+        "S, normal force <= 1.014 G": planner.solve(problem, path_plan=path_plan,
+                                                    limits=[NormalForceCap(1.014 * planner.G)]),
+    }
+    # -- 5. Each plan certifies itself (a user's limit included); report what the cap rejected --
+    for label, plan in plans.items():
+        checked = plan.verify()
+        capped = sum(int(np.sum(s.landscape.reason >= FIRST_USER_CODE))
+                     for s in plan.steps)
+        print(f"{label:>27}: {len(plan.steps):2d} steps, total {plan.total_cost:.4g}, "
+              f"certificate {'ok' if checked.verification['ok'] else 'FAILED'}, "
+              f"{capped} candidates rejected by a user limit")
+    return plans
 
 
 if __name__ == "__main__":

@@ -118,6 +118,8 @@ class Limit(ABC):
     hint: ClassVar[str] = "relax the limit"
     #: True for limits decided per node of the stance phases (see the module docstring).
     stance: ClassVar[bool] = True
+    #: Excess the certificate accepts between the planner's nodes (in the excess's unit).
+    tolerance: ClassVar[float] = 1e-6
 
     def values(self) -> tuple[float, ...]:
         """The limit's numbers (the foothold NLP takes them as parameters, in this order)."""

@@ -28,6 +28,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..model.dynamics import G
+from ..model.limits import Candidates, Stance
 
 #: Relative tolerance of the time integration [-]; DOP853 is accurate to about this.
 INTEGRATION_RTOL = 1e-11
@@ -267,14 +268,22 @@ def corridor_margin(path, terrain, c_min: float, c_max: float, per_segment: int 
     return float(margin.min())
 
 
-def _stance_report(path, foot, t, y, slope: float | None, mu: float | None) -> dict[str, float]:
-    """Force, friction use, leg length, lever and forward speed over one stance's samples."""
+def _stance_state(path, foot, y):
+    """CoM height, lever, xd and zdd [m, m, m/s, m/s^2] at one stance's integrated samples."""
     px, pz = float(foot[0]), float(foot[1])
     x, xd = y[0], y[1]
     g, dg, d2g = (np.asarray(v, float) for v in path.derivatives(x))
     lever = g - pz - (x - px) * dg
     xdd = (x - px) * (d2g * xd**2 + G) / lever
     zdd = d2g * xd**2 + dg * xdd
+    return g, lever, xd, zdd
+
+
+def _stance_report(path, foot, t, y, slope: float | None, mu: float | None) -> dict[str, float]:
+    """Force, friction use, leg length, lever and forward speed over one stance's samples."""
+    px, pz = float(foot[0]), float(foot[1])
+    x = y[0]
+    g, lever, xd, zdd = _stance_state(path, foot, y)
     scale = (zdd + G) / (g - pz)
     fx, fz = scale * (x - px), scale * (g - pz)
     out = {"foot": [px, pz], "t": [float(t.min()), float(t.max())],
@@ -293,8 +302,36 @@ def _stance_report(path, foot, t, y, slope: float | None, mu: float | None) -> d
     return out
 
 
+def _user_limit_checks(limits, path, feet, samples, terrain) -> dict[str, dict]:
+    """Checks of a user's limits (``Limit`` objects without a built-in reason) on the plan: the
+    stance limits on the integrated samples of every stance (through their own formula, the
+    one the planner used: the certificate has no independent copy of a user's limit), the
+    candidate limits on every chosen foothold."""
+    checks = {}
+    fh = np.array(feet, float)
+    for lim in limits:
+        if lim.reason is not None:
+            continue
+        name = f"limit:{type(lim).__name__}"
+        if lim.stance:
+            worst = -math.inf
+            for j, (_t, y) in samples.items():
+                g, _lever, xd, zdd = _stance_state(path, feet[j], y)
+                slope = 0.0 if terrain is None else float(terrain.slope(feet[j][0]))
+                st = Stance(y[0], g, float(feet[j][0]), float(feet[j][1]), xd**2, zdd, slope)
+                worst = max(worst, float(np.max(lim.stance_excess(st, lim.values()))))
+            checks[name] = _check(None if worst == -math.inf else worst, lim.tolerance)
+        else:
+            rejected = 0
+            for k in range(len(fh) - 1):
+                allowed = None if terrain is None else np.atleast_1d(terrain.allowed(fh[k + 1, 0]))
+                rejected += int(not lim.candidate_ok(Candidates(fh[k], fh[k + 1:k + 2], allowed))[0])
+            checks[name] = _check(float(rejected), 0.0)
+    return checks
+
+
 def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
-                atol: float = INTEGRATION_ATOL) -> dict[str, Any]:
+                atol: float = INTEGRATION_ATOL, limits=None) -> dict[str, Any]:
     """Certify ``plan`` by integrating its dynamics in time and re-measuring its limits.
 
     Parameters
@@ -304,6 +341,9 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
     problem
         The :class:`planner.spec.Problem` whose terrain and robot limits are checked; defaults to
         ``plan.problem``. Without one only the dynamics and the path's shape are checked.
+    limits
+        A user's limits to check besides the built-in ones (default ``plan.limits``, the limits
+        it was planned under).
     rtol, atol
         Tolerances of the DOP853 time integration [-], [m and m/s].
 
@@ -378,10 +418,11 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
     robot = getattr(problem, "robot", None)
     terrain = getattr(problem, "terrain", None)
     mu = None if robot is None else robot.friction
-    stances = []
+    stances, samples = [], {}
     for j in sorted({s[0] for s in traj.samples}):
         t = np.concatenate([s[1] for s in traj.samples if s[0] == j])
         y = np.concatenate([s[2] for s in traj.samples if s[0] == j], axis=1)
+        samples[j] = (t, y)
         slope = None if terrain is None else float(terrain.slope(feet[j][0]))
         stances.append(_stance_report(path, feet[j], t, y, slope, mu))
     if stances:
@@ -419,6 +460,9 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
         checks["step_length"] = _check(excess, GEOMETRY_TOL, enforced=lengths.size > 0)
         checks["goal"] = _check(float(fh[-1, 0]), float(problem.gait.goal_x) - 1e-12, ">=",
                                 enforced=plan.status == "ok")
+
+    checks.update(_user_limit_checks(plan.limits if limits is None else limits, path, feet,
+                                     samples, terrain))
 
     ok = all(c["ok"] for c in checks.values() if c["enforced"])
     report: dict[str, Any] = {

@@ -36,6 +36,9 @@ class Plan:
     timings: dict[str, float] = field(default_factory=dict)
     verification: dict[str, Any] | None = None
     warnings: tuple[str, ...] = ()
+    #: A user's limits the plan was planned under (the certificate checks them too); they are
+    #: Python objects, not written to plan.json: a reloaded plan has none.
+    limits: tuple = field(default=(), repr=False)
 
     @property
     def footholds(self) -> np.ndarray:

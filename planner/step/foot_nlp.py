@@ -19,11 +19,11 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..model.dynamics import contact_lever, dw_dx
+from ..model.dynamics import contact_lever, dw_dx, vertical_acceleration
 from ..model.limits import Limit, Stance
 from ..errors import InfeasibleError
 from ..geometry.path import ComPath
-from ..phase.symbolic import PathWindow, strain_energy_expr
+from ..phase.symbolic import PathWindow
 from ..phase.transition import step_transitions
 from .costs import NoSymbolicForm, StepCost, StrainEnergy
 
@@ -120,7 +120,8 @@ class FootholdNLP:
                 margins = [contact_lever(X, Z, dz, px, pz) - _LEVER_MIN, w - _W_MIN]
                 if self.limits:
                     xdd = 0.5 * dw_dx(X, w, Z, dz, d2z, px, pz)   # eq. (6)
-                    nodes_here = Stance(X, Z, px, pz, w, d2z * w + dz * xdd, slope)
+                    nodes_here = Stance(X, Z, px, pz, w, vertical_acceleration(w, xdd, dz, d2z),
+                                        slope)
                     margins += [-lim.stance_excess(nodes_here, vals)
                                 for lim, vals in zip(self.limits, lim_values)]
                 # Panels the curve does not reach impose nothing.
