@@ -28,9 +28,29 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Callable
 
+import casadi
 import numpy as np
+import scipy
+import yaml
+from numpy.polynomial import legendre as L
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
 
+from .geometry.hermite import HermiteSegment
+from .geometry.path import ComPath
+from .model.dynamics import G, dw_dx
+from .phase.energy import FIT_DEGREE, legendre_bending_matrix, legendre_weighted_sums
+from .phase.transition import step_transitions
+from .planners import solve
+from .planners.common import build_foothold_nlp, step_model
+from .results.io import write_atomic
+from .spec.loader import load_problem
 from .spec.shipped import PROBLEMS_DIR
+from .step.foot_nlp import FootholdNLP
+from .step.grid import grid_search
+from .step.landscape import cost_landscape
+from .step.model import StepModel
+from .step.refine import nlp_search
 
 # -- the analytic reference case -----------------------------------------------------------------
 SLOPE, OFFSET = 0.1, 1.0            # path z = SLOPE x + OFFSET [m] on [-0.5, 2.0] m
@@ -39,8 +59,7 @@ V_BACK, V_FRONT = 0.9, 1.0          # apex velocities [m/s]
 TRANSITION_TARGET = 1e-6            # [m] transition accuracy the timed landscapes must reach
 BENCH_NODES = 12                    # Chebyshev nodes per panel for the 1e-6 m landscape
 ROUGH_STEPS = 20
-ROOT = Path(__file__).resolve().parents[1]   # the source tree holding the package
-PROBLEMS = PROBLEMS_DIR
+ROOT = Path(__file__).resolve().parents[1]   # the folder holding the package
 
 
 def _feet(count: int) -> np.ndarray:
@@ -50,23 +69,18 @@ def _feet(count: int) -> np.ndarray:
 
 def straight_case():
     """The straight path z = SLOPE x + OFFSET: w_i = v_i^2 + omega_i^2 (x - p_i)^2 (docs/math.md section 3)."""
-    from .geometry.hermite import HermiteSegment
-    from .geometry.path import ComPath
     p0, p1 = np.array([-0.5, SLOPE * -0.5 + OFFSET]), np.array([2.0, SLOPE * 2.0 + OFFSET])
     return ComPath((HermiteSegment.make(p0, p1, p1 - p0, p1 - p0),))
 
 
 def bump_case():
     """A single concave OGH (the tests' ``bump_path``): a curved case without closed form."""
-    from .geometry.hermite import HermiteSegment
-    from .geometry.path import ComPath
     p0, control, p1 = np.array([-0.5, 1.0]), np.array([0.7, 1.25]), np.array([1.9, 0.95])
     return ComPath((HermiteSegment.make(p0, p1, 2 * (control - p0), 2 * (p1 - control)),))
 
 
 def analytic_transition(feet: np.ndarray) -> np.ndarray:
     """Root in (p1, p2) of w1 = w2 for the straight case (docs/math.md section 4), cancellation-free."""
-    from .model.dynamics import G
     o1 = G / (SLOPE * BACK[0] + OFFSET - BACK[1])
     o2 = G / (SLOPE * feet[:, 0] + OFFSET - feet[:, 1])
     a = o1 - o2
@@ -81,10 +95,6 @@ def analytic_transition(feet: np.ndarray) -> np.ndarray:
 
 def analytic_energy(feet: np.ndarray, x_tp: np.ndarray, points: int = 200) -> np.ndarray:
     """S of the straight case from the closed-form h = slope * xd, Gauss-Legendre on each side."""
-    from numpy.polynomial import legendre as L
-
-    from .model.dynamics import G
-    from .phase.energy import FIT_DEGREE, legendre_bending_matrix, legendre_weighted_sums
     t, wts = L.leggauss(points)
     x1, x2 = BACK[0], feet[:, 0]
     mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
@@ -144,7 +154,6 @@ def _row(name, times, **kw) -> Row:
 # -- 1. the landscape and its accuracy -----------------------------------------------------------
 def landscape_accuracy(nodes: int, count: int = 200) -> dict:
     """Transition error [m] vs the closed form, and energy errors (relative) of the landscape."""
-    from .step.landscape import StepModel, cost_landscape
     feet = _feet(count)
     land = cost_landscape(straight_case(), BACK, feet, V_BACK, V_FRONT, StepModel(nodes=nodes))
     x_ref = analytic_transition(feet)
@@ -161,7 +170,6 @@ def landscape_accuracy(nodes: int, count: int = 200) -> dict:
 
 
 def time_landscape(count: int, nodes: int, repeats: int) -> np.ndarray:
-    from .step.landscape import StepModel, cost_landscape
     path, feet, model = straight_case(), _feet(count), StepModel(nodes=nodes)
     return measure(lambda: cost_landscape(path, BACK, feet, V_BACK, V_FRONT, model), repeats)
 
@@ -169,13 +177,6 @@ def time_landscape(count: int, nodes: int, repeats: int) -> np.ndarray:
 # -- 2. baselines --------------------------------------------------------------------------------
 def ivp_candidate(path, foot, rtol: float = 1e-10) -> tuple[float, float]:
     """Transition x and S for one front foot: solve_ivp on dw/dx, brentq, the same energy."""
-    from numpy.polynomial import legendre as L
-    from scipy.integrate import solve_ivp
-    from scipy.optimize import brentq
-
-    from .model.dynamics import dw_dx
-    from .phase.energy import FIT_DEGREE, legendre_bending_matrix, legendre_weighted_sums
-
     def curve(px, pz, v, x_end):
         def rhs(x, w):
             g, dg, d2g = (float(val) for val in path.derivatives(x))
@@ -209,7 +210,6 @@ def perturbation_steps_for(target: float, count: int, start: int = 1000,
                            most: int = 2**22) -> tuple[int, float]:
     """Euler steps per curve reaching ``target`` [m] transition error on the straight case, by
     doubling; returns (steps, error)."""
-    from .phase.transition import step_transitions
     feet = _feet(count)
     x_ref = analytic_transition(feet)
     steps = start
@@ -225,10 +225,7 @@ def perturbation_steps_for(target: float, count: int, start: int = 1000,
 # -- 3.-4. NLP and plans on the rough terrain ----------------------------------------------------
 def rough_problem(goal_x: float | None = None, max_steps: int | None = None):
     """The shipped rough-terrain problem, its goal moved so that the plan takes ~20 steps."""
-    import yaml
-
-    from .spec.loader import load_problem
-    raw = yaml.safe_load((PROBLEMS / "rough.yaml").read_text())
+    raw = yaml.safe_load((PROBLEMS_DIR / "rough.yaml").read_text())
     raw["gait"]["goal_x"] = 1.45 if goal_x is None else goal_x
     if max_steps is not None:
         raw["gait"]["max_steps"] = max_steps
@@ -236,10 +233,6 @@ def rough_problem(goal_x: float | None = None, max_steps: int | None = None):
 
 
 def nlp_rows(plan, problem, repeats: int) -> tuple[list[Row], dict]:
-    from .step.foot_nlp import FootholdNLP
-    from .planners.common import build_foothold_nlp, step_model
-    from .step.grid import grid_search
-    from .step.refine import nlp_search
     path, terrain, model = plan.path, problem.terrain, step_model(problem)
     builds = measure(lambda: build_foothold_nlp(problem, path), max(1, repeats // 2), warmup=0)
     nlp: FootholdNLP = build_foothold_nlp(problem, path)
@@ -276,7 +269,6 @@ def _goal_after(plan, steps: int) -> float:
 
 
 def plan_rows(repeats: int, quick: bool) -> tuple[list[Row], dict, object, object, list]:
-    from .planners import solve
     problem = rough_problem()
     started = time.perf_counter()
     plan = solve(problem)                        # the first plan: the NLP is built in it
@@ -318,7 +310,7 @@ def subprocess_rows(repeats: int, quick: bool) -> list[Row]:
     bare = measure(lambda: run(["-c", "pass"]), repeats, warmup=0)
     rows = [_row("import planner (subprocess)", imports, target=1.5,
                  note=f"bare interpreter {np.median(bare):.3f} s")]
-    spec = PROBLEMS / ("flat.yaml" if quick else "rough.yaml")
+    spec = PROBLEMS_DIR / ("flat.yaml" if quick else "rough.yaml")
     with tempfile.TemporaryDirectory() as out:
         args = ["-m", "planner", "solve", str(spec), "--quiet", "--out", out]
         if quick:
@@ -331,8 +323,6 @@ def subprocess_rows(repeats: int, quick: bool) -> list[Row]:
 
 # -- the whole run -------------------------------------------------------------------------------
 def machine() -> dict:
-    import casadi
-    import scipy
     return {"platform": platform.platform(), "processor": platform.processor(),
             "cpu_count": os.cpu_count(), "python": platform.python_version(),
             "numpy": np.__version__, "scipy": scipy.__version__, "casadi": casadi.__version__}
@@ -374,7 +364,6 @@ def run(quick: bool = False, progress: Callable[[str], None] | None = None) -> d
                                         most=8000 if quick else 2**22)
     accuracy["perturbation"] = {"steps": steps, "transition_error_m": err,
                                 "candidates_measured": chunk}
-    from .step.landscape import StepModel, cost_landscape
     model_p = StepModel(phase="perturbation", perturbation_steps=steps)
     pert_feet, path = _feet(chunk), straight_case()
     pert = measure(lambda: cost_landscape(path, BACK, pert_feet, V_BACK, V_FRONT, model_p),
@@ -462,7 +451,6 @@ def format_report(report: dict) -> str:
 
 
 def write_report(report: dict, target: str | os.PathLike) -> Path:
-    from .results.io import write_atomic
     target = Path(target)
     target.parent.mkdir(parents=True, exist_ok=True)
     return write_atomic(target, json.dumps(report, indent=2) + "\n")
