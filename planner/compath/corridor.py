@@ -1,0 +1,261 @@
+r"""Exact feasibility of CoM path candidates: x-monotone, inside the corridor, bending no more
+than ``com_path.max_d2z`` (docs/math.md section 2).
+
+The corridor is
+
+.. math:: \mathrm{terrain}(x) + c_{min} \le z \le \mathrm{terrain}(x) + c_{max}.
+
+Every check is exact rather than sampled: x-monotonicity because every piece of an OGH/COH
+candidate is a quadratic (``X'`` is linear in ``s``), and the corridor margin because between two
+terrain vertices the corridor bounds are linear in x, so the margin along a piece is a cubic in
+``s`` whose minimum is at an end of the interval (every terrain vertex is one) or at a root of
+its derivative. :func:`batch_margin` checks many candidates of one segment at once (the
+family, the NLP re-check); :func:`corridor_margin` certifies a whole path, locating the
+vertices with :meth:`~planner.geometry.path.ComPath.locate`. Heights and lengths are in metres.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+
+from ..geometry.ogh import Curve
+from ..geometry.path import ComPath
+
+#: Corridor tolerance [m]: a margin above ``-CORRIDOR_TOL`` counts as inside.
+CORRIDOR_TOL = 1e-9
+#: Relative tolerance of the ``com_path.max_d2z`` check: ``|d2z/dx2| <= max_d2z (1 + D2Z_RTOL)``.
+D2Z_RTOL = 1e-9
+
+
+class SegmentCheck(NamedTuple):
+    """Feasibility of one candidate segment.
+
+    Attributes
+    ----------
+    min_dx
+        Smallest ``X'(s)`` over the curve [m per unit s]; must be > 0 (x-monotone).
+    margin
+        Smallest vertical distance to the corridor's nearer bound [m], negative when outside;
+        ``-inf`` when the curve folds back (the corridor is not a function of x then).
+    where
+        x [m] where ``margin`` is attained.
+    d2z
+        Largest ``|d2z/dx2|`` over the curve [1/m] (exact: the ends of its pieces); 0 when no
+        bound was asked for.
+    max_d2z
+        The bound on ``d2z`` [1/m] (``inf`` when there is none).
+    """
+
+    min_dx: float
+    margin: float
+    where: float
+    d2z: float = 0.0
+    max_d2z: float = math.inf
+
+    @property
+    def bends_ok(self) -> bool:
+        return self.d2z <= self.max_d2z * (1.0 + D2Z_RTOL)
+
+    @property
+    def ok(self) -> bool:
+        return self.min_dx > 0.0 and self.margin >= -CORRIDOR_TOL and self.bends_ok
+
+    @property
+    def reason(self) -> str:
+        if self.min_dx <= 0.0:
+            return f"folds back in x (min X' = {self.min_dx:.3g})"
+        if self.margin < -CORRIDOR_TOL:
+            return f"leaves the corridor by {-self.margin:.3g} m at x={self.where:.4f}"
+        if not self.bends_ok:
+            return (f"bends too sharply (|d2z/dx2| = {self.d2z:.3g} 1/m > "
+                    f"com_path.max_d2z = {self.max_d2z:g} 1/m)")
+        return "ok"
+
+
+def min_dx_ds(curve: Curve) -> float:
+    """Exact smallest ``X'(s)`` of a curve of quadratic pieces: ``X'`` is linear in ``s``."""
+    return float(min(min(seg.m0[0], seg.m1[0]) for seg in curve.segments))
+
+
+def end_d2z(coeffs: np.ndarray) -> np.ndarray:
+    """Exact largest ``|d2z/dx2|`` [1/m] of x-monotone curves of quadratic pieces.
+
+    ``coeffs`` are power coefficients ``(..., pieces, 4, 2)``. On a quadratic piece ``P''`` is
+    constant and ``X'`` linear in ``s``, so ``g'' = cross(P', P'') / X'^3`` is monotone in ``s``
+    and its extremes are at ``s = 0`` and ``s = 1``; both ends of every piece are evaluated
+    (the ``s^3`` coefficient, rounding only, is kept). ``inf`` where ``X' <= 0`` at an end.
+    """
+    c = np.asarray(coeffs, dtype=float)
+    c1, c2, c3 = c[..., 1, :], c[..., 2, :], c[..., 3, :]
+    ends = [(c1, 2 * c2), (c1 + 2 * c2 + 3 * c3, 2 * c2 + 6 * c3)]     # (P', P'') at s = 0, 1
+    worst = np.zeros(c.shape[:-3])
+    for d1, d2 in ends:
+        dx = d1[..., 0]
+        cross = d2[..., 1] * dx - d1[..., 1] * d2[..., 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            g2 = np.where(dx > 0, np.abs(cross) / np.where(dx > 0, dx, 1.0) ** 3, np.inf)
+        worst = np.maximum(worst, g2.max(axis=-1))
+    return worst
+
+
+def _solve_x(cx: np.ndarray, x) -> np.ndarray:
+    """Parameters ``s`` in [0, 1] with ``X(s) = x`` on x-monotone pieces whose X power
+    coefficients are ``cx`` (..., 4), broadcast against ``x``: the root of the quadratic part,
+    then two Newton steps on the cubic (its ``s^3`` term is rounding only)."""
+    x = np.asarray(x, dtype=float)
+    c0, c1, c2, c3 = (cx[..., k] for k in range(4))
+    a, b, c = c2, c1, c0 - x
+    disc = np.maximum(b * b - 4 * a * c, 0.0)
+    q = -0.5 * (b + np.copysign(np.sqrt(disc), b))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        r1, r2 = q / a, c / q
+        s = np.where((r2 >= -1e-9) & (r2 <= 1 + 1e-9), r2, r1)
+    s = np.clip(np.nan_to_num(s), 0.0, 1.0)
+    for _ in range(2):
+        fx = c0 + s * (c1 + s * (c2 + s * c3)) - x
+        dfx = c1 + s * (2 * c2 + 3 * s * c3)
+        s = np.clip(s - fx / np.where(dfx > 0, dfx, 1.0), 0.0, 1.0)
+    return s
+
+
+def _cubic(c: np.ndarray, s):
+    return c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3]))
+
+
+def _cubic_extremes(g: np.ndarray, sa, sb):
+    """Where a cubic ``g(s)`` (coefficients ``(..., 4)``) can reach its extremes on
+    ``[sa, sb]``: both ends and the stationary points inside (stable quadratic roots; a
+    vanishing leading coefficient is allowed). Returns ``(s, g(s))``, each ``(4, ...)``."""
+    a, b, c = 3 * g[..., 3], 2 * g[..., 2], g[..., 1]        # g'(s) = a s^2 + b s + c
+    disc = b * b - 4 * a * c
+    with np.errstate(divide="ignore", invalid="ignore"):
+        q = -0.5 * (b + np.copysign(np.sqrt(np.maximum(disc, 0.0)), b))
+        roots = (q / a, c / q)
+    cand = [sa, sb] + [np.where((disc >= 0) & (r > sa) & (r < sb), r, sa) for r in roots]
+    s_all = np.stack(cand)
+    return s_all, _cubic(g, s_all)
+
+
+def batch_margin(coeffs: np.ndarray, terrain, c_min: float, c_max: float):
+    """Exact corridor margins of many x-monotone candidates over the same x-range.
+
+    Parameters
+    ----------
+    coeffs
+        Power coefficients, shape ``(n, pieces, 4, 2)``: ``n`` candidates that all start and end
+        at the same x (one segment's).
+    terrain
+        Provides ``vertices_x``, ``piece_index``, ``slopes`` and ``points`` of its polyline.
+    c_min, c_max
+        Corridor offsets above the terrain [m].
+
+    Returns
+    -------
+    margin, where : np.ndarray
+        Per candidate, ``min(z - terrain - c_min, terrain + c_max - z)`` over the curve [m]
+        (negative when it leaves the corridor) and the x [m] where it is attained.
+
+    Notes
+    -----
+    Between consecutive terrain vertices the bounds are linear in x, so along a piece the margin
+    is a cubic in ``s`` (a quadratic up to rounding): its minimum over the sub-interval is at an
+    end or at a root of its derivative. Every vertex is an interval end, so it is checked too.
+    """
+    coeffs = np.asarray(coeffs, dtype=float)
+    n = coeffs.shape[0]
+    xa, xb = float(coeffs[0, 0, 0, 0]), float(_cubic(coeffs[0, -1, :, 0], 1.0))
+    vx = np.asarray(terrain.vertices_x, dtype=float)
+    edges = np.concatenate([[xa], vx[(vx > xa) & (vx < xb)], [xb]])
+    k = np.asarray(terrain.piece_index(0.5 * (edges[:-1] + edges[1:])))
+    slopes = np.asarray(terrain.slopes, dtype=float)[k]
+    icpts = terrain.points[k, 1] - slopes * terrain.points[k, 0]
+    best = np.full(n, np.inf)
+    where = np.full(n, xa)
+    for p in range(coeffs.shape[1]):
+        cx, cz = coeffs[:, p, :, 0], coeffs[:, p, :, 1]
+        x0, x1 = cx[:, 0], cx.sum(axis=1)
+        for j in range(len(edges) - 1):
+            lo, hi = np.maximum(edges[j], x0), np.minimum(edges[j + 1], x1)
+            valid = hi >= lo
+            if not valid.any():
+                continue
+            sa, sb = _solve_x(cx, lo), _solve_x(cx, hi)
+            g = cz - slopes[j] * cx
+            g[:, 0] -= icpts[j]
+            s_all, gv = _cubic_extremes(g, sa, sb)                 # (4, n)
+            m = np.where(valid, np.minimum(gv - c_min, c_max - gv), np.inf)
+            arg = np.argmin(m, axis=0)
+            m_min = m[arg, np.arange(n)]
+            better = m_min < best
+            best = np.where(better, m_min, best)
+            where = np.where(better, _cubic(cx, s_all[arg, np.arange(n)]), where)
+    return best, where
+
+
+def corridor_margin(path: ComPath, terrain, c_min: float, c_max: float) -> tuple[float, float]:
+    """Exact smallest corridor margin [m] of an x-monotone path, and the x [m] where it occurs.
+
+    The certificate of a whole path (any cubic pieces): terrain vertices are found with
+    :meth:`ComPath.locate`; between them the margin is a cubic in ``s`` per piece, minimised
+    exactly. :func:`batch_margin` is the same check for many candidates of one segment.
+
+    Parameters
+    ----------
+    path
+        The path (x-monotone).
+    terrain
+        Provides ``vertices_x``, ``piece_index``, ``slopes`` and ``points`` of its polyline.
+    c_min, c_max
+        Corridor offsets above the terrain [m].
+
+    Returns
+    -------
+    tuple[float, float]
+        ``(margin, x)``: ``margin = min(z - terrain - c_min, terrain + c_max - z)`` over the whole
+        path, negative when it leaves the corridor.
+    """
+    x0, x1 = path.x_range
+    vx = np.asarray(terrain.vertices_x, dtype=float)
+    vx = vx[(vx > x0) & (vx < x1)]
+    v_idx, v_s = path.locate(vx)
+    best, where = math.inf, x0
+    for i, coeffs in enumerate(path.coeffs):
+        s_cuts = np.concatenate([[0.0], np.sort(v_s[v_idx == i]), [1.0]])
+        sa, sb = s_cuts[:-1], s_cuts[1:]
+        keep = sb > sa
+        sa, sb = sa[keep], sb[keep]
+        if sa.size == 0:
+            continue
+        smid = 0.5 * (sa + sb)
+        xmid = _cubic(coeffs[:, 0], smid)
+        k = np.asarray(terrain.piece_index(xmid))
+        slope = np.asarray(terrain.slopes)[k]
+        intercept = terrain.points[k, 1] - slope * terrain.points[k, 0]
+        # g(s) = Z(s) - slope X(s) - intercept: a cubic per interval, coefficients (m, 4)
+        g = coeffs[None, :, 1] - slope[:, None] * coeffs[None, :, 0]
+        g[:, 0] -= intercept
+        s_all, gv = _cubic_extremes(g, sa, sb)                            # (4, m)
+        m = np.minimum(gv - c_min, c_max - gv)
+        j = np.unravel_index(np.argmin(m), m.shape)
+        if m[j] < best:
+            best = float(m[j])
+            where = float(_cubic(coeffs[:, 0], s_all[j]))
+    return best, where
+
+
+def segment_check(curve: Curve, terrain, c_min: float, c_max: float,
+                  max_d2z: float | None = None) -> SegmentCheck:
+    """Whether a candidate segment is x-monotone, inside the corridor and, when ``max_d2z``
+    [1/m] is given, bends no more than it (exact checks)."""
+    dx = min_dx_ds(curve)
+    if dx <= 0.0:
+        return SegmentCheck(dx, -math.inf, float(curve.segments[0].p0[0]))
+    coeffs = np.stack([seg.coefficients() for seg in curve.segments])[None]
+    margin, where = batch_margin(coeffs, terrain, c_min, c_max)
+    if max_d2z is None:
+        return SegmentCheck(dx, float(margin[0]), float(where[0]))
+    return SegmentCheck(dx, float(margin[0]), float(where[0]), float(end_d2z(coeffs)[0]),
+                        float(max_d2z))

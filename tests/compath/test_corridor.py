@@ -1,0 +1,35 @@
+"""Exact corridor checks: the path certificate, the batched candidate margins, segment checks."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from planner.compath.corridor import batch_margin, corridor_margin, segment_check
+from planner.geometry.ogh import hermite_curve
+
+
+def test_exact_margin_matches_dense_sampling(step_terrain, dense):
+    curve = hermite_curve((-0.8, 0.95), (0.6, 1.06), 0.0, 0.0)
+    path = curve.to_path()
+    exact, where = corridor_margin(path, step_terrain, 0.88, 1.05)
+    dense_value = dense(path, step_terrain, 0.88, 1.05, 20000)
+    assert exact <= dense_value + 1e-15
+    assert exact == pytest.approx(dense_value, abs=1e-8)
+    assert step_terrain.vertices_x.min() <= where <= 0.6
+
+
+def test_batch_margin_matches_the_path_certificate(step_terrain):
+    curves = [hermite_curve((-0.8, 0.95), (0.6, z), h0, h1)
+              for z in (0.9, 1.0, 1.06, 1.1) for h0, h1 in ((0.0, 0.0), (0.2, -0.1))]
+    assert len({c.n_pieces for c in curves}) > 1
+    for n in {c.n_pieces for c in curves}:
+        group = [c for c in curves if c.n_pieces == n]
+        coeffs = np.stack([np.stack([s.coefficients() for s in c.segments]) for c in group])
+        margin, where = batch_margin(coeffs, step_terrain, 0.88, 1.05)
+        for curve, m, x in zip(group, margin, where):
+            exact, x_exact = corridor_margin(curve.to_path(), step_terrain, 0.88, 1.05)
+            assert m == pytest.approx(exact, abs=1e-12)
+            assert x == pytest.approx(x_exact, abs=1e-9)
+            assert segment_check(curve, step_terrain, 0.88, 1.05).margin == pytest.approx(
+                exact, abs=1e-12)
