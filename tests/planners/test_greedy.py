@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import json
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,23 +15,20 @@ from planner.model.dynamics import dw_dx
 from planner.step.landscape import cost_landscape
 from planner.planners.common import step_model
 from planner.geometry.path import ComPath
+from planner.spec.shipped import PROBLEMS_DIR, shipped_problems
 
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
-FEASIBLE = sorted(p for p in PROBLEMS.glob("*.yaml") if not p.stem.startswith("infeasible"))
-INFEASIBLE = sorted(PROBLEMS.glob("infeasible*.yaml"))
-
-_PLANS: dict[str, planner.Plan] = {}
+FEASIBLE = [name for name in shipped_problems() if not name.startswith("infeasible")]
+INFEASIBLE = [name for name in shipped_problems() if name.startswith("infeasible")]
 
 
-def plan_of(spec: Path) -> planner.Plan:
-    if spec.stem not in _PLANS:
-        _PLANS[spec.stem] = planner.solve(planner.load_problem(spec))
-    return _PLANS[spec.stem]
+def load(name: str):
+    """The shipped problem ``name``."""
+    return planner.load_problem(PROBLEMS_DIR / f"{name}.yaml")
 
 
-@pytest.mark.parametrize("spec", FEASIBLE, ids=lambda p: p.stem)
-def test_shipped_problem_reaches_goal_within_limits(spec):
-    plan = plan_of(spec)
+@pytest.mark.parametrize("name", FEASIBLE)
+def test_shipped_problem_reaches_goal_within_limits(shipped_plan, name):
+    plan = shipped_plan(name)
     problem = plan.problem
     assert plan.status == "ok"
     feet = plan.footholds
@@ -48,11 +44,11 @@ def test_shipped_problem_reaches_goal_within_limits(spec):
         assert s.cost >= 0.0
 
 
-@pytest.mark.parametrize("spec", FEASIBLE, ids=lambda p: p.stem)
-def test_nlp_never_worse_than_grid(spec):
+@pytest.mark.parametrize("name", FEASIBLE)
+def test_nlp_never_worse_than_grid(shipped_plan, name):
     """The NLP's foothold, re-evaluated independently of the search, is feasible, on the
     terrain, inside the window, and no costlier than the best of the grid's whole landscape."""
-    plan = plan_of(spec)
+    plan = shipped_plan(name)
     problem = plan.problem
     model = step_model(problem)
     lo, hi = problem.robot.step_length
@@ -71,9 +67,9 @@ def test_nlp_never_worse_than_grid(spec):
         assert s.cost == pytest.approx(s.nlp.cost, rel=1e-7, abs=1e-10)
 
 
-def test_nlp_improves_on_the_grid_somewhere():
+def test_nlp_improves_on_the_grid_somewhere(shipped_plan):
     """On paper_fig5d the continuous optimum lies between grid points (a narrow valley of S)."""
-    plan = plan_of(PROBLEMS / "paper_fig5d.yaml")
+    plan = shipped_plan("paper_fig5d")
     gains = [s.grid.cost - s.nlp.cost for s in plan.steps]
     assert max(gains) > 1e-3, gains
 
@@ -87,9 +83,9 @@ def _w_curve(path: ComPath, foot, v, x_to):
                      dense_output=True)
 
 
-@pytest.mark.parametrize("spec", FEASIBLE[:4], ids=lambda p: p.stem)
-def test_transitions_rederived_from_plan_json(spec, tmp_path):
-    plan = plan_of(spec)
+@pytest.mark.parametrize("name", FEASIBLE[:4])
+def test_transitions_rederived_from_plan_json(shipped_plan, name):
+    plan = shipped_plan(name)
     data = json.loads(plan.to_json())
     path = ComPath.from_dict(data["com_path"])
     for step in data["steps"]:
@@ -104,17 +100,16 @@ def test_transitions_rederived_from_plan_json(spec, tmp_path):
         assert step["transition"]["z"] == pytest.approx(float(path.height(x_tp)), abs=1e-6)
 
 
-def test_plan_json_round_trip(tmp_path):
-    plan = plan_of(FEASIBLE[0])
+def test_plan_json_round_trip(shipped_plan, tmp_path):
+    plan = shipped_plan(FEASIBLE[0])
     target = plan.save(tmp_path / "plan.json")
     again = planner.Plan.load(target)
     assert again.to_json() == plan.to_json()
 
 
-def test_same_spec_same_plan_byte_for_byte():
-    spec = PROBLEMS / "step_up.yaml"
-    a = planner.solve(planner.load_problem(spec)).to_dict()
-    b = planner.solve(planner.load_problem(spec)).to_dict()
+def test_same_spec_same_plan_byte_for_byte(shipped_plan):
+    a = shipped_plan("step_up").to_dict()          # solved earlier in the session
+    b = planner.solve(load("step_up")).to_dict()
     for d in (a, b):
         d.pop("timings")
         for s in d["steps"]:
@@ -126,7 +121,7 @@ def test_same_spec_same_plan_byte_for_byte():
 
 def test_ipopt_failure_falls_back_to_grid(monkeypatch):
     """A forced NLP failure keeps the grid foothold, warns and records the status."""
-    problem = planner.load_problem(PROBLEMS / "step_up.yaml")
+    problem = load("step_up")
     from planner.step.foot_nlp import FootholdNLP, FootholdSolution
 
     def broken(self, *args, **kwargs):
@@ -145,7 +140,7 @@ def test_ipopt_failure_falls_back_to_grid(monkeypatch):
 
 
 def test_grid_only_search_matches_grid_records():
-    problem = planner.load_problem(PROBLEMS / "step_up.yaml")
+    problem = load("step_up")
     problem = replace(problem, solver=replace(problem.solver, foot_search="grid"))
     plan = planner.solve(problem)
     for s in plan.steps:
@@ -153,10 +148,10 @@ def test_grid_only_search_matches_grid_records():
         assert np.allclose(s.front, s.grid.to)
 
 
-def test_flat_path_ties_broken_towards_progress():
+def test_flat_path_ties_broken_towards_progress(shipped_plan):
     """S = 0 everywhere on a horizontal straight path: the documented rule takes the longest step."""
-    problem = planner.load_problem(PROBLEMS / "flat.yaml")
-    plan = plan_of(PROBLEMS / "flat.yaml")
+    problem = load("flat")
+    plan = shipped_plan("flat")
     costs = [s.cost for s in plan.steps]
     assert max(costs) < 1e-20
     hi = problem.robot.step_length[1]
@@ -164,8 +159,8 @@ def test_flat_path_ties_broken_towards_progress():
     assert np.all(lengths[:-1] > hi - problem.solver.grid_step - 1e-9)
 
 
-@pytest.mark.parametrize("spec", INFEASIBLE, ids=lambda p: p.stem)
-def test_infeasible_problem_raises_with_reason(spec):
+@pytest.mark.parametrize("name", INFEASIBLE)
+def test_infeasible_problem_raises_with_reason(name):
     with pytest.raises(planner.InfeasibleError) as info:
-        planner.solve(planner.load_problem(spec))
+        planner.solve(load(name))
     assert str(info.value)
