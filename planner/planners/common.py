@@ -99,6 +99,7 @@ class Context:
     """
 
     problem: object
+    planner: str
     path: ComPath
     path_plan: PathPlan | None       # None when the caller gave the path itself
     model: StepModel
@@ -126,7 +127,8 @@ class Context:
         return Plan(problem, problem.name, status, self.path, tuple(self.steps),
                     first_foot(problem), apex_velocity(problem.gait, 0), message,
                     path_report(self.path, self.path_plan), dict(self.timings), None,
-                    tuple(self.warnings), self.model.extra_limits)
+                    tuple(self.warnings), self.planner, self.model.cost.name,
+                    self.model.extra_limits)
 
     def fail(self, message: str, step: int | None = None, reasons=None) -> InfeasibleError:
         """The error that ends a run, holding the partial plan."""

@@ -36,6 +36,8 @@ class Plan:
     timings: dict[str, float] = field(default_factory=dict)
     verification: dict[str, Any] | None = None
     warnings: tuple[str, ...] = ()
+    planner: str = "greedy"          # the registered planner that made it
+    cost_name: str = "strain_energy"  # the step cost it minimised (StepCost.name)
     #: A user's limits the plan was planned under (the certificate checks them too); they are
     #: Python objects, not written to plan.json: a reloaded plan has none.
     limits: tuple = field(default=(), repr=False)

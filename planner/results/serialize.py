@@ -95,6 +95,8 @@ def plan_to_dict(plan, reproducible: bool = False) -> dict[str, Any]:
         "footholds": [vector(f) for f in plan.footholds],
         "steps": [step_to_dict(s) for s in plan.steps],
         "total_cost": plan.total_cost,
+        "planner": plan.planner,
+        "cost_function": plan.cost_name,
         "timings": {k: float(v) for k, v in plan.timings.items()},
     }
     if plan.status != "ok" or plan.message:
@@ -121,7 +123,9 @@ def plan_fields_from_dict(data: dict[str, Any]) -> dict[str, Any]:
                 first_foot=np.array(data["footholds"][0], float),
                 apex_velocity=float(data["apex_velocity"]), message=data.get("message", ""),
                 path_report=report, timings=dict(data.get("timings", {})),
-                verification=data.get("verification"), warnings=tuple(data.get("warnings", ())))
+                verification=data.get("verification"), warnings=tuple(data.get("warnings", ())),
+                planner=data.get("planner", "greedy"),
+                cost_name=data.get("cost_function", "strain_energy"))
 
 
 def _is_timing(key: str) -> bool:
