@@ -21,6 +21,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from ..geometry import cubic, graph
 from ..geometry.ogh import Curve
 from ..geometry.path import ComPath
 
@@ -75,8 +76,9 @@ class SegmentCheck(NamedTuple):
         return "ok"
 
 
-def min_dx_ds(curve: Curve) -> float:
-    """Exact smallest ``X'(s)`` of a curve of quadratic pieces: ``X'`` is linear in ``s``."""
+def min_dx_ds(curve: Curve | ComPath) -> float:
+    """Exact smallest ``X'(s)`` of a curve (or path) of quadratic pieces: ``X'`` is linear in
+    ``s``, so its ends ``m0``, ``m1`` bound it."""
     return float(min(min(seg.m0[0], seg.m1[0]) for seg in curve.segments))
 
 
@@ -89,12 +91,10 @@ def end_d2z(coeffs: np.ndarray) -> np.ndarray:
     (the ``s^3`` coefficient, rounding only, is kept). ``inf`` where ``X' <= 0`` at an end.
     """
     c = np.asarray(coeffs, dtype=float)
-    c1, c2, c3 = c[..., 1, :], c[..., 2, :], c[..., 3, :]
-    ends = [(c1, 2 * c2), (c1 + 2 * c2 + 3 * c3, 2 * c2 + 6 * c3)]     # (P', P'') at s = 0, 1
     worst = np.zeros(c.shape[:-3])
-    for d1, d2 in ends:
+    for d1, d2 in cubic.end_derivatives(*np.moveaxis(c, -2, 0)):   # (P', P'') at s = 0, 1
         dx = d1[..., 0]
-        cross = d2[..., 1] * dx - d1[..., 1] * d2[..., 0]
+        cross = graph.cross(dx, d1[..., 1], d2[..., 0], d2[..., 1])
         with np.errstate(divide="ignore", invalid="ignore"):
             g2 = np.where(dx > 0, np.abs(cross) / np.where(dx > 0, dx, 1.0) ** 3, np.inf)
         worst = np.maximum(worst, g2.max(axis=-1))
@@ -106,7 +106,7 @@ def _solve_x(cx: np.ndarray, x) -> np.ndarray:
     coefficients are ``cx`` (..., 4), broadcast against ``x``: the root of the quadratic part,
     then two Newton steps on the cubic (its ``s^3`` term is rounding only)."""
     x = np.asarray(x, dtype=float)
-    c0, c1, c2, c3 = (cx[..., k] for k in range(4))
+    c0, c1, c2, c3 = np.moveaxis(cx, -1, 0)
     a, b, c = c2, c1, c0 - x
     disc = np.maximum(b * b - 4 * a * c, 0.0)
     q = -0.5 * (b + np.copysign(np.sqrt(disc), b))
@@ -115,14 +115,15 @@ def _solve_x(cx: np.ndarray, x) -> np.ndarray:
         s = np.where((r2 >= -1e-9) & (r2 <= 1 + 1e-9), r2, r1)
     s = np.clip(np.nan_to_num(s), 0.0, 1.0)
     for _ in range(2):
-        fx = c0 + s * (c1 + s * (c2 + s * c3)) - x
-        dfx = c1 + s * (2 * c2 + 3 * s * c3)
+        fx = cubic.value(c0, c1, c2, c3, s) - x
+        dfx = cubic.first(c0, c1, c2, c3, s)
         s = np.clip(s - fx / np.where(dfx > 0, dfx, 1.0), 0.0, 1.0)
     return s
 
 
 def _cubic(c: np.ndarray, s):
-    return c[..., 0] + s * (c[..., 1] + s * (c[..., 2] + s * c[..., 3]))
+    """:func:`planner.geometry.cubic.value` of coefficients on the last axis ``(..., 4)``."""
+    return cubic.value(*np.moveaxis(c, -1, 0), s)
 
 
 def _cubic_extremes(g: np.ndarray, sa, sb):

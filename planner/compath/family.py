@@ -15,6 +15,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..errors import InfeasibleError
+from ..geometry import cubic
 from ..geometry.ogh import Curve, hermite_curve
 from .chain import Chain, curves_at
 from .corridor import CORRIDOR_TOL, SegmentCheck, batch_margin, end_d2z
@@ -81,8 +82,8 @@ def check_candidates(curves: list[Curve], terrain, c_min, c_max,
     for ks in groups.values():
         coeffs = np.stack([np.stack([seg.coefficients() for seg in curves[k].segments])
                            for k in ks])
-        dx = np.minimum(coeffs[:, :, 1, 0], coeffs[:, :, 1, 0] + 2 * coeffs[:, :, 2, 0]
-                        + 3 * coeffs[:, :, 3, 0]).min(axis=1)      # X' at both piece ends
+        (dx0, _), (dx1, _) = cubic.end_derivatives(*np.moveaxis(coeffs[..., 0], -1, 0))
+        dx = np.minimum(dx0, dx1).min(axis=1)                       # X' at both piece ends
         margin, where = batch_margin(coeffs, terrain, c_min, c_max)
         lengths = batch_length(coeffs)
         bend = None if max_d2z is None else end_d2z(coeffs)

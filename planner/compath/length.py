@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from ..geometry import cubic
+
 #: 16-point Gauss-Legendre nodes and weights on [0, 1] (per piece).
 _GL_NODES, _GL_WEIGHTS = np.polynomial.legendre.leggauss(16)
 GL_S, GL_W = 0.5 * (_GL_NODES + 1.0), 0.5 * _GL_WEIGHTS
@@ -18,6 +20,6 @@ def batch_length(coeffs: np.ndarray) -> np.ndarray:
     (16-point Gauss-Legendre per piece, as in the NLP's objective; exact to ~1e-12 for these
     quadratic pieces)."""
     s = GL_S[:, None, None, None]
-    d = coeffs[None, :, :, 1] + s * (2 * coeffs[None, :, :, 2] + 3 * s * coeffs[None, :, :, 3])
+    d = cubic.first(*np.moveaxis(coeffs[None], -2, 0), s)            # P' at the nodes
     speed = np.linalg.norm(d, axis=-1)                              # (nodes, n, pieces)
     return np.einsum("k,knp->n", GL_W, speed)

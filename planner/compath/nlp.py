@@ -14,6 +14,7 @@ from typing import NamedTuple
 import casadi as ca
 import numpy as np
 
+from ..geometry import cubic, graph
 from ..geometry.hermite import hermite_power_coefficients
 from ..geometry.ogh import Curve, hermite_curve_casadi, region_margins_casadi
 from ..geometry.path import ComPath
@@ -132,7 +133,7 @@ def build_path_nlp(chain: Chain, terrain, c_min: float, c_max: float, structure:
                      np.full(expr.numel(), corridor)))
 
     def powers(s: np.ndarray) -> tuple:   # rows 1, s, s^2, s^3 as DM row vectors
-        return tuple(ca.DM(s[None, :] ** k) for k in range(4))
+        return tuple(ca.DM(row) for row in cubic.power_rows(s))
 
     gl, w_gl = powers(GL_S), ca.DM(GL_W[None, :])
     length = 0
@@ -153,21 +154,22 @@ def build_path_nlp(chain: Chain, terrain, c_min: float, c_max: float, structure:
         if margins:                  # stay where the numeric rule is the same one
             add(ca.vertcat(*margins), REGION_SLACK, math.inf)
         for j, (c0, c1, c2, c3) in enumerate(coeffs):
-            d = c1 @ gl[0] + 2 * c2 @ gl[1] + 3 * c3 @ gl[2]                  # P' at GL nodes
+            d = cubic.first_at_powers(c0, c1, c2, c3, gl)                    # P' at GL nodes
             length = length + ca.mtimes(ca.sqrt(ca.sum1(d * d)), w_gl.T)
-            add(ca.horzcat(c1[0], c1[0] + 2 * c2[0] + 3 * c3[0]) - eps * dx, 0.0, math.inf)
+            (dx0, _), (dx1, _) = cubic.end_derivatives(c0[0], c1[0], c2[0], c3[0])
+            add(ca.horzcat(dx0, dx1) - eps * dx, 0.0, math.inf)
             if max_d2z is not None:
                 kappa = float(max_d2z)
-                for d1, d2 in ((c1, 2 * c2), (c1 + 2 * c2 + 3 * c3, 2 * c2 + 6 * c3)):
-                    cross = d2[1] * d1[0] - d1[1] * d2[0]
+                for d1, d2 in cubic.end_derivatives(c0, c1, c2, c3):
+                    cross = graph.cross(d1[0], d1[1], d2[0], d2[1])
                     bound = kappa * d1[0] ** 3
                     add(ca.vertcat(bound - cross, bound + cross), D2Z_SLACK, math.inf)
             pw = inner if j == len(coeffs) - 1 else with_end
-            p = c0 @ pw[0] + c1 @ pw[1] + c2 @ pw[2] + c3 @ pw[3]              # 2 x n samples
+            p = cubic.value_at_powers(c0, c1, c2, c3, pw)                    # 2 x n samples
             add(p[1, :] - height(p[0, :]), c_min, c_max, True)
     for k, (xv, seg, piece) in enumerate(structure.vertices):
         c0, c1, c2, c3 = pieces_of[seg][piece]
-        p = c0 + sv[k] * (c1 + sv[k] * (c2 + sv[k] * c3))
+        p = cubic.value(c0, c1, c2, c3, sv[k])
         add(p[0] - xv, 0.0, 0.0)
         add(p[1] - float(terrain.height(xv)), c_min, c_max, True)
     g = ca.vertcat(*(r[0] for r in rows))

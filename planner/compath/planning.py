@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 from ..geometry.ogh import Curve
 from ..geometry.path import ComPath
 from .chain import build_chain, curves_at
-from .corridor import CORRIDOR_TOL, corridor_margin
+from .corridor import CORRIDOR_TOL, corridor_margin, min_dx_ds
 from .family import FamilyMember, family_optimum
 from .nlp import solve_path_nlp
 
@@ -87,7 +87,7 @@ class PathPlan:
     def verify(self, terrain) -> dict:
         """Exact certificate: smallest corridor margin [m] and smallest ``X'(s)``."""
         margin, where = corridor_margin(self.path, terrain, *self.corridor)
-        dx = float(min(min(s.m0[0], s.m1[0]) for s in self.path.segments))
+        dx = min_dx_ds(self.path)
         return {"ok": bool(margin >= -CORRIDOR_TOL and dx > 0), "corridor_margin": margin,
                 "corridor_margin_x": where, "min_dx_ds": dx}
 
