@@ -6,7 +6,6 @@ import json
 import math
 import warnings
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -16,10 +15,9 @@ from planner.model.dynamics import G
 from planner.geometry.hermite import HermiteSegment
 from planner.geometry.path import ComPath
 from planner.results.plan import Plan
-from planner.results.certificate import (DYNAMICS_RESIDUAL_TOL, TIME_TOL, VELOCITY_TOL, corridor_margin,
-                            verify_plan)
-
-PROBLEMS = Path(__file__).resolve().parents[1] / "problems"
+from planner.results.certificate import (DYNAMICS_RESIDUAL_TOL, TIME_TOL, VELOCITY_TOL,
+                                         corridor_margin, verify_plan)
+from planner.spec.shipped import PROBLEMS_DIR
 
 
 def piece(p0, p1, m0=None, m1=None) -> HermiteSegment:
@@ -45,20 +43,29 @@ PATHS = {
     "paper_fig5a": _fig5a_path,
 }
 
-_PLANS: dict[str, Plan] = {}
+class _HandMadePlans:
+    """``plans(NAME, **robot)``: the plan of shipped problem NAME on its hand-made path (robot
+    fields overridden), solved on first use and kept for the module."""
+
+    def __init__(self):
+        self._plans: dict[str, Plan] = {}
+
+    def __call__(self, name: str, **robot) -> Plan:
+        key = name + repr(sorted(robot.items()))
+        if key not in self._plans:
+            problem = planner.load_problem(PROBLEMS_DIR / f"{name}.yaml")
+            if robot:
+                problem = replace(problem, robot=replace(problem.robot, **robot))
+            with warnings.catch_warnings():   # an Ipopt step may fall back to the grid foothold
+                warnings.simplefilter("ignore", RuntimeWarning)
+                self._plans[key] = planner.solve(problem, path_plan=PATHS[name]())
+        return self._plans[key]
 
 
-def plan_of(name: str, **robot) -> Plan:
-    """The plan of problems/NAME.yaml on its hand-made path (robot fields overridden)."""
-    key = name + repr(sorted(robot.items()))
-    if key not in _PLANS:
-        problem = planner.load_problem(PROBLEMS / f"{name}.yaml")
-        if robot:
-            problem = replace(problem, robot=replace(problem.robot, **robot))
-        with warnings.catch_warnings():   # an Ipopt step may fall back to the grid foothold
-            warnings.simplefilter("ignore", RuntimeWarning)
-            _PLANS[key] = planner.solve(problem, path_plan=PATHS[name]())
-    return _PLANS[key]
+@pytest.fixture(scope="module")
+def plan_of():
+    """The module's plans on hand-made paths (see :class:`_HandMadePlans`)."""
+    return _HandMadePlans()
 
 
 def failed(report: dict) -> set[str]:
@@ -73,7 +80,7 @@ def with_step(plan: Plan, k: int, **fields) -> Plan:
 
 # -- correct plans ---------------------------------------------------------------------------
 @pytest.mark.parametrize("name", sorted(PATHS))
-def test_correct_plan_verifies(name):
+def test_correct_plan_verifies(plan_of, name):
     plan = plan_of(name)
     report = verify_plan(plan)
     assert report["ok"], {k: report["checks"][k] for k in failed(report)}
@@ -92,13 +99,13 @@ def test_correct_plan_verifies(name):
     assert report["seconds"] < 2.0
 
 
-def test_twenty_step_plan_is_fast():
+def test_twenty_step_plan_is_fast(plan_of):
     plan = plan_of("step_up")
     assert len(plan.steps) >= 15
     assert verify_plan(plan)["seconds"] < 1.5
 
 
-def test_flat_transition_times_match_the_analytic_pendulum():
+def test_flat_transition_times_match_the_analytic_pendulum(plan_of):
     """docs/math.md section 3: on a straight path x(t) - p_x = (v/omega) sinh(omega t), omega^2 = G/h."""
     plan = plan_of("flat")
     report = verify_plan(plan)
@@ -109,7 +116,7 @@ def test_flat_transition_times_match_the_analytic_pendulum():
         assert tr["t_back"] == pytest.approx(t_exact, abs=1e-9)
 
 
-def test_plan_verify_attaches_the_certificate():
+def test_plan_verify_attaches_the_certificate(plan_of):
     plan = plan_of("flat")
     assert plan.verification is None
     checked = plan.verify()
@@ -119,7 +126,7 @@ def test_plan_verify_attaches_the_certificate():
     assert "dynamics_residual" in data["verification"]["checks"]
 
 
-def test_plan_reloaded_from_json_verifies():
+def test_plan_reloaded_from_json_verifies(plan_of):
     plan = plan_of("step_up")
     reloaded = Plan.from_dict(json.loads(plan.to_json()))
     assert reloaded.problem is not None
@@ -131,7 +138,7 @@ def test_plan_reloaded_from_json_verifies():
                                                                 rel=1e-6, abs=1e-12)
 
 
-def test_without_problem_only_dynamics_and_path_are_checked():
+def test_without_problem_only_dynamics_and_path_are_checked(plan_of):
     report = verify_plan(replace(plan_of("flat"), problem=None))
     assert report["ok"]
     assert "corridor" not in report["checks"] and "footholds_on_terrain" not in report["checks"]
@@ -140,7 +147,7 @@ def test_without_problem_only_dynamics_and_path_are_checked():
 
 # -- corrupted plans -------------------------------------------------------------------------
 @pytest.mark.parametrize("name", ["flat", "step_up"])
-def test_shifted_transition_fails_velocity_continuity(name):
+def test_shifted_transition_fails_velocity_continuity(plan_of, name):
     plan = plan_of(name)
     k = len(plan.steps) // 2
     tr = replace(plan.steps[k].transition, x=plan.steps[k].transition.x + 1e-3)
@@ -152,7 +159,7 @@ def test_shifted_transition_fails_velocity_continuity(name):
     assert not any(bad[:k + 1]) and bad[k + 1]      # the first wrong apex is the step's front foot
 
 
-def test_wrong_apex_velocity_fails_the_apex_check():
+def test_wrong_apex_velocity_fails_the_apex_check(plan_of):
     plan = plan_of("step_up")
     k = 3
     v = plan.steps[k].v_front + 1e-3
@@ -165,7 +172,7 @@ def test_wrong_apex_velocity_fails_the_apex_check():
     assert "chain" in failed(verify_plan(with_step(plan, k, v_front=v)))
 
 
-def test_foothold_off_the_terrain_fails():
+def test_foothold_off_the_terrain_fails(plan_of):
     plan = plan_of("paper_fig5a")
     k = 2
     foot = plan.steps[k].front + np.array([0.0, 0.01])
@@ -176,7 +183,7 @@ def test_foothold_off_the_terrain_fails():
     assert "transition_velocity" in failed(report)    # the dynamics no longer match either
 
 
-def test_path_out_of_the_corridor_fails_only_the_corridor():
+def test_path_out_of_the_corridor_fails_only_the_corridor(plan_of):
     """A bump in the path's tail, beyond the last foothold: the stances are untouched."""
     plan = plan_of("flat")
     assert plan.footholds[-1, 0] < 1.9
@@ -190,14 +197,14 @@ def test_path_out_of_the_corridor_fails_only_the_corridor():
     assert corridor_margin(plan.path, plan.problem.terrain, *plan.problem.robot.com_offset) > 0
 
 
-def test_kinked_path_fails_g1():
+def test_kinked_path_fails_g1(plan_of):
     plan = plan_of("flat")
     a, b = plan.path.segments
     kinked = ComPath((a, HermiteSegment.make(b.p0, b.p1, b.m0 + np.array([0.0, 0.01]), b.m1)))
     assert "path_g1" in failed(verify_plan(replace(plan, path=kinked)))
 
 
-def test_early_switch_stalls_the_integration():
+def test_early_switch_stalls_the_integration(plan_of):
     """Support passed on far too early: the CoM stops before it is over the front foot."""
     plan = plan_of("flat")
     step = plan.steps[1]
@@ -209,7 +216,7 @@ def test_early_switch_stalls_the_integration():
     json.dumps(report, allow_nan=False)
 
 
-def test_goal_is_enforced_only_for_a_plan_that_claims_success():
+def test_goal_is_enforced_only_for_a_plan_that_claims_success(plan_of):
     plan = plan_of("flat")
     short = replace(plan, steps=plan.steps[:2])
     assert "goal" in failed(verify_plan(short))
@@ -217,7 +224,7 @@ def test_goal_is_enforced_only_for_a_plan_that_claims_success():
 
 
 # -- contact limits --------------------------------------------------------------------------
-def test_friction_and_leg_length_are_enforced_where_set():
+def test_friction_and_leg_length_are_enforced_where_set(plan_of):
     plan = plan_of("flat", friction=0.2)
     report = verify_plan(plan)
     checks = report["checks"]
@@ -230,7 +237,7 @@ def test_friction_and_leg_length_are_enforced_where_set():
     assert {"friction_use", "leg_length"} <= failed(verify_plan(plan, strict))
 
 
-def test_unset_limits_are_reported_not_enforced():
+def test_unset_limits_are_reported_not_enforced(plan_of):
     checks = verify_plan(plan_of("flat"))["checks"]
     assert "friction_use" not in checks
     # the foot can only push: the normal force is enforced whatever the spec says
