@@ -2,7 +2,6 @@
 
 import copy
 import math
-from pathlib import Path
 
 import pytest
 import yaml
@@ -10,8 +9,9 @@ import yaml
 from planner.errors import SpecError
 from planner.spec.loader import Problem, SolverOptions, load_problem
 from planner.geometry.terrain import Terrain
+from planner.spec.shipped import shipped_problems
 
-PROBLEMS = sorted((Path(__file__).parent.parent / "problems").glob("*.yaml"))
+PROBLEMS = list(shipped_problems().values())
 
 BASE = {
     "name": "base",
