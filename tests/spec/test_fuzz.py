@@ -14,7 +14,7 @@ Anything else (another exception, a NaN in plan.json, an "ok" plan its certifica
 bug. The "ci" profile (default) runs a few examples per property; ``HYPOTHESIS_PROFILE=long``
 runs many more::
 
-    HYPOTHESIS_PROFILE=long pytest tests/test_fuzz.py
+    HYPOTHESIS_PROFILE=long pytest tests/spec/test_fuzz.py
 """
 
 from __future__ import annotations
