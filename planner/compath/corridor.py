@@ -140,6 +140,29 @@ def _cubic_extremes(g: np.ndarray, sa, sb):
     return s_all, _cubic(g, s_all)
 
 
+def terrain_lines(terrain, xa: float, xb: float):
+    """The terrain's linear pieces over ``[xa, xb]`` [m], from ``terrain.pieces_in``.
+
+    Beyond the terrain's ``x_range`` the end pieces continue linearly (as the height does).
+
+    Returns
+    -------
+    edges, slopes, intercepts : np.ndarray
+        Piece ``j`` is ``z = slopes[j] x + intercepts[j]`` on ``[edges[j], edges[j + 1]]``;
+        ``edges`` runs from ``xa`` to ``xb`` through every vertex strictly inside.
+    """
+    t_min, t_max = terrain.x_range
+    pieces = []
+    if xa < t_min:
+        pieces.append((xa, min(xb, t_min), *terrain.pieces_in(t_min, t_min)[0][2:]))
+    if max(xa, t_min) < min(xb, t_max):
+        pieces += terrain.pieces_in(max(xa, t_min), min(xb, t_max))
+    if xb > t_max:
+        pieces.append((max(xa, t_max), xb, *terrain.pieces_in(t_max, t_max)[0][2:]))
+    edges = np.array([p[0] for p in pieces] + [pieces[-1][1]], dtype=float)
+    return edges, np.array([p[2] for p in pieces], float), np.array([p[3] for p in pieces], float)
+
+
 def batch_margin(coeffs: np.ndarray, terrain, c_min: float, c_max: float):
     """Exact corridor margins of many x-monotone candidates over the same x-range.
 
@@ -149,7 +172,7 @@ def batch_margin(coeffs: np.ndarray, terrain, c_min: float, c_max: float):
         Power coefficients, shape ``(n, pieces, 4, 2)``: ``n`` candidates that all start and end
         at the same x (one segment's).
     terrain
-        Provides ``vertices_x``, ``piece_index``, ``slopes`` and ``points`` of its polyline.
+        A :class:`~planner.geometry.terrain.TerrainModel` (its ``x_range`` and ``pieces_in``).
     c_min, c_max
         Corridor offsets above the terrain [m].
 
@@ -168,11 +191,7 @@ def batch_margin(coeffs: np.ndarray, terrain, c_min: float, c_max: float):
     coeffs = np.asarray(coeffs, dtype=float)
     n = coeffs.shape[0]
     xa, xb = float(coeffs[0, 0, 0, 0]), float(_cubic(coeffs[0, -1, :, 0], 1.0))
-    vx = np.asarray(terrain.vertices_x, dtype=float)
-    edges = np.concatenate([[xa], vx[(vx > xa) & (vx < xb)], [xb]])
-    k = np.asarray(terrain.piece_index(0.5 * (edges[:-1] + edges[1:])))
-    slopes = np.asarray(terrain.slopes, dtype=float)[k]
-    icpts = terrain.points[k, 1] - slopes * terrain.points[k, 0]
+    edges, slopes, icpts = terrain_lines(terrain, xa, xb)
     best = np.full(n, np.inf)
     where = np.full(n, xa)
     for p in range(coeffs.shape[1]):
@@ -208,7 +227,8 @@ def corridor_margin(path: ComPath, terrain, c_min: float, c_max: float) -> tuple
     path
         The path (x-monotone).
     terrain
-        Provides ``vertices_x``, ``piece_index``, ``slopes`` and ``points`` of its polyline.
+        A :class:`~planner.geometry.terrain.TerrainModel` (its ``vertices_x``, ``x_range`` and
+        ``pieces_in``).
     c_min, c_max
         Corridor offsets above the terrain [m].
 
@@ -222,6 +242,7 @@ def corridor_margin(path: ComPath, terrain, c_min: float, c_max: float) -> tuple
     vx = np.asarray(terrain.vertices_x, dtype=float)
     vx = vx[(vx > x0) & (vx < x1)]
     v_idx, v_s = path.locate(vx)
+    edges, slopes, icpts = terrain_lines(terrain, x0, x1)
     best, where = math.inf, x0
     for i, coeffs in enumerate(path.coeffs):
         s_cuts = np.concatenate([[0.0], np.sort(v_s[v_idx == i]), [1.0]])
@@ -232,9 +253,8 @@ def corridor_margin(path: ComPath, terrain, c_min: float, c_max: float) -> tuple
             continue
         smid = 0.5 * (sa + sb)
         xmid = _cubic(coeffs[:, 0], smid)
-        k = np.asarray(terrain.piece_index(xmid))
-        slope = np.asarray(terrain.slopes)[k]
-        intercept = terrain.points[k, 1] - slope * terrain.points[k, 0]
+        k = np.clip(np.searchsorted(edges, xmid, side="right") - 1, 0, len(slopes) - 1)
+        slope, intercept = slopes[k], icpts[k]
         # g(s) = Z(s) - slope X(s) - intercept: a cubic per interval, coefficients (m, 4)
         g = coeffs[None, :, 1] - slope[:, None] * coeffs[None, :, 0]
         g[:, 0] -= intercept

@@ -85,36 +85,20 @@ class PathNLP:
     structure: Structure
 
 
-def _local_height_casadi(terrain, xa: float, xb: float):
-    """Terrain height [m] as a CasADi function of x, exact on ``[xa, xb]``: the piece at ``xa``
-    plus one ``max(0, x - x_k)`` kink per vertex inside (a short form of ``height_casadi``)."""
-    pts = np.asarray(terrain.points, dtype=float)
-    slopes = np.asarray(terrain.slopes, dtype=float)
-    k0 = int(terrain.piece_index(xa))
-    x0, z0, s0 = float(pts[k0, 0]), float(pts[k0, 1]), float(slopes[k0])
-    kinks = [(float(pts[k, 0]), float(slopes[k] - slopes[k - 1]))
-             for k in range(k0 + 1, len(slopes))
-             if xa < pts[k, 0] < xb and slopes[k] != slopes[k - 1]]
-
-    def height(x):
-        expr = z0 + s0 * (x - x0)
-        for xk, jump in kinks:
-            expr = expr + jump * ca.fmax(0, x - xk)
-        return expr
-    return height
-
-
 def build_path_nlp(chain: Chain, terrain, c_min: float, c_max: float, structure: Structure,
                    samples_per_piece: int = 16, eps: float = 1e-3, max_iter: int = 200,
                    max_d2z: float | None = None) -> PathNLP:
     """Build the min-length NLP for one structure (rules per segment, vertex owners).
+
+    ``terrain`` is a :class:`~planner.geometry.terrain.TerrainModel` (its ``height`` and
+    ``height_casadi``, exact on each segment's x-range).
 
     Variables: the free heights (bounded by the corridor at their x) and one ``s`` per terrain
     vertex inside the path, on the piece that holds it. Objective: total arc length by 16-point
     Gauss-Legendre on ``|P'(s)|`` per piece. Constraints: corridor at ``samples_per_piece``
     samples of every piece and at every vertex (``X(s_v) = x_v``), ``X' >= eps dx`` at both ends
     of every piece (exact for quadratic pieces), every leg ``>= eps * chord``, and the margins
-    of :func:`~planner.ogh.region_margins_casadi`, so that each segment keeps its rule. With
+    of :func:`~planner.geometry.ogh.region_margins_casadi`, so that each segment keeps its rule. With
     ``max_d2z`` = kappa [1/m], also ``kappa X'^3 -+ cross(P', P'') >= 0`` at both ends of every
     piece (exact for quadratic pieces: ``g'' = cross / X'^3`` is monotone in ``s``, and
     ``X' > 0`` there), each at least :data:`D2Z_SLACK`.
@@ -146,7 +130,6 @@ def build_path_nlp(chain: Chain, terrain, c_min: float, c_max: float, structure:
         chord = ca.norm_2(pts[i + 1] - pts[i])
         dx = chain.x[i + 1] - chain.x[i]
         coeffs = [hermite_power_coefficients(*pc) for pc in pieces]
-        height = _local_height_casadi(terrain, chain.x[i], chain.x[i + 1])
         pieces_of.append(coeffs)
         add(ca.vertcat(*legs) - eps * chord, 0.0, math.inf)
         margins = region_margins_casadi(pts[i], pts[i + 1], chain.heading[i],
@@ -166,7 +149,8 @@ def build_path_nlp(chain: Chain, terrain, c_min: float, c_max: float, structure:
                     add(ca.vertcat(bound - cross, bound + cross), D2Z_SLACK, math.inf)
             pw = inner if j == len(coeffs) - 1 else with_end
             p = cubic.value_at_powers(c0, c1, c2, c3, pw)                    # 2 x n samples
-            add(p[1, :] - height(p[0, :]), c_min, c_max, True)
+            ground = terrain.height_casadi(p[0, :], chain.x[i], chain.x[i + 1])   # exact here
+            add(p[1, :] - ground, c_min, c_max, True)
     for k, (xv, seg, piece) in enumerate(structure.vertices):
         c0, c1, c2, c3 = pieces_of[seg][piece]
         p = cubic.value(c0, c1, c2, c3, sv[k])

@@ -99,8 +99,8 @@ def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_pe
     Parameters
     ----------
     terrain
-        The terrain (``height``, ``height_casadi``, ``vertices_x``, ``piece_index``, ``slopes``,
-        ``points``).
+        A :class:`~planner.geometry.terrain.TerrainModel` (its ``height``, ``height_casadi``,
+        ``vertices_x``, ``x_range`` and ``pieces_in``).
     robot
         Provides ``com_offset = (c_min, c_max)`` [m].
     com_path_spec

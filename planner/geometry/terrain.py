@@ -1,20 +1,74 @@
-"""The terrain: a piecewise-linear height profile z(x) over a planar world.
+"""The terrain: a piecewise-linear height profile z(x) over a planar world (docs/math.md
+section 2).
 
-The terrain is the polyline through its vertices ``points`` (x strictly increasing), in metres.
-Outside ``[x_min, x_max]`` the end pieces are extrapolated linearly, so that the height (and the
-CoM corridor built on it) is defined everywhere. ``no_step`` lists x-intervals where no foothold
-may be placed (a gap, a fragile patch); the height there still defines the CoM corridor.
+:class:`TerrainModel` is what the planner asks of a terrain; :class:`Terrain` is the polyline
+that implements it. The terrain is the polyline through its vertices ``points`` (x strictly
+increasing), in metres. Outside ``[x_min, x_max]`` the end pieces are extrapolated linearly, so
+that the height (and the CoM corridor built on it) is defined everywhere. ``no_step`` lists
+x-intervals where no foothold may be placed (a gap, a fragile patch); the height there still
+defines the CoM corridor.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
 
 import casadi as ca
 import numpy as np
 
 #: Tolerance [m] under which two candidate footholds are the same point.
 DEDUP_TOL = 1e-12
+
+
+@runtime_checkable
+class TerrainModel(Protocol):
+    """What the planner calls on a terrain: a height profile made of linear pieces.
+
+    The exact corridor checks and the NLPs rely on the pieces being linear between the
+    vertices; the ground need not be stored as one polyline (a user class may sample a
+    function, or add foothold rules). Every ``x`` is in metres; scalar in, Python scalar out,
+    array in, array out. Users of each member (in ``planner/``): ``height`` and ``slope``
+    everywhere; ``x_range``, ``vertices_x``, ``contains_point`` and ``allowed`` the
+    certificate; ``allowed`` and ``candidates`` the footstep searches; ``pieces_in`` the
+    foothold NLP (each terrain piece in reach) and the CoM corridor checks; ``height_casadi``
+    the CoM path NLP. The built path NLPs are cached by terrain, so a terrain must be hashable
+    (identity hashing is fine).
+    """
+
+    @property
+    def x_range(self) -> tuple[float, float]:
+        """``(x_min, x_max)`` [m]: where the terrain is given (and footholds may be)."""
+
+    @property
+    def vertices_x(self) -> np.ndarray:
+        """x of every vertex [m], increasing: the ends of the linear pieces."""
+
+    def height(self, x):
+        """Terrain height z(x) [m] (end pieces extended linearly outside ``x_range``)."""
+
+    def slope(self, x):
+        """Terrain slope dz/dx [-] (the right-hand piece's at a vertex)."""
+
+    def allowed(self, x):
+        """Whether a foothold may be placed at ``x``."""
+
+    def candidates(self, spacing: float, x_min: float, x_max: float) -> np.ndarray:
+        """Candidate foothold x [m] in ``[x_min, x_max]``: a grid at ``spacing`` [m] plus every
+        vertex and no-step edge in range, sorted, only allowed ones."""
+
+    def pieces_in(self, x_min: float, x_max: float, *,
+                  exclude_no_step: bool = False) -> list[tuple[float, float, float, float]]:
+        """Linear pieces ``(x_a, x_b, slope, intercept)`` over ``[x_min, x_max]`` clipped to
+        ``x_range`` (``z = slope x + intercept``), in increasing x, one degenerate piece for a
+        window of zero width; with ``exclude_no_step`` only allowed footholds remain."""
+
+    def contains_point(self, p, tol: float = 1e-9):
+        """Whether point(s) ``(x, z)`` [m] lie on the terrain (in range, within ``tol``)."""
+
+    def height_casadi(self, x, x_min: float | None = None, x_max: float | None = None):
+        """:meth:`height` as a CasADi expression of ``x``, exact on ``[x_min, x_max]``
+        (everywhere by default)."""
 
 
 def _scalar_or_array(values: np.ndarray):
@@ -121,19 +175,27 @@ class Terrain:
         k = np.asarray(self.piece_index(x))
         return _scalar_or_array(np.asarray(self._slopes[k]))
 
-    def height_casadi(self, x):
-        """The same height as :meth:`height` for a CasADi ``SX``/``MX`` scalar ``x`` [m].
+    def height_casadi(self, x, x_min: float | None = None, x_max: float | None = None):
+        """The same height as :meth:`height` for a CasADi ``SX``/``MX`` expression ``x`` [m]
+        (elementwise), exact on ``[x_min, x_max]`` (everywhere by default).
 
         .. math::
 
-            z(x) = z_0 + s_0 (x - x_0) + \\sum_{k=1}^{n-2} (s_k - s_{k-1}) \\max(0, x - x_k)
+            z(x) = z_j + s_j (x - x_j) + \\sum_{x_{min} < x_k < x_{max},\\ k > j}
+                   (s_k - s_{k-1}) \\max(0, x - x_k)
+
+        with ``j`` the piece holding ``x_min`` (0 by default): a window needs only the kinks
+        inside it, so the CoM path NLP asks for each segment's own.
         """
-        x0, z0 = self.points[0]
-        expr = z0 + self._slopes[0] * (x - x0)
-        for k in range(1, len(self._slopes)):
-            jump = self._slopes[k] - self._slopes[k - 1]
-            if jump != 0.0:
-                expr = expr + jump * ca.fmax(0, x - self.points[k, 0])
+        lo = -np.inf if x_min is None else float(x_min)
+        hi = np.inf if x_max is None else float(x_max)
+        j = 0 if x_min is None else int(self.piece_index(lo))
+        pts, slopes = self.points, self._slopes
+        x0, z0, s0 = float(pts[j, 0]), float(pts[j, 1]), float(slopes[j])
+        expr = z0 + s0 * (x - x0)
+        for k in range(j + 1, len(slopes)):
+            if lo < pts[k, 0] < hi and slopes[k] != slopes[k - 1]:
+                expr = expr + float(slopes[k] - slopes[k - 1]) * ca.fmax(0, x - float(pts[k, 0]))
         return expr
 
     def slope_casadi(self, x):

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from planner.geometry import generators as gen
-from planner.geometry.terrain import Terrain
+from planner.geometry.terrain import Terrain, TerrainModel
 
 # A terrain with a rise, a plateau, a fall and a gap on the plateau.
 PTS = [[-1.0, 0.0], [0.0, 0.0], [0.5, 0.25], [1.2, 0.25], [1.6, 0.05], [2.0, 0.05]]
@@ -202,3 +202,24 @@ def test_rough_deterministic():
 
 def test_registry_complete():
     assert set(gen.GENERATORS) == {"flat", "step", "block", "stairs", "gap", "slope", "rough"}
+
+
+# -- the windowed CasADi height and the protocol ---------------------------------------------
+
+@pytest.mark.parametrize("window", [(-0.5, 0.3), (0.1, 1.5), (0.5, 1.2), (1.3, 1.9)])
+def test_casadi_height_on_a_window_matches_numpy_there(terrain, window):
+    lo, hi = window
+    x = ca.SX.sym("x")
+    f = ca.Function("f", [x], [terrain.height_casadi(x, lo, hi)])
+    xs = np.linspace(lo, hi, 101)
+    np.testing.assert_allclose(np.array(f.map(xs.size)(xs)).ravel(), terrain.height(xs),
+                               atol=1e-15)
+    # only the kinks inside the window (every interior vertex of PTS is one)
+    inside = [k for k in range(1, len(PTS) - 1) if lo < PTS[k][0] < hi]
+    assert str(terrain.height_casadi(x, lo, hi)).count("fmax") == len(inside)
+    assert str(terrain.height_casadi(x)).count("fmax") == len(PTS) - 2
+
+
+def test_terrain_is_a_terrain_model(terrain):
+    assert isinstance(terrain, TerrainModel)
+    assert isinstance(gen.flat((0.0, 1.0)), TerrainModel)
