@@ -163,6 +163,7 @@ GRID = np.concatenate([np.linspace(-math.pi, math.pi, 72, endpoint=False) + math
                        [math.pi, 0.0]])
 
 
+@pytest.mark.slow
 def test_whole_angle_plane_dense_grid():
     """72x72 grid (offset to avoid exact symmetry) plus theta or phi = 0 and = pi; nothing is
     skipped, the degenerate corner theta = phi = pi included."""

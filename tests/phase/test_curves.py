@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from planner.model.dynamics import G
+from planner.model.dynamics import G, vertical_acceleration
 from planner.geometry.hermite import HermiteSegment
 from planner.geometry.path import ComPath
 from planner.phase.curves import OK, STOPS, phase_curve
@@ -100,3 +100,14 @@ def test_perturbation_overshoot_reports_stop(ogh):
     assert first_bad > 0 and not curves.valid[0, first_bad:].any()
     exact = phase_curve(arc, foot, 6.0, 0.45)
     assert exact.reason[0] == OK and np.all(exact.w > 0)
+
+
+# -- 4. the vertical acceleration on the path ---------------------------------------------------
+def test_zdd_is_the_path_form_of_the_vertical_acceleration(bump_path, straight):
+    curves = phase_curve(bump_path, (0.7, 0.2), 1.0, 1.5)
+    assert curves.valid.all()
+    np.testing.assert_array_equal(
+        curves.zdd, vertical_acceleration(curves.w, curves.xdd, curves.dz, curves.d2z))
+    np.testing.assert_array_equal(curves.zdd, curves.d2z * curves.w + curves.dz * curves.xdd)
+    line = phase_curve(straight(-1.0, 2.0, 0.25, 1.0), (0.3, 0.0), 0.8, 1.4)
+    np.testing.assert_allclose(line.zdd, 0.25 * line.xdd, rtol=1e-13, atol=1e-13)

@@ -1,0 +1,85 @@
+"""Chebyshev-Lobatto panels: cumulative integration, quadrature, interpolation and roots."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.polynomial import polynomial as Poly
+
+from planner.phase.spectral import cumulative, interpolate, panel, root
+
+RNG = np.random.default_rng(5)
+
+
+@pytest.mark.parametrize("n", [3, 8, 20])
+def test_nodes_ascend_on_the_closed_interval(n):
+    pan = panel(n)
+    assert pan.t[0] == -1.0 and pan.t[-1] == 1.0 and np.all(np.diff(pan.t) > 0)
+    np.testing.assert_allclose(pan.t, -pan.t[::-1], atol=1e-15)   # symmetric
+    assert panel(n) is pan                                          # cached
+    with pytest.raises(ValueError):
+        pan.t[0] = 0.0                                              # read-only
+
+
+def test_too_few_nodes_is_an_error():
+    with pytest.raises(ValueError):
+        panel(2)
+
+
+@pytest.mark.parametrize("n", [5, 12, 20])
+def test_cumulative_integration_is_exact_up_to_degree_n_minus_2(n):
+    pan = panel(n)
+    for degree in range(n - 1):
+        c = RNG.normal(size=degree + 1)
+        antiderivative = Poly.polyint(c, lbnd=-1.0)
+        got = pan.Q @ Poly.polyval(pan.t, c)
+        np.testing.assert_allclose(got, Poly.polyval(pan.t, antiderivative), rtol=0,
+                                   atol=1e-13 * max(1.0, np.abs(c).sum()))
+
+
+@pytest.mark.parametrize("n", [5, 12, 20])
+def test_quadrature_weights(n):
+    pan = panel(n)
+    assert pan.weights.sum() == pytest.approx(2.0, abs=1e-14)
+    assert np.all(pan.weights > 0)
+    np.testing.assert_allclose(pan.weights, pan.weights[::-1], atol=1e-15)
+    np.testing.assert_array_equal(pan.weights, pan.Q[-1])
+    for degree in range(n):                         # Clenshaw-Curtis: exact to degree n - 1
+        exact = (1 - (-1) ** (degree + 1)) / (degree + 1)
+        assert pan.weights @ pan.t**degree == pytest.approx(exact, abs=1e-14)
+
+
+def test_cumulative_over_panels_adds_the_offsets_and_signed_widths():
+    pan = panel(10)
+    # f(x) = x^2 on [0, 1] then [1, 3], integrated cumulatively from x = 0
+    widths = np.array([[1.0, 2.0]])
+    starts = np.array([0.0, 1.0])
+    x = starts[:, None] + 0.5 * (pan.t + 1.0) * widths[0][:, None]
+    got = cumulative((x**2)[None], widths, pan)
+    np.testing.assert_allclose(got[0], x**3 / 3, rtol=0, atol=1e-14)
+    back = cumulative((x**2)[None, ::-1, ::-1], -widths[:, ::-1], pan)  # from x = 3 down
+    np.testing.assert_allclose(back[0], (x[::-1, ::-1] ** 3 - 27.0) / 3, rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("n", [6, 20])
+def test_barycentric_interpolation_is_exact_for_polynomials(n):
+    pan = panel(n)
+    c = RNG.normal(size=n)                                           # degree n - 1
+    t = np.concatenate([RNG.uniform(-1, 1, 50), pan.t[[0, 3, -1]]])
+    got = interpolate(Poly.polyval(pan.t, c)[None].repeat(t.size, 0), t, pan)
+    np.testing.assert_allclose(got, Poly.polyval(t, c), rtol=0, atol=1e-13)
+    at_nodes = interpolate(np.tile(Poly.polyval(pan.t, c), (n, 1)), pan.t, pan)
+    np.testing.assert_array_equal(at_nodes, Poly.polyval(pan.t, c))   # nodes hit exactly
+
+
+def test_root_of_the_interpolant():
+    pan = panel(20)
+    roots = np.array([-0.73, -0.1, 0.0, 0.42, 0.95])
+    values = np.stack([np.sinh(2.0 * (pan.t - r)) for r in roots])  # one sign change each
+    got = root(values, np.full(roots.size, -1.0), np.full(roots.size, 1.0), pan)
+    np.testing.assert_allclose(got, roots, rtol=0, atol=1e-13)
+    falling = root(-values, np.full(roots.size, -1.0), np.ones(roots.size), pan)
+    np.testing.assert_allclose(falling, roots, rtol=0, atol=1e-13)
+    # a bracket narrower than the panel, around the root
+    inner = root(values[:1], np.array([-0.8]), np.array([-0.7]), pan)
+    assert inner[0] == pytest.approx(-0.73, abs=1e-13)
