@@ -78,13 +78,18 @@ class PaperData:
     path_plans
         Optional ready CoM path plans by problem name (anything with a ``.path`` ComPath), used
         instead of planning them.
+    plans
+        Optional ready plans by problem name, each of the problem as specified (its own apex
+        velocity), used instead of planning them.
     """
 
-    def __init__(self, problems_dir: str | Path = PROBLEMS_DIR, path_plans: dict | None = None):
+    def __init__(self, problems_dir: str | Path = PROBLEMS_DIR, path_plans: dict | None = None,
+                 plans: dict | None = None):
         self.problems_dir = Path(problems_dir)
         self._problems: dict[str, object] = {}
         self._path_plans: dict[str, object] = dict(path_plans or {})
         self._plans: dict[tuple[str, float], object] = {}
+        self._ready: dict[str, object] = dict(plans or {})
 
     def problem(self, name: str):
         """The problem loaded from ``problems_dir/name.yaml``."""
@@ -113,6 +118,8 @@ class PaperData:
         is infeasible."""
         problem = self.problem_at(name, apex_velocity)
         key = (name, float(problem.gait.apex_velocity))
+        if key not in self._plans and apex_velocity is None and name in self._ready:
+            self._plans[key] = self._ready[name]
         if key not in self._plans:
             try:
                 self._plans[key] = solve(problem, path_plan=self.path_plan(name))
