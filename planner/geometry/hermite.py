@@ -17,7 +17,7 @@ from typing import NamedTuple
 import casadi as ca
 import numpy as np
 
-from . import cubic
+from . import cubic, graph
 
 #: The Hermite -> power map, the one place it is written: row k gives the coefficient ``c_k``
 #: of ``s^k`` as a combination of ``(p0, p1, m0, m1)``.
@@ -71,10 +71,7 @@ class HermiteSegment(NamedTuple):
 
     def curvature(self, s) -> np.ndarray:
         """Signed curvature [1/m] at ``s`` (positive when turning counter-clockwise)."""
-        d1 = self.evaluate(s, 1)
-        d2 = self.evaluate(s, 2)
-        cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
-        return cross / np.linalg.norm(d1, axis=-1) ** 3
+        return curvature(self.evaluate(s, 1), self.evaluate(s, 2))
 
     def curvature_variation(self) -> float:
         """The OGH objective (3): the integral of |P'''|^2 over s in [0, 1]."""
@@ -113,6 +110,13 @@ def _combine(weights, terms):
         else:
             out = out + part if weight > 0 else out - part
     return out
+
+
+def curvature(d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
+    """Signed curvature [1/m] of a plane curve from ``P'`` and ``P''`` (..., 2):
+    ``cross(P', P'') / |P'|^3`` (positive when turning counter-clockwise)."""
+    cross = graph.cross(d1[..., 0], d1[..., 1], d2[..., 0], d2[..., 1])
+    return cross / np.linalg.norm(d1, axis=-1) ** 3
 
 
 def evaluate_power(coeffs: np.ndarray, s: np.ndarray, derivative: int = 0) -> np.ndarray:

@@ -71,7 +71,7 @@ import casadi as ca
 import numpy as np
 
 from .backend import xp as _xp
-from .hermite import HermiteSegment, evaluate_power
+from .hermite import HermiteSegment, curvature, evaluate_power
 from .path import ComPath
 
 #: Smallest leg of a single OGH or a wide-C piece, as a fraction of the chord length [-].
@@ -375,9 +375,7 @@ class Curve:
 
     def curvature(self, u) -> np.ndarray:
         """Signed curvature [1/m] at ``u`` in ``[0, n_pieces]``."""
-        d1, d2 = self.evaluate(u, 1), self.evaluate(u, 2)
-        cross = d1[..., 0] * d2[..., 1] - d1[..., 1] * d2[..., 0]
-        return cross / np.linalg.norm(d1, axis=-1) ** 3
+        return curvature(self.evaluate(u, 1), self.evaluate(u, 2))
 
     def legs(self) -> np.ndarray:
         """Control-polygon leg lengths [m], two per piece; all > 0 for a valid curve."""

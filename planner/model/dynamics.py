@@ -25,7 +25,12 @@ def contact_lever(x, z, dz, px, pz):
 
 def sagittal_acceleration(x, xd, z, dz, d2z, px, pz):
     """xdd [m/s^2] from eq. (5)-(6) on the path, given g, g', g'' at x."""
-    return (x - px) * (d2z * xd**2 + G) / contact_lever(x, z, dz, px, pz)
+    return sagittal_acceleration_w(x, xd**2, d2z, px, contact_lever(x, z, dz, px, pz))
+
+
+def sagittal_acceleration_w(x, w, d2z, px, lever):
+    """xdd [m/s^2] from eq. (6) given ``w = xd^2`` [m^2/s^2] and the lever ``D`` [m]."""
+    return (x - px) * (d2z * w + G) / lever
 
 
 def dw_dx(x, w, z, dz, d2z, px, pz):

@@ -23,7 +23,8 @@ import numpy as np
 
 from ..geometry import cubic, graph
 from ..geometry.path import ComPath
-from ..model.dynamics import G, contact_lever, sagittal_acceleration, vertical_acceleration
+from ..model.dynamics import (G, contact_lever, sagittal_acceleration, sagittal_acceleration_w,
+                              vertical_acceleration)
 from . import ode
 from .spectral import Panel, cumulative, interpolate, panel
 
@@ -274,7 +275,7 @@ def propagate_perturbation(path: ComPath, foot, v_apex, x_to, steps: int = 1000)
         w = np.empty_like(x)
         w[:, 0] = v**2
         for k in range(steps):
-            accel = (x[:, k] - px[:, 0]) * (d2z[:, k] * w[:, k] + G) / lever[:, k]
+            accel = sagittal_acceleration_w(x[:, k], w[:, k], d2z[:, k], px[:, 0], lever[:, k])
             w[:, k + 1] = w[:, k] + 2.0 * accel * dx
     lever_ok = lever > 0
     geometry_ok = lever_ok & (xs > 0)

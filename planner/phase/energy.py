@@ -68,6 +68,13 @@ def legendre_polynomials(t, degree: int = FIT_DEGREE):
         yield p
 
 
+def legendre_coefficient(moment, k, half):
+    """Coefficient ``c_k = (2k + 1) m_k / (2 r)`` of the L2-best Legendre fit from its moment
+    ``m_k`` (the integral of ``h P_k`` over x) and the half width ``r`` [m]; numpy arrays
+    (``k`` an array of degrees) and CasADi expressions alike."""
+    return moment * (2 * k + 1) / 2 / half
+
+
 def legendre_weighted_sums(t: np.ndarray, f: np.ndarray, degree: int = FIT_DEGREE) -> np.ndarray:
     """Sums over the last axis of ``f * P_k(t)`` for k = 0..degree, shape (..., degree + 1).
 
@@ -87,7 +94,7 @@ def strain_energy_from_curves(back: PhaseCurves, front: PhaseCurves, x1, x2) -> 
     mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
     moments = _project(back, mid, half) + _project(front, mid, half)
     k = np.arange(FIT_DEGREE + 1)
-    coef = moments * (2 * k + 1) / 2.0 / half[:, None]        # Legendre coefficients of q
+    coef = legendre_coefficient(moments, k, half[:, None])      # Legendre coefficients of q
     M = legendre_bending_matrix()
     return np.einsum("bk,kl,bl->b", coef, M, coef) / half**3
 

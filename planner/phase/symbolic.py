@@ -22,7 +22,7 @@ import numpy as np
 from ..geometry import cubic, graph
 from ..model.dynamics import contact_lever
 from . import ode
-from .energy import FIT_DEGREE, legendre_bending_matrix, legendre_polynomials
+from .energy import FIT_DEGREE, legendre_bending_matrix, legendre_coefficient, legendre_polynomials
 from .spectral import panel
 
 
@@ -136,6 +136,7 @@ def strain_energy_expr(back: WindowCurve, front: WindowCurve, x1, x2, nodes: int
     mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
     m1 = legendre_moments(back, mid, half, nodes)
     m2 = legendre_moments(front, mid, half, nodes)
-    coef = ca.vertcat(*[(m1[k] + m2[k]) * (2 * k + 1) / 2 / half for k in range(FIT_DEGREE + 1)])
+    coef = ca.vertcat(*[legendre_coefficient(m1[k] + m2[k], k, half)
+                        for k in range(FIT_DEGREE + 1)])
     M = ca.DM(legendre_bending_matrix())
     return ca.mtimes([coef.T, M, coef]) / half**3
