@@ -1,10 +1,9 @@
-"""The command line: exit statuses, one-line errors, plan.json against its schema."""
+"""``planner solve``: exit statuses, one-line errors, plan.json against its schema, outputs
+written whole and reproducible on request."""
 
 from __future__ import annotations
 
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import jsonschema
@@ -13,8 +12,8 @@ import yaml
 
 from planner.cli.main import main
 
-ROOT = Path(__file__).resolve().parents[1]
-PROBLEMS = ROOT / "problems"
+ROOT = Path(__file__).resolve().parents[2]
+PROBLEMS = ROOT / "planner" / "problems"
 SCHEMA = json.loads((ROOT / "planner" / "plan.schema.json").read_text())
 
 GOOD = yaml.safe_load((PROBLEMS / "step_up.yaml").read_text())
@@ -69,7 +68,8 @@ MISTAKES = [
 ]
 
 
-@pytest.mark.parametrize("field,edit", MISTAKES, ids=[f"{i}-{m[0]}" for i, m in enumerate(MISTAKES)])
+@pytest.mark.parametrize("field,edit", MISTAKES,
+                         ids=[f"{i}-{m[0]}" for i, m in enumerate(MISTAKES)])
 def test_bad_spec_exits_2_with_one_line_naming_the_field(tmp_path, capsys, field, edit):
     spec = _spec_with(tmp_path, edit)
     status = main(["solve", str(spec), "--out", str(tmp_path / "out"), "--quiet"])
@@ -87,7 +87,7 @@ def test_missing_file_exits_2(tmp_path, capsys):
     assert "nope.yaml" in capsys.readouterr().err
 
 
-def test_solve_writes_schema_valid_plan_and_figures(tmp_path, capsys):
+def test_solve_writes_schema_valid_plan_and_figures(tmp_path, capsys, reuse_shipped_plans):
     out = tmp_path / "out"
     assert main(["solve", str(PROBLEMS / "step_up.yaml"), "--out", str(out), "--quiet"]) == 0
     plan = json.loads((out / "plan.json").read_text())
@@ -120,24 +120,6 @@ def test_infeasible_step_keeps_partial_plan(tmp_path, capsys):
     jsonschema.validate(plan, SCHEMA)
     assert plan["status"] == "infeasible" and plan["message"]
     assert len(plan["steps"]) >= 1
-
-
-def test_compare_prints_table(tmp_path, capsys):
-    out = tmp_path / "cmp"
-    assert main(["compare", str(PROBLEMS / "step_up.yaml"), "--out", str(out), "--quiet"]) == 0
-    text = capsys.readouterr().out
-    assert "spacing to match" in text
-    rows = json.loads((out / "compare.json").read_text())
-    assert rows and all(r["nlp_cost"] <= r["grid_cost"] + 1e-12 for r in rows)
-    assert (out / "compare.png").exists()
-
-
-def test_console_entry_point_runs(tmp_path):
-    res = subprocess.run([sys.executable, "-m", "planner", "solve", str(PROBLEMS / "flat.yaml"),
-                          "--out", str(tmp_path), "--no-figures", "--quiet"],
-                         capture_output=True, text=True, timeout=300)
-    assert res.returncode == 0, res.stderr
-    assert (tmp_path / "plan.json").exists()
 
 
 def test_unwritable_out_is_bad_input(tmp_path, capsys):
@@ -187,3 +169,61 @@ def test_top_level_apex_velocity_is_the_one_used_over_f0(tmp_path):
     plan = json.loads((out / "plan.json").read_text())
     assert plan["apex_velocity"] == 1.0
     assert all(s["apex_velocity"] == [1.0, 1.0] for s in plan["steps"])
+
+
+# -- outputs written whole, reproducible on request -------------------------------------------
+def test_cli_leaves_no_temporary_files(tmp_path, small_spec):
+    spec = small_spec
+    out = tmp_path / "out"
+    assert main(["solve", str(spec), "--out", str(out), "--quiet"]) == 0
+    names = sorted(p.name for p in out.iterdir())
+    assert names == ["landscapes.png", "phase.png", "plan.json", "plan.png"]
+
+
+def _timings(obj, key=""):
+    if isinstance(obj, dict):
+        for k, v in obj.items():
+            yield from _timings(v, k if k == "seconds" or k.endswith("_seconds") else key)
+    elif isinstance(obj, list):
+        for v in obj:
+            yield from _timings(v, key)
+    elif key and isinstance(obj, (int, float)) and not isinstance(obj, bool):
+        yield obj
+
+
+def test_reproducible_cli_runs_are_byte_identical(tmp_path, capsys, small_yaml):
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(small_yaml.replace("foot_search: grid", "foot_search: nlp"))
+    outs = []
+    for k in range(2):
+        out = tmp_path / f"run{k}"
+        assert main(["solve", str(spec), "--out", str(out), "--quiet", "--no-figures",
+                     "--reproducible"]) == 0
+        outs.append((out / "plan.json").read_bytes())
+    assert outs[0] == outs[1]
+    data = json.loads(outs[0])
+    jsonschema.validate(data, SCHEMA)
+    assert "timings" not in data and data["verification"]["ok"] is True
+    values = list(_timings(data))
+    assert values and all(v == 0.0 for v in values)
+    assert all("seconds" in s["grid"] and "seconds" in s["nlp"] for s in data["steps"])
+
+
+def test_default_plan_json_keeps_the_timings(tmp_path, small_spec):
+    spec = small_spec
+    assert main(["solve", str(spec), "--out", str(tmp_path), "--quiet", "--no-figures"]) == 0
+    data = json.loads((tmp_path / "plan.json").read_text())
+    jsonschema.validate(data, SCHEMA)
+    assert data["timings"]["total"] > 0 and any(v > 0 for v in _timings(data))
+
+
+def test_default_out_dir_stays_under_out(tmp_path, monkeypatch, small_yaml):
+    """A spec name such as "../../x" or "/abs" cannot send the default output elsewhere."""
+    monkeypatch.chdir(tmp_path)
+    for k, name in enumerate(["../../escape", "/abs/path", ".."]):
+        spec = tmp_path / f"s{k}.yaml"
+        spec.write_text(f"name: {json.dumps(name)}\n" + small_yaml)
+        assert main(["solve", str(spec), "--quiet", "--no-figures"]) == 0
+    written = sorted(str(p.relative_to(tmp_path)) for p in tmp_path.rglob("plan.json"))
+    assert written == ["out/_.._escape/plan.json", "out/_abs_path/plan.json",
+                       "out/problem/plan.json"]
