@@ -178,9 +178,13 @@ def parse_generated_terrain(c: Checker, raw: Mapping) -> Terrain:
             kwargs[key] = c.number(raw[key], where)
     check_generator_size(c, name, kwargs)
     try:
-        return gen(**kwargs)
+        terrain = gen(**kwargs)
     except ValueError as exc:
         raise c.error("terrain", f"generator '{name}': {exc}") from exc
+    if len(terrain.vertices_x) > MAX_TERRAIN_POINTS:
+        raise c.error("terrain", f"generator '{name}' made {len(terrain.vertices_x)} vertices, "
+                      f"over the {MAX_TERRAIN_POINTS} limit; ask it for fewer")
+    return terrain
 
 
 def check_generator_size(c: Checker, name: str, kwargs: dict[str, Any]) -> None:

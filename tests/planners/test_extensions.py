@@ -144,6 +144,23 @@ def test_the_nlp_takes_a_limits_numbers_as_parameters(custom, bump_path):
         nlp.parameters(bump_path, [0.0, 0.0], 1.0, 1.0, (0.0, 0.0), limits=(cap,))
 
 
+# -- a terrain --------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_a_registered_generator_is_usable_from_a_spec():
+    module = _example("custom_terrain")
+    assert planner.GENERATORS["sine"] is module.sine
+    plan = module.main()
+    terrain = plan.problem.terrain
+    xs = terrain.vertices_x
+    np.testing.assert_allclose(terrain.height(xs), 0.08 * np.sin(2 * np.pi * xs / 1.6), atol=1e-15)
+    assert plan.ok and plan.verification["ok"]
+    assert np.all(terrain.contains_point(plan.footholds))
+    bad = dict(module.SPEC, terrain=dict(module.SPEC["terrain"], amplitud=0.1))
+    with pytest.raises(planner.SpecError, match="terrain.amplitud"):
+        planner.load_problem(bad)
+    del planner.GENERATORS["sine"]
+
+
 # -- a planner --------------------------------------------------------------------------------
 def test_a_registered_planner_plans_and_certifies():
     module = _example("custom_planner")
