@@ -101,17 +101,24 @@ def end_d2z(coeffs: np.ndarray) -> np.ndarray:
     return worst
 
 
+def _quadratic_roots(a, b, c):
+    """``(disc, r1, r2)``: the discriminant of ``a s^2 + b s + c`` and its two roots by the
+    cancellation-free form ``q = -(b + sign(b) sqrt(disc)) / 2``, ``r1 = q / a``, ``r2 = c / q``
+    (``a = 0`` leaves the linear root in ``r2``; a negative discriminant is clamped to 0)."""
+    disc = b * b - 4 * a * c
+    q = -0.5 * (b + np.copysign(np.sqrt(np.maximum(disc, 0.0)), b))
+    with np.errstate(divide="ignore", invalid="ignore"):
+        return disc, q / a, c / q
+
+
 def _solve_x(cx: np.ndarray, x) -> np.ndarray:
     """Parameters ``s`` in [0, 1] with ``X(s) = x`` on x-monotone pieces whose X power
     coefficients are ``cx`` (..., 4), broadcast against ``x``: the root of the quadratic part,
     then two Newton steps on the cubic (its ``s^3`` term is rounding only)."""
     x = np.asarray(x, dtype=float)
     c0, c1, c2, c3 = np.moveaxis(cx, -1, 0)
-    a, b, c = c2, c1, c0 - x
-    disc = np.maximum(b * b - 4 * a * c, 0.0)
-    q = -0.5 * (b + np.copysign(np.sqrt(disc), b))
-    with np.errstate(divide="ignore", invalid="ignore"):
-        r1, r2 = q / a, c / q
+    _, r1, r2 = _quadratic_roots(c2, c1, c0 - x)
+    with np.errstate(invalid="ignore"):
         s = np.where((r2 >= -1e-9) & (r2 <= 1 + 1e-9), r2, r1)
     s = np.clip(np.nan_to_num(s), 0.0, 1.0)
     for _ in range(2):
@@ -130,11 +137,7 @@ def _cubic_extremes(g: np.ndarray, sa, sb):
     """Where a cubic ``g(s)`` (coefficients ``(..., 4)``) can reach its extremes on
     ``[sa, sb]``: both ends and the stationary points inside (stable quadratic roots; a
     vanishing leading coefficient is allowed). Returns ``(s, g(s))``, each ``(4, ...)``."""
-    a, b, c = 3 * g[..., 3], 2 * g[..., 2], g[..., 1]        # g'(s) = a s^2 + b s + c
-    disc = b * b - 4 * a * c
-    with np.errstate(divide="ignore", invalid="ignore"):
-        q = -0.5 * (b + np.copysign(np.sqrt(np.maximum(disc, 0.0)), b))
-        roots = (q / a, c / q)
+    disc, *roots = _quadratic_roots(3 * g[..., 3], 2 * g[..., 2], g[..., 1])   # g'(s) = 0
     cand = [sa, sb] + [np.where((disc >= 0) & (r > sa) & (r < sb), r, sa) for r in roots]
     s_all = np.stack(cand)
     return s_all, _cubic(g, s_all)
