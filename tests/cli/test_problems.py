@@ -138,6 +138,7 @@ def test_problems_in_a_fresh_process_elsewhere(tmp_path):
     assert all(f"{name} " in listed.stdout for name in NAMES)
 
 
+@pytest.mark.slow
 def test_solve_by_name_in_a_fresh_process_elsewhere(tmp_path):
     solved = _fresh_process(tmp_path, "solve", "step_up", "--out", "o", "--no-figures", "--quiet")
     assert solved.returncode == 0, solved.stderr

@@ -106,6 +106,7 @@ def test_infeasible_exits_3_and_reports(tmp_path, capsys):
     assert "infeasible" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_infeasible_step_keeps_partial_plan(tmp_path, capsys):
     """A step window too short to reach past a gap: step k fails, steps before it are kept."""
     data = yaml.safe_load((PROBLEMS / "gap.yaml").read_text())

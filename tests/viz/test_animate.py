@@ -41,6 +41,7 @@ def test_frame_times_real_time_or_capped():
     assert len(frame_times(0.0, 25)[0]) == 2
 
 
+@pytest.mark.slow
 def test_animate_plan_writes_a_gif(tmp_path, shipped_plan):
     out = animate_plan(shipped_plan("paper_fig5a"), tmp_path / "a.gif", fps=25, max_frames=8)
     assert out == tmp_path / "a.gif" and [p.name for p in tmp_path.iterdir()] == ["a.gif"]
