@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -14,9 +15,11 @@ from planner.results.records import (GridSummary, LandscapeSummary, NlpSummary, 
                                      TransitionState)
 from planner.results.serialize import (plan_to_dict, step_from_dict, step_to_dict,
                                        zero_timings)
+from planner.step.landscape import cost_landscape
+from planner.step.model import StepModel
 
-#: paper_fig5d: one infeasible grid candidate (a NaN cost) in its landscapes.
-NAME = "paper_fig5d"
+#: A shipped problem that plans in a fraction of a second, with grid, NLP and landscape records.
+NAME = "gap"
 
 
 def timing_values(obj, timing=False):
@@ -58,11 +61,14 @@ def test_every_step_round_trips_exactly(shipped_plan):
         np.testing.assert_array_equal(again.landscape.reason, step.landscape.reason)
 
 
-def test_nan_landscape_costs_are_null_and_back_to_nan(shipped_plan):
-    plan = shipped_plan(NAME)
-    steps = [s for s in plan.steps if np.isnan(s.landscape.cost).any()]
-    assert steps, "the plan was expected to hold an infeasible grid candidate"
-    for step in steps:
+def test_nan_landscape_costs_are_null_and_back_to_nan(shipped_plan, two_piece_path):
+    """A step of the plan with the landscape of a grid mixing feasible and infeasible feet."""
+    xs = np.linspace(-0.3, 1.8, 43)
+    feet = np.stack([xs, 0.05 * np.sin(7 * xs)], axis=1)
+    model = StepModel(step_length=(0.2, 1.0), leg_length=1.25, friction=0.6)
+    land = LandscapeSummary.of(cost_landscape(two_piece_path, (0.0, 0.0), feet, 1.0, 1.0, model))
+    assert np.isnan(land.cost).any() and np.isfinite(land.cost).any()
+    for step in (replace(s, landscape=land) for s in shipped_plan(NAME).steps[:2]):
         d = step_to_dict(step)
         nan = np.isnan(step.landscape.cost)
         costs = d["landscape"]["cost"]
