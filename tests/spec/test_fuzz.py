@@ -19,6 +19,7 @@ runs many more::
 
 from __future__ import annotations
 
+import copy
 import json
 import math
 import os
@@ -235,6 +236,7 @@ _NLP_IN_GAP = {
                "path_search": "family", "ipopt_max_iter": 5}}
 
 
+@pytest.mark.slow
 @given(specs())
 @example(_NLP_IN_GAP)
 @example(_flat_slow_walk(0.0))
@@ -255,6 +257,23 @@ def test_corrupted_spec_is_refused_or_planned(spec, section, junk):
     assume(keys)
     node[sorted(keys)[len(repr(junk)) % len(keys)]] = junk
     event(check_outcome(spec))
+
+
+#: The specs these properties found bugs with (their explicit examples), run on their own so that
+#: the quick test selection keeps them.
+FOUND = {
+    "nlp_foothold_in_gap": lambda: _NLP_IN_GAP,
+    "slow_walk_waypoint_0": lambda: _flat_slow_walk(0.0),
+    "slow_walk_waypoint_1": lambda: _flat_slow_walk(1.0),
+    "leg_length_overflow": lambda: _flat_slow_walk(0.0) | {
+        "robot": {"com_offset": [1.0, 1.5], "step_length": [0.0, 0.25], "leg_length": 1e300,
+                  "friction": 1.0}},
+}
+
+
+@pytest.mark.parametrize("name", list(FOUND))
+def test_specs_found_by_the_properties(name):
+    assert check_outcome(copy.deepcopy(FOUND[name]())) in ("ok", "spec", "infeasible")
 
 
 @pytest.mark.parametrize("spec", [
