@@ -19,6 +19,15 @@ from planner.spec.shipped import PROBLEMS_DIR, shipped_problems
 
 FEASIBLE = [name for name in shipped_problems() if not name.startswith("infeasible")]
 INFEASIBLE = [name for name in shipped_problems() if name.startswith("infeasible")]
+#: The shipped problems that plan in under a second. Each of the others takes about a second or
+#: more, so a test on its plan takes over 2 s when run on its own, and is marked slow (the session
+#: cache shares a plan only between tests that run together).
+QUICK = ("flat", "gap", "paper_fig5a")
+
+
+def shipped(names, quick=QUICK):
+    """``names`` as test parameters, those not in ``quick`` marked slow."""
+    return [pytest.param(n, marks=() if n in quick else pytest.mark.slow) for n in names]
 
 
 def load(name: str):
@@ -26,7 +35,7 @@ def load(name: str):
     return planner.load_problem(PROBLEMS_DIR / f"{name}.yaml")
 
 
-@pytest.mark.parametrize("name", FEASIBLE)
+@pytest.mark.parametrize("name", shipped(FEASIBLE))
 def test_shipped_problem_reaches_goal_within_limits(shipped_plan, name):
     plan = shipped_plan(name)
     problem = plan.problem
@@ -44,7 +53,7 @@ def test_shipped_problem_reaches_goal_within_limits(shipped_plan, name):
         assert s.cost >= 0.0
 
 
-@pytest.mark.parametrize("name", FEASIBLE)
+@pytest.mark.parametrize("name", shipped(FEASIBLE))
 def test_nlp_never_worse_than_grid(shipped_plan, name):
     """The NLP's foothold, re-evaluated independently of the search, is feasible, on the
     terrain, inside the window, and no costlier than the best of the grid's whole landscape."""
@@ -67,6 +76,7 @@ def test_nlp_never_worse_than_grid(shipped_plan, name):
         assert s.cost == pytest.approx(s.nlp.cost, rel=1e-7, abs=1e-10)
 
 
+@pytest.mark.slow
 def test_nlp_improves_on_the_grid_somewhere(shipped_plan):
     """On paper_fig5d the continuous optimum lies between grid points (a narrow valley of S)."""
     plan = shipped_plan("paper_fig5d")
@@ -83,7 +93,8 @@ def _w_curve(path: ComPath, foot, v, x_to):
                      dense_output=True)
 
 
-@pytest.mark.parametrize("name", FEASIBLE[:4])
+# the integration of every step at 1e-12 takes over a second on paper_fig5a as well
+@pytest.mark.parametrize("name", shipped(FEASIBLE[:4], quick=("flat", "gap")))
 def test_transitions_rederived_from_plan_json(shipped_plan, name):
     plan = shipped_plan(name)
     data = json.loads(plan.to_json())
@@ -107,6 +118,7 @@ def test_plan_json_round_trip(shipped_plan, tmp_path):
     assert again.to_json() == plan.to_json()
 
 
+@pytest.mark.slow
 def test_same_spec_same_plan_byte_for_byte(shipped_plan):
     a = shipped_plan("step_up").to_dict()          # solved earlier in the session
     b = planner.solve(load("step_up")).to_dict()
