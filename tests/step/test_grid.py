@@ -9,6 +9,7 @@ import pytest
 from planner.geometry.terrain import Terrain
 from planner.step.grid import candidate_feet, grid_search
 from planner.step.model import StepModel
+from planner.step.select import select
 
 # A jagged terrain: vertices at 0.23, 0.41, 0.55 m inside the window below, a no-step zone.
 POINTS = np.array([[-1.0, 0.0], [0.23, 0.02], [0.41, -0.03], [0.55, 0.05], [0.9, 0.01],
@@ -83,7 +84,7 @@ def test_grid_search_picks_the_minimum_score_of_its_landscape(bump_path, weight,
     best = np.min(scores)
     ties = np.flatnonzero(scores <= best + 1e-12 + 1e-9 * abs(best))
     expected = ties[np.argmax(steps[ties])] if tie_break == "progress" else ties[np.argmin(steps[ties])]
-    assert res.index == expected
+    assert res.index == expected == select(land.cost, steps, weight, tie_break)
     np.testing.assert_array_equal(res.foot, feet[expected])
     assert res.cost == land.cost[expected]
     assert res.seconds >= 0
