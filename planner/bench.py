@@ -39,7 +39,7 @@ from scipy.optimize import brentq
 from .geometry.hermite import HermiteSegment
 from .geometry.path import ComPath
 from .model.dynamics import G, dw_dx
-from .phase.energy import FIT_DEGREE, legendre_bending_matrix, legendre_weighted_sums
+from .phase.energy import FIT_DEGREE, legendre_weighted_sums, strain_energy_from_moments
 from .phase.transition import step_transitions
 from .planners import solve
 from .planners.common import build_foothold_nlp, step_model
@@ -108,9 +108,7 @@ def analytic_energy(feet: np.ndarray, x_tp: np.ndarray, points: int = 200) -> np
         h = SLOPE * np.sqrt(v**2 + omega2 * (x - px) ** 2)
         quad = 0.5 * (b - a)[:, None] * wts * h
         moments = moments + legendre_weighted_sums((x - mid[:, None]) / half[:, None], quad)
-    k = np.arange(FIT_DEGREE + 1)
-    coef = moments * (2 * k + 1) / 2.0 / half[:, None]
-    return np.einsum("bk,kl,bl->b", coef, legendre_bending_matrix(), coef) / half**3
+    return strain_energy_from_moments(moments, half)
 
 
 # -- timing --------------------------------------------------------------------------------------
@@ -195,9 +193,7 @@ def ivp_candidate(path, foot, rtol: float = 1e-10) -> tuple[float, float]:
         x = 0.5 * (a + b) + 0.5 * (b - a) * t
         h = path.derivatives(x)[1] * np.sqrt(w(x)[0])
         moments += legendre_weighted_sums((x - mid) / half, 0.5 * (b - a) * wts * h)
-    k = np.arange(FIT_DEGREE + 1)
-    coef = moments * (2 * k + 1) / 2.0 / half
-    return x_tp, float(coef @ legendre_bending_matrix() @ coef / half**3)
+    return x_tp, float(strain_energy_from_moments(moments, half))
 
 
 def ivp_landscape(feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

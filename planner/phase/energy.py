@@ -93,10 +93,17 @@ def strain_energy_from_curves(back: PhaseCurves, front: PhaseCurves, x1, x2) -> 
     x1, x2 = np.asarray(x1, float), np.asarray(x2, float)
     mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
     moments = _project(back, mid, half) + _project(front, mid, half)
+    return strain_energy_from_moments(moments, half)
+
+
+def strain_energy_from_moments(moments: np.ndarray, half) -> np.ndarray:
+    """S = c^T M c / r^3 from the Legendre moments (..., 6) of h over [x1, x2] (the integrals
+    of h P_k dx) and the half width ``r`` (...,) [m]."""
+    half = np.asarray(half, float)
     k = np.arange(FIT_DEGREE + 1)
-    coef = legendre_coefficient(moments, k, half[:, None])      # Legendre coefficients of q
+    coef = legendre_coefficient(moments, k, half[..., None])    # Legendre coefficients of q
     M = legendre_bending_matrix()
-    return np.einsum("bk,kl,bl->b", coef, M, coef) / half**3
+    return np.einsum("...k,kl,...l->...", coef, M, coef) / half**3
 
 
 def strain_energy(path: ComPath, back, front, v_back: float, v_front: float, x_transition,

@@ -6,6 +6,8 @@ import math
 from dataclasses import dataclass, field
 from typing import Any
 
+import numpy as np
+
 from ..geometry.terrain import Terrain
 
 
@@ -172,6 +174,19 @@ class Problem:
         c_min, c_max = self.robot.com_offset
         return h + c_min, h + c_max
 
+    def _terrain_dict(self) -> dict[str, Any]:
+        """The terrain as explicit points: the polyline's own, or a TerrainModel's vertices with
+        their heights (exact for linear pieces; a user class's own foothold rules, which a spec
+        cannot express, are not recorded)."""
+        terrain = self.terrain
+        if isinstance(terrain, Terrain):
+            points, no_step = terrain.points, terrain.no_step
+        else:
+            xs = np.asarray(terrain.vertices_x, float)
+            points, no_step = np.column_stack([xs, terrain.height(xs)]), ()
+        return {"points": [[float(x), float(z)] for x, z in points],
+                "no_step": [list(iv) for iv in no_step]}
+
     def to_dict(self) -> dict[str, Any]:
         """The canonical spec mapping (degrees, plain Python types, explicit terrain points).
 
@@ -191,10 +206,7 @@ class Problem:
         r, c, g, s = self.robot, self.com_path, self.gait, self.solver
         return {
             "name": self.name,
-            "terrain": {
-                "points": [[float(x), float(z)] for x, z in self.terrain.points],
-                "no_step": [list(iv) for iv in self.terrain.no_step],
-            },
+            "terrain": self._terrain_dict(),
             "robot": drop_none({
                 "com_offset": list(r.com_offset), "step_length": list(r.step_length),
                 "leg_length": r.leg_length, "friction": r.friction}),

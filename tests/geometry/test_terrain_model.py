@@ -106,3 +106,14 @@ def test_user_no_step_rule_is_respected(shipped_plan):
     assert not np.any((xs > a) & (xs < b))
     assert xs[-1] >= problem.gait.goal_x - 1e-12
     assert not np.array_equal(xs[:2], plain[:2])
+
+
+def test_a_plan_on_a_user_terrain_writes_and_reloads(shipped_plan):
+    """plan.json records a user terrain by its vertices (exact for linear pieces)."""
+    import json
+
+    problem = planner.load_problem(FLAT)
+    plan = planner.solve(dataclasses.replace(problem, terrain=ExtraNoStep(problem.terrain)))
+    again = planner.Plan.from_dict(json.loads(plan.to_json()))
+    np.testing.assert_array_equal(again.problem.terrain.points, problem.terrain.points)
+    np.testing.assert_array_equal(again.footholds, plan.footholds)
