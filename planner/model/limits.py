@@ -14,8 +14,8 @@ A limit is a :class:`Limit`. Two kinds exist:
   unilateral contact, friction); the landscape takes its worst node per candidate, the NLP
   imposes it at every node, with its numeric values as NLP parameters.
 
-A user's limit subclasses :class:`Limit` (see the README, "How to add a limit"), and plugs in
-with ``planner.solve(problem, limits=[...])``; nothing else changes.
+A user's limit subclasses :class:`StanceLimit` or :class:`CandidateLimit` (see the README,
+"Extending") and plugs in with ``planner.solve(problem, limits=[...])``; nothing else changes.
 """
 
 from __future__ import annotations

@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model.limits import (Friction, LegLength, Limit, NoStep, StepWindow, Unilateral,
-                            limit_codes)
+from ..model.limits import (CandidateLimit, Friction, LegLength, Limit, NoStep, StanceLimit,
+                            StepWindow, Unilateral, limit_codes)
 from ..model.reasons import ReasonInfo
 from .costs import StepCost, StrainEnergy
 
@@ -55,6 +55,12 @@ class StepModel:
     unilateral: bool = True
     cost: StepCost = StrainEnergy()
     extra_limits: tuple[Limit, ...] = ()
+
+    def __post_init__(self) -> None:
+        for lim in self.extra_limits:
+            if not isinstance(lim, (StanceLimit, CandidateLimit)):
+                raise TypeError(f"{type(lim).__name__} is not a limit: subclass "
+                                "planner.StanceLimit or planner.CandidateLimit")
 
     def phase_options(self) -> dict:
         if self.phase == "exact":

@@ -24,7 +24,8 @@ def select(costs: np.ndarray, steps: np.ndarray, progress_weight: float = 0.0,
     """Index of the selected candidate, or None when every cost is NaN (infeasible)."""
     if tie_break not in TIE_BREAKS:
         raise ValueError(f"unknown tie_break {tie_break!r}; use one of {TIE_BREAKS}")
-    sc = score(np.asarray(costs, float), np.asarray(steps, float), progress_weight)
+    steps = np.asarray(steps, float)
+    sc = score(np.asarray(costs, float), steps, progress_weight)
     if not np.isfinite(sc).any():
         return None
     best = np.nanmin(sc)

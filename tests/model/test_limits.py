@@ -226,3 +226,14 @@ def test_a_limit_without_its_formula_cannot_be_made():
         NoExcess()
     with pytest.raises(TypeError):
         NoDecision()
+
+
+def test_a_limit_that_is_neither_kind_is_refused_up_front():
+    from planner.model.limits import Limit
+    from planner.step.model import StepModel
+
+    class Bare(Limit):
+        pass
+
+    with pytest.raises(TypeError, match="StanceLimit or planner.CandidateLimit"):
+        StepModel(extra_limits=(Bare(),))

@@ -86,3 +86,7 @@ def test_unknown_tie_break_is_refused():
         pick([1.0, 2.0], [0.1, 0.2], tie_break="longest")
     with pytest.raises(ValueError):
         pick([np.nan], [0.1], tie_break="")
+
+
+def test_select_takes_plain_sequences():
+    assert select([1.0, 2.0], [0.1, 0.2]) == 0
