@@ -15,8 +15,10 @@ import pytest  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
-#: Examples that take over 2 s.
-SLOW_EXAMPLES = {"custom_cost.py"}
+#: Examples that take about a second or more (the quick selection stays under 30 s); the
+#: extension examples' behaviour is checked in tests/planners/test_extensions.py.
+SLOW_EXAMPLES = {"custom_cost.py", "custom_terrain.py", "custom_planner.py", "apex_sweep.py",
+                 "grid_vs_nlp.py"}
 
 
 def test_examples_are_present():

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from planner.cli import animate as animate_cli
 from planner.cli.main import main
 from planner.viz import animate as animate_viz
@@ -19,6 +21,7 @@ solver: {foot_search: grid, grid_step: 0.02}
 """
 
 
+@pytest.mark.slow   # about 1 s: the quick selection stays under 30 s
 def test_cli_animate_small_problem(tmp_path, capsys):
     spec = tmp_path / "walk.yaml"
     spec.write_text(WALK)
@@ -38,6 +41,7 @@ def test_cli_formats_are_the_librarys():
     assert animate_cli.FORMATS == animate_viz.FORMATS
 
 
+@pytest.mark.slow   # about 1 s: the quick selection stays under 30 s
 def test_mp4_without_ffmpeg_writes_a_gif(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(animate_viz, "can_write", lambda fmt: fmt == "gif")
     spec = tmp_path / "walk.yaml"

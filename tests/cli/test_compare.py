@@ -24,6 +24,7 @@ def test_compare_prints_table(tmp_path, capsys, reuse_shipped_plans):
     assert (out / "compare.png").exists()
 
 
+@pytest.mark.slow   # about 1 s: the quick selection stays under 30 s
 def test_compare_takes_a_shipped_name(tmp_path, monkeypatch, capsys, reuse_shipped_plans):
     monkeypatch.chdir(tmp_path)
     assert main(["compare", "step_up", "--no-spacing", "--quiet"]) == 0

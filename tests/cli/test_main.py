@@ -87,6 +87,7 @@ def test_exit_statuses_are_the_documented_ones():
 
 
 # -- entry points -------------------------------------------------------------------------------
+@pytest.mark.slow   # about 1 s: the quick selection stays under 30 s
 def test_console_entry_point_runs(tmp_path):
     res = subprocess.run([sys.executable, "-m", "planner", "solve", str(PROBLEMS / "flat.yaml"),
                           "--out", str(tmp_path), "--no-figures", "--quiet"],
@@ -95,6 +96,7 @@ def test_console_entry_point_runs(tmp_path):
     assert (tmp_path / "plan.json").exists()
 
 
+@pytest.mark.slow   # about 1 s: the quick selection stays under 30 s
 def test_help_does_not_load_matplotlib():
     """``planner --help`` stays fast: drawing modules load only when a command draws."""
     code = ("import sys; from planner.cli.main import build_parser; build_parser().format_help(); "

@@ -132,6 +132,7 @@ def _fresh_process(cwd: Path, *args: str) -> subprocess.CompletedProcess:
                           env=_without_pythonpath(), capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow   # about 1 s: the quick selection stays under 30 s
 def test_problems_in_a_fresh_process_elsewhere(tmp_path):
     listed = _fresh_process(tmp_path, "problems")
     assert listed.returncode == 0, listed.stderr

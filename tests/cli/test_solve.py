@@ -87,6 +87,7 @@ def test_missing_file_exits_2(tmp_path, capsys):
     assert "nope.yaml" in capsys.readouterr().err
 
 
+@pytest.mark.slow   # about 1 s: the quick selection stays under 30 s
 def test_solve_writes_schema_valid_plan_and_figures(tmp_path, capsys, reuse_shipped_plans):
     out = tmp_path / "out"
     assert main(["solve", str(PROBLEMS / "step_up.yaml"), "--out", str(out), "--quiet"]) == 0
@@ -142,6 +143,7 @@ def test_infeasible_path_still_writes_partial_plan(tmp_path, capsys):
     assert plan["com_path"]["planned"] is False
 
 
+@pytest.mark.slow   # about 1 s: the quick selection stays under 30 s
 def test_contact_never_pulls(tmp_path, capsys):
     """A fast CoM over a curved path: every plan that is reported solved has a pushing foot."""
     data = json.loads(json.dumps(GOOD))
@@ -159,6 +161,7 @@ def test_contact_never_pulls(tmp_path, capsys):
         assert checks["normal_force"]["value"] >= -1e-6
 
 
+@pytest.mark.slow   # about 1 s: the quick selection stays under 30 s
 def test_top_level_apex_velocity_is_the_one_used_over_f0(tmp_path):
     data = json.loads(json.dumps(GOOD))
     data["gait"]["apex_velocity"] = 3.0
