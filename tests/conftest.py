@@ -138,3 +138,31 @@ class _PlanCache:
 def shipped_plan():
     """``shipped_plan(name)``: the plan of shipped problem ``name`` (solved once per session)."""
     return _PlanCache()
+
+
+# -- a small spec that plans in a fraction of a second ------------------------------------------
+
+#: A five-step problem on flat ground with a grid search: plans in a fraction of a second.
+SMALL = """\
+terrain: {points: [[-1.0, 0.0], [2.0, 0.0]]}
+robot: {com_offset: [0.85, 1.10], step_length: [0.10, 0.40]}
+com_path:
+  start: {x: -0.8, z: 0.95, heading: &level 0}
+  waypoints: [{x: 0.6, heading: *level}]
+gait: {apex_velocity: 1.0, first_foot: -0.6, goal_x: -0.2, max_steps: 5}
+solver: {foot_search: grid, grid_step: 0.01}
+"""
+
+
+@pytest.fixture(scope="session")
+def small_yaml() -> str:
+    """The text of :data:`SMALL`."""
+    return SMALL
+
+
+@pytest.fixture
+def small_spec(tmp_path) -> Path:
+    """:data:`SMALL` written to ``tmp_path/spec.yaml``."""
+    spec = tmp_path / "spec.yaml"
+    spec.write_text(SMALL)
+    return spec

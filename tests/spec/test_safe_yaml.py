@@ -13,15 +13,6 @@ import yaml
 from planner import SpecError, load_problem
 from planner.spec import bounds as spec_module
 
-SMALL = """\
-terrain: {points: [[-1.0, 0.0], [2.0, 0.0]]}
-robot: {com_offset: [0.85, 1.10], step_length: [0.10, 0.40]}
-com_path:
-  start: {x: -0.8, z: 0.95, heading: &level 0}
-  waypoints: [{x: 0.6, heading: *level}]
-gait: {apex_velocity: 1.0, first_foot: -0.6, goal_x: -0.2, max_steps: 5}
-solver: {foot_search: grid, grid_step: 0.01}
-"""
 
 
 def _refused(tmp_path: Path, text: str | bytes, name: str = "spec.yaml") -> str:
@@ -62,9 +53,9 @@ def test_deep_nesting_is_refused(tmp_path):
     assert f"deeper than {spec_module.MAX_YAML_DEPTH}" in message
 
 
-def test_a_few_aliases_are_fine(tmp_path):
+def test_a_few_aliases_are_fine(tmp_path, small_yaml):
     path = tmp_path / "anchors.yaml"
-    path.write_text(SMALL)
+    path.write_text(small_yaml)
     problem = load_problem(path)
     assert problem.com_path.waypoints[0].heading == 0.0
 
@@ -85,8 +76,8 @@ def test_python_tags_are_refused(tmp_path):
     ("gait: {goal_x: -.inf}", "gait.goal_x"),
     ("robot: {com_offset: [.nan, 1.1]}", "robot.com_offset[0]"),
 ])
-def test_non_finite_numbers_are_refused(tmp_path, text, field):
-    data = yaml.safe_load(SMALL.replace("&level 0", "0").replace("*level", "0"))
+def test_non_finite_numbers_are_refused(tmp_path, text, field, small_yaml):
+    data = yaml.safe_load(small_yaml.replace("&level 0", "0").replace("*level", "0"))
     section, value = next(iter(yaml.safe_load(text).items()))
     data[section].update(value)
     message = _refused(tmp_path, yaml.safe_dump(data))
@@ -113,9 +104,9 @@ def test_directory_and_missing_file(tmp_path):
         load_problem(tmp_path / "nope.yaml")
 
 
-def test_json_object_spec_is_accepted(tmp_path):
+def test_json_object_spec_is_accepted(tmp_path, small_yaml):
     """JSON is YAML: a plan.json's ``spec`` block is itself a valid spec file."""
-    data = yaml.safe_load(SMALL)
+    data = yaml.safe_load(small_yaml)
     path = tmp_path / "spec.json"
     path.write_text(json.dumps(data))
     assert load_problem(path).gait.goal_x == -0.2
@@ -130,8 +121,8 @@ def test_json_object_spec_is_accepted(tmp_path):
     (lambda d: d["com_path"].update(z_samples=10**9), "com_path.z_samples"),
     (lambda d: d["solver"].update(perturbation_steps=10**12), "solver.perturbation_steps"),
 ], ids=["rough-spacing", "stairs-count", "grid-step", "z-samples", "perturbation-steps"])
-def test_resource_limits(edit, field):
-    data = yaml.safe_load(SMALL)
+def test_resource_limits(edit, field, small_yaml):
+    data = yaml.safe_load(small_yaml)
     edit(data)
     start = time.perf_counter()
     with pytest.raises(SpecError) as info:

@@ -17,24 +17,6 @@ from planner.phase.transition import step_transitions  # noqa: E402
 from planner.viz import figures  # noqa: E402
 
 
-def _lines(fig, *, gid=None, label=None, prefix=None):
-    out = []
-    for ax in fig.axes:
-        for line in ax.get_lines():
-            lab = line.get_label() or ""
-            if ((gid is not None and line.get_gid() == gid)
-                    or (label is not None and lab == label)
-                    or (prefix is not None and lab.startswith(prefix))):
-                out.append(line)
-    return out
-
-
-def _one(fig, **kw):
-    found = _lines(fig, **kw)
-    assert len(found) == 1, f"expected one line for {kw}, found {len(found)}"
-    return found[0]
-
-
 @pytest.fixture(scope="module")
 def data(shipped_plan):
     """The figures' shared data, starting from the session's plans of the two paper problems."""
@@ -97,11 +79,11 @@ def test_make_all_writes_every_png(tmp_path, data):
 
 
 # -- the paper's figures: drawn data equals independently computed numbers --------------------
-def test_fig4_transition_marker_is_step_transitions_root(all_figures):
+def test_fig4_transition_marker_is_step_transitions_root(all_figures, find_lines):
     tr = step_transitions(figures.fig3_path(), figures.FIG4_FEET[0], [figures.FIG4_FEET[1]],
                           figures.FIG4_APEX, figures.FIG4_APEX)
     assert tr.feasible[0]
-    sag, vert = _lines(all_figures[4], gid="transition")
+    sag, vert = find_lines(all_figures[4], gid="transition")
     np.testing.assert_allclose(sag.get_xydata()[0], [tr.x[0], tr.xd[0]], rtol=0, atol=1e-12)
     np.testing.assert_allclose(vert.get_xydata()[0], [tr.z[0], tr.zd[0]], rtol=0, atol=1e-12)
     assert figures.FIG4_FEET[0][0] < tr.x[0] < figures.FIG4_FEET[1][0]
@@ -118,10 +100,10 @@ def test_fig3_apex_velocity_is_reached_over_the_cop(all_figures):
 
 
 @pytest.mark.slow
-def test_fig5_landscape_and_chosen_foothold(all_figures, data):
+def test_fig5_landscape_and_chosen_foothold(all_figures, data, find_lines):
     fig = all_figures[5]
-    lines = _lines(fig, gid="landscape")
-    chosen = _lines(fig, label="chosen foothold")
+    lines = find_lines(fig, gid="landscape")
+    chosen = find_lines(fig, label="chosen foothold")
     assert len(lines) == 2 and len(chosen) == 2
     for name, line, mark in zip(("paper_fig5a", "paper_fig5d"), lines, chosen):
         plan = data.plan(name)
@@ -134,16 +116,16 @@ def test_fig5_landscape_and_chosen_foothold(all_figures, data):
 
 
 @pytest.mark.slow
-def test_fig6_step_landscapes_equal_the_plans(all_figures, data):
+def test_fig6_step_landscapes_equal_the_plans(all_figures, data, find_lines):
     fig = all_figures[6]
     for name in ("paper_fig5a", "paper_fig5d"):
         plan = data.plan(name)
         for step in plan.steps[:2]:
-            found = [ln for ln in _lines(fig, gid=f"landscape-step{step.index}")
+            found = [ln for ln in find_lines(fig, gid=f"landscape-step{step.index}")
                      if np.array_equal(ln.get_xdata(), step.landscape.x)]
             assert len(found) == 1
             np.testing.assert_array_equal(found[0].get_ydata(), step.landscape.cost)
-    seqs = _lines(fig, label="footholds")
+    seqs = find_lines(fig, label="footholds")
     for name, line in zip(("paper_fig5a", "paper_fig5d"), seqs):
         np.testing.assert_array_equal(line.get_xydata(), data.plan(name).footholds)
 
@@ -151,14 +133,14 @@ def test_fig6_step_landscapes_equal_the_plans(all_figures, data):
 @pytest.mark.slow
 @pytest.mark.parametrize("number, name, velocities", [(7, "paper_fig5a", figures.FIG7_APEX),
                                                       (8, "paper_fig5d", figures.FIG8_APEX)])
-def test_fig7_8_landscapes_at_each_apex_velocity(all_figures, data, number, name, velocities):
+def test_fig7_8_landscapes_at_each_apex_velocity(all_figures, data, number, name, velocities, find_lines, find_one):
     fig = all_figures[number]
     plan = data.plan(name)
     for v in velocities:
         land = figures.wide_landscape(data.problem(name), plan.path, plan.footholds[0], v)
-        np.testing.assert_array_equal(_one(fig, gid=f"landscape-{v:g}").get_ydata(), land.cost)
+        np.testing.assert_array_equal(find_one(fig, gid=f"landscape-{v:g}").get_ydata(), land.cost)
         step = data.plan(name, v).steps[0]
-        marks = [ln for ln in _lines(fig, prefix="chosen x=")
+        marks = [ln for ln in find_lines(fig, prefix="chosen x=")
                  if np.allclose(ln.get_xydata()[0], [step.front[0], step.cost])]
         assert marks, f"fig {number}: chosen foothold at {v} m/s not marked"
 
@@ -175,7 +157,7 @@ def test_apex_statistics_paper_claim_on_fig5a(data):
 
 
 @pytest.mark.slow
-def test_figure_6_with_a_hand_made_path():
+def test_figure_6_with_a_hand_made_path(find_lines):
     """The figures accept a CoM path of your own: a straight one built by hand."""
     p0, p1 = np.array([-0.9, 0.95]), np.array([1.5, 1.05])
     path = ComPath((HermiteSegment.make(p0, p1, p1 - p0, p1 - p0),))
@@ -184,6 +166,6 @@ def test_figure_6_with_a_hand_made_path():
     fig = figures.figure_6(data)
     plan = data.plan("paper_fig5a")
     assert plan.path is path and plan.steps
-    line = _lines(fig, gid="landscape-step1")[0]
+    line = find_lines(fig, gid="landscape-step1")[0]
     np.testing.assert_array_equal(line.get_ydata(), plan.steps[0].landscape.cost)
     plt.close(fig)

@@ -17,38 +17,20 @@ from planner.viz.plots import (plot_landscapes, plot_phase, plot_plan, save_figu
                                save_plan_figures, stance_curves)
 
 
-def _lines(fig, *, gid=None, label=None, prefix=None):
-    out = []
-    for ax in fig.axes:
-        for line in ax.get_lines():
-            lab = line.get_label() or ""
-            if ((gid is not None and line.get_gid() == gid)
-                    or (label is not None and lab == label)
-                    or (prefix is not None and lab.startswith(prefix))):
-                out.append(line)
-    return out
-
-
-def _one(fig, **kw):
-    found = _lines(fig, **kw)
-    assert len(found) == 1, f"expected one line for {kw}, found {len(found)}"
-    return found[0]
-
-
 # -- drawn data equals the plan ----------------------------------------------------------------
-def test_plot_plan_draws_the_footholds_and_transitions(shipped_plan):
+def test_plot_plan_draws_the_footholds_and_transitions(shipped_plan, find_one):
     plan = shipped_plan("paper_fig5a")
     fig = plot_plan(plan)
-    np.testing.assert_array_equal(_one(fig, label="footholds").get_xydata(), plan.footholds)
+    np.testing.assert_array_equal(find_one(fig, label="footholds").get_xydata(), plan.footholds)
     tp = np.array([[s.transition.x, s.transition.z] for s in plan.steps])
-    np.testing.assert_array_equal(_one(fig, label="transitions").get_xydata(), tp)
+    np.testing.assert_array_equal(find_one(fig, label="transitions").get_xydata(), tp)
     plt.close(fig)
 
 
-def test_plot_landscapes_draws_each_steps_costs(shipped_plan):
+def test_plot_landscapes_draws_each_steps_costs(shipped_plan, find_lines):
     plan = shipped_plan("paper_fig5d")
     fig = plot_landscapes(plan)
-    lines = _lines(fig, label="S (grid)")
+    lines = find_lines(fig, label="S (grid)")
     assert len(lines) == min(len(plan.steps), 12)
     for line, step in zip(lines, plan.steps):
         np.testing.assert_array_equal(line.get_xdata(), step.landscape.x)
