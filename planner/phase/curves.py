@@ -25,15 +25,16 @@ from ..geometry import cubic, graph
 from ..geometry.path import ComPath
 from ..model.dynamics import (G, contact_lever, sagittal_acceleration, sagittal_acceleration_w,
                               vertical_acceleration)
+from ..model.reasons import Reason
 from . import ode
 from .spectral import Panel, cumulative, interpolate, panel
 
 PHASE_METHODS = ("exact", "perturbation")
 
 # Reason codes for invalid nodes (first cause along the curve).
-OK, SINGULAR, STOPS, FOLDS = 0, 1, 2, 3
-REASONS = {OK: "ok", SINGULAR: "singular contact geometry (D <= 0)",
-           STOPS: "CoM stops or turns back (xd^2 <= 0)", FOLDS: "path folds back in x"}
+# Reason codes of invalid curves (planner.model.reasons.Reason), as plain integers for arrays.
+OK, SINGULAR, STOPS, FOLDS = (int(r) for r in (Reason.OK, Reason.SINGULAR, Reason.STOPS,
+                                               Reason.FOLDS))
 
 
 @dataclass(frozen=True, eq=False)

@@ -17,18 +17,17 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.path import ComPath
-from .curves import (OK, REASONS, PhaseCurves, grading_levels, interpolate_exact, phase_curve,
+from ..model.reasons import Reason
+from .curves import (OK, PhaseCurves, grading_levels, interpolate_exact, phase_curve,
                     propagate_sigma, sigma_of_x)
 from .spectral import panel, root
 
 TRANSITION_METHODS = ("root", "polyfit")
 
 # Reason codes beyond the phase ones.
-NO_TRANSITION, OUTSIDE_PATH, ORDER = 10, 11, 12
-STEP_REASONS = dict(REASONS)
-STEP_REASONS.update({NO_TRANSITION: "no transition: the sagittal phase curves do not meet",
-                     OUTSIDE_PATH: "transition or foothold outside the CoM path",
-                     ORDER: "front foot not ahead of the back foot"})
+# Reason codes beyond the phase curves' (planner.model.reasons.Reason), as plain integers.
+NO_TRANSITION, OUTSIDE_PATH, ORDER = (int(r) for r in (Reason.NO_TRANSITION, Reason.OUTSIDE_PATH,
+                                                       Reason.ORDER))
 
 
 @dataclass(frozen=True, eq=False)
@@ -42,7 +41,7 @@ class Transitions:
     sigma: np.ndarray    # global path parameter at the transition
     t_back: np.ndarray   # [s] from the back apex to the transition
     t_front: np.ndarray  # [s] from the transition to the front apex
-    reason: np.ndarray   # (B,) codes, see STEP_REASONS
+    reason: np.ndarray   # (B,) codes, see planner.model.reasons.Reason
     back: PhaseCurves
     front: PhaseCurves   # flipped so that its nodes ascend like ``back``'s
 
@@ -61,7 +60,7 @@ class Transitions:
         return self.front.sigma[:, -1]
 
     def reasons(self) -> list[str]:
-        return [STEP_REASONS[int(r)] for r in self.reason]
+        return [Reason(int(r)).message for r in self.reason]
 
 
 def _flip(c: PhaseCurves) -> PhaseCurves:

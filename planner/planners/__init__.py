@@ -66,8 +66,8 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
         path_plan = plan_path(problem, started)
     path, plan_of_path = ((path_plan, None) if isinstance(path_plan, ComPath)
                           else (path_plan.path, path_plan))
-    ctx = Context(problem, planner, path, plan_of_path, step_model(problem, cost, tuple(limits)), None,
-                  progress, started)
+    ctx = Context(problem, planner, path, plan_of_path, step_model(problem, cost, tuple(limits)),
+                  None, progress, started)
     ctx.timings["path"] = time.perf_counter() - started
     if problem.robot.step_length[0] == 0 and problem.gait.progress_weight == 0:
         ctx.warn("robot.step_length has a minimum of 0 and gait.progress_weight is 0: S tends "

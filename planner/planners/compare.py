@@ -2,10 +2,10 @@
 
 from __future__ import annotations
 
-from ..step.landscape import cost_landscape
-from .common import step_model
 from ..step.grid import candidate_feet
+from ..step.landscape import cost_landscape
 from ..step.select import select
+from .common import step_model
 
 MATCH_TOL = 1e-6     # cost difference the grid must reach to "match" the NLP
 MAX_HALVINGS = 8     # finest grid tried: grid_step / 2**8
