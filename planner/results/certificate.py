@@ -415,8 +415,8 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
               for t in transitions]), TIME_TOL)
 
     # -- per-stance limits ---------------------------------------------------------------------
-    robot = getattr(problem, "robot", None)
-    terrain = getattr(problem, "terrain", None)
+    robot = None if problem is None else problem.robot
+    terrain = None if problem is None else problem.terrain
     mu = None if robot is None else robot.friction
     stances, samples = [], {}
     for j in sorted({s[0] for s in traj.samples}):
