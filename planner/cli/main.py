@@ -33,10 +33,12 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "EXIT_OK", "EXIT_INTERNAL", "E
 #: The sub-command modules, in the order ``planner --help`` lists them.
 SUBCOMMANDS = (solve, compare, problems, figures, animate, bench)
 
+DESCRIPTION = "Phase-space planning of CoM paths and footholds over rough planar terrain."
+
 
 def build_parser() -> argparse.ArgumentParser:
     """The parser of every sub-command; each sets ``func``, its runner (args -> exit status)."""
-    parser = argparse.ArgumentParser(prog="planner", description=__doc__.splitlines()[0],
+    parser = argparse.ArgumentParser(prog="planner", description=DESCRIPTION,
                                      epilog="SPEC: a YAML file or a shipped problem's name "
                                             "(planner problems)")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
