@@ -9,7 +9,9 @@ A limit is a :class:`Limit`. Two kinds exist:
 
 - a *candidate* limit decides from the foothold alone (the step window, no-step zones); the
   landscape applies it to every candidate, and the foothold NLP keeps it through the bounds of
-  the terrain piece it searches (the pieces come from the window, minus no-step zones);
+  what it searches: the terrain pieces in the window minus no-step zones, cut by a user's
+  candidate limits into the runs of grid candidates they accept (see
+  :func:`planner.step.refine.searched_pieces`); the landscape re-checks every NLP optimum;
 - a *stance* limit bounds a quantity at every node of both stance phases of a step (leg length,
   unilateral contact, friction); the landscape takes its worst node per candidate, the NLP
   imposes it at every node, with its numeric values as NLP parameters.

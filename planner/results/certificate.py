@@ -302,17 +302,20 @@ def _stance_report(path, foot, t, y, slope: float | None, mu: float | None) -> d
     return out
 
 
-def _user_limit_checks(limits, path, feet, samples, terrain) -> dict[str, dict]:
-    """Checks of a user's limits (``Limit`` objects without a built-in reason) on the plan: the
-    stance limits on the integrated samples of every stance (through their own formula, the
-    one the planner used: the certificate has no independent copy of a user's limit), the
-    candidate limits on every chosen foothold."""
+def _extra_limit_checks(limits, path, feet, samples, terrain) -> dict[str, dict]:
+    """Checks of the limits added to a problem's (``solve(..., limits=[...])``, a user's own or
+    a built-in class given again) on the plan: the stance limits on the integrated samples of
+    every stance (through their own formula, the one the planner used: the certificate has no
+    independent copy of a user's limit), the candidate limits on every chosen foothold. Each is
+    ``limit:<class name>``, numbered ``#2``, ``#3``, ... when a class is given more than once."""
     checks = {}
     fh = np.array(feet, float)
     for lim in limits:
-        if lim.reason is not None:
-            continue
-        name = f"limit:{type(lim).__name__}"
+        name = base = f"limit:{type(lim).__name__}"
+        count = 1
+        while name in checks:
+            count += 1
+            name = f"{base}#{count}"
         if lim.stance:
             worst = -math.inf
             for j, (_t, y) in samples.items():
@@ -342,8 +345,8 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
         The :class:`planner.spec.Problem` whose terrain and robot limits are checked; defaults to
         ``plan.problem``. Without one only the dynamics and the path's shape are checked.
     limits
-        A user's limits to check besides the built-in ones (default ``plan.limits``, the limits
-        it was planned under).
+        Limits to check besides the problem's own (default ``plan.limits``, the limits added
+        when it was planned): a user's, or built-in classes with other numbers.
     rtol, atol
         Tolerances of the DOP853 time integration [-], [m and m/s].
 
@@ -461,8 +464,8 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
         checks["goal"] = _check(float(fh[-1, 0]), float(problem.gait.goal_x) - 1e-12, ">=",
                                 enforced=plan.status == "ok")
 
-    checks.update(_user_limit_checks(plan.limits if limits is None else limits, path, feet,
-                                     samples, terrain))
+    checks.update(_extra_limit_checks(plan.limits if limits is None else limits, path, feet,
+                                      samples, terrain))
 
     ok = all(c["ok"] for c in checks.values() if c["enforced"])
     report: dict[str, Any] = {

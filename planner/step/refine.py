@@ -10,6 +10,7 @@ import numpy as np
 
 from ..geometry.path import ComPath
 from ..geometry.terrain import Terrain
+from ..model.limits import Candidates
 from .foot_nlp import FootholdNLP
 from .grid import GridResult
 from .landscape import cost_landscape
@@ -36,6 +37,38 @@ class NlpResult:
     def succeeded(self) -> bool:
         """At least one per-piece solve converged."""
         return any(s in SUCCESS for s in self.statuses)
+
+
+def searched_pieces(terrain: Terrain, back, land, model: StepModel, lo: float, hi: float):
+    """The linear terrain pieces the NLP searches, as ``(x_a, x_b, slope, intercept)``.
+
+    The step window and no-step zones bound the terrain pieces themselves. A user's candidate
+    limits (``model.extra_limits``) can reject parts of a piece the NLP cannot see: each piece
+    is then cut into the runs of consecutive grid candidates they all accept, and a run's
+    extent bounds the search (a rejected band narrower than the grid spacing can still catch an
+    NLP optimum: the landscape check that follows rejects it then, and the grid choice stands).
+    """
+    pieces = terrain.pieces_in(lo, hi, exclude_no_step=True)
+    extra = [lim for lim in model.extra_limits if not lim.stance]
+    if not extra:
+        return pieces
+    xs = land.feet[:, 0]
+    ok = np.ones(len(xs), bool)
+    for lim in extra:
+        ok &= lim.candidate_ok(Candidates(np.asarray(back, float), land.feet))
+    runs = []
+    for xa, xb, slope, intercept in pieces:
+        inside = np.flatnonzero((xs >= xa - 1e-12) & (xs <= xb + 1e-12))
+        start = None
+        for k in list(inside) + [None]:
+            if k is not None and ok[k]:
+                start = k if start is None else start
+                last = k
+                continue
+            if start is not None:
+                runs.append((float(xs[start]), float(xs[last]), slope, intercept))
+                start = None
+    return runs
 
 
 def curvature_margin(scores: np.ndarray) -> float:
@@ -75,7 +108,7 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
     all_scores = score(land.cost, steps, progress_weight)
     margin = curvature_margin(all_scores) if prune else np.inf
     solutions, slopes = [], []
-    for xa, xb, slope, intercept in terrain.pieces_in(lo, hi, exclude_no_step=True):
+    for xa, xb, slope, intercept in searched_pieces(terrain, back, land, model, lo, hi):
         if xb - xa < 1e-9:
             continue
         inside = (land.feet[:, 0] >= xa - 1e-12) & (land.feet[:, 0] <= xb + 1e-12) & land.feasible

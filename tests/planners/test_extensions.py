@@ -187,3 +187,16 @@ def test_examples_run_as_scripts(custom):
         warnings.simplefilter("ignore", RuntimeWarning)
         plans = custom.main()
     assert {p.verify().verification["ok"] for p in plans.values()} == {True}
+
+
+def test_every_added_limit_is_certified_even_of_one_class_or_built_in(custom, shipped_plan):
+    plan = shipped_plan("paper_fig5d")
+    G = planner.G
+    report = planner.verify_plan(plan, limits=[custom.NormalForceCap(1.0 * G),
+                                               custom.NormalForceCap(5.0 * G)])
+    assert not report["ok"]
+    assert not report["checks"]["limit:NormalForceCap"]["ok"]
+    assert report["checks"]["limit:NormalForceCap#2"]["ok"]
+    short = planner.verify_plan(plan, limits=[planner.LegLength(0.5)])
+    assert not short["ok"] and not short["checks"]["limit:LegLength"]["ok"]
+    assert planner.verify_plan(plan, limits=[planner.LegLength(5.0)])["ok"]
