@@ -9,6 +9,7 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
+from ..geometry.terrain import Terrain
 from ..phase.curves import phase_curve
 from ..results.io import atomic_target
 
@@ -26,11 +27,21 @@ def terrain_axes(ax, terrain, corridor, x_range):
     floor = zt.min() - 0.2
     ax.fill_between(xs, floor, zt, color="0.8", label="terrain", zorder=1)
     ax.plot(xs, zt, color="0.3", lw=1, zorder=2)
-    for a, b in terrain.no_step:
+    for a, b in no_step_spans(terrain, xs):
         ax.axvspan(a, b, color="tab:red", alpha=0.12, label="no-step zone")
     if corridor is not None:
         ax.fill_between(xs, zt + corridor[0], zt + corridor[1], color="tab:green", alpha=0.12,
                         label="CoM corridor")
+
+
+def no_step_spans(terrain, xs: np.ndarray) -> list[tuple[float, float]]:
+    """Where no foothold may go, over the sorted samples ``xs`` [m]: a polyline's no-step
+    intervals exactly, another TerrainModel's from its ``allowed`` at the samples."""
+    if isinstance(terrain, Terrain):
+        return list(terrain.no_step)
+    banned = ~np.asarray(terrain.allowed(xs), bool)
+    edges = np.flatnonzero(np.diff(np.concatenate([[False], banned, [False]]).astype(int)))
+    return [(float(xs[a]), float(xs[min(b, len(xs) - 1)])) for a, b in zip(edges[::2], edges[1::2])]
 
 
 def plot_plan(plan, ax=None, show_legs: bool = True):

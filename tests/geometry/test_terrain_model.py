@@ -117,3 +117,21 @@ def test_a_plan_on_a_user_terrain_writes_and_reloads(shipped_plan):
     again = planner.Plan.from_dict(json.loads(plan.to_json()))
     np.testing.assert_array_equal(again.problem.terrain.points, problem.terrain.points)
     np.testing.assert_array_equal(again.footholds, plan.footholds)
+
+
+def test_a_plan_on_a_user_terrain_plots_its_own_no_step_rule(shipped_plan):
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    problem = planner.load_problem(FLAT)
+    plain = fronts(shipped_plan("flat"))[:, 0]
+    a, b = plain[1] - 0.05, plain[1] + 0.05
+    plan = planner.solve(dataclasses.replace(problem, terrain=ExtraNoStep(problem.terrain, (a, b))))
+    fig = plan.plot()
+    spans = [p for p in fig.axes[0].patches if p.get_label() == "no-step zone"]
+    assert len(spans) == 1
+    x0, x1 = spans[0].get_x(), spans[0].get_x() + spans[0].get_width()
+    assert a - 0.02 < x0 <= a + 0.02 and b - 0.02 <= x1 < b + 0.02   # the band, to the sampling
+    plt.close(fig)
