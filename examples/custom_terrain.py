@@ -6,7 +6,7 @@ A terrain generator is a function of named, typed parameters (metres, counts, ``
 pair) returning a :class:`planner.Terrain`; put it in ``planner.GENERATORS`` and a spec can say
 ``terrain: {generator: NAME, ...}``: the loader checks its parameters by their names and types
 like the built-in generators'. Anything that implements the small protocol
-:class:`planner.geometry.terrain.TerrainModel` (height, slope, allowed, candidates, linear
+:class:`planner.TerrainModel` (height, slope, allowed, candidates, linear
 pieces in a range, ...) can also be given to the planner directly (see docs/spec.md).
 """
 

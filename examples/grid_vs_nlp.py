@@ -33,15 +33,15 @@ def main(spec: str | Path = SPEC) -> list[dict]:
     print(comparison_table(rows))
 
     # -- 4. Summary -------------------------------------------------------------------
-    better = [r for r in rows if r["improvement"] > 1e-12]
-    gain = sum(r["improvement"] for r in rows)
-    grid_ms = 1e3 * sum(r["grid_seconds"] for r in rows)
-    nlp_ms = 1e3 * sum(r["nlp_seconds"] for r in rows)
+    better = [r for r in rows if r.improvement > 1e-12]
+    gain = sum(r.improvement for r in rows)
+    grid_ms = 1e3 * sum(r.grid_seconds for r in rows)
+    nlp_ms = 1e3 * sum(r.nlp_seconds for r in rows)
     print(f"{len(rows)} steps: the NLP lowered S at {len(better)} of them, by {gain:.3g} in "
           f"total; grid {grid_ms:.0f} ms, NLP {nlp_ms:.0f} ms")
-    largest = max(rows, key=lambda r: abs(r["nlp_x"] - r["grid_x"]))
-    print(f"largest foothold move: step {largest['step']}, grid x={largest['grid_x']:.4f} m -> "
-          f"NLP x={largest['nlp_x']:.4f} m")
+    largest = max(rows, key=lambda r: abs(r.nlp_x - r.grid_x))
+    print(f"largest foothold move: step {largest.step}, grid x={largest.grid_x:.4f} m -> "
+          f"NLP x={largest.nlp_x:.4f} m")
     return rows
 
 

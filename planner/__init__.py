@@ -9,7 +9,7 @@ plan.json, the certificate), ``spec`` (YAML specs), ``viz`` (figures) and ``cli`
 
 from .errors import InfeasibleError, PlannerError, SpecError
 from .spec.loader import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint, load_problem
-from .geometry.terrain import Terrain
+from .geometry.terrain import Terrain, TerrainModel
 from .geometry.generators import GENERATORS
 from .geometry.hermite import HermiteSegment
 from .geometry.path import ComPath
@@ -35,7 +35,7 @@ __version__ = "0.1.0"
 __all__ = [
     "PlannerError", "SpecError", "InfeasibleError",
     "load_problem", "Problem", "Robot", "Waypoint", "ComPathSpec", "Gait", "SolverOptions",
-    "Terrain", "GENERATORS", "HermiteSegment", "ComPath",
+    "Terrain", "TerrainModel", "GENERATORS", "HermiteSegment", "ComPath",
     "Curve", "ogh_curve", "hermite_curve", "coh_region", "is_single_ogh", "ogh_scales",
     "ogh_scales_qp", "PathPlan", "plan_com_path", "verify_plan",
     "G", "contact_lever", "sagittal_acceleration",

@@ -81,5 +81,9 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
             except NoSymbolicForm as exc:
                 ctx.warn(str(exc))
             ctx.timings["nlp_build"] = time.perf_counter() - t0
+        elif type(nlp.cost_model) is not type(ctx.model.cost):
+            raise ValueError(f"the foothold NLP given was built for the cost "
+                             f"{type(nlp.cost_model).__name__}, not "
+                             f"{type(ctx.model.cost).__name__}; build one for this cost")
         ctx.nlp = nlp
     return chosen.plan(ctx)

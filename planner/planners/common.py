@@ -128,7 +128,7 @@ class Context:
                     first_foot(problem), apex_velocity(problem.gait, 0), message,
                     path_report(self.path, self.path_plan), dict(self.timings), None,
                     tuple(self.warnings), self.planner, self.model.cost.name,
-                    self.model.extra_limits)
+                    self.model.extra_limits, self.model.cost)
 
     def fail(self, message: str, step: int | None = None, reasons=None) -> InfeasibleError:
         """The error that ends a run, holding the partial plan."""

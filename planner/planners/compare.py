@@ -5,6 +5,8 @@ from __future__ import annotations
 from ..step.grid import candidate_feet
 from ..step.landscape import cost_landscape
 from ..step.select import select
+from ..results.records import CompareRow
+from ..step.costs import StrainEnergy
 from .common import step_model
 
 MATCH_TOL = 1e-6     # cost difference the grid must reach to "match" the NLP
@@ -30,18 +32,27 @@ def matching_spacing(plan, step, model, tol: float = MATCH_TOL, halvings: int = 
     return spacing * 2, False
 
 
-def compare_plan(plan, measure_spacing: bool = True, progress=None) -> list[dict]:
-    """Per-step rows: grid foot/cost/time, NLP foot/cost/time/status, improvement, spacing."""
-    model = step_model(plan.problem)
+def compare_plan(plan, measure_spacing: bool = True, progress=None) -> list[CompareRow]:
+    """Per step that ran the NLP: grid foot/cost/time, NLP foot/cost/time/status, improvement,
+    and (``measure_spacing``) the grid spacing that matches the NLP.
+
+    The landscapes are the plan's own: its cost and added limits (``Plan.cost``,
+    ``Plan.limits``). A reloaded plan made with another cost than the strain energy has lost
+    its cost object: give it back with ``dataclasses.replace(plan, cost=...)``.
+    """
+    if plan.cost is None and plan.cost_name != StrainEnergy.name:
+        raise ValueError(f"the plan was made with the cost {plan.cost_name!r}, which a reloaded "
+                         "plan does not carry; set Plan.cost to it")
+    model = step_model(plan.problem, plan.cost, plan.limits)
     rows = []
     for step in plan.steps:
         g, n = step.grid, step.nlp
-        row = {"step": step.index, "grid_x": float(g.to[0]), "grid_cost": g.cost,
-               "grid_seconds": g.seconds, "nlp_x": float(n.to[0]), "nlp_cost": n.cost,
-               "nlp_seconds": n.seconds, "nlp_status": n.status,
-               "improvement": g.cost - n.cost, "matching_spacing": None, "matched": False}
-        if measure_spacing:
-            row["matching_spacing"], row["matched"] = matching_spacing(plan, step, model)
+        if g is None or n is None:
+            continue
+        spacing, matched = (matching_spacing(plan, step, model) if measure_spacing
+                            else (None, False))
+        row = CompareRow(step.index, float(g.to[0]), g.cost, g.seconds, float(n.to[0]), n.cost,
+                         n.seconds, n.status, g.cost - n.cost, spacing, matched)
         rows.append(row)
         if progress is not None:
             progress(step.index, row)

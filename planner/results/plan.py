@@ -41,6 +41,8 @@ class Plan:
     #: A user's limits the plan was planned under (the certificate checks them too); they are
     #: Python objects, not written to plan.json: a reloaded plan has none.
     limits: tuple = field(default=(), repr=False)
+    #: The StepCost object it minimised (not written to plan.json: None when reloaded).
+    cost: Any = field(default=None, repr=False)
 
     @property
     def footholds(self) -> np.ndarray:

@@ -109,3 +109,20 @@ class StepRecord:
     def length(self) -> float:
         """Horizontal step length [m]."""
         return float(self.front[0] - self.back[0])
+
+
+@dataclass(frozen=True)
+class CompareRow:
+    """One step of ``planner compare``: the grid's choice against the NLP's."""
+
+    step: int
+    grid_x: float             # [m]
+    grid_cost: float
+    grid_seconds: float
+    nlp_x: float              # [m]
+    nlp_cost: float
+    nlp_seconds: float
+    nlp_status: str
+    improvement: float        # grid cost minus NLP cost
+    matching_spacing: float | None = None   # [m] grid spacing that matches the NLP, if measured
+    matched: bool = False     # whether that spacing was found within the halvings tried

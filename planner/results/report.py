@@ -47,17 +47,17 @@ def plan_summary(plan) -> str:
     return "\n".join(lines)
 
 
-def comparison_table(rows: list[dict]) -> str:
-    """Grid vs NLP per step (rows from planner.compare.compare_plan)."""
+def comparison_table(rows) -> str:
+    """Grid vs NLP per step (:class:`~planner.results.records.CompareRow` from
+    :func:`planner.planners.compare.compare_plan`)."""
     head = ["step", "grid x", "grid S", "grid ms", "nlp x", "nlp S", "nlp ms", "status",
             "improvement", "spacing to match"]
     body = []
     for r in rows:
-        body.append([str(r["step"]), f"{r['grid_x']:.5f}", f"{r['grid_cost']:.6g}",
-                     f"{r['grid_seconds'] * 1e3:.1f}", f"{r['nlp_x']:.5f}", f"{r['nlp_cost']:.6g}",
-                     f"{r['nlp_seconds'] * 1e3:.1f}", r["nlp_status"],
-                     f"{r['improvement']:.3g}",
-                     "-" if r["matching_spacing"] is None else
-                     (f"{r['matching_spacing']:.2e} m" if r["matched"] else
-                      f"< {r['matching_spacing']:.2e} m")])
+        body.append([str(r.step), f"{r.grid_x:.5f}", f"{r.grid_cost:.6g}",
+                     f"{r.grid_seconds * 1e3:.1f}", f"{r.nlp_x:.5f}", f"{r.nlp_cost:.6g}",
+                     f"{r.nlp_seconds * 1e3:.1f}", r.nlp_status, f"{r.improvement:.3g}",
+                     "-" if r.matching_spacing is None else
+                     (f"{r.matching_spacing:.2e} m" if r.matched else
+                      f"< {r.matching_spacing:.2e} m")])
     return _table(head, body)

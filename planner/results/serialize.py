@@ -12,7 +12,8 @@ import numpy as np
 
 from ..geometry.path import ComPath
 from ..spec.loader import load_problem
-from .records import GridSummary, LandscapeSummary, NlpSummary, StepRecord, TransitionState
+from .records import (CompareRow, GridSummary, LandscapeSummary, NlpSummary, StepRecord,
+                      TransitionState)
 
 
 def vector(v) -> list[float]:
@@ -79,6 +80,15 @@ def step_from_dict(d: dict[str, Any]) -> StepRecord:
                                 ls["reason"])
     return StepRecord(int(d.get("index", 0)), d["from"], d["to"], float(d["cost"]), transition,
                       float(v[0]), float(v[1]), grid, nlp, land, tuple(d.get("warnings", ())))
+
+
+def compare_rows_to_list(rows: list[CompareRow]) -> list[dict[str, Any]]:
+    """compare.json: one mapping per :class:`~planner.results.records.CompareRow`."""
+    return [{"step": r.step, "grid_x": r.grid_x, "grid_cost": r.grid_cost,
+             "grid_seconds": r.grid_seconds, "nlp_x": r.nlp_x, "nlp_cost": r.nlp_cost,
+             "nlp_seconds": r.nlp_seconds, "nlp_status": r.nlp_status,
+             "improvement": r.improvement, "matching_spacing": r.matching_spacing,
+             "matched": r.matched} for r in rows]
 
 
 # -- the plan ------------------------------------------------------------------------------------

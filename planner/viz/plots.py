@@ -152,12 +152,12 @@ def plot_landscapes(plan, max_steps: int = 12):
 def plot_comparison(plan, rows):
     """Grid vs NLP cost per step, and the spacing the grid needs to match the NLP."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
-    idx = [r["step"] for r in rows]
-    a1.plot(idx, [r["grid_cost"] for r in rows], "s-", label="grid")
-    a1.plot(idx, [r["nlp_cost"] for r in rows], "*-", label="NLP")
+    idx = [r.step for r in rows]
+    a1.plot(idx, [r.grid_cost for r in rows], "s-", label="grid")
+    a1.plot(idx, [r.nlp_cost for r in rows], "*-", label="NLP")
     a1.set(xlabel="step", ylabel="strain energy S", title="cost per step")
     a1.legend()
-    sp = [r["matching_spacing"] for r in rows]
+    sp = [r.matching_spacing for r in rows]
     if any(v is not None for v in sp):
         a2.semilogy(idx, [np.nan if v is None else v for v in sp], "o-")
         a2.axhline(plan.problem.solver.grid_step, color="0.5", ls="--", label="grid_step")

@@ -200,3 +200,27 @@ def test_every_added_limit_is_certified_even_of_one_class_or_built_in(custom, sh
     short = planner.verify_plan(plan, limits=[planner.LegLength(0.5)])
     assert not short["ok"] and not short["checks"]["limit:LegLength"]["ok"]
     assert planner.verify_plan(plan, limits=[planner.LegLength(5.0)])["ok"]
+
+
+def test_compare_uses_the_plans_own_cost_and_skips_steps_without_nlp(custom, fig5d):
+    from planner.planners.compare import compare_plan
+
+    problem, path_plan = fig5d
+    plan = planner.solve(problem, path_plan=path_plan, cost=custom.VerticalSpeedCost())
+    rows = compare_plan(plan, measure_spacing=False)
+    assert [r.step for r in rows] == [s.index for s in plan.steps]
+    assert all(r.grid_cost == s.grid.cost for r, s in zip(rows, plan.steps))
+    first = compare_plan(replace(plan, steps=plan.steps[:1]))[0]   # the user cost's own grid
+    assert first.matched and first.matching_spacing is not None
+    grid_only = replace(problem, solver=replace(problem.solver, foot_search="grid"))
+    assert compare_plan(planner.solve(grid_only, path_plan=path_plan), False) == []
+    reloaded = planner.Plan.from_dict(plan.to_dict())
+    with pytest.raises(ValueError, match="vertical_speed"):
+        compare_plan(reloaded)
+
+
+def test_a_foothold_nlp_built_for_another_cost_is_refused(custom, fig5d):
+    problem, path_plan = fig5d
+    other = FootholdNLP(2, nodes=12)                      # the strain energy's
+    with pytest.raises(ValueError, match="built for the cost StrainEnergy"):
+        planner.solve(problem, path_plan=path_plan, nlp=other, cost=custom.VerticalSpeedCost())
