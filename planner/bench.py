@@ -283,12 +283,12 @@ def plan_rows(repeats: int, quick: bool) -> tuple[list[Row], dict, object, objec
     rows = [_row(f"plan {len(plan.steps)} steps, rough (grid + NLP)", times, target=1.0,
                  note=f"first plan in this process {cold:.3f} s"),
             _row("  of which CoM path planning", shares["path"],
-                 note="planner.path_planning (not tuned here)"),
+                 note="planner.compath (not tuned here)"),
             _row("  of which NLP build", shares["build"]),
             _row("  of which grid searches", shares["grid"]),
             _row("  of which NLP searches", shares["nlp"]),
             _row("  of which step records, re-evaluation", shares["other"],
-                 note="planner.planning")]
+                 note="planner.planners.common")]
     scaling = []
     for n in ((5, 20) if quick else (5, 10, 15, 20)):
         prob_n = rough_problem(goal_x=_goal_after(plan, min(n, len(plan.steps))))

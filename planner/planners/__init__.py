@@ -31,7 +31,7 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     Parameters
     ----------
     problem
-        A :class:`planner.spec.Problem` (see :func:`planner.load_problem`).
+        A :class:`planner.Problem` (see :func:`planner.load_problem`).
     progress
         Called as ``progress(step_index, step)`` after every step.
     path_plan

@@ -255,7 +255,7 @@ def corridor_margin(path, terrain, c_min: float, c_max: float, per_segment: int 
 
     Taken at ``per_segment`` samples per piece and at every terrain vertex under the path: a
     check by sampling, deliberately independent of the planner's exact test
-    (:func:`planner.compath.planning.corridor_margin`), which the certificate is there to confirm.
+    (:func:`planner.compath.corridor.corridor_margin`), which the certificate is there to confirm.
     """
     pts = path.sample(per_segment)
     x0, x1 = path.x_range
@@ -340,9 +340,9 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
     Parameters
     ----------
     plan
-        A :class:`planner.plan.Plan` (possibly partial, possibly reloaded from plan.json).
+        A :class:`planner.Plan` (possibly partial, possibly reloaded from plan.json).
     problem
-        The :class:`planner.spec.Problem` whose terrain and robot limits are checked; defaults to
+        The :class:`planner.Problem` whose terrain and robot limits are checked; defaults to
         ``plan.problem``. Without one only the dynamics and the path's shape are checked.
     limits
         Limits to check besides the problem's own (default ``plan.limits``, the limits added

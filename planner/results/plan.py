@@ -24,7 +24,7 @@ from .serialize import plan_fields_from_dict, plan_to_dict
 class Plan:
     """A footstep plan: CoM path, footholds, steps; ``status`` is "ok" or "infeasible"."""
 
-    problem: Any                     # planner.spec.Problem, or None when reloaded without spec
+    problem: Any                     # planner.Problem, or None when reloaded without spec
     name: str
     status: str
     path: ComPath
@@ -95,7 +95,7 @@ class Plan:
             return cls.from_dict(json.load(fh))
 
     def verify(self) -> "Plan":
-        """This plan with its certificate (:func:`planner.verify.verify_plan`) attached."""
+        """This plan with its certificate (:func:`planner.results.certificate.verify_plan`) attached."""
         return replace(self, verification=verify_plan(self))
 
     def summary(self) -> str:
@@ -103,7 +103,7 @@ class Plan:
         return plan_summary(self)
 
     def plot(self, **kwargs):
-        """Figure of terrain, corridor, path, footholds and transitions (see planner.plots)."""
+        """Figure of terrain, corridor, path, footholds and transitions (see planner.viz.plots)."""
         # matplotlib loads on first use: planning never needs it.
         from ..viz.plots import plot_plan  # noqa: PLC0415
         return plot_plan(self, **kwargs)

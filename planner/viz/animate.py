@@ -82,7 +82,7 @@ def plan_timeline(plan, phase: str | None = None) -> Timeline:
     Parameters
     ----------
     plan
-        A :class:`~planner.plan.Plan` with at least one step.
+        A :class:`~planner.Plan` with at least one step.
     phase
         ``"exact"`` or ``"perturbation"``; the plan's solver option by default.
     """

@@ -307,7 +307,7 @@ def figure_3(apex_velocities=FIG3_APEX) -> plt.Figure:
 
 # -- Fig. 4 ----------------------------------------------------------------------------------
 def fig4_transition():
-    """The step transition of Fig. 4 (:class:`~planner.transition.Transitions`, one pair)."""
+    """The step transition of Fig. 4 (:class:`~planner.phase.transition.Transitions`, one pair)."""
     return step_transitions(fig3_path(), FIG4_FEET[0], [FIG4_FEET[1]], FIG4_APEX, FIG4_APEX)
 
 
