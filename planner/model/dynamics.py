@@ -45,8 +45,3 @@ def vertical_acceleration(w, xdd, dz, d2z):
     floating point.
     """
     return d2z * w + dz * xdd
-
-
-def contact_force(xdd, zdd):
-    """Ground reaction force per unit mass [m/s^2]: (f_x, f_z) = (xdd, zdd + G)."""
-    return xdd, zdd + G

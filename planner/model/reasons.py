@@ -29,7 +29,6 @@ class Reason(IntEnum):
     UNILATERAL = 22
     FRICTION = 23
     NO_STEP = 24
-    PATH_CURVATURE = 25
 
     @property
     def message(self) -> str:
@@ -65,8 +64,6 @@ _TEXT = {
                       "raise robot.friction, lower the apex velocity or flatten the CoM path"),
     Reason.NO_STEP: ("foothold in a no-step zone",
                      "widen robot.step_length to reach past the no-step zone, or move it"),
-    Reason.PATH_CURVATURE: ("CoM path curvature bound exceeded",
-                            "raise com_path.max_d2z or move the waypoints"),
 }
 
 

@@ -31,7 +31,6 @@ from .spectral import Panel, cumulative, interpolate, panel
 
 PHASE_METHODS = ("exact", "perturbation")
 
-# Reason codes for invalid nodes (first cause along the curve).
 # Reason codes of invalid curves (planner.model.reasons.Reason), as plain integers for arrays.
 OK, SINGULAR, STOPS, FOLDS = (int(r) for r in (Reason.OK, Reason.SINGULAR, Reason.STOPS,
                                                Reason.FOLDS))
@@ -81,10 +80,6 @@ class PhaseCurves:
         """Vertical acceleration [m/s^2]: zdd = g'' xd^2 + g' xdd (with ``w`` for xd^2)."""
         return vertical_acceleration(self.w, self.xdd, self.dz, self.d2z)
 
-    def end_state(self) -> dict[str, np.ndarray]:
-        """State at the last node of each curve: x, z, xd, zd, t."""
-        return {"x": self.x[:, -1], "z": self.z[:, -1], "xd": self.xd[:, -1],
-                "zd": self.zd[:, -1], "t": self.t[:, -1]}
 
 
 def _prefix_valid(ok: np.ndarray) -> np.ndarray:
@@ -307,11 +302,10 @@ def phase_curve(path: ComPath, foot, v_apex: float, x_to: float, method: str = "
     raise ValueError(f"unknown phase method {method!r}; use one of {PHASE_METHODS}")
 
 
-def interpolate_exact(curves: PhaseCurves, values: np.ndarray, sigma: np.ndarray,
-                      pan_nodes: int | None = None) -> np.ndarray:
+def interpolate_exact(curves: PhaseCurves, values: np.ndarray, sigma: np.ndarray) -> np.ndarray:
     """Spectral interpolation of node ``values`` (B, M) of exact curves at σ (B,)."""
     P, n = curves.panel_shape
-    pan = panel(n if pan_nodes is None else pan_nodes)
+    pan = panel(n)
     B = values.shape[0]
     sig = curves.sigma.reshape(B, P, n)
     start, end = sig[:, :, 0], sig[:, :, -1]

@@ -24,7 +24,6 @@ from .spectral import panel, root
 
 TRANSITION_METHODS = ("root", "polyfit")
 
-# Reason codes beyond the phase ones.
 # Reason codes beyond the phase curves' (planner.model.reasons.Reason), as plain integers.
 NO_TRANSITION, OUTSIDE_PATH, ORDER = (int(r) for r in (Reason.NO_TRANSITION, Reason.OUTSIDE_PATH,
                                                        Reason.ORDER))
