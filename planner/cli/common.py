@@ -77,7 +77,7 @@ def progress_printer(quiet: bool):
 
     def show(i, step):
         print(f"  step {i:3d}: foot x={step.front[0]:+.4f} z={step.front[1]:+.4f}  "
-              f"S={step.cost:.4g}  ({time.perf_counter() - started:.2f} s)", file=sys.stderr,
+              f"cost={step.cost:.4g}  ({time.perf_counter() - started:.2f} s)", file=sys.stderr,
               flush=True)
     return show
 

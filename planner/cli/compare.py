@@ -8,7 +8,7 @@ from dataclasses import replace
 
 from ..planners.compare import compare_plan
 from ..results.io import write_atomic
-from ..results.report import comparison_table
+from ..results.report import comparison_table, cost_symbol
 from ..results.serialize import compare_rows_to_list
 from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_spec_argument, load_spec,
                      out_dir, report_infeasible, report_written, say, solve_or_partial, writable)
@@ -33,7 +33,7 @@ def run(args) -> int:
         return report_infeasible(failure)
     say("measuring the grid spacing that matches the NLP at each step ...", args.quiet)
     rows = compare_plan(plan, measure_spacing=not args.no_spacing)
-    print(comparison_table(rows))
+    print(comparison_table(rows, cost_symbol(plan)))
     from ..viz.plots import plot_comparison, save_figure   # matplotlib: loaded only to draw
     written = [write_atomic(out / "compare.json",
                             json.dumps(compare_rows_to_list(rows), indent=2) + "\n"),

@@ -11,7 +11,7 @@ import time
 from ..geometry.path import ComPath
 from ..model.limits import Limit
 from ..results.plan import Plan
-from ..step.costs import NoSymbolicForm, StepCost
+from ..step.costs import NoSymbolicForm, StepCost, StrainEnergy
 from ..step.foot_nlp import FootholdNLP
 from .base import PLANNERS, Planner, UnknownPlannerError, get_planner, register_planner
 from .common import Context, ProgressFn, build_foothold_nlp, plan_path, step_model
@@ -69,7 +69,8 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     ctx = Context(problem, planner, path, plan_of_path, step_model(problem, cost, tuple(limits)),
                   None, progress, started)
     ctx.timings["path"] = time.perf_counter() - started
-    if problem.robot.step_length[0] == 0 and problem.gait.progress_weight == 0:
+    if (problem.robot.step_length[0] == 0 and problem.gait.progress_weight == 0
+            and isinstance(ctx.model.cost, StrainEnergy)):
         ctx.warn("robot.step_length has a minimum of 0 and gait.progress_weight is 0: S tends "
                  "to 0 with the step, so the minimum-energy rule takes very short steps; give a "
                  "positive minimum or a progress weight")

@@ -16,6 +16,12 @@ def _f(v, fmt=".4f") -> str:
     return "-" if v is None else format(v, fmt)
 
 
+def cost_symbol(plan) -> str:
+    """How tables and figures name the plan's step cost: ``S`` for the strain energy, else the
+    cost's own name."""
+    return "S" if plan.cost_name == "strain_energy" else plan.cost_name
+
+
 def plan_summary(plan) -> str:
     """Steps with footholds, costs, transitions and timings, then the totals."""
     rows = []
@@ -26,8 +32,8 @@ def plan_summary(plan) -> str:
                      _f(None if s.grid is None else s.grid.seconds * 1e3, ".1f"),
                      _f(None if s.nlp is None else s.nlp.seconds * 1e3, ".1f"),
                      "-" if s.nlp is None else s.nlp.status])
-    head = ["step", "from x", "to x", "to z", "length", "cost S", "x_tp", "xd_tp",
-            "grid ms", "nlp ms", "nlp status"]
+    head = ["step", "from x", "to x", "to z", "length", f"cost {cost_symbol(plan)}", "x_tp",
+            "xd_tp", "grid ms", "nlp ms", "nlp status"]
     rep = plan.path_report
     lines = [f"problem {plan.name}: {plan.status}" + (f" ({plan.message})" if plan.message else ""),
              ("CoM path: not planned (straight chords through the waypoints shown), "
@@ -47,10 +53,11 @@ def plan_summary(plan) -> str:
     return "\n".join(lines)
 
 
-def comparison_table(rows) -> str:
+def comparison_table(rows, symbol: str = "S") -> str:
     """Grid vs NLP per step (:class:`~planner.results.records.CompareRow` from
     :func:`planner.planners.compare.compare_plan`)."""
-    head = ["step", "grid x", "grid S", "grid ms", "nlp x", "nlp S", "nlp ms", "status",
+    head = ["step", "grid x", f"grid {symbol}", "grid ms", "nlp x", f"nlp {symbol}", "nlp ms",
+            "status",
             "improvement", "spacing to match"]
     body = []
     for r in rows:

@@ -12,6 +12,7 @@ import numpy as np
 from ..geometry.terrain import Terrain
 from ..phase.curves import phase_curve
 from ..results.io import atomic_target
+from ..results.report import cost_symbol
 
 #: Resolution [dots per inch] of the plan figures.
 DPI = 110
@@ -113,7 +114,8 @@ def plot_phase(plan, axes=None):
 
 
 def plot_landscapes(plan, max_steps: int = 12):
-    """Each step's energy cost landscape, with the grid and NLP choices marked."""
+    """Each step's cost landscape, with the grid and NLP choices marked."""
+    symbol = cost_symbol(plan)
     steps = [s for s in plan.steps if s.landscape is not None][:max_steps]
     n = max(len(steps), 1)
     cols = min(n, 3)
@@ -122,7 +124,7 @@ def plot_landscapes(plan, max_steps: int = 12):
     for ax, s in zip(axes.flat, steps):
         x = np.array(s.landscape.x)
         c = np.array(s.landscape.cost, float)
-        ax.plot(x, c, ".-", ms=3, color="tab:blue", label="S (grid)")
+        ax.plot(x, c, ".-", ms=3, color="tab:blue", label=f"{symbol} (grid)")
         bad = ~np.isfinite(c)
         if bad.any():
             ymin = np.nanmin(c) if np.isfinite(c).any() else 0.0
@@ -134,7 +136,7 @@ def plot_landscapes(plan, max_steps: int = 12):
             ax.plot(s.nlp.to[0], s.nlp.cost, "*", color="tab:orange", ms=10, label="NLP")
         ax.set_title(f"step {s.index} from x={s.back[0]:.3f} m", fontsize=9)
         ax.set_xlabel("front foot x [m]")
-        ax.set_ylabel("strain energy S")
+        ax.set_ylabel("strain energy S" if symbol == "S" else symbol)
     handles, labels = [], []
     for ax in axes.flat:   # one legend for the figure: every marker kind that appears
         for h, lab in zip(*ax.get_legend_handles_labels()):
