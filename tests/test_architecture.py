@@ -14,6 +14,9 @@ PACKAGE = Path(__file__).resolve().parents[1] / "planner"
 #: The floors, lowest first: a module may import its own floor and those below.
 LAYERS = ["errors", "geometry", "spec", "model", "phase", "compath", "step", "results",
           "planners", "viz", "bench", "cli"]
+#: The one upward import allowed, inside a function: a result's one-line ``.plot()`` delegating
+#: to the figures (matplotlib loads on first use; planning never needs it).
+UPWARD_OK = {("planner.results.plan", "planner.viz.plots")}
 #: What may be imported inside a function (heavy or optional, loaded on first use).
 LAZY_OK = {"matplotlib", "matplotlib.pyplot", "cvxpy", "casadi", "scipy", "scipy.integrate",
            "scipy.optimize", "jsonschema", "dask", "distributed", "pyarrow", "pandas"}
@@ -67,9 +70,9 @@ def test_each_module_imports_only_its_floor_and_below(path, name, is_package):
     own = _floor(name)
     if own is None:          # planner/__init__.py and __main__.py sit above everything
         return
-    for target, line, local in _imports(path, name, is_package):
+    for target, line, _local in _imports(path, name, is_package):
         floor = _floor(target)
-        if local:   # a commented, lazy delegation (Plan.plot); see the next test
+        if (name, target) in UPWARD_OK:
             continue
         assert floor is None or floor <= own, (
             f"{name}:{line} imports {target} ({LAYERS[floor]} is above {LAYERS[own]})")
