@@ -122,18 +122,6 @@ class ComPath:
         idx, s = self.locate(x)
         return graph_derivatives(self.coeffs[idx], s)
 
-    # -- serialisation -------------------------------------------------------------------
-    def to_dict(self) -> dict:
-        return {
-            "length": self.length,
-            "segments": [{k: [float(v) for v in vec] for k, vec in zip(("p0", "p1", "m0", "m1"), seg)}
-                         for seg in self.segments],
-        }
-
-    @classmethod
-    def from_dict(cls, data: dict) -> "ComPath":
-        return cls(tuple(HermiteSegment.make(d["p0"], d["p1"], d["m0"], d["m1"]) for d in data["segments"]))
-
 
 def graph_derivatives(coeffs: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(g, g', g'') of the graph z = g(x) of pieces ``coeffs`` (..., 4, 2) at parameters ``s``.

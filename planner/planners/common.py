@@ -16,7 +16,7 @@ from ..geometry.hermite import HermiteSegment
 from ..geometry.path import ComPath
 from ..model.limits import Limit
 from ..results.plan import Plan
-from ..results.records import StepRecord, TransitionState
+from ..results.records import PathReport, StepRecord, TransitionState
 from ..step.costs import StepCost
 from ..step.foot_nlp import FootholdNLP, window_pieces
 from ..step.landscape import Landscape, cost_landscape
@@ -74,20 +74,22 @@ def build_foothold_nlp(problem, path, model: StepModel | None = None) -> Foothol
                        cost=model.cost, max_iter=problem.solver.ipopt_max_iter)
 
 
-def path_report(path: ComPath, path_plan: PathPlan | None = None) -> dict:
+def path_report(path: ComPath, path_plan: PathPlan | None = None) -> PathReport:
     """What plan.json reports of the CoM path beyond its pieces (how it was planned, when the
     planner planned it)."""
     _, _, d2z = path.derivatives(np.linspace(*path.x_range, 2001))
     curvature = np.concatenate([np.abs(seg.curvature(np.linspace(0, 1, 201)))
                                 for seg in path.segments])
-    out = {"max_abs_d2z": float(np.max(np.abs(d2z))),       # [1/m] the path's g'' (dynamics)
-           "max_curvature": float(np.max(curvature))}       # [1/m]
-    if path_plan is not None:
-        for key in ("family_length", "nlp_length", "method_used", "nlp_status", "seconds"):
-            val = getattr(path_plan, key)
-            out[key] = val if not isinstance(val, (np.floating, np.integer)) else float(val)
-        out["waypoint_z"] = [float(z) for z in path_plan.waypoint_z]
-    return out
+    shape = {"max_abs_d2z": float(np.max(np.abs(d2z))),     # [1/m] the path's g'' (dynamics)
+             "max_curvature": float(np.max(curvature))}     # [1/m]
+    if path_plan is None:
+        return PathReport("given", **shape)
+    nlp_length = None if path_plan.nlp_length is None else float(path_plan.nlp_length)
+    return PathReport("planned", **shape, family_length=float(path_plan.family_length),
+                      nlp_length=nlp_length, method_used=path_plan.method_used,
+                      nlp_status=path_plan.nlp_status,
+                      seconds=tuple((k, float(v)) for k, v in path_plan.seconds.items()),
+                      waypoint_z=tuple(float(z) for z in path_plan.waypoint_z))
 
 
 @dataclass
@@ -147,7 +149,7 @@ def plan_path(problem, started: float):
         timings = {"total": time.perf_counter() - started}
         partial = Plan(problem, problem.name, "infeasible", chord_path(problem), (),
                        first_foot(problem), apex_velocity(problem.gait, 0), f"CoM path: {exc}",
-                       {"planned": False}, timings)
+                       PathReport("none"), timings)
         raise InfeasibleError(f"CoM path: {exc}", reasons=exc.reasons, partial=partial) from exc
 
 

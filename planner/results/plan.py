@@ -15,7 +15,7 @@ import numpy as np
 from ..geometry.path import ComPath
 from .certificate import verify_plan
 from .io import write_atomic
-from .records import StepRecord
+from .records import PathReport, StepRecord
 from .report import plan_summary
 from .serialize import plan_fields_from_dict, plan_to_dict
 
@@ -32,7 +32,7 @@ class Plan:
     first_foot: np.ndarray
     apex_velocity: float
     message: str = ""
-    path_report: dict[str, Any] = field(default_factory=dict)
+    path_report: PathReport = PathReport("given")
     timings: dict[str, float] = field(default_factory=dict)
     verification: dict[str, Any] | None = None
     warnings: tuple[str, ...] = ()

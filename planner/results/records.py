@@ -84,6 +84,30 @@ class LandscapeSummary:
         return cls(landscape.feet[:, 0], landscape.feet[:, 1], landscape.cost, landscape.reason)
 
 
+@dataclass(frozen=True)
+class PathReport:
+    """What a plan reports of its CoM path beyond the pieces.
+
+    ``source`` says where the path came from: ``"planned"`` by the path planner (all fields),
+    ``"given"`` by the caller (the shape fields only), or ``"none"`` when no path fitted and
+    the plan shows the straight chords through the waypoints (``planned`` False).
+    """
+
+    source: str = "planned"
+    max_abs_d2z: float | None = None          # [1/m] largest |g''| (what the dynamics feel)
+    max_curvature: float | None = None        # [1/m] largest curvature of the pieces
+    family_length: float | None = None        # [m] the sampled family's optimum
+    nlp_length: float | None = None           # [m] the path NLP's, None when it did not run
+    method_used: str | None = None            # "family" or "nlp"
+    nlp_status: str | None = None
+    seconds: tuple[tuple[str, float], ...] = ()   # (phase, [s]) of the path planning
+    waypoint_z: tuple[float, ...] = ()        # [m] chosen height of every waypoint
+
+    @property
+    def planned(self) -> bool:
+        return self.source != "none"
+
+
 @dataclass(frozen=True, eq=False)
 class StepRecord:
     """One planned step: from the back foot to the chosen front foot."""

@@ -37,12 +37,12 @@ def plan_summary(plan) -> str:
     rep = plan.path_report
     lines = [f"problem {plan.name}: {plan.status}" + (f" ({plan.message})" if plan.message else ""),
              ("CoM path: not planned (straight chords through the waypoints shown), "
-              if rep.get("planned") is False else "CoM path: ")
+              if not rep.planned else "CoM path: ")
              + f"{len(plan.path.segments)} pieces, length {plan.path.length:.4f} m"
-             + (f" (family {rep['family_length']:.4f} m" if rep.get("family_length") else "")
-             + (f", NLP {rep['nlp_length']:.4f} m)" if rep.get("nlp_length") else
-                (")" if rep.get("family_length") else ""))
-             + (f", max |g''| {rep['max_abs_d2z']:.3g} 1/m" if "max_abs_d2z" in rep else ""),
+             + (f" (family {rep.family_length:.4f} m" if rep.family_length else "")
+             + (f", NLP {rep.nlp_length:.4f} m)" if rep.nlp_length else
+                (")" if rep.family_length else ""))
+             + (f", max |g''| {rep.max_abs_d2z:.3g} 1/m" if rep.max_abs_d2z is not None else ""),
              _table(head, rows),
              f"{len(plan.steps)} steps, total cost {plan.total_cost:.6g}, "
              + ", ".join(f"{k} {v:.3f} s" for k, v in plan.timings.items())]

@@ -10,15 +10,54 @@ from typing import Any
 
 import numpy as np
 
+from ..geometry.hermite import HermiteSegment
 from ..geometry.path import ComPath
 from ..spec.loader import load_problem
-from .records import (CompareRow, GridSummary, LandscapeSummary, NlpSummary, StepRecord,
-                      TransitionState)
+from .records import (CompareRow, GridSummary, LandscapeSummary, NlpSummary, PathReport,
+                      StepRecord, TransitionState)
 
 
 def vector(v) -> list[float]:
     """A flat list of floats from any array-like."""
     return [float(a) for a in np.asarray(v, float).reshape(-1)]
+
+
+# -- the CoM path --------------------------------------------------------------------------------
+
+def path_to_dict(path: ComPath) -> dict[str, Any]:
+    """``com_path``'s pieces: every Hermite segment (p0, p1, m0, m1) and the total length [m]."""
+    return {"length": path.length,
+            "segments": [{k: vector(v) for k, v in zip(("p0", "p1", "m0", "m1"), seg)}
+                         for seg in path.segments]}
+
+
+def path_from_dict(data: dict[str, Any]) -> ComPath:
+    return ComPath(tuple(HermiteSegment.make(d["p0"], d["p1"], d["m0"], d["m1"])
+                         for d in data["segments"]))
+
+
+def path_report_to_dict(report: PathReport) -> dict[str, Any]:
+    if not report.planned:
+        return {"planned": False}
+    out: dict[str, Any] = {"max_abs_d2z": report.max_abs_d2z,
+                           "max_curvature": report.max_curvature}
+    if report.source == "planned":
+        out.update({"family_length": report.family_length, "nlp_length": report.nlp_length,
+                    "method_used": report.method_used, "nlp_status": report.nlp_status,
+                    "seconds": dict(report.seconds),
+                    "waypoint_z": [float(z) for z in report.waypoint_z]})
+    return out
+
+
+def path_report_from_dict(data: dict[str, Any]) -> PathReport:
+    if data.get("planned", True) is False:
+        return PathReport("none")
+    source = "planned" if "family_length" in data else "given"
+    return PathReport(source, data.get("max_abs_d2z"), data.get("max_curvature"),
+                      data.get("family_length"), data.get("nlp_length"),
+                      data.get("method_used"), data.get("nlp_status"),
+                      tuple(data.get("seconds", {}).items()),
+                      tuple(data.get("waypoint_z", ())))
 
 
 # -- step records --------------------------------------------------------------------------------
@@ -95,8 +134,8 @@ def compare_rows_to_list(rows: list[CompareRow]) -> list[dict[str, Any]]:
 
 def plan_to_dict(plan, reproducible: bool = False) -> dict[str, Any]:
     """The plan.json mapping of ``plan`` (see :meth:`planner.results.plan.Plan.to_dict`)."""
-    com = plan.path.to_dict()
-    com.update({k: v for k, v in plan.path_report.items() if k not in com})
+    com = path_to_dict(plan.path)
+    com.update(path_report_to_dict(plan.path_report))
     out: dict[str, Any] = {
         "problem": plan.name,
         "status": plan.status,
@@ -127,9 +166,9 @@ def plan_fields_from_dict(data: dict[str, Any]) -> dict[str, Any]:
     """The constructor arguments of a :class:`~planner.results.plan.Plan` from plan.json."""
     problem = load_problem(data["spec"]) if "spec" in data else None
     steps = tuple(step_from_dict(d) for d in data["steps"])
-    report = {k: v for k, v in data["com_path"].items() if k not in ("segments",)}
+    report = path_report_from_dict(data["com_path"])
     return dict(problem=problem, name=data["problem"], status=data["status"],
-                path=ComPath.from_dict(data["com_path"]), steps=steps,
+                path=path_from_dict(data["com_path"]), steps=steps,
                 first_foot=np.array(data["footholds"][0], float),
                 apex_velocity=float(data["apex_velocity"]), message=data.get("message", ""),
                 path_report=report, timings=dict(data.get("timings", {})),

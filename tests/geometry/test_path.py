@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from planner.geometry.hermite import HermiteSegment
+from planner.results.serialize import path_from_dict, path_to_dict
 from planner.geometry.path import ComPath
 
 
@@ -77,6 +78,6 @@ def test_monotonicity_sampling_and_round_trip(paths):
         pts = path.sample(20)
         assert pts.shape == (20 * path.n_segments + 1, 2)
         np.testing.assert_array_equal(pts[-1], path.segments[-1].p1)
-        again = ComPath.from_dict(path.to_dict())
+        again = path_from_dict(path_to_dict(path))
         np.testing.assert_array_equal(again.coeffs, path.coeffs)
-        assert path.to_dict()["length"] == pytest.approx(path.length)
+        assert path_to_dict(path)["length"] == pytest.approx(path.length)

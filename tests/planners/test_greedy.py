@@ -15,6 +15,7 @@ from planner.model.dynamics import dw_dx
 from planner.step.landscape import cost_landscape
 from planner.planners.common import step_model
 from planner.geometry.path import ComPath
+from planner.results.serialize import path_from_dict
 from planner.spec.shipped import PROBLEMS_DIR, shipped_problems
 
 FEASIBLE = [name for name in shipped_problems() if not name.startswith("infeasible")]
@@ -98,7 +99,7 @@ def _w_curve(path: ComPath, foot, v, x_to):
 def test_transitions_rederived_from_plan_json(shipped_plan, name):
     plan = shipped_plan(name)
     data = json.loads(plan.to_json())
-    path = ComPath.from_dict(data["com_path"])
+    path = path_from_dict(data["com_path"])
     for step in data["steps"]:
         p1, p2 = np.array(step["from"]), np.array(step["to"])
         v1, v2 = step["apex_velocity"]
