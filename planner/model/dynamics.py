@@ -34,8 +34,9 @@ def sagittal_acceleration_w(x, w, d2z, px, lever):
 
 
 def dw_dx(x, w, z, dz, d2z, px, pz):
-    """d(xd^2)/dx = 2 xdd: the phase-curve ODE, linear in ``w = xd^2``."""
-    return 2.0 * (x - px) * (d2z * w + G) / contact_lever(x, z, dz, px, pz)
+    """d(xd^2)/dx = 2 xdd: the phase-curve ODE, linear in ``w = xd^2`` (scaling by 2 is exact,
+    so this is eq. (6) to the last bit)."""
+    return 2.0 * sagittal_acceleration_w(x, w, d2z, px, contact_lever(x, z, dz, px, pz))
 
 
 def vertical_acceleration(w, xdd, dz, d2z):

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from ..model.dynamics import contact_lever, dw_dx, vertical_acceleration
+from ..model.dynamics import contact_lever, sagittal_acceleration_w, vertical_acceleration
 from ..model.limits import Limit, Stance
 from ..errors import InfeasibleError
 from ..geometry.path import ComPath
@@ -119,7 +119,7 @@ class FootholdNLP:
                                                 curve.active):
                 margins = [contact_lever(X, Z, dz, px, pz) - _LEVER_MIN, w - _W_MIN]
                 if self.limits:
-                    xdd = 0.5 * dw_dx(X, w, Z, dz, d2z, px, pz)   # eq. (6)
+                    xdd = sagittal_acceleration_w(X, w, d2z, px, contact_lever(X, Z, dz, px, pz))
                     nodes_here = Stance(X, Z, px, pz, w, vertical_acceleration(w, xdd, dz, d2z),
                                         slope)
                     margins += [-lim.stance_excess(nodes_here, vals)
