@@ -5,10 +5,10 @@ its z the terrain line ``m x + c``) and the transition coordinate ``u_tp``. Cons
 sagittal phase curves meet at ``u_tp`` (w1 = w2); objective: the step cost's symbolic form (the
 strain energy S by default, docs/math.md section 6). The contact geometry (D > 0) and forward
 motion (w > 0) hold at every node, and so does every stance limit of
-:mod:`planner.model.limits`; the candidate limits are kept by the bounds of the piece searched
-(:func:`planner.step.refine.searched_pieces`). Built once per structure (window size, nodes, cost, which
-limits), re-solved with parameters (the path window, the step, the limits' numbers) for every
-step and terrain piece.
+:mod:`planner.model.limits`; the candidate limits are kept by the bounds of the piece
+searched (:func:`planner.step.refine.searched_pieces`). Built once per structure (window size,
+nodes, cost, which limits), re-solved with parameters (the path window, the step, the limits'
+numbers) for every step and terrain piece.
 """
 
 from __future__ import annotations
