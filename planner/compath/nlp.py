@@ -5,7 +5,6 @@ optimum; its result is re-checked exactly and kept only if it is feasible and no
 
 from __future__ import annotations
 
-import functools
 import math
 import time
 from dataclasses import dataclass
@@ -14,6 +13,7 @@ from typing import NamedTuple
 import casadi as ca
 import numpy as np
 
+from ..caching import per_thread_cache
 from ..geometry import cubic, graph
 from ..geometry.hermite import hermite_power_coefficients
 from ..geometry.ogh import Curve, hermite_curve_casadi, region_margins_casadi
@@ -171,9 +171,10 @@ def build_path_nlp(chain: Chain, terrain, c_min: float, c_max: float, structure:
 
 
 # -- the cache of built NLPs -----------------------------------------------------------------
-#: Built NLPs by (points, terrain, corridor, structure, options): built once, re-solved after.
-#: The only cache of the CoM path planning; :func:`solve_path_nlp` reads it.
-_built_nlp = functools.lru_cache(maxsize=32)(build_path_nlp)
+#: Built NLPs by (points, terrain, corridor, structure, options): built once per thread (a
+#: CasADi solver must not be shared across threads), re-solved after. The only cache of the
+#: CoM path planning; :func:`solve_path_nlp` reads it.
+_built_nlp = per_thread_cache(maxsize=32)(build_path_nlp)
 
 
 def vertex_start(structure: Structure, curves: list[Curve]) -> list[float]:

@@ -63,13 +63,13 @@ the ``(theta, phi)`` torus, including ``theta = phi = pi``, gets a valid curve.
 
 from __future__ import annotations
 
-import functools
 import math
 from dataclasses import dataclass
 
 import casadi as ca
 import numpy as np
 
+from ..caching import per_thread_cache
 from .backend import xp as _xp
 from .hermite import HermiteSegment, curvature, evaluate_power
 from .path import ComPath
@@ -156,9 +156,10 @@ def is_single_ogh(theta: float, phi: float, margin: float = 0.0) -> bool:
     return bool(t * f < 0 and min(abs(t), abs(f)) > margin and abs(t) + abs(f) < math.pi - margin)
 
 
-@functools.cache
+@per_thread_cache(maxsize=1)
 def _ogh_qp():
-    """The parametrised OGH QP, built once: ``(problem, a, basis, target)``.
+    """The parametrised OGH QP, built once per thread (a cvxpy problem holds solver state):
+    ``(problem, a, basis, target)``.
 
     cvxpy is imported here, on first use, so that ``import planner`` stays light.
     """
