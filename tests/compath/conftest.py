@@ -88,3 +88,21 @@ def samples() -> int:
 @pytest.fixture
 def fig5a() -> Path:
     return FIG5A
+
+
+@pytest.fixture(scope="session")
+def curve_groups():
+    """Candidate curves of one segment (OGH and COH), grouped by piece count: a list of
+    ``(curves, coeffs)`` with ``coeffs`` the (curves, pieces, 4, 2) power-basis stack."""
+    from planner.geometry.ogh import hermite_curve
+
+    curves = [hermite_curve((-0.8, 0.95), (0.6, z), h0, h1)
+              for z in (0.9, 1.0, 1.06, 1.1) for h0, h1 in ((0.0, 0.0), (0.2, -0.1))]
+    counts = sorted({c.n_pieces for c in curves})
+    assert len(counts) > 1
+    groups = []
+    for n in counts:
+        group = [c for c in curves if c.n_pieces == n]
+        groups.append((group, np.stack([np.stack([s.coefficients() for s in c.segments])
+                                        for c in group])))
+    return groups

@@ -20,13 +20,8 @@ def test_exact_margin_matches_dense_sampling(step_terrain, dense):
     assert step_terrain.vertices_x.min() <= where <= 0.6
 
 
-def test_batch_margin_matches_the_path_certificate(step_terrain):
-    curves = [hermite_curve((-0.8, 0.95), (0.6, z), h0, h1)
-              for z in (0.9, 1.0, 1.06, 1.1) for h0, h1 in ((0.0, 0.0), (0.2, -0.1))]
-    assert len({c.n_pieces for c in curves}) > 1
-    for n in {c.n_pieces for c in curves}:
-        group = [c for c in curves if c.n_pieces == n]
-        coeffs = np.stack([np.stack([s.coefficients() for s in c.segments]) for c in group])
+def test_batch_margin_matches_the_path_certificate(step_terrain, curve_groups):
+    for group, coeffs in curve_groups:
         margin, where = batch_margin(coeffs, step_terrain, 0.88, 1.05)
         for curve, m, x in zip(group, margin, where):
             exact, x_exact = corridor_margin(curve.to_path(), step_terrain, 0.88, 1.05)

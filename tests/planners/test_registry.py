@@ -44,6 +44,26 @@ def registered():
         PLANNERS.pop(name, None)
 
 
+@pytest.fixture
+def recorder(registered):
+    """``recorder(name)``: register a planner that plans no step and keeps the Context it was
+    given in the returned dict, under ``"ctx"``."""
+    def make(planner_name):
+        seen = {}
+
+        @registered
+        class Recorder(Planner):
+            name = planner_name
+            uses_foothold_nlp = False
+
+            def plan(self, ctx):
+                seen["ctx"] = ctx
+                return ctx.plan("ok")
+
+        return seen
+    return make
+
+
 def straight_path(x0=-0.8, x1=2.2, z=0.95) -> ComPath:
     p0, p1 = np.array([x0, z]), np.array([x1, z])
     return ComPath((HermiteSegment.make(p0, p1, p1 - p0, p1 - p0),))
@@ -69,17 +89,8 @@ def test_unknown_planner_names_the_known_ones(flat, monkeypatch):
         assert name in message
 
 
-def test_a_registered_planner_is_called_with_a_context(flat, registered):
-    seen = {}
-
-    @registered
-    class Recorder(Planner):
-        name = "recorder"
-        uses_foothold_nlp = False
-
-        def plan(self, ctx):
-            seen["ctx"] = ctx
-            return ctx.plan("ok")
+def test_a_registered_planner_is_called_with_a_context(flat, recorder):
+    seen = recorder("recorder")
 
     plan = planner.solve(replace(flat, solver=replace(flat.solver, foot_search="nlp")),
                          planner="recorder")
@@ -117,22 +128,13 @@ def test_a_failing_planner_gives_the_partial_plan(flat, registered):
     partial.to_json()                          # serialises (no NaN)
 
 
-def test_solve_uses_the_callers_path(flat, registered, monkeypatch):
+def test_solve_uses_the_callers_path(flat, recorder, monkeypatch):
     def no_path(*args, **kwargs):
         raise AssertionError("a CoM path was planned although one was given")
 
     monkeypatch.setattr(planners, "plan_path", no_path)
     mine = straight_path()
-    seen = {}
-
-    @registered
-    class Recorder(Planner):
-        name = "path_recorder"
-        uses_foothold_nlp = False
-
-        def plan(self, ctx):
-            seen["ctx"] = ctx
-            return ctx.plan("ok")
+    seen = recorder("path_recorder")
 
     planner.solve(flat, path_plan=mine, planner="path_recorder")
     assert seen["ctx"].path is mine and seen["ctx"].path_plan is None
