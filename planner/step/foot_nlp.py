@@ -30,7 +30,7 @@ from .costs import NoSymbolicForm, StepCost, StrainEnergy
 #: The per-step parameters of the NLP, in the order of its parameter vector (after the window's
 #: path coefficients and before the limits' own numbers).
 STEP_PARAMETERS = ("u1", "px1", "pz1", "v1", "v2", "slope", "intercept", "back_slope",
-                   "progress_weight")
+                   "progress_weight", "objective_scale")
 
 _LEVER_MIN = 1e-4   # [m] D must stay above this at every node
 _W_MIN = 1e-6       # [m^2/s^2] xd^2 must stay above this
@@ -96,7 +96,8 @@ class FootholdNLP:
         self.cost_model = StrainEnergy() if cost is None else cost
         coeffs = ca.SX.sym("coeffs", 8 * n_pieces)
         par = ca.SX.sym("par", len(STEP_PARAMETERS))
-        u1, px1, pz1, v1, v2, m, c, back_slope, progress = (par[i] for i in range(par.numel()))
+        u1, px1, pz1, v1, v2, m, c, back_slope, progress, scale = (par[i]
+                                                                   for i in range(par.numel()))
         sizes = [len(lim.values()) for lim in self.limits]
         lim_par = ca.SX.sym("limits", sum(sizes))
         offsets = np.cumsum([0] + sizes)
@@ -129,7 +130,9 @@ class FootholdNLP:
         gall = ca.vertcat(*g, *node_g)
         self.n_node_g = gall.numel() - self._n_fixed
         params = ca.vertcat(coeffs, par, lim_par)
-        objective = cost - progress * (x2 - px1)
+        # Ipopt's tolerances are absolute: the score is scaled to order 1 (objective_scale, the
+        # inverse of the landscape's score magnitude), so that they are relative to S.
+        objective = scale * (cost - progress * (x2 - px1))
         nlp = {"x": ca.vertcat(u2, utp), "p": params, "f": objective, "g": gall}
         opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
                 "ipopt.max_iter": max_iter, "ipopt.tol": 1e-10, "ipopt.acceptable_tol": 1e-8}
@@ -151,14 +154,15 @@ class FootholdNLP:
         return [float(v) for lim in stance for v in lim.values()]
 
     def parameters(self, path: ComPath, back, v1: float, v2: float, line,
-                   back_slope: float = 0.0, progress_weight: float = 0.0, limits=None):
+                   back_slope: float = 0.0, progress_weight: float = 0.0, limits=None,
+                   objective_scale: float = 1.0):
         """Parameter vector and the window's first piece for a back foot (2,) on ``path``."""
         idx, s = path.locate(float(back[0]))
         return self._parameters(path, back, float(idx + s), v1, v2, line, back_slope,
-                                progress_weight, limits)
+                                progress_weight, limits, objective_scale)
 
     def _parameters(self, path: ComPath, back, sigma_back: float, v1, v2, line, back_slope,
-                    progress_weight, limits):
+                    progress_weight, limits, objective_scale: float = 1.0):
         idx = min(int(np.floor(sigma_back)), path.n_segments - 1)
         k0 = int(min(idx, max(path.n_segments - self.P, 0)))
         coeffs = np.array(path.coeffs[k0:k0 + self.P])
@@ -169,7 +173,7 @@ class FootholdNLP:
             coeffs = np.concatenate([coeffs, pad[None]])
         u1 = sigma_back - k0
         par = [u1, float(back[0]), float(back[1]), v1, v2, float(line[0]), float(line[1]),
-               float(back_slope), float(progress_weight)]
+               float(back_slope), float(progress_weight), float(objective_scale)]
         return np.concatenate([PathWindow.pack(coeffs), par, self.limit_values(limits)]), k0
 
     def cost_gradient(self, path: ComPath, back, v1: float, v2: float, line,
@@ -205,16 +209,18 @@ class FootholdNLP:
 
     def solve(self, path: ComPath, back, v1: float, v2: float, line, x_bounds,
               warm_x: float, warm_tp: float, back_slope: float = 0.0,
-              progress_weight: float = 0.0, limits=None) -> FootholdSolution:
+              progress_weight: float = 0.0, limits=None,
+              objective_scale: float = 1.0) -> FootholdSolution:
         """Solve for the front foot on the terrain line ``z = line[0] x + line[1]`` with
         ``x in x_bounds`` [m], warm-started at foot x ``warm_x`` and transition ``warm_tp``;
-        ``limits`` give the values of the NLP's limits (default: those it was built with)."""
+        ``limits`` give the values of the NLP's limits (default: those it was built with);
+        the score is multiplied by ``objective_scale`` (about 1 / its magnitude) for Ipopt."""
         started = time.perf_counter()
         idx, s = path.locate(np.array([float(back[0]), warm_x, warm_tp,
                                        float(x_bounds[0]), float(x_bounds[1])]))   # one inversion
         sigma = idx + s
         p, k0 = self._parameters(path, back, float(sigma[0]), v1, v2, line, back_slope,
-                                 progress_weight, limits)
+                                 progress_weight, limits, objective_scale)
         u1 = p[8 * self.P]
         ub = float(min(self.P, path.n_segments - k0))
         # The foot's x-range enters as simple bounds on its path coordinate (X is monotone), which

@@ -15,7 +15,7 @@ from .foot_nlp import FootholdNLP
 from .grid import GridResult
 from .landscape import cost_landscape
 from .model import StepModel
-from .select import score
+from .select import TIE_TOL, score, tie_tolerance
 
 SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
@@ -93,7 +93,8 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
     than :func:`curvature_margin` of the step's scores: its continuous optimum cannot beat the
     grid then (under that curvature bound), so a solve would only confirm the grid choice.
     Each NLP optimum is re-evaluated by the numpy landscape (an independent implementation);
-    it replaces the grid choice only if it is feasible there and scores strictly better.
+    it replaces the grid choice only if it is feasible there and scores better by more than
+    the step's tie tolerance (:func:`~planner.step.select.tie_tolerance`).
     """
     started = time.perf_counter()
     back = np.asarray(back, float)
@@ -107,6 +108,10 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
     back_slope = float(terrain.slope(back[0]))
     all_scores = score(land.cost, steps, progress_weight)
     margin = curvature_margin(all_scores) if prune else np.inf
+    # Ipopt converges relative to the best score's magnitude; an NLP foothold must beat the
+    # grid's by more than the tie tolerance (a smaller gain is not resolved by the method).
+    objective_scale = 1.0 / max(abs(best_score), TIE_TOL)
+    gain_needed = tie_tolerance(all_scores)
     solutions, slopes = [], []
     for xa, xb, slope, intercept in searched_pieces(terrain, back, land, model, lo, hi):
         if xb - xa < 1e-9:
@@ -121,7 +126,7 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
         sol = nlp.solve(path, back, v_back, v_front, (slope, intercept), (xa, xb),
                         warm_x=float(land.feet[k, 0]), warm_tp=float(land.transitions.x[k]),
                         back_slope=back_slope, progress_weight=progress_weight,
-                        limits=model.limits)
+                        limits=model.limits, objective_scale=objective_scale)
         solves += 1
         iterations += sol.iterations
         statuses.append(sol.status)
@@ -136,7 +141,7 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
             if not check.feasible[i]:
                 continue
             new_score = score(check.cost[i], sol.foot[0] - back[0], progress_weight)
-            if new_score < best[2] - 1e-15:
+            if new_score < best[2] - gain_needed:
                 best = (sol.foot, float(check.cost[i]), new_score)
                 improved = True
                 best_status = sol.status
