@@ -7,6 +7,7 @@ Point 0 is ``com_path.start``, point ``k`` the waypoint ``k - 1``; segment ``i``
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 from ..errors import InfeasibleError
@@ -73,3 +74,33 @@ def heights(chain: Chain, free_z) -> list[float]:
     for k, i in enumerate(chain.free):
         z[i] = float(free_z[k])
     return z
+
+
+def straight_heights(chain: Chain, tol: float = 1e-12) -> list[tuple[float, ...]]:
+    """Per point, the free heights [m] that make a segment next to it a straight line.
+
+    A segment is straight when both its end headings equal the chord's direction; so where
+    two consecutive points share a heading, the height continuing the line from the one
+    before (or from the one after) is the only one that can make that segment a line.
+    Propagated from the fixed heights forwards and backwards along the chain and kept inside
+    each corridor interval. The path family samples these besides its uniform grid, so that a
+    straight path is found exactly (not within a sampling step) whenever it fits.
+    """
+    n = len(chain.x)
+    extra: list[set[float]] = [set() for _ in range(n)]
+
+    def reach(i: int, j: int) -> None:      # from point i's heights to neighbour j's
+        if abs(chain.heading[i] - chain.heading[j]) > tol or chain.z_fixed[j] is not None:
+            return
+        sources = {chain.z_fixed[i]} if chain.z_fixed[i] is not None else extra[i]
+        slope = math.tan(chain.heading[i])
+        for z in sources:
+            zj = z + slope * (chain.x[j] - chain.x[i])
+            if chain.lo[j] <= zj <= chain.hi[j]:
+                extra[j].add(zj)
+
+    for i in range(n - 1):
+        reach(i, i + 1)
+    for i in range(n - 1, 0, -1):
+        reach(i, i - 1)
+    return [tuple(sorted(e)) for e in extra]
