@@ -9,6 +9,7 @@ length over the sampled grid is found exactly along the chain.
 
 from __future__ import annotations
 
+import logging
 import math
 from typing import NamedTuple
 
@@ -20,6 +21,11 @@ from ..geometry.ogh import Curve, hermite_curve
 from .chain import Chain, curves_at
 from .corridor import CORRIDOR_TOL, SegmentCheck, batch_margin, end_d2z
 from .length import batch_length
+
+log = logging.getLogger(__name__)
+
+#: Segments with at least this many sampled curves report their progress at INFO level.
+LOG_CURVES = 10_000
 
 
 class FamilyMember(NamedTuple):
@@ -49,6 +55,8 @@ def family_optimum(chain: Chain, terrain, c_min, c_max, z_samples: int,
     for i in range(len(chain.x) - 1):
         pairs = [(a, b) for a in range(len(cands[i])) if math.isfinite(best[a])
                  for b in range(len(cands[i + 1]))]
+        log.log(logging.INFO if len(pairs) >= LOG_CURVES else logging.DEBUG,
+                "path family: segment %d of %d, %d curves", i + 1, len(chain.x) - 1, len(pairs))
         curves = [hermite_curve((chain.x[i], cands[i][a]), (chain.x[i + 1], cands[i + 1][b]),
                                 chain.heading[i], chain.heading[i + 1]) for a, b in pairs]
         checks = check_candidates(curves, terrain, c_min, c_max, max_d2z)

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SpecError
+from .budget import check_budget
 from .model import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint
 from .sections import (Checker, check_geometry, kind, parse_com_path, parse_gait, parse_robot,
                        parse_solver, parse_terrain, show)
@@ -72,4 +73,6 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any]) -> Problem:
     gait = parse_gait(c, top["gait"])
     solver = parse_solver(c, top.get("solver"))
     check_geometry(c, terrain, robot, com_path, gait, solver)
-    return Problem(name, terrain, robot, com_path, gait, solver, source)
+    problem = Problem(name, terrain, robot, com_path, gait, solver, source)
+    check_budget(c, problem)
+    return problem

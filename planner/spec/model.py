@@ -134,6 +134,11 @@ class SolverOptions:
     tie_break
         ``"progress"`` (the farther foothold) or ``"nearest"`` when scores tie (within 1e-12
         plus 1e-9 relative).
+    memory_budget
+        Largest estimated peak memory [GiB] a spec may ask for (:mod:`planner.spec.budget`),
+        > 0; ``None``: no limit.
+    work_budget
+        Largest estimated wall time [s] a spec may ask for, > 0; ``None``: no limit.
     """
 
     phase: str = "exact"
@@ -144,6 +149,8 @@ class SolverOptions:
     path_search: str = "nlp"
     ipopt_max_iter: int = 200
     tie_break: str = "progress"
+    memory_budget: float | None = 3.0
+    work_budget: float | None = 600.0
 
 
 @dataclass(frozen=True)

@@ -280,6 +280,9 @@ def parse_solver(c: Checker, raw: Any) -> SolverOptions:
         ipopt_max_iter=c.integer(get("ipopt_max_iter"), "solver.ipopt_max_iter", ge=1,
                                  le=MAX_IPOPT_ITER),
         tie_break=c.choice(get("tie_break"), "solver.tie_break", TIE_BREAKS),
+        memory_budget=c.optional_number(get("memory_budget"), "solver.memory_budget", gt=0,
+                                        unit="GiB"),
+        work_budget=c.optional_number(get("work_budget"), "solver.work_budget", gt=0, unit="s"),
     )
 
 

@@ -127,7 +127,7 @@ CASES = {
     "no_step_window": (spec_with(
         terrain={"points": [[-1.0, 0.0], [2.0, 0.0]], "no_step": [[-0.59, 0.5]]}),
         (INFEASIBLE,)),
-    "max_steps_too_few": (spec_with(gait__max_steps=1, gait__goal_x=0.5), (INFEASIBLE,)),
+    "max_steps_too_few": (spec_with(gait__max_steps=1, gait__goal_x=0.5), (SPEC,)),
     "huge_grid": (spec_with(solver={"grid_step": 1e-9}), (SPEC,)),
 }
 
