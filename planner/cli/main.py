@@ -24,14 +24,14 @@ import traceback
 import warnings
 
 from ..errors import InfeasibleError, SpecError
-from . import animate, bench, compare, figures, problems, solve
+from . import animate, bench, compare, figures, problems, solve, verify
 from .common import EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_SPEC
 
 __all__ = ["main", "build_parser", "SUBCOMMANDS", "EXIT_OK", "EXIT_INTERNAL", "EXIT_SPEC",
            "EXIT_INFEASIBLE", "EXIT_INTERRUPTED"]
 
 #: The sub-command modules, in the order ``planner --help`` lists them.
-SUBCOMMANDS = (solve, compare, problems, figures, animate, bench)
+SUBCOMMANDS = (solve, compare, problems, figures, animate, bench, verify)
 
 DESCRIPTION = "Phase-space planning of CoM paths and footholds over rough planar terrain."
 

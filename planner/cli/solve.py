@@ -27,9 +27,14 @@ def uncertified(plan):
     failed = [f"{name} {c.get('value')} (must be {c.get('sense')} {c.get('tolerance')})"
               for name, c in plan.verification.get("checks", {}).items()
               if c.get("enforced") and not c.get("ok")]
-    message = (f"the plan fails its certificate: {', '.join(failed) or 'see verification'}; "
-               "use solver.phase: exact and solver.transition: root, or a finer "
-               "solver.grid_step")
+    message = f"the plan fails its certificate: {', '.join(failed) or 'see verification'}; "
+    solver = None if plan.problem is None else plan.problem.solver
+    if solver is not None and (solver.phase, solver.transition) != ("exact", "root"):
+        message += ("use solver.phase: exact and solver.transition: root, or a finer "
+                    "solver.grid_step")
+    else:   # the exact methods already: the fault is not the method's approximation
+        message += ("the exact methods were used already, so the failed check and its field "
+                    "locate the fault (planner verify on plan.json repeats it)")
     return replace(plan, status="infeasible", message=message)
 
 

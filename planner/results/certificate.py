@@ -1,21 +1,27 @@
-"""A plan's certificate: the point-mass dynamics re-integrated in time, and every limit re-measured.
+"""A plan's certificate: the point-mass dynamics re-integrated in time, every limit re-measured,
+every number of plan.json read and compared (docs/math.md section 8).
 
 The check is independent of the phase-space code that produced the plan. From the apex over F0
-with the planned apex velocity, the state ``(x, xd)`` is integrated in time (scipy's DOP853) under
-each foot in turn, with the CoM on the path ``z = g(x)``:
+with the planned apex velocity, the state ``(x, xd)`` is integrated in time (scipy's DOP853,
+:mod:`planner.results.certificate_integration`) under each foot in turn, with the CoM on the
+path ``z = g(x)``:
 
 .. math:: \\ddot x = \\frac{(x - p_x)(g''(x)\\,\\dot x^2 + G)}{g(x) - p_z - (x - p_x)\\,g'(x)}
 
 switching support where the plan says (an event at each planned transition x), on through every
 step to the apex over the last foothold. The integrated trajectory is then compared with the plan
 (transition states, apex velocities, times) and with eq. (5) itself, the vertical acceleration
-being differentiated numerically from ``z = g(x(t))``; the limits (corridor, footholds, step
-window, contact force, leg length) are measured on dense samples.
+being differentiated numerically from ``z = g(x(t))``; the strain energy of every step is
+recomputed from it (:mod:`planner.results.certificate_energy`); the limits (corridor,
+footholds, step window, contact force, leg length) are measured on dense samples. What is
+checked is the plan's document, field by field (:mod:`planner.results.certificate_document`):
+the spec it carries is the problem being certified, and a missing field is a failure.
 
 The result is a JSON-ready mapping ``{"ok": bool, "checks": {name: {...}}, ...}``; each check has
 its ``value``, ``tolerance`` (the bound the value is held to), ``sense`` (``"<="``, ``">="``, ...),
 ``ok`` and ``enforced`` (whether it counts towards ``ok``; some are only reported, such as the
-leg length when the spec sets none).
+leg length when the spec sets none), and ``field``, the plan.json field of the worst value,
+where there is one.
 """
 
 from __future__ import annotations
@@ -25,10 +31,24 @@ import time
 from typing import Any
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
+from ..errors import SpecError
 from ..model.dynamics import G
 from ..model.limits import Candidates, Stance
+from ..spec.loader import load_problem
+from .certificate_checks import Worst, check, failure_lines, num, rounding, worst
+from .certificate_contact import contact_checks
+from .certificate_document import (
+    copy_checks,
+    read_document,
+    record_checks,
+    shape_checks,
+    spec_checks,
+)
+from .certificate_energy import step_energy
+from .certificate_integration import Trajectory
+
+__all__ = ["corridor_margin", "failure_lines", "verify_document", "verify_plan"]
 
 #: Relative tolerance of the time integration [-]; DOP853 is accurate to about this.
 INTEGRATION_RTOL = 1e-11
@@ -55,187 +75,20 @@ TANGENT_TOL = 1e-6
 FORCE_TOL = 1e-6
 FRICTION_TOL = 1e-6
 LEG_TOL = 1e-6
+#: The certificate's own S of a step vs the plan's ``cost`` (cost_function strain_energy):
+#: ``|cost - S| <= ENERGY_RTOL * S_scale + ENERGY_ATOL``, S_scale the largest S of the plan's
+#: steps [1/(m s^2)]. Both are converged to about 1e-9 relative; the margin covers the dense
+#: output's interpolation error (rtol 1e-11 in the state, amplified by the fit's second derivative).
+ENERGY_RTOL = 1e-6
+ENERGY_ATOL = 1e-12
+#: The cost a step's grid or NLP record claims for the chosen foot is of the spec's search
+#: resolution, not refined as the step's ``cost`` is: held to this many times the S tolerance
+#: (only when the spec's methods are exact and root; otherwise the methods differ by design).
+RECORD_COST_FACTOR = 100.0
 
-_FD_STEP = 1e-3           # [s] largest step of the 5-point second differences
-_FD_MIN_INTERVAL = 1e-3   # [s] integrator steps shorter than this are not differenced
-_FD_MIN_LEG = 2e-4        # [s] shorter legs (a sliver before a path joint) are not differenced
-_FD_FRACTIONS = (0.25, 0.5, 0.75)  # where, inside each integrator step, residuals are taken
-
-
-# -- the path as a graph z = g(x), one piece at a time ---------------------------------------
-class _PieceGraph:
-    """g, g', g'' of one Hermite piece at scalar x, by a safeguarded Newton solve of X(s) = x."""
-
-    def __init__(self, coeffs: np.ndarray) -> None:
-        (self.x0, self.x1, self.x2, self.x3), (self.z0, self.z1, self.z2, self.z3) = (
-            [float(v) for v in coeffs[:, 0]], [float(v) for v in coeffs[:, 1]])
-        self.s = 0.5
-
-    def __call__(self, x: float) -> tuple[float, float, float]:
-        a0, a1, a2, a3 = self.x0 - x, self.x1, self.x2, self.x3
-        lo, hi, s = 0.0, 1.0, self.s
-        for _ in range(100):
-            f = a0 + s * (a1 + s * (a2 + s * a3))
-            if f < 0.0:
-                lo = s
-            else:
-                hi = s
-            df = a1 + s * (2.0 * a2 + 3.0 * s * a3)
-            s_new = s - f / df if df > 0.0 else 0.5 * (lo + hi)
-            if not lo <= s_new <= hi:
-                s_new = 0.5 * (lo + hi)
-            if abs(s_new - s) <= 1e-15:
-                s = s_new
-                break
-            s = s_new
-        self.s = s
-        xs = a1 + s * (2.0 * a2 + 3.0 * s * a3)
-        xss = 2.0 * a2 + 6.0 * s * a3
-        z = self.z0 + s * (self.z1 + s * (self.z2 + s * self.z3))
-        zs = self.z1 + s * (2.0 * self.z2 + 3.0 * s * self.z3)
-        zss = 2.0 * self.z2 + 6.0 * s * self.z3
-        return z, zs / xs, (zss * xs - zs * xss) / xs**3
-
-
-def _second_difference(f: np.ndarray, h: np.ndarray) -> np.ndarray:
-    """Fourth-order 5-point second derivative; ``f`` has shape (m, 5) at t + (-2..2) h."""
-    return (-f[:, 0] + 16 * f[:, 1] - 30 * f[:, 2] + 16 * f[:, 3] - f[:, 4]) / (12 * h**2)
-
-
-# -- integration ---------------------------------------------------------------------------
-class _Trajectory:
-    """The time integration through every stance, with the state recorded at each stop."""
-
-    def __init__(self, path, rtol: float, atol: float) -> None:
-        self.path, self.rtol, self.atol = path, rtol, atol
-        self.breaks = np.asarray(path.x_breaks, float)
-        self.t, self.y = 0.0, None
-        self.evaluations = 0
-        self.residual = 0.0
-        self.residual_samples = 0
-        self.failure = ""
-        self.samples: list[tuple[int, np.ndarray, np.ndarray]] = []   # (stance, t, y)
-
-    def _piece(self, xa: float, xb: float) -> int:
-        k = int(np.searchsorted(self.breaks, 0.5 * (xa + xb), side="right") - 1)
-        return min(max(k, 0), self.path.n_segments - 1)
-
-    def run_to(self, stance: int, foot: np.ndarray, x_stop: float) -> bool:
-        """Integrate under ``foot`` until x reaches ``x_stop``, restarting at every path joint."""
-        px, pz = float(foot[0]), float(foot[1])
-        x_now = float(self.y[0])
-        stops = [float(b) for b in self.breaks[1:-1] if x_now < b < x_stop] + [x_stop]
-        for xb in stops:
-            if xb - float(self.y[0]) <= 1e-15:
-                continue
-            if not self._leg(stance, px, pz, xb):
-                return False
-        return True
-
-    def _leg(self, stance: int, px: float, pz: float, xb: float) -> bool:
-        xa, xda = float(self.y[0]), float(self.y[1])
-        graph = _PieceGraph(self.path.coeffs[self._piece(xa, xb)])
-
-        def rhs(_t, y):
-            x, xd = y
-            g, dg, d2g = graph(x)
-            return [xd, (x - px) * (d2g * xd * xd + G) / (g - pz - (x - px) * dg)]
-
-        def reach(_t, y):
-            return y[0] - xb
-
-        def stall(_t, y):
-            return y[1]
-
-        reach.terminal, reach.direction = True, 1.0
-        stall.terminal, stall.direction = True, -1.0
-        span = 100.0 * (1.0 + (xb - xa) / max(xda, 1e-3))   # [s] generous: an event ends it
-        sol = solve_ivp(rhs, (self.t, self.t + span), [xa, xda], method="DOP853", rtol=self.rtol,
-                        atol=self.atol, events=(reach, stall), dense_output=True)
-        self.evaluations += int(sol.nfev)
-        if sol.status != 1 or len(sol.t_events[0]) == 0:
-            why = ("the CoM stopped (xd = 0)" if len(sol.t_events[1]) else
-                   f"not reached in {span:.3g} s" if sol.status == 0 else sol.message)
-            self.failure = (f"stance {stance} on foot ({px:.4f}, {pz:.4f}) m did not reach "
-                            f"x={xb:.6f} m: {why}")
-            return False
-        t_end = float(sol.t_events[0][0])
-        self._measure(stance, sol, px, pz)
-        self.t, self.y = t_end, np.array(sol.y_events[0][0], float)
-        return True
-
-    def _measure(self, stance: int, sol, px: float, pz: float) -> None:
-        """Residual of eq. (5) by numerical differentiation of the dense output; keep samples."""
-        ts = np.asarray(sol.t, float)
-        a, b = ts[:-1], ts[1:]
-        width = b - a
-        keep = width >= _FD_MIN_INTERVAL
-        if not np.any(keep):    # a short leg: difference it as one interval, if not too short
-            a, width = ts[:1], ts[-1:] - ts[:1]
-            keep = width >= _FD_MIN_LEG
-        a, width = a[keep], width[keep]
-        self.residual_samples += int(a.size * len(_FD_FRACTIONS))
-        frac = np.asarray(_FD_FRACTIONS)
-        centres = (a[:, None] + frac[None, :] * width[:, None]).ravel()
-        if centres.size:
-            h = np.repeat(np.minimum(_FD_STEP, width / 10.0), len(frac))
-            stencil = centres[:, None] + h[:, None] * np.arange(-2, 3)[None, :]
-            x = sol.sol(stencil.ravel())[0].reshape(stencil.shape)
-            z = np.asarray(self.path.height(x.ravel())).reshape(x.shape)
-            xdd = _second_difference(x, h)
-            zdd = _second_difference(z, h)
-            res = np.abs(xdd - (x[:, 2] - px) * (zdd + G) / (z[:, 2] - pz))
-            self.residual = max(self.residual, float(res.max()))
-        t_all = np.concatenate([ts, centres])
-        self.samples.append((stance, t_all, sol.sol(t_all)))
-
+_check = check
 
 # -- the checks -----------------------------------------------------------------------------
-_SENSES = {"<=": lambda v, t: v <= t, "<": lambda v, t: v < t,
-           ">=": lambda v, t: v >= t, ">": lambda v, t: v > t}
-
-
-def _check(value, tolerance, sense: str = "<=", enforced: bool = True) -> dict[str, Any]:
-    """One entry of ``checks``: ``ok`` iff ``value`` is on the right side of ``tolerance``."""
-    if value is None or tolerance is None:
-        ok = value is not None or not enforced
-    else:
-        ok = bool(_SENSES[sense](float(value), float(tolerance)))
-    return {"value": _num(value), "tolerance": _num(tolerance), "sense": sense,
-            "ok": bool(ok), "enforced": bool(enforced)}
-
-
-def _num(v):
-    """A JSON-safe float (None for missing or non-finite values)."""
-    if v is None:
-        return None
-    v = float(v)
-    return v if math.isfinite(v) else None
-
-
-def _max(values, default=0.0):
-    values = [v for v in values if v is not None]
-    return max(values) if values else default
-
-
-def _stance_feet(plan) -> list[np.ndarray]:
-    """F0 (the first step's back foot) then each step's front foot."""
-    if not plan.steps:
-        return [np.asarray(plan.first_foot, float)]
-    return [np.asarray(plan.steps[0].back, float)] + [np.asarray(s.front, float) for s in plan.steps]
-
-
-def _chain_error(plan) -> float:
-    """Largest mismatch between consecutive steps' shared foothold / apex velocity."""
-    errs = []
-    if plan.steps:
-        errs.append(float(np.max(np.abs(np.asarray(plan.steps[0].back) - plan.first_foot))))
-    for a, b in zip(plan.steps[:-1], plan.steps[1:]):
-        errs.append(float(np.max(np.abs(np.asarray(a.front) - np.asarray(b.back)))))
-        errs.append(abs(a.v_front - b.v_back))
-    return _max(errs)
-
-
 def _path_checks(path, problem) -> dict[str, dict]:
     """x-monotonicity, G1 joints and, with a problem, the corridor margin."""
     out = {"path_monotone": _check(path.min_dx_ds(400), 0.0, ">")}
@@ -243,7 +96,7 @@ def _path_checks(path, problem) -> dict[str, dict]:
     for a, b in zip(path.segments[:-1], path.segments[1:]):
         u, v = np.asarray(a.m1, float), np.asarray(b.m0, float)
         turns.append(abs(math.atan2(u[0] * v[1] - u[1] * v[0], float(u @ v))))
-    out["path_g1"] = _check(_max(turns), TANGENT_TOL)
+    out["path_g1"] = _check(worst(turns), TANGENT_TOL)
     if problem is not None:
         out["corridor"] = _check(corridor_margin(path, problem.terrain, *problem.robot.com_offset),
                                  -CORRIDOR_TOL, ">=")
@@ -337,13 +190,18 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
                 atol: float = INTEGRATION_ATOL, limits=None) -> dict[str, Any]:
     """Certify ``plan`` by integrating its dynamics in time and re-measuring its limits.
 
+    What is certified is the plan's document: the mapping it was loaded from
+    (``plan.source``, for :meth:`planner.Plan.load` / ``from_dict``) or else ``plan.to_dict()``;
+    both go through :func:`verify_document`, field by field.
+
     Parameters
     ----------
     plan
         A :class:`planner.Plan` (possibly partial, possibly reloaded from plan.json).
     problem
         The :class:`planner.Problem` whose terrain and robot limits are checked; defaults to
-        ``plan.problem``. Without one only the dynamics and the path's shape are checked.
+        ``plan.problem``. A document (a loaded plan) without a spec fails check ``spec``; an
+        in-memory plan without a problem gets only the dynamics and the path's shape checked.
     limits
         Limits to check besides the problem's own (default ``plan.limits``, the limits added
         when it was planned): a user's, or built-in classes with other numbers.
@@ -354,39 +212,78 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
     -------
     dict
         ``ok`` (every enforced check passed), ``checks`` (name -> ``{value, tolerance, sense,
-        ok, enforced}``), and the measurements behind them: ``transitions`` (per step),
-        ``apexes`` (per foothold), ``stances`` (per foot), ``integrator`` and ``seconds``.
-        Every number is a plain float (JSON-ready).
+        ok, enforced}``, plus ``field``, the plan.json field of the worst value, where there is
+        one), and the measurements behind them: ``transitions`` (per step), ``apexes`` (per
+        foothold), ``stances`` (per foot), ``energies`` (the certificate's own S per step),
+        ``integrator`` and ``seconds``. Every number is a plain float (JSON-ready).
+    """
+    source = getattr(plan, "source", None)
+    data = source if source is not None else plan.to_dict()
+    return verify_document(data, plan.problem if problem is None else problem,
+                           plan.limits if limits is None else limits, rtol, atol,
+                           require_spec=source is not None)
+
+
+def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATION_RTOL,
+                    atol: float = INTEGRATION_ATOL, require_spec: bool = True) -> dict[str, Any]:
+    """Certify a plan.json mapping (see :func:`verify_plan`).
+
+    ``problem`` defaults to the document's ``spec``; without either, check ``spec`` fails
+    (``require_spec``) or is only reported.
     """
     t_start = time.perf_counter()
-    problem = plan.problem if problem is None else problem
-    path = plan.path
-    feet = _stance_feet(plan)
-    steps = plan.steps
+    doc = read_document(data if isinstance(data, dict) else {})
     checks: dict[str, dict] = {}
-    checks["chain"] = _check(_chain_error(plan), CHAIN_TOL)
-    order = [min(s.transition.x - s.back[0], s.front[0] - s.transition.x) for s in steps]
+    notes: list[str] = []
+    if problem is None and isinstance(data, dict) and "spec" in data:
+        try:
+            problem = load_problem(data["spec"])
+            checks["spec"] = check(1.0, None, field="spec")
+        except SpecError as exc:
+            checks["spec"] = check(None, None, field="spec", note=f"not a valid problem: {exc}")
+    elif problem is None:
+        checks["spec"] = check(None, None, field="spec", enforced=require_spec,
+                               note="missing: the problem the plan is certified against")
+    else:
+        checks["spec"] = check(1.0, None, field="spec")
+    path = doc.path
+    if path is None:
+        checks["document"] = _document_check(doc)
+        checks["com_path"] = check(None, None, field="com_path", note="no readable CoM path")
+        return _report(checks, [], [], [], [], None, rtol, atol, t_start,
+                       ["no readable CoM path: nothing integrated"])
+    pts = np.concatenate([np.asarray(seg.p0, float) for seg in path.segments] +
+                         [np.asarray(path.segments[-1].p1, float)])
+    scale = max(1.0, float(np.max(np.abs(pts))))       # [m] positions are held relative to it
+    steps = doc.steps
+    feet = ([steps[0].back] + [s.front for s in steps]) if steps else \
+        [doc.footholds[0] if doc.footholds else np.full(2, math.nan)]
+    checks["chain"] = _check(_chain_error(doc, scale), CHAIN_TOL)
+    order = [min(s.x - s.back[0], s.front[0] - s.x) for s in steps]
     checks["transition_order"] = _check(min(order) if order else None, 0.0, ">",
                                         enforced=bool(order))
 
     # -- the time integration, stance by stance -----------------------------------------------
-    traj = _Trajectory(path, rtol, atol)
+    traj = Trajectory(path, rtol, atol)
     transitions: list[dict] = []
     apexes: list[dict] = []
+    step_legs: dict[int, list] = {}
     x_lo, x_hi = path.x_range
     t_apex = 0.0
     completed = 0
-    if x_lo - 1e-12 <= feet[0][0] <= x_hi + 1e-12 and steps:
+    edge = 1e-12 * scale
+    if steps and x_lo - edge <= feet[0][0] <= x_hi + edge and math.isfinite(steps[0].v_back):
         traj.y = np.array([float(feet[0][0]), float(steps[0].v_back)])
         apexes.append({"foot": [float(v) for v in feet[0]], "xd": float(steps[0].v_back),
                        "planned": float(steps[0].v_back), "error": 0.0, "t": 0.0})
         for j, step in enumerate(steps):
-            tr = step.transition
-            if not (feet[j][0] < tr.x < feet[j + 1][0]) or not (x_lo <= tr.x <= x_hi) \
-                    or feet[j + 1][0] > x_hi:
-                traj.failure = f"step {step.index}: transition or foothold out of order or off the path"
+            if not (feet[j][0] < step.x < feet[j + 1][0]) or not (x_lo <= step.x <= x_hi) \
+                    or not feet[j + 1][0] <= x_hi + edge or not math.isfinite(step.v_front):
+                traj.failure = (f"{step.where}: transition or foothold out of order, missing or "
+                                "off the path")
                 break
-            if not traj.run_to(j, feet[j], float(tr.x)):
+            first = len(traj.legs)
+            if not traj.run_to(j, feet[j], float(step.x)):
                 break
             x_sw, xd_sw = float(traj.y[0]), float(traj.y[1])
             g, dg, _ = (float(v) for v in path.derivatives(x_sw))
@@ -394,6 +291,7 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
             if not traj.run_to(j + 1, feet[j + 1], float(feet[j + 1][0])):
                 transitions.append(_transition_entry(step, x_sw, g, xd_sw, dg, t_sw - t_apex, None))
                 break
+            step_legs[j] = traj.legs[first:]
             transitions.append(_transition_entry(step, x_sw, g, xd_sw, dg, t_sw - t_apex,
                                                  traj.t - t_sw))
             t_apex = traj.t
@@ -403,19 +301,32 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
                            "t": t_apex})
             completed += 1
     elif steps:
-        traj.failure = "the first foothold lies outside the CoM path"
+        traj.failure = "the first foothold lies outside the CoM path, or its apex velocity is missing"
 
     n = len(steps)
     checks["integration"] = _check(float(completed), float(n), ">=")
-    checks["dynamics_residual"] = _check(traj.residual, DYNAMICS_RESIDUAL_TOL)
+    checks["dynamics_residual"] = _check(traj.residual, DYNAMICS_RESIDUAL_TOL + traj.roundoff,
+                                         roundoff=traj.roundoff)
     checks["transition_position"] = _check(
-        _max([t["position_error"] for t in transitions]), POSITION_TOL)
+        worst([t["position_error"] for t in transitions]), rounding(POSITION_TOL, scale))
     checks["transition_velocity"] = _check(
-        _max([max(t["xdot_error"], t["zdot_error"]) for t in transitions]), VELOCITY_TOL)
-    checks["apex_velocity"] = _check(_max([a["error"] for a in apexes]), VELOCITY_TOL)
+        worst([max(t["xdot_error"], t["zdot_error"]) for t in transitions]), VELOCITY_TOL)
+    checks["apex_velocity"] = _check(worst([a["error"] for a in apexes]), VELOCITY_TOL)
     checks["transition_time"] = _check(
-        _max([max(t["t_back_error"], math.inf if t["t_front_error"] is None else t["t_front_error"])
-              for t in transitions]), TIME_TOL)
+        worst([max(t["t_back_error"], math.inf if t["t_front_error"] is None else t["t_front_error"])
+               for t in transitions]), TIME_TOL)
+
+    # -- the strain energy of every step, the certificate's own ---------------------------------
+    energies = [step_energy(path, step_legs.get(j), float(feet[j][0]), float(feet[j + 1][0]))
+                for j in range(n)]
+    s_scale = worst([abs(e) for e in energies if e is not None])
+    cost_tol = ENERGY_RTOL * s_scale + ENERGY_ATOL
+    strain = doc.cost_function in (None, "strain_energy")
+    w = Worst()
+    for j, (step, e) in enumerate(zip(steps, energies)):
+        w.see(None if e is None else abs(step.cost - e), f"{step.where}.cost", "the certificate's S")
+    note = {} if strain else {"note": f"cost_function {doc.cost_function}: not re-derived"}
+    checks["step_cost"] = w.entry(cost_tol, enforced=strain, s_scale=s_scale, **note)
 
     # -- per-stance limits ---------------------------------------------------------------------
     robot = None if problem is None else problem.robot
@@ -432,11 +343,10 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
         checks["forward_velocity"] = _check(min(s["min_xd"] for s in stances), 0.0, ">")
         checks["contact_lever"] = _check(min(s["min_lever"] for s in stances), 0.0, ">")
     if robot is not None and stances:
-        friction_set = mu is not None
         # A point foot can only push, whatever the friction: always enforced.
         checks["normal_force"] = _check(min(s["min_normal_force"] for s in stances), -FORCE_TOL,
                                         ">=", enforced=True)
-        if friction_set:
+        if mu is not None:
             uses = [s.get("max_friction_use") for s in stances]
             checks["friction_use"] = _check(None if None in uses else max(uses),
                                             1.0 + FRICTION_TOL)
@@ -444,29 +354,78 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
         checks["leg_length"] = _check(max(s["max_leg_length"] for s in stances),
                                       None if leg is None else leg + LEG_TOL,
                                       enforced=leg is not None)
+    checks.update(contact_checks(doc, stances))
 
     # -- geometry: path, footholds, step window, goal ----------------------------------------
     checks.update(_path_checks(path, problem))
-    if problem is not None:
-        fh = np.array(feet, float)
-        on = np.asarray(terrain.contains_point(fh, tol=GEOMETRY_TOL), bool).reshape(-1)
+    fh = np.array(feet, float)
+    if problem is not None and np.all(np.isfinite(fh)):
+        tol = rounding(GEOMETRY_TOL, scale)
+        on = np.asarray(terrain.contains_point(fh, tol=tol), bool).reshape(-1)
         off = np.abs(np.asarray(terrain.height(fh[:, 0]), float).reshape(-1) - fh[:, 1])
         x_min, x_max = terrain.x_range
         off = np.maximum(off, np.maximum(x_min - fh[:, 0], fh[:, 0] - x_max))
-        checks["footholds_on_terrain"] = _check(float(off.max()), GEOMETRY_TOL)
+        checks["footholds_on_terrain"] = _check(float(off.max()), tol,
+                                                field=_foot_field(int(np.argmax(off)), steps))
         checks["footholds_on_terrain"]["ok"] &= bool(on.all())
         allowed = np.asarray(terrain.allowed(fh[:, 0]), bool).reshape(-1)
-        checks["footholds_allowed"] = _check(float(np.sum(~allowed)), 0.0)
+        checks["footholds_allowed"] = _check(float(np.sum(~allowed)), 0.0, field=(
+            _foot_field(int(np.argmin(allowed)), steps) if not allowed.all() else None))
         lo, hi = robot.step_length
         lengths = np.diff(fh[:, 0])
-        excess = float(np.max(np.maximum(lo - lengths, lengths - hi))) if lengths.size else None
-        checks["step_length"] = _check(excess, GEOMETRY_TOL, enforced=lengths.size > 0)
-        checks["goal"] = _check(float(fh[-1, 0]), float(problem.gait.goal_x) - 1e-12, ">=",
-                                enforced=plan.status == "ok")
+        excess = np.maximum(lo - lengths, lengths - hi)
+        checks["step_length"] = _check(float(excess.max()) if lengths.size else None, tol,
+                                       enforced=lengths.size > 0,
+                                       field=f"steps[{int(np.argmax(excess))}].to"
+                                       if lengths.size else None)
+    elif problem is not None:
+        checks["footholds_on_terrain"] = _check(None, GEOMETRY_TOL, field="footholds")
+    if problem is not None:
+        goal = float(problem.gait.goal_x)
+        checks["goal"] = _check(float(fh[-1, 0]), goal - rounding(1e-12, scale, 4.0), ">=",
+                                enforced=doc.status == "ok",
+                                field=_foot_field(len(fh) - 1, steps) if steps else "steps",
+                                against="spec.gait.goal_x")
+        checks.update(spec_checks(doc, problem, scale))
+    checks.update(copy_checks(doc, scale))
+    checks.update(shape_checks(doc, problem))
+    exact_costs = {j: e for j, e in enumerate(energies) if e is not None}
+    checks.update(record_checks(doc, problem, scale, exact_costs,
+                                RECORD_COST_FACTOR * cost_tol if strain else None))
+    checks.update(_extra_limit_checks(limits or (), path, feet, samples, terrain))
+    checks["document"] = _document_check(doc)
+    if traj.failure:
+        notes.append(traj.failure)
+    if problem is None:
+        notes.append("no problem given: terrain, corridor and robot limits not checked")
+    return _report(checks, transitions, apexes, stances, energies, traj, rtol, atol, t_start,
+                   notes)
 
-    checks.update(_extra_limit_checks(plan.limits if limits is None else limits, path, feet,
-                                      samples, terrain))
 
+def _document_check(doc) -> dict:
+    """Every field the certificate reads was there and a number (``fields``: the first 20)."""
+    missing = list(dict.fromkeys(doc.missing))
+    return _check(float(len(missing)), 0.0, field=missing[0] if missing else None,
+                  fields=missing[:20], note="missing or not a number" if missing else None)
+
+
+def _foot_field(i: int, steps) -> str:
+    """plan.json's field of foothold ``i`` (F0 is 0)."""
+    return "footholds[0]" if i == 0 or not steps else f"steps[{i - 1}].to"
+
+
+def _chain_error(doc, scale: float) -> float:
+    """Largest mismatch between consecutive steps' shared foothold (relative to ``scale``) and
+    apex velocity."""
+    errs = []
+    for a, b in zip(doc.steps[:-1], doc.steps[1:]):
+        errs.append(float(np.max(np.abs(a.front - b.back))) / max(1.0, scale))
+        errs.append(abs(a.v_front - b.v_back))
+    return worst(errs)
+
+
+def _report(checks, transitions, apexes, stances, energies, traj, rtol, atol, t_start,
+            notes) -> dict[str, Any]:
     ok = all(c["ok"] for c in checks.values() if c["enforced"])
     report: dict[str, Any] = {
         "ok": bool(ok),
@@ -474,14 +433,12 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
         "transitions": transitions,
         "apexes": apexes,
         "stances": stances,
+        "energies": energies,
         "integrator": {"method": "DOP853", "rtol": float(rtol), "atol": float(atol),
-                       "evaluations": traj.evaluations,
-                       "residual_samples": traj.residual_samples},
+                       "evaluations": 0 if traj is None else traj.evaluations,
+                       "residual_samples": 0 if traj is None else traj.residual_samples},
         "seconds": time.perf_counter() - t_start,
     }
-    notes = [traj.failure] if traj.failure else []
-    if problem is None:
-        notes.append("no problem given: terrain, corridor and robot limits not checked")
     if notes:
         report["message"] = "; ".join(notes)
     return _jsonable(report)
@@ -498,20 +455,21 @@ def _jsonable(obj):
     if isinstance(obj, (int, np.integer)):
         return int(obj)
     if isinstance(obj, (float, np.floating)):
-        return _num(obj)
+        return num(obj)
     return obj
 
 
 def _transition_entry(step, x: float, z: float, xd: float, dz: float, t_back: float,
                       t_front: float | None) -> dict[str, Any]:
     """Integrated vs planned state and times at one step's transition."""
-    tr = step.transition
-    return {
-        "step": int(step.index), "x": x, "z": z, "xdot": xd, "zdot": dz * xd,
-        "position_error": max(abs(x - tr.x), abs(z - tr.z)),
-        "xdot_error": abs(xd - tr.xdot),
-        "zdot_error": abs(dz * xd - tr.zdot),
-        "t_back": t_back, "t_front": t_front,
-        "t_back_error": abs(t_back - tr.t_back),
-        "t_front_error": None if t_front is None else abs(t_front - tr.t_front),
+    errors = {
+        "position_error": worst([abs(x - step.x), abs(z - step.z)]),
+        "xdot_error": abs(xd - step.xdot),
+        "zdot_error": abs(dz * xd - step.zdot),
+        "t_back_error": abs(t_back - step.t_back),
+        "t_front_error": None if t_front is None else abs(t_front - step.t_front),
     }
+    # a missing planned number (NaN) must fail its check, not vanish from the maximum
+    errors = {k: (math.inf if v is not None and math.isnan(v) else v) for k, v in errors.items()}
+    return {"step": step.where, "x": x, "z": z, "xdot": xd, "zdot": dz * xd,
+            "t_back": t_back, "t_front": t_front, **errors}

@@ -43,6 +43,9 @@ class Plan:
     limits: tuple = field(default=(), repr=False)
     #: The StepCost object it minimised (not written to plan.json: None when reloaded).
     cost: Any = field(default=None, repr=False)
+    #: The plan.json mapping it was loaded from (None when planned in memory): the document
+    #: the certificate checks, field by field. Not compared, not written again.
+    source: dict[str, Any] | None = field(default=None, repr=False, compare=False)
 
     @property
     def footholds(self) -> np.ndarray:
@@ -86,8 +89,9 @@ class Plan:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> "Plan":
-        """Rebuild a plan from its plan.json mapping (the spec too, when it was saved)."""
-        return cls(**plan_fields_from_dict(data))
+        """Rebuild a plan from its plan.json mapping (the spec too, when it was saved); the
+        mapping is kept as ``source``, what :meth:`verify` certifies."""
+        return cls(**plan_fields_from_dict(data), source=data)
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "Plan":
@@ -95,7 +99,10 @@ class Plan:
             return cls.from_dict(json.load(fh))
 
     def verify(self) -> "Plan":
-        """This plan with its certificate (:func:`planner.results.certificate.verify_plan`) attached."""
+        """This plan with its certificate (:func:`planner.results.certificate.verify_plan`) attached.
+
+        A loaded plan is certified as its document (``source``) says, an in-memory one as
+        :meth:`to_dict` says."""
         return replace(self, verification=verify_plan(self))
 
     def summary(self) -> str:

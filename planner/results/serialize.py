@@ -102,8 +102,9 @@ def step_to_dict(step: StepRecord) -> dict[str, Any]:
 def step_from_dict(d: dict[str, Any]) -> StepRecord:
     v = d.get("apex_velocity", [np.nan, np.nan])
     tr = d["transition"]
-    transition = TransitionState(float(tr["x"]), float(tr["z"]), float(tr["xdot"]),
-                                 float(tr["zdot"]), float(tr["t_back"]), float(tr["t_front"]))
+    # a missing number reads as NaN: the certificate (which reads the document) names it
+    transition = TransitionState(*(float(tr.get(k, np.nan))
+                                   for k in ("x", "z", "xdot", "zdot", "t_back", "t_front")))
     grid = nlp = land = None
     if d.get("grid") is not None:
         g = d["grid"]
@@ -117,7 +118,8 @@ def step_from_dict(d: dict[str, Any]) -> StepRecord:
         ls = d["landscape"]
         land = LandscapeSummary(ls["x"], ls["z"], [np.nan if c is None else c for c in ls["cost"]],
                                 ls["reason"])
-    return StepRecord(int(d.get("index", 0)), d["from"], d["to"], float(d["cost"]), transition,
+    return StepRecord(int(d.get("index", 0)), d["from"], d["to"], float(d.get("cost", np.nan)),
+                      transition,
                       float(v[0]), float(v[1]), grid, nlp, land, tuple(d.get("warnings", ())))
 
 

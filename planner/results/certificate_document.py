@@ -1,0 +1,430 @@
+"""The certificate's reading of a plan.json document, and its checks of the document against
+itself and against the spec it carries (docs/math.md section 8).
+
+Every field a user reads is read here, strictly: a field that is missing or not a number is
+recorded (check ``document``) and read as NaN, so that every check that needs it fails rather
+than being skipped. The checks need no re-planning: they compare the plan's arrays with each
+other (footholds with the steps, ``total_cost`` with the steps' costs, the top-level apex
+velocity with the steps', ``com_path.length`` with the pieces, the grid and NLP records with the
+landscapes) and with the spec (start and waypoints, F0, apex velocities, step count).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..geometry.hermite import HermiteSegment
+from ..geometry.path import ComPath
+from .certificate_checks import Worst, check, rounding
+
+#: Relative mismatch allowed between a number and its copy elsewhere in plan.json (the planner
+#: writes the same float twice: only rounding of a sum may differ) [-].
+COPY_RTOL = 1e-12
+#: Mismatch allowed between the path's direction and a waypoint's heading [rad].
+HEADING_TOL = 1e-6
+#: Relative mismatch allowed between ``com_path.length`` and the certificate's own arc length [-].
+LENGTH_RTOL = 1e-9
+#: Relative mismatch allowed between the reported ``max_abs_d2z`` / ``max_curvature`` and the
+#: certificate's own dense samples (both are sampled maxima, on different grids) [-].
+SHAPE_RTOL = 1e-2
+#: Ties of the selection score (the planner's rule: 1e-12 plus 1e-9 relative), and slack on it.
+TIE_ATOL, TIE_RTOL = 1e-12, 1e-9
+
+
+@dataclass
+class Step:
+    """One step as the document gives it (NaN where a number is missing)."""
+
+    where: str                       # "steps[k]"
+    index: float
+    back: np.ndarray
+    front: np.ndarray
+    cost: float
+    x: float
+    z: float
+    xdot: float
+    zdot: float
+    t_back: float
+    t_front: float
+    v_back: float
+    v_front: float
+    grid: dict | None = None
+    nlp: dict | None = None
+    landscape: dict | None = None
+    contact: dict | None = None
+    warnings: tuple = ()
+
+
+@dataclass
+class Document:
+    """A plan.json mapping read field by field; ``missing`` lists what could not be read."""
+
+    data: dict
+    missing: list[str] = field(default_factory=list)
+
+    # -- typed reads ---------------------------------------------------------------------------
+    def number(self, obj, key, where: str) -> float:
+        value = obj.get(key) if isinstance(obj, dict) else None
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or \
+                not math.isfinite(float(value)):
+            self.missing.append(f"{where}.{key}" if where else str(key))
+            return math.nan
+        return float(value)
+
+    def point(self, value, where: str) -> np.ndarray:
+        try:
+            out = np.array(value, float).reshape(2)
+        except (TypeError, ValueError):
+            self.missing.append(where)
+            return np.full(2, math.nan)
+        if not np.all(np.isfinite(out)):
+            self.missing.append(where)
+        return out
+
+    def mapping(self, obj, key, where: str, required: bool = True) -> dict | None:
+        value = obj.get(key) if isinstance(obj, dict) else None
+        if not isinstance(value, dict):
+            if required or value is not None:
+                self.missing.append(f"{where}.{key}" if where else str(key))
+            return None
+        return value
+
+    def array(self, obj, key, where: str, required: bool = True) -> list | None:
+        value = obj.get(key) if isinstance(obj, dict) else None
+        if not isinstance(value, list):
+            if required or value is not None:
+                self.missing.append(f"{where}.{key}" if where else str(key))
+            return None
+        return value
+
+    # -- the plan ------------------------------------------------------------------------------
+    def read(self) -> None:
+        d = self.data
+        status = d.get("status")
+        if status not in ("ok", "infeasible"):
+            self.missing.append("status")
+        self.status = status if isinstance(status, str) else "?"
+        self.apex_velocity = self.number(d, "apex_velocity", "")
+        feet = self.array(d, "footholds", "") or []
+        self.footholds = [self.point(f, f"footholds[{k}]") for k, f in enumerate(feet)]
+        self.total_cost = self.number(d, "total_cost", "")
+        cost_function = d.get("cost_function")
+        if not isinstance(cost_function, str):
+            self.missing.append("cost_function")
+        self.cost_function = cost_function if isinstance(cost_function, str) else None
+        self.planner = d.get("planner", "greedy")
+        self.path = self._path()
+        self.steps = [self._step(s, k) for k, s in enumerate(self.array(d, "steps", "") or [])]
+
+    def _path(self) -> ComPath | None:
+        com = self.mapping(self.data, "com_path", "")
+        self.com_path = com or {}
+        self.path_length = self.number(com or {}, "length", "com_path")
+        segments = self.array(com or {}, "segments", "com_path") or []
+        pieces = []
+        for k, seg in enumerate(segments):
+            where = f"com_path.segments[{k}]"
+            if not isinstance(seg, dict):
+                self.missing.append(where)
+                return None
+            pts = [self.point(seg.get(n), f"{where}.{n}") for n in ("p0", "p1", "m0", "m1")]
+            if not all(np.all(np.isfinite(p)) for p in pts):
+                return None
+            pieces.append(HermiteSegment.make(*pts))
+        if not pieces:
+            if segments == []:
+                self.missing.append("com_path.segments")
+            return None
+        try:
+            return ComPath(tuple(pieces))
+        except (ValueError, TypeError):
+            self.missing.append("com_path.segments")
+            return None
+
+    def _step(self, s, k: int) -> Step:
+        where = f"steps[{k}]"
+        if not isinstance(s, dict):
+            self.missing.append(where)
+            s = {}
+        tr = self.mapping(s, "transition", where) or {}
+        v = s.get("apex_velocity")
+        if not (isinstance(v, list) and len(v) == 2):
+            self.missing.append(f"{where}.apex_velocity")
+            v = [None, None]
+        vb, vf = (self.number({"v": a}, "v", f"{where}.apex_velocity[{j}]") for j, a in enumerate(v))
+        warnings = s.get("warnings", ())
+        return Step(where, self.number(s, "index", where),
+                    self.point(s.get("from"), f"{where}.from"),
+                    self.point(s.get("to"), f"{where}.to"),
+                    self.number(s, "cost", where),
+                    *(self.number(tr, n, f"{where}.transition")
+                      for n in ("x", "z", "xdot", "zdot", "t_back", "t_front")),
+                    vb, vf,
+                    self.mapping(s, "grid", where, required=False),
+                    self.mapping(s, "nlp", where, required=False),
+                    self.mapping(s, "landscape", where, required=False),
+                    self.mapping(s, "contact", where, required=False),
+                    tuple(w for w in warnings if isinstance(w, str)) if isinstance(warnings, list)
+                    else ())
+
+
+def read_document(data: dict) -> Document:
+    doc = Document(data)
+    doc.read()
+    return doc
+
+
+def _rel(a: float, b: float) -> float:
+    return abs(a - b) / max(1.0, abs(a), abs(b))
+
+
+# -- the plan against itself ---------------------------------------------------------------------
+def copy_checks(doc: Document, length_scale: float) -> dict[str, dict]:
+    """Footholds vs the steps' from/to, step indices, total_cost vs the sum, com_path.length."""
+    out = {}
+    steps = doc.steps
+    w = Worst()
+    expected = ([steps[0].back] if steps else []) + [s.front for s in steps]
+    if not steps and doc.footholds:
+        expected = [doc.footholds[0]]
+    for k, foot in enumerate(doc.footholds):
+        if k >= len(expected):
+            w.see(math.inf, f"footholds[{k}]", "no step ends there")
+            break
+        src = "steps[0].from" if k == 0 and steps else f"steps[{k - 1}].to"
+        w.see(float(np.max(np.abs(foot - expected[k]))), f"footholds[{k}]", src)
+    if len(doc.footholds) < len(expected):
+        w.see(math.inf, f"footholds[{len(doc.footholds)}]", f"{len(expected)} footholds expected")
+    out["footholds"] = w.entry(rounding(1e-12, length_scale, 4.0))
+    bad = [s.where for k, s in enumerate(steps) if s.index != k + 1]
+    out["step_index"] = check(float(len(bad)), 0.0, field=f"{bad[0]}.index" if bad else None)
+    total = math.fsum(s.cost for s in steps)
+    scale = max(1.0, math.fsum(abs(s.cost) for s in steps if math.isfinite(s.cost)))
+    out["total_cost"] = check(abs(doc.total_cost - total) / scale, COPY_RTOL, field="total_cost",
+                              against="the sum of steps[*].cost")
+    if doc.path is not None:
+        own = arc_length(doc.path)
+        out["path_length"] = check(abs(doc.path_length - own) / max(own, 1e-300), LENGTH_RTOL,
+                                   field="com_path.length", against="the pieces' arc length")
+    return out
+
+
+def arc_length(path: ComPath, panels: int = 8, nodes: int = 16) -> float:
+    """Arc length [m] of every piece by composite Gauss-Legendre on |X'(s)| (its own quadrature)."""
+    xg, wg = np.polynomial.legendre.leggauss(nodes)
+    edges = np.linspace(0.0, 1.0, panels + 1)
+    s = (0.5 * (edges[:-1, None] + edges[1:, None]) + 0.5 * np.diff(edges)[:, None] * xg).ravel()
+    w = (0.5 * np.diff(edges)[:, None] * wg).ravel()
+    total = 0.0
+    for c in path.coeffs:
+        dx = c[1][None, :] + s[:, None] * (2.0 * c[2][None, :] + 3.0 * s[:, None] * c[3][None, :])
+        total += float(np.hypot(dx[:, 0], dx[:, 1]) @ w)
+    return total
+
+
+def shape_checks(doc: Document, problem) -> dict[str, dict]:
+    """The reported path shape (max |g''|, max curvature) and the spec's bound on |g''|."""
+    out = {}
+    path, com = doc.path, doc.com_path
+    if path is None or com.get("planned") is False:
+        return out
+    s = np.linspace(0.0, 1.0, 801)
+    d2z, curv = [], []
+    for seg, c in zip(path.segments, path.coeffs):
+        d1 = c[1][None, :] + s[:, None] * (2.0 * c[2][None, :] + 3.0 * s[:, None] * c[3][None, :])
+        d2 = 2.0 * c[2][None, :] + 6.0 * s[:, None] * c[3][None, :]
+        cross = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+        d2z.append(np.abs(cross / d1[:, 0] ** 3))
+        curv.append(np.abs(cross) / np.hypot(d1[:, 0], d1[:, 1]) ** 3)
+        del seg
+    own = {"max_abs_d2z": float(np.max(np.concatenate(d2z))),
+           "max_curvature": float(np.max(np.concatenate(curv)))}
+    w = Worst()
+    for key, mine in own.items():
+        w.see(abs(doc.number(com, key, "com_path") - mine) / max(mine, 1e-9), f"com_path.{key}",
+              "the certificate's samples")
+    out["path_shape"] = w.entry(SHAPE_RTOL)
+    bound = None if problem is None else problem.com_path.max_d2z
+    if isinstance(bound, (int, float)) and not isinstance(bound, bool):
+        out["path_d2z_bound"] = check(own["max_abs_d2z"], float(bound) * (1.0 + 1e-3),
+                                      field="com_path.max_abs_d2z",
+                                      against="spec.com_path.max_d2z")
+    return out
+
+
+# -- the plan against its spec -------------------------------------------------------------------
+def spec_checks(doc: Document, problem, length_scale: float) -> dict[str, dict]:
+    """Re-plan-free checks of the plan against the spec it carries."""
+    out: dict[str, dict] = {}
+    path, steps, gait = doc.path, doc.steps, problem.gait
+    tol = rounding(1e-9, length_scale)
+    # F0 at gait.first_foot, on the terrain
+    f0 = doc.footholds[0] if doc.footholds else np.full(2, math.nan)
+    ff = float(gait.first_foot)
+    out["first_foot"] = check(max(abs(f0[0] - ff), abs(f0[1] - float(problem.terrain.height(ff)))),
+                              tol, field="footholds[0]", against="spec.gait.first_foot")
+    # apex velocities: the gait's over every foothold
+    w = Worst()
+    key = "apex_velocities" if gait.apex_velocities is not None else "apex_velocity"
+
+    def spec_field(i: int) -> str:
+        if gait.apex_velocities is None:
+            return "spec.gait.apex_velocity"
+        return f"spec.gait.apex_velocities[{min(i, len(gait.apex_velocities) - 1)}]"
+
+    w.see(_rel(doc.apex_velocity, gait.apex_velocity_at(0)), "apex_velocity", spec_field(0))
+    for k, s in enumerate(steps):
+        w.see(_rel(s.v_back, gait.apex_velocity_at(k)), f"{s.where}.apex_velocity[0]", spec_field(k))
+        w.see(_rel(s.v_front, gait.apex_velocity_at(k + 1)), f"{s.where}.apex_velocity[1]",
+              spec_field(k + 1))
+    out["gait_apex_velocity"] = w.entry(COPY_RTOL, note=f"spec.gait.{key}")
+    out["max_steps"] = check(float(len(steps)), float(gait.max_steps), field="steps",
+                             against="spec.gait.max_steps")
+    if path is None:
+        return out
+    # the path: from the start waypoint, through every waypoint
+    source = "none" if doc.com_path.get("planned") is False else \
+        "planned" if "family_length" in doc.com_path else "given"
+    cp = problem.com_path
+    x0, x1 = path.x_range
+    pos, head = Worst(), Worst()
+    pos.see(abs(x0 - cp.start.x), "com_path.segments[0].p0", "spec.com_path.start.x")
+    points = [("spec.com_path.start", cp.start)] + [
+        (f"spec.com_path.waypoints[{i}]", wp) for i, wp in enumerate(cp.waypoints)]
+    chosen = doc.com_path.get("waypoint_z")
+    chosen = chosen if isinstance(chosen, list) else None
+    free = 0
+    for name, wp in points:
+        if wp.x > x1 + tol or wp.x < x0 - tol:
+            pos.see(math.inf, "com_path.segments", f"{name}.x outside the path")
+            continue
+        g, dg, _ = (float(v) for v in path.derivatives(wp.x))
+        if wp.z is not None:
+            pos.see(abs(g - wp.z), "com_path", f"{name}.z")
+        elif chosen is not None and name != "spec.com_path.start":
+            if free < len(chosen) and isinstance(chosen[free], (int, float)):
+                pos.see(abs(g - float(chosen[free])), f"com_path.waypoint_z[{free}]", f"{name}.x")
+            else:
+                pos.see(math.nan, f"com_path.waypoint_z[{free}]", name)
+        if wp.z is None and name != "spec.com_path.start":
+            free += 1
+        head.see(abs(math.atan(dg) - wp.heading), "com_path", f"{name}.heading")
+    enforce = source == "planned"
+    note = {"note": "the caller gave the path: reported only"} if source == "given" else {}
+    out["path_waypoints"] = pos.entry(tol, enforced=source != "given", **note)
+    out["path_headings"] = head.entry(HEADING_TOL, enforced=enforce, **note)
+    return out
+
+
+# -- the per-step search records -----------------------------------------------------------------
+def record_checks(doc: Document, problem, length_scale: float, exact_costs: dict[int, float],
+                  cost_tol: float | None) -> dict[str, dict]:
+    """The grid, NLP and landscape records of every step, against each other, the step and the
+    terrain: every chosen foot and cost they claim.
+
+    ``exact_costs`` maps a step's position to the certificate's own S (the records' costs are
+    compared with it when the spec's methods are the exact ones and ``cost_tol`` is given).
+    """
+    tol = rounding(1e-9, length_scale)
+    bad: list[str] = []
+    greedy = doc.planner == "greedy"
+    search = None if problem is None else problem.solver.foot_search
+    weight = 0.0 if problem is None else float(problem.gait.progress_weight)
+    exact = problem is not None and (problem.solver.phase, problem.solver.transition) == \
+        ("exact", "root")
+    for k, s in enumerate(doc.steps):
+        w = s.where
+        if greedy and problem is not None:
+            for name in ("grid", "landscape") + (("nlp",) if search == "nlp" else ()):
+                if getattr(s, name) is None:
+                    bad.append(f"{w}.{name}: missing")
+        land = _landscape(doc, s, problem, tol, bad)
+        grid = s.grid
+        if grid is not None:
+            g_to = doc.point(grid.get("to"), f"{w}.grid.to")
+            g_cost = doc.number(grid, "cost", f"{w}.grid")
+            if land is not None:
+                lx, lz, lc, _ = land
+                hit = np.flatnonzero((np.abs(lx - g_to[0]) <= tol) & (np.abs(lz - g_to[1]) <= tol))
+                if grid.get("evaluated") != len(lx):
+                    bad.append(f"{w}.grid.evaluated: {grid.get('evaluated')} vs {len(lx)} candidates")
+                if hit.size == 0:
+                    bad.append(f"{w}.grid.to: not a landscape candidate")
+                elif not _same(lc[hit[0]], g_cost):
+                    bad.append(f"{w}.grid.cost: {g_cost} vs landscape {lc[hit[0]]}")
+                elif greedy:
+                    score = lc - weight * (lx - s.back[0])
+                    best = np.nanmin(score) if np.isfinite(score).any() else math.nan
+                    mine = score[hit[0]]
+                    if not mine <= best + TIE_ATOL + 2 * TIE_RTOL * abs(best):
+                        bad.append(f"{w}.grid.to: score {mine} above the landscape's best {best}")
+            nlp = s.nlp
+            chosen_cost, chosen_to, chosen_name = g_cost, g_to, "grid"
+            if nlp is not None:
+                n_to = doc.point(nlp.get("to"), f"{w}.nlp.to")
+                n_cost = doc.number(nlp, "cost", f"{w}.nlp")
+                used = nlp.get("used")
+                if not isinstance(used, bool):
+                    bad.append(f"{w}.nlp.used: missing")
+                elif not used and not (np.allclose(n_to, g_to, 0, tol) and _same(n_cost, g_cost)):
+                    bad.append(f"{w}.nlp: unused but not the grid's foot and cost")
+                elif used:
+                    gs = g_cost - weight * (g_to[0] - s.back[0])
+                    ns = n_cost - weight * (n_to[0] - s.back[0])
+                    if not ns <= gs + TIE_ATOL + TIE_RTOL * abs(gs):
+                        bad.append(f"{w}.nlp.cost: used, but its score {ns} is above the grid's {gs}")
+                chosen_to, chosen_cost, chosen_name = n_to, n_cost, "nlp"
+            if greedy:
+                if np.allclose(s.front, chosen_to, 0, tol):
+                    pass
+                elif nlp is not None and np.allclose(s.front, g_to, 0, tol) and \
+                        any("kept the grid foothold" in m for m in s.warnings):
+                    chosen_cost, chosen_name = g_cost, "grid"
+                else:
+                    bad.append(f"{w}.to: not the foot its records chose")
+                    continue
+                mine = exact_costs.get(k)
+                if exact and cost_tol is not None and mine is not None and \
+                        not abs(chosen_cost - mine) <= cost_tol:
+                    bad.append(f"{w}.{chosen_name}.cost: {chosen_cost} vs the certificate's S {mine}")
+    return {"records": check(float(len(bad)), 0.0, field=bad[0].split(":")[0] if bad else None,
+                             note="; ".join(bad[:3]) + (f"; {len(bad) - 3} more" if len(bad) > 3
+                                                        else "") if bad else None)}
+
+
+def _same(a: float, b: float) -> bool:
+    return bool(abs(a - b) <= COPY_RTOL * max(1.0, abs(a), abs(b)))
+
+
+def _landscape(doc: Document, s: Step, problem, tol: float, bad: list[str]):
+    """The landscape arrays (x, z, cost, reason), checked: equal lengths, on the terrain, in the
+    step window, a cost exactly where the reason is 0. None when absent or unreadable."""
+    land = s.landscape
+    if land is None:
+        return None
+    w = f"{s.where}.landscape"
+    try:
+        lx, lz = (np.array(land[n], float).reshape(-1) for n in ("x", "z"))
+        lc = np.array([math.nan if c is None else c for c in land["cost"]], float).reshape(-1)
+        lr = np.array(land["reason"], int).reshape(-1)
+    except (KeyError, TypeError, ValueError):
+        bad.append(f"{w}: unreadable")
+        return None
+    if not len(lx) == len(lz) == len(lc) == len(lr):
+        bad.append(f"{w}: arrays of lengths {len(lx)}, {len(lz)}, {len(lc)}, {len(lr)}")
+        return None
+    if np.any(np.isfinite(lc) != (lr == 0)):
+        bad.append(f"{w}.cost: a cost where the reason is not 0, or none where it is")
+    if problem is not None and len(lx):
+        off = np.abs(np.asarray(problem.terrain.height(lx), float).reshape(-1) - lz)
+        if float(off.max()) > tol:
+            bad.append(f"{w}.z: off the terrain by {float(off.max()):.3g} m")
+        lo, hi = problem.robot.step_length
+        step = lx - s.back[0]
+        feasible = lr == 0
+        if np.any(feasible & ((step < lo - tol) | (step > hi + tol))):
+            bad.append(f"{w}.reason: a feasible candidate outside the step window")
+    return lx, lz, lc, lr

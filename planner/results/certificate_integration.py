@@ -1,0 +1,195 @@
+"""The certificate's time integration (docs/math.md section 8): the point-mass dynamics under each
+foot in turn, by scipy's DOP853, in coordinates local to the stance foot.
+
+Independent of the phase-space code: its own graph ``g, g', g''`` of each Hermite piece (a
+safeguarded Newton inversion of ``X(s) = x``) and its own explicit dynamics (6). The state is
+integrated as ``(u, xd)`` with ``u = x - p_x``, so that the integrator's relative tolerance means
+the same on a problem at ``x ~ 3e5`` m as at the origin.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from ..model.dynamics import G
+
+#: [m] the length the position's relative tolerance refers to: u = x - p_x is held to
+#: atol + rtol * (1 m + |u|), as x itself would be near the origin, wherever the problem lies.
+_LENGTH = 1.0
+_FD_STEP = 1e-3           # [s] largest step of the 5-point second differences
+_FD_MIN_INTERVAL = 1e-3   # [s] integrator steps shorter than this are not differenced
+_FD_MIN_LEG = 2e-4        # [s] shorter legs (a sliver before a path joint) are not differenced
+_FD_FRACTIONS = (0.25, 0.5, 0.75)  # where, inside each integrator step, residuals are taken
+#: Round-off gain of the 5-point second difference: sum of |weights| / 12 = 64/12, times 2 for
+#: the value's own rounding and the interpolant's (the bound on round-off is this * eps * |f| / h^2).
+FD_ROUNDOFF_GAIN = 2.0 * 64.0 / 12.0
+
+
+class PieceGraph:
+    """g, g', g'' of one Hermite piece at scalar x, by a safeguarded Newton solve of X(s) = x."""
+
+    def __init__(self, coeffs: np.ndarray) -> None:
+        (self.x0, self.x1, self.x2, self.x3), (self.z0, self.z1, self.z2, self.z3) = (
+            [float(v) for v in coeffs[:, 0]], [float(v) for v in coeffs[:, 1]])
+        self.s = 0.5
+
+    def __call__(self, x: float) -> tuple[float, float, float]:
+        a0, a1, a2, a3 = self.x0 - x, self.x1, self.x2, self.x3
+        lo, hi, s = 0.0, 1.0, self.s
+        for _ in range(100):
+            f = a0 + s * (a1 + s * (a2 + s * a3))
+            if f < 0.0:
+                lo = s
+            else:
+                hi = s
+            df = a1 + s * (2.0 * a2 + 3.0 * s * a3)
+            s_new = s - f / df if df > 0.0 else 0.5 * (lo + hi)
+            if not lo <= s_new <= hi:
+                s_new = 0.5 * (lo + hi)
+            if abs(s_new - s) <= 1e-15:
+                s = s_new
+                break
+            s = s_new
+        self.s = s
+        xs = a1 + s * (2.0 * a2 + 3.0 * s * a3)
+        xss = 2.0 * a2 + 6.0 * s * a3
+        z = self.z0 + s * (self.z1 + s * (self.z2 + s * self.z3))
+        zs = self.z1 + s * (2.0 * self.z2 + 3.0 * s * self.z3)
+        zss = 2.0 * self.z2 + 6.0 * s * self.z3
+        return z, zs / xs, (zss * xs - zs * xss) / xs**3
+
+
+def second_difference(f: np.ndarray, h: np.ndarray) -> np.ndarray:
+    """Fourth-order 5-point second derivative; ``f`` has shape (m, 5) at t + (-2..2) h."""
+    return (-f[:, 0] + 16 * f[:, 1] - 30 * f[:, 2] + 16 * f[:, 3] - f[:, 4]) / (12 * h**2)
+
+
+@dataclass(frozen=True)
+class Leg:
+    """One integrated leg: under foot ``(px, pz)`` of stance ``stance``, from x0 to x1 [m]."""
+
+    stance: int
+    px: float
+    pz: float
+    x0: float
+    x1: float
+    t0: float
+    t1: float
+    sol: object              # scipy's OdeSolution of (u, xd), u = x - px
+    knots: np.ndarray        # the integrator's own steps [s]
+
+    def state(self, t) -> np.ndarray:
+        """(x, xd) at times ``t`` (shape (2, ...))."""
+        y = np.asarray(self.sol(t), float)
+        return np.stack([y[0] + self.px, y[1]])
+
+
+class Trajectory:
+    """The time integration through every stance, with each leg and its samples kept."""
+
+    def __init__(self, path, rtol: float, atol: float) -> None:
+        self.path, self.rtol, self.atol = path, rtol, atol
+        self.breaks = np.asarray(path.x_breaks, float)
+        self.t, self.y = 0.0, None        # y = (x, xd)
+        self.evaluations = 0
+        self.residual = 0.0               # largest residual of eq. (5) [m/s^2]
+        self.roundoff = 0.0               # largest round-off bound of that residual [m/s^2]
+        self.residual_samples = 0
+        self.failure = ""
+        self.legs: list[Leg] = []
+        self.samples: list[tuple[int, np.ndarray, np.ndarray]] = []   # (stance, t, (x, xd))
+
+    def _piece(self, xa: float, xb: float) -> int:
+        k = int(np.searchsorted(self.breaks, 0.5 * (xa + xb), side="right") - 1)
+        return min(max(k, 0), self.path.n_segments - 1)
+
+    def run_to(self, stance: int, foot: np.ndarray, x_stop: float) -> bool:
+        """Integrate under ``foot`` until x reaches ``x_stop``, restarting at every path joint."""
+        px, pz = float(foot[0]), float(foot[1])
+        x_now = float(self.y[0])
+        stops = [float(b) for b in self.breaks[1:-1] if x_now < b < x_stop] + [x_stop]
+        for xb in stops:
+            if xb - float(self.y[0]) <= 1e-15 * max(1.0, abs(xb)):
+                continue
+            if not self._leg(stance, px, pz, xb):
+                return False
+        return True
+
+    def _leg(self, stance: int, px: float, pz: float, xb: float) -> bool:
+        xa, xda = float(self.y[0]), float(self.y[1])
+        graph = PieceGraph(self.path.coeffs[self._piece(xa, xb)])
+        ub = xb - px
+
+        def rhs(_t, y):
+            u, xd = y
+            g, dg, d2g = graph(px + u)
+            return [xd, u * (d2g * xd * xd + G) / (g - pz - u * dg)]
+
+        def reach(_t, y):
+            return y[0] - ub
+
+        def stall(_t, y):
+            return y[1]
+
+        reach.terminal, reach.direction = True, 1.0
+        stall.terminal, stall.direction = True, -1.0
+        span = 100.0 * (1.0 + (xb - xa) / max(xda, 1e-3))   # [s] generous: an event ends it
+        sol = solve_ivp(rhs, (self.t, self.t + span), [xa - px, xda], method="DOP853",
+                        rtol=self.rtol, atol=[self.atol + self.rtol * _LENGTH, self.atol],
+                        events=(reach, stall), dense_output=True)
+        self.evaluations += int(sol.nfev)
+        if sol.status != 1 or len(sol.t_events[0]) == 0:
+            why = ("the CoM stopped (xd = 0)" if len(sol.t_events[1]) else
+                   f"not reached in {span:.3g} s" if sol.status == 0 else sol.message)
+            self.failure = (f"stance {stance} on foot ({px:.4f}, {pz:.4f}) m did not reach "
+                            f"x={xb:.6f} m: {why}")
+            return False
+        t_end = float(sol.t_events[0][0])
+        leg = Leg(stance, px, pz, xa, xb, self.t, t_end, sol.sol, np.asarray(sol.t, float))
+        self.legs.append(leg)
+        self._measure(leg)
+        y_end = np.array(sol.y_events[0][0], float)
+        self.t, self.y = t_end, np.array([y_end[0] + px, y_end[1]])
+        return True
+
+    def _measure(self, leg: Leg) -> None:
+        """Residual of eq. (5) by numerical differentiation of the dense output; keep samples.
+
+        ``u = x - p_x`` is differenced (the integrator's own variable); ``z = g(x)`` is evaluated
+        at ``x = p_x + u`` and carries a round-off of about ``eps * |x| * |g'|``, amplified by
+        ``FD_ROUNDOFF_GAIN / h^2`` in the second difference: that bound is kept in ``roundoff``.
+        """
+        ts = leg.knots
+        a, b = ts[:-1], ts[1:]
+        width = b - a
+        keep = width >= _FD_MIN_INTERVAL
+        if not np.any(keep):    # a short leg: difference it as one interval, if not too short
+            a, width = ts[:1], ts[-1:] - ts[:1]
+            keep = width >= _FD_MIN_LEG
+        a, width = a[keep], width[keep]
+        self.residual_samples += int(a.size * len(_FD_FRACTIONS))
+        frac = np.asarray(_FD_FRACTIONS)
+        centres = (a[:, None] + frac[None, :] * width[:, None]).ravel()
+        eps = np.finfo(float).eps
+        if centres.size:
+            h = np.repeat(np.minimum(_FD_STEP, width / 10.0), len(frac))
+            stencil = centres[:, None] + h[:, None] * np.arange(-2, 3)[None, :]
+            u = np.asarray(leg.sol(stencil.ravel()), float)[0].reshape(stencil.shape)
+            x = leg.px + u
+            g, dg, _ = self.path.derivatives(x.ravel())
+            z = np.asarray(g, float).reshape(x.shape)
+            slope = np.abs(np.asarray(dg, float).reshape(x.shape)[:, 2])
+            udd = second_difference(u, h)
+            zdd = second_difference(z, h)
+            ratio = np.abs(u[:, 2] / (z[:, 2] - leg.pz))
+            res = np.abs(udd - u[:, 2] * (zdd + G) / (z[:, 2] - leg.pz))
+            scale_u = np.max(np.abs(u), axis=1)
+            scale_z = np.max(np.abs(z), axis=1) + slope * np.abs(x[:, 2])   # z's, and x's via g'
+            bound = FD_ROUNDOFF_GAIN * eps * (scale_u + ratio * scale_z) / h**2
+            self.residual = max(self.residual, float(res.max()))
+            self.roundoff = max(self.roundoff, float(bound.max()))
+        t_all = np.concatenate([ts, centres])
+        self.samples.append((leg.stance, t_all, leg.state(t_all)))
