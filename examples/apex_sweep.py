@@ -27,7 +27,7 @@ def main(velocities=VELOCITIES) -> list[dict]:
     problem = planner.load_problem(SPEC)
     problem = replace(problem, solver=replace(problem.solver, foot_search="grid"))
     path_plan = plan_com_path(problem.terrain, problem.robot, problem.com_path,
-                              method=problem.solver.path_search)
+                              method=problem.solver.path_search, gait=problem.gait)
     path, terrain = path_plan.path, problem.terrain
 
     # -- 2. Candidate second feet over the whole terrain ahead of F0 ----------------------

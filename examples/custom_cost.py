@@ -83,7 +83,8 @@ class NormalForceCap(planner.StanceLimit):
 def main(name: str = "paper_fig5d") -> dict[str, planner.Plan]:
     # -- 4. One problem, one CoM path, several costs and limits ----------------------------------
     problem = planner.load_problem(shipped_problem(name))
-    path_plan = planner.plan_com_path(problem.terrain, problem.robot, problem.com_path)
+    path_plan = planner.plan_com_path(problem.terrain, problem.robot, problem.com_path,
+                                      gait=problem.gait)
     grid_only = replace(problem, solver=replace(problem.solver, foot_search="grid"))
     plans = {
         "strain energy S": planner.solve(problem, path_plan=path_plan),

@@ -34,7 +34,7 @@ class FarthestStepPlanner(planner.Planner):
 
     def plan(self, ctx):
         problem, path, model = ctx.problem, ctx.path, ctx.model
-        terrain, gait = problem.terrain, problem.gait
+        terrain, gait = ctx.terrain, problem.gait      # the terrain less its keep-out zones
         back = first_foot(problem)
         for i in range(1, gait.max_steps + 1):
             v1, v2 = apex_velocity(gait, i - 1), apex_velocity(gait, i)

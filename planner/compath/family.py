@@ -1,5 +1,6 @@
-"""The family: every free waypoint height sampled across its corridor interval, and the
-shortest feasible combination by dynamic programming (docs/math.md section 2).
+"""The family: every free waypoint height sampled across its corridor interval (plus the
+heights that continue a straight line, :func:`~planner.compath.chain.straight_heights`), and
+the shortest feasible combination by dynamic programming (docs/math.md section 2).
 
 A segment candidate is rejected if it folds back in x, leaves the corridor or, when
 ``com_path.max_d2z`` is set, bends more than it (``|d2z/dx2|`` at its pieces' ends, exact for
@@ -18,7 +19,7 @@ import numpy as np
 from ..errors import InfeasibleError
 from ..geometry import cubic
 from ..geometry.ogh import Curve, hermite_curve
-from .chain import Chain, curves_at
+from .chain import Chain, curves_at, straight_heights
 from .corridor import CORRIDOR_TOL, SegmentCheck, batch_margin, end_d2z
 from .length import batch_length
 
@@ -47,8 +48,9 @@ class FamilyMember(NamedTuple):
 def family_optimum(chain: Chain, terrain, c_min, c_max, z_samples: int,
             max_d2z: float | None = None):
     """Exact DP over the sampled heights; returns (z, length, members)."""
-    cands = [np.array([z]) if z is not None else np.linspace(lo, hi, z_samples)
-             for z, lo, hi in zip(chain.z_fixed, chain.lo, chain.hi)]
+    cands = [np.array([z]) if z is not None else np.union1d(np.linspace(lo, hi, z_samples), line)
+             for z, lo, hi, line in zip(chain.z_fixed, chain.lo, chain.hi,
+                                        straight_heights(chain))]
     members: list[FamilyMember] = []
     best = np.zeros(1)                       # the start height is fixed
     back = []

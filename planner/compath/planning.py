@@ -27,6 +27,7 @@ from dataclasses import dataclass, field
 
 from ..geometry.ogh import Curve
 from ..geometry.path import ComPath
+from ..model.dynamics import G
 from .chain import build_chain, curves_at
 from .corridor import CORRIDOR_TOL, corridor_margin, min_dx_ds
 from .family import FamilyMember, family_optimum
@@ -92,8 +93,26 @@ class PathPlan:
                 "corridor_margin_x": where, "min_dx_ds": dx}
 
 
+#: ``com_path.max_d2z: auto`` bounds ``|d2z/dx2|`` by this fraction of ``G / v_max^2``
+#: (``v_max`` the gait's largest apex velocity), docs/math.md section 2: at apex speed the
+#: path's bending then moves the vertical acceleration by at most half of gravity.
+AUTO_D2Z_FRACTION = 0.5
+
+
+def d2z_bound(max_d2z, gait=None) -> float | None:
+    """The bound on ``|d2z/dx2|`` [1/m] a ``com_path.max_d2z`` value asks for: the number,
+    None (no bound), or for ``"auto"`` :data:`AUTO_D2Z_FRACTION` ``* G / v_max^2`` of ``gait``."""
+    if max_d2z != "auto":
+        return None if max_d2z is None else float(max_d2z)
+    if gait is None:
+        raise ValueError("com_path.max_d2z is 'auto', which follows from the gait's apex "
+                         "velocity: pass gait=problem.gait, or set max_d2z to a number or None")
+    return AUTO_D2Z_FRACTION * G / float(gait.max_apex_velocity) ** 2
+
+
 def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_per_piece: int = 16,
-                  z_samples: int | None = None, max_iter: int = 200) -> PathPlan:
+                  z_samples: int | None = None, max_iter: int = 200, *,
+                  gait=None) -> PathPlan:
     """Plan the minimum-length CoM path through the waypoints inside the corridor.
 
     Parameters
@@ -104,8 +123,9 @@ def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_pe
     robot
         Provides ``com_offset = (c_min, c_max)`` [m].
     com_path_spec
-        ``start`` (with z), ``waypoints`` (z fixed or None), ``z_samples`` and, optionally,
-        ``max_d2z`` [1/m]: the largest ``|d2z/dx2|`` allowed (None: no bound).
+        ``start`` (with z), ``waypoints`` (z fixed or None), ``z_samples`` and ``max_d2z``
+        [1/m]: the largest ``|d2z/dx2|`` allowed (None: no bound; ``"auto"``: from ``gait``,
+        see :func:`d2z_bound`).
     method
         ``"family"`` (sampled heights only) or ``"nlp"`` (family, then Ipopt).
     samples_per_piece
@@ -115,6 +135,8 @@ def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_pe
         Heights sampled per free waypoint; default ``com_path_spec.z_samples``.
     max_iter
         Ipopt iteration limit [-].
+    gait
+        The problem's gait (its largest apex velocity), needed when ``max_d2z`` is ``"auto"``.
 
     Returns
     -------
@@ -133,11 +155,14 @@ def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_pe
     c_min, c_max = (float(v) for v in robot.com_offset)
     chain = build_chain(terrain, robot, com_path_spec)
     n_z = int(z_samples if z_samples is not None else com_path_spec.z_samples)
-    max_d2z = com_path_spec.max_d2z
+    max_d2z = d2z_bound(com_path_spec.max_d2z, gait)
     z_fam, len_fam, members = family_optimum(chain, terrain, c_min, c_max, n_z, max_d2z)
     t1 = time.perf_counter()
     z, method_used, status, len_nlp, nlp_info = z_fam, "family", "Not_Run", None, {}
-    if method == "nlp" and chain.free:
+    level = len_fam <= (chain.x[-1] - chain.x[0]) * (1.0 + 1e-12)
+    if method == "nlp" and chain.free and level:
+        status = "Not_Run: the family optimum is level and straight, the shortest possible path"
+    elif method == "nlp" and chain.free:
         out = solve_path_nlp(chain, terrain, c_min, c_max, z_fam, samples_per_piece, max_iter,
                    max_d2z=max_d2z)
         z_nlp, status, len_nlp = out.z, out.status, out.length

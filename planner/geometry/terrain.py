@@ -250,9 +250,11 @@ class Terrain:
         grid = grid[grid <= hi]
         special = np.concatenate([self.vertices_x, np.ravel(self.no_step)])
         verts = np.unique(special[(special >= lo) & (special <= hi)])
-        if verts.size:
-            near = np.min(np.abs(grid[:, None] - verts[None, :]), axis=1) <= DEDUP_TOL
-            grid = grid[~near]
+        if verts.size:     # the nearest vertex of each grid point: below or above it
+            k = np.searchsorted(verts, grid)
+            below = np.abs(grid - verts[np.clip(k - 1, 0, verts.size - 1)])
+            above = np.abs(verts[np.clip(k, 0, verts.size - 1)] - grid)
+            grid = grid[np.minimum(below, above) > DEDUP_TOL]
         xs = np.sort(np.concatenate([grid, verts]))
         keep = np.append(True, np.diff(xs) > DEDUP_TOL)
         xs = xs[keep]
@@ -308,3 +310,47 @@ class Terrain:
                     cut.append((q, c))
             spans = cut
         return spans
+
+
+def merge_intervals(intervals) -> tuple[tuple[float, float], ...]:
+    """Closed x-intervals sorted and merged where they overlap or touch [m]."""
+    merged: list[list[float]] = []
+    for a, b in sorted((float(a), float(b)) for a, b in intervals if b > a):
+        if merged and a <= merged[-1][1]:
+            merged[-1][1] = max(merged[-1][1], b)
+        else:
+            merged.append([a, b])
+    return tuple((a, b) for a, b in merged)
+
+
+def keep_out_intervals(terrain: Terrain, margin: float = 0.0, max_slope: float | None = None,
+                       x_range: tuple[float, float] | None = None):
+    """Where a foothold may not land, as open x-intervals [m] (docs/math.md section 6).
+
+    The terrain's ``no_step`` zones and, when ``max_slope`` is given, every piece steeper than
+    it (``|slope| > max_slope``: a foot there would need a friction coefficient above
+    ``max_slope`` to stand with a vertical leg), each widened by ``margin`` on both sides; and,
+    when ``x_range`` is given, everything outside it (the CoM path's extent: the apex over a
+    foothold must lie on the path). Sorted and merged.
+    """
+    zones = [(a - margin, b + margin) for a, b in terrain.no_step]
+    if max_slope is not None:
+        xs = terrain.points[:, 0]
+        steep = np.flatnonzero(np.abs(terrain.slopes) > max_slope)
+        zones += [(float(xs[k]) - margin, float(xs[k + 1]) + margin) for k in steep]
+    if x_range is not None:
+        t_min, t_max = terrain.x_range
+        lo, hi = float(x_range[0]), float(x_range[1])
+        zones += [(min(t_min, lo) - 1.0, lo), (hi, max(t_max, hi) + 1.0)]
+    return merge_intervals(zones)
+
+
+def foothold_terrain(terrain, margin: float = 0.0, max_slope: float | None = None,
+                     x_range: tuple[float, float] | None = None):
+    """The terrain the footstep searches see: ``terrain`` with :func:`keep_out_intervals` as
+    its no-step zones (heights and slopes unchanged). A :class:`TerrainModel` other than a
+    :class:`Terrain` keeps its own foothold rules and is returned as it is."""
+    if not isinstance(terrain, Terrain):
+        return terrain
+    zones = keep_out_intervals(terrain, margin, max_slope, x_range)
+    return terrain if zones == terrain.no_step else Terrain(terrain.points, zones)

@@ -62,8 +62,10 @@ _TEXT = {
                         "lower the apex velocity or flatten the CoM path"),
     Reason.FRICTION: ("friction cone exceeded",
                       "raise robot.friction, lower the apex velocity or flatten the CoM path"),
-    Reason.NO_STEP: ("foothold in a no-step zone",
-                     "widen robot.step_length to reach past the no-step zone, or move it"),
+    Reason.NO_STEP: ("foothold in a keep-out zone (a no-step zone or terrain steeper than the "
+                     "friction cone, widened by robot.foot_margin)",
+                     "widen robot.step_length to reach past it, lower robot.foot_margin, raise "
+                     "robot.friction, or move the no-step zone"),
 }
 
 

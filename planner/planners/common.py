@@ -14,6 +14,7 @@ from ..compath.planning import PathPlan, plan_com_path
 from ..errors import InfeasibleError
 from ..geometry.hermite import HermiteSegment
 from ..geometry.path import ComPath
+from ..geometry.terrain import foothold_terrain
 from ..model.limits import Limit
 from ..results.plan import Plan
 from ..results.records import PathReport, StepRecord, TransitionState
@@ -40,6 +41,14 @@ def step_model(problem, cost: StepCost | None = None, limits: tuple[Limit, ...] 
                       step_length=tuple(robot.step_length), leg_length=robot.leg_length,
                       friction=robot.friction, unilateral=True, extra_limits=tuple(limits))
     return model if cost is None else replace(model, cost=cost)
+
+
+def search_terrain(problem, path: ComPath):
+    """The terrain the footstep searches see: the problem's, with no foothold within
+    ``robot.foot_margin`` of a no-step zone or of a piece steeper than the friction cone, nor
+    beyond the CoM path's ends (:func:`planner.geometry.terrain.foothold_terrain`)."""
+    robot = problem.robot
+    return foothold_terrain(problem.terrain, robot.foot_margin, robot.friction, path.x_range)
 
 
 def apex_velocity(gait, foot_index: int) -> float:
@@ -96,8 +105,10 @@ def path_report(path: ComPath, path_plan: PathPlan | None = None) -> PathReport:
 class Context:
     """One planning run: the problem, its CoM path, step model, NLP and the plan so far.
 
-    Planners append to ``steps`` and ``warnings`` and finish with :meth:`plan`; ``timings``
-    [s] collect the phases of the run (``path``, ``nlp_build``, ``steps``, ``total``).
+    Planners search footholds on ``terrain`` (:func:`search_terrain`: the problem's terrain
+    with its keep-out zones), append to ``steps`` and ``warnings`` and finish with
+    :meth:`plan`; ``timings`` [s] collect the phases of the run (``path``, ``nlp_build``,
+    ``steps``, ``total``).
     """
 
     problem: object
@@ -111,6 +122,11 @@ class Context:
     timings: dict[str, float] = field(default_factory=dict)
     steps: list[StepRecord] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
+    terrain: object = None
+
+    def __post_init__(self) -> None:
+        if self.terrain is None:
+            self.terrain = search_terrain(self.problem, self.path)
 
     @property
     def exact_model(self) -> StepModel:
@@ -144,7 +160,7 @@ def plan_path(problem, started: float):
     try:
         return plan_com_path(problem.terrain, problem.robot, problem.com_path,
                              method=problem.solver.path_search,
-                             max_iter=problem.solver.ipopt_max_iter)
+                             max_iter=problem.solver.ipopt_max_iter, gait=problem.gait)
     except InfeasibleError as exc:
         timings = {"total": time.perf_counter() - started}
         partial = Plan(problem, problem.name, "infeasible", chord_path(problem), (),

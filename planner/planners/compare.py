@@ -7,7 +7,7 @@ from ..step.landscape import cost_landscape
 from ..step.select import select
 from ..results.records import CompareRow
 from ..step.costs import StrainEnergy
-from .common import step_model
+from .common import search_terrain, step_model
 
 MATCH_TOL = 1e-6     # cost difference the grid must reach to "match" the NLP
 MAX_HALVINGS = 8     # finest grid tried: grid_step / 2**8
@@ -17,7 +17,7 @@ def matching_spacing(plan, step, model, tol: float = MATCH_TOL, halvings: int = 
     """The coarsest grid spacing (grid_step / 2^k) whose best cost is within ``tol`` of the
     NLP's at this step, measured by running the grid; (spacing, matched)."""
     problem = plan.problem
-    terrain, gait = problem.terrain, problem.gait
+    terrain, gait = search_terrain(problem, plan.path), problem.gait
     target = step.nlp.cost
     spacing = problem.solver.grid_step
     for _ in range(halvings + 1):

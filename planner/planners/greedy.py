@@ -13,6 +13,7 @@ import numpy as np
 
 from ..results.plan import Plan
 from ..results.records import GridSummary, LandscapeSummary, NlpSummary, StepRecord
+from ..step.contact import step_contact
 from ..step.grid import GridResult, grid_search
 from ..step.refine import NlpResult, nlp_search
 from .base import Planner
@@ -35,7 +36,7 @@ class GreedyPlanner(Planner):
 
     def plan(self, ctx: Context) -> Plan:
         problem, path, model = ctx.problem, ctx.path, ctx.model
-        terrain, gait, solver = problem.terrain, problem.gait, problem.solver
+        terrain, gait, solver = ctx.terrain, problem.gait, problem.solver
         exact_model = ctx.exact_model
         nlp = ctx.nlp
         back = first_foot(problem)
@@ -52,7 +53,8 @@ class GreedyPlanner(Planner):
                 lo, hi = back[0] + model.step_length[0], back[0] + model.step_length[1]
                 ctx.timings["steps"] = time.perf_counter() - t_loop
                 raise ctx.fail(f"step {i}: no feasible foothold from x={back[0]:.4f} m in "
-                               f"[{lo:.4f}, {hi:.4f}] m ({grid.evaluated} candidates: {why}); "
+                               f"[{lo:.4f}, {hi:.4f}] m ({grid.evaluated} candidate"
+                               f"{'' if grid.evaluated == 1 else 's'}: {why}); "
                                f"{hints}", step=i, reasons=counts)
             step_warnings: list[str] = []
             chosen, nlp_res = grid.foot, None
@@ -86,7 +88,8 @@ class GreedyPlanner(Planner):
             record = StepRecord(i, back.copy(), np.asarray(chosen, float).copy(),
                                 float(final.cost[0]), transition_state(final), v1, v2,
                                 grid_summary(grid), nlp_summary(nlp_res) if nlp_res else None,
-                                LandscapeSummary.of(grid.landscape), tuple(step_warnings))
+                                LandscapeSummary.of(grid.landscape), tuple(step_warnings),
+                                step_contact(final, terrain))
             ctx.steps.append(record)
             if ctx.progress is not None:
                 ctx.progress(i, record)

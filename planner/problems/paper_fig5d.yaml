@@ -6,8 +6,11 @@ terrain:
 robot:
   com_offset: [0.80, 1.10]
   step_length: [0.10, 0.40]
+  friction: null                  # the paper's rule: no friction cone
+  foot_margin: 0                  # and no margin from edges
 com_path:
   start: {x: -0.9, z: 0.95, heading: 0}
+  max_d2z: null                   # the paper's minimum-length path, unbounded bend
   waypoints:
     - {x: 0.1, heading: 0}
     - {x: 0.8, heading: 0}

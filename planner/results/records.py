@@ -10,6 +10,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..step.contact import ContactMeasures
+
 
 def _point(v) -> np.ndarray:
     out = np.array(v, dtype=float).reshape(2)
@@ -123,6 +125,7 @@ class StepRecord:
     nlp: NlpSummary | None = None
     landscape: LandscapeSummary | None = field(default=None, repr=False)
     warnings: tuple[str, ...] = ()
+    contact: ContactMeasures | None = None   # margins to the contact limits (all measured)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "back", _point(self.back))

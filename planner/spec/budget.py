@@ -10,8 +10,8 @@ path family (:mod:`planner.compath.family`)
 path NLP (:mod:`planner.compath.nlp`)
     one Ipopt problem over the free heights (time only; its memory is CasADi's, untraced).
 candidate grid (``Terrain.candidates``)
-    the step window's grid points against the terrain vertices in it: a
-    (grid points x vertices) matrix per step.
+    the step window's grid points and the terrain vertices in it, merged and deduplicated
+    (sorted arrays, linear in their number).
 landscapes (:mod:`planner.step.landscape`)
     per step, every candidate's phase curves, (candidates x nodes) arrays: ``nodes`` = 20
     Chebyshev nodes per panel (the StepModel's) times the panels (1 to 3 pieces per path
@@ -28,7 +28,7 @@ stage                     sizes measured                           per unit
 ========================  =======================================  ===========================
 path family               615 / 3,535 / 28,536 / 30,401 curves     2.9-4.3 kB, 55-64 us a curve
 path NLP                  20 and 80 free waypoints                 0.5 s, 1.25 s (16 ms each)
-candidate grid            3,001 / 11,001 grid x 1,001 vertices     16.0 B, 3-16 ns a pair
+candidate grid            17,500 / 107,500 points (grid+vertices)  55-82 B, 0.2-0.35 us a point
 landscape, exact          31 / 301 / 3,001 / 30,001 cand. x 20     390-434 B, 1.2 us a node
 landscape, perturbation   31 x 101 / 1,001 / 10,001; 301 x 1,001   430-442 B a node;
                                                                    1.2 us a node + 16 us a step
@@ -70,9 +70,10 @@ FAMILY_SECONDS_PER_CURVE = 65e-6
 #: Path NLP: seconds per free waypoint, plus building it.
 PATH_NLP_SECONDS_PER_FREE = 0.02
 PATH_NLP_SECONDS_FIXED = 0.3
-#: Candidate grid: bytes and seconds per (grid point, vertex in the window) pair.
-CANDIDATE_BYTES_PER_PAIR = 16.0
-CANDIDATE_SECONDS_PER_PAIR = 16e-9
+#: Candidate grid: bytes and seconds per point (grid point or vertex in the window); measured
+#: 55-82 B and 0.2-0.35 us per point at 17,500 and 107,500 points.
+CANDIDATE_BYTES_PER_POINT = 100.0
+CANDIDATE_SECONDS_PER_POINT = 0.4e-6
 #: Landscape: bytes and seconds per (candidate, node); seconds per Euler step; per landscape.
 LANDSCAPE_BYTES_PER_NODE = 440.0
 LANDSCAPE_SECONDS_PER_NODE = 1.2e-6
@@ -198,12 +199,11 @@ def estimate(problem) -> Estimate:
     n_steps = steps_needed(problem)
     capped = n_steps == gait.max_steps and (
         s_min == 0 or gait.max_steps < (gait.goal_x - gait.first_foot) / s_min)
-    pairs = n_grid * n_verts
-    per_step = CANDIDATE_SECONDS_PER_PAIR * pairs
+    per_step = CANDIDATE_SECONDS_PER_POINT * n_cand
     grid_field = "solver.grid_step" if n_grid >= n_verts else "terrain"
     stages.append(Stage("candidate grid", grid_field,
-                        f"{n_grid} grid points x {n_verts} vertices",
-                        SAFETY * CANDIDATE_BYTES_PER_PAIR * pairs, SAFETY * per_step * n_steps,
+                        f"{n_grid} grid points + {n_verts} vertices",
+                        SAFETY * CANDIDATE_BYTES_PER_POINT * n_cand, SAFETY * per_step * n_steps,
                         "raise solver.grid_step or use a terrain with fewer vertices",
                         SAFETY * per_step))
 

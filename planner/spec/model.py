@@ -10,6 +10,12 @@ import numpy as np
 
 from ..geometry.terrain import Terrain
 
+#: Coulomb friction coefficient of a spec that does not set ``robot.friction`` [-]: rubber feet
+#: on dry rock or concrete reach 0.7-1, on wet or dusty ground about 0.5-0.7.
+DEFAULT_FRICTION = 0.7
+#: Distance a foothold keeps from no-step zones and from terrain pieces steeper than the friction
+#: cone [m] when the spec does not set ``robot.foot_margin``: about a foot's radius.
+DEFAULT_FOOT_MARGIN = 0.02
 
 @dataclass(frozen=True)
 class Robot:
@@ -24,13 +30,18 @@ class Robot:
     leg_length
         Largest foot-to-CoM distance over a stance [m]; ``None``: not checked.
     friction
-        Coulomb friction coefficient mu > 0 [-]; ``None``: not checked.
+        Coulomb friction coefficient mu > 0 [-] (default :data:`DEFAULT_FRICTION`); ``None``:
+        frictionless rule, no cone (the paper's).
+    foot_margin
+        Distance [m] a foothold keeps from no-step zones and from terrain pieces steeper than
+        the friction cone (``|slope| > friction``), >= 0; default :data:`DEFAULT_FOOT_MARGIN`.
     """
 
     com_offset: tuple[float, float]
     step_length: tuple[float, float]
     leg_length: float | None = None
-    friction: float | None = None
+    friction: float | None = DEFAULT_FRICTION
+    foot_margin: float = DEFAULT_FOOT_MARGIN
 
 
 @dataclass(frozen=True)
@@ -65,14 +76,16 @@ class ComPathSpec:
     z_samples
         Heights sampled per free waypoint in the path family [-], ``>= 3``.
     max_d2z
-        Optional bound on the path's ``|d2z/dx2|`` [1/m], > 0; None leaves it free. At
-        horizontal speed ``v`` the CoM's vertical acceleration is about ``v^2 * d2z/dx2``.
+        Bound on the path's ``|d2z/dx2|`` [1/m], > 0; ``None`` leaves it free (the paper's
+        rule); ``"auto"`` (the default) follows from the gait, see
+        :func:`planner.compath.planning.d2z_bound`. At horizontal speed ``v`` the CoM's vertical acceleration is
+        about ``v^2 * d2z/dx2``.
     """
 
     start: Waypoint
     waypoints: tuple[Waypoint, ...]
     z_samples: int = 41
-    max_d2z: float | None = None
+    max_d2z: float | str | None = "auto"
 
 
 @dataclass(frozen=True)
@@ -103,6 +116,11 @@ class Gait:
     apex_velocities: tuple[float, ...] | None = None
     progress_weight: float = 0.0
     max_steps: int = 200
+
+    @property
+    def max_apex_velocity(self) -> float:
+        """The largest apex velocity of the gait [m/s]."""
+        return max((self.apex_velocity,) + tuple(self.apex_velocities or ()))
 
     def apex_velocity_at(self, i: int) -> float:
         """Apex velocity [m/s] over foothold ``i`` (F0 is 0)."""
@@ -214,12 +232,13 @@ class Problem:
         return {
             "name": self.name,
             "terrain": self._terrain_dict(),
-            "robot": drop_none({
-                "com_offset": list(r.com_offset), "step_length": list(r.step_length),
-                "leg_length": r.leg_length, "friction": r.friction}),
-            "com_path": drop_none({"start": waypoint(c.start),
-                                   "waypoints": [waypoint(w) for w in c.waypoints],
-                                   "z_samples": c.z_samples, "max_d2z": c.max_d2z}),
+            "robot": {**drop_none({"com_offset": list(r.com_offset),
+                                   "step_length": list(r.step_length),
+                                   "leg_length": r.leg_length}),
+                      "friction": r.friction, "foot_margin": r.foot_margin},
+            "com_path": {"start": waypoint(c.start),
+                         "waypoints": [waypoint(w) for w in c.waypoints],
+                         "z_samples": c.z_samples, "max_d2z": c.max_d2z},
             "gait": drop_none({
                 "apex_velocity": g.apex_velocity, "first_foot": g.first_foot, "goal_x": g.goal_x,
                 "apex_velocities": None if g.apex_velocities is None else list(g.apex_velocities),

@@ -17,7 +17,8 @@ from ..geometry.terrain import Terrain
 from .bounds import (FOOT_SEARCHES, MAX_GRID_CANDIDATES, MAX_IPOPT_ITER, MAX_MAGNITUDE,
                      MAX_PERTURBATION_STEPS, MAX_STEPS, MAX_TERRAIN_POINTS, MAX_Z_SAMPLES,
                      PATH_SEARCHES, PHASES, TIE_BREAKS, TRANSITIONS)
-from .model import ComPathSpec, Gait, Robot, SolverOptions, Waypoint
+from .model import (DEFAULT_FOOT_MARGIN, DEFAULT_FRICTION, ComPathSpec, Gait, Robot,
+                    SolverOptions, Waypoint)
 from .yaml_io import one_line
 
 # Tolerance [m] when testing a waypoint height against the corridor.
@@ -202,7 +203,8 @@ def check_generator_size(c: Checker, name: str, kwargs: dict[str, Any]) -> None:
 
 
 def parse_robot(c: Checker, raw: Any) -> Robot:
-    sec = c.mapping(raw, "robot", ("com_offset", "step_length"), ("leg_length", "friction"))
+    sec = c.mapping(raw, "robot", ("com_offset", "step_length"),
+                    ("leg_length", "friction", "foot_margin"))
     c_min, c_max = c.pair(sec["com_offset"], "robot.com_offset", "[c_min, c_max]")
     if not c_min > 0:
         raise c.error("robot.com_offset", f"c_min ({c_min:g}) must be > 0 m; the corridor "
@@ -218,7 +220,9 @@ def parse_robot(c: Checker, raw: Any) -> Robot:
                       "swap or widen the window")
     return Robot((c_min, c_max), (s_min, s_max),
                  c.optional_number(sec.get("leg_length"), "robot.leg_length", gt=0, unit="m"),
-                 c.optional_number(sec.get("friction"), "robot.friction", gt=0))
+                 c.optional_number(sec.get("friction", DEFAULT_FRICTION), "robot.friction", gt=0),
+                 c.number(sec.get("foot_margin", DEFAULT_FOOT_MARGIN), "robot.foot_margin", ge=0,
+                          unit="m"))
 
 
 def parse_waypoint(c: Checker, raw: Any, where: str, z_required: bool) -> Waypoint:
@@ -239,7 +243,9 @@ def parse_com_path(c: Checker, raw: Any) -> ComPathSpec:
                 for i, w in enumerate(items))
     z_samples = c.integer(sec.get("z_samples", 41), "com_path.z_samples", ge=3,
                           le=MAX_Z_SAMPLES)
-    max_d2z = c.optional_number(sec.get("max_d2z"), "com_path.max_d2z", gt=0.0, unit="1/m")
+    max_d2z = sec.get("max_d2z", "auto")
+    if max_d2z != "auto":
+        max_d2z = c.optional_number(max_d2z, "com_path.max_d2z", gt=0.0, unit="1/m (or auto)")
     return ComPathSpec(start, wps, z_samples, max_d2z)
 
 

@@ -4,7 +4,7 @@ that piece's best grid point (docs/math.md section 6)."""
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -17,7 +17,11 @@ from .landscape import cost_landscape
 from .model import StepModel
 from .select import TIE_TOL, score, tie_tolerance
 
-SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
+#: Ipopt statuses of a converged solve. "Search_Direction_Becomes_Too_Small" is Ipopt's report
+#: of a point it cannot improve at machine precision (here: an optimum on a bound of the
+#: foot's piece, the window's minimum step); every optimum is re-evaluated by the numpy
+#: landscape before it is used, whatever its status.
+SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Search_Direction_Becomes_Too_Small")
 
 
 @dataclass(frozen=True)
@@ -131,6 +135,9 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
         iterations += sol.iterations
         statuses.append(sol.status)
         if np.all(np.isfinite(sol.foot)):
+            # the foot's path coordinate is bounded exactly; its x can round past the piece
+            x = float(np.clip(sol.foot[0], xa, xb))
+            sol = replace(sol, foot=np.array([x, slope * x + intercept]))
             solutions.append(sol)
             slopes.append(slope)
     if solutions:   # one batched landscape checks every per-piece optimum

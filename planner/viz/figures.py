@@ -67,6 +67,13 @@ _CHOSEN = dict(marker="*", color="tab:red", ms=13, mec="k", mew=0.6, ls="none", 
 
 
 # -- shared data -----------------------------------------------------------------------------
+def paper_rules(problem):
+    """``problem`` under the paper's rules: no friction cone, no foot margin, an unbounded
+    bend of the minimum-length CoM path (the figures are counterparts of the paper's)."""
+    return replace(problem, robot=replace(problem.robot, friction=None, foot_margin=0.0),
+                   com_path=replace(problem.com_path, max_d2z=None))
+
+
 class PaperData:
     """Problems, CoM paths and plans of Figs. 2 and 5-8, each computed once on first use.
 
@@ -92,9 +99,10 @@ class PaperData:
         self._ready: dict[str, object] = dict(plans or {})
 
     def problem(self, name: str):
-        """The problem loaded from ``problems_dir/name.yaml``."""
+        """The problem loaded from ``problems_dir/name.yaml``, under the paper's rules
+        (:func:`paper_rules`)."""
         if name not in self._problems:
-            self._problems[name] = load_problem(self.problems_dir / f"{name}.yaml")
+            self._problems[name] = paper_rules(load_problem(self.problems_dir / f"{name}.yaml"))
         return self._problems[name]
 
     def path_plan(self, name: str):
@@ -102,7 +110,7 @@ class PaperData:
         if name not in self._path_plans:
             p = self.problem(name)
             self._path_plans[name] = plan_com_path(p.terrain, p.robot, p.com_path,
-                                                   method=p.solver.path_search)
+                                                   method=p.solver.path_search, gait=p.gait)
         return self._path_plans[name]
 
     def problem_at(self, name: str, apex_velocity: float | None = None):
@@ -233,7 +241,7 @@ def figure_2(data: PaperData | None = None) -> plt.Figure:
         if offset is not None:
             p = replace(p, robot=replace(p.robot, com_offset=offset))
         pp = plan_com_path(p.terrain, p.robot, p.com_path, method="family",
-                           z_samples=FAMILY_SAMPLES)
+                           z_samples=FAMILY_SAMPLES, gait=p.gait)
         _family_panel(ax, p, pp, title)
     p = data.problem("paper_fig5d")
     pp = data.path_plan("paper_fig5d")

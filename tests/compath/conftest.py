@@ -26,7 +26,7 @@ def make_robot(c_min: float, c_max: float) -> Robot:
 def make_step_spec(z_samples: int = 21) -> ComPathSpec:
     return ComPathSpec(Waypoint(-0.8, 0.0, 0.95),
                        (Waypoint(-0.2, 0.0), Waypoint(0.6, 0.0), Waypoint(1.8, 0.0, 1.10)),
-                       z_samples=z_samples)
+                       z_samples=z_samples, max_d2z=None)
 
 
 def dense_margin(path: ComPath, terrain: Terrain, c_min: float, c_max: float, n: int) -> float:

@@ -42,7 +42,8 @@ def test_too_narrow_corridor_names_the_waypoint(step_terrain, robot, step_spec):
 
 
 def test_backward_headings_fold_back(step_terrain, robot):
-    spec = ComPathSpec(Waypoint(-0.8, 0.0, 0.95), (Waypoint(0.0, 2.5, 0.95),), z_samples=5)
+    spec = ComPathSpec(Waypoint(-0.8, 0.0, 0.95), (Waypoint(0.0, 2.5, 0.95),), z_samples=5,
+                       max_d2z=None)
     with pytest.raises(InfeasibleError, match="folds back"):
         plan_com_path(step_terrain, robot(0.85, 1.10), spec)
 

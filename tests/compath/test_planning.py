@@ -23,7 +23,7 @@ from planner.spec.loader import ComPathSpec, Waypoint, load_problem
 def test_flat_terrain_level_headings_give_the_straight_line(robot, certified):
     flat = Terrain([[-1.0, 0.0], [0.0, 0.0], [2.0, 0.0]])
     spec = ComPathSpec(Waypoint(-0.8, 0.0, 0.95), (Waypoint(0.6, 0.0), Waypoint(1.8, 0.0, 0.95)),
-                       z_samples=41)
+                       z_samples=41, max_d2z=None)
     plan = plan_com_path(flat, robot(0.85, 1.10), spec)
     assert plan.waypoint_z == pytest.approx((0.95, 0.95), abs=1e-9)
     assert plan.length == pytest.approx(2.6, abs=1e-9)
@@ -71,7 +71,7 @@ def test_random_rough_terrain_plans_are_certified(robot, certified, samples, see
     terrain = Terrain(np.column_stack([xs, zs]))
     h = lambda x: float(terrain.height(x))  # noqa: E731
     wps = tuple(Waypoint(x, 0.0) for x in (0.0, 0.9, 1.8)) + (Waypoint(2.7, 0.0, h(2.7) + 0.95),)
-    spec = ComPathSpec(Waypoint(-0.9, 0.0, h(-0.9) + 0.95), wps, z_samples=9)
+    spec = ComPathSpec(Waypoint(-0.9, 0.0, h(-0.9) + 0.95), wps, z_samples=9, max_d2z=None)
     try:
         plan = plan_com_path(terrain, robot(0.85, 1.10), spec, samples_per_piece=samples)
     except InfeasibleError as exc:
@@ -118,7 +118,9 @@ def test_max_d2z_none_changes_nothing(fig5a):
 
 def test_max_d2z_spec_round_trip_and_mistakes(fig5a):
     raw = load_problem(fig5a).to_dict()
-    assert "max_d2z" not in raw["com_path"]
+    assert raw["com_path"]["max_d2z"] is None          # the paper's rule, written explicitly
+    raw["com_path"].pop("max_d2z")
+    assert load_problem(raw).com_path.max_d2z == "auto"   # the default
     raw["com_path"]["max_d2z"] = 3.0
     p = load_problem(raw)
     assert p.com_path.max_d2z == 3.0

@@ -79,7 +79,7 @@ CASES = {
     # D = (z - p_z) - (x - p_x) g' is about 1 mm; still certified (D > 0 everywhere)
     "lever_near_zero": (spec_with(
         terrain={"points": [[-1.0, 0.0], [2.0, 2.1]]},
-        robot={"com_offset": [0.0005, 0.0015], "step_length": [0.05, 0.40]},
+        robot={"com_offset": [0.0005, 0.0015], "step_length": [0.05, 0.40], "friction": None},
         com_path={"start": {"x": -0.8, "z": 0.141, "heading": 34.99202019855866},
                   "waypoints": [{"x": 1.0, "heading": 34.99202019855866}]},
         gait={"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.0, "max_steps": 10}),

@@ -38,7 +38,8 @@ def custom():
 @pytest.fixture(scope="module")
 def fig5d():
     problem = planner.load_problem(shipped_problem("paper_fig5d"))
-    return problem, planner.plan_com_path(problem.terrain, problem.robot, problem.com_path)
+    return problem, planner.plan_com_path(problem.terrain, problem.robot, problem.com_path,
+                                          gait=problem.gait)
 
 
 # -- a cost -----------------------------------------------------------------------------------

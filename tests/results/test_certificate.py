@@ -239,7 +239,7 @@ def test_friction_and_leg_length_are_enforced_where_set(plan_of):
 
 
 def test_unset_limits_are_reported_not_enforced(plan_of):
-    checks = verify_plan(plan_of("flat"))["checks"]
+    checks = verify_plan(plan_of("flat", friction=None))["checks"]
     assert "friction_use" not in checks
     # the foot can only push: the normal force is enforced whatever the spec says
     assert checks["normal_force"]["enforced"] and checks["normal_force"]["value"] > 0

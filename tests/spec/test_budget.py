@@ -43,11 +43,14 @@ FREE = [{"x": 0.5, "heading": 0}, {"x": 1.0, "heading": 0}, {"x": 2.2, "z": 0.95
 
 # The cases measured to exhaust a 24 GiB machine or take days, and the field each must name.
 REFUSED = {
-    # 100k grid points against the ~8k terrain vertices in a window: a 7.45 GiB matrix.
+    # 100k grid points and ~8k terrain vertices in a window: it asked for a 7.45 GiB matrix
+    # before the candidates were merged in linear memory; its landscapes (108k candidates x 40
+    # nodes, about 2 GiB) are still over a 2 GiB budget.
     "grid_step_on_dense_terrain": (spec(
         terrain={"generator": "rough", "x_range": [-1.0, 2.5], "spacing": 3.6e-5,
                  "amplitude": 0.0, "seed": 1},
-        robot__step_length=[0.1, 0.399], solver__grid_step=3e-6), "solver.grid_step"),
+        robot__step_length=[0.1, 0.399],
+        solver={"grid_step": 3e-6, "memory_budget": 2.0}), "solver.grid_step"),
     "perturbation_steps_maximum": (spec(
         solver={"phase": "perturbation", "perturbation_steps": 1_000_000}),
         "solver.perturbation_steps"),
