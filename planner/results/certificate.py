@@ -217,7 +217,7 @@ def verify_plan(plan, problem=None, rtol: float = INTEGRATION_RTOL,
         foothold), ``stances`` (per foot), ``energies`` (the certificate's own S per step),
         ``integrator`` and ``seconds``. Every number is a plain float (JSON-ready).
     """
-    source = getattr(plan, "source", None)
+    source = plan.source
     data = source if source is not None else plan.to_dict()
     return verify_document(data, plan.problem if problem is None else problem,
                            plan.limits if limits is None else limits, rtol, atol,
@@ -354,7 +354,7 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
         checks["leg_length"] = _check(max(s["max_leg_length"] for s in stances),
                                       None if leg is None else leg + LEG_TOL,
                                       enforced=leg is not None)
-    checks.update(contact_checks(doc, stances))
+    checks.update(contact_checks(doc, path, feet, samples, terrain))
 
     # -- geometry: path, footholds, step window, goal ----------------------------------------
     checks.update(_path_checks(path, problem))

@@ -1,13 +1,117 @@
-"""The certificate's check of the plan's ``contact`` records against its own dense measurements."""
+"""The certificate's check of the plan's ``contact`` records against its own dense measurements.
+
+Step ``k`` (1-based) stands on foothold ``k - 1`` from its apex to the transition and on
+foothold ``k`` from the transition to its apex; the certificate's integrated samples of those
+two half-stances give the step's largest friction ratio and smallest normal force (its own
+formula of the contact force along the leg, written out here) and the leg's clearance: the
+smallest height of the leg over the terrain vertices under it, and of the CoM over the ground
+(the leg's height taken from the CoM end here, from the foot end in the planner).
+"""
 
 from __future__ import annotations
 
-#: Relative mismatch allowed between a recorded contact measure (the planner's, at its nodes)
-#: and the certificate's (on the integrated samples, between the nodes too) [-].
-CONTACT_RTOL = 1e-3
+import math
+
+import numpy as np
+
+from ..model.dynamics import G
+from .certificate_checks import Worst, check
+
+#: Relative mismatch allowed between a recorded friction ratio or normal force (the planner's,
+#: at its nodes) and the certificate's (on the integrated samples, between the nodes too) [-].
+#: The extremes can fall between the nodes, at a path joint where d2z/dx2 jumps: measured up to
+#: 1e-3 (stairs' normal force) on the shipped plans.
+CONTACT_RTOL = 1e-2
+#: Absolute slack on the same [-, G]: where a measure is near zero.
+CONTACT_ATOL = 1e-6
+#: Slack on the clearance [m]: the planner's nodes and the certificate's samples are different
+#: instants of the stance.
+CLEARANCE_TOL = 2e-3
 
 
-def contact_checks(doc, stances) -> dict[str, dict]:
-    """Nothing to compare until plan.json records a ``contact`` block."""
-    del doc, stances
-    return {}
+def _half_stance(path, foot, t_y, front: bool):
+    """x, z, zdd [m, m, m/s^2] of the samples of one foot's stance before (``front``) or after
+    the apex over it."""
+    _t, y = t_y
+    x, xd = np.asarray(y[0], float), np.asarray(y[1], float)
+    keep = x <= foot[0] + 1e-12 if front else x >= foot[0] - 1e-12
+    x, xd = x[keep], xd[keep]
+    g, dg, d2g = (np.asarray(v, float) for v in path.derivatives(x))
+    px, pz = float(foot[0]), float(foot[1])
+    xdd = (x - px) * (d2g * xd**2 + G) / (g - pz - (x - px) * dg)
+    return x, g, d2g * xd**2 + dg * xdd
+
+
+def measure(path, foot, halves, terrain) -> tuple[float, float, float]:
+    """(largest friction ratio, smallest normal force [G], smallest leg clearance [m]) over the
+    ``halves`` (x, z, zdd) of a step's stances on ``foot`` (one per half)."""
+    ratio, normal_min, clearance = 0.0, math.inf, math.inf
+    for (px, pz), (x, z, zdd) in zip(foot, halves):
+        if not x.size:
+            continue
+        m = float(terrain.slope(px))
+        push = (zdd + G) / (z - pz)                     # the force along the leg, per unit mass
+        fx, fz = push * (x - px), push * (z - pz)
+        normal = (fz - m * fx) / math.hypot(1.0, m)
+        tangential = (fx + m * fz) / math.hypot(1.0, m)
+        normal_min = min(normal_min, float(normal.min()) / G)
+        ratio = max(ratio, float(np.max(np.where(normal > 0, np.abs(tangential)
+                                                 / np.where(normal > 0, normal, 1.0), np.inf))))
+        clearance = min(clearance, float(np.min(z - np.asarray(terrain.height(x), float))))
+        for v in np.asarray(terrain.vertices_x, float):
+            # strictly between foot and CoM (a vertex within 1e-9 m of either is not under it)
+            under = ((v - px) * (x - v) > 0) & (abs(v - px) > 1e-9) & (np.abs(x - v) > 1e-9)
+            if under.any():
+                xu, zu = x[under], z[under]
+                leg = zu - (xu - v) * (zu - pz) / (xu - px)
+                clearance = min(clearance, float(np.min(leg)) - float(terrain.height(v)))
+    return ratio, normal_min, clearance
+
+
+def contact_checks(doc, path, feet, samples, terrain) -> dict[str, dict]:
+    """``contact``: every step's recorded contact measures against the certificate's, and the
+    plan's (the worst over its steps) against its steps'. Plans without the records (a user's
+    planner may not measure them) are reported, not failed."""
+    steps = doc.steps
+    records = [s.contact for s in steps]
+    if not steps or terrain is None or all(r is None for r in records):
+        return {"contact": check(None, None, enforced=False,
+                                 note="no contact records to compare")}
+    ratio_err, normal_err, clearance_err = Worst(), Worst(), Worst()
+    for k, (s, rec) in enumerate(zip(steps, records)):
+        where = f"{s.where}.contact"
+        if rec is None or (k not in samples or k + 1 not in samples):
+            ratio_err.see(None, where if rec is None else f"{s.where}: no integrated stance")
+            continue
+        halves = (_half_stance(path, feet[k], samples[k], front=False),
+                  _half_stance(path, feet[k + 1], samples[k + 1], front=True))
+        ratio, normal, clearance = measure(path, (feet[k], feet[k + 1]), halves, terrain)
+        r = rec.get("max_friction_ratio")
+        r = math.inf if r is None else float(r)
+        ratio_err.see(0.0 if r == ratio else abs(r - ratio) / (abs(ratio) + CONTACT_ATOL),
+                      f"{where}.max_friction_ratio", "the certificate's friction ratio")
+        n = rec.get("min_normal_force")
+        normal_err.see(math.nan if n is None else abs(float(n) - normal) / (abs(normal)
+                                                                             + CONTACT_ATOL),
+                       f"{where}.min_normal_force", "the certificate's normal force")
+        c = rec.get("min_leg_clearance")
+        clearance_err.see(math.nan if c is None else abs(float(c) - clearance),
+                          f"{where}.min_leg_clearance", "the certificate's leg clearance")
+    top = doc.data.get("contact")
+    overall = Worst()
+    if isinstance(top, dict):
+        measured = [r for r in records if r is not None]
+        for key, pick in (("max_friction_ratio", max), ("min_normal_force", min),
+                          ("min_leg_clearance", min)):
+            values = [math.inf if r.get(key) is None else float(r.get(key)) for r in measured]
+            want = pick(values)
+            got = top.get(key)
+            got = math.inf if got is None else float(got)
+            overall.see(0.0 if got == want else abs(got - want), f"contact.{key}",
+                        f"the worst of steps[].contact.{key}")
+    else:
+        overall.see(None, "contact")
+    return {"contact_friction_ratio": ratio_err.entry(CONTACT_RTOL),
+            "contact_normal_force": normal_err.entry(CONTACT_RTOL),
+            "contact_leg_clearance": clearance_err.entry(CLEARANCE_TOL),
+            "contact": overall.entry(0.0)}

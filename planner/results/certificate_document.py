@@ -30,7 +30,8 @@ LENGTH_RTOL = 1e-9
 #: Relative mismatch allowed between the reported ``max_abs_d2z`` / ``max_curvature`` and the
 #: certificate's own dense samples (both are sampled maxima, on different grids) [-].
 SHAPE_RTOL = 1e-2
-#: Ties of the selection score (the planner's rule: 1e-12 plus 1e-9 relative), and slack on it.
+#: Ties of the selection score (the planner's rule: 1e-12 plus 1e-9 of the largest |score| in the
+#: landscape), and slack on it.
 TIE_ATOL, TIE_RTOL = 1e-12, 1e-9
 
 
@@ -359,7 +360,9 @@ def record_checks(doc: Document, problem, length_scale: float, exact_costs: dict
                     score = lc - weight * (lx - s.back[0])
                     best = np.nanmin(score) if np.isfinite(score).any() else math.nan
                     mine = score[hit[0]]
-                    if not mine <= best + TIE_ATOL + 2 * TIE_RTOL * abs(best):
+                    finite = np.abs(score[np.isfinite(score)])
+                    scale = float(finite.max()) if finite.size else 0.0
+                    if not mine <= best + TIE_ATOL + 2 * TIE_RTOL * scale:
                         bad.append(f"{w}.grid.to: score {mine} above the landscape's best {best}")
             nlp = s.nlp
             chosen_cost, chosen_to, chosen_name = g_cost, g_to, "grid"

@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 
 from ..geometry.path import ComPath
+from ..step.contact import ContactMeasures
 from .certificate import verify_plan
 from .io import write_atomic
 from .records import PathReport, StepRecord
@@ -43,9 +44,6 @@ class Plan:
     limits: tuple = field(default=(), repr=False)
     #: The StepCost object it minimised (not written to plan.json: None when reloaded).
     cost: Any = field(default=None, repr=False)
-    #: The plan.json mapping it was loaded from (None when planned in memory): the document
-    #: the certificate checks, field by field. Not compared, not written again.
-    source: dict[str, Any] | None = field(default=None, repr=False, compare=False)
 
     @property
     def footholds(self) -> np.ndarray:
@@ -55,6 +53,19 @@ class Plan:
     @property
     def ok(self) -> bool:
         return self.status == "ok"
+
+    @property
+    def source(self) -> dict[str, Any] | None:
+        """The plan.json mapping it was loaded from: the document the certificate checks,
+        field by field. None when planned in memory, and for a copy made with
+        ``dataclasses.replace`` (a changed plan is certified as it now is)."""
+        return self.__dict__.get("_source")
+
+    @property
+    def contact(self):
+        """The worst contact margins over the steps
+        (:class:`~planner.step.contact.ContactMeasures`), or None without measured steps."""
+        return ContactMeasures.worst(s.contact for s in self.steps)
 
     @property
     def total_cost(self) -> float:
@@ -91,7 +102,9 @@ class Plan:
     def from_dict(cls, data: dict[str, Any]) -> "Plan":
         """Rebuild a plan from its plan.json mapping (the spec too, when it was saved); the
         mapping is kept as ``source``, what :meth:`verify` certifies."""
-        return cls(**plan_fields_from_dict(data), source=data)
+        plan = cls(**plan_fields_from_dict(data))
+        object.__setattr__(plan, "_source", data)
+        return plan
 
     @classmethod
     def load(cls, path: str | os.PathLike) -> "Plan":

@@ -13,6 +13,7 @@ import numpy as np
 from ..geometry.hermite import HermiteSegment
 from ..geometry.path import ComPath
 from ..spec.loader import load_problem
+from ..step.contact import ContactMeasures
 from .records import (CompareRow, GridSummary, LandscapeSummary, NlpSummary, PathReport,
                       StepRecord, TransitionState)
 
@@ -84,6 +85,25 @@ def landscape_to_dict(land: LandscapeSummary) -> dict[str, list]:
             "reason": [int(r) for r in land.reason]}
 
 
+def contact_to_dict(c: ContactMeasures) -> dict[str, float | None]:
+    """``contact``: the margins to the contact limits (friction ratio [-], normal force [G],
+    leg clearance [m]); an infinite friction ratio (a pulling foot) is written as null."""
+    def num(v: float) -> float | None:
+        return float(v) if np.isfinite(v) else None
+    return {"max_friction_ratio": num(c.max_friction_ratio),
+            "min_normal_force": num(c.min_normal_force),
+            "min_leg_clearance": num(c.min_leg_clearance)}
+
+
+def contact_from_dict(d: dict[str, Any] | None) -> ContactMeasures | None:
+    if d is None:
+        return None
+    def num(v) -> float:
+        return np.inf if v is None else float(v)
+    return ContactMeasures(num(d["max_friction_ratio"]), num(d["min_normal_force"]),
+                           num(d["min_leg_clearance"]))
+
+
 def step_to_dict(step: StepRecord) -> dict[str, Any]:
     out: dict[str, Any] = {"index": step.index, "from": vector(step.back), "to": vector(step.front),
                            "cost": float(step.cost), "transition": transition_to_dict(step.transition),
@@ -96,6 +116,8 @@ def step_to_dict(step: StepRecord) -> dict[str, Any]:
         out["landscape"] = landscape_to_dict(step.landscape)
     if step.warnings:
         out["warnings"] = list(step.warnings)
+    if step.contact is not None:
+        out["contact"] = contact_to_dict(step.contact)
     return out
 
 
@@ -120,7 +142,8 @@ def step_from_dict(d: dict[str, Any]) -> StepRecord:
                                 ls["reason"])
     return StepRecord(int(d.get("index", 0)), d["from"], d["to"], float(d.get("cost", np.nan)),
                       transition,
-                      float(v[0]), float(v[1]), grid, nlp, land, tuple(d.get("warnings", ())))
+                      float(v[0]), float(v[1]), grid, nlp, land, tuple(d.get("warnings", ())),
+                      contact_from_dict(d.get("contact")))
 
 
 def compare_rows_to_list(rows: list[CompareRow]) -> list[dict[str, Any]]:
@@ -156,6 +179,9 @@ def plan_to_dict(plan, reproducible: bool = False) -> dict[str, Any]:
         out["verification"] = plan.verification
     if plan.warnings:
         out["warnings"] = list(plan.warnings)
+    contact = plan.contact
+    if contact is not None:
+        out["contact"] = contact_to_dict(contact)
     if plan.problem is not None:
         out["spec"] = plan.problem.to_dict()
     if reproducible:

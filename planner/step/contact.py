@@ -44,10 +44,16 @@ class ContactMeasures:
                                min(m.min_leg_clearance for m in measures))
 
 
+#: A terrain vertex closer than this to the foot or the CoM [m] is not "under the leg" (a foot
+#: placed on a vertex, rounded by an ulp, would otherwise divide rounding by rounding).
+VERTEX_TOL = 1e-9
+
+
 def leg_clearance(x, z, px: float, pz: float, terrain) -> float:
     """Smallest height [m] of the segments foot ``(px, pz)`` -> CoM ``(x, z)`` above the
     terrain. Leg and terrain are linear between the terrain's vertices, so the smallest gap of
-    each leg is at a vertex strictly between foot and CoM, or at the CoM."""
+    each leg is at a vertex strictly between foot and CoM (by more than :data:`VERTEX_TOL`),
+    or at the CoM."""
     x, z = np.asarray(x, float).ravel(), np.asarray(z, float).ravel()
     gap = float(np.min(z - np.asarray(terrain.height(x), float)))
     vx = np.asarray(terrain.vertices_x, float)
@@ -57,7 +63,8 @@ def leg_clearance(x, z, px: float, pz: float, terrain) -> float:
         dx = x[:, None] - px
         frac = np.divide(vx[None, :] - px, dx, out=np.full((x.size, vx.size), np.nan),
                          where=dx != 0)
-        between = (frac > 0) & (frac < 1)
+        between = ((frac > 0) & (frac < 1) & (np.abs(vx[None, :] - px) > VERTEX_TOL)
+                   & (np.abs(x[:, None] - vx[None, :]) > VERTEX_TOL))
         leg_z = pz + frac * (z[:, None] - pz)
         ground = np.asarray(terrain.height(vx), float)[None, :]
         gaps = np.where(between, leg_z - ground, np.inf)

@@ -67,6 +67,21 @@ TAMPERS = [
     ("every cost and total_cost x10", _all_costs, r"steps\[\d+\]\.cost"),
     ("every t_back removed", _no_t_back, r"steps\[0\]\.transition\.t_back"),
     ("spec removed", lambda d: d.pop("spec"), r"spec"),
+    ("a step's friction ratio halved",
+     lambda d: d["steps"][3]["contact"].update(
+         max_friction_ratio=0.5 * d["steps"][3]["contact"]["max_friction_ratio"]),
+     r"steps\[3\]\.contact\.max_friction_ratio"),
+    ("a step's normal force +10%",
+     lambda d: d["steps"][2]["contact"].update(
+         min_normal_force=1.1 * d["steps"][2]["contact"]["min_normal_force"]),
+     r"steps\[2\]\.contact\.min_normal_force"),
+    ("a step's leg clearance +1 cm",
+     lambda d: d["steps"][4]["contact"].update(
+         min_leg_clearance=d["steps"][4]["contact"]["min_leg_clearance"] + 0.01),
+     r"steps\[4\]\.contact\.min_leg_clearance"),
+    ("the plan's friction ratio halved",
+     lambda d: d["contact"].update(max_friction_ratio=0.5 * d["contact"]["max_friction_ratio"]),
+     r"contact\.max_friction_ratio"),
     ("steps: []", lambda d: d.update(steps=[]), r"steps"),
 ]
 
