@@ -10,8 +10,10 @@ MAX_FILE_BYTES = 1 << 20
 MAX_MAGNITUDE = 1e6
 #: Deepest nesting of YAML collections accepted [-] (a spec needs 5).
 MAX_YAML_DEPTH = 32
-#: Most values a YAML document may expand to, aliases counted at every use [-]
-#: (refuses "billion laughs" documents before they are built).
+#: Most values the aliases of a YAML document may add when expanded, each use of an alias
+#: counting its collection's values again [-] (refuses "billion laughs" documents before they
+#: are built). The values written out are bounded by MAX_FILE_BYTES alone: 100,000 terrain
+#: points are 300,000 values, and a 1 MiB file holds at most about 520,000.
 MAX_YAML_NODES = 200_000
 #: Most terrain vertices a generator may make [-].
 MAX_TERRAIN_POINTS = 100_000

@@ -67,7 +67,17 @@ class Checker:
         if isinstance(value, bool) or not isinstance(value, numbers.Real):
             raise self.error(where, f"must be a number{unit and ' in ' + unit}, got "
                              f"{kind(value)} {show(value)}")
-        out = float(value)
+        if isinstance(value, numbers.Integral) and abs(value) > MAX_MAGNITUDE:
+            # before float(): an integer of 309 digits or more overflows it
+            n = abs(int(value))
+            size = f"{len(str(n))} digits" if n.bit_length() <= 10_000 else "over 3000 digits"
+            raise self.error(where, f"must be within +-{MAX_MAGNITUDE:g}{unit and ' ' + unit}, "
+                             f"got an integer of {size}; check the units")
+        try:
+            out = float(value)
+        except OverflowError as exc:        # a huge Fraction, say
+            raise self.error(where, f"must be within +-{MAX_MAGNITUDE:g}{unit and ' ' + unit}, "
+                             f"got a number too large for a float; check the units") from exc
         if not math.isfinite(out):
             raise self.error(where, f"must be a finite number, got {out}; give a finite value")
         if abs(out) > MAX_MAGNITUDE:
@@ -86,11 +96,19 @@ class Checker:
         """An integer (bool refused) ``>= ge`` and, when given, ``<= le``."""
         if isinstance(value, bool) or not isinstance(value, numbers.Integral):
             raise self.error(where, f"must be an integer, got {kind(value)} {show(value)}")
-        if value < ge:
-            raise self.error(where, f"must be an integer >= {ge}, got {int(value)}")
-        if le is not None and value > le:
-            raise self.error(where, f"must be an integer <= {le}, got {show(int(value))}")
-        return int(value)
+        n = int(value)
+        # Shown by digit count when long: str() refuses integers of more than 4300 digits.
+        got = (show(n) if n.bit_length() <= 128 else
+               f"an integer of {len(str(abs(n)))} digits" if n.bit_length() <= 10_000 else
+               "an integer of over 3000 digits")
+        if n < ge:
+            raise self.error(where, f"must be an integer >= {ge}, got {got}")
+        if le is not None and n > le:
+            raise self.error(where, f"must be an integer <= {le}, got {got}")
+        if n.bit_length() > 128:            # no bound asked for (a seed): 128 bits is plenty
+            raise self.error(where, f"must be an integer of at most 128 bits (39 digits), got "
+                             f"{got}; check the value")
+        return n
 
     def sequence(self, value: Any, where: str, what: str) -> list[Any]:
         if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple)):

@@ -1,16 +1,25 @@
 """Reading a spec file: safe YAML with limits on size, nesting and alias expansion, duplicate
-keys refused, every failure a one-line :class:`~planner.errors.SpecError`."""
+keys refused, every failure a one-line :class:`~planner.errors.SpecError`.
+
+Refused as well, because YAML 1.1 (PyYAML) would read them silently and surprisingly: integers
+with a leading zero (``010`` is octal 8), base-60 numbers (``1:30`` is 90), merge keys
+(``<<: *base``), strings holding UTF-16 surrogates (``"\\ud800"``) and a ``name`` holding
+control characters. ``0x10`` and ``0b10`` read as the integers 16 and 2 (explicit prefixes);
+``0o10`` is not a YAML 1.1 number and stays a string (the field's check then refuses it)."""
 
 from __future__ import annotations
 
+import os
 import re
+import stat
+import unicodedata
 from pathlib import Path
 from typing import Any
 
 import yaml
 
 from ..errors import SpecError
-from .bounds import MAX_FILE_BYTES, MAX_YAML_DEPTH, MAX_YAML_NODES
+from .bounds import MAX_FILE_BYTES, MAX_MAGNITUDE, MAX_YAML_DEPTH, MAX_YAML_NODES
 
 
 class _DuplicateKeyError(yaml.constructor.ConstructorError):
@@ -21,12 +30,37 @@ class _LimitError(yaml.constructor.ConstructorError):
     """A YAML document nests too deep or expands to too many values."""
 
 
+class _Refused(yaml.constructor.ConstructorError):
+    """A YAML construct a spec does not accept; ``fix`` says what to write instead."""
+
+    def __init__(self, problem: str, mark, fix: str):
+        super().__init__(None, None, problem, mark)
+        self.fix = fix
+
+
+def _distinct_nodes(root: yaml.Node) -> int:
+    """Number of distinct nodes of ``root`` (each written once in the file; aliases not
+    expanded)."""
+    seen: set[int] = set()
+    stack = [root]
+    while stack:
+        node = stack.pop()
+        if id(node) in seen:
+            continue
+        seen.add(id(node))
+        if isinstance(node, yaml.SequenceNode):
+            stack.extend(node.value)
+        elif isinstance(node, yaml.MappingNode):
+            stack.extend(n for pair in node.value for n in pair)
+    return len(seen)
+
+
 def _expanded_size(root: yaml.Node, limit: int) -> int:
     """Number of nodes of ``root`` with every alias expanded, capped at ``limit + 1``.
 
     Shared nodes are counted once per use but measured once (memoised), so a document whose
     aliases multiply its size is measured in linear time. A node that contains itself counts
-    as ``limit + 1``.
+    as ``limit + 1`` (see :func:`_is_recursive`).
     """
     size: dict[int, int] = {}
     busy: set[int] = set()
@@ -56,6 +90,48 @@ def _expanded_size(root: yaml.Node, limit: int) -> int:
     return measure(root)
 
 
+def _is_recursive(root: yaml.Node) -> bool:
+    """Whether a collection of ``root`` contains itself (through an alias)."""
+    done: set[int] = set()
+    busy: set[int] = set()
+
+    def visit(node: yaml.Node) -> bool:
+        key = id(node)
+        if key in busy:
+            return True
+        if key in done or not isinstance(node, (yaml.SequenceNode, yaml.MappingNode)):
+            return False
+        busy.add(key)
+        children = (node.value if isinstance(node, yaml.SequenceNode)
+                    else [n for pair in node.value for n in pair])
+        found = any(visit(child) for child in children)
+        busy.discard(key)
+        done.add(key)
+        return found
+
+    return visit(root)
+
+
+#: A plain scalar YAML 1.1 reads as an integer with a leading zero (octal), e.g. ``010``, ``-0_7``.
+_OCTAL = re.compile(r"^[-+]?0[0-9_]*[0-9][0-9_]*$")
+#: Characters refused in ``name`` (and escaped by :func:`printable` wherever text is shown):
+#: controls, surrogates, line and paragraph separators.
+_REFUSED_IN_NAME = ("Cc", "Cs", "Zl", "Zp")
+_SURROGATE = re.compile("[\ud800-\udfff]")
+
+
+def printable(text: object) -> str:
+    """``text`` with every non-printable character (controls such as ESC, tabs and newlines,
+    surrogates, bidirectional overrides, line separators) escaped as Python writes it
+    (``\\x1b``, ``\\t``, ``\\ud800``, ``\\u202e``); printable text is returned unchanged.
+    Whatever the command line shows of a spec (its name, its messages) goes through it."""
+    text = str(text)
+    if text.isprintable():
+        return text
+    return "".join(ch if ch.isprintable() else ch.encode("unicode_escape").decode("ascii")
+                   for ch in text)
+
+
 class _Loader(yaml.SafeLoader):
     """Safe YAML loader that also reads ``1e-3`` as a float, refuses duplicate keys and
     refuses documents nested deeper than :data:`MAX_YAML_DEPTH` or expanding (through
@@ -75,14 +151,63 @@ class _Loader(yaml.SafeLoader):
 
     def get_single_node(self):
         node = super().get_single_node()
-        if node is not None and _expanded_size(node, MAX_YAML_NODES) > MAX_YAML_NODES:
-            raise _LimitError(None, None, f"expands to more than {MAX_YAML_NODES} values "
-                              "(aliases of aliases, or a recursive alias)", node.start_mark)
+        if node is None:
+            return node
+        # Only what aliases add is limited: the values written out are bounded by the file
+        # size (MAX_FILE_BYTES), and a terrain of 100,000 points is 300,000 nodes.
+        written = _distinct_nodes(node)
+        if _expanded_size(node, written + MAX_YAML_NODES) > written + MAX_YAML_NODES:
+            if _is_recursive(node):
+                raise _LimitError(None, None, "holds a recursive alias (a collection that "
+                                  "contains itself)", node.start_mark)
+            raise _LimitError(None, None, f"has aliases that add more than {MAX_YAML_NODES} "
+                              "values when expanded (aliases of aliases)", node.start_mark)
         return node
+
+    def construct_scalar(self, node):
+        value = super().construct_scalar(node)
+        if isinstance(value, str):
+            bad = _SURROGATE.search(value)
+            if bad:
+                raise _Refused(f"a string holds the unpaired UTF-16 surrogate "
+                               f"{printable(bad.group())}", node.start_mark,
+                               "write the character itself (the file is UTF-8) or as "
+                               "\\UXXXXXXXX in a double-quoted string")
+        return value
+
+    def construct_yaml_int(self, node):
+        text = str(node.value)
+        try:
+            value = super().construct_yaml_int(node)
+        except ValueError as exc:           # more digits than Python converts (4300), !!int x
+            if len(text) > 100:
+                raise _Refused(f"{text[:12]}... is an integer of {len(text)} digits",
+                               node.start_mark, f"a spec's numbers are within "
+                               f"+-{MAX_MAGNITUDE:g}: check it") from exc
+            raise _Refused(f"{text} is not a valid integer", node.start_mark,
+                           "write a decimal integer") from exc
+        if ":" in text:
+            raise _Refused(f"{text} is a base-60 number in YAML 1.1 (read as {value})",
+                           node.start_mark, "write the number out, or quote it if it is text")
+        if _OCTAL.match(text):
+            decimal = int(text.replace("_", ""), 10)
+            raise _Refused(f"{text} has a leading zero, which YAML 1.1 reads as octal "
+                           f"({value}, YAML 1.2 as {decimal})", node.start_mark,
+                           f"write {decimal} or {value} explicitly, or quote it if it is text")
+        return value
+
+    def construct_yaml_float(self, node):
+        if ":" in str(node.value):
+            raise _Refused(f"{node.value} is a base-60 number in YAML 1.1", node.start_mark,
+                           "write the number out, or quote it if it is text")
+        return super().construct_yaml_float(node)
 
     def construct_mapping(self, node, deep=False):
         seen = set()
         for key_node, _ in node.value:
+            if key_node.tag == "tag:yaml.org,2002:merge":
+                raise _Refused("merge keys (<<) are not supported", key_node.start_mark,
+                               "write the keys out")
             key = self.construct_object(key_node, deep=deep)
             try:
                 duplicate = key in seen
@@ -101,8 +226,10 @@ _Loader.add_implicit_resolver(
                   |[-+]?(?:[0-9][0-9_]*)(?:[eE][-+]?[0-9]+)
                   |\.[0-9_]+(?:[eE][-+]?[0-9]+)?
                   |[-+]?\.(?:inf|Inf|INF)
-                  |\.(?:nan|NaN|NAN))$""", re.X),
+                  |\.(?:nan|NaN|NAN))$""", re.VERBOSE),
     list("-+0123456789."))
+_Loader.add_constructor("tag:yaml.org,2002:int", _Loader.construct_yaml_int)
+_Loader.add_constructor("tag:yaml.org,2002:float", _Loader.construct_yaml_float)
 
 
 def one_line(text: str) -> str:
@@ -119,11 +246,19 @@ def read_yaml(path: Path, label: str) -> Any:
     if path.is_dir():
         fail("is a directory, not a file; give the path of a YAML spec")
     try:
-        size = path.stat().st_size
-        if size > MAX_FILE_BYTES:
-            fail(f"file is {size} bytes, over the {MAX_FILE_BYTES} byte limit; "
-                 "a spec is a small text file")
-        with open(path, "rb") as fh:       # bounded: a device or pipe reports size 0
+        if not stat.S_ISREG(path.stat().st_mode):
+            fail("is not a regular file (a FIFO, device or socket); give the path of a YAML "
+                 "spec file")
+        # Non-blocking: a file swapped for a FIFO after the check cannot hang the open.
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with open(fd, "rb") as fh:
+            info = os.fstat(fh.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                fail("is not a regular file (a FIFO, device or socket); give the path of a "
+                     "YAML spec file")
+            if info.st_size > MAX_FILE_BYTES:
+                fail(f"file is {info.st_size} bytes, over the {MAX_FILE_BYTES} byte limit; "
+                     "a spec is a small text file")
             raw = fh.read(MAX_FILE_BYTES + 1)
         if len(raw) > MAX_FILE_BYTES:
             fail(f"file is over the {MAX_FILE_BYTES} byte limit; a spec is a small text file")
@@ -136,16 +271,25 @@ def read_yaml(path: Path, label: str) -> Any:
     except UnicodeDecodeError as exc:
         fail("not a YAML text file (binary, or not UTF-8); give a UTF-8 YAML spec", exc)
     try:
-        return yaml.load(text, Loader=_Loader)  # a SafeLoader: no arbitrary objects
+        data = yaml.load(text, Loader=_Loader)  # a SafeLoader: no arbitrary objects
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         what = one_line(exc.problem or exc.context or "invalid YAML")
         if isinstance(exc, _DuplicateKeyError):
             fail(f"{what}{where}; keep only one", exc)
+        if isinstance(exc, _Refused):
+            fail(f"{what}{where}; {exc.fix}", exc)
         if isinstance(exc, _LimitError):
             fail(f"YAML document {what}{where}; a spec is a small, flat mapping: write the "
                  "values out", exc)
         fail(f"YAML syntax error{where}: {what}; fix the YAML syntax", exc)
     except (yaml.YAMLError, RecursionError) as exc:
         fail(f"not valid YAML ({one_line(exc)}); fix the file", exc)
+    name = data.get("name") if isinstance(data, dict) else None
+    if isinstance(name, str):
+        bad = [ch for ch in name if unicodedata.category(ch) in _REFUSED_IN_NAME]
+        if bad:
+            raise SpecError(f"holds the control character {printable(bad[0])}; a name is one "
+                            "line of printable text: remove it", source=label, field="name")
+    return data

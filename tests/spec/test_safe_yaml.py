@@ -40,7 +40,7 @@ def test_billion_laughs_is_refused_fast(tmp_path):
     start = time.perf_counter()
     message = _refused(tmp_path, billion_laughs())
     assert time.perf_counter() - start < 1.0
-    assert "expands to more than" in message and "aliases" in message
+    assert "aliases that add more than" in message
 
 
 def test_recursive_alias_is_refused(tmp_path):
@@ -136,6 +136,6 @@ def test_resource_limits(edit, field, small_yaml):
 @pytest.mark.skipif(not Path("/dev/zero").exists(), reason="needs /dev/zero")
 def test_endless_device_is_refused_fast():
     start = time.perf_counter()
-    with pytest.raises(SpecError, match="byte limit"):
+    with pytest.raises(SpecError, match="not a regular file"):
         load_problem("/dev/zero")
     assert time.perf_counter() - start < 2.0
