@@ -207,3 +207,26 @@ def test_contact_margins_agree_with_the_certificate(name, shipped_plan):
     assert all(set(s["contact"]) == {"max_friction_ratio", "min_normal_force",
                                      "min_leg_clearance"} for s in data["steps"])
     assert planner.Plan.from_dict(data).contact == plan.contact
+
+
+def test_the_foothold_nlp_converges_relative_to_small_s():
+    """On rough.yaml's path held 20 micrometres off the straight line (what the path NLP once
+    returned), S is about 1e-8: the scaled foothold NLP still reaches the continuous optimum (an
+    unscaled one stopped 13% above it at step 5)."""
+    from planner.planners.common import search_terrain, step_model
+    from planner.step.grid import candidate_feet
+    from planner.step.landscape import cost_landscape
+
+    rough = load("rough")
+    heights = (0.9699877276934968, 0.9699749906268035)
+    waypoints = tuple(dataclasses.replace(w, z=z) for w, z in zip(rough.com_path.waypoints,
+                                                                  heights))
+    problem = with_(rough, com_path={"waypoints": waypoints}, gait={"goal_x": 0.0})
+    plan = solve(problem)
+    model, terrain = step_model(problem), search_terrain(problem, plan.path)
+    assert 1e-9 < max(s.cost for s in plan.steps) < 1e-6
+    for step in plan.steps:
+        feet, slopes = candidate_feet(terrain, step.back[0], model.step_length, 2e-4)
+        fine = cost_landscape(plan.path, step.back, feet, step.v_back, step.v_front, model,
+                              back_slope=float(terrain.slope(step.back[0])), front_slopes=slopes)
+        assert step.cost <= np.nanmin(fine.cost) * (1 + 1e-6), step.index
