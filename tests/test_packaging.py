@@ -67,4 +67,4 @@ def test_wheel_holds_every_module_and_the_command(wheel):
                if "__pycache__" not in p.parts]
     assert not [m for m in modules if m not in names]
     entry_points, = [n for n in names if n.endswith(".dist-info/entry_points.txt")]
-    assert "planner = planner.cli.main:main" in wheel.read(entry_points).decode()
+    assert "planner = planner.cli.entry:main" in wheel.read(entry_points).decode()

@@ -15,6 +15,8 @@ from ..planners import solve
 from ..spec.loader import load_problem
 from ..spec.model import Problem
 from ..spec.shipped import resolve_spec
+from ..spec.yaml_io import printable
+from .entry import raise_if_signalled
 
 EXIT_OK, EXIT_INTERNAL, EXIT_SPEC, EXIT_INFEASIBLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
@@ -50,8 +52,18 @@ def out_dir(args: argparse.Namespace, problem: Problem) -> Path:
     return Path("out") / safe
 
 
-def writable(out: Path, field: str = "--out") -> Path:
-    """Create the output folder now, before any planning, or fail as bad input (exit 2)."""
+#: What the planning commands write into ``--out`` (solve: plan.json and the figures of
+#: :func:`planner.viz.plots.save_plan_figures`; compare: compare.json, compare.png).
+OUTPUT_FILES = ("plan.json", "plan.png", "phase.png", "landscapes.png", "compare.json",
+                "compare.png")
+
+
+def writable(out: Path, field: str = "--out", files: tuple[str, ...] | None = None) -> Path:
+    """Create the output folder now, before any planning, or fail as bad input (exit 2).
+
+    Also refused: a folder in the place of one of ``files`` inside it (by default, for
+    ``--out``, :data:`OUTPUT_FILES`), which no file can be renamed onto.
+    """
     try:
         out.mkdir(parents=True, exist_ok=True)
         if not os.access(out, os.W_OK):
@@ -59,23 +71,33 @@ def writable(out: Path, field: str = "--out") -> Path:
     except OSError as exc:
         raise SpecError(f"cannot write to {str(out)!r} ({exc.strerror or exc}); "
                         f"choose a writable folder", field=field) from exc
+    if files is None:
+        files = OUTPUT_FILES if field == "--out" else ()
+    for name in files:
+        target = out / name
+        if target.is_dir() and not target.is_symlink():   # a link is replaced, not followed
+            raise SpecError(f"{str(target)!r} is a folder, where the file {name} is to be "
+                            f"written; remove it or choose another {field} folder", field=field)
     return out
 
 
 # -- planning -------------------------------------------------------------------------------------
 def say(message: str, quiet: bool = False) -> None:
-    """A progress line on stderr (none when ``quiet``)."""
+    """A progress line on stderr (none when ``quiet``), non-printable characters escaped."""
     if not quiet:
-        print(message, file=sys.stderr, flush=True)
+        print(printable(message), file=sys.stderr, flush=True)
 
 
 def progress_printer(quiet: bool):
-    """The ``progress(i, step)`` callback of :func:`planner.solve`: one line per step."""
-    if quiet:
-        return None
+    """The ``progress(i, step)`` callback of :func:`planner.solve`: one line per step (none
+    when ``quiet``); it also raises again a Ctrl-C or SIGTERM that a solver swallowed
+    (:func:`planner.cli.entry.raise_if_signalled`), so that planning stops at the next step."""
     started = time.perf_counter()
 
     def show(i, step):
+        raise_if_signalled()
+        if quiet:
+            return
         print(f"  step {i:3d}: foot x={step.front[0]:+.4f} z={step.front[1]:+.4f}  "
               f"cost={step.cost:.4g}  ({time.perf_counter() - started:.2f} s)", file=sys.stderr,
               flush=True)
@@ -96,10 +118,10 @@ def solve_or_partial(problem: Problem, quiet: bool):
 
 def report_written(paths) -> None:
     """The closing ``wrote ...`` line on stdout."""
-    print("wrote " + ", ".join(str(p) for p in paths))
+    print(printable("wrote " + ", ".join(str(p) for p in paths)))
 
 
 def report_infeasible(failure) -> int:
     """The ``infeasible: ...`` line on stderr; returns exit status 3."""
-    print(f"infeasible: {failure}", file=sys.stderr)
+    print(printable(f"infeasible: {failure}"), file=sys.stderr)
     return EXIT_INFEASIBLE

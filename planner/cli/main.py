@@ -11,8 +11,11 @@
 SPEC is a YAML file, or the name of a shipped problem (a file that exists wins). One module
 per sub-command (``planner.cli.solve`` ...) registers its parser and runs it.
 
-Exit status: 0 solved, 2 bad input (one line naming file, field and fix), 3 infeasible (which
-step and why; the partial plan is still written), 1 internal error, 130 interrupted (Ctrl-C).
+Exit status: 0 solved, 2 bad input (one line naming file, field and fix; also an output path
+that cannot be written), 3 infeasible (which step and why; the partial plan is still written),
+1 internal error, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM), 141 stdout closed
+(``planner ... | head``: no message). The console script enters through
+:mod:`planner.cli.entry`, which handles the signals from before the heavy imports.
 """
 
 from __future__ import annotations
@@ -24,8 +27,17 @@ import traceback
 import warnings
 
 from ..errors import InfeasibleError, SpecError
+from ..spec.yaml_io import printable
 from . import animate, bench, compare, figures, problems, solve, verify
 from .common import EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_SPEC
+from .entry import (
+    EXIT_TERMINATED,
+    Terminated,
+    raise_if_signalled,
+    say_last,
+    signals_raise,
+    stdout_closed,
+)
 
 __all__ = ["main", "build_parser", "SUBCOMMANDS", "EXIT_OK", "EXIT_INTERNAL", "EXIT_SPEC",
            "EXIT_INFEASIBLE", "EXIT_INTERRUPTED"]
@@ -48,30 +60,75 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _parse(argv: list[str] | None) -> argparse.Namespace:
+    try:
+        return build_parser().parse_args(argv)
+    except SystemExit:
+        sys.stdout.flush()      # --help: a closed pipe shows here, not at the interpreter's exit
+        raise
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Run the command line on ``argv`` (``sys.argv[1:]`` by default); returns the exit status."""
+    """Run the command line on ``argv`` (``sys.argv[1:]`` by default); returns the exit status.
+
+    While it runs, SIGINT and SIGTERM raise exceptions (:func:`planner.cli.entry.signals_raise`)
+    that end it with one line and exit status 130 or 143; every line it prints about a failure
+    is escaped by :func:`~planner.spec.yaml_io.printable`.
+    """
     # Figures are files here: a non-interactive backend unless the user chose one.
     os.environ.setdefault("MPLBACKEND", "Agg")
-    args = build_parser().parse_args(argv)
+    with signals_raise():
+        try:
+            return _run(_parse(argv))
+        except BrokenPipeError:
+            return stdout_closed()
+        except KeyboardInterrupt:
+            return say_last("interrupted", EXIT_INTERRUPTED)
+        except Terminated:
+            return say_last("terminated", EXIT_TERMINATED)
+
+
+def _output_path(exc: OSError) -> str | None:
+    """The path an OS error is about: the target of a rename (``os.replace(tmp, target)``),
+    else its file."""
+    name = exc.filename2 if exc.filename2 is not None else exc.filename
+    return None if name is None else os.fsdecode(name)
+
+
+def _run(args: argparse.Namespace) -> int:
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", RuntimeWarning)
-            return args.func(args)
+            status = args.func(args)
+        raise_if_signalled()    # a signal a solver swallowed still ends the run
+        sys.stdout.flush()      # a closed pipe shows here, not at the interpreter's exit
+        return status
     except SpecError as exc:
-        print(str(exc), file=sys.stderr)
+        print(printable(exc), file=sys.stderr)
         return EXIT_SPEC
     except InfeasibleError as exc:
-        print(f"infeasible: {exc}", file=sys.stderr)
+        print(printable(f"infeasible: {exc}"), file=sys.stderr)
         return EXIT_INFEASIBLE
-    except KeyboardInterrupt:
-        print("interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        raise
+    except OSError as exc:
+        path = _output_path(exc)
+        if path is None:
+            return _internal(args, exc)
+        print(printable(f"{path}: cannot write or read it ({exc.strerror or exc}); remove "
+                        "what is in the way, fix its permissions, or choose another --out "
+                        "folder"), file=sys.stderr)
+        return EXIT_SPEC
     except Exception as exc:  # noqa: BLE001 - the last line of defence: no bare tracebacks
-        if args.debug:
-            traceback.print_exc()
-        print(f"planner: internal error: {type(exc).__name__}: {exc} "
-              f"(rerun with --debug for the traceback)", file=sys.stderr)
-        return EXIT_INTERNAL
+        return _internal(args, exc)
+
+
+def _internal(args: argparse.Namespace, exc: BaseException) -> int:
+    if args.debug:
+        traceback.print_exc()
+    print(printable(f"planner: internal error: {type(exc).__name__}: {exc} "
+                    f"(rerun with --debug for the traceback)"), file=sys.stderr)
+    return EXIT_INTERNAL
 
 
 if __name__ == "__main__":

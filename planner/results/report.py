@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from ..spec.yaml_io import printable
+
 
 def _table(headers: list[str], rows: list[list[str]]) -> str:
     widths = [max(len(h), *(len(r[i]) for r in rows)) if rows else len(h)
@@ -35,7 +37,8 @@ def plan_summary(plan) -> str:
     head = ["step", "from x", "to x", "to z", "length", f"cost {cost_symbol(plan)}", "x_tp",
             "xd_tp", "grid ms", "nlp ms", "nlp status"]
     rep = plan.path_report
-    lines = [f"problem {plan.name}: {plan.status}" + (f" ({plan.message})" if plan.message else ""),
+    lines = [f"problem {printable(plan.name)}: {plan.status}"
+             + (f" ({printable(plan.message)})" if plan.message else ""),
              ("CoM path: not planned (straight chords through the waypoints shown), "
               if not rep.planned else "CoM path: ")
              + f"{len(plan.path.segments)} pieces, length {plan.path.length:.4f} m"
