@@ -1,34 +1,75 @@
 """planner: phase-space planning of CoM paths and footstep placements over rough planar terrain.
 
-The public names (README, docs/spec.md) are importable from here; the subpackages hold the rest:
+The public names (README, docs/spec.md) are importable from here, each loaded on first use; the
+subpackages hold the rest:
 ``geometry`` (curves, path, terrain), ``model`` (dynamics, limits, reasons), ``phase`` (phase
 curves, transitions, strain energy), ``compath`` (the CoM path), ``step`` (costs, landscapes,
 foothold searches), ``planners`` (footstep planners, :func:`solve`), ``results`` (the plan,
 plan.json, the certificate), ``spec`` (YAML specs), ``viz`` (figures) and ``cli``.
 """
 
+import importlib
+
 from .errors import InfeasibleError, PlannerError, SpecError
-from .spec.loader import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint, load_problem
-from .geometry.terrain import Terrain, TerrainModel
-from .geometry.generators import GENERATORS
-from .geometry.hermite import HermiteSegment
-from .geometry.path import ComPath
-from .geometry.ogh import Curve, coh_region, hermite_curve, is_single_ogh, ogh_curve, ogh_scales, ogh_scales_qp
-from .compath.planning import PathPlan, plan_com_path
-from .model.dynamics import G, contact_lever, sagittal_acceleration
-from .model.limits import (Candidates, CandidateLimit, Friction, LegLength, Limit, NoStep,
-                           Stance, StanceLimit, StepWindow, Unilateral)
-from .model.reasons import Reason
-from .phase.curves import PhaseCurves, phase_curve
-from .phase.transition import Transitions, step_transitions
-from .phase.energy import strain_energy
-from .step.costs import StepCost, StrainEnergy
-from .step.landscape import Landscape, cost_landscape
-from .step.model import StepModel
-from .results.plan import Plan
-from .results.records import StepRecord
-from .planners import PLANNERS, Planner, register_planner, solve
-from .results.certificate import verify_plan
+
+#: Where each public name lives; imported on first use, so that ``import planner`` is light
+#: (numpy, scipy, CasADi and cvxpy load with the first name that needs them).
+_LAZY = {
+    "ComPathSpec": ".spec.loader",
+    "Gait": ".spec.loader",
+    "Problem": ".spec.loader",
+    "Robot": ".spec.loader",
+    "SolverOptions": ".spec.loader",
+    "Waypoint": ".spec.loader",
+    "load_problem": ".spec.loader",
+    "Terrain": ".geometry.terrain",
+    "TerrainModel": ".geometry.terrain",
+    "GENERATORS": ".geometry.generators",
+    "HermiteSegment": ".geometry.hermite",
+    "ComPath": ".geometry.path",
+    "Curve": ".geometry.ogh",
+    "coh_region": ".geometry.ogh",
+    "hermite_curve": ".geometry.ogh",
+    "is_single_ogh": ".geometry.ogh",
+    "ogh_curve": ".geometry.ogh",
+    "ogh_scales": ".geometry.ogh",
+    "ogh_scales_qp": ".geometry.ogh",
+    "PathPlan": ".compath.planning",
+    "plan_com_path": ".compath.planning",
+    "G": ".model.dynamics",
+    "contact_lever": ".model.dynamics",
+    "sagittal_acceleration": ".model.dynamics",
+    "Candidates": ".model.limits",
+    "CandidateLimit": ".model.limits",
+    "Friction": ".model.limits",
+    "LegLength": ".model.limits",
+    "Limit": ".model.limits",
+    "NoStep": ".model.limits",
+    "Stance": ".model.limits",
+    "StanceLimit": ".model.limits",
+    "StepWindow": ".model.limits",
+    "StepLimit": ".model.limits",
+    "TransitionWindow": ".model.limits",
+    "Unilateral": ".model.limits",
+    "Reason": ".model.reasons",
+    "PhaseCurves": ".phase.curves",
+    "phase_curve": ".phase.curves",
+    "Transitions": ".phase.transition",
+    "step_transitions": ".phase.transition",
+    "strain_energy": ".phase.energy",
+    "StepCost": ".step.costs",
+    "StrainEnergy": ".step.costs",
+    "Landscape": ".step.landscape",
+    "cost_landscape": ".step.landscape",
+    "StepModel": ".step.model",
+    "Plan": ".results.plan",
+    "StepRecord": ".results.records",
+    "PLANNERS": ".planners",
+    "Planner": ".planners",
+    "register_planner": ".planners",
+    "solve": ".planners",
+    "verify_plan": ".results.certificate",
+}
 
 __version__ = "0.1.0"
 
@@ -40,8 +81,24 @@ __all__ = [
     "ogh_scales_qp", "PathPlan", "plan_com_path", "verify_plan",
     "G", "contact_lever", "sagittal_acceleration",
     "Limit", "StanceLimit", "CandidateLimit", "Stance", "Candidates", "StepWindow", "NoStep",
+    "StepLimit", "TransitionWindow",
     "LegLength", "Unilateral", "Friction", "Reason",
     "PhaseCurves", "phase_curve", "Transitions", "step_transitions", "strain_energy",
     "StepCost", "StrainEnergy", "Landscape", "StepModel", "cost_landscape", "Plan", "StepRecord",
     "solve", "Planner", "PLANNERS", "register_planner",
 ]
+
+
+def __getattr__(name: str):
+    """A public name, imported from its module on first use (then cached in the package)."""
+    try:
+        module = _LAZY[name]
+    except KeyError:
+        raise AttributeError(f"module 'planner' has no attribute {name!r}") from None
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

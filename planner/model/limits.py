@@ -5,7 +5,7 @@ Every formula works elementwise on numpy arrays and on CasADi expressions alike,
 grid search, the foothold NLP and the certificate see exactly the same feasibility. Each returns
 an *excess*: the limit holds where the excess is <= 0.
 
-A limit is a :class:`Limit`. Two kinds exist:
+A limit is a :class:`Limit`. Three kinds exist:
 
 - a *candidate* limit decides from the foothold alone (the step window, no-step zones); the
   landscape applies it to every candidate, and the foothold NLP keeps it through the bounds of
@@ -14,7 +14,9 @@ A limit is a :class:`Limit`. Two kinds exist:
   :func:`planner.step.refine.searched_pieces`); the landscape re-checks every NLP optimum;
 - a *stance* limit bounds a quantity at every node of both stance phases of a step (leg length,
   unilateral contact, friction); the landscape takes its worst node per candidate, the NLP
-  imposes it at every node, with its numeric values as NLP parameters.
+  imposes it at every node, with its numeric values as NLP parameters;
+- a *step* limit decides from the step's two feet and its transition (the transition window);
+  the landscape applies it once the transitions are known, the NLP as one constraint per step.
 
 A user's limit subclasses :class:`StanceLimit` or :class:`CandidateLimit` (see the README,
 "Extending") and plugs in with ``planner.solve(problem, limits=[...])``; nothing else changes.
@@ -38,6 +40,13 @@ def step_window_excess(back_x, front_x, step_min: float, step_max: float):
     """How far the horizontal step length lies outside [step_min, step_max] [m] (two excesses)."""
     length = front_x - back_x
     return step_min - length, length - step_max
+
+
+def transition_window_excess(back_x, front_x, transition_x, a: float, b: float):
+    """How far the transition lies outside ``[a, b]`` of the way from the back foot to the front
+    foot [m] (two excesses)."""
+    length = front_x - back_x
+    return back_x + a * length - transition_x, transition_x - (back_x + b * length)
 
 
 def leg_length_excess(x, z, px, pz, leg_length):
@@ -155,6 +164,17 @@ class CandidateLimit(Limit):
         """(B,) bool: which candidates the limit allows."""
 
 
+class StepLimit(Limit):
+    """A limit decided by a step's feet and its transition (numeric and symbolic)."""
+
+    stance: ClassVar[bool] = False
+
+    @abstractmethod
+    def step_excess(self, back_x, front_x, transition_x, values) -> tuple:
+        """Excesses (<= 0 where the limit holds) for the back and front foot x and the
+        transition x [m], arrays or CasADi expressions; ``values`` as for a stance limit."""
+
+
 @dataclass(frozen=True)
 class StepWindow(CandidateLimit):
     """The horizontal step length lies in [step_min, step_max] [m]."""
@@ -182,6 +202,23 @@ class NoStep(CandidateLimit):
         if candidates.allowed is None:
             return np.ones(len(candidates.feet), bool)
         return np.asarray(candidates.allowed, bool)
+
+
+@dataclass(frozen=True)
+class TransitionWindow(StepLimit):
+    """The transition lies between ``a`` and ``b`` of the way from the back foot to the front
+    foot [-] (``gait.transition_window``)."""
+
+    a: float
+    b: float
+    reason: ClassVar[Reason] = Reason.TRANSITION_WINDOW
+
+    def values(self) -> tuple[float, ...]:
+        return (self.a, self.b)
+
+    def step_excess(self, back_x, front_x, transition_x, values):
+        a, b = values
+        return transition_window_excess(back_x, front_x, transition_x, a, b)
 
 
 @dataclass(frozen=True)

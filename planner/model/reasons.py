@@ -29,6 +29,7 @@ class Reason(IntEnum):
     UNILATERAL = 22
     FRICTION = 23
     NO_STEP = 24
+    TRANSITION_WINDOW = 25
 
     @property
     def message(self) -> str:
@@ -62,6 +63,9 @@ _TEXT = {
                         "lower the apex velocity or flatten the CoM path"),
     Reason.FRICTION: ("friction cone exceeded",
                       "raise robot.friction, lower the apex velocity or flatten the CoM path"),
+    Reason.TRANSITION_WINDOW: ("transition outside gait.transition_window",
+                               "widen gait.transition_window, or narrow the apex velocity "
+                               "range"),
     Reason.NO_STEP: ("foothold in a keep-out zone (a no-step zone or terrain steeper than the "
                      "friction cone, widened by robot.foot_margin)",
                      "widen robot.step_length to reach past it, lower robot.foot_margin, raise "

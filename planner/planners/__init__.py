@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import time
 
+from ..errors import SpecError
 from ..geometry.path import ComPath
 from ..model.limits import Limit
 from ..results.plan import Plan
@@ -25,7 +26,7 @@ __all__ = ["solve", "Planner", "PLANNERS", "register_planner", "get_planner",
 
 def solve(problem, progress: ProgressFn | None = None, path_plan=None,
           nlp: FootholdNLP | None = None, *, cost: StepCost | None = None,
-          limits: tuple[Limit, ...] | list[Limit] = (), planner: str = "greedy") -> Plan:
+          limits: tuple[Limit, ...] | list[Limit] = (), planner: str | None = None) -> Plan:
     """Plan the CoM path and the footholds of ``problem``.
 
     Parameters
@@ -45,7 +46,8 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     limits
         Limits added to the problem's (:class:`~planner.model.limits.Limit`).
     planner
-        The registered planner to use (``greedy``: the paper's Algorithm 1).
+        The registered planner to use (``greedy``: the paper's Algorithm 1; ``dp``, ``nlp``:
+        the whole sequence); default ``problem.solver.planner``.
 
     Notes
     -----
@@ -61,12 +63,18 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
         plan so far (status "infeasible").
     """
     started = time.perf_counter()
-    chosen = get_planner(planner)
+    name = problem.solver.planner if planner is None else planner
+    try:
+        chosen = get_planner(name)
+    except UnknownPlannerError as exc:
+        if planner is not None:
+            raise
+        raise SpecError(str(exc), source=problem.source, field="solver.planner") from exc
     if path_plan is None:
         path_plan = plan_path(problem, started)
     path, plan_of_path = ((path_plan, None) if isinstance(path_plan, ComPath)
                           else (path_plan.path, path_plan))
-    ctx = Context(problem, planner, path, plan_of_path, step_model(problem, cost, tuple(limits)),
+    ctx = Context(problem, name, path, plan_of_path, step_model(problem, cost, tuple(limits)),
                   None, progress, started)
     ctx.timings["path"] = time.perf_counter() - started
     if (problem.robot.step_length[0] == 0 and problem.gait.progress_weight == 0

@@ -39,7 +39,9 @@ def step_model(problem, cost: StepCost | None = None, limits: tuple[Limit, ...] 
     model = StepModel(phase=solver.phase, transition=solver.transition,
                       perturbation_steps=solver.perturbation_steps,
                       step_length=tuple(robot.step_length), leg_length=robot.leg_length,
-                      friction=robot.friction, unilateral=True, extra_limits=tuple(limits))
+                      friction=robot.friction, unilateral=True,
+                      transition_window=problem.gait.transition_bounds,
+                      extra_limits=tuple(limits))
     return model if cost is None else replace(model, cost=cost)
 
 
@@ -52,8 +54,27 @@ def search_terrain(problem, path: ComPath):
 
 
 def apex_velocity(gait, foot_index: int) -> float:
-    """Apex velocity [m/s] over foothold ``foot_index`` (0 is F0); see ``Gait.apex_velocity_at``."""
+    """Apex velocity [m/s] over foothold ``foot_index`` (0 is F0) of a gait whose velocities
+    are given; see ``Gait.apex_velocity_at`` (with a range, see :func:`velocity_levels`)."""
     return float(gait.apex_velocity_at(foot_index))
+
+
+def velocity_levels(gait, levels: int) -> np.ndarray:
+    """The apex velocities [m/s] a grid-based planner tries over a velocity range:
+    ``levels`` equally spaced values from v_min to v_max (``solver.velocity_levels``)."""
+    v_min, v_max = gait.velocity_range
+    return np.linspace(v_min, v_max, int(levels))
+
+
+def first_velocity(gait) -> float:
+    """The apex velocity over F0 when it is not a decision [m/s]: the given one, or with a
+    range ``gait.start_velocity``, else the middle of the range (what a plan without steps
+    records)."""
+    if gait.velocity_range is None:
+        return apex_velocity(gait, 0)
+    if gait.start_velocity is not None:
+        return float(gait.start_velocity)
+    return 0.5 * (gait.velocity_range[0] + gait.velocity_range[1])
 
 
 def first_foot(problem) -> np.ndarray:
@@ -142,8 +163,9 @@ class Context:
         """The plan of what was planned so far."""
         self.timings["total"] = time.perf_counter() - self.started
         problem = self.problem
+        v0 = self.steps[0].v_back if self.steps else first_velocity(problem.gait)
         return Plan(problem, problem.name, status, self.path, tuple(self.steps),
-                    first_foot(problem), apex_velocity(problem.gait, 0), message,
+                    first_foot(problem), v0, message,
                     path_report(self.path, self.path_plan), dict(self.timings), None,
                     tuple(self.warnings), self.planner, self.model.cost.name,
                     self.model.extra_limits, self.model.cost)
@@ -164,7 +186,7 @@ def plan_path(problem, started: float):
     except InfeasibleError as exc:
         timings = {"total": time.perf_counter() - started}
         partial = Plan(problem, problem.name, "infeasible", chord_path(problem), (),
-                       first_foot(problem), apex_velocity(problem.gait, 0), f"CoM path: {exc}",
+                       first_foot(problem), first_velocity(problem.gait), f"CoM path: {exc}",
                        PathReport("none"), timings)
         raise InfeasibleError(f"CoM path: {exc}", reasons=exc.reasons, partial=partial) from exc
 

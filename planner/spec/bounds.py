@@ -33,3 +33,7 @@ TRANSITIONS = ("root", "polyfit")
 FOOT_SEARCHES = ("grid", "nlp")
 PATH_SEARCHES = ("family", "nlp")
 TIE_BREAKS = ("progress", "nearest")
+#: The built-in planners (``solver.planner``; a user may register more in Python).
+PLANNER_NAMES = ("greedy", "dp", "nlp")
+#: Largest ``solver.velocity_levels`` [-].
+MAX_VELOCITY_LEVELS = 101

@@ -219,7 +219,8 @@ def estimate(problem) -> Estimate:
         xs = np.array([w.x for w in points])
         joints = _densest(xs[(xs > gait.first_foot) & (xs < gait.goal_x + s_max)], s_max)
         pieces = PIECES_PER_SEGMENT * (joints + 1)
-        v_min = min((gait.apex_velocity,) + tuple(gait.apex_velocities or ()))
+        v_min = (gait.velocity_range[0] if gait.velocity_range is not None else
+                 min((gait.apex_velocity,) + tuple(gait.apex_velocities or ())))
         panels = pieces + 2 * _grading(s_max, v_min, robot.com_offset[0])
         nodes, euler = NODES * panels, 0.0
         land_field = "solver.grid_step" if joints <= 1 else "com_path.waypoints"

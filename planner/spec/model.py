@@ -13,6 +13,13 @@ from ..geometry.terrain import Terrain
 #: Coulomb friction coefficient of a spec that does not set ``robot.friction`` [-]: rubber feet
 #: on dry rock or concrete reach 0.7-1, on wet or dusty ground about 0.5-0.7.
 DEFAULT_FRICTION = 0.7
+#: ``gait.max_velocity_change`` when the apex velocity is a range [m/s]: with the transition
+#: window below, it rules out touch-and-go stances (a free apex velocity otherwise lowers S by
+#: stepping off a foot millimetres after landing on it).
+DEFAULT_MAX_VELOCITY_CHANGE = 0.15
+#: ``gait.transition_window`` when the apex velocity is a range: the transition lies between 30%
+#: and 70% of the way from the back foot to the front foot.
+DEFAULT_TRANSITION_WINDOW = (0.3, 0.7)
 #: Distance a foothold keeps from no-step zones and from terrain pieces steeper than the friction
 #: cone [m] when the spec does not set ``robot.foot_margin``: about a foot's radius.
 DEFAULT_FOOT_MARGIN = 0.02
@@ -95,7 +102,8 @@ class Gait:
     Attributes
     ----------
     apex_velocity
-        Horizontal CoM velocity when passing over each foothold [m/s], > 0.
+        Horizontal CoM velocity when passing over each foothold [m/s], > 0; or a range
+        ``(v_min, v_max)``, ``0 < v_min < v_max``: then the planner chooses each foothold's.
     first_foot
         x of the initial foothold F0 [m]; its z is the terrain's.
     goal_x
@@ -108,22 +116,61 @@ class Gait:
         the cost minus w times the step length.
     max_steps
         Largest number of steps planned [-], >= 1.
+    step_weight
+        Cost added per step [units of the cost; 1/(m s^2) for S], >= 0: the whole-sequence
+        planners minimise the total cost plus this times the number of steps.
+    max_velocity_change
+        Bound on ``|v[k+1] - v[k]|`` between consecutive apex velocities [m/s], > 0, when the
+        apex velocity is a range (default :data:`DEFAULT_MAX_VELOCITY_CHANGE`); None: free.
+    transition_window
+        ``(a, b)``, ``0 <= a < b <= 1``: the transition lies between ``a`` and ``b`` of the way
+        from the back foot to the front foot; ``"auto"`` (the default) is
+        :data:`DEFAULT_TRANSITION_WINDOW` with a velocity range and no bound otherwise; None:
+        no bound. See :attr:`transition_bounds`.
+    start_velocity, end_velocity
+        With a velocity range: the apex velocity over F0 and over the last foothold [m/s],
+        inside the range; None leaves them to the planner.
     """
 
-    apex_velocity: float
+    apex_velocity: float | tuple[float, float]
     first_foot: float
     goal_x: float
     apex_velocities: tuple[float, ...] | None = None
     progress_weight: float = 0.0
     max_steps: int = 200
+    step_weight: float = 0.0
+    max_velocity_change: float | None = DEFAULT_MAX_VELOCITY_CHANGE
+    transition_window: tuple[float, float] | str | None = "auto"
+    start_velocity: float | None = None
+    end_velocity: float | None = None
+
+    @property
+    def velocity_range(self) -> tuple[float, float] | None:
+        """``(v_min, v_max)`` [m/s] when each apex velocity is a decision, else None."""
+        v = self.apex_velocity
+        return None if isinstance(v, (int, float)) else (float(v[0]), float(v[1]))
+
+    @property
+    def transition_bounds(self) -> tuple[float, float] | None:
+        """The transition window ``(a, b)`` [-] in force (``"auto"`` resolved), or None."""
+        window = self.transition_window
+        if window == "auto":
+            return DEFAULT_TRANSITION_WINDOW if self.velocity_range is not None else None
+        return None if window is None else (float(window[0]), float(window[1]))
 
     @property
     def max_apex_velocity(self) -> float:
         """The largest apex velocity of the gait [m/s]."""
+        if self.velocity_range is not None:
+            return self.velocity_range[1]
         return max((self.apex_velocity,) + tuple(self.apex_velocities or ()))
 
     def apex_velocity_at(self, i: int) -> float:
-        """Apex velocity [m/s] over foothold ``i`` (F0 is 0)."""
+        """Apex velocity [m/s] over foothold ``i`` (F0 is 0) of a gait whose velocities are
+        given (a range leaves them to the planner: ``ValueError``)."""
+        if self.velocity_range is not None:
+            raise ValueError("gait.apex_velocity is a range: the planner chooses each apex "
+                             "velocity (see the plan's steps)")
         if self.apex_velocities is None:
             return self.apex_velocity
         return self.apex_velocities[min(i, len(self.apex_velocities) - 1)]
@@ -157,6 +204,12 @@ class SolverOptions:
         > 0; ``None``: no limit.
     work_budget
         Largest estimated wall time [s] a spec may ask for, > 0; ``None``: no limit.
+    planner
+        The registered footstep planner (``planner.planners.PLANNERS``): ``greedy`` (the
+        paper's Algorithm 1), ``dp`` (the exact optimum of the total cost over the candidate
+        grid) or ``nlp`` (the whole sequence refined by Ipopt from the dp plan).
+    velocity_levels
+        Apex velocities tried over a velocity range by the grid-based planners [-], >= 2.
     """
 
     phase: str = "exact"
@@ -169,6 +222,8 @@ class SolverOptions:
     tie_break: str = "progress"
     memory_budget: float | None = 3.0
     work_budget: float | None = 600.0
+    planner: str = "greedy"
+    velocity_levels: int = 9
 
 
 @dataclass(frozen=True)
@@ -239,10 +294,18 @@ class Problem:
             "com_path": {"start": waypoint(c.start),
                          "waypoints": [waypoint(w) for w in c.waypoints],
                          "z_samples": c.z_samples, "max_d2z": c.max_d2z},
-            "gait": drop_none({
-                "apex_velocity": g.apex_velocity, "first_foot": g.first_foot, "goal_x": g.goal_x,
+            "gait": {**drop_none({
+                "apex_velocity": (g.apex_velocity if g.velocity_range is None
+                                  else list(g.velocity_range)),
+                "first_foot": g.first_foot, "goal_x": g.goal_x,
                 "apex_velocities": None if g.apex_velocities is None else list(g.apex_velocities),
-                "progress_weight": g.progress_weight, "max_steps": g.max_steps}),
+                "progress_weight": g.progress_weight, "max_steps": g.max_steps,
+                "step_weight": g.step_weight, "start_velocity": g.start_velocity,
+                "end_velocity": g.end_velocity}),
+                "max_velocity_change": g.max_velocity_change,
+                "transition_window": (list(g.transition_window)
+                                      if isinstance(g.transition_window, tuple)
+                                      else g.transition_window)},
             "solver": {k: getattr(s, k) for k in s.__dataclass_fields__},
         }
 

@@ -15,10 +15,11 @@ from ..errors import SpecError
 from ..geometry.generators import GENERATORS
 from ..geometry.terrain import Terrain
 from .bounds import (FOOT_SEARCHES, MAX_GRID_CANDIDATES, MAX_IPOPT_ITER, MAX_MAGNITUDE,
-                     MAX_PERTURBATION_STEPS, MAX_STEPS, MAX_TERRAIN_POINTS, MAX_Z_SAMPLES,
-                     PATH_SEARCHES, PHASES, TIE_BREAKS, TRANSITIONS)
-from .model import (DEFAULT_FOOT_MARGIN, DEFAULT_FRICTION, ComPathSpec, Gait, Robot,
-                    SolverOptions, Waypoint)
+                     MAX_PERTURBATION_STEPS, MAX_STEPS, MAX_TERRAIN_POINTS,
+                     MAX_VELOCITY_LEVELS, MAX_Z_SAMPLES, PATH_SEARCHES, PHASES, PLANNER_NAMES,
+                     TIE_BREAKS, TRANSITIONS)
+from .model import (DEFAULT_FOOT_MARGIN, DEFAULT_FRICTION, DEFAULT_MAX_VELOCITY_CHANGE,
+                    ComPathSpec, Gait, Robot, SolverOptions, Waypoint)
 from .yaml_io import one_line
 
 # Tolerance [m] when testing a waypoint height against the corridor.
@@ -128,6 +129,15 @@ class Checker:
         if value not in choices or not isinstance(value, str):
             raise self.error(where, f"unknown value {show(value)}; choose one of: "
                              f"{', '.join(choices)}")
+        return value
+
+    def identifier(self, value: Any, where: str, known: tuple[str, ...]) -> str:
+        """A name like ``greedy`` (letters, digits, ``_``, ``-``): the built-in ``known`` ones or
+        one a user registers in Python (checked when planning starts)."""
+        if not isinstance(value, str) or not value.replace("_", "").replace("-", "").isalnum() \
+                or not value.isascii():
+            raise self.error(where, f"must be a name, got {kind(value)} {show(value)}; choose "
+                             f"one of: {', '.join(known)}")
         return value
 
     def heading(self, value: Any, where: str) -> float:
@@ -267,9 +277,50 @@ def parse_com_path(c: Checker, raw: Any) -> ComPathSpec:
     return ComPathSpec(start, wps, z_samples, max_d2z)
 
 
+def parse_apex_velocity(c: Checker, raw: Any) -> float | tuple[float, float]:
+    """A velocity [m/s] > 0, or a range ``[v_min, v_max]`` with ``0 < v_min < v_max``."""
+    where = "gait.apex_velocity"
+    if not isinstance(raw, (list, tuple)):
+        return c.number(raw, where, gt=0, unit="m/s (or a range [v_min, v_max])")
+    lo, hi = c.pair(raw, where, "[v_min, v_max]", "m/s")
+    if not 0 < lo < hi:
+        raise c.error(where, f"range [{lo:g}, {hi:g}] m/s must have 0 < v_min < v_max; give a "
+                      "single number for a constant apex velocity")
+    return (lo, hi)
+
+
+def parse_transition_window(c: Checker, raw: Any):
+    """``auto``, None, or ``[a, b]`` with ``0 <= a < b <= 1``."""
+    if raw == "auto" or raw is None:
+        return raw
+    where = "gait.transition_window"
+    a, b = c.pair(raw, where, "[a, b]", "fractions of the step")
+    if not 0 <= a < b <= 1:
+        raise c.error(where, f"[{a:g}, {b:g}] must have 0 <= a < b <= 1 (fractions of the way "
+                      "from the back foot to the front foot)")
+    return (a, b)
+
+
 def parse_gait(c: Checker, raw: Any) -> Gait:
     sec = c.mapping(raw, "gait", ("apex_velocity", "first_foot", "goal_x"),
-                    ("apex_velocities", "progress_weight", "max_steps"))
+                    ("apex_velocities", "progress_weight", "max_steps", "step_weight",
+                     "max_velocity_change", "transition_window", "start_velocity",
+                     "end_velocity"))
+    velocity = parse_apex_velocity(c, sec["apex_velocity"])
+    ranged = isinstance(velocity, tuple)
+    ends = {}
+    for key in ("start_velocity", "end_velocity"):
+        where = f"gait.{key}"
+        ends[key] = c.optional_number(sec.get(key), where, gt=0, unit="m/s")
+        if ends[key] is not None and not ranged:
+            raise c.error(where, "needs gait.apex_velocity to be a range [v_min, v_max]; "
+                          "remove it, or give the range")
+        if ends[key] is not None and not velocity[0] <= ends[key] <= velocity[1]:
+            raise c.error(where, f"{ends[key]:g} m/s is outside the apex velocity range "
+                          f"[{velocity[0]:g}, {velocity[1]:g}] m/s")
+    if ranged and sec.get("apex_velocities") is not None:
+        raise c.error("gait.apex_velocities", "cannot be given with an apex velocity range: "
+                      "the planner chooses them; remove one of the two")
     speeds = sec.get("apex_velocities")
     if speeds is not None:
         items = c.sequence(speeds, "gait.apex_velocities", "velocities in m/s")
@@ -278,12 +329,17 @@ def parse_gait(c: Checker, raw: Any) -> Gait:
                           "remove the key")
         speeds = tuple(c.number(v, f"gait.apex_velocities[{i}]", gt=0, unit="m/s")
                        for i, v in enumerate(items))
-    return Gait(c.number(sec["apex_velocity"], "gait.apex_velocity", gt=0, unit="m/s"),
+    return Gait(velocity,
                 c.number(sec["first_foot"], "gait.first_foot", unit="m"),
                 c.number(sec["goal_x"], "gait.goal_x", unit="m"),
                 speeds,
                 c.number(sec.get("progress_weight", 0.0), "gait.progress_weight", ge=0),
-                c.integer(sec.get("max_steps", 200), "gait.max_steps", ge=1, le=MAX_STEPS))
+                c.integer(sec.get("max_steps", 200), "gait.max_steps", ge=1, le=MAX_STEPS),
+                c.number(sec.get("step_weight", 0.0), "gait.step_weight", ge=0),
+                c.optional_number(sec.get("max_velocity_change", DEFAULT_MAX_VELOCITY_CHANGE),
+                                  "gait.max_velocity_change", gt=0, unit="m/s"),
+                parse_transition_window(c, sec.get("transition_window", "auto")),
+                ends["start_velocity"], ends["end_velocity"])
 
 
 def parse_solver(c: Checker, raw: Any) -> SolverOptions:
@@ -307,6 +363,9 @@ def parse_solver(c: Checker, raw: Any) -> SolverOptions:
         memory_budget=c.optional_number(get("memory_budget"), "solver.memory_budget", gt=0,
                                         unit="GiB"),
         work_budget=c.optional_number(get("work_budget"), "solver.work_budget", gt=0, unit="s"),
+        planner=c.identifier(get("planner"), "solver.planner", PLANNER_NAMES),
+        velocity_levels=c.integer(get("velocity_levels"), "solver.velocity_levels", ge=2,
+                                  le=MAX_VELOCITY_LEVELS),
     )
 
 

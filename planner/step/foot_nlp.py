@@ -20,7 +20,7 @@ import casadi as ca
 import numpy as np
 
 from ..model.dynamics import contact_lever, sagittal_acceleration_w, vertical_acceleration
-from ..model.limits import Limit, Stance
+from ..model.limits import Limit, Stance, StepLimit
 from ..errors import InfeasibleError
 from ..geometry.path import ComPath
 from ..phase.symbolic import PathWindow
@@ -41,6 +41,12 @@ _W_MIN = 1e-6       # [m^2/s^2] xd^2 must stay above this
 #: gradient-based scaling a solve skips one derivative evaluation. The exact Hessian stays:
 #: limited-memory BFGS needs about 31 iterations here.
 IPOPT_DEFAULTS = {"ipopt.mu_strategy": "adaptive", "ipopt.nlp_scaling_method": "none"}
+
+
+def _nlp_limits(limits) -> tuple[Limit, ...]:
+    """The limits the NLP imposes as constraints: stance limits (at every node) and step limits
+    (once per step); candidate limits are kept by the bounds of what it searches."""
+    return tuple(lim for lim in limits if lim.stance or isinstance(lim, StepLimit))
 
 
 @dataclass(frozen=True)
@@ -92,7 +98,7 @@ class FootholdNLP:
                  cost: StepCost | None = None, max_iter: int = 100,
                  ipopt_options: dict | None = None):
         self.P, self.nodes = n_pieces, nodes
-        self.limits = tuple(lim for lim in limits if lim.stance)
+        self.limits = _nlp_limits(limits)
         self.cost_model = StrainEnergy() if cost is None else cost
         coeffs = ca.SX.sym("coeffs", 8 * n_pieces)
         par = ca.SX.sym("par", len(STEP_PARAMETERS))
@@ -119,14 +125,18 @@ class FootholdNLP:
             for X, Z, dz, d2z, w, active in zip(curve.x, curve.z, curve.dz, curve.d2z, curve.w,
                                                 curve.active):
                 margins = [contact_lever(X, Z, dz, px, pz) - _LEVER_MIN, w - _W_MIN]
-                if self.limits:
+                if any(lim.stance for lim in self.limits):
                     xdd = sagittal_acceleration_w(X, w, d2z, px, contact_lever(X, Z, dz, px, pz))
                     nodes_here = Stance(X, Z, px, pz, w, vertical_acceleration(w, xdd, dz, d2z),
                                         slope)
                     margins += [-lim.stance_excess(nodes_here, vals)
-                                for lim, vals in zip(self.limits, lim_values)]
+                                for lim, vals in zip(self.limits, lim_values) if lim.stance]
                 # Panels the curve does not reach impose nothing.
                 node_g.extend(ca.if_else(active, m, 1.0) for m in margins)
+        x_tp, _ = win.point(utp)
+        for lim, vals in zip(self.limits, lim_values):      # the step limits: once per step
+            if not lim.stance:
+                node_g.extend(-e for e in lim.step_excess(px1, x2, x_tp, vals))
         gall = ca.vertcat(*g, *node_g)
         self.n_node_g = gall.numel() - self._n_fixed
         params = ca.vertcat(coeffs, par, lim_par)
@@ -146,7 +156,7 @@ class FootholdNLP:
     def limit_values(self, limits: tuple[Limit, ...] | None = None) -> list[float]:
         """The parameter block of the limits: those given (the same kinds, in the order the NLP
         was built with) or the build's own."""
-        stance = self.limits if limits is None else tuple(lim for lim in limits if lim.stance)
+        stance = self.limits if limits is None else _nlp_limits(limits)
         if [type(lim) for lim in stance] != [type(lim) for lim in self.limits]:
             raise ValueError(f"limits {[type(lim).__name__ for lim in stance]} differ from the "
                              f"NLP's {[type(lim).__name__ for lim in self.limits]}; build a new "

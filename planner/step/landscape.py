@@ -13,13 +13,15 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry.path import ComPath
-from ..model.limits import Candidates, Stance, numbered
+from ..model.limits import Candidates, Stance, StepLimit, numbered
 from ..model.reasons import FIRST_USER_CODE, Reason, ReasonInfo, describe
 from ..phase.curves import PhaseCurves, phase_curve, propagate_sigma
 from ..phase.transition import Transitions, step_transitions
 from .model import StepModel
 
 OK = int(Reason.OK)
+#: Rounding allowed on a step limit's excess [m] (the transition is exact to about 1e-15 m).
+STEP_LIMIT_TOL = 1e-12
 
 
 @dataclass(frozen=True, eq=False)
@@ -98,6 +100,10 @@ def cost_landscape(path: ComPath, back, feet, v_back: float, v_front: float,
         if lim.stance:
             stance_limits.append(lim)
             stance_codes.append(code)
+        elif isinstance(lim, StepLimit):
+            excess = np.max(np.array(lim.step_excess(back[0], feet[:, 0], tr.x, lim.values()),
+                                     float), axis=0)
+            reason[(reason == OK) & ~(excess <= STEP_LIMIT_TOL)] = code
         else:
             reason[(reason == OK) & ~lim.candidate_ok(candidates)] = code
     backs = np.broadcast_to(back, feet.shape)

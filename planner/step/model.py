@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.limits import (CandidateLimit, Friction, LegLength, Limit, NoStep, StanceLimit,
-                            StepWindow, Unilateral, limit_codes)
+                            StepLimit, StepWindow, TransitionWindow, Unilateral, limit_codes)
 from ..model.reasons import ReasonInfo
 from .costs import StepCost, StrainEnergy
 
@@ -37,6 +37,9 @@ class StepModel:
         Coulomb coefficient, or None (no friction cone).
     unilateral
         The contact must push (normal force >= 0); on by default, as a point foot cannot pull.
+    transition_window
+        ``(a, b)`` [-]: the transition lies between ``a`` and ``b`` of the way from the back
+        foot to the front foot; None: anywhere between them.
     cost
         What the searches minimise (:class:`~planner.step.costs.StepCost`); the strain energy
         by default.
@@ -53,14 +56,16 @@ class StepModel:
     leg_length: float | None = None
     friction: float | None = None
     unilateral: bool = True
+    transition_window: tuple[float, float] | None = None
     cost: StepCost = StrainEnergy()
     extra_limits: tuple[Limit, ...] = ()
 
     def __post_init__(self) -> None:
         for lim in self.extra_limits:
-            if not isinstance(lim, (StanceLimit, CandidateLimit)):
+            if not isinstance(lim, (StanceLimit, CandidateLimit, StepLimit)):
                 raise TypeError(f"{type(lim).__name__} is not a limit: subclass "
-                                "planner.StanceLimit or planner.CandidateLimit")
+                                "planner.StanceLimit, planner.CandidateLimit or "
+                                "planner.StepLimit")
 
     def phase_options(self) -> dict:
         if self.phase == "exact":
@@ -77,12 +82,20 @@ class StepModel:
             built_in.append(Unilateral())
         if self.friction is not None:
             built_in.append(Friction(self.friction))
+        if self.transition_window is not None:
+            built_in.append(TransitionWindow(*self.transition_window))
         return tuple(built_in) + tuple(self.extra_limits)
 
     @property
     def stance_limits(self) -> tuple[Limit, ...]:
         """The limits imposed at every node of the stance phases (the NLP's node constraints)."""
         return tuple(lim for lim in self.limits if lim.stance)
+
+    @property
+    def nlp_limits(self) -> tuple[Limit, ...]:
+        """The limits the foothold NLP imposes as constraints, with their numbers as parameters:
+        the stance limits and the step limits."""
+        return tuple(lim for lim in self.limits if lim.stance or isinstance(lim, StepLimit))
 
     def reason_codes(self) -> dict[int, ReasonInfo]:
         """Message and hint of every limit's reason code (user limits included)."""

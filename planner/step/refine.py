@@ -10,7 +10,7 @@ import numpy as np
 
 from ..geometry.path import ComPath
 from ..geometry.terrain import Terrain
-from ..model.limits import Candidates
+from ..model.limits import CandidateLimit, Candidates
 from .foot_nlp import FootholdNLP
 from .grid import GridResult
 from .landscape import cost_landscape
@@ -53,7 +53,7 @@ def searched_pieces(terrain: Terrain, back, land, model: StepModel, lo: float, h
     NLP optimum: the landscape check that follows rejects it then, and the grid choice stands).
     """
     pieces = terrain.pieces_in(lo, hi, exclude_no_step=True)
-    extra = [lim for lim in model.extra_limits if not lim.stance]
+    extra = [lim for lim in model.extra_limits if isinstance(lim, CandidateLimit)]
     if not extra:
         return pieces
     xs = land.feet[:, 0]

@@ -235,5 +235,5 @@ def test_a_limit_that_is_neither_kind_is_refused_up_front():
     class Bare(Limit):
         pass
 
-    with pytest.raises(TypeError, match="StanceLimit or planner.CandidateLimit"):
+    with pytest.raises(TypeError, match="StanceLimit, planner.CandidateLimit or planner.StepLimit"):
         StepModel(extra_limits=(Bare(),))
