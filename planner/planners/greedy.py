@@ -2,11 +2,14 @@
 
 From F0, repeatedly: the cost landscape over the step window (grid), the NLP optimum
 warm-started from it, the selected foothold, recorded by the exact methods; until a foothold
-reaches ``goal_x`` or no candidate is feasible.
+reaches ``goal_x`` or no candidate is feasible. With an apex velocity range each step also
+chooses the front foot's velocity among the levels in reach of the back foot's
+(:func:`best_level`), greedily too.
 """
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
@@ -15,9 +18,11 @@ from ..results.plan import Plan
 from ..results.records import GridSummary, LandscapeSummary, NlpSummary, StepRecord
 from ..step.contact import step_contact
 from ..step.grid import GridResult, grid_search
+from ..step.select import score, select, tie_tolerance
 from ..step.refine import NlpResult, nlp_search
 from .base import Planner
-from .common import Context, apex_velocity, evaluate_step, first_foot, transition_state, usable
+from .common import (Context, apex_velocity, evaluate_step, first_foot, first_velocity,
+                     transition_state, usable, velocity_levels)
 
 
 def grid_summary(g: GridResult) -> GridSummary:
@@ -27,6 +32,47 @@ def grid_summary(g: GridResult) -> GridSummary:
 def nlp_summary(n: NlpResult) -> NlpSummary:
     return NlpSummary(n.foot, float(n.cost), n.status, float(n.seconds), n.solves, n.iterations,
                       bool(n.improved), n.statuses)
+
+
+def best_level(ctx: Context, back, v_back: float) -> tuple[float, GridResult]:
+    """With an apex velocity range: the grid search at every level within
+    ``gait.max_velocity_change`` of ``v_back`` (and at ``gait.end_velocity``), and the level
+    whose best candidate scores lowest (ties: the longer step, then the smaller change).
+
+    A candidate at or past ``goal_x`` ends the plan, so with ``gait.end_velocity`` it counts
+    only at that velocity; a candidate short of it only at a velocity from which the end velocity
+    is still in reach (within ``max_velocity_change`` per step over the fewest steps left)."""
+    problem = ctx.problem
+    gait, solver = problem.gait, problem.solver
+    levels = list(velocity_levels(gait, solver.velocity_levels))
+    if gait.end_velocity is not None:
+        levels.append(float(gait.end_velocity))
+    dv = math.inf if gait.max_velocity_change is None else gait.max_velocity_change
+    levels = sorted({v for v in levels if abs(v - v_back) <= dv + 1e-12},
+                    key=lambda v: (abs(v - v_back), v))
+    results = []
+    for v in levels:
+        grid = grid_search(ctx.path, ctx.terrain, back, v_back, v, ctx.model, solver.grid_step,
+                           gait.progress_weight, solver.tie_break)
+        land = grid.landscape
+        if gait.end_velocity is not None:
+            x = land.feet[:, 0]
+            left = np.ceil(np.maximum(gait.goal_x - 1e-12 - x, 0.0) / problem.robot.step_length[1])
+            reaches = x >= gait.goal_x - 1e-12
+            unreachable = abs(v - gait.end_velocity) > dv * left + 1e-12
+            cost = np.where(unreachable | (reaches & (v != gait.end_velocity)), np.nan, land.cost)
+            index = select(cost, land.feet[:, 0] - back[0], gait.progress_weight,
+                           solver.tie_break)
+            grid = GridResult(land, index, grid.seconds)
+        results.append((v, grid))
+    found = [(v, g) for v, g in results if g.index is not None]
+    if not found:
+        return results[0]
+    scores = np.array([score(g.cost, g.foot[0] - back[0], gait.progress_weight) for _, g in found])
+    ties = np.flatnonzero(scores <= scores.min() + tie_tolerance(scores))
+    steps = np.array([found[k][1].foot[0] for k in ties])
+    pick = ties[int(np.argmax(steps)) if solver.tie_break == "progress" else int(np.argmin(steps))]
+    return found[pick]
 
 
 class GreedyPlanner(Planner):
@@ -41,10 +87,14 @@ class GreedyPlanner(Planner):
         nlp = ctx.nlp
         back = first_foot(problem)
         t_loop = time.perf_counter()
+        v1 = first_velocity(gait)
         for i in range(1, gait.max_steps + 1):
-            v1, v2 = apex_velocity(gait, i - 1), apex_velocity(gait, i)
-            grid = grid_search(path, terrain, back, v1, v2, model, solver.grid_step,
-                               gait.progress_weight, solver.tie_break)
+            if gait.velocity_range is None:
+                v2 = apex_velocity(gait, i)
+                grid = grid_search(path, terrain, back, v1, v2, model, solver.grid_step,
+                                   gait.progress_weight, solver.tie_break)
+            else:
+                v2, grid = best_level(ctx, back, v1)
             if grid.index is None:
                 land = grid.landscape
                 counts = land.reason_counts()
@@ -93,7 +143,7 @@ class GreedyPlanner(Planner):
             ctx.steps.append(record)
             if ctx.progress is not None:
                 ctx.progress(i, record)
-            back = record.front
+            back, v1 = record.front, v2
             if back[0] >= gait.goal_x - 1e-12:
                 ctx.timings["steps"] = time.perf_counter() - t_loop
                 return ctx.plan("ok")

@@ -267,7 +267,21 @@ def spec_checks(doc: Document, problem, length_scale: float) -> dict[str, dict]:
     ff = float(gait.first_foot)
     out["first_foot"] = check(max(abs(f0[0] - ff), abs(f0[1] - float(problem.terrain.height(ff)))),
                               tol, field="footholds[0]", against="spec.gait.first_foot")
-    # apex velocities: the gait's over every foothold
+    if gait.velocity_range is not None:
+        out.update(velocity_range_checks(doc, gait))
+    else:
+        out.update(given_velocity_checks(doc, gait))
+    out.update(transition_window_checks(doc, gait, tol))
+    out["max_steps"] = check(float(len(steps)), float(gait.max_steps), field="steps",
+                             against="spec.gait.max_steps")
+    if path is None:
+        return out
+    return out | path_spec_checks(doc, problem, tol)
+
+
+def given_velocity_checks(doc: Document, gait) -> dict[str, dict]:
+    """Apex velocities given by the gait: equal to them over every foothold."""
+    steps = doc.steps
     w = Worst()
     key = "apex_velocities" if gait.apex_velocities is not None else "apex_velocity"
 
@@ -281,11 +295,62 @@ def spec_checks(doc: Document, problem, length_scale: float) -> dict[str, dict]:
         w.see(_rel(s.v_back, gait.apex_velocity_at(k)), f"{s.where}.apex_velocity[0]", spec_field(k))
         w.see(_rel(s.v_front, gait.apex_velocity_at(k + 1)), f"{s.where}.apex_velocity[1]",
               spec_field(k + 1))
-    out["gait_apex_velocity"] = w.entry(COPY_RTOL, note=f"spec.gait.{key}")
-    out["max_steps"] = check(float(len(steps)), float(gait.max_steps), field="steps",
-                             against="spec.gait.max_steps")
-    if path is None:
-        return out
+    return {"gait_apex_velocity": w.entry(COPY_RTOL, note=f"spec.gait.{key}")}
+
+
+def _velocities(doc: Document) -> list[tuple[float, str]]:
+    """(apex velocity, field) over F0 and every foothold, as the document gives them."""
+    steps = doc.steps
+    if not steps:
+        return [(doc.apex_velocity, "apex_velocity")]
+    return [(steps[0].v_back, f"{steps[0].where}.apex_velocity[0]")] + [
+        (s.v_front, f"{s.where}.apex_velocity[1]") for s in steps]
+
+
+def velocity_range_checks(doc: Document, gait) -> dict[str, dict]:
+    """A velocity range: every apex velocity inside it, consecutive ones within
+    ``max_velocity_change``, F0's and the last pinned where the gait says, the top-level one
+    F0's."""
+    out: dict[str, dict] = {}
+    v_min, v_max = gait.velocity_range
+    vs = _velocities(doc)
+    outside = Worst()
+    for v, where in vs:
+        outside.see(max(v_min - v, v - v_max), where, "spec.gait.apex_velocity")
+    out["gait_apex_velocity"] = outside.entry(COPY_RTOL * v_max, note="inside the range")
+    change = Worst()
+    for (a, _), (b, where) in zip(vs[:-1], vs[1:]):
+        change.see(abs(b - a), where, "spec.gait.max_velocity_change")
+    dv = gait.max_velocity_change
+    out["velocity_change"] = change.entry(None if dv is None else dv * (1 + COPY_RTOL) + 1e-12,
+                                          enforced=dv is not None)
+    pins = Worst()
+    pins.see(_rel(doc.apex_velocity, vs[0][0]), "apex_velocity", vs[0][1])
+    if gait.start_velocity is not None:
+        pins.see(_rel(vs[0][0], gait.start_velocity), vs[0][1], "spec.gait.start_velocity")
+    if gait.end_velocity is not None and doc.status == "ok":
+        pins.see(_rel(vs[-1][0], gait.end_velocity), vs[-1][1], "spec.gait.end_velocity")
+    out["velocity_pins"] = pins.entry(COPY_RTOL)
+    return out
+
+
+def transition_window_checks(doc: Document, gait, tol: float) -> dict[str, dict]:
+    """Every transition between ``a`` and ``b`` of the way from its back foot to its front
+    foot (``gait.transition_window`` in force; reported, not enforced, when there is none)."""
+    bounds = gait.transition_bounds
+    a, b = (0.0, 1.0) if bounds is None else bounds
+    w = Worst()
+    for s in doc.steps:
+        length = s.front[0] - s.back[0]
+        w.see(max(s.back[0] + a * length - s.x, s.x - (s.back[0] + b * length)),
+              f"{s.where}.transition.x", "spec.gait.transition_window")
+    return {"transition_window": w.entry(tol, enforced=bounds is not None)}
+
+
+def path_spec_checks(doc: Document, problem, tol: float) -> dict[str, dict]:
+    """The path: from the start waypoint with its heading, through every waypoint."""
+    out: dict[str, dict] = {}
+    path = doc.path
     # the path: from the start waypoint, through every waypoint
     source = "none" if doc.com_path.get("planned") is False else \
         "planned" if "family_length" in doc.com_path else "given"
