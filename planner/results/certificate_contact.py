@@ -36,7 +36,11 @@ def _half_stance(path, foot, t_y, front: bool):
     x, xd = np.asarray(y[0], float), np.asarray(y[1], float)
     keep = x <= foot[0] + 1e-12 if front else x >= foot[0] - 1e-12
     x, xd = x[keep], xd[keep]
-    g, dg, d2g = (np.asarray(v, float) for v in path.derivatives(x))
+    # d2z/dx2 jumps at a path joint: a stance that ends there (the front foot's, up to its apex)
+    # feels the piece before it, which is one ulp to the left
+    joint = np.isin(x, np.asarray(path.x_breaks, float)[1:-1])
+    at = np.where(joint & front, np.nextafter(x, -np.inf), x)
+    g, dg, d2g = (np.asarray(v, float) for v in path.derivatives(at))
     px, pz = float(foot[0]), float(foot[1])
     xdd = (x - px) * (d2g * xd**2 + G) / (g - pz - (x - px) * dg)
     return x, g, d2g * xd**2 + dg * xdd
