@@ -91,14 +91,15 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
     return c1, _flip(c2)
 
 
-def step_transitions(path: ComPath, back, front, v_back: float, v_front: float,
+def step_transitions(path: ComPath, back, front, v_back, v_front,
                      method: str = "root", phase: str = "exact", **phase_options) -> Transitions:
-    """Transitions between a back foot (2,) and one or many front feet (B, 2).
+    """Transitions between a back foot (2,) and one or many front feet (B, 2), or between
+    pairs: one back foot per front foot (B, 2).
 
     Parameters
     ----------
     v_back, v_front
-        Apex velocities [m/s] over the back and front foot.
+        Apex velocities [m/s] over the back and front foot: numbers or one per pair (B,).
     method
         ``"root"`` or ``"polyfit"``.
     phase

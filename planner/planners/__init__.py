@@ -16,12 +16,14 @@ from ..step.costs import NoSymbolicForm, StepCost, StrainEnergy
 from ..step.foot_nlp import FootholdNLP
 from .base import PLANNERS, Planner, UnknownPlannerError, get_planner, register_planner
 from .common import Context, ProgressFn, build_foothold_nlp, plan_path, step_model
+from .dp import DpPlanner, plan_dp
 from .greedy import GreedyPlanner
 
 register_planner(GreedyPlanner)
+register_planner(DpPlanner)
 
 __all__ = ["solve", "Planner", "PLANNERS", "register_planner", "get_planner",
-           "UnknownPlannerError", "GreedyPlanner", "Context"]
+           "UnknownPlannerError", "GreedyPlanner", "DpPlanner", "plan_dp", "Context"]
 
 
 def solve(problem, progress: ProgressFn | None = None, path_plan=None,

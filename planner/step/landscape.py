@@ -28,7 +28,7 @@ STEP_LIMIT_TOL = 1e-12
 class Landscape:
     """S for each candidate front foot; NaN and a reason where infeasible."""
 
-    back: np.ndarray          # (2,) [m]
+    back: np.ndarray          # (2,) [m], or (B, 2): one back foot per candidate
     feet: np.ndarray          # (B, 2) [m]
     cost: np.ndarray          # (B,) the model's cost, NaN where infeasible
     reason: np.ndarray        # (B,) codes: planner.model.reasons.Reason, or a user limit's
@@ -70,43 +70,64 @@ def stance(curves: PhaseCurves, slope) -> Stance:
     return Stance(curves.x, curves.z, px, pz, curves.w, curves.zdd, np.asarray(slope)[:, None])
 
 
-def cost_landscape(path: ComPath, back, feet, v_back: float, v_front: float,
-                   model: StepModel = StepModel(), back_slope: float = 0.0,
+def candidate_ok(lim, back: np.ndarray, feet: np.ndarray, allowed) -> np.ndarray:
+    """(B,) bool: the candidates a candidate limit allows. A limit sees one back foot (2,) at a
+    time (:class:`~planner.model.limits.Candidates`), so a batch with one back foot per
+    candidate (B, 2) is asked run by run of equal back feet."""
+    if back.ndim == 1:
+        return np.asarray(lim.candidate_ok(Candidates(back, feet, allowed)), bool)
+    ok = np.zeros(len(feet), bool)
+    starts = np.flatnonzero(np.append(True, np.any(back[1:] != back[:-1], axis=1)))
+    for a, b in zip(starts, np.append(starts[1:], len(feet))):
+        ok[a:b] = lim.candidate_ok(Candidates(back[a], feet[a:b],
+                                              None if allowed is None else allowed[a:b]))
+    return ok
+
+
+def cost_landscape(path: ComPath, back, feet, v_back, v_front,
+                   model: StepModel = StepModel(), back_slope=0.0,
                    front_slopes=None, allowed=None) -> Landscape:
     """The cost landscape (``model.cost``, the strain energy S by default) for a back foot (2,)
     and candidate front feet (B, 2), each infeasible candidate with its reason.
 
     Parameters
     ----------
+    back
+        The back foot (2,) [m], or one back foot per candidate (B, 2): a batch of steps from
+        several back feet in one evaluation (the whole-sequence planners), the same costs as
+        one call per back foot.
     v_back, v_front
-        Apex velocities [m/s] over the back and front foot.
+        Apex velocities [m/s] over the back and front foot: numbers, or one per candidate (B,).
     back_slope, front_slopes
-        Terrain slopes at the feet (friction cone orientation).
+        Terrain slopes at the feet (friction cone orientation); ``back_slope`` a number or one
+        per candidate (B,).
     allowed
         Optional (B,) bool: False marks a candidate in a no-step zone.
     """
     feet = np.atleast_2d(np.asarray(feet, dtype=float))
-    back = np.asarray(back, dtype=float).reshape(2)
     B = len(feet)
+    back = np.asarray(back, dtype=float)
+    back = back.reshape(2) if back.size == 2 and back.ndim < 2 else back.reshape(B, 2)
+    backs = np.broadcast_to(back, feet.shape)
+    v_back, v_front = (np.broadcast_to(np.asarray(v, dtype=float), (B,)) for v in (v_back, v_front))
     opts = model.phase_options()
-    tr = step_transitions(path, back, feet, v_back, v_front, method=model.transition,
+    tr = step_transitions(path, backs, feet, v_back, v_front, method=model.transition,
                           phase=model.phase, **opts)
     reason = tr.reason.copy()
     limits = model.limits
     codes = numbered(limits)
-    candidates = Candidates(back, feet, None if allowed is None else np.asarray(allowed, bool))
+    allowed = None if allowed is None else np.asarray(allowed, bool)
     stance_limits, stance_codes = [], []
     for lim, code in zip(limits, codes):
         if lim.stance:
             stance_limits.append(lim)
             stance_codes.append(code)
         elif isinstance(lim, StepLimit):
-            excess = np.max(np.array(lim.step_excess(back[0], feet[:, 0], tr.x, lim.values()),
-                                     float), axis=0)
+            excess = np.max(np.array(lim.step_excess(backs[:, 0], feet[:, 0], tr.x,
+                                                     lim.values()), float), axis=0)
             reason[(reason == OK) & ~(excess <= STEP_LIMIT_TOL)] = code
         else:
-            reason[(reason == OK) & ~lim.candidate_ok(candidates)] = code
-    backs = np.broadcast_to(back, feet.shape)
+            reason[(reason == OK) & ~candidate_ok(lim, back, feet, allowed)] = code
     # The stance curves end at the transition (the energy's quadrature splits there); an
     # infeasible candidate gets the mid-step instead, its cost is discarded below.
     if model.phase == "exact":   # the σ of the feet and of the transition are known already
@@ -120,7 +141,8 @@ def cost_landscape(path: ComPath, back, feet, v_back: float, v_front: float,
         c2 = phase_curve(path, feet, v_front, x_tp, method=model.phase, **opts)
     cost = model.cost.evaluate(c1, c2, backs[:, 0], feet[:, 0])
     slopes_front = np.zeros(B) if front_slopes is None else np.broadcast_to(front_slopes, (B,))
-    stances = (stance(c1, np.full(B, back_slope)), stance(c2, np.asarray(slopes_front, float)))
+    slopes_back = np.broadcast_to(np.asarray(back_slope, dtype=float), (B,))
+    stances = (stance(c1, slopes_back), stance(c2, np.asarray(slopes_front, float)))
     for lim, code in zip(stance_limits, stance_codes):
         values = lim.values()
         bad = np.zeros(B, bool)

@@ -1,0 +1,473 @@
+"""Whole-sequence footstep plans by dynamic programming (docs/math.md section 7).
+
+The greedy loop (Algorithm 1) minimises each step's cost on its own. This planner minimises the
+plan's total
+
+    J = sum_k c(F_k, v_k, F_{k+1}, v_{k+1}) + gait.step_weight * N
+
+over every foothold sequence from F0 to a foothold at or past ``goal_x``, exactly for the
+candidate grid: a shortest path over the states (foothold, apex velocity).
+
+States
+    Footholds: the closure of F0 under the greedy grid's step windows (every candidate of the
+    window of every reachable foothold, :func:`~planner.step.grid.candidate_feet` on the
+    search terrain, merged within :data:`DEDUP_TOL`), so that every sequence the greedy grid
+    search can take is a path of the graph and the optimum is never worse than it. With
+    ``robot.step_length`` and the terrain's vertices on the grid anchored at F0 this is that
+    grid; otherwise each window adds its own offsets. Velocities: the gait's constant apex
+    velocity, or with a range the ``solver.velocity_levels`` levels, F0 pinned to
+    ``gait.start_velocity`` and the footholds at or past the goal to ``gait.end_velocity``
+    when given (exactly, on a level or not).
+Edges
+    A step from a reachable state to a candidate of its window at a velocity within
+    ``gait.max_velocity_change``, feasible by the landscape (``ctx.model``: window, keep-out
+    zones, stance limits, transition window, user limits), costing the landscape's cost plus
+    ``step_weight``. Zero-length steps (``step_length[0] == 0``) are refused by the landscape
+    (front foot not ahead), so every edge moves forward in x and the graph is acyclic.
+Search
+    States are visited in increasing x; all the states of a stretch shorter than the minimum
+    step cannot reach each other, so their steps are evaluated in one batched landscape
+    (:func:`~planner.step.landscape.cost_landscape` with one back foot per candidate). Then
+    Bellman's recursion backward from the sinks; ties (within the landscape tie tolerance of
+    :func:`~planner.step.select.tie_tolerance`) go to fewer steps, then to the longer step, from
+    F0 on. When the optimum has more than ``gait.max_steps`` steps the recursion is repeated
+    with the number of steps left in the state (exact under that bound too).
+
+Use :func:`plan_dp` (or ``DpPlanner().plan(ctx)``); the whole-sequence NLP starts from it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import SpecError
+from ..model.reasons import Reason, describe
+from ..results.plan import Plan
+from ..results.records import LandscapeSummary, StepRecord
+from ..step.contact import step_contact
+from ..step.grid import candidate_feet
+from ..step.landscape import OK, cost_landscape
+from ..step.select import tie_tolerance
+from .base import Planner
+from .common import Context, apex_velocity, evaluate_step, first_foot, transition_state, usable, \
+    velocity_levels
+
+#: Footholds closer than this [m] are one state (the terrain's candidate merging tolerance).
+DEDUP_TOL = 1e-12
+#: A foothold at or past ``goal_x - GOAL_TOL`` [m] ends a plan (as in the greedy loop).
+GOAL_TOL = 1e-12
+#: Velocities closer than this [m/s] are one level; |dv| is allowed this much over its bound.
+VELOCITY_TOL = 1e-12
+#: Candidate steps per landscape evaluation (memory: about 100 kB per step; larger batches run slower per step).
+BATCH_ROWS = 1024
+
+
+@dataclass
+class Velocities:
+    """The apex velocities a state can have (its *slots*) and where each is allowed."""
+
+    values: np.ndarray      # (S,) [m/s]
+    start: np.ndarray       # (S,) bool: allowed over F0
+    inner: np.ndarray       # (S,) bool: allowed over a foothold short of the goal
+    end: np.ndarray         # (S,) bool: allowed over a foothold at or past the goal
+    max_change: float       # [m/s], inf when free
+
+    @classmethod
+    def of(cls, problem) -> "Velocities":
+        gait = problem.gait
+        if gait.velocity_range is None:
+            given = set(gait.apex_velocities or ())
+            if len(given) > 1:
+                raise SpecError("the dp planner needs one apex velocity or a range: a step's "
+                                "cost then depends on its two footholds alone, not on their "
+                                "index; give gait.apex_velocity (a number or [v_min, v_max]) "
+                                "without gait.apex_velocities", source=problem.source,
+                                field="gait.apex_velocities")
+            one = np.array([apex_velocity(gait, 0)])
+            yes = np.ones(1, bool)
+            return cls(one, yes, yes, yes, math.inf)
+        levels = [float(v) for v in velocity_levels(gait, problem.solver.velocity_levels)]
+        values = list(levels)
+
+        def slot(v: float) -> int:
+            for k, u in enumerate(values):
+                if abs(u - v) <= VELOCITY_TOL:
+                    return k
+            values.append(float(v))
+            return len(values) - 1
+
+        start = None if gait.start_velocity is None else slot(gait.start_velocity)
+        end = None if gait.end_velocity is None else slot(gait.end_velocity)
+        S = len(values)
+        inner = np.arange(S) < len(levels)
+
+        def pinned(k):
+            if k is None:
+                return inner.copy()
+            mask = np.zeros(S, bool)
+            mask[k] = True
+            return mask
+
+        dv = math.inf if gait.max_velocity_change is None else float(gait.max_velocity_change)
+        return cls(np.array(values), pinned(start), inner, pinned(end), dv)
+
+    def __len__(self) -> int:
+        return len(self.values)
+
+
+@dataclass
+class Graph:
+    """The explored footholds and every evaluated step (feasible or not).
+
+    A state is ``foothold * S + slot``; footholds are numbered in the order found.
+    """
+
+    velocities: Velocities
+    goal_x: float
+    x: list[float] = field(default_factory=list)         # foothold x [m], by number
+    z: list[float] = field(default_factory=list)         # [m]
+    slope: list[float] = field(default_factory=list)     # terrain slope under it
+    reach: np.ndarray = field(default=None)              # (capacity, S) bool: states reached
+    parts: list[tuple] = field(default_factory=list)     # per batch: (src, dst, cost, reason)
+    evaluations: int = 0                                  # landscape calls
+    _arrays: tuple | None = None
+
+    def add(self, x, z, slope) -> np.ndarray:
+        """Number new footholds (arrays of x, z [m] and slopes); their numbers."""
+        x, z, slope = (np.atleast_1d(np.asarray(a, float)) for a in (x, z, slope))
+        first = len(self.x)
+        self.x.extend(x.tolist())
+        self.z.extend(z.tolist())
+        self.slope.extend(slope.tolist())
+        S = len(self.velocities)
+        if self.reach is None:
+            self.reach = np.zeros((64, S), bool)
+        while len(self.reach) < len(self.x):
+            self.reach = np.vstack([self.reach, np.zeros_like(self.reach)])
+        return np.arange(first, len(self.x))
+
+    def sink(self, foot) -> np.ndarray | bool:
+        return np.asarray(self.x)[foot] >= self.goal_x - GOAL_TOL
+
+    def arrays(self):
+        """(src, dst, cost, reason) of every evaluated step, concatenated."""
+        if self._arrays is None:
+            kinds = (int, int, float, int)
+            self._arrays = tuple(np.concatenate([p[k] for p in self.parts]) if self.parts
+                                 else np.zeros(0, kind) for k, kind in enumerate(kinds))
+        return self._arrays
+
+
+def explore(ctx: Context, vel: Velocities) -> Graph:
+    """The footholds reachable from F0 and every step from them, evaluated in batches."""
+    problem, model = ctx.problem, ctx.model
+    gait, spacing = problem.gait, problem.solver.grid_step
+    terrain = ctx.terrain
+    step_min = model.step_length[0]
+    S = len(vel)
+    graph = Graph(vel, float(gait.goal_x))
+    f0 = first_foot(problem)
+    graph.add(f0[0], f0[1], float(terrain.slope(f0[0])))
+    graph.reach[0] = vel.start
+    known_x = np.array([f0[0]])          # sorted x of the known footholds
+    known_id = np.array([0])
+
+    def window(foot: int) -> np.ndarray:
+        """The footholds of the step window of ``foot`` (numbers), found or added."""
+        nonlocal known_x, known_id
+        feet, slopes = candidate_feet(terrain, graph.x[foot], model.step_length, spacing)
+        i = np.searchsorted(known_x, feet[:, 0])
+        ids = np.full(len(feet), -1)
+        for j in (i - 1, i):     # the known neighbours below and above
+            inside = (j >= 0) & (j < len(known_x))
+            jj = np.clip(j, 0, len(known_x) - 1)
+            near = inside & (np.abs(known_x[jj] - feet[:, 0]) <= DEDUP_TOL) & (ids < 0)
+            ids[near] = known_id[jj[near]]
+        new = ids < 0
+        if new.any():
+            ids[new] = graph.add(feet[new, 0], feet[new, 1], slopes[new])
+            known_x = np.insert(known_x, i[new], feet[new, 0])
+            known_id = np.insert(known_id, i[new], ids[new])
+        return ids
+
+    rows: list[tuple[np.ndarray, np.ndarray]] = []   # (src states, dst states) waiting
+    waiting = 0
+
+    def evaluate(src: np.ndarray, dst: np.ndarray) -> None:
+        """The landscape of the steps ``src`` -> ``dst`` (states), recorded in ``graph``."""
+        xs, zs, sl = (np.asarray(a) for a in (graph.x, graph.z, graph.slope))
+        bf, bs = src // S, src % S
+        ff, fs = dst // S, dst % S
+        land = cost_landscape(ctx.path, np.column_stack([xs[bf], zs[bf]]),
+                              np.column_stack([xs[ff], zs[ff]]), vel.values[bs], vel.values[fs],
+                              model, back_slope=sl[bf], front_slopes=sl[ff])
+        graph.evaluations += 1
+        graph.parts.append((src, dst, np.asarray(land.cost, float),
+                            np.asarray(land.reason, int)))
+        graph.reach[ff[land.feasible], fs[land.feasible]] = True
+
+    def flush() -> None:
+        """Evaluate the waiting steps, :data:`BATCH_ROWS` at a time."""
+        nonlocal waiting
+        if not rows:
+            return
+        src = np.concatenate([r[0] for r in rows])
+        dst = np.concatenate([r[1] for r in rows])
+        rows.clear()
+        waiting = 0
+        for a in range(0, len(src), BATCH_ROWS):
+            evaluate(src[a:a + BATCH_ROWS], dst[a:a + BATCH_ROWS])
+
+    pos = 0
+    while pos < len(known_x):
+        # A stretch shorter than the minimum step: none of its states reaches another.
+        x_a = known_x[pos]
+        end = pos + 1
+        while end < len(known_x) and known_x[end] < x_a + step_min - DEDUP_TOL:
+            end += 1
+        chunk = [int(f) for f in known_id[pos:end]]
+        pos = end
+        for foot in chunk:
+            slots = np.flatnonzero(graph.reach[foot])
+            if slots.size == 0 or graph.sink(foot):
+                continue
+            ids = window(foot)
+            if ids.size == 0:
+                continue
+            allowed = np.where(graph.sink(ids)[:, None], vel.end[None, :],
+                               vel.inner[None, :])                  # (m, S)
+            for s in slots:
+                near = np.abs(vel.values - vel.values[s]) <= vel.max_change + VELOCITY_TOL
+                k, t = np.nonzero(allowed & near[None, :])
+                if k.size:
+                    rows.append((np.full(k.size, foot * S + s), ids[k] * S + t))
+                    waiting += k.size
+            if waiting >= BATCH_ROWS:
+                flush()
+        flush()
+    return graph
+
+
+@dataclass
+class Solution:
+    """The best sequence of states from F0 (``states``), or None, and its total J."""
+
+    states: list[int] | None
+    total: float
+
+
+def best_to_go(graph: Graph, step_weight: float, max_steps: int) -> Solution:
+    """Bellman's recursion backward from the sinks over the feasible steps; ties go to fewer
+    steps, then to the longer step. Exact under ``max_steps`` (a second recursion with the steps
+    left in the state when the unbounded optimum needs more)."""
+    S = len(graph.velocities)
+    src, dst, cost, reason = graph.arrays()
+    ok = reason == OK
+    src, dst, cost = src[ok], dst[ok], cost[ok] + step_weight
+    n = len(graph.x) * S
+    xs = np.asarray(graph.x)
+    order = np.argsort(src, kind="stable")
+    src, dst, cost = src[order], dst[order], cost[order]
+    first = np.searchsorted(src, np.arange(n + 1))
+    h = np.full(n, np.inf)
+    steps = np.zeros(n, int)
+    nxt = np.full(n, -1)
+    sink = np.repeat(xs >= graph.goal_x - GOAL_TOL, S)
+    h[sink] = 0.0
+    for foot in np.argsort(-xs, kind="stable"):
+        for s in range(foot * S, foot * S + S):
+            a, b = first[s], first[s + 1]
+            if a == b or sink[s]:
+                continue
+            t = dst[a:b]
+            total = cost[a:b] + h[t]
+            fin = np.isfinite(total)
+            if not fin.any():
+                continue
+            k = pick(total, steps[t], xs[t // S], fin)
+            h[s], steps[s], nxt[s] = total[k], steps[t[k]] + 1, t[k]
+    starts = np.flatnonzero(graph.velocities.start)      # F0 is foothold 0
+    fin = np.isfinite(h[starts])
+    if not fin.any():
+        return Solution(None, math.inf)
+    first_x = np.where(nxt[starts] >= 0, xs[np.maximum(nxt[starts], 0) // S], -np.inf)
+    k = pick(h[starts], steps[starts], first_x, fin)
+    s0 = int(starts[k])
+    if steps[s0] > max_steps:
+        return bounded(graph, src, dst, cost, starts, max_steps)
+    states = [s0]
+    while not sink[states[-1]]:
+        states.append(int(nxt[states[-1]]))
+    return Solution(states, float(h[s0]))
+
+
+def pick(total: np.ndarray, steps: np.ndarray, reach_x: np.ndarray, finite: np.ndarray) -> int:
+    """Index of the best of ``total`` (finite ones): within the tie tolerance of the least, the
+    fewest ``steps``, then the farthest ``reach_x``."""
+    best = np.min(total[finite])
+    ties = np.flatnonzero(finite & (total <= best + tie_tolerance(total[finite])))
+    key = np.lexsort((-reach_x[ties], steps[ties]))
+    return int(ties[key[0]])
+
+
+def bounded(graph: Graph, src, dst, cost, starts, max_steps: int) -> Solution:
+    """The optimum with at most ``max_steps`` steps: the recursion over (state, steps left)."""
+    S = len(graph.velocities)
+    n = len(graph.x) * S
+    sink = np.repeat(np.asarray(graph.x) >= graph.goal_x - GOAL_TOL, S)
+    layers = [np.where(sink, 0.0, np.inf)]
+    for _ in range(max_steps):
+        h = np.where(sink, 0.0, np.inf)
+        np.minimum.at(h, src, cost + layers[-1][dst])
+        layers.append(h)
+    h = layers[-1][starts]
+    if not np.isfinite(h).any():
+        return Solution(None, math.inf)
+    s = int(starts[int(np.argmin(h))])
+    total, states = float(h.min()), [s]
+    for left in range(max_steps, 0, -1):
+        if sink[s]:
+            break
+        out = np.flatnonzero(src == s)
+        val = cost[out] + layers[left - 1][dst[out]]
+        s = int(dst[out[int(np.argmin(val))]])
+        states.append(s)
+    return Solution(states, total)
+
+
+def best_to_reach(graph: Graph, step_weight: float, target: int) -> list[int]:
+    """The cheapest states from F0 to foothold ``target`` (any slot), fewest steps on ties."""
+    S = len(graph.velocities)
+    src, dst, cost, reason = graph.arrays()
+    ok = reason == OK
+    src, dst, cost = src[ok], dst[ok], cost[ok] + step_weight
+    n = len(graph.x) * S
+    xs = np.asarray(graph.x)
+    order = np.argsort(dst, kind="stable")
+    src, dst, cost = src[order], dst[order], cost[order]
+    first = np.searchsorted(dst, np.arange(n + 1))
+    g = np.full(n, np.inf)
+    steps = np.zeros(n, int)
+    prev = np.full(n, -1)
+    g[np.flatnonzero(graph.velocities.start)] = 0.0
+    for foot in np.argsort(xs, kind="stable"):
+        for s in range(foot * S, foot * S + S):
+            a, b = first[s], first[s + 1]
+            if a == b:
+                continue
+            f = src[a:b]
+            total = g[f] + cost[a:b]
+            fin = np.isfinite(total)
+            if fin.any():
+                k = pick(total, steps[f], np.zeros(b - a), fin)
+                g[s], steps[s], prev[s] = total[k], steps[f[k]] + 1, f[k]
+    slots = np.arange(target * S, target * S + S)
+    s = int(slots[int(np.argmin(g[slots]))])
+    states = [s]
+    while prev[states[-1]] >= 0:
+        states.append(int(prev[states[-1]]))
+    return states[::-1]
+
+
+def landscape_of(graph: Graph, src_state: int, dst_slot: int) -> LandscapeSummary:
+    """The candidates evaluated from ``src_state`` at the front velocity slot ``dst_slot``."""
+    S = len(graph.velocities)
+    src, dst, cost, reason = graph.arrays()
+    rows = np.flatnonzero((src == src_state) & (dst % S == dst_slot))
+    feet = dst[rows] // S
+    order = np.argsort(np.asarray(graph.x)[feet], kind="stable")
+    rows, feet = rows[order], feet[order]
+    return LandscapeSummary(np.asarray(graph.x)[feet], np.asarray(graph.z)[feet], cost[rows],
+                            reason[rows])
+
+
+def record(ctx: Context, graph: Graph, states: list[int]) -> str | None:
+    """Append the steps of ``states``, each re-evaluated exactly, to ``ctx.steps``; the reason
+    the first one that fails does (then the steps before it stay), else None."""
+    S = len(graph.velocities)
+    v = graph.velocities.values
+    path, terrain, exact = ctx.path, ctx.terrain, ctx.exact_model
+    for i, (a, b) in enumerate(zip(states[:-1], states[1:]), start=1):
+        back = np.array([graph.x[a // S], graph.z[a // S]])
+        front = np.array([graph.x[b // S], graph.z[b // S]])
+        v1, v2 = float(v[a % S]), float(v[b % S])
+        final = evaluate_step(path, terrain, back, front, v1, v2, exact)
+        if not usable(final):
+            why = "non-finite cost or state" if final.feasible[0] else final.reasons()[0]
+            return (f"step {i}: the foothold x={front[0]:.4f} m from x={back[0]:.4f} m is "
+                    f"infeasible under the exact dynamics ({why})")
+        rec = StepRecord(i, back, front, float(final.cost[0]), transition_state(final), v1, v2,
+                         None, None, landscape_of(graph, a, b % S), (),
+                         step_contact(final, terrain))
+        ctx.steps.append(rec)
+        if ctx.progress is not None:
+            ctx.progress(i, rec)
+    return None
+
+
+def plan_dp(ctx: Context) -> Plan:
+    """The plan of least total cost ``J`` over the candidate grid (module docstring); raises
+    ``ctx.fail(...)`` when no foothold at or past ``goal_x`` is reachable (the partial plan
+    holds the best path to the farthest foothold reached) or a chosen step fails its exact
+    re-evaluation."""
+    problem = ctx.problem
+    gait = problem.gait
+    started = time.perf_counter()
+    vel = Velocities.of(problem)
+    graph = explore(ctx, vel)
+    S = len(vel)
+    solution = best_to_go(graph, float(gait.step_weight), int(gait.max_steps))
+    if solution.states is None:
+        reached = np.flatnonzero(graph.reach[:len(graph.x)].any(axis=1))
+        far = int(reached[np.argmax(np.asarray(graph.x)[reached])])
+        src, _, _, reason = graph.arrays()
+        codes = reason[np.isin(src // S, [far])]
+        info = ctx.model.reason_codes()
+        counts: dict[str, int] = {}
+        hints: list[str] = []
+        values, n = np.unique(codes, return_counts=True)
+        for c in values[np.argsort(-n, kind="stable")]:
+            d = describe(int(c), info)
+            counts[d.message] = int(n[values == c][0])
+            if d.hint and d.hint not in hints and c != OK:
+                hints.append(d.hint)
+        if codes.size:
+            why = (f"whose {codes.size} candidate step{'' if codes.size == 1 else 's'} all fail ("
+                   + "; ".join(f"{k} {m}" for m, k in counts.items()) + ")")
+        else:        # the whole window is in keep-out zones or past the path's end
+            lo, hi = (graph.x[far] + d for d in ctx.model.step_length)
+            keep_out = describe(int(Reason.NO_STEP), info)
+            counts = {keep_out.message: 1}
+            hints = [keep_out.hint]
+            why = (f"whose step window [{lo:.4f}, {hi:.4f}] m holds no foothold outside the "
+                   f"keep-out zones and inside the CoM path")
+        hint = "; ".join(hints[:2]) or "widen robot.step_length or change the CoM path"
+        failed = record(ctx, graph, best_to_reach(graph, float(gait.step_weight), far))
+        ctx.timings["steps"] = time.perf_counter() - started
+        more = f"; {failed}" if failed else ""
+        raise ctx.fail(f"no foothold at or past goal_x={gait.goal_x} m is reachable: the "
+                       f"footholds reached go up to x={graph.x[far]:.4f} m, {why}{more}; "
+                       f"{hint}", step=len(ctx.steps) + 1, reasons=counts)
+    failed = record(ctx, graph, solution.states)
+    ctx.timings["steps"] = time.perf_counter() - started
+    if failed:
+        fix = ("use a finer solver.grid_step, or relax the limit named"
+               if (ctx.model.phase, ctx.model.transition) == ("exact", "root") else
+               "use solver.phase: exact and solver.transition: root, or raise "
+               "solver.perturbation_steps")
+        raise ctx.fail(f"{failed}; {fix}", step=len(ctx.steps) + 1, reasons={failed: 1})
+    return ctx.plan("ok")
+
+
+class DpPlanner(Planner):
+    """The footholds (and apex velocities) of least total cost over the candidate grid."""
+
+    name = "dp"
+    uses_foothold_nlp = False
+
+    def plan(self, ctx: Context) -> Plan:
+        return plan_dp(ctx)

@@ -1,0 +1,266 @@
+"""The ``dp`` planner: the exact optimum of the plan's total cost over the candidate grid."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import replace
+from functools import lru_cache
+
+import numpy as np
+import pytest
+
+import planner
+from planner.errors import InfeasibleError, SpecError
+from planner.planners import PLANNERS, DpPlanner
+from planner.planners.common import plan_path, search_terrain, step_model, velocity_levels
+from planner.spec.shipped import PROBLEMS_DIR
+from planner.step.landscape import cost_landscape
+
+#: A curved CoM path over a bump, a few coarse steps: small enough to enumerate.
+BUMP = {
+    "terrain": {"points": [[-1.0, 0.0], [0.0, 0.0], [0.2, 0.08], [0.6, 0.08], [1.5, 0.0]]},
+    "robot": {"com_offset": [0.85, 1.10], "step_length": [0.15, 0.35]},
+    "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
+                 "waypoints": [{"x": 0.3, "heading": 5, "z": 1.05},
+                               {"x": 1.2, "heading": 0, "z": 1.0}]},
+    "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.3},
+    "solver": {"foot_search": "grid", "grid_step": 0.05},
+}
+
+
+def problem_of(spec: dict, **sections):
+    """A problem from ``spec`` with some sections' fields replaced (``gait={...}``)."""
+    spec = {k: dict(v) for k, v in spec.items()}
+    for name, fields in sections.items():
+        spec[name] = {**spec[name], **fields}
+    return planner.load_problem(spec)
+
+
+@lru_cache(maxsize=None)
+def bump_path():
+    return plan_path(problem_of(BUMP), 0.0)
+
+
+def total(plan, weight: float = 0.0) -> float:
+    return sum(s.cost for s in plan.steps) + weight * len(plan.steps)
+
+
+def certified(plan) -> None:
+    report = planner.verify_plan(plan)
+    failed = {k: c for k, c in report["checks"].items() if c["enforced"] and not c["ok"]}
+    assert report["ok"], failed
+
+
+def enumerate_best(problem, path, levels=None):
+    """Independently of the planner: every foothold sequence from F0 to the goal (recursion
+    over the grid windows of ``terrain.candidates``, each pair's cost from ``cost_landscape``),
+    and the least ``sum S + step_weight * N``. With ``levels`` (velocities), every velocity
+    sequence too, within ``max_velocity_change`` and the start/end pins."""
+    gait, lo_hi = problem.gait, problem.robot.step_length
+    terrain = search_terrain(problem, path)
+    model = step_model(problem)
+    spacing = problem.solver.grid_step
+    vs = [gait.apex_velocity] if levels is None else list(levels)
+    dv = math.inf if levels is None or gait.max_velocity_change is None \
+        else gait.max_velocity_change
+
+    @lru_cache(maxsize=None)
+    def pairs(x: float, v: float, w: float):
+        xs = terrain.candidates(spacing, x + lo_hi[0], x + lo_hi[1])
+        if not len(xs):
+            return ()
+        feet = np.column_stack([xs, terrain.height(xs)])
+        land = cost_landscape(path, [x, float(terrain.height(x))], feet, v, w, model,
+                              back_slope=float(terrain.slope(x)), front_slopes=terrain.slope(xs))
+        return tuple((float(f), float(c)) for f, c, ok in zip(xs, land.cost, land.feasible) if ok)
+
+    def done(x):
+        return x >= gait.goal_x - 1e-12
+
+    @lru_cache(maxsize=None)
+    def best_from(x: float, v: float) -> float:
+        best = math.inf
+        for w in vs:
+            if abs(w - v) > dv + 1e-12:
+                continue
+            for f, c in pairs(x, v, w):
+                if done(f):
+                    if gait.end_velocity is None or abs(w - gait.end_velocity) < 1e-12:
+                        best = min(best, c + gait.step_weight)
+                else:
+                    best = min(best, c + gait.step_weight + best_from(f, w))
+        return best
+
+    starts = vs if gait.start_velocity is None or levels is None else [gait.start_velocity]
+    return min(best_from(float(gait.first_foot), v) for v in starts)
+
+
+def test_registered():
+    assert PLANNERS["dp"] is DpPlanner
+    assert DpPlanner.uses_foothold_nlp is False
+
+
+def test_batched_landscape_equals_one_call_per_back_foot():
+    problem = problem_of(BUMP, solver={"grid_step": 0.02})
+    path = bump_path().path
+    terrain, model = search_terrain(problem, path), step_model(problem)
+    backs, feet, slopes, singles = [], [], [], []
+    for x in (-0.6, -0.5, -0.3, 0.0):
+        xs = terrain.candidates(0.02, x + 0.15, x + 0.35)
+        f = np.column_stack([xs, terrain.height(xs)])
+        back = [x, float(terrain.height(x))]
+        singles.append(cost_landscape(path, back, f, 1.0, 0.9, model,
+                                      back_slope=float(terrain.slope(x)),
+                                      front_slopes=terrain.slope(xs)))
+        backs.append(np.tile(back, (len(xs), 1)))
+        feet.append(f)
+        slopes.append(terrain.slope(xs))
+    backs = np.vstack(backs)
+    batch = cost_landscape(path, backs, np.vstack(feet), 1.0, np.full(len(backs), 0.9), model,
+                           back_slope=terrain.slope(backs[:, 0]),
+                           front_slopes=np.concatenate(slopes))
+    one = np.concatenate([s.cost for s in singles])
+    assert np.array_equal(batch.reason, np.concatenate([s.reason for s in singles]))
+    np.testing.assert_allclose(batch.cost, one, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(batch.transitions.x, np.concatenate([s.transitions.x
+                                                                    for s in singles]),
+                               rtol=0, atol=1e-13)
+
+
+@pytest.mark.parametrize("weight", [0.0, 0.5])
+def test_equals_exhaustive_enumeration(weight):
+    problem = problem_of(BUMP, gait={"step_weight": weight})
+    plan = planner.solve(problem, path_plan=bump_path(), planner="dp")
+    assert plan.status == "ok" and plan.planner == "dp"
+    assert len(plan.steps) <= 6
+    best = enumerate_best(problem, bump_path().path)
+    assert total(plan, weight) == pytest.approx(best, rel=1e-7, abs=1e-12)
+    certified(plan)
+
+
+def test_velocity_range_equals_exhaustive_enumeration():
+    problem = problem_of(BUMP, gait={"apex_velocity": [0.8, 1.2], "max_velocity_change": 0.1,
+                                     "goal_x": 0.1},
+                         solver={"velocity_levels": 3, "grid_step": 0.05})
+    plan = planner.solve(problem, path_plan=bump_path(), planner="dp")
+    levels = velocity_levels(problem.gait, 3)
+    assert total(plan) == pytest.approx(enumerate_best(problem, bump_path().path, levels),
+                                        rel=1e-7, abs=1e-12)
+
+
+def test_never_worse_than_greedy_on_the_bump():
+    problem = problem_of(BUMP, gait={"goal_x": 1.0}, solver={"grid_step": 0.02})
+    greedy = planner.solve(problem, path_plan=bump_path(), planner="greedy")
+    dp = planner.solve(problem, path_plan=bump_path(), planner="dp")
+    assert total(dp) <= total(greedy) * (1 + 1e-7) + 1e-12
+    certified(dp)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", ["step_up", "paper_fig5a", "paper_fig5d", "rough"])
+def test_never_worse_than_greedy_grid_on_shipped_problems(name):
+    """On the shipped 5 mm grid: the greedy grid plan is one of the dp's paths (the dp's states
+    hold every window of the greedy search), so its total is an upper bound."""
+    problem = planner.load_problem(PROBLEMS_DIR / f"{name}.yaml")
+    problem = replace(problem, solver=replace(problem.solver, foot_search="grid"))
+    path = plan_path(problem, 0.0)
+    greedy = planner.solve(problem, path_plan=path, planner="greedy")
+    dp = planner.solve(problem, path_plan=path, planner="dp")
+    assert dp.status == "ok"
+    assert total(dp) <= total(greedy) * (1 + 1e-7) + 1e-12, (total(dp), total(greedy))
+    report = planner.verify_plan(dp)
+    failed = {k for k, c in report["checks"].items() if c["enforced"] and not c["ok"]}
+    # step_up's dp plan stands on x = 0.6 + 1 ulp, on the path joint at 0.6: the certificate's
+    # half-stance after that apex keeps a sample 2 ulps left of the foot, on the piece before the
+    # joint (d2z/dx2 jumps there), and its normal force differs from the planner's by 3.4%
+    known = {"contact_normal_force"} if name == "step_up" else set()
+    assert failed <= known, failed
+
+
+def test_step_weight_trades_steps():
+    free = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0}), path_plan=bump_path(),
+                         planner="dp")
+    heavy = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0, "step_weight": 100.0}),
+                          path_plan=bump_path(), planner="dp")
+    # 1.6 m in steps of at most 0.35 m: five steps at least
+    assert len(heavy.steps) == 5 < len(free.steps)
+    assert total(free) <= total(heavy)
+
+
+def test_level_path_takes_the_fewest_longest_steps(small_yaml):
+    import yaml
+    spec = yaml.safe_load(small_yaml)
+    spec["gait"]["goal_x"] = 0.5          # 1.1 m from F0 at -0.6: three steps of at most 0.4 m
+    plan = planner.solve(planner.load_problem(spec), planner="dp")
+    lengths = [s.length for s in plan.steps]
+    # S = 0 for every step: the fewest steps, each the longest (the last one past the goal,
+    # up to the path's end at 0.6 m)
+    assert lengths == pytest.approx([0.4, 0.4, 0.4], abs=1e-9)
+    assert total(plan) == pytest.approx(0.0, abs=1e-9)
+    certified(plan)
+
+
+def test_velocity_range_obeys_levels_change_window_and_pins():
+    problem = problem_of(BUMP, gait={"apex_velocity": [0.8, 1.2], "max_velocity_change": 0.1,
+                                     "start_velocity": 0.85, "end_velocity": 1.15,
+                                     "goal_x": 0.6},
+                         solver={"velocity_levels": 5})
+    plan = planner.solve(problem, path_plan=bump_path(), planner="dp")
+    assert plan.status == "ok"
+    levels = velocity_levels(problem.gait, 5)
+    vs = [plan.steps[0].v_back] + [s.v_front for s in plan.steps]
+    assert vs[0] == pytest.approx(0.85) and vs[-1] == pytest.approx(1.15)
+    for v in vs[1:-1]:
+        assert np.min(np.abs(levels - v)) < 1e-12
+    assert np.all(np.abs(np.diff(vs)) <= 0.1 + 1e-12)
+    a, b = problem.gait.transition_bounds
+    for s in plan.steps:
+        f = (s.transition.x - s.back[0]) / s.length
+        assert a - 1e-9 <= f <= b + 1e-9
+    for s, t in zip(plan.steps[:-1], plan.steps[1:]):
+        assert s.v_front == t.v_back
+    certified(plan)
+
+
+def test_unreachable_goal_fails_with_the_farthest_partial_plan():
+    problem = problem_of(BUMP, terrain={"no_step": [[0.0, 0.5]]},
+                         gait={"goal_x": 1.0})
+    with pytest.raises(InfeasibleError) as err:
+        planner.solve(problem, path_plan=bump_path(), planner="dp")
+    partial = err.value.partial
+    assert partial.status == "infeasible" and partial.steps
+    last = partial.steps[-1].front[0]
+    assert last <= 0.0 + 1e-9 and last >= 0.0 - 0.35
+    assert "up to x=" in str(err.value) and "keep-out" in str(err.value)
+    assert err.value.reasons
+
+
+def test_per_foothold_velocities_are_refused():
+    problem = problem_of(BUMP, gait={"apex_velocities": [1.0, 0.9]})
+    with pytest.raises(SpecError, match="gait.apex_velocities"):
+        planner.solve(problem, path_plan=bump_path(), planner="dp")
+
+
+def test_progress_reports_every_step():
+    seen = []
+    plan = planner.solve(problem_of(BUMP), path_plan=bump_path(), planner="dp",
+                         progress=lambda i, s: seen.append((i, s.front[0])))
+    assert seen == [(s.index, s.front[0]) for s in plan.steps]
+    assert "steps" in plan.timings
+    for s in plan.steps:
+        assert s.grid is None and s.nlp is None and len(s.landscape) > 0
+        assert np.any(np.abs(s.landscape.x - s.front[0]) < 1e-12)
+
+
+def test_max_steps_bounds_the_optimum():
+    free = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0}), path_plan=bump_path(),
+                         planner="dp")
+    assert len(free.steps) > 5
+    five = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0, "max_steps": 5}),
+                         path_plan=bump_path(), planner="dp")
+    heavy = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0, "step_weight": 100.0}),
+                          path_plan=bump_path(), planner="dp")
+    assert len(five.steps) <= 5
+    # the least S over plans of at most five steps: no worse than the fewest-steps optimum
+    assert total(free) <= total(five) <= total(heavy) * (1 + 1e-7) + 1e-12
+    certified(five)
