@@ -33,7 +33,9 @@ Search
     F0 on. When the optimum has more than ``gait.max_steps`` steps the recursion is repeated
     with the number of steps left in the state (exact under that bound too).
 
-Use :func:`plan_dp` (or ``DpPlanner().plan(ctx)``); the whole-sequence NLP starts from it.
+``gait.progress_weight`` (the greedy rule's per-step bonus) is not part of ``J``: the step weight
+trades steps instead. Use :func:`plan_dp` (or ``DpPlanner().plan(ctx)``); the whole-sequence NLP
+starts from it.
 """
 
 from __future__ import annotations
