@@ -36,10 +36,13 @@ def _half_stance(path, foot, t_y, front: bool):
     x, xd = np.asarray(y[0], float), np.asarray(y[1], float)
     keep = x <= foot[0] + 1e-12 if front else x >= foot[0] - 1e-12
     x, xd = x[keep], xd[keep]
-    # d2z/dx2 jumps at a path joint: a stance that ends there (the front foot's, up to its apex)
-    # feels the piece before it, which is one ulp to the left
-    joint = np.isin(x, np.asarray(path.x_breaks, float)[1:-1])
-    at = np.where(joint & front, np.nextafter(x, -np.inf), x)
+    # d2z/dx2 jumps at a path joint, so the side matters there: the half-stance before the apex
+    # lies left of the foot, the one after it right of the foot (samples that round past the
+    # foot by an ulp are taken at the foot), and a stance ending at a joint feels the piece
+    # before it, one ulp to the left
+    at = np.minimum(x, foot[0]) if front else np.maximum(x, foot[0])
+    joint = np.isin(at, np.asarray(path.x_breaks, float)[1:-1])
+    at = np.where(joint & front, np.nextafter(at, -np.inf), at)
     g, dg, d2g = (np.asarray(v, float) for v in path.derivatives(at))
     px, pz = float(foot[0]), float(foot[1])
     xdd = (x - px) * (d2g * xd**2 + G) / (g - pz - (x - px) * dg)

@@ -170,11 +170,7 @@ def test_never_worse_than_greedy_grid_on_shipped_problems(name):
     assert total(dp) <= total(greedy) * (1 + 1e-7) + 1e-12, (total(dp), total(greedy))
     report = planner.verify_plan(dp)
     failed = {k for k, c in report["checks"].items() if c["enforced"] and not c["ok"]}
-    # step_up's dp plan stands on x = 0.6 + 1 ulp, on the path joint at 0.6: the certificate's
-    # half-stance after that apex keeps a sample 2 ulps left of the foot, on the piece before the
-    # joint (d2z/dx2 jumps there), and its normal force differs from the planner's by 3.4%
-    known = {"contact_normal_force"} if name == "step_up" else set()
-    assert failed <= known, failed
+    assert not failed, failed
 
 
 def test_step_weight_trades_steps():
