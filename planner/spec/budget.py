@@ -87,6 +87,10 @@ STEP_SECONDS = {"grid": 5e-3, "nlp": 40e-3}
 #: planner.model.dynamics.G). A path segment's OGH/COH curve has 1 to 3 pieces
 #: (planner.geometry.ogh); 2 are assumed.
 NODES = 20
+#: The planners that search every (foothold, velocity) state of the walk (planner.planners.dp),
+#: in batches of this many candidate steps.
+WHOLE_SEQUENCE = ("dp", "nlp")
+BATCH_ROWS = 1024
 MAX_GRADING = 12
 GRADING_SLACK = 2
 G = 9.81
@@ -225,10 +229,29 @@ def estimate(problem) -> Estimate:
         nodes, euler = NODES * panels, 0.0
         land_field = "solver.grid_step" if joints <= 1 else "com_path.waypoints"
         land_fix = "raise solver.grid_step or space the waypoints wider than step_length[1]"
+    # With a velocity range each step tries the levels within reach of the back foot's.
+    levels, reach = 1, 1
+    if gait.velocity_range is not None:
+        levels = solver.velocity_levels
+        v_min, v_max = gait.velocity_range
+        dv = gait.max_velocity_change
+        spacing = (v_max - v_min) / (levels - 1)
+        reach = levels if dv is None else min(levels, math.floor(2 * dv / spacing + 1e-9) + 1)
     one = LANDSCAPE_SECONDS_FIXED + LANDSCAPE_SECONDS_PER_NODE * n_cand * nodes + euler
     stages.append(Stage("landscapes", land_field, f"{n_cand} candidates x {nodes} nodes",
                         SAFETY * LANDSCAPE_BYTES_PER_NODE * n_cand * nodes,
-                        SAFETY * one * n_steps, land_fix, SAFETY * one))
+                        SAFETY * one * n_steps * reach, land_fix, SAFETY * one * reach))
+    if solver.planner in WHOLE_SEQUENCE:
+        # every (foothold, velocity) state's window, batched in rows of BATCH_ROWS steps
+        states = math.ceil((gait.goal_x + s_max - gait.first_foot) / solver.grid_step) * levels
+        rows = states * n_cand * reach
+        field_ = "solver.velocity_levels" if levels > 1 else "solver.grid_step"
+        stages.append(Stage("whole-sequence search", field_,
+                            f"{states} states x {n_cand * reach} steps each",
+                            SAFETY * LANDSCAPE_BYTES_PER_NODE * min(rows, BATCH_ROWS) * nodes,
+                            SAFETY * (LANDSCAPE_SECONDS_PER_NODE * nodes + euler) * rows,
+                            "raise solver.grid_step, lower solver.velocity_levels or use "
+                            "solver.planner: greedy", None))
     fixed = STEP_SECONDS.get(solver.foot_search, STEP_SECONDS["nlp"])
     stages.append(Stage("step records", "gait.max_steps" if capped else "solver.grid_step",
                         f"{n_steps} steps", SAFETY * RECORD_BYTES_PER_CANDIDATE * n_cand * n_steps,
