@@ -8,14 +8,16 @@ import os
 import re
 import sys
 import time
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 from ..errors import InfeasibleError, SpecError
 from ..planners import solve
 from ..spec.loader import load_problem
 from ..spec.model import Problem
+from ..spec.overrides import OVERRIDE_HELP, apply_overrides
 from ..spec.shipped import resolve_spec
-from ..spec.yaml_io import printable
+from ..spec.yaml_io import printable, read_yaml
 from .entry import raise_if_signalled
 
 EXIT_OK, EXIT_INTERNAL, EXIT_SPEC, EXIT_INFEASIBLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
@@ -36,12 +38,52 @@ def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quiet", action="store_true", help="no progress lines")
 
 
+def add_set_argument(parser: argparse.ArgumentParser) -> None:
+    """``--set KEY=VALUE`` (repeatable, into ``args.overrides``): spec overrides applied to the
+    spec's mapping before validation (:mod:`planner.spec.overrides`)."""
+    parser.add_argument("--set", action="append", default=[], dest="overrides",
+                        metavar="KEY=VALUE",
+                        help=f"override a spec value (repeatable; later ones win): {OVERRIDE_HELP}")
+
+
 # -- the spec and the output folder ---------------------------------------------------------------
-def load_spec(spec: str) -> tuple[Problem, Path]:
+def load_spec(spec: str, overrides: Sequence[str] = ()) -> tuple[Problem, Path]:
     """The problem a spec argument names, and its file: a path that exists, else a shipped
-    problem's name (:func:`planner.spec.shipped.resolve_spec`)."""
+    problem's name (:func:`planner.spec.shipped.resolve_spec`).
+
+    ``overrides`` (``--set KEY=VALUE`` items) edit the file's mapping before it is validated
+    (:func:`planner.spec.overrides.apply_overrides`); messages still name the file, and the
+    problem keeps the file's stem as its default name. A validation error about an overridden
+    key says which ``--set`` gave it.
+    """
     path = resolve_spec(spec)
-    return load_problem(path), path
+    if not overrides:
+        return load_problem(path), path
+    raw = read_yaml(path, os.fspath(path))
+    if not isinstance(raw, Mapping):
+        return load_problem(path), path      # raises: the loader says what the file is
+    mapping = apply_overrides(raw, overrides)
+    try:
+        return load_problem(mapping, source=path), path
+    except SpecError as exc:
+        item = _override_of(exc.field, overrides)
+        if item is None:
+            raise
+        error = SpecError(f"{exc} (from --set {printable(item)})")
+        error.source, error.field = exc.source, exc.field
+        raise error from exc
+
+
+def _override_of(field: str | None, overrides: Sequence[str]) -> str | None:
+    """The last ``--set`` item whose key is ``field``, inside it or around it."""
+    if not field:
+        return None
+    for item in reversed(overrides):
+        key = item.partition("=")[0].strip()
+        if any(a == b or a.startswith(b + ".") or a.startswith(b + "[")
+               for a, b in ((field, key), (key, field))):
+            return item
+    return None
 
 
 def out_dir(args: argparse.Namespace, problem: Problem) -> Path:
@@ -53,9 +95,10 @@ def out_dir(args: argparse.Namespace, problem: Problem) -> Path:
 
 
 #: What the planning commands write into ``--out`` (solve: plan.json and the figures of
-#: :func:`planner.viz.plots.save_plan_figures`; compare: compare.json, compare.png).
+#: :func:`planner.viz.plots.save_plan_figures`; compare: compare.json, compare.png and, with
+#: ``--steps``, compare_steps.png).
 OUTPUT_FILES = ("plan.json", "plan.png", "phase.png", "landscapes.png", "compare.json",
-                "compare.png")
+                "compare.png", "compare_steps.png")
 
 
 def writable(out: Path, field: str = "--out", files: tuple[str, ...] | None = None) -> Path:

@@ -1,44 +1,128 @@
-"""``planner compare SPEC [--out DIR] [--no-spacing] [--quiet]``: the grid search against the NLP
-optimum step by step; writes compare.json and compare.png, prints the table."""
+"""``planner compare SPEC [--set KEY=VALUE ...] [--out DIR] [--steps] [--no-spacing] [--quiet]``:
+the planners side by side on one CoM path (greedy with the grid search, greedy with the
+foothold NLP, dp, nlp: those registered); writes compare.json and compare.png, prints the
+table. ``--steps`` adds the paper's question, the grid search against the NLP optimum step by
+step (of the greedy-nlp plan): its table, compare.json ``steps`` and compare_steps.png.
+
+Exit status: 0 when every planner that ran planned the problem; 3 when one was infeasible, 2
+when one refused the spec, 1 when one failed with an internal error (its row says which; the
+traceback with ``--debug``), the files written in each case; 3 with nothing written when no CoM
+path fits.
+"""
 
 from __future__ import annotations
 
 import json
-from dataclasses import replace
+import sys
+import traceback
 
-from ..planners.compare import compare_plan
+from ..planners.compare import VARIANTS, compare_plan, compare_planners
 from ..results.io import write_atomic
-from ..results.report import comparison_table, cost_symbol
-from ..results.serialize import compare_rows_to_list
-from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_spec_argument, load_spec,
-                     out_dir, report_infeasible, report_written, say, solve_or_partial, writable)
+from ..results.report import comparison_table, cost_unit, planner_table
+from ..results.serialize import compare_rows_to_list, planner_row_to_dict
+from ..spec.yaml_io import printable
+from .common import (EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_OK, EXIT_SPEC, add_out_argument,
+                     add_quiet_argument, add_set_argument, add_spec_argument, load_spec, out_dir,
+                     progress_printer, report_written, say, writable)
+
+#: The cost the comparison plans with (planner.solve's default).
+SYMBOL = "S"
 
 
 def register(sub) -> None:
-    p = sub.add_parser("compare", help="grid search vs NLP optimum, step by step")
+    p = sub.add_parser("compare", help="the planners side by side on one CoM path "
+                                       "(--steps: grid search vs NLP optimum, step by step)")
     add_spec_argument(p)
+    add_set_argument(p)
     add_out_argument(p)
+    p.add_argument("--steps", action="store_true",
+                   help="also compare the grid search with the NLP optimum at every step of "
+                        "the greedy-nlp plan (table, compare.json steps, compare_steps.png)")
     p.add_argument("--no-spacing", action="store_true",
-                   help="skip measuring the grid spacing needed to match the NLP")
+                   help="with --steps: skip measuring the grid spacing needed to match the NLP")
     add_quiet_argument(p)
     p.set_defaults(func=run)
 
 
+def _progress(quiet: bool):
+    def show(row):
+        if row.ok:
+            say(f"  {row.label}: {row.steps} steps, total {SYMBOL} {row.total_cost:.6g}, "
+                f"{row.seconds:.2f} s", quiet)
+        elif row.status == "skipped":
+            say(f"  {row.label}: skipped, {row.message}", quiet)
+        else:
+            say(f"  {row.label}: {row.status} after {row.steps} steps ({row.seconds:.2f} s)",
+                quiet)
+    return show
+
+
 def run(args) -> int:
-    problem, _ = load_spec(args.spec)
-    problem = replace(problem, solver=replace(problem.solver, foot_search="nlp"))
+    problem, source = load_spec(args.spec, args.overrides)
     out = writable(out_dir(args, problem))
-    plan, failure = solve_or_partial(problem, args.quiet)
-    if not plan.steps:
-        return report_infeasible(failure)
-    say("measuring the grid spacing that matches the NLP at each step ...", args.quiet)
-    rows = compare_plan(plan, measure_spacing=not args.no_spacing)
-    print(comparison_table(rows, cost_symbol(plan)))
-    from ..viz.plots import plot_comparison, save_figure   # matplotlib: loaded only to draw
-    written = [write_atomic(out / "compare.json",
-                            json.dumps(compare_rows_to_list(rows), indent=2) + "\n"),
-               save_figure(plot_comparison(plan, rows), out / "compare.png")]
+    say(f"comparing planners on {problem.name} ({source})"
+        + "".join(f" --set {item}" for item in args.overrides), args.quiet)
+    # Raises InfeasibleError (exit 3, nothing written) when no CoM path fits.
+    result = compare_planners(problem, VARIANTS, progress=_progress(args.quiet),
+                              step_progress=progress_printer(True), keep_errors=True)
+    rows = result.rows
+    document = {"problem": problem.name, "cost_function": "strain_energy",
+                "cost_unit": cost_unit(SYMBOL),
+                "com_path": {"length": float(result.path.length),
+                             "seconds": float(result.path_seconds)},
+                "best": None if result.best is None else result.best.label,
+                "rows": [planner_row_to_dict(r) for r in rows],
+                "spec": problem.to_dict()}
+    step_rows, steps_plan = None, result.plans.get("greedy-nlp")
+    if args.steps:
+        step_rows = []
+        if steps_plan is not None and steps_plan.steps:
+            if not args.no_spacing:
+                say("measuring the grid spacing that matches the NLP at each step ...",
+                    args.quiet)
+            step_rows = compare_plan(steps_plan, measure_spacing=not args.no_spacing)
+        document["steps"] = compare_rows_to_list(step_rows)
+    print(printable(f"problem {problem.name}: CoM path {result.path.length:.4f} m, planned "
+                    f"once ({result.path_seconds:.2f} s) and shared by every planner"))
+    print(planner_table(rows, SYMBOL))
+    if step_rows is not None:
+        print()
+        print("grid search vs NLP optimum, step by step (greedy-nlp):")
+        print(comparison_table(step_rows, SYMBOL) if step_rows else "  no steps to compare")
+    # matplotlib: loaded only to draw
+    from ..viz.compare import plot_planner_comparison
+    from ..viz.plots import plot_comparison, save_figure   # matplotlib too
+    written = [write_atomic(out / "compare.json", json.dumps(document, indent=2,
+                                                             allow_nan=False) + "\n"),
+               save_figure(plot_planner_comparison(problem, rows, result.path, SYMBOL),
+                           out / "compare.png")]
+    if step_rows:
+        written.append(save_figure(plot_comparison(steps_plan, step_rows),
+                                   out / "compare_steps.png"))
     report_written(written)
-    if failure is not None:
-        return report_infeasible(failure)
-    return EXIT_OK
+    return _status(rows, result.errors if args.debug else {})
+
+
+#: Which failure decides the exit status when several planners fail: the most serious.
+_SEVERITY = {EXIT_OK: 0, EXIT_INFEASIBLE: 1, EXIT_SPEC: 2, EXIT_INTERNAL: 3}
+
+
+def _status(rows, tracebacks) -> int:
+    """1 when a planner failed with an internal error, 2 when one refused the spec, 3 when one
+    was infeasible, else 0; one line each on stderr (and the tracebacks of ``tracebacks``)."""
+    status = EXIT_OK
+    for row in rows:
+        if row.status == "error":
+            if row.label in tracebacks:
+                traceback.print_exception(tracebacks[row.label])
+            line, code = f"planner: {row.label}: {row.message} (rerun with --debug for the " \
+                         "traceback)", EXIT_INTERNAL
+        elif row.status == "refused":
+            line, code = f"{row.label}: {row.message}", EXIT_SPEC
+        elif row.status == "infeasible":
+            line, code = f"infeasible: {row.label}: {row.message}", EXIT_INFEASIBLE
+        else:
+            continue
+        print(printable(line), file=sys.stderr)
+        status = max(status, code, key=_SEVERITY.get)
+    return status

@@ -1,18 +1,21 @@
-"""``planner solve SPEC [--out DIR] [--no-figures] [--quiet] [--reproducible]``: plan a problem,
-write plan.json (and the plan's figures), print the summary table."""
+"""``planner solve SPEC [--set KEY=VALUE ...] [--out DIR] [--no-figures] [--quiet]
+[--reproducible]``: plan a problem (with its spec overridden by ``--set``), write plan.json (and
+the plan's figures), print the summary table."""
 
 from __future__ import annotations
 
 from dataclasses import replace
 from pathlib import Path
 
-from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_spec_argument, load_spec,
-                     out_dir, report_infeasible, report_written, say, solve_or_partial, writable)
+from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_set_argument,
+                     add_spec_argument, load_spec, out_dir, report_infeasible, report_written,
+                     say, solve_or_partial, writable)
 
 
 def register(sub) -> None:
     p = sub.add_parser("solve", help="plan a problem and write plan.json and figures")
     add_spec_argument(p)
+    add_set_argument(p)
     add_out_argument(p)
     p.add_argument("--no-figures", action="store_true", help="write plan.json only")
     add_quiet_argument(p)
@@ -48,9 +51,10 @@ def write(plan, out: Path, figures: bool, reproducible: bool = False) -> list[Pa
 
 
 def run(args) -> int:
-    problem, source = load_spec(args.spec)
+    problem, source = load_spec(args.spec, args.overrides)
     out = writable(out_dir(args, problem))
-    say(f"planning {problem.name} ({source})", args.quiet)
+    say(f"planning {problem.name} ({source})"
+        + "".join(f" --set {item}" for item in args.overrides), args.quiet)
     plan, failure = solve_or_partial(problem, args.quiet)
     if plan.verification is None:
         plan = plan.verify()

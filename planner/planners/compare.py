@@ -1,13 +1,31 @@
-"""The paper's grid search against the NLP optimum, step by step (``planner compare``)."""
+"""``planner compare``: the planners side by side on one CoM path, and the paper's question,
+the grid search against the NLP optimum, step by step.
+
+:func:`compare_planners` plans the CoM path once and hands it to every planner variant
+(:data:`VARIANTS`: greedy with the grid search, greedy with the foothold NLP, ``dp``, ``nlp``),
+one typed :class:`~planner.results.records.PlannerRow` each; a variant whose planner is not
+registered is skipped, one that fails is a row with its message. :func:`compare_plan` compares
+the grid's and the NLP's choice at every step of one plan.
+"""
 
 from __future__ import annotations
 
+import math
+import time
+from dataclasses import dataclass, field, replace
+from typing import Callable
+
+from ..errors import InfeasibleError, SpecError
+from ..geometry.path import ComPath
+from ..results.plan import Plan
+from ..results.records import CompareRow, PlannerRow
+from ..step.costs import StrainEnergy
 from ..step.grid import candidate_feet
 from ..step.landscape import cost_landscape
-from ..step.select import select
-from ..results.records import CompareRow
-from ..step.costs import StrainEnergy
-from .common import search_terrain, step_model
+from ..step.select import TIE_RTOL, TIE_TOL, select
+from . import solve
+from .base import PLANNERS
+from .common import ProgressFn, plan_path, search_terrain, step_model
 
 MATCH_TOL = 1e-6     # cost difference the grid must reach to "match" the NLP
 MAX_HALVINGS = 8     # finest grid tried: grid_step / 2**8
@@ -57,3 +75,155 @@ def compare_plan(plan, measure_spacing: bool = True, progress=None) -> list[Comp
         if progress is not None:
             progress(step.index, row)
     return rows
+
+
+# -- the planners side by side ---------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Variant:
+    """One column of the comparison: a registered planner with a foothold search.
+
+    ``foot_search`` None keeps the spec's ``solver.foot_search``; every other option is the
+    spec's.
+    """
+
+    label: str
+    planner: str
+    foot_search: str | None = None
+
+
+#: The variants ``planner compare`` runs, in its table's order: the paper's sequential loop with
+#: each foothold search, then the whole-sequence planners (each with the spec's options).
+VARIANTS = (Variant("greedy-grid", "greedy", "grid"),
+            Variant("greedy-nlp", "greedy", "nlp"),
+            Variant("dp", "dp"),
+            Variant("nlp", "nlp"))
+
+
+@dataclass(frozen=True)
+class PlannerComparison:
+    """What :func:`compare_planners` found: a row per variant, in order, and each variant's plan
+    (the partial plan when infeasible; None when skipped or refused)."""
+
+    rows: tuple[PlannerRow, ...]
+    plans: dict[str, Plan | None] = field(default_factory=dict)
+    path: ComPath | None = None       # the shared CoM path
+    path_seconds: float = 0.0         # [s] planning it (0 when given)
+    errors: dict[str, BaseException] = field(default_factory=dict)   # label -> internal error
+
+    @property
+    def best(self) -> PlannerRow | None:
+        """The ok row of the lowest total cost (the first of equals), None without one."""
+        ok = [r for r in self.rows if r.ok]
+        return min(ok, key=lambda r: r.total_cost) if ok else None
+
+
+def plan_measures(plan: Plan) -> dict:
+    """Steps, total cost, distance [m], duration [s], mean forward speed [m/s], footholds and
+    step costs of a plan (complete or partial)."""
+    steps = plan.steps
+    feet = plan.footholds
+    distance = float(feet[-1][0] - feet[0][0]) if steps else 0.0
+    duration = float(sum(s.transition.t_back + s.transition.t_front for s in steps))
+    speed = distance / duration if duration > 0 and math.isfinite(duration) else None
+    return dict(steps=len(steps), total_cost=plan.total_cost, distance=distance,
+                duration=duration, mean_speed=speed,
+                footholds=tuple((float(x), float(z)) for x, z in feet),
+                step_costs=tuple(float(s.cost) for s in steps))
+
+
+def _ratio(cost: float | None, best: float | None) -> float | None:
+    """cost / best; exactly 1 when the two tie as the foothold selection's scores do (within
+    ``TIE_TOL + TIE_RTOL * |best|``: below the method's accuracy, so that a flat path's S of
+    about 1e-29 is a tie, not a ratio of rounding errors); None when best is 0 to that accuracy
+    (or negative) and cost is not: the ratio means nothing then."""
+    if cost is None or best is None:
+        return None
+    if abs(cost - best) <= TIE_TOL + TIE_RTOL * abs(best):
+        return 1.0
+    if best > TIE_TOL:
+        return cost / best
+    return None
+
+
+def planner_row(variant: Variant, foot_search: str, plan: Plan | None, status: str,
+                message: str = "", seconds: float = 0.0) -> PlannerRow:
+    """The row of one variant; the totals only for an ok plan, the counts and footholds for a
+    partial one too, the certificate of an ok plan checked here."""
+    row = PlannerRow(variant.label, variant.planner, foot_search, status, seconds=seconds,
+                     message=message)
+    if plan is None:
+        return row
+    measured = plan_measures(plan)
+    if status != "ok":
+        return replace(row, steps=measured["steps"], footholds=measured["footholds"],
+                       step_costs=measured["step_costs"])
+    certified = bool((plan.verification or plan.verify().verification).get("ok", False))
+    return replace(row, **measured, certified=certified)
+
+
+def with_ratios(rows) -> tuple[PlannerRow, ...]:
+    """The rows with ``ratio``: each ok row's total cost over the lowest."""
+    ok = [r.total_cost for r in rows if r.ok]
+    best = min(ok) if ok else None
+    return tuple(replace(r, ratio=_ratio(r.total_cost, best)) if r.ok else r for r in rows)
+
+
+def compare_planners(problem, variants=VARIANTS, *, path_plan=None,
+                     progress: Callable[[PlannerRow], None] | None = None,
+                     step_progress: ProgressFn | None = None,
+                     keep_errors: bool = False) -> PlannerComparison:
+    """Plan ``problem`` with every variant over one CoM path, planned once here (or
+    ``path_plan``, as :func:`planner.solve` takes it) and reused by each.
+
+    ``progress(row)`` is called after each variant; ``step_progress(i, step)`` after each step
+    (as :func:`planner.solve`'s ``progress``). A variant whose planner is not in
+    :data:`planner.planners.PLANNERS` is a ``"skipped"`` row, one that is infeasible an
+    ``"infeasible"`` row with its message (and its partial plan's steps), one whose planner
+    refuses the spec (:class:`~planner.errors.SpecError`) a ``"refused"`` row. ``seconds`` is
+    each variant's wall time on the shared path, its foothold NLP's build included. With
+    ``keep_errors``, any other exception of a planner (a bug) is an ``"error"`` row too, the
+    exception kept in ``errors``, so that the other planners' results are not lost; without,
+    it propagates.
+
+    Raises
+    ------
+    InfeasibleError
+        No CoM path fits (``.partial`` as :func:`planner.solve`'s); no planner ran.
+    """
+    started = time.perf_counter()
+    if path_plan is None:
+        path_plan = plan_path(problem, started)
+    path_seconds = time.perf_counter() - started
+    path = path_plan if isinstance(path_plan, ComPath) else path_plan.path
+    rows, plans, errors = [], {}, {}
+    for variant in variants:
+        foot_search = variant.foot_search or problem.solver.foot_search
+        plan = None
+        if variant.planner not in PLANNERS:
+            row = planner_row(variant, foot_search, None, "skipped",
+                              f"no planner {variant.planner!r} is registered (registered: "
+                              f"{', '.join(sorted(PLANNERS))})")
+        else:
+            solver = replace(problem.solver, planner=variant.planner, foot_search=foot_search)
+            t0 = time.perf_counter()
+            try:
+                plan = solve(replace(problem, solver=solver), progress=step_progress,
+                             path_plan=path_plan)
+                status, message = "ok", ""
+            except InfeasibleError as exc:
+                plan, status, message = exc.partial, "infeasible", str(exc)
+            except SpecError as exc:
+                status, message = "refused", str(exc)
+            except Exception as exc:   # noqa: BLE001 - a planner's bug, kept as its row
+                if not keep_errors:
+                    raise
+                errors[variant.label] = exc
+                status, message = "error", f"internal error: {type(exc).__name__}: {exc}"
+            seconds = time.perf_counter() - t0
+            row = planner_row(variant, foot_search, plan, status, message, seconds)
+        rows.append(row)
+        plans[variant.label] = plan
+        if progress is not None:
+            progress(row)
+    return PlannerComparison(with_ratios(rows), plans, path, path_seconds, errors)

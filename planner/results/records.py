@@ -153,3 +153,34 @@ class CompareRow:
     improvement: float        # grid cost minus NLP cost
     matching_spacing: float | None = None   # [m] grid spacing that matches the NLP, if measured
     matched: bool = False     # whether that spacing was found within the halvings tried
+
+
+@dataclass(frozen=True)
+class PlannerRow:
+    """One planner of ``planner compare``: its plan of the problem over the shared CoM path.
+
+    ``status`` is ``"ok"``, ``"infeasible"`` (``message`` says why; the counts are the partial
+    plan's), ``"refused"`` (the planner refused the spec: ``message`` names the field),
+    ``"error"`` (the planner failed with an internal error, named in ``message``) or
+    ``"skipped"`` (no planner of that name is registered). The totals are None unless ok.
+    """
+
+    label: str                        # e.g. "greedy-grid"
+    planner: str                      # the registered name (solver.planner)
+    foot_search: str                  # solver.foot_search it ran with
+    status: str
+    steps: int = 0                    # steps planned (of the partial plan when infeasible)
+    total_cost: float | None = None   # sum of the step costs (S: [1/(m s^2)])
+    distance: float | None = None     # [m] last foothold x minus F0's
+    duration: float | None = None     # [s] sum over the steps of t_back + t_front
+    mean_speed: float | None = None   # [m/s] distance / duration
+    seconds: float = 0.0              # [s] wall time of the planner on the shared path
+    ratio: float | None = None        # total_cost / the best ok row's (None: undefined)
+    certified: bool | None = None     # the plan passes its certificate (None: not ok)
+    message: str = ""
+    footholds: tuple[tuple[float, float], ...] = ()   # [m] F0 then each step's front foot
+    step_costs: tuple[float, ...] = ()                # each step's cost
+
+    @property
+    def ok(self) -> bool:
+        return self.status == "ok"

@@ -71,3 +71,32 @@ def comparison_table(rows, symbol: str = "S") -> str:
                      (f"{r.matching_spacing:.2e} m" if r.matched else
                       f"< {r.matching_spacing:.2e} m")])
     return _table(head, body)
+
+
+def cost_unit(symbol: str) -> str:
+    """The unit of a step cost shown in tables and figures: S [1/(m s^2)] (docs/math.md
+    section 5); a cost of the user's own has no known unit."""
+    return "1/(m s^2)" if symbol == "S" else ""
+
+
+def planner_table(rows, symbol: str = "S") -> str:
+    """The planners side by side (:class:`~planner.results.records.PlannerRow` from
+    :func:`planner.planners.compare.compare_planners`), then one line per row that did not
+    plan: why (infeasible, refused) or that its planner is not registered (skipped)."""
+    unit = cost_unit(symbol)
+    head = ["planner", "search", "steps", f"total {symbol}" + (f" [{unit}]" if unit else ""),
+            "mean speed [m/s]", "time [s]", "vs best", "certified", "status"]
+    body = []
+    for r in rows:
+        steps = "-" if r.status == "skipped" else (str(r.steps) if r.ok else f"{r.steps}*")
+        body.append([printable(r.label), r.foot_search, steps,
+                     _f(r.total_cost, ".6g"), _f(r.mean_speed, ".4f"),
+                     "-" if r.status == "skipped" else f"{r.seconds:.3f}",
+                     _f(r.ratio, ".4f"),
+                     "-" if r.certified is None else ("yes" if r.certified else "NO"),
+                     r.status])
+    lines = [_table(head, body)]
+    if any(r.status in ("infeasible", "refused", "error") for r in rows):
+        lines.append("* steps planned before the failure")
+    lines += [printable(f"{r.label}: {r.status}: {r.message}") for r in rows if not r.ok]
+    return "\n".join(lines)

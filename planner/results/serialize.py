@@ -15,7 +15,7 @@ from ..geometry.path import ComPath
 from ..spec.loader import load_problem
 from ..step.contact import ContactMeasures
 from .records import (CompareRow, GridSummary, LandscapeSummary, NlpSummary, PathReport,
-                      StepRecord, TransitionState)
+                      PlannerRow, StepRecord, TransitionState)
 
 
 def vector(v) -> list[float]:
@@ -153,6 +153,34 @@ def compare_rows_to_list(rows: list[CompareRow]) -> list[dict[str, Any]]:
              "nlp_seconds": r.nlp_seconds, "nlp_status": r.nlp_status,
              "improvement": r.improvement, "matching_spacing": r.matching_spacing,
              "matched": r.matched} for r in rows]
+
+
+def _finite(v) -> float | None:
+    return None if v is None or not np.isfinite(v) else float(v)
+
+
+def planner_row_to_dict(r: PlannerRow) -> dict[str, Any]:
+    """compare.json ``rows``: one mapping per :class:`~planner.results.records.PlannerRow`
+    (a number that is not finite is null)."""
+    return {"label": r.label, "planner": r.planner, "foot_search": r.foot_search,
+            "status": r.status, "steps": int(r.steps), "total_cost": _finite(r.total_cost),
+            "distance": _finite(r.distance), "duration": _finite(r.duration),
+            "mean_speed": _finite(r.mean_speed), "seconds": float(r.seconds),
+            "ratio_to_best": _finite(r.ratio), "certified": r.certified, "message": r.message,
+            "footholds": [vector(f) for f in r.footholds],
+            "step_costs": [_finite(c) for c in r.step_costs]}
+
+
+def planner_row_from_dict(d: dict[str, Any]) -> PlannerRow:
+    """The :class:`~planner.results.records.PlannerRow` of a compare.json row."""
+    def num(key):
+        return None if d.get(key) is None else float(d[key])
+    return PlannerRow(d["label"], d["planner"], d["foot_search"],
+                      d["status"], int(d.get("steps", 0)), num("total_cost"), num("distance"),
+                      num("duration"), num("mean_speed"), float(d.get("seconds", 0.0)),
+                      num("ratio_to_best"), d.get("certified"), d.get("message", ""),
+                      tuple((float(x), float(z)) for x, z in d.get("footholds", ())),
+                      tuple(np.nan if c is None else float(c) for c in d.get("step_costs", ())))
 
 
 # -- the plan ------------------------------------------------------------------------------------

@@ -29,7 +29,8 @@ _TOP_REQUIRED = ("terrain", "robot", "com_path", "gait")
 _TOP_OPTIONAL = ("name", "solver")
 
 
-def load_problem(spec: str | os.PathLike | Mapping[str, Any]) -> Problem:
+def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
+                 source: str | os.PathLike | None = None) -> Problem:
     """Load and validate a problem spec.
 
     Parameters
@@ -37,6 +38,10 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any]) -> Problem:
     spec
         Path to a YAML file (at most 1 MiB), or an already-parsed mapping with the same layout
         (messages then name the source ``<mapping>``).
+    source
+        With a mapping: the file it was read from (a spec file edited in memory, such as
+        ``planner solve --set``). Messages name it, the problem keeps it as ``source`` and the
+        name defaults to its stem, as if the file had been loaded.
 
     Returns
     -------
@@ -49,7 +54,10 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any]) -> Problem:
         The spec is unreadable or invalid; the one-line message names the file, the field,
         what is wrong and how to fix it.
     """
-    if isinstance(spec, Mapping):
+    if isinstance(spec, Mapping) and source is not None:
+        label = source = os.fspath(source)
+        raw, default_name = spec, Path(source).stem
+    elif isinstance(spec, Mapping):
         raw, label, source, default_name = spec, "<mapping>", None, "problem"
     elif isinstance(spec, (str, os.PathLike)):
         path = Path(spec)
