@@ -29,20 +29,23 @@ CONTACT_ATOL = 1e-6
 CLEARANCE_TOL = 2e-3
 
 
-def _half_stance(path, foot, t_y, front: bool):
+def _half_stance(path, foot, t_y, front: bool, joint_side: float):
     """x, z, zdd [m, m, m/s^2] of the samples of one foot's stance before (``front``) or after
-    the apex over it."""
+    the apex over it.
+
+    d2z/dx2 jumps at a path joint, so the side matters there: the half-stance before the apex
+    lies left of the foot, the one after it right of the foot (samples that round past the foot
+    by an ulp are taken at the foot), and a sample exactly on a joint is taken on the piece
+    towards ``joint_side`` (-inf: the one before, +inf: the one after). A foot on a joint,
+    placed there up to rounding, leaves either side possible for the planner's nodes: the
+    check accepts the measure of either."""
     _t, y = t_y
     x, xd = np.asarray(y[0], float), np.asarray(y[1], float)
     keep = x <= foot[0] + 1e-12 if front else x >= foot[0] - 1e-12
     x, xd = x[keep], xd[keep]
-    # d2z/dx2 jumps at a path joint, so the side matters there: the half-stance before the apex
-    # lies left of the foot, the one after it right of the foot (samples that round past the
-    # foot by an ulp are taken at the foot), and a stance ending at a joint feels the piece
-    # before it, one ulp to the left
     at = np.minimum(x, foot[0]) if front else np.maximum(x, foot[0])
     joint = np.isin(at, np.asarray(path.x_breaks, float)[1:-1])
-    at = np.where(joint & front, np.nextafter(at, -np.inf), at)
+    at = np.where(joint, np.nextafter(at, joint_side), at)
     g, dg, d2g = (np.asarray(v, float) for v in path.derivatives(at))
     px, pz = float(foot[0]), float(foot[1])
     xdd = (x - px) * (d2g * xd**2 + G) / (g - pz - (x - px) * dg)
@@ -90,20 +93,34 @@ def contact_checks(doc, path, feet, samples, terrain) -> dict[str, dict]:
         if rec is None or (k not in samples or k + 1 not in samples):
             ratio_err.see(None, where if rec is None else f"{s.where}: no integrated stance")
             continue
-        halves = (_half_stance(path, feet[k], samples[k], front=False),
-                  _half_stance(path, feet[k + 1], samples[k + 1], front=True))
-        ratio, normal, clearance = measure(path, (feet[k], feet[k + 1]), halves, terrain)
-        r = rec.get("max_friction_ratio")
-        r = math.inf if r is None else float(r)
-        ratio_err.see(0.0 if r == ratio else abs(r - ratio) / (abs(ratio) + CONTACT_ATOL),
-                      f"{where}.max_friction_ratio", "the certificate's friction ratio")
-        n = rec.get("min_normal_force")
-        normal_err.see(math.nan if n is None else abs(float(n) - normal) / (abs(normal)
-                                                                             + CONTACT_ATOL),
-                       f"{where}.min_normal_force", "the certificate's normal force")
-        c = rec.get("min_leg_clearance")
-        clearance_err.see(math.nan if c is None else abs(float(c) - clearance),
-                          f"{where}.min_leg_clearance", "the certificate's leg clearance")
+        sides = [measure(path, (feet[k], feet[k + 1]),
+                         (_half_stance(path, feet[k], samples[k], False, side),
+                          _half_stance(path, feet[k + 1], samples[k + 1], True, side)), terrain)
+                 for side in (-np.inf, np.inf)]
+
+        def error(key: str, i: int, relative: bool) -> float:
+            """The record's mismatch with the nearer of the two one-sided measures."""
+            got = rec.get(key)
+            if got is None:              # null: an infinite friction ratio, or missing
+                if key != "max_friction_ratio":
+                    return math.nan
+                got = math.inf
+            errs = []
+            for m in sides:
+                want = m[i]
+                if float(got) == want:
+                    errs.append(0.0)
+                    continue
+                diff = abs(float(got) - want)
+                errs.append(diff / (abs(want) + CONTACT_ATOL) if relative else diff)
+            return min(errs)
+
+        ratio_err.see(error("max_friction_ratio", 0, True), f"{where}.max_friction_ratio",
+                      "the certificate's friction ratio")
+        normal_err.see(error("min_normal_force", 1, True), f"{where}.min_normal_force",
+                       "the certificate's normal force")
+        clearance_err.see(error("min_leg_clearance", 2, False), f"{where}.min_leg_clearance",
+                          "the certificate's leg clearance")
     top = doc.data.get("contact")
     overall = Worst()
     if isinstance(top, dict):
