@@ -30,6 +30,7 @@ class Reason(IntEnum):
     FRICTION = 23
     NO_STEP = 24
     TRANSITION_WINDOW = 25
+    SWING_CLEARANCE = 26  # no swing of the family clears the terrain (planner.results.swing)
 
     @property
     def message(self) -> str:
@@ -66,6 +67,10 @@ _TEXT = {
     Reason.TRANSITION_WINDOW: ("transition outside gait.transition_window",
                                "widen gait.transition_window, or narrow the apex velocity "
                                "range"),
+    Reason.SWING_CLEARANCE: ("the swing foot cannot clear the terrain by robot.swing_clearance "
+                             "and stay below the CoM",
+                             "lower robot.swing_clearance, raise robot.com_offset, or shorten "
+                             "robot.step_length"),
     Reason.NO_STEP: ("foothold in a keep-out zone (a no-step zone or terrain steeper than the "
                      "friction cone, widened by robot.foot_margin)",
                      "widen robot.step_length to reach past it, lower robot.foot_margin, raise "

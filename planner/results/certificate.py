@@ -47,6 +47,7 @@ from .certificate_document import (
 )
 from .certificate_energy import step_energy
 from .certificate_integration import Trajectory
+from .certificate_schedule import schedule_checks, swing_checks
 
 __all__ = ["corridor_margin", "failure_lines", "verify_document", "verify_plan"]
 
@@ -355,6 +356,8 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
                                       None if leg is None else leg + LEG_TOL,
                                       enforced=leg is not None)
     checks.update(contact_checks(doc, path, feet, samples, terrain))
+    checks.update(schedule_checks(doc, transitions, apexes, scale))
+    checks.update(swing_checks(doc, problem, path))
 
     # -- geometry: path, footholds, step window, goal ----------------------------------------
     checks.update(_path_checks(path, problem))

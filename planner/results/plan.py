@@ -19,6 +19,9 @@ from .io import write_atomic
 from .records import PathReport, StepRecord
 from .report import plan_summary
 from .serialize import plan_fields_from_dict, plan_to_dict
+from .swing import Swing
+from .trajectory import DEFAULT_DT, Contact, Trajectory, contact_schedule, plan_trajectory, \
+    trajectory_swings
 
 
 @dataclass(frozen=True, eq=False)
@@ -44,6 +47,8 @@ class Plan:
     limits: tuple = field(default=(), repr=False)
     #: The StepCost object it minimised (not written to plan.json: None when reloaded).
     cost: Any = field(default=None, repr=False)
+    #: plan.json's ``contacts`` as read by :meth:`from_dict` (None: derived from the steps).
+    recorded_contacts: tuple[Contact, ...] | None = field(default=None, repr=False)
 
     @property
     def footholds(self) -> np.ndarray:
@@ -70,6 +75,33 @@ class Plan:
     @property
     def total_cost(self) -> float:
         return float(sum(s.cost for s in self.steps))
+
+    @property
+    def contacts(self) -> tuple[Contact, ...]:
+        """The contact schedule (:class:`~planner.results.trajectory.Contact` per foothold, F0
+        first): single contact, foothold k down from step k's transition to step k+1's [s from
+        the apex over F0]; F0 from 0, the last foothold up to :attr:`duration`. A loaded plan
+        gives its file's ``contacts``; otherwise they follow from the steps' times."""
+        if self.recorded_contacts is not None:
+            return self.recorded_contacts
+        return contact_schedule(self.first_foot, self.steps)
+
+    @property
+    def duration(self) -> float:
+        """[s] from the apex over F0 to the apex over the last foothold (the sum of the steps'
+        ``t_back + t_front``)."""
+        return float(contact_schedule(self.first_foot, self.steps)[-1].apex_time)
+
+    def swings(self) -> tuple[Swing, ...]:
+        """The swing foot's motions (:mod:`planner.results.swing`): one per foothold from F2 on,
+        each from the foothold two before it; none without a problem (no terrain)."""
+        return trajectory_swings(self)
+
+    def trajectory(self, dt: float = DEFAULT_DT) -> Trajectory:
+        """The plan in time, every ``dt`` seconds and at every apex and transition
+        (:class:`~planner.results.trajectory.Trajectory`: CoM state and accelerations, stance
+        foot, ground reaction force per unit mass, swing foot; SI units)."""
+        return plan_trajectory(self, dt)
 
     def to_dict(self, reproducible: bool = False) -> dict[str, Any]:
         """The plan.json mapping (docs/spec.md and plan.schema.json).

@@ -10,12 +10,18 @@ from typing import Any
 
 import numpy as np
 
+from .. import __version__
 from ..geometry.hermite import HermiteSegment
 from ..geometry.path import ComPath
 from ..spec.loader import load_problem
 from ..step.contact import ContactMeasures
 from .records import (CompareRow, GridSummary, LandscapeSummary, NlpSummary, PathReport,
                       PlannerRow, StepRecord, TransitionState)
+from .trajectory import contacts_from_list, contacts_to_list
+
+#: The layout of plan.json (plan.schema.json): "2" adds ``schema_version``,
+#: ``planner_version``, ``contacts`` and ``duration``; a file without ``schema_version`` is "1".
+SCHEMA_VERSION = "2"
 
 
 def vector(v) -> list[float]:
@@ -189,7 +195,10 @@ def plan_to_dict(plan, reproducible: bool = False) -> dict[str, Any]:
     """The plan.json mapping of ``plan`` (see :meth:`planner.results.plan.Plan.to_dict`)."""
     com = path_to_dict(plan.path)
     com.update(path_report_to_dict(plan.path_report))
+    contacts = plan.contacts
     out: dict[str, Any] = {
+        "schema_version": SCHEMA_VERSION,
+        "planner_version": __version__,
         "problem": plan.name,
         "status": plan.status,
         "apex_velocity": float(plan.apex_velocity),
@@ -197,6 +206,8 @@ def plan_to_dict(plan, reproducible: bool = False) -> dict[str, Any]:
         "footholds": [vector(f) for f in plan.footholds],
         "steps": [step_to_dict(s) for s in plan.steps],
         "total_cost": plan.total_cost,
+        "duration": float(contacts[-1].apex_time),
+        "contacts": contacts_to_list(contacts),
         "planner": plan.planner,
         "cost_function": plan.cost_name,
         "timings": {k: float(v) for k, v in plan.timings.items()},
@@ -230,7 +241,17 @@ def plan_fields_from_dict(data: dict[str, Any]) -> dict[str, Any]:
                 path_report=report, timings=dict(data.get("timings", {})),
                 verification=data.get("verification"), warnings=tuple(data.get("warnings", ())),
                 planner=data.get("planner", "greedy"),
-                cost_name=data.get("cost_function", "strain_energy"))
+                cost_name=data.get("cost_function", "strain_energy"),
+                recorded_contacts=_recorded_contacts(data))
+
+
+def _recorded_contacts(data: dict[str, Any]):
+    """plan.json's ``contacts``, or None when absent or unreadable (the certificate, which
+    reads the document itself, names the field)."""
+    try:
+        return contacts_from_list(data["contacts"]) if "contacts" in data else None
+    except (KeyError, TypeError, ValueError):
+        return None
 
 
 def _is_timing(key: str) -> bool:

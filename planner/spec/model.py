@@ -23,6 +23,9 @@ DEFAULT_TRANSITION_WINDOW = (0.3, 0.7)
 #: Distance a foothold keeps from no-step zones and from terrain pieces steeper than the friction
 #: cone [m] when the spec does not set ``robot.foot_margin``: about a foot's radius.
 DEFAULT_FOOT_MARGIN = 0.02
+#: Height a swing foot keeps above the terrain between two footholds of the same leg [m] when the
+#: spec does not set ``robot.swing_clearance`` (planner.results.swing).
+DEFAULT_SWING_CLEARANCE = 0.05
 
 @dataclass(frozen=True)
 class Robot:
@@ -42,6 +45,9 @@ class Robot:
     foot_margin
         Distance [m] a foothold keeps from no-step zones and from terrain pieces steeper than
         the friction cone (``|slope| > friction``), >= 0; default :data:`DEFAULT_FOOT_MARGIN`.
+    swing_clearance
+        Height [m] a swing foot keeps above the terrain between the footholds it leaves and
+        lands on, >= 0; default :data:`DEFAULT_SWING_CLEARANCE` (:mod:`planner.results.swing`).
     """
 
     com_offset: tuple[float, float]
@@ -49,6 +55,7 @@ class Robot:
     leg_length: float | None = None
     friction: float | None = DEFAULT_FRICTION
     foot_margin: float = DEFAULT_FOOT_MARGIN
+    swing_clearance: float = DEFAULT_SWING_CLEARANCE
 
 
 @dataclass(frozen=True)
@@ -290,7 +297,8 @@ class Problem:
             "robot": {**drop_none({"com_offset": list(r.com_offset),
                                    "step_length": list(r.step_length),
                                    "leg_length": r.leg_length}),
-                      "friction": r.friction, "foot_margin": r.foot_margin},
+                      "friction": r.friction, "foot_margin": r.foot_margin,
+                      "swing_clearance": r.swing_clearance},
             "com_path": {"start": waypoint(c.start),
                          "waypoints": [waypoint(w) for w in c.waypoints],
                          "z_samples": c.z_samples, "max_d2z": c.max_d2z},

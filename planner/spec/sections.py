@@ -19,7 +19,7 @@ from .bounds import (FOOT_SEARCHES, MAX_GRID_CANDIDATES, MAX_IPOPT_ITER, MAX_MAG
                      MAX_VELOCITY_LEVELS, MAX_Z_SAMPLES, PATH_SEARCHES, PHASES, PLANNER_NAMES,
                      TIE_BREAKS, TRANSITIONS)
 from .model import (DEFAULT_FOOT_MARGIN, DEFAULT_FRICTION, DEFAULT_MAX_VELOCITY_CHANGE,
-                    ComPathSpec, Gait, Robot, SolverOptions, Waypoint)
+                    DEFAULT_SWING_CLEARANCE, ComPathSpec, Gait, Robot, SolverOptions, Waypoint)
 from .yaml_io import one_line
 
 # Tolerance [m] when testing a waypoint height against the corridor.
@@ -232,7 +232,7 @@ def check_generator_size(c: Checker, name: str, kwargs: dict[str, Any]) -> None:
 
 def parse_robot(c: Checker, raw: Any) -> Robot:
     sec = c.mapping(raw, "robot", ("com_offset", "step_length"),
-                    ("leg_length", "friction", "foot_margin"))
+                    ("leg_length", "friction", "foot_margin", "swing_clearance"))
     c_min, c_max = c.pair(sec["com_offset"], "robot.com_offset", "[c_min, c_max]")
     if not c_min > 0:
         raise c.error("robot.com_offset", f"c_min ({c_min:g}) must be > 0 m; the corridor "
@@ -250,7 +250,9 @@ def parse_robot(c: Checker, raw: Any) -> Robot:
                  c.optional_number(sec.get("leg_length"), "robot.leg_length", gt=0, unit="m"),
                  c.optional_number(sec.get("friction", DEFAULT_FRICTION), "robot.friction", gt=0),
                  c.number(sec.get("foot_margin", DEFAULT_FOOT_MARGIN), "robot.foot_margin", ge=0,
-                          unit="m"))
+                          unit="m"),
+                 c.number(sec.get("swing_clearance", DEFAULT_SWING_CLEARANCE),
+                          "robot.swing_clearance", ge=0, unit="m"))
 
 
 def parse_waypoint(c: Checker, raw: Any, where: str, z_required: bool) -> Waypoint:

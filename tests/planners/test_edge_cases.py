@@ -76,10 +76,12 @@ CASES = {
     "heading_90": (spec_with(com_path={"start": {"x": -0.8, "z": 0.95, "heading": 90},
                                        "waypoints": [{"x": 0.6, "heading": 0}]}), (SPEC,)),
     # contact geometry near D = 0: the CoM 0.5-1.5 mm above a 35 deg ramp, so the lever
-    # D = (z - p_z) - (x - p_x) g' is about 1 mm; still certified (D > 0 everywhere)
+    # D = (z - p_z) - (x - p_x) g' is about 1 mm; still certified (D > 0 everywhere); no swing
+    # clearance: a foot cannot swing 5 cm high under a CoM 1 mm above the ground
     "lever_near_zero": (spec_with(
         terrain={"points": [[-1.0, 0.0], [2.0, 2.1]]},
-        robot={"com_offset": [0.0005, 0.0015], "step_length": [0.05, 0.40], "friction": None},
+        robot={"com_offset": [0.0005, 0.0015], "step_length": [0.05, 0.40], "friction": None,
+               "swing_clearance": 0.0},
         com_path={"start": {"x": -0.8, "z": 0.141, "heading": 34.99202019855866},
                   "waypoints": [{"x": 1.0, "heading": 34.99202019855866}]},
         gait={"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.0, "max_steps": 10}),

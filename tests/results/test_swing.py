@@ -1,0 +1,143 @@
+"""Swing-foot trajectories: smooth, at rest at lift-off and touch-down, clear of the terrain by
+``robot.swing_clearance`` (exactly, against the polyline), below the CoM, and in the
+trajectory between each foothold's touch-down and lift-off."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+
+import numpy as np
+import pytest
+
+import planner
+from planner.geometry.terrain import Terrain
+from planner.model.reasons import Reason
+from planner.results.certificate import failure_lines, verify_plan
+from planner.results.swing import (LIFT_FRACTION, Swing, carry_clearance, needed_lift,
+                                   swing_failures)
+from planner.spec.loader import load_problem
+
+
+def bump_terrain():
+    return Terrain([[-1.0, 0.0], [0.1, 0.0], [0.15, 0.12], [0.2, 0.02],
+                                [0.3, 0.0], [1.0, 0.0]])
+
+
+def make_swing(terrain, start=(0.0, 0.0), end=(0.6, 0.0), clearance=0.05):
+    lift = needed_lift(terrain, start, end, clearance)
+    return Swing(2, start, end, 1.0, 1.5, lift, clearance, max(start[1], end[1]) + lift, 1.0)
+
+
+def test_swing_starts_and_ends_on_its_footholds_at_rest():
+    sw = make_swing(bump_terrain())
+    x, z = sw.position([sw.t0, sw.t1])
+    assert (x[0], z[0]) == sw.start and (x[1], z[1]) == sw.end
+    xd, zd = sw.velocity([sw.t0, sw.t1])
+    assert np.all(xd == 0) and np.all(zd == 0)
+    x, z = sw.position([sw.t0 - 1e-3, sw.t1 + 1e-3])
+    assert np.all(np.isnan(x)) and np.all(np.isnan(z))
+
+
+def test_swing_is_smooth_and_its_velocity_is_the_derivative():
+    sw = make_swing(bump_terrain())
+    t = np.linspace(sw.t0, sw.t1, 20001)
+    x, z = sw.position(t)
+    xd, zd = sw.velocity(t)
+    h = t[1] - t[0]
+    assert np.max(np.abs(np.gradient(x, h) - xd)) <= 1e-3 * np.max(np.abs(xd))
+    assert np.max(np.abs(np.gradient(z, h) - zd)) <= 1e-3 * np.max(np.abs(zd))
+    # second differences bounded: no velocity jump anywhere (C1, in fact C2)
+    assert np.max(np.abs(np.diff(xd))) <= 1e-2 and np.max(np.abs(np.diff(zd))) <= 1e-2
+    assert np.all(np.diff(x) >= 0)
+
+
+def test_lift_clears_the_terrain_exactly_at_the_highest_vertex():
+    terrain = bump_terrain()
+    sw = make_swing(terrain)
+    # the chord is z = 0: the bump's vertex at 0.12 m sets the lift
+    assert sw.lift == pytest.approx(0.12 + 0.05, abs=1e-15)
+    assert carry_clearance(sw, terrain) == pytest.approx(0.05, abs=1e-15)
+    t = np.linspace(sw.t0, sw.t1, 200001)
+    x, z = sw.position(t)
+    between = (x > sw.start[0]) & (x < sw.end[0])
+    margin = z[between] - terrain.height(x[between])
+    assert margin.min() >= 0.05 - 1e-12
+    # during the lift and the lowering the foot stands over its footholds
+    a0, a1 = sw.carry_times()
+    assert a0 == pytest.approx(sw.t0 + LIFT_FRACTION * 0.5) and np.all(~between[(t < a0)])
+
+
+def test_lift_on_a_sloped_chord_counts_the_terrain_above_it():
+    terrain = Terrain([[-1.0, 0.0], [0.0, 0.0], [0.3, 0.3], [1.0, 0.3]])
+    sw = make_swing(terrain, (-0.2, 0.0), (0.5, 0.3))
+    # the chord passes 0.3 - 0.3 * 0.5 / 0.7 below the corner at x = 0.3
+    assert sw.lift == pytest.approx(0.05 + 0.3 - 0.3 * 0.5 / 0.7, abs=1e-12)
+    assert carry_clearance(sw, terrain) == pytest.approx(0.05, abs=1e-12)
+
+
+def test_plan_swings_in_the_trajectory(shipped_plan):
+    plan = shipped_plan("step_up")
+    swings = plan.swings()
+    contacts = plan.contacts
+    assert [s.foothold for s in swings] == list(range(2, len(plan.footholds)))
+    assert all(s.ok for s in swings)
+    traj = plan.trajectory()
+    for s in swings:
+        k = s.foothold - 1                    # in stance meanwhile
+        assert (s.t0, s.t1) == (contacts[k].touchdown, contacts[k].liftoff)
+        assert s.start == tuple(plan.footholds[k - 1]) and s.end == tuple(plan.footholds[k + 1])
+        inside = (traj.t > s.t0) & (traj.t < s.t1)
+        assert np.all(traj.stance[inside] == k) and np.all(np.isfinite(traj.swing_x[inside]))
+        i = int(np.flatnonzero(traj.t == s.t0)[0])
+        assert (traj.swing_x[i], traj.swing_z[i]) == s.start      # lifts off at the switch
+    assert np.all(np.isnan(traj.swing_x[traj.t < contacts[1].touchdown]))
+    assert np.all(np.isnan(traj.swing_x[traj.t > contacts[-1].touchdown]))
+    last = int(np.flatnonzero(traj.t == contacts[-1].touchdown)[0])
+    assert traj.swing_x[last] == plan.footholds[-1][0]           # the last swing lands
+    heights = traj.swing_z - plan.problem.terrain.height(np.nan_to_num(traj.swing_x))
+    between = np.zeros(len(traj), bool)
+    for s in swings:    # at a shared instant the sample is the next swing's, on its foothold
+        during = (traj.t >= s.t0) & ((traj.t < s.t1) if s is not swings[-1] else (traj.t <= s.t1))
+        between |= (traj.swing_x > s.start[0]) & (traj.swing_x < s.end[0]) & during
+    assert heights[between].min() >= plan.problem.robot.swing_clearance - 1e-12
+    assert np.all(traj.swing_z[between] < traj.z[between])
+
+
+def test_no_swing_without_a_problem(shipped_plan):
+    plan = dataclasses.replace(shipped_plan("flat"), problem=None)
+    assert plan.swings() == ()
+    assert np.all(np.isnan(plan.trajectory(0.05).swing_x))
+
+
+def test_certificate_checks_the_swings(shipped_plan):
+    plan = shipped_plan("step_up")
+    report = plan.verify().verification
+    assert report["checks"]["swing_clearance"]["ok"] and report["checks"]["swing_height"]["ok"]
+
+
+def test_a_swing_that_cannot_stay_below_the_com_fails_naming_its_step(shipped_plan):
+    plan = shipped_plan("step_up")
+    robot = dataclasses.replace(plan.problem.robot, swing_clearance=1.5)   # above the CoM
+    problem = dataclasses.replace(plan.problem, robot=robot)
+    tall = dataclasses.replace(plan, problem=problem)
+    swings = tall.swings()
+    assert swings and all(s.reason == Reason.SWING_CLEARANCE for s in swings)
+    assert swing_failures(swings)[0].startswith("steps[1]: the swing foot cannot clear")
+    report = verify_plan(tall)
+    check = report["checks"]["swing_height"]
+    assert not check["ok"] and check["enforced"] and check["field"].startswith("steps[")
+    assert "reason 26" in check["note"]
+    assert any(line.startswith("swing_height at steps[") for line in failure_lines(report))
+
+
+def test_swing_clearance_spec_key():
+    spec = json.loads(json.dumps(load_problem(planner.load_problem(
+        "problems/flat.yaml").to_dict()).to_dict()))
+    assert spec["robot"]["swing_clearance"] == 0.05
+    spec["robot"]["swing_clearance"] = 0.12
+    assert load_problem(spec).robot.swing_clearance == 0.12
+    assert load_problem(load_problem(spec).to_dict()) == load_problem(spec)
+    spec["robot"]["swing_clearance"] = -0.01
+    with pytest.raises(planner.SpecError, match="robot.swing_clearance"):
+        load_problem(spec)
