@@ -7,6 +7,9 @@
     planner figures [--out DIR]              the counterparts of the paper's Figs. 1-8
     planner animate SPEC [--out DIR]         the CoM moving along its path in time
     planner bench [--quick] [--json FILE]    timings against baselines
+    planner verify PLAN.json                 certify a written plan again
+    planner export PLAN.json [--format F]    the plan in time: csv, npz or json
+    planner --version                        the package's version
 
 SPEC is a YAML file, or the name of a shipped problem (a file that exists wins). One module
 per sub-command (``planner.cli.solve`` ...) registers its parser and runs it.
@@ -26,9 +29,10 @@ import sys
 import traceback
 import warnings
 
+from .. import __version__
 from ..errors import InfeasibleError, SpecError
 from ..spec.yaml_io import printable
-from . import animate, bench, compare, figures, problems, solve, verify
+from . import animate, bench, compare, export, figures, problems, solve, verify
 from .common import EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_SPEC
 from .entry import (
     EXIT_TERMINATED,
@@ -43,7 +47,7 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "EXIT_OK", "EXIT_INTERNAL", "E
            "EXIT_INFEASIBLE", "EXIT_INTERRUPTED"]
 
 #: The sub-command modules, in the order ``planner --help`` lists them.
-SUBCOMMANDS = (solve, compare, problems, figures, animate, bench, verify)
+SUBCOMMANDS = (solve, compare, problems, figures, animate, bench, verify, export)
 
 DESCRIPTION = "Phase-space planning of CoM paths and footholds over rough planar terrain."
 
@@ -54,6 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
                                      epilog="SPEC: a YAML file or a shipped problem's name "
                                             "(planner problems)")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
+    parser.add_argument("--version", action="version", version=f"planner {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
     for module in SUBCOMMANDS:
         module.register(sub)

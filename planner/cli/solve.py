@@ -1,6 +1,7 @@
 """``planner solve SPEC [--set KEY=VALUE ...] [--out DIR] [--no-figures] [--quiet]
-[--reproducible]``: plan a problem (with its spec overridden by ``--set``), write plan.json (and
-the plan's figures), print the summary table."""
+[--reproducible] [--export FMT]``: plan a problem (with its spec overridden by ``--set``), write
+plan.json (and the plan's figures, and with ``--export`` its trajectory), print the summary
+table."""
 
 from __future__ import annotations
 
@@ -10,6 +11,7 @@ from pathlib import Path
 from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_set_argument,
                      add_spec_argument, load_spec, out_dir, report_infeasible, report_written,
                      say, solve_or_partial, writable)
+from .export import check_format, export_plan
 
 
 def register(sub) -> None:
@@ -22,6 +24,8 @@ def register(sub) -> None:
     p.add_argument("--reproducible", action="store_true",
                    help="write every timing in plan.json as 0 (and no timings block): the same "
                         "spec gives the same plan.json byte for byte")
+    p.add_argument("--export", metavar="FMT", default=None,
+                   help="also write DIR/trajectory.FMT (csv, npz or json; planner export)")
     p.set_defaults(func=run)
 
 
@@ -51,6 +55,8 @@ def write(plan, out: Path, figures: bool, reproducible: bool = False) -> list[Pa
 
 
 def run(args) -> int:
+    if args.export is not None:
+        check_format(args.export, "--export")
     problem, source = load_spec(args.spec, args.overrides)
     out = writable(out_dir(args, problem))
     say(f"planning {problem.name} ({source})"
@@ -62,6 +68,8 @@ def run(args) -> int:
         plan = uncertified(plan)
         failure = plan.message
     written = write(plan, out, not args.no_figures, args.reproducible)
+    if args.export is not None and plan.steps:
+        written.append(export_plan(plan, out / f"trajectory.{args.export}", args.export))
     print(plan.summary())
     report_written(written)
     if failure is not None:

@@ -1,0 +1,101 @@
+"""``planner export PLAN.json [--format csv|npz|json] [--dt S] [--out FILE]``: a written plan
+as controller-ready arrays in time (:meth:`planner.Plan.trajectory`).
+
+The CoM state and accelerations, the stance foot, the ground reaction force per unit mass and
+the swing foot, every ``--dt`` seconds (default 0.005) and at every apex and transition, with
+the contact schedule (npz, json). ``--out`` defaults to ``trajectory.<format>`` beside the plan.
+Exit status: 0 written, 2 bad input (an option, or a file that is no readable plan: one line
+naming it and the fix).
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+from pathlib import Path
+
+from .. import __version__
+from ..errors import SpecError
+from ..results.plan import Plan
+from ..results.trajectory import DEFAULT_DT, FORMATS, write_trajectory
+from .common import EXIT_OK, EXIT_SPEC, add_quiet_argument, say
+from .verify import read
+
+
+def register(sub) -> None:
+    p = sub.add_parser("export", help="a written plan as arrays in time (csv, npz or json)")
+    p.add_argument("plan", metavar="PLAN.json", help="a plan written by planner solve")
+    p.add_argument("--format", default="csv", metavar="FMT",
+                   help=f"{' | '.join(FORMATS)} (default csv)")
+    p.add_argument("--dt", default=str(DEFAULT_DT), metavar="S",
+                   help=f"sampling step in seconds (default {DEFAULT_DT})")
+    p.add_argument("--out", default=None, metavar="FILE",
+                   help="output file (default trajectory.<format> beside PLAN.json)")
+    add_quiet_argument(p)
+    p.set_defaults(func=run)
+
+
+def check_format(fmt: str, option: str = "--format") -> str:
+    """The export format, or a one-line SpecError naming ``option``."""
+    if fmt not in FORMATS:
+        raise SpecError(f"unknown format {fmt!r}; use one of {', '.join(FORMATS)}", field=option)
+    return fmt
+
+
+def check_dt(text: str) -> float:
+    """``--dt`` as a positive number of seconds, or a one-line SpecError."""
+    try:
+        dt = float(text)
+    except ValueError:
+        dt = math.nan
+    if not (math.isfinite(dt) and dt > 0):
+        raise SpecError(f"must be a positive number of seconds, got {text!r}; e.g. --dt 0.005",
+                        field="--dt")
+    return dt
+
+
+def export_plan(plan: Plan, target: Path, fmt: str, dt: float = DEFAULT_DT,
+                version: str | None = None) -> Path:
+    """Write ``plan``'s trajectory to ``target`` as ``fmt``; a ``dt`` too small for the plan is
+    bad input (``--dt``)."""
+    try:
+        traj = plan.trajectory(dt)
+    except ValueError as exc:
+        if "dt" in str(exc):
+            raise SpecError(str(exc), field="--dt") from exc
+        raise
+    meta = {"problem": plan.name, "status": plan.status, "dt": dt,
+            "planner_version": version or __version__}
+    if target.is_dir():
+        raise SpecError(f"{str(target)!r} is a folder; give a file name", field="--out")
+    return write_trajectory(traj, target, fmt, meta)
+
+
+def run(args) -> int:
+    fmt = check_format(args.format)
+    dt = check_dt(args.dt)
+    path = Path(args.plan)
+    data, why = read(path)
+    if data is None:
+        print(why, file=sys.stderr)
+        return EXIT_SPEC
+    try:
+        plan = Plan.from_dict(data)
+    except Exception as exc:  # noqa: BLE001 - any unreadable field: the file is not a plan
+        print(f"{path}: not a readable plan: {type(exc).__name__}: {exc}; write it again with "
+              "planner solve", file=sys.stderr)
+        return EXIT_SPEC
+    target = Path(args.out) if args.out else path.parent / f"trajectory.{fmt}"
+    version = data.get("planner_version") if isinstance(data.get("planner_version"), str) else None
+    try:
+        written = export_plan(plan, target, fmt, dt, version)
+    except SpecError:
+        raise
+    except (ValueError, KeyError, TypeError, IndexError) as exc:
+        print(f"{path}: cannot follow the plan in time: {exc}; write it again with planner "
+              "solve", file=sys.stderr)
+        return EXIT_SPEC
+    if plan.status != "ok":
+        say(f"{path}: the plan is {plan.status}: exported as far as it goes", args.quiet)
+    print(f"wrote {written} ({fmt}, {plan.duration:.4g} s of motion, dt {dt:g} s)")
+    return EXIT_OK
