@@ -18,12 +18,15 @@ from .base import PLANNERS, Planner, UnknownPlannerError, get_planner, register_
 from .common import Context, ProgressFn, build_foothold_nlp, plan_path, step_model
 from .dp import DpPlanner, plan_dp
 from .greedy import GreedyPlanner
+from .sequence import SequencePlanner
 
 register_planner(GreedyPlanner)
 register_planner(DpPlanner)
+register_planner(SequencePlanner)
 
 __all__ = ["solve", "Planner", "PLANNERS", "register_planner", "get_planner",
-           "UnknownPlannerError", "GreedyPlanner", "DpPlanner", "plan_dp", "Context"]
+           "UnknownPlannerError", "GreedyPlanner", "DpPlanner", "plan_dp", "SequencePlanner",
+           "Context"]
 
 
 def solve(problem, progress: ProgressFn | None = None, path_plan=None,

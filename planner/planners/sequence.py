@@ -1,0 +1,267 @@
+"""The ``nlp`` planner: one Ipopt NLP over the whole footstep sequence, warm-started from a
+grid-based plan (docs/math.md section 7).
+
+The warm start fixes the number of steps N and the terrain piece each foothold stands on; the
+NLP then moves every foothold after F0 along its piece, every free apex velocity and every
+transition at once, to minimise the total step cost (+ ``gait.step_weight`` N, a constant here).
+Its answer is re-evaluated step by step with the exact numpy methods and replaces the warm
+start's only if Ipopt converged, every step is feasible and the total is not worse.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import ClassVar
+
+import numpy as np
+
+from ..results.plan import Plan
+from ..results.records import StepRecord
+from ..step.contact import step_contact
+from ..step.costs import NoSymbolicForm, StrainEnergy
+from ..step.landscape import cost_landscape
+from ..step.refine import SUCCESS
+from ..step.select import TIE_TOL, tie_tolerance
+from ..step.sequence_nlp import SequenceSetup, SequenceSolution, sequence_nlp, setup_windows
+from .base import Planner
+from .common import Context, evaluate_step, first_foot, transition_state, usable
+from .dp import plan_dp
+
+#: A foothold closer than this to a terrain piece's end [m] stands on that piece.
+PIECE_TOL = 1e-12
+#: The last-but-one footholds stay this far before ``gait.goal_x`` [m] (the plan ends at the
+#: first foothold that reaches it).
+GOAL_GAP = 1e-9
+#: A foothold at or past ``goal_x - GOAL_TOL`` [m] ends a plan (as in the dp and greedy loops).
+GOAL_TOL = 1e-12
+#: After a solve, every foothold is moved this far [m] both ways along the terrain; if one move
+#: lowers the total, the NLP is solved again from there (the score can have minima closer than
+#: the grid spacing, and a solve started on a piece's end can stop at a first-order point there).
+PROBE_STEP = 1e-3
+#: Solves started again from such a move, at most.
+RESTARTS = 3
+
+
+def warm_start(ctx: Context) -> Plan:
+    """The plan the NLP starts from, the dp plan (its steps are left in ``ctx.steps``; it raises
+    ``ctx.fail(...)`` when the grid holds no plan)."""
+    return plan_dp(ctx)
+
+
+def _piece_of(pieces, x: float, slope_here: float):
+    """The keep-out-free terrain piece ``(x_a, x_b, slope, intercept)`` a foothold at ``x``
+    stands on (at a vertex, the one of the terrain's slope there: the right-hand piece)."""
+    holding = [p for p in pieces if p[0] - PIECE_TOL <= x <= p[1] + PIECE_TOL]
+    if not holding:
+        return None
+    same = [p for p in holding if p[2] == slope_here]
+    return (same or holding)[-1]
+
+
+def sequence_setup(ctx: Context, feet_x, transitions, velocities,
+                   objective_scale: float) -> SequenceSetup | None:
+    """The NLP's data from a start: the footholds after F0 (N,), the transitions (N,) [m] and
+    the apex velocities (N+1,); None when a foothold stands on no piece of the keep-out-free
+    terrain."""
+    problem, terrain = ctx.problem, ctx.terrain
+    gait = problem.gait
+    x_lo, x_hi = terrain.x_range
+    pieces = terrain.pieces_in(x_lo, x_hi, exclude_no_step=True)
+    warm_x = np.asarray(feet_x, float)
+    n = len(warm_x)
+    lines, bounds = np.empty((n, 2)), np.empty((n, 2))
+    for k, x in enumerate(warm_x):
+        piece = _piece_of(pieces, float(x), float(terrain.slope(x)))
+        if piece is None:
+            return None
+        lines[k] = piece[2], piece[3]
+        bounds[k] = piece[0], piece[1]
+    goal = float(gait.goal_x)
+    bounds[-1, 0] = max(bounds[-1, 0], goal)
+    bounds[:-1, 1] = np.minimum(bounds[:-1, 1], goal - GOAL_GAP)
+    bounds[:, 0] = np.minimum(bounds[:, 0], warm_x)
+    bounds[:, 1] = np.maximum(bounds[:, 1], warm_x)
+    warm_v = np.asarray(velocities, float)
+    if gait.velocity_range is None:
+        v_bounds = np.column_stack([warm_v, warm_v])
+        max_dv = None
+    else:
+        v_bounds = np.tile(np.asarray(gait.velocity_range, float), (n + 1, 1))
+        if gait.start_velocity is not None:
+            v_bounds[0] = gait.start_velocity
+        if gait.end_velocity is not None:
+            v_bounds[-1] = gait.end_velocity
+        max_dv = gait.max_velocity_change
+    f0 = first_foot(problem)
+    return SequenceSetup(f0, float(terrain.slope(f0[0])), lines, bounds, v_bounds, max_dv,
+                         tuple(float(v) for v in ctx.model.step_length), warm_x,
+                         np.asarray(transitions, float), warm_v, objective_scale)
+
+
+def _arrays(steps):
+    """Footholds after F0, transitions and apex velocities of a plan's steps."""
+    return (np.array([s.front[0] for s in steps], float),
+            np.array([s.transition.x for s in steps], float),
+            np.array([steps[0].v_back] + [s.v_front for s in steps], float))
+
+
+def probe_moves(ctx: Context, steps, gain: float):
+    """The best move of one foothold by +-:data:`PROBE_STEP` along the terrain (feasible, the
+    others and the velocities kept) that lowers the total by more than ``gain``, as a new start
+    ``(feet_x, transitions, velocities)``; None when there is none. One batched landscape
+    evaluates the two steps each move changes."""
+    terrain, goal = ctx.terrain, float(ctx.problem.gait.goal_x)
+    feet_x, tps, v = _arrays(steps)
+    feet = np.vstack([first_foot(ctx.problem)] + [s.front for s in steps])
+    n = len(steps)
+    moves, backs, fronts, v1, v2, owner = [], [], [], [], [], []
+    for k in range(1, n + 1):
+        for d in (-PROBE_STEP, PROBE_STEP):
+            x = float(feet[k, 0] + d)
+            if (k == n) != (x >= goal - GOAL_TOL) or not bool(terrain.allowed(x)):
+                continue
+            moved = np.array([x, float(terrain.height(x))])
+            m = len(moves)
+            moves.append((k, moved))
+            backs.append(feet[k - 1]), fronts.append(moved), v1.append(v[k - 1]), v2.append(v[k])
+            owner.append(m)
+            if k < n:
+                backs.append(moved), fronts.append(feet[k + 1]), v1.append(v[k])
+                v2.append(v[k + 1]), owner.append(m)
+    if not moves:
+        return None
+    backs, fronts = np.array(backs), np.array(fronts)
+    land = cost_landscape(ctx.path, backs, fronts, np.array(v1), np.array(v2), ctx.exact_model,
+                          back_slope=np.asarray(terrain.slope(backs[:, 0]), float),
+                          front_slopes=np.asarray(terrain.slope(fronts[:, 0]), float),
+                          allowed=np.asarray(terrain.allowed(fronts[:, 0]), bool))
+    owner = np.array(owner)
+    costs = np.array([s.cost for s in steps], float)
+    best, best_gain = None, gain
+    for m, (k, moved) in enumerate(moves):
+        rows = np.flatnonzero(owner == m)
+        if not np.all(land.feasible[rows]) or not np.all(np.isfinite(land.cost[rows])):
+            continue
+        old = costs[k - 1] + (costs[k] if k < n else 0.0)
+        if old - float(np.sum(land.cost[rows])) > best_gain:
+            best, best_gain = (m, k, moved, rows), old - float(np.sum(land.cost[rows]))
+    if best is None:
+        return None
+    m, k, moved, rows = best
+    feet_x, tps = feet_x.copy(), tps.copy()
+    feet_x[k - 1] = moved[0]
+    tps[k - 1:k - 1 + len(rows)] = land.transitions.x[rows]
+    return feet_x, tps, v
+
+
+class SequencePlanner(Planner):
+    """The whole footstep sequence refined by one NLP from the dp plan."""
+
+    name = "nlp"
+    uses_foothold_nlp = False     # the dp warm start searches the grid
+    #: Ipopt's iteration limit for the sequence NLP (None: ``solver.ipopt_max_iter``).
+    max_iter: ClassVar[int | None] = None
+    #: Further Ipopt options (``"ipopt.<name>"``) for the sequence NLP.
+    ipopt_options: ClassVar[dict] = {}
+
+    def plan(self, ctx: Context) -> Plan:
+        warm = warm_start(ctx)
+        warm_steps = list(ctx.steps)
+        n = len(warm_steps)
+        weight = float(ctx.problem.gait.step_weight) * n
+        warm_total = warm.total_cost + weight
+        head, name = "whole-sequence NLP", ctx.model.cost.name
+        if n == 0:
+            return ctx.plan("ok", warm.message)
+        if isinstance(ctx.model.cost, StrainEnergy) and warm.total_cost <= TIE_TOL:
+            # S >= 0 (a quadratic form of a positive semidefinite matrix): nothing to gain
+            return ctx.plan("ok", f"{head}: not run, the warm start's total S "
+                                  f"{warm.total_cost:.3g} is 0 to the tie tolerance")
+        started = time.perf_counter()
+        scale = 1.0 / max(abs(warm_total), TIE_TOL)
+        gain = tie_tolerance(np.array([warm_total]))
+        best, best_total, start = None, warm_total, _arrays(warm_steps)
+        solves: list[SequenceSolution] = []
+        failure = ""
+        for _ in range(1 + RESTARTS):
+            solution, why = self._solve(ctx, start, scale)
+            if solution is None:
+                failure = why
+                break
+            solves.append(solution)
+            if solution.status not in SUCCESS:
+                failure = f"{solution.status} after {solution.iterations} iterations"
+                break
+            records, why = self._records(ctx, solution)
+            if records is None:
+                failure = f"{solution.status}, but {why}"
+                break
+            total = float(sum(r.cost for r in records)) + weight
+            if not total <= best_total:
+                if best is None:
+                    failure = (f"{solution.status}, but its total {name} {total:.6g} is not "
+                               f"below the warm start's {warm_total:.6g}")
+                break
+            best, best_total = records, total
+            t_probe = time.perf_counter()
+            start = probe_moves(ctx, best, gain)
+            ctx.timings["nlp_probe"] = (ctx.timings.get("nlp_probe", 0.0)
+                                        + time.perf_counter() - t_probe)
+            if start is None:
+                break
+        ctx.timings["nlp"] = time.perf_counter() - started
+        iterations = sum(s.iterations for s in solves)
+        runs = f"{len(solves)} solve{'' if len(solves) == 1 else 's'}, {iterations} iterations"
+        if best is None:
+            message = f"{head}: {failure}; kept the warm start's plan"
+            ctx.warn(message)
+            return ctx.plan("ok", message)
+        ctx.steps = best
+        status = solves[0].status
+        note = f" (a restart then stopped: {failure})" if failure else ""
+        return ctx.plan("ok", f"{head}: {status} ({runs}){note}; total {name} "
+                              f"{warm_total:.6g} -> {best_total:.6g} over {n} steps")
+
+    def _solve(self, ctx: Context, start, scale: float) -> tuple[SequenceSolution | None, str]:
+        """Ipopt's answer from ``start`` (footholds, transitions, velocities), or None and why
+        it could not run."""
+        setup = sequence_setup(ctx, *start, scale)
+        if setup is None:
+            return None, "a foothold stands on no terrain piece"
+        model, solver = ctx.model, ctx.problem.solver
+        max_iter = solver.ipopt_max_iter if self.max_iter is None else self.max_iter
+        t0 = time.perf_counter()
+        try:
+            pieces = tuple(int(q) for q in setup_windows(ctx.path, setup)[3])
+            nlp = sequence_nlp(pieces, model.nodes, model.nlp_limits, model.cost, int(max_iter),
+                               tuple(sorted(self.ipopt_options.items())))
+        except NoSymbolicForm as exc:
+            return None, str(exc)
+        ctx.timings["nlp_sequence_build"] = (ctx.timings.get("nlp_sequence_build", 0.0)
+                                             + time.perf_counter() - t0)
+        try:
+            return nlp.solve(ctx.path, setup), ""
+        except RuntimeError as exc:     # CasADi reports an evaluation error this way
+            return None, f"Ipopt failed ({str(exc).splitlines()[0]})"
+
+    @staticmethod
+    def _records(ctx: Context, solution: SequenceSolution):
+        """The exact record of every step of the NLP's answer, or None and why one fails."""
+        path, terrain, model = ctx.path, ctx.terrain, ctx.exact_model
+        back = first_foot(ctx.problem)
+        records = []
+        v = solution.velocities
+        for i, foot in enumerate(solution.feet, start=1):
+            v1, v2 = float(v[i - 1]), float(v[i])
+            final = evaluate_step(path, terrain, back, foot, v1, v2, model)
+            if not usable(final):
+                why = "non-finite cost or state" if final.feasible[0] else final.reasons()[0]
+                return None, f"step {i} (x={foot[0]:.4f} m) fails the exact evaluation ({why})"
+            records.append(StepRecord(i, back.copy(), np.asarray(foot, float).copy(),
+                                      float(final.cost[0]), transition_state(final), v1, v2,
+                                      contact=step_contact(final, terrain)))
+            back = np.asarray(foot, float)
+        if not math.isfinite(sum(r.cost for r in records)):
+            return None, "a non-finite total"
+        return records, None
