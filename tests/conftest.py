@@ -122,21 +122,26 @@ PROBLEMS_DIR = Path(__file__).resolve().parents[1] / "planner" / "problems"
 
 
 class _PlanCache:
-    """Plans of the shipped problems, each solved on first use and kept for the session."""
+    """Plans of the shipped problems, each solved on first use and kept for the session: with
+    the spec's planner, or ``planner`` (e.g. ``"greedy"`` for the paper's loop and its
+    per-step grid/NLP records)."""
 
     def __init__(self):
-        self._plans: dict[str, object] = {}
+        self._plans: dict[tuple, object] = {}
 
-    def __call__(self, name: str):
+    def __call__(self, name: str, planner_name: str | None = None):
         import planner
-        if name not in self._plans:
-            self._plans[name] = planner.solve(planner.load_problem(PROBLEMS_DIR / f"{name}.yaml"))
-        return self._plans[name]
+        key = (name, planner_name)
+        if key not in self._plans:
+            self._plans[key] = planner.solve(planner.load_problem(PROBLEMS_DIR / f"{name}.yaml"),
+                                             planner=planner_name)
+        return self._plans[key]
 
 
 @pytest.fixture(scope="session")
 def shipped_plan():
-    """``shipped_plan(name)``: the plan of shipped problem ``name`` (solved once per session)."""
+    """``shipped_plan(name[, planner])``: the plan of shipped problem ``name`` (solved once per
+    session)."""
     return _PlanCache()
 
 
@@ -150,7 +155,7 @@ com_path:
   start: {x: -0.8, z: 0.95, heading: &level 0}
   waypoints: [{x: 0.6, heading: *level}]
 gait: {apex_velocity: 1.0, first_foot: -0.6, goal_x: -0.2, max_steps: 5}
-solver: {foot_search: grid, grid_step: 0.01}
+solver: {foot_search: grid, grid_step: 0.01, planner: greedy}
 """
 
 

@@ -7,9 +7,11 @@ it (:func:`~planner.planners.base.register_planner`).
 from __future__ import annotations
 
 import time
+from dataclasses import replace
 
 from ..errors import SpecError
 from ..geometry.path import ComPath
+from ..geometry.terrain import Terrain
 from ..model.limits import Limit
 from ..results.plan import Plan
 from ..step.costs import NoSymbolicForm, StepCost, StrainEnergy
@@ -27,6 +29,21 @@ register_planner(SequencePlanner)
 __all__ = ["solve", "Planner", "PLANNERS", "register_planner", "get_planner",
            "UnknownPlannerError", "GreedyPlanner", "DpPlanner", "plan_dp", "SequencePlanner",
            "Context"]
+
+
+def warn_about_footholds(ctx: Context) -> None:
+    """Warnings on the foothold rules a problem cannot apply: F0 in a keep-out zone (the plan
+    starts there as given), a terrain class of the user's (no margins nor steep-piece zones)."""
+    problem = ctx.problem
+    robot, x0 = problem.robot, problem.gait.first_foot
+    if not isinstance(problem.terrain, Terrain):
+        if robot.foot_margin > 0 or robot.friction is not None:
+            ctx.warn("the terrain is a TerrainModel of its own: it keeps its own foothold "
+                     "rules, robot.foot_margin and the steep-piece keep-out zones do not apply")
+    elif not bool(ctx.terrain.allowed(x0)):
+        ctx.warn(f"gait.first_foot (x={x0:g} m) lies in a keep-out zone (within "
+                 f"robot.foot_margin = {robot.foot_margin:g} m of a no-step zone or of terrain "
+                 "steeper than the friction cone): the plan starts there as given")
 
 
 def solve(problem, progress: ProgressFn | None = None, path_plan=None,
@@ -75,6 +92,8 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
         if planner is not None:
             raise
         raise SpecError(str(exc), source=problem.source, field="solver.planner") from exc
+    if name != problem.solver.planner:      # the plan's spec says which planner made it
+        problem = replace(problem, solver=replace(problem.solver, planner=name))
     if path_plan is None:
         path_plan = plan_path(problem, started)
     path, plan_of_path = ((path_plan, None) if isinstance(path_plan, ComPath)
@@ -82,6 +101,7 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     ctx = Context(problem, name, path, plan_of_path, step_model(problem, cost, tuple(limits)),
                   None, progress, started)
     ctx.timings["path"] = time.perf_counter() - started
+    warn_about_footholds(ctx)
     if (problem.robot.step_length[0] == 0 and problem.gait.progress_weight == 0
             and isinstance(ctx.model.cost, StrainEnergy)):
         ctx.warn("robot.step_length has a minimum of 0 and gait.progress_weight is 0: S tends "

@@ -87,7 +87,8 @@ class Velocities:
                 raise SpecError("the dp planner needs one apex velocity or a range: a step's "
                                 "cost then depends on its two footholds alone, not on their "
                                 "index; give gait.apex_velocity (a number or [v_min, v_max]) "
-                                "without gait.apex_velocities", source=problem.source,
+                                "without gait.apex_velocities, or use solver.planner: greedy "
+                                "(the paper's loop takes them)", source=problem.source,
                                 field="gait.apex_velocities")
             one = np.array([apex_velocity(gait, 0)])
             yes = np.ones(1, bool)

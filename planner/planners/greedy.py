@@ -44,35 +44,42 @@ def best_level(ctx: Context, back, v_back: float) -> tuple[float, GridResult]:
     is still in reach (within ``max_velocity_change`` per step over the fewest steps left)."""
     problem = ctx.problem
     gait, solver = problem.gait, problem.solver
-    levels = list(velocity_levels(gait, solver.velocity_levels))
+    levels = list(velocity_levels(gait, solver.velocity_levels)) + [float(v_back)]
     if gait.end_velocity is not None:
         levels.append(float(gait.end_velocity))
     dv = math.inf if gait.max_velocity_change is None else gait.max_velocity_change
     levels = sorted({v for v in levels if abs(v - v_back) <= dv + 1e-12},
                     key=lambda v: (abs(v - v_back), v))
-    results = []
-    for v in levels:
+    def search(v: float) -> GridResult:
         grid = grid_search(ctx.path, ctx.terrain, back, v_back, v, ctx.model, solver.grid_step,
                            gait.progress_weight, solver.tie_break)
+        if gait.end_velocity is None:
+            return grid
         land = grid.landscape
-        if gait.end_velocity is not None:
-            x = land.feet[:, 0]
-            left = np.ceil(np.maximum(gait.goal_x - 1e-12 - x, 0.0) / problem.robot.step_length[1])
-            reaches = x >= gait.goal_x - 1e-12
-            unreachable = abs(v - gait.end_velocity) > dv * left + 1e-12
-            cost = np.where(unreachable | (reaches & (v != gait.end_velocity)), np.nan, land.cost)
-            index = select(cost, land.feet[:, 0] - back[0], gait.progress_weight,
-                           solver.tie_break)
-            grid = GridResult(land, index, grid.seconds)
-        results.append((v, grid))
-    found = [(v, g) for v, g in results if g.index is not None]
+        x = land.feet[:, 0]
+        left = np.ceil(np.maximum(gait.goal_x - 1e-12 - x, 0.0) / problem.robot.step_length[1])
+        reaches = x >= gait.goal_x - 1e-12
+        unreachable = abs(v - gait.end_velocity) > dv * left + 1e-12
+        cost = np.where(unreachable | (reaches & (v != gait.end_velocity)), np.nan, land.cost)
+        index = select(cost, x - back[0], gait.progress_weight, solver.tie_break)
+        return GridResult(land, index, grid.seconds)
+
+    # Each level's best (velocity, score, foot x); the landscapes are not kept (one per level
+    # can be large): the chosen level's is evaluated again.
+    found = []
+    for v in levels:
+        grid = search(v)
+        if grid.index is not None:
+            found.append((v, score(grid.cost, grid.foot[0] - back[0], gait.progress_weight),
+                          float(grid.foot[0])))
     if not found:
-        return results[0]
-    scores = np.array([score(g.cost, g.foot[0] - back[0], gait.progress_weight) for _, g in found])
+        return levels[0], search(levels[0])
+    scores = np.array([f[1] for f in found])
     ties = np.flatnonzero(scores <= scores.min() + tie_tolerance(scores))
-    steps = np.array([found[k][1].foot[0] for k in ties])
+    steps = np.array([found[k][2] for k in ties])
     pick = ties[int(np.argmax(steps)) if solver.tie_break == "progress" else int(np.argmin(steps))]
-    return found[pick]
+    v = found[pick][0]
+    return v, search(v)
 
 
 class GreedyPlanner(Planner):

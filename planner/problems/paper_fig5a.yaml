@@ -18,3 +18,5 @@ gait:
   apex_velocity: 1.0
   first_foot: -0.5
   goal_x: 1.1
+solver:
+  planner: greedy                 # the paper's Algorithm 1 (the default is the whole-sequence nlp)

@@ -19,3 +19,5 @@ gait:
   apex_velocity: 1.0
   first_foot: -0.5
   goal_x: 1.2
+solver:
+  planner: greedy                 # the paper's Algorithm 1 (the default is the whole-sequence nlp)

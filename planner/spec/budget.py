@@ -91,6 +91,9 @@ NODES = 20
 #: in batches of this many candidate steps.
 WHOLE_SEQUENCE = ("dp", "nlp")
 BATCH_ROWS = 1024
+#: Bytes the whole-sequence search keeps per candidate step (its cost, reason and the two
+#: states: measured 294 MB peak for 3.0M steps on flat ground, 100 bytes a step with the base).
+EDGE_BYTES = 64.0
 MAX_GRADING = 12
 GRADING_SLACK = 2
 G = 9.81
@@ -245,10 +248,12 @@ def estimate(problem) -> Estimate:
         # every (foothold, velocity) state's window, batched in rows of BATCH_ROWS steps
         states = math.ceil((gait.goal_x + s_max - gait.first_foot) / solver.grid_step) * levels
         rows = states * n_cand * reach
-        field_ = "solver.velocity_levels" if levels > 1 else "solver.grid_step"
+        field_ = ("solver.perturbation_steps" if land_field == "solver.perturbation_steps" else
+                  "solver.velocity_levels" if levels > 1 else "solver.grid_step")
         stages.append(Stage("whole-sequence search", field_,
                             f"{states} states x {n_cand * reach} steps each",
-                            SAFETY * LANDSCAPE_BYTES_PER_NODE * min(rows, BATCH_ROWS) * nodes,
+                            SAFETY * (LANDSCAPE_BYTES_PER_NODE * min(rows, BATCH_ROWS) * nodes
+                                      + EDGE_BYTES * rows),
                             SAFETY * (LANDSCAPE_SECONDS_PER_NODE * nodes + euler) * rows,
                             "raise solver.grid_step, lower solver.velocity_levels or use "
                             "solver.planner: greedy", None))

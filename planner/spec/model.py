@@ -229,7 +229,7 @@ class SolverOptions:
     tie_break: str = "progress"
     memory_budget: float | None = 3.0
     work_budget: float | None = 600.0
-    planner: str = "greedy"
+    planner: str = "nlp"
     velocity_levels: int = 9
 
 

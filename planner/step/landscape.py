@@ -136,7 +136,7 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         c1 = propagate_sigma(path, backs, v_back, sig_b, sig_tp, **opts)
         c2 = propagate_sigma(path, feet, v_front, sig_f, sig_tp, **opts)
     else:
-        x_tp = np.where(reason == OK, tr.x, 0.5 * (back[0] + feet[:, 0]))
+        x_tp = np.where(reason == OK, tr.x, 0.5 * (backs[:, 0] + feet[:, 0]))
         c1 = phase_curve(path, backs, v_back, x_tp, method=model.phase, **opts)
         c2 = phase_curve(path, feet, v_front, x_tp, method=model.phase, **opts)
     cost = model.cost.evaluate(c1, c2, backs[:, 0], feet[:, 0])

@@ -53,6 +53,8 @@ def outcome(spec) -> tuple[str, str]:
         warnings.simplefilter("ignore", RuntimeWarning)
         try:
             plan = solve(problem)
+        except SpecError as exc:                        # found by the planner (e.g. dp)
+            return SPEC, str(exc)
         except InfeasibleError as exc:
             if exc.partial is not None:
                 exc.partial.verify().to_json()          # the partial plan still serialises
@@ -97,8 +99,11 @@ CASES = {
         (OK, INFEASIBLE)),
     "tiny_apex_velocity": (spec_with(gait__apex_velocity=0.05), (OK,)),
     "large_apex_velocity": (spec_with(gait__apex_velocity=5.0), (OK, INFEASIBLE)),
-    "per_step_velocities": (spec_with(gait__apex_velocities=[0.05, 5.0, 0.3, 2.0]),
-                            (OK, INFEASIBLE)),
+    "per_step_velocities": (spec_with(gait__apex_velocities=[0.05, 5.0, 0.3, 2.0],
+                                      solver__planner="greedy"), (OK, INFEASIBLE)),
+    # the whole-sequence planners need one velocity or a range: bad input, naming the fix
+    "per_step_velocities_whole_sequence": (spec_with(gait__apex_velocities=[0.8, 1.2]),
+                                           (SPEC,)),
     "steep_riser": (spec_with(
         terrain={"generator": "step", "x_range": [-1.0, 2.0], "at": -0.2, "rise": 0.2,
                  "riser_width": 0},

@@ -32,13 +32,14 @@ def shipped(names, quick=QUICK):
 
 
 def load(name: str):
-    """The shipped problem ``name``."""
-    return planner.load_problem(PROBLEMS_DIR / f"{name}.yaml")
+    """The shipped problem ``name``, planned by the greedy loop (this module's subject)."""
+    problem = planner.load_problem(PROBLEMS_DIR / f"{name}.yaml")
+    return replace(problem, solver=replace(problem.solver, planner="greedy"))
 
 
 @pytest.mark.parametrize("name", shipped(FEASIBLE))
 def test_shipped_problem_reaches_goal_within_limits(shipped_plan, name):
-    plan = shipped_plan(name)
+    plan = shipped_plan(name, "greedy")
     problem = plan.problem
     assert plan.status == "ok"
     feet = plan.footholds
@@ -58,7 +59,7 @@ def test_shipped_problem_reaches_goal_within_limits(shipped_plan, name):
 def test_nlp_never_worse_than_grid(shipped_plan, name):
     """The NLP's foothold, re-evaluated independently of the search, is feasible, on the
     terrain, inside the window, and no costlier than the best of the grid's whole landscape."""
-    plan = shipped_plan(name)
+    plan = shipped_plan(name, "greedy")
     problem = plan.problem
     model = step_model(problem)
     lo, hi = problem.robot.step_length
@@ -80,7 +81,7 @@ def test_nlp_never_worse_than_grid(shipped_plan, name):
 @pytest.mark.slow
 def test_nlp_improves_on_the_grid_somewhere(shipped_plan):
     """On paper_fig5d the continuous optimum lies between grid points (a narrow valley of S)."""
-    plan = shipped_plan("paper_fig5d")
+    plan = shipped_plan("paper_fig5d", "greedy")
     gains = [s.grid.cost - s.nlp.cost for s in plan.steps]
     assert max(gains) > 1e-3, gains
 
@@ -97,7 +98,7 @@ def _w_curve(path: ComPath, foot, v, x_to):
 # the integration of every step at 1e-12 takes over a second on paper_fig5a as well
 @pytest.mark.parametrize("name", shipped(FEASIBLE[:4], quick=("flat", "gap")))
 def test_transitions_rederived_from_plan_json(shipped_plan, name):
-    plan = shipped_plan(name)
+    plan = shipped_plan(name, "greedy")
     data = json.loads(plan.to_json())
     path = path_from_dict(data["com_path"])
     for step in data["steps"]:
@@ -113,7 +114,7 @@ def test_transitions_rederived_from_plan_json(shipped_plan, name):
 
 
 def test_plan_json_round_trip(shipped_plan, tmp_path):
-    plan = shipped_plan(FEASIBLE[0])
+    plan = shipped_plan(FEASIBLE[0], "greedy")
     target = plan.save(tmp_path / "plan.json")
     again = planner.Plan.load(target)
     assert again.to_json() == plan.to_json()
@@ -121,8 +122,9 @@ def test_plan_json_round_trip(shipped_plan, tmp_path):
 
 @pytest.mark.slow
 def test_same_spec_same_plan_byte_for_byte(shipped_plan):
-    a = shipped_plan("step_up").to_dict()          # solved earlier in the session
-    b = planner.solve(load("step_up")).to_dict()
+    a = shipped_plan("step_up", "greedy").to_dict()          # solved earlier in the session
+    b = planner.solve(planner.load_problem(PROBLEMS_DIR / "step_up.yaml"),
+                      planner="greedy").to_dict()
     for d in (a, b):
         d.pop("timings")
         for s in d["steps"]:
@@ -164,7 +166,7 @@ def test_grid_only_search_matches_grid_records():
 def test_flat_path_ties_broken_towards_progress(shipped_plan):
     """S = 0 everywhere on a horizontal straight path: the documented rule takes the longest step."""
     problem = load("flat")
-    plan = shipped_plan("flat")
+    plan = shipped_plan("flat", "greedy")
     costs = [s.cost for s in plan.steps]
     assert max(costs) < 1e-20
     hi = problem.robot.step_length[1]

@@ -27,10 +27,12 @@ def load(name: str) -> planner.Problem:
     return planner.load_problem(resolve_spec(name))
 
 
-def solve(problem) -> planner.Plan:
+def solve(problem, planner_name: str = "greedy") -> planner.Plan:
+    """The plan of ``problem`` by the greedy loop unless told otherwise (its rules are what
+    these tests are about; the whole-sequence planners search the same keep-out terrain)."""
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", RuntimeWarning)
-        return planner.solve(problem)
+        return planner.solve(problem, planner=planner_name)
 
 
 def with_(problem, **sections):
@@ -113,7 +115,7 @@ def test_step_up_no_longer_stands_on_the_riser(shipped_plan):
     riser = keep_out_intervals(frictionless.problem.terrain, 0.0, 0.7)
     on_riser = [f for f in frictionless.footholds if distance_to_keep_out(f[0], riser) == 0.0]
     assert on_riser and frictionless.contact.max_friction_ratio > 1.0
-    default = shipped_plan("step_up")
+    default = shipped_plan("step_up", "greedy")
     assert all(distance_to_keep_out(f[0], riser) >= 0.02 - 1e-12 for f in default.footholds[1:])
 
 

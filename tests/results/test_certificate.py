@@ -58,7 +58,8 @@ class _HandMadePlans:
                 problem = replace(problem, robot=replace(problem.robot, **robot))
             with warnings.catch_warnings():   # an Ipopt step may fall back to the grid foothold
                 warnings.simplefilter("ignore", RuntimeWarning)
-                self._plans[key] = planner.solve(problem, path_plan=PATHS[name]())
+                self._plans[key] = planner.solve(problem, path_plan=PATHS[name](),
+                                                 planner="greedy")
         return self._plans[key]
 
 

@@ -19,8 +19,9 @@ SHIPPED = ["step_up", "flat", "stairs", "slope", "paper_fig5d"]
 
 
 def written(shipped_plan, tmp_path, name: str = "step_up") -> tuple[dict, object]:
+    """A greedy plan.json (it carries every record: grid, NLP and landscape per step)."""
     path = tmp_path / "plan.json"
-    shipped_plan(name).save(path)
+    shipped_plan(name, "greedy").save(path)
     return json.loads(path.read_text()), path
 
 

@@ -44,7 +44,7 @@ def without_timings(obj, timing=False):
 
 # -- step records -----------------------------------------------------------------------------
 def test_every_step_round_trips_exactly(shipped_plan):
-    plan = shipped_plan(NAME)
+    plan = shipped_plan(NAME, "greedy")
     for step in plan.steps:
         d = step_to_dict(step)
         json.dumps(d, allow_nan=False)
@@ -68,7 +68,7 @@ def test_nan_landscape_costs_are_null_and_back_to_nan(shipped_plan, two_piece_pa
     model = StepModel(step_length=(0.2, 1.0), leg_length=1.25, friction=0.6)
     land = LandscapeSummary.of(cost_landscape(two_piece_path, (0.0, 0.0), feet, 1.0, 1.0, model))
     assert np.isnan(land.cost).any() and np.isfinite(land.cost).any()
-    for step in (replace(s, landscape=land) for s in shipped_plan(NAME).steps[:2]):
+    for step in (replace(s, landscape=land) for s in shipped_plan(NAME, "greedy").steps[:2]):
         d = step_to_dict(step)
         nan = np.isnan(step.landscape.cost)
         costs = d["landscape"]["cost"]
@@ -108,7 +108,7 @@ def test_landscape_summary_with_nan_by_hand():
 
 # -- plans -------------------------------------------------------------------------------------
 def test_plan_round_trips_exactly(shipped_plan):
-    plan = shipped_plan(NAME)
+    plan = shipped_plan(NAME, "greedy")
     data = plan_to_dict(plan)
     assert data == plan.to_dict()
     again = Plan.from_dict(json.loads(json.dumps(data, allow_nan=False)))
@@ -121,7 +121,7 @@ def test_plan_round_trips_exactly(shipped_plan):
 
 
 def test_reproducible_output_zeroes_every_timing(shipped_plan):
-    plan = shipped_plan(NAME)
+    plan = shipped_plan(NAME, "greedy")
     full, rep = plan.to_dict(), plan.to_dict(reproducible=True)
     assert "timings" in full and full["timings"]
     assert "timings" not in rep
@@ -165,7 +165,7 @@ def check_types(step: StepRecord):
 
 
 def test_records_are_typed_before_and_after_json(shipped_plan):
-    plan = shipped_plan(NAME)
+    plan = shipped_plan(NAME, "greedy")
     again = Plan.from_dict(json.loads(plan.to_json()))
     for step, back in zip(plan.steps, again.steps):
         check_types(step)

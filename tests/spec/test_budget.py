@@ -23,7 +23,7 @@ BASE = {
     "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
                  "waypoints": [{"x": 2.2, "z": 0.95, "heading": 0}]},
     "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 1.5},
-    "solver": {},
+    "solver": {"planner": "greedy"},      # the paper's loop; the whole-sequence search below
 }
 
 
@@ -36,6 +36,8 @@ def spec(**sections) -> dict:
             out[sec][sub] = value
         else:
             out[key] = value
+    if "planner" not in out["solver"]:
+        out["solver"]["planner"] = "greedy"
     return out
 
 
@@ -159,3 +161,22 @@ def test_estimate_is_close_above_a_measured_peak():
         finally:
             tracemalloc.stop()
     assert peak <= est.peak_bytes - BASE_BYTES <= ACCURACY * peak, (peak, est.summary())
+
+
+@pytest.mark.parametrize("solver, field", [
+    ({"planner": "dp", "grid_step": 2e-5}, "solver.grid_step"),
+    ({"planner": "nlp", "grid_step": 2e-5}, "solver.grid_step"),
+    ({"planner": "dp", "velocity_levels": 101, "grid_step": 1e-3}, "solver.velocity_levels"),
+])
+def test_the_whole_sequence_search_counts_every_state(solver, field):
+    """dp searches every (foothold, velocity) state of the walk: far more work than greedy."""
+    gait = {"apex_velocity": [0.7, 1.3], "max_velocity_change": None} \
+        if "velocity_levels" in solver else {}
+    raw = spec(solver=solver, gait={**BASE["gait"], **gait})
+    with pytest.raises(SpecError) as info:
+        load_problem(raw)
+    assert info.value.field == field and "whole-sequence search" in str(info.value)
+    greedy = copy.deepcopy(raw)
+    greedy["solver"]["planner"] = "greedy"
+    if "velocity_levels" not in solver:
+        load_problem(greedy)             # the same grid is fine for the paper's loop
