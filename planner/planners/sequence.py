@@ -17,9 +17,10 @@ from typing import ClassVar
 import numpy as np
 
 from ..results.plan import Plan
-from ..results.records import StepRecord
+from ..results.records import LandscapeSummary, StepRecord
 from ..step.contact import step_contact
 from ..step.costs import NoSymbolicForm, StrainEnergy
+from ..step.grid import candidate_feet
 from ..step.landscape import cost_landscape
 from ..step.refine import SUCCESS
 from ..step.select import TIE_TOL, tie_tolerance
@@ -41,6 +42,19 @@ GOAL_TOL = 1e-12
 PROBE_STEP = 1e-3
 #: Solves started again from such a move, at most.
 RESTARTS = 3
+
+
+def window_landscape(ctx: Context, back, v_back: float, v_front: float) -> LandscapeSummary:
+    """The cost landscape over the grid candidates of the window of ``back`` at the step's
+    velocities: what the plan shows of each step (the NLP's foot lies between them)."""
+    terrain, model = ctx.terrain, ctx.model
+    feet, slopes = candidate_feet(terrain, float(back[0]), model.step_length,
+                                  ctx.problem.solver.grid_step)
+    if not len(feet):
+        return LandscapeSummary(np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0, int))
+    land = cost_landscape(ctx.path, back, feet, v_back, v_front, model,
+                          back_slope=float(terrain.slope(back[0])), front_slopes=slopes)
+    return LandscapeSummary.of(land)
 
 
 def warm_start(ctx: Context) -> Plan:
@@ -260,6 +274,7 @@ class SequencePlanner(Planner):
                 return None, f"step {i} (x={foot[0]:.4f} m) fails the exact evaluation ({why})"
             records.append(StepRecord(i, back.copy(), np.asarray(foot, float).copy(),
                                       float(final.cost[0]), transition_state(final), v1, v2,
+                                      landscape=window_landscape(ctx, back, v1, v2),
                                       contact=step_contact(final, terrain)))
             back = np.asarray(foot, float)
         if not math.isfinite(sum(r.cost for r in records)):
