@@ -207,7 +207,7 @@ def explore(ctx: Context, vel: Velocities) -> Graph:
         ff, fs = dst // S, dst % S
         land = cost_landscape(ctx.path, np.column_stack([xs[bf], zs[bf]]),
                               np.column_stack([xs[ff], zs[ff]]), vel.values[bs], vel.values[fs],
-                              model, back_slope=sl[bf], front_slopes=sl[ff])
+                              model, back_slope=sl[bf], front_slopes=sl[ff], curves=False)
         graph.evaluations += 1
         graph.parts.append((src, dst, np.asarray(land.cost, float),
                             np.asarray(land.reason, int)))

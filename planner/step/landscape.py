@@ -33,8 +33,8 @@ class Landscape:
     cost: np.ndarray          # (B,) the model's cost, NaN where infeasible
     reason: np.ndarray        # (B,) codes: planner.model.reasons.Reason, or a user limit's
     transitions: Transitions
-    back_stance: PhaseCurves = field(repr=False)   # back foot's curve on [p1, x_tp]
-    front_stance: PhaseCurves = field(repr=False)  # front foot's curve on [x_tp, p2]
+    back_stance: PhaseCurves | None = field(repr=False)   # back foot's curve on [p1, x_tp]
+    front_stance: PhaseCurves | None = field(repr=False)  # front foot's curve on [x_tp, p2]
     codes: dict[int, ReasonInfo] = field(default_factory=dict, repr=False)  # user limits' codes
 
     @property
@@ -86,7 +86,7 @@ def candidate_ok(lim, back: np.ndarray, feet: np.ndarray, allowed) -> np.ndarray
 
 def cost_landscape(path: ComPath, back, feet, v_back, v_front,
                    model: StepModel = StepModel(), back_slope=0.0,
-                   front_slopes=None, allowed=None) -> Landscape:
+                   front_slopes=None, allowed=None, curves: bool = True) -> Landscape:
     """The cost landscape (``model.cost``, the strain energy S by default) for a back foot (2,)
     and candidate front feet (B, 2), each infeasible candidate with its reason.
 
@@ -103,6 +103,12 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         per candidate (B,).
     allowed
         Optional (B,) bool: False marks a candidate in a no-step zone.
+    curves
+        Keep every candidate's stance curves (``back_stance``, ``front_stance``; the figures
+        draw them). With False, the stance curves and the cost are computed only for the
+        candidates still feasible once the transitions, candidate and step limits are known
+        (the same costs and reasons, less work where most fail: the whole-sequence search),
+        and the landscape keeps no curves (None).
     """
     feet = np.atleast_2d(np.asarray(feet, dtype=float))
     B = len(feet)
@@ -128,31 +134,42 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
             reason[(reason == OK) & ~(excess <= STEP_LIMIT_TOL)] = code
         else:
             reason[(reason == OK) & ~candidate_ok(lim, back, feet, allowed)] = code
-    # The stance curves end at the transition (the energy's quadrature splits there); an
-    # infeasible candidate gets the mid-step instead, its cost is discarded below.
-    if model.phase == "exact":   # the σ of the feet and of the transition are known already
-        sig_b, sig_f = tr.sigma_back, tr.sigma_front
-        sig_tp = np.where(reason == OK, tr.sigma, 0.5 * (sig_b + sig_f))
-        c1 = propagate_sigma(path, backs, v_back, sig_b, sig_tp, **opts)
-        c2 = propagate_sigma(path, feet, v_front, sig_f, sig_tp, **opts)
-    else:
-        x_tp = np.where(reason == OK, tr.x, 0.5 * (backs[:, 0] + feet[:, 0]))
-        c1 = phase_curve(path, backs, v_back, x_tp, method=model.phase, **opts)
-        c2 = phase_curve(path, feet, v_front, x_tp, method=model.phase, **opts)
-    cost = model.cost.evaluate(c1, c2, backs[:, 0], feet[:, 0])
     slopes_front = np.zeros(B) if front_slopes is None else np.broadcast_to(front_slopes, (B,))
     slopes_back = np.broadcast_to(np.asarray(back_slope, dtype=float), (B,))
-    stances = (stance(c1, slopes_back), stance(c2, np.asarray(slopes_front, float)))
-    for lim, code in zip(stance_limits, stance_codes):
-        values = lim.values()
-        bad = np.zeros(B, bool)
-        for st, curves in zip(stances, (c1, c2)):
-            excess = np.broadcast_to(lim.stance_excess(st, values), curves.x.shape)
-            bad |= np.max(np.where(curves.valid, excess, -np.inf), axis=1) > 0
-        reason[(reason == OK) & bad] = code
-    bad_curve = ~(c1.valid.all(axis=1) & c2.valid.all(axis=1))
-    first = np.where(c1.reason != OK, c1.reason, c2.reason)
-    reason = np.where((reason == OK) & bad_curve, np.where(first != OK, first, 1), reason)
+    # The rows whose stance curves are computed: all, or the ones still feasible.
+    rows = slice(None) if curves else np.flatnonzero(reason == OK)
+    cost = np.full(B, np.nan)
+    c1 = c2 = None
+    if curves or rows.size:
+        backs_r, feet_r, sub = backs[rows], feet[rows], reason[rows]
+        # The stance curves end at the transition (the energy's quadrature splits there); an
+        # infeasible candidate gets the mid-step instead, its cost is discarded below.
+        if model.phase == "exact":   # the σ of the feet and of the transition are known already
+            sig_b, sig_f = tr.sigma_back[rows], tr.sigma_front[rows]
+            sig_tp = np.where(sub == OK, tr.sigma[rows], 0.5 * (sig_b + sig_f))
+            c1 = propagate_sigma(path, backs_r, v_back[rows], sig_b, sig_tp, **opts)
+            c2 = propagate_sigma(path, feet_r, v_front[rows], sig_f, sig_tp, **opts)
+        else:
+            x_tp = np.where(sub == OK, tr.x[rows], 0.5 * (backs_r[:, 0] + feet_r[:, 0]))
+            c1 = phase_curve(path, backs_r, v_back[rows], x_tp, method=model.phase, **opts)
+            c2 = phase_curve(path, feet_r, v_front[rows], x_tp, method=model.phase, **opts)
+        cost_r = model.cost.evaluate(c1, c2, backs_r[:, 0], feet_r[:, 0])
+        stances = (stance(c1, slopes_back[rows]),
+                   stance(c2, np.asarray(slopes_front, float)[rows]))
+        for lim, code in zip(stance_limits, stance_codes):
+            values = lim.values()
+            bad = np.zeros(len(feet_r), bool)
+            for st, c in zip(stances, (c1, c2)):
+                excess = np.broadcast_to(lim.stance_excess(st, values), c.x.shape)
+                bad |= np.max(np.where(c.valid, excess, -np.inf), axis=1) > 0
+            sub[(sub == OK) & bad] = code
+        bad_curve = ~(c1.valid.all(axis=1) & c2.valid.all(axis=1))
+        first = np.where(c1.reason != OK, c1.reason, c2.reason)
+        sub = np.where((sub == OK) & bad_curve, np.where(first != OK, first, 1), sub)
+        reason[rows] = sub
+        cost[rows] = cost_r
+        if not curves:
+            c1 = c2 = None
     cost = np.where(reason == OK, cost, np.nan)
     user_codes = {c: lim.info(c) for c, lim in zip(codes, limits) if c >= FIRST_USER_CODE}
     return Landscape(back, feet, cost, reason, tr, c1, c2, user_codes)
