@@ -24,7 +24,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Callable
 
@@ -36,6 +36,7 @@ from numpy.polynomial import legendre as L
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from .compath.planning import plan_com_path
 from .geometry.hermite import HermiteSegment
 from .geometry.path import ComPath
 from .model.dynamics import G, dw_dx
@@ -266,6 +267,7 @@ def _goal_after(plan, steps: int) -> float:
 
 def plan_rows(repeats: int, quick: bool) -> tuple[list[Row], dict, object, object, list]:
     problem = rough_problem()
+    problem = replace(problem, solver=replace(problem.solver, planner="greedy"))
     started = time.perf_counter()
     plan = solve(problem)                        # the first plan: the NLP is built in it
     cold = time.perf_counter() - started
@@ -292,9 +294,57 @@ def plan_rows(repeats: int, quick: bool) -> tuple[list[Row], dict, object, objec
     scaling = []
     for n in ((5, 20) if quick else (5, 10, 15, 20)):
         prob_n = rough_problem(goal_x=_goal_after(plan, min(n, len(plan.steps))))
+        prob_n = replace(prob_n, solver=replace(prob_n.solver, planner="greedy"))
         t = measure(lambda: solve(prob_n), max(1, repeats // 2), warmup=0)
         scaling.append({"steps": n, "median_s": float(np.median(t)), "min_s": float(t.min())})
     return rows, {"steps": len(plan.steps), "first_plan_s": cold}, plan, problem, scaling
+
+
+#: The 6 m rough terrain of the whole-sequence targets: 0.15-0.35 m steps, 5 mm grid, the CoM
+#: path through fixed waypoint heights (a level path would make S zero everywhere).
+SEQUENCE_SPEC = {
+    "name": "rough_6m",
+    "terrain": {"generator": "rough", "x_range": [-1.0, 6.0], "spacing": 0.1,
+                "amplitude": 0.03, "seed": 7},
+    "robot": {"com_offset": [0.85, 1.10], "step_length": [0.15, 0.35]},
+    "com_path": {"start": {"x": -0.8, "z": 0.97, "heading": 0},
+                 "waypoints": [{"x": 0.6, "z": 1.02, "heading": 0},
+                               {"x": 2.1, "z": 0.93, "heading": 0},
+                               {"x": 3.6, "z": 1.03, "heading": 0},
+                               {"x": 5.7, "z": 0.95, "heading": 0}]},
+    "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 5.3},
+}
+
+
+def sequence_rows(repeats: int, quick: bool) -> tuple[list[Row], list[dict]]:
+    """greedy, dp and nlp on the 6 m rough terrain (one CoM path), and dp over a velocity range;
+    the totals of each, and dp's time against the candidates in reach."""
+    problem = load_problem(SEQUENCE_SPEC)
+    path = plan_com_path(problem.terrain, problem.robot, problem.com_path, gait=problem.gait)
+    rows, totals = [], {}
+    for name, target in (("greedy", None), ("dp", 1.0), ("nlp", 2.0)):
+        solve(problem, path_plan=path, planner=name)          # builds what it caches
+        times = measure(lambda: solve(problem, path_plan=path, planner=name), repeats, warmup=0)
+        plan = solve(problem, path_plan=path, planner=name)
+        totals[name] = (len(plan.steps), plan.total_cost)
+        rows.append(_row(f"{name}, 6 m rough ({len(plan.steps)} steps)", times, target=target,
+                         note=f"total S {plan.total_cost:.4g}"))
+    ranged = replace(problem, gait=replace(problem.gait, apex_velocity=(0.7, 1.3)))
+    levels = 3 if quick else 9
+    ranged = replace(ranged, solver=replace(ranged.solver, velocity_levels=levels))
+    times = measure(lambda: solve(ranged, path_plan=path, planner="dp"), 1, warmup=0)
+    plan = solve(ranged, path_plan=path, planner="dp") if quick else None
+    rows.append(_row(f"dp, 6 m rough, apex velocity [0.7, 1.3] at {levels} levels", times,
+                     target=5.0 if levels == 9 else None,
+                     note="" if plan is None else f"total S {plan.total_cost:.4g}"))
+    scaling = []
+    for grid in ((0.02, 0.01) if quick else (0.02, 0.01, 0.005, 0.0025)):
+        fine = replace(problem, solver=replace(problem.solver, grid_step=grid))
+        t = measure(lambda: solve(fine, path_plan=path, planner="dp"), 1, warmup=0)
+        reach = (problem.robot.step_length[1] - problem.robot.step_length[0]) / grid
+        scaling.append({"grid_step_m": grid, "candidates_in_reach": round(reach),
+                        "median_s": float(np.median(t))})
+    return rows, scaling
 
 
 def subprocess_rows(repeats: int, quick: bool) -> list[Row]:
@@ -380,6 +430,9 @@ def run(quick: bool = False, progress: Callable[[str], None] | None = None) -> d
     say("foothold NLP ...")
     nlp_r, nlp_info = nlp_rows(plan, problem, 1 if quick else 3)
     rows += nlp_r + plan_r
+    say("whole-sequence planners on a 6 m rough terrain ...")
+    seq_r, dp_scaling = sequence_rows(1 if quick else 3, quick)
+    rows += seq_r
     say("import and planner solve in subprocesses ...")
     rows += subprocess_rows(2 if quick else 5, quick)
 
@@ -400,7 +453,7 @@ def run(quick: bool = False, progress: Callable[[str], None] | None = None) -> d
             "bench_nodes": BENCH_NODES, "rows": [dict(asdict(r), verdict=r.verdict) for r in rows],
             "accuracy": accuracy, "plan": plan_info, "nlp": nlp_info,
             "scaling": {"landscape_candidates": cand_scaling, "landscape_nodes": node_scaling,
-                        "plan_steps": plan_scaling}}
+                        "plan_steps": plan_scaling, "dp_candidates": dp_scaling}}
 
 
 # -- report --------------------------------------------------------------------------------------
@@ -439,6 +492,10 @@ def format_report(report: dict) -> str:
               f"      {r['curved_energy_rel_error']:.1e}" for r in sc["landscape_nodes"]]
     lines += ["", "plan time vs steps (rough terrain, grid + NLP, NLP built in every plan)"]
     lines += [f"  {r['steps']:4d}  {_ms(r['median_s']):>10s}" for r in sc["plan_steps"]]
+    if sc.get("dp_candidates"):
+        lines += ["", "dp time vs candidates in reach (6 m rough terrain, constant velocity)"]
+        lines += [f"  grid {r['grid_step_m']:.4f} m  {r['candidates_in_reach']:5d} candidates  "
+                  f"{_ms(r['median_s']):>10s}" for r in sc["dp_candidates"]]
     n = report["nlp"]
     lines += ["", f"NLP: {n['pieces']} pieces, {n['node_constraints']} node constraints, "
               f"{n['solves_per_step']:.2f} solves/step ({n['solves_per_step_without_pruning']:.2f} "
