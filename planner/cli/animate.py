@@ -1,9 +1,8 @@
-"""``planner animate SPEC [--out DIR] [--fps N] [--format gif|mp4] [--quiet]``: plan a problem
-and write DIR/animation.gif (or .mp4) of the CoM moving along its path in time."""
+"""``planner animate SPEC [--out DIR] [--fps N] [--speed F] [--format gif|mp4] [--quiet]``: plan
+a problem and write DIR/animation.gif (or .mp4) of the CoM moving along its path in time, with
+progress lines on stderr while it renders. mp4 needs ffmpeg: asked for without it, exit 2."""
 
 from __future__ import annotations
-
-import sys
 
 from ..errors import SpecError
 from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_spec_argument, load_spec,
@@ -19,7 +18,11 @@ def register(sub) -> None:
     add_spec_argument(p)
     add_out_argument(p)
     p.add_argument("--fps", type=int, default=25, help="frames per second (default 25)")
-    p.add_argument("--format", choices=FORMATS, default="gif", help="gif (default) or mp4")
+    p.add_argument("--speed", type=float, default=1.0,
+                   help="playback speed against real time (default 1; 0.25: slow motion, four "
+                        "times slower); every apex and transition gets a frame at any speed")
+    p.add_argument("--format", choices=FORMATS, default="gif",
+                   help="gif (default) or mp4 (needs ffmpeg)")
     add_quiet_argument(p)
     p.set_defaults(func=run)
 
@@ -27,18 +30,21 @@ def register(sub) -> None:
 def run(args) -> int:
     if args.fps < 1:
         raise SpecError(f"must be a positive integer, got {args.fps}", field="--fps")
+    if not args.speed > 0 or args.speed != args.speed or args.speed == float("inf"):
+        raise SpecError(f"must be a positive number, got {args.speed:g}", field="--speed")
     from ..viz.animate import animate_plan, can_write, plan_timeline   # matplotlib: to draw
+    if not can_write(args.format):
+        raise SpecError(f"{args.format} needs ffmpeg, which is not installed: install ffmpeg "
+                        "or use --format gif", field="--format")
     problem, source = load_spec(args.spec)
     out = writable(out_dir(args, problem))
-    fmt = args.format
-    if not can_write(fmt):
-        print(f"ffmpeg is not installed: writing a GIF instead of {fmt}", file=sys.stderr)
-        fmt = "gif"
     say(f"planning {problem.name} ({source})", args.quiet)
     plan, failure = solve_or_partial(problem, quiet=True)
     if not plan.steps:
         return report_infeasible(failure)
-    written = animate_plan(plan, out / f"animation.{fmt}", fps=args.fps, fmt=fmt)
+    written = animate_plan(plan, out / f"animation.{args.format}", fps=args.fps,
+                           fmt=args.format, speed=args.speed,
+                           progress=None if args.quiet else say)
     print(f"wrote {written} ({len(plan.steps)} steps, "
           f"{plan_timeline(plan).duration:.2f} s of motion)")
     if failure is not None:

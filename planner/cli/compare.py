@@ -1,4 +1,5 @@
-"""``planner compare SPEC [--set KEY=VALUE ...] [--out DIR] [--steps] [--no-spacing] [--quiet]``:
+"""``planner compare SPEC [--set KEY=VALUE ...] [--out DIR] [--steps] [--no-spacing] [--quiet]
+[--format png|pdf|svg]``:
 the planners side by side on one CoM path (greedy with the grid search, greedy with the
 foothold NLP, dp, nlp: those registered); writes compare.json and compare.png, prints the
 table. ``--steps`` adds the paper's question, the grid search against the NLP optimum step by
@@ -24,6 +25,7 @@ from ..spec.yaml_io import printable
 from .common import (EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_OK, EXIT_SPEC, add_out_argument,
                      add_quiet_argument, add_set_argument, add_spec_argument, load_spec, out_dir,
                      progress_printer, report_written, say, writable)
+from .solve import add_format_argument
 
 #: The cost the comparison plans with (planner.solve's default).
 SYMBOL = "S"
@@ -41,6 +43,7 @@ def register(sub) -> None:
     p.add_argument("--no-spacing", action="store_true",
                    help="with --steps: skip measuring the grid spacing needed to match the NLP")
     add_quiet_argument(p)
+    add_format_argument(p, "compare.png and compare_steps.png")
     p.set_defaults(func=run)
 
 
@@ -92,13 +95,14 @@ def run(args) -> int:
     # matplotlib: loaded only to draw
     from ..viz.compare import plot_planner_comparison
     from ..viz.plots import plot_comparison, save_figure   # matplotlib too
+    fmt = args.figure_format
     written = [write_atomic(out / "compare.json", json.dumps(document, indent=2,
                                                              allow_nan=False) + "\n"),
                save_figure(plot_planner_comparison(problem, rows, result.path, SYMBOL),
-                           out / "compare.png")]
+                           out / f"compare.{fmt}", fmt=fmt)]
     if step_rows:
         written.append(save_figure(plot_comparison(steps_plan, step_rows),
-                                   out / "compare_steps.png"))
+                                   out / f"compare_steps.{fmt}", fmt=fmt))
     report_written(written)
     return _status(rows, result.errors if args.debug else {})
 

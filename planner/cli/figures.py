@@ -1,4 +1,4 @@
-"""``planner figures [--out DIR]``: the counterparts of the paper's Figs. 1-8, regenerated from
+"""``planner figures [--out DIR] [--format png|pdf|svg]``: the counterparts of the paper's Figs. 1-8, regenerated from
 the shipped problems into DIR/fig1_ogh.png ... DIR/fig8_landscapes_apex.png."""
 
 from __future__ import annotations
@@ -6,6 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from .common import EXIT_OK, report_written, say, writable
+from .solve import add_format_argument
 
 DEFAULT_OUT = str(Path("out") / "figures")
 
@@ -13,6 +14,7 @@ DEFAULT_OUT = str(Path("out") / "figures")
 def register(sub) -> None:
     p = sub.add_parser("figures", help="regenerate counterparts of the paper's Figs. 1-8")
     p.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
+    add_format_argument(p)
     p.set_defaults(func=run)
 
 
@@ -20,5 +22,5 @@ def run(args) -> int:
     from ..viz.figures import make_all      # matplotlib: loaded only to draw
     out = writable(Path(args.out))
     say(f"regenerating the paper's figures into {out}")
-    report_written(make_all(out, progress=say))
+    report_written(make_all(out, progress=say, fmt=args.figure_format))
     return EXIT_OK

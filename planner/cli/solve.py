@@ -1,5 +1,5 @@
 """``planner solve SPEC [--set KEY=VALUE ...] [--out DIR] [--no-figures] [--quiet]
-[--reproducible] [--export FMT]``: plan a problem (with its spec overridden by ``--set``), write
+[--reproducible] [--export FMT] [--format png|pdf|svg]``: plan a problem (with its spec overridden by ``--set``), write
 plan.json (and the plan's figures, and with ``--export`` its trajectory), print the summary
 table."""
 
@@ -26,7 +26,19 @@ def register(sub) -> None:
                         "spec gives the same plan.json byte for byte")
     p.add_argument("--export", metavar="FMT", default=None,
                    help="also write DIR/trajectory.FMT (csv, npz or json; planner export)")
+    add_format_argument(p)
     p.set_defaults(func=run)
+
+
+#: The figure formats of ``--format`` (planner.viz.plots.FIGURE_FORMATS, named here so that
+#: building the parser does not load matplotlib).
+FIGURE_FORMATS = ("png", "pdf", "svg")
+
+
+def add_format_argument(parser, what: str = "the figures") -> None:
+    """``--format png|pdf|svg`` (default png): the file format of ``what``."""
+    parser.add_argument("--format", choices=FIGURE_FORMATS, default="png", dest="figure_format",
+                        help=f"file format of {what} (default png)")
 
 
 def uncertified(plan):
@@ -45,12 +57,14 @@ def uncertified(plan):
     return replace(plan, status="infeasible", message=message)
 
 
-def write(plan, out: Path, figures: bool, reproducible: bool = False) -> list[Path]:
-    """plan.json, and unless ``figures`` is false plan.png, phase.png, landscapes.png."""
+def write(plan, out: Path, figures: bool, reproducible: bool = False,
+          fmt: str = "png") -> list[Path]:
+    """plan.json, and unless ``figures`` is false plan.FMT, phase.FMT, landscapes.FMT (and
+    landscapes_2.FMT, ... for many steps) and timeline.FMT."""
     written = [plan.save(out / "plan.json", reproducible=reproducible)]
     if figures:
         from ..viz.plots import save_plan_figures   # matplotlib: loaded only to draw
-        written += save_plan_figures(plan, out)
+        written += save_plan_figures(plan, out, fmt=fmt)
     return written
 
 
@@ -67,7 +81,8 @@ def run(args) -> int:
     if failure is None and plan.ok and not plan.verification.get("ok", False):
         plan = uncertified(plan)
         failure = plan.message
-    written = write(plan, out, not args.no_figures, args.reproducible)
+    written = write(plan, out, not args.no_figures, args.reproducible,
+                    getattr(args, "figure_format", "png"))
     if args.export is not None and plan.steps:
         written.append(export_plan(plan, out / f"trajectory.{args.export}", args.export))
     print(plan.summary())

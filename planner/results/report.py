@@ -1,4 +1,8 @@
-"""Text tables for the command line: plan summaries and grid-vs-NLP comparisons."""
+"""Text tables for the command line: plan summaries and grid-vs-NLP comparisons.
+
+Numbers print clean: a value below :data:`NOISE` in magnitude (rounding noise, such as a flat
+step's S of 1e-31) prints as 0, a value that rounds to zero never as "-0.0000", and counts
+agree with their nouns ("1 piece", "2 pieces")."""
 
 from __future__ import annotations
 
@@ -14,8 +18,38 @@ def _table(headers: list[str], rows: list[list[str]]) -> str:
     return "\n".join(out)
 
 
+#: Values smaller in magnitude than this are rounding noise and print as 0 (a cost of 1e-31,
+#: a coordinate of -1e-17): no table shows "-0.0000" or "1e-31" for a value that is zero.
+NOISE = 1e-12
+
+
+def clean(v: float) -> float:
+    """``v`` with rounding noise (``|v| < NOISE``) and the sign of a negative zero dropped."""
+    v = float(v)
+    return 0.0 if abs(v) < NOISE else v
+
+
+def num(v, fmt: str = ".4f") -> str:
+    """``v`` formatted with ``fmt`` after :func:`clean`, and never as a negative zero (a value
+    that rounds to zero at ``fmt``'s precision prints unsigned)."""
+    if v is None:
+        return "-"
+    v = clean(v)
+    if v != v:          # NaN
+        return "nan"
+    text = format(v, fmt)
+    if text.startswith("-") and float(text) == 0.0:
+        text = text[1:]
+    return text
+
+
+def plural(n: int, word: str) -> str:
+    """``"1 piece"``, ``"2 pieces"``."""
+    return f"{n} {word}" if n == 1 else f"{n} {word}s"
+
+
 def _f(v, fmt=".4f") -> str:
-    return "-" if v is None else format(v, fmt)
+    return num(v, fmt)
 
 
 def cost_symbol(plan) -> str:
@@ -28,26 +62,29 @@ def plan_summary(plan) -> str:
     """Steps with footholds, costs, transitions and timings, then the totals."""
     rows = []
     for s in plan.steps:
-        rows.append([str(s.index), f"{s.back[0]:.4f}", f"{s.front[0]:.4f}", f"{s.front[1]:.4f}",
-                     f"{s.front[0] - s.back[0]:.4f}", f"{s.cost:.6g}", f"{s.transition.x:.4f}",
-                     f"{s.transition.xdot:.4f}",
+        rows.append([str(s.index), num(s.back[0]), num(s.front[0]), num(s.front[1]),
+                     num(s.front[0] - s.back[0]), num(s.cost, ".6g"), num(s.transition.x),
+                     num(s.transition.xdot),
                      _f(None if s.grid is None else s.grid.seconds * 1e3, ".1f"),
                      _f(None if s.nlp is None else s.nlp.seconds * 1e3, ".1f"),
                      "-" if s.nlp is None else s.nlp.status])
-    head = ["step", "from x", "to x", "to z", "length", f"cost {cost_symbol(plan)}", "x_tp",
-            "xd_tp", "grid ms", "nlp ms", "nlp status"]
+    symbol = cost_symbol(plan)
+    unit = cost_unit(symbol)
+    head = ["step", "from x [m]", "to x [m]", "to z [m]", "length [m]",
+            f"cost {symbol}" + (f" [{unit}]" if unit else ""), "x_tp [m]", "xd_tp [m/s]",
+            "grid ms", "nlp ms", "nlp status"]
     rep = plan.path_report
     lines = [f"problem {printable(plan.name)}: {plan.status}"
              + (f" ({printable(plan.message)})" if plan.message else ""),
              ("CoM path: not planned (straight chords through the waypoints shown), "
               if not rep.planned else "CoM path: ")
-             + f"{len(plan.path.segments)} pieces, length {plan.path.length:.4f} m"
+             + f"{plural(len(plan.path.segments), 'piece')}, length {num(plan.path.length)} m"
              + (f" (family {rep.family_length:.4f} m" if rep.family_length else "")
              + (f", NLP {rep.nlp_length:.4f} m)" if rep.nlp_length else
                 (")" if rep.family_length else ""))
              + (f", max |g''| {rep.max_abs_d2z:.3g} 1/m" if rep.max_abs_d2z is not None else ""),
              _table(head, rows),
-             f"{len(plan.steps)} steps, total cost {plan.total_cost:.6g}, "
+             f"{plural(len(plan.steps), 'step')}, total cost {num(plan.total_cost, '.6g')}, "
              + ", ".join(f"{k} {v:.3f} s" for k, v in plan.timings.items())]
     if plan.verification is not None:
         lines.append("verification: " + ("ok" if plan.verification.get("ok") else "FAILED"))
@@ -59,14 +96,16 @@ def plan_summary(plan) -> str:
 def comparison_table(rows, symbol: str = "S") -> str:
     """Grid vs NLP per step (:class:`~planner.results.records.CompareRow` from
     :func:`planner.planners.compare.compare_plan`)."""
-    head = ["step", "grid x", f"grid {symbol}", "grid ms", "nlp x", f"nlp {symbol}", "nlp ms",
-            "status",
-            "improvement", "spacing to match"]
+    unit = cost_unit(symbol)
+    u = f" [{unit}]" if unit else ""
+    head = ["step", "grid x [m]", f"grid {symbol}{u}", "grid ms", "nlp x [m]", f"nlp {symbol}{u}",
+            "nlp ms", "status", "improvement", "spacing to match"]
     body = []
     for r in rows:
-        body.append([str(r.step), f"{r.grid_x:.5f}", f"{r.grid_cost:.6g}",
-                     f"{r.grid_seconds * 1e3:.1f}", f"{r.nlp_x:.5f}", f"{r.nlp_cost:.6g}",
-                     f"{r.nlp_seconds * 1e3:.1f}", r.nlp_status, f"{r.improvement:.3g}",
+        body.append([str(r.step), num(r.grid_x, ".5f"), num(r.grid_cost, ".6g"),
+                     num(r.grid_seconds * 1e3, ".1f"), num(r.nlp_x, ".5f"),
+                     num(r.nlp_cost, ".6g"), num(r.nlp_seconds * 1e3, ".1f"), r.nlp_status,
+                     num(r.improvement, ".3g"),
                      "-" if r.matching_spacing is None else
                      (f"{r.matching_spacing:.2e} m" if r.matched else
                       f"< {r.matching_spacing:.2e} m")])

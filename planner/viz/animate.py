@@ -1,36 +1,40 @@
-"""An animation of a plan in time: the CoM moving along its path over the stance feet.
+"""An animation of a plan in time: the CoM moving along its path over the stance foot, with the
+swing foot on its way to the next foothold.
 
-    planner animate SPEC.yaml [--out DIR] [--fps N] [--format gif|mp4]
+    planner animate SPEC [--out DIR] [--fps N] [--speed F] [--format gif|mp4]
 
-The time law comes from the phase curves (docs/math.md section 3, ``t(x) = integral dx / xd``):
-step ``i`` is the back foot's forward curve from its apex to the transition (``t_back``
-seconds), then the front foot's backward curve from the transition to its apex (``t_front``);
-:attr:`PhaseCurves.t` is the time from the apex. Frames sample that time law uniformly; the
-playback is real time unless the plan lasts longer than ``MAX_FRAMES / fps`` seconds, in which
-case the frame rate is lowered to keep ``MAX_FRAMES`` frames over the whole plan.
+The time law is :meth:`planner.Plan.trajectory`'s (the phase curves' ``t(x) = integral dx /
+xd``, docs/math.md section 3; every apex and transition time a sample). Frames sample that
+motion uniformly in time, played back ``speed`` times real time (0.25: four times slower), and
+every apex and every transition is a frame of its own besides, so that no step is skipped
+however low the frame rate. Playback runs at ``fps`` unless the plan lasts longer than
+``MAX_FRAMES / fps`` seconds of playback, in which case the frame rate is lowered to keep
+``MAX_FRAMES`` uniform frames over the whole plan (the apex and transition frames come on top).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Callable
 
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import animation
 
-from ..phase.curves import phase_curve
 from ..results.io import atomic_target
 from .plots import terrain_axes
 
-#: Largest number of frames written [-].
+#: Largest number of uniformly spaced frames written [-] (apex and transition frames add to it).
 MAX_FRAMES = 300
 FORMATS = ("gif", "mp4")
+#: Sampling step [s] of the trajectory the frames are interpolated from.
+ANIMATION_DT = 0.005
 
 
 @dataclass(frozen=True)
 class Timeline:
-    """The CoM's motion in time over a whole plan.
+    """The CoM's motion in time over a whole plan (from :meth:`planner.Plan.trajectory`).
 
     Attributes
     ----------
@@ -42,6 +46,10 @@ class Timeline:
         Sagittal velocity [m/s].
     stance
         Index of the stance foot in ``plan.footholds`` at each sample.
+    swing_x, swing_z
+        The swing foot [m], NaN where no foot swings.
+    events
+        The apex and transition times [s], in order.
     """
 
     t: np.ndarray
@@ -49,6 +57,9 @@ class Timeline:
     z: np.ndarray
     xd: np.ndarray
     stance: np.ndarray
+    swing_x: np.ndarray | None = None
+    swing_z: np.ndarray | None = None
+    events: np.ndarray | None = None
 
     @property
     def duration(self) -> float:
@@ -56,68 +67,68 @@ class Timeline:
         return float(self.t[-1]) if len(self.t) else 0.0
 
     def at(self, times) -> dict[str, np.ndarray]:
-        """The state interpolated at ``times`` [s]: x, z, xd and the stance index."""
+        """The state interpolated at ``times`` [s]: x, z, xd, the stance index and the swing
+        foot (NaN where none swings)."""
         times = np.asarray(times, float)
         k = np.clip(np.searchsorted(self.t, times, side="right") - 1, 0, len(self.t) - 1)
-        return {"x": np.interp(times, self.t, self.x), "z": np.interp(times, self.t, self.z),
-                "xd": np.interp(times, self.t, self.xd), "stance": self.stance[k]}
+        out = {"x": np.interp(times, self.t, self.x), "z": np.interp(times, self.t, self.z),
+               "xd": np.interp(times, self.t, self.xd), "stance": self.stance[k]}
+        for name in ("swing_x", "swing_z"):
+            v = getattr(self, name)
+            if v is None:
+                out[name] = np.full(len(times), np.nan)
+                continue
+            val = np.interp(times, self.t, np.nan_to_num(v, nan=0.0))
+            missing = np.isnan(v)
+            after = np.clip(k + 1, 0, len(v) - 1)
+            between = times > self.t[k]       # interpolated towards the next sample
+            val[missing[k] | (missing[after] & between)] = np.nan
+            out[name] = val
+        return out
 
 
-def _piece(path, foot, v_apex, x_to, phase: str, forward: bool):
-    """(time from the piece's start [s], x, z, xd) along one stance piece, in time order."""
-    c = phase_curve(path, foot, v_apex, x_to, method=phase)
-    ok = c.valid[0]
-    t, x, z, xd = c.t[0][ok], c.x[0][ok], c.z[0][ok], c.xd[0][ok]
-    if forward:                    # apex -> transition: t already grows from 0
-        return t, x, z, xd
-    t = -t                          # transition -> apex: t <= 0 is time before the apex
-    order = np.argsort(-t)          # largest time-to-apex first
-    t, x, z, xd = t[order], x[order], z[order], xd[order]
-    return t[0] - t, x, z, xd
-
-
-def plan_timeline(plan, phase: str | None = None) -> Timeline:
-    """The CoM's time law over ``plan``'s steps (see the module docstring).
+def plan_timeline(plan, dt: float = ANIMATION_DT) -> Timeline:
+    """The CoM's time law over ``plan``'s steps, from ``plan.trajectory(dt)``.
 
     Parameters
     ----------
     plan
         A :class:`~planner.Plan` with at least one step.
-    phase
-        ``"exact"`` or ``"perturbation"``; the plan's solver option by default.
+    dt
+        Sampling step [s] (every apex and transition is a sample too).
     """
     if not plan.steps:
         raise ValueError("the plan has no steps to animate")
-    if phase is None:
-        phase = plan.problem.solver.phase if plan.problem is not None else "exact"
-    ts, xs, zs, vs, st = [], [], [], [], []
-    t0 = 0.0
-    for k, s in enumerate(plan.steps):
-        x_tp = s.transition.x
-        for foot, v, forward, stance in ((s.back, s.v_back, True, k), (s.front, s.v_front, False,
-                                                                        k + 1)):
-            t, x, z, xd = _piece(plan.path, foot, v, x_tp, phase, forward)
-            ts.append(t0 + t)
-            xs.append(x)
-            zs.append(z)
-            vs.append(xd)
-            st.append(np.full(len(t), stance))
-            t0 = float(t0 + t[-1])
-    t = np.concatenate(ts)
-    order = np.argsort(t, kind="stable")
-    return Timeline(t[order], np.concatenate(xs)[order], np.concatenate(zs)[order],
-                    np.concatenate(vs)[order], np.concatenate(st)[order])
+    tr = plan.trajectory(dt)
+    events = sorted({0.0, *(c.touchdown for c in plan.contacts[1:]),
+                     *(c.apex_time for c in plan.contacts)})
+    return Timeline(np.asarray(tr.t, float), np.asarray(tr.x, float), np.asarray(tr.z, float),
+                    np.asarray(tr.xd, float), np.asarray(tr.stance, int),
+                    np.asarray(tr.swing_x, float), np.asarray(tr.swing_z, float),
+                    np.asarray(events, float))
 
 
-def frame_times(duration: float, fps: float, max_frames: int = MAX_FRAMES):
-    """Frame times [s] over ``[0, duration]`` and the playback rate [1/s].
+def frame_times(duration: float, fps: float, max_frames: int = MAX_FRAMES, speed: float = 1.0,
+                events=()):
+    """Frame times [s of motion] over ``[0, duration]`` and the playback rate [1/s].
 
-    ``ceil(duration * fps) + 1`` frames at ``fps`` (real time), or ``max_frames`` frames at the
-    rate that spreads them over ``duration`` when that is more; never fewer than 2.
+    ``ceil(duration / speed * fps) + 1`` uniform frames at ``fps`` (``speed`` times real time),
+    or ``max_frames`` frames at the rate that spreads them over ``duration / speed`` when that
+    is more; never fewer than 2. The ``events`` times (apexes, transitions) are frames too.
     """
-    n = int(min(max_frames, max(2, np.ceil(duration * fps) + 1)))
-    rate = fps if n < max_frames else max((n - 1) / max(duration, 1e-9), 1.0)
-    return np.linspace(0.0, duration, n), rate
+    if not speed > 0:
+        raise ValueError(f"speed must be > 0, got {speed!r}")
+    playback = duration / speed
+    n = int(min(max_frames, max(2, np.ceil(playback * fps) + 1)))
+    rate = fps if n < max_frames else max((n - 1) / max(playback, 1e-9), 1.0)
+    times = np.linspace(0.0, duration, n)
+    ev = np.asarray([e for e in events if 0.0 <= e <= duration], float)
+    if len(ev):
+        step = duration / max(n - 1, 1)
+        near = np.abs(times[:, None] - ev[None, :]).min(axis=0) if len(times) else ev
+        extra = ev[near > 1e-9 * max(step, 1e-12)]
+        times = np.unique(np.concatenate([times, extra]))
+    return times, rate
 
 
 def can_write(fmt: str) -> bool:
@@ -136,7 +147,8 @@ def _writer(fmt: str, fps: float):
 
 
 def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
-                 max_frames: int = MAX_FRAMES) -> Path:
+                 max_frames: int = MAX_FRAMES, speed: float = 1.0,
+                 progress: Callable[[str], None] | None = None) -> Path:
     """Write an animation of ``plan`` to ``path`` (atomically) and return the path.
 
     Parameters
@@ -146,11 +158,15 @@ def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
     path
         Output file, ``*.gif`` (PillowWriter) or ``*.mp4`` (FFMpegWriter, needs ffmpeg).
     fps
-        Frames per second [1/s] of real-time playback.
+        Frames per second [1/s] of the playback.
     fmt
         ``"gif"`` or ``"mp4"``; the suffix of ``path`` by default, and it must match it.
     max_frames
-        Frame cap [-]; the frame rate drops to fit a long plan into it.
+        Cap [-] on the uniform frames; the frame rate drops to fit a long plan into it.
+    speed
+        Playback speed [-] relative to real time (0.25: slow motion, four times slower).
+    progress
+        Called with a line at every 10 % of the frames rendered (``None``: silent).
     """
     if not fps > 0:
         raise ValueError(f"fps must be > 0, got {fps!r}")
@@ -162,28 +178,32 @@ def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
     if suffix != fmt:             # the writers take the format from the file's suffix
         raise ValueError(f"the file {out.name!r} does not end in .{fmt}; name it *.{fmt}")
     line = plan_timeline(plan)
-    times, rate = frame_times(line.duration, fps, max_frames)
+    times, rate = frame_times(line.duration, fps, max_frames, speed, line.events)
     n = len(times)
     state = line.at(times)
     feet = plan.footholds
     pts = plan.path.sample(60)
 
-    fig, ax = plt.subplots(figsize=(9, 4.2))
+    fig, ax = plt.subplots(figsize=(10, 4.2))
     x_range = (min(pts[0, 0], feet[:, 0].min()) - 0.05, max(pts[-1, 0], feet[:, 0].max()) + 0.05)
     if plan.problem is not None:
         terrain_axes(ax, plan.problem.terrain, plan.problem.robot.com_offset, x_range)
     ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=1, alpha=0.5, label="CoM path")
     ax.plot(feet[:, 0], feet[:, 1], "v", color="0.5", ms=6, label="footholds")
     trail, = ax.plot([], [], color="tab:blue", lw=2.2, label="CoM so far")
-    leg, = ax.plot([], [], color="k", lw=2, label="leg")
+    leg, = ax.plot([], [], color="k", lw=2, label="stance leg")
+    swing_leg, = ax.plot([], [], color="tab:green", lw=1.2, ls="--", label="swing leg")
     com, = ax.plot([], [], "o", color="tab:red", ms=10, label="CoM")
     foot, = ax.plot([], [], "v", color="tab:orange", ms=10, label="stance foot")
+    swing, = ax.plot([], [], "o", color="tab:green", ms=6, label="swing foot", gid="swing")
     text = ax.text(0.99, 0.96, "", transform=ax.transAxes, ha="right", va="top", fontsize=9)
-    ax.set(xlabel="x [m]", ylabel="z [m]", title=f"{plan.name}: CoM in time")
+    slow = "" if speed == 1 else f" (x{speed:g} speed)"
+    ax.set(xlabel="x [m]", ylabel="z [m]", title=f"{plan.name}: CoM in time{slow}")
     ax.set_aspect("equal", adjustable="datalim")
     handles, labels = ax.get_legend_handles_labels()
     uniq = dict(zip(labels, handles))
-    ax.legend(uniq.values(), uniq.keys(), fontsize=7, loc="lower right", ncol=2)
+    ax.legend(uniq.values(), uniq.keys(), fontsize=7, loc="upper left",
+              bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     fig.tight_layout()
 
     def draw(i):
@@ -194,14 +214,30 @@ def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
         leg.set_data([f[0], x], [f[1], z])
         com.set_data([x], [z])
         foot.set_data([f[0]], [f[1]])
+        sx, sz = state["swing_x"][i], state["swing_z"][i]
+        if np.isfinite(sx) and np.isfinite(sz):
+            swing.set_data([sx], [sz])
+            swing_leg.set_data([sx, x], [sz, z])
+        else:
+            swing.set_data([], [])
+            swing_leg.set_data([], [])
         text.set_text(f"t = {times[i]:.2f} s   xd = {state['xd'][i]:.2f} m/s   stance F{k}")
-        return trail, leg, com, foot, text
+        return trail, leg, com, foot, swing, swing_leg, text
+
+    reported = set()
+
+    def report(i, total):
+        if progress is None or total <= 0:
+            return
+        decile = int(10 * (i + 1) / total)
+        if decile not in reported and (decile > 0 or i == 0):
+            reported.add(decile)
+            progress(f"  rendering {out.name}: frame {i + 1}/{total} ({10 * decile} %)")
 
     anim = animation.FuncAnimation(fig, draw, frames=n, blit=False)
     try:
         with atomic_target(out) as tmp:
-            anim.save(tmp, writer=_writer(fmt, rate))
+            anim.save(tmp, writer=_writer(fmt, rate), progress_callback=report)
     finally:
         plt.close(fig)
     return out
-

@@ -1,6 +1,7 @@
 """Counterparts of the paper's Figs. 1-8, regenerated from the planner's own results.
 
-    planner figures [--out DIR]      writes DIR/fig1_ogh.png ... DIR/fig8_landscapes_apex.png
+    planner figures [--out DIR] [--format png|pdf|svg]
+                                     writes DIR/fig1_ogh.png ... DIR/fig8_landscapes_apex.png
 
 One function per figure (``figure_1`` ... ``figure_8``) returns the matplotlib figure; every
 figure has units on its axes, a legend, the chosen foothold (or curve) marked and a one-line
@@ -36,7 +37,7 @@ from ..planners.common import step_model
 from ..spec.loader import load_problem
 from ..spec.shipped import PROBLEMS_DIR
 from ..step.landscape import cost_landscape
-from .plots import plot_plan, save_figure, terrain_axes
+from .plots import figure_format, plot_plan, save_figure, terrain_axes
 
 #: Fig. 3/4 CoM path: chord end points [m] of the OGH with theta = 10 deg, phi = 340 deg.
 FIG3_P0, FIG3_P1 = (-0.6, 1.0), (0.9, 1.0)
@@ -62,6 +63,12 @@ FILES = ("fig1_ogh.png", "fig2_com_paths.png", "fig3_ogh_phase.png", "fig4_trans
 
 #: Resolution [dots per inch] of the files written.
 DPI = 100
+
+
+def file_names(fmt: str = "png") -> tuple[str, ...]:
+    """:data:`FILES` in format ``fmt`` (png, pdf or svg): fig1_ogh.FMT, ..."""
+    fmt = figure_format(fmt)
+    return tuple(name[:-len(".png")] + f".{fmt}" for name in FILES)
 
 _CHOSEN = dict(marker="*", color="tab:red", ms=13, mec="k", mew=0.6, ls="none", zorder=6)
 
@@ -441,7 +448,7 @@ def _fig5_row(axes, data: PaperData, name: str, tag: str) -> None:
     a_sag.plot([], [], "o", mfc="white", color="0.3", label="transitions")
     a_sag.set(title=f"({tag[1]}) sagittal phase for 2nd-foot choices", xlabel="x [m]",
               ylabel="xd [m/s]")
-    a_vert.set(title=f"({tag[1]}) vertical velocity h(x) (bold: chosen)", xlabel="x [m]",
+    a_vert.set(title=f"({tag[2]}) vertical velocity h(x) (bold: chosen)", xlabel="x [m]",
                ylabel="zd [m/s]")
     _legend(a_sag, loc="best")
     a_vert.legend(fontsize=6, loc="best")
@@ -460,12 +467,13 @@ def _fig5_row(axes, data: PaperData, name: str, tag: str) -> None:
 
 
 def figure_5(data: PaperData | None = None) -> plt.Figure:
-    """The Fig. 5a and 5d problems at 1 m/s: terrain and path (a, d); second-foot choices and
-    their phase behaviour (b, e); the whole-terrain cost landscape from F0 (c, f)."""
+    """The Fig. 5a and 5d problems at 1 m/s, one row each: terrain and path (a, e); second-foot
+    choices in the sagittal phase (b, f) and their vertical velocity (c, g); the whole-terrain
+    cost landscape from F0 (d, h). Every panel has its own letter."""
     data = _data(data)
     fig, axes = plt.subplots(2, 4, figsize=(20, 8.5))
-    _fig5_row(axes[0], data, "paper_fig5a", "abbc")
-    _fig5_row(axes[1], data, "paper_fig5d", "deef")
+    _fig5_row(axes[0], data, "paper_fig5a", "abcd")
+    _fig5_row(axes[1], data, "paper_fig5d", "efgh")
     _caption(fig, "Fig. 5: two terrains with their CoM paths at 1 m/s; phase behaviour for "
                   "several second-foot locations; minimum-energy cost landscape from F0 "
                   "(star: chosen foothold).")
@@ -507,7 +515,7 @@ def figure_6(data: PaperData | None = None) -> plt.Figure:
         axes[row, 2].plot(f[1:, 0], f[1:, 1], **dict(_CHOSEN, ms=9), label="chosen footholds")
         axes[row, 2].set_title(f"({tags[2]}) {name}: full sequence, {len(plan.steps)} steps, "
                                f"total S {plan.total_cost:.3g}", fontsize=9)
-        _legend(axes[row, 2], loc="upper left", ncol=3)
+        _legend(axes[row, 2], loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     _caption(fig, "Fig. 6: energy cost landscapes at steps 1 and 2 and the full step sequences "
                   "(max step 0.35 m top, 0.40 m bottom); stars mark the chosen footholds.")
     return fig
@@ -574,8 +582,9 @@ def figure_8(data: PaperData | None = None, velocities=FIG8_APEX) -> plt.Figure:
 
 # -- all of them -----------------------------------------------------------------------------
 def make_all(out_dir: str | Path = "out/figures", progress: Callable[[str], None] | None = print,
-             data: PaperData | None = None) -> list[Path]:
-    """Write the eight figures into ``out_dir`` (atomically, one PNG each).
+             data: PaperData | None = None, fmt: str = "png") -> list[Path]:
+    """Write the eight figures into ``out_dir`` (atomically, one file each, in format ``fmt``:
+    png, pdf or svg).
 
     Parameters
     ----------
@@ -598,9 +607,9 @@ def make_all(out_dir: str | Path = "out/figures", progress: Callable[[str], None
               lambda: figure_6(data), lambda: figure_7(data), lambda: figure_8(data))
     written = []
     started = time.perf_counter()
-    for k, (make, name) in enumerate(zip(makers, FILES), start=1):
+    for k, (make, name) in enumerate(zip(makers, file_names(fmt)), start=1):
         t0 = time.perf_counter()
-        path = save_figure(make(), out / name, dpi=DPI)
+        path = save_figure(make(), out / name, dpi=DPI, fmt=fmt)
         written.append(path)
         if progress is not None:
             progress(f"  fig {k}: {path} ({time.perf_counter() - t0:.1f} s, "

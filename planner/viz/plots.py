@@ -1,5 +1,10 @@
 """Figures of a plan: terrain, corridor, CoM path, footholds and transitions; phase portraits;
-each step's cost landscape. Every function takes results and returns the matplotlib figure."""
+each step's cost landscape (every step, paged :data:`LANDSCAPES_PER_PAGE` panels a figure).
+Every function takes results and returns the matplotlib figure (or figures).
+
+Costs at rounding noise (``|S|`` below :data:`planner.results.report.NOISE`, e.g. the 1e-31 of
+flat ground) are drawn as 0; landscape curves are broken over no-step zones and infeasible
+candidates (no line is drawn across them)."""
 
 from __future__ import annotations
 
@@ -8,14 +13,28 @@ from pathlib import Path
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.colors import BoundaryNorm, ListedColormap
 
 from ..geometry.terrain import Terrain
 from ..phase.curves import phase_curve
 from ..results.io import atomic_target
-from ..results.report import cost_symbol
+from ..results.report import NOISE, cost_symbol, cost_unit
 
-#: Resolution [dots per inch] of the plan figures.
+#: Resolution [dots per inch] of the plan figures (PNG).
 DPI = 110
+#: The file formats the figures are written in (``--format``).
+FIGURE_FORMATS = ("png", "pdf", "svg")
+#: Landscape panels per figure; more steps go on further pages (landscapes_2.png, ...).
+LANDSCAPES_PER_PAGE = 12
+#: Planners whose footholds come from a whole-sequence search, not from each step's score.
+SEQUENCE_PLANNERS = ("dp", "nlp")
+
+
+def denoise(values) -> np.ndarray:
+    """``values`` as floats with rounding noise (``|v| <`` :data:`NOISE`) set to 0."""
+    v = np.array(values, float)
+    v[np.abs(v) < NOISE] = 0.0
+    return v
 
 
 def terrain_axes(ax, terrain, corridor, x_range):
@@ -45,22 +64,53 @@ def no_step_spans(terrain, xs: np.ndarray) -> list[tuple[float, float]]:
     return [(float(xs[a]), float(xs[min(b, len(xs) - 1)])) for a, b in zip(edges[::2], edges[1::2])]
 
 
+def label_footholds(ax, feet, fontsize: float = 8, pad_px: float = 2.0) -> list:
+    """Label the footholds F0, F1, ... under their markers without any two labels overlapping:
+    labels alternate between two rows below the feet (staggered), and a label that would still
+    overlap an earlier one is left out (thinned; F0 and the last foothold are kept first).
+    Returns the labels drawn (matplotlib Annotations)."""
+    fig = ax.figure
+    renderer = fig.canvas.get_renderer()
+    order = list(range(len(feet)))
+    if len(order) > 1:
+        order = [0, len(feet) - 1] + order[1:-1]
+    kept, boxes = [], []
+    for i in order:
+        for dy in (-14, -25):
+            ann = ax.annotate(f"F{i}", feet[i], textcoords="offset points", xytext=(0, dy),
+                              ha="center", va="center", fontsize=fontsize, gid="foothold-label")
+            box = ann.get_window_extent(renderer).expanded(1.0, 1.0)
+            box = box.from_extents(box.x0 - pad_px, box.y0 - pad_px, box.x1 + pad_px,
+                                   box.y1 + pad_px)
+            if not any(box.overlaps(b) for b in boxes):
+                kept.append(ann)
+                boxes.append(box)
+                break
+            ann.remove()
+    return kept
+
+
 def plot_plan(plan, ax=None, show_legs: bool = True):
-    """Terrain, corridor, CoM path, footholds (numbered) and step transitions."""
+    """Terrain, corridor, CoM path, footholds (numbered, labels thinned so none overlap) and
+    step transitions; the legend sits beside the axes, off the data. A plan without a planned
+    CoM path (its com_path report says planned: false) shows the straight chords through the
+    waypoints, labelled so."""
     problem = plan.problem
-    fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(10, 4.5))
+    fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(11, 4.5))
     pts = plan.path.sample(80)
     feet = plan.footholds
     x_range = (min(pts[0, 0], feet[:, 0].min()) - 0.05, max(pts[-1, 0], feet[:, 0].max()) + 0.05)
     if problem is not None:
         terrain_axes(ax, problem.terrain, problem.robot.com_offset, x_range)
-    ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=2, label="CoM path", zorder=3)
+    planned = plan.path_report.planned
+    if planned:
+        ax.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=2, label="CoM path", zorder=3)
+    else:
+        ax.plot(pts[:, 0], pts[:, 1], color="tab:red", lw=1.5, ls="--", zorder=3,
+                label="straight chords (no CoM path planned)", gid="chords")
     joints = np.array([seg.p0 for seg in plan.path.segments] + [plan.path.segments[-1].p1])
     ax.plot(joints[:, 0], joints[:, 1], "|", color="tab:blue", ms=10, label="path joints")
     ax.plot(feet[:, 0], feet[:, 1], "v", color="tab:orange", ms=9, label="footholds", zorder=4)
-    for i, f in enumerate(feet):
-        ax.annotate(f"F{i}", f, textcoords="offset points", xytext=(0, -14), ha="center",
-                    fontsize=8)
     if plan.steps:
         tp = np.array([[s.transition.x, s.transition.z] for s in plan.steps])
         ax.plot(tp[:, 0], tp[:, 1], "o", mfc="white", color="tab:purple", label="transitions",
@@ -73,11 +123,15 @@ def plot_plan(plan, ax=None, show_legs: bool = True):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
     ax.set_aspect("equal", adjustable="datalim")
-    ax.set_title(f"{plan.name}: CoM path and footholds ({plan.status})")
+    what = "CoM path" if planned else "straight chords (CoM path not planned)"
+    ax.set_title(f"{plan.name}: {what} and footholds ({plan.status})")
     handles, labels = ax.get_legend_handles_labels()
     uniq = dict(zip(labels, handles))
-    ax.legend(uniq.values(), uniq.keys(), fontsize=8, loc="upper left", ncol=3)
+    ax.legend(uniq.values(), uniq.keys(), fontsize=8, loc="upper left",
+              bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
     fig.tight_layout()
+    ax.apply_aspect()
+    label_footholds(ax, feet)
     return fig
 
 
@@ -92,13 +146,22 @@ def stance_curves(plan, method: str = "exact"):
     return out
 
 
+def step_colours(n: int):
+    """The colours of steps 1..n (viridis) and a (colormap, norm) for their colourbar."""
+    colors = plt.cm.viridis(np.linspace(0, 0.9, max(n, 1)))
+    cmap = ListedColormap(colors)
+    norm = BoundaryNorm(np.arange(0.5, max(n, 1) + 1.0), cmap.N)
+    return colors, cmap, norm
+
+
 def plot_phase(plan, axes=None):
-    """Sagittal (x, xd) and vertical (z, zd) phase portraits of the whole plan."""
+    """Sagittal (x, xd) and vertical (z, zd) phase portraits of the whole plan, each step's
+    curves in its colour (the colourbar gives the step)."""
     if axes is None:
-        fig, axes = plt.subplots(1, 2, figsize=(11, 4))
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4), layout="constrained")
     else:
         fig = axes[0].figure
-    colors = plt.cm.viridis(np.linspace(0, 0.9, max(len(plan.steps), 1)))
+    colors, cmap, norm = step_colours(len(plan.steps))
     for (c1, c2), s, col in zip(stance_curves(plan), plan.steps, colors):
         for c in (c1, c2):
             axes[0].plot(c.x[0], c.xd[0], color=col, lw=1.5)
@@ -109,34 +172,97 @@ def plot_phase(plan, axes=None):
         axes[0].axvline(f[0], color="0.7", lw=0.6, ls=":")
     axes[0].set(xlabel="x [m]", ylabel="xd [m/s]", title="sagittal phase (o: transitions)")
     axes[1].set(xlabel="z [m]", ylabel="zd [m/s]", title="vertical phase")
-    fig.tight_layout()
+    if plan.steps:
+        bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=list(axes),
+                           label="step [-]")
+        n = len(plan.steps)
+        bar.set_ticks(np.unique(np.linspace(1, n, min(n, 10)).round().astype(int)))
+    if fig.get_layout_engine() is None:
+        fig.tight_layout()
     return fig
 
 
-def plot_landscapes(plan, max_steps: int = 12):
-    """Each step's cost landscape, with the grid and NLP choices marked."""
+def broken_at_gaps(x, y, terrain=None):
+    """``(x, y)`` with a NaN between two neighbouring candidates that a no-step zone of
+    ``terrain`` separates, or that lie further apart than 1.5 times the usual spacing (where
+    candidates were left out): the curve is not drawn across them."""
+    x = np.asarray(x, float)
+    y = np.asarray(y, float)
+    if len(x) < 2:
+        return x, y
+    gaps = np.diff(x)
+    cut = gaps > 1.5 * np.median(gaps)
+    if terrain is not None:
+        for a, b in no_step_spans(terrain, x):   # the zone meets the open gap (x_i, x_i+1)
+            cut |= (x[1:] > a) & (x[:-1] < b)
+    at = np.flatnonzero(cut) + 1
+    return np.insert(x, at, np.nan), np.insert(y, at, np.nan)
+
+
+def landscape_steps(plan) -> list:
+    """The steps of ``plan`` that carry a landscape (every one is drawn)."""
+    return [s for s in plan.steps if s.landscape is not None]
+
+
+def plot_landscapes(plan, steps=None):
+    """The cost landscapes of ``steps`` (default: every step with one) on one figure.
+
+    Each panel: S of every candidate front foot (0 at rounding noise; broken over no-step
+    zones and infeasible candidates, which are crossed in red), and when the plan's
+    ``gait.progress_weight`` w is set, the score ``S - w L`` (L the step length) that the
+    per-step rule minimised; the chosen foothold, the grid's best and the NLP's optimum
+    marked. A plan of a whole-sequence planner (dp, nlp) says in each panel that its foothold
+    was chosen by the whole sequence, not by this score. Use :func:`landscape_figures` for all
+    steps on pages of :data:`LANDSCAPES_PER_PAGE` panels.
+    """
     symbol = cost_symbol(plan)
-    steps = [s for s in plan.steps if s.landscape is not None][:max_steps]
+    unit = cost_unit(symbol)
+    u = f" [{unit}]" if unit else ""
+    steps = landscape_steps(plan) if steps is None else list(steps)
+    problem = plan.problem
+    weight = 0.0 if problem is None else float(problem.gait.progress_weight)
+    terrain = None if problem is None else problem.terrain
+    sequence = plan.planner in SEQUENCE_PLANNERS
     n = max(len(steps), 1)
     cols = min(n, 3)
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.2 * cols, 3.0 * rows), squeeze=False)
+    fig, axes = plt.subplots(rows, cols, figsize=(4.4 * cols, 3.1 * rows + 0.9), squeeze=False,
+                             layout="constrained")
     for ax, s in zip(axes.flat, steps):
-        x = np.array(s.landscape.x)
-        c = np.array(s.landscape.cost, float)
-        ax.plot(x, c, ".-", ms=3, color="tab:blue", label=f"{symbol} (grid)")
+        x = np.array(s.landscape.x, float)
+        c = denoise(s.landscape.cost)
+        ax.plot(*broken_at_gaps(x, c, terrain), ".-", ms=3, color="tab:blue",
+                label=f"{symbol}{u}", gid=f"landscape-step{s.index}")
+        chosen_y = float(denoise([s.cost])[0])
+        if weight > 0:
+            sc = denoise(c - weight * (x - s.back[0]))
+            ax.plot(*broken_at_gaps(x, sc, terrain), ".-", ms=2, color="tab:green", lw=0.9,
+                    label=f"score {symbol} - w L (w = {weight:g} 1/(m^2 s^2))",
+                    gid=f"score-step{s.index}")
+            ax.plot(s.front[0], chosen_y - weight * (s.front[0] - s.back[0]), "*",
+                    color="tab:green", ms=9, mec="k", mew=0.5, ls="none",
+                    label="chosen (its score)")
         bad = ~np.isfinite(c)
         if bad.any():
             ymin = np.nanmin(c) if np.isfinite(c).any() else 0.0
             ax.plot(x[bad], np.full(bad.sum(), ymin), "x", color="tab:red", ms=4,
                     label="infeasible")
         if s.grid is not None:
-            ax.plot(s.grid.to[0], s.grid.cost, "s", mfc="none", color="k", label="grid best")
+            ax.plot(s.grid.to[0], denoise([s.grid.cost])[0], "s", mfc="none", color="k",
+                    label="grid best")
         if s.nlp is not None:
-            ax.plot(s.nlp.to[0], s.nlp.cost, "*", color="tab:orange", ms=10, label="NLP")
-        ax.set_title(f"step {s.index} from x={s.back[0]:.3f} m", fontsize=9)
+            ax.plot(s.nlp.to[0], denoise([s.nlp.cost])[0], "*", color="tab:orange", ms=10,
+                    label="NLP")
+        ax.plot(s.front[0], chosen_y, "v", color="tab:red", ms=7, ls="none",
+                label="chosen foothold", gid=f"chosen-step{s.index}")
+        if sequence:
+            ax.text(0.02, 0.96, f"chosen by the whole sequence ({plan.planner}),\n"
+                                f"not by this step's {symbol}", transform=ax.transAxes,
+                    ha="left", va="top", fontsize=7, color="0.25", gid="sequence-note")
+        ax.set_title(f"step {s.index} from x = {s.back[0]:.3f} m", fontsize=9)
         ax.set_xlabel("front foot x [m]")
-        ax.set_ylabel("strain energy S" if symbol == "S" else symbol)
+        ax.set_ylabel((f"{symbol}, {symbol} - w L" if weight > 0 else
+                       ("strain energy S" if symbol == "S" else symbol)) + u)
     handles, labels = [], []
     for ax in axes.flat:   # one legend for the figure: every marker kind that appears
         for h, lab in zip(*ax.get_legend_handles_labels()):
@@ -144,11 +270,20 @@ def plot_landscapes(plan, max_steps: int = 12):
                 handles.append(h)
                 labels.append(lab)
     if handles:
-        axes.flat[0].legend(handles, labels, fontsize=7)
+        fig.legend(handles, labels, fontsize=7, loc="outside lower center",
+                   ncol=min(len(handles), 4))
     for ax in list(axes.flat)[len(steps):]:
         ax.axis("off")
-    fig.tight_layout()
     return fig
+
+
+def landscape_figures(plan, per_page: int = LANDSCAPES_PER_PAGE) -> list:
+    """Every step's landscape, :func:`plot_landscapes` pages of ``per_page`` panels (one
+    figure for a plan without landscapes)."""
+    steps = landscape_steps(plan)
+    if not steps:
+        return [plot_landscapes(plan, [])]
+    return [plot_landscapes(plan, steps[k:k + per_page]) for k in range(0, len(steps), per_page)]
 
 
 def plot_comparison(plan, rows):
@@ -169,29 +304,54 @@ def plot_comparison(plan, rows):
     return fig
 
 
-def save_figure(fig, path: str | os.PathLike, dpi: int = DPI) -> Path:
-    """Write ``fig`` to the PNG ``path`` whole or not at all (a temporary file beside it, then
-    a rename), close the figure, and return the path."""
+def figure_format(fmt: str | None, path=None) -> str:
+    """The file format: ``fmt``, else the suffix of ``path``, else png; one of
+    :data:`FIGURE_FORMATS`."""
+    if fmt is None:
+        suffix = Path(path).suffix.lstrip(".").lower() if path is not None else ""
+        fmt = suffix or "png"
+    fmt = fmt.lower()
+    if fmt not in FIGURE_FORMATS:
+        raise ValueError(f"unknown figure format {fmt!r}; use one of {FIGURE_FORMATS}")
+    return fmt
+
+
+def save_figure(fig, path: str | os.PathLike, dpi: int = DPI, fmt: str | None = None) -> Path:
+    """Write ``fig`` to ``path`` whole or not at all (a temporary file beside it, then a
+    rename), close the figure, and return the path. ``fmt`` (png, pdf or svg) defaults to the
+    suffix of ``path``."""
     path = Path(path)
     try:
+        fmt = figure_format(fmt, path)
         with atomic_target(path) as tmp:
-            fig.savefig(tmp, dpi=dpi, format="png")
+            fig.savefig(tmp, dpi=dpi, format=fmt)
     finally:
         plt.close(fig)
     return path
 
 
-def save_plan_figures(plan, out_dir) -> list[Path]:
-    """Write plan.png, phase.png and landscapes.png into ``out_dir``; returns the paths.
+def landscape_names(pages: int, fmt: str = "png") -> list[str]:
+    """landscapes.FMT, landscapes_2.FMT, ... for ``pages`` pages."""
+    return [f"landscapes.{fmt}"] + [f"landscapes_{k}.{fmt}" for k in range(2, pages + 1)]
+
+
+def save_plan_figures(plan, out_dir, fmt: str = "png") -> list[Path]:
+    """Write plan.FMT, phase.FMT, landscapes.FMT (and landscapes_2.FMT, ... when the steps
+    fill more than one page) and timeline.FMT into ``out_dir``; returns the paths.
 
     Each file is written whole or not at all (a temporary file beside it, then a rename).
     """
+    from .timeline import plot_timeline   # noqa: PLC0415 (the figure of Plan.trajectory)
+    fmt = figure_format(fmt)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    written = []
-    for name, make in (("plan.png", plot_plan), ("phase.png", plot_phase),
-                       ("landscapes.png", plot_landscapes)):
-        if name != "plan.png" and not plan.steps:
-            continue
-        written.append(save_figure(make(plan), out / name))
+    written = [save_figure(plot_plan(plan), out / f"plan.{fmt}", fmt=fmt)]
+    if not plan.steps:
+        return written
+    written.append(save_figure(plot_phase(plan), out / f"phase.{fmt}", fmt=fmt))
+    steps = landscape_steps(plan)
+    pages = [steps[k:k + LANDSCAPES_PER_PAGE] for k in range(0, len(steps), LANDSCAPES_PER_PAGE)]
+    for name, page in zip(landscape_names(max(len(pages), 1), fmt), pages or [[]]):
+        written.append(save_figure(plot_landscapes(plan, page), out / name, fmt=fmt))
+    written.append(save_figure(plot_timeline(plan), out / f"timeline.{fmt}", fmt=fmt))
     return written

@@ -41,12 +41,27 @@ def test_cli_formats_are_the_librarys():
     assert animate_cli.FORMATS == animate_viz.FORMATS
 
 
-@pytest.mark.slow   # about 1 s: the quick selection stays under 30 s
-def test_mp4_without_ffmpeg_writes_a_gif(tmp_path, monkeypatch, capsys):
+def test_mp4_without_ffmpeg_is_bad_input(tmp_path, monkeypatch, capsys):
     monkeypatch.setattr(animate_viz, "can_write", lambda fmt: fmt == "gif")
     spec = tmp_path / "walk.yaml"
     spec.write_text(WALK)
-    assert main(["animate", str(spec), "--out", str(tmp_path), "--fps", "2", "--format", "mp4",
-                 "--quiet"]) == 0
-    assert (tmp_path / "animation.gif").exists() and not (tmp_path / "animation.mp4").exists()
-    assert "writing a GIF instead" in capsys.readouterr().err
+    assert main(["animate", str(spec), "--out", str(tmp_path / "o"), "--format", "mp4"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err == ("--format: mp4 needs ffmpeg, which is not installed: install ffmpeg or use "
+                   "--format gif")
+    assert not (tmp_path / "o").exists()       # refused before planning or writing
+
+
+def test_speed_must_be_positive(capsys):
+    assert main(["animate", "step_up", "--speed", "0"]) == 2
+    assert capsys.readouterr().err.strip() == "--speed: must be a positive number, got 0"
+
+
+@pytest.mark.slow   # about 3 s
+def test_cli_animate_prints_progress_in_slow_motion(tmp_path, capsys):
+    spec = tmp_path / "walk.yaml"
+    spec.write_text(WALK)
+    assert main(["animate", str(spec), "--out", str(tmp_path), "--fps", "2",
+                 "--speed", "0.5"]) == 0
+    err = capsys.readouterr().err
+    assert "rendering animation.gif" in err and "(100 %)" in err

@@ -8,12 +8,13 @@ from planner.viz import figures
 
 
 def test_figures_writes_into_out(tmp_path, monkeypatch, capsys):
-    calls = []
+    calls, formats = [], []
 
-    def make_all(out, progress=None):
+    def make_all(out, progress=None, fmt="png"):
         calls.append(out)
+        formats.append(fmt)
         progress("  fig 1: ...")
-        return [out / name for name in figures.FILES]
+        return [out / name for name in figures.file_names(fmt)]
 
     monkeypatch.setattr(figures, "make_all", make_all)
     assert main(["figures", "--out", str(tmp_path / "figs")]) == 0
@@ -21,7 +22,14 @@ def test_figures_writes_into_out(tmp_path, monkeypatch, capsys):
     captured = capsys.readouterr()
     assert captured.out.startswith("wrote ")
     assert str(tmp_path / "figs" / figures.FILES[-1]) in captured.out
-    assert "fig 1" in captured.err
+    assert "fig 1" in captured.err and formats == ["png"]
+    assert main(["figures", "--out", str(tmp_path / "figs"), "--format", "pdf"]) == 0
+    assert formats == ["png", "pdf"] and "fig8_landscapes_apex.pdf" in capsys.readouterr().out
+
+
+def test_figure_file_names_follow_the_format():
+    assert figures.file_names() == figures.FILES
+    assert figures.file_names("svg")[0] == "fig1_ogh.svg"
 
 
 def test_figures_default_out_is_out_figures():

@@ -181,7 +181,7 @@ def test_cli_leaves_no_temporary_files(tmp_path, small_spec):
     out = tmp_path / "out"
     assert main(["solve", str(spec), "--out", str(out), "--quiet"]) == 0
     names = sorted(p.name for p in out.iterdir())
-    assert names == ["landscapes.png", "phase.png", "plan.json", "plan.png"]
+    assert names == ["landscapes.png", "phase.png", "plan.json", "plan.png", "timeline.png"]
 
 
 def _timings(obj, key=""):

@@ -43,10 +43,47 @@ def test_frame_times_real_time_or_capped():
 
 @pytest.mark.slow
 def test_animate_plan_writes_a_gif(tmp_path, shipped_plan):
-    out = animate_plan(shipped_plan("paper_fig5a"), tmp_path / "a.gif", fps=25, max_frames=8)
+    plan = shipped_plan("paper_fig5a")
+    out = animate_plan(plan, tmp_path / "a.gif", fps=25, max_frames=8)
     assert out == tmp_path / "a.gif" and [p.name for p in tmp_path.iterdir()] == ["a.gif"]
-    with Image.open(out) as im:
-        assert im.n_frames == 8
+    line = plan_timeline(plan)
+    expected = frame_times(line.duration, 25, 8, events=line.events)[0]
+    with Image.open(out) as im:     # 8 uniform frames, and every apex and transition
+        assert im.n_frames == len(expected) >= len(line.events)
+
+
+def test_slow_motion_gives_more_frames_and_every_event_a_frame(shipped_plan):
+    plan = shipped_plan("paper_fig5a")
+    line = plan_timeline(plan)
+    assert len(line.events) == 2 * len(plan.steps) + 1
+    t, rate = frame_times(line.duration, 2, speed=0.25, events=line.events)
+    assert rate == 2
+    for e in line.events:       # even at 2 frames per second, no apex or transition is skipped
+        assert np.min(np.abs(t - e)) < 1e-12
+    n_real = len(frame_times(line.duration, 25)[0])
+    n_slow = len(frame_times(line.duration, 25, speed=0.25)[0])
+    assert n_slow == min(MAX_FRAMES, int(np.ceil(line.duration / 0.25 * 25)) + 1) > n_real
+    with pytest.raises(ValueError):
+        frame_times(1.0, 25, speed=0)
+
+
+def test_the_swing_foot_is_the_trajectorys(shipped_plan):
+    plan = shipped_plan("paper_fig5a")
+    line = plan_timeline(plan)
+    traj = plan.trajectory()
+    inside = np.isfinite(traj.swing_x)
+    assert inside.any() and (~inside).any()
+    state = line.at(traj.t)
+    np.testing.assert_allclose(state["swing_x"][inside], traj.swing_x[inside])
+    assert np.isnan(state["swing_x"][~inside]).all()
+
+
+@pytest.mark.slow
+def test_animate_reports_progress(tmp_path, shipped_plan):
+    lines = []
+    animate_plan(shipped_plan("paper_fig5a"), tmp_path / "a.gif", fps=2, max_frames=4,
+                 progress=lines.append)
+    assert lines and lines[-1].endswith("(100 %)") and len(lines) <= 11
 
 
 def test_the_file_name_must_match_the_format(tmp_path, shipped_plan):

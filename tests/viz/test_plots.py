@@ -13,8 +13,13 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import pytest  # noqa: E402
 
-from planner.viz.plots import (plot_landscapes, plot_phase, plot_plan, save_figure,  # noqa: E402
-                               save_plan_figures, stance_curves)
+from dataclasses import replace  # noqa: E402
+
+from planner.geometry.terrain import Terrain  # noqa: E402
+from planner.results.records import PathReport  # noqa: E402
+from planner.viz.plots import (broken_at_gaps, denoise, landscape_figures,  # noqa: E402
+                               landscape_names, plot_landscapes, plot_phase, plot_plan,
+                               save_figure, save_plan_figures, stance_curves)
 
 
 # -- drawn data equals the plan ----------------------------------------------------------------
@@ -30,11 +35,111 @@ def test_plot_plan_draws_the_footholds_and_transitions(shipped_plan, find_one):
 def test_plot_landscapes_draws_each_steps_costs(shipped_plan, find_lines):
     plan = shipped_plan("paper_fig5d")
     fig = plot_landscapes(plan)
-    lines = find_lines(fig, label="S (grid)")
-    assert len(lines) == min(len(plan.steps), 12)
+    lines = find_lines(fig, label="S [1/(m s^2)]")
+    assert len(lines) == len(plan.steps)          # every step, none cut
     for line, step in zip(lines, plan.steps):
-        np.testing.assert_array_equal(line.get_xdata(), step.landscape.x)
-        np.testing.assert_array_equal(line.get_ydata(), step.landscape.cost)
+        x, y = line.get_xdata(), line.get_ydata()
+        keep = np.isfinite(x)
+        np.testing.assert_array_equal(x[keep], step.landscape.x)
+        np.testing.assert_array_equal(y[keep], denoise(step.landscape.cost))
+    for ax in fig.axes:
+        if ax.axison:
+            assert "[m]" in ax.get_xlabel() and "[1/(m s^2)]" in ax.get_ylabel()
+    plt.close(fig)
+
+
+def test_landscapes_are_paged_never_cut(shipped_plan):
+    plan = shipped_plan("paper_fig5d")
+    figs = landscape_figures(plan, per_page=5)
+    n = len(plan.steps)
+    assert len(figs) == -(-n // 5)
+    titles = [ax.get_title() for fig in figs for ax in fig.axes if ax.axison]
+    assert titles == [f"step {s.index} from x = {s.back[0]:.3f} m" for s in plan.steps]
+    for fig in figs:
+        plt.close(fig)
+
+
+@pytest.mark.slow   # about 2.5 s: five figures rendered
+def test_save_plan_figures_pages_landscapes_and_writes_the_timeline(tmp_path, shipped_plan,
+                                                                     monkeypatch):
+    import planner.viz.plots as plots
+    plan = shipped_plan("paper_fig5d")
+    monkeypatch.setattr(plots, "LANDSCAPES_PER_PAGE", 6)
+    written = [p.name for p in save_plan_figures(plan, tmp_path, fmt="svg")]
+    pages = -(-len(plan.steps) // 6)
+    assert written == (["plan.svg", "phase.svg"] + landscape_names(pages, "svg")
+                       + ["timeline.svg"])
+    assert landscape_names(3) == ["landscapes.png", "landscapes_2.png", "landscapes_3.png"]
+    assert (tmp_path / "plan.svg").read_text().lstrip().startswith("<?xml")
+
+
+def test_progress_weight_draws_the_score_that_chose(shipped_plan):
+    plan = shipped_plan("paper_fig5a")
+    w = 2.0
+    problem = replace(plan.problem, gait=replace(plan.problem.gait, progress_weight=w))
+    fig = plot_landscapes(replace(plan, problem=problem), plan.steps[:2])
+    for s in plan.steps[:2]:
+        line = [ln for ln in fig.axes[s.index - 1].get_lines()
+                if ln.get_gid() == f"score-step{s.index}"][0]
+        x, y = line.get_xdata(), line.get_ydata()
+        keep = np.isfinite(x)
+        expected = denoise(denoise(s.landscape.cost) - w * (s.landscape.x - s.back[0]))
+        np.testing.assert_allclose(y[keep], expected)
+        assert "S - w L" in fig.axes[s.index - 1].get_ylabel()
+    assert any("1/(m^2 s^2)" in t.get_text() for t in fig.legends[0].get_texts())
+    plt.close(fig)
+
+
+def test_whole_sequence_plans_say_who_chose(shipped_plan):
+    plan = shipped_plan("paper_fig5a")
+    fig = plot_landscapes(replace(plan, planner="dp"), plan.steps[:1])
+    notes = [t.get_text() for t in fig.axes[0].texts if t.get_gid() == "sequence-note"]
+    assert notes and "chosen by the whole sequence (dp)" in notes[0]
+    plt.close(fig)
+    fig = plot_landscapes(plan, plan.steps[:1])
+    assert not [t for t in fig.axes[0].texts if t.get_gid() == "sequence-note"]
+    plt.close(fig)
+
+
+def test_rounding_noise_is_drawn_as_zero_and_no_step_zones_break_the_curve():
+    assert denoise([1e-31, -2e-17, 0.5, np.nan])[:3].tolist() == [0.0, 0.0, 0.5]
+    terrain = Terrain(np.array([[0.0, 0.0], [1.0, 0.0]]), no_step=[(0.3, 0.5)])
+    x = np.array([0.1, 0.2, 0.3, 0.5, 0.6, 0.7])
+    bx, by = broken_at_gaps(x, np.arange(6.0), terrain)
+    assert np.isnan(bx[3]) and np.isnan(by[3]) and len(bx) == 7     # cut between 0.3 and 0.5
+    gx, _ = broken_at_gaps(np.array([0.0, 0.1, 0.2, 0.6, 0.7]), np.zeros(5))
+    assert np.isnan(gx[3])                                            # a gap in the candidates
+
+
+def test_foothold_labels_never_overlap(shipped_plan):
+    plan = shipped_plan("paper_fig5d")
+    fig = plot_plan(plan)
+    renderer = fig.canvas.get_renderer()
+    labels = [t for t in fig.axes[0].texts if t.get_gid() == "foothold-label"]
+    assert {"F0", f"F{len(plan.steps)}"} <= {t.get_text() for t in labels}
+    boxes = [t.get_window_extent(renderer) for t in labels]
+    for i, a in enumerate(boxes):
+        for b in boxes[i + 1:]:
+            assert not a.overlaps(b)
+    # the legend sits beside the axes, off the data
+    legend = fig.axes[0].get_legend().get_window_extent(renderer)
+    assert legend.x0 >= fig.axes[0].get_window_extent(renderer).x1
+    plt.close(fig)
+
+
+def test_straight_chords_are_labelled(shipped_plan, find_one):
+    plan = shipped_plan("paper_fig5a")
+    fig = plot_plan(replace(plan, path_report=PathReport("none")))
+    assert find_one(fig, gid="chords").get_label() == "straight chords (no CoM path planned)"
+    assert "not planned" in fig.axes[0].get_title()
+    plt.close(fig)
+
+
+def test_phase_has_a_step_colourbar(shipped_plan):
+    plan = shipped_plan("paper_fig5a")
+    fig = plot_phase(plan)
+    bars = [ax for ax in fig.axes if ax.get_ylabel() == "step [-]"]
+    assert len(bars) == 1
     plt.close(fig)
 
 
@@ -72,3 +177,12 @@ def test_save_figure_writes_a_png_and_closes_the_figure(tmp_path):
     assert path == tmp_path / "line.png" and path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert not plt.fignum_exists(fig.number)
     assert [p.name for p in tmp_path.iterdir()] == ["line.png"]
+
+
+@pytest.mark.parametrize("fmt, magic", [("pdf", b"%PDF"), ("svg", b"<?xml")])
+def test_save_figure_writes_pdf_and_svg(tmp_path, fmt, magic):
+    fig, ax = plt.subplots()
+    ax.plot([0, 1], [0, 1])
+    assert save_figure(fig, tmp_path / f"line.{fmt}").read_bytes()[:len(magic)] == magic
+    with pytest.raises(ValueError):
+        save_figure(plt.figure(), tmp_path / "line.bmp")
