@@ -169,3 +169,11 @@ def test_figure_6_with_a_hand_made_path(find_lines):
     line = find_lines(fig, gid="landscape-step1")[0]
     np.testing.assert_array_equal(line.get_ydata(), plan.steps[0].landscape.cost)
     plt.close(fig)
+
+
+@pytest.mark.slow
+def test_figure_5_panel_letters_are_distinct(all_figures):
+    import re
+    tags = [re.match(r"\((\w)\)", ax.get_title()).group(1) for ax in all_figures[5].axes
+            if ax.axison and ax.get_title()]
+    assert sorted(tags) == list("abcdefgh")
