@@ -7,7 +7,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from ..results.report import cost_unit
-from .plots import terrain_axes
+from .plots import denoise, terrain_axes
 
 #: (marker, size) per planner, in the rows' order: hollow markers of decreasing size, so that
 #: footholds several planners share stay visible inside each other.
@@ -53,7 +53,7 @@ def plot_planner_comparison(problem, rows, path=None, symbol: str = "S"):
         top.plot(feet[:, 0], feet[:, 1], marker, ms=size, mfc="none", mew=1.4, color=colour,
                  ls="none", label=f"{r.label} ({r.steps} steps{state})", zorder=4 + i)
         if r.step_costs:
-            costs = np.array(r.step_costs, float)
+            costs = denoise(r.step_costs)          # rounding noise drawn as 0
             bottom.stairs(costs, feet[:, 0], color=colour, lw=1.6, baseline=None,
                           label=r.label)
             mid = 0.5 * (feet[1:, 0] + feet[:-1, 0])

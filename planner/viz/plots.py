@@ -287,19 +287,20 @@ def landscape_figures(plan, per_page: int = LANDSCAPES_PER_PAGE) -> list:
 
 
 def plot_comparison(plan, rows):
-    """Grid vs NLP cost per step, and the spacing the grid needs to match the NLP."""
+    """Grid vs NLP cost per step (0 at rounding noise), and the spacing the grid needs to match
+    the NLP."""
     fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
     idx = [r.step for r in rows]
-    a1.plot(idx, [r.grid_cost for r in rows], "s-", label="grid")
-    a1.plot(idx, [r.nlp_cost for r in rows], "*-", label="NLP")
-    a1.set(xlabel="step", ylabel="strain energy S", title="cost per step")
+    a1.plot(idx, denoise([r.grid_cost for r in rows]), "s-", label="grid")
+    a1.plot(idx, denoise([r.nlp_cost for r in rows]), "*-", label="NLP")
+    a1.set(xlabel="step [-]", ylabel="strain energy S [1/(m s^2)]", title="cost per step")
     a1.legend()
     sp = [r.matching_spacing for r in rows]
     if any(v is not None for v in sp):
         a2.semilogy(idx, [np.nan if v is None else v for v in sp], "o-")
         a2.axhline(plan.problem.solver.grid_step, color="0.5", ls="--", label="grid_step")
         a2.legend()
-    a2.set(xlabel="step", ylabel="grid spacing [m]", title="grid spacing needed to match NLP (1e-6)")
+    a2.set(xlabel="step [-]", ylabel="grid spacing [m]", title="grid spacing needed to match NLP (1e-6)")
     fig.tight_layout()
     return fig
 
