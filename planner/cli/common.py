@@ -94,18 +94,20 @@ def out_dir(args: argparse.Namespace, problem: Problem) -> Path:
     return Path("out") / safe
 
 
-#: What the planning commands write into ``--out`` (solve: plan.json and the figures of
-#: :func:`planner.viz.plots.save_plan_figures`; compare: compare.json, compare.png and, with
-#: ``--steps``, compare_steps.png).
-OUTPUT_FILES = ("plan.json", "plan.png", "phase.png", "landscapes.png", "compare.json",
-                "compare.png", "compare_steps.png")
+#: What the planning commands write into ``--out``: solve plan.json, the figures of
+#: :func:`planner.viz.plots.save_plan_figures` (plan, phase, landscapes, landscapes_2, ...,
+#: timeline) in png, pdf or svg, and the exported trajectory; compare compare.json, compare and
+#: compare_steps figures.
+OUTPUT_FILES = re.compile(r"(plan|compare)\.json|trajectory\.(csv|npz|json)|"
+                          r"(plan|phase|landscapes(_\d+)?|timeline|compare|compare_steps)"
+                          r"\.(png|pdf|svg)")
 
 
 def writable(out: Path, field: str = "--out", files: tuple[str, ...] | None = None) -> Path:
     """Create the output folder now, before any planning, or fail as bad input (exit 2).
 
     Also refused: a folder in the place of one of ``files`` inside it (by default, for
-    ``--out``, :data:`OUTPUT_FILES`), which no file can be renamed onto.
+    ``--out``, any name :data:`OUTPUT_FILES` matches), which no file can be renamed onto.
     """
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -115,7 +117,8 @@ def writable(out: Path, field: str = "--out", files: tuple[str, ...] | None = No
         raise SpecError(f"cannot write to {str(out)!r} ({exc.strerror or exc}); "
                         f"choose a writable folder", field=field) from exc
     if files is None:
-        files = OUTPUT_FILES if field == "--out" else ()
+        files = () if field != "--out" else tuple(
+            entry.name for entry in os.scandir(out) if OUTPUT_FILES.fullmatch(entry.name))
     for name in files:
         target = out / name
         if target.is_dir() and not target.is_symlink():   # a link is replaced, not followed

@@ -218,7 +218,8 @@ def no_planning(monkeypatch):
     monkeypatch.setattr(common, "solve", solve)
 
 
-@pytest.mark.parametrize("name", ["plan.json", "plan.png", "phase.png", "landscapes.png"])
+@pytest.mark.parametrize("name", ["plan.json", "plan.png", "phase.png", "landscapes.png",
+                                  "landscapes_3.png", "timeline.svg", "trajectory.csv"])
 def test_a_folder_where_an_output_file_goes_is_refused_before_planning(
         tmp_path, capsys, small_spec, no_planning, name):
     out = tmp_path / "out"
