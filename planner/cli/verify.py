@@ -1,22 +1,28 @@
 """``planner verify PLAN.json [--quiet]``: certify a written plan again, from the file alone.
 
 Exit status: 0 when the certificate holds, 3 when it does not (one line per failed check on
-stderr: the check, the plan.json field, the value and its tolerance), 2 when the file cannot
-be read as a plan (missing, not JSON, not a plan object).
+stderr: the check, the plan.json field, the value and its tolerance; one line per field that is
+missing or not of its type), 2 when the file cannot be read as a plan (missing, not a regular
+file, over :data:`MAX_PLAN_BYTES`, not JSON, not a plan object).
 """
 
 from __future__ import annotations
 
 import json
+import os
+import stat
 import sys
 from pathlib import Path
 
-from ..results.certificate import failure_lines
+from ..results.certificate import failure_lines, verify_document
 from ..results.plan import Plan
 from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, add_quiet_argument, say
 
 #: The keys without which a mapping is not a plan at all (exit 2 rather than a failed check).
 PLAN_KEYS = ("status", "com_path", "footholds", "steps")
+#: Largest plan.json read [bytes]: 256 MiB (a plan of thousands of steps with their landscapes
+#: is tens of MB); a larger file is refused before it is read.
+MAX_PLAN_BYTES = 256 * 1024 * 1024
 
 
 def register(sub) -> None:
@@ -26,19 +32,70 @@ def register(sub) -> None:
     p.set_defaults(func=run)
 
 
+def _read_bytes(path: Path) -> tuple[bytes | None, str]:
+    """The file's bytes, or None and why not: only a regular file of at most
+    :data:`MAX_PLAN_BYTES` is read (a FIFO, a device such as /dev/zero or a socket is refused
+    before it is read; the open does not block)."""
+    def irregular(mode: int) -> str:
+        kind = ("a directory" if stat.S_ISDIR(mode) else "a FIFO" if stat.S_ISFIFO(mode) else
+                "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else
+                "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+        return f"{path}: cannot read: {kind}, not a regular file; give a plan.json file"
+
+    try:
+        mode = path.stat().st_mode
+        if not stat.S_ISREG(mode):
+            return None, irregular(mode)
+        # Non-blocking: a file swapped for a FIFO after the check cannot hang the open.
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+        with open(fd, "rb") as fh:
+            info = os.fstat(fh.fileno())
+            if not stat.S_ISREG(info.st_mode):
+                return None, irregular(info.st_mode)
+            if info.st_size > MAX_PLAN_BYTES:
+                return None, (f"{path}: cannot read: {info.st_size} bytes, over the "
+                              f"{MAX_PLAN_BYTES} byte limit of a plan.json")
+            raw = fh.read(MAX_PLAN_BYTES + 1)
+    except OSError as exc:
+        return None, f"{path}: cannot read: {exc.strerror or exc}"
+    if len(raw) > MAX_PLAN_BYTES:
+        return None, f"{path}: cannot read: over the {MAX_PLAN_BYTES} byte limit of a plan.json"
+    return raw, ""
+
+
 def read(path: Path) -> tuple[dict | None, str]:
     """The plan.json mapping, or None and why it is not one."""
+    raw, why = _read_bytes(path)
+    if raw is None:
+        return None, why
     try:
-        text = path.read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
-        return None, f"{path}: cannot read: {exc.strerror if isinstance(exc, OSError) else exc}"
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        return None, f"{path}: cannot read: {exc}"
     try:
         data = json.loads(text)
-    except json.JSONDecodeError as exc:
+    except (json.JSONDecodeError, RecursionError) as exc:
         return None, f"{path}: not JSON: {exc}"
     if not isinstance(data, dict) or not all(k in data for k in PLAN_KEYS):
         return None, f"{path}: not a plan object (plan.json needs {', '.join(PLAN_KEYS)})"
     return data, ""
+
+
+def _document_report(data: dict, why: str) -> dict:
+    """The certificate of the document alone (:func:`verify_document`), for a plan.json that
+    :meth:`Plan.from_dict` cannot rebuild: it fails, naming every field missing or not of its
+    type (and ``why``, when it names none)."""
+    failed = {"value": None, "tolerance": None, "sense": "<=", "ok": False, "enforced": True,
+              "note": why}
+    try:
+        report = verify_document(data)
+    except Exception as exc:  # noqa: BLE001 - never a traceback for a hostile document
+        failed["note"] = f"{why}; the certificate could not read it: {type(exc).__name__}: {exc}"
+        return {"ok": False, "checks": {"plan": failed}}
+    if report["ok"]:
+        report["ok"] = False
+        report["checks"]["plan"] = failed
+    return report
 
 
 def run(args) -> int:
@@ -48,11 +105,10 @@ def run(args) -> int:
         print(why, file=sys.stderr)
         return EXIT_SPEC
     try:
-        plan = Plan.from_dict(data)
-    except Exception as exc:  # noqa: BLE001 - any unreadable field: the file is not a plan
-        print(f"{path}: not a readable plan: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return EXIT_SPEC
-    report = plan.verify().verification
+        report = Plan.from_dict(data).verify().verification
+    except Exception as exc:  # noqa: BLE001 - a field the plan cannot be rebuilt from
+        # the certificate reads the document itself, field by field, and names what is wrong
+        report = _document_report(data, f"not a readable plan: {type(exc).__name__}: {exc}")
     if report["ok"]:
         say(f"{path}: certificate holds ({len(report['checks'])} checks, "
             f"{report['seconds']:.3f} s)", args.quiet)

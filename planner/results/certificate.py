@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SpecError
+from ..geometry.terrain import Terrain
 from ..model.dynamics import G
 from ..model.limits import Candidates, Stance
 from ..spec.loader import load_problem
@@ -87,6 +88,9 @@ ENERGY_ATOL = 1e-12
 #: (only when the spec's methods are exact and root; otherwise the methods differ by design).
 RECORD_COST_FACTOR = 100.0
 
+#: Fields the ``document`` check names (and ``failure_lines`` prints, one line each) [-].
+DOCUMENT_FIELDS = 20
+
 _check = check
 
 # -- the checks -----------------------------------------------------------------------------
@@ -120,6 +124,42 @@ def corridor_margin(path, terrain, c_min: float, c_max: float, per_segment: int 
     ter = np.asarray(terrain.height(pts[:, 0]), float)
     margin = np.minimum(pts[:, 1] - ter - c_min, ter + c_max - pts[:, 1])
     return float(margin.min())
+
+
+def keep_out_zones(terrain, margin: float, max_slope: float | None) -> list[tuple[float, float]]:
+    """The open x-intervals [m] a foothold after F0 must keep out of: every no-step zone and,
+    with ``max_slope``, every terrain piece steeper than it (``|slope| > max_slope``), each
+    widened by ``margin`` on both sides. The certificate's own copy of the planner's keep-out
+    rule (docs/math.md section 6), written out here on purpose."""
+    zones = [(float(a) - margin, float(b) + margin) for a, b in terrain.no_step]
+    if max_slope is not None:
+        pts = np.asarray(terrain.points, float)
+        for k in range(len(pts) - 1):
+            (xa, za), (xb, zb) = pts[k], pts[k + 1]
+            if xb > xa and abs((zb - za) / (xb - xa)) > max_slope:
+                zones.append((float(xa) - margin, float(xb) + margin))
+    return zones
+
+
+def foot_margin_check(fh: np.ndarray, terrain, robot, x_range, steps, scale: float) -> dict:
+    """``foot_margin``: the deepest intrusion [m] of a foothold after F0 into a keep-out zone
+    (:func:`keep_out_zones` with ``robot.foot_margin`` and ``robot.friction``) or outside the
+    CoM path's x-range; 0 when none intrudes. A terrain that is not a :class:`Terrain` keeps
+    its own foothold rules (the planner applies no margin to it): reported only."""
+    margin, mu = float(robot.foot_margin), robot.friction
+    if not isinstance(terrain, Terrain):
+        return _check(None, None, enforced=False, field="spec.robot.foot_margin",
+                      note=f"terrain {type(terrain).__name__} keeps its own foothold rules")
+    zones = keep_out_zones(terrain, margin, None if mu is None else float(mu))
+    x0, x1 = (float(v) for v in x_range)
+    w = Worst()
+    for i in range(1, len(fh)):
+        x = float(fh[i, 0])
+        depth = max([min(x - a, b - x) for a, b in zones] + [x0 - x, x - x1])
+        if depth > 0.0:
+            w.see(depth, _foot_field(i, steps), "spec.robot.foot_margin")
+    return w.entry(rounding(1e-12, scale), margin=margin,
+                   max_slope=None if mu is None else float(mu))
 
 
 def _stance_state(path, foot, y):
@@ -238,7 +278,7 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
     notes: list[str] = []
     if problem is None and isinstance(data, dict) and "spec" in data:
         try:
-            problem = load_problem(data["spec"])
+            problem = load_problem(data["spec"], budget=False)   # verifying does not solve
             checks["spec"] = check(1.0, None, field="spec")
         except SpecError as exc:
             checks["spec"] = check(None, None, field="spec", note=f"not a valid problem: {exc}")
@@ -250,9 +290,11 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
     path = doc.path
     if path is None:
         checks["document"] = _document_check(doc)
-        checks["com_path"] = check(None, None, field="com_path", note="no readable CoM path")
+        where, why, value, tol = doc.path_problem or ("com_path", "no readable CoM path",
+                                                      None, None)
+        checks["com_path"] = check(value, tol, field=where, note=why)
         return _report(checks, [], [], [], [], None, rtol, atol, t_start,
-                       ["no readable CoM path: nothing integrated"])
+                       [f"{why}: nothing integrated"])
     pts = np.concatenate([np.asarray(seg.p0, float) for seg in path.segments] +
                          [np.asarray(path.segments[-1].p1, float)])
     scale = max(1.0, float(np.max(np.abs(pts))))       # [m] positions are held relative to it
@@ -305,7 +347,9 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
         traj.failure = "the first foothold lies outside the CoM path, or its apex velocity is missing"
 
     n = len(steps)
-    checks["integration"] = _check(float(completed), float(n), ">=")
+    checks["integration"] = _check(float(completed), float(n), ">=",
+                                   field=steps[completed].where if completed < n else None,
+                                   note=traj.failure or None)
     checks["dynamics_residual"] = _check(traj.residual, DYNAMICS_RESIDUAL_TOL + traj.roundoff,
                                          roundoff=traj.roundoff)
     checks["transition_position"] = _check(
@@ -374,6 +418,7 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
         allowed = np.asarray(terrain.allowed(fh[:, 0]), bool).reshape(-1)
         checks["footholds_allowed"] = _check(float(np.sum(~allowed)), 0.0, field=(
             _foot_field(int(np.argmin(allowed)), steps) if not allowed.all() else None))
+        checks["foot_margin"] = foot_margin_check(fh, terrain, robot, path.x_range, steps, scale)
         lo, hi = robot.step_length
         lengths = np.diff(fh[:, 0])
         excess = np.maximum(lo - lengths, lengths - hi)
@@ -409,7 +454,8 @@ def _document_check(doc) -> dict:
     """Every field the certificate reads was there and a number (``fields``: the first 20)."""
     missing = list(dict.fromkeys(doc.missing))
     return _check(float(len(missing)), 0.0, field=missing[0] if missing else None,
-                  fields=missing[:20], note="missing or not a number" if missing else None)
+                  fields=missing[:DOCUMENT_FIELDS],
+                  note="missing or not of its type" if missing else None)
 
 
 def _foot_field(i: int, steps) -> str:
@@ -439,6 +485,7 @@ def _report(checks, transitions, apexes, stances, energies, traj, rtol, atol, t_
         "energies": energies,
         "integrator": {"method": "DOP853", "rtol": float(rtol), "atol": float(atol),
                        "evaluations": 0 if traj is None else traj.evaluations,
+                       "max_leg_evaluations": 0 if traj is None else traj.max_leg_evaluations,
                        "residual_samples": 0 if traj is None else traj.residual_samples},
         "seconds": time.perf_counter() - t_start,
     }

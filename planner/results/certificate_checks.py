@@ -79,10 +79,19 @@ class Worst:
 
 
 def failure_lines(report: dict[str, Any]) -> list[str]:
-    """One line per failed enforced check: name, field, value vs tolerance, and any note."""
+    """One line per failed enforced check: name, field, value vs tolerance, and any note; the
+    ``document`` check gives one line per field it names (missing or not of its type)."""
     lines = []
     for name, c in report.get("checks", {}).items():
         if not c.get("enforced") or c.get("ok"):
+            continue
+        fields = c.get("fields")
+        if name == "document" and fields:
+            # one line per field missing or not of its type
+            lines += [f"{name} at {f}: missing or not of its type" for f in fields]
+            if c.get("value") is not None and c["value"] > len(fields):
+                lines.append(f"{name}: {int(c['value']) - len(fields)} more fields missing or "
+                             "not of their type")
             continue
         where = f" at {c['field']}" if c.get("field") else ""
         against = f" (against {c['against']})" if c.get("against") else ""

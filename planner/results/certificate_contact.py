@@ -19,14 +19,21 @@ from .certificate_checks import Worst, check
 
 #: Relative mismatch allowed between a recorded friction ratio or normal force (the planner's,
 #: at its nodes) and the certificate's (on the integrated samples, between the nodes too) [-].
-#: The extremes can fall between the nodes, at a path joint where d2z/dx2 jumps: measured up to
-#: 1e-3 (stairs' normal force) on the shipped plans.
-CONTACT_RTOL = 1e-2
+#: With each half-stance measured on its own side of a path joint (a sample on a joint up to
+#: rounding taken on it), the disagreement measured on the shipped plans (planners greedy, with
+#: foot_search grid and nlp, dp and nlp) is at most 1e-5 (normal force) and 5e-15 (friction
+#: ratio): a margin of 200 and more.
+CONTACT_RTOL = 2e-3
 #: Absolute slack on the same [-, G]: where a measure is near zero.
 CONTACT_ATOL = 1e-6
 #: Slack on the clearance [m]: the planner's nodes and the certificate's samples are different
-#: instants of the stance.
-CLEARANCE_TOL = 2e-3
+#: instants of the stance (measured: at most 3e-15 m on the shipped plans).
+CLEARANCE_TOL = 5e-4
+
+
+#: A sample within this of a path joint [m, relative to max(1, |x|)] is on the joint: an
+#: integration leg ends there at an event, up to rounding.
+JOINT_TOL = 1e-12
 
 
 def _half_stance(path, foot, t_y, front: bool, joint_side: float):
@@ -35,7 +42,8 @@ def _half_stance(path, foot, t_y, front: bool, joint_side: float):
 
     d2z/dx2 jumps at a path joint, so the side matters there: the half-stance before the apex
     lies left of the foot, the one after it right of the foot (samples that round past the foot
-    by an ulp are taken at the foot), and a sample exactly on a joint is taken on the piece
+    by an ulp are taken at the foot), and a sample on a joint (up to :data:`JOINT_TOL`: an
+    integration leg ends there, at an event) is taken on the piece
     towards ``joint_side`` (-inf: the one before, +inf: the one after). A foot on a joint,
     placed there up to rounding, leaves either side possible for the planner's nodes: the
     check accepts the measure of either."""
@@ -44,8 +52,12 @@ def _half_stance(path, foot, t_y, front: bool, joint_side: float):
     keep = x <= foot[0] + 1e-12 if front else x >= foot[0] - 1e-12
     x, xd = x[keep], xd[keep]
     at = np.minimum(x, foot[0]) if front else np.maximum(x, foot[0])
-    joint = np.isin(at, np.asarray(path.x_breaks, float)[1:-1])
-    at = np.where(joint, np.nextafter(at, joint_side), at)
+    # a sample on a joint up to rounding (an integration leg ends there, at an event) is on it
+    joints = np.asarray(path.x_breaks, float)[1:-1]
+    if joints.size and at.size:
+        near = joints[np.argmin(np.abs(at[:, None] - joints[None, :]), axis=1)]
+        joint = np.abs(at - near) <= JOINT_TOL * np.maximum(1.0, np.abs(near))
+        at = np.where(joint, np.nextafter(near, joint_side), at)
     g, dg, d2g = (np.asarray(v, float) for v in path.derivatives(at))
     px, pz = float(foot[0]), float(foot[1])
     xdd = (x - px) * (d2g * xd**2 + G) / (g - pz - (x - px) * dg)
@@ -78,6 +90,29 @@ def measure(path, foot, halves, terrain) -> tuple[float, float, float]:
     return ratio, normal_min, clearance
 
 
+def _value(v) -> float:
+    """A contact number as written: a JSON number, or null (infinite); anything else, such as
+    a number given as a string, is NaN."""
+    if v is None:
+        return math.inf
+    if isinstance(v, bool) or not isinstance(v, (int, float)):
+        return math.nan
+    return float(v)
+
+
+def read_measure(doc, rec: dict, key: str, where: str) -> float:
+    """``rec[key]``, read strictly: null only for the friction ratio (an infinite ratio, a
+    pulling foot); a missing or non-number value (a string, a bool, null elsewhere) is
+    recorded as missing (check ``document``) and read as NaN."""
+    v = _value(rec.get(key)) if key in rec else math.nan
+    if math.isinf(v) and (rec.get(key) is not None or key == "max_friction_ratio"):
+        return v
+    if math.isnan(v) or math.isinf(v):
+        doc.missing.append(f"{where}.{key}")
+        return math.nan
+    return v
+
+
 def contact_checks(doc, path, feet, samples, terrain) -> dict[str, dict]:
     """``contact``: every step's recorded contact measures against the certificate's, and the
     plan's (the worst over its steps) against its steps'. Plans without the records (a user's
@@ -100,11 +135,9 @@ def contact_checks(doc, path, feet, samples, terrain) -> dict[str, dict]:
 
         def error(key: str, i: int, relative: bool) -> float:
             """The record's mismatch with the nearer of the two one-sided measures."""
-            got = rec.get(key)
-            if got is None:              # null: an infinite friction ratio, or missing
-                if key != "max_friction_ratio":
-                    return math.nan
-                got = math.inf
+            got = read_measure(doc, rec, key, where)
+            if math.isnan(got):
+                return math.nan
             errs = []
             for m in sides:
                 want = m[i]
@@ -127,10 +160,9 @@ def contact_checks(doc, path, feet, samples, terrain) -> dict[str, dict]:
         measured = [r for r in records if r is not None]
         for key, pick in (("max_friction_ratio", max), ("min_normal_force", min),
                           ("min_leg_clearance", min)):
-            values = [math.inf if r.get(key) is None else float(r.get(key)) for r in measured]
-            want = pick(values)
-            got = top.get(key)
-            got = math.inf if got is None else float(got)
+            values = [_value(r.get(key)) for r in measured]
+            want = math.nan if any(math.isnan(v) for v in values) else pick(values)
+            got = read_measure(doc, top, key, "contact")
             overall.see(0.0 if got == want else abs(got - want), f"contact.{key}",
                         f"the worst of steps[].contact.{key}")
     else:

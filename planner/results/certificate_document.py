@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..compath.planning import d2z_bound
 from ..geometry.hermite import HermiteSegment
 from ..geometry.path import ComPath
 from .certificate_checks import Worst, check, rounding
@@ -30,6 +31,10 @@ LENGTH_RTOL = 1e-9
 #: Relative mismatch allowed between the reported ``max_abs_d2z`` / ``max_curvature`` and the
 #: certificate's own dense samples (both are sampled maxima, on different grids) [-].
 SHAPE_RTOL = 1e-2
+#: Largest |tangent| of a path piece, in units of its chord |p1 - p0| [-]: the planner's pieces
+#: stay within 2 (measured on the shipped plans); a longer tangent makes the piece loop or its
+#: graph degenerate, and the certificate does not integrate such a path.
+MAX_TANGENT_RATIO = 1e3
 #: Ties of the selection score (the planner's rule: 1e-12 plus 1e-9 of the largest |score| in the
 #: landscape), and slack on it.
 TIE_ATOL, TIE_RTOL = 1e-12, 1e-9
@@ -65,6 +70,8 @@ class Document:
 
     data: dict
     missing: list[str] = field(default_factory=list)
+    #: (field, why, value, tolerance) when the CoM path is unusable though its numbers are there
+    path_problem: tuple | None = None
 
     # -- typed reads ---------------------------------------------------------------------------
     def number(self, obj, key, where: str) -> float:
@@ -76,14 +83,12 @@ class Document:
         return float(value)
 
     def point(self, value, where: str) -> np.ndarray:
-        try:
-            out = np.array(value, float).reshape(2)
-        except (TypeError, ValueError):
+        """Two finite JSON numbers (not strings, not bools), or NaNs and ``where`` missing."""
+        if not (isinstance(value, list) and len(value) == 2 and
+                all(_is_kind(v, float) for v in value)):
             self.missing.append(where)
             return np.full(2, math.nan)
-        if not np.all(np.isfinite(out)):
-            self.missing.append(where)
-        return out
+        return np.array(value, float)
 
     def mapping(self, obj, key, where: str, required: bool = True) -> dict | None:
         value = obj.get(key) if isinstance(obj, dict) else None
@@ -101,6 +106,80 @@ class Document:
             return None
         return value
 
+    def typed(self, obj, key, where: str, kinds, required: bool = True, null: bool = False):
+        """``obj[key]`` when it is one of ``kinds`` (never a bool for a number kind, a finite
+        float); recorded as missing otherwise. ``required``: absence is missing too; ``null``:
+        null is allowed."""
+        name = f"{where}.{key}" if where else str(key)
+        if not isinstance(obj, dict) or key not in obj:
+            if required:
+                self.missing.append(name)
+            return None
+        value = obj[key]
+        if value is None and null:
+            return None
+        if not _is_kind(value, kinds):
+            self.missing.append(name)
+            return None
+        return value
+
+    def items(self, values, where: str, kinds, null: bool = False) -> None:
+        """Every element of the list ``values`` one of ``kinds`` (``null``: or None)."""
+        for i, v in enumerate(values):
+            if not ((v is None and null) or _is_kind(v, kinds)):
+                self.missing.append(f"{where}[{i}]")
+
+    def fields(self) -> None:
+        """The fields that only describe how the plan was made (timings, solver reports,
+        messages): not checked against anything, but of their type, as plan.json says."""
+        d = self.data
+        self.typed(d, "problem", "", str)
+        self.typed(d, "message", "", str, required=False)
+        self.typed(d, "verification", "", dict, required=False, null=True)
+        self._numbers_mapping(d, "timings", "")
+        self._strings(d, "warnings", "")
+        com = d.get("com_path") if isinstance(d.get("com_path"), dict) else {}
+        self.typed(d, "schema_version", "", str, required=False)
+        self.typed(d, "planner_version", "", str, required=False)
+        if planned_path(com):
+            self.typed(com, "family_length", "com_path", float)
+            self._numbers_mapping(com, "seconds", "com_path")
+            self.typed(com, "nlp_length", "com_path", float, null=True)
+            self.typed(com, "nlp_status", "com_path", str, null=True)
+            z = self.typed(com, "waypoint_z", "com_path", list)
+            if z is not None:
+                self.items(z, "com_path.waypoint_z", float)
+        for k, s in enumerate(d.get("steps") if isinstance(d.get("steps"), list) else []):
+            if not isinstance(s, dict):
+                continue
+            where = f"steps[{k}]"
+            self.typed(s, "index", where, int)
+            self._strings(s, "warnings", where)
+            grid = s.get("grid")
+            if isinstance(grid, dict):
+                self.typed(grid, "evaluated", f"{where}.grid", int)
+                self.typed(grid, "seconds", f"{where}.grid", float)
+            nlp = s.get("nlp")
+            if isinstance(nlp, dict):
+                w = f"{where}.nlp"
+                self.typed(nlp, "status", w, str)
+                self.typed(nlp, "seconds", w, float)
+                self.typed(nlp, "solves", w, int)
+                self.typed(nlp, "iterations", w, int)
+                self.typed(nlp, "used", w, bool)
+                self._strings(nlp, "statuses", w)
+
+    def _numbers_mapping(self, obj, key, where: str) -> None:
+        m = self.typed(obj, key, where, dict, required=False)
+        for name, v in (m or {}).items():
+            if not _is_kind(v, float):
+                self.missing.append(f"{where}.{key}.{name}" if where else f"{key}.{name}")
+
+    def _strings(self, obj, key, where: str) -> None:
+        values = self.typed(obj, key, where, list, required=False)
+        if values is not None:
+            self.items(values, f"{where}.{key}" if where else key, str)
+
     # -- the plan ------------------------------------------------------------------------------
     def read(self) -> None:
         d = self.data
@@ -116,9 +195,13 @@ class Document:
         if not isinstance(cost_function, str):
             self.missing.append("cost_function")
         self.cost_function = cost_function if isinstance(cost_function, str) else None
-        self.planner = d.get("planner", "greedy")
+        planner = d.get("planner")
+        if not isinstance(planner, str):
+            self.missing.append("planner")
+        self.planner = planner if isinstance(planner, str) else None
         self.path = self._path()
         self.steps = [self._step(s, k) for k, s in enumerate(self.array(d, "steps", "") or [])]
+        self.fields()
 
     def _path(self) -> ComPath | None:
         com = self.mapping(self.data, "com_path", "")
@@ -134,7 +217,23 @@ class Document:
             pts = [self.point(seg.get(n), f"{where}.{n}") for n in ("p0", "p1", "m0", "m1")]
             if not all(np.all(np.isfinite(p)) for p in pts):
                 return None
-            pieces.append(HermiteSegment.make(*pts))
+            chord = float(np.hypot(*(pts[1] - pts[0])))
+            for name, m in (("m0", pts[2]), ("m1", pts[3])):
+                ratio = float(np.hypot(*m)) / chord if chord > 0 else math.inf
+                if not ratio <= MAX_TANGENT_RATIO:
+                    # such a piece loops or is numerically degenerate: not integrated (the
+                    # integration in time would take without bound)
+                    why = (f"|{name}| / |p1 - p0| (chord {chord:.3g} m): a degenerate piece, "
+                           "not integrated")
+                    self.path_problem = (f"{where}.{name}", why, ratio, MAX_TANGENT_RATIO)
+                    return None
+            piece = HermiteSegment.make(*pts)
+            with np.errstate(all="ignore"):
+                finite = bool(np.all(np.isfinite(piece.coefficients())))
+            if not finite:
+                self.path_problem = (where, "its polynomial overflows: not integrated", None, None)
+                return None
+            pieces.append(piece)
         if not pieces:
             if segments == []:
                 self.missing.append("com_path.segments")
@@ -172,6 +271,39 @@ class Document:
                     else ())
 
 
+#: The fields of a planned path's report (``com_path``): any of them marks the path planned,
+#: and then all are read (a path the caller gave has none).
+PLANNED_PATH_KEYS = ("family_length", "nlp_length", "method_used", "nlp_status", "waypoint_z")
+
+
+def planned_path(com: dict) -> bool:
+    """Whether ``com_path`` reports a planned path (any of :data:`PLANNED_PATH_KEYS`)."""
+    return isinstance(com, dict) and any(k in com for k in PLANNED_PATH_KEYS)
+
+
+def _is_kind(value, kinds) -> bool:
+    """``value`` is of one of ``kinds``: ``float`` is any finite JSON number, ``int`` an
+    integer (a float without a fraction too, within 2**53), ``bool`` only true/false."""
+    kinds = kinds if isinstance(kinds, tuple) else (kinds,)
+    for kind in kinds:
+        if kind is bool:
+            if isinstance(value, bool):
+                return True
+        elif isinstance(value, bool):
+            continue
+        elif kind is float:
+            if isinstance(value, (int, float)) and math.isfinite(float(value)):
+                return True
+        elif kind is int:
+            if isinstance(value, int) and abs(value) <= 2**53 or (
+                    isinstance(value, float) and math.isfinite(value) and value.is_integer()
+                    and abs(value) <= 2**53):
+                return True
+        elif isinstance(value, kind):
+            return True
+    return False
+
+
 def read_document(data: dict) -> Document:
     doc = Document(data)
     doc.read()
@@ -206,11 +338,33 @@ def copy_checks(doc: Document, length_scale: float) -> dict[str, dict]:
     scale = max(1.0, math.fsum(abs(s.cost) for s in steps if math.isfinite(s.cost)))
     out["total_cost"] = check(abs(doc.total_cost - total) / scale, COPY_RTOL, field="total_cost",
                               against="the sum of steps[*].cost")
+    if planned_path(doc.com_path):
+        out["path_method_length"] = method_length_check(doc)
     if doc.path is not None:
         own = arc_length(doc.path)
         out["path_length"] = check(abs(doc.path_length - own) / max(own, 1e-300), LENGTH_RTOL,
                                    field="com_path.length", against="the pieces' arc length")
     return out
+
+
+def method_length_check(doc: Document) -> dict:
+    """A planned path's ``com_path.length`` is the length of the method it used
+    (``method_used``: ``nlp_length`` or ``family_length``), relative, and the NLP's path was
+    kept only when not longer than the family's (``family_length >= nlp_length - 1e-12``)."""
+    com = doc.com_path
+    method = com.get("method_used")
+    w = Worst()
+    if method not in ("nlp", "family"):
+        doc.missing.append("com_path.method_used")
+        w.see(math.nan, "com_path.method_used", "nlp or family")
+        return w.entry(LENGTH_RTOL)
+    used = doc.number(com, f"{method}_length", "com_path")
+    w.see(_rel(doc.path_length, used), "com_path.length", f"com_path.{method}_length")
+    if method == "nlp":
+        family = doc.number(com, "family_length", "com_path")
+        w.see(0.0 if family >= used - 1e-12 else math.inf, "com_path.family_length",
+              "com_path.nlp_length - 1e-12 (the NLP's path is kept only when not longer)")
+    return w.entry(LENGTH_RTOL)
 
 
 def arc_length(path: ComPath, panels: int = 8, nodes: int = 16) -> float:
@@ -248,11 +402,13 @@ def shape_checks(doc: Document, problem) -> dict[str, dict]:
         w.see(abs(doc.number(com, key, "com_path") - mine) / max(mine, 1e-9), f"com_path.{key}",
               "the certificate's samples")
     out["path_shape"] = w.entry(SHAPE_RTOL)
-    bound = None if problem is None else problem.com_path.max_d2z
-    if isinstance(bound, (int, float)) and not isinstance(bound, bool):
+    spec_bound = None if problem is None else problem.com_path.max_d2z
+    if spec_bound is not None and not isinstance(spec_bound, bool):
+        # "auto" follows from the gait (the planner's own resolution: G / v_max^2 times a factor)
+        bound = d2z_bound(spec_bound, problem.gait)
         out["path_d2z_bound"] = check(own["max_abs_d2z"], float(bound) * (1.0 + 1e-3),
                                       field="com_path.max_abs_d2z",
-                                      against="spec.com_path.max_d2z")
+                                      against="spec.com_path.max_d2z", bound=float(bound))
     return out
 
 
@@ -274,6 +430,12 @@ def spec_checks(doc: Document, problem, length_scale: float) -> dict[str, dict]:
     out.update(transition_window_checks(doc, gait, tol))
     out["max_steps"] = check(float(len(steps)), float(gait.max_steps), field="steps",
                              against="spec.gait.max_steps")
+    # the planner that made the plan is the spec's (it decides which records are checked)
+    same = doc.planner is not None and doc.planner == problem.solver.planner
+    out["planner"] = check(0.0 if same else 1.0, 0.0, field="planner",
+                           against="spec.solver.planner",
+                           note=None if same else f"{doc.planner!r} vs "
+                                                  f"{problem.solver.planner!r}")
     if path is None:
         return out
     return out | path_spec_checks(doc, problem, tol)
@@ -353,7 +515,7 @@ def path_spec_checks(doc: Document, problem, tol: float) -> dict[str, dict]:
     path = doc.path
     # the path: from the start waypoint, through every waypoint
     source = "none" if doc.com_path.get("planned") is False else \
-        "planned" if "family_length" in doc.com_path else "given"
+        "planned" if planned_path(doc.com_path) else "given"
     cp = problem.com_path
     x0, x1 = path.x_range
     pos, head = Worst(), Worst()
@@ -440,10 +602,15 @@ def record_checks(doc: Document, problem, length_scale: float, exact_costs: dict
                 elif not used and not (np.allclose(n_to, g_to, 0, tol) and _same(n_cost, g_cost)):
                     bad.append(f"{w}.nlp: unused but not the grid's foot and cost")
                 elif used:
+                    # the planner's rule: used only when it beats the grid's score by more than
+                    # the step's tie tolerance (of the landscape's largest |score|)
                     gs = g_cost - weight * (g_to[0] - s.back[0])
                     ns = n_cost - weight * (n_to[0] - s.back[0])
-                    if not ns <= gs + TIE_ATOL + TIE_RTOL * abs(gs):
-                        bad.append(f"{w}.nlp.cost: used, but its score {ns} is above the grid's {gs}")
+                    scores = [gs] if land is None else land[2] - weight * (land[0] - s.back[0])
+                    gain = TIE_ATOL + TIE_RTOL * _score_scale(scores)
+                    if not ns < gs - gain * (1.0 - 1e-6):
+                        bad.append(f"{w}.nlp.cost: used, but its score {ns} does not beat the "
+                                   f"grid's {gs} by the tie tolerance {gain:.3g}")
                 chosen_to, chosen_cost, chosen_name = n_to, n_cost, "nlp"
             if greedy:
                 if np.allclose(s.front, chosen_to, 0, tol):
@@ -463,6 +630,13 @@ def record_checks(doc: Document, problem, length_scale: float, exact_costs: dict
                                                         else "") if bad else None)}
 
 
+def _score_scale(scores) -> float:
+    """The largest finite |score| (0 when none is finite): the planner's tie scale."""
+    sc = np.abs(np.asarray(scores, float))
+    sc = sc[np.isfinite(sc)]
+    return float(sc.max()) if sc.size else 0.0
+
+
 def _same(a: float, b: float) -> bool:
     return bool(abs(a - b) <= COPY_RTOL * max(1.0, abs(a), abs(b)))
 
@@ -474,13 +648,22 @@ def _landscape(doc: Document, s: Step, problem, tol: float, bad: list[str]):
     if land is None:
         return None
     w = f"{s.where}.landscape"
-    try:
-        lx, lz = (np.array(land[n], float).reshape(-1) for n in ("x", "z"))
-        lc = np.array([math.nan if c is None else c for c in land["cost"]], float).reshape(-1)
-        lr = np.array(land["reason"], int).reshape(-1)
-    except (KeyError, TypeError, ValueError):
-        bad.append(f"{w}: unreadable")
-        return None
+    arrays = {}
+    for name, kind, null in (("x", float, False), ("z", float, False), ("cost", float, True),
+                             ("reason", int, False)):
+        values = doc.typed(land, name, w, list)
+        if values is None:
+            bad.append(f"{w}.{name}: unreadable")
+            return None
+        before = len(doc.missing)
+        doc.items(values, f"{w}.{name}", kind, null=null)
+        if len(doc.missing) > before:
+            bad.append(f"{w}.{name}: unreadable")
+            return None
+        arrays[name] = values
+    lx, lz = (np.array(arrays[n], float).reshape(-1) for n in ("x", "z"))
+    lc = np.array([math.nan if c is None else c for c in arrays["cost"]], float).reshape(-1)
+    lr = np.array([int(r) for r in arrays["reason"]], np.int64).reshape(-1)
     if not len(lx) == len(lz) == len(lc) == len(lr):
         bad.append(f"{w}: arrays of lengths {len(lx)}, {len(lz)}, {len(lc)}, {len(lr)}")
         return None

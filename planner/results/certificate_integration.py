@@ -28,6 +28,21 @@ _FD_FRACTIONS = (0.25, 0.5, 0.75)  # where, inside each integrator step, residua
 FD_ROUNDOFF_GAIN = 2.0 * 64.0 / 12.0
 
 
+#: Most right-hand-side evaluations of one leg [-]: a leg of a shipped plan takes at most about
+#: 400 (``max_leg_evaluations`` in the report); a leg that needs more than this (a hostile
+#: path: a piece nearly vertical, a foot almost under a singular lever) fails check
+#: ``integration`` instead of running for minutes (20 000 evaluations take about 0.5 s).
+MAX_LEG_EVALUATIONS = 20_000
+#: And on average over the legs so far [-]: the whole integration takes at most
+#: ``MAX_LEG_EVALUATIONS + MEAN_LEG_EVALUATIONS * legs`` evaluations, so that a plan of many
+#: steps, each just under the cap, cannot run for minutes either.
+MEAN_LEG_EVALUATIONS = 2_000
+
+
+class _TooManyEvaluations(Exception):
+    """A leg exceeded :data:`MAX_LEG_EVALUATIONS`."""
+
+
 class PieceGraph:
     """g, g', g'' of one Hermite piece at scalar x, by a safeguarded Newton solve of X(s) = x."""
 
@@ -95,6 +110,7 @@ class Trajectory:
         self.breaks = np.asarray(path.x_breaks, float)
         self.t, self.y = 0.0, None        # y = (x, xd)
         self.evaluations = 0
+        self.max_leg_evaluations = 0      # the most evaluations of one leg
         self.residual = 0.0               # largest residual of eq. (5) [m/s^2]
         self.roundoff = 0.0               # largest round-off bound of that residual [m/s^2]
         self.residual_samples = 0
@@ -122,8 +138,14 @@ class Trajectory:
         xa, xda = float(self.y[0]), float(self.y[1])
         graph = PieceGraph(self.path.coeffs[self._piece(xa, xb)])
         ub = xb - px
+        count = [0]
+        cap = min(MAX_LEG_EVALUATIONS, MAX_LEG_EVALUATIONS - self.evaluations
+                  + MEAN_LEG_EVALUATIONS * (len(self.legs) + 1))
 
         def rhs(_t, y):
+            count[0] += 1
+            if count[0] > cap:
+                raise _TooManyEvaluations
             u, xd = y
             g, dg, d2g = graph(px + u)
             return [xd, u * (d2g * xd * xd + G) / (g - pz - u * dg)]
@@ -137,10 +159,18 @@ class Trajectory:
         reach.terminal, reach.direction = True, 1.0
         stall.terminal, stall.direction = True, -1.0
         span = 100.0 * (1.0 + (xb - xa) / max(xda, 1e-3))   # [s] generous: an event ends it
-        sol = solve_ivp(rhs, (self.t, self.t + span), [xa - px, xda], method="DOP853",
-                        rtol=self.rtol, atol=[self.atol + self.rtol * _LENGTH, self.atol],
-                        events=(reach, stall), dense_output=True)
+        try:
+            sol = solve_ivp(rhs, (self.t, self.t + span), [xa - px, xda], method="DOP853",
+                            rtol=self.rtol, atol=[self.atol + self.rtol * _LENGTH, self.atol],
+                            events=(reach, stall), dense_output=True)
+        except _TooManyEvaluations:
+            self.evaluations += count[0]
+            self.failure = (f"stance {stance} on foot ({px:.4f}, {pz:.4f}) m did not reach "
+                            f"x={xb:.6f} m within {cap} evaluations (the certificate's cap "
+                            "on the integration's work)")
+            return False
         self.evaluations += int(sol.nfev)
+        self.max_leg_evaluations = max(self.max_leg_evaluations, int(sol.nfev))
         if sol.status != 1 or len(sol.t_events[0]) == 0:
             why = ("the CoM stopped (xd = 0)" if len(sol.t_events[1]) else
                    f"not reached in {span:.3g} s" if sol.status == 0 else sol.message)

@@ -231,7 +231,8 @@ def plan_to_dict(plan, reproducible: bool = False) -> dict[str, Any]:
 
 def plan_fields_from_dict(data: dict[str, Any]) -> dict[str, Any]:
     """The constructor arguments of a :class:`~planner.results.plan.Plan` from plan.json."""
-    problem = load_problem(data["spec"]) if "spec" in data else None
+    # the plan is read back, not solved: its spec is not held to the solve budget
+    problem = load_problem(data["spec"], budget=False) if "spec" in data else None
     steps = tuple(step_from_dict(d) for d in data["steps"])
     report = path_report_from_dict(data["com_path"])
     return dict(problem=problem, name=data["problem"], status=data["status"],

@@ -30,7 +30,7 @@ _TOP_OPTIONAL = ("name", "solver")
 
 
 def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
-                 source: str | os.PathLike | None = None) -> Problem:
+                 source: str | os.PathLike | None = None, budget: bool = True) -> Problem:
     """Load and validate a problem spec.
 
     Parameters
@@ -42,6 +42,10 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
         With a mapping: the file it was read from (a spec file edited in memory, such as
         ``planner solve --set``). Messages name it, the problem keeps it as ``source`` and the
         name defaults to its stem, as if the file had been loaded.
+    budget
+        Whether to hold the problem to the solve budget (``solver.work_budget`` and
+        ``memory_budget``, :mod:`planner.spec.budget`); False for a problem that is not solved
+        but only read back, such as the spec a plan.json carries when it is verified.
 
     Returns
     -------
@@ -82,5 +86,6 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
     solver = parse_solver(c, top.get("solver"))
     check_geometry(c, terrain, robot, com_path, gait, solver)
     problem = Problem(name, terrain, robot, com_path, gait, solver, source)
-    check_budget(c, problem)
+    if budget:
+        check_budget(c, problem)
     return problem

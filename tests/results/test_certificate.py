@@ -192,8 +192,9 @@ def test_path_out_of_the_corridor_fails_only_the_corridor(plan_of):
     bump = ComPath((head, piece((1.9, 0.95), (2.05, 1.3), (0.15, 0.0), (0.15, 0.0)),
                     piece((2.05, 1.3), (2.2, 0.95), (0.15, 0.0), (0.15, 0.0))))
     report = verify_plan(replace(plan, path=bump))
-    # and path_shape: the reported max |g''| is the original path's
-    assert failed(report) == {"corridor", "path_shape"}
+    # and path_shape: the reported max |g''| is the original path's; path_d2z_bound: the bump
+    # bends more than max_d2z (auto) allows
+    assert failed(report) == {"corridor", "path_shape", "path_d2z_bound"}
     c_max = plan.problem.robot.com_offset[1]
     assert report["checks"]["corridor"]["value"] == pytest.approx(c_max - 1.3, abs=1e-9)
     assert corridor_margin(plan.path, plan.problem.terrain, *plan.problem.robot.com_offset) > 0
