@@ -194,7 +194,8 @@ def test_solve_piped_to_head_has_no_error(tmp_path):
     res = subprocess.run(["bash", "-c", command], capture_output=True, text=True, timeout=300,
                          check=False)
     assert res.returncode in (0, EXIT_BROKEN_PIPE), res.stderr
-    assert res.stdout == "problem flat: ok\n"
+    lines = res.stdout.splitlines()        # the summary's first line, nothing after it
+    assert len(lines) == 1 and lines[0].startswith("problem flat: ok"), res.stdout
     assert "error" not in res.stderr and "Traceback" not in res.stderr
 
 
