@@ -522,23 +522,23 @@ def path_spec_checks(doc: Document, problem, tol: float) -> dict[str, dict]:
     pos.see(abs(x0 - cp.start.x), "com_path.segments[0].p0", "spec.com_path.start.x")
     points = [("spec.com_path.start", cp.start)] + [
         (f"spec.com_path.waypoints[{i}]", wp) for i, wp in enumerate(cp.waypoints)]
+    # com_path.waypoint_z: the chosen height of every waypoint, in the spec's order
     chosen = doc.com_path.get("waypoint_z")
     chosen = chosen if isinstance(chosen, list) else None
-    free = 0
-    for name, wp in points:
+    for k, (name, wp) in enumerate(points):
         if wp.x > x1 + tol or wp.x < x0 - tol:
             pos.see(math.inf, "com_path.segments", f"{name}.x outside the path")
             continue
         g, dg, _ = (float(v) for v in path.derivatives(wp.x))
         if wp.z is not None:
             pos.see(abs(g - wp.z), "com_path", f"{name}.z")
-        elif chosen is not None and name != "spec.com_path.start":
-            if free < len(chosen) and isinstance(chosen[free], (int, float)):
-                pos.see(abs(g - float(chosen[free])), f"com_path.waypoint_z[{free}]", f"{name}.x")
+        elif chosen is not None and k > 0:
+            i = k - 1                                   # waypoint i (the start is point 0)
+            if i < len(chosen) and isinstance(chosen[i], (int, float)) \
+                    and not isinstance(chosen[i], bool):
+                pos.see(abs(g - float(chosen[i])), f"com_path.waypoint_z[{i}]", f"{name}.x")
             else:
-                pos.see(math.nan, f"com_path.waypoint_z[{free}]", name)
-        if wp.z is None and name != "spec.com_path.start":
-            free += 1
+                pos.see(math.nan, f"com_path.waypoint_z[{i}]", name)
         head.see(abs(math.atan(dg) - wp.heading), "com_path", f"{name}.heading")
     enforce = source == "planned"
     note = {"note": "the caller gave the path: reported only"} if source == "given" else {}

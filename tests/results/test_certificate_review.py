@@ -16,7 +16,7 @@ import pytest
 import planner
 from planner.errors import SpecError
 from planner.geometry.terrain import Terrain
-from planner.results.certificate import foot_margin_check, verify_document
+from planner.results.certificate import failure_lines, foot_margin_check, verify_document
 from planner.results.certificate_document import read_document, shape_checks
 from planner.spec.shipped import resolve_spec
 from planner.step.select import tie_tolerance
@@ -245,3 +245,23 @@ def test_contact_samples_on_a_joint_up_to_rounding():
     report = certify(doc)
     assert report["ok"], failed(report)
     assert report["checks"]["contact_normal_force"]["value"] < 1e-4
+
+
+def test_a_free_waypoint_after_a_given_one_is_read_at_its_own_index():
+    """com_path.waypoint_z lists every waypoint's height in the spec's order: a free waypoint
+    after one with a given z is checked against its own entry (it was read by a count of the
+    free waypoints, which failed this valid plan)."""
+    spec = {"terrain": {"points": [[-1, 0], [0.3, 0.0], [0.4, 0.1], [2.5, 0.1]]},
+            "robot": {"com_offset": [0.85, 1.10], "step_length": [0.1, 0.4]},
+            "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
+                         "waypoints": [{"x": 0.0, "z": 0.96, "heading": 0},
+                                       {"x": 1.0, "heading": 0},
+                                       {"x": 2.2, "z": 1.05, "heading": 0}]},
+            "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 1.0},
+            "solver": {"planner": "greedy", "foot_search": "grid", "grid_step": 0.02}}
+    plan = planner.solve(planner.load_problem(spec))
+    assert failure_lines(planner.verify_plan(plan)) == []
+    data = json.loads(plan.to_json())
+    data["com_path"]["waypoint_z"][1] += 0.01
+    report = planner.Plan.from_dict(data).verify().verification
+    assert report["checks"]["path_waypoints"]["field"] == "com_path.waypoint_z[1]"
