@@ -20,7 +20,7 @@ from .budget import check_budget
 from .model import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint
 from .sections import (Checker, check_geometry, kind, parse_com_path, parse_gait, parse_robot,
                        parse_solver, parse_terrain, show)
-from .yaml_io import read_yaml
+from .yaml_io import printable, read_yaml, refused_in_name
 
 __all__ = ["load_problem", "Problem", "Robot", "Waypoint", "ComPathSpec", "Gait", "SolverOptions"]
 
@@ -79,6 +79,10 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
     name = top.get("name", default_name)
     if not isinstance(name, str) or not name.strip() or "\n" in name:
         raise c.error("name", f"must be a non-empty one-line string, got {show(name)}")
+    bad = refused_in_name(name)
+    if bad is not None:
+        raise c.error("name", f"holds the control character {printable(bad)}; a name is one "
+                      "line of printable text: remove it")
     terrain = parse_terrain(c, top["terrain"])
     robot = parse_robot(c, top["robot"])
     com_path = parse_com_path(c, top["com_path"])

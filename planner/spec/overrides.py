@@ -17,7 +17,6 @@ past a list's end, is a :class:`~planner.errors.SpecError` naming the dotted key
 from __future__ import annotations
 
 import re
-import unicodedata
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -25,8 +24,7 @@ import yaml
 
 from ..errors import SpecError
 from .bounds import MAX_FILE_BYTES
-from .yaml_io import _REFUSED_IN_NAME, _DuplicateKeyError, _LimitError, _Loader, _Refused
-from .yaml_io import one_line, printable
+from .yaml_io import one_line, parse_text, printable, yaml_error_message
 
 __all__ = ["apply_overrides", "parse_override", "parse_value", "OVERRIDE_HELP"]
 
@@ -85,16 +83,10 @@ def parse_value(text: str, key: str) -> Any:
     if len(text.encode("utf-8", "surrogatepass")) > MAX_FILE_BYTES:
         fail(f"over the {MAX_FILE_BYTES} byte limit of a spec; a value is short")
     try:
-        return yaml.load(text, Loader=_Loader)   # a SafeLoader: no arbitrary objects
+        return parse_text(text)
     except yaml.MarkedYAMLError as exc:
-        what = one_line(exc.problem or exc.context or "invalid YAML")
-        if isinstance(exc, _DuplicateKeyError):
-            fail(f"{what}; keep only one", exc)
-        if isinstance(exc, _Refused):
-            fail(f"{what}; {exc.fix}", exc)
-        if isinstance(exc, _LimitError):
-            fail(f"YAML value {what}; write the values out", exc)
-        fail(f"YAML syntax error: {what}; quote a text value, write a list as [a, b]", exc)
+        fail(yaml_error_message(exc, "", "value", "write the values out",
+                                "quote a text value, write a list as [a, b]"), exc)
     except (yaml.YAMLError, RecursionError, UnicodeError) as exc:
         fail(f"not a valid YAML value ({one_line(exc)}); fix it", exc)
 
@@ -116,13 +108,7 @@ def parse_override(item: str) -> tuple[str, list[str | int], Any]:
     key, _, text = item.partition("=")
     key = key.strip()
     steps = parse_key(key, item)
-    value = parse_value(text, key)
-    if steps == ["name"] and isinstance(value, str):
-        bad = [ch for ch in value if unicodedata.category(ch) in _REFUSED_IN_NAME]
-        if bad:
-            raise _error(key, f"holds the control character {printable(bad[0])}; a name "
-                              "is one line of printable text: remove it")
-    return key, steps, value
+    return key, steps, parse_value(text, key)
 
 
 def _shown(steps: list[str | int]) -> str:

@@ -120,6 +120,34 @@ _REFUSED_IN_NAME = ("Cc", "Cs", "Zl", "Zp")
 _SURROGATE = re.compile("[\ud800-\udfff]")
 
 
+def refused_in_name(text: str) -> str | None:
+    """The first character of ``text`` that a problem's ``name`` may not hold (a control, a
+    surrogate, a line or paragraph separator), or None."""
+    return next((ch for ch in text if unicodedata.category(ch) in _REFUSED_IN_NAME), None)
+
+
+def parse_text(text: str) -> Any:
+    """YAML ``text`` read with the spec loader's rules (safe, duplicate keys, depth, alias
+    expansion, YAML 1.1 octal and base-60, merge keys, surrogates); its errors are
+    ``yaml.YAMLError``, described in one line by :func:`yaml_error_message`."""
+    return yaml.load(text, Loader=_Loader)   # a SafeLoader: no arbitrary objects
+
+
+def yaml_error_message(exc: yaml.MarkedYAMLError, where: str, what_is_it: str,
+                       limit_fix: str, syntax_fix: str) -> str:
+    """One line for an error of :func:`parse_text`: ``where`` (e.g. " at line 3, column 5")
+    follows the problem; ``what_is_it`` ("document", "value") and the two fixes fit the text
+    read."""
+    what = one_line(exc.problem or exc.context or "invalid YAML")
+    if isinstance(exc, _DuplicateKeyError):
+        return f"{what}{where}; keep only one"
+    if isinstance(exc, _Refused):
+        return f"{what}{where}; {exc.fix}"
+    if isinstance(exc, _LimitError):
+        return f"YAML {what_is_it} {what}{where}; {limit_fix}"
+    return f"YAML syntax error{where}: {what}; {syntax_fix}"
+
+
 def printable(text: object) -> str:
     """``text`` with every non-printable character (controls such as ESC, tabs and newlines,
     surrogates, bidirectional overrides, line separators) escaped as Python writes it
@@ -271,25 +299,11 @@ def read_yaml(path: Path, label: str) -> Any:
     except UnicodeDecodeError as exc:
         fail("not a YAML text file (binary, or not UTF-8); give a UTF-8 YAML spec", exc)
     try:
-        data = yaml.load(text, Loader=_Loader)  # a SafeLoader: no arbitrary objects
+        return parse_text(text)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
-        what = one_line(exc.problem or exc.context or "invalid YAML")
-        if isinstance(exc, _DuplicateKeyError):
-            fail(f"{what}{where}; keep only one", exc)
-        if isinstance(exc, _Refused):
-            fail(f"{what}{where}; {exc.fix}", exc)
-        if isinstance(exc, _LimitError):
-            fail(f"YAML document {what}{where}; a spec is a small, flat mapping: write the "
-                 "values out", exc)
-        fail(f"YAML syntax error{where}: {what}; fix the YAML syntax", exc)
+        fail(yaml_error_message(exc, where, "document", "a spec is a small, flat mapping: "
+                                "write the values out", "fix the YAML syntax"), exc)
     except (yaml.YAMLError, RecursionError) as exc:
         fail(f"not valid YAML ({one_line(exc)}); fix the file", exc)
-    name = data.get("name") if isinstance(data, dict) else None
-    if isinstance(name, str):
-        bad = [ch for ch in name if unicodedata.category(ch) in _REFUSED_IN_NAME]
-        if bad:
-            raise SpecError(f"holds the control character {printable(bad[0])}; a name is one "
-                            "line of printable text: remove it", source=label, field="name")
-    return data

@@ -113,13 +113,20 @@ def test_a_very_long_item_is_cut_in_the_message():
     ("gait.goal_x={a: 1, a: 2}", "duplicate key"),
     ("terrain.points=" + "[" * 100 + "]" * 100, "deeper than"),
     ("name=\"\\ud800\"", "surrogate"),
-    ("name=\"a\\tb\"", "control character"),
 ])
 def test_values_meet_the_spec_files_refusals(item, what):
     error = _refused([item])
     key = item.partition("=")[0]
     assert str(error).startswith(f"--set: {key}: ") and what in str(error)
     assert error.field == key and len(str(error)) < 400
+
+
+def test_a_name_set_with_a_control_character_is_refused_like_a_files():
+    """The name rule is the loader's, for files, overrides and mappings alike."""
+    mapping = apply_overrides(RAW, ["name=\"a\\tb\""])
+    with pytest.raises(SpecError) as info:
+        load_problem(mapping)
+    assert info.value.field == "name" and "control character \\t" in str(info.value)
 
 
 def test_aliases_in_a_value_are_limited_like_a_files():
