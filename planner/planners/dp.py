@@ -263,19 +263,28 @@ class Solution:
     total: float
 
 
+def feasible_edges(graph: Graph, step_weight: float, by_source: bool):
+    """The feasible steps ``(src, dst, cost + step_weight)``, sorted by source (or by
+    destination) state, and ``first``: where each state's steps start in them (n + 1)."""
+    src, dst, cost, reason = graph.arrays()
+    ok = reason == OK
+    src, dst, cost = src[ok], dst[ok], cost[ok] + step_weight
+    key = src if by_source else dst
+    order = np.argsort(key, kind="stable")
+    src, dst, cost = src[order], dst[order], cost[order]
+    n = len(graph.x) * len(graph.velocities)
+    first = np.searchsorted(src if by_source else dst, np.arange(n + 1))
+    return src, dst, cost, first
+
+
 def best_to_go(graph: Graph, step_weight: float, max_steps: int) -> Solution:
     """Bellman's recursion backward from the sinks over the feasible steps; ties go to fewer
     steps, then to the longer step. Exact under ``max_steps`` (a second recursion with the steps
     left in the state when the unbounded optimum needs more)."""
     S = len(graph.velocities)
-    src, dst, cost, reason = graph.arrays()
-    ok = reason == OK
-    src, dst, cost = src[ok], dst[ok], cost[ok] + step_weight
+    src, dst, cost, first = feasible_edges(graph, step_weight, by_source=True)
     n = len(graph.x) * S
     xs = np.asarray(graph.x)
-    order = np.argsort(src, kind="stable")
-    src, dst, cost = src[order], dst[order], cost[order]
-    first = np.searchsorted(src, np.arange(n + 1))
     h = np.full(n, np.inf)
     steps = np.zeros(n, int)
     nxt = np.full(n, -1)
@@ -320,7 +329,6 @@ def pick(total: np.ndarray, steps: np.ndarray, reach_x: np.ndarray, finite: np.n
 def bounded(graph: Graph, src, dst, cost, starts, max_steps: int) -> Solution:
     """The optimum with at most ``max_steps`` steps: the recursion over (state, steps left)."""
     S = len(graph.velocities)
-    n = len(graph.x) * S
     sink = np.repeat(np.asarray(graph.x) >= graph.goal_x - GOAL_TOL, S)
     layers = [np.where(sink, 0.0, np.inf)]
     for _ in range(max_steps):
@@ -345,14 +353,9 @@ def bounded(graph: Graph, src, dst, cost, starts, max_steps: int) -> Solution:
 def best_to_reach(graph: Graph, step_weight: float, target: int) -> list[int]:
     """The cheapest states from F0 to foothold ``target`` (any slot), fewest steps on ties."""
     S = len(graph.velocities)
-    src, dst, cost, reason = graph.arrays()
-    ok = reason == OK
-    src, dst, cost = src[ok], dst[ok], cost[ok] + step_weight
+    src, dst, cost, first = feasible_edges(graph, step_weight, by_source=False)
     n = len(graph.x) * S
     xs = np.asarray(graph.x)
-    order = np.argsort(dst, kind="stable")
-    src, dst, cost = src[order], dst[order], cost[order]
-    first = np.searchsorted(dst, np.arange(n + 1))
     g = np.full(n, np.inf)
     steps = np.zeros(n, int)
     prev = np.full(n, -1)
