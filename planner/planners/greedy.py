@@ -64,14 +64,17 @@ def best_level(ctx: Context, back, v_back: float) -> tuple[float, GridResult]:
         index = select(cost, x - back[0], gait.progress_weight, solver.tie_break)
         return GridResult(land, index, grid.seconds)
 
-    # Each level's best (velocity, score, foot x); the landscapes are not kept (one per level
-    # can be large): the chosen level's is evaluated again.
-    found = []
+    # Each level's best (velocity, score, foot x). Only the lowest-scoring level's landscape is
+    # kept (one per level can be large); a tie broken towards another level evaluates that
+    # level's again.
+    found, kept = [], None
     for v in levels:
         grid = search(v)
         if grid.index is not None:
-            found.append((v, score(grid.cost, grid.foot[0] - back[0], gait.progress_weight),
-                          float(grid.foot[0])))
+            sc = score(grid.cost, grid.foot[0] - back[0], gait.progress_weight)
+            found.append((v, sc, float(grid.foot[0])))
+            if kept is None or sc < kept[1]:
+                kept = (v, sc, grid)
     if not found:
         return levels[0], search(levels[0])
     scores = np.array([f[1] for f in found])
@@ -79,7 +82,7 @@ def best_level(ctx: Context, back, v_back: float) -> tuple[float, GridResult]:
     steps = np.array([found[k][2] for k in ties])
     pick = ties[int(np.argmax(steps)) if solver.tie_break == "progress" else int(np.argmin(steps))]
     v = found[pick][0]
-    return v, search(v)
+    return v, kept[2] if v == kept[0] else search(v)
 
 
 class GreedyPlanner(Planner):
