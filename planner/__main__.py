@@ -2,6 +2,7 @@
 
 import sys
 
-from .cli.main import main
+if __name__ == "__main__":      # not when a worker process of a sweep re-imports the main module
+    from .cli.main import main
 
-sys.exit(main())
+    sys.exit(main())

@@ -9,6 +9,7 @@
     planner bench [--quick] [--json FILE]    timings against baselines
     planner verify PLAN.json                 certify a written plan again
     planner export PLAN.json [--format F]    the plan in time: csv, npz or json
+    planner sweep SWEEP.yaml [--workers N]   many plans in parallel on Dask; results table
     planner --version                        the package's version
 
 SPEC is a YAML file, or the name of a shipped problem (a file that exists wins). One module
@@ -32,7 +33,7 @@ import warnings
 from .. import __version__
 from ..errors import InfeasibleError, SpecError
 from ..spec.yaml_io import printable
-from . import animate, bench, compare, export, figures, problems, solve, verify
+from . import animate, bench, compare, export, figures, problems, solve, sweep, verify
 from .common import EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_SPEC
 from .entry import (
     EXIT_TERMINATED,
@@ -47,7 +48,7 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "EXIT_OK", "EXIT_INTERNAL", "E
            "EXIT_INFEASIBLE", "EXIT_INTERRUPTED"]
 
 #: The sub-command modules, in the order ``planner --help`` lists them.
-SUBCOMMANDS = (solve, compare, problems, figures, animate, bench, verify, export)
+SUBCOMMANDS = (solve, compare, problems, figures, animate, bench, verify, export, sweep)
 
 DESCRIPTION = "Phase-space planning of CoM paths and footholds over rough planar terrain."
 

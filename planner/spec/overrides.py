@@ -16,6 +16,7 @@ past a list's end, is a :class:`~planner.errors.SpecError` naming the dotted key
 
 from __future__ import annotations
 
+import copy
 import re
 from collections.abc import Mapping, Sequence
 from typing import Any
@@ -26,7 +27,7 @@ from ..errors import SpecError
 from .bounds import MAX_FILE_BYTES
 from .yaml_io import one_line, parse_text, printable, yaml_error_message
 
-__all__ = ["apply_overrides", "parse_override", "parse_value", "OVERRIDE_HELP"]
+__all__ = ["apply_overrides", "apply_values", "parse_override", "parse_value", "OVERRIDE_HELP"]
 
 #: How a ``--set`` item is written (shown in messages and ``--help``).
 OVERRIDE_HELP = ("KEY=VALUE, a dotted spec key and a YAML value, e.g. solver.planner=dp, "
@@ -48,9 +49,10 @@ def _bad_item(item: str, what: str) -> SpecError:
     return SpecError(f"{_short(item)} {what}; write {OVERRIDE_HELP}", field="--set")
 
 
-def _error(key: str, message: str) -> SpecError:
-    """An error about the override of ``key``: ``--set: KEY: message``."""
-    return SpecError(message, source="--set", field=key)
+def _error(key: str, message: str, source: str = "--set") -> SpecError:
+    """An error about the override of ``key``: ``SOURCE: KEY: message`` (``--set`` by
+    default)."""
+    return SpecError(message, source=source, field=key)
 
 
 def parse_key(key: str, item: str | None = None) -> list[str | int]:
@@ -122,31 +124,35 @@ def _kind(value: Any) -> str:
     return "null" if value is None else type(value).__name__
 
 
-def _set(root: dict, steps: list[str | int], value: Any, key: str) -> None:
+def _set(root: dict, steps: list[str | int], value: Any, key: str,
+         source: str = "--set") -> None:
+    def err(message: str) -> SpecError:
+        return _error(key, message, source)
+
     node: Any = root
     for depth, step in enumerate(steps):
         last = depth == len(steps) - 1
         where = _shown(steps[:depth]) or "the spec"
         if isinstance(step, int):
             if not isinstance(node, list):
-                raise _error(key, f"{where} is a {_kind(node)}, not a list, so it has no "
-                                  f"[{step}]; remove the index")
+                raise err(f"{where} is a {_kind(node)}, not a list, so it has no "
+                          f"[{step}]; remove the index")
             if step >= len(node):
-                raise _error(key, f"{where} has {len(node)} item(s), so no [{step}]; give "
-                                  f"an index below {len(node)}")
+                raise err(f"{where} has {len(node)} item(s), so no [{step}]; give "
+                          f"an index below {len(node)}")
         elif not isinstance(node, dict):
             fix = ("give an index first, such as " + _shown(steps[:depth] + [0, step])
                    if isinstance(node, list) else f"set {where} itself")
-            raise _error(key, f"{where} is a {_kind(node)}, not a mapping, so it has no "
-                              f"key {step!r}; {fix}")
+            raise err(f"{where} is a {_kind(node)}, not a mapping, so it has no "
+                      f"key {step!r}; {fix}")
         if last:
             node[step] = value
             return
         child = node[step] if isinstance(step, int) or step in node else None
         if child is None:                 # missing or empty: a new mapping (or list: no index)
             if isinstance(steps[depth + 1], int):
-                raise _error(key, f"{_shown(steps[:depth + 1])} is missing or null, so it "
-                                  f"has no [{steps[depth + 1]}]; set the whole list")
+                raise err(f"{_shown(steps[:depth + 1])} is missing or null, so it "
+                          f"has no [{steps[depth + 1]}]; set the whole list")
             child = {}
         elif isinstance(child, Mapping):  # copied, so that the caller's mapping is unchanged
             child = dict(child)
@@ -179,4 +185,15 @@ def apply_overrides(mapping: Mapping[str, Any] | None, items: Sequence[str]) -> 
     for item in items:
         key, steps, value = parse_override(item)
         _set(root, steps, value, key)
+    return root
+
+
+def apply_values(mapping: Mapping[str, Any], values: Mapping[str, Any],
+                 source: str) -> dict[str, Any]:
+    """``mapping`` with each dotted key of ``values`` set to its value (already parsed, such as
+    a sweep file's ``vary`` lists give), in order; like :func:`apply_overrides`, the input is
+    not changed and errors name ``source`` and the key."""
+    root = dict(mapping)
+    for key, value in values.items():
+        _set(root, parse_key(key), copy.deepcopy(value), key, source)
     return root

@@ -1,0 +1,86 @@
+"""``planner sweep SWEEP.yaml [--out DIR] [--workers N] [--scheduler ADDRESS] [--retry-errors]
+[--dry-run] [--no-figures] [--quiet]``: run every run of a sweep file on Dask (an embedded
+local cluster by default), append its rows to DIR/results.csv and DIR/results.parquet, its
+plans to DIR/plans/, print the summary and draw DIR/summary.png. A re-run with the same DIR
+skips the finished runs (docs/sweep.md)."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from ..errors import SpecError
+from ..sweep.execute import default_workers, pending_runs, run_sweep
+from ..sweep.progress import stderr_progress
+from ..sweep.results import ResultStore
+from ..sweep.spec import load_sweep
+from ..sweep.summary import format_table, status_line, summary_panels, throughput_line
+from .common import EXIT_OK, add_quiet_argument, report_written, say, writable
+
+#: What planner sweep writes into --out (besides plans/).
+OUTPUTS = ("results.csv", "results.parquet", "summary.png")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("sweep", help="many plans in parallel on Dask: results table, summary")
+    p.add_argument("sweep", help="sweep file: base spec and the values to vary "
+                                 "(docs/sweep.md; problems/suite.yaml is the benchmark suite)")
+    p.add_argument("--out", default=None, help="output folder (default out/<sweep name>); a "
+                                               "re-run with the same folder resumes")
+    p.add_argument("--workers", type=int, default=None, metavar="N",
+                   help=f"worker processes of the embedded Dask cluster (default: one per "
+                        f"core, {default_workers()} here)")
+    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
+                   help="run on an existing Dask cluster, e.g. tcp://HOST:8786 (started with "
+                        "dask scheduler and dask worker --nthreads 1)")
+    p.add_argument("--retry-errors", action="store_true",
+                   help="run again the runs whose rows say error (internal errors)")
+    p.add_argument("--dry-run", action="store_true",
+                   help="count the runs (and those already done in --out); run nothing")
+    p.add_argument("--no-figures", action="store_true", help="no summary.png")
+    add_quiet_argument(p)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    sweep = load_sweep(args.sweep)
+    if args.workers is not None and args.scheduler is not None:
+        raise SpecError("applies to the embedded cluster only; with --scheduler the cluster's "
+                        "own workers run the sweep: leave --workers out", field="--workers")
+    if args.workers is not None and args.workers < 1:
+        raise SpecError(f"{args.workers} workers; give at least 1", field="--workers")
+    out = writable(Path(args.out) if args.out else Path("out") / _safe(sweep.name),
+                   files=OUTPUTS)
+    if args.dry_run:
+        store = ResultStore(out, sweep.columns)
+        finished = store.open() if (out / "results.csv").exists() else {}
+        todo, _ = pending_runs(sweep, finished, args.retry_errors)
+        print(f"sweep {sweep.name}: {len(sweep)} runs over {', '.join(sweep.columns)}; "
+              f"{len(sweep) - len(todo)} done in {out}, {len(todo)} to run")
+        return EXIT_OK
+    where = (f"the Dask scheduler at {args.scheduler}" if args.scheduler else
+             f"a local Dask cluster of {args.workers or default_workers()} worker process(es)")
+    say(f"sweep {sweep.name} ({sweep.source}): {len(sweep)} runs on {where}", args.quiet)
+    report = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler,
+                       retry_errors=args.retry_errors,
+                       progress=lambda total, skipped: stderr_progress(total, skipped,
+                                                                       args.quiet))
+    if report.repaired:
+        say(f"{out / 'results.csv'}: cut off a torn last row ({report.repaired} bytes) that an "
+            "interrupted sweep left; its run was done again", args.quiet)
+    print(throughput_line(report))
+    print(status_line(report.rows))
+    if sweep.group_by:
+        print(format_table(report.rows, sweep.group_by))
+    written = list(report.written)
+    if not args.no_figures and report.rows:
+        from ..viz.sweep import save_sweep_summary  # noqa: PLC0415 - matplotlib: only to draw
+        panels = summary_panels(report.rows, sweep.columns, sweep.metric, sweep.group_by)
+        written.append(save_sweep_summary(panels, sweep.metric, out / "summary.png",
+                                          title=f"sweep {sweep.name}"))
+    report_written(written)
+    return EXIT_OK
+
+
+def _safe(name: str) -> str:
+    return re.sub(r"[^A-Za-z0-9._-]+", "_", name).lstrip(".") or "sweep"

@@ -1,0 +1,17 @@
+"""Sweeps: many plans of one base problem with varied spec values, run in parallel on Dask and
+tabulated (``planner sweep``; docs/sweep.md).
+
+    from planner.sweep import load_sweep, run_sweep
+    report = run_sweep(load_sweep("problems/suite.yaml"), "out/suite", workers=2)
+
+:mod:`.spec` reads sweep files and expands their runs, :mod:`.run` is one run as a worker
+executes it, :mod:`.results` the results.csv journal and results.parquet, :mod:`.execute` the
+Dask cluster and the loop that feeds it, :mod:`.progress` the progress line, :mod:`.summary`
+the closing table and the summary figure's data.
+"""
+
+from .execute import SweepReport, run_sweep
+from .results import FIELDS, ResultStore
+from .spec import Run, Sweep, load_sweep
+
+__all__ = ["load_sweep", "run_sweep", "Sweep", "Run", "SweepReport", "ResultStore", "FIELDS"]
