@@ -19,7 +19,8 @@ LAYERS = ["errors", "caching", "geometry", "spec", "model", "phase", "compath", 
 UPWARD_OK = {("planner.results.plan", "planner.viz.plots")}
 #: What may be imported inside a function (heavy or optional, loaded on first use).
 LAZY_OK = {"matplotlib", "matplotlib.pyplot", "cvxpy", "casadi", "scipy", "scipy.integrate",
-           "scipy.optimize", "jsonschema", "dask", "distributed", "pyarrow", "pandas"}
+           "scipy.optimize", "jsonschema", "dask", "distributed", "pyarrow", "pyarrow.parquet",
+           "pandas"}
 
 
 def _modules():
