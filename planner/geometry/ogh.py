@@ -71,7 +71,7 @@ import numpy as np
 
 from ..caching import per_thread_cache
 from .backend import xp as _xp
-from .hermite import HermiteSegment, curvature, evaluate_power
+from .hermite import HERMITE_TO_POWER, HermiteSegment, curvature, evaluate_power
 from .path import ComPath
 
 #: Smallest leg of a single OGH or a wide-C piece, as a fraction of the chord length [-].
@@ -202,14 +202,52 @@ def ogh_scales_qp(p0, p1, v0, v1) -> tuple[float, float]:
 
 
 # -- the region logic ------------------------------------------------------------------------
-def _s_rule_ok(theta: float, phi: float) -> bool:
+#: The construction rules in the order :func:`coh_region` tries them; :class:`CurveBatch`
+#: records each curve's rule as an index into this tuple.
+REGIONS = ("line", "C", "S", "wide-C", "three")
+_PIECES = np.array([1, 1, 2, 2, 3])
+
+
+def _first(a, b):
+    """``min(a, b)`` with Python's semantics (``b`` only when ``b < a``), also elementwise."""
+    return np.where(b < a, b, a)
+
+
+def _last(a, b):
+    """``max(a, b)`` with Python's semantics (``b`` only when ``b > a``), also elementwise."""
+    return np.where(b > a, b, a)
+
+
+# The conditions of the rules "line", "C", "S" and "wide-C", in the order they are tried, for
+# wrapped chord-relative angles: numbers (coh_region, which stops at the first that holds) or
+# numpy arrays (hermite_curves, every condition on every element).
+def _line_ok(theta, phi):
+    return (np.abs(theta) <= STRAIGHT_TOL) & (np.abs(phi) <= STRAIGHT_TOL)
+
+
+def _c_ok(theta, phi):
+    lam, mu = (0.5 * a for a in ogh_scales(theta, phi, 1.0))
+    return ((theta * phi < 0) & (np.abs(theta) + np.abs(phi) <= math.pi - TURN_MARGIN)
+            & (_first(lam, mu) >= LEG_MARGIN))
+
+
+def _s_rule_ok(theta, phi):
     beta, delta = 0.5 * (theta + phi), 0.5 * (theta - phi)
-    if math.cos(beta) < COS_MARGIN or math.cos(delta) < COS_MARGIN:
-        return False
-    turns = (-(3 * theta + phi) / 2, (theta + 3 * phi) / 2)
-    if any(abs(t) > math.pi - TURN_MARGIN for t in turns):
-        return False
-    return theta * phi >= 0 or all(abs(t) >= 0.25 * (abs(theta) + abs(phi)) for t in turns)
+    limit = math.pi - TURN_MARGIN
+    turns = (np.abs(-(3 * theta + phi) / 2), np.abs((theta + 3 * phi) / 2))
+    quarter = 0.25 * (np.abs(theta) + np.abs(phi))
+    return ((np.cos(beta) >= COS_MARGIN) & (np.cos(delta) >= COS_MARGIN)
+            & (turns[0] <= limit) & (turns[1] <= limit)
+            & ((theta * phi >= 0) | ((turns[0] >= quarter) & (turns[1] >= quarter))))
+
+
+def _wide_ok(theta, phi):
+    a, b = _wide_legs(np, theta, phi)
+    return ((theta * phi < 0) & (0.5 * (np.abs(theta) + np.abs(phi)) <= math.pi - TURN_MARGIN)
+            & (LEG_MARGIN <= _first(a, b)) & (_last(a, b) <= LEG_MAX))
+
+
+_RULE_CONDITIONS = (_line_ok, _c_ok, _s_rule_ok, _wide_ok)
 
 
 def _wide_legs(xp, theta, phi):
@@ -242,6 +280,15 @@ def _three_choice(theta: float, phi: float) -> tuple[int, float, float]:
     return pick[1], pick[2], pick[3]
 
 
+def _region_codes(t, f) -> np.ndarray:
+    """Index into :data:`REGIONS` of the rule that runs for every element of the numpy arrays
+    ``t``, ``f`` of wrapped chord-relative angles [rad] (the first condition that holds)."""
+    t, f = np.asarray(t, dtype=float), np.asarray(f, dtype=float)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        holds = [ok(t, f) for ok in _RULE_CONDITIONS]
+    return np.select(holds, range(len(holds)), len(holds))
+
+
 def coh_region(theta: float, phi: float) -> str:
     """Which construction rule runs for chord-relative angles ``(theta, phi)`` [rad].
 
@@ -252,19 +299,11 @@ def coh_region(theta: float, phi: float) -> str:
         docstring states each rule and its validity margins.
     """
     t, f = wrap_angle(theta), wrap_angle(phi)
-    if abs(t) <= STRAIGHT_TOL and abs(f) <= STRAIGHT_TOL:
-        return "line"
-    if t * f < 0 and abs(t) + abs(f) <= math.pi - TURN_MARGIN:
-        lam, mu = (0.5 * a for a in ogh_scales(t, f, 1.0))
-        if min(lam, mu) >= LEG_MARGIN:
-            return "C"
-    if _s_rule_ok(t, f):
-        return "S"
-    if t * f < 0 and 0.5 * (abs(t) + abs(f)) <= math.pi - TURN_MARGIN:
-        a, b = _wide_legs(np, t, f)
-        if LEG_MARGIN <= min(a, b) and max(a, b) <= LEG_MAX:
-            return "wide-C"
-    return "three"
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for code, ok in enumerate(_RULE_CONDITIONS):
+            if ok(t, f):
+                return REGIONS[code]
+    return REGIONS[-1]
 
 
 # -- rules as control polygons in the chord frame --------------------------------------------
@@ -290,36 +329,60 @@ def _polygon(xp, region: str, theta, phi, params: tuple = ()):
         k = THREE_END_LEG
         rx = 1.0 - k * (xp.cos(theta) + xp.cos(phi))
         rz = -k * (xp.sin(theta) + xp.sin(phi))
-        det = math.sin(psi2 - psi1)
-        c1 = (rx * math.sin(psi2) - rz * math.cos(psi2)) / det
-        c2 = (math.cos(psi1) * rz - math.sin(psi1) * rx) / det
+        num = math if xp is ca else np         # the joint angles are numbers (or arrays)
+        det = num.sin(psi2 - psi1)
+        c1 = (rx * num.sin(psi2) - rz * num.cos(psi2)) / det
+        c2 = (num.cos(psi1) * rz - num.sin(psi1) * rx) / det
         return [(theta, psi1, k, 0.5 * c1), (psi1, psi2, 0.5 * c1, 0.5 * c2),
                 (psi2, phi, 0.5 * c2, k)]
     raise ValueError(f"unknown construction rule {region!r}")
 
 
 def _assemble(xp, p0, p1, polygon):
-    """World-frame Hermite pieces ``(p0, p1, m0, m1)`` and legs [m] from a chord-frame polygon."""
-    dx, dz = p1[0] - p0[0], p1[1] - p0[1]
-    length = xp.sqrt(dx * dx + dz * dz)
-    ex, ez = dx / length, dz / length
+    """World-frame Hermite pieces ``(p0, p1, m0, m1)`` and legs [m] from a chord-frame polygon.
+
+    ``p0``, ``p1`` are CasADi 2-vectors, or numpy arrays ``(2,)`` or ``(n, 2)`` (``n`` curves of
+    one rule at once, the polygon's angles and legs then ``(n,)`` arrays); every vector comes
+    out in the points' shape. The arithmetic is the same, element by element, for one curve and
+    for many.
+    """
     if xp is ca:
+        def comp(p, k):
+            return p[k]
+
         def vec(a, b):
             return ca.vertcat(a, b)
+
+        def scale(k, v):
+            return k * v
     else:
-        def vec(a, b):
-            return np.array([a, b], dtype=float)
+        def comp(p, k):
+            return p[..., k]
+
+        def vec(a, b):          # a and b have one shape
+            if np.ndim(a) == 0:
+                return np.array([a, b], dtype=float)
+            out = np.empty(np.shape(a) + (2,))
+            out[..., 0], out[..., 1] = a, b
+            return out
+
+        def scale(k, v):
+            return k * v if np.ndim(k) == 0 else k[..., None] * v
+
+    dx, dz = comp(p1, 0) - comp(p0, 0), comp(p1, 1) - comp(p0, 1)
+    length = xp.sqrt(dx * dx + dz * dz)
+    ex, ez = dx / length, dz / length
 
     def u(angle):  # unit vector at chord-relative ``angle``, in world coordinates
         c, s = xp.cos(angle), xp.sin(angle)
         return vec(ex * c - ez * s, ez * c + ex * s)
 
-    start = vec(p0[0], p0[1])
+    start = vec(comp(p0, 0), comp(p0, 1))
     pieces, legs = [], []
     for i, (alpha, beta, lam, mu) in enumerate(polygon):
-        m0 = 2 * lam * length * u(alpha)
-        m1 = 2 * mu * length * u(beta)
-        end = vec(p1[0], p1[1]) if i == len(polygon) - 1 else start + 0.5 * (m0 + m1)
+        m0 = scale(2 * lam * length, u(alpha))
+        m1 = scale(2 * mu * length, u(beta))
+        end = vec(comp(p1, 0), comp(p1, 1)) if i == len(polygon) - 1 else start + 0.5 * (m0 + m1)
         pieces.append((start, end, m0, m1))
         legs += [lam * length, mu * length]
         start = end
@@ -395,14 +458,130 @@ def _build(p0, p1, theta: float, phi: float, k0: int, k1: int) -> Curve:
     region = coh_region(theta, phi)
     if region == "three":
         params = _three_choice(theta, phi)
-    elif region == "S":        # the common sign of same-sign data (0 for the C-quadrant fallback)
-        params = (float(np.sign(theta + phi)) if theta * phi >= 0 else 0.0,)
+    elif region == "S":
+        params = (float(_s_sign(theta, phi)),)
     else:
         params = ()
     pieces, legs = _assemble(np, p0, p1, _polygon(np, region, theta, phi, params))
     segments = tuple(HermiteSegment.make(*piece) for piece in pieces)
     return Curve(segments, _KIND_OF_REGION[region], region, tuple(float(v) for v in legs),
                  (region, k0, k1, *params))
+
+
+def _s_sign(theta, phi):
+    """The S rule's parameter: the common sign of same-sign data, 0 for the C-quadrant
+    fallback (numbers or arrays)."""
+    return np.where(theta * phi >= 0, np.sign(theta + phi), 0.0)
+
+
+@dataclass(frozen=True, eq=False)
+class CurveBatch:
+    """Many OGH/COH curves as arrays, built at once by :func:`hermite_curves`.
+
+    Curve ``k`` is the one :func:`hermite_curve` builds from the same data (:meth:`curve`
+    makes that :class:`Curve`); its pieces are ``hermite[k, :n_pieces[k]]``.
+
+    Attributes
+    ----------
+    hermite
+        ``(n, 3, 4, 2)``: per piece the rows ``p0, p1, m0, m1`` [m]; NaN beyond a curve's pieces.
+    legs
+        ``(n, 6)``: the control-polygon legs [m], two per piece; NaN beyond.
+    region
+        ``(n,)``: each curve's construction rule, an index into :data:`REGIONS`.
+    turns
+        ``(n, 2)``: ``k0, k1`` of :attr:`Curve.variant`.
+    params
+        ``(n, 3)``: the rule's parameters of :attr:`Curve.variant` (``"S"``: the sign, then NaN;
+        ``"three"``: ``sigma, g1, g2``; NaN for the other rules).
+    """
+
+    hermite: np.ndarray
+    legs: np.ndarray
+    region: np.ndarray
+    turns: np.ndarray
+    params: np.ndarray
+
+    def __len__(self) -> int:
+        return len(self.region)
+
+    @property
+    def n_pieces(self) -> np.ndarray:
+        """Pieces of every curve, ``(n,)``."""
+        return _PIECES[self.region]
+
+    def coefficients(self, index) -> np.ndarray:
+        """Power-basis coefficients ``(m, pieces, 4, 2)`` of the curves ``index`` (all with the
+        same number of pieces): :meth:`HermiteSegment.coefficients` of every piece."""
+        pieces = set(self.n_pieces[index].tolist())
+        if len(pieces) != 1:
+            raise ValueError(f"the curves have different numbers of pieces: {sorted(pieces)}")
+        return HERMITE_TO_POWER @ self.hermite[index, :pieces.pop()]
+
+    def curve(self, k: int) -> Curve:
+        """Curve ``k`` as a :class:`Curve`."""
+        code = int(self.region[k])
+        region, n = REGIONS[code], int(_PIECES[code])
+        segments = tuple(HermiteSegment.make(*self.hermite[k, j]) for j in range(n))
+        p = self.params[k]
+        params = ((float(p[0]),) if region == "S" else
+                  (int(p[0]), float(p[1]), float(p[2])) if region == "three" else ())
+        variant = (region, int(self.turns[k, 0]), int(self.turns[k, 1]), *params)
+        return Curve(segments, _KIND_OF_REGION[region], region,
+                     tuple(float(v) for v in self.legs[k, :2 * n]), variant)
+
+
+def _wrap_angles(angles) -> np.ndarray:
+    """:func:`wrap_angle` of every element: an angle in ``[-pi, pi]`` is kept as it is (``-pi``
+    becomes ``pi``), exactly as ``math.remainder`` keeps it; the others are wrapped one by one."""
+    a = np.asarray(angles, dtype=float)
+    out = np.where(a == -math.pi, math.pi, a)
+    far = np.abs(a) > math.pi
+    if far.any():
+        out[far] = [wrap_angle(v) for v in a[far].tolist()]
+    return out
+
+
+def hermite_curves(p0, p1, heading0: float, heading1: float) -> CurveBatch:
+    """Many OGH/COH curves at once: curve ``k`` from ``p0[k]`` to ``p1[k]`` [m], ``(n, 2)``
+    arrays (broadcast), with the absolute end headings [rad] shared by all.
+
+    The same curves as :func:`hermite_curve` one by one, from the same formulas: the chord
+    angles by ``math.atan2`` per curve, the rules' conditions (:func:`coh_region`) and
+    :func:`_polygon`, :func:`_assemble` on arrays of every curve of one rule, and the
+    three-piece rule's discrete choice per curve of that rule.
+    """
+    p0, p1 = np.broadcast_arrays(np.asarray(p0, dtype=float), np.asarray(p1, dtype=float))
+    p0, p1 = p0.reshape(-1, 2), p1.reshape(-1, 2)
+    n = len(p0)
+    d = p1 - p0
+    bad = ~(np.linalg.norm(d, axis=-1) > 0.0)
+    if bad.any():
+        at = p0[np.argmax(bad)].tolist()
+        raise ValueError(f"p0 and p1 coincide ({at}): the chord has zero length")
+    chord = np.array(list(map(math.atan2, d[:, 1].tolist(), d[:, 0].tolist())), dtype=float)
+    raw0, raw1 = heading0 - chord, heading1 - chord
+    t, f = _wrap_angles(raw0), _wrap_angles(raw1)
+    turns = np.stack([np.rint((t - raw0) / (2 * math.pi)), np.rint((f - raw1) / (2 * math.pi))],
+                     axis=-1).astype(int)
+    region = _region_codes(t, f)
+    params = np.full((n, 3), np.nan)
+    hermite = np.full((n, 3, 4, 2), np.nan)
+    legs = np.full((n, 6), np.nan)
+    for code in np.unique(region).tolist():
+        idx = np.flatnonzero(region == code)
+        name = REGIONS[code]
+        if name == "S":
+            params[idx, 0] = _s_sign(t[idx], f[idx])
+        elif name == "three":
+            params[idx] = [_three_choice(a, b) for a, b in zip(t[idx].tolist(), f[idx].tolist())]
+        rule = tuple(params[idx].T) if name == "three" else ()
+        pieces, piece_legs = _assemble(np, p0[idx], p1[idx],
+                                       _polygon(np, name, t[idx], f[idx], rule))
+        for j, piece in enumerate(pieces):
+            hermite[idx, j] = np.stack(piece, axis=1)
+        legs[idx, :len(piece_legs)] = np.stack(np.broadcast_arrays(*piece_legs), axis=-1)
+    return CurveBatch(hermite, legs, region, turns, params)
 
 
 def ogh_curve(p0, p1, theta: float, phi: float) -> Curve:

@@ -10,9 +10,9 @@ import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from planner.geometry.ogh import (LEG_MARGIN, TURN_MARGIN, Curve, coh_region, hermite_curve,
-                         hermite_curve_casadi, is_single_ogh, ogh_curve, ogh_scales, ogh_scales_qp,
-                         region_margins_casadi, wrap_angle)
+from planner.geometry.ogh import (LEG_MARGIN, REGIONS, TURN_MARGIN, Curve, coh_region,
+                         hermite_curve, hermite_curve_casadi, hermite_curves, is_single_ogh,
+                         ogh_curve, ogh_scales, ogh_scales_qp, region_margins_casadi, wrap_angle)
 
 DENSE_S = np.linspace(0.0, 1.0, 201)
 
@@ -306,3 +306,46 @@ def test_region_margins_hold_at_the_numeric_curve(p1, h0, h1):
         same = hermite_curve(p0, q1, h0, h1).region == curve.region
         if np.all(np.array(fun(p0, q1)) > 1e-12):
             assert same, dz
+
+
+# -- many curves at once -------------------------------------------------------------------------
+@pytest.mark.parametrize("h0, h1", [(0.0, 0.0), (0.3, -0.4), (2.0, -1.6), (2.9, 2.8),
+                                    (-3.1, 3.0), (math.pi, -math.pi), (4.0, -5.0)])
+def test_batch_of_curves_equals_one_by_one(h0, h1):
+    """hermite_curves builds, rule by rule on arrays, the curves hermite_curve builds one at a
+    time: same rule, variant (turns of 2 pi included), pieces, legs and power coefficients."""
+    rng = np.random.default_rng(3)
+    p0 = rng.uniform(-1.0, 1.0, (400, 2))
+    p1 = rng.uniform(-1.0, 1.0, (400, 2))
+    p1[:5] = p0[:5] + [[1.0, 0.0], [1.0, 1e-14], [1.0, -0.5], [-1.0, 0.0], [0.0, 1.0]]
+    batch = hermite_curves(p0, p1, h0, h1)
+    assert len(batch) == 400
+    regions = set()
+    for k in range(len(batch)):
+        one = hermite_curve(p0[k], p1[k], h0, h1)
+        many = batch.curve(k)
+        regions.add(one.region)
+        assert (many.region, many.kind, many.variant) == (one.region, one.kind, one.variant)
+        assert batch.n_pieces[k] == one.n_pieces == many.n_pieces
+        np.testing.assert_allclose(many.legs(), one.legs(), rtol=1e-15, atol=0)
+        for a, b in zip(many.segments, one.segments):
+            np.testing.assert_allclose(np.stack(a), np.stack(b), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(batch.coefficients([k])[0],
+                                   np.stack([s.coefficients() for s in one.segments]),
+                                   rtol=0, atol=1e-15)
+    assert len(regions) >= 2
+
+
+def test_batch_covers_every_rule_and_refuses_mixed_piece_counts():
+    p0 = np.zeros((5, 2))
+    p1 = np.tile([[1.2, 0.0]], (5, 1))
+    angles = [(0.0, 0.0), (0.3, -0.4), (0.4, 0.1), (2.0, -1.6), (2.9, 2.8)]   # one per rule
+    curves = [hermite_curves(p0[:1], p1[:1], t, f) for t, f in angles]
+    assert [REGIONS[int(c.region[0])] for c in curves] == list(REGIONS)
+    assert [coh_region(t, f) for t, f in angles] == list(REGIONS)
+    both = hermite_curves([[0.0, 0.0]], [[1.2, 0.0], [1.2, 0.5]], 0.0, 0.0)
+    assert both.n_pieces.tolist() == [1, 2]
+    with pytest.raises(ValueError, match="different numbers of pieces"):
+        both.coefficients([0, 1])
+    with pytest.raises(ValueError, match="zero length"):
+        hermite_curves([[0.0, 0.0], [1.0, 2.0]], [[1.0, 0.0], [1.0, 2.0]], 0.0, 0.0)
