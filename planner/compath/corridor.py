@@ -32,7 +32,8 @@ D2Z_RTOL = 1e-9
 
 
 class SegmentCheck(NamedTuple):
-    """Feasibility of one candidate segment.
+    """Feasibility of one candidate segment (or, with arrays as fields, of many:
+    :func:`batch_check`; :attr:`ok` and :attr:`bends_ok` are then arrays too).
 
     Attributes
     ----------
@@ -62,7 +63,11 @@ class SegmentCheck(NamedTuple):
 
     @property
     def ok(self) -> bool:
-        return self.min_dx > 0.0 and self.margin >= -CORRIDOR_TOL and self.bends_ok
+        return (self.min_dx > 0.0) & (self.margin >= -CORRIDOR_TOL) & self.bends_ok
+
+    def at(self, k: int) -> "SegmentCheck":
+        """Candidate ``k`` of a check of many, as numbers."""
+        return SegmentCheck(*(float(v[k]) if np.ndim(v) else float(v) for v in self))
 
     @property
     def reason(self) -> str:
@@ -268,6 +273,26 @@ def corridor_margin(path: ComPath, terrain, c_min: float, c_max: float) -> tuple
             best = float(m[j])
             where = float(_cubic(coeffs[:, 0], s_all[j]))
     return best, where
+
+
+def batch_check(coeffs: np.ndarray, terrain, c_min: float, c_max: float,
+                max_d2z: float | None = None) -> SegmentCheck:
+    """:func:`segment_check` of many candidates of one segment at once, from their power
+    coefficients ``(n, pieces, 4, 2)``: a :class:`SegmentCheck` whose fields are ``(n,)`` arrays
+    (``d2z`` and ``max_d2z`` stay ``0`` and ``inf`` when no bound is asked for).
+
+    ``min_dx`` is ``X'`` at both ends of every piece as sums of coefficients
+    (:func:`~planner.geometry.cubic.end_derivatives`); the margin is :func:`batch_margin`'s,
+    ``-inf`` where the candidate folds back; ``d2z`` is :func:`end_d2z`'s.
+    """
+    coeffs = np.asarray(coeffs, dtype=float)
+    (dx0, _), (dx1, _) = cubic.end_derivatives(*np.moveaxis(coeffs[..., 0], -1, 0))
+    dx = np.minimum(dx0, dx1).min(axis=1)                       # X' at both piece ends
+    margin, where = batch_margin(coeffs, terrain, c_min, c_max)
+    margin = np.where(dx > 0, margin, -math.inf)
+    if max_d2z is None:
+        return SegmentCheck(dx, margin, where)
+    return SegmentCheck(dx, margin, where, end_d2z(coeffs), float(max_d2z))
 
 
 def segment_check(curve: Curve, terrain, c_min: float, c_max: float,

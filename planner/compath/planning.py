@@ -30,7 +30,7 @@ from ..geometry.path import ComPath
 from ..model.dynamics import G
 from .chain import build_chain, curves_at
 from .corridor import CORRIDOR_TOL, corridor_margin, min_dx_ds
-from .family import FamilyMember, family_optimum
+from .family import Family, family_optimum
 from .nlp import solve_path_nlp
 
 
@@ -60,7 +60,9 @@ class PathPlan:
     seconds
         Wall time [s]: ``total``, ``family`` and ``nlp``.
     family
-        Every sampled segment candidate (accepted or not, with the reason), for plotting.
+        Every sampled segment candidate (accepted or not, with the reason), for plotting: a
+        sequence of :class:`~planner.compath.family.FamilyMember`, kept as arrays and made
+        when read.
     corridor
         ``(c_min, c_max)`` [m] the path was planned in.
     nlp_info
@@ -76,7 +78,7 @@ class PathPlan:
     method_used: str
     nlp_status: str
     seconds: dict = field(default_factory=dict)
-    family: tuple[FamilyMember, ...] = ()
+    family: Family = field(default_factory=Family)
     corridor: tuple[float, float] = (0.0, 0.0)
     nlp_info: dict = field(default_factory=dict)
 
@@ -179,4 +181,4 @@ def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_pe
     path = ComPath(tuple(seg for c in curves for seg in c.segments))
     return PathPlan(path, curves, tuple(z[1:]), len_fam, tuple(z_fam[1:]), len_nlp, method_used,
                     status, {"total": t2 - t0, "family": t1 - t0, "nlp": t2 - t1},
-                    tuple(members), (c_min, c_max), nlp_info)
+                    members, (c_min, c_max), nlp_info)
