@@ -24,6 +24,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Callable
@@ -283,14 +284,13 @@ def plan_rows(repeats: int, quick: bool) -> tuple[list[Row], dict, object, objec
                          ("nlp", nlp), ("other", p.timings.get("steps", np.nan) - grid - nlp)):
             shares[key].append(val)
     rows = [_row(f"plan {len(plan.steps)} steps, rough (grid + NLP)", times, target=1.0,
-                 note=f"first plan in this process {cold:.3f} s"),
-            _row("  of which CoM path planning", shares["path"],
-                 note="planner.compath (not tuned here)"),
-            _row("  of which NLP build", shares["build"]),
-            _row("  of which grid searches", shares["grid"]),
-            _row("  of which NLP searches", shares["nlp"]),
-            _row("  of which step records, re-evaluation", shares["other"],
-                 note="planner.planners.common")]
+                 note=f"first plan in this process {cold:.3f} s")]
+    for key, name, note in (("path", "CoM path planning", "planner.compath (not tuned here)"),
+                            ("build", "NLP build", ""), ("grid", "grid searches", ""),
+                            ("nlp", "NLP searches", ""),
+                            ("other", "step records, re-evaluation", "planner.planners.common")):
+        if np.isfinite(shares[key]).all():     # a share the plan's timings do not report: none
+            rows.append(_row(f"  of which {name}", shares[key], note=note))
     scaling = []
     for n in ((5, 20) if quick else (5, 10, 15, 20)):
         prob_n = rough_problem(goal_x=_goal_after(plan, min(n, len(plan.steps))))
@@ -367,6 +367,265 @@ def subprocess_rows(repeats: int, quick: bool) -> list[Row]:
     return rows
 
 
+# -- Performance II: targets against the baseline release ----------------------------------------
+#: The release the Performance II targets are measured against (the commit the issue starts from).
+BASELINE_COMMIT = "0bea83a"
+
+#: The measurements made in a child process, so that the working tree and the baseline are timed
+#: by the same code: ``python -c PROBE '[{"kind": ..., "spec": ..., "repeats": ...}, ...]'``
+#: imports ``planner`` from PYTHONPATH and prints one line ``PROBE {json}``: per kind the seconds
+#: of each run, or ``unavailable`` with why (an API that package lacks), never a traceback. Only
+#: the baseline's public API is used.
+PROBE = r"""
+import json, sys, time
+
+def timed(fn, repeats):
+    seconds = []
+    for _ in range(repeats):
+        started = time.perf_counter()
+        fn()
+        seconds.append(time.perf_counter() - started)
+    return seconds
+
+def measure(kind, spec, repeats):
+    from planner import load_problem, plan_com_path, solve
+    problem, out = load_problem(spec), {}
+    if kind == "greedy":
+        started = time.perf_counter()
+        solve(problem)                          # the first plan builds what it caches
+        out["first"] = time.perf_counter() - started
+        plans = []
+        out["times"] = timed(lambda: plans.append(solve(problem)), repeats)
+        out["steps"] = len(plans[-1].steps)
+        out["refine"] = [s.nlp.seconds for p in plans for s in p.steps if s.nlp is not None]
+    elif kind == "family":
+        run = lambda: plan_com_path(problem.terrain, problem.robot, problem.com_path,
+                                    method="family", gait=problem.gait)
+        run()
+        out["times"] = timed(run, repeats)
+    else:                                       # a whole-sequence planner on one CoM path
+        path = plan_com_path(problem.terrain, problem.robot, problem.com_path, gait=problem.gait)
+        out["steps"] = len(solve(problem, path_plan=path, planner=kind).steps)
+        out["times"] = timed(lambda: solve(problem, path_plan=path, planner=kind), repeats)
+    return out
+
+report = {}
+try:
+    import planner
+    report["package"] = planner.__file__
+except Exception as exc:  # noqa: BLE001
+    report["unavailable"] = f"import planner: {type(exc).__name__}: {exc}"
+for run in json.loads(sys.argv[1]) if "package" in report else []:
+    try:
+        report[run["kind"]] = measure(run["kind"], run["spec"], run["repeats"])
+    except Exception as exc:  # noqa: BLE001 - what the package cannot do is reported
+        report[run["kind"]] = {"unavailable": f"{type(exc).__name__}: {exc}"}
+print("PROBE " + json.dumps(report))
+"""
+
+
+def greedy_spec() -> dict:
+    """:data:`SEQUENCE_SPEC` planned greedily: the 36-step plan of the Performance II targets."""
+    spec = json.loads(json.dumps(SEQUENCE_SPEC))
+    spec["solver"] = {"planner": "greedy"}
+    return spec
+
+
+def family_spec(z_samples: int = 41) -> dict:
+    """:data:`SEQUENCE_SPEC` with its 4 waypoint heights free, ``z_samples`` heights each."""
+    spec = json.loads(json.dumps(SEQUENCE_SPEC))
+    for waypoint in spec["com_path"]["waypoints"]:
+        waypoint.pop("z")
+    spec["com_path"]["z_samples"] = z_samples
+    return spec
+
+
+def package_env(root: str | os.PathLike) -> dict:
+    """The environment of a child process that imports ``planner`` from ``root``."""
+    env = dict(os.environ)
+    env["PYTHONPATH"] = os.pathsep.join([str(root)] + [p for p in [env.get("PYTHONPATH")] if p])
+    env.setdefault("MPLBACKEND", "Agg")
+    return env
+
+
+def probe(root: str | os.PathLike, runs: list[dict]) -> dict:
+    """Run :data:`PROBE` on ``runs`` with ``planner`` from ``root``: kind -> its report
+    (``{"unavailable": why}`` for a kind it could not measure), checked to come from ``root``."""
+    with tempfile.TemporaryDirectory() as cwd:     # no package in the working folder shadows it
+        done = subprocess.run([sys.executable, "-c", PROBE, json.dumps(runs)],
+                              env=package_env(root), cwd=cwd, capture_output=True, text=True,
+                              check=False)
+    lines = [ln for ln in done.stdout.splitlines() if ln.startswith("PROBE ")]
+    if lines:
+        out = json.loads(lines[-1][len("PROBE "):])
+        package = out.get("package")
+        if package and not Path(package).resolve().is_relative_to(Path(root).resolve()):
+            out = {"unavailable": f"planner was imported from {package}, not from {root}"}
+    else:
+        tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+        out = {"unavailable": f"the probe failed (exit {done.returncode}): {tail}"}
+    why = {"unavailable": out["unavailable"]} if "unavailable" in out else None
+    return {run["kind"]: why or out.get(run["kind"], {"unavailable": "not reported"})
+            for run in runs}
+
+
+def process_times(roots: dict, args: list[str], repeats: int) -> dict:
+    """Wall-clock seconds of ``python ARGS`` with ``planner`` from each of ``roots`` (name ->
+    folder), the roots taking turns (a load on the machine falls on both alike); a failed run
+    makes that root's entry ``{"unavailable": why}``."""
+    out = {name: [] for name in roots}
+    with tempfile.TemporaryDirectory() as cwd:
+        for _ in range(repeats):
+            for name, root in roots.items():
+                if not isinstance(out[name], list):
+                    continue
+                started = time.perf_counter()
+                done = subprocess.run([sys.executable, *args], env=package_env(root), cwd=cwd,
+                                      capture_output=True, text=True, check=False)
+                took = time.perf_counter() - started
+                if done.returncode != 0:
+                    tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
+                    out[name] = {"unavailable": f"exit {done.returncode}: {tail}"}
+                else:
+                    out[name].append(took)
+    return {name: ({"times": t} if isinstance(t, list) else t) for name, t in out.items()}
+
+
+@contextmanager
+def baseline_checkout(path: str | os.PathLike | None, commit: str = BASELINE_COMMIT):
+    """The baseline's folder and what it is: ``path`` when given (a checkout holding
+    ``planner/``), else ``commit`` checked out with ``git worktree add`` into a temporary folder
+    (removed afterwards) when the package runs from a git checkout; ``(None, why not)`` else."""
+    if path is not None:
+        root = Path(path)
+        if not (root / "planner" / "__init__.py").is_file():
+            yield None, f"--baseline {root}: no planner/__init__.py in it"
+        else:
+            yield root, f"--baseline {root}"
+        return
+    git = lambda *a: subprocess.run(["git", "-C", str(ROOT), *a], capture_output=True,
+                                    text=True, check=False)
+    try:
+        inside = git("rev-parse", "--is-inside-work-tree")
+    except OSError as exc:
+        yield None, f"git is not available ({exc}); give --baseline PATH"
+        return
+    if inside.returncode != 0 or inside.stdout.strip() != "true":
+        yield None, "not run from a git checkout; give --baseline PATH"
+        return
+    with tempfile.TemporaryDirectory(prefix="planner-baseline-") as tmp:
+        tree = Path(tmp) / "baseline"
+        added = git("worktree", "add", "--detach", str(tree), commit)
+        if added.returncode != 0:
+            tail = (added.stderr.strip().splitlines() or ["failed"])[-1]
+            yield None, f"git worktree add {commit} failed: {tail}"
+            return
+        try:
+            yield tree, f"git worktree of {commit}"
+        finally:
+            git("worktree", "remove", "--force", str(tree))
+            git("worktree", "prune")
+
+
+def _stats(times) -> dict:
+    t = np.asarray(times, float)
+    return {"median": float(np.median(t)), "minimum": float(t.min()), "repeats": int(len(t))}
+
+
+def target_row(name: str, target: float, now: dict, base: dict, note: str = "",
+               key: str = "times") -> dict:
+    """One Performance II row: this tree's median against ``target`` [s], the baseline's median
+    and the ratio baseline / now (> 1: faster now); a side without ``key`` says why."""
+    row = {"name": name, "target": target, "median": None, "minimum": None, "repeats": 0,
+           "verdict": "", "baseline_median": None, "ratio": None, "note": note,
+           "baseline_note": ""}
+    if now.get(key):
+        row.update(_stats(now[key]))
+        row["verdict"] = "pass" if row["median"] <= target else "miss"
+    else:
+        row["note"] = now.get("unavailable", "not measured") + (f"; {note}" if note else "")
+    if base.get(key):
+        row["baseline_median"] = float(np.median(base[key]))
+        if row["median"]:
+            row["ratio"] = row["baseline_median"] / row["median"]
+    else:
+        row["baseline_note"] = base.get("unavailable", "not measured")
+    return row
+
+
+def performance_ii(quick: bool, baseline: str | os.PathLike | None = None,
+                   say: Callable[[str], None] = lambda msg: None) -> dict:
+    """The targets of "Performance II" (rows of :func:`target_row`), this tree and the baseline
+    release measured alike in child processes in this run, and the plan-time-vs-steps table of
+    the 36-step problem (the other two scaling tables come with :func:`run`)."""
+    reps = 1 if quick else 5
+    greedy, family = greedy_spec(), family_spec()
+    with baseline_checkout(baseline) as (base_root, base_what), \
+            tempfile.TemporaryDirectory() as tmp:
+        roots = {"now": ROOT} if base_root is None else {"now": ROOT, "base": base_root}
+        say(f"Performance II: baseline {base_what} ...")
+        runs = [{"kind": "greedy", "spec": greedy, "repeats": reps}]
+        if not quick:
+            runs += [{"kind": "family", "spec": family, "repeats": 7},
+                     {"kind": "dp", "spec": SEQUENCE_SPEC, "repeats": reps},
+                     {"kind": "nlp", "spec": SEQUENCE_SPEC, "repeats": reps}]
+        res = {}
+        for name, root in roots.items():
+            say(f"  {name}: greedy 36-step plan, CoM family, dp, nlp in a child process ...")
+            res[name] = probe(root, runs)
+        say("  import planner, planner solve as whole processes ...")
+        spec_file = Path(tmp) / "rough_6m.yaml"
+        spec_file.write_text(yaml.safe_dump(greedy, sort_keys=False))
+        solve_args = ["-m", "planner", "solve", str(spec_file), "--out", str(Path(tmp) / "out")]
+        imports = process_times(roots, ["-c", "import planner"], 3 if quick else 9)
+        bare = process_times({"now": ROOT}, ["-c", "pass"], 3)["now"]["times"]
+        no_figs = process_times(roots, solve_args + ["--no-figures"], 1 if quick else 5)
+        figs = None if quick else process_times(roots, solve_args, 3)
+        steps_table = [] if quick else plan_steps_table(say)
+    skipped, missing = ({"unavailable": "not run with --quick"},
+                        {"unavailable": f"not measured: {base_what}"})
+    now = lambda key: res["now"].get(key, skipped)
+    base = lambda key: res["base"].get(key, skipped) if "base" in res else missing
+    pick = lambda d, name: skipped if d is None else d.get(name, missing)
+    now_g = now("greedy")
+    rows = [target_row("import planner (whole process)", 0.25, imports["now"],
+                       pick(imports, "base"), note=f"bare interpreter {np.median(bare):.3f} s"),
+            target_row(f"greedy plan, {now_g.get('steps', '?')} steps, in process", 0.3, now_g,
+                       base("greedy"), note=f"first plan in its process {now_g['first']:.2f} s"
+                       if "first" in now_g else ""),
+            target_row("planner solve --no-figures (whole process)", 1.0, no_figs["now"],
+                       pick(no_figs, "base")),
+            target_row("planner solve with figures (whole process)", 2.0, pick(figs, "now"),
+                       pick(figs, "base")),
+            target_row("foothold refinement per step", 0.001, now_g, base("greedy"),
+                       key="refine", note="StepRecord.nlp.seconds of the greedy plans"),
+            target_row("CoM family, 4 free waypoints x 41 heights", 0.050, now("family"),
+                       base("family")),
+            target_row("dp, same problem and CoM path", 0.5, now("dp"), base("dp")),
+            target_row("nlp, same problem and CoM path", 1.0, now("nlp"), base("nlp"))]
+    return {"baseline": {"commit": BASELINE_COMMIT, "source": base_what,
+                         "measured": base_root is not None},
+            "rows": rows, "plan_steps": steps_table}
+
+
+def plan_steps_table(say: Callable[[str], None] = lambda msg: None,
+                     counts=(6, 12, 18, 24, 30, 36), repeats: int = 3) -> list[dict]:
+    """Greedy plan time against steps on the 36-step problem (goal moved after each count of
+    steps), in this process after one warm-up plan; per step should stay flat (linear time)."""
+    say("  plan time against steps (36-step problem) ...")
+    spec = greedy_spec()
+    full = solve(load_problem(spec))
+    out = []
+    for n in counts:
+        n = min(n, len(full.steps))
+        spec["gait"]["goal_x"] = _goal_after(full, n)
+        prob_n = load_problem(spec)
+        times = measure(lambda: solve(prob_n), repeats, warmup=0)
+        out.append({"steps": n, "median_s": float(np.median(times)), "min_s": float(times.min()),
+                    "per_step_ms": 1e3 * float(np.median(times)) / n})
+    return out
+
+
 # -- the whole run -------------------------------------------------------------------------------
 def machine() -> dict:
     return {"platform": platform.platform(), "processor": platform.processor(),
@@ -374,8 +633,10 @@ def machine() -> dict:
             "numpy": np.__version__, "scipy": scipy.__version__, "casadi": casadi.__version__}
 
 
-def run(quick: bool = False, progress: Callable[[str], None] | None = None) -> dict:
-    """All benchmarks; returns the JSON-ready report."""
+def run(quick: bool = False, progress: Callable[[str], None] | None = None,
+        baseline: str | os.PathLike | None = None) -> dict:
+    """All benchmarks; returns the JSON-ready report. ``baseline``: a checkout of the baseline
+    release for Performance II (default: :data:`BASELINE_COMMIT` in a temporary git worktree)."""
     say = progress or (lambda msg: None)
     reps = 3 if quick else 15
     count = 200 if quick else 1000
@@ -449,7 +710,8 @@ def run(quick: bool = False, progress: Callable[[str], None] | None = None) -> d
         acc = landscape_accuracy(n, count=200)
         node_scaling.append({"nodes": n, "median_s": float(np.median(t)), "min_s": float(t.min()),
                              **{k: v for k, v in acc.items() if k != "nodes"}})
-    return {"machine": machine(), "quick": quick, "candidates": count,
+    perf = performance_ii(quick, baseline, say)
+    return {"machine": machine(), "quick": quick, "candidates": count, "performance_ii": perf,
             "bench_nodes": BENCH_NODES, "rows": [dict(asdict(r), verdict=r.verdict) for r in rows],
             "accuracy": accuracy, "plan": plan_info, "nlp": nlp_info,
             "scaling": {"landscape_candidates": cand_scaling, "landscape_nodes": node_scaling,
@@ -500,7 +762,38 @@ def format_report(report: dict) -> str:
     lines += ["", f"NLP: {n['pieces']} pieces, {n['node_constraints']} node constraints, "
               f"{n['solves_per_step']:.2f} solves/step ({n['solves_per_step_without_pruning']:.2f} "
               f"without pruning)"]
+    if report.get("performance_ii"):
+        lines += ["", *format_performance_ii(report["performance_ii"], sc)]
     return "\n".join(lines)
+
+
+def format_performance_ii(perf: dict, scaling: dict) -> list[str]:
+    """The Performance II section: one row per target, then the three scaling tables."""
+    base = perf["baseline"]
+    lines = [f"Performance II: medians of this run; baseline {base['commit']} "
+             f"({base['source']}) measured in the same run, ratio = baseline / now"]
+    head = (f"{'target':44s} {'median':>10s} {'min':>10s} {'n':>3s} {'target':>9s} result "
+            f"{'baseline':>10s} {'ratio':>7s}")
+    lines += [head, "-" * len(head)]
+    for r in perf["rows"]:
+        ratio = "-" if r["ratio"] is None else f"{r['ratio']:.2f}x"
+        notes = "; ".join(x for x in (r["note"], r["baseline_note"] and
+                                      f"baseline: {r['baseline_note']}") if x)
+        lines.append(f"{r['name']:44s} {_ms(r['median']):>10s} {_ms(r['minimum']):>10s} "
+                     f"{r['repeats']:3d} {_ms(r['target']):>9s} {r['verdict'] or '-':6s} "
+                     f"{_ms(r['baseline_median']):>10s} {ratio:>7s}  {notes}")
+    if perf.get("plan_steps"):
+        lines += ["", "  plan time vs steps (36-step problem, greedy; linear: ms/step flat)"]
+        lines += [f"  {r['steps']:4d} steps  {_ms(r['median_s']):>10s}  {r['per_step_ms']:7.1f} "
+                  f"ms/step" for r in perf["plan_steps"]]
+    lines += ["", "  landscape time vs candidates (12 nodes)"]
+    lines += [f"  {r['candidates']:6d} candidates  {_ms(r['median_s']):>10s}  "
+              f"{r['per_candidate_us']:7.1f} us/candidate" for r in scaling["landscape_candidates"]]
+    lines += ["", "  dp time vs candidates in reach (36-step problem's terrain, one velocity)"]
+    lines += [f"  {r['candidates_in_reach']:6d} candidates  {_ms(r['median_s']):>10s}  "
+              f"{1e3 * r['median_s'] / r['candidates_in_reach']:7.2f} ms/candidate"
+              for r in scaling["dp_candidates"]]
+    return lines
 
 
 def write_report(report: dict, target: str | os.PathLike) -> Path:

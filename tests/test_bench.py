@@ -24,7 +24,20 @@ def test_bench_quick_writes_report(tmp_path, capsys):
         assert {"name", "median", "minimum", "repeats", "target", "ratio", "verdict"} <= set(row)
         assert row["median"] > 0 and row["minimum"] <= row["median"]
     assert {"landscape_candidates", "landscape_nodes", "plan_steps"} <= set(report["scaling"])
-    assert "median" in capsys.readouterr().out
+    out = capsys.readouterr().out
+    assert "median" in out and "Performance II" in out
+    perf = report["performance_ii"]
+    assert perf["baseline"]["commit"] == bench.BASELINE_COMMIT
+    names = [row["name"] for row in perf["rows"]]
+    assert any(n.startswith("import planner") for n in names) and len(names) == 8
+    for row in perf["rows"]:
+        assert row["name"] in out
+        # a number, or a note saying why not; the baseline's median, or why not
+        assert (row["median"] is not None and row["median"] > 0) or row["note"]
+        assert row["baseline_median"] is not None or row["baseline_note"]
+        assert row["verdict"] in ("pass", "miss", "")
+    measured = [row for row in perf["rows"] if row["median"] is not None]
+    assert len(measured) >= 3 and all(r["verdict"] for r in measured)
 
 
 def test_baseline_agrees_with_closed_form():
@@ -46,3 +59,30 @@ def test_bench_plans_the_shipped_problems():
     shipped_rough = load_problem(shipped.shipped_problem("rough"))
     assert problem.gait.goal_x == 0.0 and problem.robot == shipped_rough.robot
     np.testing.assert_array_equal(problem.terrain.vertices_x, shipped_rough.terrain.vertices_x)
+
+
+def test_probe_says_what_a_baseline_lacks(tmp_path):
+    """A baseline without the API a row needs gives that row's reason, not a failure."""
+    (tmp_path / "planner").mkdir()
+    (tmp_path / "planner" / "__init__.py").write_text("")
+    out = bench.probe(tmp_path, [{"kind": "greedy", "spec": bench.greedy_spec(), "repeats": 1}])
+    assert set(out) == {"greedy"}
+    assert "ImportError" in out["greedy"]["unavailable"]
+    row = bench.target_row("greedy plan", 0.3, {"times": [0.2, 0.1, 0.4]}, out["greedy"])
+    assert row["median"] == 0.2 and row["verdict"] == "pass" and row["ratio"] is None
+    assert "ImportError" in row["baseline_note"]
+
+
+def test_target_row_ratio_and_verdict():
+    row = bench.target_row("plan", 0.3, {"times": [0.5, 0.4, 0.6]}, {"times": [2.0, 1.0, 3.0]})
+    assert row["median"] == 0.5 and row["minimum"] == 0.4 and row["repeats"] == 3
+    assert row["verdict"] == "miss" and row["ratio"] == 4.0
+    lines = bench.format_performance_ii(
+        {"baseline": {"commit": "abc", "source": "test"}, "rows": [row], "plan_steps": []},
+        {"landscape_candidates": [], "dp_candidates": []})
+    assert any(line.startswith("plan ") and "miss" in line and "4.00x" in line for line in lines)
+
+
+def test_a_baseline_path_without_the_package_is_explained(tmp_path):
+    with bench.baseline_checkout(tmp_path) as (root, why):
+        assert root is None and str(tmp_path) in why
