@@ -11,6 +11,7 @@ from __future__ import annotations
 import os
 from pathlib import Path
 
+import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.colors import BoundaryNorm, ListedColormap
@@ -317,6 +318,25 @@ def figure_format(fmt: str | None, path=None) -> str:
     return fmt
 
 
+def lay_out_once(fig, dpi: float) -> None:
+    """Run the layout engine of ``fig`` (constrained layout) at ``dpi``, then switch it off.
+
+    ``savefig`` of a figure with a layout engine draws it twice: once, without rendering, to lay
+    it out (at the saved dpi), then once to render. Laid out here the same way, the figure is
+    drawn once: the same pixels in PNG for a third less time. (Vector formats lay out with their
+    own renderer, so they keep savefig's way.)
+    """
+    engine = fig.get_layout_engine()
+    if engine is None or not fig.axes:
+        return
+    fig.set_dpi(dpi)
+    engine.execute(fig)
+    # None, not "none" (a placeholder engine, which savefig would lay out for again); None
+    # means the rcParams' default engine unless these two are off.
+    with mpl.rc_context({"figure.autolayout": False, "figure.constrained_layout.use": False}):
+        fig.set_layout_engine(None)
+
+
 def save_figure(fig, path: str | os.PathLike, dpi: int = DPI, fmt: str | None = None) -> Path:
     """Write ``fig`` to ``path`` whole or not at all (a temporary file beside it, then a
     rename), close the figure, and return the path. ``fmt`` (png, pdf or svg) defaults to the
@@ -324,6 +344,8 @@ def save_figure(fig, path: str | os.PathLike, dpi: int = DPI, fmt: str | None = 
     path = Path(path)
     try:
         fmt = figure_format(fmt, path)
+        if fmt == "png":
+            lay_out_once(fig, dpi)
         with atomic_target(path) as tmp:
             fig.savefig(tmp, dpi=dpi, format=fmt)
     finally:
