@@ -49,8 +49,7 @@ def run(args) -> int:
                         "own workers run the sweep: leave --workers out", field="--workers")
     if args.workers is not None and args.workers < 1:
         raise SpecError(f"{args.workers} workers; give at least 1", field="--workers")
-    out = writable(Path(args.out) if args.out else Path("out") / _safe(sweep.name),
-                   files=OUTPUTS)
+    out = Path(args.out) if args.out else Path("out") / _safe(sweep.name)
     if args.dry_run:
         store = ResultStore(out, sweep.columns)
         finished = store.open() if (out / "results.csv").exists() else {}
@@ -58,6 +57,7 @@ def run(args) -> int:
         print(f"sweep {sweep.name}: {len(sweep)} runs over {', '.join(sweep.columns)}; "
               f"{len(sweep) - len(todo)} done in {out}, {len(todo)} to run")
         return EXIT_OK
+    writable(out, files=OUTPUTS)
     where = (f"the Dask scheduler at {args.scheduler}" if args.scheduler else
              f"a local Dask cluster of {args.workers or default_workers()} worker process(es)")
     say(f"sweep {sweep.name} ({sweep.source}): {len(sweep)} runs on {where}", args.quiet)

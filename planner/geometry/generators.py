@@ -148,6 +148,35 @@ def rough(x_range: tuple[float, float], spacing: float, amplitude: float, seed: 
     return Terrain(np.column_stack([xs, zs]))
 
 
+def random_stairs(x_range: tuple[float, float], start: float, run: float, max_rise: float,
+                  count: int, seed: int, riser_width: float = 0.0) -> Terrain:
+    """Flat ground at 0 m, then ``count`` treads of ``run`` [m], each one up or down from the
+    last by a rise uniform in ``[-max_rise, max_rise]`` [m] (random stairs; the last tread
+    runs to the end of ``x_range``).
+
+    Deterministic: the rises come from ``numpy.random.default_rng(seed)``.
+    """
+    x0, x1 = _range(x_range)
+    w = _riser(riser_width)
+    if isinstance(count, bool) or int(count) != count or not 1 <= count <= 10_000:
+        raise ValueError(f"count must be an integer in [1, 10000], got {count!r}")
+    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
+        raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
+    if not max_rise >= 0:
+        raise ValueError(f"max_rise must be >= 0 m, got {max_rise!r}")
+    if not run > w:
+        raise ValueError(f"run ({run!r}) must exceed the riser width ({w:g}); lengthen the run")
+    _inside("random stairs", start, start + (count - 1) * run + w, x0, x1)
+    rises = np.random.default_rng(int(seed)).uniform(-max_rise, max_rise, int(count))
+    heights = np.concatenate([[0.0], np.cumsum(rises)])
+    pts = [[x0, 0.0]]
+    for i in range(int(count)):
+        xi = start + i * run
+        pts += [[xi, heights[i]], [xi + w, heights[i + 1]]]
+    pts.append([x1, heights[-1]])
+    return Terrain(np.array(pts))
+
+
 #: Generator name (as in the YAML ``terrain.generator`` key) -> function.
 GENERATORS: dict[str, Callable[..., Terrain]] = {
     "flat": flat,
@@ -157,4 +186,5 @@ GENERATORS: dict[str, Callable[..., Terrain]] = {
     "gap": gap,
     "slope": slope,
     "rough": rough,
+    "random_stairs": random_stairs,
 }

@@ -17,11 +17,15 @@ from ..errors import SpecError
 
 PROBLEMS_DIR = Path(__file__).resolve().parent.parent / "problems"
 SUFFIX = ".yaml"
+#: The sweep files beside the problems (``planner sweep problems/suite.yaml``; the suite's
+#: base specs are in ``problems/suite/``): not problems themselves.
+SWEEP_FILES = frozenset({"suite", "suite_1000"})
 
 
 def shipped_problems() -> dict[str, Path]:
     """Name -> file of every shipped problem, sorted by name."""
-    return {p.stem: p for p in sorted(PROBLEMS_DIR.glob(f"*{SUFFIX}"))}
+    return {p.stem: p for p in sorted(PROBLEMS_DIR.glob(f"*{SUFFIX}"))
+            if p.stem not in SWEEP_FILES}
 
 
 def _stem(name: str) -> str:

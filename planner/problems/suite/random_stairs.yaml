@@ -1,0 +1,14 @@
+# Benchmark suite: random stairs, treads of 35 cm, each +-0.2 m from the last (seeded).
+terrain: {generator: random_stairs, x_range: [-1.0, 3.0], start: 0.3, run: 0.35, max_rise: 0.20, count: 5, seed: 1, riser_width: 0.03}
+robot:
+  com_offset: [0.85, 1.10]
+  step_length: [0.10, 0.40]
+com_path:
+  start: {x: -0.8, z: 0.95, heading: 0}
+  waypoints:
+    - {x: 0.7, heading: 0}
+    - {x: 2.6, heading: 0}
+gait:
+  apex_velocity: 1.0
+  first_foot: -0.6
+  goal_x: 2.0
