@@ -59,6 +59,14 @@ class PhaseCurves:
     panel_shape: tuple[int, int] | None = None  # (P, n) for the exact method
     widths: np.ndarray | None = None            # (B, P) signed panel widths in σ
 
+    def take(self, rows) -> PhaseCurves:
+        """The curves of ``rows`` (an index array or a slice) of the batch."""
+        pick = lambda a: None if a is None else a[rows]
+        return PhaseCurves(self.method, self.foot[rows], self.sigma[rows], self.x[rows],
+                           self.z[rows], self.dz[rows], self.w[rows], self.t[rows],
+                           self.valid[rows], self.reason[rows], self.dx_dsigma[rows],
+                           self.d2z[rows], self.panel_shape, pick(self.widths))
+
     @property
     def xd(self) -> np.ndarray:
         """Sagittal velocity [m/s]."""

@@ -61,6 +61,12 @@ class Transitions:
     def reasons(self) -> list[str]:
         return [Reason(int(r)).message for r in self.reason]
 
+    def take(self, rows) -> Transitions:
+        """The transitions of ``rows`` (an index array or a slice) of the batch."""
+        return Transitions(self.x[rows], self.z[rows], self.xd[rows], self.zd[rows],
+                           self.sigma[rows], self.t_back[rows], self.t_front[rows],
+                           self.reason[rows], self.back.take(rows), self.front.take(rows))
+
 
 def _flip(c: PhaseCurves) -> PhaseCurves:
     """Reverse node order (a backward curve on the same nodes, now ascending in x)."""

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import time
 from dataclasses import replace
+from typing import TYPE_CHECKING
 
 from ..errors import SpecError
 from ..geometry.path import ComPath
@@ -15,12 +16,14 @@ from ..geometry.terrain import Terrain
 from ..model.limits import Limit
 from ..results.plan import Plan
 from ..step.costs import NoSymbolicForm, StepCost, StrainEnergy
-from ..step.foot_nlp import FootholdNLP
 from .base import PLANNERS, Planner, UnknownPlannerError, get_planner, register_planner
 from .common import Context, ProgressFn, build_foothold_nlp, plan_path, step_model
 from .dp import DpPlanner, plan_dp
 from .greedy import GreedyPlanner
 from .sequence import SequencePlanner
+
+if TYPE_CHECKING:     # casadi loads only with the Ipopt refinement
+    from ..step.foot_nlp import FootholdNLP
 
 register_planner(GreedyPlanner)
 register_planner(DpPlanner)
@@ -61,7 +64,8 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
         Reuse an already planned CoM path: a :class:`~planner.compath.planning.PathPlan`, or a
         :class:`~planner.geometry.path.ComPath` of your own (sweeps, replanning, tests).
     nlp
-        Reuse a built foothold NLP of the same structure (same window, cost and limit kinds).
+        Reuse a built foothold NLP of the same structure (same window, cost and limit kinds);
+        the footholds are then refined by Ipopt whatever ``solver.foot_solver`` says.
     cost
         The step cost to minimise (:class:`~planner.step.costs.StepCost`); the strain energy S
         by default. Without a symbolic form the footholds are chosen on the grid.
@@ -107,7 +111,10 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
         ctx.warn("robot.step_length has a minimum of 0 and gait.progress_weight is 0: S tends "
                  "to 0 with the step, so the minimum-energy rule takes very short steps; give a "
                  "positive minimum or a progress weight")
-    if problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp:
+    if problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp and nlp is None \
+            and problem.solver.foot_solver == "newton":
+        ctx.foot_solver = "newton"      # the numpy refinement: nothing to build
+    elif problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp:
         if nlp is None:
             t0 = time.perf_counter()
             try:
@@ -120,4 +127,5 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
                              f"{type(nlp.cost_model).__name__}, not "
                              f"{type(ctx.model.cost).__name__}; build one for this cost")
         ctx.nlp = nlp
+        ctx.foot_solver = None if nlp is None else "ipopt"
     return chosen.plan(ctx)

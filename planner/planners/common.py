@@ -1,12 +1,12 @@
 """What every planner shares: the step model of a problem, the CoM path (or the partial plan
-when none fits), the foothold NLP, and the exact record of a chosen step."""
+when none fits), the foothold refinement, and the exact record of a chosen step."""
 
 from __future__ import annotations
 
 import time
 import warnings
 from dataclasses import dataclass, field, replace
-from typing import Callable
+from typing import TYPE_CHECKING, Callable
 
 import numpy as np
 
@@ -19,9 +19,11 @@ from ..model.limits import Limit
 from ..results.plan import Plan
 from ..results.records import PathReport, StepRecord, TransitionState
 from ..step.costs import StepCost
-from ..step.foot_nlp import FootholdNLP, window_pieces
 from ..step.landscape import Landscape, cost_landscape
 from ..step.model import StepModel
+
+if TYPE_CHECKING:     # casadi loads only with the Ipopt refinement
+    from ..step.foot_nlp import FootholdNLP
 
 ProgressFn = Callable[[int, StepRecord], None]
 
@@ -99,6 +101,7 @@ def chord_path(problem) -> ComPath:
 
 def build_foothold_nlp(problem, path, model: StepModel | None = None) -> FootholdNLP:
     """The foothold NLP for a problem's structure (built once, re-solved every step)."""
+    from ..step.foot_nlp import FootholdNLP, window_pieces   # casadi: the Ipopt refinement only
     model = step_model(problem) if model is None else model
     return FootholdNLP(window_pieces(path, problem.robot.step_length[1]), limits=model.limits,
                        cost=model.cost, max_iter=problem.solver.ipopt_max_iter)
@@ -124,12 +127,14 @@ def path_report(path: ComPath, path_plan: PathPlan | None = None) -> PathReport:
 
 @dataclass
 class Context:
-    """One planning run: the problem, its CoM path, step model, NLP and the plan so far.
+    """One planning run: the problem, its CoM path, step model, foothold refinement and the
+    plan so far.
 
     Planners search footholds on ``terrain`` (:func:`search_terrain`: the problem's terrain
     with its keep-out zones), append to ``steps`` and ``warnings`` and finish with
     :meth:`plan`; ``timings`` [s] collect the phases of the run (``path``, ``nlp_build``,
-    ``steps``, ``total``).
+    ``steps``, ``total``). ``foot_solver`` names the continuous refinement of the footholds
+    (``newton``, or ``ipopt`` with ``nlp`` its built NLP), None for the grid alone.
     """
 
     problem: object
@@ -144,6 +149,7 @@ class Context:
     steps: list[StepRecord] = field(default_factory=list)
     warnings: list[str] = field(default_factory=list)
     terrain: object = None
+    foot_solver: str | None = None
 
     def __post_init__(self) -> None:
         if self.terrain is None:
@@ -191,7 +197,8 @@ def plan_path(problem, started: float):
         raise InfeasibleError(f"CoM path: {exc}", reasons=exc.reasons, partial=partial) from exc
 
 
-def evaluate_step(path, terrain, back, foot, v1: float, v2: float, model: StepModel) -> Landscape:
+def evaluate_step(path, terrain, back, foot, v1: float, v2: float, model: StepModel,
+                  first: Landscape | None = None) -> Landscape:
     """The landscape of the single candidate ``foot`` (cost, transition, reason), no-step
     zones included.
 
@@ -199,6 +206,9 @@ def evaluate_step(path, terrain, back, foot, v1: float, v2: float, model: StepMo
     the times agree to :data:`RECORD_TOL` between two resolutions, so that the record meets the
     certificate's accuracy whatever the resolution the search used (the propagation already
     grades its panels towards the apex, so the first refinement normally confirms it).
+    ``first`` is the foot's evaluation at ``model``'s resolution when the search made it
+    already (a one-candidate landscape with ``model``, the terrain's slopes and the foot
+    allowed): it is not evaluated again.
     """
     foot = np.asarray(foot, float)
 
@@ -214,7 +224,7 @@ def evaluate_step(path, terrain, back, foot, v1: float, v2: float, model: StepMo
         return np.array([tr.x[0], tr.xd[0], tr.zd[0], tr.t_back[0], tr.t_front[0]], float)
 
     sub = model.subdivide
-    land = at(sub)
+    land = at(sub) if first is None else first
     while usable(land) and sub < RECORD_MAX_SUBDIVIDE:
         sub = min(sub * RECORD_REFINE, RECORD_MAX_SUBDIVIDE)
         finer = at(sub)

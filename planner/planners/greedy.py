@@ -19,7 +19,8 @@ from ..results.records import GridSummary, LandscapeSummary, NlpSummary, StepRec
 from ..step.contact import step_contact
 from ..step.grid import GridResult, grid_search
 from ..step.select import score, select, tie_tolerance
-from ..step.refine import NlpResult, nlp_search
+from ..step.newton import newton_search
+from ..step.refine import NlpResult, chosen_row, nlp_search
 from .base import Planner
 from .common import (Context, apex_velocity, evaluate_step, first_foot, first_velocity,
                      transition_state, usable, velocity_levels)
@@ -31,7 +32,7 @@ def grid_summary(g: GridResult) -> GridSummary:
 
 def nlp_summary(n: NlpResult) -> NlpSummary:
     return NlpSummary(n.foot, float(n.cost), n.status, float(n.seconds), n.solves, n.iterations,
-                      bool(n.improved), n.statuses)
+                      bool(n.improved), n.statuses, n.solver)
 
 
 def best_level(ctx: Context, back, v_back: float) -> tuple[float, GridResult]:
@@ -94,7 +95,10 @@ class GreedyPlanner(Planner):
         problem, path, model = ctx.problem, ctx.path, ctx.model
         terrain, gait, solver = ctx.terrain, problem.gait, problem.solver
         exact_model = ctx.exact_model
-        nlp = ctx.nlp
+        nlp, foot_solver = ctx.nlp, ctx.foot_solver
+        # The search's own evaluation of the chosen foot is the record's first when the search
+        # used the record's methods.
+        reuse = (model.phase, model.transition) == (exact_model.phase, exact_model.transition)
         back = first_foot(problem)
         t_loop = time.perf_counter()
         v1 = first_velocity(gait)
@@ -117,22 +121,32 @@ class GreedyPlanner(Planner):
                                f"{'' if grid.evaluated == 1 else 's'}: {why}); "
                                f"{hints}", step=i, reasons=counts)
             step_warnings: list[str] = []
-            chosen, nlp_res = grid.foot, None
-            if nlp is not None:
-                nlp_res = nlp_search(nlp, path, terrain, back, v1, v2, model, grid,
-                                     gait.progress_weight)
-                if nlp_res.statuses and not nlp_res.succeeded:
+            chosen, nlp_res, first = grid.foot, None, None
+            if foot_solver is not None:
+                if foot_solver == "ipopt":
+                    nlp_res = nlp_search(nlp, path, terrain, back, v1, v2, model, grid,
+                                         gait.progress_weight)
+                else:
+                    nlp_res = newton_search(path, terrain, back, v1, v2, model, grid,
+                                            gait.progress_weight)
+                # (Newton keeps its best point evaluated, whatever its status)
+                if nlp_res.statuses and not nlp_res.succeeded and foot_solver == "ipopt":
                     step_warnings.append(f"step {i}: Ipopt did not converge "
                                          f"({', '.join(nlp_res.statuses)}); kept the grid foothold")
                     ctx.warn(step_warnings[-1])
                 chosen = nlp_res.foot
-            final = evaluate_step(path, terrain, back, chosen, v1, v2, exact_model)
-            if not usable(final) and nlp is not None and not np.allclose(chosen, grid.foot, 0, 1e-12):
-                step_warnings.append(f"step {i}: the NLP foothold x={chosen[0]:.4f} m fails the exact "
+                first = nlp_res.landscape if reuse else None
+            elif reuse:
+                first = chosen_row(terrain, grid, None)
+            final = evaluate_step(path, terrain, back, chosen, v1, v2, exact_model, first)
+            if not usable(final) and foot_solver is not None and \
+                    not np.allclose(chosen, grid.foot, 0, 1e-12):
+                step_warnings.append(f"step {i}: the refined foothold x={chosen[0]:.4f} m fails the exact "
                                      f"evaluation ({final.reasons()[0]}); kept the grid foothold")
                 ctx.warn(step_warnings[-1])
                 chosen = np.asarray(grid.foot, float)
-                final = evaluate_step(path, terrain, back, chosen, v1, v2, exact_model)
+                final = evaluate_step(path, terrain, back, chosen, v1, v2, exact_model,
+                                      chosen_row(terrain, grid, None) if reuse else None)
             if not usable(final):
                 why = "non-finite cost or state" if final.feasible[0] else final.reasons()[0]
                 if (model.phase, model.transition) == ("exact", "root"):

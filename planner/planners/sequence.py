@@ -12,7 +12,7 @@ from __future__ import annotations
 
 import math
 import time
-from typing import ClassVar
+from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
@@ -24,10 +24,12 @@ from ..step.grid import candidate_feet
 from ..step.landscape import cost_landscape
 from ..step.refine import SUCCESS
 from ..step.select import TIE_TOL, tie_tolerance
-from ..step.sequence_nlp import SequenceSetup, SequenceSolution, sequence_nlp, setup_windows
 from .base import Planner
 from .common import Context, evaluate_step, first_foot, transition_state, usable
 from .dp import plan_dp
+
+if TYPE_CHECKING:     # casadi loads only when the whole-sequence NLP runs
+    from ..step.sequence_nlp import SequenceSetup, SequenceSolution
 
 #: A foothold closer than this to a terrain piece's end [m] stands on that piece.
 PIECE_TOL = 1e-12
@@ -78,6 +80,7 @@ def sequence_setup(ctx: Context, feet_x, transitions, velocities,
     """The NLP's data from a start: the footholds after F0 (N,), the transitions (N,) [m] and
     the apex velocities (N+1,); None when a foothold stands on no piece of the keep-out-free
     terrain."""
+    from ..step.sequence_nlp import SequenceSetup   # casadi: the whole-sequence NLP only
     problem, terrain = ctx.problem, ctx.terrain
     gait = problem.gait
     x_lo, x_hi = terrain.x_range
@@ -240,6 +243,7 @@ class SequencePlanner(Planner):
     def _solve(self, ctx: Context, start, scale: float) -> tuple[SequenceSolution | None, str]:
         """Ipopt's answer from ``start`` (footholds, transitions, velocities), or None and why
         it could not run."""
+        from ..step.sequence_nlp import sequence_nlp, setup_windows   # casadi: this NLP only
         setup = sequence_setup(ctx, *start, scale)
         if setup is None:
             return None, "a foothold stands on no terrain piece"

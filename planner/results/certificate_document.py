@@ -168,6 +168,7 @@ class Document:
                 self.typed(nlp, "iterations", w, int)
                 self.typed(nlp, "used", w, bool)
                 self._strings(nlp, "statuses", w)
+                self.typed(nlp, "solver", w, str, required=False)   # newton | ipopt
 
     def _numbers_mapping(self, obj, key, where: str) -> None:
         m = self.typed(obj, key, where, dict, required=False)

@@ -46,7 +46,8 @@ class GridSummary:
 
 @dataclass(frozen=True, eq=False)
 class NlpSummary:
-    """The NLP refinement of one step: the best per-terrain-piece optimum, and Ipopt's reports."""
+    """The continuous refinement of one step: the best per-terrain-piece optimum, and the
+    reports of its solver (``solver``: ``newton`` or ``ipopt``)."""
 
     to: np.ndarray    # (2,) [m]
     cost: float
@@ -56,6 +57,7 @@ class NlpSummary:
     iterations: int
     used: bool        # the NLP foothold replaced the grid's (better, and verified)
     statuses: tuple[str, ...] = ()
+    solver: str = "ipopt"   # the refinement that ran: solver.foot_solver (newton | ipopt)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "to", _point(self.to))

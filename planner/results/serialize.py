@@ -82,7 +82,8 @@ def grid_to_dict(g: GridSummary) -> dict[str, Any]:
 def nlp_to_dict(n: NlpSummary) -> dict[str, Any]:
     return {"to": vector(n.to), "cost": float(n.cost), "status": n.status,
             "seconds": float(n.seconds), "solves": int(n.solves),
-            "iterations": int(n.iterations), "used": bool(n.used), "statuses": list(n.statuses)}
+            "iterations": int(n.iterations), "used": bool(n.used), "statuses": list(n.statuses),
+            "solver": n.solver}
 
 
 def landscape_to_dict(land: LandscapeSummary) -> dict[str, list]:
@@ -141,7 +142,7 @@ def step_from_dict(d: dict[str, Any]) -> StepRecord:
         n = d["nlp"]
         nlp = NlpSummary(n["to"], float(n["cost"]), str(n["status"]), float(n["seconds"]),
                          int(n["solves"]), int(n["iterations"]), bool(n["used"]),
-                         tuple(n.get("statuses", ())))
+                         tuple(n.get("statuses", ())), str(n.get("solver", "ipopt")))
     if d.get("landscape") is not None:
         ls = d["landscape"]
         land = LandscapeSummary(ls["x"], ls["z"], [np.nan if c is None else c for c in ls["cost"]],

@@ -10,6 +10,8 @@ import numpy as np
 
 from ..geometry.terrain import Terrain
 
+#: The continuous refinements of a foothold (``solver.foot_solver``).
+FOOT_SOLVERS = ("newton", "ipopt")
 #: Coulomb friction coefficient of a spec that does not set ``robot.friction`` [-]: rubber feet
 #: on dry rock or concrete reach 0.7-1, on wet or dusty ground about 0.5-0.7.
 DEFAULT_FRICTION = 0.7
@@ -194,7 +196,11 @@ class SolverOptions:
     transition
         ``"root"`` (exact root of w1 - w2) or ``"polyfit"`` (the paper's 6th-degree fits).
     foot_search
-        ``"grid"`` (terrain points) or ``"nlp"`` (Ipopt, warm-started from the grid).
+        ``"grid"`` (terrain points) or ``"nlp"`` (the continuous refinement, warm-started from
+        the grid, by ``foot_solver``).
+    foot_solver
+        The continuous refinement of ``foot_search: nlp``: ``"newton"`` (safeguarded Newton
+        steps on the numpy step cost) or ``"ipopt"`` (the foothold NLP, the reference).
     grid_step
         Spacing of candidate footholds along the terrain [m], > 0.
     perturbation_steps
@@ -222,6 +228,7 @@ class SolverOptions:
     phase: str = "exact"
     transition: str = "root"
     foot_search: str = "nlp"
+    foot_solver: str = "newton"
     grid_step: float = 0.005
     perturbation_steps: int = 1000
     path_search: str = "nlp"

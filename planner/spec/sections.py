@@ -19,7 +19,7 @@ from .bounds import (FOOT_SEARCHES, MAX_GRID_CANDIDATES, MAX_IPOPT_ITER, MAX_MAG
                      MAX_VELOCITY_LEVELS, MAX_Z_SAMPLES, PATH_SEARCHES, PHASES, PLANNER_NAMES,
                      TIE_BREAKS, TRANSITIONS)
 from .model import (DEFAULT_FOOT_MARGIN, DEFAULT_FRICTION, DEFAULT_MAX_VELOCITY_CHANGE,
-                    DEFAULT_SWING_CLEARANCE, ComPathSpec, Gait, Robot, SolverOptions, Waypoint)
+                    DEFAULT_SWING_CLEARANCE, FOOT_SOLVERS, ComPathSpec, Gait, Robot, SolverOptions, Waypoint)
 from .yaml_io import one_line
 
 # Tolerance [m] when testing a waypoint height against the corridor.
@@ -355,6 +355,7 @@ def parse_solver(c: Checker, raw: Any) -> SolverOptions:
         phase=c.choice(get("phase"), "solver.phase", PHASES),
         transition=c.choice(get("transition"), "solver.transition", TRANSITIONS),
         foot_search=c.choice(get("foot_search"), "solver.foot_search", FOOT_SEARCHES),
+        foot_solver=c.choice(get("foot_solver"), "solver.foot_solver", FOOT_SOLVERS),
         grid_step=c.number(get("grid_step"), "solver.grid_step", gt=0, unit="m"),
         perturbation_steps=c.integer(get("perturbation_steps"), "solver.perturbation_steps",
                                      ge=10, le=MAX_PERTURBATION_STEPS),

@@ -12,14 +12,16 @@ the plots (see the README, "Extending").
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
 from ..errors import PlannerError
 from ..phase.curves import PhaseCurves
 from ..phase.energy import strain_energy_from_curves
-from ..phase.symbolic import WindowCurve, strain_energy_expr
+
+if TYPE_CHECKING:     # casadi loads only with a symbolic form's use (the Ipopt NLPs)
+    from ..phase.symbolic import WindowCurve
 
 
 class NoSymbolicForm(PlannerError, ValueError):
@@ -63,6 +65,7 @@ class StrainEnergy(StepCost):
         return strain_energy_from_curves(back, front, x1, x2)
 
     def symbolic(self, back, front, x1, x2, nodes):
+        from ..phase.symbolic import strain_energy_expr   # casadi: the NLPs only
         return strain_energy_expr(back, front, x1, x2, nodes)
 
     def __eq__(self, other: object) -> bool:

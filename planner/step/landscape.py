@@ -41,6 +41,15 @@ class Landscape:
     def feasible(self) -> np.ndarray:
         return self.reason == OK
 
+    def take(self, rows) -> Landscape:
+        """The landscape of the candidates ``rows`` (an index array or a slice): the same
+        costs, reasons, transitions and curves, as if only they had been evaluated."""
+        pick = lambda c: None if c is None else c.take(rows)
+        back = self.back if self.back.ndim == 1 else self.back[rows]
+        return Landscape(back, self.feet[rows], self.cost[rows], self.reason[rows],
+                         self.transitions.take(rows), pick(self.back_stance),
+                         pick(self.front_stance), self.codes)
+
     def describe(self, code: int) -> ReasonInfo:
         """Message and hint of a reason code of this landscape."""
         return describe(code, self.codes)

@@ -1,32 +1,41 @@
-"""Continuous refinement of a step's foothold: Ipopt per terrain piece in reach, warm-started at
-that piece's best grid point (docs/math.md section 6)."""
+"""Continuous refinement of a step's foothold, per terrain piece in reach from that piece's best
+grid point (docs/math.md section 6): what both refinements share (the pieces searched, the
+pruning, the result) and the Ipopt one, the reference (:func:`nlp_search`); the numpy one is
+:func:`planner.step.newton.newton_search`."""
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..geometry.path import ComPath
 from ..geometry.terrain import Terrain
 from ..model.limits import CandidateLimit, Candidates
-from .foot_nlp import FootholdNLP
 from .grid import GridResult
-from .landscape import cost_landscape
+from .landscape import Landscape, cost_landscape
 from .model import StepModel
 from .select import TIE_TOL, score, tie_tolerance
+
+if TYPE_CHECKING:     # casadi loads only with the Ipopt refinement
+    from .foot_nlp import FootholdNLP
+
 
 #: Ipopt statuses of a converged solve. "Search_Direction_Becomes_Too_Small" is Ipopt's report
 #: of a point it cannot improve at machine precision (here: an optimum on a bound of the
 #: foot's piece, the window's minimum step); every optimum is re-evaluated by the numpy
 #: landscape before it is used, whatever its status.
 SUCCESS = ("Solve_Succeeded", "Solved_To_Acceptable_Level", "Search_Direction_Becomes_Too_Small")
+#: Statuses of a converged Newton refinement (:mod:`planner.step.newton`): the step fell below
+#: the resolution, or the optimum is a bound of the piece.
+NEWTON_SUCCESS = ("Converged", "Bound")
 
 
 @dataclass(frozen=True)
 class NlpResult:
-    """The NLP of one step: the best of the per-terrain-piece solves."""
+    """The continuous refinement of one step: the best of the per-terrain-piece solves."""
 
     foot: np.ndarray
     cost: float
@@ -34,13 +43,18 @@ class NlpResult:
     seconds: float
     solves: int
     iterations: int
-    improved: bool       # the NLP foot is used (better than the grid's, verified)
-    statuses: tuple[str, ...] = ()   # Ipopt status of every per-piece solve
+    improved: bool       # the refined foot is used (better than the grid's, verified)
+    statuses: tuple[str, ...] = ()   # the status of every per-piece solve
+    solver: str = "ipopt"            # which refinement (FOOT_SOLVERS)
+    #: The chosen foot's evaluation by the numpy landscape (one candidate), when the
+    #: refinement made it with the step's model: reused by the step's exact record.
+    landscape: Landscape | None = field(default=None, repr=False, compare=False)
 
     @property
     def succeeded(self) -> bool:
         """At least one per-piece solve converged."""
-        return any(s in SUCCESS for s in self.statuses)
+        ok = SUCCESS if self.solver == "ipopt" else NEWTON_SUCCESS
+        return any(s in ok for s in self.statuses)
 
 
 def searched_pieces(terrain: Terrain, back, land, model: StepModel, lo: float, hi: float):
@@ -108,7 +122,6 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
     best = (grid.foot, grid.cost, best_score)
     statuses, iterations, solves, improved = [], 0, 0, False
     best_status = "Not_Run"
-    lo, hi = back[0] + model.step_length[0], back[0] + model.step_length[1]
     back_slope = float(terrain.slope(back[0]))
     all_scores = score(land.cost, steps, progress_weight)
     margin = curvature_margin(all_scores) if prune else np.inf
@@ -117,16 +130,8 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
     objective_scale = 1.0 / max(abs(best_score), TIE_TOL)
     gain_needed = tie_tolerance(all_scores)
     solutions, slopes = [], []
-    for xa, xb, slope, intercept in searched_pieces(terrain, back, land, model, lo, hi):
-        if xb - xa < 1e-9:
-            continue
-        inside = (land.feet[:, 0] >= xa - 1e-12) & (land.feet[:, 0] <= xb + 1e-12) & land.feasible
-        if not inside.any():
-            continue
-        sc = np.where(inside, all_scores, np.inf)
-        k = int(np.argmin(sc))
-        if sc[k] > best_score + margin:
-            continue
+    for xa, xb, slope, intercept, k in starting_points(terrain, back, land, model, all_scores,
+                                                       best_score + margin):
         sol = nlp.solve(path, back, v_back, v_front, (slope, intercept), (xa, xb),
                         warm_x=float(land.feet[k, 0]), warm_tp=float(land.transitions.x[k]),
                         back_slope=back_slope, progress_weight=progress_weight,
@@ -140,6 +145,7 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
             sol = replace(sol, foot=np.array([x, slope * x + intercept]))
             solutions.append(sol)
             slopes.append(slope)
+    chosen = None
     if solutions:   # one batched landscape checks every per-piece optimum
         feet = np.array([sol.foot for sol in solutions])
         check = cost_landscape(path, back, feet, v_back, v_front, model,
@@ -152,6 +158,7 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
                 best = (sol.foot, float(check.cost[i]), new_score)
                 improved = True
                 best_status = sol.status
+                chosen = (check, i, slopes[i])
     if improved:
         status = best_status
     elif not statuses:
@@ -159,4 +166,45 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
     else:   # the grid point stands: report the best any solve achieved
         status = next((s for s in statuses if s in SUCCESS), statuses[0])
     return NlpResult(np.asarray(best[0], float), float(best[1]), status,
-                     time.perf_counter() - started, solves, iterations, improved, tuple(statuses))
+                     time.perf_counter() - started, solves, iterations, improved, tuple(statuses),
+                     "ipopt", chosen_row(terrain, grid, chosen))
+
+
+def starting_points(terrain: Terrain, back, land: Landscape, model: StepModel, scores,
+                    worst: float):
+    """The pieces a refinement searches, each with its best grid candidate, as
+    ``(x_a, x_b, slope, intercept, k)``: the :func:`searched_pieces` of the step window longer
+    than 1e-9 m holding a feasible candidate whose score (``scores``, per candidate) is at most
+    ``worst`` (the pruning: the grid's best plus the :func:`curvature_margin`)."""
+    back = np.asarray(back, float)
+    lo, hi = back[0] + model.step_length[0], back[0] + model.step_length[1]
+    out = []
+    for xa, xb, slope, intercept in searched_pieces(terrain, back, land, model, lo, hi):
+        if xb - xa < 1e-9:
+            continue
+        inside = (land.feet[:, 0] >= xa - 1e-12) & (land.feet[:, 0] <= xb + 1e-12) & land.feasible
+        if not inside.any():
+            continue
+        sc = np.where(inside, scores, np.inf)
+        k = int(np.argmin(sc))
+        if sc[k] > worst:
+            continue
+        out.append((xa, xb, slope, intercept, k))
+    return out
+
+
+def chosen_row(terrain: Terrain, grid: GridResult, chosen) -> Landscape | None:
+    """The chosen foot's one-candidate landscape: the refined foot's row of the landscape that
+    checked it (``chosen``: ``(landscape, row, slope used)``, or None when the grid's foot
+    stands: its row of the grid's). None when the terrain would give the foot another slope
+    than the one it was evaluated with (a foot on a vertex) or rejects it: the record then
+    evaluates it afresh."""
+    land, row, slope = (grid.landscape, grid.index, None) if chosen is None else chosen
+    if row is None:
+        return None
+    x = float(land.feet[row, 0])
+    if slope is not None and float(terrain.slope(x)) != float(slope):
+        return None
+    if not bool(np.all(terrain.allowed(x))):
+        return None
+    return land.take(slice(row, row + 1))

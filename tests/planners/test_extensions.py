@@ -98,7 +98,9 @@ def test_the_symbolic_form_of_a_custom_cost_matches_its_numeric_form(custom, bum
 
 
 def test_a_cost_without_symbolic_form_searches_the_grid_only(custom, fig5d):
+    """Ipopt needs the symbolic form: without one it warns and the grid alone decides."""
     problem, path_plan = fig5d
+    problem = replace(problem, solver=replace(problem.solver, foot_solver="ipopt"))
     with pytest.warns(RuntimeWarning, match="no symbolic form"):
         plan = planner.solve(problem, path_plan=path_plan, cost=custom.PeakVerticalAcceleration())
     assert plan.ok and all(s.nlp is None and s.grid is not None for s in plan.steps)
@@ -106,6 +108,22 @@ def test_a_cost_without_symbolic_form_searches_the_grid_only(custom, fig5d):
     for s in plan.steps:   # each step is the grid's best under the user's cost
         finite = np.isfinite(s.landscape.cost)
         assert s.grid.cost == pytest.approx(np.min(s.landscape.cost[finite]))
+
+
+def test_the_newton_refinement_needs_only_the_numeric_cost(custom, fig5d):
+    """The default refinement minimises the user's cost as the grid does: no warning, and
+    never worse than the grid (the record re-evaluates this node-based cost at a finer
+    resolution, so its value differs from the search's)."""
+    problem, path_plan = fig5d
+    cost = custom.PeakVerticalAcceleration()
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        plan = planner.solve(problem, path_plan=path_plan, cost=cost)
+    assert plan.ok and not plan.warnings
+    for s in plan.steps:
+        assert s.nlp is not None and s.nlp.solver == "newton"
+        assert s.nlp.cost <= s.grid.cost and np.isfinite(s.cost)
+        assert s.nlp.used == (s.nlp.cost < s.grid.cost)
 
 
 # -- a limit ----------------------------------------------------------------------------------

@@ -137,6 +137,7 @@ def test_same_spec_same_plan_byte_for_byte(shipped_plan):
 def test_ipopt_failure_falls_back_to_grid(monkeypatch):
     """A forced NLP failure keeps the grid foothold, warns and records the status."""
     problem = load("step_up")
+    problem = replace(problem, solver=replace(problem.solver, foot_solver="ipopt"))
     from planner.step.foot_nlp import FootholdNLP, FootholdSolution
 
     def broken(self, *args, **kwargs):
