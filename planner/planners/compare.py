@@ -2,7 +2,8 @@
 the grid search against the NLP optimum, step by step.
 
 :func:`compare_planners` plans the CoM path once and hands it to every planner variant
-(:data:`VARIANTS`: greedy with the grid search, greedy with the foothold NLP, ``dp``, ``nlp``),
+(:data:`VARIANTS`: greedy with the grid search, greedy with the Newton refinement and with
+Ipopt's, ``dp``, ``nlp``),
 one typed :class:`~planner.results.records.PlannerRow` each; a variant whose planner is not
 registered is skipped, one that fails is a row with its message. :func:`compare_plan` compares
 the grid's and the NLP's choice at every step of one plan.
@@ -83,19 +84,22 @@ def compare_plan(plan, measure_spacing: bool = True, progress=None) -> list[Comp
 class Variant:
     """One column of the comparison: a registered planner with a foothold search.
 
-    ``foot_search`` None keeps the spec's ``solver.foot_search``; every other option is the
-    spec's.
+    ``foot_search`` and ``foot_solver`` None keep the spec's ``solver.foot_search`` and
+    ``solver.foot_solver``; every other option is the spec's.
     """
 
     label: str
     planner: str
     foot_search: str | None = None
+    foot_solver: str | None = None
 
 
 #: The variants ``planner compare`` runs, in its table's order: the paper's sequential loop with
-#: each foothold search, then the whole-sequence planners (each with the spec's options).
+#: each foothold search (the grid; refined by Newton steps; refined by Ipopt, the reference),
+#: then the whole-sequence planners (each with the spec's options).
 VARIANTS = (Variant("greedy-grid", "greedy", "grid"),
-            Variant("greedy-nlp", "greedy", "nlp"),
+            Variant("greedy-nlp", "greedy", "nlp", "newton"),
+            Variant("greedy-ipopt", "greedy", "nlp", "ipopt"),
             Variant("dp", "dp"),
             Variant("nlp", "nlp"))
 
@@ -205,7 +209,8 @@ def compare_planners(problem, variants=VARIANTS, *, path_plan=None,
                               f"no planner {variant.planner!r} is registered (registered: "
                               f"{', '.join(sorted(PLANNERS))})")
         else:
-            solver = replace(problem.solver, planner=variant.planner, foot_search=foot_search)
+            solver = replace(problem.solver, planner=variant.planner, foot_search=foot_search,
+                             foot_solver=variant.foot_solver or problem.solver.foot_solver)
             t0 = time.perf_counter()
             try:
                 plan = solve(replace(problem, solver=solver), progress=step_progress,

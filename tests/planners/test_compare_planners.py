@@ -198,10 +198,28 @@ def test_a_planner_that_refuses_the_spec_is_a_refused_row(short, registered):
 
 def test_the_default_variants_and_the_registry():
     labels = [v.label for v in VARIANTS]
-    assert labels == ["greedy-grid", "greedy-nlp", "dp", "nlp"]
-    assert [v.planner for v in VARIANTS] == ["greedy", "greedy", "dp", "nlp"]
+    assert labels == ["greedy-grid", "greedy-nlp", "greedy-ipopt", "dp", "nlp"]
+    assert [v.planner for v in VARIANTS] == ["greedy", "greedy", "greedy", "dp", "nlp"]
     assert VARIANTS[0].foot_search == "grid" and VARIANTS[1].foot_search == "nlp"
-    assert VARIANTS[2].foot_search is None and VARIANTS[3].foot_search is None   # the spec's
+    assert (VARIANTS[1].foot_solver, VARIANTS[2].foot_search, VARIANTS[2].foot_solver) == \
+        ("newton", "nlp", "ipopt")
+    assert VARIANTS[3].foot_search is None and VARIANTS[4].foot_search is None   # the spec's
+
+
+def test_the_ipopt_reference_row_beside_the_newton_one(short):
+    """greedy-nlp refines with Newton steps, greedy-ipopt with Ipopt: each plan's records name
+    its solver, both are certified, and their totals agree to the selection's accuracy."""
+    result = compare_planners(short, VARIANTS[1:3])
+    newton, ipopt = result.rows
+    assert newton.ok and ipopt.ok and newton.certified and ipopt.certified
+    for row, solver in ((newton, "newton"), (ipopt, "ipopt")):
+        plan = result.plans[row.label]
+        assert plan.problem.solver.foot_solver == solver
+        assert all(s.nlp.solver == solver for s in plan.steps)
+    # each step's optimum agrees to 1e-9 of its score (tests/step/test_newton.py); the feet
+    # differ by up to about 1e-7 m, which the next steps start from: the totals to 1e-6
+    assert newton.total_cost == pytest.approx(ipopt.total_cost, rel=1e-6)
+    assert newton.seconds > 0 and ipopt.seconds > 0
 
 
 @pytest.mark.slow   # every registered planner of the default set, however long they take
