@@ -197,29 +197,52 @@ def batch_margin(coeffs: np.ndarray, terrain, c_min: float, c_max: float):
     end or at a root of its derivative. Every vertex is an interval end, so it is checked too.
     """
     coeffs = np.asarray(coeffs, dtype=float)
-    n = coeffs.shape[0]
+    n, n_pieces = coeffs.shape[:2]
     xa, xb = float(coeffs[0, 0, 0, 0]), float(_cubic(coeffs[0, -1, :, 0], 1.0))
     edges, slopes, icpts = terrain_lines(terrain, xa, xb)
     best = np.full(n, np.inf)
     where = np.full(n, xa)
-    for p in range(coeffs.shape[1]):
-        cx, cz = coeffs[:, p, :, 0], coeffs[:, p, :, 1]
-        x0, x1 = cx[:, 0], cx.sum(axis=1)
-        for j in range(len(edges) - 1):
-            lo, hi = np.maximum(edges[j], x0), np.minimum(edges[j + 1], x1)
-            valid = hi >= lo
-            if not valid.any():
-                continue
-            sa, sb = _solve_x(cx, lo), _solve_x(cx, hi)
-            g = cz - slopes[j] * cx
-            g[:, 0] -= icpts[j]
-            s_all, gv = _cubic_extremes(g, sa, sb)                 # (4, n)
-            m = np.where(valid, np.minimum(gv - c_min, c_max - gv), np.inf)
-            arg = np.argmin(m, axis=0)
-            m_min = m[arg, np.arange(n)]
-            better = m_min < best
-            best = np.where(better, m_min, best)
-            where = np.where(better, _cubic(cx, s_all[arg, np.arange(n)]), where)
+    # Every (candidate, piece, terrain interval) that overlaps, in that order: the intervals
+    # of one candidate are consecutive, by piece and then by x.
+    cx = coeffs[..., 0]                                            # (n, pieces, 4)
+    x0 = cx[..., 0]
+    x1 = np.stack([cx[:, p].sum(axis=1) for p in range(n_pieces)], axis=1)
+    overlap = (np.minimum(edges[None, None, 1:], x1[..., None])
+               >= np.maximum(edges[None, None, :-1], x0[..., None]))
+    k, p, j = np.nonzero(overlap)
+    if k.size == 0:
+        return best, where
+    piece = k * n_pieces + p
+    # coefficient by coefficient, each a contiguous row over the overlaps: (4, m)
+    rows = np.moveaxis(coeffs, (-2, -1), (0, 1)).reshape(4, 2, n * n_pieces)[..., piece]
+    cxk = rows[:, 0].T                                             # (m, 4) views
+    lo, hi = np.maximum(edges[j], x0[k, p]), np.minimum(edges[j + 1], x1[k, p])
+    sb = _solve_x(cxk, hi)
+    # Where the piece runs on from the interval before, that interval's end is this one's start
+    # (the same vertex: the same x, the same s); only the first interval of a piece is solved.
+    run_on = np.zeros(k.size, dtype=bool)
+    run_on[1:] = (k[1:] == k[:-1]) & (p[1:] == p[:-1])
+    sa = np.empty_like(sb)
+    sa[run_on] = sb[:-1][run_on[1:]]
+    sa[~run_on] = _solve_x(cxk[~run_on], lo[~run_on])
+    g = rows[:, 1] - slopes[j] * rows[:, 0]
+    g[0] -= icpts[j]
+    g = g.T
+    s_all, gv = _cubic_extremes(g, sa, sb)                         # (4, m)
+    m = np.minimum(gv - c_min, c_max - gv).T.ravel()               # by interval, then point
+    m = np.where(np.isnan(m), -np.inf, m)
+    # Per candidate the first smallest value, as a loop over pieces, intervals and the four
+    # points keeping only strict improvements would find it.
+    count = np.bincount(k, minlength=n)
+    has = np.flatnonzero(count)
+    starts = 4 * (np.cumsum(count) - count)[has]
+    smallest = np.minimum.reduceat(m, starts)
+    pos = np.arange(m.size)
+    first = np.minimum.reduceat(np.where(m == np.repeat(smallest, 4 * count[has]), pos, m.size),
+                                starts)
+    t, c = first // 4, first % 4
+    best[has] = smallest
+    where[has] = np.where(smallest < np.inf, _cubic(cxk[t], s_all[c, t]), xa)
     return best, where
 
 

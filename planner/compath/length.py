@@ -19,7 +19,8 @@ def batch_length(coeffs: np.ndarray) -> np.ndarray:
     """Arc lengths [m] of candidates with power coefficients ``(n, pieces, 4, 2)``
     (16-point Gauss-Legendre per piece, as in the NLP's objective; exact to ~1e-12 for these
     quadratic pieces)."""
-    s = GL_S[:, None, None, None]
-    d = cubic.first(*np.moveaxis(coeffs[None], -2, 0), s)            # P' at the nodes
-    speed = np.linalg.norm(d, axis=-1)                              # (nodes, n, pieces)
+    c = np.ascontiguousarray(np.moveaxis(np.asarray(coeffs, dtype=float), (-2, -1), (0, 1)))
+    s = GL_S[:, None, None]
+    dx, dz = cubic.first(*c[:, 0], s), cubic.first(*c[:, 1], s)     # P' at the nodes
+    speed = np.sqrt(dx * dx + dz * dz)                              # (nodes, n, pieces)
     return np.einsum("k,knp->n", GL_W, speed)
