@@ -154,6 +154,7 @@ MISTAKES = [
     ("bad-phase", spec_with("solver.phase", "rk4"), "solver.phase"),
     ("bad-transition", spec_with("solver.transition", "newton"), "solver.transition"),
     ("bad-foot-search", spec_with("solver.foot_search", "random"), "solver.foot_search"),
+    ("bad-foot-solver", spec_with("solver.foot_solver", "bfgs"), "solver.foot_solver"),
     ("bad-tie-break", spec_with("solver.tie_break", "first"), "solver.tie_break"),
     ("grid-step-zero", spec_with("solver.grid_step", 0.0), "solver.grid_step"),
     ("few-perturbation-steps", spec_with("solver.perturbation_steps", 5),
@@ -246,3 +247,16 @@ def test_directory_and_oversized_file(tmp_path):
 def test_not_a_path_or_mapping():
     with pytest.raises(SpecError):
         load_problem(42)
+
+
+def test_foot_solver_default_choices_and_message():
+    """``solver.foot_solver``: newton by default, ipopt the reference, anything else one line
+    naming the field and the choices."""
+    assert load_problem(spec_with("solver.grid_step", 0.005)).solver.foot_solver == "newton"
+    p = load_problem(spec_with("solver.foot_solver", "ipopt"))
+    assert p.solver.foot_solver == "ipopt" and load_problem(p.to_dict()) == p
+    with pytest.raises(SpecError) as info:
+        load_problem(spec_with("solver.foot_solver", "bfgs"))
+    message = str(info.value)
+    assert "\n" not in message and "solver.foot_solver" in message
+    assert "unknown value 'bfgs'; choose one of: newton, ipopt" in message
