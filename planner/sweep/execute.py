@@ -13,6 +13,8 @@ from __future__ import annotations
 
 import logging
 import os
+import signal
+import threading
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
@@ -143,8 +145,9 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None
             client.close()
         return
     n = default_workers() if workers is None else workers
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                           dashboard_address=None, silence_logs=logging.ERROR)
+    with _sigint_ignored():       # Ctrl-C reaches the whole process group: the sweep's own
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,   # process
+                               dashboard_address=None, silence_logs=logging.ERROR)  # ends it
     try:
         client = Client(cluster)
         try:
@@ -153,6 +156,21 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None
             client.close()
     finally:
         cluster.close()
+
+
+@contextmanager
+def _sigint_ignored() -> Iterator[None]:
+    """SIGINT ignored while the embedded cluster's worker processes start, so that they inherit
+    it ignored: a Ctrl-C (sent to the terminal's whole process group) then stops the sweep's
+    process, which closes the cluster, instead of printing a traceback from every worker."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
 
 
 def _failed_outcome(status: str, message: str) -> Outcome:
