@@ -83,14 +83,20 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
     front = np.atleast_2d(np.asarray(front, dtype=float))
     back = np.broadcast_to(np.asarray(back, dtype=float), front.shape)
     if phase == "exact":   # invert X(s) once per foot, not once per curve end
-        sig_back, sig_front = sigma_of_x(path, back[:, 0]), sigma_of_x(path, front[:, 0])
+        B = len(front)
+        sig = sigma_of_x(path, np.concatenate([back[:, 0], front[:, 0]]))
+        sig_back, sig_front = sig[:B], sig[B:]
+        v = np.concatenate([np.broadcast_to(np.asarray(v_back, dtype=float), (B,)),
+                            np.broadcast_to(np.asarray(v_front, dtype=float), (B,))])
         # Both curves must sit on the same nodes (they are compared node by node): one grading.
         if phase_options.get("grade") is None:
             phase_options = dict(phase_options, grade=max(
-                grading_levels(path, back, v_back, sig_back, sig_front),
-                grading_levels(path, front, v_front, sig_front, sig_back)))
-        c1 = propagate_sigma(path, back, v_back, sig_back, sig_front, **phase_options)
-        c2 = propagate_sigma(path, front, v_front, sig_front, sig_back, **phase_options)
+                grading_levels(path, back, v[:B], sig_back, sig_front),
+                grading_levels(path, front, v[B:], sig_front, sig_back)))
+        # Both curves span the same σ interval, so they share their panels: one batch of both.
+        both = propagate_sigma(path, np.concatenate([back, front]), v, sig,
+                               np.concatenate([sig_front, sig_back]), **phase_options)
+        c1, c2 = both.take(slice(0, B)), both.take(slice(B, 2 * B))
     else:
         c1 = phase_curve(path, back, v_back, front[:, 0], method=phase, **phase_options)
         c2 = phase_curve(path, front, v_front, back[:, 0], method=phase, **phase_options)
