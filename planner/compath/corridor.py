@@ -27,6 +27,9 @@ from ..geometry.path import ComPath
 
 #: Corridor tolerance [m]: a margin above ``-CORRIDOR_TOL`` counts as inside.
 CORRIDOR_TOL = 1e-9
+#: :func:`batch_margin` takes its candidates in groups of at most this many (candidate, piece,
+#: terrain interval) triples, so that its arrays stay small however many candidates it checks.
+MARGIN_CHUNK = 1 << 18
 #: Relative tolerance of the ``com_path.max_d2z`` check: ``|d2z/dx2| <= max_d2z (1 + D2Z_RTOL)``.
 D2Z_RTOL = 1e-9
 
@@ -199,7 +202,19 @@ def batch_margin(coeffs: np.ndarray, terrain, c_min: float, c_max: float):
     coeffs = np.asarray(coeffs, dtype=float)
     n, n_pieces = coeffs.shape[:2]
     xa, xb = float(coeffs[0, 0, 0, 0]), float(_cubic(coeffs[0, -1, :, 0], 1.0))
-    edges, slopes, icpts = terrain_lines(terrain, xa, xb)
+    lines = terrain_lines(terrain, xa, xb)
+    step = max(1, MARGIN_CHUNK // (n_pieces * (len(lines[0]) - 1)))
+    if n <= step:
+        return _margins(coeffs, xa, lines, c_min, c_max)
+    parts = [_margins(coeffs[a:a + step], xa, lines, c_min, c_max) for a in range(0, n, step)]
+    return tuple(np.concatenate(v) for v in zip(*parts))
+
+
+def _margins(coeffs: np.ndarray, xa: float, lines, c_min: float, c_max: float):
+    """:func:`batch_margin` of candidates starting at ``xa`` over the terrain lines ``lines``
+    (:func:`terrain_lines`)."""
+    n, n_pieces = coeffs.shape[:2]
+    edges, slopes, icpts = lines
     best = np.full(n, np.inf)
     where = np.full(n, xa)
     # Every (candidate, piece, terrain interval) that overlaps, in that order: the intervals

@@ -100,3 +100,14 @@ def test_batch_margin_equals_the_interval_loop(seed):
     np.testing.assert_array_equal(margin, ref_margin)
     np.testing.assert_array_equal(where, ref_where)
     assert margin[0] == pytest.approx(0.05, abs=1e-15)
+
+
+def test_batch_margin_in_groups_equals_all_at_once(step_terrain, curve_groups, monkeypatch):
+    from planner.compath import corridor
+
+    whole = [batch_margin(coeffs, step_terrain, 0.88, 1.05) for _, coeffs in curve_groups]
+    monkeypatch.setattr(corridor, "MARGIN_CHUNK", 5)       # a few candidates per group
+    for (_, coeffs), (margin, where) in zip(curve_groups, whole):
+        chunked = batch_margin(coeffs, step_terrain, 0.88, 1.05)
+        np.testing.assert_array_equal(chunked[0], margin)
+        np.testing.assert_array_equal(chunked[1], where)
