@@ -14,6 +14,7 @@ import sys
 import time
 from pathlib import Path
 
+import pyarrow.parquet as pq
 import pytest
 
 from planner.sweep import load_sweep, run_sweep
@@ -63,6 +64,11 @@ def test_local_cluster_rows_equal_separate_solves_and_resume_adds_nothing(sweep_
     assert {p.name for p in report.written} == {"results.csv", "results.parquet"}
     rows = rows_of(out)
     check_rows_match_solve(rows, out, sweep_dir / "base.yaml", tmp_path)
+    table = pq.read_table(out / "results.parquet").to_pylist()
+    assert [r["run_id"] for r in table] == [r["run_id"] for r in rows]
+    assert [r["total_cost"] for r in table] == [float(r["total_cost"]) for r in rows]
+    assert [r["gait.apex_velocity"] for r in table] == [float(r["gait.apex_velocity"])
+                                                        for r in rows]
     before = (out / "results.csv").read_bytes()
     again = run_sweep(sweep, out, workers=2)
     assert again.ran == 0 and again.skipped == 4
@@ -141,3 +147,13 @@ def test_killed_sweep_resumes_to_exactly_one_row_per_run(sweep_dir, tmp_path):
     assert {r["status"] for r in rows} == {"ok"}
     assert f"{killed_rows} found done, {12 - killed_rows} run now" in done.stdout
     assert len(list((out / "plans").glob("*.json"))) == 12
+
+
+@pytest.mark.slow
+def test_scaling_measures_both_worker_counts():
+    from planner.sweep.scaling import format_scaling, measure_scaling
+    rows = measure_scaling(seeds=1, workers=(1, 2))
+    assert [r.workers for r in rows] == [1, 2] and all(r.runs == 3 for r in rows)
+    assert rows[0].efficiency == pytest.approx(1.0)
+    assert all(r.rate > 0 and r.median_run > 0 and r.overhead_per_run >= 0 for r in rows)
+    assert "plans/s" in format_scaling(rows)
