@@ -23,6 +23,11 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SpecError
+
+try:
+    import fcntl
+except ImportError:                                  # pragma: no cover - not on POSIX
+    fcntl = None
 from ..results.io import write_atomic
 from .progress import Progress
 from .results import ResultStore, Row
@@ -203,6 +208,31 @@ def run_sweep(sweep: Sweep, out: str | os.PathLike, *, workers: int | None = Non
     """
     out = Path(out)
     (out / "plans").mkdir(parents=True, exist_ok=True)
+    with _locked(out):
+        return _run_locked(sweep, out, workers, scheduler, client, retry_errors, progress)
+
+
+@contextmanager
+def _locked(out: Path) -> Iterator[None]:
+    """Hold ``out/.lock`` (an advisory lock the system drops when the process ends, however):
+    a second sweep writing into the same folder would duplicate rows, so it is refused."""
+    if fcntl is None:                                # pragma: no cover - not on POSIX
+        yield
+        return
+    with open(out / ".lock", "a+") as fh:
+        try:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError as exc:
+            raise SpecError("another planner sweep is writing into this folder; wait for it "
+                            "or give another --out", source=os.fspath(out)) from exc
+        try:
+            yield
+        finally:
+            fcntl.flock(fh.fileno(), fcntl.LOCK_UN)
+
+
+def _run_locked(sweep: Sweep, out: Path, workers, scheduler, client, retry_errors,
+                progress) -> SweepReport:
     store = ResultStore(out, sweep.columns)
     finished = store.open()
     todo, redo = pending_runs(sweep, finished, retry_errors)

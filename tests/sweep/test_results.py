@@ -112,3 +112,15 @@ def test_parquet_columns_are_typed(tmp_path):
 @pytest.mark.parametrize("value", [1.0, 3, True, None, [0.7, 1.3], {"a": 1}, "greedy", "x\ny"])
 def test_value_cells_round_trip(value):
     assert decode_value(encode_value(value)) == value
+
+
+def test_a_second_sweep_into_the_same_folder_is_refused(sweep_dir, tmp_path):
+    from planner.sweep import run_sweep
+    from planner.sweep.execute import _locked
+    from planner.sweep.spec import load_sweep
+    out = tmp_path / "out"
+    out.mkdir()
+    with _locked(out):
+        with pytest.raises(SpecError, match="another planner sweep is writing"):
+            run_sweep(load_sweep(sweep_dir / "sweep.yaml"), out, workers=1)
+    assert not (out / "results.csv").exists()
