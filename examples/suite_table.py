@@ -6,6 +6,9 @@
 Per terrain (the suite names each case) and planner: the success rate over its runs (velocities
 and seeds), the median steps and total S of the ok runs, and the median seconds per run; printed
 as a Markdown table (the README's).
+
+Without an argument it runs a small part of the suite itself, through the Python API
+(``planner.sweep.run_sweep`` on an embedded Dask cluster), and tabulates that.
 """
 
 from __future__ import annotations
@@ -13,7 +16,23 @@ from __future__ import annotations
 import csv
 import statistics
 import sys
+import tempfile
 from pathlib import Path
+
+from planner.spec.shipped import PROBLEMS_DIR
+from planner.sweep import load_sweep, run_sweep
+
+#: The small part of the suite run without an argument: three terrains, two planners.
+DEMO = """\
+name: suite_demo
+cases:
+  - {{base: {suite}/flat.yaml, name: flat}}
+  - {{base: {suite}/block.yaml, name: block}}
+  - {{base: {suite}/rough.yaml, name: rough_0.03, terrain.amplitude: 0.03}}
+vary:
+  gait.apex_velocity: [0.8, 1.2]
+  solver.planner: [greedy, dp]
+"""
 
 
 def _median(values):
@@ -41,9 +60,16 @@ def table(rows: list[dict]) -> str:
     return "\n".join(lines)
 
 
-def main(path: str = "out/suite/results.csv") -> str:
-    with open(Path(path), newline="") as fh:
-        text = table(list(csv.DictReader(fh)))
+def main(path: str | None = None) -> str:
+    with tempfile.TemporaryDirectory() as tmp:
+        if path is None:
+            spec = Path(tmp) / "demo.yaml"
+            spec.write_text(DEMO.format(suite=PROBLEMS_DIR / "suite"))
+            report = run_sweep(load_sweep(spec), Path(tmp) / "out", workers=2)
+            print(f"{report.ran} runs on {report.workers} workers: {report.rate:.2f} plans/s")
+            path = Path(tmp) / "out" / "results.csv"
+        with open(Path(path), newline="") as fh:
+            text = table(list(csv.DictReader(fh)))
     print(text)
     return text
 

@@ -23,16 +23,16 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SpecError
-
-try:
-    import fcntl
-except ImportError:                                  # pragma: no cover - not on POSIX
-    fcntl = None
 from ..results.io import write_atomic
 from .progress import Progress
 from .results import ResultStore, Row
 from .run import Outcome, Task, execute
 from .spec import Run, Sweep, run_spec, spec_hash
+
+try:
+    import fcntl
+except ImportError:                                  # pragma: no cover - not on POSIX
+    fcntl = None
 
 __all__ = ["SweepReport", "run_sweep", "pending_runs", "default_workers", "cluster_client"]
 
@@ -150,9 +150,11 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None
             client.close()
         return
     n = default_workers() if workers is None else workers
-    with _sigint_ignored():       # Ctrl-C reaches the whole process group: the sweep's own
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,   # process
-                               dashboard_address=None, silence_logs=logging.ERROR)  # ends it
+    # Ctrl-C reaches the terminal's whole process group: the sweep's own process ends the
+    # workers. The HTTP server listens on any free port (two sweeps may run side by side).
+    with _sigint_ignored():
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                               dashboard_address=":0", silence_logs=logging.ERROR)
     try:
         client = Client(cluster)
         try:

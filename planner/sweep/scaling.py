@@ -66,7 +66,7 @@ def measure_scaling(seeds: int = 8, workers: tuple[int, ...] = (1, 2),
                 progress(f"sweep scaling: {3 * seeds} runs on {n} worker(s)")
             from distributed import Client, LocalCluster  # noqa: PLC0415 - heavy; sweeps only
             with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                              dashboard_address=None, silence_logs=logging.ERROR) as cluster, \
+                              dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
                     Client(cluster) as client:
                 run_sweep(load_sweep(folder / "warm.yaml"), folder / f"warm{n}", client=client)
                 report = run_sweep(load_sweep(folder / "scaling.yaml"), folder / f"out{n}",
