@@ -67,6 +67,11 @@ class _Piece:
     done: bool = False
 
 
+def _clamp(x: float, lo: float, hi: float) -> float:
+    """``x`` clipped to ``[lo, hi]``, as a float (np.clip costs microseconds on scalars)."""
+    return float(min(max(x, lo), hi))
+
+
 def start_point(xs: np.ndarray, scores: np.ndarray, j: int, lo: float, hi: float) -> float:
     """The first stencil centre: the minimum over ``[lo, hi]`` of the polynomial through the
     feasible grid scores nearest candidate ``j`` (up to :data:`START_SAMPLES`, consecutive, on
@@ -139,7 +144,7 @@ def newton_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front:
             break
         xs, owner = [], []
         for i, p in enumerate(active):
-            c = float(np.clip(p.u, p.xa + p.delta, p.xb - p.delta))
+            c = _clamp(p.u, p.xa + p.delta, p.xb - p.delta)
             pts = [c - p.delta, c, c + p.delta]
             if it == 0:     # the first batch also scans the bracket between the grid points
                 scan = np.linspace(p.lo, p.hi, 2 * SCAN + 1)[1:-1]
@@ -209,7 +214,7 @@ def _step(p: _Piece, xs: np.ndarray, f: np.ndarray, trial: Landscape, rows: np.n
         else:
             p.lo = max(p.lo, c - d)
         if side * (f[1 + int(side)] - f[1]) < 0:   # the score falls away from the limit
-            u = float(np.clip(c + side * max(4 * d, 0.5 * abs(p.hi - p.lo)), p.lo, p.hi))
+            u = _clamp(c + side * max(4 * d, 0.5 * abs(p.hi - p.lo)), p.lo, p.hi)
         else:         # it rises: the constrained optimum lies within δ, halve the stencil
             p.delta = 0.5 * d
             u = c
@@ -232,8 +237,8 @@ def _step(p: _Piece, xs: np.ndarray, f: np.ndarray, trial: Landscape, rows: np.n
             gain = np.inf
         if gain < GAIN_FRACTION * gain_needed:
             p.status, p.done = "Converged", True
-    u = float(np.clip(u, p.lo, p.hi))
-    nxt = float(np.clip(u, p.xa + d, p.xb - d))    # where the next stencil would sit
+    u = _clamp(u, p.lo, p.hi)
+    nxt = _clamp(u, p.xa + d, p.xb - d)    # where the next stencil would sit
     if p.done:
         pass
     elif abs(nxt - c) < XTOL:        # no move left: an end of the piece, or converged
