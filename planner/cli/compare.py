@@ -1,7 +1,7 @@
 """``planner compare SPEC [--set KEY=VALUE ...] [--out DIR] [--steps] [--no-spacing] [--quiet]
 [--format png|pdf|svg]``:
 the planners side by side on one CoM path (greedy with the grid search, greedy with the
-foothold NLP, dp, nlp: those registered); writes compare.json and compare.png, prints the
+Newton refinement, greedy with Ipopt's, dp, nlp: those registered); writes compare.json and compare.png, prints the
 table. ``--steps`` adds the paper's question, the grid search against the NLP optimum step by
 step (of the greedy-nlp plan): its table, compare.json ``steps`` and compare_steps.png.
 
