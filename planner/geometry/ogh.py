@@ -59,6 +59,11 @@ Construction rules, tried in this order (:func:`coh_region` reports which one ru
 The rules are continuous inside each region; the curve jumps where the rule (or, for
 ``"three"``, the choice of ``sigma`` or of an end of the ``g`` interval) switches. Every point of
 the ``(theta, phi)`` torus, including ``theta = phi = pi``, gets a valid curve.
+
+Each rule's condition, polygon and assembly is written once and runs on numbers
+(:func:`hermite_curve`, one curve), on numpy arrays (:func:`hermite_curves`, many curves of one
+rule at once, as the path family builds them) and on CasADi expressions
+(:func:`hermite_curve_casadi`, for the path NLP).
 """
 
 from __future__ import annotations
