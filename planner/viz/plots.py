@@ -8,7 +8,13 @@ candidates (no line is drawn across them)."""
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+import sys
+import threading
+import warnings
+from functools import partial
 from pathlib import Path
 
 import matplotlib as mpl
@@ -362,19 +368,98 @@ def save_plan_figures(plan, out_dir, fmt: str = "png") -> list[Path]:
     """Write plan.FMT, phase.FMT, landscapes.FMT (and landscapes_2.FMT, ... when the steps
     fill more than one page) and timeline.FMT into ``out_dir``; returns the paths.
 
-    Each file is written whole or not at all (a temporary file beside it, then a rename).
+    Each file is written whole or not at all (a temporary file beside it, then a rename). With
+    more than one CPU they are drawn by two processes (:func:`save_figures`).
     """
     from .timeline import plot_timeline   # noqa: PLC0415 (the figure of Plan.trajectory)
     fmt = figure_format(fmt)
     out = Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    written = [save_figure(plot_plan(plan), out / f"plan.{fmt}", fmt=fmt)]
-    if not plan.steps:
-        return written
-    written.append(save_figure(plot_phase(plan), out / f"phase.{fmt}", fmt=fmt))
-    steps = landscape_steps(plan)
-    pages = [steps[k:k + LANDSCAPES_PER_PAGE] for k in range(0, len(steps), LANDSCAPES_PER_PAGE)]
-    for name, page in zip(landscape_names(max(len(pages), 1), fmt), pages or [[]]):
-        written.append(save_figure(plot_landscapes(plan, page), out / name, fmt=fmt))
-    written.append(save_figure(plot_timeline(plan), out / f"timeline.{fmt}", fmt=fmt))
-    return written
+    jobs = [(partial(plot_plan, plan), out / f"plan.{fmt}")]
+    if plan.steps:
+        jobs.append((partial(plot_phase, plan), out / f"phase.{fmt}"))
+        steps = landscape_steps(plan)
+        pages = [steps[k:k + LANDSCAPES_PER_PAGE]
+                 for k in range(0, len(steps), LANDSCAPES_PER_PAGE)]
+        for name, page in zip(landscape_names(max(len(pages), 1), fmt), pages or [[]]):
+            jobs.append((partial(plot_landscapes, plan, page), out / name))
+        jobs.append((partial(plot_timeline, plan), out / f"timeline.{fmt}"))
+    return save_figures(jobs, fmt)
+
+
+#: Processes that draw the figures of :func:`save_figures`: 2, a forked child drawing every
+#: other figure (where os.fork exists, on Linux, with 2 CPUs free for this process), or 1.
+FIGURE_PROCESSES = 2
+
+
+def save_figures(jobs, fmt: str | None = None) -> list[Path]:
+    """Draw and write the figures of ``jobs``, pairs (function making the figure, path); returns
+    the paths, in order.
+
+    A forked child process draws every other figure meanwhile when :data:`FIGURE_PROCESSES` is
+    2 and :func:`can_fork`. Figures that the child did not write (it failed, or was stopped)
+    are drawn again here, so that an error is raised here as without the child; when this
+    process stops (an error, Ctrl-C, SIGTERM), the child is stopped and waited for first (its
+    temporary files removed).
+    """
+    theirs = jobs[1::2] if FIGURE_PROCESSES > 1 and len(jobs) > 1 and can_fork() else []
+    child = _fork_drawing(theirs, fmt) if theirs else None
+    try:
+        for make, path in (jobs[0::2] if child else jobs):
+            save_figure(make(), path, fmt=fmt)
+        if child is not None:
+            done, child = _exit_status(child) == 0, None
+            if not done:
+                for make, path in theirs:
+                    save_figure(make(), path, fmt=fmt)
+    finally:
+        if child is not None:
+            _stop(child)
+    return [path for _, path in jobs]
+
+
+def can_fork() -> bool:
+    """A child process can draw figures here: Linux (os.fork is safe for matplotlib's Agg, which
+    is not so on macOS), at least two CPUs for this process, and only the main thread running
+    Python code."""
+    if not sys.platform.startswith("linux") or not hasattr(os, "fork"):
+        return False
+    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
+    return (cpus or 1) > 1 and threading.active_count() == 1
+
+
+def _fork_drawing(jobs, fmt) -> int:
+    """Fork a child that draws and writes ``jobs``, then exits (status 0 when all are written);
+    returns its process id."""
+    for stream in (sys.stdout, sys.stderr):       # nothing buffered is written twice
+        stream.flush()
+    with warnings.catch_warnings():
+        # Python 3.12 warns of fork in a process with threads (numpy's BLAS pool): the child
+        # only draws with matplotlib and leaves with os._exit, touching no other thread's state.
+        warnings.simplefilter("ignore", DeprecationWarning)
+        pid = os.fork()
+    if pid:
+        return pid
+    try:
+        signal.signal(signal.SIGTERM, _interrupt)  # the finally blocks remove temporary files
+        for make, path in jobs:
+            save_figure(make(), path, fmt=fmt)
+        os._exit(0)
+    finally:
+        os._exit(1)      # failed or stopped: the parent draws them again, or stops too
+
+
+def _interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
+def _exit_status(pid: int) -> int:
+    return os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
+
+
+def _stop(pid: int) -> None:
+    """Stop the child ``pid`` (SIGTERM: it removes its temporary files) and wait for it."""
+    with contextlib.suppress(ProcessLookupError):
+        os.kill(pid, signal.SIGTERM)
+    with contextlib.suppress(ChildProcessError):
+        _exit_status(pid)

@@ -3,6 +3,7 @@ plan's numbers; and figure files written whole or not at all."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import matplotlib
@@ -186,3 +187,42 @@ def test_save_figure_writes_pdf_and_svg(tmp_path, fmt, magic):
     assert save_figure(fig, tmp_path / f"line.{fmt}").read_bytes()[:len(magic)] == magic
     with pytest.raises(ValueError):
         save_figure(plt.figure(), tmp_path / "line.bmp")
+
+
+# -- two processes draw the same files ----------------------------------------------------------
+def test_two_processes_write_the_same_figures(tmp_path, monkeypatch, shipped_plan):
+    """The forked child draws every other figure: the files are those of one process, byte for
+    byte (and PNGs laid out once are those of savefig's own layout, pixel for pixel)."""
+    from planner.viz import plots
+    plan = shipped_plan("flat")
+    written = {}
+    for processes in (1, 2):
+        monkeypatch.setattr(plots, "FIGURE_PROCESSES", processes)
+        written[processes] = save_plan_figures(plan, tmp_path / str(processes))
+    assert [p.name for p in written[1]] == [p.name for p in written[2]]
+    for one, two in zip(written[1], written[2]):
+        assert one.read_bytes() == two.read_bytes(), one.name
+    fig = plot_phase(plan)
+    fig.savefig(tmp_path / "savefig.png", dpi=plots.DPI)
+    plt.close(fig)
+    np.testing.assert_array_equal(plt.imread(tmp_path / "savefig.png"),
+                                  plt.imread(tmp_path / "1" / "phase.png"))
+
+
+def test_a_figure_the_child_did_not_write_is_drawn_here(tmp_path, monkeypatch):
+    """A child that fails leaves its figures to this process, which draws them (and would
+    raise their error itself)."""
+    from planner.viz import plots
+    parent = os.getpid()
+
+    def figure(label):
+        if os.getpid() != parent:
+            raise RuntimeError("the child fails")
+        fig, ax = plt.subplots(layout="constrained")
+        ax.set_title(label)
+        return fig
+
+    monkeypatch.setattr(plots, "FIGURE_PROCESSES", 2)
+    jobs = [(lambda k=k: figure(str(k)), tmp_path / f"f{k}.png") for k in range(4)]
+    assert plots.save_figures(jobs) == [path for _, path in jobs]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"f{k}.png" for k in range(4)]
