@@ -126,7 +126,8 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None
     as tcp://HOST:PORT), or to a new embedded LocalCluster of ``workers`` processes with one
     thread each (closed at the end)."""
     try:
-        from distributed import Client, LocalCluster  # noqa: PLC0415 - heavy; sweeps only
+        import dask  # noqa: PLC0415 - heavy; sweeps only
+        from distributed import Client, LocalCluster  # noqa: PLC0415
     except ImportError as exc:                          # pragma: no cover - a dependency
         raise SpecError("Dask (distributed) is not installed; pip install "
                         "'dask[distributed]'", field="planner sweep") from exc
@@ -152,7 +153,8 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None
     n = default_workers() if workers is None else workers
     # Ctrl-C reaches the terminal's whole process group: the sweep's own process ends the
     # workers. The HTTP server listens on any free port (two sweeps may run side by side).
-    with _sigint_ignored():
+    # Workers take their next runs ahead (no scheduler-side queue): no round trip per run.
+    with _sigint_ignored(), dask.config.set({"distributed.scheduler.worker-saturation": "inf"}):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
                                dashboard_address=":0", silence_logs=logging.ERROR)
     try:

@@ -9,13 +9,12 @@ and plans, workers idle at the end) divided by the runs, against the median run'
 
 from __future__ import annotations
 
-import logging
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
 from ..spec.shipped import PROBLEMS_DIR
-from .execute import run_sweep
+from .execute import cluster_client, run_sweep
 from .spec import load_sweep
 
 __all__ = ["ScalingRow", "measure_scaling", "format_scaling", "SCALING_SWEEP"]
@@ -64,10 +63,7 @@ def measure_scaling(seeds: int = 8, workers: tuple[int, ...] = (1, 2),
         for n in workers:
             if progress is not None:
                 progress(f"sweep scaling: {3 * seeds} runs on {n} worker(s)")
-            from distributed import Client, LocalCluster  # noqa: PLC0415 - heavy; sweeps only
-            with LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                              dashboard_address=":0", silence_logs=logging.ERROR) as cluster, \
-                    Client(cluster) as client:
+            with cluster_client(workers=n) as (client, _):
                 run_sweep(load_sweep(folder / "warm.yaml"), folder / f"warm{n}", client=client)
                 report = run_sweep(load_sweep(folder / "scaling.yaml"), folder / f"out{n}",
                                    client=client)

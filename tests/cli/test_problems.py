@@ -15,10 +15,13 @@ import yaml
 from planner import SpecError
 from planner.cli.main import main
 from planner.cli.problems import HEADER
-from planner.spec.shipped import PROBLEMS_DIR, describe, resolve_spec, shipped_problem
+from planner.spec.shipped import (PROBLEMS_DIR, SWEEP_FILES, describe, resolve_spec,
+                                  shipped_problem)
 
 ROOT = Path(__file__).resolve().parents[2]
-YAMLS = sorted((ROOT / "planner" / "problems").glob("*.yaml"))
+#: The shipped problems: the YAML files beside them but the benchmark suite's sweep files.
+YAMLS = sorted(p for p in (ROOT / "planner" / "problems").glob("*.yaml")
+               if p.stem not in SWEEP_FILES)
 NAMES = [p.stem for p in YAMLS]
 
 

@@ -201,7 +201,8 @@ def test_rough_deterministic():
 
 
 def test_registry_complete():
-    assert set(gen.GENERATORS) == {"flat", "step", "block", "stairs", "gap", "slope", "rough"}
+    assert set(gen.GENERATORS) == {"flat", "step", "block", "stairs", "gap", "slope", "rough",
+                                   "random_stairs"}
 
 
 # -- the windowed CasADi height and the protocol ---------------------------------------------
