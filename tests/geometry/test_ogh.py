@@ -226,7 +226,9 @@ coords = st.floats(-5.0, 5.0, allow_nan=False)
 @given(coords, coords, coords, coords, angles, angles)
 def test_random_curves_are_valid(x0, z0, x1, z1, theta, phi):
     p0, p1 = np.array([x0, z0]), np.array([x1, z1])
-    assume(np.linalg.norm(p1 - p0) > 1e-6)
+    # a chord of 1e-5 beside coordinates of 1 leaves the check's own tangent angles (from
+    # differences of points) ill-conditioned beyond its tolerance: chords from 1e-4
+    assume(np.linalg.norm(p1 - p0) > 1e-4)
     check_curve(ogh_curve(p0, p1, theta, phi), p0, p1, wrap_angle(theta), wrap_angle(phi))
 
 
