@@ -13,7 +13,7 @@ import numpy as np
 from ..compath.planning import PathPlan, plan_com_path
 from ..errors import InfeasibleError
 from ..geometry.hermite import HermiteSegment
-from ..geometry.path import ComPath
+from ..geometry.path import ComPath, graph_derivatives
 from ..geometry.terrain import foothold_terrain
 from ..model.limits import Limit
 from ..results.plan import Plan
@@ -110,9 +110,11 @@ def build_foothold_nlp(problem, path, model: StepModel | None = None) -> Foothol
 def path_report(path: ComPath, path_plan: PathPlan | None = None) -> PathReport:
     """What plan.json reports of the CoM path beyond its pieces (how it was planned, when the
     planner planned it)."""
-    _, _, d2z = path.derivatives(np.linspace(*path.x_range, 2001))
-    curvature = np.concatenate([np.abs(seg.curvature(np.linspace(0, 1, 201)))
-                                for seg in path.segments])
+    # Sampled on every piece with both ends: |g''| and the curvature often peak at a joint,
+    # where the two pieces' values differ (a grid over x would sample near it, not at it).
+    s = np.linspace(0.0, 1.0, 401)
+    d2z = np.concatenate([graph_derivatives(c, s)[2] for c in path.coeffs])
+    curvature = np.concatenate([np.abs(seg.curvature(s)) for seg in path.segments])
     shape = {"max_abs_d2z": float(np.max(np.abs(d2z))),     # [1/m] the path's g'' (dynamics)
              "max_curvature": float(np.max(curvature))}     # [1/m]
     if path_plan is None:
