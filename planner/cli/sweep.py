@@ -53,9 +53,9 @@ def run(args) -> int:
     if args.dry_run:
         store = ResultStore(out, sweep.columns)
         finished = store.open() if (out / "results.csv").exists() else {}
-        todo, _ = pending_runs(sweep, finished, args.retry_errors)
+        todo = pending_runs(sweep, finished, args.retry_errors)
         print(f"sweep {sweep.name}: {len(sweep)} runs over {', '.join(sweep.columns)}; "
-              f"{len(sweep) - len(todo)} done in {out}, {len(todo)} to run")
+              f"{len(sweep) - todo.count} done in {out}, {todo.count} to run")
         return EXIT_OK
     writable(out, files=OUTPUTS)
     where = (f"the Dask scheduler at {args.scheduler}" if args.scheduler else

@@ -34,7 +34,7 @@ try:
 except ImportError:                                  # pragma: no cover - not on POSIX
     fcntl = None
 
-__all__ = ["SweepReport", "run_sweep", "pending_runs", "default_workers", "cluster_client"]
+__all__ = ["SweepReport", "run_sweep", "pending_runs", "Pending", "default_workers", "cluster_client"]
 
 #: Runs submitted ahead per worker (enough to keep each busy while the client writes results).
 AHEAD_PER_WORKER = 2
@@ -88,18 +88,39 @@ class SweepReport:
         return max(0.0, self.wall * self.workers - self.run_seconds) / self.ran
 
 
+@dataclass(frozen=True)
+class Pending:
+    """The runs of a sweep still to do: ``count`` of them, :meth:`runs` yields them (lazily,
+    in the sweep's order: a sweep may hold millions), ``redo`` the run ids whose ``error`` rows
+    are to be dropped first (``--retry-errors``)."""
+
+    sweep: Sweep
+    finished: dict[str, Row]
+    retry_errors: bool
+    count: int
+    redo: frozenset[str]
+
+    def pending(self, run: Run) -> bool:
+        row = self.finished.get(run.run_id)
+        return row is None or (self.retry_errors and row.get("status") == "error")
+
+    def runs(self) -> Iterator[Run]:
+        return (run for run in self.sweep.runs() if self.pending(run))
+
+
 def pending_runs(sweep: Sweep, finished: dict[str, Row], retry_errors: bool = False
-                 ) -> tuple[list[Run], set[str]]:
-    """The runs still to do, and the run ids whose rows are to be dropped first (errors that
-    are run again). A finished row solved from another spec than the sweep now gives (its base
-    file was edited) is refused: its results would no longer match the file."""
-    todo, redo = [], set()
+                 ) -> Pending:
+    """The runs still to do. A finished row solved from another spec than the sweep now gives
+    (its base file was edited) is refused: its results would no longer match the file. One
+    row per base is compared (the runs of a base differ only by their own overrides)."""
+    count, redo, checked = 0, set(), set()
     for run in sweep.runs():
         row = finished.get(run.run_id)
         if row is None:
-            todo.append(run)
+            count += 1
             continue
-        if row.get("spec_hash"):
+        if row.get("spec_hash") and run.base not in checked:
+            checked.add(run.base)
             try:
                 mapping, _ = run_spec(sweep, run)
             except SpecError:
@@ -110,9 +131,9 @@ def pending_runs(sweep: Sweep, finished: dict[str, Row], retry_errors: bool = Fa
                                 "spec edited?); give a new --out folder, or delete this one",
                                 source=os.fspath(Path(sweep.source)))
         if retry_errors and row.get("status") == "error":
-            todo.append(run)
+            count += 1
             redo.add(run.run_id)
-    return todo, redo
+    return Pending(sweep, finished, retry_errors, count, frozenset(redo))
 
 
 def _shown(values: dict[str, Any]) -> str:
@@ -239,14 +260,14 @@ def _run_locked(sweep: Sweep, out: Path, workers, scheduler, client, retry_error
                 progress) -> SweepReport:
     store = ResultStore(out, sweep.columns)
     finished = store.open()
-    todo, redo = pending_runs(sweep, finished, retry_errors)
-    if redo:
-        store.drop(redo)
-    skipped = len(sweep) - len(todo)
+    todo = pending_runs(sweep, finished, retry_errors)
+    if todo.redo:
+        store.drop(set(todo.redo))
+    skipped = len(sweep) - todo.count
     report = SweepReport(sweep, out, store.rows, skipped, 0, 0, repaired=store.repaired)
     bar = progress(len(sweep), skipped) if progress is not None else None
     try:
-        if todo:
+        if todo.count:
             started = time.perf_counter()
             if client is not None:
                 report.workers = max(1, sum(client.nthreads().values()))
@@ -262,12 +283,12 @@ def _run_locked(sweep: Sweep, out: Path, workers, scheduler, client, retry_error
     return report
 
 
-def _drive(sweep: Sweep, todo: list[Run], client: Any, store: ResultStore,
+def _drive(sweep: Sweep, todo: Pending, client: Any, store: ResultStore,
            report: SweepReport, bar: Progress | None, started: float) -> None:
     from distributed import as_completed  # noqa: PLC0415 - heavy; sweeps only
 
     report.startup = time.perf_counter() - started
-    queue = iter(todo)
+    queue = todo.runs()
     running: dict[str, tuple[Any, Run]] = {}
     done = as_completed()
     window = AHEAD_PER_WORKER * report.workers + 1

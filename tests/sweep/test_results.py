@@ -124,3 +124,33 @@ def test_a_second_sweep_into_the_same_folder_is_refused(sweep_dir, tmp_path):
         with pytest.raises(SpecError, match="another planner sweep is writing"):
             run_sweep(load_sweep(sweep_dir / "sweep.yaml"), out, workers=1)
     assert not (out / "results.csv").exists()
+
+
+def _finished(sweep, status="ok", digest=None):
+    """A results folder's rows as if the sweep's first run had finished."""
+    from planner.sweep.spec import run_spec, spec_hash
+    run = next(iter(sweep.runs()))
+    mapping, _ = run_spec(sweep, run)
+    return {run.run_id: {**run.values, "status": status, "run_id": run.run_id,
+                         "spec_hash": digest or spec_hash(mapping)}}
+
+
+def test_pending_runs_skip_finished_and_redo_errors_on_request(sweep_dir):
+    from planner.sweep.execute import pending_runs
+    from planner.sweep.spec import load_sweep
+    sweep = load_sweep(sweep_dir / "sweep.yaml")
+    assert pending_runs(sweep, {}).count == 4
+    assert pending_runs(sweep, _finished(sweep)).count == 3
+    errors = _finished(sweep, "error")
+    assert pending_runs(sweep, errors).count == 3 and not pending_runs(sweep, errors).redo
+    todo = pending_runs(sweep, errors, retry_errors=True)
+    assert todo.count == 4 and todo.redo == set(errors)
+    assert [r.run_id for r in todo.runs()] == [r.run_id for r in sweep.runs()]
+
+
+def test_an_edited_base_is_refused_on_resume(sweep_dir):
+    from planner.sweep.execute import pending_runs
+    from planner.sweep.spec import load_sweep
+    sweep = load_sweep(sweep_dir / "sweep.yaml")
+    with pytest.raises(SpecError, match="another spec than the sweep file now gives"):
+        pending_runs(sweep, _finished(sweep, digest="0123456789abcdef"))
