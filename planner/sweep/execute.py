@@ -38,7 +38,8 @@ __all__ = ["SweepReport", "run_sweep", "pending_runs", "Pending", "default_worke
 
 #: Runs submitted ahead per worker (enough to keep each busy while the client writes results).
 AHEAD_PER_WORKER = 2
-#: [s] between rewrites of results.parquet while the sweep runs.
+#: [s] between rewrites of results.parquet while the sweep runs (at least; and at least 20
+#: times as long as the last rewrite took, so that a huge table does not slow the sweep).
 PARQUET_EVERY = 30.0
 #: [s] to wait for the first worker of an existing cluster.
 WORKER_WAIT = 60.0
@@ -292,7 +293,7 @@ def _drive(sweep: Sweep, todo: Pending, client: Any, store: ResultStore,
     running: dict[str, tuple[Any, Run]] = {}
     done = as_completed()
     window = AHEAD_PER_WORKER * report.workers + 1
-    last_parquet = time.perf_counter()
+    last_parquet, parquet_wait = time.perf_counter(), PARQUET_EVERY
 
     def submit() -> bool:
         run = next(queue, None)
@@ -336,9 +337,11 @@ def _drive(sweep: Sweep, todo: Pending, client: Any, store: ResultStore,
             record(run, outcome)
             while len(running) < window and submit():
                 pass
-            if time.perf_counter() - last_parquet > PARQUET_EVERY:
+            if time.perf_counter() - last_parquet > parquet_wait:
+                began = time.perf_counter()
                 store.write_parquet()
                 last_parquet = time.perf_counter()
+                parquet_wait = max(PARQUET_EVERY, 20.0 * (last_parquet - began))
     except BaseException:
         report.interrupted = True
         client.cancel([f for f, _ in running.values()])
