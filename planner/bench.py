@@ -13,11 +13,27 @@ Sections
 3. The foothold NLP: build, and the re-solves of a 20-step plan on the rough terrain.
 4. The 20-step plan (grid + NLP), ``import planner`` and ``planner solve`` as subprocesses.
 5. Scaling tables: landscape time against candidates and nodes, plan time against steps.
+6. Performance II (:func:`performance_ii`): the issue's targets, one row each (median, target,
+   pass/miss), each measured alike for this tree and for the baseline release
+   :data:`BASELINE_COMMIT` in child processes of the same run (PYTHONPATH at either), with the
+   ratio baseline / now. The baseline is checked out by ``git worktree add`` into a temporary
+   folder (removed afterwards) when the package runs from a git checkout, or given as a
+   checkout (``--baseline PATH``); a row it cannot measure (an API it lacks) says why. Rows:
+   ``import planner`` and ``python -m planner solve SPEC --no-figures --out TMP`` (and with
+   figures) as whole processes, on :data:`SEQUENCE_SPEC` planned greedily (36 footholds)
+   written to a temporary YAML, with their CPU seconds (a loaded machine stretches the wall
+   clock, not those); that greedy plan in process; the foothold refinement per step
+   (``StepRecord.nlp.seconds``); the CoM family with its 4 waypoint heights free at 41
+   samples; dp and nlp on the same problem and CoM path. Then three scaling tables: plan time
+   against steps (the same problem), landscape time against candidates, dp time against
+   candidates in reach. ``--quick`` measures the imports, the greedy plan and ``planner solve
+   --no-figures`` only, once each; the other rows say "not run with --quick".
 """
 
 from __future__ import annotations
 
 import json
+import math
 import os
 import platform
 import subprocess
@@ -28,6 +44,11 @@ from contextlib import contextmanager
 from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Callable
+
+try:
+    import resource         # CPU time of the child processes (POSIX)
+except ImportError:
+    resource = None
 
 import casadi
 import numpy as np
@@ -469,17 +490,27 @@ def probe(root: str | os.PathLike, runs: list[dict]) -> dict:
             for run in runs}
 
 
+def _children_cpu() -> float:
+    """CPU seconds (user + system) of the waited-for child processes so far; NaN without
+    :mod:`resource` (not POSIX)."""
+    if resource is None:
+        return math.nan
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
 def process_times(roots: dict, args: list[str], repeats: int) -> dict:
-    """Wall-clock seconds of ``python ARGS`` with ``planner`` from each of ``roots`` (name ->
-    folder), the roots taking turns (a load on the machine falls on both alike); a failed run
-    makes that root's entry ``{"unavailable": why}``."""
-    out = {name: [] for name in roots}
+    """Wall-clock seconds (``times``) and CPU seconds (``cpu``, all its processes) of
+    ``python ARGS`` with ``planner`` from each of ``roots`` (name -> folder), the roots taking
+    turns (a load on the machine falls on both alike); a failed run makes that root's entry
+    ``{"unavailable": why}``."""
+    out = {name: {"times": [], "cpu": []} for name in roots}
     with tempfile.TemporaryDirectory() as cwd:
         for _ in range(repeats):
             for name, root in roots.items():
-                if not isinstance(out[name], list):
+                if "unavailable" in out[name]:
                     continue
-                started = time.perf_counter()
+                cpu, started = _children_cpu(), time.perf_counter()
                 done = subprocess.run([sys.executable, *args], env=package_env(root), cwd=cwd,
                                       capture_output=True, text=True, check=False)
                 took = time.perf_counter() - started
@@ -487,8 +518,9 @@ def process_times(roots: dict, args: list[str], repeats: int) -> dict:
                     tail = (done.stderr.strip().splitlines() or ["no output"])[-1]
                     out[name] = {"unavailable": f"exit {done.returncode}: {tail}"}
                 else:
-                    out[name].append(took)
-    return {name: ({"times": t} if isinstance(t, list) else t) for name, t in out.items()}
+                    out[name]["times"].append(took)
+                    out[name]["cpu"].append(_children_cpu() - cpu)
+    return out
 
 
 @contextmanager
@@ -550,6 +582,12 @@ def target_row(name: str, target: float, now: dict, base: dict, note: str = "",
             row["ratio"] = row["baseline_median"] / row["median"]
     else:
         row["baseline_note"] = base.get("unavailable", "not measured")
+    cpu = [float(np.median(side["cpu"])) if side.get("cpu") and np.isfinite(side["cpu"]).all()
+           else None for side in (now, base)]
+    if cpu[0] is not None:      # a loaded machine stretches the wall clock, not the CPU time
+        row["cpu_median"], row["baseline_cpu_median"] = cpu
+        row["note"] = "; ".join(x for x in (row["note"], f"CPU {cpu[0]:.2f} s" + (
+            "" if cpu[1] is None else f" (baseline {cpu[1]:.2f} s)")) if x)
     return row
 
 
