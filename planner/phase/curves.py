@@ -18,6 +18,7 @@ node beyond them are marked invalid.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable
 
 import numpy as np
 
@@ -36,12 +37,42 @@ OK, SINGULAR, STOPS, FOLDS = (int(r) for r in (Reason.OK, Reason.SINGULAR, Reaso
                                                Reason.FOLDS))
 
 
+class Deferred:
+    """A value computed on first use and then kept: the time integrals of phase curves and
+    transitions, which the searches never read (only the records and the figures do)."""
+
+    __slots__ = ("_make", "_value")
+
+    def __init__(self, make: Callable[[], object]):
+        self._make, self._value = make, None
+
+    def __call__(self):
+        if self._make is not None:
+            self._value, self._make = self._make(), None
+        return self._value
+
+
+def derived(value, change: Callable):
+    """``change(value)``, deferred when ``value`` is a :class:`Deferred` (not computed yet or
+    not): the row selections and flips of deferred node arrays."""
+    if isinstance(value, Deferred):
+        return Deferred(lambda: change(value()))
+    return change(value)
+
+
+def resolved(value):
+    """The value of a :class:`Deferred`, or ``value`` itself."""
+    return value() if isinstance(value, Deferred) else value
+
+
 @dataclass(frozen=True, eq=False)
 class PhaseCurves:
     """A batch of phase curves sampled at nodes ordered outward from each foot.
 
     Arrays have shape (B, M) for B feet and M nodes (flattened panels for the exact method).
-    ``t`` is the time [s] from the apex over the foot (negative behind the foot).
+    ``t`` is the time [s] from the apex over the foot (negative behind the foot); it is
+    stored as ``times``, an array or a :class:`Deferred` one (computed when first read, the
+    same numbers).
     """
 
     method: str
@@ -51,7 +82,7 @@ class PhaseCurves:
     z: np.ndarray             # (B, M) [m]
     dz: np.ndarray            # (B, M) path slope g'(x)
     w: np.ndarray             # (B, M) xd^2 [m^2/s^2]; NaN where invalid
-    t: np.ndarray             # (B, M) [s]
+    times: np.ndarray | Deferred   # (B, M) [s]: ``t``
     valid: np.ndarray         # (B, M) bool
     reason: np.ndarray        # (B,) first failure code along the curve (OK if none)
     dx_dsigma: np.ndarray     # (B, M) X'(σ)
@@ -63,9 +94,15 @@ class PhaseCurves:
         """The curves of ``rows`` (an index array or a slice) of the batch."""
         pick = lambda a: None if a is None else a[rows]
         return PhaseCurves(self.method, self.foot[rows], self.sigma[rows], self.x[rows],
-                           self.z[rows], self.dz[rows], self.w[rows], self.t[rows],
-                           self.valid[rows], self.reason[rows], self.dx_dsigma[rows],
-                           self.d2z[rows], self.panel_shape, pick(self.widths))
+                           self.z[rows], self.dz[rows], self.w[rows],
+                           derived(self.times, lambda t: t[rows]), self.valid[rows],
+                           self.reason[rows], self.dx_dsigma[rows], self.d2z[rows],
+                           self.panel_shape, pick(self.widths))
+
+    @property
+    def t(self) -> np.ndarray:
+        """Time [s] from the apex over the foot at each node (B, M), NaN where invalid."""
+        return resolved(self.times)
 
     @property
     def xd(self) -> np.ndarray:
@@ -90,8 +127,17 @@ class PhaseCurves:
 
 
 
-def _prefix_valid(ok: np.ndarray) -> np.ndarray:
-    return np.logical_and.accumulate(ok, axis=-1)
+def _first_false(ok: np.ndarray) -> np.ndarray:
+    """Index of the first False along the last axis, ``ok.shape[-1] + 1`` where there is none."""
+    first = np.argmin(ok, axis=-1)
+    return np.where(ok.all(axis=-1), ok.shape[-1] + 1, first)
+
+
+def _prefix_valid(ok: np.ndarray, first: np.ndarray | None = None) -> np.ndarray:
+    """True up to (before) the first False along the last axis (``first``: its index, from
+    :func:`_first_false`, when known)."""
+    first = _first_false(ok) if first is None else first
+    return np.arange(ok.shape[-1]) < first[..., None]
 
 
 def sigma_of_x(path: ComPath, x) -> np.ndarray:
@@ -232,28 +278,34 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
     B, P, n = x.shape
     flat = lambda arr: arr.reshape(B, P * n)
     w, x, z, dz, d2z, xs, sigma = map(flat, (w, x, z, dz, d2z, xs, sigma))
-    geo = _prefix_valid(flat(geometry_ok))
     w_ok = w > 0
-    valid = geo & _prefix_valid(w_ok)
-    reason = _first_reason(flat(lever_ok), flat(geometry_ok), w_ok)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        inv_xd = np.where(valid, xs / np.sqrt(np.where(valid, w, 1.0)), 0.0)
-    t = cumulative(inv_xd.reshape(B, P, n), widths, pan).reshape(B, P * n)
-    invalid = ~valid
-    if invalid.any():
-        w[invalid] = np.nan
-        t[invalid] = np.nan
-    return PhaseCurves("exact", foot, sigma, x, z, dz, w, t, valid, reason, xs, d2z, (P, n), widths)
+    i_sing, i_geo, i_stop = (_first_false(flat(a)) for a in (lever_ok, geometry_ok, w_ok))
+    valid = _prefix_valid(w_ok, np.minimum(i_geo, i_stop))
+    reason = _reason_at(i_sing, i_geo, i_stop, P * n + 1)
+
+    def time_integral() -> np.ndarray:
+        with np.errstate(invalid="ignore", divide="ignore"):
+            inv_xd = np.where(valid, xs / np.sqrt(np.where(valid, w, 1.0)), 0.0)
+        t = cumulative(inv_xd.reshape(B, P, n), widths, pan).reshape(B, P * n)
+        t[~valid] = np.nan
+        return t
+
+    w[~valid] = np.nan
+    return PhaseCurves("exact", foot, sigma, x, z, dz, w, Deferred(time_integral), valid, reason,
+                       xs, d2z, (P, n), widths)
 
 
 def _first_reason(lever_ok, geometry_ok, w_ok) -> np.ndarray:
     """First failure along each curve (outward order)."""
-    n = lever_ok.shape[-1]
-    big = n + 1
-    first = lambda ok: np.where((~ok).any(-1), np.argmax(~ok, axis=-1), big)
-    i_sing, i_geo, i_stop = first(lever_ok), first(geometry_ok), first(w_ok)
+    return _reason_at(*(_first_false(ok) for ok in (lever_ok, geometry_ok, w_ok)),
+                      lever_ok.shape[-1] + 1)
+
+
+def _reason_at(i_sing, i_geo, i_stop, big: int) -> np.ndarray:
+    """First failure along each curve from the index of its first singular node (D <= 0), of
+    its first node singular or folding back, and of its first stop (``big`` where none)."""
     i_fold = np.where(i_geo < i_sing, i_geo, big)
-    reason = np.full(lever_ok.shape[0], OK)
+    reason = np.full(i_sing.shape, OK)
     earliest = np.minimum(np.minimum(i_sing, i_fold), i_stop)
     reason = np.where((earliest == i_stop) & (i_stop < big), STOPS, reason)
     reason = np.where((earliest == i_fold) & (i_fold < big), FOLDS, reason)

@@ -18,8 +18,8 @@ import numpy as np
 
 from ..geometry.path import ComPath
 from ..model.reasons import Reason
-from .curves import (OK, PhaseCurves, grading_levels, interpolate_exact, phase_curve,
-                    propagate_sigma, sigma_of_x)
+from .curves import (OK, Deferred, PhaseCurves, derived, grading_levels, interpolate_exact,
+                     phase_curve, propagate_sigma, resolved, sigma_of_x)
 from .spectral import panel, root
 
 TRANSITION_METHODS = ("root", "polyfit")
@@ -31,15 +31,18 @@ NO_TRANSITION, OUTSIDE_PATH, ORDER = (int(r) for r in (Reason.NO_TRANSITION, Rea
 
 @dataclass(frozen=True, eq=False)
 class Transitions:
-    """Transition states for a batch of (back, front) foot pairs; NaN where infeasible."""
+    """Transition states for a batch of (back, front) foot pairs; NaN where infeasible.
+
+    ``times`` holds ``(t_back, t_front)``, or a :class:`~planner.phase.curves.Deferred` pair
+    computed when first read (the searches never read them).
+    """
 
     x: np.ndarray        # [m]
     z: np.ndarray        # [m]
     xd: np.ndarray       # [m/s]
     zd: np.ndarray       # [m/s]
     sigma: np.ndarray    # global path parameter at the transition
-    t_back: np.ndarray   # [s] from the back apex to the transition
-    t_front: np.ndarray  # [s] from the transition to the front apex
+    times: tuple[np.ndarray, np.ndarray] | Deferred   # (t_back, t_front), below
     reason: np.ndarray   # (B,) codes, see planner.model.reasons.Reason
     back: PhaseCurves
     front: PhaseCurves   # flipped so that its nodes ascend like ``back``'s
@@ -47,6 +50,16 @@ class Transitions:
     @property
     def feasible(self) -> np.ndarray:
         return self.reason == OK
+
+    @property
+    def t_back(self) -> np.ndarray:
+        """[s] from the back apex to the transition (B,)."""
+        return resolved(self.times)[0]
+
+    @property
+    def t_front(self) -> np.ndarray:
+        """[s] from the transition to the front apex (B,)."""
+        return resolved(self.times)[1]
 
     @property
     def sigma_back(self) -> np.ndarray:
@@ -64,7 +77,7 @@ class Transitions:
     def take(self, rows) -> Transitions:
         """The transitions of ``rows`` (an index array or a slice) of the batch."""
         return Transitions(self.x[rows], self.z[rows], self.xd[rows], self.zd[rows],
-                           self.sigma[rows], self.t_back[rows], self.t_front[rows],
+                           self.sigma[rows], derived(self.times, lambda t: (t[0][rows], t[1][rows])),
                            self.reason[rows], self.back.take(rows), self.front.take(rows))
 
 
@@ -73,7 +86,7 @@ def _flip(c: PhaseCurves) -> PhaseCurves:
     rev = lambda a: a[:, ::-1]
     widths = None if c.widths is None else -c.widths[:, ::-1]
     return PhaseCurves(c.method, c.foot, rev(c.sigma), rev(c.x), rev(c.z), rev(c.dz), rev(c.w),
-                       rev(c.t), rev(c.valid), c.reason, rev(c.dx_dsigma), rev(c.d2z), c.panel_shape,
+                       derived(c.times, rev), rev(c.valid), c.reason, rev(c.dx_dsigma), rev(c.d2z), c.panel_shape,
                        widths)
 
 
@@ -152,10 +165,10 @@ def step_transitions(path: ComPath, back, front, v_back, v_front,
     d1 = path.point(idx, s, 1)
     xd_tp = np.sqrt(np.maximum(_interp_w(c1, sig, k, rows), 0.0))
     slope = d1[:, 1] / d1[:, 0]
-    t1, t2 = _times(c1, c2, sig, k, rows)
     nan = lambda a: np.where(ok, a, np.nan)
+    times = Deferred(lambda: tuple(nan(t) for t in _times(c1, c2, sig, k, rows)))
     return Transitions(nan(pt[:, 0]), nan(pt[:, 1]), nan(xd_tp), nan(slope * xd_tp), sig,
-                       nan(t1), nan(t2), reason, c1, c2)
+                       times, reason, c1, c2)
 
 
 def _refine(c1: PhaseCurves, c2: PhaseCurves, d, k, rows) -> np.ndarray:
