@@ -387,45 +387,57 @@ def save_plan_figures(plan, out_dir, fmt: str = "png") -> list[Path]:
     return save_figures(jobs, fmt)
 
 
-#: Processes that draw the figures of :func:`save_figures`: 2, a forked child drawing every
-#: other figure (where os.fork exists, on Linux, with 2 CPUs free for this process), or 1.
-FIGURE_PROCESSES = 2
+#: Most processes that draw the figures of :func:`save_figures` (this one and forked children,
+#: one per CPU free for this process, where :func:`can_fork`); 1 draws them all here.
+FIGURE_PROCESSES = 4
 
 
 def save_figures(jobs, fmt: str | None = None) -> list[Path]:
     """Draw and write the figures of ``jobs``, pairs (function making the figure, path); returns
     the paths, in order.
 
-    A forked child process draws every other figure meanwhile when :data:`FIGURE_PROCESSES` is
-    2 and :func:`can_fork`. Figures that the child did not write (it failed, or was stopped)
-    are drawn again here, so that an error is raised here as without the child; when this
-    process stops (an error, Ctrl-C, SIGTERM), the child is stopped and waited for first (its
-    temporary files removed).
+    With ``n`` processes (:func:`figure_processes`), forked children draw the figures ``k``,
+    ``k + n``, ... (``k = 1 .. n - 1``) while this one draws ``0``, ``n``, ... Figures that a
+    child did not write (it failed, or was stopped) are drawn again here, so that an error is
+    raised here as without children; when this process stops (an error, Ctrl-C, SIGTERM), the
+    children are stopped and waited for first (their temporary files removed).
     """
-    theirs = jobs[1::2] if FIGURE_PROCESSES > 1 and len(jobs) > 1 and can_fork() else []
-    child = _fork_drawing(theirs, fmt) if theirs else None
+    n = figure_processes(len(jobs))
+    own, children = list(jobs[0::n]), {}
     try:
-        for make, path in (jobs[0::2] if child else jobs):
+        for k in range(1, n):
+            try:
+                children[_fork_drawing(jobs[k::n], fmt)] = jobs[k::n]
+            except OSError:           # no process to be had: drawn here
+                own += jobs[k::n]
+        for make, path in own:
             save_figure(make(), path, fmt=fmt)
-        if child is not None:
-            done, child = _exit_status(child) == 0, None
-            if not done:
-                for make, path in theirs:
-                    save_figure(make(), path, fmt=fmt)
+        while children:
+            pid = next(iter(children))
+            written = _exit_status(pid) == 0
+            for make, path in [] if written else children[pid]:
+                save_figure(make(), path, fmt=fmt)
+            del children[pid]
     finally:
-        if child is not None:
-            _stop(child)
+        for pid in children:
+            _stop(pid)
     return [path for _, path in jobs]
 
 
-def can_fork() -> bool:
-    """A child process can draw figures here: Linux (os.fork is safe for matplotlib's Agg, which
-    is not so on macOS), at least two CPUs for this process, and only the main thread running
-    Python code."""
-    if not sys.platform.startswith("linux") or not hasattr(os, "fork"):
-        return False
+def figure_processes(figures: int) -> int:
+    """How many processes draw ``figures`` figures: :data:`FIGURE_PROCESSES` at most, one per
+    CPU free for this process and per figure, and 1 unless :func:`can_fork`."""
+    if figures < 2 or FIGURE_PROCESSES < 2 or not can_fork():
+        return 1
     cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return (cpus or 1) > 1 and threading.active_count() == 1
+    return max(1, min(FIGURE_PROCESSES, figures, cpus or 1))
+
+
+def can_fork() -> bool:
+    """Child processes can draw figures here: on Linux (os.fork is safe for matplotlib's Agg,
+    which is not so on macOS), with only the main thread running Python code."""
+    return (sys.platform.startswith("linux") and hasattr(os, "fork")
+            and threading.active_count() == 1)
 
 
 def _fork_drawing(jobs, fmt) -> int:

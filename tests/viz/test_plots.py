@@ -196,11 +196,11 @@ def test_two_processes_write_the_same_figures(tmp_path, monkeypatch, shipped_pla
     from planner.viz import plots
     plan = shipped_plan("flat")
     written = {}
-    for processes in (1, 2):
+    for processes in (1, 3):
         monkeypatch.setattr(plots, "FIGURE_PROCESSES", processes)
         written[processes] = save_plan_figures(plan, tmp_path / str(processes))
-    assert [p.name for p in written[1]] == [p.name for p in written[2]]
-    for one, two in zip(written[1], written[2]):
+    assert [p.name for p in written[1]] == [p.name for p in written[3]]
+    for one, two in zip(written[1], written[3]):
         assert one.read_bytes() == two.read_bytes(), one.name
     fig = plot_phase(plan)
     fig.savefig(tmp_path / "savefig.png", dpi=plots.DPI)
@@ -222,7 +222,17 @@ def test_a_figure_the_child_did_not_write_is_drawn_here(tmp_path, monkeypatch):
         ax.set_title(label)
         return fig
 
-    monkeypatch.setattr(plots, "FIGURE_PROCESSES", 2)
-    jobs = [(lambda k=k: figure(str(k)), tmp_path / f"f{k}.png") for k in range(4)]
+    monkeypatch.setattr(plots, "FIGURE_PROCESSES", 3)
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: set(range(8)), raising=False)
+    jobs = [(lambda k=k: figure(str(k)), tmp_path / f"f{k}.png") for k in range(5)]
     assert plots.save_figures(jobs) == [path for _, path in jobs]
-    assert sorted(p.name for p in tmp_path.iterdir()) == [f"f{k}.png" for k in range(4)]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f"f{k}.png" for k in range(5)]
+
+
+def test_figure_processes_one_per_cpu_and_figure(monkeypatch):
+    from planner.viz import plots
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 2}, raising=False)
+    monkeypatch.setattr(plots, "can_fork", lambda: True)
+    assert [plots.figure_processes(n) for n in (1, 2, 6)] == [1, 2, 3]
+    monkeypatch.setattr(plots, "FIGURE_PROCESSES", 1)
+    assert plots.figure_processes(6) == 1
