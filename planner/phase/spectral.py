@@ -55,6 +55,29 @@ def panel(n: int = 20) -> Panel:
     return Panel(n=n, t=t, Q=integ, weights=weights, bary=bary, to_cheb=to_coef)
 
 
+#: Rows per matrix product in :func:`row_products`: OpenBLAS runs a product of more than about
+#: 650 rows by a 20 x 20 matrix on several threads, which on a shared machine costs more than
+#: it saves; 512 rows keep it on one thread at full speed.
+PRODUCT_ROWS = 512
+
+
+def row_products(rows: np.ndarray, matrix: np.ndarray) -> np.ndarray:
+    """``rows @ matrix`` for rows (m, n) and a small matrix (n, k), in blocks of at most
+    :data:`PRODUCT_ROWS` rows of at least 2 (a stacked product (..., P, n) @ (n, k) runs one
+    small product per leading index, several times slower; one row alone takes another
+    kernel, whose rounding differs)."""
+    m = len(rows)
+    if m <= PRODUCT_ROWS + 1:
+        return rows @ matrix
+    out = np.empty((m, matrix.shape[1]))
+    starts = list(range(0, m, PRODUCT_ROWS))
+    if m - starts[-1] == 1:
+        starts.pop()
+    for a, b in zip(starts, starts[1:] + [m]):
+        np.matmul(rows[a:b], matrix, out=out[a:b])
+    return out
+
+
 def cumulative(values: np.ndarray, widths: np.ndarray, pan: Panel) -> np.ndarray:
     """Cumulative integral over consecutive panels.
 
@@ -69,7 +92,9 @@ def cumulative(values: np.ndarray, widths: np.ndarray, pan: Panel) -> np.ndarray
     -------
     The integral from the start of the first panel to every node, shape (..., P, n).
     """
-    local = 0.5 * widths[..., None] * (values @ pan.Q.T)
+    n = values.shape[-1]
+    local = 0.5 * widths[..., None] * row_products(values.reshape(-1, n), pan.Q.T).reshape(
+        values.shape)
     totals = local[..., -1]
     offsets = np.cumsum(totals, axis=-1) - totals
     return local + offsets[..., None]
@@ -97,7 +122,7 @@ def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
     bracket (bisection otherwise): quadratic convergence to rounding in a few steps, where
     plain bisection needs about 50 evaluations.
     """
-    coef = (values @ pan.to_cheb.T).T                          # (n, B) Chebyshev coefficients
+    coef = row_products(values, pan.to_cheb.T).T              # (n, B) Chebyshev coefficients
     dcoef = C.chebder(coef)
     f_lo = C.chebval(lo, coef, tensor=False)
     f_hi = C.chebval(hi, coef, tensor=False)

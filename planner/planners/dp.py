@@ -51,7 +51,6 @@ from ..model.reasons import Reason, describe
 from ..results.plan import Plan
 from ..results.records import LandscapeSummary, StepRecord
 from ..step.contact import step_contact
-from ..step.grid import candidate_feet
 from ..step.landscape import OK, cost_landscape
 from ..step.select import tie_tolerance
 from .base import Planner
@@ -135,6 +134,7 @@ class Graph:
     z: list[float] = field(default_factory=list)         # [m]
     slope: list[float] = field(default_factory=list)     # terrain slope under it
     reach: np.ndarray = field(default=None)              # (capacity, S) bool: states reached
+    x_array: np.ndarray = field(default=None)            # (capacity,) ``x`` as an array
     parts: list[tuple] = field(default_factory=list)     # per batch: (src, dst, cost, reason)
     evaluations: int = 0                                  # landscape calls
     _arrays: tuple | None = None
@@ -149,12 +149,15 @@ class Graph:
         S = len(self.velocities)
         if self.reach is None:
             self.reach = np.zeros((64, S), bool)
+            self.x_array = np.zeros(64)
         while len(self.reach) < len(self.x):
             self.reach = np.vstack([self.reach, np.zeros_like(self.reach)])
+            self.x_array = np.concatenate([self.x_array, np.zeros_like(self.x_array)])
+        self.x_array[first:len(self.x)] = x
         return np.arange(first, len(self.x))
 
     def sink(self, foot) -> np.ndarray | bool:
-        return np.asarray(self.x)[foot] >= self.goal_x - GOAL_TOL
+        return self.x_array[foot] >= self.goal_x - GOAL_TOL
 
     def arrays(self):
         """(src, dst, cost, reason) of every evaluated step, concatenated."""
@@ -180,20 +183,25 @@ def explore(ctx: Context, vel: Velocities) -> Graph:
     known_id = np.array([0])
 
     def window(foot: int) -> np.ndarray:
-        """The footholds of the step window of ``foot`` (numbers), found or added."""
+        """The footholds of the step window of ``foot`` (numbers), found or added (the
+        candidates of :func:`~planner.step.grid.candidate_feet`, their heights and slopes
+        looked up for the new ones only)."""
         nonlocal known_x, known_id
-        feet, slopes = candidate_feet(terrain, graph.x[foot], model.step_length, spacing)
-        i = np.searchsorted(known_x, feet[:, 0])
-        ids = np.full(len(feet), -1)
+        back_x = graph.x[foot]
+        xs = terrain.candidates(spacing, back_x + step_min, back_x + model.step_length[1])
+        i = np.searchsorted(known_x, xs)
+        ids = np.full(len(xs), -1)
         for j in (i - 1, i):     # the known neighbours below and above
             inside = (j >= 0) & (j < len(known_x))
             jj = np.clip(j, 0, len(known_x) - 1)
-            near = inside & (np.abs(known_x[jj] - feet[:, 0]) <= DEDUP_TOL) & (ids < 0)
+            near = inside & (np.abs(known_x[jj] - xs) <= DEDUP_TOL) & (ids < 0)
             ids[near] = known_id[jj[near]]
         new = ids < 0
         if new.any():
-            ids[new] = graph.add(feet[new, 0], feet[new, 1], slopes[new])
-            known_x = np.insert(known_x, i[new], feet[new, 0])
+            x_new = xs[new]
+            ids[new] = graph.add(x_new, np.asarray(terrain.height(x_new), float).reshape(-1),
+                                 np.asarray(terrain.slope(x_new), float).reshape(-1))
+            known_x = np.insert(known_x, i[new], xs[new])
             known_id = np.insert(known_id, i[new], ids[new])
         return ids
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.polynomial import polynomial as Poly
 
-from planner.phase.spectral import cumulative, interpolate, panel, root
+from planner.phase.spectral import PRODUCT_ROWS, cumulative, interpolate, panel, root, row_products
 
 RNG = np.random.default_rng(5)
 
@@ -83,3 +83,32 @@ def test_root_of_the_interpolant():
     # a bracket narrower than the panel, around the root
     inner = root(values[:1], np.array([-0.8]), np.array([-0.7]), pan)
     assert inner[0] == pytest.approx(-0.73, abs=1e-13)
+
+
+@pytest.mark.parametrize("m", [2, 3, PRODUCT_ROWS, PRODUCT_ROWS + 1, PRODUCT_ROWS + 2,
+                               3 * PRODUCT_ROWS + 1, 5000])
+def test_row_products_in_blocks_equal_each_block_alone(m):
+    """The blocked product gives every row what a product of its block alone (any rows, at
+    least 2) gives, bit for bit, and the one product to rounding."""
+    pan = panel(20)
+    rows = np.random.default_rng(m).standard_normal((m, 20)) * 10.0 ** np.arange(-3, 3, 0.3)
+    out = row_products(rows, pan.Q.T)
+    for a, b in ((0, 2), (m // 2 - 1, m // 2 + 1), (max(m - 3, 0), m), (0, m)):
+        np.testing.assert_array_equal(out[a:b], row_products(rows[a:b], pan.Q.T))
+        if b - a <= PRODUCT_ROWS:
+            np.testing.assert_array_equal(out[a:b], rows[a:b] @ pan.Q.T)
+        else:
+            np.testing.assert_allclose(out[a:b], rows[a:b] @ pan.Q.T, rtol=1e-15,
+                                       atol=1e-15 * np.abs(rows).max())
+
+
+def test_cumulative_of_stacked_panels_equals_each_curve_alone():
+    """A batch of curves integrates as each curve alone (at least two panels, so that each is
+    one product of several rows), bit for bit."""
+    pan = panel(20)
+    rng = np.random.default_rng(3)
+    values = rng.standard_normal((700, 3, 20))
+    widths = rng.uniform(-1.0, 1.0, (700, 3))
+    batch = cumulative(values, widths, pan)
+    for r in (0, 1, 350, 699):
+        np.testing.assert_array_equal(batch[r], cumulative(values[r], widths[r], pan))
