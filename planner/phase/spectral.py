@@ -123,9 +123,13 @@ def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
     plain bisection needs about 50 evaluations.
     """
     coef = row_products(values, pan.to_cheb.T).T              # (n, B) Chebyshev coefficients
-    dcoef = C.chebder(coef)
-    f_lo = C.chebval(lo, coef, tensor=False)
-    f_hi = C.chebval(hi, coef, tensor=False)
+    # f and f' in one Clenshaw pass: the derivative's series with a zero leading coefficient
+    # (a zero adds nothing to Clenshaw's sums, so each value is its own series' to the bit).
+    both = np.concatenate([coef, np.vstack([C.chebder(coef), np.zeros((1, coef.shape[1]))])],
+                          axis=1)                                # (n, 2B)
+    B = coef.shape[1]
+    f_lo, f_hi = np.split(C.chebval(np.concatenate([lo, hi]), np.hstack([coef, coef]),
+                                    tensor=False), 2)
     rising = f_hi >= f_lo
     denom = f_hi - f_lo
     t = np.where(denom != 0, lo - f_lo * (hi - lo) / np.where(denom != 0, denom, 1.0),
@@ -133,11 +137,11 @@ def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
     t = np.clip(t, lo, hi)
     lo, hi = lo.copy(), hi.copy()
     for _ in range(max_iter):
-        f = C.chebval(t, coef, tensor=False)
+        fd = C.chebval(np.concatenate([t, t]), both, tensor=False)
+        f, df = fd[:B], fd[B:]
         below = (f < 0) == rising                               # the root lies above t
         lo = np.where(below, t, lo)
         hi = np.where(below, hi, t)
-        df = C.chebval(t, dcoef, tensor=False)
         step = np.where((df != 0) & (f != 0), f / np.where(df != 0, df, 1.0), 0.0)
         t_new = t - step
         bad = ~((t_new >= lo) & (t_new <= hi))

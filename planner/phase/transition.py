@@ -102,10 +102,10 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
         v = np.concatenate([np.broadcast_to(np.asarray(v_back, dtype=float), (B,)),
                             np.broadcast_to(np.asarray(v_front, dtype=float), (B,))])
         # Both curves must sit on the same nodes (they are compared node by node): one grading.
-        if phase_options.get("grade") is None:
-            phase_options = dict(phase_options, grade=max(
-                grading_levels(path, back, v[:B], sig_back, sig_front),
-                grading_levels(path, front, v[B:], sig_front, sig_back)))
+        if phase_options.get("grade") is None:     # the larger of the two curves' levels
+            phase_options = dict(phase_options, grade=grading_levels(
+                path, np.concatenate([back, front]), v, sig,
+                np.concatenate([sig_front, sig_back])))
         # Both curves span the same σ interval, so they share their panels: one batch of both.
         both = propagate_sigma(path, np.concatenate([back, front]), v, sig,
                                np.concatenate([sig_front, sig_back]), **phase_options)
