@@ -234,7 +234,10 @@ def _piece_geometry(coeffs: np.ndarray, s: np.ndarray):
     contiguous node axes (broadcasting over a trailing axis of 2 is several times slower).
     """
     c = np.moveaxis(coeffs, (-2, -1), (0, 1))     # c0..c3, each (2, ...)
-    return cubic.value(*c, s), cubic.first(*c, s), cubic.second(*c, s)
+    # One coordinate at a time: each product then broadcasts one coefficient array over ``s``
+    # (faster than over a leading axis of 2; the same operations, so the same bits).
+    return tuple(np.stack([form(*c[:, k], s) for k in range(2)])
+                 for form in (cubic.value, cubic.first, cubic.second))
 
 
 def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: int = 20,
@@ -268,10 +271,14 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
         lever = contact_lever(x, z, dz, px, pz)
         lever_ok = lever > 0
         geometry_ok = lever_ok & (xs > 0)
-        # The linear ODE dw/dσ = a w + b (planner.phase.ode), nothing added where D <= 0.
-        coef = ode.factor(xs, x, px, np.where(geometry_ok, lever, 1.0))
-        coef[~geometry_ok] = 0.0
-        A = cumulative(ode.rate(coef, np.where(geometry_ok, d2z, 0.0)), widths, pan)
+        # The linear ODE dw/dσ = a w + b (planner.phase.ode), nothing added where D <= 0
+        # (no masking needed where the whole batch is regular, the common case).
+        regular = bool(geometry_ok.all())
+        coef = ode.factor(xs, x, px, lever if regular else np.where(geometry_ok, lever, 1.0))
+        if not regular:
+            coef[~geometry_ok] = 0.0
+        A = cumulative(ode.rate(coef, d2z if regular else np.where(geometry_ok, d2z, 0.0)),
+                       widths, pan)
         E = np.exp(-A, out=A)
         C = cumulative(ode.forcing(coef, E), widths, pan)
         w = ode.closed_form((v ** 2)[:, None, None], E, C)
