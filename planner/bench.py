@@ -28,6 +28,10 @@ Sections
    against steps (the same problem), landscape time against candidates, dp time against
    candidates in reach. ``--quick`` measures the imports, the greedy plan and ``planner solve
    --no-figures`` only, once each; the other rows say "not run with --quick".
+7. Sweeps (:func:`sweep_section`, not with ``--quick``): the same sweep (the suite's rough
+   ground, greedy) on an embedded Dask cluster of 1 and of 2 worker processes: plans per
+   second, parallel efficiency from 1 to 2 workers (target >= 80 %) and the scheduling overhead
+   per run against the median run (target <= 5 %), :mod:`planner.sweep.scaling`.
 """
 
 from __future__ import annotations
@@ -46,7 +50,7 @@ from pathlib import Path
 from typing import Callable
 
 try:
-    import resource         # CPU time of the child processes (POSIX)
+    import resource  # CPU time of the child processes (POSIX)
 except ImportError:
     resource = None
 
@@ -74,6 +78,7 @@ from .step.grid import grid_search
 from .step.landscape import cost_landscape
 from .step.model import StepModel
 from .step.refine import nlp_search
+from .sweep.scaling import measure_scaling
 
 # -- the analytic reference case -----------------------------------------------------------------
 SLOPE, OFFSET = 0.1, 1.0            # path z = SLOPE x + OFFSET [m] on [-0.5, 2.0] m
@@ -749,7 +754,9 @@ def run(quick: bool = False, progress: Callable[[str], None] | None = None,
         node_scaling.append({"nodes": n, "median_s": float(np.median(t)), "min_s": float(t.min()),
                              **{k: v for k, v in acc.items() if k != "nodes"}})
     perf = performance_ii(quick, baseline, say)
+    sweep = None if quick else sweep_section(say)
     return {"machine": machine(), "quick": quick, "candidates": count, "performance_ii": perf,
+            "sweep": sweep,
             "bench_nodes": BENCH_NODES, "rows": [dict(asdict(r), verdict=r.verdict) for r in rows],
             "accuracy": accuracy, "plan": plan_info, "nlp": nlp_info,
             "scaling": {"landscape_candidates": cand_scaling, "landscape_nodes": node_scaling,
@@ -802,7 +809,38 @@ def format_report(report: dict) -> str:
               f"without pruning)"]
     if report.get("performance_ii"):
         lines += ["", *format_performance_ii(report["performance_ii"], sc)]
+    if report.get("sweep"):
+        lines += ["", *format_sweep(report["sweep"])]
     return "\n".join(lines)
+
+
+# -- sweeps: parallel efficiency and overhead ----------------------------------------------------
+#: Targets of the sweep section: efficiency from 1 to 2 workers, overhead per run / median run.
+SWEEP_EFFICIENCY, SWEEP_OVERHEAD = 0.80, 0.05
+
+
+def sweep_section(say: Callable[[str], None] = lambda msg: None, seeds: int = 8) -> dict:
+    """The same sweep on 1 and on 2 workers (:func:`planner.sweep.scaling.measure_scaling`)."""
+    workers = (1, 2) if (os.cpu_count() or 1) >= 2 else (1,)
+    rows = measure_scaling(seeds=seeds, workers=workers, progress=say)
+    return {"rows": [dict(asdict(r), overhead_share=r.overhead_share) for r in rows],
+            "efficiency_target": SWEEP_EFFICIENCY, "overhead_target": SWEEP_OVERHEAD}
+
+
+def format_sweep(sweep: dict) -> list[str]:
+    """The sweep section: plans per second per worker count, efficiency and overhead."""
+    eff_t, over_t = sweep["efficiency_target"], sweep["overhead_target"]
+    lines = [f"sweep on an embedded Dask cluster ({sweep['rows'][0]['runs']} greedy plans of the "
+             "suite's rough ground per worker count)",
+             "  workers  plans/s  efficiency  overhead/run  of median run  result"]
+    for r in sweep["rows"]:
+        ok = (r["efficiency"] >= eff_t or r["workers"] == 1) and r["overhead_share"] <= over_t
+        lines.append(f"  {r['workers']:7d}  {r['rate']:7.2f}  {100 * r['efficiency']:9.0f}%  "
+                     f"{1e3 * r['overhead_per_run']:9.1f} ms  {100 * r['overhead_share']:12.1f}%"
+                     f"  {'pass' if ok else 'miss'} (targets: efficiency >= {100 * eff_t:.0f}%, "
+                     f"overhead <= {100 * over_t:.0f}% of the median run "
+                     f"{1e3 * r['median_run']:.0f} ms)")
+    return lines
 
 
 def format_performance_ii(perf: dict, scaling: dict) -> list[str]:
