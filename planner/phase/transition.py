@@ -107,13 +107,37 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
                 path, np.concatenate([back, front]), v, sig,
                 np.concatenate([sig_front, sig_back])))
         # Both curves span the same σ interval, so they share their panels: one batch of both.
-        both = propagate_sigma(path, np.concatenate([back, front]), v, sig,
-                               np.concatenate([sig_front, sig_back]), **phase_options)
+        feet, ends = np.concatenate([back, front]), np.concatenate([sig_front, sig_back])
+        distinct = distinct_curves(feet, v, ends)
+        if distinct is None:
+            both = propagate_sigma(path, feet, v, sig, ends, **phase_options)
+        else:     # each curve once (a batch over velocity levels holds each many times)
+            first, inverse = distinct
+            both = propagate_sigma(path, feet[first], v[first], sig[first], ends[first],
+                                   **phase_options).take(inverse)
         c1, c2 = both.take(slice(0, B)), both.take(slice(B, 2 * B))
     else:
         c1 = phase_curve(path, back, v_back, front[:, 0], method=phase, **phase_options)
         c2 = phase_curve(path, front, v_front, back[:, 0], method=phase, **phase_options)
     return c1, _flip(c2)
+
+
+def distinct_curves(feet: np.ndarray, v: np.ndarray, ends: np.ndarray):
+    """``(first, inverse)``: the rows of the distinct curves of a batch (foot (B, 2), apex
+    velocity (B,), σ of the span's end (B,)) and, for each row, its curve among them; None
+    when there are no repeats to share (one velocity, or every curve distinct).
+
+    A curve's numbers depend on its own row and on what the whole batch shares (its panels'
+    count and grading, kept by the distinct rows), so each distinct curve computed once and
+    repeated is the batch's, bit for bit.
+    """
+    if len(v) < 3 or not np.any(v != v[0]):
+        return None
+    key = np.column_stack([feet, v, ends])
+    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    if len(first) == len(key) or len(first) < 2:
+        return None
+    return first, inverse.reshape(-1)
 
 
 def step_transitions(path: ComPath, back, front, v_back, v_front,

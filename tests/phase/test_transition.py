@@ -98,3 +98,32 @@ def test_no_transition_when_back_curve_dominates(straight):
     path = straight(-0.5, 2.0, 0.0, 1.0)
     tr = step_transitions(path, (0.0, 0.0), [[0.3, 0.0]], 3.0, 0.3)
     assert not tr.feasible[0] and np.isnan(tr.x[0])
+
+
+def test_repeated_curves_of_a_batch_are_computed_once_with_the_same_bits(bump_path,
+                                                                          monkeypatch):
+    """A batch over velocity levels (each foot pair at every pair of levels) shares each
+    distinct curve; the transitions, times and curves are those of the batch computed row by
+    row, bit for bit."""
+    import planner.phase.transition as transition
+
+    back = np.array([[-0.3, 0.0], [0.0, 0.0]])
+    front = np.array([[-0.05, 0.0], [0.1, 0.0], [0.25, 0.0]])
+    levels = (0.6, 0.8, 1.0)
+    rows = [(b, f, v1, v2) for b in back for f in front for v1 in levels for v2 in levels]
+    b, f = np.array([r[0] for r in rows]), np.array([r[1] for r in rows])
+    v1, v2 = np.array([r[2] for r in rows]), np.array([r[3] for r in rows])
+    feet = np.concatenate([b, f])
+    v = np.concatenate([v1, v2])
+    first, inverse = transition.distinct_curves(feet, v, np.concatenate([f[:, 0], b[:, 0]]))
+    assert len(first) == 2 * len(back) * len(front) * len(levels)     # each curve once
+    np.testing.assert_array_equal(feet[first][inverse], feet)
+    shared = step_transitions(bump_path, b, f, v1, v2)
+    monkeypatch.setattr(transition, "distinct_curves", lambda *args: None)
+    each = step_transitions(bump_path, b, f, v1, v2)
+    assert np.any(shared.feasible)
+    for name in ("x", "z", "xd", "zd", "sigma", "t_back", "t_front", "reason"):
+        np.testing.assert_array_equal(getattr(shared, name), getattr(each, name), err_msg=name)
+    for name in ("w", "t", "x", "sigma", "valid"):
+        np.testing.assert_array_equal(getattr(shared.back, name), getattr(each.back, name))
+        np.testing.assert_array_equal(getattr(shared.front, name), getattr(each.front, name))
