@@ -228,15 +228,14 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
 
 
 def _piece_geometry(coeffs: np.ndarray, s: np.ndarray):
-    """X, Z and their first two s-derivatives of pieces ``coeffs`` (..., 4, 2) at ``s`` (...).
+    """X, Z and their first two s-derivatives of pieces ``coeffs`` (..., 4, 2) at ``s`` (...):
+    ``(X, Z), (X', Z'), (X'', Z'')``.
 
-    Each returned array has shape (2, ...), coordinate first, so that every operation runs over
-    contiguous node axes (broadcasting over a trailing axis of 2 is several times slower).
+    One coordinate at a time: each product then broadcasts one coefficient array over ``s``
+    (broadcasting over a trailing or leading axis of 2 is several times slower).
     """
     c = np.moveaxis(coeffs, (-2, -1), (0, 1))     # c0..c3, each (2, ...)
-    # One coordinate at a time: each product then broadcasts one coefficient array over ``s``
-    # (faster than over a leading axis of 2; the same operations, so the same bits).
-    return tuple(np.stack([form(*c[:, k], s) for k in range(2)])
+    return tuple(tuple(form(*c[:, k], s) for k in range(2))
                  for form in (cubic.value, cubic.first, cubic.second))
 
 

@@ -63,8 +63,10 @@ DEDUP_TOL = 1e-12
 GOAL_TOL = 1e-12
 #: Velocities closer than this [m/s] are one level; |dv| is allowed this much over its bound.
 VELOCITY_TOL = 1e-12
-#: Candidate steps per landscape evaluation (memory: about 100 kB per step; larger batches run slower per step).
-BATCH_ROWS = 1024
+#: Candidate steps per landscape evaluation at most: a stretch's steps (about 1200 on a 5 mm grid
+#: with a 0.15-0.35 m window) in one evaluation (peak memory grows by about 20 MB per 2048 steps;
+#: the time per step is about flat from 512 to 4096).
+BATCH_ROWS = 2048
 
 
 @dataclass
@@ -182,6 +184,9 @@ def explore(ctx: Context, vel: Velocities) -> Graph:
     known_x = np.array([f0[0]])          # sorted x of the known footholds
     known_id = np.array([0])
 
+    # near[s, t]: the change from velocity slot s to slot t is within the bound
+    near = np.abs(vel.values[:, None] - vel.values[None, :]) <= vel.max_change + VELOCITY_TOL
+
     def window(foot: int) -> np.ndarray:
         """The footholds of the step window of ``foot`` (numbers), found or added (the
         candidates of :func:`~planner.step.grid.candidate_feet`, their heights and slopes
@@ -190,12 +195,11 @@ def explore(ctx: Context, vel: Velocities) -> Graph:
         back_x = graph.x[foot]
         xs = terrain.candidates(spacing, back_x + step_min, back_x + model.step_length[1])
         i = np.searchsorted(known_x, xs)
-        ids = np.full(len(xs), -1)
-        for j in (i - 1, i):     # the known neighbours below and above
-            inside = (j >= 0) & (j < len(known_x))
-            jj = np.clip(j, 0, len(known_x) - 1)
-            near = inside & (np.abs(known_x[jj] - xs) <= DEDUP_TOL) & (ids < 0)
-            ids[near] = known_id[jj[near]]
+        last = len(known_x) - 1
+        below, above = np.maximum(i - 1, 0), np.minimum(i, last)   # the known neighbours
+        ids = np.where((i > 0) & (np.abs(known_x[below] - xs) <= DEDUP_TOL), known_id[below], -1)
+        ids = np.where((ids < 0) & (i <= last) & (np.abs(known_x[above] - xs) <= DEDUP_TOL),
+                       known_id[above], ids)
         new = ids < 0
         if new.any():
             x_new = xs[new]
@@ -252,8 +256,7 @@ def explore(ctx: Context, vel: Velocities) -> Graph:
             allowed = np.where(graph.sink(ids)[:, None], vel.end[None, :],
                                vel.inner[None, :])                  # (m, S)
             for s in slots:
-                near = np.abs(vel.values - vel.values[s]) <= vel.max_change + VELOCITY_TOL
-                k, t = np.nonzero(allowed & near[None, :])
+                k, t = np.nonzero(allowed & near[s][None, :])
                 if k.size:
                     rows.append((np.full(k.size, foot * S + s), ids[k] * S + t))
                     waiting += k.size
