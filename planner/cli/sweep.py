@@ -68,6 +68,9 @@ def run(args) -> int:
     if report.repaired:
         say(f"{out / 'results.csv'}: cut off a torn last row ({report.repaired} bytes) that an "
             "interrupted sweep left; its run was done again", args.quiet)
+    if report.other_rows:
+        say(f"{out / 'results.csv'} also holds {report.other_rows} row(s) of runs no longer in "
+            "the sweep file: kept there, left out of the summary", args.quiet)
     print(throughput_line(report))
     print(status_line(report.rows))
     if sweep.group_by:

@@ -59,14 +59,15 @@ class SweepReport:
 
     sweep: Sweep
     out: Path
-    rows: list[Row]                      # every row in results.csv (this sweep's and earlier)
+    rows: list[Row]                      # the rows of this sweep's runs in results.csv
     skipped: int                         # runs found finished and not run again
     ran: int                             # runs finished by this invocation
-    workers: int                         # worker processes (threads) used
+    workers: int                         # worker threads used (the most seen at once)
     wall: float = 0.0                    # [s] from the first submission to the last result
     startup: float = 0.0                 # [s] starting (or connecting to) the cluster
     run_seconds: float = 0.0             # [s] the runs' own times, summed (this invocation)
     repaired: int = 0                    # bytes of a torn last row cut off at the start
+    other_rows: int = 0                  # rows in results.csv of runs no longer in the sweep
     interrupted: bool = False
     written: list[Path] = field(default_factory=list)
 
@@ -113,15 +114,17 @@ def pending_runs(sweep: Sweep, finished: dict[str, Row], retry_errors: bool = Fa
                  ) -> Pending:
     """The runs still to do. A finished row solved from another spec than the sweep now gives
     (its base file was edited) is refused: its results would no longer match the file. One
-    row per base is compared (the runs of a base differ only by their own overrides)."""
+    row is compared per base and set of overridden keys (runs alike in both see an edit of the
+    base alike)."""
     count, redo, checked = 0, set(), set()
     for run in sweep.runs():
         row = finished.get(run.run_id)
         if row is None:
             count += 1
             continue
-        if row.get("spec_hash") and run.base not in checked:
-            checked.add(run.base)
+        kind = (run.base, frozenset(run.overrides))
+        if row.get("spec_hash") and kind not in checked:
+            checked.add(kind)
             try:
                 mapping, _ = run_spec(sweep, run)
             except SpecError:
@@ -156,7 +159,7 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None
     if scheduler is not None:
         try:
             client = Client(scheduler, timeout=WORKER_WAIT)
-        except OSError as exc:
+        except (OSError, ValueError, TypeError) as exc:   # unreachable, or not an address
             raise SpecError(f"cannot reach a Dask scheduler at {scheduler!r} ({exc}); start "
                             "one with dask scheduler, or leave --scheduler out for a local "
                             "cluster", field="--scheduler") from exc
@@ -173,12 +176,12 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None
             client.close()
         return
     n = default_workers() if workers is None else workers
-    # Ctrl-C reaches the terminal's whole process group: the sweep's own process ends the
-    # workers. The HTTP server listens on any free port (two sweeps may run side by side).
+    # The HTTP server listens on any free port (two sweeps may run side by side).
     # Workers take their next runs ahead (no scheduler-side queue): no round trip per run.
-    with _sigint_ignored(), dask.config.set({"distributed.scheduler.worker-saturation": "inf"}):
+    with _sigint_held(), dask.config.set({"distributed.scheduler.worker-saturation": "inf"}):
         cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                               dashboard_address=":0", silence_logs=logging.ERROR)
+                               dashboard_address=":0", silence_logs=logging.CRITICAL,
+                               preload=["planner.sweep.worker_init"])
     try:
         client = Client(cluster)
         try:
@@ -190,18 +193,18 @@ def cluster_client(workers: int | None = None, scheduler: str | None = None
 
 
 @contextmanager
-def _sigint_ignored() -> Iterator[None]:
-    """SIGINT ignored while the embedded cluster's worker processes start, so that they inherit
-    it ignored: a Ctrl-C (sent to the terminal's whole process group) then stops the sweep's
-    process, which closes the cluster, instead of printing a traceback from every worker."""
+def _sigint_held() -> Iterator[None]:
+    """SIGINT held back while the embedded cluster starts (a Ctrl-C in the meantime is
+    delivered as soon as the cluster is up, which is then closed at once); the workers ignore
+    it (:mod:`planner.sweep.worker_init`): the sweep's own process handles it."""
     if threading.current_thread() is not threading.main_thread():
         yield
         return
-    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
     finally:
-        signal.signal(signal.SIGINT, previous)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
 
 
 def _failed_outcome(status: str, message: str) -> Outcome:
@@ -278,7 +281,9 @@ def _run_locked(sweep: Sweep, out: Path, workers, scheduler, client, retry_error
                     report.workers = n
                     _drive(sweep, todo, own, store, report, bar, started)
     finally:                                # interrupted too: the parquet file holds every row
-        report.rows = store.rows
+        ids = {run.run_id for run in sweep.runs()}
+        report.rows = [r for r in store.rows if r["run_id"] in ids]
+        report.other_rows = len(store.rows) - len(report.rows)
         parquet = store.write_parquet()
         report.written = [store.csv_path] + ([parquet] if parquet else [])
     return report
@@ -294,6 +299,7 @@ def _drive(sweep: Sweep, todo: Pending, client: Any, store: ResultStore,
     done = as_completed()
     window = AHEAD_PER_WORKER * report.workers + 1
     last_parquet, parquet_wait = time.perf_counter(), PARQUET_EVERY
+    last_count = time.perf_counter()
 
     def submit() -> bool:
         run = next(queue, None)
@@ -335,6 +341,10 @@ def _drive(sweep: Sweep, todo: Pending, client: Any, store: ResultStore,
             except Exception as exc:        # noqa: BLE001 - a lost run is a row, not a crash
                 outcome = _failed_outcome("error", f"{type(exc).__name__}: {exc}")
             record(run, outcome)
+            if time.perf_counter() - last_count > 2.0:    # workers may join a cluster later
+                last_count = time.perf_counter()
+                report.workers = max(report.workers, sum(client.nthreads().values()))
+                window = AHEAD_PER_WORKER * report.workers + 1
             while len(running) < window and submit():
                 pass
             if time.perf_counter() - last_parquet > parquet_wait:

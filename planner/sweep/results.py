@@ -35,11 +35,21 @@ _BOOLS = ("verified",)
 Row = dict[str, Any]
 
 
+def _reads_as_json(text: str) -> bool:
+    try:
+        json.loads(text)
+    except ValueError:
+        return False
+    return True
+
+
 def encode_value(value: Any) -> str:
-    """A varied value as a CSV cell: a text as it is, anything else (and a text holding line
-    breaks or other control characters) as JSON, so that every row stays one line."""
-    if isinstance(value, str) and not any(ord(ch) < 32 or ch in "\x85\u2028\u2029"
-                                          for ch in value):
+    """A varied value as a CSV cell: a text as it is, anything else as JSON; and a text that
+    would read as JSON (``"1"``, ``"true"``) or holds line breaks or other control characters
+    as its JSON string, so that every cell reads back as what was written and every row stays
+    one line."""
+    if (isinstance(value, str) and not _reads_as_json(value)
+            and not any(ord(ch) < 32 or ch in "\x85\u2028\u2029" for ch in value)):
         return value
     return json.dumps(value, sort_keys=True)
 
@@ -65,11 +75,16 @@ def _cell(name: str, value: Any) -> str:
 def _parse(name: str, text: str) -> Any:
     if text == "":
         return None if name in _INTS + _FLOATS + _BOOLS else ""
-    if name in _INTS:
-        return int(text)
-    if name in _FLOATS:
-        return float(text)
+    try:
+        if name in _INTS:
+            return int(text)
+        if name in _FLOATS:
+            return float(text)
+    except ValueError:
+        raise ValueError(f"{name} {text!r} is not a number") from None
     if name in _BOOLS:
+        if text not in ("true", "false"):
+            raise ValueError(f"{name} {text!r} is not true or false")
         return text == "true"
     return text
 
@@ -108,7 +123,13 @@ class ResultStore:
             self.rows = []
             return {}
         data = path.read_bytes()
+        if data.startswith(b"\xef\xbb\xbf"):       # a byte-order mark (a spreadsheet saved it)
+            data = data[3:]
         end = data.rfind(b"\n") + 1
+        if end == 0:                               # not even the header whole: a new file
+            write_atomic(path, self._line(self.header))
+            self.rows, self.repaired = [], len(data)
+            return {}
         if end < len(data):                       # a torn last row: cut it off
             self.repaired = len(data) - end
             with open(path, "r+b") as fh:
@@ -127,7 +148,12 @@ class ResultStore:
                 raise SpecError(f"line {number} has {len(cells)} cells, not "
                                 f"{len(self.header)}; delete the line (its run is done again) "
                                 "or give a new --out folder", source=os.fspath(path))
-            row = self._row(cells)
+            try:
+                row = self._row(cells)
+            except ValueError as exc:
+                raise SpecError(f"line {number}: {exc}; fix or delete the line (its run is done "
+                                "again) or give a new --out folder",
+                                source=os.fspath(path)) from exc
             if row["run_id"] in by_id:            # only a hand-edited file has duplicates
                 continue
             rows.append(row)
@@ -207,9 +233,10 @@ def _arrow_column(name: str, values: list[Any], varied: bool):
     present = [v for v in values if v is not None]
     if present and all(isinstance(v, bool) for v in present):
         return pa.array(values, type=pa.bool_())
-    if present and all(isinstance(v, int) and not isinstance(v, bool) for v in present):
+    if present and all(isinstance(v, int) and not isinstance(v, bool)
+                       and -2 ** 63 <= v < 2 ** 63 for v in present):
         return pa.array(values, type=pa.int64())
-    if present and all(isinstance(v, (int, float)) and not isinstance(v, bool)
-                       for v in present):
+    if present and all(isinstance(v, float) or (isinstance(v, int) and not isinstance(v, bool)
+                                                and abs(v) < 2 ** 63) for v in present):
         return pa.array([None if v is None else float(v) for v in values], type=pa.float64())
     return pa.array([None if v is None else encode_value(v) for v in values], type=pa.string())

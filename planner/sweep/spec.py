@@ -38,8 +38,9 @@ from ..spec.yaml_io import printable, read_yaml
 __all__ = ["Sweep", "Run", "Base", "load_sweep", "run_spec", "spec_hash", "MAX_RUNS",
            "METRICS"]
 
-#: The most runs one sweep file may expand to (a cross product grows fast; split bigger studies).
-MAX_RUNS = 10_000_000
+#: The most runs one sweep file may expand to (a cross product grows fast; split bigger studies):
+#: resuming holds every finished row (about 1.4 kB each).
+MAX_RUNS = 2_000_000
 #: The row fields a summary can plot against the varied keys.
 METRICS = ("total_cost", "steps", "seconds", "mean_speed", "length")
 
@@ -50,7 +51,7 @@ _TOP = ("base", "vary", "cases", "summary", "name")
 class Base:
     """A base spec: its raw mapping (before validation) and the name messages give it."""
 
-    label: str                       # the file (as found) or "<inline>"
+    label: str                       # the file (as found), or the sweep file's field
     mapping: Mapping[str, Any]
 
 
@@ -135,13 +136,15 @@ def _load_base(spec: Any, folder: Path, source: str, field: str) -> tuple[str, B
     """(key, Base) of a ``base`` value: an inline mapping, a file relative to the sweep file's
     folder, or a shipped problem's name."""
     if isinstance(spec, Mapping):
-        return _digest(spec), Base("<inline>", spec)
+        return _digest(spec), Base(f"{source} ({field}, inline)", spec)
     if not isinstance(spec, str) or not spec.strip():
         raise _error(source, field, "expected a spec file, a shipped problem name or an inline "
                                     "spec mapping; write e.g. base: ../problems/rough.yaml")
     candidate = folder / spec
     try:
         path = candidate if candidate.exists() else resolve_spec(spec)
+        if path.is_dir():
+            raise SpecError("a folder")
     except SpecError as exc:
         raise _error(source, field, f"{printable(spec)!r}: no such file next to the sweep "
                                     "file, nor a shipped problem (planner problems lists them); "
@@ -158,6 +161,9 @@ def _check_key(source: str, where: str, key: Any) -> str:
                                     "write e.g. gait.apex_velocity")
     if key == "base":
         return key
+    if key.startswith(("base.", "base[")):
+        raise _error(source, f"{where}.{key}", "base is the spec file itself, not a spec key; "
+                                               "write the spec key (e.g. gait.apex_velocity)")
     try:
         parse_key(key)
     except SpecError as exc:
@@ -179,7 +185,7 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
     unknown = [k for k in raw if k not in _TOP]
     if unknown:
         raise _error(source, str(unknown[0]), f"unknown key; a sweep file has {', '.join(_TOP)}")
-    if "vary" not in raw and "cases" not in raw:
+    if not raw.get("vary") and raw.get("cases") is None:
         raise _error(source, None, "nothing varies; give vary: {KEY: [values]} or cases: "
                                    "[{KEY: value}, ...]")
     folder = path.resolve().parent

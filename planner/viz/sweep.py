@@ -17,8 +17,11 @@ METRIC_LABELS = {"total_cost": "total S (mean of ok runs)", "steps": "steps (mea
 
 
 def _label(value) -> str:
+    """A value as a tick or legend label: cut to 18 characters, ``$`` escaped (texts from a
+    sweep file are not math)."""
     text = str(value)
-    return text if len(text) <= 18 else text[:16] + ".."
+    text = text if len(text) <= 18 else text[:16] + ".."
+    return text.replace("$", r"\$")
 
 
 def plot_sweep_summary(panels: list[dict], metric: str, title: str = ""):
@@ -39,13 +42,15 @@ def plot_sweep_summary(panels: list[dict], metric: str, title: str = ""):
                 ax.plot(*zip(*points), marker="o", ms=4, label=_label(label))
         if not panel["numeric"]:
             ax.set_xticks(xs, [_label(v) for v in panel["x"]], rotation=30, ha="right")
-        ax.set_xlabel(panel["key"])
+        ax.set_xlabel(_label(panel["key"]))
         ax.set_ylabel(METRIC_LABELS.get(metric, metric))
         ax.grid(alpha=0.3)
-        if panel["line_key"]:
-            ax.legend(title=panel["line_key"], fontsize=7, title_fontsize=7)
+        if panel["line_key"] and ax.get_legend_handles_labels()[0]:
+            ax.legend(title=_label(panel["line_key"]), fontsize=7, title_fontsize=7)
+        if not ax.lines:
+            ax.text(0.5, 0.5, "no ok runs", ha="center", va="center", transform=ax.transAxes)
     if title:
-        fig.suptitle(title)
+        fig.suptitle(title.replace("$", r"\$"))
     return fig
 
 

@@ -94,6 +94,9 @@ def test_dask_scheduler_and_workers_give_the_same_rows(sweep_dir, tmp_path):
              "--nworkers", "2", "--no-dashboard"],
             env=ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
             start_new_session=True))
+        from distributed import Client
+        with Client(address, timeout=60) as client:    # both workers joined before the sweep
+            client.wait_for_workers(2, timeout=120)
         out = tmp_path / "out"
         done = planner_cli("sweep", str(sweep_dir / "sweep.yaml"), "--scheduler", address,
                            "--out", str(out), "--no-figures")

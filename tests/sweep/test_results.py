@@ -154,3 +154,20 @@ def test_an_edited_base_is_refused_on_resume(sweep_dir):
     sweep = load_sweep(sweep_dir / "sweep.yaml")
     with pytest.raises(SpecError, match="another spec than the sweep file now gives"):
         pending_runs(sweep, _finished(sweep, digest="0123456789abcdef"))
+
+
+def test_a_header_without_its_line_end_starts_afresh(tmp_path):
+    (tmp_path / "results.csv").write_text("gait.apex_velocity,solver.pla")
+    store = ResultStore(tmp_path, COLUMNS)
+    assert store.open() == {} and store.repaired > 0
+    assert (tmp_path / "results.csv").read_text().splitlines()[0].startswith(
+        "gait.apex_velocity,solver.planner,status")
+
+
+def test_a_byte_order_mark_is_read_past(tmp_path):
+    store = ResultStore(tmp_path, COLUMNS)
+    store.open()
+    store.append(row(0))
+    path = tmp_path / "results.csv"
+    path.write_bytes(b"\xef\xbb\xbf" + path.read_bytes())
+    assert list(ResultStore(tmp_path, COLUMNS).open()) == ["r0"]

@@ -57,7 +57,7 @@ def test_shipped_base_and_inline_base(tmp_path):
     assert sweep.bases[sweep.default_base].label.endswith("step_up.yaml")
     inline = load_sweep(write(tmp_path, "base: {terrain: {points: [[0, 0], [1, 0]]}}\n"
                                         "vary: {gait.apex_velocity: [1.0]}\n", "inline.yaml"))
-    assert inline.bases[inline.default_base].label == "<inline>"
+    assert inline.bases[inline.default_base].label.endswith("inline.yaml (base, inline)")
 
 
 @pytest.mark.parametrize("text, field, words", [
@@ -96,3 +96,16 @@ def test_too_many_runs_refused_before_expanding(tmp_path):
             f"  gait.goal_x: {values[:11]}\n")
     with pytest.raises(SpecError, match="over the limit"):
         load_sweep(write(tmp_path, text))
+
+
+@pytest.mark.parametrize("text, field, words", [
+    ("base: rough\nvary: {}\n", None, "nothing varies"),
+    ("base: rough\nvary: null\ncases: null\n", None, "nothing varies"),
+    ("base: .\nvary: {gait.apex_velocity: [1.0]}\n", "base", "no such file"),
+    ("base: rough\nvary: {base.terrain: [1]}\n", "vary.base.terrain", "not a spec key"),
+])
+def test_more_errors_name_the_field(tmp_path, text, field, words):
+    path = write(tmp_path, text)
+    with pytest.raises(SpecError) as info:
+        load_sweep(path)
+    assert words in str(info.value) and info.value.field == field
