@@ -5,9 +5,9 @@ table."""
 
 from __future__ import annotations
 
-from dataclasses import replace
 from pathlib import Path
 
+from ..results.uncertified import certified_or_infeasible
 from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_set_argument,
                      add_spec_argument, load_spec, out_dir, report_infeasible, report_written,
                      say, solve_or_partial, writable)
@@ -41,22 +41,6 @@ def add_format_argument(parser, what: str = "the figures") -> None:
                         help=f"file format of {what} (default png)")
 
 
-def uncertified(plan):
-    """An "ok" plan that fails its certificate, marked infeasible with the failed checks."""
-    failed = [f"{name} {c.get('value')} (must be {c.get('sense')} {c.get('tolerance')})"
-              for name, c in plan.verification.get("checks", {}).items()
-              if c.get("enforced") and not c.get("ok")]
-    message = f"the plan fails its certificate: {', '.join(failed) or 'see verification'}; "
-    solver = None if plan.problem is None else plan.problem.solver
-    if solver is not None and (solver.phase, solver.transition) != ("exact", "root"):
-        message += ("use solver.phase: exact and solver.transition: root, or a finer "
-                    "solver.grid_step")
-    else:   # the exact methods already: the fault is not the method's approximation
-        message += ("the exact methods were used already, so the failed check and its field "
-                    "locate the fault (planner verify on plan.json repeats it)")
-    return replace(plan, status="infeasible", message=message)
-
-
 def write(plan, out: Path, figures: bool, reproducible: bool = False,
           fmt: str = "png") -> list[Path]:
     """plan.json, and unless ``figures`` is false plan.FMT, phase.FMT, landscapes.FMT (and
@@ -76,11 +60,10 @@ def run(args) -> int:
     say(f"planning {problem.name} ({source})"
         + "".join(f" --set {item}" for item in args.overrides), args.quiet)
     plan, failure = solve_or_partial(problem, args.quiet)
-    if plan.verification is None:
-        plan = plan.verify()
-    if failure is None and plan.ok and not plan.verification.get("ok", False):
-        plan = uncertified(plan)
-        failure = plan.message
+    checked = certified_or_infeasible(plan)     # an ok plan failing its certificate: infeasible
+    if failure is None and checked.status != plan.status:
+        failure = checked.message
+    plan = checked
     written = write(plan, out, not args.no_figures, args.reproducible,
                     getattr(args, "figure_format", "png"))
     if args.export is not None and plan.steps:

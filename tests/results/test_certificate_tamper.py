@@ -11,9 +11,9 @@ from dataclasses import replace
 import pytest
 
 import planner
-from planner.cli.solve import uncertified
 from planner.results.certificate import failure_lines
 from planner.results.plan import Plan
+from planner.results.uncertified import certified_or_infeasible as uncertified
 
 SHIPPED = ["step_up", "flat", "stairs", "slope", "paper_fig5d"]
 
