@@ -116,6 +116,8 @@ def summary_panels(rows: list[Row], columns: tuple[str, ...], metric: str,
     for key in columns[:MAX_PANELS]:
         xs_all = [r.get(key) for r in rows]
         distinct = list({json.dumps(v, sort_keys=True): v for v in xs_all}.values())
+        if len(distinct) > 1:           # runs without the key (other cases) are not on its axis
+            distinct = [v for v in distinct if v is not None]
         numeric = _numeric(distinct)
         if numeric:
             distinct.sort()

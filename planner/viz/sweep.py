@@ -41,7 +41,9 @@ def plot_sweep_summary(panels: list[dict], metric: str, title: str = ""):
             if points:
                 ax.plot(*zip(*points), marker="o", ms=4, label=_label(label))
         if not panel["numeric"]:
-            ax.set_xticks(xs, [_label(v) for v in panel["x"]], rotation=30, ha="right")
+            many = len(xs) > 8
+            ax.set_xticks(xs, [_label(v) for v in panel["x"]], rotation=60 if many else 30,
+                          ha="right", fontsize=7 if many else None)
         ax.set_xlabel(_label(panel["key"]))
         ax.set_ylabel(METRIC_LABELS.get(metric, metric))
         ax.grid(alpha=0.3)

@@ -34,3 +34,10 @@ def test_panels_average_the_ok_runs_per_line():
     assert first["key"] == "gait.apex_velocity" and first["x"] == [0.8, 1.2]
     assert first["line_key"] == "solver.planner"
     assert first["lines"]["dp"] == [1.6, 2.4] and first["lines"]["$\\frac$"] == [0.8, 1.2]
+
+
+def test_runs_without_a_key_are_not_on_its_axis():
+    data = rows() + [{"solver.planner": "dp", "status": "ok", "total_cost": 9.0}]
+    panels = summary_panels(data, ("gait.apex_velocity", "solver.planner"), "total_cost",
+                            ("solver.planner",))
+    assert panels[0]["x"] == [0.8, 1.2] and panels[0]["numeric"]
