@@ -207,8 +207,7 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
     """
     lo = np.minimum(sig_f, sig_e)
     hi = np.maximum(sig_f, sig_e)
-    k_lo = int(np.clip(np.floor(lo.min()), 0, path.n_segments - 1))
-    k_hi = int(np.clip(np.ceil(hi.max()), k_lo + 1, path.n_segments))
+    k_lo, k_hi = _piece_range(path, lo, hi)
     edges = (np.arange(k_lo, k_hi)[:, None] + np.arange(subdivide)[None, :] / subdivide).ravel()
     edges = np.append(edges, k_hi)
     # The outermost edges (k_lo <= lo, k_hi >= hi) clip to the span's ends.
@@ -225,6 +224,13 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
     end = np.where(forward, b, a[:, ::-1])
     piece = np.where(forward, piece, piece[:, ::-1])
     return start, end, piece
+
+
+def _piece_range(path: ComPath, lo: np.ndarray, hi: np.ndarray) -> tuple[int, int]:
+    """The path pieces ``k_lo .. k_hi - 1`` a batch of spans ``[lo, hi]`` (σ) meets: its
+    curves have ``(k_hi - k_lo) subdivide`` panels, plus the grading's."""
+    k_lo = int(np.clip(np.floor(lo.min()), 0, path.n_segments - 1))
+    return k_lo, int(np.clip(np.ceil(hi.max()), k_lo + 1, path.n_segments))
 
 
 def _piece_geometry(coeffs: np.ndarray, s: np.ndarray):
@@ -253,6 +259,35 @@ def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: in
     sig_f = np.broadcast_to(np.asarray(sigma_from, dtype=float), (batch,))
     sig_e = np.broadcast_to(np.asarray(sigma_to, dtype=float), (batch,))
     return _propagate_sigma(path, foot, v, sig_f, sig_e, panel(nodes), subdivide, grade)
+
+
+def propagate_together(path: ComPath, parts, nodes: int = 20, subdivide: int = 1,
+                       grade: int | None = None) -> list[PhaseCurves]:
+    """:func:`propagate_sigma` of each part ``(foot (B, 2), v_apex, sigma_from, sigma_to)``,
+    in one batch where that gives each part its own numbers, bit for bit, else one call per
+    part.
+
+    A curve's numbers depend on its own row and on what its batch shares: the panels' count
+    (the pieces the batch meets) and the grading. Parts that agree on both, each with at least
+    two panel rows (a product of one row rounds differently), are propagated together; the
+    landscape's two stance batches (back foot to the transition, front foot to it) mostly do.
+    """
+    pan = panel(nodes)
+    rows = []
+    for foot, v, sig_from, sig_to in parts:
+        foot = np.atleast_2d(np.asarray(foot, dtype=float))
+        rows.append((foot,) + tuple(np.broadcast_to(np.asarray(a, dtype=float), (len(foot),))
+                                    for a in (v, sig_from, sig_to)))
+    grades = [grading_levels(path, *r) if grade is None else grade for r in rows]
+    spans = [_piece_range(path, np.minimum(r[2], r[3]), np.maximum(r[2], r[3])) for r in rows]
+    panels = [((k_hi - k_lo) * subdivide + 2 * g) for (k_lo, k_hi), g in zip(spans, grades)]
+    if len(rows) > 1 and len(set(grades)) == 1 and len(set(spans)) == 1 and \
+            all(len(r[0]) * n >= 2 for r, n in zip(rows, panels)):
+        joined = _propagate_sigma(path, *(np.concatenate(a) for a in zip(*rows)), pan,
+                                  subdivide, grades[0])
+        ends = np.cumsum([0] + [len(r[0]) for r in rows])
+        return [joined.take(slice(a, b)) for a, b in zip(ends[:-1], ends[1:])]
+    return [_propagate_sigma(path, *r, pan, subdivide, g) for r, g in zip(rows, grades)]
 
 
 def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide: int,

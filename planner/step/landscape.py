@@ -15,7 +15,7 @@ import numpy as np
 from ..geometry.path import ComPath
 from ..model.limits import Candidates, Stance, StepLimit, numbered
 from ..model.reasons import FIRST_USER_CODE, Reason, ReasonInfo, describe
-from ..phase.curves import PhaseCurves, phase_curve, propagate_sigma
+from ..phase.curves import PhaseCurves, phase_curve, propagate_together
 from ..phase.transition import Transitions, step_transitions
 from .model import StepModel
 
@@ -156,8 +156,8 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         if model.phase == "exact":   # the σ of the feet and of the transition are known already
             sig_b, sig_f = tr.sigma_back[rows], tr.sigma_front[rows]
             sig_tp = np.where(sub == OK, tr.sigma[rows], 0.5 * (sig_b + sig_f))
-            c1 = propagate_sigma(path, backs_r, v_back[rows], sig_b, sig_tp, **opts)
-            c2 = propagate_sigma(path, feet_r, v_front[rows], sig_f, sig_tp, **opts)
+            c1, c2 = propagate_together(path, [(backs_r, v_back[rows], sig_b, sig_tp),
+                                               (feet_r, v_front[rows], sig_f, sig_tp)], **opts)
         else:
             x_tp = np.where(sub == OK, tr.x[rows], 0.5 * (backs_r[:, 0] + feet_r[:, 0]))
             c1 = phase_curve(path, backs_r, v_back[rows], x_tp, method=model.phase, **opts)

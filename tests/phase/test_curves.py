@@ -8,7 +8,9 @@ import pytest
 from planner.model.dynamics import G, vertical_acceleration
 from planner.geometry.hermite import HermiteSegment
 from planner.geometry.path import ComPath
-from planner.phase.curves import OK, STOPS, phase_curve
+import planner.phase.curves as curves
+from planner.phase.curves import (OK, STOPS, phase_curve, propagate_sigma, propagate_together,
+                                   sigma_of_x)
 
 
 # -- 1. the straight-path analytic case (docs/math.md section 3) ----------------------------------
@@ -111,3 +113,33 @@ def test_zdd_is_the_path_form_of_the_vertical_acceleration(bump_path, straight):
     np.testing.assert_array_equal(curves.zdd, curves.d2z * curves.w + curves.dz * curves.xdd)
     line = phase_curve(straight(-1.0, 2.0, 0.25, 1.0), (0.3, 0.0), 0.8, 1.4)
     np.testing.assert_allclose(line.zdd, 0.25 * line.xdd, rtol=1e-13, atol=1e-13)
+
+
+@pytest.mark.parametrize("backs,v,calls", [
+    ([-0.2, -0.1], [1.0, 0.8], 1),    # one piece: propagated together
+    ([-0.2], [0.05], 1),              # one row, graded (so several panel rows): together
+    ([-0.45, 0.5], [1.0, 0.9], 1),    # both parts meet both pieces: together
+    ([0.25, 0.3], [1.0, 0.9], 2),     # the back stances end before the joint: apart
+])
+def test_propagated_together_equals_each_part_alone(two_piece_path, monkeypatch, backs, v,
+                                                    calls):
+    """Stance batches (back feet to their transitions, front feet back to them) propagated
+    together give each part its own numbers, bit for bit, joined or not."""
+    path = two_piece_path
+    batches = []
+    inner = curves._propagate_sigma
+    monkeypatch.setattr(curves, "_propagate_sigma",
+                        lambda *args: batches.append(len(args[1])) or inner(*args))
+    xb = np.asarray(backs, float)
+    back = np.column_stack([xb, np.zeros_like(xb)])
+    front = np.column_stack([xb + 0.3, np.full_like(xb, 0.05)])
+    sig_b, sig_f = sigma_of_x(path, back[:, 0]), sigma_of_x(path, front[:, 0])
+    sig_tp = 0.5 * (sig_b + sig_f)
+    parts = [(back, v, sig_b, sig_tp), (front, v, sig_f, sig_tp)]
+    joined = propagate_together(path, parts)
+    assert len(batches) == calls
+    for together, part in zip(joined, parts):
+        alone = propagate_sigma(path, *part)
+        for name in ("sigma", "x", "z", "dz", "d2z", "w", "t", "valid", "reason", "widths"):
+            np.testing.assert_array_equal(getattr(together, name), getattr(alone, name),
+                                          err_msg=name)
