@@ -57,9 +57,9 @@ def _fields(status: str, message: str, seconds: float, spec_hash: str, plan=None
     measures = plan_measures(plan) if plan is not None else {}
     return {"status": status, "message": one_line(message),
             "steps": measures.get("steps"),
-            "total_cost": _finite(measures.get("total_cost")) if plan is not None else None,
+            "total_cost": _finite(measures.get("total_cost")),
             "length": _finite(plan.path.length) if plan is not None else None,
-            "mean_speed": _finite(measures.get("mean_speed")) if plan is not None else None,
+            "mean_speed": _finite(measures.get("mean_speed")),
             "seconds": seconds, "verified": verified, "spec_hash": spec_hash}
 
 
@@ -87,9 +87,10 @@ def execute(task: Task) -> Outcome:
         if exc.partial is None:
             return Outcome(_fields("infeasible", str(exc), seconds(), digest), None)
         plan, status, message = exc.partial, "infeasible", str(exc)
-    except PlannerError as exc:             # a spec the planner refuses (e.g. dp with per-foot
+    except PlannerError as exc:
+        # a spec the planner refuses (dp with per-foothold apex velocities, say)
         return Outcome(_fields("bad_input", f"{exc}{_where(task.values)}", seconds(),
-                               digest), None)            # velocities)
+                               digest), None)
     except Exception as exc:                # noqa: BLE001 - a run never stops the sweep
         return Outcome(_fields("error", f"{type(exc).__name__}: {exc}", seconds(), digest),
                        None)
