@@ -63,10 +63,10 @@ DEDUP_TOL = 1e-12
 GOAL_TOL = 1e-12
 #: Velocities closer than this [m/s] are one level; |dv| is allowed this much over its bound.
 VELOCITY_TOL = 1e-12
-#: Candidate steps per landscape evaluation at most: a stretch's steps (about 1200 on a 5 mm grid
-#: with a 0.15-0.35 m window) in one evaluation (peak memory grows by about 20 MB per 2048 steps;
-#: the time per step is about flat from 512 to 4096).
-BATCH_ROWS = 2048
+#: Candidate steps per landscape evaluation at most (planner.spec.budget's memory estimate
+#: assumes the same number). The time per step is about flat from 512 to 4096 steps; a
+#: stretch of about 1200 steps (a 5 mm grid, a 0.15-0.35 m window) takes two evaluations.
+BATCH_ROWS = 1024
 
 
 @dataclass
