@@ -116,9 +116,14 @@ def test_ctrl_c_while_the_cluster_starts_interrupts(sweep_dir, capsys, monkeypat
     def started_anyway(*args, **kwargs):
         raise RuntimeError("the sweep went on after Ctrl-C")
 
+    # the state a fresh process starts in, whatever tests ran before in this one
+    from planner.cli import entry
+    monkeypatch.setattr(entry, "_closing", type(entry._closing)())
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     monkeypatch.setattr(distributed, "LocalCluster", StartingCluster)
     monkeypatch.setattr(distributed, "Client", started_anyway)
     status = main(["sweep", str(sweep_dir / "sweep.yaml"), "--out", str(sweep_dir / "o"),
                    "--workers", "1", "--quiet", "--no-figures"])
+    signal.signal(signal.SIGINT, previous)
     assert status == 130
     assert capsys.readouterr().err.strip().splitlines()[-1] == "interrupted"
