@@ -26,7 +26,7 @@ from ..errors import SpecError
 from ..results.io import write_atomic
 from .progress import Progress
 from .results import ResultStore, Row
-from .run import Outcome, Task, execute
+from .run import Outcome, Task, execute, row_fields
 from .spec import Run, Sweep, run_spec, spec_hash
 
 try:
@@ -211,9 +211,7 @@ def _failed_outcome(status: str, message: str) -> Outcome:
     """A run that ended without running its task: an override that does not fit its base
     (bad_input), or a worker that failed it from outside (error: the worker process died, the
     task was lost)."""
-    return Outcome({"status": status, "message": " ".join(message.split()), "steps": None,
-                    "total_cost": None, "length": None, "mean_speed": None, "seconds": None,
-                    "verified": None, "spec_hash": ""}, None)
+    return Outcome(row_fields(status, message, None, ""), None)
 
 
 def run_sweep(sweep: Sweep, out: str | os.PathLike, *, workers: int | None = None,

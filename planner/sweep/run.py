@@ -23,7 +23,7 @@ from ..spec.loader import load_problem
 from ..spec.yaml_io import one_line
 from .spec import spec_hash
 
-__all__ = ["Task", "Outcome", "execute", "STATUSES"]
+__all__ = ["Task", "Outcome", "execute", "row_fields", "STATUSES"]
 
 #: The statuses of a row: ok, infeasible (the problem, or the plan's certificate), bad_input
 #: (the run's spec), error (an internal error; ``planner sweep --retry-errors`` runs it again).
@@ -52,8 +52,10 @@ def _finite(value) -> float | None:
     return float(value) if value is not None and math.isfinite(value) else None
 
 
-def _fields(status: str, message: str, seconds: float, spec_hash: str, plan=None,
+def row_fields(status: str, message: str, seconds: float | None, spec_hash: str, plan=None,
             verified: bool | None = None) -> dict[str, Any]:
+    """A row's fields but the varied keys, ``plan`` and ``run_id`` (numbers from ``plan``,
+    none without one)."""
     measures = plan_measures(plan) if plan is not None else {}
     return {"status": status, "message": one_line(message),
             "steps": measures.get("steps"),
@@ -79,20 +81,20 @@ def execute(task: Task) -> Outcome:
     try:
         problem = load_problem(task.spec, source=task.label)
     except SpecError as exc:
-        return Outcome(_fields("bad_input", f"{exc}{_where(task.values)}", seconds(),
+        return Outcome(row_fields("bad_input", f"{exc}{_where(task.values)}", seconds(),
                                digest), None)
     try:
         plan, status, message = solve(problem), "ok", ""
     except InfeasibleError as exc:
         if exc.partial is None:
-            return Outcome(_fields("infeasible", str(exc), seconds(), digest), None)
+            return Outcome(row_fields("infeasible", str(exc), seconds(), digest), None)
         plan, status, message = exc.partial, "infeasible", str(exc)
     except PlannerError as exc:
         # a spec the planner refuses (dp with per-foothold apex velocities, say)
-        return Outcome(_fields("bad_input", f"{exc}{_where(task.values)}", seconds(),
+        return Outcome(row_fields("bad_input", f"{exc}{_where(task.values)}", seconds(),
                                digest), None)
     except Exception as exc:                # noqa: BLE001 - a run never stops the sweep
-        return Outcome(_fields("error", f"{type(exc).__name__}: {exc}", seconds(), digest),
+        return Outcome(row_fields("error", f"{type(exc).__name__}: {exc}", seconds(), digest),
                        None)
     try:
         plan = certified_or_infeasible(plan)
@@ -101,6 +103,6 @@ def execute(task: Task) -> Outcome:
         verified = bool(plan.verification.get("ok", False))
         text = plan.to_json()
     except Exception as exc:                # noqa: BLE001
-        return Outcome(_fields("error", f"{type(exc).__name__}: {exc}", seconds(), digest,
+        return Outcome(row_fields("error", f"{type(exc).__name__}: {exc}", seconds(), digest,
                                plan), None)
-    return Outcome(_fields(status, message, seconds(), digest, plan, verified), text)
+    return Outcome(row_fields(status, message, seconds(), digest, plan, verified), text)

@@ -26,7 +26,8 @@ import json
 import math
 import os
 from collections.abc import Iterator, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from functools import cached_property
 from pathlib import Path
 from typing import Any
 
@@ -63,7 +64,7 @@ class Run:
     values: dict[str, Any]           # dotted key -> value ("base" too when it varies)
     base: str                        # the key of its base in Sweep.bases
 
-    @property
+    @cached_property
     def run_id(self) -> str:
         return run_id(self.values)
 
@@ -205,25 +206,20 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
         raise _error(source, f"vary.{clash}", "also set by cases; set each key in one of them")
     columns += [k for k, _ in vary]
 
-    for i, case in enumerate(cases):
-        if "base" in case:
-            key, base = _load_base(case["base"], folder, source, f"cases[{i}].base")
-            bases.setdefault(key, base)
-    for key, values in vary:
-        if key == "base":
-            for i, value in enumerate(values):
-                k, base = _load_base(value, folder, source, f"vary.base[{i}]")
-                bases.setdefault(k, base)
+    def register(value: Any, field: str) -> str:
+        """Load a base once, keep it under its key (an inline mapping's: its hash)."""
+        key, base = _load_base(value, folder, source, field)
+        bases.setdefault(key, base)
+        return key
+
+    cases = tuple({**c, "base": register(c["base"], f"cases[{i}].base")} if "base" in c else c
+                  for i, c in enumerate(cases))
+    vary = tuple((k, tuple(register(v, f"vary.base[{i}]") for i, v in enumerate(values)))
+                 if k == "base" else (k, values) for k, values in vary)
     if default_base is None and not all("base" in c for c in cases) and \
             "base" not in dict(vary):
         raise _error(source, "base", "missing; give the problem every run starts from (a spec "
                                      "file, a shipped problem name or an inline spec)")
-    # an inline base mapping is known by its hash: runs refer to it by that key
-    cases = tuple({**c, "base": _load_base(c["base"], folder, source, "base")[0]}
-                  if isinstance(c.get("base"), Mapping) else c for c in cases)
-    vary = tuple((k, tuple(_load_base(v, folder, source, "base")[0] if isinstance(v, Mapping)
-                           else v for v in values)) if k == "base" else (k, values)
-                 for k, values in vary)
 
     name = raw.get("name", path.stem)
     if not isinstance(name, str) or not name.strip():
@@ -233,8 +229,7 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
         raise _error(source, "vary", f"{len(sweep)} runs, over the limit of {MAX_RUNS}; split "
                                      "the study into several sweep files")
     metric, group_by = _parse_summary(source, raw.get("summary"), sweep)
-    sweep = Sweep(source, name, tuple(columns), bases, default_base, cases, vary, metric,
-                  group_by)
+    sweep = replace(sweep, metric=metric, group_by=group_by)
     _check_distinct(sweep)
     return sweep
 
