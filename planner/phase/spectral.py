@@ -18,7 +18,8 @@ from numpy.polynomial import chebyshev as C
 class Panel:
     """Nodes, cumulative-integration matrix and quadrature weights on [-1, 1].
 
-    ``t`` ascends from -1 to 1; ``(Q @ f)[i]`` approximates the integral of f from -1 to
+    ``t`` ascends from -1 to 1 (``unit`` is ``0.5 (t + 1)``, the same nodes on [0, 1]);
+    ``(Q @ f)[i]`` approximates the integral of f from -1 to
     ``t[i]``; ``weights @ f`` the integral over [-1, 1] (Clenshaw-Curtis); ``to_cheb @ f`` the
     Chebyshev coefficients of the interpolant.
     """
@@ -29,6 +30,7 @@ class Panel:
     weights: np.ndarray = field(repr=False)
     bary: np.ndarray = field(repr=False)
     to_cheb: np.ndarray = field(repr=False)
+    unit: np.ndarray = field(repr=False)    # the nodes on [0, 1]: 0.5 (t + 1)
 
 
 @lru_cache(maxsize=16)
@@ -51,8 +53,10 @@ def panel(n: int = 20) -> Panel:
     for arr in (t, integ, bary, to_coef):
         arr.flags.writeable = False
     weights = integ[-1].copy()
-    weights.flags.writeable = False
-    return Panel(n=n, t=t, Q=integ, weights=weights, bary=bary, to_cheb=to_coef)
+    unit = 0.5 * (t + 1.0)
+    for arr in (weights, unit):
+        arr.flags.writeable = False
+    return Panel(n=n, t=t, Q=integ, weights=weights, bary=bary, to_cheb=to_coef, unit=unit)
 
 
 #: Rows per matrix product in :func:`row_products`: OpenBLAS runs a product of more than about
@@ -113,6 +117,52 @@ def interpolate(values: np.ndarray, t: np.ndarray, pan: Panel) -> np.ndarray:
     return result
 
 
+def chebyshev_derivative(coef: np.ndarray) -> np.ndarray:
+    """The Chebyshev series (n - 1, ...) of the derivative of series ``coef`` (n, ...):
+    ``numpy.polynomial.chebyshev.chebder``'s recurrence, operation for operation (the same
+    numbers, bit for bit), with its two independent chains (odd and even degrees) stepped
+    together, one pair of rows per step."""
+    c = np.array(coef, dtype=float)                 # a copy: the recurrence updates it
+    n = len(c) - 1
+    der = np.empty((n,) + c.shape[1:])
+    for a, j, twice, degree, less_two in _derivative_steps(n, c.ndim):
+        der[a - 1:j] = twice * c[a:j + 1]                   # der[k - 1] = (2 k) c[k]
+        c[a - 2:j - 1] += (degree * c[a:j + 1]) / less_two  # c[k - 2] += (k c[k]) / (k - 2)
+    if n > 1:
+        der[1] = 4 * c[2]
+    der[0] = c[1]
+    return der
+
+
+@lru_cache(maxsize=32)
+def _derivative_steps(n: int, ndim: int) -> tuple:
+    """chebder's steps ``k = n .. 3`` in pairs ``(k, k - 1)`` (or ``k = 3`` alone) as
+    ``(a, j, 2 k, k, k - 2)``: the rows ``a .. j`` and their factors, shaped to broadcast over
+    coefficients of ``ndim`` dimensions."""
+    steps, j = [], n
+    while j >= 3:
+        a = j - 1 if j >= 4 else j
+        k = np.arange(a, j + 1, dtype=float).reshape((-1,) + (1,) * (ndim - 1))
+        factors = (2 * k, k, k - 2)
+        for f in factors:
+            f.flags.writeable = False
+        steps.append((a, j) + factors)
+        j = a - 1
+    return tuple(steps)
+
+
+def clenshaw(rows, x):
+    """The Chebyshev series with coefficient rows ``rows`` (a sequence of at least two arrays,
+    each broadcasting with ``x``) at ``x``: ``numpy.polynomial.chebyshev.chebval(x, c,
+    tensor=False)``'s Clenshaw recursion, operation for operation (the same numbers, bit for
+    bit), on rows split once (a series evaluated many times, as in :func:`root`)."""
+    x2 = 2 * x
+    c0, c1 = rows[-2], rows[-1]
+    for row in rows[-3::-1]:
+        c0, c1 = row - c1, c0 + c1 * x2
+    return c0 + c1 * x
+
+
 def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
          max_iter: int = 30) -> np.ndarray:
     """The root in [lo, hi] of the interpolant of node ``values`` (B, n), one per row.
@@ -123,21 +173,22 @@ def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
     plain bisection needs about 50 evaluations.
     """
     coef = row_products(values, pan.to_cheb.T).T              # (n, B) Chebyshev coefficients
+    B = coef.shape[1]
     # f and f' in one Clenshaw pass: the derivative's series with a zero leading coefficient
     # (a zero adds nothing to Clenshaw's sums, so each value is its own series' to the bit).
-    both = np.concatenate([coef, np.vstack([C.chebder(coef), np.zeros((1, coef.shape[1]))])],
-                          axis=1)                                # (n, 2B)
-    B = coef.shape[1]
-    f_lo, f_hi = np.split(C.chebval(np.concatenate([lo, hi]), np.hstack([coef, coef]),
-                                    tensor=False), 2)
+    both = np.empty((len(coef), 2 * B))
+    both[:, :B] = coef
+    both[:-1, B:] = chebyshev_derivative(coef)
+    both[-1, B:] = 0.0
+    both = list(both)                                           # n rows (2B,)
+    f_lo, f_hi = np.split(clenshaw(list(np.hstack([coef, coef])), np.concatenate([lo, hi])), 2)
     rising = f_hi >= f_lo
     denom = f_hi - f_lo
     t = np.where(denom != 0, lo - f_lo * (hi - lo) / np.where(denom != 0, denom, 1.0),
                  0.5 * (lo + hi))
-    t = np.clip(t, lo, hi)
-    lo, hi = lo.copy(), hi.copy()
+    t = np.minimum(np.maximum(t, lo), hi)                       # np.clip(t, lo, hi)
     for _ in range(max_iter):
-        fd = C.chebval(np.concatenate([t, t]), both, tensor=False)
+        fd = clenshaw(both, np.concatenate([t, t]))
         f, df = fd[:B], fd[B:]
         below = (f < 0) == rising                               # the root lies above t
         lo = np.where(below, t, lo)
@@ -148,6 +199,6 @@ def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
         t_new = np.where(bad, 0.5 * (lo + hi), t_new)
         converged = (~bad & (np.abs(t_new - t) < 1e-14)) | (hi - lo < 1e-15)
         t = t_new
-        if np.all(converged):
+        if converged.all():
             break
     return t
