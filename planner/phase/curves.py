@@ -17,7 +17,9 @@ node beyond them are marked invalid.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import lru_cache
 from typing import Callable
 
 import numpy as np
@@ -127,6 +129,17 @@ class PhaseCurves:
 
 
 
+#: The largest finite float, what :func:`nan_to_num` gives for +inf.
+_FLOAT_MAX = float(np.finfo(float).max)
+
+
+def nan_to_num(a: np.ndarray) -> np.ndarray:
+    """``numpy.nan_to_num(a)`` of a float array (NaN -> 0, +-inf -> +-the largest finite
+    float, every other number itself), in three operations (a fraction of numpy's cost on
+    the small arrays of a step)."""
+    return np.minimum(np.maximum(np.where(a == a, a, 0.0), -_FLOAT_MAX), _FLOAT_MAX)
+
+
 def _first_false(ok: np.ndarray) -> np.ndarray:
     """Index of the first False along the last axis, ``ok.shape[-1] + 1`` where there is none."""
     first = np.argmin(ok, axis=-1)
@@ -186,15 +199,14 @@ def grading_levels(path: ComPath, foot, v, sig_f, sig_e) -> int:
     """Levels of apex grading a batch of curves needs (the largest over the batch)."""
     foot = np.atleast_2d(np.asarray(foot, dtype=float))
     sig = np.concatenate([np.atleast_1d(sig_f), np.atleast_1d(sig_e)])
-    idx = np.clip(np.floor(sig), 0, path.n_segments - 1).astype(int)
-    pts = path.point(idx, sig - idx)
+    idx = np.minimum(np.maximum(np.floor(sig), 0), path.n_segments - 1)   # np.clip
+    pts = path.point(idx.astype(int), sig - idx)
     n = len(np.atleast_1d(sig_f))
     height = np.maximum(pts[:n, 1] - foot[:, 1], 1e-6)
     apex = np.maximum(np.asarray(v, dtype=float) * np.sqrt(height / G), 1e-12)
     span = np.abs(pts[n:, 0] - pts[:n, 0])
-    with np.errstate(divide="ignore"):
-        levels = np.ceil(np.log2(np.maximum(span / apex, 1.0))) - GRADING_SLACK
-    return int(np.clip(np.max(levels, initial=0.0), 0, MAX_GRADING))
+    levels = np.ceil(np.log2(np.maximum(span / apex, 1.0))) - GRADING_SLACK   # apex > 0
+    return int(min(max(float(levels.max(initial=0.0)), 0), MAX_GRADING))
 
 
 def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide: int,
@@ -208,29 +220,53 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
     lo = np.minimum(sig_f, sig_e)
     hi = np.maximum(sig_f, sig_e)
     k_lo, k_hi = _piece_range(path, lo, hi)
-    edges = (np.arange(k_lo, k_hi)[:, None] + np.arange(subdivide)[None, :] / subdivide).ravel()
-    edges = np.append(edges, k_hi)
-    # The outermost edges (k_lo <= lo, k_hi >= hi) clip to the span's ends.
-    parts = [np.clip(edges[None, :], lo[:, None], hi[:, None])]
+    lo_c, hi_c = lo[:, None], hi[:, None]
+    # The outermost edges (k_lo <= lo, k_hi >= hi) clip to the span's ends (np.clip).
+    parts = [np.minimum(np.maximum(_piece_edges(k_lo, k_hi, subdivide), lo_c), hi_c)]
     if grade:
-        frac = 0.5 ** np.arange(1, grade + 1)
-        width = (hi - lo)[:, None]
-        parts += [lo[:, None] + width * frac, hi[:, None] - width * frac]
+        frac = _grading_fractions(grade)
+        width = hi_c - lo_c
+        parts += [lo_c + width * frac, hi_c - width * frac]
     breaks = np.sort(np.concatenate(parts, axis=1), axis=1)
     a, b = breaks[:, :-1], breaks[:, 1:]
-    piece = np.clip(np.floor(0.5 * (a + b)), 0, path.n_segments - 1).astype(int)
-    forward = (sig_e >= sig_f)[:, None]
+    piece = np.minimum(np.maximum(np.floor(0.5 * (a + b)), 0),
+                       path.n_segments - 1).astype(int)                # np.clip
+    forward = sig_e >= sig_f
+    if forward.all():            # every curve runs forward (or every one backward, below)
+        return a, b, piece
+    if not forward.any():
+        return b[:, ::-1], a[:, ::-1], piece[:, ::-1]
+    forward = forward[:, None]
     start = np.where(forward, a, b[:, ::-1])
     end = np.where(forward, b, a[:, ::-1])
     piece = np.where(forward, piece, piece[:, ::-1])
     return start, end, piece
 
 
+@lru_cache(maxsize=256)
+def _piece_edges(k_lo: int, k_hi: int, subdivide: int) -> np.ndarray:
+    """The sub-panel edges (1, E) of pieces ``k_lo .. k_hi - 1`` (σ), ``subdivide`` per piece,
+    and ``k_hi`` (cached, read-only)."""
+    edges = (np.arange(k_lo, k_hi)[:, None] + np.arange(subdivide)[None, :] / subdivide).ravel()
+    edges = np.append(edges, k_hi)[None, :]
+    edges.flags.writeable = False
+    return edges
+
+
+@lru_cache(maxsize=MAX_GRADING + 1)
+def _grading_fractions(grade: int) -> np.ndarray:
+    """``0.5 ** (1 .. grade)``: the graded breaks' fractions of a span (cached, read-only)."""
+    frac = 0.5 ** np.arange(1, grade + 1)
+    frac.flags.writeable = False
+    return frac
+
+
 def _piece_range(path: ComPath, lo: np.ndarray, hi: np.ndarray) -> tuple[int, int]:
     """The path pieces ``k_lo .. k_hi - 1`` a batch of spans ``[lo, hi]`` (σ) meets: its
     curves have ``(k_hi - k_lo) subdivide`` panels, plus the grading's."""
-    k_lo = int(np.clip(np.floor(lo.min()), 0, path.n_segments - 1))
-    return k_lo, int(np.clip(np.ceil(hi.max()), k_lo + 1, path.n_segments))
+    n = path.n_segments
+    k_lo = math.floor(min(max(float(lo.min()), 0), n - 1))   # the floor of σ clipped to the
+    return k_lo, math.ceil(min(max(float(hi.max()), k_lo + 1), n))   # pieces (integer bounds)
 
 
 def _piece_geometry(coeffs: np.ndarray, s: np.ndarray):
@@ -276,8 +312,7 @@ def propagate_together(path: ComPath, parts, nodes: int = 20, subdivide: int = 1
     rows = []
     for foot, v, sig_from, sig_to in parts:
         foot = np.atleast_2d(np.asarray(foot, dtype=float))
-        rows.append((foot,) + tuple(np.broadcast_to(np.asarray(a, dtype=float), (len(foot),))
-                                    for a in (v, sig_from, sig_to)))
+        rows.append((foot,) + tuple(_per_row(a, len(foot)) for a in (v, sig_from, sig_to)))
     grades = [grading_levels(path, *r) if grade is None else grade for r in rows]
     spans = [_piece_range(path, np.minimum(r[2], r[3]), np.maximum(r[2], r[3])) for r in rows]
     panels = [((k_hi - k_lo) * subdivide + 2 * g) for (k_lo, k_hi), g in zip(spans, grades)]
@@ -290,13 +325,19 @@ def propagate_together(path: ComPath, parts, nodes: int = 20, subdivide: int = 1
     return [_propagate_sigma(path, *r, pan, subdivide, g) for r, g in zip(rows, grades)]
 
 
+def _per_row(a, batch: int) -> np.ndarray:
+    """``a`` as a float array (batch,): itself when it is one, else broadcast."""
+    a = np.asarray(a, dtype=float)
+    return a if a.shape == (batch,) else np.broadcast_to(a, (batch,))
+
+
 def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide: int,
                      grade: int | None = None) -> PhaseCurves:
     if grade is None:
         grade = grading_levels(path, foot, v, sig_f, sig_e)
     start, end, piece = _panel_breaks(path, sig_f, sig_e, subdivide, grade)
     widths = end - start                                        # (B, P) signed
-    sigma = start[..., None] + 0.5 * (pan.t + 1.0) * widths[..., None]   # (B, P, n)
+    sigma = start[..., None] + pan.unit * widths[..., None]   # (B, P, n)
     s = sigma - piece[..., None]
     (x, z), (xs, zs), (xss, zss) = _piece_geometry(path.coeffs[piece][:, :, None], s)
     px, pz = foot[:, 0, None, None], foot[:, 1, None, None]
@@ -320,9 +361,13 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
     flat = lambda arr: arr.reshape(B, P * n)
     w, x, z, dz, d2z, xs, sigma = map(flat, (w, x, z, dz, d2z, xs, sigma))
     w_ok = w > 0
-    i_sing, i_geo, i_stop = (_first_false(flat(a)) for a in (lever_ok, geometry_ok, w_ok))
-    valid = _prefix_valid(w_ok, np.minimum(i_geo, i_stop))
-    reason = _reason_at(i_sing, i_geo, i_stop, P * n + 1)
+    if regular and w_ok.all():      # every node valid (the common case): nothing to find
+        valid, reason = w_ok, np.full(B, OK)
+    else:
+        i_sing, i_geo, i_stop = (_first_false(flat(a)) for a in (lever_ok, geometry_ok, w_ok))
+        valid = _prefix_valid(w_ok, np.minimum(i_geo, i_stop))
+        reason = _reason_at(i_sing, i_geo, i_stop, P * n + 1)
+        w[~valid] = np.nan
 
     def time_integral() -> np.ndarray:
         with np.errstate(invalid="ignore", divide="ignore"):
@@ -331,7 +376,6 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
         t[~valid] = np.nan
         return t
 
-    w[~valid] = np.nan
     return PhaseCurves("exact", foot, sigma, x, z, dz, w, Deferred(time_integral), valid, reason,
                        xs, d2z, (P, n), widths)
 
@@ -415,6 +459,7 @@ def interpolate_exact(curves: PhaseCurves, values: np.ndarray, sigma: np.ndarray
     j = np.argmax(inside, axis=1)
     rows = np.arange(B)
     width = (end - start)[rows, j]
-    tloc = np.clip(2.0 * (sigma - start[rows, j]) / np.where(width != 0, width, 1.0) - 1.0, -1.0, 1.0)
+    tloc = np.minimum(np.maximum(                                       # np.clip to [-1, 1]
+        2.0 * (sigma - start[rows, j]) / np.where(width != 0, width, 1.0) - 1.0, -1.0), 1.0)
     vals = values.reshape(B, P, n)[rows, j]
     return interpolate(vals, tloc, pan)

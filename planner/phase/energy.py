@@ -19,7 +19,7 @@ import numpy as np
 from numpy.polynomial import legendre as L
 
 from ..geometry.path import ComPath
-from .curves import PhaseCurves, phase_curve
+from .curves import PhaseCurves, nan_to_num, phase_curve
 from .spectral import panel
 
 FIT_DEGREE = 5
@@ -38,7 +38,7 @@ def legendre_bending_matrix(degree: int = FIT_DEGREE) -> np.ndarray:
 def _project(curves: PhaseCurves, mid, half) -> np.ndarray:
     """Unnormalised Legendre moments: integral of h(x) P_k(t(x)) dx over one curve's span."""
     t = (curves.x - mid[:, None]) / half[:, None]
-    h = np.nan_to_num(curves.zd)
+    h = nan_to_num(curves.zd)
     if curves.method == "exact":
         P, n = curves.panel_shape
         B = len(mid)

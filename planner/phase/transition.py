@@ -19,7 +19,7 @@ import numpy as np
 from ..geometry.path import ComPath
 from ..model.reasons import Reason
 from .curves import (OK, Deferred, PhaseCurves, derived, grading_levels, interpolate_exact,
-                     phase_curve, propagate_sigma, resolved, sigma_of_x)
+                     nan_to_num, phase_curve, propagate_sigma, resolved, sigma_of_x)
 from .spectral import panel, root
 
 TRANSITION_METHODS = ("root", "polyfit")
@@ -183,11 +183,13 @@ def step_transitions(path: ComPath, back, front, v_back, v_front,
         k = _bracket(c1.sigma, np.nan_to_num(sig), k)
     ok = reason == OK
     sig = np.where(ok, sig, np.nan)
-    idx = np.clip(np.floor(np.nan_to_num(sig)), 0, path.n_segments - 1).astype(int)
-    s = np.nan_to_num(sig) - idx
+    sig_0 = nan_to_num(sig)
+    idx = np.minimum(np.maximum(np.floor(sig_0), 0), path.n_segments - 1)      # np.clip
+    s = sig_0 - idx
+    idx = idx.astype(int)
     pt = path.point(idx, s)
     d1 = path.point(idx, s, 1)
-    xd_tp = np.sqrt(np.maximum(_interp_w(c1, sig, k, rows), 0.0))
+    xd_tp = np.sqrt(np.maximum(_interp_w(c1, sig_0, k, rows), 0.0))
     slope = d1[:, 1] / d1[:, 0]
     nan = lambda a: np.where(ok, a, np.nan)
     times = Deferred(lambda: tuple(nan(t) for t in _times(c1, c2, sig, k, rows)))
@@ -207,7 +209,7 @@ def _refine(c1: PhaseCurves, c2: PhaseCurves, d, k, rows) -> np.ndarray:
     pan = panel(n)
     same = (k - 1) // n == k // n
     j = k // n
-    vals = np.nan_to_num(d).reshape(B, P, n)[rows, j]
+    vals = nan_to_num(d.reshape(B, P, n)[rows, j])
     sig_panel = c1.sigma.reshape(B, P, n)[rows, j]
     start, end = sig_panel[:, 0], sig_panel[:, -1]
     width = np.where(end != start, end - start, 1.0)
@@ -226,14 +228,13 @@ def _bracket(sigma: np.ndarray, sig: np.ndarray, fallback: np.ndarray) -> np.nda
 
 
 def _interp_w(c1: PhaseCurves, sig, k, rows) -> np.ndarray:
-    """w of the back curve at σ (transition state)."""
-    sig = np.nan_to_num(sig)
+    """w of the back curve at σ (transition state; ``sig`` finite, NaN given as 0)."""
     if c1.method == "perturbation":
         s_lo, s_hi = c1.sigma[rows, k - 1], c1.sigma[rows, k]
         w_lo, w_hi = c1.w[rows, k - 1], c1.w[rows, k]
         frac = np.where(s_hi != s_lo, (sig - s_lo) / np.where(s_hi != s_lo, s_hi - s_lo, 1.0), 0.0)
-        return np.nan_to_num(w_lo + frac * (w_hi - w_lo))
-    return interpolate_exact(c1, np.nan_to_num(c1.w), sig)
+        return nan_to_num(w_lo + frac * (w_hi - w_lo))
+    return interpolate_exact(c1, nan_to_num(c1.w), sig)
 
 
 def _times(c1, c2, sig, k, rows):
