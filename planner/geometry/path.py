@@ -29,6 +29,7 @@ class ComPath:
     segments: tuple[HermiteSegment, ...]
     coeffs: np.ndarray = field(init=False, repr=False)      # (n, 4, 2) power basis
     x_breaks: np.ndarray = field(init=False, repr=False)    # (n + 1,) joint x [m]
+    x_coeffs: np.ndarray = field(init=False, repr=False)    # (4, n) X's coefficients c0..c3
 
     def __post_init__(self) -> None:
         segs = tuple(HermiteSegment.make(*seg) for seg in self.segments)
@@ -40,11 +41,13 @@ class ComPath:
                 raise ValueError(f"segments {i} and {i + 1} do not share their joint (gap {gap:.3g} m)")
         coeffs = np.stack([seg.coefficients() for seg in segs])
         breaks = np.array([segs[0].p0[0]] + [seg.p1[0] for seg in segs])
-        coeffs.flags.writeable = False
-        breaks.flags.writeable = False
+        x_coeffs = np.ascontiguousarray(coeffs[..., 0].T)
+        for arr in (coeffs, breaks, x_coeffs):
+            arr.flags.writeable = False
         object.__setattr__(self, "segments", segs)
         object.__setattr__(self, "coeffs", coeffs)
         object.__setattr__(self, "x_breaks", breaks)
+        object.__setattr__(self, "x_coeffs", x_coeffs)
 
     # -- geometry ------------------------------------------------------------------------
     @property
@@ -86,12 +89,14 @@ class ComPath:
 
         Requires an x-monotone path; x is clipped to the path's x-range.
         """
-        x = np.clip(np.asarray(x, dtype=float), self.x_breaks[0], self.x_breaks[-1])
-        idx = np.clip(np.searchsorted(self.x_breaks, x, side="right") - 1, 0, self.n_segments - 1)
-        cx = np.moveaxis(self.coeffs[idx][..., 0], -1, 0)  # X coefficients c0..c3, each (...)
-        x0, x1 = self.x_breaks[idx], self.x_breaks[idx + 1]
+        breaks, n = self.x_breaks, self.n_segments
+        # (np.clip as minimum(maximum()): the same numbers, at less cost on small arrays)
+        x = np.minimum(np.maximum(np.asarray(x, dtype=float), breaks[0]), breaks[-1])
+        idx = np.minimum(np.maximum(np.searchsorted(breaks, x, side="right") - 1, 0), n - 1)
+        cx = self.x_coeffs[:, idx]                          # X coefficients c0..c3, each (...)
+        x0, x1 = breaks[idx], breaks[idx + 1]
         width = np.where(x1 > x0, x1 - x0, 1.0)
-        s = np.clip((x - x0) / width, 0.0, 1.0)
+        s = np.minimum(np.maximum((x - x0) / width, 0.0), 1.0)
         lo, hi = np.zeros_like(s), np.ones_like(s)
         # Newton from the chord guess, kept inside the bracket [lo, hi] (bisecting when a step
         # leaves it). A closed bracket accepts the root itself: X' > 0 converges in 2-4 steps.
@@ -100,15 +105,18 @@ class ComPath:
             lo = np.where(fx < 0, s, lo)
             hi = np.where(fx > 0, s, hi)
             dfx = cubic.first(*cx, s)
-            step = np.where((dfx > 0) & (fx != 0), fx / np.where(dfx > 0, dfx, 1.0), 0.0)
-            s_new = np.clip(s - step, 0.0, 1.0)   # a rounding-level root beyond the piece's end
-            bad = (s_new < lo) | (s_new > hi) | ((dfx <= 0) & (fx != 0))
+            moved = fx != 0
+            rising = dfx > 0
+            step = np.where(rising & moved, fx / np.where(rising, dfx, 1.0), 0.0)
+            # a rounding-level root beyond the piece's end stays on it
+            s_new = np.minimum(np.maximum(s - step, 0.0), 1.0)
+            bad = (s_new < lo) | (s_new > hi) | ((dfx <= 0) & moved)
             s_new = np.where(bad, 0.5 * (lo + hi), s_new)
             # A Newton step below 1e-13 leaves an error of order (X''/X') 1e-26, and a bracket
             # narrower than 1e-15 pins the root: converged to rounding either way.
             converged = (~bad & (np.abs(s_new - s) < 1e-13)) | (hi - lo < 1e-15)
             s = s_new
-            if np.all(converged):
+            if converged.all():
                 break
         return idx, s
 
