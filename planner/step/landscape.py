@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry.path import ComPath
-from ..model.limits import Candidates, Stance, StepLimit, numbered
+from ..model.limits import Candidates, Stance, StepLimit
 from ..model.reasons import FIRST_USER_CODE, Reason, ReasonInfo, describe
 from ..phase.curves import PhaseCurves, phase_curve, propagate_together
 from ..phase.transition import Transitions, step_transitions
@@ -129,20 +129,20 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
     tr = step_transitions(path, backs, feet, v_back, v_front, method=model.transition,
                           phase=model.phase, **opts)
     reason = tr.reason.copy()
-    limits = model.limits
-    codes = numbered(limits)
     allowed = None if allowed is None else np.asarray(allowed, bool)
-    stance_limits, stance_codes = [], []
-    for lim, code in zip(limits, codes):
+    stance_limits = []
+    for lim, code in model.coded_limits:
         if lim.stance:
-            stance_limits.append(lim)
-            stance_codes.append(code)
-        elif isinstance(lim, StepLimit):
+            stance_limits.append((lim, code))
+            continue
+        if isinstance(lim, StepLimit):
             excess = np.max(np.array(lim.step_excess(backs[:, 0], feet[:, 0], tr.x,
                                                      lim.values()), float), axis=0)
-            reason[(reason == OK) & ~(excess <= STEP_LIMIT_TOL)] = code
+            ok = excess <= STEP_LIMIT_TOL
         else:
-            reason[(reason == OK) & ~candidate_ok(lim, back, feet, allowed)] = code
+            ok = candidate_ok(lim, back, feet, allowed)
+        if not ok.all():
+            reason[(reason == OK) & ~ok] = code
     slopes_front = np.zeros(B) if front_slopes is None else np.broadcast_to(front_slopes, (B,))
     slopes_back = np.broadcast_to(np.asarray(back_slope, dtype=float), (B,))
     # The rows whose stance curves are computed: all, or the ones still feasible.
@@ -165,7 +165,7 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         cost_r = model.cost.evaluate(c1, c2, backs_r[:, 0], feet_r[:, 0])
         stances = (stance(c1, slopes_back[rows]),
                    stance(c2, np.asarray(slopes_front, float)[rows]))
-        for lim, code in zip(stance_limits, stance_codes):
+        for lim, code in stance_limits:
             values = lim.values()
             bad = np.zeros(len(feet_r), bool)
             for st, c in zip(stances, (c1, c2)):
@@ -180,5 +180,5 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         if not curves:
             c1 = c2 = None
     cost = np.where(reason == OK, cost, np.nan)
-    user_codes = {c: lim.info(c) for c, lim in zip(codes, limits) if c >= FIRST_USER_CODE}
+    user_codes = {c: lim.info(c) for lim, c in model.coded_limits if c >= FIRST_USER_CODE}
     return Landscape(back, feet, cost, reason, tr, c1, c2, user_codes)

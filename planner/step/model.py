@@ -4,11 +4,13 @@ the limits (docs/math.md sections 3-6)."""
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 
 from ..model.limits import (CandidateLimit, Friction, LegLength, Limit, NoStep, StanceLimit,
-                            StepLimit, StepWindow, TransitionWindow, Unilateral, limit_codes)
+                            StepLimit, StepWindow, TransitionWindow, Unilateral, limit_codes,
+                            numbered)
 from ..model.reasons import ReasonInfo
 from .costs import StepCost, StrainEnergy
 
@@ -72,9 +74,10 @@ class StepModel:
             return {"nodes": self.nodes, "subdivide": self.subdivide}
         return {"steps": self.perturbation_steps}
 
-    @property
+    @cached_property
     def limits(self) -> tuple[Limit, ...]:
-        """Every limit of a step, in the order a candidate's first failure is reported."""
+        """Every limit of a step, in the order a candidate's first failure is reported (built
+        once per model: the limits are immutable, like the model)."""
         built_in: list[Limit] = [StepWindow(*self.step_length), NoStep()]
         if self.leg_length is not None:
             built_in.append(LegLength(self.leg_length))
@@ -85,6 +88,12 @@ class StepModel:
         if self.transition_window is not None:
             built_in.append(TransitionWindow(*self.transition_window))
         return tuple(built_in) + tuple(self.extra_limits)
+
+    @cached_property
+    def coded_limits(self) -> tuple[tuple[Limit, int], ...]:
+        """Every limit with its reason code (:func:`~planner.model.limits.numbered`), in the
+        order of :attr:`limits`."""
+        return tuple(zip(self.limits, numbered(self.limits)))
 
     @property
     def stance_limits(self) -> tuple[Limit, ...]:
