@@ -26,6 +26,7 @@ from ..geometry.terrain import Terrain
 from ..phase.curves import phase_curve
 from ..results.io import atomic_target
 from ..results.report import NOISE, cost_symbol, cost_unit
+from .layout import GAP, PAD, grid_kw, lay_out_grid, measure, renderer
 
 #: Resolution [dots per inch] of the plan figures (PNG).
 DPI = 110
@@ -103,7 +104,8 @@ def plot_plan(plan, ax=None, show_legs: bool = True):
     CoM path (its com_path report says planned: false) shows the straight chords through the
     waypoints, labelled so."""
     problem = plan.problem
-    fig, ax = (ax.figure, ax) if ax is not None else plt.subplots(figsize=(11, 4.5))
+    own = ax is None
+    fig, ax = plt.subplots(figsize=(11, 4.5), dpi=DPI) if own else (ax.figure, ax)
     pts = plan.path.sample(80)
     feet = plan.footholds
     x_range = (min(pts[0, 0], feet[:, 0].min()) - 0.05, max(pts[-1, 0], feet[:, 0].max()) + 0.05)
@@ -134,9 +136,13 @@ def plot_plan(plan, ax=None, show_legs: bool = True):
     ax.set_title(f"{plan.name}: {what} and footholds ({plan.status})")
     handles, labels = ax.get_legend_handles_labels()
     uniq = dict(zip(labels, handles))
-    ax.legend(uniq.values(), uniq.keys(), fontsize=8, loc="upper left",
-              bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
-    fig.tight_layout()
+    legend = ax.legend(uniq.values(), uniq.keys(), fontsize=8, loc="upper left",
+                       bbox_to_anchor=(1.01, 1.0), borderaxespad=0)
+    if own:     # room for the legend: its width and its offset, 1 % of the axes' width
+        room = legend.get_window_extent(renderer(fig)).width / fig.dpi
+        lay_out_grid(fig, np.array([[ax]]), right=room + 0.01 * fig.get_figwidth())
+    else:
+        fig.tight_layout()
     ax.apply_aspect()
     label_footholds(ax, feet)
     return fig
@@ -164,8 +170,11 @@ def step_colours(n: int):
 def plot_phase(plan, axes=None):
     """Sagittal (x, xd) and vertical (z, zd) phase portraits of the whole plan, each step's
     curves in its colour (the colourbar gives the step)."""
-    if axes is None:
-        fig, axes = plt.subplots(1, 2, figsize=(12, 4), layout="constrained")
+    own = axes is None
+    if own:
+        fig, axes = plt.subplots(1, 2, figsize=(12, 4), dpi=DPI,
+                                 gridspec_kw=grid_kw((12, 4), 1, 2, left=0.65, right=1.1,
+                                                     top=0.35, bottom=0.5, wspace=0.9))
     else:
         fig = axes[0].figure
     colors, cmap, norm = step_colours(len(plan.steps))
@@ -175,18 +184,42 @@ def plot_phase(plan, axes=None):
             axes[1].plot(c.z[0], c.zd[0], color=col, lw=1.5)
         axes[0].plot(s.transition.x, s.transition.xdot, "o", mfc="white", color=col)
         axes[1].plot(s.transition.z, s.transition.zdot, "o", mfc="white", color=col)
-    for f in plan.footholds:
-        axes[0].axvline(f[0], color="0.7", lw=0.6, ls=":")
+    axes[0].vlines(plan.footholds[:, 0], 0, 1, transform=axes[0].get_xaxis_transform(),
+                   color="0.7", lw=0.6, ls=":")
     axes[0].set(xlabel="x [m]", ylabel="xd [m/s]", title="sagittal phase (o: transitions)")
     axes[1].set(xlabel="z [m]", ylabel="zd [m/s]", title="vertical phase")
+    cax = None
     if plan.steps:
-        bar = fig.colorbar(plt.cm.ScalarMappable(norm=norm, cmap=cmap), ax=list(axes),
-                           label="step [-]")
+        mappable = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+        if own:                     # placed beside the axes by _lay_out_phase
+            cax = fig.add_axes((0.9, 0.1, COLOURBAR_WIDTH / 12, 0.8))
+            bar = fig.colorbar(mappable, cax=cax, label="step [-]")
+        else:
+            bar = fig.colorbar(mappable, ax=list(axes), label="step [-]")
         n = len(plan.steps)
         bar.set_ticks(np.unique(np.linspace(1, n, min(n, 10)).round().astype(int)))
-    if fig.get_layout_engine() is None:
+    if own:
+        _lay_out_phase(fig, axes, cax)
+    elif fig.get_layout_engine() is None:
         fig.tight_layout()
     return fig
+
+
+#: Width [in] of a colour bar, and its distance [in] from the axes it belongs to.
+COLOURBAR_WIDTH, COLOURBAR_PAD = 0.16, 0.3
+
+
+def _lay_out_phase(fig, axes, cax) -> None:
+    """The two portraits side by side, the colour bar ``cax`` (None: none) right of them, as
+    tall as they are, with its ticks and label past it."""
+    room = 0.0
+    if cax is not None:
+        room = COLOURBAR_PAD + COLOURBAR_WIDTH + measure(cax).yblock
+    lay_out_grid(fig, np.array([axes]), right=room)
+    if cax is not None:
+        box = axes[1].get_position()
+        w = fig.get_figwidth()
+        cax.set_position((box.x1 + COLOURBAR_PAD / w, box.y0, COLOURBAR_WIDTH / w, box.height))
 
 
 def broken_at_gaps(x, y, terrain=None):
@@ -233,8 +266,10 @@ def plot_landscapes(plan, steps=None):
     n = max(len(steps), 1)
     cols = min(n, 3)
     rows = int(np.ceil(n / cols))
-    fig, axes = plt.subplots(rows, cols, figsize=(4.4 * cols, 3.1 * rows + 0.9), squeeze=False,
-                             layout="constrained")
+    size = (4.4 * cols, 3.1 * rows + 0.9)
+    fig, axes = plt.subplots(rows, cols, figsize=size, squeeze=False, dpi=DPI,
+                             gridspec_kw=grid_kw(size, rows, cols, left=0.65, right=0.25, top=0.27,
+                                                 bottom=0.8, wspace=0.9, hspace=0.72))
     for ax, s in zip(axes.flat, steps):
         x = np.array(s.landscape.x, float)
         c = denoise(s.landscape.cost)
@@ -276,11 +311,15 @@ def plot_landscapes(plan, steps=None):
             if lab not in labels:
                 handles.append(h)
                 labels.append(lab)
-    if handles:
-        fig.legend(handles, labels, fontsize=7, loc="outside lower center",
-                   ncol=min(len(handles), 4))
     for ax in list(axes.flat)[len(steps):]:
         ax.axis("off")
+    room = 0.0
+    if handles:                     # under the panels, centred
+        legend = fig.legend(handles, labels, fontsize=7, loc="lower center", borderaxespad=0,
+                            bbox_to_anchor=(0.5, PAD / fig.get_figheight()),
+                            ncol=min(len(handles), 4))
+        room = legend.get_window_extent(renderer(fig)).height / fig.dpi + GAP
+    lay_out_grid(fig, axes, bottom=room)
     return fig
 
 

@@ -13,6 +13,9 @@ from __future__ import annotations
 import matplotlib.pyplot as plt
 import numpy as np
 
+from .layout import grid_kw, lay_out_grid, renderer
+from .plots import DPI
+
 #: Sampling step [s] of the figure's trajectory.
 TIMELINE_DT = 0.005
 
@@ -22,8 +25,10 @@ def plot_timeline(plan, dt: float = TIMELINE_DT, trajectory=None):
     :class:`~planner.results.trajectory.Trajectory`) is sampled with ``dt`` when not given."""
     traj = plan.trajectory(dt) if trajectory is None else trajectory
     contacts = plan.contacts
-    fig, axes = plt.subplots(6, 1, figsize=(11, 11), sharex=True, layout="constrained",
-                             gridspec_kw={"height_ratios": [1, 1, 1, 1, 1.2, 1]})
+    fig, axes = plt.subplots(6, 1, figsize=(11, 11), sharex=True, dpi=DPI,
+                             gridspec_kw={"height_ratios": [1, 1, 1, 1, 1.2, 1],
+                                          **grid_kw((11, 11), 6, 1, left=0.8, right=1.4,
+                                                    top=0.3, bottom=0.45, hspace=0.12)})
     ax_x, ax_z, ax_xd, ax_zd, ax_f, ax_c = axes
     t = traj.t
     ax_x.plot(t, traj.x, color="tab:blue", label="CoM x", gid="x")
@@ -55,15 +60,20 @@ def plot_timeline(plan, dt: float = TIMELINE_DT, trajectory=None):
     ax_c.set_yticks(np.unique(np.linspace(0, n - 1, min(n, 12)).round().astype(int)))
     ax_c.set_ylim(-0.7, n - 0.3)
     ax_c.invert_yaxis()
-    for c in contacts[1:]:          # each transition: a foot touches down, the last lifts off
-        for ax in axes:
-            ax.axvline(c.touchdown, color="0.8", lw=0.5, ls="--", zorder=0)
+    touchdowns = [c.touchdown for c in contacts[1:]]
+    for ax in axes:         # each transition: a foot touches down, the last lifts off
+        ax.vlines(touchdowns, 0, 1, transform=ax.get_xaxis_transform(), color="0.8", lw=0.5,
+                  ls="--", zorder=0)
     for ax in axes[:-1]:
         ax.grid(alpha=0.25)
+    widest = 0.0
     for ax in axes:
         if ax.get_legend_handles_labels()[0]:
-            ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.005, 1.0),
-                      borderaxespad=0)
+            legend = ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.005, 1.0),
+                               borderaxespad=0)
+            widest = max(widest, legend.get_window_extent(renderer(fig)).width / fig.dpi)
     axes[0].set_title(f"{plan.name}: the plan in time ({len(plan.steps)} steps, "
                       f"{plan.duration:.2f} s; dashed: transitions)", fontsize=10)
+    # the legends beside the axes: their width and their offset, 0.5 % of the axes' width
+    lay_out_grid(fig, axes, right=widest + 0.005 * fig.get_figwidth(), align_ylabels=True)
     return fig
