@@ -2,9 +2,9 @@
 every number of plan.json read and compared (docs/math.md section 8).
 
 The check is independent of the phase-space code that produced the plan. From the apex over F0
-with the planned apex velocity, the state ``(x, xd)`` is integrated in time (scipy's DOP853,
-:mod:`planner.results.certificate_integration`) under each foot in turn, with the CoM on the
-path ``z = g(x)``:
+with the planned apex velocity, the state ``(x, xd)`` is integrated in time (DOP853, the
+certificate's own: :mod:`planner.results.rk`, :mod:`planner.results.certificate_integration`)
+under each foot in turn, with the CoM on the path ``z = g(x)``:
 
 .. math:: \\ddot x = \\frac{(x - p_x)(g''(x)\\,\\dot x^2 + G)}{g(x) - p_z - (x - p_x)\\,g'(x)}
 

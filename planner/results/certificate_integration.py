@@ -1,5 +1,6 @@
 """The certificate's time integration (docs/math.md section 8): the point-mass dynamics under each
-foot in turn, by scipy's DOP853, in coordinates local to the stance foot.
+foot in turn, by the certificate's own DOP853 (:mod:`planner.results.rk`), in coordinates local
+to the stance foot.
 
 Independent of the phase-space code: its own graph ``g, g', g''`` of each Hermite piece (a
 safeguarded Newton inversion of ``X(s) = x``) and its own explicit dynamics (6). The state is
@@ -12,9 +13,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from ..model.dynamics import G
+from .rk import DenseOutput, Event, TooManyEvaluations, integrate
 
 #: [m] the length the position's relative tolerance refers to: u = x - p_x is held to
 #: atol + rtol * (1 m + |u|), as x itself would be near the origin, wherever the problem lies.
@@ -39,8 +40,8 @@ MAX_LEG_EVALUATIONS = 20_000
 MEAN_LEG_EVALUATIONS = 2_000
 
 
-class _TooManyEvaluations(Exception):
-    """A leg exceeded :data:`MAX_LEG_EVALUATIONS`."""
+#: A leg exceeded :data:`MAX_LEG_EVALUATIONS` (the integrator's cap on its evaluations).
+_TooManyEvaluations = TooManyEvaluations
 
 
 class PieceGraph:
@@ -93,7 +94,7 @@ class Leg:
     x1: float
     t0: float
     t1: float
-    sol: object              # scipy's OdeSolution of (u, xd), u = x - px
+    sol: DenseOutput         # the integrator's dense output of (u, xd), u = x - px
     knots: np.ndarray        # the integrator's own steps [s]
 
     def state(self, t) -> np.ndarray:
@@ -138,50 +139,40 @@ class Trajectory:
         xa, xda = float(self.y[0]), float(self.y[1])
         graph = PieceGraph(self.path.coeffs[self._piece(xa, xb)])
         ub = xb - px
-        count = [0]
         cap = min(MAX_LEG_EVALUATIONS, MAX_LEG_EVALUATIONS - self.evaluations
                   + MEAN_LEG_EVALUATIONS * (len(self.legs) + 1))
 
         def rhs(_t, y):
-            count[0] += 1
-            if count[0] > cap:
-                raise _TooManyEvaluations
             u, xd = y
             g, dg, d2g = graph(px + u)
             return [xd, u * (d2g * xd * xd + G) / (g - pz - u * dg)]
 
-        def reach(_t, y):
-            return y[0] - ub
-
-        def stall(_t, y):
-            return y[1]
-
-        reach.terminal, reach.direction = True, 1.0
-        stall.terminal, stall.direction = True, -1.0
+        reach = Event(lambda _t, y: y[0] - ub, 1.0)     # x reaches xb
+        stall = Event(lambda _t, y: y[1], -1.0)         # xd falls to 0
         span = 100.0 * (1.0 + (xb - xa) / max(xda, 1e-3))   # [s] generous: an event ends it
         try:
-            sol = solve_ivp(rhs, (self.t, self.t + span), [xa - px, xda], method="DOP853",
-                            rtol=self.rtol, atol=[self.atol + self.rtol * _LENGTH, self.atol],
-                            events=(reach, stall), dense_output=True)
-        except _TooManyEvaluations:
-            self.evaluations += count[0]
+            sol = integrate(rhs, self.t, [xa - px, xda], self.t + span, self.rtol,
+                            [self.atol + self.rtol * _LENGTH, self.atol], events=(reach, stall),
+                            max_evaluations=cap)
+        except _TooManyEvaluations as exc:
+            self.evaluations += exc.evaluations
             self.failure = (f"stance {stance} on foot ({px:.4f}, {pz:.4f}) m did not reach "
                             f"x={xb:.6f} m within {cap} evaluations (the certificate's cap "
                             "on the integration's work)")
             return False
-        self.evaluations += int(sol.nfev)
-        self.max_leg_evaluations = max(self.max_leg_evaluations, int(sol.nfev))
-        if sol.status != 1 or len(sol.t_events[0]) == 0:
-            why = ("the CoM stopped (xd = 0)" if len(sol.t_events[1]) else
-                   f"not reached in {span:.3g} s" if sol.status == 0 else sol.message)
+        self.evaluations += sol.evaluations
+        self.max_leg_evaluations = max(self.max_leg_evaluations, sol.evaluations)
+        if sol.event != 0:
+            why = ("the CoM stopped (xd = 0)" if sol.event == 1 else
+                   f"not reached in {span:.3g} s" if sol.status == "end" else sol.message)
             self.failure = (f"stance {stance} on foot ({px:.4f}, {pz:.4f}) m did not reach "
                             f"x={xb:.6f} m: {why}")
             return False
-        t_end = float(sol.t_events[0][0])
-        leg = Leg(stance, px, pz, xa, xb, self.t, t_end, sol.sol, np.asarray(sol.t, float))
+        t_end = float(sol.t_event)
+        leg = Leg(stance, px, pz, xa, xb, self.t, t_end, sol.sol, sol.t)
         self.legs.append(leg)
         self._measure(leg)
-        y_end = np.array(sol.y_events[0][0], float)
+        y_end = sol.y_event
         self.t, self.y = t_end, np.array([y_end[0] + px, y_end[1]])
         return True
 
