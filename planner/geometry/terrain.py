@@ -260,6 +260,58 @@ class Terrain:
         xs = xs[keep]
         return xs[np.asarray(self.allowed(xs), dtype=bool)]
 
+    def candidates_many(self, spacing: float, x_min, x_max) -> tuple[np.ndarray, np.ndarray]:
+        """The :meth:`candidates` of many windows ``[x_min[j], x_max[j]]`` at once, the same
+        numbers bit for bit: every window's candidates in turn (flat) and ``starts`` (m + 1),
+        where window j's begin (``xs[starts[j]:starts[j + 1]]``)."""
+        if not spacing > 0:
+            raise ValueError(f"spacing must be > 0 m, got {spacing!r}")
+        t_min, t_max = self.x_range
+        lo = np.maximum(np.asarray(x_min, float).reshape(-1), t_min)
+        hi = np.minimum(np.asarray(x_max, float).reshape(-1), t_max)
+        m = len(lo)
+        open_ = lo <= hi
+        # The grid of each window: lo + spacing k for k = 0..n, then hi, those <= hi.
+        n = np.where(open_, np.floor((hi - lo) / spacing + 1e-9), -1.0).astype(np.int64)
+        sizes = n + 1 + open_
+        owner = np.repeat(np.arange(m), sizes)
+        first = np.cumsum(sizes) - sizes
+        k = np.arange(len(owner)) - first[owner]
+        grid = np.where(k <= n[owner], lo[owner] + spacing * k, hi[owner])
+        keep = grid <= hi[owner]
+        grid, owner = grid[keep], owner[keep]
+        # Vertices and no-step edges in each window (sorted, distinct); grid points within
+        # DEDUP_TOL of one of them dropped.
+        special = np.unique(np.concatenate([self.vertices_x, np.ravel(self.no_step)]))
+        a = np.searchsorted(special, lo, side="left")
+        b = np.where(open_, np.searchsorted(special, hi, side="right"), a)
+        b = np.maximum(a, b)
+        if special.size and np.any(b > a):
+            j = np.searchsorted(special, grid)
+            a_g, b_g = a[owner], b[owner]
+            has = b_g > a_g
+            below = special[np.clip(np.maximum(j - 1, a_g), 0, special.size - 1)]
+            above = special[np.clip(np.minimum(j, b_g - 1), 0, special.size - 1)]
+            near = np.minimum(np.abs(grid - below), np.abs(above - grid))
+            keep = ~has | (near > DEDUP_TOL)
+            grid, owner = grid[keep], owner[keep]
+            counts = b - a
+            v_owner = np.repeat(np.arange(m), counts)
+            v_first = np.cumsum(counts) - counts
+            verts = special[a[v_owner] + np.arange(len(v_owner)) - v_first[v_owner]]
+            xs = np.concatenate([grid, verts])
+            owner = np.concatenate([owner, v_owner])
+            order = np.lexsort((xs, owner))
+            xs, owner = xs[order], owner[order]
+        else:
+            xs = grid
+        keep = np.ones(len(xs), bool)
+        keep[1:] = (owner[1:] != owner[:-1]) | (np.diff(xs) > DEDUP_TOL)
+        keep &= np.asarray(self.allowed(xs), dtype=bool).reshape(-1)
+        xs, owner = xs[keep], owner[keep]
+        starts = np.searchsorted(owner, np.arange(m + 1))
+        return xs, starts
+
     def pieces_in(self, x_min: float, x_max: float, *,
                   exclude_no_step: bool = False) -> list[tuple[float, float, float, float]]:
         """Linear pieces overlapping ``[x_min, x_max]`` [m], clipped to it and to the range.
@@ -354,3 +406,18 @@ def foothold_terrain(terrain, margin: float = 0.0, max_slope: float | None = Non
         return terrain
     zones = keep_out_intervals(terrain, margin, max_slope, x_range)
     return terrain if zones == terrain.no_step else Terrain(terrain.points, zones)
+
+
+def window_candidates(terrain, spacing: float, x_min, x_max) -> tuple[np.ndarray, np.ndarray]:
+    """The ``terrain.candidates(spacing, x_min[j], x_max[j])`` of many windows, one after the
+    other (flat), and ``starts`` (m + 1): where window j's begin. One call for all of them on a
+    :class:`Terrain` (:meth:`Terrain.candidates_many`, the same numbers), else one call per
+    window (a :class:`TerrainModel` with its own foothold rules)."""
+    x_min = np.asarray(x_min, float).reshape(-1)
+    x_max = np.asarray(x_max, float).reshape(-1)
+    if isinstance(terrain, Terrain) and type(terrain).candidates is Terrain.candidates:
+        return terrain.candidates_many(spacing, x_min, x_max)
+    parts = [np.asarray(terrain.candidates(spacing, float(a), float(b)), float).reshape(-1)
+             for a, b in zip(x_min, x_max)]
+    starts = np.cumsum([0] + [len(p) for p in parts])
+    return (np.concatenate(parts) if parts else np.zeros(0)), starts

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from planner.geometry import generators as gen
-from planner.geometry.terrain import Terrain, TerrainModel
+from planner.geometry.terrain import Terrain, TerrainModel, window_candidates
 
 # A terrain with a rise, a plateau, a fall and a gap on the plateau.
 PTS = [[-1.0, 0.0], [0.0, 0.0], [0.5, 0.25], [1.2, 0.25], [1.6, 0.05], [2.0, 0.05]]
@@ -130,6 +130,52 @@ def test_candidates_window_clipped(terrain):
     assert terrain.candidates(0.1, 3.0, 4.0).size == 0
     with pytest.raises(ValueError):
         terrain.candidates(0.0, 0.0, 1.0)
+
+
+def _windows_one_by_one(terrain, spacing, lo, hi):
+    parts = [terrain.candidates(spacing, a, b) for a, b in zip(lo, hi)]
+    return np.concatenate(parts), np.cumsum([0] + [len(p) for p in parts])
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_candidates_many_equals_one_window_at_a_time(seed):
+    """Bit for bit, on terrains with vertices off the grid and within rounding of it, no-step
+    edges, windows past the range or empty."""
+    rng = np.random.default_rng(seed)
+    spacing = [0.005, 0.02, 0.07][seed % 3]
+    xs = np.sort(np.concatenate([rng.uniform(-1.0, 3.0, 25),
+                                 -0.6 + spacing * rng.integers(0, 400, 10),
+                                 -0.6 + 0.15 + spacing * rng.integers(0, 300, 5) + 1e-13]))
+    xs = np.unique(xs)
+    pts = np.column_stack([xs, rng.normal(0.0, 0.05, len(xs))])
+    gaps = ((0.3, 0.45), (1.2 + 1e-13, 1.5)) if seed % 2 else ()
+    terrain = Terrain(pts, no_step=gaps)
+    backs = np.concatenate([rng.uniform(xs[0] - 0.5, xs[-1] + 0.2, 40),
+                            -0.6 + spacing * np.arange(40), xs[:10], [xs[-1], xs[0] - 2.0]])
+    lo, hi = backs + 0.15, backs + 0.35
+    got, starts = terrain.candidates_many(spacing, lo, hi)
+    want, want_starts = _windows_one_by_one(terrain, spacing, lo, hi)
+    np.testing.assert_array_equal(starts, want_starts)
+    assert got.tobytes() == want.tobytes()
+    got, starts = window_candidates(terrain, spacing, lo, hi)
+    assert got.tobytes() == want.tobytes()
+    np.testing.assert_array_equal(starts, want_starts)
+
+
+def test_window_candidates_asks_a_terrain_model_window_by_window(terrain):
+    class Odd(Terrain):
+        def candidates(self, spacing, x_min, x_max):
+            return super().candidates(spacing, x_min, x_max)[::2]
+
+    odd = Odd(np.array(PTS), no_step=(GAP,))
+    lo = np.array([-1.0, 0.0, 0.6, 5.0])
+    got, starts = window_candidates(odd, 0.05, lo, lo + 0.3)
+    want, want_starts = _windows_one_by_one(odd, 0.05, lo, lo + 0.3)
+    np.testing.assert_array_equal(got, want)
+    np.testing.assert_array_equal(starts, want_starts)
+    assert terrain.candidates_many(0.05, [], [])[0].size == 0
+    with pytest.raises(ValueError):
+        terrain.candidates_many(0.0, [0.0], [1.0])
 
 
 def test_allowed(terrain):
