@@ -29,7 +29,8 @@ class ComPath:
     segments: tuple[HermiteSegment, ...]
     coeffs: np.ndarray = field(init=False, repr=False)      # (n, 4, 2) power basis
     x_breaks: np.ndarray = field(init=False, repr=False)    # (n + 1,) joint x [m]
-    x_coeffs: np.ndarray = field(init=False, repr=False)    # (4, n) X's coefficients c0..c3
+    #: (2, 4, n): coefficient c_k of X (``[0, k]``) and of Z (``[1, k]``) of every piece
+    planes: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         segs = tuple(HermiteSegment.make(*seg) for seg in self.segments)
@@ -41,13 +42,13 @@ class ComPath:
                 raise ValueError(f"segments {i} and {i + 1} do not share their joint (gap {gap:.3g} m)")
         coeffs = np.stack([seg.coefficients() for seg in segs])
         breaks = np.array([segs[0].p0[0]] + [seg.p1[0] for seg in segs])
-        x_coeffs = np.ascontiguousarray(coeffs[..., 0].T)
-        for arr in (coeffs, breaks, x_coeffs):
+        planes = np.ascontiguousarray(coeffs.transpose(2, 1, 0))
+        for arr in (coeffs, breaks, planes):
             arr.flags.writeable = False
         object.__setattr__(self, "segments", segs)
         object.__setattr__(self, "coeffs", coeffs)
         object.__setattr__(self, "x_breaks", breaks)
-        object.__setattr__(self, "x_coeffs", x_coeffs)
+        object.__setattr__(self, "planes", planes)
 
     # -- geometry ------------------------------------------------------------------------
     @property
@@ -93,7 +94,7 @@ class ComPath:
         # (np.clip as minimum(maximum()): the same numbers, at less cost on small arrays)
         x = np.minimum(np.maximum(np.asarray(x, dtype=float), breaks[0]), breaks[-1])
         idx = np.minimum(np.maximum(np.searchsorted(breaks, x, side="right") - 1, 0), n - 1)
-        cx = self.x_coeffs[:, idx]                          # X coefficients c0..c3, each (...)
+        cx = self.planes[0][:, idx]                         # X coefficients c0..c3, each (...)
         x0, x1 = breaks[idx], breaks[idx + 1]
         width = np.where(x1 > x0, x1 - x0, 1.0)
         s = np.minimum(np.maximum((x - x0) / width, 0.0), 1.0)

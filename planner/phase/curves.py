@@ -198,13 +198,22 @@ MAX_GRADING = 12
 def grading_levels(path: ComPath, foot, v, sig_f, sig_e) -> int:
     """Levels of apex grading a batch of curves needs (the largest over the batch)."""
     foot = np.atleast_2d(np.asarray(foot, dtype=float))
-    sig = np.concatenate([np.atleast_1d(sig_f), np.atleast_1d(sig_e)])
+    sig_f = np.atleast_1d(sig_f)
+    pts = _points_at(path, np.concatenate([sig_f, np.atleast_1d(sig_e)]))
+    return _grading(foot, v, pts[:len(sig_f)], pts[len(sig_f):])
+
+
+def _points_at(path: ComPath, sig: np.ndarray) -> np.ndarray:
+    """Path points (..., 2) at σ (...), σ clipped to the path's pieces."""
     idx = np.minimum(np.maximum(np.floor(sig), 0), path.n_segments - 1)   # np.clip
-    pts = path.point(idx.astype(int), sig - idx)
-    n = len(np.atleast_1d(sig_f))
-    height = np.maximum(pts[:n, 1] - foot[:, 1], 1e-6)
+    return path.point(idx.astype(int), sig - idx)
+
+
+def _grading(foot: np.ndarray, v, at_foot: np.ndarray, at_end: np.ndarray) -> int:
+    """:func:`grading_levels` from the path points at each curve's foot and end."""
+    height = np.maximum(at_foot[:, 1] - foot[:, 1], 1e-6)
     apex = np.maximum(np.asarray(v, dtype=float) * np.sqrt(height / G), 1e-12)
-    span = np.abs(pts[n:, 0] - pts[:n, 0])
+    span = np.abs(at_end[:, 0] - at_foot[:, 0])
     levels = np.ceil(np.log2(np.maximum(span / apex, 1.0))) - GRADING_SLACK   # apex > 0
     return int(min(max(float(levels.max(initial=0.0)), 0), MAX_GRADING))
 
@@ -269,16 +278,23 @@ def _piece_range(path: ComPath, lo: np.ndarray, hi: np.ndarray) -> tuple[int, in
     return k_lo, math.ceil(min(max(float(hi.max()), k_lo + 1), n))   # pieces (integer bounds)
 
 
-def _piece_geometry(coeffs: np.ndarray, s: np.ndarray):
-    """X, Z and their first two s-derivatives of pieces ``coeffs`` (..., 4, 2) at ``s`` (...):
-    ``(X, Z), (X', Z'), (X'', Z'')``.
+def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
+    """X, Z and their first two s-derivatives of the path's pieces ``piece`` at ``s``:
+    ``(X, Z), (X', Z'), (X'', Z'')``, each shaped like ``s``.
 
-    One coordinate at a time: each product then broadcasts one coefficient array over ``s``
-    (broadcasting over a trailing or leading axis of 2 is several times slower).
+    ``piece`` holds the piece of every node (the shape of ``s``) or of every panel (``s``
+    without its last axis, the nodes of a panel). One coordinate at a time, with each
+    coefficient laid out like ``s`` first: every product then runs on whole contiguous arrays
+    (broadcasting a coefficient over the nodes of a panel, or over an axis of 2, is several
+    times slower).
     """
-    c = np.moveaxis(coeffs, (-2, -1), (0, 1))     # c0..c3, each (2, ...)
-    return tuple(tuple(form(*c[:, k], s) for k in range(2))
-                 for form in (cubic.value, cubic.first, cubic.second))
+    out = []
+    for planes in path.planes:                  # X, then Z
+        c = planes[:, piece]                    # c0..c3 of each piece
+        if c.shape[1:] != s.shape:              # one piece per panel: at each of its nodes
+            c = np.repeat(c, s.shape[-1], axis=-1).reshape((4,) + s.shape)
+        out.append(tuple(form(*c, s) for form in (cubic.value, cubic.first, cubic.second)))
+    return tuple(zip(*out))
 
 
 def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: int = 20,
@@ -290,10 +306,8 @@ def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: in
     transition σ, the σ of the feet of an earlier pass).
     """
     foot = np.atleast_2d(np.asarray(foot, dtype=float))
-    batch = foot.shape[0]
-    v = np.broadcast_to(np.asarray(v_apex, dtype=float), (batch,))
-    sig_f = np.broadcast_to(np.asarray(sigma_from, dtype=float), (batch,))
-    sig_e = np.broadcast_to(np.asarray(sigma_to, dtype=float), (batch,))
+    batch = (foot.shape[0],)
+    v, sig_f, sig_e = (batched(a, batch) for a in (v_apex, sigma_from, sigma_to))
     return _propagate_sigma(path, foot, v, sig_f, sig_e, panel(nodes), subdivide, grade)
 
 
@@ -312,8 +326,14 @@ def propagate_together(path: ComPath, parts, nodes: int = 20, subdivide: int = 1
     rows = []
     for foot, v, sig_from, sig_to in parts:
         foot = np.atleast_2d(np.asarray(foot, dtype=float))
-        rows.append((foot,) + tuple(_per_row(a, len(foot)) for a in (v, sig_from, sig_to)))
-    grades = [grading_levels(path, *r) if grade is None else grade for r in rows]
+        rows.append((foot,) + tuple(batched(a, (len(foot),)) for a in (v, sig_from, sig_to)))
+    grades = [grade] * len(rows)
+    if grade is None:      # grading_levels of each part, the path evaluated once for all
+        pts, at = _points_at(path, np.concatenate([sig for r in rows for sig in r[2:]])), 0
+        for i, (foot, v, _, _) in enumerate(rows):
+            n = len(foot)
+            grades[i] = _grading(foot, v, pts[at:at + n], pts[at + n:at + 2 * n])
+            at += 2 * n
     spans = [_piece_range(path, np.minimum(r[2], r[3]), np.maximum(r[2], r[3])) for r in rows]
     panels = [((k_hi - k_lo) * subdivide + 2 * g) for (k_lo, k_hi), g in zip(spans, grades)]
     if len(rows) > 1 and len(set(grades)) == 1 and len(set(spans)) == 1 and \
@@ -325,10 +345,11 @@ def propagate_together(path: ComPath, parts, nodes: int = 20, subdivide: int = 1
     return [_propagate_sigma(path, *r, pan, subdivide, g) for r, g in zip(rows, grades)]
 
 
-def _per_row(a, batch: int) -> np.ndarray:
-    """``a`` as a float array (batch,): itself when it is one, else broadcast."""
+def batched(a, shape: tuple[int, ...]) -> np.ndarray:
+    """``a`` as a float array of ``shape``: itself when it is one, else broadcast (a read-only
+    view), without ``np.broadcast_to``'s cost when nothing is to be done."""
     a = np.asarray(a, dtype=float)
-    return a if a.shape == (batch,) else np.broadcast_to(a, (batch,))
+    return a if a.shape == shape else np.broadcast_to(a, shape)
 
 
 def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide: int,
@@ -339,7 +360,7 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
     widths = end - start                                        # (B, P) signed
     sigma = start[..., None] + pan.unit * widths[..., None]   # (B, P, n)
     s = sigma - piece[..., None]
-    (x, z), (xs, zs), (xss, zss) = _piece_geometry(path.coeffs[piece][:, :, None], s)
+    (x, z), (xs, zs), (xss, zss) = _piece_geometry(path, piece, s)
     px, pz = foot[:, 0, None, None], foot[:, 1, None, None]
     with np.errstate(divide="ignore", invalid="ignore"):
         dz, d2z = graph.derivatives(xs, zs, xss, zss)
@@ -408,7 +429,7 @@ def propagate_perturbation(path: ComPath, foot, v_apex, x_to, steps: int = 1000)
     px, pz = foot[:, 0:1], foot[:, 1:2]
     x = px + (x_to[:, None] - px) * frac
     idx, s = path.locate(x)
-    (_, z), (xs, zs), (xss, zss) = _piece_geometry(path.coeffs[idx], s)
+    (_, z), (xs, zs), (xss, zss) = _piece_geometry(path, idx, s)
     with np.errstate(divide="ignore", invalid="ignore"):
         dz, d2z = graph.derivatives(xs, zs, xss, zss)
         lever = contact_lever(x, z, dz, px, pz)

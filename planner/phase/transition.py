@@ -18,8 +18,9 @@ import numpy as np
 
 from ..geometry.path import ComPath
 from ..model.reasons import Reason
-from .curves import (OK, Deferred, PhaseCurves, derived, grading_levels, interpolate_exact,
-                     nan_to_num, phase_curve, propagate_sigma, resolved, sigma_of_x)
+from .curves import (OK, Deferred, PhaseCurves, batched, derived, grading_levels,
+                     interpolate_exact, nan_to_num, phase_curve, propagate_sigma, resolved,
+                     sigma_of_x)
 from .spectral import panel, root
 
 TRANSITION_METHODS = ("root", "polyfit")
@@ -94,20 +95,17 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
                 **phase_options) -> tuple[PhaseCurves, PhaseCurves]:
     """Back foot's forward curves and front feet's backward curves on [p1_x, p2_x], ascending."""
     front = np.atleast_2d(np.asarray(front, dtype=float))
-    back = np.broadcast_to(np.asarray(back, dtype=float), front.shape)
+    back = batched(back, front.shape)
     if phase == "exact":   # invert X(s) once per foot, not once per curve end
         B = len(front)
         sig = sigma_of_x(path, np.concatenate([back[:, 0], front[:, 0]]))
         sig_back, sig_front = sig[:B], sig[B:]
-        v = np.concatenate([np.broadcast_to(np.asarray(v_back, dtype=float), (B,)),
-                            np.broadcast_to(np.asarray(v_front, dtype=float), (B,))])
+        v = np.concatenate([batched(v_back, (B,)), batched(v_front, (B,))])
         # Both curves must sit on the same nodes (they are compared node by node): one grading.
-        if phase_options.get("grade") is None:     # the larger of the two curves' levels
-            phase_options = dict(phase_options, grade=grading_levels(
-                path, np.concatenate([back, front]), v, sig,
-                np.concatenate([sig_front, sig_back])))
         # Both curves span the same σ interval, so they share their panels: one batch of both.
         feet, ends = np.concatenate([back, front]), np.concatenate([sig_front, sig_back])
+        if phase_options.get("grade") is None:     # the larger of the two curves' levels
+            phase_options = dict(phase_options, grade=grading_levels(path, feet, v, sig, ends))
         distinct = distinct_curves(feet, v, ends)
         if distinct is None:
             both = propagate_sigma(path, feet, v, sig, ends, **phase_options)
@@ -157,7 +155,7 @@ def step_transitions(path: ComPath, back, front, v_back, v_front,
     if method not in TRANSITION_METHODS:
         raise ValueError(f"unknown transition method {method!r}; use one of {TRANSITION_METHODS}")
     front = np.atleast_2d(np.asarray(front, dtype=float))
-    back = np.broadcast_to(np.asarray(back, dtype=float), front.shape)
+    back = batched(back, front.shape)
     x0, x1 = path.x_range
     reason = np.full(len(front), OK)
     reason[(front[:, 0] > x1 + 1e-12) | (front[:, 0] < x0 - 1e-12) | (back[:, 0] < x0 - 1e-12)] = OUTSIDE_PATH

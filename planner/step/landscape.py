@@ -15,7 +15,7 @@ import numpy as np
 from ..geometry.path import ComPath
 from ..model.limits import Candidates, Stance, StepLimit
 from ..model.reasons import FIRST_USER_CODE, Reason, ReasonInfo, describe
-from ..phase.curves import PhaseCurves, phase_curve, propagate_together
+from ..phase.curves import PhaseCurves, batched, phase_curve, propagate_together
 from ..phase.transition import Transitions, step_transitions
 from .model import StepModel
 
@@ -124,7 +124,7 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
     back = np.asarray(back, dtype=float)
     back = back.reshape(2) if back.size == 2 and back.ndim < 2 else back.reshape(B, 2)
     backs = np.broadcast_to(back, feet.shape)
-    v_back, v_front = (np.broadcast_to(np.asarray(v, dtype=float), (B,)) for v in (v_back, v_front))
+    v_back, v_front = batched(v_back, (B,)), batched(v_front, (B,))
     opts = model.phase_options()
     tr = step_transitions(path, backs, feet, v_back, v_front, method=model.transition,
                           phase=model.phase, **opts)
@@ -143,8 +143,8 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
             ok = candidate_ok(lim, back, feet, allowed)
         if not ok.all():
             reason[(reason == OK) & ~ok] = code
-    slopes_front = np.zeros(B) if front_slopes is None else np.broadcast_to(front_slopes, (B,))
-    slopes_back = np.broadcast_to(np.asarray(back_slope, dtype=float), (B,))
+    slopes_front = np.zeros(B) if front_slopes is None else batched(front_slopes, (B,))
+    slopes_back = batched(back_slope, (B,))
     # The rows whose stance curves are computed: all, or the ones still feasible.
     rows = slice(None) if curves else np.flatnonzero(reason == OK)
     cost = np.full(B, np.nan)
@@ -164,7 +164,7 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
             c2 = phase_curve(path, feet_r, v_front[rows], x_tp, method=model.phase, **opts)
         cost_r = model.cost.evaluate(c1, c2, backs_r[:, 0], feet_r[:, 0])
         stances = (stance(c1, slopes_back[rows]),
-                   stance(c2, np.asarray(slopes_front, float)[rows]))
+                   stance(c2, slopes_front[rows]))
         for lim, code in stance_limits:
             values = lim.values()
             bad = np.zeros(len(feet_r), bool)
