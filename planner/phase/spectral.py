@@ -122,7 +122,7 @@ def chebyshev_derivative(coef: np.ndarray) -> np.ndarray:
     ``numpy.polynomial.chebyshev.chebder``'s recurrence, operation for operation (the same
     numbers, bit for bit), with its two independent chains (odd and even degrees) stepped
     together, one pair of rows per step."""
-    c = np.array(coef, dtype=float)                 # a copy: the recurrence updates it
+    c = np.array(coef, dtype=float, order="C")      # a copy: the recurrence updates it
     n = len(c) - 1
     der = np.empty((n,) + c.shape[1:])
     for a, j, twice, degree, less_two in _derivative_steps(n, c.ndim):
@@ -181,7 +181,8 @@ def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
     both[:-1, B:] = chebyshev_derivative(coef)
     both[-1, B:] = 0.0
     both = list(both)                                           # n rows (2B,)
-    f_lo, f_hi = np.split(clenshaw(list(np.hstack([coef, coef])), np.concatenate([lo, hi])), 2)
+    f_ends = clenshaw(list(np.hstack([coef, coef])), np.concatenate([lo, hi]))
+    f_lo, f_hi = f_ends[:B], f_ends[B:]
     rising = f_hi >= f_lo
     denom = f_hi - f_lo
     t = np.where(denom != 0, lo - f_lo * (hi - lo) / np.where(denom != 0, denom, 1.0),
@@ -193,7 +194,7 @@ def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
         below = (f < 0) == rising                               # the root lies above t
         lo = np.where(below, t, lo)
         hi = np.where(below, hi, t)
-        step = np.where((df != 0) & (f != 0), f / np.where(df != 0, df, 1.0), 0.0)
+        step = np.divide(f, df, out=np.zeros(B), where=(df != 0) & (f != 0))
         t_new = t - step
         bad = ~((t_new >= lo) & (t_new <= hi))
         t_new = np.where(bad, 0.5 * (lo + hi), t_new)
