@@ -72,6 +72,17 @@ def _clamp(x: float, lo: float, hi: float) -> float:
     return float(min(max(x, lo), hi))
 
 
+def _median(a: np.ndarray) -> float:
+    """``numpy.median`` of a 1-D float array, the same number without numpy's general
+    machinery: the middle of its sorted values, or the mean of the middle two, summed from 0
+    as numpy's mean sums (NaN when any is NaN)."""
+    a = np.sort(a)
+    if not a.size or np.isnan(a[-1]):
+        return float("nan")
+    m = a.size // 2
+    return float(0.0 + a[m]) if a.size % 2 else float((0.0 + a[m - 1] + a[m]) / 2)
+
+
 def start_point(xs: np.ndarray, scores: np.ndarray, j: int, lo: float, hi: float) -> float:
     """The first stencil centre: the minimum over ``[lo, hi]`` of the polynomial through the
     feasible grid scores nearest candidate ``j`` (up to :data:`START_SAMPLES`, consecutive, on
@@ -88,7 +99,7 @@ def start_point(xs: np.ndarray, scores: np.ndarray, j: int, lo: float, hi: float
             break
     if b - a < 2:
         return float(xs[j])
-    h = float(np.median(np.diff(xs[a:b + 1])))
+    h = _median(np.diff(xs[a:b + 1]))
     t = (xs[a:b + 1] - xs[j]) / h
     f = scores[a:b + 1] - scores[j]
     scale = float(np.max(np.abs(f))) or 1.0
@@ -130,7 +141,7 @@ def newton_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front:
         sc = np.where(land.feasible[inside], all_scores[inside], np.nan)
         lo = float(xs[j - 1]) if j > 0 else xa
         hi = float(xs[j + 1]) if j < len(xs) - 1 else xb
-        spacing = float(np.median(np.diff(xs))) if len(xs) > 1 else xb - xa
+        spacing = _median(np.diff(xs)) if len(xs) > 1 else xb - xa
         delta = min(STENCIL * spacing, 0.25 * (xb - xa))
         u = start_point(xs, sc, j, lo, hi)
         # Even where the polynomial's minimum is the grid point on a bound, one stencil looks:
