@@ -35,6 +35,17 @@ RECORD_MAX_SUBDIVIDE = 4096
 RECORD_TOL = 1e-9
 
 
+#: Candidate steps per landscape evaluation at most (planner.spec.budget's memory estimate
+#: assumes the same number).
+BATCH_ROWS = 1024
+#: Panels per landscape evaluation at most: its steps times the path pieces they span (a
+#: batch's phase curves have one panel per piece the whole batch meets). The time per step is
+#: least from about 400 to 640 steps within one piece; larger arrays leave the cache.
+BATCH_PANELS = 640
+#: A group of fewer steps joins the batch of a group whose path pieces hold its own.
+MERGE_ROWS = 64
+
+
 def step_model(problem, cost: StepCost | None = None, limits: tuple[Limit, ...] = ()) -> StepModel:
     """The StepModel of a problem's robot and solver options, with a user's cost and limits."""
     robot, solver = problem.robot, problem.solver
@@ -237,6 +248,69 @@ def evaluate_step(path, terrain, back, foot, v1: float, v2: float, model: StepMo
         if converged:
             break
     return land
+
+
+def pieces_at(breaks: np.ndarray, x) -> np.ndarray:
+    """The path piece holding each ``x`` [m] (the right-hand one at a joint), given the path's
+    joints ``breaks`` (n + 1,)."""
+    return np.clip(np.searchsorted(breaks, np.asarray(x, float), side="right") - 1, 0,
+                   len(breaks) - 2)
+
+
+def path_pieces(path: ComPath, x) -> np.ndarray:
+    """:func:`pieces_at` on ``path``'s joints."""
+    return pieces_at(np.asarray(path.x_breaks, float), x)
+
+
+def batches(back_piece: np.ndarray, front_piece: np.ndarray, n_pieces: int):
+    """The rows of a stretch's steps in landscape batches: grouped by the path pieces from
+    the back foot's to the front foot's (a batch's phase curves have one panel per piece the
+    whole batch meets), in the order of their first and last piece, each group in near-equal
+    batches of at most :data:`BATCH_PANELS` / pieces rows (and :data:`BATCH_ROWS`). Groups of
+    fewer than :data:`MERGE_ROWS` rows join the batch of a group whose pieces hold theirs."""
+    key = back_piece * (n_pieces + 1) + front_piece
+    order = np.argsort(key, kind="stable")
+    k = key[order]
+    heads = np.flatnonzero(np.append(True, k[1:] != k[:-1]))
+    tails = np.append(heads[1:], len(k))
+    groups = [[int(k[a] // (n_pieces + 1)), int(k[a] % (n_pieces + 1)), [order[a:b]]]
+              for a, b in zip(heads, tails)]
+    # small groups into a group spanning theirs (the batch's panels stay as many)
+    for g in sorted(groups, key=lambda g: len(g[2][0])):
+        size = sum(len(r) for r in g[2])
+        if size >= MERGE_ROWS or not g[2]:
+            continue
+        hosts = [h for h in groups if h is not g and h[2] and h[0] <= g[0] and h[1] >= g[1]]
+        if hosts:
+            host = min(hosts, key=lambda h: (h[1] - h[0], -sum(len(r) for r in h[2])))
+            host[2].extend(g[2])
+            g[2] = []
+    out = []
+    for lo, hi, parts in groups:
+        if not parts:
+            continue
+        rows = np.sort(np.concatenate(parts)) if len(parts) > 1 else parts[0]
+        limit = max(1, min(BATCH_ROWS, BATCH_PANELS // (hi - lo + 1)))
+        out.extend(np.array_split(rows, -(-len(rows) // limit)))
+    return out
+
+
+def evaluate_steps(path, terrain, backs, feet, v1, v2, model: StepModel) -> list[Landscape]:
+    """:func:`evaluate_step` of each step ``backs[i]`` -> ``feet[i]`` (n, 2) at the apex
+    velocities ``v1[i]``, ``v2[i]``, the same records: the first resolution of every step in one
+    landscape (a step's first evaluation only tells whether its refinement has converged), the
+    refinements one step at a time."""
+    backs = np.atleast_2d(np.asarray(backs, float))
+    feet = np.atleast_2d(np.asarray(feet, float))
+    v1, v2 = (np.broadcast_to(np.asarray(v, float), (len(feet),)) for v in (v1, v2))
+    if not len(feet):
+        return []
+    first = cost_landscape(path, backs, feet, v1, v2, model,
+                           back_slope=np.asarray(terrain.slope(backs[:, 0]), float).reshape(-1),
+                           front_slopes=np.asarray(terrain.slope(feet[:, 0]), float).reshape(-1),
+                           allowed=np.asarray(terrain.allowed(feet[:, 0]), bool).reshape(-1))
+    return [evaluate_step(path, terrain, backs[i], feet[i], float(v1[i]), float(v2[i]), model,
+                          first=first.take([i])) for i in range(len(feet))]
 
 
 def usable(land: Landscape) -> bool:

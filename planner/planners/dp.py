@@ -26,8 +26,12 @@ Edges
     (front foot not ahead), so every edge moves forward in x and the graph is acyclic.
 Search
     States are visited in increasing x; all the states of a stretch shorter than the minimum
-    step cannot reach each other, so their steps are evaluated in one batched landscape
-    (:func:`~planner.step.landscape.cost_landscape` with one back foot per candidate). Then
+    step cannot reach each other, so their windows are enumerated together
+    (:func:`~planner.geometry.terrain.window_candidates`, merged with the known footholds in
+    one lookup) and their steps evaluated in batched landscapes
+    (:func:`~planner.step.landscape.cost_landscape` with one back foot per candidate), each of
+    steps spanning the same path pieces (:func:`~planner.planners.common.batches`: a batch's
+    phase curves have a panel for every piece any of its steps meets). Then
     Bellman's recursion backward from the sinks; ties (within the landscape tie tolerance of
     :func:`~planner.step.select.tie_tolerance`) go to fewer steps, then to the longer step, from
     F0 on. When the optimum has more than ``gait.max_steps`` steps the recursion is repeated
@@ -47,6 +51,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import SpecError
+from ..geometry.terrain import window_candidates
 from ..model.reasons import Reason, describe
 from ..results.plan import Plan
 from ..results.records import LandscapeSummary, StepRecord
@@ -54,8 +59,8 @@ from ..step.contact import step_contact
 from ..step.landscape import OK, cost_landscape
 from ..step.select import tie_tolerance
 from .base import Planner
-from .common import Context, apex_velocity, evaluate_step, first_foot, transition_state, usable, \
-    velocity_levels
+from .common import Context, apex_velocity, batches, evaluate_steps, first_foot, pieces_at, \
+    transition_state, usable, velocity_levels
 
 #: Footholds closer than this [m] are one state (the terrain's candidate merging tolerance).
 DEDUP_TOL = 1e-12
@@ -63,10 +68,9 @@ DEDUP_TOL = 1e-12
 GOAL_TOL = 1e-12
 #: Velocities closer than this [m/s] are one level; |dv| is allowed this much over its bound.
 VELOCITY_TOL = 1e-12
-#: Candidate steps per landscape evaluation at most (planner.spec.budget's memory estimate
-#: assumes the same number). The time per step is about flat from 512 to 4096 steps; a
-#: stretch of about 1200 steps (a 5 mm grid, a 0.15-0.35 m window) takes two evaluations.
-BATCH_ROWS = 1024
+#: Candidate steps enumerated at once (a stretch's, in passes of about this many; each pass in
+#: landscape batches of at most BATCH_ROWS, see planner.planners.common.batches).
+PASS_ROWS = 65536
 
 
 @dataclass
@@ -132,11 +136,15 @@ class Graph:
 
     velocities: Velocities
     goal_x: float
+    breaks: np.ndarray = field(default_factory=lambda: np.zeros(0))   # the path's joints x
     x: list[float] = field(default_factory=list)         # foothold x [m], by number
     z: list[float] = field(default_factory=list)         # [m]
     slope: list[float] = field(default_factory=list)     # terrain slope under it
     reach: np.ndarray = field(default=None)              # (capacity, S) bool: states reached
     x_array: np.ndarray = field(default=None)            # (capacity,) ``x`` as an array
+    z_array: np.ndarray = field(default=None)            # (capacity,) ``z`` as an array
+    slope_array: np.ndarray = field(default=None)        # (capacity,) ``slope`` as an array
+    piece: np.ndarray = field(default=None)              # (capacity,) path piece under it
     parts: list[tuple] = field(default_factory=list)     # per batch: (src, dst, cost, reason)
     evaluations: int = 0                                  # landscape calls
     _arrays: tuple | None = None
@@ -151,11 +159,16 @@ class Graph:
         S = len(self.velocities)
         if self.reach is None:
             self.reach = np.zeros((64, S), bool)
-            self.x_array = np.zeros(64)
+            self.x_array, self.z_array, self.slope_array = np.zeros(64), np.zeros(64), np.zeros(64)
+            self.piece = np.zeros(64, int)
         while len(self.reach) < len(self.x):
-            self.reach = np.vstack([self.reach, np.zeros_like(self.reach)])
-            self.x_array = np.concatenate([self.x_array, np.zeros_like(self.x_array)])
-        self.x_array[first:len(self.x)] = x
+            grow = lambda a: np.concatenate([a, np.zeros_like(a)])
+            self.reach, self.x_array, self.z_array, self.slope_array, self.piece = map(
+                grow, (self.reach, self.x_array, self.z_array, self.slope_array, self.piece))
+        here = slice(first, len(self.x))
+        self.x_array[here], self.z_array[here], self.slope_array[here] = x, z, slope
+        if len(self.breaks) > 1:
+            self.piece[here] = pieces_at(self.breaks, x)
         return np.arange(first, len(self.x))
 
     def sink(self, foot) -> np.ndarray | bool:
@@ -175,46 +188,28 @@ def explore(ctx: Context, vel: Velocities) -> Graph:
     problem, model = ctx.problem, ctx.model
     gait, spacing = problem.gait, problem.solver.grid_step
     terrain = ctx.terrain
-    step_min = model.step_length[0]
+    step_min, step_max = model.step_length
     S = len(vel)
-    graph = Graph(vel, float(gait.goal_x))
+    breaks = np.asarray(ctx.path.x_breaks, float)
+    n_pieces = len(breaks) - 1
+    graph = Graph(vel, float(gait.goal_x), breaks)
     f0 = first_foot(problem)
     graph.add(f0[0], f0[1], float(terrain.slope(f0[0])))
     graph.reach[0] = vel.start
-    known_x = np.array([f0[0]])          # sorted x of the known footholds
-    known_id = np.array([0])
-
     # near[s, t]: the change from velocity slot s to slot t is within the bound
     near = np.abs(vel.values[:, None] - vel.values[None, :]) <= vel.max_change + VELOCITY_TOL
+    known = Known(np.array([f0[0]]), np.array([0]))      # sorted x of the known footholds
+    per_foot = (math.floor((step_max - step_min) / spacing + 1e-9) + 2) * int(near.sum(1).max())
+    pass_feet = max(1, PASS_ROWS // per_foot)
 
-    def window(foot: int) -> np.ndarray:
-        """The footholds of the step window of ``foot`` (numbers), found or added (the
-        candidates of :func:`~planner.step.grid.candidate_feet`, their heights and slopes
-        looked up for the new ones only)."""
-        nonlocal known_x, known_id
-        back_x = graph.x[foot]
-        xs = terrain.candidates(spacing, back_x + step_min, back_x + model.step_length[1])
-        i = np.searchsorted(known_x, xs)
-        last = len(known_x) - 1
-        below, above = np.maximum(i - 1, 0), np.minimum(i, last)   # the known neighbours
-        ids = np.where((i > 0) & (np.abs(known_x[below] - xs) <= DEDUP_TOL), known_id[below], -1)
-        ids = np.where((ids < 0) & (i <= last) & (np.abs(known_x[above] - xs) <= DEDUP_TOL),
-                       known_id[above], ids)
-        new = ids < 0
-        if new.any():
-            x_new = xs[new]
-            ids[new] = graph.add(x_new, np.asarray(terrain.height(x_new), float).reshape(-1),
-                                 np.asarray(terrain.slope(x_new), float).reshape(-1))
-            known_x = np.insert(known_x, i[new], xs[new])
-            known_id = np.insert(known_id, i[new], ids[new])
-        return ids
-
-    rows: list[tuple[np.ndarray, np.ndarray]] = []   # (src states, dst states) waiting
-    waiting = 0
+    def add(xs: np.ndarray) -> np.ndarray:
+        """Number new footholds at ``xs`` (their heights and slopes looked up)."""
+        return graph.add(xs, np.asarray(terrain.height(xs), float).reshape(-1),
+                         np.asarray(terrain.slope(xs), float).reshape(-1))
 
     def evaluate(src: np.ndarray, dst: np.ndarray) -> None:
         """The landscape of the steps ``src`` -> ``dst`` (states), recorded in ``graph``."""
-        xs, zs, sl = (np.asarray(a) for a in (graph.x, graph.z, graph.slope))
+        xs, zs, sl = graph.x_array, graph.z_array, graph.slope_array
         bf, bs = src // S, src % S
         ff, fs = dst // S, dst % S
         land = cost_landscape(ctx.path, np.column_stack([xs[bf], zs[bf]]),
@@ -225,45 +220,125 @@ def explore(ctx: Context, vel: Velocities) -> Graph:
                             np.asarray(land.reason, int)))
         graph.reach[ff[land.feasible], fs[land.feasible]] = True
 
-    def flush() -> None:
-        """Evaluate the waiting steps, :data:`BATCH_ROWS` at a time."""
-        nonlocal waiting
-        if not rows:
-            return
-        src = np.concatenate([r[0] for r in rows])
-        dst = np.concatenate([r[1] for r in rows])
-        rows.clear()
-        waiting = 0
-        for a in range(0, len(src), BATCH_ROWS):
-            evaluate(src[a:a + BATCH_ROWS], dst[a:a + BATCH_ROWS])
-
     pos = 0
-    while pos < len(known_x):
+    while pos < len(known.x):
         # A stretch shorter than the minimum step: none of its states reaches another.
-        x_a = known_x[pos]
-        end = pos + 1
-        while end < len(known_x) and known_x[end] < x_a + step_min - DEDUP_TOL:
-            end += 1
-        chunk = [int(f) for f in known_id[pos:end]]
+        x_a = known.x[pos]
+        end = int(np.searchsorted(known.x, x_a + step_min - DEDUP_TOL, side="left"))
+        end = max(end, pos + 1)
+        chunk = known.id[pos:end]
         pos = end
-        for foot in chunk:
-            slots = np.flatnonzero(graph.reach[foot])
-            if slots.size == 0 or graph.sink(foot):
+        feet = chunk[graph.reach[chunk].any(axis=1) & ~graph.sink(chunk)]
+        for part in np.array_split(feet, max(1, -(-len(feet) // pass_feet))):
+            if not part.size:
                 continue
-            ids = window(foot)
-            if ids.size == 0:
-                continue
-            allowed = np.where(graph.sink(ids)[:, None], vel.end[None, :],
-                               vel.inner[None, :])                  # (m, S)
-            for s in slots:
-                k, t = np.nonzero(allowed & near[s][None, :])
-                if k.size:
-                    rows.append((np.full(k.size, foot * S + s), ids[k] * S + t))
-                    waiting += k.size
-            if waiting >= BATCH_ROWS:
-                flush()
-        flush()
+            back_x = graph.x_array[part]
+            xs, starts = window_candidates(terrain, spacing, back_x + step_min,
+                                           back_x + step_max)
+            ids = known.match(xs, starts, add)
+            src, dst = steps_of(graph, part, ids, starts, near)
+            if src.size:
+                for rows in batches(graph.piece[src // S], graph.piece[dst // S], n_pieces):
+                    evaluate(src[rows], dst[rows])
     return graph
+
+
+@dataclass
+class Known:
+    """The known footholds in increasing x: their x [m] and numbers."""
+
+    x: np.ndarray
+    id: np.ndarray
+
+    def nearest(self, xs: np.ndarray):
+        """The number of the known foothold within :data:`DEDUP_TOL` of each of ``xs`` (the one
+        below first), -1 for none; and where ``xs`` go in ``x``."""
+        known_x, known_id = self.x, self.id
+        i = np.searchsorted(known_x, xs)
+        last = len(known_x) - 1
+        below, above = np.maximum(i - 1, 0), np.minimum(i, last)
+        ids = np.where((i > 0) & (np.abs(known_x[below] - xs) <= DEDUP_TOL), known_id[below], -1)
+        ids = np.where((ids < 0) & (i <= last) & (np.abs(known_x[above] - xs) <= DEDUP_TOL),
+                       known_id[above], ids)
+        return ids, i
+
+    def insert(self, xs: np.ndarray, ids: np.ndarray) -> None:
+        """Add footholds ``xs`` (increasing, none within DEDUP_TOL of a known one)."""
+        i = np.searchsorted(self.x, xs)
+        self.x = np.insert(self.x, i, xs)
+        self.id = np.insert(self.id, i, ids)
+
+    def match(self, xs: np.ndarray, starts: np.ndarray, add) -> np.ndarray:
+        """The footholds of the windows ``xs[starts[j]:starts[j + 1]]``, taken in turn: each
+        candidate is the known foothold within DEDUP_TOL of it, else a new one numbered by
+        ``add`` (arrays of x -> numbers), which the later windows then find.
+
+        Where the candidates and the known footholds near them fall in clusters narrower than
+        DEDUP_TOL, further apart than it, this is one lookup for all the windows: a cluster
+        holds at most one known foothold (they are further apart), every candidate of the
+        cluster is that one, else the first in turn of its candidates. Otherwise the windows
+        are matched one after the other."""
+        ids, _ = self.nearest(xs)
+        new = np.flatnonzero(ids < 0)
+        if not new.size:
+            return ids
+        if self.clustered(xs):
+            order = new[np.argsort(xs[new], kind="stable")]
+            x_sorted = xs[order]
+            head = np.ones(len(order), bool)
+            head[1:] = np.diff(x_sorted) > DEDUP_TOL
+            heads = np.flatnonzero(head)
+            first = np.minimum.reduceat(order, heads)        # each cluster's first candidate
+            cluster = np.cumsum(head) - 1
+            taken = np.argsort(first)                        # numbered in turn
+            numbers = np.empty(len(first), int)
+            numbers[taken] = add(xs[first[taken]])
+            ids[order] = numbers[cluster]
+            by_x = np.argsort(xs[first], kind="stable")
+            self.insert(xs[first[by_x]], numbers[by_x])
+            return ids
+        for j in range(len(starts) - 1):
+            a, b = starts[j], starts[j + 1]
+            got, i = self.nearest(xs[a:b])
+            fresh = got < 0
+            if fresh.any():
+                got[fresh] = add(xs[a:b][fresh])
+                self.insert(xs[a:b][fresh], got[fresh])
+            ids[a:b] = got
+        return ids
+
+    def clustered(self, xs: np.ndarray) -> bool:
+        """Whether ``xs`` and the known footholds near them fall in clusters (runs spaced by at
+        most DEDUP_TOL) each at most DEDUP_TOL wide."""
+        if not xs.size:
+            return True
+        lo, hi = np.searchsorted(self.x, [xs.min() - 2 * DEDUP_TOL, xs.max() + 2 * DEDUP_TOL])
+        pts = np.sort(np.concatenate([self.x[lo:hi + 1], xs]))
+        gap = np.diff(pts) > DEDUP_TOL
+        heads = np.flatnonzero(np.append(True, gap))
+        tails = np.append(heads[1:] - 1, len(pts) - 1)
+        return bool(np.all(pts[tails] - pts[heads] <= DEDUP_TOL))
+
+
+def steps_of(graph: Graph, feet: np.ndarray, ids: np.ndarray, starts: np.ndarray,
+             near: np.ndarray):
+    """The candidate steps (src, dst states) from the reached states of ``feet`` to the
+    footholds ``ids`` of their windows (``ids[starts[j]:starts[j + 1]]`` for ``feet[j]``), at
+    the front velocities allowed there and within reach of the back one: foot by foot, back
+    slot by back slot, front foothold by front foothold, front slot by front slot."""
+    vel = graph.velocities
+    S = len(vel)
+    owner = np.repeat(np.arange(len(feet)), np.diff(starts))
+    allowed = np.where(graph.sink(ids)[:, None], vel.end[None, :], vel.inner[None, :])
+    if S == 1:
+        keep = allowed[:, 0] & near[0, 0]
+        return feet[owner[keep]], ids[keep]
+    reach = graph.reach[feet]                                           # (m, S)
+    mask = reach[owner][:, :, None] & near[None, :, :] & allowed[:, None, :]   # (M, S, S)
+    c, s, t = np.nonzero(mask)
+    order = np.argsort(owner[c] * S + s, kind="stable")
+    c, s, t = c[order], s[order], t[order]
+    return feet[owner[c]] * S + s, ids[c] * S + t
 
 
 @dataclass
@@ -407,12 +482,14 @@ def record(ctx: Context, graph: Graph, states: list[int]) -> str | None:
     the first one that fails does (then the steps before it stay), else None."""
     S = len(graph.velocities)
     v = graph.velocities.values
-    path, terrain, exact = ctx.path, ctx.terrain, ctx.exact_model
-    for i, (a, b) in enumerate(zip(states[:-1], states[1:]), start=1):
-        back = np.array([graph.x[a // S], graph.z[a // S]])
-        front = np.array([graph.x[b // S], graph.z[b // S]])
-        v1, v2 = float(v[a % S]), float(v[b % S])
-        final = evaluate_step(path, terrain, back, front, v1, v2, exact)
+    terrain = ctx.terrain
+    feet = np.array([[graph.x[s // S], graph.z[s // S]] for s in states], float).reshape(-1, 2)
+    vs = v[np.asarray(states, int) % S]
+    finals = evaluate_steps(ctx.path, terrain, feet[:-1], feet[1:], vs[:-1], vs[1:],
+                            ctx.exact_model)
+    for i, (a, b, final) in enumerate(zip(states[:-1], states[1:], finals), start=1):
+        back, front = feet[i - 1].copy(), feet[i].copy()
+        v1, v2 = float(vs[i - 1]), float(vs[i])
         if not usable(final):
             why = "non-finite cost or state" if final.feasible[0] else final.reasons()[0]
             return (f"step {i}: the foothold x={front[0]:.4f} m from x={back[0]:.4f} m is "

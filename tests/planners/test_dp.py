@@ -12,7 +12,9 @@ import pytest
 import planner
 from planner.errors import InfeasibleError, SpecError
 from planner.planners import PLANNERS, DpPlanner
+from planner.planners import common
 from planner.planners.common import plan_path, search_terrain, step_model, velocity_levels
+from planner.planners.dp import DEDUP_TOL, Known
 from planner.spec.shipped import PROBLEMS_DIR
 from planner.step.landscape import cost_landscape
 
@@ -93,6 +95,79 @@ def enumerate_best(problem, path, levels=None):
 
     starts = vs if gait.start_velocity is None or levels is None else [gait.start_velocity]
     return min(best_from(float(gait.first_foot), v) for v in starts)
+
+
+def match_one_by_one(known_x, known_id, windows, first_new):
+    """The footholds of each window in turn, as the search numbered them one window at a
+    time: the known one within DEDUP_TOL (its neighbour below first, then above), else new."""
+    known_x, known_id, fresh, out = list(known_x), list(known_id), first_new, []
+    for xs in windows:
+        got = []
+        for x in xs:
+            i = int(np.searchsorted(known_x, x))
+            if i > 0 and abs(known_x[i - 1] - x) <= DEDUP_TOL:
+                got.append(known_id[i - 1])
+            elif i < len(known_x) and abs(known_x[i] - x) <= DEDUP_TOL:
+                got.append(known_id[i])
+            else:
+                got.append(None)
+        for k, x in enumerate(xs):           # a window's new footholds join after it
+            if got[k] is None:
+                got[k] = fresh
+                i = int(np.searchsorted(known_x, x))
+                known_x.insert(i, x)
+                known_id.insert(i, fresh)
+                fresh += 1
+        out.extend(got)
+    return out, known_x, known_id
+
+
+@pytest.mark.parametrize("jitter", [0.0, 0.3e-12, 0.8e-12, 1.5e-12])
+def test_known_footholds_matched_as_one_window_at_a_time(jitter):
+    """One lookup for a stretch's windows numbers their footholds as matching them one after
+    the other does, also where candidates within rounding of each other chain past
+    DEDUP_TOL (then the windows are matched in turn)."""
+    rng = np.random.default_rng(7)
+    grid = np.round(np.arange(0.0, 1.0, 0.01), 12)
+    known_x = grid[:40] + rng.uniform(-0.4e-12, 0.4e-12, 40)
+    windows = []
+    for j in range(12):
+        lo = 10 + 3 * j
+        xs = grid[lo:lo + 35] + rng.choice([0.0, jitter, -jitter], 35)
+        windows.append(np.sort(xs))
+    xs = np.concatenate(windows)
+    starts = np.cumsum([0] + [len(w) for w in windows])
+    added = []
+
+    def add(new_x):
+        added.extend(new_x.tolist())
+        return np.arange(40 + len(added) - len(new_x), 40 + len(added))
+
+    known = Known(known_x.copy(), np.arange(40))
+    ids = known.match(xs, starts, add)
+    want, want_x, want_id = match_one_by_one(known_x, np.arange(40), windows, 40)
+    assert ids.tolist() == want
+    assert known.x.tolist() == want_x and known.id.tolist() == want_id
+    assert added == [want_x[want_id.index(k)] for k in range(40, 40 + len(added))]
+
+
+def test_batches_group_steps_by_the_path_pieces_they_span():
+    rng = np.random.default_rng(3)
+    back = rng.integers(0, 4, 3000)
+    front = back + rng.choice([0, 0, 0, 1, 2], 3000)
+    front[:20] = back[:20] = 7                  # a small group, no group holds its pieces
+    front[20:30], back[20:30] = 2, 2            # joins a group spanning piece 2
+    out = common.batches(back, front, 8)
+    rows = np.concatenate(out)
+    assert np.array_equal(np.sort(rows), np.arange(3000))
+    for b in out:
+        span = front[b].max() - back[b].min() + 1
+        assert len(b) <= min(common.BATCH_ROWS, max(1, common.BATCH_PANELS // span))
+        assert np.all(np.diff(b) > 0)           # the steps' order kept in a batch
+        if len(set(zip(back[b], front[b]))) > 1:    # merged: small groups in a wider one
+            assert any(len(b[(back[b] == lo) & (front[b] == hi)]) < common.MERGE_ROWS
+                       for lo, hi in set(zip(back[b], front[b])))
+    assert any(set(back[b]) == {7} for b in out)
 
 
 def test_registered():
