@@ -88,7 +88,8 @@ STEP_SECONDS = {"grid": 5e-3, "nlp": 40e-3}
 #: (planner.geometry.ogh); 2 are assumed.
 NODES = 20
 #: The planners that search every (foothold, velocity) state of the walk (planner.planners.dp),
-#: in batches of this many candidate steps.
+#: in batches of at most this many candidate steps (planner.planners.common.BATCH_ROWS, the
+#: same number: tests/spec/test_budget.py ties them).
 WHOLE_SEQUENCE = ("dp", "nlp")
 BATCH_ROWS = 1024
 #: Bytes the whole-sequence search keeps per candidate step (its cost, reason and the two

@@ -180,3 +180,10 @@ def test_the_whole_sequence_search_counts_every_state(solver, field):
     greedy["solver"]["planner"] = "greedy"
     if "velocity_levels" not in solver:
         load_problem(greedy)             # the same grid is fine for the paper's loop
+
+
+def test_the_whole_sequence_batches_are_the_estimates():
+    """The memory estimate of the whole-sequence search assumes the planners' batch size."""
+    from planner.planners import common
+    from planner.spec import budget
+    assert budget.BATCH_ROWS == common.BATCH_ROWS
