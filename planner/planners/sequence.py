@@ -16,16 +16,17 @@ from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
 
+from ..geometry.terrain import window_candidates
 from ..results.plan import Plan
 from ..results.records import LandscapeSummary, StepRecord
 from ..step.contact import step_contact
 from ..step.costs import NoSymbolicForm, StrainEnergy
-from ..step.grid import candidate_feet
 from ..step.landscape import cost_landscape
 from ..step.refine import SUCCESS
 from ..step.select import TIE_TOL, tie_tolerance
 from .base import Planner
-from .common import Context, evaluate_step, first_foot, transition_state, usable
+from .common import Context, batches, evaluate_steps, first_foot, path_pieces, transition_state, \
+    usable
 from .dp import plan_dp
 
 if TYPE_CHECKING:     # casadi loads only when the whole-sequence NLP runs
@@ -49,14 +50,41 @@ RESTARTS = 3
 def window_landscape(ctx: Context, back, v_back: float, v_front: float) -> LandscapeSummary:
     """The cost landscape over the grid candidates of the window of ``back`` at the step's
     velocities: what the plan shows of each step (the NLP's foot lies between them)."""
+    return window_landscapes(ctx, np.asarray(back, float)[None], [v_back], [v_front])[0]
+
+
+def window_landscapes(ctx: Context, backs, v_back, v_front) -> list[LandscapeSummary]:
+    """:func:`window_landscape` of several steps (back feet (n, 2), velocities (n,)), their
+    candidates evaluated in batches of equal path pieces spanned (the same costs and reasons
+    to rounding)."""
     terrain, model = ctx.terrain, ctx.model
-    feet, slopes = candidate_feet(terrain, float(back[0]), model.step_length,
-                                  ctx.problem.solver.grid_step)
-    if not len(feet):
-        return LandscapeSummary(np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0, int))
-    land = cost_landscape(ctx.path, back, feet, v_back, v_front, model,
-                          back_slope=float(terrain.slope(back[0])), front_slopes=slopes)
-    return LandscapeSummary.of(land)
+    backs = np.atleast_2d(np.asarray(backs, float))
+    n = len(backs)
+    v_back, v_front = (np.broadcast_to(np.asarray(v, float), (n,)) for v in (v_back, v_front))
+    lo, hi = model.step_length
+    xs, starts = window_candidates(terrain, ctx.problem.solver.grid_step, backs[:, 0] + lo,
+                                   backs[:, 0] + hi)
+    owner = np.repeat(np.arange(n), np.diff(starts))
+    cost, reason = np.full(len(xs), np.nan), np.zeros(len(xs), int)
+    if len(xs):
+        zs = np.asarray(terrain.height(xs), float).reshape(-1)
+        slopes = np.asarray(terrain.slope(xs), float).reshape(-1)
+        back_slopes = np.asarray(terrain.slope(backs[:, 0]), float).reshape(-1)
+        pieces = path_pieces(ctx.path, np.concatenate([backs[:, 0], xs]))
+        for rows in batches(pieces[:n][owner], pieces[n:], ctx.path.n_segments):
+            o = owner[rows]
+            land = cost_landscape(ctx.path, backs[o], np.column_stack([xs[rows], zs[rows]]),
+                                  v_back[o], v_front[o], model, back_slope=back_slopes[o],
+                                  front_slopes=slopes[rows], curves=False)
+            cost[rows], reason[rows] = land.cost, land.reason
+    out = []
+    for j in range(n):
+        a, b = starts[j], starts[j + 1]
+        if a == b:
+            out.append(LandscapeSummary(np.zeros(0), np.zeros(0), np.zeros(0), np.zeros(0, int)))
+        else:
+            out.append(LandscapeSummary(xs[a:b], zs[a:b], cost[a:b], reason[a:b]))
+    return out
 
 
 def warm_start(ctx: Context) -> Plan:
@@ -267,20 +295,20 @@ class SequencePlanner(Planner):
     def _records(ctx: Context, solution: SequenceSolution):
         """The exact record of every step of the NLP's answer, or None and why one fails."""
         path, terrain, model = ctx.path, ctx.terrain, ctx.exact_model
-        back = first_foot(ctx.problem)
-        records = []
-        v = solution.velocities
-        for i, foot in enumerate(solution.feet, start=1):
-            v1, v2 = float(v[i - 1]), float(v[i])
-            final = evaluate_step(path, terrain, back, foot, v1, v2, model)
+        feet = np.vstack([first_foot(ctx.problem)[None]]
+                         + [np.asarray(f, float)[None] for f in solution.feet])
+        v = np.asarray(solution.velocities, float)
+        finals = evaluate_steps(path, terrain, feet[:-1], feet[1:], v[:-1], v[1:], model)
+        for i, final in enumerate(finals, start=1):
             if not usable(final):
                 why = "non-finite cost or state" if final.feasible[0] else final.reasons()[0]
-                return None, f"step {i} (x={foot[0]:.4f} m) fails the exact evaluation ({why})"
-            records.append(StepRecord(i, back.copy(), np.asarray(foot, float).copy(),
-                                      float(final.cost[0]), transition_state(final), v1, v2,
-                                      landscape=window_landscape(ctx, back, v1, v2),
-                                      contact=step_contact(final, terrain)))
-            back = np.asarray(foot, float)
+                return None, (f"step {i} (x={feet[i, 0]:.4f} m) fails the exact evaluation "
+                              f"({why})")
+        lands = window_landscapes(ctx, feet[:-1], v[:-1], v[1:])
+        records = [StepRecord(i, feet[i - 1].copy(), feet[i].copy(), float(final.cost[0]),
+                              transition_state(final), float(v[i - 1]), float(v[i]),
+                              landscape=land, contact=step_contact(final, terrain))
+                   for i, (final, land) in enumerate(zip(finals, lands), start=1)]
         if not math.isfinite(sum(r.cost for r in records)):
             return None, "a non-finite total"
         return records, None

@@ -238,3 +238,31 @@ def test_threads_solve_alike():
         a, b = pool.map(run, range(2))
     _, _, plan = plans("BUMP")
     assert np.array_equal(a, plan.footholds) and np.array_equal(b, plan.footholds)
+
+
+def test_window_landscapes_are_each_steps_own():
+    """The landscapes a plan shows of its steps, evaluated together: each step's window, its
+    costs and reasons to rounding, as evaluated alone."""
+    from planner.planners.common import Context
+    from planner.planners.sequence import window_landscapes
+    from planner.step.grid import candidate_feet
+    from planner.step.landscape import cost_landscape
+    problem, _, plan = plans("RANGE")
+    ctx = Context(problem, "nlp", plan.path, None, step_model(problem), None, None, 0.0)
+    backs = np.array([s.back for s in plan.steps] + [[0.31, 0.08], [5.0, 0.0]])
+    v1 = [s.v_back for s in plan.steps] + [1.0, 1.0]
+    v2 = [s.v_front for s in plan.steps] + [0.9, 1.0]
+    got = window_landscapes(ctx, backs, v1, v2)
+    assert len(got) == len(backs) and len(got[-1]) == 0      # past the terrain: none
+    for back, a, b, land in zip(backs, v1, v2, got):
+        feet, slopes = candidate_feet(ctx.terrain, back[0], problem.robot.step_length,
+                                      problem.solver.grid_step)
+        if not len(feet):
+            assert len(land) == 0
+            continue
+        one = cost_landscape(plan.path, back, feet, a, b, ctx.model,
+                             back_slope=float(ctx.terrain.slope(back[0])), front_slopes=slopes)
+        np.testing.assert_array_equal(land.x, feet[:, 0])
+        np.testing.assert_array_equal(land.z, feet[:, 1])
+        np.testing.assert_array_equal(land.reason, one.reason)
+        np.testing.assert_allclose(land.cost, one.cost, rtol=1e-12, atol=1e-15)
