@@ -8,8 +8,9 @@ half-stance summed up to it: the error divided by that count is held to ``TIME_T
 missing ``contacts`` is reported, not failed.
 
 The swing foot (:mod:`planner.results.swing`) is re-measured on its own curve: at 401 samples of
-each carry and at the instant it passes over every terrain vertex between its footholds (found by
-bisection on its x), its height above the terrain must be at least ``robot.swing_clearance``
+each swing and at the instants it passes over every terrain vertex between its footholds (both
+ends of a bracket on its x closed to a few ulps of time, the bracket found among those samples),
+its height above the terrain must be at least ``robot.swing_clearance``
 (check ``swing_clearance``), and its lift above the chord between its footholds must stay below
 the CoM's height above that chord (check ``swing_height``, reason
 :attr:`~planner.model.reasons.Reason.SWING_CLEARANCE`).
@@ -18,6 +19,7 @@ the CoM's height above that chord (check ``swing_height``, reason
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import numpy as np
 
@@ -113,15 +115,97 @@ def schedule_checks(doc, transitions, apexes, scale: float) -> dict[str, dict]:
                                                          "half-stance summed up to it")}
 
 
-def _crossing_times(swing, xs: np.ndarray) -> np.ndarray:
-    """The instants [s] the swing foot passes over each ``xs`` (inside its span), by bisection
-    on its x (increasing in time during the carry)."""
-    lo, hi = (np.full(xs.shape, v) for v in swing.carry_times())
-    for _ in range(80):
-        mid = 0.5 * (lo + hi)
-        below = swing.position(mid)[0] < xs
-        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
-    return 0.5 * (lo + hi)
+def _stack(swings, owner: np.ndarray):
+    """One :class:`~planner.results.swing.Swing` whose times, footholds and lift are arrays,
+    entry ``i`` those of ``swings[owner[i]]``: its ``position`` evaluates each entry on its own
+    swing's curve, by the same arithmetic, all in one call."""
+    def field(get):
+        return np.array([get(sw) for sw in swings], float)[owner]
+
+    return replace(swings[0], t0=field(lambda sw: sw.t0), t1=field(lambda sw: sw.t1),
+                   start=(field(lambda sw: sw.start[0]), field(lambda sw: sw.start[1])),
+                   end=(field(lambda sw: sw.end[0]), field(lambda sw: sw.end[1])),
+                   lift=field(lambda sw: sw.lift))
+
+
+def _crossing_times(stack, xs: np.ndarray, lo: np.ndarray, hi: np.ndarray, flo: np.ndarray,
+                    fhi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The instants [s] just before and just after each entry of ``stack`` (:func:`_stack`)
+    passes over ``xs``: the ends of its bracket ``x(lo) < xs <= x(hi)`` on the foot's x
+    (nondecreasing in time; ``flo``, ``fhi`` = x - xs there), closed to a few ulps of time.
+
+    The bracket is shrunk by regula falsi with the Illinois rule (an end kept twice in a row has
+    its value halved), each new point at least a rounding of time inside it (so that an end
+    that has reached the crossing is joined by the other), and by bisection where two steps did
+    not halve it: a few steps each."""
+    kept = np.zeros(xs.shape, int)        # +1: hi kept last time, -1: lo kept last time
+    eps = np.finfo(float).eps
+    widths = [np.full(xs.shape, np.inf)] * 2
+    for _ in range(200):
+        width = hi - lo
+        tol = 2.0 * eps * np.maximum(np.abs(lo), np.abs(hi))
+        done = (fhi == 0.0) | (width <= 2.0 * tol) | ~(flo < 0.0)
+        if done.all():
+            break
+        slow = width > 0.5 * widths[0]
+        widths = [widths[1], width]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            m = np.where(slow, 0.5 * (lo + hi), hi - fhi * width / (fhi - flo))
+        m = np.where(done, hi, np.clip(np.nan_to_num(m, nan=0.5 * (lo + hi)), lo + tol, hi - tol))
+        fm = stack.position(m)[0] - xs
+        below = (fm < 0.0) & ~done
+        above = ~below & ~done
+        fhi = np.where(below & (kept == 1), 0.5 * fhi, fhi)
+        flo = np.where(above & (kept == -1), 0.5 * flo, flo)
+        lo, flo = np.where(below, m, lo), np.where(below, fm, flo)
+        hi, fhi = np.where(above, m, hi), np.where(above, fm, fhi)
+        kept = np.where(below, 1, np.where(above, -1, kept))
+    return np.where(fhi == 0.0, hi, lo), hi     # on the vertex exactly: that instant only
+
+
+def _swing_samples(swings, vx: np.ndarray):
+    """(owner, x, z) [-, m, m] of every swing's samples: :data:`SWING_SAMPLES` in time over the
+    whole swing, and the instants just before and after it passes over each terrain vertex
+    strictly between its footholds (the bracket found among those samples, else the carry)."""
+    n = len(swings)
+    t0 = np.array([sw.t0 for sw in swings], float)
+    t1 = np.array([sw.t1 for sw in swings], float)
+    times = np.linspace(t0, t1, SWING_SAMPLES, axis=1)            # (n, samples)
+    owner = np.repeat(np.arange(n), SWING_SAMPLES)
+    x, z = _stack(swings, owner).position(times.reshape(-1))
+    xs_rows = x.reshape(n, SWING_SAMPLES)
+    inner, who, lo, hi, flo, fhi = [], [], [], [], [], []
+    for k, sw in enumerate(swings):
+        xa, xb = sw.start[0], sw.end[0]
+        v = vx[(vx > xa) & (vx < xb)]
+        if not v.size:
+            continue
+        row = xs_rows[k]
+        i = np.clip(np.searchsorted(row, v, side="left"), 1, SWING_SAMPLES - 1)
+        a, b, fa, fb = times[k, i - 1], times[k, i], row[i - 1] - v, row[i] - v
+        bad = ~((fa < 0.0) & (fb >= 0.0))
+        if bad.any():             # not bracketed by the samples (not monotone): the whole carry
+            c0, c1 = sw.carry_times()
+            a, b = np.where(bad, c0, a), np.where(bad, c1, b)
+            fa = np.where(bad, sw.position(a)[0] - v, fa)
+            fb = np.where(bad, sw.position(b)[0] - v, fb)
+        inner.append(v)
+        who.append(np.full(v.size, k))
+        lo.append(a)
+        hi.append(b)
+        flo.append(fa)
+        fhi.append(fb)
+    if inner:
+        who_v = np.concatenate(who)
+        stack = _stack(swings, who_v)
+        before, after = _crossing_times(stack, np.concatenate(inner), np.concatenate(lo),
+                                        np.concatenate(hi), np.concatenate(flo),
+                                        np.concatenate(fhi))
+        xc, zc = _stack(swings, np.concatenate([who_v, who_v])).position(
+            np.concatenate([before, after]))
+        owner = np.concatenate([owner, who_v, who_v])
+        x, z = np.concatenate([x, xc]), np.concatenate([z, zc])
+    return owner, x, z
 
 
 def swing_checks(doc, problem, path) -> dict[str, dict]:
@@ -144,18 +228,22 @@ def swing_checks(doc, problem, path) -> dict[str, dict]:
     terrain, need = problem.terrain, float(problem.robot.swing_clearance)
     swings = plan_swings(feet, contacts, [s.x for s in steps], terrain, path, need)
     clear, height = Worst(), Worst()
-    vx = np.asarray(terrain.vertices_x, float)
-    for sw in swings:
-        where = f"steps[{sw.foothold - 1}].to"
-        (xa, _), (xb, _) = sw.start, sw.end
-        inner = vx[(vx > xa) & (vx < xb)]
-        times = np.concatenate([np.linspace(sw.t0, sw.t1, SWING_SAMPLES),
-                                _crossing_times(sw, inner)])
-        x, z = sw.position(times)
+    if swings:
+        owner, x, z = _swing_samples(swings, np.asarray(terrain.vertices_x, float))
+        xa = np.array([sw.start[0] for sw in swings], float)[owner]
+        xb = np.array([sw.end[0] for sw in swings], float)[owner]
         between = (x > xa) & (x < xb)
-        if between.any():
-            margin = z[between] - np.asarray(terrain.height(x[between]), float) - need
-            clear.see(-float(margin.min()), where, "spec.robot.swing_clearance")
+        margin = np.full(x.shape, np.inf)
+        margin[between] = (z[between] - np.asarray(terrain.height(x[between]), float).reshape(-1)
+                           - need)
+        lowest = np.full(len(swings), np.inf)
+        np.minimum.at(lowest, owner, margin)
+        seen = np.zeros(len(swings), bool)
+        seen[owner[between]] = True
+    for k, sw in enumerate(swings):
+        where = f"steps[{sw.foothold - 1}].to"
+        if seen[k]:
+            clear.see(-float(lowest[k]), where, "spec.robot.swing_clearance")
         height.see(sw.lift - sw.headroom, where, "the CoM's height above the chord meanwhile")
     failing = [s for s in swings if not s.ok]
     note = {}
