@@ -36,32 +36,66 @@ CLEARANCE_TOL = 5e-4
 JOINT_TOL = 1e-12
 
 
-def _half_stance(path, foot, t_y, front: bool, joint_side: float):
-    """x, z, zdd [m, m, m/s^2] of the samples of one foot's stance before (``front``) or after
-    the apex over it.
+class _Half:
+    """The samples of one foot's stance before (``front``) or after the apex over it, and the
+    points where the path is read for them.
 
     d2z/dx2 jumps at a path joint, so the side matters there: the half-stance before the apex
     lies left of the foot, the one after it right of the foot (samples that round past the foot
     by an ulp are taken at the foot), and a sample on a joint (up to :data:`JOINT_TOL`: an
-    integration leg ends there, at an event) is taken on the piece
-    towards ``joint_side`` (-inf: the one before, +inf: the one after). A foot on a joint,
-    placed there up to rounding, leaves either side possible for the planner's nodes: the
-    check accepts the measure of either."""
-    _t, y = t_y
-    x, xd = np.asarray(y[0], float), np.asarray(y[1], float)
-    keep = x <= foot[0] + 1e-12 if front else x >= foot[0] - 1e-12
-    x, xd = x[keep], xd[keep]
-    at = np.minimum(x, foot[0]) if front else np.maximum(x, foot[0])
-    # a sample on a joint up to rounding (an integration leg ends there, at an event) is on it
-    joints = np.asarray(path.x_breaks, float)[1:-1]
-    if joints.size and at.size:
-        near = joints[np.argmin(np.abs(at[:, None] - joints[None, :]), axis=1)]
-        joint = np.abs(at - near) <= JOINT_TOL * np.maximum(1.0, np.abs(near))
-        at = np.where(joint, np.nextafter(near, joint_side), at)
-    g, dg, d2g = (np.asarray(v, float) for v in path.derivatives(at))
-    px, pz = float(foot[0]), float(foot[1])
-    xdd = (x - px) * (d2g * xd**2 + G) / (g - pz - (x - px) * dg)
-    return x, g, d2g * xd**2 + dg * xdd
+    integration leg ends there, at an event) is taken on the piece towards a joint side (-inf:
+    the one before, +inf: the one after). A foot on a joint, placed there up to rounding, leaves
+    either side possible for the planner's nodes: the check accepts the measure of either."""
+
+    def __init__(self, path, foot, t_y, front: bool) -> None:
+        _t, y = t_y
+        x, xd = np.asarray(y[0], float), np.asarray(y[1], float)
+        keep = x <= foot[0] + 1e-12 if front else x >= foot[0] - 1e-12
+        self.foot = foot
+        self.x, self.xd = x[keep], xd[keep]
+        self.at = np.minimum(self.x, foot[0]) if front else np.maximum(self.x, foot[0])
+        self.joint = np.zeros(self.at.shape, bool)
+        self.near = self.at
+        # a sample on a joint up to rounding (an integration leg ends there, at an event) is on it
+        joints = np.asarray(path.x_breaks, float)[1:-1]
+        if joints.size and self.at.size:
+            self.near = joints[np.argmin(np.abs(self.at[:, None] - joints[None, :]), axis=1)]
+            self.joint = (np.abs(self.at - self.near)
+                          <= JOINT_TOL * np.maximum(1.0, np.abs(self.near)))
+        self.sided = bool(self.joint.any())      # whether the joint side changes anything
+
+    def points(self, joint_side: float) -> np.ndarray:
+        """Where the path is read: on a joint, a rounding towards ``joint_side``."""
+        if not self.sided:
+            return self.at
+        return np.where(self.joint, np.nextafter(self.near, joint_side), self.at)
+
+    def state(self, g, dg, d2g):
+        """x, z, zdd [m, m, m/s^2] from the path's g, g', g'' at :meth:`points`."""
+        px, pz = float(self.foot[0]), float(self.foot[1])
+        x, xd = self.x, self.xd
+        xdd = (x - px) * (d2g * xd**2 + G) / (g - pz - (x - px) * dg)
+        return x, g, d2g * xd**2 + dg * xdd
+
+
+def _half_stances(path, halves: list[_Half]) -> list[tuple]:
+    """x, z, zdd [m, m, m/s^2] of every half on both joint sides (``(at -inf, at +inf)``, the
+    same twice for a half without a sample on a joint), the path read once for all of them."""
+    sides = (-np.inf, np.inf)
+    pieces = [[h.points(side) for side in (sides if h.sided else sides[:1])] for h in halves]
+    flat = [p for ps in pieces for p in ps]
+    if not flat:
+        return []
+    g, dg, d2g = (np.asarray(v, float) for v in path.derivatives(np.concatenate(flat)))
+    out, start = [], 0
+    for h, ps in zip(halves, pieces):
+        states = []
+        for p in ps:
+            cut = slice(start, start + p.size)
+            states.append(h.state(g[cut], dg[cut], d2g[cut]))
+            start += p.size
+        out.append((states[0], states[-1]))
+    return out
 
 
 def measure(path, foot, halves, terrain) -> tuple[float, float, float]:
@@ -80,13 +114,23 @@ def measure(path, foot, halves, terrain) -> tuple[float, float, float]:
         ratio = max(ratio, float(np.max(np.where(normal > 0, np.abs(tangential)
                                                  / np.where(normal > 0, normal, 1.0), np.inf))))
         clearance = min(clearance, float(np.min(z - np.asarray(terrain.height(x), float))))
-        for v in np.asarray(terrain.vertices_x, float):
-            # strictly between foot and CoM (a vertex within 1e-9 m of either is not under it)
-            under = ((v - px) * (x - v) > 0) & (abs(v - px) > 1e-9) & (np.abs(x - v) > 1e-9)
-            if under.any():
-                xu, zu = x[under], z[under]
-                leg = zu - (xu - v) * (zu - pz) / (xu - px)
-                clearance = min(clearance, float(np.min(leg)) - float(terrain.height(v)))
+        vx = np.asarray(terrain.vertices_x, float)
+        # the vertices strictly between foot and CoM at some sample (a vertex within 1e-9 m of
+        # either is not under it), each against every sample (samples x vertices)
+        lo, hi = min(px, float(x.min())), max(px, float(x.max()))
+        v = vx[(vx > lo) & (vx < hi) & (np.abs(vx - px) > 1e-9)]
+        if v.size:
+            xs, zs, vv = x[:, None], z[:, None], v[None, :]
+            under = ((vv - px) * (xs - vv) > 0) & (np.abs(xs - vv) > 1e-9)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                leg = zs - (xs - vv) * (zs - pz) / (xs - px)
+            hit = np.any(under, axis=0)
+            if hit.any():
+                lowest = np.min(np.where(under, leg, np.inf), axis=0)[hit]
+                heights = lowest - np.asarray(terrain.height(v[hit]), float).reshape(-1)
+                heights = heights[~np.isnan(heights)]
+                if heights.size:
+                    clearance = min(clearance, float(np.min(heights)))
     return ratio, normal_min, clearance
 
 
@@ -123,15 +167,21 @@ def contact_checks(doc, path, feet, samples, terrain) -> dict[str, dict]:
         return {"contact": check(None, None, enforced=False,
                                  note="no contact records to compare")}
     ratio_err, normal_err, clearance_err = Worst(), Worst(), Worst()
+    measured = [k for k, rec in enumerate(records)
+                if rec is not None and k in samples and k + 1 in samples]
+    halves = [h for k in measured for h in (_Half(path, feet[k], samples[k], False),
+                                             _Half(path, feet[k + 1], samples[k + 1], True))]
+    states = _half_stances(path, halves)
+    per_step = {k: (states[2 * i], states[2 * i + 1], halves[2 * i].sided or
+                    halves[2 * i + 1].sided) for i, k in enumerate(measured)}
     for k, (s, rec) in enumerate(zip(steps, records)):
         where = f"{s.where}.contact"
-        if rec is None or (k not in samples or k + 1 not in samples):
+        if k not in per_step:
             ratio_err.see(None, where if rec is None else f"{s.where}: no integrated stance")
             continue
-        sides = [measure(path, (feet[k], feet[k + 1]),
-                         (_half_stance(path, feet[k], samples[k], False, side),
-                          _half_stance(path, feet[k + 1], samples[k + 1], True, side)), terrain)
-                 for side in (-np.inf, np.inf)]
+        back, front, sided = per_step[k]
+        sides = [measure(path, (feet[k], feet[k + 1]), (back[i], front[i]), terrain)
+                 for i in ((0, 1) if sided else (0,))]
 
         def error(key: str, i: int, relative: bool) -> float:
             """The record's mismatch with the nearer of the two one-sided measures."""
