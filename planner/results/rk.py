@@ -262,12 +262,14 @@ def integrate(fun: Callable, t0: float, y0, t_end: float, rtol: float, atol,
         raise ValueError("integrate runs forward: t_end must exceed t0")
     count = 0
 
-    def f(tt: float, yy: np.ndarray) -> np.ndarray:
+    cap = math.inf if max_evaluations is None else max_evaluations
+
+    def f(tt: float, yy: np.ndarray):
         nonlocal count
-        if max_evaluations is not None and count >= max_evaluations:
+        if count >= cap:
             raise TooManyEvaluations(count)
         count += 1
-        return np.asarray(fun(tt, yy), float).reshape(n)
+        return fun(tt, yy)          # n numbers, stored in a row of K
 
     K = np.empty((STAGES, n))
     K[0] = f(t, y)
@@ -317,7 +319,8 @@ def integrate(fun: Callable, t0: float, y0, t_end: float, rtol: float, atol,
                 hits.append((tk, k))
         if hits:
             t_ev, event = min(hits)
-            y_ev = y_new.copy() if t_ev == t_new else _nested(r, (t_ev - t) / h, 1.0 - (t_ev - t) / h)
+            s_ev = (t_ev - t) / h
+            y_ev = y_new.copy() if t_ev == t_new else _nested(r, s_ev, 1.0 - s_ev)
             knots.append(t_ev)
             states.append(y_ev)
             olds.append(t)
@@ -359,7 +362,7 @@ def _first_step(f, t: float, y: np.ndarray, f0: np.ndarray, span: float, rtol: f
     dny = float(np.sum((y / sk) ** 2))
     h = 1e-6 if dnf <= 1e-10 or dny <= 1e-10 else 0.01 * math.sqrt(dny / dnf)
     h = min(h, span)
-    f1 = f(t + h, y + h * f0)
+    f1 = np.asarray(f(t + h, y + h * f0), float).reshape(f0.shape)
     der2 = math.sqrt(float(np.sum(((f1 - f0) / sk) ** 2))) / h
     der12 = max(abs(der2), math.sqrt(dnf))
     h1 = max(1e-6, h * 1e-3) if der12 <= 1e-15 else (0.01 / der12) ** (1.0 / ORDER)
@@ -379,34 +382,41 @@ def _crossed(g0: float, g1: float, direction: float) -> bool:
 
 def _locate(fun, r: np.ndarray, t: float, h: float, t_new: float, g0: float, g1: float) -> float:
     """The time in ``[t, t_new]`` where ``fun(tau, y(tau))`` (``y`` the step's dense output)
-    crosses zero, given its values ``g0``, ``g1`` at the ends of opposite sign (or one zero):
-    the Illinois variant of the secant method on a bracket, bisecting when it stalls, to a few
-    ulps of ``t``; the end of the bracket on the crossing's far side (where ``fun`` has the sign
-    of ``g1``, or is zero)."""
+    crosses zero, given its values ``g0``, ``g1`` at the ends of opposite sign (or one zero).
+
+    Regula falsi on the bracket with the Illinois rule (an end kept twice in a row has its value
+    halved), each new point at least a rounding of time inside the bracket (so that an end that
+    has reached the root is joined by the other) and a bisection where two steps did not halve
+    it, to a few ulps of ``t``; the end of the bracket on the crossing's far side (where ``fun``
+    has the sign of ``g1``, or is zero)."""
     if g1 == 0.0:
         return t_new
     if g0 == 0.0:
         return t
     a, b, fa, fb = t, t_new, g0, g1
-    side = 0
+    kept = 0                                   # +1: b kept last time, -1: a kept last time
+    widths = [math.inf, math.inf]
     for _ in range(200):
-        if b - a <= 4.0 * _EPS * max(abs(a), abs(b), 1e-300):
+        width = b - a
+        tol = 2.0 * _EPS * max(abs(a), abs(b))
+        if width <= 2.0 * tol:
             break
-        m = b - fb * (b - a) / (fb - fa)
-        if not a < m < b:
+        if width > 0.5 * widths[0]:
             m = 0.5 * (a + b)
+        else:
+            m = b - fb * width / (fb - fa)
+        widths = [widths[1], width]
+        m = min(max(m, a + tol), b - tol) if m == m else 0.5 * (a + b)
         s = (m - t) / h
         fm = float(fun(m, _nested(r, s, 1.0 - s)))
         if fm == 0.0:
             return m
-        if (fm > 0.0) == (fb > 0.0):          # the root is in [a, m]
-            b, fb = m, fm
-            if side == 1:
-                fa *= 0.5                      # Illinois: the stale end's value halved
-            side = 1
+        if (fm > 0.0) == (fb > 0.0):           # the root is in [a, m]
+            if kept == -1:
+                fa *= 0.5
+            b, fb, kept = m, fm, -1
         else:                                  # the root is in [m, b]
-            a, fa = m, fm
-            if side == -1:
+            if kept == 1:
                 fb *= 0.5
-            side = -1
+            a, fa, kept = m, fm, 1
     return b
