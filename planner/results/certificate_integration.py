@@ -24,6 +24,9 @@ _FD_STEP = 1e-3           # [s] largest step of the 5-point second differences
 _FD_MIN_INTERVAL = 1e-3   # [s] integrator steps shorter than this are not differenced
 _FD_MIN_LEG = 2e-4        # [s] shorter legs (a sliver before a path joint) are not differenced
 _FD_FRACTIONS = (0.25, 0.5, 0.75)  # where, inside each integrator step, residuals are taken
+#: The stances' samples (for the force, friction, leg and contact checks): every knot and every
+#: eighth of each integrator step between them (besides the residuals' centres).
+SAMPLES_PER_STEP = 8
 #: Round-off gain of the 5-point second difference: sum of |weights| / 12 = 64/12, times 2 for
 #: the value's own rounding and the interpolant's (the bound on round-off is this * eps * |f| / h^2).
 FD_ROUNDOFF_GAIN = 2.0 * 64.0 / 12.0
@@ -44,17 +47,62 @@ MEAN_LEG_EVALUATIONS = 2_000
 _TooManyEvaluations = TooManyEvaluations
 
 
+#: How far [-] beyond its ends (in its parameter s) a piece's cubic is continued.
+_BEYOND = 0.5
+
+
 class PieceGraph:
-    """g, g', g'' of one Hermite piece at scalar x, by a safeguarded Newton solve of X(s) = x."""
+    """g, g', g'' of one Hermite piece at scalar x, by a safeguarded Newton solve of X(s) = x.
+
+    Beyond the piece's ends (where the integrator's stages of a step that crosses a joint
+    look, before the event there ends the leg) its cubic is continued, by Newton's method from
+    the end, as far as :data:`_BEYOND` in s while X' > 0: the right-hand side stays smooth
+    through the joint, and so the dense output up to the event is as accurate as elsewhere.
+    Where the continuation does not hold, the graph stays at the end's values."""
 
     def __init__(self, coeffs: np.ndarray) -> None:
         (self.x0, self.x1, self.x2, self.x3), (self.z0, self.z1, self.z2, self.z3) = (
             [float(v) for v in coeffs[:, 0]], [float(v) for v in coeffs[:, 1]])
         self.s = 0.5
 
+    def _beyond(self, a0: float, a1: float, a2: float, a3: float, end: float) -> float:
+        """s with X(s) = x beyond the ``end`` (0 or 1) the x lies past, else ``end`` itself."""
+        s = self.s if (self.s - end) * (end - 0.5) > 0.0 else end
+        for _ in range(30):
+            f = a0 + s * (a1 + s * (a2 + s * a3))
+            df = a1 + s * (2.0 * a2 + 3.0 * s * a3)
+            if not df > 0.0:
+                return end
+            s_new = s - f / df
+            if not abs(s_new - end) <= _BEYOND or (s_new - end) * (end - 0.5) < 0.0:
+                return end
+            if abs(s_new - s) <= 1e-15:
+                return s_new
+            s = s_new
+        return end
+
     def __call__(self, x: float) -> tuple[float, float, float]:
         a0, a1, a2, a3 = self.x0 - x, self.x1, self.x2, self.x3
         lo, hi, s = 0.0, 1.0, self.s
+        if a0 > 0.0:                                # before the piece's start
+            s = self._beyond(a0, a1, a2, a3, 0.0)
+        elif a0 + a1 + a2 + a3 < 0.0:               # past its end
+            s = self._beyond(a0, a1, a2, a3, 1.0)
+        else:
+            s = self._inside(a0, a1, a2, a3, min(max(s, lo), hi))
+        self.s = s
+        xs = a1 + s * (2.0 * a2 + 3.0 * s * a3)
+        xss = 2.0 * a2 + 6.0 * s * a3
+        z = self.z0 + s * (self.z1 + s * (self.z2 + s * self.z3))
+        zs = self.z1 + s * (2.0 * self.z2 + 3.0 * s * self.z3)
+        zss = 2.0 * self.z2 + 6.0 * s * self.z3
+        return z, zs / xs, (zss * xs - zs * xss) / xs**3
+
+    @staticmethod
+    def _inside(a0: float, a1: float, a2: float, a3: float, s: float) -> float:
+        """s in [0, 1] with X(s) = x: Newton's method from ``s``, bisecting where a step leaves
+        the bracket."""
+        lo, hi = 0.0, 1.0
         for _ in range(100):
             f = a0 + s * (a1 + s * (a2 + s * a3))
             if f < 0.0:
@@ -66,16 +114,9 @@ class PieceGraph:
             if not lo <= s_new <= hi:
                 s_new = 0.5 * (lo + hi)
             if abs(s_new - s) <= 1e-15:
-                s = s_new
-                break
+                return s_new
             s = s_new
-        self.s = s
-        xs = a1 + s * (2.0 * a2 + 3.0 * s * a3)
-        xss = 2.0 * a2 + 6.0 * s * a3
-        z = self.z0 + s * (self.z1 + s * (self.z2 + s * self.z3))
-        zs = self.z1 + s * (2.0 * self.z2 + 3.0 * s * self.z3)
-        zss = 2.0 * self.z2 + 6.0 * s * self.z3
-        return z, zs / xs, (zss * xs - zs * xss) / xs**3
+        return s
 
 
 def second_difference(f: np.ndarray, h: np.ndarray) -> np.ndarray:
@@ -112,12 +153,38 @@ class Trajectory:
         self.t, self.y = 0.0, None        # y = (x, xd)
         self.evaluations = 0
         self.max_leg_evaluations = 0      # the most evaluations of one leg
-        self.residual = 0.0               # largest residual of eq. (5) [m/s^2]
-        self.roundoff = 0.0               # largest round-off bound of that residual [m/s^2]
-        self.residual_samples = 0
         self.failure = ""
         self.legs: list[Leg] = []
-        self.samples: list[tuple[int, np.ndarray, np.ndarray]] = []   # (stance, t, (x, xd))
+        self._residual = 0.0
+        self._roundoff = 0.0
+        self._residual_samples = 0
+        self._samples: list[tuple[int, np.ndarray, np.ndarray]] = []
+        self._pending: list[Leg] = []     # legs integrated, not yet measured
+
+    @property
+    def residual(self) -> float:
+        """Largest residual of eq. (5) [m/s^2] over the legs so far."""
+        self._measure_pending()
+        return self._residual
+
+    @property
+    def roundoff(self) -> float:
+        """Largest round-off bound of that residual [m/s^2]."""
+        self._measure_pending()
+        return self._roundoff
+
+    @property
+    def residual_samples(self) -> int:
+        """How many residuals were taken [-]."""
+        self._measure_pending()
+        return self._residual_samples
+
+    @property
+    def samples(self) -> list[tuple[int, np.ndarray, np.ndarray]]:
+        """Each leg's samples: (stance, t [s], (x, xd) [m, m/s]), at its knots, every
+        :data:`SAMPLES_PER_STEP`-th of each step between them and the residuals' centres."""
+        self._measure_pending()
+        return self._samples
 
     def _piece(self, xa: float, xb: float) -> int:
         k = int(np.searchsorted(self.breaks, 0.5 * (xa + xb), side="right") - 1)
@@ -143,7 +210,7 @@ class Trajectory:
                   + MEAN_LEG_EVALUATIONS * (len(self.legs) + 1))
 
         def rhs(_t, y):
-            u, xd = y
+            u, xd = y.tolist()      # Python floats: the graph's Newton solve is scalar
             g, dg, d2g = graph(px + u)
             return [xd, u * (d2g * xd * xd + G) / (g - pz - u * dg)]
 
@@ -171,46 +238,62 @@ class Trajectory:
         t_end = float(sol.t_event)
         leg = Leg(stance, px, pz, xa, xb, self.t, t_end, sol.sol, sol.t)
         self.legs.append(leg)
-        self._measure(leg)
+        self._pending.append(leg)
         y_end = sol.y_event
         self.t, self.y = t_end, np.array([y_end[0] + px, y_end[1]])
         return True
 
-    def _measure(self, leg: Leg) -> None:
+    def _measure_pending(self) -> None:
         """Residual of eq. (5) by numerical differentiation of the dense output; keep samples.
 
         ``u = x - p_x`` is differenced (the integrator's own variable); ``z = g(x)`` is evaluated
         at ``x = p_x + u`` and carries a round-off of about ``eps * |x| * |g'|``, amplified by
         ``FD_ROUNDOFF_GAIN / h^2`` in the second difference: that bound is kept in ``roundoff``.
+        Every leg integrated since the last call is measured, all in one evaluation of the path.
         """
-        ts = leg.knots
-        a, b = ts[:-1], ts[1:]
-        width = b - a
-        keep = width >= _FD_MIN_INTERVAL
-        if not np.any(keep):    # a short leg: difference it as one interval, if not too short
-            a, width = ts[:1], ts[-1:] - ts[:1]
-            keep = width >= _FD_MIN_LEG
-        a, width = a[keep], width[keep]
-        self.residual_samples += int(a.size * len(_FD_FRACTIONS))
+        legs, self._pending = self._pending, []
         frac = np.asarray(_FD_FRACTIONS)
-        centres = (a[:, None] + frac[None, :] * width[:, None]).ravel()
-        eps = np.finfo(float).eps
-        if centres.size:
+        offsets = np.arange(-2, 3)
+        rows_u, rows_h, rows_px, rows_pz = [], [], [], []
+        for leg in legs:
+            ts = leg.knots
+            a, b = ts[:-1], ts[1:]
+            width = b - a
+            keep = width >= _FD_MIN_INTERVAL
+            if not np.any(keep):    # a short leg: difference it as one interval, if not too short
+                a, width = ts[:1], ts[-1:] - ts[:1]
+                keep = width >= _FD_MIN_LEG
+            a, width = a[keep], width[keep]
+            self._residual_samples += int(a.size * len(frac))
+            centres = (a[:, None] + frac[None, :] * width[:, None]).ravel()
             h = np.repeat(np.minimum(_FD_STEP, width / 10.0), len(frac))
-            stencil = centres[:, None] + h[:, None] * np.arange(-2, 3)[None, :]
-            u = np.asarray(leg.sol(stencil.ravel()), float)[0].reshape(stencil.shape)
-            x = leg.px + u
-            g, dg, _ = self.path.derivatives(x.ravel())
-            z = np.asarray(g, float).reshape(x.shape)
-            slope = np.abs(np.asarray(dg, float).reshape(x.shape)[:, 2])
-            udd = second_difference(u, h)
-            zdd = second_difference(z, h)
-            ratio = np.abs(u[:, 2] / (z[:, 2] - leg.pz))
-            res = np.abs(udd - u[:, 2] * (zdd + G) / (z[:, 2] - leg.pz))
-            scale_u = np.max(np.abs(u), axis=1)
-            scale_z = np.max(np.abs(z), axis=1) + slope * np.abs(x[:, 2])   # z's, and x's via g'
-            bound = FD_ROUNDOFF_GAIN * eps * (scale_u + ratio * scale_z) / h**2
-            self.residual = max(self.residual, float(res.max()))
-            self.roundoff = max(self.roundoff, float(bound.max()))
-        t_all = np.concatenate([ts, centres])
-        self.samples.append((leg.stance, t_all, leg.state(t_all)))
+            stencil = centres[:, None] + h[:, None] * offsets[None, :]
+            inner = np.arange(1, SAMPLES_PER_STEP) / SAMPLES_PER_STEP
+            t_all = np.unique(np.concatenate(
+                [ts, (ts[:-1, None] + inner[None, :] * (ts[1:] - ts[:-1])[:, None]).ravel(),
+                 centres]))
+            y = np.asarray(leg.sol(np.concatenate([t_all, stencil.ravel()])), float)
+            n = t_all.size
+            self._samples.append((leg.stance, t_all, np.stack([y[0, :n] + leg.px, y[1, :n]])))
+            if centres.size:
+                rows_u.append(y[0, n:].reshape(stencil.shape))
+                rows_h.append(h)
+                rows_px.append(np.full(h.size, leg.px))
+                rows_pz.append(np.full(h.size, leg.pz))
+        if not rows_u:
+            return
+        u, h = np.concatenate(rows_u), np.concatenate(rows_h)
+        px, pz = np.concatenate(rows_px), np.concatenate(rows_pz)
+        x = px[:, None] + u
+        g, dg, _ = self.path.derivatives(x.ravel())
+        z = np.asarray(g, float).reshape(x.shape)
+        slope = np.abs(np.asarray(dg, float).reshape(x.shape)[:, 2])
+        udd = second_difference(u, h)
+        zdd = second_difference(z, h)
+        ratio = np.abs(u[:, 2] / (z[:, 2] - pz))
+        res = np.abs(udd - u[:, 2] * (zdd + G) / (z[:, 2] - pz))
+        scale_u = np.max(np.abs(u), axis=1)
+        scale_z = np.max(np.abs(z), axis=1) + slope * np.abs(x[:, 2])   # z's, and x's via g'
+        bound = FD_ROUNDOFF_GAIN * np.finfo(float).eps * (scale_u + ratio * scale_z) / h**2
+        self._residual = max(self._residual, float(res.max()))
+        self._roundoff = max(self._roundoff, float(bound.max()))
