@@ -38,7 +38,7 @@ from ..model.dynamics import G
 from ..model.limits import Candidates, Stance
 from ..spec.loader import load_problem
 from .certificate_checks import Worst, check, failure_lines, num, rounding, worst
-from .certificate_contact import contact_checks
+from .certificate_contact import JOINT_TOL, contact_checks
 from .certificate_document import (
     copy_checks,
     read_document,
@@ -46,7 +46,7 @@ from .certificate_document import (
     shape_checks,
     spec_checks,
 )
-from .certificate_energy import step_energy
+from .certificate_energy import step_energies
 from .certificate_integration import Trajectory
 from .certificate_schedule import schedule_checks, swing_checks
 
@@ -162,22 +162,52 @@ def foot_margin_check(fh: np.ndarray, terrain, robot, x_range, steps, scale: flo
                    max_slope=None if mu is None else float(mu))
 
 
-def _stance_state(path, foot, y):
-    """CoM height, lever, xd and zdd [m, m, m/s, m/s^2] at one stance's integrated samples."""
-    px, pz = float(foot[0]), float(foot[1])
-    x, xd = y[0], y[1]
-    g, dg, d2g = (np.asarray(v, float) for v in path.derivatives(x))
-    lever = g - pz - (x - px) * dg
-    xdd = (x - px) * (d2g * xd**2 + G) / lever
-    zdd = d2g * xd**2 + dg * xdd
-    return g, lever, xd, zdd
+def _path_points(path, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(sample index, point) of every place the path is read for samples at ``x`` [m]: each
+    sample once at its own x, and a sample on a path joint (up to
+    :data:`~planner.results.certificate_contact.JOINT_TOL`: an integration leg ends there, at an
+    event) twice, a rounding after the joint and a rounding before it. g'' jumps there, and a
+    stance that passes the joint meets both one-sided limits of the force."""
+    index = np.arange(x.size)
+    joints = np.asarray(path.x_breaks, float)[1:-1]
+    if not (joints.size and x.size):
+        return index, x
+    near = joints[np.argmin(np.abs(x[:, None] - joints[None, :]), axis=1)]
+    on = np.abs(x - near) <= JOINT_TOL * np.maximum(1.0, np.abs(near))
+    if not on.any():
+        return index, x
+    at = np.where(on, np.nextafter(near, np.inf), x)
+    return (np.concatenate([index, np.flatnonzero(on)]),
+            np.concatenate([at, np.nextafter(near[on], -np.inf)]))
 
 
-def _stance_report(path, foot, t, y, slope: float | None, mu: float | None) -> dict[str, float]:
-    """Force, friction use, leg length, lever and forward speed over one stance's samples."""
+def _stance_states(path, feet, samples) -> dict[int, tuple]:
+    """Per stance ``j`` of ``samples`` ({j: (t, (x, xd))}): (x, xd, g, lever, zdd) [m, m/s, m,
+    m, m/s^2] at its samples, those on a path joint on both sides of it (:func:`_path_points`);
+    the path read once for all stances."""
+    points = {j: _path_points(path, np.asarray(y[0], float)) for j, (_t, y) in samples.items()}
+    if not points:
+        return {}
+    g, dg, d2g = (np.asarray(v, float) for v in
+                  path.derivatives(np.concatenate([at for _i, at in points.values()])))
+    out, start = {}, 0
+    for j, (index, at) in points.items():
+        cut = slice(start, start + at.size)
+        start += at.size
+        y = samples[j][1]
+        x, xd = np.asarray(y[0], float)[index], np.asarray(y[1], float)[index]
+        px, pz = float(feet[j][0]), float(feet[j][1])
+        lever = g[cut] - pz - (x - px) * dg[cut]
+        xdd = (x - px) * (d2g[cut] * xd**2 + G) / lever
+        out[j] = (x, xd, g[cut], lever, d2g[cut] * xd**2 + dg[cut] * xdd)
+    return out
+
+
+def _stance_report(foot, t, state, slope: float | None, mu: float | None) -> dict[str, float]:
+    """Force, friction use, leg length, lever and forward speed over one stance's samples
+    (``state``: :func:`_stance_states`)."""
     px, pz = float(foot[0]), float(foot[1])
-    x = y[0]
-    g, lever, xd, zdd = _stance_state(path, foot, y)
+    x, xd, g, lever, zdd = state
     scale = (zdd + G) / (g - pz)
     fx, fz = scale * (x - px), scale * (g - pz)
     out = {"foot": [px, pz], "t": [float(t.min()), float(t.max())],
@@ -196,12 +226,13 @@ def _stance_report(path, foot, t, y, slope: float | None, mu: float | None) -> d
     return out
 
 
-def _extra_limit_checks(limits, path, feet, samples, terrain) -> dict[str, dict]:
+def _extra_limit_checks(limits, feet, states, terrain) -> dict[str, dict]:
     """Checks of the limits added to a problem's (``solve(..., limits=[...])``, a user's own or
     a built-in class given again) on the plan: the stance limits on the integrated samples of
     every stance (through their own formula, the one the planner used: the certificate has no
     independent copy of a user's limit), the candidate limits on every chosen foothold. Each is
-    ``limit:<class name>``, numbered ``#2``, ``#3``, ... when a class is given more than once."""
+    ``limit:<class name>``, numbered ``#2``, ``#3``, ... when a class is given more than once
+    (``states``: :func:`_stance_states`)."""
     checks = {}
     fh = np.array(feet, float)
     for lim in limits:
@@ -212,10 +243,9 @@ def _extra_limit_checks(limits, path, feet, samples, terrain) -> dict[str, dict]
             name = f"{base}#{count}"
         if lim.stance:
             worst = -math.inf
-            for j, (_t, y) in samples.items():
-                g, _lever, xd, zdd = _stance_state(path, feet[j], y)
+            for j, (x, xd, g, _lever, zdd) in states.items():
                 slope = 0.0 if terrain is None else float(terrain.slope(feet[j][0]))
-                st = Stance(y[0], g, float(feet[j][0]), float(feet[j][1]), xd**2, zdd, slope)
+                st = Stance(x, g, float(feet[j][0]), float(feet[j][1]), xd**2, zdd, slope)
                 worst = max(worst, float(np.max(lim.stance_excess(st, lim.values()))))
             checks[name] = _check(None if worst == -math.inf else worst, lim.tolerance)
         else:
@@ -362,8 +392,8 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
                for t in transitions]), TIME_TOL)
 
     # -- the strain energy of every step, the certificate's own ---------------------------------
-    energies = [step_energy(path, step_legs.get(j), float(feet[j][0]), float(feet[j + 1][0]))
-                for j in range(n)]
+    energies = step_energies(path, [(step_legs.get(j), float(feet[j][0]), float(feet[j + 1][0]))
+                                    for j in range(n)])
     s_scale = worst([abs(e) for e in energies if e is not None])
     cost_tol = ENERGY_RTOL * s_scale + ENERGY_ATOL
     strain = doc.cost_function in (None, "strain_energy")
@@ -382,8 +412,10 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
         t = np.concatenate([s[1] for s in traj.samples if s[0] == j])
         y = np.concatenate([s[2] for s in traj.samples if s[0] == j], axis=1)
         samples[j] = (t, y)
+    states = _stance_states(path, feet, samples)
+    for j, (t, _y) in samples.items():
         slope = None if terrain is None else float(terrain.slope(feet[j][0]))
-        stances.append(_stance_report(path, feet[j], t, y, slope, mu))
+        stances.append(_stance_report(feet[j], t, states[j], slope, mu))
     if stances:
         checks["forward_velocity"] = _check(min(s["min_xd"] for s in stances), 0.0, ">")
         checks["contact_lever"] = _check(min(s["min_lever"] for s in stances), 0.0, ">")
@@ -440,7 +472,7 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
     exact_costs = {j: e for j, e in enumerate(energies) if e is not None}
     checks.update(record_checks(doc, problem, scale, exact_costs,
                                 RECORD_COST_FACTOR * cost_tol if strain else None))
-    checks.update(_extra_limit_checks(limits or (), path, feet, samples, terrain))
+    checks.update(_extra_limit_checks(limits or (), feet, states, terrain))
     checks["document"] = _document_check(doc)
     if traj.failure:
         notes.append(traj.failure)

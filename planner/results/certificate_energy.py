@@ -26,24 +26,46 @@ _NODES, _WEIGHTS = L.leggauss(QUADRATURE_NODES)
 def step_energy(path, legs, x1: float, x2: float) -> float | None:
     """S [1/(m s^2)] of the step from the foot at ``x1`` to the foot at ``x2`` [m], from the
     integrated ``legs`` covering ``[x1, x2]`` (None when they do not cover it)."""
-    if not legs or not x2 > x1:
-        return None
-    covered = sum(leg.x1 - leg.x0 for leg in legs)
-    if abs(covered - (x2 - x1)) > 1e-9 * max(1.0, abs(x1), abs(x2)):
-        return None
-    mid, r = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
-    coeffs = np.zeros(FIT_DEGREE + 1)
-    for leg in legs:
-        knots = leg.knots
-        a, b = knots[:-1, None], knots[1:, None]
-        t = (0.5 * (a + b) + 0.5 * (b - a) * _NODES[None, :]).ravel()
-        w = (0.5 * (b - a) * _WEIGHTS[None, :]).ravel()
-        u, xd = np.asarray(leg.sol(t), float)
-        _, dg, _ = path.derivatives(leg.px + u)
-        tau = (u + (leg.px - mid)) / r                    # (x - mid) / r, without cancellation
+    return step_energies(path, [(legs, x1, x2)])[0]
+
+
+def step_energies(path, steps) -> list[float | None]:
+    """:func:`step_energy` of every ``(legs, x1, x2)`` in ``steps``, the path evaluated once
+    for all of them."""
+    out: list[float | None] = [None] * len(steps)
+    parts = []                    # (step, xd, dt-weights, tau, x) at each leg's nodes
+    for j, (legs, x1, x2) in enumerate(steps):
+        if not legs or not x2 > x1:
+            continue
+        covered = sum(leg.x1 - leg.x0 for leg in legs)
+        if abs(covered - (x2 - x1)) > 1e-9 * max(1.0, abs(x1), abs(x2)):
+            continue
+        mid, r = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
+        for leg in legs:
+            knots = leg.knots
+            a, b = knots[:-1, None], knots[1:, None]
+            t = (0.5 * (a + b) + 0.5 * (b - a) * _NODES[None, :]).ravel()
+            w = (0.5 * (b - a) * _WEIGHTS[None, :]).ravel()
+            u, xd = np.asarray(leg.sol(t), float)
+            tau = (u + (leg.px - mid)) / r                    # (x - mid) / r, without cancellation
+            parts.append((j, xd, w, tau, leg.px + u))
+    if not parts:
+        return out
+    _, dg, _ = path.derivatives(np.concatenate([p[4] for p in parts]))
+    dg = np.asarray(dg, float)
+    coeffs = {}
+    start = 0
+    for j, xd, w, tau, x in parts:
+        d = dg[start:start + x.size]
+        start += x.size
         basis = L.legvander(tau, FIT_DEGREE)              # P_k(tau), shape (m, 6)
-        coeffs += (np.asarray(dg, float) * xd * xd * w) @ basis   # int h P_k dx = int h P_k xd dt
-    coeffs *= (2.0 * np.arange(FIT_DEGREE + 1) + 1.0) / (2.0 * r)
-    d2 = L.legder(coeffs, 2)
-    antiderivative = L.legint(L.legmul(d2, d2))
-    return float((L.legval(1.0, antiderivative) - L.legval(-1.0, antiderivative)) / r**3)
+        c = coeffs.setdefault(j, np.zeros(FIT_DEGREE + 1))
+        c += (d * xd * xd * w) @ basis                    # int h P_k dx = int h P_k xd dt
+    for j, c in coeffs.items():
+        _, x1, x2 = steps[j]
+        r = 0.5 * (x2 - x1)
+        c = c * (2.0 * np.arange(FIT_DEGREE + 1) + 1.0) / (2.0 * r)
+        d2 = L.legder(c, 2)
+        antiderivative = L.legint(L.legmul(d2, d2))
+        out[j] = float((L.legval(1.0, antiderivative) - L.legval(-1.0, antiderivative)) / r**3)
+    return out
