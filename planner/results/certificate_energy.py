@@ -51,16 +51,14 @@ def step_energies(path, steps) -> list[float | None]:
             parts.append((j, xd, w, tau, leg.px + u))
     if not parts:
         return out
-    _, dg, _ = path.derivatives(np.concatenate([p[4] for p in parts]))
-    dg = np.asarray(dg, float)
-    coeffs = {}
-    start = 0
-    for j, xd, w, tau, x in parts:
-        d = dg[start:start + x.size]
-        start += x.size
-        basis = L.legvander(tau, FIT_DEGREE)              # P_k(tau), shape (m, 6)
-        c = coeffs.setdefault(j, np.zeros(FIT_DEGREE + 1))
-        c += (d * xd * xd * w) @ basis                    # int h P_k dx = int h P_k xd dt
+    step, xd, w, tau, x = (np.concatenate([np.broadcast_to(p[k], p[4].shape) for p in parts])
+                           for k in range(5))
+    _, dg, _ = path.derivatives(x)
+    basis = L.legvander(tau, FIT_DEGREE)                  # P_k(tau), shape (m, 6)
+    sums = np.zeros((len(steps), FIT_DEGREE + 1))
+    # int h P_k dx = int h P_k xd dt, h = g'(x) xd: summed over each step's nodes
+    np.add.at(sums, step.astype(int), (np.asarray(dg, float) * xd * xd * w)[:, None] * basis)
+    coeffs = {j: sums[j] for j in dict.fromkeys(int(p[0]) for p in parts)}
     for j, c in coeffs.items():
         _, x1, x2 = steps[j]
         r = 0.5 * (x2 - x1)
