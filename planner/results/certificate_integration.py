@@ -210,7 +210,7 @@ class Trajectory:
                   + MEAN_LEG_EVALUATIONS * (len(self.legs) + 1))
 
         def rhs(_t, y):
-            u, xd = y.tolist()      # Python floats: the graph's Newton solve is scalar
+            u, xd = y               # Python floats (the integrator's): the graph is scalar
             g, dg, d2g = graph(px + u)
             return [xd, u * (d2g * xd * xd + G) / (g - pz - u * dg)]
 

@@ -160,8 +160,17 @@ D = np.stack([_vector(row) for row in _D_ROWS])
 ORDER = 8
 DENSE_ORDER = 7
 
-_A_STEP = [A[i, :i].copy() for i in range(STAGES)]   # row i's coefficients on stages < i
-_B12, _E5_12, _E3_12 = B[:12].copy(), E5[:12].copy(), E3[:12].copy()
+
+
+def _sparse(row: np.ndarray) -> tuple[tuple[int, float], ...]:
+    return tuple((j, float(v)) for j, v in enumerate(row) if v != 0.0)
+
+
+# The tableau's nonzero entries, as plain floats: the stages are computed component by component
+# in Python (fast for the small systems the certificate integrates, 2 components).
+_ROWS = [_sparse(A[i, :i]) for i in range(STAGES)]
+_B_ROW, _E5_ROW, _E3_ROW = _sparse(B[:12]), _sparse(E5[:12]), _sparse(E3[:12])
+_D_SPARSE = [_sparse(row) for row in D]
 _SAFETY = 0.9
 _MIN_FACTOR, _MAX_FACTOR = 1.0 / 3.0, 6.0
 _EPS = float(np.finfo(float).eps)
@@ -245,37 +254,51 @@ def integrate(fun: Callable, t0: float, y0, t_end: float, rtol: float, atol,
     Parameters
     ----------
     fun
-        The right-hand side: ``fun(t, y)`` (``y`` a float array of shape (n,)) returns n numbers.
+        The right-hand side: ``fun(t, y)`` (``y`` a list of n floats) returns n numbers.
     rtol, atol
         Relative and absolute tolerances; ``atol`` a number or one per component.
     events
         Terminal :class:`Event` s; the first one crossed ends the integration.
     max_evaluations
         Raise :class:`TooManyEvaluations` instead of evaluating ``fun`` more often than this.
+
+    The stages are computed in plain Python floats, component by component: the integrator is
+    meant for small systems (the certificate's has two components).
     """
-    y = np.array(y0, float).reshape(-1)
-    n = y.size
-    atol_v = np.broadcast_to(np.asarray(atol, float), (n,)).copy()
+    y = [float(v) for v in np.asarray(y0, float).reshape(-1)]
+    n = len(y)
+    comps = range(n)
+    atol_v = [float(v) for v in np.broadcast_to(np.asarray(atol, float), (n,))]
     t = float(t0)
     t_end = float(t_end)
     if not t_end > t:
         raise ValueError("integrate runs forward: t_end must exceed t0")
+    cap = math.inf if max_evaluations is None else max_evaluations
     count = 0
 
-    cap = math.inf if max_evaluations is None else max_evaluations
-
-    def f(tt: float, yy: np.ndarray):
+    def f(tt: float, yy: list[float]) -> list[float]:
         nonlocal count
         if count >= cap:
             raise TooManyEvaluations(count)
         count += 1
-        return fun(tt, yy)          # n numbers, stored in a row of K
+        return [float(v) for v in fun(tt, yy)]
 
-    K = np.empty((STAGES, n))
+    def combine(row, scale: float, base=None) -> list[float]:
+        """base + scale * sum_j a_j k_j over ``row``'s (j, a_j), component by component."""
+        acc = [0.0] * n
+        for jj, a in row:
+            kj = K[jj]
+            for c in comps:
+                acc[c] += a * kj[c]
+        if base is None:
+            return [scale * v for v in acc]
+        return [b + scale * v for b, v in zip(base, acc)]
+
+    K: list[list[float]] = [[0.0] * n for _ in range(STAGES)]
     K[0] = f(t, y)
     h = _first_step(f, t, y, K[0], t_end - t, rtol, atol_v)
     g_old = [float(ev.fun(t, y)) for ev in events]
-    knots, states, olds, steps, pieces = [t], [y.copy()], [], [], []
+    knots, states, olds, steps, pieces = [t], [y], [], [], []
     rejected, last_rejected = 0, False
     status, message, event, t_ev, y_ev = "end", "", None, None, None
     while t < t_end:
@@ -287,11 +310,14 @@ def integrate(fun: Callable, t0: float, y0, t_end: float, rtol: float, atol,
         if last:
             h = t_end - t
         for i in range(1, 12):
-            K[i] = f(t + C[i] * h, y + h * (_A_STEP[i] @ K[:i]))
-        y_new = y + h * (_B12 @ K[:12])
-        sk = atol_v + rtol * np.maximum(np.abs(y), np.abs(y_new))
-        e5 = float(np.sum(((_E5_12 @ K[:12]) / sk) ** 2))
-        e3 = float(np.sum(((_E3_12 @ K[:12]) / sk) ** 2))
+            K[i] = f(t + C[i] * h, combine(_ROWS[i], h, y))
+        y_new = combine(_B_ROW, h, y)
+        d5, d3 = combine(_E5_ROW, 1.0), combine(_E3_ROW, 1.0)
+        e5 = e3 = 0.0
+        for c in comps:
+            sk = atol_v[c] + rtol * max(abs(y[c]), abs(y_new[c]))
+            e5 += (d5[c] / sk) ** 2
+            e3 += (d3[c] / sk) ** 2
         deno = e5 + 0.01 * e3
         err = 0.0 if deno == 0.0 else h * e5 / math.sqrt(n * deno)   # NaN: rejected
         if not err <= 1.0:                       # rejected (also a NaN estimate)
@@ -303,36 +329,29 @@ def integrate(fun: Callable, t0: float, y0, t_end: float, rtol: float, atol,
         t_new = t_end if last else t + h
         K[12] = f(t_new, y_new)
         for i in range(13, STAGES):
-            K[i] = f(t + C[i] * h, y + h * (_A_STEP[i] @ K[:i]))
-        r = np.empty((8, n))
-        r[0] = y
-        r[1] = y_new - y
-        r[2] = h * K[0] - r[1]
-        r[3] = r[1] - h * K[12] - r[2]
-        r[4:] = h * (D @ K)
+            K[i] = f(t + C[i] * h, combine(_ROWS[i], h, y))
+        r1 = [b - a for a, b in zip(y, y_new)]
+        r2 = [h * k - d for k, d in zip(K[0], r1)]
+        r3 = [d - h * k - e for d, k, e in zip(r1, K[12], r2)]
+        r = [y, r1, r2, r3] + [combine(row, h) for row in _D_SPARSE]
         # events: the first one crossed in its direction during this step
         g_new = [float(ev.fun(t_new, y_new)) for ev in events]
         hits = []
         for k, ev in enumerate(events):
             if _crossed(g_old[k], g_new[k], ev.direction):
-                tk = _locate(ev.fun, r, t, h, t_new, g_old[k], g_new[k])
-                hits.append((tk, k))
-        if hits:
-            t_ev, event = min(hits)
-            s_ev = (t_ev - t) / h
-            y_ev = y_new.copy() if t_ev == t_new else _nested(r, s_ev, 1.0 - s_ev)
-            knots.append(t_ev)
-            states.append(y_ev)
-            olds.append(t)
-            steps.append(h)
-            pieces.append(r)
-            status = "event"
-            break
-        knots.append(t_new)
-        states.append(y_new.copy())
+                hits.append((_locate(ev.fun, r, t, h, t_new, g_old[k], g_new[k]), k))
         olds.append(t)
         steps.append(h)
         pieces.append(r)
+        if hits:
+            t_ev, event = min(hits)
+            y_ev = y_new if t_ev == t_new else _nested_point(r, (t_ev - t) / h)
+            knots.append(t_ev)
+            states.append(y_ev)
+            status = "event"
+            break
+        knots.append(t_new)
+        states.append(y_new)
         factor = _SAFETY * err ** (-1.0 / ORDER) if err > 0.0 else _MAX_FACTOR
         factor = min(_MAX_FACTOR, max(_MIN_FACTOR, factor))
         if last_rejected:
@@ -343,27 +362,33 @@ def integrate(fun: Callable, t0: float, y0, t_end: float, rtol: float, atol,
         g_old = g_new
     if not pieces:      # nothing accepted: a constant piece at the start
         olds, steps = [float(t0)], [1.0]
-        r = np.zeros((8, n))
-        r[0] = states[0]
-        pieces = [r]
-    sol = DenseOutput(np.array(knots), np.array(olds), np.array(steps), np.array(pieces))
-    return Solution(np.array(knots), np.array(states), sol, status, event, t_ev,
-                    None if y_ev is None else np.asarray(y_ev, float), count, len(knots) - 1,
-                    rejected, message)
+        pieces = [[states[0]] + [[0.0] * n] * 7]
+    sol = DenseOutput(np.array(knots), np.array(olds), np.array(steps),
+                      np.array(pieces, float).reshape(len(pieces), 8, n))
+    return Solution(np.array(knots), np.array(states, float).reshape(len(states), n), sol,
+                    status, event, t_ev, None if y_ev is None else np.array(y_ev, float),
+                    count, len(knots) - 1, rejected, message)
 
 
-def _first_step(f, t: float, y: np.ndarray, f0: np.ndarray, span: float, rtol: float,
-                atol: np.ndarray) -> float:
+def _nested_point(r: list[list[float]], s: float) -> list[float]:
+    """The dense output's nested form at one theta, ``r`` = (r_1 .. r_8) as lists."""
+    s1 = 1.0 - s
+    return [r0 + s * (v1 + s1 * (v2 + s * (v3 + s1 * (v4 + s * (v5 + s1 * (v6 + s * v7))))))
+            for r0, v1, v2, v3, v4, v5, v6, v7 in zip(*r)]
+
+
+def _first_step(f, t: float, y: list[float], f0: list[float], span: float, rtol: float,
+                atol: list[float]) -> float:
     """The first step [s] from the scale of ``y`` and ``f`` and the change of ``f`` over one
     explicit Euler step (one evaluation): ``(0.01 / max(|f'|, |f|))^(1/8)`` in the tolerances'
     norm, at most 100 times the Euler step and the whole span."""
-    sk = atol + rtol * np.abs(y)
-    dnf = float(np.sum((f0 / sk) ** 2))
-    dny = float(np.sum((y / sk) ** 2))
+    sk = [a + rtol * abs(v) for a, v in zip(atol, y)]
+    dnf = sum((v / w) ** 2 for v, w in zip(f0, sk))
+    dny = sum((v / w) ** 2 for v, w in zip(y, sk))
     h = 1e-6 if dnf <= 1e-10 or dny <= 1e-10 else 0.01 * math.sqrt(dny / dnf)
     h = min(h, span)
-    f1 = np.asarray(f(t + h, y + h * f0), float).reshape(f0.shape)
-    der2 = math.sqrt(float(np.sum(((f1 - f0) / sk) ** 2))) / h
+    f1 = f(t + h, [v + h * d for v, d in zip(y, f0)])
+    der2 = math.sqrt(sum(((b - a) / w) ** 2 for a, b, w in zip(f0, f1, sk))) / h
     der12 = max(abs(der2), math.sqrt(dnf))
     h1 = max(1e-6, h * 1e-3) if der12 <= 1e-15 else (0.01 / der12) ** (1.0 / ORDER)
     return min(100.0 * h, h1, span)
@@ -407,8 +432,7 @@ def _locate(fun, r: np.ndarray, t: float, h: float, t_new: float, g0: float, g1:
             m = b - fb * width / (fb - fa)
         widths = [widths[1], width]
         m = min(max(m, a + tol), b - tol) if m == m else 0.5 * (a + b)
-        s = (m - t) / h
-        fm = float(fun(m, _nested(r, s, 1.0 - s)))
+        fm = float(fun(m, _nested_point(r, (m - t) / h)))
         if fm == 0.0:
             return m
         if (fm > 0.0) == (fb > 0.0):           # the root is in [a, m]
