@@ -108,7 +108,7 @@ class ComPath:
             dfx = cubic.first(*cx, s)
             moved = fx != 0
             rising = dfx > 0
-            step = np.where(rising & moved, fx / np.where(rising, dfx, 1.0), 0.0)
+            step = np.divide(fx, dfx, out=np.zeros_like(s), where=rising & moved)
             # a rounding-level root beyond the piece's end stays on it
             s_new = np.minimum(np.maximum(s - step, 0.0), 1.0)
             bad = (s_new < lo) | (s_new > hi) | ((dfx <= 0) & moved)

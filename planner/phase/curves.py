@@ -313,6 +313,13 @@ def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: in
 
 def propagate_together(path: ComPath, parts, nodes: int = 20, subdivide: int = 1,
                        grade: int | None = None) -> list[PhaseCurves]:
+    """:func:`propagate_sigma` of each part, together where they may be (see
+    :func:`propagate_joined`)."""
+    return propagate_joined(path, parts, nodes, subdivide, grade)[1]
+
+
+def propagate_joined(path: ComPath, parts, nodes: int = 20, subdivide: int = 1,
+                     grade: int | None = None) -> tuple[PhaseCurves | None, list[PhaseCurves]]:
     """:func:`propagate_sigma` of each part ``(foot (B, 2), v_apex, sigma_from, sigma_to)``,
     in one batch where that gives each part its own numbers, bit for bit, else one call per
     part.
@@ -321,6 +328,9 @@ def propagate_together(path: ComPath, parts, nodes: int = 20, subdivide: int = 1
     (the pieces the batch meets) and the grading. Parts that agree on both, each with at least
     two panel rows (a product of one row rounds differently), are propagated together; the
     landscape's two stance batches (back foot to the transition, front foot to it) mostly do.
+
+    Returns the joined batch (the parts' rows in order; None when they were propagated apart)
+    and the parts' curves (row slices of the joined batch when there is one).
     """
     pan = panel(nodes)
     rows = []
@@ -341,8 +351,8 @@ def propagate_together(path: ComPath, parts, nodes: int = 20, subdivide: int = 1
         joined = _propagate_sigma(path, *(np.concatenate(a) for a in zip(*rows)), pan,
                                   subdivide, grades[0])
         ends = np.cumsum([0] + [len(r[0]) for r in rows])
-        return [joined.take(slice(a, b)) for a, b in zip(ends[:-1], ends[1:])]
-    return [_propagate_sigma(path, *r, pan, subdivide, g) for r, g in zip(rows, grades)]
+        return joined, [joined.take(slice(a, b)) for a, b in zip(ends[:-1], ends[1:])]
+    return None, [_propagate_sigma(path, *r, pan, subdivide, g) for r, g in zip(rows, grades)]
 
 
 def batched(a, shape: tuple[int, ...]) -> np.ndarray:

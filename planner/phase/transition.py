@@ -167,12 +167,13 @@ def step_transitions(path: ComPath, back, front, v_back, v_front,
     up = both[:, 1:] & both[:, :-1] & (d[:, :-1] < 0) & (d[:, 1:] >= 0)
     has = up.any(axis=1)
     k = np.argmax(up, axis=1) + 1
-    reason[(reason == OK) & ~has] = NO_TRANSITION
-    # Which curve failed first explains a missing transition better, if any did.
-    phase_fail = np.where(c1.reason != OK, c1.reason, c2.reason)
-    reason = np.where((reason == NO_TRANSITION) & (phase_fail != OK), phase_fail, reason)
+    if not has.all():     # (where every pair meets, no reason or node index changes here)
+        reason[(reason == OK) & ~has] = NO_TRANSITION
+        # Which curve failed first explains a missing transition better, if any did.
+        phase_fail = np.where(c1.reason != OK, c1.reason, c2.reason)
+        reason = np.where((reason == NO_TRANSITION) & (phase_fail != OK), phase_fail, reason)
+        k = np.where(has, k, 1)
     rows = np.arange(len(front))
-    k = np.where(has, k, 1)
     sig = _refine(c1, c2, d, k, rows)
     if method == "polyfit":
         sig = _polyfit_sigma(path, c1, c2, sig, back, front)
@@ -205,8 +206,8 @@ def _refine(c1: PhaseCurves, c2: PhaseCurves, d, k, rows) -> np.ndarray:
     P, n = c1.panel_shape
     B = d.shape[0]
     pan = panel(n)
-    same = (k - 1) // n == k // n
     j = k // n
+    same = (k - 1) // n == j
     vals = nan_to_num(d.reshape(B, P, n)[rows, j])
     sig_panel = c1.sigma.reshape(B, P, n)[rows, j]
     start, end = sig_panel[:, 0], sig_panel[:, -1]

@@ -15,7 +15,7 @@ import numpy as np
 from ..geometry.path import ComPath
 from ..model.limits import Candidates, Stance, StepLimit
 from ..model.reasons import FIRST_USER_CODE, Reason, ReasonInfo, describe
-from ..phase.curves import PhaseCurves, batched, phase_curve, propagate_together
+from ..phase.curves import PhaseCurves, batched, phase_curve, propagate_joined
 from ..phase.transition import Transitions, step_transitions
 from .model import StepModel
 
@@ -148,7 +148,7 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
     # The rows whose stance curves are computed: all, or the ones still feasible.
     rows = slice(None) if curves else np.flatnonzero(reason == OK)
     cost = np.full(B, np.nan)
-    c1 = c2 = None
+    c1 = c2 = joined = None
     if curves or rows.size:
         backs_r, feet_r, sub = backs[rows], feet[rows], reason[rows]
         # The stance curves end at the transition (the energy's quadrature splits there); an
@@ -156,21 +156,29 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         if model.phase == "exact":   # the σ of the feet and of the transition are known already
             sig_b, sig_f = tr.sigma_back[rows], tr.sigma_front[rows]
             sig_tp = np.where(sub == OK, tr.sigma[rows], 0.5 * (sig_b + sig_f))
-            c1, c2 = propagate_together(path, [(backs_r, v_back[rows], sig_b, sig_tp),
-                                               (feet_r, v_front[rows], sig_f, sig_tp)], **opts)
+            joined, (c1, c2) = propagate_joined(path, [(backs_r, v_back[rows], sig_b, sig_tp),
+                                                       (feet_r, v_front[rows], sig_f, sig_tp)],
+                                                **opts)
         else:
             x_tp = np.where(sub == OK, tr.x[rows], 0.5 * (backs_r[:, 0] + feet_r[:, 0]))
             c1 = phase_curve(path, backs_r, v_back[rows], x_tp, method=model.phase, **opts)
             c2 = phase_curve(path, feet_r, v_front[rows], x_tp, method=model.phase, **opts)
         cost_r = model.cost.evaluate(c1, c2, backs_r[:, 0], feet_r[:, 0])
-        stances = (stance(c1, slopes_back[rows]),
-                   stance(c2, slopes_front[rows]))
+        # A stance limit bounds every node of both stances: of their joined batch at once
+        # where they were propagated together (the same nodes, back rows then front rows).
+        if joined is not None:
+            stances = [(stance(joined, np.concatenate([slopes_back[rows], slopes_front[rows]])),
+                        joined.valid)]
+        else:
+            stances = [(stance(c1, slopes_back[rows]), c1.valid),
+                       (stance(c2, slopes_front[rows]), c2.valid)]
         for lim, code in stance_limits:
             values = lim.values()
             bad = np.zeros(len(feet_r), bool)
-            for st, c in zip(stances, (c1, c2)):
-                excess = np.broadcast_to(lim.stance_excess(st, values), c.x.shape)
-                bad |= np.max(np.where(c.valid, excess, -np.inf), axis=1) > 0
+            for st, valid in stances:
+                excess = np.broadcast_to(lim.stance_excess(st, values), valid.shape)
+                worst = np.max(np.where(valid, excess, -np.inf), axis=1) > 0
+                bad |= worst if joined is None else worst[:len(bad)] | worst[len(bad):]
             sub[(sub == OK) & bad] = code
         bad_curve = ~(c1.valid.all(axis=1) & c2.valid.all(axis=1))
         first = np.where(c1.reason != OK, c1.reason, c2.reason)
