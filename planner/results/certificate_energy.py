@@ -5,15 +5,18 @@ vertical phase ``h = zd = g'(x) xd`` is sampled along the integrated trajectory 
 foot's stance from the apex over it to the transition, the front foot's from the transition to
 the apex over it), its Legendre coefficients of degree <= 5 on ``[p1x, p2x]`` are integrated in
 *time* (``dx = xd dt``) by Gauss-Legendre quadrature on every step the integrator took, and
-``S = int q''(x)^2 dx`` is integrated exactly from the Legendre series with numpy's polynomial
-algebra (no fixed matrix). The planner integrates in x with Clenshaw-Curtis panels and the
-matrix M of eq. (10); both converge to the same number, the L2 fit's energy.
+``S = int q''(x)^2 dx`` is integrated exactly from the Legendre series (its second derivative
+by numpy's Legendre algebra, its square by the polynomials' orthogonality, ``int P_k^2 = 2 / (2k
++ 1)`` on [-1, 1]: no fixed matrix). The planner integrates in x with Clenshaw-Curtis panels and
+the matrix M of eq. (10); both converge to the same number, the L2 fit's energy.
 """
 
 from __future__ import annotations
 
 import numpy as np
 from numpy.polynomial import legendre as L
+
+from .rk import evaluate_many
 
 #: Degree of the L2 fit of the vertical phase (the paper's, eq. 10).
 FIT_DEGREE = 5
@@ -30,40 +33,49 @@ def step_energy(path, legs, x1: float, x2: float) -> float | None:
 
 
 def step_energies(path, steps) -> list[float | None]:
-    """:func:`step_energy` of every ``(legs, x1, x2)`` in ``steps``, the path evaluated once
-    for all of them."""
+    """:func:`step_energy` of every ``(legs, x1, x2)`` in ``steps``, the dense outputs and the
+    path evaluated once for all of them."""
     out: list[float | None] = [None] * len(steps)
-    parts = []                    # (step, xd, dt-weights, tau, x) at each leg's nodes
-    for j, (legs, x1, x2) in enumerate(steps):
-        if not legs or not x2 > x1:
+    legs, owner, mids, halves = [], [], [], []
+    for j, (step_legs, x1, x2) in enumerate(steps):
+        if not step_legs or not x2 > x1:
             continue
-        covered = sum(leg.x1 - leg.x0 for leg in legs)
+        covered = sum(leg.x1 - leg.x0 for leg in step_legs)
         if abs(covered - (x2 - x1)) > 1e-9 * max(1.0, abs(x1), abs(x2)):
             continue
-        mid, r = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
-        for leg in legs:
-            knots = leg.knots
-            a, b = knots[:-1, None], knots[1:, None]
-            t = (0.5 * (a + b) + 0.5 * (b - a) * _NODES[None, :]).ravel()
-            w = (0.5 * (b - a) * _WEIGHTS[None, :]).ravel()
-            u, xd = np.asarray(leg.sol(t), float)
-            tau = (u + (leg.px - mid)) / r                    # (x - mid) / r, without cancellation
-            parts.append((j, xd, w, tau, leg.px + u))
-    if not parts:
+        for leg in step_legs:
+            legs.append(leg)
+            owner.append(j)
+            mids.append(0.5 * (x1 + x2))
+            halves.append(0.5 * (x2 - x1))
+    if not legs:
         return out
-    step, xd, w, tau, x = (np.concatenate([np.broadcast_to(p[k], p[4].shape) for p in parts])
-                           for k in range(5))
-    _, dg, _ = path.derivatives(x)
+    # the Gauss nodes of every integrator step of every leg
+    nodes = []
+    for leg in legs:
+        a, b = leg.knots[:-1, None], leg.knots[1:, None]
+        nodes.append(((0.5 * (a + b) + 0.5 * (b - a) * _NODES[None, :]).ravel(),
+                      (0.5 * (b - a) * _WEIGHTS[None, :]).ravel()))
+    per_node = np.repeat(np.arange(len(legs)), [t.size for t, _w in nodes])
+    u, xd = np.concatenate(evaluate_many([leg.sol for leg in legs], [t for t, _w in nodes]),
+                           axis=1)
+    w = np.concatenate([w for _t, w in nodes])
+    px = np.array([leg.px for leg in legs])[per_node]
+    mid, r = np.array(mids)[per_node], np.array(halves)[per_node]
+    _, dg, _ = path.derivatives(px + u)
+    tau = (u + (px - mid)) / r                            # (x - mid) / r, without cancellation
     basis = L.legvander(tau, FIT_DEGREE)                  # P_k(tau), shape (m, 6)
     sums = np.zeros((len(steps), FIT_DEGREE + 1))
     # int h P_k dx = int h P_k xd dt, h = g'(x) xd: summed over each step's nodes
-    np.add.at(sums, step.astype(int), (np.asarray(dg, float) * xd * xd * w)[:, None] * basis)
-    coeffs = {j: sums[j] for j in dict.fromkeys(int(p[0]) for p in parts)}
-    for j, c in coeffs.items():
-        _, x1, x2 = steps[j]
-        r = 0.5 * (x2 - x1)
-        c = c * (2.0 * np.arange(FIT_DEGREE + 1) + 1.0) / (2.0 * r)
-        d2 = L.legder(c, 2)
-        antiderivative = L.legint(L.legmul(d2, d2))
-        out[j] = float((L.legval(1.0, antiderivative) - L.legval(-1.0, antiderivative)) / r**3)
+    np.add.at(sums, np.array(owner)[per_node],
+              (np.asarray(dg, float) * xd * xd * w)[:, None] * basis)
+    done = sorted(set(owner))
+    r = np.array([0.5 * (steps[j][2] - steps[j][1]) for j in done])
+    k = np.arange(FIT_DEGREE + 1)
+    coeffs = sums[done] * (2.0 * k + 1.0) / (2.0 * r[:, None])
+    # S = int q''(x)^2 dx = r^-3 int_{-1}^{1} (sum_k d_k P_k)^2 dtau = r^-3 sum_k d_k^2 2 / (2k + 1)
+    d2 = L.legder(coeffs, 2, axis=1)
+    energy = np.sum(d2**2 * (2.0 / (2.0 * k[:-2] + 1.0)), axis=1) / r**3
+    for j, e in zip(done, energy):
+        out[j] = float(e)
     return out

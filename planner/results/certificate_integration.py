@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.dynamics import G
-from .rk import DenseOutput, Event, TooManyEvaluations, integrate
+from .rk import DenseOutput, Event, TooManyEvaluations, evaluate_many, integrate
 
 #: [m] the length the position's relative tolerance refers to: u = x - p_x is held to
 #: atol + rtol * (1 m + |u|), as x itself would be near the origin, wherever the problem lies.
@@ -254,7 +254,8 @@ class Trajectory:
         legs, self._pending = self._pending, []
         frac = np.asarray(_FD_FRACTIONS)
         offsets = np.arange(-2, 3)
-        rows_u, rows_h, rows_px, rows_pz = [], [], [], []
+        inner = np.arange(1, SAMPLES_PER_STEP) / SAMPLES_PER_STEP
+        times, stencils, steps = [], [], []
         for leg in legs:
             ts = leg.knots
             a, b = ts[:-1], ts[1:]
@@ -267,16 +268,19 @@ class Trajectory:
             self._residual_samples += int(a.size * len(frac))
             centres = (a[:, None] + frac[None, :] * width[:, None]).ravel()
             h = np.repeat(np.minimum(_FD_STEP, width / 10.0), len(frac))
-            stencil = centres[:, None] + h[:, None] * offsets[None, :]
-            inner = np.arange(1, SAMPLES_PER_STEP) / SAMPLES_PER_STEP
-            t_all = np.unique(np.concatenate(
+            stencils.append(centres[:, None] + h[:, None] * offsets[None, :])
+            steps.append(h)
+            times.append(np.unique(np.concatenate(
                 [ts, (ts[:-1, None] + inner[None, :] * (ts[1:] - ts[:-1])[:, None]).ravel(),
-                 centres]))
-            y = np.asarray(leg.sol(np.concatenate([t_all, stencil.ravel()])), float)
-            n = t_all.size
-            self._samples.append((leg.stance, t_all, np.stack([y[0, :n] + leg.px, y[1, :n]])))
-            if centres.size:
-                rows_u.append(y[0, n:].reshape(stencil.shape))
+                 centres])))
+        values = evaluate_many([leg.sol for leg in legs] * 2,
+                               times + [st.ravel() for st in stencils])
+        rows_u, rows_h, rows_px, rows_pz = [], [], [], []
+        for leg, t_all, y, st, h, ys in zip(legs, times, values, stencils, steps,
+                                            values[len(legs):]):
+            self._samples.append((leg.stance, t_all, np.stack([y[0] + leg.px, y[1]])))
+            if st.size:
+                rows_u.append(ys[0].reshape(st.shape))
                 rows_h.append(h)
                 rows_px.append(np.full(h.size, leg.px))
                 rows_pz.append(np.full(h.size, leg.pz))

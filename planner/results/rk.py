@@ -40,7 +40,8 @@ from typing import Callable, Sequence
 
 import numpy as np
 
-__all__ = ["DenseOutput", "Event", "Solution", "TooManyEvaluations", "integrate"]
+__all__ = ["DenseOutput", "Event", "Solution", "TooManyEvaluations", "evaluate_many",
+           "integrate"]
 
 _SQRT6 = math.sqrt(6.0)
 
@@ -215,6 +216,27 @@ class DenseOutput:
         r = self.coeffs[k]
         y = _nested(r, s, 1.0 - s)
         return y.T.reshape(y.shape[1:] + t.shape)
+
+
+def evaluate_many(outputs: Sequence[DenseOutput], times: Sequence[np.ndarray]) -> list[np.ndarray]:
+    """``[outputs[i](times[i]) for i ...]`` (1-D times), the polynomials evaluated in one go."""
+    pieces, t_all = [], []
+    offset = 0
+    for o, t in zip(outputs, times):
+        t = np.asarray(t, float).reshape(-1)
+        k = np.clip(np.searchsorted(o.knots, t, side="right") - 1, 0, len(o.t_old) - 1)
+        pieces.append(k + offset)
+        t_all.append(t)
+        offset += len(o.t_old)
+    if not outputs:
+        return []
+    k = np.concatenate(pieces)
+    t_old = np.concatenate([o.t_old for o in outputs])
+    h = np.concatenate([o.h for o in outputs])
+    coeffs = np.concatenate([o.coeffs for o in outputs])
+    s = ((np.concatenate(t_all) - t_old[k]) / h[k])[:, None]
+    y = _nested(coeffs[k], s, 1.0 - s).T
+    return np.split(y, np.cumsum([t.size for t in t_all])[:-1], axis=1)
 
 
 def _nested(r: np.ndarray, s, s1):
