@@ -125,6 +125,8 @@ class Document:
 
     def items(self, values, where: str, kinds, null: bool = False) -> None:
         """Every element of the list ``values`` one of ``kinds`` (``null``: or None)."""
+        if _plainly_of_kind(values, kinds, null):
+            return
         for i, v in enumerate(values):
             if not ((v is None and null) or _is_kind(v, kinds)):
                 self.missing.append(f"{where}[{i}]")
@@ -280,6 +282,19 @@ PLANNED_PATH_KEYS = ("family_length", "nlp_length", "method_used", "nlp_status",
 def planned_path(com: dict) -> bool:
     """Whether ``com_path`` reports a planned path (any of :data:`PLANNED_PATH_KEYS`)."""
     return isinstance(com, dict) and any(k in com for k in PLANNED_PATH_KEYS)
+
+
+def _plainly_of_kind(values, kinds, null: bool) -> bool:
+    """A quick sufficient test of :meth:`Document.items` on a whole list: every element a
+    finite Python float (``float`` in ``kinds``) or an int within 2**53 (``int`` in ``kinds``),
+    or None where ``null``. False means only "look at each element"."""
+    kinds = kinds if isinstance(kinds, tuple) else (kinds,)
+    present = [v for v in values if v is not None] if null else values
+    if float in kinds and all(type(v) is float for v in present):
+        return all(map(math.isfinite, present))
+    if int in kinds and all(type(v) is int for v in present):
+        return all(-2**53 <= v <= 2**53 for v in present)
+    return False
 
 
 def _is_kind(value, kinds) -> bool:
