@@ -97,11 +97,13 @@ def cumulative(values: np.ndarray, widths: np.ndarray, pan: Panel) -> np.ndarray
     The integral from the start of the first panel to every node, shape (..., P, n).
     """
     n = values.shape[-1]
-    local = 0.5 * widths[..., None] * row_products(values.reshape(-1, n), pan.Q.T).reshape(
-        values.shape)
+    # (in place on the fresh product: the same numbers as 0.5 w * (Q f) + offsets)
+    local = row_products(values.reshape(-1, n), pan.Q.T).reshape(values.shape)
+    local *= 0.5 * widths[..., None]
     totals = local[..., -1]
     offsets = np.cumsum(totals, axis=-1) - totals
-    return local + offsets[..., None]
+    local += offsets[..., None]
+    return local
 
 
 def interpolate(values: np.ndarray, t: np.ndarray, pan: Panel) -> np.ndarray:
