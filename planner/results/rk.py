@@ -20,11 +20,14 @@ step's first stage) plus 3 for the dense output, a rejected one 11, the start 2 
 and one Euler step, to choose the first step from the scale of ``f`` and its change).
 
 The dense output on each step is a polynomial of degree 7 in ``theta = (t - t_old) / h``,
-built from the step's stages and three more (``c = 0.1, 0.2, 7/9``): exact at both ends, of
-order 7 in between, and continuous from step to step. A terminal event ``g(t, y)`` that changes
-sign across an accepted step in its direction is located on that polynomial (a safeguarded
-secant iteration to a few ulps of ``t``); the integration then ends there, the step's knot moved
-back to the event.
+built from the step's stages and three more (``c = 0.1, 0.2, 7/9``): ``y`` and ``h f`` at both
+ends, of order 7 in between, and so continuous (with its derivative) from step to step. A
+terminal event ``g(t, y)`` that changes sign across an accepted step in its direction is located
+on that polynomial (regula falsi on the bracket with the Illinois rule, to a few ulps of ``t``);
+the integration then ends there, the step's knot moved back to the event.
+
+The stages are computed in plain Python floats, component by component: the integrator is
+meant for small systems (the certificate's has two components).
 
 The coefficients below are the method's published ones (the ``c``, ``a`` and ``b`` of the pair,
 the error estimators' ``b - bhat`` and ``bhh``, the dense output's), written as a tableau;
@@ -190,7 +193,7 @@ class Event:
     """A terminal event: the integration ends where ``fun(t, y)`` crosses zero in
     ``direction`` (+1 upward, -1 downward, 0 either way)."""
 
-    fun: Callable[[float, np.ndarray], float]
+    fun: Callable[[float, Sequence[float]], float]      # (t, y as n floats) -> a number
     direction: float = 0.0
 
 
