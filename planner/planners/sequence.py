@@ -271,7 +271,7 @@ class SequencePlanner(Planner):
     def _solve(self, ctx: Context, start, scale: float) -> tuple[SequenceSolution | None, str]:
         """Ipopt's answer from ``start`` (footholds, transitions, velocities), or None and why
         it could not run."""
-        from ..step.sequence_nlp import sequence_nlp, setup_windows   # casadi: this NLP only
+        from ..step.sequence_nlp import fixed_within, sequence_nlp, setup_windows  # casadi
         setup = sequence_setup(ctx, *start, scale)
         if setup is None:
             return None, "a foothold stands on no terrain piece"
@@ -281,7 +281,8 @@ class SequencePlanner(Planner):
         try:
             pieces = tuple(int(q) for q in setup_windows(ctx.path, setup)[3])
             nlp = sequence_nlp(pieces, model.nodes, model.nlp_limits, model.cost, int(max_iter),
-                               tuple(sorted(self.ipopt_options.items())))
+                               tuple(sorted(self.ipopt_options.items())),
+                               not fixed_within(setup))
         except NoSymbolicForm as exc:
             return None, str(exc)
         ctx.timings["nlp_sequence_build"] = (ctx.timings.get("nlp_sequence_build", 0.0)

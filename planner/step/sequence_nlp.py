@@ -158,7 +158,8 @@ def _limit_symbols(limits: tuple[Limit, ...]):
     return lim_par, values
 
 
-#: The decision variables a step sees, in the order of its ``z`` input.
+#: The decision variables a step sees, in the order of its ``z`` input (the first three only
+#: where the apex velocities are given: they are then the last two numbers of ``par``).
 STEP_VARIABLES = ("u_back", "u_front", "u_tp", "v_back", "v_front")
 
 
@@ -167,7 +168,9 @@ class StepFunctions:
     """One step of the sequence as CasADi Functions of ``z`` (:data:`STEP_VARIABLES`: the
     window coordinates of the back foot, the front foot and the transition, and the two apex
     velocities [m/s]) and ``par`` (the window's path coefficients (8 P), the two terrain lines
-    (back slope, intercept, front slope, intercept) and the limits' numbers).
+    (back slope, intercept, front slope, intercept) and the limits' numbers). With fixed
+    velocities ``z`` holds the three coordinates and ``par`` ends with the two velocities: the
+    derivatives then have three columns, not five (the same functions of the coordinates).
 
     ``rows`` are the step's constraint rows: the residual ``w_back - w_front`` at the
     transition, the step length [m], then the margins (>= 0 where the step is feasible: the
@@ -190,13 +193,20 @@ class StepFunctions:
     def n_par(self) -> int:
         return self.value.size1_in(1)
 
+    @property
+    def n_z(self) -> int:
+        return self.value.size1_in(0)
+
 
 @per_thread_cache(maxsize=16)
-def step_functions(pieces: int, nodes: int, cost: StepCost,
-                   limits: tuple[Limit, ...]) -> StepFunctions:
-    """The Functions of one step (built once per structure and thread)."""
-    z = ca.SX.sym("z", len(STEP_VARIABLES))
-    ub, uf, ut, vb, vf = (z[i] for i in range(len(STEP_VARIABLES)))
+def step_functions(pieces: int, nodes: int, cost: StepCost, limits: tuple[Limit, ...],
+                   free_velocities: bool = True) -> StepFunctions:
+    """The Functions of one step (built once per structure and thread); with
+    ``free_velocities`` False the two velocities are parameters (the last of ``par``)."""
+    z = ca.SX.sym("z", len(STEP_VARIABLES) if free_velocities else 3)
+    speeds = z[3:5] if free_velocities else ca.SX.sym("v", 2)
+    ub, uf, ut = (z[i] for i in range(3))
+    vb, vf = speeds[0], speeds[1]
     coeffs = ca.SX.sym("coeffs", 8 * pieces)
     lines = ca.SX.sym("lines", 4)
     lim_par, lim_values = _limit_symbols(limits)
@@ -230,7 +240,7 @@ def step_functions(pieces: int, nodes: int, cost: StepCost,
         if not lim.stance:
             margins.extend(-e for e in lim.step_excess(xb, xf, xt, vals))
     rows = ca.vertcat(back.w_end - front.w_end, xf - xb, *margins)
-    par = ca.vertcat(coeffs, lines, lim_par)
+    par = ca.vertcat(coeffs, lines, lim_par, *([] if free_velocities else [speeds]))
     lam_f = ca.SX.sym("lam_f")
     lam = ca.SX.sym("lam_rows", rows.numel())
     hess = ca.triu(ca.hessian(lam_f * value + ca.dot(lam, rows), z)[0])
@@ -277,35 +287,45 @@ class SequenceNLP:
         The step cost; it must have a symbolic form.
     max_iter, ipopt_options
         Ipopt's iteration limit and further options over :data:`SEQUENCE_IPOPT`.
+    free_velocities
+        False where every apex velocity is given (equal bounds, within the |dv| bound): they
+        are then parameters, not variables (the same NLP, Ipopt removes fixed variables
+        anyway, with three-column step derivatives instead of five).
 
     Variables ``x``: the footholds' path coordinates (N), the transitions' (N), the apex
-    velocities (N+1, F0's first). Constraints ``g``: every step's rows (see
-    :class:`StepFunctions`) in step order, then ``v[k+1] - v[k]`` (N). The steps are grouped by
-    window size, one mapped Function call per group, and Ipopt gets the exact derivatives
-    assembled from the steps' own (each step's Hessian is 5x5).
+    velocities (N+1, F0's first; parameters after the windows' coefficients when not free).
+    Constraints ``g``: every step's rows (see :class:`StepFunctions`) in step order, then
+    ``v[k+1] - v[k]`` (N, with free velocities). The steps are grouped by window size, one
+    mapped Function call per group, and Ipopt gets the exact derivatives assembled from the
+    steps' own (each step's Hessian is 5x5, or 3x3).
     """
 
     def __init__(self, pieces: tuple[int, ...], nodes: int = 20,
                  limits: tuple[Limit, ...] = (), cost: StepCost | None = None,
-                 max_iter: int = 200, ipopt_options: dict | None = None):
+                 max_iter: int = 200, ipopt_options: dict | None = None,
+                 free_velocities: bool = True):
         self.pieces = tuple(int(p) for p in pieces)
         self.N = N = len(self.pieces)
         self.nodes = int(nodes)
         self.limits = tuple(limits)
         self.cost_model = StrainEnergy() if cost is None else cost
-        fns = {P: step_functions(P, self.nodes, self.cost_model, self.limits)
+        self.free_velocities = free = bool(free_velocities)
+        fns = {P: step_functions(P, self.nodes, self.cost_model, self.limits, free)
                for P in sorted(set(self.pieces))}
         self.n_lim = sum(len(lim.values()) for lim in self.limits)
-        n_x = 3 * N + 1
+        nz = len(STEP_VARIABLES) if free else 3
+        n_x = 3 * N + 1 if free else 2 * N
         # rows of every step, in step order, then the velocity changes
         self.row_offset = np.cumsum([0] + [fns[P].n_rows for P in self.pieces])
         n_step_rows = int(self.row_offset[-1])
-        n_g = n_step_rows + N
+        n_g = n_step_rows + (N if free else 0)
         # parameters: sigma0, scale, k0 (N), lines (2 (N+1)), limits, then each step's window
+        # (then the velocities, when given)
         self.coeff_offset = 2 + N + 2 * (N + 1) + self.n_lim + np.cumsum(
             [0] + [8 * P for P in self.pieces])
         x = ca.MX.sym("x", n_x)
-        p = ca.MX.sym("p", int(self.coeff_offset[-1]))
+        v_off = int(self.coeff_offset[-1])
+        p = ca.MX.sym("p", v_off + (0 if free else N + 1))
         lam_f = ca.MX.sym("lam_f")
         lam_g = ca.MX.sym("lam_g", n_g)
         sigma0, scale = p[0], p[1]
@@ -323,13 +343,16 @@ class SequenceNLP:
             steps = [k for k, q in enumerate(self.pieces) if q == P]
             n = len(steps)
             self._cost_order += steps
-            index = np.array([self._step_index(k) for k in steps])      # (n, 5) into xe
-            z = ca.reshape(xe[index.ravel().tolist()], 5, n) - ca.vertcat(
-                ca.repmat(k0[steps].T, 3, 1), ca.DM.zeros(2, n))
+            index = np.array([self._step_index(k)[:nz] for k in steps])   # (n, nz) into xe
+            z = ca.reshape(xe[index.ravel().tolist()], nz, n) - ca.vertcat(
+                ca.repmat(k0[steps].T, 3, 1), ca.DM.zeros(nz - 3, n))
+            speeds = [] if free else [p[[v_off + k for k in steps]].T,
+                                      p[[v_off + k + 1 for k in steps]].T]
             par = ca.vertcat(
                 ca.horzcat(*[p[int(self.coeff_offset[k]):int(self.coeff_offset[k + 1])]
                              for k in steps]),
-                lines[:, steps], lines[:, [k + 1 for k in steps]], ca.repmat(lim, 1, n))
+                lines[:, steps], lines[:, [k + 1 for k in steps]], ca.repmat(lim, 1, n),
+                *speeds)
             value, rows = fn.value.map(n)(z, par)
             cost_parts.append(value)
             for j, k in enumerate(steps):
@@ -338,16 +361,16 @@ class SequenceNLP:
             _, grad = fn.grad.map(n)(z, par)
             grad_src.append(ca.vec(grad))
             for j in range(n):
-                for i in range(5):
+                for i in range(nz):
                     if index[j, i] > 0:
-                        grad_entries.append((index[j, i] - 1, 0, n_grad + 5 * j + i))
-            n_grad += 5 * n
+                        grad_entries.append((index[j, i] - 1, 0, n_grad + nz * j + i))
+            n_grad += nz * n
             _, jac = fn.jac.map(n)(z, par)
             jac_src.append(_nonzeros(jac))
             sp = fn.jac.sparsity_out(1)
             col_rows = _column_rows(sp)
             for j, k in enumerate(steps):
-                for c in range(5):
+                for c in range(nz):
                     for r in col_rows[c]:
                         if index[j, c] > 0:
                             jac_entries.append((int(self.row_offset[k]) + r, index[j, c] - 1,
@@ -360,21 +383,23 @@ class SequenceNLP:
             sp = fn.hess.sparsity_out(0)
             col_rows = _column_rows(sp)
             for j in range(n):
-                for c in range(5):
+                for c in range(nz):
                     for r in col_rows[c]:
                         a, b = index[j, r] - 1, index[j, c] - 1
                         if a >= 0 and b >= 0:
                             hess_entries.append((min(a, b), max(a, b), n_hess))
                         n_hess += 1
-        v = x[2 * N:]
-        dv = v[1:] - v[:-1]
         f = scale * sum(ca.sum2(c) for c in cost_parts)
-        g = ca.vertcat(*row_blocks, dv)
-        for k in range(N):     # d(v[k+1] - v[k]) / dv: constants
-            jac_entries.append((n_step_rows + k, 2 * N + k + 1, n_jac))
-            jac_entries.append((n_step_rows + k, 2 * N + k, n_jac + 1))
-            n_jac += 2
-        jac_src.append(ca.DM([1.0, -1.0] * N))
+        if free:
+            v = x[2 * N:]
+            g = ca.vertcat(*row_blocks, v[1:] - v[:-1])
+            for k in range(N):     # d(v[k+1] - v[k]) / dv: constants
+                jac_entries.append((n_step_rows + k, 2 * N + k + 1, n_jac))
+                jac_entries.append((n_step_rows + k, 2 * N + k, n_jac + 1))
+                n_jac += 2
+            jac_src.append(ca.DM([1.0, -1.0] * N))
+        else:
+            g = ca.vertcat(*row_blocks)
         grad_f = scale * _assembled(n_x, 1, grad_entries, ca.vertcat(*grad_src))
         jac_g = _assembled(n_g, n_x, jac_entries, ca.vertcat(*jac_src))
         hess_l = _assembled(n_x, n_x, hess_entries, ca.vertcat(*hess_src))
@@ -405,13 +430,14 @@ class SequenceNLP:
 
     def parameters(self, path: ComPath, setup: SequenceSetup, sigma0: float,
                    k0: np.ndarray) -> np.ndarray:
-        """The parameter vector of one solve."""
+        """The parameter vector of one solve (the given velocities last, when not free)."""
         coeffs = [window_coefficients(path, int(k), P) for k, P in zip(k0, self.pieces)]
         first_line = (setup.first_slope, float(setup.first[1]) - setup.first_slope
                       * float(setup.first[0]))
         lines = np.concatenate([np.asarray(first_line, float), np.ravel(setup.lines)])
+        speeds = [] if self.free_velocities else [np.asarray(setup.v_bounds, float)[:, 0]]
         return np.concatenate([[sigma0, setup.objective_scale], np.asarray(k0, float), lines,
-                               self.limit_values(), *coeffs])
+                               self.limit_values(), *coeffs, *speeds])
 
     def step_costs(self, x: np.ndarray, p: np.ndarray) -> np.ndarray:
         """The NLP's cost of every step (N,), in step order, at ``x``."""
@@ -438,31 +464,46 @@ class SequenceNLP:
         tp_lo, tp_hi = back_lo, sb[:, 1]
         warm_tp = np.clip(sig[N:], tp_lo, tp_hi)
         vb = np.asarray(setup.v_bounds, float)
+        free = self.free_velocities
+        if not free and not fixed_within(setup):
+            raise ValueError("the velocities are not all given within the |dv| bound: this "
+                             "NLP needs them free")
         warm_v = np.clip(np.asarray(setup.warm_v, float), vb[:, 0], vb[:, 1])
-        lbx = np.concatenate([sb[:, 0], tp_lo, vb[:, 0]])
-        ubx = np.concatenate([sb[:, 1], tp_hi, vb[:, 1]])
+        speeds = (lambda a: [a]) if free else (lambda a: [])
+        lbx = np.concatenate([sb[:, 0], tp_lo, *speeds(vb[:, 0])])
+        ubx = np.concatenate([sb[:, 1], tp_hi, *speeds(vb[:, 1])])
         l_min, l_max = (float(v) for v in setup.step_length)
         dv = np.inf if setup.max_dv is None else float(setup.max_dv)
         # The step window and |dv| are kept exactly (a chain of footholds on piece ends at the
         # longest step would make any tightened window infeasible): :func:`repair` then moves
         # the answer back inside by the rounding Ipopt leaves.
-        lbg, ubg = np.empty(self.n_step_rows + N), np.empty(self.n_step_rows + N)
+        n_g = self.n_step_rows + (N if free else 0)
+        lbg, ubg = np.empty(n_g), np.empty(n_g)
         for a, b in zip(self.row_offset[:-1], self.row_offset[1:]):
             lbg[a:b], ubg[a:b] = CONSTRAINT_MARGIN, np.inf
             lbg[a], ubg[a] = 0.0, 0.0
             lbg[a + 1], ubg[a + 1] = l_min, l_max
         lbg[self.n_step_rows:], ubg[self.n_step_rows:] = -dv, dv
-        sol = self.solver(x0=np.concatenate([warm_sigma, warm_tp, warm_v]), p=p, lbx=lbx,
-                          ubx=ubx, lbg=lbg, ubg=ubg)
+        sol = self.solver(x0=np.concatenate([warm_sigma, warm_tp, *speeds(warm_v)]), p=p,
+                          lbx=lbx, ubx=ubx, lbg=lbg, ubg=ubg)
         stats = self.solver.stats()
         xopt = np.clip(np.array(sol["x"]).ravel(), lbx, ubx)
         cost = self.step_costs(xopt, p)
-        feet_x, v = repair(setup, _path_x(path, xopt[:N]), xopt[2 * N:])
+        feet_x, v = repair(setup, _path_x(path, xopt[:N]), xopt[2 * N:] if free else vb[:, 0])
         lines = np.asarray(setup.lines, float)
         feet = np.column_stack([feet_x, lines[:, 0] * feet_x + lines[:, 1]])
         return SequenceSolution(feet, _path_x(path, xopt[N:2 * N]), v, cost,
                                 str(stats["return_status"]), bool(stats["success"]),
                                 int(stats["iter_count"]), time.perf_counter() - started)
+
+
+def fixed_within(setup: SequenceSetup) -> bool:
+    """Whether every apex velocity of ``setup`` is given (equal bounds) and the |dv| bound
+    holds between them: the NLP then takes them as parameters (``free_velocities`` False)."""
+    vb = np.asarray(setup.v_bounds, float)
+    if not np.array_equal(vb[:, 0], vb[:, 1]):
+        return False
+    return setup.max_dv is None or bool(np.all(np.abs(np.diff(vb[:, 0])) <= setup.max_dv))
 
 
 def repair(setup: SequenceSetup, feet_x: np.ndarray, v: np.ndarray):
@@ -497,7 +538,10 @@ def _path_x(path: ComPath, sigma: np.ndarray) -> np.ndarray:
 @per_thread_cache(maxsize=8)
 def sequence_nlp(pieces: tuple[int, ...], nodes: int, limits: tuple[Limit, ...],
                  cost: StepCost, max_iter: int,
-                 ipopt_options: tuple[tuple[str, object], ...] = ()) -> SequenceNLP:
-    """The whole-sequence NLP of a structure (each step's window size, nodes, limits, cost),
-    built once per thread (CasADi solvers are not thread-safe)."""
-    return SequenceNLP(pieces, nodes, limits, cost, max_iter, dict(ipopt_options))
+                 ipopt_options: tuple[tuple[str, object], ...] = (),
+                 free_velocities: bool = True) -> SequenceNLP:
+    """The whole-sequence NLP of a structure (each step's window size, nodes, limits, cost,
+    whether the velocities are free), built once per thread (CasADi solvers are not
+    thread-safe)."""
+    return SequenceNLP(pieces, nodes, limits, cost, max_iter, dict(ipopt_options),
+                       free_velocities)

@@ -16,6 +16,7 @@ from planner.spec.shipped import PROBLEMS_DIR
 from planner.step.sequence_nlp import (
     SequenceNLP,
     SequenceSetup,
+    fixed_within,
     repair,
     setup_windows,
     tighten_bounds,
@@ -266,3 +267,62 @@ def test_window_landscapes_are_each_steps_own():
         np.testing.assert_array_equal(land.z, feet[:, 1])
         np.testing.assert_array_equal(land.reason, one.reason)
         np.testing.assert_allclose(land.cost, one.cost, rtol=1e-12, atol=1e-15)
+
+
+def _bump_setup(problem, dp, feet, tps, v, v_bounds, max_dv):
+    path = bump_path().path
+    terrain = search_terrain(problem, path)
+    lines = np.array([[terrain.slope(x), terrain.height(x) - terrain.slope(x) * x] for x in feet])
+    return SequenceSetup(dp.first_foot, float(terrain.slope(dp.first_foot[0])), lines,
+                         np.column_stack([feet - 0.02, feet + 0.02]), v_bounds, max_dv,
+                         (0.15, 0.35), feet, tps, v, 0.5)
+
+
+def test_given_velocities_are_parameters_with_the_same_derivatives():
+    """With every apex velocity given, the NLP's variables are the footholds and transitions:
+    its assembled derivatives equal CasADi's own, and those of the NLP with the velocities as
+    variables fixed by equal bounds."""
+    problem, dp, _ = plans("BUMP")
+    path = bump_path().path
+    model = step_model(problem)
+    rng = np.random.default_rng(5)
+    feet, tps, v = _near_dp(dp, rng)
+    n = len(feet)
+    setup = _bump_setup(problem, dp, feet, tps, v, np.column_stack([v, v]), None)
+    assert fixed_within(setup)
+    assert not fixed_within(replace(setup, max_dv=1e-3))
+    assert not fixed_within(replace(setup, v_bounds=np.tile([0.8, 1.2], (n + 1, 1))))
+    sigma0, _, k0, pieces = setup_windows(path, setup)
+    pieces = tuple(int(q) for q in pieces)
+    fixed = SequenceNLP(pieces, model.nodes, model.nlp_limits, model.cost,
+                        free_velocities=False)
+    free = SequenceNLP(pieces, model.nodes, model.nlp_limits, model.cost)
+    p, p_free = fixed.parameters(path, setup, sigma0, k0), free.parameters(path, setup, sigma0, k0)
+    idx, s = path.locate(np.concatenate([feet, tps]))
+    x0 = idx + s
+    x = ca.MX.sym("x", len(x0))
+    lam_g = ca.MX.sym("lam_g", fixed.n_step_rows)
+    lam_f = ca.MX.sym("lam_f")
+    costs, g = fixed.evaluate(x, p)
+    f = 0.5 * ca.sum1(costs)
+    lam = rng.normal(size=lam_g.numel())
+    refs = (ca.Function("r", [x], [ca.gradient(f, x)])(x0),
+            ca.Function("r", [x], [ca.jacobian(g, x)])(x0),
+            ca.Function("r", [x, lam_f, lam_g],
+                        [ca.triu(ca.hessian(lam_f * f + ca.dot(lam_g, g), x)[0])])(x0, 0.7, lam))
+    xv = np.concatenate([x0, v])
+    lam_free = np.concatenate([lam, np.zeros(n)])
+    m = 2 * n
+    others = (np.array(free.grad_f(xv, p_free)[1])[:m],
+              np.array(ca.densify(free.jac_g(xv, p_free)[1]))[:fixed.n_step_rows, :m],
+              np.array(ca.densify(free.hess_lag(xv, p_free, 0.7, lam_free)))[:m, :m])
+    mine = (fixed.grad_f(x0, p)[1], fixed.jac_g(x0, p)[1], fixed.hess_lag(x0, p, 0.7, lam))
+    for a, ref, other in zip(mine, refs, others):
+        a, ref = np.array(ca.densify(a)), np.array(ca.densify(ref))
+        assert np.allclose(a, ref, rtol=1e-9, atol=1e-9 * max(1.0, np.abs(ref).max()))
+        np.testing.assert_allclose(a, other, rtol=1e-12, atol=1e-12 * np.abs(other).max())
+    np.testing.assert_allclose(fixed.step_costs(x0, p), free.step_costs(xv, p_free), rtol=1e-14)
+    solved, solved_free = fixed.solve(path, setup), free.solve(path, setup)
+    assert solved.status == solved_free.status and solved.iterations == solved_free.iterations
+    np.testing.assert_allclose(solved.feet, solved_free.feet, rtol=0, atol=1e-12)
+    np.testing.assert_array_equal(solved.velocities, v)
