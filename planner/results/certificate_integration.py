@@ -33,9 +33,9 @@ FD_ROUNDOFF_GAIN = 2.0 * 64.0 / 12.0
 
 
 #: Most right-hand-side evaluations of one leg [-]: a leg of a shipped plan takes at most about
-#: 400 (``max_leg_evaluations`` in the report); a leg that needs more than this (a hostile
+#: 110 (``max_leg_evaluations`` in the report); a leg that needs more than this (a hostile
 #: path: a piece nearly vertical, a foot almost under a singular lever) fails check
-#: ``integration`` instead of running for minutes (20 000 evaluations take about 0.5 s).
+#: ``integration`` instead of running for minutes (20 000 evaluations take about 0.15 s).
 MAX_LEG_EVALUATIONS = 20_000
 #: And on average over the legs so far [-]: the whole integration takes at most
 #: ``MAX_LEG_EVALUATIONS + MEAN_LEG_EVALUATIONS * legs`` evaluations, so that a plan of many
