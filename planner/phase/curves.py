@@ -356,10 +356,14 @@ def propagate_joined(path: ComPath, parts, nodes: int = 20, subdivide: int = 1,
 
 
 def batched(a, shape: tuple[int, ...]) -> np.ndarray:
-    """``a`` as a float array of ``shape``: itself when it is one, else broadcast (a read-only
-    view), without ``np.broadcast_to``'s cost when nothing is to be done."""
+    """``a`` as a float array of ``shape``: itself when it is one, else broadcast to it (into a
+    new array: ``np.broadcast_to``'s numbers at a fraction of its cost on small batches)."""
     a = np.asarray(a, dtype=float)
-    return a if a.shape == shape else np.broadcast_to(a, shape)
+    if a.shape == shape:
+        return a
+    out = np.empty(shape)
+    out[...] = a
+    return out
 
 
 def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide: int,
@@ -485,10 +489,13 @@ def interpolate_exact(curves: PhaseCurves, values: np.ndarray, sigma: np.ndarray
     B = values.shape[0]
     sig = curves.sigma.reshape(B, P, n)
     start, end = sig[:, :, 0], sig[:, :, -1]
-    lo, hi = np.minimum(start, end), np.maximum(start, end)
-    inside = (sigma[:, None] >= lo - 1e-14) & (sigma[:, None] <= hi + 1e-14) & (hi > lo)
-    j = np.argmax(inside, axis=1)
     rows = np.arange(B)
+    if P == 1:        # one panel: it is the first holding σ, or the first of none
+        j = np.zeros(B, int)
+    else:
+        lo, hi = np.minimum(start, end), np.maximum(start, end)
+        inside = (sigma[:, None] >= lo - 1e-14) & (sigma[:, None] <= hi + 1e-14) & (hi > lo)
+        j = np.argmax(inside, axis=1)
     width = (end - start)[rows, j]
     tloc = np.minimum(np.maximum(                                       # np.clip to [-1, 1]
         2.0 * (sigma - start[rows, j]) / np.where(width != 0, width, 1.0) - 1.0, -1.0), 1.0)

@@ -123,7 +123,7 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
     B = len(feet)
     back = np.asarray(back, dtype=float)
     back = back.reshape(2) if back.size == 2 and back.ndim < 2 else back.reshape(B, 2)
-    backs = np.broadcast_to(back, feet.shape)
+    backs = batched(back, feet.shape)
     v_back, v_front = batched(v_back, (B,)), batched(v_front, (B,))
     opts = model.phase_options()
     tr = step_transitions(path, backs, feet, v_back, v_front, method=model.transition,
