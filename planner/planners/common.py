@@ -42,8 +42,9 @@ BATCH_ROWS = 1024
 #: batch's phase curves have one panel per piece the whole batch meets). The time per step is
 #: least from about 400 to 640 steps within one piece; larger arrays leave the cache.
 BATCH_PANELS = 640
-#: A group of fewer steps joins the batch of a group whose path pieces hold its own.
-MERGE_ROWS = 64
+#: The fixed cost of a landscape evaluation, in panels (of a step within one path piece):
+#: consecutive groups of steps (by the pieces they span) share batches where that saves more.
+MERGE_PANELS = 256
 
 
 def step_model(problem, cost: StepCost | None = None, limits: tuple[Limit, ...] = ()) -> StepModel:
@@ -262,36 +263,44 @@ def path_pieces(path: ComPath, x) -> np.ndarray:
     return pieces_at(np.asarray(path.x_breaks, float), x)
 
 
+def batch_rows(pieces: int) -> int:
+    """Steps per landscape batch at most, for steps spanning ``pieces`` path pieces."""
+    return max(1, min(BATCH_ROWS, BATCH_PANELS // pieces))
+
+
+def batch_cost(rows: int, pieces: int) -> int:
+    """What ``rows`` steps spanning ``pieces`` path pieces cost in landscape batches, in
+    panels: their panels and :data:`MERGE_PANELS` per batch."""
+    return rows * pieces + MERGE_PANELS * -(-rows // batch_rows(pieces))
+
+
 def batches(back_piece: np.ndarray, front_piece: np.ndarray, n_pieces: int):
-    """The rows of a stretch's steps in landscape batches: grouped by the path pieces from
-    the back foot's to the front foot's (a batch's phase curves have one panel per piece the
-    whole batch meets), in the order of their first and last piece, each group in near-equal
-    batches of at most :data:`BATCH_PANELS` / pieces rows (and :data:`BATCH_ROWS`). Groups of
-    fewer than :data:`MERGE_ROWS` rows join the batch of a group whose pieces hold theirs."""
+    """The rows of steps (from a foot on path piece ``back_piece`` to one on ``front_piece``)
+    in landscape batches: grouped by their first and last piece (a batch's phase curves have a
+    panel for every piece any of its steps meets), in that order, consecutive groups joined
+    where that costs less (:func:`batch_cost`), each group in near-equal batches of at most
+    :func:`batch_rows`; each batch's rows in their order."""
     key = back_piece * (n_pieces + 1) + front_piece
     order = np.argsort(key, kind="stable")
     k = key[order]
     heads = np.flatnonzero(np.append(True, k[1:] != k[:-1]))
     tails = np.append(heads[1:], len(k))
-    groups = [[int(k[a] // (n_pieces + 1)), int(k[a] % (n_pieces + 1)), [order[a:b]]]
-              for a, b in zip(heads, tails)]
-    # small groups into a group spanning theirs (the batch's panels stay as many)
-    for g in sorted(groups, key=lambda g: len(g[2][0])):
-        size = sum(len(r) for r in g[2])
-        if size >= MERGE_ROWS or not g[2]:
-            continue
-        hosts = [h for h in groups if h is not g and h[2] and h[0] <= g[0] and h[1] >= g[1]]
-        if hosts:
-            host = min(hosts, key=lambda h: (h[1] - h[0], -sum(len(r) for r in h[2])))
-            host[2].extend(g[2])
-            g[2] = []
+    groups = []            # [first piece, last piece, rows, number of rows]
+    for a, b in zip(heads, tails):
+        lo, hi, n = int(k[a] // (n_pieces + 1)), int(k[a] % (n_pieces + 1)), int(b - a)
+        if groups:
+            g = groups[-1]
+            lo_u, hi_u = min(g[0], lo), max(g[1], hi)
+            if batch_cost(g[3] + n, hi_u - lo_u + 1) <= (batch_cost(g[3], g[1] - g[0] + 1)
+                                                         + batch_cost(n, hi - lo + 1)):
+                g[0], g[1], g[3] = lo_u, hi_u, g[3] + n
+                g[2].append(order[a:b])
+                continue
+        groups.append([lo, hi, [order[a:b]], n])
     out = []
-    for lo, hi, parts in groups:
-        if not parts:
-            continue
+    for lo, hi, parts, n in groups:
         rows = np.sort(np.concatenate(parts)) if len(parts) > 1 else parts[0]
-        limit = max(1, min(BATCH_ROWS, BATCH_PANELS // (hi - lo + 1)))
-        out.extend(np.array_split(rows, -(-len(rows) // limit)))
+        out.extend(np.array_split(rows, -(-n // batch_rows(hi - lo + 1))))
     return out
 
 

@@ -155,19 +155,23 @@ def test_batches_group_steps_by_the_path_pieces_they_span():
     rng = np.random.default_rng(3)
     back = rng.integers(0, 4, 3000)
     front = back + rng.choice([0, 0, 0, 1, 2], 3000)
-    front[:20] = back[:20] = 7                  # a small group, no group holds its pieces
-    front[20:30], back[20:30] = 2, 2            # joins a group spanning piece 2
+    front[:20] = back[:20] = 7                  # small groups
+    front[20:30], back[20:30] = 7, 6
     out = common.batches(back, front, 8)
     rows = np.concatenate(out)
     assert np.array_equal(np.sort(rows), np.arange(3000))
+    joined = 0
     for b in out:
         span = front[b].max() - back[b].min() + 1
         assert len(b) <= min(common.BATCH_ROWS, max(1, common.BATCH_PANELS // span))
         assert np.all(np.diff(b) > 0)           # the steps' order kept in a batch
-        if len(set(zip(back[b], front[b]))) > 1:    # merged: small groups in a wider one
-            assert any(len(b[(back[b] == lo) & (front[b] == hi)]) < common.MERGE_ROWS
-                       for lo, hi in set(zip(back[b], front[b])))
-    assert any(set(back[b]) == {7} for b in out)
+        joined += len(set(zip(back[b], front[b]))) > 1
+    assert joined and len(out) < len(set(zip(back, front)))
+    assert any(set(back[b]) == {6, 7} for b in out)
+    cost = sum(common.batch_cost(len(b), front[b].max() - back[b].min() + 1) for b in out)
+    alone = sum(common.batch_cost(np.sum((back == lo) & (front == hi)), hi - lo + 1)
+                for lo, hi in set(zip(back, front)))
+    assert cost <= alone                         # joined only where that costs less
 
 
 def test_registered():
