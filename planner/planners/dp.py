@@ -57,7 +57,7 @@ from ..results.plan import Plan
 from ..results.records import LandscapeSummary, StepRecord
 from ..step.contact import step_contact
 from ..step.landscape import OK, cost_landscape
-from ..step.select import tie_tolerance
+from ..step.select import TIE_RTOL, TIE_TOL, tie_tolerance
 from .base import Planner
 from .common import Context, apex_velocity, batches, evaluate_steps, first_foot, pieces_at, \
     transition_state, usable, velocity_levels
@@ -368,26 +368,10 @@ def best_to_go(graph: Graph, step_weight: float, max_steps: int) -> Solution:
     steps, then to the longer step. Exact under ``max_steps`` (a second recursion with the steps
     left in the state when the unbounded optimum needs more)."""
     S = len(graph.velocities)
-    src, dst, cost, first = feasible_edges(graph, step_weight, by_source=True)
-    n = len(graph.x) * S
+    src, dst, cost, _ = feasible_edges(graph, step_weight, by_source=True)
     xs = np.asarray(graph.x)
-    h = np.full(n, np.inf)
-    steps = np.zeros(n, int)
-    nxt = np.full(n, -1)
+    h, steps, nxt = to_go(graph, src, dst, cost)
     sink = np.repeat(xs >= graph.goal_x - GOAL_TOL, S)
-    h[sink] = 0.0
-    for foot in np.argsort(-xs, kind="stable"):
-        for s in range(foot * S, foot * S + S):
-            a, b = first[s], first[s + 1]
-            if a == b or sink[s]:
-                continue
-            t = dst[a:b]
-            total = cost[a:b] + h[t]
-            fin = np.isfinite(total)
-            if not fin.any():
-                continue
-            k = pick(total, steps[t], xs[t // S], fin)
-            h[s], steps[s], nxt[s] = total[k], steps[t[k]] + 1, t[k]
     starts = np.flatnonzero(graph.velocities.start)      # F0 is foothold 0
     fin = np.isfinite(h[starts])
     if not fin.any():
@@ -401,6 +385,64 @@ def best_to_go(graph: Graph, step_weight: float, max_steps: int) -> Solution:
     while not sink[states[-1]]:
         states.append(int(nxt[states[-1]]))
     return Solution(states, float(h[s0]))
+
+
+def to_go(graph: Graph, src: np.ndarray, dst: np.ndarray, cost: np.ndarray):
+    """Each state's least total to a sink ``h`` (inf where none), the steps it takes and the
+    next state (-1 at a sink or where none), over the steps ``src -> dst`` of ``cost`` (sorted
+    by source): every state's best step by :func:`pick`, ties to fewer steps, then to the
+    longer step."""
+    S = len(graph.velocities)
+    n = len(graph.x) * S
+    xs = np.asarray(graph.x)
+    h = np.full(n, np.inf)
+    steps = np.zeros(n, int)
+    nxt = np.full(n, -1)
+    sink = np.repeat(xs >= graph.goal_x - GOAL_TOL, S)
+    h[sink] = 0.0
+    keep = ~sink[src]
+    src, dst, cost = src[keep], dst[keep], cost[keep]
+    # Footholds in decreasing x, in layers whose steps all land beyond the layer: each layer's
+    # states at once, once every layer before it is known.
+    reach = np.full(len(graph.x), np.inf)           # the nearest foothold each one steps to
+    np.minimum.at(reach, src // S, xs[dst // S])
+    layer = np.empty(len(graph.x), int)
+    current, top = -1, math.inf
+    down = np.argsort(-xs, kind="stable")
+    for foot, x, near in zip(down.tolist(), xs[down].tolist(), reach[down].tolist()):
+        if current < 0 or not near > top:
+            current, top = current + 1, x
+        layer[foot] = current
+    order = np.argsort(layer[src // S], kind="stable")       # by layer, then by state
+    src, dst, cost = src[order], dst[order], cost[order]
+    bounds = np.searchsorted(layer[src // S], np.arange(current + 2))
+    for a, b in zip(bounds[:-1], bounds[1:]):
+        if a == b:
+            continue
+        s, t = src[a:b], dst[a:b]
+        total = cost[a:b] + h[t]
+        k = pick_each(s, total, steps[t], xs[t // S])
+        won = s[k]
+        h[won], steps[won], nxt[won] = total[k], steps[t[k]] + 1, t[k]
+    return h, steps, nxt
+
+
+def pick_each(state: np.ndarray, total: np.ndarray, steps: np.ndarray,
+              reach_x: np.ndarray) -> np.ndarray:
+    """:func:`pick` of every state's steps at once (``state`` the source of each, runs of equal
+    states): the index of each state's best step, for the states with a finite total."""
+    finite = np.isfinite(total)
+    heads = np.flatnonzero(np.append(True, state[1:] != state[:-1]))
+    run = np.cumsum(np.append(True, state[1:] != state[:-1])) - 1
+    best = np.minimum.reduceat(np.where(finite, total, np.inf), heads)
+    scale = np.maximum.reduceat(np.where(finite, np.abs(total), 0.0), heads)
+    tol = TIE_TOL + TIE_RTOL * scale                     # tie_tolerance of each state's totals
+    ties = np.flatnonzero(finite & (total <= (best + tol)[run]))
+    key = np.lexsort((ties, -reach_x[ties], steps[ties], run[ties]))
+    chosen = ties[key]
+    first = np.ones(len(chosen), bool)
+    first[1:] = run[chosen][1:] != run[chosen][:-1]
+    return chosen[first]
 
 
 def pick(total: np.ndarray, steps: np.ndarray, reach_x: np.ndarray, finite: np.ndarray) -> int:

@@ -14,6 +14,7 @@ from planner.errors import InfeasibleError, SpecError
 from planner.planners import PLANNERS, DpPlanner
 from planner.planners import common
 from planner.planners.common import plan_path, search_terrain, step_model, velocity_levels
+from planner.planners import dp
 from planner.planners.dp import DEDUP_TOL, Known
 from planner.spec.shipped import PROBLEMS_DIR
 from planner.step.landscape import cost_landscape
@@ -172,6 +173,44 @@ def test_batches_group_steps_by_the_path_pieces_they_span():
     alone = sum(common.batch_cost(np.sum((back == lo) & (front == hi)), hi - lo + 1)
                 for lo, hi in set(zip(back, front)))
     assert cost <= alone                         # joined only where that costs less
+
+
+def to_go_one_by_one(graph, src, dst, cost, first):
+    """Bellman's recursion one state at a time, in decreasing x (the reference)."""
+    S = len(graph.velocities)
+    xs = np.asarray(graph.x)
+    n = len(xs) * S
+    h, steps, nxt = np.full(n, np.inf), np.zeros(n, int), np.full(n, -1)
+    sink = np.repeat(xs >= graph.goal_x - 1e-12, S)
+    h[sink] = 0.0
+    for foot in np.argsort(-xs, kind="stable"):
+        for s in range(foot * S, foot * S + S):
+            a, b = first[s], first[s + 1]
+            if a == b or sink[s]:
+                continue
+            t = dst[a:b]
+            total = cost[a:b] + h[t]
+            fin = np.isfinite(total)
+            if fin.any():
+                k = dp.pick(total, steps[t], xs[t // S], fin)
+                h[s], steps[s], nxt[s] = total[k], steps[t[k]] + 1, t[k]
+    return h, steps, nxt
+
+
+@pytest.mark.parametrize("gait, weight", [({}, 0.0), ({}, 0.5), (
+    {"apex_velocity": [0.8, 1.2], "max_velocity_change": 0.1, "goal_x": 0.6}, 0.0)])
+def test_recursion_by_layers_equals_one_state_at_a_time(gait, weight):
+    problem = problem_of(BUMP, gait={"goal_x": 1.0, **gait},
+                         solver={"grid_step": 0.02, "velocity_levels": 3})
+    path = bump_path()
+    ctx = common.Context(problem, "dp", path.path, path, step_model(problem), None, None, 0.0)
+    graph = dp.explore(ctx, dp.Velocities.of(problem))
+    src, dst, cost, first = dp.feasible_edges(graph, weight, by_source=True)
+    got = dp.to_go(graph, src, dst, cost)
+    want = to_go_one_by_one(graph, src, dst, cost, first)
+    for a, b in zip(got, want):
+        assert a.tobytes() == b.tobytes()
+    assert np.isfinite(got[0]).sum() > 10
 
 
 def test_registered():
