@@ -96,6 +96,16 @@ def strain_energy_from_curves(back: PhaseCurves, front: PhaseCurves, x1, x2) -> 
     return strain_energy_from_moments(moments, half)
 
 
+def strain_energy_of_stances(stances: PhaseCurves, x1, x2) -> np.ndarray:
+    """:func:`strain_energy_from_curves` of steps whose two stances are one batch ``stances``
+    (the back curves' rows, then the front curves'): each node's term and each row's sum are
+    the same numbers, computed for both stances at once."""
+    x1, x2 = np.asarray(x1, float), np.asarray(x2, float)
+    mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
+    moments = _project(stances, np.concatenate([mid, mid]), np.concatenate([half, half]))
+    return strain_energy_from_moments(moments[:len(mid)] + moments[len(mid):], half)
+
+
 def strain_energy_from_moments(moments: np.ndarray, half) -> np.ndarray:
     """S = c^T M c / r^3 from the Legendre moments (..., 6) of h over [x1, x2] (the integrals
     of h P_k dx) and the half width ``r`` (...,) [m]."""

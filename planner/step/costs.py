@@ -18,7 +18,7 @@ import numpy as np
 
 from ..errors import PlannerError
 from ..phase.curves import PhaseCurves
-from ..phase.energy import strain_energy_from_curves
+from ..phase.energy import strain_energy_from_curves, strain_energy_of_stances
 
 if TYPE_CHECKING:     # casadi loads only with a symbolic form's use (the Ipopt NLPs)
     from ..phase.symbolic import WindowCurve
@@ -48,6 +48,14 @@ class StepCost(ABC):
                  x2: np.ndarray) -> np.ndarray:
         """The cost of each candidate step, shape (B,)."""
 
+    def evaluate_stances(self, stances: PhaseCurves, x1: np.ndarray,
+                         x2: np.ndarray) -> np.ndarray:
+        """The same costs from both stances in one batch (``stances``: the back curves' rows,
+        then the front curves', as the landscape propagates them when it can): by default
+        :meth:`evaluate` of its two halves; a cost may evaluate the batch at once."""
+        B = len(x1)
+        return self.evaluate(stances.take(slice(0, B)), stances.take(slice(B, 2 * B)), x1, x2)
+
     def symbolic(self, back: WindowCurve, front: WindowCurve, x1, x2, nodes: int) -> Any:
         """The same cost as a CasADi expression of one step's stance phases (node expressions
         per panel, see :class:`~planner.phase.symbolic.WindowCurve`), or None when the cost has
@@ -63,6 +71,9 @@ class StrainEnergy(StepCost):
 
     def evaluate(self, back, front, x1, x2):
         return strain_energy_from_curves(back, front, x1, x2)
+
+    def evaluate_stances(self, stances, x1, x2):
+        return strain_energy_of_stances(stances, x1, x2)
 
     def symbolic(self, back, front, x1, x2, nodes):
         from ..phase.symbolic import strain_energy_expr   # casadi: the NLPs only

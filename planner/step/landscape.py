@@ -163,7 +163,10 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
             x_tp = np.where(sub == OK, tr.x[rows], 0.5 * (backs_r[:, 0] + feet_r[:, 0]))
             c1 = phase_curve(path, backs_r, v_back[rows], x_tp, method=model.phase, **opts)
             c2 = phase_curve(path, feet_r, v_front[rows], x_tp, method=model.phase, **opts)
-        cost_r = model.cost.evaluate(c1, c2, backs_r[:, 0], feet_r[:, 0])
+        if joined is None:
+            cost_r = model.cost.evaluate(c1, c2, backs_r[:, 0], feet_r[:, 0])
+        else:
+            cost_r = model.cost.evaluate_stances(joined, backs_r[:, 0], feet_r[:, 0])
         # A stance limit bounds every node of both stances: of their joined batch at once
         # where they were propagated together (the same nodes, back rows then front rows).
         if joined is not None:
