@@ -233,10 +233,6 @@ def evaluate_step(path, terrain, back, foot, v1: float, v2: float, model: StepMo
                               front_slopes=[float(terrain.slope(foot[0]))],
                               allowed=np.atleast_1d(np.asarray(terrain.allowed(foot[0]), bool)))
 
-    def state(land) -> np.ndarray:
-        tr = land.transitions
-        return np.array([tr.x[0], tr.xd[0], tr.zd[0], tr.t_back[0], tr.t_front[0]], float)
-
     sub = model.subdivide
     land = at(sub) if first is None else first
     while usable(land) and sub < RECORD_MAX_SUBDIVIDE:
@@ -244,7 +240,7 @@ def evaluate_step(path, terrain, back, foot, v1: float, v2: float, model: StepMo
         finer = at(sub)
         if not usable(finer):
             return finer
-        converged = bool(np.max(np.abs(state(finer) - state(land))) <= RECORD_TOL)
+        converged = _record_tol(finer, land)
         land = finer
         if converged:
             break
@@ -304,22 +300,58 @@ def batches(back_piece: np.ndarray, front_piece: np.ndarray, n_pieces: int):
     return out
 
 
-def evaluate_steps(path, terrain, backs, feet, v1, v2, model: StepModel) -> list[Landscape]:
+def evaluate_steps(path, terrain, backs, feet, v1, v2, model: StepModel,
+                   together: bool = False) -> list[Landscape]:
     """:func:`evaluate_step` of each step ``backs[i]`` -> ``feet[i]`` (n, 2) at the apex
-    velocities ``v1[i]``, ``v2[i]``, the same records: the first resolution of every step in one
-    landscape (a step's first evaluation only tells whether its refinement has converged), the
-    refinements one step at a time."""
+    velocities ``v1[i]``, ``v2[i]``: the first resolution of every step in one landscape (a
+    step's first evaluation only tells whether its refinement has converged), the refinements
+    one step at a time (the same records, bit for bit), or ``together`` the steps still
+    refining in one landscape per resolution (the same to rounding)."""
     backs = np.atleast_2d(np.asarray(backs, float))
     feet = np.atleast_2d(np.asarray(feet, float))
     v1, v2 = (np.broadcast_to(np.asarray(v, float), (len(feet),)) for v in (v1, v2))
     if not len(feet):
         return []
-    first = cost_landscape(path, backs, feet, v1, v2, model,
-                           back_slope=np.asarray(terrain.slope(backs[:, 0]), float).reshape(-1),
-                           front_slopes=np.asarray(terrain.slope(feet[:, 0]), float).reshape(-1),
-                           allowed=np.asarray(terrain.allowed(feet[:, 0]), bool).reshape(-1))
-    return [evaluate_step(path, terrain, backs[i], feet[i], float(v1[i]), float(v2[i]), model,
-                          first=first.take([i])) for i in range(len(feet))]
+    back_slopes = np.asarray(terrain.slope(backs[:, 0]), float).reshape(-1)
+    slopes = np.asarray(terrain.slope(feet[:, 0]), float).reshape(-1)
+    allowed = np.asarray(terrain.allowed(feet[:, 0]), bool).reshape(-1)
+
+    def at(rows, subdivide: int) -> Landscape:
+        return cost_landscape(path, backs[rows], feet[rows], v1[rows], v2[rows],
+                              replace(model, subdivide=subdivide), back_slope=back_slopes[rows],
+                              front_slopes=slopes[rows], allowed=allowed[rows])
+
+    everything = np.arange(len(feet))
+    first = at(everything, model.subdivide)
+    if not together:
+        return [evaluate_step(path, terrain, backs[i], feet[i], float(v1[i]), float(v2[i]),
+                              model, first=first.take([i])) for i in everything]
+    lands = [first.take([i]) for i in everything]
+    todo = [i for i in everything if usable(lands[i])]
+    sub = model.subdivide
+    while todo and sub < RECORD_MAX_SUBDIVIDE:
+        sub = min(sub * RECORD_REFINE, RECORD_MAX_SUBDIVIDE)
+        finer = at(np.array(todo), sub)
+        still = []
+        for j, i in enumerate(todo):
+            land = finer.take([j])
+            if usable(land) and not _record_tol(land, lands[i]):
+                still.append(i)
+            lands[i] = land
+        todo = still
+    return lands
+
+
+def _record_state(land: Landscape) -> np.ndarray:
+    """The transition state and times of a one-candidate landscape, as the record compares
+    them between resolutions."""
+    tr = land.transitions
+    return np.array([tr.x[0], tr.xd[0], tr.zd[0], tr.t_back[0], tr.t_front[0]], float)
+
+
+def _record_tol(finer: Landscape, coarser: Landscape) -> bool:
+    """Whether two resolutions of a step agree to :data:`RECORD_TOL`."""
+    return bool(np.max(np.abs(_record_state(finer) - _record_state(coarser))) <= RECORD_TOL)
 
 
 def usable(land: Landscape) -> bool:

@@ -299,7 +299,8 @@ class SequencePlanner(Planner):
         feet = np.vstack([first_foot(ctx.problem)[None]]
                          + [np.asarray(f, float)[None] for f in solution.feet])
         v = np.asarray(solution.velocities, float)
-        finals = evaluate_steps(path, terrain, feet[:-1], feet[1:], v[:-1], v[1:], model)
+        finals = evaluate_steps(path, terrain, feet[:-1], feet[1:], v[:-1], v[1:], model,
+                                together=True)
         for i, final in enumerate(finals, start=1):
             if not usable(final):
                 why = "non-finite cost or state" if final.feasible[0] else final.reasons()[0]

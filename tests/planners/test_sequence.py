@@ -326,3 +326,30 @@ def test_given_velocities_are_parameters_with_the_same_derivatives():
     assert solved.status == solved_free.status and solved.iterations == solved_free.iterations
     np.testing.assert_allclose(solved.feet, solved_free.feet, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(solved.velocities, v)
+
+
+def test_steps_evaluated_together_are_each_steps_own_record():
+    """The exact records of a plan's steps: refined one step at a time they are evaluate_step's
+    bit for bit, refined together the same to rounding (an infeasible step stays infeasible)."""
+    from planner.planners.common import evaluate_steps
+    problem, _, plan = plans("BUMP")
+    terrain = search_terrain(problem, plan.path)
+    model = replace(step_model(problem), phase="exact", transition="root")
+    feet = np.vstack([plan.footholds, [[plan.footholds[-1, 0] + 0.01, 0.0]]])   # too short
+    v = np.array([plan.steps[0].v_back] + [s.v_front for s in plan.steps] + [1.0])
+    one = [evaluate_step(plan.path, terrain, a, b, v1, v2, model)
+           for a, b, v1, v2 in zip(feet[:-1], feet[1:], v[:-1], v[1:])]
+    apart = evaluate_steps(plan.path, terrain, feet[:-1], feet[1:], v[:-1], v[1:], model)
+    together = evaluate_steps(plan.path, terrain, feet[:-1], feet[1:], v[:-1], v[1:], model,
+                              together=True)
+    assert [usable(x) for x in one] == [True] * len(plan.steps) + [False]
+    for a, b, c in zip(one, apart, together):
+        assert usable(a) == usable(b) == usable(c)
+        assert a.reason.tolist() == b.reason.tolist() == c.reason.tolist()
+        assert a.cost.tobytes() == b.cost.tobytes()
+        assert a.transitions.x.tobytes() == b.transitions.x.tobytes()
+        if usable(a):
+            np.testing.assert_allclose(c.cost, a.cost, rtol=1e-12)
+            np.testing.assert_allclose(c.transitions.x, a.transitions.x, rtol=0, atol=1e-12)
+            np.testing.assert_allclose(c.transitions.t_back, a.transitions.t_back, atol=1e-12)
+            assert c.back_stance is not None and c.front_stance is not None
