@@ -19,8 +19,12 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
+    from ..viz.background import FIGURE_RC, use_agg
+    use_agg()                               # files only: no window
+    import matplotlib
     from ..viz.figures import make_all      # matplotlib: loaded only to draw
     out = writable(Path(args.out))
     say(f"regenerating the paper's figures into {out}")
-    report_written(make_all(out, progress=say, fmt=args.figure_format))
+    with matplotlib.rc_context(FIGURE_RC):
+        report_written(make_all(out, progress=say, fmt=args.figure_format))
     return EXIT_OK

@@ -8,6 +8,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..results.uncertified import certified_or_infeasible
+from ..viz.background import start as start_drawing
 from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_set_argument,
                      add_spec_argument, load_spec, out_dir, report_infeasible, report_written,
                      say, solve_or_partial, writable)
@@ -42,12 +43,16 @@ def add_format_argument(parser, what: str = "the figures") -> None:
 
 
 def write(plan, out: Path, figures: bool, reproducible: bool = False,
-          fmt: str = "png") -> list[Path]:
+          fmt: str = "png", drawing=None) -> list[Path]:
     """plan.json, and unless ``figures`` is false plan.FMT, phase.FMT, landscapes.FMT (and
-    landscapes_2.FMT, ... for many steps) and timeline.FMT."""
+    landscapes_2.FMT, ... for many steps) and timeline.FMT: drawn by ``drawing`` (a
+    :class:`planner.viz.background.Drawing` started before planning and told the plan), else
+    here."""
     written = [plan.save(out / "plan.json", reproducible=reproducible)]
-    if figures:
-        from ..viz.plots import save_plan_figures   # matplotlib: loaded only to draw
+    if figures and drawing is not None:
+        written += drawing.certified(plan)
+    elif figures:
+        from ..viz.background import save_plan_figures   # matplotlib: loaded only to draw
         written += save_plan_figures(plan, out, fmt=fmt)
     return written
 
@@ -59,13 +64,21 @@ def run(args) -> int:
     out = writable(out_dir(args, problem))
     say(f"planning {problem.name} ({source})"
         + "".join(f" --set {item}" for item in args.overrides), args.quiet)
-    plan, failure = solve_or_partial(problem, args.quiet)
-    checked = certified_or_infeasible(plan)     # an ok plan failing its certificate: infeasible
-    if failure is None and checked.status != plan.status:
-        failure = checked.message
-    plan = checked
-    written = write(plan, out, not args.no_figures, args.reproducible,
-                    getattr(args, "figure_format", "png"))
+    fmt = getattr(args, "figure_format", "png")
+    # the figures' process loads matplotlib while this one plans, and draws while it certifies
+    drawing = None if args.no_figures else start_drawing(out, fmt)
+    try:
+        plan, failure = solve_or_partial(problem, args.quiet)
+        if drawing is not None:
+            drawing.planned(plan)
+        checked = certified_or_infeasible(plan)     # an ok plan failing its certificate: infeasible
+        if failure is None and checked.status != plan.status:
+            failure = checked.message
+        plan = checked
+        written = write(plan, out, not args.no_figures, args.reproducible, fmt, drawing)
+    finally:
+        if drawing is not None:
+            drawing.close()
     if args.export is not None and plan.steps:
         written.append(export_plan(plan, out / f"trajectory.{args.export}", args.export))
     print(plan.summary())

@@ -99,6 +99,11 @@ def _ticks(axes) -> list:
     return [(tuple(ax.get_xticks()), tuple(ax.get_yticks())) for ax in axes]
 
 
+def _most(texts: dict, field: str, line) -> float:
+    """The most room ``field`` [in] that the axes shown in ``line`` (a row or column) need."""
+    return max((getattr(texts[ax], field) for ax in line if ax.axison), default=0.0)
+
+
 def lay_out_grid(fig, axes, *, top: float = 0.0, bottom: float = 0.0, right: float = 0.0,
                  left: float = 0.0, align_ylabels: bool = False) -> None:
     """Place the subplots ``axes`` (a rows x cols array of one gridspec, or a column; axes
@@ -123,14 +128,10 @@ def lay_out_grid(fig, axes, *, top: float = 0.0, bottom: float = 0.0, right: flo
             ax.apply_aspect()
         measured = _ticks(shown)
         texts = {ax: measure(ax, r) for ax in shown}
-
-        def most(field, line):
-            return max((getattr(texts[ax], field) for ax in line if ax.axison), default=0.0)
-
-        below = [most("below", grid[i]) for i in range(rows)]
-        above = [most("above", grid[i]) for i in range(rows)]
-        yblock = [most("yblock", grid[:, j]) for j in range(cols)]
-        over = [most("overhang", grid[:, j]) for j in range(cols)]
+        below = [_most(texts, "below", grid[i]) for i in range(rows)]
+        above = [_most(texts, "above", grid[i]) for i in range(rows)]
+        yblock = [_most(texts, "yblock", grid[:, j]) for j in range(cols)]
+        over = [_most(texts, "overhang", grid[:, j]) for j in range(cols)]
         lm, rm = PAD + left + yblock[0], PAD + right + over[-1]
         tm, bm = PAD + top + above[0], PAD + bottom + below[-1]
         wspace = max((over[j] + yblock[j + 1] for j in range(cols - 1)), default=0.0) + GAP

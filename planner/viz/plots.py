@@ -8,14 +8,11 @@ candidates (no line is drawn across them)."""
 
 from __future__ import annotations
 
-import contextlib
 import os
-import signal
-import sys
-import threading
-import warnings
+from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
+from typing import Callable
 
 import matplotlib as mpl
 import matplotlib.pyplot as plt
@@ -27,6 +24,8 @@ from ..phase.curves import phase_curve
 from ..results.io import atomic_target
 from ..results.report import NOISE, cost_symbol, cost_unit
 from .layout import GAP, PAD, grid_kw, lay_out_grid, measure, renderer
+from .processes import (MAX_QUEUED, Temporaries, can_fork, cpus, exit_status, fork, put_indices,
+                        read_indices, stop, take_index, undo_on_stop)
 
 #: Resolution [dots per inch] of the plan figures (PNG).
 DPI = 110
@@ -382,6 +381,16 @@ def lay_out_once(fig, dpi: float) -> None:
         fig.set_layout_engine(None)
 
 
+def render_figure(fig, target: str | os.PathLike, fmt: str, dpi: int = DPI) -> None:
+    """Write ``fig`` to the file ``target`` as ``fmt`` (png, pdf or svg) and close the figure."""
+    try:
+        if fmt == "png":
+            lay_out_once(fig, dpi)
+        fig.savefig(target, dpi=dpi, format=fmt)
+    finally:
+        plt.close(fig)
+
+
 def save_figure(fig, path: str | os.PathLike, dpi: int = DPI, fmt: str | None = None) -> Path:
     """Write ``fig`` to ``path`` whole or not at all (a temporary file beside it, then a
     rename), close the figure, and return the path. ``fmt`` (png, pdf or svg) defaults to the
@@ -389,12 +398,11 @@ def save_figure(fig, path: str | os.PathLike, dpi: int = DPI, fmt: str | None = 
     path = Path(path)
     try:
         fmt = figure_format(fmt, path)
-        if fmt == "png":
-            lay_out_once(fig, dpi)
-        with atomic_target(path) as tmp:
-            fig.savefig(tmp, dpi=dpi, format=fmt)
-    finally:
+    except ValueError:
         plt.close(fig)
+        raise
+    with atomic_target(path) as tmp:
+        render_figure(fig, tmp, fmt, dpi)
     return path
 
 
@@ -403,27 +411,63 @@ def landscape_names(pages: int, fmt: str = "png") -> list[str]:
     return [f"landscapes.{fmt}"] + [f"landscapes_{k}.{fmt}" for k in range(2, pages + 1)]
 
 
-def save_plan_figures(plan, out_dir, fmt: str = "png") -> list[Path]:
-    """Write plan.FMT, phase.FMT, landscapes.FMT (and landscapes_2.FMT, ... when the steps
-    fill more than one page) and timeline.FMT into ``out_dir``; returns the paths.
+@dataclass(frozen=True)
+class FigureJob:
+    """One figure of a plan: ``draw(plan)`` makes it, to be written to ``path``.
 
-    Each file is written whole or not at all (a temporary file beside it, then a rename). With
-    more than one CPU they are drawn by two processes (:func:`save_figures`).
-    """
+    ``certified``: it shows what the certificate may change (the plan's status), so it is
+    drawn from the certified plan; the others only show what was planned. ``cost``: a guess of
+    its drawing time [s], so that the longest are started first."""
+
+    draw: Callable
+    path: Path
+    certified: bool = False
+    cost: float = 0.1
+
+
+#: Guessed drawing times [s] of the plan figures (:attr:`FigureJob.cost`): plan and phase; a
+#: landscape page per panel; the timeline, and its trajectory per step.
+COSTS = {"plan": 0.16, "phase": 0.25, "panel": 0.045, "timeline": 0.3, "timeline_step": 0.004}
+
+
+def plan_figure_jobs(plan, out_dir, fmt: str = "png") -> list[FigureJob]:
+    """The figures of ``plan`` in ``out_dir``: plan.FMT, phase.FMT, landscapes.FMT (and
+    landscapes_2.FMT, ... when the steps fill more than one page) and timeline.FMT; only
+    plan.FMT for a plan without steps."""
     from .timeline import plot_timeline   # noqa: PLC0415 (the figure of Plan.trajectory)
     fmt = figure_format(fmt)
     out = Path(out_dir)
-    out.mkdir(parents=True, exist_ok=True)
-    jobs = [(partial(plot_plan, plan), out / f"plan.{fmt}")]
+    jobs = [FigureJob(plot_plan, out / f"plan.{fmt}", certified=True, cost=COSTS["plan"])]
     if plan.steps:
-        jobs.append((partial(plot_phase, plan), out / f"phase.{fmt}"))
+        jobs.append(FigureJob(plot_phase, out / f"phase.{fmt}", cost=COSTS["phase"]))
         steps = landscape_steps(plan)
         pages = [steps[k:k + LANDSCAPES_PER_PAGE]
                  for k in range(0, len(steps), LANDSCAPES_PER_PAGE)]
         for name, page in zip(landscape_names(max(len(pages), 1), fmt), pages or [[]]):
-            jobs.append((partial(plot_landscapes, plan, page), out / name))
-        jobs.append((partial(plot_timeline, plan), out / f"timeline.{fmt}"))
-    return save_figures(jobs, fmt)
+            jobs.append(FigureJob(partial(plot_landscapes, steps=page), out / name,
+                                  cost=COSTS["panel"] * max(len(page), 1)))
+        jobs.append(FigureJob(plot_timeline, out / f"timeline.{fmt}",
+                              cost=COSTS["timeline"] + COSTS["timeline_step"] * len(plan.steps)))
+    return jobs
+
+
+def save_plan_figures(plan, out_dir, fmt: str = "png") -> list[Path]:
+    """Write plan.FMT, phase.FMT, landscapes.FMT (and landscapes_2.FMT, ... when the steps
+    fill more than one page) and timeline.FMT into ``out_dir``; returns the paths.
+
+    The files appear together once all are drawn, each whole (temporary files beside them,
+    then renames). With more than one CPU they are drawn by several processes
+    (:func:`save_figures`)."""
+    jobs = plan_figure_jobs(plan, out_dir, fmt)
+    Path(out_dir).mkdir(parents=True, exist_ok=True)
+    return save_figures([(partial(job.draw, plan), job.path) for job in longest_first(jobs)],
+                        figure_format(fmt), order=[job.path for job in jobs])
+
+
+def longest_first(jobs: list[FigureJob]) -> list[FigureJob]:
+    """``jobs`` by their guessed drawing time, the longest first (so that the processes that
+    take them in turn finish together)."""
+    return sorted(jobs, key=lambda job: -job.cost)
 
 
 #: Most processes that draw the figures of :func:`save_figures` (this one and forked children,
@@ -431,36 +475,84 @@ def save_plan_figures(plan, out_dir, fmt: str = "png") -> list[Path]:
 FIGURE_PROCESSES = 4
 
 
-def save_figures(jobs, fmt: str | None = None) -> list[Path]:
-    """Draw and write the figures of ``jobs``, pairs (function making the figure, path); returns
-    the paths, in order.
+def save_figures(jobs, fmt: str | None = None, order=None) -> list[Path]:
+    """Draw and write the figures of ``jobs``, pairs (function making the figure, path), in
+    their order; returns the paths (in ``order``, a list of the same paths, if given).
 
-    With ``n`` processes (:func:`figure_processes`), forked children draw the figures ``k``,
-    ``k + n``, ... (``k = 1 .. n - 1``) while this one draws ``0``, ``n``, ... Figures that a
-    child did not write (it failed, or was stopped) are drawn again here, so that an error is
-    raised here as without children; when this process stops (an error, Ctrl-C, SIGTERM), the
-    children are stopped and waited for first (their temporary files removed).
+    Every file is drawn into a temporary file beside it, and all are renamed onto their paths
+    once all are drawn (:func:`draw_figures`: by :func:`figure_processes` processes); when
+    drawing fails or this process is stopped, none is written and no temporary file is left.
     """
-    n = figure_processes(len(jobs))
-    own, children = list(jobs[0::n]), {}
-    try:
-        for k in range(1, n):
-            try:
-                children[_fork_drawing(jobs[k::n], fmt)] = jobs[k::n]
-            except OSError:           # no process to be had: drawn here
-                own += jobs[k::n]
-        for make, path in own:
-            save_figure(make(), path, fmt=fmt)
+    paths = [Path(path) for _, path in jobs]
+    with Temporaries(paths) as temps:
+        draw_figures([(make, tmp, figure_format(fmt, path))
+                      for (make, path), tmp in zip(jobs, temps.files)])
+        temps.publish()
+    return paths if order is None else [Path(p) for p in order]
+
+
+def draw_figures(jobs, then=None) -> None:
+    """Draw ``jobs``, triples (function making the figure, file, format), into their files.
+
+    With ``n`` processes (:func:`figure_processes`), this one and ``n - 1`` forked children
+    take the jobs in order from one queue, each the next one when free; ``then()``, if given,
+    runs here once the queue is empty. A figure that a child did not write (it failed, or was
+    stopped) is drawn again here, so that an error is raised here as without children; when
+    this process stops (an error, Ctrl-C, SIGTERM), the children are stopped and waited for
+    first (their files are the caller's to remove).
+    """
+    n = figure_processes(len(jobs)) if len(jobs) <= MAX_QUEUED else 1
+    if n == 1:
+        for make, target, fmt in jobs:
+            render_figure(make(), target, fmt)
+        if then is not None:
+            then()
+        return
+    queue, queued = os.pipe()
+    done, report = os.pipe()
+    children = []
+
+    def stop_children():
         while children:
-            pid = next(iter(children))
-            written = _exit_status(pid) == 0
-            for make, path in [] if written else children[pid]:
-                save_figure(make(), path, fmt=fmt)
-            del children[pid]
+            stop(children.pop())
+
+    try:
+        put_indices(queued, range(len(jobs)))
+        os.close(queued)
+        queued = None
+
+        def take_jobs():
+            while (i := take_index(queue)) is not None:
+                make, target, fmt = jobs[i]
+                render_figure(make(), target, fmt)
+                put_indices(report, [i])
+
+        with undo_on_stop(stop_children):
+            for _ in range(1, n):
+                try:
+                    children.append(fork(take_jobs))
+                except OSError:           # no process to be had: their jobs are taken here
+                    break
+            mine = set()
+            while (i := take_index(queue)) is not None:
+                make, target, fmt = jobs[i]
+                render_figure(make(), target, fmt)
+                mine.add(i)
+            if then is not None:
+                then()
+            while children:
+                exit_status(children[-1])
+                children.pop()
+        written = mine.union(read_indices(done))
+        for i in range(len(jobs)):
+            if i not in written:      # a child failed or was stopped: drawn here
+                make, target, fmt = jobs[i]
+                render_figure(make(), target, fmt)
     finally:
-        for pid in children:
-            _stop(pid)
-    return [path for _, path in jobs]
+        stop_children()
+        for fd in (queue, queued, done, report):
+            if fd is not None:
+                os.close(fd)
 
 
 def figure_processes(figures: int) -> int:
@@ -468,49 +560,4 @@ def figure_processes(figures: int) -> int:
     CPU free for this process and per figure, and 1 unless :func:`can_fork`."""
     if figures < 2 or FIGURE_PROCESSES < 2 or not can_fork():
         return 1
-    cpus = len(os.sched_getaffinity(0)) if hasattr(os, "sched_getaffinity") else os.cpu_count()
-    return max(1, min(FIGURE_PROCESSES, figures, cpus or 1))
-
-
-def can_fork() -> bool:
-    """Child processes can draw figures here: on Linux (os.fork is safe for matplotlib's Agg,
-    which is not so on macOS), with only the main thread running Python code."""
-    return (sys.platform.startswith("linux") and hasattr(os, "fork")
-            and threading.active_count() == 1)
-
-
-def _fork_drawing(jobs, fmt) -> int:
-    """Fork a child that draws and writes ``jobs``, then exits (status 0 when all are written);
-    returns its process id."""
-    for stream in (sys.stdout, sys.stderr):       # nothing buffered is written twice
-        stream.flush()
-    with warnings.catch_warnings():
-        # Python 3.12 warns of fork in a process with threads (numpy's BLAS pool): the child
-        # only draws with matplotlib and leaves with os._exit, touching no other thread's state.
-        warnings.simplefilter("ignore", DeprecationWarning)
-        pid = os.fork()
-    if pid:
-        return pid
-    try:
-        signal.signal(signal.SIGTERM, _interrupt)  # the finally blocks remove temporary files
-        for make, path in jobs:
-            save_figure(make(), path, fmt=fmt)
-        os._exit(0)
-    finally:
-        os._exit(1)      # failed or stopped: the parent draws them again, or stops too
-
-
-def _interrupt(signum, frame):
-    raise KeyboardInterrupt
-
-
-def _exit_status(pid: int) -> int:
-    return os.waitstatus_to_exitcode(os.waitpid(pid, 0)[1])
-
-
-def _stop(pid: int) -> None:
-    """Stop the child ``pid`` (SIGTERM: it removes its temporary files) and wait for it."""
-    with contextlib.suppress(ProcessLookupError):
-        os.kill(pid, signal.SIGTERM)
-    with contextlib.suppress(ChildProcessError):
-        _exit_status(pid)
+    return max(1, min(FIGURE_PROCESSES, figures, cpus()))

@@ -1,0 +1,193 @@
+"""The plan figures of ``planner solve``, drawn while the plan is planned, certified and written.
+
+:func:`start` forks a drawing process before planning (Linux, more than one CPU: otherwise it
+returns None and the figures are drawn afterwards by :func:`planner.viz.plots.save_plan_figures`).
+That process loads matplotlib while this one plans. Once the plan is known
+(:meth:`Drawing.planned`) it draws every figure that shows only what was planned, while this
+process certifies the plan, with as many processes as ``save_plan_figures`` uses
+(:func:`planner.viz.plots.draw_figures`); the figures that show what the certificate may change
+(the plan's status: :attr:`planner.viz.plots.FigureJob.certified`) it draws last, from the
+certified plan (:meth:`Drawing.certified`). Nothing here loads matplotlib.
+
+It draws into temporary files beside the figures and hands them over; this process renames them
+onto the figures in :meth:`Drawing.certified`, after plan.json is written: so, as without it,
+the figures appear only once the plan is certified and plan.json written, and not at all when
+the command fails or is stopped before (:meth:`Drawing.close` stops the drawing process, which
+removes its temporary files). The figures are those ``save_plan_figures`` draws, byte for byte.
+If the drawing process fails, or the plan cannot be sent to it (it does not pickle), the figures
+are drawn here by ``save_plan_figures``, which raises the error as it would have.
+
+The plans go to the drawing process pickled, through an unnamed temporary file (a pipe could
+hold only 64 KiB unread: this process never waits for the drawing one).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import pickle
+import struct
+import sys
+import tempfile
+from functools import partial
+from pathlib import Path
+
+from .processes import Temporaries, can_fork, cpus, exit_status, fork, stop
+
+#: Where a pickled plan lies in the shared file: offset and length [bytes].
+_HEADER = struct.Struct("=QQ")
+
+
+def start(out_dir, fmt: str = "png") -> "Drawing | None":
+    """A :class:`Drawing` of the plan figures into ``out_dir`` as ``fmt``, started now; None
+    where figures are not drawn by other processes (one CPU, not Linux, threads running)."""
+    if not can_fork() or cpus() < 2:
+        return None
+    drawing = Drawing(out_dir, fmt)
+    return drawing if drawing.pid is not None else None
+
+
+#: rcParams of the command line's figures: text unhinted (FreeType's hinting of each glyph was a
+#: quarter of drawing the plan figures with Agg; unhinted text looks the same at their dpi).
+FIGURE_RC = {"text.hinting": "no_hinting"}
+
+
+def use_agg() -> None:
+    """matplotlib's Agg backend (files only, no window), unless pyplot is loaded already (its
+    backend is then the caller's)."""
+    if "matplotlib.pyplot" not in sys.modules:
+        import matplotlib    # noqa: PLC0415
+        matplotlib.use("Agg")
+
+
+def save_plan_figures(plan, out_dir, fmt: str = "png") -> list[Path]:
+    """:func:`planner.viz.plots.save_plan_figures` as the command line draws them: with the
+    Agg backend (:func:`use_agg`) and :data:`FIGURE_RC`."""
+    use_agg()
+    import matplotlib    # noqa: PLC0415 (matplotlib: only now)
+    from . import plots  # noqa: PLC0415
+    with matplotlib.rc_context(FIGURE_RC):
+        return plots.save_plan_figures(plan, out_dir, fmt)
+
+
+class Drawing:
+    """The process drawing the plan figures into ``out_dir`` (module docstring)."""
+
+    def __init__(self, out_dir, fmt: str = "png"):
+        self.out, self.fmt = Path(out_dir), fmt
+        self.pid: int | None = None
+        self._commands = self._results = None
+        self._store = tempfile.TemporaryFile()
+        self._offset = 0
+        theirs, self._commands = os.pipe()
+        self._results, report = os.pipe()
+        try:
+            self.pid = fork(partial(_serve, self.out, fmt, self._store.fileno(), theirs, report,
+                                    (self._commands, self._results)))
+        except OSError:       # no process to be had: drawn here, afterwards
+            self.close()
+        finally:
+            os.close(theirs)
+            os.close(report)
+
+    def _send(self, plan) -> None:
+        data = pickle.dumps(plan, protocol=pickle.HIGHEST_PROTOCOL)
+        os.pwrite(self._store.fileno(), data, self._offset)
+        os.write(self._commands, _HEADER.pack(self._offset, len(data)))
+        self._offset += len(data)
+
+    def planned(self, plan) -> None:
+        """The plan is known: the drawing process draws the figures of what was planned."""
+        if self.pid is None:
+            return
+        try:
+            self._send(plan)
+        except Exception:   # noqa: BLE001 (a plan that does not pickle, a process gone): drawn here
+            self.close()
+
+    def certified(self, plan) -> list[Path]:
+        """``plan`` (the one :meth:`planned` was given, certified) is final and plan.json
+        written: the last figures are drawn from it, all are renamed onto their paths; returns
+        the paths (as ``save_plan_figures``)."""
+        handed = None
+        if self.pid is not None:
+            try:
+                self._send(plan)
+                data = _read_all(self._results)
+                status, self.pid = exit_status(self.pid), None
+                if status == 0 and data:
+                    handed = pickle.loads(data)
+            except Exception:   # noqa: BLE001 (the drawing process failed): drawn here
+                handed = None
+            finally:
+                self.close()    # and stopped, if it still runs
+        if handed is None:
+            return save_plan_figures(plan, self.out, self.fmt)
+        with Temporaries.adopt([Path(p) for p, _ in handed], [Path(t) for _, t in handed]) as temps:
+            return temps.publish()
+
+    def close(self) -> None:
+        """Stop the drawing process, if it still runs (it removes its temporary files)."""
+        if self.pid is not None:
+            stop(self.pid)
+            self.pid = None
+        for fd in (self._commands, self._results):
+            if fd is not None:
+                with contextlib.suppress(OSError):
+                    os.close(fd)
+        self._commands = self._results = None
+        self._store.close()
+
+
+def _read_all(fd: int) -> bytes:
+    chunks = []
+    while chunk := os.read(fd, 65536):
+        chunks.append(chunk)
+    return b"".join(chunks)
+
+
+def _receive(commands: int, store: int):
+    """The next plan sent (:meth:`Drawing._send`); EOFError once this process's parent has
+    closed its end (it failed or stopped)."""
+    header = b""
+    while len(header) < _HEADER.size:
+        chunk = os.read(commands, _HEADER.size - len(header))
+        if not chunk:
+            raise EOFError("no plan sent")
+        header += chunk
+    offset, length = _HEADER.unpack(header)
+    data = b""
+    while len(data) < length:
+        chunk = os.pread(store, length - len(data), offset + len(data))
+        if not chunk:
+            raise EOFError("plan cut short")
+        data += chunk
+    return pickle.loads(data)
+
+
+def _serve(out: Path, fmt: str, store: int, commands: int, report: int, parents) -> None:
+    """The drawing process (module docstring); ``parents``: the other ends of its pipes,
+    closed here, so that each end is held by one process."""
+    for fd in parents:
+        os.close(fd)
+    use_agg()
+    import matplotlib     # noqa: PLC0415 (loaded here while the parent plans)
+    from . import plots   # noqa: PLC0415
+    matplotlib.rcParams.update(FIGURE_RC)
+    plan = _receive(commands, store)
+    jobs = plots.plan_figure_jobs(plan, out, fmt)
+    with Temporaries([job.path for job in jobs]) as temps:
+        file_of = dict(zip(map(id, jobs), temps.files))
+        fmt = plots.figure_format(fmt)
+
+        def certified():
+            final = _receive(commands, store)
+            for job in jobs:
+                if job.certified:
+                    plots.render_figure(job.draw(final), file_of[id(job)], fmt)
+
+        plots.draw_figures([(partial(job.draw, plan), file_of[id(job)], fmt)
+                            for job in plots.longest_first(jobs) if not job.certified],
+                           then=certified)
+        os.write(report, pickle.dumps([(str(p), str(t)) for p, t in zip(temps.paths, temps.files)]))
+        temps.release()
