@@ -29,6 +29,9 @@ from .processes import (MAX_QUEUED, Temporaries, can_fork, cpus, exit_status, fo
 
 #: Resolution [dots per inch] of the plan figures (PNG).
 DPI = 110
+#: zlib level of the PNG files: 3 takes a third less time than PIL's default 6, for about 9 %
+#: more bytes (the same pixels).
+PNG_COMPRESSION = 3
 #: The file formats the figures are written in (``--format``).
 FIGURE_FORMATS = ("png", "pdf", "svg")
 #: Landscape panels per figure; more steps go on further pages (landscapes_2.png, ...).
@@ -269,7 +272,7 @@ def plot_landscapes(plan, steps=None):
     fig, axes = plt.subplots(rows, cols, figsize=size, squeeze=False, dpi=DPI,
                              gridspec_kw=grid_kw(size, rows, cols, left=0.65, right=0.25, top=0.27,
                                                  bottom=0.8, wspace=0.9, hspace=0.72))
-    for ax, s in zip(axes.flat, steps):
+    for k, (ax, s) in enumerate(zip(axes.flat, steps)):
         x = np.array(s.landscape.x, float)
         c = denoise(s.landscape.cost)
         ax.plot(*broken_at_gaps(x, c, terrain), ".-", ms=3, color="tab:blue",
@@ -301,9 +304,13 @@ def plot_landscapes(plan, steps=None):
                                 f"not by this step's {symbol}", transform=ax.transAxes,
                     ha="left", va="top", fontsize=7, color="0.25", gid="sequence-note")
         ax.set_title(f"step {s.index} from x = {s.back[0]:.3f} m", fontsize=9)
-        ax.set_xlabel("front foot x [m]")
-        ax.set_ylabel((f"{symbol}, {symbol} - w L" if weight > 0 else
-                       ("strain energy S" if symbol == "S" else symbol)) + u)
+        # every panel has the same axes: labelled on the left of each row and under the
+        # lowest panel of each column
+        if k + cols >= len(steps):
+            ax.set_xlabel("front foot x [m]")
+        if k % cols == 0:
+            ax.set_ylabel((f"{symbol}, {symbol} - w L" if weight > 0 else
+                           ("strain energy S" if symbol == "S" else symbol)) + u)
     handles, labels = [], []
     for ax in axes.flat:   # one legend for the figure: every marker kind that appears
         for h, lab in zip(*ax.get_legend_handles_labels()):
@@ -386,7 +393,8 @@ def render_figure(fig, target: str | os.PathLike, fmt: str, dpi: int = DPI) -> N
     try:
         if fmt == "png":
             lay_out_once(fig, dpi)
-        fig.savefig(target, dpi=dpi, format=fmt)
+        fig.savefig(target, dpi=dpi, format=fmt,
+                    **({"pil_kwargs": {"compress_level": PNG_COMPRESSION}} if fmt == "png" else {}))
     finally:
         plt.close(fig)
 

@@ -43,9 +43,13 @@ def test_plot_landscapes_draws_each_steps_costs(shipped_plan, find_lines):
         keep = np.isfinite(x)
         np.testing.assert_array_equal(x[keep], step.landscape.x)
         np.testing.assert_array_equal(y[keep], denoise(step.landscape.cost))
-    for ax in fig.axes:
-        if ax.axison:
-            assert "[m]" in ax.get_xlabel() and "[1/(m s^2)]" in ax.get_ylabel()
+    # the panels share their axes' quantities: y labelled on the left of each row, x under
+    # the lowest panel of each column
+    shown = [ax for ax in fig.axes if ax.axison]
+    cols = 3
+    for k, ax in enumerate(shown):
+        assert ("[1/(m s^2)]" in ax.get_ylabel()) == (k % cols == 0)
+        assert ("[m]" in ax.get_xlabel()) == (k + cols >= len(shown))
     plt.close(fig)
 
 
@@ -86,7 +90,7 @@ def test_progress_weight_draws_the_score_that_chose(shipped_plan):
         keep = np.isfinite(x)
         expected = denoise(denoise(s.landscape.cost) - w * (s.landscape.x - s.back[0]))
         np.testing.assert_allclose(y[keep], expected)
-        assert "S - w L" in fig.axes[s.index - 1].get_ylabel()
+    assert "S - w L" in fig.axes[0].get_ylabel()       # the row's label
     assert any("1/(m^2 s^2)" in t.get_text() for t in fig.legends[0].get_texts())
     plt.close(fig)
 
