@@ -156,9 +156,17 @@ def lay_out_grid(fig, axes, *, top: float = 0.0, bottom: float = 0.0, right: flo
 def place_axis_labels(ax, xroom: float, yroom: float) -> None:
     """Fix the axis labels of ``ax`` where matplotlib would put them, without measuring again:
     the x label under ``xroom`` [in] of x tick labels and ticks, the y label left of ``yroom``
-    [in] of y tick labels and ticks (each past its label pad)."""
+    [in] of y tick labels and ticks (each past its label pad); and the title on the axes' top
+    edge past its pad, where nothing else is above the axes."""
     box = ax.get_position()
     w, h = ax.figure.get_size_inches()
+    top = (ax.xaxis.get_label_position() == "top"
+           or any(t.label2.get_visible() for t in ax.xaxis.majorTicks[:1]))
+    if not top and not ax.yaxis.get_major_formatter().get_offset():
+        # nothing above the axes for the title to clear (no y offset text, no x tick labels
+        # on top): the title where matplotlib would put it, without measuring again to check
+        ax.title.set_y(1.0)
+        ax._autotitlepos = False
     if ax.xaxis.label.get_text() and ax.xaxis.get_label_position() == "bottom":
         ax.xaxis.set_label_coords(0.5, -(xroom + ax.xaxis.labelpad / 72.0) / (box.height * h))
     if ax.yaxis.label.get_text() and ax.yaxis.get_label_position() == "left":
