@@ -17,6 +17,7 @@ from typing import Callable
 import matplotlib as mpl
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.collections import LineCollection
 from matplotlib.colors import BoundaryNorm, ListedColormap
 
 from ..geometry.terrain import Terrain
@@ -126,11 +127,11 @@ def plot_plan(plan, ax=None, show_legs: bool = True):
         tp = np.array([[s.transition.x, s.transition.z] for s in plan.steps])
         ax.plot(tp[:, 0], tp[:, 1], "o", mfc="white", color="tab:purple", label="transitions",
                 zorder=5)
-        if show_legs:
-            for s in plan.steps:
-                for foot in (s.back, s.front):
-                    ax.plot([foot[0], s.transition.x], [foot[1], s.transition.z],
-                            color="tab:purple", lw=0.8, alpha=0.6)
+        if show_legs:               # one collection: a leg per foot and step
+            legs = [[foot, (s.transition.x, s.transition.z)]
+                    for s in plan.steps for foot in (s.back, s.front)]
+            ax.add_collection(LineCollection(legs, colors="tab:purple", linewidths=0.8,
+                                             alpha=0.6, zorder=2, gid="legs"))
     ax.set_xlabel("x [m]")
     ax.set_ylabel("z [m]")
     ax.set_aspect("equal", adjustable="datalim")
@@ -180,12 +181,19 @@ def plot_phase(plan, axes=None):
     else:
         fig = axes[0].figure
     colors, cmap, norm = step_colours(len(plan.steps))
-    for (c1, c2), s, col in zip(stance_curves(plan), plan.steps, colors):
-        for c in (c1, c2):
-            axes[0].plot(c.x[0], c.xd[0], color=col, lw=1.5)
-            axes[1].plot(c.z[0], c.zd[0], color=col, lw=1.5)
-        axes[0].plot(s.transition.x, s.transition.xdot, "o", mfc="white", color=col)
-        axes[1].plot(s.transition.z, s.transition.zdot, "o", mfc="white", color=col)
+    if plan.steps:      # one collection per portrait: the curves, then the transitions
+        curves = [c for pair in stance_curves(plan) for c in pair]
+        twice = np.repeat(colors[:len(plan.steps)], 2, axis=0)
+        for ax, (u, v), (a, b) in ((axes[0], ("x", "xd"), ("x", "xdot")),
+                                   (axes[1], ("z", "zd"), ("z", "zdot"))):
+            ax.add_collection(LineCollection(
+                [np.column_stack([getattr(c, u)[0], getattr(c, v)[0]]) for c in curves],
+                colors=twice, linewidths=1.5, gid="stance-curves"))
+            ax.scatter([getattr(s.transition, a) for s in plan.steps],
+                       [getattr(s.transition, b) for s in plan.steps], s=36, marker="o",
+                       facecolors="white", edgecolors=colors[:len(plan.steps)], linewidths=1.0,
+                       zorder=2.5, gid="transitions")
+            ax.autoscale_view()
     axes[0].vlines(plan.footholds[:, 0], 0, 1, transform=axes[0].get_xaxis_transform(),
                    color="0.7", lw=0.6, ls=":")
     axes[0].set(xlabel="x [m]", ylabel="xd [m/s]", title="sagittal phase (o: transitions)")

@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.collections import PolyCollection
 
 from .layout import grid_kw, lay_out_grid, renderer
 from .plots import DPI
@@ -49,11 +50,14 @@ def plot_timeline(plan, dt: float = TIMELINE_DT, trajectory=None):
     ax_f.axhline(0.0, color="0.7", lw=0.6)
     ax_f.set_ylabel("force / mass [m/s²]")
     colours = plt.cm.tab10(np.arange(len(contacts)) % 10)
-    for c, col in zip(contacts, colours):
-        ax_c.broken_barh([(c.touchdown, max(c.liftoff - c.touchdown, 0.0))],
-                         (c.foothold - 0.4, 0.8), color=col, gid=f"contact-F{c.foothold}")
-        ax_c.plot(c.apex_time, c.foothold, "o", color="k", ms=3,
-                  label="apex" if c.foothold == 0 else None)
+    # one collection of bars, one line of apex dots
+    bars = [[(c.touchdown, c.foothold - 0.4), (c.touchdown, c.foothold + 0.4),
+             (max(c.liftoff, c.touchdown), c.foothold + 0.4),
+             (max(c.liftoff, c.touchdown), c.foothold - 0.4)] for c in contacts]
+    ax_c.add_collection(PolyCollection(bars, facecolors=colours, edgecolors=colours,
+                                       gid="contacts"))
+    ax_c.plot([c.apex_time for c in contacts], [c.foothold for c in contacts], "o", color="k",
+              ms=3, ls="none", label="apex")
     ax_c.set_ylabel("stance foothold [-]")
     ax_c.set_xlabel("t [s] (from the apex over F0)")
     n = len(contacts)

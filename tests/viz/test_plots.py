@@ -151,9 +151,11 @@ def test_phase_has_a_step_colourbar(shipped_plan):
 def test_plot_phase_transitions_match_the_steps(shipped_plan):
     plan = shipped_plan("paper_fig5a")
     fig = plot_phase(plan)
-    marks = [ln.get_xydata()[0] for ln in fig.axes[0].get_lines() if ln.get_marker() == "o"]
+    marks = [c for c in fig.axes[0].collections if c.get_gid() == "transitions"]
     expected = [[s.transition.x, s.transition.xdot] for s in plan.steps]
-    np.testing.assert_allclose(marks, expected)
+    np.testing.assert_allclose(marks[0].get_offsets(), expected)
+    curves = [c for c in fig.axes[0].collections if c.get_gid() == "stance-curves"][0]
+    assert len(curves.get_segments()) == 2 * len(plan.steps)    # back and front stance
     # the back stance ends where the front stance begins: continuous x and xd at the transition
     for c1, c2 in stance_curves(plan):
         assert c1.x[0, -1] == pytest.approx(c2.x[0, -1], abs=1e-9)

@@ -20,10 +20,12 @@ def test_timeline_draws_the_trajectory_and_the_contacts(shipped_plan, find_one):
         line = find_one(fig, gid=name)
         np.testing.assert_array_equal(line.get_xdata(), traj.t)
         np.testing.assert_array_equal(line.get_ydata(), getattr(traj, name))
-    bars = {c.get_gid(): c for ax in fig.axes for c in ax.collections}
-    for c in plan.contacts:       # one bar per foothold, from touchdown to liftoff
-        box = bars[f"contact-F{c.foothold}"].get_paths()[0].get_extents()
+    bars = [c for ax in fig.axes for c in ax.collections if c.get_gid() == "contacts"][0]
+    assert len(bars.get_paths()) == len(plan.contacts)
+    for c, bar in zip(plan.contacts, bars.get_paths()):   # one per foothold, touchdown to liftoff
+        box = bar.get_extents()
         assert np.isclose(box.x0, c.touchdown) and np.isclose(box.x1, c.liftoff)
+        assert np.isclose((box.y0 + box.y1) / 2, c.foothold)
     for ax in fig.axes:
         assert "[" in ax.get_ylabel() and ax.get_legend() is not None
     assert fig.axes[-1].get_xlabel().startswith("t [s]")
