@@ -75,6 +75,8 @@ def run(args) -> int:
         if failure is None and checked.status != plan.status:
             failure = checked.message
         plan = checked
+        if drawing is not None and args.export is not None and plan.steps:
+            plan.trajectory()   # the export's, computed while the figures are drawn (kept)
         written = write(plan, out, not args.no_figures, args.reproducible, fmt, drawing)
     finally:
         if drawing is not None:

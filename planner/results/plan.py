@@ -100,8 +100,23 @@ class Plan:
     def trajectory(self, dt: float = DEFAULT_DT) -> Trajectory:
         """The plan in time, every ``dt`` seconds and at every apex and transition
         (:class:`~planner.results.trajectory.Trajectory`: CoM state and accelerations, stance
-        foot, ground reaction force per unit mass, swing foot; SI units)."""
-        return plan_trajectory(self, dt)
+        foot, ground reaction force per unit mass, swing foot; SI units).
+
+        Computed once per ``dt`` and kept (a Trajectory is read-only): the timeline figure and
+        the export of the same plan share it. A copy made with ``dataclasses.replace`` computes
+        its own."""
+        kept = self.__dict__.setdefault("_trajectories", {})
+        key = (type(dt), dt)
+        if key not in kept:
+            kept[key] = plan_trajectory(self, dt)
+        return kept[key]
+
+    def __getstate__(self) -> dict[str, Any]:
+        """Pickled without the trajectories kept (:meth:`trajectory`): computed again where
+        needed."""
+        state = dict(self.__dict__)
+        state.pop("_trajectories", None)
+        return state
 
     def to_dict(self, reproducible: bool = False) -> dict[str, Any]:
         """The plan.json mapping (docs/spec.md and plan.schema.json).

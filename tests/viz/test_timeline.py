@@ -30,3 +30,21 @@ def test_timeline_draws_the_trajectory_and_the_contacts(shipped_plan, find_one):
         assert "[" in ax.get_ylabel() and ax.get_legend() is not None
     assert fig.axes[-1].get_xlabel().startswith("t [s]")
     plt.close(fig)
+
+
+def test_the_trajectory_is_computed_once_per_plan_and_step(shipped_plan):
+    """Plan.trajectory keeps what it computed (a Trajectory is read-only): the timeline figure
+    and the export share one; a pickled plan leaves it behind."""
+    import pickle
+
+    from planner.viz.timeline import TIMELINE_DT
+    plan = shipped_plan("paper_fig5a")
+    traj = plan.trajectory(TIMELINE_DT)
+    assert plan.trajectory(TIMELINE_DT) is traj and not traj.x.flags.writeable
+    assert plan.trajectory(2 * TIMELINE_DT) is not traj
+    fig = plot_timeline(plan)
+    np.testing.assert_array_equal(fig.axes[0].get_lines()[0].get_xdata(), traj.t)
+    plt.close(fig)
+    again = pickle.loads(pickle.dumps(plan))
+    assert "_trajectories" not in again.__dict__
+    np.testing.assert_array_equal(again.trajectory(TIMELINE_DT).x, traj.x)
