@@ -20,6 +20,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+from matplotlib.ticker import AutoLocator, Locator
 
 #: Room [in] between the figure's edge and the outermost text.
 PAD = 0.06
@@ -28,6 +29,46 @@ PAD = 0.06
 GAP = 0.12
 #: Most measurements of one layout (the ticks of resized axes can change once).
 PASSES = 3
+
+
+class InView(Locator):
+    """The ticks of the locator ``base`` that lie in the axis' view (their values unchanged).
+
+    matplotlib makes, updates, formats and measures every tick its locator gives, and
+    ``AutoLocator`` gives one or two past each end of the view that are never drawn: a third of
+    the ticks of the plan figures, and about a fifth of their drawing time."""
+
+    def __init__(self, base: Locator):
+        self.base = base
+
+    def set_axis(self, axis) -> None:
+        super().set_axis(axis)
+        self.base.set_axis(axis)
+
+    def set_params(self, **kwargs) -> None:
+        self.base.set_params(**kwargs)
+
+    def __call__(self):
+        lo, hi = sorted(self.axis.get_view_interval())
+        return self.tick_values(lo, hi)
+
+    def tick_values(self, vmin, vmax):
+        lo, hi = sorted((vmin, vmax))
+        values = np.asarray(self.base.tick_values(vmin, vmax))
+        slack = 1e-9 * max(hi - lo, np.finfo(float).tiny)  # matplotlib draws those "at" an end
+        return values[(values >= lo - slack) & (values <= hi + slack)]
+
+    def view_limits(self, vmin, vmax):
+        return self.base.view_limits(vmin, vmax)
+
+
+def ticks_in_view(ax) -> None:
+    """Give both axes of ``ax`` only their ticks in view (:class:`InView`), where they have
+    matplotlib's default locator."""
+    for axis in (ax.xaxis, ax.yaxis):
+        locator = axis.get_major_locator()
+        if type(locator) is AutoLocator:
+            axis.set_major_locator(InView(locator))
 
 
 def renderer(fig):
@@ -123,6 +164,8 @@ def lay_out_grid(fig, axes, *, top: float = 0.0, bottom: float = 0.0, right: flo
     gs = shown[0].get_subplotspec().get_gridspec()
     w, h = fig.get_size_inches()
     r = renderer(fig)
+    for ax in shown:
+        ticks_in_view(ax)
     for _ in range(PASSES):
         for ax in shown:                 # an equal aspect sets the limits, so the ticks
             ax.apply_aspect()

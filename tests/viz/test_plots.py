@@ -242,3 +242,23 @@ def test_figure_processes_one_per_cpu_and_figure(monkeypatch):
     assert [plots.figure_processes(n) for n in (1, 2, 6)] == [1, 2, 3]
     monkeypatch.setattr(plots, "FIGURE_PROCESSES", 1)
     assert plots.figure_processes(6) == 1
+
+
+def test_only_the_ticks_in_view_are_made(shipped_plan):
+    """The plan figures' axes make only the ticks they draw: matplotlib's own, in the view."""
+    from matplotlib.ticker import AutoLocator
+
+    plan = shipped_plan("paper_fig5d")
+    for fig in (plot_landscapes(plan), plot_phase(plan), plot_plan(plan)):
+        fig.canvas.draw()
+        for ax in fig.axes:
+            if not ax.axison or ax.get_ylabel() == "step [-]":     # the colour bar's own
+                continue
+            for axis in (ax.xaxis, ax.yaxis):
+                lo, hi = sorted(axis.get_view_interval())
+                auto = AutoLocator()
+                auto.set_axis(axis)
+                expected = [v for v in auto() if lo - 1e-9 * (hi - lo) <= v <= hi + 1e-9 * (hi - lo)]
+                np.testing.assert_allclose(axis.get_majorticklocs(), expected)
+                assert len(axis.majorTicks) <= len(expected) + 1
+        plt.close(fig)
