@@ -203,6 +203,16 @@ def grading_levels(path: ComPath, foot, v, sig_f, sig_e) -> int:
     return _grading(foot, v, pts[:len(sig_f)], pts[len(sig_f):])
 
 
+def pair_grading_levels(path: ComPath, foot, v, sig) -> int:
+    """:func:`grading_levels` of the curves of step pairs: ``2B`` feet (the B back feet, then the
+    B front feet) at σ ``sig``, each curve running to the σ of the other foot of its pair (the
+    path evaluated once per foot)."""
+    pts = _points_at(path, sig)
+    B = len(pts) // 2
+    return _grading(np.atleast_2d(np.asarray(foot, dtype=float)), v, pts,
+                    np.concatenate([pts[B:], pts[:B]]))
+
+
 def _points_at(path: ComPath, sig: np.ndarray) -> np.ndarray:
     """Path points (..., 2) at σ (...), σ clipped to the path's pieces."""
     idx = np.minimum(np.maximum(np.floor(sig), 0), path.n_segments - 1)   # np.clip
@@ -230,13 +240,14 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
     hi = np.maximum(sig_f, sig_e)
     k_lo, k_hi = _piece_range(path, lo, hi)
     lo_c, hi_c = lo[:, None], hi[:, None]
-    # The outermost edges (k_lo <= lo, k_hi >= hi) clip to the span's ends (np.clip).
-    parts = [np.minimum(np.maximum(_piece_edges(k_lo, k_hi, subdivide), lo_c), hi_c)]
+    # The outermost edges (k_lo <= lo, k_hi >= hi) clip to the span's ends (np.clip); clipped,
+    # the ascending edges still ascend: only the graded breaks need sorting in.
+    breaks = np.minimum(np.maximum(_piece_edges(k_lo, k_hi, subdivide), lo_c), hi_c)
     if grade:
         frac = _grading_fractions(grade)
         width = hi_c - lo_c
-        parts += [lo_c + width * frac, hi_c - width * frac]
-    breaks = np.sort(np.concatenate(parts, axis=1), axis=1)
+        breaks = np.sort(np.concatenate([breaks, lo_c + width * frac, hi_c - width * frac],
+                                        axis=1), axis=1)
     a, b = breaks[:, :-1], breaks[:, 1:]
     piece = np.minimum(np.maximum(np.floor(0.5 * (a + b)), 0),
                        path.n_segments - 1).astype(int)                # np.clip
@@ -286,12 +297,15 @@ def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
     without its last axis, the nodes of a panel). One coordinate at a time, with each
     coefficient laid out like ``s`` first: every product then runs on whole contiguous arrays
     (broadcasting a coefficient over the nodes of a panel, or over an axis of 2, is several
-    times slower).
+    times slower). Where every node lies on the same piece (a batch within one piece, the
+    common case) its coefficients are numbers: the same products, without laying them out.
     """
+    flat = piece.reshape(-1)
+    one = flat.size and not np.any(flat != flat[0])
     out = []
     for planes in path.planes:                  # X, then Z
-        c = planes[:, piece]                    # c0..c3 of each piece
-        if c.shape[1:] != s.shape:              # one piece per panel: at each of its nodes
+        c = planes[:, flat[0]] if one else planes[:, piece]   # c0..c3 of each piece
+        if not one and c.shape[1:] != s.shape:  # one piece per panel: at each of its nodes
             c = np.repeat(c, s.shape[-1], axis=-1).reshape((4,) + s.shape)
         out.append(tuple(form(*c, s) for form in (cubic.value, cubic.first, cubic.second)))
     return tuple(zip(*out))

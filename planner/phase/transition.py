@@ -18,9 +18,8 @@ import numpy as np
 
 from ..geometry.path import ComPath
 from ..model.reasons import Reason
-from .curves import (OK, Deferred, PhaseCurves, batched, derived, grading_levels,
-                     interpolate_exact, nan_to_num, phase_curve, propagate_sigma, resolved,
-                     sigma_of_x)
+from .curves import (OK, Deferred, PhaseCurves, batched, derived, interpolate_exact, nan_to_num,
+                     pair_grading_levels, phase_curve, propagate_sigma, resolved, sigma_of_x)
 from .spectral import panel, root
 
 TRANSITION_METHODS = ("root", "polyfit")
@@ -105,7 +104,7 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
         # Both curves span the same σ interval, so they share their panels: one batch of both.
         feet, ends = np.concatenate([back, front]), np.concatenate([sig_front, sig_back])
         if phase_options.get("grade") is None:     # the larger of the two curves' levels
-            phase_options = dict(phase_options, grade=grading_levels(path, feet, v, sig, ends))
+            phase_options = dict(phase_options, grade=pair_grading_levels(path, feet, v, sig))
         distinct = distinct_curves(feet, v, ends)
         if distinct is None:
             both = propagate_sigma(path, feet, v, sig, ends, **phase_options)
