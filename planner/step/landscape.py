@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..geometry.path import ComPath
-from ..model.limits import Candidates, Stance, StepLimit
+from ..model.limits import Candidates, NoStep, Stance, StepLimit, StepWindow
 from ..model.reasons import FIRST_USER_CODE, Reason, ReasonInfo, describe
 from ..phase.curves import PhaseCurves, batched, phase_curve, propagate_joined
 from ..phase.transition import Transitions, step_transitions
@@ -79,12 +79,19 @@ def stance(curves: PhaseCurves, slope) -> Stance:
     return Stance(curves.x, curves.z, px, pz, curves.w, curves.zdd, np.asarray(slope)[:, None])
 
 
+#: The built-in candidate limits, whose verdict on a candidate reads its back foot elementwise
+#: (the step window its x, the no-step zones none of it): :func:`candidate_ok` asks them once
+#: for a batch with one back foot per candidate, the back feet given as columns (2, B).
+BACK_ELEMENTWISE = (StepWindow, NoStep)
+
+
 def candidate_ok(lim, back: np.ndarray, feet: np.ndarray, allowed) -> np.ndarray:
     """(B,) bool: the candidates a candidate limit allows. A limit sees one back foot (2,) at a
     time (:class:`~planner.model.limits.Candidates`), so a batch with one back foot per
-    candidate (B, 2) is asked run by run of equal back feet."""
-    if back.ndim == 1:
-        return np.asarray(lim.candidate_ok(Candidates(back, feet, allowed)), bool)
+    candidate (B, 2) is asked run by run of equal back feet (a limit of
+    :data:`BACK_ELEMENTWISE` at once: the same verdicts)."""
+    if back.ndim == 1 or type(lim) in BACK_ELEMENTWISE:
+        return np.asarray(lim.candidate_ok(Candidates(back.T, feet, allowed)), bool)
     ok = np.zeros(len(feet), bool)
     starts = np.flatnonzero(np.append(True, np.any(back[1:] != back[:-1], axis=1)))
     for a, b in zip(starts, np.append(starts[1:], len(feet))):
