@@ -32,7 +32,7 @@ import tempfile
 from functools import partial
 from pathlib import Path
 
-from .processes import Temporaries, can_fork, cpus, exit_status, fork, stop
+from .processes import Temporaries, can_fork, cpus, exit_status, fork, freeze, stop
 
 #: Where a pickled plan lies in the shared file: offset and length [bytes].
 _HEADER = struct.Struct("=QQ")
@@ -175,6 +175,7 @@ def _serve(out: Path, fmt: str, store: int, commands: int, report: int, parents)
     from . import plots   # noqa: PLC0415
     matplotlib.rcParams.update(FIGURE_RC)
     plan = _receive(commands, store)
+    freeze()                # matplotlib and the plan: kept to the end, never collected
     jobs = plots.plan_figure_jobs(plan, out, fmt)
     with Temporaries([job.path for job in jobs]) as temps:
         file_of = dict(zip(map(id, jobs), temps.files))

@@ -25,8 +25,8 @@ from ..phase.curves import phase_curve
 from ..results.io import atomic_target
 from ..results.report import NOISE, cost_symbol, cost_unit
 from .layout import GAP, PAD, grid_kw, lay_out_grid, measure, renderer
-from .processes import (MAX_QUEUED, Temporaries, can_fork, cpus, exit_status, fork, put_indices,
-                        read_indices, stop, take_index, undo_on_stop)
+from .processes import (MAX_QUEUED, Temporaries, can_fork, collect, cpus, exit_status, fork,
+                        put_indices, read_indices, stop, take_index, undo_on_stop)
 
 #: Resolution [dots per inch] of the plan figures (PNG).
 DPI = 110
@@ -405,6 +405,7 @@ def render_figure(fig, target: str | os.PathLike, fmt: str, dpi: int = DPI) -> N
                     **({"pil_kwargs": {"compress_level": PNG_COMPRESSION}} if fmt == "png" else {}))
     finally:
         plt.close(fig)
+        collect()
 
 
 def save_figure(fig, path: str | os.PathLike, dpi: int = DPI, fmt: str | None = None) -> Path:

@@ -12,6 +12,7 @@ it registered (:func:`undo_on_stop`: its own children stopped, its temporary fil
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import signal
 import struct
@@ -44,6 +45,11 @@ def cpus() -> int:
     return os.cpu_count() or 1
 
 
+#: True in a drawing process (:func:`fork`): automatic garbage collection is off there, what it
+#: inherited is frozen (never traversed: neither time nor copy-on-write copies for it), and the
+#: garbage of each figure is collected once it is written (:func:`collect`). The collector's
+#: passes over the whole heap were an eighth of drawing the plan figures.
+_DRAWING = False
 #: What this drawing process undoes when it is stopped, the latest first (its children stopped,
 #: its temporary files removed): see :func:`fork`. Empty in a new child.
 _UNDO: list = []
@@ -68,6 +74,10 @@ def fork(body) -> int:
         warnings.simplefilter("ignore", DeprecationWarning)
         pid = os.fork()
         if not pid:
+            global _DRAWING
+            _DRAWING = True
+            gc.disable()
+            gc.freeze()
             _UNDO.clear()
             signal.signal(signal.SIGINT, signal.SIG_IGN)
             signal.signal(signal.SIGTERM, _stopped)
@@ -78,6 +88,19 @@ def fork(body) -> int:
         os._exit(0)
     finally:
         os._exit(1)      # failed: the parent draws its figures again, or fails too
+
+
+def freeze() -> None:
+    """In a drawing process, every object made by now is left to its end, never collected
+    (the modules it loaded, the plan it was sent)."""
+    if _DRAWING:
+        gc.freeze()
+
+
+def collect() -> None:
+    """A figure is written: in a drawing process, its garbage is collected now."""
+    if _DRAWING:
+        gc.collect()
 
 
 def _stopped(signum, frame):
