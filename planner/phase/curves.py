@@ -136,7 +136,10 @@ _FLOAT_MAX = float(np.finfo(float).max)
 def nan_to_num(a: np.ndarray) -> np.ndarray:
     """``numpy.nan_to_num(a)`` of a float array (NaN -> 0, +-inf -> +-the largest finite
     float, every other number itself), in three operations (a fraction of numpy's cost on
-    the small arrays of a step)."""
+    the small arrays of a step); ``a`` itself when every number is finite already (the usual
+    case, one check; the callers only read the result)."""
+    if np.isfinite(a).all():
+        return a
     return np.minimum(np.maximum(np.where(a == a, a, 0.0), -_FLOAT_MAX), _FLOAT_MAX)
 
 
