@@ -100,6 +100,24 @@ def candidate_ok(lim, back: np.ndarray, feet: np.ndarray, allowed) -> np.ndarray
     return ok
 
 
+def exceeded(excess, shape: tuple[int, int], valid: np.ndarray | None) -> np.ndarray:
+    """(rows,) bool: a stance limit's excess (broadcast to the nodes' ``shape``) is positive at
+    some valid node of each row (``valid`` None: every node is): the largest over the row's
+    valid nodes is. The largest by halving the nodes, all rows at once (numpy takes the
+    maximum of a short row one row at a time, several times slower; a maximum is exact, and
+    NaN wins either way: the same verdicts)."""
+    a = np.broadcast_to(excess, shape)
+    if valid is not None:
+        a = np.where(valid, a, -np.inf)
+    while a.shape[1] > 1:
+        half = a.shape[1] // 2
+        top = np.maximum(a[:, :half], a[:, half:2 * half])
+        if a.shape[1] % 2:
+            top[:, 0] = np.maximum(top[:, 0], a[:, -1])
+        a = top
+    return a[:, 0] > 0
+
+
 def cost_landscape(path: ComPath, back, feet, v_back, v_front,
                    model: StepModel = StepModel(), back_slope=0.0,
                    front_slopes=None, allowed=None, curves: bool = True) -> Landscape:
@@ -182,17 +200,19 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         else:
             stances = [(stance(c1, slopes_back[rows]), c1.valid),
                        (stance(c2, slopes_front[rows]), c2.valid)]
+        # (None where every node is valid, the usual case: nothing to mask)
+        stances = [(st, valid.shape, None if valid.all() else valid) for st, valid in stances]
         for lim, code in stance_limits:
             values = lim.values()
             bad = np.zeros(len(feet_r), bool)
-            for st, valid in stances:
-                excess = np.broadcast_to(lim.stance_excess(st, values), valid.shape)
-                worst = np.max(np.where(valid, excess, -np.inf), axis=1) > 0
+            for st, shape, valid in stances:
+                worst = exceeded(lim.stance_excess(st, values), shape, valid)
                 bad |= worst if joined is None else worst[:len(bad)] | worst[len(bad):]
             sub[(sub == OK) & bad] = code
-        bad_curve = ~(c1.valid.all(axis=1) & c2.valid.all(axis=1))
-        first = np.where(c1.reason != OK, c1.reason, c2.reason)
-        sub = np.where((sub == OK) & bad_curve, np.where(first != OK, first, 1), sub)
+        if any(valid is not None for _, _, valid in stances):
+            bad_curve = ~(c1.valid.all(axis=1) & c2.valid.all(axis=1))
+            first = np.where(c1.reason != OK, c1.reason, c2.reason)
+            sub = np.where((sub == OK) & bad_curve, np.where(first != OK, first, 1), sub)
         reason[rows] = sub
         cost[rows] = cost_r
         if not curves:
