@@ -117,9 +117,11 @@ def measure(ax, r=None) -> AxesText:
     xroom = (max(_extent(t, r, 1) for t in xl) / dpi + ax.xaxis.get_tick_padding() / 72.0
              if xl else 0.0)
     xlabel = _extent(ax.xaxis.label, r, 1) / dpi
-    below = xroom + (ax.xaxis.labelpad / 72.0 + xlabel if xlabel else 0.0)
+    below = xroom + max(ax.xaxis.labelpad / 72.0 + xlabel if xlabel else 0.0,
+                        _offset_room(ax.xaxis, r))
     title = _extent(ax.title, r, 1) / dpi
-    above = title + ax.titleOffsetTrans.get_matrix()[1, 2] / dpi if title else 0.0
+    above = (title + ax.titleOffsetTrans.get_matrix()[1, 2] / dpi if title else 0.0) \
+        + _offset_room(ax.yaxis, r)     # a y offset text sits on the top edge, under the title
     overhang = max((_extent(t, r, 0) for t in xl), default=0.0) / dpi / 2.0
     return AxesText(yroom, yblock, xroom, below, above, overhang)
 
@@ -134,6 +136,16 @@ def grid_kw(figsize, rows: int, cols: int, *, left: float, right: float, top: fl
     axh = (h - top - bottom - (rows - 1) * hspace) / rows
     return {"left": left / w, "right": 1 - right / w, "top": 1 - top / h, "bottom": bottom / h,
             "wspace": wspace / axw, "hspace": hspace / axh}
+
+
+def _offset_room(axis, r) -> float:
+    """The room [in] of the offset text of ``axis`` (``1e-5``, ``+1``: what its tick labels
+    leave out, for the ticks just made), past its pad; 0 without one."""
+    offset = axis.get_major_formatter().get_offset()
+    if not offset:
+        return 0.0
+    axis.offsetText.set_text(offset)
+    return axis.OFFSETTEXTPAD / 72.0 + _extent(axis.offsetText, r, 1) / axis.axes.figure.dpi
 
 
 def _ticks(axes) -> list:

@@ -328,11 +328,16 @@ def plot_landscapes(plan, steps=None):
     for ax in list(axes.flat)[len(steps):]:
         ax.axis("off")
     room = 0.0
-    if handles:                     # under the panels, centred
-        legend = fig.legend(handles, labels, fontsize=7, loc="lower center", borderaxespad=0,
-                            bbox_to_anchor=(0.5, PAD / fig.get_figheight()),
-                            ncol=min(len(handles), 4))
-        room = legend.get_window_extent(renderer(fig)).height / fig.dpi + GAP
+    if handles:                     # under the panels, centred, in as many columns as fit
+        for ncol in range(min(len(handles), 4), 0, -1):
+            legend = fig.legend(handles, labels, fontsize=7, loc="lower center",
+                                borderaxespad=0, bbox_to_anchor=(0.5, PAD / fig.get_figheight()),
+                                ncol=ncol)
+            box = legend.get_window_extent(renderer(fig))
+            if box.width / fig.dpi <= fig.get_figwidth() - 2 * PAD or ncol == 1:
+                break
+            legend.remove()
+        room = box.height / fig.dpi + GAP
     lay_out_grid(fig, axes, bottom=room)
     return fig
 
