@@ -262,3 +262,56 @@ def test_only_the_ticks_in_view_are_made(shipped_plan):
                 np.testing.assert_allclose(axis.get_majorticklocs(), expected)
                 assert len(axis.majorTicks) <= len(expected) + 1
         plt.close(fig)
+
+
+def _text_boxes(fig):
+    """(axes, role, box) of every text drawn around the axes of ``fig``, and its legends."""
+    fig.canvas.draw()
+    r = fig.canvas.get_renderer()
+    out = []
+    for ax in fig.axes:
+        if not ax.axison:
+            continue
+        items = [("title", ax.title), ("xlabel", ax.xaxis.label), ("ylabel", ax.yaxis.label),
+                 ("xoffset", ax.xaxis.offsetText), ("yoffset", ax.yaxis.offsetText)]
+        items += [("ticks", t) for t in ax.get_xticklabels() + ax.get_yticklabels()]
+        if ax.get_legend() is not None:
+            items.append(("legend", ax.get_legend()))
+        out += [(ax, role, a.get_window_extent(r)) for role, a in items
+                if a.get_visible() and (role == "legend" or a.get_text())]
+    out += [(None, "legend", leg.get_window_extent(r)) for leg in fig.legends]
+    return out
+
+
+@pytest.mark.slow   # about 3 s: every figure of two plans drawn
+def test_no_text_is_clipped_or_overlaps_another(shipped_plan):
+    """The fixed layouts leave room for every text: none reaches past the figure's edge, none
+    overlaps a text of another kind or another axes (flat: offset texts on the timeline; a
+    progress weight: the long legend of a one-panel page)."""
+    from planner.viz.plots import plan_figure_jobs
+
+    plans = [shipped_plan("flat"), shipped_plan("paper_fig5d")]
+    weighted = plans[1].problem
+    plans.append(replace(plans[1], problem=replace(weighted, gait=replace(
+        weighted.gait, progress_weight=2.0))))
+    for plan in plans:
+        for job in plan_figure_jobs(plan, "unused"):
+            fig = job.draw(plan)
+            w, h = fig.canvas.get_width_height()
+            boxes = _text_boxes(fig)
+            for ax, role, box in boxes:
+                assert box.x0 >= -0.5 and box.y0 >= -0.5 and box.x1 <= w + 0.5 \
+                    and box.y1 <= h + 0.5, (job.path.name, role, "clipped")
+                for other in fig.axes:
+                    if other is not ax and other.axison and ax is not None:
+                        over = box.intersection(box, other.get_window_extent())
+                        assert over is None or min(over.width, over.height) <= 0.5, \
+                            (job.path.name, role, "over another axes")
+            for i, (ax1, role1, box1) in enumerate(boxes):
+                for ax2, role2, box2 in boxes[i + 1:]:
+                    if ax1 is ax2 and role1 == role2 == "ticks":
+                        continue
+                    over = box1.intersection(box1, box2)
+                    assert over is None or min(over.width, over.height) <= 0.5, \
+                        (job.path.name, role1, role2)
+            plt.close(fig)
