@@ -43,7 +43,10 @@ def start(out_dir, fmt: str = "png") -> "Drawing | None":
     where figures are not drawn by other processes (one CPU, not Linux, threads running)."""
     if not can_fork() or cpus() < 2:
         return None
-    drawing = Drawing(out_dir, fmt)
+    try:
+        drawing = Drawing(out_dir, fmt)
+    except OSError:         # no temporary file or pipe to be had: drawn here, afterwards
+        return None
     return drawing if drawing.pid is not None else None
 
 
