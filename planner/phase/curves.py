@@ -292,6 +292,14 @@ def _piece_range(path: ComPath, lo: np.ndarray, hi: np.ndarray) -> tuple[int, in
     return k_lo, math.ceil(min(max(float(hi.max()), k_lo + 1), n))   # pieces (integer bounds)
 
 
+def one_piece(piece: np.ndarray) -> int | None:
+    """The path piece of every entry of ``piece`` when they are all the same one, else None."""
+    flat = piece.reshape(-1)
+    if flat.size and not np.any(flat != flat[0]):
+        return int(flat[0])
+    return None
+
+
 def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
     """X, Z and their first two s-derivatives of the path's pieces ``piece`` at ``s``:
     ``(X, Z), (X', Z'), (X'', Z'')``, each shaped like ``s``.
@@ -303,12 +311,11 @@ def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
     times slower). Where every node lies on the same piece (a batch within one piece, the
     common case) its coefficients are numbers: the same products, without laying them out.
     """
-    flat = piece.reshape(-1)
-    one = flat.size and not np.any(flat != flat[0])
+    one = one_piece(piece)
     out = []
     for planes in path.planes:                  # X, then Z
-        c = planes[:, flat[0]] if one else planes[:, piece]   # c0..c3 of each piece
-        if not one and c.shape[1:] != s.shape:  # one piece per panel: at each of its nodes
+        c = planes[:, one] if one is not None else planes[:, piece]   # c0..c3 of each piece
+        if one is None and c.shape[1:] != s.shape:  # one piece per panel: at each of its nodes
             c = np.repeat(c, s.shape[-1], axis=-1).reshape((4,) + s.shape)
         out.append(tuple(form(*c, s) for form in (cubic.value, cubic.first, cubic.second)))
     return tuple(zip(*out))
@@ -390,7 +397,8 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
     start, end, piece = _panel_breaks(path, sig_f, sig_e, subdivide, grade)
     widths = end - start                                        # (B, P) signed
     sigma = start[..., None] + pan.unit * widths[..., None]   # (B, P, n)
-    s = sigma - piece[..., None]
+    one = one_piece(piece)                                      # (a number: no broadcasting)
+    s = sigma - (piece[..., None] if one is None else one)
     (x, z), (xs, zs), (xss, zss) = _piece_geometry(path, piece, s)
     px, pz = foot[:, 0, None, None], foot[:, 1, None, None]
     with np.errstate(divide="ignore", invalid="ignore"):

@@ -110,12 +110,13 @@ def interpolate(values: np.ndarray, t: np.ndarray, pan: Panel) -> np.ndarray:
     """Barycentric interpolation of node ``values`` (..., n) at local ``t`` (...) in [-1, 1]."""
     diff = t[..., None] - pan.t
     exact = np.abs(diff) < 1e-14
-    diff = np.where(exact, 1.0, diff)
+    hit = bool(exact.any())            # t on a node: its value there (rare)
+    if hit:
+        diff = np.where(exact, 1.0, diff)
     ratio = pan.bary / diff
     result = (ratio * values).sum(-1) / ratio.sum(-1)
-    hit = exact.any(-1)
-    if np.any(hit):
-        result = np.where(hit, (values * exact).sum(-1), result)
+    if hit:
+        result = np.where(exact.any(-1), (values * exact).sum(-1), result)
     return result
 
 

@@ -161,18 +161,20 @@ def step_transitions(path: ComPath, back, front, v_back, v_front,
     reason[(reason == OK) & (front[:, 0] <= back[:, 0])] = ORDER
     c1, c2 = pair_curves(path, back, front, v_back, v_front, phase, **phase_options)
     d = c1.w - c2.w
-    both = c1.valid & c2.valid
     # Bracket: first node pair (k-1, k), both valid, where d goes from < 0 to >= 0.
-    up = both[:, 1:] & both[:, :-1] & (d[:, :-1] < 0) & (d[:, 1:] >= 0)
-    has = up.any(axis=1)
+    up = (d[:, :-1] < 0) & (d[:, 1:] >= 0)
+    if not (c1.valid.all() and c2.valid.all()):     # (no masks where every node is valid)
+        both = c1.valid & c2.valid
+        up &= both[:, 1:] & both[:, :-1]
     k = np.argmax(up, axis=1) + 1
+    rows = np.arange(len(front))
+    has = up[rows, k - 1]         # (argmax is 0 on a row without a bracket)
     if not has.all():     # (where every pair meets, no reason or node index changes here)
         reason[(reason == OK) & ~has] = NO_TRANSITION
         # Which curve failed first explains a missing transition better, if any did.
         phase_fail = np.where(c1.reason != OK, c1.reason, c2.reason)
         reason = np.where((reason == NO_TRANSITION) & (phase_fail != OK), phase_fail, reason)
         k = np.where(has, k, 1)
-    rows = np.arange(len(front))
     sig = _refine(c1, c2, d, k, rows)
     if method == "polyfit":
         sig = _polyfit_sigma(path, c1, c2, sig, back, front)
