@@ -103,19 +103,13 @@ def candidate_ok(lim, back: np.ndarray, feet: np.ndarray, allowed) -> np.ndarray
 def exceeded(excess, shape: tuple[int, int], valid: np.ndarray | None) -> np.ndarray:
     """(rows,) bool: a stance limit's excess (broadcast to the nodes' ``shape``) is positive at
     some valid node of each row (``valid`` None: every node is): the largest over the row's
-    valid nodes is. The largest by halving the nodes, all rows at once (numpy takes the
-    maximum of a short row one row at a time, several times slower; a maximum is exact, and
-    NaN wins either way: the same verdicts)."""
+    valid nodes is. The largest over the nodes of a transposed copy (numpy's maximum along
+    short rows takes them one at a time, twice as slow; a maximum is exact, and NaN wins either
+    way: the same verdicts)."""
     a = np.broadcast_to(excess, shape)
     if valid is not None:
         a = np.where(valid, a, -np.inf)
-    while a.shape[1] > 1:
-        half = a.shape[1] // 2
-        top = np.maximum(a[:, :half], a[:, half:2 * half])
-        if a.shape[1] % 2:
-            top[:, 0] = np.maximum(top[:, 0], a[:, -1])
-        a = top
-    return a[:, 0] > 0
+    return np.ascontiguousarray(a.T).max(axis=0) > 0
 
 
 def cost_landscape(path: ComPath, back, feet, v_back, v_front,
