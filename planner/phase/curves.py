@@ -25,6 +25,7 @@ from typing import Callable
 import numpy as np
 
 from ..geometry import cubic, graph
+from ..geometry.hermite import evaluate_power
 from ..geometry.path import ComPath
 from ..model.dynamics import (G, contact_lever, sagittal_acceleration, sagittal_acceleration_w,
                               vertical_acceleration)
@@ -202,7 +203,7 @@ def grading_levels(path: ComPath, foot, v, sig_f, sig_e) -> int:
     """Levels of apex grading a batch of curves needs (the largest over the batch)."""
     foot = np.atleast_2d(np.asarray(foot, dtype=float))
     sig_f = np.atleast_1d(sig_f)
-    pts = _points_at(path, np.concatenate([sig_f, np.atleast_1d(sig_e)]))
+    pts = points_at(path, np.concatenate([sig_f, np.atleast_1d(sig_e)]))
     return _grading(foot, v, pts[:len(sig_f)], pts[len(sig_f):])
 
 
@@ -210,16 +211,22 @@ def pair_grading_levels(path: ComPath, foot, v, sig) -> int:
     """:func:`grading_levels` of the curves of step pairs: ``2B`` feet (the B back feet, then the
     B front feet) at σ ``sig``, each curve running to the σ of the other foot of its pair (the
     path evaluated once per foot)."""
-    pts = _points_at(path, sig)
+    pts = points_at(path, sig)
     B = len(pts) // 2
     return _grading(np.atleast_2d(np.asarray(foot, dtype=float)), v, pts,
                     np.concatenate([pts[B:], pts[:B]]))
 
 
-def _points_at(path: ComPath, sig: np.ndarray) -> np.ndarray:
-    """Path points (..., 2) at σ (...), σ clipped to the path's pieces."""
+def points_at(path: ComPath, sig: np.ndarray, derivative: int = 0) -> np.ndarray:
+    """Path points (..., 2) at σ (...), σ clipped to the path's pieces (or their
+    ``derivative``-th s-derivative): ``path.point`` of the piece and parameter of each σ, with
+    one piece's coefficients where every σ lies on it (the same numbers)."""
     idx = np.minimum(np.maximum(np.floor(sig), 0), path.n_segments - 1)   # np.clip
-    return path.point(idx.astype(int), sig - idx)
+    s = sig - idx
+    one = one_piece(idx)
+    if one is not None:
+        return evaluate_power(path.coeffs[one], s, derivative)
+    return path.point(idx.astype(int), s, derivative)
 
 
 def _grading(foot: np.ndarray, v, at_foot: np.ndarray, at_end: np.ndarray) -> int:
@@ -363,7 +370,7 @@ def propagate_joined(path: ComPath, parts, nodes: int = 20, subdivide: int = 1,
         rows.append((foot,) + tuple(batched(a, (len(foot),)) for a in (v, sig_from, sig_to)))
     grades = [grade] * len(rows)
     if grade is None:      # grading_levels of each part, the path evaluated once for all
-        pts, at = _points_at(path, np.concatenate([sig for r in rows for sig in r[2:]])), 0
+        pts, at = points_at(path, np.concatenate([sig for r in rows for sig in r[2:]])), 0
         for i, (foot, v, _, _) in enumerate(rows):
             n = len(foot)
             grades[i] = _grading(foot, v, pts[at:at + n], pts[at + n:at + 2 * n])

@@ -19,7 +19,8 @@ import numpy as np
 from ..geometry.path import ComPath
 from ..model.reasons import Reason
 from .curves import (OK, Deferred, PhaseCurves, batched, derived, interpolate_exact, nan_to_num,
-                     pair_grading_levels, phase_curve, propagate_sigma, resolved, sigma_of_x)
+                     pair_grading_levels, phase_curve, points_at, propagate_sigma, resolved,
+                     sigma_of_x)
 from .spectral import panel, root
 
 TRANSITION_METHODS = ("root", "polyfit")
@@ -184,11 +185,7 @@ def step_transitions(path: ComPath, back, front, v_back, v_front,
     ok = reason == OK
     sig = np.where(ok, sig, np.nan)
     sig_0 = nan_to_num(sig)
-    idx = np.minimum(np.maximum(np.floor(sig_0), 0), path.n_segments - 1)      # np.clip
-    s = sig_0 - idx
-    idx = idx.astype(int)
-    pt = path.point(idx, s)
-    d1 = path.point(idx, s, 1)
+    pt, d1 = points_at(path, sig_0), points_at(path, sig_0, 1)
     xd_tp = np.sqrt(np.maximum(_interp_w(c1, sig_0, k, rows), 0.0))
     slope = d1[:, 1] / d1[:, 0]
     nan = lambda a: np.where(ok, a, np.nan)
