@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from functools import lru_cache
+from functools import cached_property, lru_cache
 from typing import Callable
 
 import numpy as np
@@ -27,7 +27,7 @@ import numpy as np
 from ..geometry import cubic, graph
 from ..geometry.hermite import evaluate_power
 from ..geometry.path import ComPath
-from ..model.dynamics import (G, contact_lever, sagittal_acceleration, sagittal_acceleration_w,
+from ..model.dynamics import (G, contact_lever, sagittal_acceleration_w,
                               vertical_acceleration)
 from ..model.reasons import Reason
 from . import ode
@@ -92,6 +92,7 @@ class PhaseCurves:
     d2z: np.ndarray           # (B, M) path curvature term g''(x) [1/m]
     panel_shape: tuple[int, int] | None = None  # (P, n) for the exact method
     widths: np.ndarray | None = None            # (B, P) signed panel widths in σ
+    lever: np.ndarray | None = None             # (B, M) contact lever D [m], as propagated
 
     def take(self, rows) -> PhaseCurves:
         """The curves of ``rows`` (an index array or a slice) of the batch."""
@@ -100,28 +101,31 @@ class PhaseCurves:
                            self.z[rows], self.dz[rows], self.w[rows],
                            derived(self.times, lambda t: t[rows]), self.valid[rows],
                            self.reason[rows], self.dx_dsigma[rows], self.d2z[rows],
-                           self.panel_shape, pick(self.widths))
+                           self.panel_shape, pick(self.widths), pick(self.lever))
 
     @property
     def t(self) -> np.ndarray:
         """Time [s] from the apex over the foot at each node (B, M), NaN where invalid."""
         return resolved(self.times)
 
-    @property
+    @cached_property
     def xd(self) -> np.ndarray:
-        """Sagittal velocity [m/s]."""
+        """Sagittal velocity [m/s] (computed once: the energy and the stance limits read it)."""
         return np.sqrt(self.w)
 
     @property
     def zd(self) -> np.ndarray:
         """Vertical velocity [m/s]: zd = g'(x) xd."""
-        return self.dz * np.sqrt(self.w)
+        return self.dz * self.xd
 
     @property
     def xdd(self) -> np.ndarray:
-        """Sagittal acceleration [m/s^2] from eq. (6)."""
+        """Sagittal acceleration [m/s^2] from eq. (6) (with the lever D the propagation
+        computed, when it kept it)."""
         px, pz = self.foot[:, 0:1], self.foot[:, 1:2]
-        return sagittal_acceleration(self.x, self.xd, self.z, self.dz, self.d2z, px, pz)
+        lever = contact_lever(self.x, self.z, self.dz, px, pz) if self.lever is None \
+            else self.lever
+        return sagittal_acceleration_w(self.x, self.xd**2, self.d2z, px, lever)
 
     @property
     def zdd(self) -> np.ndarray:
@@ -426,7 +430,7 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
         w = ode.closed_form((v ** 2)[:, None, None], E, C)
     B, P, n = x.shape
     flat = lambda arr: arr.reshape(B, P * n)
-    w, x, z, dz, d2z, xs, sigma = map(flat, (w, x, z, dz, d2z, xs, sigma))
+    w, x, z, dz, d2z, xs, sigma, lever = map(flat, (w, x, z, dz, d2z, xs, sigma, lever))
     w_ok = w > 0
     if regular and w_ok.all():      # every node valid (the common case): nothing to find
         valid, reason = w_ok, np.full(B, OK)
@@ -444,7 +448,7 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
         return t
 
     return PhaseCurves("exact", foot, sigma, x, z, dz, w, Deferred(time_integral), valid, reason,
-                       xs, d2z, (P, n), widths)
+                       xs, d2z, (P, n), widths, lever)
 
 
 def _first_reason(lever_ok, geometry_ok, w_ok) -> np.ndarray:
@@ -496,7 +500,8 @@ def propagate_perturbation(path: ComPath, foot, v_apex, x_to, steps: int = 1000)
     t = np.concatenate([np.zeros((len(foot), 1)),
                         np.cumsum(0.5 * (inv[:, 1:] + inv[:, :-1]) * dx[:, None], axis=1)], axis=1)
     sigma = idx + s
-    return PhaseCurves("perturbation", foot, sigma, x, z, dz, w, t, valid, reason, xs, d2z)
+    return PhaseCurves("perturbation", foot, sigma, x, z, dz, w, t, valid, reason, xs, d2z,
+                       lever=lever)
 
 
 def phase_curve(path: ComPath, foot, v_apex: float, x_to: float, method: str = "exact",
