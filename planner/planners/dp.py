@@ -511,7 +511,8 @@ def landscape_of(graph: Graph, src_state: int, dst_slot: int) -> LandscapeSummar
     """The candidates evaluated from ``src_state`` at the front velocity slot ``dst_slot``."""
     S = len(graph.velocities)
     src, dst, cost, reason = graph.arrays()
-    rows = np.flatnonzero((src == src_state) & (dst % S == dst_slot))
+    rows = np.flatnonzero(src == src_state)
+    rows = rows[dst[rows] % S == dst_slot]
     feet = dst[rows] // S
     order = np.argsort(np.asarray(graph.x)[feet], kind="stable")
     rows, feet = rows[order], feet[order]
