@@ -171,3 +171,10 @@ def small_spec(tmp_path) -> Path:
     spec = tmp_path / "spec.yaml"
     spec.write_text(SMALL)
     return spec
+
+
+def pytest_collection_modifyitems(config, items):
+    """Tests marked ``forks`` check figures drawn by forked processes, which planner forks only
+    while this process runs one thread; a Dask cluster's tests leave threads behind for the
+    rest of the session, so the marked tests run first (the order is otherwise kept)."""
+    items.sort(key=lambda item: item.get_closest_marker("forks") is None)

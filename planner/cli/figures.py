@@ -19,7 +19,7 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..viz.background import FIGURE_RC, use_agg
+    from ..viz.background import FIGURE_RC, use_agg   # the drawing settings: loaded only to draw
     use_agg()                               # files only: no window
     import matplotlib
     from ..viz.figures import make_all      # matplotlib: loaded only to draw

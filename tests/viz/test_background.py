@@ -16,7 +16,15 @@ import pytest  # noqa: E402
 from planner.viz import background, plots  # noqa: E402
 from planner.viz.processes import can_fork  # noqa: E402
 
-pytestmark = pytest.mark.skipif(not can_fork(), reason="figures drawn by forked processes")
+pytestmark = [pytest.mark.forks,
+              pytest.mark.skipif(not can_fork(), reason="figures drawn by forked processes")]
+
+
+@pytest.fixture(autouse=True)
+def one_thread():
+    """These tests need the drawing process: planner forks only while one thread runs (the
+    ``forks`` marker runs them first in a session)."""
+    assert can_fork(), "another thread runs in this process: no drawing process is started"
 
 
 @pytest.fixture

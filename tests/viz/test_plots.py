@@ -196,10 +196,13 @@ def test_save_figure_writes_pdf_and_svg(tmp_path, fmt, magic):
 
 
 # -- two processes draw the same files ----------------------------------------------------------
+@pytest.mark.forks
 def test_two_processes_write_the_same_figures(tmp_path, monkeypatch, shipped_plan):
     """The forked child draws every other figure: the files are those of one process, byte for
     byte (and PNGs laid out once are those of savefig's own layout, pixel for pixel)."""
     from planner.viz import plots
+    if not plots.can_fork():
+        pytest.skip("figures are drawn by forked processes only on Linux, with one thread")
     plan = shipped_plan("flat")
     written = {}
     for processes in (1, 3):
@@ -215,6 +218,7 @@ def test_two_processes_write_the_same_figures(tmp_path, monkeypatch, shipped_pla
                                   plt.imread(tmp_path / "1" / "phase.png"))
 
 
+@pytest.mark.forks
 def test_a_figure_the_child_did_not_write_is_drawn_here(tmp_path, monkeypatch):
     """A child that fails leaves its figures to this process, which draws them (and would
     raise their error itself)."""
