@@ -19,12 +19,10 @@ def register(sub) -> None:
 
 
 def run(args) -> int:
-    from ..viz.background import FIGURE_RC, use_agg   # the drawing settings: loaded only to draw
-    use_agg()                               # files only: no window
-    import matplotlib
-    from ..viz.figures import make_all      # matplotlib: loaded only to draw
+    from ..viz.background import command_line_style   # the drawing settings: loaded only to draw
     out = writable(Path(args.out))
     say(f"regenerating the paper's figures into {out}")
-    with matplotlib.rc_context(FIGURE_RC):
+    with command_line_style():              # files only (Agg, chosen before pyplot): no window
+        from ..viz.figures import make_all  # matplotlib: loaded only to draw
         report_written(make_all(out, progress=say, fmt=args.figure_format))
     return EXIT_OK

@@ -63,13 +63,21 @@ def use_agg() -> None:
         matplotlib.use("Agg")
 
 
-def save_plan_figures(plan, out_dir, fmt: str = "png") -> list[Path]:
-    """:func:`planner.viz.plots.save_plan_figures` as the command line draws them: with the
-    Agg backend (:func:`use_agg`) and :data:`FIGURE_RC`."""
+@contextlib.contextmanager
+def command_line_style():
+    """The command line's figures: the Agg backend (:func:`use_agg`) and :data:`FIGURE_RC`,
+    in force inside the ``with`` block."""
     use_agg()
     import matplotlib    # noqa: PLC0415 (matplotlib: only now)
-    from . import plots  # noqa: PLC0415
     with matplotlib.rc_context(FIGURE_RC):
+        yield
+
+
+def save_plan_figures(plan, out_dir, fmt: str = "png") -> list[Path]:
+    """:func:`planner.viz.plots.save_plan_figures` as the command line draws them
+    (:func:`command_line_style`)."""
+    from . import plots  # noqa: PLC0415
+    with command_line_style():
         return plots.save_plan_figures(plan, out_dir, fmt)
 
 
