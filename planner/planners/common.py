@@ -233,18 +233,31 @@ def evaluate_step(path, terrain, back, foot, v1: float, v2: float, model: StepMo
                               front_slopes=[float(terrain.slope(foot[0]))],
                               allowed=np.atleast_1d(np.asarray(terrain.allowed(foot[0]), bool)))
 
-    sub = model.subdivide
-    land = at(sub) if first is None else first
-    while usable(land) and sub < RECORD_MAX_SUBDIVIDE:
-        sub = min(sub * RECORD_REFINE, RECORD_MAX_SUBDIVIDE)
-        finer = at(sub)
-        if not usable(finer):
-            return finer
-        converged = _record_tol(finer, land)
-        land = finer
-        if converged:
-            break
-    return land
+    land = at(model.subdivide) if first is None else first
+    return refined_records([land], lambda rows, subdivide: at(subdivide), model.subdivide)[0]
+
+
+def refined_records(lands: list[Landscape], at: Callable[[np.ndarray, int], Landscape],
+                    subdivide: int) -> list[Landscape]:
+    """The records of steps whose first evaluation (at ``subdivide`` panels per path piece) is
+    ``lands`` (one-candidate landscapes): each usable one re-evaluated with
+    :data:`RECORD_REFINE` times as many panels (at most :data:`RECORD_MAX_SUBDIVIDE`) until two
+    resolutions agree to :data:`RECORD_TOL`, or the finer one is unusable (it is the record
+    then). ``at(rows, subdivide)`` evaluates the steps ``rows`` (indices into ``lands``, in
+    order) at a resolution, in one landscape."""
+    lands = list(lands)
+    todo = [i for i, land in enumerate(lands) if usable(land)]
+    while todo and subdivide < RECORD_MAX_SUBDIVIDE:
+        subdivide = min(subdivide * RECORD_REFINE, RECORD_MAX_SUBDIVIDE)
+        finer = at(np.array(todo), subdivide)
+        still = []
+        for j, i in enumerate(todo):
+            land = finer if len(todo) == 1 else finer.take([j])
+            if usable(land) and not _record_tol(land, lands[i]):
+                still.append(i)
+            lands[i] = land
+        todo = still
+    return lands
 
 
 def pieces_at(breaks: np.ndarray, x) -> np.ndarray:
@@ -326,20 +339,7 @@ def evaluate_steps(path, terrain, backs, feet, v1, v2, model: StepModel,
     if not together:
         return [evaluate_step(path, terrain, backs[i], feet[i], float(v1[i]), float(v2[i]),
                               model, first=first.take([i])) for i in everything]
-    lands = [first.take([i]) for i in everything]
-    todo = [i for i in everything if usable(lands[i])]
-    sub = model.subdivide
-    while todo and sub < RECORD_MAX_SUBDIVIDE:
-        sub = min(sub * RECORD_REFINE, RECORD_MAX_SUBDIVIDE)
-        finer = at(np.array(todo), sub)
-        still = []
-        for j, i in enumerate(todo):
-            land = finer.take([j])
-            if usable(land) and not _record_tol(land, lands[i]):
-                still.append(i)
-            lands[i] = land
-        todo = still
-    return lands
+    return refined_records([first.take([i]) for i in everything], at, model.subdivide)
 
 
 def _record_state(land: Landscape) -> np.ndarray:
