@@ -24,6 +24,7 @@ from dataclasses import replace
 import numpy as np
 
 from ..model.reasons import Reason
+from .brackets import illinois
 from .certificate_checks import Worst, check, rounding
 from .swing import plan_swings
 from .trajectory import Contact
@@ -132,35 +133,10 @@ def _crossing_times(stack, xs: np.ndarray, lo: np.ndarray, hi: np.ndarray, flo: 
                     fhi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The instants [s] just before and just after each entry of ``stack`` (:func:`_stack`)
     passes over ``xs``: the ends of its bracket ``x(lo) < xs <= x(hi)`` on the foot's x
-    (nondecreasing in time; ``flo``, ``fhi`` = x - xs there), closed to a few ulps of time.
-
-    The bracket is shrunk by regula falsi with the Illinois rule (an end kept twice in a row has
-    its value halved), each new point at least a rounding of time inside it (so that an end
-    that has reached the crossing is joined by the other), and by bisection where two steps did
-    not halve it: a few steps each."""
-    kept = np.zeros(xs.shape, int)        # +1: hi kept last time, -1: lo kept last time
-    eps = np.finfo(float).eps
-    widths = [np.full(xs.shape, np.inf)] * 2
-    for _ in range(200):
-        width = hi - lo
-        tol = 2.0 * eps * np.maximum(np.abs(lo), np.abs(hi))
-        done = (fhi == 0.0) | (width <= 2.0 * tol) | ~(flo < 0.0)
-        if done.all():
-            break
-        slow = width > 0.5 * widths[0]
-        widths = [widths[1], width]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            m = np.where(slow, 0.5 * (lo + hi), hi - fhi * width / (fhi - flo))
-        m = np.where(done, hi, np.clip(np.nan_to_num(m, nan=0.5 * (lo + hi)), lo + tol, hi - tol))
-        fm = stack.position(m)[0] - xs
-        below = (fm < 0.0) & ~done
-        above = ~below & ~done
-        fhi = np.where(below & (kept == 1), 0.5 * fhi, fhi)
-        flo = np.where(above & (kept == -1), 0.5 * flo, flo)
-        lo, flo = np.where(below, m, lo), np.where(below, fm, flo)
-        hi, fhi = np.where(above, m, hi), np.where(above, fm, fhi)
-        kept = np.where(below, 1, np.where(above, -1, kept))
-    return np.where(fhi == 0.0, hi, lo), hi     # on the vertex exactly: that instant only
+    (nondecreasing in time; ``flo``, ``fhi`` = x - xs there), closed to a few ulps of time
+    (:func:`planner.results.brackets.illinois`, all of them at once; on the vertex exactly,
+    both are that instant)."""
+    return illinois(lambda t: stack.position(t)[0] - xs, lo, hi, flo, fhi)
 
 
 def _swing_samples(swings, vx: np.ndarray):

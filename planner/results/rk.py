@@ -23,8 +23,9 @@ The dense output on each step is a polynomial of degree 7 in ``theta = (t - t_ol
 built from the step's stages and three more (``c = 0.1, 0.2, 7/9``): ``y`` and ``h f`` at both
 ends, of order 7 in between, and so continuous (with its derivative) from step to step. A
 terminal event ``g(t, y)`` that changes sign across an accepted step in its direction is located
-on that polynomial (regula falsi on the bracket with the Illinois rule, to a few ulps of ``t``);
-the integration then ends there, the step's knot moved back to the event.
+on that polynomial (regula falsi on the bracket with the Illinois rule, to a few ulps of ``t``:
+:func:`planner.results.brackets.illinois`); the integration then ends there, the step's knot
+moved back to the event.
 
 The stages are computed in plain Python floats, component by component: the integrator is
 meant for small systems (the certificate's has two components).
@@ -42,6 +43,8 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
+
+from .brackets import illinois
 
 __all__ = ["DenseOutput", "Event", "Solution", "TooManyEvaluations", "evaluate_many",
            "integrate"]
@@ -430,42 +433,13 @@ def _crossed(g0: float, g1: float, direction: float) -> bool:
     return (up or down) and g0 != g1
 
 
-def _locate(fun, r: np.ndarray, t: float, h: float, t_new: float, g0: float, g1: float) -> float:
+def _locate(fun, r: list[list[float]], t: float, h: float, t_new: float, g0: float,
+            g1: float) -> float:
     """The time in ``[t, t_new]`` where ``fun(tau, y(tau))`` (``y`` the step's dense output)
-    crosses zero, given its values ``g0``, ``g1`` at the ends of opposite sign (or one zero).
+    crosses zero, given its values ``g0``, ``g1`` at the ends, of opposite sign (or one zero):
+    the end on the crossing's far side (where ``fun`` has the sign of ``g1``, or is zero) of the
+    bracket closed to a few ulps of ``t`` (:func:`planner.results.brackets.illinois`)."""
+    def value(tau: float) -> float:
+        return float(fun(tau, _nested_point(r, (tau - t) / h)))
 
-    Regula falsi on the bracket with the Illinois rule (an end kept twice in a row has its value
-    halved), each new point at least a rounding of time inside the bracket (so that an end that
-    has reached the root is joined by the other) and a bisection where two steps did not halve
-    it, to a few ulps of ``t``; the end of the bracket on the crossing's far side (where ``fun``
-    has the sign of ``g1``, or is zero)."""
-    if g1 == 0.0:
-        return t_new
-    if g0 == 0.0:
-        return t
-    a, b, fa, fb = t, t_new, g0, g1
-    kept = 0                                   # +1: b kept last time, -1: a kept last time
-    widths = [math.inf, math.inf]
-    for _ in range(200):
-        width = b - a
-        tol = 2.0 * _EPS * max(abs(a), abs(b))
-        if width <= 2.0 * tol:
-            break
-        if width > 0.5 * widths[0]:
-            m = 0.5 * (a + b)
-        else:
-            m = b - fb * width / (fb - fa)
-        widths = [widths[1], width]
-        m = min(max(m, a + tol), b - tol) if m == m else 0.5 * (a + b)
-        fm = float(fun(m, _nested_point(r, (m - t) / h)))
-        if fm == 0.0:
-            return m
-        if (fm > 0.0) == (fb > 0.0):           # the root is in [a, m]
-            if kept == -1:
-                fa *= 0.5
-            b, fb, kept = m, fm, -1
-        else:                                  # the root is in [m, b]
-            if kept == 1:
-                fb *= 0.5
-            a, fa, kept = m, fm, 1
-    return b
+    return illinois(value, t, t_new, g0, g1)[1]
