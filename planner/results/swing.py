@@ -166,12 +166,16 @@ def carry_clearance(swing: Swing, terrain) -> float:
     return float(np.min(heights - np.asarray(terrain.height(xs), float).reshape(-1)))
 
 
-def headroom(path, start, end, x0: float, x1: float) -> float:
-    """The smallest height [m] of the CoM path above the chord from ``start`` to ``end`` over
-    the CoM's x-range ``[x0, x1]`` (:data:`COM_SAMPLES` samples)."""
-    lo, hi = sorted((float(x0), float(x1)))
-    x = np.linspace(lo, hi, COM_SAMPLES)
-    return float(np.min(np.asarray(path.height(x), float) - _chord(start, end, x)))
+def headrooms(path, starts, ends, x0, x1) -> np.ndarray:
+    """The smallest height [m] of the CoM path above the chord from ``starts[i]`` to ``ends[i]``
+    (footholds, (swings, 2) [m]) over the CoM's x-range ``[x0[i], x1[i]]`` (:data:`COM_SAMPLES`
+    samples), for every swing ``i`` at once: (swings,), the path evaluated once on a (swings,
+    samples) grid."""
+    bounds = np.array([np.asarray(x0, float), np.asarray(x1, float)])
+    x = np.linspace(bounds.min(axis=0), bounds.max(axis=0), COM_SAMPLES, axis=1)
+    start = np.asarray(starts, float).T[..., None]              # (x, z) of each, (2, swings, 1)
+    end = np.asarray(ends, float).T[..., None]
+    return np.min(np.asarray(path.height(x), float) - _chord(start, end, x), axis=1)
 
 
 def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: float
@@ -194,13 +198,17 @@ def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: fl
         ``robot.swing_clearance`` [m].
     """
     feet = np.asarray(footholds, float)
+    if len(feet) < 3:
+        return ()
+    xs = np.asarray(transitions_x, float)
+    rooms = headrooms(path, feet[:-2], feet[2:], xs[:len(feet) - 2], xs[1:len(feet) - 1])
     out = []
     for k in range(1, len(feet) - 1):
         start = (float(feet[k - 1, 0]), float(feet[k - 1, 1]))
         end = (float(feet[k + 1, 0]), float(feet[k + 1, 1]))
         lift = needed_lift(terrain, start, end, clearance)
         top = max(start[1], end[1]) + lift
-        room = headroom(path, start, end, transitions_x[k - 1], transitions_x[k])
+        room = float(rooms[k - 1])
         reason = Reason.OK if lift < room else Reason.SWING_CLEARANCE
         c = contacts[k]
         out.append(Swing(k + 1, start, end, float(c.touchdown), float(c.liftoff), lift,
