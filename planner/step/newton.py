@@ -83,6 +83,26 @@ def _median(a: np.ndarray) -> float:
     return float(0.0 + a[m]) if a.size % 2 else float((0.0 + a[m - 1] + a[m]) / 2)
 
 
+def interpolating_polynomial(t: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """The coefficients (highest power first, as :func:`numpy.polyval` takes them) of the
+    polynomial of degree ``len(t) - 1`` through the points ``(t, f)`` (distinct ``t`` of order
+    one): ``numpy.polyfit``'s polynomial, from its square Vandermonde system."""
+    return np.linalg.solve(np.vander(t), f)
+
+
+def polynomial_roots(coef: np.ndarray) -> np.ndarray:
+    """The complex roots of the polynomial with coefficients ``coef`` (highest power first;
+    leading zeros are dropped): the eigenvalues of its companion matrix, as :func:`numpy.roots`
+    computes them (empty for a constant)."""
+    coef = np.trim_zeros(np.asarray(coef, float), "f")
+    n = len(coef) - 1
+    if n < 1:
+        return np.empty(0, complex)
+    companion = np.diag(np.ones(n - 1), -1)
+    companion[0] = -coef[1:] / coef[0]
+    return np.linalg.eigvals(companion)
+
+
 def start_point(xs: np.ndarray, scores: np.ndarray, j: int, lo: float, hi: float) -> float:
     """The first stencil centre: the minimum over ``[lo, hi]`` of the polynomial through the
     feasible grid scores nearest candidate ``j`` (up to :data:`START_SAMPLES`, consecutive, on
@@ -103,9 +123,9 @@ def start_point(xs: np.ndarray, scores: np.ndarray, j: int, lo: float, hi: float
     t = (xs[a:b + 1] - xs[j]) / h
     f = scores[a:b + 1] - scores[j]
     scale = float(np.max(np.abs(f))) or 1.0
-    coef = np.polyfit(t, f / scale, b - a)
+    coef = interpolating_polynomial(t, f / scale)
     t_lo, t_hi = (lo - xs[j]) / h, (hi - xs[j]) / h
-    roots = np.roots(np.polyder(coef)) if len(coef) > 2 else np.array([-coef[1] / (2 * coef[0])])
+    roots = polynomial_roots(np.polyder(coef))
     real = roots.real[np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots.real))]
     trial = np.concatenate([[0.0, t_lo, t_hi], real[(real >= t_lo) & (real <= t_hi)]])
     return float(xs[j] + h * trial[int(np.argmin(np.polyval(coef, trial)))])

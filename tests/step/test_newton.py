@@ -16,7 +16,7 @@ from planner.results.plan import Plan
 from planner.planners.common import build_foothold_nlp, search_terrain, step_model
 from planner.step.grid import grid_search
 from planner.step.landscape import cost_landscape
-from planner.step.newton import newton_search
+from planner.step.newton import interpolating_polynomial, newton_search, polynomial_roots
 from planner.step.refine import nlp_search
 from planner.step.select import score, score_scale, tie_tolerance
 
@@ -127,3 +127,22 @@ def test_greedy_with_newton_builds_no_casadi_model():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          cwd=ROOT, check=True)
     assert out.stdout.strip() == "[]", out.stdout + out.stderr
+
+
+@pytest.mark.parametrize("points", [3, 4, 5])
+def test_the_start_polynomial_is_numpys_fit_and_its_roots_numpys(points):
+    """The first stencil centre's polynomial through grid scores equals numpy.polyfit's (to
+    rounding), and its derivative's roots numpy.roots' (leading zeros dropped, as numpy does)."""
+    rng = np.random.default_rng(points)
+    for _ in range(200):
+        t = np.arange(points, dtype=float) - rng.integers(0, points)
+        f = rng.normal(size=points)
+        coef = interpolating_polynomial(t, f)
+        np.testing.assert_allclose(np.polyval(coef, t), f, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(coef, np.polyfit(t, f, points - 1), rtol=0,
+                                   atol=1e-12 * np.abs(coef).max())
+        d = np.polyder(coef)
+        np.testing.assert_allclose(np.sort_complex(polynomial_roots(d)),
+                                   np.sort_complex(np.roots(d)), rtol=0, atol=1e-10)
+    assert polynomial_roots(np.array([0.0, 2.0, -4.0])).tolist() == [2.0]
+    assert polynomial_roots(np.array([0.0, 3.0])).size == 0
