@@ -92,17 +92,18 @@ def run(args) -> int:
         print()
         print("grid search vs NLP optimum, step by step (greedy-nlp):")
         print(comparison_table(step_rows, SYMBOL) if step_rows else "  no steps to compare")
-    # matplotlib: loaded only to draw
-    from ..viz.compare import plot_planner_comparison
-    from ..viz.plots import plot_comparison, save_figure   # matplotlib too
+    from ..viz.background import command_line_style   # the drawing settings: only to draw
     fmt = args.figure_format
     written = [write_atomic(out / "compare.json", json.dumps(document, indent=2,
-                                                             allow_nan=False) + "\n"),
-               save_figure(plot_planner_comparison(problem, rows, result.path, SYMBOL),
-                           out / f"compare.{fmt}", fmt=fmt)]
-    if step_rows:
-        written.append(save_figure(plot_comparison(steps_plan, step_rows),
-                                   out / f"compare_steps.{fmt}", fmt=fmt))
+                                                             allow_nan=False) + "\n")]
+    with command_line_style():              # files only (Agg, chosen before pyplot): no window
+        from ..viz.compare import plot_planner_comparison    # matplotlib: loaded only to draw
+        from ..viz.plots import plot_comparison, save_figure
+        written.append(save_figure(plot_planner_comparison(problem, rows, result.path, SYMBOL),
+                                   out / f"compare.{fmt}", fmt=fmt))
+        if step_rows:
+            written.append(save_figure(plot_comparison(steps_plan, step_rows),
+                                       out / f"compare_steps.{fmt}", fmt=fmt))
     report_written(written)
     return _status(rows, result.errors if args.debug else {})
 

@@ -77,10 +77,12 @@ def run(args) -> int:
         print(format_table(report.rows, sweep.group_by))
     written = list(report.written)
     if not args.no_figures and report.rows:
-        from ..viz.sweep import save_sweep_summary  # noqa: PLC0415 - matplotlib: only to draw
+        from ..viz.background import command_line_style   # noqa: PLC0415 - only to draw
         panels = summary_panels(report.rows, sweep.columns, sweep.metric, sweep.group_by)
-        written.append(save_sweep_summary(panels, sweep.metric, out / "summary.png",
-                                          title=f"sweep {sweep.name}"))
+        with command_line_style():          # files only (Agg, chosen before pyplot): no window
+            from ..viz.sweep import save_sweep_summary  # noqa: PLC0415 - matplotlib: only to draw
+            written.append(save_sweep_summary(panels, sweep.metric, out / "summary.png",
+                                              title=f"sweep {sweep.name}"))
     report_written(written)
     return EXIT_OK
 
