@@ -254,6 +254,17 @@ def landscape_steps(plan) -> list:
     return [s for s in plan.steps if s.landscape is not None]
 
 
+#: The top fraction of a landscape panel kept free of data for the whole-sequence note.
+SEQUENCE_NOTE_BAND = 0.22
+
+
+def note_room(ylim: tuple[float, float], band: float) -> tuple[float, float]:
+    """The y-limits that keep the data within ``ylim`` below the top ``band`` (a fraction) of
+    the axes."""
+    lo, hi = ylim
+    return lo, lo + (hi - lo) / (1.0 - band)
+
+
 def plot_landscapes(plan, steps=None):
     """The cost landscapes of ``steps`` (default: every step with one) on one figure.
 
@@ -307,8 +318,9 @@ def plot_landscapes(plan, steps=None):
                     label="NLP")
         ax.plot(s.front[0], chosen_y, "v", color="tab:red", ms=7, ls="none",
                 label="chosen foothold", gid=f"chosen-step{s.index}")
-        if sequence:
-            ax.text(0.02, 0.96, f"chosen by the whole sequence ({plan.planner}),\n"
+        if sequence:        # in a band above the data, made room for: it never covers a point
+            ax.set_ylim(*note_room(ax.get_ylim(), SEQUENCE_NOTE_BAND))
+            ax.text(0.02, 0.97, f"chosen by the whole sequence ({plan.planner}),\n"
                                 f"not by this step's {symbol}", transform=ax.transAxes,
                     ha="left", va="top", fontsize=7, color="0.25", gid="sequence-note")
         ax.set_title(f"step {s.index} from x = {s.back[0]:.3f} m", fontsize=9)

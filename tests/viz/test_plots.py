@@ -18,6 +18,7 @@ from dataclasses import replace  # noqa: E402
 
 from planner.geometry.terrain import Terrain  # noqa: E402
 from planner.results.records import PathReport  # noqa: E402
+from planner.viz.layout import renderer  # noqa: E402
 from planner.viz.plots import (broken_at_gaps, denoise, landscape_figures,  # noqa: E402
                                landscape_names, plot_landscapes, plot_phase, plot_plan,
                                save_figure, save_plan_figures, stance_curves)
@@ -98,8 +99,14 @@ def test_progress_weight_draws_the_score_that_chose(shipped_plan):
 def test_whole_sequence_plans_say_who_chose(shipped_plan):
     plan = shipped_plan("paper_fig5a")
     fig = plot_landscapes(replace(plan, planner="dp"), plan.steps[:1])
-    notes = [t.get_text() for t in fig.axes[0].texts if t.get_gid() == "sequence-note"]
-    assert notes and "chosen by the whole sequence (dp)" in notes[0]
+    notes = [t for t in fig.axes[0].texts if t.get_gid() == "sequence-note"]
+    assert notes and "chosen by the whole sequence (dp)" in notes[0].get_text()
+    # the note lies above every point drawn in the panel
+    ax = fig.axes[0]
+    note_bottom = notes[0].get_window_extent(renderer(fig)).y0
+    ys = np.concatenate([ax.transData.transform(np.column_stack(ln.get_data()))[:, 1]
+                         for ln in ax.get_lines()])
+    assert np.nanmax(ys) < note_bottom
     plt.close(fig)
     fig = plot_landscapes(plan, plan.steps[:1])
     assert not [t for t in fig.axes[0].texts if t.get_gid() == "sequence-note"]
