@@ -742,7 +742,7 @@ def run(quick: bool = False, progress: Callable[[str], None] | None = None,
 
     say("scaling tables ...")
     cand_scaling = []
-    for n in ((10, 100, 1000) if quick else (10, 30, 100, 300, 1000, 3000, 10000)):
+    for n in ((1, 10, 100, 1000) if quick else (1, 10, 30, 100, 300, 1000, 3000, 10000)):
         t = time_landscape(n, BENCH_NODES, reps if n <= 3000 else max(3, reps // 3))
         cand_scaling.append({"candidates": n, "median_s": float(np.median(t)),
                              "min_s": float(t.min()),
@@ -789,7 +789,8 @@ def format_report(report: dict) -> str:
                           for k, v in acc.items())
         lines.append(f"  {name}: {parts}")
     sc = report["scaling"]
-    lines += ["", f"landscape time vs candidates ({report['bench_nodes']} nodes)"]
+    lines += ["", f"landscape time vs candidates ({report['bench_nodes']} nodes; at 1 candidate, "
+              "the fixed cost of an evaluation)"]
     lines += [f"  {r['candidates']:6d}  {_ms(r['median_s']):>10s}  "
               f"{r['per_candidate_us']:7.1f} us/candidate" for r in sc["landscape_candidates"]]
     lines += ["", f"landscape time vs nodes ({report['candidates']} candidates)",
@@ -862,7 +863,8 @@ def format_performance_ii(perf: dict, scaling: dict) -> list[str]:
         lines += ["", "  plan time vs steps (36-step problem, greedy; linear: ms/step flat)"]
         lines += [f"  {r['steps']:4d} steps  {_ms(r['median_s']):>10s}  {r['per_step_ms']:7.1f} "
                   f"ms/step" for r in perf["plan_steps"]]
-    lines += ["", "  landscape time vs candidates (12 nodes)"]
+    lines += ["", "  landscape time vs candidates (12 nodes; at 1 candidate, the fixed cost of an "
+              "evaluation: a refinement's floor)"]
     lines += [f"  {r['candidates']:6d} candidates  {_ms(r['median_s']):>10s}  "
               f"{r['per_candidate_us']:7.1f} us/candidate" for r in scaling["landscape_candidates"]]
     lines += ["", "  dp time vs candidates in reach (36-step problem's terrain, one velocity)"]
