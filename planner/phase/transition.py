@@ -131,11 +131,25 @@ def distinct_curves(feet: np.ndarray, v: np.ndarray, ends: np.ndarray):
     """
     if len(v) < 3 or not np.any(v != v[0]):
         return None
-    key = np.column_stack([feet, v, ends])
-    _, first, inverse = np.unique(key, axis=0, return_index=True, return_inverse=True)
-    if len(first) == len(key) or len(first) < 2:
+    first, inverse = unique_rows(np.column_stack([feet, v, ends]))
+    if len(first) == len(v) or len(first) < 2:
         return None
-    return first, inverse.reshape(-1)
+    return first, inverse
+
+
+def unique_rows(key: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(first, inverse)`` of the distinct rows of ``key`` (m, k), in lexicographic order: the
+    index of each one's first occurrence, and each row's among them (``numpy.unique(key,
+    axis=0, return_index=True, return_inverse=True)``'s, by a stable sort of the columns,
+    several times faster)."""
+    order = np.lexsort(key.T[::-1])
+    ordered = key[order]
+    head = np.ones(len(key), bool)
+    if len(key) > 1:
+        np.any(ordered[1:] != ordered[:-1], axis=1, out=head[1:])
+    inverse = np.empty(len(key), int)
+    inverse[order] = np.cumsum(head) - 1
+    return order[head], inverse
 
 
 def step_transitions(path: ComPath, back, front, v_back, v_front,

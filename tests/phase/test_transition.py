@@ -7,7 +7,7 @@ import pytest
 
 from planner.model.dynamics import G
 from planner.phase.curves import OK
-from planner.phase.transition import step_transitions
+from planner.phase.transition import step_transitions, unique_rows
 
 BACK = np.array([0.0, 0.05])
 FRONT = np.array([[0.6, 0.2], [0.4, 0.1], [0.9, 0.0]])   # unequal foot heights [m]
@@ -127,3 +127,16 @@ def test_repeated_curves_of_a_batch_are_computed_once_with_the_same_bits(bump_pa
     for name in ("w", "t", "x", "sigma", "valid"):
         np.testing.assert_array_equal(getattr(shared.back, name), getattr(each.back, name))
         np.testing.assert_array_equal(getattr(shared.front, name), getattr(each.front, name))
+
+
+@pytest.mark.parametrize("rows", [1, 2, 7, 400])
+def test_unique_rows_are_numpys(rows):
+    """The distinct curves of a batch: numpy.unique's rows, first occurrences and inverse."""
+    rng = np.random.default_rng(rows)
+    key = rng.choice([0.0, 0.5, 1.25], size=(rows, 4))       # many repeats
+    key[::3, 2] = rng.uniform(size=len(key[::3]))
+    first, inverse = unique_rows(key)
+    _, first_np, inverse_np = np.unique(key, axis=0, return_index=True, return_inverse=True)
+    np.testing.assert_array_equal(first, first_np)
+    np.testing.assert_array_equal(inverse, inverse_np.reshape(-1))
+    np.testing.assert_array_equal(key[first][inverse], key)
