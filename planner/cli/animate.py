@@ -32,7 +32,7 @@ def run(args) -> int:
         raise SpecError(f"must be a positive integer, got {args.fps}", field="--fps")
     if not args.speed > 0 or args.speed != args.speed or args.speed == float("inf"):
         raise SpecError(f"must be a positive number, got {args.speed:g}", field="--speed")
-    from ..viz.background import use_agg
+    from ..viz.background import use_agg     # the drawing settings: loaded only to draw
     use_agg()                     # files only (Agg, chosen before pyplot): no window
     from ..viz.animate import animate_plan, can_write, plan_timeline   # matplotlib: to draw
     if not can_write(args.format):

@@ -98,7 +98,7 @@ def run(args) -> int:
                                                              allow_nan=False) + "\n")]
     with command_line_style():              # files only (Agg, chosen before pyplot): no window
         from ..viz.compare import plot_planner_comparison    # matplotlib: loaded only to draw
-        from ..viz.plots import plot_comparison, save_figure
+        from ..viz.plots import plot_comparison, save_figure   # matplotlib too
         written.append(save_figure(plot_planner_comparison(problem, rows, result.path, SYMBOL),
                                    out / f"compare.{fmt}", fmt=fmt))
         if step_rows:
