@@ -306,7 +306,7 @@ def _piece_range(path: ComPath, lo: np.ndarray, hi: np.ndarray) -> tuple[int, in
 def one_piece(piece: np.ndarray) -> int | None:
     """The path piece of every entry of ``piece`` when they are all the same one, else None."""
     flat = piece.reshape(-1)
-    if flat.size and not np.any(flat != flat[0]):
+    if flat.size and not (flat != flat[0]).any():     # (the method: np.any's dispatch costs more)
         return int(flat[0])
     return None
 

@@ -129,7 +129,7 @@ def distinct_curves(feet: np.ndarray, v: np.ndarray, ends: np.ndarray):
     count and grading, kept by the distinct rows), so each distinct curve computed once and
     repeated is the batch's, bit for bit.
     """
-    if len(v) < 3 or not np.any(v != v[0]):
+    if len(v) < 3 or not (v != v[0]).any():
         return None
     first, inverse = unique_rows(np.column_stack([feet, v, ends]))
     if len(first) == len(v) or len(first) < 2:
