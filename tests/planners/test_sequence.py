@@ -188,11 +188,7 @@ def test_assembled_derivatives_equal_casadis_own():
     rng = np.random.default_rng(3)
     feet, tps, v = _near_dp(dp, rng)
     n = len(feet)
-    terrain = search_terrain(problem, path)
-    lines = np.array([[terrain.slope(x), terrain.height(x) - terrain.slope(x) * x] for x in feet])
-    setup = SequenceSetup(dp.first_foot, float(terrain.slope(dp.first_foot[0])), lines,
-                          np.column_stack([feet - 0.02, feet + 0.02]),
-                          np.tile([0.8, 1.2], (n + 1, 1)), 0.15, (0.15, 0.35), feet, tps, v, 0.5)
+    setup = _bump_setup(problem, dp, feet, tps, v, np.tile([0.8, 1.2], (n + 1, 1)), 0.15)
     sigma0, _, k0, pieces = setup_windows(path, setup)
     nlp = SequenceNLP(tuple(int(q) for q in pieces), model.nodes, model.nlp_limits, model.cost)
     p = nlp.parameters(path, setup, sigma0, k0)
