@@ -21,7 +21,8 @@ class Panel:
     ``t`` ascends from -1 to 1 (``unit`` is ``0.5 (t + 1)``, the same nodes on [0, 1]);
     ``(Q @ f)[i]`` approximates the integral of f from -1 to
     ``t[i]``; ``weights @ f`` the integral over [-1, 1] (Clenshaw-Curtis); ``to_cheb @ f`` the
-    Chebyshev coefficients of the interpolant.
+    Chebyshev coefficients of the interpolant; ``(D @ f)[i]`` the interpolant's derivative at
+    ``t[i]``.
     """
 
     n: int
@@ -31,6 +32,7 @@ class Panel:
     bary: np.ndarray = field(repr=False)
     to_cheb: np.ndarray = field(repr=False)
     unit: np.ndarray = field(repr=False)    # the nodes on [0, 1]: 0.5 (t + 1)
+    D: np.ndarray = field(repr=False)       # differentiation matrix (n, n)
 
 
 @lru_cache(maxsize=16)
@@ -54,9 +56,23 @@ def panel(n: int = 20) -> Panel:
         arr.flags.writeable = False
     weights = integ[-1].copy()
     unit = 0.5 * (t + 1.0)
-    for arr in (weights, unit):
+    D = differentiation_matrix(t, bary)
+    for arr in (weights, unit, D):
         arr.flags.writeable = False
-    return Panel(n=n, t=t, Q=integ, weights=weights, bary=bary, to_cheb=to_coef, unit=unit)
+    return Panel(n=n, t=t, Q=integ, weights=weights, bary=bary, to_cheb=to_coef, unit=unit, D=D)
+
+
+def differentiation_matrix(t: np.ndarray, bary: np.ndarray) -> np.ndarray:
+    """The matrix (n, n) taking values at the nodes ``t`` to the derivative of their
+    interpolant there, from the barycentric weights ``bary``:
+    :math:`D_{ij} = (b_j / b_i) / (t_i - t_j)` for :math:`i \\ne j`, and each row summing to
+    zero (a constant's derivative is zero; the diagonal so taken is the more accurate)."""
+    gap = t[:, None] - t[None, :]
+    np.fill_diagonal(gap, 1.0)
+    D = (bary[None, :] / bary[:, None]) / gap
+    np.fill_diagonal(D, 0.0)
+    np.fill_diagonal(D, -D.sum(axis=1))
+    return D
 
 
 #: Rows per matrix product in :func:`row_products`: OpenBLAS runs a product of more than about
@@ -114,90 +130,74 @@ def interpolate(values: np.ndarray, t: np.ndarray, pan: Panel) -> np.ndarray:
     if hit:
         diff = np.where(exact, 1.0, diff)
     ratio = pan.bary / diff
-    result = (ratio * values).sum(-1) / ratio.sum(-1)
+    # (each row's dot product by einsum: a product array summed along its short last axis
+    # costs several times more on large batches)
+    result = np.einsum("...n,...n->...", ratio, values) / ratio.sum(-1)
     if hit:
         result = np.where(exact.any(-1), (values * exact).sum(-1), result)
     return result
 
 
-def chebyshev_derivative(coef: np.ndarray) -> np.ndarray:
-    """The Chebyshev series (n - 1, ...) of the derivative of series ``coef`` (n, ...):
-    ``numpy.polynomial.chebyshev.chebder``'s recurrence, operation for operation (the same
-    numbers, bit for bit), with its two independent chains (odd and even degrees) stepped
-    together, one pair of rows per step."""
-    c = np.array(coef, dtype=float, order="C")      # a copy: the recurrence updates it
-    n = len(c) - 1
-    der = np.empty((n,) + c.shape[1:])
-    for a, j, twice, degree, less_two in _derivative_steps(n, c.ndim):
-        der[a - 1:j] = twice * c[a:j + 1]                   # der[k - 1] = (2 k) c[k]
-        c[a - 2:j - 1] += (degree * c[a:j + 1]) / less_two  # c[k - 2] += (k c[k]) / (k - 2)
-    if n > 1:
-        der[1] = 4 * c[2]
-    der[0] = c[1]
-    return der
-
-
-@lru_cache(maxsize=32)
-def _derivative_steps(n: int, ndim: int) -> tuple:
-    """chebder's steps ``k = n .. 3`` in pairs ``(k, k - 1)`` (or ``k = 3`` alone) as
-    ``(a, j, 2 k, k, k - 2)``: the rows ``a .. j`` and their factors, shaped to broadcast over
-    coefficients of ``ndim`` dimensions."""
-    steps, j = [], n
-    while j >= 3:
-        a = j - 1 if j >= 4 else j
-        k = np.arange(a, j + 1, dtype=float).reshape((-1,) + (1,) * (ndim - 1))
-        factors = (2 * k, k, k - 2)
-        for f in factors:
-            f.flags.writeable = False
-        steps.append((a, j) + factors)
-        j = a - 1
-    return tuple(steps)
-
-
-def clenshaw(rows, x):
-    """The Chebyshev series with coefficient rows ``rows`` (a sequence of at least two arrays,
-    each broadcasting with ``x``) at ``x``: ``numpy.polynomial.chebyshev.chebval(x, c,
-    tensor=False)``'s Clenshaw recursion, operation for operation (the same numbers, bit for
-    bit), on rows split once (a series evaluated many times, as in :func:`root`)."""
-    x2 = 2 * x
-    c0, c1 = rows[-2], rows[-1]
-    for row in rows[-3::-1]:
-        c0, c1 = row - c1, c0 + c1 * x2
-    return c0 + c1 * x
+#: Newton steps :func:`root` takes on the whole batch (two or three converge on a bracket of
+#: one node interval) before it solves the rows not yet converged again, safeguarded.
+NEWTON_STEPS = 8
 
 
 def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
          max_iter: int = 30) -> np.ndarray:
     """The root in [lo, hi] of the interpolant of node ``values`` (B, n), one per row.
 
-    The interpolant must change sign on the bracket (``f(lo) < 0 <= f(hi)`` or the reverse).
-    Newton on its Chebyshev series from the secant guess, each step kept inside the shrinking
-    bracket (bisection otherwise): quadratic convergence to rounding in a few steps, where
-    plain bisection needs about 50 evaluations.
+    The interpolant must change sign on the bracket (``f(lo) < 0 <= f(hi)`` or the reverse); a
+    row where it does not gets the middle of its bracket. Newton from the secant guess, f and
+    f' barycentric (f' the interpolant of the node derivatives ``D f``, exact for a polynomial
+    of degree n - 1), on the whole batch at once: quadratic convergence to rounding in a few
+    steps. A row whose steps leave the bracket or do not converge within
+    :data:`NEWTON_STEPS` is solved again with each step kept inside the shrinking bracket
+    (bisection otherwise, :func:`bracketed_newton`).
     """
-    coef = row_products(values, pan.to_cheb.T).T              # (n, B) Chebyshev coefficients
-    B = coef.shape[1]
-    # f and f' in one Clenshaw pass: the derivative's series with a zero leading coefficient
-    # (a zero adds nothing to Clenshaw's sums, so each value is its own series' to the bit).
-    both = np.empty((len(coef), 2 * B))
-    both[:, :B] = coef
-    both[:-1, B:] = chebyshev_derivative(coef)
-    both[-1, B:] = 0.0
-    both = list(both)                                           # n rows (2B,)
-    f_ends = clenshaw(list(np.hstack([coef, coef])), np.concatenate([lo, hi]))
-    f_lo, f_hi = f_ends[:B], f_ends[B:]
+    both = np.empty((len(values), 2, pan.n))        # f and f' at the nodes
+    both[:, 0] = values
+    both[:, 1] = row_products(values, pan.D.T)
+    ends = interpolate(values[:, None, :], np.column_stack([lo, hi]), pan)
+    f_lo, f_hi = ends[:, 0], ends[:, 1]
+    with np.errstate(divide="ignore", invalid="ignore"):   # (NaN rows are solved again)
+        t = lo - f_lo * (hi - lo) / (f_hi - f_lo)
+        for _ in range(NEWTON_STEPS):
+            fd = interpolate(both, t[:, None], pan)
+            step = fd[:, 0] / fd[:, 1]
+            t = t - step
+            if not (np.abs(step) >= 1e-14).any():      # (a NaN row does not hold the batch)
+                break
+        converged = (np.abs(step) < 1e-14) & (t >= lo) & (t <= hi)
+    if converged.all():
+        return t
+    bracketed = (f_lo < 0) != (f_hi < 0)
+    t = np.where(bracketed, t, 0.5 * (lo + hi))
+    again = np.flatnonzero(bracketed & ~converged)
+    if again.size:
+        t[again] = bracketed_newton(both[again], lo[again], hi[again], f_lo[again],
+                                    f_hi[again], pan, max_iter)
+    return t
+
+
+def bracketed_newton(both: np.ndarray, lo: np.ndarray, hi: np.ndarray, f_lo: np.ndarray,
+                     f_hi: np.ndarray, pan: Panel, max_iter: int = 30) -> np.ndarray:
+    """:func:`root` with every step kept inside the shrinking bracket [lo, hi]: Newton from the
+    secant guess, bisection where a step would leave it. ``both`` (B, 2, n) holds the
+    interpolant's values and derivatives at the nodes, ``f_lo`` and ``f_hi`` its values at the
+    bracket's ends."""
     rising = f_hi >= f_lo
     denom = f_hi - f_lo
     t = np.where(denom != 0, lo - f_lo * (hi - lo) / np.where(denom != 0, denom, 1.0),
                  0.5 * (lo + hi))
     t = np.minimum(np.maximum(t, lo), hi)                       # np.clip(t, lo, hi)
     for _ in range(max_iter):
-        fd = clenshaw(both, np.concatenate([t, t]))
-        f, df = fd[:B], fd[B:]
+        fd = interpolate(both, t[:, None], pan)
+        f, df = fd[:, 0], fd[:, 1]
         below = (f < 0) == rising                               # the root lies above t
         lo = np.where(below, t, lo)
         hi = np.where(below, hi, t)
-        step = np.divide(f, df, out=np.zeros(B), where=(df != 0) & (f != 0))
+        step = np.divide(f, df, out=np.zeros(len(t)), where=(df != 0) & (f != 0))
         t_new = t - step
         bad = ~((t_new >= lo) & (t_new <= hi))
         t_new = np.where(bad, 0.5 * (lo + hi), t_new)

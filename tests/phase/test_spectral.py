@@ -6,7 +6,9 @@ import numpy as np
 import pytest
 from numpy.polynomial import polynomial as Poly
 
-from planner.phase.spectral import PRODUCT_ROWS, cumulative, interpolate, panel, root, row_products
+from planner.phase import spectral
+from planner.phase.spectral import (PRODUCT_ROWS, bracketed_newton, cumulative, interpolate, panel,
+                                    root, row_products)
 
 RNG = np.random.default_rng(5)
 
@@ -83,6 +85,44 @@ def test_root_of_the_interpolant():
     # a bracket narrower than the panel, around the root
     inner = root(values[:1], np.array([-0.8]), np.array([-0.7]), pan)
     assert inner[0] == pytest.approx(-0.73, abs=1e-13)
+
+
+@pytest.mark.parametrize("n", [6, 20])
+def test_differentiation_matrix_is_exact_for_polynomials(n):
+    """D takes a polynomial of degree n - 1 at the nodes to its derivative there (numpy's)."""
+    pan = panel(n)
+    c = RNG.normal(size=n)
+    np.testing.assert_allclose(pan.D @ Poly.polyval(pan.t, c), Poly.polyval(pan.t, Poly.polyder(c)),
+                               rtol=0, atol=1e-11 * np.abs(c).sum() * n ** 2)
+    np.testing.assert_allclose(pan.D @ np.ones(n), 0.0, rtol=0, atol=1e-13)
+
+
+def test_root_where_newton_leaves_the_bracket(monkeypatch):
+    """A steep arctan: Newton from the secant over the whole panel overshoots the bracket; the
+    safeguarded solve of those rows finds the root, as it does alone."""
+    pan = panel(20)
+    again = []
+    monkeypatch.setattr(spectral, "bracketed_newton",
+                        lambda both, *a: (again.append(len(both)), bracketed_newton(both, *a))[1])
+    roots = np.array([-0.5, 0.3, 0.31])
+    values = np.stack([np.arctan(6.0 * (pan.t - r)) for r in roots])
+    lo, hi = -np.ones(3), np.ones(3)
+    got = root(values, lo, hi, pan)
+    both = np.stack([values, values @ pan.D.T], axis=1)
+    alone = bracketed_newton(both, lo, hi, values[:, 0], values[:, -1], pan)
+    np.testing.assert_allclose(got, alone, rtol=0, atol=1e-14)
+    assert again and again[0] >= 1                   # the safeguarded solve was needed
+    # the interpolant's root, near the function's (degree 19 resolves this arctan to ~1e-3)
+    np.testing.assert_allclose(got, roots, rtol=0, atol=5e-3)
+    f_at = interpolate(values, got, pan)
+    np.testing.assert_allclose(f_at, 0.0, rtol=0, atol=1e-13)
+
+
+def test_root_without_a_sign_change_is_the_bracket_middle():
+    pan = panel(20)
+    values = np.stack([pan.t ** 2 + 1.0, np.zeros(20), np.sinh(pan.t - 0.2)])
+    got = root(values, np.array([-1.0, -0.5, -1.0]), np.array([1.0, 0.0, 1.0]), pan)
+    np.testing.assert_allclose(got, [0.0, -0.25, 0.2], rtol=0, atol=1e-13)
 
 
 @pytest.mark.parametrize("m", [2, 3, PRODUCT_ROWS, PRODUCT_ROWS + 1, PRODUCT_ROWS + 2,
