@@ -14,6 +14,9 @@ from . import cubic, graph
 from .hermite import HermiteSegment, evaluate_power
 
 _JOINT_TOL = 1e-9  # [m] two consecutive pieces must share their joint point to this tolerance
+#: Newton steps :meth:`ComPath.locate` takes on the whole batch before it solves the rows not
+#: yet converged again, bracketed.
+LOCATE_STEPS = 8
 
 
 @dataclass(frozen=True, eq=False)
@@ -88,7 +91,9 @@ class ComPath:
     def locate(self, x) -> tuple[np.ndarray, np.ndarray]:
         """Piece index and parameter s with X(s) = x, vectorised over ``x`` [m].
 
-        Requires an x-monotone path; x is clipped to the path's x-range.
+        Requires an x-monotone path; x is clipped to the path's x-range. Newton from the chord
+        guess on the whole batch (X' > 0 converges in 2-4 steps); a row it leaves unconverged
+        is solved again with its steps kept inside a bracket (:meth:`_locate_bracketed`).
         """
         breaks, n = self.x_breaks, self.n_segments
         # (np.clip as minimum(maximum()): the same numbers, at less cost on small arrays)
@@ -97,10 +102,30 @@ class ComPath:
         cx = self.planes[0][:, idx]                         # X coefficients c0..c3, each (...)
         x0, x1 = breaks[idx], breaks[idx + 1]
         width = np.where(x1 > x0, x1 - x0, 1.0)
-        s = np.minimum(np.maximum((x - x0) / width, 0.0), 1.0)
+        s = start = np.minimum(np.maximum((x - x0) / width, 0.0), 1.0)
+        with np.errstate(divide="ignore", invalid="ignore"):   # (such rows are solved again)
+            for _ in range(LOCATE_STEPS):
+                dfx = cubic.first(*cx, s)
+                # a rounding-level root beyond the piece's end stays on it
+                s_new = np.minimum(np.maximum(s - (cubic.value(*cx, s) - x) / dfx, 0.0), 1.0)
+                move, s = np.abs(s_new - s), s_new
+                if not (move >= 1e-13).any():               # (NaN does not hold the batch)
+                    break
+        # A Newton step below 1e-13 leaves an error of order (X''/X') 1e-26: converged.
+        again = ~((move < 1e-13) & (dfx > 0))
+        if again.any():
+            s = np.where(again, self._locate_bracketed(cx, x, start, again), s)
+        return idx, s
+
+    @staticmethod
+    def _locate_bracketed(cx, x, s, rows) -> np.ndarray:
+        """:meth:`locate`'s parameters for the ``rows`` (bool, shaped like ``x``; the others
+        are returned as they are), from the chord guesses ``s``, by Newton kept inside the
+        bracket [lo, hi] (bisecting when a step leaves it). A closed bracket accepts the root
+        itself."""
+        cx = tuple(c[rows] for c in cx)
+        x, s = x[rows], s[rows]
         lo, hi = np.zeros_like(s), np.ones_like(s)
-        # Newton from the chord guess, kept inside the bracket [lo, hi] (bisecting when a step
-        # leaves it). A closed bracket accepts the root itself: X' > 0 converges in 2-4 steps.
         for _ in range(60):
             fx = cubic.value(*cx, s) - x
             lo = np.where(fx < 0, s, lo)
@@ -109,17 +134,17 @@ class ComPath:
             moved = fx != 0
             rising = dfx > 0
             step = np.divide(fx, dfx, out=np.zeros_like(s), where=rising & moved)
-            # a rounding-level root beyond the piece's end stays on it
             s_new = np.minimum(np.maximum(s - step, 0.0), 1.0)
             bad = (s_new < lo) | (s_new > hi) | ((dfx <= 0) & moved)
             s_new = np.where(bad, 0.5 * (lo + hi), s_new)
-            # A Newton step below 1e-13 leaves an error of order (X''/X') 1e-26, and a bracket
-            # narrower than 1e-15 pins the root: converged to rounding either way.
+            # a bracket narrower than 1e-15 pins the root
             converged = (~bad & (np.abs(s_new - s) < 1e-13)) | (hi - lo < 1e-15)
             s = s_new
             if converged.all():
                 break
-        return idx, s
+        out = np.zeros(rows.shape)
+        out[rows] = s
+        return out
 
     def height(self, x) -> np.ndarray:
         """g(x): CoM height [m] at horizontal position x."""

@@ -7,6 +7,7 @@ import pytest
 
 from planner.geometry.hermite import HermiteSegment
 from planner.results.serialize import path_from_dict, path_to_dict
+from planner.geometry import path as path_module
 from planner.geometry.path import ComPath
 
 
@@ -29,6 +30,23 @@ def test_locate_inverts_x_to_1e13(paths):
         xm = x0 + 0.3 * (x1 - x0)                          # a scalar locates like an array
         (i1, s1), (i2, s2) = path.locate(xm), path.locate(np.array([xm]))
         assert np.ndim(s1) == 0 and (int(i1), float(s1)) == (int(i2[0]), float(s2[0]))
+
+
+def test_locate_bracketed_rows_agree_with_newton(paths, monkeypatch):
+    """Rows Newton leaves unconverged are solved again inside a bracket: with one Newton step
+    on the batch nearly every row is, and the parameters agree with Newton's to 1e-13."""
+    rng = np.random.default_rng(12)
+    for path in paths:
+        x0, x1 = path.x_range
+        xs = np.concatenate([rng.uniform(x0, x1, 200), path.x_breaks])
+        idx, s = path.locate(xs)
+        with monkeypatch.context() as m:
+            m.setattr(path_module, "LOCATE_STEPS", 1)
+            idx1, s1 = path.locate(xs)
+            i0, s0 = path.locate(xs[7])                    # a scalar too
+        np.testing.assert_array_equal(idx1, idx)
+        np.testing.assert_allclose(s1, s, rtol=0, atol=1e-13)
+        assert np.ndim(s0) == 0 and abs(float(s0) - s[7]) < 1e-13
 
 
 def test_locate_clips_outside_the_range(two_piece_path):
