@@ -253,6 +253,11 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
     lo = np.minimum(sig_f, sig_e)
     hi = np.maximum(sig_f, sig_e)
     k_lo, k_hi = _piece_range(path, lo, hi)
+    if k_hi - k_lo == 1 and subdivide == 1 and not grade and \
+            lo.min() >= k_lo and hi.max() <= k_hi:
+        # One panel, the span itself (the common case): the breaks below give these numbers.
+        piece = np.minimum(np.maximum(np.floor(0.5 * (lo + hi)), 0), path.n_segments - 1)
+        return sig_f[:, None], sig_e[:, None], piece.astype(int)[:, None]
     lo_c, hi_c = lo[:, None], hi[:, None]
     # The outermost edges (k_lo <= lo, k_hi >= hi) clip to the span's ends (np.clip); clipped,
     # the ascending edges still ascend: only the graded breaks need sorting in.

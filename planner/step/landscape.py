@@ -175,9 +175,12 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         if model.phase == "exact":   # the σ of the feet and of the transition are known already
             sig_b, sig_f = tr.sigma_back[rows], tr.sigma_front[rows]
             sig_tp = np.where(sub == OK, tr.sigma[rows], 0.5 * (sig_b + sig_f))
+            # Pair curves of one panel are not graded; nor then are the stances, which span
+            # parts of the pairs' spans (grading grows with the span): nothing to find out.
+            grade = 0 if tr.back.panel_shape[0] == 1 else None
             joined, (c1, c2) = propagate_joined(path, [(backs_r, v_back[rows], sig_b, sig_tp),
                                                        (feet_r, v_front[rows], sig_f, sig_tp)],
-                                                **opts)
+                                                grade=grade, **opts)
         else:
             x_tp = np.where(sub == OK, tr.x[rows], 0.5 * (backs_r[:, 0] + feet_r[:, 0]))
             c1 = phase_curve(path, backs_r, v_back[rows], x_tp, method=model.phase, **opts)
