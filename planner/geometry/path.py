@@ -34,6 +34,8 @@ class ComPath:
     x_breaks: np.ndarray = field(init=False, repr=False)    # (n + 1,) joint x [m]
     #: (2, 4, n): coefficient c_k of X (``[0, k]``) and of Z (``[1, k]``) of every piece
     planes: np.ndarray = field(init=False, repr=False)
+    #: (n,) the lowest Z of every piece [m] (a bound the phase curves' grading uses)
+    lowest: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         segs = tuple(HermiteSegment.make(*seg) for seg in self.segments)
@@ -46,12 +48,14 @@ class ComPath:
         coeffs = np.stack([seg.coefficients() for seg in segs])
         breaks = np.array([segs[0].p0[0]] + [seg.p1[0] for seg in segs])
         planes = np.ascontiguousarray(coeffs.transpose(2, 1, 0))
-        for arr in (coeffs, breaks, planes):
+        lowest = np.array([lowest_value(*planes[1, :, k]) for k in range(len(segs))])
+        for arr in (coeffs, breaks, planes, lowest):
             arr.flags.writeable = False
         object.__setattr__(self, "segments", segs)
         object.__setattr__(self, "coeffs", coeffs)
         object.__setattr__(self, "x_breaks", breaks)
         object.__setattr__(self, "planes", planes)
+        object.__setattr__(self, "lowest", lowest)
 
     # -- geometry ------------------------------------------------------------------------
     @property
@@ -155,6 +159,14 @@ class ComPath:
         """(g, g', g'') at x: height [m], slope [-], and d2z/dx2 [1/m]."""
         idx, s = self.locate(x)
         return graph_derivatives(self.coeffs[idx], s)
+
+
+def lowest_value(c0: float, c1: float, c2: float, c3: float) -> float:
+    """The smallest value of the cubic ``c0 + c1 s + c2 s^2 + c3 s^3`` on [0, 1]: at an end or
+    where its derivative vanishes."""
+    s = [0.0, 1.0] + [float(r.real) for r in np.roots([3 * c3, 2 * c2, c1])
+                      if abs(r.imag) <= 1e-12 and 0.0 < r.real < 1.0]
+    return min(float(cubic.value(c0, c1, c2, c3, u)) for u in s)
 
 
 def graph_derivatives(coeffs: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -214,11 +214,36 @@ def grading_levels(path: ComPath, foot, v, sig_f, sig_e) -> int:
 def pair_grading_levels(path: ComPath, foot, v, sig) -> int:
     """:func:`grading_levels` of the curves of step pairs: ``2B`` feet (the B back feet, then the
     B front feet) at σ ``sig``, each curve running to the σ of the other foot of its pair (the
-    path evaluated once per foot)."""
+    path evaluated once per foot; not at all where :func:`ungraded` tells)."""
+    foot = np.atleast_2d(np.asarray(foot, dtype=float))
+    B = len(foot) // 2
+    if ungraded(path, float(foot[:, 1].max()), float(np.min(v)), float(sig.min()),
+                float(sig.max()), float(np.abs(foot[B:, 0] - foot[:B, 0]).max())):
+        return 0
     pts = points_at(path, sig)
-    B = len(pts) // 2
-    return _grading(np.atleast_2d(np.asarray(foot, dtype=float)), v, pts,
-                    np.concatenate([pts[B:], pts[:B]]))
+    return _grading(foot, v, pts, np.concatenate([pts[B:], pts[:B]]))
+
+
+def ungraded(path: ComPath, top: float, slowest: float, sig_lo: float, sig_hi: float,
+             span: float) -> bool:
+    """True when no curve of a batch needs grading, from bounds alone (:func:`grading_levels`
+    is then 0, without evaluating the path at each foot): the batch's highest foot ``top``
+    [m], its slowest apex velocity [m/s], the σ range its feet lie in and ``span`` [m], a
+    bound on each curve's x-extent.
+
+    A curve is graded when its span exceeds ``2 ** GRADING_SLACK`` apex lengths
+    ``v sqrt(h / G)``; its height h above its foot is at least the path's lowest point over
+    the pieces of that σ range less ``top``. (The span is widened by 1e-9 m and the ratio kept
+    1e-9 below the limit: the bound holds through rounding.)
+    """
+    if not slowest > 0:
+        return False
+    n = path.n_segments
+    k_lo = min(max(math.floor(sig_lo), 0), n - 1)
+    k_hi = min(max(math.floor(sig_hi), k_lo), n - 1)
+    height = max(float(path.lowest[k_lo:k_hi + 1].min()) - top, 1e-6)
+    apex = max(slowest * math.sqrt(height / G), 1e-12)
+    return (span + 1e-9) / apex <= 2.0 ** GRADING_SLACK * (1 - 1e-9)
 
 
 def points_at(path: ComPath, sig: np.ndarray, derivative: int = 0) -> np.ndarray:
