@@ -144,8 +144,10 @@ NEWTON_STEPS = 8
 
 
 def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
-         max_iter: int = 30) -> np.ndarray:
-    """The root in [lo, hi] of the interpolant of node ``values`` (B, n), one per row.
+         max_iter: int = 30, ends: tuple[np.ndarray, np.ndarray] | None = None) -> np.ndarray:
+    """The root in [lo, hi] of the interpolant of node ``values`` (B, n), one per row
+    (``ends``: the interpolant's values at ``lo`` and ``hi`` when known, as at a bracket of
+    nodes).
 
     The interpolant must change sign on the bracket (``f(lo) < 0 <= f(hi)`` or the reverse); a
     row where it does not gets the middle of its bracket. Newton from the secant guess, f and
@@ -158,8 +160,10 @@ def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
     both = np.empty((len(values), 2, pan.n))        # f and f' at the nodes
     both[:, 0] = values
     both[:, 1] = row_products(values, pan.D.T)
-    ends = interpolate(values[:, None, :], np.column_stack([lo, hi]), pan)
-    f_lo, f_hi = ends[:, 0], ends[:, 1]
+    if ends is None:
+        at = interpolate(values[:, None, :], np.column_stack([lo, hi]), pan)
+        ends = at[:, 0], at[:, 1]
+    f_lo, f_hi = ends
     with np.errstate(divide="ignore", invalid="ignore"):   # (NaN rows are solved again)
         t = lo - f_lo * (hi - lo) / (f_hi - f_lo)
         for _ in range(NEWTON_STEPS):

@@ -225,7 +225,9 @@ def _refine(c1: PhaseCurves, c2: PhaseCurves, d, k, rows) -> np.ndarray:
     start, end = sig_panel[:, 0], sig_panel[:, -1]
     width = np.where(end != start, end - start, 1.0)
     to_t = lambda sg: 2.0 * (sg - start) / width - 1.0
-    t = root(vals, to_t(s_lo), to_t(s_hi), pan)
+    # (the bracket's ends are nodes: the interpolant's values there are the nodes')
+    t = root(vals, to_t(s_lo), to_t(s_hi), pan, ends=(nan_to_num(d[rows, k - 1]),
+                                                       nan_to_num(d[rows, k])))
     sig = start + 0.5 * (t + 1.0) * width
     return np.where(same, sig, s_hi)
 

@@ -80,6 +80,9 @@ def test_root_of_the_interpolant():
     values = np.stack([np.sinh(2.0 * (pan.t - r)) for r in roots])  # one sign change each
     got = root(values, np.full(roots.size, -1.0), np.full(roots.size, 1.0), pan)
     np.testing.assert_allclose(got, roots, rtol=0, atol=1e-13)
+    at_nodes = root(values, np.full(roots.size, -1.0), np.full(roots.size, 1.0), pan,
+                    ends=(values[:, 0], values[:, -1]))      # the ends' values given
+    np.testing.assert_allclose(at_nodes, got, rtol=0, atol=1e-15)
     falling = root(-values, np.full(roots.size, -1.0), np.ones(roots.size), pan)
     np.testing.assert_allclose(falling, roots, rtol=0, atol=1e-13)
     # a bracket narrower than the panel, around the root
