@@ -94,11 +94,13 @@ def polynomial_roots(coef: np.ndarray) -> np.ndarray:
     """The complex roots of the polynomial with coefficients ``coef`` (highest power first;
     leading zeros are dropped): the eigenvalues of its companion matrix, as :func:`numpy.roots`
     computes them (empty for a constant)."""
-    coef = np.trim_zeros(np.asarray(coef, float), "f")
+    coef = np.asarray(coef, float)
+    nonzero = np.flatnonzero(coef)
+    coef = coef[nonzero[0]:] if nonzero.size else coef[:0]
     n = len(coef) - 1
     if n < 1:
         return np.empty(0, complex)
-    companion = np.diag(np.ones(n - 1), -1)
+    companion = np.eye(n, k=-1)
     companion[0] = -coef[1:] / coef[0]
     return np.linalg.eigvals(companion)
 
@@ -106,14 +108,17 @@ def polynomial_roots(coef: np.ndarray) -> np.ndarray:
 def start_point(xs: np.ndarray, scores: np.ndarray, j: int, lo: float, hi: float) -> float:
     """The first stencil centre: the minimum over ``[lo, hi]`` of the polynomial through the
     feasible grid scores nearest candidate ``j`` (up to :data:`START_SAMPLES`, consecutive, on
-    the piece), or the candidate itself with fewer than three."""
+    the piece), or the candidate itself with fewer than three. (The few numbers past the
+    polynomial's fit are Python floats: ``numpy.polyder``'s and ``numpy.polyval``'s
+    operations, without their cost on arrays of three to five.)"""
     n = len(xs)
+    finite = np.isfinite(scores)
     a = b = j
     while b - a + 1 < START_SAMPLES:
         grow = False
-        if a > 0 and np.isfinite(scores[a - 1]):
+        if a > 0 and finite[a - 1]:
             a, grow = a - 1, True
-        if b - a + 1 < START_SAMPLES and b < n - 1 and np.isfinite(scores[b + 1]):
+        if b - a + 1 < START_SAMPLES and b < n - 1 and finite[b + 1]:
             b, grow = b + 1, True
         if not grow:
             break
@@ -125,10 +130,20 @@ def start_point(xs: np.ndarray, scores: np.ndarray, j: int, lo: float, hi: float
     scale = float(np.max(np.abs(f))) or 1.0
     coef = interpolating_polynomial(t, f / scale)
     t_lo, t_hi = (lo - xs[j]) / h, (hi - xs[j]) / h
-    roots = polynomial_roots(np.polyder(coef))
-    real = roots.real[np.abs(roots.imag) <= 1e-9 * np.maximum(1.0, np.abs(roots.real))]
-    trial = np.concatenate([[0.0, t_lo, t_hi], real[(real >= t_lo) & (real <= t_hi)]])
-    return float(xs[j] + h * trial[int(np.argmin(np.polyval(coef, trial)))])
+    trial = [0.0, t_lo, t_hi]
+    for r in polynomial_roots(coef[:-1] * np.arange(len(coef) - 1, 0, -1)):   # of np.polyder
+        if abs(r.imag) <= 1e-9 * max(1.0, abs(r.real)) and t_lo <= r.real <= t_hi:
+            trial.append(float(r.real))
+    c = [float(v) for v in coef]
+
+    def value(u: float) -> float:              # np.polyval's Horner steps, from 0
+        y = 0.0
+        for cv in c:
+            y = y * u + cv
+        return y
+
+    values = [value(u) for u in trial]
+    return float(xs[j] + h * trial[values.index(min(values))])
 
 
 def newton_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front: float,
@@ -218,9 +233,9 @@ def _step(p: _Piece, xs: np.ndarray, f: np.ndarray, trial: Landscape, rows: np.n
     """One Newton step of piece ``p`` from its stencil (the first three of ``xs``: centre
     ``c - δ, c, c + δ``; then any scan points), scores ``f`` (infinite where infeasible) at
     the rows ``rows`` of ``trial``."""
-    for x, value, row in zip(xs, f, rows):
-        if value < p.best_score:
-            p.best_x, p.best_score, p.best_at = float(x), float(value), (trial, int(row))
+    i = int(np.argmin(f))      # the first of the batch's best, as a scan in order finds
+    if f[i] < p.best_score:
+        p.best_x, p.best_score, p.best_at = float(xs[i]), float(f[i]), (trial, int(rows[i]))
     d, c = p.delta, float(xs[1])
     if len(xs) > 3:       # a scan: the bracket closes around the best point of the batch
         pts = np.concatenate([[p.lo, p.hi], xs])
