@@ -161,7 +161,8 @@ class Terrain:
         """
         xs = np.asarray(x, dtype=float)
         idx = np.searchsorted(self.vertices_x, xs, side="right") - 1
-        return _scalar_or_array(np.clip(idx, 0, len(self._slopes) - 1))
+        # (np.clip as minimum(maximum()): the same indices, at less cost on small arrays)
+        return _scalar_or_array(np.minimum(np.maximum(idx, 0), len(self._slopes) - 1))
 
     def height(self, x):
         """Terrain height z(x) [m]; end pieces extrapolated outside the range."""
@@ -336,8 +337,10 @@ class Terrain:
         if lo > hi:
             return []
         xs, zs = self.points[:, 0], self.points[:, 1]
-        ks = [int(self.piece_index(lo))] if lo == hi else [
-            k for k in range(len(self._slopes)) if xs[k] < hi and xs[k + 1] > lo]
+        # the pieces k with xs[k] < hi and xs[k + 1] > lo (the vertices ascend)
+        ks = [int(self.piece_index(lo))] if lo == hi else range(
+            max(int(np.searchsorted(xs, lo, side="right")) - 1, 0),
+            min(int(np.searchsorted(xs, hi, side="left")), len(self._slopes)))
         pieces = []
         for k in ks:
             s = float(self._slopes[k])

@@ -184,6 +184,28 @@ def test_allowed(terrain):
         [False, True, True, False, True, True, False])
 
 
+def test_pieces_in_are_the_pieces_overlapping_the_window():
+    """The pieces found by bisection are those with xs[k] < hi and xs[k + 1] > lo, over random
+    windows, vertices and edges included."""
+    rng = np.random.default_rng(8)
+    xs = np.cumsum(rng.uniform(0.05, 0.3, 40))
+    terrain = Terrain(np.column_stack([xs, rng.uniform(-0.1, 0.1, 40)]))
+    ends = np.concatenate([rng.uniform(xs[0] - 0.5, xs[-1] + 0.5, 300), xs])
+    for _ in range(400):
+        lo, hi = np.sort(rng.choice(ends, 2))
+        got = [(a, b) for a, b, _, _ in terrain.pieces_in(lo, hi)]
+        lo_c, hi_c = max(lo, xs[0]), min(hi, xs[-1])
+        if lo_c > hi_c:
+            assert got == []
+            continue
+        if lo_c == hi_c:
+            assert len(got) == 1 and got[0] == (lo_c, lo_c)
+            continue
+        want = [(max(lo_c, xs[k]), min(hi_c, xs[k + 1])) for k in range(len(xs) - 1)
+                if xs[k] < hi_c and xs[k + 1] > lo_c]
+        assert got == want
+
+
 def test_pieces_in(terrain):
     pieces = terrain.pieces_in(0.25, 1.4)
     assert [p[:2] for p in pieces] == [(0.25, 0.5), (0.5, 1.2), (1.2, 1.4)]
