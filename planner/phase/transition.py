@@ -34,19 +34,37 @@ NO_TRANSITION, OUTSIDE_PATH, ORDER = (int(r) for r in (Reason.NO_TRANSITION, Rea
 class Transitions:
     """Transition states for a batch of (back, front) foot pairs; NaN where infeasible.
 
-    ``times`` holds ``(t_back, t_front)``, or a :class:`~planner.phase.curves.Deferred` pair
-    computed when first read (the searches never read them).
+    ``state`` holds ``(x, z, xd, zd)`` and ``times`` ``(t_back, t_front)``, each the arrays or
+    a :class:`~planner.phase.curves.Deferred` computed when first read (the searches read
+    neither; the records, limits of the transition and figures do).
     """
 
-    x: np.ndarray        # [m]
-    z: np.ndarray        # [m]
-    xd: np.ndarray       # [m/s]
-    zd: np.ndarray       # [m/s]
     sigma: np.ndarray    # global path parameter at the transition
+    state: tuple[np.ndarray, ...] | Deferred           # (x, z, xd, zd), below
     times: tuple[np.ndarray, np.ndarray] | Deferred   # (t_back, t_front), below
     reason: np.ndarray   # (B,) codes, see planner.model.reasons.Reason
     back: PhaseCurves
     front: PhaseCurves   # flipped so that its nodes ascend like ``back``'s
+
+    @property
+    def x(self) -> np.ndarray:
+        """[m] (B,)"""
+        return resolved(self.state)[0]
+
+    @property
+    def z(self) -> np.ndarray:
+        """[m] (B,)"""
+        return resolved(self.state)[1]
+
+    @property
+    def xd(self) -> np.ndarray:
+        """[m/s] (B,)"""
+        return resolved(self.state)[2]
+
+    @property
+    def zd(self) -> np.ndarray:
+        """[m/s] (B,)"""
+        return resolved(self.state)[3]
 
     @property
     def feasible(self) -> np.ndarray:
@@ -77,8 +95,8 @@ class Transitions:
 
     def take(self, rows) -> Transitions:
         """The transitions of ``rows`` (an index array or a slice) of the batch."""
-        return Transitions(self.x[rows], self.z[rows], self.xd[rows], self.zd[rows],
-                           self.sigma[rows], derived(self.times, lambda t: (t[0][rows], t[1][rows])),
+        pick = lambda arrays: tuple(a[rows] for a in arrays)
+        return Transitions(self.sigma[rows], derived(self.state, pick), derived(self.times, pick),
                            self.reason[rows], self.back.take(rows), self.front.take(rows))
 
 
@@ -198,14 +216,17 @@ def step_transitions(path: ComPath, back, front, v_back, v_front,
         k = _bracket(c1.sigma, np.nan_to_num(sig), k)
     ok = reason == OK
     sig = np.where(ok, sig, np.nan)
-    sig_0 = nan_to_num(sig)
-    pt, d1 = points_at(path, sig_0), points_at(path, sig_0, 1)
-    xd_tp = np.sqrt(np.maximum(_interp_w(c1, sig_0, k, rows), 0.0))
-    slope = d1[:, 1] / d1[:, 0]
     nan = lambda a: np.where(ok, a, np.nan)
+
+    def state():
+        sig_0 = nan_to_num(sig)
+        pt, d1 = points_at(path, sig_0), points_at(path, sig_0, 1)
+        xd_tp = np.sqrt(np.maximum(_interp_w(c1, sig_0, k, rows), 0.0))
+        slope = d1[:, 1] / d1[:, 0]
+        return nan(pt[:, 0]), nan(pt[:, 1]), nan(xd_tp), nan(slope * xd_tp)
+
     times = Deferred(lambda: tuple(nan(t) for t in _times(c1, c2, sig, k, rows)))
-    return Transitions(nan(pt[:, 0]), nan(pt[:, 1]), nan(xd_tp), nan(slope * xd_tp), sig,
-                       times, reason, c1, c2)
+    return Transitions(sig, Deferred(state), times, reason, c1, c2)
 
 
 def _refine(c1: PhaseCurves, c2: PhaseCurves, d, k, rows) -> np.ndarray:
