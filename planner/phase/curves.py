@@ -93,6 +93,7 @@ class PhaseCurves:
     panel_shape: tuple[int, int] | None = None  # (P, n) for the exact method
     widths: np.ndarray | None = None            # (B, P) signed panel widths in σ
     lever: np.ndarray | None = None             # (B, M) contact lever D [m], as propagated
+    grade: int = 0                              # levels of apex grading of the panels
 
     def take(self, rows) -> PhaseCurves:
         """The curves of ``rows`` (an index array or a slice) of the batch."""
@@ -101,7 +102,7 @@ class PhaseCurves:
                            self.z[rows], self.dz[rows], self.w[rows],
                            derived(self.times, lambda t: t[rows]), self.valid[rows],
                            self.reason[rows], self.dx_dsigma[rows], self.d2z[rows],
-                           self.panel_shape, pick(self.widths), pick(self.lever))
+                           self.panel_shape, pick(self.widths), pick(self.lever), self.grade)
 
     @property
     def t(self) -> np.ndarray:
@@ -478,7 +479,7 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
         return t
 
     return PhaseCurves("exact", foot, sigma, x, z, dz, w, Deferred(time_integral), valid, reason,
-                       xs, d2z, (P, n), widths, lever)
+                       xs, d2z, (P, n), widths, lever, grade)
 
 
 def _first_reason(lever_ok, geometry_ok, w_ok) -> np.ndarray:

@@ -105,8 +105,9 @@ def _flip(c: PhaseCurves) -> PhaseCurves:
     rev = lambda a: a[:, ::-1]
     widths = None if c.widths is None else -c.widths[:, ::-1]
     return PhaseCurves(c.method, c.foot, rev(c.sigma), rev(c.x), rev(c.z), rev(c.dz), rev(c.w),
-                       derived(c.times, rev), rev(c.valid), c.reason, rev(c.dx_dsigma), rev(c.d2z), c.panel_shape,
-                       widths, None if c.lever is None else rev(c.lever))
+                       derived(c.times, rev), rev(c.valid), c.reason, rev(c.dx_dsigma),
+                       rev(c.d2z), c.panel_shape, widths, None if c.lever is None else rev(c.lever),
+                       c.grade)
 
 
 def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact",

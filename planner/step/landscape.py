@@ -15,7 +15,7 @@ import numpy as np
 from ..geometry.path import ComPath
 from ..model.limits import Candidates, NoStep, Stance, StepLimit, StepWindow
 from ..model.reasons import FIRST_USER_CODE, Reason, ReasonInfo, describe
-from ..phase.curves import PhaseCurves, batched, phase_curve, propagate_joined, ungraded
+from ..phase.curves import PhaseCurves, batched, phase_curve, propagate_joined
 from ..phase.transition import Transitions, step_transitions
 from .model import StepModel
 
@@ -71,19 +71,6 @@ class Landscape:
             if hint and hint not in hints:
                 hints.append(hint)
         return hints[:most]
-
-
-def ungraded_pairs(path: ComPath, backs, feet, v_back, v_front, sig_back, sig_front) -> bool:
-    """:func:`~planner.phase.curves.ungraded` for the curves of step pairs (back feet (B, 2) at
-    σ ``sig_back``, front feet at σ ``sig_front``): the pairs' spans bound every curve's within
-    them, the stances' too."""
-    if not len(feet):
-        return True
-    return ungraded(path, max(float(backs[:, 1].max()), float(feet[:, 1].max())),
-                    min(float(v_back.min()), float(v_front.min())),
-                    min(float(sig_back.min()), float(sig_front.min())),
-                    max(float(sig_back.max()), float(sig_front.max())),
-                    float(np.abs(feet[:, 0] - backs[:, 0]).max()))
 
 
 def stance(curves: PhaseCurves, slope) -> Stance:
@@ -188,10 +175,9 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         if model.phase == "exact":   # the σ of the feet and of the transition are known already
             sig_b, sig_f = tr.sigma_back[rows], tr.sigma_front[rows]
             sig_tp = np.where(sub == OK, tr.sigma[rows], 0.5 * (sig_b + sig_f))
-            # Each stance spans part of its pair's span (grading grows with the span): where
-            # the pairs' bound rules grading out, it rules out the stances' (nothing to find).
-            grade = 0 if ungraded_pairs(path, backs_r, feet_r, v_back[rows], v_front[rows],
-                                        sig_b, sig_f) else None
+            # Each stance spans part of its pair's span, from the same foot (grading grows
+            # with the span): ungraded pair curves have ungraded stances (nothing to find).
+            grade = 0 if tr.back.grade == 0 else None
             joined, (c1, c2) = propagate_joined(path, [(backs_r, v_back[rows], sig_b, sig_tp),
                                                        (feet_r, v_front[rows], sig_f, sig_tp)],
                                                 grade=grade, **opts)
