@@ -15,7 +15,8 @@ Sections
 5. Scaling tables: landscape time against candidates and nodes, plan time against steps.
 6. Performance II (:func:`performance_ii`): the issue's targets, one row each (median, target,
    pass/miss), each measured alike for this tree and for the baseline release
-   :data:`BASELINE_COMMIT` in child processes of the same run (PYTHONPATH at either), with the
+   :data:`BASELINE_COMMIT` in child processes of the same run (PYTHONPATH at either), the two
+   taking turns (five rounds of the in-process rows, every whole-process repeat), with the
    ratio baseline / now. The baseline is checked out by ``git worktree add`` into a temporary
    folder (removed afterwards) when the package runs from a git checkout, or given as a
    checkout (``--baseline PATH``); a row it cannot measure (an API it lacks) says why. Rows:
@@ -495,6 +496,28 @@ def probe(root: str | os.PathLike, runs: list[dict]) -> dict:
             for run in runs}
 
 
+def probe_in_turns(roots: dict, runs: list[dict], rounds: int) -> dict:
+    """:func:`probe` of each root (name -> folder) in ``rounds`` rounds, the roots taking turns
+    within each (a slow spell of the machine falls on both alike), each round with its share of
+    every run's repeats: name -> kind -> the report, its lists (the timings) joined over the
+    rounds, its other values the first round's."""
+    share = [dict(run, repeats=max(1, math.ceil(run["repeats"] / rounds))) for run in runs]
+    out: dict = {name: {} for name in roots}
+    for _ in range(rounds):
+        for name, root in roots.items():
+            for kind, report in probe(root, share).items():
+                have = out[name].setdefault(kind, report)
+                if have is report or "unavailable" in have:
+                    continue
+                if "unavailable" in report:
+                    out[name][kind] = report
+                    continue
+                for key, value in report.items():
+                    if isinstance(value, list):
+                        have[key] = have.get(key, []) + value
+    return out
+
+
 def _children_cpu() -> float:
     """CPU seconds (user + system) of the waited-for child processes so far; NaN without
     :mod:`resource` (not POSIX)."""
@@ -599,8 +622,9 @@ def target_row(name: str, target: float, now: dict, base: dict, note: str = "",
 def performance_ii(quick: bool, baseline: str | os.PathLike | None = None,
                    say: Callable[[str], None] = lambda msg: None) -> dict:
     """The targets of "Performance II" (rows of :func:`target_row`), this tree and the baseline
-    release measured alike in child processes in this run, and the plan-time-vs-steps table of
-    the 36-step problem (the other two scaling tables come with :func:`run`)."""
+    release measured alike in child processes in this run, taking turns
+    (:func:`probe_in_turns`, :func:`process_times`), and the plan-time-vs-steps table of the
+    36-step problem (the other two scaling tables come with :func:`run`)."""
     reps = 1 if quick else 5
     greedy, family = greedy_spec(), family_spec()
     with baseline_checkout(baseline) as (base_root, base_what), \
@@ -612,10 +636,10 @@ def performance_ii(quick: bool, baseline: str | os.PathLike | None = None,
             runs += [{"kind": "family", "spec": family, "repeats": 7},
                      {"kind": "dp", "spec": SEQUENCE_SPEC, "repeats": reps},
                      {"kind": "nlp", "spec": SEQUENCE_SPEC, "repeats": reps}]
-        res = {}
-        for name, root in roots.items():
-            say(f"  {name}: greedy 36-step plan, CoM family, dp, nlp in a child process ...")
-            res[name] = probe(root, runs)
+        rounds = 1 if quick else reps
+        say(f"  greedy 36-step plan, CoM family, dp, nlp in child processes, {rounds} "
+            f"round(s), {' and '.join(roots)} taking turns ...")
+        res = probe_in_turns(roots, runs, rounds)
         say("  import planner, planner solve as whole processes ...")
         spec_file = Path(tmp) / "rough_6m.yaml"
         spec_file.write_text(yaml.safe_dump(greedy, sort_keys=False))

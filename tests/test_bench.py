@@ -73,6 +73,29 @@ def test_probe_says_what_a_baseline_lacks(tmp_path):
     assert "ImportError" in row["baseline_note"]
 
 
+def test_probes_take_turns_and_join_their_timings(monkeypatch):
+    """Each round probes every root in turn with its share of the repeats; the timings of the
+    rounds are joined, the other values are the first round's, and a root that cannot measure a
+    kind says so."""
+    calls = []
+
+    def fake_probe(root, runs):
+        calls.append((root, [run["repeats"] for run in runs]))
+        k = len(calls)
+        if root == "old":
+            return {"greedy": {"unavailable": "ImportError: no solve"}}
+        return {"greedy": {"first": float(k), "steps": 35, "times": [k / 10], "refine": [k, k]}}
+
+    monkeypatch.setattr(bench, "probe", fake_probe)
+    out = bench.probe_in_turns({"now": "new", "base": "old"},
+                               [{"kind": "greedy", "spec": {}, "repeats": 5}], rounds=3)
+    assert [root for root, _ in calls] == ["new", "old"] * 3
+    assert all(reps == [2] for _, reps in calls)        # ceil(5 / 3) repeats per round
+    assert out["now"]["greedy"] == {"first": 1.0, "steps": 35, "times": [0.1, 0.3, 0.5],
+                                    "refine": [1, 1, 3, 3, 5, 5]}
+    assert out["base"]["greedy"] == {"unavailable": "ImportError: no solve"}
+
+
 def test_target_row_ratio_and_verdict():
     row = bench.target_row("plan", 0.3, {"times": [0.5, 0.4, 0.6]}, {"times": [2.0, 1.0, 3.0]})
     assert row["median"] == 0.5 and row["minimum"] == 0.4 and row["repeats"] == 3

@@ -6,7 +6,7 @@ pass/miss), the same measurement of the baseline release and the ratio baseline 
 baseline is the commit :data:`planner.bench.BASELINE_COMMIT`, checked out by ``git worktree add``
 into a temporary folder (removed afterwards) when the package runs from a git checkout, or the
 checkout given by ``--baseline PATH``; it is measured in child processes with PYTHONPATH at it,
-in the same run. A row the baseline cannot measure (an API it lacks) says so."""
+in the same run, the two trees taking turns. A row the baseline cannot measure (an API it lacks) says so."""
 
 from __future__ import annotations
 
