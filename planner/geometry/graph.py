@@ -22,8 +22,9 @@ def cross(dx_ds, dz_ds, d2x_ds2, d2z_ds2):
 
 
 def second_derivative(dx_ds, dz_ds, d2x_ds2, d2z_ds2):
-    """``g'' = (Z'' X' - Z' X'') / X'^3`` [1/m]."""
-    return cross(dx_ds, dz_ds, d2x_ds2, d2z_ds2) / dx_ds**3
+    """``g'' = (Z'' X' - Z' X'') / X'^3`` [1/m]. (``X'^3`` as two products: numpy's power
+    costs several times more on large arrays, for the same number to about an ulp.)"""
+    return cross(dx_ds, dz_ds, d2x_ds2, d2z_ds2) / (dx_ds * dx_ds * dx_ds)
 
 
 def derivatives(dx_ds, dz_ds, d2x_ds2, d2z_ds2):

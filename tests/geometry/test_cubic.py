@@ -91,7 +91,7 @@ def test_graph_derivatives_of_a_known_graph():
     np.testing.assert_allclose(g1, 2 * x, rtol=1e-14)
     np.testing.assert_allclose(g2, 2.0, rtol=1e-14)
     np.testing.assert_array_equal(graph.slope(dx, dz), g1)
-    np.testing.assert_array_equal(graph.cross(dx, dz, d2x, d2z) / dx**3, g2)
+    np.testing.assert_array_equal(graph.cross(dx, dz, d2x, d2z) / (dx * dx * dx), g2)
     sym = [ca.SX.sym(n) for n in ("a", "b", "c", "d")]
     f = ca.Function("f", sym, list(graph.derivatives(*sym)))
     got = np.array([[float(v) for v in f(*args)] for args in zip(dx, dz, d2x, d2z)])
