@@ -46,25 +46,10 @@ class Transitions:
     back: PhaseCurves
     front: PhaseCurves   # flipped so that its nodes ascend like ``back``'s
 
-    @property
-    def x(self) -> np.ndarray:
-        """[m] (B,)"""
-        return resolved(self.state)[0]
-
-    @property
-    def z(self) -> np.ndarray:
-        """[m] (B,)"""
-        return resolved(self.state)[1]
-
-    @property
-    def xd(self) -> np.ndarray:
-        """[m/s] (B,)"""
-        return resolved(self.state)[2]
-
-    @property
-    def zd(self) -> np.ndarray:
-        """[m/s] (B,)"""
-        return resolved(self.state)[3]
+    x = property(lambda self: resolved(self.state)[0], doc="[m] (B,)")
+    z = property(lambda self: resolved(self.state)[1], doc="[m] (B,)")
+    xd = property(lambda self: resolved(self.state)[2], doc="[m/s] (B,)")
+    zd = property(lambda self: resolved(self.state)[3], doc="[m/s] (B,)")
 
     @property
     def feasible(self) -> np.ndarray:
