@@ -237,8 +237,8 @@ def ungraded(path: ComPath, top: float, slowest: float, sig_lo: float, sig_hi: f
     the pieces of that σ range less ``top``. (The span is widened by 1e-9 m and the ratio kept
     1e-9 below the limit: the bound holds through rounding.)
     """
-    if not slowest > 0:
-        return False
+    if not (slowest > 0 and math.isfinite(top + sig_lo + sig_hi + span)):
+        return False          # (the exact levels decide)
     n = path.n_segments
     k_lo = min(max(math.floor(sig_lo), 0), n - 1)
     k_hi = min(max(math.floor(sig_hi), k_lo), n - 1)

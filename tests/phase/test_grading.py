@@ -59,3 +59,10 @@ def test_ungraded_implies_the_exact_levels_are_zero(paths, monkeypatch):
             graded += exact > 0
             flat += exact == 0
     assert graded > 20 and flat > 20 and told >= 0.7 * flat
+
+
+def test_ungraded_leaves_what_it_cannot_bound_to_the_exact_levels(bump_path):
+    for args in ((0.0, 0.0, 0.0, 1.0, 0.3), (0.0, 1.0, np.nan, 1.0, 0.3),
+                 (np.inf, 1.0, 0.0, 1.0, 0.3), (0.0, 1.0, 0.0, 1.0, np.nan)):
+        assert not ungraded(bump_path, *args)
+    assert ungraded(bump_path, 0.0, 1.0, 0.0, 1.0, 0.3)      # 1 m/s, 0.3 m: not graded
