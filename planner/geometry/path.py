@@ -118,17 +118,16 @@ class ComPath:
         # A Newton step below 1e-13 leaves an error of order (X''/X') 1e-26: converged.
         again = ~((move < 1e-13) & (dfx > 0))
         if again.any():
-            s = np.where(again, self._locate_bracketed(cx, x, start, again), s)
+            s = np.array(s)                                  # (a copy, 0-d or not)
+            s[again] = self._locate_bracketed(tuple(c[again] for c in cx), x[again],
+                                              start[again])
         return idx, s
 
     @staticmethod
-    def _locate_bracketed(cx, x, s, rows) -> np.ndarray:
-        """:meth:`locate`'s parameters for the ``rows`` (bool, shaped like ``x``; the others
-        are returned as they are), from the chord guesses ``s``, by Newton kept inside the
-        bracket [lo, hi] (bisecting when a step leaves it). A closed bracket accepts the root
-        itself."""
-        cx = tuple(c[rows] for c in cx)
-        x, s = x[rows], s[rows]
+    def _locate_bracketed(cx, x, s) -> np.ndarray:
+        """:meth:`locate`'s parameters of the points ``x`` on the pieces of X coefficients
+        ``cx``, from the chord guesses ``s``, by Newton kept inside the bracket [lo, hi]
+        (bisecting when a step leaves it). A closed bracket accepts the root itself."""
         lo, hi = np.zeros_like(s), np.ones_like(s)
         for _ in range(60):
             fx = cubic.value(*cx, s) - x
@@ -146,9 +145,7 @@ class ComPath:
             s = s_new
             if converged.all():
                 break
-        out = np.zeros(rows.shape)
-        out[rows] = s
-        return out
+        return s
 
     def height(self, x) -> np.ndarray:
         """g(x): CoM height [m] at horizontal position x."""

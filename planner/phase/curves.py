@@ -282,8 +282,7 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
     if k_hi - k_lo == 1 and subdivide == 1 and not grade and \
             lo.min() >= k_lo and hi.max() <= k_hi:
         # One panel, the span itself (the common case): the breaks below give these numbers.
-        piece = np.minimum(np.maximum(np.floor(0.5 * (lo + hi)), 0), path.n_segments - 1)
-        return sig_f[:, None], sig_e[:, None], piece.astype(int)[:, None]
+        return sig_f[:, None], sig_e[:, None], _panel_piece(path, lo, hi)[:, None]
     lo_c, hi_c = lo[:, None], hi[:, None]
     # The outermost edges (k_lo <= lo, k_hi >= hi) clip to the span's ends (np.clip); clipped,
     # the ascending edges still ascend: only the graded breaks need sorting in.
@@ -294,8 +293,7 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
         breaks = np.sort(np.concatenate([breaks, lo_c + width * frac, hi_c - width * frac],
                                         axis=1), axis=1)
     a, b = breaks[:, :-1], breaks[:, 1:]
-    piece = np.minimum(np.maximum(np.floor(0.5 * (a + b)), 0),
-                       path.n_segments - 1).astype(int)                # np.clip
+    piece = _panel_piece(path, a, b)
     forward = sig_e >= sig_f
     if forward.all():            # every curve runs forward (or every one backward, below)
         return a, b, piece
@@ -306,6 +304,12 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
     end = np.where(forward, b, a[:, ::-1])
     piece = np.where(forward, piece, piece[:, ::-1])
     return start, end, piece
+
+
+def _panel_piece(path: ComPath, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """The path piece of panels from σ ``a`` to ``b``: the piece holding their middle (np.clip
+    of its floor to the pieces)."""
+    return np.minimum(np.maximum(np.floor(0.5 * (a + b)), 0), path.n_segments - 1).astype(int)
 
 
 @lru_cache(maxsize=256)
