@@ -11,6 +11,8 @@ defines the CoM corridor.
 
 from __future__ import annotations
 
+import bisect
+
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
@@ -99,6 +101,9 @@ class Terrain:
     points: np.ndarray
     no_step: tuple[tuple[float, float], ...] = ()
     _slopes: np.ndarray = field(init=False, repr=False)
+    #: The vertices' x and the pieces' slopes as Python floats: one foothold's slope or
+    #: verdict without numpy's cost per call.
+    _scalars: tuple[list[float], list[float]] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         try:
@@ -125,6 +130,7 @@ class Terrain:
         object.__setattr__(self, "points", pts)
         object.__setattr__(self, "no_step", tuple(intervals))
         object.__setattr__(self, "_slopes", slopes)
+        object.__setattr__(self, "_scalars", (pts[:, 0].tolist(), slopes.tolist()))
 
     # -- identity -------------------------------------------------------------------------
 
@@ -173,6 +179,9 @@ class Terrain:
 
     def slope(self, x):
         """Terrain slope dz/dx [-], piecewise constant (right-hand piece at a vertex)."""
+        if isinstance(x, float):     # (the same piece as piece_index finds, by bisection)
+            xs, slopes = self._scalars
+            return slopes[min(max(bisect.bisect_right(xs, x) - 1, 0), len(slopes) - 1)]
         k = np.asarray(self.piece_index(x))
         return _scalar_or_array(np.asarray(self._slopes[k]))
 
@@ -225,6 +234,9 @@ class Terrain:
 
     def allowed(self, x):
         """Whether a foothold may be placed at ``x`` [m]: in range and not inside a ``no_step``."""
+        if isinstance(x, float):
+            xs = self._scalars[0]
+            return xs[0] <= x <= xs[-1] and not any(a < x < b for a, b in self.no_step)
         xs = np.asarray(x, dtype=float)
         x_min, x_max = self.x_range
         ok = (xs >= x_min) & (xs <= x_max)

@@ -184,6 +184,23 @@ def test_allowed(terrain):
         [False, True, True, False, True, True, False])
 
 
+def test_one_foothold_gets_the_arrays_slope_and_verdict():
+    """A single float x (the refinement's and the records' case) takes a scalar path: the same
+    slope and verdict as the array path, at vertices, no-step edges, outside the range and
+    for NaN."""
+    rng = np.random.default_rng(3)
+    pts = np.column_stack([np.cumsum(rng.uniform(0.05, 0.3, 12)), rng.normal(0, 0.05, 12)])
+    t = Terrain(pts, ((float(pts[3, 0]), float(pts[3, 0]) + 0.02), (1.0, 1.3)))
+    xs = np.concatenate([pts[:, 0], [1.0, 1.3, 1.15, np.nan, -5.0, 50.0],
+                         rng.uniform(pts[0, 0] - 0.2, pts[-1, 0] + 0.2, 300)])
+    xs = np.concatenate([xs, np.nextafter(pts[:, 0], np.inf), np.nextafter(pts[:, 0], -np.inf)])
+    slopes, allowed = t.slope(xs), t.allowed(xs)
+    for x, s, a in zip(xs.tolist(), slopes.tolist(), allowed.tolist()):
+        assert t.slope(x) == s and type(t.slope(x)) is float
+        assert t.allowed(x) is a
+    assert t.slope(np.float64(xs[5])) == slopes[5]
+
+
 def test_pieces_in_are_the_pieces_overlapping_the_window():
     """The pieces found by bisection are those with xs[k] < hi and xs[k + 1] > lo, over random
     windows, vertices and edges included."""
