@@ -16,6 +16,8 @@ foot replaces the grid's only if it scores better by more than the step's tie to
 
 from __future__ import annotations
 
+import bisect
+import math
 import time
 from dataclasses import dataclass
 
@@ -83,36 +85,110 @@ def _median(a: np.ndarray) -> float:
     return float(0.0 + a[m]) if a.size % 2 else float((0.0 + a[m - 1] + a[m]) / 2)
 
 
-def interpolating_polynomial(t: np.ndarray, f: np.ndarray) -> np.ndarray:
+def _median_of(values: list[float]) -> float:
+    """:func:`_median` of a few Python floats (no NaN among them): the same number."""
+    a = sorted(values)
+    m = len(a) // 2
+    return 0.0 + a[m] if len(a) % 2 else (0.0 + a[m - 1] + a[m]) / 2
+
+
+# The start polynomial's few numbers (three to five points) are Python floats: numpy's cost per
+# call on arrays that short is the whole work.
+
+def interpolating_polynomial(t, f) -> list[float]:
     """The coefficients (highest power first, as :func:`numpy.polyval` takes them) of the
     polynomial of degree ``len(t) - 1`` through the points ``(t, f)`` (distinct ``t`` of order
-    one): ``numpy.polyfit``'s polynomial, from its square Vandermonde system."""
-    return np.linalg.solve(np.vander(t), f)
+    one; ``numpy.polyfit``'s polynomial): Newton's divided differences, expanded."""
+    t, c = [float(v) for v in t], [float(v) for v in f]
+    n = len(t)
+    for k in range(1, n):                  # c[i] = f[t_(i-k), ..., t_i]
+        for i in range(n - 1, k - 1, -1):
+            c[i] = (c[i] - c[i - 1]) / (t[i] - t[i - k])
+    coef = [c[-1]]
+    for k in range(n - 2, -1, -1):         # coef (t - t_k) + c_k
+        coef = [a - t[k] * b for a, b in zip(coef + [0.0], [0.0] + coef)]
+        coef[-1] += c[k]
+    return coef
 
 
-def polynomial_roots(coef: np.ndarray) -> np.ndarray:
-    """The complex roots of the polynomial with coefficients ``coef`` (highest power first;
-    leading zeros are dropped): the eigenvalues of its companion matrix, as :func:`numpy.roots`
-    computes them (empty for a constant)."""
-    coef = np.asarray(coef, float)
-    nonzero = np.flatnonzero(coef)
-    coef = coef[nonzero[0]:] if nonzero.size else coef[:0]
-    n = len(coef) - 1
-    if n < 1:
-        return np.empty(0, complex)
-    companion = np.eye(n, k=-1)
-    companion[0] = -coef[1:] / coef[0]
-    return np.linalg.eigvals(companion)
+def polynomial_value(coef, u: float) -> float:
+    """The polynomial ``coef`` (highest power first) at ``u``: :func:`numpy.polyval`'s Horner
+    steps, from 0."""
+    y = 0.0
+    for c in coef:
+        y = y * u + c
+    return y
+
+
+def polynomial_derivative(coef) -> list[float]:
+    """The coefficients of the derivative (:func:`numpy.polyder`'s)."""
+    m = len(coef) - 1
+    return [c * (m - i) for i, c in enumerate(coef[:-1])]
+
+
+def real_roots(coef, lo: float, hi: float) -> list[float]:
+    """The roots in ``[lo, hi]`` where the polynomial ``coef`` (highest power first; leading
+    zeros dropped) changes sign, ascending, to rounding.
+
+    The roots of its derivative cut ``[lo, hi]`` into pieces on which it is monotone, so each
+    piece holds at most one root, bracketed by the piece's ends and found by safeguarded Newton
+    steps (bisection where a step leaves the bracket). A root where the polynomial only
+    touches zero (a double root) is found only where its value rounds to zero: as a root of a
+    derivative, it is no extremum anyway.
+    """
+    coef = [float(c) for c in coef]
+    while coef and coef[0] == 0.0:
+        coef = coef[1:]
+    if len(coef) < 2:
+        return []
+    if len(coef) == 2:
+        r = -coef[1] / coef[0]
+        return [r] if lo <= r <= hi else []
+    d = polynomial_derivative(coef)
+    knots = [lo] + [r for r in real_roots(d, lo, hi) if lo < r < hi] + [hi]
+    roots = []
+    f_a = polynomial_value(coef, lo)
+    for a, b in zip(knots[:-1], knots[1:]):
+        f_b = polynomial_value(coef, b)
+        if f_a == 0.0:
+            if not roots or roots[-1] != a:
+                roots.append(a)
+        elif f_b != 0.0 and (f_a < 0.0) != (f_b < 0.0):
+            roots.append(_monotone_root(coef, d, a, b, f_a < 0.0))
+        f_a = f_b
+    if f_a == 0.0 and (not roots or roots[-1] != hi):
+        roots.append(hi)
+    return roots
+
+
+def _monotone_root(coef, d, a: float, b: float, rising: bool) -> float:
+    """The root of ``coef`` in ``(a, b)``, where it is monotone and changes sign (negative at
+    ``a`` when ``rising``): Newton steps from the middle, kept inside the shrinking bracket."""
+    t = 0.5 * (a + b)
+    for _ in range(100):
+        f = polynomial_value(coef, t)
+        if f == 0.0:
+            return t
+        if (f < 0.0) == rising:
+            a = t
+        else:
+            b = t
+        g = polynomial_value(d, t)
+        nxt = t - f / g if g != 0.0 else 0.5 * (a + b)
+        if not a < nxt < b:
+            nxt = 0.5 * (a + b)
+        if abs(nxt - t) <= 2e-16 * max(1.0, abs(t)) or not a < nxt < b:
+            return nxt
+        t = nxt
+    return t
 
 
 def start_point(xs: np.ndarray, scores: np.ndarray, j: int, lo: float, hi: float) -> float:
     """The first stencil centre: the minimum over ``[lo, hi]`` of the polynomial through the
     feasible grid scores nearest candidate ``j`` (up to :data:`START_SAMPLES`, consecutive, on
-    the piece), or the candidate itself with fewer than three. (The few numbers past the
-    polynomial's fit are Python floats: ``numpy.polyder``'s and ``numpy.polyval``'s
-    operations, without their cost on arrays of three to five.)"""
+    the piece), or the candidate itself with fewer than three."""
     n = len(xs)
-    finite = np.isfinite(scores)
+    finite = np.isfinite(scores).tolist()
     a = b = j
     while b - a + 1 < START_SAMPLES:
         grow = False
@@ -124,26 +200,17 @@ def start_point(xs: np.ndarray, scores: np.ndarray, j: int, lo: float, hi: float
             break
     if b - a < 2:
         return float(xs[j])
-    h = _median(np.diff(xs[a:b + 1]))
-    t = (xs[a:b + 1] - xs[j]) / h
-    f = scores[a:b + 1] - scores[j]
-    scale = float(np.max(np.abs(f))) or 1.0
-    coef = interpolating_polynomial(t, f / scale)
-    t_lo, t_hi = (lo - xs[j]) / h, (hi - xs[j]) / h
-    trial = [0.0, t_lo, t_hi]
-    for r in polynomial_roots(coef[:-1] * np.arange(len(coef) - 1, 0, -1)):   # of np.polyder
-        if abs(r.imag) <= 1e-9 * max(1.0, abs(r.real)) and t_lo <= r.real <= t_hi:
-            trial.append(float(r.real))
-    c = [float(v) for v in coef]
-
-    def value(u: float) -> float:              # np.polyval's Horner steps, from 0
-        y = 0.0
-        for cv in c:
-            y = y * u + cv
-        return y
-
-    values = [value(u) for u in trial]
-    return float(xs[j] + h * trial[values.index(min(values))])
+    x, s = xs[a:b + 1].tolist(), scores[a:b + 1].tolist()
+    x_j, s_j = float(xs[j]), float(scores[j])
+    h = _median_of([v - u for u, v in zip(x[:-1], x[1:])])
+    t = [(v - x_j) / h for v in x]
+    f = [v - s_j for v in s]
+    scale = max(abs(v) for v in f) or 1.0
+    coef = interpolating_polynomial(t, [v / scale for v in f])
+    t_lo, t_hi = (lo - x_j) / h, (hi - x_j) / h
+    trial = [0.0, t_lo, t_hi] + real_roots(polynomial_derivative(coef), t_lo, t_hi)
+    values = [polynomial_value(coef, u) for u in trial]
+    return x_j + h * trial[values.index(min(values))]
 
 
 def newton_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front: float,
@@ -188,26 +255,26 @@ def newton_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front:
         active = [p for p in pieces if not p.done]
         if not active:
             break
-        xs, owner = [], []
-        for i, p in enumerate(active):
+        xs, feet, starts = [], [], []        # (a batch's few numbers: Python floats)
+        for p in active:
             c = _clamp(p.u, p.xa + p.delta, p.xb - p.delta)
             pts = [c - p.delta, c, c + p.delta]
             if it == 0:     # the first batch also scans the bracket between the grid points
-                scan = np.linspace(p.lo, p.hi, 2 * SCAN + 1)[1:-1]
-                pts += [float(x) for x in scan if abs(x - p.best_x) > p.delta]
+                pts += [x for x in _linspace(p.lo, p.hi, 2 * SCAN + 1)[1:-1]
+                        if abs(x - p.best_x) > p.delta]
+            starts.append(len(xs))
             xs += pts
-            owner += [i] * len(pts)
-        xs, owner = np.array(xs), np.array(owner)
-        line = np.array([[p.slope, p.intercept] for p in active])[owner]
-        feet = np.column_stack([xs, line[:, 0] * xs + line[:, 1]])
-        trial = cost_landscape(path, back, feet, v_back, v_front, model, back_slope=back_slope,
-                               front_slopes=np.asarray(terrain.slope(xs), float).reshape(-1))
+            feet += [(x, p.slope * x + p.intercept) for x in pts]
+        starts.append(len(xs))
+        x_arr = np.array(xs)
+        trial = cost_landscape(path, back, np.array(feet), v_back, v_front, model,
+                               back_slope=back_slope,
+                               front_slopes=np.asarray(terrain.slope(x_arr), float).reshape(-1))
         iterations += 1
-        values = np.where(trial.feasible, score(trial.cost, xs - back[0], progress_weight),
-                          np.inf)
-        for i, p in enumerate(active):
-            rows = np.flatnonzero(owner == i)
-            _step(p, xs[rows], values[rows], trial, rows, gain_needed)
+        values = score(trial.cost, x_arr - back[0], progress_weight)
+        values = np.where(trial.feasible & np.isfinite(values), values, np.inf).tolist()
+        for p, a, b in zip(active, starts[:-1], starts[1:]):
+            _step(p, xs[a:b], values[a:b], trial, a, gain_needed)
     best, best_at, improved, status = None, None, False, "Not_Run"
     for p in pieces:
         if p.best_at is not None and p.best_score < grid_score - gain_needed and \
@@ -228,33 +295,38 @@ def newton_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front:
                      "newton", chosen_row(terrain, grid, best_at))
 
 
-def _step(p: _Piece, xs: np.ndarray, f: np.ndarray, trial: Landscape, rows: np.ndarray,
+def _linspace(lo: float, hi: float, num: int) -> list[float]:
+    """``numpy.linspace(lo, hi, num)`` as Python floats (the same numbers: ``lo + i * step``,
+    the last point ``hi``)."""
+    step = (hi - lo) / (num - 1)
+    return [lo + i * step for i in range(num - 1)] + [hi]
+
+
+def _step(p: _Piece, xs: list[float], f: list[float], trial: Landscape, first_row: int,
           gain_needed: float) -> None:
     """One Newton step of piece ``p`` from its stencil (the first three of ``xs``: centre
     ``c - δ, c, c + δ``; then any scan points), scores ``f`` (infinite where infeasible) at
-    the rows ``rows`` of ``trial``."""
-    i = int(np.argmin(f))      # the first of the batch's best, as a scan in order finds
+    the rows of ``trial`` from ``first_row`` on."""
+    i = f.index(min(f))      # the first of the batch's best, as a scan in order finds
     if f[i] < p.best_score:
-        p.best_x, p.best_score, p.best_at = float(xs[i]), float(f[i]), (trial, int(rows[i]))
-    d, c = p.delta, float(xs[1])
+        p.best_x, p.best_score, p.best_at = xs[i], f[i], (trial, first_row + i)
+    d, c = p.delta, xs[1]
     if len(xs) > 3:       # a scan: the bracket closes around the best point of the batch
-        pts = np.concatenate([[p.lo, p.hi], xs])
-        order = np.argsort(pts)
-        pts = pts[order]
-        m = int(np.searchsorted(pts, p.best_x))
-        p.lo, p.hi = float(pts[max(m - 1, 0)]), float(pts[min(m + 1, len(pts) - 1)])
+        pts = sorted([p.lo, p.hi] + xs)
+        m = bisect.bisect_left(pts, p.best_x)
+        p.lo, p.hi = pts[max(m - 1, 0)], pts[min(m + 1, len(pts) - 1)]
         if abs(p.best_x - c) > d + XTOL:   # found away from the stencil: look there next
             p.u = p.best_x
             return
         f = f[:3]
-    if not np.isfinite(f[1]):          # the centre is infeasible: back towards the best point
+    if not math.isfinite(f[1]):        # the centre is infeasible: back towards the best point
         if c > p.best_x:
             p.hi = min(p.hi, c)
         else:
             p.lo = max(p.lo, c)
         u = 0.5 * (c + p.best_x)
-    elif not np.all(np.isfinite(f)):   # one side infeasible: towards the feasible side
-        side = -1.0 if np.isfinite(f[0]) else 1.0
+    elif not (math.isfinite(f[0]) and math.isfinite(f[2])):   # one side infeasible
+        side = -1.0 if math.isfinite(f[0]) else 1.0          # towards the feasible side
         if side < 0:
             p.hi = min(p.hi, c + d)
         else:
@@ -280,7 +352,7 @@ def _step(p: _Piece, xs: np.ndarray, f: np.ndarray, trial: Landscape, rows: np.n
             gain = 0.5 * g * g / H
         else:                          # not convex: bisect towards the lower side
             u = 0.5 * (c + (p.lo if g > 0 else p.hi))
-            gain = np.inf
+            gain = math.inf
         if gain < GAIN_FRACTION * gain_needed:
             p.status, p.done = "Converged", True
     u = _clamp(u, p.lo, p.hi)
