@@ -178,19 +178,16 @@ def starting_points(terrain: Terrain, back, land: Landscape, model: StepModel, s
     ``worst`` (the pruning: the grid's best plus the :func:`curvature_margin`)."""
     back = np.asarray(back, float)
     lo, hi = back[0] + model.step_length[0], back[0] + model.step_length[1]
-    out = []
-    for xa, xb, slope, intercept in searched_pieces(terrain, back, land, model, lo, hi):
-        if xb - xa < 1e-9:
-            continue
-        inside = (land.feet[:, 0] >= xa - 1e-12) & (land.feet[:, 0] <= xb + 1e-12) & land.feasible
-        if not inside.any():
-            continue
-        sc = np.where(inside, scores, np.inf)
-        k = int(np.argmin(sc))
-        if sc[k] > worst:
-            continue
-        out.append((xa, xb, slope, intercept, k))
-    return out
+    pieces = [p for p in searched_pieces(terrain, back, land, model, lo, hi) if p[1] - p[0] >= 1e-9]
+    if not pieces:
+        return []
+    ends = np.array([p[:2] for p in pieces])
+    x = land.feet[:, 0]
+    inside = (x >= ends[:, :1] - 1e-12) & (x <= ends[:, 1:] + 1e-12) & land.feasible   # (P, B)
+    sc = np.where(inside, scores, np.inf)
+    k = np.argmin(sc, axis=1)
+    ok = inside.any(axis=1) & ~(sc[np.arange(len(pieces)), k] > worst)
+    return [piece + (int(kk),) for piece, kk, keep in zip(pieces, k.tolist(), ok.tolist()) if keep]
 
 
 def chosen_row(terrain: Terrain, grid: GridResult, chosen) -> Landscape | None:
