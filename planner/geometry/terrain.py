@@ -12,7 +12,6 @@ defines the CoM corridor.
 from __future__ import annotations
 
 import bisect
-
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 

@@ -175,9 +175,11 @@ def _monotone_root(coef, d, a: float, b: float, rising: bool) -> float:
             b = t
         g = polynomial_value(d, t)
         nxt = t - f / g if g != 0.0 else 0.5 * (a + b)
-        if not a < nxt < b:
+        if not a < nxt < b:            # the step leaves the bracket: bisect
             nxt = 0.5 * (a + b)
-        if abs(nxt - t) <= 2e-16 * max(1.0, abs(t)) or not a < nxt < b:
+            if not a < nxt < b:        # the bracket is down to two adjacent floats
+                return nxt
+        if abs(nxt - t) <= 2e-16 * max(1.0, abs(t)):
             return nxt
         t = nxt
     return t
@@ -305,8 +307,8 @@ def _linspace(lo: float, hi: float, num: int) -> list[float]:
 def _step(p: _Piece, xs: list[float], f: list[float], trial: Landscape, first_row: int,
           gain_needed: float) -> None:
     """One Newton step of piece ``p`` from its stencil (the first three of ``xs``: centre
-    ``c - δ, c, c + δ``; then any scan points), scores ``f`` (infinite where infeasible) at
-    the rows of ``trial`` from ``first_row`` on."""
+    ``c - δ, c, c + δ``; then any scan points), scores ``f`` (infinite where infeasible or
+    not finite) at the rows of ``trial`` from ``first_row`` on."""
     i = f.index(min(f))      # the first of the batch's best, as a scan in order finds
     if f[i] < p.best_score:
         p.best_x, p.best_score, p.best_at = xs[i], f[i], (trial, first_row + i)

@@ -178,7 +178,8 @@ def starting_points(terrain: Terrain, back, land: Landscape, model: StepModel, s
     ``worst`` (the pruning: the grid's best plus the :func:`curvature_margin`)."""
     back = np.asarray(back, float)
     lo, hi = back[0] + model.step_length[0], back[0] + model.step_length[1]
-    pieces = [p for p in searched_pieces(terrain, back, land, model, lo, hi) if p[1] - p[0] >= 1e-9]
+    pieces = [p for p in searched_pieces(terrain, back, land, model, lo, hi)
+              if p[1] - p[0] >= 1e-9]
     if not pieces:
         return []
     ends = np.array([p[:2] for p in pieces])

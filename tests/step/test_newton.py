@@ -149,7 +149,8 @@ def test_the_start_polynomial_is_numpys_fit_and_its_roots_numpys(points):
         r = np.roots(d)
         # simple real roots of numpy's, away from the ends (a root within rounding of an end
         # may fall either side of it)
-        want = np.sort(r.real[(np.abs(r.imag) < 1e-9) & (r.real > lo + 1e-9) & (r.real < hi - 1e-9)])
+        inside = (np.abs(r.imag) < 1e-9) & (r.real > lo + 1e-9) & (r.real < hi - 1e-9)
+        want = np.sort(r.real[inside])
         got = np.array(real_roots(d, lo, hi))
         got = got[(got > lo + 1e-9) & (got < hi - 1e-9)]
         np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
@@ -189,11 +190,8 @@ def test_start_point_is_the_fit_minimum_on_the_bracket(points):
         j = int(rng.integers(0, points))
         lo = xs[j - 1] if j > 0 else xs[j]
         hi = xs[j + 1] if j < points - 1 else xs[j]
-        a, b = max(0, min(j - 2, points - 5)), min(points, max(j - 2, 0) + 5)
-        if points > 5:
-            a, b = max(0, j - 2), max(0, j - 2) + 5
-            if b > points:
-                a, b = points - 5, points
+        a = min(max(j - 2, 0), max(points - 5, 0))     # the five (or all) nearest j
+        b = min(a + 5, points)
         u = start_point(xs, sc, j, lo, hi)
         assert lo - 1e-15 <= u <= hi + 1e-15
         fit = np.polyfit(xs[a:b] - xs[j], sc[a:b], b - a - 1)
