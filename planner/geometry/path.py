@@ -12,6 +12,7 @@ import numpy as np
 
 from . import cubic, graph
 from .hermite import HermiteSegment, evaluate_power
+from .polynomial import real_roots
 
 _JOINT_TOL = 1e-9  # [m] two consecutive pieces must share their joint point to this tolerance
 #: Newton steps :meth:`ComPath.locate` takes on the whole batch before it solves the rows not
@@ -160,10 +161,10 @@ class ComPath:
 
 def lowest_value(c0: float, c1: float, c2: float, c3: float) -> float:
     """The smallest value of the cubic ``c0 + c1 s + c2 s^2 + c3 s^3`` on [0, 1]: at an end or
-    where its derivative vanishes."""
-    s = [0.0, 1.0] + [float(r.real) for r in np.roots([3 * c3, 2 * c2, c1])
-                      if abs(r.imag) <= 1e-12 and 0.0 < r.real < 1.0]
-    return min(float(cubic.value(c0, c1, c2, c3, u)) for u in s)
+    where its derivative changes sign."""
+    c0, c1, c2, c3 = (float(c) for c in (c0, c1, c2, c3))
+    s = [0.0, 1.0] + real_roots([3 * c3, 2 * c2, c1], 0.0, 1.0)
+    return min(cubic.value(c0, c1, c2, c3, u) for u in s)
 
 
 def graph_derivatives(coeffs: np.ndarray, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

@@ -24,6 +24,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..geometry.path import ComPath
+from ..geometry.polynomial import (interpolating_polynomial, polynomial_derivative,
+                                   polynomial_value, real_roots)
 from ..geometry.terrain import Terrain
 from .grid import GridResult
 from .landscape import Landscape, cost_landscape
@@ -74,115 +76,12 @@ def _clamp(x: float, lo: float, hi: float) -> float:
     return float(min(max(x, lo), hi))
 
 
-def _median(a: np.ndarray) -> float:
-    """``numpy.median`` of a 1-D float array, the same number without numpy's general
-    machinery: the middle of its sorted values, or the mean of the middle two, summed from 0
-    as numpy's mean sums (NaN when any is NaN)."""
-    a = np.sort(a)
-    if not a.size or np.isnan(a[-1]):
-        return float("nan")
-    m = a.size // 2
-    return float(0.0 + a[m]) if a.size % 2 else float((0.0 + a[m - 1] + a[m]) / 2)
-
-
 def _median_of(values: list[float]) -> float:
-    """:func:`_median` of a few Python floats (no NaN among them): the same number."""
+    """``numpy.median`` of Python floats (no NaN among them), the same number: the middle of
+    the sorted values, or the mean of the middle two, summed from 0 as numpy's mean sums."""
     a = sorted(values)
     m = len(a) // 2
     return 0.0 + a[m] if len(a) % 2 else (0.0 + a[m - 1] + a[m]) / 2
-
-
-# The start polynomial's few numbers (three to five points) are Python floats: numpy's cost per
-# call on arrays that short is the whole work.
-
-def interpolating_polynomial(t, f) -> list[float]:
-    """The coefficients (highest power first, as :func:`numpy.polyval` takes them) of the
-    polynomial of degree ``len(t) - 1`` through the points ``(t, f)`` (distinct ``t`` of order
-    one; ``numpy.polyfit``'s polynomial): Newton's divided differences, expanded."""
-    t, c = [float(v) for v in t], [float(v) for v in f]
-    n = len(t)
-    for k in range(1, n):                  # c[i] = f[t_(i-k), ..., t_i]
-        for i in range(n - 1, k - 1, -1):
-            c[i] = (c[i] - c[i - 1]) / (t[i] - t[i - k])
-    coef = [c[-1]]
-    for k in range(n - 2, -1, -1):         # coef (t - t_k) + c_k
-        coef = [a - t[k] * b for a, b in zip(coef + [0.0], [0.0] + coef)]
-        coef[-1] += c[k]
-    return coef
-
-
-def polynomial_value(coef, u: float) -> float:
-    """The polynomial ``coef`` (highest power first) at ``u``: :func:`numpy.polyval`'s Horner
-    steps, from 0."""
-    y = 0.0
-    for c in coef:
-        y = y * u + c
-    return y
-
-
-def polynomial_derivative(coef) -> list[float]:
-    """The coefficients of the derivative (:func:`numpy.polyder`'s)."""
-    m = len(coef) - 1
-    return [c * (m - i) for i, c in enumerate(coef[:-1])]
-
-
-def real_roots(coef, lo: float, hi: float) -> list[float]:
-    """The roots in ``[lo, hi]`` where the polynomial ``coef`` (highest power first; leading
-    zeros dropped) changes sign, ascending, to rounding.
-
-    The roots of its derivative cut ``[lo, hi]`` into pieces on which it is monotone, so each
-    piece holds at most one root, bracketed by the piece's ends and found by safeguarded Newton
-    steps (bisection where a step leaves the bracket). A root where the polynomial only
-    touches zero (a double root) is found only where its value rounds to zero: as a root of a
-    derivative, it is no extremum anyway.
-    """
-    coef = [float(c) for c in coef]
-    while coef and coef[0] == 0.0:
-        coef = coef[1:]
-    if len(coef) < 2:
-        return []
-    if len(coef) == 2:
-        r = -coef[1] / coef[0]
-        return [r] if lo <= r <= hi else []
-    d = polynomial_derivative(coef)
-    knots = [lo] + [r for r in real_roots(d, lo, hi) if lo < r < hi] + [hi]
-    roots = []
-    f_a = polynomial_value(coef, lo)
-    for a, b in zip(knots[:-1], knots[1:]):
-        f_b = polynomial_value(coef, b)
-        if f_a == 0.0:
-            if not roots or roots[-1] != a:
-                roots.append(a)
-        elif f_b != 0.0 and (f_a < 0.0) != (f_b < 0.0):
-            roots.append(_monotone_root(coef, d, a, b, f_a < 0.0))
-        f_a = f_b
-    if f_a == 0.0 and (not roots or roots[-1] != hi):
-        roots.append(hi)
-    return roots
-
-
-def _monotone_root(coef, d, a: float, b: float, rising: bool) -> float:
-    """The root of ``coef`` in ``(a, b)``, where it is monotone and changes sign (negative at
-    ``a`` when ``rising``): Newton steps from the middle, kept inside the shrinking bracket."""
-    t = 0.5 * (a + b)
-    for _ in range(100):
-        f = polynomial_value(coef, t)
-        if f == 0.0:
-            return t
-        if (f < 0.0) == rising:
-            a = t
-        else:
-            b = t
-        g = polynomial_value(d, t)
-        nxt = t - f / g if g != 0.0 else 0.5 * (a + b)
-        if not a < nxt < b:            # the step leaves the bracket: bisect
-            nxt = 0.5 * (a + b)
-            if not a < nxt < b:        # the bracket is down to two adjacent floats
-                return nxt
-        if abs(nxt - t) <= 2e-16 * max(1.0, abs(t)):
-            return nxt
-        t = nxt
-    return t
 
 
 def start_point(xs: np.ndarray, scores: np.ndarray, j: int, lo: float, hi: float) -> float:
@@ -245,7 +144,7 @@ def newton_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front:
         sc = np.where(land.feasible[inside], all_scores[inside], np.nan)
         lo = float(xs[j - 1]) if j > 0 else xa
         hi = float(xs[j + 1]) if j < len(xs) - 1 else xb
-        spacing = _median(np.diff(xs)) if len(xs) > 1 else xb - xa
+        spacing = _median_of(np.diff(xs).tolist()) if len(xs) > 1 else xb - xa
         delta = min(STENCIL * spacing, 0.25 * (xb - xa))
         u = start_point(xs, sc, j, lo, hi)
         # Even where the polynomial's minimum is the grid point on a bound, one stencil looks:

@@ -16,8 +16,7 @@ from planner.results.plan import Plan
 from planner.planners.common import build_foothold_nlp, search_terrain, step_model
 from planner.step.grid import grid_search
 from planner.step.landscape import cost_landscape
-from planner.step.newton import (interpolating_polynomial, newton_search, real_roots,
-                                 start_point)
+from planner.step.newton import newton_search, start_point
 from planner.step.refine import nlp_search
 from planner.step.select import score, score_scale, tie_tolerance
 
@@ -128,53 +127,6 @@ def test_greedy_with_newton_builds_no_casadi_model():
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
                          cwd=ROOT, check=True)
     assert out.stdout.strip() == "[]", out.stdout + out.stderr
-
-
-@pytest.mark.parametrize("points", [3, 4, 5])
-def test_the_start_polynomial_is_numpys_fit_and_its_roots_numpys(points):
-    """The first stencil centre's polynomial through grid scores equals numpy.polyfit's (to
-    rounding), and the real roots of its derivative where it changes sign are numpy.roots'
-    real roots in the interval (companion-matrix eigenvalues: an independent method)."""
-    rng = np.random.default_rng(points)
-    found = 0
-    for _ in range(300):
-        t = np.arange(points, dtype=float) - rng.integers(0, points)
-        f = rng.normal(size=points)
-        coef = interpolating_polynomial(t, f)
-        np.testing.assert_allclose(np.polyval(coef, t), f, rtol=0, atol=1e-12)
-        np.testing.assert_allclose(coef, np.polyfit(t, f, points - 1), rtol=0,
-                                   atol=1e-12 * np.abs(coef).max())
-        d = np.polyder(coef)
-        lo, hi = sorted(rng.uniform(-3, 3, 2))
-        r = np.roots(d)
-        # simple real roots of numpy's, away from the ends (a root within rounding of an end
-        # may fall either side of it)
-        inside = (np.abs(r.imag) < 1e-9) & (r.real > lo + 1e-9) & (r.real < hi - 1e-9)
-        want = np.sort(r.real[inside])
-        got = np.array(real_roots(d, lo, hi))
-        got = got[(got > lo + 1e-9) & (got < hi - 1e-9)]
-        np.testing.assert_allclose(got, want, rtol=0, atol=1e-12)
-        found += len(want)
-    assert found > 50
-
-
-def test_real_roots_of_known_factors():
-    """Roots of products of known factors: simple roots to rounding, in order, ends included;
-    a double root (no sign change) found only where the polynomial rounds to zero; leading
-    zeros dropped; none for a constant or a complex pair."""
-    rng = np.random.default_rng(7)
-    for _ in range(300):
-        roots = np.sort(rng.uniform(-1, 1, rng.integers(1, 6)))
-        coef = np.poly(roots) * rng.uniform(0.5, 2) * rng.choice([-1, 1])
-        got = real_roots(coef, -1.0, 1.0)
-        if np.min(np.diff(roots), initial=1.0) > 1e-3:
-            np.testing.assert_allclose(got, roots, rtol=0, atol=1e-9)
-    double = real_roots(np.poly([0.5, 0.5, -0.25]), -1.0, 1.0)    # a double root at 0.5
-    assert double[0] == pytest.approx(-0.25, abs=1e-15) and double[1:] in ([], [0.5])
-    assert real_roots([1.0, -1.0], -1.0, 1.0) == [1.0]                     # on an end
-    assert real_roots([0.0, 2.0, -4.0], -5.0, 5.0) == [2.0]
-    assert real_roots([0.0, 3.0], -1.0, 1.0) == []
-    assert real_roots([1.0, 0.0, 1.0], -5.0, 5.0) == []                     # complex pair
 
 
 @pytest.mark.parametrize("points", [3, 4, 5, 7])
