@@ -17,6 +17,11 @@ End forms (:func:`end_derivatives`)
 Power rows (:func:`value_at_powers`, :func:`first_at_powers`)
     At many fixed ``s`` at once from precomputed rows ``s^k``: one matrix product per
     coefficient, as the CoM path NLP samples every piece.
+Derivative rows (:func:`derivative_rows`)
+    The value and the first two derivatives at many ``s`` at once: the rows of coefficients
+    that take the powers ``(1, s, s^2, s^3)`` of each sample to them, one matrix product for
+    all three (and for both coordinates of a piece), as the phase curves sample the path
+    (:attr:`planner.geometry.path.ComPath.derivative_rows`).
 """
 
 from __future__ import annotations
@@ -82,3 +87,9 @@ def value_at_powers(c0, c1, c2, c3, rows):
 def first_at_powers(c0, c1, c2, c3, rows):
     """First derivative at every sample of ``rows``: ``c1 @ 1 + 2 c2 @ s + 3 c3 @ s^2``."""
     return c1 @ rows[0] + 2 * c2 @ rows[1] + 3 * c3 @ rows[2]
+
+
+def derivative_rows(c0, c1, c2, c3):
+    """The rows ``(value, first, second)`` of the cubic against the powers ``(1, s, s^2, s^3)``:
+    ``(c0, c1, c2, c3)``, ``(c1, 2 c2, 3 c3, 0)`` and ``(2 c2, 6 c3, 0, 0)``."""
+    return ((c0, c1, c2, c3), (c1, 2 * c2, 3 * c3, 0 * c3), (2 * c2, 6 * c3, 0 * c3, 0 * c3))

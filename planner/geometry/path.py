@@ -37,6 +37,9 @@ class ComPath:
     planes: np.ndarray = field(init=False, repr=False)
     #: (n,) the lowest Z of every piece [m] (a bound the phase curves' grading uses)
     lowest: np.ndarray = field(init=False, repr=False)
+    #: (n, 6, 4): the rows taking the powers (1, s, s^2, s^3) to X, X', X'', Z, Z', Z'' of
+    #: every piece (:func:`planner.geometry.cubic.derivative_rows`)
+    derivative_rows: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         segs = tuple(HermiteSegment.make(*seg) for seg in self.segments)
@@ -50,13 +53,16 @@ class ComPath:
         breaks = np.array([segs[0].p0[0]] + [seg.p1[0] for seg in segs])
         planes = np.ascontiguousarray(coeffs.transpose(2, 1, 0))
         lowest = np.array([lowest_value(*planes[1, :, k]) for k in range(len(segs))])
-        for arr in (coeffs, breaks, planes, lowest):
+        rows = np.array([cubic.derivative_rows(*planes[0, :, k]) + cubic.derivative_rows(
+            *planes[1, :, k]) for k in range(len(segs))], dtype=float)
+        for arr in (coeffs, breaks, planes, lowest, rows):
             arr.flags.writeable = False
         object.__setattr__(self, "segments", segs)
         object.__setattr__(self, "coeffs", coeffs)
         object.__setattr__(self, "x_breaks", breaks)
         object.__setattr__(self, "planes", planes)
         object.__setattr__(self, "lowest", lowest)
+        object.__setattr__(self, "derivative_rows", rows)
 
     # -- geometry ------------------------------------------------------------------------
     @property

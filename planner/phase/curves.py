@@ -24,7 +24,7 @@ from typing import Callable
 
 import numpy as np
 
-from ..geometry import cubic, graph
+from ..geometry import graph
 from ..geometry.hermite import evaluate_power
 from ..geometry.path import ComPath
 from ..model.dynamics import (G, contact_lever, sagittal_acceleration_w,
@@ -351,20 +351,46 @@ def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
     ``(X, Z), (X', Z'), (X'', Z'')``, each shaped like ``s``.
 
     ``piece`` holds the piece of every node (the shape of ``s``) or of every panel (``s``
-    without its last axis, the nodes of a panel). One coordinate at a time, with each
-    coefficient laid out like ``s`` first: every product then runs on whole contiguous arrays
-    (broadcasting a coefficient over the nodes of a panel, or over an axis of 2, is several
-    times slower). Where every node lies on the same piece (a batch within one piece, the
-    common case) its coefficients are numbers: the same products, without laying them out.
+    without its last axis, the nodes of a panel). The six numbers of a node are one matrix
+    product of its piece's :attr:`~planner.geometry.path.ComPath.derivative_rows` with the
+    powers of its ``s`` (a tenth of the cost of six Horner forms on a landscape's nodes).
+    Every product spans all the nodes (at least two: see :func:`_powers`), one per piece the
+    batch meets, and each node takes its own piece's: a node's numbers are the same whatever
+    else its batch holds.
     """
+    pw = _powers(s)
+    rows = path.derivative_rows
     one = one_piece(piece)
-    out = []
-    for planes in path.planes:                  # X, then Z
-        c = planes[:, one] if one is not None else planes[:, piece]   # c0..c3 of each piece
-        if one is None and c.shape[1:] != s.shape:  # one piece per panel: at each of its nodes
-            c = np.repeat(c, s.shape[-1], axis=-1).reshape((4,) + s.shape)
-        out.append(tuple(form(*c, s) for form in (cubic.value, cubic.first, cubic.second)))
-    return tuple(zip(*out))
+    if one is not None:
+        out = rows[one] @ pw
+    else:
+        if piece.shape != s.shape:      # one piece per panel: at each of its nodes
+            piece = np.repeat(piece, s.shape[-1], axis=-1).reshape(s.shape)
+        node_piece = piece.reshape(-1)
+        if pw.shape[1] > node_piece.size:           # (a single node, given twice)
+            node_piece = np.concatenate([node_piece, node_piece])
+        out = np.empty((6, pw.shape[1]))
+        for k in np.unique(node_piece).tolist():
+            mine = node_piece == k
+            out[:, mine] = (rows[k] @ pw)[:, mine]
+    x, xs, xss, z, zs, zss = (r[:s.size].reshape(s.shape) for r in out)
+    return (x, z), (xs, zs), (xss, zss)
+
+
+def _powers(s: np.ndarray) -> np.ndarray:
+    """The powers ``(1, s, s^2, s^3)`` of the samples ``s`` (any shape), as the rows of a
+    (4, m) array (``s^2 = s s``, ``s^3 = s^2 s``). numpy's product of a matrix and two or more
+    columns gives each column the same bits whatever the other columns are; one column alone
+    takes another kernel, so a single sample is given twice (m = 2)."""
+    flat = s.reshape(-1)
+    if flat.size == 1:
+        flat = np.concatenate([flat, flat])
+    out = np.empty((4, flat.size))
+    out[0] = 1.0
+    out[1] = flat
+    np.multiply(flat, flat, out=out[2])
+    np.multiply(out[2], flat, out=out[3])
+    return out
 
 
 def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: int = 20,
