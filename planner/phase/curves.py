@@ -270,7 +270,8 @@ def _grading(foot: np.ndarray, v, at_foot: np.ndarray, at_end: np.ndarray) -> in
 
 def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide: int,
                   grade: int = 0):
-    """Panel start/end σ (B, P) in outward order and the piece of each panel (B, P).
+    """Panel start/end σ (B, P) in outward order, the piece of each panel (B, P), and that
+    piece when it is every panel's (else None).
 
     Breaks: the span's ends, the pieces' ``subdivide`` sub-panel edges clipped to the span (so
     no panel straddles a joint) and ``grade`` geometric levels towards both span ends. A panel a
@@ -278,11 +279,16 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
     """
     lo = np.minimum(sig_f, sig_e)
     hi = np.maximum(sig_f, sig_e)
-    k_lo, k_hi = _piece_range(path, lo, hi)
-    if k_hi - k_lo == 1 and subdivide == 1 and not grade and \
-            lo.min() >= k_lo and hi.max() <= k_hi:
+    lo_min, hi_max = float(lo.min()), float(hi.max())
+    k_lo, k_hi = _piece_range(path, lo_min, hi_max)
+    if k_hi - k_lo == 1 and subdivide == 1 and not grade and lo_min >= k_lo and hi_max <= k_hi:
         # One panel, the span itself (the common case): the breaks below give these numbers.
-        return sig_f[:, None], sig_e[:, None], _panel_piece(path, lo, hi)[:, None]
+        # Each panel's middle lies on piece k_lo, or is k_hi itself (a span of no width
+        # there, on piece k_hi unless that is past the last): then each panel is placed.
+        if hi_max < k_hi or k_hi == path.n_segments:
+            return sig_f[:, None], sig_e[:, None], np.full((len(lo), 1), k_lo), k_lo
+        piece = _panel_piece(path, lo, hi)[:, None]
+        return sig_f[:, None], sig_e[:, None], piece, one_piece(piece)
     lo_c, hi_c = lo[:, None], hi[:, None]
     # The outermost edges (k_lo <= lo, k_hi >= hi) clip to the span's ends (np.clip); clipped,
     # the ascending edges still ascend: only the graded breaks need sorting in.
@@ -294,16 +300,17 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
                                         axis=1), axis=1)
     a, b = breaks[:, :-1], breaks[:, 1:]
     piece = _panel_piece(path, a, b)
+    one = one_piece(piece)
     forward = sig_e >= sig_f
     if forward.all():            # every curve runs forward (or every one backward, below)
-        return a, b, piece
+        return a, b, piece, one
     if not forward.any():
-        return b[:, ::-1], a[:, ::-1], piece[:, ::-1]
+        return b[:, ::-1], a[:, ::-1], piece[:, ::-1], one
     forward = forward[:, None]
     start = np.where(forward, a, b[:, ::-1])
     end = np.where(forward, b, a[:, ::-1])
     piece = np.where(forward, piece, piece[:, ::-1])
-    return start, end, piece
+    return start, end, piece, one
 
 
 def _panel_piece(path: ComPath, a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -330,12 +337,13 @@ def _grading_fractions(grade: int) -> np.ndarray:
     return frac
 
 
-def _piece_range(path: ComPath, lo: np.ndarray, hi: np.ndarray) -> tuple[int, int]:
-    """The path pieces ``k_lo .. k_hi - 1`` a batch of spans ``[lo, hi]`` (σ) meets: its
-    curves have ``(k_hi - k_lo) subdivide`` panels, plus the grading's."""
+def _piece_range(path: ComPath, lo: float, hi: float) -> tuple[int, int]:
+    """The path pieces ``k_lo .. k_hi - 1`` a batch of spans meets, from the lowest σ ``lo``
+    and the highest ``hi`` of its spans: its curves have ``(k_hi - k_lo) subdivide`` panels,
+    plus the grading's."""
     n = path.n_segments
-    k_lo = math.floor(min(max(float(lo.min()), 0), n - 1))   # the floor of σ clipped to the
-    return k_lo, math.ceil(min(max(float(hi.max()), k_lo + 1), n))   # pieces (integer bounds)
+    k_lo = math.floor(min(max(lo, 0), n - 1))       # the floor of σ clipped to the pieces
+    return k_lo, math.ceil(min(max(hi, k_lo + 1), n))   # (integer bounds)
 
 
 def one_piece(piece: np.ndarray) -> int | None:
@@ -351,7 +359,7 @@ def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
     ``(X, Z), (X', Z'), (X'', Z'')``, each shaped like ``s``.
 
     ``piece`` holds the piece of every node (the shape of ``s``) or of every panel (``s``
-    without its last axis, the nodes of a panel). The six numbers of a node are one matrix
+    without its last axis, the nodes of a panel), or is the one piece of them all. The six numbers of a node are one matrix
     product of its piece's :attr:`~planner.geometry.path.ComPath.derivative_rows` with the
     powers of its ``s`` (a tenth of the cost of six Horner forms on a landscape's nodes).
     Every product spans all the nodes (at least two: see :func:`_powers`), one per piece the
@@ -360,7 +368,7 @@ def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
     """
     pw = _powers(s)
     rows = path.derivative_rows
-    one = one_piece(piece)
+    one = piece if isinstance(piece, int) else one_piece(piece)
     if one is not None:
         out = rows[one] @ pw
     else:
@@ -440,7 +448,8 @@ def propagate_joined(path: ComPath, parts, nodes: int = 20, subdivide: int = 1,
             n = len(foot)
             grades[i] = _grading(foot, v, pts[at:at + n], pts[at + n:at + 2 * n])
             at += 2 * n
-    spans = [_piece_range(path, np.minimum(r[2], r[3]), np.maximum(r[2], r[3])) for r in rows]
+    spans = [_piece_range(path, float(np.minimum(r[2], r[3]).min()),
+                          float(np.maximum(r[2], r[3]).max())) for r in rows]
     panels = [((k_hi - k_lo) * subdivide + 2 * g) for (k_lo, k_hi), g in zip(spans, grades)]
     if len(rows) > 1 and len(set(grades)) == 1 and len(set(spans)) == 1 and \
             all(len(r[0]) * n >= 2 for r, n in zip(rows, panels)):
@@ -466,12 +475,11 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
                      grade: int | None = None) -> PhaseCurves:
     if grade is None:
         grade = grading_levels(path, foot, v, sig_f, sig_e)
-    start, end, piece = _panel_breaks(path, sig_f, sig_e, subdivide, grade)
+    start, end, piece, one = _panel_breaks(path, sig_f, sig_e, subdivide, grade)
     widths = end - start                                        # (B, P) signed
     sigma = start[..., None] + pan.unit * widths[..., None]   # (B, P, n)
-    one = one_piece(piece)                                      # (a number: no broadcasting)
-    s = sigma - (piece[..., None] if one is None else one)
-    (x, z), (xs, zs), (xss, zss) = _piece_geometry(path, piece, s)
+    s = sigma - (piece[..., None] if one is None else one)     # (one: a number, not broadcast)
+    (x, z), (xs, zs), (xss, zss) = _piece_geometry(path, piece if one is None else one, s)
     px, pz = foot[:, 0, None, None], foot[:, 1, None, None]
     with np.errstate(divide="ignore", invalid="ignore"):
         dz, d2z = graph.derivatives(xs, zs, xss, zss)
