@@ -362,9 +362,10 @@ def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
     without its last axis, the nodes of a panel), or is the one piece of them all. The six numbers of a node are one matrix
     product of its piece's :attr:`~planner.geometry.path.ComPath.derivative_rows` with the
     powers of its ``s`` (a tenth of the cost of six Horner forms on a landscape's nodes).
-    Every product spans all the nodes (at least two: see :func:`_powers`), one per piece the
-    batch meets, and each node takes its own piece's: a node's numbers are the same whatever
-    else its batch holds.
+    Every product spans all the nodes (at least two: see :func:`_powers`), one per piece from
+    the batch's lowest to its highest (a stacked product: each piece's the same bits as its
+    own), and each node takes its own piece's: a node's numbers are the same whatever else its
+    batch holds.
     """
     pw = _powers(s)
     rows = path.derivative_rows
@@ -377,10 +378,11 @@ def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
         node_piece = piece.reshape(-1)
         if pw.shape[1] > node_piece.size:           # (a single node, given twice)
             node_piece = np.concatenate([node_piece, node_piece])
-        out = np.empty((6, pw.shape[1]))
-        for k in np.unique(node_piece).tolist():
-            mine = node_piece == k
-            out[:, mine] = (rows[k] @ pw)[:, mine]
+        k_lo, k_hi = int(node_piece.min()), int(node_piece.max())
+        every = rows[k_lo:k_hi + 1] @ pw          # (pieces, 6, nodes): as one piece's product
+        out = every[0]
+        for k in range(1, k_hi - k_lo + 1):
+            out = np.where(node_piece == k_lo + k, every[k], out)
     x, xs, xss, z, zs, zss = (r[:s.size].reshape(s.shape) for r in out)
     return (x, z), (xs, zs), (xss, zss)
 

@@ -96,3 +96,14 @@ def test_graph_derivatives_of_a_known_graph():
     f = ca.Function("f", sym, list(graph.derivatives(*sym)))
     got = np.array([[float(v) for v in f(*args)] for args in zip(dx, dz, d2x, d2z)])
     np.testing.assert_allclose(got, np.column_stack([g1, g2]), rtol=1e-15)
+
+
+@pytest.mark.parametrize("k", range(5))
+def test_derivative_rows_take_powers_to_value_and_two_derivatives(k):
+    c = COEFFS[:, k]
+    powers = np.stack([S**j for j in range(4)])
+    rows = np.array(cubic.derivative_rows(*c), float)
+    assert rows.shape == (3, 4)
+    for d in range(3):
+        ref = Poly.polyval(S, Poly.polyder(c, d))
+        np.testing.assert_allclose(rows[d] @ powers, ref, rtol=1e-13, atol=1e-13)

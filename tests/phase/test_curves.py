@@ -143,3 +143,28 @@ def test_propagated_together_equals_each_part_alone(two_piece_path, monkeypatch,
         for name in ("sigma", "x", "z", "dz", "d2z", "w", "t", "valid", "reason", "widths"):
             np.testing.assert_array_equal(getattr(together, name), getattr(alone, name),
                                           err_msg=name)
+
+
+def test_path_geometry_matches_the_horner_forms_and_ignores_its_batch(two_piece_path):
+    """The phase curves' path geometry (one product of a piece's derivative rows with the
+    powers of s) agrees with the Horner forms to rounding, and a node's numbers are the same
+    bits alone, in a batch on one piece and in a batch over both pieces."""
+    from planner.geometry import cubic
+    path = two_piece_path
+    rng = np.random.default_rng(3)
+    s = rng.uniform(size=(5, 2, 7))
+    piece = rng.integers(0, path.n_segments, size=(5, 2))          # one piece per panel
+    (x, z), (xs, zs), (xss, zss) = curves._piece_geometry(path, piece, s)
+    for got, coord, form in [(x, 0, cubic.value), (xs, 0, cubic.first), (xss, 0, cubic.second),
+                             (z, 1, cubic.value), (zs, 1, cubic.first), (zss, 1, cubic.second)]:
+        c = path.planes[coord][:, np.repeat(piece, 7, axis=-1).reshape(s.shape)]
+        ref = form(*c, s)
+        np.testing.assert_allclose(got, ref, rtol=0, atol=4e-16 * np.abs(c).sum(axis=0).max())
+    for b, p in [(0, 0), (3, 1)]:
+        k = int(piece[b, p])
+        alone = curves._piece_geometry(path, k, s[b, p, :1])          # a single node
+        on_one = curves._piece_geometry(path, k, s[b, p])             # its panel, one piece
+        for mixed, single, panel in zip(sum(curves._piece_geometry(path, piece, s), ()),
+                                        sum(alone, ()), sum(on_one, ())):
+            assert mixed[b, p, 0] == single[0] == panel[0]
+            np.testing.assert_array_equal(mixed[b, p], panel)
