@@ -354,6 +354,11 @@ def one_piece(piece: np.ndarray) -> int | None:
     return None
 
 
+#: Pieces a batch's path geometry evaluates at every node at most, keeping each node's own
+#: (:func:`_piece_geometry`); a batch over more pieces is evaluated piece by piece.
+STACKED_PIECES = 3
+
+
 def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
     """X, Z and their first two s-derivatives of the path's pieces ``piece`` at ``s``:
     ``(X, Z), (X', Z'), (X'', Z'')``, each shaped like ``s``.
@@ -362,10 +367,11 @@ def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
     without its last axis, the nodes of a panel), or is the one piece of them all. The six numbers of a node are one matrix
     product of its piece's :attr:`~planner.geometry.path.ComPath.derivative_rows` with the
     powers of its ``s`` (a tenth of the cost of six Horner forms on a landscape's nodes).
-    Every product spans all the nodes (at least two: see :func:`_powers`), one per piece from
-    the batch's lowest to its highest (a stacked product: each piece's the same bits as its
-    own), and each node takes its own piece's: a node's numbers are the same whatever else its
-    batch holds.
+    Every product spans at least two nodes (see :func:`_powers`): one per piece from the
+    batch's lowest to its highest over all the nodes (a stacked product: each piece's the same
+    bits as its own), each node taking its own piece's, or over more than
+    :data:`STACKED_PIECES` pieces one per piece over its own nodes. A node's numbers are the
+    same whatever else its batch holds.
     """
     pw = _powers(s)
     rows = path.derivative_rows
@@ -379,10 +385,18 @@ def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
         if pw.shape[1] > node_piece.size:           # (a single node, given twice)
             node_piece = np.concatenate([node_piece, node_piece])
         k_lo, k_hi = int(node_piece.min()), int(node_piece.max())
-        every = rows[k_lo:k_hi + 1] @ pw          # (pieces, 6, nodes): as one piece's product
-        out = every[0]
-        for k in range(1, k_hi - k_lo + 1):
-            out = np.where(node_piece == k_lo + k, every[k], out)
+        if k_hi - k_lo < STACKED_PIECES:
+            every = rows[k_lo:k_hi + 1] @ pw      # (pieces, 6, nodes): as one piece's product
+            out = every[0]
+            for k in range(1, k_hi - k_lo + 1):
+                out = np.where(node_piece == k_lo + k, every[k], out)
+        else:                                     # each piece's product of its own nodes
+            out = np.empty((6, pw.shape[1]))
+            for k in range(k_lo, k_hi + 1):
+                mine = np.flatnonzero(node_piece == k)
+                if mine.size:
+                    both = np.concatenate([mine, mine]) if mine.size == 1 else mine
+                    out[:, mine] = (rows[k] @ pw[:, both])[:, :mine.size]
     x, xs, xss, z, zs, zss = (r[:s.size].reshape(s.shape) for r in out)
     return (x, z), (xs, zs), (xss, zss)
 

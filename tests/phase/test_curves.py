@@ -145,10 +145,12 @@ def test_propagated_together_equals_each_part_alone(two_piece_path, monkeypatch,
                                           err_msg=name)
 
 
-def test_path_geometry_matches_the_horner_forms_and_ignores_its_batch(two_piece_path):
+def test_path_geometry_matches_the_horner_forms_and_ignores_its_batch(two_piece_path,
+                                                                        monkeypatch):
     """The phase curves' path geometry (one product of a piece's derivative rows with the
     powers of s) agrees with the Horner forms to rounding, and a node's numbers are the same
-    bits alone, in a batch on one piece and in a batch over both pieces."""
+    bits alone, in a batch on one piece and in a batch over both pieces (evaluated over all its
+    nodes, or piece by piece)."""
     from planner.geometry import cubic
     path = two_piece_path
     rng = np.random.default_rng(3)
@@ -160,6 +162,10 @@ def test_path_geometry_matches_the_horner_forms_and_ignores_its_batch(two_piece_
         c = path.planes[coord][:, np.repeat(piece, 7, axis=-1).reshape(s.shape)]
         ref = form(*c, s)
         np.testing.assert_allclose(got, ref, rtol=0, atol=4e-16 * np.abs(c).sum(axis=0).max())
+    stacked = curves._piece_geometry(path, piece, s)
+    monkeypatch.setattr(curves, "STACKED_PIECES", 0)       # each piece over its own nodes
+    for a, b in zip(sum(stacked, ()), sum(curves._piece_geometry(path, piece, s), ())):
+        np.testing.assert_array_equal(a, b)
     for b, p in [(0, 0), (3, 1)]:
         k = int(piece[b, p])
         alone = curves._piece_geometry(path, k, s[b, p, :1])          # a single node
