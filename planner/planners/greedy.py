@@ -135,7 +135,7 @@ class GreedyPlanner(Planner):
                                          f"({', '.join(nlp_res.statuses)}); kept the grid foothold")
                     ctx.warn(step_warnings[-1])
                 chosen = nlp_res.foot
-                first = nlp_res.landscape if reuse else None
+                first = nlp_res.chosen_landscape(terrain, grid) if reuse else None
             elif reuse:
                 first = chosen_row(terrain, grid, None)
             final = evaluate_step(path, terrain, back, chosen, v1, v2, exact_model, first)

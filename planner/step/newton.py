@@ -30,7 +30,7 @@ from ..geometry.terrain import Terrain
 from .grid import GridResult
 from .landscape import Landscape, cost_landscape
 from .model import StepModel
-from .refine import NlpResult, chosen_row, curvature_margin, starting_points
+from .refine import NlpResult, curvature_margin, starting_points
 from .select import score, tie_tolerance
 
 #: Half-width of the difference stencil, as a fraction of the grid spacing around the start
@@ -193,7 +193,7 @@ def newton_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front:
             status = next((s for s in statuses if s != "Max_Iterations"), statuses[0])
     return NlpResult(np.asarray(foot, float), cost, status, time.perf_counter() - started,
                      len(pieces), iterations, improved, tuple(p.status for p in pieces),
-                     "newton", chosen_row(terrain, grid, best_at))
+                     "newton", best_at)
 
 
 def _linspace(lo: float, hi: float, num: int) -> list[float]:

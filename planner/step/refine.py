@@ -46,15 +46,23 @@ class NlpResult:
     improved: bool       # the refined foot is used (better than the grid's, verified)
     statuses: tuple[str, ...] = ()   # the status of every per-piece solve
     solver: str = "ipopt"            # which refinement (FOOT_SOLVERS)
-    #: The chosen foot's evaluation by the numpy landscape (one candidate), when the
-    #: refinement made it with the step's model: reused by the step's exact record.
-    landscape: Landscape | None = field(default=None, repr=False, compare=False)
+    #: Where the numpy landscape evaluated the chosen foot, with the step's model:
+    #: ``(landscape, row, slope used)`` (slope None: the terrain's), or None when the grid's
+    #: foot stands (its row of the grid's). :meth:`chosen_landscape` takes that row, for the
+    #: step's exact record to reuse.
+    evaluated: tuple[Landscape, int, float | None] | None = field(default=None, repr=False,
+                                                                    compare=False)
 
     @property
     def succeeded(self) -> bool:
         """At least one per-piece solve converged."""
         ok = SUCCESS if self.solver == "ipopt" else NEWTON_SUCCESS
         return any(s in ok for s in self.statuses)
+
+    def chosen_landscape(self, terrain: Terrain, grid: GridResult) -> Landscape | None:
+        """The chosen foot's one-candidate landscape (:func:`chosen_row` of
+        :attr:`evaluated`; ``grid``: the grid search this refinement started from)."""
+        return chosen_row(terrain, grid, self.evaluated)
 
 
 def searched_pieces(terrain: Terrain, back, land, model: StepModel, lo: float, hi: float):
@@ -167,7 +175,7 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
         status = next((s for s in statuses if s in SUCCESS), statuses[0])
     return NlpResult(np.asarray(best[0], float), float(best[1]), status,
                      time.perf_counter() - started, solves, iterations, improved, tuple(statuses),
-                     "ipopt", chosen_row(terrain, grid, chosen))
+                     "ipopt", chosen)
 
 
 def starting_points(terrain: Terrain, back, land: Landscape, model: StepModel, scores,

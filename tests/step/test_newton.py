@@ -74,9 +74,10 @@ def test_newton_reaches_ipopts_optimum_never_worse_than_the_grid_and_feasible(na
         assert again.cost[0] == pytest.approx(fast.cost, rel=1e-9, abs=1e-12), where
         assert abs(fast.foot[1] - float(terrain.height(fast.foot[0]))) <= 1e-12, where
         # the evaluation handed to the record is the chosen foot's
-        if fast.landscape is not None:
-            assert np.array_equal(fast.landscape.feet[0], fast.foot)
-            assert fast.landscape.cost[0] == fast.cost
+        handed = fast.chosen_landscape(terrain, grid)
+        if handed is not None:
+            assert np.array_equal(handed.feet[0], fast.foot)
+            assert handed.cost[0] == fast.cost
 
 
 def test_newton_finds_a_dip_between_grid_points():
