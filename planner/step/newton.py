@@ -30,7 +30,7 @@ from ..geometry.terrain import Terrain
 from .grid import GridResult
 from .landscape import Landscape, cost_landscape
 from .model import StepModel
-from .refine import NlpResult, curvature_margin, starting_points
+from .refine import CandidateRows, NlpResult, curvature_margin, starting_points
 from .select import score, tie_tolerance
 
 #: Half-width of the difference stencil, as a fraction of the grid spacing around the start
@@ -136,15 +136,18 @@ def newton_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front:
     gain_needed = tie_tolerance(all_scores)
     back_slope = float(terrain.slope(back[0]))
     pieces: list[_Piece] = []
+    rows_of = CandidateRows(xs_all)
     for xa, xb, slope, intercept, k in starting_points(terrain, back, land, model, all_scores,
                                                        grid_score + margin):
-        inside = np.flatnonzero((xs_all >= xa - 1e-12) & (xs_all <= xb + 1e-12))
+        inside = rows_of(xa, xb)
         j = int(np.searchsorted(inside, k))
         xs = xs_all[inside]
         sc = np.where(land.feasible[inside], all_scores[inside], np.nan)
-        lo = float(xs[j - 1]) if j > 0 else xa
-        hi = float(xs[j + 1]) if j < len(xs) - 1 else xb
-        spacing = _median_of(np.diff(xs).tolist()) if len(xs) > 1 else xb - xa
+        listed = xs.tolist()
+        lo = listed[j - 1] if j > 0 else xa
+        hi = listed[j + 1] if j < len(listed) - 1 else xb
+        spacing = _median_of([b - a for a, b in zip(listed, listed[1:])]) if len(listed) > 1 \
+            else xb - xa
         delta = min(STENCIL * spacing, 0.25 * (xb - xa))
         u = start_point(xs, sc, j, lo, hi)
         # Even where the polynomial's minimum is the grid point on a bound, one stencil looks:

@@ -5,6 +5,7 @@ pruning, the result) and the Ipopt one, the reference (:func:`nlp_search`); the 
 
 from __future__ import annotations
 
+import bisect
 import time
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
@@ -183,20 +184,41 @@ def starting_points(terrain: Terrain, back, land: Landscape, model: StepModel, s
     """The pieces a refinement searches, each with its best grid candidate, as
     ``(x_a, x_b, slope, intercept, k)``: the :func:`searched_pieces` of the step window longer
     than 1e-9 m holding a feasible candidate whose score (``scores``, per candidate) is at most
-    ``worst`` (the pruning: the grid's best plus the :func:`curvature_margin`)."""
+    ``worst`` (the pruning: the grid's best plus the :func:`curvature_margin`); ``k`` is the
+    first of the piece's feasible candidates of least score."""
     back = np.asarray(back, float)
     lo, hi = back[0] + model.step_length[0], back[0] + model.step_length[1]
     pieces = [p for p in searched_pieces(terrain, back, land, model, lo, hi)
               if p[1] - p[0] >= 1e-9]
     if not pieces:
         return []
-    ends = np.array([p[:2] for p in pieces])
-    x = land.feet[:, 0]
-    inside = (x >= ends[:, :1] - 1e-12) & (x <= ends[:, 1:] + 1e-12) & land.feasible   # (P, B)
-    sc = np.where(inside, scores, np.inf)
-    k = np.argmin(sc, axis=1)
-    ok = inside.any(axis=1) & ~(sc[np.arange(len(pieces)), k] > worst)
-    return [piece + (int(kk),) for piece, kk, keep in zip(pieces, k.tolist(), ok.tolist()) if keep]
+    rows_of = CandidateRows(land.feet[:, 0])
+    masked = np.where(land.feasible, scores, np.inf)
+    out = []
+    for piece in pieces:
+        rows = rows_of(piece[0], piece[1])
+        if len(rows) and land.feasible[rows].any():
+            k = int(rows[int(np.argmin(masked[rows]))])
+            if not masked[k] > worst:
+                out.append(piece + (k,))
+    return out
+
+
+class CandidateRows:
+    """The rows of a landscape's candidates on a terrain piece, from their x [m]: the
+    candidates within 1e-12 m of the piece ``[x_a, x_b]``, in order (a grid's candidates
+    ascend: found by bisection; any other order by comparing each)."""
+
+    def __init__(self, x: np.ndarray):
+        self.x = x
+        self.listed = x.tolist()
+        self.ascending = all(a < b for a, b in zip(self.listed, self.listed[1:]))
+
+    def __call__(self, xa: float, xb: float) -> np.ndarray:
+        if self.ascending:
+            return np.arange(bisect.bisect_left(self.listed, xa - 1e-12),
+                             bisect.bisect_right(self.listed, xb + 1e-12))
+        return np.flatnonzero((self.x >= xa - 1e-12) & (self.x <= xb + 1e-12))
 
 
 def chosen_row(terrain: Terrain, grid: GridResult, chosen) -> Landscape | None:
