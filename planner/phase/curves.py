@@ -139,6 +139,13 @@ class PhaseCurves:
 _FLOAT_MAX = float(np.finfo(float).max)
 
 
+def codes(n: int) -> np.ndarray:
+    """``n`` reason codes, each :data:`OK` (``np.full(n, OK)`` at a fraction of its cost)."""
+    out = np.empty(n, int)
+    out.fill(OK)
+    return out
+
+
 def nan_to_num(a: np.ndarray) -> np.ndarray:
     """``numpy.nan_to_num(a)`` of a float array (NaN -> 0, +-inf -> +-the largest finite
     float, every other number itself), in three operations (a fraction of numpy's cost on
@@ -286,7 +293,9 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
         # Each panel's middle lies on piece k_lo, or is k_hi itself (a span of no width
         # there, on piece k_hi unless that is past the last): then each panel is placed.
         if hi_max < k_hi or k_hi == path.n_segments:
-            return sig_f[:, None], sig_e[:, None], np.full((len(lo), 1), k_lo), k_lo
+            piece = np.empty((len(lo), 1), int)
+            piece.fill(k_lo)
+            return sig_f[:, None], sig_e[:, None], piece, k_lo
         piece = _panel_piece(path, lo, hi)[:, None]
         return sig_f[:, None], sig_e[:, None], piece, one_piece(piece)
     lo_c, hi_c = lo[:, None], hi[:, None]
@@ -518,7 +527,7 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
     w, x, z, dz, d2z, xs, sigma, lever = map(flat, (w, x, z, dz, d2z, xs, sigma, lever))
     w_ok = w > 0
     if regular and w_ok.all():      # every node valid (the common case): nothing to find
-        valid, reason = w_ok, np.full(B, OK)
+        valid, reason = w_ok, codes(B)
     else:
         i_sing, i_geo, i_stop = (_first_false(flat(a)) for a in (lever_ok, geometry_ok, w_ok))
         valid = _prefix_valid(w_ok, np.minimum(i_geo, i_stop))

@@ -18,9 +18,9 @@ import numpy as np
 
 from ..geometry.path import ComPath
 from ..model.reasons import Reason
-from .curves import (OK, Deferred, PhaseCurves, batched, derived, interpolate_exact, nan_to_num,
-                     pair_grading_levels, phase_curve, points_at, propagate_sigma, resolved,
-                     sigma_of_x)
+from .curves import (OK, Deferred, PhaseCurves, batched, codes, derived, interpolate_exact,
+                     nan_to_num, pair_grading_levels, phase_curve, points_at, propagate_sigma,
+                     resolved, sigma_of_x)
 from .spectral import panel, root
 
 TRANSITION_METHODS = ("root", "polyfit")
@@ -175,9 +175,14 @@ def step_transitions(path: ComPath, back, front, v_back, v_front,
     front = np.atleast_2d(np.asarray(front, dtype=float))
     back = batched(back, front.shape)
     x0, x1 = path.x_range
-    reason = np.full(len(front), OK)
-    reason[(front[:, 0] > x1 + 1e-12) | (front[:, 0] < x0 - 1e-12) | (back[:, 0] < x0 - 1e-12)] = OUTSIDE_PATH
-    reason[(reason == OK) & (front[:, 0] <= back[:, 0])] = ORDER
+    reason = codes(len(front))
+    fx, bx = front[:, 0], back[:, 0]
+    # (where every foot is on the path and every front ahead of its back, the usual case, no
+    # mask is made; a NaN fails each test)
+    if len(fx) and not (float(fx.max()) <= x1 + 1e-12 and float(fx.min()) >= x0 - 1e-12
+                        and float(bx.min()) >= x0 - 1e-12 and (fx > bx).all()):
+        reason[(fx > x1 + 1e-12) | (fx < x0 - 1e-12) | (bx < x0 - 1e-12)] = OUTSIDE_PATH
+        reason[(reason == OK) & (fx <= bx)] = ORDER
     c1, c2 = pair_curves(path, back, front, v_back, v_front, phase, **phase_options)
     d = c1.w - c2.w
     # Bracket: first node pair (k-1, k), both valid, where d goes from < 0 to >= 0.

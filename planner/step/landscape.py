@@ -106,7 +106,7 @@ def exceeded(excess, shape: tuple[int, int], valid: np.ndarray | None) -> np.nda
     valid nodes is. The largest over the nodes of a transposed copy (numpy's maximum along
     short rows takes them one at a time, twice as slow; a maximum is exact, and NaN wins either
     way: the same verdicts)."""
-    a = np.broadcast_to(excess, shape)
+    a = excess if np.shape(excess) == shape else np.broadcast_to(excess, shape)
     if valid is not None:
         a = np.where(valid, a, -np.inf)
     return np.ascontiguousarray(a.T).max(axis=0) > 0
@@ -166,7 +166,8 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
     slopes_back = batched(back_slope, (B,))
     # The rows whose stance curves are computed: all, or the ones still feasible.
     rows = slice(None) if curves else np.flatnonzero(reason == OK)
-    cost = np.full(B, np.nan)
+    cost = np.empty(B)
+    cost.fill(np.nan)
     c1 = c2 = joined = None
     if curves or rows.size:
         backs_r, feet_r, sub = backs[rows], feet[rows], reason[rows]
