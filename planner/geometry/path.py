@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..arrays import some
 from . import cubic, graph
 from .hermite import HermiteSegment, evaluate_power
 from .polynomial import real_roots
@@ -120,11 +121,11 @@ class ComPath:
                 # a rounding-level root beyond the piece's end stays on it
                 s_new = np.minimum(np.maximum(s - (cubic.value(*cx, s) - x) / dfx, 0.0), 1.0)
                 move, s = np.abs(s_new - s), s_new
-                if not (move >= 1e-13).any():               # (NaN does not hold the batch)
+                if not some(move >= 1e-13):                 # (NaN does not hold the batch)
                     break
         # A Newton step below 1e-13 leaves an error of order (X''/X') 1e-26: converged.
         again = ~((move < 1e-13) & (dfx > 0))
-        if again.any():
+        if some(again):
             s = np.array(s)                                  # (a copy, 0-d or not)
             s[again] = self._locate_bracketed(tuple(c[again] for c in cx), x[again],
                                               start[again])

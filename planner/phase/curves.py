@@ -24,6 +24,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..arrays import every, some
 from ..geometry import graph
 from ..geometry.hermite import evaluate_power
 from ..geometry.path import ComPath
@@ -151,7 +152,7 @@ def nan_to_num(a: np.ndarray) -> np.ndarray:
     float, every other number itself), in three operations (a fraction of numpy's cost on
     the small arrays of a step); ``a`` itself when every number is finite already (the usual
     case, one check; the callers only read the result)."""
-    if np.isfinite(a).all():
+    if every(np.isfinite(a)):
         return a
     return np.minimum(np.maximum(np.where(a == a, a, 0.0), -_FLOAT_MAX), _FLOAT_MAX)
 
@@ -311,9 +312,9 @@ def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide
     piece = _panel_piece(path, a, b)
     one = one_piece(piece)
     forward = sig_e >= sig_f
-    if forward.all():            # every curve runs forward (or every one backward, below)
+    if every(forward):           # every curve runs forward (or every one backward, below)
         return a, b, piece, one
-    if not forward.any():
+    if not some(forward):
         return b[:, ::-1], a[:, ::-1], piece[:, ::-1], one
     forward = forward[:, None]
     start = np.where(forward, a, b[:, ::-1])
@@ -358,7 +359,7 @@ def _piece_range(path: ComPath, lo: float, hi: float) -> tuple[int, int]:
 def one_piece(piece: np.ndarray) -> int | None:
     """The path piece of every entry of ``piece`` when they are all the same one, else None."""
     flat = piece.reshape(-1)
-    if flat.size and not (flat != flat[0]).any():     # (the method: np.any's dispatch costs more)
+    if flat.size and not some(flat != flat[0]):
         return int(flat[0])
     return None
 
@@ -513,7 +514,7 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
         geometry_ok = lever_ok & (xs > 0)
         # The linear ODE dw/dσ = a w + b (planner.phase.ode), nothing added where D <= 0
         # (no masking needed where the whole batch is regular, the common case).
-        regular = bool(geometry_ok.all())
+        regular = every(geometry_ok)
         coef = ode.factor(xs, x, px, lever if regular else np.where(geometry_ok, lever, 1.0))
         if not regular:
             coef[~geometry_ok] = 0.0
@@ -526,7 +527,7 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
     flat = lambda arr: arr.reshape(B, P * n)
     w, x, z, dz, d2z, xs, sigma, lever = map(flat, (w, x, z, dz, d2z, xs, sigma, lever))
     w_ok = w > 0
-    if regular and w_ok.all():      # every node valid (the common case): nothing to find
+    if regular and every(w_ok):     # every node valid (the common case): nothing to find
         valid, reason = w_ok, codes(B)
     else:
         i_sing, i_geo, i_stop = (_first_false(flat(a)) for a in (lever_ok, geometry_ok, w_ok))

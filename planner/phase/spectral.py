@@ -13,6 +13,8 @@ from functools import lru_cache
 import numpy as np
 from numpy.polynomial import chebyshev as C
 
+from ..arrays import every, some
+
 
 @dataclass(frozen=True, eq=False)
 class Panel:
@@ -126,7 +128,7 @@ def interpolate(values: np.ndarray, t: np.ndarray, pan: Panel) -> np.ndarray:
     """Barycentric interpolation of node ``values`` (..., n) at local ``t`` (...) in [-1, 1]."""
     diff = t[..., None] - pan.t
     exact = np.abs(diff) < 1e-14
-    hit = bool(exact.any())            # t on a node: its value there (rare)
+    hit = some(exact)                  # t on a node: its value there (rare)
     if hit:
         diff = np.where(exact, 1.0, diff)
     ratio = pan.bary / diff
@@ -170,10 +172,10 @@ def root(values: np.ndarray, lo: np.ndarray, hi: np.ndarray, pan: Panel,
             fd = interpolate(both, t[:, None], pan)
             step = fd[:, 0] / fd[:, 1]
             t = t - step
-            if not (np.abs(step) >= 1e-14).any():      # (a NaN row does not hold the batch)
+            if not some(np.abs(step) >= 1e-14):      # (a NaN row does not hold the batch)
                 break
         converged = (np.abs(step) < 1e-14) & (t >= lo) & (t <= hi)
-    if converged.all():
+    if every(converged):
         return t
     bracketed = (f_lo < 0) != (f_hi < 0)
     t = np.where(bracketed, t, 0.5 * (lo + hi))

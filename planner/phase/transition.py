@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..arrays import every, some
 from ..geometry.path import ComPath
 from ..model.reasons import Reason
 from .curves import (OK, Deferred, PhaseCurves, batched, codes, derived, interpolate_exact,
@@ -133,7 +134,7 @@ def distinct_curves(feet: np.ndarray, v: np.ndarray, ends: np.ndarray):
     count and grading, kept by the distinct rows), so each distinct curve computed once and
     repeated is the batch's, bit for bit.
     """
-    if len(v) < 3 or not (v != v[0]).any():
+    if len(v) < 3 or not some(v != v[0]):
         return None
     first, inverse = unique_rows(np.column_stack([feet, v, ends]))
     if len(first) == len(v) or len(first) < 2:
@@ -180,20 +181,20 @@ def step_transitions(path: ComPath, back, front, v_back, v_front,
     # (where every foot is on the path and every front ahead of its back, the usual case, no
     # mask is made; a NaN fails each test)
     if len(fx) and not (float(fx.max()) <= x1 + 1e-12 and float(fx.min()) >= x0 - 1e-12
-                        and float(bx.min()) >= x0 - 1e-12 and (fx > bx).all()):
+                        and float(bx.min()) >= x0 - 1e-12 and every(fx > bx)):
         reason[(fx > x1 + 1e-12) | (fx < x0 - 1e-12) | (bx < x0 - 1e-12)] = OUTSIDE_PATH
         reason[(reason == OK) & (fx <= bx)] = ORDER
     c1, c2 = pair_curves(path, back, front, v_back, v_front, phase, **phase_options)
     d = c1.w - c2.w
     # Bracket: first node pair (k-1, k), both valid, where d goes from < 0 to >= 0.
     up = (d[:, :-1] < 0) & (d[:, 1:] >= 0)
-    if not (c1.valid.all() and c2.valid.all()):     # (no masks where every node is valid)
+    if not (every(c1.valid) and every(c2.valid)):     # (no masks where every node is valid)
         both = c1.valid & c2.valid
         up &= both[:, 1:] & both[:, :-1]
     k = np.argmax(up, axis=1) + 1
     rows = np.arange(len(front))
     has = up[rows, k - 1]         # (argmax is 0 on a row without a bracket)
-    if not has.all():     # (where every pair meets, no reason or node index changes here)
+    if not every(has):    # (where every pair meets, no reason or node index changes here)
         reason[(reason == OK) & ~has] = NO_TRANSITION
         # Which curve failed first explains a missing transition better, if any did.
         phase_fail = np.where(c1.reason != OK, c1.reason, c2.reason)

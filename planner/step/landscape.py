@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..arrays import every
 from ..geometry.path import ComPath
 from ..model.limits import Candidates, NoStep, Stance, StepLimit, StepWindow
 from ..model.reasons import FIRST_USER_CODE, Reason, ReasonInfo, describe
@@ -160,7 +161,7 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
             ok = excess <= STEP_LIMIT_TOL
         else:
             ok = candidate_ok(lim, back, feet, allowed)
-        if not ok.all():
+        if not every(ok):
             reason[(reason == OK) & ~ok] = code
     slopes_front = np.zeros(B) if front_slopes is None else batched(front_slopes, (B,))
     slopes_back = batched(back_slope, (B,))
@@ -199,7 +200,7 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
             stances = [(stance(c1, slopes_back[rows]), c1.valid),
                        (stance(c2, slopes_front[rows]), c2.valid)]
         # (None where every node is valid, the usual case: nothing to mask)
-        stances = [(st, valid.shape, None if valid.all() else valid) for st, valid in stances]
+        stances = [(st, valid.shape, None if every(valid) else valid) for st, valid in stances]
         for lim, code in stance_limits:
             values = lim.values()
             bad = np.zeros(len(feet_r), bool)
