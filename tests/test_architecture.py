@@ -12,8 +12,8 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "planner"
 
 #: The floors, lowest first: a module may import its own floor and those below.
-LAYERS = ["errors", "caching", "geometry", "spec", "model", "phase", "compath", "step", "results",
-          "planners", "viz", "sweep", "bench", "cli"]
+LAYERS = ["errors", "caching", "arrays", "geometry", "spec", "model", "phase", "compath", "step",
+          "results", "planners", "viz", "sweep", "bench", "cli"]
 #: The one upward import allowed, inside a function: a result's one-line ``.plot()`` delegating
 #: to the figures (matplotlib loads on first use; planning never needs it).
 UPWARD_OK = {("planner.results.plan", "planner.viz.plots")}

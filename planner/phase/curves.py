@@ -364,9 +364,13 @@ def one_piece(piece: np.ndarray) -> int | None:
     return None
 
 
-#: Pieces a batch's path geometry evaluates at every node at most, keeping each node's own
-#: (:func:`_piece_geometry`); a batch over more pieces is evaluated piece by piece.
+#: Pieces a block of nodes evaluates the path geometry at every node for at most, keeping
+#: each node's own (:func:`_piece_geometry`); a block over more pieces goes piece by piece.
 STACKED_PIECES = 3
+#: Nodes per block of the path geometry at most: a few thousand columns keep each product on
+#: one thread (OpenBLAS multiplies a few rows by more than about 4000 columns on several,
+#: which on a shared machine costs more CPU than it saves) and its temporaries small.
+PRODUCT_COLUMNS = 2048
 
 
 def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
@@ -374,40 +378,52 @@ def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
     ``(X, Z), (X', Z'), (X'', Z'')``, each shaped like ``s``.
 
     ``piece`` holds the piece of every node (the shape of ``s``) or of every panel (``s``
-    without its last axis, the nodes of a panel), or is the one piece of them all. The six numbers of a node are one matrix
-    product of its piece's :attr:`~planner.geometry.path.ComPath.derivative_rows` with the
-    powers of its ``s`` (a tenth of the cost of six Horner forms on a landscape's nodes).
-    Every product spans at least two nodes (see :func:`_powers`): one per piece from the
-    batch's lowest to its highest over all the nodes (a stacked product: each piece's the same
-    bits as its own), each node taking its own piece's, or over more than
-    :data:`STACKED_PIECES` pieces one per piece over its own nodes. A node's numbers are the
+    without its last axis, the nodes of a panel), or is the one piece of them all. The six
+    numbers of a node are one matrix product of its piece's
+    :attr:`~planner.geometry.path.ComPath.derivative_rows` with the powers of its ``s`` (a
+    fraction of the cost of six Horner forms), taken over blocks of at most
+    :data:`PRODUCT_COLUMNS` nodes, each of at least two (see :func:`_powers`): in a block on
+    one piece one product; over up to :data:`STACKED_PIECES` pieces one per piece over the
+    whole block (a stacked product: each piece's the same bits as its own), each node taking
+    its own piece's; over more, one per piece over its own nodes. A node's numbers are the
     same whatever else its batch holds.
     """
     pw = _powers(s)
     rows = path.derivative_rows
+    m = pw.shape[1]
     one = piece if isinstance(piece, int) else one_piece(piece)
-    if one is not None:
-        out = rows[one] @ pw
-    else:
+    node_piece = None
+    if one is None:
         if piece.shape != s.shape:      # one piece per panel: at each of its nodes
             piece = np.repeat(piece, s.shape[-1], axis=-1).reshape(s.shape)
         node_piece = piece.reshape(-1)
-        if pw.shape[1] > node_piece.size:           # (a single node, given twice)
+        if m > node_piece.size:                     # (a single node, given twice)
             node_piece = np.concatenate([node_piece, node_piece])
-        k_lo, k_hi = int(node_piece.min()), int(node_piece.max())
+    out = np.empty((6, m))
+    starts = list(range(0, m, PRODUCT_COLUMNS))
+    if m - starts[-1] == 1:
+        starts.pop()
+    for a, b in zip(starts, starts[1:] + [m]):
+        block, dest = pw[:, a:b], out[:, a:b]
+        if node_piece is None:
+            np.matmul(rows[one], block, out=dest)
+            continue
+        mine = node_piece[a:b]
+        k_lo, k_hi = int(mine.min()), int(mine.max())
         if k_hi - k_lo < STACKED_PIECES:
-            every = rows[k_lo:k_hi + 1] @ pw      # (pieces, 6, nodes): as one piece's product
-            out = every[0]
+            every = rows[k_lo:k_hi + 1] @ block      # (pieces, 6, nodes): as each alone
             for k in range(1, k_hi - k_lo + 1):
-                out = np.where(node_piece == k_lo + k, every[k], out)
-        else:                                     # each piece's product of its own nodes
-            out = np.empty((6, pw.shape[1]))
+                np.copyto(every[0], every[k], where=mine == k_lo + k)
+            dest[...] = every[0]
+        else:                                         # each piece's product of its own nodes
             for k in range(k_lo, k_hi + 1):
-                mine = np.flatnonzero(node_piece == k)
-                if mine.size:
-                    both = np.concatenate([mine, mine]) if mine.size == 1 else mine
-                    out[:, mine] = (rows[k] @ pw[:, both])[:, :mine.size]
+                cols = np.flatnonzero(mine == k)
+                if cols.size:
+                    both = np.concatenate([cols, cols]) if cols.size == 1 else cols
+                    dest[:, cols] = (rows[k] @ block[:, both])[:, :cols.size]
     x, xs, xss, z, zs, zss = (r[:s.size].reshape(s.shape) for r in out)
+    if m > PRODUCT_COLUMNS:   # X, Z and X' are kept by the curves: copied out of a large
+        x, z, xs = x.copy(), z.copy(), xs.copy()     # block, so that its six rows are freed
     return (x, z), (xs, zs), (xss, zss)
 
 
