@@ -534,10 +534,11 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
         coef = ode.factor(xs, x, px, lever if regular else np.where(geometry_ok, lever, 1.0))
         if not regular:
             coef[~geometry_ok] = 0.0
+        half = 0.5 * widths[..., None]                         # (each integral's scale)
         A = cumulative(ode.rate(coef, d2z if regular else np.where(geometry_ok, d2z, 0.0)),
-                       widths, pan)
+                       widths, pan, half)
         E = np.exp(-A, out=A)
-        C = cumulative(ode.forcing(coef, E), widths, pan)
+        C = cumulative(ode.forcing(coef, E), widths, pan, half)
         w = ode.closed_form((v ** 2)[:, None, None], E, C)
     B, P, n = x.shape
     flat = lambda arr: arr.reshape(B, P * n)
@@ -554,7 +555,7 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
     def time_integral() -> np.ndarray:
         with np.errstate(invalid="ignore", divide="ignore"):
             inv_xd = np.where(valid, xs / np.sqrt(np.where(valid, w, 1.0)), 0.0)
-        t = cumulative(inv_xd.reshape(B, P, n), widths, pan).reshape(B, P * n)
+        t = cumulative(inv_xd.reshape(B, P, n), widths, pan, half).reshape(B, P * n)
         t[~valid] = np.nan
         return t
 

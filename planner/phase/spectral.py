@@ -100,7 +100,8 @@ def row_products(rows: np.ndarray, matrix: np.ndarray) -> np.ndarray:
     return out
 
 
-def cumulative(values: np.ndarray, widths: np.ndarray, pan: Panel) -> np.ndarray:
+def cumulative(values: np.ndarray, widths: np.ndarray, pan: Panel,
+               half: np.ndarray | None = None) -> np.ndarray:
     """Cumulative integral over consecutive panels.
 
     Parameters
@@ -109,6 +110,9 @@ def cumulative(values: np.ndarray, widths: np.ndarray, pan: Panel) -> np.ndarray
         Integrand at the nodes, shape (..., P, n): P panels in order of integration.
     widths
         Signed width of each panel in the integration variable, shape (..., P).
+    half
+        ``0.5 * widths[..., None]``, where the caller integrates several functions over the
+        same panels (the same numbers, computed once).
 
     Returns
     -------
@@ -117,7 +121,7 @@ def cumulative(values: np.ndarray, widths: np.ndarray, pan: Panel) -> np.ndarray
     n = values.shape[-1]
     # (in place on the fresh product: the same numbers as 0.5 w * (Q f) + offsets)
     local = row_products(values.reshape(-1, n), pan.Q.T).reshape(values.shape)
-    local *= 0.5 * widths[..., None]
+    local *= 0.5 * widths[..., None] if half is None else half
     totals = local[..., -1]
     offsets = np.cumsum(totals, axis=-1) - totals
     local += offsets[..., None]

@@ -86,14 +86,15 @@ class Transitions:
                            self.reason[rows], self.back.take(rows), self.front.take(rows))
 
 
-def _flip(c: PhaseCurves) -> PhaseCurves:
-    """Reverse node order (a backward curve on the same nodes, now ascending in x)."""
-    rev = lambda a: a[:, ::-1]
-    widths = None if c.widths is None else -c.widths[:, ::-1]
-    return PhaseCurves(c.method, c.foot, rev(c.sigma), rev(c.x), rev(c.z), rev(c.dz), rev(c.w),
-                       derived(c.times, rev), rev(c.valid), c.reason, rev(c.dx_dsigma),
-                       rev(c.d2z), c.panel_shape, widths, None if c.lever is None else rev(c.lever),
-                       c.grade)
+def _flip(c: PhaseCurves, rows: slice = slice(None)) -> PhaseCurves:
+    """The curves ``rows`` of ``c`` with their node order reversed (backward curves on the
+    same nodes, now ascending in x)."""
+    rev = lambda a: a[rows, ::-1]
+    widths = None if c.widths is None else -c.widths[rows, ::-1]
+    return PhaseCurves(c.method, c.foot[rows], rev(c.sigma), rev(c.x), rev(c.z), rev(c.dz),
+                       rev(c.w), derived(c.times, rev), rev(c.valid), c.reason[rows],
+                       rev(c.dx_dsigma), rev(c.d2z), c.panel_shape, widths,
+                       None if c.lever is None else rev(c.lever), c.grade)
 
 
 def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact",
@@ -118,10 +119,9 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
             first, inverse = distinct
             both = propagate_sigma(path, feet[first], v[first], sig[first], ends[first],
                                    **phase_options).take(inverse)
-        c1, c2 = both.take(slice(0, B)), both.take(slice(B, 2 * B))
-    else:
-        c1 = phase_curve(path, back, v_back, front[:, 0], method=phase, **phase_options)
-        c2 = phase_curve(path, front, v_front, back[:, 0], method=phase, **phase_options)
+        return both.take(slice(0, B)), _flip(both, slice(B, 2 * B))
+    c1 = phase_curve(path, back, v_back, front[:, 0], method=phase, **phase_options)
+    c2 = phase_curve(path, front, v_front, back[:, 0], method=phase, **phase_options)
     return c1, _flip(c2)
 
 
@@ -231,10 +231,13 @@ def _refine(c1: PhaseCurves, c2: PhaseCurves, d, k, rows) -> np.ndarray:
     P, n = c1.panel_shape
     B = d.shape[0]
     pan = panel(n)
-    j = k // n
-    same = (k - 1) // n == j
-    vals = nan_to_num(d.reshape(B, P, n)[rows, j])
-    sig_panel = c1.sigma.reshape(B, P, n)[rows, j]
+    if P == 1:      # (every bracket lies in each row's only panel)
+        same, vals, sig_panel = None, nan_to_num(d), c1.sigma
+    else:
+        j = k // n
+        same = (k - 1) // n == j
+        vals = nan_to_num(d.reshape(B, P, n)[rows, j])
+        sig_panel = c1.sigma.reshape(B, P, n)[rows, j]
     start, end = sig_panel[:, 0], sig_panel[:, -1]
     width = np.where(end != start, end - start, 1.0)
     to_t = lambda sg: 2.0 * (sg - start) / width - 1.0
@@ -242,7 +245,7 @@ def _refine(c1: PhaseCurves, c2: PhaseCurves, d, k, rows) -> np.ndarray:
     t = root(vals, to_t(s_lo), to_t(s_hi), pan, ends=(nan_to_num(d[rows, k - 1]),
                                                        nan_to_num(d[rows, k])))
     sig = start + 0.5 * (t + 1.0) * width
-    return np.where(same, sig, s_hi)
+    return sig if same is None else np.where(same, sig, s_hi)
 
 
 def _bracket(sigma: np.ndarray, sig: np.ndarray, fallback: np.ndarray) -> np.ndarray:

@@ -12,7 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..arrays import every
+from ..arrays import every, some
 from ..geometry.path import ComPath
 from ..model.limits import Candidates, NoStep, Stance, StepLimit, StepWindow
 from ..model.reasons import FIRST_USER_CODE, Reason, ReasonInfo, describe
@@ -207,7 +207,8 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
             for st, shape, valid in stances:
                 worst = exceeded(lim.stance_excess(st, values), shape, valid)
                 bad |= worst if joined is None else worst[:len(bad)] | worst[len(bad):]
-            sub[(sub == OK) & bad] = code
+            if some(bad):       # (most steps exceed no limit: nothing to mark)
+                sub[(sub == OK) & bad] = code
         if any(valid is not None for _, _, valid in stances):
             bad_curve = ~(c1.valid.all(axis=1) & c2.valid.all(axis=1))
             first = np.where(c1.reason != OK, c1.reason, c2.reason)
