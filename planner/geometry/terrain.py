@@ -102,7 +102,7 @@ class Terrain:
     _slopes: np.ndarray = field(init=False, repr=False)
     #: The vertices' x and the pieces' slopes as Python floats: one foothold's slope or
     #: verdict without numpy's cost per call.
-    _scalars: tuple[list[float], list[float]] = field(init=False, repr=False)
+    _scalars: tuple[list[float], list[float], list[float]] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         try:
@@ -129,7 +129,8 @@ class Terrain:
         object.__setattr__(self, "points", pts)
         object.__setattr__(self, "no_step", tuple(intervals))
         object.__setattr__(self, "_slopes", slopes)
-        object.__setattr__(self, "_scalars", (pts[:, 0].tolist(), slopes.tolist()))
+        object.__setattr__(self, "_scalars", (pts[:, 0].tolist(), slopes.tolist(),
+                                              pts[:, 1].tolist()))
 
     # -- identity -------------------------------------------------------------------------
 
@@ -179,7 +180,7 @@ class Terrain:
     def slope(self, x):
         """Terrain slope dz/dx [-], piecewise constant (right-hand piece at a vertex)."""
         if isinstance(x, float):     # (the same piece as piece_index finds, by bisection)
-            xs, slopes = self._scalars
+            xs, slopes, _ = self._scalars
             return slopes[min(max(bisect.bisect_right(xs, x) - 1, 0), len(slopes) - 1)]
         k = np.asarray(self.piece_index(x))
         return _scalar_or_array(np.asarray(self._slopes[k]))
@@ -347,16 +348,15 @@ class Terrain:
         lo, hi = max(float(x_min), t_min), min(float(x_max), t_max)
         if lo > hi:
             return []
-        xs, zs = self.points[:, 0], self.points[:, 1]
+        xs, slopes, zs = self._scalars        # (Python floats: numpy's numbers, each cheaper)
         # the pieces k with xs[k] < hi and xs[k + 1] > lo (the vertices ascend)
         ks = [int(self.piece_index(lo))] if lo == hi else range(
-            max(int(np.searchsorted(xs, lo, side="right")) - 1, 0),
-            min(int(np.searchsorted(xs, hi, side="left")), len(self._slopes)))
+            max(bisect.bisect_right(xs, lo) - 1, 0), min(bisect.bisect_left(xs, hi), len(slopes)))
         pieces = []
         for k in ks:
-            s = float(self._slopes[k])
-            b = float(zs[k] - s * xs[k])
-            spans = [(max(lo, float(xs[k])), min(hi, float(xs[k + 1])))]
+            s = slopes[k]
+            b = zs[k] - s * xs[k]
+            spans = [(max(lo, xs[k]), min(hi, xs[k + 1]))]
             if exclude_no_step:
                 spans = self._cut_no_step(spans)
             pieces.extend((a, c, s, b) for a, c in spans)

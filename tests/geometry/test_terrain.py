@@ -309,3 +309,18 @@ def test_casadi_height_on_a_window_matches_numpy_there(terrain, window):
 def test_terrain_is_a_terrain_model(terrain):
     assert isinstance(terrain, TerrainModel)
     assert isinstance(gen.flat((0.0, 1.0)), TerrainModel)
+
+
+def test_pieces_in_are_numpys_lines_of_the_pieces_in_the_window():
+    rng = np.random.default_rng(4)
+    pts = np.column_stack([np.cumsum(rng.uniform(0.05, 0.4, 12)), rng.uniform(-0.2, 0.3, 12)])
+    terrain = Terrain(pts, no_step=((float(pts[4, 0]) + 0.01, float(pts[5, 0]) - 0.01),))
+    xs, zs = terrain.points[:, 0], terrain.points[:, 1]
+    for _ in range(50):
+        lo, hi = np.sort(rng.uniform(xs[0] - 0.1, xs[-1] + 0.1, 2))
+        for piece in terrain.pieces_in(lo, hi):
+            a, b, slope, intercept = piece
+            assert all(type(v) is float for v in piece)
+            k = int(np.searchsorted(xs, a, side="right")) - 1 if a < xs[-1] else len(xs) - 2
+            assert slope == terrain.slopes[k] and intercept == zs[k] - slope * xs[k]
+            assert max(lo, xs[0]) <= a <= b <= min(hi, xs[-1])
