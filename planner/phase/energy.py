@@ -78,16 +78,13 @@ def legendre_coefficient(moment, k, half):
 def legendre_weighted_sums(t: np.ndarray, f: np.ndarray, degree: int = FIT_DEGREE) -> np.ndarray:
     """Sums over the last axis of ``f * P_k(t)`` for k = 0..degree, shape (..., degree + 1).
 
-    :func:`legendre_polynomials` on whole arrays, laid out as the leading axis (a Vandermonde
-    matrix with the degree as its last, short axis is several times slower), and one sum of
-    products for all degrees (each sum the same bits as one per degree).
+    :func:`legendre_polynomials` on whole arrays (a Vandermonde matrix with the degree as its
+    last, short axis is several times slower).
     """
-    polys = np.empty((degree,) + t.shape)
-    for k, p in enumerate(legendre_polynomials(t, degree)):
-        polys[k] = p
     out = np.empty(f.shape[:-1] + (degree + 1,))
     out[..., 0] = f.sum(-1)
-    out[..., 1:] = np.einsum("k...m,...m->...k", polys, f)
+    for k, p in enumerate(legendre_polynomials(t, degree), start=1):
+        out[..., k] = np.einsum("...m,...m->...", f, p)
     return out
 
 
