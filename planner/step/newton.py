@@ -138,7 +138,7 @@ def newton_search(path: ComPath, terrain: Terrain, back, v_back: float, v_front:
     pieces: list[_Piece] = []
     rows_of = CandidateRows(xs_all)
     for xa, xb, slope, intercept, k in starting_points(terrain, back, land, model, all_scores,
-                                                       grid_score + margin):
+                                                       grid_score + margin, rows_of):
         inside = rows_of(xa, xb)
         j = int(np.searchsorted(inside, k))
         xs = xs_all[inside]

@@ -180,19 +180,20 @@ def nlp_search(nlp: FootholdNLP, path: ComPath, terrain: Terrain, back, v_back: 
 
 
 def starting_points(terrain: Terrain, back, land: Landscape, model: StepModel, scores,
-                    worst: float):
+                    worst: float, rows_of: CandidateRows | None = None):
     """The pieces a refinement searches, each with its best grid candidate, as
     ``(x_a, x_b, slope, intercept, k)``: the :func:`searched_pieces` of the step window longer
     than 1e-9 m holding a feasible candidate whose score (``scores``, per candidate) is at most
     ``worst`` (the pruning: the grid's best plus the :func:`curvature_margin`); ``k`` is the
-    first of the piece's feasible candidates of least score."""
+    first of the piece's feasible candidates of least score. ``rows_of``: the landscape's
+    :class:`CandidateRows`, when the caller has them."""
     back = np.asarray(back, float)
     lo, hi = back[0] + model.step_length[0], back[0] + model.step_length[1]
     pieces = [p for p in searched_pieces(terrain, back, land, model, lo, hi)
               if p[1] - p[0] >= 1e-9]
     if not pieces:
         return []
-    rows_of = CandidateRows(land.feet[:, 0])
+    rows_of = CandidateRows(land.feet[:, 0]) if rows_of is None else rows_of
     masked = np.where(land.feasible, scores, np.inf)
     out = []
     for piece in pieces:
