@@ -324,6 +324,7 @@ def plot_landscapes(plan, steps=None):
                                 f"not by this step's {symbol}", transform=ax.transAxes,
                     ha="left", va="top", fontsize=7, color="0.25", gid="sequence-note")
         ax.set_title(f"step {s.index} from x = {s.back[0]:.3f} m", fontsize=9)
+        ax.locator_params(axis="y", nbins=5)
         # every panel has the same axes: labelled on the left of each row and under the
         # lowest panel of each column
         if k + cols >= len(steps):

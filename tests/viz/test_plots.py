@@ -256,7 +256,8 @@ def test_figure_processes_one_per_cpu_and_figure(monkeypatch):
 
 
 def test_only_the_ticks_in_view_are_made(shipped_plan):
-    """The plan figures' axes make only the ticks they draw: matplotlib's own, in the view."""
+    """The plan figures' axes make only the ticks they draw: matplotlib's own (for the axis'
+    number of intervals), in the view."""
     from matplotlib.ticker import AutoLocator
 
     plan = shipped_plan("paper_fig5d")
@@ -268,6 +269,7 @@ def test_only_the_ticks_in_view_are_made(shipped_plan):
             for axis in (ax.xaxis, ax.yaxis):
                 lo, hi = sorted(axis.get_view_interval())
                 auto = AutoLocator()
+                auto.set_params(nbins=axis.get_major_locator().base._nbins)  # (landscapes y: 5)
                 auto.set_axis(axis)
                 expected = [v for v in auto() if lo - 1e-9 * (hi - lo) <= v <= hi + 1e-9 * (hi - lo)]
                 np.testing.assert_allclose(axis.get_majorticklocs(), expected)
