@@ -220,14 +220,17 @@ def grading_levels(path: ComPath, foot, v, sig_f, sig_e) -> int:
     return _grading(foot, v, pts[:len(sig_f)], pts[len(sig_f):])
 
 
-def pair_grading_levels(path: ComPath, foot, v, sig) -> int:
+def pair_grading_levels(path: ComPath, foot, v, sig,
+                        bounds: tuple[float, float] | None = None) -> int:
     """:func:`grading_levels` of the curves of step pairs: ``2B`` feet (the B back feet, then the
     B front feet) at σ ``sig``, each curve running to the σ of the other foot of its pair (the
-    path evaluated once per foot; not at all where :func:`ungraded` tells)."""
+    path evaluated once per foot; not at all where :func:`ungraded` tells). ``bounds``: the
+    lowest and highest of ``sig``, when the caller has them."""
     foot = np.atleast_2d(np.asarray(foot, dtype=float))
     B = len(foot) // 2
-    if ungraded(path, float(foot[:, 1].max()), float(np.min(v)), float(sig.min()),
-                float(sig.max()), float(np.abs(foot[B:, 0] - foot[:B, 0]).max())):
+    sig_lo, sig_hi = (float(sig.min()), float(sig.max())) if bounds is None else bounds
+    if ungraded(path, float(foot[:, 1].max()), float(np.min(v)), sig_lo, sig_hi,
+                float(np.abs(foot[B:, 0] - foot[:B, 0]).max())):
         return 0
     pts = points_at(path, sig)
     return _grading(foot, v, pts, np.concatenate([pts[B:], pts[:B]]))
@@ -277,28 +280,30 @@ def _grading(foot: np.ndarray, v, at_foot: np.ndarray, at_end: np.ndarray) -> in
 
 
 def _panel_breaks(path: ComPath, sig_f: np.ndarray, sig_e: np.ndarray, subdivide: int,
-                  grade: int = 0):
+                  grade: int = 0, bounds: tuple[float, float] | None = None):
     """Panel start/end σ (B, P) in outward order, the piece of each panel (B, P), and that
     piece when it is every panel's (else None).
 
     Breaks: the span's ends, the pieces' ``subdivide`` sub-panel edges clipped to the span (so
     no panel straddles a joint) and ``grade`` geometric levels towards both span ends. A panel a
-    curve does not reach has zero width and sits on the piece holding its σ.
+    curve does not reach has zero width and sits on the piece holding its σ. ``bounds``: the
+    lowest and highest σ of the spans, when the caller has them.
     """
-    lo = np.minimum(sig_f, sig_e)
-    hi = np.maximum(sig_f, sig_e)
-    lo_min, hi_max = float(lo.min()), float(hi.max())
+    if bounds is None:
+        bounds = _span_bounds(sig_f, sig_e)
+    lo_min, hi_max = bounds
     k_lo, k_hi = _piece_range(path, lo_min, hi_max)
     if k_hi - k_lo == 1 and subdivide == 1 and not grade and lo_min >= k_lo and hi_max <= k_hi:
         # One panel, the span itself (the common case): the breaks below give these numbers.
         # Each panel's middle lies on piece k_lo, or is k_hi itself (a span of no width
         # there, on piece k_hi unless that is past the last): then each panel is placed.
         if hi_max < k_hi or k_hi == path.n_segments:
-            piece = np.empty((len(lo), 1), int)
+            piece = np.empty((len(sig_f), 1), int)
             piece.fill(k_lo)
             return sig_f[:, None], sig_e[:, None], piece, k_lo
-        piece = _panel_piece(path, lo, hi)[:, None]
+        piece = _panel_piece(path, np.minimum(sig_f, sig_e), np.maximum(sig_f, sig_e))[:, None]
         return sig_f[:, None], sig_e[:, None], piece, one_piece(piece)
+    lo, hi = np.minimum(sig_f, sig_e), np.maximum(sig_f, sig_e)
     lo_c, hi_c = lo[:, None], hi[:, None]
     # The outermost edges (k_lo <= lo, k_hi >= hi) clip to the span's ends (np.clip); clipped,
     # the ascending edges still ascend: only the graded breaks need sorting in.
@@ -345,6 +350,11 @@ def _grading_fractions(grade: int) -> np.ndarray:
     frac = 0.5 ** np.arange(1, grade + 1)
     frac.flags.writeable = False
     return frac
+
+
+def _span_bounds(sig_f: np.ndarray, sig_e: np.ndarray) -> tuple[float, float]:
+    """The lowest and the highest σ of a batch of spans from ``sig_f`` to ``sig_e``."""
+    return float(np.minimum(sig_f, sig_e).min()), float(np.maximum(sig_f, sig_e).max())
 
 
 def _piece_range(path: ComPath, lo: float, hi: float) -> tuple[int, int]:
@@ -444,17 +454,20 @@ def _powers(s: np.ndarray) -> np.ndarray:
 
 
 def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: int = 20,
-                    subdivide: int = 1, grade: int | None = None) -> PhaseCurves:
+                    subdivide: int = 1, grade: int | None = None,
+                    bounds: tuple[float, float] | None = None) -> PhaseCurves:
     """Exact phase curves between path parameters (σ = piece index + s) instead of x.
 
     The same curves as :func:`propagate_exact` for ``sigma_from`` = σ(foot x) and
     ``sigma_to`` = σ(``x_to``), without inverting X(s) when the σ are already known (the
-    transition σ, the σ of the feet of an earlier pass).
+    transition σ, the σ of the feet of an earlier pass). ``bounds``: the lowest and the
+    highest σ of the spans, when the caller has them.
     """
     foot = np.atleast_2d(np.asarray(foot, dtype=float))
     batch = (foot.shape[0],)
     v, sig_f, sig_e = (batched(a, batch) for a in (v_apex, sigma_from, sigma_to))
-    return _propagate_sigma(path, foot, v, sig_f, sig_e, panel(nodes), subdivide, grade)
+    return _propagate_sigma(path, foot, v, sig_f, sig_e, panel(nodes), subdivide, grade,
+                            bounds)
 
 
 def propagate_together(path: ComPath, parts, nodes: int = 20, subdivide: int = 1,
@@ -490,16 +503,18 @@ def propagate_joined(path: ComPath, parts, nodes: int = 20, subdivide: int = 1,
             n = len(foot)
             grades[i] = _grading(foot, v, pts[at:at + n], pts[at + n:at + 2 * n])
             at += 2 * n
-    spans = [_piece_range(path, float(np.minimum(r[2], r[3]).min()),
-                          float(np.maximum(r[2], r[3]).max())) for r in rows]
+    bounds = [_span_bounds(r[2], r[3]) for r in rows]
+    spans = [_piece_range(path, lo, hi) for lo, hi in bounds]
     panels = [((k_hi - k_lo) * subdivide + 2 * g) for (k_lo, k_hi), g in zip(spans, grades)]
     if len(rows) > 1 and len(set(grades)) == 1 and len(set(spans)) == 1 and \
             all(len(r[0]) * n >= 2 for r, n in zip(rows, panels)):
         joined = _propagate_sigma(path, *(np.concatenate(a) for a in zip(*rows)), pan,
-                                  subdivide, grades[0])
+                                  subdivide, grades[0], (min(lo for lo, _ in bounds),
+                                                         max(hi for _, hi in bounds)))
         ends = np.cumsum([0] + [len(r[0]) for r in rows])
         return joined, [joined.take(slice(a, b)) for a, b in zip(ends[:-1], ends[1:])]
-    return None, [_propagate_sigma(path, *r, pan, subdivide, g) for r, g in zip(rows, grades)]
+    return None, [_propagate_sigma(path, *r, pan, subdivide, g, b)
+                  for r, g, b in zip(rows, grades, bounds)]
 
 
 def batched(a, shape: tuple[int, ...]) -> np.ndarray:
@@ -514,10 +529,11 @@ def batched(a, shape: tuple[int, ...]) -> np.ndarray:
 
 
 def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide: int,
-                     grade: int | None = None) -> PhaseCurves:
+                     grade: int | None = None,
+                     bounds: tuple[float, float] | None = None) -> PhaseCurves:
     if grade is None:
         grade = grading_levels(path, foot, v, sig_f, sig_e)
-    start, end, piece, one = _panel_breaks(path, sig_f, sig_e, subdivide, grade)
+    start, end, piece, one = _panel_breaks(path, sig_f, sig_e, subdivide, grade, bounds)
     widths = end - start                                        # (B, P) signed
     sigma = start[..., None] + pan.unit * widths[..., None]   # (B, P, n)
     s = sigma - (piece[..., None] if one is None else one)     # (one: a number, not broadcast)

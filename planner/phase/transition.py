@@ -110,11 +110,13 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
         # Both curves must sit on the same nodes (they are compared node by node): one grading.
         # Both curves span the same σ interval, so they share their panels: one batch of both.
         feet, ends = np.concatenate([back, front]), np.concatenate([sig_front, sig_back])
+        bounds = float(sig.min()), float(sig.max())    # (of every span: its ends are sig's)
         if phase_options.get("grade") is None:     # the larger of the two curves' levels
-            phase_options = dict(phase_options, grade=pair_grading_levels(path, feet, v, sig))
+            phase_options = dict(phase_options,
+                                 grade=pair_grading_levels(path, feet, v, sig, bounds))
         distinct = distinct_curves(feet, v, ends)
         if distinct is None:
-            both = propagate_sigma(path, feet, v, sig, ends, **phase_options)
+            both = propagate_sigma(path, feet, v, sig, ends, bounds=bounds, **phase_options)
         else:     # each curve once (a batch over velocity levels holds each many times)
             first, inverse = distinct
             both = propagate_sigma(path, feet[first], v[first], sig[first], ends[first],
