@@ -421,10 +421,10 @@ def _piece_geometry(path: ComPath, piece: np.ndarray, s: np.ndarray):
         mine = node_piece[a:b]
         k_lo, k_hi = int(mine.min()), int(mine.max())
         if k_hi - k_lo < STACKED_PIECES:
-            every = rows[k_lo:k_hi + 1] @ block      # (pieces, 6, nodes): as each alone
+            stacked = rows[k_lo:k_hi + 1] @ block    # (pieces, 6, nodes): as each alone
             for k in range(1, k_hi - k_lo + 1):
-                np.copyto(every[0], every[k], where=mine == k_lo + k)
-            dest[...] = every[0]
+                np.copyto(stacked[0], stacked[k], where=mine == k_lo + k)
+            dest[...] = stacked[0]
         else:                                         # each piece's product of its own nodes
             for k in range(k_lo, k_hi + 1):
                 cols = np.flatnonzero(mine == k)
