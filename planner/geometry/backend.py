@@ -10,7 +10,14 @@ import casadi as ca
 import numpy as np
 
 
+#: The CasADi types a formula's values can have.
+SYMBOLIC = (ca.SX, ca.MX, ca.DM)
+
+
 def xp(*values):
     """The maths backend for ``values``: :mod:`casadi` if any is a CasADi ``SX``, ``MX`` or
-    ``DM``, else :mod:`numpy`."""
-    return ca if any(isinstance(v, (ca.SX, ca.MX, ca.DM)) for v in values) else np
+    ``DM``, else :mod:`numpy` (a plain loop: the numpy phase curves ask on every batch)."""
+    for v in values:
+        if isinstance(v, SYMBOLIC):
+            return ca
+    return np

@@ -46,8 +46,8 @@ def forcing(f, decay):
     (the grid search on the first, the foothold NLP on the second), so each backend keeps its
     own, side by side here.
     """
-    if (type(f) is np.ndarray and type(decay) is np.ndarray) or xp(f, decay) is np:
-        return f * G * decay        # (two arrays, the phase curves' case, need no look-up)
+    if xp(f, decay) is np:
+        return f * G * decay
     return decay * f * G
 
 
