@@ -28,6 +28,13 @@ DEFAULT_FOOT_MARGIN = 0.02
 #: Height a swing foot keeps above the terrain between two footholds of the same leg [m] when the
 #: spec does not set ``robot.swing_clearance`` (planner.results.swing).
 DEFAULT_SWING_CLEARANCE = 0.05
+#: Total mass of the robot [kg] when the spec does not set ``robot.mass``: used by the simulation
+#: (:mod:`planner.sim`) and wherever forces are reported in newtons.
+DEFAULT_MASS = 30.0
+#: Seconds with both feet down per step when the spec does not set ``gait.double_support``.
+DEFAULT_DOUBLE_SUPPORT = 0.0
+#: The load-share profiles sigma(x) over a double support (``gait.double_support_profile``).
+DOUBLE_SUPPORT_PROFILES = ("smoothstep", "linear")
 
 @dataclass(frozen=True)
 class Robot:
@@ -50,6 +57,12 @@ class Robot:
     swing_clearance
         Height [m] a swing foot keeps above the terrain between the footholds it leaves and
         lands on, >= 0; default :data:`DEFAULT_SWING_CLEARANCE` (:mod:`planner.results.swing`).
+    mass
+        Total mass [kg], > 0; default :data:`DEFAULT_MASS`. The plan is per unit mass; the
+        simulation and the force columns in newtons use it.
+    foot_radius
+        Radius of a round foot [m], >= 0 (default 0: a point foot). Footholds keep this far from
+        terrain vertices where the slope changes by more than 10 degrees.
     """
 
     com_offset: tuple[float, float]
@@ -58,6 +71,8 @@ class Robot:
     friction: float | None = DEFAULT_FRICTION
     foot_margin: float = DEFAULT_FOOT_MARGIN
     swing_clearance: float = DEFAULT_SWING_CLEARANCE
+    mass: float = DEFAULT_MASS
+    foot_radius: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -139,6 +154,12 @@ class Gait:
     start_velocity, end_velocity
         With a velocity range: the apex velocity over F0 and over the last foothold [m/s],
         inside the range; None leaves them to the planner.
+    double_support
+        Seconds with both feet down in every step [s], >= 0; 0 is the paper's instant switch
+        of support at the transition (docs/math.md, double support).
+    double_support_profile
+        The load share of the front foot over a double support, rising from 0 to 1:
+        ``"smoothstep"`` (3u^2 - 2u^3, the default) or ``"linear"``.
     """
 
     apex_velocity: float | tuple[float, float]
@@ -152,6 +173,8 @@ class Gait:
     transition_window: tuple[float, float] | str | None = "auto"
     start_velocity: float | None = None
     end_velocity: float | None = None
+    double_support: float = DEFAULT_DOUBLE_SUPPORT
+    double_support_profile: str = "smoothstep"
 
     @property
     def velocity_range(self) -> tuple[float, float] | None:
@@ -305,7 +328,8 @@ class Problem:
                                    "step_length": list(r.step_length),
                                    "leg_length": r.leg_length}),
                       "friction": r.friction, "foot_margin": r.foot_margin,
-                      "swing_clearance": r.swing_clearance},
+                      "swing_clearance": r.swing_clearance, "mass": r.mass,
+                      "foot_radius": r.foot_radius},
             "com_path": {"start": waypoint(c.start),
                          "waypoints": [waypoint(w) for w in c.waypoints],
                          "z_samples": c.z_samples, "max_d2z": c.max_d2z},
@@ -320,7 +344,9 @@ class Problem:
                 "max_velocity_change": g.max_velocity_change,
                 "transition_window": (list(g.transition_window)
                                       if isinstance(g.transition_window, tuple)
-                                      else g.transition_window)},
+                                      else g.transition_window),
+                "double_support": g.double_support,
+                "double_support_profile": g.double_support_profile},
             "solver": {k: getattr(s, k) for k in s.__dataclass_fields__},
         }
 

@@ -19,7 +19,8 @@ from .bounds import (FOOT_SEARCHES, MAX_GRID_CANDIDATES, MAX_IPOPT_ITER, MAX_MAG
                      MAX_VELOCITY_LEVELS, MAX_Z_SAMPLES, PATH_SEARCHES, PHASES, PLANNER_NAMES,
                      TIE_BREAKS, TRANSITIONS)
 from .model import (DEFAULT_FOOT_MARGIN, DEFAULT_FRICTION, DEFAULT_MAX_VELOCITY_CHANGE,
-                    DEFAULT_SWING_CLEARANCE, FOOT_SOLVERS, ComPathSpec, Gait, Robot, SolverOptions, Waypoint)
+                    DEFAULT_SWING_CLEARANCE, FOOT_SOLVERS, DEFAULT_MASS, DEFAULT_DOUBLE_SUPPORT,
+                    DOUBLE_SUPPORT_PROFILES, ComPathSpec, Gait, Robot, SolverOptions, Waypoint)
 from .yaml_io import one_line
 
 # Tolerance [m] when testing a waypoint height against the corridor.
@@ -232,7 +233,8 @@ def check_generator_size(c: Checker, name: str, kwargs: dict[str, Any]) -> None:
 
 def parse_robot(c: Checker, raw: Any) -> Robot:
     sec = c.mapping(raw, "robot", ("com_offset", "step_length"),
-                    ("leg_length", "friction", "foot_margin", "swing_clearance"))
+                    ("leg_length", "friction", "foot_margin", "swing_clearance", "mass",
+                     "foot_radius"))
     c_min, c_max = c.pair(sec["com_offset"], "robot.com_offset", "[c_min, c_max]")
     if not c_min > 0:
         raise c.error("robot.com_offset", f"c_min ({c_min:g}) must be > 0 m; the corridor "
@@ -252,7 +254,9 @@ def parse_robot(c: Checker, raw: Any) -> Robot:
                  c.number(sec.get("foot_margin", DEFAULT_FOOT_MARGIN), "robot.foot_margin", ge=0,
                           unit="m"),
                  c.number(sec.get("swing_clearance", DEFAULT_SWING_CLEARANCE),
-                          "robot.swing_clearance", ge=0, unit="m"))
+                          "robot.swing_clearance", ge=0, unit="m"),
+                 c.number(sec.get("mass", DEFAULT_MASS), "robot.mass", gt=0, unit="kg"),
+                 c.number(sec.get("foot_radius", 0.0), "robot.foot_radius", ge=0, unit="m"))
 
 
 def parse_waypoint(c: Checker, raw: Any, where: str, z_required: bool) -> Waypoint:
@@ -307,7 +311,7 @@ def parse_gait(c: Checker, raw: Any) -> Gait:
     sec = c.mapping(raw, "gait", ("apex_velocity", "first_foot", "goal_x"),
                     ("apex_velocities", "progress_weight", "max_steps", "step_weight",
                      "max_velocity_change", "transition_window", "start_velocity",
-                     "end_velocity"))
+                     "end_velocity", "double_support", "double_support_profile"))
     velocity = parse_apex_velocity(c, sec["apex_velocity"])
     ranged = isinstance(velocity, tuple)
     ends = {}
@@ -341,7 +345,11 @@ def parse_gait(c: Checker, raw: Any) -> Gait:
                 c.optional_number(sec.get("max_velocity_change", DEFAULT_MAX_VELOCITY_CHANGE),
                                   "gait.max_velocity_change", gt=0, unit="m/s"),
                 parse_transition_window(c, sec.get("transition_window", "auto")),
-                ends["start_velocity"], ends["end_velocity"])
+                ends["start_velocity"], ends["end_velocity"],
+                c.number(sec.get("double_support", DEFAULT_DOUBLE_SUPPORT), "gait.double_support",
+                         ge=0, unit="s"),
+                c.choice(sec.get("double_support_profile", "smoothstep"),
+                         "gait.double_support_profile", DOUBLE_SUPPORT_PROFILES))
 
 
 def parse_solver(c: Checker, raw: Any) -> SolverOptions:

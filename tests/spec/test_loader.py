@@ -116,7 +116,7 @@ def _gen(**params):
 MISTAKES = [
     ("missing-top-key", spec_with("gait", DELETE), "gait: missing"),
     ("unknown-top-key", spec_with("colour", "red"), "colour: unknown key"),
-    ("unknown-robot-key", spec_with("robot.mass", 30), "robot.mass: unknown key"),
+    ("unknown-robot-key", spec_with("robot.weight", 30), "robot.weight: unknown key"),
     ("unknown-gait-key", spec_with("gait.speed", 1.0), "gait.speed"),
     ("unknown-solver-key", spec_with("solver.method", "x"), "solver.method"),
     ("unknown-waypoint-key", spec_with("com_path.waypoints[0].y", 1.0),
@@ -260,3 +260,20 @@ def test_foot_solver_default_choices_and_message():
     message = str(info.value)
     assert "\n" not in message and "solver.foot_solver" in message
     assert "unknown value 'bfgs'; choose one of: newton, ipopt" in message
+
+
+
+def test_third_wave_keys_load_with_defaults_and_are_checked():
+    plain = load_problem(BASE)
+    assert plain.robot.mass == 30.0 and plain.robot.foot_radius == 0.0
+    assert plain.gait.double_support == 0.0
+    assert plain.gait.double_support_profile == "smoothstep"
+    set_ = load_problem(spec_with("gait.double_support_profile", "linear",
+                                  spec_with("robot.mass", 42.5)))
+    assert set_.robot.mass == 42.5 and set_.gait.double_support_profile == "linear"
+    for key, value, words in (("robot.mass", 0, "robot.mass"),
+                              ("robot.foot_radius", -0.01, "robot.foot_radius"),
+                              ("gait.double_support", -0.1, "gait.double_support"),
+                              ("gait.double_support_profile", "cubic", "smoothstep")):
+        with pytest.raises(SpecError, match=words):
+            load_problem(spec_with(key, value))
