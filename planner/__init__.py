@@ -68,7 +68,7 @@ _LAZY = {
     "Planner": ".planners",
     "register_planner": ".planners",
     "solve": ".planners",
-    "verify_plan": ".results.certificate",
+    "verify_plan": ".certify.certificate",
 }
 
 __version__ = "0.1.0"

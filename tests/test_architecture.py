@@ -13,10 +13,12 @@ PACKAGE = Path(__file__).resolve().parents[1] / "planner"
 
 #: The floors, lowest first: a module may import its own floor and those below.
 LAYERS = ["errors", "caching", "arrays", "geometry", "spec", "model", "phase", "compath", "step",
-          "results", "planners", "viz", "sweep", "bench", "cli"]
-#: The one upward import allowed, inside a function: a result's one-line ``.plot()`` delegating
-#: to the figures (matplotlib loads on first use; planning never needs it).
-UPWARD_OK = {("planner.results.plan", "planner.viz.plots")}
+          "results", "certify", "planners", "viz", "sweep", "bench", "cli"]
+#: The upward imports allowed, inside a function: a result's one-line ``.plot()`` delegating
+#: to the figures (matplotlib loads on first use; planning never needs it), and ``.verify()``
+#: to the certificate, which judges plans from above.
+UPWARD_OK = {("planner.results.plan", "planner.viz.plots"),
+             ("planner.results.plan", "planner.certify.certificate")}
 #: What may be imported inside a function (heavy or optional, loaded on first use).
 LAZY_OK = {"matplotlib", "matplotlib.pyplot", "cvxpy", "casadi", "scipy", "scipy.integrate",
            "scipy.optimize", "jsonschema", "dask", "distributed", "pyarrow", "pyarrow.parquet",

@@ -14,7 +14,7 @@ import stat
 import sys
 from pathlib import Path
 
-from ..results.certificate import failure_lines, verify_document
+from ..certify.certificate import failure_lines, verify_document
 from ..results.plan import Plan
 from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, add_quiet_argument, say
 

@@ -14,7 +14,6 @@ import numpy as np
 
 from ..geometry.path import ComPath
 from ..step.contact import ContactMeasures
-from .certificate import verify_plan
 from .io import write_atomic
 from .records import PathReport, StepRecord
 from .report import plan_summary
@@ -159,10 +158,12 @@ class Plan:
             return cls.from_dict(json.load(fh))
 
     def verify(self) -> "Plan":
-        """This plan with its certificate (:func:`planner.results.certificate.verify_plan`) attached.
+        """This plan with its certificate (:func:`planner.certify.certificate.verify_plan`) attached.
 
         A loaded plan is certified as its document (``source``) says, an in-memory one as
         :meth:`to_dict` says."""
+        # the certificate judges plans: it sits above them and loads on first use
+        from ..certify.certificate import verify_plan
         return replace(self, verification=verify_plan(self))
 
     def summary(self) -> str:

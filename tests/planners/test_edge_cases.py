@@ -221,10 +221,10 @@ def test_examples_dir_is_untouched_by_refused_spec(tmp_path):
 
 def test_cli_never_passes_an_uncertified_plan(tmp_path, capsys, monkeypatch):
     """If a plan ever failed its certificate, the CLI marks it infeasible and exits 3."""
-    import planner.results.certificate
+    import planner.certify.certificate
     import planner.results.plan
 
-    real = planner.results.certificate.verify_plan
+    real = planner.certify.certificate.verify_plan
 
     def failing(plan, *args, **kwargs):
         report = real(plan, *args, **kwargs)
@@ -233,7 +233,7 @@ def test_cli_never_passes_an_uncertified_plan(tmp_path, capsys, monkeypatch):
         return report
 
     # Plan.verify calls the name bound in planner.results.plan; patch it there as well.
-    monkeypatch.setattr(planner.results.certificate, "verify_plan", failing)
+    monkeypatch.setattr(planner.certify.certificate, "verify_plan", failing)
     monkeypatch.setattr(planner.results.plan, "verify_plan", failing)
     path = tmp_path / "spec.yaml"
     path.write_text(yaml.safe_dump(BASE))

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import planner
-from planner.results.certificate import failure_lines
+from planner.certify.certificate import failure_lines
 from planner.spec.model import DEFAULT_MAX_VELOCITY_CHANGE, DEFAULT_TRANSITION_WINDOW
 from planner.spec.shipped import resolve_spec
 

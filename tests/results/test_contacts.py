@@ -11,7 +11,7 @@ import jsonschema
 import pytest
 
 import planner
-from planner.results.certificate import failure_lines
+from planner.certify.certificate import failure_lines
 from planner.results.serialize import SCHEMA_VERSION
 
 SCHEMA = json.loads((Path(__file__).resolve().parents[2] / "planner" /

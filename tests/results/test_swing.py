@@ -13,7 +13,7 @@ import pytest
 import planner
 from planner.geometry.terrain import Terrain
 from planner.model.reasons import Reason
-from planner.results.certificate import failure_lines, verify_plan
+from planner.certify.certificate import failure_lines, verify_plan
 from planner.results.swing import (LIFT_FRACTION, Swing, carry_clearance, needed_lift,
                                    swing_failures)
 from planner.spec.loader import load_problem

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from planner.model.dynamics import G
-from planner.results.certificate_integration import Trajectory as Integration
+from planner.certify.integration import Trajectory as Integration
 from planner.results.trajectory import COLUMNS, Phase, sample_times
 
 #: The accuracy asked of the trajectory [m, m/s]; measured about 4e-9 on the shipped plans.

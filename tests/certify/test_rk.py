@@ -1,4 +1,4 @@
-"""The certificate's integrator (planner.results.rk): its tableau against the order conditions,
+"""The certificate's integrator (planner.certify.rk): its tableau against the order conditions,
 and the integration, dense output, events and evaluation cap against closed forms (and against
 scipy's DOP853 as an independent reference)."""
 
@@ -10,8 +10,8 @@ from functools import lru_cache
 import numpy as np
 import pytest
 
-from planner.results import rk
-from planner.results.rk import Event, TooManyEvaluations, integrate
+from planner.certify import rk
+from planner.certify.rk import Event, TooManyEvaluations, integrate
 
 
 # -- the tableau -------------------------------------------------------------------------------

@@ -15,7 +15,7 @@ from planner.model.dynamics import G
 from planner.geometry.hermite import HermiteSegment
 from planner.geometry.path import ComPath
 from planner.results.plan import Plan
-from planner.results.certificate import (DYNAMICS_RESIDUAL_TOL, TIME_TOL, VELOCITY_TOL,
+from planner.certify.certificate import (DYNAMICS_RESIDUAL_TOL, TIME_TOL, VELOCITY_TOL,
                                          corridor_margin, verify_plan)
 from planner.spec.shipped import PROBLEMS_DIR
 

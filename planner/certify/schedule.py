@@ -25,9 +25,9 @@ import numpy as np
 
 from ..model.reasons import Reason
 from .brackets import illinois
-from .certificate_checks import Worst, check, rounding
-from .swing import plan_swings
-from .trajectory import Contact
+from .checks import Worst, check, rounding
+from ..results.swing import plan_swings
+from ..results.trajectory import Contact
 
 #: Mismatch allowed between a contact's time and the steps' times summed [s], relative to the
 #: plan's duration (the serializer writes the same sums), or its x, z and the foothold's [m]
@@ -134,7 +134,7 @@ def _crossing_times(stack, xs: np.ndarray, lo: np.ndarray, hi: np.ndarray, flo: 
     """The instants [s] just before and just after each entry of ``stack`` (:func:`_stack`)
     passes over ``xs``: the ends of its bracket ``x(lo) < xs <= x(hi)`` on the foot's x
     (nondecreasing in time; ``flo``, ``fhi`` = x - xs there), closed to a few ulps of time
-    (:func:`planner.results.brackets.illinois`, all of them at once; on the vertex exactly,
+    (:func:`planner.certify.brackets.illinois`, all of them at once; on the vertex exactly,
     both are that instant)."""
     return illinois(lambda t: stack.position(t)[0] - xs, lo, hi, flo, fhi)
 

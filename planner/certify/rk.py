@@ -24,7 +24,7 @@ built from the step's stages and three more (``c = 0.1, 0.2, 7/9``): ``y`` and `
 ends, of order 7 in between, and so continuous (with its derivative) from step to step. A
 terminal event ``g(t, y)`` that changes sign across an accepted step in its direction is located
 on that polynomial (regula falsi on the bracket with the Illinois rule, to a few ulps of ``t``:
-:func:`planner.results.brackets.illinois`); the integration then ends there, the step's knot
+:func:`planner.certify.brackets.illinois`); the integration then ends there, the step's knot
 moved back to the event.
 
 The stages are computed in plain Python floats, component by component: the integrator is
@@ -438,7 +438,7 @@ def _locate(fun, r: list[list[float]], t: float, h: float, t_new: float, g0: flo
     """The time in ``[t, t_new]`` where ``fun(tau, y(tau))`` (``y`` the step's dense output)
     crosses zero, given its values ``g0``, ``g1`` at the ends, of opposite sign (or one zero):
     the end on the crossing's far side (where ``fun`` has the sign of ``g1``, or is zero) of the
-    bracket closed to a few ulps of ``t`` (:func:`planner.results.brackets.illinois`)."""
+    bracket closed to a few ulps of ``t`` (:func:`planner.certify.brackets.illinois`)."""
     def value(tau: float) -> float:
         return float(fun(tau, _nested_point(r, (tau - t) / h)))
 

@@ -13,9 +13,9 @@ import pytest
 from planner.geometry.hermite import HermiteSegment
 from planner.geometry.path import ComPath
 from planner.geometry.terrain import Terrain
-from planner.results import certificate, certificate_contact, certificate_schedule
-from planner.results.certificate_integration import _BEYOND, PieceGraph
-from planner.results.rk import evaluate_many, integrate
+from planner.certify import certificate, contact as certificate_contact, schedule as certificate_schedule
+from planner.certify.integration import _BEYOND, PieceGraph
+from planner.certify.rk import evaluate_many, integrate
 from planner.results.swing import Swing
 
 
@@ -165,7 +165,7 @@ def test_the_vectorised_contact_measure_equals_the_loop():
 
 # -- the document's type checks ------------------------------------------------------------------
 def test_the_quick_type_check_of_a_list_only_passes_plain_numbers():
-    from planner.results.certificate_document import _plainly_of_kind
+    from planner.certify.document import _plainly_of_kind
     assert _plainly_of_kind([0.5, 1.0, -2.0], float, False)
     assert _plainly_of_kind([1, 2, 3], int, False)
     assert _plainly_of_kind([0.5, None], float, True)
@@ -175,6 +175,6 @@ def test_the_quick_type_check_of_a_list_only_passes_plain_numbers():
 
 # -- no scipy ----------------------------------------------------------------------------------
 def test_the_certificate_does_not_import_scipy():
-    code = ("import sys, planner.results.certificate, planner.results.rk; "
+    code = ("import sys, planner.certify.certificate, planner.certify.rk; "
             "sys.exit(any(m == 'scipy' or m.startswith('scipy.') for m in sys.modules))")
     assert subprocess.run([sys.executable, "-c", code]).returncode == 0

@@ -1,5 +1,5 @@
 """The certificate's time integration (docs/math.md section 8): the point-mass dynamics under each
-foot in turn, by the certificate's own DOP853 (:mod:`planner.results.rk`), in coordinates local
+foot in turn, by the certificate's own DOP853 (:mod:`planner.certify.rk`), in coordinates local
 to the stance foot.
 
 Independent of the phase-space code: its own graph ``g, g', g''`` of each Hermite piece (a

@@ -11,7 +11,7 @@ from dataclasses import replace
 import pytest
 
 import planner
-from planner.results.certificate import failure_lines
+from planner.certify.certificate import failure_lines
 from planner.results.plan import Plan
 from planner.results.uncertified import certified_or_infeasible as uncertified
 

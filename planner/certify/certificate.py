@@ -3,7 +3,7 @@ every number of plan.json read and compared (docs/math.md section 8).
 
 The check is independent of the phase-space code that produced the plan. From the apex over F0
 with the planned apex velocity, the state ``(x, xd)`` is integrated in time (DOP853, the
-certificate's own: :mod:`planner.results.rk`, :mod:`planner.results.certificate_integration`)
+certificate's own: :mod:`planner.certify.rk`, :mod:`planner.certify.integration`)
 under each foot in turn, with the CoM on the path ``z = g(x)``:
 
 .. math:: \\ddot x = \\frac{(x - p_x)(g''(x)\\,\\dot x^2 + G)}{g(x) - p_z - (x - p_x)\\,g'(x)}
@@ -12,9 +12,9 @@ switching support where the plan says (an event at each planned transition x), o
 step to the apex over the last foothold. The integrated trajectory is then compared with the plan
 (transition states, apex velocities, times) and with eq. (5) itself, the vertical acceleration
 being differentiated numerically from ``z = g(x(t))``; the strain energy of every step is
-recomputed from it (:mod:`planner.results.certificate_energy`); the limits (corridor,
+recomputed from it (:mod:`planner.certify.energy`); the limits (corridor,
 footholds, step window, contact force, leg length) are measured on dense samples. What is
-checked is the plan's document, field by field (:mod:`planner.results.certificate_document`):
+checked is the plan's document, field by field (:mod:`planner.certify.document`):
 the spec it carries is the problem being certified, and a missing field is a failure.
 
 The result is a JSON-ready mapping ``{"ok": bool, "checks": {name: {...}}, ...}``; each check has
@@ -37,18 +37,18 @@ from ..geometry.terrain import Terrain
 from ..model.dynamics import G
 from ..model.limits import Candidates, Stance
 from ..spec.loader import load_problem
-from .certificate_checks import Worst, check, failure_lines, num, rounding, worst
-from .certificate_contact import JOINT_TOL, contact_checks
-from .certificate_document import (
+from .checks import Worst, check, failure_lines, num, rounding, worst
+from .contact import JOINT_TOL, contact_checks
+from .document import (
     copy_checks,
     read_document,
     record_checks,
     shape_checks,
     spec_checks,
 )
-from .certificate_energy import step_energies
-from .certificate_integration import Trajectory
-from .certificate_schedule import schedule_checks, swing_checks
+from .energy import step_energies
+from .integration import Trajectory
+from .schedule import schedule_checks, swing_checks
 
 __all__ = ["corridor_margin", "failure_lines", "verify_document", "verify_plan"]
 
@@ -165,7 +165,7 @@ def foot_margin_check(fh: np.ndarray, terrain, robot, x_range, steps, scale: flo
 def _path_points(path, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(sample index, point) of every place the path is read for samples at ``x`` [m]: each
     sample once at its own x, and a sample on a path joint (up to
-    :data:`~planner.results.certificate_contact.JOINT_TOL`: an integration leg ends there, at an
+    :data:`~planner.certify.contact.JOINT_TOL`: an integration leg ends there, at an
     event) twice, a rounding after the joint and a rounding before it. g'' jumps there, and a
     stance that passes the joint meets both one-sided limits of the force."""
     index = np.arange(x.size)

@@ -1,4 +1,4 @@
-"""The certificate's bracket solver (planner.results.brackets): the safeguarded Illinois method
+"""The certificate's bracket solver (planner.certify.brackets): the safeguarded Illinois method
 against closed-form roots, on brackets of either sign, with a zero at an end, on many brackets
 at once (the same numbers as one at a time) and under its iteration cap."""
 
@@ -9,7 +9,7 @@ import math
 import numpy as np
 import pytest
 
-from planner.results.brackets import MAX_ITERATIONS, illinois
+from planner.certify.brackets import MAX_ITERATIONS, illinois
 
 EPS = np.finfo(float).eps
 

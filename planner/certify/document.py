@@ -19,7 +19,7 @@ import numpy as np
 from ..compath.planning import d2z_bound
 from ..geometry.hermite import HermiteSegment
 from ..geometry.path import ComPath
-from .certificate_checks import Worst, check, rounding
+from .checks import Worst, check, rounding
 
 #: Relative mismatch allowed between a number and its copy elsewhere in plan.json (the planner
 #: writes the same float twice: only rounding of a sum may differ) [-].

@@ -16,8 +16,8 @@ import pytest
 import planner
 from planner.errors import SpecError
 from planner.geometry.terrain import Terrain
-from planner.results.certificate import failure_lines, foot_margin_check, verify_document
-from planner.results.certificate_document import read_document, shape_checks
+from planner.certify.certificate import failure_lines, foot_margin_check, verify_document
+from planner.certify.document import read_document, shape_checks
 from planner.spec.shipped import resolve_spec
 from planner.step.select import tie_tolerance
 
@@ -229,7 +229,7 @@ def test_verify_does_not_apply_the_solve_budget(flat):
 
 def test_integration_has_a_bounded_cost(flat, monkeypatch):
     """A leg that needs more evaluations than the cap fails ``integration`` naming its step."""
-    from planner.results import certificate_integration
+    from planner.certify import integration as certificate_integration
     monkeypatch.setattr(certificate_integration, "MAX_LEG_EVALUATIONS", 20)
     bad = failed(certify(flat))
     assert bad["integration"]["field"] == "steps[0]"

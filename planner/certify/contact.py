@@ -15,7 +15,7 @@ import math
 import numpy as np
 
 from ..model.dynamics import G
-from .certificate_checks import Worst, check
+from .checks import Worst, check
 
 #: Relative mismatch allowed between a recorded friction ratio or normal force (the planner's,
 #: at its nodes) and the certificate's (on the integrated samples, between the nodes too) [-].
