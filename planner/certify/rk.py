@@ -32,7 +32,7 @@ meant for small systems (the certificate's has two components).
 
 The coefficients below are the method's published ones (the ``c``, ``a`` and ``b`` of the pair,
 the error estimators' ``b - bhat`` and ``bhh``, the dense output's), written as a tableau;
-``tests/results/test_rk.py`` checks them against the order conditions of every rooted tree
+``tests/certify/test_rk.py`` checks them against the order conditions of every rooted tree
 up to order 8 (dense output: 7 at every ``theta``).
 """
 

@@ -222,7 +222,6 @@ def test_examples_dir_is_untouched_by_refused_spec(tmp_path):
 def test_cli_never_passes_an_uncertified_plan(tmp_path, capsys, monkeypatch):
     """If a plan ever failed its certificate, the CLI marks it infeasible and exits 3."""
     import planner.certify.certificate
-    import planner.results.plan
 
     real = planner.certify.certificate.verify_plan
 
@@ -232,9 +231,8 @@ def test_cli_never_passes_an_uncertified_plan(tmp_path, capsys, monkeypatch):
         report["checks"]["dynamics_residual"]["ok"] = False
         return report
 
-    # Plan.verify calls the name bound in planner.results.plan; patch it there as well.
+    # Plan.verify looks the name up in planner.certify.certificate at each call.
     monkeypatch.setattr(planner.certify.certificate, "verify_plan", failing)
-    monkeypatch.setattr(planner.results.plan, "verify_plan", failing)
     path = tmp_path / "spec.yaml"
     path.write_text(yaml.safe_dump(BASE))
     status = main(["solve", str(path), "--out", str(tmp_path / "out"), "--quiet",
