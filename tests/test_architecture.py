@@ -1,6 +1,7 @@
 """The package's layering, checked from its source: each folder imports only the folders below
-it, no import cycles, no library module imports the command line, and function-local imports
-are kept for heavy, optional dependencies (each says why in a comment)."""
+it, no import cycles (function-local imports included), no library module imports the command
+line, and function-local imports are kept for heavy, optional dependencies (each says why in a
+comment)."""
 
 from __future__ import annotations
 
@@ -121,3 +122,70 @@ def test_no_import_cycles():
     for node in graph:
         if node not in state:
             visit(node, [node])
+
+
+def _import_graph(local: bool) -> dict[str, set[str]]:
+    """Every planner module -> the planner modules it imports (a name imported from a package
+    counts as its ``__init__``); with ``local``, imports inside functions count too."""
+    names = {m[1] for m in MODULES} | {"planner"}
+    graph: dict[str, set[str]] = {}
+    for path, name, is_package in MODULES:
+        deps = set()
+        for target, _line, inside in _imports(path, name, is_package):
+            if inside and not local:
+                continue
+            while target and target not in names:
+                target = target.rpartition(".")[0]
+            if target and target != name:
+                deps.add(target)
+        graph[name] = deps
+    return graph
+
+
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of ``graph`` with more than one module (Tarjan's),
+    each sorted; a module importing itself counts as well."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    out: list[list[str]] = []
+
+    def connect(node: str) -> None:
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for dep in sorted(graph.get(node, ())):
+            if dep not in index:
+                connect(dep)
+                low[node] = min(low[node], low[dep])
+            elif dep in on_stack:
+                low[node] = min(low[node], index[dep])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                top = stack.pop()
+                on_stack.discard(top)
+                component.append(top)
+                if top == node:
+                    break
+            if len(component) > 1 or node in graph.get(node, ()):
+                out.append(sorted(component))
+
+    for node in sorted(graph):
+        if node not in index:
+            connect(node)
+    return out
+
+
+def test_the_cycle_finder_finds_cycles():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}, "e": {"e"}, "f": set()}
+    assert sorted(_cycles(graph)) == [["a", "b", "c"], ["e"]]
+    assert _cycles({"a": {"b"}, "b": set(), "c": {"a", "b"}}) == []
+
+
+def test_no_import_cycles_function_local_imports_included():
+    """A function-local import hides a circle from the interpreter, not from the design: the
+    graph of every import, wherever it stands, has no cycle."""
+    cycles = _cycles(_import_graph(local=True))
+    assert not cycles, "import cycles: " + "; ".join(" <-> ".join(c) for c in cycles)

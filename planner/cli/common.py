@@ -1,5 +1,10 @@
 """What the sub-commands share: exit statuses, the spec argument, the output folder, and
-planning with progress lines that keeps the partial plan of an infeasible problem."""
+planning with progress lines that keeps the partial plan of an infeasible problem.
+
+Importing it is light (the standard library and :mod:`planner.errors`): ``planner --help``
+and a command's ``--help`` import it. The spec readers (PyYAML) and the planners (numpy,
+scipy, CasADi) are imported by the functions that use them, on first use.
+"""
 
 from __future__ import annotations
 
@@ -10,17 +15,28 @@ import sys
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import InfeasibleError, SpecError
-from ..planners import solve
-from ..spec.loader import load_problem
-from ..spec.model import Problem
-from ..spec.overrides import OVERRIDE_HELP, apply_overrides
-from ..spec.shipped import resolve_spec
-from ..spec.yaml_io import printable, read_yaml
-from .entry import raise_if_signalled
+from .signals import raise_if_signalled
+
+if TYPE_CHECKING:
+    from ..spec.model import Problem
 
 EXIT_OK, EXIT_INTERNAL, EXIT_SPEC, EXIT_INFEASIBLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+def printable(text) -> str:
+    """``str(text)`` with non-printable characters escaped
+    (:func:`planner.spec.yaml_io.printable`)."""
+    from ..spec.yaml_io import printable as escaped     # PyYAML: loaded with the first line
+    return escaped(text)
+
+
+def solve(problem: Problem, progress=None, **options):
+    """:func:`planner.solve` (the planners load with the first plan)."""
+    from ..planners import solve as plan     # numpy, scipy, CasADi: loaded to plan
+    return plan(problem, progress=progress, **options)
 
 
 # -- arguments ------------------------------------------------------------------------------------
@@ -41,6 +57,7 @@ def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
 def add_set_argument(parser: argparse.ArgumentParser) -> None:
     """``--set KEY=VALUE`` (repeatable, into ``args.overrides``): spec overrides applied to the
     spec's mapping before validation (:mod:`planner.spec.overrides`)."""
+    from ..spec.overrides import OVERRIDE_HELP     # PyYAML: loaded by the commands that plan
     parser.add_argument("--set", action="append", default=[], dest="overrides",
                         metavar="KEY=VALUE",
                         help=f"override a spec value (repeatable; later ones win): {OVERRIDE_HELP}")
@@ -56,6 +73,10 @@ def load_spec(spec: str, overrides: Sequence[str] = ()) -> tuple[Problem, Path]:
     problem keeps the file's stem as its default name. A validation error about an overridden
     key says which ``--set`` gave it.
     """
+    from ..spec.loader import load_problem        # the spec readers (PyYAML, numpy):
+    from ..spec.overrides import apply_overrides  # loaded with the first spec
+    from ..spec.shipped import resolve_spec       # (idem)
+    from ..spec.yaml_io import read_yaml          # (idem)
     path = resolve_spec(spec)
     if not overrides:
         return load_problem(path), path
@@ -137,7 +158,7 @@ def say(message: str, quiet: bool = False) -> None:
 def progress_printer(quiet: bool):
     """The ``progress(i, step)`` callback of :func:`planner.solve`: one line per step (none
     when ``quiet``); it also raises again a Ctrl-C or SIGTERM that a solver swallowed
-    (:func:`planner.cli.entry.raise_if_signalled`), so that planning stops at the next step."""
+    (:func:`planner.cli.signals.raise_if_signalled`), so that planning stops at the next step."""
     started = time.perf_counter()
 
     def show(i, step):

@@ -27,11 +27,11 @@ from dataclasses import dataclass, field
 
 from ..geometry.ogh import Curve
 from ..geometry.path import ComPath
-from ..model.dynamics import G
+# the bound of com_path.max_d2z is the model's; kept importable from here as well
+from ..model.dynamics import AUTO_D2Z_FRACTION, d2z_bound  # noqa: F401
 from .chain import build_chain, curves_at
 from .corridor import CORRIDOR_TOL, corridor_margin, min_dx_ds
 from .family import Family, family_optimum
-from .nlp import solve_path_nlp
 
 
 @dataclass(frozen=True, eq=False)
@@ -95,23 +95,6 @@ class PathPlan:
                 "corridor_margin_x": where, "min_dx_ds": dx}
 
 
-#: ``com_path.max_d2z: auto`` bounds ``|d2z/dx2|`` by this fraction of ``G / v_max^2``
-#: (``v_max`` the gait's largest apex velocity), docs/math.md section 2: at apex speed the
-#: path's bending then moves the vertical acceleration by at most half of gravity.
-AUTO_D2Z_FRACTION = 0.5
-
-
-def d2z_bound(max_d2z, gait=None) -> float | None:
-    """The bound on ``|d2z/dx2|`` [1/m] a ``com_path.max_d2z`` value asks for: the number,
-    None (no bound), or for ``"auto"`` :data:`AUTO_D2Z_FRACTION` ``* G / v_max^2`` of ``gait``."""
-    if max_d2z != "auto":
-        return None if max_d2z is None else float(max_d2z)
-    if gait is None:
-        raise ValueError("com_path.max_d2z is 'auto', which follows from the gait's apex "
-                         "velocity: pass gait=problem.gait, or set max_d2z to a number or None")
-    return AUTO_D2Z_FRACTION * G / float(gait.max_apex_velocity) ** 2
-
-
 def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_per_piece: int = 16,
                   z_samples: int | None = None, max_iter: int = 200, *,
                   gait=None) -> PathPlan:
@@ -165,8 +148,9 @@ def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_pe
     if method == "nlp" and chain.free and level:
         status = "Not_Run: the family optimum is level and straight, the shortest possible path"
     elif method == "nlp" and chain.free:
+        from .nlp import solve_path_nlp     # CasADi: loaded with the path NLP
         out = solve_path_nlp(chain, terrain, c_min, c_max, z_fam, samples_per_piece, max_iter,
-                   max_d2z=max_d2z)
+                             max_d2z=max_d2z)
         z_nlp, status, len_nlp = out.z, out.status, out.length
         nlp_info = {"solves": out.solves, "iterations": out.iterations,
                     "build_seconds": out.build_seconds, "solve_seconds": out.solve_seconds}

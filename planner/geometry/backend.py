@@ -2,22 +2,26 @@
 
 Most shared formulas are plain arithmetic and need no switch; the few that call a function
 (``sin``, ``sqrt``) or must order their operations per backend ask :func:`xp`.
+
+CasADi is not imported here: a value can be a CasADi symbol only once something imported
+CasADi, so until then every value is numeric (``planner verify`` and ``planner problems`` run
+without it).
 """
 
 from __future__ import annotations
 
-import casadi as ca
+import sys
+
 import numpy as np
-
-
-#: The CasADi types a formula's values can have.
-SYMBOLIC = (ca.SX, ca.MX, ca.DM)
 
 
 def xp(*values):
     """The maths backend for ``values``: :mod:`casadi` if any is a CasADi ``SX``, ``MX`` or
     ``DM``, else :mod:`numpy` (a plain loop: the numpy phase curves ask on every batch)."""
-    for v in values:
-        if isinstance(v, SYMBOLIC):
-            return ca
+    ca = sys.modules.get("casadi")
+    if ca is not None:
+        symbolic = (ca.SX, ca.MX, ca.DM)
+        for v in values:
+            if isinstance(v, symbolic):
+                return ca
     return np

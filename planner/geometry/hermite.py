@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from typing import NamedTuple
 
-import casadi as ca
 import numpy as np
 
 from . import cubic, graph
@@ -78,8 +77,9 @@ class HermiteSegment(NamedTuple):
         d3 = self.evaluate(0.0, 3)
         return float(d3 @ d3)
 
-    def casadi(self, s) -> ca.SX | ca.MX:
-        """The point ``P(s)`` as a CasADi 2-vector for a symbolic ``s``."""
+    def casadi(self, s):
+        """The point ``P(s)`` as a CasADi 2-vector (``SX`` or ``MX``) for a symbolic ``s``."""
+        import casadi as ca     # symbolic: loaded with the NLPs that ask
         c = self.coefficients()
         return ca.vertcat(*(cubic.value(*c[:, i], s) for i in range(2)))
 

@@ -71,7 +71,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import casadi as ca
 import numpy as np
 
 from ..caching import per_thread_cache
@@ -334,7 +333,7 @@ def _polygon(xp, region: str, theta, phi, params: tuple = ()):
         k = THREE_END_LEG
         rx = 1.0 - k * (xp.cos(theta) + xp.cos(phi))
         rz = -k * (xp.sin(theta) + xp.sin(phi))
-        num = math if xp is ca else np         # the joint angles are numbers (or arrays)
+        num = np if xp is np else math         # the joint angles are numbers (or arrays)
         det = num.sin(psi2 - psi1)
         c1 = (rx * num.sin(psi2) - rz * num.cos(psi2)) / det
         c2 = (num.cos(psi1) * rz - num.sin(psi1) * rx) / det
@@ -351,12 +350,12 @@ def _assemble(xp, p0, p1, polygon):
     out in the points' shape. The arithmetic is the same, element by element, for one curve and
     for many.
     """
-    if xp is ca:
+    if xp is not np:              # CasADi symbols
         def comp(p, k):
             return p[k]
 
         def vec(a, b):
-            return ca.vertcat(a, b)
+            return xp.vertcat(a, b)
 
         def scale(k, v):
             return k * v
@@ -670,11 +669,13 @@ def hermite_curve_casadi(p0, p1, heading0: float, heading1: float, kind: str,
         region = "S"
     if _KIND_OF_REGION["line" if variant[0] == "line" else region] != kind:
         raise ValueError(f"variant {variant!r} does not match kind {kind!r}")
+    import casadi as ca     # symbolic: loaded with the path NLP
     theta, phi = _symbolic_angles(p0, p1, heading0, heading1, k0, k1)
     return _assemble(ca, p0, p1, _polygon(ca, region, theta, phi, tuple(params)))
 
 
 def _symbolic_angles(p0, p1, heading0: float, heading1: float, k0: int, k1: int):
+    import casadi as ca     # symbolic: loaded with the path NLP
     chord = ca.atan2(p1[1] - p0[1], p1[0] - p0[0])
     return heading0 - chord + 2 * math.pi * k0, heading1 - chord + 2 * math.pi * k1
 
@@ -692,6 +693,7 @@ def region_margins_casadi(p0, p1, heading0: float, heading1: float, variant: tup
     its neighbourhood). ``"wide-C"``: both legs within ``[LEG_MARGIN, LEG_MAX] * L``;
     ``"three"``: its middle legs positive.
     """
+    import casadi as ca     # symbolic: loaded with the path NLP
     region, k0, k1, *params = variant
     if region == "line":
         return []

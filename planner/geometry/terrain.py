@@ -15,7 +15,6 @@ import bisect
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
 
-import casadi as ca
 import numpy as np
 
 #: Tolerance [m] under which two candidate footholds are the same point.
@@ -197,6 +196,7 @@ class Terrain:
         with ``j`` the piece holding ``x_min`` (0 by default): a window needs only the kinks
         inside it, so the CoM path NLP asks for each segment's own.
         """
+        import casadi as ca     # symbolic: loaded with the NLPs that ask
         lo = -np.inf if x_min is None else float(x_min)
         hi = np.inf if x_max is None else float(x_max)
         j = 0 if x_min is None else int(self.piece_index(lo))
@@ -210,6 +210,7 @@ class Terrain:
 
     def slope_casadi(self, x):
         """The same slope as :meth:`slope` for a CasADi ``SX``/``MX`` scalar ``x`` [-]."""
+        import casadi as ca     # symbolic: loaded with the NLPs that ask
         expr = self._slopes[0] + 0 * x
         for k in range(1, len(self._slopes)):
             jump = self._slopes[k] - self._slopes[k - 1]

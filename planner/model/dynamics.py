@@ -46,3 +46,20 @@ def vertical_acceleration(w, xdd, dz, d2z):
     floating point.
     """
     return d2z * w + dz * xdd
+
+
+#: ``com_path.max_d2z: auto`` bounds ``|d2z/dx2|`` by this fraction of ``G / v_max^2``
+#: (``v_max`` the gait's largest apex velocity), docs/math.md section 2: at apex speed the
+#: path's bending then moves the vertical acceleration by at most half of gravity.
+AUTO_D2Z_FRACTION = 0.5
+
+
+def d2z_bound(max_d2z, gait=None) -> float | None:
+    """The bound on ``|d2z/dx2|`` [1/m] a ``com_path.max_d2z`` value asks for: the number,
+    None (no bound), or for ``"auto"`` :data:`AUTO_D2Z_FRACTION` ``* G / v_max^2`` of ``gait``."""
+    if max_d2z != "auto":
+        return None if max_d2z is None else float(max_d2z)
+    if gait is None:
+        raise ValueError("com_path.max_d2z is 'auto', which follows from the gait's apex "
+                         "velocity: pass gait=problem.gait, or set max_d2z to a number or None")
+    return AUTO_D2Z_FRACTION * G / float(gait.max_apex_velocity) ** 2

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 import numpy as np
 from matplotlib.ticker import AutoLocator, Locator
 
+#: Resolution [dots per inch] of the plan figures (PNG).
+DPI = 110
 #: Room [in] between the figure's edge and the outermost text.
 PAD = 0.06
 #: Room [in] between the texts of two neighbouring axes (a panel's x tick labels may also reach

@@ -24,12 +24,11 @@ from ..geometry.terrain import Terrain
 from ..phase.curves import phase_curve
 from ..results.io import atomic_target
 from ..results.report import NOISE, cost_symbol, cost_unit
-from .layout import GAP, PAD, grid_kw, lay_out_grid, measure, renderer
+from .layout import DPI, GAP, PAD, grid_kw, lay_out_grid, measure, renderer
 from .processes import (MAX_QUEUED, Temporaries, can_fork, collect, cpus, exit_status, fork,
                         put_indices, read_indices, stop, take_index, undo_on_stop)
+from .timeline import plot_timeline
 
-#: Resolution [dots per inch] of the plan figures (PNG).
-DPI = 110
 #: zlib level of the PNG files: 3 takes a third less time than PIL's default 6, for about 9 %
 #: more bytes (the same pixels).
 PNG_COMPRESSION = 3
@@ -469,7 +468,6 @@ def plan_figure_jobs(plan, out_dir, fmt: str = "png") -> list[FigureJob]:
     """The figures of ``plan`` in ``out_dir``: plan.FMT, phase.FMT, landscapes.FMT (and
     landscapes_2.FMT, ... when the steps fill more than one page) and timeline.FMT; only
     plan.FMT for a plan without steps."""
-    from .timeline import plot_timeline   # noqa: PLC0415 (the figure of Plan.trajectory)
     fmt = figure_format(fmt)
     out = Path(out_dir)
     jobs = [FigureJob(plot_plan, out / f"plan.{fmt}", certified=True, cost=COSTS["plan"])]

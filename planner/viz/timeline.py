@@ -14,8 +14,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.collections import PolyCollection
 
-from .layout import grid_kw, lay_out_grid, renderer
-from .plots import DPI
+from .layout import DPI, grid_kw, lay_out_grid, renderer
 
 #: Sampling step [s] of the figure's trajectory.
 TIMELINE_DT = 0.005

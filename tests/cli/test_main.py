@@ -31,7 +31,7 @@ def test_every_subcommand_is_registered():
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     assert set(sub.choices) == {"solve", "compare", "problems", "figures", "animate", "bench",
                                 "verify", "export", "sweep"}
-    assert [m.__name__.rpartition(".")[2] for m in SUBCOMMANDS] == list(sub.choices)
+    assert list(SUBCOMMANDS) == list(sub.choices)
 
 
 def test_cli_registers_figures_and_animate():

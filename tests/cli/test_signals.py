@@ -1,7 +1,7 @@
 """The command line under signals, closed pipes and paths in the way: Ctrl-C ends with one
 line ``interrupted`` (130), SIGTERM with one line ``terminated`` (143) and no temporary file
 left, a closed stdout quietly (141), a FIFO as the spec or a folder where an output file goes
-as bad input (2) (planner/cli/entry.py, main.py, common.py; planner/results/io.py)."""
+as bad input (2) (planner/cli/signals.py, main.py, common.py; planner/results/io.py)."""
 
 from __future__ import annotations
 
@@ -18,7 +18,7 @@ import pytest
 from planner import SpecError
 from planner.cli import common
 from planner.cli import problems as problems_cli
-from planner.cli.entry import (
+from planner.cli.signals import (
     EXIT_BROKEN_PIPE,
     EXIT_INTERRUPTED,
     EXIT_TERMINATED,
@@ -97,17 +97,18 @@ def test_a_signal_while_planning_ends_with_one_line(tmp_path, command, signum, s
 
 @pytest.mark.slow   # about 1.5 s: a child process imports the package
 def test_ctrl_c_while_the_command_imports_is_one_line(tmp_path):
-    """The console entry handles Ctrl-C during its heavy import (made to hang here)."""
+    """The console entry handles Ctrl-C while it imports the command's module (made to hang
+    here), the heavy import of a run."""
     code = textwrap.dedent("""
-        import builtins, sys, time
+        import importlib, sys, time
         from planner.cli import entry
-        real = builtins.__import__
-        def slow(name, globals=None, locals=None, fromlist=(), level=0):
-            if level == 1 and name == "main":       # entry's `from .main import main`
+        real = importlib.import_module
+        def slow(name, package=None):
+            if name == "planner.cli.problems":      # the chosen command's module
                 print("importing", flush=True)
                 time.sleep(60)
-            return real(name, globals, locals, fromlist, level)
-        builtins.__import__ = slow
+            return real(name, package)
+        importlib.import_module = slow
         sys.exit(entry.run(["problems"]))
     """)
     for signum, status, line in [(signal.SIGINT, EXIT_INTERRUPTED, "interrupted"),
