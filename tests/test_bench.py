@@ -86,7 +86,7 @@ def test_probes_take_turns_and_join_their_timings(monkeypatch):
             return {"greedy": {"unavailable": "ImportError: no solve"}}
         return {"greedy": {"first": float(k), "steps": 35, "times": [k / 10], "refine": [k, k]}}
 
-    monkeypatch.setattr(bench, "probe", fake_probe)
+    monkeypatch.setattr(bench.baseline, "probe", fake_probe)
     out = bench.probe_in_turns({"now": "new", "base": "old"},
                                [{"kind": "greedy", "spec": {}, "repeats": 5}], rounds=3)
     assert [root for root, _ in calls] == ["new", "old"] * 3
