@@ -5,26 +5,7 @@ progress lines on stderr while it renders. mp4 needs ffmpeg: asked for without i
 from __future__ import annotations
 
 from ..errors import SpecError
-from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_spec_argument, load_spec,
-                     out_dir, report_infeasible, say, solve_or_partial, writable)
-
-#: The formats of :mod:`planner.viz.animate`, named here so that building the parser does not
-#: load matplotlib.
-FORMATS = ("gif", "mp4")
-
-
-def register(sub) -> None:
-    p = sub.add_parser("animate", help="plan a problem and animate the CoM in time")
-    add_spec_argument(p)
-    add_out_argument(p)
-    p.add_argument("--fps", type=int, default=25, help="frames per second (default 25)")
-    p.add_argument("--speed", type=float, default=1.0,
-                   help="playback speed against real time (default 1; 0.25: slow motion, four "
-                        "times slower); every apex and transition gets a frame at any speed")
-    p.add_argument("--format", choices=FORMATS, default="gif",
-                   help="gif (default) or mp4 (needs ffmpeg)")
-    add_quiet_argument(p)
-    p.set_defaults(func=run)
+from .common import EXIT_OK, load_spec, out_dir, report_infeasible, say, solve_or_partial, writable
 
 
 def run(args) -> int:

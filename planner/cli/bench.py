@@ -14,27 +14,6 @@ from pathlib import Path
 
 from .common import EXIT_OK, say, writable
 
-DEFAULT_JSON = str(Path("out") / "bench.json")
-
-EPILOG = ("Performance II rows: import planner and planner solve (with and without figures) as "
-          "whole processes on the 36-step problem (planner.bench.SEQUENCE_SPEC, greedy), the "
-          "greedy plan in process, foothold refinement per step, the CoM family (4 free "
-          "waypoints x 41 heights), dp and nlp; then plan time vs steps, landscape time vs "
-          "candidates and dp time vs candidates in reach. --quick: one repeat, no figures row.")
-
-
-def register(sub) -> None:
-    p = sub.add_parser("bench", help="time the landscape, the NLP and plans against baselines",
-                       description=__doc__.split("\n\n", 1)[1].replace("``", ""),
-                       epilog=EPILOG)
-    p.add_argument("--quick", action="store_true", help="small sizes, a few repeats")
-    p.add_argument("--json", default=DEFAULT_JSON,
-                   help=f"where to write the JSON report (default {DEFAULT_JSON})")
-    p.add_argument("--baseline", metavar="PATH", default=None,
-                   help="a checkout of the baseline release for Performance II (default: "
-                        "git worktree add of the start commit into a temporary folder)")
-    p.set_defaults(func=run)
-
 
 def run(args) -> int:
     from .. import bench        # scipy and the baselines: loaded only to benchmark

@@ -1,8 +1,9 @@
-"""What the sub-commands share: exit statuses, the spec argument, the output folder, and
-planning with progress lines that keeps the partial plan of an infeasible problem.
+"""What the sub-commands share when they run: exit statuses, the spec, the output folder, and
+planning with progress lines that keeps the partial plan of an infeasible problem (their
+arguments: :mod:`planner.cli.commands`).
 
 Importing it is light (the standard library and :mod:`planner.errors`): ``planner --help``
-and a command's ``--help`` import it. The spec readers (PyYAML) and the planners (numpy,
+imports it (for the exit statuses). The spec readers (PyYAML) and the planners (numpy,
 scipy, CasADi) are imported by the functions that use them, on first use.
 """
 
@@ -37,30 +38,6 @@ def solve(problem: Problem, progress=None, **options):
     """:func:`planner.solve` (the planners load with the first plan)."""
     from ..planners import solve as plan     # numpy, scipy, CasADi: loaded to plan
     return plan(problem, progress=progress, **options)
-
-
-# -- arguments ------------------------------------------------------------------------------------
-def add_spec_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("spec", help="problem spec: a YAML file, or the name of a shipped "
-                                     "problem (see planner problems)")
-
-
-def add_out_argument(parser: argparse.ArgumentParser, default: str | None = None) -> None:
-    shown = default or "out/<problem name>"
-    parser.add_argument("--out", default=default, help=f"output folder (default {shown})")
-
-
-def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--quiet", action="store_true", help="no progress lines")
-
-
-def add_set_argument(parser: argparse.ArgumentParser) -> None:
-    """``--set KEY=VALUE`` (repeatable, into ``args.overrides``): spec overrides applied to the
-    spec's mapping before validation (:mod:`planner.spec.overrides`)."""
-    from ..spec.overrides import OVERRIDE_HELP     # PyYAML: loaded by the commands that plan
-    parser.add_argument("--set", action="append", default=[], dest="overrides",
-                        metavar="KEY=VALUE",
-                        help=f"override a spec value (repeatable; later ones win): {OVERRIDE_HELP}")
 
 
 # -- the spec and the output folder ---------------------------------------------------------------

@@ -22,29 +22,11 @@ from ..results.io import write_atomic
 from ..results.report import comparison_table, cost_unit, planner_table
 from ..results.serialize import compare_rows_to_list, planner_row_to_dict
 from ..spec.yaml_io import printable
-from .common import (EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_OK, EXIT_SPEC, add_out_argument,
-                     add_quiet_argument, add_set_argument, add_spec_argument, load_spec, out_dir,
+from .common import (EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_OK, EXIT_SPEC, load_spec, out_dir,
                      progress_printer, report_written, say, writable)
-from .solve import add_format_argument
 
 #: The cost the comparison plans with (planner.solve's default).
 SYMBOL = "S"
-
-
-def register(sub) -> None:
-    p = sub.add_parser("compare", help="the planners side by side on one CoM path "
-                                       "(--steps: grid search vs NLP optimum, step by step)")
-    add_spec_argument(p)
-    add_set_argument(p)
-    add_out_argument(p)
-    p.add_argument("--steps", action="store_true",
-                   help="also compare the grid search with the NLP optimum at every step of "
-                        "the greedy-nlp plan (table, compare.json steps, compare_steps.png)")
-    p.add_argument("--no-spacing", action="store_true",
-                   help="with --steps: skip measuring the grid spacing needed to match the NLP")
-    add_quiet_argument(p)
-    add_format_argument(p, "compare.png and compare_steps.png")
-    p.set_defaults(func=run)
 
 
 def _progress(quiet: bool):

@@ -18,21 +18,8 @@ from .. import __version__
 from ..errors import SpecError
 from ..results.plan import Plan
 from ..results.trajectory import DEFAULT_DT, FORMATS, write_trajectory
-from .common import EXIT_OK, EXIT_SPEC, add_quiet_argument, say
+from .common import EXIT_OK, EXIT_SPEC, say
 from .verify import read
-
-
-def register(sub) -> None:
-    p = sub.add_parser("export", help="a written plan as arrays in time (csv, npz or json)")
-    p.add_argument("plan", metavar="PLAN.json", help="a plan written by planner solve")
-    p.add_argument("--format", default="csv", metavar="FMT",
-                   help=f"{' | '.join(FORMATS)} (default csv)")
-    p.add_argument("--dt", default=str(DEFAULT_DT), metavar="S",
-                   help=f"sampling step in seconds (default {DEFAULT_DT})")
-    p.add_argument("--out", default=None, metavar="FILE",
-                   help="output file (default trajectory.<format> beside PLAN.json)")
-    add_quiet_argument(p)
-    p.set_defaults(func=run)
 
 
 def check_format(fmt: str, option: str = "--format") -> str:

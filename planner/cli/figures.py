@@ -6,16 +6,6 @@ from __future__ import annotations
 from pathlib import Path
 
 from .common import EXIT_OK, report_written, say, writable
-from .solve import add_format_argument
-
-DEFAULT_OUT = str(Path("out") / "figures")
-
-
-def register(sub) -> None:
-    p = sub.add_parser("figures", help="regenerate counterparts of the paper's Figs. 1-8")
-    p.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
-    add_format_argument(p)
-    p.set_defaults(func=run)
 
 
 def run(args) -> int:

@@ -12,10 +12,11 @@
     planner sweep SWEEP.yaml [--workers N]   many plans in parallel on Dask; results table
     planner --version                        the package's version
 
-SPEC is a YAML file, or the name of a shipped problem (a file that exists wins). One module
-per sub-command (``planner.cli.solve`` ...) registers its parser and runs it; it is imported
-only when its command is chosen (:data:`SUBCOMMANDS`), so that ``planner --help``, ``planner
-problems`` and a command's ``--help`` start without CasADi, matplotlib or the planners.
+SPEC is a YAML file, or the name of a shipped problem (a file that exists wins). The
+sub-commands are the table :data:`planner.cli.commands.COMMANDS` (name, module, help line,
+arguments); one module per sub-command (``planner.cli.solve`` ...) runs it and is imported only
+when its command runs, so that ``planner --help``, a command's ``--help`` and ``planner
+problems`` start without CasADi, matplotlib, scipy.integrate or the planners.
 
 Exit status: 0 solved, 2 bad input (one line naming file, field and fix; also an output path
 that cannot be written), 3 infeasible (which step and why; the partial plan is still written),
@@ -27,9 +28,6 @@ is imported (:mod:`planner.cli.signals`).
 from __future__ import annotations
 
 import argparse
-import ast
-import importlib
-import importlib.util
 import os
 import sys
 import traceback
@@ -37,6 +35,7 @@ import warnings
 
 from .. import __version__
 from ..errors import InfeasibleError, SpecError
+from .commands import COMMANDS
 from .common import (
     EXIT_INFEASIBLE,
     EXIT_INTERNAL,
@@ -54,104 +53,29 @@ from .signals import (
     stdout_closed,
 )
 
-__all__ = ["main", "build_parser", "SUBCOMMANDS", "command_help", "EXIT_OK", "EXIT_INTERNAL",
-           "EXIT_SPEC", "EXIT_INFEASIBLE", "EXIT_INTERRUPTED"]
+__all__ = ["main", "build_parser", "SUBCOMMANDS", "EXIT_OK", "EXIT_INTERNAL", "EXIT_SPEC",
+           "EXIT_INFEASIBLE", "EXIT_INTERRUPTED"]
 
-#: The sub-commands, in the order ``planner --help`` lists them. A command NAME is the module
-#: ``planner.cli.NAME``: its ``register(sub)`` adds its parser (``sub.add_parser(NAME,
-#: help=...)``) and sets ``func``, its runner (args -> exit status). A new command is its name
-#: here and its module.
-SUBCOMMANDS = ("solve", "compare", "problems", "figures", "animate", "bench", "verify", "export",
-               "sweep")
+#: The sub-commands' names, in the order ``planner --help`` lists them (:data:`COMMANDS`).
+SUBCOMMANDS = tuple(c.name for c in COMMANDS)
 
 DESCRIPTION = "Phase-space planning of CoM paths and footholds over rough planar terrain."
 
 
-def command_module(name: str) -> str:
-    """The module of the sub-command ``name``."""
-    return f"{__package__}.{name}"
-
-
-def command_help(name: str) -> str:
-    """The line of ``name`` in ``planner --help``, read from its module's source without
-    importing it: the ``help=`` of its ``add_parser(name, ...)`` call, else the first line of
-    the module's docstring, else nothing."""
-    spec = importlib.util.find_spec(command_module(name))
-    if spec is None or not spec.origin or not spec.origin.endswith(".py"):
-        return ""
-    with open(spec.origin, encoding="utf-8") as f:
-        tree = ast.parse(f.read(), spec.origin)
-    for node in ast.walk(tree):
-        if (isinstance(node, ast.Call) and isinstance(node.func, ast.Attribute)
-                and node.func.attr == "add_parser" and node.args
-                and isinstance(node.args[0], ast.Constant) and node.args[0].value == name):
-            for kw in node.keywords:
-                if kw.arg == "help" and isinstance(kw.value, ast.Constant):
-                    return str(kw.value.value)
-    doc = ast.get_docstring(tree) or ""
-    return doc.strip().split("\n", 1)[0]
-
-
-class _LazySubcommands(argparse._SubParsersAction):  # noqa: SLF001 - add_subparsers(action=...)
-    """Sub-parsers listed by name and line, each replaced by the parser its module registers
-    once it is chosen (the module is imported only then)."""
-
-    def __init__(self, *args, **kwargs):
-        super().__init__(*args, **kwargs)
-        #: The listed commands not loaded yet: name -> their index in the listing.
-        self.unloaded: dict[str, int] = {}
-
-    def add_listed(self, name: str, line: str | None) -> None:
-        """List ``name`` (with its ``line`` in ``planner --help``) without importing it."""
-        self.unloaded[name] = len(self._choices_actions)
-        self.add_parser(name, help=line)
-
-    def load(self, name: str) -> argparse.ArgumentParser:
-        """The parser of ``name``, registered by its module (imported now, once)."""
-        if name in self.unloaded:
-            module = importlib.import_module(command_module(name))
-            module.register(self)
-        return self._name_parser_map[name]
-
-    def add_parser(self, name, **kwargs):
-        index = self.unloaded.get(name)
-        if index is None or name not in self._name_parser_map:
-            return super().add_parser(name, **kwargs)
-        # the command's own parser replaces the listed one, in the same place
-        del self.unloaded[name]
-        order = list(self._name_parser_map)
-        del self._name_parser_map[name]
-        listed = self._choices_actions[index]
-        kwargs.setdefault("help", listed.help)
-        parser = super().add_parser(name, **kwargs)
-        self._choices_actions[index] = self._choices_actions.pop()
-        parsers = dict(self._name_parser_map)
-        self._name_parser_map.clear()
-        self._name_parser_map.update((n, parsers[n]) for n in order if n in parsers)
-        self._name_parser_map.update(parsers)
-        return parser
-
-    def __call__(self, parser, namespace, values, option_string=None):
-        if values:
-            self.load(values[0])
-        super().__call__(parser, namespace, values, option_string)
-
-
-def build_parser(load: bool = False) -> argparse.ArgumentParser:
-    """The parser of every sub-command of :data:`SUBCOMMANDS`, each listed by its line; the
-    chosen one's module is imported (and its parser registered) when arguments are parsed, or
-    every one of them now with ``load``."""
+def build_parser() -> argparse.ArgumentParser:
+    """The parser of every sub-command of :data:`COMMANDS`; each sets ``func``, its runner
+    (args -> exit status), which imports the command's module when it runs."""
     parser = argparse.ArgumentParser(prog="planner", description=DESCRIPTION,
                                      epilog="SPEC: a YAML file or a shipped problem's name "
                                             "(planner problems)")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
     parser.add_argument("--version", action="version", version=f"planner {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, action=_LazySubcommands)
-    for name in SUBCOMMANDS:
-        sub.add_listed(name, command_help(name))
-    if load:
-        for name in SUBCOMMANDS:
-            sub.load(name)
+    sub = parser.add_subparsers(dest="command", required=True)
+    for c in COMMANDS:
+        p = sub.add_parser(c.name, help=c.help, description=c.description or c.help,
+                           epilog=c.epilog)
+        c.add_arguments(p)
+        p.set_defaults(func=c.run)
     return parser
 
 

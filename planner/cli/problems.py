@@ -9,11 +9,6 @@ from .common import EXIT_OK, say
 HEADER = ("NAME", "STEP WINDOW [m]", "GOAL x [m]", "TERRAIN", "FILE")
 
 
-def register(sub) -> None:
-    p = sub.add_parser("problems", help="list the shipped problems (solve one by its name)")
-    p.set_defaults(func=run)
-
-
 def rows() -> list[tuple[str, ...]]:
     """One row of :data:`HEADER` per shipped problem, sorted by name."""
     out = []

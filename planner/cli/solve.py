@@ -9,37 +9,9 @@ from pathlib import Path
 
 from ..results.uncertified import certified_or_infeasible
 from ..viz.background import start as start_drawing
-from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_set_argument,
-                     add_spec_argument, load_spec, out_dir, report_infeasible, report_written,
-                     say, solve_or_partial, writable)
+from .common import (EXIT_OK, load_spec, out_dir, report_infeasible, report_written, say,
+                     solve_or_partial, writable)
 from .export import check_format, export_plan
-
-
-def register(sub) -> None:
-    p = sub.add_parser("solve", help="plan a problem and write plan.json and figures")
-    add_spec_argument(p)
-    add_set_argument(p)
-    add_out_argument(p)
-    p.add_argument("--no-figures", action="store_true", help="write plan.json only")
-    add_quiet_argument(p)
-    p.add_argument("--reproducible", action="store_true",
-                   help="write every timing in plan.json as 0 (and no timings block): the same "
-                        "spec gives the same plan.json byte for byte")
-    p.add_argument("--export", metavar="FMT", default=None,
-                   help="also write DIR/trajectory.FMT (csv, npz or json; planner export)")
-    add_format_argument(p)
-    p.set_defaults(func=run)
-
-
-#: The figure formats of ``--format`` (planner.viz.plots.FIGURE_FORMATS, named here so that
-#: building the parser does not load matplotlib).
-FIGURE_FORMATS = ("png", "pdf", "svg")
-
-
-def add_format_argument(parser, what: str = "the figures") -> None:
-    """``--format png|pdf|svg`` (default png): the file format of ``what``."""
-    parser.add_argument("--format", choices=FIGURE_FORMATS, default="png", dest="figure_format",
-                        help=f"file format of {what} (default png)")
 
 
 def write(plan, out: Path, figures: bool, reproducible: bool = False,

@@ -15,31 +15,10 @@ from ..sweep.progress import stderr_progress
 from ..sweep.results import ResultStore
 from ..sweep.spec import load_sweep
 from ..sweep.summary import format_table, status_line, summary_panels, throughput_line
-from .common import EXIT_OK, add_quiet_argument, report_written, say, writable
+from .common import EXIT_OK, report_written, say, writable
 
 #: What planner sweep writes into --out (besides plans/).
 OUTPUTS = ("results.csv", "results.parquet", "summary.png")
-
-
-def register(sub) -> None:
-    p = sub.add_parser("sweep", help="many plans in parallel on Dask: results table, summary")
-    p.add_argument("sweep", help="sweep file: base spec and the values to vary "
-                                 "(docs/sweep.md; problems/suite.yaml is the benchmark suite)")
-    p.add_argument("--out", default=None, help="output folder (default out/<sweep name>); a "
-                                               "re-run with the same folder resumes")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help=f"worker processes of the embedded Dask cluster (default: one per "
-                        f"core, {default_workers()} here)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="run on an existing Dask cluster, e.g. tcp://HOST:8786 (started with "
-                        "dask scheduler and dask worker --nthreads 1)")
-    p.add_argument("--retry-errors", action="store_true",
-                   help="run again the runs whose rows say error (internal errors)")
-    p.add_argument("--dry-run", action="store_true",
-                   help="count the runs (and those already done in --out); run nothing")
-    p.add_argument("--no-figures", action="store_true", help="no summary.png")
-    add_quiet_argument(p)
-    p.set_defaults(func=run)
 
 
 def run(args) -> int:

@@ -16,20 +16,13 @@ from pathlib import Path
 
 from ..certify.certificate import failure_lines, verify_document
 from ..results.plan import Plan
-from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, add_quiet_argument, say
+from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, say
 
 #: The keys without which a mapping is not a plan at all (exit 2 rather than a failed check).
 PLAN_KEYS = ("status", "com_path", "footholds", "steps")
 #: Largest plan.json read [bytes]: 256 MiB (a plan of thousands of steps with their landscapes
 #: is tens of MB); a larger file is refused before it is read.
 MAX_PLAN_BYTES = 256 * 1024 * 1024
-
-
-def register(sub) -> None:
-    p = sub.add_parser("verify", help="certify a plan.json again (exit 0 holds, 3 fails)")
-    p.add_argument("plan", metavar="PLAN.json", help="a plan written by planner solve")
-    add_quiet_argument(p)
-    p.set_defaults(func=run)
 
 
 def _read_bytes(path: Path) -> tuple[bytes | None, str]:

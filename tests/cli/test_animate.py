@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from planner.cli import animate as animate_cli
+from planner.cli.commands import ANIMATION_FORMATS
 from planner.cli.main import main
 from planner.viz import animate as animate_viz
 
@@ -38,7 +38,7 @@ def test_fps_error_names_the_flag(capsys):
 
 
 def test_cli_formats_are_the_librarys():
-    assert animate_cli.FORMATS == animate_viz.FORMATS
+    assert ANIMATION_FORMATS == animate_viz.FORMATS
 
 
 def test_mp4_without_ffmpeg_is_bad_input(tmp_path, monkeypatch, capsys):
