@@ -2,10 +2,14 @@
 
 The public names (README, docs/spec.md) are importable from here, each loaded on first use; the
 subpackages hold the rest:
-``geometry`` (curves, path, terrain), ``model`` (dynamics, limits, reasons), ``phase`` (phase
-curves, transitions, strain energy), ``compath`` (the CoM path), ``step`` (costs, landscapes,
-foothold searches), ``planners`` (footstep planners, :func:`solve`), ``results`` (the plan,
-plan.json, the certificate), ``spec`` (YAML specs), ``viz`` (figures) and ``cli``.
+``geometry`` (curves, path, terrain), ``spec`` (YAML specs), ``model`` (dynamics, limits,
+reasons), ``phase`` (phase curves, transitions, strain energy), ``compath`` (the CoM path),
+``step`` (costs, landscapes, foothold searches), ``results`` (the plan, plan.json, its
+trajectory), ``certify`` (the certificate, the independent judge of a plan), ``planners``
+(footstep planners, :func:`solve`), ``viz`` (figures), ``sweep`` (many plans on Dask),
+``bench`` (benchmarks) and ``cli`` (the command line), in that order from the bottom: each may
+import only those before it (tests/test_architecture.py), and each ``__init__`` says what its
+room holds. This top module may import every room, each name on first use.
 """
 
 import importlib

@@ -189,3 +189,20 @@ def test_no_import_cycles_function_local_imports_included():
     graph of every import, wherever it stands, has no cycle."""
     cycles = _cycles(_import_graph(local=True))
     assert not cycles, "import cycles: " + "; ".join(" <-> ".join(c) for c in cycles)
+
+
+PACKAGES = sorted(p for p in PACKAGE.rglob("__init__.py") if "__pycache__" not in p.parts)
+
+
+@pytest.mark.parametrize("init", PACKAGES, ids=[str(p.parent.relative_to(PACKAGE.parent))
+                                                for p in PACKAGES])
+def test_each_room_says_what_it_holds_and_what_it_may_import(init):
+    """Each package's ``__init__`` docstring names its modules and what the room may import, so
+    that the room for a change is found from the folder names and these docstrings alone."""
+    doc = ast.get_docstring(ast.parse(init.read_text(encoding="utf-8"))) or ""
+    assert "may import" in doc, f"{init}: say what the room may import"
+    modules = sorted(p.stem for p in init.parent.glob("*.py")
+                     if p.stem not in ("__init__", "__main__"))
+    missing = [m for m in modules if m not in doc]
+    if init.parent != PACKAGE:      # the top names its rooms, not its few loose modules
+        assert not missing, f"{init}: the docstring does not name {missing}"

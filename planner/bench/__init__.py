@@ -17,6 +17,7 @@ the command line (:mod:`planner.cli.bench` imports it, nothing else does):
   targets, this tree and the baseline release :data:`BASELINE_COMMIT` in child processes of the
   same run, taking turns, with the ratio baseline / now.
 - :mod:`~planner.bench.sweeps`: the same sweep on 1 and 2 Dask workers (not with ``--quick``).
+- :mod:`~planner.bench.timing`: :class:`Row`, :func:`measure` and the machine of a report.
 - the registered families, :data:`FAMILIES`, each a section of its own.
 
 Extra families

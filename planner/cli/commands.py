@@ -19,7 +19,6 @@ import argparse
 import importlib
 import os
 from collections.abc import Callable
-from dataclasses import dataclass
 from pathlib import Path
 
 __all__ = ["Command", "COMMANDS", "command", "FIGURE_FORMATS", "ANIMATION_FORMATS",
@@ -28,20 +27,31 @@ __all__ = ["Command", "COMMANDS", "command", "FIGURE_FORMATS", "ANIMATION_FORMAT
            "add_format_argument"]
 
 
-@dataclass(frozen=True)
 class Command:
-    """One sub-command: ``planner NAME`` runs ``planner.cli.MODULE.run(args)``."""
+    """One sub-command: ``planner NAME`` runs ``planner.cli.MODULE.run(args)``.
 
-    name: str
-    #: The module under :mod:`planner.cli` whose ``run(args) -> int`` runs the command.
-    module: str
-    #: Its line in ``planner --help``.
-    help: str
-    #: Adds the command's arguments to its (sub-)parser.
-    add_arguments: Callable[[argparse.ArgumentParser], None]
-    #: The text above the arguments in ``planner NAME --help`` (default: ``help``).
-    description: str | None = None
-    epilog: str | None = None
+    (A plain class, not a dataclass: :mod:`dataclasses` would load :mod:`inspect` with every
+    start of the command line.)
+    """
+
+    __slots__ = ("name", "module", "help", "add_arguments", "description", "epilog")
+
+    def __init__(self, name: str, module: str, help: str,
+                 add_arguments: Callable[[argparse.ArgumentParser], None],
+                 description: str | None = None, epilog: str | None = None) -> None:
+        self.name = name
+        #: The module under :mod:`planner.cli` whose ``run(args) -> int`` runs the command.
+        self.module = module
+        #: Its line in ``planner --help``.
+        self.help = help
+        #: Adds the command's arguments to its (sub-)parser.
+        self.add_arguments = add_arguments
+        #: The text above the arguments in ``planner NAME --help`` (default: ``help``).
+        self.description = description
+        self.epilog = epilog
+
+    def __repr__(self) -> str:
+        return f"Command({self.name!r}, module={self.module!r})"
 
     @property
     def module_name(self) -> str:

@@ -1,0 +1,11 @@
+"""Plane geometry: terrain, curves and the CoM path's graph, as pure maths.
+
+``terrain`` (:class:`Terrain`: height, slope and kinks of the ground) and ``generators`` (the
+shipped terrain models); ``ogh``, ``hermite``, ``cubic`` and ``polynomial`` (the optimised
+geometric Hermite curves and their pieces), ``path`` (:class:`ComPath`, the path as a graph z(x)),
+``graph`` (its derivatives), ``backend`` (numpy or CasADi, by the values' type).
+
+The bottom floor above :mod:`planner.errors`, :mod:`planner.caching` and :mod:`planner.arrays`:
+it may import only those (numpy; CasADi and cvxpy on first use, by the functions that need
+them).
+"""

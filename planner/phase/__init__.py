@@ -1,0 +1,10 @@
+"""Phase space: the CoM's velocity along its path over one stance foot, in the paper's
+phase-space formulation (docs/math.md).
+
+``ode`` (the phase ODE), ``curves`` (:class:`PhaseCurves`: the curves of many candidates at
+once), ``spectral`` (the Chebyshev panels they are held in), ``transition`` (where two stances
+meet), ``energy`` (the strain energy S), ``symbolic`` (the same in CasADi for the NLPs).
+
+It may import the model, the geometry and :mod:`planner.arrays` (numpy; CasADi for
+``symbolic``); never the steps, the planners or the results.
+"""

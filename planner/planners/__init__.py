@@ -1,7 +1,12 @@
 """Footstep planners over a planned CoM path, and :func:`solve`, the one entry point.
 
 ``greedy`` is the paper's sequential loop (Algorithm 1); whole-sequence planners register beside
-it (:func:`~planner.planners.base.register_planner`).
+it (:func:`~planner.planners.base.register_planner`): ``base`` (the registry, the planner's
+context), ``greedy``, ``dp`` (dynamic programming over candidate footholds), ``sequence`` (the
+whole-sequence NLP), ``compare`` (the planners side by side), ``common`` (what they share).
+
+It may import the certificate, the results, the steps and every room below them (numpy; CasADi
+through the steps' NLPs); never the figures, the sweeps or the command line.
 """
 
 from __future__ import annotations

@@ -7,7 +7,12 @@ tabulated (``planner sweep``; docs/sweep.md).
 :mod:`.spec` reads sweep files and expands their runs, :mod:`.run` is one run as a worker
 executes it, :mod:`.results` the results.csv journal and results.parquet, :mod:`.execute` the
 Dask cluster and the loop that feeds it, :mod:`.progress` the progress line, :mod:`.summary`
-the closing table and the summary figure's data.
+the closing table and the summary figure's data, :mod:`.scaling` the same runs on 1 and N
+workers (``planner bench``), :mod:`.worker_init` the workers' set-up (they ignore SIGINT).
+
+It may import the planners, the results, the spec and every room below them (Dask, pyarrow);
+the summary figure itself is drawn by :mod:`planner.viz.sweep`, so nothing here needs
+matplotlib.
 """
 
 from .execute import SweepReport, run_sweep
