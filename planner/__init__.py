@@ -37,7 +37,7 @@ _LAZY = {
     "is_single_ogh": ".geometry.ogh",
     "ogh_curve": ".geometry.ogh",
     "ogh_scales": ".geometry.ogh",
-    "ogh_scales_qp": ".geometry.ogh",
+    "ogh_scales_qp": ".geometry.ogh_qp",
     "PathPlan": ".compath.planning",
     "plan_com_path": ".compath.planning",
     "G": ".model.dynamics",

@@ -16,7 +16,8 @@ import numpy as np
 from ..caching import per_thread_cache
 from ..geometry import cubic, graph
 from ..geometry.hermite import hermite_power_coefficients
-from ..geometry.ogh import Curve, hermite_curve_casadi, region_margins_casadi
+from ..geometry.ogh import Curve
+from ..geometry.ogh_symbolic import hermite_curve_casadi, region_margins_casadi
 from ..geometry.path import ComPath
 from .chain import Chain, curves_at, heights
 from .corridor import CORRIDOR_TOL, segment_check
@@ -25,7 +26,7 @@ from .length import GL_S, GL_W
 #: The NLP keeps its ``max_d2z X'^3 -+ cross`` rows at least this far from 0 (Ipopt relaxes
 #: bounds by about 1e-8), so that its result passes the exact re-check.
 D2Z_SLACK = 1e-7
-#: The NLP keeps every region margin (ogh.region_margins_casadi) at least this far from 0.
+#: The NLP keeps every region margin (ogh_symbolic.region_margins_casadi) at least this far from 0.
 REGION_SLACK = 1e-6
 _IPOPT_OK = ("Solve_Succeeded", "Solved_To_Acceptable_Level")
 
@@ -98,7 +99,7 @@ def build_path_nlp(chain: Chain, terrain, c_min: float, c_max: float, structure:
     Gauss-Legendre on ``|P'(s)|`` per piece. Constraints: corridor at ``samples_per_piece``
     samples of every piece and at every vertex (``X(s_v) = x_v``), ``X' >= eps dx`` at both ends
     of every piece (exact for quadratic pieces), every leg ``>= eps * chord``, and the margins
-    of :func:`~planner.geometry.ogh.region_margins_casadi`, so that each segment keeps its rule. With
+    of :func:`~planner.geometry.ogh_symbolic.region_margins_casadi`, so that each segment keeps its rule. With
     ``max_d2z`` = kappa [1/m], also ``kappa X'^3 -+ cross(P', P'') >= 0`` at both ends of every
     piece (exact for quadratic pieces: ``g'' = cross / X'^3`` is monotone in ``s``, and
     ``X' > 0`` there), each at least :data:`D2Z_SLACK`.

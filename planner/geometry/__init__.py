@@ -2,7 +2,8 @@
 
 ``terrain`` (:class:`Terrain`: height, slope and kinks of the ground) and ``generators`` (the
 shipped terrain models); ``ogh``, ``hermite``, ``cubic`` and ``polynomial`` (the optimised
-geometric Hermite curves and their pieces), ``path`` (:class:`ComPath`, the path as a graph z(x)),
+geometric Hermite curves and their pieces; ``ogh_symbolic`` the same curves in CasADi for the
+path NLP, ``ogh_qp`` the OGH step as the paper's QP), ``path`` (:class:`ComPath`, the path as a graph z(x)),
 ``graph`` (its derivatives), ``backend`` (numpy or CasADi, by the values' type).
 
 The bottom floor above :mod:`planner.errors`, :mod:`planner.caching` and :mod:`planner.arrays`:

@@ -63,7 +63,8 @@ the ``(theta, phi)`` torus, including ``theta = phi = pi``, gets a valid curve.
 Each rule's condition, polygon and assembly is written once and runs on numbers
 (:func:`hermite_curve`, one curve), on numpy arrays (:func:`hermite_curves`, many curves of one
 rule at once, as the path family builds them) and on CasADi expressions
-(:func:`hermite_curve_casadi`, for the path NLP).
+(:func:`planner.geometry.ogh_symbolic.hermite_curve_casadi`, for the path NLP: a module of its
+own, so that the numeric curves load without CasADi).
 """
 
 from __future__ import annotations
@@ -73,7 +74,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..caching import per_thread_cache
 from .backend import xp as _xp
 from .hermite import HERMITE_TO_POWER, HermiteSegment, curvature, evaluate_power
 from .path import ComPath
@@ -158,51 +158,6 @@ def is_single_ogh(theta: float, phi: float, margin: float = 0.0) -> bool:
     if abs(t) <= STRAIGHT_TOL and abs(f) <= STRAIGHT_TOL:
         return True
     return bool(t * f < 0 and min(abs(t), abs(f)) > margin and abs(t) + abs(f) < math.pi - margin)
-
-
-@per_thread_cache(maxsize=1)
-def _ogh_qp():
-    """The parametrised OGH QP, built once per thread (a cvxpy problem holds solver state):
-    ``(problem, a, basis, target)``.
-
-    cvxpy is imported here, on first use, so that ``import planner`` stays light.
-    """
-    import cvxpy as cp
-
-    a = cp.Variable(2, nonneg=True)
-    basis = cp.Parameter((2, 2))
-    target = cp.Parameter(2)
-    return cp.Problem(cp.Minimize(cp.sum_squares(basis @ a - target))), a, basis, target
-
-
-def ogh_scales_qp(p0, p1, v0, v1) -> tuple[float, float]:
-    """The OGH step as a convex QP (cvxpy): ``min |a0 V0 + a1 V1 - 2 (p1 - p0)|^2, a >= 0``.
-
-    Parameters
-    ----------
-    p0, p1
-        End points [m].
-    v0, v1
-        End tangent directions (normalised here).
-
-    Returns
-    -------
-    tuple[float, float]
-        ``(a0, a1)`` [m]; equal to :func:`ogh_scales` wherever the single OGH is valid.
-    """
-    d = np.asarray(p1, dtype=float) - np.asarray(p0, dtype=float)
-    scale = float(np.linalg.norm(d))
-    if scale == 0.0:
-        raise ValueError("p0 and p1 coincide: the chord has zero length")
-    problem, a, basis, target = _ogh_qp()
-    tangents = [np.asarray(v, dtype=float) for v in (v0, v1)]
-    basis.value = np.column_stack([v / np.linalg.norm(v) for v in tangents])
-    target.value = 2 * d / scale          # in units of the chord length, for conditioning
-    problem.solve(solver="CLARABEL", tol_gap_abs=1e-12, tol_gap_rel=1e-12, tol_feas=1e-12)
-    if a.value is None:
-        raise RuntimeError(f"the OGH QP did not solve (status {problem.status})")
-    a0, a1 = np.maximum(a.value, 0.0) * scale
-    return float(a0), float(a1)
 
 
 # -- the region logic ------------------------------------------------------------------------
@@ -409,7 +364,7 @@ class Curve:
     leg_lengths
         Control-polygon legs [m], two per piece (start leg, end leg); all positive when valid.
     variant
-        What :func:`hermite_curve_casadi` needs to rebuild the same rule symbolically:
+        What :func:`~planner.geometry.ogh_symbolic.hermite_curve_casadi` needs to rebuild the same rule symbolically:
         ``(region, k0, k1, *params)`` with ``k0, k1`` the turns of 2 pi added when normalising
         ``heading - chord angle``; ``params`` is ``(sigma, g1, g2)`` for ``"three"`` and the
         common sign of ``theta`` and ``phi`` for ``"S"``.
@@ -623,94 +578,3 @@ def hermite_curve(p0, p1, heading0: float, heading1: float) -> Curve:
     p0 = np.asarray(p0, dtype=float).reshape(2)
     p1 = np.asarray(p1, dtype=float).reshape(2)
     return _build(p0, p1, *_relative_angles(p0, p1, heading0, heading1))
-
-
-def hermite_curve_casadi(p0, p1, heading0: float, heading1: float, kind: str,
-                         variant: tuple | None = None):
-    """The same curve with symbolic end points, for the path NLP.
-
-    Parameters
-    ----------
-    p0, p1
-        CasADi 2-vectors [m] (the heights may be NLP variables).
-    heading0, heading1
-        Absolute end headings [rad], numbers.
-    kind
-        ``"line"``, ``"ogh"``, ``"coh2"`` or ``"coh3"``, fixed (from the numeric curve at the warm
-        start).
-    variant
-        ``Curve.variant`` of that numeric curve. Without it ``"ogh"`` uses the closed form,
-        ``"coh2"`` the S rule and ``"line"`` the S rule too (which at ``theta = phi = 0`` is the
-        straight segment split at its midpoint); ``"coh3"`` needs it (its joint angles are the
-        warm start's, held fixed).
-
-    Returns
-    -------
-    pieces : list
-        ``(p0, p1, m0, m1)`` CasADi 2-vectors per piece.
-    legs : list
-        Leg expressions [m], two per piece; the curve is valid while they stay ``> 0`` (the NLP
-        keeps them ``>= eps * L``; :func:`region_margins_casadi` keeps the rule itself).
-
-    Notes
-    -----
-    Every rule has a symbolic form: ``"line"`` maps to the S rule (a line cannot stay straight
-    when its end heights move); the S, wide-C and three-piece rules are analytic in
-    ``(theta, phi, L)`` once their discrete choices are fixed.
-    """
-    if kind not in KINDS:
-        raise ValueError(f"kind must be one of {KINDS}, got {kind!r}")
-    if variant is None:
-        if kind == "coh3":
-            raise ValueError("kind 'coh3' needs the numeric curve's variant (its joint angles)")
-        variant = ({"line": "S", "ogh": "C", "coh2": "S"}[kind], 0, 0)
-    region, k0, k1, *params = variant
-    if region == "line":
-        region = "S"
-    if _KIND_OF_REGION["line" if variant[0] == "line" else region] != kind:
-        raise ValueError(f"variant {variant!r} does not match kind {kind!r}")
-    import casadi as ca     # symbolic: loaded with the path NLP
-    theta, phi = _symbolic_angles(p0, p1, heading0, heading1, k0, k1)
-    return _assemble(ca, p0, p1, _polygon(ca, region, theta, phi, tuple(params)))
-
-
-def _symbolic_angles(p0, p1, heading0: float, heading1: float, k0: int, k1: int):
-    import casadi as ca     # symbolic: loaded with the path NLP
-    chord = ca.atan2(p1[1] - p0[1], p1[0] - p0[0])
-    return heading0 - chord + 2 * math.pi * k0, heading1 - chord + 2 * math.pi * k1
-
-
-def region_margins_casadi(p0, p1, heading0: float, heading1: float, variant: tuple) -> list:
-    """Expressions kept ``>= 0`` by the path NLP so that each segment keeps its rule.
-
-    For ``"C"`` and same-sign ``"S"`` they are ``>= 0`` exactly where :func:`coh_region` still
-    picks that rule, so the symbolic curve of :func:`hermite_curve_casadi` stays the curve that
-    :func:`hermite_curve` builds; for the other rules they only keep the curve valid (the
-    planner re-checks the rule after solving). ``"C"``: both closed-form legs
-    ``>= LEG_MARGIN * L`` (which fixes the signs of ``theta`` and ``phi``) and the turn bound.
-    ``"S"`` (same-sign data): the signs, ``cos(beta)``, ``cos(delta) >= COS_MARGIN`` and both
-    turn bounds. ``"line"`` has none (the S rule covers
-    its neighbourhood). ``"wide-C"``: both legs within ``[LEG_MARGIN, LEG_MAX] * L``;
-    ``"three"``: its middle legs positive.
-    """
-    import casadi as ca     # symbolic: loaded with the path NLP
-    region, k0, k1, *params = variant
-    if region == "line":
-        return []
-    theta, phi = _symbolic_angles(p0, p1, heading0, heading1, k0, k1)
-    limit = math.pi - TURN_MARGIN
-    if region == "C":              # both legs positive <=> the chord lies between the tangents
-        a0, a1 = ogh_scales(theta, phi, 1.0)
-        return [a0 / 2 - LEG_MARGIN, a1 / 2 - LEG_MARGIN, limit - ca.fabs(theta - phi)]
-    if region == "S":
-        beta, delta = 0.5 * (theta + phi), 0.5 * (theta - phi)
-        out = [ca.cos(beta) - COS_MARGIN, ca.cos(delta) - COS_MARGIN,
-               limit - ca.fabs(3 * theta + phi) / 2, limit - ca.fabs(theta + 3 * phi) / 2]
-        if params and params[0]:       # the sign of same-sign data, recorded by the numeric rule
-            out += [params[0] * theta, params[0] * phi]
-        return out
-    if region == "wide-C":
-        a, b = _wide_legs(ca, theta, phi)
-        return [a - LEG_MARGIN, b - LEG_MARGIN, LEG_MAX - a, LEG_MAX - b]
-    pieces = _polygon(ca, region, theta, phi, tuple(params))
-    return [pieces[1][2], pieces[1][3]]

@@ -11,8 +11,10 @@ from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from planner.geometry.ogh import (LEG_MARGIN, REGIONS, TURN_MARGIN, Curve, coh_region,
-                         hermite_curve, hermite_curve_casadi, hermite_curves, is_single_ogh,
-                         ogh_curve, ogh_scales, ogh_scales_qp, region_margins_casadi, wrap_angle)
+                                  hermite_curve, hermite_curves, is_single_ogh, ogh_curve,
+                                  ogh_scales, wrap_angle)
+from planner.geometry.ogh_qp import ogh_scales_qp
+from planner.geometry.ogh_symbolic import hermite_curve_casadi, region_margins_casadi
 
 DENSE_S = np.linspace(0.0, 1.0, 201)
 
