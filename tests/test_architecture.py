@@ -206,3 +206,19 @@ def test_each_room_says_what_it_holds_and_what_it_may_import(init):
     missing = [m for m in modules if m not in doc]
     if init.parent != PACKAGE:      # the top names its rooms, not its few loose modules
         assert not missing, f"{init}: the docstring does not name {missing}"
+
+
+#: Most lines of one source file.
+MAX_LINES = 600
+#: The files still over it, each to be split (a ratchet: the list only shrinks; a file that
+#: got under the limit must leave it).
+STILL_LONG = {"planner/planners/dp.py", "planner/phase/curves.py", "planner/certify/document.py"}
+
+
+def test_no_source_file_is_over_600_lines():
+    lines = {str(p.relative_to(PACKAGE.parent)): len(p.read_text(encoding="utf-8").splitlines())
+             for p in PACKAGE.rglob("*.py")}
+    long = {name for name, n in lines.items() if n > MAX_LINES}
+    assert long <= STILL_LONG, f"over {MAX_LINES} lines: {sorted(long - STILL_LONG)}: split them"
+    assert STILL_LONG <= long, f"under {MAX_LINES} lines now: {sorted(STILL_LONG - long)}: " \
+                               "take them off STILL_LONG"
