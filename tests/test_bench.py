@@ -29,7 +29,8 @@ def test_bench_quick_writes_report(tmp_path, capsys):
     perf = report["performance_ii"]
     assert perf["baseline"]["commit"] == bench.BASELINE_COMMIT
     names = [row["name"] for row in perf["rows"]]
-    assert any(n.startswith("import planner") for n in names) and len(names) == 8
+    assert any(n.startswith("import planner") for n in names) and len(names) == 9
+    assert "planner --help (whole process)" in names
     for row in perf["rows"]:
         assert row["name"] in out
         # a number, or a note saying why not; the baseline's median, or why not

@@ -17,6 +17,11 @@ from .plans import SEQUENCE_SPEC, family_spec, greedy_spec, plan_steps_table
 from .timing import ROOT, _ms
 
 
+#: How much longer than a bare ``python -c pass`` ``planner --help`` may take [s]: 1.5 T1 of
+#: issue "Performance III" (T1 = 0.10 s, one naive scipy evaluation of the strain energy).
+HELP_ABOVE_BARE = 0.15
+
+
 def performance_ii(quick: bool, baseline: str | os.PathLike | None = None,
                    say: Callable[[str], None] = lambda msg: None) -> dict:
     """The targets of "Performance II" (rows of :func:`target_row`), this tree and the baseline
@@ -38,11 +43,12 @@ def performance_ii(quick: bool, baseline: str | os.PathLike | None = None,
         say(f"  greedy 36-step plan, CoM family, dp, nlp in child processes, {rounds} "
             f"round(s), {' and '.join(roots)} taking turns ...")
         res = probe_in_turns(roots, runs, rounds)
-        say("  import planner, planner solve as whole processes ...")
+        say("  import planner, planner --help, planner solve as whole processes ...")
         spec_file = Path(tmp) / "rough_6m.yaml"
         spec_file.write_text(yaml.safe_dump(greedy, sort_keys=False))
         solve_args = ["-m", "planner", "solve", str(spec_file), "--out", str(Path(tmp) / "out")]
         imports = process_times(roots, ["-c", "import planner"], 3 if quick else 9)
+        helps = process_times(roots, ["-m", "planner", "--help"], 3 if quick else 9)
         bare = process_times({"now": ROOT}, ["-c", "pass"], 3)["now"]["times"]
         no_figs = process_times(roots, solve_args + ["--no-figures"], 1 if quick else 5)
         figs = None if quick else process_times(roots, solve_args, 3)
@@ -55,6 +61,9 @@ def performance_ii(quick: bool, baseline: str | os.PathLike | None = None,
     now_g = now("greedy")
     rows = [target_row("import planner (whole process)", 0.25, imports["now"],
                        pick(imports, "base"), note=f"bare interpreter {np.median(bare):.3f} s"),
+            target_row("planner --help (whole process)", float(np.median(bare)) + HELP_ABOVE_BARE,
+                       helps["now"], pick(helps, "base"),
+                       note=f"target: the bare interpreter + {HELP_ABOVE_BARE:.2f} s"),
             target_row(f"greedy plan, {now_g.get('steps', '?')} steps, in process", 0.3, now_g,
                        base("greedy"), note=f"first plan in its process {now_g['first']:.2f} s"
                        if "first" in now_g else ""),

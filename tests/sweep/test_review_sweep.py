@@ -117,8 +117,8 @@ def test_ctrl_c_while_the_cluster_starts_interrupts(sweep_dir, capsys, monkeypat
         raise RuntimeError("the sweep went on after Ctrl-C")
 
     # the state a fresh process starts in, whatever tests ran before in this one
-    from planner.cli import entry
-    monkeypatch.setattr(entry, "_closing", type(entry._closing)())
+    from planner.cli import signals
+    monkeypatch.setattr(signals, "_closing", type(signals._closing)())
     previous = signal.signal(signal.SIGINT, signal.default_int_handler)
     monkeypatch.setattr(distributed, "LocalCluster", StartingCluster)
     monkeypatch.setattr(distributed, "Client", started_anyway)
