@@ -94,36 +94,6 @@ def test_function_local_imports_are_heavy_optional_dependencies(path, name, is_p
             f"{name}:{line} imports {target} inside a function")
 
 
-def test_no_import_cycles():
-    graph: dict[str, set[str]] = {}
-    names = {m[1] for m in MODULES}
-    for path, name, is_package in MODULES:
-        deps = set()
-        for target, _line, local in _imports(path, name, is_package):
-            if local:
-                continue
-            while target and target not in names:
-                target = target.rpartition(".")[0]
-            if target and target != name and target != "planner":
-                deps.add(target)
-        graph[name] = deps
-    state: dict[str, int] = {}
-
-    def visit(node, stack):
-        state[node] = 1
-        for dep in graph.get(node, ()):
-            if state.get(dep) == 1:
-                cycle = stack[stack.index(dep):] + [dep]
-                pytest.fail("import cycle: " + " -> ".join(cycle))
-            if dep not in state:
-                visit(dep, stack + [dep])
-        state[node] = 2
-
-    for node in graph:
-        if node not in state:
-            visit(node, [node])
-
-
 def _import_graph(local: bool) -> dict[str, set[str]]:
     """Every planner module -> the planner modules it imports (a name imported from a package
     counts as its ``__init__``); with ``local``, imports inside functions count too."""
