@@ -1,6 +1,7 @@
 """The package's layering, checked from its source: each folder imports only the folders below
-it, no import cycles, no library module imports the command line, and function-local imports
-are kept for heavy, optional dependencies (each says why in a comment)."""
+it, no import cycles (function-local imports included), no library module imports the command
+line, and function-local imports are kept for heavy, optional dependencies (each says why in a
+comment)."""
 
 from __future__ import annotations
 
@@ -93,31 +94,101 @@ def test_function_local_imports_are_heavy_optional_dependencies(path, name, is_p
             f"{name}:{line} imports {target} inside a function")
 
 
-def test_no_import_cycles():
+def _import_graph(local: bool) -> dict[str, set[str]]:
+    """Every planner module -> the planner modules it imports (a name imported from a package
+    counts as its ``__init__``); with ``local``, imports inside functions count too."""
+    names = {m[1] for m in MODULES} | {"planner"}
     graph: dict[str, set[str]] = {}
-    names = {m[1] for m in MODULES}
     for path, name, is_package in MODULES:
         deps = set()
-        for target, _line, local in _imports(path, name, is_package):
-            if local:
+        for target, _line, inside in _imports(path, name, is_package):
+            if inside and not local:
                 continue
             while target and target not in names:
                 target = target.rpartition(".")[0]
-            if target and target != name and target != "planner":
+            if target and target != name:
                 deps.add(target)
         graph[name] = deps
-    state: dict[str, int] = {}
+    return graph
 
-    def visit(node, stack):
-        state[node] = 1
-        for dep in graph.get(node, ()):
-            if state.get(dep) == 1:
-                cycle = stack[stack.index(dep):] + [dep]
-                pytest.fail("import cycle: " + " -> ".join(cycle))
-            if dep not in state:
-                visit(dep, stack + [dep])
-        state[node] = 2
 
-    for node in graph:
-        if node not in state:
-            visit(node, [node])
+def _cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components of ``graph`` with more than one module (Tarjan's),
+    each sorted; a module importing itself counts as well."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    out: list[list[str]] = []
+
+    def connect(node: str) -> None:
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for dep in sorted(graph.get(node, ())):
+            if dep not in index:
+                connect(dep)
+                low[node] = min(low[node], low[dep])
+            elif dep in on_stack:
+                low[node] = min(low[node], index[dep])
+        if low[node] == index[node]:
+            component = []
+            while True:
+                top = stack.pop()
+                on_stack.discard(top)
+                component.append(top)
+                if top == node:
+                    break
+            if len(component) > 1 or node in graph.get(node, ()):
+                out.append(sorted(component))
+
+    for node in sorted(graph):
+        if node not in index:
+            connect(node)
+    return out
+
+
+def test_the_cycle_finder_finds_cycles():
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}, "e": {"e"}, "f": set()}
+    assert sorted(_cycles(graph)) == [["a", "b", "c"], ["e"]]
+    assert _cycles({"a": {"b"}, "b": set(), "c": {"a", "b"}}) == []
+
+
+def test_no_import_cycles_function_local_imports_included():
+    """A function-local import hides a circle from the interpreter, not from the design: the
+    graph of every import, wherever it stands, has no cycle."""
+    cycles = _cycles(_import_graph(local=True))
+    assert not cycles, "import cycles: " + "; ".join(" <-> ".join(c) for c in cycles)
+
+
+PACKAGES = sorted(p for p in PACKAGE.rglob("__init__.py") if "__pycache__" not in p.parts)
+
+
+@pytest.mark.parametrize("init", PACKAGES, ids=[str(p.parent.relative_to(PACKAGE.parent))
+                                                for p in PACKAGES])
+def test_each_room_says_what_it_holds_and_what_it_may_import(init):
+    """Each package's ``__init__`` docstring names its modules and what the room may import, so
+    that the room for a change is found from the folder names and these docstrings alone."""
+    doc = ast.get_docstring(ast.parse(init.read_text(encoding="utf-8"))) or ""
+    assert "may import" in doc, f"{init}: say what the room may import"
+    modules = sorted(p.stem for p in init.parent.glob("*.py")
+                     if p.stem not in ("__init__", "__main__"))
+    missing = [m for m in modules if m not in doc]
+    if init.parent != PACKAGE:      # the top names its rooms, not its few loose modules
+        assert not missing, f"{init}: the docstring does not name {missing}"
+
+
+#: Most lines of one source file.
+MAX_LINES = 600
+#: The files still over it, each to be split (a ratchet: the list only shrinks; a file that
+#: got under the limit must leave it).
+STILL_LONG = {"planner/planners/dp.py", "planner/phase/curves.py", "planner/certify/document.py"}
+
+
+def test_no_source_file_is_over_600_lines():
+    lines = {str(p.relative_to(PACKAGE.parent)): len(p.read_text(encoding="utf-8").splitlines())
+             for p in PACKAGE.rglob("*.py")}
+    long = {name for name, n in lines.items() if n > MAX_LINES}
+    assert long <= STILL_LONG, f"over {MAX_LINES} lines: {sorted(long - STILL_LONG)}: split them"
+    assert STILL_LONG <= long, f"under {MAX_LINES} lines now: {sorted(STILL_LONG - long)}: " \
+                               "take them off STILL_LONG"

@@ -29,7 +29,8 @@ def test_bench_quick_writes_report(tmp_path, capsys):
     perf = report["performance_ii"]
     assert perf["baseline"]["commit"] == bench.BASELINE_COMMIT
     names = [row["name"] for row in perf["rows"]]
-    assert any(n.startswith("import planner") for n in names) and len(names) == 8
+    assert any(n.startswith("import planner") for n in names) and len(names) == 9
+    assert "planner --help (whole process)" in names
     for row in perf["rows"]:
         assert row["name"] in out
         # a number, or a note saying why not; the baseline's median, or why not
@@ -86,7 +87,7 @@ def test_probes_take_turns_and_join_their_timings(monkeypatch):
             return {"greedy": {"unavailable": "ImportError: no solve"}}
         return {"greedy": {"first": float(k), "steps": 35, "times": [k / 10], "refine": [k, k]}}
 
-    monkeypatch.setattr(bench, "probe", fake_probe)
+    monkeypatch.setattr(bench.baseline, "probe", fake_probe)
     out = bench.probe_in_turns({"now": "new", "base": "old"},
                                [{"kind": "greedy", "spec": {}, "repeats": 5}], rounds=3)
     assert [root for root, _ in calls] == ["new", "old"] * 3
