@@ -1,7 +1,8 @@
 """Generators for the usual test terrains; each returns a :class:`~planner.geometry.terrain.Terrain`.
 
 Every length is in metres. A terrain is a function z(x), so a vertical riser cannot be
-represented: ``riser_width=0`` stands for a near-vertical riser :data:`VERTICAL_RISER` wide.
+represented: ``riser_width=0`` stands for a near-vertical riser :data:`VERTICAL_RISER` wide
+(and so do two spec points at one x).
 Generators raise ``ValueError`` with a one-line message naming the bad parameter.
 """
 
@@ -95,17 +96,31 @@ def stairs(x_range: tuple[float, float], start: float, rise: float, run: float, 
 
 
 def gap(x_range: tuple[float, float], start: float, width: float,
-        height: float = 0.0) -> Terrain:
+        height: float = 0.0, depth: float = 0.0) -> Terrain:
     """Flat ground at ``height`` [m] with no foothold allowed inside ``(start, start + width)`` [m].
 
-    The gap edges are vertices, so they are always foothold candidates.
+    With ``depth`` > 0 [m] the gap is a hole: its floor lies ``depth`` below the ground, between
+    near-vertical walls :data:`VERTICAL_RISER` wide inside the gap (the CoM corridor, which
+    follows the ground, dips over it as well). The gap edges are vertices, so they are always
+    foothold candidates.
     """
     x0, x1 = _range(x_range)
     if not width > 0:
         raise ValueError(f"width must be > 0 m, got {width!r}")
+    if not depth >= 0:
+        raise ValueError(f"depth must be >= 0 m, got {depth!r}")
     _inside("gap", start, start + width, x0, x1)
-    pts = [[x0, height], [start, height], [start + width, height], [x1, height]]
-    return Terrain(np.array(pts), no_step=((start, start + width),))
+    end = start + width
+    if depth > 0:
+        w = VERTICAL_RISER
+        if not width > 2 * w:
+            raise ValueError(f"width ({width!r}) of a hole must exceed twice the wall width "
+                             f"({w:g} m); widen the gap")
+        floor = [[start + w, height - depth], [end - w, height - depth]]
+    else:
+        floor = []
+    pts = [[x0, height], [start, height], *floor, [end, height], [x1, height]]
+    return Terrain(np.array(pts), no_step=((start, end),))
 
 
 def slope(x_range: tuple[float, float], start: float, end: float,
@@ -175,6 +190,23 @@ def random_stairs(x_range: tuple[float, float], start: float, run: float, max_ri
         pts += [[xi, heights[i]], [xi + w, heights[i + 1]]]
     pts.append([x1, heights[-1]])
     return Terrain(np.array(pts))
+
+
+def combine(terrains: list[Terrain]) -> Terrain:
+    """The terrains' heights added, over the union of their x-ranges; each one holds its end
+    height beyond its own range (so a step, then a hole further on, on one ground). The no-step
+    intervals of all are kept. Exact: the sum is linear between the union of the vertices."""
+    if not terrains:
+        raise ValueError("combine needs at least one terrain")
+    xs = np.unique(np.concatenate([t.vertices_x for t in terrains]))
+    keep = np.concatenate([[True], np.diff(xs) > 1e-12])
+    xs = xs[keep]
+    zs = np.zeros_like(xs)
+    for t in terrains:
+        lo, hi = t.x_range
+        zs = zs + np.asarray(t.height(np.clip(xs, lo, hi)), dtype=float)
+    no_step = tuple(iv for t in terrains for iv in t.no_step)
+    return Terrain(np.column_stack([xs, zs]), no_step)
 
 
 #: Generator name (as in the YAML ``terrain.generator`` key) -> function.

@@ -5,7 +5,8 @@ Every mistake raises :class:`~planner.errors.SpecError` with a one-line message 
 ``FILE: FIELD: what is wrong; how to fix it``. ``docs/spec.md`` lists every field.
 
 The dataclasses live in :mod:`planner.spec.model`, the safe YAML reader in
-:mod:`planner.spec.yaml_io`, the per-section checks in :mod:`planner.spec.sections`.
+:mod:`planner.spec.yaml_io`, the per-section checks in :mod:`planner.spec.sections`, the
+terrain's forms (points, CSV file, generators) in :mod:`planner.spec.terrain_input`.
 """
 
 from __future__ import annotations
@@ -19,7 +20,8 @@ from ..errors import SpecError
 from .budget import check_budget
 from .model import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint
 from .sections import (Checker, check_geometry, kind, parse_com_path, parse_gait, parse_robot,
-                       parse_solver, parse_terrain, show)
+                       parse_solver, show)
+from .terrain_input import parse_terrain
 from .yaml_io import printable, read_yaml, refused_in_name
 
 __all__ = ["load_problem", "Problem", "Robot", "Waypoint", "ComPathSpec", "Gait", "SolverOptions"]
@@ -40,8 +42,9 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
         (messages then name the source ``<mapping>``).
     source
         With a mapping: the file it was read from (a spec file edited in memory, such as
-        ``planner solve --set``). Messages name it, the problem keeps it as ``source`` and the
-        name defaults to its stem, as if the file had been loaded.
+        ``planner solve --set``). Messages name it, the problem keeps it as ``source``, the
+        name defaults to its stem and a ``terrain.csv`` file is beside it, as if the file had
+        been loaded.
     budget
         Whether to hold the problem to the solve budget (``solver.work_budget`` and
         ``memory_budget``, :mod:`planner.spec.budget`); False for a problem that is not solved
@@ -60,13 +63,13 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
     """
     if isinstance(spec, Mapping) and source is not None:
         label = source = os.fspath(source)
-        raw, default_name = spec, Path(source).stem
+        raw, default_name, base = spec, Path(source).stem, Path(source).parent
     elif isinstance(spec, Mapping):
-        raw, label, source, default_name = spec, "<mapping>", None, "problem"
+        raw, label, source, default_name, base = spec, "<mapping>", None, "problem", None
     elif isinstance(spec, (str, os.PathLike)):
         path = Path(spec)
         label = source = os.fspath(spec)
-        raw, default_name = read_yaml(path, label), path.stem
+        raw, default_name, base = read_yaml(path, label), path.stem, path.parent
     else:
         raise SpecError(f"expected a path or a mapping, got {type(spec).__name__}; pass the "
                         "spec file's path")
@@ -83,7 +86,7 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
     if bad is not None:
         raise c.error("name", f"holds the control character {printable(bad)}; a name is one "
                       "line of printable text: remove it")
-    terrain = parse_terrain(c, top["terrain"])
+    terrain = parse_terrain(c, top["terrain"], base)
     robot = parse_robot(c, top["robot"])
     com_path = parse_com_path(c, top["com_path"])
     gait = parse_gait(c, top["gait"])

@@ -2,25 +2,21 @@
 
 from __future__ import annotations
 
-import inspect
 import math
 import numbers
-import typing
 from collections.abc import Mapping
 from typing import Any
 
-import numpy as np
-
 from ..errors import SpecError
-from ..geometry.generators import GENERATORS
 from ..geometry.terrain import Terrain
 from .bounds import (FOOT_SEARCHES, MAX_GRID_CANDIDATES, MAX_IPOPT_ITER, MAX_MAGNITUDE,
-                     MAX_PERTURBATION_STEPS, MAX_STEPS, MAX_TERRAIN_POINTS,
+                     MAX_PERTURBATION_STEPS, MAX_STEPS,
                      MAX_VELOCITY_LEVELS, MAX_Z_SAMPLES, PATH_SEARCHES, PHASES, PLANNER_NAMES,
                      TIE_BREAKS, TRANSITIONS)
 from .model import (DEFAULT_FOOT_MARGIN, DEFAULT_FRICTION, DEFAULT_MAX_VELOCITY_CHANGE,
                     DEFAULT_SWING_CLEARANCE, FOOT_SOLVERS, DEFAULT_MASS, DEFAULT_DOUBLE_SUPPORT,
                     DOUBLE_SUPPORT_PROFILES, ComPathSpec, Gait, Robot, SolverOptions, Waypoint)
+from .suggest import did_you_mean
 from .yaml_io import one_line
 
 # Tolerance [m] when testing a waypoint height against the corridor.
@@ -55,7 +51,8 @@ class Checker:
         unknown = [k for k in value if k not in allowed]
         if unknown:
             key = unknown[0]
-            raise self.error(join(where, str(key)), f"unknown key; allowed here: "
+            raise self.error(join(where, str(key)), f"unknown key{did_you_mean(key, allowed)}; "
+                             f"allowed here: "
                              f"{', '.join(allowed)}; remove it or fix its spelling")
         for key in required:
             if key not in value:
@@ -128,8 +125,8 @@ class Checker:
 
     def choice(self, value: Any, where: str, choices: tuple[str, ...]) -> str:
         if value not in choices or not isinstance(value, str):
-            raise self.error(where, f"unknown value {show(value)}; choose one of: "
-                             f"{', '.join(choices)}")
+            raise self.error(where, f"unknown value {show(value)}{did_you_mean(value, choices)};"
+                             f" choose one of: {', '.join(choices)}")
         return value
 
     def identifier(self, value: Any, where: str, known: tuple[str, ...]) -> str:
@@ -152,83 +149,6 @@ class Checker:
 
 def join(where: str, key: str) -> str:
     return f"{where}.{key}" if where else key
-
-
-def parse_terrain(c: Checker, raw: Any) -> Terrain:
-    hint = " (points: [[x, z], ...] or generator: NAME)"
-    if isinstance(raw, Mapping) and "generator" in raw:
-        return parse_generated_terrain(c, raw)
-    sec = c.mapping(raw, "terrain", ("points",), ("no_step", "generator"), hint=hint)
-    items = c.sequence(sec["points"], "terrain.points", "[x, z] pairs in m")
-    if len(items) < 2:
-        raise c.error("terrain.points", f"needs at least 2 points, got {len(items)}; "
-                      "add points so the terrain spans the path")
-    pts = [c.pair(p, f"terrain.points[{i}]", "[x, z]") for i, p in enumerate(items)]
-    for i in range(1, len(pts)):
-        if not pts[i][0] > pts[i - 1][0]:
-            raise c.error(f"terrain.points[{i}]", f"x ({pts[i][0]:g}) must be > the previous "
-                          f"point's x ({pts[i - 1][0]:g}); terrain x must strictly increase")
-    no_step = []
-    for i, iv in enumerate(c.sequence(sec.get("no_step", []), "terrain.no_step",
-                                      "[x0, x1] intervals in m")):
-        a, b = c.pair(iv, f"terrain.no_step[{i}]", "[x0, x1]")
-        if not a < b:
-            raise c.error(f"terrain.no_step[{i}]", f"x0 ({a:g}) must be < x1 ({b:g}); swap them")
-        no_step.append((a, b))
-    return Terrain(np.array(pts), tuple(no_step))
-
-
-def parse_generated_terrain(c: Checker, raw: Mapping) -> Terrain:
-    name = raw["generator"]
-    if not isinstance(name, str) or name not in GENERATORS:
-        raise c.error("terrain.generator", f"unknown generator {show(name)}; choose one of: "
-                      f"{', '.join(GENERATORS)}")
-    gen = GENERATORS[name]
-    params = inspect.signature(gen).parameters
-    hints = typing.get_type_hints(gen)
-    unknown = [k for k in raw if k != "generator" and k not in params]
-    if unknown:
-        raise c.error(f"terrain.{unknown[0]}", f"unknown parameter for generator '{name}'; "
-                      f"allowed: {', '.join(params)}; remove it or fix its spelling")
-    kwargs = {}
-    for key, par in params.items():
-        where = f"terrain.{key}"
-        if key not in raw:
-            if par.default is inspect.Parameter.empty:
-                raise c.error(where, f"missing parameter of generator '{name}' (needs "
-                              f"{', '.join(k for k, p in params.items() if p.default is p.empty)})"
-                              "; add it")
-            continue
-        kind = hints.get(key)
-        if kind is int:
-            kwargs[key] = c.integer(raw[key], where, ge=0)
-        elif typing.get_origin(kind) is tuple:
-            kwargs[key] = c.pair(raw[key], where, "[x_start, x_end]")
-        else:
-            kwargs[key] = c.number(raw[key], where)
-    check_generator_size(c, name, kwargs)
-    try:
-        terrain = gen(**kwargs)
-    except ValueError as exc:
-        raise c.error("terrain", f"generator '{name}': {exc}") from exc
-    if len(terrain.vertices_x) > MAX_TERRAIN_POINTS:
-        raise c.error("terrain", f"generator '{name}' made {len(terrain.vertices_x)} vertices, "
-                      f"over the {MAX_TERRAIN_POINTS} limit; ask it for fewer")
-    return terrain
-
-
-def check_generator_size(c: Checker, name: str, kwargs: dict[str, Any]) -> None:
-    """Refuse generator parameters that would make more than MAX_TERRAIN_POINTS vertices."""
-    x0, x1 = kwargs.get("x_range", (0.0, 0.0))
-    if name == "rough" and kwargs.get("spacing", 0) > 0 and x1 > x0:
-        n = (x1 - x0) / kwargs["spacing"]
-        if n > MAX_TERRAIN_POINTS:
-            raise c.error("terrain.spacing", f"spacing ({kwargs['spacing']:g} m) makes {n:.3g} "
-                          f"vertices over x_range, over the {MAX_TERRAIN_POINTS} limit; "
-                          "raise spacing or shorten x_range")
-    if name == "stairs" and kwargs.get("count", 0) > MAX_TERRAIN_POINTS // 2:
-        raise c.error("terrain.count", f"count ({kwargs['count']}) is over the "
-                      f"{MAX_TERRAIN_POINTS // 2} limit; use fewer steps")
 
 
 def parse_robot(c: Checker, raw: Any) -> Robot:
@@ -382,7 +302,9 @@ def parse_solver(c: Checker, raw: Any) -> SolverOptions:
 
 def check_geometry(c: Checker, terrain: Terrain, robot: Robot, path: ComPathSpec,
                     gait: Gait, solver: SolverOptions) -> None:
-    """Cross-section checks: everything inside the terrain, the path and the corridor."""
+    """Cross-section checks: lengths in metres, everything inside the terrain, the path and
+    the corridor."""
+    check_units(c, terrain, robot)
     s_min, s_max = robot.step_length
     candidates = (s_max - s_min) / solver.grid_step
     if candidates > MAX_GRID_CANDIDATES:
@@ -425,3 +347,35 @@ def check_geometry(c: Checker, terrain: Terrain, robot: Robot, path: ComPathSpec
     if not goal <= p_max:
         raise c.error("gait.goal_x", f"goal_x ({goal:g}) is beyond the CoM path's end "
                       f"({p_max:g} m); extend the path or move the goal back")
+
+
+#: Highest CoM above the ground of any legged robot [m]: above it, centimetres are likely.
+MAX_COM_HEIGHT = 5.0
+
+
+def _metres(lo: float, hi: float) -> str:
+    return f"values are metres: did you mean {lo / 100:.2f}-{hi / 100:.2f}?"
+
+
+def check_units(c: Checker, terrain: Terrain, robot: Robot) -> None:
+    """Lengths no legged robot has (a step longer than the terrain or than two legs, a CoM
+    higher than :data:`MAX_COM_HEIGHT`), refused as the centimetres they most likely are."""
+    c_min, c_max = robot.com_offset
+    if c_max > MAX_COM_HEIGHT:
+        raise c.error("robot.com_offset", f"a CoM {c_min:g}-{c_max:g} m above the ground is "
+                      f"higher than any legged robot's ({MAX_COM_HEIGHT:g} m); "
+                      + _metres(c_min, c_max))
+    s_min, s_max = robot.step_length
+    t_min, t_max = terrain.x_range
+    if s_max > t_max - t_min:
+        raise c.error("robot.step_length", f"a step of up to {s_max:g} m is longer than the "
+                      f"terrain ({t_max - t_min:g} m); " + _metres(s_min, s_max))
+    leg = robot.leg_length or c_max
+    if s_max > 2 * leg:
+        raise c.error("robot.step_length", f"a step of up to {s_max:g} m is longer than two "
+                      f"legs ({2 * leg:g} m); " + _metres(s_min, s_max))
+    for key in ("foot_margin", "swing_clearance", "foot_radius"):
+        value = getattr(robot, key)
+        if value > leg:
+            raise c.error(f"robot.{key}", f"{value:g} m is longer than the leg ({leg:g} m); "
+                          f"values are metres: did you mean {value / 100:.2f}?")

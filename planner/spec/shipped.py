@@ -14,6 +14,7 @@ from pathlib import Path
 import yaml
 
 from ..errors import SpecError
+from .suggest import did_you_mean
 
 PROBLEMS_DIR = Path(__file__).resolve().parent.parent / "problems"
 SUFFIX = ".yaml"
@@ -81,7 +82,8 @@ def resolve_spec(spec: str | os.PathLike) -> Path:
     if _exists(path):
         return path
     names = ", ".join(shipped_problems()) or "none"
-    raise SpecError(f"file not found, and not the name of a shipped problem; give a spec "
+    near = did_you_mean(_stem(path.name), shipped_problems())
+    raise SpecError(f"file not found, and not the name of a shipped problem{near}; give a spec "
                     f"file's path or one of: {names} (see planner problems)", source=text)
 
 

@@ -129,7 +129,7 @@ MISTAKES = [
     ("inf", spec_with("robot.leg_length", float("inf")), "robot.leg_length"),
     ("bool-as-number", spec_with("gait.apex_velocity", True), "gait.apex_velocity"),
     ("bool-as-int", spec_with("gait.max_steps", True), "gait.max_steps"),
-    ("non-increasing-terrain-x", spec_with("terrain.points[2]", [0.2, 0.1]),
+    ("non-increasing-terrain-x", spec_with("terrain.points[2]", [0.1, 0.1]),
      "terrain.points[2]"),
     ("one-terrain-point", spec_with("terrain.points", [[0.0, 0.0]]), "terrain.points"),
     ("terrain-point-not-pair", spec_with("terrain.points[1]", [0.2]), "terrain.points[1]"),
