@@ -92,12 +92,13 @@ def polyline(c: Checker, pts: list[tuple[float, float]], locate: Locate):
                           "terrain x must increase (two points at one x make a vertical riser)")
         if z == pts[i - 1][1]:
             raise c.error(field, f"{at}repeats the previous point ({x:g}, {z:g}); remove it")
-        if i >= 2 and pts[i - 2][0] == x:
-            raise c.error(field, f"{at}a third point at x = {x:g}; a vertical riser is two "
-                          "points at one x: remove the middle one")
         if i == 1 or i == n - 1:
             raise c.error(field, f"{at}a vertical riser at x = {x:g} ends the terrain; add "
                           "ground beyond it")
+        if pts[i + 1][0] == x:
+            field, at = locate(i + 1)
+            raise c.error(field, f"{at}a third point at x = {x:g}; a vertical riser is two "
+                          "points at one x: remove the middle one")
         if not pts[i + 1][0] > x + w:
             raise c.error(field, f"{at}the vertical riser at x = {x:g} needs the next point "
                           f"more than {w * 1000:g} mm beyond it (it is modelled "

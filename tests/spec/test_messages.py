@@ -1,0 +1,105 @@
+"""Messages for the usual slips: "did you mean" for misspelt keys, values and problem names;
+lengths given in centimetres named as such, before any budget is estimated."""
+
+import copy
+
+import pytest
+
+from planner.cli.main import main
+from planner.errors import SpecError
+from planner.spec.loader import load_problem
+from planner.spec.shipped import resolve_spec, shipped_problems
+from planner.spec.suggest import did_you_mean
+
+BASE = {
+    "terrain": {"points": [[-1.0, 0.0], [0.2, 0.0], [0.3, 0.15], [2.0, 0.15]]},
+    "robot": {"com_offset": [0.85, 1.10], "step_length": [0.10, 0.40]},
+    "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
+                 "waypoints": [{"x": 0.6, "heading": 0}, {"x": 1.8, "z": 1.10, "heading": 0}]},
+    "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 1.4},
+}
+
+
+def edited(section: str, key: str, value, drop: str | None = None) -> dict:
+    out = copy.deepcopy(BASE)
+    sec = out.setdefault(section, {}) if section else out
+    if drop:
+        del sec[drop]
+    sec[key] = value
+    return out
+
+
+def message_of(raw) -> str:
+    with pytest.raises(SpecError) as info:
+        load_problem(raw)
+    return str(info.value)
+
+
+def test_did_you_mean_reads_dashes_and_case_and_stays_quiet_when_nothing_is_close():
+    assert did_you_mean("step-up", ["step_up", "step_down"]) == " (did you mean 'step_up'?)"
+    assert did_you_mean("Step_Lenght", ["step_length", "leg_length"]) == \
+        " (did you mean 'step_length'?)"
+    assert did_you_mean("zzzz", ["step_up", "flat"]) == ""
+    assert did_you_mean(3, ["step_up"]) == ""
+
+
+@pytest.mark.parametrize("raw, field, near", [
+    (edited("robot", "step-length", [0.1, 0.4], drop="step_length"), "robot.step-length",
+     "step_length"),
+    (edited("gait", "goalx", 1.4, drop="goal_x"), "gait.goalx", "goal_x"),
+    (edited("", "comp_path", BASE["com_path"], drop="com_path"), "comp_path", "com_path"),
+    (edited("solver", "plannr", "greedy"), "solver.plannr", "planner"),
+    (edited("solver", "phase", "exakt"), "solver.phase", "exact"),
+    (edited("terrain", "generator", "stares", drop="points"), "terrain.generator", "stairs"),
+])
+def test_misspelt_keys_and_values_get_the_nearest_name(raw, field, near):
+    message = message_of(raw)
+    assert f": {field}: " in message and f"(did you mean '{near}'?)" in message, message
+    assert "\n" not in message
+
+
+def test_unrelated_key_gets_no_suggestion_but_the_allowed_list():
+    message = message_of(edited("robot", "colour", "red"))
+    assert "did you mean" not in message and "allowed here: com_offset" in message
+
+
+def test_misspelt_problem_name(capsys):
+    assert "step_up" in shipped_problems()
+    with pytest.raises(SpecError, match=r"\(did you mean 'step_up'\?\)"):
+        resolve_spec("step-up")
+    assert main(["solve", "step-up", "--no-figures"]) == 2
+    err = capsys.readouterr().err
+    assert "did you mean 'step_up'?" in err and len(err.strip().splitlines()) == 1
+
+
+@pytest.mark.parametrize("planner", ["nlp", "greedy", "dp"])
+def test_step_window_in_cm_is_named_as_cm_before_the_budget(planner):
+    raw = edited("robot", "step_length", [10, 30])
+    raw["solver"] = {"planner": planner, "memory_budget": 3.0}
+    message = message_of(raw)
+    assert ": robot.step_length: " in message, message
+    assert "values are metres: did you mean 0.10-0.30?" in message
+    assert "budget" not in message and "grid_step" not in message
+
+
+@pytest.mark.parametrize("key, value, field, hint", [
+    ("com_offset", [85, 110], "robot.com_offset", "did you mean 0.85-1.10?"),
+    ("foot_margin", 2, "robot.foot_margin", "did you mean 0.02?"),
+    ("swing_clearance", 5, "robot.swing_clearance", "did you mean 0.05?"),
+])
+def test_other_lengths_in_cm(key, value, field, hint):
+    message = message_of(edited("robot", key, value))
+    assert f": {field}: " in message and hint in message, message
+
+
+def test_step_longer_than_two_legs_on_a_long_terrain():
+    raw = edited("robot", "step_length", [10, 30])
+    raw["terrain"] = {"points": [[-1.0, 0.0], [100.0, 0.0]]}
+    message = message_of(raw)
+    assert "longer than two legs (2.2 m)" in message and "did you mean 0.10-0.30?" in message
+
+
+def test_plausible_metre_values_pass():
+    ok = edited("robot", "step_length", [0.10, 0.80])
+    ok["robot"]["leg_length"] = 1.0
+    assert load_problem(ok).robot.step_length == (0.10, 0.80)
