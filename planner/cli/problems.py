@@ -1,12 +1,12 @@
 """``planner problems``: the shipped problems, one line each (name, step window, goal, terrain,
-file); ``planner solve NAME`` (and compare, animate) take any of these names."""
+what it is for, file); ``planner solve NAME`` (and compare, animate) take any of these names."""
 
 from __future__ import annotations
 
 from ..spec.shipped import describe, shipped_problems
 from .common import EXIT_OK, say
 
-HEADER = ("NAME", "STEP WINDOW [m]", "GOAL x [m]", "TERRAIN", "FILE")
+HEADER = ("NAME", "STEP WINDOW [m]", "GOAL x [m]", "TERRAIN", "WHAT IT IS FOR", "FILE")
 
 
 def register(sub) -> None:
@@ -21,7 +21,8 @@ def rows() -> list[tuple[str, ...]]:
         d = describe(key)
         name = d.key if d.name == d.key else f"{d.key} ({d.name})"
         lo, hi = d.step_length
-        out.append((name, f"{lo:.2f} - {hi:.2f}", f"{d.goal_x:.2f}", d.terrain, str(d.path)))
+        out.append((name, f"{lo:.2f} - {hi:.2f}", f"{d.goal_x:.2f}", d.terrain,
+                    d.description or "-", str(d.path)))
     return out
 
 

@@ -8,6 +8,7 @@ the same folder.
 from __future__ import annotations
 
 import os
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -105,6 +106,9 @@ class ShippedProblem:
         The goal [m].
     path
         The spec file.
+    description
+        What it is for: the first sentence of the comment the file starts with (after the
+        ``yaml-language-server`` line), or ``""`` without one.
     """
 
     key: str
@@ -113,16 +117,48 @@ class ShippedProblem:
     step_length: tuple[float, float]
     goal_x: float
     path: Path
+    description: str = ""
 
 
 def describe(key: str) -> ShippedProblem:
     """The listing entry of shipped problem ``key`` (``KeyError`` when there is none), read
     from its YAML (the shipped specs are valid: their tests load every one)."""
     path = shipped_problem(key)
-    raw = yaml.safe_load(path.read_text(encoding="utf-8"))
+    text = path.read_text(encoding="utf-8")
+    raw = yaml.safe_load(text)
     terrain = raw["terrain"]
-    kind = (str(terrain["generator"]) if "generator" in terrain
-            else f"{len(terrain['points'])} points")
+    if "generator" in terrain:
+        kind = str(terrain["generator"])
+    elif "features" in terrain:
+        kind = "+".join(str(f["generator"]) for f in terrain["features"])
+    elif "csv" in terrain:
+        kind = f"csv {terrain['csv']}"
+    else:
+        kind = f"{len(terrain['points'])} points"
     lo, hi = raw["robot"]["step_length"]
     return ShippedProblem(path.stem, str(raw.get("name", path.stem)), kind, (float(lo), float(hi)),
-                          float(raw["gait"]["goal_x"]), path)
+                          float(raw["gait"]["goal_x"]), path, leading_comment(text))
+
+
+#: The editor's schema line a spec may start with (``# yaml-language-server: $schema=...``).
+MODELINE = "yaml-language-server:"
+
+
+def leading_comment(text: str) -> str:
+    """The first sentence of the comment block ``text`` starts with (its ``#`` lines up to the
+    first blank comment line or YAML line), the schema modeline skipped; ``""`` when none."""
+    words = []
+    for line in text.splitlines():
+        body = line.strip()
+        if not body.startswith("#"):
+            break
+        body = body.lstrip("#").strip()
+        if body.startswith(MODELINE):
+            continue
+        if not body:
+            if words:
+                break
+            continue
+        words.append(body)
+    joined = " ".join(words)
+    return re.split(r"(?<=[.!?])\s+(?=[A-Z])", joined, maxsplit=1)[0] if joined else ""

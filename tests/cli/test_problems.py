@@ -15,8 +15,8 @@ import yaml
 from planner import SpecError
 from planner.cli.main import main
 from planner.cli.problems import HEADER
-from planner.spec.shipped import (PROBLEMS_DIR, SWEEP_FILES, describe, resolve_spec,
-                                  shipped_problem)
+from planner.spec.shipped import (PROBLEMS_DIR, SWEEP_FILES, describe, leading_comment,
+                                  resolve_spec, shipped_problem)
 
 ROOT = Path(__file__).resolve().parents[2]
 #: The shipped problems: the YAML files beside them but the benchmark suite's sweep files.
@@ -147,3 +147,25 @@ def test_solve_by_name_in_a_fresh_process_elsewhere(tmp_path):
     solved = _fresh_process(tmp_path, "solve", "step_up", "--out", "o", "--no-figures", "--quiet")
     assert solved.returncode == 0, solved.stderr
     assert json.loads((tmp_path / "o" / "plan.json").read_text())["status"] == "ok"
+
+
+def test_each_problem_says_what_it_is_for(capsys):
+    assert main(["problems"]) == 0
+    lines = capsys.readouterr().out.splitlines()
+    for path in YAMLS:
+        d = describe(path.stem)
+        comment = [ln.lstrip("# ").strip() for ln in path.read_text().splitlines()
+                   if ln.startswith("#") and "yaml-language-server" not in ln]
+        assert d.description and d.description.split()[:3] == comment[0].split()[:3], path
+        assert d.description.endswith((".", ")")) and len(d.description) <= 120, d.description
+        row = next(ln for ln in lines if ln.split()[0] == path.stem)
+        assert d.description in row
+
+
+def test_leading_comment_takes_the_first_sentence_after_the_schema_line():
+    text = ("# yaml-language-server: $schema=x.json\n# Two stairs, then a gap. Tuned for\n"
+            "# the dp planner.\n#\n# Details.\nterrain: {}\n")
+    assert leading_comment(text) == "Two stairs, then a gap."
+    assert leading_comment("# One line without a period\nterrain: {}\n") == \
+        "One line without a period"
+    assert leading_comment("terrain: {}\n# late comment\n") == ""
