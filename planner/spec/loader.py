@@ -18,6 +18,7 @@ from typing import Any
 
 from ..errors import SpecError
 from .budget import check_budget
+from .fields import SECTIONS
 from .model import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint
 from .sections import (Checker, check_geometry, kind, parse_com_path, parse_gait, parse_robot,
                        parse_solver, show)
@@ -27,8 +28,7 @@ from .yaml_io import printable, read_yaml, refused_in_name
 __all__ = ["load_problem", "Problem", "Robot", "Waypoint", "ComPathSpec", "Gait", "SolverOptions"]
 
 
-_TOP_REQUIRED = ("terrain", "robot", "com_path", "gait")
-_TOP_OPTIONAL = ("name", "solver")
+_TOP_REQUIRED, _TOP_OPTIONAL = SECTIONS["top"].keys
 
 
 def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,

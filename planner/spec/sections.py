@@ -16,6 +16,7 @@ from .bounds import (FOOT_SEARCHES, MAX_GRID_CANDIDATES, MAX_IPOPT_ITER, MAX_MAG
 from .model import (DEFAULT_FOOT_MARGIN, DEFAULT_FRICTION, DEFAULT_MAX_VELOCITY_CHANGE,
                     DEFAULT_SWING_CLEARANCE, FOOT_SOLVERS, DEFAULT_MASS, DEFAULT_DOUBLE_SUPPORT,
                     DOUBLE_SUPPORT_PROFILES, ComPathSpec, Gait, Robot, SolverOptions, Waypoint)
+from .fields import SECTIONS
 from .suggest import did_you_mean
 from .yaml_io import one_line
 
@@ -152,9 +153,7 @@ def join(where: str, key: str) -> str:
 
 
 def parse_robot(c: Checker, raw: Any) -> Robot:
-    sec = c.mapping(raw, "robot", ("com_offset", "step_length"),
-                    ("leg_length", "friction", "foot_margin", "swing_clearance", "mass",
-                     "foot_radius"))
+    sec = c.mapping(raw, "robot", *SECTIONS["robot"].keys)
     c_min, c_max = c.pair(sec["com_offset"], "robot.com_offset", "[c_min, c_max]")
     if not c_min > 0:
         raise c.error("robot.com_offset", f"c_min ({c_min:g}) must be > 0 m; the corridor "
@@ -180,15 +179,14 @@ def parse_robot(c: Checker, raw: Any) -> Robot:
 
 
 def parse_waypoint(c: Checker, raw: Any, where: str, z_required: bool) -> Waypoint:
-    required = ("x", "z", "heading") if z_required else ("x", "heading")
-    sec = c.mapping(raw, where, required, () if z_required else ("z",))
+    sec = c.mapping(raw, where, *SECTIONS["start" if z_required else "waypoint"].keys)
     return Waypoint(c.number(sec["x"], f"{where}.x", unit="m"),
                     c.heading(sec["heading"], f"{where}.heading"),
                     c.optional_number(sec.get("z"), f"{where}.z", unit="m"))
 
 
 def parse_com_path(c: Checker, raw: Any) -> ComPathSpec:
-    sec = c.mapping(raw, "com_path", ("start", "waypoints"), ("z_samples", "max_d2z"))
+    sec = c.mapping(raw, "com_path", *SECTIONS["com_path"].keys)
     start = parse_waypoint(c, sec["start"], "com_path.start", z_required=True)
     items = c.sequence(sec["waypoints"], "com_path.waypoints", "waypoints {x, heading, z}")
     if not items:
@@ -228,10 +226,7 @@ def parse_transition_window(c: Checker, raw: Any):
 
 
 def parse_gait(c: Checker, raw: Any) -> Gait:
-    sec = c.mapping(raw, "gait", ("apex_velocity", "first_foot", "goal_x"),
-                    ("apex_velocities", "progress_weight", "max_steps", "step_weight",
-                     "max_velocity_change", "transition_window", "start_velocity",
-                     "end_velocity", "double_support", "double_support_profile"))
+    sec = c.mapping(raw, "gait", *SECTIONS["gait"].keys)
     velocity = parse_apex_velocity(c, sec["apex_velocity"])
     ranged = isinstance(velocity, tuple)
     ends = {}
@@ -274,7 +269,7 @@ def parse_gait(c: Checker, raw: Any) -> Gait:
 
 def parse_solver(c: Checker, raw: Any) -> SolverOptions:
     d = SolverOptions()
-    sec = c.mapping({} if raw is None else raw, "solver", (), tuple(d.__dataclass_fields__))
+    sec = c.mapping({} if raw is None else raw, "solver", *SECTIONS["solver"].keys)
 
     def get(key: str) -> Any:
         return sec.get(key, getattr(d, key))

@@ -3,9 +3,7 @@ a height profile in a CSV file, one generator, or generated features combined.""
 
 from __future__ import annotations
 
-import inspect
 import math
-import typing
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -15,11 +13,11 @@ import numpy as np
 from ..geometry.generators import GENERATORS, VERTICAL_RISER, combine
 from ..geometry.terrain import Terrain
 from .bounds import MAX_FILE_BYTES, MAX_TERRAIN_POINTS
+from .fields import TERRAIN_FORMS, generator_fields
 from .sections import Checker, show
 from .suggest import did_you_mean
 
-#: The ways to give a terrain: exactly one of these keys.
-FORMS = ("points", "csv", "generator", "features")
+FORMS = TERRAIN_FORMS
 _HINT = (" (points: [[x, z], ...], csv: FILE, generator: NAME or features: [{generator: NAME, "
          "...}, ...])")
 
@@ -190,9 +188,7 @@ def parse_generated(c: Checker, raw: Mapping, where: str) -> Terrain:
     if not isinstance(name, str) or name not in GENERATORS:
         raise c.error(f"{where}.generator", f"unknown generator {show(name)}"
                       f"{did_you_mean(name, GENERATORS)}; choose one of: {', '.join(GENERATORS)}")
-    gen = GENERATORS[name]
-    params = inspect.signature(gen).parameters
-    hints = typing.get_type_hints(gen)
+    params = generator_fields(GENERATORS[name])
     unknown = [k for k in raw if k != "generator" and k not in params]
     if unknown:
         raise c.error(f"{where}.{unknown[0]}", f"unknown parameter for generator '{name}'"
@@ -202,21 +198,20 @@ def parse_generated(c: Checker, raw: Mapping, where: str) -> Terrain:
     for key, par in params.items():
         at = f"{where}.{key}"
         if key not in raw:
-            if par.default is inspect.Parameter.empty:
+            if par.required:
                 raise c.error(at, f"missing parameter of generator '{name}' (needs "
-                              f"{', '.join(k for k, p in params.items() if p.default is p.empty)})"
+                              f"{', '.join(k for k, p in params.items() if p.required)})"
                               "; add it")
             continue
-        kind = hints.get(key)
-        if kind is int:
+        if par.kind == "integer":
             kwargs[key] = c.integer(raw[key], at, ge=0)
-        elif typing.get_origin(kind) is tuple:
+        elif par.kind == "pair":
             kwargs[key] = c.pair(raw[key], at, "[x_start, x_end]")
         else:
             kwargs[key] = c.number(raw[key], at)
     check_generator_size(c, name, kwargs, where)
     try:
-        terrain = gen(**kwargs)
+        terrain = GENERATORS[name](**kwargs)
     except ValueError as exc:
         raise c.error(where, f"generator '{name}': {exc}") from exc
     if len(terrain.vertices_x) > MAX_TERRAIN_POINTS:
