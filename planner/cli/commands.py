@@ -198,6 +198,11 @@ def _cores() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def schema_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--out", default=None, metavar="FILE",
+                   help="write the schema to FILE instead of printing it")
+
+
 def sweep_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("sweep", help="sweep file: base spec and the values to vary "
                                  "(docs/sweep.md; problems/suite.yaml is the benchmark suite)")
@@ -236,6 +241,8 @@ COMMANDS: tuple[Command, ...] = (
             export_arguments),
     Command("sweep", "sweep", "many plans in parallel on Dask: results table, summary",
             sweep_arguments),
+    Command("schema", "schema", "the JSON Schema of a problem spec (editor completion and "
+            "checks)", schema_arguments),
 )
 
 

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../spec.schema.json
 # Level ground: the straight-path baseline (every candidate has zero strain energy).
 terrain:
   generator: flat

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../spec.schema.json
 # Level ground with a 20 cm gap where no foot may land.
 terrain:
   generator: gap

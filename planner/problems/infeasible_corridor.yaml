@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../spec.schema.json
 # A valid spec with no CoM path, to check that planning reports infeasible. The waypoint at
 # x = 0.3 is pinned 1 cm above the corridor's floor and heads down, while the 20 cm block just
 # ahead needs the CoM 0.2 m higher within 0.25 m: every G1 path through it leaves the corridor.

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../spec.schema.json
 # In the spirit of the paper's Fig. 5(a): uneven ground, apex 1 m/s, first foot at (-0.5, 0),
 # steps of at most 0.35 m. The terrain is illustrative (the paper does not tabulate it).
 terrain:

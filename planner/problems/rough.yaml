@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../spec.schema.json
 # Seeded random ground: +-3 cm every 10 cm.
 terrain:
   generator: rough

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../spec.schema.json
 # A 10 degree ramp between two flats.
 terrain:
   generator: slope

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../spec.schema.json
 # Three 8 cm stairs with 30 cm treads.
 terrain:
   generator: stairs

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../spec.schema.json
 # One 15 cm step down over a 10 cm sloped riser.
 terrain:
   generator: step

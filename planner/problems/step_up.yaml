@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../spec.schema.json
 # One 15 cm step up (the contract's example).
 terrain:
   points: [[-1.0, 0.0], [0.2, 0.0], [0.3, 0.15], [2.0, 0.15]]   # (x, z) m

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../spec.schema.json
 # Benchmark suite: a 10 cm block, 60 cm long.
 terrain: {generator: block, x_range: [-1.0, 3.0], start: 0.5, width: 0.6, height: 0.10, riser_width: 0.03}
 robot:

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../spec.schema.json
 # Benchmark suite: a deep block, 24 cm high and 90 cm long (its top leaves the CoM a 1 cm band of the corridor).
 terrain: {generator: block, x_range: [-1.0, 3.0], start: 0.4, width: 0.9, height: 0.24, riser_width: 0.03}
 robot:

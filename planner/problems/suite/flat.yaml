@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../spec.schema.json
 # Benchmark suite: level ground, the reference every planner should agree on.
 terrain: {generator: flat, x_range: [-1.0, 3.0]}
 robot:

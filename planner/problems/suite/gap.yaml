@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../spec.schema.json
 # Benchmark suite: a 30 cm gap (no footholds inside it).
 terrain: {generator: gap, x_range: [-1.0, 3.0], start: 0.6, width: 0.30}
 robot:

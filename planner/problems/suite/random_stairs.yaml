@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../spec.schema.json
 # Benchmark suite: random stairs, treads of 35 cm, each +-0.2 m from the last (seeded).
 terrain: {generator: random_stairs, x_range: [-1.0, 3.0], start: 0.3, run: 0.35, max_rise: 0.20, count: 5, seed: 1, riser_width: 0.03}
 robot:

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../spec.schema.json
 # Benchmark suite: seeded rough ground, a random height every 10 cm (amplitude and seed varied).
 terrain: {generator: rough, x_range: [-1.0, 3.0], spacing: 0.10, amplitude: 0.03, seed: 1}
 robot:

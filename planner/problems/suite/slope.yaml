@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../spec.schema.json
 # Benchmark suite: a 20 degree ramp up, 1 m long (36 cm of climb).
 terrain: {generator: slope, x_range: [-1.0, 3.0], start: 0.3, end: 1.3, angle_deg: 20}
 robot:

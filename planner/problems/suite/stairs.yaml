@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=../../spec.schema.json
 # Benchmark suite: four 12 cm stairs with 30 cm treads.
 terrain: {generator: stairs, x_range: [-1.0, 3.0], start: 0.3, rise: 0.12, run: 0.30, count: 4, riser_width: 0.03}
 robot:
