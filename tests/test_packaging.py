@@ -1,4 +1,4 @@
-"""The built wheel carries the package data: every shipped problem, the plan schema, every
+"""The built wheel carries the package data: every shipped problem, the plan and spec schemas, every
 module, and the ``planner`` command."""
 
 from __future__ import annotations
@@ -56,6 +56,7 @@ def test_wheel_holds_every_shipped_problem_and_the_schema(wheel):
     missing = [p.name for p in problems if f"planner/problems/{p.name}" not in names]
     assert not missing, f"not in the wheel: {missing}"
     assert "planner/plan.schema.json" in names
+    assert wheel.read("planner/spec.schema.json") == (PACKAGE / "spec.schema.json").read_bytes()
     for p in problems:
         assert wheel.read(f"planner/problems/{p.name}") == p.read_bytes()
 
