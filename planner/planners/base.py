@@ -13,6 +13,7 @@ from typing import ClassVar
 
 from ..errors import PlannerError
 from ..results.plan import Plan
+from ..spec.suggest import did_you_mean
 from .common import Context
 
 
@@ -48,5 +49,6 @@ def get_planner(name: str) -> Planner:
     try:
         return PLANNERS[name]()
     except KeyError:
-        raise UnknownPlannerError(f"unknown planner {name!r}; use one of "
+        raise UnknownPlannerError(f"unknown planner {name!r}{did_you_mean(name, PLANNERS)}; "
+                                  "use one of "
                                   f"{', '.join(sorted(PLANNERS))}") from None

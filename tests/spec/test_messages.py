@@ -103,3 +103,15 @@ def test_plausible_metre_values_pass():
     ok = edited("robot", "step_length", [0.10, 0.80])
     ok["robot"]["leg_length"] = 1.0
     assert load_problem(ok).robot.step_length == (0.10, 0.80)
+
+
+def test_misspelt_planner_name_when_planning_starts(capsys):
+    assert main(["solve", "step_up", "--set", "solver.planner=greedyy", "--no-figures"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()[-1]
+    assert "solver.planner: unknown planner 'greedyy' (did you mean 'greedy'?)" in err
+
+
+def test_misspelt_override_key(capsys):
+    assert main(["solve", "step_up", "--set", "gait.goalx=1.2", "--no-figures"]) == 2
+    err = capsys.readouterr().err
+    assert "gait.goalx: unknown key (did you mean 'goal_x'?)" in err
