@@ -5,6 +5,7 @@ types; every shipped spec points editors at it."""
 import copy
 import dataclasses
 import json
+import os
 from pathlib import Path
 
 import jsonschema
@@ -19,6 +20,7 @@ from planner.spec.loader import SolverOptions, load_problem
 from planner.spec.schema import SCHEMA_FILE, schema_text, spec_schema
 from planner.spec.shipped import PROBLEMS_DIR, shipped_problems
 
+ROOT = Path(__file__).resolve().parents[2]
 SPECS = sorted(shipped_problems().values()) + sorted((PROBLEMS_DIR / "suite").glob("*.yaml"))
 VALIDATOR = jsonschema.Draft202012Validator(spec_schema())
 
@@ -60,6 +62,11 @@ def test_every_shipped_spec_starts_with_the_schema_line_and_is_accepted(path):
     prefix = "# yaml-language-server: $schema="
     assert first.startswith(prefix), first
     assert (path.parent / first[len(prefix):]).resolve() == SCHEMA_FILE
+    # the same line read through the repository's top-level problems/ link (editors resolve
+    # it beside the link: spec.schema.json at the top links to the package's)
+    top = ROOT / "problems" / path.relative_to(PROBLEMS_DIR)
+    lexical = Path(os.path.normpath(top.parent / first[len(prefix):]))
+    assert lexical.resolve() == SCHEMA_FILE, lexical
     VALIDATOR.validate(yaml.safe_load(path.read_text()))
     load_problem(path)
 

@@ -205,3 +205,15 @@ def test_feature_mistakes(features, field, words):
     message = str(info.value)
     assert f": {field}: " in message and words in message, message
     assert "\n" not in message
+
+
+@pytest.mark.parametrize("terrain", [
+    {"points": [[-1.0, 0.0], [0.25, 0.0], [0.25, 0.15], [2.0, 0.15]]},
+    {"features": [{"generator": "step", "x_range": [-1.0, 2.0], "at": 0.2, "rise": 0.15},
+                  {"generator": "gap", "x_range": [-1.0, 2.0], "start": 1.0, "width": 0.2,
+                   "depth": 0.05}], "no_step": [[0.5, 0.55]]},
+], ids=["riser", "features"])
+def test_a_problem_on_such_terrain_round_trips(terrain):
+    problem = load_problem(with_terrain(terrain))
+    again = load_problem(problem.to_dict())
+    assert again == problem and again.terrain.no_step == problem.terrain.no_step
