@@ -346,31 +346,46 @@ def check_geometry(c: Checker, terrain: Terrain, robot: Robot, path: ComPathSpec
 
 #: Highest CoM above the ground of any legged robot [m]: above it, centimetres are likely.
 MAX_COM_HEIGHT = 5.0
+#: A step window reaching this far [m] is read as centimetres (a step of 5 cm is plausible,
+#: one of 5 m is not); a lesser one that fails the checks below gets the other fix named.
+CM_STEP = 5.0
 
 
-def _metres(lo: float, hi: float) -> str:
-    return f"values are metres: did you mean {lo / 100:.2f}-{hi / 100:.2f}?"
+def _metres(lo: float, hi: float, otherwise: str, likely: bool = True) -> str:
+    """The fix of a length no robot has: "did you mean" its centimetres read as metres when
+    ``likely``, else ``otherwise``."""
+    if not likely:
+        return otherwise
+    shown = f"{lo / 100:.2f}-{hi / 100:.2f}" if lo != hi else f"{hi / 100:.2f}"
+    return f"values are metres: did you mean {shown}?"
 
 
 def check_units(c: Checker, terrain: Terrain, robot: Robot) -> None:
     """Lengths no legged robot has (a step longer than the terrain or than two legs, a CoM
-    higher than :data:`MAX_COM_HEIGHT`), refused as the centimetres they most likely are."""
+    higher than :data:`MAX_COM_HEIGHT`, a margin longer than the leg), refused as the
+    centimetres they most likely are."""
     c_min, c_max = robot.com_offset
     if c_max > MAX_COM_HEIGHT:
         raise c.error("robot.com_offset", f"a CoM {c_min:g}-{c_max:g} m above the ground is "
                       f"higher than any legged robot's ({MAX_COM_HEIGHT:g} m); "
-                      + _metres(c_min, c_max))
+                      + _metres(c_min, c_max, ""))
     s_min, s_max = robot.step_length
     t_min, t_max = terrain.x_range
+    cm = s_max >= CM_STEP
     if s_max > t_max - t_min:
         raise c.error("robot.step_length", f"a step of up to {s_max:g} m is longer than the "
-                      f"terrain ({t_max - t_min:g} m); " + _metres(s_min, s_max))
-    leg = robot.leg_length or c_max
+                      f"terrain ({t_max - t_min:g} m); " + _metres(
+                          s_min, s_max, "shorten the step window or extend the terrain", cm))
+    leg, which = ((robot.leg_length, "robot.leg_length") if robot.leg_length is not None
+                  else (c_max, "c_max standing for robot.leg_length"))
     if s_max > 2 * leg:
         raise c.error("robot.step_length", f"a step of up to {s_max:g} m is longer than two "
-                      f"legs ({2 * leg:g} m); " + _metres(s_min, s_max))
+                      f"legs (2 x {leg:g} m, {which}); " + _metres(
+                          s_min, s_max, "shorten the step window, or set robot.leg_length if "
+                          "the leg is longer", cm))
     for key in ("foot_margin", "swing_clearance", "foot_radius"):
         value = getattr(robot, key)
         if value > leg:
-            raise c.error(f"robot.{key}", f"{value:g} m is longer than the leg ({leg:g} m); "
-                          f"values are metres: did you mean {value / 100:.2f}?")
+            raise c.error(f"robot.{key}", f"{value:g} m is longer than the leg ({leg:g} m, "
+                          f"{which}); " + _metres(value, value, "make it shorter than the leg",
+                                                  value >= 1.0))

@@ -96,7 +96,27 @@ def test_step_longer_than_two_legs_on_a_long_terrain():
     raw = edited("robot", "step_length", [10, 30])
     raw["terrain"] = {"points": [[-1.0, 0.0], [100.0, 0.0]]}
     message = message_of(raw)
-    assert "longer than two legs (2.2 m)" in message and "did you mean 0.10-0.30?" in message
+    assert "longer than two legs (2 x 1.1 m, c_max standing for robot.leg_length)" in message
+    assert "did you mean 0.10-0.30?" in message
+
+
+@pytest.mark.parametrize("leg, window, field, fix", [
+    (None, [0.1, 2.5], "robot.step_length", "set robot.leg_length if the leg is longer"),
+    (0.5, [0.1, 1.2], "robot.step_length", "shorten the step window"),
+    (None, [0.1, 3.5], "robot.step_length", "shorten the step window or extend the terrain"),
+])
+def test_long_steps_that_are_not_centimetres_get_another_fix(leg, window, field, fix):
+    raw = edited("robot", "step_length", window)
+    raw["robot"]["leg_length"] = leg
+    message = message_of(raw)
+    assert f": {field}: " in message and fix in message and "did you mean" not in message
+
+
+def test_a_margin_longer_than_a_short_leg_is_not_read_as_centimetres():
+    raw = edited("robot", "foot_margin", 0.6)
+    raw["robot"]["leg_length"] = 0.5
+    message = message_of(raw)
+    assert "make it shorter than the leg" in message and "did you mean" not in message
 
 
 def test_plausible_metre_values_pass():
