@@ -217,3 +217,20 @@ def test_a_problem_on_such_terrain_round_trips(terrain):
     problem = load_problem(with_terrain(terrain))
     again = load_problem(problem.to_dict())
     assert again == problem and again.terrain.no_step == problem.terrain.no_step
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("terrain", [
+    {"points": [[-1.0, 0.0], [0.25, 0.0], [0.25, 0.15], [2.0, 0.15]]},
+    {"features": [{"generator": "step", "x_range": [-1.0, 2.0], "at": 0.2, "rise": 0.1},
+                  {"generator": "gap", "x_range": [-1.0, 2.0], "start": 0.8, "width": 0.2,
+                   "depth": 0.1}]},
+], ids=["riser", "step-then-hole"])
+def test_the_default_planner_on_such_terrain(terrain):
+    raw = with_terrain(terrain)
+    del raw["solver"]
+    problem = load_problem(raw)
+    plan = solve(problem)
+    assert plan.ok, plan.message
+    assert_feet_on_terrain(plan, problem.terrain)
+    assert plan.verify().verification["ok"]
