@@ -4,6 +4,7 @@ a height profile in a CSV file, one generator, or generated features combined.""
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
@@ -106,9 +107,14 @@ def polyline(c: Checker, pts: list[tuple[float, float]], locate: Locate):
     return out, risers
 
 
+#: A unit after a column name (``x [m]``, ``z (m)``), ignored.
+_UNIT = re.compile(r"\s*[\[(].*$")
+
+
 def read_csv(c: Checker, name: Any, base: Path | None) -> tuple[list, Locate]:
-    """The (x, z) rows of height profile ``name`` (columns ``x,z`` under a header line;
-    blank lines and ``#`` comments skipped), and the locator of each row's line."""
+    """The (x, z) rows of height profile ``name`` (columns ``x`` and ``z`` under a header
+    line, separated by commas, semicolons (with decimal commas) or tabs; blank lines and ``#``
+    comments skipped), and the locator of each row's line."""
     field = "terrain.csv"
     if not isinstance(name, str) or not name.strip():
         raise c.error(field, f"must be a CSV file name (columns x,z), got {show(name)}")
@@ -123,16 +129,20 @@ def read_csv(c: Checker, name: Any, base: Path | None) -> tuple[list, Locate]:
     if size > MAX_FILE_BYTES:
         raise c.error(field, f"{name} is {size} bytes, over the {MAX_FILE_BYTES} limit")
     try:
-        text = path.read_text(encoding="utf-8")
+        text = path.read_text(encoding="utf-8-sig")        # a spreadsheet's BOM dropped
     except (OSError, UnicodeDecodeError) as exc:
         raise c.error(field, f"cannot read {name}: {exc}; give a UTF-8 text file") from None
-    rows, lines, columns = [], [], None
+    rows, lines, columns, sep = [], [], None, ","
     for number, line in enumerate(text.splitlines(), start=1):
-        cells = [s.strip() for s in line.split(",")]
         if not line.strip() or line.lstrip().startswith("#"):
             continue
+        if columns is None:                 # the header sets the separator: , ; or tab
+            sep = next((d for d in (",", ";", "\t") if d in line), ",")
+        cells = [s.strip() for s in line.split(sep)]
+        if sep == ";":                      # a decimal comma goes with semicolons
+            cells = [s.replace(",", ".") for s in cells]
         if columns is None:
-            names = [s.lower() for s in cells]
+            names = [_UNIT.sub("", s).strip().lower() for s in cells]
             if "x" not in names or "z" not in names:
                 raise c.error(field, f"{name} line {number}: the header must name the columns "
                               f"x and z (such as 'x,z'), got {line.strip()[:40]!r}")

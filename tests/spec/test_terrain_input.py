@@ -234,3 +234,18 @@ def test_the_default_planner_on_such_terrain(terrain):
     assert plan.ok, plan.message
     assert_feet_on_terrain(plan, problem.terrain)
     assert plan.verify().verification["ok"]
+
+
+@pytest.mark.parametrize("text", [
+    "\ufeffx,z\n{rows}\n",                                   # a spreadsheet's BOM
+    "x [m];z [m]\n{semicolon}\n",                           # semicolons, decimal commas
+    "x (m)\tz (m)\n{tabs}\n",
+])
+def test_csv_as_spreadsheets_write_it(tmp_path, text):
+    rows = "\n".join(f"{x},{z}" for x, z in POINTS)
+    semicolon = "\n".join(f"{x};{z}".replace(".", ",") for x, z in POINTS)
+    tabs = "\n".join(f"{x}\t{z}" for x, z in POINTS)
+    (tmp_path / "h.csv").write_text(text.format(rows=rows, semicolon=semicolon, tabs=tabs),
+                                    encoding="utf-8")
+    terrain = load_problem(write_spec(tmp_path, with_terrain({"csv": "h.csv"}))).terrain
+    np.testing.assert_array_equal(terrain.points, np.array(POINTS))
