@@ -178,6 +178,21 @@ SECTIONS: dict[str, Section] = {
 TERRAIN_FORMS = ("points", "csv", "generator", "features")
 
 
+#: What a generator parameter of a usual name means (the schema's hover text); a parameter
+#: of another name is described by its name.
+PARAMETER_DOCS = {
+    "x_range": "[x_start, x_end]: the terrain's extent",
+    "height": "ground height", "at": "x where the riser starts", "rise": "height of a step "
+    "(< 0: down)", "riser_width": "width of each riser (0: near-vertical, 1 mm)",
+    "start": "x where the feature starts", "width": "width of the feature",
+    "depth": "depth of a hole below the ground (0: a no-step band only)",
+    "run": "tread length", "count": "number of steps", "end": "x where the ramp ends",
+    "angle_deg": "ramp angle (< 0: downhill), in (-90, 90)",
+    "spacing": "distance between vertices", "amplitude": "largest height deviation",
+    "seed": "random seed (deterministic)", "max_rise": "largest rise between treads",
+}
+
+
 def generator_fields(gen: Callable[..., Any]) -> dict[str, Field]:
     """The parameters of a terrain generator as fields, read from its signature: ``int``
     hints are integers >= 0, tuple hints ``[x_start, x_end]`` pairs, the rest numbers [m]
@@ -187,11 +202,11 @@ def generator_fields(gen: Callable[..., Any]) -> dict[str, Field]:
     for key, par in inspect.signature(gen).parameters.items():
         default = REQUIRED if par.default is inspect.Parameter.empty else par.default
         kind = hints.get(key)
+        doc = PARAMETER_DOCS.get(key, key.replace("_", " "))
         if kind is int:
-            out[key] = Field("integer", key.replace("_", " "), "", default, ge=0)
+            out[key] = Field("integer", doc, "", default, ge=0)
         elif typing.get_origin(kind) is tuple:
-            out[key] = Field("pair", "[x_start, x_end]", "m", default)
+            out[key] = Field("pair", doc, "m", default)
         else:
-            unit = "deg" if key.endswith("_deg") else "m"
-            out[key] = Field("number", key.replace("_", " "), unit, default)
+            out[key] = Field("number", doc, "deg" if key.endswith("_deg") else "m", default)
     return out

@@ -115,9 +115,12 @@ def terrain_defs() -> dict[str, Any]:
     for name, gen in GENERATORS.items():
         params = generator_fields(gen)
         sec = Section(f"the {name} generator", params)
-        defs[f"generator_{name}"] = section_schema(
-            sec, {"generator": {"const": name, "description": "the terrain generator"}})
-        defs[f"generator_{name}"]["required"] = ["generator", *sec.required]
+        doc = (gen.__doc__ or name).strip().splitlines()[0].replace("``", "")
+        entry = section_schema(Section(f"the {name} generator: {doc}", params))
+        entry["properties"] = {"generator": {"const": name, "description": "the terrain "
+                                             "generator"}, **entry["properties"]}
+        entry["required"] = ["generator", *sec.required]
+        defs[f"generator_{name}"] = entry
         names.append({"$ref": f"#/$defs/generator_{name}"})
     defs["generator"] = {"oneOf": names}
     defs["terrain_features"] = {

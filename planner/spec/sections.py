@@ -376,16 +376,19 @@ def check_units(c: Checker, terrain: Terrain, robot: Robot) -> None:
         raise c.error("robot.step_length", f"a step of up to {s_max:g} m is longer than the "
                       f"terrain ({t_max - t_min:g} m); " + _metres(
                           s_min, s_max, "shorten the step window or extend the terrain", cm))
-    leg, which = ((robot.leg_length, "robot.leg_length") if robot.leg_length is not None
+    # Without robot.leg_length, c_max stands for the leg only against centimetres: a crouching
+    # robot, or a corridor just above the ground, may have legs longer than c_max.
+    given = robot.leg_length is not None
+    leg, which = ((robot.leg_length, "robot.leg_length") if given
                   else (c_max, "c_max standing for robot.leg_length"))
-    if s_max > 2 * leg:
+    if s_max > 2 * leg and (given or cm):
         raise c.error("robot.step_length", f"a step of up to {s_max:g} m is longer than two "
                       f"legs (2 x {leg:g} m, {which}); " + _metres(
                           s_min, s_max, "shorten the step window, or set robot.leg_length if "
                           "the leg is longer", cm))
     for key in ("foot_margin", "swing_clearance", "foot_radius"):
         value = getattr(robot, key)
-        if value > leg:
+        if value > leg and (given or value >= 1.0):
             raise c.error(f"robot.{key}", f"{value:g} m is longer than the leg ({leg:g} m, "
                           f"{which}); " + _metres(value, value, "make it shorter than the leg",
                                                   value >= 1.0))

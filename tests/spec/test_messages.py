@@ -101,7 +101,7 @@ def test_step_longer_than_two_legs_on_a_long_terrain():
 
 
 @pytest.mark.parametrize("leg, window, field, fix", [
-    (None, [0.1, 2.5], "robot.step_length", "set robot.leg_length if the leg is longer"),
+    (1.0, [0.1, 2.5], "robot.step_length", "set robot.leg_length if the leg is longer"),
     (0.5, [0.1, 1.2], "robot.step_length", "shorten the step window"),
     (None, [0.1, 3.5], "robot.step_length", "shorten the step window or extend the terrain"),
 ])
@@ -117,6 +117,17 @@ def test_a_margin_longer_than_a_short_leg_is_not_read_as_centimetres():
     raw["robot"]["leg_length"] = 0.5
     message = message_of(raw)
     assert "make it shorter than the leg" in message and "did you mean" not in message
+
+
+def test_without_leg_length_c_max_stands_for_the_leg_only_against_centimetres():
+    low = edited("robot", "com_offset", [0.001, 0.0015])      # a corridor just above ground
+    low["com_path"] = {"start": {"x": -0.8, "z": 0.0012, "heading": 0},
+                       "waypoints": [{"x": 0.1, "z": 0.0012, "heading": 0}]}
+    low["terrain"] = {"points": [[-1.0, 0.0], [2.0, 0.0]]}
+    low["gait"]["goal_x"] = 0.1
+    load_problem(low, budget=False)              # step 0.4 m > 2 x 0.0015 m: not refused
+    low["robot"]["step_length"] = [10, 40]
+    assert "did you mean 0.10-0.40?" in message_of(low)
 
 
 def test_plausible_metre_values_pass():
