@@ -10,6 +10,7 @@
     planner verify PLAN.json                 certify a written plan again
     planner export PLAN.json [--format F]    the plan in time: csv, npz or json
     planner sweep SWEEP.yaml [--workers N]   many plans in parallel on Dask; results table
+    planner schema [--out FILE]              the JSON Schema of a spec (editor completion)
     planner --version                        the package's version
 
 SPEC is a YAML file, or the name of a shipped problem (a file that exists wins). The
