@@ -1,0 +1,17 @@
+"""The simulation room: plans executed by robots in the MuJoCo physics engine.
+
+What it holds: the ground built from a plan's terrain (:mod:`~planner.sim.ground`), the
+reference a controller tracks, sampled from the plan in time (:mod:`~planner.sim.reference`),
+the :class:`~planner.sim.controller.Controller` protocol every controller meets, the robot
+models and their controllers (the ``point`` robot: :mod:`~planner.sim.point`; the registry
+:data:`~planner.sim.robots.ROBOTS`), the run loop that steps the engine, reads its contacts and
+detects touchdowns, slip, falls and apexes (:mod:`~planner.sim.run`), the result and its
+files sim.json, sim.csv, sim.png, sim.mp4 (:mod:`~planner.sim.result`,
+:mod:`~planner.sim.figure`, :mod:`~planner.sim.video`) and a speed benchmark
+(:mod:`~planner.sim.benchmark`).
+
+What it may import: the plans (:mod:`planner.results`, :mod:`planner.planners` to plan a spec),
+the model (:mod:`planner.model`), geometry (:mod:`planner.geometry`), the spec
+(:mod:`planner.spec`), the errors, and the engine (``mujoco``), numpy, matplotlib and
+imageio. Never the command line (:mod:`planner.cli` imports this room, not the reverse).
+"""

@@ -1,0 +1,359 @@
+"""The ``point`` robot: the plan's model made physical, and its controller.
+
+The model (MJCF built in :func:`build`). A body ``torso`` (a point mass on two slide joints
+``rootx``, ``rootz``: it translates in the x-z plane and cannot pitch) carries two telescopic
+legs. Leg ``i`` is a hip pivot ``hip{i}`` (a hinge about y at the torso's centre; its upper
+part ``leg{i}`` of :data:`UPPER_MASS`) and a slide joint ``knee{i}`` along the leg that moves
+the lower part ``shank{i}`` (:data:`FOOT_MASS`) with the foot ``foot{i}`` at its end, a sphere
+of radius ``robot.foot_radius`` (or :data:`POINT_FOOT_RADIUS` when that is 0: a point foot).
+Both legs together weigh 2 (UPPER_MASS + FOOT_MASS) = 0.2 kg, 0.67 % of the default 30 kg; the
+torso the rest of ``robot.mass * (1 + mass_error)``. Actuators: ``thrust{i}`` pushes along leg
+``i`` (a force on ``knee{i}``, positive away from the foot), ``hip{i}`` turns the leg (a torque,
+used only while the leg swings). With its hip torque at zero a stance leg is a free pivot and
+a massless strut: the engine can push the body only along the line from the foot to the hip,
+the plan's model.
+
+The controller (:class:`PointController`). Stance leg: the plan's ground reaction force as
+feed-forward plus PD on the CoM's error to the reference, projected on the leg:
+
+    T = m (f_ref + Kp (p_ref - p) + Kd (v_ref - v)) . u,   T >= 0
+
+with ``m`` the planned mass (``robot.mass``), ``f_ref`` the plan's force per unit mass,
+``p, v`` the whole model's CoM and its velocity (``data.subtree_com[0]``,
+``data.subtree_linvel[0]``), ``u`` the unit vector from the foot to the hip,
+``Kp =`` :data:`KP` = 900 1/s^2 and ``Kd =`` :data:`KD` = 60 1/s (30 rad/s, critically damped).
+Hip torque 0. Swing leg: the foot's centre follows the plan's swing path (offset by the foot
+radius along the ground's normal), by PD on the hip angle and the leg length towards that point
+as seen from the hip, with gains scaled by the engine's joint inertia (``mj_fullM``) to
+:data:`SWING_OMEGA` = 80 rad/s, critical damping, and the engine's bias forces
+(``qfrc_bias``: gravity on the leg) compensated. Support switches on the detected touchdown: the
+old stance leg keeps carrying the body until the new foot is in contact; a foot that has not
+touched down by its planned time keeps descending at :data:`PROBE_SPEED`. In double support
+(plans that have it) each leg carries its planned force and the feedback in proportion to its
+planned load.
+"""
+
+from __future__ import annotations
+
+import math
+
+import mujoco
+import numpy as np
+
+from ..model.dynamics import G
+from .ground import GROUND_CONAFFINITY, GROUND_CONTYPE, ground_xml
+from .reference import splice
+from .replanning import time_to_apex
+
+#: Feedback gains of the stance leg on the CoM error [1/s^2, 1/s].
+KP, KD = 900.0, 60.0
+#: Natural frequency of the swing leg's joint servos [rad/s] (critically damped).
+SWING_OMEGA = 80.0
+#: Masses of a leg's upper and lower part [kg].
+UPPER_MASS, FOOT_MASS = 0.05, 0.05
+#: Radius of the foot sphere when ``robot.foot_radius`` is 0 [m].
+POINT_FOOT_RADIUS = 0.002
+#: Rest length of a leg, hip to foot centre, at ``knee = 0`` [m].
+LEG_REST = 1.0
+#: Speed at which a foot late for its touchdown keeps descending [m/s].
+PROBE_SPEED = 0.1
+#: Radius of the torso's collision sphere [m] (it touching the ground is a fall).
+TORSO_RADIUS = 0.08
+
+
+def foot_radius(plan) -> float:
+    r = float(getattr(plan.problem.robot, "foot_radius", 0.0) or 0.0)
+    return r if r > 0.0 else POINT_FOOT_RADIUS
+
+
+def leg_mass() -> float:
+    """Mass of one leg [kg]."""
+    return UPPER_MASS + FOOT_MASS
+
+
+def build(plan, *, friction: float, mass_error: float = 0.0) -> mujoco.MjModel:
+    """The point robot on the plan's ground (module docstring); total mass
+    ``robot.mass * (1 + mass_error)``, every ground geom's friction ``friction``."""
+    total = float(plan.problem.robot.mass) * (1.0 + float(mass_error))
+    torso = total - 2.0 * leg_mass()
+    if torso <= 0.0:
+        raise ValueError(f"robot.mass {total:g} kg leaves nothing for the body after the legs' "
+                         f"{2 * leg_mass():g} kg")
+    r = foot_radius(plan)
+    mu = float(friction)
+    legs = []
+    for i in (0, 1):
+        legs.append(f"""
+      <body name="leg{i}">
+        <joint name="hip{i}" type="hinge" axis="0 1 0"/>
+        <geom name="upper{i}" type="capsule" fromto="0 0 0 0 0 -0.45" size="0.012"
+              mass="{UPPER_MASS}" contype="0" conaffinity="0" rgba="0.2 0.3 0.7 1"/>
+        <body name="shank{i}" pos="0 0 -{LEG_REST}">
+          <joint name="knee{i}" type="slide" axis="0 0 -1"/>
+          <geom name="shin{i}" type="capsule" fromto="0 0 0 0 0 0.5" size="0.007" mass="0"
+                contype="0" conaffinity="0" rgba="0.3 0.4 0.8 1"/>
+          <geom name="foot{i}" type="sphere" size="{r!r}" mass="{FOOT_MASS}"
+                friction="{mu!r} 0.005 0.0001" contype="{GROUND_CONAFFINITY}"
+                conaffinity="{GROUND_CONTYPE}" rgba="0.1 0.1 0.1 1"/>
+        </body>
+      </body>""")
+    xml = f"""<mujoco model="point">
+  <compiler angle="radian" inertiafromgeom="true"/>
+  <option timestep="0.001" gravity="0 0 {-G!r}" cone="elliptic" impratio="10"/>
+  <worldbody>
+    {ground_xml(plan.problem.terrain, mu)}
+    <body name="torso">
+      <joint name="rootx" type="slide" axis="1 0 0"/>
+      <joint name="rootz" type="slide" axis="0 0 1"/>
+      <geom name="torso" type="sphere" size="{TORSO_RADIUS}" mass="{torso!r}"
+            contype="{GROUND_CONAFFINITY}" conaffinity="{GROUND_CONTYPE}" rgba="0.8 0.3 0.2 1"/>
+      {''.join(legs)}
+    </body>
+  </worldbody>
+  <actuator>
+    <motor name="thrust0" joint="knee0"/>
+    <motor name="thrust1" joint="knee1"/>
+    <motor name="hip0" joint="hip0"/>
+    <motor name="hip1" joint="hip1"/>
+  </actuator>
+</mujoco>"""
+    return mujoco.MjModel.from_xml_string(xml)
+
+
+def _normal(terrain, x: float) -> tuple[float, float]:
+    s = float(terrain.slope(x))
+    k = 1.0 / math.hypot(1.0, s)
+    return -s * k, k
+
+
+class PointController:
+    """Feed-forward + PD control of the point robot (module docstring).
+
+    Parameters
+    ----------
+    plan
+        The plan it executes (its spec gives the planned mass and the terrain).
+    model
+        The engine model of :func:`build`.
+    reference
+        The :class:`~planner.sim.reference.Reference` of the plan.
+    """
+
+    name = "point feed-forward + PD"
+
+    def __init__(self, plan, model, reference, kp: float = KP, kd: float = KD) -> None:
+        self.plan, self.reference = plan, reference
+        self.mass = float(plan.problem.robot.mass)
+        self.terrain = plan.problem.terrain
+        self.kp, self.kd = float(kp), float(kd)
+        self.radius = foot_radius(plan)
+        self.torso = model.body("torso").id
+        self.foot_geom = [model.geom(f"foot{i}").id for i in (0, 1)]
+        self.foot_body = [model.body(f"shank{i}").id for i in (0, 1)]
+        self.hip_dof = [model.joint(f"hip{i}").dofadr[0] for i in (0, 1)]
+        self.knee_dof = [model.joint(f"knee{i}").dofadr[0] for i in (0, 1)]
+        self.hip_q = [model.joint(f"hip{i}").qposadr[0] for i in (0, 1)]
+        self.knee_q = [model.joint(f"knee{i}").qposadr[0] for i in (0, 1)]
+        self.root_q = [model.joint("rootx").qposadr[0], model.joint("rootz").qposadr[0]]
+        self.root_dof = [model.joint("rootx").dofadr[0], model.joint("rootz").dofadr[0]]
+        self.act_thrust = [model.actuator(f"thrust{i}").id for i in (0, 1)]
+        self.act_hip = [model.actuator(f"hip{i}").id for i in (0, 1)]
+        self._normals = {}
+        self._mass_matrix = np.zeros((model.nv, model.nv))
+        self._commands = {"thrust0": 0.0, "thrust1": 0.0, "hip0": 0.0, "hip1": 0.0}
+        self.support = (0, -1)
+        self.state = (0.0, 0.0, 0.0)   # t, x, xd at the last control
+
+    # -- geometry -------------------------------------------------------------------------
+    def _foot_normal(self, k: int) -> tuple[float, float]:
+        if k not in self._normals:
+            feet = self.reference.footholds
+            x = float(feet[min(k, len(feet) - 1), 0])
+            self._normals[k] = _normal(self.terrain, x)
+        return self._normals[k]
+
+    def _swing_target(self, ref) -> tuple[float, float, float, float]:
+        """Foot centre target (x, z) and velocity of the swing reference."""
+        (px, pz), (vx, vz) = ref.swing_pos, ref.swing_vel
+        k = ref.swing_to
+        feet = self.reference.footholds
+        na = self._foot_normal(k - 2) if k >= 2 else self._foot_normal(0)
+        nb = self._foot_normal(min(k, len(feet) - 1))
+        xa = feet[max(k - 2, 0), 0]
+        xb = feet[min(k, len(feet) - 1), 0]
+        c = 0.0 if xb <= xa else min(max((px - xa) / (xb - xa), 0.0), 1.0)
+        nx, nz = (1 - c) * na[0] + c * nb[0], (1 - c) * na[1] + c * nb[1]
+        norm = math.hypot(nx, nz)
+        return px + self.radius * nx / norm, pz + self.radius * nz / norm, vx, vz
+
+    def _stance_target(self, k: int, depth: float = 0.0) -> tuple[float, float]:
+        fx, fz = self.reference.footholds[k]
+        nx, nz = self._foot_normal(k)
+        return fx + (self.radius - depth) * nx, fz + (self.radius - depth) * nz
+
+    @staticmethod
+    def _leg_joints(hip, foot) -> tuple[float, float]:
+        """Hip angle [rad] and knee extension [m] that put the foot centre at ``foot``."""
+        rx, rz = foot[0] - hip[0], foot[1] - hip[1]
+        return math.atan2(-rx, -rz), math.hypot(rx, rz) - LEG_REST
+
+    # -- the protocol -----------------------------------------------------------------------
+    def reset(self, model, data) -> None:
+        """The plan's initial state: the CoM at the plan's start with its velocity, leg 0 on F0
+        at rest, leg 1 on its swing towards F1 at the swing's velocity."""
+        ref = self.reference.at(self.reference.start)
+        mujoco.mj_resetData(model, data)
+        self.support = (ref.stance, -1)
+        target = np.array([ref.x, ref.z])
+        hip = target.copy()
+        for _ in range(4):    # the legs' mass moves the CoM off the hip: iterate
+            self._place(model, data, hip, ref)
+            mujoco.mj_kinematics(model, data)
+            mujoco.mj_comPos(model, data)
+            com = data.subtree_com[0][[0, 2]]
+            hip += target - com
+        self._place(model, data, hip, ref)
+        vel = np.array([ref.xd, ref.zd])
+        hip_v = vel.copy()
+        for _ in range(4):
+            self._place_velocity(model, data, hip_v, ref)
+            mujoco.mj_forward(model, data)
+            mujoco.mj_subtreeVel(model, data)
+            hip_v += vel - data.subtree_linvel[0][[0, 2]]
+        self._place_velocity(model, data, hip_v, ref)
+        mujoco.mj_forward(model, data)
+
+    def _feet_targets(self, ref, hip):
+        stance_leg = ref.stance % 2
+        out = {stance_leg: (self._stance_target(ref.stance), (0.0, 0.0))}
+        if ref.swing_leg >= 0:
+            x, z, vx, vz = self._swing_target(ref)
+            out[ref.swing_leg] = ((x, z), (vx, vz))
+        elif ref.stance2 >= 0:
+            out[ref.stance2 % 2] = (self._stance_target(ref.stance2), (0.0, 0.0))
+        else:
+            out.setdefault(1 - stance_leg, ((hip[0], hip[1] - 0.8), (0.0, 0.0)))
+        return out
+
+    def _place(self, model, data, hip, ref) -> None:
+        data.qpos[self.root_q[0]], data.qpos[self.root_q[1]] = hip
+        for leg, (foot, _v) in self._feet_targets(ref, hip).items():
+            q_hip, q_knee = self._leg_joints(hip, foot)
+            data.qpos[self.hip_q[leg]], data.qpos[self.knee_q[leg]] = q_hip, q_knee
+
+    def _place_velocity(self, model, data, hip_v, ref) -> None:
+        data.qvel[:] = 0.0
+        data.qvel[self.root_dof[0]], data.qvel[self.root_dof[1]] = hip_v
+        mujoco.mj_kinematics(model, data)
+        mujoco.mj_comPos(model, data)
+        hip = data.xpos[self.torso][[0, 2]]
+        for leg, (_foot, fv) in self._feet_targets(ref, hip).items():
+            jac = self._foot_jacobian(model, data, leg)
+            dofs = [self.hip_dof[leg], self.knee_dof[leg]]
+            rel = np.array(fv) - jac[:, self.root_dof] @ np.asarray(hip_v)
+            data.qvel[dofs] = np.linalg.solve(jac[:, dofs], rel)
+
+    def _foot_jacobian(self, model, data, leg) -> np.ndarray:
+        jacp = np.zeros((3, model.nv))
+        mujoco.mj_jac(model, data, jacp, None, data.geom_xpos[self.foot_geom[leg]],
+                      self.foot_body[leg])
+        return jacp[[0, 2]]
+
+    def _in_contact(self, data) -> list[bool]:
+        touch = [False, False]
+        for c in data.contact[:data.ncon]:
+            for leg in (0, 1):
+                if self.foot_geom[leg] in (c.geom1, c.geom2) and c.dist <= 0.0:
+                    touch[leg] = True
+        return touch
+
+    def control(self, model, data) -> None:
+        t = data.time
+        ref = self.reference.at(t)
+        mujoco.mj_subtreeVel(model, data)
+        com, vel = data.subtree_com[0], data.subtree_linvel[0]
+        x, z, xd, zd = com[0], com[2], vel[0], vel[2]
+        self.state = (t, x, xd)
+        touch = self._in_contact(data)
+        k, k2 = self.support
+        if ref.stance > k and touch[ref.stance % 2]:
+            k, k2 = ref.stance, -1
+        if ref.stance2 >= 0 and touch[ref.stance2 % 2]:
+            k2 = ref.stance2
+        elif k2 >= 0 and ref.stance2 < 0:
+            k2 = -1
+        self.support = (k, k2)
+        ax = self.kp * (ref.x - x) + self.kd * (ref.xd - xd)
+        az = self.kp * (ref.z - z) + self.kd * (ref.zd - zd)
+        hip = data.xpos[self.torso]
+        stance = {}
+        if k2 >= 0:      # double support: feed-forward and feedback by planned load
+            f1 = (ref.fx1, ref.fz1) if ref.stance == k else (ref.fx2, ref.fz2)
+            f2 = (ref.fx2, ref.fz2) if ref.stance == k else (ref.fx1, ref.fz1)
+            n1, n2 = math.hypot(*f1), math.hypot(*f2)
+            share = n1 / (n1 + n2) if n1 + n2 > 0 else 0.5
+            stance[k % 2] = (f1[0] + share * ax, f1[1] + share * az)
+            stance[k2 % 2] = (f2[0] + (1 - share) * ax, f2[1] + (1 - share) * az)
+        else:
+            stance[k % 2] = (ref.fx1 + ref.fx2 + ax, ref.fz1 + ref.fz2 + az)
+        mujoco.mj_fullM(model, self._mass_matrix, data.qM)
+        for leg in (0, 1):
+            if leg in stance:
+                foot = data.geom_xpos[self.foot_geom[leg]]
+                ux, uz = hip[0] - foot[0], hip[2] - foot[2]
+                norm = math.hypot(ux, uz)
+                fx, fz = stance[leg]
+                thrust = max(0.0, self.mass * (fx * ux + fz * uz) / norm)
+                self._set(data, leg, thrust, 0.0)
+            else:
+                self._swing(model, data, leg, ref, t, hip)
+
+    def _swing(self, model, data, leg, ref, t, hip) -> None:
+        """PD servo of the free leg's joints towards its reference foot point."""
+        if ref.swing_leg == leg:
+            fx, fz, vx, vz = self._swing_target(ref)
+        elif ref.stance % 2 == leg or (ref.stance2 >= 0 and ref.stance2 % 2 == leg):
+            # due on the ground but not yet in contact: keep descending onto the foothold
+            k = ref.stance if ref.stance % 2 == leg else ref.stance2
+            late = max(0.0, t - self.reference.touchdown(k))
+            fx, fz = self._stance_target(k, PROBE_SPEED * late)
+            nx, nz = self._foot_normal(k)
+            vx, vz = -PROBE_SPEED * nx, -PROBE_SPEED * nz
+        else:
+            fx, fz, vx, vz = hip[0], hip[2] - 0.8, 0.0, 0.0
+        q_hip, q_knee = self._leg_joints((hip[0], hip[2]), (fx, fz))
+        jac = self._foot_jacobian(model, data, leg)
+        dofs = [self.hip_dof[leg], self.knee_dof[leg]]
+        rel = np.array([vx, vz]) - jac[:, self.root_dof] @ data.qvel[self.root_dof]
+        qd_hip, qd_knee = np.linalg.solve(jac[:, dofs], rel)
+        w = SWING_OMEGA
+        torques = []
+        for dof, q_adr, q_ref, qd_ref in ((dofs[0], self.hip_q[leg], q_hip, qd_hip),
+                                           (dofs[1], self.knee_q[leg], q_knee, qd_knee)):
+            inertia = self._mass_matrix[dof, dof]
+            err = q_ref - data.qpos[q_adr]
+            if dof == dofs[0]:
+                err = (err + math.pi) % (2 * math.pi) - math.pi
+            torques.append(inertia * (w * w * err + 2 * w * (qd_ref - data.qvel[dof]))
+                           + data.qfrc_bias[dof])
+        self._set(data, leg, torques[1], torques[0])
+
+    def _set(self, data, leg, thrust, torque) -> None:
+        data.ctrl[self.act_thrust[leg]] = thrust
+        data.ctrl[self.act_hip[leg]] = torque
+        self._commands[f"thrust{leg}"] = float(thrust)
+        self._commands[f"hip{leg}"] = float(torque)
+
+    def commands(self) -> dict[str, float]:
+        """``thrust0, thrust1`` [N] along the legs and ``hip0, hip1`` [N m] at the hips."""
+        return dict(self._commands)
+
+    def set_plan(self, plan, from_foothold: int) -> None:
+        """Follow ``plan`` from foothold ``from_foothold`` on: the reference is spliced at the
+        last control time, the new plan's apex over that foothold placed by the phase curve
+        through the last measured state (:func:`planner.sim.replanning.time_to_apex`)."""
+        t, x, xd = self.state
+        tau = time_to_apex(plan.path, self.reference.footholds[from_foothold], x, xd)
+        self.reference = splice(self.reference, plan, from_foothold, t, tau)
+        self.plan = plan
+        self._normals = {}

@@ -1,0 +1,239 @@
+"""The reference a controller tracks: the plan sampled in time once (``plan.trajectory(dt)``)
+and answered at any time by :meth:`Reference.at`, a :class:`RefState`.
+
+Between samples the CoM state is interpolated linearly (its error is ``a dt^2 / 8``, 5e-6 m at
+``dt = 2 ms``); the accelerations, forces, stance feet and swing foot are interpolated within a
+stance and taken from the left sample across a change of stance (at a transition the force
+jumps; the sample at a transition time belongs to the stance beginning there).
+
+The swing foot. The plan's swings (``plan.swings()``) cover every foothold's stance but the
+first's and the last's. Before the first transition the free leg (leg 1) is brought to F1 on a
+swing of the same family that starts above F0 at the top of its lift at time 0 (the legs pass
+each other under the apex, where the plan starts); after the last transition the leg that
+lifts off rises by ``robot.swing_clearance`` over its foothold and stays there. Swing
+velocities are the swings' own (:meth:`planner.results.swing.Swing.velocity`), accelerations
+their central differences on the samples.
+
+Plans with double support (trajectory columns ``stance2, foot2_x, foot2_z, fx1, fz1, fx2,
+fz2``) fill the second stance; other plans have ``stance2 = -1`` and the whole force on the
+stance foot.
+"""
+
+from __future__ import annotations
+
+import bisect
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..results.swing import LIFT_FRACTION, Swing, needed_lift
+
+#: Sampling step of the reference [s] (the run loop's default).
+REFERENCE_DT = 0.002
+
+#: Columns of the continuous table, in order.
+COLUMNS = ("t", "x", "z", "xd", "zd", "xdd", "zdd", "fx1", "fz1", "fx2", "fz2", "foot_x", "foot_z",
+           "foot2_x", "foot2_z", "swing_x", "swing_z", "swing_xd", "swing_zd", "swing_xdd",
+           "swing_zdd")
+#: Columns of the discrete table: stance foothold, second stance foothold (-1 in single
+#: support), the foothold the swing foot lands on (-1: no swing).
+DISCRETE = ("stance", "stance2", "swing_to")
+_STATE = 5   # t, x, z, xd, zd: interpolated across a change of stance too
+
+
+@dataclass(frozen=True, slots=True)
+class RefState:
+    """The reference at one time (SI units; forces per unit mass, legs 1 and 2 of the stance).
+
+    ``stance`` is the stance foothold (index in the plan's footholds), ``stance2`` the second
+    one in double support (else -1), ``foot``/``foot2`` their positions, ``fx1, fz1`` and
+    ``fx2, fz2`` the ground reaction force per unit mass on each ([m/s^2]; the second 0 in
+    single support). ``swing_leg`` is the leg that swings (0 or 1, -1: none), ``swing_to`` the
+    foothold it lands on, ``swing_pos, swing_vel, swing_acc`` its motion (NaN without a swing).
+    """
+
+    t: float
+    x: float
+    z: float
+    xd: float
+    zd: float
+    xdd: float
+    zdd: float
+    stance: int
+    stance2: int
+    foot: tuple[float, float]
+    foot2: tuple[float, float]
+    fx1: float
+    fz1: float
+    fx2: float
+    fz2: float
+    swing_leg: int
+    swing_to: int
+    swing_pos: tuple[float, float]
+    swing_vel: tuple[float, float]
+    swing_acc: tuple[float, float]
+
+
+class Reference:
+    """A plan in time, answered at any time by :meth:`at` (module docstring).
+
+    Parameters
+    ----------
+    table
+        (samples, len(COLUMNS)) continuous columns.
+    discrete
+        (samples, len(DISCRETE)) integer columns.
+    footholds
+        (n+1, 2) the footholds the indices refer to [m].
+    apex_times
+        [s] when the CoM passes over each foothold (the plan's apexes).
+    """
+
+    def __init__(self, table: np.ndarray, discrete: np.ndarray, footholds: np.ndarray,
+                 apex_times: np.ndarray) -> None:
+        self.table = np.ascontiguousarray(table, float)
+        self.discrete = np.ascontiguousarray(discrete, int)
+        self.footholds = np.asarray(footholds, float)
+        self.apex_times = np.asarray(apex_times, float)
+        self._t = self.table[:, 0].tolist()
+        self._rows = self.table.tolist()
+        self._disc = self.discrete.tolist()
+        first = {}
+        for t, (k, k2, _swing) in zip(self._t, self._disc):
+            for j in (k, k2):
+                if j >= 0 and j not in first:
+                    first[j] = t
+        self._touchdowns = first
+
+    @property
+    def duration(self) -> float:
+        """[s] the time of the last sample (the apex over the last foothold)."""
+        return self._t[-1]
+
+    @property
+    def start(self) -> float:
+        return self._t[0]
+
+    def touchdown(self, foothold: int) -> float:
+        """[s] when ``foothold`` is planned to touch down (the reference's first sample on it;
+        the start for the first foothold, infinity for one it never reaches)."""
+        return self._touchdowns.get(foothold, math.inf)
+
+    def apex_velocity(self, foothold: int) -> float:
+        """The plan's CoM velocity [m/s] at the apex over ``foothold``."""
+        return self.at(float(self.apex_times[foothold])).xd
+
+    @classmethod
+    def from_plan(cls, plan, dt: float = REFERENCE_DT, *, t0: float = 0.0,
+                  first_index: int = 0, footholds_before=None) -> "Reference":
+        """Sample ``plan`` every ``dt`` seconds (module docstring).
+
+        ``t0`` shifts its times (its apex over F0 at ``t0``) and ``first_index`` its foothold
+        indices (its F0 is foothold ``first_index`` of a longer sequence whose earlier
+        footholds are ``footholds_before``): a replanned plan spliced into a run
+        (:func:`splice`).
+        """
+        traj = plan.trajectory(dt)
+        n = len(traj)
+        cols = {name: np.zeros(n) for name in COLUMNS}
+        for name in ("t", "x", "z", "xd", "zd", "xdd", "zdd", "foot_x", "foot_z"):
+            cols[name] = np.asarray(getattr(traj, name), float).copy()
+        stance = np.asarray(traj.stance, int)
+        stance2 = np.asarray(getattr(traj, "stance2", np.full(n, -1)), int)
+        if hasattr(traj, "fx1"):
+            for name in ("fx1", "fz1", "fx2", "fz2", "foot2_x", "foot2_z"):
+                cols[name] = np.nan_to_num(np.asarray(getattr(traj, name), float))
+        else:
+            cols["fx1"], cols["fz1"] = np.asarray(traj.fx, float), np.asarray(traj.fz, float)
+        swing_to = np.full(n, -1)
+        for name in ("swing_x", "swing_z", "swing_xd", "swing_zd", "swing_xdd", "swing_zdd"):
+            cols[name] = np.full(n, np.nan)
+        t = cols["t"]
+        for swing in reference_swings(plan):
+            inside = (t >= max(swing.t0, 0.0)) & (t <= swing.t1) & (stance2 < 0)
+            # a sample at a touchdown time belongs to the stance beginning there
+            inside &= ~((t == swing.t1) & (stance == swing.foothold))
+            if not inside.any():
+                continue
+            ts = t[inside]
+            px, pz = swing.position(ts)
+            vx, vz = swing.velocity(ts)
+            cols["swing_x"][inside], cols["swing_z"][inside] = px, pz
+            cols["swing_xd"][inside], cols["swing_zd"][inside] = vx, vz
+            if len(ts) > 1:
+                cols["swing_xdd"][inside] = np.gradient(vx, ts)
+                cols["swing_zdd"][inside] = np.gradient(vz, ts)
+            else:
+                cols["swing_xdd"][inside] = cols["swing_zdd"][inside] = 0.0
+            swing_to[inside] = swing.foothold
+        table = np.column_stack([cols[name] for name in COLUMNS])
+        table[:, 0] += t0
+        discrete = np.column_stack([stance, stance2, swing_to])
+        discrete = np.where(discrete >= 0, discrete + first_index, -1)
+        feet = plan.footholds
+        apex = np.array([c.apex_time for c in plan.contacts]) + t0
+        if footholds_before is not None and first_index:
+            feet = np.vstack([np.asarray(footholds_before, float)[:first_index], feet])
+            apex = np.concatenate([np.full(first_index, np.nan), apex])
+        return cls(table, discrete, feet, apex)
+
+    def at(self, t: float) -> RefState:
+        """The reference at time ``t`` [s] (held at its ends outside its time range)."""
+        ts = self._t
+        i = bisect.bisect_right(ts, t) - 1
+        i = min(max(i, 0), len(ts) - 2)
+        r0, r1 = self._rows[i], self._rows[i + 1]
+        d0, d1 = self._disc[i], self._disc[i + 1]
+        span = ts[i + 1] - ts[i]
+        a = 0.0 if span <= 0.0 else min(max((t - ts[i]) / span, 0.0), 1.0)
+        if a >= 1.0 and i + 1 == len(ts) - 1:
+            r, d = r1, d1
+        else:
+            d = d0
+            last = len(r0) if d0 == d1 else _STATE
+            r = [u + a * (v - u) for u, v in zip(r0[:last], r1[:last])] + list(r0[last:])
+        leg = d[2] % 2 if d[2] >= 0 else -1
+        return RefState(t, r[1], r[2], r[3], r[4], r[5], r[6], d[0], d[1], (r[11], r[12]),
+                        (r[13], r[14]), r[7], r[8], r[9], r[10], leg, d[2], (r[15], r[16]),
+                        (r[17], r[18]), (r[19], r[20]))
+
+
+def reference_swings(plan) -> tuple[Swing, ...]:
+    """The plan's swings with the first landing (on F1) and the last lift-off added (module
+    docstring); none without a terrain (a plan reloaded without its spec)."""
+    if plan.problem is None or not plan.steps:
+        return ()
+    terrain, clearance = plan.problem.terrain, plan.problem.robot.swing_clearance
+    feet, contacts = plan.footholds, plan.contacts
+    a = LIFT_FRACTION
+    out = []
+    t1 = float(contacts[1].touchdown)
+    f0, f1 = tuple(map(float, feet[0])), tuple(map(float, feet[1]))
+    lift = needed_lift(terrain, f0, f1, clearance) if f1[0] > f0[0] else clearance
+    out.append(Swing(1, f0, f1, t1 - t1 / (1.0 - a), t1, lift, clearance,
+                     max(f0[1], f1[1]) + lift, math.inf))
+    out.extend(plan.swings())
+    n = len(feet) - 1
+    if n >= 1:
+        t0, end = float(contacts[n].touchdown), float(contacts[n].apex_time)
+        back = tuple(map(float, feet[n - 1]))
+        ahead = (back[0] + 1.0, back[1])   # never reached: the plan ends during the lift
+        span = max(end - t0, 1e-9) / a
+        out.append(Swing(n + 1, back, ahead, t0, t0 + span, clearance, clearance,
+                         back[1] + clearance, math.inf))
+    return tuple(out)
+
+
+def splice(old: Reference, plan, from_foothold: int, t_now: float, time_to_apex: float,
+           dt: float = REFERENCE_DT) -> Reference:
+    """``old`` before ``t_now``, then ``plan`` (replanned from foothold ``from_foothold``), its
+    apex over that foothold at ``t_now + time_to_apex`` (negative when the CoM is past it)."""
+    new = Reference.from_plan(plan, dt, t0=t_now + time_to_apex, first_index=from_foothold,
+                              footholds_before=old.footholds)
+    keep_old = old.table[:, 0] < t_now
+    keep_new = new.table[:, 0] >= t_now
+    table = np.vstack([old.table[keep_old], new.table[keep_new]])
+    discrete = np.vstack([old.discrete[keep_old], new.discrete[keep_new]])
+    apex = np.concatenate([old.apex_times[:from_foothold], new.apex_times[from_foothold:]])
+    return Reference(table, discrete, new.footholds, apex)

@@ -1,0 +1,134 @@
+"""Replanning in a run: when to call a replanner, and where its plan's time starts.
+
+The trigger (:class:`ReplanTrigger`). Once per stance, a little after the CoM has passed over
+the stance foot (:data:`CHECK_FRACTION` of the way from that apex to the planned lift-off), and
+at the first control after a push that lies past the apex, the apex velocity over the stance
+foot is predicted from the measured state ``(x, xd)``: the phase curve of the plan's path
+through that state (eq. (6), integrated in x back to the foot, :func:`predict_apex`). When it
+differs from the plan's by more than :data:`THRESHOLD` (2 %), or a push came since the last
+check, the replanner is called: ``replanner(plan, stance, x, xd) -> Plan``, a plan from that
+stance foothold on whose apex over it is the predicted one; the controller follows it from the
+next swing (:meth:`~planner.sim.controller.Controller.set_plan`). A nominal run stays within
+the threshold and replans nothing.
+
+The new plan's time 0 is its apex over the stance foot; the same phase curve gives how long ago
+the CoM passed it (:func:`time_to_apex`), which places the new plan in the run's time.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..model.dynamics import dw_dx
+
+#: Relative difference of the predicted apex velocity from the plan's that triggers a replan.
+THRESHOLD = 0.02
+#: Where in the stance past its apex the check runs (0: at the apex, 1: at lift-off).
+CHECK_FRACTION = 0.3
+#: RK4 steps of the prediction over the stance [-].
+NODES = 64
+
+
+def predict_apex(path, foot, x: float, xd: float, nodes: int = NODES) -> tuple[float, float]:
+    """Apex velocity [m/s] over ``foot`` of the phase curve through ``(x, xd)`` on ``path``,
+    and the time [s] from that state to the apex (negative when the CoM is past the foot).
+
+    RK4 on ``dw/dx`` (``w = xd^2``, :func:`planner.model.dynamics.dw_dx`) from ``x`` to the
+    foot's x, the time ``integral dx / xd`` by the trapezoid rule on the same nodes. A curve
+    that stalls before the apex gives ``(nan, inf)``.
+    """
+    px, pz = float(foot[0]), float(foot[1])
+    if abs(px - x) < 1e-12:
+        return abs(xd), 0.0
+    xs = np.linspace(x, px, 2 * nodes + 1)
+    g, dg, d2g = (np.asarray(v, float).tolist() for v in path.derivatives(xs))
+    xs = xs.tolist()
+    h = (px - x) / nodes
+    w = xd * xd
+    ws = [w]
+
+    def f(i, wi):
+        return dw_dx(xs[i], wi, g[i], dg[i], d2g[i], px, pz)
+
+    for k in range(nodes):
+        i = 2 * k
+        k1 = f(i, w)
+        k2 = f(i + 1, w + 0.5 * h * k1)
+        k3 = f(i + 1, w + 0.5 * h * k2)
+        k4 = f(i + 2, w + h * k3)
+        w = w + h / 6.0 * (k1 + 2 * k2 + 2 * k3 + k4)
+        if not w > 0.0:
+            return math.nan, math.inf
+        ws.append(w)
+    speeds = np.sqrt(ws)
+    tau = float(np.sum(0.5 * h * (1.0 / speeds[1:] + 1.0 / speeds[:-1])))
+    return float(math.sqrt(w)), tau
+
+
+def time_to_apex(path, foot, x: float, xd: float) -> float:
+    """[s] from the state ``(x, xd)`` to the apex over ``foot`` (:func:`predict_apex`)."""
+    return predict_apex(path, foot, x, xd)[1]
+
+
+@dataclass
+class ReplanTrigger:
+    """When a run calls its replanner (module docstring).
+
+    Parameters
+    ----------
+    replanner
+        ``(plan, stance, x, xd) -> Plan``.
+    plan
+        The plan being followed (replaced by each new one).
+    """
+
+    replanner: object
+    plan: object
+    threshold: float = THRESHOLD
+    checked: set = field(default_factory=set)
+    pushed: bool = False
+    pushed_past_apex: bool = False
+
+    def due(self, t: float, reference, stance: int, x: float) -> bool:
+        """Whether to check now: the stance's check time has come, or a push lies past the
+        apex over the stance foot."""
+        feet = reference.footholds
+        if stance >= len(feet) - 1 or x < feet[stance, 0]:
+            return False     # the last stance, or the CoM before its apex
+        if self.pushed:
+            return True
+        if stance in self.checked:
+            return False
+        apex = float(reference.apex_times[stance])
+        lift = reference.touchdown(stance + 1)
+        return math.isfinite(lift) and t >= apex + CHECK_FRACTION * (lift - apex)
+
+    def check(self, t: float, reference, stance: int, x: float, xd: float):
+        """The replanned plan and its record, or None (module docstring)."""
+        self.checked.add(stance)
+        pushed, self.pushed = self.pushed, False
+        planned = reference.apex_velocity(stance)
+        predicted, _tau = predict_apex(self.plan.path, reference.footholds[stance], x, xd)
+        off = abs(predicted / planned - 1.0) if math.isfinite(predicted) else math.inf
+        if not pushed and off <= self.threshold:
+            return None
+        reason = "push" if pushed else (f"apex velocity {predicted:.3f} m/s predicted, "
+                                        f"{planned:.3f} m/s planned")
+        local = stance - reference_offset(reference, self.plan)
+        start = time.perf_counter()
+        new = self.replanner(self.plan, local, x, xd)
+        seconds = time.perf_counter() - start
+        self.plan = new
+        record = {"time": float(t), "stance": int(stance), "seconds": float(seconds),
+                  "steps": len(new.steps), "reason": reason}
+        return new, record
+
+
+def reference_offset(reference, plan) -> int:
+    """Index in the run's footholds of ``plan``'s F0 (a replanned plan starts on a later
+    foothold; its footholds are the run's last ones)."""
+    return len(reference.footholds) - len(plan.footholds)

@@ -1,0 +1,50 @@
+"""The robots a plan can be simulated with, by name: :data:`ROBOTS`.
+
+Each :class:`RobotSpec` builds its MuJoCo model on the plan's ground and makes its
+controller; ``planner simulate --robot NAME`` and :func:`planner.simulate` look robots up here.
+A new robot registers itself with one entry.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable
+
+from . import point
+
+
+@dataclass(frozen=True)
+class RobotSpec:
+    """A simulated robot.
+
+    Attributes
+    ----------
+    name
+        Its name (``--robot``).
+    dof
+        Degrees of freedom of its model (``model.nv``).
+    build
+        ``build(plan, *, friction, mass_error) -> mujoco.MjModel``: the robot on the plan's
+        ground, total mass ``robot.mass * (1 + mass_error)``.
+    controller
+        ``controller(plan, model, reference) -> Controller``: its controller, built with the
+        planned mass ``robot.mass`` (:class:`~planner.sim.controller.Controller`).
+    leg_mass
+        Mass of one leg [kg] (sim.json ``robot.leg_mass`` reports both legs together).
+    description
+        One line for docs and ``--help``.
+    """
+
+    name: str
+    dof: int
+    build: Callable
+    controller: Callable
+    leg_mass: Callable[[object], float]
+    description: str = ""
+
+
+ROBOTS: dict[str, RobotSpec] = {
+    "point": RobotSpec("point", 6, point.build, point.PointController,
+                       lambda plan: point.leg_mass(),
+                       "a point mass on two telescopic legs with point feet (the plan's model)"),
+}
