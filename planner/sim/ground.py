@@ -65,7 +65,7 @@ def ground_xml(terrain, friction: float) -> str:
             f'quat="{q[0]!r} {q[1]!r} {q[2]!r} {q[3]!r}" '
             f'size="{p.half_length!r} {HALF_WIDTH} {0.5 * THICKNESS}" '
             f'friction="{float(friction)!r} 0.005 0.0001" contype="{GROUND_CONTYPE}" '
-            f'conaffinity="{GROUND_CONAFFINITY}" solref="{SOLREF[0]} {SOLREF[1]}" '
+            f'conaffinity="{GROUND_CONAFFINITY}" priority="1" solref="{SOLREF[0]} {SOLREF[1]}" '
             f'solimp="{SOLIMP[0]} {SOLIMP[1]} {SOLIMP[2]}" rgba="0.55 0.5 0.42 1"/>')
     return "\n    ".join(lines)
 

@@ -57,6 +57,12 @@ POINT_FOOT_RADIUS = 0.002
 LEG_REST = 1.0
 #: Speed at which a foot late for its touchdown keeps descending [m/s].
 PROBE_SPEED = 0.1
+#: The swing foot's path runs this far below the plan's (into the ground at its end) so that
+#: the foot is in contact by its planned touchdown [m].
+LAND_DEPTH = 0.0005
+#: At its planned touchdown a foot this close to the ground takes the load (its leg, a
+#: massless strut, closes the gap within a step) [m].
+SWITCH_GAP = 0.003
 #: Radius of the torso's collision sphere [m] (it touching the ground is a fall).
 TORSO_RADIUS = 0.08
 
@@ -184,7 +190,8 @@ class PointController:
         c = 0.0 if xb <= xa else min(max((px - xa) / (xb - xa), 0.0), 1.0)
         nx, nz = (1 - c) * na[0] + c * nb[0], (1 - c) * na[1] + c * nb[1]
         norm = math.hypot(nx, nz)
-        return px + self.radius * nx / norm, pz + self.radius * nz / norm, vx, vz
+        r = self.radius - LAND_DEPTH
+        return px + r * nx / norm, pz + r * nz / norm, vx, vz
 
     def _stance_target(self, k: int, depth: float = 0.0) -> tuple[float, float]:
         fx, fz = self.reference.footholds[k]
@@ -267,6 +274,18 @@ class PointController:
                     touch[leg] = True
         return touch
 
+    def _down(self, data, touch, k: int) -> bool:
+        """Whether the foot due on foothold ``k`` can take the load: in contact, or within
+        SWITCH_GAP of the ground along its normal."""
+        leg = k % 2
+        if touch[leg]:
+            return True
+        foot = data.geom_xpos[self.foot_geom[leg]]
+        fx, fz = self.reference.footholds[min(k, len(self.reference.footholds) - 1)]
+        nx, nz = self._foot_normal(k)
+        gap = (foot[0] - fx) * nx + (foot[2] - fz) * nz - self.radius
+        return gap <= SWITCH_GAP
+
     def control(self, model, data) -> None:
         t = data.time
         ref = self.reference.at(t)
@@ -276,9 +295,9 @@ class PointController:
         self.state = (t, x, xd)
         touch = self._in_contact(data)
         k, k2 = self.support
-        if ref.stance > k and touch[ref.stance % 2]:
+        if ref.stance > k and self._down(data, touch, ref.stance):
             k, k2 = ref.stance, -1
-        if ref.stance2 >= 0 and touch[ref.stance2 % 2]:
+        if ref.stance2 >= 0 and self._down(data, touch, ref.stance2):
             k2 = ref.stance2
         elif k2 >= 0 and ref.stance2 < 0:
             k2 = -1
@@ -296,7 +315,7 @@ class PointController:
             stance[k2 % 2] = (f2[0] + (1 - share) * ax, f2[1] + (1 - share) * az)
         else:
             stance[k % 2] = (ref.fx1 + ref.fx2 + ax, ref.fz1 + ref.fz2 + az)
-        mujoco.mj_fullM(model, self._mass_matrix, data.qM)
+        mujoco.mj_fullM(model, data, self._mass_matrix)
         for leg in (0, 1):
             if leg in stance:
                 foot = data.geom_xpos[self.foot_geom[leg]]
@@ -309,9 +328,16 @@ class PointController:
                 self._swing(model, data, leg, ref, t, hip)
 
     def _swing(self, model, data, leg, ref, t, hip) -> None:
-        """PD servo of the free leg's joints towards its reference foot point."""
+        """Computed-torque servo of the free leg's joints towards its reference foot point:
+        the joint accelerations of the reference motion (hip on the CoM reference, foot on
+        the swing path) through the engine's mass matrix, plus PD at SWING_OMEGA, plus the
+        bias forces."""
+        ax = az = 0.0
         if ref.swing_leg == leg:
             fx, fz, vx, vz = self._swing_target(ref)
+            ax, az = ref.swing_acc
+            if not (math.isfinite(ax) and math.isfinite(az)):
+                ax = az = 0.0
         elif ref.stance % 2 == leg or (ref.stance2 >= 0 and ref.stance2 % 2 == leg):
             # due on the ground but not yet in contact: keep descending onto the foothold
             k = ref.stance if ref.stance % 2 == leg else ref.stance2
@@ -322,19 +348,31 @@ class PointController:
         else:
             fx, fz, vx, vz = hip[0], hip[2] - 0.8, 0.0, 0.0
         q_hip, q_knee = self._leg_joints((hip[0], hip[2]), (fx, fz))
-        jac = self._foot_jacobian(model, data, leg)
+        # the reference joint rates and accelerations of the foot relative to the hip
+        # (foot at -l (sin q, cos q) from the hip, l = LEG_REST + knee)
+        s, c = math.sin(q_hip), math.cos(q_hip)
+        length = LEG_REST + q_knee
+        rvx, rvz = vx - data.qvel[self.root_dof[0]], vz - data.qvel[self.root_dof[1]]
+        rax, raz = ax - ref.xdd, az - ref.zdd
+        ld = -(rvx * s + rvz * c)
+        qd_hip = -(rvx * c - rvz * s) / length
+        qd_knee = ld
+        qdd_knee = length * qd_hip * qd_hip - (rax * s + raz * c)
+        qdd_hip = -((rax * c - raz * s) + 2.0 * ld * qd_hip) / length
         dofs = [self.hip_dof[leg], self.knee_dof[leg]]
-        rel = np.array([vx, vz]) - jac[:, self.root_dof] @ data.qvel[self.root_dof]
-        qd_hip, qd_knee = np.linalg.solve(jac[:, dofs], rel)
+        mm = self._mass_matrix
+        root = self.root_dof
         w = SWING_OMEGA
         torques = []
-        for dof, q_adr, q_ref, qd_ref in ((dofs[0], self.hip_q[leg], q_hip, qd_hip),
-                                           (dofs[1], self.knee_q[leg], q_knee, qd_knee)):
-            inertia = self._mass_matrix[dof, dof]
+        for dof, q_adr, q_ref, qd_ref, qdd_ref in (
+                (dofs[0], self.hip_q[leg], q_hip, qd_hip, qdd_hip),
+                (dofs[1], self.knee_q[leg], q_knee, qd_knee, qdd_knee)):
             err = q_ref - data.qpos[q_adr]
             if dof == dofs[0]:
                 err = (err + math.pi) % (2 * math.pi) - math.pi
-            torques.append(inertia * (w * w * err + 2 * w * (qd_ref - data.qvel[dof]))
+            feed = (mm[dof, dofs[0]] * qdd_hip + mm[dof, dofs[1]] * qdd_knee
+                    + mm[dof, root[0]] * ref.xdd + mm[dof, root[1]] * ref.zdd)
+            torques.append(feed + mm[dof, dof] * (w * w * err + 2 * w * (qd_ref - data.qvel[dof]))
                            + data.qfrc_bias[dof])
         self._set(data, leg, torques[1], torques[0])
 
