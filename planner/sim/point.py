@@ -44,6 +44,7 @@ from ..model.dynamics import G
 from .ground import GROUND_CONAFFINITY, GROUND_CONTYPE, ground_xml
 from .reference import splice
 from .replanning import time_to_apex
+from .tracking import Gains
 
 #: Feedback gains of the stance leg on the CoM error [1/s^2, 1/s].
 KP, KD = 900.0, 60.0
@@ -168,6 +169,7 @@ class PointController:
         self._mass_matrix = np.zeros((model.nv, model.nv))
         self._commands = {"thrust0": 0.0, "thrust1": 0.0, "hip0": 0.0, "hip1": 0.0}
         self.support = (0, -1)
+        self.gains = Gains(reference)
         self.state = (0.0, 0.0, 0.0)   # t, x, xd at the last control
 
     # -- geometry -------------------------------------------------------------------------
@@ -302,30 +304,42 @@ class PointController:
         elif k2 >= 0 and ref.stance2 < 0:
             k2 = -1
         self.support = (k, k2)
-        ax = self.kp * (ref.x - x) + self.kd * (ref.xd - xd)
-        az = self.kp * (ref.z - z) + self.kd * (ref.zd - zd)
+        e = (x - ref.x, z - ref.z, xd - ref.xd, zd - ref.zd)
         hip = data.xpos[self.torso]
-        stance = {}
-        if k2 >= 0:      # double support: feed-forward and feedback by planned load
-            f1 = (ref.fx1, ref.fz1) if ref.stance == k else (ref.fx2, ref.fz2)
-            f2 = (ref.fx2, ref.fz2) if ref.stance == k else (ref.fx1, ref.fz1)
-            n1, n2 = math.hypot(*f1), math.hypot(*f2)
-            share = n1 / (n1 + n2) if n1 + n2 > 0 else 0.5
-            stance[k % 2] = (f1[0] + share * ax, f1[1] + share * az)
-            stance[k2 % 2] = (f2[0] + (1 - share) * ax, f2[1] + (1 - share) * az)
-        else:
-            stance[k % 2] = (ref.fx1 + ref.fx2 + ax, ref.fz1 + ref.fz2 + az)
         mujoco.mj_fullM(model, data, self._mass_matrix)
+        thrusts = self._stance_thrusts(ref, k, k2, e, (x, z), t)
         for leg in (0, 1):
-            if leg in stance:
-                foot = data.geom_xpos[self.foot_geom[leg]]
-                ux, uz = hip[0] - foot[0], hip[2] - foot[2]
-                norm = math.hypot(ux, uz)
-                fx, fz = stance[leg]
-                thrust = max(0.0, self.mass * (fx * ux + fz * uz) / norm)
-                self._set(data, leg, thrust, 0.0)
+            if leg in thrusts:
+                self._set(data, leg, thrusts[leg], 0.0)
             else:
                 self._swing(model, data, leg, ref, t, hip)
+
+    def _stance_thrusts(self, ref, k, k2, e, com, t) -> dict[int, float]:
+        """Thrust [N] of each stance leg: the plan's force along the leg as feed-forward,
+        plus the LQR correction ``-m K e |p - f|`` (:mod:`planner.sim.tracking`) while the
+        support is the planned one; PD on the error projected on the leg otherwise."""
+        planned = [(ref.stance, ref.foot, (ref.fx1, ref.fz1))]
+        if ref.stance2 >= 0:
+            planned.append((ref.stance2, ref.foot2, (ref.fx2, ref.fz2)))
+        actual = [k] if k2 < 0 else [k, k2]
+        out = {}
+        if sorted(actual) == sorted(j for j, _f, _a in planned):
+            gain, _s = self.gains.at(t)
+            for i, (j, foot, force) in enumerate(planned):
+                rx, rz = com[0] - foot[0], com[1] - foot[1]
+                r = math.hypot(rx, rz)
+                ds = -float(gain[i] @ e)
+                ff = self.mass * (force[0] * rx + force[1] * rz) / r
+                out[j % 2] = max(0.0, ff + self.mass * ds * r)
+            return out
+        # off the plan's support (a late touchdown): the whole force and PD on one leg
+        fx = ref.fx1 + ref.fx2 - self.kp * e[0] - self.kd * e[2]
+        fz = ref.fz1 + ref.fz2 - self.kp * e[1] - self.kd * e[3]
+        foot = self.reference.footholds[k]
+        rx, rz = com[0] - foot[0], com[1] - foot[1]
+        r = math.hypot(rx, rz)
+        out[k % 2] = max(0.0, self.mass * (fx * rx + fz * rz) / r)
+        return out
 
     def _swing(self, model, data, leg, ref, t, hip) -> None:
         """Computed-torque servo of the free leg's joints towards its reference foot point:
@@ -394,4 +408,5 @@ class PointController:
         tau = time_to_apex(plan.path, self.reference.footholds[from_foothold], x, xd)
         self.reference = splice(self.reference, plan, from_foothold, t, tau)
         self.plan = plan
+        self.gains = Gains(self.reference)
         self._normals = {}
