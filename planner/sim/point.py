@@ -63,7 +63,7 @@ PROBE_SPEED = 0.1
 LAND_DEPTH = 0.0005
 #: At its planned touchdown a foot this close to the ground takes the load (its leg, a
 #: massless strut, closes the gap within a step) [m].
-SWITCH_GAP = 0.003
+SWITCH_GAP = 0.0
 #: Radius of the torso's collision sphere [m] (it touching the ground is a fall).
 TORSO_RADIUS = 0.08
 
@@ -133,6 +133,36 @@ def _normal(terrain, x: float) -> tuple[float, float]:
     return -s * k, k
 
 
+#: A foothold this close to a terrain vertex [m] sits on the vertex (:func:`foot_seat`).
+VERTEX_TOL = 1e-6
+
+
+def foot_seat(terrain, x: float, radius: float) -> tuple[float, float, float]:
+    """Where a round foot of ``radius`` sits on the foothold at ``x``: the unit direction
+    ``(nx, nz)`` from the foothold to the foot's centre and the distance ``d`` [m] along it.
+
+    On a piece: its normal, ``d = radius``. On a vertex: the bisector ``b`` of the two
+    pieces' normals; in a valley the foot touches both pieces (``d = radius / (b . n)``), on
+    a crest it touches the vertex itself (``d = radius``). A foot placed by the normal of one
+    piece would touch only that piece, and the leg's force, inside the two pieces' cones
+    together, may lie outside that one's.
+    """
+    pts = np.asarray(terrain.points, float)
+    i = int(np.searchsorted(pts[:, 0], x))
+    for j in (i - 1, i):
+        if 0 < j < len(pts) - 1 and abs(pts[j, 0] - x) <= VERTEX_TOL:
+            (x0, z0), (x1, z1), (x2, z2) = pts[j - 1], pts[j], pts[j + 1]
+            s1, s2 = (z1 - z0) / (x1 - x0), (z2 - z1) / (x2 - x1)
+            n1 = np.array([-s1, 1.0]) / math.hypot(1.0, s1)
+            n2 = np.array([-s2, 1.0]) / math.hypot(1.0, s2)
+            b = n1 + n2
+            b /= np.linalg.norm(b)
+            d = radius / float(b @ n1) if s2 > s1 else radius
+            return float(b[0]), float(b[1]), float(d)
+    nx, nz = _normal(terrain, x)
+    return nx, nz, float(radius)
+
+
 class PointController:
     """Feed-forward + PD control of the point robot (module docstring).
 
@@ -173,32 +203,38 @@ class PointController:
         self.state = (0.0, 0.0, 0.0)   # t, x, xd at the last control
 
     # -- geometry -------------------------------------------------------------------------
-    def _foot_normal(self, k: int) -> tuple[float, float]:
+    def _foot_seat(self, k: int) -> tuple[float, float, float]:
+        """:func:`foot_seat` of foothold ``k`` (cached)."""
         if k not in self._normals:
             feet = self.reference.footholds
             x = float(feet[min(k, len(feet) - 1), 0])
-            self._normals[k] = _normal(self.terrain, x)
+            self._normals[k] = foot_seat(self.terrain, x, self.radius)
         return self._normals[k]
 
+    def _foot_normal(self, k: int) -> tuple[float, float]:
+        return self._foot_seat(k)[:2]
+
     def _swing_target(self, ref) -> tuple[float, float, float, float]:
-        """Foot centre target (x, z) and velocity of the swing reference."""
+        """Foot centre target (x, z) and velocity of the swing reference: the swing path
+        offset towards the foot's seat, blended from the lift-off foothold's to the landing
+        one's, LAND_DEPTH into the ground at the end."""
         (px, pz), (vx, vz) = ref.swing_pos, ref.swing_vel
         k = ref.swing_to
         feet = self.reference.footholds
-        na = self._foot_normal(k - 2) if k >= 2 else self._foot_normal(0)
-        nb = self._foot_normal(min(k, len(feet) - 1))
+        na = self._foot_seat(k - 2) if k >= 2 else self._foot_seat(0)
+        nb = self._foot_seat(min(k, len(feet) - 1))
         xa = feet[max(k - 2, 0), 0]
         xb = feet[min(k, len(feet) - 1), 0]
         c = 0.0 if xb <= xa else min(max((px - xa) / (xb - xa), 0.0), 1.0)
         nx, nz = (1 - c) * na[0] + c * nb[0], (1 - c) * na[1] + c * nb[1]
         norm = math.hypot(nx, nz)
-        r = self.radius - LAND_DEPTH
+        r = (1 - c) * na[2] + c * nb[2] - LAND_DEPTH
         return px + r * nx / norm, pz + r * nz / norm, vx, vz
 
     def _stance_target(self, k: int, depth: float = 0.0) -> tuple[float, float]:
         fx, fz = self.reference.footholds[k]
-        nx, nz = self._foot_normal(k)
-        return fx + (self.radius - depth) * nx, fz + (self.radius - depth) * nz
+        nx, nz, d = self._foot_seat(k)
+        return fx + (d - depth) * nx, fz + (d - depth) * nz
 
     @staticmethod
     def _leg_joints(hip, foot) -> tuple[float, float]:
@@ -282,6 +318,8 @@ class PointController:
         leg = k % 2
         if touch[leg]:
             return True
+        if SWITCH_GAP <= 0.0:
+            return False
         foot = data.geom_xpos[self.foot_geom[leg]]
         fx, fz = self.reference.footholds[min(k, len(self.reference.footholds) - 1)]
         nx, nz = self._foot_normal(k)
@@ -309,7 +347,7 @@ class PointController:
         mujoco.mj_fullM(model, data, self._mass_matrix)
         thrusts = self._stance_thrusts(ref, k, k2, e, (x, z), t)
         for leg in (0, 1):
-            if leg in thrusts:
+            if leg in thrusts and touch[leg]:
                 self._set(data, leg, thrusts[leg], 0.0)
             else:
                 self._swing(model, data, leg, ref, t, hip)
