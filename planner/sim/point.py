@@ -63,7 +63,7 @@ PROBE_SPEED = 0.1
 LAND_DEPTH = 0.0005
 #: At its planned touchdown a foot this close to the ground takes the load (its leg, a
 #: massless strut, closes the gap within a step) [m].
-SWITCH_GAP = 0.0
+SWITCH_GAP = 0.003
 #: Radius of the torso's collision sphere [m] (it touching the ground is a fall).
 TORSO_RADIUS = 0.08
 

@@ -31,7 +31,7 @@ from .reference import COLUMNS
 
 #: Weights of the tracking cost: position error [1/(m^2 s)], velocity error [1/(m^2/s^2 s)],
 #: and each leg's input ds [s^3] (ds in 1/s^2).
-QP, QV, RS = 1.0e6, 1.0e3, 1.0e-2
+QP, QV, RS = 1.0e6, 1.0e3, 1.0
 
 
 def reference_stiffness(table, columns, discrete) -> np.ndarray:
