@@ -305,12 +305,11 @@ class PointController:
         return jacp[[0, 2]]
 
     def _in_contact(self, data) -> list[bool]:
-        touch = [False, False]
-        for c in data.contact[:data.ncon]:
-            for leg in (0, 1):
-                if self.foot_geom[leg] in (c.geom1, c.geom2) and c.dist <= 0.0:
-                    touch[leg] = True
-        return touch
+        if data.ncon == 0:
+            return [False, False]
+        con = data.contact
+        geoms = con.geom[con.dist <= 0.0].ravel().tolist()
+        return [self.foot_geom[0] in geoms, self.foot_geom[1] in geoms]
 
     def _down(self, data, touch, k: int) -> bool:
         """Whether the foot due on foothold ``k`` can take the load: in contact, or within

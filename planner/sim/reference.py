@@ -105,6 +105,7 @@ class Reference:
                 if j >= 0 and j not in first:
                     first[j] = t
         self._touchdowns = first
+        self._last = None
 
     @property
     def duration(self) -> float:
@@ -180,6 +181,13 @@ class Reference:
 
     def at(self, t: float) -> RefState:
         """The reference at time ``t`` [s] (held at its ends outside its time range)."""
+        last = self._last
+        if last is not None and last.t == t:
+            return last
+        self._last = state = self._at(t)
+        return state
+
+    def _at(self, t: float) -> RefState:
         ts = self._t
         i = bisect.bisect_right(ts, t) - 1
         i = min(max(i, 0), len(ts) - 2)

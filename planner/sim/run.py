@@ -188,13 +188,14 @@ class _Loop:
         self.air_since = [-math.inf, -math.inf]
         self.touching = [False, False]
         self.current = [-1, -1]   # foothold each foot stands on while in contact
-        self.slip_vec = [np.zeros(2), np.zeros(2)]
+        self.slip_vec = [[0.0, 0.0], [0.0, 0.0]]
         self.slip_max = 0.0
         self.friction_ratio = 0.0
         self.leg_force = 0.0
         self.apexes, self.applied, self.replans = [], [], []
         self.fell, self.reason = False, ""
         self.stall_since = None
+        self._end = None
         self.frames = []
         self._jac = np.zeros((3, model.nv))
         self._force = np.zeros(6)
@@ -245,17 +246,17 @@ class _Loop:
         """Touchdowns and slip from the contacts of the state at ``t``."""
         m, d = self.model, self.data
         touch = [None, None]
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g1, g2 = c.geom1, c.geom2
-            if g1 in self.ground or g2 in self.ground:
-                other = g2 if g1 in self.ground else g1
-                if other in self.feet:
-                    touch[self.feet.index(other)] = c
-                elif not self.fell:
-                    self.fell = True
-                    name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, other) or str(other)
-                    self.reason = f"fell: {name} touched the ground at t = {t:.3f} s"
+        if d.ncon:
+            con = d.contact
+            for i, (g1, g2) in enumerate(con.geom.tolist()):
+                if g1 in self.ground or g2 in self.ground:
+                    other = g2 if g1 in self.ground else g1
+                    if other in self.feet:
+                        touch[self.feet.index(other)] = (con.pos[i], con.frame[i, :3])
+                    elif not self.fell:
+                        self.fell = True
+                        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, other) or str(other)
+                        self.reason = f"fell: {name} touched the ground at t = {t:.3f} s"
         for leg in (0, 1):
             c = touch[leg]
             if c is None:
@@ -268,16 +269,18 @@ class _Loop:
                 if t - self.air_since[leg] >= MIN_AIR:     # a touchdown, not a bounce
                     k = self.next_foothold[leg]
                     self.next_foothold[leg] += 2
-                    self.touchdowns.append((k, t, float(c.pos[0]), float(c.pos[2])))
-                    self.slip_vec[leg] = np.zeros(2)
+                    self.touchdowns.append((k, t, float(c[0][0]), float(c[0][2])))
+                    self.slip_vec[leg] = [0.0, 0.0]
                 self.current[leg] = self.next_foothold[leg] - 2
                 self.touching[leg] = True
-            mujoco.mj_jac(m, d, self._jac, None, c.pos, self.foot_body[leg])
-            v = self._jac @ d.qvel
-            n = c.frame[:3]
-            vt = v - float(v @ n) * n
-            self.slip_vec[leg] += dt * vt[[0, 2]]
-            self.slip_max = max(self.slip_max, float(np.hypot(*self.slip_vec[leg])))
+            mujoco.mj_jac(m, d, self._jac, None, c[0], self.foot_body[leg])
+            vx, _vy, vz = (self._jac @ d.qvel).tolist()
+            nx, _ny, nz = c[1].tolist()
+            vn = vx * nx + vz * nz
+            sv = self.slip_vec[leg]
+            sv[0] += dt * (vx - vn * nx)
+            sv[1] += dt * (vz - vn * nz)
+            self.slip_max = max(self.slip_max, math.hypot(sv[0], sv[1]))
 
     def _contact_forces(self):
         """Total ground reaction force on the robot [N] of the last solve, and the stance
@@ -286,28 +289,30 @@ class _Loop:
         fx = fz = 0.0
         stance = (-1, math.nan, math.nan)
         latest = -1
-        for i in range(d.ncon):
-            c = d.contact[i]
-            ground_first = c.geom1 in self.ground
-            if not (ground_first or c.geom2 in self.ground):
+        if not d.ncon:
+            return fx, fz, stance
+        con = d.contact
+        frames, pos = con.frame, con.pos
+        for i, (g1, g2) in enumerate(con.geom.tolist()):
+            ground_first = g1 in self.ground
+            if not (ground_first or g2 in self.ground):
                 continue
             mujoco.mj_contactForce(m, d, i, self._force)
-            frame = c.frame.reshape(3, 3)
-            f = frame.T @ self._force[:3]      # on geom2, by geom1 (world frame)
+            f = frames[i].reshape(3, 3).T @ self._force[:3]      # on geom2, by geom1 (world)
             if not ground_first:
                 f = -f
             fx += float(f[0])
             fz += float(f[2])
             normal = float(self._force[0])
             if normal > MIN_NORMAL:
-                tangent = float(np.hypot(self._force[1], self._force[2]))
+                tangent = math.hypot(self._force[1], self._force[2])
                 self.friction_ratio = max(self.friction_ratio, tangent / normal)
-            other = c.geom2 if ground_first else c.geom1
+            other = g2 if ground_first else g1
             if other in self.feet:
                 leg = self.feet.index(other)
                 if self.current[leg] > latest:
                     latest = self.current[leg]
-                    stance = (latest, float(c.pos[0]), float(c.pos[2]))
+                    stance = (latest, float(pos[i, 0]), float(pos[i, 2]))
         return fx, fz, stance
 
     def _push(self, t, dt) -> bool:
@@ -339,7 +344,9 @@ class _Loop:
     def _fallen(self, t, x, z, xd, ref) -> bool:
         if self.fell:
             return True
-        end_x = self.reference.at(self.reference.duration).x
+        if self._end is None or self._end[0] is not self.reference:
+            self._end = (self.reference, self.reference.at(self.reference.duration).x)
+        end_x = self._end[1]
         if xd > 0.0 or x >= end_x - GOAL_TOL:
             self.stall_since = None
         else:

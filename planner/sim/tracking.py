@@ -69,26 +69,34 @@ class Gains:
         x, z = table[:, col["x"]], table[:, col["z"]]
         feet = ((table[:, col["foot_x"]], table[:, col["foot_z"]]),
                 (table[:, col["foot2_x"]], table[:, col["foot2_z"]]))
-        dts = np.diff(table[:, 0])
+        dts = np.diff(table[:, 0]).tolist()
         q = np.diag([qp, qp, qv, qv])
         gains = np.zeros((n, 2, 4))
         p = q.copy()
-        eye2 = np.eye(2)
+        s_all = (self.s_ref[:, 0] + self.s_ref[:, 1]).tolist()
+        lever = [(x - feet[j][0], z - feet[j][1]) for j in (0, 1)]
+        double = (disc[:, 1] >= 0).tolist()
+        a = np.eye(4)
+        b1 = np.zeros(4)
         for k in range(n - 2, -1, -1):
-            dt = float(dts[k]) if dts[k] > 0 else 1e-9
-            s = self.s_ref[k, 0] + self.s_ref[k, 1]
-            a = np.eye(4)
-            a[0:2, 2:4] = dt * eye2
-            a[2:4, 0:2] = dt * s * eye2
-            legs = [0] if disc[k, 1] < 0 else [0, 1]
-            b = np.zeros((4, len(legs)))
-            for i, j in enumerate(legs):
-                b[2, i] = dt * (x[k] - feet[j][0][k])
-                b[3, i] = dt * (z[k] - feet[j][1][k])
-            pb = p @ b
-            gain = np.linalg.solve(rs * dt * np.eye(len(legs)) + b.T @ pb, pb.T @ a)
-            gains[k, legs, :] = gain
-            p = q * dt + a.T @ p @ (a - b @ gain)
+            dt = dts[k] if dts[k] > 0 else 1e-9
+            a[0, 2] = a[1, 3] = dt
+            a[2, 0] = a[3, 1] = dt * s_all[k]
+            pa = p @ a
+            if not double[k]:      # one input: the scalar form of the recursion
+                b1[2], b1[3] = dt * lever[0][0][k], dt * lever[0][1][k]
+                pb = p @ b1
+                gain = (pb @ a) / (rs * dt + b1 @ pb)
+                gains[k, 0, :] = gain
+                p = q * dt + a.T @ (pa - np.outer(pb, gain))
+            else:
+                b = np.zeros((4, 2))
+                for j in (0, 1):
+                    b[2, j], b[3, j] = dt * lever[j][0][k], dt * lever[j][1][k]
+                pb = p @ b
+                gain = np.linalg.solve(rs * dt * np.eye(2) + b.T @ pb, pb.T @ a)
+                gains[k] = gain
+                p = q * dt + a.T @ (pa - pb @ gain)
             p = 0.5 * (p + p.T)
         gains[n - 1] = gains[n - 2] if n > 1 else 0.0
         self.gains = gains
