@@ -32,6 +32,8 @@ SCHEMA_VERSION = "1"
 GOAL_TOL = 0.05
 #: A completed run slipped no more than this [m].
 SLIP_TOL = 0.01
+#: Video frame rate [1/s] (the run loop keeps the states drawn in sim.mp4 at this rate).
+FRAME_RATE = 30.0
 #: sim.csv's leading columns (then the controller's commands).
 CSV_COLUMNS = ("t", "x", "z", "xd", "zd", "ref_x", "ref_z", "stance", "foot_x", "foot_z", "fx",
                "fz")

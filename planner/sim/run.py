@@ -41,7 +41,7 @@ from ..model.dynamics import G
 from .ground import ground_ids
 from .reference import REFERENCE_DT, Reference, splice
 from .replanning import ReplanTrigger, time_to_apex
-from .result import GOAL_TOL, SimResult
+from .result import FRAME_RATE, GOAL_TOL, SimResult
 from .robots import ROBOTS
 
 #: Largest engine time step accepted [s] (``--timestep``).
@@ -56,8 +56,6 @@ FALL_HEIGHT = 0.6
 STALL_TIME = 0.2
 #: Normal force below which a contact's friction ratio is not counted [N].
 MIN_NORMAL = 1.0
-#: Video frame rate [1/s] (states kept for sim.mp4).
-FRAME_RATE = 30.0
 
 
 @dataclass(frozen=True)
