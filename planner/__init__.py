@@ -69,6 +69,8 @@ _LAZY = {
     "register_planner": ".planners",
     "solve": ".planners",
     "verify_plan": ".certify.certificate",
+    "simulate": ".sim.run",
+    "SimResult": ".sim.result",
 }
 
 __version__ = "0.1.0"
@@ -85,7 +87,7 @@ __all__ = [
     "LegLength", "Unilateral", "Friction", "Reason",
     "PhaseCurves", "phase_curve", "Transitions", "step_transitions", "strain_energy",
     "StepCost", "StrainEnergy", "Landscape", "StepModel", "cost_landscape", "Plan", "StepRecord",
-    "solve", "Planner", "PLANNERS", "register_planner",
+    "solve", "Planner", "PLANNERS", "register_planner", "simulate", "SimResult",
 ]
 
 

@@ -33,7 +33,7 @@ import warnings
 from .. import __version__
 from ..errors import InfeasibleError, SpecError
 from ..spec.yaml_io import printable
-from . import animate, bench, compare, export, figures, problems, solve, sweep, verify
+from . import animate, bench, compare, export, figures, problems, simulate, solve, sweep, verify
 from .common import EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_SPEC
 from .entry import (
     EXIT_TERMINATED,
@@ -48,7 +48,8 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "EXIT_OK", "EXIT_INTERNAL", "E
            "EXIT_INFEASIBLE", "EXIT_INTERRUPTED"]
 
 #: The sub-command modules, in the order ``planner --help`` lists them.
-SUBCOMMANDS = (solve, compare, problems, figures, animate, bench, verify, export, sweep)
+SUBCOMMANDS = (solve, compare, problems, figures, animate, bench, verify, export, sweep,
+               simulate)
 
 DESCRIPTION = "Phase-space planning of CoM paths and footholds over rough planar terrain."
 

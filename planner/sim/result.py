@@ -76,10 +76,11 @@ class SimResult:
     plan: Any = field(default=None, repr=False)
     reference: Any = field(default=None, repr=False)
     controller: str = ""
+    replanning: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def from_run(cls, loop, *, spec, model, plan, mass, timestep, friction, mass_error,
-                 wall_seconds, step_seconds, controller) -> "SimResult":
+                 wall_seconds, step_seconds, controller, replanning=None) -> "SimResult":
         """The measures of a finished run loop (:mod:`planner.sim.run`)."""
         rows = loop.rows[:loop.count].copy()
         ref = loop.reference
@@ -133,7 +134,7 @@ class SimResult:
             columns=tuple(CSV_COLUMNS) + tuple(loop.command_names), rows=rows,
             slip_trace=loop.slip_trace[:loop.count].copy(), frames=list(loop.frames),
             plan=loop.trigger.plan if loop.trigger is not None else plan, reference=ref,
-            controller=controller)
+            controller=controller, replanning=dict(replanning or {}))
 
     @property
     def com_errors(self) -> np.ndarray:
@@ -159,6 +160,7 @@ class SimResult:
             "trunk_pitch": dict(self.trunk_pitch), "max_friction_ratio": self.max_friction_ratio,
             "max_leg_force": self.max_leg_force, "apexes": [dict(a) for a in self.apexes],
             "pushes": [dict(p) for p in self.pushes], "replans": [dict(r) for r in self.replans],
+            "replanning": dict(self.replanning),
             "mismatch": dict(self.mismatch),
         }
 

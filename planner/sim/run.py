@@ -107,7 +107,8 @@ def ground_friction(plan, friction) -> float:
 
 def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_TIMESTEP,
              friction: float | None = None, mass_error: float = 0.0, pushes=(),
-             replanner=None, reference_dt: float = REFERENCE_DT) -> SimResult:
+             replanner=None, replan: bool = True,
+             reference_dt: float = REFERENCE_DT) -> SimResult:
     """Execute ``plan`` with ``robot`` (a name in :data:`~planner.sim.robots.ROBOTS` or a
     :class:`~planner.sim.robots.RobotSpec`) in MuJoCo; returns the :class:`SimResult`.
 
@@ -130,6 +131,8 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
     replanner
         ``(plan, stance, x, xd) -> Plan``, called when the run leaves its plan
         (:mod:`planner.sim.replanning`); None: the plan is kept (tracking feedback only).
+    replan
+        False: never call ``replanner`` (``--no-replan``; recorded in sim.json).
     """
     check_options(robot, timestep, friction, mass_error)
     if plan.problem is None:
@@ -151,13 +154,16 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
     if isinstance(ctrl, type) or not hasattr(ctrl, "control"):
         ctrl = ctrl(plan, model, reference)
     ctrl.reset(model, data)
-    loop = _Loop(plan, spec, model, data, ctrl, reference, pushes, replanner)
+    loop = _Loop(plan, spec, model, data, ctrl, reference, pushes, replanner if replan else None)
     step_wall = loop.run()
     total_mass = float(np.sum(model.body_mass))
     return SimResult.from_run(loop, spec=spec, model=model, plan=plan, mass=total_mass,
                               timestep=float(timestep), friction=mu,
                               mass_error=float(mass_error),
                               wall_seconds=time.perf_counter() - wall0, step_seconds=step_wall,
+                              replanning={"enabled": bool(replan),
+                                          "replanner": None if replanner is None else
+                                          getattr(replanner, "__name__", type(replanner).__name__)},
                               controller=getattr(ctrl, "name", type(ctrl).__name__))
 
 

@@ -1,0 +1,122 @@
+"""``planner simulate SPEC|PLAN.json [--robot point|walker] [--out DIR] [--friction MU]
+[--mass-error F] [--timestep S] [--push T:DVX[:DVZ] ...] [--no-replan] [--video] [--quiet]``:
+a plan executed by a robot in MuJoCo (docs/simulation.md).
+
+A SPEC (a YAML file or a shipped problem's name) is planned first with its own solver settings
+and its plan.json written beside sim.json; a PLAN.json (a file whose name ends in ``.json``) is
+certified first, and a plan whose certificate fails is refused (exit 3, nothing simulated).
+Writes DIR/sim.json, DIR/sim.csv, DIR/sim.png and, with ``--video``, DIR/sim.mp4.
+
+Exit status: 0 the robot completed the plan; 3 it fell, slipped or stopped short (the reason on
+stderr; the files are still written), or the plan is infeasible or not certified; 2 bad input
+(an unknown robot, ``--push abc``, ``--mass-error -2``, a friction <= 0, a timestep outside
+(0, 0.01]: one line).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from ..errors import SpecError
+from ..results.plan import Plan
+from ..results.uncertified import certified_or_infeasible
+from ..sim.robots import ROBOTS
+from ..sim.run import DEFAULT_TIMESTEP, check_options, parse_push, simulate
+from .common import (EXIT_INFEASIBLE, EXIT_OK, add_out_argument, add_quiet_argument, load_spec,
+                     out_dir, report_written, say, solve_or_partial, writable)
+from .verify import read
+
+#: What ``planner simulate`` writes into ``--out``.
+SIM_FILES = ("sim.json", "sim.csv", "sim.png", "sim.mp4", "plan.json")
+
+
+def register(sub) -> None:
+    p = sub.add_parser("simulate", help="execute a plan with a robot in MuJoCo (sim.json, "
+                                        "sim.csv, sim.png)")
+    p.add_argument("spec", metavar="SPEC|PLAN.json",
+                   help="a problem spec (YAML file or shipped name) or a plan.json")
+    p.add_argument("--robot", default="point", help=f"the robot: {', '.join(ROBOTS)} "
+                                                    f"(default point)")
+    add_out_argument(p)
+    p.add_argument("--friction", type=_number("--friction"), default=None, metavar="MU",
+                   help="friction of the ground (default robot.friction; 1.0 where null)")
+    p.add_argument("--mass-error", type=_number("--mass-error"), default=0.0, metavar="F",
+                   help="the robot is (1 + F) times robot.mass; the controller knows robot.mass")
+    p.add_argument("--timestep", type=_number("--timestep"), default=DEFAULT_TIMESTEP,
+                   metavar="S", help=f"engine step in (0, 0.01] s (default {DEFAULT_TIMESTEP})")
+    p.add_argument("--push", action="append", default=[], metavar="T:DVX[:DVZ]",
+                   help="change the body's velocity by (DVX, DVZ) m/s at time T s (repeatable)")
+    p.add_argument("--no-replan", action="store_true",
+                   help="never replan (recorded in sim.json; without a replanner the plan is "
+                        "kept anyway)")
+    p.add_argument("--video", action="store_true", help="also write sim.mp4")
+    add_quiet_argument(p)
+    p.set_defaults(func=run)
+
+
+def _number(flag: str):
+    """An argparse type: a float, or a one-line error naming ``flag`` (exit 2)."""
+    def parse(text: str) -> float:
+        try:
+            return float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    parse.__name__ = flag
+    return parse
+
+
+def _plan_file(path: Path) -> Plan:
+    """The certified plan of a plan.json; SpecError when unreadable, exit 3 when not certified."""
+    data, why = read(path)
+    if data is None:
+        raise SpecError(why)
+    try:
+        plan = Plan.from_dict(data)
+    except Exception as exc:  # noqa: BLE001 - a hostile document: one line, no traceback
+        raise SpecError(f"{path}: not a readable plan: {type(exc).__name__}: {exc}") from exc
+    return plan.verify()
+
+
+def run(args) -> int:
+    pushes = [parse_push(text) for text in args.push]
+    check_options(args.robot, args.timestep, args.friction, args.mass_error)
+    source = Path(args.spec)
+    if source.suffix.lower() == ".json":
+        plan = _plan_file(source)
+        if not plan.verification.get("ok", False):
+            failed = [name for name, c in plan.verification.get("checks", {}).items()
+                      if c.get("enforced", True) and not c.get("ok")]
+            names = ", ".join(failed) or "see planner verify"
+            print(f"{source}: refused: its certificate fails ({names}); nothing simulated",
+                  file=sys.stderr)
+            return EXIT_INFEASIBLE
+        if plan.problem is None:
+            raise SpecError(f"{source}: the plan has no spec (its terrain is the ground); "
+                            f"write it with planner solve")
+        out = writable(Path(args.out) if args.out else Path("out") / f"{plan.name}_sim",
+                       files=SIM_FILES)
+        written = []
+    else:
+        problem, where = load_spec(args.spec)
+        out = writable(out_dir(args, problem), files=SIM_FILES)
+        say(f"planning {problem.name} ({where})", args.quiet)
+        plan, failure = solve_or_partial(problem, True)
+        plan = certified_or_infeasible(plan)
+        written = [plan.save(out / "plan.json")]
+        if failure is not None or not plan.ok:
+            print(f"infeasible: {failure or plan.message}; nothing simulated", file=sys.stderr)
+            return EXIT_INFEASIBLE
+    say(f"simulating {plan.name} with the {args.robot} robot", args.quiet)
+    result = simulate(plan, args.robot, timestep=args.timestep, friction=args.friction,
+                      mass_error=args.mass_error, pushes=pushes,
+                      replan=not args.no_replan)
+    written += list(result.save(out, video=args.video).values())
+    if not args.quiet:
+        print(result.summary())
+        report_written(written)
+    if not result.completed:
+        print(f"{plan.name}: {result.reason}", file=sys.stderr)
+        return EXIT_INFEASIBLE
+    return EXIT_OK
