@@ -188,3 +188,16 @@ def test_the_result_saves_its_files_whole(runs, tmp_path):
     assert image.shape[0] >= 800 and image.shape[1] >= 1200
     assert isinstance(result, SimResult)
     assert "completed" in result.summary()
+
+
+def test_the_bench_hook_reports_wall_seconds_per_simulated_second(shipped_plan, monkeypatch):
+    """The hook divides the wall time of one whole simulate() call by the simulated time (a
+    fake clock: 2.5 s between its two readings)."""
+    import types
+
+    from planner.sim import bench_hooks
+    readings = iter([10.0, 12.5])
+    monkeypatch.setattr(bench_hooks, "time",
+                        types.SimpleNamespace(perf_counter=lambda: next(readings)))
+    plan = shipped_plan("flat")
+    assert bench_hooks.simulate_point_rtf(plan) == pytest.approx(2.5 / plan.duration, rel=1e-3)
