@@ -13,24 +13,33 @@ used only while the leg swings). With its hip torque at zero a stance leg is a f
 a massless strut: the engine can push the body only along the line from the foot to the hip,
 the plan's model.
 
-The controller (:class:`PointController`). Stance leg: the plan's ground reaction force as
-feed-forward plus PD on the CoM's error to the reference, projected on the leg:
+The controller (:class:`PointController`). Stance leg: the plan's ground reaction force along
+the leg as feed-forward, plus a time-varying LQR correction on the CoM error
+(:mod:`planner.sim.tracking`):
 
-    T = m (f_ref + Kp (p_ref - p) + Kd (v_ref - v)) . u,   T >= 0
+    T = m f_ref . u  +  m ds |p - f|,   ds = -K(t) (p - p_ref, v - v_ref),   T >= 0
 
-with ``m`` the planned mass (``robot.mass``), ``f_ref`` the plan's force per unit mass,
-``p, v`` the whole model's CoM and its velocity (``data.subtree_com[0]``,
-``data.subtree_linvel[0]``), ``u`` the unit vector from the foot to the hip,
-``Kp =`` :data:`KP` = 900 1/s^2 and ``Kd =`` :data:`KD` = 60 1/s (30 rad/s, critically damped).
-Hip torque 0. Swing leg: the foot's centre follows the plan's swing path (offset by the foot
-radius along the ground's normal), by PD on the hip angle and the leg length towards that point
-as seen from the hip, with gains scaled by the engine's joint inertia (``mj_fullM``) to
-:data:`SWING_OMEGA` = 80 rad/s, critical damping, and the engine's bias forces
-(``qfrc_bias``: gravity on the leg) compensated. Support switches on the detected touchdown: the
-old stance leg keeps carrying the body until the new foot is in contact; a foot that has not
-touched down by its planned time keeps descending at :data:`PROBE_SPEED`. In double support
-(plans that have it) each leg carries its planned force and the feedback in proportion to its
-planned load.
+with ``m`` the planned mass (``robot.mass``), ``f_ref`` the plan's force per unit mass, ``p, v``
+the whole model's CoM and its velocity (``data.subtree_com[0]``, ``data.subtree_linvel[0]``),
+``f`` the foothold and ``u`` the unit vector from it to the CoM. PD on the error projected on
+the leg (``Kp =`` :data:`KP` = 900 1/s^2, ``Kd =`` :data:`KD` = 60 1/s) only corrects along the
+leg; the LQR also reaches the error across it, over the stance (why: :mod:`~planner.sim.tracking`).
+The PD form is the fallback while the support is not the planned one. A leg pushes only while
+its foot is in contact; its hip torque is 0 (a free pivot).
+
+Swing leg: the foot's centre follows the plan's swing path, offset to where the round foot sits
+on its foothold (:func:`foot_seat`: on a vertex, on the bisector of the pieces' normals, so
+that in a valley it touches both) and :data:`LAND_DEPTH` into the ground at the end; a
+computed-torque servo of the hip angle and the leg length: the reference joint accelerations
+through the engine's mass matrix (``mj_fullM``), PD at :data:`SWING_OMEGA` = 80 rad/s
+(critically damped, scaled by the joint inertia) and the bias forces (``qfrc_bias``).
+
+Support switch: at the plan's touchdown time the new leg takes the load once its foot is in
+contact or within :data:`SWITCH_GAP` = 3 mm of the ground (its thrust waits for the contact);
+the old leg keeps the load until then. A foot that has not touched down by its planned time
+keeps descending at :data:`PROBE_SPEED`. In double support (plans that have it) each leg
+carries its planned force and its own LQR correction (two inputs: the CoM is then fully
+actuated).
 """
 
 from __future__ import annotations

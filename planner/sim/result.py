@@ -39,6 +39,10 @@ CSV_COLUMNS = ("t", "x", "z", "xd", "zd", "ref_x", "ref_z", "stance", "foot_x", 
                "fz")
 
 
+def _optional(value) -> float | None:
+    return None if value is None else float(value)
+
+
 @dataclass(eq=False)
 class SimResult:
     """One run of :func:`planner.simulate` (module docstring); ``to_dict()`` is sim.json.
@@ -127,7 +131,7 @@ class SimResult:
             com_error={"max": float(err.max()) if len(err) else 0.0,
                        "rms": float(np.sqrt(np.mean(err**2))) if len(err) else 0.0},
             footholds=feet, foothold_error={"max": max(errors) if errors else None},
-            slip={"max": slip}, trunk_pitch={"max": getattr(loop, "trunk_pitch", None)},
+            slip={"max": slip}, trunk_pitch={"max": _optional(getattr(loop.ctrl, "trunk_pitch_max", None))},
             max_friction_ratio=float(loop.friction_ratio), max_leg_force=float(loop.leg_force),
             apexes=list(loop.apexes), pushes=list(loop.applied), replans=list(loop.replans),
             mismatch={"mass_error": float(mass_error), "friction": float(friction)},

@@ -23,6 +23,16 @@ What it detects (:data:`GOAL_TOL`, :data:`MIN_AIR`, :data:`FALL_HEIGHT`, :data:`
 * the goal: the run lasts the plan's duration; it reached the goal when the CoM is then within
   GOAL_TOL of the plan's final x (or beyond it).
 
+The robot interface (what the loop needs of a robot, :class:`~planner.sim.robots.RobotSpec` in
+:data:`~planner.sim.robots.ROBOTS`): a model builder ``build(plan, *, friction, mass_error)``
+whose model has a body ``torso`` (pushes act on it), foot geoms ``foot0`` and ``foot1`` (leg
+``i`` lands on the footholds ``k`` with ``k % 2 == i``) and the ground of
+:func:`~planner.sim.ground.ground_xml` (geoms ``ground<i>``); and a controller
+``controller(plan, model, reference)`` meeting :class:`~planner.sim.controller.Controller`.
+Optional: actuators ``thrust0, thrust1`` (else every actuator counts for ``max_leg_force``),
+and a controller attribute ``trunk_pitch_max`` [rad] (sim.json ``trunk_pitch {max}``, else
+null). Nothing else of a robot is read.
+
 A push ``(T, dvx, dvz)`` is a force ``mass * dv / dt`` on ``torso`` during the one step at the
 first engine time ``>= T``: the whole model's momentum changes by ``mass * dv``.
 """
@@ -203,8 +213,10 @@ class _Loop:
         self.frames = []
         self._jac = np.zeros((3, model.nv))
         self._force = np.zeros(6)
+        # the legs' actuators for max_leg_force: thrust0, thrust1 when the robot has them,
+        # else every actuator (a walker's joint torques)
         self._legs = [model.actuator(f"thrust{i}").id for i in (0, 1)
-                      if _has_actuator(model, f"thrust{i}")]
+                      if _has_actuator(model, f"thrust{i}")] or list(range(model.nu))
 
     # -- per step ---------------------------------------------------------------------------
     def run(self) -> float:
