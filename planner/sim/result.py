@@ -1,6 +1,6 @@
 """The result of a simulation: :class:`SimResult`, its verdict and its files.
 
-``save(dir)`` writes sim.json (the measures; docs/simulate.md lists every field), sim.csv (one
+``save(dir)`` writes sim.json (the measures; docs/simulation.md lists every field), sim.csv (one
 row per engine step: ``t, x, z, xd, zd`` the whole model's CoM, ``ref_x, ref_z`` the
 reference in effect, ``stance, foot_x, foot_z`` the latest foothold in contact and its contact
 point, ``fx, fz`` the total ground reaction force from the engine's contacts [N], then the
