@@ -316,8 +316,8 @@ class PointController:
     def _in_contact(self, data) -> list[bool]:
         if data.ncon == 0:
             return [False, False]
-        con = data.contact
-        geoms = con.geom[con.dist <= 0.0].ravel().tolist()
+        # the engine lists a pair only when it touches (margin 0: dist <= 0)
+        geoms = data.contact.geom.ravel().tolist()
         return [self.foot_geom[0] in geoms, self.foot_geom[1] in geoms]
 
     def _down(self, data, touch, k: int) -> bool:
@@ -330,8 +330,8 @@ class PointController:
             return False
         foot = data.geom_xpos[self.foot_geom[leg]]
         fx, fz = self.reference.footholds[min(k, len(self.reference.footholds) - 1)]
-        nx, nz = self._foot_normal(k)
-        gap = (foot[0] - fx) * nx + (foot[2] - fz) * nz - self.radius
+        nx, nz, seat = self._foot_seat(k)
+        gap = (foot[0] - fx) * nx + (foot[2] - fz) * nz - seat
         return gap <= SWITCH_GAP
 
     def control(self, model, data) -> None:

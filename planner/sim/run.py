@@ -47,7 +47,6 @@ import mujoco
 import numpy as np
 
 from ..errors import SpecError
-from ..model.dynamics import G
 from .ground import ground_ids
 from .reference import REFERENCE_DT, Reference, splice
 from .replanning import ReplanTrigger, time_to_apex
