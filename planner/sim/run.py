@@ -192,10 +192,11 @@ class _Loop:
         self.body_of = {g: model.geom_bodyid[g] for g in range(model.ngeom)}
         names = list(ctrl.commands())
         self.command_names = names
-        n = int(math.ceil(reference.duration / model.opt.timestep)) + 2
-        self.rows = np.full((n, 12 + len(names)), np.nan)
-        self.slip_trace = np.zeros(n)
+        self._rows, self._slips = [], []    # per step; arrays once the run ends
+        self.rows = np.zeros((0, 12 + len(names)))
+        self.slip_trace = np.zeros(0)
         self.count = 0
+        self.last = None                    # the last row
         self.touchdowns = []     # (foothold, t, x, z)
         self.next_foothold = [0, 1]
         self.air_since = [-math.inf, -math.inf]
@@ -225,6 +226,7 @@ class _Loop:
         start = time.perf_counter()
         next_frame = 0.0
         prev = None
+        names, legs = self.command_names, self._legs
         while d.time < end - 0.5 * dt:
             mujoco.mj_step1(m, d)
             self.ctrl.control(m, d)
@@ -241,21 +243,28 @@ class _Loop:
             mujoco.mj_step2(m, d)
             d.xfrc_applied[self.torso, :] = 0.0
             fx, fz, foot = self._contact_forces()
-            row = self.rows[self.count]
-            row[:12] = (t, x, z, xd, zd, ref.x, ref.z, foot[0], foot[1], foot[2], fx, fz)
             cmd = self.ctrl.commands()
-            row[12:] = [cmd[k] for k in self.command_names]
-            self.slip_trace[self.count] = self.slip_max
+            self.last = row = [t, x, z, xd, zd, ref.x, ref.z, foot[0], foot[1], foot[2], fx, fz,
+                               *[cmd[k] for k in names]]
+            self._rows.append(row)
+            self._slips.append(self.slip_max)
             self.count += 1
-            for a in self._legs:
-                self.leg_force = max(self.leg_force, abs(float(d.actuator_force[a])))
+            if legs:
+                force = max(abs(v) for v in d.actuator_force[legs].tolist())
+                if force > self.leg_force:
+                    self.leg_force = force
             self._apex(prev, t, x, xd)
             prev = (t, x, xd)
             if self._fallen(t, x, z, xd, ref):
                 break
             if self.trigger is not None:
                 self._maybe_replan(t, x, xd, pushed)
-        return time.perf_counter() - start
+                end = self.reference.duration
+        seconds = time.perf_counter() - start
+        width = 12 + len(names)
+        self.rows = np.array(self._rows, float).reshape(-1, width)
+        self.slip_trace = np.array(self._slips, float)
+        return seconds
 
     def _contacts_before(self, t, dt) -> None:
         """Touchdowns and slip from the contacts of the state at ``t``."""
@@ -342,7 +351,7 @@ class _Loop:
         return True
 
     def _apex(self, prev, t, x, xd) -> None:
-        k, fx = int(self.rows[self.count - 1, 7]), self.rows[self.count - 1, 8]
+        k, fx = int(self.last[7]), self.last[8]
         if k < 0 or math.isnan(fx):
             return
         if not self.apexes and t == 0.0 and abs(x - fx) < 1e-3:
@@ -382,7 +391,7 @@ class _Loop:
         return False
 
     def _maybe_replan(self, t, x, xd, pushed) -> None:
-        stance = int(self.rows[self.count - 1, 7])
+        stance = int(self.last[7])
         if stance < 0 or not self.trigger.due(t, self.reference, stance, x):
             return
         out = self.trigger.check(t, self.reference, stance, x, xd)
