@@ -37,13 +37,16 @@ def sim_figure(result) -> Figure:
 
     ax = axes[0, 0]
     if plan is not None and plan.problem is not None:
-        pts = np.asarray(plan.problem.terrain.points, float)
-        lo = min(tab[:, col["x"]].min(), pts[0, 0]) - 0.2
-        hi = max(tab[:, col["x"]].max(), 0.0) + 0.3
-        keep = (pts[:, 0] >= lo) & (pts[:, 0] <= hi)
-        ax.fill_between(pts[keep, 0], pts[keep, 1], pts[keep, 1].min() - 0.1, color="#d8cfc0",
-                        lw=0, label="terrain")
-        ax.plot(pts[keep, 0], pts[keep, 1], color="#6b5b45", lw=1.0)
+        terrain = plan.problem.terrain
+        pts = np.asarray(terrain.points, float)
+        lo = max(min(tab[:, col["x"]].min(), result.footholds[0]["planned"][0]) - 0.2,
+                 pts[0, 0])
+        hi = min(max(tab[:, col["x"]].max(), result.footholds[-1]["planned"][0]) + 0.2,
+                 pts[-1, 0])
+        xs = np.concatenate([[lo], pts[(pts[:, 0] > lo) & (pts[:, 0] < hi), 0], [hi]])
+        zs = np.asarray(terrain.height(xs), float)
+        ax.fill_between(xs, zs, zs.min() - 0.1, color="#d8cfc0", lw=0, label="terrain")
+        ax.plot(xs, zs, color="#6b5b45", lw=1.0)
     ax.plot(tab[:, col["x"]], tab[:, col["z"]], color=PLAN_COLOUR, lw=2.0, label="CoM, plan")
     ax.plot(result.column("x"), result.column("z"), color=SIM_COLOUR, lw=1.0, ls="--",
             label="CoM, simulated")
@@ -97,7 +100,7 @@ def sim_figure(result) -> Figure:
     ax.set_xlabel("x [m]")
     ax.set_ylabel("$\\dot{x}$ [m/s]")
     ax.set_title("(d) phase portrait")
-    ax.legend(loc="lower right", fontsize=8)
+    ax.legend(loc="best", fontsize=8, framealpha=0.9)
     for a in axes.flat:
         a.grid(True, lw=0.4, alpha=0.5)
     verdict = "completed" if result.completed else f"not completed: {result.reason}"
