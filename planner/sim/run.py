@@ -354,8 +354,9 @@ class _Loop:
         k, fx = int(self.last[7]), self.last[8]
         if k < 0 or math.isnan(fx):
             return
-        if not self.apexes and t == 0.0 and abs(x - fx) < 1e-3:
-            self.apexes.append({"stance": k, "time": 0.0, "x": float(x), "xd": float(xd)})
+        if not self.apexes and t <= 2.5 * self.model.opt.timestep and abs(x - fx) < 2e-3:
+            # the plan starts over F0: its first apex, measured at the first contact
+            self.apexes.append({"stance": k, "time": float(t), "x": float(fx), "xd": float(xd)})
             return
         if prev is None or not (prev[1] < fx <= x):
             return
