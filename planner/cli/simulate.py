@@ -92,6 +92,10 @@ def run(args) -> int:
             print(f"{source}: refused: its certificate fails ({names}); nothing simulated",
                   file=sys.stderr)
             return EXIT_INFEASIBLE
+        if not plan.ok:
+            print(f"{source}: refused: the plan is {plan.status} ({plan.message}); nothing "
+                  f"simulated", file=sys.stderr)
+            return EXIT_INFEASIBLE
         if plan.problem is None:
             raise SpecError(f"{source}: the plan has no spec (its terrain is the ground); "
                             f"write it with planner solve")

@@ -93,6 +93,11 @@ def test_an_infeasible_spec_exits_3_without_a_simulation(tmp_path, capsys):
     assert main(["simulate", "infeasible_corridor", "--out", str(out), "--quiet"]) == 3
     assert "infeasible" in capsys.readouterr().err
     assert not (out / "sim.json").exists()
+    # its partial plan.json is refused too
+    assert main(["simulate", str(out / "plan.json"), "--out", str(tmp_path / "again"),
+                 "--quiet"]) == 3
+    assert "refused" in capsys.readouterr().err
+    assert not (tmp_path / "again" / "sim.json").exists()
 
 
 @pytest.mark.parametrize("flags,field", [
