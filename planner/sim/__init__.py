@@ -7,8 +7,9 @@ models and their controllers (the ``point`` robot: :mod:`~planner.sim.point`; th
 :data:`~planner.sim.robots.ROBOTS`), the run loop that steps the engine, reads its contacts and
 detects touchdowns, slip, falls and apexes (:mod:`~planner.sim.run`), the result and its
 files sim.json, sim.csv, sim.png, sim.mp4 (:mod:`~planner.sim.result`,
-:mod:`~planner.sim.figure`, :mod:`~planner.sim.video`) and a speed benchmark
-(:mod:`~planner.sim.benchmark`).
+:mod:`~planner.sim.figure`, :mod:`~planner.sim.video`), the stance legs' tracking gains
+(:mod:`~planner.sim.tracking`) and a speed measure for ``planner bench``
+(:mod:`~planner.sim.bench_hooks`). docs/simulation.md describes it all.
 
 What it may import: the plans (:mod:`planner.results`, :mod:`planner.planners` to plan a spec),
 the model (:mod:`planner.model`), geometry (:mod:`planner.geometry`), the spec
