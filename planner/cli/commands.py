@@ -22,7 +22,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 __all__ = ["Command", "COMMANDS", "command", "FIGURE_FORMATS", "ANIMATION_FORMATS",
-           "TRAJECTORY_FORMATS", "DEFAULT_DT", "FIGURES_OUT", "BENCH_JSON", "OVERRIDE_HELP",
+           "TRAJECTORY_FORMATS", "DEFAULT_DT", "ROBOT_NAMES", "DEFAULT_TIMESTEP", "FIGURES_OUT", "BENCH_JSON", "OVERRIDE_HELP",
            "add_spec_argument", "add_set_argument", "add_out_argument", "add_quiet_argument",
            "add_format_argument"]
 
@@ -73,6 +73,10 @@ DEFAULT_DT = 0.005
 #: The default output folder of ``planner figures`` and report of ``planner bench``.
 FIGURES_OUT = str(Path("out") / "figures")
 BENCH_JSON = str(Path("out") / "bench.json")
+#: The robots of ``planner simulate`` (:data:`planner.sim.robots.ROBOTS`) and its default engine
+#: step [s] (:data:`planner.sim.run.DEFAULT_TIMESTEP`).
+ROBOT_NAMES = ("point", "walker")
+DEFAULT_TIMESTEP = 0.001
 #: How a ``--set`` item is written (:data:`planner.spec.overrides.OVERRIDE_HELP`).
 OVERRIDE_HELP = ("KEY=VALUE, a dotted spec key and a YAML value, e.g. solver.planner=dp, "
                  "gait.apex_velocity=[0.7,1.3], robot.friction=null, "
@@ -232,6 +236,38 @@ def sweep_arguments(p: argparse.ArgumentParser) -> None:
     add_quiet_argument(p)
 
 
+def _number(flag: str):
+    """An argparse type: a float, or a one-line error naming ``flag`` (exit 2)."""
+    def parse(text: str) -> float:
+        try:
+            return float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    parse.__name__ = flag
+    return parse
+
+
+def simulate_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("spec", metavar="SPEC|PLAN.json",
+                   help="a problem spec (YAML file or shipped name) or a plan.json")
+    p.add_argument("--robot", default="point",
+                   help=f"the robot: {', '.join(ROBOT_NAMES)} (default point)")
+    add_out_argument(p)
+    p.add_argument("--friction", type=_number("--friction"), default=None, metavar="MU",
+                   help="friction of the ground (default robot.friction; 1.0 where null)")
+    p.add_argument("--mass-error", type=_number("--mass-error"), default=0.0, metavar="F",
+                   help="the robot is (1 + F) times robot.mass; the controller knows robot.mass")
+    p.add_argument("--timestep", type=_number("--timestep"), default=DEFAULT_TIMESTEP,
+                   metavar="S", help=f"engine step in (0, 0.01] s (default {DEFAULT_TIMESTEP})")
+    p.add_argument("--push", action="append", default=[], metavar="T:DVX[:DVZ]",
+                   help="change the body's velocity by (DVX, DVZ) m/s at time T s (repeatable)")
+    p.add_argument("--no-replan", action="store_true",
+                   help="keep the original plan after a push or a deviation (tracking "
+                        "feedback only)")
+    p.add_argument("--video", action="store_true", help="also write sim.mp4")
+    add_quiet_argument(p)
+
+
 #: The sub-commands, in the order ``planner --help`` lists them.
 COMMANDS: tuple[Command, ...] = (
     Command("solve", "solve", "plan a problem and write plan.json and figures", solve_arguments),
@@ -253,6 +289,8 @@ COMMANDS: tuple[Command, ...] = (
             sweep_arguments),
     Command("schema", "schema", "the JSON Schema of a problem spec (editor completion and "
             "checks)", schema_arguments),
+    Command("simulate", "simulate", "execute a plan with a robot in MuJoCo (sim.json, sim.csv, "
+            "sim.png)", simulate_arguments),
 )
 
 

@@ -104,5 +104,8 @@ def test_the_constants_the_options_show_are_the_librarys():
     assert commands.ANIMATION_FORMATS == tuple(animate.FORMATS)
     assert commands.TRAJECTORY_FORMATS == tuple(trajectory.FORMATS)
     assert commands.DEFAULT_DT == trajectory.DEFAULT_DT
+    from planner.sim import robots, run
+    assert set(robots.ROBOTS) <= set(commands.ROBOT_NAMES)
+    assert commands.DEFAULT_TIMESTEP == run.DEFAULT_TIMESTEP
     assert commands.OVERRIDE_HELP == OVERRIDE_HELP
     assert commands._cores() == default_workers()
