@@ -68,6 +68,7 @@ _LAZY = {
     "Planner": ".planners",
     "register_planner": ".planners",
     "solve": ".planners",
+    "replan": ".replanning",
     "verify_plan": ".certify.certificate",
 }
 
@@ -85,7 +86,7 @@ __all__ = [
     "LegLength", "Unilateral", "Friction", "Reason",
     "PhaseCurves", "phase_curve", "Transitions", "step_transitions", "strain_energy",
     "StepCost", "StrainEnergy", "Landscape", "StepModel", "cost_landscape", "Plan", "StepRecord",
-    "solve", "Planner", "PLANNERS", "register_planner",
+    "solve", "Planner", "PLANNERS", "register_planner", "replan",
 ]
 
 

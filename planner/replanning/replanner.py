@@ -1,0 +1,354 @@
+"""Replanning from the state the robot is in: :func:`replan` (docs/replanning.md).
+
+A plan is a fixed sequence of footholds for one initial state. From a measured CoM state (x, xd)
+over the stance foothold ``plan.footholds[stance]`` (z and zd are held on the CoM path by the
+controller, so the path is kept), :func:`replan` returns a new plan that starts on that foothold
+with the apex velocity of the phase curve through the state
+(:func:`~planner.replanning.state.apex_velocity_through`), and steers the apex velocity
+back to the old plan's within ``gait.max_velocity_change`` per step.
+
+Two ways to choose the footholds after the stance (``horizon``):
+
+``horizon`` = N (an int >= 1; the default :data:`DEFAULT_HORIZON`)
+    At most N new footholds, each the grid optimum of its step (refined by the plan's Newton
+    search when the plan refined its footholds) at the scheduled apex velocity; at every step
+    the old plan's footholds in reach whose apex velocity is within ``max_velocity_change`` of
+    the current one are tried first, and the first (nearest) feasible one re-joins the old plan:
+    its remaining steps are kept as they are. Not re-joined after N steps: as ``math.inf``.
+``horizon`` = ``math.inf``
+    The apex velocity is steered back by new footholds as above, and the rest is planned again
+    to the goal with the plan's own planner (``plan.planner``), cost and limits.
+
+The Replanner of a plan (its path, search terrain, step models and the old steps' remaining
+costs) is built on the first replan and kept while the plan lives (:func:`replanner_of`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import weakref
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..errors import InfeasibleError, SpecError
+from ..results.plan import Plan
+from ..results.records import LandscapeSummary, StepRecord
+from ..step.contact import step_contact
+from ..step.costs import StrainEnergy
+from ..step.grid import GridResult, grid_search
+from ..step.newton import newton_search
+from ..step.refine import chosen_row
+from ..step.select import select
+from ..planners import solve
+from ..planners.common import evaluate_step, evaluate_steps, search_terrain, step_model, \
+    transition_state, usable
+from ..planners.greedy import grid_summary, nlp_summary
+from .state import apex_velocity_through, velocity_schedule_step
+
+#: New footholds at most before the replanned steps must re-join the old plan (measured in
+#: docs/replanning.md: a +-0.3 m/s push at 1 m/s re-joins after one or two).
+DEFAULT_HORIZON = 4
+#: Fractions of the scheduled velocity change a free step tries, in order, when no foothold is
+#: feasible at the full change (the last keeps the velocity).
+CHANGE_FRACTIONS = (1.0, 0.5, 0.0)
+
+
+@dataclass(eq=False)
+class Replanner:
+    """What every replan of one plan shares: its problem, CoM path, search terrain and step
+    models, and the old plan's footholds, apex velocities and remaining costs."""
+
+    plan: Plan
+    problem: object
+    model: object           # the plan's StepModel (its search methods, cost and limits)
+    exact_model: object     # the record's: exact phase, root transition
+    terrain: object         # the search terrain (keep-out zones)
+    footholds: np.ndarray   # (n + 1, 2) the old plan's [m]
+    velocities: np.ndarray  # (n + 1,) its apex velocities [m/s]
+    tail_cost: np.ndarray   # (n + 1,) sum of the old step costs from foothold j on
+
+    @classmethod
+    def build(cls, plan: Plan) -> "Replanner":
+        problem = plan.problem
+        cost = plan.cost
+        if cost is None and plan.cost_name != StrainEnergy.name:
+            raise SpecError(f"the plan was planned with the cost {plan.cost_name!r}, which a "
+                            "reloaded plan does not carry; replan the plan object that "
+                            "planner.solve returned", field="cost")
+        model = step_model(problem, cost, tuple(plan.limits))
+        costs = np.array([s.cost for s in plan.steps], float)
+        tail = np.append(np.cumsum(costs[::-1])[::-1], 0.0)
+        velocities = np.array([plan.apex_velocity] + [s.v_front for s in plan.steps], float)
+        return cls(plan, problem, model, replace(model, phase="exact", transition="root"),
+                   search_terrain(problem, plan.path), plan.footholds, velocities, tail)
+
+    # -- one step ----------------------------------------------------------------------------
+    def free_step(self, index: int, back, v1: float, v2: float, after: float | None):
+        """The best new foothold from ``back`` at apex velocities ``v1`` -> ``v2`` [m/s], its
+        transition past ``after`` [m] when given: a StepRecord, or the grid search that found
+        none feasible."""
+        problem, path = self.problem, self.plan.path
+        gait, solver, model = problem.gait, problem.solver, self.model
+        grid = grid_search(path, self.terrain, back, v1, v2, model, solver.grid_step,
+                           gait.progress_weight, solver.tie_break)
+        if after is not None and grid.index is not None:
+            land = grid.landscape
+            cost = np.where(land.transitions.x > after, land.cost, np.nan)
+            grid = GridResult(land, select(cost, land.feet[:, 0] - back[0], gait.progress_weight,
+                                           solver.tie_break), grid.seconds)
+        if grid.index is None:
+            return grid
+        reuse = (model.phase, model.transition) == ("exact", "root")
+        chosen, refined, first = grid.foot, None, None
+        if solver.foot_search == "nlp":
+            refined = newton_search(path, self.terrain, back, v1, v2, model, grid,
+                                    gait.progress_weight)
+            chosen = refined.foot
+            first = refined.chosen_landscape(self.terrain, grid) if reuse else None
+        elif reuse:
+            first = chosen_row(self.terrain, grid, None)
+        final = evaluate_step(path, self.terrain, back, chosen, v1, v2, self.exact_model, first)
+        if not self._usable(final, after) and not np.allclose(chosen, grid.foot, 0, 1e-12):
+            chosen = np.asarray(grid.foot, float)
+            final = evaluate_step(path, self.terrain, back, chosen, v1, v2, self.exact_model,
+                                  chosen_row(self.terrain, grid, None) if reuse else None)
+        if not self._usable(final, after):
+            return GridResult(grid.landscape, None, grid.seconds)
+        return StepRecord(index, np.asarray(back, float), np.asarray(chosen, float),
+                          float(final.cost[0]), transition_state(final), v1, v2,
+                          grid_summary(grid), nlp_summary(refined) if refined else None,
+                          LandscapeSummary.of(grid.landscape), (),
+                          step_contact(final, self.terrain))
+
+    @staticmethod
+    def _usable(land, after: float | None) -> bool:
+        return usable(land) and (after is None or float(land.transitions.x[0]) > after)
+
+    def rejoin(self, index: int, back, v1: float, after: float | None, first_old: int):
+        """The step from ``back`` at apex velocity ``v1`` onto the nearest old foothold (index
+        >= ``first_old``) in reach whose apex velocity is within ``max_velocity_change`` of
+        ``v1`` and whose step is feasible: (old index, StepRecord), or None."""
+        gait = self.problem.gait
+        lo, hi = self.model.step_length
+        dv = math.inf if gait.max_velocity_change is None else gait.max_velocity_change
+        dx = self.footholds[:, 0] - back[0]
+        js = [j for j in range(max(first_old, 1), len(self.footholds))
+              if lo - 1e-12 <= dx[j] <= hi + 1e-12 and abs(self.velocities[j] - v1) <= dv + 1e-12]
+        if not js:
+            return None
+        lands = evaluate_steps(self.plan.path, self.terrain, np.repeat(back[None], len(js), 0),
+                               self.footholds[js], v1, self.velocities[js], self.exact_model)
+        for j, land in zip(js, lands):
+            if self._usable(land, after):
+                v2 = float(self.velocities[j])
+                return j, StepRecord(index, np.asarray(back, float), self.footholds[j].copy(),
+                                     float(land.cost[0]), transition_state(land), v1, v2,
+                                     contact=step_contact(land, self.terrain))
+        return None
+
+    # -- the replan ----------------------------------------------------------------------------
+    def target(self, old_index: int) -> float:
+        """The old plan's apex velocity [m/s] over foothold ``old_index`` (the last one's past
+        the end): what the replanned velocities steer back to."""
+        return float(self.velocities[min(old_index, len(self.velocities) - 1)])
+
+    def replan(self, stance: int, x: float, xd: float, horizon: float) -> Plan:
+        started = time.perf_counter()
+        problem, gait = self.problem, self.problem.gait
+        back = self.footholds[stance].copy()
+        v = apex_velocity_through(self.plan.path, back, x, xd, stance=stance)
+        after = float(x) if x > back[0] else None
+        steps: list[StepRecord] = []
+        velocities = [v]
+        warnings: list[str] = []
+        full = math.isinf(horizon)
+        k = 0
+        while back[0] < gait.goal_x - 1e-12:
+            k += 1
+            if k > gait.max_steps:
+                raise InfeasibleError(f"cannot recover: goal x={gait.goal_x} m not reached "
+                                      f"within max_steps={gait.max_steps}", step=k)
+            target = self.target(stance + k)
+            if not full:
+                joined = self.rejoin(k, back, v, after, stance + 1)
+                if joined is not None:
+                    j, record = joined
+                    steps.append(record)
+                    velocities.append(record.v_front)
+                    for i, old in enumerate(self.plan.steps[j:]):
+                        steps.append(replace(old, index=k + 1 + i))
+                        velocities.append(old.v_front)
+                    return self._plan(stance, steps, velocities, warnings, started, "rejoined")
+                if k > horizon:
+                    warnings.append(f"replan: the old plan was not re-joined within "
+                                    f"{horizon:g} steps; planned again to the goal")
+                    full = True
+            elif self._in_range(v, target):
+                tail = self.tail(back, v, stance + k, k)
+                steps.extend(tail.steps)
+                velocities.extend(s.v_front for s in tail.steps)
+                warnings.extend(tail.warnings)
+                return self._plan(stance, steps, velocities, warnings, started, "goal")
+            found = None
+            for fraction in CHANGE_FRACTIONS:
+                v2 = velocity_schedule_step(v, v + fraction * (target - v), gait.max_velocity_change)
+                found = self.free_step(k, back, v, v2, after if k == 1 else None)
+                if isinstance(found, StepRecord):
+                    break
+            if not isinstance(found, StepRecord):
+                raise self._stuck(k, stance, x, xd, back, found)
+            steps.append(found)
+            velocities.append(found.v_front)
+            back, v, after = found.front.copy(), found.v_front, None
+        return self._plan(stance, steps, velocities, warnings, started, "free")
+
+    def _in_range(self, v: float, target: float) -> bool:
+        """Whether the velocity ``v`` [m/s] lets the plan's own planner take over: the gait's
+        range holds it, or (given velocities) it is the target."""
+        rng = self.problem.gait.velocity_range
+        if rng is None:
+            return abs(v - target) <= 1e-12
+        return rng[0] - 1e-12 <= v <= rng[1] + 1e-12
+
+    def tail(self, back, v: float, old_index: int, first_index: int) -> Plan:
+        """The plan's own planner from foothold ``back`` at apex velocity ``v`` to the goal
+        (steps numbered from ``first_index``)."""
+        gait = self.problem.gait
+        if gait.velocity_range is not None:
+            tail_gait = replace(gait, first_foot=float(back[0]), start_velocity=float(v))
+        elif gait.apex_velocities is not None:
+            given = gait.apex_velocities
+            tail_gait = replace(gait, first_foot=float(back[0]), apex_velocities=tuple(
+                given[min(i + old_index - 1, len(given) - 1)]
+                for i in range(max(len(given) - old_index + 1, 1))))
+        else:
+            tail_gait = replace(gait, first_foot=float(back[0]))
+        tail_problem = replace(self.problem, gait=tail_gait)
+        try:
+            tail = solve(tail_problem, path_plan=self.plan.path, cost=self.plan.cost,
+                         limits=self.plan.limits, planner=self.plan.planner)
+        except InfeasibleError as exc:
+            raise InfeasibleError(f"cannot recover: from foothold x={back[0]:.4f} m at "
+                                  f"{v:.3f} m/s to the goal: {exc}", step=exc.step) from exc
+        if not np.allclose(tail.first_foot, back, 0, 1e-12):
+            raise InfeasibleError(f"cannot recover: the foothold x={back[0]:.4f} m is off the "
+                                  "terrain's height there", step=first_index)
+        return replace(tail, steps=tuple(replace(s, index=first_index + i)
+                                         for i, s in enumerate(tail.steps)))
+
+    def _stuck(self, k: int, stance: int, x: float, xd: float, back, grid) -> InfeasibleError:
+        lo, hi = back[0] + self.model.step_length[0], back[0] + self.model.step_length[1]
+        land = grid.landscape
+        counts = land.reason_counts()
+        why = "; ".join(f"{n} {r}" for r, n in counts.items())
+        if k == 1:
+            what = (f"cannot recover: xdot {xd:.3g} m/s at x {x:.4f} m over foothold {stance}: "
+                    f"no foothold in [{lo:.4f}, {hi:.4f}] m carries it to the next apex")
+        else:
+            what = (f"cannot recover: replanned step {k}: no feasible foothold from "
+                    f"x={back[0]:.4f} m in [{lo:.4f}, {hi:.4f}] m")
+        return InfeasibleError(f"{what} ({len(land.feet)} candidates: {why})", step=k,
+                               reasons=counts)
+
+    def _plan(self, stance: int, steps, velocities, warnings, started, how: str) -> Plan:
+        """The replanned Plan: its spec the old one's, starting on the stance foothold, with
+        the apex velocities it holds (given per foothold, or a range that holds them)."""
+        gait = self.problem.gait
+        first = self.footholds[stance]
+        v = tuple(float(u) for u in velocities)
+        if gait.velocity_range is None:
+            new_gait = replace(gait, first_foot=float(first[0]), apex_velocities=v)
+        else:
+            lo, hi = gait.velocity_range
+            new_gait = replace(gait, first_foot=float(first[0]), start_velocity=v[0],
+                               apex_velocity=(min(lo, min(v)), max(hi, max(v))))
+        problem = replace(self.problem, gait=new_gait)
+        seconds = time.perf_counter() - started
+        plan = self.plan
+        return Plan(problem, plan.name, "ok", plan.path, tuple(steps), first.copy(), v[0], "",
+                    plan.path_report, {"replan": seconds, "total": seconds}, None,
+                    tuple(warnings), plan.planner, plan.cost_name, plan.limits, plan.cost)
+
+
+_REPLANNERS: "weakref.WeakKeyDictionary[Plan, Replanner]" = weakref.WeakKeyDictionary()
+
+
+def replanner_of(plan: Plan) -> Replanner:
+    """The plan's :class:`Replanner`, built on first use and kept while the plan lives."""
+    found = _REPLANNERS.get(plan)
+    if found is None:
+        found = _REPLANNERS[plan] = Replanner.build(plan)
+    return found
+
+
+def _check(plan: Plan, stance, x, xd, horizon) -> tuple[int, float, float, float]:
+    if not isinstance(plan, Plan):
+        raise SpecError(f"replan needs a planner.Plan, not {type(plan).__name__}", field="plan")
+    if plan.problem is None:
+        raise SpecError("the plan carries no spec (plan.json without 'spec'); replan a plan "
+                        "written by planner solve", field="spec")
+    if not plan.ok:
+        raise SpecError(f"the plan's status is {plan.status!r}; only an ok plan is replanned",
+                        field="status")
+    n = len(plan.steps)
+    if isinstance(stance, bool) or not isinstance(stance, (int, np.integer)) \
+            or not 0 <= stance < n:
+        raise SpecError(f"stance {stance!r} is not a foothold index with a step after it; "
+                        f"give 0 to {n - 1}", field="stance")
+    try:
+        x, xd = float(x), float(xd)
+    except (TypeError, ValueError):
+        raise SpecError(f"x and xd must be numbers, not {x!r}, {xd!r}", field="x") from None
+    if not (math.isfinite(x) and math.isfinite(xd)):
+        raise SpecError(f"x and xd must be finite, not {x!r}, {xd!r}", field="x")
+    lo, hi = plan.path.x_range
+    if not lo <= x <= hi:
+        raise SpecError(f"x {x:g} m is off the CoM path [{lo:g}, {hi:g}] m", field="x")
+    if horizon is None:
+        horizon = DEFAULT_HORIZON
+    if isinstance(horizon, bool) or not (
+            (isinstance(horizon, (int, np.integer)) and horizon >= 1) or horizon == math.inf):
+        raise SpecError(f"horizon {horizon!r} must be an integer >= 1, or math.inf (plan "
+                        "again to the goal)", field="horizon")
+    return int(stance), x, xd, float(horizon)
+
+
+def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float | None = None
+           ) -> Plan:
+    """The plan from the measured CoM state (``x`` [m], ``xd`` [m/s]) over the stance foothold
+    ``plan.footholds[stance]``.
+
+    Parameters
+    ----------
+    plan
+        An ok plan carrying its spec (planned, or loaded from plan.json).
+    stance
+        Index into ``plan.footholds`` of the foot on the ground (a step must follow it).
+    x, xd
+        The CoM's horizontal position [m] and velocity [m/s] now (z and zd are taken on the
+        CoM path).
+    horizon
+        New footholds at most before re-joining the old plan (default
+        :data:`DEFAULT_HORIZON`); ``math.inf``: the rest is planned again to the goal with the
+        plan's own planner (see the module docstring and docs/replanning.md).
+
+    Returns
+    -------
+    Plan
+        Starting on ``plan.footholds[stance]`` with ``apex_velocity`` that of the phase curve
+        through (x, xd) (possibly outside the spec's velocities); its spec's gait starts there
+        and gives its apex velocities (per foothold, or a range widened to hold them), so it
+        certifies (:meth:`Plan.verify`) and saves like any plan. Not yet certified.
+
+    Raises
+    ------
+    SpecError
+        Bad arguments (one line naming the argument).
+    InfeasibleError
+        No foothold carries the state to the next apex ("cannot recover: ..."), or a later
+        step or the goal cannot be planned.
+    """
+    stance, x, xd, horizon = _check(plan, stance, x, xd, horizon)
+    return replanner_of(plan).replan(stance, x, xd, horizon)
