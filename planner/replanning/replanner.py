@@ -37,12 +37,13 @@ from ..results.plan import Plan
 from ..results.records import LandscapeSummary, StepRecord
 from ..step.contact import step_contact
 from ..step.costs import StrainEnergy
-from ..step.grid import GridResult, grid_search
+from ..step.landscape import cost_landscape
+from ..step.grid import GridResult, candidate_feet
 from ..step.newton import newton_search
 from ..step.refine import chosen_row
 from ..step.select import select
 from ..planners import solve
-from ..planners.common import evaluate_step, evaluate_steps, search_terrain, step_model, \
+from ..planners.common import evaluate_step, search_terrain, step_model, \
     transition_state, usable
 from ..planners.greedy import grid_summary, nlp_summary
 from .state import apex_velocity_through, velocity_schedule_step
@@ -53,6 +54,12 @@ DEFAULT_HORIZON = 4
 #: Fractions of the scheduled velocity change a free step tries, in order, when no foothold is
 #: feasible at the full change (the last keeps the velocity).
 CHANGE_FRACTIONS = (1.0, 0.5, 0.0)
+#: Grid points over the step window of a new foothold's search at least as coarse as this
+#: (the plan's own ``solver.grid_step`` when that is coarser).
+REPLAN_CANDIDATES = 32
+#: Whether new footholds are refined by the Newton search when the plan's were
+#: (``solver.foot_search: nlp``); measured in docs/replanning.md.
+REFINE_NEW_FOOTHOLDS = False
 
 
 @dataclass(eq=False)
@@ -85,68 +92,95 @@ class Replanner:
                    search_terrain(problem, plan.path), plan.footholds, velocities, tail)
 
     # -- one step ----------------------------------------------------------------------------
-    def free_step(self, index: int, back, v1: float, v2: float, after: float | None):
-        """The best new foothold from ``back`` at apex velocities ``v1`` -> ``v2`` [m/s], its
-        transition past ``after`` [m] when given: a StepRecord, or the grid search that found
-        none feasible."""
-        problem, path = self.problem, self.plan.path
-        gait, solver, model = problem.gait, problem.solver, self.model
-        grid = grid_search(path, self.terrain, back, v1, v2, model, solver.grid_step,
-                           gait.progress_weight, solver.tie_break)
-        if after is not None and grid.index is not None:
-            land = grid.landscape
-            cost = np.where(land.transitions.x > after, land.cost, np.nan)
-            grid = GridResult(land, select(cost, land.feet[:, 0] - back[0], gait.progress_weight,
-                                           solver.tie_break), grid.seconds)
-        if grid.index is None:
-            return grid
-        reuse = (model.phase, model.transition) == ("exact", "root")
-        chosen, refined, first = grid.foot, None, None
-        if solver.foot_search == "nlp":
-            refined = newton_search(path, self.terrain, back, v1, v2, model, grid,
-                                    gait.progress_weight)
-            chosen = refined.foot
-            first = refined.chosen_landscape(self.terrain, grid) if reuse else None
-        elif reuse:
-            first = chosen_row(self.terrain, grid, None)
-        final = evaluate_step(path, self.terrain, back, chosen, v1, v2, self.exact_model, first)
-        if not self._usable(final, after) and not np.allclose(chosen, grid.foot, 0, 1e-12):
-            chosen = np.asarray(grid.foot, float)
-            final = evaluate_step(path, self.terrain, back, chosen, v1, v2, self.exact_model,
-                                  chosen_row(self.terrain, grid, None) if reuse else None)
-        if not self._usable(final, after):
-            return GridResult(grid.landscape, None, grid.seconds)
-        return StepRecord(index, np.asarray(back, float), np.asarray(chosen, float),
-                          float(final.cost[0]), transition_state(final), v1, v2,
-                          grid_summary(grid), nlp_summary(refined) if refined else None,
-                          LandscapeSummary.of(grid.landscape), (),
-                          step_contact(final, self.terrain))
+    def spacing(self) -> float:
+        """The grid spacing [m] of a new foothold's search: the plan's ``solver.grid_step``, or
+        coarser, :data:`REPLAN_CANDIDATES` points over the step window (terrain vertices are
+        candidates whatever the spacing; the refinement, when the plan used one, does the rest)."""
+        lo, hi = self.model.step_length
+        return max(self.problem.solver.grid_step, (hi - lo) / REPLAN_CANDIDATES)
 
-    @staticmethod
-    def _usable(land, after: float | None) -> bool:
-        return usable(land) and (after is None or float(land.transitions.x[0]) > after)
-
-    def rejoin(self, index: int, back, v1: float, after: float | None, first_old: int):
-        """The step from ``back`` at apex velocity ``v1`` onto the nearest old foothold (index
-        >= ``first_old``) in reach whose apex velocity is within ``max_velocity_change`` of
-        ``v1`` and whose step is feasible: (old index, StepRecord), or None."""
+    def joinable(self, back, v1: float, first_old: int) -> list[int]:
+        """The old footholds (index >= ``first_old``) in reach of ``back`` whose apex velocity is
+        within ``max_velocity_change`` of ``v1``, nearest first."""
         gait = self.problem.gait
         lo, hi = self.model.step_length
         dv = math.inf if gait.max_velocity_change is None else gait.max_velocity_change
         dx = self.footholds[:, 0] - back[0]
-        js = [j for j in range(max(first_old, 1), len(self.footholds))
-              if lo - 1e-12 <= dx[j] <= hi + 1e-12 and abs(self.velocities[j] - v1) <= dv + 1e-12]
-        if not js:
-            return None
-        lands = evaluate_steps(self.plan.path, self.terrain, np.repeat(back[None], len(js), 0),
-                               self.footholds[js], v1, self.velocities[js], self.exact_model)
-        for j, land in zip(js, lands):
-            if self._usable(land, after):
-                v2 = float(self.velocities[j])
-                return j, StepRecord(index, np.asarray(back, float), self.footholds[j].copy(),
-                                     float(land.cost[0]), transition_state(land), v1, v2,
-                                     contact=step_contact(land, self.terrain))
-        return None
+        return [j for j in range(max(first_old, 1), len(self.footholds))
+                if lo - 1e-12 <= dx[j] <= hi + 1e-12
+                and abs(self.velocities[j] - v1) <= dv + 1e-12]
+
+    def step(self, index: int, back, v1: float, v2: float, after: float | None,
+             joinable: list[int]):
+        """Step ``index`` from ``back`` at apex velocity ``v1`` [m/s]: onto the first old
+        foothold of ``joinable`` that is feasible (at its old apex velocity), else onto the
+        best new foothold at ``v2``; its transition past ``after`` [m] when given. One landscape
+        evaluates the grid and the old footholds together; the chosen one is then recorded by
+        the exact methods. Returns (old index or None, StepRecord), or (None, GridResult) when
+        nothing is feasible."""
+        started = time.perf_counter()
+        problem, path, terrain = self.problem, self.plan.path, self.terrain
+        gait, solver, model = problem.gait, problem.solver, self.model
+        back = np.asarray(back, float)
+        grid_feet, grid_slopes = candidate_feet(terrain, back[0], model.step_length,
+                                                self.spacing())
+        old = self.footholds[joinable] if joinable else np.zeros((0, 2))
+        feet = np.concatenate([grid_feet, old])
+        n = len(grid_feet)
+        v_front = np.concatenate([np.full(n, v2), self.velocities[joinable]])
+        slopes = np.concatenate([grid_slopes,
+                                 np.asarray(terrain.slope(old[:, 0]), float).reshape(-1)])
+        allowed = np.concatenate([np.ones(n, bool),
+                                  np.asarray(terrain.allowed(old[:, 0]), bool).reshape(-1)])
+        if not len(feet):
+            feet = np.array([[back[0] + model.step_length[1], float(terrain.height(back[0]))]])
+            slopes, allowed, v_front, n = np.zeros(1), np.zeros(1, bool), np.full(1, v2), 1
+        land = cost_landscape(path, back, feet, v1, v_front, model,
+                              back_slope=float(terrain.slope(back[0])), front_slopes=slopes,
+                              allowed=allowed)
+        cost = land.cost if after is None else np.where(land.transitions.x > after, land.cost,
+                                                         np.nan)
+        reuse = (model.phase, model.transition) == ("exact", "root")
+        for row, j in enumerate(joinable, start=n):
+            if not np.isfinite(cost[row]):
+                continue
+            v_old = float(self.velocities[j])
+            final = evaluate_step(path, terrain, back, feet[row], v1, v_old, self.exact_model,
+                                  land.take(slice(row, row + 1)) if reuse else None)
+            if self._usable(final, after):
+                return j, StepRecord(index, back.copy(), self.footholds[j].copy(),
+                                     float(final.cost[0]), transition_state(final), v1, v_old,
+                                     contact=step_contact(final, terrain))
+        grid_land = land.take(slice(0, n))
+        pick = select(cost[:n], grid_land.feet[:, 0] - back[0], gait.progress_weight,
+                      solver.tie_break)
+        grid = GridResult(grid_land, pick, time.perf_counter() - started)
+        if pick is None:
+            return None, grid
+        chosen, refined, first = grid.foot, None, None
+        if solver.foot_search == "nlp" and REFINE_NEW_FOOTHOLDS:
+            refined = newton_search(path, terrain, back, v1, v2, model, grid,
+                                    gait.progress_weight)
+            chosen = refined.foot
+            first = refined.chosen_landscape(terrain, grid) if reuse else None
+        elif reuse:
+            first = chosen_row(terrain, grid, None)
+        final = evaluate_step(path, terrain, back, chosen, v1, v2, self.exact_model, first)
+        if not self._usable(final, after) and not np.allclose(chosen, grid.foot, 0, 1e-12):
+            chosen = np.asarray(grid.foot, float)
+            final = evaluate_step(path, terrain, back, chosen, v1, v2, self.exact_model,
+                                  chosen_row(terrain, grid, None) if reuse else None)
+        if not self._usable(final, after):
+            return None, GridResult(grid_land, None, grid.seconds)
+        return None, StepRecord(index, back.copy(), np.asarray(chosen, float),
+                                float(final.cost[0]), transition_state(final), v1, v2,
+                                grid_summary(grid), nlp_summary(refined) if refined else None,
+                                LandscapeSummary.of(grid_land), (),
+                                step_contact(final, terrain))
+
+    @staticmethod
+    def _usable(land, after: float | None) -> bool:
+        return usable(land) and (after is None or float(land.transitions.x[0]) > after)
 
     # -- the replan ----------------------------------------------------------------------------
     def target(self, old_index: int) -> float:
@@ -171,36 +205,33 @@ class Replanner:
                 raise InfeasibleError(f"cannot recover: goal x={gait.goal_x} m not reached "
                                       f"within max_steps={gait.max_steps}", step=k)
             target = self.target(stance + k)
-            if not full:
-                joined = self.rejoin(k, back, v, after, stance + 1)
-                if joined is not None:
-                    j, record = joined
-                    steps.append(record)
-                    velocities.append(record.v_front)
-                    for i, old in enumerate(self.plan.steps[j:]):
-                        steps.append(replace(old, index=k + 1 + i))
-                        velocities.append(old.v_front)
-                    return self._plan(stance, steps, velocities, warnings, started, "rejoined")
-                if k > horizon:
-                    warnings.append(f"replan: the old plan was not re-joined within "
-                                    f"{horizon:g} steps; planned again to the goal")
-                    full = True
-            elif self._in_range(v, target):
+            if not full and k > horizon:
+                warnings.append(f"replan: the old plan was not re-joined within "
+                                f"{horizon:g} steps; planned again to the goal")
+                full = True
+            if full and self._in_range(v, target):
                 tail = self.tail(back, v, stance + k, k)
                 steps.extend(tail.steps)
                 velocities.extend(s.v_front for s in tail.steps)
                 warnings.extend(tail.warnings)
                 return self._plan(stance, steps, velocities, warnings, started, "goal")
+            joinable = [] if full else self.joinable(back, v, stance + 1)
             found = None
             for fraction in CHANGE_FRACTIONS:
                 v2 = velocity_schedule_step(v, v + fraction * (target - v), gait.max_velocity_change)
-                found = self.free_step(k, back, v, v2, after if k == 1 else None)
+                j, found = self.step(k, back, v, v2, after, joinable)
                 if isinstance(found, StepRecord):
                     break
+                joinable = []
             if not isinstance(found, StepRecord):
                 raise self._stuck(k, stance, x, xd, back, found)
             steps.append(found)
             velocities.append(found.v_front)
+            if j is not None:
+                for i, old in enumerate(self.plan.steps[j:]):
+                    steps.append(replace(old, index=k + 1 + i))
+                    velocities.append(old.v_front)
+                return self._plan(stance, steps, velocities, warnings, started, "rejoined")
             back, v, after = found.front.copy(), found.v_front, None
         return self._plan(stance, steps, velocities, warnings, started, "free")
 

@@ -1,0 +1,136 @@
+"""planner.replan: the same footholds from a state on the plan, the first transition of a
+perturbed state against an independent integration (scipy), certification, plan.json round trip,
+unrecoverable states and bad arguments."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.optimize import brentq
+
+import planner
+from planner.errors import InfeasibleError, SpecError
+from planner.results.plan import Plan
+
+CASES = ["flat", "rough", "stairs"]
+
+
+def _velocities(plan):
+    return np.array([plan.apex_velocity] + [s.v_front for s in plan.steps])
+
+
+@pytest.mark.parametrize("name", CASES)
+@pytest.mark.parametrize("stance", [0, 1, 2])
+def test_from_the_plans_own_state_the_same_footholds(shipped_plan, name, stance):
+    plan = shipped_plan(name)
+    foot = plan.footholds[stance]
+    new = planner.replan(plan, stance, float(foot[0]), float(_velocities(plan)[stance]))
+    assert new.footholds.shape == plan.footholds[stance:].shape
+    np.testing.assert_allclose(new.footholds, plan.footholds[stance:], rtol=0, atol=1e-6)
+    np.testing.assert_allclose(_velocities(new), _velocities(plan)[stance:], rtol=0, atol=1e-9)
+
+
+def _state_between(plan, stance, frac, reference_w):
+    """A state (x, xd) on the plan's phase curve of ``stance``: ``frac`` of the way from the
+    stance foot to its step's transition."""
+    step = plan.steps[stance]
+    x = float(step.back[0] + frac * (step.transition.x - step.back[0]))
+    if frac == 0:
+        return x, float(step.v_back)
+    w = reference_w(plan.path, step.back, step.v_back, [x])[0]
+    return x, math.sqrt(w)
+
+
+def _ref_transition(path, back, v_back, front, v_front, reference_w):
+    """The crossing x [m] of the two feet's curves, both by scipy (DOP853, 1e-12)."""
+    def gap(x):
+        return (reference_w(path, back, v_back, [x])[0]
+                - reference_w(path, front, v_front, [x])[0])
+    lo, hi = float(back[0]) + 1e-9, float(front[0]) - 1e-9
+    return brentq(gap, lo, hi, xtol=1e-12)
+
+
+@pytest.mark.parametrize("name", CASES)
+@pytest.mark.parametrize("scale,frac", [(1.25, 0.3), (0.8, 0.3), (1.1, -0.5), (0.9, 0.0)])
+def test_perturbed_first_transition_agrees_with_scipy(shipped_plan, ivp_w, name, scale, frac):
+    plan = shipped_plan(name)
+    stance = 1
+    x, xd = _state_between(plan, stance, frac, ivp_w)
+    xd *= scale
+    new = planner.replan(plan, stance, x, xd)
+    first = new.steps[0]
+    np.testing.assert_allclose(first.back, plan.footholds[stance], atol=0)
+    # the apex velocity of the curve through (x, xd): scipy's curve from that apex meets it
+    w = ivp_w(plan.path, first.back, new.apex_velocity, [x])[0] if frac else \
+        new.apex_velocity ** 2
+    assert w == pytest.approx(xd * xd, rel=1e-8)
+    assert (new.apex_velocity - _velocities(plan)[stance]) * (scale - 1) > 0
+    x_ref = _ref_transition(plan.path, first.back, first.v_back, first.front, first.v_front,
+                           ivp_w)
+    assert abs(first.transition.x - x_ref) <= 1e-6
+    if frac > 0:
+        assert first.transition.x > x     # the transition lies ahead of the measured state
+
+
+@pytest.mark.parametrize("name", ["rough", "stairs"])
+def test_replanned_plan_certifies_and_round_trips(shipped_plan, ivp_w, tmp_path, name):
+    plan = shipped_plan(name)
+    x, xd = _state_between(plan, 1, 0.4, ivp_w)
+    new = planner.replan(plan, 1, x, xd * 1.3)
+    assert new.verify().verification["ok"]
+    path = new.save(tmp_path / "plan.json")
+    back = Plan.load(path)
+    np.testing.assert_allclose(back.footholds, new.footholds, atol=1e-12)
+    assert back.verify().verification["ok"]
+
+
+@pytest.mark.parametrize("name", CASES)
+def test_steers_back_within_the_velocity_change(shipped_plan, ivp_w, name):
+    plan = shipped_plan(name)
+    x, xd = _state_between(plan, 1, 0.3, ivp_w)
+    new = planner.replan(plan, 1, x, xd * 1.3)
+    dv = plan.problem.gait.max_velocity_change
+    v = _velocities(new)
+    if dv is not None:
+        assert np.all(np.abs(np.diff(v)) <= dv + 1e-9)
+    lo, hi = plan.problem.gait.velocity_range or (v[-1], v[-1])
+    assert lo - 1e-9 <= v[-1] <= hi + 1e-9
+    assert new.footholds[-1, 0] >= plan.problem.gait.goal_x - 1e-9
+
+
+def test_planned_again_to_the_goal_with_an_infinite_horizon(shipped_plan, ivp_w):
+    plan = shipped_plan("rough")
+    x, xd = _state_between(plan, 1, 0.3, ivp_w)
+    new = planner.replan(plan, 1, x, xd * 1.2, horizon=math.inf)
+    assert new.verify().verification["ok"]
+    assert new.footholds[-1, 0] >= plan.problem.gait.goal_x - 1e-9
+
+
+def test_a_stalling_state_cannot_recover(shipped_plan):
+    plan = shipped_plan("rough")
+    step = plan.steps[1]
+    x = float(step.back[0] - 0.12)       # behind the stance foot, too slow to climb over it
+    with pytest.raises(InfeasibleError, match="cannot recover: xdot 0.05 m/s") as info:
+        planner.replan(plan, 1, x, 0.05)
+    assert "stalls before the apex" in str(info.value)
+
+
+def test_a_backward_state_cannot_recover(shipped_plan):
+    plan = shipped_plan("flat")
+    with pytest.raises(InfeasibleError, match="cannot recover"):
+        planner.replan(plan, 1, float(plan.footholds[1, 0]), -0.2)
+
+
+@pytest.mark.parametrize("kwargs,field", [
+    (dict(stance=99), "stance"), (dict(stance=-1), "stance"), (dict(stance=True), "stance"),
+    (dict(x=float("nan")), "x"), (dict(x=1e3), "x"), (dict(horizon=0), "horizon"),
+    (dict(horizon=1.5), "horizon")])
+def test_bad_arguments_name_their_field(shipped_plan, kwargs, field):
+    plan = shipped_plan("flat")
+    args = dict(stance=1, x=float(plan.footholds[1, 0]), xd=1.0) | kwargs
+    horizon = args.pop("horizon", None)
+    with pytest.raises(SpecError) as info:
+        planner.replan(plan, args["stance"], args["x"], args["xd"], horizon=horizon)
+    assert info.value.field == field
