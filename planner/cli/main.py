@@ -10,6 +10,8 @@
     planner verify PLAN.json                 certify a written plan again
     planner export PLAN.json [--format F]    the plan in time: csv, npz or json
     planner sweep SWEEP.yaml [--workers N]   many plans in parallel on Dask; results table
+    planner replan PLAN.json --stance K --x X --xd XD [--out DIR]
+                                             a new plan from the measured CoM state
     planner --version                        the package's version
 
 SPEC is a YAML file, or the name of a shipped problem (a file that exists wins). One module
@@ -33,7 +35,7 @@ import warnings
 from .. import __version__
 from ..errors import InfeasibleError, SpecError
 from ..spec.yaml_io import printable
-from . import animate, bench, compare, export, figures, problems, solve, sweep, verify
+from . import animate, bench, compare, export, figures, problems, replan, solve, sweep, verify
 from .common import EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_SPEC
 from .entry import (
     EXIT_TERMINATED,
@@ -48,7 +50,8 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "EXIT_OK", "EXIT_INTERNAL", "E
            "EXIT_INFEASIBLE", "EXIT_INTERRUPTED"]
 
 #: The sub-command modules, in the order ``planner --help`` lists them.
-SUBCOMMANDS = (solve, compare, problems, figures, animate, bench, verify, export, sweep)
+SUBCOMMANDS = (solve, compare, problems, figures, animate, bench, verify, export, sweep,
+               replan)
 
 DESCRIPTION = "Phase-space planning of CoM paths and footholds over rough planar terrain."
 

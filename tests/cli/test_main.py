@@ -30,7 +30,7 @@ PROBLEMS = ROOT / "planner" / "problems"
 def test_every_subcommand_is_registered():
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     assert set(sub.choices) == {"solve", "compare", "problems", "figures", "animate", "bench",
-                                "verify", "export", "sweep"}
+                                "verify", "export", "sweep", "replan"}
     assert [m.__name__.rpartition(".")[2] for m in SUBCOMMANDS] == list(sub.choices)
 
 
