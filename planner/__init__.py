@@ -68,7 +68,7 @@ _LAZY = {
     "Planner": ".planners",
     "register_planner": ".planners",
     "solve": ".planners",
-    "replan": ".replanning",
+    "replan": ".planners.replan",
     "verify_plan": ".certify.certificate",
 }
 

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from ..certify.certificate import failure_lines
 from ..errors import SpecError
-from ..replanning import replan
+from ..planners.replan import replan
 from ..results.plan import Plan
 from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, add_quiet_argument, say, writable
 from .verify import read

@@ -4,7 +4,7 @@ A plan is a fixed sequence of footholds for one initial state. From a measured C
 over the stance foothold ``plan.footholds[stance]`` (z and zd are held on the CoM path by the
 controller, so the path is kept), :func:`replan` returns a new plan that starts on that foothold
 with the apex velocity of the phase curve through the state
-(:func:`~planner.replanning.state.apex_velocity_through`), and steers the apex velocity
+(:func:`~planner.planners.replan_state.apex_velocity_through`), and steers the apex velocity
 back to the old plan's within ``gait.max_velocity_change`` per step.
 
 Two ways to choose the footholds after the stance (``horizon``):
@@ -42,11 +42,11 @@ from ..step.grid import GridResult, candidate_feet
 from ..step.newton import newton_search
 from ..step.refine import chosen_row
 from ..step.select import select
-from ..planners import solve
-from ..planners.common import evaluate_step, search_terrain, step_model, \
+from . import solve
+from .common import evaluate_step, search_terrain, step_model, \
     transition_state, usable
-from ..planners.greedy import grid_summary, nlp_summary
-from .state import apex_velocity_through, velocity_schedule_step
+from .greedy import grid_summary, nlp_summary
+from .replan_state import apex_velocity_through, velocity_schedule_step
 
 #: New footholds at most before the replanned steps must re-join the old plan (measured in
 #: docs/replanning.md: a +-0.3 m/s push at 1 m/s re-joins after one or two).
