@@ -12,6 +12,7 @@ from scipy.optimize import brentq
 
 import planner
 from planner.errors import InfeasibleError, SpecError
+from planner.planners.replan_bench import BENCH_SCALES, bench_states, replan_times
 from planner.results.plan import Plan
 
 CASES = ["flat", "rough", "stairs"]
@@ -134,3 +135,12 @@ def test_bad_arguments_name_their_field(shipped_plan, kwargs, field):
     with pytest.raises(SpecError) as info:
         planner.replan(plan, args["stance"], args["x"], args["xd"], horizon=horizon)
     assert info.value.field == field
+
+
+def test_bench_hook_times_every_state(shipped_plan):
+    plan = shipped_plan("rough")
+    states = bench_states(plan)
+    assert len(states) == min(4, len(plan.steps) - 1) * len(BENCH_SCALES)
+    out = replan_times(plan.problem, plan)
+    assert out["states"] == len(states) == len(out["seconds"])
+    assert out["min_s"] <= out["median_s"] and all(s > 0 for s in out["seconds"])
