@@ -38,6 +38,7 @@ import numpy as np
 
 from ..errors import SpecError
 from ..model.dynamics import G
+from ..planners.replan import replan
 from .ground import ground_ids
 from .reference import REFERENCE_DT, Reference, splice
 from .replanning import ReplanTrigger, time_to_apex
@@ -109,7 +110,7 @@ def ground_friction(plan, friction) -> float:
 
 def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_TIMESTEP,
              friction: float | None = None, mass_error: float = 0.0, pushes=(),
-             replanner=None, reference_dt: float = REFERENCE_DT) -> SimResult:
+             replanner=replan, reference_dt: float = REFERENCE_DT) -> SimResult:
     """Execute ``plan`` with ``robot`` (a name in :data:`~planner.sim.robots.ROBOTS` or a
     :class:`~planner.sim.robots.RobotSpec`) in MuJoCo; returns the :class:`SimResult`.
 
@@ -131,7 +132,9 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
         :class:`Push` items (or ``"T:DVX[:DVZ]"`` strings).
     replanner
         ``(plan, stance, x, xd) -> Plan``, called when the run leaves its plan
-        (:mod:`planner.sim.replanning`); None: the plan is kept (tracking feedback only).
+        (:mod:`planner.sim.replanning`; default :func:`planner.replan`); None: the plan is
+        kept (tracking feedback only). The run lasts until the end of the plan it follows
+        last.
     """
     check_options(robot, timestep, friction, mass_error)
     if plan.problem is None:
@@ -205,11 +208,10 @@ class _Loop:
     def run(self) -> float:
         m, d = self.model, self.data
         dt = m.opt.timestep
-        end = self.reference.duration
         start = time.perf_counter()
         next_frame = 0.0
         prev = None
-        while d.time < end - 0.5 * dt:
+        while d.time < self.reference.duration - 0.5 * dt:
             mujoco.mj_step1(m, d)
             self.ctrl.control(m, d)
             mujoco.mj_subtreeVel(m, d)
@@ -237,7 +239,7 @@ class _Loop:
             prev = (t, x, xd)
             if self._fallen(t, x, z, xd, ref):
                 break
-            if self.trigger is not None:
+            if self.trigger is not None and not pushed:     # a push shows from the next step
                 self._maybe_replan(t, x, xd, pushed)
         return time.perf_counter() - start
 
@@ -371,6 +373,11 @@ class _Loop:
         self.reference = splice(self.reference, new, stance, t, tau)
         self.ctrl.set_plan(new, stance)
         self.replans.append(record)
+        rows = int(math.ceil(self.reference.duration / self.model.opt.timestep)) + 2
+        if rows > len(self.rows):        # the new plan ends later: room for its steps
+            self.rows = np.vstack([self.rows, np.full((rows - len(self.rows),
+                                                       self.rows.shape[1]), np.nan)])
+            self.slip_trace = np.append(self.slip_trace, np.zeros(rows - len(self.slip_trace)))
 
     def _frame(self, t, ref) -> dict:
         d = self.data
