@@ -13,7 +13,8 @@ Two ways to choose the footholds after the stance (``horizon``):
     At most N new footholds, each the grid optimum of its step (refined by the plan's Newton
     search when the plan refined its footholds) at the scheduled apex velocity; at every step
     the old plan's footholds in reach whose apex velocity is within ``max_velocity_change`` of
-    the current one are tried first, and the first (nearest) feasible one re-joins the old plan:
+    the current one are tried first, and the feasible one of least total cost (the step's and
+    the old plan's remaining steps') re-joins the old plan:
     its remaining steps are kept as they are. Not re-joined after N steps: as ``math.inf``.
 ``horizon`` = ``math.inf``
     The apex velocity is steered back by new footholds as above, and the rest is planned again
@@ -112,8 +113,9 @@ class Replanner:
 
     def step(self, index: int, back, v1: float, v2: float, after: float | None,
              joinable: list[int]):
-        """Step ``index`` from ``back`` at apex velocity ``v1`` [m/s]: onto the first old
-        foothold of ``joinable`` that is feasible (at its old apex velocity), else onto the
+        """Step ``index`` from ``back`` at apex velocity ``v1`` [m/s]: onto the old foothold
+        of ``joinable`` that is feasible (at its old apex velocity) with the least total cost
+        (this step's and the old plan's from there on), else onto the
         best new foothold at ``v2``; its transition past ``after`` [m] when given. One landscape
         evaluates the grid and the old footholds together; the chosen one is then recorded by
         the exact methods. Returns (old index or None, StepRecord), or (None, GridResult) when
@@ -141,9 +143,9 @@ class Replanner:
         cost = land.cost if after is None else np.where(land.transitions.x > after, land.cost,
                                                          np.nan)
         reuse = (model.phase, model.transition) == ("exact", "root")
-        for row, j in enumerate(joinable, start=n):
-            if not np.isfinite(cost[row]):
-                continue
+        rows = [(float(cost[row]) + float(self.tail_cost[j]), row, j)
+                for row, j in enumerate(joinable, start=n) if np.isfinite(cost[row])]
+        for _total, row, j in sorted(rows):      # the cheapest re-joined plan first
             v_old = float(self.velocities[j])
             final = evaluate_step(path, terrain, back, feet[row], v1, v_old, self.exact_model,
                                   land.take(slice(row, row + 1)) if reuse else None)
