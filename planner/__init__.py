@@ -70,6 +70,8 @@ _LAZY = {
     "solve": ".planners",
     "replan": ".planners.replan",
     "verify_plan": ".certify.certificate",
+    "simulate": ".sim.run",
+    "SimResult": ".sim.result",
 }
 
 __version__ = "0.1.0"
@@ -86,7 +88,7 @@ __all__ = [
     "LegLength", "Unilateral", "Friction", "Reason",
     "PhaseCurves", "phase_curve", "Transitions", "step_transitions", "strain_energy",
     "StepCost", "StrainEnergy", "Landscape", "StepModel", "cost_landscape", "Plan", "StepRecord",
-    "solve", "Planner", "PLANNERS", "register_planner", "replan",
+    "solve", "Planner", "PLANNERS", "register_planner", "replan", "simulate", "SimResult",
 ]
 
 

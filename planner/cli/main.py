@@ -64,7 +64,7 @@ __all__ = ["main", "build_parser", "SUBCOMMANDS", "command_help", "EXIT_OK", "EX
 #: help=...)``) and sets ``func``, its runner (args -> exit status). A new command is its name
 #: here and its module.
 SUBCOMMANDS = ("solve", "compare", "problems", "figures", "animate", "bench", "verify", "export",
-               "sweep", "replan")
+               "sweep", "replan", "simulate")
 
 DESCRIPTION = "Phase-space planning of CoM paths and footholds over rough planar terrain."
 

@@ -1,6 +1,6 @@
 """The result of a simulation: :class:`SimResult`, its verdict and its files.
 
-``save(dir)`` writes sim.json (the measures; docs/simulate.md lists every field), sim.csv (one
+``save(dir)`` writes sim.json (the measures; docs/simulation.md lists every field), sim.csv (one
 row per engine step: ``t, x, z, xd, zd`` the whole model's CoM, ``ref_x, ref_z`` the
 reference in effect, ``stance, foot_x, foot_z`` the latest foothold in contact and its contact
 point, ``fx, fz`` the total ground reaction force from the engine's contacts [N], then the
@@ -32,9 +32,15 @@ SCHEMA_VERSION = "1"
 GOAL_TOL = 0.05
 #: A completed run slipped no more than this [m].
 SLIP_TOL = 0.01
+#: Video frame rate [1/s] (the run loop keeps the states drawn in sim.mp4 at this rate).
+FRAME_RATE = 30.0
 #: sim.csv's leading columns (then the controller's commands).
 CSV_COLUMNS = ("t", "x", "z", "xd", "zd", "ref_x", "ref_z", "stance", "foot_x", "foot_z", "fx",
                "fz")
+
+
+def _optional(value) -> float | None:
+    return None if value is None else float(value)
 
 
 @dataclass(eq=False)
@@ -74,10 +80,11 @@ class SimResult:
     plan: Any = field(default=None, repr=False)
     reference: Any = field(default=None, repr=False)
     controller: str = ""
+    replanning: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def from_run(cls, loop, *, spec, model, plan, mass, timestep, friction, mass_error,
-                 wall_seconds, step_seconds, controller) -> "SimResult":
+                 wall_seconds, step_seconds, controller, replanning=None) -> "SimResult":
         """The measures of a finished run loop (:mod:`planner.sim.run`)."""
         rows = loop.rows[:loop.count].copy()
         ref = loop.reference
@@ -124,14 +131,14 @@ class SimResult:
             com_error={"max": float(err.max()) if len(err) else 0.0,
                        "rms": float(np.sqrt(np.mean(err**2))) if len(err) else 0.0},
             footholds=feet, foothold_error={"max": max(errors) if errors else None},
-            slip={"max": slip}, trunk_pitch={"max": getattr(loop, "trunk_pitch", None)},
+            slip={"max": slip}, trunk_pitch={"max": _optional(getattr(loop.ctrl, "trunk_pitch_max", None))},
             max_friction_ratio=float(loop.friction_ratio), max_leg_force=float(loop.leg_force),
             apexes=list(loop.apexes), pushes=list(loop.applied), replans=list(loop.replans),
             mismatch={"mass_error": float(mass_error), "friction": float(friction)},
             columns=tuple(CSV_COLUMNS) + tuple(loop.command_names), rows=rows,
             slip_trace=loop.slip_trace[:loop.count].copy(), frames=list(loop.frames),
             plan=loop.trigger.plan if loop.trigger is not None else plan, reference=ref,
-            controller=controller)
+            controller=controller, replanning=dict(replanning or {}))
 
     @property
     def com_errors(self) -> np.ndarray:
@@ -157,6 +164,7 @@ class SimResult:
             "trunk_pitch": dict(self.trunk_pitch), "max_friction_ratio": self.max_friction_ratio,
             "max_leg_force": self.max_leg_force, "apexes": [dict(a) for a in self.apexes],
             "pushes": [dict(p) for p in self.pushes], "replans": [dict(r) for r in self.replans],
+            "replanning": dict(self.replanning),
             "mismatch": dict(self.mismatch),
         }
 

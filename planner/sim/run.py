@@ -23,6 +23,16 @@ What it detects (:data:`GOAL_TOL`, :data:`MIN_AIR`, :data:`FALL_HEIGHT`, :data:`
 * the goal: the run lasts the plan's duration; it reached the goal when the CoM is then within
   GOAL_TOL of the plan's final x (or beyond it).
 
+The robot interface (what the loop needs of a robot, :class:`~planner.sim.robots.RobotSpec` in
+:data:`~planner.sim.robots.ROBOTS`): a model builder ``build(plan, *, friction, mass_error)``
+whose model has a body ``torso`` (pushes act on it), foot geoms ``foot0`` and ``foot1`` (leg
+``i`` lands on the footholds ``k`` with ``k % 2 == i``) and the ground of
+:func:`~planner.sim.ground.ground_xml` (geoms ``ground<i>``); and a controller
+``controller(plan, model, reference)`` meeting :class:`~planner.sim.controller.Controller`.
+Optional: actuators ``thrust0, thrust1`` (else every actuator counts for ``max_leg_force``),
+and a controller attribute ``trunk_pitch_max`` [rad] (sim.json ``trunk_pitch {max}``, else
+null). Nothing else of a robot is read.
+
 A push ``(T, dvx, dvz)`` is a force ``mass * dv / dt`` on ``torso`` during the one step at the
 first engine time ``>= T``: the whole model's momentum changes by ``mass * dv``.
 """
@@ -37,12 +47,11 @@ import mujoco
 import numpy as np
 
 from ..errors import SpecError
-from ..model.dynamics import G
-from ..planners.replan import replan
+from ..planners.replan import replan as replan_plan
 from .ground import ground_ids
 from .reference import REFERENCE_DT, Reference, splice
 from .replanning import ReplanTrigger, time_to_apex
-from .result import GOAL_TOL, SimResult
+from .result import FRAME_RATE, GOAL_TOL, SimResult
 from .robots import ROBOTS
 
 #: Largest engine time step accepted [s] (``--timestep``).
@@ -57,8 +66,6 @@ FALL_HEIGHT = 0.6
 STALL_TIME = 0.2
 #: Normal force below which a contact's friction ratio is not counted [N].
 MIN_NORMAL = 1.0
-#: Video frame rate [1/s] (states kept for sim.mp4).
-FRAME_RATE = 30.0
 
 
 @dataclass(frozen=True)
@@ -110,7 +117,8 @@ def ground_friction(plan, friction) -> float:
 
 def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_TIMESTEP,
              friction: float | None = None, mass_error: float = 0.0, pushes=(),
-             replanner=replan, reference_dt: float = REFERENCE_DT) -> SimResult:
+             replanner=None, replan: bool = True,
+             reference_dt: float = REFERENCE_DT) -> SimResult:
     """Execute ``plan`` with ``robot`` (a name in :data:`~planner.sim.robots.ROBOTS` or a
     :class:`~planner.sim.robots.RobotSpec`) in MuJoCo; returns the :class:`SimResult`.
 
@@ -132,9 +140,11 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
         :class:`Push` items (or ``"T:DVX[:DVZ]"`` strings).
     replanner
         ``(plan, stance, x, xd) -> Plan``, called when the run leaves its plan
-        (:mod:`planner.sim.replanning`; default :func:`planner.replan`); None: the plan is
-        kept (tracking feedback only). The run lasts until the end of the plan it follows
-        last.
+        (:mod:`planner.sim.replanning`); None: :func:`planner.replan`. The run lasts until
+        the end of the plan it follows last.
+    replan
+        False: never replan, the plan is kept (tracking feedback only; ``--no-replan``;
+        recorded in sim.json).
     """
     check_options(robot, timestep, friction, mass_error)
     if plan.problem is None:
@@ -156,13 +166,17 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
     if isinstance(ctrl, type) or not hasattr(ctrl, "control"):
         ctrl = ctrl(plan, model, reference)
     ctrl.reset(model, data)
-    loop = _Loop(plan, spec, model, data, ctrl, reference, pushes, replanner)
+    replanner = replan_plan if replanner is None else replanner
+    loop = _Loop(plan, spec, model, data, ctrl, reference, pushes, replanner if replan else None)
     step_wall = loop.run()
     total_mass = float(np.sum(model.body_mass))
     return SimResult.from_run(loop, spec=spec, model=model, plan=plan, mass=total_mass,
                               timestep=float(timestep), friction=mu,
                               mass_error=float(mass_error),
                               wall_seconds=time.perf_counter() - wall0, step_seconds=step_wall,
+                              replanning={"enabled": bool(replan),
+                                          "replanner": None if replanner is None else
+                                          getattr(replanner, "__name__", type(replanner).__name__)},
                               controller=getattr(ctrl, "name", type(ctrl).__name__))
 
 
@@ -202,8 +216,10 @@ class _Loop:
         self.frames = []
         self._jac = np.zeros((3, model.nv))
         self._force = np.zeros(6)
+        # the legs' actuators for max_leg_force: thrust0, thrust1 when the robot has them,
+        # else every actuator (a walker's joint torques)
         self._legs = [model.actuator(f"thrust{i}").id for i in (0, 1)
-                      if _has_actuator(model, f"thrust{i}")]
+                      if _has_actuator(model, f"thrust{i}")] or list(range(model.nu))
 
     # -- per step ---------------------------------------------------------------------------
     def run(self) -> float:

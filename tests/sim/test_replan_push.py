@@ -72,7 +72,7 @@ def test_push_recovery_restores_the_planned_speed(long_walk, dvx):
     assert len(long_walk.steps) >= 12
     t_push = _apex_time(long_walk, 1) + AFTER_APEX
     push = f"{t_push}:{dvx}"
-    fixed = simulate(long_walk, "point", pushes=[push], replanner=None)
+    fixed = simulate(long_walk, "point", pushes=[push], replan=False)
     replanned = simulate(long_walk, "point", pushes=[push])
     f, r = fixed.to_dict(), replanned.to_dict()
     assert f["completed"] and not f["fell"], f["reason"]
