@@ -46,7 +46,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from ..errors import SpecError
+from ..errors import InfeasibleError, SpecError
 from ..planners.replan import replan as replan_plan
 from .ground import ground_ids
 from .reference import REFERENCE_DT, Reference, splice
@@ -388,7 +388,14 @@ class _Loop:
         stance = int(self.rows[self.count - 1, 7])
         if stance < 0 or not self.trigger.due(t, self.reference, stance, x):
             return
-        out = self.trigger.check(t, self.reference, stance, x, xd)
+        started = time.perf_counter()
+        try:
+            out = self.trigger.check(t, self.reference, stance, x, xd)
+        except InfeasibleError as exc:   # unrecoverable: the plan is kept, the run goes on
+            self.replans.append({"time": float(t), "stance": stance, "steps": 0,
+                                 "seconds": time.perf_counter() - started,
+                                 "reason": f"failed: {exc}"})
+            return
         if out is None:
             return
         new, record = out
