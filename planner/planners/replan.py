@@ -10,8 +10,8 @@ back to the old plan's within ``gait.max_velocity_change`` per step.
 Two ways to choose the footholds after the stance (``horizon``):
 
 ``horizon`` = N (an int >= 1; the default :data:`DEFAULT_HORIZON`)
-    At most N new footholds, each the grid optimum of its step (refined by the plan's Newton
-    search when the plan refined its footholds) at the scheduled apex velocity; at every step
+    At most N new footholds, each the grid optimum of its step at the scheduled apex velocity
+    (refined by the plan's Newton search only with :data:`REFINE_NEW_FOOTHOLDS`); at every step
     the old plan's footholds in reach whose apex velocity is within ``max_velocity_change`` of
     the current one are tried first, and the feasible one of least total cost (the step's and
     the old plan's remaining steps') re-joins the old plan:
@@ -49,8 +49,8 @@ from .common import evaluate_step, search_terrain, step_model, \
 from .greedy import grid_summary, nlp_summary
 from .replan_state import apex_velocity_through, velocity_schedule_step
 
-#: New footholds at most before the replanned steps must re-join the old plan (measured in
-#: docs/replanning.md: a +-0.3 m/s push at 1 m/s re-joins after one or two).
+#: New footholds at most before the replanned steps must re-join the old plan (docs/replanning.md:
+#: states pushed by -20 % to +20 % at 1 m/s re-join within two).
 DEFAULT_HORIZON = 4
 #: Fractions of the scheduled velocity change a free step tries, in order, when no foothold is
 #: feasible at the full change (the last keeps the velocity).
@@ -96,7 +96,7 @@ class Replanner:
     def spacing(self) -> float:
         """The grid spacing [m] of a new foothold's search: the plan's ``solver.grid_step``, or
         coarser, :data:`REPLAN_CANDIDATES` points over the step window (terrain vertices are
-        candidates whatever the spacing; the refinement, when the plan used one, does the rest)."""
+        candidates whatever the spacing)."""
         lo, hi = self.model.step_length
         return max(self.problem.solver.grid_step, (hi - lo) / REPLAN_CANDIDATES)
 
