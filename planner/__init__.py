@@ -72,6 +72,7 @@ _LAZY = {
     "Planner": ".planners",
     "register_planner": ".planners",
     "solve": ".planners",
+    "replan": ".planners.replan",
     "verify_plan": ".certify.certificate",
     "simulate": ".sim.run",
     "SimResult": ".sim.result",
@@ -91,7 +92,7 @@ __all__ = [
     "LegLength", "Unilateral", "Friction", "Reason",
     "PhaseCurves", "phase_curve", "Transitions", "step_transitions", "strain_energy",
     "StepCost", "StrainEnergy", "Landscape", "StepModel", "cost_landscape", "Plan", "StepRecord",
-    "solve", "Planner", "PLANNERS", "register_planner", "simulate", "SimResult",
+    "solve", "Planner", "PLANNERS", "register_planner", "replan", "simulate", "SimResult",
 ]
 
 

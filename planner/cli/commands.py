@@ -268,6 +268,20 @@ def simulate_arguments(p: argparse.ArgumentParser) -> None:
     add_quiet_argument(p)
 
 
+def replan_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("plan", metavar="PLAN.json", help="a plan written by planner solve")
+    p.add_argument("--stance", required=True, metavar="K",
+                   help="index of the stance foothold in the plan's footholds (0 = first)")
+    p.add_argument("--x", required=True, metavar="X", help="CoM horizontal position now [m]")
+    p.add_argument("--xd", required=True, metavar="XD", help="CoM horizontal velocity now [m/s]")
+    p.add_argument("--horizon", default=None, metavar="N",
+                   help="new footholds at most before re-joining the old plan (default 4; "
+                        "'inf': plan again to the goal)")
+    p.add_argument("--out", default=None, metavar="DIR",
+                   help="output folder (default: 'replan' beside PLAN.json)")
+    add_quiet_argument(p)
+
+
 #: The sub-commands, in the order ``planner --help`` lists them.
 COMMANDS: tuple[Command, ...] = (
     Command("solve", "solve", "plan a problem and write plan.json and figures", solve_arguments),
@@ -289,6 +303,8 @@ COMMANDS: tuple[Command, ...] = (
             sweep_arguments),
     Command("schema", "schema", "the JSON Schema of a problem spec (editor completion and "
             "checks)", schema_arguments),
+    Command("replan", "replan", "a new plan from the measured CoM state over a foothold",
+            replan_arguments),
     Command("simulate", "simulate", "execute a plan with a robot in MuJoCo (sim.json, sim.csv, "
             "sim.png)", simulate_arguments),
 )

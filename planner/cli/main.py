@@ -11,6 +11,9 @@
     planner export PLAN.json [--format F]    the plan in time: csv, npz or json
     planner sweep SWEEP.yaml [--workers N]   many plans in parallel on Dask; results table
     planner schema [--out FILE]              the JSON Schema of a spec (editor completion)
+    planner replan PLAN.json --stance K --x X --xd XD [--out DIR]
+                                             a new plan from the measured CoM state
+    planner simulate SPEC|PLAN.json [--robot R]  the plan executed by a robot in MuJoCo
     planner --version                        the package's version
 
 SPEC is a YAML file, or the name of a shipped problem (a file that exists wins). The

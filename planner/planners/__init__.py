@@ -3,7 +3,9 @@
 ``greedy`` is the paper's sequential loop (Algorithm 1); whole-sequence planners register beside
 it (:func:`~planner.planners.base.register_planner`): ``base`` (the registry, the planner's
 context), ``greedy``, ``dp`` (dynamic programming over candidate footholds), ``sequence`` (the
-whole-sequence NLP), ``compare`` (the planners side by side), ``common`` (what they share).
+whole-sequence NLP), ``compare`` (the planners side by side), ``common`` (what they share),
+``replan`` (a new plan from a measured CoM state, :func:`planner.replan`), ``replan_state`` (what
+a plan's replans reuse) and ``replan_bench`` (the replan time for ``planner bench``).
 
 It may import the certificate, the results, the steps and every room below them (numpy; CasADi
 through the steps' NLPs); never the figures, the sweeps or the command line.

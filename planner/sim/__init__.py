@@ -8,8 +8,8 @@ models and their controllers (the ``point`` robot: :mod:`~planner.sim.point`; th
 detects touchdowns, slip, falls and apexes (:mod:`~planner.sim.run`), the result and its
 files sim.json, sim.csv, sim.png, sim.mp4 (:mod:`~planner.sim.result`,
 :mod:`~planner.sim.figure`, :mod:`~planner.sim.video`), the stance legs' tracking gains
-(:mod:`~planner.sim.tracking`), when to replan in a run (:mod:`~planner.sim.replanning`) and a
-speed measure for ``planner bench``
+(:mod:`~planner.sim.tracking`), when to replan in a run (:mod:`~planner.sim.replanning`), the largest push survived
+(:mod:`~planner.sim.push_recovery`) and a speed measure for ``planner bench``
 (:mod:`~planner.sim.bench_hooks`). docs/simulation.md describes it all.
 
 What it may import: the plans (:mod:`planner.results`, :mod:`planner.planners` to plan a spec),

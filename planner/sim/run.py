@@ -46,7 +46,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from ..errors import SpecError
+from ..errors import InfeasibleError, SpecError
+from ..planners.replan import replan as replan_plan
 from .ground import ground_ids
 from .reference import FRAME_RATE, REFERENCE_DT, Reference, splice
 from .replanning import ReplanTrigger, time_to_apex
@@ -139,9 +140,11 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
         :class:`Push` items (or ``"T:DVX[:DVZ]"`` strings).
     replanner
         ``(plan, stance, x, xd) -> Plan``, called when the run leaves its plan
-        (:mod:`planner.sim.replanning`); None: the plan is kept (tracking feedback only).
+        (:mod:`planner.sim.replanning`); None: :func:`planner.replan`. The run lasts until
+        the end of the plan it follows last.
     replan
-        False: never call ``replanner`` (``--no-replan``; recorded in sim.json).
+        False: never replan, the plan is kept (tracking feedback only; ``--no-replan``;
+        recorded in sim.json).
     """
     check_options(robot, timestep, friction, mass_error)
     if plan.problem is None:
@@ -163,6 +166,7 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
     if isinstance(ctrl, type) or not hasattr(ctrl, "control"):
         ctrl = ctrl(plan, model, reference)
     ctrl.reset(model, data)
+    replanner = replan_plan if replanner is None else replanner
     loop = _Loop(plan, spec, model, data, ctrl, reference, pushes, replanner if replan else None)
     step_wall = loop.run()
     total_mass = float(np.sum(model.body_mass))
@@ -257,7 +261,7 @@ class _Loop:
             prev = (t, x, xd)
             if self._fallen(t, x, z, xd, ref):
                 break
-            if self.trigger is not None:
+            if self.trigger is not None and not pushed:     # a push shows from the next step
                 self._maybe_replan(t, x, xd, pushed)
                 end = self.reference.duration
         seconds = time.perf_counter() - start
@@ -395,7 +399,14 @@ class _Loop:
         stance = int(self.last[7])
         if stance < 0 or not self.trigger.due(t, self.reference, stance, x):
             return
-        out = self.trigger.check(t, self.reference, stance, x, xd)
+        started = time.perf_counter()
+        try:
+            out = self.trigger.check(t, self.reference, stance, x, xd)
+        except InfeasibleError as exc:   # unrecoverable: the plan is kept, the run goes on
+            self.replans.append({"time": float(t), "stance": stance, "steps": 0,
+                                 "seconds": time.perf_counter() - started,
+                                 "reason": f"failed: {exc}"})
+            return
         if out is None:
             return
         new, record = out
