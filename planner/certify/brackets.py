@@ -1,9 +1,7 @@
 """Roots on brackets, one or many at once: the certificate's safeguarded Illinois method.
 
-The certificate closes brackets on crossings to a few ulps in two places: the time integrator's
-terminal events on a step's dense output (:mod:`planner.certify.rk`, one bracket at a time) and
-the instants the swing foot passes over the terrain's vertices
-(:mod:`planner.certify.schedule`, all of a plan's at once). Both use
+The certificate closes brackets on crossings to a few ulps: the instants the swing foot passes
+over the terrain's vertices (:mod:`planner.certify.schedule`, all of a plan's at once) use
 :func:`illinois`.
 
 A bracket ``[lo, hi]`` carries a function's values ``flo``, ``fhi`` at its ends, of opposite

@@ -2,8 +2,8 @@
 every number of plan.json read and compared (docs/math.md section 8).
 
 The check is independent of the phase-space code that produced the plan. From the apex over F0
-with the planned apex velocity, the state ``(x, xd)`` is integrated in time (DOP853, the
-certificate's own: :mod:`planner.certify.rk`, :mod:`planner.certify.integration`)
+with the planned apex velocity, the state ``(x, xd)`` is integrated in time (scipy's
+DOP853: :mod:`planner.certify.ode`, :mod:`planner.certify.integration`)
 under each foot in turn, with the CoM on the path ``z = g(x)``:
 
 .. math:: \\ddot x = \\frac{(x - p_x)(g''(x)\\,\\dot x^2 + G)}{g(x) - p_z - (x - p_x)\\,g'(x)}
@@ -46,6 +46,7 @@ from .document import (
     shape_checks,
     spec_checks,
 )
+from .ode import METHOD
 from .energy import step_energies
 from .integration import Trajectory
 from .schedule import schedule_checks, swing_checks
@@ -515,7 +516,7 @@ def _report(checks, transitions, apexes, stances, energies, traj, rtol, atol, t_
         "apexes": apexes,
         "stances": stances,
         "energies": energies,
-        "integrator": {"method": "DOP853", "rtol": float(rtol), "atol": float(atol),
+        "integrator": {"method": METHOD, "rtol": float(rtol), "atol": float(atol),
                        "evaluations": 0 if traj is None else traj.evaluations,
                        "max_leg_evaluations": 0 if traj is None else traj.max_leg_evaluations,
                        "residual_samples": 0 if traj is None else traj.residual_samples},

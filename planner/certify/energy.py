@@ -16,7 +16,7 @@ from __future__ import annotations
 import numpy as np
 from numpy.polynomial import legendre as L
 
-from .rk import evaluate_many
+from .ode import evaluate_many
 
 #: Degree of the L2 fit of the vertical phase (the paper's, eq. 10).
 FIT_DEGREE = 5

@@ -1,6 +1,6 @@
 """The certificate's time integration (docs/math.md section 8): the point-mass dynamics under each
-foot in turn, by the certificate's own DOP853 (:mod:`planner.certify.rk`), in coordinates local
-to the stance foot.
+foot in turn, by scipy's DOP853 (:mod:`planner.certify.ode`), in coordinates local to the
+stance foot.
 
 Independent of the phase-space code: its own graph ``g, g', g''`` of each Hermite piece (a
 safeguarded Newton inversion of ``X(s) = x``) and its own explicit dynamics (6). The state is
@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..model.dynamics import G
-from .rk import DenseOutput, Event, TooManyEvaluations, evaluate_many, integrate
+from .ode import DenseOutput, Event, TooManyEvaluations, evaluate_many, integrate
 
 #: [m] the length the position's relative tolerance refers to: u = x - p_x is held to
 #: atol + rtol * (1 m + |u|), as x itself would be near the origin, wherever the problem lies.

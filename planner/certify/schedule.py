@@ -1,13 +1,13 @@
 """The certificate's checks of the contact schedule and the swing foot (docs/math.md section 8).
 
-``contacts`` and ``duration`` in plan.json (:mod:`planner.results.trajectory`) are read field by
+``contacts`` and ``duration`` in plan.json (docs/formats.md) are read field by
 field and held to the steps (the footholds, and the times summed from the steps' ``t_back`` and
 ``t_front``: check ``contacts``) and to the certificate's own integration in time (check
 ``contact_times``: the integrated apex and transition times, each within ``TIME_TOL`` per
 half-stance summed up to it: the error divided by that count is held to ``TIME_TOL``). A plan.json without ``schema_version`` predates the schedule: its
 missing ``contacts`` is reported, not failed.
 
-The swing foot (:mod:`planner.results.swing`) is re-measured on its own curve: at 401 samples of
+The swing foot (:mod:`planner.model.swing`) is re-measured on its own curve: at 401 samples of
 each swing and at the instants it passes over every terrain vertex between its footholds (both
 ends of a bracket on its x closed to a few ulps of time, the bracket found among those samples),
 its height above the terrain must be at least ``robot.swing_clearance``
@@ -20,14 +20,22 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 
 from ..model.reasons import Reason
+from ..model.swing import plan_swings
 from .brackets import illinois
 from .checks import Worst, check, rounding
-from ..results.swing import plan_swings
-from ..results.trajectory import Contact
+
+
+class _Stance(NamedTuple):
+    """A foothold's stance as the swings need it: touch-down and lift-off [s]."""
+
+    touchdown: float
+    liftoff: float
+
 
 #: Mismatch allowed between a contact's time and the steps' times summed [s], relative to the
 #: plan's duration (the serializer writes the same sums), or its x, z and the foothold's [m]
@@ -117,7 +125,7 @@ def schedule_checks(doc, transitions, apexes, scale: float) -> dict[str, dict]:
 
 
 def _stack(swings, owner: np.ndarray):
-    """One :class:`~planner.results.swing.Swing` whose times, footholds and lift are arrays,
+    """One :class:`~planner.model.swing.Swing` whose times, footholds and lift are arrays,
     entry ``i`` those of ``swings[owner[i]]``: its ``position`` evaluates each entry on its own
     swing's curve, by the same arithmetic, all in one call."""
     def field(get):
@@ -198,8 +206,7 @@ def swing_checks(doc, problem, path) -> dict[str, dict]:
     if not (np.all(np.isfinite(feet)) and np.all(np.isfinite(values))):
         return {"swing_clearance": check(None, None, field="steps",
                                          note="footholds or times missing")}
-    contacts = [Contact(k, *feet[k], 0.0 if k == 0 else touch[k - 1],
-                        touch[k] if k < len(touch) else apex[-1], apex[k])
+    contacts = [_Stance(0.0 if k == 0 else touch[k - 1], touch[k] if k < len(touch) else apex[-1])
                 for k in range(len(feet))]
     terrain, need = problem.terrain, float(problem.robot.swing_clearance)
     swings = plan_swings(feet, contacts, [s.x for s in steps], terrain, path, need)

@@ -15,7 +15,7 @@ from planner.geometry.path import ComPath
 from planner.geometry.terrain import Terrain
 from planner.certify import certificate, contact as certificate_contact, schedule as certificate_schedule
 from planner.certify.integration import _BEYOND, PieceGraph
-from planner.certify.rk import evaluate_many, integrate
+from planner.certify.ode import evaluate_many, integrate
 from planner.results.swing import Swing
 
 
@@ -173,8 +173,13 @@ def test_the_quick_type_check_of_a_list_only_passes_plain_numbers():
         assert not _plainly_of_kind(values, (float,) if values != [2**60] else int, False)
 
 
-# -- no scipy ----------------------------------------------------------------------------------
-def test_the_certificate_does_not_import_scipy():
-    code = ("import sys, planner.certify.certificate, planner.certify.rk; "
-            "sys.exit(any(m == 'scipy' or m.startswith('scipy.') for m in sys.modules))")
-    assert subprocess.run([sys.executable, "-c", code]).returncode == 0
+# -- independent of the planners ---------------------------------------------------------------
+def test_the_certificate_does_not_import_the_planners_or_their_phase_code():
+    """The judge depends on the plan's document and the model: loading it pulls in none of the
+    code that produced the plan (phase curves, steps, planners, the plan class)."""
+    code = ("import sys, planner.certify.certificate; "
+            "bad = [m for m in sys.modules if m.split('.')[:2] in (['planner', 'phase'], "
+            "['planner', 'step'], ['planner', 'planners'], ['planner', 'results'])]; "
+            "print(bad); sys.exit(bool(bad))")
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert run.returncode == 0, run.stdout + run.stderr
