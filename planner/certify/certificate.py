@@ -39,13 +39,8 @@ from ..model.limits import Candidates, Stance
 from ..spec.loader import load_problem
 from .checks import Worst, check, failure_lines, num, rounding, worst
 from .contact import JOINT_TOL, contact_checks
-from .document import (
-    copy_checks,
-    read_document,
-    record_checks,
-    shape_checks,
-    spec_checks,
-)
+from .document import read_document
+from .consistency import copy_checks, record_checks, shape_checks, spec_checks
 from .ode import METHOD
 from .energy import step_energies
 from .integration import Trajectory

@@ -179,7 +179,7 @@ def test_the_certificate_does_not_import_the_planners_or_their_phase_code():
     code that produced the plan (phase curves, steps, planners, the plan class)."""
     code = ("import sys, planner.certify.certificate; "
             "bad = [m for m in sys.modules if m.split('.')[:2] in (['planner', 'phase'], "
-            "['planner', 'step'], ['planner', 'planners'], ['planner', 'results'])]; "
+            "['planner', 'step'], ['planner', 'planners'], ['planner', 'results'], ['planner', 'compath'])]; "
             "print(bad); sys.exit(bool(bad))")
     run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert run.returncode == 0, run.stdout + run.stderr
