@@ -5,7 +5,7 @@
 
 Per terrain (the suite names each case) and planner: the success rate over its runs (velocities
 and seeds), the median steps and total S of the ok runs, and the median seconds per run; printed
-as a Markdown table (the README's).
+as a Markdown table.
 
 Without an argument it runs a small part of the suite itself, through the Python API
 (``planner.sweep.run_sweep`` on an embedded Dask cluster), and tabulates that.

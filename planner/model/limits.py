@@ -18,7 +18,7 @@ A limit is a :class:`Limit`. Three kinds exist:
 - a *step* limit decides from the step's two feet and its transition (the transition window);
   the landscape applies it once the transitions are known, the NLP as one constraint per step.
 
-A user's limit subclasses :class:`StanceLimit` or :class:`CandidateLimit` (see the README,
+A user's limit subclasses :class:`StanceLimit` or :class:`CandidateLimit` (see docs/guide.md,
 "Extending") and plugs in with ``planner.solve(problem, limits=[...])``; nothing else changes.
 """
 

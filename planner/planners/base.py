@@ -3,7 +3,7 @@
 Planners register by name (:func:`register_planner`); :func:`planner.solve` looks the name up
 (``planner=`` argument, default ``greedy``), plans the CoM path, builds the step model and the
 foothold NLP, and hands the planner a :class:`~planner.planners.common.Context`. A new planner
-is one class in its own module; nothing else changes (see the README, "Extending").
+is one class in its own module; nothing else changes (see docs/guide.md, "Extending").
 """
 
 from __future__ import annotations

@@ -6,7 +6,7 @@ expressions, which the foothold NLP minimises. The strain energy of the vertical
 paper's cost, is one implementation; a user's cost plugs in with
 ``planner.solve(problem, cost=MyCost())`` and keeps the grid search, the NLP (when it has a
 symbolic form), the exact re-evaluation of every chosen step, the ``Plan``, its certificate and
-the plots (see the README, "Extending").
+the plots (see docs/guide.md, "Extending").
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """The extension points as a user meets them: a cost, a limit and a planner of one's own, each
 plugged in through ``planner.solve`` without touching the loop, the landscape or the NLP (the
-README's "How to add ..." examples are the ones tested here)."""
+examples of docs/guide.md, "Extending", are the ones tested here)."""
 
 from __future__ import annotations
 
