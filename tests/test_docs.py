@@ -173,3 +173,12 @@ def test_formats_md_names_every_field_of_a_real_plan():
             | set(doc["verification"]) | set(doc["verification"]["integrator"])
             | set(doc["com_path"]) | set(doc["contacts"][0]))
     assert not keys - said, f"docs/formats.md does not describe {sorted(keys - said)}"
+
+
+def test_readme_lists_every_command():
+    from planner.cli.main import SUBCOMMANDS  # noqa: PLC0415
+
+    text = (ROOT / "README.md").read_text(encoding="utf-8")
+    rows = re.findall(r"^\| `planner (\w+)", text, re.M)
+    assert set(SUBCOMMANDS) <= set(rows), f"README's commands lack {set(SUBCOMMANDS) - set(rows)}"
+    assert len(rows) == len(set(rows))
