@@ -206,8 +206,8 @@ def swing_checks(doc, problem, path) -> dict[str, dict]:
     if not (np.all(np.isfinite(feet)) and np.all(np.isfinite(values))):
         return {"swing_clearance": check(None, None, field="steps",
                                          note="footholds or times missing")}
-    contacts = [_Stance(0.0 if k == 0 else touch[k - 1], touch[k] if k < len(touch) else apex[-1])
-                for k in range(len(feet))]
+    contacts = [_Stance(0.0 if k == 0 else touch[k - 1],
+                        touch[k] if k < len(touch) else apex[-1]) for k in range(len(feet))]
     terrain, need = problem.terrain, float(problem.robot.swing_clearance)
     swings = plan_swings(feet, contacts, [s.x for s in steps], terrain, path, need)
     clear, height = Worst(), Worst()
