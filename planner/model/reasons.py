@@ -30,7 +30,7 @@ class Reason(IntEnum):
     FRICTION = 23
     NO_STEP = 24
     TRANSITION_WINDOW = 25
-    SWING_CLEARANCE = 26  # no swing of the family clears the terrain (planner.results.swing)
+    SWING_CLEARANCE = 26  # no swing of the family clears the terrain (planner.model.swing)
 
     @property
     def message(self) -> str:
