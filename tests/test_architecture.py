@@ -94,36 +94,6 @@ def test_function_local_imports_are_heavy_optional_dependencies(path, name, is_p
             f"{name}:{line} imports {target} inside a function")
 
 
-def test_no_import_cycles():
-    graph: dict[str, set[str]] = {}
-    names = {m[1] for m in MODULES}
-    for path, name, is_package in MODULES:
-        deps = set()
-        for target, _line, local in _imports(path, name, is_package):
-            if local:
-                continue
-            while target and target not in names:
-                target = target.rpartition(".")[0]
-            if target and target != name and target != "planner":
-                deps.add(target)
-        graph[name] = deps
-    state: dict[str, int] = {}
-
-    def visit(node, stack):
-        state[node] = 1
-        for dep in graph.get(node, ()):
-            if state.get(dep) == 1:
-                cycle = stack[stack.index(dep):] + [dep]
-                pytest.fail("import cycle: " + " -> ".join(cycle))
-            if dep not in state:
-                visit(dep, stack + [dep])
-        state[node] = 2
-
-    for node in graph:
-        if node not in state:
-            visit(node, [node])
-
-
 def _import_graph(local: bool) -> dict[str, set[str]]:
     """Every planner module -> the planner modules it imports (a name imported from a package
     counts as its ``__init__``); with ``local``, imports inside functions count too."""
@@ -189,3 +159,36 @@ def test_no_import_cycles_function_local_imports_included():
     graph of every import, wherever it stands, has no cycle."""
     cycles = _cycles(_import_graph(local=True))
     assert not cycles, "import cycles: " + "; ".join(" <-> ".join(c) for c in cycles)
+
+
+PACKAGES = sorted(p for p in PACKAGE.rglob("__init__.py") if "__pycache__" not in p.parts)
+
+
+@pytest.mark.parametrize("init", PACKAGES, ids=[str(p.parent.relative_to(PACKAGE.parent))
+                                                for p in PACKAGES])
+def test_each_room_says_what_it_holds_and_what_it_may_import(init):
+    """Each package's ``__init__`` docstring names its modules and what the room may import, so
+    that the room for a change is found from the folder names and these docstrings alone."""
+    doc = ast.get_docstring(ast.parse(init.read_text(encoding="utf-8"))) or ""
+    assert "may import" in doc, f"{init}: say what the room may import"
+    modules = sorted(p.stem for p in init.parent.glob("*.py")
+                     if p.stem not in ("__init__", "__main__"))
+    missing = [m for m in modules if m not in doc]
+    if init.parent != PACKAGE:      # the top names its rooms, not its few loose modules
+        assert not missing, f"{init}: the docstring does not name {missing}"
+
+
+#: Most lines of one source file.
+MAX_LINES = 600
+#: The files still over it, each to be split (a ratchet: the list only shrinks; a file that
+#: got under the limit must leave it).
+STILL_LONG = {"planner/planners/dp.py", "planner/phase/curves.py", "planner/certify/document.py"}
+
+
+def test_no_source_file_is_over_600_lines():
+    lines = {str(p.relative_to(PACKAGE.parent)): len(p.read_text(encoding="utf-8").splitlines())
+             for p in PACKAGE.rglob("*.py")}
+    long = {name for name, n in lines.items() if n > MAX_LINES}
+    assert long <= STILL_LONG, f"over {MAX_LINES} lines: {sorted(long - STILL_LONG)}: split them"
+    assert STILL_LONG <= long, f"under {MAX_LINES} lines now: {sorted(STILL_LONG - long)}: " \
+                               "take them off STILL_LONG"
