@@ -142,7 +142,7 @@ def test_cli_md_names_every_command_and_option():
 
     text = (ROOT / "docs" / "cli.md").read_text(encoding="utf-8")
     sections = dict(re.findall(r"^## `planner (\w+)`(.*?)(?=^## |\Z)", text, re.M | re.S))
-    parser = build_parser(load=True)
+    parser = build_parser()
     sub = next(a for a in parser._actions if a.dest == "command")    # noqa: SLF001
     missing = []
     for name in SUBCOMMANDS:

@@ -2,9 +2,11 @@
 
 ``dynamics`` (gravity, the sagittal and vertical accelerations, the path-curvature bound),
 ``limits`` (step window, leg length, friction, stance: the limits a candidate foothold must
-meet) and ``reasons`` (why a candidate or a step is refused).
+meet), ``reasons`` (why a candidate or a step is refused) and ``swing`` (the swing foot's
+path from the foothold it leaves to the one it lands on, shared by the plan and the
+certificate).
 
 It may import the floors below it (:mod:`planner.errors`, the geometry, the spec's plain
-records) and numpy, and today imports none of them; never the phase curves, the planners or
+records) and numpy; never the phase curves, the planners or
 the results.
 """
