@@ -77,27 +77,29 @@ def differentiation_matrix(t: np.ndarray, bary: np.ndarray) -> np.ndarray:
     return D
 
 
-#: Rows per matrix product in :func:`row_products`: OpenBLAS runs a product of more than about
-#: 650 rows by a 20 x 20 matrix on several threads, which on a shared machine costs more than
-#: it saves; 512 rows keep it on one thread at full speed.
-PRODUCT_ROWS = 512
+#: Rows of every matrix product :func:`row_products` makes. BLAS kernels take another
+#: code path (another order of the multiply-adds) for the rows left over from their tiles, for
+#: one row alone and for large products split over threads, and which one depends on the CPU
+#: and the shape; a product of always the same shape (these rows, the last block padded with
+#: zeros) gives a row the same bits whatever batch it is in and wherever it sits in it.
+PRODUCT_ROWS = 64
 
 
 def row_products(rows: np.ndarray, matrix: np.ndarray) -> np.ndarray:
-    """``rows @ matrix`` for rows (m, n) and a small matrix (n, k), in blocks of at most
-    :data:`PRODUCT_ROWS` rows of at least 2 (a stacked product (..., P, n) @ (n, k) runs one
-    small product per leading index, several times slower; one row alone takes another
-    kernel, whose rounding differs)."""
-    m = len(rows)
-    if m <= PRODUCT_ROWS + 1:
-        return rows @ matrix
-    out = np.empty((m, matrix.shape[1]))
-    starts = list(range(0, m, PRODUCT_ROWS))
-    if m - starts[-1] == 1:
-        starts.pop()
-    for a, b in zip(starts, starts[1:] + [m]):
-        np.matmul(rows[a:b], matrix, out=out[a:b])
-    return out
+    """``rows @ matrix`` for rows (m, n) and a small matrix (n, k), in products of exactly
+    :data:`PRODUCT_ROWS` rows each (one stacked product over the blocks, the last padded with
+    zeros): each row's result depends only on the row and the matrix, bit for bit, on every
+    BLAS kernel."""
+    m, n = rows.shape
+    blocks = -(-m // PRODUCT_ROWS)
+    if m % PRODUCT_ROWS or not rows.flags.c_contiguous:
+        padded = np.zeros((blocks * PRODUCT_ROWS, n))
+        padded[:m] = rows
+    else:
+        padded = rows
+    # (a contiguous matrix: a transposed view sends numpy's stacked product to a slower loop)
+    out = np.matmul(padded.reshape(blocks, PRODUCT_ROWS, n), np.ascontiguousarray(matrix))
+    return out.reshape(-1, matrix.shape[1])[:m]
 
 
 def cumulative(values: np.ndarray, widths: np.ndarray, pan: Panel,

@@ -128,21 +128,29 @@ def test_root_without_a_sign_change_is_the_bracket_middle():
     np.testing.assert_allclose(got, [0.0, -0.25, 0.2], rtol=0, atol=1e-13)
 
 
-@pytest.mark.parametrize("m", [2, 3, PRODUCT_ROWS, PRODUCT_ROWS + 1, PRODUCT_ROWS + 2,
+@pytest.mark.parametrize("m", [1, 2, 3, PRODUCT_ROWS - 1, PRODUCT_ROWS, PRODUCT_ROWS + 1,
                                3 * PRODUCT_ROWS + 1, 5000])
 def test_row_products_in_blocks_equal_each_block_alone(m):
-    """The blocked product gives every row what a product of its block alone (any rows, at
-    least 2) gives, bit for bit, and the one product to rounding."""
+    """Every row of the blocked product is the bits that row gets alone or in any other batch
+    (one row, any slice, any offset into a block: the products always have the same shape, so
+    the same BLAS code path on every CPU), and the plain product's to rounding."""
     pan = panel(20)
     rows = np.random.default_rng(m).standard_normal((m, 20)) * 10.0 ** np.arange(-3, 3, 0.3)
     out = row_products(rows, pan.Q.T)
-    for a, b in ((0, 2), (m // 2 - 1, m // 2 + 1), (max(m - 3, 0), m), (0, m)):
+    for a, b in ((0, 1), (0, 2), (m // 2 - 1, m // 2 + 1), (max(m - 3, 0), m), (m // 3, m),
+                 (0, m)):
+        a = max(a, 0)
         np.testing.assert_array_equal(out[a:b], row_products(rows[a:b], pan.Q.T))
-        if b - a <= PRODUCT_ROWS:
-            np.testing.assert_array_equal(out[a:b], rows[a:b] @ pan.Q.T)
-        else:
-            np.testing.assert_allclose(out[a:b], rows[a:b] @ pan.Q.T, rtol=1e-15,
-                                       atol=1e-15 * np.abs(rows).max())
+    # the same row at every offset into a block
+    row = rows[m // 2]
+    for offset in (0, 1, 5, PRODUCT_ROWS - 1, PRODUCT_ROWS, PRODUCT_ROWS + 7):
+        batch = np.random.default_rng(offset).standard_normal((offset + 3, 20))
+        batch[offset] = row
+        np.testing.assert_array_equal(row_products(batch, pan.Q.T)[offset], out[m // 2])
+    # a strided view (not contiguous) gives the same bits
+    np.testing.assert_array_equal(row_products(np.asfortranarray(rows), pan.Q.T), out)
+    np.testing.assert_allclose(out, rows @ pan.Q.T, rtol=1e-15,
+                               atol=1e-15 * np.abs(rows).max())
 
 
 def test_cumulative_of_stacked_panels_equals_each_curve_alone():

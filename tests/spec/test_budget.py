@@ -2,7 +2,6 @@
 the field; the shipped problems fit; the estimate is close above a measured peak."""
 
 import copy
-import time
 import tracemalloc
 import warnings
 
@@ -70,19 +69,20 @@ REFUSED = {
 
 
 @pytest.mark.parametrize("name", list(REFUSED))
-def test_refused_quickly_naming_the_field(name):
+def test_refused_up_front_naming_the_field(name):
+    """Refused while loading (before any grid is allocated: the peak stays far below what the
+    refused run would need), in one line naming the field and the fix. (How fast is for
+    ``planner bench``, not for a test.)"""
     raw, field = REFUSED[name]
     tracemalloc.start()
-    started = time.perf_counter()
     try:
         with pytest.raises(SpecError) as info:
             load_problem(raw)
-        seconds = time.perf_counter() - started
         peak = tracemalloc.get_traced_memory()[1]
     finally:
         tracemalloc.stop()
     message = str(info.value)
-    assert seconds < 1.0 and peak < 64e6, (seconds, peak)
+    assert peak < 64e6, peak
     assert "\n" not in message and f": {field}: " in message, message
     assert "; " in message, f"no fix named: {message}"
     if name != "goal_out_of_reach":
