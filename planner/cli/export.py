@@ -4,8 +4,10 @@ as controller-ready arrays in time (:meth:`planner.Plan.trajectory`).
 The CoM state and accelerations, the stance foot, the ground reaction force per unit mass and
 the swing foot, every ``--dt`` seconds (default 0.005) and at every apex and transition, with
 the contact schedule (npz, json). ``--out`` defaults to ``trajectory.<format>`` beside the plan.
-Exit status: 0 written, 2 bad input (an option, or a file that is no readable plan: one line
-naming it and the fix).
+The format follows the extension of ``--out`` when ``--format`` is not given; both given and
+disagreeing is bad input. Exit status: 0 written, 2 bad input (an option, or a file that is no
+readable plan: one line naming it and the fix), 3 a partial plan (status infeasible: written as
+far as it goes, and "partial plan, certified up to step k, infeasible at ...").
 """
 
 from __future__ import annotations
@@ -18,15 +20,17 @@ from .. import __version__
 from ..errors import SpecError
 from ..results.plan import Plan
 from ..results.trajectory import DEFAULT_DT, FORMATS, write_trajectory
-from .common import EXIT_OK, EXIT_SPEC, add_quiet_argument, say
+from ..spec.yaml_io import printable
+from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, add_quiet_argument
+from .outputs import export_format, partial_line
 from .verify import read
 
 
 def register(sub) -> None:
     p = sub.add_parser("export", help="a written plan as arrays in time (csv, npz or json)")
     p.add_argument("plan", metavar="PLAN.json", help="a plan written by planner solve")
-    p.add_argument("--format", default="csv", metavar="FMT",
-                   help=f"{' | '.join(FORMATS)} (default csv)")
+    p.add_argument("--format", default=None, metavar="FMT",
+                   help=f"{' | '.join(FORMATS)} (default: the extension of --out, else csv)")
     p.add_argument("--dt", default=str(DEFAULT_DT), metavar="S",
                    help=f"sampling step in seconds (default {DEFAULT_DT})")
     p.add_argument("--out", default=None, metavar="FILE",
@@ -72,7 +76,8 @@ def export_plan(plan: Plan, target: Path, fmt: str, dt: float = DEFAULT_DT,
 
 
 def run(args) -> int:
-    fmt = check_format(args.format)
+    fmt = export_format(None if args.format is None else check_format(args.format), args.out,
+                        FORMATS)
     dt = check_dt(args.dt)
     path = Path(args.plan)
     data, why = read(path)
@@ -95,7 +100,10 @@ def run(args) -> int:
         print(f"{path}: cannot follow the plan in time: {exc}; write it again with planner "
               "solve", file=sys.stderr)
         return EXIT_SPEC
-    if plan.status != "ok":
-        say(f"{path}: the plan is {plan.status}: exported as far as it goes", args.quiet)
-    print(f"wrote {written} ({fmt}, {plan.duration:.4g} s of motion, dt {dt:g} s)")
+    print(printable(f"wrote {written} ({fmt}, {plan.duration:.4g} s of motion, dt {dt:g} s)"))
+    if not plan.ok:     # exported as far as it goes, but it is no plan to the goal
+        held = plan.verify().verification.get("ok", False)
+        print(printable(f"{path}: {partial_line(plan, held)} (exported as far as it goes)"),
+              file=sys.stderr)
+        return EXIT_INFEASIBLE
     return EXIT_OK

@@ -2,8 +2,10 @@
 
 Exit status: 0 when the certificate holds, 3 when it does not (one line per failed check on
 stderr: the check, the plan.json field, the value and its tolerance; one line per field that is
-missing or not of its type), 2 when the file cannot be read as a plan (missing, not a regular
-file, over :data:`MAX_PLAN_BYTES`, not JSON, not a plan object).
+missing or not of its type) and for a partial plan (status infeasible: "partial plan, certified
+up to step k, infeasible at step k+1: why"), 2 when the file cannot be read as a plan (missing, not a regular
+file, over :data:`MAX_PLAN_BYTES`, not JSON, not a plan object, a ``schema_version`` this
+release does not read).
 """
 
 from __future__ import annotations
@@ -16,7 +18,10 @@ from pathlib import Path
 
 from ..certify.certificate import failure_lines, verify_document
 from ..results.plan import Plan
+from ..results.serialize import unreadable_version
+from ..spec.yaml_io import printable
 from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, add_quiet_argument, say
+from .outputs import partial_line
 
 #: The keys without which a mapping is not a plan at all (exit 2 rather than a failed check).
 PLAN_KEYS = ("status", "com_path", "footholds", "steps")
@@ -78,6 +83,9 @@ def read(path: Path) -> tuple[dict | None, str]:
         return None, f"{path}: not JSON: {exc}"
     if not isinstance(data, dict) or not all(k in data for k in PLAN_KEYS):
         return None, f"{path}: not a plan object (plan.json needs {', '.join(PLAN_KEYS)})"
+    version = unreadable_version(data)
+    if version is not None:
+        return None, f"{path}: {version}"
     return data, ""
 
 
@@ -104,15 +112,20 @@ def run(args) -> int:
     if data is None:
         print(why, file=sys.stderr)
         return EXIT_SPEC
+    plan = None
     try:
-        report = Plan.from_dict(data).verify().verification
+        plan = Plan.from_dict(data).verify()
+        report = plan.verification
     except Exception as exc:  # noqa: BLE001 - a field the plan cannot be rebuilt from
         # the certificate reads the document itself, field by field, and names what is wrong
         report = _document_report(data, f"not a readable plan: {type(exc).__name__}: {exc}")
-    if report["ok"]:
+    if report["ok"] and (plan is None or plan.ok):
         say(f"{path}: certificate holds ({len(report['checks'])} checks, "
             f"{report['seconds']:.3f} s)", args.quiet)
         return EXIT_OK
     for line in failure_lines(report):
         print(f"{path}: {line}", file=sys.stderr)
+    if plan is not None and not plan.ok:
+        # a partial plan: what it holds is certified, but it is no plan to the goal
+        print(printable(f"{path}: {partial_line(plan, report['ok'])}"), file=sys.stderr)
     return EXIT_INFEASIBLE

@@ -22,6 +22,23 @@ from .trajectory import contacts_from_list, contacts_to_list
 #: The layout of plan.json (plan.schema.json): "2" adds ``schema_version``,
 #: ``planner_version``, ``contacts`` and ``duration``; a file without ``schema_version`` is "1".
 SCHEMA_VERSION = "2"
+#: The layouts this release reads ("1": a file without ``schema_version``).
+READ_VERSIONS = ("1", SCHEMA_VERSION)
+
+
+def unreadable_version(data: dict[str, Any]) -> str | None:
+    """Why plan.json's ``schema_version`` is not one this release reads (a newer release's, or
+    no version at all: "999", "abc", "", a number), or None when it reads it (absent: "1")."""
+    if "schema_version" not in data:
+        return None
+    version = data["schema_version"]
+    if isinstance(version, str) and version in READ_VERSIONS:
+        return None
+    newer = isinstance(version, str) and version.isdigit() and int(version) > int(SCHEMA_VERSION)
+    return (f"schema_version {version!r} is {'newer than' if newer else 'not'} a layout this "
+            f"release reads (it reads {' and '.join(READ_VERSIONS)}); "
+            + ("write it with that planner release or this one's planner solve" if newer else
+               "write it again with planner solve"))
 
 
 def vector(v) -> list[float]:

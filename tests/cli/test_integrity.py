@@ -1,0 +1,137 @@
+"""Contracts at the edges of the command line: plan.json versions, partial plans (exit 3),
+the export format and the output files a run may replace."""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from planner.cli.main import main
+from planner.results.serialize import READ_VERSIONS, SCHEMA_VERSION
+from planner.results.trajectory import read_trajectory
+
+PROBLEMS = Path(__file__).resolve().parents[2] / "planner" / "problems"
+
+
+@pytest.fixture
+def plan_file(shipped_plan, tmp_path):
+    path = tmp_path / "plan.json"
+    shipped_plan("flat").save(path)
+    return path
+
+
+@pytest.fixture(scope="module")
+def partial(tmp_path_factory):
+    """The plan.json of a problem that fails part-way (steps too short for the gap): 8 steps."""
+    root = tmp_path_factory.mktemp("partial")
+    data = yaml.safe_load((PROBLEMS / "gap.yaml").read_text())
+    data["robot"]["step_length"] = [0.05, 0.12]
+    spec = root / "short.yaml"
+    spec.write_text(yaml.safe_dump(data))
+    assert main(["solve", str(spec), "--out", str(root / "out"), "--quiet",
+                 "--no-figures"]) == 3
+    return root / "out" / "plan.json"
+
+
+# -- 7: schema_version ----------------------------------------------------------------------------
+@pytest.mark.parametrize("version", ["999", "3", "abc", "", 2, None])
+@pytest.mark.parametrize("command", ["verify", "export"])
+def test_unknown_schema_version_is_refused(plan_file, tmp_path, capsys, command, version):
+    data = json.loads(plan_file.read_text())
+    data["schema_version"] = version
+    plan_file.write_text(json.dumps(data))
+    argv = [command, str(plan_file)] + (["--out", str(tmp_path / "t.csv")]
+                                        if command == "export" else [])
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "schema_version" in err and repr(version) in err
+    assert all(v in err for v in READ_VERSIONS), err
+    if version in ("999", "3"):
+        assert "newer" in err
+    assert not (tmp_path / "t.csv").exists()
+
+
+@pytest.mark.parametrize("version", READ_VERSIONS + ("absent",))
+def test_known_schema_versions_are_read(plan_file, capsys, version):
+    data = json.loads(plan_file.read_text())
+    assert data["schema_version"] == SCHEMA_VERSION
+    if version == "absent":
+        del data["schema_version"]
+    else:
+        data["schema_version"] = version
+    plan_file.write_text(json.dumps(data))
+    status = main(["verify", str(plan_file)])
+    err = capsys.readouterr().err
+    assert "schema_version" not in err or status != 2, err
+    assert status != 2
+
+
+# -- 9: partial plans -----------------------------------------------------------------------------
+def test_verify_of_a_partial_plan_exits_3(partial, capsys):
+    data = json.loads(partial.read_text())
+    assert data["status"] == "infeasible" and data["verification"]["ok"]
+    k = len(data["steps"])
+    assert main(["verify", str(partial)]) == 3
+    err = capsys.readouterr().err.strip()
+    assert f"partial plan, certified up to step {k}, infeasible at step {k + 1}: " in err
+    assert data["message"] in err and "\n" not in err
+
+
+def test_export_of_a_partial_plan_writes_it_and_exits_3(partial, tmp_path, capsys):
+    k = len(json.loads(partial.read_text())["steps"])
+    out = tmp_path / "t.csv"
+    assert main(["export", str(partial), "--out", str(out)]) == 3
+    captured = capsys.readouterr()
+    assert f"partial plan, certified up to step {k}, infeasible at step {k + 1}: " in captured.err
+    assert "wrote" in captured.out and out.stat().st_size > 0
+
+
+def test_partial_plan_without_a_path_names_the_path(tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["solve", str(PROBLEMS / "infeasible_corridor.yaml"), "--out", str(out),
+                 "--quiet", "--no-figures"]) == 3
+    capsys.readouterr()
+    assert main(["verify", str(out / "plan.json")]) == 3
+    err = capsys.readouterr().err
+    # (its chords through the waypoints are no smooth path: the certificate fails on them)
+    assert "partial plan, 0 steps, its certificate fails, infeasible at the CoM path: " in err
+
+
+def test_an_ok_plan_still_exits_0(plan_file, tmp_path, capsys):
+    assert main(["verify", str(plan_file)]) == 0
+    assert main(["export", str(plan_file), "--out", str(tmp_path / "t.csv")]) == 0
+    assert "partial" not in capsys.readouterr().err
+
+
+# -- 4: the export format follows the extension ---------------------------------------------------
+@pytest.mark.parametrize("fmt", ["csv", "npz", "json"])
+def test_export_format_follows_the_extension(plan_file, tmp_path, capsys, fmt):
+    out = tmp_path / f"fi.{fmt}"
+    assert main(["export", str(plan_file), "--out", str(out)]) == 0
+    assert f"({fmt}," in capsys.readouterr().out
+    ref = tmp_path / f"ref.{fmt}"
+    assert main(["export", str(plan_file), "--out", str(ref), "--format", fmt]) == 0
+    back, ref_back = read_trajectory(out), read_trajectory(ref)
+    for name in ("t", "x", "z"):
+        np.testing.assert_array_equal(back[name], ref_back[name])
+
+
+@pytest.mark.parametrize("argv, flag", [(["--out", "fi.npz", "--format", "csv"], "--format"),
+                                        (["--out", "fi.xlsx"], "--out")])
+def test_export_format_and_extension_disagreeing_is_refused(plan_file, tmp_path, capsys, argv,
+                                                             flag):
+    argv = [a if not a.startswith("fi.") else str(tmp_path / a) for a in argv]
+    assert main(["export", str(plan_file)] + argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and f"{flag}: " in err
+    assert not any(tmp_path.glob("fi.*"))
+
+
+def test_export_without_out_or_format_is_csv_beside_the_plan(plan_file, capsys):
+    assert main(["export", str(plan_file)]) == 0
+    assert (plan_file.parent / "trajectory.csv").is_file()
