@@ -48,7 +48,7 @@ from .document import (
 )
 from .energy import step_energies
 from .integration import Trajectory
-from .schedule import schedule_checks, swing_checks
+from .schedule import schedule_checks, swing_checks, time_tolerance
 
 __all__ = ["corridor_margin", "failure_lines", "verify_document", "verify_plan"]
 
@@ -62,7 +62,8 @@ DYNAMICS_RESIDUAL_TOL = 1e-5 * G
 POSITION_TOL = 1e-8
 #: Integrated vs planned velocity [m/s]: transition (xdot, zdot) and the apex over each foothold.
 VELOCITY_TOL = 1e-6
-#: Integrated vs planned time from an apex to a transition, or from a transition to an apex [s].
+#: Integrated vs planned time from an apex to a transition, or from a transition to an apex [s],
+#: for half-stances up to 1 s, relative to the longest beyond (:func:`.schedule.time_tolerance`).
 TIME_TOL = 1e-6
 #: How far the path may dip outside the CoM corridor [m] (rounding only).
 CORRIDOR_TOL = 1e-9
@@ -389,7 +390,7 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
     checks["apex_velocity"] = _check(worst([a["error"] for a in apexes]), VELOCITY_TOL)
     checks["transition_time"] = _check(
         worst([max(t["t_back_error"], math.inf if t["t_front_error"] is None else t["t_front_error"])
-               for t in transitions]), TIME_TOL)
+               for t in transitions]), time_tolerance(steps))
 
     # -- the strain energy of every step, the certificate's own ---------------------------------
     energies = step_energies(path, [(step_legs.get(j), float(feet[j][0]), float(feet[j + 1][0]))

@@ -33,8 +33,22 @@ from ..results.trajectory import Contact
 #: plan's duration (the serializer writes the same sums), or its x, z and the foothold's [m]
 #: (plus a few round-offs of the largest coordinate or time).
 SCHEDULE_RTOL = 1e-12
-#: Integrated vs planned time of one half-stance [s] (the certificate's ``TIME_TOL``).
+#: Integrated vs planned time of one half-stance [s] (the certificate's ``TIME_TOL``), for
+#: half-stances of up to 1 s; relative to the longest half-stance beyond (:func:`time_tolerance`).
 TIME_TOL = 1e-6
+
+
+def time_tolerance(steps) -> float:
+    """The time checks' tolerance [s]: :data:`TIME_TOL` times the longest planned half-stance
+    (``t_back`` or ``t_front``) in seconds, at least 1 s. The integration's time error grows
+    with the time integrated (slow apexes give long stances), so a fixed number of seconds would
+    fail a slow plan's own timing."""
+    longest = 1.0
+    for s in steps:
+        for t in (s.t_back, s.t_front):
+            if math.isfinite(t):
+                longest = max(longest, abs(t))
+    return TIME_TOL * longest
 #: Slack on the swing foot's clearance [m] (its curve is evaluated in floating point).
 SWING_TOL = 1e-9
 #: Samples of each swing's carry [-].
@@ -112,8 +126,9 @@ def schedule_checks(doc, transitions, apexes, scale: float) -> dict[str, dict]:
                 timing.see(abs(c[key] - t_int) / legs, f"{where}.{key}",
                            "the certificate's integrated time")
     return {"contacts": copy.entry(rounding(SCHEDULE_RTOL * span, max(scale, span), 4.0)),
-            "contact_times": timing.entry(TIME_TOL, note="|planned - integrated| [s] per "
-                                                         "half-stance summed up to it")}
+            "contact_times": timing.entry(time_tolerance(doc.steps),
+                                          note="|planned - integrated| [s] per half-stance "
+                                               "summed up to it")}
 
 
 def _stack(swings, owner: np.ndarray):

@@ -37,3 +37,8 @@ TIE_BREAKS = ("progress", "nearest")
 PLANNER_NAMES = ("greedy", "dp", "nlp")
 #: Largest ``solver.velocity_levels`` [-].
 MAX_VELOCITY_LEVELS = 101
+
+#: The slowest apex velocity supported [m/s]. The CoM crawls over its foot near an unstable
+#: equilibrium: the stance times grow like log(1/v) and the integrated times' errors with them,
+#: so below this neither the plan's timing nor its certificate is to be trusted.
+MIN_APEX_VELOCITY = 0.01

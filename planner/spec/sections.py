@@ -15,7 +15,7 @@ from ..errors import SpecError
 from ..geometry.generators import GENERATORS
 from ..geometry.terrain import Terrain
 from .bounds import (FOOT_SEARCHES, MAX_GRID_CANDIDATES, MAX_IPOPT_ITER, MAX_MAGNITUDE,
-                     MAX_PERTURBATION_STEPS, MAX_STEPS, MAX_TERRAIN_POINTS,
+                     MAX_PERTURBATION_STEPS, MAX_STEPS, MIN_APEX_VELOCITY, MAX_TERRAIN_POINTS,
                      MAX_VELOCITY_LEVELS, MAX_Z_SAMPLES, PATH_SEARCHES, PHASES, PLANNER_NAMES,
                      TIE_BREAKS, TRANSITIONS)
 from .model import (DEFAULT_FOOT_MARGIN, DEFAULT_FRICTION, DEFAULT_MAX_VELOCITY_CHANGE,
@@ -283,16 +283,27 @@ def parse_com_path(c: Checker, raw: Any) -> ComPathSpec:
     return ComPathSpec(start, wps, z_samples, max_d2z)
 
 
+def supported_velocity(c: Checker, v: float, where: str) -> float:
+    """``v`` [m/s], refused below :data:`MIN_APEX_VELOCITY`."""
+    if v < MIN_APEX_VELOCITY:
+        raise c.error(where, f"{v:g} m/s is below the slowest supported apex velocity "
+                      f"{MIN_APEX_VELOCITY:g} m/s (slower, the stance times grow without bound "
+                      f"and the timing cannot be certified); give at least {MIN_APEX_VELOCITY:g}")
+    return v
+
+
 def parse_apex_velocity(c: Checker, raw: Any) -> float | tuple[float, float]:
-    """A velocity [m/s] > 0, or a range ``[v_min, v_max]`` with ``0 < v_min < v_max``."""
+    """A velocity [m/s] > 0, or a range ``[v_min, v_max]`` with ``0 < v_min < v_max``; none
+    below :data:`MIN_APEX_VELOCITY`."""
     where = "gait.apex_velocity"
     if not isinstance(raw, (list, tuple)):
-        return c.number(raw, where, gt=0, unit="m/s (or a range [v_min, v_max])")
+        v = c.number(raw, where, gt=0, unit="m/s (or a range [v_min, v_max])")
+        return supported_velocity(c, v, where)
     lo, hi = c.pair(raw, where, "[v_min, v_max]", "m/s")
     if not 0 < lo < hi:
         raise c.error(where, f"range [{lo:g}, {hi:g}] m/s must have 0 < v_min < v_max; give a "
                       "single number for a constant apex velocity")
-    return (lo, hi)
+    return (supported_velocity(c, lo, where), hi)
 
 
 def parse_transition_window(c: Checker, raw: Any):
@@ -333,7 +344,8 @@ def parse_gait(c: Checker, raw: Any) -> Gait:
         if not items:
             raise c.error("gait.apex_velocities", "is empty; give at least one velocity or "
                           "remove the key")
-        speeds = tuple(c.number(v, f"gait.apex_velocities[{i}]", gt=0, unit="m/s")
+        speeds = tuple(supported_velocity(c, c.number(v, f"gait.apex_velocities[{i}]", gt=0,
+                                                      unit="m/s"), f"gait.apex_velocities[{i}]")
                        for i, v in enumerate(items))
     return Gait(velocity,
                 c.number(sec["first_foot"], "gait.first_foot", unit="m"),
