@@ -13,6 +13,7 @@ from pathlib import Path
 
 from ..errors import InfeasibleError, SpecError
 from ..planners import solve
+from ..results.io import NotRegularFile, refuse_irregular
 from ..spec.loader import load_problem
 from ..spec.model import Problem
 from ..spec.overrides import OVERRIDE_HELP, apply_overrides
@@ -106,9 +107,13 @@ OUTPUT_FILES = re.compile(r"(plan|compare)\.json|trajectory\.(csv|npz|json)|"
 def writable(out: Path, field: str = "--out", files: tuple[str, ...] | None = None) -> Path:
     """Create the output folder now, before any planning, or fail as bad input (exit 2).
 
-    Also refused: a folder in the place of one of ``files`` inside it (by default, for
-    ``--out``, any name :data:`OUTPUT_FILES` matches), which no file can be renamed onto.
+    Also refused: ``out`` a file, and a folder, FIFO, device or socket in the place of one of
+    ``files`` inside it (by default, for ``--out``, any name :data:`OUTPUT_FILES` matches): no
+    file is renamed onto what is not a regular file.
     """
+    if out.exists() and not out.is_dir():
+        raise SpecError(f"{str(out)!r} is a file, not a folder; give a folder (new or "
+                        "existing)", field=field)
     try:
         out.mkdir(parents=True, exist_ok=True)
         if not os.access(out, os.W_OK):
@@ -121,9 +126,12 @@ def writable(out: Path, field: str = "--out", files: tuple[str, ...] | None = No
             entry.name for entry in os.scandir(out) if OUTPUT_FILES.fullmatch(entry.name))
     for name in files:
         target = out / name
-        if target.is_dir() and not target.is_symlink():   # a link is replaced, not followed
-            raise SpecError(f"{str(target)!r} is a folder, where the file {name} is to be "
-                            f"written; remove it or choose another {field} folder", field=field)
+        try:
+            refuse_irregular(target)     # a link is replaced, not followed
+        except NotRegularFile as exc:
+            raise SpecError(f"{str(target)!r} is {exc.kind}, where the file {name} is to be "
+                            f"written; remove it or choose another {field} folder",
+                            field=field) from exc
     return out
 
 

@@ -18,6 +18,7 @@ from pathlib import Path
 
 from .. import __version__
 from ..errors import SpecError
+from ..results.io import NotRegularFile, refuse_irregular
 from ..results.plan import Plan
 from ..results.trajectory import DEFAULT_DT, FORMATS, write_trajectory
 from ..spec.yaml_io import printable
@@ -61,7 +62,12 @@ def check_dt(text: str) -> float:
 def export_plan(plan: Plan, target: Path, fmt: str, dt: float = DEFAULT_DT,
                 version: str | None = None) -> Path:
     """Write ``plan``'s trajectory to ``target`` as ``fmt``; a ``dt`` too small for the plan is
-    bad input (``--dt``)."""
+    bad input (``--dt``), and so is a ``target`` that is not a regular file (``--out``)."""
+    try:
+        refuse_irregular(target)
+    except NotRegularFile as exc:
+        raise SpecError(f"{str(target)!r} is {exc.kind}, not a regular file, and is never "
+                        "replaced; give a file name", field="--out") from exc
     try:
         traj = plan.trajectory(dt)
     except ValueError as exc:
@@ -70,8 +76,6 @@ def export_plan(plan: Plan, target: Path, fmt: str, dt: float = DEFAULT_DT,
         raise
     meta = {"problem": plan.name, "status": plan.status, "dt": dt,
             "planner_version": version or __version__}
-    if target.is_dir():
-        raise SpecError(f"{str(target)!r} is a folder; give a file name", field="--out")
     return write_trajectory(traj, target, fmt, meta)
 
 

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import signal
+import stat
 import tempfile
 from pathlib import Path
 from typing import Iterator
@@ -26,19 +28,49 @@ def atomic_target(path: str | os.PathLike) -> Iterator[Path]:
     """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
+    refuse_irregular(path)
     tmp = None
     try:
         with _signals_held():       # a Ctrl-C or SIGTERM comes once ``tmp`` is known
-            fd, name = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=f".tmp{path.suffix}",
-                                        dir=path.parent)
+            try:
+                fd, name = tempfile.mkstemp(prefix=f".{path.stem}.",
+                                            suffix=f".tmp{path.suffix}", dir=path.parent)
+            except OSError as exc:  # named by the target, not by the hidden temporary file
+                raise type(exc)(exc.errno, exc.strerror, os.fspath(path)) from exc
             tmp = Path(name)
         os.close(fd)
         yield tmp
         os.chmod(tmp, 0o666 & ~_umask())
+        refuse_irregular(path)      # (put there while the file was written)
         os.replace(tmp, path)
     finally:
         if tmp is not None:
             tmp.unlink(missing_ok=True)
+
+
+class NotRegularFile(OSError):
+    """An output path that exists and is not a regular file (a device, a FIFO, a socket, a
+    folder): never replaced."""
+
+
+def _kind(mode: int) -> str:
+    return ("a folder" if stat.S_ISDIR(mode) else "a FIFO" if stat.S_ISFIFO(mode) else
+            "a device" if stat.S_ISCHR(mode) or stat.S_ISBLK(mode) else
+            "a socket" if stat.S_ISSOCK(mode) else "not a regular file")
+
+
+def refuse_irregular(path: str | os.PathLike) -> None:
+    """Raise :class:`NotRegularFile` naming ``path`` when it exists and is neither a regular
+    file nor a symbolic link (a link is replaced itself, never followed)."""
+    try:
+        mode = os.lstat(path).st_mode
+    except FileNotFoundError:
+        return
+    if not (stat.S_ISREG(mode) or stat.S_ISLNK(mode)):
+        error = NotRegularFile(errno.EEXIST, f"it exists and is {_kind(mode)}, not a regular "
+                               "file, and is never replaced", os.fspath(path))
+        error.kind = _kind(mode)
+        raise error
 
 
 @contextlib.contextmanager

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import os
+import stat
 from pathlib import Path
 
 import numpy as np
@@ -12,6 +13,7 @@ import pytest
 import yaml
 
 from planner.cli.main import main
+from planner.results.io import NotRegularFile, write_atomic
 from planner.results.serialize import READ_VERSIONS, SCHEMA_VERSION
 from planner.results.trajectory import read_trajectory
 
@@ -135,3 +137,81 @@ def test_export_format_and_extension_disagreeing_is_refused(plan_file, tmp_path,
 def test_export_without_out_or_format_is_csv_beside_the_plan(plan_file, capsys):
     assert main(["export", str(plan_file)]) == 0
     assert (plan_file.parent / "trajectory.csv").is_file()
+
+
+# -- 1: never replace what is not a regular file --------------------------------------------------
+def _special(tmp_path, kind):
+    path = tmp_path / f"special_{kind}"
+    if kind == "fifo":
+        os.mkfifo(path)
+    else:
+        try:
+            os.mknod(path, 0o666 | stat.S_IFCHR, os.makedev(1, 3))     # as /dev/null
+        except (PermissionError, AttributeError):
+            pytest.skip("no permission to make a device node here")
+    return path
+
+
+def _still(path, kind):
+    mode = os.lstat(path).st_mode
+    return stat.S_ISFIFO(mode) if kind == "fifo" else stat.S_ISCHR(mode)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device"])
+def test_export_onto_a_special_file_is_refused(plan_file, tmp_path, capsys, kind):
+    target = _special(tmp_path, kind)
+    assert main(["export", str(plan_file), "--out", str(target), "--format", "csv"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "--out: " in err and str(target) in err
+    assert "not a regular file" in err and _still(target, kind)
+
+
+@pytest.mark.parametrize("kind", ["fifo", "device"])
+def test_solve_refuses_a_special_plan_json_before_planning(tmp_path, capsys, small_spec,
+                                                           monkeypatch, kind):
+    out = tmp_path / "out"
+    out.mkdir()
+    special = _special(tmp_path, kind)
+    os.rename(special, out / "plan.json")
+    from planner.cli import common
+    monkeypatch.setattr(common, "solve", lambda *a, **k: pytest.fail("planned"))
+    assert main(["solve", str(small_spec), "--out", str(out), "--quiet", "--no-figures"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and str(out / "plan.json") in err and _still(out / "plan.json", kind)
+
+
+def test_atomic_write_never_replaces_a_fifo(tmp_path):
+    target = _special(tmp_path, "fifo")
+    with pytest.raises(NotRegularFile) as info:
+        write_atomic(target, "x")
+    assert info.value.filename == str(target) and _still(target, "fifo")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [target.name]   # no temporary left
+
+
+def test_a_symlink_is_replaced_not_followed(tmp_path):
+    real = tmp_path / "real.txt"
+    real.write_text("mine")
+    link = tmp_path / "link.txt"
+    link.symlink_to(real)
+    write_atomic(link, "new")
+    assert real.read_text() == "mine" and not link.is_symlink() and link.read_text() == "new"
+
+
+# -- 10: messages ---------------------------------------------------------------------------------
+def test_unwritable_folder_names_the_target_not_the_temporary(tmp_path, monkeypatch):
+    import tempfile
+
+    def refuse(prefix, suffix, dir):
+        raise PermissionError(13, "Permission denied", os.path.join(dir, prefix + "x" + suffix))
+    monkeypatch.setattr(tempfile, "mkstemp", refuse)
+    with pytest.raises(PermissionError) as info:
+        write_atomic(tmp_path / "t.csv", "x")
+    assert info.value.filename == str(tmp_path / "t.csv")
+
+
+def test_out_on_a_file_says_it_is_a_file(tmp_path, capsys, small_spec):
+    blocker = tmp_path / "afile"
+    blocker.write_text("")
+    assert main(["solve", str(small_spec), "--out", str(blocker), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--out: " in err and "is a file, not a folder" in err and "File exists" not in err
