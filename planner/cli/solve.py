@@ -1,18 +1,25 @@
 """``planner solve SPEC [--set KEY=VALUE ...] [--out DIR] [--no-figures] [--quiet]
 [--reproducible] [--export FMT] [--format png|pdf|svg]``: plan a problem (with its spec overridden by ``--set``), write
 plan.json (and the plan's figures, and with ``--export`` its trajectory), print the summary
-table."""
+table.
+
+The output folder is the run's: locked while it writes (a second run into it is refused), its
+plan.json written last and listing every other file written with its SHA-256 (``outputs``,
+which ``planner verify`` checks), and the files the previous run's plan.json listed that this run
+did not write again removed (only while they are unchanged)."""
 
 from __future__ import annotations
 
 from pathlib import Path
 
+from ..results.io import write_atomic
 from ..results.uncertified import certified_or_infeasible
 from ..viz.background import start as start_drawing
 from .common import (EXIT_OK, add_out_argument, add_quiet_argument, add_set_argument,
                      add_spec_argument, load_spec, out_dir, report_infeasible, report_written,
                      say, solve_or_partial, writable)
 from .export import check_format, export_plan
+from .outputs import folder_lock, manifest, plan_text, previous_outputs, remove_stale
 
 
 def register(sub) -> None:
@@ -44,17 +51,22 @@ def add_format_argument(parser, what: str = "the figures") -> None:
 
 def write(plan, out: Path, figures: bool, reproducible: bool = False,
           fmt: str = "png", drawing=None) -> list[Path]:
-    """plan.json, and unless ``figures`` is false plan.FMT, phase.FMT, landscapes.FMT (and
-    landscapes_2.FMT, ... for many steps) and timeline.FMT: drawn by ``drawing`` (a
+    """plan.FMT, phase.FMT, landscapes.FMT (and landscapes_2.FMT, ... for many steps) and
+    timeline.FMT unless ``figures`` is false: drawn by ``drawing`` (a
     :class:`planner.viz.background.Drawing` started before planning and told the plan), else
-    here."""
-    written = [plan.save(out / "plan.json", reproducible=reproducible)]
+    here. plan.json is written after them (:func:`save_plan`), listing them."""
     if figures and drawing is not None:
-        written += drawing.certified(plan)
-    elif figures:
+        return drawing.certified(plan)
+    if figures:
         from ..viz.background import save_plan_figures   # matplotlib: loaded only to draw
-        written += save_plan_figures(plan, out, fmt=fmt)
-    return written
+        return save_plan_figures(plan, out, fmt=fmt)
+    return []
+
+
+def save_plan(plan, out: Path, others: list[Path], reproducible: bool = False) -> Path:
+    """plan.json, last: with ``outputs``, the SHA-256 of every other file the run wrote."""
+    return write_atomic(out / "plan.json", plan_text(plan.to_dict(reproducible),
+                                                     manifest(out, others)))
 
 
 def run(args) -> int:
@@ -62,6 +74,12 @@ def run(args) -> int:
         check_format(args.export, "--export")
     problem, source = load_spec(args.spec, args.overrides)
     out = writable(out_dir(args, problem))
+    with folder_lock(out):         # the folder is this run's until it has written
+        return _run(args, problem, source, out)
+
+
+def _run(args, problem, source, out: Path) -> int:
+    previous = previous_outputs(out)
     say(f"planning {problem.name} ({source})"
         + "".join(f" --set {item}" for item in args.overrides), args.quiet)
     fmt = getattr(args, "figure_format", "png")
@@ -83,6 +101,8 @@ def run(args) -> int:
             drawing.close()
     if args.export is not None and plan.steps:
         written.append(export_plan(plan, out / f"trajectory.{args.export}", args.export))
+    written.insert(0, save_plan(plan, out, written, args.reproducible))
+    remove_stale(out, previous, written)      # the previous run's files not written again
     print(plan.summary())
     report_written(written)
     if failure is not None:

@@ -2,7 +2,8 @@
 
 Exit status: 0 when the certificate holds, 3 when it does not (one line per failed check on
 stderr: the check, the plan.json field, the value and its tolerance; one line per field that is
-missing or not of its type) and for a partial plan (status infeasible: "partial plan, certified
+missing or not of its type), when a file its ``outputs`` lists is missing or not the one its
+run wrote (SHA-256), and for a partial plan (status infeasible: "partial plan, certified
 up to step k, infeasible at step k+1: why"), 2 when the file cannot be read as a plan (missing, not a regular
 file, over :data:`MAX_PLAN_BYTES`, not JSON, not a plan object, a ``schema_version`` this
 release does not read).
@@ -21,7 +22,7 @@ from ..results.plan import Plan
 from ..results.serialize import unreadable_version
 from ..spec.yaml_io import printable
 from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, add_quiet_argument, say
-from .outputs import partial_line
+from .outputs import output_problems, partial_line
 
 #: The keys without which a mapping is not a plan at all (exit 2 rather than a failed check).
 PLAN_KEYS = ("status", "com_path", "footholds", "steps")
@@ -119,12 +120,15 @@ def run(args) -> int:
     except Exception as exc:  # noqa: BLE001 - a field the plan cannot be rebuilt from
         # the certificate reads the document itself, field by field, and names what is wrong
         report = _document_report(data, f"not a readable plan: {type(exc).__name__}: {exc}")
-    if report["ok"] and (plan is None or plan.ok):
+    foreign = output_problems(data, path.parent)    # files beside it not its run's
+    if report["ok"] and (plan is None or plan.ok) and not foreign:
         say(f"{path}: certificate holds ({len(report['checks'])} checks, "
             f"{report['seconds']:.3f} s)", args.quiet)
         return EXIT_OK
     for line in failure_lines(report):
         print(f"{path}: {line}", file=sys.stderr)
+    for line in foreign:
+        print(printable(f"{path}: {line}"), file=sys.stderr)
     if plan is not None and not plan.ok:
         # a partial plan: what it holds is certified, but it is no plan to the goal
         print(printable(f"{path}: {partial_line(plan, report['ok'])}"), file=sys.stderr)

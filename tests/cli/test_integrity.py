@@ -3,11 +3,13 @@ the export format and the output files a run may replace."""
 
 from __future__ import annotations
 
+import hashlib
 import json
 import os
 import stat
 from pathlib import Path
 
+import jsonschema
 import numpy as np
 import pytest
 import yaml
@@ -215,3 +217,97 @@ def test_out_on_a_file_says_it_is_a_file(tmp_path, capsys, small_spec):
     assert main(["solve", str(small_spec), "--out", str(blocker), "--quiet"]) == 2
     err = capsys.readouterr().err.strip()
     assert "--out: " in err and "is a file, not a folder" in err and "File exists" not in err
+
+
+# -- 2 and 3: an output folder is one run's -------------------------------------------------------
+def _outputs(folder):
+    return json.loads((folder / "plan.json").read_text())["outputs"]
+
+
+def _sha(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_plan_json_lists_every_file_the_run_wrote(tmp_path, capsys, small_spec, schema):
+    out = tmp_path / "out"
+    assert main(["solve", str(small_spec), "--out", str(out), "--quiet", "--no-figures",
+                 "--export", "npz"]) == 0
+    data = json.loads((out / "plan.json").read_text())
+    jsonschema.validate(data, schema)
+    assert data["outputs"] == [{"path": "trajectory.npz", "sha256": _sha(out / "trajectory.npz")}]
+    assert main(["verify", str(out / "plan.json")]) == 0
+
+
+def test_verify_tells_a_file_of_another_run(tmp_path, capsys, small_spec):
+    out, other = tmp_path / "out", tmp_path / "other"
+    assert main(["solve", str(small_spec), "--out", str(out), "--quiet", "--no-figures",
+                 "--export", "csv"]) == 0
+    assert main(["solve", str(small_spec), "--out", str(other), "--quiet", "--no-figures",
+                 "--export", "csv", "--set", "gait.apex_velocity=0.8"]) == 0
+    capsys.readouterr()
+    os.replace(other / "trajectory.csv", out / "trajectory.csv")     # another run's file
+    assert main(["verify", str(out / "plan.json")]) == 3
+    err = capsys.readouterr().err
+    assert "outputs[0] 'trajectory.csv': not the file this plan's run wrote" in err
+    (out / "trajectory.csv").unlink()
+    assert main(["verify", str(out / "plan.json")]) == 3
+    assert "outputs[0] 'trajectory.csv': missing" in capsys.readouterr().err
+
+
+def test_a_second_run_into_a_held_folder_is_refused(tmp_path, capsys, small_spec, monkeypatch):
+    out = tmp_path / "out"
+    out.mkdir()
+    from planner.cli import common
+    from planner.cli.outputs import folder_lock
+    monkeypatch.setattr(common, "solve", lambda *a, **k: pytest.fail("planned"))
+    with folder_lock(out):                  # another run holds it
+        assert main(["solve", str(small_spec), "--out", str(out), "--quiet"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "--out: another planner run is writing into" in err and "\n" not in err
+    assert list(out.iterdir()) == []
+    monkeypatch.undo()
+    assert main(["solve", str(small_spec), "--out", str(out), "--quiet", "--no-figures"]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["plan.json"]      # released, nothing left
+
+
+def test_a_run_removes_only_the_previous_runs_files_it_does_not_write(tmp_path, capsys,
+                                                                       small_spec):
+    out = tmp_path / "out"
+    assert main(["solve", str(small_spec), "--out", str(out), "--quiet", "--no-figures",
+                 "--export", "csv"]) == 0
+    # the previous run's manifest, as a run with more pages would have left it
+    data = json.loads((out / "plan.json").read_text())
+    files = {"landscapes_2.png": b"page 2", "plan.png": b"its figure",
+             "landscapes_3.png": b"a user's", "notes.txt": b"a user's notes"}
+    for name, content in files.items():
+        (out / name).write_bytes(content)
+    (tmp_path / "plan.png").write_bytes(b"outside")
+    data["outputs"] += [{"path": n, "sha256": _sha(out / n)}
+                        for n in ("landscapes_2.png", "plan.png", "notes.txt")]
+    data["outputs"].append({"path": "../plan.png", "sha256": _sha(tmp_path / "plan.png")})
+    (out / "plan.png").write_bytes(b"changed by a user since")
+    (out / "plan.json").write_text(json.dumps(data))
+    assert main(["solve", str(small_spec), "--out", str(out), "--quiet", "--no-figures"]) == 0
+    left = sorted(p.name for p in out.iterdir())
+    # gone: the listed, unchanged files a run writes; kept: changed, unlisted, not a run's name
+    assert left == ["landscapes_3.png", "notes.txt", "plan.json", "plan.png"]
+    assert (tmp_path / "plan.png").exists() and _outputs(out) == []
+
+
+@pytest.mark.slow
+def test_stale_landscape_page_is_removed(tmp_path, capsys, small_spec, small_yaml):
+    """The issue's case: a run of many steps (two landscape pages), then one of few steps into
+    the same folder: the second page goes, and the folder is the second run's alone."""
+    data = yaml.safe_load(small_yaml)
+    data["robot"]["step_length"] = [0.05, 0.08]
+    data["gait"].update(goal_x=0.45, max_steps=30)
+    long = tmp_path / "long.yaml"
+    long.write_text(yaml.safe_dump(data))
+    out = tmp_path / "S"
+    assert main(["solve", str(long), "--out", str(out), "--quiet"]) == 0
+    assert (out / "landscapes_2.png").is_file()
+    assert main(["solve", str(small_spec), "--out", str(out), "--quiet"]) == 0
+    assert not (out / "landscapes_2.png").exists()
+    names = sorted(p.name for p in out.iterdir())
+    assert names == sorted(["plan.json"] + [o["path"] for o in _outputs(out)])
+    assert main(["verify", str(out / "plan.json")]) == 0
