@@ -53,7 +53,7 @@ def run(args) -> int:
     if args.dry_run:
         store = ResultStore(out, sweep.columns)
         finished = store.open() if (out / "results.csv").exists() else {}
-        todo = pending_runs(sweep, finished, args.retry_errors)
+        todo = pending_runs(sweep, finished, args.retry_errors, out)
         print(f"sweep {sweep.name}: {len(sweep)} runs over {', '.join(sweep.columns)}; "
               f"{len(sweep) - todo.count} done in {out}, {todo.count} to run")
         return EXIT_OK

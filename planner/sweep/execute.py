@@ -11,9 +11,12 @@ parquet file now and then and at the end.
 
 from __future__ import annotations
 
+import hashlib
+import json
 import logging
 import os
 import signal
+import stat
 import threading
 import time
 from collections.abc import Callable, Iterator
@@ -34,7 +37,8 @@ try:
 except ImportError:                                  # pragma: no cover - not on POSIX
     fcntl = None
 
-__all__ = ["SweepReport", "run_sweep", "pending_runs", "Pending", "default_workers", "cluster_client"]
+__all__ = ["SweepReport", "run_sweep", "pending_runs", "plan_file_problem", "Pending",
+           "default_workers", "cluster_client"]
 
 #: Runs submitted ahead per worker (enough to keep each busy while the client writes results).
 AHEAD_PER_WORKER = 2
@@ -104,23 +108,53 @@ class Pending:
 
     def pending(self, run: Run) -> bool:
         row = self.finished.get(run.run_id)
-        return row is None or (self.retry_errors and row.get("status") == "error")
+        return row is None or run.run_id in self.redo or (
+            self.retry_errors and row.get("status") == "error")
 
     def runs(self) -> Iterator[Run]:
         return (run for run in self.sweep.runs() if self.pending(run))
 
 
-def pending_runs(sweep: Sweep, finished: dict[str, Row], retry_errors: bool = False
-                 ) -> Pending:
+def plan_file_problem(out: Path, row: Row) -> str | None:
+    """Why a finished row's plan file is not the one its run wrote (missing, not a regular
+    file, empty, not JSON, or not the SHA-256 recorded in the row), or None when it is (or the
+    row has no plan file: a run refused before planning)."""
+    name = row.get("plan") or ""
+    if not name:
+        return None
+    path = out / name
+    try:
+        if not stat.S_ISREG(os.lstat(path).st_mode):
+            return f"{name} is not a regular file"
+        data = path.read_bytes()
+    except OSError as exc:
+        return f"{name}: {exc.strerror or exc}"
+    digest = row.get("plan_sha256") or ""
+    if digest and hashlib.sha256(data).hexdigest() != digest:
+        return f"{name} is not the file its run wrote (its SHA-256 differs)"
+    try:
+        json.loads(data.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError, RecursionError):
+        return f"{name} is not JSON"
+    return None
+
+
+def pending_runs(sweep: Sweep, finished: dict[str, Row], retry_errors: bool = False,
+                 out: Path | None = None) -> Pending:
     """The runs still to do. A finished row solved from another spec than the sweep now gives
     (its base file was edited) is refused: its results would no longer match the file. One
     row is compared per base and set of overridden keys (runs alike in both see an edit of the
-    base alike)."""
+    base alike). With ``out`` (the sweep's folder), a finished row whose plan file is missing,
+    emptied, not JSON or not its recorded SHA-256 is done again (:func:`plan_file_problem`)."""
     count, redo, checked = 0, set(), set()
     for run in sweep.runs():
         row = finished.get(run.run_id)
         if row is None:
             count += 1
+            continue
+        if out is not None and plan_file_problem(out, row) is not None:
+            count += 1
+            redo.add(run.run_id)
             continue
         kind = (run.base, frozenset(run.overrides))
         if row.get("spec_hash") and kind not in checked:
@@ -262,7 +296,7 @@ def _run_locked(sweep: Sweep, out: Path, workers, scheduler, client, retry_error
                 progress) -> SweepReport:
     store = ResultStore(out, sweep.columns)
     finished = store.open()
-    todo = pending_runs(sweep, finished, retry_errors)
+    todo = pending_runs(sweep, finished, retry_errors, out)
     if todo.redo:
         store.drop(set(todo.redo))
     skipped = len(sweep) - todo.count
@@ -315,11 +349,13 @@ def _drive(sweep: Sweep, todo: Pending, client: Any, store: ResultStore,
         return True
 
     def record(run: Run, outcome: Outcome) -> None:
-        plan = ""
+        plan, digest = "", ""
         if outcome.plan_json is not None:
             plan = f"plans/{run.run_id}.json"
             write_atomic(store.out / plan, outcome.plan_json)
-        row = {**run.values, **outcome.fields, "plan": plan, "run_id": run.run_id}
+            digest = hashlib.sha256(outcome.plan_json.encode("utf-8")).hexdigest()
+        row = {**run.values, **outcome.fields, "plan": plan, "plan_sha256": digest,
+               "run_id": run.run_id}
         store.append(row)
         report.ran += 1
         report.run_seconds += outcome.fields.get("seconds") or 0.0

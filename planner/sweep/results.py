@@ -27,7 +27,9 @@ __all__ = ["FIELDS", "ResultStore", "Row", "encode_value", "decode_value"]
 
 #: The columns after the varied keys, in order (``run_id`` last: the run's identity).
 FIELDS = ("status", "message", "steps", "total_cost", "length", "mean_speed", "seconds",
-          "verified", "plan", "spec_hash", "run_id")
+          "verified", "plan", "plan_sha256", "spec_hash", "run_id")
+#: The columns of an earlier release (no ``plan_sha256``): read, and rewritten with it empty.
+OLD_FIELDS = tuple(f for f in FIELDS if f != "plan_sha256")
 _INTS = ("steps",)
 _FLOATS = ("total_cost", "length", "mean_speed", "seconds")
 _BOOLS = ("verified",)
@@ -137,6 +139,9 @@ class ResultStore:
             data = data[:end]
         lines = data.decode("utf-8", "replace").split("\n")[:-1]
         header = tuple(next(csv.reader([lines[0]]))) if lines else ()
+        old = header == tuple(self.columns) + OLD_FIELDS
+        if old:                                   # an earlier release's: no plan hashes
+            header = self.header
         if header != self.header:
             raise SpecError("holds the results of another sweep (its columns are "
                             f"{', '.join(header) or 'none'}); give a new --out folder, or "
@@ -144,6 +149,9 @@ class ResultStore:
         rows, by_id = [], {}
         for number, line in enumerate(lines[1:], start=2):
             cells = next(csv.reader([line]))
+            if old and len(cells) == len(self.header) - 1:
+                at = len(self.columns) + FIELDS.index("plan_sha256")
+                cells.insert(at, "")
             if len(cells) != len(self.header):
                 raise SpecError(f"line {number} has {len(cells)} cells, not "
                                 f"{len(self.header)}; delete the line (its run is done again) "
@@ -159,6 +167,8 @@ class ResultStore:
             rows.append(row)
             by_id[row["run_id"]] = row
         self.rows = rows
+        if old:
+            self.drop(set())                      # rewritten with the new header
         return by_id
 
     def _row(self, cells: list[str]) -> Row:
