@@ -102,3 +102,14 @@ def failure_lines(report: dict[str, Any]) -> list[str]:
             line += f"; {c['note']}"
         lines.append(line)
     return lines
+
+
+def shape_floor(path, base: float = 1e-9) -> float:
+    """The smallest |g''| [1/m] a path's power-basis coefficients resolve: ``base``, or the
+    rounding of coordinates as large as the path's (a path 1e6 m from the origin resolves
+    |g''| only to about 1e-8 / piece width^2: the coefficients' rounding, some 40 eps times the
+    coordinates, over the 1% the shape is held to) when that is larger."""
+    points = [abs(float(v)) for seg in path.segments for p in (seg.p0, seg.p1) for v in p]
+    widths = [abs(float(seg.p1[0] - seg.p0[0])) for seg in path.segments]
+    narrowest = min((w for w in widths if w > 0), default=1.0)
+    return max(base, 1e4 * np.finfo(float).eps * max(points, default=0.0) / narrowest ** 2)

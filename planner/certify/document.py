@@ -19,7 +19,7 @@ import numpy as np
 from ..compath.planning import d2z_bound
 from ..geometry.hermite import HermiteSegment
 from ..geometry.path import ComPath
-from .checks import Worst, check, rounding
+from .checks import Worst, check, rounding, shape_floor
 
 #: Relative mismatch allowed between a number and its copy elsewhere in plan.json (the planner
 #: writes the same float twice: only rounding of a sum may differ) [-].
@@ -413,9 +413,9 @@ def shape_checks(doc: Document, problem) -> dict[str, dict]:
         del seg
     own = {"max_abs_d2z": float(np.max(np.concatenate(d2z))),
            "max_curvature": float(np.max(np.concatenate(curv)))}
-    w = Worst()
+    w, floor = Worst(), shape_floor(path)
     for key, mine in own.items():
-        w.see(abs(doc.number(com, key, "com_path") - mine) / max(mine, 1e-9), f"com_path.{key}",
+        w.see(abs(doc.number(com, key, "com_path") - mine) / max(mine, floor), f"com_path.{key}",
               "the certificate's samples")
     out["path_shape"] = w.entry(SHAPE_RTOL)
     spec_bound = None if problem is None else problem.com_path.max_d2z

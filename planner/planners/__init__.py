@@ -10,7 +10,7 @@ import time
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
-from ..errors import SpecError
+from ..errors import InfeasibleError, SpecError
 from ..geometry.path import ComPath
 from ..geometry.terrain import Terrain
 from ..model.limits import Limit
@@ -20,6 +20,7 @@ from .base import PLANNERS, Planner, UnknownPlannerError, get_planner, register_
 from .common import Context, ProgressFn, build_foothold_nlp, plan_path, step_model
 from .dp import DpPlanner, plan_dp
 from .greedy import GreedyPlanner
+from .relative import moved_error, moved_plan, moved_problem, moved_progress, offset
 from .sequence import SequencePlanner
 
 if TYPE_CHECKING:     # casadi loads only with the Ipopt refinement
@@ -77,6 +78,11 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
 
     Notes
     -----
+    A problem whose start lies farther than :data:`~planner.planners.relative.FAR` from the
+    origin is planned relative to its start, and the plan moved back
+    (:mod:`planner.planners.relative`): a translation changes neither its footholds relative
+    to the start nor its cost beyond rounding.
+
     The searches use the problem's methods (``solver.phase``, ``solver.transition``); the
     chosen foothold is then evaluated once more with the exact methods, and that evaluation is
     what the plan records (the step's ``cost`` and ``transition``), so the plan passes its
@@ -98,6 +104,16 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
         raise SpecError(str(exc), source=problem.source, field="solver.planner") from exc
     if name != problem.solver.planner:      # the plan's spec says which planner made it
         problem = replace(problem, solver=replace(problem.solver, planner=name))
+    far = (offset(problem) if path_plan is None and nlp is None and not limits
+           and (cost is None or type(cost) is StrainEnergy) else None)
+    if far is not None:                     # planned relative to its start (planners.relative)
+        dx, dz = far
+        try:
+            plan = solve(moved_problem(problem, dx, dz), moved_progress(progress, dx, dz),
+                         cost=cost, planner=name)
+        except InfeasibleError as exc:
+            raise moved_error(exc, problem, dx, dz) from exc
+        return moved_plan(plan, problem, dx, dz)
     if path_plan is None:
         path_plan = plan_path(problem, started)
     path, plan_of_path = ((path_plan, None) if isinstance(path_plan, ComPath)
