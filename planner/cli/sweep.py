@@ -65,7 +65,10 @@ def run(args) -> int:
                        retry_errors=args.retry_errors,
                        progress=lambda total, skipped: stderr_progress(total, skipped,
                                                                        args.quiet))
-    if report.repaired:
+    if report.torn_header:
+        say(f"{out / 'results.csv'}: wrote again its torn header ({report.repaired} bytes) that "
+            "an interrupted sweep left; it held no row", args.quiet)
+    elif report.repaired:
         say(f"{out / 'results.csv'}: cut off a torn last row ({report.repaired} bytes) that an "
             "interrupted sweep left; its run was done again", args.quiet)
     if report.other_rows:

@@ -44,8 +44,11 @@ from .swing import Swing, plan_swings
 
 #: Default sampling step of :meth:`planner.Plan.trajectory` [s].
 DEFAULT_DT = 0.005
-#: Largest number of samples of one trajectory [-] (a smaller ``dt`` is refused).
-MAX_SAMPLES = 5_000_000
+#: Largest number of samples of one trajectory [-] (a smaller ``dt`` is refused): 1,000,000
+#: samples are about 130 MB of arrays and 250 MB of CSV (a 1 kHz controller's 17 minutes).
+MAX_SAMPLES = 1_000_000
+#: Bytes of memory per sample: every array of a Trajectory, 16 of 8 bytes [B].
+SAMPLE_BYTES = 8 * 16
 #: The stance curves are refined (4 times the panels per path piece) until their end time [s]
 #: and end velocity [m/s] agree to this between two resolutions (at most :data:`MAX_SUBDIVIDE`).
 CURVE_TOL = 1e-12
@@ -235,8 +238,10 @@ def plan_trajectory(plan, dt: float = DEFAULT_DT) -> Trajectory:
     contacts = contact_schedule(plan.first_foot, plan.steps)
     duration = float(contacts[-1].apex_time)
     if duration / dt > MAX_SAMPLES:
-        raise ValueError(f"dt {dt:g} s gives {duration / dt:.3g} samples over {duration:.4g} s, "
-                         f"more than {MAX_SAMPLES}; use a larger dt")
+        raise ValueError(f"dt {dt:g} s gives {duration / dt:.3g} samples over {duration:.4g} s "
+                         f"(about {duration / dt * SAMPLE_BYTES / 1e9:.2g} GB of arrays), more "
+                         f"than the {MAX_SAMPLES} a trajectory may hold; use a dt of at least "
+                         f"{duration / MAX_SAMPLES:.2g} s")
     path, steps = plan.path, plan.steps
     t = sample_times(contacts, float(dt))
     m = len(t)

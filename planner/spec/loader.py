@@ -11,6 +11,7 @@ The dataclasses live in :mod:`planner.spec.model`, the safe YAML reader in
 from __future__ import annotations
 
 import os
+import unicodedata
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -60,13 +61,15 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
     """
     if isinstance(spec, Mapping) and source is not None:
         label = source = os.fspath(source)
-        raw, default_name = spec, Path(source).stem
+        raw, default_name = spec, os.fsencode(Path(source).stem).decode("utf-8", "replace")
     elif isinstance(spec, Mapping):
         raw, label, source, default_name = spec, "<mapping>", None, "problem"
     elif isinstance(spec, (str, os.PathLike)):
         path = Path(spec)
         label = source = os.fspath(spec)
-        raw, default_name = read_yaml(path, label), path.stem
+        # (a file name of bytes that are not UTF-8: those bytes shown as U+FFFD in the name)
+        raw = read_yaml(path, label)
+        default_name = os.fsencode(path.stem).decode("utf-8", "replace")
     else:
         raise SpecError(f"expected a path or a mapping, got {type(spec).__name__}; pass the "
                         "spec file's path")
@@ -81,8 +84,10 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
         raise c.error("name", f"must be a non-empty one-line string, got {show(name)}")
     bad = refused_in_name(name)
     if bad is not None:
-        raise c.error("name", f"holds the control character {printable(bad)}; a name is one "
-                      "line of printable text: remove it")
+        what = ("an unpaired surrogate" if unicodedata.category(bad) == "Cs" else
+                "the control character")
+        raise c.error("name", f"holds {what} {printable(bad)}; a name is one line of printable "
+                      "text: remove it")
     terrain = parse_terrain(c, top["terrain"])
     robot = parse_robot(c, top["robot"])
     com_path = parse_com_path(c, top["com_path"])

@@ -71,6 +71,7 @@ class SweepReport:
     startup: float = 0.0                 # [s] starting (or connecting to) the cluster
     run_seconds: float = 0.0             # [s] the runs' own times, summed (this invocation)
     repaired: int = 0                    # bytes of a torn last row cut off at the start
+    torn_header: bool = False            # they were a torn header (no row was whole)
     other_rows: int = 0                  # rows in results.csv of runs no longer in the sweep
     interrupted: bool = False
     written: list[Path] = field(default_factory=list)
@@ -300,7 +301,8 @@ def _run_locked(sweep: Sweep, out: Path, workers, scheduler, client, retry_error
     if todo.redo:
         store.drop(set(todo.redo))
     skipped = len(sweep) - todo.count
-    report = SweepReport(sweep, out, store.rows, skipped, 0, 0, repaired=store.repaired)
+    report = SweepReport(sweep, out, store.rows, skipped, 0, 0, repaired=store.repaired,
+                         torn_header=store.torn_header)
     bar = progress(len(sweep), skipped) if progress is not None else None
     try:
         if todo.count:

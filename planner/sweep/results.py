@@ -99,6 +99,7 @@ class ResultStore:
     columns: tuple[str, ...]                      # the varied keys
     rows: list[Row] = field(default_factory=list)
     repaired: int = 0                             # torn bytes cut off at open
+    torn_header: bool = False                     # ... and they were the header's
 
     @property
     def header(self) -> tuple[str, ...]:
@@ -130,7 +131,7 @@ class ResultStore:
         end = data.rfind(b"\n") + 1
         if end == 0:                               # not even the header whole: a new file
             write_atomic(path, self._line(self.header))
-            self.rows, self.repaired = [], len(data)
+            self.rows, self.repaired, self.torn_header = [], len(data), True
             return {}
         if end < len(data):                       # a torn last row: cut it off
             self.repaired = len(data) - end

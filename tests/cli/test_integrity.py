@@ -311,3 +311,19 @@ def test_stale_landscape_page_is_removed(tmp_path, capsys, small_spec, small_yam
     names = sorted(p.name for p in out.iterdir())
     assert names == sorted(["plan.json"] + [o["path"] for o in _outputs(out)])
     assert main(["verify", str(out / "plan.json")]) == 0
+
+
+def test_a_file_name_not_utf8_gives_a_printable_default_name(tmp_path, small_yaml):
+    from planner.spec.loader import load_problem
+    name = os.fsdecode(b"plan\xff")
+    path = tmp_path / f"{name}.yaml"
+    path.write_text(small_yaml)
+    problem = load_problem(path)
+    assert problem.name == "plan\ufffd" and problem.name.isprintable()
+
+
+def test_export_sample_budget_names_dt_and_the_smallest_it_takes(plan_file, tmp_path, capsys):
+    assert main(["export", str(plan_file), "--dt", "4e-7", "--out", str(tmp_path / "t.csv")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("--dt: ") and "GB of arrays" in err and "use a dt of at least" in err
+    assert not (tmp_path / "t.csv").exists()

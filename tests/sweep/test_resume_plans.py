@@ -107,3 +107,15 @@ def test_resume_redoes_the_run_whose_plan_was_deleted(sweep_dir):
     assert len(final) == len(sweep) and len(again.rows) == len(sweep)
     for row in final.values():
         assert plan_file_problem(out, row) is None and row["plan_sha256"]
+
+
+def test_a_torn_header_is_called_a_torn_header(sweep_dir):
+    sweep = load_sweep(sweep_dir / "sweep.yaml")
+    out = sweep_dir / "out"
+    out.mkdir()
+    (out / "results.csv").write_text(",".join(sweep.columns)[:7])      # no line end
+    store = ResultStore(out, sweep.columns)
+    assert store.open() == {} and store.torn_header and store.repaired == 7
+    store = ResultStore(out, sweep.columns)
+    store.open()
+    assert not store.torn_header and store.repaired == 0
