@@ -126,11 +126,48 @@ def refused_in_name(text: str) -> str | None:
     return next((ch for ch in text if unicodedata.category(ch) in _REFUSED_IN_NAME), None)
 
 
-def parse_text(text: str) -> Any:
+def parse_text(text: str, fast: bool = False) -> Any:
     """YAML ``text`` read with the spec loader's rules (safe, duplicate keys, depth, alias
     expansion, YAML 1.1 octal and base-60, merge keys, surrogates); its errors are
-    ``yaml.YAMLError``, described in one line by :func:`yaml_error_message`."""
+    ``yaml.YAMLError``, described in one line by :func:`yaml_error_message`.
+
+    ``fast``: a text over :data:`FAST_BYTES` is parsed by libyaml (the C parser, where PyYAML
+    has it) with the same constructor and checks, several times faster; should it fail, the
+    Python parser reads the text again and says what is wrong, as it always has."""
+    if fast and _CLoader is not None and len(text) > FAST_BYTES:
+        try:
+            return _parse_fast(text)
+        except (yaml.YAMLError, UnicodeError, ValueError):
+            pass                             # the Python parser's own message follows
     return yaml.load(text, Loader=_Loader)   # a SafeLoader: no arbitrary objects
+
+
+#: Texts longer than this [characters] are parsed by libyaml (:func:`parse_text`).
+FAST_BYTES = 64 * 1024
+
+
+def _parse_fast(text: str) -> Any:
+    """:func:`parse_text` through libyaml: the nesting checked on its events first (its
+    composer recurses in C, unguarded), then composed, checked and constructed as always."""
+    events = CParser(text)
+    try:
+        depth = 0
+        while events.check_event():
+            event = events.get_event()
+            if isinstance(event, (yaml.SequenceStartEvent, yaml.MappingStartEvent)):
+                depth += 1
+                if depth > MAX_YAML_DEPTH:
+                    raise _LimitError(None, None, f"nested deeper than {MAX_YAML_DEPTH} levels",
+                                      event.start_mark)
+            elif isinstance(event, (yaml.SequenceEndEvent, yaml.MappingEndEvent)):
+                depth -= 1
+    finally:
+        events.dispose()
+    loader = _CLoader(text)
+    try:
+        return loader.get_single_data()
+    finally:
+        loader.dispose()
 
 
 def yaml_error_message(exc: yaml.MarkedYAMLError, where: str, what_is_it: str,
@@ -160,6 +197,23 @@ def printable(text: object) -> str:
                    for ch in text)
 
 
+def _check_aliases(node):
+    """``node``, or a :class:`_LimitError` when its aliases add more than
+    :data:`MAX_YAML_NODES` values (or one contains itself)."""
+    if node is None:
+        return node
+    # Only what aliases add is limited: the values written out are bounded by the file
+    # size (MAX_FILE_BYTES), and a terrain of 100,000 points is 300,000 nodes.
+    written = _distinct_nodes(node)
+    if _expanded_size(node, written + MAX_YAML_NODES) > written + MAX_YAML_NODES:
+        if _is_recursive(node):
+            raise _LimitError(None, None, "holds a recursive alias (a collection that "
+                              "contains itself)", node.start_mark)
+        raise _LimitError(None, None, f"has aliases that add more than {MAX_YAML_NODES} "
+                          "values when expanded (aliases of aliases)", node.start_mark)
+    return node
+
+
 class _Loader(yaml.SafeLoader):
     """Safe YAML loader that also reads ``1e-3`` as a float, refuses duplicate keys and
     refuses documents nested deeper than :data:`MAX_YAML_DEPTH` or expanding (through
@@ -178,19 +232,7 @@ class _Loader(yaml.SafeLoader):
             self._depth -= 1
 
     def get_single_node(self):
-        node = super().get_single_node()
-        if node is None:
-            return node
-        # Only what aliases add is limited: the values written out are bounded by the file
-        # size (MAX_FILE_BYTES), and a terrain of 100,000 points is 300,000 nodes.
-        written = _distinct_nodes(node)
-        if _expanded_size(node, written + MAX_YAML_NODES) > written + MAX_YAML_NODES:
-            if _is_recursive(node):
-                raise _LimitError(None, None, "holds a recursive alias (a collection that "
-                                  "contains itself)", node.start_mark)
-            raise _LimitError(None, None, f"has aliases that add more than {MAX_YAML_NODES} "
-                              "values when expanded (aliases of aliases)", node.start_mark)
-        return node
+        return _check_aliases(super().get_single_node())
 
     def construct_scalar(self, node):
         value = super().construct_scalar(node)
@@ -259,6 +301,22 @@ _Loader.add_implicit_resolver(
 _Loader.add_constructor("tag:yaml.org,2002:int", _Loader.construct_yaml_int)
 _Loader.add_constructor("tag:yaml.org,2002:float", _Loader.construct_yaml_float)
 
+if getattr(yaml, "__with_libyaml__", False):
+    from yaml.cyaml import CParser
+
+    class _CLoader(CParser, _Loader):
+        """:class:`_Loader` with libyaml's parser and composer (:func:`_parse_fast`)."""
+
+        def __init__(self, stream):
+            CParser.__init__(self, stream)
+            yaml.constructor.SafeConstructor.__init__(self)
+            yaml.resolver.Resolver.__init__(self)
+
+        def get_single_node(self):
+            return _check_aliases(CParser.get_single_node(self))
+else:                                        # pragma: no cover - PyYAML without libyaml
+    _CLoader = None
+
 
 def one_line(text: str) -> str:
     return " ".join(str(text).split())
@@ -299,7 +357,7 @@ def read_yaml(path: Path, label: str) -> Any:
     except UnicodeDecodeError as exc:
         fail("not a YAML text file (binary, or not UTF-8); give a UTF-8 YAML spec", exc)
     try:
-        return parse_text(text)
+        return parse_text(text, fast=True)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark or exc.context_mark
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
