@@ -10,6 +10,7 @@ import re
 from pathlib import Path
 
 from ..errors import SpecError
+from ..sweep.estimate import estimate_sweep
 from ..sweep.execute import default_workers, pending_runs, run_sweep
 from ..sweep.progress import stderr_progress
 from ..sweep.results import ResultStore
@@ -61,6 +62,10 @@ def run(args) -> int:
     where = (f"the Dask scheduler at {args.scheduler}" if args.scheduler else
              f"a local Dask cluster of {args.workers or default_workers()} worker process(es)")
     say(f"sweep {sweep.name} ({sweep.source}): {len(sweep)} runs on {where}", args.quiet)
+    if not args.quiet:              # (the runs already done in the folder are skipped)
+        guess = estimate_sweep(sweep)
+        if guess is not None:
+            say(guess.line(None if args.scheduler else args.workers or default_workers()))
     report = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler,
                        retry_errors=args.retry_errors,
                        progress=lambda total, skipped: stderr_progress(total, skipped,
