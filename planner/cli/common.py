@@ -1,5 +1,11 @@
-"""What the sub-commands share: exit statuses, the spec argument, the output folder, and
-planning with progress lines that keeps the partial plan of an infeasible problem."""
+"""What the sub-commands share when they run: exit statuses, the spec, the output folder, and
+planning with progress lines that keeps the partial plan of an infeasible problem (their
+arguments: :mod:`planner.cli.commands`).
+
+Importing it is light (the standard library and :mod:`planner.errors`): ``planner --help``
+imports it (for the exit statuses). The spec readers (PyYAML) and the planners (numpy,
+scipy, CasADi) are imported by the functions that use them, on first use.
+"""
 
 from __future__ import annotations
 
@@ -10,41 +16,29 @@ import sys
 import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import InfeasibleError, SpecError
-from ..planners import solve
-from ..results.io import NotRegularFile, refuse_irregular
-from ..spec.loader import load_problem
-from ..spec.model import Problem
-from ..spec.overrides import OVERRIDE_HELP, apply_overrides
-from ..spec.shipped import resolve_spec
-from ..spec.yaml_io import printable, read_yaml
-from .entry import raise_if_signalled
+from ..results.io import NotRegularFile, refuse_irregular     # (the standard library only)
+from .signals import raise_if_signalled
+
+if TYPE_CHECKING:
+    from ..spec.model import Problem
 
 EXIT_OK, EXIT_INTERNAL, EXIT_SPEC, EXIT_INFEASIBLE, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
 
 
-# -- arguments ------------------------------------------------------------------------------------
-def add_spec_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("spec", help="problem spec: a YAML file, or the name of a shipped "
-                                     "problem (see planner problems)")
+def printable(text) -> str:
+    """``str(text)`` with non-printable characters escaped
+    (:func:`planner.spec.yaml_io.printable`)."""
+    from ..spec.yaml_io import printable as escaped     # PyYAML: loaded with the first line
+    return escaped(text)
 
 
-def add_out_argument(parser: argparse.ArgumentParser, default: str | None = None) -> None:
-    shown = default or "out/<problem name>"
-    parser.add_argument("--out", default=default, help=f"output folder (default {shown})")
-
-
-def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--quiet", action="store_true", help="no progress lines")
-
-
-def add_set_argument(parser: argparse.ArgumentParser) -> None:
-    """``--set KEY=VALUE`` (repeatable, into ``args.overrides``): spec overrides applied to the
-    spec's mapping before validation (:mod:`planner.spec.overrides`)."""
-    parser.add_argument("--set", action="append", default=[], dest="overrides",
-                        metavar="KEY=VALUE",
-                        help=f"override a spec value (repeatable; later ones win): {OVERRIDE_HELP}")
+def solve(problem: Problem, progress=None, **options):
+    """:func:`planner.solve` (the planners load with the first plan)."""
+    from ..planners import solve as plan     # numpy, scipy, CasADi: loaded to plan
+    return plan(problem, progress=progress, **options)
 
 
 # -- the spec and the output folder ---------------------------------------------------------------
@@ -57,6 +51,10 @@ def load_spec(spec: str, overrides: Sequence[str] = ()) -> tuple[Problem, Path]:
     problem keeps the file's stem as its default name. A validation error about an overridden
     key says which ``--set`` gave it.
     """
+    from ..spec.loader import load_problem        # the spec readers (PyYAML, numpy):
+    from ..spec.overrides import apply_overrides  # loaded with the first spec
+    from ..spec.shipped import resolve_spec       # (idem)
+    from ..spec.yaml_io import read_yaml          # (idem)
     path = resolve_spec(spec)
     if not overrides:
         return load_problem(path), path
@@ -145,7 +143,7 @@ def say(message: str, quiet: bool = False) -> None:
 def progress_printer(quiet: bool):
     """The ``progress(i, step)`` callback of :func:`planner.solve`: one line per step (none
     when ``quiet``); it also raises again a Ctrl-C or SIGTERM that a solver swallowed
-    (:func:`planner.cli.entry.raise_if_signalled`), so that planning stops at the next step."""
+    (:func:`planner.cli.signals.raise_if_signalled`), so that planning stops at the next step."""
     started = time.perf_counter()
 
     def show(i, step):

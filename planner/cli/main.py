@@ -12,14 +12,17 @@
     planner sweep SWEEP.yaml [--workers N]   many plans in parallel on Dask; results table
     planner --version                        the package's version
 
-SPEC is a YAML file, or the name of a shipped problem (a file that exists wins). One module
-per sub-command (``planner.cli.solve`` ...) registers its parser and runs it.
+SPEC is a YAML file, or the name of a shipped problem (a file that exists wins). The
+sub-commands are the table :data:`planner.cli.commands.COMMANDS` (name, module, help line,
+arguments); one module per sub-command (``planner.cli.solve`` ...) runs it and is imported only
+when its command runs, so that ``planner --help``, a command's ``--help`` and ``planner
+problems`` start without CasADi, matplotlib, scipy.integrate or the planners.
 
 Exit status: 0 solved, 2 bad input (one line naming file, field and fix; also an output path
 that cannot be written), 3 infeasible (which step and why; the partial plan is still written),
 1 internal error, 130 interrupted (Ctrl-C), 143 terminated (SIGTERM), 141 stdout closed
-(``planner ... | head``: no message). The console script enters through
-:mod:`planner.cli.entry`, which handles the signals from before the heavy imports.
+(``planner ... | head``: no message). Signals are handled from before the command's module
+is imported (:mod:`planner.cli.signals`).
 """
 
 from __future__ import annotations
@@ -32,10 +35,16 @@ import warnings
 
 from .. import __version__
 from ..errors import InfeasibleError, SpecError
-from ..spec.yaml_io import printable
-from . import animate, bench, compare, export, figures, problems, solve, sweep, verify
-from .common import EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_INTERRUPTED, EXIT_OK, EXIT_SPEC
-from .entry import (
+from .commands import COMMANDS
+from .common import (
+    EXIT_INFEASIBLE,
+    EXIT_INTERNAL,
+    EXIT_INTERRUPTED,
+    EXIT_OK,
+    EXIT_SPEC,
+    printable,
+)
+from .signals import (
     EXIT_TERMINATED,
     Terminated,
     raise_if_signalled,
@@ -47,22 +56,26 @@ from .entry import (
 __all__ = ["main", "build_parser", "SUBCOMMANDS", "EXIT_OK", "EXIT_INTERNAL", "EXIT_SPEC",
            "EXIT_INFEASIBLE", "EXIT_INTERRUPTED"]
 
-#: The sub-command modules, in the order ``planner --help`` lists them.
-SUBCOMMANDS = (solve, compare, problems, figures, animate, bench, verify, export, sweep)
+#: The sub-commands' names, in the order ``planner --help`` lists them (:data:`COMMANDS`).
+SUBCOMMANDS = tuple(c.name for c in COMMANDS)
 
 DESCRIPTION = "Phase-space planning of CoM paths and footholds over rough planar terrain."
 
 
 def build_parser() -> argparse.ArgumentParser:
-    """The parser of every sub-command; each sets ``func``, its runner (args -> exit status)."""
+    """The parser of every sub-command of :data:`COMMANDS`; each sets ``func``, its runner
+    (args -> exit status), which imports the command's module when it runs."""
     parser = argparse.ArgumentParser(prog="planner", description=DESCRIPTION,
                                      epilog="SPEC: a YAML file or a shipped problem's name "
                                             "(planner problems)")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
     parser.add_argument("--version", action="version", version=f"planner {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
-    for module in SUBCOMMANDS:
-        module.register(sub)
+    for c in COMMANDS:
+        p = sub.add_parser(c.name, help=c.help, description=c.description or c.help,
+                           epilog=c.epilog)
+        c.add_arguments(p)
+        p.set_defaults(func=c.run)
     return parser
 
 
@@ -77,9 +90,9 @@ def _parse(argv: list[str] | None) -> argparse.Namespace:
 def main(argv: list[str] | None = None) -> int:
     """Run the command line on ``argv`` (``sys.argv[1:]`` by default); returns the exit status.
 
-    While it runs, SIGINT and SIGTERM raise exceptions (:func:`planner.cli.entry.signals_raise`)
+    While it runs, SIGINT and SIGTERM raise exceptions (:func:`planner.cli.signals.signals_raise`)
     that end it with one line and exit status 130 or 143; every line it prints about a failure
-    is escaped by :func:`~planner.spec.yaml_io.printable`.
+    is escaped by :func:`~planner.cli.common.printable`.
     """
     # Figures are files here: a non-interactive backend unless the user chose one.
     os.environ.setdefault("MPLBACKEND", "Agg")
