@@ -194,8 +194,9 @@ def verify_arguments(p: argparse.ArgumentParser) -> None:
 
 def export_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("plan", metavar="PLAN.json", help="a plan written by planner solve")
-    p.add_argument("--format", default="csv", metavar="FMT",
-                   help=f"{' | '.join(TRAJECTORY_FORMATS)} (default csv)")
+    p.add_argument("--format", default=None, metavar="FMT",
+                   help=f"{' | '.join(TRAJECTORY_FORMATS)} (default: the extension of --out, "
+                        "else csv)")
     p.add_argument("--dt", default=str(DEFAULT_DT), metavar="S",
                    help=f"sampling step in seconds (default {DEFAULT_DT})")
     p.add_argument("--out", default=None, metavar="FILE",

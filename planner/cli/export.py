@@ -4,8 +4,10 @@ as controller-ready arrays in time (:meth:`planner.Plan.trajectory`).
 The CoM state and accelerations, the stance foot, the ground reaction force per unit mass and
 the swing foot, every ``--dt`` seconds (default 0.005) and at every apex and transition, with
 the contact schedule (npz, json). ``--out`` defaults to ``trajectory.<format>`` beside the plan.
-Exit status: 0 written, 2 bad input (an option, or a file that is no readable plan: one line
-naming it and the fix).
+The format follows the extension of ``--out`` when ``--format`` is not given; both given and
+disagreeing is bad input. Exit status: 0 written, 2 bad input (an option, or a file that is no
+readable plan: one line naming it and the fix), 3 a partial plan (status infeasible: written as
+far as it goes, and "partial plan, certified up to step k, infeasible at ...").
 """
 
 from __future__ import annotations
@@ -16,9 +18,11 @@ from pathlib import Path
 
 from .. import __version__
 from ..errors import SpecError
+from ..results.io import NotRegularFile, refuse_irregular
 from ..results.plan import Plan
 from ..results.trajectory import DEFAULT_DT, FORMATS, write_trajectory
-from .common import EXIT_OK, EXIT_SPEC, say
+from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, printable
+from .outputs import export_format, partial_line
 from .verify import read
 
 
@@ -44,7 +48,12 @@ def check_dt(text: str) -> float:
 def export_plan(plan: Plan, target: Path, fmt: str, dt: float = DEFAULT_DT,
                 version: str | None = None) -> Path:
     """Write ``plan``'s trajectory to ``target`` as ``fmt``; a ``dt`` too small for the plan is
-    bad input (``--dt``)."""
+    bad input (``--dt``), and so is a ``target`` that is not a regular file (``--out``)."""
+    try:
+        refuse_irregular(target)
+    except NotRegularFile as exc:
+        raise SpecError(f"{str(target)!r} is {exc.kind}, not a regular file, and is never "
+                        "replaced; give a file name", field="--out") from exc
     try:
         traj = plan.trajectory(dt)
     except ValueError as exc:
@@ -53,13 +62,12 @@ def export_plan(plan: Plan, target: Path, fmt: str, dt: float = DEFAULT_DT,
         raise
     meta = {"problem": plan.name, "status": plan.status, "dt": dt,
             "planner_version": version or __version__}
-    if target.is_dir():
-        raise SpecError(f"{str(target)!r} is a folder; give a file name", field="--out")
     return write_trajectory(traj, target, fmt, meta)
 
 
 def run(args) -> int:
-    fmt = check_format(args.format)
+    fmt = export_format(None if args.format is None else check_format(args.format), args.out,
+                        FORMATS)
     dt = check_dt(args.dt)
     path = Path(args.plan)
     data, why = read(path)
@@ -82,7 +90,10 @@ def run(args) -> int:
         print(f"{path}: cannot follow the plan in time: {exc}; write it again with planner "
               "solve", file=sys.stderr)
         return EXIT_SPEC
-    if plan.status != "ok":
-        say(f"{path}: the plan is {plan.status}: exported as far as it goes", args.quiet)
-    print(f"wrote {written} ({fmt}, {plan.duration:.4g} s of motion, dt {dt:g} s)")
+    print(printable(f"wrote {written} ({fmt}, {plan.duration:.4g} s of motion, dt {dt:g} s)"))
+    if not plan.ok:     # exported as far as it goes, but it is no plan to the goal
+        held = plan.verify().verification.get("ok", False)
+        print(printable(f"{path}: {partial_line(plan, held)} (exported as far as it goes)"),
+              file=sys.stderr)
+        return EXIT_INFEASIBLE
     return EXIT_OK

@@ -10,6 +10,7 @@ import re
 from pathlib import Path
 
 from ..errors import SpecError
+from ..sweep.estimate import estimate_sweep
 from ..sweep.execute import default_workers, pending_runs, run_sweep
 from ..sweep.progress import stderr_progress
 from ..sweep.results import ResultStore
@@ -32,7 +33,7 @@ def run(args) -> int:
     if args.dry_run:
         store = ResultStore(out, sweep.columns)
         finished = store.open() if (out / "results.csv").exists() else {}
-        todo = pending_runs(sweep, finished, args.retry_errors)
+        todo = pending_runs(sweep, finished, args.retry_errors, out)
         print(f"sweep {sweep.name}: {len(sweep)} runs over {', '.join(sweep.columns)}; "
               f"{len(sweep) - todo.count} done in {out}, {todo.count} to run")
         return EXIT_OK
@@ -40,11 +41,18 @@ def run(args) -> int:
     where = (f"the Dask scheduler at {args.scheduler}" if args.scheduler else
              f"a local Dask cluster of {args.workers or default_workers()} worker process(es)")
     say(f"sweep {sweep.name} ({sweep.source}): {len(sweep)} runs on {where}", args.quiet)
+    if not args.quiet:              # (the runs already done in the folder are skipped)
+        guess = estimate_sweep(sweep)
+        if guess is not None:
+            say(guess.line(None if args.scheduler else args.workers or default_workers()))
     report = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler,
                        retry_errors=args.retry_errors,
                        progress=lambda total, skipped: stderr_progress(total, skipped,
                                                                        args.quiet))
-    if report.repaired:
+    if report.torn_header:
+        say(f"{out / 'results.csv'}: wrote again its torn header ({report.repaired} bytes) that "
+            "an interrupted sweep left; it held no row", args.quiet)
+    elif report.repaired:
         say(f"{out / 'results.csv'}: cut off a torn last row ({report.repaired} bytes) that an "
             "interrupted sweep left; its run was done again", args.quiet)
     if report.other_rows:

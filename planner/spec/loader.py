@@ -12,6 +12,7 @@ terrain's forms (points, CSV file, generators) in :mod:`planner.spec.terrain_inp
 from __future__ import annotations
 
 import os
+import unicodedata
 from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
@@ -63,13 +64,16 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
     """
     if isinstance(spec, Mapping) and source is not None:
         label = source = os.fspath(source)
-        raw, default_name, base = spec, Path(source).stem, Path(source).parent
+        raw, default_name, base = spec, os.fsencode(Path(source).stem).decode("utf-8", "replace"), \
+            Path(source).parent
     elif isinstance(spec, Mapping):
         raw, label, source, default_name, base = spec, "<mapping>", None, "problem", None
     elif isinstance(spec, (str, os.PathLike)):
         path = Path(spec)
         label = source = os.fspath(spec)
-        raw, default_name, base = read_yaml(path, label), path.stem, path.parent
+        # (a file name of bytes that are not UTF-8: those bytes shown as U+FFFD in the name)
+        raw = read_yaml(path, label)
+        default_name, base = os.fsencode(path.stem).decode("utf-8", "replace"), path.parent
     else:
         raise SpecError(f"expected a path or a mapping, got {type(spec).__name__}; pass the "
                         "spec file's path")
@@ -84,8 +88,10 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
         raise c.error("name", f"must be a non-empty one-line string, got {show(name)}")
     bad = refused_in_name(name)
     if bad is not None:
-        raise c.error("name", f"holds the control character {printable(bad)}; a name is one "
-                      "line of printable text: remove it")
+        what = ("an unpaired surrogate" if unicodedata.category(bad) == "Cs" else
+                "the control character")
+        raise c.error("name", f"holds {what} {printable(bad)}; a name is one line of printable "
+                      "text: remove it")
     terrain = parse_terrain(c, top["terrain"], base)
     robot = parse_robot(c, top["robot"])
     com_path = parse_com_path(c, top["com_path"])

@@ -69,7 +69,10 @@ REFUSED = {
 
 
 @pytest.mark.parametrize("name", list(REFUSED))
-def test_refused_quickly_naming_the_field(name):
+def test_refused_up_front_naming_the_field(name):
+    """Refused while loading (before any grid is allocated: the peak stays far below what the
+    refused run would need), in one line naming the field and the fix. (How fast is for
+    ``planner bench``, not for a test.)"""
     raw, field = REFUSED[name]
     tracemalloc.start()
     try:
