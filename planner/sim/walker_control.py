@@ -1,0 +1,378 @@
+"""The walker's controller: a whole-body QP at every control tick (docs/walker.md).
+
+At each tick the controller copies the engine's state (qpos, qvel) into its own model of the
+walker, built with the *planned* mass (a mass error stays a real mismatch), and reads from it
+the mass matrix (``mj_fullM``), the bias forces (``qfrc_bias``), the contact and swing-foot
+Jacobians (``mj_jac``, ``mj_jacDot``) and the CoM (``subtree_com``, ``mj_jacSubtreeCom``). The
+contacts themselves are the engine's: a swing foot switches to support when the engine reports
+it touching the ground near its planned touchdown (never on the clock alone), and a support
+foot lifts off on the plan's clock only once the other foot carries.
+
+The QP (:mod:`planner.sim.wbc`) is over the joint accelerations and the support feet's contact
+forces. Constraints: the three unactuated rows of ``M qdd + h = S^T tau + J_c^T f`` (the torques
+are eliminated: ``tau = S (M qdd + h - J_c^T f)``), the support contacts rolling without
+sliding (``J_c qdd + Jdot_c qd = -k v_c``), linearised friction cones and ``|tau| <= tau_max``.
+Tasks: the total contact force ``m (a_ref + K_p e + K_d e' - g)`` (the CoM acceleration of the
+plan plus PD feedback), the trunk pitch held at 0 (strong in double support), the swing foot's
+centre on the plan's swing path (acceleration plus PD), in double support each foot's share of
+the force as planned, and a weak joint-velocity damping and posture term.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..model.dynamics import G
+from .walker_model import ACTUATED, build_walker, dims_for, pose
+from .walker_reference import WalkerReference
+from .wbc import DEFAULT_SOLVER, Task, build_qp, solve_qp
+
+#: Contact normal force [N] above which a foot counts as touching down.
+TOUCH_FORCE = 5.0
+#: A swing foot may touch down this long [s] before its planned touchdown at the earliest.
+EARLY_TOUCH = 0.06
+#: Speed [m/s] at which a late foot keeps descending past its planned touchdown.
+LATE_DESCENT = 0.3
+
+
+@dataclass(frozen=True)
+class Gains:
+    """Feedback gains [1/s^2, 1/s] and task weights [-] of the walker's QP (docs/walker.md)."""
+
+    com_kp: float = 100.0
+    com_kd: float = 20.0
+    pitch_kp: float = 200.0
+    pitch_kd: float = 30.0
+    swing_kp: float = 900.0
+    swing_kd: float = 60.0
+    contact_kv: float = 20.0          # contact velocity damping [1/s]
+    w_com: float = 1.0
+    w_pitch_single: float = 0.3
+    w_pitch_double: float = 3.0
+    w_swing: float = 1.0
+    w_share: float = 0.3
+    w_posture: float = 0.02
+    posture_kd: float = 10.0
+    knee_rest: float = 0.6            # [rad] the swing knee's posture target
+    friction_safety: float = 0.8      # the QP's friction cone is this share of robot.friction
+    torque_safety: float = 0.95       # and its torque limits this share of the motors'
+    control_period: float = 0.001     # [s] one QP per period; the torques are held between
+
+
+@dataclass
+class TickStats:
+    """Per-tick numbers the tests and the benchmark read."""
+
+    qp_seconds: list = field(default_factory=list)
+    residuals: list = field(default_factory=list)
+    failures: int = 0
+    touchdowns: list = field(default_factory=list)    # (leg, time [s], planned touchdown [s])
+
+
+def _normal(terrain, x: float) -> np.ndarray:
+    s = float(terrain.slope(x))
+    return np.array([-s, 1.0]) / math.hypot(1.0, s)
+
+
+class WalkerController:
+    """Whole-body QP controller of the walker (module docstring); meets the run loop's
+    Controller protocol (``reset``, ``control``, ``commands``, ``set_plan``).
+
+    Parameters
+    ----------
+    plan
+        The :class:`~planner.results.plan.Plan` to follow.
+    model
+        The engine's model (only its names are read; the dynamics come from the controller's
+        own model of the planned robot).
+    reference
+        Unused beyond the protocol: the controller reads the plan through its own
+        :class:`~planner.sim.walker_reference.WalkerReference`.
+    double_support
+        [s] double support inserted at each transition of a plan without one (0: none).
+    solver
+        qpsolvers backend name.
+    """
+
+    name = "walker"
+
+    def __init__(self, plan, model=None, reference=None, *, double_support: float = 0.0,
+                 solver: str = DEFAULT_SOLVER, gains: Gains = Gains()):
+        import mujoco
+
+        self.plan, self.gains, self.solver = plan, gains, solver
+        self.dims = dims_for(plan, 0.0)
+        self.own = build_walker(self.dims)
+        self.own_data = mujoco.MjData(self.own)
+        self.terrain = plan.problem.terrain
+        friction = plan.problem.robot.friction
+        self.mu = gains.friction_safety * (float(friction) if friction is not None else 1.0)
+        self.tau_max = gains.torque_safety * self.dims.torque_limits
+        self.double_support = double_support
+        self.ref = WalkerReference(plan, double_support)
+        self.stats = TickStats()
+        self._shank = [self.own.body(f"shank{i}").id for i in (0, 1)]
+        self._site = [self.own.site(f"foot{i}").id for i in (0, 1)]
+        self._dof = [self.own.joint(n).dofadr[0] for n in ACTUATED]
+        self._last = {}
+        self._ctrl = np.zeros(len(ACTUATED))
+        self._t_last = -math.inf
+        self._foot_geoms = None
+
+    # -- the protocol -----------------------------------------------------------------------
+    def reset(self, model, data) -> None:
+        """Stand on F0 with the CoM at the plan's start state, leg 1 in the air (the
+        reference's start), zero trunk pitch; prepare the contact bookkeeping."""
+        import mujoco
+
+        target = self.ref.at(0.0)
+        r = self.dims.foot_radius
+        f0 = self.ref.footholds[0]
+        centre0 = f0 + r * _normal(self.terrain, float(f0[0]))
+        centre1 = target.swing[0] + np.array([0.0, r])
+        data.qpos[:] = pose(target.com, [centre0, centre1], self.dims)
+        data.qvel[:] = self._velocities(data.qpos, target.com_vel, centre0)
+        mujoco.mj_forward(model, data)
+        self.support = [True, False]
+        self.foothold = [0, 1]
+        self._t_last = -math.inf
+        self._foot_geoms = [model.geom(f"foot{i}").id for i in (0, 1)]
+        self.stats = TickStats()
+
+    def _velocities(self, qpos, com_vel, contact_centre) -> np.ndarray:
+        """qvel with the CoM at ``com_vel``, no pitch rate, foot 0 rolling on the ground at
+        rest and foot 1 still in the air."""
+        import mujoco
+
+        m, d = self.own, self.own_data
+        d.qpos[:] = qpos
+        d.qvel[:] = 0.0
+        mujoco.mj_forward(m, d)
+        rows = [self._com_jac(), np.eye(m.nv)[2:3],
+                self._point_jac(0, contact_centre - np.array([0.0, self.dims.foot_radius])),
+                self._point_jac(1, d.site_xpos[self._site[1]][[0, 2]])]
+        A = np.vstack(rows)
+        b = np.concatenate([com_vel, [0.0], np.zeros(4)])
+        return np.linalg.solve(A, b)
+
+    def commands(self) -> dict[str, float]:
+        """The last commanded joint torques [N m] (``tau_hip0`` ...)."""
+        return {f"tau_{n}": float(v) for n, v in zip(ACTUATED, self._ctrl)}
+
+    def set_plan(self, plan, from_foothold: int) -> None:
+        """Follow ``plan`` (same path and time base, new footholds from ``from_foothold`` on)."""
+        self.plan = plan
+        self.ref = WalkerReference(plan, self.double_support)
+
+    # -- the engine's contacts --------------------------------------------------------------
+    def _touching(self, model, data) -> list[tuple[bool, np.ndarray | None]]:
+        """Per foot: whether it pushes on the ground more than :data:`TOUCH_FORCE`, and the
+        mean contact point (x, z) [m]."""
+        import mujoco
+
+        force = np.zeros(6)
+        out = [[0.0, [], []], [0.0, [], []]]
+        for i in range(data.ncon):
+            c = data.contact[i]
+            for leg, g in enumerate(self._foot_geoms):
+                if g in (c.geom1, c.geom2):
+                    mujoco.mj_contactForce(model, data, i, force)
+                    out[leg][0] += force[0]
+                    out[leg][1].append(np.array([c.pos[0], c.pos[2]]))
+                    sign = 1.0 if g == c.geom2 else -1.0
+                    out[leg][2].append(sign * np.array([c.frame[0], c.frame[2]]))
+        res = []
+        for fn, pts, normals in out:
+            if pts:
+                n = np.mean(normals, axis=0)
+                res.append((fn > TOUCH_FORCE, np.mean(pts, axis=0), n / np.linalg.norm(n)))
+            else:
+                res.append((False, None, None))
+        return res
+
+    # -- Jacobians of the controller's model ------------------------------------------------
+    def _com_jac(self) -> np.ndarray:
+        import mujoco
+
+        jac = np.zeros((3, self.own.nv))
+        mujoco.mj_jacSubtreeCom(self.own, self.own_data, jac, 0)
+        return jac[[0, 2]]
+
+    def _point_jac(self, leg: int, point, dot: bool = False) -> np.ndarray:
+        import mujoco
+
+        jacp = np.zeros((3, self.own.nv))
+        p = np.array([point[0], 0.0, point[1]])
+        fn = mujoco.mj_jacDot if dot else mujoco.mj_jac
+        fn(self.own, self.own_data, jacp, None, p, self._shank[leg])
+        return jacp[[0, 2]]
+
+    # -- one tick ---------------------------------------------------------------------------
+    def control(self, model, data) -> None:
+        """Set ``data.ctrl`` for ``data.time``: one QP per :attr:`Gains.control_period`."""
+        if data.time < self._t_last + self.gains.control_period - 1e-9:
+            data.ctrl[:] = self._ctrl
+            return
+        self._t_last = data.time
+        import mujoco
+
+        m, d, gn = self.own, self.own_data, self.gains
+        d.qpos[:] = data.qpos
+        d.qvel[:] = data.qvel
+        mujoco.mj_forward(m, d)
+        mujoco.mj_subtreeVel(m, d)
+        t = float(data.time)
+        target = self.ref.at(t)
+        touch = self._touching(model, data)
+        self._update_support(t, target, touch)
+
+        nv, r = m.nv, self.dims.foot_radius
+        legs = [leg for leg in (0, 1) if self.support[leg]]
+        nf = 2 * len(legs)
+        n = nv + nf
+        M = np.zeros((nv, nv))
+        mujoco.mj_fullM(m, d, M)
+        h = d.qfrc_bias.copy()
+        qd = d.qvel.copy()
+        mass = self.dims.mass
+
+        # contacts: the lowest point of each support foot, rolling without sliding
+        Jc, Jc_dot_qd, normals = [], [], []
+        for leg in legs:
+            centre = d.site_xpos[self._site[leg]][[0, 2]]
+            _, pt, nrm = touch[leg]
+            if nrm is None:
+                nrm = _normal(self.terrain, float(centre[0]))
+            point = centre - r * nrm
+            Jc.append(self._point_jac(leg, point))
+            Jc_dot_qd.append(self._point_jac(leg, point, dot=True) @ qd)
+            normals.append(nrm)
+        Jc = np.vstack(Jc) if legs else np.zeros((0, nv))
+        Jdq = np.concatenate(Jc_dot_qd) if legs else np.zeros(0)
+
+        # equalities: unactuated dynamics rows and the contacts
+        A_dyn = np.hstack([M[:3], -Jc[:, :3].T]) if legs else np.hstack([M[:3], np.zeros((3, 0))])
+        b_dyn = -h[:3]
+        A_con = np.hstack([Jc, np.zeros((nf, nf))])
+        b_con = -Jdq - gn.contact_kv * (Jc @ qd)
+        A_eq, b_eq = np.vstack([A_dyn, A_con]), np.concatenate([b_dyn, b_con])
+
+        # inequalities: torque limits and friction cones
+        S = np.zeros((len(ACTUATED), nv))
+        S[np.arange(len(ACTUATED)), self._dof] = 1.0
+        T = S @ np.hstack([M, -Jc.T])                  # tau = T u + S h
+        G_rows, h_rows = [T, -T], [self.tau_max - S @ h, self.tau_max + S @ h]
+        for j, nrm in enumerate(normals):
+            tan = np.array([nrm[1], -nrm[0]])
+            for row, lim in ((tan - self.mu * nrm, 0.0), (-tan - self.mu * nrm, 0.0),
+                             (-nrm, 0.0)):
+                g = np.zeros(n)
+                g[nv + 2 * j:nv + 2 * j + 2] = row
+                G_rows.append(g[None, :])
+                h_rows.append(np.array([lim]))
+        G_in, h_in = np.vstack(G_rows), np.concatenate(h_rows)
+
+        tasks = []
+        # the CoM: total contact force = m (a_ref + PD - g)
+        com, com_vel = d.subtree_com[0][[0, 2]], d.subtree_linvel[0][[0, 2]]
+        acc = (target.com_acc + gn.com_kp * (target.com - com)
+               + gn.com_kd * (target.com_vel - com_vel))
+        if legs:
+            A = np.zeros((2, n))
+            for j in range(len(legs)):
+                A[:, nv + 2 * j:nv + 2 * j + 2] = np.eye(2) / mass
+            tasks.append(Task("com", A, acc + np.array([0.0, G]), gn.w_com))
+        # the trunk pitch
+        pitch, pitch_rate = d.qpos[2], qd[2]
+        A = np.zeros((1, n))
+        A[0, 2] = 1.0
+        w_pitch = gn.w_pitch_double if len(legs) == 2 else gn.w_pitch_single
+        tasks.append(Task("pitch", A, np.array([-gn.pitch_kp * pitch - gn.pitch_kd * pitch_rate]),
+                          w_pitch))
+        # the swing foot
+        for leg in (0, 1):
+            if self.support[leg]:
+                continue
+            p_ref, v_ref, a_ref = self._swing_target(leg, t, target)
+            centre = d.site_xpos[self._site[leg]][[0, 2]]
+            J = self._point_jac(leg, centre)
+            Jd = self._point_jac(leg, centre, dot=True)
+            vel = J @ qd
+            a = a_ref + gn.swing_kp * (p_ref - centre) + gn.swing_kd * (v_ref - vel)
+            A = np.hstack([J, np.zeros((2, nf))])
+            tasks.append(Task(f"swing{leg}", A, a - Jd @ qd, gn.w_swing))
+        # double support: each foot's planned share
+        if len(legs) == 2 and len(target.support) == 2:
+            for j, leg in enumerate(legs):
+                k = [i for i, s in enumerate(target.support) if s % 2 == leg]
+                if k:
+                    A = np.zeros((2, n))
+                    A[:, nv + 2 * j:nv + 2 * j + 2] = np.eye(2) / mass
+                    tasks.append(Task(f"share{leg}", A, target.forces[k[0]], gn.w_share))
+        # posture: damp the leg joints, keep a swing knee bent
+        A = np.zeros((len(ACTUATED), n))
+        A[:, :nv] = S
+        b = -gn.posture_kd * (S @ qd)
+        for i, leg in enumerate((0, 0, 1, 1)):
+            if i % 2 == 1 and not self.support[leg]:
+                b[i] += gn.pitch_kp * 0.25 * (gn.knee_rest - d.qpos[self._dof[i] + 0])
+        tasks.append(Task("posture", A, b, gn.w_posture))
+
+        t0 = time.perf_counter()
+        problem = build_qp(n, tasks, eq=(A_eq, b_eq), ineq=(G_in, h_in))
+        sol = solve_qp(problem, self.solver)
+        if not sol.ok:      # drop the torque limits (the motors clip), keep the contacts
+            k = 2 * len(ACTUATED)
+            problem = build_qp(n, tasks, eq=(A_eq, b_eq), ineq=(G_in[k:], h_in[k:]))
+            sol = solve_qp(problem, self.solver)
+            self.stats.failures += 1
+        self.stats.qp_seconds.append(time.perf_counter() - t0)
+        if sol.u is None:
+            data.ctrl[:] = self._ctrl
+            return
+        self.stats.residuals.append(sol.primal_residual)
+        tau = T @ sol.u + S @ h
+        self._ctrl = np.clip(tau, -self.dims.torque_limits, self.dims.torque_limits)
+        self._last = {"u": sol.u, "legs": tuple(legs), "normals": normals, "tau": tau,
+                      "G": G_in, "h": h_in, "residual": sol.primal_residual}
+        data.ctrl[:] = self._ctrl
+
+    # -- support bookkeeping ----------------------------------------------------------------
+    def _update_support(self, t: float, target, touch) -> None:
+        for leg in (0, 1):
+            other = 1 - leg
+            if self.support[leg]:
+                k = self.foothold[leg]
+                if (t >= self.ref.liftoffs[k] - 1e-9 and k + 1 < len(self.ref.footholds)
+                        and self.support[other] and touch[other][0]):
+                    self.support[leg] = False          # lift-off on the clock
+                    self.foothold[leg] = self.foothold[leg] + 2
+            else:
+                k = self.foothold[leg]
+                if k >= len(self.ref.footholds):
+                    continue
+                due = self.ref.touchdowns[k]
+                if touch[leg][0] and t >= due - EARLY_TOUCH:
+                    self.support[leg] = True
+                    self.stats.touchdowns.append((leg, t, float(due)))
+
+    def _swing_target(self, leg: int, t: float, target):
+        """Position, velocity, acceleration of a swing foot's centre [m, m/s, m/s^2]."""
+        r = self.dims.foot_radius
+        k = self.foothold[leg]
+        if target.swing_leg == leg and target.swing is not None and (
+                target.swing_foothold in (k, -1)):
+            p, v, a = target.swing
+            end = self.ref.footholds[k] if k < len(self.ref.footholds) else p
+            return p + r * _normal(self.terrain, float(end[0])), v, a
+        if k < len(self.ref.footholds):         # late: keep descending onto the foothold
+            f = self.ref.footholds[k]
+            late = max(0.0, t - float(self.ref.touchdowns[k]))
+            p = f + r * _normal(self.terrain, float(f[0])) - np.array([0.0, LATE_DESCENT * late])
+            return p, np.array([0.0, -LATE_DESCENT]), np.zeros(2)
+        centre = self.own_data.site_xpos[self._site[leg]][[0, 2]]
+        return centre, np.zeros(2), np.zeros(2)

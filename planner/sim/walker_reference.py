@@ -1,0 +1,245 @@
+"""What the walker's controller follows at each instant: the plan's CoM, its support feet, the
+per-leg share of the ground force and the swing foot, read once from the plan.
+
+:class:`WalkerReference` samples ``plan.trajectory(dt)`` once and answers :meth:`~WalkerReference.at`
+with a :class:`WalkerTarget`. A plan with double support (``steps[k].double_support``, the
+trajectory columns ``stance2, fx1, fz1, fx2, fz2``) is read as planned. A plan with the instant
+switch (``gait.double_support: 0``) can be given a double support by the reference itself,
+``double_support=T`` seconds centred on each transition: both feet are down over
+``[T_k - T/2, T_k + T/2]``, the plan's total force is shared as ``(1 - s) F`` on the back leg and
+``s F`` on the front one with ``s`` the smoothstep ``3u^2 - 2u^3`` of the time through the
+window, and each swing keeps the plan's path but is retimed to fit between the windows. The
+CoM reference is the plan's in both cases; only the support and the load share change.
+
+Before the first transition the plan does not say where the free foot (leg 1) is: the walker
+starts with it in the air, :data:`START_LIFT` above the middle of F0 and F1, and lowers it onto
+F1 with a minimum-jerk motion. After the last transition the foot that lifts off rises by the
+same height and stays there.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..model.dynamics import G
+
+#: Height [m] of the free foot above F0-F1's midpoint at the start, and of the last swing foot.
+START_LIFT = 0.05
+#: Sampling step of the plan's trajectory [s] (linear interpolation between samples).
+SAMPLE_DT = 0.001
+#: Share of a gentle swing's window over which its lift rises (and falls) [-].
+LIFT_SHARE = 0.3
+
+
+def _smoothstep(u):
+    u = np.clip(u, 0.0, 1.0)
+    return u * u * (3.0 - 2.0 * u)
+
+
+def _min_jerk(u):
+    """Minimum-jerk ramp, its rate and its second rate in u (clipped to [0, 1])."""
+    u = min(1.0, max(0.0, u))
+    return (10 * u**3 - 15 * u**4 + 6 * u**5, 30 * u**2 - 60 * u**3 + 30 * u**4,
+            60 * u - 180 * u**2 + 120 * u**3)
+
+
+@dataclass(frozen=True)
+class FootPath:
+    """A straight minimum-jerk motion of a free foot from ``start`` to ``end`` [m] over
+    ``[t0, t1]`` [s] (the start and the end of the plan, where the plan has no swing)."""
+
+    start: tuple[float, float]
+    end: tuple[float, float]
+    t0: float
+    t1: float
+
+    def state(self, t: float):
+        span = self.t1 - self.t0
+        s, ds, dds = _min_jerk((t - self.t0) / span)
+        a, b = np.asarray(self.start), np.asarray(self.end)
+        return a + (b - a) * s, (b - a) * ds / span, (b - a) * dds / span**2
+
+
+@dataclass(frozen=True)
+class SwingPath:
+    """A plan's :class:`~planner.results.swing.Swing` (its path and its time window)."""
+
+    swing: object
+
+    @property
+    def t0(self) -> float:
+        return float(self.swing.t0)
+
+    @property
+    def t1(self) -> float:
+        return float(self.swing.t1)
+
+    def state(self, t: float, h: float = 1e-4):
+        t = min(self.t1, max(self.t0, t))
+        x, z = self.swing.position(t)
+        vx, vz = self.swing.velocity(t)
+        lo, hi = max(self.t0, t - h), min(self.t1, t + h)
+        v_lo, v_hi = np.array(self.swing.velocity(lo)), np.array(self.swing.velocity(hi))
+        acc = (v_hi - v_lo) / (hi - lo)
+        return np.array([float(x), float(z)]), np.array([float(vx), float(vz)]), acc
+
+
+@dataclass(frozen=True)
+class GentleSwing:
+    """A plan's swing (its footholds, window and lift ``H`` above the chord) on a gentler time
+    law: ``x`` and the chord's height follow one minimum-jerk ramp over the whole window
+    (peak speed ``1.875 D / T`` instead of the plan's ``2 x`` that), and the lift rises to
+    ``H`` over the first :data:`LIFT_SHARE` of the window and falls back over the last."""
+
+    swing: object
+
+    @property
+    def t0(self) -> float:
+        return float(self.swing.t0)
+
+    @property
+    def t1(self) -> float:
+        return float(self.swing.t1)
+
+    def state(self, t: float):
+        span = self.t1 - self.t0
+        u = min(1.0, max(0.0, (t - self.t0) / span))
+        a, b = np.asarray(self.swing.start, float), np.asarray(self.swing.end, float)
+        s, ds, dds = _min_jerk(u)
+        p, v, acc = a + (b - a) * s, (b - a) * ds / span, (b - a) * dds / span**2
+        c = LIFT_SHARE
+        if u < c:
+            l, dl, ddl = _min_jerk(u / c)
+            dl, ddl = dl / c, ddl / c**2
+        elif u > 1.0 - c:
+            l, dl, ddl = _min_jerk((1.0 - u) / c)
+            dl, ddl = -dl / c, ddl / c**2
+        else:
+            l, dl, ddl = 1.0, 0.0, 0.0
+        lift = float(self.swing.lift)
+        p[1] += lift * l
+        v[1] += lift * dl / span
+        acc[1] += lift * ddl / span**2
+        return p, v, acc
+
+
+@dataclass(frozen=True)
+class WalkerTarget:
+    """The reference at one instant.
+
+    ``com, com_vel, com_acc`` (x, z) [m, m/s, m/s^2]; ``support`` the footholds in stance
+    (one, or two in double support: back foot first) and ``forces`` the force per unit mass
+    [m/s^2] each carries (rows (fx, fz)); ``swing_leg`` the leg in the air (-1: none),
+    ``swing_foothold`` the foothold it lands on next (-1: none), ``swing`` its position,
+    velocity and acceleration [m, m/s, m/s^2].
+    """
+
+    t: float
+    com: np.ndarray
+    com_vel: np.ndarray
+    com_acc: np.ndarray
+    support: tuple[int, ...]
+    forces: np.ndarray
+    swing_leg: int
+    swing_foothold: int
+    swing: tuple[np.ndarray, np.ndarray, np.ndarray] | None
+
+
+class WalkerReference:
+    """The plan as the walker follows it (module docstring).
+
+    Parameters
+    ----------
+    plan
+        A :class:`~planner.results.plan.Plan`.
+    double_support
+        [s] a double support the reference inserts at each transition of a plan without one
+        (0: none; ignored for a plan with double support).
+    """
+
+    def __init__(self, plan, double_support: float = 0.0):
+        traj = plan.trajectory(SAMPLE_DT)
+        self.plan = plan
+        self.footholds = np.asarray(plan.footholds, float)
+        self.t = np.asarray(traj.t, float)
+        self.duration = float(traj.duration)
+        self._com = np.stack([traj.x, traj.z, traj.xd, traj.zd, traj.xdd, traj.zdd], axis=1)
+        self._stance = np.asarray(traj.stance, int)
+        planned = getattr(traj, "stance2", None)
+        self.planned_double = planned is not None and bool(np.any(np.asarray(planned) >= 0))
+        contacts = plan.contacts
+        self.touchdowns = np.array([c.touchdown for c in contacts])   # [s] per foothold
+        self.liftoffs = np.array([c.liftoff for c in contacts])
+        if self.planned_double:
+            self._stance2 = np.asarray(planned, int)
+            self._legs = np.stack([traj.fx1, traj.fz1, traj.fx2, traj.fz2], axis=1)
+            self.half = 0.0
+        else:
+            self.half = 0.5 * float(double_support)
+            if self.half > 0:
+                self.touchdowns[1:] -= self.half
+                self.liftoffs[:-1] += self.half
+        swings = {}
+        for s in plan.swings():
+            if self.half > 0:
+                s = replace(s, t0=float(s.t0) + self.half, t1=float(s.t1) - self.half)
+            swings[int(s.foothold)] = SwingPath(s) if self.planned_double else GentleSwing(s)
+        self.swings = swings
+        f0, f1 = self.footholds[0], self.footholds[min(1, len(self.footholds) - 1)]
+        mid = (0.5 * (f0[0] + f1[0]), 0.5 * (f0[1] + f1[1]) + START_LIFT)
+        self.first = FootPath(mid, (float(f1[0]), float(f1[1])), 0.0, float(self.touchdowns[1]))
+        n = len(self.footholds) - 1
+        back = self.footholds[n - 1]
+        t_lift = float(self.liftoffs[n - 1])
+        self.last = FootPath((float(back[0]), float(back[1])),
+                             (float(back[0]), float(back[1]) + START_LIFT),
+                             t_lift, t_lift + 0.2)
+
+    # -- the support at time t ------------------------------------------------------------
+    def support_at(self, t: float) -> tuple[int, ...]:
+        """The footholds in stance at ``t`` [s] (back first), from the touchdowns and
+        lift-offs."""
+        on = np.flatnonzero((self.touchdowns <= t + 1e-12) & (t < self.liftoffs - 1e-12))
+        if len(on) == 0:          # the plan's end: the last foothold
+            on = np.array([len(self.footholds) - 1 if t >= self.duration else 0])
+        return tuple(int(k) for k in on[-2:])
+
+    def _interp(self, t: float) -> np.ndarray:
+        t = min(self.t[-1], max(self.t[0], t))
+        i = int(np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 2))
+        u = (t - self.t[i]) / (self.t[i + 1] - self.t[i])
+        return (1.0 - u) * self._com[i] + u * self._com[i + 1]
+
+    def at(self, t: float) -> WalkerTarget:
+        """The :class:`WalkerTarget` at ``t`` [s] from the plan's start."""
+        c = self._interp(t)
+        total = np.array([c[4], c[5] + G])
+        support = self.support_at(t)
+        if len(support) == 2:
+            if self.planned_double:
+                i = int(np.clip(np.searchsorted(self.t, t, side="right") - 1, 0,
+                                len(self.t) - 1))
+                legs = self._legs[i]
+                forces = np.array([legs[:2], legs[2:]])
+            else:
+                k = support[1]
+                s = float(_smoothstep((t - self.touchdowns[k]) / (2.0 * self.half)))
+                forces = np.array([(1.0 - s) * total, s * total])
+        else:
+            forces = total[None, :]
+        swing_leg, target, state = -1, -1, None
+        n = len(self.footholds) - 1
+        if len(support) == 1:
+            k = support[0]
+            if k + 1 <= n and k + 1 in self.swings:
+                target, state = k + 1, self.swings[k + 1].state(t)
+            elif k == 0 and n >= 1:
+                target, state = 1, self.first.state(t)
+            elif k == n:
+                state = self.last.state(t)
+            if state is not None:
+                swing_leg = (k + 1) % 2
+        return WalkerTarget(t, c[0:2], c[2:4], c[4:6], support, forces, swing_leg, target,
+                            state)
