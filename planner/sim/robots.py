@@ -10,7 +10,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Callable
 
-from . import point
+from . import point, walker_control, walker_model
 
 
 @dataclass(frozen=True)
@@ -47,4 +47,8 @@ ROBOTS: dict[str, RobotSpec] = {
     "point": RobotSpec("point", 6, point.build, point.PointController,
                        lambda plan: point.leg_mass(),
                        "a point mass on two telescopic legs with point feet (the plan's model)"),
+    "walker": RobotSpec("walker", 7, walker_model.build, walker_control.WalkerController,
+                        walker_model.leg_mass,
+                        "an articulated planar biped (trunk pitch, hip and knee per leg, round "
+                        "feet) under a whole-body QP"),
 }

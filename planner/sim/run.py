@@ -200,6 +200,9 @@ class _Loop:
         self._force = np.zeros(6)
         self._legs = [model.actuator(f"thrust{i}").id for i in (0, 1)
                       if _has_actuator(model, f"thrust{i}")]
+        pitch = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "rooty")
+        self._pitch = int(model.jnt_qposadr[pitch]) if pitch >= 0 else None
+        self.trunk_pitch = 0.0 if pitch >= 0 else None   # largest |trunk pitch| [rad]
 
     # -- per step ---------------------------------------------------------------------------
     def run(self) -> float:
@@ -233,6 +236,8 @@ class _Loop:
             self.count += 1
             for a in self._legs:
                 self.leg_force = max(self.leg_force, abs(float(d.actuator_force[a])))
+            if self._pitch is not None:
+                self.trunk_pitch = max(self.trunk_pitch, abs(float(d.qpos[self._pitch])))
             self._apex(prev, t, x, xd)
             prev = (t, x, xd)
             if self._fallen(t, x, z, xd, ref):

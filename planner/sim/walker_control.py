@@ -35,6 +35,8 @@ from .wbc import DEFAULT_SOLVER, Task, build_qp, solve_qp
 TOUCH_FORCE = 5.0
 #: A swing foot may touch down this long [s] before its planned touchdown at the earliest.
 EARLY_TOUCH = 0.06
+#: [s] double support the reference inserts at each transition of a plan without one.
+DEFAULT_DOUBLE_SUPPORT = 0.08
 #: Speed [m/s] at which a late foot keeps descending past its planned touchdown.
 LATE_DESCENT = 0.3
 
@@ -100,7 +102,8 @@ class WalkerController:
 
     name = "walker"
 
-    def __init__(self, plan, model=None, reference=None, *, double_support: float = 0.0,
+    def __init__(self, plan, model=None, reference=None, *,
+                 double_support: float = DEFAULT_DOUBLE_SUPPORT,
                  solver: str = DEFAULT_SOLVER, gains: Gains = Gains()):
         import mujoco
 
