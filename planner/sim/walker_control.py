@@ -56,12 +56,13 @@ class Gains:
     w_pitch_single: float = 0.3
     w_pitch_double: float = 3.0
     w_swing: float = 1.0
-    w_share: float = 0.3
+    w_share: float = 1.0
     w_posture: float = 0.02
     posture_kd: float = 10.0
     knee_rest: float = 0.6            # [rad] the swing knee's posture target
     friction_safety: float = 0.8      # the QP's friction cone is this share of robot.friction
     torque_safety: float = 0.95       # and its torque limits this share of the motors'
+    min_load: float = 0.02            # a support foot presses with at least this share of mg
     control_period: float = 0.001     # [s] one QP per period; the torques are held between
 
 
@@ -115,6 +116,7 @@ class WalkerController:
         friction = plan.problem.robot.friction
         self.mu = gains.friction_safety * (float(friction) if friction is not None else 1.0)
         self.tau_max = gains.torque_safety * self.dims.torque_limits
+        self.min_normal = gains.min_load * self.dims.mass * G     # [N] on a support foot
         self.double_support = double_support
         self.ref = WalkerReference(plan, double_support)
         self.stats = TickStats()
@@ -272,7 +274,7 @@ class WalkerController:
         for j, nrm in enumerate(normals):
             tan = np.array([nrm[1], -nrm[0]])
             for row, lim in ((tan - self.mu * nrm, 0.0), (-tan - self.mu * nrm, 0.0),
-                             (-nrm, 0.0)):
+                             (-nrm, -self.min_normal)):
                 g = np.zeros(n)
                 g[nv + 2 * j:nv + 2 * j + 2] = row
                 G_rows.append(g[None, :])
@@ -308,14 +310,16 @@ class WalkerController:
             a = a_ref + gn.swing_kp * (p_ref - centre) + gn.swing_kd * (v_ref - vel)
             A = np.hstack([J, np.zeros((2, nf))])
             tasks.append(Task(f"swing{leg}", A, a - Jd @ qd, gn.w_swing))
-        # double support: each foot's planned share
+        # double support: each foot's planned share of the vertical load (the horizontal
+        # forces are left to the CoM and pitch tasks: a foot's share of the plan's force,
+        # pointed as the plan's total, would turn the trunk)
         if len(legs) == 2 and len(target.support) == 2:
             for j, leg in enumerate(legs):
                 k = [i for i, s in enumerate(target.support) if s % 2 == leg]
                 if k:
-                    A = np.zeros((2, n))
-                    A[:, nv + 2 * j:nv + 2 * j + 2] = np.eye(2) / mass
-                    tasks.append(Task(f"share{leg}", A, target.forces[k[0]], gn.w_share))
+                    A = np.zeros((1, n))
+                    A[0, nv + 2 * j + 1] = 1.0 / mass
+                    tasks.append(Task(f"share{leg}", A, target.forces[k[0]][1:], gn.w_share))
         # posture: damp the leg joints, keep a swing knee bent
         A = np.zeros((len(ACTUATED), n))
         A[:, :nv] = S
