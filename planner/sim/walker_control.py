@@ -81,6 +81,22 @@ def _normal(terrain, x: float) -> np.ndarray:
     return np.array([-s, 1.0]) / math.hypot(1.0, s)
 
 
+def rest_offset(terrain, x: float, radius: float) -> np.ndarray:
+    """Where a round foot of ``radius`` [m] resting at the terrain point of ``x`` [m] has its
+    centre, relative to that point [m]: ``radius`` along the normal on a piece; at a vertex
+    along the bisector of the two pieces' normals, ``radius / cos(d/2)`` far in a hollow
+    (``d`` the turn of the slope there: the foot touches both pieces) and ``radius`` on a
+    crest (it touches the vertex)."""
+    h = 1e-7
+    left, right = _normal(terrain, x - h), _normal(terrain, x + h)
+    if float(left @ right) > 1.0 - 1e-12:
+        return radius * _normal(terrain, x)
+    mid = left + right
+    mid /= np.linalg.norm(mid)
+    hollow = float(terrain.slope(x + h)) > float(terrain.slope(x - h))
+    return mid * (radius / float(mid @ left) if hollow else radius)
+
+
 class WalkerController:
     """Whole-body QP controller of the walker (module docstring); meets the run loop's
     Controller protocol (``reset``, ``control``, ``commands``, ``set_plan``).
@@ -254,7 +270,11 @@ class WalkerController:
                 nrm = _normal(self.terrain, float(centre[0]))
             point = centre - r * nrm
             Jc.append(self._point_jac(leg, point))
-            Jc_dot_qd.append(self._point_jac(leg, point, dot=True) @ qd)
+            # the material point under a rolling foot accelerates towards the foot's centre
+            # by w^2 r (w the shank's rate): ask that of it, not zero (which presses the foot
+            # into the ground and sets the soft contact ringing)
+            w = qd[2] + qd[self._dof[2 * leg]] + qd[self._dof[2 * leg + 1]]
+            Jc_dot_qd.append(self._point_jac(leg, point, dot=True) @ qd - w * w * r * nrm)
             normals.append(nrm)
         Jc = np.vstack(Jc) if legs else np.zeros((0, nv))
         Jdq = np.concatenate(Jc_dot_qd) if legs else np.zeros(0)
@@ -375,11 +395,12 @@ class WalkerController:
                 target.swing_foothold in (k, -1)):
             p, v, a = target.swing
             end = self.ref.footholds[k] if k < len(self.ref.footholds) else p
-            return p + r * _normal(self.terrain, float(end[0])), v, a
+            return p + rest_offset(self.terrain, float(end[0]), r), v, a
         if k < len(self.ref.footholds):         # late: keep descending onto the foothold
             f = self.ref.footholds[k]
             late = max(0.0, t - float(self.ref.touchdowns[k]))
-            p = f + r * _normal(self.terrain, float(f[0])) - np.array([0.0, LATE_DESCENT * late])
+            p = (f + rest_offset(self.terrain, float(f[0]), r)
+                 - np.array([0.0, LATE_DESCENT * late]))
             return p, np.array([0.0, -LATE_DESCENT]), np.zeros(2)
         centre = self.own_data.site_xpos[self._site[leg]][[0, 2]]
         return centre, np.zeros(2), np.zeros(2)
