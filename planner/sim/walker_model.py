@@ -46,6 +46,13 @@ KNEE_RANGE = (0.0, 2.6)
 LINK_RADIUS = 0.02
 #: Hinge armature [kg m^2] (the motors' rotor inertia, part of the engine's mass matrix).
 ARMATURE = 0.01
+#: The feet's contact (MuJoCo ``solref``, ``solimp``; the feet's geom priority 2, above the
+#: ground's 1, makes them the contact's): a slightly softer foot than the ground's stiff
+#: contact, whose loaded contact sits a fraction of a millimetre deep, so that it does not
+#: break at the engine's creep and ring on re-contact (with the ground's own parameters a
+#: stance foot left the ground for one step every ~30 ms, 5-6 mm of slip over a run).
+FOOT_SOLREF = (0.006, 1.0)
+FOOT_SOLIMP = (0.95, 0.99, 0.001)
 #: Joint names in qpos / qvel order (the root first), and the actuated ones in ctrl order.
 JOINTS = ("rootx", "rootz", "rooty", "hip0", "knee0", "hip1", "knee1")
 ACTUATED = ("hip0", "knee0", "hip1", "knee1")
@@ -119,7 +126,8 @@ def _leg(i: int, d: WalkerDims) -> str:
                 size="{0.8 * LINK_RADIUS:.6g}" contype="{GROUND_CONAFFINITY}" conaffinity="{GROUND_CONTYPE}" mass="0"/>
           <geom name="foot{i}" type="sphere" pos="0 0 {-d.shank:.6g}"
                 size="{d.foot_radius:.6g}" contype="{GROUND_CONAFFINITY}" conaffinity="{GROUND_CONTYPE}" mass="0"
-                condim="3"/>
+                condim="3" priority="2" solref="{FOOT_SOLREF[0]} {FOOT_SOLREF[1]}"
+                solimp="{FOOT_SOLIMP[0]} {FOOT_SOLIMP[1]} {FOOT_SOLIMP[2]}"/>
           <site name="foot{i}" pos="0 0 {-d.shank:.6g}"/>
         </body>
       </body>"""
