@@ -52,7 +52,7 @@ class Gains:
     swing_kp: float = 900.0
     swing_kd: float = 60.0
     contact_kv: float = 20.0          # contact velocity damping [1/s]
-    w_com: float = 8.0
+    w_com: float = 10.0
     w_pitch_single: float = 0.3
     w_pitch_double: float = 3.0
     w_swing: float = 1.0

@@ -31,8 +31,8 @@ from .ground import GROUND_CONAFFINITY, GROUND_CONTYPE, ground_xml
 
 #: Foot radius [m] when the plan's ``robot.foot_radius`` is 0 (a point foot cannot be built).
 DEFAULT_FOOT_RADIUS = 0.025
-#: Share of the total mass in each body [-]: trunk, one thigh, one shank (the legs: 15 %).
-TRUNK_FRACTION, THIGH_FRACTION, SHANK_FRACTION = 0.85, 0.045, 0.03
+#: Share of the total mass in each body [-]: trunk, one thigh, one shank (the legs: 12 %).
+TRUNK_FRACTION, THIGH_FRACTION, SHANK_FRACTION = 0.88, 0.036, 0.024
 LEG_FRACTION = 2.0 * (THIGH_FRACTION + SHANK_FRACTION)
 #: Thigh and shank length [m] (hip to knee, knee to the foot's centre).
 THIGH_LENGTH, SHANK_LENGTH = 0.5, 0.5
