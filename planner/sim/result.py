@@ -32,6 +32,8 @@ SCHEMA_VERSION = "1"
 GOAL_TOL = 0.05
 #: A completed run slipped no more than this [m].
 SLIP_TOL = 0.01
+#: Video frame rate [1/s] (the run loop keeps the states drawn in sim.mp4 at this rate).
+FRAME_RATE = 30.0
 #: sim.csv's leading columns (then the controller's commands).
 CSV_COLUMNS = ("t", "x", "z", "xd", "zd", "ref_x", "ref_z", "stance", "foot_x", "foot_z", "fx",
                "fz")
@@ -74,10 +76,11 @@ class SimResult:
     plan: Any = field(default=None, repr=False)
     reference: Any = field(default=None, repr=False)
     controller: str = ""
+    replanning: dict[str, Any] = field(default_factory=dict)
 
     @classmethod
     def from_run(cls, loop, *, spec, model, plan, mass, timestep, friction, mass_error,
-                 wall_seconds, step_seconds, controller) -> "SimResult":
+                 wall_seconds, step_seconds, controller, replanning=None) -> "SimResult":
         """The measures of a finished run loop (:mod:`planner.sim.run`)."""
         rows = loop.rows[:loop.count].copy()
         ref = loop.reference
@@ -131,7 +134,7 @@ class SimResult:
             columns=tuple(CSV_COLUMNS) + tuple(loop.command_names), rows=rows,
             slip_trace=loop.slip_trace[:loop.count].copy(), frames=list(loop.frames),
             plan=loop.trigger.plan if loop.trigger is not None else plan, reference=ref,
-            controller=controller)
+            controller=controller, replanning=dict(replanning or {}))
 
     @property
     def com_errors(self) -> np.ndarray:
@@ -157,6 +160,7 @@ class SimResult:
             "trunk_pitch": dict(self.trunk_pitch), "max_friction_ratio": self.max_friction_ratio,
             "max_leg_force": self.max_leg_force, "apexes": [dict(a) for a in self.apexes],
             "pushes": [dict(p) for p in self.pushes], "replans": [dict(r) for r in self.replans],
+            "replanning": dict(self.replanning),
             "mismatch": dict(self.mismatch),
         }
 
