@@ -24,12 +24,13 @@ import math
 import time
 from dataclasses import dataclass, field
 
+import mujoco
 import numpy as np
 
 from ..model.dynamics import G
 from .walker_model import ACTUATED, build_walker, dims_for, pose
 from .walker_reference import WalkerReference
-from .wbc import DEFAULT_SOLVER, Task, build_qp, solve_qp
+from .wbc import DEFAULT_SOLVER, FALLBACK_SOLVER, Task, build_qp, solve_qp
 
 #: Contact normal force [N] above which a foot counts as touching down.
 TOUCH_FORCE = 5.0
@@ -122,7 +123,6 @@ class WalkerController:
     def __init__(self, plan, model=None, reference=None, *,
                  double_support: float = DEFAULT_DOUBLE_SUPPORT,
                  solver: str = DEFAULT_SOLVER, gains: Gains = Gains()):
-        import mujoco
 
         self.plan, self.gains, self.solver = plan, gains, solver
         self.dims = dims_for(plan, 0.0)
@@ -148,7 +148,6 @@ class WalkerController:
     def reset(self, model, data) -> None:
         """Stand on F0 with the CoM at the plan's start state, leg 1 in the air (the
         reference's start), zero trunk pitch; prepare the contact bookkeeping."""
-        import mujoco
 
         target = self.ref.at(0.0)
         r = self.dims.foot_radius
@@ -167,7 +166,6 @@ class WalkerController:
     def _velocities(self, qpos, com_vel, contact_centre) -> np.ndarray:
         """qvel with the CoM at ``com_vel``, no pitch rate, foot 0 rolling on the ground at
         rest and foot 1 still in the air."""
-        import mujoco
 
         m, d = self.own, self.own_data
         d.qpos[:] = qpos
@@ -193,7 +191,6 @@ class WalkerController:
     def _touching(self, model, data) -> list[tuple[bool, np.ndarray | None]]:
         """Per foot: whether it pushes on the ground more than :data:`TOUCH_FORCE`, and the
         mean contact point (x, z) [m]."""
-        import mujoco
 
         force = np.zeros(6)
         out = [[0.0, [], []], [0.0, [], []]]
@@ -217,14 +214,12 @@ class WalkerController:
 
     # -- Jacobians of the controller's model ------------------------------------------------
     def _com_jac(self) -> np.ndarray:
-        import mujoco
 
         jac = np.zeros((3, self.own.nv))
         mujoco.mj_jacSubtreeCom(self.own, self.own_data, jac, 0)
         return jac[[0, 2]]
 
     def _point_jac(self, leg: int, point, dot: bool = False) -> np.ndarray:
-        import mujoco
 
         jacp = np.zeros((3, self.own.nv))
         p = np.array([point[0], 0.0, point[1]])
@@ -239,7 +234,6 @@ class WalkerController:
             data.ctrl[:] = self._ctrl
             return
         self._t_last = data.time
-        import mujoco
 
         m, d, gn = self.own, self.own_data, self.gains
         d.qpos[:] = data.qpos
@@ -352,11 +346,13 @@ class WalkerController:
         t0 = time.perf_counter()
         problem = build_qp(n, tasks, eq=(A_eq, b_eq), ineq=(G_in, h_in))
         sol = solve_qp(problem, self.solver)
-        if not sol.ok:      # drop the torque limits (the motors clip), keep the contacts
+        if not sol.ok:      # the other backend, then without the torque limits (the motors
+            self.stats.failures += 1     # clip), the contacts kept
+            sol = solve_qp(problem, FALLBACK_SOLVER)
+        if not sol.ok:
             k = 2 * len(ACTUATED)
             problem = build_qp(n, tasks, eq=(A_eq, b_eq), ineq=(G_in[k:], h_in[k:]))
             sol = solve_qp(problem, self.solver)
-            self.stats.failures += 1
         self.stats.qp_seconds.append(time.perf_counter() - t0)
         if sol.u is None:
             data.ctrl[:] = self._ctrl

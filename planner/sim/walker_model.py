@@ -24,6 +24,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
 from ..model.dynamics import G
@@ -185,7 +186,6 @@ def with_armature(xml: str) -> str:
 def build_walker(d: WalkerDims, *, ground: str = "", timestep: float = 0.001,
                  friction: float = 1.0):
     """The compiled ``mujoco.MjModel`` of :func:`walker_mjcf` (armature included)."""
-    import mujoco
 
     return mujoco.MjModel.from_xml_string(with_armature(
         walker_mjcf(d, ground=ground, timestep=timestep, friction=friction)))

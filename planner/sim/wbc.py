@@ -20,9 +20,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import qpsolvers
 
 #: Solver backend (a qpsolvers name).
 DEFAULT_SOLVER = "daqp"
+#: Backend tried when the first one fails or its solution fails the residual check.
+FALLBACK_SOLVER = "proxqp"
 #: Largest primal residual [in the constraints' units] a solution may have to be accepted.
 RESIDUAL_TOL = 1e-6
 
@@ -63,7 +66,6 @@ def build_qp(n: int, tasks, *, eq=None, ineq=None, regularisation: float = 1e-6)
     regularisation
         ``epsilon`` of the cost [-], so that the cost is strictly convex.
     """
-    import qpsolvers
 
     P = regularisation * np.eye(n)
     q = np.zeros(n)
@@ -79,7 +81,6 @@ def build_qp(n: int, tasks, *, eq=None, ineq=None, regularisation: float = 1e-6)
 def solve_qp(problem, solver: str = DEFAULT_SOLVER) -> QPSolution:
     """Solve ``problem`` with ``solver`` and check the solution's primal residual against
     :data:`RESIDUAL_TOL` (an infeasible or inaccurate solution is returned with ``ok=False``)."""
-    import qpsolvers
 
     sol = qpsolvers.solve_problem(problem, solver=solver)
     if not sol.found or sol.x is None:
