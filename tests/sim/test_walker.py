@@ -1,0 +1,183 @@
+"""The walker: its model, its whole-body QP, its reference, and runs on flat and rough ground
+within the targets of the simulation issue (CoM error <= 2 cm, RMS <= 1 cm, footholds <= 1 cm,
+slip <= 5 mm, trunk pitch <= 0.3 rad)."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+import planner
+from planner.model.dynamics import G
+from planner.sim import walker_model as wm
+from planner.sim.robots import ROBOTS
+from planner.sim.run import simulate
+from planner.sim.walker_control import rest_offset
+from planner.sim.walker_reference import WalkerReference
+from planner.sim.wbc import Task, build_qp, solve_qp
+
+PROBLEMS = Path(planner.__file__).resolve().parent / "problems"
+
+
+@pytest.fixture(scope="module")
+def plans():
+    return {name: planner.solve(planner.load_problem(PROBLEMS / f"{name}.yaml"))
+            for name in ("flat", "rough")}
+
+
+@pytest.fixture(scope="module")
+def runs(plans):
+    return {name: simulate(plan, "walker") for name, plan in plans.items()}
+
+
+# -- the model --------------------------------------------------------------------------------
+
+def test_model_masses_dof_and_limits(plans):
+    plan = plans["flat"]
+    model = wm.build(plan, friction=1.0, mass_error=0.1)
+    total = float(np.sum(model.body_mass))
+    assert model.nv == ROBOTS["walker"].dof == 7
+    assert total == pytest.approx(1.1 * plan.problem.robot.mass, rel=1e-9)
+    legs = sum(float(model.body(f"{part}{i}").mass[0]) for part in ("thigh", "shank")
+               for i in (0, 1))
+    assert legs / total >= 0.10
+    assert 2 * ROBOTS["walker"].leg_mass(plan) == pytest.approx(legs / 1.1, rel=1e-9)
+    for name in wm.ACTUATED:
+        lo, hi = model.actuator(name).ctrlrange
+        assert lo < 0 < hi and model.actuator(name).ctrllimited
+    radius = model.geom("foot0").size[0]
+    assert radius == pytest.approx(wm.DEFAULT_FOOT_RADIUS if plan.problem.robot.foot_radius == 0
+                                   else plan.problem.robot.foot_radius)
+
+
+@pytest.mark.parametrize("pitch", [0.0, 0.2])
+def test_pose_puts_the_com_and_the_feet_where_asked(pitch):
+    """The inverse kinematics against the engine's forward kinematics."""
+    d = wm.WalkerDims(mass=30.0, foot_radius=0.025)
+    model = wm.build_walker(d)
+    data = mujoco.MjData(model)
+    com, feet = np.array([0.1, 0.9]), [np.array([-0.15, 0.02]), np.array([0.25, 0.06])]
+    data.qpos[:] = wm.pose(com, feet, d, pitch=pitch)
+    mujoco.mj_forward(model, data)
+    np.testing.assert_allclose(data.subtree_com[0][[0, 2]], com, atol=1e-9)
+    for i, f in enumerate(feet):
+        np.testing.assert_allclose(data.site_xpos[model.site(f"foot{i}").id][[0, 2]], f,
+                                   atol=1e-9)
+    assert data.qpos[2] == pytest.approx(pitch)
+
+
+# -- the QP -----------------------------------------------------------------------------------
+
+def test_qp_matches_the_kkt_solution_and_respects_bounds():
+    """An equality-constrained least-squares problem against numpy's KKT solve; an active
+    bound against its closed form."""
+    rng = np.random.default_rng(3)
+    n = 6
+    A1, b1 = rng.normal(size=(4, n)), rng.normal(size=4)
+    A2, b2 = rng.normal(size=(3, n)), rng.normal(size=3)
+    E, e = rng.normal(size=(2, n)), rng.normal(size=2)
+    tasks = [Task("a", A1, b1, 2.0), Task("b", A2, b2, 0.5)]
+    sol = solve_qp(build_qp(n, tasks, eq=(E, e), regularisation=0.0))
+    assert sol.ok
+    P = 4.0 * A1.T @ A1 + 0.25 * A2.T @ A2
+    q = -(4.0 * A1.T @ b1 + 0.25 * A2.T @ b2)
+    kkt = np.block([[P, E.T], [E, np.zeros((2, 2))]])
+    expect = np.linalg.solve(kkt, np.concatenate([-q, e]))[:n]
+    np.testing.assert_allclose(sol.u, expect, atol=1e-6)
+    # min (u - 1)^2 subject to u <= 0.25: the bound
+    one = solve_qp(build_qp(1, [Task("c", np.eye(1), np.ones(1), 1.0)],
+                            ineq=(np.eye(1), np.array([0.25]))))
+    assert one.u[0] == pytest.approx(0.25, abs=1e-6)
+    for backend in ("proxqp",):
+        other = solve_qp(build_qp(n, tasks, eq=(E, e), regularisation=0.0), backend)
+        np.testing.assert_allclose(other.u, expect, atol=1e-5)
+
+
+# -- the reference ----------------------------------------------------------------------------
+
+def test_synthesised_double_support_shares_the_plan_force(plans):
+    plan = plans["flat"]
+    T = 0.08
+    ref = WalkerReference(plan, double_support=T)
+    traj = plan.trajectory(0.001)
+    transition = float(plan.contacts[2].touchdown)   # the plan's instant switch F1 -> F2
+    inside = [transition - 0.03, transition - 0.001, transition + 0.02]
+    for t in inside:
+        target = ref.at(t)
+        assert target.support == (1, 2)
+        total = target.forces.sum(axis=0)
+        np.testing.assert_allclose(total, target.com_acc + np.array([0.0, G]), atol=1e-9)
+        assert np.all(target.forces[:, 1] >= -1e-12)
+    # the load moves from the back leg to the front one
+    back = [ref.at(t).forces[0, 1] / ref.at(t).forces.sum(axis=0)[1] for t in inside]
+    assert back[0] > back[1] > back[2]
+    assert ref.at(transition - 0.5 * T - 0.005).support == (1,)
+    assert ref.at(transition + 0.5 * T + 0.005).support == (2,)
+    # the CoM reference is the plan's
+    i = len(traj.t) // 3
+    np.testing.assert_allclose(ref.at(float(traj.t[i])).com, [traj.x[i], traj.z[i]], atol=1e-9)
+
+
+def test_rest_offset_touches_both_pieces_of_a_hollow():
+    """At a hollow vertex the resting centre is the foot radius from both pieces."""
+    terrain = planner.Terrain(np.array([[-1.0, 0.0], [0.0, 0.0], [1.0, 0.4]]))
+    r = 0.025
+    centre = np.array([0.0, 0.0]) + rest_offset(terrain, 0.0, r)
+    for (x0, z0), (x1, z1) in (((-1.0, 0.0), (0.0, 0.0)), ((0.0, 0.0), (1.0, 0.4))):
+        d = np.array([x1 - x0, z1 - z0]) / math.hypot(x1 - x0, z1 - z0)
+        rel = centre - np.array([x0, z0])
+        assert abs(rel[0] * d[1] - rel[1] * d[0]) == pytest.approx(r, abs=1e-9)
+    # on a piece: the radius along its normal
+    off = rest_offset(terrain, 0.5, r)
+    np.testing.assert_allclose(off, r * np.array([-0.4, 1.0]) / math.hypot(0.4, 1.0), atol=1e-9)
+
+
+# -- runs -------------------------------------------------------------------------------------
+
+@pytest.mark.parametrize("name", ["flat", "rough"])
+def test_walker_completes_within_targets(runs, name):
+    r = runs[name].to_dict()
+    assert r["completed"], r["reason"]
+    assert not r["fell"] and r["reached_goal"]
+    assert r["robot"]["dof"] == 7
+    assert r["com_error"]["max"] <= 0.02
+    assert r["com_error"]["rms"] <= 0.01
+    assert r["foothold_error"]["max"] <= 0.01
+    assert all(f["actual"] is not None for f in r["footholds"])
+    assert r["slip"]["max"] <= 0.005
+    assert r["trunk_pitch"]["max"] <= 0.3
+
+
+def test_walker_rows_obey_newton(runs):
+    """mass * CoM acceleration = contact force + weight, from the recorded rows alone (to
+    0.5 % of g: the rows' largest residual is 0.2 % of g, 0.02 m/s^2, their median 0.002)."""
+    res = runs["flat"]
+    cols = {c: i for i, c in enumerate(res.columns)}
+    rows = res.rows
+    dt = np.diff(rows[:, cols["t"]])
+    mass = res.robot["mass"]
+    for axis, force, g in (("xd", "fx", 0.0), ("zd", "fz", -G)):
+        acc = np.diff(rows[:, cols[axis]]) / dt
+        expect = rows[:-1, cols[force]] / mass + g
+        assert np.max(np.abs(acc - expect)) < 5e-3 * G
+
+
+def test_walker_commands_are_torques_within_limits(runs):
+    res = runs["flat"]
+    names = [c for c in res.columns if c.startswith("tau_")]
+    assert names == [f"tau_{j}" for j in wm.ACTUATED]
+    limits = wm.WalkerDims(res.robot["mass"], 0.025).torque_limits
+    taus = res.rows[:, [res.columns.index(c) for c in names]]
+    assert np.all(np.abs(taus) <= limits + 1e-9)
+    assert np.max(np.abs(taus)) > 1.0          # the motors do work
+
+
+def test_walker_slips_or_falls_on_ice(plans):
+    """Friction 0.1 on a plan needing more: the engine's contacts, not a replay."""
+    r = simulate(plans["flat"], "walker", friction=0.1).to_dict()
+    assert not r["completed"]
+    assert r["fell"] or r["slip"]["max"] > 0.005
