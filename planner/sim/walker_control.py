@@ -143,6 +143,7 @@ class WalkerController:
         self._ctrl = np.zeros(len(ACTUATED))
         self._t_last = -math.inf
         self._foot_geoms = None
+        self._force = np.zeros(6)
 
     # -- the protocol -----------------------------------------------------------------------
     def reset(self, model, data) -> None:
@@ -192,22 +193,31 @@ class WalkerController:
         """Per foot: whether it pushes on the ground more than :data:`TOUCH_FORCE`, and the
         mean contact point (x, z) [m]."""
 
-        force = np.zeros(6)
-        out = [[0.0, [], []], [0.0, [], []]]
+        force = self._force
+        out = [[0.0, 0.0, 0.0, 0.0, 0.0, 0], [0.0, 0.0, 0.0, 0.0, 0.0, 0]]
+        feet = self._foot_geoms
         for i in range(data.ncon):
             c = data.contact[i]
-            for leg, g in enumerate(self._foot_geoms):
-                if g in (c.geom1, c.geom2):
+            g1, g2 = int(c.geom1), int(c.geom2)
+            for leg in (0, 1):
+                g = feet[leg]
+                if g == g1 or g == g2:
                     mujoco.mj_contactForce(model, data, i, force)
-                    out[leg][0] += force[0]
-                    out[leg][1].append(np.array([c.pos[0], c.pos[2]]))
-                    sign = 1.0 if g == c.geom2 else -1.0
-                    out[leg][2].append(sign * np.array([c.frame[0], c.frame[2]]))
+                    o = out[leg]
+                    sign = 1.0 if g == g2 else -1.0
+                    pos, frame = c.pos, c.frame
+                    o[0] += float(force[0])
+                    o[1] += float(pos[0])
+                    o[2] += float(pos[2])
+                    o[3] += sign * float(frame[0])
+                    o[4] += sign * float(frame[2])
+                    o[5] += 1
         res = []
-        for fn, pts, normals in out:
-            if pts:
-                n = np.mean(normals, axis=0)
-                res.append((fn > TOUCH_FORCE, np.mean(pts, axis=0), n / np.linalg.norm(n)))
+        for fn, px, pz, nx, nz, count in out:
+            if count:
+                norm = math.hypot(nx, nz)
+                res.append((fn > TOUCH_FORCE, np.array([px / count, pz / count]),
+                            np.array([nx / norm, nz / norm])))
             else:
                 res.append((False, None, None))
         return res

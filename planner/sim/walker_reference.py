@@ -19,6 +19,7 @@ same height and stays there.
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -164,6 +165,7 @@ class WalkerReference:
         self.plan = plan
         self.footholds = np.asarray(plan.footholds, float)
         self.t = np.asarray(traj.t, float)
+        self._t_list = self.t.tolist()
         self.duration = float(traj.duration)
         self._com = np.stack([traj.x, traj.z, traj.xd, traj.zd, traj.xdd, traj.zdd], axis=1)
         self._stance = np.asarray(traj.stance, int)
@@ -207,9 +209,10 @@ class WalkerReference:
         return tuple(int(k) for k in on[-2:])
 
     def _interp(self, t: float) -> np.ndarray:
-        t = min(self.t[-1], max(self.t[0], t))
-        i = int(np.clip(np.searchsorted(self.t, t, side="right") - 1, 0, len(self.t) - 2))
-        u = (t - self.t[i]) / (self.t[i + 1] - self.t[i])
+        ts = self._t_list
+        t = min(ts[-1], max(ts[0], t))
+        i = min(max(bisect.bisect_right(ts, t) - 1, 0), len(ts) - 2)
+        u = (t - ts[i]) / (ts[i + 1] - ts[i])
         return (1.0 - u) * self._com[i] + u * self._com[i + 1]
 
     def at(self, t: float) -> WalkerTarget:

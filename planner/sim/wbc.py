@@ -43,7 +43,7 @@ class Task:
 @dataclass(frozen=True)
 class QPSolution:
     """A solved QP: the solution ``u``, whether it was found and passes the residual check,
-    its primal residual, duality gap and the solver's name."""
+    its primal residual, duality gap (NaN: not computed) and the solver's name."""
 
     u: np.ndarray | None
     ok: bool
@@ -79,12 +79,17 @@ def build_qp(n: int, tasks, *, eq=None, ineq=None, regularisation: float = 1e-6)
 
 
 def solve_qp(problem, solver: str = DEFAULT_SOLVER) -> QPSolution:
-    """Solve ``problem`` with ``solver`` and check the solution's primal residual against
-    :data:`RESIDUAL_TOL` (an infeasible or inaccurate solution is returned with ``ok=False``)."""
-
+    """Solve ``problem`` with ``solver`` and check the solution's primal residual (the largest
+    violation of its equalities and inequalities) against :data:`RESIDUAL_TOL`: an infeasible
+    or inaccurate solution is returned with ``ok=False``. (The residual is computed here, in a
+    few microseconds; qpsolvers' own checks cost a tick's budget.)"""
     sol = qpsolvers.solve_problem(problem, solver=solver)
     if not sol.found or sol.x is None:
-        return QPSolution(None, False, float("inf"), float("inf"), solver)
-    res = float(sol.primal_residual())
-    gap = float(sol.duality_gap()) if sol.z is not None or sol.y is not None else float("nan")
-    return QPSolution(np.asarray(sol.x, float), bool(res <= RESIDUAL_TOL), res, gap, solver)
+        return QPSolution(None, False, float("inf"), float("nan"), solver)
+    u = np.asarray(sol.x, float)
+    res = 0.0
+    if problem.A is not None and len(problem.b):
+        res = float(np.max(np.abs(problem.A @ u - problem.b)))
+    if problem.G is not None and len(problem.h):
+        res = max(res, float(np.max(problem.G @ u - problem.h)))
+    return QPSolution(u, bool(res <= RESIDUAL_TOL), res, float("nan"), solver)
