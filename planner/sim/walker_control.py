@@ -64,7 +64,7 @@ class Gains:
     friction_safety: float = 0.8      # the QP's friction cone is this share of robot.friction
     torque_safety: float = 0.95       # and its torque limits this share of the motors'
     min_load: float = 0.02            # a support foot presses with at least this share of mg
-    control_period: float = 0.001     # [s] one QP per period; the torques are held between
+    control_period: float = 0.002     # [s] one QP per period; the torques are held between
 
 
 @dataclass
