@@ -144,6 +144,7 @@ class WalkerController:
         self._t_last = -math.inf
         self._foot_geoms = None
         self._force = np.zeros(6)
+        self.trunk_pitch_max = 0.0      # [rad] the largest |trunk pitch| seen (sim.json)
 
     # -- the protocol -----------------------------------------------------------------------
     def reset(self, model, data) -> None:
@@ -163,6 +164,7 @@ class WalkerController:
         self._t_last = -math.inf
         self._foot_geoms = [model.geom(f"foot{i}").id for i in (0, 1)]
         self.stats = TickStats()
+        self.trunk_pitch_max = 0.0
 
     def _velocities(self, qpos, com_vel, contact_centre) -> np.ndarray:
         """qvel with the CoM at ``com_vel``, no pitch rate, foot 0 rolling on the ground at
@@ -240,6 +242,7 @@ class WalkerController:
     # -- one tick ---------------------------------------------------------------------------
     def control(self, model, data) -> None:
         """Set ``data.ctrl`` for ``data.time``: one QP per :attr:`Gains.control_period`."""
+        self.trunk_pitch_max = max(self.trunk_pitch_max, abs(float(data.qpos[2])))
         if data.time < self._t_last + self.gains.control_period - 1e-9:
             data.ctrl[:] = self._ctrl
             return
