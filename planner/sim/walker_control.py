@@ -148,18 +148,23 @@ class WalkerController:
 
     # -- the protocol -----------------------------------------------------------------------
     def reset(self, model, data) -> None:
-        """Stand on F0 with the CoM at the plan's start state, leg 1 in the air (the
-        reference's start), zero trunk pitch; prepare the contact bookkeeping."""
+        """Stand on F0 with the CoM at the plan's start state, leg 1 in the air (or on F1
+        when the reference starts on both feet), zero trunk pitch; prepare the contact
+        bookkeeping."""
 
         target = self.ref.at(0.0)
         r = self.dims.foot_radius
         f0 = self.ref.footholds[0]
-        centre0 = f0 + r * _normal(self.terrain, float(f0[0]))
-        centre1 = target.swing[0] + np.array([0.0, r])
+        centre0 = f0 + rest_offset(self.terrain, float(f0[0]), r)
+        if self.ref.start_on_both:
+            f1 = self.ref.footholds[1]
+            centre1 = f1 + rest_offset(self.terrain, float(f1[0]), r)
+        else:
+            centre1 = target.swing[0] + np.array([0.0, r])
         data.qpos[:] = pose(target.com, [centre0, centre1], self.dims)
         data.qvel[:] = self._velocities(data.qpos, target.com_vel, centre0)
         mujoco.mj_forward(model, data)
-        self.support = [True, False]
+        self.support = [True, self.ref.start_on_both]
         self.foothold = [0, 1]
         self._t_last = -math.inf
         self._foot_geoms = [model.geom(f"foot{i}").id for i in (0, 1)]

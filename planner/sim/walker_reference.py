@@ -13,7 +13,8 @@ CoM reference is the plan's in both cases; only the support and the load share c
 
 Before the first transition the plan does not say where the free foot (leg 1) is: the walker
 starts with it in the air, :data:`START_LIFT` above the middle of F0 and F1, and lowers it onto
-F1 with a minimum-jerk motion. After the last transition the foot that lifts off rises by the
+F1 with a minimum-jerk motion; when F1's touchdown comes sooner than :data:`START_MIN_AIR`
+(a short first step), it starts on F1 instead, both feet down. After the last transition the foot that lifts off rises by the
 same height and stays there.
 """
 
@@ -28,6 +29,8 @@ from ..model.dynamics import G
 
 #: Height [m] of the free foot above F0-F1's midpoint at the start, and of the last swing foot.
 START_LIFT = 0.05
+#: The free foot starts on F1 (both feet down) when F1's touchdown comes sooner than this [s].
+START_MIN_AIR = 0.15
 #: Sampling step of the plan's trajectory [s] (linear interpolation between samples).
 SAMPLE_DT = 0.001
 #: Share of a gentle swing's window over which its lift rises (and falls) [-].
@@ -191,7 +194,14 @@ class WalkerReference:
         self.swings = swings
         f0, f1 = self.footholds[0], self.footholds[min(1, len(self.footholds) - 1)]
         mid = (0.5 * (f0[0] + f1[0]), 0.5 * (f0[1] + f1[1]) + START_LIFT)
-        self.first = FootPath(mid, (float(f1[0]), float(f1[1])), 0.0, float(self.touchdowns[1]))
+        #: whether the walker starts with both feet down (F1's touchdown too soon to lower
+        #: the free foot onto it gently)
+        self.start_on_both = float(self.touchdowns[1]) < START_MIN_AIR
+        if self.start_on_both:
+            mid = (float(f1[0]), float(f1[1]))
+            self.touchdowns[1] = 0.0
+        self.first = FootPath(mid, (float(f1[0]), float(f1[1])), 0.0,
+                              max(float(self.touchdowns[1]), 1e-9))
         n = len(self.footholds) - 1
         back = self.footholds[n - 1]
         t_lift = float(self.liftoffs[n - 1])
