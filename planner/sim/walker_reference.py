@@ -29,6 +29,9 @@ from ..model.dynamics import G
 
 #: Height [m] of the free foot above F0-F1's midpoint at the start, and of the last swing foot.
 START_LIFT = 0.05
+#: A synthesised double support takes at most this share of the step before it [-] (short,
+#: quick steps keep most of their time for the swing).
+DS_SHARE = 0.12
 #: The free foot starts on F1 (both feet down) when F1's touchdown comes sooner than this [s].
 START_MIN_AIR = 0.15
 #: Sampling step of the plan's trajectory [s] (linear interpolation between samples).
@@ -181,15 +184,22 @@ class WalkerReference:
             self._stance2 = np.asarray(planned, int)
             self._legs = np.stack([traj.fx1, traj.fz1, traj.fx2, traj.fz2], axis=1)
             self.half = 0.0
+            self.halves = np.zeros(len(self.touchdowns))
         else:
             self.half = 0.5 * float(double_support)
+            # per transition k (onto foothold k): at most DS_SHARE of the step before it
+            steps = np.diff(self.touchdowns, prepend=0.0)
+            self.halves = np.minimum(self.half, DS_SHARE * steps)
+            self.halves[0] = 0.0
             if self.half > 0:
-                self.touchdowns[1:] -= self.half
-                self.liftoffs[:-1] += self.half
+                self.touchdowns[1:] -= self.halves[1:]
+                self.liftoffs[:-1] += self.halves[1:]
         swings = {}
         for s in plan.swings():
             if self.half > 0:
-                s = replace(s, t0=float(s.t0) + self.half, t1=float(s.t1) - self.half)
+                k = int(s.foothold)
+                s = replace(s, t0=float(s.t0) + self.halves[k - 1],
+                            t1=float(s.t1) - self.halves[k])
             swings[int(s.foothold)] = SwingPath(s) if self.planned_double else GentleSwing(s)
         self.swings = swings
         f0, f1 = self.footholds[0], self.footholds[min(1, len(self.footholds) - 1)]
@@ -238,7 +248,7 @@ class WalkerReference:
                 forces = np.array([legs[:2], legs[2:]])
             else:
                 k = support[1]
-                s = float(_smoothstep((t - self.touchdowns[k]) / (2.0 * self.half)))
+                s = float(_smoothstep((t - self.touchdowns[k]) / (2.0 * self.halves[k])))
                 forces = np.array([(1.0 - s) * total, s * total])
         else:
             forces = total[None, :]
