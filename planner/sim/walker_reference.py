@@ -3,7 +3,8 @@ per-leg share of the ground force and the swing foot, read once from the plan.
 
 :class:`WalkerReference` samples ``plan.trajectory(dt)`` once and answers :meth:`~WalkerReference.at`
 with a :class:`WalkerTarget`. A plan with double support (``steps[k].double_support``, the
-trajectory columns ``stance2, fx1, fz1, fx2, fz2``) is read as planned. A plan with the instant
+trajectory columns ``stance2, fx1, fz1, fx2, fz2``) is read as planned (its swings, like every swing, on the gentle time law of
+:class:`GentleSwing` over their windows). A plan with the instant
 switch (``gait.double_support: 0``) can be given a double support by the reference itself,
 ``double_support=T`` seconds centred on each transition: both feet are down over
 ``[T_k - T/2, T_k + T/2]``, the plan's total force is shared as ``(1 - s) F`` on the back leg and
@@ -67,30 +68,6 @@ class FootPath:
         s, ds, dds = _min_jerk((t - self.t0) / span)
         a, b = np.asarray(self.start), np.asarray(self.end)
         return a + (b - a) * s, (b - a) * ds / span, (b - a) * dds / span**2
-
-
-@dataclass(frozen=True)
-class SwingPath:
-    """A plan's :class:`~planner.results.swing.Swing` (its path and its time window)."""
-
-    swing: object
-
-    @property
-    def t0(self) -> float:
-        return float(self.swing.t0)
-
-    @property
-    def t1(self) -> float:
-        return float(self.swing.t1)
-
-    def state(self, t: float, h: float = 1e-4):
-        t = min(self.t1, max(self.t0, t))
-        x, z = self.swing.position(t)
-        vx, vz = self.swing.velocity(t)
-        lo, hi = max(self.t0, t - h), min(self.t1, t + h)
-        v_lo, v_hi = np.array(self.swing.velocity(lo)), np.array(self.swing.velocity(hi))
-        acc = (v_hi - v_lo) / (hi - lo)
-        return np.array([float(x), float(z)]), np.array([float(vx), float(vz)]), acc
 
 
 @dataclass(frozen=True)
@@ -200,7 +177,7 @@ class WalkerReference:
                 k = int(s.foothold)
                 s = replace(s, t0=float(s.t0) + self.halves[k - 1],
                             t1=float(s.t1) - self.halves[k])
-            swings[int(s.foothold)] = SwingPath(s) if self.planned_double else GentleSwing(s)
+            swings[int(s.foothold)] = GentleSwing(s)
         self.swings = swings
         f0, f1 = self.footholds[0], self.footholds[min(1, len(self.footholds) - 1)]
         mid = (0.5 * (f0[0] + f1[0]), 0.5 * (f0[1] + f1[1]) + START_LIFT)
