@@ -1,22 +1,23 @@
 """What the walker's controller follows at each instant: the plan's CoM, its support feet, the
 per-leg share of the ground force and the swing foot, read once from the plan.
 
-:class:`WalkerReference` samples ``plan.trajectory(dt)`` once and answers :meth:`~WalkerReference.at`
-with a :class:`WalkerTarget`. A plan with double support (``steps[k].double_support``, the
-trajectory columns ``stance2, fx1, fz1, fx2, fz2``) is read as planned (its swings, like every swing, on the gentle time law of
-:class:`GentleSwing` over their windows). A plan with the instant
-switch (``gait.double_support: 0``) can be given a double support by the reference itself,
-``double_support=T`` seconds centred on each transition: both feet are down over
-``[T_k - T/2, T_k + T/2]``, the plan's total force is shared as ``(1 - s) F`` on the back leg and
-``s F`` on the front one with ``s`` the smoothstep ``3u^2 - 2u^3`` of the time through the
-window, and each swing keeps the plan's path but is retimed to fit between the windows. The
-CoM reference is the plan's in both cases; only the support and the load share change.
+:class:`WalkerReference` samples ``plan.trajectory(dt)`` once and answers
+:meth:`~WalkerReference.at` with a :class:`WalkerTarget`. A plan with double support
+(``steps[k].double_support``, the trajectory columns ``stance2, fx1, fz1, fx2, fz2``) is read
+as planned. A plan with the instant switch (``gait.double_support: 0``) can be given a double
+support by the reference itself, ``double_support=T`` seconds centred on each transition,
+capped at :data:`DS_SHARE` of the step before it: both feet are down over
+``[T_k - T/2, T_k + T/2]``, the plan's total force is shared as ``(1 - s) F`` on the back leg
+and ``s F`` on the front one with ``s`` the smoothstep ``3u^2 - 2u^3`` of the time through the
+window, and each swing keeps the plan's footholds and lift but is retimed to fit between the
+windows. Every swing, planned or retimed, runs on the gentle time law of :class:`GentleSwing`.
+The CoM reference is the plan's in both cases; only the support and the load share change.
 
 Before the first transition the plan does not say where the free foot (leg 1) is: the walker
 starts with it in the air, :data:`START_LIFT` above the middle of F0 and F1, and lowers it onto
-F1 with a minimum-jerk motion; when F1's touchdown comes sooner than :data:`START_MIN_AIR`
-(a short first step), it starts on F1 instead, both feet down. After the last transition the foot that lifts off rises by the
-same height and stays there.
+F1 with a minimum-jerk motion; when F1's touchdown comes sooner than :data:`START_MIN_AIR` (a
+short first step) it starts on F1 instead, both feet down. After the last transition the foot
+that lifts off rises by the same height and stays there.
 """
 
 from __future__ import annotations
