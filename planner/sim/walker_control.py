@@ -138,7 +138,9 @@ class WalkerController:
         self.stats = TickStats()
         self._shank = [self.own.body(f"shank{i}").id for i in (0, 1)]
         self._site = [self.own.site(f"foot{i}").id for i in (0, 1)]
-        self._dof = [self.own.joint(n).dofadr[0] for n in ACTUATED]
+        self._dof = [int(self.own.joint(n).dofadr[0]) for n in ACTUATED]
+        self._S = np.zeros((len(ACTUATED), self.own.nv))      # selects the actuated dofs
+        self._S[np.arange(len(ACTUATED)), self._dof] = 1.0
         self._last = {}
         self._ctrl = np.zeros(len(ACTUATED))
         self._t_last = -math.inf
@@ -299,19 +301,21 @@ class WalkerController:
         A_eq, b_eq = np.vstack([A_dyn, A_con]), np.concatenate([b_dyn, b_con])
 
         # inequalities: torque limits and friction cones
-        S = np.zeros((len(ACTUATED), nv))
-        S[np.arange(len(ACTUATED)), self._dof] = 1.0
-        T = S @ np.hstack([M, -Jc.T])                  # tau = T u + S h
-        G_rows, h_rows = [T, -T], [self.tau_max - S @ h, self.tau_max + S @ h]
+        dof, S = self._dof, self._S
+        na = len(dof)
+        T = np.hstack([M[dof], -Jc.T[dof]])            # tau = T u + S h
+        Sh = h[dof]
+        G_in = np.zeros((2 * na + 3 * len(legs), n))
+        h_in = np.zeros(2 * na + 3 * len(legs))
+        G_in[:na], G_in[na:2 * na] = T, -T
+        h_in[:na], h_in[na:2 * na] = self.tau_max - Sh, self.tau_max + Sh
         for j, nrm in enumerate(normals):
             tan = np.array([nrm[1], -nrm[0]])
-            for row, lim in ((tan - self.mu * nrm, 0.0), (-tan - self.mu * nrm, 0.0),
-                             (-nrm, -self.min_normal)):
-                g = np.zeros(n)
-                g[nv + 2 * j:nv + 2 * j + 2] = row
-                G_rows.append(g[None, :])
-                h_rows.append(np.array([lim]))
-        G_in, h_in = np.vstack(G_rows), np.concatenate(h_rows)
+            row, col = 2 * na + 3 * j, nv + 2 * j
+            G_in[row, col:col + 2] = tan - self.mu * nrm
+            G_in[row + 1, col:col + 2] = -tan - self.mu * nrm
+            G_in[row + 2, col:col + 2] = -nrm
+            h_in[row + 2] = -self.min_normal
 
         tasks = []
         # the CoM: total contact force = m (a_ref + PD - g)
@@ -355,7 +359,7 @@ class WalkerController:
         # posture: damp the leg joints, keep a swing knee bent
         A = np.zeros((len(ACTUATED), n))
         A[:, :nv] = S
-        b = -gn.posture_kd * (S @ qd)
+        b = -gn.posture_kd * qd[dof]
         for i, leg in enumerate((0, 0, 1, 1)):
             if i % 2 == 1 and not self.support[leg]:
                 b[i] += gn.pitch_kp * 0.25 * (gn.knee_rest - d.qpos[self._dof[i] + 0])
@@ -376,7 +380,7 @@ class WalkerController:
             data.ctrl[:] = self._ctrl
             return
         self.stats.residuals.append(sol.primal_residual)
-        tau = T @ sol.u + S @ h
+        tau = T @ sol.u + Sh
         self._ctrl = np.clip(tau, -self.dims.torque_limits, self.dims.torque_limits)
         self._last = {"u": sol.u, "legs": tuple(legs), "normals": normals, "tau": tau,
                       "G": G_in, "h": h_in, "residual": sol.primal_residual}
