@@ -4,6 +4,7 @@ slip <= 5 mm, trunk pitch <= 0.3 rad)."""
 
 from __future__ import annotations
 
+import json
 import math
 from pathlib import Path
 
@@ -181,3 +182,42 @@ def test_walker_slips_or_falls_on_ice(plans):
     r = simulate(plans["flat"], "walker", friction=0.1).to_dict()
     assert not r["completed"]
     assert r["fell"] or r["slip"]["max"] > 0.005
+
+
+def test_walker_from_the_command_line(tmp_path):
+    """``planner simulate SPEC --robot walker``: exit 0, sim.json names the walker, its seven
+    degrees of freedom and its trunk pitch; sim.csv carries the joint torques."""
+    from planner.cli.main import main
+
+    spec = tmp_path / "short.yaml"
+    spec.write_text(
+        "terrain: {points: [[-1.0, 0.0], [2.0, 0.0]]}\n"
+        "robot: {com_offset: [0.85, 1.10], step_length: [0.10, 0.40]}\n"
+        "com_path:\n  start: {x: -0.8, z: 0.95, heading: 0}\n"
+        "  waypoints: [{x: 1.4, heading: 0}]\n"
+        "gait: {apex_velocity: 1.0, first_foot: -0.6, goal_x: 0.6, max_steps: 6}\n"
+        "solver: {foot_search: grid, grid_step: 0.01, planner: greedy}\n")
+    out = tmp_path / "out"
+    assert main(["simulate", str(spec), "--robot", "walker", "--out", str(out), "--quiet"]) == 0
+    doc = json.loads((out / "sim.json").read_text())
+    assert doc["robot"]["name"] == "walker" and doc["robot"]["dof"] == 7
+    assert doc["completed"] and 0.0 < doc["trunk_pitch"]["max"] <= 0.3
+    header = (out / "sim.csv").read_text().splitlines()[0].split(",")
+    assert [c for c in header if c.startswith("tau_")] == [f"tau_{j}" for j in wm.ACTUATED]
+
+
+@pytest.mark.slow
+def test_walker_completes_the_long_rough_plan():
+    """The bench's 6 m rough sequence problem planned greedily (35 steps of 0.15-0.35 m)."""
+    from dataclasses import replace
+
+    from planner.bench import SEQUENCE_SPEC
+
+    problem = planner.load_problem(SEQUENCE_SPEC)
+    problem = replace(problem, solver=replace(problem.solver, planner="greedy"))
+    plan = planner.solve(problem)
+    assert len(plan.footholds) - 1 >= 30
+    r = simulate(plan, "walker").to_dict()
+    assert r["completed"], r["reason"]
+    assert r["com_error"]["max"] <= 0.02 and r["com_error"]["rms"] <= 0.01
+    assert r["slip"]["max"] <= 0.005 and r["trunk_pitch"]["max"] <= 0.3
