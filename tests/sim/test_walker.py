@@ -177,6 +177,16 @@ def test_walker_commands_are_torques_within_limits(runs):
     assert np.max(np.abs(taus)) > 1.0          # the motors do work
 
 
+def test_walker_heavier_than_planned_completes_with_a_larger_error(plans, runs):
+    """--mass-error 0.1: the engine's walker 10 % heavier than the controller's."""
+    r = simulate(plans["flat"], "walker", mass_error=0.1).to_dict()
+    nominal = runs["flat"].to_dict()
+    assert r["completed"], r["reason"]
+    assert r["robot"]["mass"] == pytest.approx(1.1 * nominal["robot"]["mass"])
+    assert nominal["com_error"]["rms"] < r["com_error"]["rms"]
+    assert r["com_error"]["max"] <= 0.02
+
+
 def test_walker_slips_or_falls_on_ice(plans):
     """Friction 0.1 on a plan needing more: the engine's contacts, not a replay."""
     r = simulate(plans["flat"], "walker", friction=0.1).to_dict()
