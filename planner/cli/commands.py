@@ -200,6 +200,9 @@ def export_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"sampling step in seconds (default {DEFAULT_DT})")
     p.add_argument("--out", default=None, metavar="FILE",
                    help="output file (default trajectory.<format> beside PLAN.json)")
+    p.add_argument("--no-verify", action="store_true",
+                   help="export without certifying the plan first (by default a plan whose "
+                        "certificate fails, e.g. a hand-edited foothold, is refused: exit 3)")
     add_quiet_argument(p)
 
 

@@ -1,10 +1,14 @@
-"""``planner export PLAN.json [--format csv|npz|json] [--dt S] [--out FILE]``: a written plan
-as controller-ready arrays in time (:meth:`planner.Plan.trajectory`).
+"""``planner export PLAN.json [--format csv|npz|json] [--dt S] [--out FILE] [--no-verify]``: a
+written plan as controller-ready arrays in time (:meth:`planner.Plan.trajectory`).
+
+The plan is certified first (:meth:`planner.Plan.verify`, as ``planner verify``): a plan whose
+certificate fails (a hand-edited foothold, a changed velocity) is refused, exit 3, one line per
+failed check; ``--no-verify`` exports it anyway.
 
 The CoM state and accelerations, the stance foot, the ground reaction force per unit mass and
 the swing foot, every ``--dt`` seconds (default 0.005) and at every apex and transition, with
 the contact schedule (npz, json). ``--out`` defaults to ``trajectory.<format>`` beside the plan.
-Exit status: 0 written, 2 bad input (an option, or a file that is no readable plan: one line
+Exit status: 0 written, 3 the certificate fails (nothing written), 2 bad input (an option, or a file that is no readable plan: one line
 naming it and the fix).
 """
 
@@ -15,10 +19,11 @@ import sys
 from pathlib import Path
 
 from .. import __version__
+from ..certify.certificate import failure_lines
 from ..errors import SpecError
 from ..results.plan import Plan
 from ..results.trajectory import DEFAULT_DT, FORMATS, write_trajectory
-from .common import EXIT_OK, EXIT_SPEC, say
+from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, say
 from .verify import read
 
 
@@ -58,6 +63,25 @@ def export_plan(plan: Plan, target: Path, fmt: str, dt: float = DEFAULT_DT,
     return write_trajectory(traj, target, fmt, meta)
 
 
+def _certified(plan: Plan, path: Path) -> bool:
+    """Whether the plan's certificate holds; else one line per failed check on stderr and the
+    way past it (``--no-verify``)."""
+    try:
+        report = plan.verify().verification
+    except Exception as exc:  # noqa: BLE001 - a document the certificate cannot follow
+        report = {"ok": False, "checks": {}}
+        print(f"{path}: the certificate cannot read the plan: {type(exc).__name__}: {exc}",
+              file=sys.stderr)
+    if report["ok"]:
+        return True
+    for line in failure_lines(report):
+        print(f"{path}: {line}", file=sys.stderr)
+    print(f"{path}: not exported: the plan fails its certificate (planner verify {path}); "
+          "write it again with planner solve, or export it anyway with --no-verify",
+          file=sys.stderr)
+    return False
+
+
 def run(args) -> int:
     fmt = check_format(args.format)
     dt = check_dt(args.dt)
@@ -72,6 +96,8 @@ def run(args) -> int:
         print(f"{path}: not a readable plan: {type(exc).__name__}: {exc}; write it again with "
               "planner solve", file=sys.stderr)
         return EXIT_SPEC
+    if not getattr(args, "no_verify", False) and not _certified(plan, path):
+        return EXIT_INFEASIBLE
     target = Path(args.out) if args.out else path.parent / f"trajectory.{fmt}"
     version = data.get("planner_version") if isinstance(data.get("planner_version"), str) else None
     try:

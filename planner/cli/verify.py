@@ -16,10 +16,10 @@ from pathlib import Path
 
 from ..certify.certificate import failure_lines, verify_document
 from ..results.plan import Plan
-from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, say
+from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, PLAN_KEYS, say
 
-#: The keys without which a mapping is not a plan at all (exit 2 rather than a failed check).
-PLAN_KEYS = ("status", "com_path", "footholds", "steps")
+#: The top-level sections of a problem spec (:mod:`planner.spec`): a file with them is a spec.
+SPEC_KEYS = ("terrain", "robot", "com_path", "gait")
 #: Largest plan.json read [bytes]: 256 MiB (a plan of thousands of steps with their landscapes
 #: is tens of MB); a larger file is refused before it is read.
 MAX_PLAN_BYTES = 256 * 1024 * 1024
@@ -68,10 +68,35 @@ def read(path: Path) -> tuple[dict | None, str]:
     try:
         data = json.loads(text)
     except (json.JSONDecodeError, RecursionError) as exc:
+        if _is_spec(text):
+            return None, _spec_given(path)
         return None, f"{path}: not JSON: {exc}"
     if not isinstance(data, dict) or not all(k in data for k in PLAN_KEYS):
+        if isinstance(data, dict) and _is_spec(text):
+            return None, _spec_given(path)
+        if isinstance(data, dict) and "engine" in data and "reached_goal" in data:
+            return None, (f"{path}: not a plan object (a simulation's sim.json?); give the "
+                          "plan.json that planner solve writes")
         return None, f"{path}: not a plan object (plan.json needs {', '.join(PLAN_KEYS)})"
     return data, ""
+
+
+def _is_spec(text: str) -> bool:
+    """Whether ``text`` reads as a problem spec (a YAML mapping with a spec's sections)."""
+    import yaml                         # PyYAML: only for a file that is not a plan
+    try:
+        data = yaml.safe_load(text)
+    except Exception:  # noqa: BLE001 - any unreadable text: not a spec
+        return False
+    return isinstance(data, dict) and sum(k in data for k in SPEC_KEYS) >= 2 \
+        and "footholds" not in data
+
+
+def _spec_given(path: Path) -> str:
+    """The line for a problem spec given where a plan.json is wanted."""
+    return (f"{path}: this is a problem spec, not a plan.json; this command reads the "
+            f"plan.json that planner solve writes: run planner solve {path}, then give "
+            "out/<problem name>/plan.json")
 
 
 def _document_report(data: dict, why: str) -> dict:
@@ -103,8 +128,14 @@ def run(args) -> int:
         # the certificate reads the document itself, field by field, and names what is wrong
         report = _document_report(data, f"not a readable plan: {type(exc).__name__}: {exc}")
     if report["ok"]:
-        say(f"{path}: certificate holds ({len(report['checks'])} checks, "
-            f"{report['seconds']:.3f} s)", args.quiet)
+        steps = data.get("steps") if isinstance(data.get("steps"), list) else []
+        if data.get("status") != "ok":      # what holds: the steps planned, not the goal
+            say(f"{path}: partial plan (certified up to step {len(steps)}); "
+                f"{data.get('status')} at step {len(steps) + 1}: {data.get('message', '')}",
+                args.quiet)
+        else:
+            say(f"{path}: certificate holds ({len(report['checks'])} checks, "
+                f"{report['seconds']:.3f} s)", args.quiet)
         return EXIT_OK
     for line in failure_lines(report):
         print(f"{path}: {line}", file=sys.stderr)

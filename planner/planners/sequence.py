@@ -229,6 +229,7 @@ class SequencePlanner(Planner):
         best, best_total, start = None, warm_total, _arrays(warm_steps)
         solves: list[SequenceSolution] = []
         failure = ""
+        converged_no_better = False
         for _ in range(1 + RESTARTS):
             solution, why = self._solve(ctx, start, scale)
             if solution is None:
@@ -247,6 +248,7 @@ class SequencePlanner(Planner):
                 if best is None:
                     failure = (f"{solution.status}, but its total {name} {total:.6g} is not "
                                f"below the warm start's {warm_total:.6g}")
+                    converged_no_better = True
                 break
             best, best_total = records, total
             t_probe = time.perf_counter()
@@ -260,7 +262,8 @@ class SequencePlanner(Planner):
         runs = f"{len(solves)} solve{'' if len(solves) == 1 else 's'}, {iterations} iterations"
         if best is None:
             message = f"{head}: {failure}; kept the warm start's plan"
-            ctx.warn(message)
+            if not converged_no_better:     # a solve that converged to no better plan: information
+                ctx.warn(message)
             return ctx.plan("ok", message)
         ctx.steps = best
         status = solves[0].status

@@ -87,10 +87,27 @@ def plan_summary(plan) -> str:
              f"{plural(len(plan.steps), 'step')}, total cost {num(plan.total_cost, '.6g')}, "
              + ", ".join(f"{k} {v:.3f} s" for k, v in plan.timings.items())]
     if plan.verification is not None:
-        lines.append("verification: " + ("ok" if plan.verification.get("ok") else "FAILED"))
+        lines.append(verification_line(plan))
     for w in plan.warnings:
         lines.append(f"warning: {w}")
     return "\n".join(lines)
+
+
+def verification_line(plan) -> str:
+    """What the certificate says holds: ``verification: ok`` only for a plan that reaches its
+    goal; for a plan cut short, how far it is certified and where and why it stopped."""
+    ok = bool(plan.verification.get("ok"))
+    if plan.status == "ok":
+        return "verification: " + ("ok" if ok else "FAILED")
+    n = len(plan.steps)
+    where = f"step {n + 1}" if n else "the CoM path" if not plan.path_report.planned \
+        else "step 1"
+    why = f": {printable(plan.message)}" if plan.message else ""
+    if n and ok:
+        return f"partial plan (certified up to step {n}); {plan.status} at {where}{why}"
+    if n:
+        return f"partial plan ({plural(n, 'step')}, certificate FAILED); {plan.status} at {where}{why}"
+    return f"no step planned; {plan.status} at {where}{why}"
 
 
 def comparison_table(rows, symbol: str = "S") -> str:

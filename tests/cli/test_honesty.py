@@ -1,0 +1,135 @@
+"""What the command line says is what holds: the other kind of file is named, an edited plan is
+certified before it is exported, a partial plan is not reported as verified, and a converged
+whole-sequence NLP that finds no better plan is information, not a warning."""
+
+from __future__ import annotations
+
+import json
+import warnings
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+import yaml
+
+import planner
+from planner.cli.main import main
+from planner.planners import PLANNERS, SequencePlanner
+
+ROOT = Path(__file__).resolve().parents[2]
+PROBLEMS = ROOT / "planner" / "problems"
+
+#: A curved CoM path over a bump, a few coarse steps: a step cost the NLP can lower.
+BUMP = {
+    "terrain": {"points": [[-1.0, 0.0], [0.0, 0.0], [0.2, 0.08], [0.6, 0.08], [1.5, 0.0]]},
+    "robot": {"com_offset": [0.85, 1.10], "step_length": [0.15, 0.35]},
+    "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
+                 "waypoints": [{"x": 0.3, "heading": 5, "z": 1.05},
+                               {"x": 1.2, "heading": 0, "z": 1.0}]},
+    "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.3},
+    "solver": {"foot_search": "grid", "grid_step": 0.05},
+}
+
+
+@pytest.fixture
+def plan_file(shipped_plan, tmp_path):
+    path = tmp_path / "plan.json"
+    shipped_plan("step_up").save(path)
+    return path
+
+
+@pytest.mark.parametrize("command", ["compare", "solve", "animate"])
+def test_spec_commands_name_a_plan_json(plan_file, capsys, command):
+    assert main([command, str(plan_file), "--out", str(plan_file.parent / "o")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "is a plan.json" in err and "not a problem spec" in err
+    assert "unknown key" not in err
+
+
+def test_spec_command_names_a_plan_json_with_overrides(plan_file, capsys):
+    assert main(["solve", str(plan_file), "--set", "robot.mass=3"]) == 2
+    assert "is a plan.json" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("command", ["verify", "export"])
+def test_plan_commands_name_a_spec(command, capsys):
+    assert main([command, str(PROBLEMS / "step_up.yaml")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "is a problem spec, not a plan.json" in err
+    assert "not JSON" not in err and "planner solve" in err
+
+
+def _edited(plan_file: Path, dx: float = 0.03) -> Path:
+    """The plan with foothold 2 moved by ``dx`` everywhere it is written (as a user would)."""
+    data = json.loads(plan_file.read_text())
+    data["footholds"][2][0] += dx
+    data["steps"][1]["to"][0] += dx
+    data["steps"][2]["from"][0] += dx
+    edited = plan_file.with_name("edited.json")
+    edited.write_text(json.dumps(data))
+    return edited
+
+
+def test_export_refuses_an_edited_plan(plan_file, tmp_path, capsys):
+    edited, out = _edited(plan_file), tmp_path / "t.csv"
+    assert main(["export", str(edited), "--out", str(out)]) == 3
+    err = capsys.readouterr().err
+    assert "not exported" in err and "--no-verify" in err and not out.exists()
+    assert main(["export", str(edited), "--out", str(out), "--no-verify"]) == 0
+    assert out.exists()
+
+
+def test_export_of_an_untouched_plan_is_certified_and_written(plan_file, tmp_path, capsys):
+    out = tmp_path / "t.csv"
+    assert main(["export", str(plan_file), "--out", str(out)]) == 0
+    assert out.exists() and "not exported" not in capsys.readouterr().err
+
+
+@pytest.fixture(scope="module")
+def short_spec(tmp_path_factory):
+    """gap.yaml with a step window too short to cross the gap: steps before it are planned."""
+    data = yaml.safe_load((PROBLEMS / "gap.yaml").read_text())
+    data["robot"]["step_length"] = [0.05, 0.12]
+    spec = tmp_path_factory.mktemp("short") / "short.yaml"
+    spec.write_text(yaml.safe_dump(data))
+    return spec
+
+
+def test_partial_plan_is_not_reported_verified(short_spec, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["solve", str(short_spec), "--out", str(out), "--no-figures", "--quiet"]) == 3
+    text = capsys.readouterr().out
+    steps = json.loads((out / "plan.json").read_text())["steps"]
+    assert "verification: ok" not in text
+    assert (f"partial plan (certified up to step {len(steps)}); infeasible at step "
+            f"{len(steps) + 1}: ") in text
+    main(["verify", str(out / "plan.json")])
+    assert f"partial plan (certified up to step {len(steps)})" in capsys.readouterr().err
+
+
+def test_infeasible_path_says_no_step(tmp_path, capsys):
+    assert main(["solve", str(PROBLEMS / "infeasible_corridor.yaml"), "--out",
+                 str(tmp_path), "--no-figures", "--quiet"]) == 3
+    text = capsys.readouterr().out
+    assert "verification:" not in text and "no step planned; infeasible at the CoM path" in text
+
+
+def test_nlp_that_finds_no_better_plan_is_not_a_warning(monkeypatch):
+    """Ipopt converges, but to a plan no cheaper than the warm start's: the plan says so in its
+    message, with no warning (and none in the summary)."""
+    class NoBetter(SequencePlanner):
+        @staticmethod
+        def _records(ctx, solution):
+            records, why = SequencePlanner._records(ctx, solution)
+            if records is None:
+                return records, why
+            return [replace(r, cost=r.cost + 1.0) for r in records], why
+
+    monkeypatch.setitem(PLANNERS, "nlp", NoBetter)
+    problem = planner.load_problem(BUMP)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        plan = planner.solve(problem, planner="nlp")
+    assert plan.ok and "kept the warm start's plan" in plan.message
+    assert "not below the warm start's" in plan.message
+    assert not plan.warnings and "warning:" not in plan.summary()
