@@ -83,9 +83,9 @@ def read(path: Path) -> tuple[dict | None, str]:
 
 def _is_spec(text: str) -> bool:
     """Whether ``text`` reads as a problem spec (a YAML mapping with a spec's sections)."""
-    import yaml                         # PyYAML: only for a file that is not a plan
+    from ..spec.yaml_io import parse_text   # PyYAML: only for a file that is not a plan
     try:
-        data = yaml.safe_load(text)
+        data = parse_text(text)
     except Exception:  # noqa: BLE001 - any unreadable text: not a spec
         return False
     return isinstance(data, dict) and sum(k in data for k in SPEC_KEYS) >= 2 \
