@@ -4,7 +4,7 @@
 parser and the exit statuses built from it; ``entry`` is the console script, ``signals`` turns
 SIGINT and SIGTERM into exceptions, ``common`` holds what the commands share when they run (the
 spec, the output folder, progress lines). ``solve``, ``compare``, ``problems``, ``figures``,
-``animate``, ``bench``, ``verify``, ``export``, ``sweep``, ``schema`` and ``simulate`` each run
+``animate``, ``bench``, ``verify``, ``export``, ``sweep``, ``schema``, ``simulate`` and ``view`` each run
 their command (``run(args)``), imported only when it runs.
 
 The top floor: it may import every room of the package; nothing in the package imports it.

@@ -271,6 +271,17 @@ def simulate_arguments(p: argparse.ArgumentParser) -> None:
     add_quiet_argument(p)
 
 
+def view_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", metavar="PLAN.json|SIM.json",
+                   help="a plan written by planner solve, or a sim.json of planner simulate "
+                        "(with its sim.csv and plan.json beside it)")
+    p.add_argument("--out", default=None, metavar="FILE.html",
+                   help="the page to write (default view.html beside the file)")
+    p.add_argument("--plan", default=None, metavar="PLAN.json",
+                   help="with a sim.json: the plan it simulated (default plan.json beside it)")
+    add_quiet_argument(p)
+
+
 #: The sub-commands, in the order ``planner --help`` lists them.
 COMMANDS: tuple[Command, ...] = (
     Command("solve", "solve", "plan a problem and write plan.json and figures", solve_arguments),
@@ -294,6 +305,8 @@ COMMANDS: tuple[Command, ...] = (
             "checks)", schema_arguments),
     Command("simulate", "simulate", "execute a plan with a robot in MuJoCo (sim.json, sim.csv, "
             "sim.png)", simulate_arguments),
+    Command("view", "view", "one HTML page to zoom and scrub: terrain, CoM, footholds, forces "
+            "(no network needed)", view_arguments),
 )
 
 
