@@ -13,13 +13,11 @@ import argparse
 import os
 import re
 import sys
-import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InfeasibleError, SpecError
-from .signals import raise_if_signalled
 
 if TYPE_CHECKING:
     from ..spec.model import Problem
@@ -164,31 +162,28 @@ def say(message: str, quiet: bool = False) -> None:
 
 
 def progress_printer(quiet: bool):
-    """The ``progress(i, step)`` callback of :func:`planner.solve`: one line per step (none
-    when ``quiet``); it also raises again a Ctrl-C or SIGTERM that a solver swallowed
-    (:func:`planner.cli.signals.raise_if_signalled`), so that planning stops at the next step."""
-    started = time.perf_counter()
-
-    def show(i, step):
-        raise_if_signalled()
-        if quiet:
-            return
-        print(f"  step {i:3d}: foot x={step.front[0]:+.4f} z={step.front[1]:+.4f}  "
-              f"cost={step.cost:.4g}  ({time.perf_counter() - started:.2f} s)", file=sys.stderr,
-              flush=True)
-    return show
+    """The ``progress`` of :func:`planner.solve` (:class:`planner.cli.progress.SolveProgress`):
+    each phase as it starts and ends with its time, each greedy step as it is chosen, a bar per
+    phase on a terminal (none when ``quiet``); it also raises again a Ctrl-C or SIGTERM that a
+    solver swallowed, so that planning stops at the next step."""
+    from .progress import SolveProgress     # tqdm: loaded to plan
+    return SolveProgress(quiet)
 
 
-def solve_or_partial(problem: Problem, quiet: bool):
+def solve_or_partial(problem: Problem, quiet: bool, progress=None):
     """``(plan, None)``, or ``(partial plan, InfeasibleError)`` when planning fails part-way.
 
     An infeasible problem without any partial plan re-raises (exit 3)."""
+    progress = progress_printer(quiet) if progress is None else progress
     try:
-        return solve(problem, progress=progress_printer(quiet)), None
+        return solve(problem, progress=progress), None
     except InfeasibleError as exc:
         if exc.partial is None:
             raise
         return exc.partial, exc
+    finally:
+        if hasattr(progress, "close"):
+            progress.close()
 
 
 def report_written(paths) -> None:

@@ -9,8 +9,8 @@ from pathlib import Path
 
 from ..results.uncertified import certified_or_infeasible
 from ..viz.background import start as start_drawing
-from .common import (EXIT_OK, load_spec, out_dir, report_infeasible, report_written, say,
-                     solve_or_partial, writable)
+from .common import (EXIT_OK, load_spec, out_dir, progress_printer, report_infeasible,
+                     report_written, say, solve_or_partial, writable)
 from .export import check_format, export_plan
 
 
@@ -40,10 +40,13 @@ def run(args) -> int:
     # the figures' process loads matplotlib while this one plans, and draws while it certifies
     drawing = None if args.no_figures else start_drawing(out, fmt)
     try:
-        plan, failure = solve_or_partial(problem, args.quiet)
+        progress = progress_printer(args.quiet)
+        plan, failure = solve_or_partial(problem, args.quiet, progress)
         if drawing is not None:
             drawing.planned(plan)
+        progress.phase("certificate", "start")
         checked = certified_or_infeasible(plan)     # an ok plan failing its certificate: infeasible
+        progress.phase("certificate", "end")
         if failure is None and checked.status != plan.status:
             failure = checked.message
         plan = checked

@@ -22,7 +22,7 @@ from ..model.limits import Limit
 from ..results.plan import Plan
 from ..step.costs import NoSymbolicForm, StepCost, StrainEnergy
 from .base import PLANNERS, Planner, UnknownPlannerError, get_planner, register_planner
-from .common import Context, ProgressFn, build_foothold_nlp, plan_path, step_model
+from .common import Context, ProgressFn, build_foothold_nlp, notify, plan_path, step_model
 from .dp import DpPlanner, plan_dp
 from .greedy import GreedyPlanner
 from .sequence import SequencePlanner
@@ -104,7 +104,9 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
     if name != problem.solver.planner:      # the plan's spec says which planner made it
         problem = replace(problem, solver=replace(problem.solver, planner=name))
     if path_plan is None:
+        notify(progress, "CoM path", "start")
         path_plan = plan_path(problem, started)
+        notify(progress, "CoM path", "end")
     path, plan_of_path = ((path_plan, None) if isinstance(path_plan, ComPath)
                           else (path_plan.path, path_plan))
     ctx = Context(problem, name, path, plan_of_path, step_model(problem, cost, tuple(limits)),

@@ -27,6 +27,15 @@ if TYPE_CHECKING:     # casadi loads only with the Ipopt refinement
 
 ProgressFn = Callable[[int, StepRecord], None]
 
+
+def notify(progress, phase: str, event: str, value: float | None = None) -> None:
+    """Tell ``progress`` where planning is, if it listens: ``progress.phase(phase, event,
+    value)`` with ``event`` ``"start"``, ``"advance"`` (``value`` the fraction done, 0 to 1) or
+    ``"end"``. A plain ``progress(i, step)`` function is told only the steps."""
+    hook = getattr(progress, "phase", None)
+    if hook is not None:
+        hook(phase, event, value)
+
 #: The record of a chosen step is evaluated, then re-evaluated with ``RECORD_REFINE`` times as
 #: many panels per path piece until the two agree (at most ``RECORD_MAX_SUBDIVIDE``): their
 #: times [s], velocities [m/s] and transition x [m] must differ by less than ``RECORD_TOL``.
@@ -173,6 +182,10 @@ class Context:
     def exact_model(self) -> StepModel:
         """The model every chosen step is recorded with: exact phase, root transition."""
         return replace(self.model, phase="exact", transition="root")
+
+    def notify(self, phase: str, event: str, value: float | None = None) -> None:
+        """:func:`notify` the caller's progress."""
+        notify(self.progress, phase, event, value)
 
     def warn(self, message: str) -> None:
         """Record a warning in the plan and raise it as a RuntimeWarning."""

@@ -62,6 +62,8 @@ from .base import Planner
 from .common import Context, apex_velocity, batches, evaluate_steps, first_foot, pieces_at, \
     transition_state, usable, velocity_levels
 
+#: The phase the progress is told of (:func:`planner.planners.common.notify`).
+DP_PHASE = "landscapes and dp"
 #: Footholds closer than this [m] are one state (the terrain's candidate merging tolerance).
 DEDUP_TOL = 1e-12
 #: A foothold at or past ``goal_x - GOAL_TOL`` [m] ends a plan (as in the greedy loop).
@@ -228,6 +230,7 @@ def explore(ctx: Context, vel: Velocities) -> Graph:
         end = max(end, pos + 1)
         chunk = known.id[pos:end]
         pos = end
+        ctx.notify(DP_PHASE, "advance", min(1.0, max(0.0, (x_a - f0[0]) / (gait.goal_x - f0[0]))))
         feet = chunk[graph.reach[chunk].any(axis=1) & ~graph.sink(chunk)]
         for part in np.array_split(feet, max(1, -(-len(feet) // pass_feet))):
             if not part.size:
@@ -555,6 +558,7 @@ def plan_dp(ctx: Context) -> Plan:
     gait = problem.gait
     started = time.perf_counter()
     vel = Velocities.of(problem)
+    ctx.notify(DP_PHASE, "start")
     graph = explore(ctx, vel)
     S = len(vel)
     solution = best_to_go(graph, float(gait.step_weight), int(gait.max_steps))
@@ -585,12 +589,14 @@ def plan_dp(ctx: Context) -> Plan:
         hint = "; ".join(hints[:2]) or "widen robot.step_length or change the CoM path"
         failed = record(ctx, graph, best_to_reach(graph, float(gait.step_weight), far))
         ctx.timings["steps"] = time.perf_counter() - started
+        ctx.notify(DP_PHASE, "end")
         more = f"; {failed}" if failed else ""
         raise ctx.fail(f"no foothold at or past goal_x={gait.goal_x} m is reachable: the "
                        f"footholds reached go up to x={graph.x[far]:.4f} m, {why}{more}; "
                        f"{hint}", step=len(ctx.steps) + 1, reasons=counts)
     failed = record(ctx, graph, solution.states)
     ctx.timings["steps"] = time.perf_counter() - started
+    ctx.notify(DP_PHASE, "end")
     if failed:
         fix = ("use a finer solver.grid_step, or relax the limit named"
                if (ctx.model.phase, ctx.model.transition) == ("exact", "root") else

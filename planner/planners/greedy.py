@@ -86,6 +86,10 @@ def best_level(ctx: Context, back, v_back: float) -> tuple[float, GridResult]:
     return v, kept[2] if v == kept[0] else search(v)
 
 
+#: The phase the progress is told of (:func:`planner.planners.common.notify`).
+STEPS_PHASE = "steps"
+
+
 class GreedyPlanner(Planner):
     """Each foothold minimises its own step's score, one step after the other."""
 
@@ -102,6 +106,7 @@ class GreedyPlanner(Planner):
         back = first_foot(problem)
         t_loop = time.perf_counter()
         v1 = first_velocity(gait)
+        ctx.notify(STEPS_PHASE, "start")
         for i in range(1, gait.max_steps + 1):
             if gait.velocity_range is None:
                 v2 = apex_velocity(gait, i)
@@ -168,8 +173,12 @@ class GreedyPlanner(Planner):
             if ctx.progress is not None:
                 ctx.progress(i, record)
             back, v1 = record.front, v2
+            x0 = ctx.steps[0].back[0]
+            ctx.notify(STEPS_PHASE, "advance", min(1.0, (back[0] - x0) / max(gait.goal_x - x0,
+                                                                             1e-12)))
             if back[0] >= gait.goal_x - 1e-12:
                 ctx.timings["steps"] = time.perf_counter() - t_loop
+                ctx.notify(STEPS_PHASE, "end")
                 return ctx.plan("ok")
         ctx.timings["steps"] = time.perf_counter() - t_loop
         raise ctx.fail(f"goal x={gait.goal_x} m not reached within max_steps={gait.max_steps} "

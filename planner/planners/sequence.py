@@ -200,6 +200,10 @@ def probe_moves(ctx: Context, steps, gain: float):
     return feet_x, tps, v
 
 
+#: The phase the progress is told of (:func:`planner.planners.common.notify`).
+NLP_PHASE = "whole-sequence NLP"
+
+
 class SequencePlanner(Planner):
     """The whole footstep sequence refined by one NLP from the dp plan."""
 
@@ -224,6 +228,7 @@ class SequencePlanner(Planner):
             return ctx.plan("ok", f"{head}: not run, the warm start's total S "
                                   f"{warm.total_cost:.3g} is 0 to the tie tolerance")
         started = time.perf_counter()
+        ctx.notify(NLP_PHASE, "start")
         scale = 1.0 / max(abs(warm_total), TIE_TOL)
         gain = tie_tolerance(np.array([warm_total]))
         best, best_total, start = None, warm_total, _arrays(warm_steps)
@@ -258,6 +263,7 @@ class SequencePlanner(Planner):
             if start is None:
                 break
         ctx.timings["nlp"] = time.perf_counter() - started
+        ctx.notify(NLP_PHASE, "end")
         iterations = sum(s.iterations for s in solves)
         runs = f"{len(solves)} solve{'' if len(solves) == 1 else 's'}, {iterations} iterations"
         if best is None:

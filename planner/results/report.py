@@ -73,6 +73,10 @@ def plan_summary(plan) -> str:
     head = ["step", "from x [m]", "to x [m]", "to z [m]", "length [m]",
             f"cost {symbol}" + (f" [{unit}]" if unit else ""), "x_tp [m]", "xd_tp [m/s]",
             "grid ms", "nlp ms", "nlp status"]
+    # the per-step search columns only where the planner used has them (greedy's grid and
+    # foothold NLP; dp and the whole-sequence NLP have none per step)
+    keep = [j for j in range(len(head)) if j < len(head) - 3 or any(r[j] != "-" for r in rows)]
+    head, rows = [head[j] for j in keep], [[r[j] for j in keep] for r in rows]
     rep = plan.path_report
     lines = [f"problem {printable(plan.name)}: {plan.status}"
              + (f" ({printable(plan.message)})" if plan.message else ""),

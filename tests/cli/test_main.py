@@ -31,7 +31,7 @@ def test_every_subcommand_is_registered():
     sub = next(a for a in build_parser()._actions if a.dest == "command")
     assert set(sub.choices) == {"solve", "compare", "problems", "figures", "animate", "bench",
                                 "verify", "export", "sweep", "schema",
-                                "simulate"}
+                                "simulate", "view"}
     assert list(SUBCOMMANDS) == list(sub.choices)
 
 
