@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from ..errors import SpecError
 from .common import EXIT_OK, load_spec, out_dir, report_infeasible, say, solve_or_partial, writable
+from .progress import FrameProgress
 
 
 def run(args) -> int:
@@ -25,9 +26,13 @@ def run(args) -> int:
     plan, failure = solve_or_partial(problem, quiet=True)
     if not plan.steps:
         return report_infeasible(failure)
-    written = animate_plan(plan, out / f"animation.{args.format}", fps=args.fps,
-                           fmt=args.format, speed=args.speed,
-                           progress=None if args.quiet else say)
+    progress = FrameProgress(f"animation.{args.format}", args.quiet)   # a bar on a terminal
+    try:
+        written = animate_plan(plan, out / f"animation.{args.format}", fps=args.fps,
+                               fmt=args.format, speed=args.speed,
+                               progress=None if args.quiet else progress)
+    finally:
+        progress.close()
     print(f"wrote {written} ({len(plan.steps)} steps, "
           f"{plan_timeline(plan).duration:.2f} s of motion)")
     if failure is not None:

@@ -91,3 +91,53 @@ class SolveProgress:
             entry = self.phases.pop()
             if not self.quiet:
                 self._end(entry, how)
+
+
+class Bar:
+    """A tqdm bar on a terminal for a long loop (frames rendered, simulated seconds); nothing
+    in a pipe, a file or with ``quiet``. ``update_to(done, total)`` moves it."""
+
+    def __init__(self, desc: str, unit: str, quiet: bool = False, stream=None,
+                 bars: bool | None = None) -> None:
+        stream = sys.stderr if stream is None else stream
+        on = (use_bars(stream) if bars is None else bars) and not quiet
+        self.desc, self.unit, self.stream, self.bar = desc, unit, stream, None
+        self.on = on
+
+    def update_to(self, done: float, total: float) -> None:
+        if not self.on:
+            return
+        if self.bar is None:
+            self.bar = tqdm(total=round(float(total), 3), desc=f"  {self.desc}", unit=self.unit,
+                            file=self.stream, leave=False)
+        if self.bar.total != round(float(total), 3):
+            self.bar.total = round(float(total), 3)
+        self.bar.update(max(0.0, round(float(done), 3) - self.bar.n))
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+            self.bar = None
+
+
+class FrameProgress:
+    """The ``progress`` of :func:`planner.viz.animate.animate_plan`: a bar of the frames on a
+    terminal (``frame``), else its lines at every 10 % (``__call__``)."""
+
+    def __init__(self, name: str, quiet: bool = False, stream=None,
+                 bars: bool | None = None) -> None:
+        self.quiet = quiet
+        self.stream = sys.stderr if stream is None else stream
+        self.bar = Bar(f"rendering {name}", "frame", quiet, self.stream, bars)
+        if not self.bar.on:
+            self.frame = None         # no bar: the lines
+
+    def __call__(self, line: str) -> None:
+        if not self.quiet:
+            print(line, file=self.stream, flush=True)
+
+    def frame(self, done: int, total: int) -> None:   # replaced by None without a bar
+        self.bar.update_to(done, total)
+
+    def close(self) -> None:
+        self.bar.close()

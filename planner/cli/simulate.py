@@ -24,6 +24,7 @@ from ..results.uncertified import certified_or_infeasible
 from ..sim.run import check_options, parse_push, simulate
 from .common import (EXIT_INFEASIBLE, EXIT_OK, load_spec, out_dir, report_written, say,
                      solve_or_partial, writable)
+from .progress import Bar
 from .verify import read
 
 #: What ``planner simulate`` writes into ``--out``.
@@ -76,9 +77,13 @@ def run(args) -> int:
             print(f"infeasible: {failure or plan.message}; nothing simulated", file=sys.stderr)
             return EXIT_INFEASIBLE
     say(f"simulating {plan.name} with the {args.robot} robot", args.quiet)
-    result = simulate(plan, args.robot, timestep=args.timestep, friction=args.friction,
-                      mass_error=args.mass_error, pushes=pushes,
-                      replan=not args.no_replan)
+    bar = Bar("simulating", "s", args.quiet)     # simulated seconds, on a terminal only
+    try:
+        result = simulate(plan, args.robot, timestep=args.timestep, friction=args.friction,
+                          mass_error=args.mass_error, pushes=pushes,
+                          replan=not args.no_replan, progress=bar.update_to)
+    finally:
+        bar.close()
     written += list(result.save(out, video=args.video).values())
     if not args.quiet:
         print(result.summary())

@@ -117,7 +117,7 @@ def ground_friction(plan, friction) -> float:
 def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_TIMESTEP,
              friction: float | None = None, mass_error: float = 0.0, pushes=(),
              replanner=None, replan: bool = True,
-             reference_dt: float = REFERENCE_DT) -> SimResult:
+             reference_dt: float = REFERENCE_DT, progress=None) -> SimResult:
     """Execute ``plan`` with ``robot`` (a name in :data:`~planner.sim.robots.ROBOTS` or a
     :class:`~planner.sim.robots.RobotSpec`) in MuJoCo; returns the :class:`SimResult`.
 
@@ -142,6 +142,9 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
         (:mod:`planner.sim.replanning`); None: the plan is kept (tracking feedback only).
     replan
         False: never call ``replanner`` (``--no-replan``; recorded in sim.json).
+    progress
+        Called as ``progress(t, duration)`` [s] at every animation frame of the run (the
+        simulated time and the plan's duration, as it stands after a replan).
     """
     check_options(robot, timestep, friction, mass_error)
     if plan.problem is None:
@@ -164,6 +167,7 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
         ctrl = ctrl(plan, model, reference)
     ctrl.reset(model, data)
     loop = _Loop(plan, spec, model, data, ctrl, reference, pushes, replanner if replan else None)
+    loop.progress = progress
     step_wall = loop.run()
     total_mass = float(np.sum(model.body_mass))
     return SimResult.from_run(loop, spec=spec, model=model, plan=plan, mass=total_mass,
@@ -183,6 +187,8 @@ class _Loop:
         self.plan, self.spec, self.model, self.data = plan, spec, model, data
         self.ctrl, self.reference, self.pushes = ctrl, reference, list(pushes)
         self.trigger = ReplanTrigger(replanner, plan) if replanner is not None else None
+        #: ``progress(t, duration)`` at every animation frame (:func:`simulate`), or None.
+        self.progress = None
         self.terrain = plan.problem.terrain
         self.mass = float(np.sum(model.body_mass))
         self.torso = model.body("torso").id
@@ -240,6 +246,8 @@ class _Loop:
             if t >= next_frame:
                 self.frames.append(self._frame(t, ref))
                 next_frame += 1.0 / FRAME_RATE
+                if self.progress is not None:
+                    self.progress(t, end)
             mujoco.mj_step2(m, d)
             d.xfrc_applied[self.torso, :] = 0.0
             fx, fz, foot = self._contact_forces()

@@ -1,7 +1,7 @@
-"""The sweep's progress line: done / failed / remaining, the rate and an ETA.
+"""The sweep's progress: done / failed / remaining, the rate and an ETA.
 
-On a terminal the line is redrawn in place (at most a few times a second); into a file or a
-pipe, a line is printed every ``every`` seconds and at the end, so that logs stay short.
+On a terminal a tqdm bar (redrawn in place); into a file or a pipe, a line is printed every
+``every`` seconds and at the end, so that logs stay short.
 """
 
 from __future__ import annotations
@@ -9,7 +9,9 @@ from __future__ import annotations
 import sys
 import time
 from dataclasses import dataclass, field
-from typing import TextIO
+from typing import Any, TextIO
+
+from tqdm import tqdm
 
 
 def duration(seconds: float) -> str:
@@ -37,7 +39,7 @@ class Progress:
     started: float = field(default_factory=time.perf_counter)
     _shown: float = 0.0
     _shown_done: int = -1
-    _width: int = 0
+    _bar: Any = None
 
     @property
     def remaining(self) -> int:
@@ -71,19 +73,26 @@ class Progress:
             return
         now = time.perf_counter()
         tty = getattr(stream, "isatty", lambda: False)()
-        if not final and now - self._shown < (0.2 if tty else self.every):
+        if tty:
+            self._draw_bar(final)
+            return
+        if not final and now - self._shown < self.every:
             return
         if final and not tty and self._shown_done == self.done:
             return                      # the last line shown says it already
         self._shown, self._shown_done = now, self.done
-        text = self.line()
-        if tty:
-            pad = " " * max(0, self._width - len(text))
-            self._width = len(text)
-            stream.write("\r" + text + pad + ("\n" if final else ""))
-        else:
-            stream.write(text + "\n")
+        stream.write(self.line() + "\n")
         stream.flush()
+
+    def _draw_bar(self, final: bool) -> None:
+        """The tqdm bar on a terminal: the runs finished (resumed ones included), the failed."""
+        if self._bar is None:
+            self._bar = tqdm(total=self.total, initial=self.skipped, unit="run",
+                             file=self.stream, dynamic_ncols=True)
+        self._bar.update(self.skipped + self.done - self._bar.n)
+        self._bar.set_postfix(failed=self.failed, refresh=False)
+        if final:
+            self._bar.close()
 
 
 def stderr_progress(total: int, skipped: int, quiet: bool) -> Progress:

@@ -166,7 +166,8 @@ def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
     speed
         Playback speed [-] relative to real time (0.25: slow motion, four times slower).
     progress
-        Called with a line at every 10 % of the frames rendered (``None``: silent).
+        Called with a line at every 10 % of the frames rendered (``None``: silent); one with a
+        ``frame(done, total)`` method (a progress bar) is told every frame instead.
     """
     if not fps > 0:
         raise ValueError(f"fps must be > 0, got {fps!r}")
@@ -228,6 +229,10 @@ def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
 
     def report(i, total):
         if progress is None or total <= 0:
+            return
+        frame = getattr(progress, "frame", None)
+        if frame is not None:           # a bar: told every frame
+            frame(i + 1, total)
             return
         decile = int(10 * (i + 1) / total)
         if decile not in reported and (decile > 0 or i == 0):
