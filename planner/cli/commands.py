@@ -119,6 +119,9 @@ def solve_arguments(p: argparse.ArgumentParser) -> None:
     add_set_argument(p)
     add_out_argument(p)
     p.add_argument("--no-figures", action="store_true", help="write plan.json only")
+    p.add_argument("--show", action="store_true",
+                   help="also open the figures in interactive windows where a display exists "
+                        "(a note otherwise); see also planner view")
     add_quiet_argument(p)
     p.add_argument("--reproducible", action="store_true",
                    help="write every timing in plan.json as 0 (and no timings block): the same "

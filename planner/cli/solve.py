@@ -1,7 +1,7 @@
-"""``planner solve SPEC [--set KEY=VALUE ...] [--out DIR] [--no-figures] [--quiet]
+"""``planner solve SPEC [--set KEY=VALUE ...] [--out DIR] [--no-figures] [--show] [--quiet]
 [--reproducible] [--export FMT] [--format png|pdf|svg]``: plan a problem (with its spec overridden by ``--set``), write
 plan.json (and the plan's figures, and with ``--export`` its trajectory), print the summary
-table."""
+table; ``--show`` opens the figures in windows where a display exists."""
 
 from __future__ import annotations
 
@@ -60,6 +60,9 @@ def run(args) -> int:
         written.append(export_plan(plan, out / f"trajectory.{args.export}", args.export))
     print(plan.summary())
     report_written(written)
+    if getattr(args, "show", False):
+        from ..viz.show import show_plan_figures     # matplotlib: loaded only to show
+        say(show_plan_figures(plan), args.quiet)
     if failure is not None:
         return report_infeasible(failure)
     return EXIT_OK

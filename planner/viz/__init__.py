@@ -5,7 +5,8 @@ counterparts of the paper's Figs. 1-8; ``paper_data`` plans the paper's problems
 ``animate`` (the CoM moving, gif or mp4), ``compare`` and ``sweep`` (the figures of ``planner
 compare`` and ``planner sweep``), ``layout`` (fixed layouts and the DPI), ``background`` and
 ``processes`` (drawing in child processes while planning goes on), ``view`` (one self-contained
-HTML page of a plan or a simulation: zoom, pan and a time slider; plotly).
+HTML page of a plan or a simulation: zoom, pan and a time slider; plotly), ``show`` (the plan's
+figures in windows where a display exists).
 
 It may import the planners, the results and every room below them (matplotlib, plotly, numpy); never the
 sweeps, the benchmarks or the command line.
