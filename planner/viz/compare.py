@@ -13,6 +13,12 @@ from .plots import denoise, terrain_axes
 #: footholds several planners share stay visible inside each other.
 MARKERS = (("o", 13), ("s", 10), ("^", 8), ("D", 5.5), ("v", 4.5), ("P", 4))
 COLOURS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
+#: Line width per planner of the step-cost plot, in the rows' order: each later (and thinner)
+#: line drawn over the earlier ones, so that equal costs (dp and nlp) stay visible as a thin
+#: line inside a wide one.
+WIDTHS = (6.0, 4.4, 3.2, 2.4, 1.3, 0.8)
+#: Line style per planner: solid and dashed in turn, the earlier line showing through the gaps.
+STYLES = ("-", (0, (3, 1.5)))
 
 
 def _style(i: int) -> tuple[str, float, str]:
@@ -54,11 +60,12 @@ def plot_planner_comparison(problem, rows, path=None, symbol: str = "S"):
                  ls="none", label=f"{r.label} ({r.steps} steps{state})", zorder=4 + i)
         if r.step_costs:
             costs = denoise(r.step_costs)          # rounding noise drawn as 0
-            bottom.stairs(costs, feet[:, 0], color=colour, lw=1.6, baseline=None,
-                          label=r.label)
+            bottom.stairs(costs, feet[:, 0], color=colour, lw=WIDTHS[i % len(WIDTHS)],
+                          ls=STYLES[i % len(STYLES)], baseline=None, label=r.label,
+                          zorder=2 + i)
             mid = 0.5 * (feet[1:, 0] + feet[:-1, 0])
-            bottom.plot(mid, costs, marker, ms=max(size * 0.5, 3), mfc="none", color=colour,
-                        ls="none")
+            bottom.plot(mid, costs, marker, ms=max(size * 0.7, 3), mfc="none", mew=1.2,
+                        color=colour, ls="none", zorder=10 + i)
     top.set_ylabel("z [m]")
     missing = [r.label for r in rows if not r.footholds]
     title = f"{problem.name}: footholds of each planner on one CoM path"

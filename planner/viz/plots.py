@@ -24,6 +24,7 @@ from ..geometry.terrain import Terrain
 from ..phase.curves import phase_curve
 from ..results.io import atomic_target
 from ..results.report import NOISE, cost_symbol, cost_unit
+from .marks import mark_failure, step_ticks
 from .layout import DPI, GAP, PAD, grid_kw, lay_out_grid, measure, renderer
 from .processes import (MAX_QUEUED, Temporaries, can_fork, collect, cpus, exit_status, fork,
                         put_indices, read_indices, stop, take_index, undo_on_stop)
@@ -136,6 +137,8 @@ def plot_plan(plan, ax=None, show_legs: bool = True):
     ax.set_aspect("equal", adjustable="datalim")
     what = "CoM path" if planned else "straight chords (CoM path not planned)"
     ax.set_title(f"{plan.name}: {what} and footholds ({plan.status})")
+    if not plan.ok:
+        mark_failure(ax, plan)
     handles, labels = ax.get_legend_handles_labels()
     uniq = dict(zip(labels, handles))
     legend = ax.legend(uniq.values(), uniq.keys(), fontsize=8, loc="upper left",
@@ -205,8 +208,8 @@ def plot_phase(plan, axes=None):
             bar = fig.colorbar(mappable, cax=cax, label="step [-]")
         else:
             bar = fig.colorbar(mappable, ax=list(axes), label="step [-]")
-        n = len(plan.steps)
-        bar.set_ticks(np.unique(np.linspace(1, n, min(n, 10)).round().astype(int)))
+        bar.set_ticks(step_ticks(len(plan.steps)))
+        bar.ax.tick_params(labelsize=8 if len(plan.steps) <= 12 else 7)
     if own:
         _lay_out_phase(fig, axes, cax)
     elif fig.get_layout_engine() is None:
