@@ -133,3 +133,11 @@ def test_nlp_that_finds_no_better_plan_is_not_a_warning(monkeypatch):
     assert plan.ok and "kept the warm start's plan" in plan.message
     assert "not below the warm start's" in plan.message
     assert not plan.warnings and "warning:" not in plan.summary()
+
+
+def test_plan_commands_name_a_sim_json(tmp_path, capsys):
+    sim = tmp_path / "sim.json"
+    sim.write_text(json.dumps({"schema_version": "1", "engine": {}, "reached_goal": True}))
+    assert main(["verify", str(sim)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and "sim.json" in err and "plan.json that planner solve writes" in err
