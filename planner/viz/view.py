@@ -131,10 +131,10 @@ def view_figure(plan, samples: Mapping[str, np.ndarray] | None = None,
     for trace, row in zip(first, (1, 1, 2)):
         fig.add_trace(trace, row=row, col=1)
     targets = list(range(moving, moving + 3))
-    fig.frames = [go.Frame(data=state(int(i)), traces=targets, name=f"{t[i]:.3f}")
+    fig.frames = [go.Frame(data=state(int(i)), traces=targets, name=f"{t[i]:.4f}")
                   for i in idx]
     steps = [dict(method="animate", label=f"{t[i]:.2f}",
-                  args=[[f"{t[i]:.3f}"], dict(mode="immediate", frame=dict(duration=0,
+                  args=[[f"{t[i]:.4f}"], dict(mode="immediate", frame=dict(duration=0,
                                                                             redraw=False),
                                               transition=dict(duration=0))]) for i in idx]
     fig.update_layout(

@@ -62,7 +62,7 @@ def test_view_figure_footholds_slider_and_forces(shipped_plan):
         assert np.min(np.hypot(*(plan.footholds - np.array(foot)).T)) < 1e-9
         gap = np.hypot(traj.x - com[0], traj.z - com[1])
         assert gap.min() < 1e-12
-        assert traj.t[np.argmin(gap)] == pytest.approx(float(frame.name), abs=6e-4)
+        assert traj.t[np.argmin(gap)] == pytest.approx(float(frame.name), abs=6e-5)
 
 
 def test_view_of_an_infeasible_plan_marks_where_it_stopped(tmp_path, capsys):
