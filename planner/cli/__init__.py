@@ -7,8 +7,8 @@ spec, the output folder, progress lines), ``outputs`` what the commands say of t
 read and the files they write (a partial plan's line, the export format, an output folder
 that is one run's: its lock, plan.json's ``outputs``, the previous run's files). ``solve``,
 ``compare``, ``problems``, ``figures``, ``animate``, ``bench``, ``verify``, ``export``,
-``sweep``, ``schema``, ``replan`` and ``simulate`` each run their command (``run(args)``),
-imported only when it runs.
+``sweep``, ``schema``, ``replan``, ``simulate`` and ``view`` each run their command
+(``run(args)``), imported only when it runs.
 
 The top floor: it may import every room of the package; nothing in the package imports it.
 ``commands``, ``main``, ``common``, ``outputs``, ``signals`` and ``entry`` import only the

@@ -119,6 +119,9 @@ def solve_arguments(p: argparse.ArgumentParser) -> None:
     add_set_argument(p)
     add_out_argument(p)
     p.add_argument("--no-figures", action="store_true", help="write plan.json only")
+    p.add_argument("--show", action="store_true",
+                   help="also open the figures in interactive windows where a display exists "
+                        "(a note otherwise); see also planner view")
     add_quiet_argument(p)
     p.add_argument("--reproducible", action="store_true",
                    help="write every timing in plan.json as 0 (and no timings block): the same "
@@ -201,6 +204,9 @@ def export_arguments(p: argparse.ArgumentParser) -> None:
                    help=f"sampling step in seconds (default {DEFAULT_DT})")
     p.add_argument("--out", default=None, metavar="FILE",
                    help="output file (default trajectory.<format> beside PLAN.json)")
+    p.add_argument("--no-verify", action="store_true",
+                   help="export without certifying the plan first (by default a plan whose "
+                        "certificate fails, e.g. a hand-edited foothold, is refused: exit 3)")
     add_quiet_argument(p)
 
 
@@ -283,6 +289,17 @@ def replan_arguments(p: argparse.ArgumentParser) -> None:
     add_quiet_argument(p)
 
 
+def view_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("file", metavar="PLAN.json|SIM.json",
+                   help="a plan written by planner solve, or a sim.json of planner simulate "
+                        "(with its sim.csv and plan.json beside it)")
+    p.add_argument("--out", default=None, metavar="FILE.html",
+                   help="the page to write (default view.html beside the file)")
+    p.add_argument("--plan", default=None, metavar="PLAN.json",
+                   help="with a sim.json: the plan it simulated (default plan.json beside it)")
+    add_quiet_argument(p)
+
+
 #: The sub-commands, in the order ``planner --help`` lists them.
 COMMANDS: tuple[Command, ...] = (
     Command("solve", "solve", "plan a problem and write plan.json and figures", solve_arguments),
@@ -308,6 +325,8 @@ COMMANDS: tuple[Command, ...] = (
             replan_arguments),
     Command("simulate", "simulate", "execute a plan with a robot in MuJoCo (sim.json, sim.csv, "
             "sim.png)", simulate_arguments),
+    Command("view", "view", "one HTML page to zoom and scrub: terrain, CoM, footholds, forces "
+            "(no network needed)", view_arguments),
 )
 
 

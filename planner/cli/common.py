@@ -13,14 +13,12 @@ import argparse
 import os
 import re
 import sys
-import time
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from ..errors import InfeasibleError, SpecError
 from ..results.io import NotRegularFile, refuse_irregular     # (the standard library only)
-from .signals import raise_if_signalled
 
 if TYPE_CHECKING:
     from ..spec.model import Problem
@@ -57,10 +55,16 @@ def load_spec(spec: str, overrides: Sequence[str] = ()) -> tuple[Problem, Path]:
     from ..spec.yaml_io import read_yaml          # (idem)
     path = resolve_spec(spec)
     if not overrides:
-        return load_problem(path), path
+        try:
+            return load_problem(path), path
+        except SpecError as exc:
+            _refuse_plan(path, exc)
+            raise
     raw = read_yaml(path, os.fspath(path))
     if not isinstance(raw, Mapping):
         return load_problem(path), path      # raises: the loader says what the file is
+    if is_plan_document(raw):
+        _refuse_plan(path, None)
     mapping = apply_overrides(raw, overrides)
     try:
         return load_problem(mapping, source=path), path
@@ -71,6 +75,31 @@ def load_spec(spec: str, overrides: Sequence[str] = ()) -> tuple[Problem, Path]:
         error = SpecError(f"{exc} (from --set {printable(item)})")
         error.source, error.field = exc.source, exc.field
         raise error from exc
+
+
+#: The keys every plan.json has (:data:`planner.cli.verify.PLAN_KEYS`); a spec has none of
+#: ``footholds`` and ``steps``.
+PLAN_KEYS = ("status", "com_path", "footholds", "steps")
+
+
+def is_plan_document(data) -> bool:
+    """Whether a mapping read from a file is a plan.json (not a problem spec)."""
+    return isinstance(data, Mapping) and all(key in data for key in PLAN_KEYS)
+
+
+def _refuse_plan(path: Path, cause: SpecError | None) -> None:
+    """Raise a one-line SpecError when ``path`` holds a plan.json where a spec was wanted."""
+    from ..spec.yaml_io import read_yaml          # PyYAML (a JSON file is YAML)
+    try:
+        data = read_yaml(path, os.fspath(path))
+    except SpecError:
+        return
+    if is_plan_document(data):
+        error = SpecError(f"{path} is a plan.json (written by planner solve), not a problem "
+                          "spec; this command wants a spec YAML or a shipped problem's name "
+                          "(planner problems); a plan.json is read by planner verify, export, "
+                          "view and simulate")
+        raise error from cause
 
 
 def _override_of(field: str | None, overrides: Sequence[str]) -> str | None:
@@ -141,31 +170,28 @@ def say(message: str, quiet: bool = False) -> None:
 
 
 def progress_printer(quiet: bool):
-    """The ``progress(i, step)`` callback of :func:`planner.solve`: one line per step (none
-    when ``quiet``); it also raises again a Ctrl-C or SIGTERM that a solver swallowed
-    (:func:`planner.cli.signals.raise_if_signalled`), so that planning stops at the next step."""
-    started = time.perf_counter()
-
-    def show(i, step):
-        raise_if_signalled()
-        if quiet:
-            return
-        print(f"  step {i:3d}: foot x={step.front[0]:+.4f} z={step.front[1]:+.4f}  "
-              f"cost={step.cost:.4g}  ({time.perf_counter() - started:.2f} s)", file=sys.stderr,
-              flush=True)
-    return show
+    """The ``progress`` of :func:`planner.solve` (:class:`planner.cli.progress.SolveProgress`):
+    each phase as it starts and ends with its time, each greedy step as it is chosen, a bar per
+    phase on a terminal (none when ``quiet``); it also raises again a Ctrl-C or SIGTERM that a
+    solver swallowed, so that planning stops at the next step."""
+    from .progress import SolveProgress     # tqdm: loaded to plan
+    return SolveProgress(quiet)
 
 
-def solve_or_partial(problem: Problem, quiet: bool):
+def solve_or_partial(problem: Problem, quiet: bool, progress=None):
     """``(plan, None)``, or ``(partial plan, InfeasibleError)`` when planning fails part-way.
 
     An infeasible problem without any partial plan re-raises (exit 3)."""
+    progress = progress_printer(quiet) if progress is None else progress
     try:
-        return solve(problem, progress=progress_printer(quiet)), None
+        return solve(problem, progress=progress), None
     except InfeasibleError as exc:
         if exc.partial is None:
             raise
         return exc.partial, exc
+    finally:
+        if hasattr(progress, "close"):
+            progress.close()
 
 
 def report_written(paths) -> None:

@@ -1,7 +1,7 @@
-"""``planner solve SPEC [--set KEY=VALUE ...] [--out DIR] [--no-figures] [--quiet]
+"""``planner solve SPEC [--set KEY=VALUE ...] [--out DIR] [--no-figures] [--show] [--quiet]
 [--reproducible] [--export FMT] [--format png|pdf|svg]``: plan a problem (with its spec overridden by ``--set``), write
 plan.json (and the plan's figures, and with ``--export`` its trajectory), print the summary
-table.
+table; ``--show`` opens the figures in windows where a display exists.
 
 The output folder is the run's: locked while it writes (a second run into it is refused), its
 plan.json written last and listing every other file written with its SHA-256 (``outputs``,
@@ -15,8 +15,8 @@ from pathlib import Path
 from ..results.io import write_atomic
 from ..results.uncertified import certified_or_infeasible
 from ..viz.background import start as start_drawing
-from .common import (EXIT_OK, load_spec, out_dir, report_infeasible, report_written, say,
-                     solve_or_partial, writable)
+from .common import (EXIT_OK, load_spec, out_dir, progress_printer, report_infeasible,
+                     report_written, say, solve_or_partial, writable)
 from .export import check_format, export_plan
 from .outputs import folder_lock, manifest, plan_text, previous_outputs, remove_stale
 
@@ -58,10 +58,13 @@ def _run(args, problem, source, out: Path) -> int:
     # the figures' process loads matplotlib while this one plans, and draws while it certifies
     drawing = None if args.no_figures else start_drawing(out, fmt)
     try:
-        plan, failure = solve_or_partial(problem, args.quiet)
+        progress = progress_printer(args.quiet)
+        plan, failure = solve_or_partial(problem, args.quiet, progress)
         if drawing is not None:
             drawing.planned(plan)
+        progress.phase("certificate", "start")
         checked = certified_or_infeasible(plan)     # an ok plan failing its certificate: infeasible
+        progress.phase("certificate", "end")
         if failure is None and checked.status != plan.status:
             failure = checked.message
         plan = checked
@@ -77,6 +80,9 @@ def _run(args, problem, source, out: Path) -> int:
     remove_stale(out, previous, written)      # the previous run's files not written again
     print(plan.summary())
     report_written(written)
+    if getattr(args, "show", False):
+        from ..viz.show import show_plan_figures     # matplotlib: loaded only to show
+        say(show_plan_figures(plan), args.quiet)
     if failure is not None:
         return report_infeasible(failure)
     return EXIT_OK

@@ -200,6 +200,10 @@ def probe_moves(ctx: Context, steps, gain: float):
     return feet_x, tps, v
 
 
+#: The phase the progress is told of (:func:`planner.planners.common.notify`).
+NLP_PHASE = "whole-sequence NLP"
+
+
 class SequencePlanner(Planner):
     """The whole footstep sequence refined by one NLP from the dp plan."""
 
@@ -224,11 +228,13 @@ class SequencePlanner(Planner):
             return ctx.plan("ok", f"{head}: not run, the warm start's total S "
                                   f"{warm.total_cost:.3g} is 0 to the tie tolerance")
         started = time.perf_counter()
+        ctx.notify(NLP_PHASE, "start")
         scale = 1.0 / max(abs(warm_total), TIE_TOL)
         gain = tie_tolerance(np.array([warm_total]))
         best, best_total, start = None, warm_total, _arrays(warm_steps)
         solves: list[SequenceSolution] = []
         failure = ""
+        converged_no_better = False
         for _ in range(1 + RESTARTS):
             solution, why = self._solve(ctx, start, scale)
             if solution is None:
@@ -247,6 +253,7 @@ class SequencePlanner(Planner):
                 if best is None:
                     failure = (f"{solution.status}, but its total {name} {total:.6g} is not "
                                f"below the warm start's {warm_total:.6g}")
+                    converged_no_better = True
                 break
             best, best_total = records, total
             t_probe = time.perf_counter()
@@ -256,11 +263,13 @@ class SequencePlanner(Planner):
             if start is None:
                 break
         ctx.timings["nlp"] = time.perf_counter() - started
+        ctx.notify(NLP_PHASE, "end")
         iterations = sum(s.iterations for s in solves)
         runs = f"{len(solves)} solve{'' if len(solves) == 1 else 's'}, {iterations} iterations"
         if best is None:
             message = f"{head}: {failure}; kept the warm start's plan"
-            ctx.warn(message)
+            if not converged_no_better:     # a solve that converged to no better plan: information
+                ctx.warn(message)
             return ctx.plan("ok", message)
         ctx.steps = best
         status = solves[0].status
