@@ -1,7 +1,8 @@
 """``planner sweep SWEEP.yaml [--out DIR] [--workers N] [--scheduler ADDRESS] [--retry-errors]
 [--dry-run] [--no-figures] [--quiet]``: run every run of a sweep file on Dask (an embedded
 local cluster by default), append its rows to DIR/results.csv and DIR/results.parquet, its
-plans to DIR/plans/, print the summary and draw DIR/summary.png. A re-run with the same DIR
+plans to DIR/plans/, print the summary and draw DIR/summary.png (and DIR/push_map.png, the push-recovery map, when
+the sweep file's simulate: section varies pushes). A re-run with the same DIR
 skips the finished runs (docs/sweep.md)."""
 
 from __future__ import annotations
@@ -12,17 +13,24 @@ from pathlib import Path
 from ..errors import SpecError
 from ..sweep.execute import default_workers, pending_runs, run_sweep
 from ..sweep.progress import stderr_progress
+from ..sweep.push_map import push_map
 from ..sweep.results import ResultStore
 from ..sweep.spec import load_sweep
 from ..sweep.summary import format_table, status_line, summary_panels, throughput_line
 from .common import EXIT_OK, report_written, say, writable
 
 #: What planner sweep writes into --out (besides plans/).
-OUTPUTS = ("results.csv", "results.parquet", "summary.png")
+OUTPUTS = ("results.csv", "results.parquet", "summary.png", "push_map.png")
 
 
 def run(args) -> int:
     sweep = load_sweep(args.sweep)
+    runner = None
+    if sweep.simulated:
+        # the simulation (MuJoCo) loads only for a sweep with a simulate: section
+        from ..sim.sweep_runs import check_sweep, execute_simulated  # noqa: PLC0415
+        check_sweep(sweep)
+        runner = execute_simulated
     if args.workers is not None and args.scheduler is not None:
         raise SpecError("applies to the embedded cluster only; with --scheduler the cluster's "
                         "own workers run the sweep: leave --workers out", field="--workers")
@@ -30,7 +38,7 @@ def run(args) -> int:
         raise SpecError(f"{args.workers} workers; give at least 1", field="--workers")
     out = Path(args.out) if args.out else Path("out") / _safe(sweep.name)
     if args.dry_run:
-        store = ResultStore(out, sweep.columns)
+        store = ResultStore(out, sweep.columns, simulated=sweep.simulated)
         finished = store.open() if (out / "results.csv").exists() else {}
         todo = pending_runs(sweep, finished, args.retry_errors)
         print(f"sweep {sweep.name}: {len(sweep)} runs over {', '.join(sweep.columns)}; "
@@ -42,6 +50,7 @@ def run(args) -> int:
     say(f"sweep {sweep.name} ({sweep.source}): {len(sweep)} runs on {where}", args.quiet)
     report = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler,
                        retry_errors=args.retry_errors,
+                       runner=runner,
                        progress=lambda total, skipped: stderr_progress(total, skipped,
                                                                        args.quiet))
     if report.repaired:
@@ -62,6 +71,11 @@ def run(args) -> int:
             from ..viz.sweep import save_sweep_summary  # noqa: PLC0415 - matplotlib: only to draw
             written.append(save_sweep_summary(panels, sweep.metric, out / "summary.png",
                                               title=f"sweep {sweep.name}"))
+            pushes = push_map(report.rows, sweep.columns) if sweep.simulated else None
+            if pushes is not None:
+                from ..viz.push_map import save_push_map  # noqa: PLC0415 - matplotlib: to draw
+                written.append(save_push_map(pushes, out / "push_map.png",
+                                             title=f"sweep {sweep.name}"))
     report_written(written)
     return EXIT_OK
 

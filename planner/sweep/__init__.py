@@ -8,7 +8,9 @@ tabulated (``planner sweep``; docs/sweep.md).
 executes it, :mod:`.results` the results.csv journal and results.parquet, :mod:`.execute` the
 Dask cluster and the loop that feeds it, :mod:`.progress` the progress line, :mod:`.summary`
 the closing table and the summary figure's data, :mod:`.scaling` the same runs on 1 and N
-workers (``planner bench``), :mod:`.worker_init` the workers' set-up (they ignore SIGINT).
+workers (``planner bench``), :mod:`.worker_init` the workers' set-up (they ignore SIGINT), :mod:`.simulate` the sweep
+file's ``simulate:`` section (its runs are executed by :mod:`planner.sim.sweep_runs`, a room
+above), :mod:`.push_map` the push-recovery map's data.
 
 It may import the planners, the results, the spec and every room below them (Dask, pyarrow);
 the summary figure itself is drawn by :mod:`planner.viz.sweep`, so nothing here needs

@@ -216,7 +216,8 @@ def _failed_outcome(status: str, message: str) -> Outcome:
 
 def run_sweep(sweep: Sweep, out: str | os.PathLike, *, workers: int | None = None,
               scheduler: str | None = None, client: Any = None, retry_errors: bool = False,
-              progress: Callable[[int, int], Progress | None] | None = None) -> SweepReport:
+              progress: Callable[[int, int], Progress | None] | None = None,
+              runner: Callable[[Task], Outcome] | None = None) -> SweepReport:
     """Run every run of ``sweep`` not yet in ``out``/results.csv; write rows, plans and
     results.parquet into ``out``.
 
@@ -232,11 +233,16 @@ def run_sweep(sweep: Sweep, out: str | os.PathLike, *, workers: int | None = Non
     progress
         ``progress(total, skipped)`` -> a :class:`~planner.sweep.progress.Progress` (or None)
         updated after each run.
+    runner
+        What a worker calls for each run (default :func:`~planner.sweep.run.execute`): a
+        picklable, importable function of a :class:`~planner.sweep.run.Task`; a sweep with a
+        ``simulate:`` section gives :func:`planner.sim.sweep_runs.execute_simulated`.
     """
     out = Path(out)
     (out / "plans").mkdir(parents=True, exist_ok=True)
     with _locked(out):
-        return _run_locked(sweep, out, workers, scheduler, client, retry_errors, progress)
+        return _run_locked(sweep, out, workers, scheduler, client, retry_errors, progress,
+                           runner or execute)
 
 
 @contextmanager
@@ -259,8 +265,8 @@ def _locked(out: Path) -> Iterator[None]:
 
 
 def _run_locked(sweep: Sweep, out: Path, workers, scheduler, client, retry_errors,
-                progress) -> SweepReport:
-    store = ResultStore(out, sweep.columns)
+                progress, runner) -> SweepReport:
+    store = ResultStore(out, sweep.columns, simulated=sweep.simulated)
     finished = store.open()
     todo = pending_runs(sweep, finished, retry_errors)
     if todo.redo:
@@ -273,11 +279,11 @@ def _run_locked(sweep: Sweep, out: Path, workers, scheduler, client, retry_error
             started = time.perf_counter()
             if client is not None:
                 report.workers = max(1, sum(client.nthreads().values()))
-                _drive(sweep, todo, client, store, report, bar, started)
+                _drive(sweep, todo, client, store, report, bar, started, runner)
             else:
                 with cluster_client(workers, scheduler) as (own, n):
                     report.workers = n
-                    _drive(sweep, todo, own, store, report, bar, started)
+                    _drive(sweep, todo, own, store, report, bar, started, runner)
     finally:                                # interrupted too: the parquet file holds every row
         ids = {run.run_id for run in sweep.runs()}
         report.rows = [r for r in store.rows if r["run_id"] in ids]
@@ -288,7 +294,8 @@ def _run_locked(sweep: Sweep, out: Path, workers, scheduler, client, retry_error
 
 
 def _drive(sweep: Sweep, todo: Pending, client: Any, store: ResultStore,
-           report: SweepReport, bar: Progress | None, started: float) -> None:
+           report: SweepReport, bar: Progress | None, started: float,
+           runner: Callable[[Task], Outcome] = execute) -> None:
     from distributed import as_completed  # noqa: PLC0415 - heavy; sweeps only
 
     report.startup = time.perf_counter() - started
@@ -309,7 +316,7 @@ def _drive(sweep: Sweep, todo: Pending, client: Any, store: ResultStore,
             record(run, _failed_outcome("bad_input", str(exc)))
             return True
         task = Task(run.run_id, mapping, label, run.values)
-        future = client.submit(execute, task, key=f"planner-run-{run.run_id}", pure=False)
+        future = client.submit(runner, task, key=f"planner-run-{run.run_id}", pure=False)
         running[future.key] = (future, run)
         done.add(future)
         return True

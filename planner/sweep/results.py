@@ -23,14 +23,19 @@ from typing import Any
 from ..errors import SpecError
 from ..results.io import write_atomic
 
-__all__ = ["FIELDS", "ResultStore", "Row", "encode_value", "decode_value"]
+__all__ = ["FIELDS", "SIM_FIELDS", "ResultStore", "Row", "encode_value", "decode_value"]
 
 #: The columns after the varied keys, in order (``run_id`` last: the run's identity).
 FIELDS = ("status", "message", "steps", "total_cost", "length", "mean_speed", "seconds",
           "verified", "plan", "spec_hash", "run_id")
-_INTS = ("steps",)
-_FLOATS = ("total_cost", "length", "mean_speed", "seconds")
-_BOOLS = ("verified",)
+#: The columns a sweep with a ``simulate:`` section adds before ``run_id``: the run of the plan
+#: in the simulation (planner.sim.sweep_runs), empty where nothing was simulated.
+SIM_FIELDS = ("completed", "fell", "com_error_max", "foothold_error_max", "final_speed_error",
+              "replans", "sim_message")
+_INTS = ("steps", "replans")
+_FLOATS = ("total_cost", "length", "mean_speed", "seconds", "com_error_max",
+           "foothold_error_max", "final_speed_error")
+_BOOLS = ("verified", "completed", "fell")
 
 Row = dict[str, Any]
 
@@ -97,10 +102,16 @@ class ResultStore:
     columns: tuple[str, ...]                      # the varied keys
     rows: list[Row] = field(default_factory=list)
     repaired: int = 0                             # torn bytes cut off at open
+    simulated: bool = False                       # SIM_FIELDS too (a simulate: section)
+
+    @property
+    def fields(self) -> tuple[str, ...]:
+        """The columns after the varied keys."""
+        return FIELDS[:-1] + SIM_FIELDS + FIELDS[-1:] if self.simulated else FIELDS
 
     @property
     def header(self) -> tuple[str, ...]:
-        return tuple(self.columns) + FIELDS
+        return tuple(self.columns) + self.fields
 
     @property
     def csv_path(self) -> Path:
@@ -164,7 +175,7 @@ class ResultStore:
     def _row(self, cells: list[str]) -> Row:
         row: Row = {k: decode_value(t) if t != "" else None
                     for k, t in zip(self.columns, cells)}
-        row.update({k: _parse(k, t) for k, t in zip(FIELDS, cells[len(self.columns):])})
+        row.update({k: _parse(k, t) for k, t in zip(self.fields, cells[len(self.columns):])})
         return row
 
     # -- writing -----------------------------------------------------------------------------
@@ -176,7 +187,7 @@ class ResultStore:
 
     def _encode(self, row: Mapping[str, Any]) -> str:
         cells = ["" if row.get(k) is None else encode_value(row[k]) for k in self.columns]
-        cells += [_cell(k, row.get(k)) for k in FIELDS]
+        cells += [_cell(k, row.get(k)) for k in self.fields]
         return self._line(cells)
 
     def append(self, row: Row) -> None:

@@ -11,6 +11,7 @@ A sweep file is YAML::
       - {terrain.seed: 1}             # with vary; a case may name its own base
       - {base: suite/block.yaml, terrain.height: 0.1}
     summary: {metric: total_cost, group_by: [solver.planner]}   # optional
+    simulate: {robot: point, replan: [true, false]}             # optional: planner.sweep.simulate
 
 Every run is identified by its values (the varied keys and their values, ``base`` included when
 it varies): ``run_id`` is a hash of them, so a re-run of the same file recognises its finished
@@ -35,6 +36,7 @@ from ..errors import SpecError
 from ..spec.overrides import apply_values, parse_key
 from ..spec.shipped import resolve_spec
 from ..spec.yaml_io import printable, read_yaml
+from .simulate import is_simulate_key, parse_simulate
 
 __all__ = ["Sweep", "Run", "Base", "load_sweep", "run_spec", "spec_hash", "MAX_RUNS",
            "METRICS"]
@@ -45,7 +47,7 @@ MAX_RUNS = 2_000_000
 #: The row fields a summary can plot against the varied keys.
 METRICS = ("total_cost", "steps", "seconds", "mean_speed", "length")
 
-_TOP = ("base", "vary", "cases", "summary", "name")
+_TOP = ("base", "vary", "cases", "summary", "name", "simulate")
 
 
 @dataclass(frozen=True)
@@ -70,8 +72,9 @@ class Run:
 
     @property
     def overrides(self) -> dict[str, Any]:
-        """The spec keys to set (the values but ``base``)."""
-        return {k: v for k, v in self.values.items() if k != "base"}
+        """The spec keys to set (the values but ``base`` and the ``simulate.*`` settings)."""
+        return {k: v for k, v in self.values.items()
+                if k != "base" and not is_simulate_key(k)}
 
 
 @dataclass(frozen=True)
@@ -87,6 +90,7 @@ class Sweep:
     vary: tuple[tuple[str, tuple[Any, ...]], ...]
     metric: str = "total_cost"
     group_by: tuple[str, ...] = ()
+    simulated: bool = False                        # a simulate: section (planner.sweep.simulate)
 
     def __len__(self) -> int:
         return len(self.cases) * math.prod(len(values) for _, values in self.vary)
@@ -162,6 +166,9 @@ def _check_key(source: str, where: str, key: Any) -> str:
                                     "write e.g. gait.apex_velocity")
     if key == "base":
         return key
+    if is_simulate_key(key):
+        raise _error(source, f"{where}.{key}", "simulation settings go in the simulate: "
+                                               "section, not among the spec keys")
     if key.startswith(("base.", "base[")):
         raise _error(source, f"{where}.{key}", "base is the spec file itself, not a spec key; "
                                                "write the spec key (e.g. gait.apex_velocity)")
@@ -224,7 +231,11 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
     name = raw.get("name", path.stem)
     if not isinstance(name, str) or not name.strip():
         raise _error(source, "name", "expected a text; write name: my_study")
-    sweep = Sweep(source, name, tuple(columns), bases, default_base, cases, vary)
+    simulate = parse_simulate(source, raw.get("simulate"))
+    vary += simulate
+    columns += [k for k, _ in simulate]
+    sweep = Sweep(source, name, tuple(columns), bases, default_base, cases, vary,
+                  simulated=bool(simulate))
     if len(sweep) > MAX_RUNS:
         raise _error(source, "vary", f"{len(sweep)} runs, over the limit of {MAX_RUNS}; split "
                                      "the study into several sweep files")
@@ -292,16 +303,17 @@ def _parse_summary(source: str, raw: Any, sweep: Sweep) -> tuple[str, tuple[str,
 def default_groups(sweep: Sweep) -> tuple[str, ...]:
     """The keys the summary table groups by: those whose values are texts (a planner, a base
     spec), else the varied key of fewest values."""
+    columns = [k for k in sweep.columns if not is_simulate_key(k)]
     values: dict[str, set] = {k: set() for k in sweep.columns}
     for case in sweep.cases:
         for k, v in case.items():
             values[k].add(json.dumps(v, sort_keys=True, default=repr))
     for k, vs in sweep.vary:
         values[k].update(json.dumps(v, sort_keys=True, default=repr) for v in vs)
-    texts = tuple(k for k in sweep.columns if all(v.startswith('"') for v in values[k]))
+    texts = tuple(k for k in columns if all(v.startswith('"') for v in values[k]))
     if texts:
         return texts
-    return (min(sweep.columns, key=lambda k: len(values[k])),) if sweep.columns else ()
+    return (min(columns, key=lambda k: len(values[k])),) if columns else ()
 
 
 def _check_distinct(sweep: Sweep) -> None:
