@@ -99,6 +99,10 @@ class ReplanTrigger:
         feet = reference.footholds
         if stance >= len(feet) - 1 or x < feet[stance, 0]:
             return False     # the last stance, or the CoM before its apex
+        if stance < reference_offset(reference, self.plan):
+            # a foot of a foothold before the followed plan's F0 (the new stance foot lifted
+            # off for a moment while the old one is still down): nothing to replan from
+            return False
         if self.pushed:
             return True
         if stance in self.checked:
