@@ -29,7 +29,7 @@ from __future__ import annotations
 import math
 import time
 import weakref
-from dataclasses import dataclass, replace
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -61,6 +61,8 @@ REPLAN_CANDIDATES = 32
 #: Whether new footholds are refined by the Newton search when the plan's were
 #: (``solver.foot_search: nlp``); measured in docs/replanning.md.
 REFINE_NEW_FOOTHOLDS = False
+#: Step windows' grid candidates a Replanner keeps (by the back foot's x).
+KEEP_WINDOWS = 64
 
 
 @dataclass(eq=False)
@@ -76,6 +78,11 @@ class Replanner:
     footholds: np.ndarray   # (n + 1, 2) the old plan's [m]
     velocities: np.ndarray  # (n + 1,) its apex velocities [m/s]
     tail_cost: np.ndarray   # (n + 1,) sum of the old step costs from foothold j on
+    old_slopes: np.ndarray  # (n + 1,) the terrain's slope at the old footholds [-]
+    old_allowed: np.ndarray  # (n + 1,) bool: the old footholds outside no-step zones
+    #: the grid candidates (feet, slopes) of a back foot's step window, by its x [m]
+    #: (:data:`KEEP_WINDOWS` at most): a stance replanned again searches the same window
+    windows: dict = field(default_factory=dict, repr=False)
 
     @classmethod
     def build(cls, plan: Plan) -> "Replanner":
@@ -89,8 +96,25 @@ class Replanner:
         costs = np.array([s.cost for s in plan.steps], float)
         tail = np.append(np.cumsum(costs[::-1])[::-1], 0.0)
         velocities = np.array([plan.apex_velocity] + [s.v_front for s in plan.steps], float)
+        terrain = search_terrain(problem, plan.path)
+        xs = plan.footholds[:, 0]
         return cls(plan, problem, model, replace(model, phase="exact", transition="root"),
-                   search_terrain(problem, plan.path), plan.footholds, velocities, tail)
+                   terrain, plan.footholds, velocities, tail,
+                   np.asarray(terrain.slope(xs), float).reshape(-1),
+                   np.asarray(terrain.allowed(xs), bool).reshape(-1))
+
+    def window(self, back_x: float) -> tuple[np.ndarray, np.ndarray]:
+        """The grid candidates (feet, slopes) of the step window from ``back_x`` [m]
+        (:func:`~planner.step.grid.candidate_feet` at :meth:`spacing`; kept, read-only)."""
+        found = self.windows.get(back_x)
+        if found is None:
+            found = candidate_feet(self.terrain, back_x, self.model.step_length, self.spacing())
+            for a in found:
+                a.flags.writeable = False
+            if len(self.windows) >= KEEP_WINDOWS:
+                self.windows.pop(next(iter(self.windows)))
+            found = self.windows[back_x] = found
+        return found
 
     # -- one step ----------------------------------------------------------------------------
     def spacing(self) -> float:
@@ -124,16 +148,13 @@ class Replanner:
         problem, path, terrain = self.problem, self.plan.path, self.terrain
         gait, solver, model = problem.gait, problem.solver, self.model
         back = np.asarray(back, float)
-        grid_feet, grid_slopes = candidate_feet(terrain, back[0], model.step_length,
-                                                self.spacing())
+        grid_feet, grid_slopes = self.window(float(back[0]))
         old = self.footholds[joinable] if joinable else np.zeros((0, 2))
         feet = np.concatenate([grid_feet, old])
         n = len(grid_feet)
         v_front = np.concatenate([np.full(n, v2), self.velocities[joinable]])
-        slopes = np.concatenate([grid_slopes,
-                                 np.asarray(terrain.slope(old[:, 0]), float).reshape(-1)])
-        allowed = np.concatenate([np.ones(n, bool),
-                                  np.asarray(terrain.allowed(old[:, 0]), bool).reshape(-1)])
+        slopes = np.concatenate([grid_slopes, self.old_slopes[joinable]])
+        allowed = np.concatenate([np.ones(n, bool), self.old_allowed[joinable]])
         if not len(feet):
             feet = np.array([[back[0] + model.step_length[1], float(terrain.height(back[0]))]])
             slopes, allowed, v_front, n = np.zeros(1), np.zeros(1, bool), np.full(1, v2), 1
