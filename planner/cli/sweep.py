@@ -15,6 +15,7 @@ from ..sweep.execute import default_workers, pending_runs, run_sweep
 from ..sweep.progress import stderr_progress
 from ..sweep.push_map import push_map
 from ..sweep.results import ResultStore
+from ..sweep.simulate import plotted_columns
 from ..sweep.spec import load_sweep
 from ..sweep.summary import format_table, status_line, summary_panels, throughput_line
 from .common import EXIT_OK, report_written, say, writable
@@ -66,7 +67,8 @@ def run(args) -> int:
     written = list(report.written)
     if not args.no_figures and report.rows:
         from ..viz.background import command_line_style   # noqa: PLC0415 - only to draw
-        panels = summary_panels(report.rows, sweep.columns, sweep.metric, sweep.group_by)
+        panels = summary_panels(report.rows, plotted_columns(sweep.columns, sweep.vary),
+                                sweep.metric, sweep.group_by)
         with command_line_style():          # files only (Agg, chosen before pyplot): no window
             from ..viz.sweep import save_sweep_summary  # noqa: PLC0415 - matplotlib: only to draw
             written.append(save_sweep_summary(panels, sweep.metric, out / "summary.png",

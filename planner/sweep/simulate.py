@@ -25,10 +25,15 @@ from typing import Any
 from ..errors import SpecError
 from ..spec.yaml_io import printable
 
-__all__ = ["PREFIX", "parse_simulate", "is_simulate_key", "settings"]
+__all__ = ["PREFIX", "parse_simulate", "is_simulate_key", "settings", "SIM_METRICS",
+           "plotted_columns"]
 
 #: The run values' keys of the section start with this.
 PREFIX = "simulate."
+#: The simulation's row fields a sweep's summary can plot (``summary: {metric: ...}``), with a
+#: simulate: section only; ``completed`` plots as the share of runs that survived.
+SIM_METRICS = ("completed", "final_speed_error", "com_error_max", "foothold_error_max",
+               "replans")
 _KEYS = ("robot", "pushes", "mass_error", "friction", "replan")
 _PUSH_KEYS = ("time", "dvx", "dvz")
 
@@ -133,3 +138,10 @@ def settings(values: Mapping[str, Any]) -> dict[str, Any] | None:
     return {"robot": get.get("robot", "point"), "push": push,
             "mass_error": float(get.get("mass_error", 0.0)), "friction": get.get("friction"),
             "replan": bool(get.get("replan", True))}
+
+
+def plotted_columns(columns, vary) -> tuple[str, ...]:
+    """The columns the summary figure draws a panel for: the simulation's settings only where
+    they take more than one value (a single robot, mass error or friction is no axis)."""
+    single = {k for k, values in vary if is_simulate_key(k) and len(values) == 1}
+    return tuple(k for k in columns if k not in single)

@@ -36,7 +36,7 @@ from ..errors import SpecError
 from ..spec.overrides import apply_values, parse_key
 from ..spec.shipped import resolve_spec
 from ..spec.yaml_io import printable, read_yaml
-from .simulate import is_simulate_key, parse_simulate
+from .simulate import SIM_METRICS, is_simulate_key, parse_simulate
 
 __all__ = ["Sweep", "Run", "Base", "load_sweep", "run_spec", "spec_hash", "MAX_RUNS",
            "METRICS"]
@@ -286,9 +286,10 @@ def _parse_summary(source: str, raw: Any, sweep: Sweep) -> tuple[str, tuple[str,
         raise _error(source, f"summary.{unknown[0]}", "unknown key; summary has metric and "
                                                       "group_by")
     metric = raw.get("metric", "total_cost")
-    if metric not in METRICS:
+    metrics = METRICS + (SIM_METRICS if sweep.simulated else ())
+    if metric not in metrics:
         raise _error(source, "summary.metric", f"unknown metric {printable(repr(metric))}; "
-                                               f"choose one of {', '.join(METRICS)}")
+                                               f"choose one of {', '.join(metrics)}")
     group_by = raw.get("group_by")
     if group_by is None:
         return metric, default_groups(sweep)

@@ -13,7 +13,12 @@ from ..results.io import atomic_target
 METRIC_LABELS = {"total_cost": "total S (mean of ok runs)", "steps": "steps (mean of ok runs)",
                  "seconds": "seconds per run (mean of ok runs)",
                  "mean_speed": "mean speed [m/s] (mean of ok runs)",
-                 "length": "CoM path length [m] (mean of ok runs)"}
+                 "length": "CoM path length [m] (mean of ok runs)",
+                 "completed": "survived (share of ok runs)",
+                 "final_speed_error": "speed error left [m/s] (mean of ok runs)",
+                 "com_error_max": "CoM error max [m] (mean of ok runs)",
+                 "foothold_error_max": "foothold error max [m] (mean of ok runs)",
+                 "replans": "replans (mean of ok runs)"}
 
 
 def _label(value) -> str:

@@ -144,3 +144,17 @@ def test_sweep_tabulates_the_grid_draws_the_map_and_resumes(sweep_dir, capsys):
     assert main(["sweep", str(path), "--out", str(out), "--dry-run"]) == 0
     said = capsys.readouterr().out
     assert "8 runs over" in said and "8 done" in said and "0 to run" in said
+
+
+def test_the_simulation_measures_are_summary_metrics_only_with_the_section(sweep_dir, capsys):
+    from planner.sweep.simulate import plotted_columns
+    sweep = load_sweep(_write(sweep_dir, GRID + "summary: {metric: final_speed_error}\n"))
+    assert sweep.metric == "final_speed_error"
+    # a single robot, mass error and friction are no axes of the summary figure
+    assert plotted_columns(sweep.columns, sweep.vary) == (
+        "gait.apex_velocity", "simulate.push_time", "simulate.push_dvx", "simulate.replan")
+    plain = _write(sweep_dir, "base: base.yaml\nvary: {gait.apex_velocity: [1.0, 1.1]}\n"
+                              "summary: {metric: final_speed_error}\n", "plain.yaml")
+    assert main(["sweep", str(plain), "--dry-run"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "plain.yaml: summary.metric: unknown metric 'final_speed_error'" in err
