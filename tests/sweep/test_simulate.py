@@ -158,3 +158,30 @@ def test_the_simulation_measures_are_summary_metrics_only_with_the_section(sweep
     assert main(["sweep", str(plain), "--dry-run"]) == 2
     err = capsys.readouterr().err.strip()
     assert "plain.yaml: summary.metric: unknown metric 'final_speed_error'" in err
+
+
+def test_a_run_without_a_plan_is_not_simulated(sweep_dir):
+    sweep = load_sweep(_write(sweep_dir, GRID))
+    run = next(iter(sweep.runs()))
+    mapping, label = run_spec(sweep, run)
+    mapping["gait"]["apex_velocity"] = -1.0
+    f = execute_simulated(Task("bad", mapping, label, run.values)).fields
+    assert f["status"] == "bad_input" and "apex_velocity" in f["message"]
+    assert all(f[k] is None for k in SIM_FIELDS if k != "sim_message")
+    assert f["sim_message"] == "not simulated: the run is bad_input"
+
+
+def test_runs_of_one_spec_solve_it_once_per_worker(sweep_dir, monkeypatch):
+    from planner.sim import sweep_runs
+    sweep = load_sweep(_write(sweep_dir, GRID.replace("time: [0.15, 0.35]", "time: [0.5]")))
+    solved = []
+    real = sweep_runs.execute
+    monkeypatch.setattr(sweep_runs, "execute", lambda task: solved.append(task) or real(task))
+    monkeypatch.setattr(sweep_runs, "_solved", type(sweep_runs._solved)())
+    rows = []
+    for run in sweep.runs():
+        mapping, label = run_spec(sweep, run)
+        rows.append(execute_simulated(Task(run.run_id, mapping, label, run.values)).fields)
+    assert len(rows) == 4 and len(solved) == 1
+    assert all(r["status"] == "ok" and r["steps"] == rows[0]["steps"] for r in rows)
+    assert all(r["total_cost"] == rows[0]["total_cost"] for r in rows)
