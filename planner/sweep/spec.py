@@ -285,7 +285,7 @@ def _parse_summary(source: str, raw: Any, sweep: Sweep) -> tuple[str, tuple[str,
     if unknown:
         raise _error(source, f"summary.{unknown[0]}", "unknown key; summary has metric and "
                                                       "group_by")
-    metric = raw.get("metric", "total_cost")
+    metric = raw.get("metric", "completed" if sweep.simulated else "total_cost")
     metrics = METRICS + (SIM_METRICS if sweep.simulated else ())
     if metric not in metrics:
         raise _error(source, "summary.metric", f"unknown metric {printable(repr(metric))}; "

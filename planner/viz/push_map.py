@@ -1,7 +1,7 @@
 """The push-recovery map of ``planner sweep`` (push_map.png): one heat map per replanning mode,
 push time across, push magnitude up; a cell's colour is the speed error the surviving runs were
 left with, its text the share of runs that survived; a cell where no run survived is hatched
-grey (:func:`planner.sweep.push_map.push_map` prepares the data)."""
+grey, one without a simulated run (an error, a run without a plan) says "-" (:func:`planner.sweep.push_map.push_map` prepares the data)."""
 
 from __future__ import annotations
 
@@ -39,7 +39,7 @@ def plot_push_map(data: dict, title: str = ""):
                 elif share == 0:
                     ax.add_patch(plt.Rectangle((j - 0.5, i - 0.5), 1, 1, fill=False,
                                                hatch="xx", edgecolor="0.4", lw=0))
-                    text = "fell"
+                    text = "0%"
                 else:
                     text = f"{100 * share:.0f}%"
                 ax.text(j, i, text, ha="center", va="center", fontsize=9, fontweight="bold",

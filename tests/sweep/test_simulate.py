@@ -72,6 +72,7 @@ def test_the_section_crosses_the_runs_and_leaves_the_spec_alone(sweep_dir):
     assert len(sweep) == len(runs) == 2 * 2 * 2 * 2
     assert len({r.run_id for r in runs}) == len(runs)
     assert sweep.simulated and sweep.group_by == ("gait.apex_velocity",)
+    assert sweep.metric == "completed"
     hashes = {}
     for run in runs:
         assert set(run.overrides) == {"gait.apex_velocity"}
