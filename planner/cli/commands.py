@@ -218,7 +218,8 @@ def schema_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def sweep_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("sweep", help="sweep file: base spec and the values to vary "
+    p.add_argument("sweep", help="sweep file: base spec and the values to vary, optionally a "
+                                 "simulate: section (every plan in the simulation, pushed) "
                                  "(docs/sweep.md; problems/suite.yaml is the benchmark suite)")
     p.add_argument("--out", default=None, help="output folder (default out/<sweep name>); a "
                                                "re-run with the same folder resumes")
