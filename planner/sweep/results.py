@@ -23,16 +23,21 @@ from typing import Any
 from ..errors import SpecError
 from ..results.io import write_atomic
 
-__all__ = ["FIELDS", "ResultStore", "Row", "encode_value", "decode_value"]
+__all__ = ["FIELDS", "SIM_FIELDS", "ResultStore", "Row", "encode_value", "decode_value"]
 
 #: The columns after the varied keys, in order (``run_id`` last: the run's identity).
 FIELDS = ("status", "message", "steps", "total_cost", "length", "mean_speed", "seconds",
           "verified", "plan", "plan_sha256", "spec_hash", "run_id")
 #: The columns of an earlier release (no ``plan_sha256``): read, and rewritten with it empty.
 OLD_FIELDS = tuple(f for f in FIELDS if f != "plan_sha256")
-_INTS = ("steps",)
-_FLOATS = ("total_cost", "length", "mean_speed", "seconds")
-_BOOLS = ("verified",)
+#: The columns a sweep with a ``simulate:`` section adds before ``run_id``: the run of the plan
+#: in the simulation (planner.sim.sweep_runs), empty where nothing was simulated.
+SIM_FIELDS = ("completed", "fell", "com_error_max", "foothold_error_max", "final_speed_error",
+              "replans", "sim_message")
+_INTS = ("steps", "replans")
+_FLOATS = ("total_cost", "length", "mean_speed", "seconds", "com_error_max",
+           "foothold_error_max", "final_speed_error")
+_BOOLS = ("verified", "completed", "fell")
 
 Row = dict[str, Any]
 
@@ -100,10 +105,16 @@ class ResultStore:
     rows: list[Row] = field(default_factory=list)
     repaired: int = 0                             # torn bytes cut off at open
     torn_header: bool = False                     # ... and they were the header's
+    simulated: bool = False                       # SIM_FIELDS too (a simulate: section)
+
+    @property
+    def fields(self) -> tuple[str, ...]:
+        """The columns after the varied keys."""
+        return FIELDS[:-1] + SIM_FIELDS + FIELDS[-1:] if self.simulated else FIELDS
 
     @property
     def header(self) -> tuple[str, ...]:
-        return tuple(self.columns) + FIELDS
+        return tuple(self.columns) + self.fields
 
     @property
     def csv_path(self) -> Path:
@@ -140,7 +151,7 @@ class ResultStore:
             data = data[:end]
         lines = data.decode("utf-8", "replace").split("\n")[:-1]
         header = tuple(next(csv.reader([lines[0]]))) if lines else ()
-        old = header == tuple(self.columns) + OLD_FIELDS
+        old = not self.simulated and header == tuple(self.columns) + OLD_FIELDS
         if old:                                   # an earlier release's: no plan hashes
             header = self.header
         if header != self.header:
@@ -175,7 +186,7 @@ class ResultStore:
     def _row(self, cells: list[str]) -> Row:
         row: Row = {k: decode_value(t) if t != "" else None
                     for k, t in zip(self.columns, cells)}
-        row.update({k: _parse(k, t) for k, t in zip(FIELDS, cells[len(self.columns):])})
+        row.update({k: _parse(k, t) for k, t in zip(self.fields, cells[len(self.columns):])})
         return row
 
     # -- writing -----------------------------------------------------------------------------
@@ -187,7 +198,7 @@ class ResultStore:
 
     def _encode(self, row: Mapping[str, Any]) -> str:
         cells = ["" if row.get(k) is None else encode_value(row[k]) for k in self.columns]
-        cells += [_cell(k, row.get(k)) for k in FIELDS]
+        cells += [_cell(k, row.get(k)) for k in self.fields]
         return self._line(cells)
 
     def append(self, row: Row) -> None:
