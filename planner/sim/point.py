@@ -381,7 +381,8 @@ class PointController:
         # off the plan's support (a late touchdown): the whole force and PD on one leg
         fx = ref.fx1 + ref.fx2 - self.kp * e[0] - self.kd * e[2]
         fz = ref.fz1 + ref.fz2 - self.kp * e[1] - self.kd * e[3]
-        foot = self.reference.footholds[k]
+        # (a foot down past the reference's last foothold, after a replan: its nearest one)
+        foot = self.reference.footholds[min(k, len(self.reference.footholds) - 1)]
         rx, rz = com[0] - foot[0], com[1] - foot[1]
         r = math.hypot(rx, rz)
         out[k % 2] = max(0.0, self.mass * (fx * rx + fz * rz) / r)
