@@ -18,11 +18,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Callable
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib import animation
 
 from ..results.io import atomic_target
+from .canvas import release, subplots
 from .plots import terrain_axes
 
 #: Largest number of uniformly spaced frames written [-] (apex and transition frames add to it).
@@ -184,7 +184,7 @@ def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
     feet = plan.footholds
     pts = plan.path.sample(60)
 
-    fig, ax = plt.subplots(figsize=(10, 4.2))
+    fig, ax = subplots(figsize=(10, 4.2))
     x_range = (min(pts[0, 0], feet[:, 0].min()) - 0.05, max(pts[-1, 0], feet[:, 0].max()) + 0.05)
     if plan.problem is not None:
         terrain_axes(ax, plan.problem.terrain, plan.problem.robot.com_offset, x_range)
@@ -239,5 +239,5 @@ def animate_plan(plan, path, fps: int = 25, fmt: str | None = None,
         with atomic_target(out) as tmp:
             anim.save(tmp, writer=_writer(fmt, rate), progress_callback=report)
     finally:
-        plt.close(fig)
+        release(fig)
     return out

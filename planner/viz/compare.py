@@ -3,10 +3,10 @@ cost of each of its steps, over the same x axis."""
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ..results.report import cost_unit
+from .canvas import subplots
 from .plots import denoise, terrain_axes
 
 #: (marker, size) per planner, in the rows' order: hollow markers of decreasing size, so that
@@ -30,7 +30,7 @@ def plot_planner_comparison(problem, rows, path=None, symbol: str = "S"):
     is drawn too, marked so in its label.
     """
     drawn = [r for r in rows if r.footholds]
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(11, 7.5), sharex=True,
+    fig, (top, bottom) = subplots(2, 1, figsize=(11, 7.5), sharex=True,
                                       gridspec_kw={"height_ratios": [3, 2]},
                                       layout="constrained")
     xs = [x for r in drawn for x, _ in r.footholds]

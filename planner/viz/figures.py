@@ -23,7 +23,6 @@ from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
-import matplotlib.pyplot as plt
 import numpy as np
 
 from ..compath.planning import plan_com_path
@@ -33,6 +32,7 @@ from ..phase.curves import phase_curve
 from ..phase.transition import step_transitions
 from ..planners.common import step_model
 from ..step.landscape import cost_landscape
+from .canvas import Figure, colormap, subplots
 from .paper_data import PaperData, paper_rules  # noqa: F401 - paper_rules: importable here too
 from .plots import figure_format, plot_plan, save_figure, terrain_axes
 
@@ -98,14 +98,14 @@ def _draw_curve(ax, curve, label: str, color, lw: float = 1.6, joints: bool = Tr
 
 
 # -- Fig. 1 ----------------------------------------------------------------------------------
-def figure_1() -> plt.Figure:
+def figure_1() -> Figure:
     """OGH curves over a range of tangent angles; COH curves of two and three pieces.
 
     All curves join p0 = (0, 0) to p1 = (1, 0) m; angles are measured counter-clockwise from
     the chord (the paper's convention), joints of composite curves are marked with circles.
     """
     p0, p1 = (0.0, 0.0), (1.0, 0.0)
-    fig, axes = plt.subplots(1, 3, figsize=(15, 4.6))
+    fig, axes = subplots(1, 3, figsize=(15, 4.6))
     panels = (
         ("(a) single OGH (C-shaped data)",
          [(d, -d) for d in (10, 25, 40, 55, 70)] + [(20, -60), (60, -20)]),
@@ -115,7 +115,7 @@ def figure_1() -> plt.Figure:
          [(150, 150), (120, 170), (-150, -150), (100, 100), (170, -170)]),
     )
     for ax, (title, angles) in zip(axes, panels):
-        colors = plt.cm.viridis(np.linspace(0.0, 0.9, len(angles)))
+        colors = colormap("viridis")(np.linspace(0.0, 0.9, len(angles)))
         for (t, f), col in zip(angles, colors):
             c = ogh_curve(p0, p1, math.radians(t), math.radians(f % 360))
             _draw_curve(ax, c, f"θ={t}°, φ={f % 360}° ({c.kind})", col)
@@ -158,7 +158,7 @@ def _family_panel(ax, problem, path_plan, title: str) -> None:
     _legend(ax, loc="lower right")
 
 
-def figure_2(data: PaperData | None = None) -> plt.Figure:
+def figure_2(data: PaperData | None = None) -> Figure:
     """CoM path families in corridors of different sizes, and a whole piecewise path.
 
     (a) ``step_up`` with its corridor [0.85, 1.10] m; (b) ``stairs`` with a narrower corridor
@@ -167,7 +167,7 @@ def figure_2(data: PaperData | None = None) -> plt.Figure:
     planned path of ``paper_fig5d`` with its piece joints.
     """
     data = _data(data)
-    fig, axes = plt.subplots(1, 3, figsize=(17, 4.8))
+    fig, axes = subplots(1, 3, figsize=(17, 4.8))
     cases = (("step_up", None, "(a) step up"), ("stairs", (0.85, 1.02), "(b) stairs"))
     for ax, (name, offset, title) in zip(axes, cases):
         p = data.problem(name)
@@ -182,7 +182,7 @@ def figure_2(data: PaperData | None = None) -> plt.Figure:
     pts = pp.path.sample(60)
     terrain_axes(ax, p.terrain, p.robot.com_offset, (pts[0, 0] - 0.05, pts[-1, 0] + 0.05))
     for k, c in enumerate(pp.curves):
-        _draw_curve(ax, c, f"segment {k + 1}: {c.kind}", plt.cm.tab10(k), lw=2.2)
+        _draw_curve(ax, c, f"segment {k + 1}: {c.kind}", colormap("tab10")(k), lw=2.2)
     wps = (p.com_path.start, *p.com_path.waypoints)
     wz = [p.com_path.start.z, *pp.waypoint_z]
     for w, z in zip(wps, wz):
@@ -214,14 +214,14 @@ def _full_curve(path, foot, v):
     return (cat(back.x, fwd.x), cat(back.z, fwd.z), cat(back.xd, fwd.xd), cat(back.zd, fwd.zd))
 
 
-def figure_3(apex_velocities=FIG3_APEX) -> plt.Figure:
+def figure_3(apex_velocities=FIG3_APEX) -> Figure:
     """The OGH path theta = 10 deg, phi = 340 deg; phase portraits from the CoP at (0, 0) m.
 
     Sagittal (x, xd) and vertical (z, zd) phase curves, each from the apex over the CoP out
     to both ends of the path, for every apex velocity in ``apex_velocities`` [m/s].
     """
     path = fig3_path()
-    fig, (a0, a1, a2) = plt.subplots(1, 3, figsize=(15, 4.4))
+    fig, (a0, a1, a2) = subplots(1, 3, figsize=(15, 4.4))
     pts = path.sample(200)
     a0.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=2, label="OGH CoM path")
     a0.plot(*FIG3_COP, "^", color="tab:orange", ms=11, label="CoP (foot) (0, 0)")
@@ -230,7 +230,7 @@ def figure_3(apex_velocities=FIG3_APEX) -> plt.Figure:
     a0.set(title="(a) CoM path θ=10°, φ=340°", xlabel="x [m]", ylabel="z [m]")
     a0.set_aspect("equal", adjustable="datalim")
     _legend(a0, loc="center right")
-    colors = plt.cm.plasma(np.linspace(0.05, 0.85, len(apex_velocities)))
+    colors = colormap("plasma")(np.linspace(0.05, 0.85, len(apex_velocities)))
     for v, col in zip(apex_velocities, colors):
         x, z, xd, zd = _full_curve(path, FIG3_COP, v)
         a1.plot(x, xd, color=col, lw=1.6, label=f"apex {v:g} m/s")
@@ -252,14 +252,14 @@ def fig4_transition():
     return step_transitions(fig3_path(), FIG4_FEET[0], [FIG4_FEET[1]], FIG4_APEX, FIG4_APEX)
 
 
-def figure_4() -> plt.Figure:
+def figure_4() -> Figure:
     """Two feet at (-0.2, 0) and (0.4, 0.25) m at 1 m/s on the Fig. 3 path: sagittal and
     vertical phases of both stances and their transition point (continuous x and xd)."""
     path = fig3_path()
     tr = fig4_transition()
     x_tp, z_tp, xd_tp, zd_tp = (float(tr.x[0]), float(tr.z[0]), float(tr.xd[0]),
                                 float(tr.zd[0]))
-    fig, (a0, a1, a2) = plt.subplots(1, 3, figsize=(15, 4.4))
+    fig, (a0, a1, a2) = subplots(1, 3, figsize=(15, 4.4))
     pts = path.sample(200)
     terrain_axes(a0, FIG4_TERRAIN, None, (pts[0, 0], pts[-1, 0]))
     a0.plot(pts[:, 0], pts[:, 1], color="tab:blue", lw=2, label="CoM path")
@@ -352,7 +352,7 @@ def _fig5_row(axes, data: PaperData, name: str, tag: str) -> None:
     feet = _candidate_feet(problem, plan)
     land = cost_landscape(path, f0, feet, v, v, step_model(problem))
     c1, c2 = land.back_stance, land.front_stance
-    colors = plt.cm.viridis(np.linspace(0.0, 0.85, len(feet)))
+    colors = colormap("viridis")(np.linspace(0.0, 0.85, len(feet)))
     chosen_x = plan.steps[0].front[0] if plan.steps else np.nan
     for i, (foot, col) in enumerate(zip(feet, colors)):
         lw = 2.4 if abs(foot[0] - chosen_x) < 1e-6 else 1.3
@@ -390,12 +390,12 @@ def _fig5_row(axes, data: PaperData, name: str, tag: str) -> None:
     _legend(a_land, loc="best")
 
 
-def figure_5(data: PaperData | None = None) -> plt.Figure:
+def figure_5(data: PaperData | None = None) -> Figure:
     """The Fig. 5a and 5d problems at 1 m/s, one row each: terrain and path (a, e); second-foot
     choices in the sagittal phase (b, f) and their vertical velocity (c, g); the whole-terrain
     cost landscape from F0 (d, h). Every panel has its own letter."""
     data = _data(data)
-    fig, axes = plt.subplots(2, 4, figsize=(20, 8.5))
+    fig, axes = subplots(2, 4, figsize=(20, 8.5))
     _fig5_row(axes[0], data, "paper_fig5a", "abcd")
     _fig5_row(axes[1], data, "paper_fig5d", "efgh")
     _caption(fig, "Fig. 5: two terrains with their CoM paths at 1 m/s; phase behaviour for "
@@ -421,11 +421,11 @@ def _step_landscape(ax, problem, step, tag: str) -> None:
     _legend(ax, loc="best")
 
 
-def figure_6(data: PaperData | None = None) -> plt.Figure:
+def figure_6(data: PaperData | None = None) -> Figure:
     """Step-by-step landscapes (steps 1 and 2) and the full step sequences of the Fig. 5
     problems, max step 0.35 m (top) and 0.40 m (bottom)."""
     data = _data(data)
-    fig, axes = plt.subplots(2, 3, figsize=(18, 8.5), gridspec_kw={"width_ratios": [1, 1, 1.6]})
+    fig, axes = subplots(2, 3, figsize=(18, 8.5), gridspec_kw={"width_ratios": [1, 1, 1.6]})
     for row, name, tags in ((0, "paper_fig5a", "abc"), (1, "paper_fig5d", "def")):
         problem, plan = data.problem(name), data.plan(name)
         for k in range(2):
@@ -455,7 +455,7 @@ def apex_statistics(lands: dict) -> dict:
     return out
 
 
-def _apex_figure(data: PaperData, name: str, velocities, number: int) -> plt.Figure:
+def _apex_figure(data: PaperData, name: str, velocities, number: int) -> Figure:
     problem = data.problem(name)
     base = data.plan(name)
     f0 = base.footholds[0]
@@ -464,7 +464,7 @@ def _apex_figure(data: PaperData, name: str, velocities, number: int) -> plt.Fig
     lands = {v_ref: wide_landscape(problem, path, f0, v_ref)}
     lands.update({float(v): wide_landscape(problem, path, f0, v) for v in velocities})
     stats = apex_statistics(lands)
-    fig, axes = plt.subplots(1, len(velocities), figsize=(7.5 * len(velocities), 4.6),
+    fig, axes = subplots(1, len(velocities), figsize=(7.5 * len(velocities), 4.6),
                              sharey=True)
     for ax, v, tag in zip(np.atleast_1d(axes), velocities, "abcd"):
         plan = data.plan(name, v)
@@ -494,12 +494,12 @@ def _apex_figure(data: PaperData, name: str, velocities, number: int) -> plt.Fig
     return fig
 
 
-def figure_7(data: PaperData | None = None, velocities=FIG7_APEX) -> plt.Figure:
+def figure_7(data: PaperData | None = None, velocities=FIG7_APEX) -> Figure:
     """Landscapes of the Fig. 5a problem at apex velocities 0.75 and 1.5 m/s."""
     return _apex_figure(_data(data), "paper_fig5a", velocities, 7)
 
 
-def figure_8(data: PaperData | None = None, velocities=FIG8_APEX) -> plt.Figure:
+def figure_8(data: PaperData | None = None, velocities=FIG8_APEX) -> Figure:
     """Landscapes of the Fig. 5d problem at apex velocities 0.6 and 1.2 m/s."""
     return _apex_figure(_data(data), "paper_fig5d", velocities, 8)
 

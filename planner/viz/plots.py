@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Callable
 
 import matplotlib as mpl
-import matplotlib.pyplot as plt
 import numpy as np
+from matplotlib.cm import ScalarMappable
 from matplotlib.collections import LineCollection
 from matplotlib.colors import BoundaryNorm, ListedColormap
 
@@ -24,6 +24,7 @@ from ..geometry.terrain import Terrain
 from ..phase.curves import phase_curve
 from ..results.io import atomic_target
 from ..results.report import NOISE, cost_symbol, cost_unit
+from .canvas import colormap, release, subplots
 from .layout import DPI, GAP, PAD, grid_kw, lay_out_grid, measure, renderer
 from .processes import (MAX_QUEUED, Temporaries, can_fork, collect, cpus, exit_status, fork,
                         put_indices, read_indices, stop, take_index, undo_on_stop)
@@ -107,7 +108,7 @@ def plot_plan(plan, ax=None, show_legs: bool = True):
     waypoints, labelled so."""
     problem = plan.problem
     own = ax is None
-    fig, ax = plt.subplots(figsize=(11, 4.5), dpi=DPI) if own else (ax.figure, ax)
+    fig, ax = subplots(figsize=(11, 4.5), dpi=DPI) if own else (ax.figure, ax)
     pts = plan.path.sample(80)
     feet = plan.footholds
     x_range = (min(pts[0, 0], feet[:, 0].min()) - 0.05, max(pts[-1, 0], feet[:, 0].max()) + 0.05)
@@ -163,7 +164,7 @@ def stance_curves(plan, method: str = "exact"):
 
 def step_colours(n: int):
     """The colours of steps 1..n (viridis) and a (colormap, norm) for their colourbar."""
-    colors = plt.cm.viridis(np.linspace(0, 0.9, max(n, 1)))
+    colors = colormap("viridis")(np.linspace(0, 0.9, max(n, 1)))
     cmap = ListedColormap(colors)
     norm = BoundaryNorm(np.arange(0.5, max(n, 1) + 1.0), cmap.N)
     return colors, cmap, norm
@@ -174,7 +175,7 @@ def plot_phase(plan, axes=None):
     curves in its colour (the colourbar gives the step)."""
     own = axes is None
     if own:
-        fig, axes = plt.subplots(1, 2, figsize=(12, 4), dpi=DPI,
+        fig, axes = subplots(1, 2, figsize=(12, 4), dpi=DPI,
                                  gridspec_kw=grid_kw((12, 4), 1, 2, left=0.65, right=1.1,
                                                      top=0.35, bottom=0.5, wspace=0.9))
     else:
@@ -199,7 +200,7 @@ def plot_phase(plan, axes=None):
     axes[1].set(xlabel="z [m]", ylabel="zd [m/s]", title="vertical phase")
     cax = None
     if plan.steps:
-        mappable = plt.cm.ScalarMappable(norm=norm, cmap=cmap)
+        mappable = ScalarMappable(norm=norm, cmap=cmap)
         if own:                     # placed beside the axes by _lay_out_phase
             cax = fig.add_axes((0.9, 0.1, COLOURBAR_WIDTH / 12, 0.8))
             bar = fig.colorbar(mappable, cax=cax, label="step [-]")
@@ -287,7 +288,7 @@ def plot_landscapes(plan, steps=None):
     cols = min(n, 3)
     rows = int(np.ceil(n / cols))
     size = (4.4 * cols, 3.1 * rows + 0.9)
-    fig, axes = plt.subplots(rows, cols, figsize=size, squeeze=False, dpi=DPI,
+    fig, axes = subplots(rows, cols, figsize=size, squeeze=False, dpi=DPI,
                              gridspec_kw=grid_kw(size, rows, cols, left=0.65, right=0.25, top=0.27,
                                                  bottom=0.8, wspace=0.9, hspace=0.72))
     for k, (ax, s) in enumerate(zip(axes.flat, steps)):
@@ -366,7 +367,7 @@ def landscape_figures(plan, per_page: int = LANDSCAPES_PER_PAGE) -> list:
 def plot_comparison(plan, rows):
     """Grid vs NLP cost per step (0 at rounding noise), and the spacing the grid needs to match
     the NLP."""
-    fig, (a1, a2) = plt.subplots(1, 2, figsize=(11, 4))
+    fig, (a1, a2) = subplots(1, 2, figsize=(11, 4))
     idx = [r.step for r in rows]
     a1.plot(idx, denoise([r.grid_cost for r in rows]), "s-", label="grid")
     a1.plot(idx, denoise([r.nlp_cost for r in rows]), "*-", label="NLP")
@@ -421,7 +422,7 @@ def render_figure(fig, target: str | os.PathLike, fmt: str, dpi: int = DPI) -> N
         fig.savefig(target, dpi=dpi, format=fmt,
                     **({"pil_kwargs": {"compress_level": PNG_COMPRESSION}} if fmt == "png" else {}))
     finally:
-        plt.close(fig)
+        release(fig)
         collect()
 
 
@@ -433,7 +434,7 @@ def save_figure(fig, path: str | os.PathLike, dpi: int = DPI, fmt: str | None = 
     try:
         fmt = figure_format(fmt, path)
     except ValueError:
-        plt.close(fig)
+        release(fig)
         raise
     with atomic_target(path) as tmp:
         render_figure(fig, tmp, fmt, dpi)

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import math
 
-import matplotlib.pyplot as plt
 
 from ..results.io import atomic_target
+from .canvas import release, subplots
 
 #: Axis labels of the row fields a sweep can plot.
 METRIC_LABELS = {"total_cost": "total S (mean of ok runs)", "steps": "steps (mean of ok runs)",
@@ -30,7 +30,7 @@ def plot_sweep_summary(panels: list[dict], metric: str, title: str = ""):
     count = max(1, len(panels))
     cols = min(3, count)
     rows = math.ceil(count / cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(4.6 * cols, 3.6 * rows), squeeze=False,
+    fig, axes = subplots(rows, cols, figsize=(4.6 * cols, 3.6 * rows), squeeze=False,
                              layout="constrained")
     for ax in axes.flat[len(panels):]:
         ax.set_visible(False)
@@ -63,5 +63,5 @@ def save_sweep_summary(panels: list[dict], metric: str, target, title: str = "")
         with atomic_target(target) as tmp:     # a reader never sees half a file
             fig.savefig(tmp, dpi=110, format="png")
     finally:
-        plt.close(fig)
+        release(fig)
     return target

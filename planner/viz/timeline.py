@@ -10,10 +10,10 @@ transitions.
 
 from __future__ import annotations
 
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.collections import PolyCollection
 
+from .canvas import colormap, subplots
 from .layout import DPI, grid_kw, lay_out_grid, renderer
 
 #: Sampling step [s] of the figure's trajectory.
@@ -25,7 +25,7 @@ def plot_timeline(plan, dt: float = TIMELINE_DT, trajectory=None):
     :class:`~planner.results.trajectory.Trajectory`) is sampled with ``dt`` when not given."""
     traj = plan.trajectory(dt) if trajectory is None else trajectory
     contacts = plan.contacts
-    fig, axes = plt.subplots(6, 1, figsize=(11, 11), sharex=True, dpi=DPI,
+    fig, axes = subplots(6, 1, figsize=(11, 11), sharex=True, dpi=DPI,
                              gridspec_kw={"height_ratios": [1, 1, 1, 1, 1.2, 1],
                                           **grid_kw((11, 11), 6, 1, left=0.8, right=1.4,
                                                     top=0.3, bottom=0.45, hspace=0.12)})
@@ -48,7 +48,7 @@ def plot_timeline(plan, dt: float = TIMELINE_DT, trajectory=None):
     ax_f.plot(t, traj.fx, color="tab:purple", lw=1, label="fx (horizontal)", gid="fx")
     ax_f.axhline(0.0, color="0.7", lw=0.6)
     ax_f.set_ylabel("force / mass [m/s²]")
-    colours = plt.cm.tab10(np.arange(len(contacts)) % 10)
+    colours = colormap("tab10")(np.arange(len(contacts)) % 10)
     # one collection of bars, one line of apex dots
     bars = [[(c.touchdown, c.foothold - 0.4), (c.touchdown, c.foothold + 0.4),
              (max(c.liftoff, c.touchdown), c.foothold + 0.4),
