@@ -286,14 +286,27 @@ def _polyfit_sigma(path, c1, c2, sig_root, back, front) -> np.ndarray:
     half = np.where(half > 0, half, 1.0)
     deg = 6
 
+    powers = np.arange(deg + 1)
+
     def fit(c: PhaseCurves) -> np.ndarray:
+        # The normal equations of the weighted least squares from the power sums of t:
+        # (V^T W V)[i, j] = sum w t^(i+j) and (V^T W y)[i] = sum w y t^i, one pass over the
+        # (B, M) nodes per power instead of the (B, M, 7) Vandermonde and its product.
         t = (c.x - mid[:, None]) / half[:, None]
         y = np.nan_to_num(c.xd)
-        wts = c.valid.astype(float)
-        V = np.stack([t**j for j in range(deg + 1)], axis=-1)      # (B, M, 7)
-        VtW = V.transpose(0, 2, 1) * wts[:, None, :]
-        lhs = VtW @ V + 1e-14 * np.eye(deg + 1)
-        return np.linalg.solve(lhs, (VtW @ y[..., None]))[..., 0]
+        wt = np.where(c.valid, 1.0, 0.0)
+        t = np.where(c.valid, t, 0.0)          # (a weight-0 node adds nothing, even at NaN x)
+        wty = wt * y
+        moments = np.empty((len(t), 2 * deg + 1))
+        rhs = np.empty((len(t), deg + 1))
+        for j in range(2 * deg + 1):
+            moments[:, j] = wt.sum(axis=1)
+            if j <= deg:
+                rhs[:, j] = wty.sum(axis=1)
+                wty = wty * t
+            wt = wt * t
+        lhs = moments[:, powers[:, None] + powers[None, :]] + 1e-14 * np.eye(deg + 1)
+        return np.linalg.solve(lhs, rhs[..., None])[..., 0]
 
     diff = fit(c1) - fit(c2)                                        # (B, 7) ascending powers
     x_guess = path.point(*_split(sig_root, path))[:, 0]
