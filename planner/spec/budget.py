@@ -79,6 +79,11 @@ LANDSCAPE_BYTES_PER_NODE = 440.0
 LANDSCAPE_SECONDS_PER_NODE = 1.2e-6
 EULER_SECONDS_PER_STEP = 16e-6
 LANDSCAPE_SECONDS_FIXED = 5e-3
+#: The transition method's factor on a landscape's time per node: the paper's degree-6 fits
+#: (``transition: polyfit``, planner.phase.transition) on both curves of every candidate; measured
+#: 2.2-3.2x the root's on the exact phase's nodes, 0.8-1.1x beside the Euler method's.
+TRANSITION_FACTOR = {("exact", "root"): 1.0, ("exact", "polyfit"): 3.0,
+                     ("perturbation", "root"): 1.0, ("perturbation", "polyfit"): 1.2}
 #: Steps: bytes kept per candidate of every step (x, z, cost, reason); seconds per step.
 RECORD_BYTES_PER_CANDIDATE = 32.0
 STEP_SECONDS = {"grid": 5e-3, "nlp": 40e-3}
@@ -92,6 +97,9 @@ NODES = 20
 #: same number: tests/spec/test_budget.py ties them).
 WHOLE_SEQUENCE = ("dp", "nlp")
 BATCH_ROWS = 1024
+#: Batches per BATCH_ROWS rows of the whole-sequence search (its batches are grouped by the
+#: path pieces their steps meet, and cut per pass over the footholds: rarely full).
+BATCHES_PER_FULL = 2
 #: Bytes the whole-sequence search keeps per candidate step (its cost, reason and the two
 #: states: measured 294 MB peak for 3.0M steps on flat ground, 100 bytes a step with the base).
 EDGE_BYTES = 64.0
@@ -241,23 +249,30 @@ def estimate(problem) -> Estimate:
         dv = gait.max_velocity_change
         spacing = (v_max - v_min) / (levels - 1)
         reach = levels if dv is None else min(levels, math.floor(2 * dv / spacing + 1e-9) + 1)
-    one = LANDSCAPE_SECONDS_FIXED + LANDSCAPE_SECONDS_PER_NODE * n_cand * nodes + euler
+    per_node = LANDSCAPE_SECONDS_PER_NODE * TRANSITION_FACTOR.get(
+        (solver.phase, solver.transition), 1.0)
+    if solver.transition == "polyfit" and solver.phase == "exact" and land_field == "solver.grid_step":
+        land_field = "solver.transition"
+        land_fix = "use solver.transition: root, " + land_fix
+    one = LANDSCAPE_SECONDS_FIXED + per_node * n_cand * nodes + euler
     stages.append(Stage("landscapes", land_field, f"{n_cand} candidates x {nodes} nodes",
                         SAFETY * LANDSCAPE_BYTES_PER_NODE * n_cand * nodes,
                         SAFETY * one * n_steps * reach, land_fix, SAFETY * one * reach))
     if solver.planner in WHOLE_SEQUENCE:
         # every (foothold, velocity) state's window, batched in rows of BATCH_ROWS steps
         states = math.ceil((gait.goal_x + s_max - gait.first_foot) / solver.grid_step) * levels
+        # (the Euler loop and a landscape's fixed cost are paid per batch of rows, the nodes
+        # per row)
         rows = states * n_cand * reach
-        field_ = ("solver.perturbation_steps" if land_field == "solver.perturbation_steps" else
-                  "solver.velocity_levels" if levels > 1 else "solver.grid_step")
+        n_batches = math.ceil(rows / BATCH_ROWS) * BATCHES_PER_FULL
+        search_s = SAFETY * (per_node * nodes * rows
+                             + (euler + LANDSCAPE_SECONDS_FIXED) * n_batches)
+        field_, fix = whole_sequence_option(solver, land_field, levels, nodes)
         stages.append(Stage("whole-sequence search", field_,
                             f"{states} states x {n_cand * reach} steps each",
                             SAFETY * (LANDSCAPE_BYTES_PER_NODE * min(rows, BATCH_ROWS) * nodes
                                       + EDGE_BYTES * rows),
-                            SAFETY * (LANDSCAPE_SECONDS_PER_NODE * nodes + euler) * rows,
-                            "raise solver.grid_step, lower solver.velocity_levels or use "
-                            "solver.planner: greedy", None))
+                            search_s, fix, None))
     fixed = STEP_SECONDS.get(solver.foot_search, STEP_SECONDS["nlp"])
     stages.append(Stage("step records", "gait.max_steps" if capped else "solver.grid_step",
                         f"{n_steps} steps", SAFETY * RECORD_BYTES_PER_CANDIDATE * n_cand * n_steps,
@@ -265,6 +280,22 @@ def estimate(problem) -> Estimate:
                         "lower gait.max_steps or give robot.step_length a larger minimum",
                         SAFETY * fixed))
     return Estimate(tuple(stages), n_steps, capped, n_cand, nodes)
+
+
+def whole_sequence_option(solver, land_field: str, levels: int, nodes: int) -> tuple[str, str]:
+    """The spec option that drives the whole-sequence search's work, and how to make it less:
+    the paper's methods (``phase: perturbation``, ``transition: polyfit``) price every step of
+    every state, so they are named first when they are chosen."""
+    general = "raise solver.grid_step, lower solver.velocity_levels or use solver.planner: greedy"
+    if land_field == "solver.perturbation_steps":
+        return land_field, f"lower solver.perturbation_steps, {general}"
+    if solver.phase == "perturbation":
+        ratio = nodes / NODES / 2
+        return ("solver.phase", f"use solver.phase: exact (about {ratio:.0f}x fewer nodes a "
+                f"curve) or lower solver.perturbation_steps, {general}")
+    if solver.transition == "polyfit":
+        return "solver.transition", f"use solver.transition: root, {general}"
+    return ("solver.velocity_levels" if levels > 1 else "solver.grid_step"), general
 
 
 def check_reach(c, problem) -> None:
