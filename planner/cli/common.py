@@ -132,13 +132,18 @@ def say(message: str, quiet: bool = False) -> None:
         print(printable(message), file=sys.stderr, flush=True)
 
 
-def progress_printer(quiet: bool):
+def progress_printer(quiet: bool, first_step=None):
     """The ``progress(i, step)`` callback of :func:`planner.solve`: one line per step (none
     when ``quiet``); it also raises again a Ctrl-C or SIGTERM that a solver swallowed
-    (:func:`planner.cli.signals.raise_if_signalled`), so that planning stops at the next step."""
+    (:func:`planner.cli.signals.raise_if_signalled`), so that planning stops at the next step.
+    ``first_step()`` (if given) is called before the first step's line."""
     started = time.perf_counter()
 
     def show(i, step):
+        nonlocal first_step
+        if first_step is not None:
+            first_step()
+            first_step = None
         raise_if_signalled()
         if quiet:
             return
@@ -151,9 +156,14 @@ def progress_printer(quiet: bool):
 def solve_or_partial(problem: Problem, quiet: bool):
     """``(plan, None)``, or ``(partial plan, InfeasibleError)`` when planning fails part-way.
 
-    An infeasible problem without any partial plan re-raises (exit 3)."""
+    An infeasible problem without any partial plan re-raises (exit 3). Unless ``quiet``, a
+    whole-sequence planner's search has its progress line (:mod:`planner.cli.heartbeat`)."""
+    from .heartbeat import Heartbeat     # numpy (the estimate): loaded to plan
     try:
-        return solve(problem, progress=progress_printer(quiet)), None
+        if quiet:
+            return solve(problem, progress=progress_printer(quiet)), None
+        with Heartbeat(problem, lambda line: say(line)) as beat:
+            return solve(problem, progress=progress_printer(quiet, beat.stop)), None
     except InfeasibleError as exc:
         if exc.partial is None:
             raise
