@@ -110,3 +110,37 @@ def test_target_row_ratio_and_verdict():
 def test_a_baseline_path_without_the_package_is_explained(tmp_path):
     with bench.baseline_checkout(tmp_path) as (root, why):
         assert root is None and str(tmp_path) in why
+
+
+@pytest.mark.slow   # whole processes: about 6 s
+def test_performance_iii_quick_runs_alone_and_writes_its_table(tmp_path, capsys):
+    target, md = tmp_path / "bench.json", tmp_path / "performance.md"
+    md.write_text("# Performance\n\nkept text\n")
+    assert main(["bench", "--quick", "--only", "performance_iii", "--json", str(target),
+                 "--markdown", str(md)]) == 0
+    report = json.loads(target.read_text())
+    assert "rows" not in report and list(report["families"]) == ["performance_iii"]
+    rows = report["families"]["performance_iii"]["rows"]
+    names = [r["name"] for r in rows]
+    for what in ("nlp) vs dp", "dp in process", "velocity range", "planner --help",
+                 "planner simulate --help", "--no-figures", "with figures", "naive reference",
+                 "paper's methods", "real-time factor", "replan"):
+        assert any(what in n for n in names), what
+    for r in rows:    # a number, or a note saying why not
+        assert r["value"] is not None or r["note"]
+        assert r["verdict"] in ("pass", "miss", "")
+    text = md.read_text()
+    assert text.startswith("# Performance\n\nkept text\n") and text.count("| what |") == 1
+    assert all(n in text for n in names)
+    # written again: the table replaced, the rest kept
+    assert main(["bench", "--quick", "--only", "performance_iii", "--json", str(target),
+                 "--markdown", str(md)]) == 0
+    again = md.read_text()
+    assert again.count("| what |") == 1 and again.startswith("# Performance\n\nkept text\n")
+    capsys.readouterr()
+
+
+def test_bench_only_names_a_family(tmp_path, capsys):
+    assert main(["bench", "--only", "nonesuch", "--json", str(tmp_path / "b.json")]) == 2
+    err = capsys.readouterr().err
+    assert "--only" in err and "performance_iii" in err and len(err.strip().splitlines()) == 1

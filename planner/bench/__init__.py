@@ -18,6 +18,9 @@ the command line (:mod:`planner.cli.bench` imports it, nothing else does):
   same run, taking turns, with the ratio baseline / now.
 - :mod:`~planner.bench.sweeps`: the same sweep on 1 and 2 Dask workers (not with ``--quick``).
 - :mod:`~planner.bench.timing`: :class:`Row`, :func:`measure` and the machine of a report.
+- :mod:`~planner.bench.performance_iii`: the rows of "Performance III" in seconds and T1 (one
+  naive evaluation), the simulation's real-time factor and the replanning time; registered as
+  the family ``performance_iii``.
 - the registered families, :data:`FAMILIES`, each a section of its own.
 
 Extra families
@@ -57,6 +60,7 @@ from .cases import (
     straight_case,
 )
 from .performance_ii import format_performance_ii, performance_ii
+from .performance_iii import PAPER_METHODS_SPEC, markdown, performance_iii, t1_seconds
 from .plans import PROBLEMS_DIR, SEQUENCE_SPEC, family_spec, greedy_spec, rough_problem
 from .report import format_family, format_report, write_report
 from .sections import core_sections
@@ -68,11 +72,12 @@ __all__ = ["run", "format_report", "write_report", "FAMILIES", "SEQUENCE_SPEC", 
            "analytic_transition", "bump_case", "ivp_candidate", "ivp_landscape", "straight_case",
            "baseline_checkout", "package_env", "probe", "probe_in_turns", "process_times",
            "target_row", "performance_ii", "format_performance_ii", "family_spec", "greedy_spec",
-           "rough_problem", "format_family", "sweep_section", "format_sweep", "core_sections"]
+           "rough_problem", "format_family", "sweep_section", "format_sweep", "core_sections",
+           "performance_iii", "t1_seconds", "PAPER_METHODS_SPEC", "markdown"]
 
 #: The extra benchmark families, ``(name, measure(quick, say) -> rows)``, run in this order after
 #: the report's fixed sections (see the module docstring for the rows' keys).
-FAMILIES: list[tuple[str, Callable]] = []
+FAMILIES: list[tuple[str, Callable]] = [("performance_iii", performance_iii)]
 
 
 def run_family(name: str, measure_rows: Callable, quick: bool,
@@ -90,15 +95,23 @@ def run_family(name: str, measure_rows: Callable, quick: bool,
 
 
 def run(quick: bool = False, progress: Callable[[str], None] | None = None,
-        baseline: str | os.PathLike | None = None) -> dict:
+        baseline: str | os.PathLike | None = None, only: str | None = None) -> dict:
     """All benchmarks; returns the JSON-ready report. ``baseline``: a checkout of the baseline
-    release for Performance II (default: :data:`BASELINE_COMMIT` in a temporary git worktree)."""
+    release for Performance II (default: :data:`BASELINE_COMMIT` in a temporary git worktree).
+    ``only``: the name of one family of :data:`FAMILIES`, run alone (no fixed sections)."""
     say = progress or (lambda msg: None)
-    report = {"machine": machine(), "quick": quick, **core_sections(quick, say)}
-    report["performance_ii"] = performance_ii(quick, baseline, say)
-    report["sweep"] = None if quick else sweep_section(say)
+    names = [name for name, _ in FAMILIES]
+    if only is not None and only not in names:
+        raise ValueError(f"--only: no benchmark family {only!r}; use one of {names}")
+    report = {"machine": machine(), "quick": quick}
+    if only is None:
+        report.update(core_sections(quick, say))
+        report["performance_ii"] = performance_ii(quick, baseline, say)
+        report["sweep"] = None if quick else sweep_section(say)
     report["families"] = {}
     for name, measure_rows in FAMILIES:
+        if only is not None and name != only:
+            continue
         say(f"{name} ...")
         report["families"][name] = run_family(name, measure_rows, quick, say)
     return report

@@ -18,6 +18,10 @@ def format_report(report: dict) -> str:
     lines = [f"planner bench{' --quick' if report['quick'] else ''}: {m['platform']}, "
              f"{m['cpu_count']} cpus, python {m['python']}, numpy {m['numpy']}, "
              f"scipy {m['scipy']}, casadi {m['casadi']}", ""]
+    if "rows" not in report:            # one family alone (planner bench --only NAME)
+        for name, family in report.get("families", {}).items():
+            lines += [*format_family(name, family), ""]
+        return "\n".join(lines).rstrip("\n")
     head = (f"{'benchmark':44s} {'median':>10s} {'min':>10s} {'n':>3s} {'vs base':>8s} "
             f"{'target':>9s}  result")
     lines += [head, "-" * len(head)]

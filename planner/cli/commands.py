@@ -185,6 +185,12 @@ def bench_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--baseline", metavar="PATH", default=None,
                    help="a checkout of the baseline release for Performance II (default: "
                         "git worktree add of the start commit into a temporary folder)")
+    p.add_argument("--only", metavar="FAMILY", default=None,
+                   help="run one benchmark family alone, e.g. performance_iii (no other "
+                        "section)")
+    p.add_argument("--markdown", metavar="FILE", default=None,
+                   help="also write the Performance III table as Markdown to FILE (e.g. "
+                        "docs/performance.md)")
 
 
 def verify_arguments(p: argparse.ArgumentParser) -> None:
