@@ -108,8 +108,12 @@ def _evaluations(plan_json: dict) -> int:
 
 
 def _process(args, repeats):
+    """Wall seconds of ``python ARGS`` (None if it failed) and a note: why it failed, or its
+    median CPU seconds (all its processes: on a loaded machine the wall time is longer)."""
     got = process_times({"now": ROOT}, args, repeats)["now"]
-    return got.get("times"), got.get("unavailable", "")
+    if "unavailable" in got:
+        return None, got["unavailable"]
+    return got["times"], f"CPU {np.median(got['cpu']):.2f} s"
 
 
 def _figure_rows(plan, t1: float, out: Path) -> list[dict]:
@@ -151,7 +155,8 @@ def _replan_row(t1: float) -> dict:
 def performance_iii(quick: bool, say: Callable[[str], None] = lambda msg: None) -> dict:
     """The family's section: ``{"title", "rows", "t1"}``."""
     say("  T1: naive scipy evaluations of one candidate ...")
-    t1 = t1_seconds(3 if quick else 7)
+    t1_runs = [t1_seconds(3 if quick else 7)]
+    t1 = t1_runs[0]
     reps = 1 if quick else 3
     rows = [{"name": "T1: one naive evaluation (solve_ivp + brentq + quadrature)",
              "median": t1, "unit": "s", "value": t1, "target_value": None, "verdict": "",
@@ -185,8 +190,8 @@ def performance_iii(quick: bool, say: Callable[[str], None] = lambda msg: None) 
                 plan_file = tmp / name / "plan.json"
                 if plan_file.exists():
                     cost[name] = json.loads(plan_file.read_text())["total_cost"]
-            note = (f"total cost nlp {cost['nlp']:.6g} vs dp {cost['dp']:.6g}"
-                    if len(cost) == 2 else why_dp or why_nlp)
+            note = (f"total cost nlp {cost['nlp']:.6g} vs dp {cost['dp']:.6g}; {why_nlp} vs "
+                    f"{why_dp}" if len(cost) == 2 else f"{why_nlp}; {why_dp}")
             rows.append(_ratio_row("default planner (nlp) vs dp, whole process", nlp_p, dp_p,
                                    1.25, note=note))
             say("  dp in process, one velocity and a range ...")
@@ -204,14 +209,14 @@ def performance_iii(quick: bool, say: Callable[[str], None] = lambda msg: None) 
             times, why = _process(args, 3 if quick else 7)
             above = None if not times else np.asarray(times) - float(np.median(bare))
             rows.append(_row(f"{label}, above bare python", above, t1, 1.5,
-                             note=why or f"bare python {np.median(bare):.3f} s"))
+                             note=f"{why}; bare python {np.median(bare):.3f} s"))
 
         # -- planner solve on the 36-step greedy case ----------------------------------------
         say("  planner solve on the 36-step greedy case, with and without figures ...")
         greedy_t, plan = _plan_in_process(yaml.safe_load(specs["greedy"].read_text()), reps)
         no_figs, why = _process(solve_of("greedy", "--no-figures"), reps)
         rows.append(_row("planner solve --no-figures, whole process, 36-step greedy", no_figs,
-                         t1, 8.0, note=why or f"in process {np.median(greedy_t) / t1:.2f} T1 "
+                         t1, 8.0, note=f"{why}; in process {np.median(greedy_t) / t1:.2f} T1 "
                          f"({np.median(greedy_t):.2f} s)"))
         if quick:
             rows += [_row("planner solve with figures, same case", None, t1, 15.0),
@@ -245,8 +250,10 @@ def performance_iii(quick: bool, say: Callable[[str], None] = lambda msg: None) 
     say("  simulation and replanning ...")
     rows.append(_simulation_row(quick))
     rows.append(_replan_row(t1))
+    t1_runs.append(t1_seconds(3 if quick else 7))     # again at the end: the load may change
+    rows[0]["note"] += (f"; {t1_runs[1]:.4f} s measured again at the end")
     return {"title": "Performance III: seconds and T1 (one naive evaluation, this run)",
-            "rows": rows, "t1": t1}
+            "rows": rows, "t1": t1, "t1_runs": t1_runs}
 
 
 def _cell(value, unit) -> str:
