@@ -16,6 +16,9 @@ landscapes (:mod:`planner.step.landscape`)
     per step, every candidate's phase curves, (candidates x nodes) arrays: ``nodes`` = 20
     Chebyshev nodes per panel (the StepModel's) times the panels (1 to 3 pieces per path
     segment in the window, 2 assumed, plus 2 per level of apex grading), or ``perturbation_steps + 1``.
+whole-sequence search (:mod:`planner.planners.dp`)
+    every (foothold, velocity) state's steps, in batches: the nodes are paid per step, the
+    Euler loop of ``phase: perturbation`` and a landscape's fixed cost per batch.
 steps (:mod:`planner.planners.greedy`)
     at most ``max_steps``, and at most ``(goal_x - first_foot) / step_length[0]``; each keeps
     its candidates' summary, and adds a fixed cost (the exact record, the foothold NLP).
@@ -32,6 +35,9 @@ candidate grid            17,500 / 107,500 points (grid+vertices)  55-82 B, 0.2-
 landscape, exact          31 / 301 / 3,001 / 30,001 cand. x 20     390-434 B, 1.2 us a node
 landscape, perturbation   31 x 101 / 1,001 / 10,001; 301 x 1,001   430-442 B a node;
                                                                    1.2 us a node + 16 us a step
+transition: polyfit       1,024 candidates, exact and Euler        2.2-3.2x / 0.8-1.1x the
+                                                                   root's time a node
+whole-sequence search     290 states x 45 steps, Euler 1,000       1.4 ms a step (estimate 2.2)
 steps                     6-22 steps of flat, step_up, rough,      8 ms (grid), 20-44 ms (NLP)
                           stairs                                    a step; RSS 93-144 MB
 ========================  =======================================  ===========================
