@@ -3,7 +3,8 @@
 ``commands`` is the table of sub-commands (name, module, help line, arguments) and ``main`` the
 parser and the exit statuses built from it; ``entry`` is the console script, ``signals`` turns
 SIGINT and SIGTERM into exceptions, ``common`` holds what the commands share when they run (the
-spec, the output folder, progress lines), ``outputs`` what the commands say of the plans they
+spec, the output folder, progress lines), ``heartbeat`` the progress line of a whole-sequence
+planner's search, ``outputs`` what the commands say of the plans they
 read and the files they write (a partial plan's line, the export format, an output folder
 that is one run's: its lock, plan.json's ``outputs``, the previous run's files). ``solve``,
 ``compare``, ``problems``, ``figures``, ``animate``, ``bench``, ``verify``, ``export``,

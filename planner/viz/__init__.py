@@ -4,7 +4,8 @@
 counterparts of the paper's Figs. 1-8; ``paper_data`` plans the paper's problems for them),
 ``animate`` (the CoM moving, gif or mp4), ``compare`` and ``sweep`` (the figures of ``planner
 compare`` and ``planner sweep``), ``push_map`` (the push-recovery heat map of ``planner
-sweep``), ``layout`` (fixed layouts and the DPI), ``background`` and
+sweep``), ``layout`` (fixed layouts and the DPI), ``canvas`` (figures on the Agg canvas, no
+pyplot), ``background`` and
 ``processes`` (drawing in child processes while planning goes on), ``view`` (one self-contained
 HTML page of a plan or a simulation: zoom, pan and a time slider; plotly), ``show`` (the plan's
 figures in windows where a display exists).
