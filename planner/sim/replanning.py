@@ -99,6 +99,8 @@ class ReplanTrigger:
         feet = reference.footholds
         if stance >= len(feet) - 1 or x < feet[stance, 0]:
             return False     # the last stance, or the CoM before its apex
+        if stance < reference_offset(reference, self.plan):
+            return False     # a foot of before the plan in effect (a foot that bounced)
         if self.pushed:
             return True
         if stance in self.checked:

@@ -29,7 +29,8 @@ import numpy as np
 
 from ..model.dynamics import G
 from .walker_model import ACTUATED, build_walker, dims_for, pose
-from .walker_reference import WalkerReference
+from .replanning import time_to_apex
+from .walker_reference import WalkerReference, splice_walker
 from .wbc import DEFAULT_SOLVER, FALLBACK_SOLVER, Task, build_qp, solve_qp
 
 #: Contact normal force [N] above which a foot counts as touching down.
@@ -147,6 +148,7 @@ class WalkerController:
         self._foot_geoms = None
         self._force = np.zeros(6)
         self.trunk_pitch_max = 0.0      # [rad] the largest |trunk pitch| seen (sim.json)
+        self.state = (0.0, 0.0, 0.0)    # t, x, xd of the whole model's CoM at the last control
 
     # -- the protocol -----------------------------------------------------------------------
     def reset(self, model, data) -> None:
@@ -193,9 +195,16 @@ class WalkerController:
         return {f"tau_{n}": float(v) for n, v in zip(ACTUATED, self._ctrl)}
 
     def set_plan(self, plan, from_foothold: int) -> None:
-        """Follow ``plan`` (same path and time base, new footholds from ``from_foothold`` on)."""
+        """Follow ``plan`` (replanned from foothold ``from_foothold``) from the next swing:
+        its reference is spliced into the run's at the last control time, the new plan's apex
+        over that foothold placed by the phase curve through the last measured state
+        (:func:`planner.sim.replanning.time_to_apex`), as the point robot does; the swing in
+        the air is retargeted to the new foothold without a jump
+        (:func:`~planner.sim.walker_reference.splice_walker`)."""
+        t, x, xd = self.state
+        tau = time_to_apex(plan.path, self.ref.footholds[from_foothold], x, xd)
+        self.ref = splice_walker(self.ref, plan, from_foothold, t, tau)
         self.plan = plan
-        self.ref = WalkerReference(plan, self.double_support)
 
     # -- the engine's contacts --------------------------------------------------------------
     def _touching(self, model, data) -> list[tuple[bool, np.ndarray | None]]:
@@ -250,6 +259,9 @@ class WalkerController:
     def control(self, model, data) -> None:
         """Set ``data.ctrl`` for ``data.time``: one QP per :attr:`Gains.control_period`."""
         self.trunk_pitch_max = max(self.trunk_pitch_max, abs(float(data.qpos[2])))
+        mujoco.mj_subtreeVel(model, data)
+        self.state = (float(data.time), float(data.subtree_com[0][0]),
+                      float(data.subtree_linvel[0][0]))
         if data.time < self._t_last + self.gains.control_period - 1e-9:
             data.ctrl[:] = self._ctrl
             return

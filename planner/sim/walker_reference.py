@@ -28,6 +28,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..model.dynamics import G
+from ..results.swing import needed_lift
 
 #: Height [m] of the free foot above F0-F1's midpoint at the start, and of the last swing foot.
 START_LIFT = 0.05
@@ -110,6 +111,47 @@ class GentleSwing:
         return p, v, acc
 
 
+def _hermite5(u):
+    """The quintic Hermite blends that take (1, 0, 0), (0, 1, 0), (0, 0, 1) (value, rate,
+    second rate at u = 0) to (0, 0, 0) at u = 1, with their first and second rates in u."""
+    u2, u3, u4, u5 = u * u, u**3, u**4, u**5
+    return ((1 - 10 * u3 + 15 * u4 - 6 * u5, -30 * u2 + 60 * u3 - 30 * u4,
+             -60 * u + 180 * u2 - 120 * u3),
+            (u - 6 * u3 + 8 * u4 - 3 * u5, 1 - 18 * u2 + 32 * u3 - 15 * u4,
+             -36 * u + 96 * u2 - 60 * u3),
+            (0.5 * (u2 - 3 * u3 + 3 * u4 - u5), 0.5 * (2 * u - 9 * u2 + 12 * u3 - 5 * u4),
+             0.5 * (2 - 18 * u + 36 * u2 - 20 * u3)))
+
+
+@dataclass(frozen=True)
+class BlendedPath:
+    """A foot path ``path`` plus a correction that starts at ``offset`` (position, velocity,
+    acceleration differences [m, m/s, m/s^2]) at ``t0`` and fades to zero with a quintic over
+    ``span`` [s]: a swing retargeted mid-air by a replan stays continuous in position,
+    velocity and acceleration, and ends as ``path`` does."""
+
+    path: object
+    offset: tuple
+    t0: float
+    span: float
+
+    @property
+    def t1(self) -> float:
+        return float(self.path.t1)
+
+    def state(self, t: float):
+        p, v, a = (np.array(x, float) for x in self.path.state(t))
+        u = (t - self.t0) / self.span
+        if 0.0 <= u < 1.0:
+            T = self.span
+            dp, dv, da = self.offset
+            (h0, h0d, h0dd), (h1, h1d, h1dd), (h2, h2d, h2dd) = _hermite5(u)
+            p = p + dp * h0 + dv * T * h1 + da * T * T * h2
+            v = v + dp * h0d / T + dv * h1d + da * T * h2d
+            a = a + dp * h0dd / T**2 + dv * h1dd / T + da * h2dd
+        return p, v, a
+
+
 @dataclass(frozen=True)
 class WalkerTarget:
     """The reference at one instant.
@@ -144,20 +186,24 @@ class WalkerReference:
         (0: none; ignored for a plan with double support).
     """
 
-    def __init__(self, plan, double_support: float = 0.0):
+    def __init__(self, plan, double_support: float = 0.0, *, t0: float = 0.0,
+                 first_touchdown: float | None = None):
         traj = plan.trajectory(SAMPLE_DT)
         self.plan = plan
+        self.double_support = float(double_support)
         self.footholds = np.asarray(plan.footholds, float)
-        self.t = np.asarray(traj.t, float)
+        self.t = np.asarray(traj.t, float) + t0
         self._t_list = self.t.tolist()
-        self.duration = float(traj.duration)
+        self.duration = float(traj.duration) + t0
         self._com = np.stack([traj.x, traj.z, traj.xd, traj.zd, traj.xdd, traj.zdd], axis=1)
         self._stance = np.asarray(traj.stance, int)
         planned = getattr(traj, "stance2", None)
         self.planned_double = planned is not None and bool(np.any(np.asarray(planned) >= 0))
         contacts = plan.contacts
-        self.touchdowns = np.array([c.touchdown for c in contacts])   # [s] per foothold
-        self.liftoffs = np.array([c.liftoff for c in contacts])
+        self.touchdowns = np.array([c.touchdown for c in contacts]) + t0   # [s] per foothold
+        self.liftoffs = np.array([c.liftoff for c in contacts]) + t0
+        if first_touchdown is not None:      # a replanned plan: F0 came down before its start
+            self.touchdowns[0] = float(first_touchdown)
         if self.planned_double:
             self._stance2 = np.asarray(planned, int)
             self._legs = np.stack([traj.fx1, traj.fz1, traj.fx2, traj.fz2], axis=1)
@@ -166,7 +212,7 @@ class WalkerReference:
         else:
             self.half = 0.5 * float(double_support)
             # per transition k (onto foothold k): at most DS_SHARE of the step before it
-            steps = np.diff(self.touchdowns, prepend=0.0)
+            steps = np.diff(self.touchdowns, prepend=t0)
             self.halves = np.minimum(self.half, DS_SHARE * steps)
             self.halves[0] = 0.0
             if self.half > 0:
@@ -174,22 +220,22 @@ class WalkerReference:
                 self.liftoffs[:-1] += self.halves[1:]
         swings = {}
         for s in plan.swings():
-            if self.half > 0:
-                k = int(s.foothold)
-                s = replace(s, t0=float(s.t0) + self.halves[k - 1],
-                            t1=float(s.t1) - self.halves[k])
+            k = int(s.foothold)
+            s = replace(s, t0=float(s.t0) + t0 + self.halves[k - 1],
+                        t1=float(s.t1) + t0 - self.halves[k])
             swings[int(s.foothold)] = GentleSwing(s)
         self.swings = swings
         f0, f1 = self.footholds[0], self.footholds[min(1, len(self.footholds) - 1)]
         mid = (0.5 * (f0[0] + f1[0]), 0.5 * (f0[1] + f1[1]) + START_LIFT)
         #: whether the walker starts with both feet down (F1's touchdown too soon to lower
         #: the free foot onto it gently)
-        self.start_on_both = float(self.touchdowns[1]) < START_MIN_AIR
+        self.start_on_both = (first_touchdown is None
+                              and float(self.touchdowns[1]) - t0 < START_MIN_AIR)
         if self.start_on_both:
             mid = (float(f1[0]), float(f1[1]))
-            self.touchdowns[1] = 0.0
-        self.first = FootPath(mid, (float(f1[0]), float(f1[1])), 0.0,
-                              max(float(self.touchdowns[1]), 1e-9))
+            self.touchdowns[1] = t0
+        self.first = FootPath(mid, (float(f1[0]), float(f1[1])), t0,
+                              max(float(self.touchdowns[1]), t0 + 1e-9))
         n = len(self.footholds) - 1
         back = self.footholds[n - 1]
         t_lift = float(self.liftoffs[n - 1])
@@ -244,3 +290,74 @@ class WalkerReference:
                 swing_leg = (k + 1) % 2
         return WalkerTarget(t, c[0:2], c[2:4], c[4:6], support, forces, swing_leg, target,
                             state)
+
+
+#: A retargeted swing blends into its new path over this share of its remaining time [-].
+BLEND_SHARE = 0.6
+
+
+def splice_walker(old: WalkerReference, plan, from_foothold: int, t_now: float,
+                  time_to_apex: float) -> WalkerReference:
+    """``old`` before ``t_now``, then ``plan`` (replanned from foothold ``from_foothold``, its
+    apex over that foothold at ``t_now + time_to_apex``), indexed by the run's footholds.
+
+    What is already on the ground stays: the touchdowns and lift-offs before ``from_foothold``
+    and its touchdown are ``old``'s, the rest the new plan's (with the double support
+    synthesised as ``old``'s was, the first transition's share from the real step). The swing
+    in the air (onto ``from_foothold + 1``) keeps its start and lift, lands on the new
+    foothold at the new touchdown, and is blended (:class:`BlendedPath`) from where the old
+    reference had it at ``t_now``: no reference jump."""
+    f = int(from_foothold)
+    t0 = float(t_now + time_to_apex)
+    raw = float(old.touchdowns[f] + old.halves[f])     # F_f's touchdown before the DS shift
+    new = WalkerReference(plan, old.double_support, t0=t0, first_touchdown=raw)
+    out = object.__new__(WalkerReference)
+    out.__dict__.update(new.__dict__)
+    out.footholds = np.vstack([old.footholds[:f], new.footholds])
+    keep_old, keep_new = old.t < t_now, new.t >= t_now
+    out.t = np.concatenate([old.t[keep_old], new.t[keep_new]])
+    out._t_list = out.t.tolist()
+    out._com = np.vstack([old._com[keep_old], new._com[keep_new]])
+
+    def shifted(a):
+        return np.where(a >= 0, a + f, a)
+
+    out._stance = np.concatenate([old._stance[keep_old], shifted(new._stance[keep_new])])
+    if out.planned_double and old.planned_double:
+        out._stance2 = np.concatenate([old._stance2[keep_old], shifted(new._stance2[keep_new])])
+        out._legs = np.vstack([old._legs[keep_old], new._legs[keep_new]])
+    out.touchdowns = np.concatenate([old.touchdowns[:f + 1], new.touchdowns[1:]])
+    out.liftoffs = np.concatenate([old.liftoffs[:f], new.liftoffs])
+    out.halves = np.concatenate([old.halves[:f + 1], new.halves[1:]])
+    out.start_on_both, out.first = old.start_on_both, old.first
+    swings = {k: s for k, s in old.swings.items() if k <= f}
+    swings.update({k + f: s for k, s in new.swings.items()})
+    # the swing onto F_{f+1}: the old one retargeted, blended from the old reference's state
+    end = tuple(map(float, out.footholds[f + 1])) if f + 1 < len(out.footholds) else None
+    if end is not None:
+        t1 = float(out.touchdowns[f + 1])
+        before = old.swings.get(f + 1)
+        while isinstance(before, BlendedPath):      # a swing retargeted before
+            before = before.path
+        if before is not None:
+            s = before.swing
+            lift = max(float(s.lift), needed_lift(plan.problem.terrain, s.start, end,
+                                                  float(s.clearance)))
+            path = GentleSwing(replace(s, end=end, t1=t1, lift=lift))
+        else:       # still the first swing onto F1
+            first = old.first
+            while isinstance(first, BlendedPath):
+                first = first.path
+            path = FootPath(first.start, end, first.t0, max(t1, first.t0 + 1e-9))
+        prior = old.swings.get(f + 1, old.first if f == 0 else None)
+        if prior is not None and t1 > t_now:
+            was = prior.state(t_now)
+            now = path.state(t_now)
+            offset = tuple(np.asarray(a, float) - np.asarray(b, float) for a, b in zip(was, now))
+            path = BlendedPath(path, offset, float(t_now), BLEND_SHARE * (t1 - t_now))
+        if f == 0:
+            out.first = path
+        else:
+            swings[f + 1] = path
+    out.swings = swings
+    return out
