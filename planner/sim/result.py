@@ -67,6 +67,7 @@ class SimResult:
     trunk_pitch: dict[str, float | None]
     max_friction_ratio: float
     max_leg_force: float
+    max_joint_torque: float | None
     apexes: list[dict[str, Any]]
     pushes: list[dict[str, Any]]
     replans: list[dict[str, Any]]
@@ -131,6 +132,7 @@ class SimResult:
             footholds=feet, foothold_error={"max": max(errors) if errors else None},
             slip={"max": slip}, trunk_pitch={"max": _optional(getattr(loop.ctrl, "trunk_pitch_max", None))},
             max_friction_ratio=float(loop.friction_ratio), max_leg_force=float(loop.leg_force),
+            max_joint_torque=_optional(loop.joint_torque),
             apexes=list(loop.apexes), pushes=list(loop.applied), replans=list(loop.replans),
             mismatch={"mass_error": float(mass_error), "friction": float(friction)},
             columns=tuple(CSV_COLUMNS) + tuple(loop.command_names), rows=rows,
@@ -160,7 +162,8 @@ class SimResult:
             "com_error": dict(self.com_error), "footholds": [dict(f) for f in self.footholds],
             "foothold_error": dict(self.foothold_error), "slip": dict(self.slip),
             "trunk_pitch": dict(self.trunk_pitch), "max_friction_ratio": self.max_friction_ratio,
-            "max_leg_force": self.max_leg_force, "apexes": [dict(a) for a in self.apexes],
+            "max_leg_force": self.max_leg_force, "max_joint_torque": self.max_joint_torque,
+            "apexes": [dict(a) for a in self.apexes],
             "pushes": [dict(p) for p in self.pushes], "replans": [dict(r) for r in self.replans],
             "replanning": dict(self.replanning),
             "mismatch": dict(self.mismatch),
@@ -204,4 +207,10 @@ class SimResult:
                 f"foothold error max {'-' if fe is None else f'{1e3 * fe:.2f} mm'}, slip max "
                 f"{1e3 * self.slip['max']:.2f} mm, friction ratio max "
                 f"{self.max_friction_ratio:.3f}, leg force max {self.max_leg_force:.0f} N, "
+                f"{_torque(self.max_joint_torque)}"
                 f"{len(self.replans)} replans")
+
+
+def _torque(value) -> str:
+    """The summary's joint torque clause (none for a robot without hinge actuators)."""
+    return "" if value is None else f"joint torque max {value:.0f} N m, "

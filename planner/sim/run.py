@@ -29,8 +29,9 @@ whose model has a body ``torso`` (pushes act on it), foot geoms ``foot0`` and ``
 ``i`` lands on the footholds ``k`` with ``k % 2 == i``) and the ground of
 :func:`~planner.sim.ground.ground_xml` (geoms ``ground<i>``); and a controller
 ``controller(plan, model, reference)`` meeting :class:`~planner.sim.controller.Controller`.
-Optional: actuators ``thrust0, thrust1`` (else every actuator counts for ``max_leg_force``),
-and a controller attribute ``trunk_pitch_max`` [rad] (sim.json ``trunk_pitch {max}``, else
+``max_leg_force`` is the largest total contact force [N] on one foot (the engine's, every
+robot alike) and ``max_joint_torque`` the largest torque [N m] of an actuator on a hinge joint
+(null for a robot without one). Optional: a controller attribute ``trunk_pitch_max`` [rad] (sim.json ``trunk_pitch {max}``, else
 null). Nothing else of a robot is read.
 
 A push ``(T, dvx, dvz)`` is a force ``mass * dv / dt`` on ``torso`` during the one step at the
@@ -209,7 +210,8 @@ class _Loop:
         self.slip_vec = [[0.0, 0.0], [0.0, 0.0]]
         self.slip_max = 0.0
         self.friction_ratio = 0.0
-        self.leg_force = 0.0
+        self.leg_force = 0.0                # [N] largest contact force on one foot
+        self.joint_torque = None            # [N m] largest |torque| of a hinge actuator
         self.apexes, self.applied, self.replans = [], [], []
         self.fell, self.reason = False, ""
         self.stall_since = None
@@ -217,10 +219,11 @@ class _Loop:
         self.frames = []
         self._jac = np.zeros((3, model.nv))
         self._force = np.zeros(6)
-        # the legs' actuators for max_leg_force: thrust0, thrust1 when the robot has them,
-        # else every actuator (a walker's joint torques)
-        self._legs = [model.actuator(f"thrust{i}").id for i in (0, 1)
-                      if _has_actuator(model, f"thrust{i}")] or list(range(model.nu))
+        # the actuators on hinge joints, for max_joint_torque
+        self._hinges = [a for a in range(model.nu)
+                        if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
+                        and model.jnt_type[model.actuator_trnid[a, 0]] == mujoco.mjtJoint.mjJNT_HINGE]
+        self._foot_force = [[0.0, 0.0], [0.0, 0.0]]
 
     # -- per step ---------------------------------------------------------------------------
     def run(self) -> float:
@@ -230,7 +233,7 @@ class _Loop:
         start = time.perf_counter()
         next_frame = 0.0
         prev = None
-        names, legs = self.command_names, self._legs
+        names, hinges = self.command_names, self._hinges
         while d.time < end - 0.5 * dt:
             mujoco.mj_step1(m, d)
             self.ctrl.control(m, d)
@@ -253,10 +256,14 @@ class _Loop:
             self._rows.append(row)
             self._slips.append(self.slip_max)
             self.count += 1
-            if legs:
-                force = max(abs(v) for v in d.actuator_force[legs].tolist())
+            for fxz in self._foot_force:
+                force = math.hypot(fxz[0], fxz[1])
                 if force > self.leg_force:
                     self.leg_force = force
+            if hinges:
+                torque = max(abs(v) for v in d.actuator_force[hinges].tolist())
+                if self.joint_torque is None or torque > self.joint_torque:
+                    self.joint_torque = torque
             self._apex(prev, t, x, xd)
             prev = (t, x, xd)
             if self._fallen(t, x, z, xd, ref):
@@ -317,6 +324,8 @@ class _Loop:
         fx = fz = 0.0
         stance = (-1, math.nan, math.nan)
         latest = -1
+        per_foot = self._foot_force
+        per_foot[0][:] = per_foot[1][:] = (0.0, 0.0)
         if not d.ncon:
             return fx, fz, stance
         con = d.contact
@@ -338,6 +347,8 @@ class _Loop:
             other = g2 if ground_first else g1
             if other in self.feet:
                 leg = self.feet.index(other)
+                per_foot[leg][0] += float(f[0])
+                per_foot[leg][1] += float(f[2])
                 if self.current[leg] > latest:
                     latest = self.current[leg]
                     stance = (latest, float(pos[i, 0]), float(pos[i, 2]))
@@ -420,7 +431,3 @@ class _Loop:
         return {"t": float(t), "torso": d.xpos[self.torso][[0, 2]].tolist(),
                 "feet": [d.geom_xpos[g][[0, 2]].tolist() for g in self.feet],
                 "ref": (ref.x, ref.z), "com": d.subtree_com[0][[0, 2]].tolist()}
-
-
-def _has_actuator(model, name: str) -> bool:
-    return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name) >= 0

@@ -177,6 +177,24 @@ def test_walker_commands_are_torques_within_limits(runs):
     assert np.max(np.abs(taus)) > 1.0          # the motors do work
 
 
+def test_walker_leg_force_is_a_contact_force_and_the_torque_is_separate(runs):
+    """sim.json ``max_leg_force`` [N] is the largest contact force on one foot: at least half
+    the largest total ground force of sim.csv (two feet share it at most) and at least the
+    weight (one foot carries it in single support); ``max_joint_torque`` [N m] is the largest
+    commanded joint torque of sim.csv; the summary labels both."""
+    res = runs["flat"]
+    d = res.to_dict()
+    rows, cols = res.rows, res.columns
+    total = np.hypot(rows[:, cols.index("fx")], rows[:, cols.index("fz")])
+    assert d["max_leg_force"] >= 0.5 * total.max() - 1e-9
+    assert d["max_leg_force"] >= res.robot["mass"] * G
+    taus = rows[:, [cols.index(c) for c in cols if c.startswith("tau_")]]
+    assert d["max_joint_torque"] == pytest.approx(np.abs(taus).max(), rel=1e-9)
+    text = res.summary()
+    assert f"leg force max {d['max_leg_force']:.0f} N" in text
+    assert f"joint torque max {d['max_joint_torque']:.0f} N m" in text
+
+
 def test_walker_heavier_than_planned_completes_with_a_larger_error(plans, runs):
     """--mass-error 0.1: the engine's walker 10 % heavier than the controller's."""
     r = simulate(plans["flat"], "walker", mass_error=0.1).to_dict()
