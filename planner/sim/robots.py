@@ -11,6 +11,7 @@ from dataclasses import dataclass
 from typing import Callable
 
 from . import point, walker_control, walker_model
+from .replanning import THRESHOLD
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,10 @@ class RobotSpec:
         Mass of one leg [kg] (sim.json ``robot.leg_mass`` reports both legs together).
     description
         One line for docs and ``--help``.
+    replan_threshold
+        Relative difference of the predicted apex velocity from the plan's that triggers a
+        replan (:mod:`planner.sim.replanning`): above the robot's own tracking error, so that a
+        nominal run replans nothing (a push always replans).
     """
 
     name: str
@@ -41,6 +46,7 @@ class RobotSpec:
     controller: Callable
     leg_mass: Callable[[object], float]
     description: str = ""
+    replan_threshold: float = THRESHOLD
 
 
 ROBOTS: dict[str, RobotSpec] = {
@@ -50,5 +56,6 @@ ROBOTS: dict[str, RobotSpec] = {
     "walker": RobotSpec("walker", 7, walker_model.build, walker_control.WalkerController,
                         walker_model.leg_mass,
                         "an articulated planar biped (trunk pitch, hip and knee per leg, round "
-                        "feet) under a whole-body QP"),
+                        "feet) under a whole-body QP",
+                        walker_control.REPLAN_THRESHOLD),
 }

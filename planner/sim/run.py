@@ -176,6 +176,7 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
                               mass_error=float(mass_error),
                               wall_seconds=time.perf_counter() - wall0, step_seconds=step_wall,
                               replanning={"enabled": bool(replan),
+                                          "threshold": float(spec.replan_threshold),
                                           "replanner": None if replanner is None else
                                           getattr(replanner, "__name__", type(replanner).__name__)},
                               controller=getattr(ctrl, "name", type(ctrl).__name__))
@@ -187,7 +188,8 @@ class _Loop:
     def __init__(self, plan, spec, model, data, ctrl, reference, pushes, replanner):
         self.plan, self.spec, self.model, self.data = plan, spec, model, data
         self.ctrl, self.reference, self.pushes = ctrl, reference, list(pushes)
-        self.trigger = ReplanTrigger(replanner, plan) if replanner is not None else None
+        self.trigger = (ReplanTrigger(replanner, plan, threshold=spec.replan_threshold)
+                        if replanner is not None else None)
         self.terrain = plan.problem.terrain
         self.mass = float(np.sum(model.body_mass))
         self.torso = model.body("torso").id

@@ -41,6 +41,11 @@ EARLY_TOUCH = 0.06
 DEFAULT_DOUBLE_SUPPORT = 0.08
 #: Speed [m/s] at which a late foot keeps descending past its planned touchdown.
 LATE_DESCENT = 0.3
+#: The walker's replan trigger [-] (:attr:`planner.sim.robots.RobotSpec.replan_threshold`):
+#: its apex velocity predicted at the check in nominal runs is 2.0-2.8 % off the plan's (the
+#: CoM velocity tracking error of a point foot, +-4 cm/s over a step, docs/walker.md), so the
+#: point robot's 2 % would replan every step of a nominal walk.
+REPLAN_THRESHOLD = 0.05
 
 
 @dataclass(frozen=True)

@@ -305,7 +305,7 @@ def splice_walker(old: WalkerReference, plan, from_foothold: int, t_now: float,
     and its touchdown are ``old``'s, the rest the new plan's (with the double support
     synthesised as ``old``'s was, the first transition's share from the real step). The swing
     in the air (onto ``from_foothold + 1``) keeps its start and lift, lands on the new
-    foothold at the new touchdown, and is blended (:class:`BlendedPath`) from where the old
+    foothold at the new touchdown (or the old one if that is later), and is blended (:class:`BlendedPath`) from where the old
     reference had it at ``t_now``: no reference jump."""
     f = int(from_foothold)
     t0 = float(t_now + time_to_apex)
@@ -335,7 +335,12 @@ def splice_walker(old: WalkerReference, plan, from_foothold: int, t_now: float,
     # the swing onto F_{f+1}: the old one retargeted, blended from the old reference's state
     end = tuple(map(float, out.footholds[f + 1])) if f + 1 < len(out.footholds) else None
     if end is not None:
+        # a swing in the air lands no sooner than it was to: a replan late in a short step
+        # would otherwise leave it no time to get down (the foot then lands late)
         t1 = float(out.touchdowns[f + 1])
+        if f + 1 < len(old.touchdowns) and old.touchdowns[f + 1] > t_now:
+            t1 = max(t1, float(old.touchdowns[f + 1]))
+        out.touchdowns[f + 1] = t1
         before = old.swings.get(f + 1)
         while isinstance(before, BlendedPath):      # a swing retargeted before
             before = before.path

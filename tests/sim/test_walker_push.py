@@ -4,6 +4,7 @@ the speed of the unpushed run, while the fixed plan keeps (or grows) the lost sp
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -11,6 +12,8 @@ import pytest
 
 import planner
 from planner.sim.reference import Reference
+from planner.sim.replanning import THRESHOLD
+from planner.sim.robots import ROBOTS
 from planner.sim.run import simulate
 from planner.sim.walker_reference import BlendedPath, WalkerReference, splice_walker
 
@@ -64,11 +67,24 @@ def test_walker_survives_a_backward_push_with_replanning(plans, name):
     assert err_pushed <= 0.5 * err_fixed
 
 
-def test_nominal_walker_that_replans_stays_within_targets(plans):
-    """A replan during a nominal run (the walker's own tracking error off the 2 % threshold)
-    keeps the run within the simulation issue's targets, like the fixed plan."""
+def test_nominal_walker_replans_nothing(plans):
+    """The walker's trigger lies above its own tracking error: a nominal run replans
+    nothing (sim.json records the threshold)."""
+    r = simulate(plans["rough"], "walker").to_dict()
+    assert r["completed"], r["reason"]
+    assert r["replans"] == []
+    assert r["replanning"]["threshold"] == ROBOTS["walker"].replan_threshold
+
+
+def test_walker_that_replans_every_step_stays_within_targets(plans):
+    """With the point robot's 2 % trigger the walker replans at every stance of a nominal
+    run (its apex velocity is predicted 2-3 % off): each new plan is spliced in and the run
+    stays within the simulation issue's targets, like the fixed plan."""
     plan = plans["flat"]
-    r = simulate(plan, "walker").to_dict()
+    eager = replace(ROBOTS["walker"], replan_threshold=THRESHOLD)
+    r = simulate(plan, eager).to_dict()
+    assert len(r["replans"]) >= 3
+    assert all(x["reason"].startswith("apex velocity") for x in r["replans"])
     assert r["completed"], r["reason"]
     assert r["com_error"]["max"] <= 0.02 and r["com_error"]["rms"] <= 0.01
     assert r["foothold_error"]["max"] <= 0.01 and r["slip"]["max"] <= 0.005
