@@ -272,7 +272,9 @@ class WalkerReference:
                 forces = np.array([legs[:2], legs[2:]])
             else:
                 k = support[1]
-                s = float(_smoothstep((t - self.touchdowns[k]) / (2.0 * self.halves[k])))
+                span = 2.0 * float(self.halves[k])
+                # no window (both feet down at the start, no double support): the front foot
+                s = float(_smoothstep((t - self.touchdowns[k]) / span)) if span > 0 else 1.0
                 forces = np.array([(1.0 - s) * total, s * total])
         else:
             forces = total[None, :]
