@@ -31,8 +31,9 @@ whose model has a body ``torso`` (pushes act on it), foot geoms ``foot0`` and ``
 ``controller(plan, model, reference)`` meeting :class:`~planner.sim.controller.Controller`.
 ``max_leg_force`` is the largest total contact force [N] on one foot (the engine's, every
 robot alike) and ``max_joint_torque`` the largest torque [N m] of an actuator on a hinge joint
-(null for a robot without one). Optional: a controller attribute ``trunk_pitch_max`` [rad] (sim.json ``trunk_pitch {max}``, else
-null). Nothing else of a robot is read.
+(null for a robot without one). Optional: a controller attribute ``trunk_pitch_max`` [rad]
+(sim.json ``trunk_pitch {max}``, else null) and the robot's ``replan_threshold``. Nothing else
+of a robot is read.
 
 A push ``(T, dvx, dvz)`` is a force ``mass * dv / dt`` on ``torso`` during the one step at the
 first engine time ``>= T``: the whole model's momentum changes by ``mass * dv``.
@@ -222,9 +223,10 @@ class _Loop:
         self._jac = np.zeros((3, model.nv))
         self._force = np.zeros(6)
         # the actuators on hinge joints, for max_joint_torque
+        hinge = mujoco.mjtJoint.mjJNT_HINGE
         self._hinges = [a for a in range(model.nu)
                         if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
-                        and model.jnt_type[model.actuator_trnid[a, 0]] == mujoco.mjtJoint.mjJNT_HINGE]
+                        and model.jnt_type[model.actuator_trnid[a, 0]] == hinge]
         self._foot_force = [[0.0, 0.0], [0.0, 0.0]]
 
     # -- per step ---------------------------------------------------------------------------

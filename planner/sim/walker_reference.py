@@ -307,8 +307,9 @@ def splice_walker(old: WalkerReference, plan, from_foothold: int, t_now: float,
     and its touchdown are ``old``'s, the rest the new plan's (with the double support
     synthesised as ``old``'s was, the first transition's share from the real step). The swing
     in the air (onto ``from_foothold + 1``) keeps its start and lift, lands on the new
-    foothold at the new touchdown (or the old one if that is later), and is blended (:class:`BlendedPath`) from where the old
-    reference had it at ``t_now``: no reference jump."""
+    foothold at the new touchdown (or the old one if that is later), and is blended
+    (:class:`BlendedPath`) from where the old reference had it at ``t_now``: no reference
+    jump."""
     f = int(from_foothold)
     t0 = float(t_now + time_to_apex)
     raw = float(old.touchdowns[f] + old.halves[f])     # F_f's touchdown before the DS shift

@@ -36,7 +36,8 @@ def _speed_error(run, reference, last: int = 3) -> float:
     """Mean |measured - planned| apex velocity over the last ``last`` apexes [m/s]."""
     apexes = run["apexes"][-last:]
     assert len(apexes) == last
-    return float(np.mean([abs(a["xd"] - reference.apex_velocity(a["stance"]))
+    final = len(reference.apex_times) - 1     # a replanned walk may take more steps
+    return float(np.mean([abs(a["xd"] - reference.apex_velocity(min(a["stance"], final)))
                           for a in apexes]))
 
 
