@@ -69,7 +69,6 @@ def _managed(plt, fig) -> None:
     pyplot's current backend, so that ``plt.show()`` opens a window for it."""
     if fig.canvas.manager is not None:
         return
-    from matplotlib._pylab_helpers import Gcf    # noqa: PLC0415 - pyplot's figure registry
     num = max(plt.get_fignums(), default=0) + 1
     manager = plt._get_backend_mod().new_figure_manager_given_figure(num, fig)
-    Gcf._set_new_active_manager(manager)
+    plt._pylab_helpers.Gcf._set_new_active_manager(manager)     # pyplot's figure registry
