@@ -182,7 +182,7 @@ def test_each_room_says_what_it_holds_and_what_it_may_import(init):
 MAX_LINES = 600
 #: The files still over it, each to be split (a ratchet: the list only shrinks; a file that
 #: got under the limit must leave it).
-STILL_LONG = {"planner/planners/dp.py", "planner/phase/curves.py"}
+STILL_LONG = {"planner/planners/dp.py"}
 
 
 def test_no_source_file_is_over_600_lines():

@@ -2,7 +2,8 @@
 phase-space formulation (docs/math.md).
 
 ``ode`` (the phase ODE), ``curves`` (:class:`PhaseCurves`: the curves of many candidates at
-once), ``spectral`` (the Chebyshev panels they are held in), ``transition`` (where two stances
+once), ``panels`` (where a curve's panels lie: breaks, grading towards a slow apex, the path's
+geometry at their nodes), ``spectral`` (the Chebyshev panels they are held in), ``transition`` (where two stances
 meet), ``energy`` (the strain energy S), ``symbolic`` (the same in CasADi for the NLPs).
 
 It may import the model, the geometry and :mod:`planner.arrays` (numpy; CasADi for

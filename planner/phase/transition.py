@@ -20,8 +20,8 @@ from ..arrays import every, some
 from ..geometry.path import ComPath
 from ..model.reasons import Reason
 from .curves import (OK, Deferred, PhaseCurves, batched, codes, derived, interpolate_exact,
-                     nan_to_num, pair_grading_levels, phase_curve, points_at, propagate_sigma,
-                     resolved, sigma_of_x)
+                     nan_to_num, phase_curve, propagate_sigma, resolved, sigma_of_x)
+from .panels import pair_grading_levels, points_at
 from .spectral import panel, root
 
 TRANSITION_METHODS = ("root", "polyfit")

@@ -9,6 +9,7 @@ from planner.model.dynamics import G, vertical_acceleration
 from planner.geometry.hermite import HermiteSegment
 from planner.geometry.path import ComPath
 import planner.phase.curves as curves
+import planner.phase.panels as panels
 from planner.phase.curves import (OK, STOPS, phase_curve, propagate_sigma, propagate_together,
                                    sigma_of_x)
 
@@ -156,21 +157,21 @@ def test_path_geometry_matches_the_horner_forms_and_ignores_its_batch(two_piece_
     rng = np.random.default_rng(3)
     s = rng.uniform(size=(5, 2, 7))
     piece = rng.integers(0, path.n_segments, size=(5, 2))          # one piece per panel
-    (x, z), (xs, zs), (xss, zss) = curves._piece_geometry(path, piece, s)
+    (x, z), (xs, zs), (xss, zss) = panels.piece_geometry(path, piece, s)
     for got, coord, form in [(x, 0, cubic.value), (xs, 0, cubic.first), (xss, 0, cubic.second),
                              (z, 1, cubic.value), (zs, 1, cubic.first), (zss, 1, cubic.second)]:
         c = path.planes[coord][:, np.repeat(piece, 7, axis=-1).reshape(s.shape)]
         ref = form(*c, s)
         np.testing.assert_allclose(got, ref, rtol=0, atol=4e-16 * np.abs(c).sum(axis=0).max())
-    stacked = curves._piece_geometry(path, piece, s)
-    monkeypatch.setattr(curves, "STACKED_PIECES", 0)       # each piece over its own nodes
-    for a, b in zip(sum(stacked, ()), sum(curves._piece_geometry(path, piece, s), ())):
+    stacked = panels.piece_geometry(path, piece, s)
+    monkeypatch.setattr(panels, "STACKED_PIECES", 0)       # each piece over its own nodes
+    for a, b in zip(sum(stacked, ()), sum(panels.piece_geometry(path, piece, s), ())):
         np.testing.assert_array_equal(a, b)
     for b, p in [(0, 0), (3, 1)]:
         k = int(piece[b, p])
-        alone = curves._piece_geometry(path, k, s[b, p, :1])          # a single node
-        on_one = curves._piece_geometry(path, k, s[b, p])             # its panel, one piece
-        for mixed, single, panel in zip(sum(curves._piece_geometry(path, piece, s), ()),
+        alone = panels.piece_geometry(path, k, s[b, p, :1])          # a single node
+        on_one = panels.piece_geometry(path, k, s[b, p])             # its panel, one piece
+        for mixed, single, panel in zip(sum(panels.piece_geometry(path, piece, s), ()),
                                         sum(alone, ()), sum(on_one, ())):
             assert mixed[b, p, 0] == single[0] == panel[0]
             np.testing.assert_array_equal(mixed[b, p], panel)

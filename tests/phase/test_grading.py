@@ -6,8 +6,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import planner.phase.curves as curves
-from planner.phase.curves import pair_grading_levels, sigma_of_x, ungraded
+import planner.phase.panels as panels
+from planner.phase.curves import sigma_of_x
+from planner.phase.panels import pair_grading_levels, ungraded
 
 
 @pytest.fixture
@@ -26,7 +27,7 @@ def test_lowest_is_each_piece_minimum(paths):
 
 def exact_pair_levels(path, feet, v, sig, monkeypatch) -> int:
     with monkeypatch.context() as m:
-        m.setattr(curves, "ungraded", lambda *a: False)
+        m.setattr(panels, "ungraded", lambda *a: False)
         return pair_grading_levels(path, feet, v, sig)
 
 
