@@ -31,6 +31,7 @@ class Reason(IntEnum):
     NO_STEP = 24
     TRANSITION_WINDOW = 25
     SWING_CLEARANCE = 26  # no swing of the family clears the terrain (planner.results.swing)
+    DOUBLE_SUPPORT = 27   # no double support of gait.double_support seconds fits the step
 
     @property
     def message(self) -> str:
@@ -71,6 +72,10 @@ _TEXT = {
                              "and stay below the CoM",
                              "lower robot.swing_clearance, raise robot.com_offset, or shorten "
                              "robot.step_length"),
+    Reason.DOUBLE_SUPPORT: ("no double support of gait.double_support seconds fits the step "
+                            "(p_b_x <= x_td < x_lo <= p_f_x)",
+                            "lower gait.double_support, lower the apex velocity, or lengthen "
+                            "robot.step_length"),
     Reason.NO_STEP: ("foothold in a keep-out zone (a no-step zone or terrain steeper than the "
                      "friction cone, widened by robot.foot_margin)",
                      "widen robot.step_length to reach past it, lower robot.foot_margin, raise "

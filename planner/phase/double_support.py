@@ -1,0 +1,283 @@
+r"""Double support: both feet down between two stances (docs/math.md section 8).
+
+With the back foot ``p_b`` and the front foot ``p_f`` down, each leg pushes along itself and the
+sum is a force along ``c - p(s)`` from the virtual pivot ``p(s) = (1 - s) p_b + s p_f``, where
+the load share ``s = λ_f / Λ`` of the front leg rises from 0 at the front foot's touchdown
+``x_td`` to 1 at the back foot's lift-off ``x_lo``: ``s = 3u^2 - 2u^3`` (``smoothstep``) or
+``s = u`` (``linear``), ``u = (x - x_td)/(x_lo - x_td)``. On the path the phase equation of
+section 3 holds with the sliding pivot, still linear in ``w = xd^2``:
+
+.. math:: \frac{dw}{dx} = \frac{2 (x - p_x(x)) (g'' w + G)}{D(x)}, \qquad
+          D = g - p_z(x) - (x - p_x(x)) g'.
+
+A step's double support solves two conditions for ``x_td < x_lo``: (i) the curve started on
+the back foot's forward curve at ``x_td`` meets the front foot's backward curve at ``x_lo``;
+(ii) it lasts ``T`` seconds, :math:`\int_{x_{td}}^{x_{lo}} dx/\sqrt{w} = T`. They are solved in
+the path parameter σ by Newton's method (the Jacobian by forward differences), from the
+instant switch ``x_tp`` widened by ``T xd_tp``.
+
+The curve is sampled on two Chebyshev-Lobatto panels in σ per step, split at the path's joint
+when the interval holds one (no panel straddles a joint: g'' jumps there), so the integrals
+are spectrally accurate like the stance curves'. Pure numpy; the certificate keeps its own,
+independent integration (:mod:`planner.certify.double_support`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..geometry import graph
+from ..geometry.path import ComPath
+from ..model.dynamics import G, contact_lever
+from ..model.reasons import Reason
+from . import ode
+from .curves import (OK, Deferred, PhaseCurves, _piece_geometry, batched, interpolate_exact,
+                     nan_to_num, points_at)
+from .spectral import cumulative, panel
+
+PROFILES = ("smoothstep", "linear")
+DOUBLE_SUPPORT = int(Reason.DOUBLE_SUPPORT)
+#: Newton iterations of :func:`solve_double_support` at most, and its tolerances: on the
+#: meeting of the two curves (relative in w) and on the duration [s].
+MAX_NEWTON = 30
+W_TOL = 1e-13
+T_TOL = 1e-13
+#: Forward-difference step of the Jacobian, in σ (relative to the double support's width).
+FD_STEP = 1e-7
+#: Nodes per panel of the double-support curve (two panels per step).
+DS_NODES = 16
+
+
+def load_share(u, profile: str = "smoothstep"):
+    """The front leg's load share ``s(u)`` on ``u`` in [0, 1] (numpy or CasADi)."""
+    if profile == "smoothstep":
+        return u * u * (3 - 2 * u)
+    if profile == "linear":
+        return u
+    raise ValueError(f"unknown double-support profile {profile!r}; use one of {PROFILES}")
+
+
+@dataclass(frozen=True, eq=False)
+class DoubleSupportCurves:
+    """The double-support phase curves of a batch of steps.
+
+    ``curve`` holds the nodes over [σ_td, σ_lo] (x ascending; ``foot`` is the back foot, the
+    pivot is :attr:`pivot`); its times run from 0 at ``x_td``. ``share`` (B, M) is the front
+    leg's load share at each node.
+    """
+
+    curve: PhaseCurves
+    back: np.ndarray      # (B, 2) [m]
+    front: np.ndarray     # (B, 2) [m]
+    share: np.ndarray     # (B, M) [-]
+    x_td: np.ndarray      # (B,) [m]
+    x_lo: np.ndarray      # (B,) [m]
+
+    @property
+    def pivot(self) -> tuple[np.ndarray, np.ndarray]:
+        """The virtual pivot ``(p_x, p_z)`` (B, M) [m]."""
+        s = self.share
+        return ((1 - s) * self.back[:, 0:1] + s * self.front[:, 0:1],
+                (1 - s) * self.back[:, 1:2] + s * self.front[:, 1:2])
+
+    @property
+    def total(self) -> np.ndarray:
+        """Λ = (g'' w + G) / D (B, M) [1/s^2]: the total force is Λ (c - p)."""
+        c = self.curve
+        return (c.d2z * c.w + G) / c.lever
+
+    @property
+    def xdd(self) -> np.ndarray:
+        px, _ = self.pivot
+        return (self.curve.x - px) * self.total
+
+    @property
+    def zdd(self) -> np.ndarray:
+        c = self.curve
+        return c.d2z * c.w + c.dz * self.xdd
+
+    def leg_forces(self) -> tuple[tuple[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+        """Per-leg force per unit mass ``((fx_b, fz_b), (fx_f, fz_f))`` (B, M) [m/s^2]:
+        ``λ_b = (1 - s) Λ`` along ``c - p_b``, ``λ_f = s Λ`` along ``c - p_f``."""
+        c, lam = self.curve, self.total
+        lb, lf = (1 - self.share) * lam, self.share * lam
+        return ((lb * (c.x - self.back[:, 0:1]), lb * (c.z - self.back[:, 1:2])),
+                (lf * (c.x - self.front[:, 0:1]), lf * (c.z - self.front[:, 1:2])))
+
+    def leg_zdd(self) -> tuple[np.ndarray, np.ndarray]:
+        """Each leg's share of the force as the vertical acceleration a stance on that foot
+        alone would have with it, ``λ_i (z - p_iz) - G`` (B, M): what the stance limits see
+        (:class:`~planner.model.limits.Stance`, whose force is ``(zdd + G)/(z - p_z)`` along
+        the leg)."""
+        c, lam = self.curve, self.total
+        return ((1 - self.share) * lam * (c.z - self.back[:, 1:2]) - G,
+                self.share * lam * (c.z - self.front[:, 1:2]) - G)
+
+    @property
+    def duration(self) -> np.ndarray:
+        """[s] (B,): the time from ``x_td`` to ``x_lo``."""
+        return self.curve.t[:, -1]
+
+    def take(self, rows) -> DoubleSupportCurves:
+        return DoubleSupportCurves(self.curve.take(rows), self.back[rows], self.front[rows],
+                                   self.share[rows], self.x_td[rows], self.x_lo[rows])
+
+
+def _breaks(path: ComPath, sig_td: np.ndarray, sig_lo: np.ndarray):
+    """Two panels per step over [σ_td, σ_lo]: split at the first joint inside, else halved."""
+    k = np.floor(sig_td) + 1.0
+    inside = (k < sig_lo) & (k > sig_td) & (k < path.n_segments)
+    mid = np.where(inside, k, 0.5 * (sig_td + sig_lo))
+    start = np.stack([sig_td, mid], axis=1)
+    end = np.stack([mid, sig_lo], axis=1)
+    piece = np.minimum(np.maximum(np.floor(0.5 * (start + end)), 0),
+                       path.n_segments - 1).astype(int)
+    return start, end, piece
+
+
+def propagate_double(path: ComPath, back, front, w_td, sig_td, sig_lo,
+                     profile: str = "smoothstep", nodes: int = DS_NODES) -> DoubleSupportCurves:
+    """The double-support curves of steps ``back`` -> ``front`` (B, 2) from σ_td (where
+    ``w = w_td``) to σ_lo, the load share rising over that interval (module docstring)."""
+    back = np.atleast_2d(np.asarray(back, float))
+    front = batched(front, back.shape)
+    B = len(back)
+    sig_td, sig_lo, w_td = (batched(a, (B,)) for a in (sig_td, sig_lo, w_td))
+    pan = panel(nodes)
+    start, end, piece = _breaks(path, sig_td, sig_lo)
+    widths = end - start
+    sigma = start[..., None] + pan.unit * widths[..., None]               # (B, 2, n)
+    s = sigma - piece[..., None]
+    (x, z), (xs, zs), (xss, zss) = _piece_geometry(path, piece, s)
+    ends = points_at(path, np.stack([sig_td, sig_lo], axis=1))
+    x_td, x_lo = ends[:, 0, 0], ends[:, 1, 0]
+    span = (x_lo - x_td)[:, None, None]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        u = np.minimum(np.maximum((x - x_td[:, None, None]) / np.where(span > 0, span, 1.0),
+                                  0.0), 1.0)
+        share = load_share(u, profile)
+        px = (1 - share) * back[:, 0, None, None] + share * front[:, 0, None, None]
+        pz = (1 - share) * back[:, 1, None, None] + share * front[:, 1, None, None]
+        dz, d2z = graph.derivatives(xs, zs, xss, zss)
+        lever = contact_lever(x, z, dz, px, pz)
+        ok_geo = (lever > 0) & (xs > 0)
+        coef = ode.factor(xs, x, px, np.where(ok_geo, lever, 1.0))
+        coef = np.where(ok_geo, coef, 0.0)
+        half = 0.5 * widths[..., None]
+        A = cumulative(ode.rate(coef, d2z), widths, pan, half)
+        E = np.exp(-A)
+        C = cumulative(ode.forcing(coef, E), widths, pan, half)
+        w = ode.closed_form(w_td[:, None, None], E, C)
+        valid = ok_geo & (w > 0)
+        inv_xd = np.where(valid, xs / np.sqrt(np.where(valid, w, 1.0)), 0.0)
+        t = cumulative(inv_xd, widths, pan, half)
+    M = 2 * nodes
+    flat = lambda a: a.reshape(B, M)
+    valid_row = valid.reshape(B, M).all(axis=1)
+    reason = np.where(valid_row, OK, DOUBLE_SUPPORT)
+    t = flat(t)
+    w = flat(w)
+    w = np.where(valid.reshape(B, M), w, np.nan)
+    t = np.where(valid.reshape(B, M), t, np.nan)
+    curve = PhaseCurves("exact", back, flat(sigma), flat(x), flat(z), flat(dz), w, t,
+                        valid.reshape(B, M), reason, flat(xs), flat(d2z), (2, nodes), widths,
+                        flat(lever), 0)
+    return DoubleSupportCurves(curve, back, front, flat(share), x_td, x_lo)
+
+
+@dataclass(frozen=True, eq=False)
+class DoubleSupportSolution:
+    """The solved double supports of a batch of steps (NaN where infeasible)."""
+
+    sig_td: np.ndarray    # (B,) path parameter σ at the front foot's touchdown
+    sig_lo: np.ndarray    # (B,) σ at the back foot's lift-off
+    reason: np.ndarray    # (B,) OK or DOUBLE_SUPPORT
+    curves: DoubleSupportCurves
+
+    @property
+    def x_td(self) -> np.ndarray:
+        return np.where(self.reason == OK, self.curves.x_td, np.nan)
+
+    @property
+    def x_lo(self) -> np.ndarray:
+        return np.where(self.reason == OK, self.curves.x_lo, np.nan)
+
+    def take(self, rows) -> DoubleSupportSolution:
+        return DoubleSupportSolution(self.sig_td[rows], self.sig_lo[rows], self.reason[rows],
+                                     self.curves.take(rows))
+
+
+def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: PhaseCurves,
+                         sig_tp, xd_tp, duration: float, profile: str = "smoothstep",
+                         nodes: int = DS_NODES) -> DoubleSupportSolution:
+    """Solve (i)-(ii) of the module docstring for each step of a batch.
+
+    Parameters
+    ----------
+    back_curves, front_curves
+        The back foot's forward curves and the front foot's backward ones over each step's
+        whole span (ascending, as :func:`planner.phase.transition.pair_curves` gives them):
+        ``w`` is interpolated on them at σ_td and σ_lo.
+    sig_tp, xd_tp
+        The instant switch's σ and velocity [m/s] (B,): the starting guess.
+    duration
+        ``T`` [s] > 0.
+
+    A step is infeasible (``DOUBLE_SUPPORT``) where Newton leaves p_b_x <= x_td < x_lo <=
+    p_f_x, a curve becomes invalid (D <= 0, w <= 0), or (i)-(ii) are not met to the
+    tolerances.
+    """
+    back, front = back_curves.foot, front_curves.foot
+    B = len(back)
+    sig_b, sig_f = back_curves.sigma[:, 0], front_curves.sigma[:, -1]
+    w_b, w_f = nan_to_num(back_curves.w), nan_to_num(front_curves.w)
+    sig_tp = nan_to_num(np.asarray(sig_tp, float))
+    xd_tp = nan_to_num(np.asarray(xd_tp, float))
+    dxs = points_at(path, sig_tp, 1)[:, 0]
+    half = 0.5 * duration * xd_tp / np.where(dxs > 0, dxs, 1.0)
+    lo_bound, hi_bound = sig_b, sig_f
+    a = np.minimum(np.maximum(sig_tp - half, lo_bound), hi_bound)
+    b = np.minimum(np.maximum(sig_tp + half, lo_bound), hi_bound)
+
+    def residual(a, b):
+        w0 = interpolate_exact(back_curves, w_b, a)
+        ds = propagate_double(path, back, front, w0, a, b, profile, nodes)
+        wf = interpolate_exact(front_curves, w_f, b)
+        r1 = (ds.curve.w[:, -1] - wf) / np.maximum(wf, 1e-12)
+        r2 = ds.curve.t[:, -1] - duration
+        return nan_to_num(r1), nan_to_num(r2), ds
+
+    done = np.zeros(B, bool)
+    for _ in range(MAX_NEWTON):
+        r1, r2, ds = residual(a, b)
+        done = (np.abs(r1) <= W_TOL * 10) & (np.abs(r2) <= T_TOL * 10) & (b > a)
+        if done.all():
+            break
+        h = FD_STEP * np.maximum(b - a, 1e-6)
+        r1a, r2a, _ = residual(a + h, b)
+        r1b, r2b, _ = residual(a, b + h)
+        j11, j21 = (r1a - r1) / h, (r2a - r2) / h
+        j12, j22 = (r1b - r1) / h, (r2b - r2) / h
+        det = j11 * j22 - j12 * j21
+        det = np.where(det != 0, det, 1.0)
+        da = -(j22 * r1 - j12 * r2) / det
+        db = -(-j21 * r1 + j11 * r2) / det
+        # keep the order and the feet's bounds; halve a step that would cross them
+        width = b - a
+        scale = np.ones(B)
+        for _halve in range(30):
+            na, nb = a + scale * da, b + scale * db
+            bad = (na < lo_bound) | (nb > hi_bound) | (nb - na <= 0.02 * width)
+            if not bad.any():
+                break
+            scale = np.where(bad, 0.5 * scale, scale)
+        na = np.minimum(np.maximum(a + scale * da, lo_bound), hi_bound)
+        nb = np.minimum(np.maximum(b + scale * db, lo_bound), hi_bound)
+        a, b = np.where(done, a, na), np.where(done, b, nb)
+    r1, r2, ds = residual(a, b)
+    ok = ((np.abs(r1) <= W_TOL * 1e3) & (np.abs(r2) <= T_TOL * 1e3) & (b > a)
+          & (ds.curve.reason == OK) & (a >= lo_bound) & (b <= hi_bound))
+    reason = np.where(ok, OK, DOUBLE_SUPPORT)
+    return DoubleSupportSolution(np.where(ok, a, np.nan), np.where(ok, b, np.nan), reason, ds)
