@@ -96,6 +96,16 @@ def strain_energy_from_curves(back: PhaseCurves, front: PhaseCurves, x1, x2) -> 
     return strain_energy_from_moments(moments, half)
 
 
+def strain_energy_of_parts(parts, x1, x2) -> np.ndarray:
+    """S from consecutive pieces of h covering [x1, x2] (each a batch of curves (B, M)): with
+    a double support, the back stance, the double support and the front stance (docs/math.md
+    section 8; h has no kink there, the quadrature splits at both ends anyway)."""
+    x1, x2 = np.asarray(x1, float), np.asarray(x2, float)
+    mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
+    moments = sum(_project(c, mid, half) for c in parts)
+    return strain_energy_from_moments(moments, half)
+
+
 def strain_energy_of_stances(stances: PhaseCurves, x1, x2) -> np.ndarray:
     """:func:`strain_energy_from_curves` of steps whose two stances are one batch ``stances``
     (the back curves' rows, then the front curves'): each node's term and each row's sum are

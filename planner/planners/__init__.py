@@ -111,7 +111,11 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
         ctx.warn("robot.step_length has a minimum of 0 and gait.progress_weight is 0: S tends "
                  "to 0 with the step, so the minimum-energy rule takes very short steps; give a "
                  "positive minimum or a progress weight")
-    if problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp and nlp is None \
+    if problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp \
+            and ctx.model.double_support > 0:
+        ctx.warn("gait.double_support > 0: the footholds are chosen on the grid (the foothold "
+                 "refinement knows the instant switch only)")
+    elif problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp and nlp is None \
             and problem.solver.foot_solver == "newton":
         ctx.foot_solver = "newton"      # the numpy refinement: nothing to build
     elif problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp:

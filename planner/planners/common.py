@@ -17,7 +17,7 @@ from ..geometry.path import ComPath, graph_derivatives
 from ..geometry.terrain import foothold_terrain
 from ..model.limits import Limit
 from ..results.plan import Plan
-from ..results.records import PathReport, StepRecord, TransitionState
+from ..results.records import DoubleSupportState, PathReport, StepRecord, TransitionState
 from ..step.costs import StepCost
 from ..step.landscape import Landscape, cost_landscape
 from ..step.model import StepModel
@@ -55,7 +55,9 @@ def step_model(problem, cost: StepCost | None = None, limits: tuple[Limit, ...] 
                       step_length=tuple(robot.step_length), leg_length=robot.leg_length,
                       friction=robot.friction, unilateral=True,
                       transition_window=problem.gait.transition_bounds,
-                      extra_limits=tuple(limits))
+                      extra_limits=tuple(limits),
+                      double_support=float(problem.gait.double_support),
+                      double_support_profile=problem.gait.double_support_profile)
     return model if cost is None else replace(model, cost=cost)
 
 
@@ -344,9 +346,13 @@ def evaluate_steps(path, terrain, backs, feet, v1, v2, model: StepModel,
 
 def _record_state(land: Landscape) -> np.ndarray:
     """The transition state and times of a one-candidate landscape, as the record compares
-    them between resolutions."""
-    tr = land.transitions
-    return np.array([tr.x[0], tr.xd[0], tr.zd[0], tr.t_back[0], tr.t_front[0]], float)
+    them between resolutions (with a double support also its touchdown)."""
+    st = transition_state(land)
+    values = [st.x, st.xdot, st.zdot, st.t_back, st.t_front]
+    if land.support is not None:
+        ds = land.support
+        values += [float(ds.x_td[0]), float(ds.t_td[0])]
+    return np.array(values, float)
 
 
 def _record_tol(finer: Landscape, coarser: Landscape) -> bool:
@@ -356,13 +362,34 @@ def _record_tol(finer: Landscape, coarser: Landscape) -> bool:
 
 def usable(land: Landscape) -> bool:
     """The single candidate is feasible, with a finite cost and transition state."""
-    tr = land.transitions
-    values = [land.cost[0], tr.x[0], tr.z[0], tr.xd[0], tr.zd[0], tr.t_back[0], tr.t_front[0]]
-    return bool(land.feasible[0] and np.all(np.isfinite(np.asarray(values, float))))
+    if not land.feasible[0]:
+        return False
+    st = transition_state(land)
+    values = [land.cost[0], st.x, st.z, st.xdot, st.zdot, st.t_back, st.t_front]
+    if land.support is not None:
+        values += [land.support.x_td[0], land.support.t_td[0]]
+    return bool(np.all(np.isfinite(np.asarray(values, float))))
 
 
 def transition_state(land: Landscape) -> TransitionState:
-    """The transition of a single-candidate landscape, as recorded in a step."""
+    """The transition of a single-candidate landscape, as recorded in a step: with a double
+    support the state at the back foot's lift-off (where support has passed to the front
+    foot), ``t_back`` up to it."""
+    if land.support is not None and land.feasible[0]:
+        ds = land.support
+        x, z, xd, zd = (a[0] for a in ds.liftoff)
+        return TransitionState(float(x), float(z), float(xd), float(zd),
+                               float(ds.t_lo[0]), float(ds.t_front[0]))
     tr = land.transitions
     return TransitionState(float(tr.x[0]), float(tr.z[0]), float(tr.xd[0]), float(tr.zd[0]),
                            float(tr.t_back[0]), float(tr.t_front[0]))
+
+
+def double_support_state(land: Landscape) -> DoubleSupportState | None:
+    """The double support of a single-candidate landscape, as recorded in a step (times from
+    the apex over the back foot), or None without one."""
+    if land.support is None:
+        return None
+    ds = land.support
+    return DoubleSupportState(float(ds.x_td[0]), float(ds.x_lo[0]), float(ds.t_td[0]),
+                              float(ds.t_lo[0]))

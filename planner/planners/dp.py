@@ -60,7 +60,7 @@ from ..step.landscape import OK, cost_landscape
 from ..step.select import TIE_RTOL, TIE_TOL, tie_tolerance
 from .base import Planner
 from .common import Context, apex_velocity, batches, evaluate_steps, first_foot, pieces_at, \
-    transition_state, usable, velocity_levels
+    transition_state, usable, velocity_levels, double_support_state
 
 #: Footholds closer than this [m] are one state (the terrain's candidate merging tolerance).
 DEDUP_TOL = 1e-12
@@ -539,7 +539,7 @@ def record(ctx: Context, graph: Graph, states: list[int]) -> str | None:
                     f"infeasible under the exact dynamics ({why})")
         rec = StepRecord(i, back, front, float(final.cost[0]), transition_state(final), v1, v2,
                          None, None, landscape_of(graph, a, b % S), (),
-                         step_contact(final, terrain))
+                         step_contact(final, terrain), double_support_state(final))
         ctx.steps.append(rec)
         if ctx.progress is not None:
             ctx.progress(i, rec)

@@ -22,8 +22,8 @@ from ..step.select import score, select, tie_tolerance
 from ..step.newton import newton_search
 from ..step.refine import NlpResult, chosen_row, nlp_search
 from .base import Planner
-from .common import (Context, apex_velocity, evaluate_step, first_foot, first_velocity,
-                     transition_state, usable, velocity_levels)
+from .common import (Context, apex_velocity, double_support_state, evaluate_step, first_foot,
+                     first_velocity, transition_state, usable, velocity_levels)
 
 
 def grid_summary(g: GridResult) -> GridSummary:
@@ -163,7 +163,7 @@ class GreedyPlanner(Planner):
                                 float(final.cost[0]), transition_state(final), v1, v2,
                                 grid_summary(grid), nlp_summary(nlp_res) if nlp_res else None,
                                 LandscapeSummary.of(grid.landscape), tuple(step_warnings),
-                                step_contact(final, terrain))
+                                step_contact(final, terrain), double_support_state(final))
             ctx.steps.append(record)
             if ctx.progress is not None:
                 ctx.progress(i, record)

@@ -25,8 +25,8 @@ from ..step.landscape import cost_landscape
 from ..step.refine import SUCCESS
 from ..step.select import TIE_TOL, tie_tolerance
 from .base import Planner
-from .common import Context, batches, evaluate_steps, first_foot, path_pieces, transition_state, \
-    usable
+from .common import Context, batches, double_support_state, evaluate_steps, first_foot, \
+    path_pieces, transition_state, usable
 from .dp import plan_dp
 
 if TYPE_CHECKING:     # casadi loads only when the whole-sequence NLP runs
@@ -219,6 +219,9 @@ class SequencePlanner(Planner):
         head, name = "whole-sequence NLP", ctx.model.cost.name
         if n == 0:
             return ctx.plan("ok", warm.message)
+        if ctx.model.double_support > 0:
+            return ctx.plan("ok", f"{head}: not run with gait.double_support > 0 (it knows the "
+                                  "instant switch only): the dp plan on its grid")
         if isinstance(ctx.model.cost, StrainEnergy) and warm.total_cost <= TIE_TOL:
             # S >= 0 (a quadratic form of a positive semidefinite matrix): nothing to gain
             return ctx.plan("ok", f"{head}: not run, the warm start's total S "
@@ -309,7 +312,8 @@ class SequencePlanner(Planner):
         lands = window_landscapes(ctx, feet[:-1], v[:-1], v[1:])
         records = [StepRecord(i, feet[i - 1].copy(), feet[i].copy(), float(final.cost[0]),
                               transition_state(final), float(v[i - 1]), float(v[i]),
-                              landscape=land, contact=step_contact(final, terrain))
+                              landscape=land, contact=step_contact(final, terrain),
+                              double_support=double_support_state(final))
                    for i, (final, land) in enumerate(zip(finals, lands), start=1)]
         if not math.isfinite(sum(r.cost for r in records)):
             return None, "a non-finite total"

@@ -31,6 +31,21 @@ class TransitionState:
     t_front: float    # [s] from the transition to the apex over the front foot
 
 
+@dataclass(frozen=True)
+class DoubleSupportState:
+    """A step's double support (docs/math.md section 8): both feet down from the front
+    foot's touchdown at ``x_td`` to the back foot's lift-off at ``x_lo``."""
+
+    x_td: float       # [m]
+    x_lo: float       # [m]
+    t_td: float       # [s] from the apex over the back foot to the touchdown
+    t_lo: float       # [s] from the apex over the back foot to the lift-off
+
+    @property
+    def duration(self) -> float:
+        return self.t_lo - self.t_td
+
+
 @dataclass(frozen=True, eq=False)
 class GridSummary:
     """The grid search of one step: its best candidate."""
@@ -128,6 +143,7 @@ class StepRecord:
     landscape: LandscapeSummary | None = field(default=None, repr=False)
     warnings: tuple[str, ...] = ()
     contact: ContactMeasures | None = None   # margins to the contact limits (all measured)
+    double_support: DoubleSupportState | None = None   # None: the instant switch
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "back", _point(self.back))

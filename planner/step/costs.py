@@ -18,7 +18,8 @@ import numpy as np
 
 from ..errors import PlannerError
 from ..phase.curves import PhaseCurves
-from ..phase.energy import strain_energy_from_curves, strain_energy_of_stances
+from ..phase.energy import (strain_energy_from_curves, strain_energy_of_parts,
+                            strain_energy_of_stances)
 
 if TYPE_CHECKING:     # casadi loads only with a symbolic form's use (the Ipopt NLPs)
     from ..phase.symbolic import WindowCurve
@@ -56,6 +57,15 @@ class StepCost(ABC):
         B = len(x1)
         return self.evaluate(stances.take(slice(0, B)), stances.take(slice(B, 2 * B)), x1, x2)
 
+    def evaluate_double(self, back: PhaseCurves, double: PhaseCurves, front: PhaseCurves,
+                        x1: np.ndarray, x2: np.ndarray) -> np.ndarray:
+        """The cost of each candidate step with a double support (docs/math.md section 8):
+        ``back`` up to the front foot's touchdown, ``double`` over the double support (both
+        feet down), ``front`` from the back foot's lift-off. A cost that does not define it
+        cannot plan with ``gait.double_support`` > 0."""
+        raise NoSymbolicForm(f"the cost {self.name!r} has no double-support form; set "
+                             "gait.double_support: 0 or define StepCost.evaluate_double")
+
     def symbolic(self, back: WindowCurve, front: WindowCurve, x1, x2, nodes: int) -> Any:
         """The same cost as a CasADi expression of one step's stance phases (node expressions
         per panel, see :class:`~planner.phase.symbolic.WindowCurve`), or None when the cost has
@@ -74,6 +84,9 @@ class StrainEnergy(StepCost):
 
     def evaluate_stances(self, stances, x1, x2):
         return strain_energy_of_stances(stances, x1, x2)
+
+    def evaluate_double(self, back, double, front, x1, x2):
+        return strain_energy_of_parts((back, double, front), x1, x2)
 
     def symbolic(self, back, front, x1, x2, nodes):
         from ..phase.symbolic import strain_energy_expr   # casadi: the NLPs only

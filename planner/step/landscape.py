@@ -18,6 +18,7 @@ from ..model.limits import Candidates, NoStep, Stance, StepLimit, StepWindow
 from ..model.reasons import FIRST_USER_CODE, Reason, ReasonInfo, describe
 from ..phase.curves import PhaseCurves, batched, phase_curve, propagate_joined
 from ..phase.transition import Transitions, step_transitions
+from .double_support import Support, check_legs, solve_supports, with_times
 from .model import StepModel
 
 OK = int(Reason.OK)
@@ -37,6 +38,7 @@ class Landscape:
     back_stance: PhaseCurves | None = field(repr=False)   # back foot's curve on [p1, x_tp]
     front_stance: PhaseCurves | None = field(repr=False)  # front foot's curve on [x_tp, p2]
     codes: dict[int, ReasonInfo] = field(default_factory=dict, repr=False)  # user limits' codes
+    support: Support | None = field(default=None, repr=False)   # double supports (T > 0)
 
     @property
     def feasible(self) -> np.ndarray:
@@ -49,7 +51,7 @@ class Landscape:
         back = self.back if self.back.ndim == 1 else self.back[rows]
         return Landscape(back, self.feet[rows], self.cost[rows], self.reason[rows],
                          self.transitions.take(rows), pick(self.back_stance),
-                         pick(self.front_stance), self.codes)
+                         pick(self.front_stance), self.codes, pick(self.support))
 
     def describe(self, code: int) -> ReasonInfo:
         """Message and hint of a reason code of this landscape."""
@@ -150,10 +152,14 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
                           phase=model.phase, **opts)
     reason = tr.reason.copy()
     allowed = None if allowed is None else np.asarray(allowed, bool)
-    stance_limits = []
+    stance_limits, step_limits = [], []
+    double = model.double_support > 0
     for lim, code in model.coded_limits:
         if lim.stance:
             stance_limits.append((lim, code))
+            continue
+        if double and isinstance(lim, StepLimit):   # on both ends of the double support
+            step_limits.append((lim, code))
             continue
         if isinstance(lim, StepLimit):
             excess = np.max(np.array(lim.step_excess(backs[:, 0], feet[:, 0], tr.x,
@@ -165,6 +171,12 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
             reason[(reason == OK) & ~ok] = code
     slopes_front = np.zeros(B) if front_slopes is None else batched(front_slopes, (B,))
     slopes_back = batched(back_slope, (B,))
+    support = None
+    if double:
+        if model.phase != "exact":
+            raise ValueError("gait.double_support > 0 needs solver.phase: exact")
+        support = solve_supports(path, tr, reason, model, backs, feet, step_limits)
+        check_legs(support, reason, stance_limits, slopes_back, slopes_front, exceeded)
     # The rows whose stance curves are computed: all, or the ones still feasible.
     rows = slice(None) if curves else np.flatnonzero(reason == OK)
     cost = np.empty(B)
@@ -177,17 +189,26 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         if model.phase == "exact":   # the σ of the feet and of the transition are known already
             sig_b, sig_f = tr.sigma_back[rows], tr.sigma_front[rows]
             sig_tp = np.where(sub == OK, tr.sigma[rows], 0.5 * (sig_b + sig_f))
+            sig_td = sig_lo = sig_tp
+            if double:     # the back stance ends at the touchdown, the front's at the lift-off
+                sig_td = np.where(sub == OK, support.sig_td[rows], sig_tp)
+                sig_lo = np.where(sub == OK, support.sig_lo[rows], sig_tp)
             # Each stance spans part of its pair's span, from the same foot (grading grows
             # with the span): ungraded pair curves have ungraded stances (nothing to find).
             grade = 0 if tr.back.grade == 0 else None
-            joined, (c1, c2) = propagate_joined(path, [(backs_r, v_back[rows], sig_b, sig_tp),
-                                                       (feet_r, v_front[rows], sig_f, sig_tp)],
+            joined, (c1, c2) = propagate_joined(path, [(backs_r, v_back[rows], sig_b, sig_td),
+                                                       (feet_r, v_front[rows], sig_f, sig_lo)],
                                                 grade=grade, **opts)
         else:
             x_tp = np.where(sub == OK, tr.x[rows], 0.5 * (backs_r[:, 0] + feet_r[:, 0]))
             c1 = phase_curve(path, backs_r, v_back[rows], x_tp, method=model.phase, **opts)
             c2 = phase_curve(path, feet_r, v_front[rows], x_tp, method=model.phase, **opts)
-        if joined is None:
+        if double:
+            idx = np.arange(B)[rows]
+            ds = support.aligned(idx)
+            cost_r = np.full(len(idx), np.nan) if ds is None else \
+                model.cost.evaluate_double(c1, ds.curve, c2, backs_r[:, 0], feet_r[:, 0])
+        elif joined is None:
             cost_r = model.cost.evaluate(c1, c2, backs_r[:, 0], feet_r[:, 0])
         else:
             cost_r = model.cost.evaluate_stances(joined, backs_r[:, 0], feet_r[:, 0])
@@ -215,8 +236,10 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
             sub = np.where((sub == OK) & bad_curve, np.where(first != OK, first, 1), sub)
         reason[rows] = sub
         cost[rows] = cost_r
+        if double:
+            support = with_times(support, c1, c2, np.arange(B)[rows])
         if not curves:
             c1 = c2 = None
     cost = np.where(reason == OK, cost, np.nan)
     user_codes = {c: lim.info(c) for lim, c in model.coded_limits if c >= FIRST_USER_CODE}
-    return Landscape(back, feet, cost, reason, tr, c1, c2, user_codes)
+    return Landscape(back, feet, cost, reason, tr, c1, c2, user_codes, support)

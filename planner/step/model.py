@@ -47,6 +47,11 @@ class StepModel:
         by default.
     extra_limits
         A user's limits (:class:`~planner.model.limits.Limit`), applied after the built-in ones.
+    double_support
+        Seconds with both feet down per step (docs/math.md section 8); 0: the instant switch
+        at the transition (sections 3-4), by the same code as before double support existed.
+    double_support_profile
+        The front leg's load share over the double support: ``smoothstep`` | ``linear``.
     """
 
     phase: str = "exact"
@@ -61,6 +66,8 @@ class StepModel:
     transition_window: tuple[float, float] | None = None
     cost: StepCost = StrainEnergy()
     extra_limits: tuple[Limit, ...] = ()
+    double_support: float = 0.0
+    double_support_profile: str = "smoothstep"
 
     def __post_init__(self) -> None:
         for lim in self.extra_limits:

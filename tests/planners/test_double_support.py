@@ -1,0 +1,70 @@
+"""Planning with a double support (docs/double_support.md): dp stays exact on its grid, every
+step's double support lies inside its step and lasts gait.double_support, and 0 is the instant
+switch."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import planner
+from planner.phase.double_support import propagate_double
+from planner.phase.curves import OK, interpolate_exact
+from planner.phase.transition import step_transitions
+
+from .test_dp import BUMP, bump_path, enumerate_best, problem_of, total
+
+T = 0.1
+
+
+def test_dp_equals_exhaustive_enumeration_with_double_support():
+    problem = problem_of(BUMP, gait={"double_support": T})
+    plan = planner.solve(problem, path_plan=bump_path(), planner="dp")
+    assert plan.status == "ok"
+    best = enumerate_best(problem, bump_path().path)
+    assert total(plan) == pytest.approx(best, rel=1e-7, abs=1e-12)
+    # and it is another optimum than the instant switch's
+    plain = planner.solve(problem_of(BUMP), path_plan=bump_path(), planner="dp")
+    assert total(plain) != pytest.approx(total(plan), rel=1e-6)
+
+
+@pytest.mark.parametrize("name", ["greedy", "dp"])
+def test_each_step_holds_its_double_support(name):
+    problem = problem_of(BUMP, gait={"double_support": T, "goal_x": 0.8},
+                         solver={"grid_step": 0.02})
+    plan = planner.solve(problem, path_plan=bump_path(), planner=name)
+    assert plan.status == "ok" and plan.steps
+    path = bump_path().path
+    for s in plan.steps:
+        ds = s.double_support
+        assert ds is not None
+        assert s.back[0] <= ds.x_td < s.transition.x < s.front[0] + 1e-12
+        assert ds.x_lo == pytest.approx(s.transition.x, abs=1e-12)
+        assert ds.t_lo - ds.t_td == pytest.approx(T, abs=1e-9)
+        assert 0 < ds.t_td < ds.t_lo == pytest.approx(s.transition.t_back, abs=1e-12)
+        # the recorded state at the lift-off: the sliding pivot's curve re-propagated there
+        sig = [float(sum(path.locate(np.array([x]))[k][0] for k in (0, 1)))
+               for x in (ds.x_td, ds.x_lo)]
+        tr = step_transitions(path, s.back, s.front[None], s.v_back, s.v_front)
+        w_td = interpolate_exact(tr.back, tr.back.w, np.array([sig[0]]))
+        curve = propagate_double(path, s.back, s.front, w_td, sig[0], sig[1])
+        assert curve.curve.reason[0] == OK
+        assert np.sqrt(curve.curve.w[0, -1]) == pytest.approx(s.transition.xdot, rel=1e-9)
+
+
+def test_zero_is_the_instant_switch():
+    """T = 0 takes the instant switch's code path: no double support in the records; a tiny T
+    moves nothing but by about T xd."""
+    zero = planner.solve(problem_of(BUMP, gait={"double_support": 0.0}), path_plan=bump_path(),
+                         planner="dp")
+    unset = planner.solve(problem_of(BUMP), path_plan=bump_path(), planner="dp")
+    assert all(s.double_support is None for s in zero.steps)
+    np.testing.assert_array_equal([s.front for s in zero.steps], [s.front for s in unset.steps])
+    tiny = planner.solve(problem_of(BUMP, gait={"double_support": 1e-6}),
+                         path_plan=bump_path(), planner="dp")
+    np.testing.assert_allclose([s.front for s in tiny.steps], [s.front for s in zero.steps],
+                               rtol=0, atol=1e-12)
+    for a, b in zip(tiny.steps, zero.steps):
+        assert a.double_support.x_td < b.transition.x < a.double_support.x_lo
+        assert a.double_support.x_lo - a.double_support.x_td < 2e-6 * b.transition.xdot
+        assert a.cost == pytest.approx(b.cost, rel=1e-4, abs=1e-9)
