@@ -241,23 +241,30 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
     a = np.minimum(np.maximum(sig_tp - half, lo_bound), hi_bound)
     b = np.minimum(np.maximum(sig_tp + half, lo_bound), hi_bound)
 
-    def residual(a, b):
-        w0 = interpolate_exact(back_curves, w_b, a)
-        ds = propagate_double(path, back, front, w0, a, b, profile, nodes)
-        wf = interpolate_exact(front_curves, w_f, b)
+    def residual(rows, a, b):
+        bc, fc = back_curves.take(rows), front_curves.take(rows)
+        w0 = interpolate_exact(bc, w_b[rows], a)
+        ds = propagate_double(path, back[rows], front[rows], w0, a, b, profile, nodes)
+        wf = interpolate_exact(fc, w_f[rows], b)
         r1 = (ds.curve.w[:, -1] - wf) / np.maximum(wf, 1e-12)
         r2 = ds.curve.t[:, -1] - duration
         return nan_to_num(r1), nan_to_num(r2), ds
 
-    done = np.zeros(B, bool)
+    # Newton on the rows not yet converged only (each row is its own 2x2 system)
+    active = np.arange(B)
+    stuck = np.zeros(B, int)
     for _ in range(MAX_NEWTON):
-        r1, r2, ds = residual(a, b)
-        done = (np.abs(r1) <= W_TOL * 10) & (np.abs(r2) <= T_TOL * 10) & (b > a)
-        if done.all():
+        if not active.size:
             break
-        h = FD_STEP * np.maximum(b - a, 1e-6)
-        r1a, r2a, _ = residual(a + h, b)
-        r1b, r2b, _ = residual(a, b + h)
+        ra, rb = a[active], b[active]
+        r1, r2, _ds = residual(active, ra, rb)
+        done = (np.abs(r1) <= W_TOL * 10) & (np.abs(r2) <= T_TOL * 10) & (rb > ra)
+        active, ra, rb, r1, r2 = (v[~done] for v in (active, ra, rb, r1, r2))
+        if not active.size:
+            break
+        h = FD_STEP * np.maximum(rb - ra, 1e-6)
+        r1a, r2a, _ = residual(active, ra + h, rb)
+        r1b, r2b, _ = residual(active, ra, rb + h)
         j11, j21 = (r1a - r1) / h, (r2a - r2) / h
         j12, j22 = (r1b - r1) / h, (r2b - r2) / h
         det = j11 * j22 - j12 * j21
@@ -265,18 +272,22 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
         da = -(j22 * r1 - j12 * r2) / det
         db = -(-j21 * r1 + j11 * r2) / det
         # keep the order and the feet's bounds; halve a step that would cross them
-        width = b - a
-        scale = np.ones(B)
+        width = rb - ra
+        lo, hi = lo_bound[active], hi_bound[active]
+        scale = np.ones(len(active))
         for _halve in range(30):
-            na, nb = a + scale * da, b + scale * db
-            bad = (na < lo_bound) | (nb > hi_bound) | (nb - na <= 0.02 * width)
+            na, nb = ra + scale * da, rb + scale * db
+            bad = (na < lo) | (nb > hi) | (nb - na <= 0.02 * width)
             if not bad.any():
                 break
             scale = np.where(bad, 0.5 * scale, scale)
-        na = np.minimum(np.maximum(a + scale * da, lo_bound), hi_bound)
-        nb = np.minimum(np.maximum(b + scale * db, lo_bound), hi_bound)
-        a, b = np.where(done, a, na), np.where(done, b, nb)
-    r1, r2, ds = residual(a, b)
+        # a row pushed against a foot's bound again and again has no solution inside
+        stuck[active] = np.where(scale < 1e-3, stuck[active] + 1, 0)
+        a[active] = np.minimum(np.maximum(ra + scale * da, lo), hi)
+        b[active] = np.minimum(np.maximum(rb + scale * db, lo), hi)
+        active = active[stuck[active] < 4]
+    every_row = np.arange(B)
+    r1, r2, ds = residual(every_row, a, b)
     ok = ((np.abs(r1) <= W_TOL * 1e3) & (np.abs(r2) <= T_TOL * 1e3) & (b > a)
           & (ds.curve.reason == OK) & (a >= lo_bound) & (b <= hi_bound))
     reason = np.where(ok, OK, DOUBLE_SUPPORT)
