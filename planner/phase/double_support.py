@@ -262,18 +262,20 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
         active, ra, rb, r1, r2 = (v[~done] for v in (active, ra, rb, r1, r2))
         if not active.size:
             break
+        lo, hi = lo_bound[active], hi_bound[active]
+        # differences towards the inside of the curves (past a foot they are not defined)
         h = FD_STEP * np.maximum(rb - ra, 1e-6)
+        hb = np.where(rb + h > hi, -h, h)
         r1a, r2a, _ = residual(active, ra + h, rb)
-        r1b, r2b, _ = residual(active, ra, rb + h)
+        r1b, r2b, _ = residual(active, ra, rb + hb)
         j11, j21 = (r1a - r1) / h, (r2a - r2) / h
-        j12, j22 = (r1b - r1) / h, (r2b - r2) / h
+        j12, j22 = (r1b - r1) / hb, (r2b - r2) / hb
         det = j11 * j22 - j12 * j21
         det = np.where(det != 0, det, 1.0)
         da = -(j22 * r1 - j12 * r2) / det
         db = -(-j21 * r1 + j11 * r2) / det
         # keep the order and the feet's bounds; halve a step that would cross them
         width = rb - ra
-        lo, hi = lo_bound[active], hi_bound[active]
         scale = np.ones(len(active))
         for _halve in range(30):
             na, nb = ra + scale * da, rb + scale * db

@@ -59,6 +59,7 @@ from ..step.contact import step_contact
 from ..step.landscape import OK, cost_landscape
 from ..step.select import TIE_RTOL, TIE_TOL, tie_tolerance
 from .base import Planner
+from .ds_limit import double_support_note
 from .common import Context, apex_velocity, batches, evaluate_steps, first_foot, pieces_at, \
     transition_state, usable, velocity_levels, double_support_state
 
@@ -586,6 +587,7 @@ def plan_dp(ctx: Context) -> Plan:
         failed = record(ctx, graph, best_to_reach(graph, float(gait.step_weight), far))
         ctx.timings["steps"] = time.perf_counter() - started
         more = f"; {failed}" if failed else ""
+        more += double_support_note(ctx, (graph.x[far], graph.z[far]), None, None, counts)
         raise ctx.fail(f"no foothold at or past goal_x={gait.goal_x} m is reachable: the "
                        f"footholds reached go up to x={graph.x[far]:.4f} m, {why}{more}; "
                        f"{hint}", step=len(ctx.steps) + 1, reasons=counts)

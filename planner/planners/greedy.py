@@ -22,6 +22,7 @@ from ..step.select import score, select, tie_tolerance
 from ..step.newton import newton_search
 from ..step.refine import NlpResult, chosen_row, nlp_search
 from .base import Planner
+from .ds_limit import double_support_note
 from .common import (Context, apex_velocity, double_support_state, evaluate_step, first_foot,
                      first_velocity, transition_state, usable, velocity_levels)
 
@@ -116,9 +117,10 @@ class GreedyPlanner(Planner):
                 hints = "; ".join(land.hints()) or "widen robot.step_length or change the CoM path"
                 lo, hi = back[0] + model.step_length[0], back[0] + model.step_length[1]
                 ctx.timings["steps"] = time.perf_counter() - t_loop
+                note = double_support_note(ctx, back, v1, v2, counts)
                 raise ctx.fail(f"step {i}: no feasible foothold from x={back[0]:.4f} m in "
                                f"[{lo:.4f}, {hi:.4f}] m ({grid.evaluated} candidate"
-                               f"{'' if grid.evaluated == 1 else 's'}: {why}); "
+                               f"{'' if grid.evaluated == 1 else 's'}: {why}){note}; "
                                f"{hints}", step=i, reasons=counts)
             step_warnings: list[str] = []
             chosen, nlp_res, first = grid.foot, None, None

@@ -68,3 +68,32 @@ def test_zero_is_the_instant_switch():
         assert a.double_support.x_td < b.transition.x < a.double_support.x_lo
         assert a.double_support.x_lo - a.double_support.x_td < 2e-6 * b.transition.xdot
         assert a.cost == pytest.approx(b.cost, rel=1e-4, abs=1e-9)
+
+
+@pytest.mark.parametrize("name", ["greedy", "dp"])
+def test_a_duration_no_step_fits_names_the_field_and_the_largest_value(name):
+    """2 s fits no first step: infeasible, naming gait.double_support and the largest value
+    found, which is feasible for that step while 1 cm/s-worth more is not."""
+    problem = problem_of(BUMP, gait={"double_support": 2.0})
+    with pytest.raises(planner.InfeasibleError) as err:
+        planner.solve(problem, path_plan=bump_path(), planner=name)
+    msg = str(err.value)
+    assert "gait.double_support" in msg and "double support" in msg
+    found = float(msg.split("feasible for this step")[1].split(" is ")[1].split(" s")[0])
+    assert 0 < found < 2.0
+    below = found - 0.002    # the bisection's resolution is 2 s / 4096
+    first = planner.solve(problem_of(BUMP, gait={"double_support": below, "max_steps": 1,
+                                                 "goal_x": -0.45}),
+                          path_plan=bump_path(), planner="greedy")
+    assert first.steps and first.steps[0].double_support.duration == pytest.approx(below,
+                                                                                   abs=1e-9)
+    with pytest.raises(planner.InfeasibleError):
+        planner.solve(problem_of(BUMP, gait={"double_support": found + 0.01, "max_steps": 1,
+                                             "goal_x": -0.45}),
+                      path_plan=bump_path(), planner="greedy")
+
+
+@pytest.mark.parametrize("value", [-0.1, "abc", float("nan")])
+def test_bad_durations_name_the_field(value):
+    with pytest.raises(planner.SpecError, match="gait.double_support"):
+        problem_of(BUMP, gait={"double_support": value})
