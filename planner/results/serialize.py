@@ -15,8 +15,8 @@ from ..geometry.hermite import HermiteSegment
 from ..geometry.path import ComPath
 from ..spec.loader import load_problem
 from ..step.contact import ContactMeasures
-from .records import (CompareRow, GridSummary, LandscapeSummary, NlpSummary, PathReport,
-                      PlannerRow, StepRecord, TransitionState)
+from .records import (CompareRow, DoubleSupportState, GridSummary, LandscapeSummary,
+                      NlpSummary, PathReport, PlannerRow, StepRecord, TransitionState)
 from .trajectory import contacts_from_list, contacts_to_list
 
 #: The layout of plan.json (plan.schema.json): "2" adds ``schema_version``,
@@ -111,10 +111,16 @@ def contact_from_dict(d: dict[str, Any] | None) -> ContactMeasures | None:
                            num(d["min_leg_clearance"]))
 
 
-def step_to_dict(step: StepRecord) -> dict[str, Any]:
+def step_to_dict(step: StepRecord, start: float = 0.0) -> dict[str, Any]:
+    """plan.json's mapping of a step whose back apex is at ``start`` [s] (its double support's
+    times are from the plan's start)."""
     out: dict[str, Any] = {"index": step.index, "from": vector(step.back), "to": vector(step.front),
                            "cost": float(step.cost), "transition": transition_to_dict(step.transition),
                            "apex_velocity": [float(step.v_back), float(step.v_front)]}
+    ds = step.double_support
+    if ds is not None:
+        out["double_support"] = {"x_td": float(ds.x_td), "x_lo": float(ds.x_lo),
+                                 "t_td": float(start + ds.t_td), "t_lo": float(start + ds.t_lo)}
     if step.grid is not None:
         out["grid"] = grid_to_dict(step.grid)
     if step.nlp is not None:
@@ -128,7 +134,17 @@ def step_to_dict(step: StepRecord) -> dict[str, Any]:
     return out
 
 
-def step_from_dict(d: dict[str, Any]) -> StepRecord:
+def double_support_from_dict(d: dict[str, Any] | None, start: float
+                             ) -> DoubleSupportState | None:
+    """A step's ``double_support`` (times from the plan's start) as times from the step's back
+    apex at ``start`` [s]; a missing number reads as NaN (the certificate names it)."""
+    if d is None:
+        return None
+    num = lambda k: float(d.get(k, np.nan))
+    return DoubleSupportState(num("x_td"), num("x_lo"), num("t_td") - start, num("t_lo") - start)
+
+
+def step_from_dict(d: dict[str, Any], start: float = 0.0) -> StepRecord:
     v = d.get("apex_velocity", [np.nan, np.nan])
     tr = d["transition"]
     # a missing number reads as NaN: the certificate (which reads the document) names it
@@ -150,7 +166,8 @@ def step_from_dict(d: dict[str, Any]) -> StepRecord:
     return StepRecord(int(d.get("index", 0)), d["from"], d["to"], float(d.get("cost", np.nan)),
                       transition,
                       float(v[0]), float(v[1]), grid, nlp, land, tuple(d.get("warnings", ())),
-                      contact_from_dict(d.get("contact")))
+                      contact_from_dict(d.get("contact")),
+                      double_support_from_dict(d.get("double_support"), start))
 
 
 def compare_rows_to_list(rows: list[CompareRow]) -> list[dict[str, Any]]:
@@ -205,7 +222,7 @@ def plan_to_dict(plan, reproducible: bool = False) -> dict[str, Any]:
         "apex_velocity": float(plan.apex_velocity),
         "com_path": com,
         "footholds": [vector(f) for f in plan.footholds],
-        "steps": [step_to_dict(s) for s in plan.steps],
+        "steps": [step_to_dict(s, c.apex_time) for s, c in zip(plan.steps, contacts)],
         "total_cost": plan.total_cost,
         "duration": float(contacts[-1].apex_time),
         "contacts": contacts_to_list(contacts),
@@ -234,7 +251,12 @@ def plan_fields_from_dict(data: dict[str, Any]) -> dict[str, Any]:
     """The constructor arguments of a :class:`~planner.results.plan.Plan` from plan.json."""
     # the plan is read back, not solved: its spec is not held to the solve budget
     problem = load_problem(data["spec"], budget=False) if "spec" in data else None
-    steps = tuple(step_from_dict(d) for d in data["steps"])
+    steps, start = [], 0.0
+    for d in data["steps"]:        # each step's back apex: the sum of the steps' times before it
+        steps.append(step_from_dict(d, start))
+        tr = steps[-1].transition      # summed as the contact schedule sums them
+        start = (start + float(tr.t_back)) + float(tr.t_front)
+    steps = tuple(steps)
     report = path_report_from_dict(data["com_path"])
     return dict(problem=problem, name=data["problem"], status=data["status"],
                 path=path_from_dict(data["com_path"]), steps=steps,

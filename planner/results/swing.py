@@ -178,8 +178,8 @@ def headrooms(path, starts, ends, x0, x1) -> np.ndarray:
     return np.min(np.asarray(path.height(x), float) - _chord(start, end, x), axis=1)
 
 
-def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: float
-                ) -> tuple[Swing, ...]:
+def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: float,
+                touchdowns_x=None) -> tuple[Swing, ...]:
     """Every swing of a plan (module docstring): swing ``k`` lands on foothold ``k + 1``, leaving
     foothold ``k - 1`` while foothold ``k`` is in stance, for ``k = 1 .. n-1``.
 
@@ -191,7 +191,11 @@ def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: fl
         The contact schedule (:class:`~planner.results.trajectory.Contact` per foothold): the
         swing of foothold ``k + 1`` spans foothold ``k``'s ``touchdown`` to ``liftoff``.
     transitions_x
-        (n,) [m] the steps' transition x (the CoM's x-range during each swing).
+        (n,) [m] the steps' transition x, where the back foot lifts off (the CoM's x-range
+        during each swing starts there).
+    touchdowns_x
+        (n,) [m] the steps' front-foot touchdown x (with a double support before the
+        transition; None: the transitions, the instant switch): each swing ends there.
     terrain, path
         The problem's terrain (vertices, heights) and the CoM path.
     clearance
@@ -201,7 +205,8 @@ def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: fl
     if len(feet) < 3:
         return ()
     xs = np.asarray(transitions_x, float)
-    rooms = headrooms(path, feet[:-2], feet[2:], xs[:len(feet) - 2], xs[1:len(feet) - 1])
+    xt = xs if touchdowns_x is None else np.asarray(touchdowns_x, float)
+    rooms = headrooms(path, feet[:-2], feet[2:], xs[:len(feet) - 2], xt[1:len(feet) - 1])
     out = []
     for k in range(1, len(feet) - 1):
         start = (float(feet[k - 1, 0]), float(feet[k - 1, 1]))
@@ -210,8 +215,10 @@ def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: fl
         top = max(start[1], end[1]) + lift
         room = float(rooms[k - 1])
         reason = Reason.OK if lift < room else Reason.SWING_CLEARANCE
-        c = contacts[k]
-        out.append(Swing(k + 1, start, end, float(c.touchdown), float(c.liftoff), lift,
+        # from foothold k-1's lift-off to foothold k+1's touchdown (the instant switch: foothold
+        # k's touchdown and lift-off)
+        out.append(Swing(k + 1, start, end, float(contacts[k - 1].liftoff),
+                         float(contacts[k + 1].touchdown), lift,
                          float(clearance), top, room, int(reason)))
     return tuple(out)
 

@@ -39,6 +39,7 @@ from ..geometry.path import graph_derivatives
 from ..model.dynamics import G
 from ..phase.curves import PhaseCurves, propagate_exact
 from ..phase.spectral import interpolate, panel, root
+from .ds_samples import double_support_curve, leg_forces
 from .io import atomic_target, write_atomic
 from .swing import Swing, plan_swings
 
@@ -54,13 +55,19 @@ MAX_SUBDIVIDE = 256
 FORMATS = ("csv", "npz", "json")
 #: The CSV columns, in order (SI units: s, m, m/s, m/s^2; ``stance`` an index).
 COLUMNS = ("t", "x", "z", "xd", "zd", "xdd", "zdd", "stance", "foot_x", "foot_z", "fx", "fz",
-           "swing_x", "swing_z")
+           "swing_x", "swing_z", "stance2", "foot2_x", "foot2_z", "fx1", "fz1", "fx2", "fz2")
 #: Every array of a :class:`Trajectory`, with its unit.
 UNITS = {"t": "s", "x": "m", "z": "m", "xd": "m/s", "zd": "m/s", "xdd": "m/s^2",
          "zdd": "m/s^2", "stance": "index into footholds", "foot_x": "m", "foot_z": "m",
          "fx": "m/s^2 (force per unit mass)", "fz": "m/s^2 (force per unit mass)",
-         "swing_x": "m", "swing_z": "m", "step": "1-based step", "phase": "0 past apex, 1 to apex"}
-_INTEGER = ("stance", "step", "phase")
+         "swing_x": "m", "swing_z": "m",
+         "stance2": "index into footholds of the second foot down (-1: single support)",
+         "foot2_x": "m", "foot2_z": "m",
+         "fx1": "m/s^2 (the stance leg's force per unit mass)", "fz1": "m/s^2",
+         "fx2": "m/s^2 (the second leg's force per unit mass; 0 in single support)",
+         "fz2": "m/s^2",
+         "step": "1-based step", "phase": "0 past apex, 1 to apex, 2 double support"}
+_INTEGER = ("stance", "stance2", "step", "phase")
 #: Version of the export files' layout (npz ``format_version``, JSON ``format_version``).
 EXPORT_VERSION = "1"
 
@@ -70,6 +77,7 @@ class Phase(IntEnum):
 
     PAST_APEX = 0   # from the apex over the back foot to the transition (stance on the back foot)
     TO_APEX = 1     # from the transition to the apex over the front foot (stance on the front)
+    DOUBLE = 2      # both feet down: from the front foot's touchdown to the back one's lift-off
 
 
 @dataclass(frozen=True)
@@ -87,13 +95,16 @@ class Contact:
 def contact_schedule(first_foot, steps) -> tuple[Contact, ...]:
     """The contact schedule of F0 and the steps' front feet (module docstring), from the steps'
     ``t_back`` and ``t_front``."""
-    apex, touch, feet = [0.0], [0.0], [np.asarray(first_foot, float)]
+    apex, touch, lift, feet = [0.0], [0.0], [], [np.asarray(first_foot, float)]
     for s in steps:
         t_tr = apex[-1] + float(s.transition.t_back)
-        touch.append(t_tr)
+        ds = getattr(s, "double_support", None)
+        # with a double support the front foot lands at t_td, before the back one lifts
+        touch.append(t_tr if ds is None else apex[-1] + float(ds.t_td))
+        lift.append(t_tr)
         apex.append(t_tr + float(s.transition.t_front))
         feet.append(np.asarray(s.front, float))
-    lift = touch[1:] + [apex[-1]]
+    lift.append(apex[-1])
     return tuple(Contact(k, float(f[0]), float(f[1]), touch[k], lift[k], apex[k])
                  for k, f in enumerate(feet))
 
@@ -109,6 +120,10 @@ class Trajectory:
     swing foot (:mod:`planner.results.swing`), NaN where no foot swings (during F0's stance,
     before the first transition, and after the last transition) or without a problem (no
     terrain); ``step`` the 1-based step and ``phase`` the :class:`Phase` of each sample.
+    In a double support ``stance`` is the back foot and ``stance2`` (-1 in single support) the
+    front one, at ``foot2_x, foot2_z`` (NaN in single support); ``fx1, fz1`` and ``fx2, fz2``
+    are each leg's force (along its leg, pushing), summing to ``fx, fz``; the second leg's is
+    0 in single support.
 
     At a transition time the sample belongs to the stance that begins there (the front foot's:
     the accelerations and force jump there, the state does not), and so does the swing foot
@@ -130,6 +145,13 @@ class Trajectory:
     fz: np.ndarray
     swing_x: np.ndarray
     swing_z: np.ndarray
+    stance2: np.ndarray
+    foot2_x: np.ndarray
+    foot2_z: np.ndarray
+    fx1: np.ndarray
+    fz1: np.ndarray
+    fx2: np.ndarray
+    fz2: np.ndarray
     step: np.ndarray
     phase: np.ndarray
     contacts: tuple[Contact, ...] = ()
@@ -214,7 +236,8 @@ def sample_times(contacts, dt: float) -> np.ndarray:
     (uniform samples closer than 1e-9 dt to one of those are dropped)."""
     duration = float(contacts[-1].apex_time)
     events = np.unique(np.array([0.0, duration] + [c.apex_time for c in contacts] +
-                                [c.touchdown for c in contacts[1:]], float))
+                                [c.touchdown for c in contacts[1:]] +
+                                [c.liftoff for c in contacts[:-1]], float))
     grid = dt * np.arange(int(math.floor(duration / dt)) + 1)
     grid = grid[grid < duration]
     near = np.abs(grid[:, None] - events[None, :]).min(axis=1) <= 1e-9 * dt if grid.size else \
@@ -241,8 +264,9 @@ def plan_trajectory(plan, dt: float = DEFAULT_DT) -> Trajectory:
     t = sample_times(contacts, float(dt))
     m = len(t)
     out = {k: np.full(m, np.nan) for k in ("x", "z", "xd", "zd", "xdd", "zdd", "foot_x",
-                                            "foot_z")}
-    stance = np.zeros(m, int)
+                                            "foot_z", "foot2_x", "foot2_z", "fx2", "fz2")}
+    stance, stance2 = np.zeros(m, int), np.full(m, -1)
+    profile = "smoothstep" if plan.problem is None else plan.problem.gait.double_support_profile
     step = np.zeros(m, int)
     phase = np.zeros(m, int)
     feet = plan.footholds
@@ -264,22 +288,41 @@ def plan_trajectory(plan, dt: float = DEFAULT_DT) -> Trajectory:
 
     for k, s in enumerate(steps):
         back, front = feet[k], feet[k + 1]
-        tr = s.transition
-        a0, t_tr, a1 = contacts[k].apex_time, contacts[k + 1].touchdown, contacts[k + 1].apex_time
+        tr, ds = s.transition, s.double_support
+        a0, t_tr, a1 = contacts[k].apex_time, contacts[k].liftoff, contacts[k + 1].apex_time
+        t_td = contacts[k + 1].touchdown          # t_tr without a double support
         last = k == len(steps) - 1
-        first_half = (t >= a0) & (t < t_tr)
+        first_half = (t >= a0) & (t < t_td)
         second_half = (t >= t_tr) & ((t <= a1) if last else (t < a1))
-        for mask, foot, v, k_stance, ph, sign in ((first_half, back, s.v_back, k,
-                                                   Phase.PAST_APEX, 1.0),
-                                                  (second_half, front, s.v_front, k + 1,
-                                                   Phase.TO_APEX, -1.0)):
+        x_td = float(tr.x) if ds is None else float(ds.x_td)
+        w_td = None
+        for mask, foot, v, k_stance, ph, sign, x_to in (
+                (first_half, back, s.v_back, k, Phase.PAST_APEX, 1.0, x_td),
+                (second_half, front, s.v_front, k + 1, Phase.TO_APEX, -1.0, float(tr.x))):
+            if not mask.any() and not (sign > 0 and ds is not None):
+                continue
+            curve = _stance_curve(path, np.asarray(foot, float), float(v), x_to)
+            if sign > 0:
+                w_td = float(curve.w[0, -1])
             if not mask.any():
                 continue
-            curve = _stance_curve(path, np.asarray(foot, float), float(v), float(tr.x))
-            recorded = float(tr.t_back if sign > 0 else tr.t_front)
+            recorded = float((tr.t_back if ds is None else ds.t_td) if sign > 0 else tr.t_front)
             scale = abs(float(curve.t[0, -1])) / recorded
             elapsed = (t[mask] - a0) if sign > 0 else (a1 - t[mask])
             put(mask, _on_curve(path, curve, elapsed * scale), foot, k_stance, k + 1, int(ph))
+        both = (t >= t_td) & (t < t_tr)
+        if ds is not None and both.any():
+            dcurve = double_support_curve(path, back, front, w_td, ds, profile)
+            scale = float(dcurve.duration[0]) / (t_tr - t_td)
+            state = _on_curve(path, dcurve.curve, (t[both] - t_td) * scale)
+            xd, zd, xdd, zdd, legs = leg_forces(state, back, front, ds.x_td, ds.x_lo, profile)
+            for name, v in (("x", state["x"]), ("z", state["z"]), ("xd", xd), ("zd", zd),
+                            ("xdd", xdd), ("zdd", zdd), ("fx2", legs[2]), ("fz2", legs[3])):
+                out[name][both] = v
+            out["foot_x"][both], out["foot_z"][both] = back[0], back[1]
+            out["foot2_x"][both], out["foot2_z"][both] = front[0], front[1]
+            stance[both], stance2[both], step[both] = k, k + 1, k + 1
+            phase[both] = int(Phase.DOUBLE)
         # the recorded states, exactly, at the apex over the back foot and at the transition
         i0 = np.flatnonzero(t == a0)
         put(i0, exact(float(back[0]), float(s.v_back), back), back, k, k + 1, int(Phase.PAST_APEX))
@@ -299,8 +342,12 @@ def plan_trajectory(plan, dt: float = DEFAULT_DT) -> Trajectory:
     for sw in swings:                 # later swings overwrite at a shared instant: right-continuous
         inside = (t >= sw.t0) & (t <= sw.t1)
         sx[inside], sz[inside] = sw.position(t[inside])
+    fx, fz = out["xdd"], out["zdd"] + G
+    single = stance2 < 0
+    fx2, fz2 = np.where(single, 0.0, out["fx2"]), np.where(single, 0.0, out["fz2"])
     return Trajectory(t, out["x"], out["z"], out["xd"], out["zd"], out["xdd"], out["zdd"],
-                      stance, out["foot_x"], out["foot_z"], out["xdd"], out["zdd"] + G, sx, sz,
+                      stance, out["foot_x"], out["foot_z"], fx, fz, sx, sz, stance2,
+                      out["foot2_x"], out["foot2_z"], fx - fx2, fz - fz2, fx2, fz2,
                       step, phase, tuple(contacts), swings)
 
 
@@ -309,9 +356,12 @@ def trajectory_swings(plan) -> tuple[Swing, ...]:
     (no terrain to clear)."""
     if plan.problem is None or len(plan.steps) < 2:
         return ()
+    ds = [s.double_support for s in plan.steps]
+    x_lo = [s.transition.x for s in plan.steps]
+    x_td = [s.transition.x if d is None else d.x_td for s, d in zip(plan.steps, ds)]
     return plan_swings(plan.footholds, contact_schedule(plan.first_foot, plan.steps),
-                       [s.transition.x for s in plan.steps], plan.problem.terrain, plan.path,
-                       plan.problem.robot.swing_clearance)
+                       x_lo, plan.problem.terrain, plan.path,
+                       plan.problem.robot.swing_clearance, touchdowns_x=x_td)
 
 
 # -- export files -----------------------------------------------------------------------------------

@@ -48,9 +48,12 @@ def test_csv_has_exactly_the_columns_and_a_header(plan_file, tmp_path):
     with open(out, newline="") as fh:
         rows = list(csv.reader(fh))
     assert tuple(rows[0]) == COLUMNS == ("t", "x", "z", "xd", "zd", "xdd", "zdd", "stance",
-                                         "foot_x", "foot_z", "fx", "fz", "swing_x", "swing_z")
+                                         "foot_x", "foot_z", "fx", "fz", "swing_x", "swing_z",
+                                         "stance2", "foot2_x", "foot2_z", "fx1", "fz1", "fx2",
+                                         "fz2")
     assert all(len(r) == len(COLUMNS) for r in rows)
-    assert float(rows[1][0]) == 0.0 and rows[1][-1] == "nan"     # no swing during F0's stance
+    swing_z = COLUMNS.index("swing_z")
+    assert float(rows[1][0]) == 0.0 and rows[1][swing_z] == "nan"   # no swing during F0's stance
 
 
 def test_json_export_is_plain_json(plan_file, tmp_path):

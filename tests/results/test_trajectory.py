@@ -122,7 +122,7 @@ def test_stance_force_and_phase_are_consistent(shipped_plan):
     assert np.all(ahead[traj.phase == Phase.PAST_APEX] >= 0)
     assert np.all(ahead[traj.phase == Phase.TO_APEX] <= 0)
     assert traj.step.min() == 1 and traj.step.max() == len(plan.steps)
-    assert all(np.all(np.isfinite(getattr(traj, c))) for c in COLUMNS if not c.startswith("swing"))
+    assert all(np.all(np.isfinite(getattr(traj, c))) for c in COLUMNS if not c.startswith(("swing", "foot2")))
 
 
 @pytest.mark.parametrize("dt", [0.0, -0.01, float("nan"), float("inf"), True, "0.1", 1e-9])
