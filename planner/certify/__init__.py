@@ -8,6 +8,7 @@ planners or their phase-curve code (a judge does not reuse what it judges).
 
 ``certificate`` (:func:`verify_plan`, :func:`verify_document`), ``document`` (reading the
 document), ``integration`` (the stances integrated again), ``energy`` (strain energies),
-``contact`` (friction, leg, unilateral), ``schedule`` (timing and swings), ``checks`` (the
+``contact`` (friction, leg, unilateral), ``schedule`` (timing and swings), ``double_support``
+(both feet down: times and both legs), ``checks`` (the
 check records), ``rk`` and ``brackets`` (the integrator and bracketing roots).
 """

@@ -39,6 +39,7 @@ from ..model.limits import Candidates, Stance
 from ..spec.loader import load_problem
 from .checks import Worst, check, failure_lines, num, rounding, worst
 from .contact import JOINT_TOL, contact_checks
+from .double_support import double_support_checks, planned_touchdown
 from .document import (
     copy_checks,
     read_document,
@@ -338,6 +339,8 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
 
     # -- the time integration, stance by stance -----------------------------------------------
     traj = Trajectory(path, rtol, atol)
+    linear = problem is not None and problem.gait.double_support_profile == "linear"
+    ds_events: dict[int, tuple[float, float]] = {}
     transitions: list[dict] = []
     apexes: list[dict] = []
     step_legs: dict[int, list] = {}
@@ -356,8 +359,17 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
                                 "off the path")
                 break
             first = len(traj.legs)
-            if not traj.run_to(j, feet[j], float(step.x)):
+            x_td = planned_touchdown(step)
+            if x_td is not None and not feet[j][0] <= x_td < step.x:
+                traj.failure = f"{step.where}.double_support.x_td: outside [back foot, x_lo)"
                 break
+            if not traj.run_to(j, feet[j], float(step.x if x_td is None else x_td)):
+                break
+            if x_td is not None:
+                t_td = traj.t
+                if not traj.run_double(j, feet[j], feet[j + 1], x_td, float(step.x), linear):
+                    break
+                ds_events[j] = (t_td, traj.t)
             x_sw, xd_sw = float(traj.y[0]), float(traj.y[1])
             g, dg, _ = (float(v) for v in path.derivatives(x_sw))
             t_sw = traj.t
@@ -432,7 +444,8 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
                                       None if leg is None else leg + LEG_TOL,
                                       enforced=leg is not None)
     checks.update(contact_checks(doc, path, feet, samples, terrain))
-    checks.update(schedule_checks(doc, transitions, apexes, scale))
+    checks.update(schedule_checks(doc, transitions, apexes, scale, ds_events))
+    checks.update(double_support_checks(doc, problem, ds_events, traj, feet, scale))
     checks.update(swing_checks(doc, problem, path))
 
     # -- geometry: path, footholds, step window, goal ----------------------------------------

@@ -62,6 +62,7 @@ class Step:
     landscape: dict | None = None
     contact: dict | None = None
     warnings: tuple = ()
+    double_support: dict | None = None   # {x_td, x_lo, t_td, t_lo}; None: the instant switch
 
 
 @dataclass
@@ -271,7 +272,7 @@ class Document:
                     self.mapping(s, "landscape", where, required=False),
                     self.mapping(s, "contact", where, required=False),
                     tuple(w for w in warnings if isinstance(w, str)) if isinstance(warnings, list)
-                    else ())
+                    else (), self.mapping(s, "double_support", where, required=False))
 
 
 #: The fields of a planned path's report (``com_path``): any of them marks the path planned,

@@ -160,6 +160,7 @@ class Trajectory:
         self._residual_samples = 0
         self._samples: list[tuple[int, np.ndarray, np.ndarray]] = []
         self._pending: list[Leg] = []     # legs integrated, not yet measured
+        self.double_legs: list[tuple[int, Leg]] = []   # (step, leg) of each double support
 
     @property
     def residual(self) -> float:
@@ -202,7 +203,33 @@ class Trajectory:
                 return False
         return True
 
-    def _leg(self, stance: int, px: float, pz: float, xb: float) -> bool:
+    def run_double(self, step: int, back, front, x_td: float, x_lo: float,
+                   linear: bool = False) -> bool:
+        """Integrate a double support from ``x_td`` (where x is now) to ``x_lo``: the pivot
+        slides from ``back`` to ``front`` with the front leg's share ``3u^2 - 2u^3`` (or ``u``,
+        ``linear``), ``u = (x - x_td)/(x_lo - x_td)``; restarting at every path joint. Its legs
+        (x itself the integrated variable: ``px = pz = 0``) are kept in :attr:`double_legs`,
+        not in the fixed-pivot residual."""
+        bx, bz, fx, fz = (float(v) for v in (back[0], back[1], front[0], front[1]))
+        width = x_lo - x_td
+
+        def pivot(x: float) -> tuple[float, float]:
+            u = min(max((x - x_td) / width, 0.0), 1.0)
+            share = u if linear else u * u * (3.0 - 2.0 * u)
+            return bx + share * (fx - bx), bz + share * (fz - bz)
+
+        stops = [float(b) for b in self.breaks[1:-1] if float(self.y[0]) < b < x_lo] + [x_lo]
+        for xb in stops:
+            if xb - float(self.y[0]) <= 1e-15 * max(1.0, abs(xb)):
+                continue
+            if not self._leg(step, 0.0, 0.0, xb, pivot):
+                return False
+            leg = self.legs[-1]
+            self._pending.remove(leg)
+            self.double_legs.append((step, leg))
+        return True
+
+    def _leg(self, stance: int, px: float, pz: float, xb: float, pivot=None) -> bool:
         xa, xda = float(self.y[0]), float(self.y[1])
         graph = PieceGraph(self.path.coeffs[self._piece(xa, xb)])
         ub = xb - px
@@ -213,6 +240,13 @@ class Trajectory:
             u, xd = y               # Python floats (the integrator's): the graph is scalar
             g, dg, d2g = graph(px + u)
             return [xd, u * (d2g * xd * xd + G) / (g - pz - u * dg)]
+
+        if pivot is not None:        # a double support: the pivot slides with x (= u)
+            def rhs(_t, y):         # noqa: F811
+                x, xd = y
+                g, dg, d2g = graph(x)
+                qx, qz = pivot(x)
+                return [xd, (x - qx) * (d2g * xd * xd + G) / (g - qz - (x - qx) * dg)]
 
         reach = Event(lambda _t, y: y[0] - ub, 1.0)     # x reaches xb
         stall = Event(lambda _t, y: y[1], -1.0)         # xd falls to 0

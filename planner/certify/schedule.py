@@ -69,8 +69,21 @@ def _read_contacts(doc) -> list[dict] | None:
     return out
 
 
-def schedule_checks(doc, transitions, apexes, scale: float) -> dict[str, dict]:
-    """Checks ``contacts`` (against the steps) and ``contact_times`` (against the integration)."""
+def _touchdown(doc, k: int, planned: float) -> float:
+    """Foothold ``k``'s planned touchdown [s]: its step's ``double_support.t_td`` (the front
+    foot lands before the back one lifts), else the transition ``planned``."""
+    ds = doc.steps[k - 1].double_support if 1 <= k <= len(doc.steps) else None
+    v = None if ds is None else ds.get("t_td")
+    if ds is None:
+        return planned
+    return float(v) if isinstance(v, (int, float)) and not isinstance(v, bool) else math.nan
+
+
+def schedule_checks(doc, transitions, apexes, scale: float,
+                    ds_events=None) -> dict[str, dict]:
+    """Checks ``contacts`` (against the steps) and ``contact_times`` (against the integration);
+    ``ds_events`` maps a step's position to its integrated double support's (t_td, t_lo)."""
+    ds_events = ds_events or {}
     old = doc.data.get("schema_version") is None and "contacts" not in doc.data
     if old:
         note = "plan.json without schema_version (1): no contact schedule"
@@ -90,7 +103,7 @@ def schedule_checks(doc, transitions, apexes, scale: float) -> dict[str, dict]:
         for k, c in enumerate(contacts[:len(feet)]):
             where = f"contacts[{k}]"
             want = {"foothold": float(k), "x": float(feet[k][0]), "z": float(feet[k][1]),
-                    "touchdown": 0.0 if k == 0 else touch[k - 1],
+                    "touchdown": 0.0 if k == 0 else _touchdown(doc, k, touch[k - 1]),
                     "liftoff": touch[k] if k < len(touch) else apex[-1],
                     "apex_time": apex[k]}
             for key, value in want.items():
@@ -101,6 +114,8 @@ def schedule_checks(doc, transitions, apexes, scale: float) -> dict[str, dict]:
             integrated = {"apex_time": (apexes[k]["t"] if k < len(apexes) else None, 2 * k)}
             if k >= 1 and k - 1 < len(transitions) and k - 1 < len(apexes):
                 t_tr = apexes[k - 1]["t"] + transitions[k - 1]["t_back"]
+                if k - 1 in ds_events:
+                    t_tr = ds_events[k - 1][0]
                 integrated["touchdown"] = (t_tr, 2 * k - 1)
             if k + 1 <= len(transitions) and k < len(apexes):
                 integrated["liftoff"] = (apexes[k]["t"] + transitions[k]["t_back"], 2 * k + 1)

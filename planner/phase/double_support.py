@@ -46,6 +46,9 @@ W_TOL = 1e-13
 T_TOL = 1e-13
 #: Forward-difference step of the Jacobian, in σ (relative to the double support's width).
 FD_STEP = 1e-7
+#: The back foot lifts off this far [in σ] before the front foot's apex at least: the front
+#: foot's stance, from the transition to its apex, is not empty.
+LIFTOFF_GAP = 1e-9
 #: Nodes per panel of the double-support curve (two panels per step).
 DS_NODES = 16
 
@@ -291,6 +294,6 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
     every_row = np.arange(B)
     r1, r2, ds = residual(every_row, a, b)
     ok = ((np.abs(r1) <= W_TOL * 1e3) & (np.abs(r2) <= T_TOL * 1e3) & (b > a)
-          & (ds.curve.reason == OK) & (a >= lo_bound) & (b <= hi_bound))
+          & (ds.curve.reason == OK) & (a >= lo_bound) & (b < hi_bound - LIFTOFF_GAP))
     reason = np.where(ok, OK, DOUBLE_SUPPORT)
     return DoubleSupportSolution(np.where(ok, a, np.nan), np.where(ok, b, np.nan), reason, ds)

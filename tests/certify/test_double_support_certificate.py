@@ -1,0 +1,53 @@
+"""The certificate of a plan with double support (docs/double_support.md): it integrates the
+sliding pivot itself, holds the planner's plan, and fails naming the field when a double
+support's x_td, x_lo, t_td or t_lo is moved."""
+
+from __future__ import annotations
+
+import copy
+from functools import lru_cache
+from pathlib import Path
+
+import pytest
+import yaml
+
+import planner
+from planner.certify.certificate import verify_document
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@lru_cache(maxsize=None)
+def document(duration: float = 0.1, profile: str = "smoothstep"):
+    spec = yaml.safe_load((ROOT / "problems" / "step_up.yaml").read_text())
+    spec["gait"].update(double_support=duration, double_support_profile=profile)
+    spec["solver"] = {"planner": "greedy", "foot_search": "grid"}
+    return planner.solve(planner.load_problem(spec)).to_dict()
+
+
+@pytest.mark.parametrize("profile", ["smoothstep", "linear"])
+def test_the_planners_plan_holds(profile):
+    report = verify_document(copy.deepcopy(document(0.1, profile)))
+    assert report["ok"], [k for k, c in report["checks"].items() if not c["ok"]]
+    for name in ("double_support", "double_support_liftoff", "double_support_normal_force"):
+        assert report["checks"][name]["ok"]
+
+
+@pytest.mark.parametrize("key, check", [("x_td", "double_support"),
+                                        ("x_lo", "double_support_liftoff"),
+                                        ("t_td", "double_support"),
+                                        ("t_lo", "double_support")])
+def test_a_moved_double_support_fails_naming_the_field(key, check):
+    doc = copy.deepcopy(document())
+    doc["steps"][2]["double_support"][key] += 0.01
+    report = verify_document(doc)
+    assert not report["ok"]
+    assert report["checks"][check]["field"] == f"steps[2].double_support.{key}"
+
+
+def test_a_missing_double_support_fails():
+    doc = copy.deepcopy(document())
+    del doc["steps"][1]["double_support"]
+    report = verify_document(doc)
+    assert not report["ok"]
+    assert report["checks"]["double_support"]["field"] == "steps[1].double_support"
