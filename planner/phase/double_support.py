@@ -13,7 +13,7 @@ section 3 holds with the sliding pivot, still linear in ``w = xd^2``:
 A step's double support solves two conditions for ``x_td < x_lo``: (i) the curve started on
 the back foot's forward curve at ``x_td`` meets the front foot's backward curve at ``x_lo``;
 (ii) it lasts ``T`` seconds, :math:`\int_{x_{td}}^{x_{lo}} dx/\sqrt{w} = T`. They are solved in
-the path parameter σ by Newton's method (the Jacobian by forward differences), from the
+the path parameter σ by Newton's method (the Jacobian by forward differences, then Broyden's update), from the
 instant switch ``x_tp`` widened by ``T xd_tp``.
 
 The curve is sampled on two Chebyshev-Lobatto panels in σ per step, split at the path's joint
@@ -25,6 +25,7 @@ independent integration (:mod:`planner.certify.double_support`).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from types import SimpleNamespace
 
 import numpy as np
 
@@ -49,8 +50,11 @@ FD_STEP = 1e-7
 #: The back foot lifts off this far [in σ] before the front foot's apex at least: the front
 #: foot's stance, from the transition to its apex, is not empty.
 LIFTOFF_GAP = 1e-9
-#: Nodes per panel of the double-support curve (two panels per step).
-DS_NODES = 16
+#: Iterations between two Jacobians by differences (Broyden's update in between).
+REFRESH = 4
+#: Nodes per panel of the double-support curve (two panels per step): 10 agree with 32 to
+#: about 1e-14 m on x_td and x_lo.
+DS_NODES = 10
 
 
 def load_share(u, profile: str = "smoothstep"):
@@ -245,7 +249,10 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
     b = np.minimum(np.maximum(sig_tp + half, lo_bound), hi_bound)
 
     def residual(rows, a, b):
-        bc, fc = back_curves.take(rows), front_curves.take(rows)
+        # (the interpolation reads the nodes' σ and the panels only: no copy of the curves)
+        bc = SimpleNamespace(sigma=back_curves.sigma[rows], panel_shape=back_curves.panel_shape)
+        fc = SimpleNamespace(sigma=front_curves.sigma[rows],
+                             panel_shape=front_curves.panel_shape)
         w0 = interpolate_exact(bc, w_b[rows], a)
         ds = propagate_double(path, back[rows], front[rows], w0, a, b, profile, nodes)
         wf = interpolate_exact(fc, w_f[rows], b)
@@ -253,10 +260,13 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
         r2 = ds.curve.t[:, -1] - duration
         return nan_to_num(r1), nan_to_num(r2), ds
 
-    # Newton on the rows not yet converged only (each row is its own 2x2 system)
+    # Newton on the rows not yet converged only (each row is its own 2x2 system): the
+    # Jacobian by differences first (and every REFRESH-th iteration), Broyden's update between
     active = np.arange(B)
     stuck = np.zeros(B, int)
-    for _ in range(MAX_NEWTON):
+    J = np.zeros((4, B))                   # j11, j12, j21, j22 of each row
+    prev = np.zeros((4, B))                # a, b, r1, r2 at the previous iterate
+    for it in range(MAX_NEWTON):
         if not active.size:
             break
         ra, rb = a[active], b[active]
@@ -266,13 +276,24 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
         if not active.size:
             break
         lo, hi = lo_bound[active], hi_bound[active]
-        # differences towards the inside of the curves (past a foot they are not defined)
-        h = FD_STEP * np.maximum(rb - ra, 1e-6)
-        hb = np.where(rb + h > hi, -h, h)
-        r1a, r2a, _ = residual(active, ra + h, rb)
-        r1b, r2b, _ = residual(active, ra, rb + hb)
-        j11, j21 = (r1a - r1) / h, (r2a - r2) / h
-        j12, j22 = (r1b - r1) / hb, (r2b - r2) / hb
+        if it % REFRESH == 0:
+            # differences towards the inside of the curves (past a foot they are not defined)
+            h = FD_STEP * np.maximum(rb - ra, 1e-6)
+            hb = np.where(rb + h > hi, -h, h)
+            r1a, r2a, _ = residual(active, ra + h, rb)
+            r1b, r2b, _ = residual(active, ra, rb + hb)
+            J[:, active] = ((r1a - r1) / h, (r1b - r1) / hb, (r2a - r2) / h, (r2b - r2) / hb)
+        else:        # Broyden: the rank-one change that maps the last step to its change in r
+            da_, db_ = ra - prev[0, active], rb - prev[1, active]
+            dr1, dr2 = r1 - prev[2, active], r2 - prev[3, active]
+            j11, j12, j21, j22 = J[:, active]
+            norm = da_ * da_ + db_ * db_
+            norm = np.where(norm > 0, norm, 1.0)
+            e1, e2 = dr1 - (j11 * da_ + j12 * db_), dr2 - (j21 * da_ + j22 * db_)
+            J[:, active] = (j11 + e1 * da_ / norm, j12 + e1 * db_ / norm,
+                            j21 + e2 * da_ / norm, j22 + e2 * db_ / norm)
+        prev[:, active] = (ra, rb, r1, r2)
+        j11, j12, j21, j22 = J[:, active]
         det = j11 * j22 - j12 * j21
         det = np.where(det != 0, det, 1.0)
         da = -(j22 * r1 - j12 * r2) / det

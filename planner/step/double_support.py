@@ -14,12 +14,15 @@ import numpy as np
 
 from ..arrays import every
 from ..geometry.path import ComPath
+from ..model.dynamics import G
 from ..model.limits import Stance, StepLimit
 from ..model.reasons import Reason
 from ..phase.double_support import DoubleSupportCurves, solve_double_support
 from ..phase.transition import Transitions
 
 OK = int(Reason.OK)
+#: The smallest share of the force a leg is checked with over a double support [-].
+SHARE_FLOOR = 1e-9
 DOUBLE_SUPPORT = int(Reason.DOUBLE_SUPPORT)
 
 
@@ -110,7 +113,12 @@ def leg_stances(curves: DoubleSupportCurves, back_slope, front_slope) -> list[St
     of the force (:meth:`~planner.phase.double_support.DoubleSupportCurves.leg_zdd`): every
     stance limit then bounds both legs."""
     c = curves.curve
-    zb, zf = curves.leg_zdd()
+    # each leg's share kept off 0 (at its own end of the double support): the friction ratio
+    # of an unloaded leg is its limit as the load vanishes, the leg's own inclination
+    share = np.clip(curves.share, SHARE_FLOOR, 1.0 - SHARE_FLOOR)
+    lam = curves.total
+    zb = (1 - share) * lam * (c.z - curves.back[:, 1:2]) - G
+    zf = share * lam * (c.z - curves.front[:, 1:2]) - G
     return [Stance(c.x, c.z, curves.back[:, 0:1], curves.back[:, 1:2], c.w, zb,
                    np.asarray(back_slope, float)[:, None]),
             Stance(c.x, c.z, curves.front[:, 0:1], curves.front[:, 1:2], c.w, zf,
