@@ -63,6 +63,7 @@ from numpy.polynomial import legendre as L
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
+from .bench_ds import double_support_cost, force_jumps, format_double_support
 from .compath.planning import plan_com_path
 from .geometry.hermite import HermiteSegment
 from .geometry.path import ComPath
@@ -779,8 +780,10 @@ def run(quick: bool = False, progress: Callable[[str], None] | None = None,
                              **{k: v for k, v in acc.items() if k != "nodes"}})
     perf = performance_ii(quick, baseline, say)
     sweep = None if quick else sweep_section(say)
+    say("double support: dp with and without, force jumps ...")
+    ds = {"cost": double_support_cost(1 if quick else 3), "force": force_jumps()}
     return {"machine": machine(), "quick": quick, "candidates": count, "performance_ii": perf,
-            "sweep": sweep,
+            "sweep": sweep, "double_support": ds,
             "bench_nodes": BENCH_NODES, "rows": [dict(asdict(r), verdict=r.verdict) for r in rows],
             "accuracy": accuracy, "plan": plan_info, "nlp": nlp_info,
             "scaling": {"landscape_candidates": cand_scaling, "landscape_nodes": node_scaling,
@@ -836,6 +839,8 @@ def format_report(report: dict) -> str:
         lines += ["", *format_performance_ii(report["performance_ii"], sc)]
     if report.get("sweep"):
         lines += ["", *format_sweep(report["sweep"])]
+    if report.get("double_support"):
+        lines += format_double_support(report["double_support"])
     return "\n".join(lines)
 
 

@@ -13,7 +13,8 @@ PACKAGE = Path(__file__).resolve().parents[1] / "planner"
 
 #: The floors, lowest first: a module may import its own floor and those below.
 LAYERS = ["errors", "caching", "arrays", "geometry", "spec", "model", "phase", "compath", "step",
-          "results", "certify", "planners", "viz", "sweep", "bench", "cli"]
+          "results", "certify", "planners", "viz", "sweep", "bench_ds", "bench",
+          "cli"]
 #: The upward imports allowed, inside a function: a result's one-line ``.plot()`` delegating
 #: to the figures (matplotlib loads on first use; planning never needs it), and ``.verify()``
 #: to the certificate, which judges plans from above.
