@@ -230,6 +230,10 @@ def plan_to_dict(plan, reproducible: bool = False) -> dict[str, Any]:
         "cost_function": plan.cost_name,
         "timings": {k: float(v) for k, v in plan.timings.items()},
     }
+    swings = plan.swings()
+    if swings:
+        out["swings"] = [{"foothold": int(sw.foothold), "t0": float(sw.t0), "t1": float(sw.t1),
+                          **{k: float(v) for k, v in sw.peaks().items()}} for sw in swings]
     if plan.status != "ok" or plan.message:
         out["message"] = plan.message
     if plan.verification is not None:

@@ -52,8 +52,16 @@ import numpy as np
 
 from ..model.reasons import Reason
 
-#: Fraction of the swing's time spent lifting the foot (the same again lowering it) [-].
-LIFT_FRACTION = 0.25
+#: Fraction of the swing's time spent lifting the foot (the same again lowering it) [-]: the
+#: carry takes the rest, ``1 - 2a`` of it, so its peak horizontal speed and acceleration are
+#: ``1/(1 - 2a)`` and ``1/(1 - 2a)^2`` those of the minimum-jerk profile over the whole swing
+#: (1.22x and 1.49x at 0.09: within 1.25x and 1.5x). The foot must rise before it moves to
+#: keep its clearance everywhere strictly between the footholds.
+LIFT_FRACTION = 0.09
+#: The minimum-jerk profile's peak speed and acceleration over distance D in time T:
+#: ``1.875 D/T`` and ``(10 / sqrt(3)) D/T^2``.
+MIN_JERK_SPEED = 1.875
+MIN_JERK_ACCELERATION = 10.0 / np.sqrt(3.0)
 #: Samples of the CoM path over the CoM's x-range during a swing, for the height bound [-].
 COM_SAMPLES = 257
 
@@ -129,6 +137,17 @@ class Swing:
         zd = (zb - za) * carry + self.lift * up / (a * span)
         outside = (u < 0.0) | (u > 1.0)
         return np.where(outside, np.nan, xd), np.where(outside, np.nan, zd)
+
+    def peaks(self) -> dict[str, float]:
+        """The horizontal peak speed [m/s] and acceleration [m/s^2] of the swing, and those of
+        the minimum-jerk profile over the same distance and time (the carry is minimum-jerk
+        over ``1 - 2a`` of the time: exact, no sampling)."""
+        d, span = abs(self.end[0] - self.start[0]), self.t1 - self.t0
+        carry = (1.0 - 2.0 * LIFT_FRACTION) * span
+        return {"peak_speed": MIN_JERK_SPEED * d / carry,
+                "peak_acceleration": MIN_JERK_ACCELERATION * d / carry**2,
+                "min_jerk_speed": MIN_JERK_SPEED * d / span,
+                "min_jerk_acceleration": MIN_JERK_ACCELERATION * d / span**2}
 
     def carry_times(self) -> tuple[float, float]:
         """[s] when the carry starts and ends (the foot leaves ``x_A``, reaches ``x_B``)."""

@@ -77,3 +77,34 @@ def test_total_force_is_continuous_where_the_switch_jumps():
     smooth = jumps(step_up(T).trajectory(dt=0.005))
     assert switch.max() > 1.0
     assert smooth.max() <= 0.25 * switch.max()
+
+
+@pytest.mark.parametrize("duration", [0.0, T])
+def test_swings_a_leg_can_follow(duration):
+    """Each swing, from a lift-off to the next touchdown: horizontal peak speed <= 1.25x and
+    acceleration <= 1.5x the minimum-jerk profile's (1.875 D/T, 5.77 D/T^2), measured on
+    samples; at rest at both ends; clear of the terrain; plan.json reports the peaks."""
+    plan = step_up(duration)
+    swings = plan.swings()
+    reported = plan.to_dict()["swings"]
+    assert swings and len(reported) == len(swings)
+    problem = plan.problem
+    contacts = plan.contacts
+    for sw, rep in zip(swings, reported):
+        k = sw.foothold
+        assert sw.t0 == contacts[k - 2].liftoff and sw.t1 == contacts[k].touchdown
+        d, span = sw.end[0] - sw.start[0], sw.t1 - sw.t0
+        t = np.linspace(sw.t0, sw.t1, 20001)
+        xd, _zd = sw.velocity(t)
+        xdd = np.gradient(xd, t)
+        assert np.max(np.abs(xd)) <= 1.25 * 1.875 * d / span
+        assert np.max(np.abs(xdd)) <= 1.5 * (10 / np.sqrt(3)) * d / span**2
+        assert rep["peak_speed"] == pytest.approx(np.max(np.abs(xd)), rel=1e-6)
+        assert rep["peak_speed"] <= 1.25 * rep["min_jerk_speed"]
+        assert rep["peak_acceleration"] <= 1.5 * rep["min_jerk_acceleration"]
+        v0, v1 = sw.velocity(np.array([sw.t0, sw.t1]))
+        np.testing.assert_allclose(np.concatenate([v0, v1]), 0.0, atol=1e-12)
+        x, z = sw.position(t[1:-1])
+        between = (x > sw.start[0]) & (x < sw.end[0])
+        above = z[between] - np.asarray(problem.terrain.height(x[between]), float)
+        assert above.min() >= problem.robot.swing_clearance - 1e-9

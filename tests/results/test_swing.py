@@ -47,8 +47,14 @@ def test_swing_is_smooth_and_its_velocity_is_the_derivative():
     h = t[1] - t[0]
     assert np.max(np.abs(np.gradient(x, h) - xd)) <= 1e-3 * np.max(np.abs(xd))
     assert np.max(np.abs(np.gradient(z, h) - zd)) <= 1e-3 * np.max(np.abs(zd))
-    # second differences bounded: no velocity jump anywhere (C1, in fact C2)
-    assert np.max(np.abs(np.diff(xd))) <= 1e-2 and np.max(np.abs(np.diff(zd))) <= 1e-2
+    # no velocity jump anywhere (C1, in fact C2): each change between samples within one
+    # sample's worth of the minimum-jerk ramps' peak acceleration (10/sqrt(3) per unit^2)
+    span, a = sw.t1 - sw.t0, LIFT_FRACTION
+    carry = 10 / np.sqrt(3) / ((1 - 2 * a) * span) ** 2
+    peak_x = carry * (sw.end[0] - sw.start[0])
+    peak_z = 10 / np.sqrt(3) * sw.lift / (a * span) ** 2 + carry * abs(sw.end[1] - sw.start[1])
+    assert np.max(np.abs(np.diff(xd))) <= 1.001 * h * peak_x
+    assert np.max(np.abs(np.diff(zd))) <= 1.001 * h * peak_z
     assert np.all(np.diff(x) >= 0)
 
 
