@@ -19,5 +19,6 @@ gait:
   apex_velocity: 1.0
   first_foot: -0.5
   goal_x: 1.2
+  double_support: 0              # the paper's instant switch at the transition
 solver:
   planner: greedy                 # the paper's Algorithm 1 (the default is the whole-sequence nlp)

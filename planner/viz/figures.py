@@ -76,11 +76,12 @@ _CHOSEN = dict(marker="*", color="tab:red", ms=13, mec="k", mew=0.6, ls="none", 
 # -- shared data -----------------------------------------------------------------------------
 def paper_rules(problem):
     """``problem`` under the paper's rules: no friction cone, no foot margin, an unbounded
-    bend of the minimum-length CoM path, the greedy Algorithm 1 (the figures are counterparts
-    of the paper's)."""
+    bend of the minimum-length CoM path, the greedy Algorithm 1, the instant switch at the
+    transition (no double support; the figures are counterparts of the paper's)."""
     return replace(problem, robot=replace(problem.robot, friction=None, foot_margin=0.0),
                    com_path=replace(problem.com_path, max_d2z=None),
-                   solver=replace(problem.solver, planner="greedy"))
+                   solver=replace(problem.solver, planner="greedy"),
+                   gait=replace(problem.gait, double_support=0.0))
 
 
 class PaperData:

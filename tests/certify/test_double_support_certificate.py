@@ -51,3 +51,16 @@ def test_a_missing_double_support_fails():
     report = verify_document(doc)
     assert not report["ok"]
     assert report["checks"]["double_support"]["field"] == "steps[1].double_support"
+
+
+def test_greedy_with_the_default_foot_search_holds():
+    """solver.foot_search nlp (the default) with double support: the footholds stay on the
+    grid (the refinement knows the instant switch only) and the certificate asks no NLP
+    record."""
+    spec = yaml.safe_load((ROOT / "problems" / "step_up.yaml").read_text())
+    spec["gait"]["double_support"] = 0.1
+    spec["solver"] = {"planner": "greedy"}
+    with pytest.warns(RuntimeWarning, match="chosen on the grid"):
+        plan = planner.solve(planner.load_problem(spec))
+    report = verify_document(plan.to_dict())
+    assert report["ok"], [k for k, c in report["checks"].items() if not c["ok"]]

@@ -24,7 +24,8 @@ def test_dp_equals_exhaustive_enumeration_with_double_support():
     best = enumerate_best(problem, bump_path().path)
     assert total(plan) == pytest.approx(best, rel=1e-7, abs=1e-12)
     # and it is another optimum than the instant switch's
-    plain = planner.solve(problem_of(BUMP), path_plan=bump_path(), planner="dp")
+    plain = planner.solve(problem_of(BUMP, gait={"double_support": 0.0}), path_plan=bump_path(),
+                          planner="dp")
     assert total(plain) != pytest.approx(total(plan), rel=1e-6)
 
 
@@ -54,12 +55,11 @@ def test_each_step_holds_its_double_support(name):
 
 def test_zero_is_the_instant_switch():
     """T = 0 takes the instant switch's code path: no double support in the records; a tiny T
-    moves nothing but by about T xd."""
+    moves no foothold (1e-12 m) and the lift-off and touchdown by about T xd."""
     zero = planner.solve(problem_of(BUMP, gait={"double_support": 0.0}), path_plan=bump_path(),
                          planner="dp")
-    unset = planner.solve(problem_of(BUMP), path_plan=bump_path(), planner="dp")
     assert all(s.double_support is None for s in zero.steps)
-    np.testing.assert_array_equal([s.front for s in zero.steps], [s.front for s in unset.steps])
+    assert "double_support" not in zero.to_dict()["steps"][0]
     tiny = planner.solve(problem_of(BUMP, gait={"double_support": 1e-6}),
                          path_plan=bump_path(), planner="dp")
     np.testing.assert_allclose([s.front for s in tiny.steps], [s.front for s in zero.steps],
