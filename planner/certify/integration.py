@@ -41,6 +41,10 @@ MAX_LEG_EVALUATIONS = 20_000
 #: ``MAX_LEG_EVALUATIONS + MEAN_LEG_EVALUATIONS * legs`` evaluations, so that a plan of many
 #: steps, each just under the cap, cannot run for minutes either.
 MEAN_LEG_EVALUATIONS = 2_000
+#: A double support is integrated with this times the relative tolerance: its few long steps
+#: (the sliding pivot is smooth) left its dense output 1e-10 off, which the strain energy of a
+#: short step (S ~ r^-3) magnifies past its tolerance.
+DOUBLE_RTOL_FACTOR = 1e-2
 
 
 #: A leg exceeded :data:`MAX_LEG_EVALUATIONS` (the integrator's cap on its evaluations).
@@ -252,8 +256,9 @@ class Trajectory:
         stall = Event(lambda _t, y: y[1], -1.0)         # xd falls to 0
         span = 100.0 * (1.0 + (xb - xa) / max(xda, 1e-3))   # [s] generous: an event ends it
         try:
-            sol = integrate(rhs, self.t, [xa - px, xda], self.t + span, self.rtol,
-                            [self.atol + self.rtol * _LENGTH, self.atol], events=(reach, stall),
+            rtol = self.rtol if pivot is None else self.rtol * DOUBLE_RTOL_FACTOR
+            sol = integrate(rhs, self.t, [xa - px, xda], self.t + span, rtol,
+                            [self.atol + rtol * _LENGTH, self.atol], events=(reach, stall),
                             max_evaluations=cap)
         except _TooManyEvaluations as exc:
             self.evaluations += exc.evaluations

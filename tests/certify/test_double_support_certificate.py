@@ -64,3 +64,17 @@ def test_greedy_with_the_default_foot_search_holds():
         plan = planner.solve(planner.load_problem(spec))
     report = verify_document(plan.to_dict())
     assert report["ok"], [k for k, c in report["checks"].items() if not c["ok"]]
+
+
+def test_dp_on_a_slope_holds_with_double_support_over_most_of_each_step():
+    """Short steps whose double support spans nearly the whole step: the certificate's own
+    strain energy (S ~ r^-3 magnifies its integration error) still meets the plan's."""
+    spec = yaml.safe_load((ROOT / "problems" / "slope.yaml").read_text())
+    spec["gait"]["double_support"] = 0.1
+    spec["solver"] = {**spec.get("solver", {}), "planner": "dp"}
+    plan = planner.solve(planner.load_problem(spec))
+    spans = [(s.double_support.x_lo - s.double_support.x_td) / (s.front[0] - s.back[0])
+             for s in plan.steps]
+    assert max(spans) > 0.9
+    report = verify_document(plan.to_dict())
+    assert report["ok"], [k for k, c in report["checks"].items() if not c["ok"]]
