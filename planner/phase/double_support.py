@@ -280,8 +280,10 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
             # differences towards the inside of the curves (past a foot they are not defined)
             h = FD_STEP * np.maximum(rb - ra, 1e-6)
             hb = np.where(rb + h > hi, -h, h)
-            r1a, r2a, _ = residual(active, ra + h, rb)
-            r1b, r2b, _ = residual(active, ra, rb + hb)
+            n = len(active)         # both differences in one propagation
+            r1d, r2d, _ = residual(np.concatenate([active, active]),
+                                   np.concatenate([ra + h, ra]), np.concatenate([rb, rb + hb]))
+            r1a, r2a, r1b, r2b = r1d[:n], r2d[:n], r1d[n:], r2d[n:]
             J[:, active] = ((r1a - r1) / h, (r1b - r1) / hb, (r2a - r2) / h, (r2b - r2) / hb)
         else:        # Broyden: the rank-one change that maps the last step to its change in r
             da_, db_ = ra - prev[0, active], rb - prev[1, active]
