@@ -97,3 +97,13 @@ def test_a_duration_no_step_fits_names_the_field_and_the_largest_value(name):
 def test_bad_durations_name_the_field(value):
     with pytest.raises(planner.SpecError, match="gait.double_support"):
         problem_of(BUMP, gait={"double_support": value})
+
+
+def test_greedy_over_a_velocity_range_plans_and_certifies():
+    problem = problem_of(BUMP, gait={"double_support": T, "apex_velocity": [0.8, 1.2]})
+    plan = planner.solve(problem, path_plan=bump_path(), planner="greedy")
+    assert plan.status == "ok" and all(s.double_support is not None for s in plan.steps)
+    for s in plan.steps:
+        assert s.double_support.duration == pytest.approx(T, abs=1e-9)
+    report = plan.verify().verification
+    assert report["ok"], [k for k, c in report["checks"].items() if not c["ok"]]
