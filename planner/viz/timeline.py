@@ -4,8 +4,9 @@ the contacts against time, from :meth:`planner.Plan.trajectory`.
 Rows, sharing the time axis [s from the apex over F0]: x [m]; z [m] of the CoM with the stance
 and swing feet; xd [m/s]; zd [m/s]; the ground reaction force per unit mass fx, fz [m/s^2]
 (fz = zdd + g); and the contact schedule, one bar per foothold from its touchdown to its
-liftoff (single contact: one foot down at a time), dots at the apexes, dashed lines at the
-transitions.
+liftoff, dots at the apexes, dashed lines at the touchdowns. With double support
+(``gait.double_support`` > 0) the intervals with both feet down are shaded in every row and
+the force row adds each leg's vertical share there.
 """
 
 from __future__ import annotations
@@ -47,6 +48,12 @@ def plot_timeline(plan, dt: float = TIMELINE_DT, trajectory=None):
     ax_zd.set_ylabel("zd [m/s]")
     ax_f.plot(t, traj.fz, color="tab:red", label="fz (vertical)", gid="fz")
     ax_f.plot(t, traj.fx, color="tab:purple", lw=1, label="fx (horizontal)", gid="fx")
+    both = traj.stance2 >= 0
+    if both.any():          # each leg's share over the double supports (NaN elsewhere: gaps)
+        ax_f.plot(t, np.where(both, traj.fz1, np.nan), color="tab:red", lw=0.8, ls="--",
+                  label="fz back leg (double support)", gid="fz1")
+        ax_f.plot(t, np.where(both, traj.fz2, np.nan), color="tab:red", lw=0.8, ls=":",
+                  label="fz front leg (double support)", gid="fz2")
     ax_f.axhline(0.0, color="0.7", lw=0.6)
     ax_f.set_ylabel("force / mass [m/s²]")
     colours = plt.cm.tab10(np.arange(len(contacts)) % 10)
@@ -68,6 +75,11 @@ def plot_timeline(plan, dt: float = TIMELINE_DT, trajectory=None):
     for ax in axes:         # each transition: a foot touches down, the last lifts off
         ax.vlines(touchdowns, 0, 1, transform=ax.get_xaxis_transform(), color="0.8", lw=0.5,
                   ls="--", zorder=0)
+    doubles = [(contacts[k + 1].touchdown, contacts[k].liftoff) for k in range(n - 1)
+               if contacts[k + 1].touchdown < contacts[k].liftoff]
+    for ax in axes:         # both feet down: shaded
+        for a, b in doubles:
+            ax.axvspan(a, b, color="tab:olive", alpha=0.12, lw=0, zorder=0)
     for ax in axes[:-1]:
         ax.grid(alpha=0.25)
     widest = 0.0
@@ -77,7 +89,8 @@ def plot_timeline(plan, dt: float = TIMELINE_DT, trajectory=None):
                                borderaxespad=0)
             widest = max(widest, legend.get_window_extent(renderer(fig)).width / fig.dpi)
     axes[0].set_title(f"{plan.name}: the plan in time ({len(plan.steps)} steps, "
-                      f"{plan.duration:.2f} s; dashed: transitions)", fontsize=10)
+                      f"{plan.duration:.2f} s; dashed: touchdowns"
+                      + ("; shaded: double support" if doubles else "") + ")", fontsize=10)
     # the legends beside the axes: their width and their offset, 0.5 % of the axes' width
     lay_out_grid(fig, axes, right=widest + 0.005 * fig.get_figwidth(), align_ylabels=True)
     return fig

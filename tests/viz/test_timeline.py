@@ -8,6 +8,11 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pytest  # noqa: E402
+import yaml  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import planner  # noqa: E402
 
 from planner.viz.timeline import plot_timeline  # noqa: E402
 
@@ -48,3 +53,20 @@ def test_the_trajectory_is_computed_once_per_plan_and_step(shipped_plan):
     again = pickle.loads(pickle.dumps(plan))
     assert "_trajectories" not in again.__dict__
     np.testing.assert_array_equal(again.trajectory(TIMELINE_DT).x, traj.x)
+
+
+def test_double_supports_are_shaded_with_each_legs_force():
+    root = Path(__file__).resolve().parents[2]
+    spec = yaml.safe_load((root / "problems" / "step_up.yaml").read_text())
+    spec["gait"]["double_support"] = 0.1
+    spec["solver"] = {"planner": "greedy", "foot_search": "grid"}
+    plan = planner.solve(planner.load_problem(spec))
+    fig = plot_timeline(plan)
+    ax_f = fig.axes[4]
+    gids = {line.get_gid() for line in ax_f.get_lines()}
+    assert {"fz1", "fz2"} <= gids
+    spans = [p for p in fig.axes[0].patches]
+    assert len(spans) == len(plan.steps)
+    for p, s in zip(spans, plan.steps):
+        x0 = p.get_x()
+        assert x0 == pytest.approx(plan.contacts[s.index].touchdown, abs=1e-12)
