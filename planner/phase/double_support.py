@@ -45,6 +45,9 @@ DOUBLE_SUPPORT = int(Reason.DOUBLE_SUPPORT)
 MAX_NEWTON = 30
 W_TOL = 1e-13
 T_TOL = 1e-13
+#: A row stops iterating once its residuals are within this many tolerances (Newton's last
+#: step has then squared them far below; the feasibility test allows 1e3).
+DONE = 100
 #: Forward-difference step of the Jacobian, in σ (relative to the double support's width).
 FD_STEP = 1e-7
 #: The back foot lifts off this far [in σ] before the front foot's apex at least: the front
@@ -271,7 +274,7 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
             break
         ra, rb = a[active], b[active]
         r1, r2, _ds = residual(active, ra, rb)
-        done = (np.abs(r1) <= W_TOL * 10) & (np.abs(r2) <= T_TOL * 10) & (rb > ra)
+        done = (np.abs(r1) <= W_TOL * DONE) & (np.abs(r2) <= T_TOL * DONE) & (rb > ra)
         active, ra, rb, r1, r2 = (v[~done] for v in (active, ra, rb, r1, r2))
         if not active.size:
             break
