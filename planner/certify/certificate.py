@@ -2,8 +2,8 @@
 every number of plan.json read and compared (docs/math.md section 8).
 
 The check is independent of the phase-space code that produced the plan. From the apex over F0
-with the planned apex velocity, the state ``(x, xd)`` is integrated in time (DOP853, the
-certificate's own: :mod:`planner.certify.rk`, :mod:`planner.certify.integration`)
+with the planned apex velocity, the state ``(x, xd)`` is integrated in time (scipy's
+DOP853: :mod:`planner.certify.ode`, :mod:`planner.certify.integration`)
 under each foot in turn, with the CoM on the path ``z = g(x)``:
 
 .. math:: \\ddot x = \\frac{(x - p_x)(g''(x)\\,\\dot x^2 + G)}{g(x) - p_z - (x - p_x)\\,g'(x)}
@@ -39,17 +39,13 @@ from ..model.limits import Candidates, Stance
 from ..spec.loader import load_problem
 from .checks import Worst, check, failure_lines, num, rounding, worst
 from .contact import JOINT_TOL, contact_checks
+from .consistency import copy_checks, record_checks, shape_checks, spec_checks
+from .document import read_document
 from .double_support import double_support_checks, planned_touchdown
-from .document import (
-    copy_checks,
-    read_document,
-    record_checks,
-    shape_checks,
-    spec_checks,
-)
+from .ode import METHOD
 from .energy import step_energies
 from .integration import Trajectory
-from .schedule import schedule_checks, swing_checks
+from .schedule import schedule_checks, swing_checks, time_tolerance
 
 __all__ = ["corridor_margin", "failure_lines", "verify_document", "verify_plan"]
 
@@ -63,7 +59,8 @@ DYNAMICS_RESIDUAL_TOL = 1e-5 * G
 POSITION_TOL = 1e-8
 #: Integrated vs planned velocity [m/s]: transition (xdot, zdot) and the apex over each foothold.
 VELOCITY_TOL = 1e-6
-#: Integrated vs planned time from an apex to a transition, or from a transition to an apex [s].
+#: Integrated vs planned time from an apex to a transition, or from a transition to an apex [s],
+#: for half-stances up to 1 s, relative to the longest beyond (:func:`.schedule.time_tolerance`).
 TIME_TOL = 1e-6
 #: How far the path may dip outside the CoM corridor [m] (rounding only).
 CORRIDOR_TOL = 1e-9
@@ -401,7 +398,7 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
     checks["apex_velocity"] = _check(worst([a["error"] for a in apexes]), VELOCITY_TOL)
     checks["transition_time"] = _check(
         worst([max(t["t_back_error"], math.inf if t["t_front_error"] is None else t["t_front_error"])
-               for t in transitions]), TIME_TOL)
+               for t in transitions]), time_tolerance(steps))
 
     # -- the strain energy of every step, the certificate's own ---------------------------------
     energies = step_energies(path, [(step_legs.get(j), float(feet[j][0]), float(feet[j + 1][0]))
@@ -528,7 +525,7 @@ def _report(checks, transitions, apexes, stances, energies, traj, rtol, atol, t_
         "apexes": apexes,
         "stances": stances,
         "energies": energies,
-        "integrator": {"method": "DOP853", "rtol": float(rtol), "atol": float(atol),
+        "integrator": {"method": METHOD, "rtol": float(rtol), "atol": float(atol),
                        "evaluations": 0 if traj is None else traj.evaluations,
                        "max_leg_evaluations": 0 if traj is None else traj.max_leg_evaluations,
                        "residual_samples": 0 if traj is None else traj.residual_samples},

@@ -1,13 +1,13 @@
 """The certificate's checks of the contact schedule and the swing foot (docs/math.md section 8).
 
-``contacts`` and ``duration`` in plan.json (:mod:`planner.results.trajectory`) are read field by
+``contacts`` and ``duration`` in plan.json (docs/formats.md) are read field by
 field and held to the steps (the footholds, and the times summed from the steps' ``t_back`` and
 ``t_front``: check ``contacts``) and to the certificate's own integration in time (check
 ``contact_times``: the integrated apex and transition times, each within ``TIME_TOL`` per
 half-stance summed up to it: the error divided by that count is held to ``TIME_TOL``). A plan.json without ``schema_version`` predates the schedule: its
 missing ``contacts`` is reported, not failed.
 
-The swing foot (:mod:`planner.results.swing`) is re-measured on its own curve: at 401 samples of
+The swing foot (:mod:`planner.model.swing`) is re-measured on its own curve: at 401 samples of
 each swing and at the instants it passes over every terrain vertex between its footholds (both
 ends of a bracket on its x closed to a few ulps of time, the bracket found among those samples),
 its height above the terrain must be at least ``robot.swing_clearance``
@@ -20,21 +20,43 @@ from __future__ import annotations
 
 import math
 from dataclasses import replace
+from typing import NamedTuple
 
 import numpy as np
 
 from ..model.reasons import Reason
+from ..model.swing import plan_swings
 from .brackets import illinois
 from .checks import Worst, check, rounding
-from ..results.swing import plan_swings
-from ..results.trajectory import Contact
+
+
+class _Stance(NamedTuple):
+    """A foothold's stance as the swings need it: touch-down and lift-off [s]."""
+
+    touchdown: float
+    liftoff: float
+
 
 #: Mismatch allowed between a contact's time and the steps' times summed [s], relative to the
 #: plan's duration (the serializer writes the same sums), or its x, z and the foothold's [m]
 #: (plus a few round-offs of the largest coordinate or time).
 SCHEDULE_RTOL = 1e-12
-#: Integrated vs planned time of one half-stance [s] (the certificate's ``TIME_TOL``).
+#: Integrated vs planned time of one half-stance [s] (the certificate's ``TIME_TOL``), for
+#: half-stances of up to 1 s; relative to the longest half-stance beyond (:func:`time_tolerance`).
 TIME_TOL = 1e-6
+
+
+def time_tolerance(steps) -> float:
+    """The time checks' tolerance [s]: :data:`TIME_TOL` times the longest planned half-stance
+    (``t_back`` or ``t_front``) in seconds, at least 1 s. The integration's time error grows
+    with the time integrated (slow apexes give long stances), so a fixed number of seconds would
+    fail a slow plan's own timing."""
+    longest = 1.0
+    for s in steps:
+        for t in (s.t_back, s.t_front):
+            if math.isfinite(t):
+                longest = max(longest, abs(t))
+    return TIME_TOL * longest
 #: Slack on the swing foot's clearance [m] (its curve is evaluated in floating point).
 SWING_TOL = 1e-9
 #: Samples of each swing's carry [-].
@@ -127,12 +149,13 @@ def schedule_checks(doc, transitions, apexes, scale: float,
                 timing.see(abs(c[key] - t_int) / legs, f"{where}.{key}",
                            "the certificate's integrated time")
     return {"contacts": copy.entry(rounding(SCHEDULE_RTOL * span, max(scale, span), 4.0)),
-            "contact_times": timing.entry(TIME_TOL, note="|planned - integrated| [s] per "
-                                                         "half-stance summed up to it")}
+            "contact_times": timing.entry(time_tolerance(doc.steps),
+                                          note="|planned - integrated| [s] per half-stance "
+                                               "summed up to it")}
 
 
 def _stack(swings, owner: np.ndarray):
-    """One :class:`~planner.results.swing.Swing` whose times, footholds and lift are arrays,
+    """One :class:`~planner.model.swing.Swing` whose times, footholds and lift are arrays,
     entry ``i`` those of ``swings[owner[i]]``: its ``position`` evaluates each entry on its own
     swing's curve, by the same arithmetic, all in one call."""
     def field(get):
@@ -213,9 +236,8 @@ def swing_checks(doc, problem, path) -> dict[str, dict]:
     if not (np.all(np.isfinite(feet)) and np.all(np.isfinite(values))):
         return {"swing_clearance": check(None, None, field="steps",
                                          note="footholds or times missing")}
-    contacts = [Contact(k, *feet[k], 0.0 if k == 0 else touch[k - 1],
-                        touch[k] if k < len(touch) else apex[-1], apex[k])
-                for k in range(len(feet))]
+    contacts = [_Stance(0.0 if k == 0 else touch[k - 1],
+                        touch[k] if k < len(touch) else apex[-1]) for k in range(len(feet))]
     terrain, need = problem.terrain, float(problem.robot.swing_clearance)
     swings = plan_swings(feet, contacts, [s.x for s in steps], terrain, path, need)
     clear, height = Worst(), Worst()

@@ -1,0 +1,17 @@
+"""The ``planner`` command line: one module per sub-command, and what they share.
+
+``commands`` is the table of sub-commands (name, module, help line, arguments) and ``main`` the
+parser and the exit statuses built from it; ``entry`` is the console script, ``signals`` turns
+SIGINT and SIGTERM into exceptions, ``common`` holds what the commands share when they run (the
+spec, the output folder, progress lines), ``outputs`` what the commands say of the plans they
+read and the files they write (a partial plan's line, the export format, an output folder
+that is one run's: its lock, plan.json's ``outputs``, the previous run's files). ``solve``,
+``compare``, ``problems``, ``figures``, ``animate``, ``bench``, ``verify``, ``export``,
+``sweep``, ``schema``, ``replan`` and ``simulate`` each run their command (``run(args)``),
+imported only when it runs.
+
+The top floor: it may import every room of the package; nothing in the package imports it.
+``commands``, ``main``, ``common``, ``outputs``, ``signals`` and ``entry`` import only the
+standard library, :mod:`planner.errors` and :mod:`planner.results.io` (itself the standard
+library only), so that ``planner --help`` starts without numpy.
+"""

@@ -10,36 +10,16 @@ import re
 from pathlib import Path
 
 from ..errors import SpecError
+from ..sweep.estimate import estimate_sweep
 from ..sweep.execute import default_workers, pending_runs, run_sweep
 from ..sweep.progress import stderr_progress
 from ..sweep.results import ResultStore
 from ..sweep.spec import load_sweep
 from ..sweep.summary import format_table, status_line, summary_panels, throughput_line
-from .common import EXIT_OK, add_quiet_argument, report_written, say, writable
+from .common import EXIT_OK, report_written, say, writable
 
 #: What planner sweep writes into --out (besides plans/).
 OUTPUTS = ("results.csv", "results.parquet", "summary.png")
-
-
-def register(sub) -> None:
-    p = sub.add_parser("sweep", help="many plans in parallel on Dask: results table, summary")
-    p.add_argument("sweep", help="sweep file: base spec and the values to vary "
-                                 "(docs/sweep.md; problems/suite.yaml is the benchmark suite)")
-    p.add_argument("--out", default=None, help="output folder (default out/<sweep name>); a "
-                                               "re-run with the same folder resumes")
-    p.add_argument("--workers", type=int, default=None, metavar="N",
-                   help=f"worker processes of the embedded Dask cluster (default: one per "
-                        f"core, {default_workers()} here)")
-    p.add_argument("--scheduler", default=None, metavar="ADDRESS",
-                   help="run on an existing Dask cluster, e.g. tcp://HOST:8786 (started with "
-                        "dask scheduler and dask worker --nthreads 1)")
-    p.add_argument("--retry-errors", action="store_true",
-                   help="run again the runs whose rows say error (internal errors)")
-    p.add_argument("--dry-run", action="store_true",
-                   help="count the runs (and those already done in --out); run nothing")
-    p.add_argument("--no-figures", action="store_true", help="no summary.png")
-    add_quiet_argument(p)
-    p.set_defaults(func=run)
 
 
 def run(args) -> int:
@@ -53,7 +33,7 @@ def run(args) -> int:
     if args.dry_run:
         store = ResultStore(out, sweep.columns)
         finished = store.open() if (out / "results.csv").exists() else {}
-        todo = pending_runs(sweep, finished, args.retry_errors)
+        todo = pending_runs(sweep, finished, args.retry_errors, out)
         print(f"sweep {sweep.name}: {len(sweep)} runs over {', '.join(sweep.columns)}; "
               f"{len(sweep) - todo.count} done in {out}, {todo.count} to run")
         return EXIT_OK
@@ -61,11 +41,18 @@ def run(args) -> int:
     where = (f"the Dask scheduler at {args.scheduler}" if args.scheduler else
              f"a local Dask cluster of {args.workers or default_workers()} worker process(es)")
     say(f"sweep {sweep.name} ({sweep.source}): {len(sweep)} runs on {where}", args.quiet)
+    if not args.quiet:              # (the runs already done in the folder are skipped)
+        guess = estimate_sweep(sweep)
+        if guess is not None:
+            say(guess.line(None if args.scheduler else args.workers or default_workers()))
     report = run_sweep(sweep, out, workers=args.workers, scheduler=args.scheduler,
                        retry_errors=args.retry_errors,
                        progress=lambda total, skipped: stderr_progress(total, skipped,
                                                                        args.quiet))
-    if report.repaired:
+    if report.torn_header:
+        say(f"{out / 'results.csv'}: wrote again its torn header ({report.repaired} bytes) that "
+            "an interrupted sweep left; it held no row", args.quiet)
+    elif report.repaired:
         say(f"{out / 'results.csv'}: cut off a torn last row ({report.repaired} bytes) that an "
             "interrupted sweep left; its run was done again", args.quiet)
     if report.other_rows:

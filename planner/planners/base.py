@@ -3,7 +3,7 @@
 Planners register by name (:func:`register_planner`); :func:`planner.solve` looks the name up
 (``planner=`` argument, default ``greedy``), plans the CoM path, builds the step model and the
 foothold NLP, and hands the planner a :class:`~planner.planners.common.Context`. A new planner
-is one class in its own module; nothing else changes (see the README, "Extending").
+is one class in its own module; nothing else changes (see docs/guide.md, "Extending").
 """
 
 from __future__ import annotations
@@ -13,6 +13,7 @@ from typing import ClassVar
 
 from ..errors import PlannerError
 from ..results.plan import Plan
+from ..spec.suggest import did_you_mean
 from .common import Context
 
 
@@ -48,5 +49,6 @@ def get_planner(name: str) -> Planner:
     try:
         return PLANNERS[name]()
     except KeyError:
-        raise UnknownPlannerError(f"unknown planner {name!r}; use one of "
+        raise UnknownPlannerError(f"unknown planner {name!r}{did_you_mean(name, PLANNERS)}; "
+                                  "use one of "
                                   f"{', '.join(sorted(PLANNERS))}") from None

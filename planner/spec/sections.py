@@ -2,25 +2,22 @@
 
 from __future__ import annotations
 
-import inspect
 import math
 import numbers
-import typing
 from collections.abc import Mapping
 from typing import Any
 
-import numpy as np
-
 from ..errors import SpecError
-from ..geometry.generators import GENERATORS
 from ..geometry.terrain import Terrain
 from .bounds import (FOOT_SEARCHES, MAX_GRID_CANDIDATES, MAX_IPOPT_ITER, MAX_MAGNITUDE,
-                     MAX_PERTURBATION_STEPS, MAX_STEPS, MAX_TERRAIN_POINTS,
+                     MAX_PERTURBATION_STEPS, MAX_STEPS, MIN_APEX_VELOCITY,
                      MAX_VELOCITY_LEVELS, MAX_Z_SAMPLES, PATH_SEARCHES, PHASES, PLANNER_NAMES,
                      TIE_BREAKS, TRANSITIONS)
 from .model import (DEFAULT_FOOT_MARGIN, DEFAULT_FRICTION, DEFAULT_MAX_VELOCITY_CHANGE,
                     DEFAULT_SWING_CLEARANCE, FOOT_SOLVERS, DEFAULT_MASS, DEFAULT_DOUBLE_SUPPORT,
                     DOUBLE_SUPPORT_PROFILES, ComPathSpec, Gait, Robot, SolverOptions, Waypoint)
+from .fields import SECTIONS
+from .suggest import did_you_mean
 from .yaml_io import one_line
 
 # Tolerance [m] when testing a waypoint height against the corridor.
@@ -55,7 +52,8 @@ class Checker:
         unknown = [k for k in value if k not in allowed]
         if unknown:
             key = unknown[0]
-            raise self.error(join(where, str(key)), f"unknown key; allowed here: "
+            raise self.error(join(where, str(key)), f"unknown key{did_you_mean(key, allowed)}; "
+                             f"allowed here: "
                              f"{', '.join(allowed)}; remove it or fix its spelling")
         for key in required:
             if key not in value:
@@ -128,8 +126,8 @@ class Checker:
 
     def choice(self, value: Any, where: str, choices: tuple[str, ...]) -> str:
         if value not in choices or not isinstance(value, str):
-            raise self.error(where, f"unknown value {show(value)}; choose one of: "
-                             f"{', '.join(choices)}")
+            raise self.error(where, f"unknown value {show(value)}{did_you_mean(value, choices)};"
+                             f" choose one of: {', '.join(choices)}")
         return value
 
     def identifier(self, value: Any, where: str, known: tuple[str, ...]) -> str:
@@ -154,87 +152,8 @@ def join(where: str, key: str) -> str:
     return f"{where}.{key}" if where else key
 
 
-def parse_terrain(c: Checker, raw: Any) -> Terrain:
-    hint = " (points: [[x, z], ...] or generator: NAME)"
-    if isinstance(raw, Mapping) and "generator" in raw:
-        return parse_generated_terrain(c, raw)
-    sec = c.mapping(raw, "terrain", ("points",), ("no_step", "generator"), hint=hint)
-    items = c.sequence(sec["points"], "terrain.points", "[x, z] pairs in m")
-    if len(items) < 2:
-        raise c.error("terrain.points", f"needs at least 2 points, got {len(items)}; "
-                      "add points so the terrain spans the path")
-    pts = [c.pair(p, f"terrain.points[{i}]", "[x, z]") for i, p in enumerate(items)]
-    for i in range(1, len(pts)):
-        if not pts[i][0] > pts[i - 1][0]:
-            raise c.error(f"terrain.points[{i}]", f"x ({pts[i][0]:g}) must be > the previous "
-                          f"point's x ({pts[i - 1][0]:g}); terrain x must strictly increase")
-    no_step = []
-    for i, iv in enumerate(c.sequence(sec.get("no_step", []), "terrain.no_step",
-                                      "[x0, x1] intervals in m")):
-        a, b = c.pair(iv, f"terrain.no_step[{i}]", "[x0, x1]")
-        if not a < b:
-            raise c.error(f"terrain.no_step[{i}]", f"x0 ({a:g}) must be < x1 ({b:g}); swap them")
-        no_step.append((a, b))
-    return Terrain(np.array(pts), tuple(no_step))
-
-
-def parse_generated_terrain(c: Checker, raw: Mapping) -> Terrain:
-    name = raw["generator"]
-    if not isinstance(name, str) or name not in GENERATORS:
-        raise c.error("terrain.generator", f"unknown generator {show(name)}; choose one of: "
-                      f"{', '.join(GENERATORS)}")
-    gen = GENERATORS[name]
-    params = inspect.signature(gen).parameters
-    hints = typing.get_type_hints(gen)
-    unknown = [k for k in raw if k != "generator" and k not in params]
-    if unknown:
-        raise c.error(f"terrain.{unknown[0]}", f"unknown parameter for generator '{name}'; "
-                      f"allowed: {', '.join(params)}; remove it or fix its spelling")
-    kwargs = {}
-    for key, par in params.items():
-        where = f"terrain.{key}"
-        if key not in raw:
-            if par.default is inspect.Parameter.empty:
-                raise c.error(where, f"missing parameter of generator '{name}' (needs "
-                              f"{', '.join(k for k, p in params.items() if p.default is p.empty)})"
-                              "; add it")
-            continue
-        kind = hints.get(key)
-        if kind is int:
-            kwargs[key] = c.integer(raw[key], where, ge=0)
-        elif typing.get_origin(kind) is tuple:
-            kwargs[key] = c.pair(raw[key], where, "[x_start, x_end]")
-        else:
-            kwargs[key] = c.number(raw[key], where)
-    check_generator_size(c, name, kwargs)
-    try:
-        terrain = gen(**kwargs)
-    except ValueError as exc:
-        raise c.error("terrain", f"generator '{name}': {exc}") from exc
-    if len(terrain.vertices_x) > MAX_TERRAIN_POINTS:
-        raise c.error("terrain", f"generator '{name}' made {len(terrain.vertices_x)} vertices, "
-                      f"over the {MAX_TERRAIN_POINTS} limit; ask it for fewer")
-    return terrain
-
-
-def check_generator_size(c: Checker, name: str, kwargs: dict[str, Any]) -> None:
-    """Refuse generator parameters that would make more than MAX_TERRAIN_POINTS vertices."""
-    x0, x1 = kwargs.get("x_range", (0.0, 0.0))
-    if name == "rough" and kwargs.get("spacing", 0) > 0 and x1 > x0:
-        n = (x1 - x0) / kwargs["spacing"]
-        if n > MAX_TERRAIN_POINTS:
-            raise c.error("terrain.spacing", f"spacing ({kwargs['spacing']:g} m) makes {n:.3g} "
-                          f"vertices over x_range, over the {MAX_TERRAIN_POINTS} limit; "
-                          "raise spacing or shorten x_range")
-    if name == "stairs" and kwargs.get("count", 0) > MAX_TERRAIN_POINTS // 2:
-        raise c.error("terrain.count", f"count ({kwargs['count']}) is over the "
-                      f"{MAX_TERRAIN_POINTS // 2} limit; use fewer steps")
-
-
 def parse_robot(c: Checker, raw: Any) -> Robot:
-    sec = c.mapping(raw, "robot", ("com_offset", "step_length"),
-                    ("leg_length", "friction", "foot_margin", "swing_clearance", "mass",
-                     "foot_radius"))
+    sec = c.mapping(raw, "robot", *SECTIONS["robot"].keys)
     c_min, c_max = c.pair(sec["com_offset"], "robot.com_offset", "[c_min, c_max]")
     if not c_min > 0:
         raise c.error("robot.com_offset", f"c_min ({c_min:g}) must be > 0 m; the corridor "
@@ -260,15 +179,14 @@ def parse_robot(c: Checker, raw: Any) -> Robot:
 
 
 def parse_waypoint(c: Checker, raw: Any, where: str, z_required: bool) -> Waypoint:
-    required = ("x", "z", "heading") if z_required else ("x", "heading")
-    sec = c.mapping(raw, where, required, () if z_required else ("z",))
+    sec = c.mapping(raw, where, *SECTIONS["start" if z_required else "waypoint"].keys)
     return Waypoint(c.number(sec["x"], f"{where}.x", unit="m"),
                     c.heading(sec["heading"], f"{where}.heading"),
                     c.optional_number(sec.get("z"), f"{where}.z", unit="m"))
 
 
 def parse_com_path(c: Checker, raw: Any) -> ComPathSpec:
-    sec = c.mapping(raw, "com_path", ("start", "waypoints"), ("z_samples", "max_d2z"))
+    sec = c.mapping(raw, "com_path", *SECTIONS["com_path"].keys)
     start = parse_waypoint(c, sec["start"], "com_path.start", z_required=True)
     items = c.sequence(sec["waypoints"], "com_path.waypoints", "waypoints {x, heading, z}")
     if not items:
@@ -283,16 +201,27 @@ def parse_com_path(c: Checker, raw: Any) -> ComPathSpec:
     return ComPathSpec(start, wps, z_samples, max_d2z)
 
 
+def supported_velocity(c: Checker, v: float, where: str) -> float:
+    """``v`` [m/s], refused below :data:`MIN_APEX_VELOCITY`."""
+    if v < MIN_APEX_VELOCITY:
+        raise c.error(where, f"{v:g} m/s is below the slowest supported apex velocity "
+                      f"{MIN_APEX_VELOCITY:g} m/s (slower, the stance times grow without bound "
+                      f"and the timing cannot be certified); give at least {MIN_APEX_VELOCITY:g}")
+    return v
+
+
 def parse_apex_velocity(c: Checker, raw: Any) -> float | tuple[float, float]:
-    """A velocity [m/s] > 0, or a range ``[v_min, v_max]`` with ``0 < v_min < v_max``."""
+    """A velocity [m/s] > 0, or a range ``[v_min, v_max]`` with ``0 < v_min < v_max``; none
+    below :data:`MIN_APEX_VELOCITY`."""
     where = "gait.apex_velocity"
     if not isinstance(raw, (list, tuple)):
-        return c.number(raw, where, gt=0, unit="m/s (or a range [v_min, v_max])")
+        v = c.number(raw, where, gt=0, unit="m/s (or a range [v_min, v_max])")
+        return supported_velocity(c, v, where)
     lo, hi = c.pair(raw, where, "[v_min, v_max]", "m/s")
     if not 0 < lo < hi:
         raise c.error(where, f"range [{lo:g}, {hi:g}] m/s must have 0 < v_min < v_max; give a "
                       "single number for a constant apex velocity")
-    return (lo, hi)
+    return (supported_velocity(c, lo, where), hi)
 
 
 def parse_transition_window(c: Checker, raw: Any):
@@ -308,10 +237,7 @@ def parse_transition_window(c: Checker, raw: Any):
 
 
 def parse_gait(c: Checker, raw: Any) -> Gait:
-    sec = c.mapping(raw, "gait", ("apex_velocity", "first_foot", "goal_x"),
-                    ("apex_velocities", "progress_weight", "max_steps", "step_weight",
-                     "max_velocity_change", "transition_window", "start_velocity",
-                     "end_velocity", "double_support", "double_support_profile"))
+    sec = c.mapping(raw, "gait", *SECTIONS["gait"].keys)
     velocity = parse_apex_velocity(c, sec["apex_velocity"])
     ranged = isinstance(velocity, tuple)
     ends = {}
@@ -333,7 +259,8 @@ def parse_gait(c: Checker, raw: Any) -> Gait:
         if not items:
             raise c.error("gait.apex_velocities", "is empty; give at least one velocity or "
                           "remove the key")
-        speeds = tuple(c.number(v, f"gait.apex_velocities[{i}]", gt=0, unit="m/s")
+        speeds = tuple(supported_velocity(c, c.number(v, f"gait.apex_velocities[{i}]", gt=0,
+                                                      unit="m/s"), f"gait.apex_velocities[{i}]")
                        for i, v in enumerate(items))
     return Gait(velocity,
                 c.number(sec["first_foot"], "gait.first_foot", unit="m"),
@@ -354,7 +281,7 @@ def parse_gait(c: Checker, raw: Any) -> Gait:
 
 def parse_solver(c: Checker, raw: Any) -> SolverOptions:
     d = SolverOptions()
-    sec = c.mapping({} if raw is None else raw, "solver", (), tuple(d.__dataclass_fields__))
+    sec = c.mapping({} if raw is None else raw, "solver", *SECTIONS["solver"].keys)
 
     def get(key: str) -> Any:
         return sec.get(key, getattr(d, key))
@@ -382,7 +309,9 @@ def parse_solver(c: Checker, raw: Any) -> SolverOptions:
 
 def check_geometry(c: Checker, terrain: Terrain, robot: Robot, path: ComPathSpec,
                     gait: Gait, solver: SolverOptions) -> None:
-    """Cross-section checks: everything inside the terrain, the path and the corridor."""
+    """Cross-section checks: lengths in metres, everything inside the terrain, the path and
+    the corridor."""
+    check_units(c, terrain, robot)
     s_min, s_max = robot.step_length
     candidates = (s_max - s_min) / solver.grid_step
     if candidates > MAX_GRID_CANDIDATES:
@@ -425,3 +354,53 @@ def check_geometry(c: Checker, terrain: Terrain, robot: Robot, path: ComPathSpec
     if not goal <= p_max:
         raise c.error("gait.goal_x", f"goal_x ({goal:g}) is beyond the CoM path's end "
                       f"({p_max:g} m); extend the path or move the goal back")
+
+
+#: Highest CoM above the ground of any legged robot [m]: above it, centimetres are likely.
+MAX_COM_HEIGHT = 5.0
+#: A step window reaching this far [m] is read as centimetres (a step of 5 cm is plausible,
+#: one of 5 m is not); a lesser one that fails the checks below gets the other fix named.
+CM_STEP = 5.0
+
+
+def _metres(lo: float, hi: float, otherwise: str, likely: bool = True) -> str:
+    """The fix of a length no robot has: "did you mean" its centimetres read as metres when
+    ``likely``, else ``otherwise``."""
+    if not likely:
+        return otherwise
+    shown = f"{lo / 100:.2f}-{hi / 100:.2f}" if lo != hi else f"{hi / 100:.2f}"
+    return f"values are metres: did you mean {shown}?"
+
+
+def check_units(c: Checker, terrain: Terrain, robot: Robot) -> None:
+    """Lengths no legged robot has (a step longer than the terrain or than two legs, a CoM
+    higher than :data:`MAX_COM_HEIGHT`, a margin longer than the leg), refused as the
+    centimetres they most likely are."""
+    c_min, c_max = robot.com_offset
+    if c_max > MAX_COM_HEIGHT:
+        raise c.error("robot.com_offset", f"a CoM {c_min:g}-{c_max:g} m above the ground is "
+                      f"higher than any legged robot's ({MAX_COM_HEIGHT:g} m); "
+                      + _metres(c_min, c_max, ""))
+    s_min, s_max = robot.step_length
+    t_min, t_max = terrain.x_range
+    cm = s_max >= CM_STEP
+    if s_max > t_max - t_min:
+        raise c.error("robot.step_length", f"a step of up to {s_max:g} m is longer than the "
+                      f"terrain ({t_max - t_min:g} m); " + _metres(
+                          s_min, s_max, "shorten the step window or extend the terrain", cm))
+    # Without robot.leg_length, c_max stands for the leg only against centimetres: a crouching
+    # robot, or a corridor just above the ground, may have legs longer than c_max.
+    given = robot.leg_length is not None
+    leg, which = ((robot.leg_length, "robot.leg_length") if given
+                  else (c_max, "c_max standing for robot.leg_length"))
+    if s_max > 2 * leg and (given or cm):
+        raise c.error("robot.step_length", f"a step of up to {s_max:g} m is longer than two "
+                      f"legs (2 x {leg:g} m, {which}); " + _metres(
+                          s_min, s_max, "shorten the step window, or set robot.leg_length if "
+                          "the leg is longer", cm))
+    for key in ("foot_margin", "swing_clearance", "foot_radius"):
+        value = getattr(robot, key)
+        if value > leg and (given or value >= 1.0):
+            raise c.error(f"robot.{key}", f"{value:g} m is longer than the leg ({leg:g} m, "
+                          f"{which}); " + _metres(value, value, "make it shorter than the leg",
+                                                  value >= 1.0))

@@ -1,4 +1,4 @@
-"""``planner bench``'s double-support rows (docs/double_support.md): dp on a held-out 36-step
+"""``planner bench``'s double-support family (registered in :data:`planner.bench.FAMILIES`) (docs/double_support.md): dp on a held-out 36-step
 rough case with and without double support, each a whole ``planner solve`` process, side by
 side in one run (interleaved), and the total force's largest jump between two 5 ms samples on
 ``step_up`` with the instant switch and with the default double support.
@@ -13,14 +13,16 @@ import sys
 import tempfile
 import time
 from pathlib import Path
+from typing import Callable
 
 import numpy as np
 import yaml
 
-from .planners import solve
-from .spec.loader import load_problem
+from ..planners import solve
+from ..spec.loader import load_problem
+from ..spec.shipped import PROBLEMS_DIR
+from .timing import ROOT
 
-ROOT = Path(__file__).resolve().parents[1]
 #: The held-out case: seeded rough ground no shipped problem uses (seed 23), 36 steps of dp.
 ROUGH_36 = {
     "name": "rough_36_held_out",
@@ -72,7 +74,7 @@ def force_jumps(dt: float = 0.005) -> dict:
     """The total force's largest change between two samples [m/s^2] on ``step_up`` (greedy),
     with the instant switch and with :data:`DURATION` s of double support."""
     out = {}
-    spec = yaml.safe_load((ROOT / "problems" / "step_up.yaml").read_text())
+    spec = yaml.safe_load((PROBLEMS_DIR / "step_up.yaml").read_text())
     for label, duration in (("instant_switch", 0.0), ("double_support", DURATION)):
         spec["gait"]["double_support"] = duration
         traj = solve(load_problem(spec)).trajectory(dt=dt)
@@ -82,12 +84,29 @@ def force_jumps(dt: float = 0.005) -> dict:
     return out
 
 
-def format_double_support(section: dict) -> list[str]:
-    c, f = section["cost"], section["force"]
-    return ["", "Double support",
-            f"  dp on {c['case']} ({c['steps']} steps), whole process: single support "
-            f"{c['single_s']:.2f} s, double support {c['double_s']:.2f} s ({c['ratio']:.2f}x; "
-            f"bound {c['bound_s']:.2f} s: {c['verdict']})",
-            f"  step_up largest force jump per 5 ms: {f['instant_switch']['max']:.2f} m/s^2 "
-            f"(instant switch) -> {f['double_support']['max']:.2f} m/s^2 (double support, "
-            f"{f['ratio']:.2f}x)"]
+def double_support_rows(quick: bool, say: Callable[[str], None]) -> dict:
+    """The family's rows: the whole-process cost of double support on :data:`ROUGH_36` (value:
+    the ratio double / single, target: the issue's bound over the single-support time) and the
+    force's largest jump on ``step_up`` with and without double support."""
+    say("  dp on the held-out 36-step case with and without double support ...")
+    c = double_support_cost(1 if quick else 3)
+    say("  the force's largest jump on step_up ...")
+    f = force_jumps()
+    rows = [
+        {"name": f"dp {c['case']} ({c['steps']} steps), single support", "median": c["single_s"],
+         "repeats": c["repeats"], "verdict": "", "note": "whole planner solve process"},
+        {"name": f"dp {c['case']}, double support {DURATION} s", "median": c["double_s"],
+         "repeats": c["repeats"], "value": c["ratio"], "unit": "x",
+         "target_value": c["bound_s"] / c["single_s"], "verdict": c["verdict"],
+         "note": f"bound {RATIO_BOUND}x + {SLACK} s = {c['bound_s']:.2f} s; exit codes "
+                 f"{c['exit_codes']}"},
+        {"name": "step_up force jump per 5 ms, instant switch", "median": None,
+         "value": f["instant_switch"]["max"], "unit": "m/s^2", "verdict": "",
+         "note": f"median {f['instant_switch']['median']:.3f} m/s^2"},
+        {"name": f"step_up force jump per 5 ms, double support {DURATION} s", "median": None,
+         "value": f["double_support"]["max"], "unit": "m/s^2",
+         "target_value": 0.25 * f["instant_switch"]["max"],
+         "verdict": "pass" if f["ratio"] <= 0.25 else "miss",
+         "note": f"{f['ratio']:.2f}x the instant switch's"},
+    ]
+    return {"title": "Double support", "rows": rows}

@@ -1,0 +1,387 @@
+"""Replanning from the state the robot is in: :func:`replan` (docs/replanning.md).
+
+A plan is a fixed sequence of footholds for one initial state. From a measured CoM state (x, xd)
+over the stance foothold ``plan.footholds[stance]`` (z and zd are held on the CoM path by the
+controller, so the path is kept), :func:`replan` returns a new plan that starts on that foothold
+with the apex velocity of the phase curve through the state
+(:func:`~planner.planners.replan_state.apex_velocity_through`), and steers the apex velocity
+back to the old plan's within ``gait.max_velocity_change`` per step.
+
+Two ways to choose the footholds after the stance (``horizon``):
+
+``horizon`` = N (an int >= 1; the default :data:`DEFAULT_HORIZON`)
+    At most N new footholds, each the grid optimum of its step at the scheduled apex velocity
+    (refined by the plan's Newton search only with :data:`REFINE_NEW_FOOTHOLDS`); at every step
+    the old plan's footholds in reach whose apex velocity is within ``max_velocity_change`` of
+    the current one are tried first, and the feasible one of least total cost (the step's and
+    the old plan's remaining steps') re-joins the old plan:
+    its remaining steps are kept as they are. Not re-joined after N steps: as ``math.inf``.
+``horizon`` = ``math.inf``
+    The apex velocity is steered back by new footholds as above, and the rest is planned again
+    to the goal with the plan's own planner (``plan.planner``), cost and limits.
+
+The Replanner of a plan (its path, search terrain, step models and the old steps' remaining
+costs) is built on the first replan and kept while the plan lives (:func:`replanner_of`).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import weakref
+from dataclasses import dataclass, replace
+
+import numpy as np
+
+from ..errors import InfeasibleError, SpecError
+from ..results.plan import Plan
+from ..results.records import LandscapeSummary, StepRecord
+from ..step.contact import step_contact
+from ..step.costs import StrainEnergy
+from ..step.landscape import cost_landscape
+from ..step.grid import GridResult, candidate_feet
+from ..step.newton import newton_search
+from ..step.refine import chosen_row
+from ..step.select import select
+from . import solve
+from .common import evaluate_step, search_terrain, step_model, \
+    transition_state, usable
+from .greedy import grid_summary, nlp_summary
+from .replan_state import apex_velocity_through, velocity_schedule_step
+
+#: New footholds at most before the replanned steps must re-join the old plan (docs/replanning.md:
+#: states pushed by -20 % to +20 % at 1 m/s re-join within two).
+DEFAULT_HORIZON = 4
+#: Fractions of the scheduled velocity change a free step tries, in order, when no foothold is
+#: feasible at the full change (the last keeps the velocity).
+CHANGE_FRACTIONS = (1.0, 0.5, 0.0)
+#: Grid points over the step window of a new foothold's search at least as coarse as this
+#: (the plan's own ``solver.grid_step`` when that is coarser).
+REPLAN_CANDIDATES = 32
+#: Whether new footholds are refined by the Newton search when the plan's were
+#: (``solver.foot_search: nlp``); measured in docs/replanning.md.
+REFINE_NEW_FOOTHOLDS = False
+
+
+@dataclass(eq=False)
+class Replanner:
+    """What every replan of one plan shares: its problem, CoM path, search terrain and step
+    models, and the old plan's footholds, apex velocities and remaining costs."""
+
+    plan: Plan
+    problem: object
+    model: object           # the plan's StepModel (its search methods, cost and limits)
+    exact_model: object     # the record's: exact phase, root transition
+    terrain: object         # the search terrain (keep-out zones)
+    footholds: np.ndarray   # (n + 1, 2) the old plan's [m]
+    velocities: np.ndarray  # (n + 1,) its apex velocities [m/s]
+    tail_cost: np.ndarray   # (n + 1,) sum of the old step costs from foothold j on
+
+    @classmethod
+    def build(cls, plan: Plan) -> "Replanner":
+        problem = plan.problem
+        cost = plan.cost
+        if cost is None and plan.cost_name != StrainEnergy.name:
+            raise SpecError(f"the plan was planned with the cost {plan.cost_name!r}, which a "
+                            "reloaded plan does not carry; replan the plan object that "
+                            "planner.solve returned", field="cost")
+        model = step_model(problem, cost, tuple(plan.limits))
+        costs = np.array([s.cost for s in plan.steps], float)
+        tail = np.append(np.cumsum(costs[::-1])[::-1], 0.0)
+        velocities = np.array([plan.apex_velocity] + [s.v_front for s in plan.steps], float)
+        return cls(plan, problem, model, replace(model, phase="exact", transition="root"),
+                   search_terrain(problem, plan.path), plan.footholds, velocities, tail)
+
+    # -- one step ----------------------------------------------------------------------------
+    def spacing(self) -> float:
+        """The grid spacing [m] of a new foothold's search: the plan's ``solver.grid_step``, or
+        coarser, :data:`REPLAN_CANDIDATES` points over the step window (terrain vertices are
+        candidates whatever the spacing)."""
+        lo, hi = self.model.step_length
+        return max(self.problem.solver.grid_step, (hi - lo) / REPLAN_CANDIDATES)
+
+    def joinable(self, back, v1: float, first_old: int) -> list[int]:
+        """The old footholds (index >= ``first_old``) in reach of ``back`` whose apex velocity is
+        within ``max_velocity_change`` of ``v1``, nearest first."""
+        gait = self.problem.gait
+        lo, hi = self.model.step_length
+        dv = math.inf if gait.max_velocity_change is None else gait.max_velocity_change
+        dx = self.footholds[:, 0] - back[0]
+        return [j for j in range(max(first_old, 1), len(self.footholds))
+                if lo - 1e-12 <= dx[j] <= hi + 1e-12
+                and abs(self.velocities[j] - v1) <= dv + 1e-12]
+
+    def step(self, index: int, back, v1: float, v2: float, after: float | None,
+             joinable: list[int]):
+        """Step ``index`` from ``back`` at apex velocity ``v1`` [m/s]: onto the old foothold
+        of ``joinable`` that is feasible (at its old apex velocity) with the least total cost
+        (this step's and the old plan's from there on), else onto the
+        best new foothold at ``v2``; its transition past ``after`` [m] when given. One landscape
+        evaluates the grid and the old footholds together; the chosen one is then recorded by
+        the exact methods. Returns (old index or None, StepRecord), or (None, GridResult) when
+        nothing is feasible."""
+        started = time.perf_counter()
+        problem, path, terrain = self.problem, self.plan.path, self.terrain
+        gait, solver, model = problem.gait, problem.solver, self.model
+        back = np.asarray(back, float)
+        grid_feet, grid_slopes = candidate_feet(terrain, back[0], model.step_length,
+                                                self.spacing())
+        old = self.footholds[joinable] if joinable else np.zeros((0, 2))
+        feet = np.concatenate([grid_feet, old])
+        n = len(grid_feet)
+        v_front = np.concatenate([np.full(n, v2), self.velocities[joinable]])
+        slopes = np.concatenate([grid_slopes,
+                                 np.asarray(terrain.slope(old[:, 0]), float).reshape(-1)])
+        allowed = np.concatenate([np.ones(n, bool),
+                                  np.asarray(terrain.allowed(old[:, 0]), bool).reshape(-1)])
+        if not len(feet):
+            feet = np.array([[back[0] + model.step_length[1], float(terrain.height(back[0]))]])
+            slopes, allowed, v_front, n = np.zeros(1), np.zeros(1, bool), np.full(1, v2), 1
+        land = cost_landscape(path, back, feet, v1, v_front, model,
+                              back_slope=float(terrain.slope(back[0])), front_slopes=slopes,
+                              allowed=allowed)
+        cost = land.cost if after is None else np.where(land.transitions.x > after, land.cost,
+                                                         np.nan)
+        reuse = (model.phase, model.transition) == ("exact", "root")
+        rows = [(float(cost[row]) + float(self.tail_cost[j]), row, j)
+                for row, j in enumerate(joinable, start=n) if np.isfinite(cost[row])]
+        for _total, row, j in sorted(rows):      # the cheapest re-joined plan first
+            v_old = float(self.velocities[j])
+            final = evaluate_step(path, terrain, back, feet[row], v1, v_old, self.exact_model,
+                                  land.take(slice(row, row + 1)) if reuse else None)
+            if self._usable(final, after):
+                return j, StepRecord(index, back.copy(), self.footholds[j].copy(),
+                                     float(final.cost[0]), transition_state(final), v1, v_old,
+                                     contact=step_contact(final, terrain))
+        grid_land = land.take(slice(0, n))
+        pick = select(cost[:n], grid_land.feet[:, 0] - back[0], gait.progress_weight,
+                      solver.tie_break)
+        grid = GridResult(grid_land, pick, time.perf_counter() - started)
+        if pick is None:
+            return None, grid
+        chosen, refined, first = grid.foot, None, None
+        if solver.foot_search == "nlp" and REFINE_NEW_FOOTHOLDS:
+            refined = newton_search(path, terrain, back, v1, v2, model, grid,
+                                    gait.progress_weight)
+            chosen = refined.foot
+            first = refined.chosen_landscape(terrain, grid) if reuse else None
+        elif reuse:
+            first = chosen_row(terrain, grid, None)
+        final = evaluate_step(path, terrain, back, chosen, v1, v2, self.exact_model, first)
+        if not self._usable(final, after) and not np.allclose(chosen, grid.foot, 0, 1e-12):
+            chosen = np.asarray(grid.foot, float)
+            final = evaluate_step(path, terrain, back, chosen, v1, v2, self.exact_model,
+                                  chosen_row(terrain, grid, None) if reuse else None)
+        if not self._usable(final, after):
+            return None, GridResult(grid_land, None, grid.seconds)
+        return None, StepRecord(index, back.copy(), np.asarray(chosen, float),
+                                float(final.cost[0]), transition_state(final), v1, v2,
+                                grid_summary(grid), nlp_summary(refined) if refined else None,
+                                LandscapeSummary.of(grid_land), (),
+                                step_contact(final, terrain))
+
+    @staticmethod
+    def _usable(land, after: float | None) -> bool:
+        return usable(land) and (after is None or float(land.transitions.x[0]) > after)
+
+    # -- the replan ----------------------------------------------------------------------------
+    def target(self, old_index: int) -> float:
+        """The old plan's apex velocity [m/s] over foothold ``old_index`` (the last one's past
+        the end): what the replanned velocities steer back to."""
+        return float(self.velocities[min(old_index, len(self.velocities) - 1)])
+
+    def replan(self, stance: int, x: float, xd: float, horizon: float) -> Plan:
+        started = time.perf_counter()
+        problem, gait = self.problem, self.problem.gait
+        back = self.footholds[stance].copy()
+        v = apex_velocity_through(self.plan.path, back, x, xd, stance=stance)
+        after = float(x) if x > back[0] else None
+        steps: list[StepRecord] = []
+        velocities = [v]
+        warnings: list[str] = []
+        full = math.isinf(horizon)
+        k = 0
+        while back[0] < gait.goal_x - 1e-12:
+            k += 1
+            if k > gait.max_steps:
+                raise InfeasibleError(f"cannot recover: goal x={gait.goal_x} m not reached "
+                                      f"within max_steps={gait.max_steps}", step=k)
+            target = self.target(stance + k)
+            if not full and k > horizon:
+                warnings.append(f"replan: the old plan was not re-joined within "
+                                f"{horizon:g} steps; planned again to the goal")
+                full = True
+            if full and self._in_range(v, target):
+                tail = self.tail(back, v, stance + k, k)
+                steps.extend(tail.steps)
+                velocities.extend(s.v_front for s in tail.steps)
+                warnings.extend(tail.warnings)
+                return self._plan(stance, steps, velocities, warnings, started, "goal")
+            joinable = [] if full else self.joinable(back, v, stance + 1)
+            found = None
+            for fraction in CHANGE_FRACTIONS:
+                v2 = velocity_schedule_step(v, v + fraction * (target - v), gait.max_velocity_change)
+                j, found = self.step(k, back, v, v2, after, joinable)
+                if isinstance(found, StepRecord):
+                    break
+                joinable = []
+            if not isinstance(found, StepRecord):
+                raise self._stuck(k, stance, x, xd, back, found)
+            steps.append(found)
+            velocities.append(found.v_front)
+            if j is not None:
+                for i, old in enumerate(self.plan.steps[j:]):
+                    steps.append(replace(old, index=k + 1 + i))
+                    velocities.append(old.v_front)
+                return self._plan(stance, steps, velocities, warnings, started, "rejoined")
+            back, v, after = found.front.copy(), found.v_front, None
+        return self._plan(stance, steps, velocities, warnings, started, "free")
+
+    def _in_range(self, v: float, target: float) -> bool:
+        """Whether the velocity ``v`` [m/s] lets the plan's own planner take over: the gait's
+        range holds it, or (given velocities) it is the target."""
+        rng = self.problem.gait.velocity_range
+        if rng is None:
+            return abs(v - target) <= 1e-12
+        return rng[0] - 1e-12 <= v <= rng[1] + 1e-12
+
+    def tail(self, back, v: float, old_index: int, first_index: int) -> Plan:
+        """The plan's own planner from foothold ``back`` at apex velocity ``v`` to the goal
+        (steps numbered from ``first_index``)."""
+        gait = self.problem.gait
+        if gait.velocity_range is not None:
+            tail_gait = replace(gait, first_foot=float(back[0]), start_velocity=float(v))
+        elif gait.apex_velocities is not None:
+            given = gait.apex_velocities
+            tail_gait = replace(gait, first_foot=float(back[0]), apex_velocities=tuple(
+                given[min(i + old_index - 1, len(given) - 1)]
+                for i in range(max(len(given) - old_index + 1, 1))))
+        else:
+            tail_gait = replace(gait, first_foot=float(back[0]))
+        tail_problem = replace(self.problem, gait=tail_gait)
+        try:
+            tail = solve(tail_problem, path_plan=self.plan.path, cost=self.plan.cost,
+                         limits=self.plan.limits, planner=self.plan.planner)
+        except InfeasibleError as exc:
+            raise InfeasibleError(f"cannot recover: from foothold x={back[0]:.4f} m at "
+                                  f"{v:.3f} m/s to the goal: {exc}", step=exc.step) from exc
+        if not np.allclose(tail.first_foot, back, 0, 1e-12):
+            raise InfeasibleError(f"cannot recover: the foothold x={back[0]:.4f} m is off the "
+                                  "terrain's height there", step=first_index)
+        return replace(tail, steps=tuple(replace(s, index=first_index + i)
+                                         for i, s in enumerate(tail.steps)))
+
+    def _stuck(self, k: int, stance: int, x: float, xd: float, back, grid) -> InfeasibleError:
+        lo, hi = back[0] + self.model.step_length[0], back[0] + self.model.step_length[1]
+        land = grid.landscape
+        counts = land.reason_counts()
+        why = "; ".join(f"{n} {r}" for r, n in counts.items())
+        if k == 1:
+            what = (f"cannot recover: xdot {xd:.3g} m/s at x {x:.4f} m over foothold {stance}: "
+                    f"no foothold in [{lo:.4f}, {hi:.4f}] m carries it to the next apex")
+        else:
+            what = (f"cannot recover: replanned step {k}: no feasible foothold from "
+                    f"x={back[0]:.4f} m in [{lo:.4f}, {hi:.4f}] m")
+        return InfeasibleError(f"{what} ({len(land.feet)} candidates: {why})", step=k,
+                               reasons=counts)
+
+    def _plan(self, stance: int, steps, velocities, warnings, started, how: str) -> Plan:
+        """The replanned Plan: its spec the old one's, starting on the stance foothold, with
+        the apex velocities it holds (given per foothold, or a range that holds them)."""
+        gait = self.problem.gait
+        first = self.footholds[stance]
+        v = tuple(float(u) for u in velocities)
+        if gait.velocity_range is None:
+            new_gait = replace(gait, first_foot=float(first[0]), apex_velocities=v)
+        else:
+            lo, hi = gait.velocity_range
+            new_gait = replace(gait, first_foot=float(first[0]), start_velocity=v[0],
+                               apex_velocity=(min(lo, min(v)), max(hi, max(v))))
+        problem = replace(self.problem, gait=new_gait)
+        seconds = time.perf_counter() - started
+        plan = self.plan
+        return Plan(problem, plan.name, "ok", plan.path, tuple(steps), first.copy(), v[0], "",
+                    plan.path_report, {"replan": seconds, "total": seconds}, None,
+                    tuple(warnings), plan.planner, plan.cost_name, plan.limits, plan.cost)
+
+
+_REPLANNERS: "weakref.WeakKeyDictionary[Plan, Replanner]" = weakref.WeakKeyDictionary()
+
+
+def replanner_of(plan: Plan) -> Replanner:
+    """The plan's :class:`Replanner`, built on first use and kept while the plan lives."""
+    found = _REPLANNERS.get(plan)
+    if found is None:
+        found = _REPLANNERS[plan] = Replanner.build(plan)
+    return found
+
+
+def _check(plan: Plan, stance, x, xd, horizon) -> tuple[int, float, float, float]:
+    if not isinstance(plan, Plan):
+        raise SpecError(f"replan needs a planner.Plan, not {type(plan).__name__}", field="plan")
+    if plan.problem is None:
+        raise SpecError("the plan carries no spec (plan.json without 'spec'); replan a plan "
+                        "written by planner solve", field="spec")
+    if not plan.ok:
+        raise SpecError(f"the plan's status is {plan.status!r}; only an ok plan is replanned",
+                        field="status")
+    n = len(plan.steps)
+    if isinstance(stance, bool) or not isinstance(stance, (int, np.integer)) \
+            or not 0 <= stance < n:
+        raise SpecError(f"stance {stance!r} is not a foothold index with a step after it; "
+                        f"give 0 to {n - 1}", field="stance")
+    try:
+        x, xd = float(x), float(xd)
+    except (TypeError, ValueError):
+        raise SpecError(f"x and xd must be numbers, not {x!r}, {xd!r}", field="x") from None
+    if not (math.isfinite(x) and math.isfinite(xd)):
+        raise SpecError(f"x and xd must be finite, not {x!r}, {xd!r}", field="x")
+    lo, hi = plan.path.x_range
+    if not lo <= x <= hi:
+        raise SpecError(f"x {x:g} m is off the CoM path [{lo:g}, {hi:g}] m", field="x")
+    if horizon is None:
+        horizon = DEFAULT_HORIZON
+    if isinstance(horizon, bool) or not (
+            (isinstance(horizon, (int, np.integer)) and horizon >= 1) or horizon == math.inf):
+        raise SpecError(f"horizon {horizon!r} must be an integer >= 1, or math.inf (plan "
+                        "again to the goal)", field="horizon")
+    return int(stance), x, xd, float(horizon)
+
+
+def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float | None = None
+           ) -> Plan:
+    """The plan from the measured CoM state (``x`` [m], ``xd`` [m/s]) over the stance foothold
+    ``plan.footholds[stance]``.
+
+    Parameters
+    ----------
+    plan
+        An ok plan carrying its spec (planned, or loaded from plan.json).
+    stance
+        Index into ``plan.footholds`` of the foot on the ground (a step must follow it).
+    x, xd
+        The CoM's horizontal position [m] and velocity [m/s] now (z and zd are taken on the
+        CoM path).
+    horizon
+        New footholds at most before re-joining the old plan (default
+        :data:`DEFAULT_HORIZON`); ``math.inf``: the rest is planned again to the goal with the
+        plan's own planner (see the module docstring and docs/replanning.md).
+
+    Returns
+    -------
+    Plan
+        Starting on ``plan.footholds[stance]`` with ``apex_velocity`` that of the phase curve
+        through (x, xd) (possibly outside the spec's velocities); its spec's gait starts there
+        and gives its apex velocities (per foothold, or a range widened to hold them), so it
+        certifies (:meth:`Plan.verify`) and saves like any plan. Not yet certified.
+
+    Raises
+    ------
+    SpecError
+        Bad arguments (one line naming the argument).
+    InfeasibleError
+        No foothold carries the state to the next apex ("cannot recover: ..."), or a later
+        step or the goal cannot be planned.
+    """
+    stance, x, xd, horizon = _check(plan, stance, x, xd, horizon)
+    return replanner_of(plan).replan(stance, x, xd, horizon)
