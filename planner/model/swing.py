@@ -58,9 +58,11 @@ from .reasons import Reason
 #: Fraction of the swing's time spent lifting the foot (the same again lowering it) [-]: the
 #: carry takes the rest, ``1 - 2a`` of it, so its peak horizontal speed and acceleration are
 #: ``1/(1 - 2a)`` and ``1/(1 - 2a)^2`` those of the minimum-jerk profile over the whole swing
-#: (1.22x and 1.49x at 0.09: within 1.25x and 1.5x). The foot must rise before it moves to
-#: keep its clearance everywhere strictly between the footholds.
-LIFT_FRACTION = 0.09
+#: (2.0x and 4.0x at 0.25). The foot must rise before it moves to keep its clearance everywhere
+#: strictly between the footholds, so a smaller fraction (0.09 would give 1.22x and 1.49x)
+#: moves the load into the vertical lift, ``5.77 H / (a T)^2``: thousands of m/s^2 on a 0.1 s
+#: swing, which the simulated point robot does not follow (docs/double_support.md).
+LIFT_FRACTION = 0.25
 #: The minimum-jerk profile's peak speed and acceleration over distance D in time T:
 #: ``1.875 D/T`` and ``(10 / sqrt(3)) D/T^2``.
 MIN_JERK_SPEED = 1.875

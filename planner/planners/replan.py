@@ -44,7 +44,7 @@ from ..step.newton import newton_search
 from ..step.refine import chosen_row
 from ..step.select import select
 from . import solve
-from .common import evaluate_step, search_terrain, step_model, \
+from .common import double_support_state, evaluate_step, search_terrain, step_model, \
     transition_state, usable
 from .greedy import grid_summary, nlp_summary
 from .replan_state import apex_velocity_through, velocity_schedule_step
@@ -61,6 +61,13 @@ REPLAN_CANDIDATES = 32
 #: Whether new footholds are refined by the Newton search when the plan's were
 #: (``solver.foot_search: nlp``); measured in docs/replanning.md.
 REFINE_NEW_FOOTHOLDS = False
+
+
+def _switch_x(land) -> np.ndarray:
+    """[m] where each candidate's front foot lands: its double support's touchdown ``x_td``,
+    or the transition with the instant switch (a replan from a measured state needs it ahead
+    of the CoM)."""
+    return land.transitions.x if land.support is None else land.support.x_td
 
 
 @dataclass(eq=False)
@@ -140,7 +147,7 @@ class Replanner:
         land = cost_landscape(path, back, feet, v1, v_front, model,
                               back_slope=float(terrain.slope(back[0])), front_slopes=slopes,
                               allowed=allowed)
-        cost = land.cost if after is None else np.where(land.transitions.x > after, land.cost,
+        cost = land.cost if after is None else np.where(_switch_x(land) > after, land.cost,
                                                          np.nan)
         reuse = (model.phase, model.transition) == ("exact", "root")
         rows = [(float(cost[row]) + float(self.tail_cost[j]), row, j)
@@ -152,7 +159,8 @@ class Replanner:
             if self._usable(final, after):
                 return j, StepRecord(index, back.copy(), self.footholds[j].copy(),
                                      float(final.cost[0]), transition_state(final), v1, v_old,
-                                     contact=step_contact(final, terrain))
+                                     contact=step_contact(final, terrain),
+                                     double_support=double_support_state(final))
         grid_land = land.take(slice(0, n))
         pick = select(cost[:n], grid_land.feet[:, 0] - back[0], gait.progress_weight,
                       solver.tie_break)
@@ -178,11 +186,11 @@ class Replanner:
                                 float(final.cost[0]), transition_state(final), v1, v2,
                                 grid_summary(grid), nlp_summary(refined) if refined else None,
                                 LandscapeSummary.of(grid_land), (),
-                                step_contact(final, terrain))
+                                step_contact(final, terrain), double_support_state(final))
 
     @staticmethod
     def _usable(land, after: float | None) -> bool:
-        return usable(land) and (after is None or float(land.transitions.x[0]) > after)
+        return usable(land) and (after is None or float(_switch_x(land)[0]) > after)
 
     # -- the replan ----------------------------------------------------------------------------
     def target(self, old_index: int) -> float:
