@@ -212,21 +212,23 @@ class Trajectory:
         """Integrate a double support from ``x_td`` (where x is now) to ``x_lo``: the pivot
         slides from ``back`` to ``front`` with the front leg's share ``3u^2 - 2u^3`` (or ``u``,
         ``linear``), ``u = (x - x_td)/(x_lo - x_td)``; restarting at every path joint. Its legs
-        (x itself the integrated variable: ``px = pz = 0``) are kept in :attr:`double_legs`,
-        not in the fixed-pivot residual."""
+        (``x - p_b_x`` the integrated variable, as in a stance on the back foot: no
+        cancellation far from the origin) are kept in :attr:`double_legs`, not in the
+        fixed-pivot residual."""
         bx, bz, fx, fz = (float(v) for v in (back[0], back[1], front[0], front[1]))
-        width = x_lo - x_td
+        width, start, reach = x_lo - x_td, x_td - bx, fx - bx
 
-        def pivot(x: float) -> tuple[float, float]:
-            u = min(max((x - x_td) / width, 0.0), 1.0)
-            share = u if linear else u * u * (3.0 - 2.0 * u)
-            return bx + share * (fx - bx), bz + share * (fz - bz)
+        def pivot(u: float) -> tuple[float, float]:
+            """The pivot at ``x = p_b_x + u``: its x relative to the back foot, its z."""
+            r = min(max((u - start) / width, 0.0), 1.0)
+            share = r if linear else r * r * (3.0 - 2.0 * r)
+            return share * reach, bz + share * (fz - bz)
 
         stops = [float(b) for b in self.breaks[1:-1] if float(self.y[0]) < b < x_lo] + [x_lo]
         for xb in stops:
             if xb - float(self.y[0]) <= 1e-15 * max(1.0, abs(xb)):
                 continue
-            if not self._leg(step, 0.0, 0.0, xb, pivot):
+            if not self._leg(step, bx, bz, xb, pivot):
                 return False
             leg = self.legs[-1]
             self._pending.remove(leg)
@@ -245,12 +247,13 @@ class Trajectory:
             g, dg, d2g = graph(px + u)
             return [xd, u * (d2g * xd * xd + G) / (g - pz - u * dg)]
 
-        if pivot is not None:        # a double support: the pivot slides with x (= u)
+        if pivot is not None:        # a double support: the pivot slides with x = px + u
             def rhs(_t, y):         # noqa: F811
-                x, xd = y
-                g, dg, d2g = graph(x)
-                qx, qz = pivot(x)
-                return [xd, (x - qx) * (d2g * xd * xd + G) / (g - qz - (x - qx) * dg)]
+                u, xd = y
+                g, dg, d2g = graph(px + u)
+                qu, qz = pivot(u)
+                lever = u - qu
+                return [xd, lever * (d2g * xd * xd + G) / (g - qz - lever * dg)]
 
         reach = Event(lambda _t, y: y[0] - ub, 1.0)     # x reaches xb
         stall = Event(lambda _t, y: y[1], -1.0)         # xd falls to 0

@@ -65,10 +65,13 @@ def _step(s: StepRecord, d: np.ndarray) -> StepRecord:
     land = s.landscape
     if land is not None:
         land = LandscapeSummary(land.x + d[0], land.z + d[1], land.cost, land.reason)
+    ds = s.double_support
+    if ds is not None:       # times are the step's own: only its x moves
+        ds = replace(ds, x_td=ds.x_td + d[0], x_lo=ds.x_lo + d[0])
     return replace(s, back=_point(s.back, d), front=_point(s.front, d), transition=tr,
                    grid=None if s.grid is None else replace(s.grid, to=_point(s.grid.to, d)),
                    nlp=None if s.nlp is None else replace(s.nlp, to=_point(s.nlp.to, d)),
-                   landscape=land)
+                   landscape=land, double_support=ds)
 
 
 def moved_plan(plan: Plan, problem, dx: float, dz: float) -> Plan:

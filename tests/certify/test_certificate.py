@@ -44,16 +44,19 @@ PATHS = {
 }
 
 class _HandMadePlans:
-    """``plans(NAME, **robot)``: the plan of shipped problem NAME on its hand-made path (robot
-    fields overridden), solved on first use and kept for the module."""
+    """``plans(NAME, instant=False, **robot)``: the plan of shipped problem NAME on its hand-made
+    path (robot fields overridden; ``instant``: the paper's instant switch, no double support),
+    solved on first use and kept for the module."""
 
     def __init__(self):
         self._plans: dict[str, Plan] = {}
 
-    def __call__(self, name: str, **robot) -> Plan:
-        key = name + repr(sorted(robot.items()))
+    def __call__(self, name: str, instant: bool = False, **robot) -> Plan:
+        key = name + repr(sorted(robot.items())) + repr(instant)
         if key not in self._plans:
             problem = planner.load_problem(PROBLEMS_DIR / f"{name}.yaml")
+            if instant:
+                problem = replace(problem, gait=replace(problem.gait, double_support=0.0))
             if robot:
                 problem = replace(problem, robot=replace(problem.robot, **robot))
             with warnings.catch_warnings():   # an Ipopt step may fall back to the grid foothold
@@ -108,7 +111,7 @@ def test_twenty_step_plan_is_fast(plan_of):
 
 def test_flat_transition_times_match_the_analytic_pendulum(plan_of):
     """docs/math.md section 3: on a straight path x(t) - p_x = (v/omega) sinh(omega t), omega^2 = G/h."""
-    plan = plan_of("flat")
+    plan = plan_of("flat", instant=True)
     report = verify_plan(plan)
     for step, tr in zip(plan.steps, report["transitions"]):
         h = 0.95 - step.back[1]
@@ -209,7 +212,7 @@ def test_kinked_path_fails_g1(plan_of):
 
 def test_early_switch_stalls_the_integration(plan_of):
     """Support passed on far too early: the CoM stops before it is over the front foot."""
-    plan = plan_of("flat")
+    plan = plan_of("flat", instant=True)
     step = plan.steps[1]
     tr = replace(step.transition, x=0.9 * step.back[0] + 0.1 * step.front[0])
     report = verify_plan(with_step(plan, 1, transition=tr))
@@ -228,7 +231,7 @@ def test_goal_is_enforced_only_for_a_plan_that_claims_success(plan_of):
 
 # -- contact limits --------------------------------------------------------------------------
 def test_friction_and_leg_length_are_enforced_where_set(plan_of):
-    plan = plan_of("flat", friction=0.2)
+    plan = plan_of("flat", instant=True, friction=0.2)   # the refined footholds: the cone
     report = verify_plan(plan)
     checks = report["checks"]
     assert report["ok"]

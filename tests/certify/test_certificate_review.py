@@ -23,20 +23,24 @@ from planner.spec.shipped import resolve_spec
 from planner.step.select import tie_tolerance
 
 
-def _document(name: str, search: str, planner_name: str = "greedy") -> dict:
+def _document(name: str, search: str, planner_name: str = "greedy",
+              instant: bool = False) -> dict:
     """plan.json of shipped ``name`` planned by ``planner_name`` (its spec saying so) with
-    ``search``."""
+    ``search``; ``instant``: the paper's instant switch (no double support)."""
     problem = planner.load_problem(resolve_spec(name))
     problem = dc.replace(problem, solver=dc.replace(problem.solver, planner=planner_name,
                                                     foot_search=search))
+    if instant:
+        problem = dc.replace(problem, gait=dc.replace(problem.gait, double_support=0.0))
     return json.loads(json.dumps(planner.solve(problem).to_dict()))
 
 
 @pytest.fixture(scope="module")
 def step_up() -> dict:
     """step_up by greedy with the NLP search (steps[4] uses its NLP foothold; the piece from
-    x = 0.2 to 0.3 m is steeper than the friction cone)."""
-    return _document("step_up", "nlp")
+    x = 0.2 to 0.3 m is steeper than the friction cone; the instant switch: the foothold NLP
+    knows no double support)."""
+    return _document("step_up", "nlp", instant=True)
 
 
 @pytest.fixture(scope="module")
