@@ -41,6 +41,10 @@ MAX_LEG_EVALUATIONS = 20_000
 #: ``MAX_LEG_EVALUATIONS + MEAN_LEG_EVALUATIONS * legs`` evaluations, so that a plan of many
 #: steps, each just under the cap, cannot run for minutes either.
 MEAN_LEG_EVALUATIONS = 2_000
+#: A double support is integrated with this times the relative tolerance: its few long steps
+#: (the sliding pivot is smooth) left its dense output 1e-10 off, which the strain energy of a
+#: short step (S ~ r^-3) magnifies past its tolerance.
+DOUBLE_RTOL_FACTOR = 1e-2
 
 
 #: A leg exceeded :data:`MAX_LEG_EVALUATIONS` (the integrator's cap on its evaluations).
@@ -160,6 +164,7 @@ class Trajectory:
         self._residual_samples = 0
         self._samples: list[tuple[int, np.ndarray, np.ndarray]] = []
         self._pending: list[Leg] = []     # legs integrated, not yet measured
+        self.double_legs: list[tuple[int, Leg]] = []   # (step, leg) of each double support
 
     @property
     def residual(self) -> float:
@@ -202,7 +207,35 @@ class Trajectory:
                 return False
         return True
 
-    def _leg(self, stance: int, px: float, pz: float, xb: float) -> bool:
+    def run_double(self, step: int, back, front, x_td: float, x_lo: float,
+                   linear: bool = False) -> bool:
+        """Integrate a double support from ``x_td`` (where x is now) to ``x_lo``: the pivot
+        slides from ``back`` to ``front`` with the front leg's share ``3u^2 - 2u^3`` (or ``u``,
+        ``linear``), ``u = (x - x_td)/(x_lo - x_td)``; restarting at every path joint. Its legs
+        (``x - p_b_x`` the integrated variable, as in a stance on the back foot: no
+        cancellation far from the origin) are kept in :attr:`double_legs`, not in the
+        fixed-pivot residual."""
+        bx, bz, fx, fz = (float(v) for v in (back[0], back[1], front[0], front[1]))
+        width, start, reach = x_lo - x_td, x_td - bx, fx - bx
+
+        def pivot(u: float) -> tuple[float, float]:
+            """The pivot at ``x = p_b_x + u``: its x relative to the back foot, its z."""
+            r = min(max((u - start) / width, 0.0), 1.0)
+            share = r if linear else r * r * (3.0 - 2.0 * r)
+            return share * reach, bz + share * (fz - bz)
+
+        stops = [float(b) for b in self.breaks[1:-1] if float(self.y[0]) < b < x_lo] + [x_lo]
+        for xb in stops:
+            if xb - float(self.y[0]) <= 1e-15 * max(1.0, abs(xb)):
+                continue
+            if not self._leg(step, bx, bz, xb, pivot):
+                return False
+            leg = self.legs[-1]
+            self._pending.remove(leg)
+            self.double_legs.append((step, leg))
+        return True
+
+    def _leg(self, stance: int, px: float, pz: float, xb: float, pivot=None) -> bool:
         xa, xda = float(self.y[0]), float(self.y[1])
         graph = PieceGraph(self.path.coeffs[self._piece(xa, xb)])
         ub = xb - px
@@ -214,12 +247,21 @@ class Trajectory:
             g, dg, d2g = graph(px + u)
             return [xd, u * (d2g * xd * xd + G) / (g - pz - u * dg)]
 
+        if pivot is not None:        # a double support: the pivot slides with x = px + u
+            def rhs(_t, y):         # noqa: F811
+                u, xd = y
+                g, dg, d2g = graph(px + u)
+                qu, qz = pivot(u)
+                lever = u - qu
+                return [xd, lever * (d2g * xd * xd + G) / (g - qz - lever * dg)]
+
         reach = Event(lambda _t, y: y[0] - ub, 1.0)     # x reaches xb
         stall = Event(lambda _t, y: y[1], -1.0)         # xd falls to 0
         span = 100.0 * (1.0 + (xb - xa) / max(xda, 1e-3))   # [s] generous: an event ends it
         try:
-            sol = integrate(rhs, self.t, [xa - px, xda], self.t + span, self.rtol,
-                            [self.atol + self.rtol * _LENGTH, self.atol], events=(reach, stall),
+            rtol = self.rtol if pivot is None else self.rtol * DOUBLE_RTOL_FACTOR
+            sol = integrate(rhs, self.t, [xa - px, xda], self.t + span, rtol,
+                            [self.atol + rtol * _LENGTH, self.atol], events=(reach, stall),
                             max_evaluations=cap)
         except _TooManyEvaluations as exc:
             self.evaluations += exc.evaluations

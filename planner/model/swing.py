@@ -55,8 +55,18 @@ import numpy as np
 
 from .reasons import Reason
 
-#: Fraction of the swing's time spent lifting the foot (the same again lowering it) [-].
+#: Fraction of the swing's time spent lifting the foot (the same again lowering it) [-]: the
+#: carry takes the rest, ``1 - 2a`` of it, so its peak horizontal speed and acceleration are
+#: ``1/(1 - 2a)`` and ``1/(1 - 2a)^2`` those of the minimum-jerk profile over the whole swing
+#: (2.0x and 4.0x at 0.25). The foot must rise before it moves to keep its clearance everywhere
+#: strictly between the footholds, so a smaller fraction (0.09 would give 1.22x and 1.49x)
+#: moves the load into the vertical lift, ``5.77 H / (a T)^2``: thousands of m/s^2 on a 0.1 s
+#: swing, which the simulated point robot does not follow (docs/double_support.md).
 LIFT_FRACTION = 0.25
+#: The minimum-jerk profile's peak speed and acceleration over distance D in time T:
+#: ``1.875 D/T`` and ``(10 / sqrt(3)) D/T^2``.
+MIN_JERK_SPEED = 1.875
+MIN_JERK_ACCELERATION = 10.0 / np.sqrt(3.0)
 #: Samples of the CoM path over the CoM's x-range during a swing, for the height bound [-].
 COM_SAMPLES = 257
 
@@ -133,6 +143,17 @@ class Swing:
         outside = (u < 0.0) | (u > 1.0)
         return np.where(outside, np.nan, xd), np.where(outside, np.nan, zd)
 
+    def peaks(self) -> dict[str, float]:
+        """The horizontal peak speed [m/s] and acceleration [m/s^2] of the swing, and those of
+        the minimum-jerk profile over the same distance and time (the carry is minimum-jerk
+        over ``1 - 2a`` of the time: exact, no sampling)."""
+        d, span = abs(self.end[0] - self.start[0]), self.t1 - self.t0
+        carry = (1.0 - 2.0 * LIFT_FRACTION) * span
+        return {"peak_speed": MIN_JERK_SPEED * d / carry,
+                "peak_acceleration": MIN_JERK_ACCELERATION * d / carry**2,
+                "min_jerk_speed": MIN_JERK_SPEED * d / span,
+                "min_jerk_acceleration": MIN_JERK_ACCELERATION * d / span**2}
+
     def carry_times(self) -> tuple[float, float]:
         """[s] when the carry starts and ends (the foot leaves ``x_A``, reaches ``x_B``)."""
         span = self.t1 - self.t0
@@ -181,8 +202,8 @@ def headrooms(path, starts, ends, x0, x1) -> np.ndarray:
     return np.min(np.asarray(path.height(x), float) - _chord(start, end, x), axis=1)
 
 
-def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: float
-                ) -> tuple[Swing, ...]:
+def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: float,
+                touchdowns_x=None) -> tuple[Swing, ...]:
     """Every swing of a plan (module docstring): swing ``k`` lands on foothold ``k + 1``, leaving
     foothold ``k - 1`` while foothold ``k`` is in stance, for ``k = 1 .. n-1``.
 
@@ -194,7 +215,11 @@ def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: fl
         The contact schedule (one per foothold, with ``touchdown`` and ``liftoff`` [s]): the
         swing of foothold ``k + 1`` spans foothold ``k``'s ``touchdown`` to ``liftoff``.
     transitions_x
-        (n,) [m] the steps' transition x (the CoM's x-range during each swing).
+        (n,) [m] the steps' transition x, where the back foot lifts off (the CoM's x-range
+        during each swing starts there).
+    touchdowns_x
+        (n,) [m] the steps' front-foot touchdown x (with a double support before the
+        transition; None: the transitions, the instant switch): each swing ends there.
     terrain, path
         The problem's terrain (vertices, heights) and the CoM path.
     clearance
@@ -204,7 +229,8 @@ def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: fl
     if len(feet) < 3:
         return ()
     xs = np.asarray(transitions_x, float)
-    rooms = headrooms(path, feet[:-2], feet[2:], xs[:len(feet) - 2], xs[1:len(feet) - 1])
+    xt = xs if touchdowns_x is None else np.asarray(touchdowns_x, float)
+    rooms = headrooms(path, feet[:-2], feet[2:], xs[:len(feet) - 2], xt[1:len(feet) - 1])
     out = []
     for k in range(1, len(feet) - 1):
         start = (float(feet[k - 1, 0]), float(feet[k - 1, 1]))
@@ -213,8 +239,10 @@ def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: fl
         top = max(start[1], end[1]) + lift
         room = float(rooms[k - 1])
         reason = Reason.OK if lift < room else Reason.SWING_CLEARANCE
-        c = contacts[k]
-        out.append(Swing(k + 1, start, end, float(c.touchdown), float(c.liftoff), lift,
+        # from foothold k-1's lift-off to foothold k+1's touchdown (the instant switch: foothold
+        # k's touchdown and lift-off)
+        out.append(Swing(k + 1, start, end, float(contacts[k - 1].liftoff),
+                         float(contacts[k + 1].touchdown), lift,
                          float(clearance), top, room, int(reason)))
     return tuple(out)
 

@@ -3,8 +3,10 @@ phase-space formulation (docs/math.md).
 
 ``ode`` (the phase ODE), ``curves`` (:class:`PhaseCurves`: the curves of many candidates at
 once), ``panels`` (where a curve's panels lie: breaks, grading towards a slow apex, the path's
-geometry at their nodes), ``spectral`` (the Chebyshev panels they are held in), ``transition`` (where two stances
-meet), ``energy`` (the strain energy S), ``symbolic`` (the same in CasADi for the NLPs).
+geometry at their nodes), ``spectral`` (the Chebyshev panels they are held in), ``transition``
+(where two stances meet), ``energy`` (the strain energy S), ``double_support`` (the
+sliding-pivot curve with both feet down, its x_td/x_lo solved), ``symbolic`` (the same in
+CasADi for the NLPs).
 
 It may import the model, the geometry and :mod:`planner.arrays` (numpy; CasADi for
 ``symbolic``); never the steps, the planners or the results.

@@ -4,7 +4,8 @@
 it (:func:`~planner.planners.base.register_planner`): ``base`` (the registry, the planner's
 context), ``greedy``, ``dp`` (dynamic programming over candidate footholds), ``sequence`` (the
 whole-sequence NLP), ``compare`` (the planners side by side), ``common`` (what they share),
-``replan`` (a new plan from a measured CoM state, :func:`planner.replan`), ``replan_state`` (what
+``ds_limit`` (the largest double support a failing step fits), ``velocities`` (dp's apex
+velocity levels), ``replan`` (a new plan from a measured CoM state, :func:`planner.replan`), ``replan_state`` (what
 a plan's replans reuse), ``replan_bench`` (the replan time for ``planner bench``) and
 ``relative`` (a problem far from the origin planned relative to its start).
 
@@ -137,7 +138,11 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
         ctx.warn("robot.step_length has a minimum of 0 and gait.progress_weight is 0: S tends "
                  "to 0 with the step, so the minimum-energy rule takes very short steps; give a "
                  "positive minimum or a progress weight")
-    if problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp and nlp is None \
+    if problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp \
+            and ctx.model.double_support > 0:
+        ctx.warn("gait.double_support > 0: the footholds are chosen on the grid (the foothold "
+                 "refinement knows the instant switch only)")
+    elif problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp and nlp is None \
             and problem.solver.foot_solver == "newton":
         ctx.foot_solver = "newton"      # the numpy refinement: nothing to build
     elif problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp:

@@ -2,7 +2,8 @@
 
 ``plan`` (:class:`Plan`, its steps and summary), ``records`` (the per-step records),
 ``serialize`` and ``io`` (plan.json, atomic writes), ``trajectory`` (the plan in time, ``planner
-export``), ``swing`` (the swing foot), ``report`` (tables), ``uncertified`` (a plan the
+export``), ``swing`` (the swing foot), ``ds_samples``
+(the trajectory's double-support samples), ``report`` (tables), ``uncertified`` (a plan the
 certificate rejects).
 
 It may import the steps, the phase curves, the model, the geometry and the spec; never the
