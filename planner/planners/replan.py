@@ -211,12 +211,15 @@ class Replanner:
         the end): what the replanned velocities steer back to."""
         return float(self.velocities[min(old_index, len(self.velocities) - 1)])
 
-    def replan(self, stance: int, x: float, xd: float, horizon: float) -> Plan:
+    def replan(self, stance: int, x: float, xd: float, horizon: float,
+               earliest: float | None = None) -> Plan:
         started = time.perf_counter()
         problem, gait = self.problem, self.problem.gait
         back = self.footholds[stance].copy()
         v = apex_velocity_through(self.plan.path, back, x, xd, stance=stance)
         after = float(x) if x > back[0] else None
+        if earliest is not None and (after is None or earliest > after):
+            after = float(earliest)
         steps: list[StepRecord] = []
         velocities = [v]
         warnings: list[str] = []
@@ -337,7 +340,8 @@ def replanner_of(plan: Plan) -> Replanner:
     return found
 
 
-def _check(plan: Plan, stance, x, xd, horizon) -> tuple[int, float, float, float]:
+def _check(plan: Plan, stance, x, xd, horizon, earliest=None
+           ) -> tuple[int, float, float, float]:
     if not isinstance(plan, Plan):
         raise SpecError(f"replan needs a planner.Plan, not {type(plan).__name__}", field="plan")
     if plan.problem is None:
@@ -357,6 +361,11 @@ def _check(plan: Plan, stance, x, xd, horizon) -> tuple[int, float, float, float
         raise SpecError(f"x and xd must be numbers, not {x!r}, {xd!r}", field="x") from None
     if not (math.isfinite(x) and math.isfinite(xd)):
         raise SpecError(f"x and xd must be finite, not {x!r}, {xd!r}", field="x")
+    if earliest is not None and not (isinstance(earliest, (int, float, np.floating))
+                                     and not isinstance(earliest, bool)
+                                     and math.isfinite(earliest)):
+        raise SpecError(f"earliest {earliest!r} must be a finite x [m] or None",
+                        field="earliest")
     lo, hi = plan.path.x_range
     if not lo <= x <= hi:
         raise SpecError(f"x {x:g} m is off the CoM path [{lo:g}, {hi:g}] m", field="x")
@@ -369,8 +378,8 @@ def _check(plan: Plan, stance, x, xd, horizon) -> tuple[int, float, float, float
     return int(stance), x, xd, float(horizon)
 
 
-def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float | None = None
-           ) -> Plan:
+def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float | None = None,
+           earliest: float | None = None) -> Plan:
     """The plan from the measured CoM state (``x`` [m], ``xd`` [m/s]) over the stance foothold
     ``plan.footholds[stance]``.
 
@@ -387,6 +396,10 @@ def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float
         New footholds at most before re-joining the old plan (default
         :data:`DEFAULT_HORIZON`); ``math.inf``: the rest is planned again to the goal with the
         plan's own planner (see the module docstring and docs/replanning.md).
+    earliest
+        The first step's transition (the support switch to the next foothold) must lie past
+        this x [m] (and past ``x`` in any case): a robot whose swing foot needs time to reach
+        the new foothold (:mod:`planner.sim.replanning`). None: past ``x`` only.
 
     Returns
     -------
@@ -404,5 +417,6 @@ def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float
         No foothold carries the state to the next apex ("cannot recover: ..."), or a later
         step or the goal cannot be planned.
     """
-    stance, x, xd, horizon = _check(plan, stance, x, xd, horizon)
-    return replanner_of(plan).replan(stance, x, xd, horizon)
+    stance, x, xd, horizon = _check(plan, stance, x, xd, horizon, earliest)
+    return replanner_of(plan).replan(stance, x, xd, horizon,
+                                     None if earliest is None else float(earliest))

@@ -17,6 +17,7 @@ the CoM passed it (:func:`time_to_apex`), which places the new plan in the run's
 
 from __future__ import annotations
 
+import inspect
 import math
 import time
 from dataclasses import dataclass, field
@@ -31,6 +32,10 @@ THRESHOLD = 0.02
 CHECK_FRACTION = 0.3
 #: RK4 steps of the prediction over the stance [-].
 NODES = 64
+#: The replanned first transition (the swing foot's touchdown on the new foothold) lies at
+#: least this long [s] after the replan at the measured speed, ``earliest = x + xd * MIN_SWING``:
+#: the swing foot in flight needs time to reach a new foothold.
+MIN_SWING = 0.05
 
 
 def predict_apex(path, foot, x: float, xd: float, nodes: int = NODES) -> tuple[float, float]:
@@ -89,6 +94,7 @@ class ReplanTrigger:
     replanner: object
     plan: object
     threshold: float = THRESHOLD
+    min_swing: float = MIN_SWING
     checked: set = field(default_factory=set)
     pushed: bool = False
     pushed_past_apex: bool = False
@@ -124,12 +130,26 @@ class ReplanTrigger:
                                         f"{planned:.3f} m/s planned")
         local = stance - reference_offset(reference, self.plan)
         start = time.perf_counter()
-        new = self.replanner(self.plan, local, x, xd)
+        if takes_earliest(self.replanner):
+            new = self.replanner(self.plan, local, x, xd,
+                                 earliest=float(x) + max(float(xd), 0.0) * self.min_swing)
+        else:
+            new = self.replanner(self.plan, local, x, xd)
         seconds = time.perf_counter() - start
         self.plan = new
         record = {"time": float(t), "stance": int(stance), "seconds": float(seconds),
                   "steps": len(new.steps), "reason": reason}
         return new, record
+
+
+def takes_earliest(replanner) -> bool:
+    """Whether ``replanner`` takes the keyword ``earliest`` (:func:`planner.replan` does; a
+    replanner ``(plan, stance, x, xd)`` is called without it)."""
+    try:
+        params = inspect.signature(replanner).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.name == "earliest" or p.kind is p.VAR_KEYWORD for p in params)
 
 
 def reference_offset(reference, plan) -> int:

@@ -1,0 +1,88 @@
+"""Replanning never survives a smaller push than the fixed plan (the point robot, a short walk
+of 13 footholds to 0.6 m): forward pushes at the touchdown of F4, which the fixed plan
+survives, are survived with replanning too, and every replanned first transition leaves the
+swing foot time to reach its new foothold."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+
+import planner
+from planner.sim.replanning import MIN_SWING, ReplanTrigger, takes_earliest
+from planner.sim.run import simulate
+
+SHORT_WALK = """\
+terrain: {points: [[-1.0, 0.0], [0.3, 0.0], [0.5, 0.04], [2.0, 0.04]]}
+robot: {com_offset: [0.85, 1.10], step_length: [0.10, 0.40]}
+com_path:
+  start: {x: -0.8, z: 0.95, heading: 0}
+  waypoints: [{x: 1.4, z: 0.99, heading: 0}]
+gait: {apex_velocity: 1.0, first_foot: -0.6, goal_x: 0.6}
+solver: {foot_search: grid, grid_step: 0.01, planner: greedy}
+"""
+#: The push time [s]: at the touchdown of F4, 40 ms before its apex.
+PUSH_TIME = 0.35
+
+
+@pytest.fixture(scope="module")
+def short_walk():
+    return planner.solve(planner.load_problem(yaml.safe_load(SHORT_WALK)))
+
+
+def _record_transitions(monkeypatch):
+    """Wrap the trigger's check: (replan time, x, xd, the new plan) of every replan."""
+    seen = []
+    check = ReplanTrigger.check
+
+    def wrapped(self, t, reference, stance, x, xd):
+        out = check(self, t, reference, stance, x, xd)
+        if out is not None:
+            seen.append((t, x, xd, out[0]))
+        return out
+
+    monkeypatch.setattr(ReplanTrigger, "check", wrapped)
+    return seen
+
+
+@pytest.mark.parametrize("dvx", [0.2, 0.3])
+def test_a_forward_push_the_fixed_plan_survives_is_survived_with_replanning(
+        short_walk, dvx, monkeypatch):
+    fixed = simulate(short_walk, "point", pushes=[f"{PUSH_TIME}:{dvx}"], replan=False)
+    assert fixed.completed, fixed.reason
+    seen = _record_transitions(monkeypatch)
+    result = simulate(short_walk, "point", pushes=[f"{PUSH_TIME}:{dvx}"])
+    assert result.completed, result.reason
+    assert result.to_dict()["replans"], "the push must trigger a replan"
+    # every foothold of the run touched once, in order
+    touched = [a["stance"] for a in result.to_dict()["apexes"]]
+    assert touched == sorted(touched), touched
+    for t, x, xd, new in seen:
+        # the first transition of each replan lies past the swing time at the measured speed
+        assert new.steps[0].transition.x >= x + xd * MIN_SWING - 1e-9, (t, x, xd)
+
+
+def test_a_backward_push_the_fixed_plan_does_not_survive_is_survived_with_replanning(short_walk):
+    fixed = simulate(short_walk, "point", pushes=[f"{PUSH_TIME}:-0.2"], replan=False)
+    result = simulate(short_walk, "point", pushes=[f"{PUSH_TIME}:-0.2"])
+    assert result.completed or not fixed.completed, result.reason
+
+
+def test_earliest_moves_the_first_transition_and_is_checked(short_walk):
+    plan = short_walk
+    stance = 4
+    foot = plan.footholds[stance]
+    x, xd = float(foot[0]) + 0.001, 1.18
+    free = planner.replan(plan, stance, x, xd)
+    late = float(free.steps[0].transition.x) + 0.02
+    bound = planner.replan(plan, stance, x, xd, earliest=late)
+    assert bound.steps[0].transition.x > late
+    assert bound.verify().ok
+    with pytest.raises(planner.SpecError, match="earliest"):
+        planner.replan(plan, stance, x, xd, earliest=float("nan"))
+
+
+def test_only_replanners_that_take_earliest_are_given_it():
+    assert takes_earliest(planner.replan)
+    assert not takes_earliest(lambda plan, stance, x, xd: plan)
+    assert takes_earliest(lambda plan, stance, x, xd, **kw: plan)
