@@ -11,6 +11,12 @@ stance foothold on whose apex over it is the predicted one; the controller follo
 next swing (:meth:`~planner.sim.controller.Controller.set_plan`). A nominal run stays within
 the threshold and replans nothing.
 
+The replan redirects the swing foot in flight (the new plan's first foothold is the one it
+lands on), so the new first transition must leave it time: a replanner that takes the keyword
+``earliest`` (:func:`planner.replan` does) is given ``earliest = x + xd * MIN_SWING``, the
+transition past that x (without it a forward push made replanning choose a foothold whose
+transition came 5 ms later, which the foot never reached; docs/replanning.md).
+
 The new plan's time 0 is its apex over the stance foot; the same phase curve gives how long ago
 the CoM passed it (:func:`time_to_apex`), which places the new plan in the run's time.
 """
