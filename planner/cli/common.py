@@ -181,10 +181,15 @@ def progress_printer(quiet: bool):
 def solve_or_partial(problem: Problem, quiet: bool, progress=None):
     """``(plan, None)``, or ``(partial plan, InfeasibleError)`` when planning fails part-way.
 
-    An infeasible problem without any partial plan re-raises (exit 3)."""
+    An infeasible problem without any partial plan re-raises (exit 3). Unless ``quiet``, a
+    whole-sequence planner's search has its progress line too (:mod:`planner.cli.heartbeat`)."""
+    from .heartbeat import Heartbeat     # numpy (the estimate): loaded to plan
     progress = progress_printer(quiet) if progress is None else progress
     try:
-        return solve(problem, progress=progress), None
+        if quiet:
+            return solve(problem, progress=progress), None
+        with Heartbeat(problem, lambda line: say(line)):
+            return solve(problem, progress=progress), None
     except InfeasibleError as exc:
         if exc.partial is None:
             raise

@@ -58,5 +58,18 @@ def show_plan_figures(plan, backend: str | None = None) -> str:
         return f"--show: the {backend} backend does not start ({exc}): the figures are in the " \
                "files only"
     figures = [job.draw(plan) for job in plan_figure_jobs(plan, ".")]
+    for fig in figures:
+        _managed(plt, fig)
     plt.show()
     return f"--show: {len(figures)} figure{'' if len(figures) == 1 else 's'} shown ({backend})"
+
+
+def _managed(plt, fig) -> None:
+    """Hand ``fig`` (drawn on an Agg canvas, unknown to pyplot: :mod:`planner.viz.canvas`) to
+    pyplot's current backend, so that ``plt.show()`` opens a window for it."""
+    if fig.canvas.manager is not None:
+        return
+    from matplotlib._pylab_helpers import Gcf    # noqa: PLC0415 - pyplot's figure registry
+    num = max(plt.get_fignums(), default=0) + 1
+    manager = plt._get_backend_mod().new_figure_manager_given_figure(num, fig)
+    Gcf._set_new_active_manager(manager)
