@@ -15,7 +15,12 @@ The replan redirects the swing foot in flight (the new plan's first foothold is 
 lands on), so the new first transition must leave it time: a replanner that takes the keyword
 ``earliest`` (:func:`planner.replan` does) is given ``earliest = x + xd * MIN_SWING``, the
 transition past that x (without it a forward push made replanning choose a foothold whose
-transition came 5 ms later, which the foot never reached; docs/replanning.md).
+transition came 5 ms later, which the foot never reached; docs/replanning.md). A swing foot
+due within :data:`MIN_REDIRECT` lands where planned, and the check (a push's replan too) waits
+for the next stance, when the phase curve through the measured state on that foot passes its
+apex at least as fast as planned (within the threshold): a forward push, after which the foot
+would be sent much further in the few ms left. A slower CoM (a backward push) may not get over
+it: the foot is redirected then, nearer.
 
 The new plan's time 0 is its apex over the stance foot; the same phase curve gives how long ago
 the CoM passed it (:func:`time_to_apex`), which places the new plan in the run's time.
@@ -42,6 +47,9 @@ NODES = 64
 #: least this long [s] after the replan at the measured speed, ``earliest = x + xd * MIN_SWING``:
 #: the swing foot in flight needs time to reach a new foothold.
 MIN_SWING = 0.05
+#: A swing foot due to touch down within this long [s] lands where it was planned: the check
+#: waits for the next stance (a push is replanned from there, past its apex).
+MIN_REDIRECT = 0.02
 
 
 def predict_apex(path, foot, x: float, xd: float, nodes: int = NODES) -> tuple[float, float]:
@@ -101,13 +109,15 @@ class ReplanTrigger:
     plan: object
     threshold: float = THRESHOLD
     min_swing: float = MIN_SWING
+    min_redirect: float = MIN_REDIRECT
     checked: set = field(default_factory=set)
     pushed: bool = False
     pushed_past_apex: bool = False
 
-    def due(self, t: float, reference, stance: int, x: float) -> bool:
+    def due(self, t: float, reference, stance: int, x: float, xd: float | None = None) -> bool:
         """Whether to check now: the stance's check time has come, or a push lies past the
-        apex over the stance foot."""
+        apex over the stance foot; not (given ``xd``) while the swing foot is due within
+        :data:`MIN_REDIRECT` and the CoM, on that foot, gets over it (module docstring)."""
         feet = reference.footholds
         if stance >= len(feet) - 1 or x < feet[stance, 0]:
             return False     # the last stance, or the CoM before its apex
@@ -115,13 +125,21 @@ class ReplanTrigger:
             # a foot of a foothold before the followed plan's F0 (the new stance foot lifted
             # off for a moment while the old one is still down): nothing to replan from
             return False
-        if self.pushed:
-            return True
-        if stance in self.checked:
-            return False
-        apex = float(reference.apex_times[stance])
         lift = reference.touchdown(stance + 1)
-        return math.isfinite(lift) and t >= apex + CHECK_FRACTION * (lift - apex)
+        if not self.pushed:
+            if stance in self.checked:
+                return False
+            apex = float(reference.apex_times[stance])
+            if not (math.isfinite(lift) and t >= apex + CHECK_FRACTION * (lift - apex)):
+                return False
+        if xd is not None and math.isfinite(lift) and t > lift - self.min_redirect:
+            # the swing foot is about to land: a CoM at least as fast as planned over it lets
+            # it land where planned, the check waits for the next stance
+            ahead = predict_apex(self.plan.path, feet[stance + 1], x, xd)[0]
+            planned = reference.apex_velocity(stance + 1)
+            if math.isfinite(ahead) and ahead >= planned * (1.0 - self.threshold):
+                return False
+        return True
 
     def check(self, t: float, reference, stance: int, x: float, xd: float):
         """The replanned plan and its record, or None (module docstring)."""

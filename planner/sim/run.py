@@ -420,7 +420,7 @@ class _Loop:
 
     def _maybe_replan(self, t, x, xd, pushed) -> None:
         stance = int(self.last[7])
-        if stance < 0 or not self.trigger.due(t, self.reference, stance, x):
+        if stance < 0 or not self.trigger.due(t, self.reference, stance, x, xd):
             return
         started = time.perf_counter()
         try:

@@ -1,7 +1,7 @@
 """Replanning never survives a smaller push than the fixed plan (the point robot, a short walk
 of 13 footholds to 0.6 m): forward pushes at the touchdown of F4, which the fixed plan
 survives, are survived with replanning too, and every replanned first transition leaves the
-swing foot time to reach its new foothold."""
+swing foot time to reach its new foothold; pushes just before a touchdown too."""
 
 from __future__ import annotations
 
@@ -60,6 +60,23 @@ def test_a_forward_push_the_fixed_plan_survives_is_survived_with_replanning(
     for t, x, xd, new in seen:
         # the first transition of each replan lies past the swing time at the measured speed
         assert new.steps[0].transition.x >= x + xd * MIN_SWING - 1e-9, (t, x, xd)
+
+
+@pytest.mark.parametrize("t_push, dvx", [(0.34, 0.4), (0.44, 0.5), (0.44, -0.5)])
+def test_a_push_just_before_a_touchdown_is_no_worse_with_replanning(short_walk, t_push, dvx):
+    """7 ms before a planned touchdown: a forward push lets the foot land where planned (the
+    replan comes from the next stance), a backward one redirects it."""
+    fixed = simulate(short_walk, "point", pushes=[f"{t_push}:{dvx}"], replan=False)
+    result = simulate(short_walk, "point", pushes=[f"{t_push}:{dvx}"])
+    assert result.completed or not fixed.completed, result.reason
+    replans = result.to_dict()["replans"]
+    assert replans and replans[0]["reason"] == "push"
+    if dvx > 0:
+        # the foot due at t_push + 8 ms keeps its foothold: the replan is from the next stance
+        touchdown = min(c.touchdown for c in short_walk.contacts if c.touchdown > t_push)
+        assert replans[0]["time"] > touchdown
+    else:
+        assert replans[0]["time"] - t_push <= 0.01
 
 
 def test_a_backward_push_the_fixed_plan_does_not_survive_is_survived_with_replanning(short_walk):
