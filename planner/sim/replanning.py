@@ -11,12 +11,24 @@ stance foothold on whose apex over it is the predicted one; the controller follo
 next swing (:meth:`~planner.sim.controller.Controller.set_plan`). A nominal run stays within
 the threshold and replans nothing.
 
+The replan redirects the swing foot in flight (the new plan's first foothold is the one it
+lands on), so the new first transition must leave it time: a replanner that takes the keyword
+``earliest`` (:func:`planner.replan` does) is given ``earliest = x + xd * MIN_SWING``, the
+transition past that x (without it a forward push made replanning choose a foothold whose
+transition came 5 ms later, which the foot never reached; docs/replanning.md). A swing foot
+due within :data:`MIN_REDIRECT` lands where planned, and the check (a push's replan too) waits
+for the next stance, when the phase curve through the measured state on that foot passes its
+apex at least as fast as planned (within the threshold): a forward push, after which the foot
+would be sent much further in the few ms left. A slower CoM (a backward push) may not get over
+it: the foot is redirected then, nearer.
+
 The new plan's time 0 is its apex over the stance foot; the same phase curve gives how long ago
 the CoM passed it (:func:`time_to_apex`), which places the new plan in the run's time.
 """
 
 from __future__ import annotations
 
+import inspect
 import math
 import time
 from dataclasses import dataclass, field
@@ -31,6 +43,13 @@ THRESHOLD = 0.02
 CHECK_FRACTION = 0.3
 #: RK4 steps of the prediction over the stance [-].
 NODES = 64
+#: The replanned first transition (the swing foot's touchdown on the new foothold) lies at
+#: least this long [s] after the replan at the measured speed, ``earliest = x + xd * MIN_SWING``:
+#: the swing foot in flight needs time to reach a new foothold.
+MIN_SWING = 0.05
+#: A swing foot due to touch down within this long [s] lands where it was planned: the check
+#: waits for the next stance (a push is replanned from there, past its apex).
+MIN_REDIRECT = 0.02
 
 
 def predict_apex(path, foot, x: float, xd: float, nodes: int = NODES) -> tuple[float, float]:
@@ -89,13 +108,16 @@ class ReplanTrigger:
     replanner: object
     plan: object
     threshold: float = THRESHOLD
+    min_swing: float = MIN_SWING
+    min_redirect: float = MIN_REDIRECT
     checked: set = field(default_factory=set)
     pushed: bool = False
     pushed_past_apex: bool = False
 
-    def due(self, t: float, reference, stance: int, x: float) -> bool:
+    def due(self, t: float, reference, stance: int, x: float, xd: float | None = None) -> bool:
         """Whether to check now: the stance's check time has come, or a push lies past the
-        apex over the stance foot."""
+        apex over the stance foot; not (given ``xd``) while the swing foot is due within
+        :data:`MIN_REDIRECT` and the CoM, on that foot, gets over it (module docstring)."""
         feet = reference.footholds
         if stance >= len(feet) - 1 or x < feet[stance, 0]:
             return False     # the last stance, or the CoM before its apex
@@ -103,13 +125,21 @@ class ReplanTrigger:
             # a foot of a foothold before the followed plan's F0 (the new stance foot lifted
             # off for a moment while the old one is still down): nothing to replan from
             return False
-        if self.pushed:
-            return True
-        if stance in self.checked:
-            return False
-        apex = float(reference.apex_times[stance])
         lift = reference.touchdown(stance + 1)
-        return math.isfinite(lift) and t >= apex + CHECK_FRACTION * (lift - apex)
+        if not self.pushed:
+            if stance in self.checked:
+                return False
+            apex = float(reference.apex_times[stance])
+            if not (math.isfinite(lift) and t >= apex + CHECK_FRACTION * (lift - apex)):
+                return False
+        if xd is not None and math.isfinite(lift) and t > lift - self.min_redirect:
+            # the swing foot is about to land: a CoM at least as fast as planned over it lets
+            # it land where planned, the check waits for the next stance
+            ahead = predict_apex(self.plan.path, feet[stance + 1], x, xd)[0]
+            planned = reference.apex_velocity(stance + 1)
+            if math.isfinite(ahead) and ahead >= planned * (1.0 - self.threshold):
+                return False
+        return True
 
     def check(self, t: float, reference, stance: int, x: float, xd: float):
         """The replanned plan and its record, or None (module docstring)."""
@@ -124,12 +154,26 @@ class ReplanTrigger:
                                         f"{planned:.3f} m/s planned")
         local = stance - reference_offset(reference, self.plan)
         start = time.perf_counter()
-        new = self.replanner(self.plan, local, x, xd)
+        if takes_earliest(self.replanner):
+            new = self.replanner(self.plan, local, x, xd,
+                                 earliest=float(x) + max(float(xd), 0.0) * self.min_swing)
+        else:
+            new = self.replanner(self.plan, local, x, xd)
         seconds = time.perf_counter() - start
         self.plan = new
         record = {"time": float(t), "stance": int(stance), "seconds": float(seconds),
                   "steps": len(new.steps), "reason": reason}
         return new, record
+
+
+def takes_earliest(replanner) -> bool:
+    """Whether ``replanner`` takes the keyword ``earliest`` (:func:`planner.replan` does; a
+    replanner ``(plan, stance, x, xd)`` is called without it)."""
+    try:
+        params = inspect.signature(replanner).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    return any(p.name == "earliest" or p.kind is p.VAR_KEYWORD for p in params)
 
 
 def reference_offset(reference, plan) -> int:
