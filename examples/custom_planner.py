@@ -19,8 +19,8 @@ import numpy as np
 
 import planner
 from planner.spec.shipped import shipped_problem
-from planner.planners.common import (apex_velocity, evaluate_step, first_foot,
-                                     transition_state, usable)
+from planner.planners.common import (apex_velocity, double_support_state, evaluate_step,
+                                     first_foot, transition_state, usable)
 from planner.results.records import GridSummary, LandscapeSummary, StepRecord
 from planner.step.grid import grid_search
 
@@ -52,7 +52,8 @@ class FarthestStepPlanner(planner.Planner):
                               transition_state(record), v1, v2,
                               GridSummary(land.feet[k], float(land.cost[k]), len(land.feet),
                                           grid.seconds),
-                              landscape=LandscapeSummary.of(land))
+                              landscape=LandscapeSummary.of(land),
+                              double_support=double_support_state(record))  # None at T = 0
             ctx.steps.append(step)
             back = step.front
             if back[0] >= gait.goal_x - 1e-12:

@@ -312,6 +312,10 @@ def check_geometry(c: Checker, terrain: Terrain, robot: Robot, path: ComPathSpec
     """Cross-section checks: lengths in metres, everything inside the terrain, the path and
     the corridor."""
     check_units(c, terrain, robot)
+    if gait.double_support > 0 and solver.phase != "exact":
+        raise c.error("solver.phase", f"{solver.phase} knows the instant switch only, and "
+                      f"gait.double_support is {gait.double_support:g} s; use solver.phase: "
+                      "exact, or set gait.double_support: 0")
     s_min, s_max = robot.step_length
     candidates = (s_max - s_min) / solver.grid_step
     if candidates > MAX_GRID_CANDIDATES:

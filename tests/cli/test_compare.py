@@ -62,7 +62,9 @@ def test_quiet_prints_no_progress(tmp_path, small_spec, capsys, quick):
 
 def test_steps_adds_the_grid_against_nlp_comparison(tmp_path, small_spec, capsys, quick):
     out = tmp_path / "cmp"
-    assert main(["compare", str(small_spec), "--out", str(out), "--steps", "--quiet"]) == 0
+    # the per-step comparison is with the foothold NLP, which knows the instant switch only
+    assert main(["compare", str(small_spec), "--out", str(out), "--steps", "--quiet",
+                 "--set", "gait.double_support=0"]) == 0
     text = capsys.readouterr().out
     assert "total S" in text and "spacing to match" in text
     document = json.loads((out / "compare.json").read_text())
@@ -75,7 +77,7 @@ def test_steps_adds_the_grid_against_nlp_comparison(tmp_path, small_spec, capsys
 
 def test_steps_without_spacing(tmp_path, small_spec, quick):
     assert main(["compare", str(small_spec), "--out", str(tmp_path), "--steps", "--no-spacing",
-                 "--quiet"]) == 0
+                 "--quiet", "--set", "gait.double_support=0"]) == 0
     steps = json.loads((tmp_path / "compare.json").read_text())["steps"]
     assert steps and all(r["matching_spacing"] is None for r in steps)
 

@@ -28,9 +28,11 @@ GREEDY = (Variant("greedy-grid", "greedy", "grid"), Variant("greedy-nlp", "greed
 
 
 def _short_step_up():
-    """step_up up to x = 0.4 m on a 1 cm grid: a few curved steps, under a second per plan."""
+    """step_up up to x = 0.4 m on a 1 cm grid: a few curved steps, under a second per plan; the
+    instant switch (the greedy-nlp variants refine footholds only there)."""
     raw = yaml.safe_load((PROBLEMS / "step_up.yaml").read_text())
-    raw = apply_overrides(raw, ["gait.goal_x=0.4", "solver.grid_step=0.01"])
+    raw = apply_overrides(raw, ["gait.goal_x=0.4", "solver.grid_step=0.01",
+                                "gait.double_support=0"])
     return planner.load_problem(raw, source=PROBLEMS / "step_up.yaml")
 
 

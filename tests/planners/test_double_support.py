@@ -99,6 +99,14 @@ def test_bad_durations_name_the_field(value):
         problem_of(BUMP, gait={"double_support": value})
 
 
+def test_a_phase_method_without_double_support_is_a_spec_error():
+    """The perturbation phase knows the instant switch only: a clear error naming the field
+    (exit 2 on the command line), not a crash in the planner; with 0 it plans."""
+    with pytest.raises(planner.SpecError, match="solver.phase.*gait.double_support"):
+        problem_of(BUMP, gait={"double_support": T}, solver={"phase": "perturbation"})
+    problem_of(BUMP, gait={"double_support": 0}, solver={"phase": "perturbation"})
+
+
 def test_greedy_over_a_velocity_range_plans_and_certifies():
     problem = problem_of(BUMP, gait={"double_support": T, "apex_velocity": [0.8, 1.2]})
     plan = planner.solve(problem, path_plan=bump_path(), planner="greedy")

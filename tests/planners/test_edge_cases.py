@@ -86,7 +86,9 @@ CASES = {
                "swing_clearance": 0.0},
         com_path={"start": {"x": -0.8, "z": 0.141, "heading": 34.99202019855866},
                   "waypoints": [{"x": 1.0, "heading": 34.99202019855866}]},
-        gait={"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.0, "max_steps": 10}),
+        # the instant switch: a double support at this lever is infeasible at every candidate
+        gait={"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.0, "max_steps": 10,
+              "double_support": 0}),
         (OK,)),
     # D <= 0: the front foot on a 0.3 m step top is above the low CoM before the riser
     "lever_negative": (spec_with(

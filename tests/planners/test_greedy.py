@@ -26,6 +26,19 @@ INFEASIBLE = [name for name in shipped_problems() if name.startswith("infeasible
 QUICK = ("flat", "gap", "paper_fig5a")
 
 
+_INSTANT: dict = {}
+
+
+def instant_plan(name: str):
+    """Shipped ``name`` by the greedy loop with the paper's instant switch (its foothold NLP and
+    its transition's closed form know no double support)."""
+    if name not in _INSTANT:
+        problem = planner.load_problem(PROBLEMS_DIR / f"{name}.yaml")
+        problem = replace(problem, gait=replace(problem.gait, double_support=0.0))
+        _INSTANT[name] = planner.solve(problem, planner="greedy")
+    return _INSTANT[name]
+
+
 def shipped(names, quick=QUICK):
     """``names`` as test parameters, those not in ``quick`` marked slow."""
     return [pytest.param(n, marks=() if n in quick else pytest.mark.slow) for n in names]
@@ -56,10 +69,10 @@ def test_shipped_problem_reaches_goal_within_limits(shipped_plan, name):
 
 
 @pytest.mark.parametrize("name", shipped(FEASIBLE))
-def test_nlp_never_worse_than_grid(shipped_plan, name):
+def test_nlp_never_worse_than_grid(name):
     """The NLP's foothold, re-evaluated independently of the search, is feasible, on the
     terrain, inside the window, and no costlier than the best of the grid's whole landscape."""
-    plan = shipped_plan(name, "greedy")
+    plan = instant_plan(name)
     problem = plan.problem
     model = step_model(problem)
     lo, hi = problem.robot.step_length
@@ -97,8 +110,8 @@ def _w_curve(path: ComPath, foot, v, x_to):
 
 # the integration of every step at 1e-12 takes over a second on paper_fig5a as well
 @pytest.mark.parametrize("name", shipped(FEASIBLE[:4], quick=("flat", "gap")))
-def test_transitions_rederived_from_plan_json(shipped_plan, name):
-    plan = shipped_plan(name, "greedy")
+def test_transitions_rederived_from_plan_json(name):
+    plan = instant_plan(name)
     data = json.loads(plan.to_json())
     path = path_from_dict(data["com_path"])
     for step in data["steps"]:
@@ -137,7 +150,8 @@ def test_same_spec_same_plan_byte_for_byte(shipped_plan):
 def test_ipopt_failure_falls_back_to_grid(monkeypatch):
     """A forced NLP failure keeps the grid foothold, warns and records the status."""
     problem = load("step_up")
-    problem = replace(problem, solver=replace(problem.solver, foot_solver="ipopt"))
+    problem = replace(problem, solver=replace(problem.solver, foot_solver="ipopt"),
+                      gait=replace(problem.gait, double_support=0.0))   # the NLP runs
     from planner.step.foot_nlp import FootholdNLP, FootholdSolution
 
     def broken(self, *args, **kwargs):

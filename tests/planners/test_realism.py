@@ -223,7 +223,8 @@ def test_the_foothold_nlp_converges_relative_to_small_s():
     heights = (0.9699877276934968, 0.9699749906268035)
     waypoints = tuple(dataclasses.replace(w, z=z) for w, z in zip(rough.com_path.waypoints,
                                                                   heights))
-    problem = with_(rough, com_path={"waypoints": waypoints}, gait={"goal_x": 0.0})
+    problem = with_(rough, com_path={"waypoints": waypoints},
+                    gait={"goal_x": 0.0, "double_support": 0.0})   # the NLP runs
     plan = solve(problem)
     model, terrain = step_model(problem), search_terrain(problem, plan.path)
     assert 1e-9 < max(s.cost for s in plan.steps) < 1e-6

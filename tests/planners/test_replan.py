@@ -5,6 +5,8 @@ unrecoverable states and bad arguments."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
+from functools import lru_cache
 
 import numpy as np
 import pytest
@@ -14,6 +16,7 @@ import planner
 from planner.errors import InfeasibleError, SpecError
 from planner.planners.replan_bench import BENCH_SCALES, bench_states, replan_times
 from planner.results.plan import Plan
+from planner.spec.shipped import PROBLEMS_DIR
 
 CASES = ["flat", "rough", "stairs"]
 
@@ -31,6 +34,15 @@ def test_from_the_plans_own_state_the_same_footholds(shipped_plan, name, stance)
     assert new.footholds.shape == plan.footholds[stance:].shape
     np.testing.assert_allclose(new.footholds, plan.footholds[stance:], rtol=0, atol=1e-6)
     np.testing.assert_allclose(_velocities(new), _velocities(plan)[stance:], rtol=0, atol=1e-9)
+
+
+@lru_cache(maxsize=None)
+def _instant_plan(name: str):
+    """Shipped ``name`` with the paper's instant switch: the crossing of the two feet's curves
+    is then the transition (with a double support the CoM leaves the back foot's curve at
+    x_td)."""
+    problem = planner.load_problem(PROBLEMS_DIR / f"{name}.yaml")
+    return planner.solve(replace(problem, gait=replace(problem.gait, double_support=0.0)))
 
 
 def _state_between(plan, stance, frac, reference_w):
@@ -55,8 +67,8 @@ def _ref_transition(path, back, v_back, front, v_front, reference_w):
 
 @pytest.mark.parametrize("name", CASES)
 @pytest.mark.parametrize("scale,frac", [(1.25, 0.3), (0.8, 0.3), (1.1, -0.5), (0.9, 0.0)])
-def test_perturbed_first_transition_agrees_with_scipy(shipped_plan, ivp_w, name, scale, frac):
-    plan = shipped_plan(name)
+def test_perturbed_first_transition_agrees_with_scipy(ivp_w, name, scale, frac):
+    plan = _instant_plan(name)
     stance = 1
     x, xd = _state_between(plan, stance, frac, ivp_w)
     xd *= scale

@@ -1,4 +1,6 @@
-"""The ``nlp`` planner: one Ipopt NLP over the whole footstep sequence, from the dp plan."""
+"""The ``nlp`` planner: one Ipopt NLP over the whole footstep sequence, from the dp plan. The
+NLP knows the paper's instant switch only (with a double support it returns the dp plan,
+tests/planners/test_double_support.py): every problem here sets ``gait.double_support: 0``."""
 
 from __future__ import annotations
 
@@ -29,7 +31,7 @@ BUMP = {
     "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
                  "waypoints": [{"x": 0.3, "heading": 5, "z": 1.05},
                                {"x": 1.2, "heading": 0, "z": 1.0}]},
-    "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.3},
+    "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.3, "double_support": 0},
     "solver": {"foot_search": "grid", "grid_step": 0.05},
 }
 #: The bump with a free apex velocity: 3 levels for dp, start and end pinned.
@@ -52,6 +54,7 @@ def plans(spec_name: str):
         path = bump_path()
     else:
         problem = planner.load_problem(PROBLEMS_DIR / f"{spec_name}.yaml")
+        problem = replace(problem, gait=replace(problem.gait, double_support=0.0))
         path = plan_path(problem, 0.0)
     return (problem, planner.solve(problem, planner="dp", path_plan=path),
             planner.solve(problem, planner="nlp", path_plan=path))

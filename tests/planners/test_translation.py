@@ -75,6 +75,7 @@ def test_an_infeasible_far_problem_keeps_its_partial_plan_where_it_lies(base):
     data = moved(base, 997_000.0, 0.0)
     data["robot"]["step_length"] = [0.05, 0.08]
     data["gait"]["max_steps"] = 100
+    data["gait"]["double_support"] = 0     # steps this short hold no 0.1 s double support
     data["terrain"]["no_step"] = [[997_000.0, 997_000.3]]
     with pytest.raises(InfeasibleError) as info:
         planner.solve(planner.load_problem(data))

@@ -26,8 +26,15 @@ def test_schedule_follows_the_steps(shipped_plan):
     t = 0.0
     for k, s in enumerate(plan.steps):
         assert c[k].apex_time == t
-        t += s.transition.t_back
-        assert c[k].liftoff == c[k + 1].touchdown == t        # single contact: one foot down
+        ds = s.double_support
+        if ds is None:                     # the instant switch: one foot down at a time
+            t += s.transition.t_back
+            assert c[k].liftoff == c[k + 1].touchdown == t
+        else:                              # both feet down from x_td to x_lo (t_back: to x_lo)
+            assert c[k + 1].touchdown == pytest.approx(t + ds.t_td, abs=1e-12)
+            t += s.transition.t_back
+            assert c[k].liftoff == pytest.approx(t, abs=1e-12)
+            assert c[k + 1].touchdown < c[k].liftoff
         t += s.transition.t_front
         assert (c[k + 1].x, c[k + 1].z) == tuple(s.front)
     assert c[-1].liftoff == c[-1].apex_time == plan.duration == t

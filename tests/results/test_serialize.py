@@ -6,20 +6,32 @@ from __future__ import annotations
 import json
 import math
 from dataclasses import replace
+from functools import lru_cache
 
 import numpy as np
 import pytest
 
+import planner
 from planner.results.plan import Plan
 from planner.results.records import (GridSummary, LandscapeSummary, NlpSummary, StepRecord,
                                      TransitionState)
 from planner.results.serialize import (plan_to_dict, step_from_dict, step_to_dict,
                                        zero_timings)
+from planner.spec.shipped import PROBLEMS_DIR
 from planner.step.landscape import cost_landscape
 from planner.step.model import StepModel
 
 #: A shipped problem that plans in a fraction of a second, with grid, NLP and landscape records.
 NAME = "gap"
+
+
+@lru_cache(maxsize=None)
+def greedy_plan():
+    """NAME by the greedy loop with the instant switch, so that every step carries every record
+    (the foothold NLP's too: it knows no double support)."""
+    problem = planner.load_problem(PROBLEMS_DIR / f"{NAME}.yaml")
+    return planner.solve(replace(problem, gait=replace(problem.gait, double_support=0.0)),
+                         planner="greedy")
 
 
 def timing_values(obj, timing=False):
@@ -43,8 +55,8 @@ def without_timings(obj, timing=False):
 
 
 # -- step records -----------------------------------------------------------------------------
-def test_every_step_round_trips_exactly(shipped_plan):
-    plan = shipped_plan(NAME, "greedy")
+def test_every_step_round_trips_exactly():
+    plan = greedy_plan()
     for step in plan.steps:
         d = step_to_dict(step)
         json.dumps(d, allow_nan=False)
@@ -61,14 +73,14 @@ def test_every_step_round_trips_exactly(shipped_plan):
         np.testing.assert_array_equal(again.landscape.reason, step.landscape.reason)
 
 
-def test_nan_landscape_costs_are_null_and_back_to_nan(shipped_plan, two_piece_path):
+def test_nan_landscape_costs_are_null_and_back_to_nan(two_piece_path):
     """A step of the plan with the landscape of a grid mixing feasible and infeasible feet."""
     xs = np.linspace(-0.3, 1.8, 43)
     feet = np.stack([xs, 0.05 * np.sin(7 * xs)], axis=1)
     model = StepModel(step_length=(0.2, 1.0), leg_length=1.25, friction=0.6)
     land = LandscapeSummary.of(cost_landscape(two_piece_path, (0.0, 0.0), feet, 1.0, 1.0, model))
     assert np.isnan(land.cost).any() and np.isfinite(land.cost).any()
-    for step in (replace(s, landscape=land) for s in shipped_plan(NAME, "greedy").steps[:2]):
+    for step in (replace(s, landscape=land) for s in greedy_plan().steps[:2]):
         d = step_to_dict(step)
         nan = np.isnan(step.landscape.cost)
         costs = d["landscape"]["cost"]
@@ -107,8 +119,8 @@ def test_landscape_summary_with_nan_by_hand():
 
 
 # -- plans -------------------------------------------------------------------------------------
-def test_plan_round_trips_exactly(shipped_plan):
-    plan = shipped_plan(NAME, "greedy")
+def test_plan_round_trips_exactly():
+    plan = greedy_plan()
     data = plan_to_dict(plan)
     assert data == plan.to_dict()
     again = Plan.from_dict(json.loads(json.dumps(data, allow_nan=False)))
@@ -120,8 +132,8 @@ def test_plan_round_trips_exactly(shipped_plan):
     assert again.total_cost == plan.total_cost
 
 
-def test_reproducible_output_zeroes_every_timing(shipped_plan):
-    plan = shipped_plan(NAME, "greedy")
+def test_reproducible_output_zeroes_every_timing():
+    plan = greedy_plan()
     full, rep = plan.to_dict(), plan.to_dict(reproducible=True)
     assert "timings" in full and full["timings"]
     assert "timings" not in rep
@@ -164,8 +176,8 @@ def check_types(step: StepRecord):
     assert step.length == pytest.approx(step.front[0] - step.back[0], abs=0)
 
 
-def test_records_are_typed_before_and_after_json(shipped_plan):
-    plan = shipped_plan(NAME, "greedy")
+def test_records_are_typed_before_and_after_json():
+    plan = greedy_plan()
     again = Plan.from_dict(json.loads(plan.to_json()))
     for step, back in zip(plan.steps, again.steps):
         check_types(step)

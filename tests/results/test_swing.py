@@ -91,7 +91,9 @@ def test_plan_swings_in_the_trajectory(shipped_plan):
     traj = plan.trajectory()
     for s in swings:
         k = s.foothold - 1                    # in stance meanwhile
-        assert (s.t0, s.t1) == (contacts[k].touchdown, contacts[k].liftoff)
+        # from the lift-off of foothold k-1 to the touchdown of k+1 (the instant switch: foothold
+        # k's touchdown and lift-off)
+        assert (s.t0, s.t1) == (contacts[k - 1].liftoff, contacts[k + 1].touchdown)
         assert s.start == tuple(plan.footholds[k - 1]) and s.end == tuple(plan.footholds[k + 1])
         inside = (traj.t > s.t0) & (traj.t < s.t1)
         assert np.all(traj.stance[inside] == k) and np.all(np.isfinite(traj.swing_x[inside]))

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import subprocess
 import sys
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -89,7 +90,7 @@ def test_newton_finds_a_dip_between_grid_points():
     from planner.spec.overrides import apply_overrides
     raw = yaml.safe_load((ROOT / "planner" / "problems" / "step_up.yaml").read_text())
     raw = apply_overrides(raw, ["gait.goal_x=0.4", "solver.grid_step=0.01",
-                                "solver.foot_solver=ipopt"])
+                                "solver.foot_solver=ipopt", "gait.double_support=0"])
     problem = planner.load_problem(raw)
     plan = planner.solve(problem, planner="greedy")
     model, terrain = step_model(problem), search_terrain(problem, plan.path)
@@ -101,8 +102,11 @@ def test_newton_finds_a_dip_between_grid_points():
     assert fast.foot[0] == pytest.approx(s.nlp.to[0], abs=1e-6)
 
 
-def test_the_default_greedy_refinement_is_newton_and_named_in_the_record(shipped_plan):
-    plan = shipped_plan("step_up", "greedy")
+def test_the_default_greedy_refinement_is_newton_and_named_in_the_record():
+    """(The refinement knows the instant switch only: gait.double_support 0.)"""
+    problem = planner.load_problem(ROOT / "planner" / "problems" / "step_up.yaml")
+    problem = replace(problem, gait=replace(problem.gait, double_support=0.0))
+    plan = planner.solve(problem, planner="greedy")
     assert plan.problem.solver.foot_solver == "newton"
     assert all(s.nlp.solver == "newton" for s in plan.steps)
     again = Plan.from_dict(plan.to_dict())
@@ -119,7 +123,8 @@ def test_greedy_with_newton_builds_no_casadi_model():
         "from planner.spec.overrides import apply_overrides\n"
         "import yaml\n"
         f"raw = yaml.safe_load(open({str(ROOT / 'planner/problems/step_up.yaml')!r}).read())\n"
-        "raw = apply_overrides(raw, ['solver.planner=greedy', 'solver.path_search=family'])\n"
+        "raw = apply_overrides(raw, ['solver.planner=greedy', 'solver.path_search=family',\n"
+        "                            'gait.double_support=0'])\n"
         "plan = planner.solve(planner.load_problem(raw))\n"
         "assert plan.ok and plan.steps[0].nlp.solver == 'newton'\n"
         "bad = [m for m in ('planner.step.foot_nlp', 'planner.step.sequence_nlp',\n"
