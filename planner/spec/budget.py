@@ -265,15 +265,19 @@ def estimate(problem) -> Estimate:
                         SAFETY * LANDSCAPE_BYTES_PER_NODE * n_cand * nodes,
                         SAFETY * one * n_steps * reach, land_fix, SAFETY * one * reach))
     if solver.planner in WHOLE_SEQUENCE:
-        # every (foothold, velocity) state's window, batched in rows of BATCH_ROWS steps
-        states = math.ceil((gait.goal_x + s_max - gait.first_foot) / solver.grid_step) * levels
+        # every (foothold, velocity) state's window, batched in rows of BATCH_ROWS steps: the
+        # footholds are the grid's over the walk and every terrain vertex and no-step edge in
+        # it (each window's candidates become states of their own)
+        feet = math.ceil((gait.goal_x + s_max - gait.first_foot) / solver.grid_step)
+        states = (feet + int(special.size)) * levels
         # (the Euler loop and a landscape's fixed cost are paid per batch of rows, the nodes
         # per row)
         rows = states * n_cand * reach
         n_batches = math.ceil(rows / BATCH_ROWS) * BATCHES_PER_FULL
         search_s = SAFETY * (per_node * nodes * rows
                              + (euler + LANDSCAPE_SECONDS_FIXED) * n_batches)
-        field_, fix = whole_sequence_option(solver, land_field, levels, nodes)
+        field_, fix = whole_sequence_option(solver, land_field, levels, nodes,
+                                            vertices=special.size > feet)
         stages.append(Stage("whole-sequence search", field_,
                             f"{states} states x {n_cand * reach} steps each",
                             SAFETY * (LANDSCAPE_BYTES_PER_NODE * min(rows, BATCH_ROWS) * nodes
@@ -288,10 +292,13 @@ def estimate(problem) -> Estimate:
     return Estimate(tuple(stages), n_steps, capped, n_cand, nodes)
 
 
-def whole_sequence_option(solver, land_field: str, levels: int, nodes: int) -> tuple[str, str]:
+def whole_sequence_option(solver, land_field: str, levels: int, nodes: int,
+                          vertices: bool = False) -> tuple[str, str]:
     """The spec option that drives the whole-sequence search's work, and how to make it less:
     the paper's methods (``phase: perturbation``, ``transition: polyfit``) price every step of
-    every state, so they are named first when they are chosen."""
+    every state, so they are named first when they are chosen; then a terrain with more
+    vertices than grid points on the walk (``vertices``), each vertex a state whose window holds
+    the vertices near it: ``solver.planner`` (greedy meets only each step's window)."""
     general = "raise solver.grid_step, lower solver.velocity_levels or use solver.planner: greedy"
     if land_field == "solver.perturbation_steps":
         return land_field, f"lower solver.perturbation_steps, {general}"
@@ -301,6 +308,9 @@ def whole_sequence_option(solver, land_field: str, levels: int, nodes: int) -> t
                 f"curve) or lower solver.perturbation_steps, {general}")
     if solver.transition == "polyfit":
         return "solver.transition", f"use solver.transition: root, {general}"
+    if vertices and levels == 1:
+        return ("solver.planner", "use solver.planner: greedy (it meets only each step's "
+                "window, not every vertex's), or a terrain with fewer vertices")
     return ("solver.velocity_levels" if levels > 1 else "solver.grid_step"), general
 
 
