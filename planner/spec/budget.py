@@ -17,7 +17,8 @@ landscapes (:mod:`planner.step.landscape`)
     Chebyshev nodes per panel (the StepModel's) times the panels (1 to 3 pieces per path
     segment in the window, 2 assumed, plus 2 per level of apex grading), or ``perturbation_steps + 1``.
 whole-sequence search (:mod:`planner.planners.dp`)
-    every (foothold, velocity) state's steps, in batches: the nodes are paid per step, the
+    every (foothold, velocity) state's steps (the footholds: the grid's over the walk and every
+    terrain vertex and no-step edge on it), in batches: the nodes are paid per step, the
     Euler loop of ``phase: perturbation`` and a landscape's fixed cost per batch.
 steps (:mod:`planner.planners.greedy`)
     at most ``max_steps``, and at most ``(goal_x - first_foot) / step_length[0]``; each keeps
@@ -38,6 +39,9 @@ landscape, perturbation   31 x 101 / 1,001 / 10,001; 301 x 1,001   430-442 B a n
 transition: polyfit       1,024 candidates, exact and Euler        2.2-3.2x / 0.8-1.1x the
                                                                    root's time a node
 whole-sequence search     290 states x 45 steps, Euler 1,000       1.4 ms a step (estimate 2.2)
+  on rough terrain        1,000 / 3,000 vertices on a 3.5 m walk   14.7 / 60 s (estimates 15 /
+                          (each vertex a state of its own)         71 s; greedy 0.4 s)
+foothold refinement       2,600 / 8,500 pieces in a window         0.5-1.1 ms a piece a step
 steps                     6-22 steps of flat, step_up, rough,      8 ms (grid), 20-44 ms (NLP)
                           stairs                                    a step; RSS 93-144 MB
 ========================  =======================================  ===========================
@@ -93,6 +97,11 @@ TRANSITION_FACTOR = {("exact", "root"): 1.0, ("exact", "polyfit"): 3.0,
 #: Steps: bytes kept per candidate of every step (x, z, cost, reason); seconds per step.
 RECORD_BYTES_PER_CANDIDATE = 32.0
 STEP_SECONDS = {"grid": 5e-3, "nlp": 40e-3}
+#: The foothold refinement (``foot_search: nlp``, planner.step.newton) refines every terrain
+#: piece of a step's window: seconds per piece (vertex in the window) per step; measured 0.5-1.1
+#: ms on rough terrain of 30,000 and 99,000 vertices (2,600 and 8,500 in a window; two runs
+#: sharing the cores). Ipopt's (``foot_solver: ipopt``) is priced the same, at least.
+REFINE_SECONDS_PER_PIECE = 0.4e-3
 
 #: What the landscapes use (planner.step.model.StepModel.nodes, planner.phase.curves grading,
 #: planner.model.dynamics.G). A path segment's OGH/COH curve has 1 to 3 pieces
@@ -283,6 +292,13 @@ def estimate(problem) -> Estimate:
                             SAFETY * (LANDSCAPE_BYTES_PER_NODE * min(rows, BATCH_ROWS) * nodes
                                       + EDGE_BYTES * rows),
                             search_s, fix, None))
+    if solver.foot_search == "nlp" and solver.planner not in WHOLE_SEQUENCE and n_verts:
+        # greedy's foothold refinement: Newton steps on every terrain piece of the window
+        one = REFINE_SECONDS_PER_PIECE * n_verts
+        stages.append(Stage("foothold refinement", "solver.foot_search", f"{n_verts} pieces",
+                            0.0, SAFETY * one * n_steps,
+                            "use solver.foot_search: grid or a terrain with fewer vertices",
+                            SAFETY * one))
     fixed = STEP_SECONDS.get(solver.foot_search, STEP_SECONDS["nlp"])
     stages.append(Stage("step records", "gait.max_steps" if capped else "solver.grid_step",
                         f"{n_steps} steps", SAFETY * RECORD_BYTES_PER_CANDIDATE * n_cand * n_steps,

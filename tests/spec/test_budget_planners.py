@@ -77,7 +77,20 @@ def test_the_search_grows_faster_than_greedy_with_the_vertices():
     few, many = rough(1000), rough(10000)
     greedy_ratio = seconds(many, "greedy") / seconds(few, "greedy")
     dp_ratio = seconds(many, "dp") / seconds(few, "dp")
-    assert dp_ratio > 10.0 * greedy_ratio   # states x window: both grow with the vertices
+    assert greedy_ratio <= 10.0            # greedy: each step's window, linear at most
+    assert dp_ratio > 3.0 * greedy_ratio    # states x window: both grow with the vertices
+
+
+def test_greedy_prices_its_foothold_refinement_per_terrain_piece():
+    """The Newton refinement (``foot_search: nlp``) works on every terrain piece of a window:
+    greedy on a dense terrain costs more with it than on the grid alone."""
+    raw = rough(30000, "greedy")
+    grid = copy.deepcopy(raw)
+    grid["solver"]["foot_search"] = "grid"
+    refined = estimate(load_problem(raw, budget=False))
+    stage = next(s for s in refined.stages if s.name == "foothold refinement")
+    assert stage.field == "solver.foot_search"
+    assert refined.seconds > 2.0 * estimate(load_problem(grid, budget=False)).seconds
 
 
 def _between() -> tuple[dict, float]:
