@@ -199,6 +199,7 @@ def lay_out_grid(fig, axes, *, top: float = 0.0, bottom: float = 0.0, right: flo
             return
         gs.update(left=lm / w, right=1 - rm / w, bottom=bm / h, top=1 - tm / h,
                   wspace=wspace / axw, hspace=hspace / axh)
+        place_on_gridspec(fig, gs)
         for ax in shown:
             ax.apply_aspect()
         if _ticks(shown) == measured:     # the resized axes have the ticks measured
@@ -208,6 +209,16 @@ def lay_out_grid(fig, axes, *, top: float = 0.0, bottom: float = 0.0, right: flo
         widest = max((texts[ax].yroom for ax in column), default=0.0)
         for ax in column:
             place_axis_labels(ax, texts[ax].xroom, widest if align_ylabels else texts[ax].yroom)
+
+
+def place_on_gridspec(fig, gs) -> None:
+    """Move the axes of ``fig`` on ``gs`` to the gridspec's positions. (``GridSpec.update``
+    moves only the axes of figures pyplot manages; the figures here are drawn on their own Agg
+    canvas, :mod:`planner.viz.canvas`.)"""
+    for ax in fig.axes:
+        spec = ax.get_subplotspec()
+        if spec is not None and spec.get_topmost_subplotspec().get_gridspec() is gs:
+            ax.set_subplotspec(spec)       # re-reads the position from the gridspec
 
 
 def place_axis_labels(ax, xroom: float, yroom: float) -> None:

@@ -1,6 +1,6 @@
-"""Figures without pyplot: ``planner solve --no-figures`` loads no matplotlib (nor scipy,
-CasADi, cvxpy, Dask, MuJoCo: the greedy plan and its certificate need numpy only), and the plan's
-figures are drawn on Agg canvases with pyplot never loaded."""
+"""Figures without pyplot: ``planner solve --no-figures`` loads no matplotlib (nor CasADi, cvxpy,
+Dask, MuJoCo: the plan needs numpy, its certificate scipy's DOP853 and nothing else), and the
+plan's figures are drawn on Agg canvases with pyplot never loaded."""
 
 from __future__ import annotations
 
@@ -19,7 +19,7 @@ _PROBE = """
 import json, sys
 from planner.cli.main import main
 status = main(sys.argv[1:])
-heavy = ("matplotlib", "cvxpy", "dask", "distributed", "mujoco", "scipy", "casadi", "jsonschema", "PIL")
+heavy = ("matplotlib", "cvxpy", "dask", "distributed", "mujoco", "casadi", "jsonschema", "PIL")
 loaded = sorted({m.split(".")[0] for m in sys.modules if m.split(".")[0] in heavy})
 print(json.dumps({"status": status, "loaded": loaded,
                   "pyplot": "matplotlib.pyplot" in sys.modules}))
