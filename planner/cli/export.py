@@ -29,7 +29,7 @@ from ..results.plan import Plan
 from ..results.trajectory import DEFAULT_DT, FORMATS, write_trajectory
 from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, printable
 from .outputs import export_format, partial_line
-from .verify import read
+from .verify import read_plan
 
 
 def check_format(fmt: str, option: str = "--format") -> str:
@@ -71,23 +71,25 @@ def export_plan(plan: Plan, target: Path, fmt: str, dt: float = DEFAULT_DT,
     return write_trajectory(traj, target, fmt, meta)
 
 
-def _certified(plan: Plan, path: Path) -> bool:
-    """Whether the plan's certificate holds; else one line per failed check on stderr and the
-    way past it (``--no-verify``)."""
+def _certificate(plan: Plan, path: Path) -> dict:
+    """The plan's certificate (its ``verification``); one that cannot follow the document fails,
+    saying why on stderr."""
     try:
-        report = plan.verify().verification
+        return plan.verify().verification
     except Exception as exc:  # noqa: BLE001 - a document the certificate cannot follow
-        report = {"ok": False, "checks": {}}
         print(f"{path}: the certificate cannot read the plan: {type(exc).__name__}: {exc}",
               file=sys.stderr)
-    if report["ok"]:
-        return True
+        return {"ok": False, "checks": {}}
+
+
+def _refuse(report: dict, path: Path) -> int:
+    """One line per failed check on stderr and the way past it (``--no-verify``): exit 3."""
     for line in failure_lines(report):
         print(f"{path}: {line}", file=sys.stderr)
     print(f"{path}: not exported: the plan fails its certificate (planner verify {path}); "
           "write it again with planner solve, or export it anyway with --no-verify",
           file=sys.stderr)
-    return False
+    return EXIT_INFEASIBLE
 
 
 def run(args) -> int:
@@ -95,18 +97,10 @@ def run(args) -> int:
                         FORMATS)
     dt = check_dt(args.dt)
     path = Path(args.plan)
-    data, why = read(path)
-    if data is None:
-        print(why, file=sys.stderr)
-        return EXIT_SPEC
-    try:
-        plan = Plan.from_dict(data)
-    except Exception as exc:  # noqa: BLE001 - any unreadable field: the file is not a plan
-        print(f"{path}: not a readable plan: {type(exc).__name__}: {exc}; write it again with "
-              "planner solve", file=sys.stderr)
-        return EXIT_SPEC
-    if not getattr(args, "no_verify", False) and not _certified(plan, path):
-        return EXIT_INFEASIBLE
+    plan, data = read_plan(path)
+    report = None if getattr(args, "no_verify", False) else _certificate(plan, path)
+    if report is not None and not report["ok"]:
+        return _refuse(report, path)
     target = Path(args.out) if args.out else path.parent / f"trajectory.{fmt}"
     version = data.get("planner_version") if isinstance(data.get("planner_version"), str) else None
     try:
@@ -119,7 +113,7 @@ def run(args) -> int:
         return EXIT_SPEC
     print(printable(f"wrote {written} ({fmt}, {plan.duration:.4g} s of motion, dt {dt:g} s)"))
     if not plan.ok:     # exported as far as it goes, but it is no plan to the goal
-        held = plan.verify().verification.get("ok", False)
+        held = (report if report is not None else _certificate(plan, path)).get("ok", False)
         print(printable(f"{path}: {partial_line(plan, held)} (exported as far as it goes)"),
               file=sys.stderr)
         return EXIT_INFEASIBLE

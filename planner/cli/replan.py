@@ -18,9 +18,8 @@ from pathlib import Path
 from ..certify.certificate import failure_lines
 from ..errors import SpecError
 from ..planners.replan import replan
-from ..results.plan import Plan
-from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, say, writable
-from .verify import read
+from .common import EXIT_INFEASIBLE, EXIT_OK, say, writable
+from .verify import read_plan
 
 
 def _number(text: str, flag: str, example: str) -> float:
@@ -62,16 +61,7 @@ def run(args) -> int:
     x, xd = _number(args.x, "--x", "0.35"), _number(args.xd, "--xd", "1.1")
     horizon = _horizon(args.horizon)
     path = Path(args.plan)
-    data, why = read(path)
-    if data is None:
-        print(why, file=sys.stderr)
-        return EXIT_SPEC
-    try:
-        plan = Plan.from_dict(data)
-    except Exception as exc:  # noqa: BLE001 - any unreadable field: the file is not a plan
-        print(f"{path}: not a readable plan: {type(exc).__name__}: {exc}; write it again with "
-              "planner solve", file=sys.stderr)
-        return EXIT_SPEC
+    plan, _data = read_plan(path)
     out = writable(Path(args.out) if args.out else path.parent / "replan", "--out",
                    ("plan.json",))
     try:

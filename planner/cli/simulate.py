@@ -25,7 +25,7 @@ from ..sim.run import check_options, parse_push, simulate
 from .common import (EXIT_INFEASIBLE, EXIT_OK, load_spec, out_dir, report_written, say,
                      solve_or_partial, writable)
 from .progress import Bar
-from .verify import read
+from .verify import read_plan
 
 #: What ``planner simulate`` writes into ``--out``.
 SIM_FILES = ("sim.json", "sim.csv", "sim.png", "sim.mp4", "plan.json")
@@ -33,14 +33,7 @@ SIM_FILES = ("sim.json", "sim.csv", "sim.png", "sim.mp4", "plan.json")
 
 def _plan_file(path: Path) -> Plan:
     """The certified plan of a plan.json; SpecError when unreadable, exit 3 when not certified."""
-    data, why = read(path)
-    if data is None:
-        raise SpecError(why)
-    try:
-        plan = Plan.from_dict(data)
-    except Exception as exc:  # noqa: BLE001 - a hostile document: one line, no traceback
-        raise SpecError(f"{path}: not a readable plan: {type(exc).__name__}: {exc}") from exc
-    return plan.verify()
+    return read_plan(path)[0].verify()
 
 
 def run(args) -> int:

@@ -18,6 +18,7 @@ import sys
 from pathlib import Path
 
 from ..certify.certificate import failure_lines, verify_document
+from ..errors import SpecError
 from ..results.plan import Plan
 from ..results.serialize import unreadable_version
 from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, PLAN_KEYS, printable, say
@@ -105,6 +106,19 @@ def _spec_given(path: Path) -> str:
     return (f"{path}: this is a problem spec, not a plan.json; this command reads the "
             f"plan.json that planner solve writes: run planner solve {path}, then give "
             "out/<problem name>/plan.json")
+
+
+def read_plan(path: Path) -> tuple[Plan, dict]:
+    """The :class:`Plan` of a plan.json and the file's mapping; :class:`SpecError` (exit 2, one
+    line) when the file is no readable plan."""
+    data, why = read(path)
+    if data is None:
+        raise SpecError(why)
+    try:
+        return Plan.from_dict(data), data
+    except Exception as exc:  # noqa: BLE001 - any unreadable field: the file is not a plan
+        raise SpecError(f"{path}: not a readable plan: {type(exc).__name__}: {exc}; write it "
+                        "again with planner solve") from exc
 
 
 def _document_report(data: dict, why: str) -> dict:

@@ -20,7 +20,7 @@ from ..errors import SpecError
 from ..results.io import write_atomic
 from ..results.plan import Plan
 from .common import EXIT_OK, report_written, say
-from .verify import read
+from .verify import read_plan
 
 #: The sim.csv columns the page shows.
 SIM_COLUMNS = ("t", "x", "z", "ref_x", "ref_z", "foot_x", "foot_z", "fx", "fz")
@@ -36,14 +36,10 @@ def _is_sim(path: Path) -> bool:
 
 
 def _plan(path: Path) -> Plan:
-    data, why = read(path)
-    if data is None:
-        raise SpecError(why.replace("this command reads", "planner view reads"))
     try:
-        return Plan.from_dict(data)
-    except Exception as exc:  # noqa: BLE001 - a hostile document: one line, no traceback
-        raise SpecError(f"{path}: not a readable plan: {type(exc).__name__}: {exc}; write it "
-                        "again with planner solve") from exc
+        return read_plan(path)[0]
+    except SpecError as exc:
+        raise SpecError(str(exc).replace("this command reads", "planner view reads")) from None
 
 
 def _sim_samples(path: Path) -> dict[str, np.ndarray]:

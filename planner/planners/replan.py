@@ -27,6 +27,7 @@ costs) is built on the first replan and kept while the plan lives (:func:`replan
 from __future__ import annotations
 
 import math
+import threading
 import time
 import weakref
 from dataclasses import dataclass, field, replace
@@ -222,7 +223,7 @@ class Replanner:
     def replan(self, stance: int, x: float, xd: float, horizon: float,
                earliest: float | None = None) -> Plan:
         started = time.perf_counter()
-        problem, gait = self.problem, self.problem.gait
+        gait = self.problem.gait
         back = self.footholds[stance].copy()
         v = apex_velocity_through(self.plan.path, back, x, xd, stance=stance)
         after = float(x) if x > back[0] else None
@@ -337,14 +338,20 @@ class Replanner:
                     tuple(warnings), plan.planner, plan.cost_name, plan.limits, plan.cost)
 
 
-_REPLANNERS: "weakref.WeakKeyDictionary[Plan, Replanner]" = weakref.WeakKeyDictionary()
+#: Each thread's replanners by plan (a replanner keeps the step model and its search windows,
+#: which the project's rule keeps per thread: :mod:`planner.caching`), held while the plan lives.
+_LOCAL = threading.local()
 
 
 def replanner_of(plan: Plan) -> Replanner:
-    """The plan's :class:`Replanner`, built on first use and kept while the plan lives."""
-    found = _REPLANNERS.get(plan)
+    """The plan's :class:`Replanner` in this thread, built on first use and kept while the plan
+    lives."""
+    table = getattr(_LOCAL, "replanners", None)
+    if table is None:
+        table = _LOCAL.replanners = weakref.WeakKeyDictionary()
+    found = table.get(plan)
     if found is None:
-        found = _REPLANNERS[plan] = Replanner.build(plan)
+        found = table[plan] = Replanner.build(plan)
     return found
 
 

@@ -9,22 +9,14 @@ import copy
 import pytest
 import yaml
 
+from planner.bench.performance_iii import PAPER_METHODS_SPEC
 from planner.cli.main import main
 from planner.spec.budget import estimate
 from planner.errors import SpecError
 from planner.spec.loader import load_problem
 
-RAW = {
-    "name": "paper_methods",
-    "terrain": {"generator": "rough", "x_range": [-1.0, 1.5], "amplitude": 0.03,
-                "spacing": 0.1, "seed": 11},
-    "robot": {"com_offset": [0.85, 1.10], "step_length": [0.15, 0.35]},
-    "com_path": {"start": {"x": -0.8, "z": 0.97, "heading": 0},
-                 "waypoints": [{"x": 0.4, "z": 1.0, "heading": 0},
-                               {"x": 1.4, "z": 0.96, "heading": 0}]},
-    "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.5},
-    "solver": {"planner": "dp"},
-}
+# the bench's paper-methods case, planned with dp
+RAW = {**copy.deepcopy(PAPER_METHODS_SPEC), "name": "paper_methods", "solver": {"planner": "dp"}}
 
 
 def _with(**solver) -> dict:
