@@ -25,7 +25,7 @@ _LAZY = {
     "Robot": ".spec.loader",
     "SolverOptions": ".spec.loader",
     "Waypoint": ".spec.loader",
-    "load_problem": ".spec.loader",
+    "load_problem": ".planners.budget",
     "Terrain": ".geometry.terrain",
     "TerrainModel": ".geometry.terrain",
     "GENERATORS": ".geometry.generators",

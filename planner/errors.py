@@ -18,6 +18,7 @@ class SpecError(PlannerError, ValueError):
     def __init__(self, message: str, *, source: str | None = None, field: str | None = None):
         self.source = source
         self.field = field
+        self.message = message
         prefix = ""
         if source:
             prefix += f"{source}: "

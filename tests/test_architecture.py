@@ -13,7 +13,7 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "planner"
 
 #: The floors, lowest first: a module may import its own floor and those below.
-LAYERS = ["errors", "caching", "arrays", "geometry", "spec", "model", "phase", "compath", "step",
+LAYERS = ["errors", "yaml_io", "caching", "arrays", "geometry", "spec", "model", "phase", "compath", "step",
           "results", "certify", "planners", "viz", "sweep", "sim", "bench", "cli"]
 #: The upward imports allowed, inside a function: a result's one-line ``.plot()`` delegating
 #: to the figures (matplotlib loads on first use; planning never needs it), and ``.verify()``

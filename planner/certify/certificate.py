@@ -306,7 +306,7 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
     notes: list[str] = []
     if problem is None and isinstance(data, dict) and "spec" in data:
         try:
-            problem = load_problem(data["spec"], budget=False)   # verifying does not solve
+            problem = load_problem(data["spec"])   # verifying does not solve
             checks["spec"] = check(1.0, None, field="spec")
         except SpecError as exc:
             checks["spec"] = check(None, None, field="spec", note=f"not a valid problem: {exc}")

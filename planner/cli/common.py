@@ -28,8 +28,8 @@ EXIT_OK, EXIT_INTERNAL, EXIT_SPEC, EXIT_INFEASIBLE, EXIT_INTERRUPTED = 0, 1, 2, 
 
 def printable(text) -> str:
     """``str(text)`` with non-printable characters escaped
-    (:func:`planner.spec.yaml_io.printable`)."""
-    from ..spec.yaml_io import printable as escaped     # PyYAML: loaded with the first line
+    (:func:`planner.yaml_io.printable`)."""
+    from ..yaml_io import printable as escaped     # PyYAML: loaded with the first line
     return escaped(text)
 
 
@@ -49,10 +49,10 @@ def load_spec(spec: str, overrides: Sequence[str] = ()) -> tuple[Problem, Path]:
     problem keeps the file's stem as its default name. A validation error about an overridden
     key says which ``--set`` gave it.
     """
-    from ..spec.loader import load_problem        # the spec readers (PyYAML, numpy):
+    from ..planners.budget import load_problem   # the spec readers and the budget:
     from ..spec.overrides import apply_overrides  # loaded with the first spec
     from ..spec.shipped import resolve_spec       # (idem)
-    from ..spec.yaml_io import read_yaml          # (idem)
+    from ..yaml_io import read_yaml          # (idem)
     path = resolve_spec(spec)
     if not overrides:
         try:
@@ -89,7 +89,7 @@ def is_plan_document(data) -> bool:
 
 def _refuse_plan(path: Path, cause: SpecError | None) -> None:
     """Raise a one-line SpecError when ``path`` holds a plan.json where a spec was wanted."""
-    from ..spec.yaml_io import read_yaml          # PyYAML (a JSON file is YAML)
+    from ..yaml_io import read_yaml          # PyYAML (a JSON file is YAML)
     try:
         data = read_yaml(path, os.fspath(path))
     except SpecError:

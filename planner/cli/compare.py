@@ -21,7 +21,7 @@ from ..planners.compare import VARIANTS, compare_plan, compare_planners
 from ..results.io import write_atomic
 from ..results.report import comparison_table, cost_unit, planner_table
 from ..results.serialize import compare_rows_to_list, planner_row_to_dict
-from ..spec.yaml_io import printable
+from ..yaml_io import printable
 from .common import (EXIT_INFEASIBLE, EXIT_INTERNAL, EXIT_OK, EXIT_SPEC, load_spec, out_dir,
                      progress_printer, report_written, say, writable)
 

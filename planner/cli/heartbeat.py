@@ -3,7 +3,7 @@ from dp's plan) evaluates every (foothold, velocity) state of the walk before th
 known, which with the paper's methods takes a while. After :data:`INTERVAL` seconds, then after
 waits doubling up to :data:`LONGEST`, until the first step's line (or the end of planning), a
 line says how long the search has run against the
-budget's estimate (:func:`planner.spec.budget.estimate`), so that a long search is never silent.
+budget's estimate (:func:`planner.planners.budget.estimate`), so that a long search is never silent.
 """
 
 from __future__ import annotations
@@ -12,7 +12,7 @@ import sys
 import threading
 import time
 
-from ..spec.budget import estimate
+from ..planners.budget import estimate
 
 __all__ = ["INTERVAL", "LONGEST", "Heartbeat", "WHOLE_SEQUENCE"]
 

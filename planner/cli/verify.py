@@ -92,7 +92,7 @@ def read(path: Path) -> tuple[dict | None, str]:
 
 def _is_spec(text: str) -> bool:
     """Whether ``text`` reads as a problem spec (a YAML mapping with a spec's sections)."""
-    from ..spec.yaml_io import parse_text   # PyYAML: only for a file that is not a plan
+    from ..yaml_io import parse_text   # PyYAML: only for a file that is not a plan
     try:
         data = parse_text(text)
     except Exception:  # noqa: BLE001 - any unreadable text: not a spec

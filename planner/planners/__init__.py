@@ -7,7 +7,9 @@ whole-sequence NLP), ``compare`` (the planners side by side), ``common`` (what t
 ``ds_limit`` (the largest double support a failing step fits), ``velocities`` (dp's apex
 velocity levels), ``replan`` (a new plan from a measured CoM state, :func:`planner.replan`), ``replan_state`` (what
 a plan's replans reuse), ``replan_bench`` (the replan time for ``planner bench``) and
-``relative`` (a problem far from the origin planned relative to its start).
+``relative`` (a problem far from the origin planned relative to its start) and ``budget`` (the
+work and memory a spec asks for, and :func:`~planner.planners.budget.load_problem` holding a
+spec to them).
 
 It may import the certificate, the results, the steps and every room below them (numpy; CasADi
 through the steps' NLPs); never the figures, the sweeps or the command line.

@@ -44,7 +44,7 @@ RECORD_MAX_SUBDIVIDE = 4096
 RECORD_TOL = 1e-9
 
 
-#: Candidate steps per landscape evaluation at most (planner.spec.budget's memory estimate
+#: Candidate steps per landscape evaluation at most (planner.planners.budget's memory estimate
 #: assumes the same number).
 BATCH_ROWS = 1024
 #: Panels per landscape evaluation at most: its steps times the path pieces they span (a

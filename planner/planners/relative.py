@@ -53,7 +53,7 @@ def moved_problem(problem, dx: float, dz: float):
             w["z"] -= dz
     d["gait"]["first_foot"] -= dx
     d["gait"]["goal_x"] -= dx
-    return replace(load_problem(d, budget=False), source=problem.source)
+    return replace(load_problem(d), source=problem.source)
 
 
 def _point(p, d) -> np.ndarray:

@@ -6,7 +6,7 @@ agree with their nouns ("1 piece", "2 pieces")."""
 
 from __future__ import annotations
 
-from ..spec.yaml_io import printable
+from ..yaml_io import printable
 
 
 def _table(headers: list[str], rows: list[list[str]]) -> str:

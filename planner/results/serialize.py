@@ -271,7 +271,7 @@ def plan_to_dict(plan, reproducible: bool = False) -> dict[str, Any]:
 def plan_fields_from_dict(data: dict[str, Any]) -> dict[str, Any]:
     """The constructor arguments of a :class:`~planner.results.plan.Plan` from plan.json."""
     # the plan is read back, not solved: its spec is not held to the solve budget
-    problem = load_problem(data["spec"], budget=False) if "spec" in data else None
+    problem = load_problem(data["spec"]) if "spec" in data else None
     steps, start = [], 0.0
     for d in data["steps"]:        # each step's back apex: the sum of the steps' times before it
         steps.append(step_from_dict(d, start))

@@ -22,7 +22,7 @@ from dataclasses import replace
 
 from ..errors import SpecError
 from ..results.plan import Plan
-from ..spec.yaml_io import one_line
+from ..yaml_io import one_line
 from ..sweep.results import SIM_FIELDS
 from ..sweep.run import Outcome, Task, execute
 from ..sweep.simulate import settings

@@ -3,18 +3,8 @@
 
 from __future__ import annotations
 
-#: Largest spec file accepted [bytes].
-MAX_FILE_BYTES = 1 << 20
-#: Largest magnitude of any number in a spec [m, m/s, deg, -]; far beyond any robot, and small
-#: enough that squares and products stay finite.
-MAX_MAGNITUDE = 1e6
-#: Deepest nesting of YAML collections accepted [-] (a spec needs 5).
-MAX_YAML_DEPTH = 32
-#: Most values the aliases of a YAML document may add when expanded, each use of an alias
-#: counting its collection's values again [-] (refuses "billion laughs" documents before they
-#: are built). The values written out are bounded by MAX_FILE_BYTES alone: 100,000 terrain
-#: points are 300,000 values, and a 1 MiB file holds at most about 520,000.
-MAX_YAML_NODES = 200_000
+from ..yaml_io import MAX_FILE_BYTES, MAX_MAGNITUDE, MAX_YAML_DEPTH, MAX_YAML_NODES  # noqa: F401
+
 #: Most terrain vertices a generator may make [-].
 MAX_TERRAIN_POINTS = 100_000
 #: Most candidate footholds per step, (max - min step length) / grid_step [-].

@@ -1,104 +1,227 @@
-"""Problem specs: load a YAML file (or a parsed mapping) into frozen, validated dataclasses.
+"""Problem specs: a YAML file (or a parsed mapping) validated by the spec's pydantic models
+(:mod:`planner.spec.model`, the terrain's forms in :mod:`planner.spec.terrain_input`), then
+checked across sections (the corridor, the terrain's extent, lengths in metres).
 
-Angles are degrees in YAML and radians in the dataclasses; lengths are metres, velocities m/s.
-Every mistake raises :class:`~planner.errors.SpecError` with a one-line message of the form
-``FILE: FIELD: what is wrong; how to fix it``. ``docs/spec.md`` lists every field.
-
-The dataclasses live in :mod:`planner.spec.model`, the safe YAML reader in
-:mod:`planner.spec.yaml_io`, the per-section checks in :mod:`planner.spec.sections`, the
-terrain's forms (points, CSV file, generators) in :mod:`planner.spec.terrain_input`.
+Angles are degrees in YAML and radians in the records; lengths are metres, velocities m/s.
+Every mistake raises :class:`~planner.errors.SpecError` with one line
+``FILE[:LINE]: FIELD: what is wrong; how to fix it`` (the line where the file gives the field).
 """
-
-from __future__ import annotations
 
 import os
 import unicodedata
 from collections.abc import Mapping
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Optional
+
+from pydantic import TypeAdapter, ValidationError, WithJsonSchema
+from pydantic.dataclasses import dataclass
 
 from ..errors import SpecError
-from .budget import check_budget
-from .fields import SECTIONS
-from .model import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint
-from .sections import (Checker, check_geometry, kind, parse_com_path, parse_gait, parse_robot,
-                       parse_solver, show)
+from ..geometry.terrain import Terrain
+from ..yaml_io import line_of, printable, read_yaml, refused_in_name
+from .bounds import MAX_GRID_CANDIDATES
+from .issues import UNKNOWN, fields_of, spec_error
+from .model import (CONFIG, SPEC, ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint,
+                    bad, kind, show, spec_field)
 from .terrain_input import parse_terrain
-from .yaml_io import printable, read_yaml, refused_in_name
 
 __all__ = ["load_problem", "Problem", "Robot", "Waypoint", "ComPathSpec", "Gait", "SolverOptions"]
 
 
-_TOP_REQUIRED, _TOP_OPTIONAL = SECTIONS["top"].keys
+def _name(value: Any) -> str:
+    if not isinstance(value, str) or not value.strip() or "\n" in value:
+        raise bad(f"must be a non-empty one-line string, got {show(value)}")
+    ch = refused_in_name(value)
+    if ch is not None:
+        what = ("an unpaired surrogate" if unicodedata.category(ch) == "Cs" else
+                "the control character")
+        raise bad(f"holds {what} {printable(ch)}; a name is one line of printable text: "
+                  "remove it")
+    return value
+
+
+@dataclass(frozen=True, config=CONFIG)
+class Document:
+    """a planning problem: terrain, robot, CoM path, gait and solver options"""
+
+    terrain: Annotated[Any, WithJsonSchema({"x-ref": "#/$defs/terrain"})]
+    robot: Robot
+    com_path: ComPathSpec
+    gait: Gait
+    name: spec_field(Optional[str], _name, "the problem's name (default: the file's stem)",
+                     schema={"pattern": r"^[^\n]*\S[^\n]*$"}) = None
+    solver: Optional[SolverOptions] = None
+
+
+DOCUMENT = TypeAdapter(Document)
+_TOP = tuple(fields_of(Document))
 
 
 def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
-                 source: str | os.PathLike | None = None, budget: bool = True) -> Problem:
+                 source: str | os.PathLike | None = None) -> Problem:
     """Load and validate a problem spec.
 
-    Parameters
-    ----------
-    spec
-        Path to a YAML file (at most 1 MiB), or an already-parsed mapping with the same layout
-        (messages then name the source ``<mapping>``).
-    source
-        With a mapping: the file it was read from (a spec file edited in memory, such as
-        ``planner solve --set``). Messages name it, the problem keeps it as ``source``, the
-        name defaults to its stem and a ``terrain.csv`` file is beside it, as if the file had
-        been loaded.
-    budget
-        Whether to hold the problem to the solve budget (``solver.work_budget`` and
-        ``memory_budget``, :mod:`planner.spec.budget`); False for a problem that is not solved
-        but only read back, such as the spec a plan.json carries when it is verified.
-
-    Returns
-    -------
-    Problem
-        The validated problem; angles converted from degrees to radians.
+    ``spec`` is the path of a YAML file (at most 1 MiB) or a parsed mapping of the same layout
+    (messages then name ``<mapping>``); with a mapping, ``source`` is the file it was read from
+    (a spec edited in memory, ``planner solve --set``): messages name it, the problem keeps it,
+    the name defaults to its stem and a ``terrain.csv`` file is beside it. The solve budget is
+    :func:`planner.planners.budget.check_budget`'s.
 
     Raises
     ------
     SpecError
-        The spec is unreadable or invalid; the one-line message names the file, the field,
-        what is wrong and how to fix it.
+        The spec is unreadable or invalid; the one-line message names the file (and the line
+        when known), the field, what is wrong and how to fix it.
     """
+    path = None
     if isinstance(spec, Mapping) and source is not None:
         label = source = os.fspath(source)
-        raw, default_name, base = spec, os.fsencode(Path(source).stem).decode("utf-8", "replace"), \
-            Path(source).parent
+        raw, stem, base = spec, Path(source).stem, Path(source).parent
     elif isinstance(spec, Mapping):
-        raw, label, source, default_name, base = spec, "<mapping>", None, "problem", None
+        raw, label, source, stem, base = spec, "<mapping>", None, None, None
     elif isinstance(spec, (str, os.PathLike)):
         path = Path(spec)
         label = source = os.fspath(spec)
-        # (a file name of bytes that are not UTF-8: those bytes shown as U+FFFD in the name)
-        raw = read_yaml(path, label)
-        default_name, base = os.fsencode(path.stem).decode("utf-8", "replace"), path.parent
+        raw, stem, base = read_yaml(path, label), path.stem, path.parent
     else:
         raise SpecError(f"expected a path or a mapping, got {type(spec).__name__}; pass the "
                         "spec file's path")
-    c = Checker(label)
+    # (a file name of bytes that are not UTF-8: those bytes shown as U+FFFD in the name)
+    default = "problem" if stem is None else os.fsencode(stem).decode("utf-8", "replace")
+    try:
+        return _load(raw, label, source, default, base)
+    except SpecError as exc:
+        line = line_of(path, exc.field) if path is not None and exc.field else None
+        if line is None:
+            raise
+        prefix = f"{label}: "
+        raise SpecError(str(exc)[len(prefix):], source=f"{label}:{line}") from exc
+
+
+def _load(raw: Any, label: str, source: str | None, default: str, base: Path | None) -> Problem:
     if not isinstance(raw, Mapping):
         what = "empty" if raw is None else f"a {kind(raw)}, not a mapping"
-        raise c.error(None, f"the spec is {what}; write a mapping with the sections "
-                      f"{', '.join(_TOP_REQUIRED)} (and optionally {', '.join(_TOP_OPTIONAL)})")
-    top = c.mapping(raw, "", _TOP_REQUIRED, _TOP_OPTIONAL)
-    name = top.get("name", default_name)
-    if not isinstance(name, str) or not name.strip() or "\n" in name:
-        raise c.error("name", f"must be a non-empty one-line string, got {show(name)}")
-    bad = refused_in_name(name)
-    if bad is not None:
-        what = ("an unpaired surrogate" if unicodedata.category(bad) == "Cs" else
-                "the control character")
-        raise c.error("name", f"holds {what} {printable(bad)}; a name is one line of printable "
-                      "text: remove it")
-    terrain = parse_terrain(c, top["terrain"], base)
-    robot = parse_robot(c, top["robot"])
-    com_path = parse_com_path(c, top["com_path"])
-    gait = parse_gait(c, top["gait"])
-    solver = parse_solver(c, top.get("solver"))
-    check_geometry(c, terrain, robot, com_path, gait, solver)
-    problem = Problem(name, terrain, robot, com_path, gait, solver, source)
-    if budget:
-        check_budget(c, problem)
-    return problem
+        raise SpecError(f"the spec is {what}; write a mapping with the sections terrain, robot, "
+                        "com_path, gait (and optionally name, solver)", source=label)
+    try:
+        doc = DOCUMENT.validate_python(raw, context=SPEC)
+    except ValidationError as exc:
+        own = [e for e in exc.errors() if len(e["loc"]) == 1 and e["type"] in
+               ("missing", *UNKNOWN)]
+        if not own and "terrain" in raw:      # the terrain is read first, as the file gives it
+            parse_terrain(raw["terrain"], base, label)
+        raise spec_error(exc, Document, label) from None
+    terrain = parse_terrain(doc.terrain, base, label)
+    solver = doc.solver or SolverOptions()
+    check_geometry(_fail(label), terrain, doc.robot, doc.com_path, doc.gait, solver)
+    return Problem(doc.name or default, terrain, doc.robot, doc.com_path, doc.gait, solver,
+                   source)
+
+
+def _fail(label: str):
+    def err(where: str, message: str) -> SpecError:
+        return SpecError(message, source=label, field=where)
+    return err
+
+
+# Tolerance [m] when testing a waypoint height against the corridor.
+_CORRIDOR_TOL = 1e-12
+
+
+def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait: Gait,
+                   solver: SolverOptions) -> None:
+    """Cross-section checks: lengths in metres, everything inside the terrain, the path and
+    the corridor."""
+    check_units(err, terrain, robot)
+    if gait.double_support > 0 and solver.phase != "exact":
+        raise err("solver.phase", f"{solver.phase} knows the instant switch only, and "
+                  f"gait.double_support is {gait.double_support:g} s; use solver.phase: exact, "
+                  "or set gait.double_support: 0")
+    s_min, s_max = robot.step_length
+    candidates = (s_max - s_min) / solver.grid_step
+    if candidates > MAX_GRID_CANDIDATES:
+        raise err("solver.grid_step", f"grid_step ({solver.grid_step:g} m) makes "
+                  f"{candidates:.3g} candidates over the step window [{s_min:g}, {s_max:g}] m, "
+                  f"over the {MAX_GRID_CANDIDATES} limit; raise grid_step")
+    t_min, t_max = terrain.x_range
+    c_min, c_max = robot.com_offset
+    points = [("com_path.start", path.start)] + [
+        (f"com_path.waypoints[{i}]", w) for i, w in enumerate(path.waypoints)]
+    prev = None
+    for where, w in points:
+        if not t_min <= w.x <= t_max:
+            raise err(f"{where}.x", f"x ({w.x:g}) is outside the terrain [{t_min:g}, "
+                      f"{t_max:g}] m; move it inside or extend the terrain")
+        if prev is not None and not w.x > prev:
+            raise err(f"{where}.x", f"x ({w.x:g}) must be > the previous waypoint's x "
+                      f"({prev:g}); waypoint x must strictly increase")
+        prev = w.x
+        if w.z is not None:
+            h = float(terrain.height(w.x))
+            lo, hi = h + c_min, h + c_max
+            if w.z < lo - _CORRIDOR_TOL or w.z > hi + _CORRIDOR_TOL:
+                side, miss = ("below", lo - w.z) if w.z < lo else ("above", w.z - hi)
+                raise err(f"{where}.z", f"z ({w.z:g}) is {side} the CoM corridor [{lo:g}, "
+                          f"{hi:g}] m at x={w.x:g} by {miss:.3g} m; give a z inside it"
+                          f"{'' if where.endswith('start') else ' or omit z'}")
+    p_min, p_max = path.start.x, path.waypoints[-1].x
+    ff, goal = gait.first_foot, gait.goal_x
+    if not (t_min <= ff <= t_max and p_min <= ff <= p_max):
+        raise err("gait.first_foot", f"first_foot ({ff:g}) must lie inside the terrain "
+                  f"[{t_min:g}, {t_max:g}] m and the CoM path [{p_min:g}, {p_max:g}] m; move it")
+    if not terrain.allowed(ff):
+        raise err("gait.first_foot", f"first_foot ({ff:g}) is inside a no_step interval; move "
+                  "it onto allowed ground")
+    if not goal > ff:
+        raise err("gait.goal_x", f"goal_x ({goal:g}) must be > first_foot ({ff:g}); put the "
+                  "goal ahead of the first foot")
+    if not goal <= p_max:
+        raise err("gait.goal_x", f"goal_x ({goal:g}) is beyond the CoM path's end ({p_max:g} "
+                  "m); extend the path or move the goal back")
+
+
+#: Highest CoM above the ground of any legged robot [m]: above it, centimetres are likely.
+MAX_COM_HEIGHT = 5.0
+#: A step window reaching this far [m] is read as centimetres (a step of 5 cm is plausible,
+#: one of 5 m is not); a lesser one that fails the checks below gets the other fix named.
+CM_STEP = 5.0
+
+
+def _metres(lo: float, hi: float, otherwise: str, likely: bool = True) -> str:
+    """"did you mean" the centimetres ``lo``-``hi`` read as metres when ``likely``."""
+    if not likely:
+        return otherwise
+    shown = f"{lo / 100:.2f}-{hi / 100:.2f}" if lo != hi else f"{hi / 100:.2f}"
+    return f"values are metres: did you mean {shown}?"
+
+
+def check_units(err, terrain: Terrain, robot: Robot) -> None:
+    """Lengths no legged robot has (a step longer than the terrain or two legs, a CoM higher
+    than :data:`MAX_COM_HEIGHT`, a margin longer than the leg), refused as the centimetres they
+    most likely are."""
+    c_min, c_max = robot.com_offset
+    if c_max > MAX_COM_HEIGHT:
+        raise err("robot.com_offset", f"a CoM {c_min:g}-{c_max:g} m above the ground is higher "
+                  f"than any legged robot's ({MAX_COM_HEIGHT:g} m); " + _metres(c_min, c_max, ""))
+    s_min, s_max = robot.step_length
+    t_min, t_max = terrain.x_range
+    cm = s_max >= CM_STEP
+    if s_max > t_max - t_min:
+        raise err("robot.step_length", f"a step of up to {s_max:g} m is longer than the terrain "
+                  f"({t_max - t_min:g} m); " + _metres(
+                      s_min, s_max, "shorten the step window or extend the terrain", cm))
+    # Without robot.leg_length, c_max stands for the leg only against centimetres: a crouching
+    # robot, or a corridor just above the ground, may have legs longer than c_max.
+    given = robot.leg_length is not None
+    leg, which = ((robot.leg_length, "robot.leg_length") if given
+                  else (c_max, "c_max standing for robot.leg_length"))
+    if s_max > 2 * leg and (given or cm):
+        raise err("robot.step_length", f"a step of up to {s_max:g} m is longer than two legs "
+                  f"(2 x {leg:g} m, {which}); " + _metres(
+                      s_min, s_max, "shorten the step window, or set robot.leg_length if the "
+                      "leg is longer", cm))
+    for key in ("foot_margin", "swing_clearance", "foot_radius"):
+        value = getattr(robot, key)
+        if value > leg and (given or value >= 1.0):
+            raise err(f"robot.{key}", f"{value:g} m is longer than the leg ({leg:g} m, {which}); "
+                      + _metres(value, value, "make it shorter than the leg", value >= 1.0))

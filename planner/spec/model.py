@@ -1,180 +1,366 @@
-"""The problem dataclasses a spec loads into: frozen, validated, in SI units (angles in radians)."""
-
-from __future__ import annotations
+"""The spec's records, pydantic dataclasses in SI units (angles in radians): frozen, and checked
+by their validators when a spec is loaded (validation context ``SPEC``: YAML values, headings in
+degrees). Built in Python (``Waypoint(0.0, 0.2)``, ``dataclasses.replace``), they take their
+values as given. Each field's description, unit, bounds and default are the JSON Schema's."""
 
 import math
-from dataclasses import dataclass, field
-from typing import Any
+import numbers
+from collections.abc import Mapping
+from dataclasses import field
+from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
+from pydantic import BeforeValidator, ConfigDict, Field, ValidationInfo, WithJsonSchema
+from pydantic import model_validator
+from pydantic.dataclasses import dataclass
+from pydantic_core import PydanticCustomError
 
 from ..geometry.terrain import Terrain
+from .bounds import (FOOT_SEARCHES, MAX_IPOPT_ITER, MAX_MAGNITUDE, MAX_PERTURBATION_STEPS,
+                     MAX_STEPS, MAX_VELOCITY_LEVELS, MAX_Z_SAMPLES, MIN_APEX_VELOCITY,
+                     PATH_SEARCHES, PHASES, PLANNER_NAMES, TIE_BREAKS, TRANSITIONS)
+from .suggest import did_you_mean
 
-#: The continuous refinements of a foothold (``solver.foot_solver``).
 FOOT_SOLVERS = ("newton", "ipopt")
 #: Coulomb friction coefficient of a spec that does not set ``robot.friction`` [-]: rubber feet
 #: on dry rock or concrete reach 0.7-1, on wet or dusty ground about 0.5-0.7.
 DEFAULT_FRICTION = 0.7
-#: ``gait.max_velocity_change`` when the apex velocity is a range [m/s]: with the transition
-#: window below, it rules out touch-and-go stances (a free apex velocity otherwise lowers S by
-#: stepping off a foot millimetres after landing on it).
+#: ``gait.max_velocity_change`` with an apex velocity range [m/s]: with the transition window it
+#: rules out touch-and-go stances (stepping off a foot millimetres after landing on it).
 DEFAULT_MAX_VELOCITY_CHANGE = 0.15
-#: ``gait.transition_window`` when the apex velocity is a range: the transition lies between 30%
-#: and 70% of the way from the back foot to the front foot.
+#: ``gait.transition_window`` ("auto") with a velocity range: 30% to 70% of the way between feet.
 DEFAULT_TRANSITION_WINDOW = (0.3, 0.7)
-#: Distance a foothold keeps from no-step zones and from terrain pieces steeper than the friction
-#: cone [m] when the spec does not set ``robot.foot_margin``: about a foot's radius.
+#: Distance a foothold keeps from no-step zones and too steep pieces [m]: about a foot's radius.
 DEFAULT_FOOT_MARGIN = 0.02
-#: Height a swing foot keeps above the terrain between two footholds of the same leg [m] when the
-#: spec does not set ``robot.swing_clearance`` (planner.results.swing).
+#: Height a swing foot keeps above the terrain [m] (planner.results.swing).
 DEFAULT_SWING_CLEARANCE = 0.05
-#: Total mass of the robot [kg] when the spec does not set ``robot.mass``: used by the simulation
-#: (:mod:`planner.sim`) and wherever forces are reported in newtons.
+#: Total mass of the robot [kg]: used by the simulation and the forces in newtons.
 DEFAULT_MASS = 30.0
 #: Seconds with both feet down per step when the spec does not set ``gait.double_support``.
 DEFAULT_DOUBLE_SUPPORT = 0.0
-#: The load-share profiles sigma(x) over a double support (``gait.double_support_profile``).
 DOUBLE_SUPPORT_PROFILES = ("smoothstep", "linear")
+#: The validation context of a spec's values (the loader's).
+SPEC = {"spec": True}
+CONFIG = ConfigDict(extra="forbid", arbitrary_types_allowed=True)
+NAME_PATTERN = "^[A-Za-z0-9_-]+$"
 
-@dataclass(frozen=True)
+
+def bad(message: str, key: str | int | None = None) -> PydanticCustomError:
+    """A spec error: ``message`` about the field (``key``: a part of it, such as ``[1]``)."""
+    return PydanticCustomError("spec", "{message}", {"message": message, "key": key})
+
+
+def show(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
+
+
+def kind(value: Any) -> str:
+    return "null" if value is None else type(value).__name__
+
+
+def _in(unit: str) -> str:
+    return unit and " " + unit
+
+
+def number(value: Any, unit: str = "", gt=None, ge=None) -> float:
+    """A finite real number (bool refused) within +-MAX_MAGNITUDE, ``> gt``, ``>= ge``."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise bad(f"must be a number{unit and ' in ' + unit}, got {kind(value)} {show(value)}")
+    limit = f"must be within +-{MAX_MAGNITUDE:g}{_in(unit)}"
+    if isinstance(value, numbers.Integral) and abs(value) > MAX_MAGNITUDE:
+        n = abs(int(value))         # before float(): an integer of 309 digits overflows it
+        size = f"{len(str(n))} digits" if n.bit_length() <= 10_000 else "over 3000 digits"
+        raise bad(f"{limit}, got an integer of {size}; check the units")
+    try:
+        out = float(value)
+    except OverflowError:           # a huge Fraction, say
+        raise bad(f"{limit}, got a number too large for a float; check the units") from None
+    if not math.isfinite(out):
+        raise bad(f"must be a finite number, got {out}; give a finite value")
+    if abs(out) > MAX_MAGNITUDE:
+        raise bad(f"{limit}, got {out:g}; check the units")
+    if gt is not None and not out > gt:
+        raise bad(f"must be > {gt:g}{_in(unit)}, got {out:g}")
+    if ge is not None and not out >= ge:
+        raise bad(f"must be >= {ge:g}{_in(unit)}, got {out:g}")
+    return out
+
+
+def integer(value: Any, ge: int = 0, le: int | None = None) -> int:
+    """An integer (bool refused) ``>= ge``, ``<= le``, of at most 128 bits."""
+    if isinstance(value, bool) or not isinstance(value, numbers.Integral):
+        raise bad(f"must be an integer, got {kind(value)} {show(value)}")
+    n = int(value)   # shown by digit count when long: str() refuses over 4300 digits
+    got = (show(n) if n.bit_length() <= 128 else f"an integer of {len(str(abs(n)))} digits"
+           if n.bit_length() <= 10_000 else "an integer of over 3000 digits")
+    if n < ge:
+        raise bad(f"must be an integer >= {ge}, got {got}")
+    if le is not None and n > le:
+        raise bad(f"must be an integer <= {le}, got {got}")
+    if n.bit_length() > 128:
+        raise bad(f"must be an integer of at most 128 bits (39 digits), got {got}; check it")
+    return n
+
+
+def items(value: Any, what: str) -> list:
+    if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple, np.ndarray)):
+        raise bad(f"must be a list of {what}, got {kind(value)} {show(value)}")
+    return list(value)
+
+
+def pair(value: Any, names: str = "[a, b]", unit: str = "m", **limits) -> tuple[float, float]:
+    """Two finite numbers (each ``limits``)."""
+    got = items(value, f"two numbers {names} in {unit}")
+    if len(got) != 2:
+        raise bad(f"must be two numbers {names} in {unit}, got {len(got)} item(s)")
+    out = []
+    for i, v in enumerate(got):
+        try:
+            out.append(number(v, **limits))
+        except PydanticCustomError as exc:
+            raise bad(exc.context["message"], f"[{i}]") from None
+    return tuple(out)
+
+
+def choice(value: Any, choices: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise bad(f"unknown value {show(value)}{did_you_mean(value, choices)}; choose one of: "
+                  f"{', '.join(choices)}")
+    return value
+
+
+def _bounds(gt=None, ge=None, lt=None, le=None) -> dict[str, float]:
+    out = {k: v for k, v in (("exclusiveMinimum", gt), ("minimum", ge), ("exclusiveMaximum", lt),
+                             ("maximum", le)) if v is not None}
+    if gt is None and ge is None:
+        out["minimum"] = -MAX_MAGNITUDE
+    if lt is None and le is None:
+        out["maximum"] = MAX_MAGNITUDE
+    return out
+
+
+def spec_field(inner: Any, check, doc: str, unit: str = "", schema: dict | None = None,
+               words: tuple = (), nullable: bool = False):
+    """A field of type ``inner`` whose spec values go through ``check`` (``words`` and null
+    passed as given when accepted); ``schema``: JSON Schema keywords of the value."""
+    def run(value: Any, info: ValidationInfo) -> Any:
+        if not info.context or (value is None and nullable) or (
+                isinstance(value, str) and value in words):
+            return value
+        return check(value)
+
+    described = f"{doc} [{unit}]" if unit else doc
+    return Annotated[inner, BeforeValidator(run),
+                     Field(description=described, json_schema_extra=schema or None)]
+
+
+def num(doc: str, unit: str = "", *, gt=None, ge=None, nullable=False, words=(), check=None,
+        hint=""):
+    """A number field ([unit], ``> gt`` / ``>= ge``; ``words``: strings it also takes)."""
+    def run(value):
+        out = number(value, unit + hint, gt=gt, ge=ge)
+        return check(out) if check else out
+    inner = Union[float, Literal[words]] if words else float
+    return spec_field(Optional[inner] if nullable else inner, run, doc, unit,
+                      _bounds(gt, ge), words, nullable)
+
+
+def whole(doc: str, *, ge: int, le: int | None = None):
+    """An integer field in ``[ge, le]``."""
+    return spec_field(int, lambda v: integer(v, ge, le), doc,
+                      schema={"minimum": ge, **({"maximum": le} if le is not None else {})})
+
+
+def two(doc: str, names: str, unit: str = "m", check=None, item: dict | None = None,
+        nullable=False, words=()):
+    """A pair ``names`` [unit] (``item``: each number's schema bounds)."""
+    def run(value):
+        out = pair(value, names, unit)
+        return check(*out) if check else out
+    num_schema = {"type": "number", **(item or _bounds())}
+    inner = tuple[Annotated[float, WithJsonSchema(num_schema)],
+                  Annotated[float, WithJsonSchema(num_schema)]]
+    inner = Union[inner, Literal[words]] if words else inner
+    return spec_field(Optional[inner] if nullable else inner, run, doc, unit, None, words,
+                      nullable)
+
+
+def one_of(doc: str, choices: tuple[str, ...]):
+    return spec_field(Literal[choices], lambda v: choice(v, choices), doc)
+
+
+def _corridor(lo: float, hi: float) -> tuple[float, float]:
+    if not lo > 0:
+        raise bad(f"c_min ({lo:g}) must be > 0 m; the corridor lies above the terrain")
+    if not lo < hi:
+        raise bad(f"c_min ({lo:g}) must be < c_max ({hi:g}); swap or widen the corridor")
+    return lo, hi
+
+
+def _window(lo: float, hi: float) -> tuple[float, float]:
+    if not lo >= 0:
+        raise bad(f"min ({lo:g}) must be >= 0 m")
+    if not lo < hi:
+        raise bad(f"min ({lo:g}) must be < max ({hi:g}); swap or widen the window")
+    return lo, hi
+
+
+@dataclass(frozen=True, config=CONFIG)
 class Robot:
-    """The robot's kinematic abstraction.
+    """the robot's kinematic abstraction (SI units)"""
 
-    Attributes
-    ----------
-    com_offset
-        ``(c_min, c_max)`` [m]: the CoM corridor above the terrain, ``0 < c_min < c_max``.
-    step_length
-        ``(min, max)`` [m]: horizontal distance between consecutive footholds, ``0 <= min < max``.
-    leg_length
-        Largest foot-to-CoM distance over a stance [m]; ``None``: not checked.
-    friction
-        Coulomb friction coefficient mu > 0 [-] (default :data:`DEFAULT_FRICTION`); ``None``:
-        frictionless rule, no cone (the paper's).
-    foot_margin
-        Distance [m] a foothold keeps from no-step zones and from terrain pieces steeper than
-        the friction cone (``|slope| > friction``), >= 0; default :data:`DEFAULT_FOOT_MARGIN`.
-    swing_clearance
-        Height [m] a swing foot keeps above the terrain between the footholds it leaves and
-        lands on, >= 0; default :data:`DEFAULT_SWING_CLEARANCE` (:mod:`planner.results.swing`).
-    mass
-        Total mass [kg], > 0; default :data:`DEFAULT_MASS`. The plan is per unit mass; the
-        simulation and the force columns in newtons use it.
-    foot_radius
-        Radius of a round foot [m], >= 0 (default 0: a point foot). Footholds keep this far from
-        terrain vertices where the slope changes by more than 10 degrees.
-    """
-
-    com_offset: tuple[float, float]
-    step_length: tuple[float, float]
-    leg_length: float | None = None
-    friction: float | None = DEFAULT_FRICTION
-    foot_margin: float = DEFAULT_FOOT_MARGIN
-    swing_clearance: float = DEFAULT_SWING_CLEARANCE
-    mass: float = DEFAULT_MASS
-    foot_radius: float = 0.0
+    com_offset: two("[c_min, c_max]: the CoM corridor above the ground, 0 < c_min < c_max",
+                    "[c_min, c_max]", check=_corridor)
+    step_length: two("[min, max]: horizontal distance between consecutive footholds, "
+                     "0 <= min < max", "[min, max]", check=_window)
+    leg_length: num("largest foot-to-CoM distance (null: not checked)", "m", gt=0,
+                    nullable=True) = None
+    friction: num("Coulomb coefficient of foot and ground (null: no cone)", gt=0,
+                  nullable=True) = DEFAULT_FRICTION
+    foot_margin: num("distance a foothold keeps from keep-out zones", "m",
+                     ge=0) = DEFAULT_FOOT_MARGIN
+    swing_clearance: num("height the swing foot keeps above the ground", "m",
+                         ge=0) = DEFAULT_SWING_CLEARANCE
+    mass: num("total mass", "kg", gt=0) = DEFAULT_MASS
+    foot_radius: num("radius of the foot's sole", "m", ge=0) = 0.0
 
 
-@dataclass(frozen=True)
+def _heading(deg: float) -> float:
+    if not abs(deg) < 90:
+        raise bad(f"heading ({deg:g} deg) must be in (-90, 90) deg; the CoM path must advance "
+                  "along +x")
+    return math.radians(deg)
+
+
+@dataclass(frozen=True, config=CONFIG)
 class Waypoint:
-    """A CoM path waypoint.
+    """a CoM path waypoint (heading in degrees in a spec, radians in Python)"""
 
-    Attributes
-    ----------
-    x
-        Abscissa [m].
-    heading
-        Path direction [rad], counter-clockwise from +x, ``|heading| < pi/2``.
-    z
-        Height [m]; ``None``: free, chosen inside the corridor by the path planner.
-    """
-
-    x: float
-    heading: float
-    z: float | None = None
+    x: num("position along the ground", "m")
+    heading: Annotated[num("", "deg", check=_heading), WithJsonSchema({
+        "type": "number", "exclusiveMinimum": -90, "exclusiveMaximum": 90,
+        "description": "path direction, counter-clockwise from +x, in (-90, 90) [deg]"})]
+    z: num("CoM height; null: the planner chooses it", "m", nullable=True) = None
 
 
-@dataclass(frozen=True)
+def _start(value: Any) -> Any:
+    if isinstance(value, Mapping) and "z" not in value and {"x", "heading"} <= set(value):
+        raise bad("missing required key; add it", "z")
+    return value
+
+
+def _waypoints(value: Any) -> list:
+    out = items(value, "waypoints {x, heading, z}")
+    if not out:
+        raise bad("needs at least one waypoint; add the path's end")
+    return out
+
+
+@dataclass(frozen=True, config=CONFIG)
 class ComPathSpec:
-    """What the CoM path must pass through.
+    """the CoM path's start and waypoints"""
 
-    Attributes
-    ----------
-    start
-        First waypoint; its ``z`` is given.
-    waypoints
-        One or more further waypoints, x strictly increasing after ``start.x``.
-    z_samples
-        Heights sampled per free waypoint in the path family [-], ``>= 3``.
-    max_d2z
-        Bound on the path's ``|d2z/dx2|`` [1/m], > 0; ``None`` leaves it free (the paper's
-        rule); ``"auto"`` (the default) follows from the gait, see
-        :func:`planner.compath.planning.d2z_bound`. At horizontal speed ``v`` the CoM's vertical acceleration is
-        about ``v^2 * d2z/dx2``.
-    """
-
-    start: Waypoint
-    waypoints: tuple[Waypoint, ...]
-    z_samples: int = 41
-    max_d2z: float | str | None = "auto"
+    start: Annotated[spec_field(Waypoint, _start, "where the CoM starts (z required)"),
+                     WithJsonSchema({"x-ref": "#/$defs/Waypoint", "required": ["x", "heading", "z"],
+                                     "description": "where the CoM starts (z required)"})]
+    waypoints: spec_field(tuple[Waypoint, ...], _waypoints, "at least one; x strictly increasing",
+                          schema={"minItems": 1})
+    z_samples: whole("heights sampled per free waypoint", ge=3, le=MAX_Z_SAMPLES) = 41
+    max_d2z: num("bound on |d2z/dx2| of the path (auto: 0.5 G / v_max^2; null: free)", "1/m",
+                  gt=0, nullable=True, words=("auto",), hint=" (or auto)") = "auto"
 
 
-@dataclass(frozen=True)
+def _speed(v: float) -> float:
+    if v < MIN_APEX_VELOCITY:
+        raise bad(f"{v:g} m/s is below the slowest supported apex velocity "
+                  f"{MIN_APEX_VELOCITY:g} m/s (slower, the stance times grow without bound and "
+                  f"the timing cannot be certified); give at least {MIN_APEX_VELOCITY:g}")
+    return v
+
+
+def _apex(value: Any) -> float | tuple[float, float]:
+    if not isinstance(value, (list, tuple)):
+        return _speed(number(value, "m/s (or a range [v_min, v_max])", gt=0))
+    lo, hi = pair(value, "[v_min, v_max]", "m/s")
+    if not 0 < lo < hi:
+        raise bad(f"range [{lo:g}, {hi:g}] m/s must have 0 < v_min < v_max; give a single number "
+                  "for a constant apex velocity")
+    return _speed(lo), hi
+
+
+def _speeds(value: Any) -> tuple[float, ...]:
+    got = items(value, "velocities in m/s")
+    if not got:
+        raise bad("is empty; give at least one velocity or remove the key")
+    out = []
+    for i, v in enumerate(got):
+        try:
+            out.append(_speed(number(v, "m/s", gt=0)))
+        except PydanticCustomError as exc:
+            raise bad(exc.context["message"], f"[{i}]") from None
+    return tuple(out)
+
+
+def _fractions(a: float, b: float) -> tuple[float, float]:
+    if not 0 <= a < b <= 1:
+        raise bad(f"[{a:g}, {b:g}] must have 0 <= a < b <= 1 (fractions of the way from the back "
+                  "foot to the front foot)")
+    return a, b
+
+
+_POSITIVE = {"type": "number", "exclusiveMinimum": 0, "maximum": MAX_MAGNITUDE}
+
+
+@dataclass(frozen=True, config=CONFIG)
 class Gait:
-    """The walking gait.
+    """velocities, first foot and goal"""
 
-    Attributes
-    ----------
-    apex_velocity
-        Horizontal CoM velocity when passing over each foothold [m/s], > 0; or a range
-        ``(v_min, v_max)``, ``0 < v_min < v_max``: then the planner chooses each foothold's.
-    first_foot
-        x of the initial foothold F0 [m]; its z is the terrain's.
-    goal_x
-        Planning stops once a foothold reaches this x [m], ``> first_foot``.
-    apex_velocities
-        Optional per-foothold override [m/s]: foothold i (F0 is 0) uses
-        ``apex_velocities[min(i, len - 1)]``.
-    progress_weight
-        Weight w >= 0 [units of the cost per m; 1/(m^2 s^2) for S]: the selection score is
-        the cost minus w times the step length.
-    max_steps
-        Largest number of steps planned [-], >= 1.
-    step_weight
-        Cost added per step [units of the cost; 1/(m s^2) for S], >= 0: the whole-sequence
-        planners minimise the total cost plus this times the number of steps.
-    max_velocity_change
-        Bound on ``|v[k+1] - v[k]|`` between consecutive apex velocities [m/s], > 0, when the
-        apex velocity is a range (default :data:`DEFAULT_MAX_VELOCITY_CHANGE`); None: free.
-    transition_window
-        ``(a, b)``, ``0 <= a < b <= 1``: the transition lies between ``a`` and ``b`` of the way
-        from the back foot to the front foot; ``"auto"`` (the default) is
-        :data:`DEFAULT_TRANSITION_WINDOW` with a velocity range and no bound otherwise; None:
-        no bound. See :attr:`transition_bounds`.
-    start_velocity, end_velocity
-        With a velocity range: the apex velocity over F0 and over the last foothold [m/s],
-        inside the range; None leaves them to the planner.
-    double_support
-        Seconds with both feet down in every step [s], >= 0; 0 is the paper's instant switch
-        of support at the transition (docs/math.md, double support).
-    double_support_profile
-        The load share of the front foot over a double support, rising from 0 to 1:
-        ``"smoothstep"`` (3u^2 - 2u^3, the default) or ``"linear"``.
-    """
+    apex_velocity: Annotated[spec_field(Union[float, tuple[float, float]], _apex,
+                                        "horizontal CoM velocity over each foothold, or a range "
+                                        "[v_min, v_max] the planner chooses in", "m/s"),
+                             WithJsonSchema({"anyOf": [_POSITIVE, {
+                                 "type": "array", "items": _POSITIVE, "minItems": 2,
+                                 "maxItems": 2}], "description": "horizontal CoM velocity over "
+                                 "each foothold, or a range [v_min, v_max] [m/s]"})]
+    first_foot: num("x of the first foothold F0", "m")
+    goal_x: num("planning stops once a foothold reaches it", "m")
+    apex_velocities: spec_field(Optional[tuple[float, ...]], _speeds, "per-foothold apex "
+                                "velocities (greedy)", "m/s", {"minItems": 1}, nullable=True) = None
+    progress_weight: num("score bonus per metre of step", "1/(m^2 s^2)", ge=0) = 0.0
+    max_steps: whole("most steps", ge=1, le=MAX_STEPS) = 200
+    step_weight: num("cost added per step", "1/(m s^2)", ge=0) = 0.0
+    max_velocity_change: num("bound on consecutive apex velocity changes (null: free)", "m/s",
+                             gt=0, nullable=True) = DEFAULT_MAX_VELOCITY_CHANGE
+    transition_window: two("[a, b], 0 <= a < b <= 1: where the transition lies between the "
+                           "feet (auto, or null: no bound)", "[a, b]", "fractions of the step",
+                           _fractions, {"minimum": 0, "maximum": 1}, True, ("auto",)) = "auto"
+    start_velocity: num("apex velocity over F0 (with a range)", "m/s", gt=0,
+                        nullable=True) = None
+    end_velocity: num("apex velocity over the last foothold (with a range)", "m/s", gt=0,
+                      nullable=True) = None
+    double_support: num("seconds with both feet down per step", "s",
+                        ge=0) = DEFAULT_DOUBLE_SUPPORT
+    double_support_profile: one_of("load-share profile over a double support",
+                                   DOUBLE_SUPPORT_PROFILES) = "smoothstep"
 
-    apex_velocity: float | tuple[float, float]
-    first_foot: float
-    goal_x: float
-    apex_velocities: tuple[float, ...] | None = None
-    progress_weight: float = 0.0
-    max_steps: int = 200
-    step_weight: float = 0.0
-    max_velocity_change: float | None = DEFAULT_MAX_VELOCITY_CHANGE
-    transition_window: tuple[float, float] | str | None = "auto"
-    start_velocity: float | None = None
-    end_velocity: float | None = None
-    double_support: float = DEFAULT_DOUBLE_SUPPORT
-    double_support_profile: str = "smoothstep"
+    @model_validator(mode="after")
+    def _velocities(self, info: ValidationInfo):
+        rng = self.velocity_range
+        for key in ("start_velocity", "end_velocity"):
+            v = getattr(self, key)
+            if not info.context or v is None:
+                continue
+            if rng is None:
+                raise bad("needs gait.apex_velocity to be a range [v_min, v_max]; remove it, "
+                          "or give the range", key)
+            if not rng[0] <= v <= rng[1]:
+                raise bad(f"{v:g} m/s is outside the apex velocity range [{rng[0]:g}, "
+                          f"{rng[1]:g}] m/s", key)
+        if info.context and rng is not None and self.apex_velocities is not None:
+            raise bad("cannot be given with an apex velocity range: the planner chooses them; "
+                      "remove one of the two", "apex_velocities")
+        return self
 
     @property
     def velocity_range(self) -> tuple[float, float] | None:
@@ -208,82 +394,53 @@ class Gait:
         return self.apex_velocities[min(i, len(self.apex_velocities) - 1)]
 
 
-@dataclass(frozen=True)
+def _name(value: Any) -> str:
+    if not isinstance(value, str) or not value.replace("_", "").replace("-", "").isalnum() \
+            or not value.isascii():
+        raise bad(f"must be a name, got {kind(value)} {show(value)}; choose one of: "
+                  f"{', '.join(PLANNER_NAMES)}")
+    return value
+
+
+@dataclass(frozen=True, config=CONFIG)
 class SolverOptions:
-    """Numerical method choices.
+    """method choices and budgets (every key optional)"""
 
-    Attributes
-    ----------
-    phase
-        ``"exact"`` (ODE integration) or ``"perturbation"`` (the paper's explicit Euler, eq. 9).
-    transition
-        ``"root"`` (exact root of w1 - w2) or ``"polyfit"`` (the paper's 6th-degree fits).
-    foot_search
-        ``"grid"`` (terrain points) or ``"nlp"`` (the continuous refinement, warm-started from
-        the grid, by ``foot_solver``).
-    foot_solver
-        The continuous refinement of ``foot_search: nlp``: ``"newton"`` (safeguarded Newton
-        steps on the numpy step cost) or ``"ipopt"`` (the foothold NLP, the reference).
-    grid_step
-        Spacing of candidate footholds along the terrain [m], > 0.
-    perturbation_steps
-        Euler steps per phase curve for the perturbation method [-], >= 10.
-    path_search
-        ``"family"`` (sampled z, the paper's) or ``"nlp"`` (min-length CoM path over continuous z).
-    ipopt_max_iter
-        Ipopt iteration limit [-], >= 1.
-    tie_break
-        ``"progress"`` (the farther foothold) or ``"nearest"`` when scores tie (within 1e-12
-        plus 1e-9 relative).
-    memory_budget
-        Largest estimated peak memory [GiB] a spec may ask for (:mod:`planner.spec.budget`),
-        > 0; ``None``: no limit.
-    work_budget
-        Largest estimated wall time [s] a spec may ask for, > 0; ``None``: no limit.
-    planner
-        The registered footstep planner (``planner.planners.PLANNERS``): ``greedy`` (the
-        paper's Algorithm 1), ``dp`` (the exact optimum of the total cost over the candidate
-        grid) or ``nlp`` (the whole sequence refined by Ipopt from the dp plan).
-    velocity_levels
-        Apex velocities tried over a velocity range by the grid-based planners [-], >= 2.
-    """
-
-    phase: str = "exact"
-    transition: str = "root"
-    foot_search: str = "nlp"
-    foot_solver: str = "newton"
-    grid_step: float = 0.005
-    perturbation_steps: int = 1000
-    path_search: str = "nlp"
-    ipopt_max_iter: int = 200
-    tie_break: str = "progress"
-    memory_budget: float | None = 3.0
-    work_budget: float | None = 600.0
-    planner: str = "nlp"
-    velocity_levels: int = 9
+    phase: one_of("phase curves: ODE integration or the paper's eq. 9", PHASES) = "exact"
+    transition: one_of("transition point: root of w1 - w2, or polynomial fits",
+                       TRANSITIONS) = "root"
+    foot_search: one_of("foothold search: grid candidates or their refinement",
+                        FOOT_SEARCHES) = "nlp"
+    foot_solver: one_of("the refinement of foot_search: nlp", FOOT_SOLVERS) = "newton"
+    grid_step: num("spacing of candidate footholds", "m", gt=0) = 0.005
+    perturbation_steps: whole("Euler steps per phase curve (perturbation)", ge=10,
+                              le=MAX_PERTURBATION_STEPS) = 1000
+    path_search: one_of("CoM path search: sampled family or continuous NLP",
+                        PATH_SEARCHES) = "nlp"
+    ipopt_max_iter: whole("Ipopt iteration limit", ge=1, le=MAX_IPOPT_ITER) = 200
+    tie_break: one_of("which foothold wins a tie", TIE_BREAKS) = "progress"
+    memory_budget: num("largest estimated peak memory (null: no limit)", "GiB", gt=0,
+                       nullable=True) = 3.0
+    work_budget: num("largest estimated wall time (null: no limit)", "s", gt=0,
+                     nullable=True) = 600.0
+    planner: spec_field(str, _name, "footstep planner: built-in or registered in Python",
+                        schema={"pattern": NAME_PATTERN, "examples": list(PLANNER_NAMES)}) = "nlp"
+    velocity_levels: whole("apex velocities tried over a velocity range", ge=2,
+                           le=MAX_VELOCITY_LEVELS) = 9
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, config=CONFIG)
 class Problem:
-    """A complete, validated planning problem.
-
-    Attributes
-    ----------
-    name
-        Problem name (defaults to the spec file's stem, or ``"problem"`` for a mapping).
-    terrain, robot, com_path, gait, solver
-        The spec's sections.
-    source
-        The spec file's path, ``None`` when built from a mapping. Not compared.
-    """
+    """A complete, validated planning problem; ``name`` defaults to the spec file's stem (or
+    ``"problem"``), ``source`` is the spec file (None from a mapping; not compared)."""
 
     name: str
-    terrain: Terrain
+    terrain: Any
     robot: Robot
     com_path: ComPathSpec
     gait: Gait
     solver: SolverOptions = SolverOptions()
-    source: str | None = field(default=None, compare=False)
+    source: Optional[str] = field(default=None, compare=False)
 
     def corridor(self, x):
         """CoM corridor bounds ``(z_low, z_high)`` [m] at ``x`` [m]."""
@@ -292,9 +449,7 @@ class Problem:
         return h + c_min, h + c_max
 
     def _terrain_dict(self) -> dict[str, Any]:
-        """The terrain as explicit points: the polyline's own, or a TerrainModel's vertices with
-        their heights (exact for linear pieces; a user class's own foothold rules, which a spec
-        cannot express, are not recorded)."""
+        """The terrain as explicit points (a TerrainModel's vertices with their heights)."""
         terrain = self.terrain
         if isinstance(terrain, Terrain):
             points, no_step = terrain.points, terrain.no_step
@@ -305,11 +460,8 @@ class Problem:
                 "no_step": [list(iv) for iv in no_step]}
 
     def to_dict(self) -> dict[str, Any]:
-        """The canonical spec mapping (degrees, plain Python types, explicit terrain points).
-
-        ``load_problem(problem.to_dict()) == problem``; the mapping can be written with
-        ``yaml.safe_dump`` and reloaded.
-        """
+        """The canonical spec mapping (degrees, plain types, explicit terrain points):
+        ``load_problem(problem.to_dict()) == problem``."""
         def waypoint(w: Waypoint) -> dict[str, Any]:
             out: dict[str, Any] = {"x": w.x}
             if w.z is not None:
@@ -317,36 +469,21 @@ class Problem:
             out["heading"] = _to_degrees(w.heading)
             return out
 
-        def drop_none(d: dict[str, Any]) -> dict[str, Any]:
-            return {k: v for k, v in d.items() if v is not None}
+        def listed(v):
+            return list(v) if isinstance(v, tuple) else v
 
         r, c, g, s = self.robot, self.com_path, self.gait, self.solver
+        robot = {k: listed(getattr(r, k)) for k in r.__dataclass_fields__}
+        gait = {k: listed(getattr(g, k)) for k in g.__dataclass_fields__}
+        optional = ("apex_velocities", "start_velocity", "end_velocity")
         return {
             "name": self.name,
             "terrain": self._terrain_dict(),
-            "robot": {**drop_none({"com_offset": list(r.com_offset),
-                                   "step_length": list(r.step_length),
-                                   "leg_length": r.leg_length}),
-                      "friction": r.friction, "foot_margin": r.foot_margin,
-                      "swing_clearance": r.swing_clearance, "mass": r.mass,
-                      "foot_radius": r.foot_radius},
+            "robot": {k: v for k, v in robot.items() if v is not None or k != "leg_length"},
             "com_path": {"start": waypoint(c.start),
                          "waypoints": [waypoint(w) for w in c.waypoints],
                          "z_samples": c.z_samples, "max_d2z": c.max_d2z},
-            "gait": {**drop_none({
-                "apex_velocity": (g.apex_velocity if g.velocity_range is None
-                                  else list(g.velocity_range)),
-                "first_foot": g.first_foot, "goal_x": g.goal_x,
-                "apex_velocities": None if g.apex_velocities is None else list(g.apex_velocities),
-                "progress_weight": g.progress_weight, "max_steps": g.max_steps,
-                "step_weight": g.step_weight, "start_velocity": g.start_velocity,
-                "end_velocity": g.end_velocity}),
-                "max_velocity_change": g.max_velocity_change,
-                "transition_window": (list(g.transition_window)
-                                      if isinstance(g.transition_window, tuple)
-                                      else g.transition_window),
-                "double_support": g.double_support,
-                "double_support_profile": g.double_support_profile},
+            "gait": {k: v for k, v in gait.items() if v is not None or k not in optional},
             "solver": {k: getattr(s, k) for k in s.__dataclass_fields__},
         }
 

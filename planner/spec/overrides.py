@@ -4,7 +4,7 @@
 validation) with ``KEY=VALUE`` items: ``KEY`` is a dotted path of mapping keys, each optionally
 followed by list indices (``gait.apex_velocity``, ``com_path.waypoints[1].z``,
 ``terrain.points[0]``), ``VALUE`` is one YAML value read by the spec file's own safe loader
-(:mod:`planner.spec.yaml_io`), so that the same refusals apply: ``010`` (octal in YAML 1.1),
+(:mod:`planner.yaml_io`), so that the same refusals apply: ``010`` (octal in YAML 1.1),
 base-60 numbers, merge keys, aliases that expand too far, integers of thousands of digits.
 
 A missing (or empty, null) mapping on the way is created, so that ``solver.planner=dp`` works on
@@ -25,7 +25,7 @@ import yaml
 
 from ..errors import SpecError
 from .bounds import MAX_FILE_BYTES
-from .yaml_io import one_line, parse_text, printable, yaml_error_message
+from ..yaml_io import one_line, parse_text, printable, yaml_error_message
 
 __all__ = ["apply_overrides", "apply_values", "parse_override", "parse_value", "OVERRIDE_HELP"]
 

@@ -1,80 +1,166 @@
 """The ``terrain`` section as users have it: inline points (two at one x make a vertical riser),
-a height profile in a CSV file, one generator, or generated features combined."""
+a height profile in a CSV file, one generator, or generated features combined; each form a
+pydantic model (the schema's), each generator's read from its signature."""
 
-from __future__ import annotations
-
+import functools
+import inspect
 import math
 import re
+import typing
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import Any
+from typing import Annotated, Any, Literal
 
 import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, WithJsonSchema, create_model
+from pydantic_core import PydanticCustomError
 
+from ..errors import SpecError
 from ..geometry.generators import GENERATORS, VERTICAL_RISER, combine
 from ..geometry.terrain import Terrain
 from .bounds import MAX_FILE_BYTES, MAX_TERRAIN_POINTS
-from .fields import TERRAIN_FORMS, generator_fields
-from .sections import Checker, show
+from .issues import spec_error
+from .model import SPEC, bad, items, num, pair, show, spec_field, two, whole
 from .suggest import did_you_mean
 
-FORMS = TERRAIN_FORMS
-_HINT = (" (points: [[x, z], ...], csv: FILE, generator: NAME or features: [{generator: NAME, "
-         "...}, ...])")
-
+FORMS = ("points", "csv", "generator", "features")
+#: ``err(field, message)``: the SpecError of a terrain field.
+Err = Callable[[str, str], SpecError]
 #: ``locate(i)`` -> (field, message prefix) of the i-th point of a profile.
 Locate = Callable[[int], tuple[str, str]]
+_CONFIG = ConfigDict(extra="forbid", frozen=True)
 
 
-def parse_terrain(c: Checker, raw: Any, base: Path | None = None) -> Terrain:
+def _pairs(what: str, names: str, least: int = 0):
+    def run(value: Any) -> tuple:
+        got = items(value, f"{what} in m")
+        if len(got) < least:
+            raise bad(f"needs at least {least} points, got {len(got)}; add points so the "
+                      "terrain spans the path")
+        if len(got) > MAX_TERRAIN_POINTS:
+            raise bad(f"{len(got)} points, over the {MAX_TERRAIN_POINTS} limit; thin the profile")
+        out = []
+        for i, p in enumerate(got):
+            try:
+                out.append(pair(p, names))
+            except PydanticCustomError as exc:
+                raise bad(exc.context["message"], f"[{i}]{exc.context['key'] or ''}") from None
+            if what.startswith("[x0") and not out[-1][0] < out[-1][1]:
+                a, b = out[-1]
+                raise bad(f"x0 ({a:g}) must be < x1 ({b:g}); swap them", f"[{i}]")
+        return tuple(out)
+    return run
+
+
+_NO_STEP = spec_field(tuple[tuple[float, float], ...], _pairs("[x0, x1] intervals", "[x0, x1]"),
+                      "[x0, x1] intervals where no foot may land", "m",
+                      {"maxItems": MAX_TERRAIN_POINTS})
+
+
+class TerrainPoints(BaseModel):
+    """the polyline through [x, z] points [m]; two points at one x are a vertical riser"""
+    model_config = _CONFIG
+    points: spec_field(tuple[tuple[float, float], ...], _pairs("[x, z] pairs", "[x, z]", 2),
+                       "[x, z] vertices", "m", {"minItems": 2, "maxItems": MAX_TERRAIN_POINTS})
+    no_step: _NO_STEP = ()
+
+
+def _file_name(value: Any) -> str:
+    if not isinstance(value, str) or not value.strip():
+        raise bad(f"must be a CSV file name (columns x,z), got {show(value)}")
+    return value
+
+
+class TerrainCsv(BaseModel):
+    """a height profile in a CSV file (columns x,z)"""
+    model_config = _CONFIG
+    csv: spec_field(str, _file_name, "the file, relative to the spec file", schema={"minLength": 1})
+    no_step: _NO_STEP = ()
+
+
+class TerrainFeatures(BaseModel):
+    """generated features, their heights added"""
+    model_config = _CONFIG
+    features: Annotated[tuple[Any, ...], WithJsonSchema({
+        "type": "array", "items": {"x-ref": "#/$defs/generator"}, "minItems": 1,
+        "description": "generators {generator: NAME, ...}"})]
+    no_step: _NO_STEP = ()
+
+
+#: What a generator parameter of a usual name means (the schema's description).
+PARAMETER_DOCS = {
+    "x_range": "[x_start, x_end]: the terrain's extent",
+    "height": "ground height", "at": "x where the riser starts", "rise": "height of a step "
+    "(< 0: down)", "riser_width": "width of each riser (0: near-vertical, 1 mm)",
+    "start": "x where the feature starts", "width": "width of the feature",
+    "depth": "depth of a hole below the ground (0: a no-step band only)",
+    "run": "tread length", "count": "number of steps", "end": "x where the ramp ends",
+    "angle_deg": "ramp angle (< 0: downhill), in (-90, 90)",
+    "spacing": "distance between vertices", "amplitude": "largest height deviation",
+    "seed": "random seed (deterministic)", "max_rise": "largest rise between treads",
+}
+
+
+@functools.cache
+def generator_model(name: str) -> type[BaseModel]:
+    """The model of generator ``name``'s section, from its signature: ``int`` hints are
+    integers >= 0, tuples ``[x_start, x_end]`` pairs, the rest numbers [m] (``*_deg``: deg)."""
+    gen = GENERATORS[name]
+    hints = typing.get_type_hints(gen)
+    doc = (gen.__doc__ or name).strip().splitlines()[0].replace("``", "")
+    fields: dict[str, Any] = {"generator": (Literal[name], Field(description="the terrain "
+                                                                 "generator"))}
+    for key, par in inspect.signature(gen).parameters.items():
+        text = PARAMETER_DOCS.get(key, key.replace("_", " "))
+        hint = hints.get(key)
+        kind = (whole(text, ge=0) if hint is int else two(text, "[x_start, x_end]")
+                if typing.get_origin(hint) is tuple else
+                num(text, "deg" if key.endswith("_deg") else "m"))
+        fields[key] = (kind, ... if par.default is inspect.Parameter.empty else par.default)
+    return create_model(f"generator_{name}", __config__=_CONFIG, __doc__=f"the {name} "
+                        f"generator: {doc}", **fields)
+
+
+def parse_terrain(raw: Any, base: Path | None, source: str | None) -> Terrain:
     """The terrain of section ``raw``; ``base`` is the folder a ``csv`` file name is relative to
     (the spec file's; the working directory when None)."""
+    def err(where: str, message: str) -> SpecError:
+        return SpecError(message, source=source, field=where)
+
+    def check(model, value, where: tuple):
+        try:
+            return model.model_validate(value, context=SPEC)
+        except ValidationError as exc:
+            raise spec_error(exc, model, source, where) from None
+
     given = [k for k in FORMS if isinstance(raw, Mapping) and k in raw]
     if len(given) > 1:
-        raise c.error("terrain", f"gives both {given[0]} and {given[1]}; give one of: "
-                      f"{', '.join(FORMS)}")
+        raise err("terrain", f"gives both {given[0]} and {given[1]}; give one of: "
+                  f"{', '.join(FORMS)}")
     if given == ["generator"]:
-        return parse_generated(c, raw, "terrain")
+        return parse_generated(raw, ("terrain",), check, err)
     if given == ["features"]:
-        sec = c.mapping(raw, "terrain", ("features",), ("no_step",))
-        return _with_no_step(c, parse_features(c, sec["features"]), sec)
+        sec = check(TerrainFeatures, raw, ("terrain",))
+        terrain = parse_features(sec.features, check, err)
+        return Terrain(terrain.points, terrain.no_step + sec.no_step) if sec.no_step else terrain
     if given == ["csv"]:
-        sec = c.mapping(raw, "terrain", ("csv",), ("no_step",))
-        pts, locate = read_csv(c, sec["csv"], base)
+        sec = check(TerrainCsv, raw, ("terrain",))
+        pts, locate = read_csv(err, sec.csv, base)
     else:
-        sec = c.mapping(raw, "terrain", ("points",), ("no_step", "csv", "generator", "features"),
-                        hint=_HINT)
-        items = c.sequence(sec["points"], "terrain.points", "[x, z] pairs in m")
-        if len(items) < 2:
-            raise c.error("terrain.points", f"needs at least 2 points, got {len(items)}; "
-                          "add points so the terrain spans the path")
-        if len(items) > MAX_TERRAIN_POINTS:
-            raise c.error("terrain.points", f"{len(items)} points, over the "
-                          f"{MAX_TERRAIN_POINTS} limit; thin the profile")
-        pts = [c.pair(p, f"terrain.points[{i}]", "[x, z]") for i, p in enumerate(items)]
+        if not isinstance(raw, Mapping):
+            raise err("terrain", f"must be a mapping with keys points, no_step, got "
+                      f"{type(raw).__name__ if raw is not None else 'null'} (points: [[x, z], "
+                      "...], csv: FILE, generator: NAME or features: [{generator: NAME, ...}])")
+        sec = check(TerrainPoints, raw, ("terrain",))
+        pts = list(sec.points)
 
         def locate(i: int) -> tuple[str, str]:
             return f"terrain.points[{i}]", ""
-    points, risers = polyline(c, pts, locate)
-    return Terrain(np.array(points), tuple(risers) + parse_no_step(c, sec.get("no_step", [])))
+    points, risers = polyline(err, pts, locate)
+    return Terrain(np.array(points), tuple(risers) + sec.no_step)
 
 
-def _with_no_step(c: Checker, terrain: Terrain, sec: Mapping) -> Terrain:
-    extra = parse_no_step(c, sec.get("no_step", []))
-    return Terrain(terrain.points, terrain.no_step + extra) if extra else terrain
-
-
-def parse_no_step(c: Checker, raw: Any) -> tuple[tuple[float, float], ...]:
-    out = []
-    for i, iv in enumerate(c.sequence(raw, "terrain.no_step", "[x0, x1] intervals in m")):
-        a, b = c.pair(iv, f"terrain.no_step[{i}]", "[x0, x1]")
-        if not a < b:
-            raise c.error(f"terrain.no_step[{i}]", f"x0 ({a:g}) must be < x1 ({b:g}); swap them")
-        out.append((a, b))
-    return tuple(out)
-
-
-def polyline(c: Checker, pts: list[tuple[float, float]], locate: Locate):
+def polyline(err: Err, pts: list[tuple[float, float]], locate: Locate):
     """The vertices of a profile whose x never decreases, and the no-step intervals of its
     risers: two points at one x are a vertical riser, made a near-vertical one
     :data:`~planner.geometry.generators.VERTICAL_RISER` wide (the upper point moved ahead by
@@ -87,19 +173,19 @@ def polyline(c: Checker, pts: list[tuple[float, float]], locate: Locate):
         field, at = locate(i)
         px = pts[i - 1][0]
         if x < px:
-            raise c.error(field, f"{at}x ({x:g}) is below the previous point's x ({px:g}); "
+            raise err(field, f"{at}x ({x:g}) is below the previous point's x ({px:g}); "
                           "terrain x must increase (two points at one x make a vertical riser)")
         if z == pts[i - 1][1]:
-            raise c.error(field, f"{at}repeats the previous point ({x:g}, {z:g}); remove it")
+            raise err(field, f"{at}repeats the previous point ({x:g}, {z:g}); remove it")
         if i == 1 or i == n - 1:
-            raise c.error(field, f"{at}a vertical riser at x = {x:g} ends the terrain; add "
+            raise err(field, f"{at}a vertical riser at x = {x:g} ends the terrain; add "
                           "ground beyond it")
         if pts[i + 1][0] == x:
             field, at = locate(i + 1)
-            raise c.error(field, f"{at}a third point at x = {x:g}; a vertical riser is two "
+            raise err(field, f"{at}a third point at x = {x:g}; a vertical riser is two "
                           "points at one x: remove the middle one")
         if not pts[i + 1][0] > x + w:
-            raise c.error(field, f"{at}the vertical riser at x = {x:g} needs the next point "
+            raise err(field, f"{at}the vertical riser at x = {x:g} needs the next point "
                           f"more than {w * 1000:g} mm beyond it (it is modelled "
                           f"{w * 1000:g} mm wide); move the next point")
         out.append((x + w, z))
@@ -111,27 +197,27 @@ def polyline(c: Checker, pts: list[tuple[float, float]], locate: Locate):
 _UNIT = re.compile(r"\s*[\[(].*$")
 
 
-def read_csv(c: Checker, name: Any, base: Path | None) -> tuple[list, Locate]:
+def read_csv(err: Err, name: str, base: Path | None) -> tuple[list, Locate]:
     """The (x, z) rows of height profile ``name`` (columns ``x`` and ``z`` under a header
     line, separated by commas, semicolons (with decimal commas) or tabs; blank lines and ``#``
     comments skipped), and the locator of each row's line."""
     field = "terrain.csv"
     if not isinstance(name, str) or not name.strip():
-        raise c.error(field, f"must be a CSV file name (columns x,z), got {show(name)}")
+        raise err(field, f"must be a CSV file name (columns x,z), got {show(name)}")
     path = Path(name) if base is None or Path(name).is_absolute() else base / name
     try:
         size = path.stat().st_size if path.is_file() else None
     except (OSError, ValueError):
         size = None
     if size is None:
-        raise c.error(field, f"file {name!r} not found (looked for {path}); the path is "
+        raise err(field, f"file {name!r} not found (looked for {path}); the path is "
                       "relative to the spec file")
     if size > MAX_FILE_BYTES:
-        raise c.error(field, f"{name} is {size} bytes, over the {MAX_FILE_BYTES} limit")
+        raise err(field, f"{name} is {size} bytes, over the {MAX_FILE_BYTES} limit")
     try:
         text = path.read_text(encoding="utf-8-sig")        # a spreadsheet's BOM dropped
     except (OSError, UnicodeDecodeError) as exc:
-        raise c.error(field, f"cannot read {name}: {exc}; give a UTF-8 text file") from None
+        raise err(field, f"cannot read {name}: {exc}; give a UTF-8 text file") from None
     rows, lines, columns, sep = [], [], None, ","
     for number, line in enumerate(text.splitlines(), start=1):
         if not line.strip() or line.lstrip().startswith("#"):
@@ -144,101 +230,82 @@ def read_csv(c: Checker, name: Any, base: Path | None) -> tuple[list, Locate]:
         if columns is None:
             names = [_UNIT.sub("", s).strip().lower() for s in cells]
             if "x" not in names or "z" not in names:
-                raise c.error(field, f"{name} line {number}: the header must name the columns "
+                raise err(field, f"{name} line {number}: the header must name the columns "
                               f"x and z (such as 'x,z'), got {line.strip()[:40]!r}")
             columns = (names.index("x"), names.index("z"))
             continue
         if len(cells) <= max(columns):
-            raise c.error(field, f"{name} line {number}: {len(cells)} column(s), the header "
+            raise err(field, f"{name} line {number}: {len(cells)} column(s), the header "
                           f"has {max(columns) + 1}; give x and z on every line")
         values = []
         for label, k in zip("xz", columns):
             try:
                 v = float(cells[k])
             except ValueError:
-                raise c.error(field, f"{name} line {number}: {label} is {cells[k][:20]!r}, "
+                raise err(field, f"{name} line {number}: {label} is {cells[k][:20]!r}, "
                               "not a number; give metres") from None
             if not math.isfinite(v):
-                raise c.error(field, f"{name} line {number}: {label} is {v}; give a finite "
+                raise err(field, f"{name} line {number}: {label} is {v}; give a finite "
                               "number of metres")
             values.append(v)
         rows.append(tuple(values))
         lines.append(number)
     if len(rows) < 2:
-        raise c.error(field, f"{name} has {len(rows)} row(s) of x,z; give at least 2")
+        raise err(field, f"{name} has {len(rows)} row(s) of x,z; give at least 2")
     if len(rows) > MAX_TERRAIN_POINTS:
-        raise c.error(field, f"{name} has {len(rows)} rows, over the {MAX_TERRAIN_POINTS} "
+        raise err(field, f"{name} has {len(rows)} rows, over the {MAX_TERRAIN_POINTS} "
                       "limit; thin the profile")
     return rows, lambda i: (field, f"{name} line {lines[i]}: ")
 
 
-def parse_features(c: Checker, raw: Any) -> Terrain:
+def parse_features(raw: tuple, check, err: Err) -> Terrain:
     """Generated features combined (:func:`~planner.geometry.generators.combine`: heights
     added, each one's held beyond its range)."""
-    items = c.sequence(raw, "terrain.features", "generators {generator: NAME, ...}")
-    if not items:
-        raise c.error("terrain.features", "is empty; give at least one {generator: NAME, ...}")
+    if not raw:
+        raise err("terrain.features", "is empty; give at least one {generator: NAME, ...}")
     terrains, total = [], 0
-    for i, item in enumerate(items):
+    for i, item in enumerate(raw):
         where = f"terrain.features[{i}]"
         if not isinstance(item, Mapping) or "generator" not in item:
-            raise c.error(where, f"must be a mapping {{generator: NAME, ...}} with NAME one of: "
-                          f"{', '.join(GENERATORS)}")
-        terrains.append(parse_generated(c, item, where))
+            raise err(where, f"must be a mapping {{generator: NAME, ...}} with NAME one of: "
+                      f"{', '.join(GENERATORS)}")
+        terrains.append(parse_generated(item, ("terrain", "features", i), check, err))
         total += len(terrains[-1].vertices_x)
         if total > MAX_TERRAIN_POINTS:
-            raise c.error(where, f"the features make over {MAX_TERRAIN_POINTS} vertices; ask "
-                          "them for fewer")
+            raise err(where, f"the features make over {MAX_TERRAIN_POINTS} vertices; ask them "
+                      "for fewer")
     return combine(terrains)
 
 
-def parse_generated(c: Checker, raw: Mapping, where: str) -> Terrain:
-    """The terrain of generator section ``raw`` (``where``: its field path)."""
+def parse_generated(raw: Mapping, loc: tuple, check, err: Err) -> Terrain:
+    """The terrain of generator section ``raw`` (``loc``: its field path)."""
+    where = "terrain" + "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in loc[1:])
     name = raw["generator"]
     if not isinstance(name, str) or name not in GENERATORS:
-        raise c.error(f"{where}.generator", f"unknown generator {show(name)}"
-                      f"{did_you_mean(name, GENERATORS)}; choose one of: {', '.join(GENERATORS)}")
-    params = generator_fields(GENERATORS[name])
-    unknown = [k for k in raw if k != "generator" and k not in params]
-    if unknown:
-        raise c.error(f"{where}.{unknown[0]}", f"unknown parameter for generator '{name}'"
-                      f"{did_you_mean(unknown[0], params)}; allowed: {', '.join(params)}; "
-                      "remove it or fix its spelling")
-    kwargs = {}
-    for key, par in params.items():
-        at = f"{where}.{key}"
-        if key not in raw:
-            if par.required:
-                raise c.error(at, f"missing parameter of generator '{name}' (needs "
-                              f"{', '.join(k for k, p in params.items() if p.required)})"
-                              "; add it")
-            continue
-        if par.kind == "integer":
-            kwargs[key] = c.integer(raw[key], at, ge=0)
-        elif par.kind == "pair":
-            kwargs[key] = c.pair(raw[key], at, "[x_start, x_end]")
-        else:
-            kwargs[key] = c.number(raw[key], at)
-    check_generator_size(c, name, kwargs, where)
+        raise err(f"{where}.generator", f"unknown generator {show(name)}"
+                  f"{did_you_mean(name, GENERATORS)}; choose one of: {', '.join(GENERATORS)}")
+    kwargs = dict(check(generator_model(name), raw, loc))
+    del kwargs["generator"]
+    check_generator_size(err, name, kwargs, where)
     try:
         terrain = GENERATORS[name](**kwargs)
     except ValueError as exc:
-        raise c.error(where, f"generator '{name}': {exc}") from exc
+        raise err(where, f"generator '{name}': {exc}") from exc
     if len(terrain.vertices_x) > MAX_TERRAIN_POINTS:
-        raise c.error(where, f"generator '{name}' made {len(terrain.vertices_x)} vertices, "
-                      f"over the {MAX_TERRAIN_POINTS} limit; ask it for fewer")
+        raise err(where, f"generator '{name}' made {len(terrain.vertices_x)} vertices, over "
+                  f"the {MAX_TERRAIN_POINTS} limit; ask it for fewer")
     return terrain
 
 
-def check_generator_size(c: Checker, name: str, kwargs: dict[str, Any], where: str) -> None:
+def check_generator_size(err: Err, name: str, kwargs: dict[str, Any], where: str) -> None:
     """Refuse generator parameters that would make more than MAX_TERRAIN_POINTS vertices."""
     x0, x1 = kwargs.get("x_range", (0.0, 0.0))
     if name == "rough" and kwargs.get("spacing", 0) > 0 and x1 > x0:
         n = (x1 - x0) / kwargs["spacing"]
         if n > MAX_TERRAIN_POINTS:
-            raise c.error(f"{where}.spacing", f"spacing ({kwargs['spacing']:g} m) makes {n:.3g}"
+            raise err(f"{where}.spacing", f"spacing ({kwargs['spacing']:g} m) makes {n:.3g}"
                           f" vertices over x_range, over the {MAX_TERRAIN_POINTS} limit; "
                           "raise spacing or shorten x_range")
     if name == "stairs" and kwargs.get("count", 0) > MAX_TERRAIN_POINTS // 2:
-        raise c.error(f"{where}.count", f"count ({kwargs['count']}) is over the "
+        raise err(f"{where}.count", f"count ({kwargs['count']}) is over the "
                       f"{MAX_TERRAIN_POINTS // 2} limit; use fewer steps")

@@ -1,5 +1,5 @@
 """A sweep's work estimated before it starts: the spec budget's estimate
-(:func:`planner.spec.budget.estimate`, an upper bound) of a sample of its runs, scaled to all
+(:func:`planner.planners.budget.estimate`, an upper bound) of a sample of its runs, scaled to all
 of them."""
 
 from __future__ import annotations
@@ -7,7 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..errors import SpecError
-from ..spec.budget import estimate
+from ..planners.budget import estimate
 from ..spec.loader import load_problem
 from .spec import Sweep, run_spec
 
@@ -44,7 +44,7 @@ def estimate_sweep(sweep: Sweep, runs: list | None = None,
     for run in runs[::step][:sample]:
         try:
             mapping, label = run_spec(sweep, run)
-            seconds.append(estimate(load_problem(mapping, source=label, budget=False)).seconds)
+            seconds.append(estimate(load_problem(mapping, source=label)).seconds)
         except SpecError:
             continue
     if not seconds:

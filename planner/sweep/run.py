@@ -19,8 +19,8 @@ from ..errors import InfeasibleError, PlannerError, SpecError
 from ..planners import solve
 from ..planners.compare import plan_measures
 from ..results.uncertified import certified_or_infeasible
-from ..spec.loader import load_problem
-from ..spec.yaml_io import one_line
+from ..planners.budget import load_problem
+from ..yaml_io import one_line
 from .spec import spec_hash
 
 __all__ = ["Task", "Outcome", "execute", "row_fields", "STATUSES"]

@@ -23,7 +23,7 @@ from collections.abc import Mapping
 from typing import Any
 
 from ..errors import SpecError
-from ..spec.yaml_io import printable
+from ..yaml_io import printable
 
 __all__ = ["PREFIX", "parse_simulate", "is_simulate_key", "settings", "SIM_METRICS",
            "plotted_columns"]

@@ -35,7 +35,7 @@ from typing import Any
 from ..errors import SpecError
 from ..spec.overrides import apply_values, parse_key
 from ..spec.shipped import resolve_spec
-from ..spec.yaml_io import printable, read_yaml
+from ..yaml_io import printable, read_yaml
 from .simulate import SIM_METRICS, is_simulate_key, parse_simulate
 
 __all__ = ["Sweep", "Run", "Base", "load_sweep", "run_spec", "spec_hash", "MAX_RUNS",

@@ -11,7 +11,7 @@ import planner
 from planner.planners.common import path_report
 from planner.spec.overrides import apply_overrides
 from planner.spec.shipped import PROBLEMS_DIR
-from planner.spec.yaml_io import read_yaml
+from planner.yaml_io import read_yaml
 
 
 def joint_peak_problem():

@@ -6,7 +6,7 @@ from __future__ import annotations
 import pytest
 import yaml
 
-from planner.spec import yaml_io
+from planner import yaml_io
 from planner.spec.loader import load_problem
 
 PAD = "\n#" + "-" * (yaml_io.FAST_BYTES + 10) + "\n"      # over the size of the fast path
@@ -55,5 +55,5 @@ def test_a_large_spec_file_is_loaded_by_libyaml(tmp_path, small_yaml, monkeypatc
     used = []
     inner = yaml_io._parse_fast
     monkeypatch.setattr(yaml_io, "_parse_fast", lambda text: used.append(1) or inner(text))
-    problem = load_problem(path, budget=False)
+    problem = load_problem(path)
     assert used == [1] and len(problem.terrain.points) == n

@@ -16,8 +16,9 @@ import yaml
 
 from planner import SpecError, load_problem
 from planner.results.report import plan_summary
-from planner.spec import bounds, yaml_io
-from planner.spec.yaml_io import printable, read_yaml
+from planner import yaml_io
+from planner.spec import bounds
+from planner.yaml_io import printable, read_yaml
 
 SMALL = """\
 terrain: {points: [[-1.0, 0.0], [2.0, 0.0]]}

@@ -2,6 +2,7 @@
 
 import copy
 import math
+import re
 
 import pytest
 import yaml
@@ -225,7 +226,7 @@ def test_file_mistakes(tmp_path, content, expected):
         load_problem(str(f))
     message = str(info.value)
     assert "\n" not in message
-    assert message.startswith(f"{f}: ")
+    assert re.match(rf"{re.escape(str(f))}(:[0-9]+)?: ", message), message  # the field's line
     assert expected in message
 
 

@@ -125,7 +125,7 @@ def test_without_leg_length_c_max_stands_for_the_leg_only_against_centimetres():
                        "waypoints": [{"x": 0.1, "z": 0.0012, "heading": 0}]}
     low["terrain"] = {"points": [[-1.0, 0.0], [2.0, 0.0]]}
     low["gait"]["goal_x"] = 0.1
-    load_problem(low, budget=False)              # step 0.4 m > 2 x 0.0015 m: not refused
+    load_problem(low)              # step 0.4 m > 2 x 0.0015 m: not refused
     low["robot"]["step_length"] = [10, 40]
     assert "did you mean 0.10-0.40?" in message_of(low)
 

@@ -11,7 +11,7 @@ import yaml
 
 from planner import SpecError, load_problem
 from planner.spec.overrides import apply_overrides, parse_key, parse_override
-from planner.spec.yaml_io import _Loader
+from planner.yaml_io import _Loader
 
 PROBLEMS = Path(__file__).resolve().parents[2] / "planner" / "problems"
 RAW = yaml.safe_load((PROBLEMS / "step_up.yaml").read_text())

@@ -1,4 +1,4 @@
-"""The spec's JSON Schema: generated from the section declarations, shipped up to date, valid
+"""The spec's JSON Schema: generated from the spec's pydantic models, shipped up to date, valid
 draft 2020-12, accepting every shipped problem, refusing what the loader refuses for keys and
 types; every shipped spec points editors at it."""
 
@@ -15,8 +15,10 @@ import yaml
 from planner.cli.main import main
 from planner.errors import SpecError
 from planner.geometry.generators import GENERATORS
-from planner.spec.fields import REQUIRED, SECTIONS, TERRAIN_FORMS
-from planner.spec.loader import SolverOptions, load_problem
+from planner.spec.issues import fields_of
+from planner.spec.loader import Document, SolverOptions, load_problem
+from planner.spec.model import ComPathSpec, Gait, Robot, Waypoint
+from planner.spec.terrain_input import FORMS
 from planner.spec.schema import SCHEMA_FILE, schema_text, spec_schema
 from planner.spec.shipped import PROBLEMS_DIR, shipped_problems
 
@@ -71,17 +73,19 @@ def test_every_shipped_spec_starts_with_the_schema_line_and_is_accepted(path):
     load_problem(path)
 
 
-def test_section_declarations_match_the_loaded_defaults():
-    assert tuple(SECTIONS["solver"].fields) == tuple(
-        f.name for f in dataclasses.fields(SolverOptions))
+def test_the_schema_defaults_are_the_loaded_ones():
+    defs = spec_schema()["$defs"]
     p = load_problem(BASE)
-    loaded = {"robot": p.robot, "gait": p.gait, "solver": dataclasses.replace(
+    loaded = {"Robot": p.robot, "Gait": p.gait, "SolverOptions": dataclasses.replace(
         p.solver, planner=SolverOptions().planner)}
+    checked = 0
     for name, obj in loaded.items():
-        for key, f in SECTIONS[name].fields.items():
-            if f.required or not hasattr(obj, key) or f.default in ("auto",):
-                continue
-            assert getattr(obj, key) == f.default, (name, key)
+        for key, prop in defs[name]["properties"].items():
+            if "default" in prop:
+                value = getattr(obj, key)
+                assert (list(value) if isinstance(value, tuple) else value) == prop["default"]
+                checked += 1
+    assert checked >= 20
 
 
 def test_a_problem_written_out_is_accepted():
@@ -166,13 +170,17 @@ def test_schema_and_loader_both_accept(name):
 
 
 def test_every_generator_and_terrain_form_has_a_definition():
-    defs = spec_schema()["$defs"]
+    schema = spec_schema()
+    defs = schema["$defs"]
     assert {f"generator_{g}" for g in GENERATORS} <= set(defs)
-    for form in TERRAIN_FORMS:
+    for form in FORMS:
         assert any(form in d.get("properties", {}) for d in defs.values()), form
-    for name, sec in SECTIONS.items():
-        schema = spec_schema() if name == "top" else defs[name]
-        assert set(schema["properties"]) == set(sec.fields)
-        assert set(schema.get("required", [])) == {k for k, f in sec.fields.items()
-                                                   if f.default is REQUIRED}
-        assert schema["additionalProperties"] is False
+    models = {"top": Document, "Robot": Robot, "ComPathSpec": ComPathSpec, "Gait": Gait,
+              "SolverOptions": SolverOptions, "Waypoint": Waypoint}
+    for name, model in models.items():
+        section = schema if name == "top" else defs[name]
+        fields = fields_of(model)
+        assert set(section["properties"]) == set(fields)
+        assert set(section.get("required", [])) == {k for k, f in fields.items()
+                                                    if f.is_required()}
+        assert section["additionalProperties"] is False

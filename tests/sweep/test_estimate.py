@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 
 from planner.cli.main import main
-from planner.spec.budget import estimate
+from planner.planners.budget import estimate
 from planner.spec.loader import load_problem
 from planner.sweep.estimate import estimate_sweep
 from planner.sweep.spec import load_sweep, run_spec

@@ -8,7 +8,7 @@ import json
 import pytest
 
 import planner
-from planner.spec.yaml_io import parse_text
+from planner.yaml_io import parse_text
 from planner.sweep import run as run_module
 from planner.sweep.run import Task, execute
 from planner.sweep.spec import spec_hash

@@ -11,9 +11,9 @@ import yaml
 
 from planner.bench.performance_iii import PAPER_METHODS_SPEC
 from planner.cli.main import main
-from planner.spec.budget import estimate
+from planner.planners.budget import estimate
 from planner.errors import SpecError
-from planner.spec.loader import load_problem
+from planner.planners.budget import load_problem
 
 # the bench's paper-methods case, planned with dp
 RAW = {**copy.deepcopy(PAPER_METHODS_SPEC), "name": "paper_methods", "solver": {"planner": "dp"}}

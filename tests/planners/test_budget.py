@@ -12,8 +12,9 @@ import yaml
 from planner import solve
 from planner.cli.main import main
 from planner.errors import SpecError
-from planner.spec.budget import ACCURACY, BASE_BYTES, GIB, estimate
-from planner.spec.loader import SolverOptions, load_problem
+from planner.planners.budget import ACCURACY, BASE_BYTES, GIB, estimate
+from planner.planners.budget import load_problem
+from planner.spec.loader import SolverOptions
 from planner.spec.shipped import shipped_problems
 
 BASE = {
@@ -185,5 +186,5 @@ def test_the_whole_sequence_search_counts_every_state(solver, field):
 def test_the_whole_sequence_batches_are_the_estimates():
     """The memory estimate of the whole-sequence search assumes the planners' batch size."""
     from planner.planners import common
-    from planner.spec import budget
+    from planner.planners import budget
     assert budget.BATCH_ROWS == common.BATCH_ROWS

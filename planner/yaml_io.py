@@ -1,4 +1,4 @@
-"""Reading a spec file: safe YAML with limits on size, nesting and alias expansion, duplicate
+"""Reading a YAML file (a spec, a sweep, a plan.json): safe YAML with limits on size, nesting and alias expansion, duplicate
 keys refused, every failure a one-line :class:`~planner.errors.SpecError`.
 
 Refused as well, because YAML 1.1 (PyYAML) would read them silently and surprisingly: integers
@@ -18,8 +18,19 @@ from typing import Any
 
 import yaml
 
-from ..errors import SpecError
-from .bounds import MAX_FILE_BYTES, MAX_MAGNITUDE, MAX_YAML_DEPTH, MAX_YAML_NODES
+from .errors import SpecError
+
+#: Largest spec (or sweep) file accepted [bytes].
+MAX_FILE_BYTES = 1 << 20
+#: Largest magnitude of any number in a spec [m, m/s, deg, -]; far beyond any robot, and small
+#: enough that squares and products stay finite.
+MAX_MAGNITUDE = 1e6
+#: Deepest nesting of YAML collections accepted [-] (a spec needs 5).
+MAX_YAML_DEPTH = 32
+#: Most values the aliases of a YAML document may add when expanded, each use of an alias
+#: counting its collection's values again [-] (refuses "billion laughs" documents before they
+#: are built). The values written out are bounded by MAX_FILE_BYTES alone.
+MAX_YAML_NODES = 200_000
 
 
 class _DuplicateKeyError(yaml.constructor.ConstructorError):
@@ -316,6 +327,32 @@ if getattr(yaml, "__with_libyaml__", False):
             return _check_aliases(CParser.get_single_node(self))
 else:                                        # pragma: no cover - PyYAML without libyaml
     _CLoader = None
+
+
+_STEP = re.compile(r"([^.\[\]]+)|\[([0-9]+)\]")
+
+
+def line_of(path: Path, field: str) -> int | None:
+    """The line (1-based) where the YAML file ``path`` gives ``field`` (a dotted key with list
+    indices, ``com_path.waypoints[1].z``; its nearest given parent when it is missing), or None
+    when the file gives none of it."""
+    try:
+        node = yaml.compose(path.read_text(encoding="utf-8"), Loader=_Loader)
+    except (OSError, UnicodeError, ValueError, RecursionError, yaml.YAMLError):
+        return None
+    line = None
+    for key, index in _STEP.findall(field):
+        if key and isinstance(node, yaml.MappingNode):
+            found = [(k, v) for k, v in node.value if getattr(k, "value", None) == key]
+            if not found:
+                break
+            line, node = found[0][0].start_mark.line + 1, found[0][1]
+        elif index and isinstance(node, yaml.SequenceNode) and int(index) < len(node.value):
+            node = node.value[int(index)]
+            line = node.start_mark.line + 1
+        else:
+            break
+    return line
 
 
 def one_line(text: str) -> str:

@@ -14,8 +14,8 @@ import yaml
 
 from planner.cli.main import main
 from planner.errors import SpecError
-from planner.spec.budget import estimate
-from planner.spec.loader import load_problem
+from planner.planners.budget import estimate
+from planner.planners.budget import load_problem
 from planner.spec.shipped import shipped_problems
 
 X_RANGE = (-1.0, 2.5)

@@ -57,10 +57,16 @@ large allocation (the densest windows are counted with ``searchsorted`` on the v
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from itertools import pairwise
+from pathlib import Path
 
 import numpy as np
+
+from ..errors import SpecError
+from ..spec import loader as spec_loader
+from ..yaml_io import line_of
 
 GIB = float(1 << 30)
 
@@ -330,30 +336,54 @@ def whole_sequence_option(solver, land_field: str, levels: int, nodes: int,
     return ("solver.velocity_levels" if levels > 1 else "solver.grid_step"), general
 
 
-def check_reach(c, problem) -> None:
-    """Refuse a goal farther than ``max_steps`` steps of ``step_length[1]`` from the first foot
-    (``c`` a :class:`planner.spec.sections.Checker`)."""
+def _error(problem, field: str, message: str) -> SpecError:
+    return SpecError(message, source=problem.source or "<mapping>", field=field)
+
+
+def load_problem(spec, *, source=None, budget: bool = True):
+    """:func:`planner.spec.loader.load_problem`, the problem then held to the solve budget
+    (:func:`check_budget`) unless ``budget`` is False (a problem only read back, such as the
+    spec a plan.json carries when it is verified). The error of a spec file names the line
+    of the field that drives the work."""
+    problem = spec_loader.load_problem(spec, source=source)
+    if budget:
+        try:
+            check_budget(problem)
+        except SpecError as exc:
+            line = None
+            if isinstance(spec, (str, os.PathLike)) and source is None:
+                line = line_of(Path(spec), exc.field)
+            if line is None:
+                raise
+            raise SpecError(exc.message, source=f"{problem.source}:{line}",
+                            field=exc.field) from None
+    return problem
+
+
+def check_reach(problem) -> None:
+    """Refuse a goal farther than ``max_steps`` steps of ``step_length[1]`` from the first
+    foot."""
     gait, s_max = problem.gait, problem.robot.step_length[1]
     distance, reach = gait.goal_x - gait.first_foot, gait.max_steps * s_max
     if distance > reach * (1 + 1e-12) + 1e-12:
         need = math.ceil(distance / s_max * (1 - 1e-12))
-        raise c.error("gait.max_steps", f"{gait.max_steps} step(s) of at most {s_max:g} m "
+        raise _error(problem, "gait.max_steps", f"{gait.max_steps} step(s) of at most {s_max:g} m "
                       f"(robot.step_length[1]) reach x={gait.first_foot + reach:g} m, short of "
                       f"goal_x ({gait.goal_x:g} m); raise gait.max_steps to at least {need} or "
                       "move gait.goal_x back")
 
 
-def check_budget(c, problem) -> Estimate:
+def check_budget(problem) -> Estimate:
     """Refuse a problem whose estimated peak memory or wall time is over ``solver.memory_budget``
     [GiB] or ``solver.work_budget`` [s] (None: no limit), naming the field that drives the
-    largest stage; returns the estimate. ``c`` is a :class:`planner.spec.sections.Checker`."""
-    check_reach(c, problem)
+    largest stage (:class:`SpecError`); returns the estimate."""
+    check_reach(problem)
     est = estimate(problem)
     solver = problem.solver
     memory, work = solver.memory_budget, solver.work_budget
     if memory is not None and est.peak_bytes > memory * GIB:
         stage = max(est.stages, key=lambda s: s.bytes)
-        raise c.error(stage.field, f"{stage.name} ({stage.size}): an estimated "
+        raise _error(problem, stage.field, f"{stage.name} ({stage.size}): an estimated "
                       f"{stage.bytes / GIB:.3g} GiB ({est.peak_bytes / GIB:.3g} GiB in all) is "
                       f"over solver.memory_budget = {memory:g} GiB; {stage.fix}, or raise "
                       "solver.memory_budget (null: no limit)")
@@ -363,7 +393,7 @@ def check_budget(c, problem) -> Estimate:
         if est.capped and stage.step_seconds is not None and stage.step_seconds <= work:
             where = "gait.max_steps"
             fix = fix if "gait.max_steps" in fix else f"lower gait.max_steps, or {fix}"
-        raise c.error(where, f"{stage.name} ({stage.size}, {est.steps} step(s)): an estimated "
+        raise _error(problem, where, f"{stage.name} ({stage.size}, {est.steps} step(s)): an estimated "
                       f"{stage.seconds:.3g} s ({est.seconds:.3g} s in all) is over "
                       f"solver.work_budget = {work:g} s; {fix}, or raise solver.work_budget "
                       "(null: no limit)")

@@ -1,0 +1,100 @@
+"""pydantic's validation errors as the project's one-line :class:`SpecError`: the first mistake
+by the order a reader meets them (unknown and missing keys first), its dotted field path, the
+allowed keys, did-you-mean; pydantic's own wording never reaches the user."""
+
+import dataclasses
+import typing
+from collections.abc import Mapping
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+from ..errors import SpecError
+from ..yaml_io import one_line
+from .model import kind
+from .suggest import did_you_mean
+
+
+#: pydantic's error types of a key a model does not have (models, dataclasses).
+UNKNOWN = ("extra_forbidden", "unexpected_keyword_argument")
+
+
+def fields_of(cls: Any) -> dict[str, Any]:
+    """A model's or pydantic dataclass's fields (name -> FieldInfo); {} for anything else."""
+    if isinstance(cls, type) and issubclass(cls, BaseModel):
+        return dict(cls.model_fields)
+    return dict(getattr(cls, "__pydantic_fields__", {})) if dataclasses.is_dataclass(cls) else {}
+
+
+def _model_in(annotation: Any) -> Any:
+    """The model a field's annotation holds (through Optional, tuples and lists), or None."""
+    if fields_of(annotation):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _model_in(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def model_at(cls: Any, loc: tuple) -> Any:
+    """The model at path ``loc`` below ``cls`` (list indices skipped), or None."""
+    for part in loc:
+        if isinstance(part, int):
+            continue
+        info = fields_of(cls).get(part)
+        cls = _model_in(info.annotation) if info is not None else None
+        if cls is None:
+            return None
+    return cls
+
+
+def path(loc: tuple, key: Any = None) -> str:
+    out = ""
+    for part in (*loc, *([key] if key is not None else [])):
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif str(part).startswith("["):
+            out += str(part)
+        else:
+            out += f".{part}" if out else str(part)
+    return out
+
+
+def message(cls: Any, error: dict) -> tuple[str, str]:
+    """(field path, one-line message) of one pydantic error below model ``cls``."""
+    loc, kind_, value = tuple(error["loc"]), error["type"], error.get("input")
+    if kind_ == "spec":
+        return path(loc, error["ctx"].get("key")), error["ctx"]["message"]
+    if kind_ == "missing":
+        return path(loc), "missing required key; add it"
+    if kind_ in UNKNOWN:
+        allowed = list(fields_of(model_at(cls, loc[:-1])))
+        return path(loc), (f"unknown key{did_you_mean(loc[-1], allowed)}; allowed here: "
+                           f"{', '.join(allowed)}; remove it or fix its spelling")
+    if kind_.startswith(("dataclass", "model", "dict")) and not isinstance(value, Mapping):
+        keys = ", ".join(fields_of(model_at(cls, loc)))
+        return path(loc), f"must be a mapping with keys {keys}, got {kind(value)}"
+    return path(loc), f"{one_line(error['msg'])}; fix the value"
+
+
+def order(cls: Any, error: dict) -> tuple:
+    """Where a reader meets the error: the top's own keys first, then section by section,
+    unknown keys before missing ones before values."""
+    loc, kind_ = tuple(error["loc"]), error["type"]
+    top = list(fields_of(cls))
+    rank = 0 if kind_ in UNKNOWN else 1 if kind_ == "missing" else 2
+    own = len(loc) == 1 and rank < 2
+    if own:
+        return (0, rank, 0)
+    return (1, top.index(loc[0]) if loc and loc[0] in top else len(top), rank)
+
+
+def spec_error(exc: ValidationError, cls: Any, source: str | None,
+               prefix: tuple = ()) -> SpecError:
+    """The first of ``exc``'s errors (validating ``cls`` at field path ``prefix``)."""
+    errors = exc.errors(include_url=False)
+    first = min(errors, key=lambda e: order(cls, e))
+    field, text = message(cls, first)
+    sep = "." if prefix and field and not field.startswith("[") else ""
+    return SpecError(one_line(text), source=source, field=path(prefix) + sep + field or None)
