@@ -13,8 +13,8 @@ import pytest
 PACKAGE = Path(__file__).resolve().parents[1] / "planner"
 
 #: The floors, lowest first: a module may import its own floor and those below.
-LAYERS = ["errors", "yaml_io", "caching", "arrays", "geometry", "spec", "model", "phase", "compath", "step",
-          "results", "certify", "planners", "viz", "sweep", "sim", "bench", "cli"]
+LAYERS = ["errors", "yaml_io", "overrides", "caching", "arrays", "geometry", "spec", "problems",
+          "model", "phase", "compath", "step", "results", "certify", "planners", "viz", "sweep", "sim", "bench", "cli"]
 #: The upward imports allowed, inside a function: a result's one-line ``.plot()`` delegating
 #: to the figures (matplotlib loads on first use; planning never needs it), and ``.verify()``
 #: to the certificate, which judges plans from above.

@@ -10,7 +10,7 @@ import pytest
 from planner import bench, load_problem
 from planner.bench import analytic_energy, analytic_transition, ivp_candidate, straight_case
 from planner.cli.main import main
-from planner.spec import shipped
+from planner import problems as shipped
 
 
 @pytest.mark.slow

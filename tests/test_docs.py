@@ -163,7 +163,7 @@ def test_formats_md_names_every_field_of_a_real_plan():
     a plan planned now, is described in docs/formats.md."""
     import planner  # noqa: PLC0415
 
-    from planner.spec.shipped import resolve_spec  # noqa: PLC0415
+    from planner.problems import resolve_spec  # noqa: PLC0415
 
     problem = planner.load_problem(resolve_spec("flat"))
     doc = planner.solve(problem, planner="greedy").verify().to_dict()

@@ -20,7 +20,7 @@ import yaml
 
 from ..planners import solve
 from ..spec.loader import load_problem
-from ..spec.shipped import PROBLEMS_DIR
+from ..problems import PROBLEMS_DIR
 from .timing import ROOT
 
 #: The held-out case: seeded rough ground no shipped problem uses (seed 23), 36 steps of dp.

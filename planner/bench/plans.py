@@ -21,7 +21,7 @@ from ..compath.planning import plan_com_path
 from ..planners import solve
 from ..planners.common import build_foothold_nlp, step_model
 from ..spec.loader import load_problem
-from ..spec.shipped import PROBLEMS_DIR
+from ..problems import PROBLEMS_DIR
 from ..step.foot_nlp import FootholdNLP
 from ..step.grid import grid_search
 from ..step.refine import nlp_search

@@ -77,7 +77,7 @@ BENCH_JSON = str(Path("out") / "bench.json")
 #: step [s] (:data:`planner.sim.run.DEFAULT_TIMESTEP`).
 ROBOT_NAMES = ("point", "walker")
 DEFAULT_TIMESTEP = 0.001
-#: How a ``--set`` item is written (:data:`planner.spec.overrides.OVERRIDE_HELP`).
+#: How a ``--set`` item is written (:data:`planner.overrides.OVERRIDE_HELP`).
 OVERRIDE_HELP = ("KEY=VALUE, a dotted spec key and a YAML value, e.g. solver.planner=dp, "
                  "gait.apex_velocity=[0.7,1.3], robot.friction=null, "
                  "com_path.waypoints[0].z=1.0")
@@ -100,7 +100,7 @@ def add_quiet_argument(parser: argparse.ArgumentParser) -> None:
 
 def add_set_argument(parser: argparse.ArgumentParser) -> None:
     """``--set KEY=VALUE`` (repeatable, into ``args.overrides``): spec overrides applied to the
-    spec's mapping before validation (:mod:`planner.spec.overrides`)."""
+    spec's mapping before validation (:mod:`planner.overrides`)."""
     parser.add_argument("--set", action="append", default=[], dest="overrides",
                         metavar="KEY=VALUE",
                         help=f"override a spec value (repeatable; later ones win): {OVERRIDE_HELP}")

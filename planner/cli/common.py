@@ -42,16 +42,16 @@ def solve(problem: Problem, progress=None, **options):
 # -- the spec and the output folder ---------------------------------------------------------------
 def load_spec(spec: str, overrides: Sequence[str] = ()) -> tuple[Problem, Path]:
     """The problem a spec argument names, and its file: a path that exists, else a shipped
-    problem's name (:func:`planner.spec.shipped.resolve_spec`).
+    problem's name (:func:`planner.problems.resolve_spec`).
 
     ``overrides`` (``--set KEY=VALUE`` items) edit the file's mapping before it is validated
-    (:func:`planner.spec.overrides.apply_overrides`); messages still name the file, and the
+    (:func:`planner.overrides.apply_overrides`); messages still name the file, and the
     problem keeps the file's stem as its default name. A validation error about an overridden
     key says which ``--set`` gave it.
     """
     from ..planners.budget import load_problem   # the spec readers and the budget:
-    from ..spec.overrides import apply_overrides  # loaded with the first spec
-    from ..spec.shipped import resolve_spec       # (idem)
+    from ..overrides import apply_overrides  # loaded with the first spec
+    from ..problems import resolve_spec       # (idem)
     from ..yaml_io import read_yaml          # (idem)
     path = resolve_spec(spec)
     if not overrides:

@@ -3,7 +3,7 @@ what it is for, file); ``planner solve NAME`` (and compare, animate) take any of
 
 from __future__ import annotations
 
-from ..spec.shipped import describe, shipped_problems
+from ..problems import describe, shipped_problems
 from .common import EXIT_OK, say
 
 HEADER = ("NAME", "STEP WINDOW [m]", "GOAL x [m]", "TERRAIN", "WHAT IT IS FOR", "FILE")

@@ -4,9 +4,12 @@
 shipped terrain models); ``ogh``, ``hermite``, ``cubic`` and ``polynomial`` (the optimised
 geometric Hermite curves and their pieces; ``ogh_symbolic`` the same curves in CasADi for the
 path NLP, ``ogh_qp`` the OGH step as the paper's QP), ``path`` (:class:`ComPath`, the path as a graph z(x)),
-``graph`` (its derivatives), ``backend`` (numpy or CasADi, by the values' type).
+``graph`` (its derivatives), ``backend`` (numpy or CasADi, by the values' type), ``profile``
+(a height profile from vertices, two at one x a vertical riser, or from a CSV file: the room's
+one reader of a file).
 
-The bottom floor above :mod:`planner.errors`, :mod:`planner.caching` and :mod:`planner.arrays`:
+The bottom floor above :mod:`planner.errors`, :mod:`planner.yaml_io` (its size limit),
+:mod:`planner.caching` and :mod:`planner.arrays`:
 it may import only those (numpy; CasADi and cvxpy on first use, by the functions that need
 them).
 """

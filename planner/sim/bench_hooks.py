@@ -12,7 +12,7 @@ import time
 
 from ..planners import solve
 from ..spec.loader import load_problem
-from ..spec.shipped import resolve_spec
+from ..problems import resolve_spec
 from .run import simulate
 
 

@@ -5,8 +5,7 @@ from __future__ import annotations
 
 from ..yaml_io import MAX_FILE_BYTES, MAX_MAGNITUDE, MAX_YAML_DEPTH, MAX_YAML_NODES  # noqa: F401
 
-#: Most terrain vertices a generator may make [-].
-MAX_TERRAIN_POINTS = 100_000
+from ..geometry.profile import MAX_TERRAIN_POINTS  # noqa: F401
 #: Most candidate footholds per step, (max - min step length) / grid_step [-].
 MAX_GRID_CANDIDATES = 100_000
 #: Largest ``com_path.z_samples`` [-] (the path family evaluates z_samples^2 curves per segment).

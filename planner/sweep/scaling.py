@@ -13,7 +13,7 @@ import tempfile
 from dataclasses import dataclass
 from pathlib import Path
 
-from ..spec.shipped import PROBLEMS_DIR
+from ..problems import PROBLEMS_DIR
 from .execute import cluster_client, run_sweep
 from .spec import load_sweep
 

@@ -33,8 +33,8 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import SpecError
-from ..spec.overrides import apply_values, parse_key
-from ..spec.shipped import resolve_spec
+from ..overrides import apply_values, parse_key
+from ..problems import resolve_spec
 from ..yaml_io import printable, read_yaml
 from .simulate import SIM_METRICS, is_simulate_key, parse_simulate
 

@@ -11,7 +11,7 @@ from ..compath.planning import plan_com_path
 from ..errors import InfeasibleError
 from ..planners import solve
 from ..spec.loader import load_problem
-from ..spec.shipped import PROBLEMS_DIR
+from ..problems import PROBLEMS_DIR
 
 __all__ = ["PaperData", "paper_rules"]
 

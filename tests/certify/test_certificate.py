@@ -17,7 +17,7 @@ from planner.geometry.path import ComPath
 from planner.results.plan import Plan
 from planner.certify.certificate import (DYNAMICS_RESIDUAL_TOL, TIME_TOL, VELOCITY_TOL,
                                          corridor_margin, verify_plan)
-from planner.spec.shipped import PROBLEMS_DIR
+from planner.problems import PROBLEMS_DIR
 
 
 def piece(p0, p1, m0=None, m1=None) -> HermiteSegment:

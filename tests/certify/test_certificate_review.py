@@ -19,7 +19,7 @@ from planner.geometry.terrain import Terrain
 from planner.certify.certificate import failure_lines, foot_margin_check, verify_document
 from planner.certify.consistency import shape_checks
 from planner.certify.document import read_document
-from planner.spec.shipped import resolve_spec
+from planner.problems import resolve_spec
 from planner.step.select import tie_tolerance
 
 

@@ -10,7 +10,7 @@ import pytest
 
 from planner.cli import common
 from planner.spec.loader import load_problem
-from planner.spec.shipped import shipped_problems
+from planner.problems import shipped_problems
 
 ROOT = Path(__file__).resolve().parents[2]
 SCHEMA = json.loads((ROOT / "planner" / "plan.schema.json").read_text())

@@ -97,7 +97,7 @@ def test_the_chosen_row_runs_the_modules_run(monkeypatch):
 
 def test_the_constants_the_options_show_are_the_librarys():
     from planner.results import trajectory
-    from planner.spec.overrides import OVERRIDE_HELP
+    from planner.overrides import OVERRIDE_HELP
     from planner.sweep.execute import default_workers
     from planner.viz import animate, plots
     assert commands.FIGURE_FORMATS == tuple(plots.FIGURE_FORMATS)

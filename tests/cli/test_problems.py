@@ -15,7 +15,7 @@ import yaml
 from planner import SpecError
 from planner.cli.main import main
 from planner.cli.problems import HEADER
-from planner.spec.shipped import (PROBLEMS_DIR, SWEEP_FILES, describe, leading_comment,
+from planner.problems import (PROBLEMS_DIR, SWEEP_FILES, describe, leading_comment,
                                   resolve_spec, shipped_problem)
 
 ROOT = Path(__file__).resolve().parents[2]

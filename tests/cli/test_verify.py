@@ -15,7 +15,7 @@ import pytest
 import planner
 from planner.cli.main import main
 from planner.cli.verify import MAX_PLAN_BYTES
-from planner.spec.shipped import resolve_spec
+from planner.problems import resolve_spec
 
 
 def test_verify_exit_codes(shipped_plan, tmp_path, capsys):

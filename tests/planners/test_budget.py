@@ -15,7 +15,7 @@ from planner.errors import SpecError
 from planner.planners.budget import ACCURACY, BASE_BYTES, GIB, estimate
 from planner.planners.budget import load_problem
 from planner.spec.loader import SolverOptions
-from planner.spec.shipped import shipped_problems
+from planner.problems import shipped_problems
 
 BASE = {
     "terrain": {"points": [[-1.0, 0.0], [2.5, 0.0]]},

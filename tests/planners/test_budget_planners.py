@@ -16,7 +16,7 @@ from planner.cli.main import main
 from planner.errors import SpecError
 from planner.planners.budget import estimate
 from planner.planners.budget import load_problem
-from planner.spec.shipped import shipped_problems
+from planner.problems import shipped_problems
 
 X_RANGE = (-1.0, 2.5)
 

@@ -21,7 +21,7 @@ from planner.planners.greedy import GreedyPlanner
 from planner.results.records import PlannerRow
 from planner.results.report import planner_table
 from planner.results.serialize import planner_row_from_dict, planner_row_to_dict
-from planner.spec.overrides import apply_overrides
+from planner.overrides import apply_overrides
 
 PROBLEMS = Path(__file__).resolve().parents[2] / "planner" / "problems"
 GREEDY = (Variant("greedy-grid", "greedy", "grid"), Variant("greedy-nlp", "greedy", "nlp"))

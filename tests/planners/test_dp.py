@@ -16,7 +16,7 @@ from planner.planners import common
 from planner.planners.common import plan_path, search_terrain, step_model, velocity_levels
 from planner.planners import dp
 from planner.planners.dp import DEDUP_TOL, Known
-from planner.spec.shipped import PROBLEMS_DIR
+from planner.problems import PROBLEMS_DIR
 from planner.step.landscape import cost_landscape
 
 #: A curved CoM path over a bump, a few coarse steps: small enough to enumerate.

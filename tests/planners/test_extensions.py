@@ -16,7 +16,7 @@ import pytest
 import planner
 from planner.model.reasons import FIRST_USER_CODE
 from planner.planners.base import PLANNERS, UnknownPlannerError
-from planner.spec.shipped import shipped_problem
+from planner.problems import shipped_problem
 from planner.step.foot_nlp import FootholdNLP
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples"

@@ -16,7 +16,7 @@ from planner.step.landscape import cost_landscape
 from planner.planners.common import step_model
 from planner.geometry.path import ComPath
 from planner.results.serialize import path_from_dict
-from planner.spec.shipped import PROBLEMS_DIR, shipped_problems
+from planner.problems import PROBLEMS_DIR, shipped_problems
 
 FEASIBLE = [name for name in shipped_problems() if not name.startswith("infeasible")]
 INFEASIBLE = [name for name in shipped_problems() if name.startswith("infeasible")]

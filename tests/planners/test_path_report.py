@@ -9,8 +9,8 @@ import numpy as np
 
 import planner
 from planner.planners.common import path_report
-from planner.spec.overrides import apply_overrides
-from planner.spec.shipped import PROBLEMS_DIR
+from planner.overrides import apply_overrides
+from planner.problems import PROBLEMS_DIR
 from planner.yaml_io import read_yaml
 
 

@@ -16,7 +16,7 @@ from planner.compath.planning import AUTO_D2Z_FRACTION, d2z_bound
 from planner.geometry.terrain import Terrain, keep_out_intervals
 from planner.model.dynamics import G
 from planner.spec.model import DEFAULT_FOOT_MARGIN, DEFAULT_FRICTION
-from planner.spec.shipped import resolve_spec
+from planner.problems import resolve_spec
 from planner.step.contact import leg_clearance
 
 PAPER = ("paper_fig5a", "paper_fig5d")

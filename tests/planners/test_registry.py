@@ -18,7 +18,7 @@ from planner.planners.base import (PLANNERS, Planner, UnknownPlannerError, get_p
 from planner.planners.common import Context
 from planner.planners.greedy import GreedyPlanner
 from planner.results.plan import Plan
-from planner.spec.shipped import PROBLEMS_DIR
+from planner.problems import PROBLEMS_DIR
 from planner.step.model import StepModel
 
 

@@ -16,7 +16,7 @@ import planner
 from planner.errors import InfeasibleError, SpecError
 from planner.planners.replan_bench import BENCH_SCALES, bench_states, replan_times
 from planner.results.plan import Plan
-from planner.spec.shipped import PROBLEMS_DIR
+from planner.problems import PROBLEMS_DIR
 
 CASES = ["flat", "rough", "stairs"]
 

@@ -14,7 +14,7 @@ import pytest
 import planner
 from planner.planners import PLANNERS, SequencePlanner
 from planner.planners.common import evaluate_step, plan_path, search_terrain, step_model, usable
-from planner.spec.shipped import PROBLEMS_DIR
+from planner.problems import PROBLEMS_DIR
 from planner.step.sequence_nlp import (
     SequenceNLP,
     SequenceSetup,

@@ -16,7 +16,7 @@ SCRIPT = textwrap.dedent("""
     import threading, warnings
     from dataclasses import replace
     import planner
-    from planner.spec.shipped import shipped_problem
+    from planner.problems import shipped_problem
     warnings.simplefilter("ignore")
     base = planner.load_problem(shipped_problem("step_up"))
     problems = [replace(base, gait=replace(base.gait, apex_velocity=v)) for v in (1.0, 0.8, 1.0)]

@@ -12,7 +12,7 @@ import pytest
 import planner
 from planner.certify.certificate import failure_lines
 from planner.spec.model import DEFAULT_MAX_VELOCITY_CHANGE, DEFAULT_TRANSITION_WINDOW
-from planner.spec.shipped import resolve_spec
+from planner.problems import resolve_spec
 
 
 def ranged(name: str = "paper_fig5a", **gait) -> planner.Problem:

@@ -9,7 +9,7 @@ import pytest
 
 import planner
 from planner.planners.compare import compare_planners
-from planner.spec.shipped import resolve_spec, shipped_problems
+from planner.problems import resolve_spec, shipped_problems
 
 QUICK = ("flat", "paper_fig5a")
 NAMES = [name for name in shipped_problems() if name != "infeasible_corridor"]

@@ -17,7 +17,7 @@ from planner.results.records import (GridSummary, LandscapeSummary, NlpSummary, 
                                      TransitionState)
 from planner.results.serialize import (plan_to_dict, step_from_dict, step_to_dict,
                                        zero_timings)
-from planner.spec.shipped import PROBLEMS_DIR
+from planner.problems import PROBLEMS_DIR
 from planner.step.landscape import cost_landscape
 from planner.step.model import StepModel
 

@@ -10,7 +10,7 @@ import yaml
 from planner.errors import SpecError
 from planner.spec.loader import Problem, SolverOptions, load_problem
 from planner.geometry.terrain import Terrain
-from planner.spec.shipped import shipped_problems
+from planner.problems import shipped_problems
 
 PROBLEMS = list(shipped_problems().values())
 

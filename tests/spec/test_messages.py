@@ -8,7 +8,7 @@ import pytest
 from planner.cli.main import main
 from planner.errors import SpecError
 from planner.spec.loader import load_problem
-from planner.spec.shipped import resolve_spec, shipped_problems
+from planner.problems import resolve_spec, shipped_problems
 from planner.spec.suggest import did_you_mean
 
 BASE = {

@@ -1,5 +1,5 @@
 """Spec overrides (``--set KEY=VALUE``): dotted keys into the raw mapping, values read by the spec
-file's own safe YAML loader, every mistake one line naming the key (planner/spec/overrides.py)."""
+file's own safe YAML loader, every mistake one line naming the key (planner/overrides.py)."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ import pytest
 import yaml
 
 from planner import SpecError, load_problem
-from planner.spec.overrides import apply_overrides, parse_key, parse_override
+from planner.overrides import apply_overrides, parse_key, parse_override
 from planner.yaml_io import _Loader
 
 PROBLEMS = Path(__file__).resolve().parents[2] / "planner" / "problems"

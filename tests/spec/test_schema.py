@@ -20,7 +20,7 @@ from planner.spec.loader import Document, SolverOptions, load_problem
 from planner.spec.model import ComPathSpec, Gait, Robot, Waypoint
 from planner.spec.terrain_input import FORMS
 from planner.spec.schema import SCHEMA_FILE, schema_text, spec_schema
-from planner.spec.shipped import PROBLEMS_DIR, shipped_problems
+from planner.problems import PROBLEMS_DIR, shipped_problems
 
 ROOT = Path(__file__).resolve().parents[2]
 SPECS = sorted(shipped_problems().values()) + sorted((PROBLEMS_DIR / "suite").glob("*.yaml"))

@@ -87,7 +87,7 @@ def test_newton_finds_a_dip_between_grid_points():
     the first batch's scan finds it too."""
     import yaml
 
-    from planner.spec.overrides import apply_overrides
+    from planner.overrides import apply_overrides
     raw = yaml.safe_load((ROOT / "planner" / "problems" / "step_up.yaml").read_text())
     raw = apply_overrides(raw, ["gait.goal_x=0.4", "solver.grid_step=0.01",
                                 "solver.foot_solver=ipopt", "gait.double_support=0"])
@@ -120,7 +120,7 @@ def test_greedy_with_newton_builds_no_casadi_model():
         "import sys, warnings\n"
         "warnings.simplefilter('ignore')\n"
         "import planner\n"
-        "from planner.spec.overrides import apply_overrides\n"
+        "from planner.overrides import apply_overrides\n"
         "import yaml\n"
         f"raw = yaml.safe_load(open({str(ROOT / 'planner/problems/step_up.yaml')!r}).read())\n"
         "raw = apply_overrides(raw, ['solver.planner=greedy', 'solver.path_search=family',\n"

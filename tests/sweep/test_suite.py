@@ -9,7 +9,7 @@ import pytest
 
 import planner
 from planner.geometry.generators import random_stairs
-from planner.spec.shipped import PROBLEMS_DIR, shipped_problems
+from planner.problems import PROBLEMS_DIR, shipped_problems
 from planner.sweep.spec import load_sweep, run_spec
 
 SUITE = PROBLEMS_DIR / "suite.yaml"

@@ -1,8 +1,12 @@
-"""The problems shipped with the package (``planner problems``; ``planner solve NAME``).
+"""The problems shipped with the package (``planner problems``; ``planner solve NAME``), and
+the resolution of a spec argument to its file (a path, or a shipped problem's name).
 
-They are package data (``planner/problems/*.yaml``), so they resolve by name after any install,
+They are package data (``planner/problems/*.yaml``) beside this module, so they resolve by name after any install,
 editable or not, from any working directory. ``problems/`` at the repository's top is a link to
 the same folder.
+
+It may import the spec (its did-you-mean) and the rooms below it (PyYAML); never the model or
+anything above it.
 """
 
 from __future__ import annotations
@@ -15,9 +19,9 @@ from pathlib import Path
 import yaml
 
 from ..errors import SpecError
-from .suggest import did_you_mean
+from ..spec.suggest import did_you_mean
 
-PROBLEMS_DIR = Path(__file__).resolve().parent.parent / "problems"
+PROBLEMS_DIR = Path(__file__).resolve().parent
 SUFFIX = ".yaml"
 #: The sweep files beside the problems (``planner sweep problems/suite.yaml``; the suite's
 #: base specs are in ``problems/suite/``): not problems themselves.

@@ -23,9 +23,8 @@ from typing import Any
 
 import yaml
 
-from ..errors import SpecError
-from .bounds import MAX_FILE_BYTES
-from ..yaml_io import one_line, parse_text, printable, yaml_error_message
+from .errors import SpecError
+from .yaml_io import MAX_FILE_BYTES, one_line, parse_text, printable, yaml_error_message
 
 __all__ = ["apply_overrides", "apply_values", "parse_override", "parse_value", "OVERRIDE_HELP"]
 
