@@ -6,6 +6,7 @@ values as given. Each field's description, unit, bounds and default are the JSON
 import math
 import numbers
 from collections.abc import Mapping
+import dataclasses
 from dataclasses import field
 from typing import Annotated, Any, Literal, Optional, Union
 
@@ -45,7 +46,7 @@ CONFIG = ConfigDict(extra="forbid", arbitrary_types_allowed=True)
 NAME_PATTERN = "^[A-Za-z0-9_-]+$"
 
 
-def bad(message: str, key: str | int | None = None) -> PydanticCustomError:
+def bad(message: str, key: str | None = None) -> PydanticCustomError:
     """A spec error: ``message`` about the field (``key``: a part of it, such as ``[1]``)."""
     return PydanticCustomError("spec", "{message}", {"message": message, "key": key})
 
@@ -59,15 +60,11 @@ def kind(value: Any) -> str:
     return "null" if value is None else type(value).__name__
 
 
-def _in(unit: str) -> str:
-    return unit and " " + unit
-
-
 def number(value: Any, unit: str = "", gt=None, ge=None) -> float:
     """A finite real number (bool refused) within +-MAX_MAGNITUDE, ``> gt``, ``>= ge``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise bad(f"must be a number{unit and ' in ' + unit}, got {kind(value)} {show(value)}")
-    limit = f"must be within +-{MAX_MAGNITUDE:g}{_in(unit)}"
+    unit, limit = unit and " " + unit, f"must be within +-{MAX_MAGNITUDE:g}{unit and ' ' + unit}"
     if isinstance(value, numbers.Integral) and abs(value) > MAX_MAGNITUDE:
         n = abs(int(value))         # before float(): an integer of 309 digits overflows it
         size = f"{len(str(n))} digits" if n.bit_length() <= 10_000 else "over 3000 digits"
@@ -81,9 +78,9 @@ def number(value: Any, unit: str = "", gt=None, ge=None) -> float:
     if abs(out) > MAX_MAGNITUDE:
         raise bad(f"{limit}, got {out:g}; check the units")
     if gt is not None and not out > gt:
-        raise bad(f"must be > {gt:g}{_in(unit)}, got {out:g}")
+        raise bad(f"must be > {gt:g}{unit}, got {out:g}")
     if ge is not None and not out >= ge:
-        raise bad(f"must be >= {ge:g}{_in(unit)}, got {out:g}")
+        raise bad(f"must be >= {ge:g}{unit}, got {out:g}")
     return out
 
 
@@ -94,100 +91,83 @@ def integer(value: Any, ge: int = 0, le: int | None = None) -> int:
     n = int(value)   # shown by digit count when long: str() refuses over 4300 digits
     got = (show(n) if n.bit_length() <= 128 else f"an integer of {len(str(abs(n)))} digits"
            if n.bit_length() <= 10_000 else "an integer of over 3000 digits")
-    if n < ge:
-        raise bad(f"must be an integer >= {ge}, got {got}")
-    if le is not None and n > le:
-        raise bad(f"must be an integer <= {le}, got {got}")
-    if n.bit_length() > 128:
-        raise bad(f"must be an integer of at most 128 bits (39 digits), got {got}; check it")
+    for wrong, text in ((n < ge, f"must be an integer >= {ge}, got {got}"),
+                        (le is not None and n > le, f"must be an integer <= {le}, got {got}"),
+                        (n.bit_length() > 128, "must be an integer of at most 128 bits (39 "
+                         f"digits), got {got}; check the value")):
+        if wrong:
+            raise bad(text)
     return n
 
 
-def items(value: Any, what: str) -> list:
+def items(value: Any, what: str, each=None) -> list:
+    """A list (``each(item)`` of every item, errors naming its index)."""
     if isinstance(value, (str, bytes)) or not isinstance(value, (list, tuple, np.ndarray)):
         raise bad(f"must be a list of {what}, got {kind(value)} {show(value)}")
-    return list(value)
+    out = []
+    for i, v in enumerate(value):
+        try:
+            out.append(v if each is None else each(v))
+        except PydanticCustomError as exc:
+            raise bad(exc.context["message"], f"[{i}]{exc.context['key'] or ''}") from None
+    return out
 
 
-def pair(value: Any, names: str = "[a, b]", unit: str = "m", **limits) -> tuple[float, float]:
-    """Two finite numbers (each ``limits``)."""
+def pair(value: Any, names: str = "[a, b]", unit: str = "m") -> tuple[float, float]:
     got = items(value, f"two numbers {names} in {unit}")
     if len(got) != 2:
         raise bad(f"must be two numbers {names} in {unit}, got {len(got)} item(s)")
-    out = []
-    for i, v in enumerate(got):
-        try:
-            out.append(number(v, **limits))
-        except PydanticCustomError as exc:
-            raise bad(exc.context["message"], f"[{i}]") from None
-    return tuple(out)
+    return tuple(items(got, "", number))
 
 
-def choice(value: Any, choices: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in choices:
-        raise bad(f"unknown value {show(value)}{did_you_mean(value, choices)}; choose one of: "
-                  f"{', '.join(choices)}")
-    return value
-
-
-def _bounds(gt=None, ge=None, lt=None, le=None) -> dict[str, float]:
-    out = {k: v for k, v in (("exclusiveMinimum", gt), ("minimum", ge), ("exclusiveMaximum", lt),
-                             ("maximum", le)) if v is not None}
-    if gt is None and ge is None:
-        out["minimum"] = -MAX_MAGNITUDE
-    if lt is None and le is None:
-        out["maximum"] = MAX_MAGNITUDE
-    return out
+def _bounds(gt=None, ge=None) -> dict[str, float]:
+    out = {k: v for k, v in (("exclusiveMinimum", gt), ("minimum", ge)) if v is not None}
+    return {"minimum": -MAX_MAGNITUDE, **out, "maximum": MAX_MAGNITUDE}
 
 
 def spec_field(inner: Any, check, doc: str, unit: str = "", schema: dict | None = None,
                words: tuple = (), nullable: bool = False):
-    """A field of type ``inner`` whose spec values go through ``check`` (``words`` and null
-    passed as given when accepted); ``schema``: JSON Schema keywords of the value."""
+    """A field of type ``inner`` whose spec values go through ``check`` (its ``words`` and
+    null, when accepted, as given); ``schema``: the value's JSON Schema keywords."""
     def run(value: Any, info: ValidationInfo) -> Any:
         if not info.context or (value is None and nullable) or (
                 isinstance(value, str) and value in words):
             return value
         return check(value)
-
-    described = f"{doc} [{unit}]" if unit else doc
-    return Annotated[inner, BeforeValidator(run),
-                     Field(description=described, json_schema_extra=schema or None)]
+    inner = Union[inner, Literal[words]] if words else inner
+    return Annotated[Optional[inner] if nullable else inner, BeforeValidator(run), Field(
+        description=f"{doc} [{unit}]" if unit else doc, json_schema_extra=schema or None)]
 
 
 def num(doc: str, unit: str = "", *, gt=None, ge=None, nullable=False, words=(), check=None,
         hint=""):
-    """A number field ([unit], ``> gt`` / ``>= ge``; ``words``: strings it also takes)."""
+    """A number field [unit], ``> gt`` / ``>= ge`` (``words``: the strings it also takes)."""
     def run(value):
         out = number(value, unit + hint, gt=gt, ge=ge)
         return check(out) if check else out
-    inner = Union[float, Literal[words]] if words else float
-    return spec_field(Optional[inner] if nullable else inner, run, doc, unit,
-                      _bounds(gt, ge), words, nullable)
+    return spec_field(float, run, doc, unit, _bounds(gt, ge), words, nullable)
 
 
 def whole(doc: str, *, ge: int, le: int | None = None):
-    """An integer field in ``[ge, le]``."""
-    return spec_field(int, lambda v: integer(v, ge, le), doc,
-                      schema={"minimum": ge, **({"maximum": le} if le is not None else {})})
+    return spec_field(int, lambda v: integer(v, ge, le), doc, schema={
+        "minimum": ge, **({"maximum": le} if le is not None else {})})
 
 
 def two(doc: str, names: str, unit: str = "m", check=None, item: dict | None = None,
         nullable=False, words=()):
     """A pair ``names`` [unit] (``item``: each number's schema bounds)."""
-    def run(value):
-        out = pair(value, names, unit)
-        return check(*out) if check else out
-    num_schema = {"type": "number", **(item or _bounds())}
-    inner = tuple[Annotated[float, WithJsonSchema(num_schema)],
-                  Annotated[float, WithJsonSchema(num_schema)]]
-    inner = Union[inner, Literal[words]] if words else inner
-    return spec_field(Optional[inner] if nullable else inner, run, doc, unit, None, words,
-                      nullable)
+    one = Annotated[float, WithJsonSchema({"type": "number", **(item or _bounds())})]
+    return spec_field(tuple[one, one], lambda v: (check or (lambda *p: p))(*pair(v, names, unit)),
+                      doc, unit, None, words, nullable)
 
 
 def one_of(doc: str, choices: tuple[str, ...]):
-    return spec_field(Literal[choices], lambda v: choice(v, choices), doc)
+    def run(value):
+        if not isinstance(value, str) or value not in choices:
+            raise bad(f"unknown value {show(value)}{did_you_mean(value, choices)}; choose one "
+                      f"of: {', '.join(choices)}")
+        return value
+    return spec_field(Literal[choices], run, doc)
 
 
 def _corridor(lo: float, hi: float) -> tuple[float, float]:
@@ -290,15 +270,9 @@ def _apex(value: Any) -> float | tuple[float, float]:
 
 
 def _speeds(value: Any) -> tuple[float, ...]:
-    got = items(value, "velocities in m/s")
-    if not got:
+    out = items(value, "velocities in m/s", lambda v: _speed(number(v, "m/s", gt=0)))
+    if not out:
         raise bad("is empty; give at least one velocity or remove the key")
-    out = []
-    for i, v in enumerate(got):
-        try:
-            out.append(_speed(number(v, "m/s", gt=0)))
-        except PydanticCustomError as exc:
-            raise bad(exc.context["message"], f"[{i}]") from None
     return tuple(out)
 
 
@@ -462,30 +436,22 @@ class Problem:
     def to_dict(self) -> dict[str, Any]:
         """The canonical spec mapping (degrees, plain types, explicit terrain points):
         ``load_problem(problem.to_dict()) == problem``."""
-        def waypoint(w: Waypoint) -> dict[str, Any]:
-            out: dict[str, Any] = {"x": w.x}
-            if w.z is not None:
-                out["z"] = w.z
-            out["heading"] = _to_degrees(w.heading)
+        def plain(record) -> dict[str, Any]:
+            out = {}
+            for key in record.__dataclass_fields__:
+                v = getattr(record, key)
+                if v is None and key in _DROPPED:
+                    continue
+                out[key] = (_to_degrees(v) if key == "heading" else plain(v)
+                            if dataclasses.is_dataclass(v) else [plain(w) for w in v]
+                            if key == "waypoints" else list(v) if isinstance(v, tuple) else v)
             return out
+        return {"name": self.name, "terrain": self._terrain_dict(),
+                **{k: plain(getattr(self, k)) for k in ("robot", "com_path", "gait", "solver")}}
 
-        def listed(v):
-            return list(v) if isinstance(v, tuple) else v
 
-        r, c, g, s = self.robot, self.com_path, self.gait, self.solver
-        robot = {k: listed(getattr(r, k)) for k in r.__dataclass_fields__}
-        gait = {k: listed(getattr(g, k)) for k in g.__dataclass_fields__}
-        optional = ("apex_velocities", "start_velocity", "end_velocity")
-        return {
-            "name": self.name,
-            "terrain": self._terrain_dict(),
-            "robot": {k: v for k, v in robot.items() if v is not None or k != "leg_length"},
-            "com_path": {"start": waypoint(c.start),
-                         "waypoints": [waypoint(w) for w in c.waypoints],
-                         "z_samples": c.z_samples, "max_d2z": c.max_d2z},
-            "gait": {k: v for k, v in gait.items() if v is not None or k not in optional},
-            "solver": {k: getattr(s, k) for k in s.__dataclass_fields__},
-        }
+#: The keys :meth:`Problem.to_dict` leaves out when None (their absence means None).
+_DROPPED = ("leg_length", "z", "apex_velocities", "start_velocity", "end_velocity")
 
 
 def _to_degrees(rad: float) -> float:

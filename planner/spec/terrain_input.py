@@ -11,7 +11,6 @@ from typing import Annotated, Any, Literal
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, WithJsonSchema, create_model
-from pydantic_core import PydanticCustomError
 
 from ..errors import SpecError
 from ..geometry.generators import GENERATORS, combine
@@ -38,17 +37,14 @@ def _pairs(what: str, names: str, least: int = 0):
                       "terrain spans the path")
         if len(got) > MAX_TERRAIN_POINTS:
             raise bad(f"{len(got)} points, over the {MAX_TERRAIN_POINTS} limit; thin the profile")
-        out = []
-        for i, p in enumerate(got):
-            try:
-                out.append(pair(p, names))
-            except PydanticCustomError as exc:
-                raise bad(exc.context["message"], f"[{i}]{exc.context['key'] or ''}") from None
-            if what.startswith("[x0") and not out[-1][0] < out[-1][1]:
-                a, b = out[-1]
-                raise bad(f"x0 ({a:g}) must be < x1 ({b:g}); swap them", f"[{i}]")
-        return tuple(out)
+        return tuple(items(got, what, lambda p: (_order if least == 0 else tuple)(pair(p, names))))
     return run
+
+
+def _order(interval: tuple[float, float]) -> tuple[float, float]:
+    if not interval[0] < interval[1]:
+        raise bad(f"x0 ({interval[0]:g}) must be < x1 ({interval[1]:g}); swap them")
+    return interval
 
 
 _NO_STEP = spec_field(tuple[tuple[float, float], ...], _pairs("[x0, x1] intervals", "[x0, x1]"),
