@@ -1,11 +1,6 @@
-"""Problem specs: a YAML file (or a parsed mapping) validated by the spec's pydantic models
-(:mod:`planner.spec.model`, the terrain's forms in :mod:`planner.spec.terrain_input`), then
-checked across sections (the corridor, the terrain's extent, lengths in metres).
-
-Angles are degrees in YAML and radians in the records; lengths are metres, velocities m/s.
-Every mistake raises :class:`~planner.errors.SpecError` with one line
-``FILE[:LINE]: FIELD: what is wrong; how to fix it`` (the line where the file gives the field).
-"""
+"""Problem specs: a YAML file (or a parsed mapping) validated by the spec's pydantic models,
+then checked across sections (the corridor, the terrain's extent, lengths in metres). Every
+mistake is a one-line :class:`~planner.errors.SpecError`: ``FILE[:LINE]: FIELD: what; fix``."""
 
 import os
 import unicodedata
@@ -20,7 +15,7 @@ from ..errors import SpecError
 from ..geometry.terrain import Terrain
 from ..yaml_io import line_of, printable, read_yaml, refused_in_name
 from .bounds import MAX_GRID_CANDIDATES
-from .issues import UNKNOWN, fields_of, spec_error
+from .issues import UNKNOWN, spec_error
 from .model import (CONFIG, SPEC, ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint,
                     bad, kind, show, spec_field)
 from .terrain_input import parse_terrain
@@ -54,25 +49,14 @@ class Document:
 
 
 DOCUMENT = TypeAdapter(Document)
-_TOP = tuple(fields_of(Document))
 
 
 def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
                  source: str | os.PathLike | None = None) -> Problem:
-    """Load and validate a problem spec.
-
-    ``spec`` is the path of a YAML file (at most 1 MiB) or a parsed mapping of the same layout
-    (messages then name ``<mapping>``); with a mapping, ``source`` is the file it was read from
-    (a spec edited in memory, ``planner solve --set``): messages name it, the problem keeps it,
-    the name defaults to its stem and a ``terrain.csv`` file is beside it. The solve budget is
-    :func:`planner.planners.budget.check_budget`'s.
-
-    Raises
-    ------
-    SpecError
-        The spec is unreadable or invalid; the one-line message names the file (and the line
-        when known), the field, what is wrong and how to fix it.
-    """
+    """The problem of a YAML file's path (at most 1 MiB) or of a parsed mapping (messages
+    name ``<mapping>``, or ``source``: the file it was read from, such as a spec edited by
+    ``--set``, which then names the problem and is the folder of a ``terrain.csv``); raises a
+    one-line :class:`SpecError`. The solve budget is :mod:`planner.planners.budget`'s."""
     path = None
     if isinstance(spec, Mapping) and source is not None:
         label = source = os.fspath(source)
@@ -94,8 +78,7 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
         line = line_of(path, exc.field) if path is not None and exc.field else None
         if line is None:
             raise
-        prefix = f"{label}: "
-        raise SpecError(str(exc)[len(prefix):], source=f"{label}:{line}") from exc
+        raise SpecError(exc.message, source=f"{label}:{line}", field=exc.field) from None
 
 
 def _load(raw: Any, label: str, source: str | None, default: str, base: Path | None) -> Problem:
@@ -113,15 +96,10 @@ def _load(raw: Any, label: str, source: str | None, default: str, base: Path | N
         raise spec_error(exc, Document, label) from None
     terrain = parse_terrain(doc.terrain, base, label)
     solver = doc.solver or SolverOptions()
-    check_geometry(_fail(label), terrain, doc.robot, doc.com_path, doc.gait, solver)
+    check_geometry(lambda field, text: SpecError(text, source=label, field=field), terrain,
+                   doc.robot, doc.com_path, doc.gait, solver)
     return Problem(doc.name or default, terrain, doc.robot, doc.com_path, doc.gait, solver,
                    source)
-
-
-def _fail(label: str):
-    def err(where: str, message: str) -> SpecError:
-        return SpecError(message, source=label, field=where)
-    return err
 
 
 # Tolerance [m] when testing a waypoint height against the corridor.

@@ -5,7 +5,7 @@ pydantic model (the schema's), each generator's read from its signature."""
 import functools
 import inspect
 import typing
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Literal
 
@@ -14,18 +14,14 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, WithJsonSche
 
 from ..errors import SpecError
 from ..geometry.generators import GENERATORS, combine
-from ..geometry.profile import polyline, read_csv
+from ..geometry.profile import Err, polyline, read_csv
 from ..geometry.terrain import Terrain
-from .bounds import MAX_FILE_BYTES, MAX_TERRAIN_POINTS
+from .bounds import MAX_TERRAIN_POINTS
 from .issues import spec_error
-from .model import SPEC, bad, items, num, pair, show, spec_field, two, whole
+from .model import SPEC, bad, items, kind, num, pair, show, spec_field, two, whole
 from .suggest import did_you_mean
 
 FORMS = ("points", "csv", "generator", "features")
-#: ``err(field, message)``: the SpecError of a terrain field.
-Err = Callable[[str, str], SpecError]
-#: ``locate(i)`` -> (field, message prefix) of the i-th point of a profile.
-Locate = Callable[[int], tuple[str, str]]
 _CONFIG = ConfigDict(extra="forbid", frozen=True)
 
 
@@ -143,14 +139,10 @@ def parse_terrain(raw: Any, base: Path | None, source: str | None) -> Terrain:
         pts, locate = read_csv(err, sec.csv, base)
     else:
         if not isinstance(raw, Mapping):
-            raise err("terrain", f"must be a mapping with keys points, no_step, got "
-                      f"{type(raw).__name__ if raw is not None else 'null'} (points: [[x, z], "
-                      "...], csv: FILE, generator: NAME or features: [{generator: NAME, ...}])")
+            raise err("terrain", f"must be a mapping, got {kind(raw)}; give one of: points: "
+                      "[[x, z], ...], csv: FILE, generator: NAME or features: [{generator: ...}]")
         sec = check(TerrainPoints, raw, ("terrain",))
-        pts = list(sec.points)
-
-        def locate(i: int) -> tuple[str, str]:
-            return f"terrain.points[{i}]", ""
+        pts, locate = list(sec.points), lambda i: (f"terrain.points[{i}]", "")
     points, risers = polyline(err, pts, locate)
     return Terrain(np.array(points), tuple(risers) + sec.no_step)
 

@@ -1,6 +1,6 @@
 """Hostile spec input refused with one line naming the file, the field or line, and the fix:
 huge integers, YAML 1.1 surprises (octal, base 60, merge keys), surrogates and control
-characters, big alias-free terrains accepted, FIFOs (planner/spec/yaml_io.py, sections.py)."""
+characters, big alias-free terrains accepted, FIFOs (planner/yaml_io.py, planner/spec/model.py)."""
 
 from __future__ import annotations
 

@@ -13,7 +13,7 @@ from planner.sweep.spec import load_sweep, run_spec
 
 def test_estimate_is_the_mean_of_the_runs_estimates(sweep_dir):
     sweep = load_sweep(sweep_dir / "sweep.yaml")
-    each = [estimate(load_problem(run_spec(sweep, r)[0], budget=False)).seconds
+    each = [estimate(load_problem(run_spec(sweep, r)[0])).seconds
             for r in sweep.runs()]
     guess = estimate_sweep(sweep)          # 4 runs: all sampled
     assert guess.runs == len(sweep) == 4 and guess.sampled == 4
