@@ -209,6 +209,20 @@ def combine(terrains: list[Terrain]) -> Terrain:
     return Terrain(np.column_stack([xs, zs]), no_step)
 
 
+#: What a generator parameter of a usual name means (the spec schema's description of it).
+PARAMETER_DOCS = {
+    "x_range": "[x_start, x_end]: the terrain's extent",
+    "height": "ground height", "at": "x where the riser starts", "rise": "height of a step "
+    "(< 0: down)", "riser_width": "width of each riser (0: near-vertical, 1 mm)",
+    "start": "x where the feature starts", "width": "width of the feature",
+    "depth": "depth of a hole below the ground (0: a no-step band only)",
+    "run": "tread length", "count": "number of steps", "end": "x where the ramp ends",
+    "angle_deg": "ramp angle (< 0: downhill), in (-90, 90)",
+    "spacing": "distance between vertices", "amplitude": "largest height deviation",
+    "seed": "random seed (deterministic)", "max_rise": "largest rise between treads",
+}
+
+
 #: Generator name (as in the YAML ``terrain.generator`` key) -> function.
 GENERATORS: dict[str, Callable[..., Terrain]] = {
     "flat": flat,

@@ -11,7 +11,7 @@ from pydantic import BaseModel, ValidationError
 
 from ..errors import SpecError
 from ..yaml_io import one_line
-from .model import kind
+from .model import kind, show
 from .suggest import did_you_mean
 
 
@@ -26,26 +26,15 @@ def fields_of(cls: Any) -> dict[str, Any]:
     return dict(getattr(cls, "__pydantic_fields__", {})) if dataclasses.is_dataclass(cls) else {}
 
 
-def _model_in(annotation: Any) -> Any:
-    """The model a field's annotation holds (through Optional, tuples and lists), or None."""
-    if fields_of(annotation):
-        return annotation
-    for arg in typing.get_args(annotation):
-        found = _model_in(arg)
-        if found is not None:
-            return found
-    return None
-
-
 def model_at(cls: Any, loc: tuple) -> Any:
-    """The model at path ``loc`` below ``cls`` (list indices skipped), or None."""
-    for part in loc:
-        if isinstance(part, int):
-            continue
+    """The model at path ``loc`` below ``cls`` (through Optional, tuples, lists), or None."""
+    def inner(annotation: Any) -> Any:
+        if fields_of(annotation):
+            return annotation
+        return next(filter(None, map(inner, typing.get_args(annotation))), None)
+    for part in (p for p in loc if not isinstance(p, int)):
         info = fields_of(cls).get(part)
-        cls = _model_in(info.annotation) if info is not None else None
-        if cls is None:
-            return None
+        cls = inner(info.annotation) if info is not None else None
     return cls
 
 
@@ -75,7 +64,8 @@ def message(cls: Any, error: dict) -> tuple[str, str]:
     if kind_.startswith(("dataclass", "model", "dict")) and not isinstance(value, Mapping):
         keys = ", ".join(fields_of(model_at(cls, loc)))
         return path(loc), f"must be a mapping with keys {keys}, got {kind(value)}"
-    return path(loc), f"{one_line(error['msg'])}; fix the value"
+    return path(loc), (f"{kind(value)} {show(value)} is not a value this key takes; see "
+                       "docs/spec.md for it")
 
 
 def order(cls: Any, error: dict) -> tuple:
@@ -84,8 +74,7 @@ def order(cls: Any, error: dict) -> tuple:
     loc, kind_ = tuple(error["loc"]), error["type"]
     top = list(fields_of(cls))
     rank = 0 if kind_ in UNKNOWN else 1 if kind_ == "missing" else 2
-    own = len(loc) == 1 and rank < 2
-    if own:
+    if len(loc) == 1 and rank < 2:
         return (0, rank, 0)
     return (1, top.index(loc[0]) if loc and loc[0] in top else len(top), rank)
 

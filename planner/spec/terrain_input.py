@@ -13,7 +13,7 @@ import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, WithJsonSchema, create_model
 
 from ..errors import SpecError
-from ..geometry.generators import GENERATORS, combine
+from ..geometry.generators import GENERATORS, PARAMETER_DOCS, combine
 from ..geometry.profile import Err, polyline, read_csv
 from ..geometry.terrain import Terrain
 from .bounds import MAX_TERRAIN_POINTS
@@ -76,20 +76,6 @@ class TerrainFeatures(BaseModel):
         "type": "array", "items": {"x-ref": "#/$defs/generator"}, "minItems": 1,
         "description": "generators {generator: NAME, ...}"})]
     no_step: _NO_STEP = ()
-
-
-#: What a generator parameter of a usual name means (the schema's description).
-PARAMETER_DOCS = {
-    "x_range": "[x_start, x_end]: the terrain's extent",
-    "height": "ground height", "at": "x where the riser starts", "rise": "height of a step "
-    "(< 0: down)", "riser_width": "width of each riser (0: near-vertical, 1 mm)",
-    "start": "x where the feature starts", "width": "width of the feature",
-    "depth": "depth of a hole below the ground (0: a no-step band only)",
-    "run": "tread length", "count": "number of steps", "end": "x where the ramp ends",
-    "angle_deg": "ramp angle (< 0: downhill), in (-90, 90)",
-    "spacing": "distance between vertices", "amplitude": "largest height deviation",
-    "seed": "random seed (deterministic)", "max_rise": "largest rise between treads",
-}
 
 
 @functools.cache
