@@ -1,5 +1,5 @@
 """``planner schema``: the JSON Schema (draft 2020-12) of a problem spec, as shipped in
-``planner/spec.schema.json`` (generated from the spec's section declarations). A spec whose
+``planner/spec.schema.json`` (generated from the spec's pydantic models). A spec whose
 first line is ``# yaml-language-server: $schema=<that file>`` gets completion and checks in
 editors using yaml-language-server."""
 

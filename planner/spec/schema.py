@@ -21,7 +21,8 @@ from .terrain_input import TerrainCsv, TerrainFeatures, TerrainPoints, generator
 DRAFT = "https://json-schema.org/draft/2020-12/schema"
 #: The schema shipped with the package.
 SCHEMA_FILE = Path(__file__).resolve().parent.parent / "spec.schema.json"
-ID = "https://planner.invalid/spec.schema.json"
+#: The schema's identifier (a URN: the file has no home on the web; editors read it by path).
+ID = "urn:planner:spec.schema.json"
 _REFS = "#/$defs/{model}"
 
 
