@@ -19,7 +19,7 @@ import numpy as np
 
 import planner
 from planner.model.reasons import FIRST_USER_CODE
-from planner.spec.shipped import shipped_problem
+from planner.problems import shipped_problem
 
 
 # -- 1. A cost with both forms: the integral of zd^2 over the step [m^3/s^2] ----------------------

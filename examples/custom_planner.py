@@ -18,7 +18,7 @@ from __future__ import annotations
 import numpy as np
 
 import planner
-from planner.spec.shipped import shipped_problem
+from planner.problems import shipped_problem
 from planner.planners.common import (apex_velocity, double_support_state, evaluate_step,
                                      first_foot, transition_state, usable)
 from planner.results.records import GridSummary, LandscapeSummary, StepRecord

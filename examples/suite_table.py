@@ -19,7 +19,7 @@ import sys
 import tempfile
 from pathlib import Path
 
-from planner.spec.shipped import PROBLEMS_DIR
+from planner.problems import PROBLEMS_DIR
 from planner.sweep import load_sweep, run_sweep
 
 #: The small part of the suite run without an argument: three terrains, two planners.
