@@ -84,6 +84,8 @@ def spec_error(exc: ValidationError, cls: Any, source: str | None,
     """The first of ``exc``'s errors (validating ``cls`` at field path ``prefix``)."""
     errors = exc.errors(include_url=False)
     first = min(errors, key=lambda e: order(cls, e))
+    if isinstance(first.get("ctx", {}).get("error"), SpecError):     # a validator's own
+        return first["ctx"]["error"]
     field, text = message(cls, first)
     sep = "." if prefix and field and not field.startswith("[") else ""
     return SpecError(one_line(text), source=source, field=path(prefix) + sep + field or None)

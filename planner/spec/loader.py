@@ -8,14 +8,15 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Optional
 
-from pydantic import TypeAdapter, ValidationError, WithJsonSchema
+from pydantic import (BeforeValidator, TypeAdapter, ValidationError, ValidationInfo,
+                      WithJsonSchema, model_validator)
 from pydantic.dataclasses import dataclass
 
 from ..errors import SpecError
 from ..geometry.terrain import Terrain
 from ..yaml_io import line_of, printable, read_yaml, refused_in_name
 from .bounds import MAX_GRID_CANDIDATES
-from .issues import UNKNOWN, spec_error
+from .issues import spec_error
 from .model import (CONFIG, SPEC, ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint,
                     bad, kind, show, spec_field)
 from .terrain_input import parse_terrain
@@ -35,17 +36,34 @@ def _name(value: Any) -> str:
     return value
 
 
+def _terrain(value: Any, info: ValidationInfo) -> Any:
+    """The terrain of a spec's section (a csv file beside the spec: context ``base``)."""
+    return parse_terrain(value, info.context["base"], info.context["source"]) if info.context \
+        else value
+
+
 @dataclass(frozen=True, config=CONFIG)
 class Document:
     """a planning problem: terrain, robot, CoM path, gait and solver options"""
 
-    terrain: Annotated[Any, WithJsonSchema({"x-ref": "#/$defs/terrain"})]
+    terrain: Annotated[Any, BeforeValidator(_terrain), WithJsonSchema({
+        "x-ref": "#/$defs/terrain"})]
     robot: Robot
     com_path: ComPathSpec
     gait: Gait
     name: spec_field(Optional[str], _name, "the problem's name (default: the file's stem)",
                      schema={"pattern": r"^[^\n]*\S[^\n]*$"}) = None
     solver: Optional[SolverOptions] = None
+
+    @model_validator(mode="after")
+    def _across(self, info: ValidationInfo):
+        """The rules across sections, once each section holds."""
+        if info.context:
+            label = info.context["source"]
+            check_geometry(lambda field, text: SpecError(text, source=label, field=field),
+                           self.terrain, self.robot, self.com_path, self.gait,
+                           self.solver or SolverOptions())
+        return self
 
 
 DOCUMENT = TypeAdapter(Document)
@@ -87,19 +105,11 @@ def _load(raw: Any, label: str, source: str | None, default: str, base: Path | N
         raise SpecError(f"the spec is {what}; write a mapping with the sections terrain, robot, "
                         "com_path, gait (and optionally name, solver)", source=label)
     try:
-        doc = DOCUMENT.validate_python(raw, context=SPEC)
+        doc = DOCUMENT.validate_python(raw, context={**SPEC, "base": base, "source": label})
     except ValidationError as exc:
-        own = [e for e in exc.errors() if len(e["loc"]) == 1 and e["type"] in
-               ("missing", *UNKNOWN)]
-        if not own and "terrain" in raw:      # the terrain is read first, as the file gives it
-            parse_terrain(raw["terrain"], base, label)
         raise spec_error(exc, Document, label) from None
-    terrain = parse_terrain(doc.terrain, base, label)
-    solver = doc.solver or SolverOptions()
-    check_geometry(lambda field, text: SpecError(text, source=label, field=field), terrain,
-                   doc.robot, doc.com_path, doc.gait, solver)
-    return Problem(doc.name or default, terrain, doc.robot, doc.com_path, doc.gait, solver,
-                   source)
+    return Problem(doc.name or default, doc.terrain, doc.robot, doc.com_path, doc.gait,
+                   doc.solver or SolverOptions(), source)
 
 
 # Tolerance [m] when testing a waypoint height against the corridor.
