@@ -3,16 +3,16 @@ by their validators when a spec is loaded (validation context ``SPEC``: YAML val
 degrees). Built in Python (``Waypoint(0.0, 0.2)``, ``dataclasses.replace``), they take their
 values as given. Each field's description, unit, bounds and default are the JSON Schema's."""
 
+import dataclasses
 import math
 import numbers
 from collections.abc import Mapping
-import dataclasses
 from dataclasses import field
 from typing import Annotated, Any, Literal, Optional, Union
 
 import numpy as np
-from pydantic import BeforeValidator, ConfigDict, Field, ValidationInfo, WithJsonSchema
-from pydantic import model_validator
+from pydantic import (BeforeValidator, ConfigDict, Field, ValidationInfo, WithJsonSchema,
+                      model_validator)
 from pydantic.dataclasses import dataclass
 from pydantic_core import PydanticCustomError
 
@@ -22,6 +22,7 @@ from .bounds import (FOOT_SEARCHES, MAX_IPOPT_ITER, MAX_MAGNITUDE, MAX_PERTURBAT
                      PATH_SEARCHES, PHASES, PLANNER_NAMES, TIE_BREAKS, TRANSITIONS)
 from .suggest import did_you_mean
 
+#: The continuous refinements of a foothold (``solver.foot_solver``).
 FOOT_SOLVERS = ("newton", "ipopt")
 #: Coulomb friction coefficient of a spec that does not set ``robot.friction`` [-]: rubber feet
 #: on dry rock or concrete reach 0.7-1, on wet or dusty ground about 0.5-0.7.
@@ -39,10 +40,12 @@ DEFAULT_SWING_CLEARANCE = 0.05
 DEFAULT_MASS = 30.0
 #: Seconds with both feet down per step when the spec does not set ``gait.double_support``.
 DEFAULT_DOUBLE_SUPPORT = 0.0
+#: The load-share profiles sigma(x) over a double support (``gait.double_support_profile``).
 DOUBLE_SUPPORT_PROFILES = ("smoothstep", "linear")
 #: The validation context of a spec's values (the loader's).
 SPEC = {"spec": True}
 CONFIG = ConfigDict(extra="forbid", arbitrary_types_allowed=True)
+#: A registered planner's name (``solver.planner``): letters, digits, ``_`` and ``-``.
 NAME_PATTERN = "^[A-Za-z0-9_-]+$"
 
 
