@@ -11,6 +11,7 @@ The swing foot (:mod:`planner.model.swing`) is re-measured on its own curve: at 
 each swing and at the instants it passes over every terrain vertex between its footholds (both
 ends of a bracket on its x closed to a few ulps of time, the bracket found among those samples),
 its height above the terrain must be at least ``robot.swing_clearance``
+where it is at least ``SWING_RELIEF`` (5 mm) from both footholds, and at least 0 closer to them
 (check ``swing_clearance``), and its lift above the chord between its footholds must stay below
 the CoM's height above that chord (check ``swing_height``, reason
 :attr:`~planner.model.reasons.Reason.SWING_CLEARANCE`).
@@ -25,7 +26,7 @@ from typing import NamedTuple
 import numpy as np
 
 from ..model.reasons import Reason
-from ..model.swing import plan_swings
+from ..model.swing import SWING_RELIEF, plan_swings
 from .brackets import illinois
 from .checks import Worst, check, rounding
 
@@ -164,7 +165,7 @@ def _stack(swings, owner: np.ndarray):
     return replace(swings[0], t0=field(lambda sw: sw.t0), t1=field(lambda sw: sw.t1),
                    start=(field(lambda sw: sw.start[0]), field(lambda sw: sw.start[1])),
                    end=(field(lambda sw: sw.end[0]), field(lambda sw: sw.end[1])),
-                   lift=field(lambda sw: sw.lift))
+                   lift=field(lambda sw: sw.lift), rise=field(lambda sw: sw.rise))
 
 
 def _crossing_times(stack, xs: np.ndarray, lo: np.ndarray, hi: np.ndarray, flo: np.ndarray,
@@ -198,8 +199,8 @@ def _swing_samples(swings, vx: np.ndarray):
         i = np.clip(np.searchsorted(row, v, side="left"), 1, SWING_SAMPLES - 1)
         a, b, fa, fb = times[k, i - 1], times[k, i], row[i - 1] - v, row[i] - v
         bad = ~((fa < 0.0) & (fb >= 0.0))
-        if bad.any():             # not bracketed by the samples (not monotone): the whole carry
-            c0, c1 = sw.carry_times()
+        if bad.any():             # not bracketed by the samples: the whole swing (x increases)
+            c0, c1 = sw.t0, sw.t1
             a, b = np.where(bad, c0, a), np.where(bad, c1, b)
             fa = np.where(bad, sw.position(a)[0] - v, fa)
             fb = np.where(bad, sw.position(b)[0] - v, fb)
@@ -247,8 +248,10 @@ def swing_checks(doc, problem, path) -> dict[str, dict]:
         xb = np.array([sw.end[0] for sw in swings], float)[owner]
         between = (x > xa) & (x < xb)
         margin = np.full(x.shape, np.inf)
+        # swing_clearance SWING_RELIEF or further from both footholds, above the terrain closer
+        far = np.minimum(x[between] - xa[between], xb[between] - x[between]) >= SWING_RELIEF
         margin[between] = (z[between] - np.asarray(terrain.height(x[between]), float).reshape(-1)
-                           - need)
+                           - np.where(far, need, 0.0))
         lowest = np.full(len(swings), np.inf)
         np.minimum.at(lowest, owner, margin)
         seen = np.zeros(len(swings), bool)

@@ -1,37 +1,51 @@
 """Swing-foot trajectories: the free foot of a biped from the foothold it leaves to the one it
-lands on, clear of the terrain by ``robot.swing_clearance``.
+lands on, clear of the terrain by ``robot.swing_clearance``, on a profile a leg can follow.
 
 A biped alternates legs: while foothold ``F[k]`` is in stance (from its touch-down at step
 ``k``'s transition to its lift-off at step ``k+1``'s), the other foot travels from ``F[k-1]``
 (which lifts off as ``F[k]`` touches down) to ``F[k+1]`` (which touches down as ``F[k]`` lifts
 off). Swing ``k`` is that motion, for ``k = 1 .. n-1`` with ``n`` steps. Before the first
 transition (F0's stance from the plan's start) and after the last (the last foothold's stance
-to the plan's end) the plan does not say where the free foot is: no swing.
+to the plan's end) the plan does not say where the free foot is: no swing. With double support
+a swing runs from the back foot's lift-off (``x_lo``) to the next touchdown (``x_td``).
 
-The family. With ``u = (t - t0) / (t1 - t0)`` in [0, 1], ``m(s) = 10 s^3 - 15 s^4 + 6 s^5`` the
-minimum-jerk ramp (``m(0) = 0``, ``m(1) = 1``, zero velocity and acceleration at both ends) and
-``a`` = :data:`LIFT_FRACTION`:
+The profile. With ``u = (t - t0) / (t1 - t0)`` in [0, 1], from ``A = F[k-1]`` to ``B = F[k+1]``,
+``D = x_B - x_A``:
 
-* *lift*, ``u`` in [0, a]: the foot rises straight up from ``A = F[k-1]`` by ``H``:
-  ``x = x_A``, ``z = z_A + H m(u / a)``;
-* *carry*, ``u`` in [a, 1 - a]: it moves parallel to the chord from A to B at height ``H`` above
-  it: ``x = x_A + (x_B - x_A) m((u - a) / (1 - 2a))``, ``z = chord(x) + H``;
-* *lowering*, ``u`` in [1 - a, 1]: straight down onto ``B = F[k+1]``: ``x = x_B``,
-  ``z = z_B + H m((1 - u) / a)``.
+* *horizontal*: ``x = x_A + D P(u)`` with ``P(u) = 35 u^4 - 84 u^5 + 70 u^6 - 20 u^7`` the
+  minimum-snap ramp (velocity, acceleration and jerk zero at both ends). It moves from the
+  first instant but starts slowly (``P ~ 35 u^4``), leaving the foot time to rise before it
+  moves far. Its peak speed ``(35/16) D/T`` and acceleration ``(16.8/sqrt 5) D/T^2`` are
+  :data:`SPEED_RATIO` = 1.167x and :data:`ACCELERATION_RATIO` = 1.301x those of the
+  minimum-jerk profile over the same distance and time (``1.875 D/T``, ``5.77 D/T^2``).
+* *vertical*: ``z = chord(x) + H l(u)``, the chord from A to B at the foot's x plus a lift
+  ``H`` shaped by ``l(u) = m(min(u, 1 - u) / r)`` with ``m(s) = 10 s^3 - 15 s^4 + 6 s^5`` the
+  minimum-jerk ramp (clipped to 1): the foot rises over the first ``r`` (:attr:`Swing.rise`)
+  of the swing while it already moves forward, is carried at ``H`` above the chord and comes
+  down over the last ``r``. ``r <= 1/2``; at ``1/2`` it is one smooth arch.
 
-Each coordinate is a C2 function of time (position, velocity and acceleration continuous; the
-velocity is zero at lift-off, at touch-down and where the lift and the carry meet).
+Both coordinates are C2 in time (position, velocity and acceleration continuous), at rest at
+lift-off and at touch-down (velocity and acceleration zero), and the foot is exactly on its
+footholds there.
 
-The lift ``H`` is exact. The terrain is a polyline, so ``terrain(x) - chord(x)`` is piecewise
-linear in ``x`` with kinks only at the terrain's vertices, and its largest value over
-``[x_A, x_B]`` is at a vertex inside or at an end (where it is 0, the footholds being on the
-terrain). ``H = swing_clearance + max(0, max over those vertices of terrain - chord)``. During the
-carry the foot's height over the ground is ``H - (terrain(x) - chord(x))``, which is therefore at
-least ``swing_clearance`` at every ``x`` of ``[x_A, x_B]``; during the lift and the lowering the
-foot is directly above its own foothold (``x = x_A`` or ``x_B``), never strictly between them.
-So the foot keeps ``swing_clearance`` above the terrain everywhere strictly between the footholds,
-with no sampling involved (:func:`carry_clearance` gives the exact smallest height; the
-certificate measures the curve again on samples and at every vertex crossing).
+The clearance. Let ``e(x) = terrain(x) - chord(x)`` and ``d(x)`` the horizontal distance to the
+nearer foothold. The foot keeps ``swing_clearance`` above the terrain wherever
+``d(x) >= delta`` (:data:`SWING_RELIEF`, 5 mm), that is for ``x`` in
+``[x_A + delta, x_B - delta]``; closer to its footholds (the first and last ``delta`` of the
+way, while it lifts off and sets down) it only stays above the terrain. That is the only
+relaxation. ``H >= H0 = swing_clearance + max(0, max e)`` (:func:`needed_lift`, exact at the
+terrain's vertices), so wherever ``l = 1`` the clearance holds exactly, as the polyline's
+height above the chord peaks at a vertex. While the foot rises (``l < 1``) the requirement
+``H l(u) >= swing_clearance + e(x(u))`` (``>= e(x(u))`` within ``delta``) is enforced on
+:data:`DESIGN_SAMPLES` instants, at every instant the foot passes over a terrain vertex and at
+the two instants it crosses ``d = delta``, with :data:`DESIGN_MARGIN` to spare (the certificate
+measures the curve again on its own samples and at every vertex crossing).
+
+The design (:func:`design_lift`) picks ``(H, r)``: for each rise ``r`` of :data:`RISES` the
+smallest ``H >= H0`` meeting the requirement, and among those with ``H`` at most
+:data:`LIFT_SLACK` ``H0`` (and halfway to the CoM's headroom) the one with the smallest peak
+vertical acceleration: a longer rise with a little more lift beats a fast rise. Times do not
+enter (the design is in ``u``): the peak vertical acceleration scales as ``1/T^2``.
 
 The bound. The lift must stay below the CoM: ``H`` must be less than the CoM's height above the
 same chord, ``g(x) - chord(x)``, wherever the CoM is during the swing (its x-range runs from the
@@ -49,26 +63,39 @@ The rule is part of the model: the plan draws its swings with it and the certifi
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from .reasons import Reason
 
-#: Fraction of the swing's time spent lifting the foot (the same again lowering it) [-]: the
-#: carry takes the rest, ``1 - 2a`` of it, so its peak horizontal speed and acceleration are
-#: ``1/(1 - 2a)`` and ``1/(1 - 2a)^2`` those of the minimum-jerk profile over the whole swing
-#: (2.0x and 4.0x at 0.25). The foot must rise before it moves to keep its clearance everywhere
-#: strictly between the footholds, so a smaller fraction (0.09 would give 1.22x and 1.49x)
-#: moves the load into the vertical lift, ``5.77 H / (a T)^2``: thousands of m/s^2 on a 0.1 s
-#: swing, which the simulated point robot does not follow (docs/double_support.md).
-LIFT_FRACTION = 0.25
 #: The minimum-jerk profile's peak speed and acceleration over distance D in time T:
 #: ``1.875 D/T`` and ``(10 / sqrt(3)) D/T^2``.
 MIN_JERK_SPEED = 1.875
-MIN_JERK_ACCELERATION = 10.0 / np.sqrt(3.0)
+MIN_JERK_ACCELERATION = 10.0 / math.sqrt(3.0)
+#: The minimum-snap ramp's peak rate ``P'(1/2) = 35/16`` and second rate
+#: ``P''((5 - sqrt 5)/10) = 16.8 / sqrt 5``.
+SNAP_SPEED = 35.0 / 16.0
+SNAP_ACCELERATION = 16.8 / math.sqrt(5.0)
+#: The swing's horizontal peaks over the minimum-jerk profile's: 1.167 and 1.301.
+SPEED_RATIO = SNAP_SPEED / MIN_JERK_SPEED
+ACCELERATION_RATIO = SNAP_ACCELERATION / MIN_JERK_ACCELERATION
+#: Within this horizontal distance of its footholds [m] the swing foot need only stay above the
+#: terrain, not ``swing_clearance`` above it (it is lifting off or setting down).
+SWING_RELIEF = 0.005
+#: The lift may exceed the needed one (:func:`needed_lift`) by this factor for a gentler rise [-].
+LIFT_SLACK = 1.5
+#: The rises ``r`` (shares of the swing's time over which the foot rises) the design tries [-].
+RISES = np.linspace(0.04, 0.5, 47)
+#: Instants (uniform in ``u``) at which the design enforces the clearance while the foot rises.
+DESIGN_SAMPLES = 2049
+#: The design's margin over the clearance while the foot rises [m].
+DESIGN_MARGIN = 1e-5
 #: Samples of the CoM path over the CoM's x-range during a swing, for the height bound [-].
 COM_SAMPLES = 257
+#: Samples in ``u`` for a swing's peak vertical acceleration (:meth:`Swing.peaks`).
+PEAK_SAMPLES = 4001
 
 
 def minimum_jerk(s):
@@ -84,10 +111,61 @@ def minimum_jerk_rate(s):
     return np.where(inside, 30.0 * s**2 * (1.0 - s) ** 2, 0.0)
 
 
+def minimum_jerk_rate2(s):
+    """d2/ds2 of :func:`minimum_jerk`: ``60 s (1 - s) (1 - 2 s)`` (0 outside [0, 1])."""
+    s = np.asarray(s, float)
+    inside = (s >= 0.0) & (s <= 1.0)
+    return np.where(inside, 60.0 * s * (1.0 - s) * (1.0 - 2.0 * s), 0.0)
+
+
+def minimum_snap(s):
+    """The minimum-snap ramp ``35 s^4 - 84 s^5 + 70 s^6 - 20 s^7`` on [0, 1] (clipped)."""
+    s = np.clip(np.asarray(s, float), 0.0, 1.0)
+    return s**4 * (35.0 + s * (-84.0 + s * (70.0 - 20.0 * s)))
+
+
+def minimum_snap_rate(s):
+    """d/ds of :func:`minimum_snap`: ``140 s^3 (1 - s)^3`` (0 outside [0, 1])."""
+    s = np.asarray(s, float)
+    inside = (s >= 0.0) & (s <= 1.0)
+    return np.where(inside, 140.0 * s**3 * (1.0 - s) ** 3, 0.0)
+
+
+def minimum_snap_rate2(s):
+    """d2/ds2 of :func:`minimum_snap`: ``420 s^2 (1 - s)^2 (1 - 2 s)`` (0 outside [0, 1])."""
+    s = np.asarray(s, float)
+    inside = (s >= 0.0) & (s <= 1.0)
+    return np.where(inside, 420.0 * s**2 * (1.0 - s) ** 2 * (1.0 - 2.0 * s), 0.0)
+
+
+def lift_shape(u, rise):
+    """``l(u) = m(min(u, 1 - u) / rise)`` and its first and second rates in ``u`` (module
+    docstring); ``rise`` may be an array broadcasting with ``u``."""
+    u = np.asarray(u, float)
+    rise = np.asarray(rise, float)
+    late = u > 0.5
+    s = np.where(late, 1.0 - u, u) / rise
+    sign = np.where(late, -1.0, 1.0)
+    return (minimum_jerk(s), sign * minimum_jerk_rate(s) / rise,
+            minimum_jerk_rate2(s) / rise**2)
+
+
+def invert_snap(p) -> np.ndarray:
+    """``u`` in [0, 1] with ``minimum_snap(u) = p`` (bisection to ~1e-16; ``P`` increases)."""
+    p = np.asarray(p, float)
+    lo, hi = np.zeros_like(p), np.ones_like(p)
+    for _ in range(56):
+        mid = 0.5 * (lo + hi)
+        below = minimum_snap(mid) < p
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+    return 0.5 * (lo + hi)
+
+
 @dataclass(frozen=True)
 class Swing:
     """One swing of the free foot: from ``start`` (foothold ``foothold - 2``) at ``t0`` to
-    ``end`` (foothold ``foothold``) at ``t1`` [m, s], ``lift`` [m] above the chord between them.
+    ``end`` (foothold ``foothold``) at ``t1`` [m, s], ``lift`` [m] above the chord between them
+    once it has risen (over the first ``rise`` of its time; module docstring).
 
     ``clearance`` is the height it was designed to keep [m] (``robot.swing_clearance``),
     ``top`` its highest point [m], ``headroom`` the CoM's smallest height above the chord during
@@ -100,11 +178,12 @@ class Swing:
     end: tuple[float, float]       # [m] the foothold it lands on
     t0: float                      # [s] lift-off
     t1: float                      # [s] touch-down
-    lift: float                    # [m] H: height above the chord during the carry
+    lift: float                    # [m] H: height above the chord once risen
     clearance: float               # [m] the clearance it keeps (robot.swing_clearance)
     top: float                     # [m] highest point of the foot
     headroom: float                # [m] smallest height of the CoM above the chord meanwhile
     reason: int = int(Reason.OK)
+    rise: float = 0.5              # [-] share of its time over which it rises (and sets down)
 
     @property
     def ok(self) -> bool:
@@ -118,46 +197,55 @@ class Swing:
     def _u(self, t):
         return (np.asarray(t, float) - self.t0) / (self.t1 - self.t0)
 
-    def position(self, t) -> tuple[np.ndarray, np.ndarray]:
-        """(x, z) [m] of the foot at times ``t`` [s]; NaN outside ``[t0, t1]``."""
+    def _state(self, t, order: int):
         u = self._u(t)
-        a = LIFT_FRACTION
+        span = np.asarray(self.t1, float) - self.t0
         (xa, za), (xb, zb) = self.start, self.end
-        carry = minimum_jerk((u - a) / (1.0 - 2.0 * a))
-        up = np.where(u <= 0.5, minimum_jerk(u / a), minimum_jerk((1.0 - u) / a))
-        # (1 - c) a + c b: exactly a at c = 0 and b at c = 1 (the foot above its foothold)
-        x = (1.0 - carry) * xa + carry * xb
-        z = (1.0 - carry) * za + carry * zb + self.lift * up
+        lifts = lift_shape(u, self.rise)
+        if order == 0:
+            p = minimum_snap(u)
+            # (1 - p) a + p b: exactly a at p = 0 and b at p = 1 (the foot on its foothold)
+            x = (1.0 - p) * xa + p * xb
+            z = (1.0 - p) * za + p * zb + self.lift * lifts[0]
+        else:
+            rate = (minimum_snap_rate, minimum_snap_rate2)[order - 1](u) / span**order
+            x = (xb - xa) * rate
+            z = (zb - za) * rate + self.lift * lifts[order] / span**order
         outside = (u < 0.0) | (u > 1.0)
         return np.where(outside, np.nan, x), np.where(outside, np.nan, z)
 
+    def position(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """(x, z) [m] of the foot at times ``t`` [s]; NaN outside ``[t0, t1]``."""
+        return self._state(t, 0)
+
     def velocity(self, t) -> tuple[np.ndarray, np.ndarray]:
         """(xd, zd) [m/s] of the foot at times ``t`` [s]; NaN outside ``[t0, t1]``."""
-        u = self._u(t)
-        a, span = LIFT_FRACTION, self.t1 - self.t0
-        (xa, za), (xb, zb) = self.start, self.end
-        carry = minimum_jerk_rate((u - a) / (1.0 - 2.0 * a)) / ((1.0 - 2.0 * a) * span)
-        up = np.where(u <= 0.5, minimum_jerk_rate(u / a), -minimum_jerk_rate((1.0 - u) / a))
-        xd = (xb - xa) * carry
-        zd = (zb - za) * carry + self.lift * up / (a * span)
-        outside = (u < 0.0) | (u > 1.0)
-        return np.where(outside, np.nan, xd), np.where(outside, np.nan, zd)
+        return self._state(t, 1)
+
+    def acceleration(self, t) -> tuple[np.ndarray, np.ndarray]:
+        """(xdd, zdd) [m/s^2] of the foot at times ``t`` [s]; NaN outside ``[t0, t1]``."""
+        return self._state(t, 2)
 
     def peaks(self) -> dict[str, float]:
-        """The horizontal peak speed [m/s] and acceleration [m/s^2] of the swing, and those of
-        the minimum-jerk profile over the same distance and time (the carry is minimum-jerk
-        over ``1 - 2a`` of the time: exact, no sampling)."""
+        """The horizontal peak speed [m/s] and acceleration [m/s^2] of the swing (the
+        minimum-snap ramp's, exact), those of the minimum-jerk profile over the same distance
+        and time, the peak vertical speed and acceleration (on :data:`PEAK_SAMPLES` instants),
+        its lift [m] and rise [-]."""
         d, span = abs(self.end[0] - self.start[0]), self.t1 - self.t0
-        carry = (1.0 - 2.0 * LIFT_FRACTION) * span
-        return {"peak_speed": MIN_JERK_SPEED * d / carry,
-                "peak_acceleration": MIN_JERK_ACCELERATION * d / carry**2,
+        t = np.linspace(self.t0, self.t1, PEAK_SAMPLES)
+        zd, zdd = self.velocity(t)[1], self.acceleration(t)[1]
+        return {"peak_speed": SNAP_SPEED * d / span,
+                "peak_acceleration": SNAP_ACCELERATION * d / span**2,
                 "min_jerk_speed": MIN_JERK_SPEED * d / span,
-                "min_jerk_acceleration": MIN_JERK_ACCELERATION * d / span**2}
+                "min_jerk_acceleration": MIN_JERK_ACCELERATION * d / span**2,
+                "peak_vertical_speed": float(np.max(np.abs(zd))),
+                "peak_vertical_acceleration": float(np.max(np.abs(zdd))),
+                "lift": float(self.lift), "rise": float(self.rise)}
 
     def carry_times(self) -> tuple[float, float]:
-        """[s] when the carry starts and ends (the foot leaves ``x_A``, reaches ``x_B``)."""
+        """[s] when the foot has risen to its lift and when it starts down."""
         span = self.t1 - self.t0
-        return self.t0 + LIFT_FRACTION * span, self.t1 - LIFT_FRACTION * span
+        return self.t0 + self.rise * span, self.t1 - self.rise * span
 
 
 def _chord(start, end, x):
@@ -171,7 +259,7 @@ def _vertices_between(terrain, xa: float, xb: float) -> np.ndarray:
 
 
 def needed_lift(terrain, start, end, clearance: float) -> float:
-    """``H`` [m]: the clearance plus the largest height of the terrain above the chord from
+    """``H0`` [m]: the clearance plus the largest height of the terrain above the chord from
     ``start`` to ``end`` (at the vertices between them and at the ends; exact, see the module
     docstring)."""
     xa, xb = float(start[0]), float(end[0])
@@ -180,10 +268,79 @@ def needed_lift(terrain, start, end, clearance: float) -> float:
     return float(clearance + max(0.0, float(above.max())))
 
 
+def design_instants(terrain, start, end) -> np.ndarray:
+    """The instants ``u`` in (0, 1) at which :func:`design_lift` enforces the clearance: a
+    uniform grid, the foot's passages over the terrain's vertices strictly between its
+    footholds and over ``x_A + delta``, ``x_B - delta`` (:data:`SWING_RELIEF`)."""
+    xa, xb = float(start[0]), float(end[0])
+    d = xb - xa
+    u = np.linspace(0.0, 1.0, DESIGN_SAMPLES)[1:-1]
+    marks = list(_vertices_between(terrain, xa, xb))
+    if d > 2.0 * SWING_RELIEF:
+        marks += [xa + SWING_RELIEF, xb - SWING_RELIEF]
+    if marks:
+        u = np.concatenate([u, invert_snap((np.asarray(marks, float) - xa) / d)])
+    return np.unique(u[(u > 0.0) & (u < 1.0)])
+
+
+def lift_requirement(terrain, start, end, clearance: float, u) -> np.ndarray:
+    """The height [m] ``H l(u)`` must reach at instants ``u`` (module docstring): clearance plus
+    the terrain's height above the chord at the foot's x, plus :data:`DESIGN_MARGIN`; within
+    :data:`SWING_RELIEF` of a foothold the terrain's height above the chord only (its margin
+    tapering to 0 at the foothold)."""
+    (xa, _za), (xb, _zb) = start, end
+    x = (1.0 - minimum_snap(u)) * xa + minimum_snap(u) * xb
+    e = np.asarray(terrain.height(x), float).reshape(-1) - _chord(start, end, x)
+    dist = np.minimum(x - xa, xb - x)
+    far = dist >= SWING_RELIEF * (1.0 - 1e-9)      # the instants on the boundary too
+    return np.where(far, clearance + e + DESIGN_MARGIN,
+                    e + DESIGN_MARGIN * np.clip(dist / SWING_RELIEF, 0.0, 1.0))
+
+
+def design_lift(terrain, start, end, clearance: float, room: float = math.inf):
+    """``(H, rise)`` of the swing from ``start`` to ``end`` (module docstring): among the rises
+    of :data:`RISES`, the smallest lift meeting the clearance for each, the gentlest vertical
+    motion among those within :data:`LIFT_SLACK` of :func:`needed_lift` (and halfway to the
+    CoM's headroom ``room``), else the lowest lift."""
+    if not float(end[0]) > float(start[0]):      # no way to go: straight up and down
+        return float(clearance), 0.5
+    h0 = needed_lift(terrain, start, end, clearance)
+    u = design_instants(terrain, start, end)
+    need = lift_requirement(terrain, start, end, clearance, u)
+    r = RISES[:, None]
+    shape, _rate, rate2 = lift_shape(u[None, :], r)
+    active = need > 0.0
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(active[None, :], need[None, :] / shape, 0.0)
+    ratio = np.where(active[None, :] & (shape <= 0.0), np.inf, ratio)
+    lifts = np.maximum(h0, ratio.max(axis=1))
+    dz = float(end[1]) - float(start[1])
+    vertical = np.abs(dz * minimum_snap_rate2(u)[None, :] + lifts[:, None] * rate2).max(axis=1)
+    cap = max(h0, min(LIFT_SLACK * h0, h0 + 0.5 * (room - h0)))
+    fits = lifts <= cap
+    i = int(np.argmin(np.where(fits, vertical, np.inf))) if fits.any() else int(np.argmin(lifts))
+    return float(lifts[i]), float(RISES[i])
+
+
+def make_swing(foothold: int, start, end, t0: float, t1: float, terrain, clearance: float,
+               room: float = math.inf) -> Swing:
+    """The swing from ``start`` at ``t0`` to ``end`` at ``t1`` on its designed lift
+    (:func:`design_lift`), its reason from the CoM's headroom ``room``."""
+    start = (float(start[0]), float(start[1]))
+    end = (float(end[0]), float(end[1]))
+    lift, rise = design_lift(terrain, start, end, clearance, room)
+    u = np.linspace(0.0, 1.0, PEAK_SAMPLES)
+    p = minimum_snap(u)
+    top = float(np.max((1.0 - p) * start[1] + p * end[1] + lift * lift_shape(u, rise)[0]))
+    reason = Reason.OK if lift < room else Reason.SWING_CLEARANCE
+    return Swing(int(foothold), start, end, float(t0), float(t1), lift, float(clearance), top,
+                 float(room), int(reason), rise)
+
+
 def carry_clearance(swing: Swing, terrain) -> float:
-    """The smallest height [m] of the foot above the terrain over ``[x_A, x_B]`` during the carry,
-    exactly: at the terrain's vertices between the footholds and at the ends (the height is
-    piecewise linear in x between vertices)."""
+    """The smallest height [m] of the foot above the terrain over ``[x_A, x_B]`` once it has
+    risen (``l = 1``), exactly: at the terrain's vertices between the footholds and at the ends
+    (the height is piecewise linear in x between vertices)."""
     xa, xb = swing.start[0], swing.end[0]
     xs = np.concatenate([[xa, xb], _vertices_between(terrain, xa, xb)])
     heights = _chord(swing.start, swing.end, xs) + swing.lift
@@ -235,15 +392,11 @@ def plan_swings(footholds, contacts, transitions_x, terrain, path, clearance: fl
     for k in range(1, len(feet) - 1):
         start = (float(feet[k - 1, 0]), float(feet[k - 1, 1]))
         end = (float(feet[k + 1, 0]), float(feet[k + 1, 1]))
-        lift = needed_lift(terrain, start, end, clearance)
-        top = max(start[1], end[1]) + lift
-        room = float(rooms[k - 1])
-        reason = Reason.OK if lift < room else Reason.SWING_CLEARANCE
         # from foothold k-1's lift-off to foothold k+1's touchdown (the instant switch: foothold
         # k's touchdown and lift-off)
-        out.append(Swing(k + 1, start, end, float(contacts[k - 1].liftoff),
-                         float(contacts[k + 1].touchdown), lift,
-                         float(clearance), top, room, int(reason)))
+        out.append(make_swing(k + 1, start, end, float(contacts[k - 1].liftoff),
+                              float(contacts[k + 1].touchdown), terrain, clearance,
+                              float(rooms[k - 1])))
     return tuple(out)
 
 

@@ -8,11 +8,12 @@ jumps; the sample at a transition time belongs to the stance beginning there).
 
 The swing foot. The plan's swings (``plan.swings()``) cover every foothold's stance but the
 first's and the last's. Before the first transition the free leg (leg 1) is brought to F1 on a
-swing of the same family that starts above F0 at the top of its lift at time 0 (the legs pass
-each other under the apex, where the plan starts); after the last transition the leg that
-lifts off rises by ``robot.swing_clearance`` over its foothold and stays there. Swing
-velocities are the swings' own (:meth:`planner.results.swing.Swing.velocity`), accelerations
-their central differences on the samples.
+swing of the same family from F0, timed so that at time 0 (the apex, where the legs pass each
+other) it has risen to its lift (a quarter of its time, :data:`FIRST_SHARE`, at least its
+rise); after the last transition the leg that lifts off rises by ``robot.swing_clearance``
+straight over its foothold and stays there. Swing velocities and accelerations are the
+swings' own (:meth:`planner.results.swing.Swing.velocity`, ``acceleration``: the feed-forward
+of the swing leg's servo).
 
 Plans with double support (trajectory columns ``stance2, foot2_x, foot2_z, fx1, fz1, fx2,
 fz2``) fill the second stance; other plans have ``stance2 = -1`` and the whole force on the
@@ -23,14 +24,18 @@ from __future__ import annotations
 
 import bisect
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from ..results.swing import LIFT_FRACTION, Swing, needed_lift
+from ..results.swing import Swing, make_swing
 
 #: Sampling step of the reference [s] (the run loop's default).
 REFERENCE_DT = 0.002
+#: Share of the first swing (F0 to F1) gone at time 0 [-]: at least its rise, so the foot is up.
+FIRST_SHARE = 0.25
+#: Share of the last lift-off's rise in the time from it to the plan's end [-].
+LAST_RISE = 0.25
 #: Video frame rate [1/s] (the run loop keeps the states drawn in sim.mp4 at this rate).
 FRAME_RATE = 30.0
 
@@ -162,13 +167,10 @@ class Reference:
             ts = t[inside]
             px, pz = swing.position(ts)
             vx, vz = swing.velocity(ts)
+            ax, az = swing.acceleration(ts)
             cols["swing_x"][inside], cols["swing_z"][inside] = px, pz
             cols["swing_xd"][inside], cols["swing_zd"][inside] = vx, vz
-            if len(ts) > 1:
-                cols["swing_xdd"][inside] = np.gradient(vx, ts)
-                cols["swing_zdd"][inside] = np.gradient(vz, ts)
-            else:
-                cols["swing_xdd"][inside] = cols["swing_zdd"][inside] = 0.0
+            cols["swing_xdd"][inside], cols["swing_zdd"][inside] = ax, az
             swing_to[inside] = swing.foothold
         table = np.column_stack([cols[name] for name in COLUMNS])
         table[:, 0] += t0
@@ -216,22 +218,21 @@ def reference_swings(plan) -> tuple[Swing, ...]:
         return ()
     terrain, clearance = plan.problem.terrain, plan.problem.robot.swing_clearance
     feet, contacts = plan.footholds, plan.contacts
-    a = LIFT_FRACTION
     out = []
     t1 = float(contacts[1].touchdown)
     f0, f1 = tuple(map(float, feet[0])), tuple(map(float, feet[1]))
-    lift = needed_lift(terrain, f0, f1, clearance) if f1[0] > f0[0] else clearance
-    out.append(Swing(1, f0, f1, t1 - t1 / (1.0 - a), t1, lift, clearance,
-                     max(f0[1], f1[1]) + lift, math.inf))
+    first = make_swing(1, f0, f1, 0.0, t1, terrain, clearance)
+    share = max(FIRST_SHARE, first.rise)
+    out.append(replace(first, t0=t1 - t1 / (1.0 - share)))
     out.extend(plan.swings())
     n = len(feet) - 1
     if n >= 1:
         t0, end = float(contacts[n].touchdown), float(contacts[n].apex_time)
         back = tuple(map(float, feet[n - 1]))
-        ahead = (back[0] + 1.0, back[1])   # never reached: the plan ends during the lift
-        span = max(end - t0, 1e-9) / a
-        out.append(Swing(n + 1, back, ahead, t0, t0 + span, clearance, clearance,
-                         back[1] + clearance, math.inf))
+        # straight up over its foothold (no distance to go): risen by the plan's end
+        span = max(end - t0, 1e-9) / LAST_RISE
+        out.append(Swing(n + 1, back, back, t0, t0 + span, clearance, clearance,
+                         back[1] + clearance, math.inf, rise=LAST_RISE))
     return tuple(out)
 
 

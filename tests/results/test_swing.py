@@ -14,8 +14,8 @@ import planner
 from planner.geometry.terrain import Terrain
 from planner.model.reasons import Reason
 from planner.certify.certificate import failure_lines, verify_plan
-from planner.results.swing import (LIFT_FRACTION, Swing, carry_clearance, needed_lift,
-                                   swing_failures)
+from planner.results.swing import (SWING_RELIEF, Swing, carry_clearance, make_swing,
+                                   needed_lift, swing_failures)
 from planner.spec.loader import load_problem
 
 
@@ -24,13 +24,12 @@ def bump_terrain():
                                 [0.3, 0.0], [1.0, 0.0]])
 
 
-def make_swing(terrain, start=(0.0, 0.0), end=(0.6, 0.0), clearance=0.05):
-    lift = needed_lift(terrain, start, end, clearance)
-    return Swing(2, start, end, 1.0, 1.5, lift, clearance, max(start[1], end[1]) + lift, 1.0)
+def a_swing(terrain, start=(0.0, 0.0), end=(0.6, 0.0), clearance=0.05):
+    return make_swing(2, start, end, 1.0, 1.5, terrain, clearance, 1.0)
 
 
 def test_swing_starts_and_ends_on_its_footholds_at_rest():
-    sw = make_swing(bump_terrain())
+    sw = a_swing(bump_terrain())
     x, z = sw.position([sw.t0, sw.t1])
     assert (x[0], z[0]) == sw.start and (x[1], z[1]) == sw.end
     xd, zd = sw.velocity([sw.t0, sw.t1])
@@ -39,47 +38,70 @@ def test_swing_starts_and_ends_on_its_footholds_at_rest():
     assert np.all(np.isnan(x)) and np.all(np.isnan(z))
 
 
-def test_swing_is_smooth_and_its_velocity_is_the_derivative():
-    sw = make_swing(bump_terrain())
+def test_swing_is_smooth_and_its_rates_are_the_derivatives():
+    sw = a_swing(bump_terrain())
     t = np.linspace(sw.t0, sw.t1, 20001)
     x, z = sw.position(t)
     xd, zd = sw.velocity(t)
+    xdd, zdd = sw.acceleration(t)
     h = t[1] - t[0]
     assert np.max(np.abs(np.gradient(x, h) - xd)) <= 1e-3 * np.max(np.abs(xd))
     assert np.max(np.abs(np.gradient(z, h) - zd)) <= 1e-3 * np.max(np.abs(zd))
-    # no velocity jump anywhere (C1, in fact C2): each change between samples within one
-    # sample's worth of the minimum-jerk ramps' peak acceleration (10/sqrt(3) per unit^2)
-    span, a = sw.t1 - sw.t0, LIFT_FRACTION
-    carry = 10 / np.sqrt(3) / ((1 - 2 * a) * span) ** 2
-    peak_x = carry * (sw.end[0] - sw.start[0])
-    peak_z = 10 / np.sqrt(3) * sw.lift / (a * span) ** 2 + carry * abs(sw.end[1] - sw.start[1])
-    assert np.max(np.abs(np.diff(xd))) <= 1.001 * h * peak_x
-    assert np.max(np.abs(np.diff(zd))) <= 1.001 * h * peak_z
+    assert np.max(np.abs(np.gradient(xd, h) - xdd)[1:-1]) <= 1e-3 * np.max(np.abs(xdd))
+    assert np.max(np.abs(np.gradient(zd, h) - zdd)[1:-1]) <= 1e-3 * np.max(np.abs(zdd))
+    # no acceleration jump anywhere (C2): each change between samples within a few samples'
+    # worth of the largest jerk estimated on the samples
+    jerk = np.abs(np.diff(zdd)) / h
+    assert np.max(jerk) <= 50.0 * np.median(jerk[jerk > 0]) + 1e-9
     assert np.all(np.diff(x) >= 0)
+    np.testing.assert_allclose([xdd[0], zdd[0], xdd[-1], zdd[-1]], 0.0, atol=1e-9)
 
 
-def test_lift_clears_the_terrain_exactly_at_the_highest_vertex():
+def test_lift_clears_the_terrain_at_the_highest_vertex():
     terrain = bump_terrain()
-    sw = make_swing(terrain)
-    # the chord is z = 0: the bump's vertex at 0.12 m sets the lift
-    assert sw.lift == pytest.approx(0.12 + 0.05, abs=1e-15)
-    assert carry_clearance(sw, terrain) == pytest.approx(0.05, abs=1e-15)
+    sw = a_swing(terrain)
+    # the chord is z = 0: the bump's vertex at 0.12 m sets the needed lift; the design may
+    # lift more (a gentler rise) but not less
+    h0 = needed_lift(terrain, sw.start, sw.end, 0.05)
+    assert h0 == pytest.approx(0.12 + 0.05, abs=1e-15)
+    assert h0 <= sw.lift <= 1.5 * h0
+    assert carry_clearance(sw, terrain) >= 0.05 - 1e-15
     t = np.linspace(sw.t0, sw.t1, 200001)
     x, z = sw.position(t)
-    between = (x > sw.start[0]) & (x < sw.end[0])
-    margin = z[between] - terrain.height(x[between])
-    assert margin.min() >= 0.05 - 1e-12
-    # during the lift and the lowering the foot stands over its footholds
-    a0, a1 = sw.carry_times()
-    assert a0 == pytest.approx(sw.t0 + LIFT_FRACTION * 0.5) and np.all(~between[(t < a0)])
+    far = (x >= sw.start[0] + SWING_RELIEF) & (x <= sw.end[0] - SWING_RELIEF)
+    margin = z - terrain.height(x)
+    assert margin[far].min() >= 0.05 - 1e-12
+    assert margin.min() >= -1e-12
+    # the foot moves forward while it rises: the horizontal motion starts at once
+    a0, _a1 = sw.carry_times()
+    rising = (t > sw.t0) & (t < a0)
+    assert np.all(x[rising] > sw.start[0])
+
+
+def test_an_obstacle_next_to_the_foothold_makes_the_foot_rise_faster():
+    """A wall 2 cm past the lift-off foothold: the foot must be over it within the first 2 cm
+    of its way, so it rises harder than over the same wall in the middle of its way."""
+    def wall_at(x0):
+        return Terrain([[-1.0, 0.0], [x0, 0.0], [x0 + 1e-4, 0.1], [x0 + 0.02, 0.1],
+                        [x0 + 0.0201, 0.0], [1.0, 0.0]])
+    wall = wall_at(0.02)
+    quick, gentle = a_swing(wall), a_swing(wall_at(0.29))
+    assert (quick.peaks()["peak_vertical_acceleration"]
+            > gentle.peaks()["peak_vertical_acceleration"])
+    t = np.linspace(quick.t0, quick.t1, 400001)
+    x, z = quick.position(t)
+    far = (x >= SWING_RELIEF) & (x <= 0.6 - SWING_RELIEF)
+    assert (z - wall.height(x))[far].min() >= 0.05 - 1e-9
 
 
 def test_lift_on_a_sloped_chord_counts_the_terrain_above_it():
     terrain = Terrain([[-1.0, 0.0], [0.0, 0.0], [0.3, 0.3], [1.0, 0.3]])
-    sw = make_swing(terrain, (-0.2, 0.0), (0.5, 0.3))
+    sw = a_swing(terrain, (-0.2, 0.0), (0.5, 0.3))
     # the chord passes 0.3 - 0.3 * 0.5 / 0.7 below the corner at x = 0.3
-    assert sw.lift == pytest.approx(0.05 + 0.3 - 0.3 * 0.5 / 0.7, abs=1e-12)
-    assert carry_clearance(sw, terrain) == pytest.approx(0.05, abs=1e-12)
+    h0 = 0.05 + 0.3 - 0.3 * 0.5 / 0.7
+    assert needed_lift(terrain, sw.start, sw.end, 0.05) == pytest.approx(h0, abs=1e-12)
+    assert h0 <= sw.lift <= 1.5 * h0
+    assert carry_clearance(sw, terrain) == pytest.approx(0.05 + sw.lift - h0, abs=1e-12)
 
 
 def test_plan_swings_in_the_trajectory(shipped_plan):
@@ -107,8 +129,10 @@ def test_plan_swings_in_the_trajectory(shipped_plan):
     between = np.zeros(len(traj), bool)
     for s in swings:    # at a shared instant the sample is the next swing's, on its foothold
         during = (traj.t >= s.t0) & ((traj.t < s.t1) if s is not swings[-1] else (traj.t <= s.t1))
-        between |= (traj.swing_x > s.start[0]) & (traj.swing_x < s.end[0]) & during
+        between |= ((traj.swing_x >= s.start[0] + SWING_RELIEF)
+                    & (traj.swing_x <= s.end[0] - SWING_RELIEF) & during)
     assert heights[between].min() >= plan.problem.robot.swing_clearance - 1e-12
+    assert np.nanmin(heights) >= -1e-12
     assert np.all(traj.swing_z[between] < traj.z[between])
 
 
