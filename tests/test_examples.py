@@ -18,7 +18,7 @@ EXAMPLES = sorted((ROOT / "examples").glob("*.py"))
 #: Examples that take about a second or more (the quick selection stays under 30 s); the
 #: extension examples' behaviour is checked in tests/planners/test_extensions.py.
 SLOW_EXAMPLES = {"custom_cost.py", "custom_terrain.py", "custom_planner.py", "apex_sweep.py",
-                 "grid_vs_nlp.py", "suite_table.py"}
+                 "grid_vs_nlp.py", "suite_table.py", "double_support_figure.py"}
 
 
 def test_examples_are_present():

@@ -16,19 +16,17 @@ from typing import Callable
 
 import matplotlib as mpl
 import numpy as np
-from matplotlib.cm import ScalarMappable
 from matplotlib.collections import LineCollection
-from matplotlib.colors import BoundaryNorm, ListedColormap
 
 from ..geometry.terrain import Terrain
-from ..phase.curves import phase_curve
 from ..results.io import atomic_target
 from ..results.report import NOISE, cost_symbol, cost_unit
-from .canvas import colormap, release, subplots
-from .marks import mark_failure, step_ticks
-from .layout import DPI, GAP, PAD, grid_kw, lay_out_grid, measure, renderer
+from .canvas import release, subplots
+from .marks import mark_failure
+from .layout import DPI, GAP, PAD, grid_kw, lay_out_grid, renderer
 from .processes import (MAX_QUEUED, Temporaries, can_fork, collect, cpus, exit_status, fork,
                         put_indices, read_indices, stop, take_index, undo_on_stop)
+from .phase_portrait import plot_phase, stance_curves, step_colours  # noqa: F401 (re-exported)
 from .timeline import plot_timeline
 
 #: zlib level of the PNG files: 3 takes a third less time than PIL's default 6, for about 9 %
@@ -152,87 +150,6 @@ def plot_plan(plan, ax=None, show_legs: bool = True):
     ax.apply_aspect()
     label_footholds(ax, feet)
     return fig
-
-
-def stance_curves(plan, method: str = "exact"):
-    """For each step: the back foot's forward curve to the transition and the front foot's
-    backward curve from it (the pieces of the combined phase), as PhaseCurves pairs."""
-    out = []
-    for s in plan.steps:
-        c1 = phase_curve(plan.path, s.back, s.v_back, s.transition.x, method=method)
-        c2 = phase_curve(plan.path, s.front, s.v_front, s.transition.x, method=method)
-        out.append((c1, c2))
-    return out
-
-
-def step_colours(n: int):
-    """The colours of steps 1..n (viridis) and a (colormap, norm) for their colourbar."""
-    colors = colormap("viridis")(np.linspace(0, 0.9, max(n, 1)))
-    cmap = ListedColormap(colors)
-    norm = BoundaryNorm(np.arange(0.5, max(n, 1) + 1.0), cmap.N)
-    return colors, cmap, norm
-
-
-def plot_phase(plan, axes=None):
-    """Sagittal (x, xd) and vertical (z, zd) phase portraits of the whole plan, each step's
-    curves in its colour (the colourbar gives the step)."""
-    own = axes is None
-    if own:
-        fig, axes = subplots(1, 2, figsize=(12, 4), dpi=DPI,
-                                 gridspec_kw=grid_kw((12, 4), 1, 2, left=0.65, right=1.1,
-                                                     top=0.35, bottom=0.5, wspace=0.9))
-    else:
-        fig = axes[0].figure
-    colors, cmap, norm = step_colours(len(plan.steps))
-    if plan.steps:      # one collection per portrait: the curves, then the transitions
-        curves = [c for pair in stance_curves(plan) for c in pair]
-        twice = np.repeat(colors[:len(plan.steps)], 2, axis=0)
-        for ax, (u, v), (a, b) in ((axes[0], ("x", "xd"), ("x", "xdot")),
-                                   (axes[1], ("z", "zd"), ("z", "zdot"))):
-            ax.add_collection(LineCollection(
-                [np.column_stack([getattr(c, u)[0], getattr(c, v)[0]]) for c in curves],
-                colors=twice, linewidths=1.5, gid="stance-curves"))
-            ax.scatter([getattr(s.transition, a) for s in plan.steps],
-                       [getattr(s.transition, b) for s in plan.steps], s=36, marker="o",
-                       facecolors="white", edgecolors=colors[:len(plan.steps)], linewidths=1.0,
-                       zorder=2.5, gid="transitions")
-            ax.autoscale_view()
-    axes[0].vlines(plan.footholds[:, 0], 0, 1, transform=axes[0].get_xaxis_transform(),
-                   color="0.7", lw=0.6, ls=":")
-    axes[0].set(xlabel="x [m]", ylabel="xd [m/s]", title="sagittal phase (o: transitions)")
-    axes[1].set(xlabel="z [m]", ylabel="zd [m/s]", title="vertical phase")
-    cax = None
-    if plan.steps:
-        mappable = ScalarMappable(norm=norm, cmap=cmap)
-        if own:                     # placed beside the axes by _lay_out_phase
-            cax = fig.add_axes((0.9, 0.1, COLOURBAR_WIDTH / 12, 0.8))
-            bar = fig.colorbar(mappable, cax=cax, label="step [-]")
-        else:
-            bar = fig.colorbar(mappable, ax=list(axes), label="step [-]")
-        bar.set_ticks(step_ticks(len(plan.steps)))
-        bar.ax.tick_params(labelsize=8 if len(plan.steps) <= 12 else 7)
-    if own:
-        _lay_out_phase(fig, axes, cax)
-    elif fig.get_layout_engine() is None:
-        fig.tight_layout()
-    return fig
-
-
-#: Width [in] of a colour bar, and its distance [in] from the axes it belongs to.
-COLOURBAR_WIDTH, COLOURBAR_PAD = 0.16, 0.3
-
-
-def _lay_out_phase(fig, axes, cax) -> None:
-    """The two portraits side by side, the colour bar ``cax`` (None: none) right of them, as
-    tall as they are, with its ticks and label past it."""
-    room = 0.0
-    if cax is not None:
-        room = COLOURBAR_PAD + COLOURBAR_WIDTH + measure(cax).yblock
-    lay_out_grid(fig, np.array([axes]), right=room)
-    if cax is not None:
-        box = axes[1].get_position()
-        w = fig.get_figwidth()
-        cax.set_position((box.x1 + COLOURBAR_PAD / w, box.y0, COLOURBAR_WIDTH / w, box.height))
 
 
 def broken_at_gaps(x, y, terrain=None):
