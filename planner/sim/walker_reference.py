@@ -10,7 +10,7 @@ capped at :data:`DS_SHARE` of the step before it: both feet are down over
 ``[T_k - T/2, T_k + T/2]``, the plan's total force is shared as ``(1 - s) F`` on the back leg
 and ``s F`` on the front one with ``s`` the smoothstep ``3u^2 - 2u^3`` of the time through the
 window, and each swing keeps the plan's footholds and lift but is retimed to fit between the
-windows. Every swing, planned or retimed, runs on the gentle time law of :class:`GentleSwing`.
+windows. Every swing, planned or retimed, runs on the plan's swing profile (:class:`GentleSwing`).
 The CoM reference is the plan's in both cases; only the support and the load share change.
 
 Before the first transition the plan does not say where the free foot (leg 1) is: the walker
@@ -39,8 +39,6 @@ DS_SHARE = 0.12
 START_MIN_AIR = 0.15
 #: Sampling step of the plan's trajectory [s] (linear interpolation between samples).
 SAMPLE_DT = 0.001
-#: Share of a gentle swing's window over which its lift rises (and falls) [-].
-LIFT_SHARE = 0.3
 
 
 def _smoothstep(u):
@@ -74,10 +72,11 @@ class FootPath:
 
 @dataclass(frozen=True)
 class GentleSwing:
-    """A plan's swing (its footholds, window and lift ``H`` above the chord) on a gentler time
-    law: ``x`` and the chord's height follow one minimum-jerk ramp over the whole window
-    (peak speed ``1.875 D / T`` instead of the plan's ``2 x`` that), and the lift rises to
-    ``H`` over the first :data:`LIFT_SHARE` of the window and falls back over the last."""
+    """A plan's swing (its footholds, window, lift ``H`` above the chord and rise) on the
+    plan's own profile (:class:`planner.model.swing.Swing`: minimum-snap horizontally, within
+    1.17x / 1.30x the minimum-jerk peaks, the lift rising while the foot moves), held at its
+    ends outside its window; retimed or retargeted swings keep the profile in their new
+    window."""
 
     swing: object
 
@@ -90,24 +89,10 @@ class GentleSwing:
         return float(self.swing.t1)
 
     def state(self, t: float):
-        span = self.t1 - self.t0
-        u = min(1.0, max(0.0, (t - self.t0) / span))
-        a, b = np.asarray(self.swing.start, float), np.asarray(self.swing.end, float)
-        s, ds, dds = _min_jerk(u)
-        p, v, acc = a + (b - a) * s, (b - a) * ds / span, (b - a) * dds / span**2
-        c = LIFT_SHARE
-        if u < c:
-            l, dl, ddl = _min_jerk(u / c)
-            dl, ddl = dl / c, ddl / c**2
-        elif u > 1.0 - c:
-            l, dl, ddl = _min_jerk((1.0 - u) / c)
-            dl, ddl = -dl / c, ddl / c**2
-        else:
-            l, dl, ddl = 1.0, 0.0, 0.0
-        lift = float(self.swing.lift)
-        p[1] += lift * l
-        v[1] += lift * dl / span
-        acc[1] += lift * ddl / span**2
+        t = min(self.t1, max(self.t0, float(t)))
+        p = np.array([float(v) for v in self.swing.position(t)])
+        v = np.array([float(w) for w in self.swing.velocity(t)])
+        acc = np.array([float(w) for w in self.swing.acceleration(t)])
         return p, v, acc
 
 

@@ -129,7 +129,7 @@ def test_splice_keeps_the_past_and_moves_the_swing_without_a_jump(plans):
         np.testing.assert_allclose(ref.at(t).com[0], np.interp(t - t_now - tau, traj.t, traj.x),
                                    atol=1e-6)
     # the swing in the air: continuous at t_now, on the new foothold at its touchdown
-    eps = 1e-6
+    eps = 1e-7      # the swing accelerates at up to ~100 m/s^2: 2 eps of it within the bound
     before, after = _swing_states(old, [t_now - eps])[0], _swing_states(ref, [t_now + eps])[0]
     np.testing.assert_allclose(after[:4], before[:4], atol=1e-4)
     assert isinstance(ref.swings[stance + 1], BlendedPath)
