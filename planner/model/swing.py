@@ -37,7 +37,7 @@ relaxation. ``H >= H0 = swing_clearance + max(0, max e)`` (:func:`needed_lift`, 
 terrain's vertices), so wherever ``l = 1`` the clearance holds exactly, as the polyline's
 height above the chord peaks at a vertex. While the foot rises (``l < 1``) the requirement
 ``H l(u) >= swing_clearance + e(x(u))`` (``>= e(x(u))`` within ``delta``) is enforced on
-:data:`DESIGN_SAMPLES` instants, at every instant the foot passes over a terrain vertex and at
+(:data:`DESIGN_SAMPLES`) instants, at every instant the foot passes over a terrain vertex and at
 the two instants it crosses ``d = delta``, with :data:`DESIGN_MARGIN` to spare (the certificate
 measures the curve again on its own samples and at every vertex crossing).
 
@@ -87,11 +87,11 @@ SWING_RELIEF = 0.005
 #: The lift may exceed the needed one (:func:`needed_lift`) by this factor for a gentler rise [-].
 LIFT_SLACK = 1.5
 #: The rises ``r`` (shares of the swing's time over which the foot rises) the design tries [-].
-RISES = np.linspace(0.04, 0.5, 47)
+RISES = np.linspace(0.04, 0.5, 24)
 #: Instants (uniform in ``u``) at which the design enforces the clearance while the foot rises.
-DESIGN_SAMPLES = 2049
+DESIGN_SAMPLES = 1025
 #: The design's margin over the clearance while the foot rises [m].
-DESIGN_MARGIN = 1e-5
+DESIGN_MARGIN = 1e-4
 #: Samples of the CoM path over the CoM's x-range during a swing, for the height bound [-].
 COM_SAMPLES = 257
 #: Samples in ``u`` for a swing's peak vertical acceleration (:meth:`Swing.peaks`).
@@ -155,8 +155,8 @@ def invert_snap(p) -> np.ndarray:
     p = np.asarray(p, float)
     lo, hi = np.zeros_like(p), np.ones_like(p)
     for _ in range(56):
-        mid = 0.5 * (lo + hi)
-        below = minimum_snap(mid) < p
+        mid = 0.5 * (lo + hi)          # in [0, 1]: the ramp's polynomial, unclipped
+        below = mid**4 * (35.0 + mid * (-84.0 + mid * (70.0 - 20.0 * mid))) < p
         lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
     return 0.5 * (lo + hi)
 
@@ -268,19 +268,36 @@ def needed_lift(terrain, start, end, clearance: float) -> float:
     return float(clearance + max(0.0, float(above.max())))
 
 
-def design_instants(terrain, start, end) -> np.ndarray:
-    """The instants ``u`` in (0, 1) at which :func:`design_lift` enforces the clearance: a
-    uniform grid, the foot's passages over the terrain's vertices strictly between its
-    footholds and over ``x_A + delta``, ``x_B - delta`` (:data:`SWING_RELIEF`)."""
+def mark_instants(terrain, start, end) -> np.ndarray:
+    """The instants ``u`` in (0, 1) the foot passes over the terrain's vertices strictly between
+    its footholds and over ``x_A + delta``, ``x_B - delta`` (:data:`SWING_RELIEF`)."""
     xa, xb = float(start[0]), float(end[0])
     d = xb - xa
-    u = np.linspace(0.0, 1.0, DESIGN_SAMPLES)[1:-1]
     marks = list(_vertices_between(terrain, xa, xb))
     if d > 2.0 * SWING_RELIEF:
         marks += [xa + SWING_RELIEF, xb - SWING_RELIEF]
-    if marks:
-        u = np.concatenate([u, invert_snap((np.asarray(marks, float) - xa) / d)])
-    return np.unique(u[(u > 0.0) & (u < 1.0)])
+    if not marks:
+        return np.zeros(0)
+    u = invert_snap((np.asarray(marks, float) - xa) / d)
+    return u[(u > 0.0) & (u < 1.0)]
+
+
+_UNIFORM: dict[str, np.ndarray] = {}
+
+
+def _uniform():
+    """The design's uniform instants and the lift shapes of every rise there (computed once)."""
+    if not _UNIFORM:
+        u = np.linspace(0.0, 1.0, DESIGN_SAMPLES)[1:-1]
+        shape, _rate, rate2 = lift_shape(u[None, :], RISES[:, None])
+        _UNIFORM.update(u=u, shape=shape, rate2=rate2, snap2=minimum_snap_rate2(u))
+    return _UNIFORM
+
+
+def design_instants(terrain, start, end) -> np.ndarray:
+    """The instants ``u`` in (0, 1) at which :func:`design_lift` enforces the clearance: a
+    uniform grid (:data:`DESIGN_SAMPLES`) and :func:`mark_instants`."""
+    return np.unique(np.concatenate([_uniform()["u"], mark_instants(terrain, start, end)]))
 
 
 def lift_requirement(terrain, start, end, clearance: float, u) -> np.ndarray:
@@ -305,17 +322,17 @@ def design_lift(terrain, start, end, clearance: float, room: float = math.inf):
     if not float(end[0]) > float(start[0]):      # no way to go: straight up and down
         return float(clearance), 0.5
     h0 = needed_lift(terrain, start, end, clearance)
-    u = design_instants(terrain, start, end)
+    grid, marks = _uniform(), mark_instants(terrain, start, end)
+    u = np.concatenate([grid["u"], marks])
     need = lift_requirement(terrain, start, end, clearance, u)
-    r = RISES[:, None]
-    shape, _rate, rate2 = lift_shape(u[None, :], r)
+    shape = np.concatenate([grid["shape"], lift_shape(marks[None, :], RISES[:, None])[0]], axis=1)
     active = need > 0.0
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(active[None, :], need[None, :] / shape, 0.0)
     ratio = np.where(active[None, :] & (shape <= 0.0), np.inf, ratio)
     lifts = np.maximum(h0, ratio.max(axis=1))
     dz = float(end[1]) - float(start[1])
-    vertical = np.abs(dz * minimum_snap_rate2(u)[None, :] + lifts[:, None] * rate2).max(axis=1)
+    vertical = np.abs(dz * grid["snap2"][None, :] + lifts[:, None] * grid["rate2"]).max(axis=1)
     cap = max(h0, min(LIFT_SLACK * h0, h0 + 0.5 * (room - h0)))
     fits = lifts <= cap
     i = int(np.argmin(np.where(fits, vertical, np.inf))) if fits.any() else int(np.argmin(lifts))
