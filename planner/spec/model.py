@@ -56,7 +56,8 @@ class Robot:
         the friction cone (``|slope| > friction``), >= 0; default :data:`DEFAULT_FOOT_MARGIN`.
     swing_clearance
         Height [m] a swing foot keeps above the terrain between the footholds it leaves and
-        lands on, >= 0; default :data:`DEFAULT_SWING_CLEARANCE` (:mod:`planner.results.swing`).
+        lands on (from 5 mm past the one to 5 mm before the other), >= 0; default
+        :data:`DEFAULT_SWING_CLEARANCE` (:mod:`planner.results.swing`).
     mass
         Total mass [kg], > 0; default :data:`DEFAULT_MASS`. The plan is per unit mass; the
         simulation and the force columns in newtons use it.
