@@ -42,8 +42,12 @@ def sampled(sw):
 
 @pytest.mark.parametrize("duration", [0.0, 0.1])
 @pytest.mark.parametrize("name", PROBLEMS)
-def test_swing_bounds_on_the_shipped_problems(name, duration):
-    plan = solved(name, duration)
+def test_swing_bounds_on_the_shipped_problems(name, duration, shipped_plan):
+    shipped = planner.load_problem(ROOT / "planner" / "problems" / f"{name}.yaml")
+    # the session's plan where the shipped spec already has this duration
+    plan = (shipped_plan(name) if shipped.gait.double_support == duration
+            else solved(name, duration))
+    assert plan.problem.gait.double_support == duration
     swings = plan.swings()
     assert swings
     terrain, need = plan.problem.terrain, plan.problem.robot.swing_clearance
