@@ -99,7 +99,7 @@ class SimResult:
                 errors.append(e)
             feet.append({"planned": [fx, fz], "actual": None if hit is None else [hit[1], hit[2]],
                          "touchdown_time": None if hit is None else float(hit[0]), "error": e})
-        duration = float(t[-1] + timestep) if len(t) else 0.0
+        duration = float(getattr(loop, "end_time", t[-1] + timestep if len(t) else 0.0))
         end_x = ref.at(ref.duration).x
         lasted = duration >= ref.duration - 1.5 * timestep
         reached = bool(lasted and len(x) and x[-1] >= end_x - GOAL_TOL)

@@ -38,6 +38,11 @@ class RobotSpec:
         Relative difference of the predicted apex velocity from the plan's that triggers a
         replan (:mod:`planner.sim.replanning`): above the robot's own tracking error, so that a
         nominal run replans nothing (a push always replans).
+    control_period
+        [s] the controller's tick: the run loop calls it once a tick and holds its commands
+        over the engine steps between (a controller's own ``control_period`` attribute
+        wins). The point robot's servo runs at every 1 ms engine step: at 2 ms its CoM
+        error doubled on flat ground and it stalled on rough.
     """
 
     name: str
@@ -47,12 +52,14 @@ class RobotSpec:
     leg_mass: Callable[[object], float]
     description: str = ""
     replan_threshold: float = THRESHOLD
+    control_period: float | None = None
 
 
 ROBOTS: dict[str, RobotSpec] = {
     "point": RobotSpec("point", 6, point.build, point.PointController,
                        lambda plan: point.leg_mass(),
-                       "a point mass on two telescopic legs with point feet (the plan's model)"),
+                       "a point mass on two telescopic legs with point feet (the plan's model)",
+                       control_period=0.001),
     "walker": RobotSpec("walker", 7, walker_model.build, walker_control.WalkerController,
                         walker_model.leg_mass,
                         "an articulated planar biped (trunk pitch, hip and knee per leg, round "

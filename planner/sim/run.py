@@ -41,6 +41,7 @@ first engine time ``>= T``: the whole model's momentum changes by ``mass * dv``.
 
 from __future__ import annotations
 
+import bisect
 import math
 import time
 from dataclasses import dataclass
@@ -68,6 +69,16 @@ FALL_HEIGHT = 0.6
 STALL_TIME = 0.2
 #: Normal force below which a contact's friction ratio is not counted [N].
 MIN_NORMAL = 1.0
+#: Control tick [s] of a controller that names none (``control_period``): the controller runs
+#: and a row of sim.csv is kept once per tick; the engine steps in between hold the commands.
+CONTROL_PERIOD = 0.002
+
+
+def substeps(timestep: float, period: float | None) -> int:
+    """Engine steps per control tick: ``period / timestep`` rounded down, at least 1 (a tick,
+    and so a row of sim.csv, at least every :data:`CONTROL_PERIOD`)."""
+    period = CONTROL_PERIOD if period is None else min(float(period), CONTROL_PERIOD)
+    return max(1, int(math.floor(period / timestep + 1e-9)))
 
 
 @dataclass(frozen=True)
@@ -172,7 +183,11 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
         ctrl = ctrl(plan, model, reference)
     ctrl.reset(model, data)
     replanner = replan_plan if replanner is None else replanner
-    loop = _Loop(plan, spec, model, data, ctrl, reference, pushes, replanner if replan else None)
+    period = getattr(ctrl, "control_period", None)
+    if period is None:
+        period = getattr(spec, "control_period", None)
+    loop = _Loop(plan, spec, model, data, ctrl, reference, pushes, replanner if replan else None,
+                 period)
     loop.progress = progress
     step_wall = loop.run()
     total_mass = float(np.sum(model.body_mass))
@@ -190,7 +205,8 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
 class _Loop:
     """The state of one run (module docstring); :meth:`run` steps it to the end."""
 
-    def __init__(self, plan, spec, model, data, ctrl, reference, pushes, replanner):
+    def __init__(self, plan, spec, model, data, ctrl, reference, pushes, replanner,
+                 period=None):
         self.plan, self.spec, self.model, self.data = plan, spec, model, data
         self.ctrl, self.reference, self.pushes = ctrl, reference, list(pushes)
         self.trigger = (ReplanTrigger(replanner, plan, threshold=spec.replan_threshold)
@@ -203,14 +219,21 @@ class _Loop:
         self.ground = ground_ids(model)
         self.feet = [model.geom(f"foot{i}").id for i in (0, 1)]
         self.foot_body = [model.geom_bodyid[g] for g in self.feet]
-        self.body_of = {g: model.geom_bodyid[g] for g in range(model.ngeom)}
+        # the ground's geoms; per geom the leg of a foot geom, else -1
+        self._ground_set = frozenset(int(g) for g in self.ground)
+        self._leg_list = [-1] * model.ngeom
+        self._leg_list[self.feet[0]], self._leg_list[self.feet[1]] = 0, 1
+        self._root = [int(model.joint(n).dofadr[0]) for n in ("rootx", "rootz")]
+        dt = float(model.opt.timestep)
+        self.substeps = substeps(dt, period)
         names = list(ctrl.commands())
         self.command_names = names
-        self._rows, self._slips = [], []    # per step; arrays once the run ends
-        self.rows = np.zeros((0, 12 + len(names)))
-        self.slip_trace = np.zeros(0)
+        self.width = 12 + len(names)
+        cap = int(reference.duration / (self.substeps * dt)) + 16
+        self.rows = np.zeros((cap, self.width))
+        self.slip_trace = np.zeros(cap)
         self.count = 0
-        self.last = None                    # the last row
+        self.stance = (-1, math.nan, math.nan)     # the last row's stance, contact x, z
         self.touchdowns = []     # (foothold, t, x, z)
         self.next_foothold = [0, 1]
         self.air_since = [-math.inf, -math.inf]
@@ -225,6 +248,7 @@ class _Loop:
         self.fell, self.reason = False, ""
         self.stall_since = None
         self._end = None
+        self._cursor = (None, 0, None, None, None)    # reference, index, its t, x, z lists
         self.frames = []
         self._jac = np.zeros((3, model.nv))
         self._force = np.zeros(6)
@@ -233,77 +257,127 @@ class _Loop:
         self._hinges = [a for a in range(model.nu)
                         if model.actuator_trntype[a] == mujoco.mjtTrn.mjTRN_JOINT
                         and model.jnt_type[model.actuator_trnid[a, 0]] == hinge]
-        self._foot_force = [[0.0, 0.0], [0.0, 0.0]]
 
-    # -- per step ---------------------------------------------------------------------------
+    # -- per tick ---------------------------------------------------------------------------
     def run(self) -> float:
+        """Step to the end of the reference: per tick ``mj_step1``, the controller, the
+        measures of the state at t, ``mj_step2``, then ``substeps - 1`` more engine steps
+        with the commands held; one row per tick, its force the mean over the tick's engine
+        steps (so that Newton's law holds from row to row)."""
         m, d = self.model, self.data
         dt = m.opt.timestep
+        sub = self.substeps
         end = self.reference.duration
         start = time.perf_counter()
         next_frame = 0.0
         prev = None
         names, hinges = self.command_names, self._hinges
+        qfc = d.qfrc_constraint
+        ix, iz = self._root
+        step1, step2, step, subvel = mujoco.mj_step1, mujoco.mj_step2, mujoco.mj_step, \
+            mujoco.mj_subtreeVel
+        com, vel = d.subtree_com[0], d.subtree_linvel[0]
         while d.time < end - 0.5 * dt:
-            mujoco.mj_step1(m, d)
+            step1(m, d)
             self.ctrl.control(m, d)
-            mujoco.mj_subtreeVel(m, d)
+            subvel(m, d)
             t = d.time
-            com, vel = d.subtree_com[0], d.subtree_linvel[0]
             x, z, xd, zd = float(com[0]), float(com[2]), float(vel[0]), float(vel[2])
-            ref = self.reference.at(t)
-            self._contacts_before(t, dt)
+            ref_x, ref_z = self._ref_xz(t)
+            n_steps = 1
+            while n_steps < sub and t + (n_steps + 0.5) * dt < end:
+                n_steps += 1
+            self._contacts_before(t, n_steps * dt)
             pushed = self._push(t, dt)
             if t >= next_frame:
-                self.frames.append(self._frame(t, ref))
+                self.frames.append(self._frame(t, (ref_x, ref_z)))
                 next_frame += 1.0 / FRAME_RATE
                 if self.progress is not None:
                     self.progress(t, end)
-            mujoco.mj_step2(m, d)
-            d.xfrc_applied[self.torso, :] = 0.0
-            fx, fz, foot = self._contact_forces()
-            cmd = self.ctrl.commands()
-            self.last = row = [t, x, z, xd, zd, ref.x, ref.z, foot[0], foot[1], foot[2], fx, fz,
-                               *[cmd[k] for k in names]]
-            self._rows.append(row)
-            self._slips.append(self.slip_max)
+            step2(m, d)
+            if pushed:
+                d.xfrc_applied[self.torso, :] = 0.0
+            self._contact_forces()
+            fx, fz = float(qfc[ix]), float(qfc[iz])
+            for _ in range(n_steps - 1):
+                step(m, d)
+                fx += float(qfc[ix])
+                fz += float(qfc[iz])
+            if n_steps > 1:
+                fx /= n_steps
+                fz /= n_steps
+            if self.count == len(self.rows):
+                self.rows = np.vstack([self.rows, np.zeros_like(self.rows)])
+                self.slip_trace = np.concatenate([self.slip_trace, self.slip_trace])
+            foot = self.stance
+            row = self.rows[self.count]
+            row[:12] = (t, x, z, xd, zd, ref_x, ref_z, foot[0], foot[1], foot[2], fx, fz)
+            if names:
+                cmd = self.ctrl.commands()
+                row[12:] = [cmd[k] for k in names]
+            self.slip_trace[self.count] = self.slip_max
             self.count += 1
-            for fxz in self._foot_force:
-                force = math.hypot(fxz[0], fxz[1])
-                if force > self.leg_force:
-                    self.leg_force = force
             if hinges:
                 torque = max(abs(v) for v in d.actuator_force[hinges].tolist())
                 if self.joint_torque is None or torque > self.joint_torque:
                     self.joint_torque = torque
             self._apex(prev, t, x, xd)
             prev = (t, x, xd)
-            if self._fallen(t, x, z, xd, ref):
+            if self._fallen(t, x, z, xd, ref_x, ref_z):
                 break
-            if self.trigger is not None and not pushed:     # a push shows from the next step
+            if self.trigger is not None and not pushed:     # a push shows from the next tick
                 self._maybe_replan(t, x, xd, pushed)
                 end = self.reference.duration
         seconds = time.perf_counter() - start
-        width = 12 + len(names)
-        self.rows = np.array(self._rows, float).reshape(-1, width)
-        self.slip_trace = np.array(self._slips, float)
+        self.end_time = float(d.time)
+        self.rows = self.rows[:self.count]
+        self.slip_trace = self.slip_trace[:self.count]
         return seconds
 
+    def _ref_xz(self, t):
+        """The reference's CoM (x, z) at ``t``, as :meth:`Reference.at` interpolates it,
+        found from the last tick's sample onwards (the run's time only grows)."""
+        ref, i, ts, xs, zs = self._cursor
+        if ref is not self.reference:
+            ref = self.reference
+            ts = ref.table[:, 0].tolist()
+            xs, zs = ref.table[:, 1].tolist(), ref.table[:, 2].tolist()
+            i = max(0, min(bisect.bisect_right(ts, t) - 1, len(ts) - 2))
+        last = len(ts) - 2
+        while i < last and ts[i + 1] <= t:
+            i += 1
+        self._cursor = (ref, i, ts, xs, zs)
+        span = ts[i + 1] - ts[i]
+        a = 0.0 if span <= 0.0 else min(max((t - ts[i]) / span, 0.0), 1.0)
+        return xs[i] + a * (xs[i + 1] - xs[i]), zs[i] + a * (zs[i + 1] - zs[i])
+
+    def _ground_contacts(self):
+        """Indices of the contacts between the ground and a robot geom, the robot geom of
+        each, its leg (-1: not a foot) and whether the ground is the pair's first geom."""
+        ground, leg_of = self._ground_set, self._leg_list
+        idx, others, legs, firsts = [], [], [], []
+        for i, (g1, g2) in enumerate(self.data.contact.geom.tolist()):
+            if g1 in ground:
+                idx.append(i), others.append(g2), legs.append(leg_of[g2]), firsts.append(True)
+            elif g2 in ground:
+                idx.append(i), others.append(g1), legs.append(leg_of[g1]), firsts.append(False)
+        return idx, others, legs, firsts
+
     def _contacts_before(self, t, dt) -> None:
-        """Touchdowns and slip from the contacts of the state at ``t``."""
+        """Touchdowns and slip (over the tick of ``dt`` seconds) from the contacts of the
+        state at ``t``."""
         m, d = self.model, self.data
         touch = [None, None]
-        if d.ncon:
+        self._pairs = pairs = self._ground_contacts() if d.ncon else ([], [], [], [])
+        if pairs[0]:
             con = d.contact
-            for i, (g1, g2) in enumerate(con.geom.tolist()):
-                if g1 in self.ground or g2 in self.ground:
-                    other = g2 if g1 in self.ground else g1
-                    if other in self.feet:
-                        touch[self.feet.index(other)] = (con.pos[i], con.frame[i, :3])
-                    elif not self.fell:
-                        self.fell = True
-                        name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, other) or str(other)
-                        self.reason = f"fell: {name} touched the ground at t = {t:.3f} s"
+            for i, other, leg in zip(pairs[0], pairs[1], pairs[2]):
+                if leg >= 0:
+                    touch[leg] = i
+                elif not self.fell:
+                    self.fell = True
+                    name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, other) or str(other)
+                    self.reason = f"fell: {name} touched the ground at t = {t:.3f} s"
         for leg in (0, 1):
             c = touch[leg]
             if c is None:
@@ -312,59 +386,57 @@ class _Loop:
                 self.touching[leg] = False
                 self.current[leg] = -1
                 continue
+            pos = con.pos[c]
             if not self.touching[leg]:
                 if t - self.air_since[leg] >= MIN_AIR:     # a touchdown, not a bounce
                     k = self.next_foothold[leg]
                     self.next_foothold[leg] += 2
-                    self.touchdowns.append((k, t, float(c[0][0]), float(c[0][2])))
+                    self.touchdowns.append((k, t, float(pos[0]), float(pos[2])))
                     self.slip_vec[leg] = [0.0, 0.0]
                 self.current[leg] = self.next_foothold[leg] - 2
                 self.touching[leg] = True
-            mujoco.mj_jac(m, d, self._jac, None, c[0], self.foot_body[leg])
+            mujoco.mj_jac(m, d, self._jac, None, pos, self.foot_body[leg])
             vx, _vy, vz = (self._jac @ d.qvel).tolist()
-            nx, _ny, nz = c[1].tolist()
+            nx, _ny, nz = con.frame[c, :3].tolist()
             vn = vx * nx + vz * nz
             sv = self.slip_vec[leg]
             sv[0] += dt * (vx - vn * nx)
             sv[1] += dt * (vz - vn * nz)
             self.slip_max = max(self.slip_max, math.hypot(sv[0], sv[1]))
 
-    def _contact_forces(self):
-        """Total ground reaction force on the robot [N] of the last solve, and the stance
-        (foothold, contact x, z) of the latest foot down."""
+    def _contact_forces(self) -> None:
+        """Per ground contact of the last solve: the friction ratio, each foot's total force
+        (``max_leg_force``) and the stance (foothold, contact x, z) of the latest foot down."""
         m, d = self.model, self.data
-        fx = fz = 0.0
         stance = (-1, math.nan, math.nan)
         latest = -1
-        per_foot = self._foot_force
-        per_foot[0][:] = per_foot[1][:] = (0.0, 0.0)
-        if not d.ncon:
-            return fx, fz, stance
+        idx, _others, legs, firsts = self._pairs
+        if not idx:
+            self.stance = stance
+            return
         con = d.contact
         frames, pos = con.frame, con.pos
-        for i, (g1, g2) in enumerate(con.geom.tolist()):
-            ground_first = g1 in self.ground
-            if not (ground_first or g2 in self.ground):
-                continue
+        per_foot = [[0.0, 0.0], [0.0, 0.0]]
+        for i, leg, ground_first in zip(idx, legs, firsts):
             mujoco.mj_contactForce(m, d, i, self._force)
-            f = frames[i].reshape(3, 3).T @ self._force[:3]      # on geom2, by geom1 (world)
-            if not ground_first:
-                f = -f
-            fx += float(f[0])
-            fz += float(f[2])
             normal = float(self._force[0])
             if normal > MIN_NORMAL:
                 tangent = math.hypot(self._force[1], self._force[2])
-                self.friction_ratio = max(self.friction_ratio, tangent / normal)
-            other = g2 if ground_first else g1
-            if other in self.feet:
-                leg = self.feet.index(other)
-                per_foot[leg][0] += float(f[0])
-                per_foot[leg][1] += float(f[2])
+                if tangent > self.friction_ratio * normal:
+                    self.friction_ratio = tangent / normal
+            if leg >= 0:
+                f = frames[i].reshape(3, 3).T @ self._force[:3]      # on geom2 by geom1
+                sign = 1.0 if ground_first else -1.0
+                per_foot[leg][0] += sign * float(f[0])
+                per_foot[leg][1] += sign * float(f[2])
                 if self.current[leg] > latest:
                     latest = self.current[leg]
                     stance = (latest, float(pos[i, 0]), float(pos[i, 2]))
-        return fx, fz, stance
+        for fxz in per_foot:
+            force = math.hypot(fxz[0], fxz[1])
+            if force > self.leg_force:
+                self.leg_force = force
+        self.stance = stance
 
     def _push(self, t, dt) -> bool:
         if not self.pushes or t < self.pushes[0].time - 1e-12:
@@ -378,7 +450,7 @@ class _Loop:
         return True
 
     def _apex(self, prev, t, x, xd) -> None:
-        k, fx = int(self.last[7]), self.last[8]
+        k, fx = self.stance[0], self.stance[1]
         if k < 0 or math.isnan(fx):
             return
         if not self.apexes and t <= 2.5 * self.model.opt.timestep and abs(x - fx) < 2e-3:
@@ -393,7 +465,7 @@ class _Loop:
         self.apexes.append({"stance": k, "time": float(prev[0] + a * (t - prev[0])),
                             "x": float(fx), "xd": float(prev[2] + a * (xd - prev[2]))})
 
-    def _fallen(self, t, x, z, xd, ref) -> bool:
+    def _fallen(self, t, x, z, xd, ref_x, ref_z) -> bool:
         if self.fell:
             return True
         if self._end is None or self._end[0] is not self.reference:
@@ -408,9 +480,9 @@ class _Loop:
                 self.reason = (f"fell: stalled, xd <= 0 for {STALL_TIME} s at x = {x:.3f} m, "
                                f"t = {t:.3f} s")
                 return True
-        if self.count % 10 == 0:
+        if self.count % 5 == 0:
             height = z - float(self.terrain.height(x))
-            planned = ref.z - float(self.terrain.height(ref.x))
+            planned = ref_z - float(self.terrain.height(ref_x))
             if height < FALL_HEIGHT * planned:
                 self.fell = True
                 self.reason = (f"fell: CoM {height:.3f} m above the ground at t = {t:.3f} s, "
@@ -419,7 +491,7 @@ class _Loop:
         return False
 
     def _maybe_replan(self, t, x, xd, pushed) -> None:
-        stance = int(self.last[7])
+        stance = int(self.stance[0])
         if stance < 0 or not self.trigger.due(t, self.reference, stance, x, xd):
             return
         started = time.perf_counter()
@@ -442,4 +514,4 @@ class _Loop:
         d = self.data
         return {"t": float(t), "torso": d.xpos[self.torso][[0, 2]].tolist(),
                 "feet": [d.geom_xpos[g][[0, 2]].tolist() for g in self.feet],
-                "ref": (ref.x, ref.z), "com": d.subtree_com[0][[0, 2]].tolist()}
+                "ref": tuple(ref), "com": d.subtree_com[0][[0, 2]].tolist()}

@@ -31,7 +31,7 @@ from ..model.dynamics import G
 from .walker_model import ACTUATED, build_walker, dims_for, pose
 from .replanning import time_to_apex
 from .walker_reference import WalkerReference, splice_walker
-from .wbc import DEFAULT_SOLVER, FALLBACK_SOLVER, Task, build_qp, solve_qp
+from .wbc import DEFAULT_SOLVER, FALLBACK_SOLVER, Task, WarmDAQP, dense_qp, solve_qp
 
 #: Contact normal force [N] above which a foot counts as touching down.
 TOUCH_FORCE = 5.0
@@ -142,6 +142,7 @@ class WalkerController:
         self.double_support = double_support
         self.ref = WalkerReference(plan, double_support)
         self.stats = TickStats()
+        self._warm = WarmDAQP()
         self._shank = [self.own.body(f"shank{i}").id for i in (0, 1)]
         self._site = [self.own.site(f"foot{i}").id for i in (0, 1)]
         self._dof = [int(self.own.joint(n).dofadr[0]) for n in ACTUATED]
@@ -154,6 +155,11 @@ class WalkerController:
         self._force = np.zeros(6)
         self.trunk_pitch_max = 0.0      # [rad] the largest |trunk pitch| seen (sim.json)
         self.state = (0.0, 0.0, 0.0)    # t, x, xd of the whole model's CoM at the last control
+
+    @property
+    def control_period(self) -> float:
+        """[s] one QP per tick (the run loop calls :meth:`control` once a tick)."""
+        return self.gains.control_period
 
     # -- the protocol -----------------------------------------------------------------------
     def reset(self, model, data) -> None:
@@ -383,15 +389,18 @@ class WalkerController:
         tasks.append(Task("posture", A, b, gn.w_posture))
 
         t0 = time.perf_counter()
-        problem = build_qp(n, tasks, eq=(A_eq, b_eq), ineq=(G_in, h_in))
-        sol = solve_qp(problem, self.solver)
+        qp = dense_qp(n, tasks, eq=(A_eq, b_eq), ineq=(G_in, h_in))
+        if self.solver == DEFAULT_SOLVER:
+            sol = self._warm.solve(qp, key=tuple(legs))
+        else:
+            sol = solve_qp(qp.problem(), self.solver)
         if not sol.ok:      # the other backend, then without the torque limits (the motors
             self.stats.failures += 1     # clip), the contacts kept
-            sol = solve_qp(problem, FALLBACK_SOLVER)
+            sol = solve_qp(qp.problem(), FALLBACK_SOLVER)
         if not sol.ok:
             k = 2 * len(ACTUATED)
-            problem = build_qp(n, tasks, eq=(A_eq, b_eq), ineq=(G_in[k:], h_in[k:]))
-            sol = solve_qp(problem, self.solver)
+            qp = dense_qp(n, tasks, eq=(A_eq, b_eq), ineq=(G_in[k:], h_in[k:]))
+            sol = solve_qp(qp.problem(), self.solver)
         self.stats.qp_seconds.append(time.perf_counter() - t0)
         if sol.u is None:
             data.ctrl[:] = self._ctrl

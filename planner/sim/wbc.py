@@ -13,12 +13,19 @@ inequalities (friction cones, torque limits). :func:`build_qp` stacks them into 
 and :func:`solve_qp` solves it with a named backend and checks the solution's residuals, so
 that a backend can be swapped and benchmarked (DAQP and ProxSuite solve these 9-11 variable
 problems in tens of microseconds).
+
+The controller's own path, at every tick: :func:`dense_qp` stacks the same problem as arrays
+(``P`` from one product of the stacked weighted task rows) and :class:`WarmDAQP` hands it to
+DAQP directly, the inequalities active at the previous tick's solution (same support, same
+rows) marked as its starting active set: qpsolvers' conversions and checks cost more than the
+solve itself on these problems.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
+import daqp
 import numpy as np
 import qpsolvers
 
@@ -93,3 +100,77 @@ def solve_qp(problem, solver: str = DEFAULT_SOLVER) -> QPSolution:
     if problem.G is not None and len(problem.h):
         res = max(res, float(np.max(problem.G @ u - problem.h)))
     return QPSolution(u, bool(res <= RESIDUAL_TOL), res, float("nan"), solver)
+
+
+@dataclass(frozen=True)
+class DenseQP:
+    """``min 1/2 u^T P u + q^T u`` s.t. ``G u <= h``, ``A u = b`` as arrays (None: none)."""
+
+    P: np.ndarray
+    q: np.ndarray
+    G: np.ndarray | None
+    h: np.ndarray | None
+    A: np.ndarray | None
+    b: np.ndarray | None
+
+    def problem(self):
+        """The same problem as a ``qpsolvers.Problem`` (for another backend)."""
+        return qpsolvers.Problem(self.P, self.q, self.G, self.h, self.A, self.b)
+
+
+def dense_qp(n: int, tasks, *, eq=None, ineq=None, regularisation: float = 1e-6) -> DenseQP:
+    """The problem of :func:`build_qp`, as a :class:`DenseQP`: ``P = W^T W + eps I`` and
+    ``q = -W^T c`` from the stacked rows ``W = [w_i A_i]`` and ``c = [w_i b_i]``."""
+    rows = np.vstack([t.weight * t.A for t in tasks]) if tasks else np.zeros((0, n))
+    rhs = np.concatenate([t.weight * np.asarray(t.b, float) for t in tasks]) if tasks \
+        else np.zeros(0)
+    P = rows.T @ rows
+    P.flat[::n + 1] += regularisation
+    q = -(rows.T @ rhs)
+    A, b = eq if eq is not None else (None, None)
+    G, h = ineq if ineq is not None else (None, None)
+    return DenseQP(P, q, G, h, A, b)
+
+
+def _residual(qp, u) -> float:
+    res = 0.0
+    if qp.A is not None and len(qp.b):
+        res = float(np.max(np.abs(qp.A @ u - qp.b)))
+    if qp.G is not None and len(qp.h):
+        res = max(res, float(np.max(qp.G @ u - qp.h)))
+    return res
+
+
+class WarmDAQP:
+    """DAQP on a :class:`DenseQP`, warm-started from the active set of the last solve of a
+    problem with the same ``key`` (module docstring)."""
+
+    name = DEFAULT_SOLVER
+
+    def __init__(self):
+        self._key, self._active = None, None
+
+    def solve(self, qp: DenseQP, key=None) -> QPSolution:
+        """Solve ``qp``; ``ok`` as :func:`solve_qp` decides it (residual check)."""
+        mi = 0 if qp.G is None else len(qp.h)
+        me = 0 if qp.A is None else len(qp.b)
+        n = len(qp.q)
+        C = np.empty((mi + me, n))
+        upper, lower = np.empty(mi + me), np.empty(mi + me)
+        sense = np.zeros(mi + me, dtype=np.intc)
+        if mi:
+            C[:mi], upper[:mi], lower[:mi] = qp.G, qp.h, -1e30
+        if me:
+            C[mi:], upper[mi:], lower[mi:] = qp.A, qp.b, qp.b
+            sense[mi:] = 5                       # equality: active and immutable
+        if key is not None and key == self._key and self._active is not None \
+                and len(self._active) == mi:
+            sense[:mi][self._active] = 1         # warm start: the last active set
+        x, _fval, flag, info = daqp.solve(qp.P, qp.q, C, upper, lower, sense)
+        if flag < 1 or x is None:
+            self._key, self._active = None, None
+            return QPSolution(None, False, float("inf"), float("nan"), self.name)
+        u = np.asarray(x, float)
+        self._key, self._active = key, np.asarray(info["lam"])[:mi] != 0.0
+        res = _residual(qp, u)
+        return QPSolution(u, bool(res <= RESIDUAL_TOL), res, float("nan"), self.name)
