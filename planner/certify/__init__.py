@@ -9,7 +9,8 @@ A judge does not reuse what it judges: it reads the document, not the plan's obj
 document), ``consistency`` (the document against itself and its spec), ``integration`` (the
 stances integrated again), ``energy`` (strain energies), ``contact`` (friction, leg,
 unilateral), ``schedule`` (timing and swings), ``double_support`` (both feet down: times and
-both legs), ``checks`` (the check records), ``ode`` (a thin adapter over scipy's DOP853: dense
+both legs), ``foot_radius`` (no foothold within the foot's radius of a turning terrain
+vertex), ``checks`` (the check records), ``ode`` (a thin adapter over scipy's DOP853: dense
 output, events, a cap on its work) and ``brackets`` (bracketing roots).
 
 It may import ``errors``, ``geometry``, ``spec`` and ``model`` (the swing rule included,

@@ -38,6 +38,7 @@ from ..model.dynamics import G
 from ..model.limits import Candidates, Stance
 from ..spec.loader import load_problem
 from .checks import Worst, check, failure_lines, num, rounding, worst
+from .foot_radius import foot_radius_check
 from .contact import JOINT_TOL, contact_checks
 from .consistency import copy_checks, record_checks, shape_checks, spec_checks
 from .document import read_document
@@ -461,6 +462,7 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
         checks["footholds_allowed"] = _check(float(np.sum(~allowed)), 0.0, field=(
             _foot_field(int(np.argmin(allowed)), steps) if not allowed.all() else None))
         checks["foot_margin"] = foot_margin_check(fh, terrain, robot, path.x_range, steps, scale)
+        checks["foot_radius"] = foot_radius_check(fh, terrain, robot, steps, scale, _foot_field)
         lo, hi = robot.step_length
         lengths = np.diff(fh[:, 0])
         excess = np.maximum(lo - lengths, lengths - hi)

@@ -19,6 +19,9 @@ import numpy as np
 
 #: Tolerance [m] under which two candidate footholds are the same point.
 DEDUP_TOL = 1e-12
+#: A vertex where the terrain's direction turns by more than this [degrees] keeps footholds
+#: ``robot.foot_radius`` away on both sides (:func:`vertex_bands`).
+VERTEX_TURN_DEG = 10.0
 
 
 @runtime_checkable
@@ -390,17 +393,34 @@ def merge_intervals(intervals) -> tuple[tuple[float, float], ...]:
     return tuple((a, b) for a, b in merged)
 
 
+def vertex_bands(terrain: Terrain, radius: float,
+                 min_turn_deg: float = VERTEX_TURN_DEG) -> tuple[tuple[float, float], ...]:
+    """The open x-intervals ``(x_v - radius, x_v + radius)`` [m] around every inner vertex
+    ``x_v`` where the terrain's direction turns by more than ``min_turn_deg`` (the angle
+    between the pieces either side, ``|atan(s_right) - atan(s_left)|``): a round foot of
+    ``radius`` standing nearer than that to such a vertex touches the neighbouring piece (a
+    riser's corner, the far side of a crest or of a hollow). None for ``radius <= 0``."""
+    if radius is None or radius <= 0.0 or len(terrain.points) < 3:
+        return ()
+    xs = terrain.points[:, 0]
+    turn = np.abs(np.diff(np.degrees(np.arctan(terrain.slopes))))
+    inner = np.flatnonzero(turn > min_turn_deg) + 1
+    return tuple((float(xs[k]) - radius, float(xs[k]) + radius) for k in inner)
+
+
 def keep_out_intervals(terrain: Terrain, margin: float = 0.0, max_slope: float | None = None,
-                       x_range: tuple[float, float] | None = None):
+                       x_range: tuple[float, float] | None = None, foot_radius: float = 0.0):
     """Where a foothold may not land, as open x-intervals [m] (docs/math.md section 6).
 
     The terrain's ``no_step`` zones and, when ``max_slope`` is given, every piece steeper than
     it (``|slope| > max_slope``: a foot there would need a friction coefficient above
     ``max_slope`` to stand with a vertical leg), each widened by ``margin`` on both sides; and,
     when ``x_range`` is given, everything outside it (the CoM path's extent: the apex over a
-    foothold must lie on the path). Sorted and merged.
+    foothold must lie on the path); with ``foot_radius > 0`` the :func:`vertex_bands` of that
+    radius. Sorted and merged.
     """
     zones = [(a - margin, b + margin) for a, b in terrain.no_step]
+    zones += list(vertex_bands(terrain, foot_radius))
     if max_slope is not None:
         xs = terrain.points[:, 0]
         steep = np.flatnonzero(np.abs(terrain.slopes) > max_slope)
@@ -413,13 +433,13 @@ def keep_out_intervals(terrain: Terrain, margin: float = 0.0, max_slope: float |
 
 
 def foothold_terrain(terrain, margin: float = 0.0, max_slope: float | None = None,
-                     x_range: tuple[float, float] | None = None):
+                     x_range: tuple[float, float] | None = None, foot_radius: float = 0.0):
     """The terrain the footstep searches see: ``terrain`` with :func:`keep_out_intervals` as
     its no-step zones (heights and slopes unchanged). A :class:`TerrainModel` other than a
     :class:`Terrain` keeps its own foothold rules and is returned as it is."""
     if not isinstance(terrain, Terrain):
         return terrain
-    zones = keep_out_intervals(terrain, margin, max_slope, x_range)
+    zones = keep_out_intervals(terrain, margin, max_slope, x_range, foot_radius)
     return terrain if zones == terrain.no_step else Terrain(terrain.points, zones)
 
 

@@ -56,7 +56,8 @@ def warn_about_footholds(ctx: Context) -> None:
     elif not bool(ctx.terrain.allowed(x0)):
         ctx.warn(f"gait.first_foot (x={x0:g} m) lies in a keep-out zone (within "
                  f"robot.foot_margin = {robot.foot_margin:g} m of a no-step zone or of terrain "
-                 "steeper than the friction cone): the plan starts there as given")
+                 "steeper than the friction cone, or within robot.foot_radius of a vertex where "
+                 "the terrain turns by more than 10 degrees): the plan starts there as given")
 
 
 def solve(problem, progress: ProgressFn | None = None, path_plan=None,

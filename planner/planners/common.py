@@ -73,9 +73,11 @@ def step_model(problem, cost: StepCost | None = None, limits: tuple[Limit, ...] 
 def search_terrain(problem, path: ComPath):
     """The terrain the footstep searches see: the problem's, with no foothold within
     ``robot.foot_margin`` of a no-step zone or of a piece steeper than the friction cone, nor
-    beyond the CoM path's ends (:func:`planner.geometry.terrain.foothold_terrain`)."""
+    within ``robot.foot_radius`` of a vertex where the terrain turns by more than 10 degrees,
+    nor beyond the CoM path's ends (:func:`planner.geometry.terrain.foothold_terrain`)."""
     robot = problem.robot
-    return foothold_terrain(problem.terrain, robot.foot_margin, robot.friction, path.x_range)
+    return foothold_terrain(problem.terrain, robot.foot_margin, robot.friction, path.x_range,
+                            float(robot.foot_radius or 0.0))
 
 
 def apex_velocity(gait, foot_index: int) -> float:
