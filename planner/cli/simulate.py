@@ -21,6 +21,7 @@ from pathlib import Path
 from ..errors import SpecError
 from ..results.plan import Plan
 from ..results.uncertified import certified_or_infeasible
+from ..sim.robots import ROBOTS
 from ..sim.run import check_options, parse_push, simulate
 from .common import (EXIT_INFEASIBLE, EXIT_OK, load_spec, out_dir, report_written, say,
                      solve_or_partial, writable)
@@ -34,6 +35,19 @@ SIM_FILES = ("sim.json", "sim.csv", "sim.png", "sim.mp4", "plan.json")
 def _plan_file(path: Path) -> Plan:
     """The certified plan of a plan.json; SpecError when unreadable, exit 3 when not certified."""
     return read_plan(path)[0].verify()
+
+
+def for_robot(problem, robot: str, quiet: bool = False):
+    """``problem`` as the simulated robot plans it (:attr:`~planner.sim.robots.RobotSpec.
+    prepare`: the walker's foot radius when the spec sets none, its shank's keep-out before
+    risers), each change said in one info line."""
+    prepare = ROBOTS[robot].prepare
+    if prepare is None:
+        return problem
+    problem, notes = prepare(problem)
+    for note in notes:
+        say(f"info: {note}", quiet)
+    return problem
 
 
 def run(args) -> int:
@@ -61,6 +75,7 @@ def run(args) -> int:
         written = []
     else:
         problem, where = load_spec(args.spec)
+        problem = for_robot(problem, args.robot, args.quiet)
         out = writable(out_dir(args, problem), files=SIM_FILES)
         say(f"planning {problem.name} ({where})", args.quiet)
         plan, failure = solve_or_partial(problem, True)

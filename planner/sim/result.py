@@ -120,7 +120,9 @@ class SimResult:
         completed = reason == ""
         legs = 2.0 * float(spec.leg_mass(plan))
         return cls(
-            robot={"name": spec.name, "mass": float(mass), "leg_mass": legs, "dof": int(model.nv)},
+            robot={"name": spec.name, "mass": float(mass), "leg_mass": legs, "dof": int(model.nv),
+                   "foot_radius": float(model.geom_size[loop.feet[0]][0]),
+                   "plan_foot_radius": float(plan.problem.robot.foot_radius or 0.0)},
             engine={"name": "mujoco", "version": mujoco.__version__, "timestep": float(timestep)},
             plan_info={"problem": plan.name, "planner": plan.planner, "steps": len(plan.steps),
                        "duration": float(plan.duration), "footholds": len(plan.footholds),

@@ -38,6 +38,11 @@ class RobotSpec:
         Relative difference of the predicted apex velocity from the plan's that triggers a
         replan (:mod:`planner.sim.replanning`): above the robot's own tracking error, so that a
         nominal run replans nothing (a push always replans).
+    prepare
+        ``prepare(problem) -> (problem, notes)``: the spec ``planner simulate SPEC --robot
+        NAME`` plans for this robot (the walker: its feet's ``robot.foot_radius`` when the spec
+        sets none, so that footholds keep it from turning terrain vertices, and its shank's
+        keep-out before risers), with one line per change; None: the spec as it is.
     control_period
         [s] the controller's tick: the run loop calls it once a tick and holds its commands
         over the engine steps between (a controller's own ``control_period`` attribute
@@ -53,6 +58,7 @@ class RobotSpec:
     description: str = ""
     replan_threshold: float = THRESHOLD
     control_period: float | None = None
+    prepare: Callable | None = None
 
 
 ROBOTS: dict[str, RobotSpec] = {
@@ -64,5 +70,6 @@ ROBOTS: dict[str, RobotSpec] = {
                         walker_model.leg_mass,
                         "an articulated planar biped (trunk pitch, hip and knee per leg, round "
                         "feet) under a whole-body QP",
-                        walker_control.REPLAN_THRESHOLD),
+                        walker_control.REPLAN_THRESHOLD,
+                        prepare=walker_model.prepare_problem),
 }

@@ -21,6 +21,7 @@ a fall the run loop can see.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -97,6 +98,57 @@ def dims_for(plan, mass_error: float = 0.0) -> WalkerDims:
     robot = plan.problem.robot
     radius = float(robot.foot_radius) if robot.foot_radius > 0 else DEFAULT_FOOT_RADIUS
     return WalkerDims(mass=float(robot.mass) * (1.0 + float(mass_error)), foot_radius=radius)
+
+
+#: The riser keep-out (:func:`riser_keep_out`): the stance shank's forward lean at lift-off
+#: [rad] (40-50 degrees measured on stairs), and the slope [-] above which a rising piece is
+#: a riser.
+SHANK_LEAN, RISER_SLOPE = math.radians(50.0), 1.0
+
+
+def riser_keep_out(terrain, foot_radius: float = DEFAULT_FOOT_RADIUS,
+                   lean: float = SHANK_LEAN) -> tuple[tuple[float, float], ...]:
+    """x-intervals [m] before each rising riser where the walker's stance shank, leaning
+    ``lean`` forwards at the end of its stance, would touch the riser's top corner: a riser
+    (consecutive pieces steeper than :data:`RISER_SLOPE`, rising) of height ``H`` from its
+    foot to its top corner at ``x_t`` keeps footholds out of ``(x_t - D, x_t)``, ``D = (H - r)
+    tan(lean) + rho / cos(lean)`` (``r`` the foot radius, ``rho`` the links' radius): about
+    10 cm for 8 cm stairs (docs/walker.md)."""
+    pts = np.asarray(terrain.points, float)
+    slopes = np.diff(pts[:, 1]) / np.diff(pts[:, 0])
+    out, k = [], 0
+    while k < len(slopes):
+        if slopes[k] <= RISER_SLOPE:
+            k += 1
+            continue
+        j = k
+        while j + 1 < len(slopes) and slopes[j + 1] > RISER_SLOPE:
+            j += 1
+        height = float(pts[j + 1, 1] - pts[k, 1])
+        top = float(pts[j + 1, 0])
+        depth = max(height - foot_radius, 0.0) * math.tan(lean) + LINK_RADIUS / math.cos(lean)
+        out.append((top - depth, top))
+        k = j + 1
+    return tuple(out)
+
+
+def prepare_problem(problem):
+    """The spec ``planner simulate SPEC --robot walker`` plans: ``robot.foot_radius`` the
+    walker's (:data:`DEFAULT_FOOT_RADIUS`) when the spec sets none, and the riser keep-out
+    (:func:`riser_keep_out`) added to the terrain's no-step zones; and one line per change."""
+    notes, robot, terrain = [], problem.robot, problem.terrain
+    if not robot.foot_radius > 0:
+        robot = dataclasses.replace(robot, foot_radius=DEFAULT_FOOT_RADIUS)
+        notes.append(f"planning with robot.foot_radius = {DEFAULT_FOOT_RADIUS:g} m (the walker's "
+                     f"feet; the spec sets none)")
+    zones = riser_keep_out(terrain, float(robot.foot_radius)) if hasattr(terrain, "points") \
+        else ()
+    if zones:
+        terrain = type(terrain)(terrain.points, tuple(terrain.no_step) + zones)
+        notes.append("planning with the walker's shank keep-out before "
+                     f"{len(zones)} riser(s): no foothold in "
+                     + ", ".join(f"[{a:.3f}, {b:.3f}]" for a, b in zones) + " m")
+    return dataclasses.replace(problem, robot=robot, terrain=terrain), notes
 
 
 def leg_reach(dims: WalkerDims) -> float:
