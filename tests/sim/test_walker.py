@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import mujoco
@@ -24,10 +25,20 @@ from planner.sim.wbc import Task, build_qp, solve_qp
 PROBLEMS = Path(planner.__file__).resolve().parent / "problems"
 
 
+def _problem(name: str, double_support: float):
+    problem = planner.load_problem(PROBLEMS / f"{name}.yaml")
+    return replace(problem, gait=replace(problem.gait, double_support=double_support))
+
+
 @pytest.fixture(scope="module")
 def plans():
-    return {name: planner.solve(planner.load_problem(PROBLEMS / f"{name}.yaml"))
-            for name in ("flat", "rough")}
+    """flat and rough with a planned double support of 0.1 s (``"flat"``, ``"rough"``) and with
+    the instant switch (``"flat@0"``, ``"rough@0"``: the walker synthesises 80 ms)."""
+    out = {}
+    for name in ("flat", "rough"):
+        out[name] = planner.solve(_problem(name, 0.1))
+        out[f"{name}@0"] = planner.solve(_problem(name, 0.0))
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +112,7 @@ def test_qp_matches_the_kkt_solution_and_respects_bounds():
 # -- the reference ----------------------------------------------------------------------------
 
 def test_synthesised_double_support_shares_the_plan_force(plans):
-    plan = plans["flat"]
+    plan = plans["flat@0"]          # the instant switch: the reference synthesises one
     T = 0.08
     ref = WalkerReference(plan, double_support=T)
     traj = plan.trajectory(0.001)
@@ -139,7 +150,7 @@ def test_rest_offset_touches_both_pieces_of_a_hollow():
 
 # -- runs -------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["flat", "rough"])
+@pytest.mark.parametrize("name", ["flat", "rough", "flat@0", "rough@0"])
 def test_walker_completes_within_targets(runs, name):
     r = runs[name].to_dict()
     assert r["completed"], r["reason"]
@@ -212,7 +223,7 @@ def test_walker_slips_or_falls_on_ice(plans):
     assert r["fell"] or r["slip"]["max"] > 0.005
 
 
-def test_walker_from_the_command_line(tmp_path):
+def test_walker_from_the_command_line(tmp_path, capsys):
     """``planner simulate SPEC --robot walker``: exit 0, sim.json names the walker, its seven
     degrees of freedom and its trunk pitch; sim.csv carries the joint torques."""
     from planner.cli.main import main
@@ -226,8 +237,10 @@ def test_walker_from_the_command_line(tmp_path):
         "gait: {apex_velocity: 1.0, first_foot: -0.6, goal_x: 0.6, max_steps: 6}\n"
         "solver: {foot_search: grid, grid_step: 0.01, planner: greedy}\n")
     out = tmp_path / "out"
-    assert main(["simulate", str(spec), "--robot", "walker", "--out", str(out), "--quiet"]) == 0
+    assert main(["simulate", str(spec), "--robot", "walker", "--out", str(out)]) == 0
+    assert "info: planning with robot.foot_radius = 0.025 m" in capsys.readouterr().err
     doc = json.loads((out / "sim.json").read_text())
+    assert doc["robot"]["plan_foot_radius"] == doc["robot"]["foot_radius"] == 0.025
     assert doc["robot"]["name"] == "walker" and doc["robot"]["dof"] == 7
     assert doc["completed"] and 0.0 < doc["trunk_pitch"]["max"] <= 0.3
     header = (out / "sim.csv").read_text().splitlines()[0].split(",")
@@ -237,8 +250,6 @@ def test_walker_from_the_command_line(tmp_path):
 @pytest.mark.slow
 def test_walker_completes_the_long_rough_plan():
     """The bench's 6 m rough sequence problem planned greedily (35 steps of 0.15-0.35 m)."""
-    from dataclasses import replace
-
     from planner.bench import SEQUENCE_SPEC
 
     problem = planner.load_problem(SEQUENCE_SPEC)
@@ -249,3 +260,46 @@ def test_walker_completes_the_long_rough_plan():
     assert r["completed"], r["reason"]
     assert r["com_error"]["max"] <= 0.02 and r["com_error"]["rms"] <= 0.01
     assert r["slip"]["max"] <= 0.005 and r["trunk_pitch"]["max"] <= 0.3
+
+
+# -- footholds the walker can stand on -----------------------------------------------------
+
+def test_riser_keep_out_is_the_shank_reach_before_each_riser():
+    """stairs: three risers of 8 cm, each 5 cm wide; the keep-out before each ends at its top
+    corner and reaches (H - r) tan(lean) + rho / cos(lean) before it (closed form)."""
+    problem = planner.load_problem(PROBLEMS / "stairs.yaml")
+    zones = wm.riser_keep_out(problem.terrain, 0.025)
+    depth = (0.08 - 0.025) * math.tan(wm.SHANK_LEAN) + wm.LINK_RADIUS / math.cos(wm.SHANK_LEAN)
+    np.testing.assert_allclose(zones, [(top - depth, top) for top in (0.25, 0.55, 0.85)],
+                               atol=1e-9)
+    # flat ground and a gentle slope have no riser
+    assert wm.riser_keep_out(planner.load_problem(PROBLEMS / "flat.yaml").terrain) == ()
+    assert wm.riser_keep_out(planner.load_problem(PROBLEMS / "slope.yaml").terrain) == ()
+
+
+def test_prepare_sets_the_walker_feet_only_when_the_spec_has_none():
+    problem = _problem("stairs", 0.0)
+    prepared, notes = wm.prepare_problem(problem)
+    assert problem.robot.foot_radius == 0.0
+    assert prepared.robot.foot_radius == wm.DEFAULT_FOOT_RADIUS
+    assert len(prepared.terrain.no_step) == len(problem.terrain.no_step) + 3
+    assert any("foot_radius" in n for n in notes) and any("keep-out" in n for n in notes)
+    own = replace(problem, robot=replace(problem.robot, foot_radius=0.03))
+    again, notes = wm.prepare_problem(own)
+    assert again.robot.foot_radius == 0.03 and not any("foot_radius" in n for n in notes)
+
+
+def test_walker_completes_stairs_planned_for_it():
+    """stairs planned with the walker's feet and shank keep-out (as ``planner simulate
+    --robot walker`` plans it): no foothold within reach of a riser's corner; completed.
+    Without them the stance shank touched the second riser's corner at 1.2 s."""
+    problem, _notes = wm.prepare_problem(_problem("stairs", 0.0))
+    plan = planner.solve(problem)
+    feet = np.asarray(plan.footholds)[1:, 0]
+    for a, b in wm.riser_keep_out(problem.terrain, wm.DEFAULT_FOOT_RADIUS):
+        assert not np.any((feet > a) & (feet < b))
+    r = simulate(plan, "walker").to_dict()
+    assert r["completed"], r["reason"]
+    assert r["com_error"]["max"] <= 0.02 and r["foothold_error"]["max"] <= 0.01
+    assert r["slip"]["max"] <= 0.005 and r["trunk_pitch"]["max"] <= 0.3
+    assert r["robot"]["plan_foot_radius"] == wm.DEFAULT_FOOT_RADIUS
