@@ -143,6 +143,9 @@ class WalkerController:
         self.ref = WalkerReference(plan, double_support)
         self.stats = TickStats()
         self._warm = WarmDAQP()
+        self._M = np.zeros((self.own.nv, self.own.nv))
+        self._jac_buf = np.zeros((3, self.own.nv))
+        self._point_buf = np.zeros(3)
         self._shank = [self.own.body(f"shank{i}").id for i in (0, 1)]
         self._site = [self.own.site(f"foot{i}").id for i in (0, 1)]
         self._dof = [int(self.own.joint(n).dofadr[0]) for n in ACTUATED]
@@ -224,23 +227,25 @@ class WalkerController:
 
         force = self._force
         out = [[0.0, 0.0, 0.0, 0.0, 0.0, 0], [0.0, 0.0, 0.0, 0.0, 0.0, 0]]
-        feet = self._foot_geoms
-        for i in range(data.ncon):
-            c = data.contact[i]
-            g1, g2 = int(c.geom1), int(c.geom2)
-            for leg in (0, 1):
-                g = feet[leg]
-                if g == g1 or g == g2:
-                    mujoco.mj_contactForce(model, data, i, force)
-                    o = out[leg]
-                    sign = 1.0 if g == g2 else -1.0
-                    pos, frame = c.pos, c.frame
-                    o[0] += float(force[0])
-                    o[1] += float(pos[0])
-                    o[2] += float(pos[2])
-                    o[3] += sign * float(frame[0])
-                    o[4] += sign * float(frame[2])
-                    o[5] += 1
+        f0, f1 = self._foot_geoms
+        if data.ncon:
+            con = data.contact
+            pos, frame = con.pos, con.frame
+            for i, (g1, g2) in enumerate(con.geom.tolist()):
+                leg = 0 if f0 in (g1, g2) else 1 if f1 in (g1, g2) else -1
+                if leg < 0:
+                    continue
+                mujoco.mj_contactForce(model, data, i, force)
+                o = out[leg]
+                sign = 1.0 if g2 == (f0, f1)[leg] else -1.0
+                px, _py, pz = pos[i].tolist()
+                nx, _ny, nz = frame[i, :3].tolist()
+                o[0] += float(force[0])
+                o[1] += px
+                o[2] += pz
+                o[3] += sign * nx
+                o[4] += sign * nz
+                o[5] += 1
         res = []
         for fn, px, pz, nx, nz, count in out:
             if count:
@@ -259,12 +264,11 @@ class WalkerController:
         return jac[[0, 2]]
 
     def _point_jac(self, leg: int, point, dot: bool = False) -> np.ndarray:
-
-        jacp = np.zeros((3, self.own.nv))
-        p = np.array([point[0], 0.0, point[1]])
+        jacp, p = self._jac_buf, self._point_buf
+        p[0], p[2] = point[0], point[1]
         fn = mujoco.mj_jacDot if dot else mujoco.mj_jac
         fn(self.own, self.own_data, jacp, None, p, self._shank[leg])
-        return jacp[[0, 2]]
+        return jacp[0::2].copy()
 
     # -- one tick ---------------------------------------------------------------------------
     def control(self, model, data) -> None:
@@ -290,46 +294,51 @@ class WalkerController:
 
         nv, r = m.nv, self.dims.foot_radius
         legs = [leg for leg in (0, 1) if self.support[leg]]
-        nf = 2 * len(legs)
+        nl = len(legs)
+        nf = 2 * nl
         n = nv + nf
-        M = np.zeros((nv, nv))
+        M = self._M
         mujoco.mj_fullM(m, d, M)
         h = d.qfrc_bias.copy()
         qd = d.qvel.copy()
         mass = self.dims.mass
 
         # contacts: the lowest point of each support foot, rolling without sliding
-        Jc, Jc_dot_qd, normals = [], [], []
-        for leg in legs:
+        Jc = np.empty((nf, nv))
+        Jdq = np.empty(nf)
+        normals = []
+        for j, leg in enumerate(legs):
             centre = d.site_xpos[self._site[leg]][[0, 2]]
             _, pt, nrm = touch[leg]
             if nrm is None:
                 nrm = _normal(self.terrain, float(centre[0]))
             point = centre - r * nrm
-            Jc.append(self._point_jac(leg, point))
+            Jc[2 * j:2 * j + 2] = self._point_jac(leg, point)
             # the material point under a rolling foot accelerates towards the foot's centre
             # by w^2 r (w the shank's rate): ask that of it, not zero (which presses the foot
             # into the ground and sets the soft contact ringing)
             w = qd[2] + qd[self._dof[2 * leg]] + qd[self._dof[2 * leg + 1]]
-            Jc_dot_qd.append(self._point_jac(leg, point, dot=True) @ qd - w * w * r * nrm)
+            Jdq[2 * j:2 * j + 2] = self._point_jac(leg, point, dot=True) @ qd - w * w * r * nrm
             normals.append(nrm)
-        Jc = np.vstack(Jc) if legs else np.zeros((0, nv))
-        Jdq = np.concatenate(Jc_dot_qd) if legs else np.zeros(0)
 
         # equalities: unactuated dynamics rows and the contacts
-        A_dyn = np.hstack([M[:3], -Jc[:, :3].T]) if legs else np.hstack([M[:3], np.zeros((3, 0))])
-        b_dyn = -h[:3]
-        A_con = np.hstack([Jc, np.zeros((nf, nf))])
-        b_con = -Jdq - gn.contact_kv * (Jc @ qd)
-        A_eq, b_eq = np.vstack([A_dyn, A_con]), np.concatenate([b_dyn, b_con])
+        A_eq = np.zeros((3 + nf, n))
+        A_eq[:3, :nv] = M[:3]
+        A_eq[:3, nv:] = -Jc[:, :3].T
+        A_eq[3:, :nv] = Jc
+        b_eq = np.empty(3 + nf)
+        b_eq[:3] = -h[:3]
+        b_eq[3:] = -Jdq - gn.contact_kv * (Jc @ qd)
 
         # inequalities: torque limits and friction cones
         dof, S = self._dof, self._S
         na = len(dof)
-        T = np.hstack([M[dof], -Jc.T[dof]])            # tau = T u + S h
+        T = np.empty((na, n))                      # tau = T u + S h
+        T[:, :nv] = M[dof]
+        T[:, nv:] = -Jc.T[dof]
         Sh = h[dof]
-        G_in = np.zeros((2 * na + 3 * len(legs), n))
-        h_in = np.zeros(2 * na + 3 * len(legs))
+        G_in = np.zeros((2 * na + 3 * nl, n))
+        h_in = np.zeros(2 * na + 3 * nl)
         G_in[:na], G_in[na:2 * na] = T, -T
         h_in[:na], h_in[na:2 * na] = self.tau_max - Sh, self.tau_max + Sh
         for j, nrm in enumerate(normals):
@@ -340,23 +349,26 @@ class WalkerController:
             G_in[row + 2, col:col + 2] = -nrm
             h_in[row + 2] = -self.min_normal
 
-        tasks = []
+        # the tasks, weighted rows w A u = w b stacked into W u = c (wbc.dense_qp's form)
+        W = np.zeros((2 + 1 + 2 + 2 + na, n))
+        c = np.zeros(len(W))
+        k = 0
         # the CoM: total contact force = m (a_ref + PD - g)
         com, com_vel = d.subtree_com[0][[0, 2]], d.subtree_linvel[0][[0, 2]]
         acc = (target.com_acc + gn.com_kp * (target.com - com)
                + gn.com_kd * (target.com_vel - com_vel))
         if legs:
-            A = np.zeros((2, n))
-            for j in range(len(legs)):
-                A[:, nv + 2 * j:nv + 2 * j + 2] = np.eye(2) / mass
-            tasks.append(Task("com", A, acc + np.array([0.0, G]), gn.w_com))
+            wc = gn.w_com
+            for j in range(nl):
+                W[0, nv + 2 * j] = W[1, nv + 2 * j + 1] = wc / mass
+            c[0], c[1] = wc * acc[0], wc * (acc[1] + G)
+            k = 2
         # the trunk pitch
         pitch, pitch_rate = d.qpos[2], qd[2]
-        A = np.zeros((1, n))
-        A[0, 2] = 1.0
-        w_pitch = gn.w_pitch_double if len(legs) == 2 else gn.w_pitch_single
-        tasks.append(Task("pitch", A, np.array([-gn.pitch_kp * pitch - gn.pitch_kd * pitch_rate]),
-                          w_pitch))
+        w_pitch = gn.w_pitch_double if nl == 2 else gn.w_pitch_single
+        W[k, 2] = w_pitch
+        c[k] = w_pitch * (-gn.pitch_kp * pitch - gn.pitch_kd * pitch_rate)
+        k += 1
         # the swing foot
         for leg in (0, 1):
             if self.support[leg]:
@@ -367,26 +379,28 @@ class WalkerController:
             Jd = self._point_jac(leg, centre, dot=True)
             vel = J @ qd
             a = a_ref + gn.swing_kp * (p_ref - centre) + gn.swing_kd * (v_ref - vel)
-            A = np.hstack([J, np.zeros((2, nf))])
-            tasks.append(Task(f"swing{leg}", A, a - Jd @ qd, gn.w_swing))
+            W[k:k + 2, :nv] = gn.w_swing * J
+            c[k:k + 2] = gn.w_swing * (a - Jd @ qd)
+            k += 2
         # double support: each foot's planned share of the vertical load (the horizontal
         # forces are left to the CoM and pitch tasks: a foot's share of the plan's force,
         # pointed as the plan's total, would turn the trunk)
-        if len(legs) == 2 and len(target.support) == 2:
+        if nl == 2 and len(target.support) == 2:
             for j, leg in enumerate(legs):
-                k = [i for i, s in enumerate(target.support) if s % 2 == leg]
-                if k:
-                    A = np.zeros((1, n))
-                    A[0, nv + 2 * j + 1] = 1.0 / mass
-                    tasks.append(Task(f"share{leg}", A, target.forces[k[0]][1:], gn.w_share))
+                ks = [i for i, s in enumerate(target.support) if s % 2 == leg]
+                if ks:
+                    W[k, nv + 2 * j + 1] = gn.w_share / mass
+                    c[k] = gn.w_share * target.forces[ks[0]][1]
+                    k += 1
         # posture: damp the leg joints, keep a swing knee bent
-        A = np.zeros((len(ACTUATED), n))
-        A[:, :nv] = S
         b = -gn.posture_kd * qd[dof]
         for i, leg in enumerate((0, 0, 1, 1)):
             if i % 2 == 1 and not self.support[leg]:
                 b[i] += gn.pitch_kp * 0.25 * (gn.knee_rest - d.qpos[self._dof[i] + 0])
-        tasks.append(Task("posture", A, b, gn.w_posture))
+        W[k:k + na, :nv] = gn.w_posture * S
+        c[k:k + na] = gn.w_posture * b
+        k += na
+        tasks = [Task("stacked", W[:k], c[:k], 1.0)]
 
         t0 = time.perf_counter()
         qp = dense_qp(n, tasks, eq=(A_eq, b_eq), ineq=(G_in, h_in))

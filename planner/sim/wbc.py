@@ -172,5 +172,7 @@ class WarmDAQP:
             return QPSolution(None, False, float("inf"), float("nan"), self.name)
         u = np.asarray(x, float)
         self._key, self._active = key, np.asarray(info["lam"])[:mi] != 0.0
-        res = _residual(qp, u)
+        r = C @ u - upper                         # one product for both kinds of rows
+        res = max(float(np.max(r[:mi])) if mi else 0.0,
+                  float(np.max(np.abs(r[mi:]))) if me else 0.0)
         return QPSolution(u, bool(res <= RESIDUAL_TOL), res, float("nan"), self.name)
