@@ -249,6 +249,9 @@ def performance_iii(quick: bool, say: Callable[[str], None] = lambda msg: None) 
 
     say("  simulation and replanning ...")
     rows.append(_simulation_row(quick))
+    if importlib.util.find_spec("mujoco") is not None:
+        from ..sim.bench_hooks import simulation_rows    # MuJoCo (noqa: PLC0415)
+        rows.extend(simulation_rows(t1, quick))
     rows.append(_replan_row(t1))
     t1_runs.append(t1_seconds(3 if quick else 7))     # again at the end: the load may change
     rows[0]["note"] += (f"; {t1_runs[1]:.4f} s measured again at the end")
