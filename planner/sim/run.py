@@ -69,8 +69,9 @@ FALL_HEIGHT = 0.6
 STALL_TIME = 0.2
 #: Normal force below which a contact's friction ratio is not counted [N].
 MIN_NORMAL = 1.0
-#: Control tick [s] of a controller that names none (``control_period``): the controller runs
-#: and a row of sim.csv is kept once per tick; the engine steps in between hold the commands.
+#: A row of sim.csv (and the run's measures) once per this period [s]; also the control tick
+#: of a controller that names none (``control_period``): the engine steps in between hold
+#: its commands.
 CONTROL_PERIOD = 0.002
 
 
@@ -225,7 +226,8 @@ class _Loop:
         self._leg_list[self.feet[0]], self._leg_list[self.feet[1]] = 0, 1
         self._root = [int(model.joint(n).dofadr[0]) for n in ("rootx", "rootz")]
         dt = float(model.opt.timestep)
-        self.substeps = substeps(dt, period)
+        self.substeps = substeps(dt, CONTROL_PERIOD)
+        self.control_every = min(substeps(dt, period), self.substeps)
         names = list(ctrl.commands())
         self.command_names = names
         self.width = 12 + len(names)
@@ -260,13 +262,15 @@ class _Loop:
 
     # -- per tick ---------------------------------------------------------------------------
     def run(self) -> float:
-        """Step to the end of the reference: per tick ``mj_step1``, the controller, the
-        measures of the state at t, ``mj_step2``, then ``substeps - 1`` more engine steps
-        with the commands held; one row per tick, its force the mean over the tick's engine
-        steps (so that Newton's law holds from row to row)."""
+        """Step to the end of the reference, one row of sim.csv per tick of ``substeps``
+        engine steps (:data:`CONTROL_PERIOD` at most): ``mj_step1``, the controller, the
+        measures of the state at t, ``mj_step2``, then the tick's other engine steps, the
+        controller called at every ``control_every``-th of them and its commands held in
+        between; the row's force is the mean over the tick's engine steps (so that Newton's
+        law holds from row to row)."""
         m, d = self.model, self.data
         dt = m.opt.timestep
-        sub = self.substeps
+        sub, every = self.substeps, self.control_every
         end = self.reference.duration
         start = time.perf_counter()
         next_frame = 0.0
@@ -276,10 +280,11 @@ class _Loop:
         ix, iz = self._root
         step1, step2, step, subvel = mujoco.mj_step1, mujoco.mj_step2, mujoco.mj_step, \
             mujoco.mj_subtreeVel
+        control = self.ctrl.control
         com, vel = d.subtree_com[0], d.subtree_linvel[0]
         while d.time < end - 0.5 * dt:
             step1(m, d)
-            self.ctrl.control(m, d)
+            control(m, d)
             subvel(m, d)
             t = d.time
             x, z, xd, zd = float(com[0]), float(com[2]), float(vel[0]), float(vel[2])
@@ -299,8 +304,21 @@ class _Loop:
                 d.xfrc_applied[self.torso, :] = 0.0
             self._contact_forces()
             fx, fz = float(qfc[ix]), float(qfc[iz])
-            for _ in range(n_steps - 1):
-                step(m, d)
+            if names:
+                cmd = self.ctrl.commands()
+                commands = [cmd[k] for k in names]
+            for j in range(1, n_steps):
+                if j % every == 0 or self.pushes:
+                    step1(m, d)
+                    if j % every == 0:
+                        control(m, d)
+                    inner = self.pushes and self._push(d.time, dt)
+                    pushed = pushed or inner
+                    step2(m, d)
+                    if inner:
+                        d.xfrc_applied[self.torso, :] = 0.0
+                else:
+                    step(m, d)
                 fx += float(qfc[ix])
                 fz += float(qfc[iz])
             if n_steps > 1:
@@ -313,8 +331,7 @@ class _Loop:
             row = self.rows[self.count]
             row[:12] = (t, x, z, xd, zd, ref_x, ref_z, foot[0], foot[1], foot[2], fx, fz)
             if names:
-                cmd = self.ctrl.commands()
-                row[12:] = [cmd[k] for k in names]
+                row[12:] = commands
             self.slip_trace[self.count] = self.slip_max
             self.count += 1
             if hinges:

@@ -31,7 +31,7 @@ from ..model.dynamics import G
 from .walker_model import ACTUATED, build_walker, dims_for, pose
 from .replanning import time_to_apex
 from .walker_reference import WalkerReference, splice_walker
-from .wbc import DEFAULT_SOLVER, FALLBACK_SOLVER, Task, WarmDAQP, dense_qp, solve_qp
+from .wbc import DEFAULT_SOLVER, FALLBACK_SOLVER, REGULARISATION, DenseQP, WarmDAQP, solve_qp
 
 #: Contact normal force [N] above which a foot counts as touching down.
 TOUCH_FORCE = 5.0
@@ -400,10 +400,12 @@ class WalkerController:
         W[k:k + na, :nv] = gn.w_posture * S
         c[k:k + na] = gn.w_posture * b
         k += na
-        tasks = [Task("stacked", W[:k], c[:k], 1.0)]
+        W, c = W[:k], c[:k]
 
         t0 = time.perf_counter()
-        qp = dense_qp(n, tasks, eq=(A_eq, b_eq), ineq=(G_in, h_in))
+        P = W.T @ W
+        P.flat[::n + 1] += REGULARISATION
+        qp = DenseQP(P, -(W.T @ c), G_in, h_in, A_eq, b_eq)
         if self.solver == DEFAULT_SOLVER:
             sol = self._warm.solve(qp, key=tuple(legs))
         else:
@@ -413,7 +415,7 @@ class WalkerController:
             sol = solve_qp(qp.problem(), FALLBACK_SOLVER)
         if not sol.ok:
             k = 2 * len(ACTUATED)
-            qp = dense_qp(n, tasks, eq=(A_eq, b_eq), ineq=(G_in[k:], h_in[k:]))
+            qp = DenseQP(qp.P, qp.q, G_in[k:], h_in[k:], A_eq, b_eq)
             sol = solve_qp(qp.problem(), self.solver)
         self.stats.qp_seconds.append(time.perf_counter() - t0)
         if sol.u is None:

@@ -247,10 +247,12 @@ class WalkerReference:
     def support_at(self, t: float) -> tuple[int, ...]:
         """The footholds in stance at ``t`` [s] (back first), from the touchdowns and
         lift-offs."""
-        on = np.flatnonzero((self.touchdowns <= t + 1e-12) & (t < self.liftoffs - 1e-12))
-        if len(on) == 0:          # the plan's end: the last foothold
-            on = np.array([len(self.footholds) - 1 if t >= self.duration else 0])
-        return tuple(int(k) for k in on[-2:])
+        on = [k for k, (down, up) in enumerate(zip(self.touchdowns.tolist(),
+                                                   self.liftoffs.tolist()))
+              if down <= t + 1e-12 and t < up - 1e-12]
+        if not on:                # the plan's end: the last foothold
+            on = [len(self.footholds) - 1 if t >= self.duration else 0]
+        return tuple(on[-2:])
 
     def _interp(self, t: float) -> np.ndarray:
         ts = self._t_list

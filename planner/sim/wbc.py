@@ -33,6 +33,8 @@ import qpsolvers
 DEFAULT_SOLVER = "daqp"
 #: Backend tried when the first one fails or its solution fails the residual check.
 FALLBACK_SOLVER = "proxqp"
+#: The cost's regularisation ``epsilon`` [-] (strictly convex).
+REGULARISATION = 1e-6
 #: Largest primal residual [in the constraints' units] a solution may have to be accepted.
 RESIDUAL_TOL = 1e-6
 
@@ -59,7 +61,7 @@ class QPSolution:
     solver: str
 
 
-def build_qp(n: int, tasks, *, eq=None, ineq=None, regularisation: float = 1e-6):
+def build_qp(n: int, tasks, *, eq=None, ineq=None, regularisation: float = REGULARISATION):
     """The ``qpsolvers.Problem`` of ``tasks`` over ``n`` variables (module docstring).
 
     Parameters
@@ -118,7 +120,8 @@ class DenseQP:
         return qpsolvers.Problem(self.P, self.q, self.G, self.h, self.A, self.b)
 
 
-def dense_qp(n: int, tasks, *, eq=None, ineq=None, regularisation: float = 1e-6) -> DenseQP:
+def dense_qp(n: int, tasks, *, eq=None, ineq=None,
+             regularisation: float = REGULARISATION) -> DenseQP:
     """The problem of :func:`build_qp`, as a :class:`DenseQP`: ``P = W^T W + eps I`` and
     ``q = -W^T c`` from the stacked rows ``W = [w_i A_i]`` and ``c = [w_i b_i]``."""
     rows = np.vstack([t.weight * t.A for t in tasks]) if tasks else np.zeros((0, n))
