@@ -413,7 +413,7 @@ class _Loop:
                 self.current[leg] = self.next_foothold[leg] - 2
                 self.touching[leg] = True
             mujoco.mj_jac(m, d, self._jac, None, pos, self.foot_body[leg])
-            vx, _vy, vz = (self._jac @ d.qvel).tolist()
+            vx, vz = (self._jac[0::2] @ d.qvel).tolist()
             nx, _ny, nz = con.frame[c, :3].tolist()
             vn = vx * nx + vz * nz
             sv = self.slip_vec[leg]
@@ -434,21 +434,24 @@ class _Loop:
         con = d.contact
         frames, pos = con.frame, con.pos
         per_foot = [[0.0, 0.0], [0.0, 0.0]]
+        force = self._force
         for i, leg, ground_first in zip(idx, legs, firsts):
-            mujoco.mj_contactForce(m, d, i, self._force)
-            normal = float(self._force[0])
-            if normal > MIN_NORMAL:
-                tangent = math.hypot(self._force[1], self._force[2])
-                if tangent > self.friction_ratio * normal:
-                    self.friction_ratio = tangent / normal
+            mujoco.mj_contactForce(m, d, i, force)
+            fn, f1, f2 = force[0], force[1], force[2]
+            if fn > MIN_NORMAL:
+                tangent = math.hypot(f1, f2)
+                if tangent > self.friction_ratio * fn:
+                    self.friction_ratio = float(tangent / fn)
             if leg >= 0:
-                f = frames[i].reshape(3, 3).T @ self._force[:3]      # on geom2 by geom1
+                # on geom2 by geom1, in the world: the contact frame's rows are its axes
+                nx, _, nz, t1x, _, t1z, t2x, _, t2z = frames[i].tolist()
                 sign = 1.0 if ground_first else -1.0
-                per_foot[leg][0] += sign * float(f[0])
-                per_foot[leg][1] += sign * float(f[2])
+                per_foot[leg][0] += sign * float(fn * nx + f1 * t1x + f2 * t2x)
+                per_foot[leg][1] += sign * float(fn * nz + f1 * t1z + f2 * t2z)
                 if self.current[leg] > latest:
                     latest = self.current[leg]
-                    stance = (latest, float(pos[i, 0]), float(pos[i, 2]))
+                    px, _, pz = pos[i].tolist()
+                    stance = (latest, px, pz)
         for fxz in per_foot:
             force = math.hypot(fxz[0], fxz[1])
             if force > self.leg_force:
