@@ -10,7 +10,9 @@ capped at :data:`DS_SHARE` of the step before it: both feet are down over
 ``[T_k - T/2, T_k + T/2]``, the plan's total force is shared as ``(1 - s) F`` on the back leg
 and ``s F`` on the front one with ``s`` the smoothstep ``3u^2 - 2u^3`` of the time through the
 window, and each swing keeps the plan's footholds and lift but is retimed to fit between the
-windows. Every swing, planned or retimed, runs on the gentle time law of :class:`GentleSwing`.
+windows. A planned double support that leaves some swing shorter than :data:`MIN_SWING` is
+read the same way (``shortened``): the instant switch at each planned window's middle, the
+window capped at :data:`DS_SHARE` of the step. Every swing, planned or retimed, runs on the gentle time law of :class:`GentleSwing`.
 The CoM reference is the plan's in both cases; only the support and the load share change.
 
 Before the first transition the plan does not say where the free foot (leg 1) is: the walker
@@ -37,6 +39,10 @@ START_LIFT = 0.05
 DS_SHARE = 0.12
 #: The free foot starts on F1 (both feet down) when F1's touchdown comes sooner than this [s].
 START_MIN_AIR = 0.15
+#: A plan whose planned double support leaves a swing shorter than this [s] has its double
+#: supports shortened (:class:`WalkerReference`): 0.05-0.07 s swings of 30 cm, as 0.1 s double
+#: supports leave in 0.15 m steps at 1 m/s, are beyond the walker's legs.
+MIN_SWING = 0.12
 #: Sampling step of the plan's trajectory [s] (linear interpolation between samples).
 SAMPLE_DT = 0.001
 #: Share of a gentle swing's window over which its lift rises (and falls) [-].
@@ -152,6 +158,14 @@ class BlendedPath:
         return p, v, a
 
 
+def _shortest_swing(touchdowns, liftoffs) -> float:
+    """[s] the shortest time a foot spends in the air between lifting off foothold k - 2 and
+    landing on foothold k (inf: no such swing)."""
+    if len(touchdowns) < 3:
+        return float("inf")
+    return float(np.min(np.asarray(touchdowns)[2:] - np.asarray(liftoffs)[:-2]))
+
+
 @dataclass(frozen=True)
 class WalkerTarget:
     """The reference at one instant.
@@ -204,7 +218,22 @@ class WalkerReference:
         self.liftoffs = np.array([c.liftoff for c in contacts]) + t0
         if first_touchdown is not None:      # a replanned plan: F0 came down before its start
             self.touchdowns[0] = float(first_touchdown)
-        if self.planned_double:
+        #: a planned double support too long for the swings between (:data:`MIN_SWING`),
+        #: read as an instant switch at each window's middle with a synthesised one
+        self.shortened = self.planned_double and _shortest_swing(
+            self.touchdowns, self.liftoffs) < MIN_SWING
+        if self.shortened:
+            middle = 0.5 * (self.touchdowns[1:] + self.liftoffs[:-1])
+            planned_half = 0.5 * (self.liftoffs[:-1] - self.touchdowns[1:])
+            self.touchdowns[1:] = self.liftoffs[:-1] = middle
+            self.planned_double = False
+            steps = np.diff(self.touchdowns, prepend=t0)
+            self.halves = np.minimum(np.concatenate([[0.0], planned_half]), DS_SHARE * steps)
+            self.halves[0] = 0.0
+            self.half = float(np.max(self.halves))
+            self.touchdowns[1:] -= self.halves[1:]
+            self.liftoffs[:-1] += self.halves[1:]
+        elif self.planned_double:
             self._stance2 = np.asarray(planned, int)
             self._legs = np.stack([traj.fx1, traj.fz1, traj.fx2, traj.fz2], axis=1)
             self.half = 0.0
@@ -221,8 +250,11 @@ class WalkerReference:
         swings = {}
         for s in plan.swings():
             k = int(s.foothold)
-            s = replace(s, t0=float(s.t0) + t0 + self.halves[k - 1],
-                        t1=float(s.t1) + t0 - self.halves[k])
+            if self.shortened:      # between the shortened windows
+                s = replace(s, t0=float(self.liftoffs[k - 2]), t1=float(self.touchdowns[k]))
+            else:
+                s = replace(s, t0=float(s.t0) + t0 + self.halves[k - 1],
+                            t1=float(s.t1) + t0 - self.halves[k])
             swings[int(s.foothold)] = GentleSwing(s)
         self.swings = swings
         f0, f1 = self.footholds[0], self.footholds[min(1, len(self.footholds) - 1)]

@@ -303,3 +303,38 @@ def test_walker_completes_stairs_planned_for_it():
     assert r["com_error"]["max"] <= 0.02 and r["foothold_error"]["max"] <= 0.01
     assert r["slip"]["max"] <= 0.005 and r["trunk_pitch"]["max"] <= 0.3
     assert r["robot"]["plan_foot_radius"] == wm.DEFAULT_FOOT_RADIUS
+
+
+def test_a_double_support_too_long_for_the_swings_is_shortened(plans):
+    """Short steps (10-18 cm) with a planned double support of 0.1 s leave swings of under
+    0.08 s: the reference reads them as instant switches at each window's middle with a
+    synthesised double support (capped at DS_SHARE of the step), keeps the plan's CoM, shares
+    the total force between the feet, and the walker completes; the flat plan's 0.3 s swings
+    are read as planned."""
+    from planner.sim.walker_reference import MIN_SWING, _shortest_swing
+
+    spec = {"name": "short_steps", "terrain": {"points": [[-1.0, 0.0], [3.0, 0.0]]},
+            "robot": {"com_offset": [0.85, 1.10], "step_length": [0.10, 0.18]},
+            "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
+                         "waypoints": [{"x": 1.4, "heading": 0}]},
+            "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.6,
+                     "double_support": 0.1},
+            "solver": {"planner": "greedy"}}
+    plan = planner.solve(planner.load_problem(spec))
+    planned = _shortest_swing([c.touchdown for c in plan.contacts],
+                              [c.liftoff for c in plan.contacts])
+    assert planned < MIN_SWING
+    ref = WalkerReference(plan)
+    assert ref.shortened and not ref.planned_double
+    assert _shortest_swing(ref.touchdowns, ref.liftoffs) > planned
+    traj = plan.trajectory(0.001)
+    for i in range(0, len(traj.t), max(1, len(traj.t) // 40)):
+        target = ref.at(float(traj.t[i]))
+        np.testing.assert_allclose(target.com, [traj.x[i], traj.z[i]], atol=1e-9)
+        np.testing.assert_allclose(target.forces.sum(axis=0),
+                                   target.com_acc + np.array([0.0, G]), atol=1e-9)
+    assert not WalkerReference(plans["flat"]).shortened
+    r = simulate(plan, "walker").to_dict()
+    assert r["completed"], r["reason"]
+    assert r["com_error"]["max"] <= 0.02 and r["com_error"]["rms"] <= 0.01
+    assert r["slip"]["max"] <= 0.005 and r["trunk_pitch"]["max"] <= 0.3
