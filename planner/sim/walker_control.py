@@ -322,11 +322,14 @@ class WalkerController:
             normals.append(nrm)
 
         # equalities: unactuated dynamics rows and the contacts
-        A_eq = np.zeros((3 + nf, n))
+        # one array for both kinds of rows, as DAQP takes them: inequalities, then equalities
+        mi, me = 2 * len(self._dof) + 3 * nl, 3 + nf
+        C, upper, lower = np.zeros((mi + me, n)), np.empty(mi + me), np.empty(mi + me)
+        A_eq, b_eq, G_in, h_in = C[mi:], upper[mi:], C[:mi], upper[:mi]
+        h_in[:] = 0.0
         A_eq[:3, :nv] = M[:3]
         A_eq[:3, nv:] = -Jc[:, :3].T
         A_eq[3:, :nv] = Jc
-        b_eq = np.empty(3 + nf)
         b_eq[:3] = -h[:3]
         b_eq[3:] = -Jdq - gn.contact_kv * (Jc @ qd)
 
@@ -337,8 +340,6 @@ class WalkerController:
         T[:, :nv] = M[dof]
         T[:, nv:] = -Jc.T[dof]
         Sh = h[dof]
-        G_in = np.zeros((2 * na + 3 * nl, n))
-        h_in = np.zeros(2 * na + 3 * nl)
         G_in[:na], G_in[na:2 * na] = T, -T
         h_in[:na], h_in[na:2 * na] = self.tau_max - Sh, self.tau_max + Sh
         for j, nrm in enumerate(normals):
@@ -407,7 +408,8 @@ class WalkerController:
         P.flat[::n + 1] += REGULARISATION
         qp = DenseQP(P, -(W.T @ c), G_in, h_in, A_eq, b_eq)
         if self.solver == DEFAULT_SOLVER:
-            sol = self._warm.solve(qp, key=tuple(legs))
+            lower[:mi], lower[mi:] = -1e30, b_eq
+            sol = self._warm.solve(qp, key=tuple(legs), stacked=(C, upper, lower))
         else:
             sol = solve_qp(qp.problem(), self.solver)
         if not sol.ok:      # the other backend, then without the torque limits (the motors

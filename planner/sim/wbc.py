@@ -153,19 +153,23 @@ class WarmDAQP:
     def __init__(self):
         self._key, self._active = None, None
 
-    def solve(self, qp: DenseQP, key=None) -> QPSolution:
-        """Solve ``qp``; ``ok`` as :func:`solve_qp` decides it (residual check)."""
+    def solve(self, qp: DenseQP, key=None, stacked=None) -> QPSolution:
+        """Solve ``qp``; ``ok`` as :func:`solve_qp` decides it (residual check). ``stacked``:
+        ``(C, upper, lower)``, its rows already stacked as DAQP takes them (``G`` then ``A``;
+        ``-1e30`` and ``b`` below)."""
         mi = 0 if qp.G is None else len(qp.h)
         me = 0 if qp.A is None else len(qp.b)
-        n = len(qp.q)
-        C = np.empty((mi + me, n))
-        upper, lower = np.empty(mi + me), np.empty(mi + me)
+        if stacked is None:
+            C = np.empty((mi + me, len(qp.q)))
+            upper, lower = np.empty(mi + me), np.empty(mi + me)
+            if mi:
+                C[:mi], upper[:mi], lower[:mi] = qp.G, qp.h, -1e30
+            if me:
+                C[mi:], upper[mi:], lower[mi:] = qp.A, qp.b, qp.b
+        else:
+            C, upper, lower = stacked
         sense = np.zeros(mi + me, dtype=np.intc)
-        if mi:
-            C[:mi], upper[:mi], lower[:mi] = qp.G, qp.h, -1e30
-        if me:
-            C[mi:], upper[mi:], lower[mi:] = qp.A, qp.b, qp.b
-            sense[mi:] = 5                       # equality: active and immutable
+        sense[mi:] = 5                           # equality: active and immutable
         if key is not None and key == self._key and self._active is not None \
                 and len(self._active) == mi:
             sense[:mi][self._active] = 1         # warm start: the last active set
@@ -173,8 +177,8 @@ class WarmDAQP:
         if flag < 1 or x is None:
             self._key, self._active = None, None
             return QPSolution(None, False, float("inf"), float("nan"), self.name)
-        u = np.asarray(x, float)
-        self._key, self._active = key, np.asarray(info["lam"])[:mi] != 0.0
+        u = x
+        self._key, self._active = key, info["lam"][:mi] != 0.0
         r = C @ u - upper                         # one product for both kinds of rows
         res = max(float(np.max(r[:mi])) if mi else 0.0,
                   float(np.max(np.abs(r[mi:]))) if me else 0.0)
