@@ -1,7 +1,7 @@
 """The result of a simulation: :class:`SimResult`, its verdict and its files.
 
 ``save(dir)`` writes sim.json (the measures; docs/simulation.md lists every field), sim.csv (one
-row per engine step: ``t, x, z, xd, zd`` the whole model's CoM, ``ref_x, ref_z`` the
+row per 2 ms tick: ``t, x, z, xd, zd`` the whole model's CoM, ``ref_x, ref_z`` the
 reference in effect, ``stance, foot_x, foot_z`` the latest foothold in contact and its contact
 point, ``fx, fz`` the total ground reaction force from the engine's contacts [N], then the
 controller's per-leg commands) and sim.png; with ``video=True`` also sim.mp4.
@@ -175,7 +175,7 @@ class SimResult:
         return json.dumps(self.to_dict(), indent=2, allow_nan=False) + "\n"
 
     def csv_text(self) -> str:
-        """sim.csv: a header line, then one row per engine step (17 significant digits)."""
+        """sim.csv: a header line, then one row per tick (17 significant digits)."""
         lines = [",".join(self.columns)]
         stance = self.columns.index("stance")
         for row in self.rows.tolist():

@@ -1,12 +1,18 @@
-"""The run loop: a plan executed by a robot in MuJoCo, measured step by step.
+"""The run loop: a plan executed by a robot in MuJoCo, measured tick by tick.
 
-Each engine step is ``mujoco.mj_step`` in its two halves (the engine's own split, the same
-computation): ``mj_step1`` (positions, velocities, collisions at time t), the controller's
-``control`` on that state, then ``mj_step2`` (forces, constraint solver, integration). What a
-step records belongs to the state at t: the whole model's CoM and its velocity
-(``data.subtree_com[0]``, ``data.subtree_linvel[0]`` after ``mj_subtreeVel``), the reference in
-effect at t, and the contact forces the solver found for that state (``mj_contactForce``), so
-that ``mass * (v(t + dt) - v(t)) / dt = F(t) + mass * g`` holds row by row in sim.csv.
+The run goes in ticks of :data:`CONTROL_PERIOD` (2 ms; one engine step when the step is
+longer). A tick's first engine step is ``mujoco.mj_step`` in its two halves (the engine's own
+split, the same computation): ``mj_step1`` (positions, velocities, collisions at time t), the
+controller's ``control`` on that state, the tick's measures, then ``mj_step2`` (forces,
+constraint solver, integration); its other engine steps follow with the commands held, the
+controller called again at each of its own ticks (``control_period`` of the controller or of
+its :class:`~planner.sim.robots.RobotSpec`). What a tick records belongs to the state at t:
+the whole model's CoM and its velocity (``data.subtree_com[0]``, ``data.subtree_linvel[0]``
+after ``mj_subtreeVel``), the reference in effect at t, the contacts of that state
+(``mj_contactForce``: friction ratio, each foot's force, the stance), and the ground force on
+the robot averaged over the tick's engine steps (the constraint force on the root's x and z
+slides, ``qfrc_constraint``, the sum of the contact forces: the robot hangs on them), so that
+``mass * (v(t + T) - v(t)) / T = F + mass * g`` holds row by row in sim.csv (``T`` the tick).
 
 What it detects (:data:`GOAL_TOL`, :data:`MIN_AIR`, :data:`FALL_HEIGHT`, :data:`STALL_TIME`):
 
