@@ -31,8 +31,10 @@ What it detects (:data:`GOAL_TOL`, :data:`MIN_AIR`, :data:`FALL_HEIGHT`, :data:`
 
 The robot interface (what the loop needs of a robot, :class:`~planner.sim.robots.RobotSpec` in
 :data:`~planner.sim.robots.ROBOTS`): a model builder ``build(plan, *, friction, mass_error)``
-whose model has a body ``torso`` (pushes act on it), foot geoms ``foot0`` and ``foot1`` (leg
-``i`` lands on the footholds ``k`` with ``k % 2 == i``) and the ground of
+whose model has a body ``torso`` (pushes act on it), root slides ``rootx`` and ``rootz`` that
+carry the whole robot (their constraint force is the ground force of sim.csv; without them it
+is the sum of the contact forces at the tick's first engine step), foot geoms ``foot0`` and
+``foot1`` (leg ``i`` lands on the footholds ``k`` with ``k % 2 == i``) and the ground of
 :func:`~planner.sim.ground.ground_xml` (geoms ``ground<i>``); and a controller
 ``controller(plan, model, reference)`` meeting :class:`~planner.sim.controller.Controller`.
 ``max_leg_force`` is the largest total contact force [N] on one foot (the engine's, every
@@ -230,7 +232,12 @@ class _Loop:
         self._ground_set = frozenset(int(g) for g in self.ground)
         self._leg_list = [-1] * model.ngeom
         self._leg_list[self.feet[0]], self._leg_list[self.feet[1]] = 0, 1
-        self._root = [int(model.joint(n).dofadr[0]) for n in ("rootx", "rootz")]
+        # the root slides carry the whole robot: their constraint force is the ground's on it
+        names_j = {mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j)
+                   for j in range(model.njnt)}
+        self._root = ([int(model.joint(n).dofadr[0]) for n in ("rootx", "rootz")]
+                      if {"rootx", "rootz"} <= names_j else None)
+        self._tick_force = (0.0, 0.0)
         dt = float(model.opt.timestep)
         self.substeps = substeps(dt, CONTROL_PERIOD)
         self.control_every = min(substeps(dt, period), self.substeps)
@@ -283,7 +290,7 @@ class _Loop:
         prev = None
         names, hinges = self.command_names, self._hinges
         qfc = d.qfrc_constraint
-        ix, iz = self._root
+        ix, iz = self._root if self._root is not None else (None, None)
         step1, step2, step, subvel = mujoco.mj_step1, mujoco.mj_step2, mujoco.mj_step, \
             mujoco.mj_subtreeVel
         control = self.ctrl.control
@@ -309,7 +316,7 @@ class _Loop:
             if pushed:
                 d.xfrc_applied[self.torso, :] = 0.0
             self._contact_forces()
-            fx, fz = float(qfc[ix]), float(qfc[iz])
+            fx, fz = (float(qfc[ix]), float(qfc[iz])) if ix is not None else self._tick_force
             if names:
                 cmd = self.ctrl.commands()
                 commands = [cmd[k] for k in names]
@@ -325,9 +332,11 @@ class _Loop:
                         d.xfrc_applied[self.torso, :] = 0.0
                 else:
                     step(m, d)
+                if ix is None:              # no root slides: the tick's first step's contacts
+                    continue
                 fx += float(qfc[ix])
                 fz += float(qfc[iz])
-            if n_steps > 1:
+            if n_steps > 1 and ix is not None:
                 fx /= n_steps
                 fz /= n_steps
             if self.count == len(self.rows):
@@ -435,15 +444,21 @@ class _Loop:
         latest = -1
         idx, _others, legs, firsts = self._pairs
         if not idx:
-            self.stance = stance
+            self.stance, self._tick_force = stance, (0.0, 0.0)
             return
         con = d.contact
         frames, pos = con.frame, con.pos
         per_foot = [[0.0, 0.0], [0.0, 0.0]]
         force = self._force
+        total_x = total_z = 0.0
         for i, leg, ground_first in zip(idx, legs, firsts):
             mujoco.mj_contactForce(m, d, i, force)
             fn, f1, f2 = force[0], force[1], force[2]
+            if self._root is None:      # on geom2 by geom1, in the world
+                nx, _, nz, t1x, _, t1z, t2x, _, t2z = frames[i].tolist()
+                sign = 1.0 if ground_first else -1.0
+                total_x += sign * float(fn * nx + f1 * t1x + f2 * t2x)
+                total_z += sign * float(fn * nz + f1 * t1z + f2 * t2z)
             if fn > MIN_NORMAL:
                 tangent = math.hypot(f1, f2)
                 if tangent > self.friction_ratio * fn:
@@ -458,6 +473,7 @@ class _Loop:
                     latest = self.current[leg]
                     px, _, pz = pos[i].tolist()
                     stance = (latest, px, pz)
+        self._tick_force = (total_x, total_z)
         for fxz in per_foot:
             force = math.hypot(fxz[0], fxz[1])
             if force > self.leg_force:
