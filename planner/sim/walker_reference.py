@@ -158,7 +158,7 @@ class BlendedPath:
         return p, v, a
 
 
-def _shortest_swing(touchdowns, liftoffs) -> float:
+def shortest_swing(touchdowns, liftoffs) -> float:
     """[s] the shortest time a foot spends in the air between lifting off foothold k - 2 and
     landing on foothold k (inf: no such swing)."""
     if len(touchdowns) < 3:
@@ -220,7 +220,7 @@ class WalkerReference:
             self.touchdowns[0] = float(first_touchdown)
         #: a planned double support too long for the swings between (:data:`MIN_SWING`),
         #: read as an instant switch at each window's middle with a synthesised one
-        self.shortened = self.planned_double and _shortest_swing(
+        self.shortened = self.planned_double and shortest_swing(
             self.touchdowns, self.liftoffs) < MIN_SWING
         if self.shortened:
             middle = 0.5 * (self.touchdowns[1:] + self.liftoffs[:-1])

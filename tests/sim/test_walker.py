@@ -19,8 +19,8 @@ from planner.sim import walker_model as wm
 from planner.sim.robots import ROBOTS
 from planner.sim.run import simulate
 from planner.sim.walker_control import rest_offset
-from planner.sim.walker_reference import WalkerReference
-from planner.sim.wbc import Task, build_qp, solve_qp
+from planner.sim.walker_reference import MIN_SWING, WalkerReference, shortest_swing
+from planner.sim.wbc import Task, WarmDAQP, build_qp, dense_qp, solve_qp
 
 PROBLEMS = Path(planner.__file__).resolve().parent / "problems"
 
@@ -112,8 +112,6 @@ def test_qp_matches_the_kkt_solution_and_respects_bounds():
 def test_warm_daqp_matches_the_kkt_solution_and_the_warm_start_changes_nothing():
     """The controller's own path (dense_qp + WarmDAQP, DAQP called directly) against numpy's
     KKT solve; solved again from the last active set (an active bound), the same solution."""
-    from planner.sim.wbc import WarmDAQP, dense_qp
-
     rng = np.random.default_rng(5)
     n = 6
     A1, b1 = rng.normal(size=(5, n)), rng.normal(size=5)
@@ -340,8 +338,6 @@ def test_a_double_support_too_long_for_the_swings_is_shortened(plans):
     synthesised double support (capped at DS_SHARE of the step), keeps the plan's CoM, shares
     the total force between the feet, and the walker completes; the flat plan's 0.3 s swings
     are read as planned."""
-    from planner.sim.walker_reference import MIN_SWING, _shortest_swing
-
     spec = {"name": "short_steps", "terrain": {"points": [[-1.0, 0.0], [3.0, 0.0]]},
             "robot": {"com_offset": [0.85, 1.10], "step_length": [0.10, 0.18]},
             "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
@@ -350,12 +346,12 @@ def test_a_double_support_too_long_for_the_swings_is_shortened(plans):
                      "double_support": 0.1},
             "solver": {"planner": "greedy"}}
     plan = planner.solve(planner.load_problem(spec))
-    planned = _shortest_swing([c.touchdown for c in plan.contacts],
+    planned = shortest_swing([c.touchdown for c in plan.contacts],
                               [c.liftoff for c in plan.contacts])
     assert planned < MIN_SWING
     ref = WalkerReference(plan)
     assert ref.shortened and not ref.planned_double
-    assert _shortest_swing(ref.touchdowns, ref.liftoffs) > planned
+    assert shortest_swing(ref.touchdowns, ref.liftoffs) > planned
     traj = plan.trajectory(0.001)
     for i in range(0, len(traj.t), max(1, len(traj.t) // 40)):
         target = ref.at(float(traj.t[i]))
