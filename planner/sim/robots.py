@@ -38,6 +38,16 @@ class RobotSpec:
         Relative difference of the predicted apex velocity from the plan's that triggers a
         replan (:mod:`planner.sim.replanning`): above the robot's own tracking error, so that a
         nominal run replans nothing (a push always replans).
+    prepare
+        ``prepare(problem) -> (problem, notes)``: the spec ``planner simulate SPEC --robot
+        NAME`` plans for this robot (the walker: its feet's ``robot.foot_radius`` when the spec
+        sets none, so that footholds keep it from turning terrain vertices, and its shank's
+        keep-out before risers), with one line per change; None: the spec as it is.
+    control_period
+        [s] the controller's tick: the run loop calls it once a tick and holds its commands
+        over the engine steps between (a controller's own ``control_period`` attribute
+        wins). The point robot's servo runs at every 1 ms engine step: at 2 ms its CoM
+        error doubled on flat ground and it stalled on rough.
     """
 
     name: str
@@ -47,15 +57,19 @@ class RobotSpec:
     leg_mass: Callable[[object], float]
     description: str = ""
     replan_threshold: float = THRESHOLD
+    control_period: float | None = None
+    prepare: Callable | None = None
 
 
 ROBOTS: dict[str, RobotSpec] = {
     "point": RobotSpec("point", 6, point.build, point.PointController,
                        lambda plan: point.leg_mass(),
-                       "a point mass on two telescopic legs with point feet (the plan's model)"),
+                       "a point mass on two telescopic legs with point feet (the plan's model)",
+                       control_period=0.001),
     "walker": RobotSpec("walker", 7, walker_model.build, walker_control.WalkerController,
                         walker_model.leg_mass,
                         "an articulated planar biped (trunk pitch, hip and knee per leg, round "
                         "feet) under a whole-body QP",
-                        walker_control.REPLAN_THRESHOLD),
+                        walker_control.REPLAN_THRESHOLD,
+                        prepare=walker_model.prepare_problem),
 }

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import mujoco
@@ -18,16 +19,26 @@ from planner.sim import walker_model as wm
 from planner.sim.robots import ROBOTS
 from planner.sim.run import simulate
 from planner.sim.walker_control import rest_offset
-from planner.sim.walker_reference import WalkerReference
-from planner.sim.wbc import Task, build_qp, solve_qp
+from planner.sim.walker_reference import MIN_SWING, WalkerReference, shortest_swing
+from planner.sim.wbc import Task, WarmDAQP, build_qp, dense_qp, solve_qp
 
 PROBLEMS = Path(planner.__file__).resolve().parent / "problems"
 
 
+def _problem(name: str, double_support: float):
+    problem = planner.load_problem(PROBLEMS / f"{name}.yaml")
+    return replace(problem, gait=replace(problem.gait, double_support=double_support))
+
+
 @pytest.fixture(scope="module")
 def plans():
-    return {name: planner.solve(planner.load_problem(PROBLEMS / f"{name}.yaml"))
-            for name in ("flat", "rough")}
+    """flat and rough with a planned double support of 0.1 s (``"flat"``, ``"rough"``) and with
+    the instant switch (``"flat@0"``, ``"rough@0"``: the walker synthesises 80 ms)."""
+    out = {}
+    for name in ("flat", "rough"):
+        out[name] = planner.solve(_problem(name, 0.1))
+        out[f"{name}@0"] = planner.solve(_problem(name, 0.0))
+    return out
 
 
 @pytest.fixture(scope="module")
@@ -98,10 +109,37 @@ def test_qp_matches_the_kkt_solution_and_respects_bounds():
         np.testing.assert_allclose(other.u, expect, atol=1e-5)
 
 
+def test_warm_daqp_matches_the_kkt_solution_and_the_warm_start_changes_nothing():
+    """The controller's own path (dense_qp + WarmDAQP, DAQP called directly) against numpy's
+    KKT solve; solved again from the last active set (an active bound), the same solution."""
+    rng = np.random.default_rng(5)
+    n = 6
+    A1, b1 = rng.normal(size=(5, n)), rng.normal(size=5)
+    E, e = rng.normal(size=(2, n)), rng.normal(size=2)
+    tasks = [Task("a", A1, b1, 1.5)]
+    solver = WarmDAQP()
+    sol = solver.solve(dense_qp(n, tasks, eq=(E, e), regularisation=0.0), key="k")
+    assert sol.ok
+    P, q = 2.25 * A1.T @ A1, -2.25 * A1.T @ b1
+    kkt = np.block([[P, E.T], [E, np.zeros((2, 2))]])
+    expect = np.linalg.solve(kkt, np.concatenate([-q, e]))[:n]
+    np.testing.assert_allclose(sol.u, expect, atol=1e-6)
+    # an inequality that cuts the unconstrained optimum: active, then a warm start from it
+    g = rng.normal(size=(1, n))
+    h = np.array([(g @ expect)[0] - 0.5])
+    qp = dense_qp(n, tasks, eq=(E, e), ineq=(g, h), regularisation=0.0)
+    cold = solver.solve(qp, key="g")
+    assert cold.ok and (g @ cold.u)[0] == pytest.approx(h[0], abs=1e-6)
+    warm = solver.solve(qp, key="g")
+    np.testing.assert_allclose(warm.u, cold.u, atol=1e-9)
+    ref = solve_qp(build_qp(n, tasks, eq=(E, e), ineq=(g, h), regularisation=0.0), "proxqp")
+    np.testing.assert_allclose(cold.u, ref.u, atol=1e-5)
+
+
 # -- the reference ----------------------------------------------------------------------------
 
 def test_synthesised_double_support_shares_the_plan_force(plans):
-    plan = plans["flat"]
+    plan = plans["flat@0"]          # the instant switch: the reference synthesises one
     T = 0.08
     ref = WalkerReference(plan, double_support=T)
     traj = plan.trajectory(0.001)
@@ -139,7 +177,7 @@ def test_rest_offset_touches_both_pieces_of_a_hollow():
 
 # -- runs -------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("name", ["flat", "rough"])
+@pytest.mark.parametrize("name", ["flat", "rough", "flat@0", "rough@0"])
 def test_walker_completes_within_targets(runs, name):
     r = runs[name].to_dict()
     assert r["completed"], r["reason"]
@@ -212,7 +250,7 @@ def test_walker_slips_or_falls_on_ice(plans):
     assert r["fell"] or r["slip"]["max"] > 0.005
 
 
-def test_walker_from_the_command_line(tmp_path):
+def test_walker_from_the_command_line(tmp_path, capsys):
     """``planner simulate SPEC --robot walker``: exit 0, sim.json names the walker, its seven
     degrees of freedom and its trunk pitch; sim.csv carries the joint torques."""
     from planner.cli.main import main
@@ -226,8 +264,10 @@ def test_walker_from_the_command_line(tmp_path):
         "gait: {apex_velocity: 1.0, first_foot: -0.6, goal_x: 0.6, max_steps: 6}\n"
         "solver: {foot_search: grid, grid_step: 0.01, planner: greedy}\n")
     out = tmp_path / "out"
-    assert main(["simulate", str(spec), "--robot", "walker", "--out", str(out), "--quiet"]) == 0
+    assert main(["simulate", str(spec), "--robot", "walker", "--out", str(out)]) == 0
+    assert "info: planning with robot.foot_radius = 0.025 m" in capsys.readouterr().err
     doc = json.loads((out / "sim.json").read_text())
+    assert doc["robot"]["plan_foot_radius"] == doc["robot"]["foot_radius"] == 0.025
     assert doc["robot"]["name"] == "walker" and doc["robot"]["dof"] == 7
     assert doc["completed"] and 0.0 < doc["trunk_pitch"]["max"] <= 0.3
     header = (out / "sim.csv").read_text().splitlines()[0].split(",")
@@ -237,14 +277,88 @@ def test_walker_from_the_command_line(tmp_path):
 @pytest.mark.slow
 def test_walker_completes_the_long_rough_plan():
     """The bench's 6 m rough sequence problem planned greedily (35 steps of 0.15-0.35 m)."""
-    from dataclasses import replace
-
     from planner.bench import SEQUENCE_SPEC
 
     problem = planner.load_problem(SEQUENCE_SPEC)
     problem = replace(problem, solver=replace(problem.solver, planner="greedy"))
     plan = planner.solve(problem)
     assert len(plan.footholds) - 1 >= 30
+    r = simulate(plan, "walker").to_dict()
+    assert r["completed"], r["reason"]
+    assert r["com_error"]["max"] <= 0.02 and r["com_error"]["rms"] <= 0.01
+    assert r["slip"]["max"] <= 0.005 and r["trunk_pitch"]["max"] <= 0.3
+
+
+# -- footholds the walker can stand on -----------------------------------------------------
+
+def test_riser_keep_out_is_the_shank_reach_before_each_riser():
+    """stairs: three risers of 8 cm, each 5 cm wide; the keep-out before each ends at its top
+    corner and reaches (H - r) tan(lean) + rho / cos(lean) before it (closed form)."""
+    problem = planner.load_problem(PROBLEMS / "stairs.yaml")
+    zones = wm.riser_keep_out(problem.terrain, 0.025)
+    depth = (0.08 - 0.025) * math.tan(wm.SHANK_LEAN) + wm.LINK_RADIUS / math.cos(wm.SHANK_LEAN)
+    np.testing.assert_allclose(zones, [(top - depth, top) for top in (0.25, 0.55, 0.85)],
+                               atol=1e-9)
+    # flat ground and a gentle slope have no riser
+    assert wm.riser_keep_out(planner.load_problem(PROBLEMS / "flat.yaml").terrain) == ()
+    assert wm.riser_keep_out(planner.load_problem(PROBLEMS / "slope.yaml").terrain) == ()
+
+
+def test_prepare_sets_the_walker_feet_only_when_the_spec_has_none():
+    problem = _problem("stairs", 0.0)
+    prepared, notes = wm.prepare_problem(problem)
+    assert problem.robot.foot_radius == 0.0
+    assert prepared.robot.foot_radius == wm.DEFAULT_FOOT_RADIUS
+    assert len(prepared.terrain.no_step) == len(problem.terrain.no_step) + 3
+    assert any("foot_radius" in n for n in notes) and any("keep-out" in n for n in notes)
+    own = replace(problem, robot=replace(problem.robot, foot_radius=0.03))
+    again, notes = wm.prepare_problem(own)
+    assert again.robot.foot_radius == 0.03 and not any("foot_radius" in n for n in notes)
+
+
+def test_walker_completes_stairs_planned_for_it():
+    """stairs planned with the walker's feet and shank keep-out (as ``planner simulate
+    --robot walker`` plans it): no foothold within reach of a riser's corner; completed.
+    Without them the stance shank touched the second riser's corner at 1.2 s."""
+    problem, _notes = wm.prepare_problem(_problem("stairs", 0.0))
+    plan = planner.solve(problem)
+    feet = np.asarray(plan.footholds)[1:, 0]
+    for a, b in wm.riser_keep_out(problem.terrain, wm.DEFAULT_FOOT_RADIUS):
+        assert not np.any((feet > a) & (feet < b))
+    r = simulate(plan, "walker").to_dict()
+    assert r["completed"], r["reason"]
+    assert r["com_error"]["max"] <= 0.02 and r["foothold_error"]["max"] <= 0.01
+    assert r["slip"]["max"] <= 0.005 and r["trunk_pitch"]["max"] <= 0.3
+    assert r["robot"]["plan_foot_radius"] == wm.DEFAULT_FOOT_RADIUS
+
+
+def test_a_double_support_too_long_for_the_swings_is_shortened(plans):
+    """Short steps (10-18 cm) with a planned double support of 0.1 s leave swings of under
+    0.08 s: the reference reads them as instant switches at each window's middle with a
+    synthesised double support (capped at DS_SHARE of the step), keeps the plan's CoM, shares
+    the total force between the feet, and the walker completes; the flat plan's 0.3 s swings
+    are read as planned."""
+    spec = {"name": "short_steps", "terrain": {"points": [[-1.0, 0.0], [3.0, 0.0]]},
+            "robot": {"com_offset": [0.85, 1.10], "step_length": [0.10, 0.18]},
+            "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
+                         "waypoints": [{"x": 1.4, "heading": 0}]},
+            "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.6,
+                     "double_support": 0.1},
+            "solver": {"planner": "greedy"}}
+    plan = planner.solve(planner.load_problem(spec))
+    planned = shortest_swing([c.touchdown for c in plan.contacts],
+                              [c.liftoff for c in plan.contacts])
+    assert planned < MIN_SWING
+    ref = WalkerReference(plan)
+    assert ref.shortened and not ref.planned_double
+    assert shortest_swing(ref.touchdowns, ref.liftoffs) > planned
+    traj = plan.trajectory(0.001)
+    for i in range(0, len(traj.t), max(1, len(traj.t) // 40)):
+        target = ref.at(float(traj.t[i]))
+        np.testing.assert_allclose(target.com, [traj.x[i], traj.z[i]], atol=1e-9)
+        np.testing.assert_allclose(target.forces.sum(axis=0),
+                                   target.com_acc + np.array([0.0, G]), atol=1e-9)
+    assert not WalkerReference(plans["flat"]).shortened
     r = simulate(plan, "walker").to_dict()
     assert r["completed"], r["reason"]
     assert r["com_error"]["max"] <= 0.02 and r["com_error"]["rms"] <= 0.01
