@@ -16,7 +16,7 @@ import planner
 from planner.certify.certificate import verify_document
 from planner.certify.foot_radius import foot_radius_check, turning_vertices
 from planner.geometry.terrain import Terrain, foothold_terrain, keep_out_intervals, vertex_bands
-from planner.spec.shipped import resolve_spec
+from planner.problems import resolve_spec
 
 RADIUS = 0.025
 
