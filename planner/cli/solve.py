@@ -54,6 +54,8 @@ def _run(args, problem, source, out: Path) -> int:
     previous = previous_outputs(out)
     say(f"planning {problem.name} ({source})"
         + "".join(f" --set {item}" for item in args.overrides), args.quiet)
+    for note in problem.notes:
+        say(f"info: {note}", args.quiet)
     fmt = getattr(args, "figure_format", "png")
     # the figures' process loads matplotlib while this one plans, and draws while it certifies
     drawing = None if args.no_figures else start_drawing(out, fmt)

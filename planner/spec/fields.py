@@ -140,7 +140,9 @@ SECTIONS: dict[str, Section] = {
                                 gt=0, nullable=True),
         "end_velocity": Field("number", "apex velocity over the last foothold (with a range)",
                               "m/s", None, gt=0, nullable=True),
-        "double_support": Field("number", "seconds with both feet down per step", "s",
+        "double_support": Field("number", "seconds with both feet down per step (0: the paper's "
+                                "instant switch, the default with solver.phase: perturbation or "
+                                "solver.transition: polyfit)", "s",
                                 DEFAULT_DOUBLE_SUPPORT, ge=0),
         "double_support_profile": Field("choice", "load-share profile over a double support",
                                         "", "smoothstep", words=DOUBLE_SUPPORT_PROFILES),

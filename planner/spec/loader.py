@@ -22,7 +22,7 @@ from .budget import check_budget
 from .fields import SECTIONS
 from .model import ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint
 from .sections import (Checker, check_geometry, kind, parse_com_path, parse_gait, parse_robot,
-                       parse_solver, show)
+                       paper_default, parse_solver, show)
 from .terrain_input import parse_terrain
 from .yaml_io import printable, read_yaml, refused_in_name
 
@@ -97,8 +97,9 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
     com_path = parse_com_path(c, top["com_path"])
     gait = parse_gait(c, top["gait"])
     solver = parse_solver(c, top.get("solver"))
+    gait, notes = paper_default(gait, top["gait"], solver)
     check_geometry(c, terrain, robot, com_path, gait, solver)
-    problem = Problem(name, terrain, robot, com_path, gait, solver, source)
+    problem = Problem(name, terrain, robot, com_path, gait, solver, source, notes)
     if budget:
         check_budget(c, problem)
     return problem

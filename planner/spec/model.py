@@ -31,8 +31,10 @@ DEFAULT_SWING_CLEARANCE = 0.05
 #: Total mass of the robot [kg] when the spec does not set ``robot.mass``: used by the simulation
 #: (:mod:`planner.sim`) and wherever forces are reported in newtons.
 DEFAULT_MASS = 30.0
-#: Seconds with both feet down per step when the spec does not set ``gait.double_support``.
-DEFAULT_DOUBLE_SUPPORT = 0.0
+#: Seconds with both feet down per step when the spec does not set ``gait.double_support``
+#: (0 instead with the paper's methods, ``solver.phase: perturbation`` or
+#: ``solver.transition: polyfit``, which know the instant switch only).
+DEFAULT_DOUBLE_SUPPORT = 0.1
 #: The load-share profiles sigma(x) over a double support (``gait.double_support_profile``).
 DOUBLE_SUPPORT_PROFILES = ("smoothstep", "linear")
 
@@ -275,6 +277,9 @@ class Problem:
         The spec's sections.
     source
         The spec file's path, ``None`` when built from a mapping. Not compared.
+    notes
+        Information lines about defaults the loader chose (such as ``gait.double_support``
+        0 for the paper's methods), shown by the command line. Not compared.
     """
 
     name: str
@@ -284,6 +289,7 @@ class Problem:
     gait: Gait
     solver: SolverOptions = SolverOptions()
     source: str | None = field(default=None, compare=False)
+    notes: tuple[str, ...] = field(default=(), compare=False)
 
     def corridor(self, x):
         """CoM corridor bounds ``(z_low, z_high)`` [m] at ``x`` [m]."""

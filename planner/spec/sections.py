@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import numbers
+from dataclasses import replace
 from collections.abc import Mapping
 from typing import Any
 
@@ -307,15 +308,39 @@ def parse_solver(c: Checker, raw: Any) -> SolverOptions:
     )
 
 
+def paper_method(solver: SolverOptions) -> tuple[str, str, str] | None:
+    """The first of the paper's methods the solver asks that knows the instant switch only,
+    as ``(field, value, the method that knows double support)``; None without one."""
+    if solver.phase == "perturbation":
+        return "solver.phase", "perturbation", "exact"
+    if solver.transition == "polyfit":
+        return "solver.transition", "polyfit", "root"
+    return None
+
+
+def paper_default(gait: Gait, raw_gait: Any, solver: SolverOptions) -> tuple[Gait, tuple[str, ...]]:
+    """``gait`` with ``double_support`` 0 when the spec leaves it unset and asks one of the
+    paper's methods (:func:`paper_method`), and the information line saying so."""
+    method = paper_method(solver)
+    if method is None or not isinstance(raw_gait, Mapping) or "double_support" in raw_gait \
+            or gait.double_support == 0:
+        return gait, ()
+    where, value, _ = method
+    note = (f"gait.double_support: 0 (the instant switch), as {where}: {value} asks; "
+            f"the default {gait.double_support:g} s needs the exact methods")
+    return replace(gait, double_support=0.0), (note,)
+
+
 def check_geometry(c: Checker, terrain: Terrain, robot: Robot, path: ComPathSpec,
                     gait: Gait, solver: SolverOptions) -> None:
     """Cross-section checks: lengths in metres, everything inside the terrain, the path and
     the corridor."""
     check_units(c, terrain, robot)
-    if gait.double_support > 0 and solver.phase != "exact":
-        raise c.error("solver.phase", f"{solver.phase} knows the instant switch only, and "
-                      f"gait.double_support is {gait.double_support:g} s; use solver.phase: "
-                      "exact, or set gait.double_support: 0")
+    if gait.double_support > 0 and paper_method(solver) is not None:
+        where, value, other = paper_method(solver)
+        raise c.error(where, f"{value} knows the instant switch only, and "
+                      f"gait.double_support is {gait.double_support:g} s; use {where}: "
+                      f"{other}, or set gait.double_support: 0")
     s_min, s_max = robot.step_length
     candidates = (s_max - s_min) / solver.grid_step
     if candidates > MAX_GRID_CANDIDATES:

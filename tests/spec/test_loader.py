@@ -266,7 +266,7 @@ def test_foot_solver_default_choices_and_message():
 def test_third_wave_keys_load_with_defaults_and_are_checked():
     plain = load_problem(BASE)
     assert plain.robot.mass == 30.0 and plain.robot.foot_radius == 0.0
-    assert plain.gait.double_support == 0.0
+    assert plain.gait.double_support == 0.1 and plain.notes == ()
     assert plain.gait.double_support_profile == "smoothstep"
     set_ = load_problem(spec_with("gait.double_support_profile", "linear",
                                   spec_with("robot.mass", 42.5)))
