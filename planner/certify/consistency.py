@@ -17,6 +17,7 @@ from ..geometry.path import ComPath
 from ..model.dynamics import d2z_bound
 from .checks import Worst, check, rounding, shape_floor
 from .document import Document, Step, planned_path
+from .double_support import planned_touchdown
 
 #: Relative mismatch allowed between a number and its copy elsewhere in plan.json (the planner
 #: writes the same float twice: only rounding of a sum may differ) [-].
@@ -222,14 +223,19 @@ def velocity_range_checks(doc: Document, gait) -> dict[str, dict]:
 
 def transition_window_checks(doc: Document, gait, tol: float) -> dict[str, dict]:
     """Every transition between ``a`` and ``b`` of the way from its back foot to its front
-    foot (``gait.transition_window`` in force; reported, not enforced, when there is none)."""
+    foot (``gait.transition_window`` in force; reported, not enforced, when there is none);
+    with a double support its middle, where each leg carries half the load."""
     bounds = gait.transition_bounds
     a, b = (0.0, 1.0) if bounds is None else bounds
     w = Worst()
     for s in doc.steps:
         length = s.front[0] - s.back[0]
-        w.see(max(s.back[0] + a * length - s.x, s.x - (s.back[0] + b * length)),
-              f"{s.where}.transition.x", "spec.gait.transition_window")
+        x, where = s.x, f"{s.where}.transition.x"
+        x_td = planned_touchdown(s)
+        if x_td is not None:
+            x, where = 0.5 * (x_td + s.x), f"{s.where}.double_support (x_td + x_lo) / 2"
+        w.see(max(s.back[0] + a * length - x, x - (s.back[0] + b * length)),
+              where, "spec.gait.transition_window")
     return {"transition_window": w.entry(tol, enforced=bounds is not None)}
 
 

@@ -49,6 +49,16 @@ def transition_window_excess(back_x, front_x, transition_x, a: float, b: float):
     return back_x + a * length - transition_x, transition_x - (back_x + b * length)
 
 
+def double_support_points(limit, x_td, x_lo) -> tuple:
+    """Where a step limit is evaluated over a double support ``[x_td, x_lo]`` [m]: the
+    transition window at its middle, where each leg carries half the load (the handover, as
+    the instant switch's transition is; ``T -> 0`` gives ``x_tp``), every other step limit
+    at both ends."""
+    if isinstance(limit, TransitionWindow):
+        return (0.5 * (x_td + x_lo),)
+    return (x_td, x_lo)
+
+
 def leg_length_excess(x, z, px, pz, leg_length):
     """Squared foot-to-CoM distance minus the squared leg length [m^2] at each CoM node."""
     return (x - px) ** 2 + (z - pz) ** 2 - leg_length**2

@@ -15,7 +15,7 @@ import numpy as np
 from ..arrays import every
 from ..geometry.path import ComPath
 from ..model.dynamics import G
-from ..model.limits import Stance, StepLimit
+from ..model.limits import Stance, StepLimit, double_support_points
 from ..model.reasons import Reason
 from ..phase.double_support import DoubleSupportCurves, solve_double_support
 from ..phase.transition import Transitions
@@ -77,8 +77,9 @@ class Support:
 def solve_supports(path: ComPath, tr: Transitions, reason: np.ndarray, model,
                    backs: np.ndarray, feet: np.ndarray, step_limits) -> Support:
     """Solve the double support of every candidate whose ``reason`` is still OK, mark the
-    others (in ``reason``, in place) ``DOUBLE_SUPPORT``, then apply the step limits to both
-    ends of each double support."""
+    others (in ``reason``, in place) ``DOUBLE_SUPPORT``, then apply the step limits over each
+    double support (:func:`~planner.model.limits.double_support_points`: the transition window
+    at its middle, the others at both ends)."""
     B = len(feet)
     rows = np.flatnonzero(reason == OK)
     nan = lambda: np.full(B, np.nan)
@@ -98,7 +99,7 @@ def solve_supports(path: ComPath, tr: Transitions, reason: np.ndarray, model,
         rows = rows[ok]
         for lim, code in step_limits:
             excess = np.max(np.array(
-                [e for x in (x_td[rows], x_lo[rows])
+                [e for x in double_support_points(lim, x_td[rows], x_lo[rows])
                  for e in lim.step_excess(backs[rows, 0], feet[rows, 0], x, lim.values())],
                 float), axis=0)
             fail = excess > 1e-12

@@ -158,7 +158,7 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         if lim.stance:
             stance_limits.append((lim, code))
             continue
-        if double and isinstance(lim, StepLimit):   # on both ends of the double support
+        if double and isinstance(lim, StepLimit):   # over the double support (solve_supports)
             step_limits.append((lim, code))
             continue
         if isinstance(lim, StepLimit):

@@ -314,10 +314,11 @@ def test_level_path_takes_the_fewest_longest_steps(small_yaml):
     certified(plan)
 
 
-def test_velocity_range_obeys_levels_change_window_and_pins():
+@pytest.mark.parametrize("duration", [0.1, 0.0])
+def test_velocity_range_obeys_levels_change_window_and_pins(duration):
     problem = problem_of(BUMP, gait={"apex_velocity": [0.8, 1.2], "max_velocity_change": 0.1,
                                      "start_velocity": 0.85, "end_velocity": 1.15,
-                                     "goal_x": 0.6},
+                                     "goal_x": 0.6, "double_support": duration},
                          solver={"velocity_levels": 5})
     plan = planner.solve(problem, path_plan=bump_path(), planner="dp")
     assert plan.status == "ok"
@@ -329,7 +330,11 @@ def test_velocity_range_obeys_levels_change_window_and_pins():
     assert np.all(np.abs(np.diff(vs)) <= 0.1 + 1e-12)
     a, b = problem.gait.transition_bounds
     for s in plan.steps:
-        f = (s.transition.x - s.back[0]) / s.length
+        # the handover: the transition, or the double support's middle (each leg half the load)
+        ds = s.double_support
+        assert (ds is None) == (duration == 0)
+        x = s.transition.x if ds is None else 0.5 * (ds.x_td + ds.x_lo)
+        f = (x - s.back[0]) / s.length
         assert a - 1e-9 <= f <= b + 1e-9
     for s, t in zip(plan.steps[:-1], plan.steps[1:]):
         assert s.v_front == t.v_back
