@@ -311,7 +311,10 @@ def plan_trajectory(plan, dt: float = DEFAULT_DT) -> Trajectory:
                 w_td = float(curve.w[0, -1])
             if not mask.any():
                 continue
-            recorded = float((tr.t_back if ds is None else ds.t_td) if sign > 0 else tr.t_front)
+            # the touchdown's time from the contact schedule, as plan.json holds it (the
+            # step's own t_td read back from the plan's start differs from it by a rounding)
+            recorded = float((tr.t_back if ds is None else t_td - a0) if sign > 0
+                             else tr.t_front)
             scale = abs(float(curve.t[0, -1])) / recorded
             elapsed = (t[mask] - a0) if sign > 0 else (a1 - t[mask])
             put(mask, _on_curve(path, curve, elapsed * scale), foot, k_stance, k + 1, int(ph))

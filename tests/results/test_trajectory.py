@@ -217,3 +217,14 @@ def test_arrays_are_read_only(shipped_plan):
     traj = shipped_plan("flat").trajectory(0.05)
     with pytest.raises(ValueError):
         traj.x[0] = 1.0
+
+
+@pytest.mark.parametrize("duration", DURATIONS)
+def test_a_plan_read_back_from_its_json_samples_identically(shipped_plan, duration):
+    """plan.json holds the double support's times from the plan's start, the steps from their
+    back apex: the trajectory reads them from the contact schedule, the same in both."""
+    plan = plan_of(shipped_plan, "step_up", duration)
+    back = planner.Plan.from_dict(plan.to_dict())
+    a, b = plan.trajectory(0.007), back.trajectory(0.007)
+    for name in COLUMNS + ("step", "phase"):
+        assert np.array_equal(getattr(a, name), getattr(b, name), equal_nan=True), name
