@@ -127,7 +127,8 @@ def test_nlp_that_finds_no_better_plan_is_not_a_warning(monkeypatch):
             return [replace(r, cost=r.cost + 1.0) for r in records], why
 
     monkeypatch.setitem(PLANNERS, "nlp", NoBetter)
-    problem = planner.load_problem(BUMP)
+    # the whole-sequence NLP runs with the instant switch only (else it returns the dp plan)
+    problem = planner.load_problem({**BUMP, "gait": {**BUMP["gait"], "double_support": 0}})
     with warnings.catch_warnings():
         warnings.simplefilter("error", RuntimeWarning)
         plan = planner.solve(problem, planner="nlp")

@@ -27,10 +27,12 @@ BUMP = {
 }
 
 
-def _solve(planner_name: str, bars: bool = False):
+def _solve(planner_name: str, bars: bool = False, double_support: float | None = None):
     stream = io.StringIO()
     progress = SolveProgress(stream=stream, bars=bars)
-    plan = planner.solve(planner.load_problem(BUMP), progress=progress, planner=planner_name)
+    spec = BUMP if double_support is None else \
+        {**BUMP, "gait": {**BUMP["gait"], "double_support": double_support}}
+    plan = planner.solve(planner.load_problem(spec), progress=progress, planner=planner_name)
     progress.close()
     return plan, stream.getvalue()
 
@@ -40,7 +42,8 @@ def _events(text: str) -> list[str]:
 
 
 def test_nlp_phases_in_order_with_times_and_no_warm_start_footholds():
-    plan, text = _solve("nlp")
+    # the whole-sequence NLP runs with the instant switch only (else it returns the dp plan)
+    plan, text = _solve("nlp", double_support=0)
     lines = _events(text)
     order = ["CoM path ...", "CoM path: done", "landscapes and dp ...",
              "landscapes and dp: done", "whole-sequence NLP ...", "whole-sequence NLP: done"]

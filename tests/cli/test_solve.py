@@ -195,9 +195,11 @@ def _timings(obj, key=""):
         yield obj
 
 
-def test_reproducible_cli_runs_are_byte_identical(tmp_path, capsys, small_yaml):
+@pytest.mark.parametrize("duration", [0.1, 0.0])
+def test_reproducible_cli_runs_are_byte_identical(tmp_path, capsys, small_yaml, duration):
     spec = tmp_path / "spec.yaml"
-    spec.write_text(small_yaml.replace("foot_search: grid", "foot_search: nlp"))
+    text = small_yaml.replace("foot_search: grid", "foot_search: nlp")
+    spec.write_text(text.replace("max_steps: 5", f"max_steps: 5, double_support: {duration}"))
     outs = []
     for k in range(2):
         out = tmp_path / f"run{k}"
@@ -210,7 +212,10 @@ def test_reproducible_cli_runs_are_byte_identical(tmp_path, capsys, small_yaml):
     assert "timings" not in data and data["verification"]["ok"] is True
     values = list(_timings(data))
     assert values and all(v == 0.0 for v in values)
-    assert all("seconds" in s["grid"] and "seconds" in s["nlp"] for s in data["steps"])
+    assert all("seconds" in s["grid"] for s in data["steps"])
+    # the foothold NLP refines with the instant switch only (on the grid, with a note, else)
+    assert all(("double_support" in s) == (duration > 0) for s in data["steps"])
+    assert all("seconds" in s.get("nlp", {}) for s in data["steps"]) == (duration == 0)
 
 
 def test_default_plan_json_keeps_the_timings(tmp_path, small_spec):
