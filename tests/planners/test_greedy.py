@@ -134,16 +134,23 @@ def test_plan_json_round_trip(shipped_plan, tmp_path):
 
 
 @pytest.mark.slow
-def test_same_spec_same_plan_byte_for_byte(shipped_plan):
-    a = shipped_plan("step_up", "greedy").to_dict()          # solved earlier in the session
-    b = planner.solve(planner.load_problem(PROBLEMS_DIR / "step_up.yaml"),
-                      planner="greedy").to_dict()
+@pytest.mark.parametrize("duration", [0.1, 0.0])
+def test_same_spec_same_plan_byte_for_byte(shipped_plan, duration):
+    problem = planner.load_problem(PROBLEMS_DIR / "step_up.yaml")
+    problem = replace(problem, gait=replace(problem.gait, double_support=duration))
+    # the session's plan when the file asks this duration
+    first = shipped_plan("step_up", "greedy") if duration == load("step_up").gait.double_support \
+        else planner.solve(problem, planner="greedy")
+    a = first.to_dict()
+    b = planner.solve(problem, planner="greedy").to_dict()
     for d in (a, b):
         d.pop("timings")
         for s in d["steps"]:
             s["grid"].pop("seconds")
-            s["nlp"].pop("seconds")
+            if "nlp" in s:       # the foothold NLP refines with the instant switch only
+                s["nlp"].pop("seconds")
         d["com_path"].pop("seconds", None)
+        assert all(("nlp" in s) == (duration == 0) for s in d["steps"])
     assert json.dumps(a) == json.dumps(b)
 
 
