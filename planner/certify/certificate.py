@@ -43,7 +43,7 @@ from .consistency import copy_checks, record_checks, shape_checks, spec_checks
 from .document import read_document
 from .double_support import double_support_checks, planned_touchdown
 from .ode import METHOD
-from .energy import step_energies
+from .energy import step_energies_rounding
 from .integration import Trajectory
 from .schedule import schedule_checks, swing_checks, time_tolerance
 
@@ -81,6 +81,10 @@ LEG_TOL = 1e-6
 #: output's interpolation error (rtol 1e-11 in the state, amplified by the fit's second derivative).
 ENERGY_RTOL = 1e-6
 ENERGY_ATOL = 1e-12
+#: Round-offs of a coordinate the plan's positions (footholds, x_td, x_lo) and the integrated
+#: trajectory carry [-]: the step_cost tolerance adds their effect on each step's S (bounded
+#: by :func:`~planner.certify.energy.step_energies_rounding`; negligible near the origin).
+ENERGY_ROUNDING_ULPS = 2.0
 #: The cost a step's grid or NLP record claims for the chosen foot is of the spec's search
 #: resolution, not refined as the step's ``cost`` is: held to this many times the S tolerance
 #: (only when the spec's methods are exact and root; otherwise the methods differ by design).
@@ -401,16 +405,20 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
                for t in transitions]), time_tolerance(steps))
 
     # -- the strain energy of every step, the certificate's own ---------------------------------
-    energies = step_energies(path, [(step_legs.get(j), float(feet[j][0]), float(feet[j + 1][0]))
-                                    for j in range(n)])
+    energies, slack = step_energies_rounding(
+        path, [(step_legs.get(j), float(feet[j][0]), float(feet[j + 1][0])) for j in range(n)],
+        ENERGY_ROUNDING_ULPS * np.finfo(float).eps * scale)
     s_scale = worst([abs(e) for e in energies if e is not None])
-    cost_tol = ENERGY_RTOL * s_scale + ENERGY_ATOL
+    # the positions' rounding far from the origin, through a short step's ill-conditioned S
+    s_rounding = max([b for b in slack if b is not None], default=0.0)
+    cost_tol = ENERGY_RTOL * s_scale + ENERGY_ATOL + s_rounding
     strain = doc.cost_function in (None, "strain_energy")
     w = Worst()
     for j, (step, e) in enumerate(zip(steps, energies)):
         w.see(None if e is None else abs(step.cost - e), f"{step.where}.cost", "the certificate's S")
     note = {} if strain else {"note": f"cost_function {doc.cost_function}: not re-derived"}
-    checks["step_cost"] = w.entry(cost_tol, enforced=strain, s_scale=s_scale, **note)
+    checks["step_cost"] = w.entry(cost_tol, enforced=strain, s_scale=s_scale,
+                                  s_rounding=s_rounding, **note)
 
     # -- per-stance limits ---------------------------------------------------------------------
     robot = None if problem is None else problem.robot

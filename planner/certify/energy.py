@@ -35,7 +35,22 @@ def step_energy(path, legs, x1: float, x2: float) -> float | None:
 def step_energies(path, steps) -> list[float | None]:
     """:func:`step_energy` of every ``(legs, x1, x2)`` in ``steps``, the dense outputs and the
     path evaluated once for all of them."""
+    return step_energies_rounding(path, steps, 0.0)[0]
+
+
+def step_energies_rounding(path, steps, dx: float
+                           ) -> tuple[list[float | None], list[float | None]]:
+    """:func:`step_energies`, and for each step a bound [1/(m s^2)] on how much its S moves
+    when the trajectory's positions move by ``dx`` [m] (their rounding far from the origin).
+
+    S is ill-conditioned for a short step: ``S = r^-3 sum_k d_k^2 2/(2k+1)`` with ``d`` the
+    fit's second derivative, small where the vertical phase is nearly linear, from moments
+    ``m_k = int h P_k dx`` of size ``|h| r``. A shift ``dx`` of the positions moves each
+    moment by at most ``|h|_max dx (1 + k(k+1))`` (the end of the step, and ``P_k`` moving
+    under it: ``|P_k'| <= k(k+1)/2`` on [-1, 1], times ``dx/r`` over the ``2r`` of the step);
+    propagated linearly, in absolute values, to S."""
     out: list[float | None] = [None] * len(steps)
+    bound: list[float | None] = [None] * len(steps)
     legs, owner, mids, halves = [], [], [], []
     for j, (step_legs, x1, x2) in enumerate(steps):
         if not step_legs or not x2 > x1:
@@ -49,7 +64,7 @@ def step_energies(path, steps) -> list[float | None]:
             mids.append(0.5 * (x1 + x2))
             halves.append(0.5 * (x2 - x1))
     if not legs:
-        return out
+        return out, bound
     # the Gauss nodes of every integrator step of every leg
     nodes = []
     for leg in legs:
@@ -75,7 +90,17 @@ def step_energies(path, steps) -> list[float | None]:
     coeffs = sums[done] * (2.0 * k + 1.0) / (2.0 * r[:, None])
     # S = int q''(x)^2 dx = r^-3 int_{-1}^{1} (sum_k d_k P_k)^2 dtau = r^-3 sum_k d_k^2 2 / (2k + 1)
     d2 = L.legder(coeffs, 2, axis=1)
-    energy = np.sum(d2**2 * (2.0 / (2.0 * k[:-2] + 1.0)), axis=1) / r**3
-    for j, e in zip(done, energy):
-        out[j] = float(e)
-    return out
+    weight = 2.0 / (2.0 * k[:-2] + 1.0)
+    energy = np.sum(d2**2 * weight, axis=1) / r**3
+    # the rounding bound: |delta m_k| <= |h|_max dx (1 + k(k+1)), through c = m (2k+1)/(2r),
+    # d = D c (D: legder twice, in absolute values) and dS = 2 r^-3 sum_k w_k |d_k| |delta d_k|
+    hmax = np.zeros(len(steps))
+    np.maximum.at(hmax, np.array(owner)[per_node], np.abs(np.asarray(dg, float) * xd))
+    dm = hmax[done][:, None] * dx * (1.0 + k * (k + 1.0))[None, :]
+    dc = dm * (2.0 * k + 1.0) / (2.0 * r[:, None])
+    D = np.abs(L.legder(np.eye(FIT_DEGREE + 1), 2, axis=0))     # (4, 6): d = D @ c
+    dd = dc @ D.T
+    slack = 2.0 * np.sum(weight * np.abs(d2) * dd + weight * dd**2, axis=1) / r**3
+    for j, e, b in zip(done, energy, slack):
+        out[j], bound[j] = float(e), float(b)
+    return out, bound

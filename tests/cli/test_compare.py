@@ -159,7 +159,9 @@ def test_a_folder_where_compare_steps_png_goes_is_bad_input(tmp_path, small_spec
 @pytest.mark.slow   # about 1 s: the quick selection stays under 30 s
 def test_compare_takes_a_shipped_name(tmp_path, monkeypatch, capsys, quick):
     monkeypatch.chdir(tmp_path)
-    assert main(["compare", "step_up", "--quiet", "--set", "gait.goal_x=0.4"]) == 0
+    # the foothold NLP refines with the instant switch only
+    assert main(["compare", "step_up", "--quiet", "--set", "gait.goal_x=0.4",
+                 "--set", "gait.double_support=0"]) == 0
     document = json.loads((tmp_path / "out" / "step_up" / "compare.json").read_text())
     grid, nlp = document["rows"][:2]
     assert nlp["total_cost"] < grid["total_cost"]        # the NLP beats the 5 mm grid here
