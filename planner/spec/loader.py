@@ -17,8 +17,8 @@ from ..geometry.terrain import Terrain
 from ..yaml_io import line_of, printable, read_yaml, refused_in_name
 from .bounds import MAX_GRID_CANDIDATES
 from .issues import spec_error
-from .model import (CONFIG, SPEC, ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint,
-                    bad, kind, show, spec_field)
+from .model import (CONFIG, DEFAULT_DOUBLE_SUPPORT, SPEC, ComPathSpec, Gait, Problem, Robot,
+                    SolverOptions, Waypoint, bad, kind, show, spec_field)
 from .terrain_input import parse_terrain
 
 __all__ = ["load_problem", "Problem", "Robot", "Waypoint", "ComPathSpec", "Gait", "SolverOptions"]
@@ -104,12 +104,39 @@ def _load(raw: Any, label: str, source: str | None, default: str, base: Path | N
         what = "empty" if raw is None else f"a {kind(raw)}, not a mapping"
         raise SpecError(f"the spec is {what}; write a mapping with the sections terrain, robot, "
                         "com_path, gait (and optionally name, solver)", source=label)
+    raw, notes = paper_default(raw)
     try:
         doc = DOCUMENT.validate_python(raw, context={**SPEC, "base": base, "source": label})
     except ValidationError as exc:
         raise spec_error(exc, Document, label) from None
     return Problem(doc.name or default, doc.terrain, doc.robot, doc.com_path, doc.gait,
-                   doc.solver or SolverOptions(), source)
+                   doc.solver or SolverOptions(), source, notes)
+
+
+def paper_method(phase: Any, transition: Any) -> tuple[str, str, str] | None:
+    """The first of the paper's methods a solver asks that knows the instant switch only, as
+    ``(field, value, the method that knows double support)``; None without one."""
+    if phase == "perturbation":
+        return "solver.phase", "perturbation", "exact"
+    if transition == "polyfit":
+        return "solver.transition", "polyfit", "root"
+    return None
+
+
+def paper_default(raw: Mapping) -> tuple[Mapping, tuple[str, ...]]:
+    """``raw`` with ``gait.double_support: 0`` when it leaves the duration unset and asks one
+    of the paper's methods (:func:`paper_method`), and the information line saying so."""
+    gait, solver = raw.get("gait"), raw.get("solver")
+    if not isinstance(gait, Mapping) or not isinstance(solver, Mapping) \
+            or "double_support" in gait:
+        return raw, ()
+    method = paper_method(solver.get("phase"), solver.get("transition"))
+    if method is None or DEFAULT_DOUBLE_SUPPORT == 0:
+        return raw, ()
+    where, value, _ = method
+    note = (f"gait.double_support: 0 (the instant switch), as {where}: {value} asks; "
+            f"the default {DEFAULT_DOUBLE_SUPPORT:g} s needs the exact methods")
+    return {**raw, "gait": {**gait, "double_support": 0.0}}, (note,)
 
 
 # Tolerance [m] when testing a waypoint height against the corridor.
@@ -121,10 +148,12 @@ def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait:
     """Cross-section checks: lengths in metres, everything inside the terrain, the path and
     the corridor."""
     check_units(err, terrain, robot)
-    if gait.double_support > 0 and solver.phase != "exact":
-        raise err("solver.phase", f"{solver.phase} knows the instant switch only, and "
-                  f"gait.double_support is {gait.double_support:g} s; use solver.phase: exact, "
-                  "or set gait.double_support: 0")
+    method = paper_method(solver.phase, solver.transition)
+    if gait.double_support > 0 and method is not None:
+        where, value, other = method
+        raise err(where, f"{value} knows the instant switch only, and gait.double_support is "
+                  f"{gait.double_support:g} s; use {where}: {other}, or set "
+                  "gait.double_support: 0")
     s_min, s_max = robot.step_length
     candidates = (s_max - s_min) / solver.grid_step
     if candidates > MAX_GRID_CANDIDATES:

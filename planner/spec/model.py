@@ -38,8 +38,10 @@ DEFAULT_FOOT_MARGIN = 0.02
 DEFAULT_SWING_CLEARANCE = 0.05
 #: Total mass of the robot [kg]: used by the simulation and the forces in newtons.
 DEFAULT_MASS = 30.0
-#: Seconds with both feet down per step when the spec does not set ``gait.double_support``.
-DEFAULT_DOUBLE_SUPPORT = 0.0
+#: Seconds with both feet down per step when the spec does not set ``gait.double_support``
+#: (0 instead with the paper's methods, ``solver.phase: perturbation`` or
+#: ``solver.transition: polyfit``, which know the instant switch only).
+DEFAULT_DOUBLE_SUPPORT = 0.1
 #: The load-share profiles sigma(x) over a double support (``gait.double_support_profile``).
 DOUBLE_SUPPORT_PROFILES = ("smoothstep", "linear")
 #: The validation context of a spec's values (the loader's).
@@ -409,7 +411,9 @@ class SolverOptions:
 @dataclass(frozen=True, config=CONFIG)
 class Problem:
     """A complete, validated planning problem; ``name`` defaults to the spec file's stem (or
-    ``"problem"``), ``source`` is the spec file (None from a mapping; not compared)."""
+    ``"problem"``), ``source`` is the spec file (None from a mapping; not compared), ``notes``
+    the information lines about defaults the loader chose (such as ``gait.double_support`` 0
+    for the paper's methods), shown by the command line and not compared."""
 
     name: str
     terrain: Any
@@ -418,6 +422,7 @@ class Problem:
     gait: Gait
     solver: SolverOptions = SolverOptions()
     source: Optional[str] = field(default=None, compare=False)
+    notes: tuple[str, ...] = field(default=(), compare=False)
 
     def corridor(self, x):
         """CoM corridor bounds ``(z_low, z_high)`` [m] at ``x`` [m]."""
