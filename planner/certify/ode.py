@@ -1,6 +1,7 @@
 """The certificate's time integrator: scipy's DOP853 (``scipy.integrate.solve_ivp(method="DOP853",
-dense_output=True, events=...)``), with a cap on the right-hand side's evaluations and the dense
-outputs of many legs evaluated in one go (docs/math.md section 8).
+dense_output=True, events=...)``, run by :func:`planner.certify.dop853.solve_ivp`, the same steps
+without importing the rest of ``scipy.integrate``), with a cap on the right-hand side's
+evaluations and the dense outputs of many legs evaluated in one go (docs/math.md section 8).
 
 DOP853 is Dormand and Prince's explicit Runge-Kutta pair of order 8 with 5th- and 3rd-order
 error estimators and a dense output of order 7 (Hairer, Norsett and Wanner, *Solving Ordinary
@@ -26,7 +27,7 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
-from scipy.integrate import solve_ivp
+from .dop853 import solve_ivp
 
 __all__ = ["DenseOutput", "Event", "METHOD", "Solution", "TooManyEvaluations", "evaluate_many",
            "integrate"]
@@ -186,14 +187,14 @@ def integrate(fun: Callable, t0: float, y0, t_end: float, rtol: float, atol,
 
     y0 = np.asarray(y0, float).reshape(-1)
     try:
-        out = solve_ivp(f, (float(t0), float(t_end)), y0, method="DOP853", rtol=rtol,
-                        atol=atol, dense_output=True, events=[_terminal(e) for e in events])
+        out = solve_ivp(f, float(t0), float(t_end), y0, rtol=rtol, atol=atol,
+                        events=[_terminal(e) for e in events])
     except _NotFinite as exc:
         return Solution(np.array([float(t0)]), y0[None].copy(), DenseOutput.constant(t0, y0),
                         "failed", None, None, None, count, str(exc))
     knots = np.asarray(out.t, float)
-    if out.sol is not None and out.sol.interpolants:
-        sol = DenseOutput.from_scipy(knots, out.sol.interpolants)
+    if out.interpolants:
+        sol = DenseOutput.from_scipy(knots, out.interpolants)
     else:                   # nothing accepted: a constant piece at the start
         sol = DenseOutput.constant(t0, y0)
     status, event, t_ev, y_ev = {1: "event", 0: "end"}.get(out.status, "failed"), None, None, None
