@@ -10,7 +10,8 @@ document), ``consistency`` (the document against itself and its spec), ``integra
 stances integrated again), ``energy`` (strain energies), ``contact`` (friction, leg,
 unilateral), ``schedule`` (timing and swings), ``double_support`` (both feet down: times and
 both legs), ``checks`` (the check records), ``ode`` (a thin adapter over scipy's DOP853: dense
-output, events, a cap on its work) and ``brackets`` (bracketing roots).
+output, events, a cap on its work), ``dop853`` (scipy's DOP853 and its solve_ivp loop, without
+importing the rest of scipy.integrate) and ``brackets`` (bracketing roots).
 
 It may import ``errors``, ``geometry``, ``spec`` and ``model`` (the swing rule included,
 :mod:`planner.model.swing`); never ``phase``, ``compath``, ``step``, ``results`` or the planners
