@@ -3,6 +3,6 @@
 import sys
 
 if __name__ == "__main__":      # not when a worker process of a sweep re-imports the main module
-    from .cli.main import main
+    from .cli.entry import run
 
-    sys.exit(main())
+    sys.exit(run())

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from typing import Any
-
 
 class PlannerError(Exception):
     """Base of every error the planner raises on purpose."""
@@ -41,8 +39,8 @@ class InfeasibleError(PlannerError):
         Whatever was planned before the failure (for instance a partial ``Plan``).
     """
 
-    def __init__(self, message: str, *, step: int | None = None, reasons: Any = None,
-                 partial: Any = None):
+    def __init__(self, message: str, *, step: int | None = None, reasons: object = None,
+                 partial: object = None):
         self.step = step
         self.reasons = reasons
         self.partial = partial

@@ -1,7 +1,8 @@
 """The ``planner`` command line: one module per sub-command, and what they share.
 
 ``commands`` is the table of sub-commands (name, module, help line, arguments) and ``main`` the
-parser and the exit statuses built from it; ``entry`` is the console script, ``signals`` turns
+parser and the exit statuses built from it; ``entry`` is the console script (a help request
+printed from ``helptext``, the help texts generated from the parser), ``signals`` turns
 SIGINT and SIGTERM into exceptions, ``common`` holds what the commands share when they run (the
 spec, the output folder, progress lines), ``heartbeat`` the progress line of a whole-sequence
 planner's search, ``outputs`` what the commands say of the plans they
@@ -12,7 +13,7 @@ that is one run's: its lock, plan.json's ``outputs``, the previous run's files).
 (``run(args)``), imported only when it runs.
 
 The top floor: it may import every room of the package; nothing in the package imports it.
-``commands``, ``main``, ``common``, ``outputs``, ``signals`` and ``entry`` import only the
+``commands``, ``main``, ``common``, ``outputs``, ``signals``, ``helptext`` and ``entry`` import only the
 standard library, :mod:`planner.errors` and :mod:`planner.results.io` (itself the standard
 library only), so that ``planner --help`` starts without numpy.
 """
