@@ -29,7 +29,7 @@ from ..geometry.path import ComPath
 from ..model.dynamics import (contact_lever, sagittal_acceleration_w,
                               vertical_acceleration)
 from ..model.reasons import Reason
-from . import ode
+from . import ode, perturbation
 from .panels import (grading, grading_levels, panel_breaks, piece_geometry, piece_range,
                      points_at, span_bounds)
 from .spectral import Panel, cumulative, interpolate, panel
@@ -351,36 +351,26 @@ def _reason_at(i_sing, i_geo, i_stop, big: int) -> np.ndarray:
 def propagate_perturbation(path: ComPath, foot, v_apex, x_to, steps: int = 1000) -> PhaseCurves:
     """The paper's perturbation method, eqs. (7)-(9): explicit Euler on w over x.
 
-    ``w_{k+1} = w_k + 2 f(x_k, xd_k) (x_{k+1} - x_k)`` on ``steps`` uniform steps from the foot.
+    ``w_{k+1} = w_k + 2 f(x_k, xd_k) (x_{k+1} - x_k)`` on ``steps`` uniform steps from the foot,
+    solved over the whole batch at once (:mod:`planner.phase.perturbation`); the times are
+    computed when first read.
     """
     foot, v, x_to = _as_batch(path, foot, v_apex, x_to)
-    frac = np.linspace(0.0, 1.0, steps + 1)
-    px, pz = foot[:, 0:1], foot[:, 1:2]
-    x = px + (x_to[:, None] - px) * frac
-    idx, s = path.locate(x)
-    (_, z), (xs, zs), (xss, zss) = piece_geometry(path, idx, s)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dz, d2z = graph.derivatives(xs, zs, xss, zss)
-        lever = contact_lever(x, z, dz, px, pz)
-        dx = (x_to - foot[:, 0]) / steps
-        w = np.empty_like(x)
-        w[:, 0] = v**2
-        for k in range(steps):
-            accel = sagittal_acceleration_w(x[:, k], w[:, k], d2z[:, k], px[:, 0], lever[:, k])
-            w[:, k + 1] = w[:, k] + 2.0 * accel * dx
-    lever_ok = lever > 0
-    geometry_ok = lever_ok & (xs > 0)
-    valid = _prefix_valid(geometry_ok) & _prefix_valid(w > 0)
-    reason = _first_reason(lever_ok, geometry_ok, w > 0)
-    w = np.where(valid, w, np.nan)
-    with np.errstate(invalid="ignore", divide="ignore"):
-        inv = 1.0 / np.sqrt(w)
-    # Trapezoid time law on the Euler grid.
-    t = np.concatenate([np.zeros((len(foot), 1)),
-                        np.cumsum(0.5 * (inv[:, 1:] + inv[:, :-1]) * dx[:, None], axis=1)], axis=1)
-    sigma = idx + s
-    return PhaseCurves("perturbation", foot, sigma, x, z, dz, w, t, valid, reason, xs, d2z,
-                       lever=lever)
+    nodes = perturbation.euler_nodes(path, foot, x_to, steps)
+    w = perturbation.euler_w(nodes, foot[:, 0], v**2)
+    lever_ok = nodes.lever > 0
+    geometry_ok = lever_ok & (nodes.xs > 0)
+    w_ok = w > 0
+    if every(geometry_ok) and every(w_ok):         # (the usual case: no index searches)
+        valid, reason = geometry_ok, codes(len(foot))
+    else:
+        valid = _prefix_valid(geometry_ok) & _prefix_valid(w_ok)
+        reason = _first_reason(lever_ok, geometry_ok, w_ok)
+        w = np.where(valid, w, np.nan)
+    dx = nodes.dx
+    times = Deferred(lambda: perturbation.euler_times(w, dx))
+    return PhaseCurves("perturbation", foot, nodes.sigma, nodes.x, nodes.z, nodes.dz, w, times,
+                       valid, reason, nodes.xs, nodes.d2z, lever=nodes.lever)
 
 
 def phase_curve(path: ComPath, foot, v_apex: float, x_to: float, method: str = "exact",
