@@ -8,7 +8,8 @@ certificate needs one class of it, ``DOP853`` (``scipy/integrate/_ivp/rk.py``, w
 ``base``, ``common`` and ``dop853_coefficients`` modules beside it). :func:`dop853_class` loads
 those four files of the installed scipy, unchanged, as the submodules of a private package
 (:data:`PRIVATE`) whose folder is scipy's ``_ivp``, so that their relative imports find each
-other and scipy's own ``__init__`` files do not run; once ``scipy.integrate`` is loaded anyway
+other and scipy's own ``__init__`` files do not run (``common.py``'s import of
+``scipy.sparse``, which DOP853 never uses, deferred to its first use: :data:`DEFERRED_IMPORTS`); once ``scipy.integrate`` is loaded anyway
 (a figure, a test), its ``DOP853`` is the one used. Should scipy's layout change, the public
 ``scipy.integrate.DOP853`` is loaded instead: slower, the same numbers.
 
@@ -22,6 +23,7 @@ moved back to the event. tests/certify/test_dop853.py checks it against ``solve_
 
 from __future__ import annotations
 
+import builtins
 import importlib
 import importlib.machinery
 import importlib.util
@@ -70,11 +72,58 @@ def _load_private():
                 importlib.machinery.ModuleSpec(PRIVATE, None, is_package=True))
             package.__path__ = [folder]
             sys.modules[PRIVATE] = package
+        if f"{PRIVATE}.common" not in sys.modules:
+            _load_deferring(f"{PRIVATE}.common", os.path.join(folder, "common.py"),
+                            DEFERRED_IMPORTS)
         return importlib.import_module(f"{PRIVATE}.rk").DOP853
     except (StopIteration, ImportError, AttributeError, OSError):
         for name in [m for m in sys.modules if m == PRIVATE or m.startswith(PRIVATE + ".")]:
             del sys.modules[name]
         return importlib.import_module("scipy.integrate").DOP853
+
+
+#: What scipy's ``_ivp/common.py`` imports only for the implicit methods' Jacobians (``find``,
+#: ``coo_matrix`` in ``num_jac``), which DOP853 never calls: imported when first called.
+#: (``scipy.sparse`` loads scipy's array-API layer, and with it ``numpy.testing`` and
+#: ``numpy.f2py``: half of what was left of the certificate's imports.)
+DEFERRED_IMPORTS = frozenset({"scipy.sparse"})
+
+
+class _Deferred:
+    """A module imported when one of its functions is first called."""
+
+    def __init__(self, name: str) -> None:
+        self._name = name
+
+    def __getattr__(self, attr: str):
+        name = self._name
+
+        def call(*args, **kwargs):
+            return getattr(importlib.import_module(name), attr)(*args, **kwargs)
+        return call
+
+
+def _load_deferring(name: str, path: str, deferred: frozenset):
+    """The module ``name`` from the file ``path``, its ``import`` statements of ``deferred``
+    modules given :class:`_Deferred` ones (through that module's own ``__import__``: nothing
+    outside it changes)."""
+    spec = importlib.util.spec_from_file_location(name, path)
+    module = importlib.util.module_from_spec(spec)
+    real = builtins.__import__
+
+    def imports(what, globals=None, locals=None, fromlist=(), level=0):
+        if level == 0 and what in deferred:
+            return _Deferred(what)
+        return real(what, globals, locals, fromlist, level)
+
+    module.__builtins__ = dict(vars(builtins), __import__=imports)
+    sys.modules[name] = module
+    try:
+        spec.loader.exec_module(module)
+    except BaseException:
+        del sys.modules[name]
+        raise
+    return module
 
 
 class IvpResult:

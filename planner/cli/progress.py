@@ -12,9 +12,20 @@ from __future__ import annotations
 import sys
 import time
 
-from tqdm import tqdm
-
 from .signals import raise_if_signalled
+
+
+def tqdm(*args, **kwargs):
+    """A ``tqdm.tqdm`` bar: tqdm (which loads importlib.metadata) is imported with the first
+    bar, on a terminal only; a pipe, a file or ``--quiet`` never loads it."""
+    from tqdm import tqdm as bar    # noqa: PLC0415 (a terminal's first bar)
+    return bar(*args, **kwargs)
+
+
+def _write(text: str, stream) -> None:
+    """``tqdm.write``: a line printed above the bars."""
+    from tqdm import tqdm as bar    # noqa: PLC0415 (loaded with the bars already)
+    bar.write(text, file=stream)
 
 #: The phase whose steps are the plan's own, printed one line each as they are chosen.
 LIVE_STEPS = "steps"
@@ -43,7 +54,7 @@ class SolveProgress:
 
     def _line(self, text: str) -> None:
         if self.phases and self.phases[-1][2] is not None:
-            tqdm.write(text, file=self.stream)
+            _write(text, self.stream)
         else:
             print(text, file=self.stream, flush=True)
 

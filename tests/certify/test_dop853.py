@@ -80,7 +80,7 @@ def test_brentq_refuses_a_bracket_without_a_sign_change_and_nan():
 
 def test_the_certificate_loads_no_other_part_of_scipy_integrate():
     """Integrating loads DOP853's four files of scipy's integrate/_ivp and nothing of
-    scipy.integrate, scipy.optimize or scipy.special."""
+    scipy.integrate, scipy.optimize, scipy.special or scipy.sparse (nor numpy.testing)."""
     probe = textwrap.dedent("""
         import json, sys
         from planner.certify.ode import integrate
@@ -94,10 +94,25 @@ def test_the_certificate_loads_no_other_part_of_scipy_integrate():
     out = json.loads(done.stdout.splitlines()[-1])
     assert out["end"] == pytest.approx(math.cos(3.0), abs=1e-7)
     loaded = set(out["modules"])
-    assert not {"scipy.integrate", "scipy.optimize", "scipy.special"} & loaded
+    assert not {"scipy.integrate", "scipy.optimize", "scipy.special", "scipy.sparse",
+                "numpy.testing"} & loaded
     assert f"{dop853.PRIVATE}.rk" in loaded
 
 
 def test_scipy_integrates_class_is_used_once_scipy_integrate_is_loaded():
     import scipy.integrate
     assert dop853.dop853_class() is scipy.integrate.DOP853
+
+
+def test_the_deferred_sparse_functions_are_scipys():
+    """scipy's _ivp/common.py as loaded here: its scipy.sparse functions, imported on first
+    call, give scipy's results (num_jac's sparse Jacobian, which only implicit methods use)."""
+    cls = dop853._load_private()           # (the private copy, even with scipy.integrate loaded)
+    assert cls.__module__ == f"{dop853.PRIVATE}.rk"
+    common = sys.modules[f"{dop853.PRIVATE}.common"]
+    import scipy.sparse
+    structure = np.array([[1.0, 0.0, 2.0], [0.0, 0.0, 3.0]])
+    for got, ref in zip(common.find(structure), scipy.sparse.find(structure)):
+        np.testing.assert_array_equal(got, ref)
+    m = common.coo_matrix(([1.0, 2.0], ([0, 1], [1, 0])), shape=(2, 2)).toarray()
+    np.testing.assert_array_equal(m, [[0.0, 1.0], [2.0, 0.0]])
