@@ -25,15 +25,18 @@ Pure maths: the path's geometry at the nodes and the recurrence; the curves' val
 
 from __future__ import annotations
 
+import weakref
+
 import numpy as np
 
 from ..arrays import every
-from ..geometry import graph
+from ..geometry import cubic, graph
 from ..geometry.path import ComPath
 from ..model.dynamics import G, contact_lever, sagittal_acceleration_w
 from .panels import piece_geometry
 
-__all__ = ["EulerNodes", "euler_loop", "euler_nodes", "euler_w", "euler_times"]
+__all__ = ["EulerNodes", "InverseTable", "euler_loop", "euler_nodes", "euler_w", "euler_times",
+           "inverse_table", "locate"]
 
 
 class EulerNodes:
@@ -54,7 +57,7 @@ def euler_nodes(path: ComPath, foot: np.ndarray, x_to: np.ndarray, steps: int) -
     frac = np.linspace(0.0, 1.0, steps + 1)
     px, pz = foot[:, 0:1], foot[:, 1:2]
     x = px + (x_to[:, None] - px) * frac
-    idx, s = path.locate(x)
+    idx, s = locate(path, x)
     (_, z), (xs, zs), (xss, zss) = piece_geometry(path, idx, s)
     with np.errstate(divide="ignore", invalid="ignore"):
         dz, d2z = graph.derivatives(xs, zs, xss, zss)
@@ -110,3 +113,121 @@ def euler_times(w: np.ndarray, dx: np.ndarray) -> np.ndarray:
     t[:, 0] = 0.0
     np.cumsum(0.5 * (inv[:, 1:] + inv[:, :-1]) * dx[:, None], axis=1, out=t[:, 1:])
     return t
+
+
+# -- the path's parameter at x, from a table ----------------------------------------------------
+#: Cells of the first table of a piece; doubled (up to :data:`MAX_CELLS`) until the table's
+#: error at the cells' quarter points is at most :data:`TABLE_TOLERANCE` of s.
+FIRST_CELLS, MAX_CELLS = 256, 65536
+TABLE_TOLERANCE = 1e-14
+
+
+class InverseTable:
+    """The parameter ``s(x)`` of each piece of a path as a cubic Hermite interpolant on
+    uniform cells of the piece's x-range (its values and slopes ``1/X'(s)`` at the cells'
+    ends from :meth:`~planner.geometry.path.ComPath.locate`): per piece ``start``,
+    ``scale`` (cells per metre), ``last`` (its last cell) and ``first`` (the index of its first
+    cell); ``coeffs`` (cells, 4) the cells' cubics in the cell's own ``u`` in [0, 1].
+
+    Evaluated with ``numpy.take`` (a fraction of the cost of fancy indexing on large batches)
+    and the piece found by comparisons with the few breaks (``searchsorted`` costs more).
+    """
+
+    __slots__ = ("breaks", "start", "scale", "last", "first", "coeffs")
+
+    #: Above this many pieces a piece is found by ``searchsorted``.
+    COMPARED_PIECES = 12
+
+    def __init__(self, breaks, start, scale, last, first, coeffs):
+        self.breaks, self.start, self.scale = breaks, start, scale
+        self.last, self.first, self.coeffs = last, first, coeffs
+
+    def __call__(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(piece, s) at ``x`` (clipped to the path's x-range), as ``ComPath.locate``."""
+        breaks = self.breaks
+        n = len(self.start)
+        x = np.minimum(np.maximum(x, breaks[0]), breaks[-1])
+        if n == 1:
+            idx = np.zeros(x.shape, np.intp)
+        elif n <= self.COMPARED_PIECES:           # searchsorted(breaks, x, "right") - 1
+            idx = (x >= breaks[1]).astype(np.intp)
+            for b in breaks[2:-1]:
+                idx += x >= b
+        else:
+            idx = np.minimum(np.searchsorted(breaks, x, side="right") - 1, n - 1)
+        u = (x - np.take(self.start, idx)) * np.take(self.scale, idx)
+        j = np.minimum(u.astype(np.intp), np.take(self.last, idx))    # (u >= 0: floor)
+        u -= j
+        j += np.take(self.first, idx)
+        c = np.take(self.coeffs, j, axis=0)
+        s = c[..., 0] + u * (c[..., 1] + u * (c[..., 2] + u * c[..., 3]))
+        return idx, np.minimum(np.maximum(s, 0.0), 1.0)
+
+
+_TABLES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
+
+
+def inverse_table(path: ComPath) -> InverseTable | None:
+    """The path's :class:`InverseTable` (made once per path); None where a piece needs more
+    than :data:`MAX_CELLS` cells for :data:`TABLE_TOLERANCE` (a piece almost vertical
+    somewhere: ``ComPath.locate`` is used there)."""
+    try:
+        return _TABLES[path]
+    except KeyError:
+        pass
+    breaks = np.asarray(path.x_breaks, float)
+    pieces = []
+    for k in range(path.n_segments):
+        a, b = float(breaks[k]), float(breaks[k + 1])
+        n = FIRST_CELLS
+        while True:
+            made = _piece_table(path, k, a, b, n) if b > a else (np.zeros((4, 1)), 0.0)
+            if made is not None or n >= MAX_CELLS:
+                break
+            n *= 2
+        if made is None:
+            _TABLES[path] = None
+            return None
+        pieces.append(made)
+    cells = np.array([c.shape[1] for c, _ in pieces], np.intp)
+    first = np.concatenate([[0], np.cumsum(cells)[:-1]]).astype(np.intp)
+    coeffs = np.ascontiguousarray(np.concatenate([c for c, _ in pieces], axis=1).T)
+    scale = np.array([1.0 / w if w > 0 else 0.0 for _, w in pieces])
+    table = InverseTable(breaks, breaks[:-1].copy(), scale, cells - 1, first, coeffs)
+    _TABLES[path] = table
+    return table
+
+
+def _piece_table(path: ComPath, k: int, a: float, b: float, n: int):
+    """The cells' cubics (4, n) of piece ``k`` on [a, b] and their width, or None when their
+    error at the quarter points exceeds :data:`TABLE_TOLERANCE`."""
+    cx = path.planes[0][:, k]
+    width = (b - a) / n
+    s = np.empty(n + 1)
+    s[0], s[-1] = 0.0, 1.0
+    s[1:-1] = _on_piece(path, k, a + width * np.arange(1, n))
+    slope = width / cubic.first(*cx, s)                 # ds/du = (dx/du) / X'(s)
+    if not every(np.isfinite(slope)) or not every(slope > 0):
+        return None
+    s0, s1, d0, d1 = s[:-1], s[1:], slope[:-1], slope[1:]
+    coeffs = np.array([s0, d0, 3.0 * (s1 - s0) - 2.0 * d0 - d1, 2.0 * (s0 - s1) + d0 + d1])
+    u = np.array([0.25, 0.5, 0.75])
+    got = coeffs[0][:, None] + u * (coeffs[1][:, None] + u * (coeffs[2][:, None]
+                                                             + u * coeffs[3][:, None]))
+    exact = _on_piece(path, k, (a + width * (np.arange(n)[:, None] + u)).reshape(-1))
+    err = np.abs(got.reshape(-1) - exact)
+    return (coeffs, width) if float(err.max()) <= TABLE_TOLERANCE else None
+
+
+def _on_piece(path: ComPath, k: int, x: np.ndarray) -> np.ndarray:
+    """``ComPath.locate``'s s at points ``x`` inside piece ``k``'s x-range (NaN if another
+    piece holds one: the table is then refused)."""
+    idx, s = path.locate(x)
+    return np.where(idx == k, s, np.nan)
+
+
+def locate(path: ComPath, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(piece, s) with X(s) = x: from the path's :class:`InverseTable` (s to 1e-14), or
+    ``ComPath.locate`` where it has none."""
+    table = inverse_table(path)
+    return path.locate(x) if table is None else table(x)

@@ -112,3 +112,31 @@ def test_one_step_and_zero_steps_of_length():
     # LIPM on h = 1: w = v^2 + G x^2 / h, first order in the step
     assert many.w[0, -1] == pytest.approx(1.0 + G * 0.09, rel=2e-3)
     assert math.isfinite(many.t[0, -1]) and many.t[0, -1] > 0
+
+
+@pytest.mark.parametrize("name", ["bump", "dip", "two_piece"])
+def test_the_inverse_table_is_locate_to_1e_14(curved_paths, name):
+    path = curved_paths[name]
+    x0, x1 = path.x_range
+    x = np.concatenate([np.random.default_rng(1).uniform(x0 - 0.1, x1 + 0.1, 5000),
+                        np.asarray(path.x_breaks, float), [x0, x1]])
+    table = perturbation.inverse_table(path)
+    assert table is not None and perturbation.inverse_table(path) is table   # made once
+    idx, s = table(x)
+    ref_idx, ref_s = path.locate(x)
+    # at a break the two may name either piece: the same point
+    same = idx == ref_idx
+    np.testing.assert_allclose(s[same], ref_s[same], rtol=0, atol=1e-14)
+    np.testing.assert_allclose(path.point(idx, s), path.point(ref_idx, ref_s), rtol=0,
+                               atol=1e-13)
+
+
+def test_a_path_the_table_cannot_hold_is_located_by_the_path(two_piece_path, monkeypatch):
+    monkeypatch.setattr(perturbation, "TABLE_TOLERANCE", -1.0)     # no table is good enough
+    monkeypatch.setattr(perturbation, "MAX_CELLS", 512)
+    monkeypatch.setattr(perturbation, "_TABLES", type(perturbation._TABLES)())
+    assert perturbation.inverse_table(two_piece_path) is None
+    x = np.linspace(-0.4, 1.4, 101)
+    idx, s = perturbation.locate(two_piece_path, x)
+    ref_idx, ref_s = two_piece_path.locate(x)
+    assert np.array_equal(idx, ref_idx) and np.array_equal(s, ref_s)
