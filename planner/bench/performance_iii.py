@@ -14,7 +14,9 @@ docs/performance.md (``planner bench --only performance_iii --markdown docs/perf
 
 from __future__ import annotations
 
+import compileall
 import copy
+import gc
 import importlib.util
 import json
 import tempfile
@@ -36,6 +38,8 @@ from .timing import ROOT, measure
 __all__ = ["performance_iii", "t1_seconds", "PAPER_METHODS_SPEC", "markdown"]
 
 #: The paper's methods on a random 4-step spec (rough ground, seed 11): the issue's last row.
+#: ``phase: perturbation`` knows the instant switch only: the spec says double_support 0 (the
+#: default may be longer).
 PAPER_METHODS_SPEC = {
     "name": "paper_methods_4",
     "terrain": {"generator": "rough", "x_range": [-1.0, 1.5], "amplitude": 0.03,
@@ -44,7 +48,7 @@ PAPER_METHODS_SPEC = {
     "com_path": {"start": {"x": -0.8, "z": 0.97, "heading": 0},
                  "waypoints": [{"x": 0.4, "z": 1.0, "heading": 0},
                                {"x": 1.4, "z": 0.96, "heading": 0}]},
-    "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.5},
+    "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.5, "double_support": 0.0},
     "solver": {"phase": "perturbation", "transition": "polyfit"},
 }
 
@@ -116,16 +120,40 @@ def _process(args, repeats):
     return got["times"], f"CPU {np.median(got['cpu']):.2f} s"
 
 
+def byte_compile(root: Path = ROOT) -> bool:
+    """Compile the package's modules under ``root`` to bytecode, as an installed package has
+    them, so that the whole-process rows measure a start and not the compiling of every module
+    (a checkout run with PYTHONDONTWRITEBYTECODE never writes its ``__pycache__``); False if
+    some module could not be compiled or written."""
+    return bool(compileall.compile_dir(str(Path(root) / "planner"), quiet=1))
+
+
 def _figure_rows(plan, t1: float, out: Path) -> list[dict]:
-    """Each plan figure drawn and written in this process (the command line's style)."""
+    """Each plan figure drawn and written in this process (the command line's style), with the
+    garbage collector as in the drawing processes (:mod:`planner.viz.processes`): off while a
+    figure is drawn, run once it is written (not timed)."""
     from ..viz import plots     # matplotlib: loaded only for the figure rows (noqa: PLC0415)
     rows = []
     with command_line_style():
         for job in plots.plan_figure_jobs(plan, out, "png"):
             def draw(job=job):
                 plots.render_figure(job.draw(plan), out / f"bench_{job.path.name}", "png")
-            rows.append(_row(f"figure {job.path.name}, drawn and written", measure(draw, 3), t1,
-                             note="in process, Agg canvas"))
+            draw()                                  # (untimed: fonts and caches warm)
+            times = []
+            enabled = gc.isenabled()
+            try:
+                for _ in range(3):
+                    gc.collect()
+                    gc.disable()
+                    times += list(measure(draw, 1, warmup=0))
+                    gc.enable()
+            finally:
+                if enabled:
+                    gc.enable()
+                else:
+                    gc.disable()
+            rows.append(_row(f"figure {job.path.name}, drawn and written", times, t1,
+                             note="in process, Agg canvas, collector off as when drawn"))
     return rows
 
 
@@ -161,6 +189,7 @@ def performance_iii(quick: bool, say: Callable[[str], None] = lambda msg: None) 
     rows = [{"name": "T1: one naive evaluation (solve_ivp + brentq + quadrature)",
              "median": t1, "unit": "s", "value": t1, "target_value": None, "verdict": "",
              "note": "the unit of the rows below"}]
+    compiled = byte_compile()
     with tempfile.TemporaryDirectory() as tmp:
         tmp = Path(tmp)
         specs = {}
@@ -209,7 +238,8 @@ def performance_iii(quick: bool, say: Callable[[str], None] = lambda msg: None) 
             times, why = _process(args, 3 if quick else 7)
             above = None if not times else np.asarray(times) - float(np.median(bare))
             rows.append(_row(f"{label}, above bare python", above, t1, 1.5,
-                             note=f"{why}; bare python {np.median(bare):.3f} s"))
+                             note=f"{why}; bare python {np.median(bare):.3f} s"
+                             + ("" if compiled else "; bytecode not written: compiling counted")))
 
         # -- planner solve on the 36-step greedy case ----------------------------------------
         say("  planner solve on the 36-step greedy case, with and without figures ...")

@@ -140,3 +140,26 @@ def test_a_path_the_table_cannot_hold_is_located_by_the_path(two_piece_path, mon
     idx, s = perturbation.locate(two_piece_path, x)
     ref_idx, ref_s = two_piece_path.locate(x)
     assert np.array_equal(idx, ref_idx) and np.array_equal(s, ref_s)
+
+
+@pytest.mark.parametrize("double_support", [0.0, 0.1])
+def test_the_paper_methods_spec_under_either_double_support(double_support):
+    """The bench's paper-methods spec pins double_support 0: the Euler method knows the instant
+    switch only, and a spec asking it for 0.1 s is refused naming solver.phase (exit 2), the
+    default the spec would otherwise take being 0.1 s on the way."""
+    import copy
+
+    from planner.bench.performance_iii import PAPER_METHODS_SPEC
+    from planner.errors import SpecError
+    from planner.planners import solve
+    from planner.spec.loader import load_problem
+    raw = copy.deepcopy(PAPER_METHODS_SPEC)
+    raw["gait"]["double_support"] = double_support
+    raw["solver"]["planner"] = "greedy"
+    if double_support > 0:
+        with pytest.raises(SpecError) as info:
+            load_problem(raw)
+        assert info.value.field == "solver.phase"
+        return
+    plan = solve(load_problem(raw))
+    assert plan.steps and plan.verify().ok
