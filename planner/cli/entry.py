@@ -3,8 +3,8 @@ planner``.
 
 ``planner --help``, ``planner NAME --help`` and ``planner --version`` print what argparse would,
 from the texts :mod:`planner.cli.helptext` ships (formatted for its terminal width and Python
-version, the usual case of a pipe or an 80-column terminal): they import neither argparse nor
-the parser's modules. Any other command line, or another width, goes to
+version, the usual case of a pipe or an 80-column terminal, from the parser's sources as they
+are: their CRC-32 is checked): they import neither argparse nor the parser's modules. Any other command line, or another width, goes to
 :func:`planner.cli.main.main`, which handles SIGINT, SIGTERM and a closed stdout from before
 the chosen command's module is imported (:mod:`planner.cli.signals`): the modules imported
 until then (the package's ``__init__``, :mod:`planner.cli.main`, its common helpers) are light,
@@ -15,10 +15,11 @@ from __future__ import annotations
 
 import os
 import sys
+import zlib
 
 from .. import __version__
 
-__all__ = ["main", "run", "shipped_help", "terminal_columns"]
+__all__ = ["main", "run", "shipped_help", "sources_crc", "terminal_columns"]
 
 _HELP_FLAGS = ("-h", "--help")
 
@@ -53,9 +54,28 @@ def shipped_help(argv: list[str]) -> str | None:
     from . import helptext        # (only for a help request: the texts are 20 kB)
     lines = helptext.TEXTS.get(name)
     if (lines is None or helptext.PYTHON != tuple(sys.version_info[:2])
-            or helptext.COLUMNS != terminal_columns()):
+            or helptext.COLUMNS != terminal_columns() or helptext.SOURCES_CRC != sources_crc()):
         return None
     return "\n".join(lines)
+
+
+#: The modules that build the parser (:data:`planner.cli.main.PARSER_SOURCES`).
+_PARSER_SOURCES = ("commands.py", "main.py")
+
+
+def sources_crc() -> int | None:
+    """CRC-32 of the parser's sources beside this module, as the shipped texts record it
+    (:func:`planner.cli.main.parser_sources_crc`): texts of an edited parser are not printed;
+    None when a source cannot be read."""
+    folder = os.path.dirname(os.path.abspath(__file__))
+    crc = 0
+    try:
+        for name in _PARSER_SOURCES:
+            with open(os.path.join(folder, name), "rb") as fh:
+                crc = zlib.crc32(fh.read(), crc)
+    except OSError:
+        return None
+    return crc
 
 
 def run(argv: list[str] | None = None) -> int:

@@ -5,6 +5,9 @@ they are current), printed by :mod:`planner.cli.entry` without building the pars
 
 COLUMNS = 80
 PYTHON = (3, 11)
+#: CRC-32 of the parser's sources (planner/cli/commands.py, then main.py): texts of other
+#: sources are not printed (planner.cli.entry.shipped_help).
+SOURCES_CRC = 3980131972
 #: Each text's lines (joined by newlines, the text ends with one).
 TEXTS = {
     '': (

@@ -36,6 +36,7 @@ import os
 import sys
 import traceback
 import warnings
+import zlib
 
 from .. import __version__
 from ..errors import InfeasibleError, SpecError
@@ -103,6 +104,19 @@ def help_texts(columns: int) -> dict[str, str]:
 
 #: The terminal width the shipped help texts are for (a pipe's, and a common terminal's).
 HELP_COLUMNS = 80
+#: The modules that build the parser, whose sources the shipped help texts are of.
+PARSER_SOURCES = ("commands.py", "main.py")
+
+
+def parser_sources_crc(folder: str | None = None) -> int:
+    """CRC-32 of :data:`PARSER_SOURCES` in ``folder`` (this package's by default), one after
+    the other (:func:`planner.cli.entry.sources_crc` computes the same without this module)."""
+    folder = os.path.dirname(os.path.abspath(__file__)) if folder is None else folder
+    crc = 0
+    for name in PARSER_SOURCES:
+        with open(os.path.join(folder, name), "rb") as fh:
+            crc = zlib.crc32(fh.read(), crc)
+    return crc
 
 
 def helptext_source(columns: int = HELP_COLUMNS) -> str:
@@ -120,6 +134,10 @@ def helptext_source(columns: int = HELP_COLUMNS) -> str:
              "",
              f"COLUMNS = {columns}",
              f"PYTHON = {tuple(sys.version_info[:2])!r}",
+             "#: CRC-32 of the parser's sources (planner/cli/commands.py, then main.py): "
+             "texts of other",
+             "#: sources are not printed (planner.cli.entry.shipped_help).",
+             f"SOURCES_CRC = {parser_sources_crc()}",
              "#: Each text's lines (joined by newlines, the text ends with one).",
              "TEXTS = {"]
     for name, text in texts.items():

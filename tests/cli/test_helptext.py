@@ -14,7 +14,7 @@ import pytest
 
 from planner import __version__
 from planner.cli import entry, helptext
-from planner.cli.main import COMMANDS, help_texts, helptext_source
+from planner.cli.main import COMMANDS, help_texts, helptext_source, parser_sources_crc
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -47,6 +47,15 @@ def _run(argv: list[str], columns: int | None) -> dict:
 def test_the_shipped_texts_are_current():
     assert (ROOT / "planner" / "cli" / "helptext.py").read_text() == helptext_source(), (
         "regenerate: python -m planner.cli.main --help-module > planner/cli/helptext.py")
+
+
+def test_texts_of_other_parser_sources_are_not_printed(monkeypatch):
+    """The texts record the CRC of the parser's sources: an edited commands.py or main.py
+    (texts not regenerated) goes to argparse."""
+    assert entry.sources_crc() == parser_sources_crc() == helptext.SOURCES_CRC
+    monkeypatch.setenv("COLUMNS", str(helptext.COLUMNS))
+    monkeypatch.setattr(helptext, "SOURCES_CRC", helptext.SOURCES_CRC ^ 1)
+    assert entry.shipped_help(["--help"]) is None
 
 
 def test_every_command_has_its_text():
