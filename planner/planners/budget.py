@@ -93,7 +93,7 @@ CANDIDATE_SECONDS_PER_POINT = 0.4e-6
 #: Landscape: bytes and seconds per (candidate, node); seconds per Euler step; per landscape.
 LANDSCAPE_BYTES_PER_NODE = 440.0
 LANDSCAPE_SECONDS_PER_NODE = 1.2e-6
-EULER_SECONDS_PER_STEP = 16e-6
+EULER_SECONDS_PER_STEP = 4e-6      # the batched recurrence (planner.phase.perturbation)
 LANDSCAPE_SECONDS_FIXED = 5e-3
 #: The transition method's factor on a landscape's time per node: the paper's degree-6 fits
 #: (``transition: polyfit``, planner.phase.transition) on both curves of every candidate; measured
