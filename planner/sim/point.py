@@ -53,10 +53,10 @@ from ..model.dynamics import G
 from .ground import GROUND_CONAFFINITY, GROUND_CONTYPE, ground_xml
 from .reference import splice
 from .replanning import time_to_apex
-from .tracking import Gains
+from .tracking import KD, KP, double_support_share, leg_thrusts, path_force
 
-#: Feedback gains of the stance leg on the CoM error [1/s^2, 1/s].
-KP, KD = 900.0, 60.0
+#: The swing's clock runs at most this many times the plan's pace [-].
+MAX_RATE = 3.0
 #: Natural frequency of the swing leg's joint servos [rad/s] (critically damped).
 SWING_OMEGA = 80.0
 #: Masses of a leg's upper and lower part [kg].
@@ -173,7 +173,7 @@ def foot_seat(terrain, x: float, radius: float) -> tuple[float, float, float]:
 
 
 class PointController:
-    """Feed-forward + PD control of the point robot (module docstring).
+    """Phase-indexed, path-holding control of the point robot (module docstring).
 
     Parameters
     ----------
@@ -185,7 +185,7 @@ class PointController:
         The :class:`~planner.sim.reference.Reference` of the plan.
     """
 
-    name = "point feed-forward + PD"
+    name = "point path-holding, phase-indexed"
 
     def __init__(self, plan, model, reference, kp: float = KP, kd: float = KD) -> None:
         self.plan, self.reference = plan, reference
@@ -207,8 +207,8 @@ class PointController:
         self._normals = {}
         self._mass_matrix = np.zeros((model.nv, model.nv))
         self._commands = {"thrust0": 0.0, "thrust1": 0.0, "hip0": 0.0, "hip1": 0.0}
-        self.support = (0, -1)
-        self.gains = Gains(reference)
+        self.support = (0,)
+        self.path = plan.path
         self.state = (0.0, 0.0, 0.0)   # t, x, xd at the last control
 
     # -- geometry -------------------------------------------------------------------------
@@ -255,9 +255,9 @@ class PointController:
     def reset(self, model, data) -> None:
         """The plan's initial state: the CoM at the plan's start with its velocity, leg 0 on F0
         at rest, leg 1 on its swing towards F1 at the swing's velocity."""
-        ref = self.reference.at(self.reference.start)
+        ref = self.reference.at_time(self.reference.start)
         mujoco.mj_resetData(model, data)
-        self.support = (ref.stance, -1)
+        self.support = (ref.stance,)
         target = np.array([ref.x, ref.z])
         hip = target.copy()
         for _ in range(4):    # the legs' mass moves the CoM off the hip: iterate
@@ -336,73 +336,72 @@ class PointController:
 
     def control(self, model, data) -> None:
         t = data.time
-        ref = self.reference.at(t)
         mujoco.mj_subtreeVel(model, data)
         com, vel = data.subtree_com[0], data.subtree_linvel[0]
-        x, z, xd, zd = com[0], com[2], vel[0], vel[2]
+        x, z, xd, zd = float(com[0]), float(com[2]), float(vel[0]), float(vel[2])
+        reference = self.reference
+        reference.clock.set(t, x)            # the plan where the CoM is (phase-indexed)
+        ref = reference.at(t)
         self.state = (t, x, xd)
         touch = self._in_contact(data)
-        k, k2 = self.support
-        if ref.stance > k and self._down(data, touch, ref.stance):
-            k, k2 = ref.stance, -1
-        if ref.stance2 >= 0 and self._down(data, touch, ref.stance2):
-            k2 = ref.stance2
-        elif k2 >= 0 and ref.stance2 < 0:
-            k2 = -1
-        self.support = (k, k2)
-        e = (x - ref.x, z - ref.z, xd - ref.xd, zd - ref.zd)
+        planned = reference.planned_support(x)
+        support = tuple(k for k in planned if self._down(data, touch, k))
+        if not support:          # the new foot late: the one down before keeps the load
+            support = (max(self.support),)
+        self.support = support
         hip = data.xpos[self.torso]
         mujoco.mj_fullM(model, data, self._mass_matrix)
-        thrusts = self._stance_thrusts(ref, k, k2, e, (x, z), t)
+        thrusts = self._stance_thrusts(data, support, (x, z, xd, zd), (hip[0], hip[2]))
+        # the plan's pace at x: the swing's clock runs at xd / xd_plan
+        rate = xd / ref.xd if ref.xd > 1e-6 else 1.0
+        rate = min(max(rate, 0.0), MAX_RATE)
         for leg in (0, 1):
             if leg in thrusts and touch[leg]:
                 self._set(data, leg, thrusts[leg], 0.0)
             else:
-                self._swing(model, data, leg, ref, t, hip)
+                self._swing(model, data, leg, ref, x, xd, hip, rate, planned)
 
-    def _stance_thrusts(self, ref, k, k2, e, com, t) -> dict[int, float]:
-        """Thrust [N] of each stance leg: the plan's force along the leg as feed-forward,
-        plus the LQR correction ``-m K e |p - f|`` (:mod:`planner.sim.tracking`) while the
-        support is the planned one; PD on the error projected on the leg otherwise."""
-        planned = [(ref.stance, ref.foot, (ref.fx1, ref.fz1))]
-        if ref.stance2 >= 0:
-            planned.append((ref.stance2, ref.foot2, (ref.fx2, ref.fz2)))
-        actual = [k] if k2 < 0 else [k, k2]
-        out = {}
-        if sorted(actual) == sorted(j for j, _f, _a in planned):
-            gain, _s = self.gains.at(t)
-            for i, (j, foot, force) in enumerate(planned):
-                rx, rz = com[0] - foot[0], com[1] - foot[1]
-                r = math.hypot(rx, rz)
-                ds = -float(gain[i] @ e)
-                ff = self.mass * (force[0] * rx + force[1] * rz) / r
-                out[j % 2] = max(0.0, ff + self.mass * ds * r)
-            return out
-        # off the plan's support (a late touchdown): the whole force and PD on one leg
-        fx = ref.fx1 + ref.fx2 - self.kp * e[0] - self.kd * e[2]
-        fz = ref.fz1 + ref.fz2 - self.kp * e[1] - self.kd * e[3]
-        # (a foot down past the reference's last foothold, after a replan: its nearest one)
-        foot = self.reference.footholds[min(k, len(self.reference.footholds) - 1)]
-        rx, rz = com[0] - foot[0], com[1] - foot[1]
-        r = math.hypot(rx, rz)
-        out[k % 2] = max(0.0, self.mass * (fx * rx + fz * rz) / r)
-        return out
+    def _pivot(self, data, k: int) -> tuple[float, float]:
+        """The contact point of the foot on foothold ``k``: its centre less its seat."""
+        nx, nz, d = self._foot_seat(k)
+        c = data.geom_xpos[self.foot_geom[k % 2]]
+        return float(c[0]) - d * nx, float(c[2]) - d * nz
 
-    def _swing(self, model, data, leg, ref, t, hip) -> None:
+    def _stance_thrusts(self, data, support, state, hip) -> dict[int, float]:
+        """Thrust [N] of each stance leg: the path-holding force law
+        (:func:`planner.sim.tracking.path_force`), the double support's load share by x."""
+        x = state[0]
+        derivs = tuple(float(np.asarray(v).ravel()[0]) for v in self.path.derivatives(x))
+        pivots = [self._pivot(data, k) for k in support]
+        sigma = 0.0
+        if len(support) == 2:
+            back = support[0]
+            sigma = double_support_share(x, float(self.reference.x_touch[back + 1]),
+                                         float(self.reference.x_lift[back]),
+                                         self.reference.profile)
+        lambdas = path_force(state, derivs, hip, pivots, sigma, self.kp, self.kd)
+        thrusts = leg_thrusts(self.mass, hip, pivots, lambdas)
+        return {k % 2: float(f) for k, f in zip(support, thrusts)}
+
+    def _swing(self, model, data, leg, ref, x, xd, hip, rate, planned=()) -> None:
         """Computed-torque servo of the free leg's joints towards its reference foot point:
         the joint accelerations of the reference motion (hip on the CoM reference, foot on
-        the swing path) through the engine's mass matrix, plus PD at SWING_OMEGA, plus the
-        bias forces."""
+        the swing path, both at the plan's pace ``rate`` at x) through the engine's mass
+        matrix, plus PD at SWING_OMEGA, plus the bias forces."""
         ax = az = 0.0
-        if ref.swing_leg == leg:
+        due = [k for k in planned if k % 2 == leg]
+        if ref.swing_leg == leg and not due:
             fx, fz, vx, vz = self._swing_target(ref)
+            vx, vz = rate * vx, rate * vz
             ax, az = ref.swing_acc
             if not (math.isfinite(ax) and math.isfinite(az)):
                 ax = az = 0.0
-        elif ref.stance % 2 == leg or (ref.stance2 >= 0 and ref.stance2 % 2 == leg):
+            ax, az = rate * rate * ax, rate * rate * az
+        elif due:
             # due on the ground but not yet in contact: keep descending onto the foothold
-            k = ref.stance if ref.stance % 2 == leg else ref.stance2
-            late = max(0.0, t - self.reference.touchdown(k))
+            k = due[0]
+            past = x - float(self.reference.x_touch[k])
+            late = max(0.0, past / xd) if xd > 1e-6 and math.isfinite(past) else 0.0
             fx, fz = self._stance_target(k, PROBE_SPEED * late)
             nx, nz = self._foot_normal(k)
             vx, vz = -PROBE_SPEED * nx, -PROBE_SPEED * nz
@@ -414,7 +413,8 @@ class PointController:
         s, c = math.sin(q_hip), math.cos(q_hip)
         length = LEG_REST + q_knee
         rvx, rvz = vx - data.qvel[self.root_dof[0]], vz - data.qvel[self.root_dof[1]]
-        rax, raz = ax - ref.xdd, az - ref.zdd
+        cxdd, czdd = rate * rate * ref.xdd, rate * rate * ref.zdd
+        rax, raz = ax - cxdd, az - czdd
         ld = -(rvx * s + rvz * c)
         qd_hip = -(rvx * c - rvz * s) / length
         qd_knee = ld
@@ -425,14 +425,13 @@ class PointController:
         root = self.root_dof
         w = SWING_OMEGA
         torques = []
-        for dof, q_adr, q_ref, qd_ref, qdd_ref in (
-                (dofs[0], self.hip_q[leg], q_hip, qd_hip, qdd_hip),
-                (dofs[1], self.knee_q[leg], q_knee, qd_knee, qdd_knee)):
+        for dof, q_adr, q_ref, qd_ref in ((dofs[0], self.hip_q[leg], q_hip, qd_hip),
+                                          (dofs[1], self.knee_q[leg], q_knee, qd_knee)):
             err = q_ref - data.qpos[q_adr]
             if dof == dofs[0]:
                 err = (err + math.pi) % (2 * math.pi) - math.pi
             feed = (mm[dof, dofs[0]] * qdd_hip + mm[dof, dofs[1]] * qdd_knee
-                    + mm[dof, root[0]] * ref.xdd + mm[dof, root[1]] * ref.zdd)
+                    + mm[dof, root[0]] * cxdd + mm[dof, root[1]] * czdd)
             torques.append(feed + mm[dof, dof] * (w * w * err + 2 * w * (qd_ref - data.qvel[dof]))
                            + data.qfrc_bias[dof])
         self._set(data, leg, torques[1], torques[0])
@@ -448,12 +447,12 @@ class PointController:
         return dict(self._commands)
 
     def set_plan(self, plan, from_foothold: int) -> None:
-        """Follow ``plan`` from foothold ``from_foothold`` on: the reference is spliced at the
-        last control time, the new plan's apex over that foothold placed by the phase curve
-        through the last measured state (:func:`planner.sim.replanning.time_to_apex`)."""
+        """Follow ``plan`` from foothold ``from_foothold`` on: the reference is spliced where
+        the CoM is (:func:`planner.sim.reference.splice` in the reference's own time), the new
+        plan's apex over that foothold placed by the phase curve through the last measured
+        state (:func:`planner.sim.replanning.time_to_apex`)."""
         t, x, xd = self.state
         tau = time_to_apex(plan.path, self.reference.footholds[from_foothold], x, xd)
         self.reference = splice(self.reference, plan, from_foothold, t, tau)
         self.plan = plan
-        self.gains = Gains(self.reference)
         self._normals = {}

@@ -17,6 +17,17 @@ their central differences on the samples.
 Plans with double support (trajectory columns ``stance2, foot2_x, foot2_z, fx1, fz1, fx2,
 fz2``) fill the second stance; other plans have ``stance2 = -1`` and the whole force on the
 stance foot.
+
+Phase indexing. The plan is a function of x as much as of time (its CoM moves forward): the
+reference also answers "the plan where the CoM is" (:meth:`Reference.at_x`, the sample time
+whose planned x is the measured one, :meth:`Reference.plan_time`), and its contact schedule by
+x (:meth:`Reference.planned_support`: foothold ``k`` is down from ``x_touch[k]``, the front
+foot's touchdown of step ``k - 1``, to ``x_lift[k]``, its lift-off at step ``k``'s transition).
+A phase-indexed controller sets the reference's :class:`PhaseClock` to the measured CoM x at
+each control; from then on :meth:`Reference.at` of an engine time answers the plan at that x
+(the reference in effect), :attr:`Reference.duration` is the engine time at which the CoM, at
+the plan's pace from where it is, reaches the plan's end, and :func:`splice` places a replanned
+plan in the reference's own (plan) time. A reference whose clock is never set answers by time.
 """
 
 from __future__ import annotations
@@ -77,6 +88,25 @@ class RefState:
     swing_acc: tuple[float, float]
 
 
+#: A run under a phase clock lasts at most this many times the plan's duration, plus
+#: :data:`LATE_SECONDS` (a CoM that crawls ends the run, stopped short) [-].
+MAX_STRETCH = 2.0
+LATE_SECONDS = 1.0
+
+
+class PhaseClock:
+    """The measured CoM x at the last control, at engine time ``t`` (None: never set: the
+    reference answers by time). Shared by a reference and the ones spliced from it."""
+
+    __slots__ = ("t", "x")
+
+    def __init__(self) -> None:
+        self.t, self.x = None, math.nan
+
+    def set(self, t: float, x: float) -> None:
+        self.t, self.x = float(t), float(x)
+
+
 class Reference:
     """A plan in time, answered at any time by :meth:`at` (module docstring).
 
@@ -90,10 +120,18 @@ class Reference:
         (n+1, 2) the footholds the indices refer to [m].
     apex_times
         [s] when the CoM passes over each foothold (the plan's apexes).
+    x_touch, x_lift
+        [m] where each foothold touches down and lifts off (-inf, +inf at the ends; default:
+        from the discrete table's first and last samples on it).
+    clock
+        The :class:`PhaseClock` (a new one by default).
+    profile
+        The double-support load-share profile of the plan.
     """
 
     def __init__(self, table: np.ndarray, discrete: np.ndarray, footholds: np.ndarray,
-                 apex_times: np.ndarray) -> None:
+                 apex_times: np.ndarray, x_touch=None, x_lift=None, clock=None,
+                 profile: str = "smoothstep") -> None:
         self.table = np.ascontiguousarray(table, float)
         self.discrete = np.ascontiguousarray(discrete, int)
         self.footholds = np.asarray(footholds, float)
@@ -108,11 +146,75 @@ class Reference:
                     first[j] = t
         self._touchdowns = first
         self._last = None
+        self.clock = PhaseClock() if clock is None else clock
+        self.profile = profile
+        n = len(self.footholds)
+        if x_touch is None or x_lift is None:
+            xs = self.table[:, 1]
+            on = [(self.discrete[:, 0] == k) | (self.discrete[:, 1] == k) for k in range(n)]
+            x_touch = [xs[m][0] if m.any() else math.inf for m in on]
+            x_lift = [xs[m][-1] if m.any() else -math.inf for m in on]
+            x_touch[0], x_lift[-1] = -math.inf, math.inf
+        self.x_touch = np.asarray(x_touch, float)
+        self.x_lift = np.asarray(x_lift, float)
+        # the planned x by sample, forced non-decreasing for the search
+        self._x = np.maximum.accumulate(self.table[:, 1]).tolist()
+        self._phase = (math.nan, 0.0)
+
+    @property
+    def end_time(self) -> float:
+        """[s] the reference's own time of its last sample (the apex over the last foothold)."""
+        return self._t[-1]
 
     @property
     def duration(self) -> float:
-        """[s] the time of the last sample (the apex over the last foothold)."""
-        return self._t[-1]
+        """[s] when the run following this reference ends: its last sample's time; under a
+        set phase clock, the engine time at which the CoM reaches the plan's end at the plan's
+        pace from where it is (at most :data:`MAX_STRETCH` times the plan plus
+        :data:`LATE_SECONDS`)."""
+        end = self._t[-1]
+        clock = self.clock
+        if clock.t is None:
+            return end
+        left = end - self.plan_time(clock.x)
+        return min(clock.t + left, MAX_STRETCH * (end - self._t[0]) + self._t[0] + LATE_SECONDS)
+
+    def plan_time(self, x: float) -> float:
+        """[s] the reference's own time at which its CoM is at ``x`` (its ends outside)."""
+        xs, ts = self._x, self._t
+        i = bisect.bisect_right(xs, x) - 1
+        if i < 0:
+            return ts[0]
+        if i >= len(xs) - 1:
+            return ts[-1]
+        span = xs[i + 1] - xs[i]
+        a = 0.0 if span <= 0.0 else (x - xs[i]) / span
+        return ts[i] + a * (ts[i + 1] - ts[i])
+
+    def phase(self, t: float) -> float:
+        """[s] the reference's own time in effect at engine time ``t``: ``t`` itself while the
+        clock is not set; else the plan's time at the clock's x, advanced by ``t - clock.t``."""
+        clock = self.clock
+        if clock.t is None:
+            return t
+        x, tau = self._phase
+        if x != clock.x:
+            tau = self.plan_time(clock.x)
+            self._phase = (clock.x, tau)
+        return tau + (t - clock.t)
+
+    def at_x(self, x: float) -> "RefState":
+        """The plan where its CoM is at ``x`` [m]."""
+        return self.at_time(self.plan_time(x))
+
+    def planned_support(self, x: float) -> tuple[int, ...]:
+        """The footholds planned on the ground at CoM position ``x`` (one, or two in double
+        support), by ``x_touch <= x < x_lift``; the last foothold past the end."""
+        down = np.nonzero((self.x_touch <= x) & (x < self.x_lift))[0]
+        if len(down):
+            return tuple(int(k) for k in down[:2])
+        k = int(np.searchsorted(self.x_touch, x, side="right")) - 1
+        return (max(k, 0),)
 
     @property
     def start(self) -> float:
@@ -125,7 +227,7 @@ class Reference:
 
     def apex_velocity(self, foothold: int) -> float:
         """The plan's CoM velocity [m/s] at the apex over ``foothold``."""
-        return self.at(float(self.apex_times[foothold])).xd
+        return self.at_time(float(self.apex_times[foothold])).xd
 
     @classmethod
     def from_plan(cls, plan, dt: float = REFERENCE_DT, *, t0: float = 0.0,
@@ -176,13 +278,23 @@ class Reference:
         discrete = np.where(discrete >= 0, discrete + first_index, -1)
         feet = plan.footholds
         apex = np.array([c.apex_time for c in plan.contacts]) + t0
+        x_touch, x_lift = contact_x(plan)
         if footholds_before is not None and first_index:
             feet = np.vstack([np.asarray(footholds_before, float)[:first_index], feet])
             apex = np.concatenate([np.full(first_index, np.nan), apex])
-        return cls(table, discrete, feet, apex)
+            x_touch = np.concatenate([np.full(first_index, np.nan), x_touch])
+            x_lift = np.concatenate([np.full(first_index, np.nan), x_lift])
+        profile = ("smoothstep" if plan.problem is None
+                   else plan.problem.gait.double_support_profile)
+        return cls(table, discrete, feet, apex, x_touch, x_lift, profile=profile)
 
     def at(self, t: float) -> RefState:
-        """The reference at time ``t`` [s] (held at its ends outside its time range)."""
+        """The reference in effect at engine time ``t`` [s] (:meth:`phase`; held at its ends
+        outside its time range)."""
+        return self.at_time(self.phase(t))
+
+    def at_time(self, t: float) -> RefState:
+        """The reference at its own time ``t`` [s] (held at its ends outside its range)."""
         last = self._last
         if last is not None and last.t == t:
             return last
@@ -235,15 +347,37 @@ def reference_swings(plan) -> tuple[Swing, ...]:
     return tuple(out)
 
 
+def contact_x(plan) -> tuple[np.ndarray, np.ndarray]:
+    """[m] where each of ``plan``'s footholds touches down and lifts off: foothold ``k`` lands
+    at step ``k - 1``'s front touchdown (``x_td``, the transition without a double support) and
+    lifts at step ``k``'s transition (``x_lo``); -inf and +inf at the ends."""
+    n = len(plan.footholds)
+    touch, lift = np.full(n, -math.inf), np.full(n, math.inf)
+    for k, step in enumerate(plan.steps):
+        ds = getattr(step, "double_support", None)
+        lift[k] = float(step.transition.x)
+        touch[k + 1] = float(step.transition.x) if ds is None else float(ds.x_td)
+    return touch, lift
+
+
 def splice(old: Reference, plan, from_foothold: int, t_now: float, time_to_apex: float,
            dt: float = REFERENCE_DT) -> Reference:
-    """``old`` before ``t_now``, then ``plan`` (replanned from foothold ``from_foothold``), its
-    apex over that foothold at ``t_now + time_to_apex`` (negative when the CoM is past it)."""
-    new = Reference.from_plan(plan, dt, t0=t_now + time_to_apex, first_index=from_foothold,
+    """``old`` before engine time ``t_now``, then ``plan`` (replanned from foothold
+    ``from_foothold``), its apex over that foothold ``time_to_apex`` after ``t_now``
+    (negative when the CoM is past it). Times are the reference's own (``old.phase(t_now)``
+    is ``t_now`` without a phase clock); the spliced reference shares ``old``'s clock."""
+    now = old.phase(t_now)
+    new = Reference.from_plan(plan, dt, t0=now + time_to_apex, first_index=from_foothold,
                               footholds_before=old.footholds)
-    keep_old = old.table[:, 0] < t_now
-    keep_new = new.table[:, 0] >= t_now
+    keep_old = old.table[:, 0] < now
+    keep_new = new.table[:, 0] >= now
+    if old.clock.t is not None and keep_old.any():     # x stays increasing across the joint
+        keep_new &= new.table[:, 1] > old.table[keep_old, 1].max()
     table = np.vstack([old.table[keep_old], new.table[keep_new]])
     discrete = np.vstack([old.discrete[keep_old], new.discrete[keep_new]])
     apex = np.concatenate([old.apex_times[:from_foothold], new.apex_times[from_foothold:]])
-    return Reference(table, discrete, new.footholds, apex)
+    j = from_foothold
+    x_touch = np.concatenate([old.x_touch[:j + 1], new.x_touch[j + 1:]])
+    x_lift = np.concatenate([old.x_lift[:j], new.x_lift[j:]])
+    return Reference(table, discrete, new.footholds, apex, x_touch, x_lift, clock=old.clock,
+                     profile=new.profile)

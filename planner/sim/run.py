@@ -282,7 +282,8 @@ class _Loop:
                 break
             if self.trigger is not None and not pushed:     # a push shows from the next step
                 self._maybe_replan(t, x, xd, pushed)
-                end = self.reference.duration
+            # a phase-indexed controller's reference ends when the CoM reaches the plan's end
+            end = self.reference.duration
         seconds = time.perf_counter() - start
         width = 12 + len(names)
         self.rows = np.array(self._rows, float).reshape(-1, width)

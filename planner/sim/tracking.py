@@ -1,106 +1,70 @@
-"""Tracking gains of a leg-force controller: a time-varying LQR along the reference.
+"""The stance legs' force law of the point robot: the CoM held on its path, phase-indexed.
 
-Why not PD alone. A stance leg of the plan's model pushes only along itself: the CoM's
-acceleration is ``p'' = s (p - f) + g`` with ``f`` the foot and ``s >= 0`` the leg's force per
-unit mass and length (``s = |F| / (m |p - f|)``), one input for two coordinates. PD on the
-CoM error projected on the leg corrects the error along the leg only; the error across it is
-the inverted pendulum's, unstable with the rate ``sqrt(g / h)`` (about 3 1/s): it grows from
-stance to stance. Changing ``s`` moves the CoM along the leg, and the leg turns during the
-stance, so the error across it is reachable over time: the time-varying linearisation along
-the reference is controllable though no single instant is.
+The plan is a function of x (docs/math.md sections 3 and 8): the CoM path ``z = g(x)``, and in
+double support the front leg's load share ``sigma(u)``, ``u = (x - x_td) / (x_lo - x_td)``.
+Each stance leg ``j`` pushes along itself, from its contact point ``p_j`` to the hip ``h``,
+with ``lambda_j >= 0`` per unit mass and length:
 
-The gains. With ``e = (p - p_ref, v - v_ref)`` the linearisation about the reference is
+    c'' = lambda_b (h - p_b) + lambda_f (h - p_f) + (0, -G)
+    lambda_b = (1 - sigma) Lambda,   lambda_f = sigma Lambda
 
-    e' = A e + B ds,   A = [[0, I], [s_ref I, 0]],   B = [[0], [p_ref - f]]
+(single support: ``sigma = 0`` on the one foot). One number, ``Lambda``, is left, and it is
+chosen so that the CoM's error to its path, ``e = z - g(x)``, obeys ``e'' = -KP e - KD e'``
+(:data:`KP`, :data:`KD`: critically damped at 30 rad/s). Since ``e'' = z'' - g' x'' - g'' x'^2``,
 
-(one column of ``B`` per foot in contact: two in double support, then the system is fully
-actuated). Discretised on the reference's samples (explicit Euler, ``dt`` of the samples), the
-Riccati recursion runs backward from the plan's end with the costs ``Q = diag(QP, QP, QV, QV)``
-and ``R = RS`` per input (:data:`QP`, :data:`QV`, :data:`RS`, all per second) and gives
-``ds = -K e`` at every sample. The controller commands ``s = s_ref - K e`` (clipped at 0: a
-leg cannot pull) on each stance leg.
+    Lambda = (G + g'' x'^2 - KP e - KD e') / (L_z - g' L_x),   L = (1 - sigma)(h - p_b) + sigma (h - p_f)
+
+from the measured state alone (:func:`path_force`). Nothing tracks the clock: the motion along
+the path is the pendulum's on the (virtual) pivot, exactly the plan's model, so a CoM pushed
+faster or slower keeps its new phase curve (the fixed plan keeps a wrong speed) and only foot
+placement changes the apex velocity from step to step (docs/replanning.md). The thrust of leg
+``j`` is ``T_j = m lambda_j |h - p_j|`` (``m`` the planned mass), clipped at 0 (a leg cannot
+pull).
 """
 
 from __future__ import annotations
 
-import bisect
+import math
 
-import numpy as np
+from ..model.dynamics import G
+from ..phase.double_support import load_share
 
-from .reference import COLUMNS
-
-#: Weights of the tracking cost: position error [1/(m^2 s)], velocity error [1/(m^2/s^2 s)],
-#: and each leg's input ds [s^3] (ds in 1/s^2).
-QP, QV, RS = 1.0e6, 1.0e3, 1.0
+#: Feedback on the CoM's error to its path [1/s^2, 1/s] (critically damped, 30 rad/s).
+KP, KD = 900.0, 60.0
 
 
-def reference_stiffness(table, columns, discrete) -> np.ndarray:
-    """(samples, 2) the planned ``s`` of the first and second stance leg at each sample
-    [1/s^2]: the planned force per unit mass projected on the unit vector from the foot to the
-    CoM, over that distance (0 where a leg has no load)."""
-    col = {name: i for i, name in enumerate(columns)}
-    x, z = table[:, col["x"]], table[:, col["z"]]
-    out = np.zeros((len(table), 2))
-    for j, (fx, fz, px, pz) in enumerate((("fx1", "fz1", "foot_x", "foot_z"),
-                                          ("fx2", "fz2", "foot2_x", "foot2_z"))):
-        rx, rz = x - table[:, col[px]], z - table[:, col[pz]]
-        r2 = rx * rx + rz * rz
-        with np.errstate(invalid="ignore", divide="ignore"):
-            s = (table[:, col[fx]] * rx + table[:, col[fz]] * rz) / r2
-        used = discrete[:, j] >= 0 if j else np.ones(len(table), bool)
-        out[:, j] = np.where(used & np.isfinite(s), np.maximum(s, 0.0), 0.0)
-    return out
+def double_support_share(x: float, x_td: float, x_lo: float,
+                         profile: str = "smoothstep") -> float:
+    """The front leg's load share ``sigma`` at ``x`` of a double support on ``[x_td, x_lo]``
+    (0 before it, 1 after it)."""
+    if not x_lo > x_td:
+        return 0.0 if x < x_lo else 1.0
+    u = min(max((x - x_td) / (x_lo - x_td), 0.0), 1.0)
+    return float(load_share(u, profile))
 
 
-class Gains:
-    """The LQR gains along a :class:`~planner.sim.reference.Reference` (module docstring).
+def path_force(state, path_derivatives, hip, pivots, sigma: float = 0.0,
+               kp: float = KP, kd: float = KD) -> tuple[float, ...]:
+    """Each stance leg's ``lambda_j`` [1/s^2] (module docstring): ``state = (x, z, xd, zd)``
+    the CoM's, ``path_derivatives = (g, g', g'')`` at x, ``hip`` its point (x, z), ``pivots``
+    the contact points of the back and (in double support) front foot, ``sigma`` the front
+    leg's share. Returns ``(lambda_b,)`` or ``(lambda_b, lambda_f)``; ``Lambda`` is 0 where
+    the legs cannot hold the path (``L_z - g' L_x <= 0``)."""
+    x, z, xd, zd = state
+    g, dg, d2g = path_derivatives
+    hx, hz = hip
+    shares = (1.0,) if len(pivots) == 1 else (1.0 - sigma, sigma)
+    lx = lz = 0.0
+    for share, (px, pz) in zip(shares, pivots):
+        lx += share * (hx - px)
+        lz += share * (hz - pz)
+    den = lz - dg * lx
+    need = G + d2g * xd * xd - kp * (z - g) - kd * (zd - dg * xd)
+    lam = need / den if den > 1e-9 else 0.0
+    return tuple(max(0.0, share * lam) for share in shares)
 
-    ``at(t)`` gives ``(K, s_ref)``: ``K`` (2, 4) the gains of the first and second stance leg
-    on ``(ex, ez, exd, ezd)`` and ``s_ref`` (2,) their planned ``s``, of the sample at or
-    before ``t``.
-    """
 
-    def __init__(self, reference, qp: float = QP, qv: float = QV, rs: float = RS) -> None:
-        table, disc = reference.table, reference.discrete
-        col = {name: i for i, name in enumerate(COLUMNS)}
-        self.times = table[:, 0].tolist()
-        self.s_ref = reference_stiffness(table, COLUMNS, disc)
-        n = len(table)
-        x, z = table[:, col["x"]], table[:, col["z"]]
-        feet = ((table[:, col["foot_x"]], table[:, col["foot_z"]]),
-                (table[:, col["foot2_x"]], table[:, col["foot2_z"]]))
-        dts = np.diff(table[:, 0]).tolist()
-        q = np.diag([qp, qp, qv, qv])
-        gains = np.zeros((n, 2, 4))
-        p = q.copy()
-        s_all = (self.s_ref[:, 0] + self.s_ref[:, 1]).tolist()
-        lever = [(x - feet[j][0], z - feet[j][1]) for j in (0, 1)]
-        double = (disc[:, 1] >= 0).tolist()
-        a = np.eye(4)
-        b1 = np.zeros(4)
-        for k in range(n - 2, -1, -1):
-            dt = dts[k] if dts[k] > 0 else 1e-9
-            a[0, 2] = a[1, 3] = dt
-            a[2, 0] = a[3, 1] = dt * s_all[k]
-            pa = p @ a
-            if not double[k]:      # one input: the scalar form of the recursion
-                b1[2], b1[3] = dt * lever[0][0][k], dt * lever[0][1][k]
-                pb = p @ b1
-                gain = (pb @ a) / (rs * dt + b1 @ pb)
-                gains[k, 0, :] = gain
-                p = q * dt + a.T @ (pa - np.outer(pb, gain))
-            else:
-                b = np.zeros((4, 2))
-                for j in (0, 1):
-                    b[2, j], b[3, j] = dt * lever[j][0][k], dt * lever[j][1][k]
-                pb = p @ b
-                gain = np.linalg.solve(rs * dt * np.eye(2) + b.T @ pb, pb.T @ a)
-                gains[k] = gain
-                p = q * dt + a.T @ (pa - pb @ gain)
-            p = 0.5 * (p + p.T)
-        gains[n - 1] = gains[n - 2] if n > 1 else 0.0
-        self.gains = gains
-
-    def at(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        i = min(max(bisect.bisect_right(self.times, t) - 1, 0), len(self.times) - 1)
-        return self.gains[i], self.s_ref[i]
+def leg_thrusts(mass: float, hip, pivots, lambdas) -> tuple[float, ...]:
+    """Thrust [N] of each stance leg: ``m lambda_j |h - p_j|``."""
+    return tuple(mass * lam * math.hypot(hip[0] - px, hip[1] - pz)
+                 for lam, (px, pz) in zip(lambdas, pivots))
