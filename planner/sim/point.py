@@ -62,7 +62,7 @@ SWING_OMEGA = 80.0
 #: Masses of a leg's upper and lower part [kg].
 UPPER_MASS, FOOT_MASS = 0.05, 0.05
 #: Radius of the foot sphere when ``robot.foot_radius`` is 0 [m].
-POINT_FOOT_RADIUS = 0.002
+POINT_FOOT_RADIUS = 0.0005
 #: Rest length of a leg, hip to foot centre, at ``knee = 0`` [m].
 LEG_REST = 1.0
 #: Speed at which a foot late for its touchdown keeps descending [m/s].
@@ -377,7 +377,7 @@ class PointController:
         if len(support) == 2:
             back = support[0]
             sigma = double_support_share(x, float(self.reference.x_touch[back + 1]),
-                                         float(self.reference.x_lift[back]),
+                                         float(self.reference.x_lift_plan[back]),
                                          self.reference.profile)
         lambdas = path_force(state, derivs, hip, pivots, sigma, self.kp, self.kd)
         thrusts = leg_thrusts(self.mass, hip, pivots, lambdas)

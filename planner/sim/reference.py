@@ -33,6 +33,7 @@ plan in the reference's own (plan) time. A reference whose clock is never set an
 from __future__ import annotations
 
 import bisect
+import dataclasses
 import math
 from dataclasses import dataclass
 
@@ -88,6 +89,10 @@ class RefState:
     swing_acc: tuple[float, float]
 
 
+#: A swing shorter than this [s] lifts off earlier, in the double support before it
+#: (:func:`early_lifts`), which keeps at least MIN_DS_FRACTION of its duration [-].
+MIN_SWING_TIME = 0.06
+MIN_DS_FRACTION = 0.25
 #: A run under a phase clock lasts at most this many times the plan's duration, plus
 #: :data:`LATE_SECONDS` (a CoM that crawls ends the run, stopped short) [-].
 MAX_STRETCH = 2.0
@@ -131,7 +136,7 @@ class Reference:
 
     def __init__(self, table: np.ndarray, discrete: np.ndarray, footholds: np.ndarray,
                  apex_times: np.ndarray, x_touch=None, x_lift=None, clock=None,
-                 profile: str = "smoothstep") -> None:
+                 profile: str = "smoothstep", x_lift_plan=None) -> None:
         self.table = np.ascontiguousarray(table, float)
         self.discrete = np.ascontiguousarray(discrete, int)
         self.footholds = np.asarray(footholds, float)
@@ -157,6 +162,8 @@ class Reference:
             x_touch[0], x_lift[-1] = -math.inf, math.inf
         self.x_touch = np.asarray(x_touch, float)
         self.x_lift = np.asarray(x_lift, float)
+        #: [m] the planned lift-offs (x_lift is earlier where a swing lifts off early)
+        self.x_lift_plan = self.x_lift if x_lift_plan is None else np.asarray(x_lift_plan, float)
         # the planned x by sample, forced non-decreasing for the search
         self._x = np.maximum.accumulate(self.table[:, 1]).tolist()
         self._phase = (math.nan, 0.0)
@@ -255,10 +262,14 @@ class Reference:
         for name in ("swing_x", "swing_z", "swing_xd", "swing_zd", "swing_xdd", "swing_zdd"):
             cols[name] = np.full(n, np.nan)
         t = cols["t"]
-        for swing in reference_swings(plan):
-            inside = (t >= max(swing.t0, 0.0)) & (t <= swing.t1) & (stance2 < 0)
+        x_touch, x_lift = contact_x(plan)
+        x_lift_plan = x_lift.copy()
+        for swing in early_lifts(plan, reference_swings(plan), t, cols["x"], x_lift):
+            inside = (t >= max(swing.t0, 0.0)) & (t <= swing.t1)
             # a sample at a touchdown time belongs to the stance beginning there
-            inside &= ~((t == swing.t1) & (stance == swing.foothold))
+            inside &= ~((t == swing.t1) & ((stance == swing.foothold)
+                                           | (stance2 == swing.foothold)))
+            inside &= ~((t == swing.t0) & (stance2 >= 0))
             if not inside.any():
                 continue
             ts = t[inside]
@@ -278,15 +289,16 @@ class Reference:
         discrete = np.where(discrete >= 0, discrete + first_index, -1)
         feet = plan.footholds
         apex = np.array([c.apex_time for c in plan.contacts]) + t0
-        x_touch, x_lift = contact_x(plan)
         if footholds_before is not None and first_index:
             feet = np.vstack([np.asarray(footholds_before, float)[:first_index], feet])
             apex = np.concatenate([np.full(first_index, np.nan), apex])
             x_touch = np.concatenate([np.full(first_index, np.nan), x_touch])
             x_lift = np.concatenate([np.full(first_index, np.nan), x_lift])
+            x_lift_plan = np.concatenate([np.full(first_index, np.nan), x_lift_plan])
         profile = ("smoothstep" if plan.problem is None
                    else plan.problem.gait.double_support_profile)
-        return cls(table, discrete, feet, apex, x_touch, x_lift, profile=profile)
+        return cls(table, discrete, feet, apex, x_touch, x_lift, profile=profile,
+                   x_lift_plan=x_lift_plan)
 
     def at(self, t: float) -> RefState:
         """The reference in effect at engine time ``t`` [s] (:meth:`phase`; held at its ends
@@ -347,6 +359,32 @@ def reference_swings(plan) -> tuple[Swing, ...]:
     return tuple(out)
 
 
+def early_lifts(plan, swings, t, x, x_lift) -> list:
+    """``swings`` with each lift-off moved earlier where the plan leaves less than
+    :data:`MIN_SWING_TIME` between a back foot's lift-off and the next touchdown (a short
+    single support after a long double support: no foot swings in 5 ms), keeping at least
+    :data:`MIN_DS_FRACTION` of that double support; ``x_lift`` (per foothold) is moved to
+    the planned x at the new lift-off, in place. The load passes to the front foot over the
+    shortened double support (its share's profile compressed, docs/simulation.md)."""
+    contacts = plan.contacts
+    out = []
+    for swing in swings:
+        back = swing.foothold - 2
+        if back < 0 or back + 1 >= len(contacts) or not math.isfinite(swing.t0):
+            out.append(swing)
+            continue
+        t_td, t_lo = float(contacts[back + 1].touchdown), float(swing.t0)
+        if swing.t1 - t_lo >= MIN_SWING_TIME or not t_lo > t_td:
+            out.append(swing)
+            continue
+        t_new = max(t_td + MIN_DS_FRACTION * (t_lo - t_td), swing.t1 - MIN_SWING_TIME)
+        if t_new < t_lo:
+            swing = dataclasses.replace(swing, t0=t_new)
+            x_lift[back] = float(np.interp(t_new, t, x))
+        out.append(swing)
+    return out
+
+
 def contact_x(plan) -> tuple[np.ndarray, np.ndarray]:
     """[m] where each of ``plan``'s footholds touches down and lifts off: foothold ``k`` lands
     at step ``k - 1``'s front touchdown (``x_td``, the transition without a double support) and
@@ -379,5 +417,6 @@ def splice(old: Reference, plan, from_foothold: int, t_now: float, time_to_apex:
     j = from_foothold
     x_touch = np.concatenate([old.x_touch[:j + 1], new.x_touch[j + 1:]])
     x_lift = np.concatenate([old.x_lift[:j], new.x_lift[j:]])
+    x_plan = np.concatenate([old.x_lift_plan[:j], new.x_lift_plan[j:]])
     return Reference(table, discrete, new.footholds, apex, x_touch, x_lift, clock=old.clock,
-                     profile=new.profile)
+                     profile=new.profile, x_lift_plan=x_plan)

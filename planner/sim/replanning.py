@@ -50,6 +50,9 @@ MIN_SWING = 0.05
 #: A swing foot due to touch down within this long [s] lands where it was planned: the check
 #: waits for the next stance (a push is replanned from there, past its apex).
 MIN_REDIRECT = 0.02
+#: A swing foot due within this long [s] lands where it was planned whatever the CoM's speed
+#: (no foot is redirected in 10 ms).
+MIN_REDIRECT_ANY = 0.01
 
 
 def predict_apex(path, foot, x: float, xd: float, nodes: int = NODES) -> tuple[float, float]:
@@ -115,30 +118,40 @@ class ReplanTrigger:
     pushed_past_apex: bool = False
 
     def due(self, t: float, reference, stance: int, x: float, xd: float | None = None) -> bool:
-        """Whether to check now: the stance's check time has come, or a push lies past the
-        apex over the stance foot; not (given ``xd``) while the swing foot is due within
-        :data:`MIN_REDIRECT` and the CoM, on that foot, gets over it (module docstring)."""
+        """Whether to check now: the CoM has passed the stance's check point, or a push lies
+        past the apex over the stance foot; not (given ``xd``) while the swing foot is due
+        within :data:`MIN_REDIRECT` and the CoM, on that foot, gets over it at least as fast
+        as planned, nor within :data:`MIN_REDIRECT_ANY` whatever the speed (module
+        docstring). Positions and times are the plan's at the measured x (the reference may
+        run on a phase clock), so a slower CoM leaves its swing foot more time."""
         feet = reference.footholds
         if stance >= len(feet) - 1 or x < feet[stance, 0]:
-            return False     # the last stance, or the CoM before its apex
+            return False     # the last stance, or the CoM before its apex (a double support)
         if stance < reference_offset(reference, self.plan):
             # a foot of a foothold before the followed plan's F0 (the new stance foot lifted
             # off for a moment while the old one is still down): nothing to replan from
             return False
-        lift = reference.touchdown(stance + 1)
+        landing = float(reference.x_touch[stance + 1]) if hasattr(reference, "x_touch") \
+            else math.nan
+        if not math.isfinite(landing):
+            landing = float(reference.at_time(reference.touchdown(stance + 1)).x) \
+                if math.isfinite(reference.touchdown(stance + 1)) else math.inf
         if not self.pushed:
             if stance in self.checked:
                 return False
-            apex = float(reference.apex_times[stance])
-            if not (math.isfinite(lift) and t >= apex + CHECK_FRACTION * (lift - apex)):
+            apex = float(feet[stance, 0])
+            if not (math.isfinite(landing) and x >= apex + CHECK_FRACTION * (landing - apex)):
                 return False
-        if xd is not None and math.isfinite(lift) and t > lift - self.min_redirect:
-            # the swing foot is about to land: a CoM at least as fast as planned over it lets
-            # it land where planned, the check waits for the next stance
-            ahead = predict_apex(self.plan.path, feet[stance + 1], x, xd)[0]
-            planned = reference.apex_velocity(stance + 1)
-            if math.isfinite(ahead) and ahead >= planned * (1.0 - self.threshold):
-                return False
+        if xd is not None and xd > 0.0 and math.isfinite(landing):
+            left = (landing - x) / xd        # [s] until the swing foot lands
+            if left < self.min_redirect:
+                # the swing foot is about to land: a CoM at least as fast as planned over it
+                # lets it land where planned, the check waits for the next stance
+                ahead = predict_apex(self.plan.path, feet[stance + 1], x, xd)[0]
+                planned = reference.apex_velocity(stance + 1)
+                if left < MIN_REDIRECT_ANY or (math.isfinite(ahead)
+                                               and ahead >= planned * (1.0 - self.threshold)):
+                    return False
         return True
 
     def check(self, t: float, reference, stance: int, x: float, xd: float):
