@@ -280,6 +280,10 @@ class PointController:
     def _feet_targets(self, ref, hip):
         stance_leg = ref.stance % 2
         out = {stance_leg: (self._stance_target(ref.stance), (0.0, 0.0))}
+        for k in self.reference.planned_support(ref.x):
+            out[k % 2] = (self._stance_target(k), (0.0, 0.0))
+        if len(out) == 2:
+            return out
         if ref.swing_leg >= 0:
             x, z, vx, vz = self._swing_target(ref)
             out[ref.swing_leg] = ((x, z), (vx, vz))
@@ -376,7 +380,7 @@ class PointController:
         sigma = 0.0
         if len(support) == 2:
             back = support[0]
-            sigma = double_support_share(x, float(self.reference.x_touch[back + 1]),
+            sigma = double_support_share(x, float(self.reference.x_touch_plan[back + 1]),
                                          float(self.reference.x_lift_plan[back]),
                                          self.reference.profile)
         lambdas = path_force(state, derivs, hip, pivots, sigma, self.kp, self.kd)

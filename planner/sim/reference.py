@@ -136,7 +136,7 @@ class Reference:
 
     def __init__(self, table: np.ndarray, discrete: np.ndarray, footholds: np.ndarray,
                  apex_times: np.ndarray, x_touch=None, x_lift=None, clock=None,
-                 profile: str = "smoothstep", x_lift_plan=None) -> None:
+                 profile: str = "smoothstep", x_lift_plan=None, x_touch_plan=None) -> None:
         self.table = np.ascontiguousarray(table, float)
         self.discrete = np.ascontiguousarray(discrete, int)
         self.footholds = np.asarray(footholds, float)
@@ -162,8 +162,11 @@ class Reference:
             x_touch[0], x_lift[-1] = -math.inf, math.inf
         self.x_touch = np.asarray(x_touch, float)
         self.x_lift = np.asarray(x_lift, float)
-        #: [m] the planned lift-offs (x_lift is earlier where a swing lifts off early)
+        #: [m] the planned lift-offs and touchdowns (x_lift is earlier where a swing lifts
+        #: off early, x_touch[1] -inf where F1 is down from the start: :func:`early_lifts`)
         self.x_lift_plan = self.x_lift if x_lift_plan is None else np.asarray(x_lift_plan, float)
+        self.x_touch_plan = (self.x_touch if x_touch_plan is None
+                             else np.asarray(x_touch_plan, float))
         # the planned x by sample, forced non-decreasing for the search
         self._x = np.maximum.accumulate(self.table[:, 1]).tolist()
         self._phase = (math.nan, 0.0)
@@ -263,7 +266,9 @@ class Reference:
             cols[name] = np.full(n, np.nan)
         t = cols["t"]
         x_touch, x_lift = contact_x(plan)
-        x_lift_plan = x_lift.copy()
+        x_lift_plan, x_touch_plan = x_lift.copy(), x_touch.copy()
+        if len(plan.contacts) > 1 and float(plan.contacts[1].touchdown) < MIN_SWING_TIME:
+            x_touch[1] = -math.inf     # down from the start (:func:`early_lifts`)
         for swing in early_lifts(plan, reference_swings(plan), t, cols["x"], x_lift):
             inside = (t >= max(swing.t0, 0.0)) & (t <= swing.t1)
             # a sample at a touchdown time belongs to the stance beginning there
@@ -295,10 +300,11 @@ class Reference:
             x_touch = np.concatenate([np.full(first_index, np.nan), x_touch])
             x_lift = np.concatenate([np.full(first_index, np.nan), x_lift])
             x_lift_plan = np.concatenate([np.full(first_index, np.nan), x_lift_plan])
+            x_touch_plan = np.concatenate([np.full(first_index, np.nan), x_touch_plan])
         profile = ("smoothstep" if plan.problem is None
                    else plan.problem.gait.double_support_profile)
         return cls(table, discrete, feet, apex, x_touch, x_lift, profile=profile,
-                   x_lift_plan=x_lift_plan)
+                   x_lift_plan=x_lift_plan, x_touch_plan=x_touch_plan)
 
     def at(self, t: float) -> RefState:
         """The reference in effect at engine time ``t`` [s] (:meth:`phase`; held at its ends
@@ -370,6 +376,8 @@ def early_lifts(plan, swings, t, x, x_lift) -> list:
     out = []
     for swing in swings:
         back = swing.foothold - 2
+        if back < 0 and swing.t1 < MIN_SWING_TIME:
+            continue      # F1 lands right after the start: its foot starts on it, down
         if back < 0 or back + 1 >= len(contacts) or not math.isfinite(swing.t0):
             out.append(swing)
             continue
@@ -418,5 +426,6 @@ def splice(old: Reference, plan, from_foothold: int, t_now: float, time_to_apex:
     x_touch = np.concatenate([old.x_touch[:j + 1], new.x_touch[j + 1:]])
     x_lift = np.concatenate([old.x_lift[:j], new.x_lift[j:]])
     x_plan = np.concatenate([old.x_lift_plan[:j], new.x_lift_plan[j:]])
+    x_td_plan = np.concatenate([old.x_touch_plan[:j + 1], new.x_touch_plan[j + 1:]])
     return Reference(table, discrete, new.footholds, apex, x_touch, x_lift, clock=old.clock,
-                     profile=new.profile, x_lift_plan=x_plan)
+                     profile=new.profile, x_lift_plan=x_plan, x_touch_plan=x_td_plan)

@@ -1,11 +1,17 @@
-"""The point robot executes every shipped plan in MuJoCo within the issue's targets; Newton's
-law holds on sim.csv alone; a heavier robot completes with a larger error; contacts are the
-engine's (too little friction slips or falls)."""
+"""The point robot executes every shipped plan in MuJoCo within the issue's targets, with
+gait.double_support 0 and 0.1; its controller is phase-indexed (each foot touches down as the
+CoM passes the planned touchdown x); Newton's law holds on sim.csv alone; a heavier robot
+completes with a larger error; contacts are the engine's (too little friction slips or
+falls)."""
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
+from pathlib import Path
+
+import planner
 
 import numpy as np
 import pytest
@@ -27,6 +33,20 @@ CONTRACT = ("schema_version", "robot", "engine", "plan", "completed", "fell", "r
             "replans", "mismatch")
 
 
+PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
+_PLANS = {}
+
+
+def plan_with(name: str, double_support: float):
+    """The shipped problem ``name`` planned with ``gait.double_support`` set (once)."""
+    key = (name, double_support)
+    if key not in _PLANS:
+        problem = planner.load_problem(PROBLEMS / f"{name}.yaml")
+        gait = dataclasses.replace(problem.gait, double_support=double_support)
+        _PLANS[key] = planner.solve(dataclasses.replace(problem, gait=gait))
+    return _PLANS[key]
+
+
 @pytest.fixture(scope="module")
 def runs(shipped_plan):
     """``runs(name, **options)``: the point robot's run of a shipped plan (once per options)."""
@@ -40,23 +60,29 @@ def runs(shipped_plan):
     return run
 
 
+@pytest.mark.filterwarnings("ignore:gait.double_support")
+@pytest.mark.parametrize("double_support", [0.0, 0.1])
 @pytest.mark.parametrize("name", FEASIBLE)
-def test_every_shipped_plan_is_executed_within_the_targets(runs, shipped_plan, name):
-    result = runs(name)
-    plan = shipped_plan(name)
+def test_every_shipped_plan_is_executed_within_the_targets(name, double_support):
+    plan = plan_with(name, double_support)
+    result = simulate(plan, "point")
     assert result.completed, result.reason
     assert not result.fell and result.reached_goal
     assert result.com_error["max"] <= COM_MAX
     assert result.foothold_error["max"] <= FOOTHOLD_MAX
     assert result.slip["max"] <= SLIP_MAX
-    # every planned foothold touched, in order, near its planned time
-    assert [f["planned"] for f in result.footholds] == plan.footholds.tolist()
+    # every planned foothold touched, in order
+    ref = result.reference
+    assert [f["planned"] for f in result.footholds] == ref.footholds.tolist()
     times = [f["touchdown_time"] for f in result.footholds]
-    assert all(t is not None for t in times) and times == sorted(times)
-    for f, contact in zip(result.footholds[1:], plan.contacts[1:]):
-        assert abs(f["touchdown_time"] - contact.touchdown) <= 0.02
-    # the run lasts the plan's duration; the CoM ends where the plan does
-    assert result.duration == pytest.approx(plan.duration, abs=2e-3)
+    assert all(t is not None for t in times) and times[1:] == sorted(times[1:])
+    # phase-indexed: each foot lands as the CoM passes its planned touchdown x (not at a time)
+    rows = result.rows
+    for k, f in enumerate(result.footholds[1:], start=1):
+        x_at = float(np.interp(f["touchdown_time"], rows[:, 0], rows[:, 1]))
+        assert abs(x_at - ref.x_touch_plan[k]) <= 0.02, (k, x_at, ref.x_touch_plan[k])
+    # the run ends when the CoM reaches the plan's end
+    assert rows[-1, 1] == pytest.approx(plan.footholds[-1][0], abs=0.01)
 
 
 def test_the_measured_apexes_are_the_plans(runs, shipped_plan):
@@ -200,4 +226,5 @@ def test_the_bench_hook_reports_wall_seconds_per_simulated_second(shipped_plan, 
     monkeypatch.setattr(bench_hooks, "time",
                         types.SimpleNamespace(perf_counter=lambda: next(readings)))
     plan = shipped_plan("flat")
-    assert bench_hooks.simulate_point_rtf(plan) == pytest.approx(2.5 / plan.duration, rel=1e-3)
+    # (the run lasts until the CoM reaches the plan's end: the plan's duration within 1 %)
+    assert bench_hooks.simulate_point_rtf(plan) == pytest.approx(2.5 / plan.duration, rel=1e-2)
