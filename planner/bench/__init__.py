@@ -23,6 +23,8 @@ the command line (:mod:`planner.cli.bench` imports it, nothing else does):
   the family ``performance_iii``.
 - :mod:`~planner.bench.double_support`: dp with and without double support, whole process, and
   the force's largest jump on ``step_up`` (a registered family).
+- :mod:`~planner.bench.push_recovery`: the largest push the point robot survives on each
+  shipped problem, each way, with and without replanning (a registered family).
 - the registered families, :data:`FAMILIES`, each a section of its own.
 
 Extra families
@@ -62,6 +64,7 @@ from .cases import (
     straight_case,
 )
 from .double_support import double_support_rows
+from .push_recovery import push_recovery_rows
 from .performance_ii import format_performance_ii, performance_ii
 from .performance_iii import PAPER_METHODS_SPEC, markdown, performance_iii, t1_seconds
 from .plans import PROBLEMS_DIR, SEQUENCE_SPEC, family_spec, greedy_spec, rough_problem
@@ -81,7 +84,8 @@ __all__ = ["run", "format_report", "write_report", "FAMILIES", "SEQUENCE_SPEC", 
 #: The extra benchmark families, ``(name, measure(quick, say) -> rows)``, run in this order after
 #: the report's fixed sections (see the module docstring for the rows' keys).
 FAMILIES: list[tuple[str, Callable]] = [("performance_iii", performance_iii),
-                                        ("double_support", double_support_rows)]
+                                        ("double_support", double_support_rows),
+                                        ("push_recovery", push_recovery_rows)]
 
 
 def run_family(name: str, measure_rows: Callable, quick: bool,

@@ -78,9 +78,13 @@ def test_every_shipped_plan_is_executed_within_the_targets(name, double_support)
     assert all(t is not None for t in times) and times[1:] == sorted(times[1:])
     # phase-indexed: each foot lands as the CoM passes its planned touchdown x (not at a time)
     rows = result.rows
+    # (within 3.5 cm: a touchdown is a contact after 50 ms in the air; F1 may be down from
+    # the start where the plan lands it sooner than a swing takes)
     for k, f in enumerate(result.footholds[1:], start=1):
+        if not np.isfinite(ref.x_touch[k]):
+            continue
         x_at = float(np.interp(f["touchdown_time"], rows[:, 0], rows[:, 1]))
-        assert abs(x_at - ref.x_touch_plan[k]) <= 0.02, (k, x_at, ref.x_touch_plan[k])
+        assert abs(x_at - ref.x_touch_plan[k]) <= 0.035, (k, x_at, ref.x_touch_plan[k])
     # the run ends when the CoM reaches the plan's end
     assert rows[-1, 1] == pytest.approx(plan.footholds[-1][0], abs=0.01)
 

@@ -1,8 +1,8 @@
-"""Push recovery in simulation (the point robot): a +-0.3 m/s push 50 ms after an early apex of
-a long walk (a held-out case, not a shipped problem) is survived with and without replanning;
-with replanning the speed over the last three apexes is within 0.05 m/s of the plan's, and the
-apexes after the push's own are at most half the fixed plan's largest speed error; a nominal
-run replans nothing."""
+"""Push recovery in simulation (the point robot, CoM held on its path, phase-indexed): a +-0.3
+m/s push 50 ms after an early apex of a long walk (a held-out case, not a shipped problem), or
+50-100 ms before one, is survived with and without replanning; the fixed plan keeps the wrong
+speed, replanning brings the last three apexes within 0.05 m/s of the plan's and at most half
+the fixed plan's error; a nominal run replans nothing; gait.double_support 0 and 0.1."""
 
 from __future__ import annotations
 
@@ -26,9 +26,16 @@ solver: {planner: greedy}
 AFTER_APEX = 0.05
 
 
-@pytest.fixture(scope="module")
-def long_walk():
-    return planner.solve(planner.load_problem(yaml.safe_load(LONG_WALK)))
+_WALKS = {}
+
+
+def long_walk(double_support: float):
+    """The held-out long walk planned with ``gait.double_support`` (once)."""
+    if double_support not in _WALKS:
+        spec = yaml.safe_load(LONG_WALK)
+        spec["gait"]["double_support"] = double_support
+        _WALKS[double_support] = planner.solve(planner.load_problem(spec))
+    return _WALKS[double_support]
 
 
 def _apex_time(plan, stance: int) -> float:
@@ -53,39 +60,63 @@ def speed_error(result, plan) -> float:
                - np.mean([planned[a["stance"]] for a in last]))
 
 
-def recovery_error(result, plan, t_push: float) -> float:
-    """The largest apex speed error [m/s] from the second apex after the push on (the first
-    one carries the push whatever the footholds: its stance foot was down already)."""
-    errors = _errors(result, plan)
-    after = errors[errors[:, 1] > t_push]
-    return float(after[1:, 2].max())
-
-
-def test_a_nominal_run_replans_nothing(long_walk):
-    result = simulate(long_walk, "point")
+@pytest.mark.parametrize("double_support", [0.0, 0.1])
+def test_a_nominal_run_replans_nothing(double_support):
+    plan = long_walk(double_support)
+    result = simulate(plan, "point")
     assert result.to_dict()["completed"]
     assert result.to_dict()["replans"] == []
+    assert speed_error(result, plan) <= 0.01
 
 
-@pytest.mark.parametrize("dvx", [0.3, -0.3])
-def test_push_recovery_restores_the_planned_speed(long_walk, dvx):
-    assert len(long_walk.steps) >= 12
-    t_push = _apex_time(long_walk, 1) + AFTER_APEX
+def _push_bar(plan, t_push, dvx):
+    """The issue's bar: survived with and without replanning; the fixed plan keeps a wrong
+    speed (the CoM held on its path conserves the offset); replanning brings the last three
+    apexes within 0.05 m/s of the plan's, at most half the fixed plan's error."""
     push = f"{t_push}:{dvx}"
-    fixed = simulate(long_walk, "point", pushes=[push], replan=False)
-    replanned = simulate(long_walk, "point", pushes=[push])
+    fixed = simulate(plan, "point", pushes=[push], replan=False)
+    replanned = simulate(plan, "point", pushes=[push])
     f, r = fixed.to_dict(), replanned.to_dict()
     assert f["completed"] and not f["fell"], f["reason"]
     assert r["completed"] and not r["fell"], r["reason"]
     assert f["replans"] == [] and r["pushes"] == f["pushes"] and len(r["pushes"]) == 1
     first = r["replans"][0]
-    assert first["reason"] == "push" and first["stance"] == 1
+    assert first["reason"] == "push"
+    err_fixed, err_replan = speed_error(fixed, plan), speed_error(replanned, plan)
+    assert err_fixed >= 0.5 * abs(dvx), err_fixed          # a fixed plan keeps the offset
+    assert err_replan <= 0.05, err_replan
+    assert err_replan <= 0.5 * err_fixed, (err_replan, err_fixed)
+    # apex by apex: from the third after the push (the first carries it, the second is the
+    # first a new foothold changes, half-way) every one within 0.05 m/s with replanning, none
+    # back with the fixed plan
+    for result, bound in ((replanned, 0.05), (fixed, None)):
+        errors = _errors(result, plan)
+        later = errors[errors[:, 1] > t_push][2:, 2]
+        assert len(later) >= 3
+        if bound is None:
+            assert later.min() >= 0.5 * abs(dvx), later
+        else:
+            assert later.max() <= bound, later
+    return f, r
+
+
+@pytest.mark.filterwarnings("ignore:gait.double_support")
+@pytest.mark.parametrize("double_support", [0.0, 0.1])
+@pytest.mark.parametrize("dvx", [0.3, -0.3])
+def test_push_after_an_apex_the_planned_speed_is_restored(dvx, double_support):
+    plan = long_walk(double_support)
+    assert len(plan.steps) >= 12
+    t_push = _apex_time(plan, 1) + AFTER_APEX
+    _f, r = _push_bar(plan, t_push, dvx)
+    first = r["replans"][0]
+    assert first["stance"] == 1
     assert 0 < first["time"] - r["pushes"][0]["time"] <= 0.01
-    err_fixed, err_replan = speed_error(fixed, long_walk), speed_error(replanned, long_walk)
-    assert err_replan <= 0.05
-    # the fixed plan's tracking also brings the speed back by the end of the walk (to ~1e-3
-    # m/s, docs/replanning.md): replanning is no worse there, and recovers in fewer steps
-    assert err_replan <= err_fixed + 0.005, (err_replan, err_fixed)
-    rec_fixed = recovery_error(fixed, long_walk, t_push)
-    rec_replan = recovery_error(replanned, long_walk, t_push)
-    assert rec_replan <= 0.5 * rec_fixed, (rec_replan, rec_fixed)
+
+
+@pytest.mark.parametrize("before, dvx", [(0.05, 0.3), (0.1, -0.3)])
+def test_push_before_an_apex_the_planned_speed_is_restored(before, dvx):
+    """50-100 ms before the apex over F2: the replan comes once the CoM is over that foot."""
+    plan = long_walk(0.0)
+    t_push = _apex_time(plan, 2) - before
+    _f, r = _push_bar(plan, t_push, dvx)
+    assert r["replans"][0]["stance"] == 2
