@@ -188,9 +188,17 @@ def test_a_push_changes_the_momentum_by_mass_times_dv(runs):
     assert result.com_errors[-200:].max() <= COM_MAX
 
 
-def test_the_replanner_hook_is_called_with_the_measured_state(shipped_plan):
-    """After a push the run calls ``replanner(plan, stance, x, xd)``; with replan=False never."""
-    plan = shipped_plan("flat")
+@pytest.mark.filterwarnings("ignore:gait.double_support")
+@pytest.mark.parametrize("double_support, during", [(0.0, False), (0.1, False), (0.1, True)])
+def test_the_replanner_hook_is_called_with_the_measured_state(double_support, during):
+    """After a push the run calls ``replanner(plan, stance, x, xd)`` from a stance foot the CoM
+    is past (a push in a double support: from the front foot, once the back one lifts off);
+    with replan=False never."""
+    plan = plan_with("flat", double_support)
+    t_push = 0.8
+    if during:       # inside the double support of step 2
+        t_push = float(plan.contacts[3].touchdown) + 0.03
+        assert t_push < float(plan.contacts[2].liftoff)
     calls = []
 
     class Called(Exception):
@@ -201,10 +209,12 @@ def test_the_replanner_hook_is_called_with_the_measured_state(shipped_plan):
         raise Called
 
     with pytest.raises(Called):
-        simulate(plan, pushes=["0.8:0.2"], replanner=replanner)
+        simulate(plan, pushes=[f"{t_push}:0.2"], replanner=replanner)
     p, stance, x, xd = calls[0]
-    assert p is plan and 0 <= stance < len(plan.footholds)
+    assert p is plan and 0 <= stance < len(plan.footholds) - 1
     assert x >= plan.footholds[stance][0] and xd > 0
+    if during:
+        assert stance == 3
     result = simulate(plan, pushes=["0.8:0.2"], replanner=replanner, replan=False)
     assert len(calls) == 1 and result.replans == []
     assert result.to_dict()["replanning"]["enabled"] is False
