@@ -55,6 +55,9 @@ from .reference import splice
 from .replanning import time_to_apex
 from .tracking import KD, KP, double_support_share, leg_thrusts, path_force
 
+#: Sample step of the CoM path's table of (g, g', g'') [m] (its linear interpolation is off
+#: by at most g'' h^2 / 8, about 3e-8 m).
+PATH_STEP = 5e-4
 #: The swing's clock runs at most this many times the plan's pace [-].
 MAX_RATE = 3.0
 #: Natural frequency of the swing leg's joint servos [rad/s] (critically damped).
@@ -209,6 +212,7 @@ class PointController:
         self._commands = {"thrust0": 0.0, "thrust1": 0.0, "hip0": 0.0, "hip1": 0.0}
         self.support = (0,)
         self.path = plan.path
+        self._path_table = None
         self.state = (0.0, 0.0, 0.0)   # t, x, xd at the last control
 
     # -- geometry -------------------------------------------------------------------------
@@ -365,6 +369,20 @@ class PointController:
             else:
                 self._swing(model, data, leg, ref, x, xd, hip, rate, planned)
 
+    def _path_at(self, x: float) -> tuple[float, float, float]:
+        """``(g, g', g'')`` of the CoM path at ``x``: linear between the samples of a table
+        every :data:`PATH_STEP` (one vectorised evaluation of the path at the start)."""
+        if self._path_table is None:
+            lo, hi = float(self.path.x_breaks[0]), float(self.path.x_breaks[-1])
+            xs = np.linspace(lo, hi, max(2, int(math.ceil((hi - lo) / PATH_STEP)) + 1))
+            vals = [np.asarray(v, float).ravel().tolist() for v in self.path.derivatives(xs)]
+            self._path_table = (lo, (hi - lo) / (len(xs) - 1), len(xs), vals)
+        lo, h, n, vals = self._path_table
+        u = (x - lo) / h
+        i = min(max(int(u), 0), n - 2)
+        a = min(max(u - i, 0.0), 1.0)
+        return tuple(v[i] + a * (v[i + 1] - v[i]) for v in vals)
+
     def _pivot(self, data, k: int) -> tuple[float, float]:
         """The contact point of the foot on foothold ``k``: its centre less its seat."""
         nx, nz, d = self._foot_seat(k)
@@ -375,7 +393,7 @@ class PointController:
         """Thrust [N] of each stance leg: the path-holding force law
         (:func:`planner.sim.tracking.path_force`), the double support's load share by x."""
         x = state[0]
-        derivs = tuple(float(np.asarray(v).ravel()[0]) for v in self.path.derivatives(x))
+        derivs = self._path_at(x)
         pivots = [self._pivot(data, k) for k in support]
         sigma = 0.0
         if len(support) == 2:

@@ -167,6 +167,7 @@ class Reference:
         self.x_lift_plan = self.x_lift if x_lift_plan is None else np.asarray(x_lift_plan, float)
         self.x_touch_plan = (self.x_touch if x_touch_plan is None
                              else np.asarray(x_touch_plan, float))
+        self._contact_lists = (self.x_touch.tolist(), self.x_lift.tolist())
         # the planned x by sample, forced non-decreasing for the search
         self._x = np.maximum.accumulate(self.table[:, 1]).tolist()
         self._phase = (math.nan, 0.0)
@@ -220,11 +221,12 @@ class Reference:
     def planned_support(self, x: float) -> tuple[int, ...]:
         """The footholds planned on the ground at CoM position ``x`` (one, or two in double
         support), by ``x_touch <= x < x_lift``; the last foothold past the end."""
-        down = np.nonzero((self.x_touch <= x) & (x < self.x_lift))[0]
-        if len(down):
-            return tuple(int(k) for k in down[:2])
-        k = int(np.searchsorted(self.x_touch, x, side="right")) - 1
-        return (max(k, 0),)
+        touch, lift = self._contact_lists
+        down = [k for k, (a, b) in enumerate(zip(touch, lift)) if a <= x < b]
+        if down:
+            return tuple(down[:2])
+        started = [k for k, a in enumerate(touch) if a <= x]
+        return (started[-1] if started else 0,)
 
     @property
     def start(self) -> float:
