@@ -10,7 +10,7 @@ controller :mod:`~planner.sim.walker_control`; the registry
 :data:`~planner.sim.robots.ROBOTS`), the run loop that steps the engine, reads its contacts and
 detects touchdowns, slip, falls and apexes (:mod:`~planner.sim.run`), the result and its
 files sim.json, sim.csv, sim.png, sim.mp4 (:mod:`~planner.sim.result`,
-:mod:`~planner.sim.figure`, :mod:`~planner.sim.video`), the stance legs' tracking gains
+:mod:`~planner.sim.figure`, :mod:`~planner.sim.video`), the point robot's path-holding force law
 (:mod:`~planner.sim.tracking`), when to replan in a run (:mod:`~planner.sim.replanning`), the largest push survived
 (:mod:`~planner.sim.push_recovery`), the sweep runs that simulate their plans
 (:mod:`~planner.sim.sweep_runs`, a sweep file's ``simulate:`` section) and a speed measure for ``planner bench``

@@ -13,33 +13,39 @@ used only while the leg swings). With its hip torque at zero a stance leg is a f
 a massless strut: the engine can push the body only along the line from the foot to the hip,
 the plan's model.
 
-The controller (:class:`PointController`). Stance leg: the plan's ground reaction force along
-the leg as feed-forward, plus a time-varying LQR correction on the CoM error
-(:mod:`planner.sim.tracking`):
+The controller (:class:`PointController`): phase-indexed, the CoM held on its path. At each
+control the measured CoM x sets the reference's phase clock: the plan is read where the CoM is
+(:meth:`~planner.sim.reference.Reference.at_x`), not at the engine's time, and the contact
+schedule by x (:meth:`~planner.sim.reference.Reference.planned_support`: a foothold is down
+from its touchdown ``x_td`` to its lift-off ``x_lo``). Nothing tracks x in time: a pushed CoM
+keeps its new speed; only a new plan's footholds and support switches change it.
 
-    T = m f_ref . u  +  m ds |p - f|,   ds = -K(t) (p - p_ref, v - v_ref),   T >= 0
+Stance legs: the path-holding force law of :mod:`planner.sim.tracking` from the measured state
+alone, each leg pushing along itself from its contact point (the foot's centre less its seat)
+to the hip, in double support with the plan's load share ``sigma(x)``:
 
-with ``m`` the planned mass (``robot.mass``), ``f_ref`` the plan's force per unit mass, ``p, v``
-the whole model's CoM and its velocity (``data.subtree_com[0]``, ``data.subtree_linvel[0]``),
-``f`` the foothold and ``u`` the unit vector from it to the CoM. PD on the error projected on
-the leg (``Kp =`` :data:`KP` = 900 1/s^2, ``Kd =`` :data:`KD` = 60 1/s) only corrects along the
-leg; the LQR also reaches the error across it, over the stance (why: :mod:`~planner.sim.tracking`).
-The PD form is the fallback while the support is not the planned one. A leg pushes only while
+    T_j = m lambda_j |h - p_j|,   lambda_b = (1 - sigma) Lambda,   lambda_f = sigma Lambda,
+    Lambda = (G + g'' xd^2 - KP e - KD e') / (L_z - g' L_x),   e = z - g(x)
+
+with ``m`` the planned mass (``robot.mass``), ``(x, z, xd, zd)`` the whole model's CoM and its
+velocity (``data.subtree_com[0]``, ``data.subtree_linvel[0]``), ``g`` the plan's CoM path
+(sampled every :data:`PATH_STEP`), ``KP = 900 1/s^2``, ``KD = 60 1/s``. A leg pushes only while
 its foot is in contact; its hip torque is 0 (a free pivot).
 
-Swing leg: the foot's centre follows the plan's swing path, offset to where the round foot sits
-on its foothold (:func:`foot_seat`: on a vertex, on the bisector of the pieces' normals, so
-that in a valley it touches both) and :data:`LAND_DEPTH` into the ground at the end; a
-computed-torque servo of the hip angle and the leg length: the reference joint accelerations
-through the engine's mass matrix (``mj_fullM``), PD at :data:`SWING_OMEGA` = 80 rad/s
-(critically damped, scaled by the joint inertia) and the bias forces (``qfrc_bias``).
+Swing leg: the foot's centre follows the plan's swing path at the plan's time of the measured x
+(its velocity scaled by ``xd / xd_plan``, its acceleration by the square), offset to where the
+round foot sits on its foothold (:func:`foot_seat`: on a vertex, on the bisector of the pieces'
+normals, so that in a valley it touches both) and :data:`LAND_DEPTH` into the ground at the
+end; a computed-torque servo of the hip angle and the leg length: the reference joint
+accelerations through the engine's mass matrix (``mj_fullM``), PD at :data:`SWING_OMEGA` = 80
+rad/s (critically damped, scaled by the joint inertia) and the bias forces (``qfrc_bias``). A
+swing the plan leaves too little time for lifts off earlier
+(:func:`planner.sim.reference.early_lifts`).
 
-Support switch: at the plan's touchdown time the new leg takes the load once its foot is in
-contact or within :data:`SWITCH_GAP` = 3 mm of the ground (its thrust waits for the contact);
-the old leg keeps the load until then. A foot that has not touched down by its planned time
-keeps descending at :data:`PROBE_SPEED`. In double support (plans that have it) each leg
-carries its planned force and its own LQR correction (two inputs: the CoM is then fully
-actuated).
+Support switch: as the CoM passes a foothold's ``x_td`` its leg takes the load once its foot is
+in contact or within :data:`SWITCH_GAP` = 3 mm of the ground (its thrust waits for the
+contact); the old leg keeps the load until then. A foot late for its touchdown keeps
+descending at :data:`PROBE_SPEED`.
 """
 
 from __future__ import annotations
