@@ -417,8 +417,12 @@ def splice(old: Reference, plan, from_foothold: int, t_now: float, time_to_apex:
     now = old.phase(t_now)
     new = Reference.from_plan(plan, dt, t0=now + time_to_apex, first_index=from_foothold,
                               footholds_before=old.footholds)
-    keep_old = old.table[:, 0] < now
-    keep_new = new.table[:, 0] >= now
+    # the new plan from its last sample at or before now, so that the state at now is its own
+    times = new.table[:, 0]
+    before = times[times <= now]
+    first = float(before[-1]) if len(before) else float(times[0])
+    keep_old = old.table[:, 0] < first
+    keep_new = times >= first
     if old.clock.t is not None and keep_old.any():     # x stays increasing across the joint
         keep_new &= new.table[:, 1] > old.table[keep_old, 1].max()
     table = np.vstack([old.table[keep_old], new.table[keep_new]])
