@@ -1,7 +1,7 @@
 """The result of a simulation: :class:`SimResult`, its verdict and its files.
 
 ``save(dir)`` writes sim.json (the measures; docs/simulation.md lists every field), sim.csv (one
-row per engine step: ``t, x, z, xd, zd`` the whole model's CoM, ``ref_x, ref_z`` the
+row per 2 ms tick: ``t, x, z, xd, zd`` the whole model's CoM, ``ref_x, ref_z`` the
 reference in effect, ``stance, foot_x, foot_z`` the latest foothold in contact and its contact
 point, ``fx, fz`` the total ground reaction force from the engine's contacts [N], then the
 controller's per-leg commands) and sim.png; with ``video=True`` also sim.mp4.
@@ -99,7 +99,7 @@ class SimResult:
                 errors.append(e)
             feet.append({"planned": [fx, fz], "actual": None if hit is None else [hit[1], hit[2]],
                          "touchdown_time": None if hit is None else float(hit[0]), "error": e})
-        duration = float(t[-1] + timestep) if len(t) else 0.0
+        duration = float(getattr(loop, "end_time", t[-1] + timestep if len(t) else 0.0))
         end_x = ref.at(ref.duration).x
         lasted = duration >= ref.duration - 1.5 * timestep
         reached = bool(lasted and len(x) and x[-1] >= end_x - GOAL_TOL)
@@ -120,7 +120,9 @@ class SimResult:
         completed = reason == ""
         legs = 2.0 * float(spec.leg_mass(plan))
         return cls(
-            robot={"name": spec.name, "mass": float(mass), "leg_mass": legs, "dof": int(model.nv)},
+            robot={"name": spec.name, "mass": float(mass), "leg_mass": legs, "dof": int(model.nv),
+                   "foot_radius": float(model.geom_size[loop.feet[0]][0]),
+                   "plan_foot_radius": float(plan.problem.robot.foot_radius or 0.0)},
             engine={"name": "mujoco", "version": mujoco.__version__, "timestep": float(timestep)},
             plan_info={"problem": plan.name, "planner": plan.planner, "steps": len(plan.steps),
                        "duration": float(plan.duration), "footholds": len(plan.footholds),
@@ -173,7 +175,7 @@ class SimResult:
         return json.dumps(self.to_dict(), indent=2, allow_nan=False) + "\n"
 
     def csv_text(self) -> str:
-        """sim.csv: a header line, then one row per engine step (17 significant digits)."""
+        """sim.csv: a header line, then one row per tick (17 significant digits)."""
         lines = [",".join(self.columns)]
         stance = self.columns.index("stance")
         for row in self.rows.tolist():

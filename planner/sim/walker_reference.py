@@ -10,7 +10,9 @@ capped at :data:`DS_SHARE` of the step before it: both feet are down over
 ``[T_k - T/2, T_k + T/2]``, the plan's total force is shared as ``(1 - s) F`` on the back leg
 and ``s F`` on the front one with ``s`` the smoothstep ``3u^2 - 2u^3`` of the time through the
 window, and each swing keeps the plan's footholds and lift but is retimed to fit between the
-windows. Every swing, planned or retimed, runs on the gentle time law of :class:`GentleSwing`.
+windows. A planned double support that leaves some swing shorter than :data:`MIN_SWING` is
+read the same way (``shortened``): the instant switch at each planned window's middle, the
+window capped at :data:`DS_SHARE` of the step. Every swing, planned or retimed, runs on the plan's swing profile (:class:`GentleSwing`).
 The CoM reference is the plan's in both cases; only the support and the load share change.
 
 Before the first transition the plan does not say where the free foot (leg 1) is: the walker
@@ -37,10 +39,12 @@ START_LIFT = 0.05
 DS_SHARE = 0.12
 #: The free foot starts on F1 (both feet down) when F1's touchdown comes sooner than this [s].
 START_MIN_AIR = 0.15
+#: A plan whose planned double support leaves a swing shorter than this [s] has its double
+#: supports shortened (:class:`WalkerReference`): 0.05-0.07 s swings of 30 cm, as 0.1 s double
+#: supports leave in 0.15 m steps at 1 m/s, are beyond the walker's legs.
+MIN_SWING = 0.12
 #: Sampling step of the plan's trajectory [s] (linear interpolation between samples).
 SAMPLE_DT = 0.001
-#: Share of a gentle swing's window over which its lift rises (and falls) [-].
-LIFT_SHARE = 0.3
 
 
 def _smoothstep(u):
@@ -74,10 +78,11 @@ class FootPath:
 
 @dataclass(frozen=True)
 class GentleSwing:
-    """A plan's swing (its footholds, window and lift ``H`` above the chord) on a gentler time
-    law: ``x`` and the chord's height follow one minimum-jerk ramp over the whole window
-    (peak speed ``1.875 D / T`` instead of the plan's ``2 x`` that), and the lift rises to
-    ``H`` over the first :data:`LIFT_SHARE` of the window and falls back over the last."""
+    """A plan's swing (its footholds, window, lift ``H`` above the chord and rise) on the
+    plan's own profile (:class:`planner.model.swing.Swing`: minimum-snap horizontally, within
+    1.17x / 1.30x the minimum-jerk peaks, the lift rising while the foot moves), held at its
+    ends outside its window; retimed or retargeted swings keep the profile in their new
+    window."""
 
     swing: object
 
@@ -90,24 +95,10 @@ class GentleSwing:
         return float(self.swing.t1)
 
     def state(self, t: float):
-        span = self.t1 - self.t0
-        u = min(1.0, max(0.0, (t - self.t0) / span))
-        a, b = np.asarray(self.swing.start, float), np.asarray(self.swing.end, float)
-        s, ds, dds = _min_jerk(u)
-        p, v, acc = a + (b - a) * s, (b - a) * ds / span, (b - a) * dds / span**2
-        c = LIFT_SHARE
-        if u < c:
-            l, dl, ddl = _min_jerk(u / c)
-            dl, ddl = dl / c, ddl / c**2
-        elif u > 1.0 - c:
-            l, dl, ddl = _min_jerk((1.0 - u) / c)
-            dl, ddl = -dl / c, ddl / c**2
-        else:
-            l, dl, ddl = 1.0, 0.0, 0.0
-        lift = float(self.swing.lift)
-        p[1] += lift * l
-        v[1] += lift * dl / span
-        acc[1] += lift * ddl / span**2
+        t = min(self.t1, max(self.t0, float(t)))
+        p = np.array([float(v) for v in self.swing.position(t)])
+        v = np.array([float(w) for w in self.swing.velocity(t)])
+        acc = np.array([float(w) for w in self.swing.acceleration(t)])
         return p, v, acc
 
 
@@ -150,6 +141,14 @@ class BlendedPath:
             v = v + dp * h0d / T + dv * h1d + da * T * h2d
             a = a + dp * h0dd / T**2 + dv * h1dd / T + da * h2dd
         return p, v, a
+
+
+def shortest_swing(touchdowns, liftoffs) -> float:
+    """[s] the shortest time a foot spends in the air between lifting off foothold k - 2 and
+    landing on foothold k (inf: no such swing)."""
+    if len(touchdowns) < 3:
+        return float("inf")
+    return float(np.min(np.asarray(touchdowns)[2:] - np.asarray(liftoffs)[:-2]))
 
 
 @dataclass(frozen=True)
@@ -204,7 +203,22 @@ class WalkerReference:
         self.liftoffs = np.array([c.liftoff for c in contacts]) + t0
         if first_touchdown is not None:      # a replanned plan: F0 came down before its start
             self.touchdowns[0] = float(first_touchdown)
-        if self.planned_double:
+        #: a planned double support too long for the swings between (:data:`MIN_SWING`),
+        #: read as an instant switch at each window's middle with a synthesised one
+        self.shortened = self.planned_double and shortest_swing(
+            self.touchdowns, self.liftoffs) < MIN_SWING
+        if self.shortened:
+            middle = 0.5 * (self.touchdowns[1:] + self.liftoffs[:-1])
+            planned_half = 0.5 * (self.liftoffs[:-1] - self.touchdowns[1:])
+            self.touchdowns[1:] = self.liftoffs[:-1] = middle
+            self.planned_double = False
+            steps = np.diff(self.touchdowns, prepend=t0)
+            self.halves = np.minimum(np.concatenate([[0.0], planned_half]), DS_SHARE * steps)
+            self.halves[0] = 0.0
+            self.half = float(np.max(self.halves))
+            self.touchdowns[1:] -= self.halves[1:]
+            self.liftoffs[:-1] += self.halves[1:]
+        elif self.planned_double:
             self._stance2 = np.asarray(planned, int)
             self._legs = np.stack([traj.fx1, traj.fz1, traj.fx2, traj.fz2], axis=1)
             self.half = 0.0
@@ -221,8 +235,11 @@ class WalkerReference:
         swings = {}
         for s in plan.swings():
             k = int(s.foothold)
-            s = replace(s, t0=float(s.t0) + t0 + self.halves[k - 1],
-                        t1=float(s.t1) + t0 - self.halves[k])
+            if self.shortened:      # between the shortened windows
+                s = replace(s, t0=float(self.liftoffs[k - 2]), t1=float(self.touchdowns[k]))
+            else:
+                s = replace(s, t0=float(s.t0) + t0 + self.halves[k - 1],
+                            t1=float(s.t1) + t0 - self.halves[k])
             swings[int(s.foothold)] = GentleSwing(s)
         self.swings = swings
         f0, f1 = self.footholds[0], self.footholds[min(1, len(self.footholds) - 1)]
@@ -247,10 +264,12 @@ class WalkerReference:
     def support_at(self, t: float) -> tuple[int, ...]:
         """The footholds in stance at ``t`` [s] (back first), from the touchdowns and
         lift-offs."""
-        on = np.flatnonzero((self.touchdowns <= t + 1e-12) & (t < self.liftoffs - 1e-12))
-        if len(on) == 0:          # the plan's end: the last foothold
-            on = np.array([len(self.footholds) - 1 if t >= self.duration else 0])
-        return tuple(int(k) for k in on[-2:])
+        on = [k for k, (down, up) in enumerate(zip(self.touchdowns.tolist(),
+                                                   self.liftoffs.tolist()))
+              if down <= t + 1e-12 and t < up - 1e-12]
+        if not on:                # the plan's end: the last foothold
+            on = [len(self.footholds) - 1 if t >= self.duration else 0]
+        return tuple(on[-2:])
 
     def _interp(self, t: float) -> np.ndarray:
         ts = self._t_list

@@ -9,9 +9,9 @@ import numpy as np
 
 import planner
 from planner.planners.common import path_report
-from planner.spec.overrides import apply_overrides
-from planner.spec.shipped import PROBLEMS_DIR
-from planner.spec.yaml_io import read_yaml
+from planner.overrides import apply_overrides
+from planner.problems import PROBLEMS_DIR
+from planner.yaml_io import read_yaml
 
 
 def joint_peak_problem():

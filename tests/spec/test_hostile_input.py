@@ -1,6 +1,6 @@
 """Hostile spec input refused with one line naming the file, the field or line, and the fix:
 huge integers, YAML 1.1 surprises (octal, base 60, merge keys), surrogates and control
-characters, big alias-free terrains accepted, FIFOs (planner/spec/yaml_io.py, sections.py)."""
+characters, big alias-free terrains accepted, FIFOs (planner/yaml_io.py, planner/spec/model.py)."""
 
 from __future__ import annotations
 
@@ -16,8 +16,9 @@ import yaml
 
 from planner import SpecError, load_problem
 from planner.results.report import plan_summary
-from planner.spec import bounds, yaml_io
-from planner.spec.yaml_io import printable, read_yaml
+from planner import yaml_io
+from planner.spec import bounds
+from planner.yaml_io import printable, read_yaml
 
 SMALL = """\
 terrain: {points: [[-1.0, 0.0], [2.0, 0.0]]}

@@ -12,9 +12,10 @@ import yaml
 from planner import solve
 from planner.cli.main import main
 from planner.errors import SpecError
-from planner.spec.budget import ACCURACY, BASE_BYTES, GIB, estimate
-from planner.spec.loader import SolverOptions, load_problem
-from planner.spec.shipped import shipped_problems
+from planner.planners.budget import ACCURACY, BASE_BYTES, GIB, estimate
+from planner.planners.budget import load_problem
+from planner.spec.loader import SolverOptions
+from planner.problems import shipped_problems
 
 BASE = {
     "terrain": {"points": [[-1.0, 0.0], [2.5, 0.0]]},
@@ -185,5 +186,5 @@ def test_the_whole_sequence_search_counts_every_state(solver, field):
 def test_the_whole_sequence_batches_are_the_estimates():
     """The memory estimate of the whole-sequence search assumes the planners' batch size."""
     from planner.planners import common
-    from planner.spec import budget
+    from planner.planners import budget
     assert budget.BATCH_ROWS == common.BATCH_ROWS
