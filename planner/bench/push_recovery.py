@@ -12,7 +12,7 @@ from typing import Callable
 
 from ..planners import solve
 from ..spec.loader import load_problem
-from ..spec.shipped import PROBLEMS_DIR
+from ..problems import PROBLEMS_DIR
 
 #: The shipped problems of the family (every one with a plan); ``--quick``: the first two.
 PROBLEMS = ("flat", "rough", "gap", "slope", "stairs", "step_down", "step_up", "paper_fig5a",
