@@ -13,33 +13,39 @@ used only while the leg swings). With its hip torque at zero a stance leg is a f
 a massless strut: the engine can push the body only along the line from the foot to the hip,
 the plan's model.
 
-The controller (:class:`PointController`). Stance leg: the plan's ground reaction force along
-the leg as feed-forward, plus a time-varying LQR correction on the CoM error
-(:mod:`planner.sim.tracking`):
+The controller (:class:`PointController`): phase-indexed, the CoM held on its path. At each
+control the measured CoM x sets the reference's phase clock: the plan is read where the CoM is
+(:meth:`~planner.sim.reference.Reference.at_x`), not at the engine's time, and the contact
+schedule by x (:meth:`~planner.sim.reference.Reference.planned_support`: a foothold is down
+from its touchdown ``x_td`` to its lift-off ``x_lo``). Nothing tracks x in time: a pushed CoM
+keeps its new speed; only a new plan's footholds and support switches change it.
 
-    T = m f_ref . u  +  m ds |p - f|,   ds = -K(t) (p - p_ref, v - v_ref),   T >= 0
+Stance legs: the path-holding force law of :mod:`planner.sim.tracking` from the measured state
+alone, each leg pushing along itself from its contact point (the foot's centre less its seat)
+to the hip, in double support with the plan's load share ``sigma(x)``:
 
-with ``m`` the planned mass (``robot.mass``), ``f_ref`` the plan's force per unit mass, ``p, v``
-the whole model's CoM and its velocity (``data.subtree_com[0]``, ``data.subtree_linvel[0]``),
-``f`` the foothold and ``u`` the unit vector from it to the CoM. PD on the error projected on
-the leg (``Kp =`` :data:`KP` = 900 1/s^2, ``Kd =`` :data:`KD` = 60 1/s) only corrects along the
-leg; the LQR also reaches the error across it, over the stance (why: :mod:`~planner.sim.tracking`).
-The PD form is the fallback while the support is not the planned one. A leg pushes only while
+    T_j = m lambda_j |h - p_j|,   lambda_b = (1 - sigma) Lambda,   lambda_f = sigma Lambda,
+    Lambda = (G + g'' xd^2 - KP e - KD e') / (L_z - g' L_x),   e = z - g(x)
+
+with ``m`` the planned mass (``robot.mass``), ``(x, z, xd, zd)`` the whole model's CoM and its
+velocity (``data.subtree_com[0]``, ``data.subtree_linvel[0]``), ``g`` the plan's CoM path
+(sampled every :data:`PATH_STEP`), ``KP = 900 1/s^2``, ``KD = 60 1/s``. A leg pushes only while
 its foot is in contact; its hip torque is 0 (a free pivot).
 
-Swing leg: the foot's centre follows the plan's swing path, offset to where the round foot sits
-on its foothold (:func:`foot_seat`: on a vertex, on the bisector of the pieces' normals, so
-that in a valley it touches both) and :data:`LAND_DEPTH` into the ground at the end; a
-computed-torque servo of the hip angle and the leg length: the reference joint accelerations
-through the engine's mass matrix (``mj_fullM``), PD at :data:`SWING_OMEGA` = 80 rad/s
-(critically damped, scaled by the joint inertia) and the bias forces (``qfrc_bias``).
+Swing leg: the foot's centre follows the plan's swing path at the plan's time of the measured x
+(its velocity scaled by ``xd / xd_plan``, its acceleration by the square), offset to where the
+round foot sits on its foothold (:func:`foot_seat`: on a vertex, on the bisector of the pieces'
+normals, so that in a valley it touches both) and :data:`LAND_DEPTH` into the ground at the
+end; a computed-torque servo of the hip angle and the leg length: the reference joint
+accelerations through the engine's mass matrix (``mj_fullM``), PD at :data:`SWING_OMEGA` = 80
+rad/s (critically damped, scaled by the joint inertia) and the bias forces (``qfrc_bias``). A
+swing the plan leaves too little time for lifts off earlier
+(:func:`planner.sim.reference.early_lifts`).
 
-Support switch: at the plan's touchdown time the new leg takes the load once its foot is in
-contact or within :data:`SWITCH_GAP` = 3 mm of the ground (its thrust waits for the contact);
-the old leg keeps the load until then. A foot that has not touched down by its planned time
-keeps descending at :data:`PROBE_SPEED`. In double support (plans that have it) each leg
-carries its planned force and its own LQR correction (two inputs: the CoM is then fully
-actuated).
+Support switch: as the CoM passes a foothold's ``x_td`` its leg takes the load once its foot is
+in contact or within :data:`SWITCH_GAP` = 3 mm of the ground (its thrust waits for the
+contact); the old leg keeps the load until then. A foot late for its touchdown keeps
+descending at :data:`PROBE_SPEED`.
 """
 
 from __future__ import annotations
@@ -53,16 +59,19 @@ from ..model.dynamics import G
 from .ground import GROUND_CONAFFINITY, GROUND_CONTYPE, ground_xml
 from .reference import splice
 from .replanning import time_to_apex
-from .tracking import Gains
+from .tracking import KD, KP, double_support_share, leg_thrusts, path_force
 
-#: Feedback gains of the stance leg on the CoM error [1/s^2, 1/s].
-KP, KD = 900.0, 60.0
+#: Sample step of the CoM path's table of (g, g', g'') [m] (its linear interpolation is off
+#: by at most g'' h^2 / 8, about 3e-8 m).
+PATH_STEP = 5e-4
+#: The swing's clock runs at most this many times the plan's pace [-].
+MAX_RATE = 3.0
 #: Natural frequency of the swing leg's joint servos [rad/s] (critically damped).
 SWING_OMEGA = 80.0
 #: Masses of a leg's upper and lower part [kg].
 UPPER_MASS, FOOT_MASS = 0.05, 0.05
 #: Radius of the foot sphere when ``robot.foot_radius`` is 0 [m].
-POINT_FOOT_RADIUS = 0.002
+POINT_FOOT_RADIUS = 0.0005
 #: Rest length of a leg, hip to foot centre, at ``knee = 0`` [m].
 LEG_REST = 1.0
 #: Speed at which a foot late for its touchdown keeps descending [m/s].
@@ -173,7 +182,7 @@ def foot_seat(terrain, x: float, radius: float) -> tuple[float, float, float]:
 
 
 class PointController:
-    """Feed-forward + PD control of the point robot (module docstring).
+    """Phase-indexed, path-holding control of the point robot (module docstring).
 
     Parameters
     ----------
@@ -185,7 +194,7 @@ class PointController:
         The :class:`~planner.sim.reference.Reference` of the plan.
     """
 
-    name = "point feed-forward + PD"
+    name = "point path-holding, phase-indexed"
 
     def __init__(self, plan, model, reference, kp: float = KP, kd: float = KD) -> None:
         self.plan, self.reference = plan, reference
@@ -207,8 +216,9 @@ class PointController:
         self._normals = {}
         self._mass_matrix = np.zeros((model.nv, model.nv))
         self._commands = {"thrust0": 0.0, "thrust1": 0.0, "hip0": 0.0, "hip1": 0.0}
-        self.support = (0, -1)
-        self.gains = Gains(reference)
+        self.support = (0,)
+        self.path = plan.path
+        self._path_table = None
         self.state = (0.0, 0.0, 0.0)   # t, x, xd at the last control
 
     # -- geometry -------------------------------------------------------------------------
@@ -255,9 +265,9 @@ class PointController:
     def reset(self, model, data) -> None:
         """The plan's initial state: the CoM at the plan's start with its velocity, leg 0 on F0
         at rest, leg 1 on its swing towards F1 at the swing's velocity."""
-        ref = self.reference.at(self.reference.start)
+        ref = self.reference.at_time(self.reference.start)
         mujoco.mj_resetData(model, data)
-        self.support = (ref.stance, -1)
+        self.support = (ref.stance,)
         target = np.array([ref.x, ref.z])
         hip = target.copy()
         for _ in range(4):    # the legs' mass moves the CoM off the hip: iterate
@@ -280,6 +290,10 @@ class PointController:
     def _feet_targets(self, ref, hip):
         stance_leg = ref.stance % 2
         out = {stance_leg: (self._stance_target(ref.stance), (0.0, 0.0))}
+        for k in self.reference.planned_support(ref.x):
+            out[k % 2] = (self._stance_target(k), (0.0, 0.0))
+        if len(out) == 2:
+            return out
         if ref.swing_leg >= 0:
             x, z, vx, vz = self._swing_target(ref)
             out[ref.swing_leg] = ((x, z), (vx, vz))
@@ -336,73 +350,86 @@ class PointController:
 
     def control(self, model, data) -> None:
         t = data.time
-        ref = self.reference.at(t)
         mujoco.mj_subtreeVel(model, data)
         com, vel = data.subtree_com[0], data.subtree_linvel[0]
-        x, z, xd, zd = com[0], com[2], vel[0], vel[2]
+        x, z, xd, zd = float(com[0]), float(com[2]), float(vel[0]), float(vel[2])
+        reference = self.reference
+        reference.clock.set(t, x)            # the plan where the CoM is (phase-indexed)
+        ref = reference.at(t)
         self.state = (t, x, xd)
         touch = self._in_contact(data)
-        k, k2 = self.support
-        if ref.stance > k and self._down(data, touch, ref.stance):
-            k, k2 = ref.stance, -1
-        if ref.stance2 >= 0 and self._down(data, touch, ref.stance2):
-            k2 = ref.stance2
-        elif k2 >= 0 and ref.stance2 < 0:
-            k2 = -1
-        self.support = (k, k2)
-        e = (x - ref.x, z - ref.z, xd - ref.xd, zd - ref.zd)
+        planned = reference.planned_support(x)
+        support = tuple(k for k in planned if self._down(data, touch, k))
+        if not support:          # the new foot late: the one down before keeps the load
+            support = (max(self.support),)
+        self.support = support
         hip = data.xpos[self.torso]
         mujoco.mj_fullM(model, data, self._mass_matrix)
-        thrusts = self._stance_thrusts(ref, k, k2, e, (x, z), t)
+        thrusts = self._stance_thrusts(data, support, (x, z, xd, zd), (hip[0], hip[2]))
+        # the plan's pace at x: the swing's clock runs at xd / xd_plan
+        rate = xd / ref.xd if ref.xd > 1e-6 else 1.0
+        rate = min(max(rate, 0.0), MAX_RATE)
         for leg in (0, 1):
             if leg in thrusts and touch[leg]:
                 self._set(data, leg, thrusts[leg], 0.0)
             else:
-                self._swing(model, data, leg, ref, t, hip)
+                self._swing(model, data, leg, ref, x, xd, hip, rate, planned)
 
-    def _stance_thrusts(self, ref, k, k2, e, com, t) -> dict[int, float]:
-        """Thrust [N] of each stance leg: the plan's force along the leg as feed-forward,
-        plus the LQR correction ``-m K e |p - f|`` (:mod:`planner.sim.tracking`) while the
-        support is the planned one; PD on the error projected on the leg otherwise."""
-        planned = [(ref.stance, ref.foot, (ref.fx1, ref.fz1))]
-        if ref.stance2 >= 0:
-            planned.append((ref.stance2, ref.foot2, (ref.fx2, ref.fz2)))
-        actual = [k] if k2 < 0 else [k, k2]
-        out = {}
-        if sorted(actual) == sorted(j for j, _f, _a in planned):
-            gain, _s = self.gains.at(t)
-            for i, (j, foot, force) in enumerate(planned):
-                rx, rz = com[0] - foot[0], com[1] - foot[1]
-                r = math.hypot(rx, rz)
-                ds = -float(gain[i] @ e)
-                ff = self.mass * (force[0] * rx + force[1] * rz) / r
-                out[j % 2] = max(0.0, ff + self.mass * ds * r)
-            return out
-        # off the plan's support (a late touchdown): the whole force and PD on one leg
-        fx = ref.fx1 + ref.fx2 - self.kp * e[0] - self.kd * e[2]
-        fz = ref.fz1 + ref.fz2 - self.kp * e[1] - self.kd * e[3]
-        # (a foot down past the reference's last foothold, after a replan: its nearest one)
-        foot = self.reference.footholds[min(k, len(self.reference.footholds) - 1)]
-        rx, rz = com[0] - foot[0], com[1] - foot[1]
-        r = math.hypot(rx, rz)
-        out[k % 2] = max(0.0, self.mass * (fx * rx + fz * rz) / r)
-        return out
+    def _path_at(self, x: float) -> tuple[float, float, float]:
+        """``(g, g', g'')`` of the CoM path at ``x``: linear between the samples of a table
+        every :data:`PATH_STEP` (one vectorised evaluation of the path at the start)."""
+        if self._path_table is None:
+            lo, hi = float(self.path.x_breaks[0]), float(self.path.x_breaks[-1])
+            xs = np.linspace(lo, hi, max(2, int(math.ceil((hi - lo) / PATH_STEP)) + 1))
+            vals = [np.asarray(v, float).ravel().tolist() for v in self.path.derivatives(xs)]
+            self._path_table = (lo, (hi - lo) / (len(xs) - 1), len(xs), vals)
+        lo, h, n, vals = self._path_table
+        u = (x - lo) / h
+        i = min(max(int(u), 0), n - 2)
+        a = min(max(u - i, 0.0), 1.0)
+        return tuple(v[i] + a * (v[i + 1] - v[i]) for v in vals)
 
-    def _swing(self, model, data, leg, ref, t, hip) -> None:
+    def _pivot(self, data, k: int) -> tuple[float, float]:
+        """The contact point of the foot on foothold ``k``: its centre less its seat."""
+        nx, nz, d = self._foot_seat(k)
+        c = data.geom_xpos[self.foot_geom[k % 2]]
+        return float(c[0]) - d * nx, float(c[2]) - d * nz
+
+    def _stance_thrusts(self, data, support, state, hip) -> dict[int, float]:
+        """Thrust [N] of each stance leg: the path-holding force law
+        (:func:`planner.sim.tracking.path_force`), the double support's load share by x."""
+        x = state[0]
+        derivs = self._path_at(x)
+        pivots = [self._pivot(data, k) for k in support]
+        sigma = 0.0
+        if len(support) == 2:
+            back = support[0]
+            sigma = double_support_share(x, float(self.reference.x_touch_plan[back + 1]),
+                                         float(self.reference.x_lift_plan[back]),
+                                         self.reference.profile)
+        lambdas = path_force(state, derivs, hip, pivots, sigma, self.kp, self.kd)
+        thrusts = leg_thrusts(self.mass, hip, pivots, lambdas)
+        return {k % 2: float(f) for k, f in zip(support, thrusts)}
+
+    def _swing(self, model, data, leg, ref, x, xd, hip, rate, planned=()) -> None:
         """Computed-torque servo of the free leg's joints towards its reference foot point:
         the joint accelerations of the reference motion (hip on the CoM reference, foot on
-        the swing path) through the engine's mass matrix, plus PD at SWING_OMEGA, plus the
-        bias forces."""
+        the swing path, both at the plan's pace ``rate`` at x) through the engine's mass
+        matrix, plus PD at SWING_OMEGA, plus the bias forces."""
         ax = az = 0.0
-        if ref.swing_leg == leg:
+        due = [k for k in planned if k % 2 == leg]
+        if ref.swing_leg == leg and not due:
             fx, fz, vx, vz = self._swing_target(ref)
+            vx, vz = rate * vx, rate * vz
             ax, az = ref.swing_acc
             if not (math.isfinite(ax) and math.isfinite(az)):
                 ax = az = 0.0
-        elif ref.stance % 2 == leg or (ref.stance2 >= 0 and ref.stance2 % 2 == leg):
+            ax, az = rate * rate * ax, rate * rate * az
+        elif due:
             # due on the ground but not yet in contact: keep descending onto the foothold
-            k = ref.stance if ref.stance % 2 == leg else ref.stance2
-            late = max(0.0, t - self.reference.touchdown(k))
+            k = due[0]
+            past = x - float(self.reference.x_touch[k])
+            late = max(0.0, past / xd) if xd > 1e-6 and math.isfinite(past) else 0.0
             fx, fz = self._stance_target(k, PROBE_SPEED * late)
             nx, nz = self._foot_normal(k)
             vx, vz = -PROBE_SPEED * nx, -PROBE_SPEED * nz
@@ -414,7 +441,8 @@ class PointController:
         s, c = math.sin(q_hip), math.cos(q_hip)
         length = LEG_REST + q_knee
         rvx, rvz = vx - data.qvel[self.root_dof[0]], vz - data.qvel[self.root_dof[1]]
-        rax, raz = ax - ref.xdd, az - ref.zdd
+        cxdd, czdd = rate * rate * ref.xdd, rate * rate * ref.zdd
+        rax, raz = ax - cxdd, az - czdd
         ld = -(rvx * s + rvz * c)
         qd_hip = -(rvx * c - rvz * s) / length
         qd_knee = ld
@@ -425,14 +453,13 @@ class PointController:
         root = self.root_dof
         w = SWING_OMEGA
         torques = []
-        for dof, q_adr, q_ref, qd_ref, qdd_ref in (
-                (dofs[0], self.hip_q[leg], q_hip, qd_hip, qdd_hip),
-                (dofs[1], self.knee_q[leg], q_knee, qd_knee, qdd_knee)):
+        for dof, q_adr, q_ref, qd_ref in ((dofs[0], self.hip_q[leg], q_hip, qd_hip),
+                                          (dofs[1], self.knee_q[leg], q_knee, qd_knee)):
             err = q_ref - data.qpos[q_adr]
             if dof == dofs[0]:
                 err = (err + math.pi) % (2 * math.pi) - math.pi
             feed = (mm[dof, dofs[0]] * qdd_hip + mm[dof, dofs[1]] * qdd_knee
-                    + mm[dof, root[0]] * ref.xdd + mm[dof, root[1]] * ref.zdd)
+                    + mm[dof, root[0]] * cxdd + mm[dof, root[1]] * czdd)
             torques.append(feed + mm[dof, dof] * (w * w * err + 2 * w * (qd_ref - data.qvel[dof]))
                            + data.qfrc_bias[dof])
         self._set(data, leg, torques[1], torques[0])
@@ -448,12 +475,12 @@ class PointController:
         return dict(self._commands)
 
     def set_plan(self, plan, from_foothold: int) -> None:
-        """Follow ``plan`` from foothold ``from_foothold`` on: the reference is spliced at the
-        last control time, the new plan's apex over that foothold placed by the phase curve
-        through the last measured state (:func:`planner.sim.replanning.time_to_apex`)."""
+        """Follow ``plan`` from foothold ``from_foothold`` on: the reference is spliced where
+        the CoM is (:func:`planner.sim.reference.splice` in the reference's own time), the new
+        plan's apex over that foothold placed by the phase curve through the last measured
+        state (:func:`planner.sim.replanning.time_to_apex`)."""
         t, x, xd = self.state
         tau = time_to_apex(plan.path, self.reference.footholds[from_foothold], x, xd)
         self.reference = splice(self.reference, plan, from_foothold, t, tau)
         self.plan = plan
-        self.gains = Gains(self.reference)
         self._normals = {}

@@ -359,7 +359,8 @@ class _Loop:
                 break
             if self.trigger is not None and not pushed:     # a push shows from the next tick
                 self._maybe_replan(t, x, xd, pushed)
-                end = self.reference.duration
+            # a phase-indexed controller's reference ends when the CoM reaches the plan's end
+            end = self.reference.duration
         seconds = time.perf_counter() - start
         self.end_time = float(d.time)
         self.rows = self.rows[:self.count]
@@ -368,9 +369,12 @@ class _Loop:
 
     def _ref_xz(self, t):
         """The reference's CoM (x, z) at ``t``, as :meth:`Reference.at` interpolates it,
-        found from the last tick's sample onwards (the run's time only grows)."""
+        found from the last tick's sample onwards (the run's time only grows). ``t`` is read
+        in the reference's own time (:meth:`Reference.phase`: the plan where the CoM is, for
+        a controller that sets the reference's phase clock)."""
+        t = self.reference.phase(t)
         ref, i, ts, xs, zs = self._cursor
-        if ref is not self.reference:
+        if ref is not self.reference or t < ts[i]:
             ref = self.reference
             ts = ref.table[:, 0].tolist()
             xs, zs = ref.table[:, 1].tolist(), ref.table[:, 2].tolist()

@@ -1,11 +1,17 @@
-"""The point robot executes every shipped plan in MuJoCo within the issue's targets; Newton's
-law holds on sim.csv alone; a heavier robot completes with a larger error; contacts are the
-engine's (too little friction slips or falls)."""
+"""The point robot executes every shipped plan in MuJoCo within the issue's targets, with
+gait.double_support 0 and 0.1; its controller is phase-indexed (each foot touches down as the
+CoM passes the planned touchdown x); Newton's law holds on sim.csv alone; a heavier robot
+completes with a larger error; contacts are the engine's (too little friction slips or
+falls)."""
 
 from __future__ import annotations
 
 import csv
+import dataclasses
 import json
+from pathlib import Path
+
+import planner
 
 import numpy as np
 import pytest
@@ -27,6 +33,20 @@ CONTRACT = ("schema_version", "robot", "engine", "plan", "completed", "fell", "r
             "replans", "mismatch")
 
 
+PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
+_PLANS = {}
+
+
+def plan_with(name: str, double_support: float):
+    """The shipped problem ``name`` planned with ``gait.double_support`` set (once)."""
+    key = (name, double_support)
+    if key not in _PLANS:
+        problem = planner.load_problem(PROBLEMS / f"{name}.yaml")
+        gait = dataclasses.replace(problem.gait, double_support=double_support)
+        _PLANS[key] = planner.solve(dataclasses.replace(problem, gait=gait))
+    return _PLANS[key]
+
+
 @pytest.fixture(scope="module")
 def runs(shipped_plan):
     """``runs(name, **options)``: the point robot's run of a shipped plan (once per options)."""
@@ -40,23 +60,33 @@ def runs(shipped_plan):
     return run
 
 
+@pytest.mark.filterwarnings("ignore:gait.double_support")
+@pytest.mark.parametrize("double_support", [0.0, 0.1])
 @pytest.mark.parametrize("name", FEASIBLE)
-def test_every_shipped_plan_is_executed_within_the_targets(runs, shipped_plan, name):
-    result = runs(name)
-    plan = shipped_plan(name)
+def test_every_shipped_plan_is_executed_within_the_targets(name, double_support):
+    plan = plan_with(name, double_support)
+    result = simulate(plan, "point")
     assert result.completed, result.reason
     assert not result.fell and result.reached_goal
     assert result.com_error["max"] <= COM_MAX
     assert result.foothold_error["max"] <= FOOTHOLD_MAX
     assert result.slip["max"] <= SLIP_MAX
-    # every planned foothold touched, in order, near its planned time
-    assert [f["planned"] for f in result.footholds] == plan.footholds.tolist()
+    # every planned foothold touched, in order
+    ref = result.reference
+    assert [f["planned"] for f in result.footholds] == ref.footholds.tolist()
     times = [f["touchdown_time"] for f in result.footholds]
-    assert all(t is not None for t in times) and times == sorted(times)
-    for f, contact in zip(result.footholds[1:], plan.contacts[1:]):
-        assert abs(f["touchdown_time"] - contact.touchdown) <= 0.02
-    # the run lasts the plan's duration; the CoM ends where the plan does
-    assert result.duration == pytest.approx(plan.duration, abs=2e-3)
+    assert all(t is not None for t in times) and times[1:] == sorted(times[1:])
+    # phase-indexed: each foot lands as the CoM passes its planned touchdown x (not at a time)
+    rows = result.rows
+    # (within 3.5 cm: a touchdown is a contact after 50 ms in the air; F1 may be down from
+    # the start where the plan lands it sooner than a swing takes)
+    for k, f in enumerate(result.footholds[1:], start=1):
+        if not np.isfinite(ref.x_touch[k]):
+            continue
+        x_at = float(np.interp(f["touchdown_time"], rows[:, 0], rows[:, 1]))
+        assert abs(x_at - ref.x_touch_plan[k]) <= 0.035, (k, x_at, ref.x_touch_plan[k])
+    # the run ends when the CoM reaches the plan's end
+    assert rows[-1, 1] == pytest.approx(plan.footholds[-1][0], abs=0.01)
 
 
 def test_the_measured_apexes_are_the_plans(runs, shipped_plan):
@@ -158,9 +188,17 @@ def test_a_push_changes_the_momentum_by_mass_times_dv(runs):
     assert result.com_errors[-200:].max() <= COM_MAX
 
 
-def test_the_replanner_hook_is_called_with_the_measured_state(shipped_plan):
-    """After a push the run calls ``replanner(plan, stance, x, xd)``; with replan=False never."""
-    plan = shipped_plan("flat")
+@pytest.mark.filterwarnings("ignore:gait.double_support")
+@pytest.mark.parametrize("double_support, during", [(0.0, False), (0.1, False), (0.1, True)])
+def test_the_replanner_hook_is_called_with_the_measured_state(double_support, during):
+    """After a push the run calls ``replanner(plan, stance, x, xd)`` from a stance foot the CoM
+    is past (a push in a double support: from the front foot, once the back one lifts off);
+    with replan=False never."""
+    plan = plan_with("flat", double_support)
+    t_push = 0.8
+    if during:       # inside the double support of step 2
+        t_push = float(plan.contacts[3].touchdown) + 0.03
+        assert t_push < float(plan.contacts[2].liftoff)
     calls = []
 
     class Called(Exception):
@@ -171,10 +209,12 @@ def test_the_replanner_hook_is_called_with_the_measured_state(shipped_plan):
         raise Called
 
     with pytest.raises(Called):
-        simulate(plan, pushes=["0.8:0.2"], replanner=replanner)
+        simulate(plan, pushes=[f"{t_push}:0.2"], replanner=replanner)
     p, stance, x, xd = calls[0]
-    assert p is plan and 0 <= stance < len(plan.footholds)
+    assert p is plan and 0 <= stance < len(plan.footholds) - 1
     assert x >= plan.footholds[stance][0] and xd > 0
+    if during:
+        assert stance == 3
     result = simulate(plan, pushes=["0.8:0.2"], replanner=replanner, replan=False)
     assert len(calls) == 1 and result.replans == []
     assert result.to_dict()["replanning"]["enabled"] is False
@@ -200,4 +240,5 @@ def test_the_bench_hook_reports_wall_seconds_per_simulated_second(shipped_plan, 
     monkeypatch.setattr(bench_hooks, "time",
                         types.SimpleNamespace(perf_counter=lambda: next(readings)))
     plan = shipped_plan("flat")
-    assert bench_hooks.simulate_point_rtf(plan) == pytest.approx(2.5 / plan.duration, rel=1e-3)
+    # (the run lasts until the CoM reaches the plan's end: the plan's duration within 1 %)
+    assert bench_hooks.simulate_point_rtf(plan) == pytest.approx(2.5 / plan.duration, rel=1e-2)
