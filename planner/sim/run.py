@@ -249,6 +249,7 @@ class _Loop:
         self.slip_trace = np.zeros(cap)
         self.count = 0
         self.stance = (-1, math.nan, math.nan)     # the last row's stance, contact x, z
+        self.down: dict[int, float] = {}                # foothold index -> contact x, feet down
         self.touchdowns = []     # (foothold, t, x, z)
         self.next_foothold = [0, 1]
         self.air_since = [-math.inf, -math.inf]
@@ -447,6 +448,7 @@ class _Loop:
         stance = (-1, math.nan, math.nan)
         latest = -1
         idx, _others, legs, firsts = self._pairs
+        self.down = {}
         if not idx:
             self.stance, self._tick_force = stance, (0.0, 0.0)
             return
@@ -473,6 +475,7 @@ class _Loop:
                 sign = 1.0 if ground_first else -1.0
                 per_foot[leg][0] += sign * float(fn * nx + f1 * t1x + f2 * t2x)
                 per_foot[leg][1] += sign * float(fn * nz + f1 * t1z + f2 * t2z)
+                self.down.setdefault(self.current[leg], float(pos[i][0]))
                 if self.current[leg] > latest:
                     latest = self.current[leg]
                     px, _, pz = pos[i].tolist()
@@ -496,20 +499,20 @@ class _Loop:
         return True
 
     def _apex(self, prev, t, x, xd) -> None:
-        k, fx = self.stance[0], self.stance[1]
-        if k < 0 or math.isnan(fx):
-            return
-        if not self.apexes and t <= 2.5 * self.model.opt.timestep and abs(x - fx) < 2e-3:
-            # the plan starts over F0: its first apex, measured at the first contact
-            self.apexes.append({"stance": k, "time": float(t), "x": float(fx), "xd": float(xd)})
-            return
-        if prev is None or not (prev[1] < fx <= x):
-            return
-        if self.apexes and self.apexes[-1]["stance"] == k:
-            return
-        a = (fx - prev[1]) / (x - prev[1])
-        self.apexes.append({"stance": k, "time": float(prev[0] + a * (t - prev[0])),
-                            "x": float(fx), "xd": float(prev[2] + a * (xd - prev[2]))})
+        """An apex over each foot on the ground that the CoM passes (in double support the
+        CoM may pass the back foot after the front one is down)."""
+        for k, fx in sorted(self.down.items()):
+            if k < 0 or math.isnan(fx) or any(a["stance"] == k for a in self.apexes[-2:]):
+                continue
+            if not self.apexes and t <= 2.5 * self.model.opt.timestep and abs(x - fx) < 2e-3:
+                # the plan starts over F0: its first apex, measured at the first contact
+                self.apexes.append({"stance": k, "time": float(t), "x": fx, "xd": float(xd)})
+                continue
+            if prev is None or not (prev[1] < fx <= x):
+                continue
+            a = (fx - prev[1]) / (x - prev[1])
+            self.apexes.append({"stance": k, "time": float(prev[0] + a * (t - prev[0])),
+                                "x": fx, "xd": float(prev[2] + a * (xd - prev[2]))})
 
     def _fallen(self, t, x, z, xd, ref_x, ref_z) -> bool:
         if self.fell:
