@@ -221,6 +221,23 @@ def propagate_sigma(path: ComPath, foot, v_apex, sigma_from, sigma_to, nodes: in
                             bounds)
 
 
+def propagate_spans(path: ComPath, foot, sigma_from, sigma_to, rows, v_apex, nodes: int = 20,
+                    subdivide: int = 1, grade: int = 0,
+                    bounds: tuple[float, float] | None = None) -> PhaseCurves:
+    """:func:`propagate_sigma` of the curves ``(foot[rows[i]], v_apex[i], sigma_from[rows[i]],
+    sigma_to[rows[i]])``: each distinct span (foot and σ interval) propagated once, each
+    velocity by the closed form (the ODE is linear in ``w``), the numbers of
+    ``propagate_sigma(path, foot[rows], v_apex, sigma_from[rows], sigma_to[rows], ...)`` bit for
+    bit (``grade`` that batch's levels; ``bounds`` its σ bounds, or None)."""
+    foot = np.atleast_2d(np.asarray(foot, dtype=float))
+    rows = np.asarray(rows, int)
+    batch = (foot.shape[0],)
+    sig_f, sig_e = (batched(a, batch) for a in (sigma_from, sigma_to))
+    v = batched(v_apex, rows.shape)
+    return _propagate_sigma(path, foot, v, sig_f, sig_e, panel(nodes), subdivide,
+                            grade, bounds, rows)
+
+
 def propagate_together(path: ComPath, parts, nodes: int = 20, subdivide: int = 1,
                        grade: int | None = None) -> list[PhaseCurves]:
     """:func:`propagate_sigma` of each part, together where they may be (see
@@ -281,7 +298,14 @@ def batched(a, shape: tuple[int, ...]) -> np.ndarray:
 
 def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide: int,
                      grade: int | None = None,
-                     bounds: tuple[float, float] | None = None) -> PhaseCurves:
+                     bounds: tuple[float, float] | None = None,
+                     rows: np.ndarray | None = None) -> PhaseCurves:
+    """The exact curves of the spans ``sig_f -> sig_e`` from ``foot`` (B, 2) at apex velocity
+    ``v``; with ``rows`` the curves of rows ``rows`` of that batch instead, each at its own
+    ``v`` (len(rows),): the ODE is linear in ``w = xd^2``, so the path geometry and both
+    integrals ``E``, ``C`` (which do not depend on the apex velocity) are taken once per span
+    and each curve is ``(v^2 + C) / E`` (the same numbers as its own propagation, bit for bit;
+    ``grade`` must then be given)."""
     if grade is None:
         grade = grading_levels(path, foot, v, sig_f, sig_e)
     start, end, piece, one = panel_breaks(path, sig_f, sig_e, subdivide, grade, bounds)
@@ -306,6 +330,10 @@ def _propagate_sigma(path: ComPath, foot, v, sig_f, sig_e, pan: Panel, subdivide
                        widths, pan, half)
         E = np.exp(-A, out=A)
         C = cumulative(ode.forcing(coef, E), widths, pan, half)
+        if rows is not None:        # each span's geometry and integrals, at each row's v
+            foot, widths, half, E, C, x, z, dz, d2z, xs, sigma, lever, lever_ok, \
+                geometry_ok = (a[rows] for a in (foot, widths, half, E, C, x, z, dz, d2z, xs,
+                                                 sigma, lever, lever_ok, geometry_ok))
         w = ode.closed_form((v ** 2)[:, None, None], E, C)
     B, P, n = x.shape
     flat = lambda arr: arr.reshape(B, P * n)

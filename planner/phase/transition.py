@@ -20,7 +20,8 @@ from ..arrays import every, some
 from ..geometry.path import ComPath
 from ..model.reasons import Reason
 from .curves import (OK, Deferred, PhaseCurves, batched, codes, derived, interpolate_exact,
-                     nan_to_num, phase_curve, propagate_sigma, resolved, sigma_of_x)
+                     nan_to_num, phase_curve, propagate_sigma, propagate_spans, resolved,
+                     sigma_of_x)
 from .panels import pair_grading_levels, points_at
 from .spectral import panel, root
 
@@ -117,10 +118,10 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
         distinct = distinct_curves(feet, v, ends)
         if distinct is None:
             both = propagate_sigma(path, feet, v, sig, ends, bounds=bounds, **phase_options)
-        else:     # each curve once (a batch over velocity levels holds each many times)
-            first, inverse = distinct
-            both = propagate_sigma(path, feet[first], v[first], sig[first], ends[first],
-                                   **phase_options).take(inverse)
+        else:     # each span once (a batch over velocity levels holds each many times), each
+            first, inverse = distinct      # velocity from its integrals (linear in w)
+            both = propagate_spans(path, feet[first], sig[first], ends[first], inverse, v,
+                                   bounds=bounds, **phase_options)
         return both.take(slice(0, B)), _flip(both, slice(B, 2 * B))
     c1 = phase_curve(path, back, v_back, front[:, 0], method=phase, **phase_options)
     c2 = phase_curve(path, front, v_front, back[:, 0], method=phase, **phase_options)
@@ -128,17 +129,20 @@ def pair_curves(path: ComPath, back, front, v_back, v_front, phase: str = "exact
 
 
 def distinct_curves(feet: np.ndarray, v: np.ndarray, ends: np.ndarray):
-    """``(first, inverse)``: the rows of the distinct curves of a batch (foot (B, 2), apex
-    velocity (B,), σ of the span's end (B,)) and, for each row, its curve among them; None
-    when there are no repeats to share (one velocity, or every curve distinct).
+    """``(first, inverse)``: the rows of the distinct spans of a batch of curves (foot (B, 2)
+    and σ of the span's end (B,), whatever the apex velocity (B,)) and, for each row, its span
+    among them; None when there are no repeats to share (one velocity, or every span
+    distinct).
 
     A curve's numbers depend on its own row and on what the whole batch shares (its panels'
-    count and grading, kept by the distinct rows), so each distinct curve computed once and
-    repeated is the batch's, bit for bit.
+    count and grading, kept by the distinct rows), and its velocity enters only the closed
+    form ``(v^2 + C) / E`` of the span's integrals, so each distinct span computed once and
+    each row's velocity applied to it is the batch's, bit for bit
+    (:func:`~planner.phase.curves.propagate_spans`).
     """
     if len(v) < 3 or not some(v != v[0]):
         return None
-    first, inverse = unique_rows(np.column_stack([feet, v, ends]))
+    first, inverse = unique_rows(np.column_stack([feet, ends]))
     if len(first) == len(v) or len(first) < 2:
         return None
     return first, inverse

@@ -103,7 +103,7 @@ def test_no_transition_when_back_curve_dominates(straight):
 def test_repeated_curves_of_a_batch_are_computed_once_with_the_same_bits(bump_path,
                                                                           monkeypatch):
     """A batch over velocity levels (each foot pair at every pair of levels) shares each
-    distinct curve; the transitions, times and curves are those of the batch computed row by
+    distinct span (its geometry and integrals, each level by the closed form); the transitions, times and curves are those of the batch computed row by
     row, bit for bit."""
     import planner.phase.transition as transition
 
@@ -116,7 +116,7 @@ def test_repeated_curves_of_a_batch_are_computed_once_with_the_same_bits(bump_pa
     feet = np.concatenate([b, f])
     v = np.concatenate([v1, v2])
     first, inverse = transition.distinct_curves(feet, v, np.concatenate([f[:, 0], b[:, 0]]))
-    assert len(first) == 2 * len(back) * len(front) * len(levels)     # each curve once
+    assert len(first) == 2 * len(back) * len(front)      # each span once, at every level
     np.testing.assert_array_equal(feet[first][inverse], feet)
     shared = step_transitions(bump_path, b, f, v1, v2)
     monkeypatch.setattr(transition, "distinct_curves", lambda *args: None)
