@@ -55,7 +55,7 @@ from ..model.reasons import Reason, describe
 from ..results.plan import Plan
 from ..results.records import LandscapeSummary, StepRecord
 from ..step.contact import step_contact
-from ..step.landscape import OK, cost_landscape
+from ..step.landscape import OK, SEARCH_TRANSITION_NODES, cost_landscape
 from ..step.select import TIE_RTOL, TIE_TOL, tie_tolerance
 from .base import Planner
 from .common import Context, batches, double_support_state, evaluate_steps, first_foot, \
@@ -161,7 +161,8 @@ def explore(ctx: Context, vel: Velocities) -> Graph:
         ff, fs = dst // S, dst % S
         land = cost_landscape(ctx.path, np.column_stack([xs[bf], zs[bf]]),
                               np.column_stack([xs[ff], zs[ff]]), vel.values[bs], vel.values[fs],
-                              model, back_slope=sl[bf], front_slopes=sl[ff], curves=False)
+                              model, back_slope=sl[bf], front_slopes=sl[ff], curves=False,
+                              transition_nodes=SEARCH_TRANSITION_NODES)
         graph.evaluations += 1
         graph.parts.append((src, dst, np.asarray(land.cost, float),
                             np.asarray(land.reason, int)))

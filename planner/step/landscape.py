@@ -24,6 +24,11 @@ from .model import StepModel
 OK = int(Reason.OK)
 #: Rounding allowed on a step limit's excess [m] (the transition is exact to about 1e-15 m).
 STEP_LIMIT_TOL = 1e-12
+#: Nodes per panel of the curves that locate the transitions in the whole-sequence search
+#: (``cost_landscape(..., transition_nodes=...)``): 12 Chebyshev-Lobatto nodes give the
+#: transitions of 20 to about 2e-15 m (their times only to about 4e-8 s, which the search does
+#: not read), at 0.6 of the nodes and 0.36 of the integration products.
+SEARCH_TRANSITION_NODES = 12
 
 
 @dataclass(frozen=True, eq=False)
@@ -117,7 +122,8 @@ def exceeded(excess, shape: tuple[int, int], valid: np.ndarray | None) -> np.nda
 
 def cost_landscape(path: ComPath, back, feet, v_back, v_front,
                    model: StepModel = StepModel(), back_slope=0.0,
-                   front_slopes=None, allowed=None, curves: bool = True) -> Landscape:
+                   front_slopes=None, allowed=None, curves: bool = True,
+                   transition_nodes: int | None = None) -> Landscape:
     """The cost landscape (``model.cost``, the strain energy S by default) for a back foot (2,)
     and candidate front feet (B, 2), each infeasible candidate with its reason.
 
@@ -140,6 +146,12 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         candidates still feasible once the transitions, candidate and step limits are known
         (the same costs and reasons, less work where most fail: the whole-sequence search),
         and the landscape keeps no curves (None).
+    transition_nodes
+        Nodes per panel of the step's two curves over its whole span, which locate the
+        transition (the exact phase; None: the model's). A search that reads no transition
+        times passes :data:`SEARCH_TRANSITION_NODES`: the same transitions, verdicts and costs
+        to rounding (docs/performance.md), the times less accurate (they converge more
+        slowly; a record is evaluated again with the model's nodes).
     """
     feet = np.atleast_2d(np.asarray(feet, dtype=float))
     B = len(feet)
@@ -148,8 +160,10 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
     backs = batched(back, feet.shape)
     v_back, v_front = batched(v_back, (B,)), batched(v_front, (B,))
     opts = model.phase_options()
+    pair_opts = opts if transition_nodes is None or model.phase != "exact" else \
+        dict(opts, nodes=min(int(transition_nodes), opts["nodes"]))
     tr = step_transitions(path, backs, feet, v_back, v_front, method=model.transition,
-                          phase=model.phase, **opts)
+                          phase=model.phase, **pair_opts)
     reason = tr.reason.copy()
     allowed = None if allowed is None else np.asarray(allowed, bool)
     stance_limits, step_limits = [], []
