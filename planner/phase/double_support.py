@@ -197,6 +197,31 @@ def propagate_double(path: ComPath, back, front, w_td, sig_td, sig_lo,
     return DoubleSupportCurves(curve, back, front, flat(share), x_td, x_lo)
 
 
+def _gathered(parts, B: int):
+    """``(r1, r2, curves)`` of all ``B`` rows from parts ``(rows, r1, r2, curves)`` that
+    cover each row once: each row's own numbers (a row's propagation does not depend on the
+    rest of its batch), in row order."""
+    if len(parts) == 1:
+        return parts[0][1:]
+    rows = np.concatenate([p[0] for p in parts])
+    order = np.argsort(rows, kind="stable")
+    cat = lambda arrays: np.concatenate(arrays)[order]
+    r1, r2 = cat([p[1] for p in parts]), cat([p[2] for p in parts])
+    ds = [p[3] for p in parts]
+    cs = [d.curve for d in ds]
+    c0 = cs[0]
+    fields = ("foot", "sigma", "x", "z", "dz", "w", "times", "valid", "reason", "dx_dsigma",
+              "d2z")
+    arrays = {f: cat([getattr(c, f) for c in cs]) for f in fields}
+    curve = PhaseCurves(c0.method, arrays["foot"], arrays["sigma"], arrays["x"], arrays["z"],
+                        arrays["dz"], arrays["w"], arrays["times"], arrays["valid"],
+                        arrays["reason"], arrays["dx_dsigma"], arrays["d2z"], c0.panel_shape,
+                        cat([c.widths for c in cs]), cat([c.lever for c in cs]), c0.grade)
+    curves = DoubleSupportCurves(curve, *(cat([getattr(d, f) for d in ds])
+                                          for f in ("back", "front", "share", "x_td", "x_lo")))
+    return r1, r2, curves
+
+
 @dataclass(frozen=True, eq=False)
 class DoubleSupportSolution:
     """The solved double supports of a batch of steps (NaN where infeasible)."""
@@ -266,6 +291,7 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
     # Newton on the rows not yet converged only (each row is its own 2x2 system): the
     # Jacobian by differences first (and every REFRESH-th iteration), Broyden's update between
     active = np.arange(B)
+    solved = []        # (rows, r1, r2, curves) of the rows done, as evaluated at their (a, b)
     stuck = np.zeros(B, int)
     J = np.zeros((4, B))                   # j11, j12, j21, j22 of each row
     prev = np.zeros((4, B))                # a, b, r1, r2 at the previous iterate
@@ -273,8 +299,11 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
         if not active.size:
             break
         ra, rb = a[active], b[active]
-        r1, r2, _ds = residual(active, ra, rb)
+        r1, r2, ds = residual(active, ra, rb)
         done = (np.abs(r1) <= W_TOL * DONE) & (np.abs(r2) <= T_TOL * DONE) & (rb > ra)
+        if done.any():     # (a, b) stay: the final evaluation is this one, kept
+            solved.append((active[done], r1[done], r2[done],
+                           ds if done.all() else ds.take(np.flatnonzero(done))))
         active, ra, rb, r1, r2 = (v[~done] for v in (active, ra, rb, r1, r2))
         if not active.size:
             break
@@ -317,8 +346,13 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
         a[active] = np.minimum(np.maximum(ra + scale * da, lo), hi)
         b[active] = np.minimum(np.maximum(rb + scale * db, lo), hi)
         active = active[stuck[active] < 4]
-    every_row = np.arange(B)
-    r1, r2, ds = residual(every_row, a, b)
+    left = np.ones(B, bool)
+    for rows, *_ in solved:
+        left[rows] = False
+    left = np.flatnonzero(left)
+    if left.size:          # the rows not done at their last iterate: evaluated there
+        solved.append((left,) + residual(left, a[left], b[left]))
+    r1, r2, ds = _gathered(solved, B)
     ok = ((np.abs(r1) <= W_TOL * 1e3) & (np.abs(r2) <= T_TOL * 1e3) & (b > a)
           & (ds.curve.reason == OK) & (a >= lo_bound) & (b < hi_bound - LIFTOFF_GAP))
     reason = np.where(ok, OK, DOUBLE_SUPPORT)
