@@ -470,15 +470,17 @@ def landscape_of(graph: Graph, src_state: int, dst_slot: int) -> LandscapeSummar
 
 
 def record(ctx: Context, graph: Graph, states: list[int]) -> str | None:
-    """Append the steps of ``states``, each re-evaluated exactly, to ``ctx.steps``; the reason
-    the first one that fails does (then the steps before it stay), else None."""
+    """Append the steps of ``states``, re-evaluated exactly (refined together), to
+    ``ctx.steps``; the reason the first one that fails does (then the steps before it stay),
+    else None."""
     S = len(graph.velocities)
     v = graph.velocities.values
     terrain = ctx.terrain
     feet = np.array([[graph.x[s // S], graph.z[s // S]] for s in states], float).reshape(-1, 2)
     vs = v[np.asarray(states, int) % S]
+    # (the steps still refining in one landscape per resolution: the records to rounding)
     finals = evaluate_steps(ctx.path, terrain, feet[:-1], feet[1:], vs[:-1], vs[1:],
-                            ctx.exact_model)
+                            ctx.exact_model, together=True)
     for i, (a, b, final) in enumerate(zip(states[:-1], states[1:], finals), start=1):
         back, front = feet[i - 1].copy(), feet[i].copy()
         v1, v2 = float(vs[i - 1]), float(vs[i])
