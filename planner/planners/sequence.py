@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import math
 import time
+from types import SimpleNamespace
 from typing import TYPE_CHECKING, ClassVar
 
 import numpy as np
@@ -27,6 +28,7 @@ from ..step.select import TIE_TOL, tie_tolerance
 from .base import Planner
 from .common import Context, batches, double_support_state, evaluate_steps, first_foot, \
     path_pieces, transition_state, usable
+from .chain import optimise_chain
 from .dp import plan_dp
 
 if TYPE_CHECKING:     # casadi loads only when the whole-sequence NLP runs
@@ -200,6 +202,12 @@ def probe_moves(ctx: Context, steps, gain: float):
     return feet_x, tps, v
 
 
+#: A Newton solve on the chain has converged when it predicts a gain below this fraction of
+#: the total's tie tolerance.
+GAIN_FRACTION = 1.0
+#: How the plan's message names the default local solver.
+CHAIN_HEAD = "Newton on dp's footholds"
+
 #: The phase the progress is told of (:func:`planner.planners.common.notify`).
 NLP_PHASE = "whole-sequence NLP"
 
@@ -223,13 +231,15 @@ class SequencePlanner(Planner):
         head, name = "whole-sequence NLP", ctx.model.cost.name
         if n == 0:
             return ctx.plan("ok", warm.message)
-        if ctx.model.double_support > 0:
-            return ctx.plan("ok", f"{head}: not run with gait.double_support > 0 (it knows the "
-                                  "instant switch only): the dp plan on its grid")
         if isinstance(ctx.model.cost, StrainEnergy) and warm.total_cost <= TIE_TOL:
             # S >= 0 (a quadratic form of a positive semidefinite matrix): nothing to gain
             return ctx.plan("ok", f"{head}: not run, the warm start's total S "
                                   f"{warm.total_cost:.3g} is 0 to the tie tolerance")
+        if ctx.problem.solver.foot_solver != "ipopt" or ctx.model.double_support > 0:
+            note = ("" if ctx.problem.solver.foot_solver != "ipopt" else
+                    " (solver.foot_solver: ipopt's whole-sequence NLP knows the instant switch "
+                    "only: Newton on the chain with gait.double_support > 0)")
+            return self._plan_chain(ctx, warm_steps, warm_total, weight, note)
         started = time.perf_counter()
         ctx.notify(NLP_PHASE, "start")
         scale = 1.0 / max(abs(warm_total), TIE_TOL)
@@ -279,6 +289,60 @@ class SequencePlanner(Planner):
         note = f" (a restart then stopped: {failure})" if failure else ""
         return ctx.plan("ok", f"{head}: {status} ({runs}){note}; total {name} "
                               f"{warm_total:.6g} -> {best_total:.6g} over {n} steps")
+
+    def _plan_chain(self, ctx: Context, warm_steps, warm_total: float, weight: float,
+                    note: str) -> Plan:
+        """Newton on the chain of dp's footholds with the +-1 mm probe and restarts
+        (:func:`planner.planners.chain.optimise_chain`); its plan replaces dp's if every step
+        passes the exact record and the total is not worse."""
+        started = time.perf_counter()
+        head, name, n = CHAIN_HEAD, ctx.model.cost.name, len(warm_steps)
+        ctx.notify(NLP_PHASE, "start")
+        gain = tie_tolerance(np.array([warm_total]))
+        feet_x, _, v = _arrays(warm_steps)
+        shown = [0.0]
+
+        def progress(fraction: float) -> None:     # (monotone: a restart may not come)
+            shown[0] = max(shown[0], min(fraction, 1.0))
+            ctx.notify(NLP_PHASE, "advance", shown[0])
+
+        feet, done = optimise_chain(ctx, feet_x, v, GAIN_FRACTION * gain, progress)
+        ctx.timings["nlp_probe"] = done["probe"]
+        failure = "a foothold stands on no terrain piece" if feet is None else ""
+        best = best_total = None
+        if feet is not None:
+            records, why = self._feet_records(ctx, feet, v)
+            if records is None:
+                failure = f"{done['status']}, but {why}"
+            else:
+                best_total = float(sum(r.cost for r in records)) + weight
+                if best_total <= warm_total:
+                    best = records
+                else:
+                    failure = (f"{done['status']}, but its total {name} {best_total:.6g} is "
+                               f"not below the warm start's {warm_total:.6g}")
+        progress(1.0)
+        ctx.timings["nlp"] = time.perf_counter() - started
+        ctx.notify(NLP_PHASE, "end")
+        if best is None:
+            message = f"{head}: {failure}; kept the warm start's plan{note}"
+            if "not below" not in failure:
+                ctx.warn(message)
+            return ctx.plan("ok", message)
+        ctx.steps = best
+        solves = done["solves"]
+        runs = f"{solves} solve{'' if solves == 1 else 's'}, {done['iterations']} iterations"
+        left = (f"; the +-{PROBE_STEP * 1e3:g} mm probe still lowers the total by moving "
+                f"{done['probe_left']} foothold(s)" if done["probe_left"] else "")
+        return ctx.plan("ok", f"{head}: {done['status']} ({runs}); total {name} "
+                              f"{warm_total:.6g} -> {best_total:.6g} over {n} steps{left}{note}")
+
+    @staticmethod
+    def _feet_records(ctx: Context, feet: np.ndarray, v: np.ndarray):
+        """The exact records of the chain's footholds (n, 2) at the velocities (n+1,)."""
+        lines = np.zeros((len(feet), 2))
+        solution = SimpleNamespace(feet=feet, velocities=v, transitions=lines[:, 0])
+        return SequencePlanner._records(ctx, solution)
 
     def _solve(self, ctx: Context, start, scale: float) -> tuple[SequenceSolution | None, str]:
         """Ipopt's answer from ``start`` (footholds, transitions, velocities), or None and why

@@ -1,6 +1,7 @@
-"""The ``nlp`` planner: one Ipopt NLP over the whole footstep sequence, from the dp plan. The
-NLP knows the paper's instant switch only (with a double support it returns the dp plan,
-tests/planners/test_double_support.py): every problem here sets ``gait.double_support: 0``."""
+"""The ``nlp`` planner from the dp plan: its default local solver (Newton on the chain of
+footholds, tests/planners/test_chain.py has its own tests) and ``solver.foot_solver: ipopt``,
+one Ipopt NLP over the whole footstep sequence. The Ipopt NLP knows the paper's instant switch
+only: every problem here sets ``gait.double_support: 0``."""
 
 from __future__ import annotations
 
@@ -46,9 +47,20 @@ def bump_path():
     return plan_path(planner.load_problem(BUMP), 0.0)
 
 
+def ipopt(problem):
+    """The problem with the whole-sequence Ipopt NLP as the nlp planner's solver."""
+    return replace(problem, solver=replace(problem.solver, foot_solver="ipopt"))
+
+
+def plans(spec_name: str, foot_solver: str = "ipopt"):
+    """:func:`_plans`, cached by both arguments."""
+    return _plans(spec_name, foot_solver)
+
+
 @cache
-def plans(spec_name: str):
-    """(problem, dp plan, nlp plan) of a shipped problem or of BUMP / RANGE."""
+def _plans(spec_name: str, foot_solver: str):
+    """(problem, dp plan, nlp plan) of a shipped problem or of BUMP / RANGE, the nlp plan by
+    ``foot_solver`` (``ipopt``: the whole-sequence NLP; ``newton``: the default)."""
     if spec_name in ("BUMP", "RANGE"):
         problem = planner.load_problem(BUMP if spec_name == "BUMP" else RANGE)
         path = bump_path()
@@ -56,6 +68,7 @@ def plans(spec_name: str):
         problem = planner.load_problem(PROBLEMS_DIR / f"{spec_name}.yaml")
         problem = replace(problem, gait=replace(problem.gait, double_support=0.0))
         path = plan_path(problem, 0.0)
+    problem = replace(problem, solver=replace(problem.solver, foot_solver=foot_solver))
     return (problem, planner.solve(problem, planner="dp", path_plan=path),
             planner.solve(problem, planner="nlp", path_plan=path))
 
@@ -78,21 +91,24 @@ def test_registered():
                                   pytest.param("paper_fig5a", marks=pytest.mark.slow),
                                   pytest.param("paper_fig5d", marks=pytest.mark.slow),
                                   pytest.param("rough", marks=pytest.mark.slow)])
-def test_never_worse_than_dp_and_certified(name):
-    _, dp, nlp = plans(name)
+@pytest.mark.parametrize("foot_solver", ["newton", "ipopt"])
+def test_never_worse_than_dp_and_certified(name, foot_solver):
+    _, dp, nlp = plans(name, foot_solver)
     assert nlp.ok and nlp.planner == "nlp"
     assert len(nlp.steps) == len(dp.steps)
     assert total(nlp) <= total(dp)
-    assert nlp.message.startswith("whole-sequence NLP")
+    head = "whole-sequence NLP" if foot_solver == "ipopt" else "Newton on dp's footholds"
+    assert nlp.message.startswith(head)
     certified(nlp)
 
 
 @pytest.mark.parametrize("name", ["BUMP", "step_up", pytest.param("paper_fig5d",
                                                                   marks=pytest.mark.slow)])
-def test_no_one_millimetre_move_lowers_the_total(name):
+@pytest.mark.parametrize("foot_solver", ["newton", "ipopt"])
+def test_no_one_millimetre_move_lowers_the_total(name, foot_solver):
     """Every foothold moved 1 mm either way along the terrain, the others and the velocities
     kept (the transitions found again): where feasible, the total never drops."""
-    problem, _, plan = plans(name)
+    problem, _, plan = plans(name, foot_solver)
     terrain = search_terrain(problem, plan.path)
     model = replace(step_model(problem), phase="exact", transition="root")
     feet = plan.footholds
@@ -145,9 +161,9 @@ def test_failed_nlp_keeps_the_dp_plan_and_says_why(monkeypatch):
     class OneIteration(SequencePlanner):
         max_iter = 1
 
-    monkeypatch.setitem(PLANNERS, "nlp", OneIteration)
-    problem = planner.load_problem(BUMP)
     _, dp, _ = plans("BUMP")
+    monkeypatch.setitem(PLANNERS, "nlp", OneIteration)
+    problem = ipopt(planner.load_problem(BUMP))
     with pytest.warns(RuntimeWarning, match="Maximum_Iterations_Exceeded"):
         plan = planner.solve(problem, planner="nlp", path_plan=bump_path())
     assert plan.ok and plan.planner == "nlp"
@@ -229,7 +245,7 @@ def test_bounds_tightened_by_the_step_window_and_repair():
 def test_threads_solve_alike():
     """Each thread builds its own NLP (CasADi solvers are not thread-safe)."""
     from concurrent.futures import ThreadPoolExecutor
-    problem = planner.load_problem(BUMP)
+    problem = ipopt(planner.load_problem(BUMP))
 
     def run(_):
         return planner.solve(problem, planner="nlp", path_plan=bump_path()).footholds
