@@ -284,8 +284,6 @@ def record_checks(doc: Document, problem, length_scale: float, exact_costs: dict
     bad: list[str] = []
     greedy = doc.planner == "greedy"
     search = None if problem is None else problem.solver.foot_search
-    if problem is not None and problem.gait.double_support > 0:
-        search = "grid"      # the foothold refinement knows the instant switch only: not run
     weight = 0.0 if problem is None else float(problem.gait.progress_weight)
     exact = problem is not None and (problem.solver.phase, problem.solver.transition) == \
         ("exact", "root")

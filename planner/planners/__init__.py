@@ -140,8 +140,12 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
                  "positive minimum or a progress weight")
     if problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp \
             and ctx.model.double_support > 0:
-        ctx.warn("gait.double_support > 0: the footholds are chosen on the grid (the foothold "
-                 "refinement knows the instant switch only)")
+        # the numpy refinement evaluates the exact landscape, the double support solved inside
+        # every evaluation; the Ipopt NLP knows the instant switch only
+        if problem.solver.foot_solver == "ipopt" or nlp is not None:
+            ctx.warn("gait.double_support > 0: the footholds are refined by Newton "
+                     "(solver.foot_solver: ipopt knows the instant switch only)")
+        ctx.foot_solver = "newton"
     elif problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp and nlp is None \
             and problem.solver.foot_solver == "newton":
         ctx.foot_solver = "newton"      # the numpy refinement: nothing to build

@@ -5,6 +5,7 @@ support's x_td, x_lo, t_td or t_lo is moved."""
 from __future__ import annotations
 
 import copy
+import warnings
 from functools import lru_cache
 from pathlib import Path
 
@@ -54,14 +55,17 @@ def test_a_missing_double_support_fails():
 
 
 def test_greedy_with_the_default_foot_search_holds():
-    """solver.foot_search nlp (the default) with double support: the footholds stay on the
-    grid (the refinement knows the instant switch only) and the certificate asks no NLP
-    record."""
+    """solver.foot_search nlp (the default) with double support: the footholds are refined
+    by Newton on the exact landscape (the double support solved in every evaluation), no
+    warning, and the certificate checks the refinement's records."""
     spec = yaml.safe_load((ROOT / "problems" / "step_up.yaml").read_text())
     spec["gait"]["double_support"] = 0.1
     spec["solver"] = {"planner": "greedy"}
-    with pytest.warns(RuntimeWarning, match="chosen on the grid"):
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
         plan = planner.solve(planner.load_problem(spec))
+    assert all(s.nlp is not None and s.nlp.solver == "newton" for s in plan.steps)
+    assert any(s.nlp.used for s in plan.steps)
     report = verify_document(plan.to_dict())
     assert report["ok"], [k for k, c in report["checks"].items() if not c["ok"]]
 
