@@ -22,6 +22,25 @@ from .common import Context, batches, first_foot, path_pieces
 
 #: The last-but-one footholds stay this far before ``gait.goal_x`` [m].
 GOAL_GAP = 1e-9
+#: [m] The ends of every step's double support (touchdown, lift-off) stay this far from the
+#: step's feet and from the CoM path's joints (or as far as dp's step had them, if less): the
+#: :func:`support_clearance`. Nearer, a single support shrinks to nothing and S is so steep (on
+#: step_up a foothold moved 2 mm multiplies the step's S by 20) that the certificate's
+#: integration no longer confirms it to its tolerance: with a path joint 0.2 to 0.6 mm from
+#: a touchdown or lift-off the two differed by 3e-4 and 1e-3 relative (slope, step_up).
+DS_MARGIN = 1e-3
+
+
+def support_clearance(path, xb, xf, x_td, x_lo) -> np.ndarray:
+    """(m,) [m] how far each step's double support ends (``x_td``, ``x_lo``) lie from its feet
+    (``xb``, ``xf``) and from the nearest joint of the CoM path (NaN where not solved)."""
+    joints = np.asarray(path.x_breaks, float)[1:-1]
+    x_td, x_lo = np.asarray(x_td, float), np.asarray(x_lo, float)
+    out = np.minimum(x_td - np.asarray(xb, float), np.asarray(xf, float) - x_lo)
+    if len(joints):
+        for x in (x_td, x_lo):
+            out = np.minimum(out, np.min(np.abs(x[:, None] - joints[None, :]), axis=1))
+    return out
 #: A foothold closer than this to a terrain piece's end [m] stands on that piece.
 PIECE_TOL = 1e-12
 
@@ -60,10 +79,13 @@ def chain_of(ctx: Context, feet_x) -> tuple[Chain, np.ndarray] | None:
     return Chain(float(first[0]), bounds, tuple(float(v) for v in ctx.model.step_length)), lines
 
 
-def step_evaluator(ctx: Context, lines: np.ndarray, v: np.ndarray):
+def step_evaluator(ctx: Context, lines: np.ndarray, v: np.ndarray, margins=None):
     """``evaluate(k, xb, xf) -> cost`` of steps ``k`` (0-based: from foothold k, F0 being 0,
     to k + 1) with the feet at ``xb``, ``xf`` on their pieces' lines (F0 where k is 0), at the
-    apex velocities ``v`` (n+1,); NaN where a step is infeasible."""
+    apex velocities ``v`` (n+1,); NaN where a step is infeasible, or where its double support
+    comes nearer its ends than ``margins[k]`` [m] (default :data:`DS_MARGIN`)."""
+    n_steps = len(lines)
+    margins = np.full(n_steps, DS_MARGIN) if margins is None else np.asarray(margins, float)
     path = ctx.path
     model = replace(ctx.exact_model, step_length=(-math.inf, math.inf))
     first = first_foot(ctx.problem)
@@ -84,13 +106,19 @@ def step_evaluator(ctx: Context, lines: np.ndarray, v: np.ndarray):
             land = cost_landscape(path, backs[rows], feet[rows], v[ks[rows]], v[ks[rows] + 1],
                                   model, back_slope=slopes[ks[rows]],
                                   front_slopes=slopes[ks[rows] + 1], curves=False)
-            cost[rows] = np.where(land.feasible, land.cost, np.nan)
+            ok = land.feasible
+            if land.support is not None:     # a double support kept off the step's ends
+                with np.errstate(invalid="ignore"):
+                    ok = ok & (support_clearance(path, backs[rows, 0], feet[rows, 0],
+                                                 land.support.x_td, land.support.x_lo)
+                               >= margins[ks[rows]])
+            cost[rows] = np.where(ok, land.cost, np.nan)
         return cost
 
     return evaluate
 
 
-def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None
+def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, margins=None
                      ) -> tuple[ChainResult, np.ndarray] | None:
     """Newton on the chain from footholds ``feet_x`` (n,) at apex velocities ``v`` (n+1,),
     and the footholds (n, 2) it ends at; None when a foothold stands on no terrain piece."""
@@ -98,7 +126,7 @@ def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None
     if made is None:
         return None
     chain, lines = made
-    evaluate = step_evaluator(ctx, lines, np.asarray(v, float))
+    evaluate = step_evaluator(ctx, lines, np.asarray(v, float), margins)
     n = chain.n
     steps = np.arange(n)
 
@@ -117,10 +145,12 @@ def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None
 PROBE_STEP = 1e-3
 #: Solves started again from probed moves, at most.
 RESTARTS = 3
+#: Rounds of probe moves after the last restart, at most.
+DESCENT_ROUNDS = 40
 
 
 def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
-          gain: float) -> list[tuple[int, np.ndarray]]:
+          gain: float, margins=None) -> list[tuple[int, np.ndarray]]:
     """The moves of single footholds by +-:data:`PROBE_STEP` along the terrain (feasible, the
     others kept) that lower the total by more than ``gain``, as ``(k, foot)`` (k 0-based after
     F0), best first, no two of neighbouring footholds (their steps are disjoint: they can all
@@ -128,7 +158,7 @@ def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
     terrain, goal = ctx.terrain, float(ctx.problem.gait.goal_x)
     allf = np.vstack([first_foot(ctx.problem), feet])
     n = len(feet)
-    moves, backs, fronts, v1, v2, owner = [], [], [], [], [], []
+    moves, backs, fronts, v1, v2, owner, step = [], [], [], [], [], [], []
     for k in range(1, n + 1):
         for d in (-PROBE_STEP, PROBE_STEP):
             x = float(allf[k, 0] + d)
@@ -138,10 +168,10 @@ def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
             m = len(moves)
             moves.append((k, moved))
             backs.append(allf[k - 1]), fronts.append(moved), v1.append(v[k - 1])
-            v2.append(v[k]), owner.append(m)
+            v2.append(v[k]), owner.append(m), step.append(k - 1)
             if k < n:
                 backs.append(moved), fronts.append(allf[k + 1]), v1.append(v[k])
-                v2.append(v[k + 1]), owner.append(m)
+                v2.append(v[k + 1]), owner.append(m), step.append(k)
     if not moves:
         return []
     backs, fronts, owner = np.array(backs), np.array(fronts), np.array(owner)
@@ -155,7 +185,13 @@ def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
                               front_slopes=np.asarray(terrain.slope(fronts[rows, 0]), float),
                               allowed=np.asarray(terrain.allowed(fronts[rows, 0]), bool),
                               curves=False)
-        cost[rows] = np.where(land.feasible, land.cost, np.nan)
+        ok = land.feasible
+        if land.support is not None and margins is not None:
+            gap = np.asarray(margins, float)[np.asarray(step)[rows]]
+            with np.errstate(invalid="ignore"):
+                ok = ok & (support_clearance(ctx.path, backs[rows, 0], fronts[rows, 0],
+                                             land.support.x_td, land.support.x_lo) >= gap)
+        cost[rows] = np.where(ok, land.cost, np.nan)
     gains = []
     for m, (k, moved) in enumerate(moves):
         c = cost[owner == m]
@@ -163,29 +199,46 @@ def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
             continue
         old = costs[k - 1] + (costs[k] if k < n else 0.0)
         if old - float(np.sum(c)) > gain:
-            gains.append((old - float(np.sum(c)), k, moved))
-    chosen: list[tuple[int, np.ndarray]] = []
-    for _, k, moved in sorted(gains, key=lambda t: -t[0]):
-        if all(abs(k - 1 - q) >= 2 for q, _ in chosen):
-            chosen.append((k - 1, moved))
+            gains.append((old - float(np.sum(c)), k, moved, c))
+    chosen: list[tuple[int, np.ndarray, np.ndarray]] = []
+    for _, k, moved, c in sorted(gains, key=lambda t: -t[0]):
+        if all(abs(k - 1 - q) >= 2 for q, _, _ in chosen):
+            chosen.append((k - 1, moved, c))
     return chosen
 
 
-def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None):
+def support_margins(path, steps) -> np.ndarray | None:
+    """Each step's :data:`DS_MARGIN`, or the step's own :func:`support_clearance` where less
+    (dp's); None without a double support."""
+    if not steps or steps[0].double_support is None:
+        return None
+    ds = [s.double_support for s in steps]
+    have = support_clearance(path, [s.back[0] for s in steps], [s.front[0] for s in steps],
+                             [d.x_td for d in ds], [d.x_lo for d in ds])
+    return np.minimum(DS_MARGIN, have)
+
+
+def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=None):
     """Newton on the chain from ``feet_x`` (n,), then the :func:`probe` of every foothold and
     Newton again from its moves (at most :data:`RESTARTS` times). Returns ``(feet (n, 2),
     summary)`` with the summary's ``solves``, ``iterations``, ``status``, ``probe_left``
-    (moves the probe still found when the restarts ran out), or None when a foothold of the
-    start stands on no terrain piece. ``progress(fraction)`` is told as it goes."""
+    (moves the probe still found when the restarts and :data:`DESCENT_ROUNDS` rounds of probe
+    moves ran out), or None when a foothold of the start stands on no terrain piece.
+    ``progress(fraction)`` is told as it goes.
+
+    After the last restart the probe's moves themselves are made, round after round, while
+    one lowers the total (a descent by 1 mm moves, where Newton's steps stop short of a limit
+    the line search cannot see: the double support's clearance)."""
     x = np.asarray(feet_x, float)
     v = np.asarray(v, float)
-    done = {"solves": 0, "iterations": 0, "status": "", "probe_left": 0, "probe": 0.0}
+    done = {"solves": 0, "iterations": 0, "status": "", "probe_left": 0, "probe": 0.0,
+            "descent": 0}
     feet = None
     for restart in range(1 + RESTARTS):
         share = 1.0 / (1 + RESTARTS)
         tell = None if progress is None else \
             (lambda it, most, b=restart * share: progress(b + share * it / most))
-        made = refine_footholds(ctx, x, v, gain, tell)
+        made = refine_footholds(ctx, x, v, gain, tell, margins)
         if made is None:
             return (None, done) if feet is None else (feet, done)
         result, feet = made
@@ -193,14 +246,28 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None):
         done["iterations"] += result.iterations
         done["status"] = done["status"] or result.status
         t0 = time.perf_counter()
-        moves = probe(ctx, feet, v, result.costs, gain)
+        moves = probe(ctx, feet, v, result.costs, gain, margins)
         done["probe"] += time.perf_counter() - t0
         if not moves:
             break
         if restart == RESTARTS:
+            costs = np.array(result.costs, float)
+            for _ in range(DESCENT_ROUNDS):
+                feet = feet.copy()
+                for k, moved, c in moves:
+                    feet[k] = moved
+                    costs[k] = c[0]
+                    if k + 1 < len(costs):
+                        costs[k + 1] = c[1]
+                t0 = time.perf_counter()
+                moves = probe(ctx, feet, v, costs, gain, margins)
+                done["probe"] += time.perf_counter() - t0
+                done["descent"] += 1
+                if not moves:
+                    break
             done["probe_left"] = len(moves)
             break
         x = feet[:, 0].copy()
-        for k, moved in moves:
+        for k, moved, _ in moves:
             x[k] = moved[0]
     return feet, done

@@ -28,7 +28,7 @@ from ..step.select import TIE_TOL, tie_tolerance
 from .base import Planner
 from .common import Context, batches, double_support_state, evaluate_steps, first_foot, \
     path_pieces, transition_state, usable
-from .chain import optimise_chain
+from .chain import optimise_chain, support_margins
 from .dp import plan_dp
 
 if TYPE_CHECKING:     # casadi loads only when the whole-sequence NLP runs
@@ -306,7 +306,8 @@ class SequencePlanner(Planner):
             shown[0] = max(shown[0], min(fraction, 1.0))
             ctx.notify(NLP_PHASE, "advance", shown[0])
 
-        feet, done = optimise_chain(ctx, feet_x, v, GAIN_FRACTION * gain, progress)
+        feet, done = optimise_chain(ctx, feet_x, v, GAIN_FRACTION * gain, progress,
+                                    support_margins(ctx.path, warm_steps))
         ctx.timings["nlp_probe"] = done["probe"]
         failure = "a foothold stands on no terrain piece" if feet is None else ""
         best = best_total = None
@@ -332,6 +333,8 @@ class SequencePlanner(Planner):
         ctx.steps = best
         solves = done["solves"]
         runs = f"{solves} solve{'' if solves == 1 else 's'}, {done['iterations']} iterations"
+        if done["descent"]:
+            runs += f", {done['descent']} rounds of {PROBE_STEP * 1e3:g} mm moves"
         left = (f"; the +-{PROBE_STEP * 1e3:g} mm probe still lowers the total by moving "
                 f"{done['probe_left']} foothold(s)" if done["probe_left"] else "")
         return ctx.plan("ok", f"{head}: {done['status']} ({runs}); total {name} "

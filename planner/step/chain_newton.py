@@ -204,9 +204,10 @@ def positive_definite(ab: np.ndarray, floor: float) -> np.ndarray:
     return out
 
 
-def _groups(n: int, rows):
+def _groups(n: int, rows, frozen=()):
     """The working set's structure: the runs of footholds joined by its step-window rows (they
-    move together), as ``(start, stop)`` pairs, and which runs a bound row fixes."""
+    move together), as ``(start, stop)`` pairs, and which runs a bound row (or a ``frozen``
+    foothold) fixes."""
     joined = np.zeros(n, bool)          # joined[k]: foothold k moves with k - 1
     for k, j, _, _ in rows:
         if j >= 0:
@@ -218,19 +219,23 @@ def _groups(n: int, rows):
     for k, j, _, _ in rows:
         if j < 0:
             fixed[run_of[k]] = True
+    for k in frozen:
+        fixed[run_of[k]] = True
     return runs, fixed
 
 
-def equality_step(ab: np.ndarray, g: np.ndarray, rows) -> tuple[np.ndarray, np.ndarray]:
+def equality_step(ab: np.ndarray, g: np.ndarray, rows,
+                  frozen=()) -> tuple[np.ndarray, np.ndarray]:
     """The Newton step of ``min g.d + d.H.d / 2`` with every row of the working set kept
     (``A d = 0``), and its multipliers (one per row, ``g + H d = A^T lam``).
 
     The rows join footholds into runs that move as one (step windows) and fix runs (bounds):
-    the reduced Hessian over the free runs is tridiagonal again, made positive definite
+    ``frozen`` footholds fix their runs too (no multiplier). The reduced Hessian over the free
+    runs is tridiagonal again, made positive definite
     (:func:`positive_definite`, 1e-8 of its largest diagonal entry) and solved by a banded
     Cholesky (:func:`scipy.linalg.solveh_banded`); the multipliers follow along each run."""
     n = len(g)
-    runs, fixed = _groups(n, rows)
+    runs, fixed = _groups(n, rows, frozen)
     free = [i for i in range(len(runs)) if not fixed[i]]
     d = np.zeros(n)
     if free:
@@ -315,6 +320,7 @@ def refine_chain(evaluate: Evaluate, chain: Chain, x0, total: Callable[[np.ndarr
     if not math.isfinite(f):
         return ChainResult(x, costs, f, f, 0, evaluations, "Start_Infeasible")
     allr = Rows(chain.rows())
+    n = chain.n
     status, W = "Max_Iterations", []
     it = 0
     for it in range(1, max_iter + 1):
@@ -324,19 +330,32 @@ def refine_chain(evaluate: Evaluate, chain: Chain, x0, total: Callable[[np.ndarr
             status = "Line_Search"      # a foothold with no feasible neighbour either way
             break
         ab = filled(diag, off)
-        d, W = qp_step(ab, g, allr, x)
-        pred = -(g @ d + 0.5 * d @ _hess_dot(ab, d))
+        frozen: set[int] = set()
+        for _ in range(n + 1):   # a full step onto an infeasible step freezes its feet
+            d, W = qp_step(ab, g, allr, x, frozen)
+            pred = -(g @ d + 0.5 * d @ _hess_dot(ab, d))
+            if np.max(np.abs(d), initial=0.0) <= XTOL:
+                break
+            trial = snap(allr, x + d, W)
+            f_t, c_t = total(trial)
+            evaluations += 1
+            bad = np.flatnonzero(~np.isfinite(np.asarray(c_t, float)))
+            more = {int(q) for k in bad for q in (k - 1, k) if 0 <= q < n} - frozen
+            if not len(bad) or not more:
+                break
+            frozen |= more
         if np.max(np.abs(d), initial=0.0) <= XTOL:
             status = "Converged"
             break
         # A predicted gain below the tolerance ends the solve after this step (the next
-        # Newton step would predict about its square): one evaluation tries it.
+        # Newton step would predict about its square).
         last = pred <= gain_tol
         step, slope, accepted = 1.0, float(g @ d), False
         for _ in range(1 if last else MAX_HALVINGS + 1):
-            trial = snap(allr, x + step * d, W if step == 1.0 else [])
-            f_t, c_t = total(trial)
-            evaluations += 1
+            if step < 1.0:
+                trial = snap(allr, x + step * d, [])
+                f_t, c_t = total(trial)
+                evaluations += 1
             if math.isfinite(f_t) and f_t < f and f_t <= f + ARMIJO * step * slope:
                 accepted = True
                 break
@@ -355,15 +374,16 @@ def refine_chain(evaluate: Evaluate, chain: Chain, x0, total: Callable[[np.ndarr
                        status, [allr.list[i] for i in W])
 
 
-def qp_step(ab: np.ndarray, g: np.ndarray, rows: Rows, x: np.ndarray):
+def qp_step(ab: np.ndarray, g: np.ndarray, rows: Rows, x: np.ndarray, frozen=()):
     """The step ``d`` minimising ``g.d + d.H.d / 2`` with ``x + d`` inside every constraint,
     by the primal active-set method from ``d = 0`` (the working set starts with the
-    constraints active at ``x``), and the working set it ends with (row indices)."""
+    constraints active at ``x``), and the working set it ends with (row indices); the
+    ``frozen`` footholds do not move."""
     n = len(g)
     d = np.zeros(n)
     W = _independent(rows, np.flatnonzero(rows.excess(x) <= ACTIVE_TOL), n)
     for _ in range(4 * n + 8):
-        p, lam = equality_step(ab, g + _hess_dot(ab, d), [rows.list[i] for i in W])
+        p, lam = equality_step(ab, g + _hess_dot(ab, d), [rows.list[i] for i in W], frozen)
         if np.max(np.abs(p), initial=0.0) <= 1e-3 * XTOL:
             release = _release(W, lam, g)
             if release is None:
