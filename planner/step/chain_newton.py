@@ -3,7 +3,7 @@ solver of the ``nlp`` planner, docs/chain_newton.md).
 
 With the CoM path and the apex velocities fixed, step k's cost depends on its back and front
 footholds only, so the total ``S(x) = sum_k c_k(x_k, x_{k+1})`` over the footholds after F0 has
-a tridiagonal Hessian. Each iteration evaluates every step's cost on a seven-point stencil
+a tridiagonal Hessian. Each iteration evaluates every step's cost on a six-point stencil
 (central differences of the gradient, the two second derivatives and the mixed one: one
 batched evaluation of the caller's), and solves the Newton system on the working set of the
 linear constraints (each foothold's x-range on its terrain piece, the step window between
@@ -118,7 +118,7 @@ class ChainResult:
 #: The stencil of a step, in units of the half-width: (back, front) offsets after the centre
 #: (the step from F0 has a fixed back foot).
 FIRST_STENCIL = ((0, 1), (0, -1))
-STENCIL_POINTS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1), (-1, -1))
+STENCIL_POINTS = ((1, 0), (-1, 0), (0, 1), (0, -1), (1, 1))
 
 
 def stencil(n: int):
@@ -135,7 +135,7 @@ def derivatives(evaluate: Evaluate, first_x: float, x: np.ndarray, center: np.nd
                 h: float = STENCIL):
     """The total's gradient (n,), the Hessian's diagonal (n,) and super-diagonal (n-1,) at
     ``x`` by central differences of the per-step costs, ``center`` (n,) being each step's cost
-    at ``x`` (one evaluation of the other stencil points: 2 for the step from F0, 6 for every
+    at ``x`` (one evaluation of the other stencil points: 2 for the step from F0, 5 for every
     other). A second derivative whose stencil meets an infeasible point is NaN; a gradient
     entry takes the one-sided difference there (NaN without one)."""
     n = len(x)
@@ -151,15 +151,17 @@ def derivatives(evaluate: Evaluate, first_x: float, x: np.ndarray, center: np.nd
             fp, fm = c[pos:pos + 2]
             pos += 2
         else:
-            bp, bm, fp, fm, pp, mm = c[pos:pos + 6]
-            pos += 6
+            bp, bm, fp, fm, pp = c[pos:pos + 5]
+            pos += 5
         # the front foot of step k is foothold k (0-based after F0), its back foot k - 1
         grad[k] += _first(c0, fp, fm, h)
         diag[k] += (fp - 2 * c0 + fm) / (h * h)
         if k > 0:
             grad[k - 1] += _first(c0, bp, bm, h)
             diag[k - 1] += (bp - 2 * c0 + bm) / (h * h)
-            off[k - 1] = (pp + mm - bp - bm - fp - fm + 2 * c0) / (2 * h * h)
+            # (one-sided: its error, about h times the third derivative, is a relative 1e-4
+            # of the mixed derivative: it moves a Newton step by about as much)
+            off[k - 1] = (pp - bp - fp + c0) / (h * h)
     return grad, diag, off
 
 
@@ -429,21 +431,26 @@ def _ratio(rows: Rows, W, x: np.ndarray, d: np.ndarray):
 
 
 def _independent(rows: Rows, candidates, n: int) -> list[int]:
-    """The candidate rows kept in order while each is independent of the ones kept: at most
-    one row per step window between neighbours and one bound per run of footholds they join
-    (the rows of a chain are independent exactly then)."""
+    """The candidate rows (in the rows' order: by foothold, its bounds before its step windows)
+    kept while each is independent of the ones kept: at most one row per step window between
+    neighbours and one bound per run of footholds they join (the rows of a chain are
+    independent exactly then). One pass: a run grows only by its next foothold."""
     out: list[int] = []
+    run_bound = False          # the run ending at the foothold before has a bound kept
+    k_bound, k_now, linked = False, -1, False
     for i in candidates:
-        trial = [rows.list[q] for q in out + [int(i)]]
-        k, j = rows.list[i][0], rows.list[i][1]
-        if j >= 0 and any(r[1] >= 0 and r[0] == k for r in trial[:-1]):
-            continue
-        runs, _ = _groups(n, trial)
-        bounds_per_run = np.zeros(len(runs), int)
-        starts = np.array([a for a, _ in runs])
-        for r in trial:
-            if r[1] < 0:
-                bounds_per_run[np.searchsorted(starts, r[0], side="right") - 1] += 1
-        if bounds_per_run.max(initial=0) <= 1:
+        k, j, _, _ = rows.list[int(i)]
+        if k != k_now:          # a new foothold: its own run, until a window joins it
+            if k_now >= 0:
+                run_bound = k_bound or (run_bound and linked)
+            if k != k_now + 1:
+                run_bound = False
+            k_now, k_bound, linked = k, False, False
+        if j < 0:
+            if not k_bound and not (linked and run_bound):
+                out.append(int(i))
+                k_bound = True
+        elif not linked and not (run_bound and k_bound):
             out.append(int(i))
+            linked = True
     return out
