@@ -2,8 +2,9 @@
 
 ``greedy`` is the paper's sequential loop (Algorithm 1); whole-sequence planners register beside
 it (:func:`~planner.planners.base.register_planner`): ``base`` (the registry, the planner's
-context), ``greedy``, ``dp`` (dynamic programming over candidate footholds), ``sequence`` (the
-whole-sequence NLP), ``compare`` (the planners side by side), ``common`` (what they share),
+context), ``greedy``, ``dp`` (dynamic programming over candidate footholds), ``sequence`` (dp
+refined over the whole sequence), ``chain`` (its default refinement: Newton on dp's chain of
+footholds), ``compare`` (the planners side by side), ``common`` (what they share),
 ``ds_limit`` (the largest double support a failing step fits), ``velocities`` (dp's apex
 velocity levels), ``replan`` (a new plan from a measured CoM state, :func:`planner.replan`), ``replan_state`` (what
 a plan's replans reuse), ``replan_bench`` (the replan time for ``planner bench``) and

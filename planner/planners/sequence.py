@@ -1,7 +1,9 @@
-"""The ``nlp`` planner: one Ipopt NLP over the whole footstep sequence, warm-started from a
-grid-based plan (docs/math.md section 7).
+"""The ``nlp`` planner: the dp plan's footholds refined over the whole sequence, by Newton on
+the chain of footholds (``solver.foot_solver: newton``, the default: :mod:`.chain`,
+docs/chain_newton.md), or by one Ipopt NLP over the whole sequence (``foot_solver: ipopt``,
+with the instant switch only; docs/math.md section 7).
 
-The warm start fixes the number of steps N and the terrain piece each foothold stands on; the
+For the Ipopt NLP, the warm start fixes the number of steps N and the terrain piece each foothold stands on; the
 NLP then moves every foothold after F0 along its piece, every free apex velocity and every
 transition at once, to minimise the total step cost (+ ``gait.step_weight`` N, a constant here).
 Its answer is re-evaluated step by step with the exact numpy methods and replaces the warm
