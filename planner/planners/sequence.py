@@ -250,7 +250,9 @@ class SequencePlanner(Planner):
         solves: list[SequenceSolution] = []
         failure = ""
         converged_no_better = False
-        for _ in range(1 + RESTARTS):
+        for solve_index in range(1 + RESTARTS):
+            if solve_index:      # (Ipopt reports nothing while it runs: a share per solve)
+                ctx.notify(NLP_PHASE, "advance", solve_index / (1 + RESTARTS))
             solution, why = self._solve(ctx, start, scale)
             if solution is None:
                 failure = why
