@@ -344,12 +344,10 @@ class SequencePlanner(Planner):
         return ctx.plan("ok", f"{head}: {done['status']} ({runs}); total {name} "
                               f"{warm_total:.6g} -> {best_total:.6g} over {n} steps{left}{note}")
 
-    @staticmethod
-    def _feet_records(ctx: Context, feet: np.ndarray, v: np.ndarray):
+    def _feet_records(self, ctx: Context, feet: np.ndarray, v: np.ndarray):
         """The exact records of the chain's footholds (n, 2) at the velocities (n+1,)."""
-        lines = np.zeros((len(feet), 2))
-        solution = SimpleNamespace(feet=feet, velocities=v, transitions=lines[:, 0])
-        return SequencePlanner._records(ctx, solution)
+        solution = SimpleNamespace(feet=feet, velocities=v, transitions=np.zeros(len(feet)))
+        return self._records(ctx, solution)
 
     def _solve(self, ctx: Context, start, scale: float) -> tuple[SequenceSolution | None, str]:
         """Ipopt's answer from ``start`` (footholds, transitions, velocities), or None and why
