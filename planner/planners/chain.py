@@ -118,8 +118,8 @@ def step_evaluator(ctx: Context, lines: np.ndarray, v: np.ndarray, margins=None)
     return evaluate
 
 
-def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, margins=None
-                     ) -> tuple[ChainResult, np.ndarray] | None:
+def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, margins=None,
+                     free=None) -> tuple[ChainResult, np.ndarray] | None:
     """Newton on the chain from footholds ``feet_x`` (n,) at apex velocities ``v`` (n+1,),
     and the footholds (n, 2) it ends at; None when a foothold stands on no terrain piece."""
     made = chain_of(ctx, feet_x)
@@ -135,7 +135,8 @@ def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, ma
         costs = evaluate(steps, xe[:-1], xe[1:])
         return float(np.sum(costs)), costs
 
-    result = refine_chain(evaluate, chain, feet_x, total, gain_tol=gain_tol, progress=progress)
+    result = refine_chain(evaluate, chain, feet_x, total, gain_tol=gain_tol, progress=progress,
+                          free=free)
     x = result.x
     return result, np.column_stack([x, lines[:, 0] * x + lines[:, 1]])
 
@@ -145,6 +146,9 @@ def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, ma
 PROBE_STEP = 1e-3
 #: Solves started again from probed moves, at most.
 RESTARTS = 3
+#: A restart moves the footholds up to this many places from a probed move (the others were
+#: converged and stay; the probe then looks at all of them again).
+RESTART_REACH = 3
 #: Rounds of probe moves after the last restart, at most.
 DESCENT_ROUNDS = 40
 
@@ -233,12 +237,12 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
     v = np.asarray(v, float)
     done = {"solves": 0, "iterations": 0, "status": "", "probe_left": 0, "probe": 0.0,
             "descent": 0}
-    feet = None
+    feet, free = None, None
     for restart in range(1 + RESTARTS):
         share = 1.0 / (1 + RESTARTS)
         tell = None if progress is None else \
             (lambda it, most, b=restart * share: progress(b + share * it / most))
-        made = refine_footholds(ctx, x, v, gain, tell, margins)
+        made = refine_footholds(ctx, x, v, gain, tell, margins, free)
         if made is None:
             return (None, done) if feet is None else (feet, done)
         result, feet = made
@@ -268,6 +272,8 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
             done["probe_left"] = len(moves)
             break
         x = feet[:, 0].copy()
+        free = np.zeros(len(x), bool)     # a restart moves the footholds near the moves only
         for k, moved, _ in moves:
             x[k] = moved[0]
+            free[max(k - RESTART_REACH, 0):k + RESTART_REACH + 1] = True
     return feet, done

@@ -132,16 +132,21 @@ def stencil(n: int):
 
 
 def derivatives(evaluate: Evaluate, first_x: float, x: np.ndarray, center: np.ndarray,
-                h: float = STENCIL):
+                h: float = STENCIL, steps: np.ndarray | None = None):
     """The total's gradient (n,), the Hessian's diagonal (n,) and super-diagonal (n-1,) at
     ``x`` by central differences of the per-step costs, ``center`` (n,) being each step's cost
     at ``x`` (one evaluation of the other stencil points: 2 for the step from F0, 5 for every
     other). A second derivative whose stencil meets an infeasible point is NaN; a gradient
-    entry takes the one-sided difference there (NaN without one)."""
+    entry takes the one-sided difference there (NaN without one). With ``steps`` (n,) bool only
+    those steps are evaluated (the others add nothing: for footholds that do not move)."""
     n = len(x)
     ks, db, df = stencil(n)
     xe = np.concatenate([[first_x], x])
-    c = np.asarray(evaluate(ks, xe[ks] + h * db, xe[ks + 1] + h * df), float)
+    c = np.full(len(ks), np.nan)
+    rows = slice(None) if steps is None else np.asarray(steps, bool)[ks]
+    c[rows] = np.asarray(evaluate(ks[rows], xe[ks[rows]] + h * db[rows],
+                                  xe[ks[rows] + 1] + h * df[rows]), float)
+    skip = np.zeros(n, bool) if steps is None else ~np.asarray(steps, bool)
     grad, diag = np.zeros(n), np.zeros(n)
     off = np.zeros(max(n - 1, 0))
     pos = 0
@@ -153,6 +158,8 @@ def derivatives(evaluate: Evaluate, first_x: float, x: np.ndarray, center: np.nd
         else:
             bp, bm, fp, fm, pp = c[pos:pos + 5]
             pos += 5
+        if skip[k]:
+            continue
         # the front foot of step k is foothold k (0-based after F0), its back foot k - 1
         grad[k] += _first(c0, fp, fm, h)
         diag[k] += (fp - 2 * c0 + fm) / (h * h)
@@ -306,14 +313,16 @@ def snap(rows: Rows, x: np.ndarray, active) -> np.ndarray:
 
 def refine_chain(evaluate: Evaluate, chain: Chain, x0, total: Callable[[np.ndarray], tuple],
                  h: float = STENCIL, max_iter: int = MAX_ITER, gain_tol: float = 0.0,
-                 progress: Callable[[int, int], None] | None = None) -> ChainResult:
+                 progress: Callable[[int, int], None] | None = None,
+                 free: np.ndarray | None = None) -> ChainResult:
     """SQP from ``x0`` (n,) (which must satisfy the chain's constraints to
     :data:`ACTIVE_TOL`): each iteration solves the quadratic model's problem under the linear
     constraints (:func:`qp_step`, no evaluation) and searches along its step.
 
     ``total(x) -> (sum, costs (n,))`` evaluates a point exactly (NaN when infeasible);
     ``gain_tol`` is the predicted decrease below which the solve has converged;
-    ``progress(iteration, max_iter)`` is told after each iteration.
+    ``progress(iteration, max_iter)`` is told after each iteration; ``free`` (n,) bool: only
+    those footholds move (the others' steps are not differenced).
     """
     x = np.array(x0, float)
     f, costs = total(x)
@@ -325,14 +334,20 @@ def refine_chain(evaluate: Evaluate, chain: Chain, x0, total: Callable[[np.ndarr
     n = chain.n
     status, W = "Max_Iterations", []
     it = 0
+    held = set() if free is None else {int(k) for k in np.flatnonzero(~np.asarray(free))}
+    touched = None
+    if free is not None:
+        fr = np.asarray(free, bool)
+        touched = fr | np.concatenate([[False], fr[:-1]])   # step k: footholds k - 1, k
     for it in range(1, max_iter + 1):
-        g, diag, off = derivatives(evaluate, chain.first_x, x, costs, h)
+        g, diag, off = derivatives(evaluate, chain.first_x, x, costs, h, touched)
+        g[list(held)] = 0.0
         evaluations += 1
         if not np.all(np.isfinite(g)):
             status = "Line_Search"      # a foothold with no feasible neighbour either way
             break
         ab = filled(diag, off)
-        frozen: set[int] = set()
+        frozen: set[int] = set(held)
         for _ in range(n + 1):   # a full step onto an infeasible step freezes its feet
             d, W = qp_step(ab, g, allr, x, frozen)
             pred = -(g @ d + 0.5 * d @ _hess_dot(ab, d))
