@@ -152,15 +152,14 @@ def test_derivatives_match_the_closed_form():
     x = np.cumsum(np.full(n, 0.25))
     _, c = total(x)
     g, diag, off = derivatives(evaluate, 0.0, x, c)
-    eps = 1e-6
-    ref_g = np.array([(total(x + eps * np.eye(n)[k])[0] - total(x - eps * np.eye(n)[k])[0])
-                      / (2 * eps) for k in range(n)])
-    assert np.allclose(g, ref_g, rtol=1e-6, atol=1e-8)
-    # the closed form of the second derivatives: the step terms' 2a + 6 s^2 and the 2e's
-    s = np.diff(np.concatenate([[0.0], x]))
-    rng = np.random.default_rng(5)
+    rng = np.random.default_rng(5)     # the chain's own numbers, drawn again
     L, a, e = rng.uniform(0.2, 0.34, n), rng.uniform(1.0, 3.0, n), rng.uniform(0.0, 0.2, n)
-    step2 = 2 * a + 6 * s ** 2
+    s = np.diff(np.concatenate([[0.0], x]))
+    step1 = 2 * a * (s - L) + 2 * s ** 3       # d c_k / d s_k
+    ref_g = step1 + 2 * e * x
+    ref_g[:-1] -= step1[1:]
+    assert np.allclose(g, ref_g, rtol=1e-7, atol=1e-9)
+    step2 = 2 * a + 6 * s ** 2                 # d2 c_k / d s_k2
     ref_diag = step2 + 2 * e
     ref_diag[:-1] += step2[1:]
     assert np.allclose(diag, ref_diag, rtol=1e-4)
