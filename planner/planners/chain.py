@@ -130,9 +130,18 @@ def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, ma
     n = chain.n
     steps = np.arange(n)
 
+    known: dict[tuple[int, float, float], float] = {}   # a step's cost at its feet' x
+
     def total(x):
+        """The total at ``x`` and each step's cost: the steps whose two feet are where an
+        earlier total had them are not evaluated again (a local step moves a few)."""
         xe = np.concatenate([[chain.first_x], x])
-        costs = evaluate(steps, xe[:-1], xe[1:])
+        keys = [(k, float(a), float(b)) for k, a, b in zip(steps.tolist(), xe[:-1], xe[1:])]
+        costs = np.array([known.get(key, np.nan) for key in keys])
+        todo = np.array([key not in known for key in keys])
+        if todo.any():
+            costs[todo] = evaluate(steps[todo], xe[:-1][todo], xe[1:][todo])
+            known.update((key, float(c)) for key, c, t in zip(keys, costs, todo) if t)
         return float(np.sum(costs)), costs
 
     result = refine_chain(evaluate, chain, feet_x, total, gain_tol=gain_tol, progress=progress,
