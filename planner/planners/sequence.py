@@ -230,14 +230,15 @@ class SequencePlanner(Planner):
         n = len(warm_steps)
         weight = float(ctx.problem.gait.step_weight) * n
         warm_total = warm.total_cost + weight
-        head, name = "whole-sequence NLP", ctx.model.cost.name
+        chain = ctx.problem.solver.foot_solver != "ipopt" or ctx.model.double_support > 0
+        head, name = CHAIN_HEAD if chain else "whole-sequence NLP", ctx.model.cost.name
         if n == 0:
             return ctx.plan("ok", warm.message)
         if isinstance(ctx.model.cost, StrainEnergy) and warm.total_cost <= TIE_TOL:
             # S >= 0 (a quadratic form of a positive semidefinite matrix): nothing to gain
             return ctx.plan("ok", f"{head}: not run, the warm start's total S "
                                   f"{warm.total_cost:.3g} is 0 to the tie tolerance")
-        if ctx.problem.solver.foot_solver != "ipopt" or ctx.model.double_support > 0:
+        if chain:
             note = ("" if ctx.problem.solver.foot_solver != "ipopt" else
                     " (solver.foot_solver: ipopt's whole-sequence NLP knows the instant switch "
                     "only: Newton on the chain with gait.double_support > 0)")
