@@ -207,3 +207,11 @@ def test_greedy_refinement_is_locally_optimal(T):
     assert tried
     assert all(change >= -tol for _, _, change in tried), [m for m in tried if m[2] < -tol]
     certified(plan)
+
+
+def test_greedy_with_ipopt_and_a_double_support_refines_by_newton_and_warns():
+    p = problem("BUMP", 0.1, foot_search="nlp", foot_solver="ipopt")
+    with pytest.warns(RuntimeWarning, match="refined by Newton"):
+        plan = planner.solve(p, planner="greedy", path_plan=path_of("BUMP"))
+    assert all(s.nlp is not None and s.nlp.solver == "newton" for s in plan.steps)
+    certified(plan)
