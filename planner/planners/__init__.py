@@ -2,8 +2,9 @@
 
 ``greedy`` is the paper's sequential loop (Algorithm 1); whole-sequence planners register beside
 it (:func:`~planner.planners.base.register_planner`): ``base`` (the registry, the planner's
-context), ``greedy``, ``dp`` (dynamic programming over candidate footholds), ``sequence`` (the
-whole-sequence NLP), ``compare`` (the planners side by side), ``common`` (what they share),
+context), ``greedy``, ``dp`` (dynamic programming over candidate footholds), ``sequence`` (dp
+refined over the whole sequence), ``chain`` (its default refinement: Newton on dp's chain of
+footholds), ``compare`` (the planners side by side), ``common`` (what they share),
 ``ds_limit`` (the largest double support a failing step fits), ``velocities`` (dp's apex
 velocity levels), ``replan`` (a new plan from a measured CoM state, :func:`planner.replan`), ``replan_state`` (what
 a plan's replans reuse), ``replan_bench`` (the replan time for ``planner bench``) and
@@ -143,8 +144,12 @@ def solve(problem, progress: ProgressFn | None = None, path_plan=None,
                  "positive minimum or a progress weight")
     if problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp \
             and ctx.model.double_support > 0:
-        ctx.warn("gait.double_support > 0: the footholds are chosen on the grid (the foothold "
-                 "refinement knows the instant switch only)")
+        # the numpy refinement evaluates the exact landscape, the double support solved inside
+        # every evaluation; the Ipopt NLP knows the instant switch only
+        if problem.solver.foot_solver == "ipopt" or nlp is not None:
+            ctx.warn("gait.double_support > 0: the footholds are refined by Newton "
+                     "(solver.foot_solver: ipopt knows the instant switch only)")
+        ctx.foot_solver = "newton"
     elif problem.solver.foot_search == "nlp" and chosen.uses_foothold_nlp and nlp is None \
             and problem.solver.foot_solver == "newton":
         ctx.foot_solver = "newton"      # the numpy refinement: nothing to build
