@@ -32,6 +32,7 @@ class Reason(IntEnum):
     TRANSITION_WINDOW = 25
     SWING_CLEARANCE = 26  # no swing of the family clears the terrain (planner.model.swing)
     DOUBLE_SUPPORT = 27   # no double support of gait.double_support seconds fits the step
+    MIN_SWING = 28        # a stance's single support (a swing) under gait.min_swing_time
 
     @property
     def message(self) -> str:
@@ -76,6 +77,11 @@ _TEXT = {
                             "(p_b_x <= x_td < x_lo <= p_f_x)",
                             "lower gait.double_support, lower the apex velocity, or lengthen "
                             "robot.step_length"),
+    Reason.MIN_SWING: ("the swing is shorter than gait.min_swing_time (the back stance from its "
+                       "apex to x_td, or the front stance from x_lo to its apex, under half "
+                       "of it)",
+                       "lower gait.min_swing_time, lower the apex velocity, or raise the "
+                       "minimum of robot.step_length"),
     Reason.NO_STEP: ("foothold in a keep-out zone (a no-step zone or terrain steeper than the "
                      "friction cone, widened by robot.foot_margin)",
                      "widen robot.step_length to reach past it, lower robot.foot_margin, raise "

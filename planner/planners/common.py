@@ -66,7 +66,8 @@ def step_model(problem, cost: StepCost | None = None, limits: tuple[Limit, ...] 
                       transition_window=problem.gait.transition_bounds,
                       extra_limits=tuple(limits),
                       double_support=float(problem.gait.double_support),
-                      double_support_profile=problem.gait.double_support_profile)
+                      double_support_profile=problem.gait.double_support_profile,
+                      min_swing_time=float(problem.gait.swing_time_floor))
     return model if cost is None else replace(model, cost=cost)
 
 

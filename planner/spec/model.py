@@ -40,6 +40,11 @@ DEFAULT_SWING_CLEARANCE = 0.05
 DEFAULT_MASS = 30.0
 #: Seconds with both feet down per step when the spec does not set ``gait.double_support``.
 DEFAULT_DOUBLE_SUPPORT = 0.0
+#: Shortest single support of a stance [s] (the swing of the other foot) when
+#: ``gait.min_swing_time`` is null (automatic) and ``gait.double_support`` > 0: with it every
+#: shipped problem stays feasible at 0.1 s of double support (docs/min_swing.md); a human's
+#: swing lasts ~0.35 s. With ``gait.double_support`` 0 the automatic value is 0.
+DEFAULT_MIN_SWING_TIME = 0.2
 #: The load-share profiles sigma(x) over a double support (``gait.double_support_profile``).
 DOUBLE_SUPPORT_PROFILES = ("smoothstep", "linear")
 #: The validation context of a spec's values (the loader's).
@@ -320,6 +325,9 @@ class Gait:
                         ge=0) = DEFAULT_DOUBLE_SUPPORT
     double_support_profile: one_of("load-share profile over a double support",
                                    DOUBLE_SUPPORT_PROFILES) = "smoothstep"
+    min_swing_time: num("shortest single support of every stance, the other foot's swing "
+                        "(null: automatic, 0 without double support, else "
+                        f"{DEFAULT_MIN_SWING_TIME:g} s)", "s", ge=0, nullable=True) = None
 
     @model_validator(mode="after")
     def _velocities(self, info: ValidationInfo):
@@ -352,6 +360,14 @@ class Gait:
         if window == "auto":
             return DEFAULT_TRANSITION_WINDOW if self.velocity_range is not None else None
         return None if window is None else (float(window[0]), float(window[1]))
+
+    @property
+    def swing_time_floor(self) -> float:
+        """The shortest single support [s] in force (``gait.min_swing_time``, null resolved:
+        0 with the instant switch, :data:`DEFAULT_MIN_SWING_TIME` with double support)."""
+        if self.min_swing_time is not None:
+            return float(self.min_swing_time)
+        return DEFAULT_MIN_SWING_TIME if self.double_support > 0 else 0.0
 
     @property
     def max_apex_velocity(self) -> float:

@@ -24,6 +24,9 @@ OK = int(Reason.OK)
 #: The smallest share of the force a leg is checked with over a double support [-].
 SHARE_FLOOR = 1e-9
 DOUBLE_SUPPORT = int(Reason.DOUBLE_SUPPORT)
+MIN_SWING = int(Reason.MIN_SWING)
+#: Slack on the half swing times [s] (their quadrature is exact to ~1e-12 s).
+SWING_TIME_TOL = 1e-9
 
 
 @dataclass(frozen=True, eq=False)
@@ -46,6 +49,9 @@ class Support:
     t_td: np.ndarray | None = None
     t_front: np.ndarray | None = None
     liftoff: tuple[np.ndarray, ...] | None = None   # (x, z, xd, zd) at the lift-off (B,)
+    # (the landscape's reasons, gait.min_swing_time [s]): the swing limit needs the stance
+    # times, known once the landscape propagated the stances (:func:`with_times` applies it)
+    swing_limit: tuple[np.ndarray, float] | None = None
 
     @property
     def t_lo(self) -> np.ndarray:
@@ -105,7 +111,9 @@ def solve_supports(path: ComPath, tr: Transitions, reason: np.ndarray, model,
             if fail.any():
                 r = rows[fail]
                 reason[r[reason[r] == OK]] = code
-    return Support(x_td, x_lo, sig_td, sig_lo, dur, rows, curves)
+    swing = float(getattr(model, "min_swing_time", 0.0) or 0.0)
+    return Support(x_td, x_lo, sig_td, sig_lo, dur, rows, curves,
+                   swing_limit=(reason, swing) if swing > 0 else None)
 
 
 def leg_stances(curves: DoubleSupportCurves, back_slope, front_slope) -> list[Stance]:
@@ -148,7 +156,15 @@ def check_legs(support: Support, reason: np.ndarray, stance_limits, slopes_back,
 
 def with_times(support: Support, c1, c2, rows: np.ndarray) -> Support:
     """``support`` with the stance times of candidates ``rows`` (the rows of the stance curves
-    ``c1`` from the back foot to σ_td and ``c2`` from the front foot to σ_lo)."""
+    ``c1`` from the back foot to σ_td and ``c2`` from the front foot to σ_lo).
+
+    With ``gait.min_swing_time`` = m > 0 it also marks (in the landscape's reasons, in place)
+    ``MIN_SWING`` every feasible candidate whose back stance lasts less than m/2 from its apex
+    to x_td or whose front stance lasts less than m/2 from x_lo to its apex: the two halves of
+    the single supports this step shares with its neighbours. A limit of one step (a pair of
+    footholds), so dp stays a search with pairwise costs; sufficient for the whole single
+    support of each stance (half from each of its two steps), and conservative: a stance whose
+    apex lies off the middle of its single support may be refused although its sum is m."""
     B = len(support.x_td)
     t_td, t_front = np.full(B, np.nan), np.full(B, np.nan)
     lift = tuple(np.full(B, np.nan) for _ in range(4))
@@ -157,5 +173,11 @@ def with_times(support: Support, c1, c2, rows: np.ndarray) -> Support:
         t_front[rows] = -c2.t[:, -1]
         for dest, v in zip(lift, (c2.x, c2.z, c2.xd, c2.zd)):
             dest[rows] = v[:, -1]
+    if support.swing_limit is not None and len(rows):
+        reason, swing = support.swing_limit
+        short = np.minimum(t_td[rows], t_front[rows]) < 0.5 * swing - SWING_TIME_TOL
+        r = np.asarray(rows)[short]
+        reason[r[reason[r] == OK]] = MIN_SWING
     return Support(support.x_td, support.x_lo, support.sig_td, support.sig_lo,
-                   support.duration, support.rows, support.curves, t_td, t_front, lift)
+                   support.duration, support.rows, support.curves, t_td, t_front, lift,
+                   support.swing_limit)

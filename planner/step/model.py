@@ -52,6 +52,10 @@ class StepModel:
         at the transition (sections 3-4), by the same code as before double support existed.
     double_support_profile
         The front leg's load share over the double support: ``smoothstep`` | ``linear``.
+    min_swing_time
+        Shortest single support of a stance [s] (``gait.min_swing_time``, docs/min_swing.md),
+        with double support only: each step keeps at least half of it on the back stance
+        (apex to touchdown) and on the front stance (lift-off to apex).
     """
 
     phase: str = "exact"
@@ -68,6 +72,7 @@ class StepModel:
     extra_limits: tuple[Limit, ...] = ()
     double_support: float = 0.0
     double_support_profile: str = "smoothstep"
+    min_swing_time: float = 0.0
 
     def __post_init__(self) -> None:
         for lim in self.extra_limits:
