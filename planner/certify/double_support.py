@@ -9,6 +9,9 @@ spec's duration, a moved ``x_td`` fails here; the integrated touchdown and lift-
 ``t_td`` and ``t_lo``), ``double_support_liftoff`` (``x_lo`` is the step's transition x) and
 ``double_support_normal_force``, ``_friction``, ``_leg_length`` (each leg pushes, within the friction
 cone of its foot's terrain, and within the leg length, on dense samples of both legs).
+``min_swing_time``: every stance between two double supports keeps one foot alone on the
+ground (the other foot's swing) for at least ``gait.min_swing_time`` (null resolved), by the
+certificate's integrated times and by the plan's own ``t_td``/``t_lo`` (docs/min_swing.md).
 """
 
 from __future__ import annotations
@@ -73,7 +76,35 @@ def double_support_checks(doc, problem, events, traj, feet, scale: float) -> dic
            "double_support_liftoff": lift.entry(rounding(1e-12, scale),
                                                 note="|x_lo - transition x| [m]")}
     out.update(_force_checks(doc, problem, traj, feet))
+    out["min_swing_time"] = swing_time_check(doc, problem, events)
     return out
+
+
+def swing_time_check(doc, problem, events) -> dict:
+    """``min_swing_time``: the shortest single support [s] of a stance between two double
+    supports (from the back foot's lift-off of step k-1 to the front foot's touchdown of step
+    k, integrated and as planned) against ``gait.min_swing_time``; the field of a stance that
+    falls short is the touchdown that ends it."""
+    floor = None if problem is None else float(problem.gait.swing_time_floor)
+    short, seen = Worst(), False
+    for k in range(1, len(doc.steps)):
+        back, front = doc.steps[k - 1].double_support, doc.steps[k].double_support
+        if back is None or front is None:
+            continue
+        seen = True
+        where = f"{doc.steps[k].where}.double_support.t_td"
+        planned = _time(front, "t_td") - _time(back, "t_lo")
+        got = (events.get(k - 1), events.get(k))
+        integrated = math.nan if None in got else got[1][0] - got[0][1]
+        for t, against in ((integrated, "the integrated single support"),
+                           (planned, "the planned single support (t_td - previous t_lo)")):
+            short.see(-t if floor is None else floor - t, where, against)
+    if floor is None or not seen:
+        return short.entry(None if floor is None else 0.0, enforced=False,
+                           note="no spec" if floor is None else "no stance between two "
+                                "double supports")
+    return short.entry(DS_TIME_TOL, enforced=floor > 0,
+                       note=f"gait.min_swing_time {floor:g} s minus the single support [s]")
 
 
 def _force_checks(doc, problem, traj, feet) -> dict[str, dict]:

@@ -125,6 +125,11 @@ def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait:
         raise err("solver.phase", f"{solver.phase} knows the instant switch only, and "
                   f"gait.double_support is {gait.double_support:g} s; use solver.phase: exact, "
                   "or set gait.double_support: 0")
+    if gait.min_swing_time and gait.double_support == 0:
+        raise err("gait.min_swing_time", f"{gait.min_swing_time:g} s is a limit of the double "
+                  "support's steps, and gait.double_support is 0 (the instant switch, whose "
+                  "swing is the whole stance); set gait.double_support > 0, or remove "
+                  "gait.min_swing_time")
     s_min, s_max = robot.step_length
     candidates = (s_max - s_min) / solver.grid_step
     if candidates > MAX_GRID_CANDIDATES:

@@ -73,8 +73,9 @@ def test_zero_is_the_instant_switch():
 @pytest.mark.parametrize("name", ["greedy", "dp"])
 def test_a_duration_no_step_fits_names_the_field_and_the_largest_value(name):
     """2 s fits no first step: infeasible, naming gait.double_support and the largest value
-    found, which is feasible for that step while 1 cm/s-worth more is not."""
-    problem = problem_of(BUMP, gait={"double_support": 2.0})
+    found, which is feasible for that step while 1 cm/s-worth more is not (no shortest swing:
+    the duration's limit alone)."""
+    problem = problem_of(BUMP, gait={"double_support": 2.0, "min_swing_time": 0})
     with pytest.raises(planner.InfeasibleError) as err:
         planner.solve(problem, path_plan=bump_path(), planner=name)
     msg = str(err.value)
@@ -82,13 +83,15 @@ def test_a_duration_no_step_fits_names_the_field_and_the_largest_value(name):
     found = float(msg.split("feasible for this step")[1].split(" is ")[1].split(" s")[0])
     assert 0 < found < 2.0
     below = found - 0.002    # the bisection's resolution is 2 s / 4096
-    first = planner.solve(problem_of(BUMP, gait={"double_support": below, "max_steps": 1,
+    first = planner.solve(problem_of(BUMP, gait={"double_support": below, "min_swing_time": 0,
+                                                 "max_steps": 1,
                                                  "goal_x": -0.45}),
                           path_plan=bump_path(), planner="greedy")
     assert first.steps and first.steps[0].double_support.duration == pytest.approx(below,
                                                                                    abs=1e-9)
     with pytest.raises(planner.InfeasibleError):
-        planner.solve(problem_of(BUMP, gait={"double_support": found + 0.01, "max_steps": 1,
+        planner.solve(problem_of(BUMP, gait={"double_support": found + 0.01, "min_swing_time": 0,
+                                             "max_steps": 1,
                                              "goal_x": -0.45}),
                       path_plan=bump_path(), planner="greedy")
 
