@@ -20,7 +20,9 @@ ROOT = Path(__file__).resolve().parents[2]
 @lru_cache(maxsize=None)
 def document(duration: float = 0.1, profile: str = "smoothstep"):
     spec = yaml.safe_load((ROOT / "problems" / "step_up.yaml").read_text())
-    spec["gait"].update(double_support=duration, double_support_profile=profile)
+    # no shortest swing (docs/min_swing.md): the double support's own checks, on short steps
+    spec["gait"].update(double_support=duration, double_support_profile=profile,
+                        min_swing_time=None if duration == 0 else 0)
     spec["solver"] = {"planner": "greedy", "foot_search": "grid"}
     return planner.solve(planner.load_problem(spec)).to_dict()
 
@@ -70,7 +72,7 @@ def test_dp_on_a_slope_holds_with_double_support_over_most_of_each_step():
     """Short steps whose double support spans nearly the whole step: the certificate's own
     strain energy (S ~ r^-3 magnifies its integration error) still meets the plan's."""
     spec = yaml.safe_load((ROOT / "problems" / "slope.yaml").read_text())
-    spec["gait"]["double_support"] = 0.1
+    spec["gait"].update(double_support=0.1, min_swing_time=0)   # (short steps allowed)
     spec["solver"] = {**spec.get("solver", {}), "planner": "dp"}
     plan = planner.solve(planner.load_problem(spec))
     spans = [(s.double_support.x_lo - s.double_support.x_td) / (s.front[0] - s.back[0])
