@@ -134,3 +134,19 @@ def test_a_swing_no_step_meets_exits_3_naming_the_field(tmp_path):
     problem = load("flat", double_support=0.1, min_swing_time=0.99 * found, max_steps=1,
                    goal_x=first + 0.2)
     assert planner.solve(problem).steps
+
+
+@pytest.mark.filterwarnings("ignore:gait.double_support > 0:RuntimeWarning")
+def test_a_velocity_range_and_a_replan_keep_the_swing():
+    """greedy choosing each apex velocity in a range, and a replan from the plan's second
+    stance at 10% more speed: every single support still lasts the automatic 0.2 s."""
+    problem = load("step_up", double_support=0.1, apex_velocity=[0.8, 1.2])
+    plan = planner.solve(problem, planner="greedy")
+    assert plan.status == "ok"
+    assert len({round(float(v), 6) for s in plan.steps for v in (s.v_back, s.v_front)}) > 1
+    assert min(single_supports(plan.to_dict())) >= DEFAULT_MIN_SWING_TIME - 1e-9
+    fixed = planner.solve(load("step_up", double_support=0.1), planner="greedy")
+    x = float(fixed.footholds[1, 0])
+    new = planner.replan(fixed, 1, x, 1.1 * float(fixed.steps[1].v_back))
+    assert new.steps
+    assert min(single_supports(new.to_dict())) >= DEFAULT_MIN_SWING_TIME - 1e-9
