@@ -111,7 +111,7 @@ def solve_supports(path: ComPath, tr: Transitions, reason: np.ndarray, model,
             if fail.any():
                 r = rows[fail]
                 reason[r[reason[r] == OK]] = code
-    swing = float(getattr(model, "min_swing_time", 0.0) or 0.0)
+    swing = float(model.min_swing_time)
     return Support(x_td, x_lo, sig_td, sig_lo, dur, rows, curves,
                    swing_limit=(reason, swing) if swing > 0 else None)
 
