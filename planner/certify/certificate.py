@@ -33,6 +33,7 @@ from typing import Any
 import numpy as np
 
 from ..errors import SpecError
+from ..geometry.bridge import corridor_ground
 from ..geometry.terrain import Terrain
 from ..model.dynamics import G
 from ..model.limits import Candidates, Stance
@@ -102,7 +103,8 @@ def _path_checks(path, problem) -> dict[str, dict]:
         turns.append(abs(math.atan2(u[0] * v[1] - u[1] * v[0], float(u @ v))))
     out["path_g1"] = _check(worst(turns), TANGENT_TOL)
     if problem is not None:
-        out["corridor"] = _check(corridor_margin(path, problem.terrain, *problem.robot.com_offset),
+        out["corridor"] = _check(corridor_margin(path, corridor_ground(problem.terrain),
+                                                 *problem.robot.com_offset),
                                  -CORRIDOR_TOL, ">=")
     return out
 

@@ -29,6 +29,7 @@ from ..geometry.ogh import Curve
 from ..geometry.path import ComPath
 # the bound of com_path.max_d2z is the model's; kept importable from here as well
 from ..model.dynamics import AUTO_D2Z_FRACTION, d2z_bound  # noqa: F401
+from ..geometry.bridge import corridor_ground
 from .chain import build_chain, curves_at
 from .corridor import CORRIDOR_TOL, corridor_margin, min_dx_ds
 from .family import Family, family_optimum
@@ -89,7 +90,7 @@ class PathPlan:
 
     def verify(self, terrain) -> dict:
         """Exact certificate: smallest corridor margin [m] and smallest ``X'(s)``."""
-        margin, where = corridor_margin(self.path, terrain, *self.corridor)
+        margin, where = corridor_margin(self.path, corridor_ground(terrain), *self.corridor)
         dx = min_dx_ds(self.path)
         return {"ok": bool(margin >= -CORRIDOR_TOL and dx > 0), "corridor_margin": margin,
                 "corridor_margin_x": where, "min_dx_ds": dx}
@@ -138,6 +139,7 @@ def plan_com_path(terrain, robot, com_path_spec, method: str = "nlp", samples_pe
         raise ValueError(f"method must be 'family' or 'nlp', got {method!r}")
     t0 = time.perf_counter()
     c_min, c_max = (float(v) for v in robot.com_offset)
+    terrain = corridor_ground(terrain)   # over a hole: the rims' line (geometry.bridge)
     chain = build_chain(terrain, robot, com_path_spec)
     n_z = int(z_samples if z_samples is not None else com_path_spec.z_samples)
     max_d2z = d2z_bound(com_path_spec.max_d2z, gait)

@@ -100,9 +100,9 @@ def gap(x_range: tuple[float, float], start: float, width: float,
     """Flat ground at ``height`` [m] with no foothold allowed inside ``(start, start + width)`` [m].
 
     With ``depth`` > 0 [m] the gap is a hole: its floor lies ``depth`` below the ground, between
-    near-vertical walls :data:`VERTICAL_RISER` wide inside the gap (the CoM corridor, which
-    follows the ground, dips over it as well). The gap edges are vertices, so they are always
-    foothold candidates.
+    near-vertical walls :data:`VERTICAL_RISER` wide inside the gap (the CoM corridor
+    bridges it along the rims' line: :mod:`planner.geometry.bridge`). The gap edges are
+    vertices, so they are always foothold candidates.
     """
     x0, x1 = _range(x_range)
     if not width > 0:

@@ -5,8 +5,8 @@ section 2).
 that implements it. The terrain is the polyline through its vertices ``points`` (x strictly
 increasing), in metres. Outside ``[x_min, x_max]`` the end pieces are extrapolated linearly, so
 that the height (and the CoM corridor built on it) is defined everywhere. ``no_step`` lists
-x-intervals where no foothold may be placed (a gap, a fragile patch); the height there still
-defines the CoM corridor.
+x-intervals where no foothold may be placed (a gap, a fragile patch); over
+one, the CoM corridor follows the line between its rims (:mod:`planner.geometry.bridge`).
 """
 
 from __future__ import annotations

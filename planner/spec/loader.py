@@ -13,6 +13,7 @@ from pydantic import (BeforeValidator, TypeAdapter, ValidationError, ValidationI
 from pydantic.dataclasses import dataclass
 
 from ..errors import SpecError
+from ..geometry.bridge import corridor_ground
 from ..geometry.terrain import Terrain
 from ..yaml_io import line_of, printable, read_yaml, refused_in_name
 from .bounds import MAX_GRID_CANDIDATES
@@ -145,7 +146,7 @@ def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait:
                       f"({prev:g}); waypoint x must strictly increase")
         prev = w.x
         if w.z is not None:
-            h = float(terrain.height(w.x))
+            h = float(corridor_ground(terrain).height(w.x))
             lo, hi = h + c_min, h + c_max
             if w.z < lo - _CORRIDOR_TOL or w.z > hi + _CORRIDOR_TOL:
                 side, miss = ("below", lo - w.z) if w.z < lo else ("above", w.z - hi)

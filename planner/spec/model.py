@@ -16,6 +16,7 @@ from pydantic import (BeforeValidator, ConfigDict, Field, ValidationInfo, WithJs
 from pydantic.dataclasses import dataclass
 from pydantic_core import PydanticCustomError
 
+from ..geometry.bridge import corridor_ground
 from ..geometry.terrain import Terrain
 from .bounds import (FOOT_SEARCHES, MAX_IPOPT_ITER, MAX_MAGNITUDE, MAX_PERTURBATION_STEPS,
                      MAX_STEPS, MAX_VELOCITY_LEVELS, MAX_Z_SAMPLES, MIN_APEX_VELOCITY,
@@ -421,7 +422,7 @@ class Problem:
 
     def corridor(self, x):
         """CoM corridor bounds ``(z_low, z_high)`` [m] at ``x`` [m]."""
-        h = self.terrain.height(x)
+        h = corridor_ground(self.terrain).height(x)
         c_min, c_max = self.robot.com_offset
         return h + c_min, h + c_max
 

@@ -18,6 +18,7 @@ import matplotlib as mpl
 import numpy as np
 from matplotlib.collections import LineCollection
 
+from ..geometry.bridge import corridor_ground
 from ..geometry.terrain import Terrain
 from ..results.io import atomic_target
 from ..results.report import NOISE, cost_symbol, cost_unit
@@ -60,7 +61,8 @@ def terrain_axes(ax, terrain, corridor, x_range):
     for a, b in no_step_spans(terrain, xs):
         ax.axvspan(a, b, color="tab:red", alpha=0.12, label="no-step zone")
     if corridor is not None:
-        ax.fill_between(xs, zt + corridor[0], zt + corridor[1], color="tab:green", alpha=0.12,
+        zg = np.asarray(corridor_ground(terrain).height(xs), float)
+        ax.fill_between(xs, zg + corridor[0], zg + corridor[1], color="tab:green", alpha=0.12,
                         label="CoM corridor")
 
 
