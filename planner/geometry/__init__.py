@@ -1,7 +1,7 @@
 """Plane geometry: terrain, curves and the CoM path's graph, as pure maths.
 
-``terrain`` (:class:`Terrain`: height, slope and kinks of the ground) and ``generators`` (the
-shipped terrain models); ``ogh``, ``hermite``, ``cubic`` and ``polynomial`` (the optimised
+``terrain`` (:class:`Terrain`: height, slope and kinks of the ground), ``generators`` (the
+shipped terrain models) and ``bridge`` (the ground the CoM corridor follows over holes); ``ogh``, ``hermite``, ``cubic`` and ``polynomial`` (the optimised
 geometric Hermite curves and their pieces; ``ogh_symbolic`` the same curves in CasADi for the
 path NLP, ``ogh_qp`` the OGH step as the paper's QP), ``path`` (:class:`ComPath`, the path as a graph z(x)),
 ``graph`` (its derivatives), ``backend`` (numpy or CasADi, by the values' type), ``profile``
