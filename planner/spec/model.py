@@ -1,7 +1,6 @@
-"""The spec's records, pydantic dataclasses in SI units (angles in radians): frozen, and checked
-by their validators when a spec is loaded (validation context ``SPEC``: YAML values, headings in
-degrees). Built in Python (``Waypoint(0.0, 0.2)``, ``dataclasses.replace``), they take their
-values as given. Each field's description, unit, bounds and default are the JSON Schema's."""
+"""The spec's records, frozen pydantic dataclasses in SI units (radians), checked by their
+validators when a spec is loaded (context ``SPEC``: YAML values, headings in degrees); built in
+Python they take their values as given. Their fields' descriptions are the JSON Schema's."""
 
 import dataclasses
 import math
@@ -25,11 +24,10 @@ from .suggest import did_you_mean
 
 #: The continuous refinements of a foothold (``solver.foot_solver``).
 FOOT_SOLVERS = ("newton", "ipopt")
-#: Coulomb friction coefficient of a spec that does not set ``robot.friction`` [-]: rubber feet
-#: on dry rock or concrete reach 0.7-1, on wet or dusty ground about 0.5-0.7.
+#: Default ``robot.friction`` [-]: rubber on dry rock or concrete 0.7-1, on wet ground 0.5-0.7.
 DEFAULT_FRICTION = 0.7
-#: ``gait.max_velocity_change`` with an apex velocity range [m/s]: with the transition window it
-#: rules out touch-and-go stances (stepping off a foot millimetres after landing on it).
+#: Default ``gait.max_velocity_change`` [m/s]: with the transition window it rules out
+#: touch-and-go stances (stepping off a foot millimetres after landing on it).
 DEFAULT_MAX_VELOCITY_CHANGE = 0.15
 #: ``gait.transition_window`` ("auto") with a velocity range: 30% to 70% of the way between feet.
 DEFAULT_TRANSITION_WINDOW = (0.3, 0.7)
@@ -64,27 +62,34 @@ def kind(value: Any) -> str:
     return "null" if value is None else type(value).__name__
 
 
+def refuse(*rules: tuple[bool, str]) -> None:
+    """The spec error of the first ``(wrong, message)`` rule that is wrong."""
+    for wrong, text in rules:
+        if wrong:
+            raise bad(text)
+
+
+def digits(n: int) -> str:
+    """A long integer by its digit count (str() refuses over 4300 digits)."""
+    return (f"an integer of {len(str(abs(n)))} digits" if n.bit_length() <= 10_000 else
+            "an integer of over 3000 digits")
+
+
 def number(value: Any, unit: str = "", gt=None, ge=None) -> float:
     """A finite real number (bool refused) within +-MAX_MAGNITUDE, ``> gt``, ``>= ge``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise bad(f"must be a number{unit and ' in ' + unit}, got {kind(value)} {show(value)}")
     unit, limit = unit and " " + unit, f"must be within +-{MAX_MAGNITUDE:g}{unit and ' ' + unit}"
     if isinstance(value, numbers.Integral) and abs(value) > MAX_MAGNITUDE:
-        n = abs(int(value))         # before float(): an integer of 309 digits overflows it
-        size = f"{len(str(n))} digits" if n.bit_length() <= 10_000 else "over 3000 digits"
-        raise bad(f"{limit}, got an integer of {size}; check the units")
+        raise bad(f"{limit}, got {digits(int(value))}; check the units")   # before float()
     try:
         out = float(value)
     except OverflowError:           # a huge Fraction, say
         raise bad(f"{limit}, got a number too large for a float; check the units") from None
-    if not math.isfinite(out):
-        raise bad(f"must be a finite number, got {out}; give a finite value")
-    if abs(out) > MAX_MAGNITUDE:
-        raise bad(f"{limit}, got {out:g}; check the units")
-    if gt is not None and not out > gt:
-        raise bad(f"must be > {gt:g}{unit}, got {out:g}")
-    if ge is not None and not out >= ge:
-        raise bad(f"must be >= {ge:g}{unit}, got {out:g}")
+    refuse((not math.isfinite(out), f"must be a finite number, got {out}; give a finite value"),
+           (abs(out) > MAX_MAGNITUDE, f"{limit}, got {out:g}; check the units"),
+           (gt is not None and not out > gt, f"must be > {gt or 0:g}{unit}, got {out:g}"),
+           (ge is not None and not out >= ge, f"must be >= {ge or 0:g}{unit}, got {out:g}"))
     return out
 
 
@@ -92,15 +97,12 @@ def integer(value: Any, ge: int = 0, le: int | None = None) -> int:
     """An integer (bool refused) ``>= ge``, ``<= le``, of at most 128 bits."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise bad(f"must be an integer, got {kind(value)} {show(value)}")
-    n = int(value)   # shown by digit count when long: str() refuses over 4300 digits
-    got = (show(n) if n.bit_length() <= 128 else f"an integer of {len(str(abs(n)))} digits"
-           if n.bit_length() <= 10_000 else "an integer of over 3000 digits")
-    for wrong, text in ((n < ge, f"must be an integer >= {ge}, got {got}"),
-                        (le is not None and n > le, f"must be an integer <= {le}, got {got}"),
-                        (n.bit_length() > 128, "must be an integer of at most 128 bits (39 "
-                         f"digits), got {got}; check the value")):
-        if wrong:
-            raise bad(text)
+    n = int(value)
+    got = show(n) if n.bit_length() <= 128 else digits(n)
+    refuse((n < ge, f"must be an integer >= {ge}, got {got}"),
+           (le is not None and n > le, f"must be an integer <= {le}, got {got}"),
+           (n.bit_length() > 128, f"must be an integer of at most 128 bits (39 digits), got "
+            f"{got}; check the value"))
     return n
 
 
@@ -175,18 +177,14 @@ def one_of(doc: str, choices: tuple[str, ...]):
 
 
 def _corridor(lo: float, hi: float) -> tuple[float, float]:
-    if not lo > 0:
-        raise bad(f"c_min ({lo:g}) must be > 0 m; the corridor lies above the terrain")
-    if not lo < hi:
-        raise bad(f"c_min ({lo:g}) must be < c_max ({hi:g}); swap or widen the corridor")
+    refuse((not lo > 0, f"c_min ({lo:g}) must be > 0 m; the corridor lies above the terrain"),
+           (not lo < hi, f"c_min ({lo:g}) must be < c_max ({hi:g}); swap or widen the corridor"))
     return lo, hi
 
 
 def _window(lo: float, hi: float) -> tuple[float, float]:
-    if not lo >= 0:
-        raise bad(f"min ({lo:g}) must be >= 0 m")
-    if not lo < hi:
-        raise bad(f"min ({lo:g}) must be < max ({hi:g}); swap or widen the window")
+    refuse((not lo >= 0, f"min ({lo:g}) must be >= 0 m"),
+           (not lo < hi, f"min ({lo:g}) must be < max ({hi:g}); swap or widen the window"))
     return lo, hi
 
 
@@ -211,9 +209,8 @@ class Robot:
 
 
 def _heading(deg: float) -> float:
-    if not abs(deg) < 90:
-        raise bad(f"heading ({deg:g} deg) must be in (-90, 90) deg; the CoM path must advance "
-                  "along +x")
+    refuse((not abs(deg) < 90, f"heading ({deg:g} deg) must be in (-90, 90) deg; the CoM path "
+            "must advance along +x"))
     return math.radians(deg)
 
 
@@ -236,8 +233,7 @@ def _start(value: Any) -> Any:
 
 def _waypoints(value: Any) -> list:
     out = items(value, "waypoints {x, heading, z}")
-    if not out:
-        raise bad("needs at least one waypoint; add the path's end")
+    refuse((not out, "needs at least one waypoint; add the path's end"))
     return out
 
 
@@ -256,10 +252,9 @@ class ComPathSpec:
 
 
 def _speed(v: float) -> float:
-    if v < MIN_APEX_VELOCITY:
-        raise bad(f"{v:g} m/s is below the slowest supported apex velocity "
-                  f"{MIN_APEX_VELOCITY:g} m/s (slower, the stance times grow without bound and "
-                  f"the timing cannot be certified); give at least {MIN_APEX_VELOCITY:g}")
+    refuse((v < MIN_APEX_VELOCITY, f"{v:g} m/s is below the slowest supported apex velocity "
+            f"{MIN_APEX_VELOCITY:g} m/s (slower, the stance times grow without bound and the "
+            f"timing cannot be certified); give at least {MIN_APEX_VELOCITY:g}"))
     return v
 
 
@@ -267,23 +262,20 @@ def _apex(value: Any) -> float | tuple[float, float]:
     if not isinstance(value, (list, tuple)):
         return _speed(number(value, "m/s (or a range [v_min, v_max])", gt=0))
     lo, hi = pair(value, "[v_min, v_max]", "m/s")
-    if not 0 < lo < hi:
-        raise bad(f"range [{lo:g}, {hi:g}] m/s must have 0 < v_min < v_max; give a single number "
-                  "for a constant apex velocity")
+    refuse((not 0 < lo < hi, f"range [{lo:g}, {hi:g}] m/s must have 0 < v_min < v_max; give a "
+            "single number for a constant apex velocity"))
     return _speed(lo), hi
 
 
 def _speeds(value: Any) -> tuple[float, ...]:
     out = items(value, "velocities in m/s", lambda v: _speed(number(v, "m/s", gt=0)))
-    if not out:
-        raise bad("is empty; give at least one velocity or remove the key")
+    refuse((not out, "is empty; give at least one velocity or remove the key"))
     return tuple(out)
 
 
 def _fractions(a: float, b: float) -> tuple[float, float]:
-    if not 0 <= a < b <= 1:
-        raise bad(f"[{a:g}, {b:g}] must have 0 <= a < b <= 1 (fractions of the way from the back "
-                  "foot to the front foot)")
+    refuse((not 0 <= a < b <= 1, f"[{a:g}, {b:g}] must have 0 <= a < b <= 1 (fractions of the "
+            "way from the back foot to the front foot)"))
     return a, b
 
 
@@ -461,11 +453,10 @@ _DROPPED = ("leg_length", "z", "apex_velocities", "start_velocity", "end_velocit
 def _to_degrees(rad: float) -> float:
     """Degrees that convert back to exactly ``rad``, preferring the shortest decimal."""
     deg = math.degrees(rad)
-    near = [deg]
-    for direction in (math.inf, -math.inf):
+    near = [round(deg, k) for k in range(16)] + [deg]
+    for side in (math.inf, -math.inf):
         d = deg
         for _ in range(4):
-            d = math.nextafter(d, direction)
-            near.append(d)
-    exact = [d for d in [round(deg, k) for k in range(16)] + near if math.radians(d) == rad]
+            near.append(d := math.nextafter(d, side))
+    exact = [d for d in near if math.radians(d) == rad]
     return min(exact, key=lambda d: len(repr(d))) if exact else deg
