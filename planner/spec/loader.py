@@ -2,6 +2,7 @@
 then checked across sections (the corridor, the terrain's extent, lengths in metres). Every
 mistake is a one-line :class:`~planner.errors.SpecError`: ``FILE[:LINE]: FIELD: what; fix``."""
 
+import math
 import os
 import unicodedata
 from collections.abc import Mapping
@@ -113,8 +114,20 @@ def _load(raw: Any, label: str, source: str | None, default: str, base: Path | N
                    doc.solver or SolverOptions(), source)
 
 
-# Tolerance [m] when testing a waypoint height against the corridor.
+#: Tolerance [m] when testing a waypoint height against the corridor.
 _CORRIDOR_TOL = 1e-12
+#: Highest CoM above the ground of any legged robot [m]: above it, centimetres are likely.
+MAX_COM_HEIGHT = 5.0
+#: A step window reaching this far [m] is read as centimetres (a step of 5 cm is plausible,
+#: one of 5 m is not); a lesser one that fails the checks below gets the other fix named.
+CM_STEP = 5.0
+
+
+def first(err, *rules: tuple[bool, str, str]) -> None:
+    """``err(field, message)`` of the first ``(wrong, field, message)`` rule that is wrong."""
+    for wrong, where, text in rules:
+        if wrong:
+            raise err(where, text)
 
 
 def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait: Gait,
@@ -122,58 +135,40 @@ def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait:
     """Cross-section checks: lengths in metres, everything inside the terrain, the path and
     the corridor."""
     check_units(err, terrain, robot)
-    if gait.double_support > 0 and solver.phase != "exact":
-        raise err("solver.phase", f"{solver.phase} knows the instant switch only, and "
-                  f"gait.double_support is {gait.double_support:g} s; use solver.phase: exact, "
-                  "or set gait.double_support: 0")
-    s_min, s_max = robot.step_length
+    (s_min, s_max), (t_min, t_max) = robot.step_length, terrain.x_range
     candidates = (s_max - s_min) / solver.grid_step
-    if candidates > MAX_GRID_CANDIDATES:
-        raise err("solver.grid_step", f"grid_step ({solver.grid_step:g} m) makes "
-                  f"{candidates:.3g} candidates over the step window [{s_min:g}, {s_max:g}] m, "
-                  f"over the {MAX_GRID_CANDIDATES} limit; raise grid_step")
-    t_min, t_max = terrain.x_range
-    c_min, c_max = robot.com_offset
+    first(err, (gait.double_support > 0 and solver.phase != "exact", "solver.phase",
+                f"{solver.phase} knows the instant switch only, and gait.double_support is "
+                f"{gait.double_support:g} s; use solver.phase: exact, or set "
+                "gait.double_support: 0"),
+          (candidates > MAX_GRID_CANDIDATES, "solver.grid_step", f"grid_step "
+           f"({solver.grid_step:g} m) makes {candidates:.3g} candidates over the step window "
+           f"[{s_min:g}, {s_max:g}] m, over the {MAX_GRID_CANDIDATES} limit; raise grid_step"))
     points = [("com_path.start", path.start)] + [
         (f"com_path.waypoints[{i}]", w) for i, w in enumerate(path.waypoints)]
-    prev = None
+    prev, ground = -math.inf, corridor_ground(terrain)
     for where, w in points:
-        if not t_min <= w.x <= t_max:
-            raise err(f"{where}.x", f"x ({w.x:g}) is outside the terrain [{t_min:g}, "
-                      f"{t_max:g}] m; move it inside or extend the terrain")
-        if prev is not None and not w.x > prev:
-            raise err(f"{where}.x", f"x ({w.x:g}) must be > the previous waypoint's x "
-                      f"({prev:g}); waypoint x must strictly increase")
+        lo, hi = (float(ground.height(w.x)) + c for c in robot.com_offset)
+        z = lo if w.z is None else w.z
+        side, miss = ("below", lo - z) if z < lo else ("above", z - hi)
+        first(err, (not t_min <= w.x <= t_max, f"{where}.x", f"x ({w.x:g}) is outside the "
+                    f"terrain [{t_min:g}, {t_max:g}] m; move it inside or extend the terrain"),
+              (not w.x > prev, f"{where}.x", f"x ({w.x:g}) must be > the previous waypoint's x "
+               f"({prev:g}); waypoint x must strictly increase"),
+              (not lo - _CORRIDOR_TOL <= z <= hi + _CORRIDOR_TOL, f"{where}.z", f"z ({z:g}) is "
+               f"{side} the CoM corridor [{lo:g}, {hi:g}] m at x={w.x:g} by {miss:.3g} m; give "
+               f"a z inside it{'' if where.endswith('start') else ' or omit z'}"))
         prev = w.x
-        if w.z is not None:
-            h = float(corridor_ground(terrain).height(w.x))
-            lo, hi = h + c_min, h + c_max
-            if w.z < lo - _CORRIDOR_TOL or w.z > hi + _CORRIDOR_TOL:
-                side, miss = ("below", lo - w.z) if w.z < lo else ("above", w.z - hi)
-                raise err(f"{where}.z", f"z ({w.z:g}) is {side} the CoM corridor [{lo:g}, "
-                          f"{hi:g}] m at x={w.x:g} by {miss:.3g} m; give a z inside it"
-                          f"{'' if where.endswith('start') else ' or omit z'}")
-    p_min, p_max = path.start.x, path.waypoints[-1].x
-    ff, goal = gait.first_foot, gait.goal_x
-    if not (t_min <= ff <= t_max and p_min <= ff <= p_max):
-        raise err("gait.first_foot", f"first_foot ({ff:g}) must lie inside the terrain "
-                  f"[{t_min:g}, {t_max:g}] m and the CoM path [{p_min:g}, {p_max:g}] m; move it")
-    if not terrain.allowed(ff):
-        raise err("gait.first_foot", f"first_foot ({ff:g}) is inside a no_step interval; move "
-                  "it onto allowed ground")
-    if not goal > ff:
-        raise err("gait.goal_x", f"goal_x ({goal:g}) must be > first_foot ({ff:g}); put the "
-                  "goal ahead of the first foot")
-    if not goal <= p_max:
-        raise err("gait.goal_x", f"goal_x ({goal:g}) is beyond the CoM path's end ({p_max:g} "
-                  "m); extend the path or move the goal back")
-
-
-#: Highest CoM above the ground of any legged robot [m]: above it, centimetres are likely.
-MAX_COM_HEIGHT = 5.0
-#: A step window reaching this far [m] is read as centimetres (a step of 5 cm is plausible,
-#: one of 5 m is not); a lesser one that fails the checks below gets the other fix named.
-CM_STEP = 5.0
+    (p_min, p_max), ff, goal = (path.start.x, path.waypoints[-1].x), gait.first_foot, gait.goal_x
+    first(err, (not (t_min <= ff <= t_max and p_min <= ff <= p_max), "gait.first_foot",
+                f"first_foot ({ff:g}) must lie inside the terrain [{t_min:g}, {t_max:g}] m and "
+                f"the CoM path [{p_min:g}, {p_max:g}] m; move it"),
+          (not terrain.allowed(ff), "gait.first_foot", f"first_foot ({ff:g}) is inside a "
+           "no_step interval; move it onto allowed ground"),
+          (not goal > ff, "gait.goal_x", f"goal_x ({goal:g}) must be > first_foot ({ff:g}); "
+           "put the goal ahead of the first foot"),
+          (not goal <= p_max, "gait.goal_x", f"goal_x ({goal:g}) is beyond the CoM path's end "
+           f"({p_max:g} m); extend the path or move the goal back"))
 
 
 def _metres(lo: float, hi: float, otherwise: str, likely: bool = True) -> str:
@@ -188,29 +183,26 @@ def check_units(err, terrain: Terrain, robot: Robot) -> None:
     """Lengths no legged robot has (a step longer than the terrain or two legs, a CoM higher
     than :data:`MAX_COM_HEIGHT`, a margin longer than the leg), refused as the centimetres they
     most likely are."""
-    c_min, c_max = robot.com_offset
-    if c_max > MAX_COM_HEIGHT:
-        raise err("robot.com_offset", f"a CoM {c_min:g}-{c_max:g} m above the ground is higher "
-                  f"than any legged robot's ({MAX_COM_HEIGHT:g} m); " + _metres(c_min, c_max, ""))
-    s_min, s_max = robot.step_length
-    t_min, t_max = terrain.x_range
+    (c_min, c_max), (s_min, s_max), (t_min, t_max) = (robot.com_offset, robot.step_length,
+                                                      terrain.x_range)
     cm = s_max >= CM_STEP
-    if s_max > t_max - t_min:
-        raise err("robot.step_length", f"a step of up to {s_max:g} m is longer than the terrain "
-                  f"({t_max - t_min:g} m); " + _metres(
-                      s_min, s_max, "shorten the step window or extend the terrain", cm))
     # Without robot.leg_length, c_max stands for the leg only against centimetres: a crouching
     # robot, or a corridor just above the ground, may have legs longer than c_max.
     given = robot.leg_length is not None
     leg, which = ((robot.leg_length, "robot.leg_length") if given
                   else (c_max, "c_max standing for robot.leg_length"))
-    if s_max > 2 * leg and (given or cm):
-        raise err("robot.step_length", f"a step of up to {s_max:g} m is longer than two legs "
-                  f"(2 x {leg:g} m, {which}); " + _metres(
-                      s_min, s_max, "shorten the step window, or set robot.leg_length if the "
-                      "leg is longer", cm))
-    for key in ("foot_margin", "swing_clearance", "foot_radius"):
-        value = getattr(robot, key)
-        if value > leg and (given or value >= 1.0):
-            raise err(f"robot.{key}", f"{value:g} m is longer than the leg ({leg:g} m, {which}); "
-                      + _metres(value, value, "make it shorter than the leg", value >= 1.0))
+    first(err, (c_max > MAX_COM_HEIGHT, "robot.com_offset", f"a CoM {c_min:g}-{c_max:g} m above "
+                f"the ground is higher than any legged robot's ({MAX_COM_HEIGHT:g} m); "
+                + _metres(c_min, c_max, "")),
+          (s_max > t_max - t_min, "robot.step_length", f"a step of up to {s_max:g} m is longer "
+           f"than the terrain ({t_max - t_min:g} m); " + _metres(
+               s_min, s_max, "shorten the step window or extend the terrain", cm)),
+          (s_max > 2 * leg and (given or cm), "robot.step_length", f"a step of up to {s_max:g} "
+           f"m is longer than two legs (2 x {leg:g} m, {which}); " + _metres(
+               s_min, s_max, "shorten the step window, or set robot.leg_length if the leg is "
+               "longer", cm)),
+          *((value > leg and (given or value >= 1.0), f"robot.{key}", f"{value:g} m is longer "
+             f"than the leg ({leg:g} m, {which}); " + _metres(
+                 value, value, "make it shorter than the leg", value >= 1.0))
+            for key, value in ((k, getattr(robot, k)) for k in (
+                "foot_margin", "swing_clearance", "foot_radius"))))

@@ -242,8 +242,7 @@ class ComPathSpec:
     """the CoM path's start and waypoints"""
 
     start: Annotated[spec_field(Waypoint, _start, "where the CoM starts (z required)"),
-                     WithJsonSchema({"x-ref": "#/$defs/Waypoint", "required": ["x", "heading", "z"],
-                                     "description": "where the CoM starts (z required)"})]
+                     WithJsonSchema({"x-ref": "#/$defs/Waypoint", "required": ["x", "heading", "z"]})]
     waypoints: spec_field(tuple[Waypoint, ...], _waypoints, "at least one; x strictly increasing",
                           schema={"minItems": 1})
     z_samples: whole("heights sampled per free waypoint", ge=3, le=MAX_Z_SAMPLES) = 41
@@ -291,8 +290,7 @@ class Gait:
                                         "[v_min, v_max] the planner chooses in", "m/s"),
                              WithJsonSchema({"anyOf": [_POSITIVE, {
                                  "type": "array", "items": _POSITIVE, "minItems": 2,
-                                 "maxItems": 2}], "description": "horizontal CoM velocity over "
-                                 "each foothold, or a range [v_min, v_max] [m/s]"})]
+                                 "maxItems": 2}]})]
     first_foot: num("x of the first foothold F0", "m")
     goal_x: num("planning stops once a foothold reaches it", "m")
     apex_velocities: spec_field(Optional[tuple[float, ...]], _speeds, "per-foothold apex "
