@@ -20,7 +20,7 @@ from ..yaml_io import line_of, printable, read_yaml, refused_in_name
 from .bounds import MAX_GRID_CANDIDATES
 from .issues import spec_error
 from .model import (CONFIG, SPEC, ComPathSpec, Gait, Problem, Robot, SolverOptions, Waypoint,
-                    bad, kind, show, spec_field)
+                    bad, first, kind, show, spec_field)
 from .terrain_input import parse_terrain
 
 __all__ = ["load_problem", "Problem", "Robot", "Waypoint", "ComPathSpec", "Gait", "SolverOptions"]
@@ -121,13 +121,6 @@ MAX_COM_HEIGHT = 5.0
 #: A step window reaching this far [m] is read as centimetres (a step of 5 cm is plausible,
 #: one of 5 m is not); a lesser one that fails the checks below gets the other fix named.
 CM_STEP = 5.0
-
-
-def first(err, *rules: tuple[bool, str, str]) -> None:
-    """``err(field, message)`` of the first ``(wrong, field, message)`` rule that is wrong."""
-    for wrong, where, text in rules:
-        if wrong:
-            raise err(where, text)
 
 
 def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait: Gait,

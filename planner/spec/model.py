@@ -69,6 +69,13 @@ def refuse(*rules: tuple[bool, str]) -> None:
             raise bad(text)
 
 
+def first(err, *rules: tuple[bool, str, str]) -> None:
+    """``err(field, message)`` of the first ``(wrong, field, message)`` rule that is wrong."""
+    for wrong, where, text in rules:
+        if wrong:
+            raise err(where, text)
+
+
 def digits(n: int) -> str:
     """A long integer by its digit count (str() refuses over 4300 digits)."""
     return (f"an integer of {len(str(abs(n)))} digits" if n.bit_length() <= 10_000 else

@@ -18,7 +18,7 @@ from ..geometry.profile import Err, polyline, read_csv
 from ..geometry.terrain import Terrain
 from .bounds import MAX_TERRAIN_POINTS
 from .issues import spec_error
-from .model import SPEC, bad, items, kind, num, pair, show, spec_field, two, whole
+from .model import SPEC, first, items, kind, num, pair, refuse, show, spec_field, two, whole
 from .suggest import did_you_mean
 
 FORMS = ("points", "csv", "generator", "features")
@@ -28,18 +28,16 @@ _CONFIG = ConfigDict(extra="forbid", frozen=True)
 def _pairs(what: str, names: str, least: int = 0):
     def run(value: Any) -> tuple:
         got = items(value, f"{what} in m")
-        if len(got) < least:
-            raise bad(f"needs at least {least} points, got {len(got)}; add points so the "
-                      "terrain spans the path")
-        if len(got) > MAX_TERRAIN_POINTS:
-            raise bad(f"{len(got)} points, over the {MAX_TERRAIN_POINTS} limit; thin the profile")
+        refuse((len(got) < least, f"needs at least {least} points, got {len(got)}; add points so "
+                "the terrain spans the path"), (len(got) > MAX_TERRAIN_POINTS, f"{len(got)} "
+                f"points, over the {MAX_TERRAIN_POINTS} limit; thin the profile"))
         return tuple(items(got, what, lambda p: (_order if least == 0 else tuple)(pair(p, names))))
     return run
 
 
 def _order(interval: tuple[float, float]) -> tuple[float, float]:
-    if not interval[0] < interval[1]:
-        raise bad(f"x0 ({interval[0]:g}) must be < x1 ({interval[1]:g}); swap them")
+    refuse((not interval[0] < interval[1], f"x0 ({interval[0]:g}) must be < x1 "
+            f"({interval[1]:g}); swap them"))
     return interval
 
 
@@ -57,8 +55,8 @@ class TerrainPoints(BaseModel):
 
 
 def _file_name(value: Any) -> str:
-    if not isinstance(value, str) or not value.strip():
-        raise bad(f"must be a CSV file name (columns x,z), got {show(value)}")
+    refuse((not isinstance(value, str) or not value.strip(), "must be a CSV file name (columns "
+            f"x,z), got {show(value)}"))
     return value
 
 
@@ -138,17 +136,14 @@ def parse_features(raw: tuple, check, err: Err) -> Terrain:
     added, each one's held beyond its range)."""
     if not raw:
         raise err("terrain.features", "is empty; give at least one {generator: NAME, ...}")
-    terrains, total = [], 0
+    terrains = []
     for i, item in enumerate(raw):
         where = f"terrain.features[{i}]"
-        if not isinstance(item, Mapping) or "generator" not in item:
-            raise err(where, f"must be a mapping {{generator: NAME, ...}} with NAME one of: "
-                      f"{', '.join(GENERATORS)}")
+        first(err, (not isinstance(item, Mapping) or "generator" not in item, where, "must be "
+                    f"a mapping {{generator: NAME, ...}} with NAME one of: {', '.join(GENERATORS)}"))
         terrains.append(parse_generated(item, ("terrain", "features", i), check, err))
-        total += len(terrains[-1].vertices_x)
-        if total > MAX_TERRAIN_POINTS:
-            raise err(where, f"the features make over {MAX_TERRAIN_POINTS} vertices; ask them "
-                      "for fewer")
+        first(err, (sum(len(t.vertices_x) for t in terrains) > MAX_TERRAIN_POINTS, where,
+                    f"the features make over {MAX_TERRAIN_POINTS} vertices; ask them for fewer"))
     return combine(terrains)
 
 
@@ -166,21 +161,19 @@ def parse_generated(raw: Mapping, loc: tuple, check, err: Err) -> Terrain:
         terrain = GENERATORS[name](**kwargs)
     except ValueError as exc:
         raise err(where, f"generator '{name}': {exc}") from exc
-    if len(terrain.vertices_x) > MAX_TERRAIN_POINTS:
-        raise err(where, f"generator '{name}' made {len(terrain.vertices_x)} vertices, over "
-                  f"the {MAX_TERRAIN_POINTS} limit; ask it for fewer")
+    first(err, (len(terrain.vertices_x) > MAX_TERRAIN_POINTS, where, f"generator '{name}' made "
+                f"{len(terrain.vertices_x)} vertices, over the {MAX_TERRAIN_POINTS} limit; ask it "
+                "for fewer"))
     return terrain
 
 
 def check_generator_size(err: Err, name: str, kwargs: dict[str, Any], where: str) -> None:
     """Refuse generator parameters that would make more than MAX_TERRAIN_POINTS vertices."""
     x0, x1 = kwargs.get("x_range", (0.0, 0.0))
-    if name == "rough" and kwargs.get("spacing", 0) > 0 and x1 > x0:
-        n = (x1 - x0) / kwargs["spacing"]
-        if n > MAX_TERRAIN_POINTS:
-            raise err(f"{where}.spacing", f"spacing ({kwargs['spacing']:g} m) makes {n:.3g}"
-                          f" vertices over x_range, over the {MAX_TERRAIN_POINTS} limit; "
-                          "raise spacing or shorten x_range")
-    if name == "stairs" and kwargs.get("count", 0) > MAX_TERRAIN_POINTS // 2:
-        raise err(f"{where}.count", f"count ({kwargs['count']}) is over the "
-                      f"{MAX_TERRAIN_POINTS // 2} limit; use fewer steps")
+    spacing, count = kwargs.get("spacing", 0), kwargs.get("count", 0)
+    n = (x1 - x0) / spacing if name == "rough" and spacing > 0 and x1 > x0 else 0
+    first(err, (n > MAX_TERRAIN_POINTS, f"{where}.spacing", f"spacing ({spacing:g} m) makes "
+                f"{n:.3g} vertices over x_range, over the {MAX_TERRAIN_POINTS} limit; raise "
+                "spacing or shorten x_range"),
+          (name == "stairs" and count > MAX_TERRAIN_POINTS // 2, f"{where}.count", f"count "
+           f"({count}) is over the {MAX_TERRAIN_POINTS // 2} limit; use fewer steps"))
