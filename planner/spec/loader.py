@@ -47,7 +47,6 @@ def _terrain(value: Any, info: ValidationInfo) -> Any:
 @dataclass(frozen=True, config=CONFIG)
 class Document:
     """a planning problem: terrain, robot, CoM path, gait and solver options"""
-
     terrain: Annotated[Any, BeforeValidator(_terrain), WithJsonSchema({
         "x-ref": "#/$defs/terrain"})]
     robot: Robot
@@ -77,23 +76,18 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
     name ``<mapping>``, or ``source``: the file it was read from, such as a spec edited by
     ``--set``, which then names the problem and is the folder of a ``terrain.csv``); raises a
     one-line :class:`SpecError`. The solve budget is :mod:`planner.planners.budget`'s."""
-    path = None
-    if isinstance(spec, Mapping) and source is not None:
-        label = source = os.fspath(source)
-        raw, stem, base = spec, Path(source).stem, Path(source).parent
-    elif isinstance(spec, Mapping):
-        raw, label, source, stem, base = spec, "<mapping>", None, None, None
-    elif isinstance(spec, (str, os.PathLike)):
-        path = Path(spec)
-        label = source = os.fspath(spec)
-        raw, stem, base = read_yaml(path, label), path.stem, path.parent
-    else:
+    if not isinstance(spec, (Mapping, str, os.PathLike)):
         raise SpecError(f"expected a path or a mapping, got {type(spec).__name__}; pass the "
                         "spec file's path")
+    path = None if isinstance(spec, Mapping) else Path(spec)
+    source = os.fspath(spec if path is not None else source) if (path or source) else None
+    label = "<mapping>" if source is None else source
+    raw = spec if path is None else read_yaml(path, label)
     # (a file name of bytes that are not UTF-8: those bytes shown as U+FFFD in the name)
-    default = "problem" if stem is None else os.fsencode(stem).decode("utf-8", "replace")
+    default = "problem" if source is None else os.fsencode(Path(source).stem).decode(
+        "utf-8", "replace")
     try:
-        return _load(raw, label, source, default, base)
+        return _load(raw, label, source, default, None if source is None else Path(source).parent)
     except SpecError as exc:
         line = line_of(path, exc.field) if path is not None and exc.field else None
         if line is None:

@@ -198,7 +198,6 @@ def _window(lo: float, hi: float) -> tuple[float, float]:
 @dataclass(frozen=True, config=CONFIG)
 class Robot:
     """the robot's kinematic abstraction (SI units)"""
-
     com_offset: two("[c_min, c_max]: the CoM corridor above the ground, 0 < c_min < c_max",
                     "[c_min, c_max]", check=_corridor)
     step_length: two("[min, max]: horizontal distance between consecutive footholds, "
@@ -224,7 +223,6 @@ def _heading(deg: float) -> float:
 @dataclass(frozen=True, config=CONFIG)
 class Waypoint:
     """a CoM path waypoint (heading in degrees in a spec, radians in Python)"""
-
     x: num("position along the ground", "m")
     heading: Annotated[num("", "deg", check=_heading), WithJsonSchema({
         "type": "number", "exclusiveMinimum": -90, "exclusiveMaximum": 90,
@@ -247,9 +245,9 @@ def _waypoints(value: Any) -> list:
 @dataclass(frozen=True, config=CONFIG)
 class ComPathSpec:
     """the CoM path's start and waypoints"""
-
     start: Annotated[spec_field(Waypoint, _start, "where the CoM starts (z required)"),
-                     WithJsonSchema({"x-ref": "#/$defs/Waypoint", "required": ["x", "heading", "z"]})]
+                     WithJsonSchema({"x-ref": "#/$defs/Waypoint", "required": ["x", "heading",
+                                                                               "z"]})]
     waypoints: spec_field(tuple[Waypoint, ...], _waypoints, "at least one; x strictly increasing",
                           schema={"minItems": 1})
     z_samples: whole("heights sampled per free waypoint", ge=3, le=MAX_Z_SAMPLES) = 41
@@ -291,7 +289,6 @@ _POSITIVE = {"type": "number", "exclusiveMinimum": 0, "maximum": MAX_MAGNITUDE}
 @dataclass(frozen=True, config=CONFIG)
 class Gait:
     """velocities, first foot and goal"""
-
     apex_velocity: Annotated[spec_field(Union[float, tuple[float, float]], _apex,
                                         "horizontal CoM velocity over each foothold, or a range "
                                         "[v_min, v_max] the planner chooses in", "m/s"),
@@ -321,18 +318,15 @@ class Gait:
 
     @model_validator(mode="after")
     def _velocities(self, info: ValidationInfo):
-        rng = self.velocity_range
-        for key in ("start_velocity", "end_velocity"):
+        lo, hi = self.velocity_range or (None, None)
+        for key in ("start_velocity", "end_velocity") if info.context else ():
             v = getattr(self, key)
-            if not info.context or v is None:
-                continue
-            if rng is None:
+            if v is not None and lo is None:
                 raise bad("needs gait.apex_velocity to be a range [v_min, v_max]; remove it, "
                           "or give the range", key)
-            if not rng[0] <= v <= rng[1]:
-                raise bad(f"{v:g} m/s is outside the apex velocity range [{rng[0]:g}, "
-                          f"{rng[1]:g}] m/s", key)
-        if info.context and rng is not None and self.apex_velocities is not None:
+            if v is not None and not lo <= v <= hi:
+                raise bad(f"{v:g} m/s is outside the apex velocity range [{lo:g}, {hi:g}] m/s", key)
+        if info.context and lo is not None and self.apex_velocities is not None:
             raise bad("cannot be given with an apex velocity range: the planner chooses them; "
                       "remove one of the two", "apex_velocities")
         return self
@@ -380,7 +374,6 @@ def _name(value: Any) -> str:
 @dataclass(frozen=True, config=CONFIG)
 class SolverOptions:
     """method choices and budgets (every key optional)"""
-
     phase: one_of("phase curves: ODE integration or the paper's eq. 9", PHASES) = "exact"
     transition: one_of("transition point: root of w1 - w2, or polynomial fits",
                        TRANSITIONS) = "root"
@@ -408,7 +401,6 @@ class SolverOptions:
 class Problem:
     """A complete, validated planning problem; ``name`` defaults to the spec file's stem (or
     ``"problem"``), ``source`` is the spec file (None from a mapping; not compared)."""
-
     name: str
     terrain: Any
     robot: Robot

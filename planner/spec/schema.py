@@ -1,12 +1,7 @@
-"""The JSON Schema (draft 2020-12) of a problem spec, generated from the pydantic models
-(:class:`planner.spec.loader.Document`, the terrain's forms and each generator's model).
-
-It ships as ``planner/spec.schema.json`` (``planner schema`` prints it): a spec starting with
-``# yaml-language-server: $schema=<path or URL of that file>`` gets completion and checks in
-editors that use yaml-language-server (VS Code's YAML extension, yamlls). The schema checks
-keys, types and single-value bounds; the cross-field rules (the corridor, the geometry, the
-budgets) are the loader's.
-"""
+"""The JSON Schema (draft 2020-12) of a problem spec, generated from the pydantic models; it
+ships as ``planner/spec.schema.json`` (``planner schema``) for editors using yaml-language-server
+(``# yaml-language-server: $schema=...``). It checks keys, types and single-value bounds; the
+cross-field rules are the loader's."""
 
 import json
 from pathlib import Path

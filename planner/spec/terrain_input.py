@@ -139,8 +139,8 @@ def parse_features(raw: tuple, check, err: Err) -> Terrain:
     terrains = []
     for i, item in enumerate(raw):
         where = f"terrain.features[{i}]"
-        first(err, (not isinstance(item, Mapping) or "generator" not in item, where, "must be "
-                    f"a mapping {{generator: NAME, ...}} with NAME one of: {', '.join(GENERATORS)}"))
+        first(err, (not isinstance(item, Mapping) or "generator" not in item, where, "must be a "
+                    f"mapping {{generator: NAME, ...}} with NAME one of: {', '.join(GENERATORS)}"))
         terrains.append(parse_generated(item, ("terrain", "features", i), check, err))
         first(err, (sum(len(t.vertices_x) for t in terrains) > MAX_TERRAIN_POINTS, where,
                     f"the features make over {MAX_TERRAIN_POINTS} vertices; ask them for fewer"))
