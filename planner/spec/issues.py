@@ -41,12 +41,8 @@ def model_at(cls: Any, loc: tuple) -> Any:
 def path(loc: tuple, key: Any = None) -> str:
     out = ""
     for part in (*loc, *([key] if key is not None else [])):
-        if isinstance(part, int):
-            out += f"[{part}]"
-        elif str(part).startswith("["):
-            out += str(part)
-        else:
-            out += f".{part}" if out else str(part)
+        part = f"[{part}]" if isinstance(part, int) else str(part)
+        out += part if part.startswith("[") or not out else "." + part
     return out
 
 

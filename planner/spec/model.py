@@ -348,9 +348,8 @@ class Gait:
     @property
     def max_apex_velocity(self) -> float:
         """The largest apex velocity of the gait [m/s]."""
-        if self.velocity_range is not None:
-            return self.velocity_range[1]
-        return max((self.apex_velocity,) + tuple(self.apex_velocities or ()))
+        rng = self.velocity_range
+        return rng[1] if rng else max((self.apex_velocity, *(self.apex_velocities or ())))
 
     def apex_velocity_at(self, i: int) -> float:
         """Apex velocity [m/s] over foothold ``i`` (F0 is 0) of a gait whose velocities are
@@ -358,9 +357,8 @@ class Gait:
         if self.velocity_range is not None:
             raise ValueError("gait.apex_velocity is a range: the planner chooses each apex "
                              "velocity (see the plan's steps)")
-        if self.apex_velocities is None:
-            return self.apex_velocity
-        return self.apex_velocities[min(i, len(self.apex_velocities) - 1)]
+        given = (self.apex_velocity,) if self.apex_velocities is None else self.apex_velocities
+        return given[min(i, len(given) - 1)]
 
 
 def _name(value: Any) -> str:
@@ -417,14 +415,11 @@ class Problem:
 
     def _terrain_dict(self) -> dict[str, Any]:
         """The terrain as explicit points (a TerrainModel's vertices with their heights)."""
-        terrain = self.terrain
-        if isinstance(terrain, Terrain):
-            points, no_step = terrain.points, terrain.no_step
-        else:
-            xs = np.asarray(terrain.vertices_x, float)
-            points, no_step = np.column_stack([xs, terrain.height(xs)]), ()
+        t, polyline = self.terrain, isinstance(self.terrain, Terrain)
+        xs = np.asarray(t.vertices_x, float)
+        points = t.points if polyline else np.column_stack([xs, t.height(xs)])
         return {"points": [[float(x), float(z)] for x, z in points],
-                "no_step": [list(iv) for iv in no_step]}
+                "no_step": [list(iv) for iv in (t.no_step if polyline else ())]}
 
     def to_dict(self) -> dict[str, Any]:
         """The canonical spec mapping (degrees, plain types, explicit terrain points):
