@@ -112,21 +112,19 @@ def parse_terrain(raw: Any, base: Path | None, source: str | None) -> Terrain:
     if len(given) > 1:
         raise err("terrain", f"gives both {given[0]} and {given[1]}; give one of: "
                   f"{', '.join(FORMS)}")
-    if given == ["generator"]:
+    if not isinstance(raw, Mapping):
+        raise err("terrain", f"must be a mapping, got {kind(raw)}; give one of: points: "
+                  "[[x, z], ...], csv: FILE, generator: NAME or features: [{generator: ...}]")
+    form = given[0] if given else "points"
+    if form == "generator":
         return parse_generated(raw, ("terrain",), check, err)
-    if given == ["features"]:
-        sec = check(TerrainFeatures, raw, ("terrain",))
+    sec = check({"points": TerrainPoints, "csv": TerrainCsv, "features": TerrainFeatures}[form],
+                raw, ("terrain",))
+    if form == "features":
         terrain = parse_features(sec.features, check, err)
         return Terrain(terrain.points, terrain.no_step + sec.no_step) if sec.no_step else terrain
-    if given == ["csv"]:
-        sec = check(TerrainCsv, raw, ("terrain",))
-        pts, locate = read_csv(err, sec.csv, base)
-    else:
-        if not isinstance(raw, Mapping):
-            raise err("terrain", f"must be a mapping, got {kind(raw)}; give one of: points: "
-                      "[[x, z], ...], csv: FILE, generator: NAME or features: [{generator: ...}]")
-        sec = check(TerrainPoints, raw, ("terrain",))
-        pts, locate = list(sec.points), lambda i: (f"terrain.points[{i}]", "")
+    pts, locate = (read_csv(err, sec.csv, base) if form == "csv" else
+                   (list(sec.points), lambda i: (f"terrain.points[{i}]", "")))
     points, risers = polyline(err, pts, locate)
     return Terrain(np.array(points), tuple(risers) + sec.no_step)
 
