@@ -128,8 +128,7 @@ def items(value: Any, what: str, each=None) -> list:
 
 def pair(value: Any, names: str = "[a, b]", unit: str = "m") -> tuple[float, float]:
     got = items(value, f"two numbers {names} in {unit}")
-    if len(got) != 2:
-        raise bad(f"must be two numbers {names} in {unit}, got {len(got)} item(s)")
+    refuse((len(got) != 2, f"must be two numbers {names} in {unit}, got {len(got)} item(s)"))
     return tuple(items(got, "", number))
 
 
@@ -176,9 +175,9 @@ def two(doc: str, names: str, unit: str = "m", check=None, item: dict | None = N
 
 def one_of(doc: str, choices: tuple[str, ...]):
     def run(value):
-        if not isinstance(value, str) or value not in choices:
-            raise bad(f"unknown value {show(value)}{did_you_mean(value, choices)}; choose one "
-                      f"of: {', '.join(choices)}")
+        refuse((not isinstance(value, str) or value not in choices, f"unknown value "
+                f"{show(value)}{did_you_mean(value, choices)}; choose one of: "
+                f"{', '.join(choices)}"))
         return value
     return spec_field(Literal[choices], run, doc)
 
@@ -362,10 +361,9 @@ class Gait:
 
 
 def _name(value: Any) -> str:
-    if not isinstance(value, str) or not value.replace("_", "").replace("-", "").isalnum() \
-            or not value.isascii():
-        raise bad(f"must be a name, got {kind(value)} {show(value)}; choose one of: "
-                  f"{', '.join(PLANNER_NAMES)}")
+    refuse((not isinstance(value, str) or not value.replace("_", "").replace("-", "").isalnum()
+            or not value.isascii(), f"must be a name, got {kind(value)} {show(value)}; choose "
+            f"one of: {', '.join(PLANNER_NAMES)}"))
     return value
 
 
