@@ -81,31 +81,28 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
                         "spec file's path")
     path = None if isinstance(spec, Mapping) else Path(spec)
     source = os.fspath(spec if path is not None else source) if (path or source) else None
-    label = "<mapping>" if source is None else source
+    label, where = ("<mapping>", None) if source is None else (source, Path(source))
     raw = spec if path is None else read_yaml(path, label)
-    # (a file name of bytes that are not UTF-8: those bytes shown as U+FFFD in the name)
-    default = "problem" if source is None else os.fsencode(Path(source).stem).decode(
-        "utf-8", "replace")
-    try:
-        return _load(raw, label, source, default, None if source is None else Path(source).parent)
-    except SpecError as exc:
-        line = line_of(path, exc.field) if path is not None and exc.field else None
-        if line is None:
-            raise
-        raise SpecError(exc.message, source=f"{label}:{line}", field=exc.field) from None
-
-
-def _load(raw: Any, label: str, source: str | None, default: str, base: Path | None) -> Problem:
     if not isinstance(raw, Mapping):
         what = "empty" if raw is None else f"a {kind(raw)}, not a mapping"
         raise SpecError(f"the spec is {what}; write a mapping with the sections terrain, robot, "
                         "com_path, gait (and optionally name, solver)", source=label)
     try:
-        doc = DOCUMENT.validate_python(raw, context={**SPEC, "base": base, "source": label})
+        doc = DOCUMENT.validate_python(raw, context={**SPEC, "source": label,
+                                                     "base": where and where.parent})
     except ValidationError as exc:
-        raise spec_error(exc, Document, label) from None
-    return Problem(doc.name or default, doc.terrain, doc.robot, doc.com_path, doc.gait,
-                   doc.solver or SolverOptions(), source)
+        error = spec_error(exc, Document, label)
+    except SpecError as exc:
+        error = exc
+    else:
+        # (a file name of bytes that are not UTF-8: those bytes shown as U+FFFD in the name)
+        default = "problem" if where is None else os.fsencode(where.stem).decode("utf-8",
+                                                                                 "replace")
+        return Problem(doc.name or default, doc.terrain, doc.robot, doc.com_path, doc.gait,
+                       doc.solver or SolverOptions(), source)
+    line = line_of(path, error.field) if path is not None and error.field else None
+    raise (error if line is None else
+           SpecError(error.message, source=f"{label}:{line}", field=error.field)) from None
 
 
 #: Tolerance [m] when testing a waypoint height against the corridor.
