@@ -2,12 +2,11 @@
 by the order a reader meets them (unknown and missing keys first), its dotted field path, the
 allowed keys, did-you-mean; pydantic's own wording never reaches the user."""
 
-import dataclasses
 import typing
 from collections.abc import Mapping
 from typing import Any
 
-from pydantic import BaseModel, ValidationError
+from pydantic import ValidationError
 
 from ..errors import SpecError
 from ..yaml_io import one_line
@@ -21,9 +20,7 @@ UNKNOWN = ("extra_forbidden", "unexpected_keyword_argument")
 
 def fields_of(cls: Any) -> dict[str, Any]:
     """A model's or pydantic dataclass's fields (name -> FieldInfo); {} for anything else."""
-    if isinstance(cls, type) and issubclass(cls, BaseModel):
-        return dict(cls.model_fields)
-    return dict(getattr(cls, "__pydantic_fields__", {})) if dataclasses.is_dataclass(cls) else {}
+    return dict(getattr(cls, "__pydantic_fields__", None) or {}) if isinstance(cls, type) else {}
 
 
 def model_at(cls: Any, loc: tuple) -> Any:
