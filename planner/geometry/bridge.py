@@ -28,11 +28,12 @@ def corridor_ground(terrain):
     or when it is another :class:`~planner.geometry.terrain.TerrainModel`."""
     if not isinstance(terrain, Terrain) or not terrain.no_step:
         return terrain
-    return _bridged(terrain)
+    bridged = _bridged(terrain)
+    return terrain if bridged is None else bridged
 
 
 @lru_cache(maxsize=64)
-def _bridged(terrain: Terrain):
+def _bridged(terrain: Terrain) -> Terrain | None:
     xs = terrain.points[:, 0]
     t_min, t_max = float(xs[0]), float(xs[-1])
     cuts, lines = [xs], []
@@ -56,7 +57,7 @@ def _bridged(terrain: Terrain):
         inside = (grid >= a) & (grid <= b)
         z[inside] = np.maximum(z[inside], za + slope * (grid[inside] - a))
     if np.array_equal(z, np.asarray(terrain.height(grid), float)):
-        return terrain
+        return None                 # (cached by value: the caller's own terrain is returned)
     pts = np.column_stack([grid, z])
     # drop vertices where g runs straight on (the floor's vertices under a rim line)
     keep = np.ones(len(pts), bool)
