@@ -1,7 +1,6 @@
-"""The spec's records, pydantic dataclasses in SI units (angles in radians): frozen, and checked
-by their validators when a spec is loaded (validation context ``SPEC``: YAML values, headings in
-degrees). Built in Python (``Waypoint(0.0, 0.2)``, ``dataclasses.replace``), they take their
-values as given. Each field's description, unit, bounds and default are the JSON Schema's."""
+"""The spec's records, frozen pydantic dataclasses in SI units (radians), checked by their
+validators when a spec is loaded (context ``SPEC``: YAML values, headings in degrees); built in
+Python they take their values as given. Their fields' descriptions are the JSON Schema's."""
 
 import dataclasses
 import math
@@ -16,6 +15,7 @@ from pydantic import (BeforeValidator, ConfigDict, Field, ValidationInfo, WithJs
 from pydantic.dataclasses import dataclass
 from pydantic_core import PydanticCustomError
 
+from ..geometry.bridge import corridor_ground
 from ..geometry.terrain import Terrain
 from .bounds import (FOOT_SEARCHES, MAX_IPOPT_ITER, MAX_MAGNITUDE, MAX_PERTURBATION_STEPS,
                      MAX_STEPS, MAX_VELOCITY_LEVELS, MAX_Z_SAMPLES, MIN_APEX_VELOCITY,
@@ -24,11 +24,10 @@ from .suggest import did_you_mean
 
 #: The continuous refinements of a foothold (``solver.foot_solver``).
 FOOT_SOLVERS = ("newton", "ipopt")
-#: Coulomb friction coefficient of a spec that does not set ``robot.friction`` [-]: rubber feet
-#: on dry rock or concrete reach 0.7-1, on wet or dusty ground about 0.5-0.7.
+#: Default ``robot.friction`` [-]: rubber on dry rock or concrete 0.7-1, on wet ground 0.5-0.7.
 DEFAULT_FRICTION = 0.7
-#: ``gait.max_velocity_change`` with an apex velocity range [m/s]: with the transition window it
-#: rules out touch-and-go stances (stepping off a foot millimetres after landing on it).
+#: Default ``gait.max_velocity_change`` [m/s]: with the transition window it rules out
+#: touch-and-go stances (stepping off a foot millimetres after landing on it).
 DEFAULT_MAX_VELOCITY_CHANGE = 0.15
 #: ``gait.transition_window`` ("auto") with a velocity range: 30% to 70% of the way between feet.
 DEFAULT_TRANSITION_WINDOW = (0.3, 0.7)
@@ -70,27 +69,41 @@ def kind(value: Any) -> str:
     return "null" if value is None else type(value).__name__
 
 
+def refuse(*rules: tuple[bool, str]) -> None:
+    """The spec error of the first ``(wrong, message)`` rule that is wrong."""
+    for wrong, text in rules:
+        if wrong:
+            raise bad(text)
+
+
+def first(err, *rules: tuple[bool, str, str]) -> None:
+    """``err(field, message)`` of the first ``(wrong, field, message)`` rule that is wrong."""
+    for wrong, where, text in rules:
+        if wrong:
+            raise err(where, text)
+
+
+def digits(n: int) -> str:
+    """A long integer by its digit count (str() refuses over 4300 digits)."""
+    return (f"an integer of {len(str(abs(n)))} digits" if n.bit_length() <= 10_000 else
+            "an integer of over 3000 digits")
+
+
 def number(value: Any, unit: str = "", gt=None, ge=None) -> float:
     """A finite real number (bool refused) within +-MAX_MAGNITUDE, ``> gt``, ``>= ge``."""
     if isinstance(value, bool) or not isinstance(value, numbers.Real):
         raise bad(f"must be a number{unit and ' in ' + unit}, got {kind(value)} {show(value)}")
     unit, limit = unit and " " + unit, f"must be within +-{MAX_MAGNITUDE:g}{unit and ' ' + unit}"
     if isinstance(value, numbers.Integral) and abs(value) > MAX_MAGNITUDE:
-        n = abs(int(value))         # before float(): an integer of 309 digits overflows it
-        size = f"{len(str(n))} digits" if n.bit_length() <= 10_000 else "over 3000 digits"
-        raise bad(f"{limit}, got an integer of {size}; check the units")
+        raise bad(f"{limit}, got {digits(int(value))}; check the units")   # before float()
     try:
         out = float(value)
     except OverflowError:           # a huge Fraction, say
         raise bad(f"{limit}, got a number too large for a float; check the units") from None
-    if not math.isfinite(out):
-        raise bad(f"must be a finite number, got {out}; give a finite value")
-    if abs(out) > MAX_MAGNITUDE:
-        raise bad(f"{limit}, got {out:g}; check the units")
-    if gt is not None and not out > gt:
-        raise bad(f"must be > {gt:g}{unit}, got {out:g}")
-    if ge is not None and not out >= ge:
-        raise bad(f"must be >= {ge:g}{unit}, got {out:g}")
+    refuse((not math.isfinite(out), f"must be a finite number, got {out}; give a finite value"),
+           (abs(out) > MAX_MAGNITUDE, f"{limit}, got {out:g}; check the units"),
+           (gt is not None and not out > gt, f"must be > {gt or 0:g}{unit}, got {out:g}"),
+           (ge is not None and not out >= ge, f"must be >= {ge or 0:g}{unit}, got {out:g}"))
     return out
 
 
@@ -98,15 +111,12 @@ def integer(value: Any, ge: int = 0, le: int | None = None) -> int:
     """An integer (bool refused) ``>= ge``, ``<= le``, of at most 128 bits."""
     if isinstance(value, bool) or not isinstance(value, numbers.Integral):
         raise bad(f"must be an integer, got {kind(value)} {show(value)}")
-    n = int(value)   # shown by digit count when long: str() refuses over 4300 digits
-    got = (show(n) if n.bit_length() <= 128 else f"an integer of {len(str(abs(n)))} digits"
-           if n.bit_length() <= 10_000 else "an integer of over 3000 digits")
-    for wrong, text in ((n < ge, f"must be an integer >= {ge}, got {got}"),
-                        (le is not None and n > le, f"must be an integer <= {le}, got {got}"),
-                        (n.bit_length() > 128, "must be an integer of at most 128 bits (39 "
-                         f"digits), got {got}; check the value")):
-        if wrong:
-            raise bad(text)
+    n = int(value)
+    got = show(n) if n.bit_length() <= 128 else digits(n)
+    refuse((n < ge, f"must be an integer >= {ge}, got {got}"),
+           (le is not None and n > le, f"must be an integer <= {le}, got {got}"),
+           (n.bit_length() > 128, f"must be an integer of at most 128 bits (39 digits), got "
+            f"{got}; check the value"))
     return n
 
 
@@ -125,8 +135,7 @@ def items(value: Any, what: str, each=None) -> list:
 
 def pair(value: Any, names: str = "[a, b]", unit: str = "m") -> tuple[float, float]:
     got = items(value, f"two numbers {names} in {unit}")
-    if len(got) != 2:
-        raise bad(f"must be two numbers {names} in {unit}, got {len(got)} item(s)")
+    refuse((len(got) != 2, f"must be two numbers {names} in {unit}, got {len(got)} item(s)"))
     return tuple(items(got, "", number))
 
 
@@ -173,33 +182,28 @@ def two(doc: str, names: str, unit: str = "m", check=None, item: dict | None = N
 
 def one_of(doc: str, choices: tuple[str, ...]):
     def run(value):
-        if not isinstance(value, str) or value not in choices:
-            raise bad(f"unknown value {show(value)}{did_you_mean(value, choices)}; choose one "
-                      f"of: {', '.join(choices)}")
+        refuse((not isinstance(value, str) or value not in choices, f"unknown value "
+                f"{show(value)}{did_you_mean(value, choices)}; choose one of: "
+                f"{', '.join(choices)}"))
         return value
     return spec_field(Literal[choices], run, doc)
 
 
 def _corridor(lo: float, hi: float) -> tuple[float, float]:
-    if not lo > 0:
-        raise bad(f"c_min ({lo:g}) must be > 0 m; the corridor lies above the terrain")
-    if not lo < hi:
-        raise bad(f"c_min ({lo:g}) must be < c_max ({hi:g}); swap or widen the corridor")
+    refuse((not lo > 0, f"c_min ({lo:g}) must be > 0 m; the corridor lies above the terrain"),
+           (not lo < hi, f"c_min ({lo:g}) must be < c_max ({hi:g}); swap or widen the corridor"))
     return lo, hi
 
 
 def _window(lo: float, hi: float) -> tuple[float, float]:
-    if not lo >= 0:
-        raise bad(f"min ({lo:g}) must be >= 0 m")
-    if not lo < hi:
-        raise bad(f"min ({lo:g}) must be < max ({hi:g}); swap or widen the window")
+    refuse((not lo >= 0, f"min ({lo:g}) must be >= 0 m"),
+           (not lo < hi, f"min ({lo:g}) must be < max ({hi:g}); swap or widen the window"))
     return lo, hi
 
 
 @dataclass(frozen=True, config=CONFIG)
 class Robot:
     """the robot's kinematic abstraction (SI units)"""
-
     com_offset: two("[c_min, c_max]: the CoM corridor above the ground, 0 < c_min < c_max",
                     "[c_min, c_max]", check=_corridor)
     step_length: two("[min, max]: horizontal distance between consecutive footholds, "
@@ -217,16 +221,14 @@ class Robot:
 
 
 def _heading(deg: float) -> float:
-    if not abs(deg) < 90:
-        raise bad(f"heading ({deg:g} deg) must be in (-90, 90) deg; the CoM path must advance "
-                  "along +x")
+    refuse((not abs(deg) < 90, f"heading ({deg:g} deg) must be in (-90, 90) deg; the CoM path "
+            "must advance along +x"))
     return math.radians(deg)
 
 
 @dataclass(frozen=True, config=CONFIG)
 class Waypoint:
     """a CoM path waypoint (heading in degrees in a spec, radians in Python)"""
-
     x: num("position along the ground", "m")
     heading: Annotated[num("", "deg", check=_heading), WithJsonSchema({
         "type": "number", "exclusiveMinimum": -90, "exclusiveMaximum": 90,
@@ -242,18 +244,16 @@ def _start(value: Any) -> Any:
 
 def _waypoints(value: Any) -> list:
     out = items(value, "waypoints {x, heading, z}")
-    if not out:
-        raise bad("needs at least one waypoint; add the path's end")
+    refuse((not out, "needs at least one waypoint; add the path's end"))
     return out
 
 
 @dataclass(frozen=True, config=CONFIG)
 class ComPathSpec:
     """the CoM path's start and waypoints"""
-
     start: Annotated[spec_field(Waypoint, _start, "where the CoM starts (z required)"),
-                     WithJsonSchema({"x-ref": "#/$defs/Waypoint", "required": ["x", "heading", "z"],
-                                     "description": "where the CoM starts (z required)"})]
+                     WithJsonSchema({"x-ref": "#/$defs/Waypoint", "required": ["x", "heading",
+                                                                               "z"]})]
     waypoints: spec_field(tuple[Waypoint, ...], _waypoints, "at least one; x strictly increasing",
                           schema={"minItems": 1})
     z_samples: whole("heights sampled per free waypoint", ge=3, le=MAX_Z_SAMPLES) = 41
@@ -262,10 +262,9 @@ class ComPathSpec:
 
 
 def _speed(v: float) -> float:
-    if v < MIN_APEX_VELOCITY:
-        raise bad(f"{v:g} m/s is below the slowest supported apex velocity "
-                  f"{MIN_APEX_VELOCITY:g} m/s (slower, the stance times grow without bound and "
-                  f"the timing cannot be certified); give at least {MIN_APEX_VELOCITY:g}")
+    refuse((v < MIN_APEX_VELOCITY, f"{v:g} m/s is below the slowest supported apex velocity "
+            f"{MIN_APEX_VELOCITY:g} m/s (slower, the stance times grow without bound and the "
+            f"timing cannot be certified); give at least {MIN_APEX_VELOCITY:g}"))
     return v
 
 
@@ -273,23 +272,20 @@ def _apex(value: Any) -> float | tuple[float, float]:
     if not isinstance(value, (list, tuple)):
         return _speed(number(value, "m/s (or a range [v_min, v_max])", gt=0))
     lo, hi = pair(value, "[v_min, v_max]", "m/s")
-    if not 0 < lo < hi:
-        raise bad(f"range [{lo:g}, {hi:g}] m/s must have 0 < v_min < v_max; give a single number "
-                  "for a constant apex velocity")
+    refuse((not 0 < lo < hi, f"range [{lo:g}, {hi:g}] m/s must have 0 < v_min < v_max; give a "
+            "single number for a constant apex velocity"))
     return _speed(lo), hi
 
 
 def _speeds(value: Any) -> tuple[float, ...]:
     out = items(value, "velocities in m/s", lambda v: _speed(number(v, "m/s", gt=0)))
-    if not out:
-        raise bad("is empty; give at least one velocity or remove the key")
+    refuse((not out, "is empty; give at least one velocity or remove the key"))
     return tuple(out)
 
 
 def _fractions(a: float, b: float) -> tuple[float, float]:
-    if not 0 <= a < b <= 1:
-        raise bad(f"[{a:g}, {b:g}] must have 0 <= a < b <= 1 (fractions of the way from the back "
-                  "foot to the front foot)")
+    refuse((not 0 <= a < b <= 1, f"[{a:g}, {b:g}] must have 0 <= a < b <= 1 (fractions of the "
+            "way from the back foot to the front foot)"))
     return a, b
 
 
@@ -299,14 +295,12 @@ _POSITIVE = {"type": "number", "exclusiveMinimum": 0, "maximum": MAX_MAGNITUDE}
 @dataclass(frozen=True, config=CONFIG)
 class Gait:
     """velocities, first foot and goal"""
-
     apex_velocity: Annotated[spec_field(Union[float, tuple[float, float]], _apex,
                                         "horizontal CoM velocity over each foothold, or a range "
                                         "[v_min, v_max] the planner chooses in", "m/s"),
                              WithJsonSchema({"anyOf": [_POSITIVE, {
                                  "type": "array", "items": _POSITIVE, "minItems": 2,
-                                 "maxItems": 2}], "description": "horizontal CoM velocity over "
-                                 "each foothold, or a range [v_min, v_max] [m/s]"})]
+                                 "maxItems": 2}]})]
     first_foot: num("x of the first foothold F0", "m")
     goal_x: num("planning stops once a foothold reaches it", "m")
     apex_velocities: spec_field(Optional[tuple[float, ...]], _speeds, "per-foothold apex "
@@ -333,18 +327,15 @@ class Gait:
 
     @model_validator(mode="after")
     def _velocities(self, info: ValidationInfo):
-        rng = self.velocity_range
-        for key in ("start_velocity", "end_velocity"):
+        lo, hi = self.velocity_range or (None, None)
+        for key in ("start_velocity", "end_velocity") if info.context else ():
             v = getattr(self, key)
-            if not info.context or v is None:
-                continue
-            if rng is None:
+            if v is not None and lo is None:
                 raise bad("needs gait.apex_velocity to be a range [v_min, v_max]; remove it, "
                           "or give the range", key)
-            if not rng[0] <= v <= rng[1]:
-                raise bad(f"{v:g} m/s is outside the apex velocity range [{rng[0]:g}, "
-                          f"{rng[1]:g}] m/s", key)
-        if info.context and rng is not None and self.apex_velocities is not None:
+            if v is not None and not lo <= v <= hi:
+                raise bad(f"{v:g} m/s is outside the apex velocity range [{lo:g}, {hi:g}] m/s", key)
+        if info.context and lo is not None and self.apex_velocities is not None:
             raise bad("cannot be given with an apex velocity range: the planner chooses them; "
                       "remove one of the two", "apex_velocities")
         return self
@@ -374,9 +365,8 @@ class Gait:
     @property
     def max_apex_velocity(self) -> float:
         """The largest apex velocity of the gait [m/s]."""
-        if self.velocity_range is not None:
-            return self.velocity_range[1]
-        return max((self.apex_velocity,) + tuple(self.apex_velocities or ()))
+        rng = self.velocity_range
+        return rng[1] if rng else max((self.apex_velocity, *(self.apex_velocities or ())))
 
     def apex_velocity_at(self, i: int) -> float:
         """Apex velocity [m/s] over foothold ``i`` (F0 is 0) of a gait whose velocities are
@@ -384,23 +374,20 @@ class Gait:
         if self.velocity_range is not None:
             raise ValueError("gait.apex_velocity is a range: the planner chooses each apex "
                              "velocity (see the plan's steps)")
-        if self.apex_velocities is None:
-            return self.apex_velocity
-        return self.apex_velocities[min(i, len(self.apex_velocities) - 1)]
+        given = (self.apex_velocity,) if self.apex_velocities is None else self.apex_velocities
+        return given[min(i, len(given) - 1)]
 
 
 def _name(value: Any) -> str:
-    if not isinstance(value, str) or not value.replace("_", "").replace("-", "").isalnum() \
-            or not value.isascii():
-        raise bad(f"must be a name, got {kind(value)} {show(value)}; choose one of: "
-                  f"{', '.join(PLANNER_NAMES)}")
+    refuse((not isinstance(value, str) or not value.replace("_", "").replace("-", "").isalnum()
+            or not value.isascii(), f"must be a name, got {kind(value)} {show(value)}; choose "
+            f"one of: {', '.join(PLANNER_NAMES)}"))
     return value
 
 
 @dataclass(frozen=True, config=CONFIG)
 class SolverOptions:
     """method choices and budgets (every key optional)"""
-
     phase: one_of("phase curves: ODE integration or the paper's eq. 9", PHASES) = "exact"
     transition: one_of("transition point: root of w1 - w2, or polynomial fits",
                        TRANSITIONS) = "root"
@@ -442,20 +429,17 @@ class Problem:
 
     def corridor(self, x):
         """CoM corridor bounds ``(z_low, z_high)`` [m] at ``x`` [m]."""
-        h = self.terrain.height(x)
+        h = corridor_ground(self.terrain).height(x)
         c_min, c_max = self.robot.com_offset
         return h + c_min, h + c_max
 
     def _terrain_dict(self) -> dict[str, Any]:
         """The terrain as explicit points (a TerrainModel's vertices with their heights)."""
-        terrain = self.terrain
-        if isinstance(terrain, Terrain):
-            points, no_step = terrain.points, terrain.no_step
-        else:
-            xs = np.asarray(terrain.vertices_x, float)
-            points, no_step = np.column_stack([xs, terrain.height(xs)]), ()
+        t, polyline = self.terrain, isinstance(self.terrain, Terrain)
+        xs = np.asarray(t.vertices_x, float)
+        points = t.points if polyline else np.column_stack([xs, t.height(xs)])
         return {"points": [[float(x), float(z)] for x, z in points],
-                "no_step": [list(iv) for iv in no_step]}
+                "no_step": [list(iv) for iv in (t.no_step if polyline else ())]}
 
     def to_dict(self) -> dict[str, Any]:
         """The canonical spec mapping (degrees, plain types, explicit terrain points):
@@ -481,11 +465,10 @@ _DROPPED = ("leg_length", "z", "apex_velocities", "start_velocity", "end_velocit
 def _to_degrees(rad: float) -> float:
     """Degrees that convert back to exactly ``rad``, preferring the shortest decimal."""
     deg = math.degrees(rad)
-    near = [deg]
-    for direction in (math.inf, -math.inf):
+    near = [round(deg, k) for k in range(16)] + [deg]
+    for side in (math.inf, -math.inf):
         d = deg
         for _ in range(4):
-            d = math.nextafter(d, direction)
-            near.append(d)
-    exact = [d for d in [round(deg, k) for k in range(16)] + near if math.radians(d) == rad]
+            near.append(d := math.nextafter(d, side))
+    exact = [d for d in near if math.radians(d) == rad]
     return min(exact, key=lambda d: len(repr(d))) if exact else deg
