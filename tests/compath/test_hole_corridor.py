@@ -52,7 +52,8 @@ def _hole_spec(planner: str, double_support: float) -> dict:
     return {"terrain": {"features": [{"generator": "gap", "x_range": [-1.0, 2.5],
                                       "start": HOLE[0], "width": HOLE[1] - HOLE[0],
                                       "depth": DEPTH}]},
-            "robot": {"com_offset": [C_MIN, C_MAX], "step_length": [0.10, 0.50]},   # 0.5: greedy steps myopically up to the hole, then needs a long step with the 0.2 s swing
+            # step_length to 0.5: greedy steps myopically up to the hole, then needs one long step
+            "robot": {"com_offset": [C_MIN, C_MAX], "step_length": [0.10, 0.50]},
             "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
                          "waypoints": [{"x": 2.0, "heading": 0}]},
             "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 1.5,
