@@ -17,9 +17,9 @@ from planner.sim.replanning import time_to_apex
 PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
 
 
-def _plan(name, double_support):
+def _plan(name, double_support, **gait_fields):
     problem = planner.load_problem(PROBLEMS / f"{name}.yaml")
-    gait = dataclasses.replace(problem.gait, double_support=double_support)
+    gait = dataclasses.replace(problem.gait, double_support=double_support, **gait_fields)
     return planner.solve(dataclasses.replace(problem, gait=gait))
 
 
@@ -69,7 +69,9 @@ def test_the_contact_schedule_is_by_x(flat_ds):
 
 @pytest.mark.filterwarnings("ignore:gait.double_support")
 def test_a_swing_the_plan_leaves_no_time_lifts_off_earlier():
-    plan = _plan("stairs", 0.1)
+    # gait.min_swing_time 0: the plan is allowed swings of a few ms (the automatic 0.2 s limit
+    # rules them out), which is what the reference's early lift-off is for
+    plan = _plan("stairs", 0.1, min_swing_time=0.0)
     short = [s for s in plan.swings() if s.t1 - s.t0 < MIN_SWING_TIME]
     assert short, "the stairs plan at 0.1 s has swings of a few ms"
     ref = Reference.from_plan(plan)
