@@ -18,9 +18,12 @@ robot: {com_offset: [0.85, 1.10], step_length: [0.10, 0.40]}
 com_path:
   start: {x: -0.8, z: 0.95, heading: 0}
   waypoints: [{x: 1.4, z: 0.99, heading: 0}]
-gait: {apex_velocity: 1.0, first_foot: -0.6, goal_x: 0.6}
+gait: {apex_velocity: 1.0, first_foot: -0.6, goal_x: 0.6, double_support: 0}
 solver: {foot_search: grid, grid_step: 0.01, planner: greedy}
 """
+# The push times and stances below are this walk's at the instant switch (double_support 0):
+# 13 footholds. With 0.1 s of double support the plan has 5 steps (the 0.2 s min swing), so the
+# tests that need no particular touchdown also run on that plan (short_walk_ds).
 #: The push time [s]: at the touchdown of F4, 40 ms before its apex.
 PUSH_TIME = 0.35
 
@@ -28,6 +31,18 @@ PUSH_TIME = 0.35
 @pytest.fixture(scope="module")
 def short_walk():
     return planner.solve(planner.load_problem(yaml.safe_load(SHORT_WALK)))
+
+
+@pytest.fixture(scope="module")
+def short_walk_ds():
+    spec = yaml.safe_load(SHORT_WALK)
+    spec["gait"]["double_support"] = 0.1
+    return planner.solve(planner.load_problem(spec))
+
+
+@pytest.fixture(params=[0.0, 0.1], ids=["ds0", "ds0.1"])
+def any_walk(request, short_walk, short_walk_ds):
+    return short_walk if request.param == 0.0 else short_walk_ds
 
 
 def _record_transitions(monkeypatch):
@@ -47,7 +62,8 @@ def _record_transitions(monkeypatch):
 
 @pytest.mark.parametrize("dvx", [0.2, 0.3])
 def test_a_forward_push_the_fixed_plan_survives_is_survived_with_replanning(
-        short_walk, dvx, monkeypatch):
+        any_walk, dvx, monkeypatch):
+    short_walk = any_walk
     fixed = simulate(short_walk, "point", pushes=[f"{PUSH_TIME}:{dvx}"], replan=False)
     assert fixed.completed, fixed.reason
     seen = _record_transitions(monkeypatch)
@@ -79,7 +95,8 @@ def test_a_push_just_before_a_touchdown_is_no_worse_with_replanning(short_walk, 
         assert replans[0]["time"] - t_push <= 0.01
 
 
-def test_a_backward_push_the_fixed_plan_does_not_survive_is_survived_with_replanning(short_walk):
+def test_a_backward_push_the_fixed_plan_does_not_survive_is_survived_with_replanning(any_walk):
+    short_walk = any_walk
     fixed = simulate(short_walk, "point", pushes=[f"{PUSH_TIME}:-0.2"], replan=False)
     result = simulate(short_walk, "point", pushes=[f"{PUSH_TIME}:-0.2"])
     assert result.completed or not fixed.completed, result.reason
