@@ -29,13 +29,17 @@ AFTER_APEX = 0.05
 _WALKS = {}
 
 
-def long_walk(double_support: float):
-    """The held-out long walk planned with ``gait.double_support`` (once)."""
-    if double_support not in _WALKS:
+def long_walk(double_support: float, min_swing_time: float | None = None):
+    """The held-out long walk planned with ``gait.double_support`` and ``gait.min_swing_time``
+    (null: automatic) (once)."""
+    key = (double_support, min_swing_time)
+    if key not in _WALKS:
         spec = yaml.safe_load(LONG_WALK)
         spec["gait"]["double_support"] = double_support
-        _WALKS[double_support] = planner.solve(planner.load_problem(spec))
-    return _WALKS[double_support]
+        if min_swing_time is not None:
+            spec["gait"]["min_swing_time"] = min_swing_time
+        _WALKS[key] = planner.solve(planner.load_problem(spec))
+    return _WALKS[key]
 
 
 def _apex_time(plan, stance: int) -> float:
@@ -104,13 +108,35 @@ def _push_bar(plan, t_push, dvx):
 @pytest.mark.parametrize("double_support", [0.0, 0.1])
 @pytest.mark.parametrize("dvx", [0.3, -0.3])
 def test_push_after_an_apex_the_planned_speed_is_restored(dvx, double_support):
-    plan = long_walk(double_support)
+    # +0.3 m/s with 0.1 s of double support: at 1.3 m/s no 10-40 cm step fits the automatic
+    # 0.2 s min swing (0.1 s each side of the double support), so no replan exists under it
+    # (test_a_push_beyond_the_min_swing_speed_fails_every_replan); this checks the recovery
+    # itself, with the swing limit off
+    swing = 0.0 if dvx > 0 and double_support > 0 else None
+    plan = long_walk(double_support, swing)
     assert len(plan.steps) >= 12
     t_push = _apex_time(plan, 1) + AFTER_APEX
     _f, r = _push_bar(plan, t_push, dvx)
     first = r["replans"][0]
     assert first["stance"] == 1
     assert 0 < first["time"] - r["pushes"][0]["time"] <= 0.01
+
+
+@pytest.mark.filterwarnings("ignore:gait.double_support")
+def test_a_push_beyond_the_min_swing_speed_fails_every_replan():
+    """+0.3 m/s after an apex at 0.1 s of double support and the automatic 0.2 s min swing:
+    every replan fails naming gait.min_swing_time, the run still completes on the fixed plan's
+    footholds, like the run without replanning."""
+    plan = long_walk(0.1)
+    assert plan.problem.gait.swing_time_floor == pytest.approx(0.2)
+    push = f"{_apex_time(plan, 1) + AFTER_APEX}:0.3"
+    fixed = simulate(plan, "point", pushes=[push], replan=False).to_dict()
+    r = simulate(plan, "point", pushes=[push]).to_dict()
+    assert fixed["completed"] and r["completed"] and not r["fell"], r["reason"]
+    assert r["replans"] and all(p["reason"].startswith("failed:")
+                                and "gait.min_swing_time" in p["reason"] for p in r["replans"])
+    np.testing.assert_allclose([a["xd"] for a in r["apexes"]],
+                               [a["xd"] for a in fixed["apexes"]], atol=1e-6)
 
 
 @pytest.mark.parametrize("before, dvx", [(0.05, 0.3), (0.1, -0.3)])
