@@ -342,8 +342,10 @@ def test_a_double_support_too_long_for_the_swings_is_shortened(plans):
             "robot": {"com_offset": [0.85, 1.10], "step_length": [0.10, 0.18]},
             "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
                          "waypoints": [{"x": 1.4, "heading": 0}]},
+            # min_swing_time 0: the plan must leave swings shorter than the walker's (the
+            # automatic 0.2 s limit would rule out every 10-18 cm step at 1 m/s)
             "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 0.6,
-                     "double_support": 0.1},
+                     "double_support": 0.1, "min_swing_time": 0},
             "solver": {"planner": "greedy"}}
     plan = planner.solve(planner.load_problem(spec))
     planned = shortest_swing([c.touchdown for c in plan.contacts],
