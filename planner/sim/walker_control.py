@@ -42,10 +42,11 @@ DEFAULT_DOUBLE_SUPPORT = 0.08
 #: Speed [m/s] at which a late foot keeps descending past its planned touchdown.
 LATE_DESCENT = 0.3
 #: The walker's replan trigger [-] (:attr:`planner.sim.robots.RobotSpec.replan_threshold`):
-#: its apex velocity predicted at the check in nominal runs is 2.0-2.8 % off the plan's (the
-#: CoM velocity tracking error of a point foot, +-4 cm/s over a step, docs/walker.md), so the
-#: point robot's 2 % would replan every step of a nominal walk.
-REPLAN_THRESHOLD = 0.05
+#: its apex velocity predicted at the check in nominal runs is up to 3.5 % off the plan's with
+#: the instant switch and up to 5.5 % with 0.1 s of double support (at the first stance; the
+#: CoM velocity tracking error of a point foot, +-4-8 cm/s over a step, docs/walker.md), so
+#: the point robot's 2 % would replan every step of a nominal walk, and 5 % the first.
+REPLAN_THRESHOLD = 0.07
 
 
 @dataclass(frozen=True)

@@ -24,8 +24,14 @@ AFTER_APEX = 0.05    # [s] the push this long after the apex over foothold 2
 
 @pytest.fixture(scope="module")
 def plans():
-    return {name: planner.solve(planner.load_problem(PROBLEMS / f"{name}.yaml"))
-            for name in ("flat", "rough")}
+    """flat and rough as shipped (0.1 s of double support), and flat with the instant switch
+    (``"flat@0"``)."""
+    out = {name: planner.solve(planner.load_problem(PROBLEMS / f"{name}.yaml"))
+           for name in ("flat", "rough")}
+    problem = planner.load_problem(PROBLEMS / "flat.yaml")
+    out["flat@0"] = planner.solve(replace(problem, gait=replace(problem.gait,
+                                                               double_support=0.0)))
+    return out
 
 
 def _push_time(plan) -> float:
@@ -41,7 +47,17 @@ def _speed_error(run, reference, last: int = 3) -> float:
                           for a in apexes]))
 
 
-@pytest.mark.parametrize("name", ["flat", "rough"])
+def _off_nominal(run, nominal, last: int = 3) -> float:
+    """Mean |measured - unpushed run's| apex velocity over the last ``last`` apexes [m/s], by
+    stance (a stance past the unpushed run's last is compared with its last)."""
+    speeds = {a["stance"]: a["xd"] for a in nominal["apexes"]}
+    final = max(speeds)
+    apexes = run["apexes"][-last:]
+    assert len(apexes) == last
+    return float(np.mean([abs(a["xd"] - speeds[min(a["stance"], final)]) for a in apexes]))
+
+
+@pytest.mark.parametrize("name", ["flat", "rough", "flat@0"])
 def test_walker_survives_a_backward_push_with_replanning(plans, name):
     plan = plans[name]
     t_push = _push_time(plan)
@@ -60,12 +76,15 @@ def test_walker_survives_a_backward_push_with_replanning(plans, name):
     assert pushed["com_error"]["max"] <= 0.02
     assert pushed["trunk_pitch"]["max"] <= 0.3
     assert pushed["foothold_error"]["max"] <= 0.01
-    # replanning restores the unpushed run's speed; the fixed plan does not
+    # replanning restores the unpushed run's speed; the fixed plan does not (measured against
+    # the unpushed run: the walker's own apex speed lies 4-7 cm/s above the plan's, more with
+    # 0.1 s of double support, which would mask the fixed plan's lost speed)
     err_pushed = _speed_error(pushed, reference)
     err_nominal = _speed_error(nominal, reference)
     assert abs(err_pushed - err_nominal) <= 0.03
-    err_fixed = _speed_error(fixed, reference) if len(fixed["apexes"]) >= 3 else np.inf
-    assert err_pushed <= 0.5 * err_fixed
+    off_pushed = _off_nominal(pushed, nominal)
+    off_fixed = _off_nominal(fixed, nominal) if len(fixed["apexes"]) >= 3 else np.inf
+    assert off_pushed <= 0.5 * off_fixed, (off_pushed, off_fixed)
 
 
 def test_nominal_walker_replans_nothing(plans):
