@@ -22,6 +22,12 @@ apex at least as fast as planned (within the threshold): a forward push, after w
 would be sent much further in the few ms left. A slower CoM (a backward push) may not get over
 it: the foot is redirected then, nearer.
 
+A replan that no step of the spec's ``gait.min_swing_time`` can carry (a forward push: at
+1.3 m/s a 0.4 m step has no room for a 0.2 s swing beside its double support) is tried again
+with recovery steps, whose swing may be :data:`RECOVERY_SWING` of it: the new plan's problem
+says so (its ``gait.min_swing_time``), and the record's reason names it. A light leg (the point
+robot) takes such a swing; without it the push is not replanned at all.
+
 The new plan's time 0 is its apex over the stance foot; the same phase curve gives how long ago
 the CoM passed it (:func:`time_to_apex`), which places the new plan in the run's time.
 """
@@ -31,10 +37,11 @@ from __future__ import annotations
 import inspect
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from ..errors import InfeasibleError
 from ..model.dynamics import dw_dx
 
 #: Relative difference of the predicted apex velocity from the plan's that triggers a replan.
@@ -53,6 +60,9 @@ MIN_REDIRECT = 0.02
 #: A swing foot due within this long [s] lands where it was planned whatever the CoM's speed
 #: (no foot is redirected in 10 ms).
 MIN_REDIRECT_ANY = 0.01
+#: Share of ``gait.min_swing_time`` a recovery step's swing may take when no step of the full
+#: one can carry the measured state (module docstring).
+RECOVERY_SWING = 0.5
 
 
 def predict_apex(path, foot, x: float, xd: float, nodes: int = NODES) -> tuple[float, float]:
@@ -167,16 +177,38 @@ class ReplanTrigger:
                                         f"{planned:.3f} m/s planned")
         local = stance - reference_offset(reference, self.plan)
         start = time.perf_counter()
-        if takes_earliest(self.replanner):
-            new = self.replanner(self.plan, local, x, xd,
-                                 earliest=float(x) + max(float(xd), 0.0) * self.min_swing)
-        else:
-            new = self.replanner(self.plan, local, x, xd)
+        try:
+            new = self._call(self.plan, local, x, xd)
+        except InfeasibleError as exc:
+            relaxed = recovery_plan(self.plan) if "gait.min_swing_time" in str(exc) else None
+            if relaxed is None:
+                raise
+            new = self._call(relaxed, local, x, xd)
+            reason += (f" (recovery steps: gait.min_swing_time "
+                       f"{relaxed.problem.gait.min_swing_time:g} s)")
         seconds = time.perf_counter() - start
         self.plan = new
         record = {"time": float(t), "stance": int(stance), "seconds": float(seconds),
                   "steps": len(new.steps), "reason": reason}
         return new, record
+
+
+    def _call(self, plan, local: int, x: float, xd: float):
+        if takes_earliest(self.replanner):
+            return self.replanner(plan, local, x, xd,
+                                  earliest=float(x) + max(float(xd), 0.0) * self.min_swing)
+        return self.replanner(plan, local, x, xd)
+
+
+def recovery_plan(plan):
+    """``plan`` with its problem's swing time floor cut to :data:`RECOVERY_SWING` of it, or
+    None when it has none to cut."""
+    gait = plan.problem.gait
+    floor = gait.swing_time_floor
+    if not floor > 0:
+        return None
+    relaxed = replace(plan.problem, gait=replace(gait, min_swing_time=RECOVERY_SWING * floor))
+    return replace(plan, problem=relaxed)
 
 
 def takes_earliest(replanner) -> bool:

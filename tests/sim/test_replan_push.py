@@ -85,7 +85,7 @@ def _push_bar(plan, t_push, dvx):
     assert r["completed"] and not r["fell"], r["reason"]
     assert f["replans"] == [] and r["pushes"] == f["pushes"] and len(r["pushes"]) == 1
     first = r["replans"][0]
-    assert first["reason"] == "push"
+    assert first["reason"].startswith("push"), first["reason"]
     err_fixed, err_replan = speed_error(fixed, plan), speed_error(replanned, plan)
     assert err_fixed >= 0.5 * abs(dvx), err_fixed          # a fixed plan keeps the offset
     assert err_replan <= 0.05, err_replan
@@ -109,11 +109,8 @@ def _push_bar(plan, t_push, dvx):
 @pytest.mark.parametrize("dvx", [0.3, -0.3])
 def test_push_after_an_apex_the_planned_speed_is_restored(dvx, double_support):
     # +0.3 m/s with 0.1 s of double support: at 1.3 m/s no 10-40 cm step fits the automatic
-    # 0.2 s min swing (0.1 s each side of the double support), so no replan exists under it
-    # (test_a_push_beyond_the_min_swing_speed_fails_every_replan); this checks the recovery
-    # itself, with the swing limit off
-    swing = 0.0 if dvx > 0 and double_support > 0 else None
-    plan = long_walk(double_support, swing)
+    # 0.2 s min swing, so the replans take recovery steps (test_a_push_beyond_...)
+    plan = long_walk(double_support)
     assert len(plan.steps) >= 12
     t_push = _apex_time(plan, 1) + AFTER_APEX
     _f, r = _push_bar(plan, t_push, dvx)
@@ -123,20 +120,23 @@ def test_push_after_an_apex_the_planned_speed_is_restored(dvx, double_support):
 
 
 @pytest.mark.filterwarnings("ignore:gait.double_support")
-def test_a_push_beyond_the_min_swing_speed_fails_every_replan():
+def test_a_push_beyond_the_min_swing_speed_is_replanned_with_recovery_steps():
     """+0.3 m/s after an apex at 0.1 s of double support and the automatic 0.2 s min swing:
-    every replan fails naming gait.min_swing_time, the run still completes on the fixed plan's
-    footholds, like the run without replanning."""
+    no step of the full swing time carries 1.3 m/s, so the replans take recovery steps (half
+    the swing time), say so, and restore the plan's speed; a replanned plan's problem carries
+    the recovery value, and with the recovery off (a floor of 0) the replan fails naming it."""
+    from planner.sim.replanning import RECOVERY_SWING, recovery_plan
     plan = long_walk(0.1)
     assert plan.problem.gait.swing_time_floor == pytest.approx(0.2)
-    push = f"{_apex_time(plan, 1) + AFTER_APEX}:0.3"
-    fixed = simulate(plan, "point", pushes=[push], replan=False).to_dict()
-    r = simulate(plan, "point", pushes=[push]).to_dict()
-    assert fixed["completed"] and r["completed"] and not r["fell"], r["reason"]
-    assert r["replans"] and all(p["reason"].startswith("failed:")
-                                and "gait.min_swing_time" in p["reason"] for p in r["replans"])
-    np.testing.assert_allclose([a["xd"] for a in r["apexes"]],
-                               [a["xd"] for a in fixed["apexes"]], atol=1e-6)
+    _f, r = _push_bar(plan, _apex_time(plan, 1) + AFTER_APEX, 0.3)
+    assert any("recovery steps: gait.min_swing_time 0.1 s" in p["reason"] for p in r["replans"])
+    relaxed = recovery_plan(plan)
+    assert relaxed.problem.gait.min_swing_time == pytest.approx(RECOVERY_SWING * 0.2)
+    assert np.array_equal(relaxed.footholds, plan.footholds)
+    assert recovery_plan(long_walk(0.0)) is None
+    with pytest.raises(planner.InfeasibleError, match="gait.min_swing_time"):
+        x, xd = float(plan.footholds[1][0]) + 0.05, 1.31
+        planner.replan(plan, 1, x, xd)
 
 
 @pytest.mark.parametrize("before, dvx", [(0.05, 0.3), (0.1, -0.3)])
