@@ -104,7 +104,9 @@ def test_correct_plan_verifies(plan_of, name):
 
 
 def test_twenty_step_plan_is_fast(plan_of):
-    plan = plan_of("step_up")
+    # the instant switch: with double support the shortest swing makes step_up 7 long steps,
+    # and this test needs a long plan
+    plan = plan_of("step_up", instant=True)
     assert len(plan.steps) >= 15
     assert verify_plan(plan)["seconds"] < 1.5
 

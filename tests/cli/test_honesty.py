@@ -90,6 +90,9 @@ def short_spec(tmp_path_factory):
     """gap.yaml with a step window too short to cross the gap: steps before it are planned."""
     data = yaml.safe_load((PROBLEMS / "gap.yaml").read_text())
     data["robot"]["step_length"] = [0.05, 0.12]
+    # steps of at most 12 cm at ~1 m/s cannot swing for the automatic 0.2 s (with the default
+    # double support the first step would already fail): this test is about the gap
+    data.setdefault("gait", {})["min_swing_time"] = 0
     spec = tmp_path_factory.mktemp("short") / "short.yaml"
     spec.write_text(yaml.safe_dump(data))
     return spec

@@ -213,9 +213,10 @@ def test_reproducible_cli_runs_are_byte_identical(tmp_path, capsys, small_yaml, 
     values = list(_timings(data))
     assert values and all(v == 0.0 for v in values)
     assert all("seconds" in s["grid"] for s in data["steps"])
-    # the foothold NLP refines with the instant switch only (on the grid, with a note, else)
     assert all(("double_support" in s) == (duration > 0) for s in data["steps"])
-    assert all("seconds" in s.get("nlp", {}) for s in data["steps"]) == (duration == 0)
+    # the foothold refinement (Newton on dp's footholds, the nlp default) runs with and
+    # without double support: every step records its (zeroed) time
+    assert all("seconds" in s.get("nlp", {}) for s in data["steps"])
 
 
 def test_default_plan_json_keeps_the_timings(tmp_path, small_spec):
