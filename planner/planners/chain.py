@@ -237,7 +237,8 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
     summary)`` with the summary's ``solves``, ``iterations``, ``status``, ``probe_left``
     (moves the probe still found when the restarts and :data:`DESCENT_ROUNDS` rounds of probe
     moves ran out), or None when a foothold of the start stands on no terrain piece.
-    ``progress(fraction)`` is told as it goes.
+    ``progress(fraction)`` is told as it goes: after every Newton iteration, every solve (one
+    that converges at its first iteration tells none) and every round of the descent.
 
     After the last restart the probe's moves themselves are made, round after round, while
     one lowers the total (a descent by 1 mm moves, where Newton's steps stop short of a limit
@@ -255,6 +256,8 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
         if made is None:
             return (None, done) if feet is None else (feet, done)
         result, feet = made
+        if progress is not None:
+            progress(restart * share + 0.5 * share)
         done["solves"] += 1
         done["iterations"] += result.iterations
         done["status"] = done["status"] or result.status
@@ -265,7 +268,7 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
             break
         if restart == RESTARTS:
             costs = np.array(result.costs, float)
-            for _ in range(DESCENT_ROUNDS):
+            for r in range(DESCENT_ROUNDS):
                 feet = feet.copy()
                 for k, moved, c in moves:
                     feet[k] = moved
@@ -276,6 +279,8 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
                 moves = probe(ctx, feet, v, costs, gain, margins)
                 done["probe"] += time.perf_counter() - t0
                 done["descent"] += 1
+                if progress is not None:
+                    progress(restart * share + share * (0.5 + 0.5 * (r + 1) / DESCENT_ROUNDS))
                 if not moves:
                     break
             done["probe_left"] = len(moves)

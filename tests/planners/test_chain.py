@@ -188,7 +188,7 @@ def test_progress_advances_while_it_solves(T):
     mine = [(e, v) for n, e, v in listener.events if n == "whole-sequence NLP"]
     assert mine[0] == ("start", None) and mine[-1] == ("end", None)
     values = [v for e, v in mine if e == "advance"]
-    assert len(values) >= 3                       # one per Newton iteration, then the end
+    assert len(values) >= 3      # one per Newton iteration, solve and descent round, then the end
     assert 0 < values[0] < 1 and values[-1] == 1.0
     assert all(a <= b for a, b in zip(values, values[1:]))
 
