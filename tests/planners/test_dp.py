@@ -292,9 +292,11 @@ def test_never_worse_than_greedy_grid_on_shipped_problems(name):
 
 
 def test_step_weight_trades_steps():
-    free = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0}), path_plan=bump_path(),
-                         planner="dp")
-    heavy = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0, "step_weight": 100.0}),
+    # min_swing_time 0: the free plan's short steps (the 0.2 s automatic swing limit refuses
+    # them at 1 m/s) are what the step weight trades away
+    gait = {"goal_x": 1.0, "min_swing_time": 0}
+    free = planner.solve(problem_of(BUMP, gait=gait), path_plan=bump_path(), planner="dp")
+    heavy = planner.solve(problem_of(BUMP, gait={**gait, "step_weight": 100.0}),
                           path_plan=bump_path(), planner="dp")
     # 1.6 m in steps of at most 0.35 m: five steps at least
     assert len(heavy.steps) == 5 < len(free.steps)
@@ -342,8 +344,10 @@ def test_velocity_range_obeys_levels_change_window_and_pins(duration):
 
 
 def test_unreachable_goal_fails_with_the_farthest_partial_plan():
+    # min_swing_time 0: the test is about the keep-out zone; with the automatic 0.2 s swing
+    # limit the short steps up to it are refused before it (tests/planners/test_min_swing.py)
     problem = problem_of(BUMP, terrain={"no_step": [[0.0, 0.5]]},
-                         gait={"goal_x": 1.0})
+                         gait={"goal_x": 1.0, "min_swing_time": 0})
     with pytest.raises(InfeasibleError) as err:
         planner.solve(problem, path_plan=bump_path(), planner="dp")
     partial = err.value.partial
@@ -372,12 +376,14 @@ def test_progress_reports_every_step():
 
 
 def test_max_steps_bounds_the_optimum():
-    free = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0}), path_plan=bump_path(),
-                         planner="dp")
+    # min_swing_time 0: the free optimum takes more than five short steps (the automatic 0.2 s
+    # swing limit refuses them at 1 m/s), so that max_steps 5 binds
+    gait = {"goal_x": 1.0, "min_swing_time": 0}
+    free = planner.solve(problem_of(BUMP, gait=gait), path_plan=bump_path(), planner="dp")
     assert len(free.steps) > 5
-    five = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0, "max_steps": 5}),
+    five = planner.solve(problem_of(BUMP, gait={**gait, "max_steps": 5}),
                          path_plan=bump_path(), planner="dp")
-    heavy = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0, "step_weight": 100.0}),
+    heavy = planner.solve(problem_of(BUMP, gait={**gait, "step_weight": 100.0}),
                           path_plan=bump_path(), planner="dp")
     assert len(five.steps) <= 5
     # the least S over plans of at most five steps: no worse than the fewest-steps optimum
