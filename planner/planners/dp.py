@@ -527,13 +527,24 @@ def plan_dp(ctx: Context) -> Plan:
         if codes.size:
             why = (f"whose {codes.size} candidate step{'' if codes.size == 1 else 's'} all fail ("
                    + "; ".join(f"{k} {m}" for m, k in counts.items()) + ")")
-        else:        # the whole window is in keep-out zones or past the path's end
+        else:
             lo, hi = (graph.x[far] + d for d in ctx.model.step_length)
-            keep_out = describe(int(Reason.NO_STEP), info)
-            counts = {keep_out.message: 1}
-            hints = [keep_out.hint]
-            why = (f"whose step window [{lo:.4f}, {hi:.4f}] m holds no foothold outside the "
-                   f"keep-out zones and inside the CoM path")
+            inside, _ = window_candidates(ctx.terrain, problem.solver.grid_step, lo, hi)
+            if inside.size:    # footholds, but at no velocity within reach of the ones here
+                reached = ", ".join(f"{v:g}" for v in vel.values[graph.reach[far]])
+                counts = {"no front apex velocity within gait.max_velocity_change": 1}
+                hints = ["raise gait.max_velocity_change, or bring gait.end_velocity (past "
+                         "goal_x) nearer the velocities reached"]
+                why = (f"reached at {reached} m/s, whose step window [{lo:.4f}, {hi:.4f}] m "
+                       f"holds footholds, but none at an apex velocity allowed there (past "
+                       f"goal_x: gait.end_velocity) within gait.max_velocity_change "
+                       f"({vel.max_change:g} m/s)")
+            else:    # the whole window is in keep-out zones or past the path's end
+                keep_out = describe(int(Reason.NO_STEP), info)
+                counts = {keep_out.message: 1}
+                hints = [keep_out.hint]
+                why = (f"whose step window [{lo:.4f}, {hi:.4f}] m holds no foothold outside "
+                       f"the keep-out zones and inside the CoM path")
         hint = "; ".join(hints[:2]) or "widen robot.step_length or change the CoM path"
         failed = record(ctx, graph, best_to_reach(graph, float(gait.step_weight), far))
         ctx.timings["steps"] = time.perf_counter() - started

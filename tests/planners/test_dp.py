@@ -318,9 +318,12 @@ def test_level_path_takes_the_fewest_longest_steps(small_yaml):
 
 @pytest.mark.parametrize("duration", [0.1, 0.0])
 def test_velocity_range_obeys_levels_change_window_and_pins(duration):
+    # min_swing_time 0: with the automatic 0.2 s swing limit only 0.8-0.9 m/s reach 0.55 m, out
+    # of reach of the end pin (the next test); this one is about the levels, change and pins
     problem = problem_of(BUMP, gait={"apex_velocity": [0.8, 1.2], "max_velocity_change": 0.1,
                                      "start_velocity": 0.85, "end_velocity": 1.15,
-                                     "goal_x": 0.6, "double_support": duration},
+                                     "goal_x": 0.6, "double_support": duration,
+                                     "min_swing_time": 0},
                          solver={"velocity_levels": 5})
     plan = planner.solve(problem, path_plan=bump_path(), planner="dp")
     assert plan.status == "ok"
@@ -341,6 +344,23 @@ def test_velocity_range_obeys_levels_change_window_and_pins(duration):
     for s, t in zip(plan.steps[:-1], plan.steps[1:]):
         assert s.v_front == t.v_back
     certified(plan)
+
+
+def test_an_end_velocity_out_of_reach_is_named_not_a_keep_out():
+    """The farthest foothold's window holds footholds, but the velocities reached there cannot
+    change to gait.end_velocity within gait.max_velocity_change."""
+    problem = problem_of(BUMP, gait={"apex_velocity": [0.8, 1.2], "max_velocity_change": 0.1,
+                                     "start_velocity": 0.85, "end_velocity": 1.15,
+                                     "goal_x": 0.6, "double_support": 0.1},
+                         solver={"velocity_levels": 5})
+    with pytest.raises(InfeasibleError) as err:
+        planner.solve(problem, path_plan=bump_path(), planner="dp")
+    text = str(err.value)
+    assert "gait.max_velocity_change (0.1 m/s)" in text and "keep-out" not in text
+    reached = [float(v) for v in text.split("reached at ")[1].split(" m/s")[0].split(", ")]
+    # none of them within the change of the end pin
+    assert reached and all(abs(v - 1.15) > 0.1 + 1e-9 for v in reached)
+    assert err.value.partial.steps
 
 
 def test_unreachable_goal_fails_with_the_farthest_partial_plan():
