@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 import planner
+from planner.model.reasons import Reason
 from planner.planners import common, dp
 from planner.planners.common import plan_path, search_terrain, step_model
 from planner.step.landscape import OK, SEARCH_TRANSITION_NODES, cost_landscape
@@ -41,9 +42,11 @@ CASES = {
 }
 
 
-def problem_of(spec: dict, gait: dict, double_support: float, levels: int = 4):
+def problem_of(spec: dict, gait: dict, double_support: float, levels: int = 4,
+               min_swing_time: float | None = None):
     spec = {k: dict(v) for k, v in spec.items()}
-    spec["gait"] = {**spec["gait"], **gait, "double_support": double_support}
+    spec["gait"] = {**spec["gait"], **gait, "double_support": double_support,
+                    "min_swing_time": min_swing_time}
     spec["solver"] = {**spec["solver"], "velocity_levels": levels}
     return planner.load_problem(spec)
 
@@ -54,16 +57,22 @@ def explored(problem):
     return ctx, dp.explore(ctx, dp.Velocities.of(problem))
 
 
-@pytest.mark.parametrize("double_support", [0.0, 0.1])
+@pytest.mark.parametrize("double_support, min_swing", [(0.0, None), (0.1, None)])
 @pytest.mark.parametrize("case", list(CASES))
-def test_search_steps_equal_one_plain_landscape_per_back_state(case, double_support):
+def test_search_steps_equal_one_plain_landscape_per_back_state(case, double_support, min_swing):
     spec, gait = CASES[case]
-    problem = problem_of(spec, gait, double_support)
+    problem = problem_of(spec, gait, double_support, min_swing_time=min_swing)
     ctx, graph = explored(problem)
     S = len(graph.velocities)
     values = graph.velocities.values
     src, dst, cost, reason = graph.arrays()
-    assert len(src) > 200 and np.sum(reason == OK) > 100
+    if double_support and min_swing is None:
+        # the automatic 0.2 s swing limit refuses most steps at 1 m/s: the search explores
+        # less, and its swing verdicts are compared too
+        assert len(src) > 50 and np.sum(reason == OK) > 10
+        assert np.sum(reason == int(Reason.MIN_SWING)) > 50
+    else:
+        assert len(src) > 200 and np.sum(reason == OK) > 100
     xs, zs, sl = (np.asarray(a, float) for a in (graph.x, graph.z, graph.slope))
     terrain = search_terrain(problem, ctx.path)
     got_cost, got_reason = np.full(len(src), np.nan), np.zeros(len(src), int)
@@ -91,12 +100,13 @@ def test_search_transitions_are_the_models_to_rounding(double_support):
     assert SEARCH_TRANSITION_NODES < model.nodes
     rng = np.random.default_rng(5)
     terrain = search_terrain(problem, path)
-    xb = rng.uniform(-0.6, 1.0, 400)
-    xf = xb + rng.uniform(0.15, 0.35, 400)
+    m = 1200     # the 0.2 s swing limit at 0.1 s of double support refuses most of them
+    xb = rng.uniform(-0.6, 1.0, m)
+    xf = xb + rng.uniform(0.15, 0.35, m)
     backs = np.column_stack([xb, terrain.height(xb)])
     feet = np.column_stack([xf, terrain.height(xf)])
-    v1 = rng.uniform(0.8, 1.2, 400)
-    v2 = np.clip(v1 + rng.uniform(-0.15, 0.15, 400), 0.8, 1.2)
+    v1 = rng.uniform(0.8, 1.2, m)
+    v2 = np.clip(v1 + rng.uniform(-0.15, 0.15, m), 0.8, 1.2)
     args = (path, backs, feet, v1, v2, model)
     kw = dict(back_slope=terrain.slope(xb), front_slopes=terrain.slope(xf))
     plain = cost_landscape(*args, **kw)
