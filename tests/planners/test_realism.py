@@ -111,7 +111,9 @@ def test_default_footholds_keep_the_margin_and_the_cone(name, shipped_plan):
 
 def test_step_up_no_longer_stands_on_the_riser(shipped_plan):
     """Frictionless, the paper's rule lands a foot on the 56 degree riser (ratio 1.68)."""
-    frictionless = solve(with_(load("step_up"), robot={"friction": None, "foot_margin": 0.0}))
+    # the paper's rule: its instant switch (double support 0)
+    frictionless = solve(with_(load("step_up"), robot={"friction": None, "foot_margin": 0.0},
+                               gait={"double_support": 0.0}))
     riser = keep_out_intervals(frictionless.problem.terrain, 0.0, 0.7)
     on_riser = [f for f in frictionless.footholds if distance_to_keep_out(f[0], riser) == 0.0]
     assert on_riser and frictionless.contact.max_friction_ratio > 1.0
@@ -125,7 +127,10 @@ def test_a_window_inside_a_keep_out_zone_names_the_fix():
             "com_path": {"start": {"x": -0.8, "z": 0.95, "heading": 0},
                          "waypoints": [{"x": 0.5, "heading": 35},
                                        {"x": 2.2, "z": 1.75, "heading": 0}]},
-            "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 2.0}}
+            # min_swing_time 0: the short steps up the slope would hit the automatic 0.2 s
+            # swing limit before the keep-out zone this test is about
+            "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 2.0,
+                     "min_swing_time": 0}}
     with pytest.raises(planner.InfeasibleError) as info:
         solve(planner.load_problem(spec))
     message = str(info.value)
