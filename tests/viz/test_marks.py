@@ -36,6 +36,9 @@ def _partial(data) -> planner.Plan:
 def short_gap():
     data = yaml.safe_load((PROBLEMS / "gap.yaml").read_text())
     data["robot"]["step_length"] = [0.05, 0.12]
+    # steps of at most 12 cm at ~1 m/s cannot swing for the automatic 0.2 s (with the default
+    # double support the first step would already fail): these tests want the steps to the gap
+    data.setdefault("gait", {})["min_swing_time"] = 0
     return _partial(data)
 
 
