@@ -292,9 +292,11 @@ def test_never_worse_than_greedy_grid_on_shipped_problems(name):
 
 
 def test_step_weight_trades_steps():
-    free = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0}), path_plan=bump_path(),
-                         planner="dp")
-    heavy = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0, "step_weight": 100.0}),
+    # min_swing_time 0: the free plan's short steps (the 0.2 s automatic swing limit refuses
+    # them at 1 m/s) are what the step weight trades away
+    gait = {"goal_x": 1.0, "min_swing_time": 0}
+    free = planner.solve(problem_of(BUMP, gait=gait), path_plan=bump_path(), planner="dp")
+    heavy = planner.solve(problem_of(BUMP, gait={**gait, "step_weight": 100.0}),
                           path_plan=bump_path(), planner="dp")
     # 1.6 m in steps of at most 0.35 m: five steps at least
     assert len(heavy.steps) == 5 < len(free.steps)
@@ -316,9 +318,12 @@ def test_level_path_takes_the_fewest_longest_steps(small_yaml):
 
 @pytest.mark.parametrize("duration", [0.1, 0.0])
 def test_velocity_range_obeys_levels_change_window_and_pins(duration):
+    # min_swing_time 0: with the automatic 0.2 s swing limit only 0.8-0.9 m/s reach 0.55 m, out
+    # of reach of the end pin (the next test); this one is about the levels, change and pins
     problem = problem_of(BUMP, gait={"apex_velocity": [0.8, 1.2], "max_velocity_change": 0.1,
                                      "start_velocity": 0.85, "end_velocity": 1.15,
-                                     "goal_x": 0.6, "double_support": duration},
+                                     "goal_x": 0.6, "double_support": duration,
+                                     "min_swing_time": 0},
                          solver={"velocity_levels": 5})
     plan = planner.solve(problem, path_plan=bump_path(), planner="dp")
     assert plan.status == "ok"
@@ -341,9 +346,28 @@ def test_velocity_range_obeys_levels_change_window_and_pins(duration):
     certified(plan)
 
 
+def test_an_end_velocity_out_of_reach_is_named_not_a_keep_out():
+    """The farthest foothold's window holds footholds, but the velocities reached there cannot
+    change to gait.end_velocity within gait.max_velocity_change."""
+    problem = problem_of(BUMP, gait={"apex_velocity": [0.8, 1.2], "max_velocity_change": 0.1,
+                                     "start_velocity": 0.85, "end_velocity": 1.15,
+                                     "goal_x": 0.6, "double_support": 0.1},
+                         solver={"velocity_levels": 5})
+    with pytest.raises(InfeasibleError) as err:
+        planner.solve(problem, path_plan=bump_path(), planner="dp")
+    text = str(err.value)
+    assert "gait.max_velocity_change (0.1 m/s)" in text and "keep-out" not in text
+    reached = [float(v) for v in text.split("reached at ")[1].split(" m/s")[0].split(", ")]
+    # none of them within the change of the end pin
+    assert reached and all(abs(v - 1.15) > 0.1 + 1e-9 for v in reached)
+    assert err.value.partial.steps
+
+
 def test_unreachable_goal_fails_with_the_farthest_partial_plan():
+    # min_swing_time 0: the test is about the keep-out zone; with the automatic 0.2 s swing
+    # limit the short steps up to it are refused before it (tests/planners/test_min_swing.py)
     problem = problem_of(BUMP, terrain={"no_step": [[0.0, 0.5]]},
-                         gait={"goal_x": 1.0})
+                         gait={"goal_x": 1.0, "min_swing_time": 0})
     with pytest.raises(InfeasibleError) as err:
         planner.solve(problem, path_plan=bump_path(), planner="dp")
     partial = err.value.partial
@@ -372,12 +396,14 @@ def test_progress_reports_every_step():
 
 
 def test_max_steps_bounds_the_optimum():
-    free = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0}), path_plan=bump_path(),
-                         planner="dp")
+    # min_swing_time 0: the free optimum takes more than five short steps (the automatic 0.2 s
+    # swing limit refuses them at 1 m/s), so that max_steps 5 binds
+    gait = {"goal_x": 1.0, "min_swing_time": 0}
+    free = planner.solve(problem_of(BUMP, gait=gait), path_plan=bump_path(), planner="dp")
     assert len(free.steps) > 5
-    five = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0, "max_steps": 5}),
+    five = planner.solve(problem_of(BUMP, gait={**gait, "max_steps": 5}),
                          path_plan=bump_path(), planner="dp")
-    heavy = planner.solve(problem_of(BUMP, gait={"goal_x": 1.0, "step_weight": 100.0}),
+    heavy = planner.solve(problem_of(BUMP, gait={**gait, "step_weight": 100.0}),
                           path_plan=bump_path(), planner="dp")
     assert len(five.steps) <= 5
     # the least S over plans of at most five steps: no worse than the fewest-steps optimum
