@@ -148,47 +148,70 @@ class Replanner:
         """Step ``index`` from ``back`` at apex velocity ``v1`` [m/s]: onto the old foothold
         of ``joinable`` that is feasible (at its old apex velocity) with the least total cost
         (this step's and the old plan's from there on), else onto the
-        best new foothold at ``v2``; its transition past ``after`` [m] when given. One landscape
-        evaluates the grid and the old footholds together; the chosen one is then recorded by
-        the exact methods. Returns (old index or None, StepRecord), or (None, GridResult) when
-        nothing is feasible."""
+        best new foothold at ``v2``; its transition past ``after`` [m] when given. The old
+        footholds are evaluated first, in a landscape of their own; the grid only when none of
+        them re-joins. The chosen one is then recorded by the exact methods. Returns (old index
+        or None, StepRecord), or (None, GridResult) when nothing is feasible."""
         started = time.perf_counter()
-        problem, path, terrain = self.problem, self.plan.path, self.terrain
-        gait, solver, model = problem.gait, problem.solver, self.model
         back = np.asarray(back, float)
-        grid_feet, grid_slopes = self.window(float(back[0]))
-        old = self.footholds[joinable] if joinable else np.zeros((0, 2))
-        feet = np.concatenate([grid_feet, old])
-        n = len(grid_feet)
-        v_front = np.concatenate([np.full(n, v2), self.velocities[joinable]])
-        slopes = np.concatenate([grid_slopes, self.old_slopes[joinable]])
-        allowed = np.concatenate([np.ones(n, bool), self.old_allowed[joinable]])
-        if not len(feet):
-            feet = np.array([[back[0] + model.step_length[1], float(terrain.height(back[0]))]])
-            slopes, allowed, v_front, n = np.zeros(1), np.zeros(1, bool), np.full(1, v2), 1
-        land = cost_landscape(path, back, feet, v1, v_front, model,
-                              back_slope=float(terrain.slope(back[0])), front_slopes=slopes,
-                              allowed=allowed)
+        if joinable:
+            found = self._rejoin(index, back, v1, after, joinable)
+            if found is not None:
+                return found
+        return None, self._new(index, back, v1, v2, after, started)
+
+    def _landscape(self, back, feet, v1: float, v_front, slopes, allowed):
+        return cost_landscape(self.plan.path, back, feet, v1, v_front, self.model,
+                              back_slope=float(self.terrain.slope(back[0])),
+                              front_slopes=slopes, allowed=allowed)
+
+    def _reuse(self) -> bool:
+        """Whether the search's own evaluation is the record's first resolution."""
+        return (self.model.phase, self.model.transition) == ("exact", "root")
+
+    def _rejoin(self, index: int, back, v1: float, after: float | None, joinable: list[int]):
+        """(old index, StepRecord) of the cheapest re-joined plan whose step onto an old
+        foothold of ``joinable`` is usable, or None."""
+        path, terrain = self.plan.path, self.terrain
+        land = self._landscape(back, self.footholds[joinable], v1, self.velocities[joinable],
+                               self.old_slopes[joinable], self.old_allowed[joinable])
         cost = land.cost if after is None else np.where(_switch_x(land) > after, land.cost,
                                                          np.nan)
-        reuse = (model.phase, model.transition) == ("exact", "root")
         rows = [(float(cost[row]) + float(self.tail_cost[j]), row, j)
-                for row, j in enumerate(joinable, start=n) if np.isfinite(cost[row])]
+                for row, j in enumerate(joinable) if np.isfinite(cost[row])]
+        reuse = self._reuse()
         for _total, row, j in sorted(rows):      # the cheapest re-joined plan first
             v_old = float(self.velocities[j])
-            final = evaluate_step(path, terrain, back, feet[row], v1, v_old, self.exact_model,
+            final = evaluate_step(path, terrain, back, self.footholds[j], v1, v_old,
+                                  self.exact_model,
                                   land.take(slice(row, row + 1)) if reuse else None)
             if self._usable(final, after):
                 return j, StepRecord(index, back.copy(), self.footholds[j].copy(),
                                      float(final.cost[0]), transition_state(final), v1, v_old,
                                      contact=step_contact(final, terrain),
                                      double_support=double_support_state(final))
-        grid_land = land.take(slice(0, n))
-        pick = select(cost[:n], grid_land.feet[:, 0] - back[0], gait.progress_weight,
+        return None
+
+    def _new(self, index: int, back, v1: float, v2: float, after: float | None, started):
+        """The StepRecord of the best new foothold at ``v2`` (the grid of the step window), or
+        the GridResult when none is usable."""
+        problem, path, terrain = self.problem, self.plan.path, self.terrain
+        gait, solver, model = problem.gait, problem.solver, self.model
+        feet, slopes = self.window(float(back[0]))
+        n = len(feet)
+        allowed = np.ones(n, bool)
+        if not n:
+            feet = np.array([[back[0] + model.step_length[1], float(terrain.height(back[0]))]])
+            slopes, allowed, n = np.zeros(1), np.zeros(1, bool), 1
+        grid_land = self._landscape(back, feet, v1, np.full(n, v2), slopes, allowed)
+        cost = grid_land.cost if after is None else np.where(_switch_x(grid_land) > after,
+                                                             grid_land.cost, np.nan)
+        reuse = self._reuse()
+        pick = select(cost, grid_land.feet[:, 0] - back[0], gait.progress_weight,
                       solver.tie_break)
         grid = GridResult(grid_land, pick, time.perf_counter() - started)
         if pick is None:
-            return None, grid
+            return grid
         chosen, refined, first = grid.foot, None, None
         if solver.foot_search == "nlp" and REFINE_NEW_FOOTHOLDS:
             refined = newton_search(path, terrain, back, v1, v2, model, grid,
@@ -203,12 +226,12 @@ class Replanner:
             final = evaluate_step(path, terrain, back, chosen, v1, v2, self.exact_model,
                                   chosen_row(terrain, grid, None) if reuse else None)
         if not self._usable(final, after):
-            return None, GridResult(grid_land, None, grid.seconds)
-        return None, StepRecord(index, back.copy(), np.asarray(chosen, float),
-                                float(final.cost[0]), transition_state(final), v1, v2,
-                                grid_summary(grid), nlp_summary(refined) if refined else None,
-                                LandscapeSummary.of(grid_land), (),
-                                step_contact(final, terrain), double_support_state(final))
+            return GridResult(grid_land, None, grid.seconds)
+        return StepRecord(index, back.copy(), np.asarray(chosen, float),
+                          float(final.cost[0]), transition_state(final), v1, v2,
+                          grid_summary(grid), nlp_summary(refined) if refined else None,
+                          LandscapeSummary.of(grid_land), (),
+                          step_contact(final, terrain), double_support_state(final))
 
     @staticmethod
     def _usable(land, after: float | None) -> bool:
