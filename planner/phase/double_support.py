@@ -246,7 +246,7 @@ class DoubleSupportSolution:
 
 def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: PhaseCurves,
                          sig_tp, xd_tp, duration: float, profile: str = "smoothstep",
-                         nodes: int = DS_NODES) -> DoubleSupportSolution:
+                         nodes: int = DS_NODES, guess=None) -> DoubleSupportSolution:
     """Solve (i)-(ii) of the module docstring for each step of a batch.
 
     Parameters
@@ -259,6 +259,10 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
         The instant switch's σ and velocity [m/s] (B,): the starting guess.
     duration
         ``T`` [s] > 0.
+    guess
+        Optional ``(σ_td, σ_lo)`` (B,) to start Newton from instead (a row's NaN: that row
+        starts from the instant switch): the solution of the same step at another resolution,
+        or of a nearby step. The same root to the tolerances, in fewer iterations.
 
     A step is infeasible (``DOUBLE_SUPPORT``) where Newton leaves p_b_x <= x_td < x_lo <=
     p_f_x, a curve becomes invalid (D <= 0, w <= 0), or (i)-(ii) are not met to the
@@ -275,6 +279,10 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
     lo_bound, hi_bound = sig_b, sig_f
     a = np.minimum(np.maximum(sig_tp - half, lo_bound), hi_bound)
     b = np.minimum(np.maximum(sig_tp + half, lo_bound), hi_bound)
+    if guess is not None:
+        ga, gb = (batched(np.asarray(g, float), (B,)) for g in guess)
+        use = np.isfinite(ga) & np.isfinite(gb) & (ga >= lo_bound) & (gb <= hi_bound) & (gb > ga)
+        a, b = np.where(use, ga, a), np.where(use, gb, b)
 
     def residual(rows, a, b):
         # (the interpolation reads the nodes' σ and the panels only: no copy of the curves)

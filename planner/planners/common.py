@@ -229,7 +229,7 @@ def plan_path(problem, started: float):
 
 
 def evaluate_step(path, terrain, back, foot, v1: float, v2: float, model: StepModel,
-                  first: Landscape | None = None) -> Landscape:
+                  first: Landscape | None = None, warm: bool = False) -> Landscape:
     """The landscape of the single candidate ``foot`` (cost, transition, reason), no-step
     zones included.
 
@@ -239,19 +239,30 @@ def evaluate_step(path, terrain, back, foot, v1: float, v2: float, model: StepMo
     grades its panels towards the apex, so the first refinement normally confirms it).
     ``first`` is the foot's evaluation at ``model``'s resolution when the search made it
     already (a one-candidate landscape with ``model``, the terrain's slopes and the foot
-    allowed): it is not evaluated again.
+    allowed): it is not evaluated again. ``warm``: each finer resolution's double-support
+    Newton starts from the coarser one's solution (the same solution to its tolerances, fewer
+    iterations).
     """
     foot = np.asarray(foot, float)
 
-    def at(subdivide: int):
+    def at(subdivide: int, guess=None):
         return cost_landscape(path, back, foot[None], v1, v2,
                               replace(model, subdivide=subdivide),
                               back_slope=float(terrain.slope(back[0])),
                               front_slopes=[float(terrain.slope(foot[0]))],
-                              allowed=np.atleast_1d(np.asarray(terrain.allowed(foot[0]), bool)))
+                              allowed=np.atleast_1d(np.asarray(terrain.allowed(foot[0]), bool)),
+                              support_guess=guess)
 
     land = at(model.subdivide) if first is None else first
-    return refined_records([land], lambda rows, subdivide: at(subdivide), model.subdivide)[0]
+    last = [land]
+
+    def finer(_rows, subdivide: int):
+        support = last[0].support
+        guess = (support.sig_td, support.sig_lo) if warm and support is not None else None
+        last[0] = at(subdivide, guess)
+        return last[0]
+
+    return refined_records([land], finer, model.subdivide)[0]
 
 
 def refined_records(lands: list[Landscape], at: Callable[[np.ndarray, int], Landscape],

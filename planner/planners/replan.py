@@ -184,7 +184,7 @@ class Replanner:
             v_old = float(self.velocities[j])
             final = evaluate_step(path, terrain, back, self.footholds[j], v1, v_old,
                                   self.exact_model,
-                                  land.take(slice(row, row + 1)) if reuse else None)
+                                  land.take(slice(row, row + 1)) if reuse else None, warm=True)
             if self._usable(final, after):
                 return j, StepRecord(index, back.copy(), self.footholds[j].copy(),
                                      float(final.cost[0]), transition_state(final), v1, v_old,
@@ -220,11 +220,13 @@ class Replanner:
             first = refined.chosen_landscape(terrain, grid) if reuse else None
         elif reuse:
             first = chosen_row(terrain, grid, None)
-        final = evaluate_step(path, terrain, back, chosen, v1, v2, self.exact_model, first)
+        final = evaluate_step(path, terrain, back, chosen, v1, v2, self.exact_model, first,
+                              warm=True)
         if not self._usable(final, after) and not np.allclose(chosen, grid.foot, 0, 1e-12):
             chosen = np.asarray(grid.foot, float)
             final = evaluate_step(path, terrain, back, chosen, v1, v2, self.exact_model,
-                                  chosen_row(terrain, grid, None) if reuse else None)
+                                  chosen_row(terrain, grid, None) if reuse else None,
+                                  warm=True)
         if not self._usable(final, after):
             return GridResult(grid_land, None, grid.seconds)
         return StepRecord(index, back.copy(), np.asarray(chosen, float),

@@ -75,7 +75,7 @@ class Support:
 
 
 def solve_supports(path: ComPath, tr: Transitions, reason: np.ndarray, model,
-                   backs: np.ndarray, feet: np.ndarray, step_limits) -> Support:
+                   backs: np.ndarray, feet: np.ndarray, step_limits, guess=None) -> Support:
     """Solve the double support of every candidate whose ``reason`` is still OK, mark the
     others (in ``reason``, in place) ``DOUBLE_SUPPORT``, then apply the step limits over each
     double support (:func:`~planner.model.limits.double_support_points`: the transition window
@@ -88,7 +88,10 @@ def solve_supports(path: ComPath, tr: Transitions, reason: np.ndarray, model,
     if rows.size:
         sub = tr.take(rows)
         sol = solve_double_support(path, sub.back, sub.front, sub.sigma, sub.xd,
-                                   float(model.double_support), model.double_support_profile)
+                                   float(model.double_support), model.double_support_profile,
+                                   guess=None if guess is None else
+                                   tuple(np.broadcast_to(np.asarray(g, float), (B,))[rows]
+                                         for g in guess))
         ok = sol.reason == OK
         bad = rows[~ok]
         reason[bad] = DOUBLE_SUPPORT

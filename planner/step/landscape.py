@@ -123,7 +123,7 @@ def exceeded(excess, shape: tuple[int, int], valid: np.ndarray | None) -> np.nda
 def cost_landscape(path: ComPath, back, feet, v_back, v_front,
                    model: StepModel = StepModel(), back_slope=0.0,
                    front_slopes=None, allowed=None, curves: bool = True,
-                   transition_nodes: int | None = None) -> Landscape:
+                   transition_nodes: int | None = None, support_guess=None) -> Landscape:
     """The cost landscape (``model.cost``, the strain energy S by default) for a back foot (2,)
     and candidate front feet (B, 2), each infeasible candidate with its reason.
 
@@ -152,6 +152,10 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
         times passes :data:`SEARCH_TRANSITION_NODES`: the same transitions, verdicts and costs
         to rounding (docs/performance.md), the times less accurate (they converge more
         slowly; a record is evaluated again with the model's nodes).
+    support_guess
+        Optional ``(σ_td, σ_lo)`` (B,) where each candidate's double-support Newton starts
+        (NaN: from the instant switch), e.g. the same step's solution at another resolution:
+        the same solution to the solver's tolerances, in fewer iterations.
     """
     feet = np.atleast_2d(np.asarray(feet, dtype=float))
     B = len(feet)
@@ -189,7 +193,8 @@ def cost_landscape(path: ComPath, back, feet, v_back, v_front,
     if double:
         if model.phase != "exact":
             raise ValueError("gait.double_support > 0 needs solver.phase: exact")
-        support = solve_supports(path, tr, reason, model, backs, feet, step_limits)
+        support = solve_supports(path, tr, reason, model, backs, feet, step_limits,
+                                 support_guess)
         check_legs(support, reason, stance_limits, slopes_back, slopes_front, exceeded)
     # The rows whose stance curves are computed: all, or the ones still feasible.
     rows = slice(None) if curves else np.flatnonzero(reason == OK)
