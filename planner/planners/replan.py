@@ -48,7 +48,7 @@ from . import solve
 from .common import double_support_state, evaluate_step, search_terrain, step_model, \
     transition_state, usable
 from .greedy import grid_summary, nlp_summary
-from .replan_state import apex_velocity_through, velocity_schedule_step
+from .replan_state import StanceProbe, apex_velocity_through, velocity_schedule_step
 
 #: New footholds at most before the replanned steps must re-join the old plan (docs/replanning.md:
 #: states pushed by -20 % to +20 % at 1 m/s re-join within two).
@@ -91,6 +91,9 @@ class Replanner:
     #: the grid candidates (feet, slopes) of a back foot's step window, by its x [m]
     #: (:data:`KEEP_WINDOWS` at most): a stance replanned again searches the same window
     windows: dict = field(default_factory=dict, repr=False)
+    #: the stance feet's probe curves (:class:`~planner.planners.replan_state.StanceProbe`),
+    #: by foothold index: the apex of a measured state without a propagation
+    probes: dict = field(default_factory=dict, repr=False)
 
     @classmethod
     def build(cls, plan: Plan) -> "Replanner":
@@ -122,6 +125,17 @@ class Replanner:
             if len(self.windows) >= KEEP_WINDOWS:
                 self.windows.pop(next(iter(self.windows)))
             found = self.windows[back_x] = found
+        return found
+
+    def probe(self, stance: int) -> StanceProbe:
+        """The probe curves of foothold ``stance``, a step length each side (kept)."""
+        found = self.probes.get(stance)
+        if found is None:
+            foot = self.footholds[stance]
+            lo, hi = self.plan.path.x_range
+            reach = self.model.step_length[1]
+            found = self.probes[stance] = StanceProbe.build(
+                self.plan.path, foot, max(lo, foot[0] - reach), min(hi, foot[0] + reach))
         return found
 
     # -- one step ----------------------------------------------------------------------------
@@ -250,7 +264,8 @@ class Replanner:
         started = time.perf_counter()
         gait = self.problem.gait
         back = self.footholds[stance].copy()
-        v = apex_velocity_through(self.plan.path, back, x, xd, stance=stance)
+        v = apex_velocity_through(self.plan.path, back, x, xd, stance=stance,
+                                  probe=self.probe(stance))
         after = float(x) if x > back[0] else None
         if earliest is not None and (after is None or earliest > after):
             after = float(earliest)
