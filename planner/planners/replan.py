@@ -92,7 +92,8 @@ class Replanner:
     #: (:data:`KEEP_WINDOWS` at most): a stance replanned again searches the same window
     windows: dict = field(default_factory=dict, repr=False)
     #: the stance feet's probe curves (:class:`~planner.planners.replan_state.StanceProbe`),
-    #: by foothold index: the apex of a measured state without a propagation
+    #: by foothold index (every one with a step after it): the apex of a measured state
+    #: without a propagation
     probes: dict = field(default_factory=dict, repr=False)
 
     @classmethod
@@ -128,15 +129,16 @@ class Replanner:
         return found
 
     def probe(self, stance: int) -> StanceProbe:
-        """The probe curves of foothold ``stance``, a step length each side (kept)."""
-        found = self.probes.get(stance)
-        if found is None:
-            foot = self.footholds[stance]
+        """The probe curves of foothold ``stance``, a step length each side (those of every
+        foothold made together on first use, in one propagation, and kept)."""
+        if not self.probes:
             lo, hi = self.plan.path.x_range
+            xs = self.footholds[:-1, 0]
             reach = self.model.step_length[1]
-            found = self.probes[stance] = StanceProbe.build(
-                self.plan.path, foot, max(lo, foot[0] - reach), min(hi, foot[0] + reach))
-        return found
+            self.probes.update(enumerate(StanceProbe.build_all(
+                self.plan.path, self.footholds[:-1], np.maximum(lo, xs - reach),
+                np.minimum(hi, xs + reach))))
+        return self.probes[stance]
 
     # -- one step ----------------------------------------------------------------------------
     def spacing(self) -> float:

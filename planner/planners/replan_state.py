@@ -55,13 +55,20 @@ class StanceProbe:
     ahead: PhaseCurves | None     # foot -> x_ahead
 
     @classmethod
-    def build(cls, path: ComPath, foot, x_back: float, x_ahead: float) -> "StanceProbe":
-        foot = np.asarray(foot, float)
+    def build_all(cls, path: ComPath, feet, x_back, x_ahead) -> list["StanceProbe"]:
+        """The probes of every foot of ``feet`` (n, 2), back to ``x_back`` and forward to
+        ``x_ahead`` (n,) [m]: all their curves in one propagation."""
+        feet = np.atleast_2d(np.asarray(feet, float))
         v = np.asarray(PROBE_VELOCITIES, float)
-        feet = np.repeat(foot[None], len(v), axis=0)
-        side = lambda x_to: None if abs(x_to - foot[0]) <= AT_APEX else propagate_exact(
-            path, feet, v, x_to, nodes=PROBE_NODES, subdivide=PROBE_SUBDIVIDE)
-        return cls(path, foot, side(x_back), side(x_ahead))
+        n, k = len(feet), len(v)
+        ends = np.stack([np.asarray(x_back, float), np.asarray(x_ahead, float)], axis=1)
+        rows = np.repeat(np.arange(n), 2 * k)             # foot i: (back, v...), (ahead, v...)
+        to = np.repeat(ends.reshape(-1), k)
+        curves = propagate_exact(path, feet[rows], np.tile(v, 2 * n), to, nodes=PROBE_NODES,
+                                 subdivide=PROBE_SUBDIVIDE)
+        side = lambda i, j: None if abs(ends[i, j] - feet[i, 0]) <= AT_APEX else \
+            curves.take(slice((2 * i + j) * k, (2 * i + j + 1) * k))
+        return [cls(path, feet[i], side(i, 0), side(i, 1)) for i in range(n)]
 
     def _side(self, x: float):
         """(curves, node count up to and including the panel holding x), or None when x lies
