@@ -48,6 +48,7 @@ from . import solve
 from .common import double_support_state, evaluate_step, search_terrain, step_model, \
     transition_state, usable
 from .greedy import grid_summary, nlp_summary
+from .replan_records import Pending, records, switch_x, usable_after
 from .replan_state import StanceProbe, apex_velocity_through, velocity_schedule_step
 
 #: New footholds at most before the replanned steps must re-join the old plan (docs/replanning.md:
@@ -64,13 +65,6 @@ REPLAN_CANDIDATES = 32
 REFINE_NEW_FOOTHOLDS = False
 #: Step windows' grid candidates a Replanner keeps (by the back foot's x).
 KEEP_WINDOWS = 64
-
-
-def _switch_x(land) -> np.ndarray:
-    """[m] where each candidate's front foot lands: its double support's touchdown ``x_td``,
-    or the transition with the instant switch (a replan from a measured state needs it ahead
-    of the CoM)."""
-    return land.transitions.x if land.support is None else land.support.x_td
 
 
 @dataclass(eq=False)
@@ -160,21 +154,23 @@ class Replanner:
                 and abs(self.velocities[j] - v1) <= dv + 1e-12]
 
     def step(self, index: int, back, v1: float, v2: float, after: float | None,
-             joinable: list[int]):
+             joinable: list[int], defer: bool = False):
         """Step ``index`` from ``back`` at apex velocity ``v1`` [m/s]: onto the old foothold
         of ``joinable`` that is feasible (at its old apex velocity) with the least total cost
         (this step's and the old plan's from there on), else onto the
         best new foothold at ``v2``; its transition past ``after`` [m] when given. The old
         footholds are evaluated first, in a landscape of their own; the grid only when none of
-        them re-joins. The chosen one is then recorded by the exact methods. Returns (old index
-        or None, StepRecord), or (None, GridResult) when nothing is feasible."""
+        them re-joins. The chosen one is then recorded by the exact methods (``defer``: chosen
+        on its first evaluation, its record left to :func:`~planner.planners.replan_records.
+        records`). Returns (old index or None, StepRecord or Pending), or (None, GridResult)
+        when nothing is feasible."""
         started = time.perf_counter()
         back = np.asarray(back, float)
         if joinable:
-            found = self._rejoin(index, back, v1, after, joinable)
+            found = self._rejoin(index, back, v1, after, joinable, defer)
             if found is not None:
                 return found
-        return None, self._new(index, back, v1, v2, after, started)
+        return None, self._new(index, back, v1, v2, after, started, defer)
 
     def _landscape(self, back, feet, v1: float, v_front, slopes, allowed):
         return cost_landscape(self.plan.path, back, feet, v1, v_front, self.model,
@@ -185,19 +181,26 @@ class Replanner:
         """Whether the search's own evaluation is the record's first resolution."""
         return (self.model.phase, self.model.transition) == ("exact", "root")
 
-    def _rejoin(self, index: int, back, v1: float, after: float | None, joinable: list[int]):
+    def _rejoin(self, index: int, back, v1: float, after: float | None, joinable: list[int],
+                defer: bool = False):
         """(old index, StepRecord) of the cheapest re-joined plan whose step onto an old
         foothold of ``joinable`` is usable, or None."""
         path, terrain = self.plan.path, self.terrain
         land = self._landscape(back, self.footholds[joinable], v1, self.velocities[joinable],
                                self.old_slopes[joinable], self.old_allowed[joinable])
-        cost = land.cost if after is None else np.where(_switch_x(land) > after, land.cost,
+        cost = land.cost if after is None else np.where(switch_x(land) > after, land.cost,
                                                          np.nan)
         rows = [(float(cost[row]) + float(self.tail_cost[j]), row, j)
                 for row, j in enumerate(joinable) if np.isfinite(cost[row])]
         reuse = self._reuse()
         for _total, row, j in sorted(rows):      # the cheapest re-joined plan first
             v_old = float(self.velocities[j])
+            if defer:
+                first = land.take(slice(row, row + 1))
+                if self._usable(first, after):
+                    return j, Pending(index, back.copy(), self.footholds[j].copy(), v1, v_old,
+                                      first, None)
+                continue
             final = evaluate_step(path, terrain, back, self.footholds[j], v1, v_old,
                                   self.exact_model,
                                   land.take(slice(row, row + 1)) if reuse else None, warm=True)
@@ -208,7 +211,8 @@ class Replanner:
                                      double_support=double_support_state(final))
         return None
 
-    def _new(self, index: int, back, v1: float, v2: float, after: float | None, started):
+    def _new(self, index: int, back, v1: float, v2: float, after: float | None, started,
+             defer: bool = False):
         """The StepRecord of the best new foothold at ``v2`` (the grid of the step window), or
         the GridResult when none is usable."""
         problem, path, terrain = self.problem, self.plan.path, self.terrain
@@ -220,7 +224,7 @@ class Replanner:
             feet = np.array([[back[0] + model.step_length[1], float(terrain.height(back[0]))]])
             slopes, allowed, n = np.zeros(1), np.zeros(1, bool), 1
         grid_land = self._landscape(back, feet, v1, np.full(n, v2), slopes, allowed)
-        cost = grid_land.cost if after is None else np.where(_switch_x(grid_land) > after,
+        cost = grid_land.cost if after is None else np.where(switch_x(grid_land) > after,
                                                              grid_land.cost, np.nan)
         reuse = self._reuse()
         pick = select(cost, grid_land.feet[:, 0] - back[0], gait.progress_weight,
@@ -229,6 +233,11 @@ class Replanner:
         if pick is None:
             return grid
         chosen, refined, first = grid.foot, None, None
+        if defer:
+            first = chosen_row(terrain, grid, None)
+            if not self._usable(first, after):
+                return GridResult(grid_land, None, grid.seconds)
+            return Pending(index, back.copy(), np.asarray(chosen, float), v1, v2, first, grid)
         if solver.foot_search == "nlp" and REFINE_NEW_FOOTHOLDS:
             refined = newton_search(path, terrain, back, v1, v2, model, grid,
                                     gait.progress_weight)
@@ -253,7 +262,7 @@ class Replanner:
 
     @staticmethod
     def _usable(land, after: float | None) -> bool:
-        return usable(land) and (after is None or float(_switch_x(land)[0]) > after)
+        return usable_after(land, after)
 
     # -- the replan ----------------------------------------------------------------------------
     def target(self, old_index: int) -> float:
@@ -263,7 +272,20 @@ class Replanner:
 
     def replan(self, stance: int, x: float, xd: float, horizon: float,
                earliest: float | None = None) -> Plan:
+        """The replan (:func:`replan`): its new steps' records refined together when the
+        search's evaluations are the records' first resolution (else, or when one of them
+        fails at the finer resolution, one step at a time)."""
         started = time.perf_counter()
+        defer = self._reuse() and not (self.problem.solver.foot_search == "nlp"
+                                       and REFINE_NEW_FOOTHOLDS)
+        if defer:
+            plan = self._replan(stance, x, xd, horizon, earliest, started, True)
+            if plan is not None:
+                return plan
+        return self._replan(stance, x, xd, horizon, earliest, started, False)
+
+    def _replan(self, stance: int, x: float, xd: float, horizon: float,
+                earliest: float | None, started: float, defer: bool) -> Plan | None:
         gait = self.problem.gait
         back = self.footholds[stance].copy()
         v = apex_velocity_through(self.plan.path, back, x, xd, stance=stance,
@@ -271,10 +293,18 @@ class Replanner:
         after = float(x) if x > back[0] else None
         if earliest is not None and (after is None or earliest > after):
             after = float(earliest)
-        steps: list[StepRecord] = []
+        first_after = after
+        new: list = []                # the new steps (StepRecord, or Pending when deferred)
         velocities = [v]
         warnings: list[str] = []
         full = math.isinf(horizon)
+        chosen = (StepRecord, Pending)
+
+        def made() -> list[StepRecord] | None:
+            if not defer:
+                return new
+            return records(new, self.plan.path, self.terrain, self.exact_model, first_after)
+
         k = 0
         while back[0] < gait.goal_x - 1e-12:
             k += 1
@@ -287,8 +317,11 @@ class Replanner:
                                 f"{horizon:g} steps; planned again to the goal")
                 full = True
             if full and self._in_range(v, target):
+                steps = made()
+                if steps is None:
+                    return None
                 tail = self.tail(back, v, stance + k, k)
-                steps.extend(tail.steps)
+                steps = steps + list(tail.steps)
                 velocities.extend(s.v_front for s in tail.steps)
                 warnings.extend(tail.warnings)
                 return self._plan(stance, steps, velocities, warnings, started, "goal")
@@ -296,20 +329,26 @@ class Replanner:
             found = None
             for fraction in CHANGE_FRACTIONS:
                 v2 = velocity_schedule_step(v, v + fraction * (target - v), gait.max_velocity_change)
-                j, found = self.step(k, back, v, v2, after, joinable)
-                if isinstance(found, StepRecord):
+                j, found = self.step(k, back, v, v2, after, joinable, defer)
+                if isinstance(found, chosen):
                     break
                 joinable = []
-            if not isinstance(found, StepRecord):
+            if not isinstance(found, chosen):
                 raise self._stuck(k, stance, x, xd, back, found)
-            steps.append(found)
+            new.append(found)
             velocities.append(found.v_front)
             if j is not None:
+                steps = made()
+                if steps is None:
+                    return None
                 for i, old in enumerate(self.plan.steps[j:]):
                     steps.append(replace(old, index=k + 1 + i))
                     velocities.append(old.v_front)
                 return self._plan(stance, steps, velocities, warnings, started, "rejoined")
             back, v, after = found.front.copy(), found.v_front, None
+        steps = made()
+        if steps is None:
+            return None
         return self._plan(stance, steps, velocities, warnings, started, "free")
 
     def _in_range(self, v: float, target: float) -> bool:
