@@ -21,6 +21,7 @@ import importlib.util
 import json
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 from typing import Callable
 
@@ -28,6 +29,8 @@ import numpy as np
 import yaml
 
 from ..planners import solve
+from ..planners.replan_bench import replan_times
+from ..problems import PROBLEMS_DIR
 from ..spec.loader import load_problem
 from ..viz.background import command_line_style
 from .baseline import process_times
@@ -169,15 +172,22 @@ def _simulation_row(quick: bool) -> dict:
             "note": "wall seconds per simulated second, planning not timed"}
 
 
-def _replan_row(t1: float) -> dict:
-    name = "replan time (simulate with replanning)"
-    if importlib.util.find_spec("planner.replan") is None:
-        return _row(name, None, t1, note="skipped: planner.replan is not in this tree")
-    replan = importlib.import_module("planner.replan")
-    hook = getattr(replan, "bench_replan_seconds", None)
-    if hook is None:
-        return _row(name, None, t1, note="skipped: planner.replan has no bench_replan_seconds")
-    return _row(name, list(hook()), t1, note="planner.replan.bench_replan_seconds")
+#: The problem and the double supports of the replan rows (docs/replanning.md).
+REPLAN_PROBLEM, REPLAN_DOUBLE_SUPPORTS = "rough", (0.0, 0.1)
+
+
+def _replan_rows(t1: float) -> list[dict]:
+    """The warm replan's median (:func:`planner.planners.replan_bench.replan_times`) on the
+    shipped rough problem, at each double support, against 0.1 T1."""
+    problem = load_problem(PROBLEMS_DIR / f"{REPLAN_PROBLEM}.yaml")
+    rows = []
+    for duration in REPLAN_DOUBLE_SUPPORTS:
+        spec = replace(problem, gait=replace(problem.gait, double_support=duration))
+        times = replan_times(spec)
+        rows.append(_row(f"replan time, warm ({REPLAN_PROBLEM}, double support {duration:g} s)",
+                         times["seconds"], t1, 0.1,
+                         note=f"{times['states']} states, planner.planners.replan_bench"))
+    return rows
 
 
 def performance_iii(quick: bool, say: Callable[[str], None] = lambda msg: None) -> dict:
@@ -282,7 +292,7 @@ def performance_iii(quick: bool, say: Callable[[str], None] = lambda msg: None) 
     if importlib.util.find_spec("mujoco") is not None:
         from ..sim.bench_hooks import simulation_rows    # MuJoCo (noqa: PLC0415)
         rows.extend(simulation_rows(t1, quick))
-    rows.append(_replan_row(t1))
+    rows.extend(_replan_rows(t1))
     t1_runs.append(t1_seconds(3 if quick else 7))     # again at the end: the load may change
     rows[0]["note"] += (f"; {t1_runs[1]:.4f} s measured again at the end")
     return {"title": "Performance III: seconds and T1 (one naive evaluation, this run)",
