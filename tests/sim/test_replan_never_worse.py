@@ -1,7 +1,10 @@
 """Replanning never survives a smaller push than the fixed plan (the point robot, a short walk
 of 13 footholds to 0.6 m): forward pushes at the touchdown of F4, which the fixed plan
 survives, are survived with replanning too, and every replanned first transition leaves the
-swing foot time to reach its new foothold; pushes just before a touchdown too."""
+swing foot time to reach its new foothold; pushes just before a touchdown too. The walk has the
+instant switch (gait.double_support 0), as when these pushes were measured (docs/replanning.md):
+with a 0.1 s double support the fixed plan itself stops short after the forward pushes, and the
+replan from just past F4's apex with a later first transition finds no foothold."""
 
 from __future__ import annotations
 
@@ -18,7 +21,7 @@ robot: {com_offset: [0.85, 1.10], step_length: [0.10, 0.40]}
 com_path:
   start: {x: -0.8, z: 0.95, heading: 0}
   waypoints: [{x: 1.4, z: 0.99, heading: 0}]
-gait: {apex_velocity: 1.0, first_foot: -0.6, goal_x: 0.6}
+gait: {apex_velocity: 1.0, first_foot: -0.6, goal_x: 0.6, double_support: 0.0}
 solver: {foot_search: grid, grid_step: 0.01, planner: greedy}
 """
 #: The push time [s]: at the touchdown of F4, 40 ms before its apex.
