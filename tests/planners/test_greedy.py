@@ -147,10 +147,10 @@ def test_same_spec_same_plan_byte_for_byte(shipped_plan, duration):
         d.pop("timings")
         for s in d["steps"]:
             s["grid"].pop("seconds")
-            if "nlp" in s:       # the foothold NLP refines with the instant switch only
-                s["nlp"].pop("seconds")
+            s["nlp"].pop("seconds")
+        # the default refinement (Newton) refines every step at either duration
+        assert all(s["nlp"]["solver"] == "newton" for s in d["steps"])
         d["com_path"].pop("seconds", None)
-        assert all(("nlp" in s) == (duration == 0) for s in d["steps"])
     assert json.dumps(a) == json.dumps(b)
 
 
