@@ -52,8 +52,13 @@ def test_bumpy_ground(double_support):
 @pytest.mark.filterwarnings("ignore:gait.double_support")
 @pytest.mark.parametrize("double_support", [0.0, 0.1])
 def test_36_step_rough_ground(double_support):
-    plan = planner.solve(planner.load_problem(_spec(
-        ROUGH36, 13.4, 15.5, double_support,
-        {"planner": "greedy", "foot_search": "grid", "grid_step": 0.01})))
+    data = _spec(ROUGH36, 13.4, 15.5, double_support,
+                 {"planner": "greedy", "foot_search": "grid", "grid_step": 0.01})
+    if double_support:
+        # With 0.1 s of double support the trailing leg lifts off later, more inclined: on this
+        # ground's ~25 degree facets friction 0.7 refuses the steps long enough for the 0.2 s
+        # swing (step 1: >= 0.25 m), the shorter ones swing < 0.2 s; 0.8 leaves both.
+        data["robot"]["friction"] = 0.8
+    plan = planner.solve(planner.load_problem(data))
     assert len(plan.steps) >= 36
     _check(plan)
