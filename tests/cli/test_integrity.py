@@ -300,7 +300,9 @@ def test_stale_landscape_page_is_removed(tmp_path, capsys, small_spec, small_yam
     the same folder: the second page goes, and the folder is the second run's alone."""
     data = yaml.safe_load(small_yaml)
     data["robot"]["step_length"] = [0.05, 0.08]
-    data["gait"].update(goal_x=0.45, max_steps=30)
+    # many 5-8 cm steps (two landscape pages): too short for 0.1 s of double support, so the
+    # instant switch
+    data["gait"].update(goal_x=0.45, max_steps=30, double_support=0)
     long = tmp_path / "long.yaml"
     long.write_text(yaml.safe_dump(data))
     out = tmp_path / "S"

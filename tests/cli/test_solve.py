@@ -112,6 +112,9 @@ def test_infeasible_step_keeps_partial_plan(tmp_path, capsys):
     """A step window too short to reach past a gap: step k fails, steps before it are kept."""
     data = yaml.safe_load((PROBLEMS / "gap.yaml").read_text())
     data["robot"]["step_length"] = [0.05, 0.12]
+    # steps this short hold no 0.1 s double support: the instant switch, so steps before the
+    # gap are found and the gap is what fails
+    data["gait"]["double_support"] = 0
     spec = tmp_path / "short.yaml"
     spec.write_text(yaml.safe_dump(data))
     status = main(["solve", str(spec), "--out", str(tmp_path / "out"), "--quiet"])
