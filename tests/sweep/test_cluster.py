@@ -118,8 +118,9 @@ def test_dask_scheduler_and_workers_give_the_same_rows(sweep_dir, tmp_path):
 
 @pytest.mark.slow
 def test_killed_sweep_resumes_to_exactly_one_row_per_run(sweep_dir, tmp_path):
+    # (1.3 m/s leaves no 0.2 s swing beside 0.1 s of double support in 0.4 m steps: 0.7 instead)
     (sweep_dir / "sweep.yaml").write_text(
-        "base: base.yaml\nvary:\n  gait.apex_velocity: [0.8, 0.9, 1.0, 1.1, 1.2, 1.3]\n"
+        "base: base.yaml\nvary:\n  gait.apex_velocity: [0.7, 0.8, 0.9, 1.0, 1.1, 1.2]\n"
         "  gait.first_foot: [-0.62, -0.6]\n  solver.planner: [greedy]\n")
     out = tmp_path / "out"
     proc = subprocess.Popen([sys.executable, "-m", "planner", "sweep",
