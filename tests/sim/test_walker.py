@@ -276,13 +276,18 @@ def test_walker_from_the_command_line(tmp_path, capsys):
 
 @pytest.mark.slow
 def test_walker_completes_the_long_rough_plan():
-    """The bench's 6 m rough sequence problem planned greedily (35 steps of 0.15-0.35 m)."""
+    """The bench's 6 m rough sequence problem planned greedily (with the default 0.1 s of double
+    support and 0.2 s shortest swing: ~19 steps of 0.31-0.35 m; 35 shorter ones without)."""
     from planner.bench import SEQUENCE_SPEC
 
     problem = planner.load_problem(SEQUENCE_SPEC)
     problem = replace(problem, solver=replace(problem.solver, planner="greedy"))
     plan = planner.solve(problem)
-    assert len(plan.footholds) - 1 >= 30
+    assert plan.problem.gait.double_support > 0
+    # the whole 6 m: from the first foot to the goal, in steps of at most 0.35 m
+    assert plan.footholds[0, 0] == problem.gait.first_foot
+    assert plan.footholds[-1, 0] >= problem.gait.goal_x
+    assert len(plan.footholds) - 1 >= 15
     r = simulate(plan, "walker").to_dict()
     assert r["completed"], r["reason"]
     assert r["com_error"]["max"] <= 0.02 and r["com_error"]["rms"] <= 0.01
