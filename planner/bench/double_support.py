@@ -23,15 +23,17 @@ from ..spec.loader import load_problem
 from ..problems import PROBLEMS_DIR
 from .timing import ROOT
 
-#: The held-out case: seeded rough ground no shipped problem uses (seed 23), 36 steps of dp.
+#: The held-out case: seeded rough ground no shipped problem uses (seed 23), 36 steps of dp
+#: (steps up to 0.40 m: shorter ones leave no 0.2 s swing, gait.min_swing_time, beside a 0.1 s
+#: double support at 1 m/s).
 ROUGH_36 = {
     "name": "rough_36_held_out",
-    "terrain": {"generator": "rough", "x_range": [-1.0, 9.5], "spacing": 0.10,
+    "terrain": {"generator": "rough", "x_range": [-1.0, 15.0], "spacing": 0.10,
                 "amplitude": 0.03, "seed": 23},
-    "robot": {"com_offset": [0.85, 1.10], "step_length": [0.10, 0.25]},
+    "robot": {"com_offset": [0.85, 1.10], "step_length": [0.10, 0.40]},
     "com_path": {"start": {"x": -0.8, "z": 0.97, "heading": 0},
-                 "waypoints": [{"x": 3.0, "heading": 0}, {"x": 9.1, "heading": 0}]},
-    "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 8.25},
+                 "waypoints": [{"x": 3.0, "heading": 0}, {"x": 14.6, "heading": 0}]},
+    "gait": {"apex_velocity": 1.0, "first_foot": -0.6, "goal_x": 13.2},
     "solver": {"planner": "dp"},
 }
 #: The issue's bound on the cost of double support: at most this times the single-support
