@@ -15,6 +15,7 @@ import time
 
 import numpy as np
 
+from ..errors import InfeasibleError
 from ..phase.curves import propagate_exact
 from ..results.plan import Plan
 from . import solve
@@ -47,15 +48,25 @@ def replan_times(problem, plan: Plan | None = None) -> dict:
     states = bench_states(plan)
     if not states:
         raise ValueError(f"{plan.name}: a replan benchmark needs a plan of at least 2 steps")
-    replan(plan, *states[0])            # warm: the plan's Replanner is built here
-    seconds, steps = [], []
+    try:
+        replan(plan, *states[0])        # warm: the plan's Replanner is built here
+    except InfeasibleError:
+        pass
+    seconds, steps, refused = [], [], 0
     for state in states:
         started = time.perf_counter()
-        new = replan(plan, *state)
+        try:
+            new = replan(plan, *state)
+        except InfeasibleError:      # a state no step of the spec's limits carries
+            refused += 1
+            continue
         seconds.append(time.perf_counter() - started)
         steps.append(len(new.steps))
+    if not seconds:
+        raise ValueError(f"{plan.name}: no benchmark state of the plan can be replanned")
     return {"seconds": seconds, "median_s": float(np.median(seconds)),
-            "min_s": float(np.min(seconds)), "states": len(states), "steps": steps}
+            "min_s": float(np.min(seconds)), "states": len(states), "steps": steps,
+            "refused": refused}
 
 
 def replan_median_seconds(problem, plan: Plan | None = None) -> float:

@@ -45,7 +45,13 @@ def test_records_together_match_one_step_at_a_time(name, double_support):
     new_feet = 0
     for stance, x, xd in bench_states(plan):
         started = 0.0
-        together = rp._replan(stance, x, xd, float(DEFAULT_HORIZON), None, started, True)
+        try:
+            together = rp._replan(stance, x, xd, float(DEFAULT_HORIZON), None, started, True)
+        except planner.InfeasibleError:
+            # (a +-20 % state the 0.2 s swing floor cannot carry: infeasible both ways)
+            with pytest.raises(planner.InfeasibleError):
+                rp._replan(stance, x, xd, float(DEFAULT_HORIZON), None, started, False)
+            continue
         alone = rp._replan(stance, x, xd, float(DEFAULT_HORIZON), None, started, False)
         assert together is not None
         np.testing.assert_array_equal(together.footholds, alone.footholds)
