@@ -112,6 +112,19 @@ def test_no_one_millimetre_move_lowers_the_total(name, T):
         [m for m in tried if m[2] < -tol]
 
 
+@pytest.mark.parametrize("name", ["slope", "step_up", "step_down", "stairs"])
+def test_at_the_defaults_no_one_millimetre_move_lowers_the_total(name):
+    """The issue's bar on shipped problems as a user plans them (0.1 s of double support, the
+    automatic 0.2 s swing floor): no foothold moved by +-1 mm, with no margin rule, lowers the
+    total S of a feasible plan."""
+    p, _dp, plan = plans(name, 0.1)
+    assert p.gait.swing_time_floor == pytest.approx(0.2)
+    tol = 1e-9 * max(1.0, total(plan))
+    tried = moves(p, plan)
+    assert tried
+    assert all(change >= -tol for _, _, change in tried), [m for m in tried if m[2] < -tol]
+
+
 @pytest.mark.parametrize("T", T_VALUES)
 @pytest.mark.parametrize("name", ["BUMP", "LONG_BUMP", "step_up", "slope",
                                   pytest.param("stairs", marks=pytest.mark.slow),
