@@ -30,17 +30,12 @@ from ..step.select import TIE_TOL, tie_tolerance
 from .base import Planner
 from .common import Context, batches, double_support_state, evaluate_steps, first_foot, \
     path_pieces, transition_state, usable
-from .chain import optimise_chain, support_margins
+from .chain import chain_of, optimise_chain, support_margins
 from .dp import plan_dp
 
 if TYPE_CHECKING:     # casadi loads only when the whole-sequence NLP runs
     from ..step.sequence_nlp import SequenceSetup, SequenceSolution
 
-#: A foothold closer than this to a terrain piece's end [m] stands on that piece.
-PIECE_TOL = 1e-12
-#: The last-but-one footholds stay this far before ``gait.goal_x`` [m] (the plan ends at the
-#: first foothold that reaches it).
-GOAL_GAP = 1e-9
 #: A foothold at or past ``goal_x - GOAL_TOL`` [m] ends a plan (as in the dp and greedy loops).
 GOAL_TOL = 1e-12
 #: After a solve, every foothold is moved this far [m] both ways along the terrain; if one move
@@ -97,53 +92,31 @@ def warm_start(ctx: Context) -> Plan:
     return plan_dp(ctx)
 
 
-def _piece_of(pieces, x: float, slope_here: float):
-    """The keep-out-free terrain piece ``(x_a, x_b, slope, intercept)`` a foothold at ``x``
-    stands on (at a vertex, the one of the terrain's slope there: the right-hand piece)."""
-    holding = [p for p in pieces if p[0] - PIECE_TOL <= x <= p[1] + PIECE_TOL]
-    if not holding:
-        return None
-    same = [p for p in holding if p[2] == slope_here]
-    return (same or holding)[-1]
-
-
 def sequence_setup(ctx: Context, feet_x, transitions, velocities,
                    objective_scale: float) -> SequenceSetup | None:
     """The NLP's data from a start: the footholds after F0 (N,), the transitions (N,) [m] and
     the apex velocities (N+1,); None when a foothold stands on no piece of the keep-out-free
     terrain."""
     from ..step.sequence_nlp import SequenceSetup   # casadi: the whole-sequence NLP only
-    problem, terrain = ctx.problem, ctx.terrain
-    gait = problem.gait
-    x_lo, x_hi = terrain.x_range
-    pieces = terrain.pieces_in(x_lo, x_hi, exclude_no_step=True)
-    warm_x = np.asarray(feet_x, float)
-    n = len(warm_x)
-    lines, bounds = np.empty((n, 2)), np.empty((n, 2))
-    for k, x in enumerate(warm_x):
-        piece = _piece_of(pieces, float(x), float(terrain.slope(x)))
-        if piece is None:
-            return None
-        lines[k] = piece[2], piece[3]
-        bounds[k] = piece[0], piece[1]
-    goal = float(gait.goal_x)
-    bounds[-1, 0] = max(bounds[-1, 0], goal)
-    bounds[:-1, 1] = np.minimum(bounds[:-1, 1], goal - GOAL_GAP)
-    bounds[:, 0] = np.minimum(bounds[:, 0], warm_x)
-    bounds[:, 1] = np.maximum(bounds[:, 1], warm_x)
+    problem, gait = ctx.problem, ctx.problem.gait
+    found = chain_of(ctx, feet_x)       # each foothold's piece and x-range, as Newton's
+    if found is None:
+        return None
+    chain, lines = found
+    bounds, warm_x = chain.bounds, np.asarray(feet_x, float)
     warm_v = np.asarray(velocities, float)
     if gait.velocity_range is None:
         v_bounds = np.column_stack([warm_v, warm_v])
         max_dv = None
     else:
-        v_bounds = np.tile(np.asarray(gait.velocity_range, float), (n + 1, 1))
+        v_bounds = np.tile(np.asarray(gait.velocity_range, float), (len(warm_x) + 1, 1))
         if gait.start_velocity is not None:
             v_bounds[0] = gait.start_velocity
         if gait.end_velocity is not None:
             v_bounds[-1] = gait.end_velocity
         max_dv = gait.max_velocity_change
     f0 = first_foot(problem)
-    return SequenceSetup(f0, float(terrain.slope(f0[0])), lines, bounds, v_bounds, max_dv,
+    return SequenceSetup(f0, float(ctx.terrain.slope(f0[0])), lines, bounds, v_bounds, max_dv,
                          tuple(float(v) for v in ctx.model.step_length), warm_x,
                          np.asarray(transitions, float), warm_v, objective_scale)
 
