@@ -20,7 +20,7 @@ from numpy.polynomial import legendre as L
 
 from ..geometry.path import ComPath
 from .curves import PhaseCurves, nan_to_num, phase_curve
-from .spectral import panel
+from .spectral import panel, row_products
 
 FIT_DEGREE = 5
 
@@ -50,6 +50,39 @@ def _project(curves: PhaseCurves, mid, half) -> np.ndarray:
         wts[:, 1:] += 0.5 * dx
         wts[:, :-1] += 0.5 * dx
     return legendre_weighted_sums(t, wts * h)
+
+
+@lru_cache(maxsize=8)
+def _refinement(n: int, m: int) -> tuple[np.ndarray, np.ndarray]:
+    """The (n, m) matrix taking values at the ``n`` Chebyshev-Lobatto nodes of a panel to
+    their interpolant at the ``m`` Gauss-Legendre nodes (both on [-1, 1]), and the latter's
+    weights."""
+    t, wts = L.leggauss(m)
+    to_gauss = np.polynomial.chebyshev.chebvander(t, n - 1) @ panel(n).to_cheb   # (m, n)
+    to_gauss = np.ascontiguousarray(to_gauss.T)
+    for arr in (to_gauss, wts):
+        arr.flags.writeable = False
+    return to_gauss, wts
+
+
+def _project_refined(curves: PhaseCurves, mid, half) -> np.ndarray:
+    """:func:`_project` of exact-method curves by product quadrature, for the double support:
+    its panels are long (two per double support) and few-noded, and a Chebyshev-Lobatto sum
+    of ``h P_k`` there was off by up to 1e-7 of the moments, which S (a small difference of
+    them) turned into up to 2e-4 of itself. Here ``h dx/dσ`` and ``x`` are interpolated on
+    each panel (``x`` exactly: a cubic in σ within a piece, which no panel straddles) at
+    Gauss-Legendre nodes that integrate the interpolant (degree n - 1 in σ) times
+    ``P_k(t(x(σ)))`` (degree <= 3 k) exactly."""
+    P, n = curves.panel_shape
+    B = len(mid)
+    nodes = (n - 1 + 3 * FIT_DEGREE) // 2 + 1
+    to_gauss, wts = _refinement(n, nodes)
+    f = nan_to_num(curves.zd) * curves.dx_dsigma
+    x = row_products(curves.x.reshape(B * P, n), to_gauss).reshape(B, P * nodes)
+    f = row_products(f.reshape(B * P, n), to_gauss).reshape(B, P, nodes)
+    f *= np.abs(curves.widths)[..., None] * 0.5 * wts
+    t = (x - mid[:, None]) / half[:, None]
+    return legendre_weighted_sums(t, f.reshape(B, P * nodes))
 
 
 def legendre_polynomials(t, degree: int = FIT_DEGREE):
@@ -97,12 +130,15 @@ def strain_energy_from_curves(back: PhaseCurves, front: PhaseCurves, x1, x2) -> 
 
 
 def strain_energy_of_parts(parts, x1, x2) -> np.ndarray:
-    """S from consecutive pieces of h covering [x1, x2] (each a batch of curves (B, M)): with
-    a double support, the back stance, the double support and the front stance (docs/math.md
-    section 8; h has no kink there, the quadrature splits at both ends anyway)."""
+    """S from the back stance, the double support and the front stance covering [x1, x2]
+    (each a batch of curves (B, M); docs/math.md section 8; h has no kink at the touchdown
+    and the lift-off, the quadrature splits there anyway). The double support's moments are
+    summed by :func:`_project_refined` (its two long panels)."""
     x1, x2 = np.asarray(x1, float), np.asarray(x2, float)
     mid, half = 0.5 * (x1 + x2), 0.5 * (x2 - x1)
-    moments = sum(_project(c, mid, half) for c in parts)
+    back, double, front = parts
+    project = _project_refined if double.method == "exact" else _project
+    moments = _project(back, mid, half) + project(double, mid, half) + _project(front, mid, half)
     return strain_energy_from_moments(moments, half)
 
 
