@@ -31,7 +31,7 @@ from ..model.dynamics import G
 from .walker_model import ACTUATED, build_walker, dims_for, pose
 from .replanning import time_to_apex
 from .walker_reference import WalkerReference, splice_walker
-from .wbc import DEFAULT_SOLVER, FALLBACK_SOLVER, REGULARISATION, DenseQP, WarmDAQP, solve_qp
+from .wbc import DEFAULT_SOLVER, FALLBACK_SOLVER, TickQP, solve_qp
 
 #: Contact normal force [N] above which a foot counts as touching down.
 TOUCH_FORCE = 5.0
@@ -143,16 +143,24 @@ class WalkerController:
         self.double_support = double_support
         self.ref = WalkerReference(plan, double_support)
         self.stats = TickStats()
-        self._warm = WarmDAQP()
-        self._M = np.zeros((self.own.nv, self.own.nv))
-        self._jac_buf = np.zeros((3, self.own.nv))
+        nv = self.own.nv
+        self._M = np.zeros((nv, nv))
+        self._D = [np.zeros((nv, nv + 2 * nl)) for nl in (0, 1, 2)]
+        self._jac_buf = np.zeros((3, nv))
+        self._jacdot_buf = np.zeros((3, nv))
         self._point_buf = np.zeros(3)
+        self._layouts = {}
+        self._rest_cache = {}
+        self._last_legs = None
         self._shank = [self.own.body(f"shank{i}").id for i in (0, 1)]
         self._site = [self.own.site(f"foot{i}").id for i in (0, 1)]
         self._dof = [int(self.own.joint(n).dofadr[0]) for n in ACTUATED]
         self._S = np.zeros((len(ACTUATED), self.own.nv))      # selects the actuated dofs
         self._S[np.arange(len(ACTUATED)), self._dof] = 1.0
-        self._last = {}
+        if self._dof != list(range(3, self.own.nv)):     # the QP's row blocks assume it
+            raise ValueError(f"walker model: actuated dofs {self._dof}, expected 3..6 after "
+                             f"the root's x, z, pitch")
+        self._last = None
         self._ctrl = np.zeros(len(ACTUATED))
         self._t_last = -math.inf
         self._foot_geoms = None
@@ -272,163 +280,185 @@ class WalkerController:
         return jacp[0::2].copy()
 
     # -- one tick ---------------------------------------------------------------------------
+    def _layout(self, legs: tuple, swings: tuple, shares: tuple) -> TickQP:
+        """The preallocated QP of one configuration (support legs, swing legs, legs with a
+        load-share row), its constant rows written once: the CoM rows on the contact forces,
+        the pitch row, the share rows, the posture rows and the cones' bounds."""
+        key = (legs, swings, shares)
+        qp = self._layouts.get(key)
+        if qp is not None:
+            return qp
+        gn, nv, mass = self.gains, self.own.nv, self.dims.mass
+        nl, na = len(legs), len(self._dof)
+        n = nv + 2 * nl
+        rows = (2 if legs else 0) + 1 + 2 * len(swings) + len(shares) + na
+        qp = TickQP(n, na, 3 * nl, 3 + 2 * nl, rows)
+        W, k = qp.W, 0
+        if legs:
+            for j in range(nl):
+                W[0, nv + 2 * j] = W[1, nv + 2 * j + 1] = gn.w_com / mass
+            k = 2
+        W[k, 2] = gn.w_pitch_double if nl == 2 else gn.w_pitch_single
+        k += 1 + 2 * len(swings)
+        for leg in shares:
+            W[k, nv + 2 * legs.index(leg) + 1] = gn.w_share / mass
+            k += 1
+        W[k:k + na, :nv] = gn.w_posture * self._S
+        for j in range(nl):
+            qp.upper[2 * na + 3 * j + 2] = -self.min_normal
+        self._layouts[key] = qp
+        return qp
+
+    def _rest(self, x: float) -> np.ndarray:
+        """:func:`rest_offset` at foothold ``x`` [m], computed once per foothold."""
+        off = self._rest_cache.get(x)
+        if off is None:
+            off = self._rest_cache[x] = rest_offset(self.terrain, x, self.dims.foot_radius)
+        return off
+
     def control(self, model, data) -> None:
         """Set ``data.ctrl`` for ``data.time``: one QP per :attr:`Gains.control_period`."""
-        self.trunk_pitch_max = max(self.trunk_pitch_max, abs(float(data.qpos[2])))
+        pitch = float(data.qpos[2])
+        if abs(pitch) > self.trunk_pitch_max:
+            self.trunk_pitch_max = abs(pitch)
         mujoco.mj_subtreeVel(model, data)
-        self.state = (float(data.time), float(data.subtree_com[0][0]),
-                      float(data.subtree_linvel[0][0]))
-        if data.time < self._t_last + self.gains.control_period - 1e-9:
+        t = float(data.time)
+        self.state = (t, float(data.subtree_com[0, 0]), float(data.subtree_linvel[0, 0]))
+        if t < self._t_last + self.gains.control_period - 1e-9:
             data.ctrl[:] = self._ctrl
             return
-        self._t_last = data.time
+        self._t_last = t
 
         m, d, gn = self.own, self.own_data, self.gains
         d.qpos[:] = data.qpos
         d.qvel[:] = data.qvel
         mujoco.mj_forward(m, d)
         mujoco.mj_subtreeVel(m, d)
-        t = float(data.time)
         target = self.ref.at(t)
         touch = self._touching(model, data)
         self._update_support(t, target, touch)
 
         nv, r = m.nv, self.dims.foot_radius
-        legs = [leg for leg in (0, 1) if self.support[leg]]
-        nl = len(legs)
-        nf = 2 * nl
-        n = nv + nf
+        support = self.support
+        legs = tuple(leg for leg in (0, 1) if support[leg])
+        swings = tuple(leg for leg in (0, 1) if not support[leg])
+        shares = ()
+        if len(legs) == 2 and len(target.support) == 2:
+            shares = tuple(leg for leg in legs if any(s % 2 == leg for s in target.support))
+        qp = self._layout(legs, swings, shares)
+        nl, na = len(legs), len(self._dof)
+        C, upper, lower, W, c = qp.C, qp.upper, qp.lower, qp.W, qp.c
+        mi = qp.mi
         M = self._M
         mujoco.mj_fullM(m, d, M)
-        h = d.qfrc_bias.copy()
-        qd = d.qvel.copy()
-        mass = self.dims.mass
+        h, qd, site_xpos = d.qfrc_bias, d.qvel, d.site_xpos
+        jac, jdot, point = self._jac_buf, self._jacdot_buf, self._point_buf
+        D = self._D[nl]                # [M, -Jc^T]: the dynamics rows of u = (qdd, f)
+        D[:, :nv] = M
 
         # contacts: the lowest point of each support foot, rolling without sliding
-        Jc = np.empty((nf, nv))
-        Jdq = np.empty(nf)
-        normals = []
+        eq_c = mi + 3
         for j, leg in enumerate(legs):
-            centre = d.site_xpos[self._site[leg]][[0, 2]]
-            _, pt, nrm = touch[leg]
+            centre = site_xpos[self._site[leg]]
+            nrm = touch[leg][2]
             if nrm is None:
                 nrm = _normal(self.terrain, float(centre[0]))
-            point = centre - r * nrm
-            Jc[2 * j:2 * j + 2] = self._point_jac(leg, point)
+            nx, nz = float(nrm[0]), float(nrm[1])
+            point[0], point[2] = centre[0] - r * nx, centre[2] - r * nz
+            mujoco.mj_jac(m, d, jac, None, point, self._shank[leg])
+            mujoco.mj_jacDot(m, d, jdot, None, point, self._shank[leg])
+            Jj = jac[0::2]
+            row = eq_c + 2 * j
+            C[row:row + 2, :nv] = Jj
+            D[:, nv + 2 * j:nv + 2 * j + 2] = -Jj.T
             # the material point under a rolling foot accelerates towards the foot's centre
             # by w^2 r (w the shank's rate): ask that of it, not zero (which presses the foot
             # into the ground and sets the soft contact ringing)
             w = qd[2] + qd[self._dof[2 * leg]] + qd[self._dof[2 * leg + 1]]
-            Jdq[2 * j:2 * j + 2] = self._point_jac(leg, point, dot=True) @ qd - w * w * r * nrm
-            normals.append(nrm)
+            w2r = w * w * r
+            jd, jv = jdot[0::2] @ qd, Jj @ qd
+            upper[row] = -(jd[0] - w2r * nx) - gn.contact_kv * jv[0]
+            upper[row + 1] = -(jd[1] - w2r * nz) - gn.contact_kv * jv[1]
+            # friction cone rows (tangent t = (nz, -nx)): t f <= mu n f, -t f <= mu n f,
+            # n f >= min_normal
+            cone = 2 * na + 3 * j
+            col = nv + 2 * j
+            mu = self.mu
+            C[cone:cone + 3, col:col + 2] = ((nz - mu * nx, -nx - mu * nz),
+                                            (-nz - mu * nx, nx - mu * nz), (-nx, -nz))
 
-        # equalities: unactuated dynamics rows and the contacts
-        # one array for both kinds of rows, as DAQP takes them: inequalities, then equalities
-        mi, me = 2 * len(self._dof) + 3 * nl, 3 + nf
-        C, upper, lower = np.zeros((mi + me, n)), np.empty(mi + me), np.empty(mi + me)
-        A_eq, b_eq, G_in, h_in = C[mi:], upper[mi:], C[:mi], upper[:mi]
-        h_in[:] = 0.0
-        A_eq[:3, :nv] = M[:3]
-        A_eq[:3, nv:] = -Jc[:, :3].T
-        A_eq[3:, :nv] = Jc
-        b_eq[:3] = -h[:3]
-        b_eq[3:] = -Jdq - gn.contact_kv * (Jc @ qd)
+        # equalities: the unactuated dynamics rows; inequalities: the torque limits
+        C[mi:mi + 3] = D[:3]
+        upper[mi:mi + 3] = -h[:3]
+        lower[mi:] = upper[mi:]
+        T = D[3:]                              # tau = T u + S h
+        Sh = h[3:]
+        C[:na] = T
+        np.negative(T, out=C[na:2 * na])
+        np.subtract(self.tau_max, Sh, out=upper[:na])
+        np.add(self.tau_max, Sh, out=upper[na:2 * na])
 
-        # inequalities: torque limits and friction cones
-        dof, S = self._dof, self._S
-        na = len(dof)
-        T = np.empty((na, n))                      # tau = T u + S h
-        T[:, :nv] = M[dof]
-        T[:, nv:] = -Jc.T[dof]
-        Sh = h[dof]
-        G_in[:na], G_in[na:2 * na] = T, -T
-        h_in[:na], h_in[na:2 * na] = self.tau_max - Sh, self.tau_max + Sh
-        for j, nrm in enumerate(normals):
-            tan = np.array([nrm[1], -nrm[0]])
-            row, col = 2 * na + 3 * j, nv + 2 * j
-            G_in[row, col:col + 2] = tan - self.mu * nrm
-            G_in[row + 1, col:col + 2] = -tan - self.mu * nrm
-            G_in[row + 2, col:col + 2] = -nrm
-            h_in[row + 2] = -self.min_normal
-
-        # the tasks, weighted rows w A u = w b stacked into W u = c (wbc.dense_qp's form)
-        W = np.zeros((2 + 1 + 2 + 2 + na, n))
-        c = np.zeros(len(W))
+        # the tasks (their constant rows in the layout)
         k = 0
-        # the CoM: total contact force = m (a_ref + PD - g)
-        com, com_vel = d.subtree_com[0][[0, 2]], d.subtree_linvel[0][[0, 2]]
-        acc = (target.com_acc + gn.com_kp * (target.com - com)
-               + gn.com_kd * (target.com_vel - com_vel))
-        if legs:
+        if legs:     # the CoM: total contact force = m (a_ref + PD - g)
+            com, com_vel = d.subtree_com[0], d.subtree_linvel[0]
+            tc, tv, ta = target.com, target.com_vel, target.com_acc
             wc = gn.w_com
-            for j in range(nl):
-                W[0, nv + 2 * j] = W[1, nv + 2 * j + 1] = wc / mass
-            c[0], c[1] = wc * acc[0], wc * (acc[1] + G)
+            c[0] = wc * (ta[0] + gn.com_kp * (tc[0] - com[0]) + gn.com_kd * (tv[0] - com_vel[0]))
+            c[1] = wc * (ta[1] + gn.com_kp * (tc[1] - com[2]) + gn.com_kd * (tv[1] - com_vel[2])
+                         + G)
             k = 2
-        # the trunk pitch
-        pitch, pitch_rate = d.qpos[2], qd[2]
-        w_pitch = gn.w_pitch_double if nl == 2 else gn.w_pitch_single
-        W[k, 2] = w_pitch
-        c[k] = w_pitch * (-gn.pitch_kp * pitch - gn.pitch_kd * pitch_rate)
+        c[k] = W[k, 2] * (-gn.pitch_kp * d.qpos[2] - gn.pitch_kd * qd[2])     # trunk pitch
         k += 1
-        # the swing foot
-        for leg in (0, 1):
-            if self.support[leg]:
-                continue
+        for leg in swings:          # the swing foot
             p_ref, v_ref, a_ref = self._swing_target(leg, t, target)
-            centre = d.site_xpos[self._site[leg]][[0, 2]]
-            J = self._point_jac(leg, centre)
-            Jd = self._point_jac(leg, centre, dot=True)
-            vel = J @ qd
-            a = a_ref + gn.swing_kp * (p_ref - centre) + gn.swing_kd * (v_ref - vel)
-            W[k:k + 2, :nv] = gn.w_swing * J
-            c[k:k + 2] = gn.w_swing * (a - Jd @ qd)
+            centre = site_xpos[self._site[leg]]
+            point[0], point[2] = centre[0], centre[2]
+            mujoco.mj_jac(m, d, jac, None, point, self._shank[leg])
+            mujoco.mj_jacDot(m, d, jdot, None, point, self._shank[leg])
+            J = jac[0::2]
+            vel, jd = J @ qd, jdot[0::2] @ qd
+            ws = gn.w_swing
+            W[k:k + 2, :nv] = J
+            W[k:k + 2, :nv] *= ws
+            c[k] = ws * (a_ref[0] + gn.swing_kp * (p_ref[0] - centre[0])
+                         + gn.swing_kd * (v_ref[0] - vel[0]) - jd[0])
+            c[k + 1] = ws * (a_ref[1] + gn.swing_kp * (p_ref[1] - centre[2])
+                             + gn.swing_kd * (v_ref[1] - vel[1]) - jd[1])
             k += 2
         # double support: each foot's planned share of the vertical load (the horizontal
         # forces are left to the CoM and pitch tasks: a foot's share of the plan's force,
         # pointed as the plan's total, would turn the trunk)
-        if nl == 2 and len(target.support) == 2:
-            for j, leg in enumerate(legs):
-                ks = [i for i, s in enumerate(target.support) if s % 2 == leg]
-                if ks:
-                    W[k, nv + 2 * j + 1] = gn.w_share / mass
-                    c[k] = gn.w_share * target.forces[ks[0]][1]
-                    k += 1
+        for leg in shares:
+            i = next(i for i, s in enumerate(target.support) if s % 2 == leg)
+            c[k] = gn.w_share * target.forces[i][1]
+            k += 1
         # posture: damp the leg joints, keep a swing knee bent
-        b = -gn.posture_kd * qd[dof]
-        for i, leg in enumerate((0, 0, 1, 1)):
-            if i % 2 == 1 and not self.support[leg]:
-                b[i] += gn.pitch_kp * 0.25 * (gn.knee_rest - d.qpos[self._dof[i] + 0])
-        W[k:k + na, :nv] = gn.w_posture * S
-        c[k:k + na] = gn.w_posture * b
-        k += na
-        W, c = W[:k], c[:k]
+        b = c[k:k + na]
+        np.multiply(qd[3:], -gn.w_posture * gn.posture_kd, out=b)
+        for leg in swings:
+            i = 2 * leg + 1
+            b[i] += gn.w_posture * gn.pitch_kp * 0.25 * (gn.knee_rest - d.qpos[self._dof[i]])
 
         t0 = time.perf_counter()
-        P = W.T @ W
-        P.flat[::n + 1] += REGULARISATION
-        qp = DenseQP(P, -(W.T @ c), G_in, h_in, A_eq, b_eq)
         if self.solver == DEFAULT_SOLVER:
-            lower[:mi], lower[mi:] = -1e30, b_eq
-            sol = self._warm.solve(qp, key=tuple(legs), stacked=(C, upper, lower))
+            sol = qp.solve(warm=legs == self._last_legs)
         else:
-            sol = solve_qp(qp.problem(), self.solver)
+            sol = solve_qp(qp.dense().problem(), self.solver)
         if not sol.ok:      # the other backend, then without the torque limits (the motors
             self.stats.failures += 1     # clip), the contacts kept
-            sol = solve_qp(qp.problem(), FALLBACK_SOLVER)
+            sol = solve_qp(qp.dense().problem(), FALLBACK_SOLVER)
         if not sol.ok:
-            k = 2 * len(ACTUATED)
-            qp = DenseQP(qp.P, qp.q, G_in[k:], h_in[k:], A_eq, b_eq)
-            sol = solve_qp(qp.problem(), self.solver)
+            sol = solve_qp(qp.dense(torque=False).problem(), self.solver)
         self.stats.qp_seconds.append(time.perf_counter() - t0)
+        self._last_legs = legs if sol.ok else None
         if sol.u is None:
             data.ctrl[:] = self._ctrl
             return
         self.stats.residuals.append(sol.primal_residual)
         tau = T @ sol.u + Sh
         self._ctrl = np.clip(tau, -self.dims.torque_limits, self.dims.torque_limits)
-        self._last = {"u": sol.u, "legs": tuple(legs), "normals": normals, "tau": tau,
-                      "G": G_in, "h": h_in, "residual": sol.primal_residual}
+        self._last = (sol.u, legs, tau)
         data.ctrl[:] = self._ctrl
 
     # -- support bookkeeping ----------------------------------------------------------------
@@ -452,18 +482,16 @@ class WalkerController:
 
     def _swing_target(self, leg: int, t: float, target):
         """Position, velocity, acceleration of a swing foot's centre [m, m/s, m/s^2]."""
-        r = self.dims.foot_radius
         k = self.foothold[leg]
         if target.swing_leg == leg and target.swing is not None and (
                 target.swing_foothold in (k, -1)):
             p, v, a = target.swing
             end = self.ref.footholds[k] if k < len(self.ref.footholds) else p
-            return p + rest_offset(self.terrain, float(end[0]), r), v, a
+            return p + self._rest(float(end[0])), v, a
         if k < len(self.ref.footholds):         # late: keep descending onto the foothold
             f = self.ref.footholds[k]
             late = max(0.0, t - float(self.ref.touchdowns[k]))
-            p = (f + rest_offset(self.terrain, float(f[0]), r)
-                 - np.array([0.0, LATE_DESCENT * late]))
+            p = f + self._rest(float(f[0])) - np.array([0.0, LATE_DESCENT * late])
             return p, np.array([0.0, -LATE_DESCENT]), np.zeros(2)
         centre = self.own_data.site_xpos[self._site[leg]][[0, 2]]
         return centre, np.zeros(2), np.zeros(2)

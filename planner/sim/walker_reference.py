@@ -45,6 +45,11 @@ START_MIN_AIR = 0.15
 MIN_SWING = 0.12
 #: Sampling step of the plan's trajectory [s] (linear interpolation between samples).
 SAMPLE_DT = 0.001
+#: Grid step [s] of the foot paths' tables (:func:`path_state`): on the engine's 1 ms steps, so
+#: that a control tick reads a table entry, not an interpolation.
+TABLE_DT = 0.001
+#: Grid points per table chunk, evaluated in one vectorised call when first needed.
+TABLE_CHUNK = 256
 
 
 def _smoothstep(u):
@@ -75,6 +80,17 @@ class FootPath:
         a, b = np.asarray(self.start), np.asarray(self.end)
         return a + (b - a) * s, (b - a) * ds / span, (b - a) * dds / span**2
 
+    def states(self, ts) -> np.ndarray:
+        """:meth:`state` at the instants ``ts`` [s], one row ``(p, v, a)`` (6 numbers) each."""
+        span = self.t1 - self.t0
+        u = np.clip((np.asarray(ts, float) - self.t0) / span, 0.0, 1.0)[:, None]
+        d = np.asarray(self.end, float) - np.asarray(self.start, float)
+        s = 10 * u**3 - 15 * u**4 + 6 * u**5
+        ds = 30 * u**2 - 60 * u**3 + 30 * u**4
+        dds = 60 * u - 180 * u**2 + 120 * u**3
+        return np.hstack([np.asarray(self.start, float) + d * s, d * ds / span,
+                          d * dds / span**2])
+
 
 @dataclass(frozen=True)
 class GentleSwing:
@@ -100,6 +116,12 @@ class GentleSwing:
         v = np.array([float(w) for w in self.swing.velocity(t)])
         acc = np.array([float(w) for w in self.swing.acceleration(t)])
         return p, v, acc
+
+    def states(self, ts) -> np.ndarray:
+        """:meth:`state` at the instants ``ts`` [s], one row ``(p, v, a)`` (6 numbers) each."""
+        t = np.clip(np.asarray(ts, float), self.t0, self.t1)
+        sw = self.swing
+        return np.stack([*sw.position(t), *sw.velocity(t), *sw.acceleration(t)], axis=1)
 
 
 def _hermite5(u):
@@ -141,6 +163,52 @@ class BlendedPath:
             v = v + dp * h0d / T + dv * h1d + da * T * h2d
             a = a + dp * h0dd / T**2 + dv * h1dd / T + da * h2dd
         return p, v, a
+
+    def states(self, ts) -> np.ndarray:
+        """:meth:`state` at the instants ``ts`` [s], one row ``(p, v, a)`` (6 numbers) each."""
+        ts = np.asarray(ts, float)
+        out = np.array(path_states(self.path, ts), float)
+        u = (ts - self.t0) / self.span
+        on = (u >= 0.0) & (u < 1.0)
+        if np.any(on):
+            T, w = self.span, u[on][:, None]
+            dp, dv, da = (np.asarray(x, float) for x in self.offset)
+            (h0, h0d, h0dd), (h1, h1d, h1dd), (h2, h2d, h2dd) = _hermite5(w)
+            out[on, 0:2] += dp * h0 + dv * T * h1 + da * T * T * h2
+            out[on, 2:4] += dp * h0d / T + dv * h1d + da * T * h2d
+            out[on, 4:6] += dp * h0dd / T**2 + dv * h1dd / T + da * h2dd
+        return out
+
+
+def path_states(path, ts) -> np.ndarray:
+    """A foot path's ``(p, v, a)`` rows at the instants ``ts`` [s]: its vectorised
+    ``states`` when it has one, else its ``state`` at each instant."""
+    if hasattr(path, "states"):
+        return path.states(ts)
+    return np.array([np.concatenate([np.asarray(x, float) for x in path.state(float(t))])
+                     for t in np.asarray(ts, float)]).reshape(-1, 6)
+
+
+def path_state(path, t: float, tables: dict) -> np.ndarray:
+    """A foot path's ``(p, v, a)`` (one row of 6) at ``t`` [s]. At an instant of the grid of
+    :data:`TABLE_DT` (the control ticks of the 1 ms engine step) from the path's table:
+    ``tables`` keeps them, per path, in chunks of :data:`TABLE_CHUNK` grid points evaluated
+    in one :func:`path_states` call when first read. Off the grid (another engine step), the
+    path itself at ``t``."""
+    x = t / TABLE_DT
+    i = round(x)
+    if abs(x - i) > 1e-6:
+        return path_states(path, np.array([t]))[0]
+    entry = tables.get(id(path))
+    if entry is None:
+        entry = tables[id(path)] = (path, {})
+    chunks = entry[1]
+    c, j = divmod(i, TABLE_CHUNK)
+    rows = chunks.get(c)
+    if rows is None:
+        grid = (c * TABLE_CHUNK + np.arange(TABLE_CHUNK)) * TABLE_DT
+        rows = chunks[c] = path_states(path, grid)
+    return rows[j]
 
 
 def shortest_swing(touchdowns, liftoffs) -> float:
@@ -264,8 +332,13 @@ class WalkerReference:
     def support_at(self, t: float) -> tuple[int, ...]:
         """The footholds in stance at ``t`` [s] (back first), from the touchdowns and
         lift-offs."""
-        on = [k for k, (down, up) in enumerate(zip(self.touchdowns.tolist(),
-                                                   self.liftoffs.tolist()))
+        windows = self.__dict__.get("_windows")
+        if windows is None or windows[0] is not self.touchdowns or windows[1] is not \
+                self.liftoffs:
+            windows = self._windows = (self.touchdowns, self.liftoffs,
+                                       list(zip(self.touchdowns.tolist(),
+                                                self.liftoffs.tolist())))
+        on = [k for k, (down, up) in enumerate(windows[2])
               if down <= t + 1e-12 and t < up - 1e-12]
         if not on:                # the plan's end: the last foothold
             on = [len(self.footholds) - 1 if t >= self.duration else 0]
@@ -285,8 +358,7 @@ class WalkerReference:
         support = self.support_at(t)
         if len(support) == 2:
             if self.planned_double:
-                i = int(np.clip(np.searchsorted(self.t, t, side="right") - 1, 0,
-                                len(self.t) - 1))
+                i = min(max(bisect.bisect_right(self._t_list, t) - 1, 0), len(self.t) - 1)
                 legs = self._legs[i]
                 forces = np.array([legs[:2], legs[2:]])
             else:
@@ -301,13 +373,19 @@ class WalkerReference:
         n = len(self.footholds) - 1
         if len(support) == 1:
             k = support[0]
+            path = None
             if k + 1 <= n and k + 1 in self.swings:
-                target, state = k + 1, self.swings[k + 1].state(t)
+                target, path = k + 1, self.swings[k + 1]
             elif k == 0 and n >= 1:
-                target, state = 1, self.first.state(t)
+                target, path = 1, self.first
             elif k == n:
-                state = self.last.state(t)
-            if state is not None:
+                path = self.last
+            if path is not None:
+                tables = self.__dict__.get("_tables")
+                if tables is None:
+                    tables = self._tables = {}
+                row = path_state(path, t, tables)
+                state = (row[0:2], row[2:4], row[4:6])
                 swing_leg = (k + 1) % 2
         return WalkerTarget(t, c[0:2], c[2:4], c[4:6], support, forces, swing_leg, target,
                             state)

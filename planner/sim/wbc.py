@@ -183,3 +183,70 @@ class WarmDAQP:
         res = max(float(np.max(r[:mi])) if mi else 0.0,
                   float(np.max(np.abs(r[mi:]))) if me else 0.0)
         return QPSolution(u, bool(res <= RESIDUAL_TOL), res, float("nan"), self.name)
+
+
+class TickQP:
+    """One support configuration's QP in preallocated arrays, filled in place at every tick
+    and solved by DAQP (module docstring).
+
+    Rows of ``C`` (DAQP's stacking): ``n_torque`` torque rows ``T u <= upper``, the same
+    negated, ``n_cone`` further inequalities, then ``n_eq`` equalities (``lower = upper``);
+    ``W``, ``c``: the weighted task rows ``W u = c`` (``P = W^T W + eps I``, ``q = -W^T c``).
+    The caller writes the rows that change and leaves the constant ones. :meth:`solve` first
+    solves without the torque rows and keeps that solution when it meets them (then it is
+    the full problem's optimum: the same strictly convex cost, a feasible point of the
+    smaller feasible set), else solves with them.
+    """
+
+    def __init__(self, n: int, n_torque: int, n_cone: int, n_eq: int, n_task: int):
+        self.n, self.nt = n, n_torque
+        self.mi = 2 * n_torque + n_cone
+        m = self.mi + n_eq
+        self.C = np.zeros((m, n))
+        self.upper, self.lower = np.zeros(m), np.zeros(m)
+        self.lower[:self.mi] = -1e30
+        self.W, self.c = np.zeros((n_task, n)), np.zeros(n_task)
+        self.sense = np.zeros(m, dtype=np.intc)
+        self.sense[self.mi:] = 5
+        self._active = {}          # per variant: the last solve's active inequalities
+        self.torque_solves = 0     # solves that needed the torque rows
+
+    def dense(self, torque: bool = True) -> DenseQP:
+        """The current problem as a :class:`DenseQP` (without the torque rows: ``torque``
+        False), for another backend."""
+        k = 0 if torque else 2 * self.nt
+        P = self.W.T @ self.W
+        P.flat[::self.n + 1] += REGULARISATION
+        mi = self.mi
+        return DenseQP(P, -(self.W.T @ self.c), self.C[k:mi], self.upper[k:mi],
+                       self.C[mi:], self.upper[mi:])
+
+    def _daqp(self, P, q, k: int, warm: bool) -> QPSolution:
+        C, upper, lower = self.C[k:], self.upper[k:], self.lower[k:]
+        mi = self.mi - k
+        sense = self.sense[k:].copy()
+        active = self._active.get(k) if warm else None
+        if active is not None:
+            sense[:mi][active] = 1
+        x, _fval, flag, info = daqp.solve(P, q, C, upper, lower, sense)
+        if flag < 1 or x is None:
+            self._active.pop(k, None)
+            return QPSolution(None, False, float("inf"), float("nan"), DEFAULT_SOLVER)
+        self._active[k] = info["lam"][:mi] != 0.0
+        r = C @ x - upper
+        res = max(float(r[:mi].max()) if mi else 0.0, float(np.abs(r[mi:]).max()))
+        return QPSolution(x, bool(res <= RESIDUAL_TOL), res, float("nan"), DEFAULT_SOLVER)
+
+    def solve(self, warm: bool = True) -> QPSolution:
+        """The QP's solution by DAQP, warm-started (``warm``) from the active set of this
+        configuration's last solve; ``ok`` as :func:`solve_qp` decides it."""
+        W, n = self.W, self.n
+        P = W.T @ W
+        P.flat[::n + 1] += REGULARISATION
+        q = -(W.T @ self.c)
+        k = 2 * self.nt
+        sol = self._daqp(P, q, k, warm)
+        if sol.ok and float((self.C[:k] @ sol.u - self.upper[:k]).max()) <= 0.0:
+            return sol
+        self.torque_solves += 1
+        return self._daqp(P, q, 0, warm)
