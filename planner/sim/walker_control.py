@@ -47,6 +47,8 @@ LATE_DESCENT = 0.3
 #: CoM velocity tracking error of a point foot, +-4-8 cm/s over a step, docs/walker.md), so
 #: the point robot's 2 % would replan every step of a nominal walk, and 5 % the first.
 REPLAN_THRESHOLD = 0.07
+#: :meth:`WalkerController._touching` when no foot touches.
+_NO_TOUCH = ((False, None, None), (False, None, None))
 
 
 @dataclass(frozen=True)
@@ -147,7 +149,9 @@ class WalkerController:
         self._M = np.zeros((nv, nv))
         self._D = [np.zeros((nv, nv + 2 * nl)) for nl in (0, 1, 2)]
         self._jac_buf = np.zeros((3, nv))
-        self._jacdot_buf = np.zeros((3, nv))
+        self._jj = np.zeros((6, nv))       # a point's Jacobian (rows x, y, z) and its rate
+        self._lim = self.dims.torque_limits
+        self._neg_lim = -self._lim
         self._point_buf = np.zeros(3)
         self._layouts = {}
         self._rest_cache = {}
@@ -230,37 +234,46 @@ class WalkerController:
         self.plan = plan
 
     # -- the engine's contacts --------------------------------------------------------------
-    def _touching(self, model, data) -> list[tuple[bool, np.ndarray | None]]:
-        """Per foot: whether it pushes on the ground more than :data:`TOUCH_FORCE`, and the
-        mean contact point (x, z) [m]."""
+    def _touching(self, model, data):
+        """Per foot: whether it pushes on the ground more than :data:`TOUCH_FORCE`, the mean
+        contact point (x, z) [m] and the mean contact normal (x, z), unit (None, None: no
+        contact)."""
 
+        ncon = data.ncon
+        if not ncon:
+            return _NO_TOUCH
         force = self._force
-        out = [[0.0, 0.0, 0.0, 0.0, 0.0, 0], [0.0, 0.0, 0.0, 0.0, 0.0, 0]]
         f0, f1 = self._foot_geoms
-        if data.ncon:
-            con = data.contact
-            pos, frame = con.pos, con.frame
-            for i, (g1, g2) in enumerate(con.geom.tolist()):
-                leg = 0 if f0 in (g1, g2) else 1 if f1 in (g1, g2) else -1
-                if leg < 0:
-                    continue
-                mujoco.mj_contactForce(model, data, i, force)
-                o = out[leg]
-                sign = 1.0 if g2 == (f0, f1)[leg] else -1.0
-                px, _py, pz = pos[i].tolist()
-                nx, _ny, nz = frame[i, :3].tolist()
-                o[0] += float(force[0])
-                o[1] += px
-                o[2] += pz
-                o[3] += sign * nx
-                o[4] += sign * nz
-                o[5] += 1
+        con = data.contact
+        out = None
+        pos, frame = None, None
+        for i, (g1, g2) in enumerate(con.geom.tolist()):
+            if g1 == f0 or g2 == f0:
+                leg, sign = 0, (1.0 if g2 == f0 else -1.0)
+            elif g1 == f1 or g2 == f1:
+                leg, sign = 1, (1.0 if g2 == f1 else -1.0)
+            else:
+                continue
+            if out is None:
+                out = [[0.0, 0.0, 0.0, 0.0, 0.0, 0], [0.0, 0.0, 0.0, 0.0, 0.0, 0]]
+                pos, frame = con.pos.tolist(), con.frame.tolist()
+            mujoco.mj_contactForce(model, data, i, force)
+            o = out[leg]
+            p, fr = pos[i], frame[i]
+            o[0] += float(force[0])
+            o[1] += p[0]
+            o[2] += p[2]
+            o[3] += sign * fr[0]
+            o[4] += sign * fr[2]
+            o[5] += 1
+        if out is None:
+            return _NO_TOUCH
         res = []
         for fn, px, pz, nx, nz, count in out:
             if count:
                 norm = math.hypot(nx, nz)
-                res.append((fn > TOUCH_FORCE, np.array([px / count, pz / count]),
-                            np.array([nx / norm, nz / norm])))
+                res.append((fn > TOUCH_FORCE, (px / count, pz / count),
+                            (nx / norm, nz / norm)))
             else:
                 res.append((False, None, None))
         return res
@@ -352,7 +365,8 @@ class WalkerController:
         M = self._M
         mujoco.mj_fullM(m, d, M)
         h, qd, site_xpos = d.qfrc_bias, d.qvel, d.site_xpos
-        jac, jdot, point = self._jac_buf, self._jacdot_buf, self._point_buf
+        jj, point = self._jj, self._point_buf
+        jac, jdot, Jrows = jj[:3], jj[3:], jj[0:3:2]
         D = self._D[nl]                # [M, -Jc^T]: the dynamics rows of u = (qdd, f)
         D[:, :nv] = M
 
@@ -367,18 +381,17 @@ class WalkerController:
             point[0], point[2] = centre[0] - r * nx, centre[2] - r * nz
             mujoco.mj_jac(m, d, jac, None, point, self._shank[leg])
             mujoco.mj_jacDot(m, d, jdot, None, point, self._shank[leg])
-            Jj = jac[0::2]
             row = eq_c + 2 * j
-            C[row:row + 2, :nv] = Jj
-            D[:, nv + 2 * j:nv + 2 * j + 2] = -Jj.T
+            C[row:row + 2, :nv] = Jrows
+            np.negative(Jrows.T, out=D[:, nv + 2 * j:nv + 2 * j + 2])
             # the material point under a rolling foot accelerates towards the foot's centre
             # by w^2 r (w the shank's rate): ask that of it, not zero (which presses the foot
             # into the ground and sets the soft contact ringing)
             w = qd[2] + qd[self._dof[2 * leg]] + qd[self._dof[2 * leg + 1]]
             w2r = w * w * r
-            jd, jv = jdot[0::2] @ qd, Jj @ qd
-            upper[row] = -(jd[0] - w2r * nx) - gn.contact_kv * jv[0]
-            upper[row + 1] = -(jd[1] - w2r * nz) - gn.contact_kv * jv[1]
+            vx, _vy, vz, jdx, _jdy, jdz = (jj @ qd).tolist()
+            upper[row] = -(jdx - w2r * nx) - gn.contact_kv * vx
+            upper[row + 1] = -(jdz - w2r * nz) - gn.contact_kv * vz
             # friction cone rows (tangent t = (nz, -nx)): t f <= mu n f, -t f <= mu n f,
             # n f >= min_normal
             cone = 2 * na + 3 * j
@@ -416,15 +429,15 @@ class WalkerController:
             point[0], point[2] = centre[0], centre[2]
             mujoco.mj_jac(m, d, jac, None, point, self._shank[leg])
             mujoco.mj_jacDot(m, d, jdot, None, point, self._shank[leg])
-            J = jac[0::2]
-            vel, jd = J @ qd, jdot[0::2] @ qd
+            vx, _vy, vz, jdx, _jdy, jdz = (jj @ qd).tolist()
             ws = gn.w_swing
-            W[k:k + 2, :nv] = J
-            W[k:k + 2, :nv] *= ws
-            c[k] = ws * (a_ref[0] + gn.swing_kp * (p_ref[0] - centre[0])
-                         + gn.swing_kd * (v_ref[0] - vel[0]) - jd[0])
-            c[k + 1] = ws * (a_ref[1] + gn.swing_kp * (p_ref[1] - centre[2])
-                             + gn.swing_kd * (v_ref[1] - vel[1]) - jd[1])
+            W[k:k + 2, :nv] = Jrows
+            if ws != 1.0:
+                W[k:k + 2, :nv] *= ws
+            c[k] = ws * (a_ref[0] + gn.swing_kp * (p_ref[0] - point[0])
+                         + gn.swing_kd * (v_ref[0] - vx) - jdx)
+            c[k + 1] = ws * (a_ref[1] + gn.swing_kp * (p_ref[1] - point[2])
+                             + gn.swing_kd * (v_ref[1] - vz) - jdz)
             k += 2
         # double support: each foot's planned share of the vertical load (the horizontal
         # forces are left to the CoM and pitch tasks: a foot's share of the plan's force,
@@ -457,7 +470,7 @@ class WalkerController:
             return
         self.stats.residuals.append(sol.primal_residual)
         tau = T @ sol.u + Sh
-        self._ctrl = np.clip(tau, -self.dims.torque_limits, self.dims.torque_limits)
+        self._ctrl = np.minimum(np.maximum(tau, self._neg_lim), self._lim)
         self._last = (sol.u, legs, tau)
         data.ctrl[:] = self._ctrl
 

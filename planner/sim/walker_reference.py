@@ -335,13 +335,18 @@ class WalkerReference:
         windows = self.__dict__.get("_windows")
         if windows is None or windows[0] is not self.touchdowns or windows[1] is not \
                 self.liftoffs:
-            windows = self._windows = (self.touchdowns, self.liftoffs,
-                                       list(zip(self.touchdowns.tolist(),
-                                                self.liftoffs.tolist())))
-        on = [k for k, (down, up) in enumerate(windows[2])
-              if down <= t + 1e-12 and t < up - 1e-12]
+            downs, ups = self.touchdowns.tolist(), self.liftoffs.tolist()
+            ordered = downs == sorted(downs) and ups == sorted(ups)
+            windows = self._windows = (self.touchdowns, self.liftoffs, ordered, downs,
+                                       [u - 1e-12 for u in ups], list(zip(downs, ups)))
+        if windows[2]:      # both in order: the footholds down are one run of indices
+            on = range(bisect.bisect_right(windows[4], t), bisect.bisect_right(windows[3],
+                                                                               t + 1e-12))
+        else:
+            on = [k for k, (down, up) in enumerate(windows[5])
+                  if down <= t + 1e-12 and t < up - 1e-12]
         if not on:                # the plan's end: the last foothold
-            on = [len(self.footholds) - 1 if t >= self.duration else 0]
+            return (len(self.footholds) - 1 if t >= self.duration else 0,)
         return tuple(on[-2:])
 
     def _interp(self, t: float) -> np.ndarray:
@@ -349,6 +354,8 @@ class WalkerReference:
         t = min(ts[-1], max(ts[0], t))
         i = min(max(bisect.bisect_right(ts, t) - 1, 0), len(ts) - 2)
         u = (t - ts[i]) / (ts[i + 1] - ts[i])
+        if u < 1e-9:            # on a sample (a control tick on the 1 ms grid)
+            return self._com[i]
         return (1.0 - u) * self._com[i] + u * self._com[i + 1]
 
     def at(self, t: float) -> WalkerTarget:

@@ -191,11 +191,12 @@ class TickQP:
 
     Rows of ``C`` (DAQP's stacking): ``n_torque`` torque rows ``T u <= upper``, the same
     negated, ``n_cone`` further inequalities, then ``n_eq`` equalities (``lower = upper``);
-    ``W``, ``c``: the weighted task rows ``W u = c`` (``P = W^T W + eps I``, ``q = -W^T c``).
-    The caller writes the rows that change and leaves the constant ones. :meth:`solve` first
-    solves without the torque rows and keeps that solution when it meets them (then it is
-    the full problem's optimum: the same strictly convex cost, a feasible point of the
-    smaller feasible set), else solves with them.
+    ``W``, ``c``: the weighted task rows ``W u = c`` (``P = W^T W + eps I``, ``q = -W^T c``;
+    ``W`` ends with the rows ``sqrt(eps) I``, ``c`` with zeros there, so that ``W^T W``
+    carries the regularisation). The caller writes the rows that change and leaves the
+    constant ones. :meth:`solve` first solves without the torque rows and keeps that
+    solution when it meets them (then it is the full problem's optimum: the same strictly
+    convex cost, a feasible point of the smaller feasible set), else solves with them.
     """
 
     def __init__(self, n: int, n_torque: int, n_cone: int, n_eq: int, n_task: int):
@@ -205,7 +206,8 @@ class TickQP:
         self.C = np.zeros((m, n))
         self.upper, self.lower = np.zeros(m), np.zeros(m)
         self.lower[:self.mi] = -1e30
-        self.W, self.c = np.zeros((n_task, n)), np.zeros(n_task)
+        self.W, self.c = np.zeros((n_task + n, n)), np.zeros(n_task + n)
+        self.W[n_task:] = np.sqrt(REGULARISATION) * np.eye(n)
         self.sense = np.zeros(m, dtype=np.intc)
         self.sense[self.mi:] = 5
         self._active = {}          # per variant: the last solve's active inequalities
@@ -215,11 +217,9 @@ class TickQP:
         """The current problem as a :class:`DenseQP` (without the torque rows: ``torque``
         False), for another backend."""
         k = 0 if torque else 2 * self.nt
-        P = self.W.T @ self.W
-        P.flat[::self.n + 1] += REGULARISATION
         mi = self.mi
-        return DenseQP(P, -(self.W.T @ self.c), self.C[k:mi], self.upper[k:mi],
-                       self.C[mi:], self.upper[mi:])
+        return DenseQP(self.W.T @ self.W, -(self.W.T @ self.c), self.C[k:mi],
+                       self.upper[k:mi], self.C[mi:], self.upper[mi:])
 
     def _daqp(self, P, q, k: int, warm: bool) -> QPSolution:
         C, upper, lower = self.C[k:], self.upper[k:], self.lower[k:]
@@ -227,26 +227,37 @@ class TickQP:
         sense = self.sense[k:].copy()
         active = self._active.get(k) if warm else None
         if active is not None:
-            sense[:mi][active] = 1
+            sense[:mi] = active                  # warm start: the last active set
         x, _fval, flag, info = daqp.solve(P, q, C, upper, lower, sense)
         if flag < 1 or x is None:
             self._active.pop(k, None)
             return QPSolution(None, False, float("inf"), float("nan"), DEFAULT_SOLVER)
         self._active[k] = info["lam"][:mi] != 0.0
-        r = C @ x - upper
-        res = max(float(r[:mi].max()) if mi else 0.0, float(np.abs(r[mi:]).max()))
-        return QPSolution(x, bool(res <= RESIDUAL_TOL), res, float("nan"), DEFAULT_SOLVER)
+        return QPSolution(x, True, 0.0, float("nan"), DEFAULT_SOLVER)
 
     def solve(self, warm: bool = True) -> QPSolution:
         """The QP's solution by DAQP, warm-started (``warm``) from the active set of this
-        configuration's last solve; ``ok`` as :func:`solve_qp` decides it."""
-        W, n = self.W, self.n
+        configuration's last solve; ``ok`` as :func:`solve_qp` decides it (the primal
+        residual within :data:`RESIDUAL_TOL`)."""
+        W = self.W
         P = W.T @ W
-        P.flat[::n + 1] += REGULARISATION
         q = -(W.T @ self.c)
         k = 2 * self.nt
+        C, upper, lower = self.C, self.upper, self.lower
         sol = self._daqp(P, q, k, warm)
-        if sol.ok and float((self.C[:k] @ sol.u - self.upper[:k]).max()) <= 0.0:
-            return sol
+        if sol.u is not None:
+            v = C @ sol.u
+            viol = np.maximum(v - upper, lower - v)      # > 0: a violated row
+            res = float(_max(viol[k:]))
+            if res <= RESIDUAL_TOL and float(_max(viol[:k])) <= 0.0:
+                return QPSolution(sol.u, True, res, float("nan"), DEFAULT_SOLVER)
         self.torque_solves += 1
-        return self._daqp(P, q, 0, warm)
+        sol = self._daqp(P, q, 0, warm)
+        if sol.u is None:
+            return sol
+        v = C @ sol.u
+        res = float(_max(np.maximum(v - upper, lower - v)))
+        return QPSolution(sol.u, bool(res <= RESIDUAL_TOL), res, float("nan"), DEFAULT_SOLVER)
+
+
+_max = np.maximum.reduce
