@@ -221,19 +221,20 @@ class TickQP:
         return DenseQP(self.W.T @ self.W, -(self.W.T @ self.c), self.C[k:mi],
                        self.upper[k:mi], self.C[mi:], self.upper[mi:])
 
-    def _daqp(self, P, q, k: int, warm: bool) -> QPSolution:
-        C, upper, lower = self.C[k:], self.upper[k:], self.lower[k:]
+    def _daqp(self, P, q, k: int, warm: bool):
+        """DAQP on the rows from ``k`` on: its solution (None: failed)."""
         mi = self.mi - k
         sense = self.sense[k:].copy()
         active = self._active.get(k) if warm else None
         if active is not None:
             sense[:mi] = active                  # warm start: the last active set
-        x, _fval, flag, info = daqp.solve(P, q, C, upper, lower, sense)
+        x, _fval, flag, info = daqp.solve(P, q, self.C[k:], self.upper[k:], self.lower[k:],
+                                          sense)
         if flag < 1 or x is None:
             self._active.pop(k, None)
-            return QPSolution(None, False, float("inf"), float("nan"), DEFAULT_SOLVER)
+            return None
         self._active[k] = info["lam"][:mi] != 0.0
-        return QPSolution(x, True, 0.0, float("nan"), DEFAULT_SOLVER)
+        return x
 
     def solve(self, warm: bool = True) -> QPSolution:
         """The QP's solution by DAQP, warm-started (``warm``) from the active set of this
@@ -241,23 +242,25 @@ class TickQP:
         residual within :data:`RESIDUAL_TOL`)."""
         W = self.W
         P = W.T @ W
-        q = -(W.T @ self.c)
+        q = W.T @ self.c
+        np.negative(q, out=q)
         k = 2 * self.nt
         C, upper, lower = self.C, self.upper, self.lower
-        sol = self._daqp(P, q, k, warm)
-        if sol.u is not None:
-            v = C @ sol.u
+        x = self._daqp(P, q, k, warm)
+        if x is not None:
+            v = C @ x
             viol = np.maximum(v - upper, lower - v)      # > 0: a violated row
-            res = float(_max(viol[k:]))
-            if res <= RESIDUAL_TOL and float(_max(viol[:k])) <= 0.0:
-                return QPSolution(sol.u, True, res, float("nan"), DEFAULT_SOLVER)
+            res = _max(viol[k:])
+            if res <= RESIDUAL_TOL and _max(viol[:k]) <= 0.0:
+                return QPSolution(x, True, float(res), _NAN, DEFAULT_SOLVER)
         self.torque_solves += 1
-        sol = self._daqp(P, q, 0, warm)
-        if sol.u is None:
-            return sol
-        v = C @ sol.u
+        x = self._daqp(P, q, 0, warm)
+        if x is None:
+            return QPSolution(None, False, float("inf"), _NAN, DEFAULT_SOLVER)
+        v = C @ x
         res = float(_max(np.maximum(v - upper, lower - v)))
-        return QPSolution(sol.u, bool(res <= RESIDUAL_TOL), res, float("nan"), DEFAULT_SOLVER)
+        return QPSolution(x, bool(res <= RESIDUAL_TOL), res, _NAN, DEFAULT_SOLVER)
 
 
 _max = np.maximum.reduce
+_NAN = float("nan")
