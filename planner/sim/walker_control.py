@@ -74,6 +74,7 @@ class Gains:
     torque_safety: float = 0.95       # and its torque limits this share of the motors'
     min_load: float = 0.02            # a support foot presses with at least this share of mg
     control_period: float = 0.002     # [s] one QP per period; the torques are held between
+    refresh: bool = True              # or refreshed from the QP's solution at every tick
 
 
 @dataclass
@@ -338,7 +339,8 @@ class WalkerController:
         t = float(data.time)
         self.state = (t, float(data.subtree_com[0, 0]), float(data.subtree_linvel[0, 0]))
         if t < self._t_last + self.gains.control_period - 1e-9:
-            data.ctrl[:] = self._ctrl
+            if not (self.gains.refresh and self._refresh(model, data, t)):
+                data.ctrl[:] = self._ctrl
             return
         self._t_last = t
 
@@ -473,6 +475,41 @@ class WalkerController:
         self._ctrl = np.minimum(np.maximum(tau, self._neg_lim), self._lim)
         self._last = (sol.u, legs, tau)
         data.ctrl[:] = self._ctrl
+
+    def _refresh(self, model, data, t: float) -> bool:
+        """Between two QPs: the torques of the last QP's accelerations and contact forces
+        through the equations of motion at the current state, ``tau = S (M qdd + h - J_c^T
+        f)`` (the contact Jacobians at the support feet's current lowest points). False when
+        there is nothing to refresh; when the support changed since the QP, a QP now."""
+        if self._last is None:
+            return False
+        touch = self._touching(model, data)
+        before = list(self.support)
+        self._update_support(t, None, touch)
+        if self.support != before:
+            self._t_last = -math.inf
+            self.control(model, data)
+            return True
+        u, legs, _tau = self._last
+        m, d = self.own, self.own_data
+        d.qpos[:] = data.qpos
+        d.qvel[:] = data.qvel
+        mujoco.mj_forward(m, d)
+        M, nv, r = self._M, m.nv, self.dims.foot_radius
+        mujoco.mj_fullM(m, d, M)
+        tau = M[3:] @ u[:nv] + d.qfrc_bias[3:]
+        jac, point = self._jac_buf, self._point_buf
+        for j, leg in enumerate(legs):
+            cx, _cy, cz = d.site_xpos[self._site[leg]].tolist()
+            nrm = touch[leg][2]
+            if nrm is None:
+                nrm = _normal(self.terrain, cx)
+            point[0], point[2] = cx - r * float(nrm[0]), cz - r * float(nrm[1])
+            mujoco.mj_jac(m, d, jac, None, point, self._shank[leg])
+            tau -= jac[0::2, 3:].T @ u[nv + 2 * j:nv + 2 * j + 2]
+        self._ctrl = np.minimum(np.maximum(tau, self._neg_lim), self._lim)
+        data.ctrl[:] = self._ctrl
+        return True
 
     # -- support bookkeeping ----------------------------------------------------------------
     def _update_support(self, t: float, target, touch) -> None:
