@@ -372,7 +372,11 @@ class WalkerReference:
                 k = support[1]
                 span = 2.0 * float(self.halves[k])
                 # no window (both feet down at the start, no double support): the front foot
-                s = float(_smoothstep((t - self.touchdowns[k]) / span)) if span > 0 else 1.0
+                if span > 0:
+                    u = min(1.0, max(0.0, (t - float(self.touchdowns[k])) / span))
+                    s = u * u * (3.0 - 2.0 * u)      # _smoothstep
+                else:
+                    s = 1.0
                 forces = np.array([(1.0 - s) * total, s * total])
         else:
             forces = total[None, :]
