@@ -361,13 +361,13 @@ class WalkerReference:
     def at(self, t: float) -> WalkerTarget:
         """The :class:`WalkerTarget` at ``t`` [s] from the plan's start."""
         c = self._interp(t)
-        total = np.array([c[4], c[5] + G])
+        _x, _z, _xd, _zd, fx, fz = c.tolist()
+        fz += G                                  # the plan's total force per unit mass
         support = self.support_at(t)
         if len(support) == 2:
             if self.planned_double:
                 i = min(max(bisect.bisect_right(self._t_list, t) - 1, 0), len(self.t) - 1)
-                legs = self._legs[i]
-                forces = np.array([legs[:2], legs[2:]])
+                forces = self._legs[i].reshape(2, 2)
             else:
                 k = support[1]
                 span = 2.0 * float(self.halves[k])
@@ -377,9 +377,9 @@ class WalkerReference:
                     s = u * u * (3.0 - 2.0 * u)      # _smoothstep
                 else:
                     s = 1.0
-                forces = np.array([(1.0 - s) * total, s * total])
+                forces = np.array(((1.0 - s) * fx, (1.0 - s) * fz, s * fx, s * fz)).reshape(2, 2)
         else:
-            forces = total[None, :]
+            forces = np.array(((fx, fz),))
         swing_leg, target, state = -1, -1, None
         n = len(self.footholds) - 1
         if len(support) == 1:
