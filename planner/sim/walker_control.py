@@ -150,7 +150,7 @@ class WalkerController:
         self.stats = TickStats()
         nv = self.own.nv
         self._M = np.zeros((nv, nv))
-        self._D = [np.zeros((nv, nv + 2 * nl)) for nl in (0, 1, 2)]
+        self._Dt = [np.zeros((nv + 2 * nl, nv)) for nl in (0, 1, 2)]
         self._jac_buf = np.zeros((3, nv))
         self._jj = np.zeros((6, nv))       # a point's Jacobian (rows x, y, z) and its rate
         self._lim = self.dims.torque_limits
@@ -371,27 +371,28 @@ class WalkerController:
         h, qd, site_xpos = d.qfrc_bias, d.qvel, d.site_xpos
         jj, point = self._jj, self._point_buf
         jac, jdot, Jrows = jj[:3], jj[3:], jj[0:3:2]
-        D = self._D[nl]                # [M, -Jc^T]: the dynamics rows of u = (qdd, f)
-        D[:, :nv] = M
+        Dt = self._Dt[nl]              # [M, -Jc^T]^T: the dynamics rows of u = (qdd, f),
+        Dt[:nv] = M                    # stored transposed (M is symmetric)
+        qdl = qd.tolist()
 
         # contacts: the lowest point of each support foot, rolling without sliding
         eq_c = mi + 3
         for j, leg in enumerate(legs):
-            centre = site_xpos[self._site[leg]]
+            cx, _cy, cz = site_xpos[self._site[leg]].tolist()
             nrm = touch[leg][2]
             if nrm is None:
-                nrm = _normal(self.terrain, float(centre[0]))
+                nrm = _normal(self.terrain, cx)
             nx, nz = float(nrm[0]), float(nrm[1])
-            point[0], point[2] = centre[0] - r * nx, centre[2] - r * nz
+            point[0], point[2] = cx - r * nx, cz - r * nz
             mujoco.mj_jac(m, d, jac, None, point, self._shank[leg])
             mujoco.mj_jacDot(m, d, jdot, None, point, self._shank[leg])
             row = eq_c + 2 * j
             C[row:row + 2, :nv] = Jrows
-            np.negative(Jrows.T, out=D[:, nv + 2 * j:nv + 2 * j + 2])
+            np.negative(Jrows, out=Dt[nv + 2 * j:nv + 2 * j + 2])
             # the material point under a rolling foot accelerates towards the foot's centre
             # by w^2 r (w the shank's rate): ask that of it, not zero (which presses the foot
             # into the ground and sets the soft contact ringing)
-            w = qd[2] + qd[self._dof[2 * leg]] + qd[self._dof[2 * leg + 1]]
+            w = qdl[2] + qdl[self._dof[2 * leg]] + qdl[self._dof[2 * leg + 1]]
             w2r = w * w * r
             vx, _vy, vz, jdx, _jdy, jdz = (jj @ qd).tolist()
             upper[row] = -(jdx - w2r * nx) - gn.contact_kv * vx
@@ -405,6 +406,7 @@ class WalkerController:
                                             (-nz - mu * nx, nx - mu * nz), (-nx, -nz))
 
         # equalities: the unactuated dynamics rows; inequalities: the torque limits
+        D = Dt.T
         C[mi:mi + 3] = D[:3]
         upper[mi:mi + 3] = -h[:3]
         lower[mi:] = upper[mi:]
