@@ -15,7 +15,10 @@ sliding (``J_c qdd + Jdot_c qd = -k v_c``), linearised friction cones and ``|tau
 Tasks: the total contact force ``m (a_ref + K_p e + K_d e' - g)`` (the CoM acceleration of the
 plan plus PD feedback), the trunk pitch held at 0 (strong in double support), the swing foot's
 centre on the plan's swing path (acceleration plus PD), in double support each foot's share of
-the force as planned, and a weak joint-velocity damping and posture term.
+the force as planned, and a weak joint-velocity damping and posture term. With a QP period
+longer than the run loop's tick (``Gains.control_period``), the ticks between two QPs refresh
+the torques from the last QP's accelerations and forces at the current state
+(``Gains.refresh``).
 """
 
 from __future__ import annotations

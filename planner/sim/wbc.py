@@ -14,11 +14,13 @@ and :func:`solve_qp` solves it with a named backend and checks the solution's re
 that a backend can be swapped and benchmarked (DAQP and ProxSuite solve these 9-11 variable
 problems in tens of microseconds).
 
-The controller's own path, at every tick: :func:`dense_qp` stacks the same problem as arrays
-(``P`` from one product of the stacked weighted task rows) and :class:`WarmDAQP` hands it to
-DAQP directly, the inequalities active at the previous tick's solution (same support, same
-rows) marked as its starting active set: qpsolvers' conversions and checks cost more than the
-solve itself on these problems.
+The controller's own path, at every tick: :class:`TickQP`, one support configuration's
+problem in preallocated arrays whose constant rows are written once, filled in place and
+handed to DAQP directly (qpsolvers' conversions and checks cost more than the solve itself on
+these problems), the inequalities active at the previous tick's solution (same support, same
+rows) marked as its starting active set, solved first without the torque rows and again with
+them only when its torques exceed them. :func:`dense_qp` and :class:`WarmDAQP` do the same
+for a problem given as a task list.
 """
 
 from __future__ import annotations
