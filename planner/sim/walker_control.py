@@ -15,7 +15,10 @@ sliding (``J_c qdd + Jdot_c qd = -k v_c``), linearised friction cones and ``|tau
 Tasks: the total contact force ``m (a_ref + K_p e + K_d e' - g)`` (the CoM acceleration of the
 plan plus PD feedback), the trunk pitch held at 0 (strong in double support), the swing foot's
 centre on the plan's swing path (acceleration plus PD), in double support each foot's share of
-the force as planned, and a weak joint-velocity damping and posture term.
+the force as planned, and a weak joint-velocity damping and posture term. With a QP period
+longer than the run loop's tick (``Gains.control_period``), the ticks between two QPs refresh
+the torques from the last QP's accelerations and forces at the current state
+(``Gains.refresh``).
 """
 
 from __future__ import annotations
@@ -31,7 +34,7 @@ from ..model.dynamics import G
 from .walker_model import ACTUATED, build_walker, dims_for, pose
 from .replanning import time_to_apex
 from .walker_reference import WalkerReference, splice_walker
-from .wbc import DEFAULT_SOLVER, FALLBACK_SOLVER, REGULARISATION, DenseQP, WarmDAQP, solve_qp
+from .wbc import DEFAULT_SOLVER, FALLBACK_SOLVER, TickQP, solve_qp
 
 #: Contact normal force [N] above which a foot counts as touching down.
 TOUCH_FORCE = 5.0
@@ -47,6 +50,10 @@ LATE_DESCENT = 0.3
 #: CoM velocity tracking error of a point foot, +-4-8 cm/s over a step, docs/walker.md), so
 #: the point robot's 2 % would replan every step of a nominal walk, and 5 % the first.
 REPLAN_THRESHOLD = 0.07
+#: :meth:`WalkerController._touching` when no foot touches.
+_NO_TOUCH = ((False, None, None), (False, None, None))
+#: :meth:`WalkerController._touching` when no foot touches.
+_NO_TOUCH = ((False, None, None), (False, None, None))
 
 
 @dataclass(frozen=True)
@@ -72,6 +79,7 @@ class Gains:
     torque_safety: float = 0.95       # and its torque limits this share of the motors'
     min_load: float = 0.02            # a support foot presses with at least this share of mg
     control_period: float = 0.002     # [s] one QP per period; the torques are held between
+    refresh: bool = True              # or refreshed from the QP's solution at every tick
 
 
 @dataclass
@@ -143,16 +151,26 @@ class WalkerController:
         self.double_support = double_support
         self.ref = WalkerReference(plan, double_support)
         self.stats = TickStats()
-        self._warm = WarmDAQP()
-        self._M = np.zeros((self.own.nv, self.own.nv))
-        self._jac_buf = np.zeros((3, self.own.nv))
+        nv = self.own.nv
+        self._M = np.zeros((nv, nv))
+        self._Dt = [np.zeros((nv + 2 * nl, nv)) for nl in (0, 1, 2)]
+        self._jac_buf = np.zeros((3, nv))
+        self._jj = np.zeros((6, nv))       # a point's Jacobian (rows x, y, z) and its rate
+        self._lim = self.dims.torque_limits
+        self._neg_lim = -self._lim
         self._point_buf = np.zeros(3)
+        self._layouts = {}
+        self._rest_cache = {}
+        self._last_legs = None
         self._shank = [self.own.body(f"shank{i}").id for i in (0, 1)]
         self._site = [self.own.site(f"foot{i}").id for i in (0, 1)]
         self._dof = [int(self.own.joint(n).dofadr[0]) for n in ACTUATED]
         self._S = np.zeros((len(ACTUATED), self.own.nv))      # selects the actuated dofs
         self._S[np.arange(len(ACTUATED)), self._dof] = 1.0
-        self._last = {}
+        if self._dof != list(range(3, self.own.nv)):     # the QP's row blocks assume it
+            raise ValueError(f"walker model: actuated dofs {self._dof}, expected 3..6 after "
+                             f"the root's x, z, pitch")
+        self._last = None
         self._ctrl = np.zeros(len(ACTUATED))
         self._t_last = -math.inf
         self._foot_geoms = None
@@ -222,37 +240,46 @@ class WalkerController:
         self.plan = plan
 
     # -- the engine's contacts --------------------------------------------------------------
-    def _touching(self, model, data) -> list[tuple[bool, np.ndarray | None]]:
-        """Per foot: whether it pushes on the ground more than :data:`TOUCH_FORCE`, and the
-        mean contact point (x, z) [m]."""
+    def _touching(self, model, data):
+        """Per foot: whether it pushes on the ground more than :data:`TOUCH_FORCE`, the mean
+        contact point (x, z) [m] and the mean contact normal (x, z), unit (None, None: no
+        contact)."""
 
+        ncon = data.ncon
+        if not ncon:
+            return _NO_TOUCH
         force = self._force
-        out = [[0.0, 0.0, 0.0, 0.0, 0.0, 0], [0.0, 0.0, 0.0, 0.0, 0.0, 0]]
         f0, f1 = self._foot_geoms
-        if data.ncon:
-            con = data.contact
-            pos, frame = con.pos, con.frame
-            for i, (g1, g2) in enumerate(con.geom.tolist()):
-                leg = 0 if f0 in (g1, g2) else 1 if f1 in (g1, g2) else -1
-                if leg < 0:
-                    continue
-                mujoco.mj_contactForce(model, data, i, force)
-                o = out[leg]
-                sign = 1.0 if g2 == (f0, f1)[leg] else -1.0
-                px, _py, pz = pos[i].tolist()
-                nx, _ny, nz = frame[i, :3].tolist()
-                o[0] += float(force[0])
-                o[1] += px
-                o[2] += pz
-                o[3] += sign * nx
-                o[4] += sign * nz
-                o[5] += 1
+        con = data.contact
+        out = None
+        pos, frame = None, None
+        for i, (g1, g2) in enumerate(con.geom.tolist()):
+            if g1 == f0 or g2 == f0:
+                leg, sign = 0, (1.0 if g2 == f0 else -1.0)
+            elif g1 == f1 or g2 == f1:
+                leg, sign = 1, (1.0 if g2 == f1 else -1.0)
+            else:
+                continue
+            if out is None:
+                out = [[0.0, 0.0, 0.0, 0.0, 0.0, 0], [0.0, 0.0, 0.0, 0.0, 0.0, 0]]
+                pos, frame = con.pos.tolist(), con.frame.tolist()
+            mujoco.mj_contactForce(model, data, i, force)
+            o = out[leg]
+            p, fr = pos[i], frame[i]
+            o[0] += float(force[0])
+            o[1] += p[0]
+            o[2] += p[2]
+            o[3] += sign * fr[0]
+            o[4] += sign * fr[2]
+            o[5] += 1
+        if out is None:
+            return _NO_TOUCH
         res = []
         for fn, px, pz, nx, nz, count in out:
             if count:
                 norm = math.hypot(nx, nz)
-                res.append((fn > TOUCH_FORCE, np.array([px / count, pz / count]),
-                            np.array([nx / norm, nz / norm])))
+                res.append((fn > TOUCH_FORCE, (px / count, pz / count),
+                            (nx / norm, nz / norm)))
             else:
                 res.append((False, None, None))
         return res
@@ -272,164 +299,224 @@ class WalkerController:
         return jacp[0::2].copy()
 
     # -- one tick ---------------------------------------------------------------------------
+    def _layout(self, legs: tuple, swings: tuple, shares: tuple) -> TickQP:
+        """The preallocated QP of one configuration (support legs, swing legs, legs with a
+        load-share row), its constant rows written once: the CoM rows on the contact forces,
+        the pitch row, the share rows, the posture rows and the cones' bounds."""
+        key = (legs, swings, shares)
+        qp = self._layouts.get(key)
+        if qp is not None:
+            return qp
+        gn, nv, mass = self.gains, self.own.nv, self.dims.mass
+        nl, na = len(legs), len(self._dof)
+        n = nv + 2 * nl
+        rows = (2 if legs else 0) + 1 + 2 * len(swings) + len(shares) + na
+        qp = TickQP(n, na, 3 * nl, 3 + 2 * nl, rows)
+        W, k = qp.W, 0
+        if legs:
+            for j in range(nl):
+                W[0, nv + 2 * j] = W[1, nv + 2 * j + 1] = gn.w_com / mass
+            k = 2
+        W[k, 2] = gn.w_pitch_double if nl == 2 else gn.w_pitch_single
+        k += 1 + 2 * len(swings)
+        for leg in shares:
+            W[k, nv + 2 * legs.index(leg) + 1] = gn.w_share / mass
+            k += 1
+        W[k:k + na, :nv] = gn.w_posture * self._S
+        for j in range(nl):
+            qp.upper[2 * na + 3 * j + 2] = -self.min_normal
+        self._layouts[key] = qp
+        return qp
+
+    def _rest(self, x: float) -> np.ndarray:
+        """:func:`rest_offset` at foothold ``x`` [m], computed once per foothold."""
+        off = self._rest_cache.get(x)
+        if off is None:
+            off = self._rest_cache[x] = rest_offset(self.terrain, x, self.dims.foot_radius)
+        return off
+
     def control(self, model, data) -> None:
         """Set ``data.ctrl`` for ``data.time``: one QP per :attr:`Gains.control_period`."""
-        self.trunk_pitch_max = max(self.trunk_pitch_max, abs(float(data.qpos[2])))
+        pitch = float(data.qpos[2])
+        if abs(pitch) > self.trunk_pitch_max:
+            self.trunk_pitch_max = abs(pitch)
         mujoco.mj_subtreeVel(model, data)
-        self.state = (float(data.time), float(data.subtree_com[0][0]),
-                      float(data.subtree_linvel[0][0]))
-        if data.time < self._t_last + self.gains.control_period - 1e-9:
-            data.ctrl[:] = self._ctrl
+        t = float(data.time)
+        self.state = (t, float(data.subtree_com[0, 0]), float(data.subtree_linvel[0, 0]))
+        if t < self._t_last + self.gains.control_period - 1e-9:
+            if not (self.gains.refresh and self._refresh(model, data, t)):
+                data.ctrl[:] = self._ctrl
             return
-        self._t_last = data.time
+        self._t_last = t
 
         m, d, gn = self.own, self.own_data, self.gains
         d.qpos[:] = data.qpos
         d.qvel[:] = data.qvel
         mujoco.mj_forward(m, d)
         mujoco.mj_subtreeVel(m, d)
-        t = float(data.time)
         target = self.ref.at(t)
         touch = self._touching(model, data)
         self._update_support(t, target, touch)
 
         nv, r = m.nv, self.dims.foot_radius
-        legs = [leg for leg in (0, 1) if self.support[leg]]
-        nl = len(legs)
-        nf = 2 * nl
-        n = nv + nf
+        support = self.support
+        legs = tuple(leg for leg in (0, 1) if support[leg])
+        swings = tuple(leg for leg in (0, 1) if not support[leg])
+        shares = ()
+        if len(legs) == 2 and len(target.support) == 2:
+            shares = tuple(leg for leg in legs if any(s % 2 == leg for s in target.support))
+        qp = self._layout(legs, swings, shares)
+        nl, na = len(legs), len(self._dof)
+        C, upper, lower, W, c = qp.C, qp.upper, qp.lower, qp.W, qp.c
+        mi = qp.mi
         M = self._M
         mujoco.mj_fullM(m, d, M)
-        h = d.qfrc_bias.copy()
-        qd = d.qvel.copy()
-        mass = self.dims.mass
+        h, qd, site_xpos = d.qfrc_bias, d.qvel, d.site_xpos
+        jj, point = self._jj, self._point_buf
+        jac, jdot, Jrows = jj[:3], jj[3:], jj[0:3:2]
+        Dt = self._Dt[nl]              # [M, -Jc^T]^T: the dynamics rows of u = (qdd, f),
+        Dt[:nv] = M                    # stored transposed (M is symmetric)
+        qdl = qd.tolist()
 
         # contacts: the lowest point of each support foot, rolling without sliding
-        Jc = np.empty((nf, nv))
-        Jdq = np.empty(nf)
-        normals = []
+        eq_c = mi + 3
         for j, leg in enumerate(legs):
-            centre = d.site_xpos[self._site[leg]][[0, 2]]
-            _, pt, nrm = touch[leg]
+            cx, _cy, cz = site_xpos[self._site[leg]].tolist()
+            nrm = touch[leg][2]
             if nrm is None:
-                nrm = _normal(self.terrain, float(centre[0]))
-            point = centre - r * nrm
-            Jc[2 * j:2 * j + 2] = self._point_jac(leg, point)
+                nrm = _normal(self.terrain, cx)
+            nx, nz = float(nrm[0]), float(nrm[1])
+            point[0], point[2] = cx - r * nx, cz - r * nz
+            mujoco.mj_jac(m, d, jac, None, point, self._shank[leg])
+            mujoco.mj_jacDot(m, d, jdot, None, point, self._shank[leg])
+            row = eq_c + 2 * j
+            C[row:row + 2, :nv] = Jrows
+            np.negative(Jrows, out=Dt[nv + 2 * j:nv + 2 * j + 2])
             # the material point under a rolling foot accelerates towards the foot's centre
             # by w^2 r (w the shank's rate): ask that of it, not zero (which presses the foot
             # into the ground and sets the soft contact ringing)
-            w = qd[2] + qd[self._dof[2 * leg]] + qd[self._dof[2 * leg + 1]]
-            Jdq[2 * j:2 * j + 2] = self._point_jac(leg, point, dot=True) @ qd - w * w * r * nrm
-            normals.append(nrm)
+            w = qdl[2] + qdl[self._dof[2 * leg]] + qdl[self._dof[2 * leg + 1]]
+            w2r = w * w * r
+            vx, _vy, vz, jdx, _jdy, jdz = (jj @ qd).tolist()
+            upper[row] = -(jdx - w2r * nx) - gn.contact_kv * vx
+            upper[row + 1] = -(jdz - w2r * nz) - gn.contact_kv * vz
+            # friction cone rows (tangent t = (nz, -nx)): t f <= mu n f, -t f <= mu n f,
+            # n f >= min_normal
+            cone = 2 * na + 3 * j
+            col = nv + 2 * j
+            mu = self.mu
+            C[cone:cone + 3, col:col + 2] = ((nz - mu * nx, -nx - mu * nz),
+                                            (-nz - mu * nx, nx - mu * nz), (-nx, -nz))
 
-        # equalities: unactuated dynamics rows and the contacts
-        # one array for both kinds of rows, as DAQP takes them: inequalities, then equalities
-        mi, me = 2 * len(self._dof) + 3 * nl, 3 + nf
-        C, upper, lower = np.zeros((mi + me, n)), np.empty(mi + me), np.empty(mi + me)
-        A_eq, b_eq, G_in, h_in = C[mi:], upper[mi:], C[:mi], upper[:mi]
-        h_in[:] = 0.0
-        A_eq[:3, :nv] = M[:3]
-        A_eq[:3, nv:] = -Jc[:, :3].T
-        A_eq[3:, :nv] = Jc
-        b_eq[:3] = -h[:3]
-        b_eq[3:] = -Jdq - gn.contact_kv * (Jc @ qd)
+        # equalities: the unactuated dynamics rows; inequalities: the torque limits
+        D = Dt.T
+        C[mi:mi + 3] = D[:3]
+        upper[mi:mi + 3] = -h[:3]
+        lower[mi:] = upper[mi:]
+        T = D[3:]                              # tau = T u + S h
+        Sh = h[3:]
+        C[:na] = T
+        np.negative(T, out=C[na:2 * na])
+        np.subtract(self.tau_max, Sh, out=upper[:na])
+        np.add(self.tau_max, Sh, out=upper[na:2 * na])
 
-        # inequalities: torque limits and friction cones
-        dof, S = self._dof, self._S
-        na = len(dof)
-        T = np.empty((na, n))                      # tau = T u + S h
-        T[:, :nv] = M[dof]
-        T[:, nv:] = -Jc.T[dof]
-        Sh = h[dof]
-        G_in[:na], G_in[na:2 * na] = T, -T
-        h_in[:na], h_in[na:2 * na] = self.tau_max - Sh, self.tau_max + Sh
-        for j, nrm in enumerate(normals):
-            tan = np.array([nrm[1], -nrm[0]])
-            row, col = 2 * na + 3 * j, nv + 2 * j
-            G_in[row, col:col + 2] = tan - self.mu * nrm
-            G_in[row + 1, col:col + 2] = -tan - self.mu * nrm
-            G_in[row + 2, col:col + 2] = -nrm
-            h_in[row + 2] = -self.min_normal
-
-        # the tasks, weighted rows w A u = w b stacked into W u = c (wbc.dense_qp's form)
-        W = np.zeros((2 + 1 + 2 + 2 + na, n))
-        c = np.zeros(len(W))
+        # the tasks (their constant rows in the layout)
         k = 0
-        # the CoM: total contact force = m (a_ref + PD - g)
-        com, com_vel = d.subtree_com[0][[0, 2]], d.subtree_linvel[0][[0, 2]]
-        acc = (target.com_acc + gn.com_kp * (target.com - com)
-               + gn.com_kd * (target.com_vel - com_vel))
-        if legs:
+        if legs:     # the CoM: total contact force = m (a_ref + PD - g)
+            com, com_vel = d.subtree_com[0], d.subtree_linvel[0]
+            tc, tv, ta = target.com, target.com_vel, target.com_acc
             wc = gn.w_com
-            for j in range(nl):
-                W[0, nv + 2 * j] = W[1, nv + 2 * j + 1] = wc / mass
-            c[0], c[1] = wc * acc[0], wc * (acc[1] + G)
+            c[0] = wc * (ta[0] + gn.com_kp * (tc[0] - com[0]) + gn.com_kd * (tv[0] - com_vel[0]))
+            c[1] = wc * (ta[1] + gn.com_kp * (tc[1] - com[2]) + gn.com_kd * (tv[1] - com_vel[2])
+                         + G)
             k = 2
-        # the trunk pitch
-        pitch, pitch_rate = d.qpos[2], qd[2]
-        w_pitch = gn.w_pitch_double if nl == 2 else gn.w_pitch_single
-        W[k, 2] = w_pitch
-        c[k] = w_pitch * (-gn.pitch_kp * pitch - gn.pitch_kd * pitch_rate)
+        c[k] = W[k, 2] * (-gn.pitch_kp * d.qpos[2] - gn.pitch_kd * qd[2])     # trunk pitch
         k += 1
-        # the swing foot
-        for leg in (0, 1):
-            if self.support[leg]:
-                continue
+        for leg in swings:          # the swing foot
             p_ref, v_ref, a_ref = self._swing_target(leg, t, target)
-            centre = d.site_xpos[self._site[leg]][[0, 2]]
-            J = self._point_jac(leg, centre)
-            Jd = self._point_jac(leg, centre, dot=True)
-            vel = J @ qd
-            a = a_ref + gn.swing_kp * (p_ref - centre) + gn.swing_kd * (v_ref - vel)
-            W[k:k + 2, :nv] = gn.w_swing * J
-            c[k:k + 2] = gn.w_swing * (a - Jd @ qd)
+            centre = site_xpos[self._site[leg]]
+            point[0], point[2] = centre[0], centre[2]
+            mujoco.mj_jac(m, d, jac, None, point, self._shank[leg])
+            mujoco.mj_jacDot(m, d, jdot, None, point, self._shank[leg])
+            vx, _vy, vz, jdx, _jdy, jdz = (jj @ qd).tolist()
+            ws = gn.w_swing
+            W[k:k + 2, :nv] = Jrows
+            if ws != 1.0:
+                W[k:k + 2, :nv] *= ws
+            c[k] = ws * (a_ref[0] + gn.swing_kp * (p_ref[0] - point[0])
+                         + gn.swing_kd * (v_ref[0] - vx) - jdx)
+            c[k + 1] = ws * (a_ref[1] + gn.swing_kp * (p_ref[1] - point[2])
+                             + gn.swing_kd * (v_ref[1] - vz) - jdz)
             k += 2
         # double support: each foot's planned share of the vertical load (the horizontal
         # forces are left to the CoM and pitch tasks: a foot's share of the plan's force,
         # pointed as the plan's total, would turn the trunk)
-        if nl == 2 and len(target.support) == 2:
-            for j, leg in enumerate(legs):
-                ks = [i for i, s in enumerate(target.support) if s % 2 == leg]
-                if ks:
-                    W[k, nv + 2 * j + 1] = gn.w_share / mass
-                    c[k] = gn.w_share * target.forces[ks[0]][1]
-                    k += 1
+        for leg in shares:
+            i = next(i for i, s in enumerate(target.support) if s % 2 == leg)
+            c[k] = gn.w_share * target.forces[i][1]
+            k += 1
         # posture: damp the leg joints, keep a swing knee bent
-        b = -gn.posture_kd * qd[dof]
-        for i, leg in enumerate((0, 0, 1, 1)):
-            if i % 2 == 1 and not self.support[leg]:
-                b[i] += gn.pitch_kp * 0.25 * (gn.knee_rest - d.qpos[self._dof[i] + 0])
-        W[k:k + na, :nv] = gn.w_posture * S
-        c[k:k + na] = gn.w_posture * b
-        k += na
-        W, c = W[:k], c[:k]
+        b = c[k:k + na]
+        np.multiply(qd[3:], -gn.w_posture * gn.posture_kd, out=b)
+        for leg in swings:
+            i = 2 * leg + 1
+            b[i] += gn.w_posture * gn.pitch_kp * 0.25 * (gn.knee_rest - d.qpos[self._dof[i]])
 
         t0 = time.perf_counter()
-        P = W.T @ W
-        P.flat[::n + 1] += REGULARISATION
-        qp = DenseQP(P, -(W.T @ c), G_in, h_in, A_eq, b_eq)
         if self.solver == DEFAULT_SOLVER:
-            lower[:mi], lower[mi:] = -1e30, b_eq
-            sol = self._warm.solve(qp, key=tuple(legs), stacked=(C, upper, lower))
+            sol = qp.solve(warm=legs == self._last_legs)
         else:
-            sol = solve_qp(qp.problem(), self.solver)
+            sol = solve_qp(qp.dense().problem(), self.solver)
         if not sol.ok:      # the other backend, then without the torque limits (the motors
             self.stats.failures += 1     # clip), the contacts kept
-            sol = solve_qp(qp.problem(), FALLBACK_SOLVER)
+            sol = solve_qp(qp.dense().problem(), FALLBACK_SOLVER)
         if not sol.ok:
-            k = 2 * len(ACTUATED)
-            qp = DenseQP(qp.P, qp.q, G_in[k:], h_in[k:], A_eq, b_eq)
-            sol = solve_qp(qp.problem(), self.solver)
+            sol = solve_qp(qp.dense(torque=False).problem(), self.solver)
         self.stats.qp_seconds.append(time.perf_counter() - t0)
+        self._last_legs = legs if sol.ok else None
         if sol.u is None:
             data.ctrl[:] = self._ctrl
             return
         self.stats.residuals.append(sol.primal_residual)
         tau = T @ sol.u + Sh
-        self._ctrl = np.clip(tau, -self.dims.torque_limits, self.dims.torque_limits)
-        self._last = {"u": sol.u, "legs": tuple(legs), "normals": normals, "tau": tau,
-                      "G": G_in, "h": h_in, "residual": sol.primal_residual}
+        self._ctrl = np.minimum(np.maximum(tau, self._neg_lim), self._lim)
+        self._last = (sol.u, legs, tau)
         data.ctrl[:] = self._ctrl
+
+    def _refresh(self, model, data, t: float) -> bool:
+        """Between two QPs: the torques of the last QP's accelerations and contact forces
+        through the equations of motion at the current state, ``tau = S (M qdd + h - J_c^T
+        f)`` (the contact Jacobians at the support feet's current lowest points). False when
+        there is nothing to refresh; when the support changed since the QP, a QP now."""
+        if self._last is None:
+            return False
+        touch = self._touching(model, data)
+        before = list(self.support)
+        self._update_support(t, None, touch)
+        if self.support != before:
+            self._t_last = -math.inf
+            self.control(model, data)
+            return True
+        u, legs, _tau = self._last
+        m, d = self.own, self.own_data
+        d.qpos[:] = data.qpos
+        d.qvel[:] = data.qvel
+        mujoco.mj_forward(m, d)
+        M, nv, r = self._M, m.nv, self.dims.foot_radius
+        mujoco.mj_fullM(m, d, M)
+        tau = M[3:] @ u[:nv] + d.qfrc_bias[3:]
+        jac, point = self._jac_buf, self._point_buf
+        for j, leg in enumerate(legs):
+            cx, _cy, cz = d.site_xpos[self._site[leg]].tolist()
+            nrm = touch[leg][2]
+            if nrm is None:
+                nrm = _normal(self.terrain, cx)
+            point[0], point[2] = cx - r * float(nrm[0]), cz - r * float(nrm[1])
+            mujoco.mj_jac(m, d, jac, None, point, self._shank[leg])
+            tau -= jac[0::2, 3:].T @ u[nv + 2 * j:nv + 2 * j + 2]
+        self._ctrl = np.minimum(np.maximum(tau, self._neg_lim), self._lim)
+        data.ctrl[:] = self._ctrl
+        return True
 
     # -- support bookkeeping ----------------------------------------------------------------
     def _update_support(self, t: float, target, touch) -> None:
@@ -452,18 +539,16 @@ class WalkerController:
 
     def _swing_target(self, leg: int, t: float, target):
         """Position, velocity, acceleration of a swing foot's centre [m, m/s, m/s^2]."""
-        r = self.dims.foot_radius
         k = self.foothold[leg]
         if target.swing_leg == leg and target.swing is not None and (
                 target.swing_foothold in (k, -1)):
             p, v, a = target.swing
             end = self.ref.footholds[k] if k < len(self.ref.footholds) else p
-            return p + rest_offset(self.terrain, float(end[0]), r), v, a
+            return p + self._rest(float(end[0])), v, a
         if k < len(self.ref.footholds):         # late: keep descending onto the foothold
             f = self.ref.footholds[k]
             late = max(0.0, t - float(self.ref.touchdowns[k]))
-            p = (f + rest_offset(self.terrain, float(f[0]), r)
-                 - np.array([0.0, LATE_DESCENT * late]))
+            p = f + self._rest(float(f[0])) - np.array([0.0, LATE_DESCENT * late])
             return p, np.array([0.0, -LATE_DESCENT]), np.zeros(2)
         centre = self.own_data.site_xpos[self._site[leg]][[0, 2]]
         return centre, np.zeros(2), np.zeros(2)

@@ -14,11 +14,13 @@ and :func:`solve_qp` solves it with a named backend and checks the solution's re
 that a backend can be swapped and benchmarked (DAQP and ProxSuite solve these 9-11 variable
 problems in tens of microseconds).
 
-The controller's own path, at every tick: :func:`dense_qp` stacks the same problem as arrays
-(``P`` from one product of the stacked weighted task rows) and :class:`WarmDAQP` hands it to
-DAQP directly, the inequalities active at the previous tick's solution (same support, same
-rows) marked as its starting active set: qpsolvers' conversions and checks cost more than the
-solve itself on these problems.
+The controller's own path, at every tick: :class:`TickQP`, one support configuration's
+problem in preallocated arrays whose constant rows are written once, filled in place and
+handed to DAQP directly (qpsolvers' conversions and checks cost more than the solve itself on
+these problems), the inequalities active at the previous tick's solution (same support, same
+rows) marked as its starting active set, solved first without the torque rows and again with
+them only when its torques exceed them. :func:`dense_qp` and :class:`WarmDAQP` do the same
+for a problem given as a task list.
 """
 
 from __future__ import annotations
@@ -183,3 +185,84 @@ class WarmDAQP:
         res = max(float(np.max(r[:mi])) if mi else 0.0,
                   float(np.max(np.abs(r[mi:]))) if me else 0.0)
         return QPSolution(u, bool(res <= RESIDUAL_TOL), res, float("nan"), self.name)
+
+
+class TickQP:
+    """One support configuration's QP in preallocated arrays, filled in place at every tick
+    and solved by DAQP (module docstring).
+
+    Rows of ``C`` (DAQP's stacking): ``n_torque`` torque rows ``T u <= upper``, the same
+    negated, ``n_cone`` further inequalities, then ``n_eq`` equalities (``lower = upper``);
+    ``W``, ``c``: the weighted task rows ``W u = c`` (``P = W^T W + eps I``, ``q = -W^T c``;
+    ``W`` ends with the rows ``sqrt(eps) I``, ``c`` with zeros there, so that ``W^T W``
+    carries the regularisation). The caller writes the rows that change and leaves the
+    constant ones. :meth:`solve` first solves without the torque rows and keeps that
+    solution when it meets them (then it is the full problem's optimum: the same strictly
+    convex cost, a feasible point of the smaller feasible set), else solves with them.
+    """
+
+    def __init__(self, n: int, n_torque: int, n_cone: int, n_eq: int, n_task: int):
+        self.n, self.nt = n, n_torque
+        self.mi = 2 * n_torque + n_cone
+        m = self.mi + n_eq
+        self.C = np.zeros((m, n))
+        self.upper, self.lower = np.zeros(m), np.zeros(m)
+        self.lower[:self.mi] = -1e30
+        self.W, self.c = np.zeros((n_task + n, n)), np.zeros(n_task + n)
+        self.W[n_task:] = np.sqrt(REGULARISATION) * np.eye(n)
+        self.sense = np.zeros(m, dtype=np.intc)
+        self.sense[self.mi:] = 5
+        self._active = {}          # per variant: the last solve's active inequalities
+        self.torque_solves = 0     # solves that needed the torque rows
+
+    def dense(self, torque: bool = True) -> DenseQP:
+        """The current problem as a :class:`DenseQP` (without the torque rows: ``torque``
+        False), for another backend."""
+        k = 0 if torque else 2 * self.nt
+        mi = self.mi
+        return DenseQP(self.W.T @ self.W, -(self.W.T @ self.c), self.C[k:mi],
+                       self.upper[k:mi], self.C[mi:], self.upper[mi:])
+
+    def _daqp(self, P, q, k: int, warm: bool):
+        """DAQP on the rows from ``k`` on: its solution (None: failed)."""
+        mi = self.mi - k
+        sense = self.sense[k:].copy()
+        active = self._active.get(k) if warm else None
+        if active is not None:
+            sense[:mi] = active                  # warm start: the last active set
+        x, _fval, flag, info = daqp.solve(P, q, self.C[k:], self.upper[k:], self.lower[k:],
+                                          sense)
+        if flag < 1 or x is None:
+            self._active.pop(k, None)
+            return None
+        self._active[k] = info["lam"][:mi] != 0.0
+        return x
+
+    def solve(self, warm: bool = True) -> QPSolution:
+        """The QP's solution by DAQP, warm-started (``warm``) from the active set of this
+        configuration's last solve; ``ok`` as :func:`solve_qp` decides it (the primal
+        residual within :data:`RESIDUAL_TOL`)."""
+        W = self.W
+        P = W.T @ W
+        q = W.T @ self.c
+        np.negative(q, out=q)
+        k = 2 * self.nt
+        C, upper, lower = self.C, self.upper, self.lower
+        x = self._daqp(P, q, k, warm)
+        if x is not None:
+            v = C @ x
+            viol = np.maximum(v - upper, lower - v)      # > 0: a violated row
+            res = _max(viol[k:])
+            if res <= RESIDUAL_TOL and _max(viol[:k]) <= 0.0:
+                return QPSolution(x, True, float(res), _NAN, DEFAULT_SOLVER)
+        self.torque_solves += 1
+        x = self._daqp(P, q, 0, warm)
+        if x is None:
+            return QPSolution(None, False, float("inf"), _NAN, DEFAULT_SOLVER)
+        v = C @ x
+        res = float(_max(np.maximum(v - upper, lower - v)))
+        return QPSolution(x, bool(res <= RESIDUAL_TOL), res, _NAN, DEFAULT_SOLVER)
+
+
+_max = np.maximum.reduce
+_NAN = float("nan")
