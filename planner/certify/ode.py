@@ -26,10 +26,9 @@ from dataclasses import dataclass
 from typing import Callable, Sequence
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 __all__ = ["DenseOutput", "Event", "METHOD", "Solution", "TooManyEvaluations", "evaluate_many",
-           "integrate"]
+           "integrate", "load_integrator"]
 
 #: The integrator's name in the certificate's report (``verification.integrator.method``).
 METHOD = "scipy DOP853"
@@ -144,6 +143,15 @@ class Solution:
     message: str = ""
 
 
+def load_integrator():
+    """scipy's ``solve_ivp``, imported now (scipy.integrate's package loads every integrator,
+    scipy.optimize and scipy.special: about half a second, paid by the first integration, or
+    by whoever calls this ahead of it, e.g. ``planner solve``'s certifying process while the
+    plan is planned: :mod:`planner.cli.certifier`)."""
+    from scipy.integrate import solve_ivp   # noqa: PLC0415 (scipy.integrate: heavy, on first use)
+    return solve_ivp
+
+
 def _terminal(event: Event):
     def fun(t, y):
         return event.fun(t, y)
@@ -185,6 +193,7 @@ def integrate(fun: Callable, t0: float, y0, t_end: float, rtol: float, atol,
         return value
 
     y0 = np.asarray(y0, float).reshape(-1)
+    solve_ivp = load_integrator()
     try:
         out = solve_ivp(f, (float(t0), float(t_end)), y0, method="DOP853", rtol=rtol,
                         atol=atol, dense_output=True, events=[_terminal(e) for e in events])

@@ -7,7 +7,9 @@ SIGINT and SIGTERM into exceptions, ``common`` holds what the commands share whe
 spec, the output folder, progress lines), ``heartbeat`` the progress line of a whole-sequence
 planner's search, ``outputs`` what the commands say of the plans they
 read and the files they write (a partial plan's line, the export format, an output folder
-that is one run's: its lock, plan.json's ``outputs``, the previous run's files). ``solve``,
+that is one run's: its lock, plan.json's ``outputs``, the previous run's files), ``certifier``
+the process that loads the certificate's integrator while ``solve`` plans, then certifies the
+plan. ``solve``,
 ``compare``, ``problems``, ``figures``, ``animate``, ``bench``, ``verify``, ``export``,
 ``sweep``, ``schema``, ``replan``, ``simulate`` and ``view`` each run their command
 (``run(args)``), imported only when it runs.

@@ -13,8 +13,8 @@ from __future__ import annotations
 from pathlib import Path
 
 from ..results.io import write_atomic
-from ..results.uncertified import certified_or_infeasible
 from ..viz.background import start as start_drawing
+from .certifier import certified, start as start_certifier
 from .common import (EXIT_OK, load_spec, out_dir, progress_printer, report_infeasible,
                      report_written, say, solve_or_partial, writable)
 from .export import check_format, export_plan
@@ -59,13 +59,15 @@ def _run(args, problem, source, out: Path) -> int:
     fmt = getattr(args, "figure_format", "png")
     # the figures' process loads matplotlib while this one plans, and draws while it certifies
     drawing = None if args.no_figures else start_drawing(out, fmt)
+    certifier = None
     try:
+        certifier = start_certifier()   # loads the certificate's integrator while this plans
         progress = progress_printer(args.quiet)
         plan, failure = solve_or_partial(problem, args.quiet, progress)
         if drawing is not None:
             drawing.planned(plan)
         progress.phase("certificate", "start")
-        checked = certified_or_infeasible(plan)     # an ok plan failing its certificate: infeasible
+        checked = certified(plan, certifier)   # an ok plan failing its certificate: infeasible
         progress.phase("certificate", "end")
         if failure is None and checked.status != plan.status:
             failure = checked.message
@@ -74,6 +76,8 @@ def _run(args, problem, source, out: Path) -> int:
             plan.trajectory()   # the export's, computed while the figures are drawn (kept)
         written = write(plan, out, not args.no_figures, args.reproducible, fmt, drawing)
     finally:
+        if certifier is not None:
+            certifier.close()
         if drawing is not None:
             drawing.close()
     if args.export is not None and plan.steps:

@@ -119,9 +119,14 @@ def step_evaluator(ctx: Context, lines: np.ndarray, v: np.ndarray, margins=None)
 
 
 def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, margins=None,
-                     free=None) -> tuple[ChainResult, np.ndarray] | None:
+                     free=None, known: dict | None = None
+                     ) -> tuple[ChainResult, np.ndarray] | None:
     """Newton on the chain from footholds ``feet_x`` (n,) at apex velocities ``v`` (n+1,),
-    and the footholds (n, 2) it ends at; None when a foothold stands on no terrain piece."""
+    and the footholds (n, 2) it ends at; None when a foothold stands on no terrain piece.
+
+    ``known`` maps ``(step, back x, front x)`` to the step's cost as evaluated here for the same
+    ``v`` and ``margins`` (a foothold's terrain line is a function of its x): kept by the caller
+    across solves, a restart does not evaluate again the steps an earlier solve had."""
     made = chain_of(ctx, feet_x)
     if made is None:
         return None
@@ -130,7 +135,7 @@ def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, ma
     n = chain.n
     steps = np.arange(n)
 
-    known: dict[tuple[int, float, float], float] = {}   # a step's cost at its feet' x
+    known = {} if known is None else known     # a step's cost at its feet' x
 
     def total(x):
         """The total at ``x`` and each step's cost: the steps whose two feet are where an
@@ -163,11 +168,16 @@ DESCENT_ROUNDS = 40
 
 
 def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
-          gain: float, margins=None) -> list[tuple[int, np.ndarray]]:
+          gain: float, margins=None, seen: dict | None = None) -> list[tuple[int, np.ndarray]]:
     """The moves of single footholds by +-:data:`PROBE_STEP` along the terrain (feasible, the
     others kept) that lower the total by more than ``gain``, as ``(k, foot)`` (k 0-based after
     F0), best first, no two of neighbouring footholds (their steps are disjoint: they can all
-    be made at once). ``feet`` (n, 2) after F0, ``costs`` (n,) their steps' costs."""
+    be made at once). ``feet`` (n, 2) after F0, ``costs`` (n,) their steps' costs.
+
+    ``seen`` maps ``(step, back x, back z, front x, front z)`` to the probed step's cost (NaN:
+    infeasible) for the same ``v`` and ``margins``: the steps of an earlier probe whose feet are where they were
+    are not evaluated again (between the rounds of a descent only the moved footholds'
+    neighbours change); it is filled with the steps evaluated now."""
     terrain, goal = ctx.terrain, float(ctx.problem.gait.goal_x)
     allf = np.vstack([first_foot(ctx.problem), feet])
     n = len(feet)
@@ -190,21 +200,14 @@ def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
     backs, fronts, owner = np.array(backs), np.array(fronts), np.array(owner)
     v1, v2 = np.array(v1), np.array(v2)
     cost = np.full(len(owner), np.nan)
-    pieces = path_pieces(ctx.path, np.concatenate([backs[:, 0], fronts[:, 0]]))
-    for rows in batches(pieces[:len(owner)], pieces[len(owner):], ctx.path.n_segments):
-        land = cost_landscape(ctx.path, backs[rows], fronts[rows], v1[rows], v2[rows],
-                              ctx.exact_model,
-                              back_slope=np.asarray(terrain.slope(backs[rows, 0]), float),
-                              front_slopes=np.asarray(terrain.slope(fronts[rows, 0]), float),
-                              allowed=np.asarray(terrain.allowed(fronts[rows, 0]), bool),
-                              curves=False)
-        ok = land.feasible
-        if land.support is not None and margins is not None:
-            gap = np.asarray(margins, float)[np.asarray(step)[rows]]
-            with np.errstate(invalid="ignore"):
-                ok = ok & (support_clearance(ctx.path, backs[rows, 0], fronts[rows, 0],
-                                             land.support.x_td, land.support.x_lo) >= gap)
-        cost[rows] = np.where(ok, land.cost, np.nan)
+    keys = list(zip(step, *backs.T.tolist(), *fronts.T.tolist()))
+    seen = {} if seen is None else seen
+    todo = np.array([key not in seen for key in keys], bool)
+    for i in np.flatnonzero(~todo):
+        cost[i] = seen[keys[i]]
+    cost[todo] = _probe_costs(ctx, backs[todo], fronts[todo], v1[todo], v2[todo],
+                              np.asarray(step, int)[todo], margins)
+    seen.update((keys[i], float(cost[i])) for i in np.flatnonzero(todo))
     gains = []
     for m, (k, moved) in enumerate(moves):
         c = cost[owner == m]
@@ -218,6 +221,30 @@ def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
         if all(abs(k - 1 - q) >= 2 for q, _, _ in chosen):
             chosen.append((k - 1, moved, c))
     return chosen
+
+
+def _probe_costs(ctx: Context, backs, fronts, v1, v2, step, margins) -> np.ndarray:
+    """The probe's step costs (NaN where infeasible or the double support too near an end)."""
+    terrain = ctx.terrain
+    cost = np.full(len(backs), np.nan)
+    if not len(backs):
+        return cost
+    pieces = path_pieces(ctx.path, np.concatenate([backs[:, 0], fronts[:, 0]]))
+    for rows in batches(pieces[:len(backs)], pieces[len(backs):], ctx.path.n_segments):
+        land = cost_landscape(ctx.path, backs[rows], fronts[rows], v1[rows], v2[rows],
+                              ctx.exact_model,
+                              back_slope=np.asarray(terrain.slope(backs[rows, 0]), float),
+                              front_slopes=np.asarray(terrain.slope(fronts[rows, 0]), float),
+                              allowed=np.asarray(terrain.allowed(fronts[rows, 0]), bool),
+                              curves=False)
+        ok = land.feasible
+        if land.support is not None and margins is not None:
+            gap = np.asarray(margins, float)[np.asarray(step, int)[rows]]
+            with np.errstate(invalid="ignore"):
+                ok = ok & (support_clearance(ctx.path, backs[rows, 0], fronts[rows, 0],
+                                             land.support.x_td, land.support.x_lo) >= gap)
+        cost[rows] = np.where(ok, land.cost, np.nan)
+    return cost
 
 
 def support_margins(path, steps) -> np.ndarray | None:
@@ -248,11 +275,13 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
     done = {"solves": 0, "iterations": 0, "status": "", "probe_left": 0, "probe": 0.0,
             "descent": 0}
     feet, free = None, None
+    seen: dict = {}             # the probe's step costs so far (same v and margins throughout)
+    known: dict = {}            # and the solves' (those of the chain's own evaluation)
     for restart in range(1 + RESTARTS):
         share = 1.0 / (1 + RESTARTS)
         tell = None if progress is None else \
             (lambda it, most, b=restart * share: progress(b + share * it / most))
-        made = refine_footholds(ctx, x, v, gain, tell, margins, free)
+        made = refine_footholds(ctx, x, v, gain, tell, margins, free, known)
         if made is None:
             return (None, done) if feet is None else (feet, done)
         result, feet = made
@@ -262,7 +291,7 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
         done["iterations"] += result.iterations
         done["status"] = done["status"] or result.status
         t0 = time.perf_counter()
-        moves = probe(ctx, feet, v, result.costs, gain, margins)
+        moves = probe(ctx, feet, v, result.costs, gain, margins, seen)
         done["probe"] += time.perf_counter() - t0
         if not moves:
             break
@@ -276,7 +305,7 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
                     if k + 1 < len(costs):
                         costs[k + 1] = c[1]
                 t0 = time.perf_counter()
-                moves = probe(ctx, feet, v, costs, gain, margins)
+                moves = probe(ctx, feet, v, costs, gain, margins, seen)
                 done["probe"] += time.perf_counter() - t0
                 done["descent"] += 1
                 if progress is not None:

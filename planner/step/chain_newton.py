@@ -24,7 +24,6 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 import numpy as np
-from scipy.linalg import solveh_banded
 
 #: Half-width of the difference stencil [m]: the exact cost is resolved to about 1e-11
 #: relative, so the gradient's rounding is about 1e-11 S / h and the truncation about
@@ -261,11 +260,18 @@ def equality_step(ab: np.ndarray, g: np.ndarray, rows,
         floor = 1e-8 * max(float(np.max(np.abs(red[1]))), 1e-300)
         red = positive_definite(red, floor)
         # (scipy's banded solver rejects a 1 x 1 system)
-        step = -gr / red[1] if m == 1 else solveh_banded(red, -gr)
+        step = -gr / red[1] if m == 1 else _solveh_banded()(red, -gr)
         for q, i in enumerate(free):
             a, b = runs[i]
             d[a:b] = step[q]
     return d, multipliers(rows, g + _hess_dot(ab, d), n)
+
+
+def _solveh_banded():
+    """scipy's banded Cholesky solver, loaded by the first Newton system (scipy.linalg: a
+    quarter of a second to import, which greedy plans and plans without a chain never need)."""
+    from scipy.linalg import solveh_banded   # noqa: PLC0415 (scipy.linalg: heavy, on first use)
+    return solveh_banded
 
 
 def multipliers(rows, r: np.ndarray, n: int) -> np.ndarray:

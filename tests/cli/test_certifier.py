@@ -1,0 +1,128 @@
+"""``planner solve``'s certifying process (planner.cli.certifier): the certificate it sends back is
+the one computed in this process (every check, every number), a tampered plan is refused as here,
+a process that died leaves the plan certified here, and ``planner solve`` itself never imports
+scipy.integrate (the certifying process does, while the plan is planned)."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+from dataclasses import replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import planner
+from planner.cli import certifier
+from planner.results.plan import Plan
+from planner.results.uncertified import certified_or_infeasible
+from planner.viz.processes import can_fork, cpus
+
+ROOT = Path(__file__).resolve().parents[2]
+PROBLEMS = ROOT / "planner" / "problems"
+
+needs_fork = pytest.mark.skipif(not can_fork() or cpus() < 2,
+                                reason="the certificate is computed in process here")
+
+
+def _start():
+    """A certifying process; the test skipped where none can be forked now (another test's
+    thread still running: forking is then refused, and the plan certified in process)."""
+    if not can_fork():
+        pytest.skip("a thread is running: no process is forked")
+    job = certifier.start()
+    assert job is not None and job.pid is not None
+    return job
+
+
+def _plan(name: str, double_support: float):
+    problem = planner.load_problem(PROBLEMS / f"{name}.yaml")
+    problem = replace(problem, gait=replace(problem.gait, double_support=double_support))
+    return planner.solve(problem, planner="greedy")
+
+
+def _same(a, b, where=""):
+    """Equal reports, but for the certificate's own time (``seconds``)."""
+    if isinstance(a, dict):
+        assert set(a) == set(b), where
+        for key in a:
+            if key != "seconds":
+                _same(a[key], b[key], f"{where}/{key}")
+    elif isinstance(a, (list, tuple)):
+        assert len(a) == len(b), where
+        for i, (x, y) in enumerate(zip(a, b)):
+            _same(x, y, f"{where}[{i}]")
+    elif isinstance(a, float) and np.isnan(a):
+        assert isinstance(b, float) and np.isnan(b), where
+    else:
+        assert a == b, where
+
+
+@needs_fork
+@pytest.mark.parametrize("double_support", [0.0, 0.1])
+@pytest.mark.parametrize("name", ["step_up", "stairs", "rough"])
+def test_the_certifying_process_sends_the_certificate_computed_here(name, double_support):
+    plan = _plan(name, double_support)
+    here = certified_or_infeasible(plan)
+    job = _start()
+    there = job.certified(plan)
+    assert job.pid is None                       # done, and waited for
+    assert there.status == here.status and there.message == here.message
+    _same(there.verification, here.verification)
+    assert there.verification["ok"]
+
+
+@needs_fork
+def test_a_tampered_plan_is_refused_by_the_certifying_process():
+    document = _plan("step_up", 0.1).to_dict()
+    document["footholds"][3][0] += 0.01          # a foothold moved by 1 cm after planning
+    bad = Plan.from_dict(document)
+    here = certified_or_infeasible(bad)
+    there = certifier.certified(bad, _start())
+    assert here.status == there.status == "infeasible"
+    assert there.message == here.message and "certificate" in there.message
+    _same(there.verification, here.verification)
+
+
+@needs_fork
+def test_a_certifying_process_that_died_leaves_the_plan_certified_here():
+    plan = _plan("flat", 0.1)
+    job = _start()
+    os.kill(job.pid, signal.SIGKILL)
+    there = job.certified(plan)
+    here = certified_or_infeasible(plan)
+    assert there.verification is not None and there.status == here.status == "ok"
+    _same(there.verification, here.verification)
+
+
+def test_without_a_process_the_plan_is_certified_here():
+    plan = _plan("flat", 0.0)
+    _same(certifier.certified(plan, None).verification,
+          certified_or_infeasible(plan).verification)
+
+
+# runs the command line in this interpreter, then says whether it loaded scipy's integrators
+_PROBE = """
+import json, sys
+from planner.cli.main import main
+status = main(sys.argv[1:])
+print(json.dumps({"status": status, "scipy": sorted(m for m in sys.modules
+                                                    if m.split(".")[0] == "scipy")[:3]}))
+"""
+
+
+@needs_fork
+@pytest.mark.slow   # a whole process, about 2 s
+def test_solve_itself_never_imports_scipy(tmp_path):
+    res = subprocess.run([sys.executable, "-c", _PROBE, "solve", str(PROBLEMS / "flat.yaml"),
+                          "--out", str(tmp_path), "--no-figures", "--quiet"],
+                         capture_output=True, text=True, timeout=600, cwd=ROOT)
+    assert res.returncode == 0, res.stderr
+    out = json.loads(res.stdout.strip().splitlines()[-1])
+    assert out == {"status": 0, "scipy": []}
+    report = json.loads((tmp_path / "plan.json").read_text())["verification"]
+    assert report["ok"] and report["integrator"]["method"] == "scipy DOP853"
