@@ -22,8 +22,8 @@ UPWARD_OK = {("planner.results.plan", "planner.viz.plots"),
              ("planner.results.plan", "planner.certify.certificate")}
 #: What may be imported inside a function (heavy or optional, loaded on first use).
 LAZY_OK = {"matplotlib", "matplotlib.pyplot", "cvxpy", "casadi", "scipy", "scipy.integrate",
-           "scipy.optimize", "scipy.linalg", "jsonschema", "dask", "distributed", "pyarrow",
-           "pyarrow.parquet", "pandas", "tqdm"}
+           "scipy.optimize", "jsonschema", "dask", "distributed", "pyarrow", "pyarrow.parquet",
+           "pandas", "tqdm"}
 
 
 def _modules():

@@ -7,14 +7,14 @@ a tridiagonal Hessian. Each iteration evaluates every step's cost on a six-point
 (central differences of the gradient, the two second derivatives and the mixed one: one
 batched evaluation of the caller's), and solves the Newton system on the working set of the
 linear constraints (each foothold's x-range on its terrain piece, the step window between
-neighbours) with banded Cholesky solves (:func:`scipy.linalg.solveh_banded`), O(n) per
+neighbours) with tridiagonal LDL^T solves (:func:`solve_tridiagonal`), O(n) per
 right-hand side. A trial point is evaluated exactly (every limit of the caller's model);
 one that is infeasible or not lower is halved back towards the current point. The answer is
 never worse than the start: the start is the first point accepted.
 
 The caller gives ``evaluate(k, xb, xf) -> cost`` (arrays (m,)): the cost of step ``k``
 (0-based, from foothold k to k+1, foothold 0 being F0) with its back foot at ``xb`` and its
-front foot at ``xf`` on their pieces' lines, NaN where infeasible. Pure numpy/scipy.
+front foot at ``xf`` on their pieces' lines, NaN where infeasible. Pure numpy.
 """
 
 from __future__ import annotations
@@ -240,8 +240,8 @@ def equality_step(ab: np.ndarray, g: np.ndarray, rows,
     The rows join footholds into runs that move as one (step windows) and fix runs (bounds):
     ``frozen`` footholds fix their runs too (no multiplier). The reduced Hessian over the free
     runs is tridiagonal again, made positive definite
-    (:func:`positive_definite`, 1e-8 of its largest diagonal entry) and solved by a banded
-    Cholesky (:func:`scipy.linalg.solveh_banded`); the multipliers follow along each run."""
+    (:func:`positive_definite`, 1e-8 of its largest diagonal entry) and solved by its LDL^T
+    factorisation (:func:`solve_tridiagonal`); the multipliers follow along each run."""
     n = len(g)
     runs, fixed = _groups(n, rows, frozen)
     free = [i for i in range(len(runs)) if not fixed[i]]
@@ -258,20 +258,31 @@ def equality_step(ab: np.ndarray, g: np.ndarray, rows,
             if q > 0 and free[q - 1] == i - 1:
                 red[0, q] = off[a - 1]
         floor = 1e-8 * max(float(np.max(np.abs(red[1]))), 1e-300)
-        red = positive_definite(red, floor)
-        # (scipy's banded solver rejects a 1 x 1 system)
-        step = -gr / red[1] if m == 1 else _solveh_banded()(red, -gr)
+        step = solve_tridiagonal(positive_definite(red, floor), -gr)
         for q, i in enumerate(free):
             a, b = runs[i]
             d[a:b] = step[q]
     return d, multipliers(rows, g + _hess_dot(ab, d), n)
 
 
-def _solveh_banded():
-    """scipy's banded Cholesky solver, loaded by the first Newton system (scipy.linalg: a
-    quarter of a second to import, which greedy plans and plans without a chain never need)."""
-    from scipy.linalg import solveh_banded   # noqa: PLC0415 (scipy.linalg: heavy, on first use)
-    return solveh_banded
+def solve_tridiagonal(ab: np.ndarray, rhs: np.ndarray) -> np.ndarray:
+    """``x`` with ``A x = rhs`` for a symmetric positive definite tridiagonal ``A`` in upper
+    banded form (2, m) (``ab[1]`` the diagonal, ``ab[0, 1:]`` the super-diagonal), by its
+    LDL^T factorisation (the Thomas algorithm, O(m); the pivots are those
+    :func:`positive_definite` keeps above its floor, so no pivoting is needed)."""
+    off, diag = ab[0, 1:].tolist(), ab[1].tolist()
+    y = [float(v) for v in np.asarray(rhs, float)]
+    m = len(diag)
+    piv, mult = [diag[0]], []
+    for i in range(1, m):                   # forward: L y = rhs, D's pivots
+        li = off[i - 1] / piv[i - 1]
+        mult.append(li)
+        piv.append(diag[i] - li * off[i - 1])
+        y[i] -= li * y[i - 1]
+    x = [yi / di for yi, di in zip(y, piv)]
+    for i in range(m - 2, -1, -1):          # back: L^T x = D^-1 y
+        x[i] -= mult[i] * x[i + 1]
+    return np.array(x, float)
 
 
 def multipliers(rows, r: np.ndarray, n: int) -> np.ndarray:

@@ -18,6 +18,7 @@ from planner.step.chain_newton import (
     positive_definite,
     qp_step,
     refine_chain,
+    solve_tridiagonal,
 )
 
 
@@ -175,3 +176,21 @@ def test_an_infeasible_start_is_reported_and_kept():
 
     result = refine_chain(evaluate, chain, x0, nan_total)
     assert result.status == "Start_Infeasible" and np.array_equal(result.x, x0)
+
+
+@pytest.mark.parametrize("m", [1, 2, 3, 17, 40])
+def test_the_tridiagonal_solve_agrees_with_scipys_banded_cholesky_and_a_dense_solve(m):
+    from scipy.linalg import solveh_banded
+    rng = np.random.default_rng(m)
+    off = rng.normal(size=m - 1)
+    diag = np.abs(np.concatenate([off, [0.0]])) + np.abs(np.concatenate([[0.0], off])) \
+        + rng.uniform(1e-3, 2.0, m)          # diagonally dominant: positive definite
+    ab = np.zeros((2, m))
+    ab[0, 1:], ab[1] = off, diag
+    rhs = rng.normal(size=m)
+    dense = np.diag(diag) + np.diag(off, 1) + np.diag(off, -1)
+    x = solve_tridiagonal(ab, rhs)
+    scale = np.linalg.norm(rhs) / np.linalg.norm(dense, 2) * np.linalg.cond(dense)
+    assert np.allclose(x, np.linalg.solve(dense, rhs), rtol=0, atol=1e-12 * scale)
+    expected = rhs / diag if m == 1 else solveh_banded(ab, rhs)
+    assert np.allclose(x, expected, rtol=0, atol=1e-12 * scale)
