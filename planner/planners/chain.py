@@ -16,7 +16,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from ..step.chain_newton import Chain, ChainResult, refine_chain
+from ..step.chain_newton import Chain, ChainResult, point_rows, refine_chain
 from ..step.landscape import cost_landscape
 from .common import Context, batches, first_foot, path_pieces
 
@@ -119,38 +119,46 @@ def step_evaluator(ctx: Context, lines: np.ndarray, v: np.ndarray, margins=None)
 
 
 def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, margins=None,
-                     free=None, known: dict | None = None
+                     free=None, known: dict | None = None, freezes=()
                      ) -> tuple[ChainResult, np.ndarray] | None:
     """Newton on the chain from footholds ``feet_x`` (n,) at apex velocities ``v`` (n+1,),
     and the footholds (n, 2) it ends at; None when a foothold stands on no terrain piece.
 
     ``known`` maps ``(step, back x, front x)`` to the step's cost as evaluated here for the same
     ``v`` and ``margins`` (a foothold's terrain line is a function of its x): kept by the caller
-    across solves, a restart does not evaluate again the steps an earlier solve had."""
+    across solves, a restart does not evaluate again the steps an earlier solve had;
+    ``freezes`` an earlier solve's (:func:`planner.step.chain_newton.refine_chain`)."""
     made = chain_of(ctx, feet_x)
     if made is None:
         return None
     chain, lines = made
     evaluate = step_evaluator(ctx, lines, np.asarray(v, float), margins)
-    n = chain.n
-    steps = np.arange(n)
-
     known = {} if known is None else known     # a step's cost at its feet' x
+
+    def cached(ks, xb, xf) -> np.ndarray:
+        """``evaluate`` of the steps not known yet; the others as they were."""
+        ks = np.asarray(ks, int)
+        keys = list(zip(ks.tolist(), np.asarray(xb, float).tolist(),
+                        np.asarray(xf, float).tolist()))
+        new = list(dict.fromkeys(key for key in keys if key not in known))
+        if new:
+            nk, nb, nf = (np.array(col) for col in zip(*new))
+            known.update(zip(new, np.asarray(evaluate(nk.astype(int), nb.astype(float),
+                                                      nf.astype(float)), float).tolist()))
+        return np.array([known[key] for key in keys], float)
 
     def total(x):
         """The total at ``x`` and each step's cost: the steps whose two feet are where an
-        earlier total had them are not evaluated again (a local step moves a few)."""
-        xe = np.concatenate([[chain.first_x], x])
-        keys = [(k, float(a), float(b)) for k, a, b in zip(steps.tolist(), xe[:-1], xe[1:])]
-        costs = np.array([known.get(key, np.nan) for key in keys])
-        todo = np.array([key not in known for key in keys])
-        if todo.any():
-            costs[todo] = evaluate(steps[todo], xe[:-1][todo], xe[1:][todo])
-            known.update((key, float(c)) for key, c, t in zip(keys, costs, todo) if t)
+        earlier evaluation had them are not evaluated again (a local step moves a few)."""
+        costs = cached(*point_rows(chain.first_x, x))
         return float(np.sum(costs)), costs
 
-    result = refine_chain(evaluate, chain, feet_x, total, gain_tol=gain_tol, progress=progress,
-                          free=free)
+    def prefetch(rows):
+        """Every step of ``rows`` (a list of ``(step, xb, xf)``) not known yet, in one batch."""
+        cached(*(np.concatenate(col) for col in zip(*rows)))
+
+    result = refine_chain(cached, chain, feet_x, total, gain_tol=gain_tol, progress=progress,
+                          free=free, prefetch=prefetch, freezes=freezes)
     x = result.x
     return result, np.column_stack([x, lines[:, 0] * x + lines[:, 1]])
 
@@ -175,9 +183,9 @@ def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
     be made at once). ``feet`` (n, 2) after F0, ``costs`` (n,) their steps' costs.
 
     ``seen`` maps ``(step, back x, back z, front x, front z)`` to the probed step's cost (NaN:
-    infeasible) for the same ``v`` and ``margins``: the steps of an earlier probe whose feet are where they were
-    are not evaluated again (between the rounds of a descent only the moved footholds'
-    neighbours change); it is filled with the steps evaluated now."""
+    infeasible) for the same ``v`` and ``margins``: the steps of an earlier probe whose feet
+    are where they were are not evaluated again (between the rounds of a descent only the
+    moved footholds' neighbours change); it is filled with the steps evaluated now."""
     terrain, goal = ctx.terrain, float(ctx.problem.gait.goal_x)
     allf = np.vstack([first_foot(ctx.problem), feet])
     n = len(feet)
@@ -281,7 +289,8 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
         share = 1.0 / (1 + RESTARTS)
         tell = None if progress is None else \
             (lambda it, most, b=restart * share: progress(b + share * it / most))
-        made = refine_footholds(ctx, x, v, gain, tell, margins, free, known)
+        made = refine_footholds(ctx, x, v, gain, tell, margins, free, known,
+                                () if feet is None else result.freezes)
         if made is None:
             return (None, done) if feet is None else (feet, done)
         result, feet = made

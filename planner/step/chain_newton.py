@@ -108,6 +108,8 @@ class ChainResult:
     evaluations: int
     status: str                     # Converged | Max_Iterations | Line_Search | Start_Infeasible
     active: list[tuple[int, int, float, float]] = field(default_factory=list)
+    #: The feet frozen by each trial of the last iteration (see :func:`refine_chain`).
+    freezes: list[frozenset] = field(default_factory=list)
 
     @property
     def improved(self) -> bool:
@@ -130,6 +132,23 @@ def stencil(n: int):
     return np.array(ks, int), np.array(db, float), np.array(df, float)
 
 
+def stencil_rows(first_x: float, x: np.ndarray, h: float = STENCIL, steps=None):
+    """The stencil points :func:`derivatives` evaluates at ``x``, as ``(step, xb, xf)``
+    arrays (only the ``steps`` (n,) bool given)."""
+    ks, db, df = stencil(len(x))
+    xe = np.concatenate([[first_x], x])
+    if steps is not None:
+        rows = np.asarray(steps, bool)[ks]
+        ks, db, df = ks[rows], db[rows], df[rows]
+    return ks, xe[ks] + h * db, xe[ks + 1] + h * df
+
+
+def point_rows(first_x: float, x: np.ndarray):
+    """Every step of the chain at ``x`` as ``(step, xb, xf)`` arrays."""
+    xe = np.concatenate([[first_x], x])
+    return np.arange(len(x)), xe[:-1], xe[1:]
+
+
 def derivatives(evaluate: Evaluate, first_x: float, x: np.ndarray, center: np.ndarray,
                 h: float = STENCIL, steps: np.ndarray | None = None):
     """The total's gradient (n,), the Hessian's diagonal (n,) and super-diagonal (n-1,) at
@@ -139,12 +158,10 @@ def derivatives(evaluate: Evaluate, first_x: float, x: np.ndarray, center: np.nd
     entry takes the one-sided difference there (NaN without one). With ``steps`` (n,) bool only
     those steps are evaluated (the others add nothing: for footholds that do not move)."""
     n = len(x)
-    ks, db, df = stencil(n)
-    xe = np.concatenate([[first_x], x])
+    ks = stencil(n)[0]
     c = np.full(len(ks), np.nan)
     rows = slice(None) if steps is None else np.asarray(steps, bool)[ks]
-    c[rows] = np.asarray(evaluate(ks[rows], xe[ks[rows]] + h * db[rows],
-                                  xe[ks[rows] + 1] + h * df[rows]), float)
+    c[rows] = np.asarray(evaluate(*stencil_rows(first_x, x, h, steps)), float)
     skip = np.zeros(n, bool) if steps is None else ~np.asarray(steps, bool)
     grad, diag = np.zeros(n), np.zeros(n)
     off = np.zeros(max(n - 1, 0))
@@ -331,7 +348,9 @@ def snap(rows: Rows, x: np.ndarray, active) -> np.ndarray:
 def refine_chain(evaluate: Evaluate, chain: Chain, x0, total: Callable[[np.ndarray], tuple],
                  h: float = STENCIL, max_iter: int = MAX_ITER, gain_tol: float = 0.0,
                  progress: Callable[[int, int], None] | None = None,
-                 free: np.ndarray | None = None) -> ChainResult:
+                 free: np.ndarray | None = None,
+                 prefetch: Callable[[list[np.ndarray]], None] | None = None,
+                 freezes: list[frozenset] = ()) -> ChainResult:
     """SQP from ``x0`` (n,) (which must satisfy the chain's constraints to
     :data:`ACTIVE_TOL`): each iteration solves the quadratic model's problem under the linear
     constraints (:func:`qp_step`, no evaluation) and searches along its step.
@@ -340,8 +359,25 @@ def refine_chain(evaluate: Evaluate, chain: Chain, x0, total: Callable[[np.ndarr
     ``gain_tol`` is the predicted decrease below which the solve has converged;
     ``progress(iteration, max_iter)`` is told after each iteration; ``free`` (n,) bool: only
     those footholds move (the others' steps are not differenced).
+
+    ``prefetch(rows)``, if given, evaluates a list of ``(step, xb, xf)`` arrays in one batch
+    for ``total`` and ``evaluate`` to find later (a cache of the caller's: the same numbers in
+    fewer evaluations, each of which has a fixed cost). What is likely asked next is asked
+    ahead: with the start, its stencil; with each iteration's first trial, the trials the
+    freezes of the last iteration led to (a full step that meets an infeasible step freezes
+    that step's feet and is tried again, and the iteration after, the same feet are likely
+    frozen again; ``freezes``: an earlier solve's, for the first iteration; the result's
+    ``freezes`` are its last iteration's) and the stencil at the last of them, the likely
+    next point.
     """
     x = np.array(x0, float)
+    held = set() if free is None else {int(k) for k in np.flatnonzero(~np.asarray(free))}
+    touched = None
+    if free is not None:
+        fr = np.asarray(free, bool)
+        touched = fr | np.concatenate([[False], fr[:-1]])   # step k: footholds k - 1, k
+    if prefetch is not None:
+        prefetch([point_rows(chain.first_x, x), stencil_rows(chain.first_x, x, h, touched)])
     f, costs = total(x)
     evaluations = 1
     start = f
@@ -351,11 +387,7 @@ def refine_chain(evaluate: Evaluate, chain: Chain, x0, total: Callable[[np.ndarr
     n = chain.n
     status, W = "Max_Iterations", []
     it = 0
-    held = set() if free is None else {int(k) for k in np.flatnonzero(~np.asarray(free))}
-    touched = None
-    if free is not None:
-        fr = np.asarray(free, bool)
-        touched = fr | np.concatenate([[False], fr[:-1]])   # step k: footholds k - 1, k
+    freezes = list(freezes) or [frozenset()]   # the frozen sets of the last iteration's trials
     for it in range(1, max_iter + 1):
         g, diag, off = derivatives(evaluate, chain.first_x, x, costs, h, touched)
         g[list(held)] = 0.0
@@ -365,8 +397,25 @@ def refine_chain(evaluate: Evaluate, chain: Chain, x0, total: Callable[[np.ndarr
             break
         ab = filled(diag, off)
         frozen: set[int] = set(held)
+        solved: dict[frozenset, tuple] = {}
+
+        def qp(fixed, ab=ab, g=g, x=x, solved=solved):
+            key = frozenset(fixed)
+            if key not in solved:
+                solved[key] = qp_step(ab, g, allr, x, key)
+            return solved[key]
+
+        if prefetch is not None:
+            guesses = [qp(set(fz) | held) for fz in freezes]
+            ahead = [point_rows(chain.first_x, snap(allr, x + d, W)) for d, W in guesses]
+            d, W = guesses[-1]
+            if -(g @ d + 0.5 * d @ _hess_dot(ab, d)) > gain_tol:     # not the last iteration
+                ahead.append(stencil_rows(chain.first_x, snap(allr, x + d, W), h, touched))
+            prefetch(ahead)
+        freezes = []
         for _ in range(n + 1):   # a full step onto an infeasible step freezes its feet
-            d, W = qp_step(ab, g, allr, x, frozen)
+            freezes.append(frozenset(frozen))
+            d, W = qp(frozen)
             pred = -(g @ d + 0.5 * d @ _hess_dot(ab, d))
             if np.max(np.abs(d), initial=0.0) <= XTOL:
                 break
@@ -405,7 +454,7 @@ def refine_chain(evaluate: Evaluate, chain: Chain, x0, total: Callable[[np.ndarr
             status = "Line_Search"
             break
     return ChainResult(x, np.asarray(costs, float), float(f), float(start), it, evaluations,
-                       status, [allr.list[i] for i in W])
+                       status, [allr.list[i] for i in W], freezes)
 
 
 def qp_step(ab: np.ndarray, g: np.ndarray, rows: Rows, x: np.ndarray, frozen=()):

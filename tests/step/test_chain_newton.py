@@ -194,3 +194,53 @@ def test_the_tridiagonal_solve_agrees_with_scipys_banded_cholesky_and_a_dense_so
     assert np.allclose(x, np.linalg.solve(dense, rhs), rtol=0, atol=1e-12 * scale)
     expected = rhs / diag if m == 1 else solveh_banded(ab, rhs)
     assert np.allclose(x, expected, rtol=0, atol=1e-12 * scale)
+
+
+@pytest.mark.parametrize("nan_below", [None, 0.17])
+def test_prefetching_leaves_the_solve_as_it_was_in_fewer_evaluations(nan_below):
+    """The same solve with the steps asked ahead in batches (a cache between them): the same
+    footholds and total, fewer calls of ``evaluate``; also where a full step meets steps made
+    infeasible (NaN) below a length, so that trials are frozen and tried again."""
+    evaluate, _, chain, n = _chain_problem()
+    if nan_below is not None:
+        smooth = evaluate
+
+        def evaluate(ks, xb, xf):          # noqa: F811 (steps 4 and 6 shorter than a length)
+            c = smooth(ks, xb, xf)
+            return np.where(np.isin(ks, [4, 6]) & (xf - xb < nan_below), np.nan, c)
+
+    k = np.arange(n)
+    x0 = np.where(k <= 3, 0.84 - 0.21 * (3 - k), 0.84 + 0.26 * (k - 3))
+
+    def solve(ahead: bool):
+        calls, known = [0], {}
+
+        def cached(ks, xb, xf):
+            keys = list(zip(np.asarray(ks).tolist(), np.asarray(xb).tolist(),
+                            np.asarray(xf).tolist()))
+            new = list(dict.fromkeys(key for key in keys if key not in known))
+            if new:
+                calls[0] += 1
+                nk, nb, nf = (np.array(col) for col in zip(*new))
+                known.update(zip(new, evaluate(nk.astype(int), nb, nf).tolist()))
+            return np.array([known[key] for key in keys], float)
+
+        def total(x):
+            c = cached(np.arange(n), np.concatenate([[0.0], x])[:-1], x)
+            return float(c.sum()), c
+
+        def prefetch(rows):
+            cached(*(np.concatenate(col) for col in zip(*rows)))
+
+        result = refine_chain(cached, chain, x0, total, gain_tol=1e-14,
+                              prefetch=prefetch if ahead else None)
+        return result, calls[0]
+
+    (plain, n_plain), (ahead, n_ahead) = solve(False), solve(True)
+    assert plain.status == ahead.status == "Converged"
+    assert ahead.total == pytest.approx(plain.total, rel=1e-13, abs=1e-15)
+    assert np.allclose(ahead.x, plain.x, rtol=0, atol=1e-12)
+    assert ahead.iterations == plain.iterations
+    assert n_ahead < n_plain
+    if nan_below is not None:                  # trials were frozen and tried again
+        assert any(plain.freezes) and ahead.freezes == plain.freezes
