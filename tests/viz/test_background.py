@@ -134,16 +134,17 @@ def test_no_drawing_process_on_one_cpu(tmp_path, monkeypatch):
 
 def test_solve_stopped_while_certifying_writes_no_figure(tmp_path, monkeypatch, two_cpus):
     """``planner solve`` stopped after the plan is known, before it is written: the drawing
-    process is stopped, and no figure, plan.json or temporary file is left."""
+    and certifying processes are stopped, and no figure, plan.json or temporary file is
+    left."""
     from planner.cli import solve as solve_cli
     from planner.cli.main import main
 
-    def stopped(plan):
+    def stopped(plan, certifier=None):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(solve_cli, "certified_or_infeasible", stopped)
+    monkeypatch.setattr(solve_cli, "certified", stopped)
     out = tmp_path / "out"
     assert main(["solve", "flat", "--out", str(out), "--quiet"]) == 130   # interrupted
     assert _files(out) == []
-    with pytest.raises(ChildProcessError):           # the drawing process was waited for
+    with pytest.raises(ChildProcessError):           # both processes were waited for
         os.waitpid(-1, os.WNOHANG)
