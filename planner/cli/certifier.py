@@ -26,7 +26,7 @@ import tempfile
 from dataclasses import replace
 from functools import partial
 
-from ..certify.certificate import verify_plan
+from ..certify import certificate
 from ..certify.ode import load_integrator
 from ..results.uncertified import certified_or_infeasible
 from ..viz.processes import can_fork, cpus, exit_status, fork, stop
@@ -134,7 +134,8 @@ def _serve(store: int, commands: int, report: int, parents) -> None:
         os.close(fd)
     load_integrator()
     plan = _receive(commands, store)
-    data = pickle.dumps(verify_plan(plan), protocol=pickle.HIGHEST_PROTOCOL)
+    # looked up at each call, as Plan.verify does
+    data = pickle.dumps(certificate.verify_plan(plan), protocol=pickle.HIGHEST_PROTOCOL)
     view = memoryview(data)
     while view:
         view = view[os.write(report, view):]
