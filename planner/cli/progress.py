@@ -19,6 +19,7 @@ def tqdm(*args, **kwargs):
     """A ``tqdm.tqdm`` bar: tqdm (which loads importlib.metadata) is imported with the first
     bar, on a terminal only; a pipe, a file or ``--quiet`` never loads it."""
     from tqdm import tqdm as bar    # noqa: PLC0415 (a terminal's first bar)
+    bar.monitor_interval = 0        # no monitor thread: drawing and certifying processes fork
     return bar(*args, **kwargs)
 
 

@@ -13,6 +13,8 @@ from typing import Any, TextIO
 
 from tqdm import tqdm
 
+tqdm.monitor_interval = 0   # no monitor thread (a thread running forbids the forked processes)
+
 
 def duration(seconds: float) -> str:
     """``seconds`` as 42s, 3m05s or 2h07m."""
