@@ -67,8 +67,6 @@ class Document:
         return self
 
 
-DOCUMENT = TypeAdapter(Document)
-
 
 def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
                  source: str | os.PathLike | None = None) -> Problem:
@@ -89,7 +87,7 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
                         "com_path, gait (and optionally name, solver)", source=label)
     raw, notes = paper_default(raw)
     try:
-        doc = DOCUMENT.validate_python(raw, context={**SPEC, "source": label,
+        doc = TypeAdapter(Document).validate_python(raw, context={**SPEC, "source": label,
                                                      "base": where and where.parent})
     except ValidationError as exc:
         error = spec_error(exc, Document, label)

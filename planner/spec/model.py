@@ -50,7 +50,7 @@ DEFAULT_MIN_SWING_TIME = 0.2
 DOUBLE_SUPPORT_PROFILES = ("smoothstep", "linear")
 #: The validation context of a spec's values (the loader's).
 SPEC = {"spec": True}
-CONFIG = ConfigDict(extra="forbid", arbitrary_types_allowed=True)
+CONFIG = ConfigDict(extra="forbid", arbitrary_types_allowed=True, defer_build=True)
 #: A registered planner's name (``solver.planner``): letters, digits, ``_`` and ``-``.
 NAME_PATTERN = "^[A-Za-z0-9_-]+$"
 
@@ -411,7 +411,7 @@ class SolverOptions:
                            le=MAX_VELOCITY_LEVELS) = 9
 
 
-@dataclass(frozen=True, config=CONFIG)
+@dataclasses.dataclass(frozen=True)
 class Problem:
     """A complete, validated planning problem; ``name`` defaults to the spec file's stem (or
     ``"problem"``), ``source`` is the spec file (None from a mapping; not compared), ``notes``
@@ -423,7 +423,7 @@ class Problem:
     robot: Robot
     com_path: ComPathSpec
     gait: Gait
-    solver: SolverOptions = SolverOptions()
+    solver: SolverOptions = field(default_factory=SolverOptions)
     source: Optional[str] = field(default=None, compare=False)
     notes: tuple[str, ...] = field(default=(), compare=False)
 

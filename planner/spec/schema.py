@@ -10,7 +10,7 @@ from typing import Any, Union
 from pydantic import TypeAdapter
 
 from ..geometry.generators import GENERATORS
-from .loader import DOCUMENT
+from .loader import Document
 from .terrain_input import TerrainCsv, TerrainFeatures, TerrainPoints, generator_model
 
 DRAFT = "https://json-schema.org/draft/2020-12/schema"
@@ -32,7 +32,7 @@ def _tidy(node: Any) -> Any:
 
 def spec_schema() -> dict[str, Any]:
     """The JSON Schema of a problem spec."""
-    top = DOCUMENT.json_schema(ref_template=_REFS)
+    top = TypeAdapter(Document).json_schema(ref_template=_REFS)
     generators = [generator_model(name) for name in GENERATORS]
     forms = TypeAdapter(Union[(TerrainPoints, TerrainCsv, *generators, TerrainFeatures)])
     terrain = forms.json_schema(ref_template=_REFS)

@@ -22,7 +22,7 @@ from .model import SPEC, first, items, kind, num, pair, refuse, show, spec_field
 from .suggest import did_you_mean
 
 FORMS = ("points", "csv", "generator", "features")
-_CONFIG = ConfigDict(extra="forbid", frozen=True)
+_CONFIG = ConfigDict(extra="forbid", frozen=True, defer_build=True)
 
 
 def _pairs(what: str, names: str, least: int = 0):
