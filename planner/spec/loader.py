@@ -38,17 +38,12 @@ def _name(value: Any) -> str:
     return value
 
 
-def _terrain(value: Any, info: ValidationInfo) -> Any:
-    """The terrain of a spec's section (a csv file beside the spec: context ``base``)."""
-    return parse_terrain(value, info.context["base"], info.context["source"]) if info.context \
-        else value
-
-
 @dataclass(frozen=True, config=CONFIG)
 class Document:
     """a planning problem: terrain, robot, CoM path, gait and solver options"""
-    terrain: Annotated[Any, BeforeValidator(_terrain), WithJsonSchema({
-        "x-ref": "#/$defs/terrain"})]
+    terrain: Annotated[Any, BeforeValidator(lambda value, info: parse_terrain(
+        value, info.context["base"], info.context["source"]) if info.context else value),
+        WithJsonSchema({"x-ref": "#/$defs/terrain"})]
     robot: Robot
     com_path: ComPathSpec
     gait: Gait
@@ -60,10 +55,8 @@ class Document:
     def _across(self, info: ValidationInfo):
         """The rules across sections, once each section holds."""
         if info.context:
-            label = info.context["source"]
-            check_geometry(lambda field, text: SpecError(text, source=label, field=field),
-                           self.terrain, self.robot, self.com_path, self.gait,
-                           self.solver or SolverOptions())
+            check_geometry(lambda field, text: bad(text, field), self.terrain, self.robot,
+                           self.com_path, self.gait, self.solver or SolverOptions())
         return self
 
 
@@ -87,12 +80,10 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
                         "com_path, gait (and optionally name, solver)", source=label)
     raw, notes = paper_default(raw)
     try:
-        doc = TypeAdapter(Document).validate_python(raw, context={**SPEC, "source": label,
-                                                     "base": where and where.parent})
-    except ValidationError as exc:
+        doc = TypeAdapter(Document).validate_python(raw, context={
+            **SPEC, "source": label, "base": where and where.parent})
+    except ValidationError as exc:      # (a validator's SpecError comes wrapped in one)
         error = spec_error(exc, Document, label)
-    except SpecError as exc:
-        error = exc
     else:
         # (a file name of bytes that are not UTF-8: those bytes shown as U+FFFD in the name)
         default = "problem" if where is None else os.fsencode(where.stem).decode("utf-8",
@@ -104,28 +95,27 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
            SpecError(error.message, source=f"{label}:{line}", field=error.field)) from None
 
 
-def paper_method(phase: Any, transition: Any) -> tuple[str, str, str] | None:
-    """The first of the paper's methods a solver asks that knows the instant switch only, as
-    ``(field, value, the method that knows double support)``; None without one."""
-    if phase == "perturbation":
-        return "solver.phase", "perturbation", "exact"
-    if transition == "polyfit":
-        return "solver.transition", "polyfit", "root"
-    return None
+#: The paper's methods, which know the instant switch only: (solver key, value, the method
+#: that knows double support).
+PAPER_METHODS = (("phase", "perturbation", "exact"), ("transition", "polyfit", "root"))
+
+
+def paper_method(solver: Mapping) -> tuple[str, str, str] | None:
+    """The first of :data:`PAPER_METHODS` a solver section asks, as ``(field, value, the method
+    that knows double support)``; None without one."""
+    return next(((f"solver.{key}", value, exact) for key, value, exact in PAPER_METHODS
+                 if solver.get(key) == value), None)
 
 
 def paper_default(raw: Mapping) -> tuple[Mapping, tuple[str, ...]]:
     """``raw`` with ``gait.double_support: 0`` when it leaves the duration unset and asks one
     of the paper's methods (:func:`paper_method`), and the information line saying so."""
     gait, solver = raw.get("gait"), raw.get("solver")
-    if not isinstance(gait, Mapping) or not isinstance(solver, Mapping) \
-            or "double_support" in gait:
+    method = (paper_method(solver) if isinstance(gait, Mapping) and isinstance(solver, Mapping)
+              and "double_support" not in gait and DEFAULT_DOUBLE_SUPPORT else None)
+    if method is None:
         return raw, ()
-    method = paper_method(solver.get("phase"), solver.get("transition"))
-    if method is None or DEFAULT_DOUBLE_SUPPORT == 0:
-        return raw, ()
-    where, value, _ = method
-    note = (f"gait.double_support: 0 (the instant switch), as {where}: {value} asks; "
+    note = (f"gait.double_support: 0 (the instant switch), as {method[0]}: {method[1]} asks; "
             f"the default {DEFAULT_DOUBLE_SUPPORT:g} s needs the exact methods")
     return {**raw, "gait": {**gait, "double_support": 0.0}}, (note,)
 
@@ -146,7 +136,7 @@ def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait:
     check_units(err, terrain, robot)
     (s_min, s_max), (t_min, t_max) = robot.step_length, terrain.x_range
     candidates = (s_max - s_min) / solver.grid_step
-    method = paper_method(solver.phase, solver.transition) or ("", "", "")
+    method = paper_method(vars(solver)) or ("", "", "")
     first(err, (gait.double_support > 0 and method[0] != "", method[0],
                 f"{method[1]} knows the instant switch only, and gait.double_support is "
                 f"{gait.double_support:g} s; use {method[0]}: {method[2]}, or set "

@@ -3,6 +3,7 @@ validators when a spec is loaded (context ``SPEC``: YAML values, headings in deg
 Python they take their values as given. Their fields' descriptions are the JSON Schema's."""
 
 import dataclasses
+import functools
 import math
 import numbers
 from collections.abc import Mapping
@@ -17,13 +18,12 @@ from pydantic_core import PydanticCustomError
 
 from ..geometry.bridge import corridor_ground
 from ..geometry.terrain import Terrain
-from .bounds import (FOOT_SEARCHES, MAX_IPOPT_ITER, MAX_MAGNITUDE, MAX_PERTURBATION_STEPS,
-                     MAX_STEPS, MAX_VELOCITY_LEVELS, MAX_Z_SAMPLES, MIN_APEX_VELOCITY,
-                     PATH_SEARCHES, PHASES, PLANNER_NAMES, TIE_BREAKS, TRANSITIONS)
+from .bounds import (DOUBLE_SUPPORT_PROFILES, FOOT_SEARCHES, FOOT_SOLVERS, MAX_IPOPT_ITER,
+                     MAX_MAGNITUDE, MAX_PERTURBATION_STEPS, MAX_STEPS, MAX_VELOCITY_LEVELS,
+                     MAX_Z_SAMPLES, MIN_APEX_VELOCITY, PATH_SEARCHES, PHASES, PLANNER_NAMES,
+                     TIE_BREAKS, TRANSITIONS)
 from .suggest import did_you_mean
 
-#: The continuous refinements of a foothold (``solver.foot_solver``).
-FOOT_SOLVERS = ("newton", "ipopt")
 #: Default ``robot.friction`` [-]: rubber on dry rock or concrete 0.7-1, on wet ground 0.5-0.7.
 DEFAULT_FRICTION = 0.7
 #: Default ``gait.max_velocity_change`` [m/s]: with the transition window it rules out
@@ -33,26 +33,15 @@ DEFAULT_MAX_VELOCITY_CHANGE = 0.15
 DEFAULT_TRANSITION_WINDOW = (0.3, 0.7)
 #: Distance a foothold keeps from no-step zones and too steep pieces [m]: about a foot's radius.
 DEFAULT_FOOT_MARGIN = 0.02
-#: Height a swing foot keeps above the terrain [m] (planner.results.swing).
-DEFAULT_SWING_CLEARANCE = 0.05
-#: Total mass of the robot [kg]: used by the simulation and the forces in newtons.
-DEFAULT_MASS = 30.0
-#: Seconds with both feet down per step when the spec does not set ``gait.double_support``
-#: (0 instead with the paper's methods, ``solver.phase: perturbation`` or
-#: ``solver.transition: polyfit``, which know the instant switch only).
+#: ``gait.double_support`` [s] unless set (0 with the paper's methods: loader.PAPER_METHODS).
 DEFAULT_DOUBLE_SUPPORT = 0.1
-#: Shortest single support of a stance [s] (the swing of the other foot) when
-#: ``gait.min_swing_time`` is null (automatic) and ``gait.double_support`` > 0: with it every
-#: shipped problem stays feasible at 0.1 s of double support (docs/min_swing.md); a human's
-#: swing lasts ~0.35 s. With ``gait.double_support`` 0 the automatic value is 0.
+#: The automatic ``gait.min_swing_time`` with double support [s] (Gait.swing_time_floor): with
+#: it every shipped problem stays feasible at 0.1 s of double support (docs/min_swing.md); a
+#: human's swing lasts ~0.35 s.
 DEFAULT_MIN_SWING_TIME = 0.2
-#: The load-share profiles sigma(x) over a double support (``gait.double_support_profile``).
-DOUBLE_SUPPORT_PROFILES = ("smoothstep", "linear")
 #: The validation context of a spec's values (the loader's).
 SPEC = {"spec": True}
 CONFIG = ConfigDict(extra="forbid", arbitrary_types_allowed=True, defer_build=True)
-#: A registered planner's name (``solver.planner``): letters, digits, ``_`` and ``-``.
-NAME_PATTERN = "^[A-Za-z0-9_-]+$"
 
 
 def bad(message: str, key: str | None = None) -> PydanticCustomError:
@@ -69,18 +58,15 @@ def kind(value: Any) -> str:
     return "null" if value is None else type(value).__name__
 
 
-def refuse(*rules: tuple[bool, str]) -> None:
-    """The spec error of the first ``(wrong, message)`` rule that is wrong."""
-    for wrong, text in rules:
+def first(err, *rules: tuple) -> None:
+    """Raise ``err(field, message)`` of the first ``(wrong, field, message)`` rule that is
+    wrong; :func:`refuse` raises the spec error :func:`bad` of a ``(wrong, message)`` rule."""
+    for wrong, *where, text in rules:
         if wrong:
-            raise bad(text)
+            raise err(*where, text)
 
 
-def first(err, *rules: tuple[bool, str, str]) -> None:
-    """``err(field, message)`` of the first ``(wrong, field, message)`` rule that is wrong."""
-    for wrong, where, text in rules:
-        if wrong:
-            raise err(where, text)
+refuse = functools.partial(first, bad)
 
 
 def digits(n: int) -> str:
@@ -159,12 +145,12 @@ def spec_field(inner: Any, check, doc: str, unit: str = "", schema: dict | None 
 
 
 def num(doc: str, unit: str = "", *, gt=None, ge=None, nullable=False, words=(), check=None,
-        hint=""):
+        hint="", schema: dict | None = None):
     """A number field [unit], ``> gt`` / ``>= ge`` (``words``: the strings it also takes)."""
     def run(value):
         out = number(value, unit + hint, gt=gt, ge=ge)
         return check(out) if check else out
-    return spec_field(float, run, doc, unit, _bounds(gt, ge), words, nullable)
+    return spec_field(float, run, doc, unit, _bounds(gt, ge) | (schema or {}), words, nullable)
 
 
 def whole(doc: str, *, ge: int, le: int | None = None):
@@ -214,9 +200,8 @@ class Robot:
                   nullable=True) = DEFAULT_FRICTION
     foot_margin: num("distance a foothold keeps from keep-out zones", "m",
                      ge=0) = DEFAULT_FOOT_MARGIN
-    swing_clearance: num("height the swing foot keeps above the ground", "m",
-                         ge=0) = DEFAULT_SWING_CLEARANCE
-    mass: num("total mass", "kg", gt=0) = DEFAULT_MASS
+    swing_clearance: num("height the swing foot keeps above the ground", "m", ge=0) = 0.05
+    mass: num("total mass", "kg", gt=0) = 30.0
     foot_radius: num("radius of the foot's sole", "m", ge=0) = 0.0
 
 
@@ -230,9 +215,8 @@ def _heading(deg: float) -> float:
 class Waypoint:
     """a CoM path waypoint (heading in degrees in a spec, radians in Python)"""
     x: num("position along the ground", "m")
-    heading: Annotated[num("", "deg", check=_heading), WithJsonSchema({
-        "type": "number", "exclusiveMinimum": -90, "exclusiveMaximum": 90,
-        "description": "path direction, counter-clockwise from +x, in (-90, 90) [deg]"})]
+    heading: num("path direction, counter-clockwise from +x, in (-90, 90)", "deg", check=_heading,
+                 schema={"exclusiveMinimum": -90, "exclusiveMaximum": 90})
     z: num("CoM height; null: the planner chooses it", "m", nullable=True) = None
 
 
@@ -251,9 +235,8 @@ def _waypoints(value: Any) -> list:
 @dataclass(frozen=True, config=CONFIG)
 class ComPathSpec:
     """the CoM path's start and waypoints"""
-    start: Annotated[spec_field(Waypoint, _start, "where the CoM starts (z required)"),
-                     WithJsonSchema({"x-ref": "#/$defs/Waypoint", "required": ["x", "heading",
-                                                                               "z"]})]
+    start: spec_field(Waypoint, _start, "where the CoM starts (z required)",
+                      schema={"required": ["x", "heading", "z"]})
     waypoints: spec_field(tuple[Waypoint, ...], _waypoints, "at least one; x strictly increasing",
                           schema={"minItems": 1})
     z_samples: whole("heights sampled per free waypoint", ge=3, le=MAX_Z_SAMPLES) = 41
@@ -295,12 +278,11 @@ _POSITIVE = {"type": "number", "exclusiveMinimum": 0, "maximum": MAX_MAGNITUDE}
 @dataclass(frozen=True, config=CONFIG)
 class Gait:
     """velocities, first foot and goal"""
-    apex_velocity: Annotated[spec_field(Union[float, tuple[float, float]], _apex,
-                                        "horizontal CoM velocity over each foothold, or a range "
-                                        "[v_min, v_max] the planner chooses in", "m/s"),
-                             WithJsonSchema({"anyOf": [_POSITIVE, {
-                                 "type": "array", "items": _POSITIVE, "minItems": 2,
-                                 "maxItems": 2}]})]
+    apex_velocity: spec_field(Union[float, tuple[float, float]], _apex, "horizontal CoM velocity "
+                              "over each foothold, or a range [v_min, v_max] the planner chooses "
+                              "in", "m/s", {"anyOf": [_POSITIVE, {
+                                  "type": "array", "items": _POSITIVE, "minItems": 2,
+                                  "maxItems": 2}]})
     first_foot: num("x of the first foothold F0", "m")
     goal_x: num("planning stops once a foothold reaches it", "m")
     apex_velocities: spec_field(Optional[tuple[float, ...]], _speeds, "per-foothold apex "
@@ -313,12 +295,10 @@ class Gait:
     transition_window: two("[a, b], 0 <= a < b <= 1: where the transition lies between the "
                            "feet (auto, or null: no bound)", "[a, b]", "fractions of the step",
                            _fractions, {"minimum": 0, "maximum": 1}, True, ("auto",)) = "auto"
-    start_velocity: num("apex velocity over F0 (with a range)", "m/s", gt=0,
-                        nullable=True) = None
+    start_velocity: num("apex velocity over F0 (with a range)", "m/s", gt=0, nullable=True) = None
     end_velocity: num("apex velocity over the last foothold (with a range)", "m/s", gt=0,
                       nullable=True) = None
-    double_support: num("seconds with both feet down per step", "s",
-                        ge=0) = DEFAULT_DOUBLE_SUPPORT
+    double_support: num("seconds with both feet down per step", "s", ge=0) = DEFAULT_DOUBLE_SUPPORT
     double_support_profile: one_of("load-share profile over a double support",
                                    DOUBLE_SUPPORT_PROFILES) = "smoothstep"
     min_swing_time: num("shortest single support of every stance, the other foot's swing "
@@ -397,16 +377,15 @@ class SolverOptions:
     grid_step: num("spacing of candidate footholds", "m", gt=0) = 0.005
     perturbation_steps: whole("Euler steps per phase curve (perturbation)", ge=10,
                               le=MAX_PERTURBATION_STEPS) = 1000
-    path_search: one_of("CoM path search: sampled family or continuous NLP",
-                        PATH_SEARCHES) = "nlp"
+    path_search: one_of("CoM path search: sampled family or continuous NLP", PATH_SEARCHES) = "nlp"
     ipopt_max_iter: whole("Ipopt iteration limit", ge=1, le=MAX_IPOPT_ITER) = 200
     tie_break: one_of("which foothold wins a tie", TIE_BREAKS) = "progress"
     memory_budget: num("largest estimated peak memory (null: no limit)", "GiB", gt=0,
                        nullable=True) = 3.0
     work_budget: num("largest estimated wall time (null: no limit)", "s", gt=0,
                      nullable=True) = 600.0
-    planner: spec_field(str, _name, "footstep planner: built-in or registered in Python",
-                        schema={"pattern": NAME_PATTERN, "examples": list(PLANNER_NAMES)}) = "nlp"
+    planner: spec_field(str, _name, "footstep planner: built-in or registered in Python", schema={
+        "pattern": "^[A-Za-z0-9_-]+$", "examples": list(PLANNER_NAMES)}) = "nlp"
     velocity_levels: whole("apex velocities tried over a velocity range", ge=2,
                            le=MAX_VELOCITY_LEVELS) = 9
 
@@ -433,28 +412,24 @@ class Problem:
         c_min, c_max = self.robot.com_offset
         return h + c_min, h + c_max
 
-    def _terrain_dict(self) -> dict[str, Any]:
-        """The terrain as explicit points (a TerrainModel's vertices with their heights)."""
+    def to_dict(self) -> dict[str, Any]:
+        """The canonical spec mapping (degrees, plain types, explicit terrain points: a
+        TerrainModel's vertices with their heights): ``load_problem(problem.to_dict()) ==
+        problem``."""
+        def value(key: str, v: Any) -> Any:
+            return (_to_degrees(v) if key == "heading" else plain(v) if dataclasses.is_dataclass(v)
+                    else [plain(w) for w in v] if key == "waypoints" else
+                    list(v) if isinstance(v, tuple) else v)
+
+        def plain(record) -> dict[str, Any]:
+            return {key: value(key, v) for key, v in vars(record).items()
+                    if not (v is None and key in _DROPPED)}
         t, polyline = self.terrain, isinstance(self.terrain, Terrain)
         xs = np.asarray(t.vertices_x, float)
         points = t.points if polyline else np.column_stack([xs, t.height(xs)])
-        return {"points": [[float(x), float(z)] for x, z in points],
-                "no_step": [list(iv) for iv in (t.no_step if polyline else ())]}
-
-    def to_dict(self) -> dict[str, Any]:
-        """The canonical spec mapping (degrees, plain types, explicit terrain points):
-        ``load_problem(problem.to_dict()) == problem``."""
-        def plain(record) -> dict[str, Any]:
-            out = {}
-            for key in record.__dataclass_fields__:
-                v = getattr(record, key)
-                if v is None and key in _DROPPED:
-                    continue
-                out[key] = (_to_degrees(v) if key == "heading" else plain(v)
-                            if dataclasses.is_dataclass(v) else [plain(w) for w in v]
-                            if key == "waypoints" else list(v) if isinstance(v, tuple) else v)
-            return out
-        return {"name": self.name, "terrain": self._terrain_dict(),
+        terrain = {"points": [[float(x), float(z)] for x, z in points],
+                   "no_step": [list(iv) for iv in (t.no_step if polyline else ())]}
+        return {"name": self.name, "terrain": terrain,
                 **{k: plain(getattr(self, k)) for k in ("robot", "com_path", "gait", "solver")}}
 
 

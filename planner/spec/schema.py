@@ -13,7 +13,6 @@ from ..geometry.generators import GENERATORS
 from .loader import Document
 from .terrain_input import TerrainCsv, TerrainFeatures, TerrainPoints, generator_model
 
-DRAFT = "https://json-schema.org/draft/2020-12/schema"
 #: The schema shipped with the package.
 SCHEMA_FILE = Path(__file__).resolve().parent.parent / "spec.schema.json"
 #: The schema's identifier (a URN: the file has no home on the web; editors read it by path).
@@ -40,7 +39,7 @@ def spec_schema() -> dict[str, Any]:
     defs["generator"] = {"oneOf": [{"$ref": _REFS.format(model=g.__name__)} for g in generators]}
     defs["terrain"] = {"description": "the ground profile: points, csv, generator or features",
                        **terrain}
-    return _tidy({"$schema": DRAFT, "$id": ID, "title": "planner problem spec", **top,
+    return _tidy({"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": ID, **top,
                   "$defs": defs}) | {"title": "planner problem spec"}
 
 

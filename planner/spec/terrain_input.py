@@ -109,12 +109,11 @@ def parse_terrain(raw: Any, base: Path | None, source: str | None) -> Terrain:
             raise spec_error(exc, model, source, where) from None
 
     given = [k for k in FORMS if isinstance(raw, Mapping) and k in raw]
-    if len(given) > 1:
-        raise err("terrain", f"gives both {given[0]} and {given[1]}; give one of: "
-                  f"{', '.join(FORMS)}")
-    if not isinstance(raw, Mapping):
-        raise err("terrain", f"must be a mapping, got {kind(raw)}; give one of: points: "
-                  "[[x, z], ...], csv: FILE, generator: NAME or features: [{generator: ...}]")
+    first(err, (len(given) > 1, "terrain", f"gives both {' and '.join(given[:2])}; give one of: "
+                f"{', '.join(FORMS)}"),
+          (not isinstance(raw, Mapping), "terrain", f"must be a mapping, got {kind(raw)}; give "
+           "one of: points: [[x, z], ...], csv: FILE, generator: NAME or features: "
+           "[{generator: ...}]"))
     form = given[0] if given else "points"
     if form == "generator":
         return parse_generated(raw, ("terrain",), check, err)
@@ -154,7 +153,14 @@ def parse_generated(raw: Mapping, loc: tuple, check, err: Err) -> Terrain:
                   f"{did_you_mean(name, GENERATORS)}; choose one of: {', '.join(GENERATORS)}")
     kwargs = dict(check(generator_model(name), raw, loc))
     del kwargs["generator"]
-    check_generator_size(err, name, kwargs, where)
+    # (parameters that would make more than MAX_TERRAIN_POINTS vertices: refused beforehand)
+    (x0, x1), spacing, count = kwargs["x_range"], kwargs.get("spacing", 0), kwargs.get("count", 0)
+    n = (x1 - x0) / spacing if name == "rough" and spacing > 0 and x1 > x0 else 0
+    first(err, (n > MAX_TERRAIN_POINTS, f"{where}.spacing", f"spacing ({spacing:g} m) makes "
+                f"{n:.3g} vertices over x_range, over the {MAX_TERRAIN_POINTS} limit; raise "
+                "spacing or shorten x_range"),
+          (name == "stairs" and count > MAX_TERRAIN_POINTS // 2, f"{where}.count", f"count "
+           f"({count}) is over the {MAX_TERRAIN_POINTS // 2} limit; use fewer steps"))
     try:
         terrain = GENERATORS[name](**kwargs)
     except ValueError as exc:
@@ -164,14 +170,3 @@ def parse_generated(raw: Mapping, loc: tuple, check, err: Err) -> Terrain:
                 "for fewer"))
     return terrain
 
-
-def check_generator_size(err: Err, name: str, kwargs: dict[str, Any], where: str) -> None:
-    """Refuse generator parameters that would make more than MAX_TERRAIN_POINTS vertices."""
-    x0, x1 = kwargs.get("x_range", (0.0, 0.0))
-    spacing, count = kwargs.get("spacing", 0), kwargs.get("count", 0)
-    n = (x1 - x0) / spacing if name == "rough" and spacing > 0 and x1 > x0 else 0
-    first(err, (n > MAX_TERRAIN_POINTS, f"{where}.spacing", f"spacing ({spacing:g} m) makes "
-                f"{n:.3g} vertices over x_range, over the {MAX_TERRAIN_POINTS} limit; raise "
-                "spacing or shorten x_range"),
-          (name == "stairs" and count > MAX_TERRAIN_POINTS // 2, f"{where}.count", f"count "
-           f"({count}) is over the {MAX_TERRAIN_POINTS // 2} limit; use fewer steps"))
