@@ -36,11 +36,10 @@ def model_at(cls: Any, loc: tuple) -> Any:
 
 
 def path(loc: tuple, key: Any = None) -> str:
-    out = ""
-    for part in (*loc, *([key] if key is not None else [])):
-        part = f"[{part}]" if isinstance(part, int) else str(part)
-        out += part if part.startswith("[") or not out else "." + part
-    return out
+    """The dotted field path of ``loc`` (``key``: a part below it, such as ``[1].x``)."""
+    parts = (*loc, *([key] if key is not None else []))
+    return "".join(f"[{p}]" if isinstance(p, int) else p if str(p).startswith("[") else f".{p}"
+                   for p in parts).lstrip(".")
 
 
 def message(cls: Any, error: dict) -> tuple[str, str]:

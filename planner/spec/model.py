@@ -336,8 +336,7 @@ class Gait:
 
     @property
     def swing_time_floor(self) -> float:
-        """The shortest single support [s] in force (``gait.min_swing_time``, null resolved:
-        0 with the instant switch, :data:`DEFAULT_MIN_SWING_TIME` with double support)."""
+        """The shortest single support [s] in force: ``gait.min_swing_time``, null resolved."""
         if self.min_swing_time is not None:
             return float(self.min_swing_time)
         return DEFAULT_MIN_SWING_TIME if self.double_support > 0 else 0.0
@@ -413,9 +412,8 @@ class Problem:
         return h + c_min, h + c_max
 
     def to_dict(self) -> dict[str, Any]:
-        """The canonical spec mapping (degrees, plain types, explicit terrain points: a
-        TerrainModel's vertices with their heights): ``load_problem(problem.to_dict()) ==
-        problem``."""
+        """The canonical spec mapping (degrees, plain types, a terrain's vertices as points):
+        ``load_problem(problem.to_dict()) == problem``."""
         def value(key: str, v: Any) -> Any:
             return (_to_degrees(v) if key == "heading" else plain(v) if dataclasses.is_dataclass(v)
                     else [plain(w) for w in v] if key == "waypoints" else

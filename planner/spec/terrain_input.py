@@ -17,7 +17,7 @@ from ..geometry.generators import GENERATORS, PARAMETER_DOCS, combine
 from ..geometry.profile import Err, polyline, read_csv
 from ..geometry.terrain import Terrain
 from .bounds import MAX_TERRAIN_POINTS
-from .issues import spec_error
+from .issues import path, spec_error
 from .model import SPEC, first, items, kind, num, pair, refuse, show, spec_field, two, whole
 from .suggest import did_you_mean
 
@@ -146,7 +146,7 @@ def parse_features(raw: tuple, check, err: Err) -> Terrain:
 
 def parse_generated(raw: Mapping, loc: tuple, check, err: Err) -> Terrain:
     """The terrain of generator section ``raw`` (``loc``: its field path)."""
-    where = "terrain" + "".join(f"[{p}]" if isinstance(p, int) else f".{p}" for p in loc[1:])
+    where = path(loc)
     name = raw["generator"]
     if not isinstance(name, str) or name not in GENERATORS:
         raise err(f"{where}.generator", f"unknown generator {show(name)}"
