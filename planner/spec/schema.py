@@ -10,10 +10,9 @@ from typing import Any, Union
 from pydantic import TypeAdapter
 
 from ..geometry.generators import GENERATORS
-from .loader import DOCUMENT
+from .loader import Document
 from .terrain_input import TerrainCsv, TerrainFeatures, TerrainPoints, generator_model
 
-DRAFT = "https://json-schema.org/draft/2020-12/schema"
 #: The schema shipped with the package.
 SCHEMA_FILE = Path(__file__).resolve().parent.parent / "spec.schema.json"
 #: The schema's identifier (a URN: the file has no home on the web; editors read it by path).
@@ -32,7 +31,7 @@ def _tidy(node: Any) -> Any:
 
 def spec_schema() -> dict[str, Any]:
     """The JSON Schema of a problem spec."""
-    top = DOCUMENT.json_schema(ref_template=_REFS)
+    top = TypeAdapter(Document).json_schema(ref_template=_REFS)
     generators = [generator_model(name) for name in GENERATORS]
     forms = TypeAdapter(Union[(TerrainPoints, TerrainCsv, *generators, TerrainFeatures)])
     terrain = forms.json_schema(ref_template=_REFS)
@@ -40,7 +39,7 @@ def spec_schema() -> dict[str, Any]:
     defs["generator"] = {"oneOf": [{"$ref": _REFS.format(model=g.__name__)} for g in generators]}
     defs["terrain"] = {"description": "the ground profile: points, csv, generator or features",
                        **terrain}
-    return _tidy({"$schema": DRAFT, "$id": ID, "title": "planner problem spec", **top,
+    return _tidy({"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": ID, **top,
                   "$defs": defs}) | {"title": "planner problem spec"}
 
 
