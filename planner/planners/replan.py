@@ -65,6 +65,9 @@ REPLAN_CANDIDATES = 32
 REFINE_NEW_FOOTHOLDS = False
 #: Step windows' grid candidates a Replanner keeps (by the back foot's x).
 KEEP_WINDOWS = 64
+#: How a replan's landscapes solve their double supports (``StepModel.double_support_solver``;
+#: measured in docs/replanning.md).
+DOUBLE_SUPPORT_SOLVER = "newton"
 
 
 @dataclass(eq=False)
@@ -98,7 +101,9 @@ class Replanner:
             raise SpecError(f"the plan was planned with the cost {plan.cost_name!r}, which a "
                             "reloaded plan does not carry; replan the plan object that "
                             "planner.solve returned", field="cost")
-        model = step_model(problem, cost, tuple(plan.limits))
+        # (a replan's landscapes hold a few candidates: the fused Newton's double supports)
+        model = replace(step_model(problem, cost, tuple(plan.limits)),
+                        double_support_solver=DOUBLE_SUPPORT_SOLVER)
         costs = np.array([s.cost for s in plan.steps], float)
         tail = np.append(np.cumsum(costs[::-1])[::-1], 0.0)
         velocities = np.array([plan.apex_velocity] + [s.v_front for s in plan.steps], float)

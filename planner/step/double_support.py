@@ -18,6 +18,7 @@ from ..model.dynamics import G
 from ..model.limits import Stance, StepLimit, double_support_points
 from ..model.reasons import Reason
 from ..phase.double_support import DoubleSupportCurves, solve_double_support
+from ..phase.double_support_newton import solve_double_support_fused
 from ..phase.transition import Transitions
 
 OK = int(Reason.OK)
@@ -27,6 +28,8 @@ DOUBLE_SUPPORT = int(Reason.DOUBLE_SUPPORT)
 MIN_SWING = int(Reason.MIN_SWING)
 #: Slack on the half swing times [s] (their quadrature is exact to ~1e-12 s).
 SWING_TIME_TOL = 1e-9
+#: The double-support solvers by ``StepModel.double_support_solver``.
+SOLVERS = {"broyden": solve_double_support, "newton": solve_double_support_fused}
 
 
 @dataclass(frozen=True, eq=False)
@@ -93,11 +96,14 @@ def solve_supports(path: ComPath, tr: Transitions, reason: np.ndarray, model,
     curves = None
     if rows.size:
         sub = tr.take(rows)
-        sol = solve_double_support(path, sub.back, sub.front, sub.sigma, sub.xd,
-                                   float(model.double_support), model.double_support_profile,
-                                   guess=None if guess is None else
-                                   tuple(np.broadcast_to(np.asarray(g, float), (B,))[rows]
-                                         for g in guess))
+        solver = SOLVERS.get(model.double_support_solver)
+        if solver is None:
+            raise ValueError(f"unknown double_support_solver {model.double_support_solver!r};"
+                             f" use one of {tuple(SOLVERS)}")
+        sol = solver(path, sub.back, sub.front, sub.sigma, sub.xd,
+                     float(model.double_support), model.double_support_profile,
+                     guess=None if guess is None else
+                     tuple(np.broadcast_to(np.asarray(g, float), (B,))[rows] for g in guess))
         ok = sol.reason == OK
         bad = rows[~ok]
         reason[bad] = DOUBLE_SUPPORT

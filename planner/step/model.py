@@ -56,6 +56,12 @@ class StepModel:
         Shortest single support of a stance [s] (``gait.min_swing_time``, docs/min_swing.md),
         with double support only: each step keeps at least half of it on the back stance
         (apex to touchdown) and on the front stance (lift-off to apex).
+    double_support_solver
+        How each candidate's double support is solved: ``broyden`` (the Jacobian by
+        differences every few iterations, Broyden's update between: the planners') or
+        ``newton`` (the Jacobian by differences at every iterate, in the iterate's own
+        propagation: fewer propagations for a few candidates, the replanner's; the same root
+        to the solver's tolerances).
     """
 
     phase: str = "exact"
@@ -73,6 +79,7 @@ class StepModel:
     double_support: float = 0.0
     double_support_profile: str = "smoothstep"
     min_swing_time: float = 0.0
+    double_support_solver: str = "broyden"
 
     def __post_init__(self) -> None:
         for lim in self.extra_limits:
