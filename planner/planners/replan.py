@@ -198,17 +198,20 @@ class Replanner:
         rows = [(float(cost[row]) + float(self.tail_cost[j]), row, j)
                 for row, j in enumerate(joinable) if np.isfinite(cost[row])]
         reuse = self._reuse()
+        # (one candidate: its landscape is its row, without a copy)
+        row_of = (lambda row: land) if len(joinable) == 1 else \
+            (lambda row: land.take(slice(row, row + 1)))
         for _total, row, j in sorted(rows):      # the cheapest re-joined plan first
             v_old = float(self.velocities[j])
             if defer:
-                first = land.take(slice(row, row + 1))
+                first = row_of(row)
                 if self._usable(first, after):
                     return j, Pending(index, back.copy(), self.footholds[j].copy(), v1, v_old,
                                       first, None)
                 continue
             final = evaluate_step(path, terrain, back, self.footholds[j], v1, v_old,
                                   self.exact_model,
-                                  land.take(slice(row, row + 1)) if reuse else None, warm=True)
+                                  row_of(row) if reuse else None, warm=True)
             if self._usable(final, after):
                 return j, StepRecord(index, back.copy(), self.footholds[j].copy(),
                                      float(final.cost[0]), transition_state(final), v1, v_old,
