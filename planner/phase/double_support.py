@@ -147,22 +147,44 @@ def _breaks(path: ComPath, sig_td: np.ndarray, sig_lo: np.ndarray):
     return start, end, piece
 
 
+def _breaks_lean(path: ComPath, sig_td: np.ndarray, sig_lo: np.ndarray):
+    """:func:`_breaks` (the same numbers) in fewer array operations."""
+    B = len(sig_td)
+    k = np.floor(sig_td) + 1.0
+    inside = (k < sig_lo) & (k > sig_td) & (k < path.n_segments)
+    mid = np.where(inside, k, 0.5 * (sig_td + sig_lo))
+    start, end = np.empty((B, 2)), np.empty((B, 2))
+    start[:, 0], start[:, 1], end[:, 0], end[:, 1] = sig_td, mid, mid, sig_lo
+    piece = np.minimum(np.maximum(np.floor(0.5 * (start + end)), 0),
+                       path.n_segments - 1).astype(int)
+    return start, end, piece
+
+
 def propagate_double(path: ComPath, back, front, w_td, sig_td, sig_lo,
-                     profile: str = "smoothstep", nodes: int = DS_NODES) -> DoubleSupportCurves:
+                     profile: str = "smoothstep", nodes: int = DS_NODES,
+                     lean: bool = False) -> DoubleSupportCurves:
     """The double-support curves of steps ``back`` -> ``front`` (B, 2) from σ_td (where
-    ``w = w_td``) to σ_lo, the load share rising over that interval (module docstring)."""
+    ``w = w_td``) to σ_lo, the load share rising over that interval (module docstring).
+
+    ``lean``: the ends ``x_td``, ``x_lo`` read off the first and last node (the path there by
+    the nodes' own evaluation, not a second one: the same to rounding) and the panels made in
+    fewer operations; a few array operations less per call, for the replanner's Newton
+    (:mod:`planner.phase.double_support_newton`)."""
     back = np.atleast_2d(np.asarray(back, float))
     front = batched(front, back.shape)
     B = len(back)
     sig_td, sig_lo, w_td = (batched(a, (B,)) for a in (sig_td, sig_lo, w_td))
     pan = panel(nodes)
-    start, end, piece = _breaks(path, sig_td, sig_lo)
+    start, end, piece = (_breaks_lean if lean else _breaks)(path, sig_td, sig_lo)
     widths = end - start
     sigma = start[..., None] + pan.unit * widths[..., None]               # (B, 2, n)
     s = sigma - piece[..., None]
     (x, z), (xs, zs), (xss, zss) = piece_geometry(path, piece, s)
-    ends = points_at(path, np.stack([sig_td, sig_lo], axis=1))
-    x_td, x_lo = ends[:, 0, 0], ends[:, 1, 0]
+    if lean:
+        x_td, x_lo = x[:, 0, 0], x[:, -1, -1]
+    else:
+        ends = points_at(path, np.stack([sig_td, sig_lo], axis=1))
+        x_td, x_lo = ends[:, 0, 0], ends[:, 1, 0]
     span = (x_lo - x_td)[:, None, None]
     with np.errstate(divide="ignore", invalid="ignore"):
         u = np.minimum(np.maximum((x - x_td[:, None, None]) / np.where(span > 0, span, 1.0),

@@ -82,7 +82,7 @@ def solve_double_support_fused(path: ComPath, back_curves: PhaseCurves,
 
     def residual(rows, a, b):
         ds = double_support.propagate_double(path, back[rows], front[rows], at_back(rows, a),
-                                             a, b, profile, nodes)
+                                             a, b, profile, nodes, lean=True)
         wf = at_front(rows, b)
         r1 = (ds.curve.w[:, -1] - wf) / np.maximum(wf, 1e-12)
         r2 = ds.curve.t[:, -1] - duration

@@ -14,7 +14,7 @@ import pytest
 
 import planner
 import planner.phase.double_support as pds
-from planner.phase.curves import interpolate_exact, propagate_exact
+from planner.phase.curves import interpolate_exact, propagate_exact, sigma_of_x
 from planner.phase.double_support_newton import Interpolant
 from planner.planners.replan import replanner_of
 from planner.problems import PROBLEMS_DIR
@@ -109,3 +109,19 @@ def test_unknown_solver_is_refused():
     with pytest.raises(ValueError, match="double_support_solver"):
         cost_landscape(plan.path, step.back, step.front[None], step.v_back, step.v_front,
                        model)
+
+
+def test_lean_propagation_is_the_full_one():
+    plan = _plan("rough")
+    steps = plan.steps[:4]
+    back = np.array([s.back for s in steps])
+    front = np.array([s.front for s in steps])
+    a = sigma_of_x(plan.path, np.array([s.double_support.x_td for s in steps]))
+    b = sigma_of_x(plan.path, np.array([s.double_support.x_lo for s in steps]))
+    w = np.array([s.transition.xdot for s in steps]) ** 2
+    full = pds.propagate_double(plan.path, back, front, w, a, b)
+    lean = pds.propagate_double(plan.path, back, front, w, a, b, lean=True)
+    for x, y in ((full.x_td, lean.x_td), (full.x_lo, lean.x_lo), (full.curve.w, lean.curve.w),
+                 (full.curve.t, lean.curve.t), (full.share, lean.share)):
+        np.testing.assert_allclose(y, x, rtol=0, atol=1e-13)
+    np.testing.assert_allclose(lean.x_td, [s.double_support.x_td for s in steps], atol=1e-12)
