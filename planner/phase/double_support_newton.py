@@ -56,6 +56,24 @@ class Interpolant:
         return interpolate(self.values[rows, j], tloc, self.pan)
 
 
+#: Halvings of a Newton step at most (the planners' solver's).
+MAX_HALVINGS = 30
+
+
+def halvings(ra, rb, da, db, lo, hi, width) -> np.ndarray:
+    """The scale ``2^-k`` (k <= :data:`MAX_HALVINGS`) of each row's Newton step ``(da, db)``
+    from ``(ra, rb)`` that keeps ``ra + s da >= lo``, ``rb + s db <= hi`` and the double
+    support wider than 0.02 ``width``: the fewest halvings, from the bounds' closed form
+    (each is linear in the scale), up to rounding at a bound (the caller checks)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s_max = np.where(da < 0, (ra - lo) / -da, np.inf)
+        s_max = np.minimum(s_max, np.where(db > 0, (hi - rb) / db, np.inf))
+        s_max = np.minimum(s_max, np.where(da > db, 0.98 * width / (da - db), np.inf))
+        k = np.where(s_max < 1.0, np.ceil(-np.log2(np.maximum(s_max, 2.0 ** -MAX_HALVINGS))),
+                     0.0)
+    return np.ldexp(1.0, -np.minimum(k, MAX_HALVINGS).astype(int))
+
+
 def solve_double_support_fused(path: ComPath, back_curves: PhaseCurves,
                                front_curves: PhaseCurves, sig_tp, xd_tp, duration: float,
                                profile: str = "smoothstep", nodes: int = DS_NODES,
@@ -120,9 +138,11 @@ def solve_double_support_fused(path: ComPath, back_curves: PhaseCurves,
         det = np.where(det != 0, det, 1.0)
         da = -(j22 * r1 - j12 * r2) / det
         db = -(-j21 * r1 + j11 * r2) / det
-        # keep the order and the feet's bounds; halve a step that would cross them
+        # keep the order and the feet's bounds; halve a step that would cross them (the
+        # halvings each row needs from the bounds' closed form, then checked as the
+        # planners' solver does)
         width = rb - ra
-        scale = np.ones(len(active))
+        scale = halvings(ra, rb, da, db, lo, hi, width)
         for _halve in range(30):
             na, nb = ra + scale * da, rb + scale * db
             bad = (na < lo) | (nb > hi) | (nb - na <= 0.02 * width)

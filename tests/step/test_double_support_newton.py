@@ -125,3 +125,31 @@ def test_lean_propagation_is_the_full_one():
                  (full.curve.t, lean.curve.t), (full.share, lean.share)):
         np.testing.assert_allclose(y, x, rtol=0, atol=1e-13)
     np.testing.assert_allclose(lean.x_td, [s.double_support.x_td for s in steps], atol=1e-12)
+
+
+def test_halvings_are_the_fewest_that_keep_the_bounds():
+    from planner.phase.double_support_newton import MAX_HALVINGS, halvings
+    rng = np.random.default_rng(7)
+    n = 2000
+    lo = rng.uniform(0.0, 0.3, n)
+    hi = lo + rng.uniform(0.5, 1.0, n)
+    ra = lo + rng.uniform(0.0, 0.2, n)
+    rb = ra + rng.uniform(0.05, 0.3, n)
+    rb = np.minimum(rb, hi)
+    da, db = rng.normal(0, 0.5, n) * rng.choice([1e-3, 1, 10], n), rng.normal(0, 0.5, n)
+    width = rb - ra
+    got = halvings(ra, rb, da, db, lo, hi, width)
+
+    def ok(s):
+        na, nb = ra + s * da, rb + s * db
+        return ~((na < lo) | (nb > hi) | (nb - na <= 0.02 * width))
+
+    brute = np.ones(n)            # the planners' loop: halve each row until it keeps them
+    for _ in range(MAX_HALVINGS):
+        bad = ~ok(brute)
+        brute = np.where(bad, 0.5 * brute, brute)
+    assert (got < 1).any() and (got == 1).any()
+    fine = ok(got)
+    # the same scale except where rounding at a bound asks one halving more (then checked)
+    assert np.mean(got == brute) > 0.99
+    assert np.all((got == brute) | (got == 0.5 * brute) | ~fine)
