@@ -65,6 +65,9 @@ REPLAN_CANDIDATES = 32
 REFINE_NEW_FOOTHOLDS = False
 #: Step windows' grid candidates a Replanner keeps (by the back foot's x).
 KEEP_WINDOWS = 64
+#: How a replan's landscapes solve their double supports (``StepModel.double_support_solver``;
+#: measured in docs/replanning.md).
+DOUBLE_SUPPORT_SOLVER = "newton"
 
 
 @dataclass(eq=False)
@@ -98,7 +101,9 @@ class Replanner:
             raise SpecError(f"the plan was planned with the cost {plan.cost_name!r}, which a "
                             "reloaded plan does not carry; replan the plan object that "
                             "planner.solve returned", field="cost")
-        model = step_model(problem, cost, tuple(plan.limits))
+        # (a replan's landscapes hold a few candidates: the fused Newton's double supports)
+        model = replace(step_model(problem, cost, tuple(plan.limits)),
+                        double_support_solver=DOUBLE_SUPPORT_SOLVER)
         costs = np.array([s.cost for s in plan.steps], float)
         tail = np.append(np.cumsum(costs[::-1])[::-1], 0.0)
         velocities = np.array([plan.apex_velocity] + [s.v_front for s in plan.steps], float)
@@ -193,17 +198,20 @@ class Replanner:
         rows = [(float(cost[row]) + float(self.tail_cost[j]), row, j)
                 for row, j in enumerate(joinable) if np.isfinite(cost[row])]
         reuse = self._reuse()
+        # (one candidate: its landscape is its row, without a copy)
+        row_of = (lambda row: land) if len(joinable) == 1 else \
+            (lambda row: land.take(slice(row, row + 1)))
         for _total, row, j in sorted(rows):      # the cheapest re-joined plan first
             v_old = float(self.velocities[j])
             if defer:
-                first = land.take(slice(row, row + 1))
+                first = row_of(row)
                 if self._usable(first, after):
                     return j, Pending(index, back.copy(), self.footholds[j].copy(), v1, v_old,
                                       first, None)
                 continue
             final = evaluate_step(path, terrain, back, self.footholds[j], v1, v_old,
                                   self.exact_model,
-                                  land.take(slice(row, row + 1)) if reuse else None, warm=True)
+                                  row_of(row) if reuse else None, warm=True)
             if self._usable(final, after):
                 return j, StepRecord(index, back.copy(), self.footholds[j].copy(),
                                      float(final.cost[0]), transition_state(final), v1, v_old,
