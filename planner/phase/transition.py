@@ -13,6 +13,7 @@ backward one (docs/math.md section 4), with continuous position and velocity.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -292,11 +293,11 @@ def _polyfit_sigma(path, c1, c2, sig_root, back, front) -> np.ndarray:
 
     powers = np.arange(deg + 1)
 
-    def fit(c: PhaseCurves) -> np.ndarray:
+    def fit(c: PhaseCurves, rows=slice(None)) -> np.ndarray:
         # The normal equations of the weighted least squares from the power sums of t:
         # (V^T W V)[i, j] = sum w t^(i+j) and (V^T W y)[i] = sum w y t^i, one pass over the
         # (B, M) nodes per power instead of the (B, M, 7) Vandermonde and its product.
-        t = (c.x - mid[:, None]) / half[:, None]
+        t = (c.x - mid[rows, None]) / half[rows, None]
         y = np.nan_to_num(c.xd)
         wt = np.where(c.valid, 1.0, 0.0)
         t = np.where(c.valid, t, 0.0)          # (a weight-0 node adds nothing, even at NaN x)
@@ -312,7 +313,24 @@ def _polyfit_sigma(path, c1, c2, sig_root, back, front) -> np.ndarray:
         lhs = moments[:, powers[:, None] + powers[None, :]] + 1e-14 * np.eye(deg + 1)
         return np.linalg.solve(lhs, rhs[..., None])[..., 0]
 
-    diff = fit(c1) - fit(c2)                                        # (B, 7) ascending powers
+    if c1.method == "perturbation" and c1.x.shape == c2.x.shape:
+        # Both curves' Euler nodes are uniform over [p1_x, p2_x] (the back curve's outward,
+        # the front's flipped), so on every row where all nodes are valid t is the same grid
+        # and the fits are one projection of the difference of the curves (the same normal
+        # equations, from the grid's power sums once; the rows' t agree with the grid's to
+        # rounding). The other rows are fitted each with its own weights.
+        diff = np.empty((len(xa), deg + 1))
+        whole = c1.valid.all(axis=1) & c2.valid.all(axis=1)
+        rows_w = np.flatnonzero(whole)
+        if rows_w.size:
+            gap = np.nan_to_num(c1.xd[rows_w]) - np.nan_to_num(c2.xd[rows_w])
+            for i, q in enumerate(uniform_projection(c1.x.shape[1], deg)):
+                diff[rows_w, i] = gap @ q
+        rest = np.flatnonzero(~whole)
+        if rest.size:
+            diff[rest] = fit(c1.take(rest), rest) - fit(c2.take(rest), rest)
+    else:
+        diff = fit(c1) - fit(c2)                                    # (B, 7) ascending powers
     x_guess = path.point(*_split(sig_root, path))[:, 0]
     lead = diff[:, -1]
     scale = np.abs(diff).max(axis=1)
@@ -331,6 +349,19 @@ def _polyfit_sigma(path, c1, c2, sig_root, back, front) -> np.ndarray:
     x_root = np.where(np.isfinite(dist[rows, best]), xr[rows, best], np.nan)
     idx, s = path.locate(np.nan_to_num(x_root))
     return np.where(np.isfinite(x_root), idx + s, np.nan)
+
+
+@lru_cache(maxsize=8)
+def uniform_projection(nodes: int, deg: int = 6) -> np.ndarray:
+    """(deg + 1, nodes): the rows taking a curve's values at ``nodes`` uniform points of
+    [-1, 1] to the coefficients of its least-squares polynomial of degree ``deg`` in ascending
+    powers (the normal equations with the fit's 1e-14 ridge)."""
+    t = np.linspace(-1.0, 1.0, nodes)
+    vander = t[:, None] ** np.arange(deg + 1)
+    gram = vander.T @ vander + 1e-14 * np.eye(deg + 1)
+    out = np.linalg.solve(gram, vander.T)
+    out.flags.writeable = False
+    return out
 
 
 def _split(sig, path):

@@ -163,3 +163,53 @@ def test_the_paper_methods_spec_under_either_double_support(double_support):
         return
     plan = solve(load_problem(raw))
     assert plan.steps and plan.verify().ok
+
+
+def _graph_of_pieces(path, x):
+    """z, g', g'' at x from the pieces' cubics at ComPath.locate's s (the nodes' geometry
+    without the table)."""
+    from planner.geometry import graph
+    from planner.phase.panels import piece_geometry
+    idx, s = path.locate(x)
+    (_, z), (xs, zs), (xss, zss) = piece_geometry(path, idx, s)
+    dz, d2z = graph.derivatives(xs, zs, xss, zss)
+    return idx, s, z, dz, d2z, xs
+
+
+@pytest.mark.parametrize("name", ["bump", "dip", "two_piece"])
+def test_the_graph_table_is_the_pieces_cubics(curved_paths, name):
+    """The Euler nodes' geometry from the path's table against the pieces' cubics at locate's
+    s, to 1e-12 of each quantity's scale (the table's own check is 1e-13 at the quarter
+    points; here at random points, the breaks and the ends)."""
+    path = curved_paths[name]
+    x0, x1 = path.x_range
+    table = perturbation.graph_table(path)
+    assert table is not None and perturbation.graph_table(path) is table    # made once
+    x = np.concatenate([np.random.default_rng(2).uniform(x0, x1, 20000),
+                        np.asarray(path.x_breaks, float)])
+    sigma, z, dz, d2z, xs = table.geometry(x)
+    idx, s, z0, dz0, d2z0, xs0 = _graph_of_pieces(path, x)
+    same = np.floor(sigma).astype(int) == idx    # (at a break either piece: the same point)
+    same |= sigma == idx + 1.0
+    for got, ref in ((sigma, idx + s), (z, z0), (dz, dz0), (d2z, d2z0), (xs, xs0)):
+        scale = float(np.max(np.abs(ref)))
+        np.testing.assert_allclose(got[same], ref[same], rtol=0, atol=1e-12 * max(scale, 1.0))
+
+
+def test_a_path_the_graph_table_cannot_hold_takes_the_pieces_cubics(two_piece_path,
+                                                                      monkeypatch):
+    """No table within MAX_CELLS: the nodes' geometry is the pieces' cubics, the same curves
+    to 1e-12 as with the table."""
+    feet, reach = _batch(9, 8, 0.0, 1.0)
+    with_table = phase_curve(two_piece_path, feet, 1.0, feet[:, 0] + reach,
+                             method="perturbation", steps=300)
+    monkeypatch.setattr(perturbation, "GRAPH_TOLERANCE", -1.0)
+    monkeypatch.setattr(perturbation, "MAX_CELLS", 512)
+    monkeypatch.setattr(perturbation, "_GRAPHS", type(perturbation._GRAPHS)())
+    assert perturbation.graph_table(two_piece_path) is None
+    without = phase_curve(two_piece_path, feet, 1.0, feet[:, 0] + reach,
+                          method="perturbation", steps=300)
+    for a in ("w", "z", "dz", "d2z", "sigma", "lever"):
+        ref = getattr(without, a)
+        np.testing.assert_allclose(getattr(with_table, a), ref, rtol=0,
+                                   atol=1e-12 * float(np.max(np.abs(ref))))

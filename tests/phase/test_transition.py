@@ -140,3 +140,57 @@ def test_unique_rows_are_numpys(rows):
     np.testing.assert_array_equal(first, first_np)
     np.testing.assert_array_equal(inverse, inverse_np.reshape(-1))
     np.testing.assert_array_equal(key[first][inverse], key)
+
+
+def test_the_uniform_projection_is_numpys_least_squares_fit():
+    """The rows taking values at uniform nodes of [-1, 1] to the degree-6 fit, against
+    numpy.polynomial's least-squares fit of the same values."""
+    from numpy.polynomial import polynomial as P
+
+    from planner.phase.transition import uniform_projection
+    t = np.linspace(-1.0, 1.0, 1001)
+    rng = np.random.default_rng(4)
+    for _ in range(5):
+        y = np.cos(rng.uniform(0.5, 3.0) * t + rng.uniform(0, 3)) + 0.1 * rng.normal(size=t.size)
+        got = uniform_projection(1001) @ y
+        ref = P.polyfit(t, y, 6)
+        np.testing.assert_allclose(got, ref, rtol=0, atol=1e-10 * np.max(np.abs(ref)))
+
+
+def _polyfit_reference(path, back, front, v1, v2, steps):
+    """The paper's transition one pair at a time with numpy's fits: degree-6 least squares
+    of each curve's xd(x) over its valid nodes, the real root of their difference inside
+    (p1_x, p2_x) nearest the Euler curves' own crossing (the root method's)."""
+    from numpy.polynomial import Polynomial
+
+    from planner.phase.curves import phase_curve
+    guess = step_transitions(path, back, front, v1, v2, method="root", phase="perturbation",
+                             steps=steps)
+    out = []
+    for i, (f, g) in enumerate(zip(front, guess.x)):
+        c1 = phase_curve(path, back[i], v1, f[0], method="perturbation", steps=steps)
+        c2 = phase_curve(path, f, v2, back[i][0], method="perturbation", steps=steps)
+        fits = [Polynomial.fit(c.x[0][c.valid[0]], np.sqrt(c.w[0][c.valid[0]]), 6).convert()
+                for c in (c1, c2)]
+        roots = (fits[0] - fits[1]).roots()
+        real = roots[np.abs(roots.imag) < 1e-8].real
+        real = real[(real > back[i][0]) & (real < f[0])]
+        out.append(real[np.argmin(np.abs(real - g))] if real.size else np.nan)
+    return np.array(out)
+
+
+@pytest.mark.parametrize("name", ["bump", "dip", "two_piece"])
+def test_the_paper_transition_on_euler_curves_is_numpys_fits(curved_paths, name):
+    """polyfit on perturbation curves (every row's nodes valid: one projection of the curves'
+    difference) against numpy's fits of each pair: the same transition to 1e-9 m."""
+    path = curved_paths[name]
+    rng = np.random.default_rng(6)
+    bx = rng.uniform(0.0, 0.6, 12)
+    back = np.column_stack([bx, 0.02 * bx])
+    fx = bx + rng.uniform(0.2, 0.4, 12)
+    front = np.column_stack([fx, -0.01 + 0.03 * fx])
+    tr = step_transitions(path, back, front, 1.0, 1.0, method="polyfit", phase="perturbation",
+                          steps=400)
+    assert np.all(tr.feasible)
+    np.testing.assert_allclose(tr.x, _polyfit_reference(path, back, front, 1.0, 1.0, 400),
+                               rtol=0, atol=1e-9)
