@@ -35,8 +35,8 @@ from ..geometry.path import ComPath
 from ..model.dynamics import G, contact_lever, sagittal_acceleration_w
 from .panels import piece_geometry
 
-__all__ = ["EulerNodes", "GraphTable", "InverseTable", "euler_loop", "euler_nodes", "euler_w",
-           "euler_times", "graph_table", "inverse_table", "locate"]
+__all__ = ["EulerNodes", "InverseTable", "euler_loop", "euler_nodes", "euler_w", "euler_times",
+           "inverse_table", "locate"]
 
 
 class EulerNodes:
@@ -53,23 +53,16 @@ class EulerNodes:
 
 def euler_nodes(path: ComPath, foot: np.ndarray, x_to: np.ndarray, steps: int) -> EulerNodes:
     """The path's geometry at the Euler nodes ``x_k = p_x + k (x_to - p_x) / steps`` of each
-    foot (B, 2) out to ``x_to`` (B,): from the path's :class:`GraphTable` (made once per path),
-    or where it has none from ``s`` by the pieces' cubics."""
+    foot (B, 2) out to ``x_to`` (B,)."""
     frac = np.linspace(0.0, 1.0, steps + 1)
     px, pz = foot[:, 0:1], foot[:, 1:2]
     x = px + (x_to[:, None] - px) * frac
-    table = graph_table(path)
-    if table is not None:
-        sigma, z, dz, d2z, xs = table.geometry(x)
-    else:
-        idx, s = locate(path, x)
-        (_, z), (xs, zs), (xss, zss) = piece_geometry(path, idx, s)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            dz, d2z = graph.derivatives(xs, zs, xss, zss)
-        sigma = idx + s
-    with np.errstate(invalid="ignore"):
+    idx, s = locate(path, x)
+    (_, z), (xs, zs), (xss, zss) = piece_geometry(path, idx, s)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        dz, d2z = graph.derivatives(xs, zs, xss, zss)
         lever = contact_lever(x, z, dz, px, pz)
-    return EulerNodes(x, z, dz, d2z, xs, lever, sigma, (x_to - foot[:, 0]) / steps)
+    return EulerNodes(x, z, dz, d2z, xs, lever, idx + s, (x_to - foot[:, 0]) / steps)
 
 
 def euler_w(nodes: EulerNodes, px: np.ndarray, w0: np.ndarray) -> np.ndarray:
@@ -149,9 +142,8 @@ class InverseTable:
         self.breaks, self.start, self.scale = breaks, start, scale
         self.last, self.first, self.coeffs = last, first, coeffs
 
-    def cells(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(piece, u, cell) at ``x`` (clipped to the path's x-range): each point's piece, its
-        cell (a row of ``coeffs``) and its place ``u`` in [0, 1] in that cell."""
+    def __call__(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(piece, s) at ``x`` (clipped to the path's x-range), as ``ComPath.locate``."""
         breaks = self.breaks
         n = len(self.start)
         x = np.minimum(np.maximum(x, breaks[0]), breaks[-1])
@@ -163,24 +155,13 @@ class InverseTable:
                 idx += x >= b
         else:
             idx = np.minimum(np.searchsorted(breaks, x, side="right") - 1, n - 1)
-        # (mode "clip": the indices are in range; numpy's default checks them at a cost)
-        u = x - np.take(self.start, idx, mode="clip")
-        u *= np.take(self.scale, idx, mode="clip")
-        j = np.minimum(u.astype(np.intp), np.take(self.last, idx, mode="clip"))   # (u >= 0)
+        u = (x - np.take(self.start, idx)) * np.take(self.scale, idx)
+        j = np.minimum(u.astype(np.intp), np.take(self.last, idx))    # (u >= 0: floor)
         u -= j
-        j += np.take(self.first, idx, mode="clip")
-        return idx, u, j
-
-    def s_at(self, u: np.ndarray, j: np.ndarray) -> np.ndarray:
-        """s at the places ``u`` of the cells ``j`` (:meth:`cells`)."""
+        j += np.take(self.first, idx)
         c = np.take(self.coeffs, j, axis=0)
         s = c[..., 0] + u * (c[..., 1] + u * (c[..., 2] + u * c[..., 3]))
-        return np.minimum(np.maximum(s, 0.0), 1.0)
-
-    def __call__(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """(piece, s) at ``x`` (clipped to the path's x-range), as ``ComPath.locate``."""
-        idx, u, j = self.cells(x)
-        return idx, self.s_at(u, j)
+        return idx, np.minimum(np.maximum(s, 0.0), 1.0)
 
 
 _TABLES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
@@ -250,146 +231,3 @@ def locate(path: ComPath, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     ``ComPath.locate`` where it has none."""
     table = inverse_table(path)
     return path.locate(x) if table is None else table(x)
-
-
-# -- the path's graph at x, from a table ---------------------------------------------------------
-#: The graph table's largest error at the cells' quarter points, relative to each quantity's
-#: largest magnitude on the piece (z, g' and g''), beside :data:`TABLE_TOLERANCE` on s.
-GRAPH_TOLERANCE = 1e-13
-
-
-class GraphTable:
-    """``z = g(x)``, ``g'`` and ``g''`` of each piece of a path as cubic Hermite interpolants in
-    x on uniform cells of the piece (``z`` with ``g'``, ``g'`` with ``g''``, ``g''`` with
-    ``g'''`` at the cells' ends, from the pieces' cubics at ``ComPath.locate``'s s), on the
-    cells of a :class:`InverseTable` (``table``): ``graph`` (16, cells) the cubics of s, z,
-    g' and g'' of every cell in its own ``u``, ``x_coeffs`` (3, pieces) ``X'``'s. The
-    Euler nodes' geometry (:func:`euler_nodes`) then costs one cell lookup and four Horner
-    forms per node instead of the pieces' cubics at s and the graph's derivatives from them.
-    """
-
-    __slots__ = ("table", "graph", "x_coeffs")
-
-    def __init__(self, table: InverseTable, graph_rows: np.ndarray, x_coeffs: np.ndarray):
-        self.table, self.graph, self.x_coeffs = table, graph_rows, x_coeffs
-
-    #: Nodes evaluated at once: a block's temporaries stay in the cache (a whole batch's
-    #: would stream through memory once per product).
-    BLOCK = 8192
-
-    def geometry(self, x: np.ndarray):
-        """``(σ, z, g', g'', X'(σ))`` at ``x`` (clipped to the path's x-range), σ the piece's
-        index plus its s; rows of one (5, ...) array (one allocation: a batch's arrays are
-        large, and the allocator serves the later ones from memory it has kept)."""
-        flat = x.reshape(-1)
-        out = np.empty((5, flat.size))
-        sig, z, dz, d2z, xs = out
-        cols, k = self.graph, self.x_coeffs
-        buf = np.empty(min(self.BLOCK, flat.size))
-        for a in range(0, flat.size, self.BLOCK):
-            b = min(a + self.BLOCK, flat.size)
-            piece, u, j = self.table.cells(flat[a:b])
-            tmp = buf[:b - a]
-            for first, row in ((0, sig[a:b]), (4, z[a:b]), (8, dz[a:b]), (12, d2z[a:b])):
-                # c0 + u (c1 + u (c2 + u c3)), the coefficients taken column by column
-                # (contiguous arrays: a fraction of the cost on strided views of rows)
-                np.take(cols[first + 3], j, out=row, mode="clip")
-                for i in (2, 1, 0):
-                    row *= u
-                    row += np.take(cols[first + i], j, out=tmp, mode="clip")
-            s = sig[a:b]
-            np.minimum(np.maximum(s, 0.0, out=s), 1.0, out=s)
-            row = xs[a:b]                                    # X' = b + s (2 c + 3 s d)
-            np.take(k[2], piece, out=row, mode="clip")
-            row *= s
-            row += np.take(k[1], piece, out=tmp, mode="clip")
-            row *= s
-            row += np.take(k[0], piece, out=tmp, mode="clip")
-            s += piece
-        return tuple(r.reshape(x.shape) for r in out)
-
-
-_GRAPHS: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
-
-
-def graph_table(path: ComPath) -> GraphTable | None:
-    """The path's :class:`GraphTable` (made once per path); None where a piece needs more than
-    :data:`MAX_CELLS` cells for the tolerances (the pieces' cubics are used there)."""
-    try:
-        return _GRAPHS[path]
-    except KeyError:
-        pass
-    breaks = np.asarray(path.x_breaks, float)
-    pieces = []
-    for k in range(path.n_segments):
-        a, b = float(breaks[k]), float(breaks[k + 1])
-        if not b > a:
-            pieces.append((np.zeros((4, 1)), np.zeros((12, 1)), 0.0))
-            continue
-        n, made = FIRST_CELLS, None
-        while n <= MAX_CELLS:
-            inverse = _piece_table(path, k, a, b, n)
-            if inverse is not None:
-                made = _graph_piece(path, k, a, b, n)
-                if made is not None:
-                    break
-            n *= 2
-        if made is None:
-            _GRAPHS[path] = None
-            return None
-        pieces.append((inverse[0], made, inverse[1]))
-    cells = np.array([c.shape[1] for c, _, _ in pieces], np.intp)
-    first = np.concatenate([[0], np.cumsum(cells)[:-1]]).astype(np.intp)
-    coeffs = np.ascontiguousarray(np.concatenate([c for c, _, _ in pieces], axis=1).T)
-    graph_rows = np.concatenate([g for _, g, _ in pieces], axis=1)
-    scale = np.array([1.0 / w if w > 0 else 0.0 for _, _, w in pieces])
-    table = InverseTable(breaks, breaks[:-1].copy(), scale, cells - 1, first, coeffs)
-    cx = path.planes[0]
-    x_coeffs = np.stack([cx[1], 2.0 * cx[2], 3.0 * cx[3]])
-    made = GraphTable(table, np.concatenate([coeffs.T, graph_rows]), x_coeffs)
-    _GRAPHS[path] = made
-    return made
-
-
-def _graph_at(path: ComPath, k: int, s: np.ndarray):
-    """``z, g', g'', g'''`` of piece ``k`` at ``s`` (g' and g'' as :func:`euler_nodes` takes
-    them from the pieces' cubics)."""
-    (_, z), (xs, zs), (xss, zss) = piece_geometry(path, k, s)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        dz, d2z = graph.derivatives(xs, zs, xss, zss)
-        x3, z3 = (6.0 * path.planes[i][3, k] for i in (0, 1))
-        cross = graph.cross(xs, zs, xss, zss)
-        d2z_ds = (z3 * xs - zs * x3) / xs**3 - 3.0 * cross * xss / xs**4
-        d3z = d2z_ds / xs
-    return z, dz, d2z, d3z
-
-
-def _graph_piece(path: ComPath, k: int, a: float, b: float, n: int):
-    """The cells' three cubics (12, n) of piece ``k`` on [a, b] (:class:`GraphTable`), or None
-    when their error at the quarter points exceeds :data:`GRAPH_TOLERANCE`."""
-    width = (b - a) / n
-    s = np.empty(n + 1)
-    s[0], s[-1] = 0.0, 1.0
-    s[1:-1] = _on_piece(path, k, a + width * np.arange(1, n))
-    if not every(np.isfinite(s)):
-        return None
-    z, dz, d2z, d3z = _graph_at(path, k, s)
-    rows = []
-    for f, df in ((z, dz), (dz, d2z), (d2z, d3z)):
-        if not (every(np.isfinite(f)) and every(np.isfinite(df))):
-            return None
-        f0, f1, d0, d1 = f[:-1], f[1:], width * df[:-1], width * df[1:]
-        rows += [f0, d0, 3.0 * (f1 - f0) - 2.0 * d0 - d1, 2.0 * (f0 - f1) + d0 + d1]
-    coeffs = np.array(rows)
-    u = np.array([0.25, 0.5, 0.75])
-    s_q = _on_piece(path, k, (a + width * (np.arange(n)[:, None] + u)).reshape(-1))
-    if not every(np.isfinite(s_q)):
-        return None
-    exact = _graph_at(path, k, s_q)[:3]
-    for i, f in enumerate(exact):
-        c = coeffs[4 * i:4 * i + 4]
-        got = c[0][:, None] + u * (c[1][:, None] + u * (c[2][:, None] + u * c[3][:, None]))
-        scale = max(float(np.max(np.abs(f))), float(np.max(np.abs(c[0]))))
-        if float(np.max(np.abs(got.reshape(-1) - f))) > GRAPH_TOLERANCE * max(scale, 1e-300):
-            return None
-    return coeffs
