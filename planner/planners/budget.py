@@ -38,7 +38,8 @@ landscape, perturbation   31 x 101 / 1,001 / 10,001; 301 x 1,001   430-442 B a n
                                                                    1.2 us a node + 16 us a step
 transition: polyfit       1,024 candidates, exact and Euler        2.2-3.2x / 0.8-1.1x the
                                                                    root's time a node
-whole-sequence search     290 states x 45 steps, Euler 1,000       1.4 ms a step (estimate 2.2)
+whole-sequence search     220 states x 36 steps, Euler 1,000       0.51 ms a step (priced 0.36
+                          (polyfit; the estimate: 303 x 45)        ms a counted row, x SAFETY)
   on rough terrain        1,000 / 3,000 vertices on a 3.5 m walk   14.7 / 60 s (estimates 15 /
                           (each vertex a state of its own)         71 s; greedy 0.4 s)
 foothold refinement       2,600 / 8,500 pieces in a window         0.5-1.1 ms a piece a step
@@ -100,6 +101,14 @@ LANDSCAPE_SECONDS_FIXED = 5e-3
 #: 2.2-3.2x the root's on the exact phase's nodes, 0.8-1.1x beside the Euler method's.
 TRANSITION_FACTOR = {("exact", "root"): 1.0, ("exact", "polyfit"): 3.0,
                      ("perturbation", "root"): 1.0, ("perturbation", "polyfit"): 1.2}
+#: The whole-sequence search with ``phase: perturbation``: seconds per node of a row the
+#: estimate counts (every state up to ``goal_x + step_length[1]`` times its window). Measured
+#: on the bench's paper-methods spec (planner.bench.PAPER_METHODS_SPEC, polyfit, quiet 2-core
+#: x86-64): 7,831 steps evaluated, 1,001 nodes a curve, four curves a step, in 4.0 s of
+#: landscapes: 0.51 us a node of an evaluated step; the estimate counts 13,635 rows (the
+#: sinks' windows and the unreachable states' too), 0.29 us a node of those with polyfit,
+#: 0.24 us with root (5.2 s against 5.7 s measured side by side under load).
+SEARCH_EULER_NODE = 0.3e-6
 #: Steps: bytes kept per candidate of every step (x, z, cost, reason); seconds per step.
 RECORD_BYTES_PER_CANDIDATE = 32.0
 STEP_SECONDS = {"grid": 5e-3, "nlp": 40e-3}
@@ -289,7 +298,11 @@ def estimate(problem) -> Estimate:
         # per row)
         rows = states * n_cand * reach
         n_batches = math.ceil(rows / BATCH_ROWS) * BATCHES_PER_FULL
-        search_s = SAFETY * (per_node * nodes * rows
+        # (the Euler method's search node has its own price: its batches are large and its
+        # steps' four curves cheaper a node than a greedy landscape's, see SEARCH_EULER_NODE)
+        search_node = per_node if solver.phase != "perturbation" else \
+            SEARCH_EULER_NODE * TRANSITION_FACTOR.get((solver.phase, solver.transition), 1.0)
+        search_s = SAFETY * (search_node * nodes * rows
                              + (euler + LANDSCAPE_SECONDS_FIXED) * n_batches)
         field_, fix = whole_sequence_option(solver, land_field, levels, nodes,
                                             vertices=special.size > feet)
