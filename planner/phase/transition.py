@@ -322,8 +322,8 @@ def _polyfit_sigma(path, c1, c2, sig_root, back, front) -> np.ndarray:
         diff = np.empty((len(xa), deg + 1))
         whole = c1.valid.all(axis=1) & c2.valid.all(axis=1)
         rows_w = np.flatnonzero(whole)
-        if rows_w.size:
-            gap = np.nan_to_num(c1.xd[rows_w]) - np.nan_to_num(c2.xd[rows_w])
+        if rows_w.size:       # (every node valid: xd is finite there)
+            gap = c1.xd - c2.xd if rows_w.size == len(xa) else c1.xd[rows_w] - c2.xd[rows_w]
             for i, q in enumerate(uniform_projection(c1.x.shape[1], deg)):
                 diff[rows_w, i] = gap @ q
         rest = np.flatnonzero(~whole)
