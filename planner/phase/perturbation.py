@@ -133,7 +133,7 @@ class InverseTable:
     and the piece found by comparisons with the few breaks (``searchsorted`` costs more).
     """
 
-    __slots__ = ("breaks", "start", "scale", "last", "first", "coeffs")
+    __slots__ = ("breaks", "start", "scale", "last", "first", "coeffs", "_columns")
 
     #: Above this many pieces a piece is found by ``searchsorted``.
     COMPARED_PIECES = 12
@@ -141,6 +141,7 @@ class InverseTable:
     def __init__(self, breaks, start, scale, last, first, coeffs):
         self.breaks, self.start, self.scale = breaks, start, scale
         self.last, self.first, self.coeffs = last, first, coeffs
+        self._columns = None
 
     def __call__(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(piece, s) at ``x`` (clipped to the path's x-range), as ``ComPath.locate``."""
@@ -155,13 +156,30 @@ class InverseTable:
                 idx += x >= b
         else:
             idx = np.minimum(np.searchsorted(breaks, x, side="right") - 1, n - 1)
-        u = (x - np.take(self.start, idx)) * np.take(self.scale, idx)
-        j = np.minimum(u.astype(np.intp), np.take(self.last, idx))    # (u >= 0: floor)
+        # (mode "clip": the indices are in range, which numpy's default checks at a cost)
+        u = x - np.take(self.start, idx, mode="clip")
+        u *= np.take(self.scale, idx, mode="clip")
+        j = np.minimum(u.astype(np.intp), np.take(self.last, idx, mode="clip"))   # (u >= 0)
         u -= j
-        j += np.take(self.first, idx)
-        c = np.take(self.coeffs, j, axis=0)
-        s = c[..., 0] + u * (c[..., 1] + u * (c[..., 2] + u * c[..., 3]))
-        return idx, np.minimum(np.maximum(s, 0.0), 1.0)
+        j += np.take(self.first, idx, mode="clip")
+        # c0 + u (c1 + u (c2 + u c3)), each coefficient taken from its own column: products
+        # of contiguous arrays (on strided views of the cells' rows they cost several times
+        # more), the same operations in the same order
+        cols = self.columns
+        s = np.take(cols[3], j, mode="clip")
+        term = np.empty_like(s)
+        for k in (2, 1, 0):
+            s *= u
+            s += np.take(cols[k], j, out=term, mode="clip")
+        return idx, np.minimum(np.maximum(s, 0.0, out=s), 1.0, out=s)
+
+    @property
+    def columns(self) -> np.ndarray:
+        """(4, cells): ``coeffs`` by coefficient, contiguous (made once)."""
+        cols = self._columns
+        if cols is None:
+            cols = self._columns = np.ascontiguousarray(self.coeffs.T)
+        return cols
 
 
 _TABLES: "weakref.WeakKeyDictionary" = weakref.WeakKeyDictionary()
