@@ -84,6 +84,9 @@ LAND_DEPTH = 0.0005
 SWITCH_GAP = 0.003
 #: Radius of the torso's collision sphere [m] (it touching the ground is a fall).
 TORSO_RADIUS = 0.08
+#: The controller's commands (sim.csv's last columns), in order: thrust [N] along each leg,
+#: torque [N m] at each hip.
+COMMANDS = ("thrust0", "thrust1", "hip0", "hip1")
 
 
 def foot_radius(plan) -> float:
@@ -215,7 +218,10 @@ class PointController:
         self.act_hip = [model.actuator(f"hip{i}").id for i in (0, 1)]
         self._normals = {}
         self._mass_matrix = np.zeros((model.nv, model.nv))
-        self._commands = {"thrust0": 0.0, "thrust1": 0.0, "hip0": 0.0, "hip1": 0.0}
+        self._cmd = [0.0, 0.0, 0.0, 0.0]      # thrust0, thrust1, hip0, hip1 (COMMANDS)
+        self._blends = {}
+        self._data, self._views = None, None
+        self._x_touch = reference.x_touch.tolist()
         self.support = (0,)
         self.path = plan.path
         self._path_table = None
@@ -224,35 +230,51 @@ class PointController:
     # -- geometry -------------------------------------------------------------------------
     def _foot_seat(self, k: int) -> tuple[float, float, float]:
         """:func:`foot_seat` of foothold ``k`` (cached)."""
-        if k not in self._normals:
+        return self._seat(k)[2:]
+
+    def _seat(self, k: int) -> tuple[float, float, float, float, float]:
+        """``(fx, fz, nx, nz, d)``: foothold ``k`` (the last one for ``k`` past the end) and
+        its :func:`foot_seat` (cached, as Python floats)."""
+        seat = self._normals.get(k)
+        if seat is None:
             feet = self.reference.footholds
-            x = float(feet[min(k, len(feet) - 1), 0])
-            self._normals[k] = foot_seat(self.terrain, x, self.radius)
-        return self._normals[k]
+            fx, fz = feet[min(k, len(feet) - 1)].tolist()
+            seat = self._normals[k] = (fx, fz) + foot_seat(self.terrain, fx, self.radius)
+        return seat
 
     def _foot_normal(self, k: int) -> tuple[float, float]:
-        return self._foot_seat(k)[:2]
+        return self._seat(k)[2:4]
+
+    def _blend(self, k: int) -> tuple:
+        """The seats a swing onto foothold ``k`` blends (lift-off foothold's, landing one's)
+        and their x (cached)."""
+        out = self._blends.get(k)
+        if out is None:
+            n = len(self.reference.footholds)
+            a = self._seat(k - 2) if k >= 2 else self._seat(0)
+            b = self._seat(min(k, n - 1))
+            xa = self._seat(max(k - 2, 0))[0]
+            out = self._blends[k] = (a[2], a[3], a[4], b[2], b[3], b[4], xa, b[0])
+        return out
 
     def _swing_target(self, ref) -> tuple[float, float, float, float]:
         """Foot centre target (x, z) and velocity of the swing reference: the swing path
         offset towards the foot's seat, blended from the lift-off foothold's to the landing
         one's, LAND_DEPTH into the ground at the end."""
         (px, pz), (vx, vz) = ref.swing_pos, ref.swing_vel
-        k = ref.swing_to
-        feet = self.reference.footholds
-        na = self._foot_seat(k - 2) if k >= 2 else self._foot_seat(0)
-        nb = self._foot_seat(min(k, len(feet) - 1))
-        xa = feet[max(k - 2, 0), 0]
-        xb = feet[min(k, len(feet) - 1), 0]
+        return self._swing_point(ref.swing_to, px, pz) + (vx, vz)
+
+    def _swing_point(self, k: int, px: float, pz: float) -> tuple[float, float]:
+        """The foot centre's target for the swing path's point ``(px, pz)`` onto ``k``."""
+        nax, naz, nad, nbx, nbz, nbd, xa, xb = self._blend(k)
         c = 0.0 if xb <= xa else min(max((px - xa) / (xb - xa), 0.0), 1.0)
-        nx, nz = (1 - c) * na[0] + c * nb[0], (1 - c) * na[1] + c * nb[1]
+        nx, nz = (1 - c) * nax + c * nbx, (1 - c) * naz + c * nbz
         norm = math.hypot(nx, nz)
-        r = (1 - c) * na[2] + c * nb[2] - LAND_DEPTH
-        return px + r * nx / norm, pz + r * nz / norm, vx, vz
+        r = (1 - c) * nad + c * nbd - LAND_DEPTH
+        return px + r * nx / norm, pz + r * nz / norm
 
     def _stance_target(self, k: int, depth: float = 0.0) -> tuple[float, float]:
-        fx, fz = self.reference.footholds[k]
-        nx, nz, d = self._foot_seat(k)
+        fx, fz, nx, nz, d = self._seat(k)
         return fx + (d - depth) * nx, fz + (d - depth) * nz
 
     @staticmethod
@@ -342,38 +364,59 @@ class PointController:
             return True
         if SWITCH_GAP <= 0.0:
             return False
-        foot = data.geom_xpos[self.foot_geom[leg]]
-        fx, fz = self.reference.footholds[min(k, len(self.reference.footholds) - 1)]
-        nx, nz, seat = self._foot_seat(k)
-        gap = (foot[0] - fx) * nx + (foot[2] - fz) * nz - seat
+        foot_x, _, foot_z = data.geom_xpos[self.foot_geom[leg]].tolist()
+        fx, fz, nx, nz, seat = self._seat(k)
+        gap = (foot_x - fx) * nx + (foot_z - fz) * nz - seat
         return gap <= SWITCH_GAP
 
+    def _bind(self, data) -> None:
+        """The engine arrays a control reads and writes (views, fixed for ``data``)."""
+        self._data = data
+        self._views = (data.subtree_com[0], data.subtree_linvel[0], data.xpos[self.torso],
+                       data.geom_xpos, data.qpos, data.qvel, data.qfrc_bias, data.ctrl)
+
     def control(self, model, data) -> None:
+        if data is not self._data:
+            self._bind(data)
+        com, vel, torso, geom_xpos, qpos, qvel, bias, ctrl = self._views
         t = data.time
         mujoco.mj_subtreeVel(model, data)
-        com, vel = data.subtree_com[0], data.subtree_linvel[0]
-        x, z, xd, zd = float(com[0]), float(com[2]), float(vel[0]), float(vel[2])
+        x, _, z = com.tolist()
+        xd, _, zd = vel.tolist()
         reference = self.reference
-        reference.clock.set(t, x)            # the plan where the CoM is (phase-indexed)
-        ref = reference.at(t)
+        # the plan where the CoM is (phase-indexed): the clock set to x, the plan read there
+        motion = reference.motion_at(reference.follow(t, x))
         self.state = (t, x, xd)
-        touch = self._in_contact(data)
+        if data.ncon:
+            geoms = data.contact.geom.ravel().tolist()
+            touch = (self.foot_geom[0] in geoms, self.foot_geom[1] in geoms)
+        else:
+            touch = (False, False)
         planned = reference.planned_support(x)
-        support = tuple(k for k in planned if self._down(data, touch, k))
+        support = tuple(k for k in planned if touch[k % 2] or self._down(data, touch, k))
         if not support:          # the new foot late: the one down before keeps the load
             support = (max(self.support),)
         self.support = support
-        hip = data.xpos[self.torso]
-        mujoco.mj_fullM(model, data, self._mass_matrix)
-        thrusts = self._stance_thrusts(data, support, (x, z, xd, zd), (hip[0], hip[2]))
+        hx, _, hz = torso.tolist()
+        thrusts = self._stance_thrusts(geom_xpos, support, x, z, xd, zd, hx, hz)
         # the plan's pace at x: the swing's clock runs at xd / xd_plan
-        rate = xd / ref.xd if ref.xd > 1e-6 else 1.0
+        ref_xd = motion[0]
+        rate = xd / ref_xd if ref_xd > 1e-6 else 1.0
         rate = min(max(rate, 0.0), MAX_RATE)
+        cmd = self._cmd
+        rows = None
         for leg in (0, 1):
             if leg in thrusts and touch[leg]:
-                self._set(data, leg, thrusts[leg], 0.0)
+                thrust, torque = thrusts[leg], 0.0
             else:
-                self._swing(model, data, leg, ref, x, xd, hip, rate, planned)
+                if rows is None:
+                    mm = self._mass_matrix
+                    mujoco.mj_fullM(model, data, mm)
+                    rows = (mm.tolist(), qpos.tolist(), qvel.tolist(), bias.tolist())
+                thrust, torque = self._swing(leg, motion, x, xd, hx, hz, rate, planned, rows)
+            ctrl[self.act_thrust[leg]] = thrust
+            ctrl[self.act_hip[leg]] = torque
+            cmd[leg], cmd[2 + leg] = float(thrust), float(torque)
 
     def _path_at(self, x: float) -> tuple[float, float, float]:
         """``(g, g', g'')`` of the CoM path at ``x``: linear between the samples of a table
@@ -383,96 +426,99 @@ class PointController:
             xs = np.linspace(lo, hi, max(2, int(math.ceil((hi - lo) / PATH_STEP)) + 1))
             vals = [np.asarray(v, float).ravel().tolist() for v in self.path.derivatives(xs)]
             self._path_table = (lo, (hi - lo) / (len(xs) - 1), len(xs), vals)
-        lo, h, n, vals = self._path_table
+        lo, h, n, (g, dg, d2g) = self._path_table
         u = (x - lo) / h
         i = min(max(int(u), 0), n - 2)
         a = min(max(u - i, 0.0), 1.0)
-        return tuple(v[i] + a * (v[i + 1] - v[i]) for v in vals)
+        j = i + 1
+        return (g[i] + a * (g[j] - g[i]), dg[i] + a * (dg[j] - dg[i]),
+                d2g[i] + a * (d2g[j] - d2g[i]))
 
-    def _pivot(self, data, k: int) -> tuple[float, float]:
+    def _pivot(self, geom_xpos, k: int) -> tuple[float, float]:
         """The contact point of the foot on foothold ``k``: its centre less its seat."""
-        nx, nz, d = self._foot_seat(k)
-        c = data.geom_xpos[self.foot_geom[k % 2]]
-        return float(c[0]) - d * nx, float(c[2]) - d * nz
+        _fx, _fz, nx, nz, d = self._seat(k)
+        cx, _, cz = geom_xpos[self.foot_geom[k % 2]].tolist()
+        return cx - d * nx, cz - d * nz
 
-    def _stance_thrusts(self, data, support, state, hip) -> dict[int, float]:
+    def _stance_thrusts(self, geom_xpos, support, x, z, xd, zd, hx, hz) -> dict[int, float]:
         """Thrust [N] of each stance leg: the path-holding force law
         (:func:`planner.sim.tracking.path_force`), the double support's load share by x."""
-        x = state[0]
         derivs = self._path_at(x)
-        pivots = [self._pivot(data, k) for k in support]
+        pivots = [self._pivot(geom_xpos, k) for k in support]
         sigma = 0.0
         if len(support) == 2:
             back = support[0]
-            sigma = double_support_share(x, float(self.reference.x_touch_plan[back + 1]),
-                                         float(self.reference.x_lift_plan[back]),
-                                         self.reference.profile)
-        lambdas = path_force(state, derivs, hip, pivots, sigma, self.kp, self.kd)
+            reference = self.reference
+            sigma = double_support_share(x, float(reference.x_touch_plan[back + 1]),
+                                         float(reference.x_lift_plan[back]),
+                                         reference.profile)
+        hip = (hx, hz)
+        lambdas = path_force((x, z, xd, zd), derivs, hip, pivots, sigma, self.kp, self.kd)
         thrusts = leg_thrusts(self.mass, hip, pivots, lambdas)
-        return {k % 2: float(f) for k, f in zip(support, thrusts)}
+        return {k % 2: f for k, f in zip(support, thrusts)}
 
-    def _swing(self, model, data, leg, ref, x, xd, hip, rate, planned=()) -> None:
+    def _swing(self, leg, motion, x, xd, hx, hz, rate, planned, rows) -> tuple[float, float]:
         """Computed-torque servo of the free leg's joints towards its reference foot point:
         the joint accelerations of the reference motion (hip on the CoM reference, foot on
         the swing path, both at the plan's pace ``rate`` at x) through the engine's mass
-        matrix, plus PD at SWING_OMEGA, plus the bias forces."""
-        ax = az = 0.0
+        matrix, plus PD at SWING_OMEGA, plus the bias forces. ``motion`` is
+        :meth:`~planner.sim.reference.Reference.motion_at`'s, ``rows`` the mass matrix,
+        qpos, qvel and the bias forces as lists; returns the thrust and hip torque."""
+        _xd, ref_xdd, ref_zdd, swing_leg, swing_to, px, pz, vx, vz, ax, az = motion
         due = [k for k in planned if k % 2 == leg]
-        if ref.swing_leg == leg and not due:
-            fx, fz, vx, vz = self._swing_target(ref)
+        if swing_leg == leg and not due:
+            fx, fz = self._swing_point(swing_to, px, pz)
             vx, vz = rate * vx, rate * vz
-            ax, az = ref.swing_acc
             if not (math.isfinite(ax) and math.isfinite(az)):
                 ax = az = 0.0
             ax, az = rate * rate * ax, rate * rate * az
-        elif due:
-            # due on the ground but not yet in contact: keep descending onto the foothold
-            k = due[0]
-            past = x - float(self.reference.x_touch[k])
-            late = max(0.0, past / xd) if xd > 1e-6 and math.isfinite(past) else 0.0
-            fx, fz = self._stance_target(k, PROBE_SPEED * late)
-            nx, nz = self._foot_normal(k)
-            vx, vz = -PROBE_SPEED * nx, -PROBE_SPEED * nz
         else:
-            fx, fz, vx, vz = hip[0], hip[2] - 0.8, 0.0, 0.0
-        q_hip, q_knee = self._leg_joints((hip[0], hip[2]), (fx, fz))
+            ax = az = 0.0
+            if due:
+                # due on the ground but not yet in contact: keep descending onto the foothold
+                k = due[0]
+                past = x - self._x_touch[k]
+                late = max(0.0, past / xd) if xd > 1e-6 and math.isfinite(past) else 0.0
+                fx, fz = self._stance_target(k, PROBE_SPEED * late)
+                nx, nz = self._foot_normal(k)
+                vx, vz = -PROBE_SPEED * nx, -PROBE_SPEED * nz
+            else:
+                fx, fz, vx, vz = hx, hz - 0.8, 0.0, 0.0
+        mm, qpos, qvel, bias = rows
+        q_hip, q_knee = self._leg_joints((hx, hz), (fx, fz))
         # the reference joint rates and accelerations of the foot relative to the hip
         # (foot at -l (sin q, cos q) from the hip, l = LEG_REST + knee)
         s, c = math.sin(q_hip), math.cos(q_hip)
         length = LEG_REST + q_knee
-        rvx, rvz = vx - data.qvel[self.root_dof[0]], vz - data.qvel[self.root_dof[1]]
-        cxdd, czdd = rate * rate * ref.xdd, rate * rate * ref.zdd
+        root0, root1 = self.root_dof
+        rvx, rvz = vx - qvel[root0], vz - qvel[root1]
+        cxdd, czdd = rate * rate * ref_xdd, rate * rate * ref_zdd
         rax, raz = ax - cxdd, az - czdd
         ld = -(rvx * s + rvz * c)
         qd_hip = -(rvx * c - rvz * s) / length
         qd_knee = ld
         qdd_knee = length * qd_hip * qd_hip - (rax * s + raz * c)
         qdd_hip = -((rax * c - raz * s) + 2.0 * ld * qd_hip) / length
-        dofs = [self.hip_dof[leg], self.knee_dof[leg]]
-        mm = self._mass_matrix
-        root = self.root_dof
-        w = SWING_OMEGA
-        torques = []
-        for dof, q_adr, q_ref, qd_ref in ((dofs[0], self.hip_q[leg], q_hip, qd_hip),
-                                          (dofs[1], self.knee_q[leg], q_knee, qd_knee)):
-            err = q_ref - data.qpos[q_adr]
-            if dof == dofs[0]:
-                err = (err + math.pi) % (2 * math.pi) - math.pi
-            feed = (mm[dof, dofs[0]] * qdd_hip + mm[dof, dofs[1]] * qdd_knee
-                    + mm[dof, root[0]] * cxdd + mm[dof, root[1]] * czdd)
-            torques.append(feed + mm[dof, dof] * (w * w * err + 2 * w * (qd_ref - data.qvel[dof]))
-                           + data.qfrc_bias[dof])
-        self._set(data, leg, torques[1], torques[0])
-
-    def _set(self, data, leg, thrust, torque) -> None:
-        data.ctrl[self.act_thrust[leg]] = thrust
-        data.ctrl[self.act_hip[leg]] = torque
-        self._commands[f"thrust{leg}"] = float(thrust)
-        self._commands[f"hip{leg}"] = float(torque)
+        h, kn = self.hip_dof[leg], self.knee_dof[leg]
+        ww, w2 = SWING_OMEGA * SWING_OMEGA, 2 * SWING_OMEGA
+        err = q_hip - qpos[self.hip_q[leg]]
+        err = (err + math.pi) % (2 * math.pi) - math.pi
+        row = mm[h]
+        torque = (row[h] * qdd_hip + row[kn] * qdd_knee + row[root0] * cxdd + row[root1] * czdd
+                  + row[h] * (ww * err + w2 * (qd_hip - qvel[h])) + bias[h])
+        err = q_knee - qpos[self.knee_q[leg]]
+        row = mm[kn]
+        thrust = (row[h] * qdd_hip + row[kn] * qdd_knee + row[root0] * cxdd + row[root1] * czdd
+                  + row[kn] * (ww * err + w2 * (qd_knee - qvel[kn])) + bias[kn])
+        return thrust, torque
 
     def commands(self) -> dict[str, float]:
         """``thrust0, thrust1`` [N] along the legs and ``hip0, hip1`` [N m] at the hips."""
-        return dict(self._commands)
+        return dict(zip(COMMANDS, self._cmd))
+
+    def command_values(self) -> list[float]:
+        """:meth:`commands`' values in its order (:data:`COMMANDS`), a new list."""
+        return self._cmd[:]
 
     def set_plan(self, plan, from_foothold: int) -> None:
         """Follow ``plan`` from foothold ``from_foothold`` on: the reference is spliced where
@@ -483,4 +529,5 @@ class PointController:
         tau = time_to_apex(plan.path, self.reference.footholds[from_foothold], x, xd)
         self.reference = splice(self.reference, plan, from_foothold, t, tau)
         self.plan = plan
-        self._normals = {}
+        self._normals, self._blends = {}, {}
+        self._x_touch = self.reference.x_touch.tolist()

@@ -173,6 +173,7 @@ class Reference:
         self.x_touch_plan = (self.x_touch if x_touch_plan is None
                              else np.asarray(x_touch_plan, float))
         self._contact_lists = (self.x_touch.tolist(), self.x_lift.tolist())
+        self._support_table = None
         # the planned x by sample, forced non-decreasing for the search
         self._x = np.maximum.accumulate(self.table[:, 1]).tolist()
         self._phase = (math.nan, 0.0)
@@ -225,7 +226,23 @@ class Reference:
 
     def planned_support(self, x: float) -> tuple[int, ...]:
         """The footholds planned on the ground at CoM position ``x`` (one, or two in double
-        support), by ``x_touch <= x < x_lift``; the last foothold past the end."""
+        support), by ``x_touch <= x < x_lift``; the last foothold past the end.
+
+        The answer changes only at the finite values of ``x_touch`` and ``x_lift``: it is
+        looked up (a bisection) in a table of the answers on the intervals between them,
+        each the rule's at the interval's left end (where the comparisons are the same)."""
+        table = self._support_table
+        if table is None:
+            touch, lift = self._contact_lists
+            cuts = sorted({v for v in touch + lift if math.isfinite(v)})
+            table = self._support_table = (
+                cuts, [self._support_rule(a) for a in [-math.inf] + cuts])
+        if x != x:                                   # NaN: the rule itself
+            return self._support_rule(x)
+        cuts, answers = table
+        return answers[bisect.bisect_right(cuts, x)]
+
+    def _support_rule(self, x: float) -> tuple[int, ...]:
         touch, lift = self._contact_lists
         down = [k for k, (a, b) in enumerate(zip(touch, lift)) if a <= x < b]
         if down:
@@ -341,6 +358,44 @@ class Reference:
         return RefState(t, r[1], r[2], r[3], r[4], r[5], r[6], d[0], d[1], (r[11], r[12]),
                         (r[13], r[14]), r[7], r[8], r[9], r[10], leg, d[2], (r[15], r[16]),
                         (r[17], r[18]), (r[19], r[20]))
+
+
+    def motion_at(self, t: float) -> tuple:
+        """The part of :meth:`at_time` a swing servo reads, as one tuple (no :class:`RefState`
+        built): ``(xd, xdd, zdd, swing_leg, swing_to, swing_x, swing_z, swing_xd, swing_zd,
+        swing_xdd, swing_zdd)`` at the reference's own time ``t``, interpolated as ``at_time``
+        does."""
+        ts = self._t
+        i = bisect.bisect_right(ts, t) - 1
+        i = min(max(i, 0), len(ts) - 2)
+        r0, r1 = self._rows[i], self._rows[i + 1]
+        d0, d1 = self._disc[i], self._disc[i + 1]
+        span = ts[i + 1] - ts[i]
+        a = 0.0 if span <= 0.0 else min(max((t - ts[i]) / span, 0.0), 1.0)
+        if a >= 1.0 and i + 1 == len(ts) - 1:
+            k = d1[2]
+            return (r1[3], r1[5], r1[6], k % 2 if k >= 0 else -1, k, r1[15], r1[16], r1[17],
+                    r1[18], r1[19], r1[20])
+        k = d0[2]
+        xd = r0[3] + a * (r1[3] - r0[3])
+        if d0 != d1:
+            return (xd, r0[5], r0[6], k % 2 if k >= 0 else -1, k, r0[15], r0[16], r0[17],
+                    r0[18], r0[19], r0[20])
+        return (xd, r0[5] + a * (r1[5] - r0[5]), r0[6] + a * (r1[6] - r0[6]),
+                k % 2 if k >= 0 else -1, k,
+                r0[15] + a * (r1[15] - r0[15]), r0[16] + a * (r1[16] - r0[16]),
+                r0[17] + a * (r1[17] - r0[17]), r0[18] + a * (r1[18] - r0[18]),
+                r0[19] + a * (r1[19] - r0[19]), r0[20] + a * (r1[20] - r0[20]))
+
+    def follow(self, t: float, x: float) -> float:
+        """Set the phase clock to the CoM at ``x`` [m] at engine time ``t`` [s]; returns the
+        reference's own time in effect at ``t`` (what :meth:`phase` answers now: the plan's
+        time at ``x``)."""
+        clock = self.clock
+        clock.set(t, x)
+        tau = self.plan_time(clock.x)
+        self._phase = (clock.x, tau)
+        return tau + (t - clock.t)
 
 
 def reference_swings(plan) -> tuple[Swing, ...]:
