@@ -59,7 +59,7 @@ from ..model.dynamics import G
 from .ground import GROUND_CONAFFINITY, GROUND_CONTYPE, ground_xml
 from .reference import splice
 from .replanning import time_to_apex
-from .tracking import KD, KP, double_support_share, leg_thrusts, path_force
+from .tracking import KD, KP, double_support_share
 
 #: Sample step of the CoM path's table of (g, g', g'') [m] (its linear interpolation is off
 #: by at most g'' h^2 / 8, about 3e-8 m).
@@ -219,8 +219,10 @@ class PointController:
         self._normals = {}
         self._mass_matrix = np.zeros((model.nv, model.nv))
         self._cmd = [0.0, 0.0, 0.0, 0.0]      # thrust0, thrust1, hip0, hip1 (COMMANDS)
-        self._blends = {}
+        self._blends, self._supports = {}, {}
         self._data, self._views = None, None
+        order = [model.actuator(n).id for n in COMMANDS]
+        self._act_order = None if order == list(range(model.nu)) else order
         self._x_touch = reference.x_touch.tolist()
         self.support = (0,)
         self.path = plan.path
@@ -387,9 +389,10 @@ class PointController:
         # the plan where the CoM is (phase-indexed): the clock set to x, the plan read there
         motion = reference.motion_at(reference.follow(t, x))
         self.state = (t, x, xd)
+        foot0, foot1 = self.foot_geom
         if data.ncon:
             geoms = data.contact.geom.ravel().tolist()
-            touch = (self.foot_geom[0] in geoms, self.foot_geom[1] in geoms)
+            touch = (foot0 in geoms, foot1 in geoms)
         else:
             touch = (False, False)
         planned = reference.planned_support(x)
@@ -407,16 +410,17 @@ class PointController:
         rows = None
         for leg in (0, 1):
             if leg in thrusts and touch[leg]:
-                thrust, torque = thrusts[leg], 0.0
-            else:
-                if rows is None:
-                    mm = self._mass_matrix
-                    mujoco.mj_fullM(model, data, mm)
-                    rows = (mm.tolist(), qpos.tolist(), qvel.tolist(), bias.tolist())
-                thrust, torque = self._swing(leg, motion, x, xd, hx, hz, rate, planned, rows)
-            ctrl[self.act_thrust[leg]] = thrust
-            ctrl[self.act_hip[leg]] = torque
-            cmd[leg], cmd[2 + leg] = float(thrust), float(torque)
+                cmd[leg], cmd[2 + leg] = thrusts[leg], 0.0
+                continue
+            if rows is None:
+                mm = self._mass_matrix
+                mujoco.mj_fullM(model, data, mm)
+                rows = (mm.tolist(), qpos.tolist(), qvel.tolist(), bias.tolist())
+            cmd[leg], cmd[2 + leg] = self._swing(leg, motion, x, xd, hx, hz, rate, planned, rows)
+        if self._act_order is None:
+            ctrl[:] = cmd
+        else:
+            ctrl[self._act_order] = cmd
 
     def _path_at(self, x: float) -> tuple[float, float, float]:
         """``(g, g', g'')`` of the CoM path at ``x``: linear between the samples of a table
@@ -434,28 +438,52 @@ class PointController:
         return (g[i] + a * (g[j] - g[i]), dg[i] + a * (dg[j] - dg[i]),
                 d2g[i] + a * (d2g[j] - d2g[i]))
 
-    def _pivot(self, geom_xpos, k: int) -> tuple[float, float]:
-        """The contact point of the foot on foothold ``k``: its centre less its seat."""
-        _fx, _fz, nx, nz, d = self._seat(k)
-        cx, _, cz = geom_xpos[self.foot_geom[k % 2]].tolist()
-        return cx - d * nx, cz - d * nz
+    def _support_terms(self, support) -> tuple:
+        """Per stance foothold of ``support``: its leg's foot geom and the foot's seat offset
+        ``(d nx, d nz)``; and the double support's ``(x_td, x_lo)`` (None in single support)
+        (cached)."""
+        out = self._supports.get(support)
+        if out is None:
+            feet = []
+            for k in support:
+                _fx, _fz, nx, nz, d = self._seat(k)
+                feet.append((self.foot_geom[k % 2], d * nx, d * nz))
+            span = None
+            if len(support) == 2:
+                back = support[0]
+                span = (float(self.reference.x_touch_plan[back + 1]),
+                        float(self.reference.x_lift_plan[back]))
+            out = self._supports[support] = (tuple(feet), span)
+        return out
 
     def _stance_thrusts(self, geom_xpos, support, x, z, xd, zd, hx, hz) -> dict[int, float]:
-        """Thrust [N] of each stance leg: the path-holding force law
-        (:func:`planner.sim.tracking.path_force`), the double support's load share by x."""
-        derivs = self._path_at(x)
-        pivots = [self._pivot(geom_xpos, k) for k in support]
-        sigma = 0.0
-        if len(support) == 2:
-            back = support[0]
-            reference = self.reference
-            sigma = double_support_share(x, float(reference.x_touch_plan[back + 1]),
-                                         float(reference.x_lift_plan[back]),
-                                         reference.profile)
-        hip = (hx, hz)
-        lambdas = path_force((x, z, xd, zd), derivs, hip, pivots, sigma, self.kp, self.kd)
-        thrusts = leg_thrusts(self.mass, hip, pivots, lambdas)
-        return {k % 2: f for k, f in zip(support, thrusts)}
+        """Thrust [N] of each stance leg: the path-holding force law of
+        :func:`planner.sim.tracking.path_force` and :func:`~planner.sim.tracking.leg_thrusts`
+        (the same operations, in scalars), the double support's load share by x."""
+        g, dg, d2g = self._path_at(x)
+        feet, span = self._support_terms(support)
+        need = G + d2g * xd * xd - self.kp * (z - g) - self.kd * (zd - dg * xd)
+        mass = self.mass
+        if span is None:
+            geom, dnx, dnz = feet[0]
+            cx, _, cz = geom_xpos[geom].tolist()
+            lx, lz = hx - (cx - dnx), hz - (cz - dnz)
+            den = lz - dg * lx
+            lam = need / den if den > 1e-9 else 0.0
+            return {support[0] % 2: mass * max(0.0, lam) * math.hypot(lx, lz)}
+        sigma = double_support_share(x, span[0], span[1], self.reference.profile)
+        (gb, bnx, bnz), (gf, fnx, fnz) = feet
+        bx, _, bz = geom_xpos[gb].tolist()
+        fx, _, fz = geom_xpos[gf].tolist()
+        bx, bz = hx - (bx - bnx), hz - (bz - bnz)
+        fx, fz = hx - (fx - fnx), hz - (fz - fnz)
+        sb = 1.0 - sigma
+        lx = sb * bx + sigma * fx
+        lz = sb * bz + sigma * fz
+        den = lz - dg * lx
+        lam = need / den if den > 1e-9 else 0.0
+        return {support[0] % 2: mass * max(0.0, sb * lam) * math.hypot(bx, bz),
+                support[1] % 2: mass * max(0.0, sigma * lam) * math.hypot(fx, fz)}
 
     def _swing(self, leg, motion, x, xd, hx, hz, rate, planned, rows) -> tuple[float, float]:
         """Computed-torque servo of the free leg's joints towards its reference foot point:
@@ -529,5 +557,5 @@ class PointController:
         tau = time_to_apex(plan.path, self.reference.footholds[from_foothold], x, xd)
         self.reference = splice(self.reference, plan, from_foothold, t, tau)
         self.plan = plan
-        self._normals, self._blends = {}, {}
+        self._normals, self._blends, self._supports = {}, {}, {}
         self._x_touch = self.reference.x_touch.tolist()

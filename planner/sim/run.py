@@ -281,7 +281,7 @@ class _Loop:
         measures of the state at t, ``mj_step2``, then the tick's other engine steps, the
         controller called at every ``control_every``-th of them and its commands held in
         between; the row's force is the mean over the tick's engine steps (so that Newton's
-        law holds from row to row)."""
+        law holds from row to row). Rows are kept as tuples and stacked at the end."""
         m, d = self.model, self.data
         dt = m.opt.timestep
         sub, every = self.substeps, self.control_every
@@ -294,20 +294,26 @@ class _Loop:
         ix, iz = self._root if self._root is not None else (None, None)
         step1, step2, step, subvel = mujoco.mj_step1, mujoco.mj_step2, mujoco.mj_step, \
             mujoco.mj_subtreeVel
-        control = self.ctrl.control
+        ctrl = self.ctrl
+        control = ctrl.control
+        values = getattr(ctrl, "command_values", None)
         com, vel = d.subtree_com[0], d.subtree_linvel[0]
+        rows, slips = [], []
+        add_row, add_slip = rows.append, slips.append
+        contacts, forces, apex = self._contacts_before, self._contact_forces, self._apex
         while d.time < end - 0.5 * dt:
             step1(m, d)
             control(m, d)
             subvel(m, d)
             t = d.time
-            x, z, xd, zd = float(com[0]), float(com[2]), float(vel[0]), float(vel[2])
+            x, _, z = com.tolist()
+            xd, _, zd = vel.tolist()
             ref_x, ref_z = self._ref_xz(t)
             n_steps = 1
             while n_steps < sub and t + (n_steps + 0.5) * dt < end:
                 n_steps += 1
-            self._contacts_before(t, n_steps * dt)
-            pushed = self._push(t, dt)
+            pairs = contacts(t, n_steps * dt)
+            pushed = self._push(t, dt) if self.pushes else False
             if t >= next_frame:
                 self.frames.append(self._frame(t, (ref_x, ref_z)))
                 next_frame += 1.0 / FRAME_RATE
@@ -316,11 +322,17 @@ class _Loop:
             step2(m, d)
             if pushed:
                 d.xfrc_applied[self.torso, :] = 0.0
-            self._contact_forces()
-            fx, fz = (float(qfc[ix]), float(qfc[iz])) if ix is not None else self._tick_force
+            forces(pairs)
+            if ix is not None:
+                fx, fz = qfc[ix], qfc[iz]
+            else:
+                fx, fz = self._tick_force
             if names:
-                cmd = self.ctrl.commands()
-                commands = [cmd[k] for k in names]
+                if values is not None:
+                    commands = values()
+                else:
+                    cmd = ctrl.commands()
+                    commands = [cmd[k] for k in names]
             for j in range(1, n_steps):
                 if j % every == 0 or self.pushes:
                     step1(m, d)
@@ -335,37 +347,36 @@ class _Loop:
                     step(m, d)
                 if ix is None:              # no root slides: the tick's first step's contacts
                     continue
-                fx += float(qfc[ix])
-                fz += float(qfc[iz])
+                fx += qfc[ix]
+                fz += qfc[iz]
             if n_steps > 1 and ix is not None:
                 fx /= n_steps
                 fz /= n_steps
-            if self.count == len(self.rows):
-                self.rows = np.vstack([self.rows, np.zeros_like(self.rows)])
-                self.slip_trace = np.concatenate([self.slip_trace, self.slip_trace])
             foot = self.stance
-            row = self.rows[self.count]
-            row[:12] = (t, x, z, xd, zd, ref_x, ref_z, foot[0], foot[1], foot[2], fx, fz)
-            if names:
-                row[12:] = commands
-            self.slip_trace[self.count] = self.slip_max
+            row = (t, x, z, xd, zd, ref_x, ref_z, foot[0], foot[1], foot[2], float(fx),
+                   float(fz))
+            add_row(row + tuple(commands) if names else row)
+            add_slip(self.slip_max)
             self.count += 1
             if hinges:
                 torque = max(abs(v) for v in d.actuator_force[hinges].tolist())
                 if self.joint_torque is None or torque > self.joint_torque:
                     self.joint_torque = torque
-            self._apex(prev, t, x, xd)
+            if self.down:
+                apex(prev, t, x, xd)
             prev = (t, x, xd)
             if self._fallen(t, x, z, xd, ref_x, ref_z):
                 break
             if self.trigger is not None and not pushed:     # a push shows from the next tick
-                self._maybe_replan(t, x, xd, pushed)
+                trigger = self.trigger
+                if trigger.pushed or self.stance[0] not in trigger.checked:
+                    self._maybe_replan(t, x, xd, pushed)
             # a phase-indexed controller's reference ends when the CoM reaches the plan's end
             end = self.reference.duration
         seconds = time.perf_counter() - start
         self.end_time = float(d.time)
-        self.rows = self.rows[:self.count]
-        self.slip_trace = self.slip_trace[:self.count]
+        self.rows = np.array(rows, float).reshape(len(rows), self.width)
+        self.slip_trace = np.array(slips, float)
         return seconds
 
     def _ref_xz(self, t):
@@ -388,101 +399,119 @@ class _Loop:
         a = 0.0 if span <= 0.0 else min(max((t - ts[i]) / span, 0.0), 1.0)
         return xs[i] + a * (xs[i + 1] - xs[i]), zs[i] + a * (zs[i + 1] - zs[i])
 
-    def _ground_contacts(self):
-        """Indices of the contacts between the ground and a robot geom, the robot geom of
-        each, its leg (-1: not a foot) and whether the ground is the pair's first geom."""
-        ground, leg_of = self._ground_set, self._leg_list
-        idx, others, legs, firsts = [], [], [], []
-        for i, (g1, g2) in enumerate(self.data.contact.geom.tolist()):
-            if g1 in ground:
-                idx.append(i), others.append(g2), legs.append(leg_of[g2]), firsts.append(True)
-            elif g2 in ground:
-                idx.append(i), others.append(g1), legs.append(leg_of[g1]), firsts.append(False)
-        return idx, others, legs, firsts
-
-    def _contacts_before(self, t, dt) -> None:
+    def _contacts_before(self, t, dt):
         """Touchdowns and slip (over the tick of ``dt`` seconds) from the contacts of the
-        state at ``t``."""
-        m, d = self.model, self.data
+        state at ``t``; returns the ground contacts (:meth:`_contact_forces` reads their
+        forces after the solve): per contact its index, leg (-1: not a foot), whether the
+        ground is the pair's first geom, its point and frame (lists); None without any."""
+        d = self.data
+        touching = self.touching
+        if not d.ncon:
+            if touching[0] or touching[1]:
+                for leg in (0, 1):
+                    if touching[leg]:
+                        self.air_since[leg] = t
+                    touching[leg] = False
+                    self.current[leg] = -1
+            return None
+        ground, leg_of = self._ground_set, self._leg_list
+        con = d.contact
+        pairs = []
         touch = [None, None]
-        self._pairs = pairs = self._ground_contacts() if d.ncon else ([], [], [], [])
-        if pairs[0]:
-            con = d.contact
-            for i, other, leg in zip(pairs[0], pairs[1], pairs[2]):
-                if leg >= 0:
-                    touch[leg] = i
-                elif not self.fell:
-                    self.fell = True
-                    name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, other) or str(other)
-                    self.reason = f"fell: {name} touched the ground at t = {t:.3f} s"
+        positions = frames = None
+        for i, (g1, g2) in enumerate(con.geom.tolist()):
+            if g1 in ground:
+                other, first = g2, True
+            elif g2 in ground:
+                other, first = g1, False
+            else:
+                continue
+            if positions is None:
+                positions, frames = con.pos.tolist(), con.frame.tolist()
+            leg = leg_of[other]
+            pairs.append((i, leg, first, positions[i], frames[i]))
+            if leg >= 0:
+                touch[leg] = i
+            elif not self.fell:
+                self.fell = True
+                m = self.model
+                name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, other) or str(other)
+                self.reason = f"fell: {name} touched the ground at t = {t:.3f} s"
         for leg in (0, 1):
             c = touch[leg]
             if c is None:
-                if self.touching[leg]:
+                if touching[leg]:
                     self.air_since[leg] = t
-                self.touching[leg] = False
+                touching[leg] = False
                 self.current[leg] = -1
                 continue
             pos = con.pos[c]
-            if not self.touching[leg]:
+            if not touching[leg]:
                 if t - self.air_since[leg] >= MIN_AIR:     # a touchdown, not a bounce
                     k = self.next_foothold[leg]
                     self.next_foothold[leg] += 2
-                    self.touchdowns.append((k, t, float(pos[0]), float(pos[2])))
+                    self.touchdowns.append((k, t, positions[c][0], positions[c][2]))
                     self.slip_vec[leg] = [0.0, 0.0]
                 self.current[leg] = self.next_foothold[leg] - 2
-                self.touching[leg] = True
-            mujoco.mj_jac(m, d, self._jac, None, pos, self.foot_body[leg])
-            vx, vz = (self._jac[0::2] @ d.qvel).tolist()
-            nx, _ny, nz = con.frame[c, :3].tolist()
+                touching[leg] = True
+            jac = self._jac
+            mujoco.mj_jac(self.model, d, jac, None, pos, self.foot_body[leg])
+            vx, vz = (jac[0::2] @ d.qvel).tolist()
+            nx, _ny, nz = frames[c][:3]
             vn = vx * nx + vz * nz
             sv = self.slip_vec[leg]
             sv[0] += dt * (vx - vn * nx)
             sv[1] += dt * (vz - vn * nz)
-            self.slip_max = max(self.slip_max, math.hypot(sv[0], sv[1]))
+            slip = math.hypot(sv[0], sv[1])
+            if slip > self.slip_max:
+                self.slip_max = slip
+        return pairs or None
 
-    def _contact_forces(self) -> None:
-        """Per ground contact of the last solve: the friction ratio, each foot's total force
-        (``max_leg_force``) and the stance (foothold, contact x, z) of the latest foot down."""
-        m, d = self.model, self.data
+    def _contact_forces(self, pairs) -> None:
+        """Per ground contact of the last solve (``pairs`` of :meth:`_contacts_before`): the
+        friction ratio, each foot's total force (``max_leg_force``) and the stance (foothold,
+        contact x, z) of the latest foot down."""
         stance = (-1, math.nan, math.nan)
-        latest = -1
-        idx, _others, legs, firsts = self._pairs
-        self.down = {}
-        if not idx:
+        if not pairs:
+            self.down = {}
             self.stance, self._tick_force = stance, (0.0, 0.0)
             return
-        con = d.contact
-        frames, pos = con.frame, con.pos
+        m, d = self.model, self.data
+        latest = -1
+        down = self.down = {}
         per_foot = [[0.0, 0.0], [0.0, 0.0]]
         force = self._force
         total_x = total_z = 0.0
-        for i, leg, ground_first in zip(idx, legs, firsts):
+        no_root = self._root is None
+        current = self.current
+        for i, leg, ground_first, pos, frame in pairs:
             mujoco.mj_contactForce(m, d, i, force)
-            fn, f1, f2 = force[0], force[1], force[2]
-            if self._root is None:      # on geom2 by geom1, in the world
-                nx, _, nz, t1x, _, t1z, t2x, _, t2z = frames[i].tolist()
+            fn, f1, f2 = force[:3].tolist()
+            if no_root or leg >= 0:      # on geom2 by geom1, in the world: the frame's rows
+                nx, _, nz, t1x, _, t1z, t2x, _, t2z = frame
                 sign = 1.0 if ground_first else -1.0
-                total_x += sign * float(fn * nx + f1 * t1x + f2 * t2x)
-                total_z += sign * float(fn * nz + f1 * t1z + f2 * t2z)
+                gx = sign * (fn * nx + f1 * t1x + f2 * t2x)
+                gz = sign * (fn * nz + f1 * t1z + f2 * t2z)
+                if no_root:
+                    total_x += gx
+                    total_z += gz
             if fn > MIN_NORMAL:
                 tangent = math.hypot(f1, f2)
                 if tangent > self.friction_ratio * fn:
-                    self.friction_ratio = float(tangent / fn)
+                    self.friction_ratio = tangent / fn
             if leg >= 0:
-                # on geom2 by geom1, in the world: the contact frame's rows are its axes
-                nx, _, nz, t1x, _, t1z, t2x, _, t2z = frames[i].tolist()
-                sign = 1.0 if ground_first else -1.0
-                per_foot[leg][0] += sign * float(fn * nx + f1 * t1x + f2 * t2x)
-                per_foot[leg][1] += sign * float(fn * nz + f1 * t1z + f2 * t2z)
-                self.down.setdefault(self.current[leg], float(pos[i][0]))
-                if self.current[leg] > latest:
-                    latest = self.current[leg]
-                    px, _, pz = pos[i].tolist()
-                    stance = (latest, px, pz)
+                foot = per_foot[leg]
+                foot[0] += gx
+                foot[1] += gz
+                k = current[leg]
+                if k not in down:
+                    down[k] = pos[0]
+                if k > latest:
+                    latest = k
+                    stance = (latest, pos[0], pos[2])
         self._tick_force = (total_x, total_z)
-        for fxz in per_foot:
-            force = math.hypot(fxz[0], fxz[1])
+        for fx, fz in per_foot:
+            force = math.hypot(fx, fz)
             if force > self.leg_force:
                 self.leg_force = force
         self.stance = stance
