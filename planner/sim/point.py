@@ -396,7 +396,11 @@ class PointController:
         else:
             touch = (False, False)
         planned = reference.planned_support(x)
-        support = tuple(k for k in planned if touch[k % 2] or self._down(data, touch, k))
+        if len(planned) == 1:
+            k = planned[0]
+            support = planned if touch[k % 2] or self._down(data, touch, k) else ()
+        else:
+            support = tuple(k for k in planned if touch[k % 2] or self._down(data, touch, k))
         if not support:          # the new foot late: the one down before keeps the load
             support = (max(self.support),)
         self.support = support
@@ -460,8 +464,19 @@ class PointController:
         """Thrust [N] of each stance leg: the path-holding force law of
         :func:`planner.sim.tracking.path_force` and :func:`~planner.sim.tracking.leg_thrusts`
         (the same operations, in scalars), the double support's load share by x."""
-        g, dg, d2g = self._path_at(x)
-        feet, span = self._support_terms(support)
+        table = self._path_table
+        if table is None:
+            self._path_at(x)
+            table = self._path_table
+        lo, h, n, (gs, dgs, d2gs) = table            # self._path_at(x), inline
+        u = (x - lo) / h
+        i = min(max(int(u), 0), n - 2)
+        a = min(max(u - i, 0.0), 1.0)
+        j = i + 1
+        g, dg, d2g = (gs[i] + a * (gs[j] - gs[i]), dgs[i] + a * (dgs[j] - dgs[i]),
+                      d2gs[i] + a * (d2gs[j] - d2gs[i]))
+        terms = self._supports.get(support)
+        feet, span = self._support_terms(support) if terms is None else terms
         need = G + d2g * xd * xd - self.kp * (z - g) - self.kd * (zd - dg * xd)
         mass = self.mass
         if span is None:
@@ -495,7 +510,14 @@ class PointController:
         _xd, ref_xdd, ref_zdd, swing_leg, swing_to, px, pz, vx, vz, ax, az = motion
         due = [k for k in planned if k % 2 == leg]
         if swing_leg == leg and not due:
-            fx, fz = self._swing_point(swing_to, px, pz)
+            blend = self._blends.get(swing_to)       # self._swing_point, inline
+            nax, naz, nad, nbx, nbz, nbd, xa, xb = (self._blend(swing_to) if blend is None
+                                                    else blend)
+            c = 0.0 if xb <= xa else min(max((px - xa) / (xb - xa), 0.0), 1.0)
+            nx, nz = (1 - c) * nax + c * nbx, (1 - c) * naz + c * nbz
+            norm = math.hypot(nx, nz)
+            r = (1 - c) * nad + c * nbd - LAND_DEPTH
+            fx, fz = px + r * nx / norm, pz + r * nz / norm
             vx, vz = rate * vx, rate * vz
             if not (math.isfinite(ax) and math.isfinite(az)):
                 ax = az = 0.0
@@ -513,7 +535,8 @@ class PointController:
             else:
                 fx, fz, vx, vz = hx, hz - 0.8, 0.0, 0.0
         mm, qpos, qvel, bias = rows
-        q_hip, q_knee = self._leg_joints((hx, hz), (fx, fz))
+        rx, rz = fx - hx, fz - hz                     # self._leg_joints, inline
+        q_hip, q_knee = math.atan2(-rx, -rz), math.hypot(rx, rz) - LEG_REST
         # the reference joint rates and accelerations of the foot relative to the hip
         # (foot at -l (sin q, cos q) from the hip, l = LEG_REST + knee)
         s, c = math.sin(q_hip), math.cos(q_hip)

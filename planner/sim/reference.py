@@ -390,11 +390,21 @@ class Reference:
     def follow(self, t: float, x: float) -> float:
         """Set the phase clock to the CoM at ``x`` [m] at engine time ``t`` [s]; returns the
         reference's own time in effect at ``t`` (what :meth:`phase` answers now: the plan's
-        time at ``x``)."""
+        time at ``x``, :meth:`plan_time`)."""
         clock = self.clock
-        clock.set(t, x)
-        tau = self.plan_time(clock.x)
-        self._phase = (clock.x, tau)
+        clock.t = t = float(t)
+        clock.x = x = float(x)
+        xs, ts = self._x, self._t
+        i = bisect.bisect_right(xs, x) - 1
+        if i < 0:
+            tau = ts[0]
+        elif i >= len(xs) - 1:
+            tau = ts[-1]
+        else:
+            span = xs[i + 1] - xs[i]
+            a = 0.0 if span <= 0.0 else (x - xs[i]) / span
+            tau = ts[i] + a * (ts[i + 1] - ts[i])
+        self._phase = (x, tau)
         return tau + (t - clock.t)
 
 

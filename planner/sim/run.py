@@ -530,18 +530,33 @@ class _Loop:
     def _apex(self, prev, t, x, xd) -> None:
         """An apex over each foot on the ground that the CoM passes (in double support the
         CoM may pass the back foot after the front one is down)."""
-        for k, fx in sorted(self.down.items()):
-            if k < 0 or math.isnan(fx) or any(a["stance"] == k for a in self.apexes[-2:]):
+        down = self.down
+        for k in (sorted(down) if len(down) > 1 else down):
+            fx = down[k]
+            if k < 0 or fx != fx:
                 continue
-            if not self.apexes and t <= 2.5 * self.model.opt.timestep and abs(x - fx) < 2e-3:
+            apexes = self.apexes
+            if apexes and (apexes[-1]["stance"] == k
+                           or (len(apexes) > 1 and apexes[-2]["stance"] == k)):
+                continue
+            if not apexes and t <= 2.5 * self.model.opt.timestep and abs(x - fx) < 2e-3:
                 # the plan starts over F0: its first apex, measured at the first contact
-                self.apexes.append({"stance": k, "time": float(t), "x": fx, "xd": float(xd)})
+                apexes.append({"stance": k, "time": float(t), "x": fx, "xd": float(xd)})
                 continue
             if prev is None or not (prev[1] < fx <= x):
                 continue
             a = (fx - prev[1]) / (x - prev[1])
-            self.apexes.append({"stance": k, "time": float(prev[0] + a * (t - prev[0])),
-                                "x": fx, "xd": float(prev[2] + a * (xd - prev[2]))})
+            apexes.append({"stance": k, "time": float(prev[0] + a * (t - prev[0])),
+                           "x": fx, "xd": float(prev[2] + a * (xd - prev[2]))})
+
+    def _height(self, x: float) -> float:
+        """The terrain's height at ``x`` [m] (:meth:`Terrain.height`'s, in scalars)."""
+        scalars = getattr(self.terrain, "_scalars", None)
+        if scalars is None:
+            return float(self.terrain.height(x))
+        xs, slopes, zs = scalars
+        k = min(max(bisect.bisect_right(xs, x) - 1, 0), len(slopes) - 1)
+        return zs[k] + slopes[k] * (x - xs[k])
 
     def _fallen(self, t, x, z, xd, ref_x, ref_z) -> bool:
         if self.fell:
@@ -559,8 +574,8 @@ class _Loop:
                                f"t = {t:.3f} s")
                 return True
         if self.count % 5 == 0:
-            height = z - float(self.terrain.height(x))
-            planned = ref_z - float(self.terrain.height(ref_x))
+            height = z - self._height(x)
+            planned = ref_z - self._height(ref_x)
             if height < FALL_HEIGHT * planned:
                 self.fell = True
                 self.reason = (f"fell: CoM {height:.3f} m above the ground at t = {t:.3f} s, "
