@@ -390,11 +390,15 @@ class PointController:
         motion = reference.motion_at(reference.follow(t, x))
         self.state = (t, x, xd)
         foot0, foot1 = self.foot_geom
+        touch0 = touch1 = False
         if data.ncon:
-            geoms = data.contact.geom.ravel().tolist()
-            touch = (foot0 in geoms, foot1 in geoms)
-        else:
-            touch = (False, False)
+            # the engine lists a pair only when it touches (margin 0: dist <= 0)
+            for g1, g2 in data.contact.geom.tolist():
+                if g1 == foot0 or g2 == foot0:
+                    touch0 = True
+                if g1 == foot1 or g2 == foot1:
+                    touch1 = True
+        touch = (touch0, touch1)
         planned = reference.planned_support(x)
         if len(planned) == 1:
             k = planned[0]

@@ -53,6 +53,7 @@ import bisect
 import math
 import time
 from dataclasses import dataclass
+from operator import mul
 
 import mujoco
 import numpy as np
@@ -267,6 +268,7 @@ class _Loop:
         self._cursor = (None, 0, None, None, None)    # reference, index, its t, x, z lists
         self.frames = []
         self._jac = np.zeros((3, model.nv))
+        self._point = np.zeros(3)
         self._force = np.zeros(6)
         # the actuators on hinge joints, for max_joint_torque
         hinge = mujoco.mjtJoint.mjJNT_HINGE
@@ -437,6 +439,7 @@ class _Loop:
                 m = self.model
                 name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, other) or str(other)
                 self.reason = f"fell: {name} touched the ground at t = {t:.3f} s"
+        qvel = None
         for leg in (0, 1):
             c = touch[leg]
             if c is None:
@@ -445,18 +448,22 @@ class _Loop:
                 touching[leg] = False
                 self.current[leg] = -1
                 continue
-            pos = con.pos[c]
+            pos = positions[c]
             if not touching[leg]:
                 if t - self.air_since[leg] >= MIN_AIR:     # a touchdown, not a bounce
                     k = self.next_foothold[leg]
                     self.next_foothold[leg] += 2
-                    self.touchdowns.append((k, t, positions[c][0], positions[c][2]))
+                    self.touchdowns.append((k, t, pos[0], pos[2]))
                     self.slip_vec[leg] = [0.0, 0.0]
                 self.current[leg] = self.next_foothold[leg] - 2
                 touching[leg] = True
-            jac = self._jac
-            mujoco.mj_jac(self.model, d, jac, None, pos, self.foot_body[leg])
-            vx, vz = (jac[0::2] @ d.qvel).tolist()
+            point, jac = self._point, self._jac
+            point[0], point[1], point[2] = pos
+            mujoco.mj_jac(self.model, d, jac, None, point, self.foot_body[leg])
+            if qvel is None:
+                qvel = d.qvel.tolist()
+            jx, _jy, jz = jac.tolist()
+            vx, vz = sum(map(mul, jx, qvel)), sum(map(mul, jz, qvel))
             nx, _ny, nz = frames[c][:3]
             vn = vx * nx + vz * nz
             sv = self.slip_vec[leg]
