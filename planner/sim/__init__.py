@@ -8,7 +8,8 @@ models and their controllers (the ``point`` robot: :mod:`~planner.sim.point`; th
 :mod:`~planner.sim.walker_reference`, its whole-body QP :mod:`~planner.sim.wbc` and its
 controller :mod:`~planner.sim.walker_control`; the registry
 :data:`~planner.sim.robots.ROBOTS`), the run loop that steps the engine, reads its contacts and
-detects touchdowns, slip, falls and apexes (:mod:`~planner.sim.run`), the result and its
+detects touchdowns, slip, falls and apexes (:mod:`~planner.sim.run`; its contact measures
+:mod:`~planner.sim.measures`), the result and its
 files sim.json, sim.csv, sim.png, sim.mp4 (:mod:`~planner.sim.result`,
 :mod:`~planner.sim.figure`, :mod:`~planner.sim.video`), the point robot's path-holding force law
 (:mod:`~planner.sim.tracking`), when to replan in a run (:mod:`~planner.sim.replanning`), the largest push survived
