@@ -84,6 +84,9 @@ LAND_DEPTH = 0.0005
 SWITCH_GAP = 0.003
 #: Radius of the torso's collision sphere [m] (it touching the ground is a fall).
 TORSO_RADIUS = 0.08
+#: The controller's tick when the legs' stiffness and damping act in the engine's actuators
+#: (``PointController(engine_pd=True)``, the default) [s]: once per run-loop tick.
+CONTROL_PERIOD_PD = 0.002
 #: The controller's commands (sim.csv's last columns), in order: thrust [N] along each leg,
 #: torque [N m] at each hip.
 COMMANDS = ("thrust0", "thrust1", "hip0", "hip1")
@@ -139,10 +142,10 @@ def build(plan, *, friction: float, mass_error: float = 0.0) -> mujoco.MjModel:
     </body>
   </worldbody>
   <actuator>
-    <motor name="thrust0" joint="knee0"/>
-    <motor name="thrust1" joint="knee1"/>
-    <motor name="hip0" joint="hip0"/>
-    <motor name="hip1" joint="hip1"/>
+    <general name="thrust0" joint="knee0" biastype="affine" biasprm="0 0 0"/>
+    <general name="thrust1" joint="knee1" biastype="affine" biasprm="0 0 0"/>
+    <general name="hip0" joint="hip0" biastype="affine" biasprm="0 0 0"/>
+    <general name="hip1" joint="hip1" biastype="affine" biasprm="0 0 0"/>
   </actuator>
 </mujoco>"""
     return mujoco.MjModel.from_xml_string(xml)
@@ -199,8 +202,20 @@ class PointController:
 
     name = "point path-holding, phase-indexed"
 
-    def __init__(self, plan, model, reference, kp: float = KP, kd: float = KD) -> None:
+    def __init__(self, plan, model, reference, kp: float = KP, kd: float = KD,
+                 engine_pd: bool = True) -> None:
         self.plan, self.reference = plan, reference
+        #: The legs' stiffness and damping in the engine's actuators (:data:`ENGINE_PD`):
+        #: the controller runs once per 2 ms tick; else at every engine step, forces only.
+        self.engine_pd = bool(engine_pd)
+        self.control_period = CONTROL_PERIOD_PD if self.engine_pd else None
+        self._biasprm = model.actuator_biasprm
+        self._gains = [0.0] * 8      # per command: stiffness, damping (COMMANDS' order)
+        self._limited = model.actuator_forcelimited
+        self._share = {}             # leg -> its share of the stance load at the last control
+        if self.engine_pd:
+            for i in (0, 1):
+                model.actuator_forcerange[model.actuator(f"thrust{i}").id] = (0.0, 1e9)
         self.mass = float(plan.problem.robot.mass)
         self.terrain = plan.problem.terrain
         self.kp, self.kd = float(kp), float(kd)
@@ -425,10 +440,51 @@ class PointController:
                 mujoco.mj_fullM(model, data, mm)
                 rows = (mm.tolist(), qpos.tolist(), qvel.tolist(), bias.tolist())
             cmd[leg], cmd[2 + leg] = self._swing(leg, motion, x, xd, hx, hz, rate, planned, rows)
+        if self.engine_pd:
+            self._engine_pd(model, thrusts, touch, rows, qpos, qvel, cmd)
+            return
         if self._act_order is None:
             ctrl[:] = cmd
         else:
             ctrl[self._act_order] = cmd
+
+    def _engine_pd(self, model, thrusts, touch, rows, qpos, qvel, cmd) -> None:
+        """The commands as the engine's affine actuators ``force = ctrl - kp q - kd qd``:
+        the stiffness and damping of each leg's joints act at every engine step, the force
+        at this control is ``cmd`` exactly. A stance leg: the path law's feedback along the
+        leg, ``kp = m share KP``, ``kd = m share KD`` (the thrust's derivative by the leg's
+        length at the hip, its share ``1 - sigma`` or ``sigma`` of the load); a swing leg:
+        its servo's, ``M_ii SWING_OMEGA^2`` and ``M_ii 2 SWING_OMEGA``."""
+        gains = self._gains
+        share = self._share
+        ww, w2 = SWING_OMEGA * SWING_OMEGA, 2 * SWING_OMEGA
+        for leg in (0, 1):
+            kn, h = self.knee_dof[leg], self.hip_dof[leg]
+            if leg in thrusts and touch[leg]:
+                s = self.mass * share.get(leg, 1.0)
+                gains[2 * leg], gains[2 * leg + 1] = s * self.kp, s * self.kd
+                gains[4 + 2 * leg] = gains[5 + 2 * leg] = 0.0
+            else:
+                mm = rows[0]
+                gains[2 * leg], gains[2 * leg + 1] = mm[kn][kn] * ww, mm[kn][kn] * w2
+                gains[4 + 2 * leg], gains[5 + 2 * leg] = mm[h][h] * ww, mm[h][h] * w2
+        if rows is not None:
+            qpos, qvel = rows[1], rows[2]
+        else:
+            qpos, qvel = qpos.tolist(), qvel.tolist()
+        qs = (qpos[self.knee_q[0]], qpos[self.knee_q[1]], qpos[self.hip_q[0]],
+              qpos[self.hip_q[1]])
+        vs = (qvel[self.knee_dof[0]], qvel[self.knee_dof[1]], qvel[self.hip_dof[0]],
+              qvel[self.hip_dof[1]])
+        order = self._act_order or (0, 1, 2, 3)
+        bias, ctrl, limited = self._biasprm, self._views[7], self._limited
+        for i in range(4):
+            kp, kd = gains[2 * i], gains[2 * i + 1]
+            a = order[i]
+            bias[a, 1], bias[a, 2] = -kp, -kd
+            ctrl[a] = cmd[i] + kp * qs[i] + kd * vs[i]
+            if i < 2:       # a stance leg only pushes (T >= 0), at every engine step too
+                limited[a] = 1 if (i in thrusts and touch[i]) else 0
 
     def _path_at(self, x: float) -> tuple[float, float, float]:
         """``(g, g', g'')`` of the CoM path at ``x``: linear between the samples of a table
@@ -489,6 +545,7 @@ class PointController:
             lx, lz = hx - (cx - dnx), hz - (cz - dnz)
             den = lz - dg * lx
             lam = need / den if den > 1e-9 else 0.0
+            self._share = {}
             return {support[0] % 2: mass * max(0.0, lam) * math.hypot(lx, lz)}
         sigma = double_support_share(x, span[0], span[1], self.reference.profile)
         (gb, bnx, bnz), (gf, fnx, fnz) = feet
@@ -501,6 +558,7 @@ class PointController:
         lz = sb * bz + sigma * fz
         den = lz - dg * lx
         lam = need / den if den > 1e-9 else 0.0
+        self._share = {support[0] % 2: sb, support[1] % 2: sigma}
         return {support[0] % 2: mass * max(0.0, sb * lam) * math.hypot(bx, bz),
                 support[1] % 2: mass * max(0.0, sigma * lam) * math.hypot(fx, fz)}
 
