@@ -87,6 +87,9 @@ TORSO_RADIUS = 0.08
 #: The controller's tick when the legs' stiffness and damping act in the engine's actuators
 #: (``PointController(engine_pd=True)``, the default) [s]: once per run-loop tick.
 CONTROL_PERIOD_PD = 0.002
+#: A free foot this close to the foothold it lands on asks for a control at every engine
+#: step (``PointController.fine``: its touchdown switches it to a stance leg at once) [m].
+FINE_GAP = 0.005
 #: The controller's commands (sim.csv's last columns), in order: thrust [N] along each leg,
 #: torque [N m] at each hip.
 COMMANDS = ("thrust0", "thrust1", "hip0", "hip1")
@@ -212,6 +215,9 @@ class PointController:
         self._biasprm = model.actuator_biasprm
         self._gains = [0.0] * 8      # per command: stiffness, damping (COMMANDS' order)
         self._limited = model.actuator_forcelimited
+        #: Whether the run loop should call :meth:`control` at every engine step until the next
+        #: tick (a touchdown may come within it); set at each control.
+        self.fine = False
         self._share = {}             # leg -> its share of the stance load at the last control
         if self.engine_pd:
             for i in (0, 1):
@@ -431,6 +437,7 @@ class PointController:
         rate = min(max(rate, 0.0), MAX_RATE)
         cmd = self._cmd
         rows = None
+        fine = False
         for leg in (0, 1):
             if leg in thrusts and touch[leg]:
                 cmd[leg], cmd[2 + leg] = thrusts[leg], 0.0
@@ -440,6 +447,9 @@ class PointController:
                 mujoco.mj_fullM(model, data, mm)
                 rows = (mm.tolist(), qpos.tolist(), qvel.tolist(), bias.tolist())
             cmd[leg], cmd[2 + leg] = self._swing(leg, motion, x, xd, hx, hz, rate, planned, rows)
+            if self.engine_pd and not fine:
+                fine = self._near_ground(geom_xpos, leg, motion, planned)
+        self.fine = fine
         if self.engine_pd:
             self._engine_pd(model, thrusts, touch, rows, qpos, qvel, cmd)
             return
@@ -447,6 +457,22 @@ class PointController:
             ctrl[:] = cmd
         else:
             ctrl[self._act_order] = cmd
+
+    def _near_ground(self, geom_xpos, leg, motion, planned) -> bool:
+        """Whether the free leg's foot is within :data:`FINE_GAP` of the foothold it lands
+        on (its touchdown may come before the next control)."""
+        k = -1
+        for j in planned:
+            if j % 2 == leg:
+                k = j
+                break
+        if k < 0:
+            if motion[3] != leg:
+                return False
+            k = motion[4]
+        foot_x, _, foot_z = geom_xpos[self.foot_geom[leg]].tolist()
+        fx, fz, nx, nz, seat = self._seat(k)
+        return (foot_x - fx) * nx + (foot_z - fz) * nz - seat <= FINE_GAP
 
     def _engine_pd(self, model, thrusts, touch, rows, qpos, qvel, cmd) -> None:
         """The commands as the engine's affine actuators ``force = ctrl - kp q - kd qd``:

@@ -331,10 +331,11 @@ class _Loop(ContactMeasures):
                 else:
                     cmd = ctrl.commands()
                     commands = [cmd[k] for k in names]
+            fine = getattr(ctrl, "fine", False)
             for j in range(1, n_steps):
-                if j % every == 0 or self.pushes:
+                if j % every == 0 or self.pushes or fine:
                     step1(m, d)
-                    if j % every == 0:
+                    if j % every == 0 or fine:
                         control(m, d)
                     inner = self.pushes and self._push(d.time, dt)
                     pushed = pushed or inner
