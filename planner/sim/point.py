@@ -502,15 +502,22 @@ class PointController:
               qpos[self.hip_q[1]])
         vs = (qvel[self.knee_dof[0]], qvel[self.knee_dof[1]], qvel[self.hip_dof[0]],
               qvel[self.hip_dof[1]])
-        order = self._act_order or (0, 1, 2, 3)
+        kps, kds = gains[0::2], gains[1::2]
+        values = [c + kp * q + kd * v for c, kp, kd, q, v in zip(cmd, kps, kds, qs, vs)]
+        # a stance leg only pushes (T >= 0), at every engine step too: its force range
+        limits = [1 if (i in thrusts and touch[i]) else 0 for i in (0, 1)]
         bias, ctrl, limited = self._biasprm, self._views[7], self._limited
-        for i in range(4):
-            kp, kd = gains[2 * i], gains[2 * i + 1]
-            a = order[i]
-            bias[a, 1], bias[a, 2] = -kp, -kd
-            ctrl[a] = cmd[i] + kp * qs[i] + kd * vs[i]
-            if i < 2:       # a stance leg only pushes (T >= 0), at every engine step too
-                limited[a] = 1 if (i in thrusts and touch[i]) else 0
+        order = self._act_order
+        if order is None:
+            bias[:, 1:3] = [(-kp, -kd) for kp, kd in zip(kps, kds)]
+            ctrl[:] = values
+            limited[:2] = limits
+        else:
+            for i, a in enumerate(order):
+                bias[a, 1], bias[a, 2] = -kps[i], -kds[i]
+                ctrl[a] = values[i]
+                if i < 2:
+                    limited[a] = limits[i]
 
     def _path_at(self, x: float) -> tuple[float, float, float]:
         """``(g, g', g'')`` of the CoM path at ``x``: linear between the samples of a table
