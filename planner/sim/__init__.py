@@ -3,7 +3,8 @@
 What it holds: the ground built from a plan's terrain (:mod:`~planner.sim.ground`), the
 reference a controller tracks, sampled from the plan in time (:mod:`~planner.sim.reference`),
 the :class:`~planner.sim.controller.Controller` protocol every controller meets, the robot
-models and their controllers (the ``point`` robot: :mod:`~planner.sim.point`; the articulated
+models and their controllers (the ``point`` robot: :mod:`~planner.sim.point`, its model
+:mod:`~planner.sim.point_model`; the articulated
 ``walker``: its model :mod:`~planner.sim.walker_model`, its reference
 :mod:`~planner.sim.walker_reference`, its whole-body QP :mod:`~planner.sim.wbc` and its
 controller :mod:`~planner.sim.walker_control`; the registry

@@ -42,6 +42,17 @@ rad/s (critically damped, scaled by the joint inertia) and the bias forces (``qf
 swing the plan leaves too little time for lifts off earlier
 (:func:`planner.sim.reference.early_lifts`).
 
+In the engine (the default, ``engine_pd=True``): the actuators are affine, ``force = ctrl -
+kp q - kd qd`` on the joint's position and velocity, so that each leg's stiffness and damping
+act at every 1 ms engine step while the controller runs once per 2 ms tick
+(:data:`CONTROL_PERIOD_PD`): ``ctrl = cmd + kp q + kd qd`` gives the command exactly at the
+control. A swing leg: its servo's gains ``M_ii SWING_OMEGA^2``, ``M_ii 2 SWING_OMEGA``; a
+stance leg: the path law's derivative by the leg's length, ``m share KP`` and ``m share KD``
+(``share`` its part of the load), its hip 0, its thrust kept >= 0 by the actuator's force
+range between controls too. While a free foot is within :data:`FINE_GAP` of the plane of the
+foothold it lands on, the controller asks for a control at every engine step (``fine``): a
+touchdown switches its leg to stance within the step.
+
 Support switch: as the CoM passes a foothold's ``x_td`` its leg takes the load once its foot is
 in contact or within :data:`SWITCH_GAP` = 3 mm of the ground (its thrust waits for the
 contact); the old leg keeps the load until then. A foot late for its touchdown keeps
@@ -56,7 +67,8 @@ import mujoco
 import numpy as np
 
 from ..model.dynamics import G
-from .ground import GROUND_CONAFFINITY, GROUND_CONTYPE, ground_xml
+from .point_model import (FOOT_MASS, LEG_REST, POINT_FOOT_RADIUS, TORSO_RADIUS,  # noqa: F401
+                          UPPER_MASS, VERTEX_TOL, build, foot_radius, foot_seat, leg_mass)
 from .reference import splice
 from .replanning import time_to_apex
 from .tracking import KD, KP, double_support_share
@@ -68,12 +80,6 @@ PATH_STEP = 5e-4
 MAX_RATE = 3.0
 #: Natural frequency of the swing leg's joint servos [rad/s] (critically damped).
 SWING_OMEGA = 80.0
-#: Masses of a leg's upper and lower part [kg].
-UPPER_MASS, FOOT_MASS = 0.05, 0.05
-#: Radius of the foot sphere when ``robot.foot_radius`` is 0 [m].
-POINT_FOOT_RADIUS = 0.0005
-#: Rest length of a leg, hip to foot centre, at ``knee = 0`` [m].
-LEG_REST = 1.0
 #: Speed at which a foot late for its touchdown keeps descending [m/s].
 PROBE_SPEED = 0.1
 #: The swing foot's path runs this far below the plan's (into the ground at its end) so that
@@ -82,8 +88,6 @@ LAND_DEPTH = 0.0005
 #: At its planned touchdown a foot this close to the ground takes the load (its leg, a
 #: massless strut, closes the gap within a step) [m].
 SWITCH_GAP = 0.003
-#: Radius of the torso's collision sphere [m] (it touching the ground is a fall).
-TORSO_RADIUS = 0.08
 #: The controller's tick when the legs' stiffness and damping act in the engine's actuators
 #: (``PointController(engine_pd=True)``, the default) [s]: once per run-loop tick.
 CONTROL_PERIOD_PD = 0.002
@@ -93,101 +97,6 @@ FINE_GAP = 0.005
 #: The controller's commands (sim.csv's last columns), in order: thrust [N] along each leg,
 #: torque [N m] at each hip.
 COMMANDS = ("thrust0", "thrust1", "hip0", "hip1")
-
-
-def foot_radius(plan) -> float:
-    r = float(getattr(plan.problem.robot, "foot_radius", 0.0) or 0.0)
-    return r if r > 0.0 else POINT_FOOT_RADIUS
-
-
-def leg_mass() -> float:
-    """Mass of one leg [kg]."""
-    return UPPER_MASS + FOOT_MASS
-
-
-def build(plan, *, friction: float, mass_error: float = 0.0) -> mujoco.MjModel:
-    """The point robot on the plan's ground (module docstring); total mass
-    ``robot.mass * (1 + mass_error)``, every ground geom's friction ``friction``."""
-    total = float(plan.problem.robot.mass) * (1.0 + float(mass_error))
-    torso = total - 2.0 * leg_mass()
-    if torso <= 0.0:
-        raise ValueError(f"robot.mass {total:g} kg leaves nothing for the body after the legs' "
-                         f"{2 * leg_mass():g} kg")
-    r = foot_radius(plan)
-    mu = float(friction)
-    legs = []
-    for i in (0, 1):
-        legs.append(f"""
-      <body name="leg{i}">
-        <joint name="hip{i}" type="hinge" axis="0 1 0"/>
-        <geom name="upper{i}" type="capsule" fromto="0 0 0 0 0 -0.45" size="0.012"
-              mass="{UPPER_MASS}" contype="0" conaffinity="0" rgba="0.2 0.3 0.7 1"/>
-        <body name="shank{i}" pos="0 0 -{LEG_REST}">
-          <joint name="knee{i}" type="slide" axis="0 0 -1"/>
-          <geom name="shin{i}" type="capsule" fromto="0 0 0 0 0 0.5" size="0.007" mass="0"
-                contype="0" conaffinity="0" rgba="0.3 0.4 0.8 1"/>
-          <geom name="foot{i}" type="sphere" size="{r!r}" mass="{FOOT_MASS}"
-                friction="{mu!r} 0.005 0.0001" contype="{GROUND_CONAFFINITY}"
-                conaffinity="{GROUND_CONTYPE}" rgba="0.1 0.1 0.1 1"/>
-        </body>
-      </body>""")
-    xml = f"""<mujoco model="point">
-  <compiler angle="radian" inertiafromgeom="true"/>
-  <option timestep="0.001" gravity="0 0 {-G!r}" cone="elliptic" impratio="10"/>
-  <worldbody>
-    {ground_xml(plan.problem.terrain, mu)}
-    <body name="torso">
-      <joint name="rootx" type="slide" axis="1 0 0"/>
-      <joint name="rootz" type="slide" axis="0 0 1"/>
-      <geom name="torso" type="sphere" size="{TORSO_RADIUS}" mass="{torso!r}"
-            contype="{GROUND_CONAFFINITY}" conaffinity="{GROUND_CONTYPE}" rgba="0.8 0.3 0.2 1"/>
-      {''.join(legs)}
-    </body>
-  </worldbody>
-  <actuator>
-    <general name="thrust0" joint="knee0" biastype="affine" biasprm="0 0 0"/>
-    <general name="thrust1" joint="knee1" biastype="affine" biasprm="0 0 0"/>
-    <general name="hip0" joint="hip0" biastype="affine" biasprm="0 0 0"/>
-    <general name="hip1" joint="hip1" biastype="affine" biasprm="0 0 0"/>
-  </actuator>
-</mujoco>"""
-    return mujoco.MjModel.from_xml_string(xml)
-
-
-def _normal(terrain, x: float) -> tuple[float, float]:
-    s = float(terrain.slope(x))
-    k = 1.0 / math.hypot(1.0, s)
-    return -s * k, k
-
-
-#: A foothold this close to a terrain vertex [m] sits on the vertex (:func:`foot_seat`).
-VERTEX_TOL = 1e-6
-
-
-def foot_seat(terrain, x: float, radius: float) -> tuple[float, float, float]:
-    """Where a round foot of ``radius`` sits on the foothold at ``x``: the unit direction
-    ``(nx, nz)`` from the foothold to the foot's centre and the distance ``d`` [m] along it.
-
-    On a piece: its normal, ``d = radius``. On a vertex: the bisector ``b`` of the two
-    pieces' normals; in a valley the foot touches both pieces (``d = radius / (b . n)``), on
-    a crest it touches the vertex itself (``d = radius``). A foot placed by the normal of one
-    piece would touch only that piece, and the leg's force, inside the two pieces' cones
-    together, may lie outside that one's.
-    """
-    pts = np.asarray(terrain.points, float)
-    i = int(np.searchsorted(pts[:, 0], x))
-    for j in (i - 1, i):
-        if 0 < j < len(pts) - 1 and abs(pts[j, 0] - x) <= VERTEX_TOL:
-            (x0, z0), (x1, z1), (x2, z2) = pts[j - 1], pts[j], pts[j + 1]
-            s1, s2 = (z1 - z0) / (x1 - x0), (z2 - z1) / (x2 - x1)
-            n1 = np.array([-s1, 1.0]) / math.hypot(1.0, s1)
-            n2 = np.array([-s2, 1.0]) / math.hypot(1.0, s2)
-            b = n1 + n2
-            b /= np.linalg.norm(b)
-            d = radius / float(b @ n1) if s2 > s1 else radius
-            return float(b[0]), float(b[1]), float(d)
-    nx, nz = _normal(terrain, x)
-    return nx, nz, float(radius)
 
 
 class PointController:

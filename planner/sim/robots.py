@@ -46,8 +46,9 @@ class RobotSpec:
     control_period
         [s] the controller's tick: the run loop calls it once a tick and holds its commands
         over the engine steps between (a controller's own ``control_period`` attribute
-        wins). The point robot's servo runs at every 1 ms engine step: at 2 ms its CoM
-        error doubled on flat ground and it stalled on rough.
+        wins). The point controller names its own (2 ms, its legs' stiffness and damping
+        in the engine's actuators); forces only (``engine_pd=False``) it runs at every 1 ms
+        engine step: at 2 ms its CoM error doubled on flat ground and it stalled on rough.
     """
 
     name: str

@@ -6,7 +6,8 @@ split, the same computation): ``mj_step1`` (positions, velocities, collisions at
 controller's ``control`` on that state, the tick's measures, then ``mj_step2`` (forces,
 constraint solver, integration); its other engine steps follow with the commands held, the
 controller called again at each of its own ticks (``control_period`` of the controller or of
-its :class:`~planner.sim.robots.RobotSpec`). What a tick records belongs to the state at t:
+its :class:`~planner.sim.robots.RobotSpec`), and at every engine step while the controller's
+``fine`` attribute is true (set by its last control: a touchdown may come within the tick). What a tick records belongs to the state at t:
 the whole model's CoM and its velocity (``data.subtree_com[0]``, ``data.subtree_linvel[0]``
 after ``mj_subtreeVel``), the reference in effect at t, the contacts of that state
 (``mj_contactForce``: friction ratio, each foot's force, the stance), and the ground force on
