@@ -42,12 +42,12 @@ rad/s (critically damped, scaled by the joint inertia) and the bias forces (``qf
 swing the plan leaves too little time for lifts off earlier
 (:func:`planner.sim.reference.early_lifts`).
 
-In the engine (the default, ``engine_pd=True``): the actuators are affine, ``force = ctrl -
-kp q - kd qd`` on the joint's position and velocity, so that each leg's stiffness and damping
-act at every 1 ms engine step while the controller runs once per 2 ms tick
-(:data:`CONTROL_PERIOD_PD`): ``ctrl = cmd + kp q + kd qd`` gives the command exactly at the
-control. A swing leg: its servo's gains ``M_ii SWING_OMEGA^2``, ``M_ii 2 SWING_OMEGA``; a
-stance leg: the path law's derivative by the leg's length, ``m share KP`` and ``m share KD``
+In the engine (``PointController(engine_pd=True)``, not the default): the actuators are
+affine, ``force = ctrl - kp q - kd qd`` on the joint's position and velocity, so that each
+leg's stiffness and damping act at every 1 ms engine step while the controller runs once per 2
+ms tick (:data:`CONTROL_PERIOD_PD`): ``ctrl = cmd + kp q + kd qd`` gives the command exactly
+at the control. A swing leg: its servo's gains ``M_ii SWING_OMEGA^2``, ``M_ii 2 SWING_OMEGA``;
+a stance leg: the path law's derivative by the leg's length, ``m share KP`` and ``m share KD``
 (``share`` its part of the load), its hip 0, its thrust kept >= 0 by the actuator's force
 range between controls too. While a free foot is within :data:`FINE_GAP` of the plane of the
 foothold it lands on, the controller asks for a control at every engine step (``fine``): a
@@ -89,7 +89,7 @@ LAND_DEPTH = 0.0005
 #: massless strut, closes the gap within a step) [m].
 SWITCH_GAP = 0.003
 #: The controller's tick when the legs' stiffness and damping act in the engine's actuators
-#: (``PointController(engine_pd=True)``, the default) [s]: once per run-loop tick.
+#: (``PointController(engine_pd=True)``) [s]: once per run-loop tick.
 CONTROL_PERIOD_PD = 0.002
 #: A free foot this close to the foothold it lands on asks for a control at every engine
 #: step (``PointController.fine``: its touchdown switches it to a stance leg at once) [m].
@@ -115,10 +115,12 @@ class PointController:
     name = "point path-holding, phase-indexed"
 
     def __init__(self, plan, model, reference, kp: float = KP, kd: float = KD,
-                 engine_pd: bool = True) -> None:
+                 engine_pd: bool = False) -> None:
         self.plan, self.reference = plan, reference
-        #: The legs' stiffness and damping in the engine's actuators (:data:`ENGINE_PD`):
-        #: the controller runs once per 2 ms tick; else at every engine step, forces only.
+        #: True: the legs' stiffness and damping in the engine's affine actuators, the
+        #: controller once per 2 ms tick (module docstring; measured, not the default: the
+        #: 36-step rough walk at double support 0 drifts 2 % off its apex speed); False (the
+        #: default): at every engine step, forces only.
         self.engine_pd = bool(engine_pd)
         self.control_period = CONTROL_PERIOD_PD if self.engine_pd else None
         self._biasprm = model.actuator_biasprm

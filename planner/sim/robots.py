@@ -46,9 +46,10 @@ class RobotSpec:
     control_period
         [s] the controller's tick: the run loop calls it once a tick and holds its commands
         over the engine steps between (a controller's own ``control_period`` attribute
-        wins). The point controller names its own (2 ms, its legs' stiffness and damping
-        in the engine's actuators); forces only (``engine_pd=False``) it runs at every 1 ms
-        engine step: at 2 ms its CoM error doubled on flat ground and it stalled on rough.
+        wins). The point robot's forces-only controller runs at every 1 ms engine step: at
+        2 ms its CoM error doubled on flat ground and it stalled on rough (with its legs'
+        stiffness and damping in the engine, ``PointController(engine_pd=True)``, it names its
+        own 2 ms tick).
     """
 
     name: str

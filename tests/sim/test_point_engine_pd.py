@@ -1,4 +1,5 @@
-"""The point robot's legs' stiffness and damping in the engine's affine actuators: at a control
+"""The point robot's legs' stiffness and damping in the engine's affine actuators
+(``PointController(engine_pd=True)``, an option, not the default): at a control
 the engine's actuator force is the controller's command; controlled at every engine step the
 run is the forces-only controller's (the affine form changes nothing then); between controls
 a stance leg only pushes; gait.double_support 0 and 0.1."""
@@ -36,7 +37,7 @@ def test_the_engine_force_at_a_control_is_the_command_and_a_stance_leg_only_push
     plan = plan_for("rough", double_support)
     model = point.build(plan, friction=1.0)
     data = mujoco.MjData(model)
-    ctrl = point.PointController(plan, model, Reference.from_plan(plan))
+    ctrl = point.PointController(plan, model, Reference.from_plan(plan), engine_pd=True)
     assert ctrl.engine_pd and ctrl.control_period == point.CONTROL_PERIOD_PD
     ctrl.reset(model, data)
     ids = [model.actuator(n).id for n in point.COMMANDS]
@@ -62,7 +63,7 @@ def test_the_engine_force_at_a_control_is_the_command_and_a_stance_leg_only_push
 
 
 def _every_step(plan, model, reference):
-    ctrl = point.PointController(plan, model, reference)
+    ctrl = point.PointController(plan, model, reference, engine_pd=True)
     ctrl.control_period = 0.001
     return ctrl
 
