@@ -42,6 +42,17 @@ rad/s (critically damped, scaled by the joint inertia) and the bias forces (``qf
 swing the plan leaves too little time for lifts off earlier
 (:func:`planner.sim.reference.early_lifts`).
 
+In the engine (``PointController(engine_pd=True)``, not the default): the actuators are
+affine, ``force = ctrl - kp q - kd qd`` on the joint's position and velocity, so that each
+leg's stiffness and damping act at every 1 ms engine step while the controller runs once per 2
+ms tick (:data:`CONTROL_PERIOD_PD`): ``ctrl = cmd + kp q + kd qd`` gives the command exactly
+at the control. A swing leg: its servo's gains ``M_ii SWING_OMEGA^2``, ``M_ii 2 SWING_OMEGA``;
+a stance leg: the path law's derivative by the leg's length, ``m share KP`` and ``m share KD``
+(``share`` its part of the load), its hip 0, its thrust kept >= 0 by the actuator's force
+range between controls too. While a free foot is within :data:`FINE_GAP` of the plane of the
+foothold it lands on, the controller asks for a control at every engine step (``fine``): a
+touchdown switches its leg to stance within the step.
+
 Support switch: as the CoM passes a foothold's ``x_td`` its leg takes the load once its foot is
 in contact or within :data:`SWITCH_GAP` = 3 mm of the ground (its thrust waits for the
 contact); the old leg keeps the load until then. A foot late for its touchdown keeps
@@ -56,10 +67,11 @@ import mujoco
 import numpy as np
 
 from ..model.dynamics import G
-from .ground import GROUND_CONAFFINITY, GROUND_CONTYPE, ground_xml
+from .point_model import (FOOT_MASS, LEG_REST, POINT_FOOT_RADIUS, TORSO_RADIUS,  # noqa: F401
+                          UPPER_MASS, VERTEX_TOL, build, foot_radius, foot_seat, leg_mass)
 from .reference import splice
 from .replanning import time_to_apex
-from .tracking import KD, KP, double_support_share, leg_thrusts, path_force
+from .tracking import KD, KP, double_support_share
 
 #: Sample step of the CoM path's table of (g, g', g'') [m] (its linear interpolation is off
 #: by at most g'' h^2 / 8, about 3e-8 m).
@@ -68,12 +80,6 @@ PATH_STEP = 5e-4
 MAX_RATE = 3.0
 #: Natural frequency of the swing leg's joint servos [rad/s] (critically damped).
 SWING_OMEGA = 80.0
-#: Masses of a leg's upper and lower part [kg].
-UPPER_MASS, FOOT_MASS = 0.05, 0.05
-#: Radius of the foot sphere when ``robot.foot_radius`` is 0 [m].
-POINT_FOOT_RADIUS = 0.0005
-#: Rest length of a leg, hip to foot centre, at ``knee = 0`` [m].
-LEG_REST = 1.0
 #: Speed at which a foot late for its touchdown keeps descending [m/s].
 PROBE_SPEED = 0.1
 #: The swing foot's path runs this far below the plan's (into the ground at its end) so that
@@ -82,103 +88,15 @@ LAND_DEPTH = 0.0005
 #: At its planned touchdown a foot this close to the ground takes the load (its leg, a
 #: massless strut, closes the gap within a step) [m].
 SWITCH_GAP = 0.003
-#: Radius of the torso's collision sphere [m] (it touching the ground is a fall).
-TORSO_RADIUS = 0.08
-
-
-def foot_radius(plan) -> float:
-    r = float(getattr(plan.problem.robot, "foot_radius", 0.0) or 0.0)
-    return r if r > 0.0 else POINT_FOOT_RADIUS
-
-
-def leg_mass() -> float:
-    """Mass of one leg [kg]."""
-    return UPPER_MASS + FOOT_MASS
-
-
-def build(plan, *, friction: float, mass_error: float = 0.0) -> mujoco.MjModel:
-    """The point robot on the plan's ground (module docstring); total mass
-    ``robot.mass * (1 + mass_error)``, every ground geom's friction ``friction``."""
-    total = float(plan.problem.robot.mass) * (1.0 + float(mass_error))
-    torso = total - 2.0 * leg_mass()
-    if torso <= 0.0:
-        raise ValueError(f"robot.mass {total:g} kg leaves nothing for the body after the legs' "
-                         f"{2 * leg_mass():g} kg")
-    r = foot_radius(plan)
-    mu = float(friction)
-    legs = []
-    for i in (0, 1):
-        legs.append(f"""
-      <body name="leg{i}">
-        <joint name="hip{i}" type="hinge" axis="0 1 0"/>
-        <geom name="upper{i}" type="capsule" fromto="0 0 0 0 0 -0.45" size="0.012"
-              mass="{UPPER_MASS}" contype="0" conaffinity="0" rgba="0.2 0.3 0.7 1"/>
-        <body name="shank{i}" pos="0 0 -{LEG_REST}">
-          <joint name="knee{i}" type="slide" axis="0 0 -1"/>
-          <geom name="shin{i}" type="capsule" fromto="0 0 0 0 0 0.5" size="0.007" mass="0"
-                contype="0" conaffinity="0" rgba="0.3 0.4 0.8 1"/>
-          <geom name="foot{i}" type="sphere" size="{r!r}" mass="{FOOT_MASS}"
-                friction="{mu!r} 0.005 0.0001" contype="{GROUND_CONAFFINITY}"
-                conaffinity="{GROUND_CONTYPE}" rgba="0.1 0.1 0.1 1"/>
-        </body>
-      </body>""")
-    xml = f"""<mujoco model="point">
-  <compiler angle="radian" inertiafromgeom="true"/>
-  <option timestep="0.001" gravity="0 0 {-G!r}" cone="elliptic" impratio="10"/>
-  <worldbody>
-    {ground_xml(plan.problem.terrain, mu)}
-    <body name="torso">
-      <joint name="rootx" type="slide" axis="1 0 0"/>
-      <joint name="rootz" type="slide" axis="0 0 1"/>
-      <geom name="torso" type="sphere" size="{TORSO_RADIUS}" mass="{torso!r}"
-            contype="{GROUND_CONAFFINITY}" conaffinity="{GROUND_CONTYPE}" rgba="0.8 0.3 0.2 1"/>
-      {''.join(legs)}
-    </body>
-  </worldbody>
-  <actuator>
-    <motor name="thrust0" joint="knee0"/>
-    <motor name="thrust1" joint="knee1"/>
-    <motor name="hip0" joint="hip0"/>
-    <motor name="hip1" joint="hip1"/>
-  </actuator>
-</mujoco>"""
-    return mujoco.MjModel.from_xml_string(xml)
-
-
-def _normal(terrain, x: float) -> tuple[float, float]:
-    s = float(terrain.slope(x))
-    k = 1.0 / math.hypot(1.0, s)
-    return -s * k, k
-
-
-#: A foothold this close to a terrain vertex [m] sits on the vertex (:func:`foot_seat`).
-VERTEX_TOL = 1e-6
-
-
-def foot_seat(terrain, x: float, radius: float) -> tuple[float, float, float]:
-    """Where a round foot of ``radius`` sits on the foothold at ``x``: the unit direction
-    ``(nx, nz)`` from the foothold to the foot's centre and the distance ``d`` [m] along it.
-
-    On a piece: its normal, ``d = radius``. On a vertex: the bisector ``b`` of the two
-    pieces' normals; in a valley the foot touches both pieces (``d = radius / (b . n)``), on
-    a crest it touches the vertex itself (``d = radius``). A foot placed by the normal of one
-    piece would touch only that piece, and the leg's force, inside the two pieces' cones
-    together, may lie outside that one's.
-    """
-    pts = np.asarray(terrain.points, float)
-    i = int(np.searchsorted(pts[:, 0], x))
-    for j in (i - 1, i):
-        if 0 < j < len(pts) - 1 and abs(pts[j, 0] - x) <= VERTEX_TOL:
-            (x0, z0), (x1, z1), (x2, z2) = pts[j - 1], pts[j], pts[j + 1]
-            s1, s2 = (z1 - z0) / (x1 - x0), (z2 - z1) / (x2 - x1)
-            n1 = np.array([-s1, 1.0]) / math.hypot(1.0, s1)
-            n2 = np.array([-s2, 1.0]) / math.hypot(1.0, s2)
-            b = n1 + n2
-            b /= np.linalg.norm(b)
-            d = radius / float(b @ n1) if s2 > s1 else radius
-            return float(b[0]), float(b[1]), float(d)
-    nx, nz = _normal(terrain, x)
-    return nx, nz, float(radius)
+#: The controller's tick when the legs' stiffness and damping act in the engine's actuators
+#: (``PointController(engine_pd=True)``) [s]: once per run-loop tick.
+CONTROL_PERIOD_PD = 0.002
+#: A free foot this close to the foothold it lands on asks for a control at every engine
+#: step (``PointController.fine``: its touchdown switches it to a stance leg at once) [m].
+FINE_GAP = 0.005
+#: The controller's commands (sim.csv's last columns), in order: thrust [N] along each leg,
+#: torque [N m] at each hip.
+COMMANDS = ("thrust0", "thrust1", "hip0", "hip1")
 
 
 class PointController:
@@ -196,8 +114,25 @@ class PointController:
 
     name = "point path-holding, phase-indexed"
 
-    def __init__(self, plan, model, reference, kp: float = KP, kd: float = KD) -> None:
+    def __init__(self, plan, model, reference, kp: float = KP, kd: float = KD,
+                 engine_pd: bool = False) -> None:
         self.plan, self.reference = plan, reference
+        #: True: the legs' stiffness and damping in the engine's affine actuators, the
+        #: controller once per 2 ms tick (module docstring; measured, not the default: the
+        #: 36-step rough walk at double support 0 drifts 2 % off its apex speed); False (the
+        #: default): at every engine step, forces only.
+        self.engine_pd = bool(engine_pd)
+        self.control_period = CONTROL_PERIOD_PD if self.engine_pd else None
+        self._biasprm = model.actuator_biasprm
+        self._gains = [0.0] * 8      # per command: stiffness, damping (COMMANDS' order)
+        self._limited = model.actuator_forcelimited
+        #: Whether the run loop should call :meth:`control` at every engine step until the next
+        #: tick (a touchdown may come within it); set at each control.
+        self.fine = False
+        self._share = {}             # leg -> its share of the stance load at the last control
+        if self.engine_pd:
+            for i in (0, 1):
+                model.actuator_forcerange[model.actuator(f"thrust{i}").id] = (0.0, 1e9)
         self.mass = float(plan.problem.robot.mass)
         self.terrain = plan.problem.terrain
         self.kp, self.kd = float(kp), float(kd)
@@ -215,7 +150,12 @@ class PointController:
         self.act_hip = [model.actuator(f"hip{i}").id for i in (0, 1)]
         self._normals = {}
         self._mass_matrix = np.zeros((model.nv, model.nv))
-        self._commands = {"thrust0": 0.0, "thrust1": 0.0, "hip0": 0.0, "hip1": 0.0}
+        self._cmd = [0.0, 0.0, 0.0, 0.0]      # thrust0, thrust1, hip0, hip1 (COMMANDS)
+        self._blends, self._supports = {}, {}
+        self._data, self._views = None, None
+        order = [model.actuator(n).id for n in COMMANDS]
+        self._act_order = None if order == list(range(model.nu)) else order
+        self._x_touch = reference.x_touch.tolist()
         self.support = (0,)
         self.path = plan.path
         self._path_table = None
@@ -224,35 +164,51 @@ class PointController:
     # -- geometry -------------------------------------------------------------------------
     def _foot_seat(self, k: int) -> tuple[float, float, float]:
         """:func:`foot_seat` of foothold ``k`` (cached)."""
-        if k not in self._normals:
+        return self._seat(k)[2:]
+
+    def _seat(self, k: int) -> tuple[float, float, float, float, float]:
+        """``(fx, fz, nx, nz, d)``: foothold ``k`` (the last one for ``k`` past the end) and
+        its :func:`foot_seat` (cached, as Python floats)."""
+        seat = self._normals.get(k)
+        if seat is None:
             feet = self.reference.footholds
-            x = float(feet[min(k, len(feet) - 1), 0])
-            self._normals[k] = foot_seat(self.terrain, x, self.radius)
-        return self._normals[k]
+            fx, fz = feet[min(k, len(feet) - 1)].tolist()
+            seat = self._normals[k] = (fx, fz) + foot_seat(self.terrain, fx, self.radius)
+        return seat
 
     def _foot_normal(self, k: int) -> tuple[float, float]:
-        return self._foot_seat(k)[:2]
+        return self._seat(k)[2:4]
+
+    def _blend(self, k: int) -> tuple:
+        """The seats a swing onto foothold ``k`` blends (lift-off foothold's, landing one's)
+        and their x (cached)."""
+        out = self._blends.get(k)
+        if out is None:
+            n = len(self.reference.footholds)
+            a = self._seat(k - 2) if k >= 2 else self._seat(0)
+            b = self._seat(min(k, n - 1))
+            xa = self._seat(max(k - 2, 0))[0]
+            out = self._blends[k] = (a[2], a[3], a[4], b[2], b[3], b[4], xa, b[0])
+        return out
 
     def _swing_target(self, ref) -> tuple[float, float, float, float]:
         """Foot centre target (x, z) and velocity of the swing reference: the swing path
         offset towards the foot's seat, blended from the lift-off foothold's to the landing
         one's, LAND_DEPTH into the ground at the end."""
         (px, pz), (vx, vz) = ref.swing_pos, ref.swing_vel
-        k = ref.swing_to
-        feet = self.reference.footholds
-        na = self._foot_seat(k - 2) if k >= 2 else self._foot_seat(0)
-        nb = self._foot_seat(min(k, len(feet) - 1))
-        xa = feet[max(k - 2, 0), 0]
-        xb = feet[min(k, len(feet) - 1), 0]
+        return self._swing_point(ref.swing_to, px, pz) + (vx, vz)
+
+    def _swing_point(self, k: int, px: float, pz: float) -> tuple[float, float]:
+        """The foot centre's target for the swing path's point ``(px, pz)`` onto ``k``."""
+        nax, naz, nad, nbx, nbz, nbd, xa, xb = self._blend(k)
         c = 0.0 if xb <= xa else min(max((px - xa) / (xb - xa), 0.0), 1.0)
-        nx, nz = (1 - c) * na[0] + c * nb[0], (1 - c) * na[1] + c * nb[1]
+        nx, nz = (1 - c) * nax + c * nbx, (1 - c) * naz + c * nbz
         norm = math.hypot(nx, nz)
-        r = (1 - c) * na[2] + c * nb[2] - LAND_DEPTH
-        return px + r * nx / norm, pz + r * nz / norm, vx, vz
+        r = (1 - c) * nad + c * nbd - LAND_DEPTH
+        return px + r * nx / norm, pz + r * nz / norm
 
     def _stance_target(self, k: int, depth: float = 0.0) -> tuple[float, float]:
-        fx, fz = self.reference.footholds[k]
-        nx, nz, d = self._foot_seat(k)
+        fx, fz, nx, nz, d = self._seat(k)
         return fx + (d - depth) * nx, fz + (d - depth) * nz
 
     @staticmethod
@@ -342,38 +298,137 @@ class PointController:
             return True
         if SWITCH_GAP <= 0.0:
             return False
-        foot = data.geom_xpos[self.foot_geom[leg]]
-        fx, fz = self.reference.footholds[min(k, len(self.reference.footholds) - 1)]
-        nx, nz, seat = self._foot_seat(k)
-        gap = (foot[0] - fx) * nx + (foot[2] - fz) * nz - seat
+        foot_x, _, foot_z = data.geom_xpos[self.foot_geom[leg]].tolist()
+        fx, fz, nx, nz, seat = self._seat(k)
+        gap = (foot_x - fx) * nx + (foot_z - fz) * nz - seat
         return gap <= SWITCH_GAP
 
+    def _bind(self, data) -> None:
+        """The engine arrays a control reads and writes (views, fixed for ``data``)."""
+        self._data = data
+        self._views = (data.subtree_com[0], data.subtree_linvel[0], data.xpos[self.torso],
+                       data.geom_xpos, data.qpos, data.qvel, data.qfrc_bias, data.ctrl)
+
     def control(self, model, data) -> None:
+        if data is not self._data:
+            self._bind(data)
+        com, vel, torso, geom_xpos, qpos, qvel, bias, ctrl = self._views
         t = data.time
         mujoco.mj_subtreeVel(model, data)
-        com, vel = data.subtree_com[0], data.subtree_linvel[0]
-        x, z, xd, zd = float(com[0]), float(com[2]), float(vel[0]), float(vel[2])
+        x, _, z = com.tolist()
+        xd, _, zd = vel.tolist()
         reference = self.reference
-        reference.clock.set(t, x)            # the plan where the CoM is (phase-indexed)
-        ref = reference.at(t)
+        # the plan where the CoM is (phase-indexed): the clock set to x, the plan read there
+        motion = reference.motion_at(reference.follow(t, x))
         self.state = (t, x, xd)
-        touch = self._in_contact(data)
+        foot0, foot1 = self.foot_geom
+        touch0 = touch1 = False
+        if data.ncon:
+            # the engine lists a pair only when it touches (margin 0: dist <= 0)
+            for g1, g2 in data.contact.geom.tolist():
+                if g1 == foot0 or g2 == foot0:
+                    touch0 = True
+                if g1 == foot1 or g2 == foot1:
+                    touch1 = True
+        touch = (touch0, touch1)
         planned = reference.planned_support(x)
-        support = tuple(k for k in planned if self._down(data, touch, k))
+        if len(planned) == 1:
+            k = planned[0]
+            support = planned if touch[k % 2] or self._down(data, touch, k) else ()
+        else:
+            support = tuple(k for k in planned if touch[k % 2] or self._down(data, touch, k))
         if not support:          # the new foot late: the one down before keeps the load
             support = (max(self.support),)
         self.support = support
-        hip = data.xpos[self.torso]
-        mujoco.mj_fullM(model, data, self._mass_matrix)
-        thrusts = self._stance_thrusts(data, support, (x, z, xd, zd), (hip[0], hip[2]))
+        hx, _, hz = torso.tolist()
+        thrusts = self._stance_thrusts(geom_xpos, support, x, z, xd, zd, hx, hz)
         # the plan's pace at x: the swing's clock runs at xd / xd_plan
-        rate = xd / ref.xd if ref.xd > 1e-6 else 1.0
+        ref_xd = motion[0]
+        rate = xd / ref_xd if ref_xd > 1e-6 else 1.0
         rate = min(max(rate, 0.0), MAX_RATE)
+        cmd = self._cmd
+        rows = None
+        fine = False
         for leg in (0, 1):
             if leg in thrusts and touch[leg]:
-                self._set(data, leg, thrusts[leg], 0.0)
+                cmd[leg], cmd[2 + leg] = thrusts[leg], 0.0
+                continue
+            if rows is None:
+                mm = self._mass_matrix
+                mujoco.mj_fullM(model, data, mm)
+                rows = (mm.tolist(), qpos.tolist(), qvel.tolist(), bias.tolist())
+            cmd[leg], cmd[2 + leg] = self._swing(leg, motion, x, xd, hx, hz, rate, planned, rows)
+            if self.engine_pd and not fine:
+                fine = self._near_ground(geom_xpos, leg, motion, planned)
+        self.fine = fine
+        if self.engine_pd:
+            self._engine_pd(model, thrusts, touch, rows, qpos, qvel, cmd)
+            return
+        if self._act_order is None:
+            ctrl[:] = cmd
+        else:
+            ctrl[self._act_order] = cmd
+
+    def _near_ground(self, geom_xpos, leg, motion, planned) -> bool:
+        """Whether the free leg's foot is within :data:`FINE_GAP` of the foothold it lands
+        on (its touchdown may come before the next control)."""
+        k = -1
+        for j in planned:
+            if j % 2 == leg:
+                k = j
+                break
+        if k < 0:
+            if motion[3] != leg:
+                return False
+            k = motion[4]
+        foot_x, _, foot_z = geom_xpos[self.foot_geom[leg]].tolist()
+        fx, fz, nx, nz, seat = self._seat(k)
+        return (foot_x - fx) * nx + (foot_z - fz) * nz - seat <= FINE_GAP
+
+    def _engine_pd(self, model, thrusts, touch, rows, qpos, qvel, cmd) -> None:
+        """The commands as the engine's affine actuators ``force = ctrl - kp q - kd qd``:
+        the stiffness and damping of each leg's joints act at every engine step, the force
+        at this control is ``cmd`` exactly. A stance leg: the path law's feedback along the
+        leg, ``kp = m share KP``, ``kd = m share KD`` (the thrust's derivative by the leg's
+        length at the hip, its share ``1 - sigma`` or ``sigma`` of the load); a swing leg:
+        its servo's, ``M_ii SWING_OMEGA^2`` and ``M_ii 2 SWING_OMEGA``."""
+        gains = self._gains
+        share = self._share
+        ww, w2 = SWING_OMEGA * SWING_OMEGA, 2 * SWING_OMEGA
+        for leg in (0, 1):
+            kn, h = self.knee_dof[leg], self.hip_dof[leg]
+            if leg in thrusts and touch[leg]:
+                s = self.mass * share.get(leg, 1.0)
+                gains[2 * leg], gains[2 * leg + 1] = s * self.kp, s * self.kd
+                gains[4 + 2 * leg] = gains[5 + 2 * leg] = 0.0
             else:
-                self._swing(model, data, leg, ref, x, xd, hip, rate, planned)
+                mm = rows[0]
+                gains[2 * leg], gains[2 * leg + 1] = mm[kn][kn] * ww, mm[kn][kn] * w2
+                gains[4 + 2 * leg], gains[5 + 2 * leg] = mm[h][h] * ww, mm[h][h] * w2
+        if rows is not None:
+            qpos, qvel = rows[1], rows[2]
+        else:
+            qpos, qvel = qpos.tolist(), qvel.tolist()
+        qs = (qpos[self.knee_q[0]], qpos[self.knee_q[1]], qpos[self.hip_q[0]],
+              qpos[self.hip_q[1]])
+        vs = (qvel[self.knee_dof[0]], qvel[self.knee_dof[1]], qvel[self.hip_dof[0]],
+              qvel[self.hip_dof[1]])
+        kps, kds = gains[0::2], gains[1::2]
+        values = [c + kp * q + kd * v for c, kp, kd, q, v in zip(cmd, kps, kds, qs, vs)]
+        # a stance leg only pushes (T >= 0), at every engine step too: its force range
+        limits = [1 if (i in thrusts and touch[i]) else 0 for i in (0, 1)]
+        bias, ctrl, limited = self._biasprm, self._views[7], self._limited
+        order = self._act_order
+        if order is None:
+            bias[:, 1:3] = [(-kp, -kd) for kp, kd in zip(kps, kds)]
+            ctrl[:] = values
+            limited[:2] = limits
+        else:
+            for i, a in enumerate(order):
+                bias[a, 1], bias[a, 2] = -kps[i], -kds[i]
+                ctrl[a] = values[i]
+                if i < 2:
+                    limited[a] = limits[i]
 
     def _path_at(self, x: float) -> tuple[float, float, float]:
         """``(g, g', g'')`` of the CoM path at ``x``: linear between the samples of a table
@@ -383,96 +438,144 @@ class PointController:
             xs = np.linspace(lo, hi, max(2, int(math.ceil((hi - lo) / PATH_STEP)) + 1))
             vals = [np.asarray(v, float).ravel().tolist() for v in self.path.derivatives(xs)]
             self._path_table = (lo, (hi - lo) / (len(xs) - 1), len(xs), vals)
-        lo, h, n, vals = self._path_table
+        lo, h, n, (g, dg, d2g) = self._path_table
         u = (x - lo) / h
         i = min(max(int(u), 0), n - 2)
         a = min(max(u - i, 0.0), 1.0)
-        return tuple(v[i] + a * (v[i + 1] - v[i]) for v in vals)
+        j = i + 1
+        return (g[i] + a * (g[j] - g[i]), dg[i] + a * (dg[j] - dg[i]),
+                d2g[i] + a * (d2g[j] - d2g[i]))
 
-    def _pivot(self, data, k: int) -> tuple[float, float]:
-        """The contact point of the foot on foothold ``k``: its centre less its seat."""
-        nx, nz, d = self._foot_seat(k)
-        c = data.geom_xpos[self.foot_geom[k % 2]]
-        return float(c[0]) - d * nx, float(c[2]) - d * nz
+    def _support_terms(self, support) -> tuple:
+        """Per stance foothold of ``support``: its leg's foot geom and the foot's seat offset
+        ``(d nx, d nz)``; and the double support's ``(x_td, x_lo)`` (None in single support)
+        (cached)."""
+        out = self._supports.get(support)
+        if out is None:
+            feet = []
+            for k in support:
+                _fx, _fz, nx, nz, d = self._seat(k)
+                feet.append((self.foot_geom[k % 2], d * nx, d * nz))
+            span = None
+            if len(support) == 2:
+                back = support[0]
+                span = (float(self.reference.x_touch_plan[back + 1]),
+                        float(self.reference.x_lift_plan[back]))
+            out = self._supports[support] = (tuple(feet), span)
+        return out
 
-    def _stance_thrusts(self, data, support, state, hip) -> dict[int, float]:
-        """Thrust [N] of each stance leg: the path-holding force law
-        (:func:`planner.sim.tracking.path_force`), the double support's load share by x."""
-        x = state[0]
-        derivs = self._path_at(x)
-        pivots = [self._pivot(data, k) for k in support]
-        sigma = 0.0
-        if len(support) == 2:
-            back = support[0]
-            sigma = double_support_share(x, float(self.reference.x_touch_plan[back + 1]),
-                                         float(self.reference.x_lift_plan[back]),
-                                         self.reference.profile)
-        lambdas = path_force(state, derivs, hip, pivots, sigma, self.kp, self.kd)
-        thrusts = leg_thrusts(self.mass, hip, pivots, lambdas)
-        return {k % 2: float(f) for k, f in zip(support, thrusts)}
+    def _stance_thrusts(self, geom_xpos, support, x, z, xd, zd, hx, hz) -> dict[int, float]:
+        """Thrust [N] of each stance leg: the path-holding force law of
+        :func:`planner.sim.tracking.path_force` and :func:`~planner.sim.tracking.leg_thrusts`
+        (the same operations, in scalars), the double support's load share by x."""
+        table = self._path_table
+        if table is None:
+            self._path_at(x)
+            table = self._path_table
+        lo, h, n, (gs, dgs, d2gs) = table            # self._path_at(x), inline
+        u = (x - lo) / h
+        i = min(max(int(u), 0), n - 2)
+        a = min(max(u - i, 0.0), 1.0)
+        j = i + 1
+        g, dg, d2g = (gs[i] + a * (gs[j] - gs[i]), dgs[i] + a * (dgs[j] - dgs[i]),
+                      d2gs[i] + a * (d2gs[j] - d2gs[i]))
+        terms = self._supports.get(support)
+        feet, span = self._support_terms(support) if terms is None else terms
+        need = G + d2g * xd * xd - self.kp * (z - g) - self.kd * (zd - dg * xd)
+        mass = self.mass
+        if span is None:
+            geom, dnx, dnz = feet[0]
+            cx, _, cz = geom_xpos[geom].tolist()
+            lx, lz = hx - (cx - dnx), hz - (cz - dnz)
+            den = lz - dg * lx
+            lam = need / den if den > 1e-9 else 0.0
+            self._share = {}
+            return {support[0] % 2: mass * max(0.0, lam) * math.hypot(lx, lz)}
+        sigma = double_support_share(x, span[0], span[1], self.reference.profile)
+        (gb, bnx, bnz), (gf, fnx, fnz) = feet
+        bx, _, bz = geom_xpos[gb].tolist()
+        fx, _, fz = geom_xpos[gf].tolist()
+        bx, bz = hx - (bx - bnx), hz - (bz - bnz)
+        fx, fz = hx - (fx - fnx), hz - (fz - fnz)
+        sb = 1.0 - sigma
+        lx = sb * bx + sigma * fx
+        lz = sb * bz + sigma * fz
+        den = lz - dg * lx
+        lam = need / den if den > 1e-9 else 0.0
+        self._share = {support[0] % 2: sb, support[1] % 2: sigma}
+        return {support[0] % 2: mass * max(0.0, sb * lam) * math.hypot(bx, bz),
+                support[1] % 2: mass * max(0.0, sigma * lam) * math.hypot(fx, fz)}
 
-    def _swing(self, model, data, leg, ref, x, xd, hip, rate, planned=()) -> None:
+    def _swing(self, leg, motion, x, xd, hx, hz, rate, planned, rows) -> tuple[float, float]:
         """Computed-torque servo of the free leg's joints towards its reference foot point:
         the joint accelerations of the reference motion (hip on the CoM reference, foot on
         the swing path, both at the plan's pace ``rate`` at x) through the engine's mass
-        matrix, plus PD at SWING_OMEGA, plus the bias forces."""
-        ax = az = 0.0
+        matrix, plus PD at SWING_OMEGA, plus the bias forces. ``motion`` is
+        :meth:`~planner.sim.reference.Reference.motion_at`'s, ``rows`` the mass matrix,
+        qpos, qvel and the bias forces as lists; returns the thrust and hip torque."""
+        _xd, ref_xdd, ref_zdd, swing_leg, swing_to, px, pz, vx, vz, ax, az = motion
         due = [k for k in planned if k % 2 == leg]
-        if ref.swing_leg == leg and not due:
-            fx, fz, vx, vz = self._swing_target(ref)
+        if swing_leg == leg and not due:
+            blend = self._blends.get(swing_to)       # self._swing_point, inline
+            nax, naz, nad, nbx, nbz, nbd, xa, xb = (self._blend(swing_to) if blend is None
+                                                    else blend)
+            c = 0.0 if xb <= xa else min(max((px - xa) / (xb - xa), 0.0), 1.0)
+            nx, nz = (1 - c) * nax + c * nbx, (1 - c) * naz + c * nbz
+            norm = math.hypot(nx, nz)
+            r = (1 - c) * nad + c * nbd - LAND_DEPTH
+            fx, fz = px + r * nx / norm, pz + r * nz / norm
             vx, vz = rate * vx, rate * vz
-            ax, az = ref.swing_acc
             if not (math.isfinite(ax) and math.isfinite(az)):
                 ax = az = 0.0
             ax, az = rate * rate * ax, rate * rate * az
-        elif due:
-            # due on the ground but not yet in contact: keep descending onto the foothold
-            k = due[0]
-            past = x - float(self.reference.x_touch[k])
-            late = max(0.0, past / xd) if xd > 1e-6 and math.isfinite(past) else 0.0
-            fx, fz = self._stance_target(k, PROBE_SPEED * late)
-            nx, nz = self._foot_normal(k)
-            vx, vz = -PROBE_SPEED * nx, -PROBE_SPEED * nz
         else:
-            fx, fz, vx, vz = hip[0], hip[2] - 0.8, 0.0, 0.0
-        q_hip, q_knee = self._leg_joints((hip[0], hip[2]), (fx, fz))
+            ax = az = 0.0
+            if due:
+                # due on the ground but not yet in contact: keep descending onto the foothold
+                k = due[0]
+                past = x - self._x_touch[k]
+                late = max(0.0, past / xd) if xd > 1e-6 and math.isfinite(past) else 0.0
+                fx, fz = self._stance_target(k, PROBE_SPEED * late)
+                nx, nz = self._foot_normal(k)
+                vx, vz = -PROBE_SPEED * nx, -PROBE_SPEED * nz
+            else:
+                fx, fz, vx, vz = hx, hz - 0.8, 0.0, 0.0
+        mm, qpos, qvel, bias = rows
+        rx, rz = fx - hx, fz - hz                     # self._leg_joints, inline
+        q_hip, q_knee = math.atan2(-rx, -rz), math.hypot(rx, rz) - LEG_REST
         # the reference joint rates and accelerations of the foot relative to the hip
         # (foot at -l (sin q, cos q) from the hip, l = LEG_REST + knee)
         s, c = math.sin(q_hip), math.cos(q_hip)
         length = LEG_REST + q_knee
-        rvx, rvz = vx - data.qvel[self.root_dof[0]], vz - data.qvel[self.root_dof[1]]
-        cxdd, czdd = rate * rate * ref.xdd, rate * rate * ref.zdd
+        root0, root1 = self.root_dof
+        rvx, rvz = vx - qvel[root0], vz - qvel[root1]
+        cxdd, czdd = rate * rate * ref_xdd, rate * rate * ref_zdd
         rax, raz = ax - cxdd, az - czdd
         ld = -(rvx * s + rvz * c)
         qd_hip = -(rvx * c - rvz * s) / length
         qd_knee = ld
         qdd_knee = length * qd_hip * qd_hip - (rax * s + raz * c)
         qdd_hip = -((rax * c - raz * s) + 2.0 * ld * qd_hip) / length
-        dofs = [self.hip_dof[leg], self.knee_dof[leg]]
-        mm = self._mass_matrix
-        root = self.root_dof
-        w = SWING_OMEGA
-        torques = []
-        for dof, q_adr, q_ref, qd_ref in ((dofs[0], self.hip_q[leg], q_hip, qd_hip),
-                                          (dofs[1], self.knee_q[leg], q_knee, qd_knee)):
-            err = q_ref - data.qpos[q_adr]
-            if dof == dofs[0]:
-                err = (err + math.pi) % (2 * math.pi) - math.pi
-            feed = (mm[dof, dofs[0]] * qdd_hip + mm[dof, dofs[1]] * qdd_knee
-                    + mm[dof, root[0]] * cxdd + mm[dof, root[1]] * czdd)
-            torques.append(feed + mm[dof, dof] * (w * w * err + 2 * w * (qd_ref - data.qvel[dof]))
-                           + data.qfrc_bias[dof])
-        self._set(data, leg, torques[1], torques[0])
-
-    def _set(self, data, leg, thrust, torque) -> None:
-        data.ctrl[self.act_thrust[leg]] = thrust
-        data.ctrl[self.act_hip[leg]] = torque
-        self._commands[f"thrust{leg}"] = float(thrust)
-        self._commands[f"hip{leg}"] = float(torque)
+        h, kn = self.hip_dof[leg], self.knee_dof[leg]
+        ww, w2 = SWING_OMEGA * SWING_OMEGA, 2 * SWING_OMEGA
+        err = q_hip - qpos[self.hip_q[leg]]
+        err = (err + math.pi) % (2 * math.pi) - math.pi
+        row = mm[h]
+        torque = (row[h] * qdd_hip + row[kn] * qdd_knee + row[root0] * cxdd + row[root1] * czdd
+                  + row[h] * (ww * err + w2 * (qd_hip - qvel[h])) + bias[h])
+        err = q_knee - qpos[self.knee_q[leg]]
+        row = mm[kn]
+        thrust = (row[h] * qdd_hip + row[kn] * qdd_knee + row[root0] * cxdd + row[root1] * czdd
+                  + row[kn] * (ww * err + w2 * (qd_knee - qvel[kn])) + bias[kn])
+        return thrust, torque
 
     def commands(self) -> dict[str, float]:
         """``thrust0, thrust1`` [N] along the legs and ``hip0, hip1`` [N m] at the hips."""
-        return dict(self._commands)
+        return dict(zip(COMMANDS, self._cmd))
+
+    def command_values(self) -> list[float]:
+        """:meth:`commands`' values in its order (:data:`COMMANDS`), a new list."""
+        return self._cmd[:]
 
     def set_plan(self, plan, from_foothold: int) -> None:
         """Follow ``plan`` from foothold ``from_foothold`` on: the reference is spliced where
@@ -483,4 +586,5 @@ class PointController:
         tau = time_to_apex(plan.path, self.reference.footholds[from_foothold], x, xd)
         self.reference = splice(self.reference, plan, from_foothold, t, tau)
         self.plan = plan
-        self._normals = {}
+        self._normals, self._blends, self._supports = {}, {}, {}
+        self._x_touch = self.reference.x_touch.tolist()

@@ -6,7 +6,8 @@ split, the same computation): ``mj_step1`` (positions, velocities, collisions at
 controller's ``control`` on that state, the tick's measures, then ``mj_step2`` (forces,
 constraint solver, integration); its other engine steps follow with the commands held, the
 controller called again at each of its own ticks (``control_period`` of the controller or of
-its :class:`~planner.sim.robots.RobotSpec`). What a tick records belongs to the state at t:
+its :class:`~planner.sim.robots.RobotSpec`), and at every engine step while the controller's
+``fine`` attribute is true (set by its last control: a touchdown may come within the tick). What a tick records belongs to the state at t:
 the whole model's CoM and its velocity (``data.subtree_com[0]``, ``data.subtree_linvel[0]``
 after ``mj_subtreeVel``), the reference in effect at t, the contacts of that state
 (``mj_contactForce``: friction ratio, each foot's force, the stance), and the ground force on
@@ -60,6 +61,7 @@ import numpy as np
 from ..errors import InfeasibleError, SpecError
 from ..planners.replan import replan as replan_plan
 from .ground import ground_ids
+from .measures import MIN_AIR, MIN_NORMAL, ContactMeasures  # noqa: F401 (re-exported)
 from .reference import FRAME_RATE, REFERENCE_DT, Reference, splice
 from .replanning import ReplanTrigger, time_to_apex
 from .result import GOAL_TOL, SimResult
@@ -69,14 +71,10 @@ from .robots import ROBOTS
 MAX_TIMESTEP = 0.01
 #: Default engine time step [s].
 DEFAULT_TIMESTEP = 0.001
-#: Seconds a foot must be in the air before a new contact counts as a touchdown.
-MIN_AIR = 0.05
 #: Fall: CoM height above the ground below this fraction of the planned one [-].
 FALL_HEIGHT = 0.6
 #: Fall: xd <= 0 this long before the goal [s].
 STALL_TIME = 0.2
-#: Normal force below which a contact's friction ratio is not counted [N].
-MIN_NORMAL = 1.0
 #: A row of sim.csv (and the run's measures) once per this period [s]; also the control tick
 #: of a controller that names none (``control_period``): the engine steps in between hold
 #: its commands.
@@ -211,7 +209,7 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
                               controller=getattr(ctrl, "name", type(ctrl).__name__))
 
 
-class _Loop:
+class _Loop(ContactMeasures):
     """The state of one run (module docstring); :meth:`run` steps it to the end."""
 
     def __init__(self, plan, spec, model, data, ctrl, reference, pushes, replanner,
@@ -267,6 +265,7 @@ class _Loop:
         self._cursor = (None, 0, None, None, None)    # reference, index, its t, x, z lists
         self.frames = []
         self._jac = np.zeros((3, model.nv))
+        self._point = np.zeros(3)
         self._force = np.zeros(6)
         # the actuators on hinge joints, for max_joint_torque
         hinge = mujoco.mjtJoint.mjJNT_HINGE
@@ -281,7 +280,7 @@ class _Loop:
         measures of the state at t, ``mj_step2``, then the tick's other engine steps, the
         controller called at every ``control_every``-th of them and its commands held in
         between; the row's force is the mean over the tick's engine steps (so that Newton's
-        law holds from row to row)."""
+        law holds from row to row). Rows are kept as tuples and stacked at the end."""
         m, d = self.model, self.data
         dt = m.opt.timestep
         sub, every = self.substeps, self.control_every
@@ -294,20 +293,26 @@ class _Loop:
         ix, iz = self._root if self._root is not None else (None, None)
         step1, step2, step, subvel = mujoco.mj_step1, mujoco.mj_step2, mujoco.mj_step, \
             mujoco.mj_subtreeVel
-        control = self.ctrl.control
+        ctrl = self.ctrl
+        control = ctrl.control
+        values = getattr(ctrl, "command_values", None)
         com, vel = d.subtree_com[0], d.subtree_linvel[0]
+        rows, slips = [], []
+        add_row, add_slip = rows.append, slips.append
+        contacts, forces, apex = self._contacts_before, self._contact_forces, self._apex
         while d.time < end - 0.5 * dt:
             step1(m, d)
             control(m, d)
             subvel(m, d)
             t = d.time
-            x, z, xd, zd = float(com[0]), float(com[2]), float(vel[0]), float(vel[2])
+            x, _, z = com.tolist()
+            xd, _, zd = vel.tolist()
             ref_x, ref_z = self._ref_xz(t)
             n_steps = 1
             while n_steps < sub and t + (n_steps + 0.5) * dt < end:
                 n_steps += 1
-            self._contacts_before(t, n_steps * dt)
-            pushed = self._push(t, dt)
+            pairs = contacts(t, n_steps * dt)
+            pushed = self._push(t, dt) if self.pushes else False
             if t >= next_frame:
                 self.frames.append(self._frame(t, (ref_x, ref_z)))
                 next_frame += 1.0 / FRAME_RATE
@@ -316,15 +321,22 @@ class _Loop:
             step2(m, d)
             if pushed:
                 d.xfrc_applied[self.torso, :] = 0.0
-            self._contact_forces()
-            fx, fz = (float(qfc[ix]), float(qfc[iz])) if ix is not None else self._tick_force
+            forces(pairs)
+            if ix is not None:
+                fx, fz = qfc[ix], qfc[iz]
+            else:
+                fx, fz = self._tick_force
             if names:
-                cmd = self.ctrl.commands()
-                commands = [cmd[k] for k in names]
+                if values is not None:
+                    commands = values()
+                else:
+                    cmd = ctrl.commands()
+                    commands = [cmd[k] for k in names]
+            fine = getattr(ctrl, "fine", False)
             for j in range(1, n_steps):
-                if j % every == 0 or self.pushes:
+                if j % every == 0 or self.pushes or fine:
                     step1(m, d)
-                    if j % every == 0:
+                    if j % every == 0 or fine:
                         control(m, d)
                     inner = self.pushes and self._push(d.time, dt)
                     pushed = pushed or inner
@@ -335,37 +347,36 @@ class _Loop:
                     step(m, d)
                 if ix is None:              # no root slides: the tick's first step's contacts
                     continue
-                fx += float(qfc[ix])
-                fz += float(qfc[iz])
+                fx += qfc[ix]
+                fz += qfc[iz]
             if n_steps > 1 and ix is not None:
                 fx /= n_steps
                 fz /= n_steps
-            if self.count == len(self.rows):
-                self.rows = np.vstack([self.rows, np.zeros_like(self.rows)])
-                self.slip_trace = np.concatenate([self.slip_trace, self.slip_trace])
             foot = self.stance
-            row = self.rows[self.count]
-            row[:12] = (t, x, z, xd, zd, ref_x, ref_z, foot[0], foot[1], foot[2], fx, fz)
-            if names:
-                row[12:] = commands
-            self.slip_trace[self.count] = self.slip_max
+            row = (t, x, z, xd, zd, ref_x, ref_z, foot[0], foot[1], foot[2], float(fx),
+                   float(fz))
+            add_row(row + tuple(commands) if names else row)
+            add_slip(self.slip_max)
             self.count += 1
             if hinges:
                 torque = max(abs(v) for v in d.actuator_force[hinges].tolist())
                 if self.joint_torque is None or torque > self.joint_torque:
                     self.joint_torque = torque
-            self._apex(prev, t, x, xd)
+            if self.down:
+                apex(prev, t, x, xd)
             prev = (t, x, xd)
             if self._fallen(t, x, z, xd, ref_x, ref_z):
                 break
             if self.trigger is not None and not pushed:     # a push shows from the next tick
-                self._maybe_replan(t, x, xd, pushed)
+                trigger = self.trigger
+                if trigger.pushed or self.stance[0] not in trigger.checked:
+                    self._maybe_replan(t, x, xd, pushed)
             # a phase-indexed controller's reference ends when the CoM reaches the plan's end
             end = self.reference.duration
         seconds = time.perf_counter() - start
         self.end_time = float(d.time)
-        self.rows = self.rows[:self.count]
-        self.slip_trace = self.slip_trace[:self.count]
+        self.rows = np.array(rows, float).reshape(len(rows), self.width)
+        self.slip_trace = np.array(slips, float)
         return seconds
 
     def _ref_xz(self, t):
@@ -388,105 +399,6 @@ class _Loop:
         a = 0.0 if span <= 0.0 else min(max((t - ts[i]) / span, 0.0), 1.0)
         return xs[i] + a * (xs[i + 1] - xs[i]), zs[i] + a * (zs[i + 1] - zs[i])
 
-    def _ground_contacts(self):
-        """Indices of the contacts between the ground and a robot geom, the robot geom of
-        each, its leg (-1: not a foot) and whether the ground is the pair's first geom."""
-        ground, leg_of = self._ground_set, self._leg_list
-        idx, others, legs, firsts = [], [], [], []
-        for i, (g1, g2) in enumerate(self.data.contact.geom.tolist()):
-            if g1 in ground:
-                idx.append(i), others.append(g2), legs.append(leg_of[g2]), firsts.append(True)
-            elif g2 in ground:
-                idx.append(i), others.append(g1), legs.append(leg_of[g1]), firsts.append(False)
-        return idx, others, legs, firsts
-
-    def _contacts_before(self, t, dt) -> None:
-        """Touchdowns and slip (over the tick of ``dt`` seconds) from the contacts of the
-        state at ``t``."""
-        m, d = self.model, self.data
-        touch = [None, None]
-        self._pairs = pairs = self._ground_contacts() if d.ncon else ([], [], [], [])
-        if pairs[0]:
-            con = d.contact
-            for i, other, leg in zip(pairs[0], pairs[1], pairs[2]):
-                if leg >= 0:
-                    touch[leg] = i
-                elif not self.fell:
-                    self.fell = True
-                    name = mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_GEOM, other) or str(other)
-                    self.reason = f"fell: {name} touched the ground at t = {t:.3f} s"
-        for leg in (0, 1):
-            c = touch[leg]
-            if c is None:
-                if self.touching[leg]:
-                    self.air_since[leg] = t
-                self.touching[leg] = False
-                self.current[leg] = -1
-                continue
-            pos = con.pos[c]
-            if not self.touching[leg]:
-                if t - self.air_since[leg] >= MIN_AIR:     # a touchdown, not a bounce
-                    k = self.next_foothold[leg]
-                    self.next_foothold[leg] += 2
-                    self.touchdowns.append((k, t, float(pos[0]), float(pos[2])))
-                    self.slip_vec[leg] = [0.0, 0.0]
-                self.current[leg] = self.next_foothold[leg] - 2
-                self.touching[leg] = True
-            mujoco.mj_jac(m, d, self._jac, None, pos, self.foot_body[leg])
-            vx, vz = (self._jac[0::2] @ d.qvel).tolist()
-            nx, _ny, nz = con.frame[c, :3].tolist()
-            vn = vx * nx + vz * nz
-            sv = self.slip_vec[leg]
-            sv[0] += dt * (vx - vn * nx)
-            sv[1] += dt * (vz - vn * nz)
-            self.slip_max = max(self.slip_max, math.hypot(sv[0], sv[1]))
-
-    def _contact_forces(self) -> None:
-        """Per ground contact of the last solve: the friction ratio, each foot's total force
-        (``max_leg_force``) and the stance (foothold, contact x, z) of the latest foot down."""
-        m, d = self.model, self.data
-        stance = (-1, math.nan, math.nan)
-        latest = -1
-        idx, _others, legs, firsts = self._pairs
-        self.down = {}
-        if not idx:
-            self.stance, self._tick_force = stance, (0.0, 0.0)
-            return
-        con = d.contact
-        frames, pos = con.frame, con.pos
-        per_foot = [[0.0, 0.0], [0.0, 0.0]]
-        force = self._force
-        total_x = total_z = 0.0
-        for i, leg, ground_first in zip(idx, legs, firsts):
-            mujoco.mj_contactForce(m, d, i, force)
-            fn, f1, f2 = force[0], force[1], force[2]
-            if self._root is None:      # on geom2 by geom1, in the world
-                nx, _, nz, t1x, _, t1z, t2x, _, t2z = frames[i].tolist()
-                sign = 1.0 if ground_first else -1.0
-                total_x += sign * float(fn * nx + f1 * t1x + f2 * t2x)
-                total_z += sign * float(fn * nz + f1 * t1z + f2 * t2z)
-            if fn > MIN_NORMAL:
-                tangent = math.hypot(f1, f2)
-                if tangent > self.friction_ratio * fn:
-                    self.friction_ratio = float(tangent / fn)
-            if leg >= 0:
-                # on geom2 by geom1, in the world: the contact frame's rows are its axes
-                nx, _, nz, t1x, _, t1z, t2x, _, t2z = frames[i].tolist()
-                sign = 1.0 if ground_first else -1.0
-                per_foot[leg][0] += sign * float(fn * nx + f1 * t1x + f2 * t2x)
-                per_foot[leg][1] += sign * float(fn * nz + f1 * t1z + f2 * t2z)
-                self.down.setdefault(self.current[leg], float(pos[i][0]))
-                if self.current[leg] > latest:
-                    latest = self.current[leg]
-                    px, _, pz = pos[i].tolist()
-                    stance = (latest, px, pz)
-        self._tick_force = (total_x, total_z)
-        for fxz in per_foot:
-            force = math.hypot(fxz[0], fxz[1])
-            if force > self.leg_force:
-                self.leg_force = force
-        self.stance = stance
-
     def _push(self, t, dt) -> bool:
         if not self.pushes or t < self.pushes[0].time - 1e-12:
             return False
@@ -498,21 +410,14 @@ class _Loop:
             self.trigger.pushed = True
         return True
 
-    def _apex(self, prev, t, x, xd) -> None:
-        """An apex over each foot on the ground that the CoM passes (in double support the
-        CoM may pass the back foot after the front one is down)."""
-        for k, fx in sorted(self.down.items()):
-            if k < 0 or math.isnan(fx) or any(a["stance"] == k for a in self.apexes[-2:]):
-                continue
-            if not self.apexes and t <= 2.5 * self.model.opt.timestep and abs(x - fx) < 2e-3:
-                # the plan starts over F0: its first apex, measured at the first contact
-                self.apexes.append({"stance": k, "time": float(t), "x": fx, "xd": float(xd)})
-                continue
-            if prev is None or not (prev[1] < fx <= x):
-                continue
-            a = (fx - prev[1]) / (x - prev[1])
-            self.apexes.append({"stance": k, "time": float(prev[0] + a * (t - prev[0])),
-                                "x": fx, "xd": float(prev[2] + a * (xd - prev[2]))})
+    def _height(self, x: float) -> float:
+        """The terrain's height at ``x`` [m] (:meth:`Terrain.height`'s, in scalars)."""
+        scalars = getattr(self.terrain, "_scalars", None)
+        if scalars is None:
+            return float(self.terrain.height(x))
+        xs, slopes, zs = scalars
+        k = min(max(bisect.bisect_right(xs, x) - 1, 0), len(slopes) - 1)
+        return zs[k] + slopes[k] * (x - xs[k])
 
     def _fallen(self, t, x, z, xd, ref_x, ref_z) -> bool:
         if self.fell:
@@ -530,8 +435,8 @@ class _Loop:
                                f"t = {t:.3f} s")
                 return True
         if self.count % 5 == 0:
-            height = z - float(self.terrain.height(x))
-            planned = ref_z - float(self.terrain.height(ref_x))
+            height = z - self._height(x)
+            planned = ref_z - self._height(ref_x)
             if height < FALL_HEIGHT * planned:
                 self.fell = True
                 self.reason = (f"fell: CoM {height:.3f} m above the ground at t = {t:.3f} s, "
