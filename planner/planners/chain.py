@@ -22,13 +22,13 @@ from .common import Context, batches, first_foot, path_pieces
 
 #: The last-but-one footholds stay this far before ``gait.goal_x`` [m].
 GOAL_GAP = 1e-9
-#: [m] The ends of every step's double support (touchdown, lift-off) stay this far from the
-#: step's feet and from the CoM path's joints (or as far as dp's step had them, if less): the
-#: :func:`support_clearance`. Nearer, a single support shrinks to nothing and S is so steep (on
-#: step_up a foothold moved 2 mm multiplies the step's S by 20) that the certificate's
-#: integration no longer confirms it to its tolerance: with a path joint 0.2 to 0.6 mm from
-#: a touchdown or lift-off the two differed by 3e-4 and 1e-3 relative (slope, step_up).
-DS_MARGIN = 1e-3
+#: [m] The ends of every step's double support (touchdown, lift-off) may be required to stay
+#: this far from the step's feet and from the CoM path's joints (or as far as dp's step had
+#: them, if less): the :func:`support_clearance`. It was 1 mm while the plan's S of a double
+#: support near a path joint was off by up to 2e-4 (its moments summed on two long panels'
+#: nodes; now product quadrature, planner.phase.energy): with 0 every shipped problem's nlp
+#: plan is certified at 0.1 s of double support, with the swing floor and without it.
+DS_MARGIN = 0.0
 
 
 def support_clearance(path, xb, xf, x_td, x_lo) -> np.ndarray:
