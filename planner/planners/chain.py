@@ -86,6 +86,7 @@ def step_evaluator(ctx: Context, lines: np.ndarray, v: np.ndarray, margins=None)
     comes nearer its ends than ``margins[k]`` [m] (default :data:`DS_MARGIN`)."""
     n_steps = len(lines)
     margins = np.full(n_steps, DS_MARGIN) if margins is None else np.asarray(margins, float)
+    keep_off = bool(np.any(margins > 0))    # (a clearance is >= 0 by the double support's rule)
     path = ctx.path
     model = replace(ctx.exact_model, step_length=(-math.inf, math.inf))
     first = first_foot(ctx.problem)
@@ -107,7 +108,7 @@ def step_evaluator(ctx: Context, lines: np.ndarray, v: np.ndarray, margins=None)
                                   model, back_slope=slopes[ks[rows]],
                                   front_slopes=slopes[ks[rows] + 1], curves=False)
             ok = land.feasible
-            if land.support is not None:     # a double support kept off the step's ends
+            if land.support is not None and keep_off:   # its double support off the ends
                 with np.errstate(invalid="ignore"):
                     ok = ok & (support_clearance(path, backs[rows, 0], feet[rows, 0],
                                                  land.support.x_td, land.support.x_lo)
@@ -124,25 +125,29 @@ def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, ma
     """Newton on the chain from footholds ``feet_x`` (n,) at apex velocities ``v`` (n+1,),
     and the footholds (n, 2) it ends at; None when a foothold stands on no terrain piece.
 
-    ``known`` maps ``(step, back x, front x)`` to the step's cost as evaluated here for the same
-    ``v`` and ``margins`` (a foothold's terrain line is a function of its x): kept by the caller
-    across solves, a restart does not evaluate again the steps an earlier solve had;
+    ``known`` maps ``(step, back x, front x, back line, front line)`` to the step's cost as
+    evaluated here for the same ``v`` and ``margins`` (the lines: the pieces' ``(slope,
+    intercept)`` the feet are held on, which a restart from a foothold at a piece's end may
+    choose otherwise): kept by the caller across solves, a restart does not evaluate again the
+    steps an earlier solve had;
     ``freezes`` an earlier solve's (:func:`planner.step.chain_newton.refine_chain`)."""
     made = chain_of(ctx, feet_x)
     if made is None:
         return None
     chain, lines = made
     evaluate = step_evaluator(ctx, lines, np.asarray(v, float), margins)
-    known = {} if known is None else known     # a step's cost at its feet' x
+    known = {} if known is None else known     # a step's cost at its feet' x on their lines
+    held = [tuple(line) for line in lines.tolist()]
+    step_lines = [(None, held[0])] + list(zip(held[:-1], held[1:]))   # (back, front) of step k
 
     def cached(ks, xb, xf) -> np.ndarray:
         """``evaluate`` of the steps not known yet; the others as they were."""
         ks = np.asarray(ks, int)
-        keys = list(zip(ks.tolist(), np.asarray(xb, float).tolist(),
-                        np.asarray(xf, float).tolist()))
+        keys = [(k, b, f) + step_lines[k] for k, b, f in
+                zip(ks.tolist(), np.asarray(xb, float).tolist(), np.asarray(xf, float).tolist())]
         new = list(dict.fromkeys(key for key in keys if key not in known))
         if new:
-            nk, nb, nf = (np.array(col) for col in zip(*new))
+            nk, nb, nf = (np.array([key[i] for key in new]) for i in range(3))
             known.update(zip(new, np.asarray(evaluate(nk.astype(int), nb.astype(float),
                                                       nf.astype(float)), float).tolist()))
         return np.array([known[key] for key in keys], float)
@@ -246,7 +251,7 @@ def _probe_costs(ctx: Context, backs, fronts, v1, v2, step, margins) -> np.ndarr
                               allowed=np.asarray(terrain.allowed(fronts[rows, 0]), bool),
                               curves=False)
         ok = land.feasible
-        if land.support is not None and margins is not None:
+        if land.support is not None and margins is not None and np.any(np.asarray(margins) > 0):
             gap = np.asarray(margins, float)[np.asarray(step, int)[rows]]
             with np.errstate(invalid="ignore"):
                 ok = ok & (support_clearance(ctx.path, backs[rows, 0], fronts[rows, 0],
