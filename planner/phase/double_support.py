@@ -18,8 +18,11 @@ instant switch ``x_tp`` widened by ``T xd_tp``.
 
 The curve is sampled on two Chebyshev-Lobatto panels in σ per step, split at the path's joint
 when the interval holds one (no panel straddles a joint: g'' jumps there), so the integrals
-are spectrally accurate like the stance curves'. Pure numpy; the certificate keeps its own,
-independent integration (:mod:`planner.certify.double_support`).
+are spectrally accurate like the stance curves'. A double support over two joints (path pieces
+shorter than it, ~0.1 m; the shipped problems' are 0.35 m or longer) is split at the first
+only, and its accuracy is the certificate's to judge: that integration restarts at every
+joint. Pure numpy; the certificate keeps its own, independent integration
+(:mod:`planner.certify.double_support`).
 """
 
 from __future__ import annotations

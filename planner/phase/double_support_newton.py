@@ -143,9 +143,10 @@ def solve_double_support_fused(path: ComPath, back_curves: PhaseCurves,
         # planners' solver does)
         width = rb - ra
         scale = halvings(ra, rb, da, db, lo, hi, width)
-        for _halve in range(30):
+        floor = 2.0 ** -MAX_HALVINGS            # the planners' solver halves as far at most
+        for _halve in range(MAX_HALVINGS):
             na, nb = ra + scale * da, rb + scale * db
-            bad = (na < lo) | (nb > hi) | (nb - na <= 0.02 * width)
+            bad = ((na < lo) | (nb > hi) | (nb - na <= 0.02 * width)) & (scale > floor)
             if not bad.any():
                 break
             scale = np.where(bad, 0.5 * scale, scale)

@@ -70,7 +70,8 @@ def _project_refined(curves: PhaseCurves, mid, half) -> np.ndarray:
     its panels are long (two per double support) and few-noded, and a Chebyshev-Lobatto sum
     of ``h P_k`` there was off by up to 1e-7 of the moments, which S (a small difference of
     them) turned into up to 2e-4 of itself. Here ``h dx/dσ`` and ``x`` are interpolated on
-    each panel (``x`` exactly: a cubic in σ within a piece, which no panel straddles) at
+    each panel (``x`` exactly: a cubic in σ within a piece; a panel straddles no joint unless
+    the double support spans two, see :mod:`planner.phase.double_support`) at
     Gauss-Legendre nodes that integrate the interpolant (degree n - 1 in σ) times
     ``P_k(t(x(σ)))`` (degree <= 3 k) exactly."""
     P, n = curves.panel_shape

@@ -107,7 +107,8 @@ TRANSITION_FACTOR = {("exact", "root"): 1.0, ("exact", "polyfit"): 3.0,
 #: x86-64): 7,831 steps evaluated, 1,001 nodes a curve, four curves a step, in 4.0 s of
 #: landscapes: 0.51 us a node of an evaluated step; the estimate counts 13,635 rows (the
 #: sinks' windows and the unreachable states' too), 0.29 us a node of those with polyfit,
-#: 0.24 us with root (5.2 s against 5.7 s measured side by side under load).
+#: 0.24 us with root (5.2 s against 5.7 s measured side by side under load). The price is the
+#: root's with a margin (0.3 against 0.24 us); polyfit's TRANSITION_FACTOR of 1.2 makes it 0.36.
 SEARCH_EULER_NODE = 0.3e-6
 #: Steps: bytes kept per candidate of every step (x, z, cost, reason); seconds per step.
 RECORD_BYTES_PER_CANDIDATE = 32.0

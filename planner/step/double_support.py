@@ -96,11 +96,7 @@ def solve_supports(path: ComPath, tr: Transitions, reason: np.ndarray, model,
     curves = None
     if rows.size:
         sub = tr.take(rows)
-        solver = SOLVERS.get(model.double_support_solver)
-        if solver is None:
-            raise ValueError(f"unknown double_support_solver {model.double_support_solver!r};"
-                             f" use one of {tuple(SOLVERS)}")
-        sol = solver(path, sub.back, sub.front, sub.sigma, sub.xd,
+        sol = SOLVERS[model.double_support_solver](path, sub.back, sub.front, sub.sigma, sub.xd,
                      float(model.double_support), model.double_support_profile,
                      guess=None if guess is None else
                      tuple(np.broadcast_to(np.asarray(g, float), (B,))[rows] for g in guess))

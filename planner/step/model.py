@@ -15,6 +15,10 @@ from ..model.reasons import ReasonInfo
 from .costs import StepCost, StrainEnergy
 
 
+#: The solvers of ``StepModel.double_support_solver`` (planner.step.double_support.SOLVERS).
+DOUBLE_SUPPORT_SOLVERS = ("broyden", "newton")
+
+
 @dataclass(frozen=True)
 class StepModel:
     """How a step is evaluated: phase and transition methods, their resolution, cost, limits.
@@ -82,6 +86,9 @@ class StepModel:
     double_support_solver: str = "broyden"
 
     def __post_init__(self) -> None:
+        if self.double_support_solver not in DOUBLE_SUPPORT_SOLVERS:
+            raise ValueError(f"unknown double_support_solver {self.double_support_solver!r}; "
+                             f"use one of {DOUBLE_SUPPORT_SOLVERS}")
         for lim in self.extra_limits:
             if not isinstance(lim, (StanceLimit, CandidateLimit, StepLimit)):
                 raise TypeError(f"{type(lim).__name__} is not a limit: subclass "

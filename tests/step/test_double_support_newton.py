@@ -104,11 +104,8 @@ def test_interpolant_is_interpolate_exact():
 
 def test_unknown_solver_is_refused():
     plan = _plan("flat")
-    model = replace(replanner_of(plan).model, double_support_solver="secant")
-    step = plan.steps[0]
     with pytest.raises(ValueError, match="double_support_solver"):
-        cost_landscape(plan.path, step.back, step.front[None], step.v_back, step.v_front,
-                       model)
+        replace(replanner_of(plan).model, double_support_solver="secant")
 
 
 def test_lean_propagation_is_the_full_one():
@@ -153,3 +150,4 @@ def test_halvings_are_the_fewest_that_keep_the_bounds():
     # the same scale except where rounding at a bound asks one halving more (then checked)
     assert np.mean(got == brute) > 0.99
     assert np.all((got == brute) | (got == 0.5 * brute) | ~fine)
+    assert np.all(fine | (brute == 2.0 ** -MAX_HALVINGS))   # kept unless the planners' gave up
