@@ -474,7 +474,8 @@ class WalkerController:
             sol = solve_qp(qp.dense(torque=False).problem(), self.solver)
         self.stats.qp_seconds.append(time.perf_counter() - t0)
         self._last_legs = legs if sol.ok else None
-        if sol.u is None:
+        if sol.u is None:       # hold the torques; nothing for :meth:`_refresh` until a QP
+            self._last = None   # solves again (the last solved QP's forces and legs are stale)
             data.ctrl[:] = self._ctrl
             return
         self.stats.residuals.append(sol.primal_residual)
@@ -487,7 +488,8 @@ class WalkerController:
         """Between two QPs: the torques of the last QP's accelerations and contact forces
         through the equations of motion at the current state, ``tau = S (M qdd + h - J_c^T
         f)`` (the contact Jacobians at the support feet's current lowest points). False when
-        there is nothing to refresh; when the support changed since the QP, a QP now."""
+        there is nothing to refresh (no QP yet, or the last QP failed: the caller then holds
+        the torques, as the failed QP did); when the support changed since the QP, a QP now."""
         if self._last is None:
             return False
         touch = self._touching(model, data)

@@ -11,11 +11,12 @@ import numpy as np
 import pytest
 
 import planner
+from planner.sim import walker_control
 from planner.sim.run import simulate
 from planner.sim.walker_control import Gains, WalkerController
 from planner.sim.walker_reference import (TABLE_DT, BlendedPath, FootPath, WalkerReference,
                                           path_state, path_states, splice_walker)
-from planner.sim.wbc import TickQP, Task, build_qp, solve_qp
+from planner.sim.wbc import QPSolution, TickQP, Task, build_qp, solve_qp
 
 PROBLEMS = Path(planner.__file__).resolve().parent / "problems"
 
@@ -174,6 +175,36 @@ def test_refresh_at_the_qp_instant_gives_the_qp_torques(plans):
     qp_tau = ctrl._last[2].copy()
     assert ctrl._refresh(run_model, data, float(data.time))
     np.testing.assert_allclose(ctrl._ctrl, np.clip(qp_tau, -ctrl._lim, ctrl._lim), atol=1e-8)
+
+
+def test_a_failed_qp_leaves_nothing_to_refresh(plans, monkeypatch):
+    """When every solver fails the torques are held and the refresh between QPs does not
+    rebuild torques from the last solved QP's forces and support legs."""
+    plan = plans[0.1]
+    ctrl = WalkerController(plan, gains=Gains(control_period=0.004))
+    run_model = ctrl.own
+    data = mujoco.MjData(run_model)
+    ctrl.reset(run_model, data)
+    for _ in range(60):
+        mujoco.mj_step1(run_model, data)
+        ctrl.control(run_model, data)
+        mujoco.mj_step2(run_model, data)
+    assert ctrl._last is not None
+    failed = QPSolution(None, False, float("inf"), float("nan"), "none")
+    monkeypatch.setattr(TickQP, "solve", lambda self, warm=True: failed)
+    monkeypatch.setattr(walker_control, "solve_qp", lambda problem, solver=None: failed)
+    held = ctrl._ctrl.copy()
+    mujoco.mj_forward(run_model, data)
+    ctrl._t_last = -np.inf
+    data.ctrl[:] = 0.0
+    ctrl.control(run_model, data)                # every solver fails at this state
+    assert ctrl._last is None
+    np.testing.assert_array_equal(data.ctrl, held)
+    assert not ctrl._refresh(run_model, data, float(data.time))
+    mujoco.mj_step(run_model, data)
+    data.ctrl[:] = 0.0
+    ctrl.control(run_model, data)                # between QPs: the held torques
+    np.testing.assert_array_equal(data.ctrl, held)
 
 
 @pytest.mark.parametrize("ds", [0.0, 0.1])
