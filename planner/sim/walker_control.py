@@ -52,8 +52,6 @@ LATE_DESCENT = 0.3
 REPLAN_THRESHOLD = 0.07
 #: :meth:`WalkerController._touching` when no foot touches.
 _NO_TOUCH = ((False, None, None), (False, None, None))
-#: :meth:`WalkerController._touching` when no foot touches.
-_NO_TOUCH = ((False, None, None), (False, None, None))
 
 
 @dataclass(frozen=True)
