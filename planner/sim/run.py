@@ -242,9 +242,6 @@ class _Loop(ContactMeasures):
         names = list(ctrl.commands())
         self.command_names = names
         self.width = 12 + len(names)
-        cap = int(reference.duration / (self.substeps * dt)) + 16
-        self.rows = np.zeros((cap, self.width))
-        self.slip_trace = np.zeros(cap)
         self.count = 0
         self.stance = (-1, math.nan, math.nan)     # the last row's stance, contact x, z
         self.down: dict[int, float] = {}                # foothold index -> contact x, feet down
