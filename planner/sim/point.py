@@ -146,8 +146,6 @@ class PointController:
         self.knee_q = [model.joint(f"knee{i}").qposadr[0] for i in (0, 1)]
         self.root_q = [model.joint("rootx").qposadr[0], model.joint("rootz").qposadr[0]]
         self.root_dof = [model.joint("rootx").dofadr[0], model.joint("rootz").dofadr[0]]
-        self.act_thrust = [model.actuator(f"thrust{i}").id for i in (0, 1)]
-        self.act_hip = [model.actuator(f"hip{i}").id for i in (0, 1)]
         self._normals = {}
         self._mass_matrix = np.zeros((model.nv, model.nv))
         self._cmd = [0.0, 0.0, 0.0, 0.0]      # thrust0, thrust1, hip0, hip1 (COMMANDS)
@@ -162,10 +160,6 @@ class PointController:
         self.state = (0.0, 0.0, 0.0)   # t, x, xd at the last control
 
     # -- geometry -------------------------------------------------------------------------
-    def _foot_seat(self, k: int) -> tuple[float, float, float]:
-        """:func:`foot_seat` of foothold ``k`` (cached)."""
-        return self._seat(k)[2:]
-
     def _seat(self, k: int) -> tuple[float, float, float, float, float]:
         """``(fx, fz, nx, nz, d)``: foothold ``k`` (the last one for ``k`` past the end) and
         its :func:`foot_seat` (cached, as Python floats)."""
