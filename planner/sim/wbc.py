@@ -19,8 +19,7 @@ problem in preallocated arrays whose constant rows are written once, filled in p
 handed to DAQP directly (qpsolvers' conversions and checks cost more than the solve itself on
 these problems), the inequalities active at the previous tick's solution (same support, same
 rows) marked as its starting active set, solved first without the torque rows and again with
-them only when its torques exceed them. :func:`dense_qp` and :class:`WarmDAQP` do the same
-for a problem given as a task list.
+them only when its torques exceed them.
 """
 
 from __future__ import annotations
@@ -120,71 +119,6 @@ class DenseQP:
     def problem(self):
         """The same problem as a ``qpsolvers.Problem`` (for another backend)."""
         return qpsolvers.Problem(self.P, self.q, self.G, self.h, self.A, self.b)
-
-
-def dense_qp(n: int, tasks, *, eq=None, ineq=None,
-             regularisation: float = REGULARISATION) -> DenseQP:
-    """The problem of :func:`build_qp`, as a :class:`DenseQP`: ``P = W^T W + eps I`` and
-    ``q = -W^T c`` from the stacked rows ``W = [w_i A_i]`` and ``c = [w_i b_i]``."""
-    rows = np.vstack([t.weight * t.A for t in tasks]) if tasks else np.zeros((0, n))
-    rhs = np.concatenate([t.weight * np.asarray(t.b, float) for t in tasks]) if tasks \
-        else np.zeros(0)
-    P = rows.T @ rows
-    P.flat[::n + 1] += regularisation
-    q = -(rows.T @ rhs)
-    A, b = eq if eq is not None else (None, None)
-    G, h = ineq if ineq is not None else (None, None)
-    return DenseQP(P, q, G, h, A, b)
-
-
-def _residual(qp, u) -> float:
-    res = 0.0
-    if qp.A is not None and len(qp.b):
-        res = float(np.max(np.abs(qp.A @ u - qp.b)))
-    if qp.G is not None and len(qp.h):
-        res = max(res, float(np.max(qp.G @ u - qp.h)))
-    return res
-
-
-class WarmDAQP:
-    """DAQP on a :class:`DenseQP`, warm-started from the active set of the last solve of a
-    problem with the same ``key`` (module docstring)."""
-
-    name = DEFAULT_SOLVER
-
-    def __init__(self):
-        self._key, self._active = None, None
-
-    def solve(self, qp: DenseQP, key=None, stacked=None) -> QPSolution:
-        """Solve ``qp``; ``ok`` as :func:`solve_qp` decides it (residual check). ``stacked``:
-        ``(C, upper, lower)``, its rows already stacked as DAQP takes them (``G`` then ``A``;
-        ``-1e30`` and ``b`` below)."""
-        mi = 0 if qp.G is None else len(qp.h)
-        me = 0 if qp.A is None else len(qp.b)
-        if stacked is None:
-            C = np.empty((mi + me, len(qp.q)))
-            upper, lower = np.empty(mi + me), np.empty(mi + me)
-            if mi:
-                C[:mi], upper[:mi], lower[:mi] = qp.G, qp.h, -1e30
-            if me:
-                C[mi:], upper[mi:], lower[mi:] = qp.A, qp.b, qp.b
-        else:
-            C, upper, lower = stacked
-        sense = np.zeros(mi + me, dtype=np.intc)
-        sense[mi:] = 5                           # equality: active and immutable
-        if key is not None and key == self._key and self._active is not None \
-                and len(self._active) == mi:
-            sense[:mi][self._active] = 1         # warm start: the last active set
-        x, _fval, flag, info = daqp.solve(qp.P, qp.q, C, upper, lower, sense)
-        if flag < 1 or x is None:
-            self._key, self._active = None, None
-            return QPSolution(None, False, float("inf"), float("nan"), self.name)
-        u = x
-        self._key, self._active = key, info["lam"][:mi] != 0.0
-        r = C @ u - upper                         # one product for both kinds of rows
-        res = max(float(np.max(r[:mi])) if mi else 0.0,
-                  float(np.max(np.abs(r[mi:]))) if me else 0.0)
-        return QPSolution(u, bool(res <= RESIDUAL_TOL), res, float("nan"), self.name)
 
 
 class TickQP:

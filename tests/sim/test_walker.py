@@ -20,7 +20,7 @@ from planner.sim.robots import ROBOTS
 from planner.sim.run import simulate
 from planner.sim.walker_control import rest_offset
 from planner.sim.walker_reference import MIN_SWING, WalkerReference, shortest_swing
-from planner.sim.wbc import Task, WarmDAQP, build_qp, dense_qp, solve_qp
+from planner.sim.wbc import Task, build_qp, solve_qp
 
 PROBLEMS = Path(planner.__file__).resolve().parent / "problems"
 
@@ -107,33 +107,6 @@ def test_qp_matches_the_kkt_solution_and_respects_bounds():
     for backend in ("proxqp",):
         other = solve_qp(build_qp(n, tasks, eq=(E, e), regularisation=0.0), backend)
         np.testing.assert_allclose(other.u, expect, atol=1e-5)
-
-
-def test_warm_daqp_matches_the_kkt_solution_and_the_warm_start_changes_nothing():
-    """The controller's own path (dense_qp + WarmDAQP, DAQP called directly) against numpy's
-    KKT solve; solved again from the last active set (an active bound), the same solution."""
-    rng = np.random.default_rng(5)
-    n = 6
-    A1, b1 = rng.normal(size=(5, n)), rng.normal(size=5)
-    E, e = rng.normal(size=(2, n)), rng.normal(size=2)
-    tasks = [Task("a", A1, b1, 1.5)]
-    solver = WarmDAQP()
-    sol = solver.solve(dense_qp(n, tasks, eq=(E, e), regularisation=0.0), key="k")
-    assert sol.ok
-    P, q = 2.25 * A1.T @ A1, -2.25 * A1.T @ b1
-    kkt = np.block([[P, E.T], [E, np.zeros((2, 2))]])
-    expect = np.linalg.solve(kkt, np.concatenate([-q, e]))[:n]
-    np.testing.assert_allclose(sol.u, expect, atol=1e-6)
-    # an inequality that cuts the unconstrained optimum: active, then a warm start from it
-    g = rng.normal(size=(1, n))
-    h = np.array([(g @ expect)[0] - 0.5])
-    qp = dense_qp(n, tasks, eq=(E, e), ineq=(g, h), regularisation=0.0)
-    cold = solver.solve(qp, key="g")
-    assert cold.ok and (g @ cold.u)[0] == pytest.approx(h[0], abs=1e-6)
-    warm = solver.solve(qp, key="g")
-    np.testing.assert_allclose(warm.u, cold.u, atol=1e-9)
-    ref = solve_qp(build_qp(n, tasks, eq=(E, e), ineq=(g, h), regularisation=0.0), "proxqp")
-    np.testing.assert_allclose(cold.u, ref.u, atol=1e-5)
 
 
 # -- the reference ----------------------------------------------------------------------------
