@@ -1,5 +1,5 @@
-"""The point robot executes every shipped plan in MuJoCo within the issue's targets, with
-gait.double_support 0 and 0.1; its controller is phase-indexed (each foot touches down as the
+"""The point robot executes every shipped plan in MuJoCo within its targets (docs/simulation.md),
+with gait.double_support 0 and 0.1; its controller is phase-indexed (each foot touches down as the
 CoM passes the planned touchdown x); Newton's law holds on sim.csv alone; a heavier robot
 completes with a larger error; contacts are the engine's (too little friction slips or
 falls)."""
@@ -24,7 +24,7 @@ from planner.sim.run import Push, simulate
 #: Every shipped problem that has a plan (infeasible_corridor has none: tests/sim/test_cli.py).
 FEASIBLE = ["flat", "gap", "paper_fig5a", "paper_fig5d", "rough", "slope", "stairs",
             "step_down", "step_up"]
-#: The issue's targets for the point robot [m].
+#: The point robot's targets in docs/simulation.md [m].
 COM_MAX, FOOTHOLD_MAX, SLIP_MAX = 5e-3, 10e-3, 3e-3
 #: sim.json's names fixed by the contract.
 CONTRACT = ("schema_version", "robot", "engine", "plan", "completed", "fell", "reached_goal",

@@ -1,5 +1,5 @@
 """The phase-indexed point robot on terrains nothing was tuned on, with gait.double_support 0
-and 0.1: a bumpy ground and a 36-step rough one complete within the issue's targets (CoM error
+and 0.1: a bumpy ground and a 36-step rough one complete within the point robot's targets (CoM error
 <= 5 mm, foothold error <= 10 mm, slip <= 3 mm), nominal runs replan nothing, and the apex
 speed stays within the trigger's 2 % of the plan's."""
 

@@ -74,7 +74,7 @@ def test_a_nominal_run_replans_nothing(double_support):
 
 
 def _push_bar(plan, t_push, dvx):
-    """The issue's bar: survived with and without replanning; the fixed plan keeps a wrong
+    """The bar for a push: survived with and without replanning; the fixed plan keeps a wrong
     speed (the CoM held on its path conserves the offset); replanning brings the last three
     apexes within 0.05 m/s of the plan's, at most half the fixed plan's error."""
     push = f"{t_push}:{dvx}"

@@ -99,7 +99,7 @@ def test_nominal_walker_replans_nothing(plans):
 def test_walker_that_replans_every_step_stays_within_targets(plans):
     """With the point robot's 2 % trigger the walker replans at every stance of a nominal
     run (its apex velocity is predicted 2-3 % off): each new plan is spliced in and the run
-    stays within the simulation issue's targets, like the fixed plan."""
+    stays within the walker's targets in docs/walker.md, like the fixed plan."""
     plan = plans["flat"]
     eager = replace(ROBOTS["walker"], replan_threshold=THRESHOLD)
     r = simulate(plan, eager).to_dict()

@@ -210,7 +210,7 @@ def test_a_failed_qp_leaves_nothing_to_refresh(plans, monkeypatch):
 @pytest.mark.parametrize("ds", [0.0, 0.1])
 def test_walker_with_a_longer_qp_period_keeps_the_targets(plans, ds):
     """One QP every 4 ms (torques refreshed every 2 ms tick): flat completes within the
-    issue's targets, both double supports."""
+    walker's targets in docs/walker.md, both double supports."""
     ctrl = (lambda p, m, ref: WalkerController(p, m, ref, gains=Gains(control_period=0.004)))
     r = simulate(plans[ds], "walker", controller=ctrl).to_dict()
     assert r["completed"], r["reason"]
