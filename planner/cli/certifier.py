@@ -19,6 +19,7 @@ raises what the certificate raises. So this process never imports scipy.integrat
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import pickle
 import struct
@@ -62,16 +63,19 @@ class Certifier:
         self.pid: int | None = None
         self._commands = self._results = None
         self._store = tempfile.TemporaryFile()
-        theirs, self._commands = os.pipe()
-        self._results, report = os.pipe()
+        theirs = report = None
         try:
+            theirs, self._commands = os.pipe()
+            self._results, report = os.pipe()
             self.pid = fork(partial(_serve, self._store.fileno(), theirs, report,
                                     (self._commands, self._results)))
-        except OSError:
+        except BaseException:   # nothing left open: no pipe, no file, no process
             self.close()
+            raise
         finally:
-            os.close(theirs)
-            os.close(report)
+            for fd in (theirs, report):
+                if fd is not None:
+                    os.close(fd)
 
     def certified(self, plan):
         """``plan`` with its certificate, marked infeasible if it is "ok" and fails it."""
@@ -133,6 +137,8 @@ def _serve(store: int, commands: int, report: int, parents) -> None:
     for fd in parents:
         os.close(fd)
     load_integrator()
+    gc.freeze()     # the modules loaded: never traversed
+    gc.enable()     # off in a forked child (viz.processes.fork); the certificate makes cycles
     plan = _receive(commands, store)
     # looked up at each call, as Plan.verify does
     data = pickle.dumps(certificate.verify_plan(plan), protocol=pickle.HIGHEST_PROTOCOL)

@@ -126,3 +126,26 @@ def test_solve_itself_never_imports_scipy(tmp_path):
     assert out == {"status": 0, "scipy": []}
     report = json.loads((tmp_path / "plan.json").read_text())["verification"]
     assert report["ok"] and report["integrator"]["method"] == "scipy DOP853"
+
+
+@pytest.mark.parametrize("fails", ["the second pipe", "the fork"])
+def test_a_failed_start_leaves_no_file_open(monkeypatch, fails):
+    """The second pipe refused, or the fork failing with a non-OSError: no pipe, no
+    temporary file left open, the failure raised."""
+    opened = set(os.listdir("/proc/self/fd"))
+    real_pipe, calls = os.pipe, []
+
+    def pipe():
+        calls.append(1)
+        if fails == "the second pipe" and len(calls) == 2:
+            raise OSError("no pipe")
+        return real_pipe()
+
+    def fork(body):
+        raise RuntimeError("no fork")
+
+    monkeypatch.setattr(os, "pipe", pipe)
+    monkeypatch.setattr(certifier, "fork", fork)
+    with pytest.raises(OSError if fails == "the second pipe" else RuntimeError):
+        certifier.Certifier()
+    assert set(os.listdir("/proc/self/fd")) <= opened
