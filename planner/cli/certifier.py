@@ -38,12 +38,14 @@ __all__ = ["Certifier", "certified", "start"]
 _HEADER = struct.Struct("=Q")
 
 
-def start() -> "Certifier | None":
-    """A :class:`Certifier` started now; None where the plan is certified in this process."""
+def start(others=()) -> "Certifier | None":
+    """A :class:`Certifier` started now; None where the plan is certified in this process.
+    ``others``: file descriptors of this process's other children (their pipe ends), closed in
+    the certifying process."""
     if not can_fork() or cpus() < 2:
         return None
     try:
-        certifier = Certifier()
+        certifier = Certifier(others)
     except OSError:
         return None
     return certifier if certifier.pid is not None else None
@@ -59,7 +61,7 @@ def certified(plan, certifier: "Certifier | None" = None):
 class Certifier:
     """The certifying process (module docstring)."""
 
-    def __init__(self) -> None:
+    def __init__(self, others=()) -> None:
         self.pid: int | None = None
         self._commands = self._results = None
         self._store = tempfile.TemporaryFile()
@@ -68,7 +70,7 @@ class Certifier:
             theirs, self._commands = os.pipe()
             self._results, report = os.pipe()
             self.pid = fork(partial(_serve, self._store.fileno(), theirs, report,
-                                    (self._commands, self._results)))
+                                    (self._commands, self._results, *others)))
         except BaseException:   # nothing left open: no pipe, no file, no process
             self.close()
             raise
@@ -133,7 +135,9 @@ def _receive(commands: int, store: int):
 
 
 def _serve(store: int, commands: int, report: int, parents) -> None:
-    """The certifying process: the integrator loaded, then the plan received and certified."""
+    """The certifying process: the integrator loaded, then the plan received and certified;
+    ``parents``: the other ends of its pipes and the other children's, closed here, so that each
+    end is held by one process."""
     for fd in parents:
         os.close(fd)
     load_integrator()

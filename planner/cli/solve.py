@@ -61,7 +61,8 @@ def _run(args, problem, source, out: Path) -> int:
     drawing = None if args.no_figures else start_drawing(out, fmt)
     certifier = None
     try:
-        certifier = start_certifier()   # loads the certificate's integrator while this plans
+        # loads the certificate's integrator while this plans (the drawing's pipe ends closed)
+        certifier = start_certifier(drawing.ends() if drawing is not None else ())
         progress = progress_printer(args.quiet)
         plan, failure = solve_or_partial(problem, args.quiet, progress)
         if drawing is not None:

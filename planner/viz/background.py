@@ -101,6 +101,12 @@ class Drawing:
             os.close(theirs)
             os.close(report)
 
+    def ends(self) -> tuple[int, ...]:
+        """The pipe ends this process holds to the drawing process: a process forked from
+        this one later closes them (each end held by one process: the drawing process sees
+        the end of its commands once this one is gone)."""
+        return tuple(fd for fd in (self._commands, self._results) if fd is not None)
+
     def _send(self, plan) -> None:
         data = pickle.dumps(plan, protocol=pickle.HIGHEST_PROTOCOL)
         os.pwrite(self._store.fileno(), data, self._offset)

@@ -20,7 +20,8 @@ import planner
 from planner.cli import certifier
 from planner.results.plan import Plan
 from planner.results.uncertified import certified_or_infeasible
-from planner.viz.processes import can_fork, cpus
+from planner.viz import background
+from planner.viz.processes import can_fork, cpus, exit_status
 
 ROOT = Path(__file__).resolve().parents[2]
 PROBLEMS = ROOT / "planner" / "problems"
@@ -97,6 +98,34 @@ def test_a_certifying_process_that_died_leaves_the_plan_certified_here():
     here = certified_or_infeasible(plan)
     assert there.verification is not None and there.status == here.status == "ok"
     _same(there.verification, here.verification)
+
+
+def _alarm(signum, frame):
+    raise TimeoutError("the drawing process never saw the end of its commands")
+
+
+@needs_fork
+def test_the_certifying_process_holds_no_end_of_the_drawings_pipes(tmp_path):
+    """Started after the drawing process, as by ``planner solve``: with this process's end of
+    the drawing's commands closed (as by its death), the drawing process sees their end and
+    exits, while the certifying process still waits for its plan."""
+    drawing = background.start(tmp_path)
+    job = certifier.start(drawing.ends())
+    assert drawing.pid is not None and job is not None and job.pid is not None
+    previous = signal.signal(signal.SIGALRM, _alarm)
+    try:
+        os.close(drawing._commands)
+        drawing._commands = None
+        signal.alarm(60)             # a guard against hanging forever, not a measure
+        status, drawing.pid = exit_status(drawing.pid), None
+        signal.alarm(0)
+        assert status == 1                                   # "no plan sent"
+        assert os.waitpid(job.pid, os.WNOHANG) == (0, 0)     # still running
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+        drawing.close()
+        job.close()
 
 
 def test_without_a_process_the_plan_is_certified_here():
