@@ -6,6 +6,7 @@ scipy.integrate (the certifying process does, while the plan is planned)."""
 from __future__ import annotations
 
 import json
+import math
 import os
 import signal
 import subprocess
@@ -26,16 +27,19 @@ from planner.viz.processes import can_fork, cpus, exit_status
 ROOT = Path(__file__).resolve().parents[2]
 PROBLEMS = ROOT / "planner" / "problems"
 
-needs_fork = pytest.mark.skipif(not can_fork() or cpus() < 2,
-                                reason="the certificate is computed in process here")
+#: Where a certifying process can be forked at all (Linux, two CPUs); a thread left running by
+#: another test would refuse it too, which the ``forks`` marker rules out (tests/conftest.py).
+needs_fork = pytest.mark.skipif(not (sys.platform.startswith("linux") and hasattr(os, "fork"))
+                                or cpus() < 2, reason="the certificate is computed in process here")
+@pytest.fixture
+def one_thread():
+    """These tests need the certifying process: planner forks only while one thread runs."""
+    assert can_fork(), "another thread runs in this process: no certifying process is started"
 
 
-def _start():
-    """A certifying process; the test skipped where none can be forked now (another test's
-    thread still running: forking is then refused, and the plan certified in process)."""
-    if not can_fork():
-        pytest.skip("a thread is running: no process is forked")
-    job = certifier.start()
+def _start(others=()):
+    """A certifying process (the test's ``one_thread`` fixture made sure one can be forked)."""
+    job = certifier.start(others)
     assert job is not None and job.pid is not None
     return job
 
@@ -46,24 +50,38 @@ def _plan(name: str, double_support: float):
     return planner.solve(problem, planner="greedy")
 
 
+#: How far two processes' certificate numbers may differ: some come from BLAS calls (the
+#: matmuls of the consistency and energy checks, DOP853's dot products) whose last bits depend on
+#: the kernel and thread pool; residuals at rounding level (1e-16 of quantities of order 1 in
+#: SI units) are compared to the absolute tolerance.
+RTOL, ATOL = 1e-13, 1e-15
+
+
 def _same(a, b, where=""):
-    """Equal reports, but for the certificate's own time (``seconds``)."""
+    """Equal reports, but for the certificate's own time (``seconds``): strings, bools and
+    integers exactly, floats to :data:`RTOL` (:data:`ATOL` near zero)."""
     if isinstance(a, dict):
-        assert set(a) == set(b), where
+        assert isinstance(b, dict) and set(a) == set(b), where
         for key in a:
             if key != "seconds":
                 _same(a[key], b[key], f"{where}/{key}")
     elif isinstance(a, (list, tuple)):
-        assert len(a) == len(b), where
+        assert isinstance(b, (list, tuple)) and len(a) == len(b), where
         for i, (x, y) in enumerate(zip(a, b)):
             _same(x, y, f"{where}[{i}]")
-    elif isinstance(a, float) and np.isnan(a):
-        assert isinstance(b, float) and np.isnan(b), where
+    elif isinstance(a, float) or isinstance(b, float):
+        assert isinstance(a, float) and isinstance(b, float), where
+        if np.isnan(a):
+            assert np.isnan(b), where
+        else:
+            assert math.isclose(a, b, rel_tol=RTOL, abs_tol=ATOL), (where, a, b)
     else:
-        assert a == b, where
+        assert type(a) is type(b) and a == b, where
 
 
 @needs_fork
+@pytest.mark.forks
+@pytest.mark.usefixtures("one_thread")
 @pytest.mark.parametrize("double_support", [0.0, 0.1])
 @pytest.mark.parametrize("name", ["step_up", "stairs", "rough"])
 def test_the_certifying_process_sends_the_certificate_computed_here(name, double_support):
@@ -78,6 +96,8 @@ def test_the_certifying_process_sends_the_certificate_computed_here(name, double
 
 
 @needs_fork
+@pytest.mark.forks
+@pytest.mark.usefixtures("one_thread")
 def test_a_tampered_plan_is_refused_by_the_certifying_process():
     document = _plan("step_up", 0.1).to_dict()
     document["footholds"][3][0] += 0.01          # a foothold moved by 1 cm after planning
@@ -90,6 +110,8 @@ def test_a_tampered_plan_is_refused_by_the_certifying_process():
 
 
 @needs_fork
+@pytest.mark.forks
+@pytest.mark.usefixtures("one_thread")
 def test_a_certifying_process_that_died_leaves_the_plan_certified_here():
     plan = _plan("flat", 0.1)
     job = _start()
@@ -105,13 +127,15 @@ def _alarm(signum, frame):
 
 
 @needs_fork
+@pytest.mark.forks
+@pytest.mark.usefixtures("one_thread")
 def test_the_certifying_process_holds_no_end_of_the_drawings_pipes(tmp_path):
     """Started after the drawing process, as by ``planner solve``: with this process's end of
     the drawing's commands closed (as by its death), the drawing process sees their end and
     exits, while the certifying process still waits for its plan."""
     drawing = background.start(tmp_path)
-    job = certifier.start(drawing.ends())
-    assert drawing.pid is not None and job is not None and job.pid is not None
+    assert drawing is not None and drawing.pid is not None
+    job = _start(drawing.ends())
     previous = signal.signal(signal.SIGALRM, _alarm)
     try:
         os.close(drawing._commands)
