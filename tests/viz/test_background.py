@@ -13,6 +13,7 @@ import matplotlib
 matplotlib.use("Agg")
 import pytest  # noqa: E402
 
+from planner.cli import certifier  # noqa: E402
 from planner.viz import background, plots  # noqa: E402
 from planner.viz.processes import can_fork  # noqa: E402
 
@@ -29,7 +30,9 @@ def one_thread():
 
 @pytest.fixture
 def two_cpus(monkeypatch):
+    """Two CPUs for both of ``planner solve``'s processes: the drawing and the certifying."""
     monkeypatch.setattr(background, "cpus", lambda: 2)
+    monkeypatch.setattr(certifier, "cpus", lambda: 2)
 
 
 def _drawn_here(plan, folder, monkeypatch):
