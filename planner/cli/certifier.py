@@ -13,7 +13,9 @@ temporary file) and attaches the certificate the other process computed
 same checks on the same numbers, a pickled plan's arrays being its own bit for bit), then marks
 an "ok" plan failing it infeasible (:func:`planner.results.uncertified.certified_or_infeasible`).
 Should the certifying process fail or the plan not pickle, the plan is certified here, which
-raises what the certificate raises. So this process never imports scipy.integrate.
+raises what the certificate raises. So this process imports scipy.integrate only where the plan
+is certified here: one CPU, another thread running, no process to be had, the certifying
+process failed or the plan did not pickle.
 """
 
 from __future__ import annotations

@@ -1,7 +1,8 @@
 """``planner solve``'s certifying process (planner.cli.certifier): the certificate it sends back is
-the one computed in this process (every check, every number), a tampered plan is refused as here,
-a process that died leaves the plan certified here, and ``planner solve`` itself never imports
-scipy.integrate (the certifying process does, while the plan is planned)."""
+the one computed in this process (every check, every number to 1e-13), a tampered plan is
+refused as here, a process that died leaves the plan certified here, a failed start leaves
+nothing open, the process holds no end of the drawing process's pipes, and ``planner solve``
+itself never imports scipy.integrate (the certifying process does, while the plan is planned)."""
 
 from __future__ import annotations
 
