@@ -6,6 +6,7 @@ itself never imports scipy.integrate (the certifying process does, while the pla
 
 from __future__ import annotations
 
+import gc
 import json
 import math
 import os
@@ -121,6 +122,19 @@ def test_a_certifying_process_that_died_leaves_the_plan_certified_here():
     here = certified_or_infeasible(plan)
     assert there.verification is not None and there.status == here.status == "ok"
     _same(there.verification, here.verification)
+
+
+@needs_fork
+@pytest.mark.forks
+@pytest.mark.usefixtures("one_thread")
+def test_the_certifying_process_collects_its_garbage(monkeypatch):
+    """The collector, off in a forked child (planner.viz.processes.fork), is on again in the
+    certifying process while it certifies."""
+    real = certifier.certificate.verify_plan
+    monkeypatch.setattr(certifier.certificate, "verify_plan",
+                        lambda plan: {**real(plan), "collecting": gc.isenabled()})
+    there = _start().certified(_plan("flat", 0.1))
+    assert there.verification["collecting"] is True and there.status == "ok"
 
 
 def _alarm(signum, frame):
