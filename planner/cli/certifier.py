@@ -13,12 +13,15 @@ temporary file) and attaches the certificate the other process computed
 same checks on the same numbers, a pickled plan's arrays being its own bit for bit), then marks
 an "ok" plan failing it infeasible (:func:`planner.results.uncertified.certified_or_infeasible`).
 Should the certifying process fail or the plan not pickle, the plan is certified here, which
-raises what the certificate raises. So this process never imports scipy.integrate.
+raises what the certificate raises. So this process imports scipy.integrate only where the plan
+is certified here: one CPU, another thread running, no process to be had, the certifying
+process failed or the plan did not pickle.
 """
 
 from __future__ import annotations
 
 import contextlib
+import gc
 import os
 import pickle
 import struct
@@ -37,12 +40,14 @@ __all__ = ["Certifier", "certified", "start"]
 _HEADER = struct.Struct("=Q")
 
 
-def start() -> "Certifier | None":
-    """A :class:`Certifier` started now; None where the plan is certified in this process."""
+def start(others=()) -> "Certifier | None":
+    """A :class:`Certifier` started now; None where the plan is certified in this process.
+    ``others``: file descriptors of this process's other children (their pipe ends), closed in
+    the certifying process."""
     if not can_fork() or cpus() < 2:
         return None
     try:
-        certifier = Certifier()
+        certifier = Certifier(others)
     except OSError:
         return None
     return certifier if certifier.pid is not None else None
@@ -58,20 +63,23 @@ def certified(plan, certifier: "Certifier | None" = None):
 class Certifier:
     """The certifying process (module docstring)."""
 
-    def __init__(self) -> None:
+    def __init__(self, others=()) -> None:
         self.pid: int | None = None
         self._commands = self._results = None
         self._store = tempfile.TemporaryFile()
-        theirs, self._commands = os.pipe()
-        self._results, report = os.pipe()
+        theirs = report = None
         try:
+            theirs, self._commands = os.pipe()
+            self._results, report = os.pipe()
             self.pid = fork(partial(_serve, self._store.fileno(), theirs, report,
-                                    (self._commands, self._results)))
-        except OSError:
+                                    (self._commands, self._results, *others)))
+        except BaseException:   # nothing left open: no pipe, no file, no process
             self.close()
+            raise
         finally:
-            os.close(theirs)
-            os.close(report)
+            for fd in (theirs, report):
+                if fd is not None:
+                    os.close(fd)
 
     def certified(self, plan):
         """``plan`` with its certificate, marked infeasible if it is "ok" and fails it."""
@@ -129,10 +137,14 @@ def _receive(commands: int, store: int):
 
 
 def _serve(store: int, commands: int, report: int, parents) -> None:
-    """The certifying process: the integrator loaded, then the plan received and certified."""
+    """The certifying process: the integrator loaded, then the plan received and certified;
+    ``parents``: the other ends of its pipes and the other children's, closed here, so that each
+    end is held by one process."""
     for fd in parents:
         os.close(fd)
     load_integrator()
+    gc.freeze()     # the modules loaded: never traversed
+    gc.enable()     # off in a forked child (viz.processes.fork); the certificate makes cycles
     plan = _receive(commands, store)
     # looked up at each call, as Plan.verify does
     data = pickle.dumps(certificate.verify_plan(plan), protocol=pickle.HIGHEST_PROTOCOL)
