@@ -58,6 +58,8 @@ FD_STEP = 1e-7
 LIFTOFF_GAP = 1e-9
 #: Iterations between two Jacobians by differences (Broyden's update in between).
 REFRESH = 4
+#: Halvings of a Newton step at most (a step that would leave the feet's bounds).
+MAX_HALVINGS = 30
 #: Nodes per panel of the double-support curve (two panels per step): 10 agree with 32 to
 #: about 1e-14 m on x_td and x_lo.
 DS_NODES = 10
@@ -297,17 +299,8 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
     B = len(back)
     sig_b, sig_f = back_curves.sigma[:, 0], front_curves.sigma[:, -1]
     w_b, w_f = nan_to_num(back_curves.w), nan_to_num(front_curves.w)
-    sig_tp = nan_to_num(np.asarray(sig_tp, float))
-    xd_tp = nan_to_num(np.asarray(xd_tp, float))
-    dxs = points_at(path, sig_tp, 1)[:, 0]
-    half = 0.5 * duration * xd_tp / np.where(dxs > 0, dxs, 1.0)
     lo_bound, hi_bound = sig_b, sig_f
-    a = np.minimum(np.maximum(sig_tp - half, lo_bound), hi_bound)
-    b = np.minimum(np.maximum(sig_tp + half, lo_bound), hi_bound)
-    if guess is not None:
-        ga, gb = (batched(np.asarray(g, float), (B,)) for g in guess)
-        use = np.isfinite(ga) & np.isfinite(gb) & (ga >= lo_bound) & (gb <= hi_bound) & (gb > ga)
-        a, b = np.where(use, ga, a), np.where(use, gb, b)
+    a, b = starting_support(path, sig_tp, xd_tp, duration, lo_bound, hi_bound, guess)
 
     def residual(rows, a, b):
         # (the interpolation reads the nodes' σ and the panels only: no copy of the curves)
@@ -360,25 +353,58 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
             J[:, active] = (j11 + e1 * da_ / norm, j12 + e1 * db_ / norm,
                             j21 + e2 * da_ / norm, j22 + e2 * db_ / norm)
         prev[:, active] = (ra, rb, r1, r2)
-        j11, j12, j21, j22 = J[:, active]
-        det = j11 * j22 - j12 * j21
-        det = np.where(det != 0, det, 1.0)
-        da = -(j22 * r1 - j12 * r2) / det
-        db = -(-j21 * r1 + j11 * r2) / det
-        # keep the order and the feet's bounds; halve a step that would cross them
-        width = rb - ra
-        scale = np.ones(len(active))
-        for _halve in range(30):
-            na, nb = ra + scale * da, rb + scale * db
-            bad = (na < lo) | (nb > hi) | (nb - na <= 0.02 * width)
-            if not bad.any():
-                break
-            scale = np.where(bad, 0.5 * scale, scale)
-        # a row pushed against a foot's bound again and again has no solution inside
-        stuck[active] = np.where(scale < 1e-3, stuck[active] + 1, 0)
-        a[active] = np.minimum(np.maximum(ra + scale * da, lo), hi)
-        b[active] = np.minimum(np.maximum(rb + scale * db, lo), hi)
-        active = active[stuck[active] < 4]
+        active = newton_move(a, b, stuck, active, ra, rb, J[:, active], r1, r2, lo, hi)
+    return finished(solved, residual, a, b, lo_bound, hi_bound)
+
+
+def starting_support(path: ComPath, sig_tp, xd_tp, duration: float, lo_bound, hi_bound,
+                     guess=None) -> tuple[np.ndarray, np.ndarray]:
+    """Newton's start ``(σ_td, σ_lo)`` (B,): the instant switch widened by ``T xd_tp``, within
+    the bounds, or ``guess`` where it is finite, ordered and within them."""
+    sig_tp = nan_to_num(np.asarray(sig_tp, float))
+    xd_tp = nan_to_num(np.asarray(xd_tp, float))
+    dxs = points_at(path, sig_tp, 1)[:, 0]
+    half = 0.5 * duration * xd_tp / np.where(dxs > 0, dxs, 1.0)
+    a = np.minimum(np.maximum(sig_tp - half, lo_bound), hi_bound)
+    b = np.minimum(np.maximum(sig_tp + half, lo_bound), hi_bound)
+    if guess is not None:
+        ga, gb = (batched(np.asarray(g, float), a.shape) for g in guess)
+        use = np.isfinite(ga) & np.isfinite(gb) & (ga >= lo_bound) & (gb <= hi_bound) & (gb > ga)
+        a, b = np.where(use, ga, a), np.where(use, gb, b)
+    return a, b
+
+
+def newton_move(a, b, stuck, active, ra, rb, jacobian, r1, r2, lo, hi, scale=None):
+    """One Newton step of rows ``active`` (each its own 2x2 system, ``jacobian`` = (j11, j12,
+    j21, j22)) from ``(ra, rb)``, written into ``a``, ``b`` (in place): halved from ``scale``
+    (default 1) while it would cross the feet's bounds ``lo``, ``hi`` or leave the double
+    support narrower than 0.02 of its width, at most to 2^-:data:`MAX_HALVINGS`; a row that
+    needed a scale under 1e-3 four times running (``stuck``, in place) has no solution inside.
+    Returns the rows still iterating."""
+    j11, j12, j21, j22 = jacobian
+    det = j11 * j22 - j12 * j21
+    det = np.where(det != 0, det, 1.0)
+    da = -(j22 * r1 - j12 * r2) / det
+    db = -(-j21 * r1 + j11 * r2) / det
+    width = rb - ra
+    scale = np.ones(len(active)) if scale is None else scale(ra, rb, da, db, lo, hi, width)
+    floor = 2.0 ** -MAX_HALVINGS
+    for _halve in range(MAX_HALVINGS):
+        na, nb = ra + scale * da, rb + scale * db
+        bad = ((na < lo) | (nb > hi) | (nb - na <= 0.02 * width)) & (scale > floor)
+        if not bad.any():
+            break
+        scale = np.where(bad, 0.5 * scale, scale)
+    stuck[active] = np.where(scale < 1e-3, stuck[active] + 1, 0)
+    a[active] = np.minimum(np.maximum(ra + scale * da, lo), hi)
+    b[active] = np.minimum(np.maximum(rb + scale * db, lo), hi)
+    return active[stuck[active] < 4]
+
+
+def finished(solved, residual, a, b, lo_bound, hi_bound) -> DoubleSupportSolution:
+    """The solution from ``solved`` (``(rows, r1, r2, curves)`` of the rows done, as evaluated
+    at their ``(a, b)``), the other rows evaluated at their last iterate, and the verdict."""
+    B = len(a)
     left = np.ones(B, bool)
     for rows, *_ in solved:
         left[rows] = False

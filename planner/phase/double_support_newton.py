@@ -16,11 +16,10 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry.path import ComPath
-from .curves import PhaseCurves, batched, nan_to_num
+from .curves import PhaseCurves, nan_to_num
 from . import double_support
-from .double_support import (DONE, DOUBLE_SUPPORT, DS_NODES, FD_STEP, LIFTOFF_GAP, MAX_NEWTON,
-                             OK, T_TOL, W_TOL, DoubleSupportSolution, _gathered)
-from .panels import points_at
+from .double_support import (DONE, DS_NODES, FD_STEP, MAX_HALVINGS, MAX_NEWTON, T_TOL, W_TOL,
+                             DoubleSupportSolution, finished, newton_move, starting_support)
 from .spectral import interpolate, panel
 
 
@@ -56,10 +55,6 @@ class Interpolant:
         return interpolate(self.values[rows, j], tloc, self.pan)
 
 
-#: Halvings of a Newton step at most (the planners' solver's).
-MAX_HALVINGS = 30
-
-
 def halvings(ra, rb, da, db, lo, hi, width) -> np.ndarray:
     """The scale ``2^-k`` (k <= :data:`MAX_HALVINGS`) of each row's Newton step ``(da, db)``
     from ``(ra, rb)`` that keeps ``ra + s da >= lo``, ``rb + s db <= hi`` and the double
@@ -86,17 +81,8 @@ def solve_double_support_fused(path: ComPath, back_curves: PhaseCurves,
     sig_b, sig_f = back_curves.sigma[:, 0], front_curves.sigma[:, -1]
     at_back = Interpolant(back_curves, nan_to_num(back_curves.w))
     at_front = Interpolant(front_curves, nan_to_num(front_curves.w))
-    sig_tp = nan_to_num(np.asarray(sig_tp, float))
-    xd_tp = nan_to_num(np.asarray(xd_tp, float))
-    dxs = points_at(path, sig_tp, 1)[:, 0]
-    half = 0.5 * duration * xd_tp / np.where(dxs > 0, dxs, 1.0)
     lo_bound, hi_bound = sig_b, sig_f
-    a = np.minimum(np.maximum(sig_tp - half, lo_bound), hi_bound)
-    b = np.minimum(np.maximum(sig_tp + half, lo_bound), hi_bound)
-    if guess is not None:
-        ga, gb = (batched(np.asarray(g, float), (B,)) for g in guess)
-        use = np.isfinite(ga) & np.isfinite(gb) & (ga >= lo_bound) & (gb <= hi_bound) & (gb > ga)
-        a, b = np.where(use, ga, a), np.where(use, gb, b)
+    a, b = starting_support(path, sig_tp, xd_tp, duration, lo_bound, hi_bound, guess)
 
     def residual(rows, a, b):
         ds = double_support.propagate_double(path, back[rows], front[rows], at_back(rows, a),
@@ -133,36 +119,7 @@ def solve_double_support_fused(path: ComPath, back_curves: PhaseCurves,
                                                                     hi, h, hb))
         r1a, r2a = r1all[n:2 * n][keep], r2all[n:2 * n][keep]
         r1b, r2b = r1all[2 * n:][keep], r2all[2 * n:][keep]
-        j11, j12, j21, j22 = (r1a - r1) / h, (r1b - r1) / hb, (r2a - r2) / h, (r2b - r2) / hb
-        det = j11 * j22 - j12 * j21
-        det = np.where(det != 0, det, 1.0)
-        da = -(j22 * r1 - j12 * r2) / det
-        db = -(-j21 * r1 + j11 * r2) / det
-        # keep the order and the feet's bounds; halve a step that would cross them (the
-        # halvings each row needs from the bounds' closed form, then checked as the
-        # planners' solver does)
-        width = rb - ra
-        scale = halvings(ra, rb, da, db, lo, hi, width)
-        floor = 2.0 ** -MAX_HALVINGS            # the planners' solver halves as far at most
-        for _halve in range(MAX_HALVINGS):
-            na, nb = ra + scale * da, rb + scale * db
-            bad = ((na < lo) | (nb > hi) | (nb - na <= 0.02 * width)) & (scale > floor)
-            if not bad.any():
-                break
-            scale = np.where(bad, 0.5 * scale, scale)
-        # a row pushed against a foot's bound again and again has no solution inside
-        stuck[active] = np.where(scale < 1e-3, stuck[active] + 1, 0)
-        a[active] = np.minimum(np.maximum(ra + scale * da, lo), hi)
-        b[active] = np.minimum(np.maximum(rb + scale * db, lo), hi)
-        active = active[stuck[active] < 4]
-    left = np.ones(B, bool)
-    for rows, *_ in solved:
-        left[rows] = False
-    left = np.flatnonzero(left)
-    if left.size:          # the rows not done at their last iterate: evaluated there
-        solved.append((left,) + residual(left, a[left], b[left]))
-    r1, r2, ds = _gathered(solved, B)
-    ok = ((np.abs(r1) <= W_TOL * 1e3) & (np.abs(r2) <= T_TOL * 1e3) & (b > a)
-          & (ds.curve.reason == OK) & (a >= lo_bound) & (b < hi_bound - LIFTOFF_GAP))
-    reason = np.where(ok, OK, DOUBLE_SUPPORT)
-    return DoubleSupportSolution(np.where(ok, a, np.nan), np.where(ok, b, np.nan), reason, ds)
+        jacobian = ((r1a - r1) / h, (r1b - r1) / hb, (r2a - r2) / h, (r2b - r2) / hb)
+        # the halvings each row needs from the bounds' closed form, then checked
+        active = newton_move(a, b, stuck, active, ra, rb, jacobian, r1, r2, lo, hi, halvings)
+    return finished(solved, residual, a, b, lo_bound, hi_bound)
