@@ -20,25 +20,17 @@ process failed or the plan did not pickle.
 
 from __future__ import annotations
 
-import contextlib
 import gc
 import os
 import pickle
-import struct
-import tempfile
 from dataclasses import replace
-from functools import partial
 
 from ..certify import certificate
 from ..certify.ode import load_integrator
 from ..results.uncertified import certified_or_infeasible
-from ..viz.processes import can_fork, cpus, exit_status, fork, stop
+from ..viz.processes import Channel, can_fork, cpus, receive
 
 __all__ = ["Certifier", "certified", "start"]
-
-#: Where the pickled plan lies in the shared file: its length [bytes] (at offset 0).
-_HEADER = struct.Struct("=Q")
-
 
 def start(others=()) -> "Certifier | None":
     """A :class:`Certifier` started now; None where the plan is certified in this process.
@@ -47,10 +39,9 @@ def start(others=()) -> "Certifier | None":
     if not can_fork() or cpus() < 2:
         return None
     try:
-        certifier = Certifier(others)
+        return Certifier(others)
     except OSError:
         return None
-    return certifier if certifier.pid is not None else None
 
 
 def certified(plan, certifier: "Certifier | None" = None):
@@ -60,80 +51,25 @@ def certified(plan, certifier: "Certifier | None" = None):
     return certified_or_infeasible(plan)
 
 
-class Certifier:
+class Certifier(Channel):
     """The certifying process (module docstring)."""
 
     def __init__(self, others=()) -> None:
-        self.pid: int | None = None
-        self._commands = self._results = None
-        self._store = tempfile.TemporaryFile()
-        theirs = report = None
-        try:
-            theirs, self._commands = os.pipe()
-            self._results, report = os.pipe()
-            self.pid = fork(partial(_serve, self._store.fileno(), theirs, report,
-                                    (self._commands, self._results, *others)))
-        except BaseException:   # nothing left open: no pipe, no file, no process
-            self.close()
-            raise
-        finally:
-            for fd in (theirs, report):
-                if fd is not None:
-                    os.close(fd)
+        super().__init__(_serve, others=others)
 
     def certified(self, plan):
         """``plan`` with its certificate, marked infeasible if it is "ok" and fails it."""
         if plan.verification is None and self.pid is not None:
             try:
-                data = pickle.dumps(plan, protocol=pickle.HIGHEST_PROTOCOL)
-                os.pwrite(self._store.fileno(), data, 0)
-                os.write(self._commands, _HEADER.pack(len(data)))
-                report = _read_all(self._results)
-                status, self.pid = exit_status(self.pid), None
-                if status == 0 and report:
+                self.send(plan)
+                report = self.answer()
+                if report:
                     plan = replace(plan, verification=pickle.loads(report))
             except Exception:   # noqa: BLE001 (no pickle, the process gone): certified here
                 pass
             finally:
                 self.close()
         return certified_or_infeasible(plan)
-
-    def close(self) -> None:
-        """Stop the certifying process, if it still runs."""
-        if self.pid is not None:
-            stop(self.pid)
-            self.pid = None
-        for fd in (self._commands, self._results):
-            if fd is not None:
-                with contextlib.suppress(OSError):
-                    os.close(fd)
-        self._commands = self._results = None
-        self._store.close()
-
-
-def _read_all(fd: int) -> bytes:
-    chunks = []
-    while chunk := os.read(fd, 65536):
-        chunks.append(chunk)
-    return b"".join(chunks)
-
-
-def _receive(commands: int, store: int):
-    """The plan sent; EOFError once the parent closed its end without sending one."""
-    header = b""
-    while len(header) < _HEADER.size:
-        chunk = os.read(commands, _HEADER.size - len(header))
-        if not chunk:
-            raise EOFError("no plan sent")
-        header += chunk
-    (length,) = _HEADER.unpack(header)
-    data = b""
-    while len(data) < length:
-        chunk = os.pread(store, length - len(data), len(data))
-        if not chunk:
-            raise EOFError("plan cut short")
-        data += chunk
-    return pickle.loads(data)
 
 
 def _serve(store: int, commands: int, report: int, parents) -> None:
@@ -145,7 +81,7 @@ def _serve(store: int, commands: int, report: int, parents) -> None:
     load_integrator()
     gc.freeze()     # the modules loaded: never traversed
     gc.enable()     # off in a forked child (viz.processes.fork); the certificate makes cycles
-    plan = _receive(commands, store)
+    plan = receive(commands, store)
     # looked up at each call, as Plan.verify does
     data = pickle.dumps(certificate.verify_plan(plan), protocol=pickle.HIGHEST_PROTOCOL)
     view = memoryview(data)

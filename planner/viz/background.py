@@ -26,16 +26,11 @@ from __future__ import annotations
 import contextlib
 import os
 import pickle
-import struct
 import sys
-import tempfile
 from functools import partial
 from pathlib import Path
 
-from .processes import Temporaries, can_fork, cpus, exit_status, fork, freeze, stop
-
-#: Where a pickled plan lies in the shared file: offset and length [bytes].
-_HEADER = struct.Struct("=QQ")
+from .processes import Channel, Temporaries, can_fork, cpus, freeze, receive
 
 
 def start(out_dir, fmt: str = "png") -> "Drawing | None":
@@ -44,10 +39,9 @@ def start(out_dir, fmt: str = "png") -> "Drawing | None":
     if not can_fork() or cpus() < 2:
         return None
     try:
-        drawing = Drawing(out_dir, fmt)
-    except OSError:         # no temporary file or pipe to be had: drawn here, afterwards
+        return Drawing(out_dir, fmt)
+    except OSError:         # no temporary file, pipe or process to be had: drawn here, afterwards
         return None
-    return drawing if drawing.pid is not None else None
 
 
 #: rcParams of the command line's figures: text unhinted (FreeType's hinting of each glyph was a
@@ -81,44 +75,19 @@ def save_plan_figures(plan, out_dir, fmt: str = "png") -> list[Path]:
         return plots.save_plan_figures(plan, out_dir, fmt)
 
 
-class Drawing:
+class Drawing(Channel):
     """The process drawing the plan figures into ``out_dir`` (module docstring)."""
 
     def __init__(self, out_dir, fmt: str = "png"):
         self.out, self.fmt = Path(out_dir), fmt
-        self.pid: int | None = None
-        self._commands = self._results = None
-        self._store = tempfile.TemporaryFile()
-        self._offset = 0
-        theirs, self._commands = os.pipe()
-        self._results, report = os.pipe()
-        try:
-            self.pid = fork(partial(_serve, self.out, fmt, self._store.fileno(), theirs, report,
-                                    (self._commands, self._results)))
-        except OSError:       # no process to be had: drawn here, afterwards
-            self.close()
-        finally:
-            os.close(theirs)
-            os.close(report)
-
-    def ends(self) -> tuple[int, ...]:
-        """The pipe ends this process holds to the drawing process: a process forked from
-        this one later closes them (each end held by one process: the drawing process sees
-        the end of its commands once this one is gone)."""
-        return tuple(fd for fd in (self._commands, self._results) if fd is not None)
-
-    def _send(self, plan) -> None:
-        data = pickle.dumps(plan, protocol=pickle.HIGHEST_PROTOCOL)
-        os.pwrite(self._store.fileno(), data, self._offset)
-        os.write(self._commands, _HEADER.pack(self._offset, len(data)))
-        self._offset += len(data)
+        super().__init__(_serve, self.out, fmt)
 
     def planned(self, plan) -> None:
         """The plan is known: the drawing process draws the figures of what was planned."""
         if self.pid is None:
             return
         try:
-            self._send(plan)
+            self.send(plan)
         except Exception:   # noqa: BLE001 (a plan that does not pickle, a process gone): drawn here
             self.close()
 
@@ -129,10 +98,9 @@ class Drawing:
         handed = None
         if self.pid is not None:
             try:
-                self._send(plan)
-                data = _read_all(self._results)
-                status, self.pid = exit_status(self.pid), None
-                if status == 0 and data:
+                self.send(plan)
+                data = self.answer()
+                if data:
                     handed = pickle.loads(data)
             except Exception:   # noqa: BLE001 (the drawing process failed): drawn here
                 handed = None
@@ -142,44 +110,6 @@ class Drawing:
             return save_plan_figures(plan, self.out, self.fmt)
         with Temporaries.adopt([Path(p) for p, _ in handed], [Path(t) for _, t in handed]) as temps:
             return temps.publish()
-
-    def close(self) -> None:
-        """Stop the drawing process, if it still runs (it removes its temporary files)."""
-        if self.pid is not None:
-            stop(self.pid)
-            self.pid = None
-        for fd in (self._commands, self._results):
-            if fd is not None:
-                with contextlib.suppress(OSError):
-                    os.close(fd)
-        self._commands = self._results = None
-        self._store.close()
-
-
-def _read_all(fd: int) -> bytes:
-    chunks = []
-    while chunk := os.read(fd, 65536):
-        chunks.append(chunk)
-    return b"".join(chunks)
-
-
-def _receive(commands: int, store: int):
-    """The next plan sent (:meth:`Drawing._send`); EOFError once this process's parent has
-    closed its end (it failed or stopped)."""
-    header = b""
-    while len(header) < _HEADER.size:
-        chunk = os.read(commands, _HEADER.size - len(header))
-        if not chunk:
-            raise EOFError("no plan sent")
-        header += chunk
-    offset, length = _HEADER.unpack(header)
-    data = b""
-    while len(data) < length:
-        chunk = os.pread(store, length - len(data), offset + len(data))
-        if not chunk:
-            raise EOFError("plan cut short")
-        data += chunk
-    return pickle.loads(data)
 
 
 def _serve(out: Path, fmt: str, store: int, commands: int, report: int, parents) -> None:
@@ -191,7 +121,7 @@ def _serve(out: Path, fmt: str, store: int, commands: int, report: int, parents)
     import matplotlib     # noqa: PLC0415 (loaded here while the parent plans)
     from . import plots   # noqa: PLC0415
     matplotlib.rcParams.update(FIGURE_RC)
-    plan = _receive(commands, store)
+    plan = receive(commands, store)
     freeze()                # matplotlib and the plan: kept to the end, never collected
     jobs = plots.plan_figure_jobs(plan, out, fmt)
     with Temporaries([job.path for job in jobs]) as temps:
@@ -199,7 +129,7 @@ def _serve(out: Path, fmt: str, store: int, commands: int, report: int, parents)
         fmt = plots.figure_format(fmt)
 
         def certified():
-            final = _receive(commands, store)
+            final = receive(commands, store)
             for job in jobs:
                 if job.certified:
                     plots.render_figure(job.draw(final), file_of[id(job)], fmt)

@@ -14,6 +14,7 @@ from __future__ import annotations
 import contextlib
 import gc
 import os
+import pickle
 import signal
 import struct
 import sys
@@ -21,10 +22,13 @@ import tempfile
 import threading
 import time
 import warnings
+from functools import partial
 from pathlib import Path
 
 from ..results.io import _signals_held
 
+#: Where a pickled object lies in a :class:`Channel`'s shared file: offset and length [bytes].
+_PLACE = struct.Struct("=QQ")
 #: One job index on a queue pipe (:func:`put_indices`, :func:`take_index`).
 _INDEX = struct.Struct("=I")
 #: Most job indices a queue pipe holds unread (its 64 KiB buffer: writing more would wait).
@@ -140,6 +144,85 @@ def stop(pid: int) -> None:
                 exit_status(pid)
                 break
             time.sleep(0.002)
+
+
+class Channel:
+    """A forked child fed pickled objects through an unnamed temporary file (a pipe holds only
+    64 KiB unread: the parent never waits for the child), told where each lies on a command pipe,
+    and answering on a report pipe. The child runs ``serve(*args, store, commands, report,
+    parents)``; ``parents``, the parent's pipe ends and ``others`` (other children's), it closes
+    at once, so that each end is held by one process. A failed start leaves nothing open and
+    raises."""
+
+    def __init__(self, serve, *args, others=()) -> None:
+        self.pid: int | None = None
+        self._commands = self._results = None
+        self._store = tempfile.TemporaryFile()
+        self._offset = 0
+        theirs = report = None
+        try:
+            theirs, self._commands = os.pipe()
+            self._results, report = os.pipe()
+            self.pid = fork(partial(serve, *args, self._store.fileno(), theirs, report,
+                                    (self._commands, self._results, *others)))
+        except BaseException:   # nothing left open: no pipe, no file, no process
+            self.close()
+            raise
+        finally:
+            for fd in (theirs, report):
+                if fd is not None:
+                    os.close(fd)
+
+    def ends(self) -> tuple[int, ...]:
+        """The pipe ends this process holds to the child: a process forked from this one later
+        closes them (the child then sees the end of its commands once this one is gone)."""
+        return tuple(fd for fd in (self._commands, self._results) if fd is not None)
+
+    def send(self, obj) -> None:
+        """``obj`` pickled to the child (:func:`receive` there)."""
+        data = pickle.dumps(obj, protocol=pickle.HIGHEST_PROTOCOL)
+        os.pwrite(self._store.fileno(), data, self._offset)
+        os.write(self._commands, _PLACE.pack(self._offset, len(data)))
+        self._offset += len(data)
+
+    def answer(self) -> bytes | None:
+        """The child's whole report once it ended, None unless it exited with status 0."""
+        chunks = []
+        while chunk := os.read(self._results, 65536):
+            chunks.append(chunk)
+        status, self.pid = exit_status(self.pid), None
+        return b"".join(chunks) if status == 0 else None
+
+    def close(self) -> None:
+        """Stop the child, if it still runs, and close this side's pipes and file."""
+        if self.pid is not None:
+            stop(self.pid)
+            self.pid = None
+        for fd in (self._commands, self._results):
+            if fd is not None:
+                with contextlib.suppress(OSError):
+                    os.close(fd)
+        self._commands = self._results = None
+        self._store.close()
+
+
+def receive(commands: int, store: int):
+    """In a :class:`Channel`'s child: the next object sent; EOFError once the parent closed its
+    end without sending one (it failed or stopped)."""
+    header = b""
+    while len(header) < _PLACE.size:
+        chunk = os.read(commands, _PLACE.size - len(header))
+        if not chunk:
+            raise EOFError("nothing sent")
+        header += chunk
+    offset, length = _PLACE.unpack(header)
+    data = b""
+    while len(data) < length:
+        chunk = os.pread(store, length - len(data), offset + len(data))
+        if not chunk:
+            raise EOFError("cut short")
+        data += chunk
+    return pickle.loads(data)
 
 
 def put_indices(fd: int, indices) -> None:

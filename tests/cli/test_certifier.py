@@ -24,6 +24,7 @@ from planner.cli import certifier
 from planner.results.plan import Plan
 from planner.results.uncertified import certified_or_infeasible
 from planner.viz import background
+from planner.viz import processes
 from planner.viz.processes import can_fork, cpus, exit_status
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -213,7 +214,7 @@ def test_a_failed_start_leaves_no_file_open(monkeypatch, fails):
         raise RuntimeError("no fork")
 
     monkeypatch.setattr(os, "pipe", pipe)
-    monkeypatch.setattr(certifier, "fork", fork)
+    monkeypatch.setattr(processes, "fork", fork)
     with pytest.raises(OSError if fails == "the second pipe" else RuntimeError):
         certifier.Certifier()
     assert set(os.listdir("/proc/self/fd")) <= opened
