@@ -340,15 +340,20 @@ class Reference:
         self._last = state = self._at(t)
         return state
 
-    def _at(self, t: float) -> RefState:
+    def _bracket(self, t: float) -> tuple:
+        """The rows and discrete parts on both sides of ``t``, the fraction ``a`` of the way
+        from the first, and whether ``t`` is at (or past) the last row."""
         ts = self._t
         i = bisect.bisect_right(ts, t) - 1
         i = min(max(i, 0), len(ts) - 2)
-        r0, r1 = self._rows[i], self._rows[i + 1]
-        d0, d1 = self._disc[i], self._disc[i + 1]
         span = ts[i + 1] - ts[i]
         a = 0.0 if span <= 0.0 else min(max((t - ts[i]) / span, 0.0), 1.0)
-        if a >= 1.0 and i + 1 == len(ts) - 1:
+        return (self._rows[i], self._rows[i + 1], self._disc[i], self._disc[i + 1], a,
+                a >= 1.0 and i + 1 == len(ts) - 1)
+
+    def _at(self, t: float) -> RefState:
+        r0, r1, d0, d1, a, end = self._bracket(t)
+        if end:
             r, d = r1, d1
         else:
             d = d0
@@ -359,20 +364,13 @@ class Reference:
                         (r[13], r[14]), r[7], r[8], r[9], r[10], leg, d[2], (r[15], r[16]),
                         (r[17], r[18]), (r[19], r[20]))
 
-
     def motion_at(self, t: float) -> tuple:
         """The part of :meth:`at_time` a swing servo reads, as one tuple (no :class:`RefState`
         built): ``(xd, xdd, zdd, swing_leg, swing_to, swing_x, swing_z, swing_xd, swing_zd,
         swing_xdd, swing_zdd)`` at the reference's own time ``t``, interpolated as ``at_time``
         does."""
-        ts = self._t
-        i = bisect.bisect_right(ts, t) - 1
-        i = min(max(i, 0), len(ts) - 2)
-        r0, r1 = self._rows[i], self._rows[i + 1]
-        d0, d1 = self._disc[i], self._disc[i + 1]
-        span = ts[i + 1] - ts[i]
-        a = 0.0 if span <= 0.0 else min(max((t - ts[i]) / span, 0.0), 1.0)
-        if a >= 1.0 and i + 1 == len(ts) - 1:
+        r0, r1, d0, d1, a, end = self._bracket(t)
+        if end:
             k = d1[2]
             return (r1[3], r1[5], r1[6], k % 2 if k >= 0 else -1, k, r1[15], r1[16], r1[17],
                     r1[18], r1[19], r1[20])
