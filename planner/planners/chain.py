@@ -22,25 +22,6 @@ from .common import Context, batches, first_foot, path_pieces
 
 #: The last-but-one footholds stay this far before ``gait.goal_x`` [m].
 GOAL_GAP = 1e-9
-#: [m] The ends of every step's double support (touchdown, lift-off) may be required to stay
-#: this far from the step's feet and from the CoM path's joints (or as far as dp's step had
-#: them, if less): the :func:`support_clearance`. It was 1 mm while the plan's S of a double
-#: support near a path joint was off by up to 2e-4 (its moments summed on two long panels'
-#: nodes; now product quadrature, planner.phase.energy): with 0 every shipped problem's nlp
-#: plan is certified at 0.1 s of double support, with the swing floor and without it.
-DS_MARGIN = 0.0
-
-
-def support_clearance(path, xb, xf, x_td, x_lo) -> np.ndarray:
-    """(m,) [m] how far each step's double support ends (``x_td``, ``x_lo``) lie from its feet
-    (``xb``, ``xf``) and from the nearest joint of the CoM path (NaN where not solved)."""
-    joints = np.asarray(path.x_breaks, float)[1:-1]
-    x_td, x_lo = np.asarray(x_td, float), np.asarray(x_lo, float)
-    out = np.minimum(x_td - np.asarray(xb, float), np.asarray(xf, float) - x_lo)
-    if len(joints):
-        for x in (x_td, x_lo):
-            out = np.minimum(out, np.min(np.abs(x[:, None] - joints[None, :]), axis=1))
-    return out
 #: A foothold closer than this to a terrain piece's end [m] stands on that piece.
 PIECE_TOL = 1e-12
 
@@ -79,14 +60,10 @@ def chain_of(ctx: Context, feet_x) -> tuple[Chain, np.ndarray] | None:
     return Chain(float(first[0]), bounds, tuple(float(v) for v in ctx.model.step_length)), lines
 
 
-def step_evaluator(ctx: Context, lines: np.ndarray, v: np.ndarray, margins=None):
+def step_evaluator(ctx: Context, lines: np.ndarray, v: np.ndarray):
     """``evaluate(k, xb, xf) -> cost`` of steps ``k`` (0-based: from foothold k, F0 being 0,
     to k + 1) with the feet at ``xb``, ``xf`` on their pieces' lines (F0 where k is 0), at the
-    apex velocities ``v`` (n+1,); NaN where a step is infeasible, or where its double support
-    comes nearer its ends than ``margins[k]`` [m] (default :data:`DS_MARGIN`)."""
-    n_steps = len(lines)
-    margins = np.full(n_steps, DS_MARGIN) if margins is None else np.asarray(margins, float)
-    keep_off = bool(np.any(margins > 0))    # (a clearance is >= 0 by the double support's rule)
+    apex velocities ``v`` (n+1,); NaN where a step is infeasible."""
     path = ctx.path
     model = replace(ctx.exact_model, step_length=(-math.inf, math.inf))
     first = first_foot(ctx.problem)
@@ -108,25 +85,20 @@ def step_evaluator(ctx: Context, lines: np.ndarray, v: np.ndarray, margins=None)
                                   model, back_slope=slopes[ks[rows]],
                                   front_slopes=slopes[ks[rows] + 1], curves=False)
             ok = land.feasible
-            if land.support is not None and keep_off:   # its double support off the ends
-                with np.errstate(invalid="ignore"):
-                    ok = ok & (support_clearance(path, backs[rows, 0], feet[rows, 0],
-                                                 land.support.x_td, land.support.x_lo)
-                               >= margins[ks[rows]])
             cost[rows] = np.where(ok, land.cost, np.nan)
         return cost
 
     return evaluate
 
 
-def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, margins=None,
-                     free=None, known: dict | None = None, freezes=()
+def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, free=None,
+                     known: dict | None = None, freezes=()
                      ) -> tuple[ChainResult, np.ndarray] | None:
     """Newton on the chain from footholds ``feet_x`` (n,) at apex velocities ``v`` (n+1,),
     and the footholds (n, 2) it ends at; None when a foothold stands on no terrain piece.
 
     ``known`` maps ``(step, back x, front x, back line, front line)`` to the step's cost as
-    evaluated here for the same ``v`` and ``margins`` (the lines: the pieces' ``(slope,
+    evaluated here for the same ``v`` (the lines: the pieces' ``(slope,
     intercept)`` the feet are held on, which a restart from a foothold at a piece's end may
     choose otherwise): kept by the caller across solves, a restart does not evaluate again the
     steps an earlier solve had;
@@ -135,7 +107,7 @@ def refine_footholds(ctx: Context, feet_x, v, gain_tol: float, progress=None, ma
     if made is None:
         return None
     chain, lines = made
-    evaluate = step_evaluator(ctx, lines, np.asarray(v, float), margins)
+    evaluate = step_evaluator(ctx, lines, np.asarray(v, float))
     known = {} if known is None else known     # a step's cost at its feet' x on their lines
     held = [tuple(line) for line in lines.tolist()]
     step_lines = [(None, held[0])] + list(zip(held[:-1], held[1:]))   # (back, front) of step k
@@ -181,14 +153,14 @@ DESCENT_ROUNDS = 40
 
 
 def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
-          gain: float, margins=None, seen: dict | None = None) -> list[tuple[int, np.ndarray]]:
+          gain: float, seen: dict | None = None) -> list[tuple[int, np.ndarray]]:
     """The moves of single footholds by +-:data:`PROBE_STEP` along the terrain (feasible, the
     others kept) that lower the total by more than ``gain``, as ``(k, foot)`` (k 0-based after
     F0), best first, no two of neighbouring footholds (their steps are disjoint: they can all
     be made at once). ``feet`` (n, 2) after F0, ``costs`` (n,) their steps' costs.
 
     ``seen`` maps ``(step, back x, back z, front x, front z)`` to the probed step's cost (NaN:
-    infeasible) for the same ``v`` and ``margins``: the steps of an earlier probe whose feet
+    infeasible) for the same ``v``: the steps of an earlier probe whose feet
     are where they were are not evaluated again (between the rounds of a descent only the
     moved footholds' neighbours change); it is filled with the steps evaluated now."""
     terrain, goal = ctx.terrain, float(ctx.problem.gait.goal_x)
@@ -218,8 +190,7 @@ def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
     todo = np.array([key not in seen for key in keys], bool)
     for i in np.flatnonzero(~todo):
         cost[i] = seen[keys[i]]
-    cost[todo] = _probe_costs(ctx, backs[todo], fronts[todo], v1[todo], v2[todo],
-                              np.asarray(step, int)[todo], margins)
+    cost[todo] = _probe_costs(ctx, backs[todo], fronts[todo], v1[todo], v2[todo])
     seen.update((keys[i], float(cost[i])) for i in np.flatnonzero(todo))
     gains = []
     for m, (k, moved) in enumerate(moves):
@@ -236,8 +207,8 @@ def probe(ctx: Context, feet: np.ndarray, v: np.ndarray, costs: np.ndarray,
     return chosen
 
 
-def _probe_costs(ctx: Context, backs, fronts, v1, v2, step, margins) -> np.ndarray:
-    """The probe's step costs (NaN where infeasible or the double support too near an end)."""
+def _probe_costs(ctx: Context, backs, fronts, v1, v2) -> np.ndarray:
+    """The probe's step costs (NaN where infeasible)."""
     terrain = ctx.terrain
     cost = np.full(len(backs), np.nan)
     if not len(backs):
@@ -251,27 +222,11 @@ def _probe_costs(ctx: Context, backs, fronts, v1, v2, step, margins) -> np.ndarr
                               allowed=np.asarray(terrain.allowed(fronts[rows, 0]), bool),
                               curves=False)
         ok = land.feasible
-        if land.support is not None and margins is not None and np.any(np.asarray(margins) > 0):
-            gap = np.asarray(margins, float)[np.asarray(step, int)[rows]]
-            with np.errstate(invalid="ignore"):
-                ok = ok & (support_clearance(ctx.path, backs[rows, 0], fronts[rows, 0],
-                                             land.support.x_td, land.support.x_lo) >= gap)
         cost[rows] = np.where(ok, land.cost, np.nan)
     return cost
 
 
-def support_margins(path, steps) -> np.ndarray | None:
-    """Each step's :data:`DS_MARGIN`, or the step's own :func:`support_clearance` where less
-    (dp's); None without a double support."""
-    if not steps or steps[0].double_support is None:
-        return None
-    ds = [s.double_support for s in steps]
-    have = support_clearance(path, [s.back[0] for s in steps], [s.front[0] for s in steps],
-                             [d.x_td for d in ds], [d.x_lo for d in ds])
-    return np.minimum(DS_MARGIN, have)
-
-
-def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=None):
+def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None):
     """Newton on the chain from ``feet_x`` (n,), then the :func:`probe` of every foothold and
     Newton again from its moves (at most :data:`RESTARTS` times). Returns ``(feet (n, 2),
     summary)`` with the summary's ``solves``, ``iterations``, ``status``, ``probe_left``
@@ -282,19 +237,19 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
 
     After the last restart the probe's moves themselves are made, round after round, while
     one lowers the total (a descent by 1 mm moves, where Newton's steps stop short of a limit
-    the line search cannot see: the double support's clearance)."""
+    that its line search sees only as infeasible points)."""
     x = np.asarray(feet_x, float)
     v = np.asarray(v, float)
     done = {"solves": 0, "iterations": 0, "status": "", "probe_left": 0, "probe": 0.0,
             "descent": 0}
     feet, free = None, None
-    seen: dict = {}             # the probe's step costs so far (same v and margins throughout)
+    seen: dict = {}             # the probe's step costs so far (same v throughout)
     known: dict = {}            # and the solves' (those of the chain's own evaluation)
     for restart in range(1 + RESTARTS):
         share = 1.0 / (1 + RESTARTS)
         tell = None if progress is None else \
             (lambda it, most, b=restart * share: progress(b + share * it / most))
-        made = refine_footholds(ctx, x, v, gain, tell, margins, free, known,
+        made = refine_footholds(ctx, x, v, gain, tell, free, known,
                                 () if feet is None else result.freezes)
         if made is None:
             return (None, done) if feet is None else (feet, done)
@@ -305,7 +260,7 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
         done["iterations"] += result.iterations
         done["status"] = done["status"] or result.status
         t0 = time.perf_counter()
-        moves = probe(ctx, feet, v, result.costs, gain, margins, seen)
+        moves = probe(ctx, feet, v, result.costs, gain, seen)
         done["probe"] += time.perf_counter() - t0
         if not moves:
             break
@@ -319,7 +274,7 @@ def optimise_chain(ctx: Context, feet_x, v, gain: float, progress=None, margins=
                     if k + 1 < len(costs):
                         costs[k + 1] = c[1]
                 t0 = time.perf_counter()
-                moves = probe(ctx, feet, v, costs, gain, margins, seen)
+                moves = probe(ctx, feet, v, costs, gain, seen)
                 done["probe"] += time.perf_counter() - t0
                 done["descent"] += 1
                 if progress is not None:

@@ -30,7 +30,7 @@ from ..step.select import TIE_TOL, tie_tolerance
 from .base import Planner
 from .common import Context, batches, double_support_state, evaluate_steps, first_foot, \
     path_pieces, transition_state, usable
-from .chain import chain_of, optimise_chain, support_margins
+from .chain import chain_of, optimise_chain
 from .dp import plan_dp
 
 if TYPE_CHECKING:     # casadi loads only when the whole-sequence NLP runs
@@ -284,8 +284,7 @@ class SequencePlanner(Planner):
             shown[0] = max(shown[0], min(fraction, 1.0))
             ctx.notify(NLP_PHASE, "advance", shown[0])
 
-        feet, done = optimise_chain(ctx, feet_x, v, GAIN_FRACTION * gain, progress,
-                                    support_margins(ctx.path, warm_steps))
+        feet, done = optimise_chain(ctx, feet_x, v, GAIN_FRACTION * gain, progress)
         ctx.timings["nlp_probe"] = done["probe"]
         failure = "a foothold stands on no terrain piece" if feet is None else ""
         best = best_total = None

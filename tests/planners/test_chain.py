@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 import planner
-from planner.planners.chain import support_clearance, support_margins
 from planner.planners.common import evaluate_step, plan_path, search_terrain, step_model, usable
 from planner.problems import PROBLEMS_DIR
 
@@ -57,12 +56,10 @@ def certified(plan) -> None:
     assert report["ok"], failed
 
 
-def moves(p, plan, greedy: bool = False, margins=None):
+def moves(p, plan, greedy: bool = False):
     """Every foothold after F0 moved by +-1 mm along the terrain, the others and the velocities
     kept: ``(k, d, change)`` of each feasible move, the change of the total (greedy: of the
-    moved foot's own step, its back foot kept, as the greedy rule scores it). With
-    ``margins`` (per step [m]) a move that brings a step's double support nearer the step's
-    ends than that is not feasible (the nlp planner's rule, planner.planners.chain)."""
+    moved foot's own step, its back foot kept, as the greedy rule scores it)."""
     terrain = search_terrain(p, plan.path)
     model = replace(step_model(p), phase="exact", transition="root")
     feet = plan.footholds
@@ -86,15 +83,6 @@ def moves(p, plan, greedy: bool = False, margins=None):
                                            model))
                 old += plan.steps[j - 1].cost
                 new += float(lands[-1].cost[0])
-            if margins is not None and all(usable(land) for land in lands):
-                steps = [j for j in ((k,) if greedy else (k, k + 1)) if j <= n]
-                for j, land in zip(steps, lands):
-                    b, f = (land.back if land.back.ndim == 1 else land.back[0]), land.feet[0]
-                    gap = support_clearance(plan.path, [b[0]], [f[0]], land.support.x_td,
-                                            land.support.x_lo)[0]
-                    if gap < margins[j - 1]:
-                        lands = []
-                        break
             if lands and all(usable(land) for land in lands):
                 out.append((k, d, new - old))
     return out
@@ -103,10 +91,10 @@ def moves(p, plan, greedy: bool = False, margins=None):
 @pytest.mark.parametrize("T", T_VALUES)
 @pytest.mark.parametrize("name", ["BUMP", "LONG_BUMP", "step_up"])
 def test_no_one_millimetre_move_lowers_the_total(name, T):
-    p, dp, plan = plans(name, T)
+    p, _dp, plan = plans(name, T)
     assert plan.message.startswith("Newton on dp's footholds"), plan.message
     tol = 1e-9 * max(1.0, total(plan))
-    tried = moves(p, plan, margins=support_margins(plan.path, dp.steps))
+    tried = moves(p, plan)
     assert len(tried) >= len(plan.steps) // 2
     assert all(change >= -tol for _, _, change in tried), \
         [m for m in tried if m[2] < -tol]
