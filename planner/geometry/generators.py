@@ -3,7 +3,9 @@
 Every length is in metres. A terrain is a function z(x), so a vertical riser cannot be
 represented: ``riser_width=0`` stands for a near-vertical riser :data:`VERTICAL_RISER` wide
 (and so do two spec points at one x).
-Generators raise ``ValueError`` with a one-line message naming the bad parameter.
+Generators raise ``ValueError`` with a one-line message that starts with the bad parameter's
+name (a spec error names its field by it), and refuse parameters that would make more than
+:data:`~planner.geometry.terrain.MAX_TERRAIN_POINTS` vertices before making any.
 """
 
 from __future__ import annotations
@@ -13,7 +15,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from .terrain import Terrain
+from .terrain import MAX_TERRAIN_POINTS, Terrain
 
 #: Width [m] of the riser used when ``riser_width`` is 0 (a near-vertical riser).
 VERTICAL_RISER = 1e-3
@@ -83,6 +85,9 @@ def stairs(x_range: tuple[float, float], start: float, rise: float, run: float, 
     w = _riser(riser_width)
     if isinstance(count, bool) or int(count) != count or count < 1:
         raise ValueError(f"count must be an integer >= 1, got {count!r}")
+    if count > MAX_TERRAIN_POINTS // 2:
+        raise ValueError(f"count ({count}) is over the {MAX_TERRAIN_POINTS // 2} limit; use "
+                         "fewer steps")
     if not run > w:
         raise ValueError(f"run ({run!r}) must exceed the riser width ({w:g}); lengthen the run")
     last = start + (count - 1) * run + w
@@ -148,6 +153,10 @@ def rough(x_range: tuple[float, float], spacing: float, amplitude: float, seed: 
     x0, x1 = _range(x_range)
     if not spacing > 0:
         raise ValueError(f"spacing must be > 0 m, got {spacing!r}")
+    if (x1 - x0) / spacing > MAX_TERRAIN_POINTS:
+        raise ValueError(f"spacing ({spacing:g} m) makes {(x1 - x0) / spacing:.3g} vertices "
+                         f"over x_range, over the {MAX_TERRAIN_POINTS} limit; raise spacing or "
+                         "shorten x_range")
     if not amplitude >= 0:
         raise ValueError(f"amplitude must be >= 0 m, got {amplitude!r}")
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:

@@ -13,13 +13,12 @@ from pathlib import Path
 from ..errors import SpecError
 from ..yaml_io import MAX_FILE_BYTES
 from .generators import VERTICAL_RISER
+from .terrain import MAX_TERRAIN_POINTS
 
 #: ``err(field, message)``: the error of a profile's field.
 Err = Callable[[str, str], SpecError]
 #: ``locate(i)`` -> (field, message prefix) of the i-th point of a profile.
 Locate = Callable[[int], tuple[str, str]]
-#: Most vertices of a terrain (points, CSV rows, a generator's) [-].
-MAX_TERRAIN_POINTS = 100_000
 
 
 def polyline(err: Err, pts: list[tuple[float, float]], locate: Locate):

@@ -17,6 +17,8 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+#: Most vertices of a terrain (points, CSV rows, a generator's) [-].
+MAX_TERRAIN_POINTS = 100_000
 #: Tolerance [m] under which two candidate footholds are the same point.
 DEDUP_TOL = 1e-12
 #: A vertex where the terrain's direction turns by more than this [degrees] keeps footholds

@@ -13,7 +13,7 @@ from typing import ClassVar
 
 from ..errors import PlannerError
 from ..results.plan import Plan
-from ..spec.suggest import did_you_mean
+from ..errors import did_you_mean
 from .common import Context
 
 

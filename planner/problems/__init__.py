@@ -19,7 +19,7 @@ from pathlib import Path
 import yaml
 
 from ..errors import SpecError
-from ..spec.suggest import did_you_mean
+from ..errors import did_you_mean
 
 PROBLEMS_DIR = Path(__file__).resolve().parent
 SUFFIX = ".yaml"

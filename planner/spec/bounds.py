@@ -4,7 +4,7 @@
 from __future__ import annotations
 
 # (the limits of reading a file, and of a terrain's vertices, where they are applied)
-from ..geometry.profile import MAX_TERRAIN_POINTS  # noqa: F401
+from ..geometry.terrain import MAX_TERRAIN_POINTS  # noqa: F401
 from ..yaml_io import MAX_FILE_BYTES, MAX_MAGNITUDE, MAX_YAML_DEPTH, MAX_YAML_NODES  # noqa: F401
 
 #: Most candidate footholds per step, (max - min step length) / grid_step [-].

@@ -8,10 +8,9 @@ from typing import Any
 
 from pydantic import ValidationError
 
-from ..errors import SpecError
+from ..errors import SpecError, did_you_mean
 from ..yaml_io import one_line
 from .model import kind, show
-from .suggest import did_you_mean
 
 
 #: pydantic's error types of a key a model does not have (models, dataclasses).

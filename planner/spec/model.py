@@ -22,7 +22,7 @@ from .bounds import (DOUBLE_SUPPORT_PROFILES, FOOT_SEARCHES, FOOT_SOLVERS, MAX_I
                      MAX_MAGNITUDE, MAX_PERTURBATION_STEPS, MAX_STEPS, MAX_VELOCITY_LEVELS,
                      MAX_Z_SAMPLES, MIN_APEX_VELOCITY, PATH_SEARCHES, PHASES, PLANNER_NAMES,
                      TIE_BREAKS, TRANSITIONS)
-from .suggest import did_you_mean
+from ..errors import did_you_mean
 
 #: Default ``robot.friction`` [-]: rubber on dry rock or concrete 0.7-1, on wet ground 0.5-0.7.
 DEFAULT_FRICTION = 0.7

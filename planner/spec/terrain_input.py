@@ -12,14 +12,13 @@ from typing import Annotated, Any, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, WithJsonSchema, create_model
 
-from ..errors import SpecError
+from ..errors import SpecError, did_you_mean
 from ..geometry.generators import GENERATORS, PARAMETER_DOCS, combine
 from ..geometry.profile import Err, polyline, read_csv
 from ..geometry.terrain import Terrain
 from .bounds import MAX_TERRAIN_POINTS
 from .issues import path, spec_error
 from .model import SPEC, first, items, kind, num, pair, refuse, show, spec_field, two, whole
-from .suggest import did_you_mean
 
 FORMS = ("points", "csv", "generator", "features")
 _CONFIG = ConfigDict(extra="forbid", frozen=True, defer_build=True)
@@ -153,20 +152,9 @@ def parse_generated(raw: Mapping, loc: tuple, check, err: Err) -> Terrain:
                   f"{did_you_mean(name, GENERATORS)}; choose one of: {', '.join(GENERATORS)}")
     kwargs = dict(check(generator_model(name), raw, loc))
     del kwargs["generator"]
-    # (parameters that would make more than MAX_TERRAIN_POINTS vertices: refused beforehand)
-    (x0, x1), spacing, count = kwargs["x_range"], kwargs.get("spacing", 0), kwargs.get("count", 0)
-    n = (x1 - x0) / spacing if name == "rough" and spacing > 0 and x1 > x0 else 0
-    first(err, (n > MAX_TERRAIN_POINTS, f"{where}.spacing", f"spacing ({spacing:g} m) makes "
-                f"{n:.3g} vertices over x_range, over the {MAX_TERRAIN_POINTS} limit; raise "
-                "spacing or shorten x_range"),
-          (name == "stairs" and count > MAX_TERRAIN_POINTS // 2, f"{where}.count", f"count "
-           f"({count}) is over the {MAX_TERRAIN_POINTS // 2} limit; use fewer steps"))
     try:
-        terrain = GENERATORS[name](**kwargs)
-    except ValueError as exc:
-        raise err(where, f"generator '{name}': {exc}") from exc
-    first(err, (len(terrain.vertices_x) > MAX_TERRAIN_POINTS, where, f"generator '{name}' made "
-                f"{len(terrain.vertices_x)} vertices, over the {MAX_TERRAIN_POINTS} limit; ask it "
-                "for fewer"))
-    return terrain
-
+        return GENERATORS[name](**kwargs)
+    except ValueError as exc:       # (its message starts with the parameter's name)
+        key = str(exc).split(" ", 1)[0]
+        raise err(f"{where}.{key}" if key in kwargs else where,
+                  f"generator '{name}': {exc}") from exc

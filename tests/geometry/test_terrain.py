@@ -274,6 +274,20 @@ def test_generator_bad_parameters(call):
         call()
 
 
+@pytest.mark.parametrize("call, name", [
+    (lambda: gen.rough(X, 1e-9, 0.1, 1), "spacing"),
+    (lambda: gen.stairs(X, 0.0, 0.1, 1e-9, 10**9), "count"),
+    (lambda: gen.gap(X, 0.3, 0.2, depth=-1.0), "depth"),
+    (lambda: gen.step(X, 0.5, 0.1, riser_width=-0.1), "riser_width"),
+])
+def test_generator_errors_start_with_the_parameter(call, name):
+    """The spec names the field by the message's first word; a terrain of more vertices than
+    the limit is refused before its arrays are made."""
+    with pytest.raises(ValueError) as info:
+        call()
+    assert str(info.value).split(" ", 1)[0] == name, info.value
+
+
 def test_rough_deterministic():
     a = gen.rough(X, 0.1, 0.05, seed=3)
     b = gen.rough(X, 0.1, 0.05, seed=3)

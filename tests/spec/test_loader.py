@@ -169,7 +169,7 @@ MISTAKES = [
     ("unknown-generator-param", _gen(colour="red"), "terrain.colour"),
     ("missing-generator-param", spec_with("terrain", {"generator": "step", "x_range": [-1, 2]}),
      "terrain.at"),
-    ("bad-generator-value", _gen(riser_width=-0.1), "terrain"),
+    ("bad-generator-value", _gen(riser_width=-0.1), "terrain.riser_width"),
     ("empty-name", spec_with("name", ""), "name"),
 ]
 

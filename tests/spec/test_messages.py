@@ -9,7 +9,7 @@ from planner.cli.main import main
 from planner.errors import SpecError
 from planner.spec.loader import load_problem
 from planner.problems import resolve_spec, shipped_problems
-from planner.spec.suggest import did_you_mean
+from planner.errors import did_you_mean
 
 BASE = {
     "terrain": {"points": [[-1.0, 0.0], [0.2, 0.0], [0.3, 0.15], [2.0, 0.15]]},

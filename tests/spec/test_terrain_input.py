@@ -197,7 +197,7 @@ def test_features_step_then_hole_plan_is_feasible_with_feet_on_the_ground(tmp_pa
     ([{"generator": "step", "x_range": [-1, 2.5], "at": 0.5, "rize": 0.1}],
      "terrain.features[0].rize", "did you mean 'rise'?"),
     ([{"generator": "gap", "x_range": [-1, 2.5], "start": 0.5, "width": 0.2, "depth": -1}],
-     "terrain.features[0]", "depth must be >= 0"),
+     "terrain.features[0].depth", "depth must be >= 0"),
 ])
 def test_feature_mistakes(features, field, words):
     with pytest.raises(SpecError) as info:
