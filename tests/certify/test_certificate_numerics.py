@@ -65,6 +65,10 @@ def test_dense_outputs_evaluated_together_equal_each_alone():
 
 
 # -- the swing foot's vertex crossings --------------------------------------------------------
+#: Machine epsilon of a float [-].
+EPS = float(np.finfo(float).eps)
+
+
 def _swing(x0: float, x1: float, t0: float) -> Swing:
     return Swing(foothold=2, start=(x0, 0.0), end=(x1, 0.05), t0=t0, t1=t0 + 0.4, lift=0.08,
                  clearance=0.05, top=0.13, headroom=0.9)
@@ -80,7 +84,9 @@ def test_every_vertex_crossing_is_bracketed_to_a_few_ulps():
         got = x[extra][owner[extra] == k]
         before, after = got[:inner.size], got[inner.size:]
         assert np.all((before < inner) | (before == after)) and np.all(after >= inner)
-        assert np.all(after - before <= 1e-15)          # x's change over a few ulps of time
+        # x's change over a few ulps of time: within the rounding of the ramp's polynomial
+        # (coefficients summing to 209, and numpy's power, whose last bits differ by CPU)
+        assert np.all(after - before <= 16 * 209 * EPS * (sw.end[0] - sw.start[0]))
 
 
 def test_a_stack_of_swings_is_each_swing_on_its_own_curve():
