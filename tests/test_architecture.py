@@ -23,7 +23,7 @@ UPWARD_OK = {("planner.results.plan", "planner.viz.plots"),
 #: What may be imported inside a function (heavy or optional, loaded on first use).
 LAZY_OK = {"matplotlib", "matplotlib.pyplot", "cvxpy", "casadi", "scipy", "scipy.integrate",
            "scipy.optimize", "jsonschema", "dask", "distributed", "pyarrow", "pyarrow.parquet",
-           "pandas", "tqdm"}
+           "pandas", "tqdm", "qpsolvers"}
 
 
 def _modules():

@@ -19,7 +19,9 @@ problem in preallocated arrays whose constant rows are written once, filled in p
 handed to DAQP directly (qpsolvers' conversions and checks cost more than the solve itself on
 these problems), the inequalities active at the previous tick's solution (same support, same
 rows) marked as its starting active set, solved first without the torque rows and again with
-them only when its torques exceed them.
+them only when its torques exceed them. qpsolvers (its import loads scipy.sparse and every
+backend it knows, about 0.3 s) is imported by :func:`build_qp` and :func:`solve_qp` only, so a
+simulation whose ticks all stay on DAQP's path never loads it.
 """
 
 from __future__ import annotations
@@ -28,7 +30,6 @@ from dataclasses import dataclass
 
 import daqp
 import numpy as np
-import qpsolvers
 
 #: Solver backend (a qpsolvers name).
 DEFAULT_SOLVER = "daqp"
@@ -85,6 +86,7 @@ def build_qp(n: int, tasks, *, eq=None, ineq=None, regularisation: float = REGUL
         q -= w2 * (t.A.T @ t.b)
     A, b = eq if eq is not None else (None, None)
     G, h = ineq if ineq is not None else (None, None)
+    import qpsolvers    # its import loads scipy.sparse and every backend: 0.3 s, for no tick
     return qpsolvers.Problem(P, q, G, h, A, b)
 
 
@@ -93,6 +95,7 @@ def solve_qp(problem, solver: str = DEFAULT_SOLVER) -> QPSolution:
     violation of its equalities and inequalities) against :data:`RESIDUAL_TOL`: an infeasible
     or inaccurate solution is returned with ``ok=False``. (The residual is computed here, in a
     few microseconds; qpsolvers' own checks cost a tick's budget.)"""
+    import qpsolvers    # (build_qp: loaded only where a QP leaves TickQP's DAQP path)
     sol = qpsolvers.solve_problem(problem, solver=solver)
     if not sol.found or sol.x is None:
         return QPSolution(None, False, float("inf"), float("nan"), solver)
@@ -118,6 +121,7 @@ class DenseQP:
 
     def problem(self):
         """The same problem as a ``qpsolvers.Problem`` (for another backend)."""
+        import qpsolvers    # (build_qp: loaded only where a QP leaves TickQP's DAQP path)
         return qpsolvers.Problem(self.P, self.q, self.G, self.h, self.A, self.b)
 
 

@@ -3,6 +3,8 @@ torque refresh between QPs, each against a direct evaluation or an independent s
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from dataclasses import replace
 from pathlib import Path
 
@@ -218,3 +220,14 @@ def test_walker_with_a_longer_qp_period_keeps_the_targets(plans, ds):
     assert r["foothold_error"]["max"] <= 0.01
     assert r["slip"]["max"] <= 0.005
     assert r["trunk_pitch"]["max"] <= 0.3
+
+
+def test_the_simulation_loads_qpsolvers_only_for_a_qp_off_the_daqp_path():
+    """qpsolvers' import (scipy.sparse and every backend) is not paid by ``planner simulate``:
+    the tick QP goes to DAQP directly; build_qp and solve_qp load it when called."""
+    code = ("import sys; import planner.sim.run, planner.sim.wbc as w; "
+            "print('qpsolvers' in sys.modules); w.build_qp(2, []); "
+            "print('qpsolvers' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                         timeout=120, check=True).stdout.split()
+    assert out == ["False", "True"]
