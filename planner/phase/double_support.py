@@ -19,9 +19,9 @@ instant switch ``x_tp`` widened by ``T xd_tp``.
 The curve is sampled on two Chebyshev-Lobatto panels in σ per step, split at the path's joint
 when the interval holds one (no panel straddles a joint: g'' jumps there), so the integrals
 are spectrally accurate like the stance curves'. A double support over two joints (path pieces
-shorter than it, ~0.1 m; the shipped problems' are 0.35 m or longer) is split at the first
-only, and its accuracy is the certificate's to judge: that integration restarts at every
-joint. Pure numpy; the certificate keeps its own, independent integration
+shorter than it, ~0.1 m; the shipped problems' are 0.35 m or longer) is refused
+(``DOUBLE_SUPPORT``): its second panel would run on the first joint's piece past that piece's
+end, off the path. Pure numpy; the certificate keeps its own, independent integration
 (:mod:`planner.certify.double_support`).
 """
 
@@ -213,7 +213,10 @@ def propagate_double(path: ComPath, back, front, w_td, sig_td, sig_lo,
     M = 2 * nodes
     flat = lambda a: a.reshape(B, M)
     valid_row = valid.reshape(B, M).all(axis=1)
-    reason = np.where(valid_row, OK, DOUBLE_SUPPORT)
+    # (a second joint inside [σ_td, σ_lo]: the two panels cannot keep to the path; refused)
+    second = np.floor(sig_td) + 2.0
+    reason = np.where(valid_row & ~((second < sig_lo) & (second < path.n_segments)), OK,
+                      DOUBLE_SUPPORT)
     t = flat(t)
     w = flat(w)
     w = np.where(valid.reshape(B, M), w, np.nan)

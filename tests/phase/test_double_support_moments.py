@@ -9,6 +9,8 @@ import numpy as np
 from numpy.polynomial import legendre as L
 from scipy.integrate import quad, solve_ivp
 
+from planner.geometry.hermite import HermiteSegment
+from planner.geometry.path import ComPath
 from planner.model.dynamics import G
 from planner.phase.double_support import load_share, propagate_double, solve_double_support
 from planner.phase.energy import FIT_DEGREE, _project, _project_refined, strain_energy_from_moments
@@ -80,3 +82,20 @@ def test_refined_equals_plain_sum_on_many_nodes(two_piece_path):
     mid, half = 0.5 * (BACK[0] + FRONT[:, 0]), 0.5 * (FRONT[:, 0] - BACK[0])
     a, b = _project(fine.curve, mid, half), _project_refined(fine.curve, mid, half)
     np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * np.max(np.abs(a)))
+
+
+def test_a_double_support_over_two_joints_is_refused_not_extrapolated():
+    """Two panels per step keep to the path over one joint; over two, the second would run
+    on the first joint's piece past its end: such a step is DOUBLE_SUPPORT (so no plan uses
+    it unchecked), one joint inside stays OK."""
+    a, b = (0.5, 1.0), (0.55, 1.0)
+    path = ComPath((HermiteSegment.make((-0.5, 1.0), a, (1.0, 0.0), (1.0, 0.0)),
+                    HermiteSegment.make(a, b, (0.05, 0.0), (0.05, 0.0)),
+                    HermiteSegment.make(b, (1.5, 1.0), (0.95, 0.0), (0.95, 0.0))))
+    back, front = np.array([[0.3, 0.0]] * 3), np.array([[1.2, 0.0]] * 3)
+    sig_td = np.array([0.9, 0.9, 1.2])
+    sig_lo = np.array([1.5, 2.5, 2.0])       # one joint inside, two joints, one at its end
+    curves = propagate_double(path, back, front, np.ones(3), sig_td, sig_lo)
+    np.testing.assert_allclose(curves.x_lo, [0.525, 1.025, 0.55])
+    assert curves.curve.valid.all()          # every curve computed: the verdict is the joints'
+    assert list(curves.curve.reason == 0) == [True, False, True]
