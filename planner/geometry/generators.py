@@ -85,9 +85,9 @@ def stairs(x_range: tuple[float, float], start: float, rise: float, run: float, 
     w = _riser(riser_width)
     if isinstance(count, bool) or int(count) != count or count < 1:
         raise ValueError(f"count must be an integer >= 1, got {count!r}")
-    if count > MAX_TERRAIN_POINTS // 2:
-        raise ValueError(f"count ({count}) is over the {MAX_TERRAIN_POINTS // 2} limit; use "
-                         "fewer steps")
+    if 2 * count + 2 > MAX_TERRAIN_POINTS:
+        raise ValueError(f"count ({count}) makes {2 * count + 2} vertices, over the "
+                         f"{MAX_TERRAIN_POINTS} limit; use fewer steps")
     if not run > w:
         raise ValueError(f"run ({run!r}) must exceed the riser width ({w:g}); lengthen the run")
     last = start + (count - 1) * run + w
@@ -153,10 +153,13 @@ def rough(x_range: tuple[float, float], spacing: float, amplitude: float, seed: 
     x0, x1 = _range(x_range)
     if not spacing > 0:
         raise ValueError(f"spacing must be > 0 m, got {spacing!r}")
-    if (x1 - x0) / spacing > MAX_TERRAIN_POINTS:
-        raise ValueError(f"spacing ({spacing:g} m) makes {(x1 - x0) / spacing:.3g} vertices "
-                         f"over x_range, over the {MAX_TERRAIN_POINTS} limit; raise spacing or "
-                         "shorten x_range")
+    ratio = (x1 - x0) / spacing     # (the vertices below: floor(ratio) + 1, and x_end)
+    n = math.floor(ratio + 1e-9) if ratio < 2 * MAX_TERRAIN_POINTS else None
+    made = None if n is None else n + 1 + int(x1 - (x0 + spacing * n) > 1e-9)
+    if made is None or made > MAX_TERRAIN_POINTS:
+        made = made or f"over {2 * MAX_TERRAIN_POINTS}"
+        raise ValueError(f"spacing ({spacing:g} m) makes {made} vertices over x_range, over "
+                         f"the {MAX_TERRAIN_POINTS} limit; raise spacing or shorten x_range")
     if not amplitude >= 0:
         raise ValueError(f"amplitude must be >= 0 m, got {amplitude!r}")
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:

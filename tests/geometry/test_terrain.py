@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from planner.geometry import generators as gen
-from planner.geometry.terrain import Terrain, TerrainModel, window_candidates
+from planner.geometry.terrain import MAX_TERRAIN_POINTS, Terrain, TerrainModel, window_candidates
 
 # A terrain with a rise, a plateau, a fall and a gap on the plateau.
 PTS = [[-1.0, 0.0], [0.0, 0.0], [0.5, 0.25], [1.2, 0.25], [1.6, 0.05], [2.0, 0.05]]
@@ -272,6 +272,17 @@ def test_block_stairs_gap_slope():
 def test_generator_bad_parameters(call):
     with pytest.raises(ValueError):
         call()
+
+
+def test_generators_make_at_most_the_limit_of_vertices():
+    """Exactly at the limit a terrain is made; one vertex more is refused before it is made."""
+    limit = MAX_TERRAIN_POINTS
+    assert len(gen.rough((0.0, limit - 1.0), 1.0, 0.01, 0).vertices_x) == limit
+    assert len(gen.stairs((0.0, 6e4), 1.0, 1e-4, 1.0, limit // 2 - 1).vertices_x) == limit
+    with pytest.raises(ValueError, match=f"makes {limit + 1} vertices"):
+        gen.rough((0.0, float(limit)), 1.0, 0.01, 0)
+    with pytest.raises(ValueError, match=f"makes {limit + 2} vertices"):
+        gen.stairs((0.0, 6e4), 1.0, 1e-4, 1.0, limit // 2)
 
 
 @pytest.mark.parametrize("call, name", [
