@@ -479,7 +479,8 @@ class WalkerController:
         self.stats.residuals.append(sol.primal_residual)
         tau = T @ sol.u + Sh
         self._ctrl = np.minimum(np.maximum(tau, self._neg_lim), self._lim)
-        self._last = (sol.u, legs, tau)
+        # (an inaccurate last resort is applied this once, not refreshed from until a QP solves)
+        self._last = (sol.u, legs, tau) if sol.ok else None
         data.ctrl[:] = self._ctrl
 
     def _refresh(self, model, data, t: float) -> bool:

@@ -209,6 +209,29 @@ def test_a_failed_qp_leaves_nothing_to_refresh(plans, monkeypatch):
     np.testing.assert_array_equal(data.ctrl, held)
 
 
+def test_an_inaccurate_last_resort_is_applied_once_not_refreshed_from(plans, monkeypatch):
+    """A solution failing the residual check (``ok`` false, ``u`` given) is applied at its
+    tick, but the refresh between QPs does not rebuild torques from it."""
+    plan = plans[0.1]
+    ctrl = WalkerController(plan, gains=Gains(control_period=0.004))
+    run_model = ctrl.own
+    data = mujoco.MjData(run_model)
+    ctrl.reset(run_model, data)
+    for _ in range(60):
+        mujoco.mj_step1(run_model, data)
+        ctrl.control(run_model, data)
+        mujoco.mj_step2(run_model, data)
+    u = ctrl._last[0].copy()
+    rough = QPSolution(u, False, 1.0, float("nan"), "none")
+    monkeypatch.setattr(TickQP, "solve", lambda self, warm=True: rough)
+    monkeypatch.setattr(walker_control, "solve_qp", lambda problem, solver=None: rough)
+    mujoco.mj_forward(run_model, data)
+    ctrl._t_last = -np.inf
+    ctrl.control(run_model, data)                # every solver inaccurate at this state
+    assert ctrl._last is None
+    assert not ctrl._refresh(run_model, data, float(data.time))
+
+
 @pytest.mark.parametrize("ds", [0.0, 0.1])
 def test_walker_with_a_longer_qp_period_keeps_the_targets(plans, ds):
     """One QP every 4 ms (torques refreshed every 2 ms tick): flat completes within the
