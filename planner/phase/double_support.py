@@ -382,13 +382,18 @@ def newton_move(a, b, stuck, active, ra, rb, jacobian, r1, r2, lo, hi, scale=Non
     j21, j22)) from ``(ra, rb)``, written into ``a``, ``b`` (in place): halved from ``scale``
     (default 1) while it would cross the feet's bounds ``lo``, ``hi`` or leave the double
     support narrower than 0.02 of its width, at most to 2^-:data:`MAX_HALVINGS`; a row that
-    needed a scale under 1e-3 four times running (``stuck``, in place) has no solution inside.
+    needed a scale under 1e-3 four times running (``stuck``, in place) has no solution inside,
+    nor has one whose system is singular or whose step is not finite (it stops at once).
     Returns the rows still iterating."""
     j11, j12, j21, j22 = jacobian
     det = j11 * j22 - j12 * j21
-    det = np.where(det != 0, det, 1.0)
-    da = -(j22 * r1 - j12 * r2) / det
-    db = -(-j21 * r1 + j11 * r2) / det
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        da = -(j22 * r1 - j12 * r2) / det
+        db = -(-j21 * r1 + j11 * r2) / det
+    # a singular or overflowing system: no step, and the row stops (finished judges it)
+    broken = ~(np.isfinite(da) & np.isfinite(db))
+    if broken.any():
+        da, db = np.where(broken, 0.0, da), np.where(broken, 0.0, db)
     width = rb - ra
     scale = np.ones(len(active)) if scale is None else scale(ra, rb, da, db, lo, hi, width)
     floor = 2.0 ** -MAX_HALVINGS
@@ -398,7 +403,7 @@ def newton_move(a, b, stuck, active, ra, rb, jacobian, r1, r2, lo, hi, scale=Non
         if not bad.any():
             break
         scale = np.where(bad, 0.5 * scale, scale)
-    stuck[active] = np.where(scale < 1e-3, stuck[active] + 1, 0)
+    stuck[active] = np.where(broken, 4, np.where(scale < 1e-3, stuck[active] + 1, 0))
     a[active] = np.minimum(np.maximum(ra + scale * da, lo), hi)
     b[active] = np.minimum(np.maximum(rb + scale * db, lo), hi)
     return active[stuck[active] < 4]

@@ -151,3 +151,17 @@ def test_halvings_are_the_fewest_that_keep_the_bounds():
     assert np.mean(got == brute) > 0.99
     assert np.all((got == brute) | (got == 0.5 * brute) | ~fine)
     assert np.all(fine | (brute == 2.0 ** -MAX_HALVINGS))   # kept unless the planners' gave up
+
+
+def test_a_singular_or_overflowing_system_stops_its_row():
+    """A row whose 2x2 system is singular (or whose step overflows) makes no step and stops
+    (``finished`` then judges it at its iterate); the other rows step as Newton's."""
+    a, b = np.array([0.2, 0.2, 0.2]), np.array([0.8, 0.8, 0.8])
+    stuck, rows = np.zeros(3, int), np.arange(3)
+    big = np.finfo(float).max
+    jac = (np.array([1.0, 0.0, 1e-300]), np.zeros(3), np.zeros(3), np.array([1.0, 0.0, 1e-300]))
+    left = pds.newton_move(a, b, stuck, rows, a.copy(), b.copy(), jac, np.array([0.01, 0.01, big]),
+                           np.array([0.01, 0.01, big]), np.zeros(3), np.ones(3))
+    assert list(left) == [0] and list(stuck) == [0, 4, 4]
+    np.testing.assert_allclose(a, [0.19, 0.2, 0.2])
+    np.testing.assert_allclose(b, [0.79, 0.8, 0.8])
