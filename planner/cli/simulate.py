@@ -20,11 +20,12 @@ from pathlib import Path
 
 from ..errors import SpecError
 from ..results.plan import Plan
-from ..results.uncertified import certified_or_infeasible
+from ..sim.drawing import start as start_drawing
 from ..sim.robots import ROBOTS
 from ..sim.run import check_options, parse_push, simulate
 from .common import (EXIT_INFEASIBLE, EXIT_OK, load_spec, out_dir, report_written, say,
                      solve_or_partial, writable)
+from .certifier import certified, start as start_certifier
 from .progress import Bar
 from .verify import read_plan
 
@@ -54,45 +55,52 @@ def run(args) -> int:
     pushes = [parse_push(text) for text in args.push]
     check_options(args.robot, args.timestep, args.friction, args.mass_error)
     source = Path(args.spec)
-    if source.suffix.lower() == ".json":
-        plan = _plan_file(source)
-        if not plan.verification.get("ok", False):
-            failed = [name for name, c in plan.verification.get("checks", {}).items()
-                      if c.get("enforced", True) and not c.get("ok")]
-            names = ", ".join(failed) or "see planner verify"
-            print(f"{source}: refused: its certificate fails ({names}); nothing simulated",
-                  file=sys.stderr)
-            return EXIT_INFEASIBLE
-        if not plan.ok:
-            print(f"{source}: refused: the plan is {plan.status} ({plan.message}); nothing "
-                  f"simulated", file=sys.stderr)
-            return EXIT_INFEASIBLE
-        if plan.problem is None:
-            raise SpecError(f"{source}: the plan has no spec (its terrain is the ground); "
-                            f"write it with planner solve")
-        out = writable(Path(args.out) if args.out else Path("out") / f"{plan.name}_sim",
-                       files=SIM_FILES)
-        written = []
-    else:
-        problem, where = load_spec(args.spec)
-        problem = for_robot(problem, args.robot, args.quiet)
-        out = writable(out_dir(args, problem), files=SIM_FILES)
-        say(f"planning {problem.name} ({where})", args.quiet)
-        plan, failure = solve_or_partial(problem, True)
-        plan = certified_or_infeasible(plan)
-        written = [plan.save(out / "plan.json")]
-        if failure is not None or not plan.ok:
-            print(f"infeasible: {failure or plan.message}; nothing simulated", file=sys.stderr)
-            return EXIT_INFEASIBLE
-    say(f"simulating {plan.name} with the {args.robot} robot", args.quiet)
-    bar = Bar("simulating", "s", args.quiet)     # simulated seconds, on a terminal only
+    drawing = None
     try:
-        result = simulate(plan, args.robot, timestep=args.timestep, friction=args.friction,
-                          mass_error=args.mass_error, pushes=pushes,
-                          replan=not args.no_replan, progress=bar.update_to)
+        if source.suffix.lower() == ".json":
+            plan = _plan_file(source)
+            refusal = _refusal(source, plan)
+            if refusal:
+                print(refusal, file=sys.stderr)
+                return EXIT_INFEASIBLE
+            out = writable(Path(args.out) if args.out else Path("out") / f"{plan.name}_sim",
+                           files=SIM_FILES)
+            drawing = start_drawing(out / "sim.png")    # loads matplotlib while this simulates
+            written = []
+        else:
+            problem, where = load_spec(args.spec)
+            problem = for_robot(problem, args.robot, args.quiet)
+            out = writable(out_dir(args, problem), files=SIM_FILES)
+            say(f"planning {problem.name} ({where})", args.quiet)
+            drawing = start_drawing(out / "sim.png")    # loads matplotlib while this plans
+            # loads the certificate's integrator while this plans (the drawing's ends closed)
+            certifier = start_certifier(drawing.ends() if drawing is not None else ())
+            try:
+                plan, failure = solve_or_partial(problem, True)
+                plan = certified(plan, certifier)  # an ok plan failing it: infeasible
+            finally:
+                if certifier is not None:
+                    certifier.close()
+            written = [plan.save(out / "plan.json")]
+            if failure is not None or not plan.ok:
+                print(f"infeasible: {failure or plan.message}; nothing simulated",
+                      file=sys.stderr)
+                return EXIT_INFEASIBLE
+        say(f"simulating {plan.name} with the {args.robot} robot", args.quiet)
+        bar = Bar("simulating", "s", args.quiet)     # simulated seconds, on a terminal only
+        try:
+            result = simulate(plan, args.robot, timestep=args.timestep, friction=args.friction,
+                              mass_error=args.mass_error, pushes=pushes,
+                              replan=not args.no_replan, progress=bar.update_to)
+        finally:
+            bar.close()
+        paths = result.save(out, figure=drawing is None, video=args.video)
+        if drawing is not None:
+            paths = {**paths, "png": drawing.drawn(result)}
+        written += [paths[k] for k in ("json", "csv", "png", "mp4") if k in paths]
     finally:
-        bar.close()
-    written += list(result.save(out, video=args.video).values())
+        if drawing is not None:
+            drawing.close()
     if not args.quiet:
         print(result.summary())
         report_written(written)
@@ -100,3 +108,18 @@ def run(args) -> int:
         print(f"{plan.name}: {result.reason}", file=sys.stderr)
         return EXIT_INFEASIBLE
     return EXIT_OK
+
+
+def _refusal(source: Path, plan: Plan) -> str | None:
+    """Why the certified plan of a plan.json is not simulated (one line), or None."""
+    if not plan.verification.get("ok", False):
+        failed = [name for name, c in plan.verification.get("checks", {}).items()
+                  if c.get("enforced", True) and not c.get("ok")]
+        names = ", ".join(failed) or "see planner verify"
+        return f"{source}: refused: its certificate fails ({names}); nothing simulated"
+    if not plan.ok:
+        return f"{source}: refused: the plan is {plan.status} ({plan.message}); nothing simulated"
+    if plan.problem is None:
+        raise SpecError(f"{source}: the plan has no spec (its terrain is the ground); write it "
+                        "with planner solve")
+    return None
