@@ -63,6 +63,7 @@ def run(args) -> int:
             if refusal:
                 print(refusal, file=sys.stderr)
                 return EXIT_INFEASIBLE
+            _warn_unprepared(source, plan, args.robot)
             out = writable(Path(args.out) if args.out else Path("out") / f"{plan.name}_sim",
                            files=SIM_FILES)
             drawing = start_drawing(out / "sim.png")    # loads matplotlib while this simulates
@@ -108,6 +109,19 @@ def run(args) -> int:
         print(f"{plan.name}: {result.reason}", file=sys.stderr)
         return EXIT_INFEASIBLE
     return EXIT_OK
+
+
+def _warn_unprepared(source: Path, plan: Plan, robot: str) -> None:
+    """One warning line when the plan's spec lacks what the robot's planning adds to a spec
+    (:func:`for_robot`): its footholds were not chosen for this robot's feet (the walker's
+    round feet and shanks at risers and vertices)."""
+    prepare = ROBOTS[robot].prepare
+    notes = prepare(plan.problem)[1] if prepare is not None else ()
+    if notes:
+        print(f"warning: {source} was planned without what planning for the {robot} robot adds "
+              f"({'; '.join(notes)}): its feet may touch the ground where the plan does not "
+              f"expect; plan the spec with planner simulate SPEC --robot {robot}",
+              file=sys.stderr)
 
 
 def _refusal(source: Path, plan: Plan) -> str | None:

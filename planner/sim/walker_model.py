@@ -135,7 +135,8 @@ def riser_keep_out(terrain, foot_radius: float = DEFAULT_FOOT_RADIUS,
 def prepare_problem(problem):
     """The spec ``planner simulate SPEC --robot walker`` plans: ``robot.foot_radius`` the
     walker's (:data:`DEFAULT_FOOT_RADIUS`) when the spec sets none, and the riser keep-out
-    (:func:`riser_keep_out`) added to the terrain's no-step zones; and one line per change."""
+    (:func:`riser_keep_out`) added to the terrain's no-step zones; and one line per change.
+    A problem prepared so already is left as it is, with no line (a walker's plan.json)."""
     notes, robot, terrain = [], problem.robot, problem.terrain
     if not robot.foot_radius > 0:
         robot = dataclasses.replace(robot, foot_radius=DEFAULT_FOOT_RADIUS)
@@ -143,6 +144,7 @@ def prepare_problem(problem):
                      f"feet; the spec sets none)")
     zones = riser_keep_out(terrain, float(robot.foot_radius)) if hasattr(terrain, "points") \
         else ()
+    zones = tuple(z for z in zones if z not in set(map(tuple, terrain.no_step)))
     if zones:
         terrain = type(terrain)(terrain.points, tuple(terrain.no_step) + zones)
         notes.append("planning with the walker's shank keep-out before "

@@ -1,6 +1,7 @@
 """``planner simulate``: a spec is planned then simulated, a plan.json certified first (a
 tampered one refused, exit 3), a run that slips exits 3, bad flags exit 2 with one line, the
-video is written headless, pushes and --no-replan are recorded."""
+video is written headless, pushes and --no-replan are recorded, a plan not made for the walker
+is simulated with a warning."""
 
 from __future__ import annotations
 
@@ -9,7 +10,11 @@ import json
 import imageio_ffmpeg
 import pytest
 
+import planner
+from planner.cli import simulate as command
 from planner.cli.main import main
+from planner.problems import PROBLEMS_DIR
+from planner.sim.walker_model import prepare_problem
 
 #: Four steps on flat ground, planned by the grid search in a fraction of a second.
 SHORT = """\
@@ -142,3 +147,19 @@ def test_the_video_is_drawn_without_gl(tmp_path, small_plan):
     assert meta["fps"] == pytest.approx(30.0)
     assert meta["size"] == (960, 544)
     assert frames == pytest.approx(30.0 * data["duration"], abs=2)
+
+
+def test_a_plan_not_made_for_the_walker_is_simulated_with_a_warning(tmp_path, capsys):
+    """step_up planned without the walker's foot radius and shank keep-out: one warning line
+    naming both and the fix; the walker's own plan of the spec (prepared: preparing it again
+    changes nothing) gets none."""
+    problem = planner.load_problem(PROBLEMS_DIR / "step_up.yaml")
+    plain = planner.solve(problem)
+    command._warn_unprepared(tmp_path / "plan.json", plain, "walker")
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("warning: ") and "foot_radius" in err[0] \
+        and "keep-out" in err[0] and "planner simulate SPEC --robot walker" in err[0]
+    prepared, notes = prepare_problem(problem)
+    assert len(notes) == 2 and prepare_problem(prepared)[1] == []
+    command._warn_unprepared(tmp_path / "plan.json", plain, "point")
+    assert capsys.readouterr().err == ""
