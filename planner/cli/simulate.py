@@ -95,6 +95,11 @@ def run(args) -> int:
                               replan=not args.no_replan, progress=bar.update_to)
         finally:
             bar.close()
+        # (the plan.json simulated: planner view SIM.json finds it there)
+        result.plan_info["file"] = str((source if not written else written[0]).resolve())
+        for push in result.pushes_not_applied:
+            print(f"warning: --push {push['time']:g}:{push['dvx']:g}:{push['dvz']:g} not applied: "
+                  f"the run ended at t = {result.duration:.3f} s", file=sys.stderr)
         paths = result.save(out, figure=drawing is None, video=args.video)
         if drawing is not None:
             paths = {**paths, "png": drawing.drawn(result)}

@@ -35,6 +35,17 @@ def _is_sim(path: Path) -> bool:
     return isinstance(data, dict) and "engine" in data and "reached_goal" in data
 
 
+def _simulated_plan(sim: Path) -> Path:
+    """The plan.json beside a sim.json, else the one its ``plan.file`` names (``planner
+    simulate PLAN.json --out DIR`` writes sim.json away from the plan)."""
+    beside = sim.with_name("plan.json")
+    if beside.is_file():
+        return beside
+    named = json.loads(sim.read_text(encoding="utf-8")).get("plan", {})
+    named = named.get("file") if isinstance(named, dict) else None
+    return Path(named) if isinstance(named, str) and named else beside
+
+
 def _plan(path: Path) -> Plan:
     try:
         return read_plan(path)[0]
@@ -61,10 +72,10 @@ def run(args) -> int:
     from ..viz.view import view_page          # plotly: loaded only to draw
     source = Path(args.file)
     if source.is_file() and _is_sim(source):
-        plan_path = Path(args.plan) if args.plan else source.with_name("plan.json")
+        plan_path = Path(args.plan) if args.plan else _simulated_plan(source)
         if not plan_path.is_file():
-            raise SpecError(f"{source}: no plan.json beside it; give the simulated plan with "
-                            "--plan PLAN.json", field="--plan")
+            raise SpecError(f"{source}: no plan.json beside it nor at its plan.file; give the "
+                            "simulated plan with --plan PLAN.json", field="--plan")
         plan, samples = _plan(plan_path), _sim_samples(source)
         reference = {"x": samples["ref_x"], "z": samples["ref_z"]}
         title = f"{plan.name}: simulated ({source})"

@@ -80,6 +80,8 @@ class SimResult:
     reference: Any = field(default=None, repr=False)
     controller: str = ""
     replanning: dict[str, Any] = field(default_factory=dict)
+    #: The pushes asked for that the run ended before (``{time, dvx, dvz}``).
+    pushes_not_applied: list[dict[str, Any]] = field(default_factory=list)
 
     @classmethod
     def from_run(cls, loop, *, spec, model, plan, mass, timestep, friction, mass_error,
@@ -140,7 +142,9 @@ class SimResult:
             columns=tuple(CSV_COLUMNS) + tuple(loop.command_names), rows=rows,
             slip_trace=loop.slip_trace[:loop.count].copy(), frames=list(loop.frames),
             plan=loop.trigger.plan if loop.trigger is not None else plan, reference=ref,
-            controller=controller, replanning=dict(replanning or {}))
+            controller=controller, replanning=dict(replanning or {}),
+            pushes_not_applied=[{"time": float(p.time), "dvx": float(p.dvx), "dvz": float(p.dvz)}
+                                for p in loop.pushes])
 
     @property
     def com_errors(self) -> np.ndarray:
@@ -166,7 +170,9 @@ class SimResult:
             "trunk_pitch": dict(self.trunk_pitch), "max_friction_ratio": self.max_friction_ratio,
             "max_leg_force": self.max_leg_force, "max_joint_torque": self.max_joint_torque,
             "apexes": [dict(a) for a in self.apexes],
-            "pushes": [dict(p) for p in self.pushes], "replans": [dict(r) for r in self.replans],
+            "pushes": [dict(p) for p in self.pushes],
+            "pushes_not_applied": [dict(p) for p in self.pushes_not_applied],
+            "replans": [dict(r) for r in self.replans],
             "replanning": dict(self.replanning),
             "mismatch": dict(self.mismatch),
         }

@@ -163,3 +163,21 @@ def test_a_plan_not_made_for_the_walker_is_simulated_with_a_warning(tmp_path, ca
     assert len(notes) == 2 and prepare_problem(prepared)[1] == []
     command._warn_unprepared(tmp_path / "plan.json", plain, "point")
     assert capsys.readouterr().err == ""
+
+
+def test_a_push_after_the_run_is_reported_and_view_finds_the_plan(tmp_path, small_plan, capsys):
+    """A push at or after the end of the run: a warning line and sim.json's
+    ``pushes_not_applied``; sim.json names the plan.json simulated, where ``planner view``
+    finds it though no plan.json lies beside sim.json."""
+    out = tmp_path / "run"
+    assert main(["simulate", str(small_plan), "--out", str(out), "--quiet", "--push",
+                 "99:0.3"]) == 0
+    data = json.loads((out / "sim.json").read_text())
+    assert data["pushes"] == [] and data["pushes_not_applied"] == [
+        {"time": 99.0, "dvx": 0.3, "dvz": 0.0}]
+    assert data["plan"]["file"] == str(small_plan.resolve())
+    err = capsys.readouterr().err
+    assert "warning: --push 99:0.3:0 not applied: the run ended at t = " in err
+    assert not (out / "plan.json").exists()
+    assert main(["view", str(out / "sim.json"), "--quiet"]) == 0
+    assert (out / "view.html").stat().st_size > 0
