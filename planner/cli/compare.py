@@ -33,7 +33,8 @@ def _progress(quiet: bool):
     def show(row):
         if row.ok:
             say(f"  {row.label}: {row.steps} steps, total {SYMBOL} {row.total_cost:.6g}, "
-                f"{row.seconds:.2f} s", quiet)
+                f"{row.seconds:.2f} s" + (f" (note: {row.message})" if row.message else ""),
+                quiet)
         elif row.status == "skipped":
             say(f"  {row.label}: skipped, {row.message}", quiet)
         else:

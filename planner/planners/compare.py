@@ -215,7 +215,8 @@ def compare_planners(problem, variants=VARIANTS, *, path_plan=None,
             try:
                 plan = solve(replace(problem, solver=solver), progress=step_progress,
                              path_plan=path_plan)
-                status, message = "ok", ""
+                # (what the planner warned of: a foothold solver replaced, say)
+                status, message = "ok", "; ".join(plan.warnings)
             except InfeasibleError as exc:
                 plan, status, message = exc.partial, "infeasible", str(exc)
             except SpecError as exc:

@@ -224,6 +224,18 @@ def test_the_ipopt_reference_row_beside_the_newton_one(short):
     assert newton.seconds > 0 and ipopt.seconds > 0
 
 
+def test_a_row_says_what_its_planner_warned_of(short):
+    """With double support greedy-ipopt refines by Newton (Ipopt knows the instant switch
+    only): its row says so; greedy-nlp's has nothing to say."""
+    with_ds = replace(short, gait=replace(short.gait, double_support=0.1))
+    with pytest.warns(RuntimeWarning, match="refined by Newton"):
+        result = compare_planners(with_ds, VARIANTS[1:3])
+    newton, ipopt = result.rows
+    assert newton.ok and ipopt.ok and newton.message == ""
+    assert "refined by Newton" in ipopt.message and "ipopt" in ipopt.message
+    assert ipopt.total_cost == newton.total_cost
+
+
 @pytest.mark.slow   # every registered planner of the default set, however long they take
 def test_every_registered_default_variant_plans_the_short_problem(short):
     result = compare_planners(short)
