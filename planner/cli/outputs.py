@@ -156,17 +156,18 @@ def remove_stale(folder: Path, previous: list[tuple[str, str]],
     return removed
 
 
-def output_problems(data: dict, folder: Path) -> list[str]:
+def output_problems(data: dict, folder: Path) -> tuple[list[str], list[str]]:
     """Why the files beside a plan.json are not the ones its run wrote: one line per ``outputs``
-    entry missing, changed or not a plain name in the folder ([] when all are its own, or the
-    plan has no ``outputs``: written by ``planner sweep``, or an older release)."""
+    entry changed or not a plain name in the folder, and apart one line per entry missing (a
+    plan.json copied alone: nothing beside it is another run's); ([], []) when all are its
+    own, or the plan has no ``outputs`` (written by ``planner sweep``, or an older release)."""
     if "outputs" not in data:
-        return []
+        return [], []
     pairs = _entries(data)
     if pairs is None:
         return ["outputs: not a list of {path, sha256} entries; write the plan again with "
-                "planner solve"]
-    lines = []
+                "planner solve"], []
+    lines, missing = [], []
     for k, (name, digest) in enumerate(pairs):
         where = f"outputs[{k}] {name!r}"
         if not OUTPUT_NAME.fullmatch(name):
@@ -181,7 +182,7 @@ def output_problems(data: dict, folder: Path) -> list[str]:
                              "differs: another run's, or changed since); run planner solve "
                              "again")
         except FileNotFoundError:
-            lines.append(f"{where}: missing beside the plan; run planner solve again")
+            missing.append(f"{where}: not beside the plan, so not checked")
         except OSError as exc:
             lines.append(f"{where}: cannot read it ({exc.strerror or exc})")
-    return lines
+    return lines, missing

@@ -2,8 +2,9 @@
 
 Exit status: 0 when the certificate holds, 3 when it does not (one line per failed check on
 stderr: the check, the plan.json field, the value and its tolerance; one line per field that is
-missing or not of its type), when a file its ``outputs`` lists is missing or not the one its
-run wrote (SHA-256), and for a partial plan (status infeasible: "partial plan, certified
+missing or not of its type), when a file its ``outputs`` lists is not the one its run wrote
+(SHA-256; one that is not beside it, as in a plan.json copied alone, gets a ``note:`` line
+only: nothing beside the plan is another run's), and for a partial plan (status infeasible: "partial plan, certified
 up to step k, infeasible at step k+1: why"), 2 when the file cannot be read as a plan (missing, not a regular
 file, over :data:`MAX_PLAN_BYTES`, not JSON, not a plan object, a ``schema_version`` this
 release does not read).
@@ -151,7 +152,10 @@ def run(args) -> int:
     except Exception as exc:  # noqa: BLE001 - a field the plan cannot be rebuilt from
         # the certificate reads the document itself, field by field, and names what is wrong
         report = _document_report(data, f"not a readable plan: {type(exc).__name__}: {exc}")
-    foreign = output_problems(data, path.parent)    # files beside it not its run's
+    # files beside it not its run's (refused), and files of its run not beside it (said)
+    foreign, missing = output_problems(data, path.parent)
+    for line in missing:
+        say(f"note: {path}: {line}", args.quiet)
     if report["ok"] and (plan is None or plan.ok) and not foreign:
         say(f"{path}: certificate holds ({len(report['checks'])} checks, "
             f"{report['seconds']:.3f} s)", args.quiet)

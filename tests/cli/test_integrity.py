@@ -249,9 +249,10 @@ def test_verify_tells_a_file_of_another_run(tmp_path, capsys, small_spec):
     assert main(["verify", str(out / "plan.json")]) == 3
     err = capsys.readouterr().err
     assert "outputs[0] 'trajectory.csv': not the file this plan's run wrote" in err
-    (out / "trajectory.csv").unlink()
-    assert main(["verify", str(out / "plan.json")]) == 3
-    assert "outputs[0] 'trajectory.csv': missing" in capsys.readouterr().err
+    (out / "trajectory.csv").unlink()      # as a plan.json copied alone: nothing foreign
+    assert main(["verify", str(out / "plan.json")]) == 0
+    err = capsys.readouterr().err
+    assert "note: " in err and "outputs[0] 'trajectory.csv': not beside the plan" in err
 
 
 def test_a_second_run_into_a_held_folder_is_refused(tmp_path, capsys, small_spec, monkeypatch):
