@@ -95,11 +95,14 @@ def failure_lines(report: dict[str, Any]) -> list[str]:
             continue
         where = f" at {c['field']}" if c.get("field") else ""
         against = f" (against {c['against']})" if c.get("against") else ""
-        value = "missing" if c.get("value") is None else f"{c['value']:.6g}"
-        tol = "" if c.get("tolerance") is None else f" {c.get('sense')} {c['tolerance']:.6g}"
-        line = f"{name}{where}{against}: {value} (must be{tol or ' present'})"
-        if c.get("note"):
-            line += f"; {c['note']}"
+        if c.get("value") is None:      # nothing to compare: what it reads is not there
+            line = f"{name}{where}{against}: " + (c.get("note") or "not computed: a field it "
+                                                  "reads is missing or not of its type")
+        else:
+            tol = "" if c.get("tolerance") is None else f" {c.get('sense')} {c['tolerance']:.6g}"
+            line = f"{name}{where}{against}: {c['value']:.6g} (must be{tol or ' present'})"
+            if c.get("note"):
+                line += f"; {c['note']}"
         lines.append(line)
     return lines
 

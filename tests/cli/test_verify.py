@@ -149,6 +149,21 @@ def test_verify_broken_fields_fail_the_certificate(flat_doc, tmp_path, capsys, e
         assert any(f"at {f}:" in line for line in lines), (f, lines)
 
 
+def test_a_value_of_the_wrong_type_is_not_called_missing(flat_doc, tmp_path, capsys):
+    """total_cost given as a string: the checks that read it say they could not compute, and
+    the document check names it; an invalid spec's check says what is wrong with it."""
+    data = copy.deepcopy(flat_doc)
+    data["total_cost"] = str(data["total_cost"])
+    code, err = _run(tmp_path, capsys, data)
+    assert code == 3 and "missing (must" not in err
+    assert any(line.endswith("not computed: a field it reads is missing or not of its type")
+               for line in err.splitlines()), err
+    data = copy.deepcopy(flat_doc)
+    data["spec"]["gait"]["apex_velocity"] = -1
+    code, err = _run(tmp_path, capsys, data)
+    assert code == 3 and "spec at spec: not a valid problem" in err and "(must be" not in err
+
+
 def test_verify_ignores_the_solve_budget(flat_doc, tmp_path, capsys):
     data = copy.deepcopy(flat_doc)
     data["spec"]["solver"]["work_budget"] = 0.01
