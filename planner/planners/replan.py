@@ -54,9 +54,10 @@ from .replan_state import StanceProbe, apex_velocity_through, velocity_schedule_
 #: New footholds at most before the replanned steps must re-join the old plan (docs/replanning.md:
 #: states pushed by -20 % to +20 % at 1 m/s re-join within two).
 DEFAULT_HORIZON = 4
-#: Fractions of the scheduled velocity change a free step tries, in order, when no foothold is
-#: feasible at the full change (the last keeps the velocity).
-CHANGE_FRACTIONS = (1.0, 0.5, 0.0)
+#: Fractions of the scheduled velocity change (towards the target, capped by
+#: ``gait.max_velocity_change``) a free step tries, in order, when no foothold is feasible at the
+#: full change (the last keeps the velocity).
+CHANGE_FRACTIONS = (1.0, 0.5, 0.25, 0.0)
 #: Grid points over the step window of a new foothold's search at least as coarse as this
 #: (the plan's own ``solver.grid_step`` when that is coarser).
 REPLAN_CANDIDATES = 32
@@ -335,8 +336,11 @@ class Replanner:
                 return self._plan(stance, steps, velocities, warnings, started, "goal")
             joinable = [] if full else self.joinable(back, v, stance + 1)
             found = None
+            # (fractions of the change allowed this step: of the capped one, so that each
+            # fraction tries another velocity)
+            full_step = velocity_schedule_step(v, target, gait.max_velocity_change) - v
             for fraction in CHANGE_FRACTIONS:
-                v2 = velocity_schedule_step(v, v + fraction * (target - v), gait.max_velocity_change)
+                v2 = v + fraction * full_step
                 j, found = self.step(k, back, v, v2, after, joinable, defer)
                 if isinstance(found, chosen):
                     break

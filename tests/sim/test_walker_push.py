@@ -157,3 +157,34 @@ def test_splice_keeps_the_past_and_moves_the_swing_without_a_jump(plans):
     np.testing.assert_allclose(p, new_plan.footholds[1], atol=1e-9)
     np.testing.assert_allclose(v, 0.0, atol=1e-9)
     assert ref.support_at(land + 1e-6) == (stance, stance + 1)
+
+
+#: Stairs whose forward push leaves 1.2 m/s: a full 0.15 m/s slow-down per step (and half of
+#: it) has no foothold in the step window with a 0.2 s swing; a quarter of it has.
+PUSHED_STAIRS = """\
+terrain: {generator: stairs, x_range: [-1.0, 3.0], start: 0.3, rise: 0.08, run: 0.35, count: 4}
+robot: {com_offset: [0.85, 1.10], step_length: [0.10, 0.40], mass: 40}
+com_path:
+  start: {x: -0.8, z: 0.95, heading: 0}
+  waypoints: [{x: 1.0, heading: 0}, {x: 2.8, heading: 0, z: 1.30}]
+gait: {apex_velocity: 0.9, first_foot: -0.6, goal_x: 2.4}
+"""
+
+
+@pytest.mark.slow   # a plan with the walker's keep-out and two walker runs: about 5 s
+def test_a_forward_push_is_slowed_back_to_the_planned_speed(tmp_path):
+    """+0.3 m/s at 1 s: the replan slows down by the largest share of the allowed change
+    that has footholds (a quarter here, then more), and the last apexes are back within
+    0.1 m/s of 0.9; the kept plan stays pushed (about 1.2 m/s)."""
+    spec = tmp_path / "stairs.yaml"
+    spec.write_text(PUSHED_STAIRS)
+    problem, _ = ROBOTS["walker"].prepare(planner.load_problem(spec))
+    plan = planner.solve(problem)
+    replanned = simulate(plan, "walker", pushes=["1.0:0.3"])
+    kept = simulate(plan, "walker", pushes=["1.0:0.3"], replan=False)
+    assert replanned.completed and [r["reason"] for r in replanned.replans][:1] == ["push"]
+    last = [a["xd"] for a in replanned.apexes[-2:]]
+    assert all(abs(v - 0.9) < 0.1 for v in last), replanned.apexes
+    assert kept.apexes[-1]["xd"] > 1.1, kept.apexes
+    speeds = replanned.plan.problem.gait.apex_velocities
+    assert speeds[1] < speeds[0] and min(speeds) == pytest.approx(0.9)
