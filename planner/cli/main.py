@@ -148,7 +148,29 @@ def helptext_source(columns: int = HELP_COLUMNS) -> str:
     return "\n".join(lines)
 
 
+#: Options whose value may start with "-" and a digit (argparse takes such a value for an
+#: option, and says "expected one argument": ``--push -1:0.3``); given as ``--push=-1:0.3``
+#: their value reaches its own check and message.
+SIGNED_VALUES = ("--push",)
+
+
+def _joined(argv: list[str]) -> list[str]:
+    """``argv`` with ``OPTION VALUE`` of :data:`SIGNED_VALUES` joined as ``OPTION=VALUE`` where
+    VALUE starts with "-" and a digit or a point."""
+    out, i = [], 0
+    while i < len(argv):
+        if (argv[i] in SIGNED_VALUES and i + 1 < len(argv) and len(argv[i + 1]) > 1
+                and argv[i + 1][0] == "-" and (argv[i + 1][1].isdigit() or argv[i + 1][1] == ".")):
+            out.append(f"{argv[i]}={argv[i + 1]}")
+            i += 2
+        else:
+            out.append(argv[i])
+            i += 1
+    return out
+
+
 def _parse(argv: list[str] | None) -> argparse.Namespace:
+    argv = _joined(sys.argv[1:] if argv is None else list(argv))
     try:
         return build_parser().parse_args(argv)
     except SystemExit:

@@ -109,6 +109,7 @@ def test_an_infeasible_spec_exits_3_without_a_simulation(tmp_path, capsys):
     (["--robot", "tripod"], "--robot"),
     (["--push", "abc"], "--push"),
     (["--push", "1.0"], "--push"),
+    (["--push", "-1:0.3"], "the time must be >= 0"),      # a value argparse took for an option
     (["--mass-error", "-2"], "--mass-error"),
     (["--friction", "0"], "--friction"),
     (["--friction", "-0.5"], "--friction"),
