@@ -179,18 +179,24 @@ def test_refresh_at_the_qp_instant_gives_the_qp_torques(plans):
     np.testing.assert_allclose(ctrl._ctrl, np.clip(qp_tau, -ctrl._lim, ctrl._lim), atol=1e-8)
 
 
-def test_a_failed_qp_leaves_nothing_to_refresh(plans, monkeypatch):
-    """When every solver fails the torques are held and the refresh between QPs does not
-    rebuild torques from the last solved QP's forces and support legs."""
-    plan = plans[0.1]
+def _walking(plan, steps: int = 60):
+    """A walker controller (a QP every 4 ms) after ``steps`` engine steps of ``plan``: the
+    controller, its model and the engine's data."""
     ctrl = WalkerController(plan, gains=Gains(control_period=0.004))
     run_model = ctrl.own
     data = mujoco.MjData(run_model)
     ctrl.reset(run_model, data)
-    for _ in range(60):
+    for _ in range(steps):
         mujoco.mj_step1(run_model, data)
         ctrl.control(run_model, data)
         mujoco.mj_step2(run_model, data)
+    return ctrl, run_model, data
+
+
+def test_a_failed_qp_leaves_nothing_to_refresh(plans, monkeypatch):
+    """When every solver fails the torques are held and the refresh between QPs does not
+    rebuild torques from the last solved QP's forces and support legs."""
+    ctrl, run_model, data = _walking(plans[0.1])
     assert ctrl._last is not None
     failed = QPSolution(None, False, float("inf"), float("nan"), "none")
     monkeypatch.setattr(TickQP, "solve", lambda self, warm=True: failed)
@@ -212,15 +218,7 @@ def test_a_failed_qp_leaves_nothing_to_refresh(plans, monkeypatch):
 def test_an_inaccurate_last_resort_is_applied_once_not_refreshed_from(plans, monkeypatch):
     """A solution failing the residual check (``ok`` false, ``u`` given) is applied at its
     tick, but the refresh between QPs does not rebuild torques from it."""
-    plan = plans[0.1]
-    ctrl = WalkerController(plan, gains=Gains(control_period=0.004))
-    run_model = ctrl.own
-    data = mujoco.MjData(run_model)
-    ctrl.reset(run_model, data)
-    for _ in range(60):
-        mujoco.mj_step1(run_model, data)
-        ctrl.control(run_model, data)
-        mujoco.mj_step2(run_model, data)
+    ctrl, run_model, data = _walking(plans[0.1])
     u = ctrl._last[0].copy()
     rough = QPSolution(u, False, 1.0, float("nan"), "none")
     monkeypatch.setattr(TickQP, "solve", lambda self, warm=True: rough)
