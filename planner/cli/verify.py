@@ -4,10 +4,10 @@ Exit status: 0 when the certificate holds, 3 when it does not (one line per fail
 stderr: the check, the plan.json field, the value and its tolerance; one line per field that is
 missing or not of its type), when a file its ``outputs`` lists is not the one its run wrote
 (SHA-256; one that is not beside it, as in a plan.json copied alone, gets a ``note:`` line
-only: nothing beside the plan is another run's), and for a partial plan (status infeasible: "partial plan, certified
-up to step k, infeasible at step k+1: why"), 2 when the file cannot be read as a plan (missing, not a regular
-file, over :data:`MAX_PLAN_BYTES`, not JSON, not a plan object, a ``schema_version`` this
-release does not read).
+only: nothing beside the plan is another run's), and for a partial plan (status infeasible:
+"partial plan, certified up to step k, infeasible at step k+1: why"), 2 when the file cannot
+be read as a plan (missing, not a regular file, over :data:`MAX_PLAN_BYTES`, not JSON, not a
+plan object, a ``schema_version`` this release does not read).
 """
 
 from __future__ import annotations
