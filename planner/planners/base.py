@@ -11,9 +11,8 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from typing import ClassVar
 
-from ..errors import PlannerError
+from ..errors import PlannerError, did_you_mean
 from ..results.plan import Plan
-from ..errors import did_you_mean
 from .common import Context
 
 

@@ -18,8 +18,7 @@ from pathlib import Path
 
 import yaml
 
-from ..errors import SpecError
-from ..errors import did_you_mean
+from ..errors import SpecError, did_you_mean
 
 PROBLEMS_DIR = Path(__file__).resolve().parent
 SUFFIX = ".yaml"

@@ -16,13 +16,13 @@ from pydantic import (BeforeValidator, ConfigDict, Field, ValidationInfo, WithJs
 from pydantic.dataclasses import dataclass
 from pydantic_core import PydanticCustomError
 
+from ..errors import did_you_mean
 from ..geometry.bridge import corridor_ground
 from ..geometry.terrain import Terrain
 from .bounds import (DOUBLE_SUPPORT_PROFILES, FOOT_SEARCHES, FOOT_SOLVERS, MAX_IPOPT_ITER,
                      MAX_MAGNITUDE, MAX_PERTURBATION_STEPS, MAX_STEPS, MAX_VELOCITY_LEVELS,
                      MAX_Z_SAMPLES, MIN_APEX_VELOCITY, PATH_SEARCHES, PHASES, PLANNER_NAMES,
                      TIE_BREAKS, TRANSITIONS)
-from ..errors import did_you_mean
 
 #: Default ``robot.friction`` [-]: rubber on dry rock or concrete 0.7-1, on wet ground 0.5-0.7.
 DEFAULT_FRICTION = 0.7
