@@ -124,6 +124,9 @@ def paper_default(raw: Mapping) -> tuple[Mapping, tuple[str, ...]]:
 _CORRIDOR_TOL = 1e-12
 #: Highest CoM above the ground of any legged robot [m]: above it, centimetres are likely.
 MAX_COM_HEIGHT = 5.0
+#: A terrain this many times longer than its CoM path (and 20 m at least) is named as a likely
+#: profile in centimetres when the path misses the corridor above it.
+CM_TERRAIN = 20.0
 #: A step window reaching this far [m] is read as centimetres (a step of 5 cm is plausible,
 #: one of 5 m is not); a lesser one that fails the checks below gets the other fix named.
 CM_STEP = 5.0
@@ -151,6 +154,10 @@ def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait:
     points = [("com_path.start", path.start)] + [
         (f"com_path.waypoints[{i}]", w) for i, w in enumerate(path.waypoints)]
     prev, ground = -math.inf, corridor_ground(terrain)
+    # (a terrain far longer than the path, the rest in metres: a profile in centimetres?)
+    span, walk = t_max - t_min, path.waypoints[-1].x - path.start.x
+    cm = (f"; the terrain spans {span:g} m, {span / walk:.0f} times the CoM path: values are "
+          "metres (a profile in centimetres?)") if span > CM_TERRAIN * max(walk, 1.0) else ""
     for where, w in points:
         lo, hi = (float(ground.height(w.x)) + c for c in robot.com_offset)
         z = lo if w.z is None else w.z
@@ -161,7 +168,7 @@ def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait:
                f"({prev:g}); waypoint x must strictly increase"),
               (not lo - _CORRIDOR_TOL <= z <= hi + _CORRIDOR_TOL, f"{where}.z", f"z ({z:g}) is "
                f"{side} the CoM corridor [{lo:g}, {hi:g}] m at x={w.x:g} by {miss:.3g} m; give "
-               f"a z inside it{'' if where.endswith('start') else ' or omit z'}"))
+               f"a z inside it{'' if where.endswith('start') else ' or omit z'}{cm}"))
         prev = w.x
     (p_min, p_max), ff, goal = (path.start.x, path.waypoints[-1].x), gait.first_foot, gait.goal_x
     first(err, (not (t_min <= ff <= t_max and p_min <= ff <= p_max), "gait.first_foot",

@@ -65,6 +65,19 @@ def test_csv_profile_is_the_same_terrain_and_plan_as_the_points(tmp_path):
     assert_feet_on_terrain(a, from_csv.terrain)
 
 
+def test_a_profile_in_centimetres_is_named_when_the_path_misses_its_corridor(tmp_path):
+    """A CSV in cm under a path in m: the corridor miss says the terrain spans far more than
+    the path and that values are metres; the same profile in metres plans."""
+    (tmp_path / "cm.csv").write_text("x,z\n-100,0\n0,0\n30,5\n250,6\n")
+    with pytest.raises(SpecError) as info:
+        load_problem(write_spec(tmp_path, with_terrain({"csv": "cm.csv"})))
+    message = str(info.value)
+    assert "CoM corridor" in message and "values are metres (a profile in centimetres?)" in message
+    (tmp_path / "m.csv").write_text("x,z\n-1,0\n0,0\n0.3,0.05\n2.5,0.06\n")
+    assert "centimetres" not in str(load_problem(write_spec(tmp_path, with_terrain(
+        {"csv": "m.csv"}))).notes)
+
+
 def test_csv_columns_may_come_in_any_order_and_the_path_is_relative_to_the_spec(tmp_path,
                                                                                monkeypatch):
     rows = "\n".join(f"{z},{x},extra" for x, z in POINTS)
