@@ -164,8 +164,7 @@ def rough(x_range: tuple[float, float], spacing: float, amplitude: float, seed: 
         raise ValueError(f"amplitude must be >= 0 m, got {amplitude!r}")
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:
         raise ValueError(f"seed must be an integer >= 0, got {seed!r}")
-    n = int(np.floor((x1 - x0) / spacing + 1e-9))
-    xs = x0 + spacing * np.arange(n + 1)
+    xs = x0 + spacing * np.arange(n + 1)      # (n: the vertex count's, above)
     if x1 - xs[-1] > 1e-9:
         xs = np.append(xs, x1)
     else:

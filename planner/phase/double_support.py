@@ -312,10 +312,7 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
                              panel_shape=front_curves.panel_shape)
         w0 = interpolate_exact(bc, w_b[rows], a)
         ds = propagate_double(path, back[rows], front[rows], w0, a, b, profile, nodes)
-        wf = interpolate_exact(fc, w_f[rows], b)
-        r1 = (ds.curve.w[:, -1] - wf) / np.maximum(wf, 1e-12)
-        r2 = ds.curve.t[:, -1] - duration
-        return nan_to_num(r1), nan_to_num(r2), ds
+        return support_residuals(ds, interpolate_exact(fc, w_f[rows], b), duration)
 
     # Newton on the rows not yet converged only (each row is its own 2x2 system): the
     # Jacobian by differences first (and every REFRESH-th iteration), Broyden's update between
@@ -358,6 +355,15 @@ def solve_double_support(path: ComPath, back_curves: PhaseCurves, front_curves: 
         prev[:, active] = (ra, rb, r1, r2)
         active = newton_move(a, b, stuck, active, ra, rb, J[:, active], r1, r2, lo, hi)
     return finished(solved, residual, a, b, lo_bound, hi_bound)
+
+
+def support_residuals(ds: DoubleSupportCurves, wf: np.ndarray, duration: float):
+    """``(r1, r2, ds)`` of the double supports ``ds`` (module docstring): (i) their end's w
+    against the front curves' ``wf`` there, relative; (ii) their duration against
+    ``duration`` [s]; NaN as 0 (an invalid curve is judged by its reason)."""
+    r1 = (ds.curve.w[:, -1] - wf) / np.maximum(wf, 1e-12)
+    r2 = ds.curve.t[:, -1] - duration
+    return nan_to_num(r1), nan_to_num(r2), ds
 
 
 def starting_support(path: ComPath, sig_tp, xd_tp, duration: float, lo_bound, hi_bound,

@@ -19,7 +19,8 @@ from ..geometry.path import ComPath
 from .curves import PhaseCurves, nan_to_num
 from . import double_support
 from .double_support import (DONE, DS_NODES, FD_STEP, MAX_HALVINGS, MAX_NEWTON, T_TOL, W_TOL,
-                             DoubleSupportSolution, finished, newton_move, starting_support)
+                             DoubleSupportSolution, finished, newton_move, starting_support,
+                             support_residuals)
 from .spectral import interpolate, panel
 
 
@@ -87,10 +88,7 @@ def solve_double_support_fused(path: ComPath, back_curves: PhaseCurves,
     def residual(rows, a, b):
         ds = double_support.propagate_double(path, back[rows], front[rows], at_back(rows, a),
                                              a, b, profile, nodes, lean=True)
-        wf = at_front(rows, b)
-        r1 = (ds.curve.w[:, -1] - wf) / np.maximum(wf, 1e-12)
-        r2 = ds.curve.t[:, -1] - duration
-        return nan_to_num(r1), nan_to_num(r2), ds
+        return support_residuals(ds, at_front(rows, b), duration)
 
     active = np.arange(B)
     solved = []        # (rows, r1, r2, curves) of the rows done, as evaluated at their (a, b)

@@ -144,7 +144,8 @@ def prepare_problem(problem):
                      f"feet; the spec sets none)")
     zones = riser_keep_out(terrain, float(robot.foot_radius)) if hasattr(terrain, "points") \
         else ()
-    zones = tuple(z for z in zones if z not in set(map(tuple, terrain.no_step)))
+    kept = set(map(tuple, terrain.no_step))
+    zones = tuple(z for z in zones if z not in kept)
     if zones:
         terrain = type(terrain)(terrain.points, tuple(terrain.no_step) + zones)
         notes.append("planning with the walker's shank keep-out before "
