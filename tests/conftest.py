@@ -124,25 +124,47 @@ PROBLEMS_DIR = Path(__file__).resolve().parents[1] / "planner" / "problems"
 class _PlanCache:
     """Plans of the shipped problems, each solved on first use and kept for the session: with
     the spec's planner, or ``planner`` (e.g. ``"greedy"`` for the paper's loop and its
-    per-step grid/NLP records)."""
+    per-step grid/NLP records), and the spec's ``gait.double_support`` or ``double_support``."""
 
     def __init__(self):
         self._plans: dict[tuple, object] = {}
 
-    def __call__(self, name: str, planner_name: str | None = None):
+    def __call__(self, name: str, planner_name: str | None = None,
+                 double_support: float | None = None):
+        import dataclasses
+
         import planner
-        key = (name, planner_name)
+        key = (name, planner_name, double_support)
         if key not in self._plans:
-            self._plans[key] = planner.solve(planner.load_problem(PROBLEMS_DIR / f"{name}.yaml"),
-                                             planner=planner_name)
+            problem = planner.load_problem(PROBLEMS_DIR / f"{name}.yaml")
+            if double_support is not None:
+                problem = dataclasses.replace(problem, gait=dataclasses.replace(
+                    problem.gait, double_support=double_support))
+            self._plans[key] = planner.solve(problem, planner=planner_name)
         return self._plans[key]
 
 
 @pytest.fixture(scope="session")
 def shipped_plan():
-    """``shipped_plan(name[, planner])``: the plan of shipped problem ``name`` (solved once per
-    session)."""
+    """``shipped_plan(name[, planner][, double_support=T])``: the plan of shipped problem
+    ``name`` (solved once per session)."""
     return _PlanCache()
+
+
+@pytest.fixture
+def propagations(monkeypatch):
+    """A one-item list counting the calls of the double-support propagation
+    (``planner.phase.double_support.propagate_double``) from now on; set it to 0 to restart."""
+    import planner.phase.double_support as pds
+    calls = [0]
+    original = pds.propagate_double
+
+    def counted(*args, **kwargs):
+        calls[0] += 1
+        return original(*args, **kwargs)
+
+    monkeypatch.setattr(pds, "propagate_double", counted)
+    return calls
 
 
 # -- a small spec that plans in a fraction of a second ------------------------------------------

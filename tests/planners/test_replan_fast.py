@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 import planner
-import planner.phase.double_support as pds
 from planner.planners.common import evaluate_step
 from planner.planners.replan import DEFAULT_HORIZON, replanner_of
 from planner.planners.replan_bench import bench_states
@@ -89,23 +88,11 @@ def test_probe_curves_give_the_propagated_apex(name):
     assert fast
 
 
-def _counting(monkeypatch):
-    calls = [0]
-    original = pds.propagate_double
-
-    def counted(*args, **kwargs):
-        calls[0] += 1
-        return original(*args, **kwargs)
-
-    monkeypatch.setattr(pds, "propagate_double", counted)
-    return calls
-
-
 @pytest.mark.parametrize("scale", [0.8, 1.0, 1.2])
-def test_newton_from_the_coarser_resolution_same_solution(monkeypatch, scale):
+def test_newton_from_the_coarser_resolution_same_solution(propagations, scale):
     plan = _plan("rough", 0.1)
     rp = replanner_of(plan)
-    calls = _counting(monkeypatch)
+    calls = propagations
     for step in plan.steps[:3]:
         out = {}
         for warm in (False, True):

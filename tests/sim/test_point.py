@@ -7,15 +7,10 @@ falls)."""
 from __future__ import annotations
 
 import csv
-import dataclasses
 import json
-from pathlib import Path
-
-import planner
 
 import numpy as np
 import pytest
-
 from matplotlib.image import imread
 
 from planner.sim.result import SimResult
@@ -31,20 +26,6 @@ CONTRACT = ("schema_version", "robot", "engine", "plan", "completed", "fell", "r
             "reason", "duration", "wall_seconds", "com_error", "footholds", "foothold_error",
             "slip", "trunk_pitch", "max_friction_ratio", "max_leg_force", "apexes", "pushes",
             "replans", "mismatch")
-
-
-PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
-_PLANS = {}
-
-
-def plan_with(name: str, double_support: float):
-    """The shipped problem ``name`` planned with ``gait.double_support`` set (once)."""
-    key = (name, double_support)
-    if key not in _PLANS:
-        problem = planner.load_problem(PROBLEMS / f"{name}.yaml")
-        gait = dataclasses.replace(problem.gait, double_support=double_support)
-        _PLANS[key] = planner.solve(dataclasses.replace(problem, gait=gait))
-    return _PLANS[key]
 
 
 @pytest.fixture(scope="module")
@@ -63,8 +44,8 @@ def runs(shipped_plan):
 @pytest.mark.filterwarnings("ignore:gait.double_support")
 @pytest.mark.parametrize("double_support", [0.0, 0.1])
 @pytest.mark.parametrize("name", FEASIBLE)
-def test_every_shipped_plan_is_executed_within_the_targets(name, double_support):
-    plan = plan_with(name, double_support)
+def test_every_shipped_plan_is_executed_within_the_targets(shipped_plan, name, double_support):
+    plan = shipped_plan(name, double_support=double_support)
     result = simulate(plan, "point")
     assert result.completed, result.reason
     assert not result.fell and result.reached_goal
@@ -190,11 +171,12 @@ def test_a_push_changes_the_momentum_by_mass_times_dv(runs):
 
 @pytest.mark.filterwarnings("ignore:gait.double_support")
 @pytest.mark.parametrize("double_support, during", [(0.0, False), (0.1, False), (0.1, True)])
-def test_the_replanner_hook_is_called_with_the_measured_state(double_support, during):
+def test_the_replanner_hook_is_called_with_the_measured_state(shipped_plan, double_support,
+                                                               during):
     """After a push the run calls ``replanner(plan, stance, x, xd)`` from a stance foot the CoM
     is past (a push in a double support: from the front foot, once the back one lifts off);
     with replan=False never."""
-    plan = plan_with("flat", double_support)
+    plan = shipped_plan("flat", double_support=double_support)
     t_push = 0.8
     if during:       # inside the double support of step 2
         t_push = float(plan.contacts[3].touchdown) + 0.03

@@ -6,35 +6,19 @@ a stance leg only pushes; gait.double_support 0 and 0.1."""
 
 from __future__ import annotations
 
-import dataclasses
-from pathlib import Path
-
 import mujoco
 import numpy as np
 import pytest
 
-import planner
 from planner.sim import point
 from planner.sim.reference import Reference
 from planner.sim.run import simulate
 
-PROBLEMS = Path(__file__).resolve().parents[2] / "problems"
-_PLANS = {}
-
-
-def plan_for(name, double_support):
-    key = (name, double_support)
-    if key not in _PLANS:
-        problem = planner.load_problem(PROBLEMS / f"{name}.yaml")
-        gait = dataclasses.replace(problem.gait, double_support=double_support)
-        _PLANS[key] = planner.solve(dataclasses.replace(problem, gait=gait))
-    return _PLANS[key]
-
 
 @pytest.mark.parametrize("double_support", [0.0, 0.1])
 def test_the_engine_force_at_a_control_is_the_command_and_a_stance_leg_only_pushes(
-        double_support):
-    plan = plan_for("rough", double_support)
+        shipped_plan, double_support):
+    plan = shipped_plan("rough", double_support=double_support)
     model = point.build(plan, friction=1.0)
     data = mujoco.MjData(model)
     ctrl = point.PointController(plan, model, Reference.from_plan(plan), engine_pd=True)
@@ -73,8 +57,8 @@ def _forces_only(plan, model, reference):
 
 
 @pytest.mark.parametrize("double_support", [0.0, 0.1])
-def test_controlled_at_every_step_the_affine_actuators_change_nothing(double_support):
-    plan = plan_for("flat", double_support)
+def test_controlled_at_every_step_the_affine_actuators_change_nothing(shipped_plan, double_support):
+    plan = shipped_plan("flat", double_support=double_support)
     a = simulate(plan, "point", controller=_every_step, replan=False)
     b = simulate(plan, "point", controller=_forces_only, replan=False)
     assert a.rows.shape == b.rows.shape

@@ -59,16 +59,9 @@ def test_grid_window_same_as_broyden(name, scale):
 
 
 @pytest.mark.parametrize("scale", [0.8, 0.9, 1.0, 1.1])
-def test_single_steps_same_as_broyden_in_fewer_propagations(monkeypatch, scale):
+def test_single_steps_same_as_broyden_in_fewer_propagations(propagations, scale):
     plan = _plan("rough")
-    calls = [0]
-    original = pds.propagate_double
-
-    def counted(*args, **kwargs):
-        calls[0] += 1
-        return original(*args, **kwargs)
-
-    monkeypatch.setattr(pds, "propagate_double", counted)
+    calls = propagations
     model = replanner_of(plan).model
     fewer = feasible = 0
     for step in plan.steps[:4]:
