@@ -62,9 +62,7 @@ def read_csv(err: Err, name: str, base: Path | None) -> tuple[list, Locate]:
     """The (x, z) rows of height profile ``name`` (columns ``x`` and ``z`` under a header
     line, separated by commas, semicolons (with decimal commas) or tabs; blank lines and ``#``
     comments skipped), and the locator of each row's line."""
-    field = "terrain.csv"
-    if not isinstance(name, str) or not name.strip():
-        raise err(field, f"must be a CSV file name (columns x,z), got {show(name)}")
+    field = "terrain.csv"      # (``name``: a non-empty string, as the spec's model checks it)
     path = Path(name) if base is None or Path(name).is_absolute() else base / name
     try:
         size = path.stat().st_size if path.is_file() else None

@@ -46,7 +46,7 @@ from ..step.refine import chosen_row
 from ..step.select import select
 from . import solve
 from .common import double_support_state, evaluate_step, search_terrain, step_model, \
-    transition_state, usable
+    transition_state
 from .greedy import grid_summary, nlp_summary
 from .replan_records import Pending, records, switch_x, usable_after
 from .replan_state import StanceProbe, apex_velocity_through, velocity_schedule_step
