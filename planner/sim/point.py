@@ -179,10 +179,8 @@ class PointController:
         out = self._blends.get(k)
         if out is None:
             n = len(self.reference.footholds)
-            a = self._seat(k - 2) if k >= 2 else self._seat(0)
-            b = self._seat(min(k, n - 1))
-            xa = self._seat(max(k - 2, 0))[0]
-            out = self._blends[k] = (a[2], a[3], a[4], b[2], b[3], b[4], xa, b[0])
+            a, b = self._seat(max(k - 2, 0)), self._seat(min(k, n - 1))
+            out = self._blends[k] = (a[2], a[3], a[4], b[2], b[3], b[4], a[0], b[0])
         return out
 
     def _swing_target(self, ref) -> tuple[float, float, float, float]:
@@ -276,13 +274,6 @@ class PointController:
         mujoco.mj_jac(model, data, jacp, None, data.geom_xpos[self.foot_geom[leg]],
                       self.foot_body[leg])
         return jacp[[0, 2]]
-
-    def _in_contact(self, data) -> list[bool]:
-        if data.ncon == 0:
-            return [False, False]
-        # the engine lists a pair only when it touches (margin 0: dist <= 0)
-        geoms = data.contact.geom.ravel().tolist()
-        return [self.foot_geom[0] in geoms, self.foot_geom[1] in geoms]
 
     def _down(self, data, touch, k: int) -> bool:
         """Whether the foot due on foothold ``k`` can take the load: in contact, or within
@@ -424,15 +415,20 @@ class PointController:
                 if i < 2:
                     limited[a] = limits[i]
 
-    def _path_at(self, x: float) -> tuple[float, float, float]:
-        """``(g, g', g'')`` of the CoM path at ``x``: linear between the samples of a table
-        every :data:`PATH_STEP` (one vectorised evaluation of the path at the start)."""
+    def _table(self) -> tuple:
+        """``(x0, spacing, count, (g, g', g''))``: the CoM path sampled every
+        :data:`PATH_STEP` (one vectorised evaluation, made on first use)."""
         if self._path_table is None:
             lo, hi = float(self.path.x_breaks[0]), float(self.path.x_breaks[-1])
             xs = np.linspace(lo, hi, max(2, int(math.ceil((hi - lo) / PATH_STEP)) + 1))
             vals = [np.asarray(v, float).ravel().tolist() for v in self.path.derivatives(xs)]
             self._path_table = (lo, (hi - lo) / (len(xs) - 1), len(xs), vals)
-        lo, h, n, (g, dg, d2g) = self._path_table
+        return self._path_table
+
+    def _path_at(self, x: float) -> tuple[float, float, float]:
+        """``(g, g', g'')`` of the CoM path at ``x``: linear between the samples of
+        :meth:`_table`."""
+        lo, h, n, (g, dg, d2g) = self._table()
         u = (x - lo) / h
         i = min(max(int(u), 0), n - 2)
         a = min(max(u - i, 0.0), 1.0)
@@ -462,11 +458,7 @@ class PointController:
         """Thrust [N] of each stance leg: the path-holding force law of
         :func:`planner.sim.tracking.path_force` and :func:`~planner.sim.tracking.leg_thrusts`
         (the same operations, in scalars), the double support's load share by x."""
-        table = self._path_table
-        if table is None:
-            self._path_at(x)
-            table = self._path_table
-        lo, h, n, (gs, dgs, d2gs) = table            # self._path_at(x), inline
+        lo, h, n, (gs, dgs, d2gs) = self._path_table or self._table()   # _path_at(x) inline
         u = (x - lo) / h
         i = min(max(int(u), 0), n - 2)
         a = min(max(u - i, 0.0), 1.0)
