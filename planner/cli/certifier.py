@@ -60,7 +60,7 @@ class Certifier(Channel):
     def certified(self, plan):
         """``plan`` with its certificate, marked infeasible if it is "ok" and fails it."""
         if plan.verification is None and self.pid is not None:
-            try:
+            try:       # (the plan alone: a fallback is certified here, should it be needed)
                 self.send(plan)
                 report = self.answer()
                 if report:

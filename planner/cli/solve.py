@@ -72,6 +72,9 @@ def _run(args, problem, source, out: Path) -> int:
         progress.phase("certificate", "end")
         if failure is None and checked.status != plan.status:
             failure = checked.message
+        if drawing is not None and checked.steps is not plan.steps:
+            drawing.close()     # the fallback kept: its figures are drawn here
+            drawing = None
         plan = checked
         if drawing is not None and args.export is not None and plan.steps:
             plan.trajectory()   # the export's, computed while the figures are drawn (kept)

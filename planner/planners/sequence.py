@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import replace
 from types import SimpleNamespace
 from typing import TYPE_CHECKING, ClassVar
 
@@ -215,7 +216,7 @@ class SequencePlanner(Planner):
             note = ("" if ctx.problem.solver.foot_solver != "ipopt" else
                     " (solver.foot_solver: ipopt's whole-sequence NLP knows the instant switch "
                     "only: Newton on the chain with gait.double_support > 0)")
-            return self._plan_chain(ctx, warm_steps, warm_total, weight, note)
+            return self._plan_chain(ctx, warm, warm_steps, warm_total, weight, note)
         started = time.perf_counter()
         ctx.notify(NLP_PHASE, "start")
         scale = 1.0 / max(abs(warm_total), TIE_TOL)
@@ -265,14 +266,16 @@ class SequencePlanner(Planner):
         ctx.steps = best
         status = solves[0].status
         note = f" (a restart then stopped: {failure})" if failure else ""
-        return ctx.plan("ok", f"{head}: {status} ({runs}){note}; total {name} "
-                              f"{warm_total:.6g} -> {best_total:.6g} over {n} steps")
+        return replace(ctx.plan("ok", f"{head}: {status} ({runs}){note}; total {name} "
+                                      f"{warm_total:.6g} -> {best_total:.6g} over {n} steps"),
+                       fallback=warm)
 
-    def _plan_chain(self, ctx: Context, warm_steps, warm_total: float, weight: float,
-                    note: str) -> Plan:
+    def _plan_chain(self, ctx: Context, warm: Plan, warm_steps, warm_total: float,
+                    weight: float, note: str) -> Plan:
         """Newton on the chain of dp's footholds with the +-1 mm probe and restarts
-        (:func:`planner.planners.chain.optimise_chain`); its plan replaces dp's if every step
-        passes the exact record and the total is not worse."""
+        (:func:`planner.planners.chain.optimise_chain`); its plan replaces dp's (``warm``,
+        kept as its fallback) if every step passes the exact record and the total is not
+        worse."""
         started = time.perf_counter()
         head, name, n = CHAIN_HEAD, ctx.model.cost.name, len(warm_steps)
         ctx.notify(NLP_PHASE, "start")
@@ -314,8 +317,9 @@ class SequencePlanner(Planner):
             runs += f", {done['descent']} rounds of {PROBE_STEP * 1e3:g} mm moves"
         left = (f"; the +-{PROBE_STEP * 1e3:g} mm probe still lowers the total by moving "
                 f"{done['probe_left']} foothold(s)" if done["probe_left"] else "")
-        return ctx.plan("ok", f"{head}: {done['status']} ({runs}); total {name} "
-                              f"{warm_total:.6g} -> {best_total:.6g} over {n} steps{left}{note}")
+        return replace(ctx.plan("ok", f"{head}: {done['status']} ({runs}); total {name} "
+                                      f"{warm_total:.6g} -> {best_total:.6g} over {n} "
+                                      f"steps{left}{note}"), fallback=warm)
 
     def _feet_records(self, ctx: Context, feet: np.ndarray, v: np.ndarray):
         """The exact records of the chain's footholds (n, 2) at the velocities (n+1,)."""

@@ -48,6 +48,11 @@ class Plan:
     cost: Any = field(default=None, repr=False)
     #: plan.json's ``contacts`` as read by :meth:`from_dict` (None: derived from the steps).
     recorded_contacts: tuple[Contact, ...] | None = field(default=None, repr=False)
+    #: The plan to keep should this one fail its certificate (the nlp planner's: its warm
+    #: start, dp's plan; :func:`planner.results.uncertified.certified_or_infeasible`); not
+    #: written to plan.json, nor pickled (the processes that certify or draw a plan need it
+    #: alone).
+    fallback: Any = field(default=None, repr=False)
 
     @property
     def footholds(self) -> np.ndarray:
@@ -112,9 +117,10 @@ class Plan:
 
     def __getstate__(self) -> dict[str, Any]:
         """Pickled without the trajectories kept (:meth:`trajectory`): computed again where
-        needed."""
+        needed; and without its ``fallback``."""
         state = dict(self.__dict__)
         state.pop("_trajectories", None)
+        state["fallback"] = None
         return state
 
     def to_dict(self, reproducible: bool = False) -> dict[str, Any]:
