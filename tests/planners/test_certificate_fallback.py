@@ -9,7 +9,6 @@ import json
 import numpy as np
 import pytest
 
-import planner
 from planner.certify import certificate
 from planner.cli.main import main
 from planner.planners.sequence import CHAIN_HEAD
