@@ -5,7 +5,8 @@ parser and the exit statuses built from it; ``entry`` is the console script (a h
 printed from ``helptext``, the help texts generated from the parser), ``signals`` turns
 SIGINT and SIGTERM into exceptions, ``common`` holds what the commands share when they run (the
 spec, the output folder, progress lines), ``heartbeat`` the progress line of a whole-sequence
-planner's search, ``outputs`` what the commands say of the plans they
+planner's search, ``kinds`` the kinds of file the commands read and write (a file of another
+kind named as what it is), ``outputs`` what the commands say of the plans they
 read and the files they write (a partial plan's line, the export format, an output folder
 that is one run's: its lock, plan.json's ``outputs``, the previous run's files), ``certifier``
 the process that loads the certificate's integrator while ``solve`` plans, then certifies the
@@ -15,7 +16,7 @@ plan. ``solve``,
 (``run(args)``), imported only when it runs.
 
 The top floor: it may import every room of the package; nothing in the package imports it.
-``commands``, ``main``, ``common``, ``outputs``, ``signals``, ``helptext`` and ``entry`` import only the
+``commands``, ``main``, ``common``, ``kinds``, ``outputs``, ``signals``, ``helptext`` and ``entry`` import only the
 standard library, :mod:`planner.errors` and :mod:`planner.results.io` (itself the standard
 library only), so that ``planner --help`` starts without numpy.
 """

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import InfeasibleError, SpecError
 from ..results.io import NotRegularFile, refuse_irregular     # (the standard library only)
+from .kinds import kind_of, wrong_kind
 
 if TYPE_CHECKING:
     from ..spec.model import Problem
@@ -58,13 +59,13 @@ def load_spec(spec: str, overrides: Sequence[str] = ()) -> tuple[Problem, Path]:
         try:
             return load_problem(path), path
         except SpecError as exc:
-            _refuse_plan(path, exc)
+            _refuse_other(path, exc)
             raise
     raw = read_yaml(path, os.fspath(path))
     if not isinstance(raw, Mapping):
         return load_problem(path), path      # raises: the loader says what the file is
-    if is_plan_document(raw):
-        _refuse_plan(path, None)
+    if kind_of(raw) not in (None, "spec"):
+        _refuse_other(path, None)
     mapping = apply_overrides(raw, overrides)
     try:
         return load_problem(mapping, source=path), path
@@ -77,29 +78,18 @@ def load_spec(spec: str, overrides: Sequence[str] = ()) -> tuple[Problem, Path]:
         raise error from exc
 
 
-#: The keys every plan.json has (:data:`planner.cli.verify.PLAN_KEYS`); a spec has none of
-#: ``footholds`` and ``steps``.
-PLAN_KEYS = ("status", "com_path", "footholds", "steps")
-
-
-def is_plan_document(data) -> bool:
-    """Whether a mapping read from a file is a plan.json (not a problem spec)."""
-    return isinstance(data, Mapping) and all(key in data for key in PLAN_KEYS)
-
-
-def _refuse_plan(path: Path, cause: SpecError | None) -> None:
-    """Raise a one-line SpecError when ``path`` holds a plan.json where a spec was wanted."""
+def _refuse_other(path: Path, cause: SpecError | None) -> None:
+    """Raise a one-line SpecError when ``path`` holds another kind of file (a plan.json, a
+    sim.json, a compare.json, a sweep file: :mod:`planner.cli.kinds`) where a spec was
+    wanted."""
     from ..yaml_io import read_yaml          # PyYAML (a JSON file is YAML)
     try:
-        data = read_yaml(path, os.fspath(path))
+        kind = kind_of(read_yaml(path, os.fspath(path)))
     except SpecError:
         return
-    if is_plan_document(data):
-        error = SpecError(f"{path} is a plan.json (written by planner solve), not a problem "
-                          "spec; this command wants a spec YAML or a shipped problem's name "
-                          "(planner problems); a plan.json is read by planner verify, export, "
-                          "view and simulate")
-        raise error from cause
+    if kind not in (None, "spec"):
+        raise SpecError(wrong_kind(path, kind, "a problem spec") + "; this command wants a spec "
+                        "YAML or a shipped problem's name (planner problems)") from cause
 
 
 def _override_of(field: str | None, overrides: Sequence[str]) -> str | None:

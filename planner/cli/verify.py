@@ -22,11 +22,10 @@ from ..certify.certificate import failure_lines, verify_document
 from ..errors import SpecError
 from ..results.plan import Plan
 from ..results.serialize import unreadable_version
-from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, PLAN_KEYS, printable, say
+from .common import EXIT_INFEASIBLE, EXIT_OK, EXIT_SPEC, printable, say
+from .kinds import PLAN_KEYS, kind_of, wrong_kind
 from .outputs import output_problems, partial_line
 
-#: The top-level sections of a problem spec (:mod:`planner.spec`): a file with them is a spec.
-SPEC_KEYS = ("terrain", "robot", "com_path", "gait")
 #: Largest plan.json read [bytes]: 256 MiB (a plan of thousands of steps with their landscapes
 #: is tens of MB); a larger file is refused before it is read.
 MAX_PLAN_BYTES = 256 * 1024 * 1024
@@ -57,7 +56,7 @@ def _read_bytes(path: Path) -> tuple[bytes | None, str]:
                               f"{MAX_PLAN_BYTES} byte limit of a plan.json")
             raw = fh.read(MAX_PLAN_BYTES + 1)
     except OSError as exc:
-        return None, f"{path}: cannot read: {exc.strerror or exc}"
+        return None, f"{path}: cannot read: {exc.strerror or exc}{_shipped_hint(path, exc)}"
     if len(raw) > MAX_PLAN_BYTES:
         return None, f"{path}: cannot read: over the {MAX_PLAN_BYTES} byte limit of a plan.json"
     return raw, ""
@@ -75,15 +74,16 @@ def read(path: Path) -> tuple[dict | None, str]:
     try:
         data = json.loads(text)
     except (json.JSONDecodeError, RecursionError) as exc:
-        if _is_spec(text):
-            return None, _spec_given(path)
-        return None, f"{path}: not JSON: {exc}"
+        kind = _yaml_kind(text)
+        return None, (_spec_given(path) if kind == "spec" else
+                      wrong_kind(path, kind, "a plan.json") if kind is not None else
+                      f"{path}: not JSON: {exc}")
     if not isinstance(data, dict) or not all(k in data for k in PLAN_KEYS):
-        if isinstance(data, dict) and _is_spec(text):
+        kind = kind_of(data)
+        if kind == "spec":
             return None, _spec_given(path)
-        if isinstance(data, dict) and "engine" in data and "reached_goal" in data:
-            return None, (f"{path}: not a plan object (a simulation's sim.json?); give the "
-                          "plan.json that planner solve writes")
+        if kind is not None:
+            return None, wrong_kind(path, kind, "a plan.json")
         return None, f"{path}: not a plan object (plan.json needs {', '.join(PLAN_KEYS)})"
     version = unreadable_version(data)
     if version is not None:
@@ -91,15 +91,23 @@ def read(path: Path) -> tuple[dict | None, str]:
     return data, ""
 
 
-def _is_spec(text: str) -> bool:
-    """Whether ``text`` reads as a problem spec (a YAML mapping with a spec's sections)."""
+def _yaml_kind(text: str) -> str | None:
+    """The kind of file ``text`` reads as in YAML (:func:`planner.cli.kinds.kind_of`)."""
     from ..yaml_io import parse_text   # PyYAML: only for a file that is not a plan
     try:
-        data = parse_text(text)
-    except Exception:  # noqa: BLE001 - any unreadable text: not a spec
-        return False
-    return isinstance(data, dict) and sum(k in data for k in SPEC_KEYS) >= 2 \
-        and "footholds" not in data
+        return kind_of(parse_text(text))
+    except Exception:  # noqa: BLE001 - any unreadable text: no kind
+        return None
+
+
+def _shipped_hint(path: Path, exc: OSError) -> str:
+    """For a missing file named as a shipped problem: how to get its plan.json."""
+    from ..problems import shipped_problems     # (PyYAML: only for a missing file)
+    name = str(path)
+    if not isinstance(exc, FileNotFoundError) or name not in shipped_problems():
+        return ""
+    return (f"; {name} is a shipped problem's name, not a plan.json: run planner solve {name}, "
+            f"then give out/{name}/plan.json")
 
 
 def _spec_given(path: Path) -> str:

@@ -145,4 +145,33 @@ def test_plan_commands_name_a_sim_json(tmp_path, capsys):
     sim.write_text(json.dumps({"schema_version": "1", "engine": {}, "reached_goal": True}))
     assert main(["verify", str(sim)]) == 2
     err = capsys.readouterr().err.strip()
-    assert "\n" not in err and "sim.json" in err and "plan.json that planner solve writes" in err
+    assert "\n" not in err and "is a sim.json" in err and "not a plan.json" in err
+    assert "read by planner view" in err
+
+
+@pytest.mark.parametrize("kind, text, says", [
+    ("sim.json", json.dumps({"schema_version": "1", "engine": {}, "reached_goal": True}),
+     "is a sim.json"),
+    ("compare.json", json.dumps({"problem": "p", "best": "nlp", "rows": []}),
+     "is a compare.json"),
+    ("sweep.yaml", "name: s\nbase: step_up\nvary: {gait.apex_velocity: [0.8, 1.0]}\n",
+     "is a sweep file"),
+])
+def test_the_commands_name_each_kind_of_file(tmp_path, capsys, kind, text, says):
+    """A sim.json, a compare.json or a sweep file where a spec or a plan.json is wanted: one
+    line saying what the file is and which command reads it (not "unknown key")."""
+    path = tmp_path / kind
+    path.write_text(text)
+    for argv, wanted in ((["solve", str(path), "--out", str(tmp_path / "o")], "a problem spec"),
+                         (["verify", str(path)], "a plan.json")):
+        assert main(argv) == 2
+        err = capsys.readouterr().err.strip()
+        assert "\n" not in err and says in err and f"not {wanted}" in err
+        assert "unknown key" not in err
+
+
+def test_verify_of_a_shipped_name_says_how_to_get_its_plan(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["verify", "step_up"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "shipped problem's name" in err and "planner solve step_up" in err
