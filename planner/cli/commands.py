@@ -291,6 +291,9 @@ def replan_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--horizon", default=None, metavar="N",
                    help="new footholds at most before re-joining the old plan (default 4; "
                         "'inf': plan again to the goal)")
+    p.add_argument("--recovery", action="store_true",
+                   help="where no step meeting gait.min_swing_time brings the apex velocity "
+                        "back, allow recovery steps of half that swing time")
     p.add_argument("--out", default=None, metavar="DIR",
                    help="output folder (default: 'replan' beside PLAN.json)")
     add_quiet_argument(p)

@@ -7,7 +7,7 @@ COLUMNS = 80
 PYTHON = (3, 11)
 #: CRC-32 of the parser's sources (planner/cli/commands.py, then main.py): texts of other
 #: sources are not printed (planner.cli.entry.shipped_help).
-SOURCES_CRC = 3572400583
+SOURCES_CRC = 303406806
 #: Each text's lines (joined by newlines, the text ends with one).
 TEXTS = {
     '': (
@@ -260,8 +260,8 @@ TEXTS = {
         '',
     ),
     'replan': (
-        'usage: planner replan [-h] --stance K --x X --xd XD [--horizon N] [--out DIR]',
-        '                      [--quiet]',
+        'usage: planner replan [-h] --stance K --x X --xd XD [--horizon N] [--recovery]',
+        '                      [--out DIR] [--quiet]',
         '                      PLAN.json',
         '',
         'a new plan from the measured CoM state over a foothold',
@@ -277,6 +277,8 @@ TEXTS = {
         '  --xd XD      CoM horizontal velocity now [m/s]',
         '  --horizon N  new footholds at most before re-joining the old plan (default',
         "               4; 'inf': plan again to the goal)",
+        '  --recovery   where no step meeting gait.min_swing_time brings the apex',
+        '               velocity back, allow recovery steps of half that swing time',
         "  --out DIR    output folder (default: 'replan' beside PLAN.json)",
         '  --quiet      no progress lines',
         '',

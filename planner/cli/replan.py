@@ -65,7 +65,7 @@ def run(args) -> int:
     out = writable(Path(args.out) if args.out else path.parent / "replan", "--out",
                    ("plan.json",))
     try:
-        new = replan(plan, stance, x, xd, horizon=horizon)
+        new = replan(plan, stance, x, xd, horizon=horizon, recovery=args.recovery)
     except SpecError as exc:
         flag = {"stance": "--stance", "x": "--x", "horizon": "--horizon"}.get(exc.field)
         if flag is None:
@@ -74,11 +74,11 @@ def run(args) -> int:
     new = new.verify()
     written = new.save(out / "plan.json")
     report = new.verification
-    joined = next((w for w in new.warnings if w.startswith("replan:")), "")
     say(f"replanned from foothold {stance} (x={plan.footholds[stance][0]:.4f} m) at "
         f"apex {new.apex_velocity:.4f} m/s: {len(new.steps)} steps, "
-        f"{new.timings.get('replan', math.nan) * 1e3:.1f} ms" + (f"; {joined}" if joined else ""),
-        args.quiet)
+        f"{new.timings.get('replan', math.nan) * 1e3:.1f} ms", args.quiet)
+    for warning in new.warnings:
+        say(f"  {warning}", args.quiet)
     if not report["ok"]:
         for line in failure_lines(report):
             print(f"{written}: {line}", file=sys.stderr)

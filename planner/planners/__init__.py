@@ -8,7 +8,8 @@ footholds), ``compare`` (the planners side by side), ``common`` (what they share
 ``ds_limit`` (the largest double support a failing step fits), ``velocities`` (dp's apex
 velocity levels), ``replan`` (a new plan from a measured CoM state, :func:`planner.replan`),
 ``replan_state`` (the apex of a measured state, the stance feet's probe curves a plan's replans
-reuse), ``replan_records`` (a replan's new steps recorded together), ``replan_bench`` (the
+reuse), ``replan_records`` (a replan's new steps recorded together), ``replan_recovery``
+(recovery steps: the swing floor cut to bring a pushed state's speed back), ``replan_bench`` (the
 replan time for ``planner bench``) and
 ``relative`` (a problem far from the origin planned relative to its start) and ``budget`` (the
 work and memory a spec asks for, and :func:`~planner.planners.budget.load_problem` holding a

@@ -49,6 +49,8 @@ from .common import double_support_state, evaluate_step, search_terrain, step_mo
     transition_state
 from .greedy import grid_summary, nlp_summary
 from .replan_records import Pending, records, switch_x, usable_after
+from .replan_recovery import (STEERED_TOL, kept_note, recovery_note, recovery_plan, speed_left,
+                              with_warning)
 from .replan_state import StanceProbe, apex_velocity_through, velocity_schedule_step
 
 #: New footholds at most before the replanned steps must re-join the old plan (docs/replanning.md:
@@ -487,7 +489,7 @@ def _check(plan: Plan, stance, x, xd, horizon, earliest=None
 
 
 def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float | None = None,
-           earliest: float | None = None) -> Plan:
+           earliest: float | None = None, recovery: bool = False) -> Plan:
     """The plan from the measured CoM state (``x`` [m], ``xd`` [m/s]) over the stance foothold
     ``plan.footholds[stance]``.
 
@@ -508,6 +510,14 @@ def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float
         The first step's transition (the support switch to the next foothold) must lie past
         this x [m] (and past ``x`` in any case): a robot whose swing foot needs time to reach
         the new foothold (:mod:`planner.sim.replanning`). None: past ``x`` only.
+    recovery
+        Where no step that meets ``gait.min_swing_time`` carries the state, or where the
+        replanned apex velocity does not come back to the old plan's, plan again with
+        recovery steps whose swing may take
+        :data:`~planner.planners.replan_recovery.RECOVERY_SWING` of it (the new plan's spec
+        says so; a light-legged robot takes them); kept if it comes back closer, with a
+        warning. False: the spec's limit holds, and a plan that cannot come back says so in
+        a warning.
 
     Returns
     -------
@@ -526,5 +536,23 @@ def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float
         step or the goal cannot be planned.
     """
     stance, x, xd, horizon = _check(plan, stance, x, xd, horizon, earliest)
-    return replanner_of(plan).replan(stance, x, xd, horizon,
-                                     None if earliest is None else float(earliest))
+    early = None if earliest is None else float(earliest)
+    relaxed = recovery_plan(plan) if recovery else None
+    try:
+        new = replanner_of(plan).replan(stance, x, xd, horizon, early)
+    except InfeasibleError as exc:
+        if relaxed is None or "gait.min_swing_time" not in str(exc):
+            raise
+        new = replanner_of(relaxed).replan(stance, x, xd, horizon, early)
+        return with_warning(new, recovery_note(relaxed))
+    off = speed_left(new, plan)
+    if off <= STEERED_TOL:
+        return new
+    if relaxed is not None:
+        try:
+            other = replanner_of(relaxed).replan(stance, x, xd, horizon, early)
+        except InfeasibleError:
+            other = None
+        if other is not None and speed_left(other, plan) < off:
+            return with_warning(other, recovery_note(relaxed))
+    return with_warning(new, kept_note(new, plan, recovery))

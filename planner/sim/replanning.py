@@ -22,11 +22,13 @@ apex at least as fast as planned (within the threshold): a forward push, after w
 would be sent much further in the few ms left. A slower CoM (a backward push) may not get over
 it: the foot is redirected then, nearer.
 
-A replan that no step of the spec's ``gait.min_swing_time`` can carry (a forward push: at
-1.3 m/s a 0.4 m step has no room for a 0.2 s swing beside its double support) is tried again
-with recovery steps, whose swing may be :data:`RECOVERY_SWING` of it: the new plan's problem
-says so (its ``gait.min_swing_time``), and the record's reason names it. A light leg (the point
-robot) takes such a swing; without it the push is not replanned at all.
+A replan that no step of the spec's ``gait.min_swing_time`` can carry, or that cannot steer the
+apex velocity back under it (a forward push: at 1.3 m/s a 0.4 m step has no room for a 0.2 s
+swing beside its double support, nor a slowing one at 1.24 m/s), is made with recovery steps,
+whose swing may be :data:`~planner.planners.replan_recovery.RECOVERY_SWING` of it
+(``planner.replan(..., recovery=True)``): the new plan's problem says so (its
+``gait.min_swing_time``), and the record's reason names it. A light leg (the point robot) takes
+such a swing; without it the push is not replanned at all, or its speed is kept.
 
 The new plan's time 0 is its apex over the stance foot; the same phase curve gives how long ago
 the CoM passed it (:func:`time_to_apex`), which places the new plan in the run's time.
@@ -37,11 +39,10 @@ from __future__ import annotations
 import inspect
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..errors import InfeasibleError
 from ..model.dynamics import dw_dx
 
 #: Relative difference of the predicted apex velocity from the plan's that triggers a replan.
@@ -60,9 +61,6 @@ MIN_REDIRECT = 0.02
 #: A swing foot due within this long [s] lands where it was planned whatever the CoM's speed
 #: (no foot is redirected in 10 ms).
 MIN_REDIRECT_ANY = 0.01
-#: Share of ``gait.min_swing_time`` a recovery step's swing may take when no step of the full
-#: one can carry the measured state (module docstring).
-RECOVERY_SWING = 0.5
 
 
 def predict_apex(path, foot, x: float, xd: float, nodes: int = NODES) -> tuple[float, float]:
@@ -177,15 +175,11 @@ class ReplanTrigger:
                                         f"{planned:.3f} m/s planned")
         local = stance - reference_offset(reference, self.plan)
         start = time.perf_counter()
-        try:
-            new = self._call(self.plan, local, x, xd)
-        except InfeasibleError as exc:
-            relaxed = recovery_plan(self.plan) if "gait.min_swing_time" in str(exc) else None
-            if relaxed is None:
-                raise
-            new = self._call(relaxed, local, x, xd)
+        floor = self.plan.problem.gait.swing_time_floor
+        new = self._call(self.plan, local, x, xd)
+        if new.problem is not None and new.problem.gait.swing_time_floor < floor:
             reason += (f" (recovery steps: gait.min_swing_time "
-                       f"{relaxed.problem.gait.min_swing_time:g} s)")
+                       f"{new.problem.gait.swing_time_floor:g} s)")
         seconds = time.perf_counter() - start
         self.plan = new
         record = {"time": float(t), "stance": int(stance), "seconds": float(seconds),
@@ -194,31 +188,24 @@ class ReplanTrigger:
 
 
     def _call(self, plan, local: int, x: float, xd: float):
-        if takes_earliest(self.replanner):
-            return self.replanner(plan, local, x, xd,
-                                  earliest=float(x) + max(float(xd), 0.0) * self.min_swing)
-        return self.replanner(plan, local, x, xd)
+        """The replanner's plan, with ``earliest`` and ``recovery=True`` where it takes them."""
+        options = {}
+        if takes(self.replanner, "earliest"):
+            options["earliest"] = float(x) + max(float(xd), 0.0) * self.min_swing
+        if takes(self.replanner, "recovery"):
+            options["recovery"] = True
+        return self.replanner(plan, local, x, xd, **options)
 
 
-def recovery_plan(plan):
-    """``plan`` with its problem's swing time floor cut to :data:`RECOVERY_SWING` of it, or
-    None when it has none to cut."""
-    gait = plan.problem.gait
-    floor = gait.swing_time_floor
-    if not floor > 0:
-        return None
-    relaxed = replace(plan.problem, gait=replace(gait, min_swing_time=RECOVERY_SWING * floor))
-    return replace(plan, problem=relaxed)
-
-
-def takes_earliest(replanner) -> bool:
-    """Whether ``replanner`` takes the keyword ``earliest`` (:func:`planner.replan` does; a
-    replanner ``(plan, stance, x, xd)`` is called without it)."""
+def takes(replanner, keyword: str) -> bool:
+    """Whether ``replanner`` takes ``keyword`` (:func:`planner.replan` takes ``earliest`` and
+    ``recovery``; a replanner ``(plan, stance, x, xd)`` is called without them)."""
     try:
         params = inspect.signature(replanner).parameters.values()
     except (TypeError, ValueError):
         return False
-    return any(p.name == "earliest" or p.kind is p.VAR_KEYWORD for p in params)
+    return any(p.name == keyword or p.kind is p.VAR_KEYWORD for p in params)
+
 
 
 def reference_offset(reference, plan) -> int:

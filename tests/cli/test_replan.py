@@ -64,3 +64,15 @@ def test_unrecoverable_state_exits_3(plan_file, tmp_path, capsys):
                  "--out", str(tmp_path / "o")]) == 3
     err = capsys.readouterr().err
     assert "cannot recover: xdot 0.05 m/s" in err and "stalls before the apex" in err
+
+
+def test_replan_recovery_flag(plan_file, tmp_path, capsys):
+    """``--recovery``: the forward-pushed state of the test above comes back to the plan's
+    speed; without it a line says the speed is kept."""
+    args = ["replan", str(plan_file), "--stance", "1", "--x", "-0.25", "--xd", "1.25"]
+    assert main([*args, "--out", str(tmp_path / "kept")]) == 0
+    assert "comes back to" in capsys.readouterr().err
+    assert main([*args, "--recovery", "--out", str(tmp_path / "back")]) == 0
+    assert "recovery steps" in capsys.readouterr().err
+    back = Plan.load(tmp_path / "back" / "plan.json")
+    assert back.steps[-1].v_front == pytest.approx(1.0)

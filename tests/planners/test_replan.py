@@ -136,6 +136,32 @@ def test_planned_again_to_the_goal_with_an_infinite_horizon(shipped_plan, ivp_w)
     assert new.footholds[-1, 0] >= plan.problem.gait.goal_x - 1e-9
 
 
+def test_a_speed_the_swing_floor_keeps_is_said_and_recovered_on_request(shipped_plan):
+    """At 1.24 m/s over rough's foothold 1 no slower step meets the automatic 0.2 s swing floor
+    (each half of a slowing stance is too short): the plan keeps the speed and says so; with
+    ``recovery=True`` recovery steps (0.1 s) steer it back to 1 m/s within the velocity
+    change per step, certified, their floor in the new plan's spec."""
+    plan = shipped_plan("rough")
+    assert plan.problem.gait.swing_time_floor == pytest.approx(0.2)
+    kept = planner.replan(plan, 1, -0.25, 1.25)
+    v = _velocities(kept)
+    assert np.ptp(v) < 1e-12 and v[0] > 1.2
+    (said,) = [w for w in kept.warnings if "comes back to" in w]
+    assert "gait.min_swing_time 0.2 s" in said and "recovery=True" in said
+    back = planner.replan(plan, 1, -0.25, 1.25, recovery=True)
+    v = _velocities(back)
+    assert v[0] == pytest.approx(kept.apex_velocity) and v[-1] == pytest.approx(1.0)
+    assert np.all(np.abs(np.diff(v)) <= plan.problem.gait.max_velocity_change + 1e-9)
+    assert back.problem.gait.min_swing_time == pytest.approx(0.1)
+    assert any("recovery steps, gait.min_swing_time 0.1 s" in w for w in back.warnings)
+    assert back.verify().verification["ok"]
+    # a state the spec's floor steers back needs no recovery and says nothing of it
+    slow = planner.replan(plan, 1, -0.25, 0.8, recovery=True)
+    assert _velocities(slow)[-1] == pytest.approx(1.0)
+    assert slow.problem.gait.min_swing_time is None
+    assert not any("recovery" in w or "comes back" in w for w in slow.warnings)
+
+
 def test_a_stalling_state_cannot_recover(shipped_plan):
     plan = shipped_plan("rough")
     step = plan.steps[1]

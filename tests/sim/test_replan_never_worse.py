@@ -9,7 +9,7 @@ import pytest
 import yaml
 
 import planner
-from planner.sim.replanning import MIN_SWING, ReplanTrigger, takes_earliest
+from planner.sim.replanning import MIN_SWING, ReplanTrigger, takes
 from planner.sim.run import simulate
 
 SHORT_WALK = """\
@@ -117,6 +117,6 @@ def test_earliest_moves_the_first_transition_and_is_checked(short_walk):
 
 
 def test_only_replanners_that_take_earliest_are_given_it():
-    assert takes_earliest(planner.replan)
-    assert not takes_earliest(lambda plan, stance, x, xd: plan)
-    assert takes_earliest(lambda plan, stance, x, xd, **kw: plan)
+    assert takes(planner.replan, "earliest") and takes(planner.replan, "recovery")
+    assert not takes(lambda plan, stance, x, xd: plan, "earliest")
+    assert takes(lambda plan, stance, x, xd, **kw: plan, "recovery")

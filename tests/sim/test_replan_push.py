@@ -125,7 +125,7 @@ def test_a_push_beyond_the_min_swing_speed_is_replanned_with_recovery_steps():
     no step of the full swing time carries 1.3 m/s, so the replans take recovery steps (half
     the swing time), say so, and restore the plan's speed; a replanned plan's problem carries
     the recovery value, and with the recovery off (a floor of 0) the replan fails naming it."""
-    from planner.sim.replanning import RECOVERY_SWING, recovery_plan
+    from planner.planners.replan_recovery import RECOVERY_SWING, recovery_plan
     plan = long_walk(0.1)
     assert plan.problem.gait.swing_time_floor == pytest.approx(0.2)
     _f, r = _push_bar(plan, _apex_time(plan, 1) + AFTER_APEX, 0.3)
