@@ -98,18 +98,21 @@ DOCUMENT_FIELDS = 20
 _check = check
 
 # -- the checks -----------------------------------------------------------------------------
-def _path_checks(path, problem) -> dict[str, dict]:
-    """x-monotonicity, G1 joints and, with a problem, the corridor margin."""
-    out = {"path_monotone": _check(path.min_dx_ds(400), 0.0, ">")}
+def _path_checks(path, problem, planned: bool = True) -> dict[str, dict]:
+    """x-monotonicity, G1 joints and, with a problem, the corridor margin; of a path that was
+    not planned (an infeasible plan's chords through the waypoints) reported only."""
+    enforced = {} if planned else {"enforced": False, "note": "no CoM path was planned (the "
+                                                                "waypoints' chords): reported only"}
+    out = {"path_monotone": _check(path.min_dx_ds(400), 0.0, ">", **enforced)}
     turns = []
     for a, b in zip(path.segments[:-1], path.segments[1:]):
         u, v = np.asarray(a.m1, float), np.asarray(b.m0, float)
         turns.append(abs(math.atan2(u[0] * v[1] - u[1] * v[0], float(u @ v))))
-    out["path_g1"] = _check(worst(turns), TANGENT_TOL)
+    out["path_g1"] = _check(worst(turns), TANGENT_TOL, **enforced)
     if problem is not None:
         out["corridor"] = _check(corridor_margin(path, corridor_ground(problem.terrain),
                                                  *problem.robot.com_offset),
-                                 -CORRIDOR_TOL, ">=")
+                                 -CORRIDOR_TOL, ">=", **enforced)
     return out
 
 
@@ -457,7 +460,7 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
     checks.update(swing_checks(doc, problem, path))
 
     # -- geometry: path, footholds, step window, goal ----------------------------------------
-    checks.update(_path_checks(path, problem))
+    checks.update(_path_checks(path, problem, doc.com_path.get("planned") is not False))
     fh = np.array(feet, float)
     if problem is not None and np.all(np.isfinite(fh)):
         tol = rounding(GEOMETRY_TOL, scale)

@@ -225,7 +225,7 @@ def plan_path(problem, started: float):
         timings = {"total": time.perf_counter() - started}
         partial = Plan(problem, problem.name, "infeasible", chord_path(problem), (),
                        first_foot(problem), first_velocity(problem.gait), f"CoM path: {exc}",
-                       PathReport("none"), timings)
+                       PathReport("none"), timings, planner=problem.solver.planner)
         raise InfeasibleError(f"CoM path: {exc}", reasons=exc.reasons, partial=partial) from exc
 
 

@@ -118,6 +118,27 @@ def test_infeasible_path_says_no_step(tmp_path, capsys):
     assert "verification:" not in text and "no step planned; infeasible at the CoM path" in text
 
 
+@pytest.mark.parametrize("chosen", [None, "dp"])
+def test_a_plan_without_a_com_path_verifies_as_it_was_written(tmp_path, capsys, chosen):
+    """The partial plan of a spec whose CoM path fails names the planner asked (its spec's) and
+    reports its placeholder path (the waypoints' chords) without judging it: planner verify
+    of the file says "partial plan, certified up to step 0", with no failed check."""
+    out = tmp_path / "out"
+    args = ["solve", str(PROBLEMS / "infeasible_corridor.yaml"), "--out", str(out),
+            "--no-figures", "--quiet"] + (["--set", f"solver.planner={chosen}"] if chosen else [])
+    assert main(args) == 3
+    data = json.loads((out / "plan.json").read_text())
+    assert data["planner"] == data["spec"]["solver"]["planner"] == (chosen or "nlp")
+    checks = data["verification"]["checks"]
+    assert not checks["corridor"]["enforced"] and "no CoM path was planned" in \
+        checks["corridor"]["note"]
+    capsys.readouterr()
+    assert main(["verify", str(out / "plan.json")]) == 3
+    err = capsys.readouterr().err
+    assert "partial plan, certified up to step 0, infeasible at the CoM path" in err
+    assert "must be" not in err
+
+
 def test_nlp_that_finds_no_better_plan_is_not_a_warning(monkeypatch):
     """Ipopt converges, but to a plan no cheaper than the warm start's: the plan says so in its
     message, with no warning (and none in the summary)."""
