@@ -102,8 +102,8 @@ def test_partial_plan_without_a_path_names_the_path(tmp_path, capsys):
     capsys.readouterr()
     assert main(["verify", str(out / "plan.json")]) == 3
     err = capsys.readouterr().err
-    # (its chords through the waypoints are no smooth path: the certificate fails on them)
-    assert "partial plan, 0 steps, its certificate fails, infeasible at the CoM path: " in err
+    # (its chords through the waypoints are no smooth path: reported, not judged)
+    assert "partial plan, certified up to step 0, infeasible at the CoM path: " in err
 
 
 def test_an_ok_plan_still_exits_0(plan_file, tmp_path, capsys):
