@@ -9,6 +9,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Annotated, Any, Optional
 
+import numpy as np
 from pydantic import (BeforeValidator, TypeAdapter, ValidationError, ValidationInfo,
                       WithJsonSchema, model_validator)
 from pydantic.dataclasses import dataclass
@@ -89,7 +90,7 @@ def load_problem(spec: str | os.PathLike | Mapping[str, Any], *,
         default = "problem" if where is None else os.fsencode(where.stem).decode("utf-8",
                                                                                  "replace")
         return Problem(doc.name or default, doc.terrain, doc.robot, doc.com_path, doc.gait,
-                       doc.solver or SolverOptions(), source, notes)
+                       doc.solver or SolverOptions(), source, notes + long_terrain(doc))
     line = line_of(path, error.field) if path is not None and error.field else None
     raise (error if line is None else
            SpecError(error.message, source=f"{label}:{line}", field=error.field)) from None
@@ -130,6 +131,21 @@ CM_TERRAIN = 20.0
 #: A step window reaching this far [m] is read as centimetres (a step of 5 cm is plausible,
 #: one of 5 m is not); a lesser one that fails the checks below gets the other fix named.
 CM_STEP = 5.0
+#: A step window reaching this far [m] is held to two legs even without robot.leg_length
+#: (``c_max`` standing for the leg): a metre-long step over a corridor half as high is no walk.
+LONG_STEP = 1.0
+
+
+def long_terrain(doc) -> tuple[str, ...]:
+    """The information line of a terrain :data:`CM_TERRAIN` times longer than its CoM path
+    (and 20 m at least): values in centimetres, read as metres, put the terrain's features far
+    past the path, which then plans on what lies under it."""
+    (t_min, t_max), walk = doc.terrain.x_range, doc.com_path.waypoints[-1].x - doc.com_path.start.x
+    span = t_max - t_min
+    if not span > CM_TERRAIN * max(walk, 1.0):
+        return ()
+    return (f"the terrain spans {span:g} m, {span / walk:.0f} times the CoM path ({walk:g} m): "
+            "values are metres; a profile in centimetres?",)
 
 
 def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait: Gait,
@@ -156,8 +172,12 @@ def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait:
     prev, ground = -math.inf, corridor_ground(terrain)
     # (a terrain far longer than the path, the rest in metres: a profile in centimetres?)
     span, walk = t_max - t_min, path.waypoints[-1].x - path.start.x
+    heights = np.asarray(terrain.height(np.asarray(terrain.vertices_x, float)), float)
+    rise = float(heights.max() - heights.min())
     cm = (f"; the terrain spans {span:g} m, {span / walk:.0f} times the CoM path: values are "
-          "metres (a profile in centimetres?)") if span > CM_TERRAIN * max(walk, 1.0) else ""
+          "metres (a profile in centimetres?)") if span > CM_TERRAIN * max(walk, 1.0) else (
+        f"; the terrain's heights span {rise:g} m: values are metres (heights in "
+        "centimetres?)") if rise > MAX_COM_HEIGHT else ""
     for where, w in points:
         lo, hi = (float(ground.height(w.x)) + c for c in robot.com_offset)
         z = lo if w.z is None else w.z
@@ -208,7 +228,8 @@ def check_units(err, terrain: Terrain, robot: Robot) -> None:
           (s_max > t_max - t_min, "robot.step_length", f"a step of up to {s_max:g} m is longer "
            f"than the terrain ({t_max - t_min:g} m); " + _metres(
                s_min, s_max, "shorten the step window or extend the terrain", cm)),
-          (s_max > 2 * leg and (given or cm), "robot.step_length", f"a step of up to {s_max:g} "
+          (s_max > 2 * leg and (given or s_max >= LONG_STEP), "robot.step_length",
+           f"a step of up to {s_max:g} "
            f"m is longer than two legs (2 x {leg:g} m, {which}); " + _metres(
                s_min, s_max, "shorten the step window, or set robot.leg_length if the leg is "
                "longer", cm)),

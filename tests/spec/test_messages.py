@@ -146,3 +146,34 @@ def test_misspelt_override_key(capsys):
     assert main(["solve", "step_up", "--set", "gait.goalx=1.2", "--no-figures"]) == 2
     err = capsys.readouterr().err
     assert "gait.goalx: unknown key (did you mean 'goal_x'?)" in err
+
+
+def test_a_metre_long_step_is_held_to_two_legs_without_leg_length():
+    """A step window reaching 1 m or more beyond twice c_max is refused naming the window (it
+    was left to the planner, whose steps then all failed on friction); with robot.leg_length
+    long enough it passes."""
+    raw = edited("robot", "step_length", [1.0, 2.9])
+    message = message_of(raw)
+    assert ": robot.step_length: " in message, message
+    assert "longer than two legs (2 x 1.1 m, c_max standing for robot.leg_length)" in message
+    assert "set robot.leg_length if the leg is longer" in message
+    raw["robot"]["leg_length"] = 1.6
+    assert load_problem(raw).robot.step_length == (1.0, 2.9)
+
+
+def test_heights_in_centimetres_are_named_at_the_corridor():
+    raw = edited("terrain", "points", [[-1.0, 0.0], [0.2, 0.0], [0.3, 15.0], [2.0, 15.0]])
+    message = message_of(raw)
+    assert "below the CoM corridor" in message
+    assert "the terrain's heights span 15 m: values are metres (heights in centimetres?)" in \
+        message
+
+
+def test_a_profile_in_centimetres_beside_a_path_in_metres_is_said():
+    """x and z in centimetres put the step 20-30 m out, past the 2.6 m path, which plans on the
+    flat start: the problem loads, with an information line saying so."""
+    raw = edited("terrain", "points", [[-100.0, 0.0], [20.0, 0.0], [30.0, 15.0], [200.0, 15.0]])
+    (note,) = load_problem(raw).notes
+    assert "the terrain spans 300 m, 115 times the CoM path (2.6 m)" in note
+    assert "centimetres" in note
+    assert load_problem(BASE).notes == ()
