@@ -67,12 +67,21 @@ SUBCOMMANDS = tuple(c.name for c in COMMANDS)
 DESCRIPTION = "Phase-space planning of CoM paths and footholds over rough planar terrain."
 
 
+class OneLineParser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line on stderr, exit status 2: the command, what
+    is wrong and where its help is (argparse's own print the usage block first)."""
+
+    def error(self, message: str):
+        self.exit(EXIT_SPEC, printable(f"{self.prog}: {message} (see {self.prog} --help)")
+                  + "\n")
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The parser of every sub-command of :data:`COMMANDS`; each sets ``func``, its runner
     (args -> exit status), which imports the command's module when it runs."""
-    parser = argparse.ArgumentParser(prog="planner", description=DESCRIPTION,
-                                     epilog="SPEC: a YAML file or a shipped problem's name "
-                                            "(planner problems)")
+    parser = OneLineParser(prog="planner", description=DESCRIPTION,
+                           epilog="SPEC: a YAML file or a shipped problem's name "
+                                  "(planner problems)")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of internal errors")
     parser.add_argument("--version", action="version", version=f"planner {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)

@@ -107,3 +107,20 @@ def test_help_does_not_load_matplotlib():
                          timeout=120)
     assert res.returncode == 0, res.stderr
     assert res.stdout.strip() == "[]"
+
+
+@pytest.mark.parametrize("argv, says", [
+    (["simulate", "flat", "--timestep", "abc"], "--timestep: 'abc' is not a number"),
+    (["simulate", "flat", "--friction", "x"], "--friction"),
+    (["solve"], "the following arguments are required: spec"),
+    (["solve", "step_up", "--bogus"], "unrecognized arguments: --bogus"),
+    (["frobnicate"], "invalid choice: 'frobnicate'"),
+])
+def test_argument_errors_are_one_line(capsys, argv, says):
+    """argparse's own errors too: one line (no usage block), what is wrong, where the help is,
+    exit 2."""
+    with pytest.raises(SystemExit) as info:
+        main(argv)
+    assert info.value.code == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and says in err and "--help)" in err and "usage" not in err
