@@ -97,18 +97,24 @@ class Push:
     dvz: float = 0.0
 
 
-def parse_push(text: str) -> Push:
-    """``T:DVX[:DVZ]`` (seconds, m/s) as a :class:`Push`; ``SpecError`` otherwise."""
-    parts = str(text).split(":")
+def parse_push(text) -> Push:
+    """``T:DVX[:DVZ]`` (seconds, m/s), or a tuple ``(T, DVX[, DVZ])``, as a :class:`Push`;
+    ``SpecError`` otherwise."""
+    given = isinstance(text, (tuple, list))
+    parts = list(text) if given else str(text).split(":")
     try:
-        if len(parts) not in (2, 3):
+        if len(parts) not in (2, 3) or any(isinstance(p, bool) for p in parts):
             raise ValueError
         values = [float(p) for p in parts]
-    except ValueError:
+    except (TypeError, ValueError):
+        if given:
+            raise SpecError(f"push {text!r}: expected (T, DVX[, DVZ]) (seconds, m/s), e.g. "
+                            "(1.2, -0.3)") from None
         raise SpecError(f"--push {text!r}: expected T:DVX[:DVZ] (seconds, m/s), e.g. "
                         f"--push 1.2:-0.3") from None
     if not all(math.isfinite(v) for v in values) or values[0] < 0:
-        raise SpecError(f"--push {text!r}: the time must be >= 0 and every value finite")
+        raise SpecError(f"{'push' if given else '--push'} {text!r}: the time must be >= 0 and "
+                        "every value finite")
     return Push(*values)
 
 
@@ -120,11 +126,12 @@ def check_options(robot, timestep, friction, mass_error) -> None:
         raise SpecError(f"--timestep {timestep!r}: must lie in (0, {MAX_TIMESTEP}] s")
     if friction is not None and not (isinstance(friction, (int, float))
                                      and math.isfinite(friction) and friction > 0):
-        raise SpecError(f"--friction {friction!r}: the friction coefficient must be > 0")
+        raise SpecError(f"--friction {friction!r}: the friction coefficient must be a finite "
+                        "number > 0")
     if not (isinstance(mass_error, (int, float)) and math.isfinite(mass_error)
             and mass_error > -1.0):
-        raise SpecError(f"--mass-error {mass_error!r}: must be > -1 (the engine's mass is "
-                        f"robot.mass * (1 + F))")
+        raise SpecError(f"--mass-error {mass_error!r}: must be a finite number > -1 (the "
+                        f"engine's mass is robot.mass * (1 + F))")
 
 
 def ground_friction(plan, friction) -> float:
@@ -157,7 +164,7 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
         The engine's mass is ``robot.mass * (1 + mass_error)``; the controller knows
         ``robot.mass`` only.
     pushes
-        :class:`Push` items (or ``"T:DVX[:DVZ]"`` strings).
+        :class:`Push` items (or ``"T:DVX[:DVZ]"`` strings, or ``(T, DVX[, DVZ])`` tuples).
     replanner
         ``(plan, stance, x, xd) -> Plan``, called when the run leaves its plan
         (:mod:`planner.sim.replanning`); None: :func:`planner.replan`. The run lasts until

@@ -231,7 +231,9 @@ def load_sweep(path: str | os.PathLike) -> Sweep:
     name = raw.get("name", path.stem)
     if not isinstance(name, str) or not name.strip():
         raise _error(source, "name", "expected a text; write name: my_study")
-    simulate = parse_simulate(source, raw.get("simulate"))
+    # (a bare "simulate:" is the defaults, as "simulate: {}" is)
+    simulate = parse_simulate(source, {} if "simulate" in raw and raw["simulate"] is None
+                              else raw.get("simulate"))
     vary += simulate
     columns += [k for k, _ in simulate]
     sweep = Sweep(source, name, tuple(columns), bases, default_base, cases, vary,

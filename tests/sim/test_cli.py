@@ -116,6 +116,8 @@ def test_an_infeasible_spec_exits_3_without_a_simulation(tmp_path, capsys):
     (["--timestep", "0"], "--timestep"),
     (["--timestep", "0.02"], "--timestep"),
     (["--friction", "abc"], "--friction"),
+    (["--friction", "inf"], "must be a finite number > 0"),
+    (["--mass-error", "inf"], "must be a finite number > -1"),
 ])
 def test_bad_flags_exit_2_with_one_line(tmp_path, small_plan, capsys, flags, field):
     out = tmp_path / "out"

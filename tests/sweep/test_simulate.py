@@ -66,6 +66,25 @@ def test_simulation_keys_are_refused_among_the_spec_keys(sweep_dir, capsys):
     assert "vary.simulate.replan: simulation settings go in the simulate: section" in err
 
 
+def test_a_bare_simulate_section_simulates_with_the_defaults(sweep_dir):
+    bare = load_sweep(_write(sweep_dir, "base: base.yaml\nvary: {gait.apex_velocity: [0.9]}\n"
+                                        "simulate:\n"))
+    empty = load_sweep(_write(sweep_dir, "base: base.yaml\nvary: {gait.apex_velocity: [0.9]}\n"
+                                         "simulate: {}\n"))
+    assert bare.simulated and empty.simulated and bare.columns == empty.columns
+    none = load_sweep(_write(sweep_dir, "base: base.yaml\nvary: {gait.apex_velocity: [0.9]}\n"))
+    assert not none.simulated
+
+
+def test_pushes_as_tuples_in_python(shipped_plan):
+    plan = shipped_plan("flat")
+    as_text = simulate(plan, pushes=["0.5:0.1"], replan=False)
+    as_tuple = simulate(plan, pushes=[(0.5, 0.1)], replan=False)
+    assert as_tuple.to_dict()["pushes"] == as_text.to_dict()["pushes"]
+    with pytest.raises(planner.SpecError, match=r"push \(0.5,\): expected \(T, DVX"):
+        simulate(plan, pushes=[(0.5,)])
+
+
 def test_the_section_crosses_the_runs_and_leaves_the_spec_alone(sweep_dir):
     sweep = load_sweep(_write(sweep_dir, GRID.replace("[1.0]", "[0.9, 1.0]")))
     runs = list(sweep.runs())
