@@ -191,9 +191,9 @@ def _window(lo: float, hi: float) -> tuple[float, float]:
 class Robot:
     """the robot's kinematic abstraction (SI units)"""
     com_offset: two("[c_min, c_max]: the CoM corridor above the ground, 0 < c_min < c_max",
-                    "[c_min, c_max]", check=_corridor)
+                    "[c_min, c_max]", check=_corridor, item=_bounds(gt=0))
     step_length: two("[min, max]: horizontal distance between consecutive footholds, "
-                     "0 <= min < max", "[min, max]", check=_window)
+                     "0 <= min < max", "[min, max]", check=_window, item=_bounds(ge=0))
     leg_length: num("largest foot-to-CoM distance (null: not checked)", "m", gt=0,
                     nullable=True) = None
     friction: num("Coulomb coefficient of foot and ground (null: no cone)", gt=0,
