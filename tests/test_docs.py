@@ -182,3 +182,50 @@ def test_readme_lists_every_command():
     rows = re.findall(r"^\| `planner (\w+)", text, re.M)
     assert set(SUBCOMMANDS) <= set(rows), f"README's commands lack {set(SUBCOMMANDS) - set(rows)}"
     assert len(rows) == len(set(rows))
+
+
+#: A line of a text block that is a usage synopsis, not a command to run: a placeholder in
+#: capitals (SPEC, PLAN.json, DIR), an optional [--flag], an ellipsis or a choice bar.
+SYNOPSIS = re.compile(r"\[--|\b[A-Z][A-Z_]{2,}\b|\.\.\.|\|")
+#: Commands of the docs not run here: the benchmarks take minutes (tests/test_bench.py runs
+#: them once, quick).
+NOT_RUN = ("planner bench",)
+
+
+def command_lines(path: Path) -> list[tuple[int, str, int]]:
+    """(line, command, expected exit status) of every ``planner`` command line of the text
+    blocks of ``path``: 3 where its comment says ``exit 3``, else 0."""
+    out = []
+    for lang, line, code in blocks(path.read_text(encoding="utf-8")):
+        if lang not in ("text", "sh", "bash", "shell", "console"):
+            continue
+        for k, raw in enumerate(code.splitlines()):
+            command, _, comment = raw.strip().partition("#")
+            command = command.strip()
+            if command.startswith("planner ") and not SYNOPSIS.search(command) \
+                    and not command.startswith(NOT_RUN):
+                out.append((line + 1 + k, command, 3 if "exit 3" in comment else 0))
+    return out
+
+
+COMMAND_DOCS = [p for p in DOCS if command_lines(p)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("path", COMMAND_DOCS, ids=_name)
+def test_command_lines_run(path, tmp_path, monkeypatch, capsys):
+    """Every complete ``planner`` command line of the docs' text blocks, in the file's order in
+    one fresh working directory (a later one reads what an earlier one wrote), exits as its
+    comment says (0 unless it says exit 3)."""
+    import shlex  # noqa: PLC0415
+
+    from planner.cli.main import main  # noqa: PLC0415
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("MPLBACKEND", "Agg")
+    (tmp_path / "problems").symlink_to(ROOT / "planner" / "problems")
+    for line, command, expected in command_lines(path):
+        status = main([*shlex.split(command)[1:], "--quiet"] if "--quiet" not in command
+                      and not command.startswith("planner problems") else
+                      shlex.split(command)[1:])
+        err = capsys.readouterr().err.strip().splitlines()
+        assert status == expected, f"{_name(path)}:{line}: {command} -> {status}: {err[-1:]}"
