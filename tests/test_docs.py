@@ -229,3 +229,21 @@ def test_command_lines_run(path, tmp_path, monkeypatch, capsys):
                       shlex.split(command)[1:])
         err = capsys.readouterr().err.strip().splitlines()
         assert status == expected, f"{_name(path)}:{line}: {command} -> {status}: {err[-1:]}"
+
+
+def test_view_md_shows_the_lines_a_solve_prints(tmp_path, monkeypatch, capsys):
+    """docs/view.md's "Watching a solve" block is what ``planner solve step_up`` prints: the
+    same lines in the same order, the same step count, only the times [s] differ."""
+    from planner.cli.main import main  # noqa: PLC0415
+    text = (ROOT / "docs" / "view.md").read_text(encoding="utf-8")
+    shown = next(code for lang, _line, code in blocks(text)
+                 if lang == "text" and "CoM path ..." in code)
+    monkeypatch.chdir(tmp_path)
+    assert main(["solve", "step_up", "--no-figures"]) == 0
+    # (a slow machine adds the search's heartbeat, "... s of about ... s estimated")
+    printed = [ln for ln in capsys.readouterr().err.splitlines()
+               if ln.startswith("  ") and "estimated" not in ln]
+
+    def shape(line: str) -> str:
+        return re.sub(r"\d+\.\d+ s", "T s", line.rstrip())
+    assert [shape(ln) for ln in printed] == [shape(ln) for ln in shown.splitlines()]
