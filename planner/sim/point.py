@@ -6,7 +6,8 @@ legs. Leg ``i`` is a hip pivot ``hip{i}`` (a hinge about y at the torso's centre
 part ``leg{i}`` of :data:`UPPER_MASS`) and a slide joint ``knee{i}`` along the leg that moves
 the lower part ``shank{i}`` (:data:`FOOT_MASS`) with the foot ``foot{i}`` at its end, a sphere
 of radius ``robot.foot_radius`` (or :data:`POINT_FOOT_RADIUS` when that is 0: a point foot).
-Both legs together weigh 2 (UPPER_MASS + FOOT_MASS) = 0.2 kg, 0.67 % of the default 30 kg; the
+Both legs together weigh 2 (UPPER_MASS + FOOT_MASS) = 0.2 kg, 0.67 % of the default 30 kg (in
+proportion for another ``robot.mass``: :func:`~planner.sim.point_model.part_masses`); the
 torso the rest of ``robot.mass * (1 + mass_error)``. Actuators: ``thrust{i}`` pushes along leg
 ``i`` (a force on ``knee{i}``, positive away from the foot), ``hip{i}`` turns the leg (a torque,
 used only while the leg swings). With its hip torque at zero a stance leg is a free pivot and

@@ -16,8 +16,11 @@ import numpy as np
 
 from ..model.dynamics import G
 from .ground import GROUND_CONAFFINITY, GROUND_CONTYPE, ground_xml
-#: Masses of a leg's upper and lower part [kg].
+#: Masses of a leg's upper and lower part [kg] of a robot of :data:`REFERENCE_MASS`; a robot of
+#: another ``robot.mass`` has them in proportion (both legs 0.67 % of the robot, whatever it
+#: weighs: :func:`part_masses`).
 UPPER_MASS, FOOT_MASS = 0.05, 0.05
+REFERENCE_MASS = 30.0
 #: Radius of the foot sphere when ``robot.foot_radius`` is 0 [m].
 POINT_FOOT_RADIUS = 0.0005
 #: Rest length of a leg, hip to foot centre, at ``knee = 0`` [m].
@@ -31,19 +34,26 @@ def foot_radius(plan) -> float:
     return r if r > 0.0 else POINT_FOOT_RADIUS
 
 
-def leg_mass() -> float:
-    """Mass of one leg [kg]."""
-    return UPPER_MASS + FOOT_MASS
+def part_masses(robot_mass: float = REFERENCE_MASS) -> tuple[float, float]:
+    """A leg's upper and lower part [kg] for ``robot.mass`` ``robot_mass`` [kg]."""
+    return (UPPER_MASS * robot_mass / REFERENCE_MASS, FOOT_MASS * robot_mass / REFERENCE_MASS)
+
+
+def leg_mass(robot_mass: float = REFERENCE_MASS) -> float:
+    """Mass of one leg [kg] for ``robot.mass`` ``robot_mass`` [kg]."""
+    return (UPPER_MASS + FOOT_MASS) * robot_mass / REFERENCE_MASS
 
 
 def build(plan, *, friction: float, mass_error: float = 0.0) -> mujoco.MjModel:
     """The point robot on the plan's ground (module docstring); total mass
     ``robot.mass * (1 + mass_error)``, every ground geom's friction ``friction``."""
-    total = float(plan.problem.robot.mass) * (1.0 + float(mass_error))
-    torso = total - 2.0 * leg_mass()
+    planned = float(plan.problem.robot.mass)
+    total = planned * (1.0 + float(mass_error))
+    upper, lower = part_masses(planned)
+    torso = total - 2.0 * leg_mass(planned)
     if torso <= 0.0:
         raise ValueError(f"robot.mass {total:g} kg leaves nothing for the body after the legs' "
-                         f"{2 * leg_mass():g} kg")
+                         f"{2 * leg_mass(planned):g} kg")
     r = foot_radius(plan)
     mu = float(friction)
     legs = []
@@ -52,12 +62,12 @@ def build(plan, *, friction: float, mass_error: float = 0.0) -> mujoco.MjModel:
       <body name="leg{i}">
         <joint name="hip{i}" type="hinge" axis="0 1 0"/>
         <geom name="upper{i}" type="capsule" fromto="0 0 0 0 0 -0.45" size="0.012"
-              mass="{UPPER_MASS}" contype="0" conaffinity="0" rgba="0.2 0.3 0.7 1"/>
+              mass="{upper!r}" contype="0" conaffinity="0" rgba="0.2 0.3 0.7 1"/>
         <body name="shank{i}" pos="0 0 -{LEG_REST}">
           <joint name="knee{i}" type="slide" axis="0 0 -1"/>
           <geom name="shin{i}" type="capsule" fromto="0 0 0 0 0 0.5" size="0.007" mass="0"
                 contype="0" conaffinity="0" rgba="0.3 0.4 0.8 1"/>
-          <geom name="foot{i}" type="sphere" size="{r!r}" mass="{FOOT_MASS}"
+          <geom name="foot{i}" type="sphere" size="{r!r}" mass="{lower!r}"
                 friction="{mu!r} 0.005 0.0001" contype="{GROUND_CONAFFINITY}"
                 conaffinity="{GROUND_CONTYPE}" rgba="0.1 0.1 0.1 1"/>
         </body>

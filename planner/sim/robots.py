@@ -65,7 +65,7 @@ class RobotSpec:
 
 ROBOTS: dict[str, RobotSpec] = {
     "point": RobotSpec("point", 6, point.build, point.PointController,
-                       lambda plan: point.leg_mass(),
+                       lambda plan: point.leg_mass(float(plan.problem.robot.mass)),
                        "a point mass on two telescopic legs with point feet (the plan's model)",
                        control_period=0.001),
     "walker": RobotSpec("walker", 7, walker_model.build, walker_control.WalkerController,

@@ -82,6 +82,22 @@ def test_the_measured_apexes_are_the_plans(runs, shipped_plan):
                                            rel=0.02)
 
 
+@pytest.mark.parametrize("mass", [5.0, 120.0])
+def test_legs_are_light_whatever_the_robot_weighs(shipped_plan, mass):
+    """The legs are 0.67 % of ``robot.mass`` for any mass (they were 0.2 kg always: 4 % of a
+    5 kg robot); the scaled robot walks the same plan with the same errors."""
+    from dataclasses import replace
+    plan = shipped_plan("step_up")
+    heavy = replace(plan, problem=replace(plan.problem, robot=replace(plan.problem.robot,
+                                                                      mass=mass)))
+    base, scaled = simulate(plan, "point").to_dict(), simulate(heavy, "point").to_dict()
+    assert scaled["completed"]
+    assert scaled["robot"]["leg_mass"] == pytest.approx(0.2 * mass / 30.0)
+    assert scaled["robot"]["leg_mass"] <= 0.01 * scaled["robot"]["mass"]
+    for key in ("com_error", "foothold_error", "slip"):
+        assert scaled[key]["max"] == pytest.approx(base[key]["max"], rel=1e-6, abs=1e-9)
+
+
 def test_sim_json_has_every_contract_name(runs, shipped_plan, tmp_path):
     result = runs("flat")
     result.save(tmp_path, figure=False)
