@@ -32,9 +32,12 @@ SCHEMA_VERSION = "1"
 GOAL_TOL = 0.05
 #: A completed run slipped no more than this [m].
 SLIP_TOL = 0.01
-#: sim.csv's leading columns (then the controller's commands).
+#: sim.csv's leading columns (then the controller's commands, then :data:`PUSH_COLUMNS`).
 CSV_COLUMNS = ("t", "x", "z", "xd", "zd", "ref_x", "ref_z", "stance", "foot_x", "foot_z", "fx",
                "fz")
+#: sim.csv's last columns: a push's force on the body [N], its mean over the row's tick (0
+#: but in the tick a push acts), so that Newton's law holds on the rows of a pushed run too.
+PUSH_COLUMNS = ("push_fx", "push_fz")
 
 
 def _optional(value) -> float | None:
@@ -139,7 +142,7 @@ class SimResult:
             max_joint_torque=_optional(loop.joint_torque),
             apexes=list(loop.apexes), pushes=list(loop.applied), replans=list(loop.replans),
             mismatch={"mass_error": float(mass_error), "friction": float(friction)},
-            columns=tuple(CSV_COLUMNS) + tuple(loop.command_names), rows=rows,
+            columns=tuple(CSV_COLUMNS) + tuple(loop.command_names) + PUSH_COLUMNS, rows=rows,
             slip_trace=loop.slip_trace[:loop.count].copy(), frames=list(loop.frames),
             plan=loop.trigger.plan if loop.trigger is not None else plan, reference=ref,
             controller=controller, replanning=dict(replanning or {}),

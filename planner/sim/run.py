@@ -248,7 +248,8 @@ class _Loop(ContactMeasures):
         self.control_every = min(substeps(dt, period), self.substeps)
         names = list(ctrl.commands())
         self.command_names = names
-        self.width = 12 + len(names)
+        self.width = 14 + len(names)
+        self.push_force = [0.0, 0.0]        # [N] summed over the tick's engine steps
         self.count = 0
         self.stance = (-1, math.nan, math.nan)     # the last row's stance, contact x, z
         self.down: dict[int, float] = {}                # foothold index -> contact x, feet down
@@ -359,7 +360,13 @@ class _Loop(ContactMeasures):
             foot = self.stance
             row = (t, x, z, xd, zd, ref_x, ref_z, foot[0], foot[1], foot[2], float(fx),
                    float(fz))
-            add_row(row + tuple(commands) if names else row)
+            push = self.push_force
+            if push[0] or push[1]:       # (the push acted in this tick: its mean force)
+                pushed_row = (push[0] / n_steps, push[1] / n_steps)
+                push[0] = push[1] = 0.0
+            else:
+                pushed_row = (0.0, 0.0)
+            add_row((row + tuple(commands) if names else row) + pushed_row)
             add_slip(self.slip_max)
             self.count += 1
             if hinges:
@@ -407,8 +414,11 @@ class _Loop(ContactMeasures):
         if not self.pushes or t < self.pushes[0].time - 1e-12:
             return False
         p = self.pushes.pop(0)
-        self.data.xfrc_applied[self.torso, 0] = self.mass * p.dvx / dt
-        self.data.xfrc_applied[self.torso, 2] = self.mass * p.dvz / dt
+        fx, fz = self.mass * p.dvx / dt, self.mass * p.dvz / dt
+        self.data.xfrc_applied[self.torso, 0] = fx
+        self.data.xfrc_applied[self.torso, 2] = fz
+        self.push_force[0] += fx            # the tick's push, its rows' push_fx, push_fz
+        self.push_force[1] += fz
         self.applied.append({"time": float(t), "dvx": float(p.dvx), "dvz": float(p.dvz)})
         if self.trigger is not None:
             self.trigger.pushed = True

@@ -122,6 +122,26 @@ def _read_csv(path):
     return {name: body[:, i] for i, name in enumerate(header)}
 
 
+def test_newton_holds_on_the_rows_of_a_pushed_run(shipped_plan, tmp_path):
+    """A push is an external force too: sim.csv's push_fx, push_fz hold it in the tick it
+    acts (0 elsewhere), and mass * CoM acceleration = contact force + push + weight on every
+    row, the push's included (to 0.1 % of the weight)."""
+    result = simulate(shipped_plan("rough"), "point", pushes=["0.6:0.2:0.05", "1.3:-0.2"])
+    result.save(tmp_path, figure=False)
+    c = _read_csv(tmp_path / "sim.csv")
+    mass, g = result.robot["mass"], 9.81
+    pushed = np.flatnonzero(c["push_fx"])
+    assert len(pushed) == 2
+    assert c["push_fz"][pushed[0]] > 0 and c["push_fz"][pushed[1]] == 0
+    dt = np.diff(c["t"])
+    ax, az = np.diff(c["xd"]) / dt, np.diff(c["zd"]) / dt
+    rx = mass * ax - (c["fx"] + c["push_fx"])[:-1]
+    rz = mass * (az + g) - (c["fz"] + c["push_fz"])[:-1]
+    assert np.max(np.abs(rx)) <= 1e-3 * mass * g and np.max(np.abs(rz)) <= 1e-3 * mass * g
+    # the push's impulse: its mean force times the tick is mass * dv
+    assert c["push_fx"][pushed[0]] * dt[pushed[0]] == pytest.approx(mass * 0.2, rel=1e-9)
+
+
 @pytest.mark.parametrize("name", ["rough", "step_up"])
 def test_newton_holds_on_sim_csv_alone(runs, tmp_path, name):
     """mass * CoM acceleration = contact force + weight, row by row: the mass fitted from the
