@@ -20,6 +20,7 @@ from ..errors import InfeasibleError, SpecError
 from ..geometry.path import ComPath
 from ..results.plan import Plan
 from ..results.records import CompareRow, PlannerRow
+from ..results.uncertified import certified_or_infeasible
 from ..step.costs import StrainEnergy
 from ..step.grid import candidate_feet
 from ..step.landscape import cost_landscape
@@ -162,7 +163,14 @@ def planner_row(variant: Variant, foot_search: str, plan: Plan | None, status: s
     if status != "ok":
         return replace(row, steps=measured["steps"], footholds=measured["footholds"],
                        step_costs=measured["step_costs"])
-    certified = bool((plan.verification or plan.verify().verification).get("ok", False))
+    checked = plan if plan.verification is not None else plan.verify()
+    certified = bool(checked.verification.get("ok", False))
+    if not certified and plan.fallback is not None:
+        # (the nlp planner's plan failing its certificate gives way to dp's, as in solve)
+        kept = certified_or_infeasible(checked)
+        if kept.ok:
+            said = "; ".join(w for w in (message, kept.warnings[-1]) if w)
+            return replace(row, **plan_measures(kept), certified=True, message=said)
     return replace(row, **measured, certified=certified)
 
 

@@ -75,8 +75,8 @@ def _step(s: StepRecord, d: np.ndarray) -> StepRecord:
 
 
 def moved_plan(plan: Plan, problem, dx: float, dz: float) -> Plan:
-    """A plan of :func:`moved_problem` moved back by ``(dx, dz)``, for ``problem``; its
-    certificate (if any) is dropped: it is certified where it now lies."""
+    """A plan of :func:`moved_problem` moved back by ``(dx, dz)``, for ``problem`` (its
+    fallback too); its certificate (if any) is dropped: it is certified where it now lies."""
     d = np.array([dx, dz])
     path = ComPath(tuple(HermiteSegment.make(_point(seg.p0, d), _point(seg.p1, d), seg.m0,
                                              seg.m1) for seg in plan.path.segments))
@@ -86,9 +86,11 @@ def moved_plan(plan: Plan, problem, dx: float, dz: float) -> Plan:
     message = plan.message
     if not plan.ok and message:
         message += f" (x and z in this message relative to the start x={dx:g}, z={dz:g} m)"
+    fallback = None if plan.fallback is None else moved_plan(plan.fallback, problem, dx, dz)
     return replace(plan, problem=problem, path=path, path_report=report,
                    steps=tuple(_step(s, d) for s in plan.steps),
-                   first_foot=_point(plan.first_foot, d), message=message, verification=None)
+                   first_foot=_point(plan.first_foot, d), message=message, verification=None,
+                   fallback=fallback)
 
 
 def moved_error(exc: InfeasibleError, problem, dx: float, dz: float) -> InfeasibleError:

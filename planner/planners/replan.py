@@ -489,7 +489,7 @@ def _check(plan: Plan, stance, x, xd, horizon, earliest=None
 
 
 def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float | None = None,
-           earliest: float | None = None, recovery: bool = False) -> Plan:
+           earliest: float | None = None, recovery: bool | float = False) -> Plan:
     """The plan from the measured CoM state (``x`` [m], ``xd`` [m/s]) over the stance foothold
     ``plan.footholds[stance]``.
 
@@ -514,10 +514,11 @@ def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float
         Where no step that meets ``gait.min_swing_time`` carries the state, or where the
         replanned apex velocity does not come back to the old plan's, plan again with
         recovery steps whose swing may take
-        :data:`~planner.planners.replan_recovery.RECOVERY_SWING` of it (the new plan's spec
-        says so; a light-legged robot takes them); kept if it comes back closer, with a
-        warning. False: the spec's limit holds, and a plan that cannot come back says so in
-        a warning.
+        :data:`~planner.planners.replan_recovery.RECOVERY_SWING` of it (True), or ``recovery``
+        seconds (a number: the simulation gives half its first plan's floor, so that replans
+        of replanned plans do not cut it again); the new plan's spec says so (a light-legged
+        robot takes them); kept if it comes back closer, with a warning. False: the plan's
+        limit holds, and a plan that cannot come back says so in a warning.
 
     Returns
     -------
@@ -537,14 +538,19 @@ def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float
     """
     stance, x, xd, horizon = _check(plan, stance, x, xd, horizon, earliest)
     early = None if earliest is None else float(earliest)
-    relaxed = recovery_plan(plan) if recovery else None
+    if not (isinstance(recovery, bool) or (isinstance(recovery, (int, float, np.floating))
+                                            and math.isfinite(recovery) and recovery >= 0)):
+        raise SpecError(f"recovery {recovery!r} must be True, False or a swing time floor >= 0 "
+                        "[s]", field="recovery")
+    relaxed = None if recovery is False else recovery_plan(
+        plan, None if recovery is True else float(recovery))
     try:
         new = replanner_of(plan).replan(stance, x, xd, horizon, early)
     except InfeasibleError as exc:
         if relaxed is None or "gait.min_swing_time" not in str(exc):
             raise
         new = replanner_of(relaxed).replan(stance, x, xd, horizon, early)
-        return with_warning(new, recovery_note(relaxed))
+        return with_warning(new, recovery_note(relaxed, plan))
     off = speed_left(new, plan)
     if off <= STEERED_TOL:
         return new
@@ -554,5 +560,5 @@ def replan(plan: Plan, stance: int, x: float, xd: float, *, horizon: int | float
         except InfeasibleError:
             other = None
         if other is not None and speed_left(other, plan) < off:
-            return with_warning(other, recovery_note(relaxed))
-    return with_warning(new, kept_note(new, plan, recovery))
+            return with_warning(other, recovery_note(relaxed, plan))
+    return with_warning(new, kept_note(new, plan, recovery is not False))

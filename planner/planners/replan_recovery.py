@@ -18,14 +18,15 @@ RECOVERY_SWING = 0.5
 STEERED_TOL = 0.02
 
 
-def recovery_plan(plan: Plan) -> Plan | None:
-    """``plan`` with its problem's swing time floor cut to :data:`RECOVERY_SWING` of it, or
-    None when it has none to cut."""
+def recovery_plan(plan: Plan, floor: float | None = None) -> Plan | None:
+    """``plan`` with its problem's swing time floor cut to ``floor`` [s] (default
+    :data:`RECOVERY_SWING` of it), or None when that cuts nothing."""
     gait = plan.problem.gait
-    floor = gait.swing_time_floor
-    if not floor > 0:
+    now = gait.swing_time_floor
+    floor = RECOVERY_SWING * now if floor is None else float(floor)
+    if not 0.0 <= floor < now:
         return None
-    relaxed = replace(plan.problem, gait=replace(gait, min_swing_time=RECOVERY_SWING * floor))
+    relaxed = replace(plan.problem, gait=replace(gait, min_swing_time=floor))
     return replace(plan, problem=relaxed)
 
 
@@ -40,12 +41,13 @@ def speed_left(new: Plan, plan: Plan) -> float:
     return abs(v / float(plan.steps[-1].v_front) - 1.0)
 
 
-def recovery_note(relaxed: Plan) -> str:
-    """The warning of a plan made with recovery steps (``relaxed``'s floor)."""
+def recovery_note(relaxed: Plan, plan: Plan) -> str:
+    """The warning of a plan made with recovery steps (``relaxed``'s floor, ``plan``'s the
+    one it cut)."""
     return (f"replan: recovery steps, gait.min_swing_time "
-            f"{relaxed.problem.gait.min_swing_time:g} s (the spec's "
-            f"{relaxed.problem.gait.min_swing_time / RECOVERY_SWING:g} s leaves no step that "
-            "carries the state back to the plan's apex velocity)")
+            f"{relaxed.problem.gait.min_swing_time:g} s (the plan's "
+            f"{plan.problem.gait.swing_time_floor:g} s leaves no step that carries the state "
+            "back to the plan's apex velocity)")
 
 
 def with_warning(plan: Plan, warning: str) -> Plan:

@@ -44,6 +44,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..model.dynamics import dw_dx
+from ..planners.replan_recovery import RECOVERY_SWING
 
 #: Relative difference of the predicted apex velocity from the plan's that triggers a replan.
 THRESHOLD = 0.02
@@ -124,6 +125,13 @@ class ReplanTrigger:
     checked: set = field(default_factory=set)
     pushed: bool = False
     pushed_past_apex: bool = False
+    #: [s] the first plan's ``gait.min_swing_time`` in force (None: a plan without its spec)
+    spec_floor: float | None = None
+
+    def __post_init__(self):
+        problem = getattr(self.plan, "problem", None)
+        if self.spec_floor is None and problem is not None:
+            self.spec_floor = float(problem.gait.swing_time_floor)
 
     def due(self, t: float, reference, stance: int, x: float, xd: float | None = None) -> bool:
         """Whether to check now: the CoM has passed the stance's check point, or a push lies
@@ -175,9 +183,10 @@ class ReplanTrigger:
                                         f"{planned:.3f} m/s planned")
         local = stance - reference_offset(reference, self.plan)
         start = time.perf_counter()
-        floor = self.plan.problem.gait.swing_time_floor
         new = self._call(self.plan, local, x, xd)
-        if new.problem is not None and new.problem.gait.swing_time_floor < floor:
+        floor = self.spec_floor
+        if floor is not None and getattr(new, "problem", None) is not None \
+                and new.problem.gait.swing_time_floor < floor:
             reason += (f" (recovery steps: gait.min_swing_time "
                        f"{new.problem.gait.swing_time_floor:g} s)")
         seconds = time.perf_counter() - start
@@ -192,8 +201,9 @@ class ReplanTrigger:
         options = {}
         if takes(self.replanner, "earliest"):
             options["earliest"] = float(x) + max(float(xd), 0.0) * self.min_swing
-        if takes(self.replanner, "recovery"):
-            options["recovery"] = True
+        if takes(self.replanner, "recovery") and self.spec_floor is not None:
+            # half the first plan's floor: a replanned plan's floor is not cut again
+            options["recovery"] = RECOVERY_SWING * self.spec_floor
         return self.replanner(plan, local, x, xd, **options)
 
 

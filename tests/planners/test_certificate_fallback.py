@@ -83,3 +83,40 @@ def test_a_pickled_plan_leaves_its_fallback_behind(step_up_plan):
     assert copy.fallback is None and step_up_plan.fallback is not None
     np.testing.assert_array_equal(copy.footholds, step_up_plan.footholds)
     assert copy.message == step_up_plan.message
+
+
+def test_a_far_problems_fallback_lies_where_its_plan_lies(chain_fails):
+    """A problem 5 km from the origin is planned relative to its start and moved back: its
+    fallback (dp's plan) is moved back too, so that the plan kept in its place lies on the
+    user's terrain, under the user's spec."""
+    import copy
+    import yaml
+    from planner.problems import PROBLEMS_DIR
+    data = yaml.safe_load((PROBLEMS_DIR / "step_up.yaml").read_text())
+    far = copy.deepcopy(data)
+    far["terrain"]["points"] = [[x + 5000.0, z] for x, z in far["terrain"]["points"]]
+    for w in [far["com_path"]["start"]] + far["com_path"]["waypoints"]:
+        w["x"] += 5000.0
+    far["gait"]["first_foot"] += 5000.0
+    far["gait"]["goal_x"] += 5000.0
+    from planner import load_problem, solve
+    problem = load_problem(far)
+    plan = solve(problem)
+    assert plan.fallback is not None and plan.fallback.problem is problem
+    assert plan.fallback.footholds[0, 0] == pytest.approx(4999.4)
+    kept = certified_or_infeasible(plan)
+    assert kept.ok and kept.problem is problem
+    np.testing.assert_allclose(kept.footholds, plan.fallback.footholds)
+
+
+@pytest.mark.filterwarnings("ignore:gait.double_support")
+def test_compare_keeps_the_fallback_too(chain_fails):
+    """planner compare's nlp row: dp's plan, certified, its message saying why."""
+    from planner import load_problem
+    from planner.planners.compare import compare_planners
+    from planner.problems import PROBLEMS_DIR
+    table = compare_planners(load_problem(PROBLEMS_DIR / "step_up.yaml"))
+    row = next(r for r in table.rows if r.planner == "nlp")
+    dp = next(r for r in table.rows if r.planner == "dp")
+    assert row.ok and row.certified and "fails its certificate" in row.message
+    assert row.total_cost == pytest.approx(dp.total_cost)

@@ -162,6 +162,22 @@ def test_a_speed_the_swing_floor_keeps_is_said_and_recovered_on_request(shipped_
     assert not any("recovery" in w or "comes back" in w for w in slow.warnings)
 
 
+def test_recovery_of_a_replanned_plan_is_not_cut_again(shipped_plan):
+    """A replanned plan's spec carries its recovery floor (0.1 s): given as seconds (as the
+    simulation gives half its first plan's floor), a replan of it keeps that floor rather than
+    halving it again; True halves the given plan's own; a bad value is named."""
+    plan = shipped_plan("rough")
+    once = planner.replan(plan, 1, -0.25, 1.25, recovery=True)
+    assert once.problem.gait.min_swing_time == pytest.approx(0.1)
+    x = float(once.footholds[1][0]) + 0.05
+    again = planner.replan(once, 1, x, 1.3, recovery=0.1)
+    assert again.problem.gait.swing_time_floor == pytest.approx(0.1)
+    halved = planner.replan(once, 1, x, 1.3, recovery=True)
+    assert halved.problem.gait.swing_time_floor <= 0.1 + 1e-12
+    with pytest.raises(SpecError, match="recovery"):
+        planner.replan(plan, 1, -0.25, 1.25, recovery="yes")
+
+
 def test_a_stalling_state_cannot_recover(shipped_plan):
     plan = shipped_plan("rough")
     step = plan.steps[1]

@@ -120,3 +120,13 @@ def test_only_replanners_that_take_earliest_are_given_it():
     assert takes(planner.replan, "earliest") and takes(planner.replan, "recovery")
     assert not takes(lambda plan, stance, x, xd: plan, "earliest")
     assert takes(lambda plan, stance, x, xd, **kw: plan, "recovery")
+
+
+def test_a_replanner_returning_plans_without_their_spec_does_not_stop_the_run(shipped_plan):
+    """A custom replanner whose plans carry no spec: the trigger keeps the first plan's swing
+    floor for its records and the run goes on replanning."""
+    from dataclasses import replace
+    plan = shipped_plan("flat")
+    trigger = ReplanTrigger(lambda p, stance, x, xd: replace(p, problem=None), plan)
+    assert trigger.spec_floor == pytest.approx(plan.problem.gait.swing_time_floor)
+    assert not takes(trigger.replanner, "recovery")
