@@ -460,7 +460,9 @@ def verify_document(data: dict, problem=None, limits=(), rtol: float = INTEGRATI
     checks.update(swing_checks(doc, problem, path))
 
     # -- geometry: path, footholds, step window, goal ----------------------------------------
-    checks.update(_path_checks(path, problem, doc.com_path.get("planned") is not False))
+    # (only an infeasible plan without a step may carry the waypoints' chords for a path)
+    placeholder = doc.com_path.get("planned") is False and doc.status != "ok" and not steps
+    checks.update(_path_checks(path, problem, not placeholder))
     fh = np.array(feet, float)
     if problem is not None and np.all(np.isfinite(fh)):
         tol = rounding(GEOMETRY_TOL, scale)

@@ -139,6 +139,16 @@ def test_a_plan_without_a_com_path_verifies_as_it_was_written(tmp_path, capsys, 
     assert "must be" not in err
 
 
+def test_a_planned_false_flag_does_not_spare_a_plan_with_steps(shipped_plan):
+    """Only an infeasible plan without a step is spared its path checks: an ok plan.json
+    whose com_path says planned: false is judged in full."""
+    from planner.certify.certificate import verify_document
+    data = shipped_plan("step_up").to_dict()
+    data["com_path"]["planned"] = False
+    checks = verify_document(data)["checks"]
+    assert all(checks[k]["enforced"] for k in ("path_monotone", "path_g1", "corridor"))
+
+
 def test_nlp_that_finds_no_better_plan_is_not_a_warning(monkeypatch):
     """Ipopt converges, but to a plan no cheaper than the warm start's: the plan says so in its
     message, with no warning (and none in the summary)."""
