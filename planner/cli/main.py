@@ -71,9 +71,15 @@ class OneLineParser(argparse.ArgumentParser):
     """An argument parser whose errors are one line on stderr, exit status 2: the command, what
     is wrong and where its help is (argparse's own print the usage block first)."""
 
+    #: The command line being parsed (:func:`_parse` sets it): an unknown flag after a
+    #: sub-command is the top parser's error, but the sub-command's help lists the flags.
+    argv: tuple = ()
+
     def error(self, message: str):
-        self.exit(EXIT_SPEC, printable(f"{self.prog}: {message} (see {self.prog} --help)")
-                  + "\n")
+        prog = self.prog
+        if prog == "planner":
+            prog = next((f"planner {a}" for a in self.argv if a in SUBCOMMANDS), prog)
+        self.exit(EXIT_SPEC, printable(f"{prog}: {message} (see {prog} --help)") + "\n")
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -180,8 +186,10 @@ def _joined(argv: list[str]) -> list[str]:
 
 def _parse(argv: list[str] | None) -> argparse.Namespace:
     argv = _joined(sys.argv[1:] if argv is None else list(argv))
+    parser = build_parser()
+    parser.argv = tuple(argv)
     try:
-        return build_parser().parse_args(argv)
+        return parser.parse_args(argv)
     except SystemExit:
         sys.stdout.flush()      # --help: a closed pipe shows here, not at the interpreter's exit
         raise

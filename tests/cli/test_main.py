@@ -113,7 +113,7 @@ def test_help_does_not_load_matplotlib():
     (["simulate", "flat", "--timestep", "abc"], "--timestep: 'abc' is not a number"),
     (["simulate", "flat", "--friction", "x"], "--friction"),
     (["solve"], "the following arguments are required: spec"),
-    (["solve", "step_up", "--bogus"], "unrecognized arguments: --bogus"),
+    (["solve", "step_up", "--bogus"], "unrecognized arguments: --bogus (see planner solve --help)"),
     (["frobnicate"], "invalid choice: 'frobnicate'"),
 ])
 def test_argument_errors_are_one_line(capsys, argv, says):
