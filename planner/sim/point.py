@@ -95,8 +95,8 @@ CONTROL_PERIOD_PD = 0.002
 #: A free foot this close to the foothold it lands on asks for a control at every engine
 #: step (``PointController.fine``: its touchdown switches it to a stance leg at once) [m].
 FINE_GAP = 0.005
-#: The controller's commands (sim.csv's last columns), in order: thrust [N] along each leg,
-#: torque [N m] at each hip.
+#: The controller's commands (sim.csv's columns after fz, before the push's), in order: thrust
+#: [N] along each leg, torque [N m] at each hip.
 COMMANDS = ("thrust0", "thrust1", "hip0", "hip1")
 
 

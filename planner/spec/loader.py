@@ -217,8 +217,9 @@ def check_units(err, terrain: Terrain, robot: Robot) -> None:
     (c_min, c_max), (s_min, s_max), (t_min, t_max) = (robot.com_offset, robot.step_length,
                                                       terrain.x_range)
     cm = s_max >= CM_STEP
-    # Without robot.leg_length, c_max stands for the leg only against centimetres: a crouching
-    # robot, or a corridor just above the ground, may have legs longer than c_max.
+    # Without robot.leg_length, c_max stands for the leg only against centimetres and steps of
+    # LONG_STEP or more: a crouching robot, or a corridor just above the ground, may have legs
+    # longer than c_max.
     given = robot.leg_length is not None
     leg, which = ((robot.leg_length, "robot.leg_length") if given
                   else (c_max, "c_max standing for robot.leg_length"))
