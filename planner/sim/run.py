@@ -184,6 +184,9 @@ def simulate(plan, robot="point", *, controller=None, timestep: float = DEFAULT_
         raise SpecError(f"plan {plan.name!r} is {plan.status}: only a feasible plan is "
                         f"simulated")
     spec = ROBOTS[robot] if isinstance(robot, str) else robot
+    if isinstance(pushes, (str, Push)) or any(isinstance(p, (int, float)) for p in pushes):
+        raise SpecError(f"pushes {pushes!r}: expected a list of pushes, e.g. [(1.2, -0.3)] or "
+                        "['1.2:-0.3']")
     pushes = sorted((p if isinstance(p, Push) else parse_push(p) for p in pushes),
                     key=lambda p: p.time)
     mu = ground_friction(plan, friction)

@@ -83,6 +83,9 @@ def test_pushes_as_tuples_in_python(shipped_plan):
     assert as_tuple.to_dict()["pushes"] == as_text.to_dict()["pushes"]
     with pytest.raises(planner.SpecError, match=r"push \(0.5,\): expected \(T, DVX"):
         simulate(plan, pushes=[(0.5,)])
+    for one in ((0.5, 0.1), "0.5:0.1"):        # one push, not in a list
+        with pytest.raises(planner.SpecError, match="expected a list of pushes"):
+            simulate(plan, pushes=one)
 
 
 def test_the_section_crosses_the_runs_and_leaves_the_spec_alone(sweep_dir):
