@@ -58,7 +58,7 @@ def with_warning(plan: Plan, warning: str) -> Plan:
 def kept_note(new: Plan, plan: Plan, recovery: bool) -> str:
     """The warning of a replanned plan whose apex velocity does not come back."""
     rng = plan.problem.gait.velocity_range
-    wanted = (f"the spec's range is [{rng[0]:g}, {rng[1]:g}] m/s" if rng is not None else
+    wanted = (f"the plan's range is [{rng[0]:g}, {rng[1]:g}] m/s" if rng is not None else
               f"the old plan's last is {float(plan.steps[-1].v_front):.4f} m/s")
     hint = "" if recovery or recovery_plan(plan) is None else (
         f" (gait.min_swing_time {plan.problem.gait.swing_time_floor:g} s; recovery steps may "
