@@ -1,7 +1,9 @@
 """The documentation is executable and its links resolve.
 
 Every ```python block of README.md and docs/*.md runs (the blocks of one file in order, in one
-namespace, in a fresh working directory, as a reader pasting them would); a block not meant
+namespace, in a fresh working directory, as a reader pasting them would), and so does every
+complete ``planner`` command line of their text blocks (with the exit status its comment gives,
+a ``$ `` prompt's output lines printed); a block not meant
 to run is fenced ```text (or yaml, json, ...), and a fence without a language is an error, so
 that no block escapes by omission. Every relative link (and image) resolves to a file of the
 repository, and a link's #anchor to a heading of the file it points to. docs/cli.md names
@@ -192,19 +194,27 @@ SYNOPSIS = re.compile(r"\[--|\b[A-Z][A-Z_]{2,}\b|\.\.\.|\|")
 NOT_RUN = ("planner bench",)
 
 
-def command_lines(path: Path) -> list[tuple[int, str, int]]:
-    """(line, command, expected exit status) of every ``planner`` command line of the text
-    blocks of ``path``: 3 where its comment says ``exit 3``, else 0."""
+def command_lines(path: Path) -> list[tuple[int, str, int, list[str]]]:
+    """(line, command, expected exit status, output) of every ``planner`` command line of the
+    text blocks of ``path``: 3 where its comment says ``exit 3``, else 0; after a ``$ `` prompt
+    the lines up to the next prompt are its output, each a run of fragments between ``...``
+    that it must print."""
     out = []
     for lang, line, code in blocks(path.read_text(encoding="utf-8")):
         if lang not in ("text", "sh", "bash", "shell", "console"):
             continue
         for k, raw in enumerate(code.splitlines()):
-            command, _, comment = raw.strip().partition("#")
+            text = raw.strip()
+            if out and out[-1][3] is not None and not text.startswith("$ "):
+                out[-1][3].append(text)          # the output of the prompt before
+                continue
+            prompt = text.startswith("$ ")
+            command, _, comment = text.removeprefix("$ ").partition("#")
             command = command.strip()
             if command.startswith("planner ") and not SYNOPSIS.search(command) \
                     and not command.startswith(NOT_RUN):
-                out.append((line + 1 + k, command, 3 if "exit 3" in comment else 0))
+                out.append((line + 1 + k, command, 3 if "exit 3" in comment else 0,
+                            [] if prompt else None))
     return out
 
 
@@ -223,12 +233,16 @@ def test_command_lines_run(path, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     monkeypatch.setenv("MPLBACKEND", "Agg")
     (tmp_path / "problems").symlink_to(ROOT / "planner" / "problems")
-    for line, command, expected in command_lines(path):
+    for line, command, expected, output in command_lines(path):
         status = main([*shlex.split(command)[1:], "--quiet"] if "--quiet" not in command
                       and not command.startswith("planner problems") else
                       shlex.split(command)[1:])
-        err = capsys.readouterr().err.strip().splitlines()
+        printed = capsys.readouterr()
+        err = printed.err.strip().splitlines()
         assert status == expected, f"{_name(path)}:{line}: {command} -> {status}: {err[-1:]}"
+        said = printed.out + printed.err
+        for fragment in (f.strip() for shown in output or () for f in shown.split("...")):
+            assert fragment in said, f"{_name(path)}:{line}: {command} does not print {fragment!r}"
 
 
 def test_view_md_shows_the_lines_a_solve_prints(tmp_path, monkeypatch, capsys):
