@@ -197,7 +197,8 @@ class ReplanTrigger:
 
 
     def _call(self, plan, local: int, x: float, xd: float):
-        """The replanner's plan, with ``earliest`` and ``recovery=True`` where it takes them."""
+        """The replanner's plan, with ``earliest`` and ``recovery`` (half the first plan's floor)
+        where it takes them."""
         options = {}
         if takes(self.replanner, "earliest"):
             options["earliest"] = float(x) + max(float(xd), 0.0) * self.min_swing
