@@ -25,8 +25,9 @@ it: the foot is redirected then, nearer.
 A replan that no step of the spec's ``gait.min_swing_time`` can carry, or that cannot steer the
 apex velocity back under it (a forward push: at 1.3 m/s a 0.4 m step has no room for a 0.2 s
 swing beside its double support, nor a slowing one at 1.24 m/s), is made with recovery steps,
-whose swing may be :data:`~planner.planners.replan_recovery.RECOVERY_SWING` of it
-(``planner.replan(..., recovery=True)``): the new plan's problem says so (its
+whose swing may be :data:`~planner.planners.replan_recovery.RECOVERY_SWING` of the first plan's
+(``planner.replan(..., recovery=seconds)``: a replanned plan's is not cut again): the new plan's
+problem says so (its
 ``gait.min_swing_time``), and the record's reason names it. A light leg (the point robot) takes
 such a swing; without it the push is not replanned at all, or its speed is kept.
 
