@@ -7,7 +7,7 @@ COLUMNS = 80
 PYTHON = (3, 11)
 #: CRC-32 of the parser's sources (planner/cli/commands.py, then main.py): texts of other
 #: sources are not printed (planner.cli.entry.shipped_help).
-SOURCES_CRC = 1117385032
+SOURCES_CRC = 2967638672
 #: Each text's lines (joined by newlines, the text ends with one).
 TEXTS = {
     '': (

@@ -33,13 +33,14 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import sys
 import traceback
 import warnings
 import zlib
 
 from .. import __version__
-from ..errors import InfeasibleError, SpecError
+from ..errors import InfeasibleError, SpecError, did_you_mean
 from .commands import COMMANDS
 from .common import (
     EXIT_INFEASIBLE,
@@ -79,6 +80,11 @@ class OneLineParser(argparse.ArgumentParser):
         prog = self.prog
         if prog == "planner":
             prog = next((f"planner {a}" for a in self.argv if a in SUBCOMMANDS), prog)
+            wrong = re.match(r"argument command: invalid choice: '([^']*)'", message)
+            if wrong:       # a misspelt command: the nearest one named, not all listed
+                near = did_you_mean(wrong.group(1), SUBCOMMANDS)
+                message = (f"unknown command {wrong.group(1)!r}{near}; choose one of: "
+                           f"{', '.join(SUBCOMMANDS)}")
         self.exit(EXIT_SPEC, printable(f"{prog}: {message} (see {prog} --help)") + "\n")
 
 

@@ -114,7 +114,8 @@ def test_help_does_not_load_matplotlib():
     (["simulate", "flat", "--friction", "x"], "--friction"),
     (["solve"], "the following arguments are required: spec"),
     (["solve", "step_up", "--bogus"], "unrecognized arguments: --bogus (see planner solve --help)"),
-    (["frobnicate"], "invalid choice: 'frobnicate'"),
+    (["frobnicate"], "unknown command 'frobnicate'; choose one of: solve,"),
+    (["simulat", "flat"], "unknown command 'simulat' (did you mean 'simulate'?)"),
 ])
 def test_argument_errors_are_one_line(capsys, argv, says):
     """argparse's own errors too: one line (no usage block), what is wrong, where the help is,
