@@ -197,8 +197,9 @@ class Context:
         self.warnings.append(message)
         warnings.warn(message, RuntimeWarning, stacklevel=3)
 
-    def plan(self, status: str, message: str = "") -> Plan:
-        """The plan of what was planned so far."""
+    def plan(self, status: str, message: str = "", fallback: Plan | None = None) -> Plan:
+        """The plan of what was planned so far (``fallback``: the plan to keep should it fail
+        its certificate, :attr:`Plan.fallback`)."""
         self.timings["total"] = time.perf_counter() - self.started
         problem = self.problem
         v0 = self.steps[0].v_back if self.steps else first_velocity(problem.gait)
@@ -206,7 +207,7 @@ class Context:
                     first_foot(problem), v0, message,
                     path_report(self.path, self.path_plan), dict(self.timings), None,
                     tuple(self.warnings), self.planner, self.model.cost.name,
-                    self.model.extra_limits, self.model.cost)
+                    self.model.extra_limits, self.model.cost, fallback=fallback)
 
     def fail(self, message: str, step: int | None = None, reasons=None) -> InfeasibleError:
         """The error that ends a run, holding the partial plan."""

@@ -60,7 +60,7 @@ def kept_note(new: Plan, plan: Plan, recovery: bool) -> str:
     rng = plan.problem.gait.velocity_range
     wanted = (f"the plan's range is [{rng[0]:g}, {rng[1]:g}] m/s" if rng is not None else
               f"the old plan's last is {float(plan.steps[-1].v_front):.4f} m/s")
-    hint = "" if recovery or recovery_plan(plan) is None else (
+    hint = "" if recovery or not plan.problem.gait.swing_time_floor > 0 else (
         f" (gait.min_swing_time {plan.problem.gait.swing_time_floor:g} s; recovery steps may "
         "take less: replan(..., recovery=True), planner replan --recovery)")
     return (f"replan: the apex velocity comes back to {new.steps[-1].v_front:.4f} m/s only, "

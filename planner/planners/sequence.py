@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import replace
 from types import SimpleNamespace
 from typing import TYPE_CHECKING, ClassVar
 
@@ -266,9 +265,9 @@ class SequencePlanner(Planner):
         ctx.steps = best
         status = solves[0].status
         note = f" (a restart then stopped: {failure})" if failure else ""
-        return replace(ctx.plan("ok", f"{head}: {status} ({runs}){note}; total {name} "
-                                      f"{warm_total:.6g} -> {best_total:.6g} over {n} steps"),
-                       fallback=warm)
+        return ctx.plan("ok", f"{head}: {status} ({runs}){note}; total {name} "
+                              f"{warm_total:.6g} -> {best_total:.6g} over {n} steps",
+                        fallback=warm)
 
     def _plan_chain(self, ctx: Context, warm: Plan, warm_steps, warm_total: float,
                     weight: float, note: str) -> Plan:
@@ -317,9 +316,9 @@ class SequencePlanner(Planner):
             runs += f", {done['descent']} rounds of {PROBE_STEP * 1e3:g} mm moves"
         left = (f"; the +-{PROBE_STEP * 1e3:g} mm probe still lowers the total by moving "
                 f"{done['probe_left']} foothold(s)" if done["probe_left"] else "")
-        return replace(ctx.plan("ok", f"{head}: {done['status']} ({runs}); total {name} "
-                                      f"{warm_total:.6g} -> {best_total:.6g} over {n} "
-                                      f"steps{left}{note}"), fallback=warm)
+        return ctx.plan("ok", f"{head}: {done['status']} ({runs}); total {name} "
+                              f"{warm_total:.6g} -> {best_total:.6g} over {n} steps{left}{note}",
+                        fallback=warm)
 
     def _feet_records(self, ctx: Context, feet: np.ndarray, v: np.ndarray):
         """The exact records of the chain's footholds (n, 2) at the velocities (n+1,)."""

@@ -40,8 +40,8 @@ def part_masses(robot_mass: float = REFERENCE_MASS) -> tuple[float, float]:
 
 
 def leg_mass(robot_mass: float = REFERENCE_MASS) -> float:
-    """Mass of one leg [kg] for ``robot.mass`` ``robot_mass`` [kg]."""
-    return (UPPER_MASS + FOOT_MASS) * robot_mass / REFERENCE_MASS
+    """Mass of one leg [kg] for ``robot.mass`` ``robot_mass`` [kg]: its parts' sum."""
+    return sum(part_masses(robot_mass))
 
 
 def build(plan, *, friction: float, mass_error: float = 0.0) -> mujoco.MjModel:

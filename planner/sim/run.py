@@ -363,13 +363,10 @@ class _Loop(ContactMeasures):
             foot = self.stance
             row = (t, x, z, xd, zd, ref_x, ref_z, foot[0], foot[1], foot[2], float(fx),
                    float(fz))
-            push = self.push_force
-            if push[0] or push[1]:       # (the push acted in this tick: its mean force)
-                pushed_row = (push[0] / n_steps, push[1] / n_steps)
-                push[0] = push[1] = 0.0
-            else:
-                pushed_row = (0.0, 0.0)
-            add_row((row + tuple(commands) if names else row) + pushed_row)
+            push = self.push_force       # (0 but in the tick a push acts: its mean force)
+            add_row((row + tuple(commands) if names else row)
+                    + (push[0] / n_steps, push[1] / n_steps))
+            push[0] = push[1] = 0.0
             add_slip(self.slip_max)
             self.count += 1
             if hinges:

@@ -136,16 +136,37 @@ CM_STEP = 5.0
 LONG_STEP = 1.0
 
 
-def long_terrain(doc) -> tuple[str, ...]:
-    """The information line of a terrain :data:`CM_TERRAIN` times longer than its CoM path
-    (and 20 m at least): values in centimetres, read as metres, put the terrain's features far
-    past the path, which then plans on what lies under it."""
-    (t_min, t_max), walk = doc.terrain.x_range, doc.com_path.waypoints[-1].x - doc.com_path.start.x
+def terrain_spans(terrain: Terrain, path: ComPathSpec) -> tuple[float, float, bool]:
+    """``(span, walk, long)``: the terrain's and the CoM path's lengths [m], and whether the
+    terrain is :data:`CM_TERRAIN` times the longer (and 20 m at least): a profile in
+    centimetres beside a path in metres."""
+    (t_min, t_max), walk = terrain.x_range, path.waypoints[-1].x - path.start.x
     span = t_max - t_min
-    if not span > CM_TERRAIN * max(walk, 1.0):
+    return span, walk, span > CM_TERRAIN * max(walk, 1.0)
+
+
+def long_terrain(doc) -> tuple[str, ...]:
+    """The information line of a long terrain (:func:`terrain_spans`): its features, in
+    centimetres read as metres, lie far past the path, which then plans on what lies under
+    it."""
+    span, walk, long = terrain_spans(doc.terrain, doc.com_path)
+    if not long:
         return ()
     return (f"the terrain spans {span:g} m, {span / walk:.0f} times the CoM path ({walk:g} m): "
             "values are metres; a profile in centimetres?",)
+
+
+def _cm_hint(terrain: Terrain, path: ComPathSpec) -> str:
+    """What a corridor miss adds when the terrain reads as centimetres: a long terrain
+    (:func:`terrain_spans`), or heights spanning more than :data:`MAX_COM_HEIGHT`."""
+    span, walk, long = terrain_spans(terrain, path)
+    if long:
+        return (f"; the terrain spans {span:g} m, {span / walk:.0f} times the CoM path: values "
+                "are metres (a profile in centimetres?)")
+    heights = np.asarray(terrain.height(np.asarray(terrain.vertices_x, float)), float)
+    rise = float(heights.max() - heights.min())
+    return (f"; the terrain's heights span {rise:g} m: values are metres (heights in "
+            "centimetres?)") if rise > MAX_COM_HEIGHT else ""
 
 
 def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait: Gait,
@@ -170,23 +191,17 @@ def check_geometry(err, terrain: Terrain, robot: Robot, path: ComPathSpec, gait:
     points = [("com_path.start", path.start)] + [
         (f"com_path.waypoints[{i}]", w) for i, w in enumerate(path.waypoints)]
     prev, ground = -math.inf, corridor_ground(terrain)
-    # (a terrain far longer than the path, the rest in metres: a profile in centimetres?)
-    span, walk = t_max - t_min, path.waypoints[-1].x - path.start.x
-    heights = np.asarray(terrain.height(np.asarray(terrain.vertices_x, float)), float)
-    rise = float(heights.max() - heights.min())
-    cm = (f"; the terrain spans {span:g} m, {span / walk:.0f} times the CoM path: values are "
-          "metres (a profile in centimetres?)") if span > CM_TERRAIN * max(walk, 1.0) else (
-        f"; the terrain's heights span {rise:g} m: values are metres (heights in "
-        "centimetres?)") if rise > MAX_COM_HEIGHT else ""
     for where, w in points:
         lo, hi = (float(ground.height(w.x)) + c for c in robot.com_offset)
         z = lo if w.z is None else w.z
         side, miss = ("below", lo - z) if z < lo else ("above", z - hi)
+        outside = not lo - _CORRIDOR_TOL <= z <= hi + _CORRIDOR_TOL
+        cm = _cm_hint(terrain, path) if outside else ""     # (only for a miss)
         first(err, (not t_min <= w.x <= t_max, f"{where}.x", f"x ({w.x:g}) is outside the "
                     f"terrain [{t_min:g}, {t_max:g}] m; move it inside or extend the terrain"),
               (not w.x > prev, f"{where}.x", f"x ({w.x:g}) must be > the previous waypoint's x "
                f"({prev:g}); waypoint x must strictly increase"),
-              (not lo - _CORRIDOR_TOL <= z <= hi + _CORRIDOR_TOL, f"{where}.z", f"z ({z:g}) is "
+              (outside, f"{where}.z", f"z ({z:g}) is "
                f"{side} the CoM corridor [{lo:g}, {hi:g}] m at x={w.x:g} by {miss:.3g} m; give "
                f"a z inside it{'' if where.endswith('start') else ' or omit z'}{cm}"))
         prev = w.x

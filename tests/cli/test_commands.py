@@ -109,3 +109,16 @@ def test_the_constants_the_options_show_are_the_librarys():
     assert commands.DEFAULT_TIMESTEP == run.DEFAULT_TIMESTEP
     assert commands.OVERRIDE_HELP == OVERRIDE_HELP
     assert commands._cores() == default_workers()
+
+
+def test_the_kinds_of_file_mirror_their_owners():
+    """planner/cli/kinds.py keeps the top-level keys of a sweep file and a spec's sections
+    itself (the command line's light modules import no spec or sweep code): they are the
+    sweep reader's and the spec model's."""
+    from planner.cli import kinds
+    from planner.spec.issues import fields_of
+    from planner.spec.loader import Document
+    from planner.sweep.spec import _TOP
+    assert kinds.SWEEP_KEYS == _TOP
+    required = [k for k, f in fields_of(Document).items() if f.is_required()]
+    assert set(kinds.SPEC_KEYS) == set(required)

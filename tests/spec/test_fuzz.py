@@ -192,6 +192,14 @@ def check_outcome(spec) -> str:
         warnings.simplefilter("ignore", RuntimeWarning)
         try:
             plan = solve(problem)
+        except SpecError as exc:
+            # a spec the chosen planner cannot take (apex_velocities per foothold under dp or
+            # nlp: a replanned plan's spec holds them, so the loader accepts them): one line
+            # naming the field, as at load
+            text = str(exc)
+            assert text.strip() and "\n" not in text and exc.field, repr(text)
+            assert exc.field.split(".")[0] in spec and exc.field in text, repr(text)
+            return "spec"
         except InfeasibleError as exc:
             assert str(exc).strip(), "InfeasibleError without a reason"
             if exc.partial is not None:
@@ -236,8 +244,15 @@ _NLP_IN_GAP = {
                "path_search": "family", "ipopt_max_iter": 5}}
 
 
+#: Found by this test: apex velocities per foothold under the default (nlp) planner.
+_PER_FOOTHOLD_UNDER_NLP = _flat_slow_walk(0.0) | {"gait": {
+    "apex_velocity": 1.0, "first_foot": -1.0, "goal_x": -0.75, "max_steps": 1,
+    "apex_velocities": [1.0, 2.0]}}
+
+
 @pytest.mark.slow
 @given(specs())
+@example(_PER_FOOTHOLD_UNDER_NLP)
 @example(_NLP_IN_GAP)
 @example(_flat_slow_walk(0.0))
 @example(_flat_slow_walk(1.0))
